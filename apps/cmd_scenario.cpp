@@ -1,0 +1,51 @@
+// `tandemtune scenario`: print the default (or a file's effective) scenario as YAML, or the schema.
+#include <fmt/format.h>
+
+#include <iostream>
+#include <memory>
+#include <optional>
+
+#include "cli_common.hpp"
+#include "commands.hpp"
+#include "tandemtune/scenario_schema.hpp"
+#include "tandemtune/scenario_yaml.hpp"
+
+namespace tandemtune::cli {
+
+Action RegisterScenarioCommand(CLI::App& app) {
+  struct Options {
+    std::optional<std::string> scenario;
+    std::vector<std::string> sets;
+    bool schema = false;
+    std::optional<std::string> out;
+  };
+  auto options = std::make_shared<Options>();
+  CLI::App* cmd = app.add_subcommand(
+      "scenario", "Print the scenario as YAML (the embedded default, or --scenario with --set applied)");
+  cmd->add_option("--scenario", options->scenario, "Scenario YAML file to start from");
+  cmd->add_option("--set", options->sets, "Override one parameter: key=value (repeatable)");
+  cmd->add_flag("--schema", options->schema, "Print the schema (key, unit, default, range) as Markdown");
+  cmd->add_option("--out", options->out, "Write to this file instead of standard output");
+  return [options, cmd]() {
+    if (!cmd->parsed()) return -1;
+    std::string text;
+    if (options->schema) {
+      text = SchemaMarkdown();
+    } else {
+      std::vector<Override> overrides;
+      for (const std::string& s : options->sets) overrides.push_back(ParseSetOption(s));
+      text = ScenarioToYaml(LoadScenario(options->scenario, overrides));
+    }
+    if (options->out) {
+      std::vector<std::string> inputs;
+      if (options->scenario) inputs.push_back(*options->scenario);
+      CheckOutputPath("--out", *options->out, inputs);
+      WriteFileAtomic(*options->out, text);
+    } else {
+      std::cout << text;
+    }
+    return kExitOk;
+  };
+}
+
+}  // namespace tandemtune::cli

@@ -1,0 +1,136 @@
+// `tandemtune simulate`: one closed-loop run; the time series as CSV, the metrics and an integrator
+// summary on the console (issue 2).
+#include <fmt/format.h>
+
+#include <chrono>
+#include <cmath>
+#include <iostream>
+#include <memory>
+#include <optional>
+
+#include "cli_common.hpp"
+#include "commands.hpp"
+#include "tandemtune/dynamics.hpp"
+#include "tandemtune/model.hpp"
+#include "tandemtune/simulator.hpp"
+
+namespace tandemtune::cli {
+namespace {
+
+// Collects the CSV rows of the time series (columns as issue 2 lists them).
+class CsvTimeSeries final : public SampleObserver {
+ public:
+  CsvTimeSeries(const Model& model, std::size_t expected_rows) : model_(model) {
+    text_.reserve((expected_rows + 1) * 900);
+    text_ += "t_s";
+    for (const char* who : {"leader", "follower"})
+      for (const char* axis : {"x", "y", "z"}) text_ += fmt::format(",{}_{}_m", who, axis);
+    for (const char* who : {"leader", "follower"})
+      for (const char* axis : {"x", "y", "z"}) text_ += fmt::format(",{}_v{}_mps", who, axis);
+    for (const char* who : {"leader", "follower"})
+      for (const char* angle : {"roll", "pitch", "yaw"}) text_ += fmt::format(",{}_{}_rad", who, angle);
+    for (const char* axis : {"x", "y", "z"}) text_ += fmt::format(",contact_force_{}_N", axis);
+    text_ += ",err_z_m";
+    for (const char* who : {"leader", "follower"})
+      for (int i = 1; i <= 4; ++i) text_ += fmt::format(",{}_rotor{}_rpm", who, i);
+    text_ += '\n';
+  }
+
+  void OnSample(std::size_t /*k*/, double t, std::span<const double> x) override {
+    namespace ps = paper_state;
+    auto put = [this](double v) { fmt::format_to(std::back_inserter(text_), ",{:.17g}", v); };
+    fmt::format_to(std::back_inserter(text_), "{:.17g}", t);
+    for (std::size_t block : {ps::kPos, ps::kVel, ps::kEuler})
+      for (std::size_t vehicle : {ps::kLeader, ps::kFollower})
+        for (std::size_t i = 0; i < 3; ++i) put(x[vehicle + block + i]);
+    double force[3];
+    dynamics::ContactForce(model_, x.data(), force);
+    for (double f : force) put(f);
+    put(x[ps::kLeader + ps::kPos + 2] - x[ps::kFollower + ps::kPos + 2]);
+    for (std::size_t vehicle : {ps::kLeader, ps::kFollower})
+      for (std::size_t i = 0; i < 4; ++i) put(x[vehicle + ps::kRotor + i]);
+    text_ += '\n';
+    ++rows_;
+  }
+
+  const std::string& text() const { return text_; }
+  std::size_t rows() const { return rows_; }
+
+ private:
+  const Model& model_;
+  std::string text_;
+  std::size_t rows_ = 0;
+};
+
+std::string Meters(double v) { return std::isfinite(v) ? fmt::format("{:.9f}", v) : "nan"; }
+
+}  // namespace
+
+Action RegisterSimulateCommand(CLI::App& app) {
+  struct Options {
+    std::optional<std::string> scenario, mass, pz, integrator, out;
+    std::vector<std::string> sets;
+  };
+  auto options = std::make_shared<Options>();
+  CLI::App* cmd = app.add_subcommand("simulate", "Simulate one closed-loop run and print its metrics");
+  cmd->add_option("--scenario", options->scenario, "Scenario YAML file (default: the embedded paper scenario)");
+  cmd->add_option("--mass", options->mass, "Payload mass mP [kg] (default 5)");
+  cmd->add_option("--pz", options->pz, "Follower vertical gain P_Z [rpm/N] (default 200)");
+  cmd->add_option("--integrator", options->integrator, "rk4 (default) or cvode");
+  cmd->add_option("--set", options->sets, "Override one parameter: key=value (repeatable)");
+  cmd->add_option("--out", options->out, "Write the time series to this CSV file");
+  return [options, cmd]() {
+    if (!cmd->parsed()) return -1;
+    std::vector<Override> overrides;
+    for (const std::string& s : options->sets) overrides.push_back(ParseSetOption(s));
+    if (options->mass) overrides.push_back({"--mass", "payload.mass", *options->mass});
+    if (options->pz) overrides.push_back({"--pz", "follower.p_z", *options->pz});
+    if (options->integrator) {
+      overrides.push_back({"--integrator", "simulation.integrator", *options->integrator});
+    }
+    const Scenario scenario = LoadScenario(options->scenario, overrides);
+    if (options->out) {
+      std::vector<std::string> inputs;
+      if (options->scenario) inputs.push_back(*options->scenario);
+      CheckOutputPath("--out", *options->out, inputs);
+    }
+
+    const Model model = BuildModel(scenario);
+    const SimulationParams& numerics = scenario.simulation;
+    const auto samples =
+        static_cast<std::size_t>(std::llround(numerics.horizon / numerics.output_step)) + 1;
+    std::optional<CsvTimeSeries> csv;
+    if (options->out) csv.emplace(model, samples);
+    Workspace workspace;
+    const auto start = std::chrono::steady_clock::now();
+    const RunResult run = Simulate(model, numerics, workspace, csv ? &*csv : nullptr);
+    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+
+    const Metrics& m = run.metrics;
+    std::string integrator = ToString(numerics.integrator);
+    integrator += numerics.integrator == IntegratorKind::kRk4
+                      ? fmt::format(" (step {} s)", numerics.rk4_step)
+                      : fmt::format(" (Adams, rtol {}, atol {})", numerics.cvode_rtol, numerics.cvode_atol);
+    std::cout << fmt::format(
+        "mP = {} kg, P_Z = {} rpm/N, {} s horizon sampled every {} s, integrator {}\n"
+        "status          {}{}\n"
+        "peak |Err_z|    {} m\n"
+        "max Err_z       {} m\n"
+        "min Err_z       {} m\n"
+        "rms Err_z       {} m\n"
+        "iae Err_z       {} m*s\n"
+        "final Err_z     {} m\n"
+        "integrator      {} steps, {} right-hand-side evaluations, {:.4f} s wall\n",
+        scenario.payload.mass, scenario.follower.p_z, numerics.horizon, numerics.output_step,
+        integrator, ToString(run.status), run.status == RunStatus::kOk ? "" : fmt::format(" at t = {} s: {}", run.end_time, run.reason),
+        Meters(m.peak_abs), Meters(m.max), Meters(m.min), Meters(m.rms), Meters(m.iae),
+        Meters(m.final_value), run.stats.steps, run.stats.rhs_evals, wall);
+    if (csv) {
+      WriteFileAtomic(*options->out, csv->text());
+      std::cout << fmt::format("wrote {} ({} samples)\n", *options->out, csv->rows());
+    }
+    return run.status == RunStatus::kOk ? kExitOk : kExitRunFailed;
+  };
+}
+
+}  // namespace tandemtune::cli

@@ -1,0 +1,42 @@
+// tandemtune: the one command-line tool. It owns flags, files, threads and progress; the libraries
+// own the numbers. Exit codes: docs/cli.md.
+#include <CLI/CLI.hpp>
+#include <fmt/format.h>
+
+#include <iostream>
+
+#include "cli_common.hpp"
+#include "commands.hpp"
+
+int main(int argc, char** argv) {
+  using namespace tandemtune::cli;
+  CLI::App app{"tandemtune: gain scheduling for two quadrotors carrying one beam", "tandemtune"};
+  app.set_version_flag("--version", std::string(TANDEMTUNE_VERSION));
+  app.require_subcommand(1);
+  std::vector<Action> actions = {RegisterScenarioCommand(app), RegisterSimulateCommand(app)};
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::cerr << fmt::format("tandemtune: error: {} (see tandemtune --help)\n", e.what());
+    return kExitUsage;
+  }
+  try {
+    for (const Action& action : actions) {
+      const int code = action();
+      if (code >= 0) return code;
+    }
+  } catch (const InputError& e) {
+    std::cerr << fmt::format("tandemtune: error: {}\n", e.what());
+    return kExitUsage;
+  } catch (const std::exception& e) {
+    std::cerr << fmt::format("tandemtune: internal error: {}\n", e.what());
+    return kExitInternal;
+  }
+  return kExitInternal;
+}

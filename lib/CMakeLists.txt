@@ -1,0 +1,18 @@
+# tandemtune::core — the simulator core: scenario and its schema, model, right-hand side,
+# integrators (RK4, CVODE) and metrics (SPEC §1–§5). No file I/O: text in, numbers out.
+add_library(tandemtune_core
+  src/scenario.cpp
+  src/scenario_schema.cpp
+  src/scenario_yaml.cpp
+  src/model.cpp
+  src/simulator.cpp
+  src/rk4.cpp
+  src/cvode.cpp
+)
+add_library(tandemtune::core ALIAS tandemtune_core)
+target_include_directories(tandemtune_core PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:include>)
+target_link_libraries(tandemtune_core
+  PUBLIC fmt::fmt
+  PRIVATE tandemtune_warnings yaml-cpp SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared)

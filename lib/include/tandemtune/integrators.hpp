@@ -1,0 +1,44 @@
+// The integrator interface behind Simulate (SPEC §5): fixed-step RK4 and SUNDIALS CVODE (Adams),
+// both delivering the state exactly at every output sample t_k = k·Δt_out.
+#pragma once
+
+#include <cstddef>
+#include <memory>
+#include <span>
+
+#include "tandemtune/simulator.hpp"
+
+namespace tandemtune {
+
+/// Called at every output sample (t = 0 included); returning false stops the integration.
+class SampleSink {
+ public:
+  virtual bool OnSample(std::size_t k, double t, std::span<const double> state) = 0;
+
+ protected:
+  ~SampleSink() = default;
+};
+
+/// What an integrator reports besides the samples.
+struct IntegrationOutcome {
+  bool solver_failed = false;      ///< the integrator could not continue
+  bool rhs_non_finite = false;     ///< ... because the right-hand side became non-finite
+  const char* message = "";        ///< static text naming the solver's failure
+  IntegratorStats stats;
+};
+
+class Workspace::Integrator {
+ public:
+  virtual ~Integrator() = default;
+  /// Integrates from `state` (overwritten with the final state) over numerics.horizon.
+  virtual IntegrationOutcome Integrate(const Model& model, const SimulationParams& numerics,
+                                       std::span<double> state, SampleSink& sink) = 0;
+};
+
+std::unique_ptr<Workspace::Integrator> MakeRk4Integrator();
+std::unique_ptr<Workspace::Integrator> MakeCvodeIntegrator();
+
+/// Largest state vector of any coupling; integrators size their buffers by it.
+inline constexpr std::size_t kMaxStateSize = 128;
+
+}  // namespace tandemtune

@@ -1,0 +1,145 @@
+// The scenario: the constant description of one closed-loop experiment (vehicles, controllers,
+// manoeuvre, numerics, metric). Every field defaults to the embedded paper scenario (SPEC §2–§5).
+// A Scenario is plain data; `Validate` checks it and `BuildModel` (model.hpp) derives the constants the
+// right-hand side needs. The YAML schema is in scenario_schema.hpp.
+#pragma once
+
+#include <array>
+#include <string>
+
+namespace tandemtune {
+
+/// Three values, one per inertial axis (x, y, z).
+using Axes = std::array<double, 3>;
+
+/// Vehicle parameters, identical for leader and follower (SPEC §2).
+struct VehicleParams {
+  double mass = 1.0;                  ///< quadrotor mass mQ [kg]
+  double thrust_constant = 0.14e-6;   ///< kF, F_i = kF ω_i² [N/rpm²]
+  double drag_constant = 4.6e-9;      ///< kM, M_i = kM ω_i² [N·m/rpm²]
+  double arm_length = 0.21;           ///< l [m]
+  Axes inertia = {0.15, 0.15, 0.22};  ///< diag(Ixx, Iyy, Izz) [kg·m²]
+  double rotor_time_constant = 0.03;  ///< τ_m, first-order rotor-speed lag [s]
+  bool operator==(const VehicleParams&) const = default;
+};
+
+/// The beam both vehicles carry; each carries half of its mass (SPEC §2).
+struct PayloadParams {
+  double mass = 5.0;         ///< mP [kg] (the article's run; swept 0–5 kg)
+  double beam_length = 2.0;  ///< L_b; the follower starts at (−L_b, 0, 0) [m]
+  bool operator==(const PayloadParams&) const = default;
+};
+
+/// Explicit inner-loop gains (eq. 6). When given, they stay fixed while the mass is swept.
+struct AttitudeGains {
+  double kp_roll = 0.0;   ///< kPφ [rpm/rad]
+  double kd_roll = 0.0;   ///< kDφ [rpm·s/rad]
+  double kp_pitch = 0.0;  ///< kPθ [rpm/rad]
+  double kd_pitch = 0.0;  ///< kDθ [rpm·s/rad]
+  double kp_yaw = 0.0;    ///< kPψ [rpm/rad]
+  double kd_yaw = 0.0;    ///< kDψ [rpm·s/rad]
+  bool operator==(const AttitudeGains&) const = default;
+};
+
+enum class AttitudeGainMode { kDesigned, kExplicit };
+
+/// Inner attitude loop design (SPEC §2). Gains are designed from the plant, so they follow the mass
+/// through ω_h, unless `gain_mode` is explicit.
+struct AttitudeParams {
+  double omega_roll_pitch = 8.0;  ///< ω_a, roll/pitch closed-loop bandwidth [rad/s]
+  double zeta_roll_pitch = 0.9;   ///< ζ_a, roll/pitch damping ratio [-]
+  double omega_yaw = 4.0;         ///< ω_ψ, yaw bandwidth [rad/s]
+  double zeta_yaw = 1.0;          ///< ζ_ψ, yaw damping ratio [-]
+  AttitudeGainMode gain_mode = AttitudeGainMode::kDesigned;
+  AttitudeGains explicit_gains;  ///< used only when gain_mode is kExplicit
+  bool operator==(const AttitudeParams&) const = default;
+};
+
+/// The manoeuvre: a step of the leader's target, shaped per axis (SPEC §3).
+struct ManoeuvreParams {
+  Axes target = {1.15, 1.0, 1.3};  ///< leader target position, stepped at t = 0 [m]
+  double shaping_omega = 0.9;      ///< ω_n of the critically damped shaping filter [rad/s]
+  double shaping_zeta = 1.0;       ///< ζ of the shaping filter [-]
+  bool operator==(const ManoeuvreParams&) const = default;
+};
+
+/// Leader outer PD loop (eq. 2).
+struct LeaderParams {
+  Axes kp = {1.5, 1.5, 3.0};  ///< position gains kP [1/s²]
+  Axes kd = {2.0, 2.0, 3.5};  ///< velocity gains kD [1/s]
+  bool operator==(const LeaderParams&) const = default;
+};
+
+/// Follower admittance controller (SPEC §4, eqs. 10–12).
+struct FollowerParams {
+  Axes virtual_mass = {0.3, 0.3, 0.3};  ///< m_v [kg]
+  Axes damping = {3.0, 3.0, 3.0};       ///< c [N·s/m]
+  Axes stiffness = {1.0, 1.0, 1.0};     ///< K [N/m]
+  double accel_filter_rate = 20.0;      ///< N_a, IMU acceleration filter [1/s]
+  double derivative_filter_rate = 50.0; ///< N, filtered derivative of e [1/s]
+  double p_x = 0.08;  ///< P_x·m: P_x = p_x / m [rad·kg/N]
+  double p_y = 0.08;  ///< P_y·m: P_y = p_y / m [rad·kg/N]
+  double d_x = 0.02;  ///< D_x·m: D_x = d_x / m [rad·s·kg/N]
+  double d_y = 0.02;  ///< D_y·m: D_y = d_y / m [rad·s·kg/N]
+  double p_z = 200.0; ///< P_Z, the tuned vertical gain [rpm/N]
+  double d_z = 2.0;   ///< D_Z [rpm·s/N]
+  bool operator==(const FollowerParams&) const = default;
+};
+
+/// How the two vehicles are coupled (SPEC §4). Only the paper coupling exists so far; the physical
+/// (rigid-beam) coupling is planned and gets its own state block and right-hand side.
+enum class Coupling { kPaper };
+
+enum class IntegratorKind { kRk4, kCvode };
+
+/// Numerics of one run (SPEC §5).
+struct SimulationParams {
+  double horizon = 15.0;        ///< T [s]
+  double output_step = 0.004;   ///< Δt_out, metric and CSV sampling period [s]
+  IntegratorKind integrator = IntegratorKind::kRk4;
+  double rk4_step = 0.004;      ///< fixed RK4 step; Δt_out must be a multiple of it [s]
+  double cvode_rtol = 1e-8;     ///< CVODE relative tolerance [-]
+  double cvode_atol = 1e-10;    ///< CVODE absolute tolerance (all states) [state units]
+  int cvode_max_order = 12;     ///< CVODE Adams maximum order, 1–12 [-]
+  int cvode_max_steps = 100000; ///< CVODE internal steps allowed between two output samples [-]
+  Coupling coupling = Coupling::kPaper;
+  double divergence_angle = 1.4;       ///< |φ| or |θ| at which a run diverges [rad]
+  double divergence_half_width = 500.0;///< a position beyond ±this on any axis diverges [m]
+  bool operator==(const SimulationParams&) const = default;
+};
+
+/// The scalar a run is scored by (SPEC §5). All are computed; this one is used for tuning.
+enum class MetricKind { kPeakAbs, kRms, kIae, kFinalAbs };
+
+struct TuningParams {
+  MetricKind metric = MetricKind::kPeakAbs;
+  bool operator==(const TuningParams&) const = default;
+};
+
+/// The whole scenario. Default-constructed, it is the embedded paper scenario.
+struct Scenario {
+  double gravity = 9.81;  ///< g [m/s²]
+  VehicleParams vehicle;
+  PayloadParams payload;
+  AttitudeParams attitude;
+  ManoeuvreParams manoeuvre;
+  LeaderParams leader;
+  FollowerParams follower;
+  SimulationParams simulation;
+  TuningParams tuning;
+
+  bool operator==(const Scenario&) const = default;
+};
+
+/// Checks every field against its valid range and the cross-field rules (steps dividing the
+/// horizon, steps smaller than the horizon). Returns an empty string when valid, otherwise one line
+/// naming the field (by its schema key) and the bound it violates.
+std::string Validate(const Scenario& scenario);
+
+/// Names used in files and on the command line.
+const char* ToString(IntegratorKind kind);
+const char* ToString(MetricKind kind);
+const char* ToString(Coupling coupling);
+const char* ToString(AttitudeGainMode mode);
+
+}  // namespace tandemtune

@@ -1,0 +1,59 @@
+// The one schema of the scenario (issue 2, SPEC §2–§5): every settable parameter with its key,
+// unit, default, valid range and meaning. The YAML reader and writer, `Validate`, `--set`/`--sweep`
+// overrides and the generated docs (docs/scenario.md) all go through this table.
+#pragma once
+
+#include <span>
+#include <string>
+#include <string_view>
+
+#include "tandemtune/scenario.hpp"
+
+namespace tandemtune {
+
+enum class ParamType {
+  kReal,     ///< a finite double
+  kInteger,  ///< a whole number (stored as double in the accessors)
+  kChoice,   ///< one of `choices`, stored as its index
+};
+
+/// One scenario parameter. Every value is read and written as a double through `get` and `set`
+/// (a choice as its index), so sweeps and overrides treat all parameters alike.
+struct ParameterInfo {
+  std::string_view key;          ///< dotted path, also the YAML nesting: "follower.p_z"
+  std::string_view unit;         ///< "rpm/N", "-" for dimensionless, "" for choices
+  std::string_view description;  ///< one line
+  ParamType type = ParamType::kReal;
+  double lower = 0.0;            ///< valid range [lower, upper], open where the flags say
+  double upper = 0.0;
+  bool lower_open = false;
+  bool upper_open = false;
+  std::span<const std::string_view> choices;  ///< for kChoice
+  double (*get)(const Scenario&) = nullptr;
+  void (*set)(Scenario&, double) = nullptr;
+};
+
+/// All parameters, in the order the YAML file and the docs list them.
+std::span<const ParameterInfo> ScenarioParameters();
+
+/// The parameter with this key, or nullptr.
+const ParameterInfo* FindParameter(std::string_view key);
+
+/// "" when `value` is valid for `info`, otherwise "must be > 0 (got -1)" and the like.
+std::string CheckValue(const ParameterInfo& info, double value);
+
+/// The valid range as text: "> 0", "[0, 1]", "any finite", "rk4 | cvode".
+std::string RangeText(const ParameterInfo& info);
+
+/// A value as the YAML file writes it: shortest text that reads back to the same double, or the
+/// choice's name.
+std::string FormatValue(const ParameterInfo& info, double value);
+
+/// Parses the text of one value ("200", "1e-8", "cvode"). Returns "" on success (and sets *value),
+/// otherwise what is wrong ("expected a number, got 'abc'").
+std::string ParseValue(const ParameterInfo& info, std::string_view text, double* value);
+
+/// The schema as a Markdown table (key, unit, default, valid range, meaning).
+std::string SchemaMarkdown();
+
+}  // namespace tandemtune

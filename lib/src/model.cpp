@@ -1,0 +1,93 @@
+#include "tandemtune/model.hpp"
+
+#include <cmath>
+
+namespace tandemtune {
+namespace {
+
+// SPEC §2: m = mQ + mP/2, ω_h = √(m g / (4 kF)), attitude gains designed from the plant.
+VehicleModel BuildVehicle(const Scenario& s) {
+  VehicleModel v;
+  v.mass = s.vehicle.mass + 0.5 * s.payload.mass;
+  v.thrust_constant = s.vehicle.thrust_constant;
+  v.drag_constant = s.vehicle.drag_constant;
+  v.arm_length = s.vehicle.arm_length;
+  v.inertia = s.vehicle.inertia;
+  v.rotor_rate = 1.0 / s.vehicle.rotor_time_constant;
+  v.hover_speed = std::sqrt(v.mass * s.gravity / (4.0 * v.thrust_constant));
+  const AttitudeParams& a = s.attitude;
+  if (a.gain_mode == AttitudeGainMode::kExplicit) {
+    const AttitudeGains& k = a.explicit_gains;
+    v.kp_roll = k.kp_roll;
+    v.kd_roll = k.kd_roll;
+    v.kp_pitch = k.kp_pitch;
+    v.kd_pitch = k.kd_pitch;
+    v.kp_yaw = k.kp_yaw;
+    v.kd_yaw = k.kd_yaw;
+    return v;
+  }
+  // Roll/pitch: u1 ≈ 4 l kF ω_h Δω_φ, so kP = I ω_a² / (4 l kF ω_h), kD = 2 ζ_a ω_a I / (4 l kF ω_h).
+  const double roll_pitch_scale = 4.0 * v.arm_length * v.thrust_constant * v.hover_speed;
+  const double wa = a.omega_roll_pitch;
+  v.kp_roll = v.inertia[0] * wa * wa / roll_pitch_scale;
+  v.kd_roll = 2.0 * a.zeta_roll_pitch * wa * v.inertia[0] / roll_pitch_scale;
+  v.kp_pitch = v.inertia[1] * wa * wa / roll_pitch_scale;
+  v.kd_pitch = 2.0 * a.zeta_roll_pitch * wa * v.inertia[1] / roll_pitch_scale;
+  // Yaw: u3 ≈ 8 kM ω_h Δω_ψ, so kP = Izz ω_ψ² / (8 kM ω_h), kD = 2 ζ_ψ ω_ψ Izz / (8 kM ω_h).
+  const double yaw_scale = 8.0 * v.drag_constant * v.hover_speed;
+  const double wy = a.omega_yaw;
+  v.kp_yaw = v.inertia[2] * wy * wy / yaw_scale;
+  v.kd_yaw = 2.0 * a.zeta_yaw * wy * v.inertia[2] / yaw_scale;
+  return v;
+}
+
+}  // namespace
+
+Model BuildModel(const Scenario& s) {
+  Model m;
+  m.coupling = s.simulation.coupling;
+  m.gravity = s.gravity;
+  m.leader = BuildVehicle(s);
+  m.follower = BuildVehicle(s);
+  m.leader_start = {0.0, 0.0, 0.0};
+  m.follower_start = {-s.payload.beam_length, 0.0, 0.0};
+  m.target = s.manoeuvre.target;
+  m.shaping_omega = s.manoeuvre.shaping_omega;
+  m.shaping_zeta = s.manoeuvre.shaping_zeta;
+  m.leader_kp = s.leader.kp;
+  m.leader_kd = s.leader.kd;
+  const FollowerParams& f = s.follower;
+  m.virtual_mass = f.virtual_mass;
+  m.damping = f.damping;
+  m.stiffness = f.stiffness;
+  m.accel_filter_rate = f.accel_filter_rate;
+  m.derivative_filter_rate = f.derivative_filter_rate;
+  const double mass = m.follower.mass;  // SPEC §4: P_x = 0.08/m etc.
+  m.p_x = f.p_x / mass;
+  m.p_y = f.p_y / mass;
+  m.d_x = f.d_x / mass;
+  m.d_y = f.d_y / mass;
+  m.p_z = f.p_z;
+  m.d_z = f.d_z;
+  m.divergence_angle = s.simulation.divergence_angle;
+  m.divergence_half_width = s.simulation.divergence_half_width;
+  return m;
+}
+
+PaperState InitialState(const Model& model) {
+  namespace ps = paper_state;
+  PaperState x{};
+  for (std::size_t i = 0; i < 3; ++i) {
+    x[ps::kLeader + ps::kPos + i] = model.leader_start[i];
+    x[ps::kFollower + ps::kPos + i] = model.follower_start[i];
+    x[ps::kShapedPos + i] = model.leader_start[i];
+    x[ps::kContactPos + i] = model.follower_start[i];
+  }
+  for (std::size_t i = 0; i < 4; ++i) {
+    x[ps::kLeader + ps::kRotor + i] = model.leader.hover_speed;
+    x[ps::kFollower + ps::kRotor + i] = model.follower.hover_speed;
+  }
+  return x;
+}
+
+}  // namespace tandemtune

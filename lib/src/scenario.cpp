@@ -1,0 +1,66 @@
+#include "tandemtune/scenario.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+
+#include "tandemtune/scenario_schema.hpp"
+
+namespace tandemtune {
+namespace {
+
+// True when ratio is a whole number n >= 1 within 1e-9 relative (SPEC §7's tolerance for ranges).
+bool IsWholeMultiple(double ratio) {
+  const double n = std::round(ratio);
+  return n >= 1.0 && std::abs(ratio - n) <= 1e-9 * n;
+}
+
+}  // namespace
+
+std::string Validate(const Scenario& scenario) {
+  for (const ParameterInfo& p : ScenarioParameters()) {
+    std::string problem = CheckValue(p, p.get(scenario));
+    if (!problem.empty()) return fmt::format("{}: {}", p.key, problem);
+  }
+  // SPEC §5: Δt_out divides T; a fixed integrator step divides Δt_out; no step reaches the horizon.
+  const SimulationParams& sim = scenario.simulation;
+  if (!(sim.output_step < sim.horizon)) {
+    return fmt::format("simulation.output_step: must be smaller than simulation.horizon = {} (got {})",
+                       sim.horizon, sim.output_step);
+  }
+  if (!IsWholeMultiple(sim.horizon / sim.output_step)) {
+    return fmt::format(
+        "simulation.output_step: must divide simulation.horizon = {} into whole steps (got {})",
+        sim.horizon, sim.output_step);
+  }
+  if (sim.horizon / sim.output_step > 1e8) {
+    return fmt::format("simulation.output_step: gives more than 1e8 output samples (got {})",
+                       sim.output_step);
+  }
+  if (sim.integrator == IntegratorKind::kRk4) {
+    if (!(sim.rk4_step < sim.horizon)) {
+      return fmt::format("simulation.rk4_step: must be smaller than simulation.horizon = {} (got {})",
+                         sim.horizon, sim.rk4_step);
+    }
+    if (!IsWholeMultiple(sim.output_step / sim.rk4_step)) {
+      return fmt::format(
+          "simulation.rk4_step: must divide simulation.output_step = {} into whole steps (got {})",
+          sim.output_step, sim.rk4_step);
+    }
+  }
+  const AttitudeParams& att = scenario.attitude;
+  if (att.gain_mode == AttitudeGainMode::kExplicit) {
+    const AttitudeGains& k = att.explicit_gains;
+    const double proportional[] = {k.kp_roll, k.kp_pitch, k.kp_yaw};
+    const char* names[] = {"kp_roll", "kp_pitch", "kp_yaw"};
+    for (int i = 0; i < 3; ++i) {
+      if (!(proportional[i] > 0.0)) {
+        return fmt::format("attitude.explicit.{}: must be > 0 when attitude.gains = explicit (got {})",
+                           names[i], proportional[i]);
+      }
+    }
+  }
+  return {};
+}
+
+}  // namespace tandemtune

@@ -1,0 +1,272 @@
+#include "tandemtune/scenario_schema.hpp"
+
+#include <fmt/format.h>
+
+#include <array>
+#include <charconv>
+#include <cmath>
+#include <limits>
+
+namespace tandemtune {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr std::string_view kIntegrators[] = {"rk4", "cvode"};
+constexpr std::string_view kCouplings[] = {"paper"};
+constexpr std::string_view kMetrics[] = {"peak_abs", "rms", "iae", "final_abs"};
+constexpr std::string_view kGainModes[] = {"designed", "explicit"};
+
+// A real parameter bound to a Scenario field. Bounds: [lo, hi], open where lo_open / hi_open.
+#define TT_REAL(KEY, FIELD, UNIT, LO, LO_OPEN, HI, HI_OPEN, DESC)                        \
+  ParameterInfo {                                                                        \
+    KEY, UNIT, DESC, ParamType::kReal, LO, HI, LO_OPEN, HI_OPEN, {},                     \
+        [](const Scenario& s) -> double { return s.FIELD; },                             \
+        [](Scenario& s, double v) { s.FIELD = v; }                                       \
+  }
+#define TT_POSITIVE(KEY, FIELD, UNIT, DESC) TT_REAL(KEY, FIELD, UNIT, 0.0, true, kInf, true, DESC)
+#define TT_NONNEGATIVE(KEY, FIELD, UNIT, DESC) \
+  TT_REAL(KEY, FIELD, UNIT, 0.0, false, kInf, true, DESC)
+#define TT_INTEGER(KEY, FIELD, LO, HI, DESC)                                             \
+  ParameterInfo {                                                                        \
+    KEY, "-", DESC, ParamType::kInteger, LO, HI, false, false, {},                       \
+        [](const Scenario& s) -> double { return static_cast<double>(s.FIELD); },        \
+        [](Scenario& s, double v) { s.FIELD = static_cast<int>(v); }                     \
+  }
+#define TT_CHOICE(KEY, FIELD, ENUM, NAMES, DESC)                                         \
+  ParameterInfo {                                                                        \
+    KEY, "", DESC, ParamType::kChoice, 0.0, double(std::size(NAMES) - 1), false, false,  \
+        NAMES, [](const Scenario& s) -> double { return static_cast<double>(s.FIELD); }, \
+        [](Scenario& s, double v) { s.FIELD = static_cast<ENUM>(static_cast<int>(v)); }  \
+  }
+
+const std::array kParameters = {
+    // SPEC §2: the vehicles.
+    TT_POSITIVE("gravity", gravity, "m/s^2", "g, gravitational acceleration"),
+    TT_POSITIVE("vehicle.mass", vehicle.mass, "kg", "mQ, mass of each quadrotor"),
+    TT_POSITIVE("vehicle.thrust_constant", vehicle.thrust_constant, "N/rpm^2",
+                "kF, rotor thrust F_i = kF w_i^2"),
+    TT_POSITIVE("vehicle.drag_constant", vehicle.drag_constant, "N*m/rpm^2",
+                "kM, rotor drag torque M_i = kM w_i^2"),
+    TT_POSITIVE("vehicle.arm_length", vehicle.arm_length, "m", "l, arm length"),
+    TT_POSITIVE("vehicle.inertia.x", vehicle.inertia[0], "kg*m^2", "Ixx"),
+    TT_POSITIVE("vehicle.inertia.y", vehicle.inertia[1], "kg*m^2", "Iyy"),
+    TT_POSITIVE("vehicle.inertia.z", vehicle.inertia[2], "kg*m^2", "Izz"),
+    TT_POSITIVE("vehicle.rotor_time_constant", vehicle.rotor_time_constant, "s",
+                "tau_m, first-order lag of the rotor speeds"),
+    TT_NONNEGATIVE("payload.mass", payload.mass, "kg", "mP, beam mass; each vehicle carries half"),
+    TT_POSITIVE("payload.beam_length", payload.beam_length, "m",
+                "L_b; the follower starts at (-L_b, 0, 0)"),
+    // SPEC §2: inner attitude loop (eq. 6).
+    TT_POSITIVE("attitude.omega_roll_pitch", attitude.omega_roll_pitch, "rad/s",
+                "w_a, designed roll/pitch bandwidth"),
+    TT_POSITIVE("attitude.zeta_roll_pitch", attitude.zeta_roll_pitch, "-",
+                "zeta_a, designed roll/pitch damping ratio"),
+    TT_POSITIVE("attitude.omega_yaw", attitude.omega_yaw, "rad/s", "w_psi, designed yaw bandwidth"),
+    TT_POSITIVE("attitude.zeta_yaw", attitude.zeta_yaw, "-", "designed yaw damping ratio"),
+    TT_CHOICE("attitude.gains", attitude.gain_mode, AttitudeGainMode, kGainModes,
+              "designed from the plant (follow the mass) or the explicit gains below"),
+    TT_NONNEGATIVE("attitude.explicit.kp_roll", attitude.explicit_gains.kp_roll, "rpm/rad",
+                   "kP_phi when gains = explicit"),
+    TT_NONNEGATIVE("attitude.explicit.kd_roll", attitude.explicit_gains.kd_roll, "rpm*s/rad",
+                   "kD_phi when gains = explicit"),
+    TT_NONNEGATIVE("attitude.explicit.kp_pitch", attitude.explicit_gains.kp_pitch, "rpm/rad",
+                   "kP_theta when gains = explicit"),
+    TT_NONNEGATIVE("attitude.explicit.kd_pitch", attitude.explicit_gains.kd_pitch, "rpm*s/rad",
+                   "kD_theta when gains = explicit"),
+    TT_NONNEGATIVE("attitude.explicit.kp_yaw", attitude.explicit_gains.kp_yaw, "rpm/rad",
+                   "kP_psi when gains = explicit"),
+    TT_NONNEGATIVE("attitude.explicit.kd_yaw", attitude.explicit_gains.kd_yaw, "rpm*s/rad",
+                   "kD_psi when gains = explicit"),
+    // SPEC §3: manoeuvre and leader.
+    TT_REAL("manoeuvre.target.x", manoeuvre.target[0], "m", -400.0, false, 400.0, false,
+            "leader target x, stepped at t = 0"),
+    TT_REAL("manoeuvre.target.y", manoeuvre.target[1], "m", -400.0, false, 400.0, false,
+            "leader target y"),
+    TT_REAL("manoeuvre.target.z", manoeuvre.target[2], "m", -400.0, false, 400.0, false,
+            "leader target z (up)"),
+    TT_POSITIVE("manoeuvre.shaping_omega", manoeuvre.shaping_omega, "rad/s",
+                "w_n of the second-order shaping filter"),
+    TT_POSITIVE("manoeuvre.shaping_zeta", manoeuvre.shaping_zeta, "-",
+                "zeta of the shaping filter"),
+    TT_NONNEGATIVE("leader.kp.x", leader.kp[0], "1/s^2", "leader position gain kP_x (eq. 2)"),
+    TT_NONNEGATIVE("leader.kp.y", leader.kp[1], "1/s^2", "leader position gain kP_y"),
+    TT_NONNEGATIVE("leader.kp.z", leader.kp[2], "1/s^2", "leader position gain kP_z"),
+    TT_NONNEGATIVE("leader.kd.x", leader.kd[0], "1/s", "leader velocity gain kD_x"),
+    TT_NONNEGATIVE("leader.kd.y", leader.kd[1], "1/s", "leader velocity gain kD_y"),
+    TT_NONNEGATIVE("leader.kd.z", leader.kd[2], "1/s", "leader velocity gain kD_z"),
+    // SPEC §4: follower admittance.
+    TT_NONNEGATIVE("follower.virtual_mass.x", follower.virtual_mass[0], "kg", "m_v, x axis"),
+    TT_NONNEGATIVE("follower.virtual_mass.y", follower.virtual_mass[1], "kg", "m_v, y axis"),
+    TT_NONNEGATIVE("follower.virtual_mass.z", follower.virtual_mass[2], "kg", "m_v, z axis"),
+    TT_NONNEGATIVE("follower.damping.x", follower.damping[0], "N*s/m", "c, x axis"),
+    TT_NONNEGATIVE("follower.damping.y", follower.damping[1], "N*s/m", "c, y axis"),
+    TT_NONNEGATIVE("follower.damping.z", follower.damping[2], "N*s/m", "c, z axis"),
+    TT_NONNEGATIVE("follower.stiffness.x", follower.stiffness[0], "N/m", "K, x axis"),
+    TT_NONNEGATIVE("follower.stiffness.y", follower.stiffness[1], "N/m", "K, y axis"),
+    TT_NONNEGATIVE("follower.stiffness.z", follower.stiffness[2], "N/m", "K, z axis"),
+    TT_POSITIVE("follower.accel_filter_rate", follower.accel_filter_rate, "1/s",
+                "N_a, bandwidth of the IMU acceleration filter"),
+    TT_POSITIVE("follower.derivative_filter_rate", follower.derivative_filter_rate, "1/s",
+                "N, filter rate of the derivative of e"),
+    TT_NONNEGATIVE("follower.p_x", follower.p_x, "rad*kg/N", "P_x = p_x / m"),
+    TT_NONNEGATIVE("follower.p_y", follower.p_y, "rad*kg/N", "P_y = p_y / m"),
+    TT_NONNEGATIVE("follower.d_x", follower.d_x, "rad*s*kg/N", "D_x = d_x / m"),
+    TT_NONNEGATIVE("follower.d_y", follower.d_y, "rad*s*kg/N", "D_y = d_y / m"),
+    TT_POSITIVE("follower.p_z", follower.p_z, "rpm/N", "P_Z, the tuned vertical gain"),
+    TT_NONNEGATIVE("follower.d_z", follower.d_z, "rpm*s/N", "D_Z"),
+    // SPEC §5: numerics.
+    TT_REAL("simulation.horizon", simulation.horizon, "s", 0.0, true, 86400.0, false,
+            "T, simulated time"),
+    TT_POSITIVE("simulation.output_step", simulation.output_step, "s",
+                "output and metric sampling period; divides the horizon"),
+    TT_CHOICE("simulation.integrator", simulation.integrator, IntegratorKind, kIntegrators,
+              "fixed-step RK4 or SUNDIALS CVODE (Adams)"),
+    TT_POSITIVE("simulation.rk4_step", simulation.rk4_step, "s",
+                "RK4 step; divides the output step"),
+    TT_REAL("simulation.cvode_rtol", simulation.cvode_rtol, "-", 1e-14, false, 0.1, false,
+            "CVODE relative tolerance"),
+    TT_POSITIVE("simulation.cvode_atol", simulation.cvode_atol, "state units",
+                "CVODE absolute tolerance, every state"),
+    TT_INTEGER("simulation.cvode_max_order", simulation.cvode_max_order, 1.0, 12.0,
+               "CVODE Adams maximum order"),
+    TT_INTEGER("simulation.cvode_max_steps", simulation.cvode_max_steps, 1.0, 1e9,
+               "CVODE internal steps allowed between two output samples"),
+    TT_CHOICE("simulation.coupling", simulation.coupling, Coupling, kCouplings,
+              "vehicle coupling (SPEC 4); the physical coupling is planned"),
+    TT_REAL("simulation.divergence_angle", simulation.divergence_angle, "rad", 0.0, true,
+            1.5707963267948966, true, "|roll| or |pitch| at which a run diverges"),
+    TT_POSITIVE("simulation.divergence_half_width", simulation.divergence_half_width, "m",
+                "a position beyond +-this on any axis diverges"),
+    TT_CHOICE("tuning.metric", tuning.metric, MetricKind, kMetrics,
+              "figure of merit of a run: peak |Err_z|, RMS, IAE or |final Err_z|"),
+};
+
+#undef TT_REAL
+#undef TT_POSITIVE
+#undef TT_NONNEGATIVE
+#undef TT_INTEGER
+#undef TT_CHOICE
+
+std::string_view Trim(std::string_view s) {
+  while (!s.empty() && (s.front() == ' ' || s.front() == '\t')) s.remove_prefix(1);
+  while (!s.empty() && (s.back() == ' ' || s.back() == '\t')) s.remove_suffix(1);
+  return s;
+}
+
+// The names of an enum's values are the schema's choices, so files and messages agree.
+template <class Enum, std::size_t N>
+const char* EnumName(Enum value, const std::string_view (&names)[N]) {
+  const auto index = static_cast<std::size_t>(value);
+  return index < N ? names[index].data() : "?";
+}
+
+}  // namespace
+
+const char* ToString(IntegratorKind kind) { return EnumName(kind, kIntegrators); }
+const char* ToString(MetricKind kind) { return EnumName(kind, kMetrics); }
+const char* ToString(Coupling coupling) { return EnumName(coupling, kCouplings); }
+const char* ToString(AttitudeGainMode mode) { return EnumName(mode, kGainModes); }
+
+std::span<const ParameterInfo> ScenarioParameters() { return kParameters; }
+
+const ParameterInfo* FindParameter(std::string_view key) {
+  for (const ParameterInfo& p : kParameters) {
+    if (p.key == key) return &p;
+  }
+  return nullptr;
+}
+
+std::string RangeText(const ParameterInfo& info) {
+  if (info.type == ParamType::kChoice) {
+    std::string out;
+    for (std::string_view c : info.choices) {
+      if (!out.empty()) out += " | ";
+      out += c;
+    }
+    return out;
+  }
+  const bool has_lower = std::isfinite(info.lower);
+  const bool has_upper = std::isfinite(info.upper);
+  if (has_lower && !has_upper) {
+    return fmt::format("{} {}", info.lower_open ? ">" : ">=", info.lower);
+  }
+  if (!has_lower && has_upper) {
+    return fmt::format("{} {}", info.upper_open ? "<" : "<=", info.upper);
+  }
+  if (!has_lower && !has_upper) return "any finite";
+  return fmt::format("{}{}, {}{}", info.lower_open ? "(" : "[", info.lower, info.upper,
+                     info.upper_open ? ")" : "]");
+}
+
+std::string FormatValue(const ParameterInfo& info, double value) {
+  switch (info.type) {
+    case ParamType::kChoice: {
+      const auto index = static_cast<std::size_t>(value);
+      return index < info.choices.size() ? std::string(info.choices[index]) : "?";
+    }
+    case ParamType::kInteger:
+      return fmt::format("{}", static_cast<long long>(value));
+    case ParamType::kReal:
+      break;
+  }
+  return fmt::format("{}", value);
+}
+
+std::string CheckValue(const ParameterInfo& info, double value) {
+  if (!std::isfinite(value)) return fmt::format("must be a finite number (got {})", value);
+  if (info.type == ParamType::kInteger && value != std::floor(value)) {
+    return fmt::format("must be a whole number (got {})", value);
+  }
+  const bool below = info.lower_open ? !(value > info.lower) : !(value >= info.lower);
+  const bool above = info.upper_open ? !(value < info.upper) : !(value <= info.upper);
+  if (below || above) {
+    const std::string range = RangeText(info);
+    const bool interval = range.front() == '[' || range.front() == '(';
+    return fmt::format("must be {}{} (got {})", interval ? "in " : "", range,
+                       FormatValue(info, value));
+  }
+  return {};
+}
+
+std::string ParseValue(const ParameterInfo& info, std::string_view text, double* value) {
+  text = Trim(text);
+  if (info.type == ParamType::kChoice) {
+    for (std::size_t i = 0; i < info.choices.size(); ++i) {
+      if (info.choices[i] == text) {
+        *value = static_cast<double>(i);
+        return {};
+      }
+    }
+    return fmt::format("must be one of {} (got '{}')", RangeText(info), text);
+  }
+  std::string_view digits = text;
+  if (!digits.empty() && digits.front() == '+') digits.remove_prefix(1);
+  double parsed = 0.0;
+  const char* end = digits.data() + digits.size();
+  const auto [ptr, ec] = std::from_chars(digits.data(), end, parsed);
+  if (digits.empty() || ec == std::errc::invalid_argument || ptr != end) {
+    return fmt::format("expected {}, got '{}'",
+                       info.type == ParamType::kInteger ? "a whole number" : "a number", text);
+  }
+  if (ec == std::errc::result_out_of_range) {
+    return fmt::format("'{}' is out of the range of a double", text);
+  }
+  std::string problem = CheckValue(info, parsed);
+  if (!problem.empty()) return problem;
+  *value = parsed;
+  return {};
+}
+
+std::string SchemaMarkdown() {
+  const Scenario defaults;
+  std::string out =
+      "| key | unit | default | valid range | meaning |\n"
+      "|---|---|---|---|---|\n";
+  for (const ParameterInfo& p : kParameters) {
+    out += fmt::format("| `{}` | {} | {} | {} | {} |\n", p.key, p.unit.empty() ? "" : p.unit,
+                       FormatValue(p, p.get(defaults)), RangeText(p), p.description);
+  }
+  return out;
+}
+
+}  // namespace tandemtune

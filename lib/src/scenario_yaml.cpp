@@ -1,0 +1,124 @@
+#include "tandemtune/scenario_yaml.hpp"
+
+#include <fmt/format.h>
+#include <yaml-cpp/yaml.h>
+
+#include <set>
+#include <vector>
+
+#include "tandemtune/scenario_schema.hpp"
+
+namespace tandemtune {
+namespace {
+
+bool IsGroup(std::string_view path) {
+  for (const ParameterInfo& p : ScenarioParameters()) {
+    if (p.key.size() > path.size() && p.key.starts_with(path) && p.key[path.size()] == '.') {
+      return true;
+    }
+  }
+  return false;
+}
+
+std::string At(const YAML::Node& node) {
+  const YAML::Mark mark = node.Mark();
+  return mark.is_null() ? std::string() : fmt::format("line {}: ", mark.line + 1);
+}
+
+// Walks one mapping level; `prefix` is the dotted path of the mapping ("" at the top).
+std::string ApplyMapping(const YAML::Node& map, const std::string& prefix, Scenario* scenario,
+                         std::set<std::string>* seen) {
+  for (const auto& entry : map) {
+    const YAML::Node& key_node = entry.first;
+    const YAML::Node& value = entry.second;
+    if (!key_node.IsScalar()) return At(key_node) + "a key must be a plain name";
+    const std::string path =
+        prefix.empty() ? key_node.Scalar() : prefix + "." + key_node.Scalar();
+    if (!seen->insert(path).second) return fmt::format("{}{}: given twice", At(key_node), path);
+    const ParameterInfo* param = FindParameter(path);
+    if (param == nullptr) {
+      if (!IsGroup(path)) return fmt::format("{}{}: unknown key", At(key_node), path);
+      if (!value.IsMap()) {
+        return fmt::format("{}{}: expected a mapping of its parameters", At(key_node), path);
+      }
+      std::string problem = ApplyMapping(value, path, scenario, seen);
+      if (!problem.empty()) return problem;
+      continue;
+    }
+    if (value.IsNull()) return fmt::format("{}{}: missing value", At(key_node), path);
+    if (!value.IsScalar()) {
+      return fmt::format("{}{}: expected a single value, got a {}", At(value), path,
+                         value.IsMap() ? "mapping" : "sequence");
+    }
+    double parsed = 0.0;
+    std::string problem = ParseValue(*param, value.Scalar(), &parsed);
+    if (!problem.empty()) return fmt::format("{}{}: {}", At(value), path, problem);
+    param->set(*scenario, parsed);
+  }
+  return {};
+}
+
+}  // namespace
+
+std::string ApplyScenarioYaml(std::string_view text, Scenario* scenario) {
+  YAML::Node root;
+  try {
+    root = YAML::Load(std::string(text));
+  } catch (const YAML::Exception& e) {
+    return fmt::format("line {}: malformed YAML: {}", e.mark.line + 1, e.msg);
+  }
+  if (root.IsNull()) return Validate(*scenario);  // an empty file changes nothing
+  if (!root.IsMap()) return At(root) + "expected a mapping of scenario parameters";
+  Scenario updated = *scenario;
+  std::set<std::string> seen;
+  std::string problem;
+  try {
+    problem = ApplyMapping(root, "", &updated, &seen);
+  } catch (const YAML::Exception& e) {
+    problem = fmt::format("line {}: malformed YAML: {}", e.mark.line + 1, e.msg);
+  }
+  if (problem.empty()) problem = Validate(updated);
+  if (problem.empty()) *scenario = updated;
+  return problem;
+}
+
+std::string ApplyOverride(std::string_view key, std::string_view value, Scenario* scenario) {
+  const ParameterInfo* param = FindParameter(key);
+  if (param == nullptr) return fmt::format("{}: unknown parameter", key);
+  double parsed = 0.0;
+  std::string problem = ParseValue(*param, value, &parsed);
+  if (!problem.empty()) return fmt::format("{}: {}", key, problem);
+  param->set(*scenario, parsed);
+  return {};
+}
+
+std::string ScenarioToYaml(const Scenario& scenario) {
+  std::string out =
+      "# tandemtune scenario. Every key is optional; the schema with units and valid ranges is\n"
+      "# docs/scenario.md (or `tandemtune scenario --schema`).\n";
+  std::vector<std::string_view> open;  // the mapping levels written so far
+  for (const ParameterInfo& p : ScenarioParameters()) {
+    std::vector<std::string_view> parts;
+    for (std::size_t start = 0;;) {
+      const std::size_t dot = p.key.find('.', start);
+      parts.push_back(p.key.substr(start, dot - start));
+      if (dot == std::string_view::npos) break;
+      start = dot + 1;
+    }
+    std::size_t common = 0;
+    while (common < open.size() && common + 1 < parts.size() && open[common] == parts[common]) {
+      ++common;
+    }
+    open.resize(common);
+    for (std::size_t level = common; level + 1 < parts.size(); ++level) {
+      out += fmt::format("{:{}}{}:\n", "", 2 * level, parts[level]);
+      open.push_back(parts[level]);
+    }
+    const std::string unit = p.unit.empty() || p.unit == "-" ? "" : fmt::format("[{}] ", p.unit);
+    out += fmt::format("{:{}}{}: {}  # {}{}\n", "", 2 * (parts.size() - 1), parts.back(),
+                       FormatValue(p, p.get(scenario)), unit, p.description);
+  }
+  return out;
+}
+
+}  // namespace tandemtune

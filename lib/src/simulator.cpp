@@ -1,0 +1,173 @@
+#include "tandemtune/simulator.hpp"
+
+#include <cmath>
+#include <limits>
+
+#include "tandemtune/dynamics.hpp"
+#include "tandemtune/integrators.hpp"
+
+namespace tandemtune {
+namespace {
+
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+// Checks divergence (SPEC §5), forwards the sample to the observer and accumulates the Err_z
+// metrics over k = 1 … N (t = 0 excluded from all but the IAE trapezoid, which starts at t = 0).
+class MetricSink final : public SampleSink {
+ public:
+  MetricSink(const Model& model, double output_step, SampleObserver* observer)
+      : model_(model), output_step_(output_step), observer_(observer) {}
+
+  bool OnSample(std::size_t k, double t, std::span<const double> x) override {
+    namespace ps = paper_state;
+    if (const char* why = DivergenceReason(x)) {
+      reason_ = why;
+      return false;
+    }
+    if (observer_ != nullptr) observer_->OnSample(k, t, x);
+    ++samples_;
+    end_time_ = t;
+    const double err = x[ps::kLeader + ps::kPos + 2] - x[ps::kFollower + ps::kPos + 2];
+    const double abs_err = std::abs(err);
+    if (k > 0) {
+      peak_ = std::max(peak_, abs_err);
+      max_ = std::max(max_, err);
+      min_ = std::min(min_, err);
+      sum_squares_ += err * err;
+      iae_ += 0.5 * (previous_abs_ + abs_err) * output_step_;
+      ++count_;
+    }
+    previous_abs_ = abs_err;
+    final_ = err;
+    return true;
+  }
+
+  const char* reason() const { return reason_; }
+  std::size_t samples() const { return samples_; }
+  double end_time() const { return end_time_; }
+
+  Metrics metrics() const {
+    Metrics m;
+    m.peak_abs = peak_;
+    m.max = max_;
+    m.min = min_;
+    m.rms = count_ > 0 ? std::sqrt(sum_squares_ / static_cast<double>(count_)) : kNaN;
+    m.iae = iae_;
+    m.final_value = final_;
+    return m;
+  }
+
+ private:
+  const char* DivergenceReason(std::span<const double> x) const {
+    namespace ps = paper_state;
+    for (double v : x) {
+      if (!std::isfinite(v)) return "a state became non-finite";
+    }
+    for (std::size_t vehicle : {ps::kLeader, ps::kFollower}) {
+      for (std::size_t i = 0; i < 2; ++i) {
+        if (std::abs(x[vehicle + ps::kEuler + i]) >= model_.divergence_angle) {
+          return "roll or pitch reached the divergence angle";
+        }
+      }
+      for (std::size_t i = 0; i < 3; ++i) {
+        if (std::abs(x[vehicle + ps::kPos + i]) > model_.divergence_half_width) {
+          return "a position left the divergence box";
+        }
+      }
+    }
+    return nullptr;
+  }
+
+  const Model& model_;
+  double output_step_;
+  SampleObserver* observer_;
+  const char* reason_ = nullptr;
+  std::size_t samples_ = 0;
+  double end_time_ = 0.0;
+  double peak_ = 0.0;
+  double max_ = -std::numeric_limits<double>::infinity();
+  double min_ = std::numeric_limits<double>::infinity();
+  double sum_squares_ = 0.0;
+  double iae_ = 0.0;
+  double previous_abs_ = 0.0;
+  double final_ = kNaN;
+  std::size_t count_ = 0;
+};
+
+}  // namespace
+
+const char* ToString(RunStatus status) {
+  switch (status) {
+    case RunStatus::kOk: return "ok";
+    case RunStatus::kDiverged: return "diverged";
+    case RunStatus::kFailed: return "failed";
+  }
+  return "?";
+}
+
+double Metrics::Get(MetricKind kind) const {
+  switch (kind) {
+    case MetricKind::kPeakAbs: return peak_abs;
+    case MetricKind::kRms: return rms;
+    case MetricKind::kIae: return iae;
+    case MetricKind::kFinalAbs: return std::abs(final_value);
+  }
+  return kNaN;
+}
+
+std::size_t StateSize(Coupling coupling) {
+  switch (coupling) {
+    case Coupling::kPaper: return paper_state::kSize;
+  }
+  return 0;
+}
+
+void EvaluateDerivatives(const Model& model, const double* x, double* dx) {
+  switch (model.coupling) {
+    case Coupling::kPaper:
+      dynamics::PaperDerivatives(model, x, dx);
+      return;
+  }
+}
+
+Workspace::Workspace() = default;
+Workspace::~Workspace() = default;
+
+Workspace::Integrator& Workspace::GetIntegrator(IntegratorKind kind) {
+  std::unique_ptr<Integrator>& slot = kind == IntegratorKind::kCvode ? cvode_ : rk4_;
+  if (!slot) slot = kind == IntegratorKind::kCvode ? MakeCvodeIntegrator() : MakeRk4Integrator();
+  return *slot;
+}
+
+RunResult Simulate(const Model& model, const SimulationParams& numerics, Workspace& workspace,
+                   SampleObserver* observer) {
+  std::array<double, kMaxStateSize> buffer{};
+  const std::size_t n = StateSize(model.coupling);
+  std::span<double> state(buffer.data(), n);
+  const PaperState initial = InitialState(model);
+  std::copy(initial.begin(), initial.end(), state.begin());
+
+  MetricSink sink(model, numerics.output_step, observer);
+  const IntegrationOutcome outcome =
+      workspace.GetIntegrator(numerics.integrator).Integrate(model, numerics, state, sink);
+
+  RunResult result;
+  result.stats = outcome.stats;
+  result.samples = sink.samples();
+  result.end_time = sink.end_time();
+  if (sink.reason() != nullptr || outcome.rhs_non_finite) {
+    result.status = RunStatus::kDiverged;
+    result.reason = sink.reason() != nullptr ? sink.reason() : "a state became non-finite";
+  } else if (outcome.solver_failed) {
+    result.status = RunStatus::kFailed;
+    result.reason = outcome.message;
+  } else {
+    result.status = RunStatus::kOk;
+    result.metrics = sink.metrics();
+    return result;
+  }
+  result.metrics = Metrics{kNaN, kNaN, kNaN, kNaN, kNaN, kNaN};
+  return result;
+}
+
+}  // namespace tandemtune
