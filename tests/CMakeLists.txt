@@ -1,1 +1,18 @@
+include(GoogleTest)
 
+# One executable per area; every test is registered with CTest through gtest_discover_tests.
+function(tandemtune_test name)
+  add_executable(${name} ${ARGN})
+  target_link_libraries(${name} PRIVATE tandemtune::core GTest::gtest_main tandemtune_warnings)
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+endfunction()
+
+tandemtune_test(scenario_test scenario_test.cpp)
+tandemtune_test(dynamics_test dynamics_test.cpp)
+tandemtune_test(simulator_test simulator_test.cpp)
+
+tandemtune_test(cli_test cli_test.cpp)
+target_compile_definitions(cli_test PRIVATE
+  TANDEMTUNE_CLI="$<TARGET_FILE:tandemtune>"
+  TANDEMTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(cli_test tandemtune)

@@ -64,6 +64,7 @@ class CvodeIntegrator final : public Workspace::Integrator {
         double t_reached = 0.0;
         const int flag = CVode(memory_, t_out, y_, &t_reached, CV_NORMAL);
         if (flag < 0) {
+          std::copy(y, y + n, x.begin());  // the state CVODE reached, for the divergence check
           outcome.solver_failed = true;
           outcome.rhs_non_finite = rhs_non_finite_;
           outcome.message = CvodeFailure(flag);

@@ -263,8 +263,12 @@ std::string SchemaMarkdown() {
       "| key | unit | default | valid range | meaning |\n"
       "|---|---|---|---|---|\n";
   for (const ParameterInfo& p : kParameters) {
-    out += fmt::format("| `{}` | {} | {} | {} | {} |\n", p.key, p.unit.empty() ? "" : p.unit,
-                       FormatValue(p, p.get(defaults)), RangeText(p), p.description);
+    std::string range = RangeText(p);
+    for (std::size_t at = range.find('|'); at != std::string::npos; at = range.find('|', at + 2)) {
+      range.replace(at, 1, "\\|");  // a literal bar inside a Markdown table cell
+    }
+    out += fmt::format("| `{}` | {} | {} | {} | {} |\n", p.key, p.unit, FormatValue(p, p.get(defaults)),
+                       range, p.description);
   }
   return out;
 }

@@ -42,22 +42,7 @@ class MetricSink final : public SampleSink {
     return true;
   }
 
-  const char* reason() const { return reason_; }
-  std::size_t samples() const { return samples_; }
-  double end_time() const { return end_time_; }
-
-  Metrics metrics() const {
-    Metrics m;
-    m.peak_abs = peak_;
-    m.max = max_;
-    m.min = min_;
-    m.rms = count_ > 0 ? std::sqrt(sum_squares_ / static_cast<double>(count_)) : kNaN;
-    m.iae = iae_;
-    m.final_value = final_;
-    return m;
-  }
-
- private:
+  // SPEC §5: non-finite state, |φ| or |θ| at the limit, or a position outside the box.
   const char* DivergenceReason(std::span<const double> x) const {
     namespace ps = paper_state;
     for (double v : x) {
@@ -78,6 +63,22 @@ class MetricSink final : public SampleSink {
     return nullptr;
   }
 
+  const char* reason() const { return reason_; }
+  std::size_t samples() const { return samples_; }
+  double end_time() const { return end_time_; }
+
+  Metrics metrics() const {
+    Metrics m;
+    m.peak_abs = peak_;
+    m.max = max_;
+    m.min = min_;
+    m.rms = count_ > 0 ? std::sqrt(sum_squares_ / static_cast<double>(count_)) : kNaN;
+    m.iae = iae_;
+    m.final_value = final_;
+    return m;
+  }
+
+ private:
   const Model& model_;
   double output_step_;
   SampleObserver* observer_;
@@ -155,9 +156,14 @@ RunResult Simulate(const Model& model, const SimulationParams& numerics, Workspa
   result.stats = outcome.stats;
   result.samples = sink.samples();
   result.end_time = sink.end_time();
-  if (sink.reason() != nullptr || outcome.rhs_non_finite) {
+  // A solver that gives up between two samples may have been chasing a state that already left the
+  // valid region (CVODE leaves its last reached state in `state`): that is divergence, not failure.
+  const char* diverged = sink.reason();
+  if (diverged == nullptr && outcome.rhs_non_finite) diverged = "a state became non-finite";
+  if (diverged == nullptr && outcome.solver_failed) diverged = sink.DivergenceReason(state);
+  if (diverged != nullptr) {
     result.status = RunStatus::kDiverged;
-    result.reason = sink.reason() != nullptr ? sink.reason() : "a state became non-finite";
+    result.reason = diverged;
   } else if (outcome.solver_failed) {
     result.status = RunStatus::kFailed;
     result.reason = outcome.message;

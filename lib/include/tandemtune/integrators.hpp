@@ -30,7 +30,8 @@ struct IntegrationOutcome {
 class Workspace::Integrator {
  public:
   virtual ~Integrator() = default;
-  /// Integrates from `state` (overwritten with the final state) over numerics.horizon.
+  /// Integrates from `state` over numerics.horizon; `state` ends as the last state reached (also
+  /// when the solver fails).
   virtual IntegrationOutcome Integrate(const Model& model, const SimulationParams& numerics,
                                        std::span<double> state, SampleSink& sink) = 0;
 };

@@ -1,0 +1,32 @@
+#!/usr/bin/env bash
+# Installs every build and test dependency of tandemtune from Debian 12 packages. Idempotent: when
+# everything is present it only checks (well under a second) and installs nothing.
+set -euo pipefail
+
+packages=(
+  g++ make cmake                # toolchain (OpenMP comes with g++: libgomp)
+  libeigen3-dev                 # linear algebra (fit/)
+  libnlopt-cxx-dev              # NLopt with its C++ API (optimize/)
+  libceres-dev                  # Ceres Solver (fit/)
+  libsundials-dev               # SUNDIALS CVODE (lib/)
+  libyaml-cpp-dev               # scenario files
+  nlohmann-json3-dev            # JSON summaries and models
+  libcli11-dev                  # command-line parsing
+  libfmt-dev                    # formatting
+  libgtest-dev libgmock-dev     # tests
+)
+
+missing=()
+for p in "${packages[@]}"; do
+  if [ "$(dpkg-query -W -f='${db:Status-Abbrev}' "$p" 2>/dev/null)" != "ii " ]; then
+    missing+=("$p")
+  fi
+done
+[ ${#missing[@]} -eq 0 ] && exit 0
+
+echo "install-deps: installing ${missing[*]}" >&2
+sudo=()
+[ "$(id -u)" -eq 0 ] || sudo=(sudo)
+export DEBIAN_FRONTEND=noninteractive
+"${sudo[@]}" apt-get update -qq
+"${sudo[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null

@@ -1,0 +1,223 @@
+// The CLI end to end in a temporary folder: outputs, exit codes, exact error lines, and that a bad
+// input writes nothing and leaves an existing output as it was (issue 2, SPEC §7).
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cmath>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <string>
+#include <vector>
+
+namespace {
+
+namespace fs = std::filesystem;
+
+std::string Slurp(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+void Spit(const fs::path& path, const std::string& text) {
+  std::ofstream(path, std::ios::binary) << text;
+}
+
+struct Result {
+  int code;
+  std::string out;
+  std::string err;
+};
+
+class Cli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("tandemtune_cli_" + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  Result Tool(const std::string& args) {
+    const std::string cmd = "cd '" + dir_.string() + "' && '" TANDEMTUNE_CLI "' " + args +
+                            " > stdout.txt 2> stderr.txt < /dev/null";
+    const int status = std::system(cmd.c_str());
+    Result r{WIFEXITED(status) ? WEXITSTATUS(status) : -1, Slurp(dir_ / "stdout.txt"),
+             Slurp(dir_ / "stderr.txt")};
+    fs::remove(dir_ / "stdout.txt");
+    fs::remove(dir_ / "stderr.txt");
+    return r;
+  }
+
+  // Files in the folder, so a test can check that a failed command wrote none.
+  std::vector<std::string> Files() {
+    std::vector<std::string> names;
+    for (const auto& e : fs::directory_iterator(dir_)) names.push_back(e.path().filename().string());
+    std::sort(names.begin(), names.end());
+    return names;
+  }
+
+  fs::path dir_;
+};
+
+std::vector<std::string> Split(const std::string& line, char sep) {
+  std::vector<std::string> parts;
+  std::stringstream s(line);
+  for (std::string p; std::getline(s, p, sep);) parts.push_back(p);
+  return parts;
+}
+
+TEST_F(Cli, SimulateWritesTheTimeSeriesAndPrintsTheMetrics) {
+  const Result r = Tool("simulate --out run.csv");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("status          ok"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("peak |Err_z|"), std::string::npos);
+  EXPECT_NE(r.out.find("3750 steps, 15000 right-hand-side evaluations"), std::string::npos);
+  std::istringstream csv(Slurp(dir_ / "run.csv"));
+  std::string header;
+  std::getline(csv, header);
+  EXPECT_EQ(header,
+            "t_s,leader_x_m,leader_y_m,leader_z_m,follower_x_m,follower_y_m,follower_z_m,"
+            "leader_vx_mps,leader_vy_mps,leader_vz_mps,follower_vx_mps,follower_vy_mps,"
+            "follower_vz_mps,leader_roll_rad,leader_pitch_rad,leader_yaw_rad,follower_roll_rad,"
+            "follower_pitch_rad,follower_yaw_rad,contact_force_x_N,contact_force_y_N,"
+            "contact_force_z_N,err_z_m,leader_rotor1_rpm,leader_rotor2_rpm,leader_rotor3_rpm,"
+            "leader_rotor4_rpm,follower_rotor1_rpm,follower_rotor2_rpm,follower_rotor3_rpm,"
+            "follower_rotor4_rpm");
+  const std::size_t columns = Split(header, ',').size();
+  std::size_t rows = 0;
+  double peak = 0.0;
+  for (std::string line; std::getline(csv, line); ++rows) {
+    const std::vector<std::string> cells = Split(line, ',');
+    ASSERT_EQ(cells.size(), columns) << line;
+    const double t = std::stod(cells[0]);
+    EXPECT_NEAR(t, 0.004 * static_cast<double>(rows), 1e-12);
+    const double err = std::stod(cells[22]);
+    EXPECT_EQ(err, std::stod(cells[3]) - std::stod(cells[6]));  // err_z = z_L − z_F
+    if (rows > 0) peak = std::max(peak, std::abs(err));
+  }
+  EXPECT_EQ(rows, 3751u);  // t = 0 … 15 s every 4 ms
+  // The printed peak is the CSV's peak.
+  const std::size_t at = r.out.find("peak |Err_z|");
+  EXPECT_NEAR(std::stod(r.out.substr(at + 16)), peak, 1e-9);
+  EXPECT_EQ(Files(), std::vector<std::string>{"run.csv"});  // no temporary left behind
+}
+
+TEST_F(Cli, MassGainAndIntegratorFlagsReachTheRun) {
+  const Result rk4 = Tool("simulate --mass 5 --pz 120");
+  const Result cvode = Tool("simulate --mass 5 --pz 120 --integrator cvode");
+  ASSERT_EQ(rk4.code, 0) << rk4.err;
+  ASSERT_EQ(cvode.code, 0) << cvode.err;
+  EXPECT_NE(rk4.out.find("mP = 5 kg, P_Z = 120 rpm/N"), std::string::npos);
+  EXPECT_NE(cvode.out.find("integrator cvode (Adams"), std::string::npos);
+  const Result light = Tool("simulate --mass 0.5 --pz 120");
+  EXPECT_NE(light.out.find("mP = 0.5 kg"), std::string::npos);
+  EXPECT_NE(light.out.substr(light.out.find("peak")), rk4.out.substr(rk4.out.find("peak")));
+}
+
+TEST_F(Cli, ScenarioPrintsYamlThatReadsBackToTheSameScenario) {
+  const Result printed = Tool("scenario");
+  ASSERT_EQ(printed.code, 0) << printed.err;
+  Spit(dir_ / "s.yaml", printed.out);
+  const Result again = Tool("scenario --scenario s.yaml");
+  ASSERT_EQ(again.code, 0) << again.err;
+  EXPECT_EQ(again.out, printed.out);
+  // A file run and the embedded default give the same run.
+  const std::string from_file = Tool("simulate --scenario s.yaml").out;
+  const std::string embedded = Tool("simulate").out;
+  const auto metrics = [](const std::string& out) { return out.substr(0, out.find("integrator  ")); };
+  EXPECT_EQ(metrics(from_file), metrics(embedded));
+}
+
+TEST_F(Cli, SchemaDocumentMatchesTheCode) {
+  const Result schema = Tool("scenario --schema");
+  ASSERT_EQ(schema.code, 0);
+  const std::string doc = Slurp(fs::path(TANDEMTUNE_SOURCE_DIR) / "docs" / "scenario.md");
+  EXPECT_NE(doc.find(schema.out), std::string::npos)
+      << "docs/scenario.md is out of date: regenerate its table with `tandemtune scenario --schema`";
+}
+
+struct BadCall {
+  const char* args;
+  const char* setup_file;     // written as bad.yaml first, if not null
+  const char* error_line;     // the exact single line on stderr
+};
+
+void PrintTo(const BadCall& c, std::ostream* os) { *os << "'" << c.args << "'"; }
+
+class CliRejects : public Cli, public ::testing::WithParamInterface<BadCall> {};
+
+TEST_P(CliRejects, WithExitCode2OneLineAndNothingWritten) {
+  const BadCall& c = GetParam();
+  if (c.setup_file != nullptr) Spit(dir_ / "bad.yaml", c.setup_file);
+  Spit(dir_ / "run.csv", "previous result\n");
+  const std::vector<std::string> before = Files();
+  const Result r = Tool(std::string(c.args));
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.err, std::string(c.error_line) + "\n");
+  EXPECT_EQ(Files(), before);
+  EXPECT_EQ(Slurp(dir_ / "run.csv"), "previous result\n");
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    BadInputs, CliRejects,
+    ::testing::Values(
+        BadCall{"simulate --scenario missing.yaml --out run.csv", nullptr,
+                "tandemtune: error: missing.yaml: cannot read: No such file or directory"},
+        BadCall{"simulate --scenario . --out run.csv", nullptr,
+                "tandemtune: error: .: is a folder, not a file"},
+        BadCall{"simulate --scenario bad.yaml --out run.csv", "follower: {p_z: 1\n",
+                "tandemtune: error: bad.yaml: line 2: malformed YAML: end of map flow not found"},
+        BadCall{"simulate --scenario bad.yaml --out run.csv", "follower:\n  pz: 1\n",
+                "tandemtune: error: bad.yaml: line 2: follower.pz: unknown key"},
+        BadCall{"simulate --scenario bad.yaml --out run.csv", "payload:\n  mass: heavy\n",
+                "tandemtune: error: bad.yaml: line 2: payload.mass: expected a number, got 'heavy'"},
+        BadCall{"simulate --scenario bad.yaml --out run.csv", "payload:\n  mass: -1\n",
+                "tandemtune: error: bad.yaml: line 2: payload.mass: must be >= 0 (got -1)"},
+        BadCall{"simulate --scenario bad.yaml --out run.csv", "simulation:\n  horizon: 0.004\n",
+                "tandemtune: error: bad.yaml: simulation.output_step: must be smaller than "
+                "simulation.horizon = 0.004 (got 0.004)"},
+        BadCall{"simulate --mass -1 --out run.csv", nullptr,
+                "tandemtune: error: --mass: must be >= 0 (got -1)"},
+        BadCall{"simulate --mass nan --out run.csv", nullptr,
+                "tandemtune: error: --mass: must be a finite number (got nan)"},
+        BadCall{"simulate --pz inf --out run.csv", nullptr,
+                "tandemtune: error: --pz: must be a finite number (got inf)"},
+        BadCall{"simulate --pz 0 --out run.csv", nullptr,
+                "tandemtune: error: --pz: must be > 0 (got 0)"},
+        BadCall{"simulate --pz abc --out run.csv", nullptr,
+                "tandemtune: error: --pz: expected a number, got 'abc'"},
+        BadCall{"simulate --integrator euler --out run.csv", nullptr,
+                "tandemtune: error: --integrator: must be one of rk4 | cvode (got 'euler')"},
+        BadCall{"simulate --set simulation.rk4_step=-1 --out run.csv", nullptr,
+                "tandemtune: error: --set simulation.rk4_step: must be > 0 (got -1)"},
+        BadCall{"simulate --set follower.pz=1 --out run.csv", nullptr,
+                "tandemtune: error: --set follower.pz: unknown parameter"},
+        BadCall{"simulate --set follower.p_z --out run.csv", nullptr,
+                "tandemtune: error: --set: expected key=value, got 'follower.p_z'"},
+        BadCall{"simulate --set simulation.horizon=0.002 --out run.csv", nullptr,
+                "tandemtune: error: scenario: simulation.output_step: must be smaller than "
+                "simulation.horizon = 0.002 (got 0.004)"},
+        BadCall{"simulate --out nowhere/run.csv", nullptr,
+                "tandemtune: error: --out: folder nowhere does not exist"},
+        BadCall{"simulate --scenario bad.yaml --out bad.yaml", "payload:\n  mass: 1\n",
+                "tandemtune: error: --out: bad.yaml is also an input; choose another output"},
+        BadCall{"simulate --bogus", nullptr,
+                "tandemtune: error: The following argument was not expected: --bogus "
+                "(see tandemtune --help)"},
+        BadCall{"", nullptr,
+                "tandemtune: error: A subcommand is required (see tandemtune --help)"}));
+
+TEST_F(Cli, ADivergedRunExitsWith3AndSaysWhy) {
+  const Result r = Tool("simulate --pz 1e6 --out run.csv");
+  EXPECT_EQ(r.code, 3);
+  EXPECT_NE(r.out.find("status          diverged at t = "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("peak |Err_z|    nan m"), std::string::npos);
+}
+
+}  // namespace

@@ -1,0 +1,193 @@
+// The integrators against each other, RK4's order, the shape of the tuning problem, and runs that
+// end badly (SPEC §5).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <vector>
+
+#include "tandemtune/model.hpp"
+#include "tandemtune/simulator.hpp"
+
+namespace tandemtune {
+namespace {
+
+namespace ps = paper_state;
+
+Scenario At(double mass, double pz) {
+  Scenario s;
+  s.payload.mass = mass;
+  s.follower.p_z = pz;
+  return s;
+}
+
+RunResult RunOnce(const Scenario& s, SampleObserver* observer = nullptr) {
+  Workspace workspace;
+  return Simulate(BuildModel(s), s.simulation, workspace, observer);
+}
+
+Scenario Cvode(Scenario s, double rtol) {
+  s.simulation.integrator = IntegratorKind::kCvode;
+  s.simulation.cvode_rtol = rtol;
+  s.simulation.cvode_atol = rtol * 1e-2;
+  return s;
+}
+
+class IntegratorsAgree : public ::testing::TestWithParam<double> {};
+
+TEST_P(IntegratorsAgree, Rk4At4msMatchesCvodeOnPeakAndFinalErrZ) {
+  const Scenario s = At(5.0, GetParam());
+  const RunResult rk4 = RunOnce(s);
+  const RunResult cvode = RunOnce(Cvode(s, 1e-10));
+  ASSERT_EQ(rk4.status, RunStatus::kOk);
+  ASSERT_EQ(cvode.status, RunStatus::kOk);
+  EXPECT_EQ(rk4.samples, 3751u);
+  EXPECT_EQ(cvode.samples, 3751u);
+  EXPECT_NEAR(rk4.metrics.peak_abs, cvode.metrics.peak_abs, 1e-7);
+  EXPECT_NEAR(rk4.metrics.final_value, cvode.metrics.final_value, 1e-7);
+  EXPECT_NEAR(rk4.metrics.rms, cvode.metrics.rms, 1e-7);
+  EXPECT_EQ(rk4.stats.steps, 3750);
+  EXPECT_EQ(rk4.stats.rhs_evals, 4 * 3750);
+  EXPECT_GT(cvode.stats.rhs_evals, 0);
+}
+
+INSTANTIATE_TEST_SUITE_P(AtFiveKilograms, IntegratorsAgree, ::testing::Values(40.0, 120.0, 200.0));
+
+// Err_z at every output sample.
+struct ErrZTrace final : SampleObserver {
+  std::vector<double> err;
+  void OnSample(std::size_t, double, std::span<const double> x) override {
+    err.push_back(x[ps::kLeader + ps::kPos + 2] - x[ps::kFollower + ps::kPos + 2]);
+  }
+};
+
+TEST(Rk4, ConvergesAtFourthOrder) {
+  // Output every 32 ms so that every step divides it; horizon 469 × 32 ms.
+  Scenario s = At(5.0, 120.0);
+  s.simulation.output_step = 0.032;
+  s.simulation.horizon = 469 * 0.032;
+  auto trace = [&](double step) {
+    Scenario t = s;
+    t.simulation.rk4_step = step;
+    EXPECT_EQ(Validate(t), "");
+    ErrZTrace e;
+    EXPECT_EQ(RunOnce(t, &e).status, RunStatus::kOk);
+    return e.err;
+  };
+  const std::vector<double> reference = trace(0.0005);
+  std::vector<double> errors;
+  for (double step : {0.032, 0.016, 0.008}) {
+    const std::vector<double> e = trace(step);
+    ASSERT_EQ(e.size(), reference.size());
+    double worst = 0.0;
+    for (std::size_t k = 0; k < e.size(); ++k) worst = std::max(worst, std::abs(e[k] - reference[k]));
+    errors.push_back(worst);
+  }
+  EXPECT_GE(errors[0] / errors[1], 8.0) << errors[0] << " " << errors[1];
+  EXPECT_GE(errors[1] / errors[2], 8.0) << errors[1] << " " << errors[2];
+}
+
+TEST(TuningProblem, AtFiveKilogramsTheMiddleGainBeatsBothEnds) {
+  const Metrics low = RunOnce(At(5.0, 40.0)).metrics;
+  const Metrics mid = RunOnce(At(5.0, 120.0)).metrics;
+  const Metrics high = RunOnce(At(5.0, 200.0)).metrics;
+  EXPECT_LT(mid.peak_abs, low.peak_abs);
+  EXPECT_LT(mid.peak_abs, high.peak_abs);
+  // The follower lags well below the optimum and leads well above it.
+  EXPECT_GT(low.dominant_extreme(), 0.0);
+  EXPECT_LT(high.dominant_extreme(), 0.0);
+  // Err_z takes both signs within one run.
+  EXPECT_GT(mid.max, 0.0);
+  EXPECT_LT(mid.min, 0.0);
+  // SPEC §5: the fixed gain 200 is several times worse than the best one.
+  EXPECT_GT(high.peak_abs / mid.peak_abs, 3.0);
+}
+
+TEST(Metrics, AreConsistentWithTheirDefinitions) {
+  ErrZTrace e;
+  const RunResult run = RunOnce(At(5.0, 200.0), &e);
+  ASSERT_EQ(run.status, RunStatus::kOk);
+  ASSERT_EQ(e.err.size(), 3751u);
+  double peak = 0, sum_sq = 0, iae = 0, mx = -1e9, mn = 1e9;
+  for (std::size_t k = 1; k < e.err.size(); ++k) {
+    peak = std::max(peak, std::abs(e.err[k]));
+    mx = std::max(mx, e.err[k]);
+    mn = std::min(mn, e.err[k]);
+    sum_sq += e.err[k] * e.err[k];
+    iae += 0.5 * (std::abs(e.err[k - 1]) + std::abs(e.err[k])) * 0.004;
+  }
+  EXPECT_EQ(run.metrics.peak_abs, peak);
+  EXPECT_EQ(run.metrics.max, mx);
+  EXPECT_EQ(run.metrics.min, mn);
+  EXPECT_NEAR(run.metrics.rms, std::sqrt(sum_sq / 3750.0), 1e-15);
+  EXPECT_NEAR(run.metrics.iae, iae, 1e-12);
+  EXPECT_EQ(run.metrics.final_value, e.err.back());
+  EXPECT_EQ(run.metrics.Get(MetricKind::kPeakAbs), peak);
+  EXPECT_EQ(run.metrics.Get(MetricKind::kFinalAbs), std::abs(e.err.back()));
+}
+
+TEST(Divergence, AnUnstableFollowerEndsTheRunWithAStatusAndNoNumbers) {
+  for (IntegratorKind kind : {IntegratorKind::kRk4, IntegratorKind::kCvode}) {
+    // Without virtual mass and damping on z, a high P_Z makes the vertical loop unstable.
+    Scenario s = At(5.0, 2000.0);
+    s.follower.virtual_mass[2] = 0.0;
+    s.follower.damping[2] = 0.0;
+    s.simulation.integrator = kind;
+    const RunResult run = RunOnce(s);
+    EXPECT_EQ(run.status, RunStatus::kDiverged) << ToString(kind);
+    EXPECT_STRNE(run.reason, "");
+    EXPECT_LT(run.end_time, s.simulation.horizon);
+    EXPECT_TRUE(std::isnan(run.metrics.peak_abs));
+    EXPECT_TRUE(std::isnan(run.metrics.Get(MetricKind::kRms)));
+  }
+}
+
+TEST(Divergence, LeavingTheBoxIsDetected) {
+  Scenario s;
+  s.simulation.divergence_half_width = 0.5;  // the manoeuvre goes to 1.15 m
+  const RunResult run = RunOnce(s);
+  EXPECT_EQ(run.status, RunStatus::kDiverged);
+  EXPECT_STREQ(run.reason, "a position left the divergence box");
+}
+
+TEST(Divergence, AGainTooHighForTheFixedStepIsReportedNotPropagated) {
+  // The continuous loop at P_Z = 1e6 is stable (CVODE integrates it), but RK4 at 4 ms is not: the
+  // numerical blow-up ends the run as diverged instead of producing numbers.
+  const RunResult rk4 = RunOnce(At(5.0, 1e6));
+  EXPECT_EQ(rk4.status, RunStatus::kDiverged);
+  EXPECT_TRUE(std::isnan(rk4.metrics.peak_abs));
+  const RunResult cvode = RunOnce(Cvode(At(5.0, 1e6), 1e-8));
+  EXPECT_EQ(cvode.status, RunStatus::kOk);
+}
+
+TEST(Divergence, ASolverThatGivesUpOnALeavingStateReportsDivergence) {
+  Scenario s = Cvode(At(5.0, 120.0), 1e-8);
+  s.follower.p_x = 50.0;  // horizontal admittance far too aggressive: the follower flips
+  const RunResult run = RunOnce(s);
+  EXPECT_NE(run.status, RunStatus::kOk);
+  EXPECT_TRUE(std::isnan(run.metrics.peak_abs));
+}
+
+TEST(Failure, CvodeOutOfStepsIsAFailedRunNotACrash) {
+  Scenario s = Cvode(At(5.0, 120.0), 1e-12);
+  s.simulation.cvode_max_steps = 1;
+  const RunResult run = RunOnce(s);
+  EXPECT_EQ(run.status, RunStatus::kFailed);
+  EXPECT_STREQ(run.reason, "CVODE: too many steps between two output samples (CV_TOO_MUCH_WORK)");
+  EXPECT_TRUE(std::isnan(run.metrics.peak_abs));
+}
+
+TEST(Workspace, ReusedAcrossRunsGivesIdenticalResults) {
+  Workspace workspace;
+  for (IntegratorKind kind : {IntegratorKind::kRk4, IntegratorKind::kCvode}) {
+    Scenario a = At(5.0, 90.0), b = At(1.0, 180.0);
+    a.simulation.integrator = b.simulation.integrator = kind;
+    const RunResult first = Simulate(BuildModel(a), a.simulation, workspace);
+    Simulate(BuildModel(b), b.simulation, workspace);
+    const RunResult again = Simulate(BuildModel(a), a.simulation, workspace);
+    EXPECT_EQ(first.metrics.peak_abs, again.metrics.peak_abs) << ToString(kind);
+    EXPECT_EQ(first.stats.rhs_evals, again.stats.rhs_evals) << ToString(kind);
+  }
+}
+
+}  // namespace
+}  // namespace tandemtune
