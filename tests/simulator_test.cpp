@@ -3,6 +3,8 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
+#include <string>
 #include <vector>
 
 #include "tandemtune/model.hpp"
@@ -42,6 +44,10 @@ TEST_P(IntegratorsAgree, Rk4At4msMatchesCvodeOnPeakAndFinalErrZ) {
   ASSERT_EQ(cvode.status, RunStatus::kOk);
   EXPECT_EQ(rk4.samples, 3751u);
   EXPECT_EQ(cvode.samples, 3751u);
+  std::printf("P_Z = %g: peak |Err_z| rk4 %.12f cvode %.12f (diff %.2e), final diff %.2e m\n",
+              GetParam(), rk4.metrics.peak_abs, cvode.metrics.peak_abs,
+              std::abs(rk4.metrics.peak_abs - cvode.metrics.peak_abs),
+              std::abs(rk4.metrics.final_value - cvode.metrics.final_value));
   EXPECT_NEAR(rk4.metrics.peak_abs, cvode.metrics.peak_abs, 1e-7);
   EXPECT_NEAR(rk4.metrics.final_value, cvode.metrics.final_value, 1e-7);
   EXPECT_NEAR(rk4.metrics.rms, cvode.metrics.rms, 1e-7);
@@ -82,6 +88,11 @@ TEST(Rk4, ConvergesAtFourthOrder) {
     for (std::size_t k = 0; k < e.size(); ++k) worst = std::max(worst, std::abs(e[k] - reference[k]));
     errors.push_back(worst);
   }
+  RecordProperty("max_abs_err_32_16_8_ms",
+                 std::to_string(errors[0]) + " " + std::to_string(errors[1]) + " " +
+                     std::to_string(errors[2]));
+  std::printf("RK4 max |dErr_z| vs 0.5 ms: 32 ms %.3e, 16 ms %.3e, 8 ms %.3e (ratios %.1f, %.1f)\n",
+              errors[0], errors[1], errors[2], errors[0] / errors[1], errors[1] / errors[2]);
   EXPECT_GE(errors[0] / errors[1], 8.0) << errors[0] << " " << errors[1];
   EXPECT_GE(errors[1] / errors[2], 8.0) << errors[1] << " " << errors[2];
 }
