@@ -17,7 +17,8 @@ namespace fs = std::filesystem;
 
 std::string ReadTextFile(const std::string& path) {
   std::error_code ec;
-  if (fs::is_directory(path, ec)) throw InputError(fmt::format("{}: is a folder, not a file", path));
+  if (fs::is_directory(path, ec))
+    throw InputError(fmt::format("{}: is a folder, not a file", path));
   std::ifstream in(path, std::ios::binary);
   if (!in) {
     throw InputError(fmt::format("{}: cannot read: {}", path, std::strerror(errno)));
@@ -56,7 +57,8 @@ void WriteFileAtomic(const std::string& path, const std::string& content) {
   {
     std::FILE* file = std::fopen(temporary.c_str(), "wb");
     if (file == nullptr) {
-      throw std::runtime_error(fmt::format("{}: cannot write: {}", temporary, std::strerror(errno)));
+      throw std::runtime_error(
+          fmt::format("{}: cannot write: {}", temporary, std::strerror(errno)));
     }
     const bool written = std::fwrite(content.data(), 1, content.size(), file) == content.size();
     const bool flushed = std::fflush(file) == 0 && ::fsync(::fileno(file)) == 0;
@@ -85,9 +87,9 @@ Scenario LoadScenario(const std::optional<std::string>& scenario_path,
     const std::string problem = ApplyOverride(o.key, o.value, &scenario);
     if (!problem.empty()) {
       // "--mass: must be >= 0 (got -1)" for dedicated flags, "--set follower.p_z: ..." for --set.
-      throw InputError(o.flag == "--set" ? fmt::format("--set {}", problem)
-                                         : fmt::format("{}: {}", o.flag,
-                                                       problem.substr(o.key.size() + 2)));
+      throw InputError(o.flag == "--set"
+                           ? fmt::format("--set {}", problem)
+                           : fmt::format("{}: {}", o.flag, problem.substr(o.key.size() + 2)));
     }
   }
   const std::string problem = Validate(scenario);

@@ -14,9 +14,9 @@ namespace tandemtune::cli {
 
 /// Exit codes (docs/cli.md).
 inline constexpr int kExitOk = 0;
-inline constexpr int kExitInternal = 1;    ///< an unexpected failure (a bug, or the disk)
-inline constexpr int kExitUsage = 2;       ///< bad command line or bad input: nothing written
-inline constexpr int kExitRunFailed = 3;   ///< the run ended diverged or failed (results written)
+inline constexpr int kExitInternal = 1;   ///< an unexpected failure (a bug, or the disk)
+inline constexpr int kExitUsage = 2;      ///< bad command line or bad input: nothing written
+inline constexpr int kExitRunFailed = 3;  ///< the run ended diverged or failed (results written)
 
 /// Bad command line or bad input: one line naming the input and what is wrong; exit code 2.
 class InputError : public std::runtime_error {

@@ -21,10 +21,12 @@ Action RegisterScenarioCommand(CLI::App& app) {
   };
   auto options = std::make_shared<Options>();
   CLI::App* cmd = app.add_subcommand(
-      "scenario", "Print the scenario as YAML (the embedded default, or --scenario with --set applied)");
+      "scenario",
+      "Print the scenario as YAML (the embedded default, or --scenario with --set applied)");
   cmd->add_option("--scenario", options->scenario, "Scenario YAML file to start from");
   cmd->add_option("--set", options->sets, "Override one parameter: key=value (repeatable)");
-  cmd->add_flag("--schema", options->schema, "Print the schema (key, unit, default, range) as Markdown");
+  cmd->add_flag("--schema", options->schema,
+                "Print the schema (key, unit, default, range) as Markdown");
   cmd->add_option("--out", options->out, "Write to this file instead of standard output");
   return [options, cmd]() {
     if (!cmd->parsed()) return -1;

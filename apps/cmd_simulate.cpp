@@ -28,7 +28,8 @@ class CsvTimeSeries final : public SampleObserver {
     for (const char* who : {"leader", "follower"})
       for (const char* axis : {"x", "y", "z"}) text_ += fmt::format(",{}_v{}_mps", who, axis);
     for (const char* who : {"leader", "follower"})
-      for (const char* angle : {"roll", "pitch", "yaw"}) text_ += fmt::format(",{}_{}_rad", who, angle);
+      for (const char* angle : {"roll", "pitch", "yaw"})
+        text_ += fmt::format(",{}_{}_rad", who, angle);
     for (const char* axis : {"x", "y", "z"}) text_ += fmt::format(",contact_force_{}_N", axis);
     text_ += ",err_z_m";
     for (const char* who : {"leader", "follower"})
@@ -62,7 +63,9 @@ class CsvTimeSeries final : public SampleObserver {
   std::size_t rows_ = 0;
 };
 
-std::string Meters(double v) { return std::isfinite(v) ? fmt::format("{:.9f}", v) : "nan"; }
+std::string Meters(double v) {
+  return std::isfinite(v) ? fmt::format("{:.9f}", v) : "nan";
+}
 
 }  // namespace
 
@@ -72,8 +75,10 @@ Action RegisterSimulateCommand(CLI::App& app) {
     std::vector<std::string> sets;
   };
   auto options = std::make_shared<Options>();
-  CLI::App* cmd = app.add_subcommand("simulate", "Simulate one closed-loop run and print its metrics");
-  cmd->add_option("--scenario", options->scenario, "Scenario YAML file (default: the embedded paper scenario)");
+  CLI::App* cmd =
+      app.add_subcommand("simulate", "Simulate one closed-loop run and print its metrics");
+  cmd->add_option("--scenario", options->scenario,
+                  "Scenario YAML file (default: the embedded paper scenario)");
   cmd->add_option("--mass", options->mass, "Payload mass mP [kg] (default 5)");
   cmd->add_option("--pz", options->pz, "Follower vertical gain P_Z [rpm/N] (default 200)");
   cmd->add_option("--integrator", options->integrator, "rk4 (default) or cvode");
@@ -104,13 +109,15 @@ Action RegisterSimulateCommand(CLI::App& app) {
     Workspace workspace;
     const auto start = std::chrono::steady_clock::now();
     const RunResult run = Simulate(model, numerics, workspace, csv ? &*csv : nullptr);
-    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const double wall =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
 
     const Metrics& m = run.metrics;
     std::string integrator = ToString(numerics.integrator);
-    integrator += numerics.integrator == IntegratorKind::kRk4
-                      ? fmt::format(" (step {} s)", numerics.rk4_step)
-                      : fmt::format(" (Adams, rtol {}, atol {})", numerics.cvode_rtol, numerics.cvode_atol);
+    integrator +=
+        numerics.integrator == IntegratorKind::kRk4
+            ? fmt::format(" (step {} s)", numerics.rk4_step)
+            : fmt::format(" (Adams, rtol {}, atol {})", numerics.cvode_rtol, numerics.cvode_atol);
     std::cout << fmt::format(
         "mP = {} kg, P_Z = {} rpm/N, {} s horizon sampled every {} s, integrator {}\n"
         "status          {}{}\n"
@@ -122,7 +129,9 @@ Action RegisterSimulateCommand(CLI::App& app) {
         "final Err_z     {} m\n"
         "integrator      {} steps, {} right-hand-side evaluations, {:.4f} s wall\n",
         scenario.payload.mass, scenario.follower.p_z, numerics.horizon, numerics.output_step,
-        integrator, ToString(run.status), run.status == RunStatus::kOk ? "" : fmt::format(" at t = {} s: {}", run.end_time, run.reason),
+        integrator, ToString(run.status),
+        run.status == RunStatus::kOk ? ""
+                                     : fmt::format(" at t = {} s: {}", run.end_time, run.reason),
         Meters(m.peak_abs), Meters(m.max), Meters(m.min), Meters(m.rms), Meters(m.iae),
         Meters(m.final_value), run.stats.steps, run.stats.rhs_evals, wall);
     if (csv) {

@@ -1,8 +1,8 @@
 // tandemtune: the one command-line tool. It owns flags, files, threads and progress; the libraries
 // own the numbers. Exit codes: docs/cli.md.
-#include <CLI/CLI.hpp>
 #include <fmt/format.h>
 
+#include <CLI/CLI.hpp>
 #include <iostream>
 
 #include "cli_common.hpp"

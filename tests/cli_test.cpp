@@ -57,7 +57,8 @@ class Cli : public ::testing::Test {
   // Files in the folder, so a test can check that a failed command wrote none.
   std::vector<std::string> Files() {
     std::vector<std::string> names;
-    for (const auto& e : fs::directory_iterator(dir_)) names.push_back(e.path().filename().string());
+    for (const auto& e : fs::directory_iterator(dir_))
+      names.push_back(e.path().filename().string());
     std::sort(names.begin(), names.end());
     return names;
   }
@@ -130,7 +131,9 @@ TEST_F(Cli, ScenarioPrintsYamlThatReadsBackToTheSameScenario) {
   // A file run and the embedded default give the same run.
   const std::string from_file = Tool("simulate --scenario s.yaml").out;
   const std::string embedded = Tool("simulate").out;
-  const auto metrics = [](const std::string& out) { return out.substr(0, out.find("integrator  ")); };
+  const auto metrics = [](const std::string& out) {
+    return out.substr(0, out.find("integrator  "));
+  };
   EXPECT_EQ(metrics(from_file), metrics(embedded));
 }
 
@@ -139,16 +142,19 @@ TEST_F(Cli, SchemaDocumentMatchesTheCode) {
   ASSERT_EQ(schema.code, 0);
   const std::string doc = Slurp(fs::path(TANDEMTUNE_SOURCE_DIR) / "docs" / "scenario.md");
   EXPECT_NE(doc.find(schema.out), std::string::npos)
-      << "docs/scenario.md is out of date: regenerate its table with `tandemtune scenario --schema`";
+      << "docs/scenario.md is out of date: regenerate its table with `tandemtune scenario "
+         "--schema`";
 }
 
 struct BadCall {
   const char* args;
-  const char* setup_file;     // written as bad.yaml first, if not null
-  const char* error_line;     // the exact single line on stderr
+  const char* setup_file;  // written as bad.yaml first, if not null
+  const char* error_line;  // the exact single line on stderr
 };
 
-void PrintTo(const BadCall& c, std::ostream* os) { *os << "'" << c.args << "'"; }
+void PrintTo(const BadCall& c, std::ostream* os) {
+  *os << "'" << c.args << "'";
+}
 
 class CliRejects : public Cli, public ::testing::WithParamInterface<BadCall> {};
 
@@ -175,8 +181,9 @@ INSTANTIATE_TEST_SUITE_P(
                 "tandemtune: error: bad.yaml: line 2: malformed YAML: end of map flow not found"},
         BadCall{"simulate --scenario bad.yaml --out run.csv", "follower:\n  pz: 1\n",
                 "tandemtune: error: bad.yaml: line 2: follower.pz: unknown key"},
-        BadCall{"simulate --scenario bad.yaml --out run.csv", "payload:\n  mass: heavy\n",
-                "tandemtune: error: bad.yaml: line 2: payload.mass: expected a number, got 'heavy'"},
+        BadCall{
+            "simulate --scenario bad.yaml --out run.csv", "payload:\n  mass: heavy\n",
+            "tandemtune: error: bad.yaml: line 2: payload.mass: expected a number, got 'heavy'"},
         BadCall{"simulate --scenario bad.yaml --out run.csv", "payload:\n  mass: -1\n",
                 "tandemtune: error: bad.yaml: line 2: payload.mass: must be >= 0 (got -1)"},
         BadCall{"simulate --scenario bad.yaml --out run.csv", "simulation:\n  horizon: 0.004\n",

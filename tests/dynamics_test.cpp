@@ -1,9 +1,10 @@
 // The right-hand side's physics and every loop's sign (SPEC §2–§5).
+#include "tandemtune/dynamics.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 
-#include "tandemtune/dynamics.hpp"
 #include "tandemtune/model.hpp"
 #include "tandemtune/simulator.hpp"
 
@@ -163,7 +164,8 @@ TEST(Dynamics, InThePaperCouplingContactVelocityEqualsLeaderVelocity) {
     double velocity = 0.0, moved = 0.0;
     void OnSample(std::size_t, double, std::span<const double> x) override {
       for (std::size_t i = 0; i < 3; ++i) {
-        velocity = std::max(velocity, std::abs(x[ps::kContactVel + i] - x[ps::kLeader + ps::kVel + i]));
+        velocity =
+            std::max(velocity, std::abs(x[ps::kContactVel + i] - x[ps::kLeader + ps::kVel + i]));
         moved = std::max(moved, std::abs(x[ps::kLeader + ps::kVel + i]));
       }
     }

@@ -1,11 +1,12 @@
 // The scenario, its schema and its YAML form (issue 2, item 4).
+#include "tandemtune/scenario.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
 #include <set>
 #include <string>
 
-#include "tandemtune/scenario.hpp"
 #include "tandemtune/scenario_schema.hpp"
 #include "tandemtune/scenario_yaml.hpp"
 
@@ -95,7 +96,9 @@ struct BadYaml {
   const char* message;
 };
 
-void PrintTo(const BadYaml& c, std::ostream* os) { *os << c.message; }
+void PrintTo(const BadYaml& c, std::ostream* os) {
+  *os << c.message;
+}
 
 class ScenarioYamlRejects : public ::testing::TestWithParam<BadYaml> {};
 

@@ -1,5 +1,7 @@
 // The integrators against each other, RK4's order, the shape of the tuning problem, and runs that
 // end badly (SPEC §5).
+#include "tandemtune/simulator.hpp"
+
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -8,7 +10,6 @@
 #include <vector>
 
 #include "tandemtune/model.hpp"
-#include "tandemtune/simulator.hpp"
 
 namespace tandemtune {
 namespace {
@@ -85,12 +86,13 @@ TEST(Rk4, ConvergesAtFourthOrder) {
     const std::vector<double> e = trace(step);
     ASSERT_EQ(e.size(), reference.size());
     double worst = 0.0;
-    for (std::size_t k = 0; k < e.size(); ++k) worst = std::max(worst, std::abs(e[k] - reference[k]));
+    for (std::size_t k = 0; k < e.size(); ++k)
+      worst = std::max(worst, std::abs(e[k] - reference[k]));
     errors.push_back(worst);
   }
-  RecordProperty("max_abs_err_32_16_8_ms",
-                 std::to_string(errors[0]) + " " + std::to_string(errors[1]) + " " +
-                     std::to_string(errors[2]));
+  RecordProperty("max_abs_err_32_16_8_ms", std::to_string(errors[0]) + " " +
+                                               std::to_string(errors[1]) + " " +
+                                               std::to_string(errors[2]));
   std::printf("RK4 max |dErr_z| vs 0.5 ms: 32 ms %.3e, 16 ms %.3e, 8 ms %.3e (ratios %.1f, %.1f)\n",
               errors[0], errors[1], errors[2], errors[0] / errors[1], errors[1] / errors[2]);
   EXPECT_GE(errors[0] / errors[1], 8.0) << errors[0] << " " << errors[1];

@@ -16,17 +16,25 @@ namespace {
 
 const char* CvodeFailure(int flag) {
   switch (flag) {
-    case CV_TOO_MUCH_WORK: return "CVODE: too many steps between two output samples (CV_TOO_MUCH_WORK)";
-    case CV_TOO_MUCH_ACC: return "CVODE: the tolerances cannot be met (CV_TOO_MUCH_ACC)";
-    case CV_ERR_FAILURE: return "CVODE: repeated error-test failures (CV_ERR_FAILURE)";
-    case CV_CONV_FAILURE: return "CVODE: repeated convergence failures (CV_CONV_FAILURE)";
+    case CV_TOO_MUCH_WORK:
+      return "CVODE: too many steps between two output samples (CV_TOO_MUCH_WORK)";
+    case CV_TOO_MUCH_ACC:
+      return "CVODE: the tolerances cannot be met (CV_TOO_MUCH_ACC)";
+    case CV_ERR_FAILURE:
+      return "CVODE: repeated error-test failures (CV_ERR_FAILURE)";
+    case CV_CONV_FAILURE:
+      return "CVODE: repeated convergence failures (CV_CONV_FAILURE)";
     case CV_RHSFUNC_FAIL:
     case CV_FIRST_RHSFUNC_ERR:
     case CV_REPTD_RHSFUNC_ERR:
-    case CV_UNREC_RHSFUNC_ERR: return "CVODE: the right-hand side failed";
-    case CV_NLS_FAIL: return "CVODE: the nonlinear solver failed (CV_NLS_FAIL)";
-    case CV_ILL_INPUT: return "CVODE: illegal input (CV_ILL_INPUT)";
-    default: return "CVODE: solver error";
+    case CV_UNREC_RHSFUNC_ERR:
+      return "CVODE: the right-hand side failed";
+    case CV_NLS_FAIL:
+      return "CVODE: the nonlinear solver failed (CV_NLS_FAIL)";
+    case CV_ILL_INPUT:
+      return "CVODE: illegal input (CV_ILL_INPUT)";
+    default:
+      return "CVODE: solver error";
   }
 }
 
@@ -57,7 +65,8 @@ class CvodeIntegrator final : public Workspace::Integrator {
       outcome.message = CvodeFailure(CV_ILL_INPUT);
       return outcome;
     }
-    const auto outputs = static_cast<std::size_t>(std::llround(numerics.horizon / numerics.output_step));
+    const auto outputs =
+        static_cast<std::size_t>(std::llround(numerics.horizon / numerics.output_step));
     if (sink.OnSample(0, 0.0, x)) {
       for (std::size_t k = 1; k <= outputs; ++k) {
         const double t_out = static_cast<double>(k) * numerics.output_step;

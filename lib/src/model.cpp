@@ -26,7 +26,8 @@ VehicleModel BuildVehicle(const Scenario& s) {
     v.kd_yaw = k.kd_yaw;
     return v;
   }
-  // Roll/pitch: u1 ≈ 4 l kF ω_h Δω_φ, so kP = I ω_a² / (4 l kF ω_h), kD = 2 ζ_a ω_a I / (4 l kF ω_h).
+  // Roll/pitch: u1 ≈ 4 l kF ω_h Δω_φ, so kP = I ω_a² / (4 l kF ω_h), kD = 2 ζ_a ω_a I / (4 l kF
+  // ω_h).
   const double roll_pitch_scale = 4.0 * v.arm_length * v.thrust_constant * v.hover_speed;
   const double wa = a.omega_roll_pitch;
   v.kp_roll = v.inertia[0] * wa * wa / roll_pitch_scale;

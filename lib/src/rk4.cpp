@@ -14,7 +14,8 @@ class Rk4Integrator final : public Workspace::Integrator {
                                std::span<double> x, SampleSink& sink) override {
     IntegrationOutcome outcome;
     const std::size_t n = x.size();
-    const auto outputs = static_cast<std::size_t>(std::llround(numerics.horizon / numerics.output_step));
+    const auto outputs =
+        static_cast<std::size_t>(std::llround(numerics.horizon / numerics.output_step));
     const auto substeps = static_cast<long>(std::llround(numerics.output_step / numerics.rk4_step));
     const double h = numerics.output_step / static_cast<double>(substeps);
     if (!sink.OnSample(0, 0.0, x)) return outcome;

@@ -25,8 +25,9 @@ std::string Validate(const Scenario& scenario) {
   // SPEC §5: Δt_out divides T; a fixed integrator step divides Δt_out; no step reaches the horizon.
   const SimulationParams& sim = scenario.simulation;
   if (!(sim.output_step < sim.horizon)) {
-    return fmt::format("simulation.output_step: must be smaller than simulation.horizon = {} (got {})",
-                       sim.horizon, sim.output_step);
+    return fmt::format(
+        "simulation.output_step: must be smaller than simulation.horizon = {} (got {})",
+        sim.horizon, sim.output_step);
   }
   if (!IsWholeMultiple(sim.horizon / sim.output_step)) {
     return fmt::format(
@@ -39,8 +40,9 @@ std::string Validate(const Scenario& scenario) {
   }
   if (sim.integrator == IntegratorKind::kRk4) {
     if (!(sim.rk4_step < sim.horizon)) {
-      return fmt::format("simulation.rk4_step: must be smaller than simulation.horizon = {} (got {})",
-                         sim.horizon, sim.rk4_step);
+      return fmt::format(
+          "simulation.rk4_step: must be smaller than simulation.horizon = {} (got {})", sim.horizon,
+          sim.rk4_step);
     }
     if (!IsWholeMultiple(sim.output_step / sim.rk4_step)) {
       return fmt::format(
@@ -55,8 +57,9 @@ std::string Validate(const Scenario& scenario) {
     const char* names[] = {"kp_roll", "kp_pitch", "kp_yaw"};
     for (int i = 0; i < 3; ++i) {
       if (!(proportional[i] > 0.0)) {
-        return fmt::format("attitude.explicit.{}: must be > 0 when attitude.gains = explicit (got {})",
-                           names[i], proportional[i]);
+        return fmt::format(
+            "attitude.explicit.{}: must be > 0 when attitude.gains = explicit (got {})", names[i],
+            proportional[i]);
       }
     }
   }

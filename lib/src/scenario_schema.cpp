@@ -17,26 +17,26 @@ constexpr std::string_view kMetrics[] = {"peak_abs", "rms", "iae", "final_abs"};
 constexpr std::string_view kGainModes[] = {"designed", "explicit"};
 
 // A real parameter bound to a Scenario field. Bounds: [lo, hi], open where lo_open / hi_open.
-#define TT_REAL(KEY, FIELD, UNIT, LO, LO_OPEN, HI, HI_OPEN, DESC)                        \
-  ParameterInfo {                                                                        \
-    KEY, UNIT, DESC, ParamType::kReal, LO, HI, LO_OPEN, HI_OPEN, {},                     \
-        [](const Scenario& s) -> double { return s.FIELD; },                             \
-        [](Scenario& s, double v) { s.FIELD = v; }                                       \
+#define TT_REAL(KEY, FIELD, UNIT, LO, LO_OPEN, HI, HI_OPEN, DESC)    \
+  ParameterInfo {                                                    \
+    KEY, UNIT, DESC, ParamType::kReal, LO, HI, LO_OPEN, HI_OPEN, {}, \
+        [](const Scenario& s) -> double { return s.FIELD; },         \
+        [](Scenario& s, double v) { s.FIELD = v; }                   \
   }
 #define TT_POSITIVE(KEY, FIELD, UNIT, DESC) TT_REAL(KEY, FIELD, UNIT, 0.0, true, kInf, true, DESC)
 #define TT_NONNEGATIVE(KEY, FIELD, UNIT, DESC) \
   TT_REAL(KEY, FIELD, UNIT, 0.0, false, kInf, true, DESC)
-#define TT_INTEGER(KEY, FIELD, LO, HI, DESC)                                             \
-  ParameterInfo {                                                                        \
-    KEY, "-", DESC, ParamType::kInteger, LO, HI, false, false, {},                       \
-        [](const Scenario& s) -> double { return static_cast<double>(s.FIELD); },        \
-        [](Scenario& s, double v) { s.FIELD = static_cast<int>(v); }                     \
+#define TT_INTEGER(KEY, FIELD, LO, HI, DESC)                                      \
+  ParameterInfo {                                                                 \
+    KEY, "-", DESC, ParamType::kInteger, LO, HI, false, false, {},                \
+        [](const Scenario& s) -> double { return static_cast<double>(s.FIELD); }, \
+        [](Scenario& s, double v) { s.FIELD = static_cast<int>(v); }              \
   }
-#define TT_CHOICE(KEY, FIELD, ENUM, NAMES, DESC)                                         \
-  ParameterInfo {                                                                        \
-    KEY, "", DESC, ParamType::kChoice, 0.0, double(std::size(NAMES) - 1), false, false,  \
-        NAMES, [](const Scenario& s) -> double { return static_cast<double>(s.FIELD); }, \
-        [](Scenario& s, double v) { s.FIELD = static_cast<ENUM>(static_cast<int>(v)); }  \
+#define TT_CHOICE(KEY, FIELD, ENUM, NAMES, DESC)                                               \
+  ParameterInfo {                                                                              \
+    KEY, "", DESC, ParamType::kChoice, 0.0, double(std::size(NAMES) - 1), false, false, NAMES, \
+        [](const Scenario& s) -> double { return static_cast<double>(s.FIELD); },              \
+        [](Scenario& s, double v) { s.FIELD = static_cast<ENUM>(static_cast<int>(v)); }        \
   }
 
 const std::array kParameters = {
@@ -162,12 +162,22 @@ const char* EnumName(Enum value, const std::string_view (&names)[N]) {
 
 }  // namespace
 
-const char* ToString(IntegratorKind kind) { return EnumName(kind, kIntegrators); }
-const char* ToString(MetricKind kind) { return EnumName(kind, kMetrics); }
-const char* ToString(Coupling coupling) { return EnumName(coupling, kCouplings); }
-const char* ToString(AttitudeGainMode mode) { return EnumName(mode, kGainModes); }
+const char* ToString(IntegratorKind kind) {
+  return EnumName(kind, kIntegrators);
+}
+const char* ToString(MetricKind kind) {
+  return EnumName(kind, kMetrics);
+}
+const char* ToString(Coupling coupling) {
+  return EnumName(coupling, kCouplings);
+}
+const char* ToString(AttitudeGainMode mode) {
+  return EnumName(mode, kGainModes);
+}
 
-std::span<const ParameterInfo> ScenarioParameters() { return kParameters; }
+std::span<const ParameterInfo> ScenarioParameters() {
+  return kParameters;
+}
 
 const ParameterInfo* FindParameter(std::string_view key) {
   for (const ParameterInfo& p : kParameters) {
@@ -267,8 +277,8 @@ std::string SchemaMarkdown() {
     for (std::size_t at = range.find('|'); at != std::string::npos; at = range.find('|', at + 2)) {
       range.replace(at, 1, "\\|");  // a literal bar inside a Markdown table cell
     }
-    out += fmt::format("| `{}` | {} | {} | {} | {} |\n", p.key, p.unit, FormatValue(p, p.get(defaults)),
-                       range, p.description);
+    out += fmt::format("| `{}` | {} | {} | {} | {} |\n", p.key, p.unit,
+                       FormatValue(p, p.get(defaults)), range, p.description);
   }
   return out;
 }

@@ -32,8 +32,7 @@ std::string ApplyMapping(const YAML::Node& map, const std::string& prefix, Scena
     const YAML::Node& key_node = entry.first;
     const YAML::Node& value = entry.second;
     if (!key_node.IsScalar()) return At(key_node) + "a key must be a plain name";
-    const std::string path =
-        prefix.empty() ? key_node.Scalar() : prefix + "." + key_node.Scalar();
+    const std::string path = prefix.empty() ? key_node.Scalar() : prefix + "." + key_node.Scalar();
     if (!seen->insert(path).second) return fmt::format("{}{}: given twice", At(key_node), path);
     const ParameterInfo* param = FindParameter(path);
     if (param == nullptr) {

@@ -99,26 +99,34 @@ class MetricSink final : public SampleSink {
 
 const char* ToString(RunStatus status) {
   switch (status) {
-    case RunStatus::kOk: return "ok";
-    case RunStatus::kDiverged: return "diverged";
-    case RunStatus::kFailed: return "failed";
+    case RunStatus::kOk:
+      return "ok";
+    case RunStatus::kDiverged:
+      return "diverged";
+    case RunStatus::kFailed:
+      return "failed";
   }
   return "?";
 }
 
 double Metrics::Get(MetricKind kind) const {
   switch (kind) {
-    case MetricKind::kPeakAbs: return peak_abs;
-    case MetricKind::kRms: return rms;
-    case MetricKind::kIae: return iae;
-    case MetricKind::kFinalAbs: return std::abs(final_value);
+    case MetricKind::kPeakAbs:
+      return peak_abs;
+    case MetricKind::kRms:
+      return rms;
+    case MetricKind::kIae:
+      return iae;
+    case MetricKind::kFinalAbs:
+      return std::abs(final_value);
   }
   return kNaN;
 }
 
 std::size_t StateSize(Coupling coupling) {
   switch (coupling) {
-    case Coupling::kPaper: return paper_state::kSize;
+    case Coupling::kPaper:
+      return paper_state::kSize;
   }
   return 0;
 }

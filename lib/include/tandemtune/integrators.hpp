@@ -21,9 +21,9 @@ class SampleSink {
 
 /// What an integrator reports besides the samples.
 struct IntegrationOutcome {
-  bool solver_failed = false;      ///< the integrator could not continue
-  bool rhs_non_finite = false;     ///< ... because the right-hand side became non-finite
-  const char* message = "";        ///< static text naming the solver's failure
+  bool solver_failed = false;   ///< the integrator could not continue
+  bool rhs_non_finite = false;  ///< ... because the right-hand side became non-finite
+  const char* message = "";     ///< static text naming the solver's failure
   IntegratorStats stats;
 };
 

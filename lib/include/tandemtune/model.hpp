@@ -34,21 +34,21 @@ struct Model {
   Axes leader_start{};    ///< [m]
   Axes follower_start{};  ///< (−L_b, 0, 0) [m]
   // Shaping filter and leader outer PD (SPEC §3, eq. 2).
-  Axes target{};                ///< [m]
-  double shaping_omega = 0.0;   ///< ω_n [rad/s]
-  double shaping_zeta = 0.0;    ///< ζ [-]
-  Axes leader_kp{};             ///< [1/s²]
-  Axes leader_kd{};             ///< [1/s]
+  Axes target{};               ///< [m]
+  double shaping_omega = 0.0;  ///< ω_n [rad/s]
+  double shaping_zeta = 0.0;   ///< ζ [-]
+  Axes leader_kp{};            ///< [1/s²]
+  Axes leader_kd{};            ///< [1/s]
   // Follower admittance (SPEC §4, eqs. 10–12).
-  Axes virtual_mass{};          ///< m_v [kg]
-  Axes damping{};               ///< c [N·s/m]
-  Axes stiffness{};             ///< K [N/m]
+  Axes virtual_mass{};                  ///< m_v [kg]
+  Axes damping{};                       ///< c [N·s/m]
+  Axes stiffness{};                     ///< K [N/m]
   double accel_filter_rate = 0.0;       ///< N_a [1/s]
   double derivative_filter_rate = 0.0;  ///< N [1/s]
-  double p_x = 0.0, p_y = 0.0;  ///< P_x = p_x/m, P_y = p_y/m [rad/N]
-  double d_x = 0.0, d_y = 0.0;  ///< D_x, D_y [rad·s/N]
-  double p_z = 0.0;             ///< P_Z [rpm/N]
-  double d_z = 0.0;             ///< D_Z [rpm·s/N]
+  double p_x = 0.0, p_y = 0.0;          ///< P_x = p_x/m, P_y = p_y/m [rad/N]
+  double d_x = 0.0, d_y = 0.0;          ///< D_x, D_y [rad·s/N]
+  double p_z = 0.0;                     ///< P_Z [rpm/N]
+  double d_z = 0.0;                     ///< D_Z [rpm·s/N]
   // Divergence limits (SPEC §5).
   double divergence_angle = 0.0;       ///< [rad]
   double divergence_half_width = 0.0;  ///< [m]
@@ -67,11 +67,11 @@ inline constexpr std::size_t kPos = 0, kVel = 3, kEuler = 6, kRate = 9, kRotor =
 inline constexpr std::size_t kVehicleSize = 16;
 inline constexpr std::size_t kLeader = 0;
 inline constexpr std::size_t kFollower = 16;
-inline constexpr std::size_t kShapedPos = 32;     ///< r_d [m]
-inline constexpr std::size_t kShapedVel = 35;     ///< ṙ_d [m/s]
-inline constexpr std::size_t kContactPos = 38;    ///< p_c [m]
-inline constexpr std::size_t kContactVel = 41;    ///< v_c [m/s]
-inline constexpr std::size_t kFollowerAccel = 44; ///< â_F, filtered IMU acceleration [m/s²]
+inline constexpr std::size_t kShapedPos = 32;         ///< r_d [m]
+inline constexpr std::size_t kShapedVel = 35;         ///< ṙ_d [m/s]
+inline constexpr std::size_t kContactPos = 38;        ///< p_c [m]
+inline constexpr std::size_t kContactVel = 41;        ///< v_c [m/s]
+inline constexpr std::size_t kFollowerAccel = 44;     ///< â_F, filtered IMU acceleration [m/s²]
 inline constexpr std::size_t kForceErrorFilter = 47;  ///< s, filter state of ė [N]
 inline constexpr std::size_t kSize = 50;
 }  // namespace paper_state

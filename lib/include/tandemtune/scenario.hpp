@@ -1,7 +1,7 @@
 // The scenario: the constant description of one closed-loop experiment (vehicles, controllers,
 // manoeuvre, numerics, metric). Every field defaults to the embedded paper scenario (SPEC §2–§5).
-// A Scenario is plain data; `Validate` checks it and `BuildModel` (model.hpp) derives the constants the
-// right-hand side needs. The YAML schema is in scenario_schema.hpp.
+// A Scenario is plain data; `Validate` checks it and `BuildModel` (model.hpp) derives the constants
+// the right-hand side needs. The YAML schema is in scenario_schema.hpp.
 #pragma once
 
 #include <array>
@@ -72,17 +72,17 @@ struct LeaderParams {
 
 /// Follower admittance controller (SPEC §4, eqs. 10–12).
 struct FollowerParams {
-  Axes virtual_mass = {0.3, 0.3, 0.3};  ///< m_v [kg]
-  Axes damping = {3.0, 3.0, 3.0};       ///< c [N·s/m]
-  Axes stiffness = {1.0, 1.0, 1.0};     ///< K [N/m]
-  double accel_filter_rate = 20.0;      ///< N_a, IMU acceleration filter [1/s]
-  double derivative_filter_rate = 50.0; ///< N, filtered derivative of e [1/s]
-  double p_x = 0.08;  ///< P_x·m: P_x = p_x / m [rad·kg/N]
-  double p_y = 0.08;  ///< P_y·m: P_y = p_y / m [rad·kg/N]
-  double d_x = 0.02;  ///< D_x·m: D_x = d_x / m [rad·s·kg/N]
-  double d_y = 0.02;  ///< D_y·m: D_y = d_y / m [rad·s·kg/N]
-  double p_z = 200.0; ///< P_Z, the tuned vertical gain [rpm/N]
-  double d_z = 2.0;   ///< D_Z [rpm·s/N]
+  Axes virtual_mass = {0.3, 0.3, 0.3};   ///< m_v [kg]
+  Axes damping = {3.0, 3.0, 3.0};        ///< c [N·s/m]
+  Axes stiffness = {1.0, 1.0, 1.0};      ///< K [N/m]
+  double accel_filter_rate = 20.0;       ///< N_a, IMU acceleration filter [1/s]
+  double derivative_filter_rate = 50.0;  ///< N, filtered derivative of e [1/s]
+  double p_x = 0.08;                     ///< P_x·m: P_x = p_x / m [rad·kg/N]
+  double p_y = 0.08;                     ///< P_y·m: P_y = p_y / m [rad·kg/N]
+  double d_x = 0.02;                     ///< D_x·m: D_x = d_x / m [rad·s·kg/N]
+  double d_y = 0.02;                     ///< D_y·m: D_y = d_y / m [rad·s·kg/N]
+  double p_z = 200.0;                    ///< P_Z, the tuned vertical gain [rpm/N]
+  double d_z = 2.0;                      ///< D_Z [rpm·s/N]
   bool operator==(const FollowerParams&) const = default;
 };
 
@@ -94,17 +94,17 @@ enum class IntegratorKind { kRk4, kCvode };
 
 /// Numerics of one run (SPEC §5).
 struct SimulationParams {
-  double horizon = 15.0;        ///< T [s]
-  double output_step = 0.004;   ///< Δt_out, metric and CSV sampling period [s]
+  double horizon = 15.0;       ///< T [s]
+  double output_step = 0.004;  ///< Δt_out, metric and CSV sampling period [s]
   IntegratorKind integrator = IntegratorKind::kRk4;
-  double rk4_step = 0.004;      ///< fixed RK4 step; Δt_out must be a multiple of it [s]
-  double cvode_rtol = 1e-8;     ///< CVODE relative tolerance [-]
-  double cvode_atol = 1e-10;    ///< CVODE absolute tolerance (all states) [state units]
-  int cvode_max_order = 12;     ///< CVODE Adams maximum order, 1–12 [-]
-  int cvode_max_steps = 100000; ///< CVODE internal steps allowed between two output samples [-]
+  double rk4_step = 0.004;       ///< fixed RK4 step; Δt_out must be a multiple of it [s]
+  double cvode_rtol = 1e-8;      ///< CVODE relative tolerance [-]
+  double cvode_atol = 1e-10;     ///< CVODE absolute tolerance (all states) [state units]
+  int cvode_max_order = 12;      ///< CVODE Adams maximum order, 1–12 [-]
+  int cvode_max_steps = 100000;  ///< CVODE internal steps allowed between two output samples [-]
   Coupling coupling = Coupling::kPaper;
-  double divergence_angle = 1.4;       ///< |φ| or |θ| at which a run diverges [rad]
-  double divergence_half_width = 500.0;///< a position beyond ±this on any axis diverges [m]
+  double divergence_angle = 1.4;         ///< |φ| or |θ| at which a run diverges [rad]
+  double divergence_half_width = 500.0;  ///< a position beyond ±this on any axis diverges [m]
   bool operator==(const SimulationParams&) const = default;
 };
 

@@ -24,7 +24,7 @@ struct ParameterInfo {
   std::string_view unit;         ///< "rpm/N", "-" for dimensionless, "" for choices
   std::string_view description;  ///< one line
   ParamType type = ParamType::kReal;
-  double lower = 0.0;            ///< valid range [lower, upper], open where the flags say
+  double lower = 0.0;  ///< valid range [lower, upper], open where the flags say
   double upper = 0.0;
   bool lower_open = false;
   bool upper_open = false;

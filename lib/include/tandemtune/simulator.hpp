@@ -1,5 +1,5 @@
-// One closed-loop run (issue 2, SPEC §5): integrate the model over the horizon, deliver the state at
-// every output sample t_k = k·Δt_out, compute the Err_z metrics and detect divergence.
+// One closed-loop run (issue 2, SPEC §5): integrate the model over the horizon, deliver the state
+// at every output sample t_k = k·Δt_out, compute the Err_z metrics and detect divergence.
 //
 //   const Model model = BuildModel(scenario);
 //   Workspace workspace;                    // one per thread, reused across runs
@@ -41,9 +41,9 @@ struct IntegratorStats {
 
 struct RunResult {
   RunStatus status = RunStatus::kFailed;
-  const char* reason = "";     ///< why a run is not ok (static text); "" when ok
-  std::size_t samples = 0;     ///< output samples delivered, t = 0 included
-  double end_time = 0.0;       ///< time of the last delivered sample [s]
+  const char* reason = "";  ///< why a run is not ok (static text); "" when ok
+  std::size_t samples = 0;  ///< output samples delivered, t = 0 included
+  double end_time = 0.0;    ///< time of the last delivered sample [s]
   Metrics metrics{};
   IntegratorStats stats;
 };
@@ -61,8 +61,8 @@ std::size_t StateSize(Coupling coupling);
 /// ẋ = f(x) for the model's coupling; the one right-hand side every integrator calls.
 void EvaluateDerivatives(const Model& model, const double* x, double* dx);
 
-/// Per-thread scratch for runs: integrator buffers and the CVODE memory, created once and reused, so
-/// a run allocates nothing. Not shareable between threads; one Model may be shared.
+/// Per-thread scratch for runs: integrator buffers and the CVODE memory, created once and reused,
+/// so a run allocates nothing. Not shareable between threads; one Model may be shared.
 class Workspace {
  public:
   Workspace();
