@@ -11,5 +11,7 @@ using Action = std::function<int()>;
 
 Action RegisterScenarioCommand(CLI::App& app);
 Action RegisterSimulateCommand(CLI::App& app);
+Action RegisterSweepCommand(CLI::App& app);
+Action RegisterTableCommand(CLI::App& app);
 
 }  // namespace tandemtune::cli

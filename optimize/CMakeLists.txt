@@ -1,5 +1,15 @@
-# tandemtune::optimize — the sweep engine and NLopt refinement (issue 3). For now only the target
-# and its dependencies, so the build proves they are found.
-add_library(tandemtune_optimize INTERFACE)
+# tandemtune::optimize — sweep grids, the parallel sweep engine (OpenMP) and NLopt refinement
+# (issue 3, SPEC §6). No I/O: the CLI owns files, checkpoints and progress.
+add_library(tandemtune_optimize
+  src/grid.cpp
+  src/sweep.cpp
+  src/refine.cpp
+  src/table.cpp
+)
 add_library(tandemtune::optimize ALIAS tandemtune_optimize)
-target_link_libraries(tandemtune_optimize INTERFACE tandemtune::core NLopt::nlopt_cxx OpenMP::OpenMP_CXX)
+target_include_directories(tandemtune_optimize PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:include>)
+target_link_libraries(tandemtune_optimize
+  PUBLIC tandemtune::core
+  PRIVATE tandemtune_warnings NLopt::nlopt_cxx OpenMP::OpenMP_CXX)

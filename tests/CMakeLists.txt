@@ -16,3 +16,10 @@ target_compile_definitions(cli_test PRIVATE
   TANDEMTUNE_CLI="$<TARGET_FILE:tandemtune>"
   TANDEMTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(cli_test tandemtune)
+
+tandemtune_test(optimize_test optimize_test.cpp)
+target_link_libraries(optimize_test PRIVATE tandemtune::optimize)
+
+tandemtune_test(sweep_cli_test sweep_cli_test.cpp)
+target_compile_definitions(sweep_cli_test PRIVATE TANDEMTUNE_CLI="$<TARGET_FILE:tandemtune>")
+add_dependencies(sweep_cli_test tandemtune)

@@ -1,0 +1,126 @@
+#include "sweep_stage.hpp"
+
+#include <fmt/format.h>
+
+#include <charconv>
+#include <cmath>
+#include <limits>
+
+namespace tandemtune::cli {
+namespace {
+
+// Splits a record into its space-separated fields.
+std::vector<std::string_view> Fields(std::string_view record) {
+  std::vector<std::string_view> out;
+  std::size_t start = 0;
+  while (start <= record.size()) {
+    const std::size_t space = record.find(' ', start);
+    out.push_back(record.substr(start, space - start));
+    if (space == std::string_view::npos) break;
+    start = space + 1;
+  }
+  return out;
+}
+
+template <class T>
+bool Number(std::string_view text, T* value) {
+  const auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), *value);
+  return ec == std::errc() && ptr == text.data() + text.size();
+}
+
+bool RunStatusFrom(std::string_view text, RunStatus* status) {
+  for (RunStatus s : {RunStatus::kOk, RunStatus::kDiverged, RunStatus::kFailed}) {
+    if (text == ToString(s)) {
+      *status = s;
+      return true;
+    }
+  }
+  return false;
+}
+
+}  // namespace
+
+std::string Cell(double v) {
+  return std::isfinite(v) ? fmt::format("{:.17g}", v) : "";
+}
+
+std::string EncodePoint(std::size_t index, const PointResult& p) {
+  const Metrics& m = p.metrics;
+  return fmt::format("P {} {} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g} {} {}", index,
+                     ToString(p.status), m.peak_abs, m.max, m.min, m.rms, m.iae, m.final_value,
+                     p.stats.steps, p.stats.rhs_evals);
+}
+
+bool DecodePoint(std::string_view record, MetricKind metric, std::size_t* index, PointResult* p) {
+  const std::vector<std::string_view> f = Fields(record);
+  if (f.size() != 11 || f[0] != "P") return false;
+  Metrics& m = p->metrics;
+  if (!Number(f[1], index) || !RunStatusFrom(f[2], &p->status) || !Number(f[3], &m.peak_abs) ||
+      !Number(f[4], &m.max) || !Number(f[5], &m.min) || !Number(f[6], &m.rms) ||
+      !Number(f[7], &m.iae) || !Number(f[8], &m.final_value) || !Number(f[9], &p->stats.steps) ||
+      !Number(f[10], &p->stats.rhs_evals)) {
+    return false;
+  }
+  p->objective =
+      p->status == RunStatus::kOk ? m.Get(metric) : std::numeric_limits<double>::quiet_NaN();
+  return true;
+}
+
+std::string EncodeRow(std::size_t row, const TableRow& r) {
+  return fmt::format("R {} {} {:.17g} {:.17g} {:.17g} {:.17g} {} {}", row, ToString(r.status),
+                     r.pz_grid, r.err_grid, r.pz_opt, r.err_opt, r.evals, r.nlopt_code);
+}
+
+bool DecodeRow(std::string_view record, std::size_t* row, TableRow* r) {
+  const std::vector<std::string_view> f = Fields(record);
+  if (f.size() != 9 || f[0] != "R") return false;
+  bool known = false;
+  for (RowStatus s :
+       {RowStatus::kOk, RowStatus::kAtBound, RowStatus::kDiverged, RowStatus::kFailed}) {
+    if (f[2] == ToString(s)) {
+      r->status = s;
+      known = true;
+    }
+  }
+  if (!known || !Number(f[1], row) || !Number(f[3], &r->pz_grid) || !Number(f[4], &r->err_grid) ||
+      !Number(f[5], &r->pz_opt) || !Number(f[6], &r->err_opt) || !Number(f[7], &r->evals) ||
+      !Number(f[8], &r->nlopt_code)) {
+    return false;
+  }
+  r->nlopt_name = NloptResultName(r->nlopt_code);
+  return true;
+}
+
+StageResult RunSweepStage(const Scenario& base, const SweepGrid& grid, int threads,
+                          Checkpoint& checkpoint, Interruption& interruption,
+                          const std::string& label) {
+  StageResult stage;
+  const std::size_t n = grid.size();
+  stage.points.resize(n);
+  std::vector<std::uint8_t> skip(n, 0);
+  for (const std::string& record : checkpoint.records()) {
+    std::size_t index = 0;
+    PointResult p;
+    if (DecodePoint(record, base.tuning.metric, &index, &p) && index < n && skip[index] == 0) {
+      stage.points[index] = p;
+      skip[index] = 1;
+      ++stage.resumed;
+    }
+  }
+  Progress progress(label, n, stage.resumed);
+  SweepOptions options;
+  options.threads = threads;
+  options.skip = skip;
+  options.cancel = interruption.flag();
+  options.on_point = [&](std::size_t index, const PointResult& p) {
+    checkpoint.Append(EncodePoint(index, p));
+    interruption.CountPoint();
+    progress.Advance();
+  };
+  stage.summary = RunSweep(base, grid, stage.points, options);
+  progress.Finish();
+  stage.interrupted = stage.summary.cancelled;
+  return stage;
+}
+
+}  // namespace tandemtune::cli

@@ -1,0 +1,52 @@
+// The parallel sweep engine (issue 3, SPEC §6): one closed-loop run per grid point, in parallel
+// with OpenMP (dynamic schedule, one Workspace per thread, no allocation inside a run). Each
+// point's result depends only on its scenario, and results are stored by index, so they are
+// identical whatever the thread count or the order points finish in.
+#pragma once
+
+#include <atomic>
+#include <cstddef>
+#include <cstdint>
+#include <functional>
+#include <span>
+
+#include "tandemtune/grid.hpp"
+#include "tandemtune/simulator.hpp"
+
+namespace tandemtune {
+
+/// The outcome of one grid point.
+struct PointResult {
+  RunStatus status = RunStatus::kFailed;
+  Metrics metrics{};  ///< NaN unless ok
+  IntegratorStats stats;
+  /// The tuning metric (scenario.tuning.metric) [m or m·s]; NaN unless ok.
+  double objective = 0.0;
+};
+
+/// One closed-loop run of `scenario` (which must be valid).
+PointResult EvaluatePoint(const Scenario& scenario, Workspace& workspace);
+
+struct SweepOptions {
+  int threads = 1;  ///< OpenMP threads, ≥ 1
+  /// Points already known (resume, or another MPI rank's share): 1 = do not compute. Empty = none.
+  std::span<const std::uint8_t> skip;
+  /// Called after each computed point, never concurrently (the engine serialises the calls).
+  std::function<void(std::size_t index, const PointResult& result)> on_point;
+  /// Checked before each point; once true, no new point starts (SIGINT, SIGTERM, a fault hook).
+  const std::atomic<bool>* cancel = nullptr;
+};
+
+struct SweepSummary {
+  std::size_t computed = 0;  ///< points run by this call
+  std::size_t skipped = 0;   ///< points marked in `skip`
+  bool cancelled = false;    ///< stopped by `cancel` before every point was computed
+  long rhs_evals = 0;        ///< right-hand-side evaluations of the computed points
+};
+
+/// Runs every point of `grid` applied to `base` (ValidatePoints must have passed) and stores point
+/// i's result in results[i]; results.size() == grid.size().
+SweepSummary RunSweep(const Scenario& base, const SweepGrid& grid, std::span<PointResult> results,
+                      const SweepOptions& options);
+
+}  // namespace tandemtune

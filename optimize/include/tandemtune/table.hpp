@@ -1,0 +1,61 @@
+// The adaptation table (issue 3; the article's Table 2): for each payload mass the grid optimum of
+// P_Z and its NLopt refinement inside the bracket of the two grid neighbours (SPEC §6).
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "tandemtune/grid.hpp"
+#include "tandemtune/refine.hpp"
+#include "tandemtune/sweep.hpp"
+
+namespace tandemtune {
+
+/// Status of a table row (SPEC §7): ok, at_bound (the grid optimum is at an end of the gain range,
+/// so the true optimum may lie outside it), diverged (no gain gave a finite metric), failed (no
+/// finite metric and at least one solver failure).
+enum class RowStatus { kOk, kAtBound, kDiverged, kFailed };
+const char* ToString(RowStatus status);
+
+struct TableRow {
+  double mass = 0.0;      ///< mP [kg]
+  double pz_grid = 0.0;   ///< grid argmin of the metric (ties: the lower gain) [rpm/N]
+  double err_grid = 0.0;  ///< metric there [m]
+  double pz_opt = 0.0;    ///< refined optimum [rpm/N]
+  double err_opt = 0.0;   ///< metric there, never above err_grid [m]
+  int evals = 0;          ///< closed-loop runs of the refinement
+  int nlopt_code = 0;
+  const char* nlopt_name = "";
+  RowStatus status = RowStatus::kFailed;  ///< for diverged/failed the numbers are meaningless
+};
+
+/// Index of the smallest finite value (ties: the lowest index), or values.size() if none is finite.
+std::size_t GridArgmin(std::span<const double> objectives);
+
+/// Refines one mass from its column of grid results (one per gain, gains strictly ascending).
+TableRow RefineMass(const Scenario& base, double mass, std::span<const double> gains,
+                    std::span<const PointResult> column, const RefineOptions& options,
+                    Workspace& workspace);
+
+/// The grid of a table: payload.mass (outer) × follower.p_z (inner).
+std::string MakeTableGrid(std::vector<double> masses, std::vector<double> gains, SweepGrid* grid);
+
+struct TableOptions {
+  int threads = 1;
+  RefineOptions refine;
+  std::span<const std::uint8_t> skip;  ///< rows already known (resume)
+  /// Called after each refined row, never concurrently.
+  std::function<void(std::size_t row, const TableRow&)> on_row;
+  const std::atomic<bool>* cancel = nullptr;
+};
+
+/// Refines every mass of `grid` (from MakeTableGrid) given the sweep's results; rows[i] for mass i.
+/// Returns false when cancelled before every row was done.
+bool RefineTable(const Scenario& base, const SweepGrid& grid, std::span<const PointResult> sweep,
+                 std::span<TableRow> rows, const TableOptions& options);
+
+}  // namespace tandemtune

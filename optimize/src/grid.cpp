@@ -1,0 +1,151 @@
+#include "tandemtune/grid.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <set>
+
+namespace tandemtune {
+namespace {
+
+std::string_view Trim(std::string_view s) {
+  while (!s.empty() && s.front() == ' ') s.remove_prefix(1);
+  while (!s.empty() && s.back() == ' ') s.remove_suffix(1);
+  return s;
+}
+
+// Parses one number of a range with the parameter's checks but without its range (a step may be
+// anything positive).
+std::string ParseNumber(std::string_view text, std::string_view what, double* value) {
+  static const ParameterInfo kAnyReal{"",   "",   "", ParamType::kReal, -HUGE_VAL, HUGE_VAL,
+                                      true, true, {}, nullptr,          nullptr};
+  std::string problem = ParseValue(kAnyReal, text, value);
+  return problem.empty() ? problem : fmt::format("{} {}", what, problem);
+}
+
+}  // namespace
+
+std::string ParseAxisValues(const ParameterInfo& param, std::string_view text,
+                            std::vector<double>* values) {
+  values->clear();
+  text = Trim(text);
+  if (text.empty()) return "empty list of values";
+  const std::size_t first_colon = text.find(':');
+  if (first_colon != std::string_view::npos) {
+    if (param.type == ParamType::kChoice) {
+      return fmt::format("takes a list of names ({}), not a range", RangeText(param));
+    }
+    const std::size_t second_colon = text.find(':', first_colon + 1);
+    if (second_colon == std::string_view::npos ||
+        text.find(':', second_colon + 1) != std::string_view::npos) {
+      return fmt::format("expected a range a:step:b, got '{}'", text);
+    }
+    double a = 0, step = 0, b = 0;
+    std::string problem = ParseNumber(text.substr(0, first_colon), "range start:", &a);
+    if (problem.empty()) {
+      problem = ParseNumber(text.substr(first_colon + 1, second_colon - first_colon - 1),
+                            "range step:", &step);
+    }
+    if (problem.empty()) problem = ParseNumber(text.substr(second_colon + 1), "range end:", &b);
+    if (!problem.empty()) return problem;
+    if (!(step > 0)) return fmt::format("range step must be > 0 (got {})", step);
+    if (b < a) return fmt::format("range end {} is below its start {}", b, a);
+    const double intervals = (b - a) / step;
+    if (intervals >= static_cast<double>(kMaxGridPoints)) {
+      return fmt::format("range {} has more than {} values", text, kMaxGridPoints);
+    }
+    const double whole = std::round(intervals);
+    // SPEC §7: b is included when (b − a)/step is a whole number within 1e-9.
+    const auto count = static_cast<std::size_t>(
+        std::abs(intervals - whole) <= 1e-9 ? whole + 1 : std::floor(intervals) + 1);
+    values->reserve(count);
+    for (std::size_t i = 0; i < count; ++i) {
+      values->push_back(a + static_cast<double>(i) * step);
+    }
+    if (std::abs(intervals - whole) <= 1e-9) values->back() = b;  // exactly the end given
+  } else {
+    std::size_t start = 0;
+    while (true) {
+      const std::size_t comma = text.find(',', start);
+      const std::string_view item = Trim(text.substr(start, comma - start));
+      if (item.empty()) return fmt::format("empty value in the list '{}'", text);
+      double v = 0;
+      std::string problem = ParseValue(param, item, &v);
+      if (!problem.empty()) return problem;
+      values->push_back(v);
+      if (comma == std::string_view::npos) break;
+      start = comma + 1;
+    }
+  }
+  std::set<double> seen;
+  for (double v : *values) {
+    std::string problem = CheckValue(param, v);
+    if (!problem.empty()) return problem;
+    if (!seen.insert(v).second) {
+      return fmt::format("value {} is given twice", FormatValue(param, v));
+    }
+  }
+  return {};
+}
+
+std::string SweepGrid::AddAxis(SweepAxis axis) {
+  for (const SweepAxis& a : axes_) {
+    if (a.param == axis.param) return fmt::format("{}: swept twice", axis.param->key);
+  }
+  if (axis.values.empty()) return fmt::format("{}: no values", axis.param->key);
+  if (static_cast<double>(size()) * static_cast<double>(axis.values.size()) >
+      static_cast<double>(kMaxGridPoints)) {
+    return fmt::format("the grid would have more than {} points", kMaxGridPoints);
+  }
+  axes_.push_back(std::move(axis));
+  return {};
+}
+
+std::size_t SweepGrid::size() const {
+  std::size_t n = 1;
+  for (const SweepAxis& a : axes_) n *= a.values.size();
+  return n;
+}
+
+void SweepGrid::Coordinates(std::size_t index, std::size_t* coordinates) const {
+  for (std::size_t i = axes_.size(); i-- > 0;) {
+    const std::size_t n = axes_[i].values.size();
+    coordinates[i] = index % n;
+    index /= n;
+  }
+}
+
+Scenario SweepGrid::ScenarioAt(const Scenario& base, std::size_t index) const {
+  Scenario s = base;
+  for (std::size_t i = axes_.size(); i-- > 0;) {
+    const std::size_t n = axes_[i].values.size();
+    axes_[i].param->set(s, axes_[i].values[index % n]);
+    index /= n;
+  }
+  return s;
+}
+
+std::string SweepGrid::ValidatePoints(const Scenario& base) const {
+  // Per-value ranges were checked when parsing; cross-field rules (steps dividing the horizon, …)
+  // depend on the combination, so every point is validated (about a microsecond each).
+  const std::size_t n = size();
+  for (std::size_t i = 0; i < n; ++i) {
+    std::string problem = Validate(ScenarioAt(base, i));
+    if (!problem.empty()) {
+      return axes_.empty() ? problem : fmt::format("grid point {}: {}", i, problem);
+    }
+  }
+  return {};
+}
+
+std::string SweepGrid::Describe() const {
+  std::string out;
+  for (const SweepAxis& a : axes_) {
+    out += a.param->key;
+    for (double v : a.values) out += fmt::format(" {:.17g}", v);
+    out += '\n';
+  }
+  return out;
+}
+
+}  // namespace tandemtune

@@ -1,0 +1,128 @@
+#include "tandemtune/refine.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <limits>
+#include <nlopt.hpp>
+
+#include "tandemtune/sweep.hpp"
+
+namespace tandemtune {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+struct Objective {
+  const Scenario* base;
+  std::span<const RefineBound> bounds;
+  Workspace* workspace;
+  int evals = 0;
+  std::vector<double> best_x;
+  double best = kInf;
+
+  // Never throws into NLopt: a run that is not ok is +inf.
+  double operator()(const std::vector<double>& x) {
+    Scenario s = *base;
+    for (std::size_t i = 0; i < bounds.size(); ++i) bounds[i].param->set(s, x[i]);
+    const PointResult p = EvaluatePoint(s, *workspace);
+    ++evals;
+    const double value =
+        p.status == RunStatus::kOk && std::isfinite(p.objective) ? p.objective : kInf;
+    if (value < best) {
+      best = value;
+      best_x = x;
+    }
+    return value;
+  }
+
+  static double Call(const std::vector<double>& x, std::vector<double>& /*grad*/, void* self) {
+    return (*static_cast<Objective*>(self))(x);
+  }
+};
+
+nlopt::algorithm ToNlopt(RefineAlgorithm a) {
+  switch (a) {
+    case RefineAlgorithm::kNelderMead:
+      return nlopt::LN_NELDERMEAD;
+    case RefineAlgorithm::kSubplex:
+      return nlopt::LN_SBPLX;
+    case RefineAlgorithm::kCobyla:
+      return nlopt::LN_COBYLA;
+    case RefineAlgorithm::kBobyqa:
+      return nlopt::LN_BOBYQA;
+  }
+  return nlopt::LN_NELDERMEAD;
+}
+
+}  // namespace
+
+const char* NloptResultName(int code) {
+  const char* name = nlopt_result_to_string(static_cast<nlopt_result>(code));
+  return name != nullptr ? name : "";
+}
+
+std::string RefineOptions::Validate() const {
+  if (!(xtol_abs > 0) || !std::isfinite(xtol_abs)) {
+    return fmt::format("xtol_abs: must be > 0 (got {})", xtol_abs);
+  }
+  if (!(ftol_abs >= 0) || !std::isfinite(ftol_abs)) {
+    return fmt::format("ftol_abs: must be >= 0 (got {})", ftol_abs);
+  }
+  if (max_evals < 1) return fmt::format("max_evals: must be >= 1 (got {})", max_evals);
+  return {};
+}
+
+RefineResult Minimize(const Scenario& base, std::span<const RefineBound> bounds,
+                      const RefineOptions& options, Workspace& workspace) {
+  const unsigned dim = static_cast<unsigned>(bounds.size());
+  Objective objective{&base, bounds, &workspace, 0, {}, kInf};
+  std::vector<double> x(dim), lower(dim), upper(dim), step(dim);
+  for (unsigned i = 0; i < dim; ++i) {
+    lower[i] = bounds[i].lower;
+    upper[i] = bounds[i].upper;
+    x[i] = std::min(std::max(bounds[i].start, lower[i]), upper[i]);
+    step[i] = bounds[i].initial_step > 0 ? bounds[i].initial_step : 0.25 * (upper[i] - lower[i]);
+  }
+  objective(x);  // the start's own value: the result is never worse than it
+  RefineResult result;
+  const bool degenerate = [&] {
+    for (unsigned i = 0; i < dim; ++i) {
+      if (!(upper[i] > lower[i])) return true;
+    }
+    return dim == 0;
+  }();
+  nlopt::result code = nlopt::SUCCESS;
+  if (!degenerate && options.max_evals > 1) {
+    nlopt::opt opt(ToNlopt(options.algorithm), dim);
+    opt.set_lower_bounds(lower);
+    opt.set_upper_bounds(upper);
+    opt.set_initial_step(step);
+    opt.set_xtol_abs(options.xtol_abs);
+    if (options.ftol_abs > 0) opt.set_ftol_abs(options.ftol_abs);
+    opt.set_maxeval(options.max_evals - 1);
+    opt.set_min_objective(&Objective::Call, &objective);
+    double value = 0.0;
+    try {
+      code = opt.optimize(x, value);
+    } catch (const nlopt::roundoff_limited&) {
+      code = nlopt::ROUNDOFF_LIMITED;
+    } catch (const nlopt::forced_stop&) {
+      code = nlopt::FORCED_STOP;
+    } catch (const std::bad_alloc&) {
+      code = nlopt::OUT_OF_MEMORY;
+    } catch (const std::invalid_argument&) {
+      code = nlopt::INVALID_ARGS;
+    } catch (const std::runtime_error&) {
+      code = nlopt::FAILURE;
+    }
+  }
+  result.x = objective.best_x.empty() ? x : objective.best_x;
+  result.value = objective.best;
+  result.evals = objective.evals;
+  result.nlopt_code = static_cast<int>(code);
+  result.nlopt_name = NloptResultName(static_cast<int>(code));
+  return result;
+}
+
+}  // namespace tandemtune

@@ -1,0 +1,122 @@
+#include "tandemtune/table.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <mutex>
+
+namespace tandemtune {
+
+const char* ToString(RowStatus status) {
+  switch (status) {
+    case RowStatus::kOk:
+      return "ok";
+    case RowStatus::kAtBound:
+      return "at_bound";
+    case RowStatus::kDiverged:
+      return "diverged";
+    case RowStatus::kFailed:
+      return "failed";
+  }
+  return "?";
+}
+
+std::size_t GridArgmin(std::span<const double> objectives) {
+  std::size_t best = objectives.size();
+  for (std::size_t i = 0; i < objectives.size(); ++i) {
+    if (std::isfinite(objectives[i]) &&
+        (best == objectives.size() || objectives[i] < objectives[best])) {
+      best = i;
+    }
+  }
+  return best;
+}
+
+TableRow RefineMass(const Scenario& base, double mass, std::span<const double> gains,
+                    std::span<const PointResult> column, const RefineOptions& options,
+                    Workspace& workspace) {
+  TableRow row;
+  row.mass = mass;
+  std::vector<double> objectives(column.size());
+  bool any_failed = false;
+  for (std::size_t i = 0; i < column.size(); ++i) {
+    objectives[i] = column[i].objective;
+    any_failed = any_failed || column[i].status == RunStatus::kFailed;
+  }
+  const std::size_t best = GridArgmin(objectives);
+  if (best == objectives.size()) {
+    row.status = any_failed ? RowStatus::kFailed : RowStatus::kDiverged;
+    return row;
+  }
+  row.pz_grid = gains[best];
+  row.err_grid = objectives[best];
+  // SPEC §6: the bracket is the two grid neighbours; at an end of the range, the end and its one
+  // neighbour (never outside the swept range), and the row says at_bound.
+  const std::size_t lo = best == 0 ? 0 : best - 1;
+  const std::size_t hi = best + 1 == gains.size() ? best : best + 1;
+  const bool at_bound = best == 0 || best + 1 == gains.size();
+  Scenario s = base;
+  s.payload.mass = mass;
+  const RefineBound bound{FindParameter("follower.p_z"), gains[lo], gains[hi], row.pz_grid,
+                          0.25 * (gains[hi] - gains[lo])};
+  const RefineResult refined = Minimize(s, std::span(&bound, 1), options, workspace);
+  row.evals = refined.evals;
+  row.nlopt_code = refined.nlopt_code;
+  row.nlopt_name = refined.nlopt_name;
+  // Minimize evaluates the start itself; the grid value is kept when nothing beat it (the start's
+  // recomputed value equals the grid's: the same scenario gives the same bits).
+  if (refined.value < row.err_grid) {
+    row.pz_opt = refined.x[0];
+    row.err_opt = refined.value;
+  } else {
+    row.pz_opt = row.pz_grid;
+    row.err_opt = row.err_grid;
+  }
+  row.status = at_bound ? RowStatus::kAtBound : RowStatus::kOk;
+  return row;
+}
+
+std::string MakeTableGrid(std::vector<double> masses, std::vector<double> gains, SweepGrid* grid) {
+  for (std::size_t i = 1; i < gains.size(); ++i) {
+    if (!(gains[i] > gains[i - 1])) {
+      return fmt::format("--pz: gains must be strictly ascending ({} follows {})", gains[i],
+                         gains[i - 1]);
+    }
+  }
+  *grid = SweepGrid();
+  std::string problem = grid->AddAxis({FindParameter("payload.mass"), std::move(masses)});
+  if (problem.empty()) problem = grid->AddAxis({FindParameter("follower.p_z"), std::move(gains)});
+  return problem;
+}
+
+bool RefineTable(const Scenario& base, const SweepGrid& grid, std::span<const PointResult> sweep,
+                 std::span<TableRow> rows, const TableOptions& options) {
+  const std::vector<double>& masses = grid.axes()[0].values;
+  const std::vector<double>& gains = grid.axes()[1].values;
+  const auto n = static_cast<long long>(masses.size());
+  std::mutex report;
+  bool cancelled = false;
+#pragma omp parallel num_threads(options.threads) reduction(|| : cancelled)
+  {
+    Workspace workspace;
+#pragma omp for schedule(dynamic, 1)
+    for (long long i = 0; i < n; ++i) {
+      const auto row = static_cast<std::size_t>(i);
+      if (!options.skip.empty() && options.skip[row] != 0) continue;
+      if (options.cancel != nullptr && options.cancel->load(std::memory_order_relaxed)) {
+        cancelled = true;
+        continue;
+      }
+      rows[row] =
+          RefineMass(base, masses[row], gains, sweep.subspan(row * gains.size(), gains.size()),
+                     options.refine, workspace);
+      if (options.on_row) {
+        const std::lock_guard<std::mutex> lock(report);
+        options.on_row(row, rows[row]);
+      }
+    }
+  }
+  return !cancelled;
+}
+
+}  // namespace tandemtune
