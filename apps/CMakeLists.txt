@@ -5,9 +5,11 @@ add_executable(tandemtune
   cmd_scenario.cpp
   cmd_simulate.cpp
   cmd_sweep.cpp
+  cmd_fit.cpp
   long_run.cpp
+  jobs.cpp
   sweep_stage.cpp
 )
 target_compile_definitions(tandemtune PRIVATE TANDEMTUNE_VERSION="${PROJECT_VERSION}")
-target_link_libraries(tandemtune PRIVATE tandemtune::core tandemtune::optimize CLI11::CLI11 fmt::fmt
+target_link_libraries(tandemtune PRIVATE tandemtune::core tandemtune::optimize tandemtune::fit CLI11::CLI11 fmt::fmt
                                          nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX tandemtune_warnings)

@@ -4,14 +4,23 @@
 
 #include <CLI/CLI.hpp>
 #include <functional>
+#include <string>
+
+#include "tandemtune/ts_model.hpp"
 
 namespace tandemtune::cli {
 
 using Action = std::function<int()>;
 
+/// Reads a model file; InputError "<path>: <what is wrong>".
+TsModel LoadModel(const std::string& path);
+
 Action RegisterScenarioCommand(CLI::App& app);
 Action RegisterSimulateCommand(CLI::App& app);
 Action RegisterSweepCommand(CLI::App& app);
 Action RegisterTableCommand(CLI::App& app);
+Action RegisterFitCommand(CLI::App& app);
+Action RegisterExportCommand(CLI::App& app);
+Action RegisterValidateCommand(CLI::App& app);
 
 }  // namespace tandemtune::cli

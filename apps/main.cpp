@@ -14,7 +14,9 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", std::string(TANDEMTUNE_VERSION));
   app.require_subcommand(1);
   std::vector<Action> actions = {RegisterScenarioCommand(app), RegisterSimulateCommand(app),
-                                 RegisterSweepCommand(app), RegisterTableCommand(app)};
+                                 RegisterSweepCommand(app),    RegisterTableCommand(app),
+                                 RegisterFitCommand(app),      RegisterExportCommand(app),
+                                 RegisterValidateCommand(app)};
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

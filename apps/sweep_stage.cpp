@@ -3,8 +3,11 @@
 #include <fmt/format.h>
 
 #include <charconv>
+#include <chrono>
 #include <cmath>
 #include <limits>
+
+#include "cli_common.hpp"
 
 namespace tandemtune::cli {
 namespace {
@@ -44,16 +47,17 @@ std::string Cell(double v) {
   return std::isfinite(v) ? fmt::format("{:.17g}", v) : "";
 }
 
-std::string EncodePoint(std::size_t index, const PointResult& p) {
+std::string EncodePoint(char tag, std::size_t index, const PointResult& p) {
   const Metrics& m = p.metrics;
-  return fmt::format("P {} {} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g} {} {}", index,
+  return fmt::format("{} {} {} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g} {} {}", tag, index,
                      ToString(p.status), m.peak_abs, m.max, m.min, m.rms, m.iae, m.final_value,
                      p.stats.steps, p.stats.rhs_evals);
 }
 
-bool DecodePoint(std::string_view record, MetricKind metric, std::size_t* index, PointResult* p) {
+bool DecodePoint(char tag, std::string_view record, MetricKind metric, std::size_t* index,
+                 PointResult* p) {
   const std::vector<std::string_view> f = Fields(record);
-  if (f.size() != 11 || f[0] != "P") return false;
+  if (f.size() != 11 || f[0].size() != 1 || f[0][0] != tag) return false;
   Metrics& m = p->metrics;
   if (!Number(f[1], index) || !RunStatusFrom(f[2], &p->status) || !Number(f[3], &m.peak_abs) ||
       !Number(f[4], &m.max) || !Number(f[5], &m.min) || !Number(f[6], &m.rms) ||
@@ -91,17 +95,20 @@ bool DecodeRow(std::string_view record, std::size_t* row, TableRow* r) {
   return true;
 }
 
-StageResult RunSweepStage(const Scenario& base, const SweepGrid& grid, int threads,
-                          Checkpoint& checkpoint, Interruption& interruption,
-                          const std::string& label) {
+namespace {
+
+// Resumes the points of `tag` from the checkpoint, then runs the rest through `run`.
+template <class Run>
+StageResult RunStage(char tag, std::size_t n, MetricKind metric, Checkpoint& checkpoint,
+                     Interruption& interruption, const std::string& label, int threads,
+                     const Run& run) {
   StageResult stage;
-  const std::size_t n = grid.size();
   stage.points.resize(n);
   std::vector<std::uint8_t> skip(n, 0);
   for (const std::string& record : checkpoint.records()) {
     std::size_t index = 0;
     PointResult p;
-    if (DecodePoint(record, base.tuning.metric, &index, &p) && index < n && skip[index] == 0) {
+    if (DecodePoint(tag, record, metric, &index, &p) && index < n && skip[index] == 0) {
       stage.points[index] = p;
       skip[index] = 1;
       ++stage.resumed;
@@ -113,14 +120,83 @@ StageResult RunSweepStage(const Scenario& base, const SweepGrid& grid, int threa
   options.skip = skip;
   options.cancel = interruption.flag();
   options.on_point = [&](std::size_t index, const PointResult& p) {
-    checkpoint.Append(EncodePoint(index, p));
+    checkpoint.Append(EncodePoint(tag, index, p));
     interruption.CountPoint();
     progress.Advance();
   };
-  stage.summary = RunSweep(base, grid, stage.points, options);
+  stage.summary = run(std::span<PointResult>(stage.points), options);
   progress.Finish();
   stage.interrupted = stage.summary.cancelled;
   return stage;
+}
+
+}  // namespace
+
+StageResult RunSweepStage(const Scenario& base, const SweepGrid& grid, int threads,
+                          Checkpoint& checkpoint, Interruption& interruption,
+                          const std::string& label) {
+  return RunStage('P', grid.size(), base.tuning.metric, checkpoint, interruption, label, threads,
+                  [&](std::span<PointResult> results, const SweepOptions& options) {
+                    return RunSweep(base, grid, results, options);
+                  });
+}
+
+StageResult RunListStage(std::span<const Scenario> scenarios, int threads, Checkpoint& checkpoint,
+                         Interruption& interruption, const std::string& label) {
+  const MetricKind metric = scenarios.empty() ? MetricKind::kPeakAbs : scenarios[0].tuning.metric;
+  return RunStage('Q', scenarios.size(), metric, checkpoint, interruption, label, threads,
+                  [&](std::span<PointResult> results, const SweepOptions& options) {
+                    return RunScenarios(scenarios, results, options);
+                  });
+}
+
+RefineStageResult RunRefineStage(const Scenario& base, const SweepGrid& grid,
+                                 std::span<const PointResult> sweep, int threads,
+                                 const RefineOptions& refine, Checkpoint& checkpoint,
+                                 Interruption& interruption) {
+  RefineStageResult stage;
+  const std::vector<double>& masses = grid.axes()[0].values;
+  stage.rows.resize(masses.size());
+  std::vector<std::uint8_t> skip(masses.size(), 0);
+  for (const std::string& record : checkpoint.records()) {
+    std::size_t row = 0;
+    TableRow r;
+    if (DecodeRow(record, &row, &r) && row < stage.rows.size() && skip[row] == 0) {
+      r.mass = masses[row];
+      stage.rows[row] = r;
+      skip[row] = 1;
+      ++stage.resumed;
+    }
+  }
+  Progress progress("refine", masses.size(), stage.resumed);
+  TableOptions options;
+  options.threads = threads;
+  options.refine = refine;
+  options.skip = skip;
+  options.cancel = interruption.flag();
+  options.on_row = [&](std::size_t row, const TableRow& r) {
+    checkpoint.Append(EncodeRow(row, r));
+    ++stage.refined;
+    interruption.CountPoint();
+    progress.Advance();
+  };
+  const auto start = std::chrono::steady_clock::now();
+  stage.interrupted = !RefineTable(base, grid, sweep, stage.rows, options);
+  stage.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  progress.Finish();
+  return stage;
+}
+
+void CheckRefineFlags(const RefineOptions& refine) {
+  if (!(refine.xtol_abs > 0) || !std::isfinite(refine.xtol_abs)) {
+    throw InputError(fmt::format("--xtol: must be > 0 (got {})", refine.xtol_abs));
+  }
+  if (!(refine.ftol_abs >= 0) || !std::isfinite(refine.ftol_abs)) {
+    throw InputError(fmt::format("--ftol: must be >= 0 (got {})", refine.ftol_abs));
+  }
+  if (refine.max_evals < 1) {
+    throw InputError(fmt::format("--max-evals: must be >= 1 (got {})", refine.max_evals));
+  }
 }
 
 }  // namespace tandemtune::cli

@@ -1,5 +1,16 @@
-# tandemtune::fit — the Takagi–Sugeno model, the Ceres fitter and the exporters (issue 4). For now
-# only the target and its dependencies, so the build proves they are found.
-add_library(tandemtune_fit INTERFACE)
+# tandemtune::fit — the Takagi–Sugeno gain schedule: model, Ceres ANFIS-style fitter, JSON, table
+# reading and the exporters (issue 4, SPEC §6). Text in, text out: the CLI owns the files.
+add_library(tandemtune_fit
+  src/ts_model.cpp
+  src/ts_fit.cpp
+  src/ts_json.cpp
+  src/adaptation_table.cpp
+  src/exporters.cpp
+)
 add_library(tandemtune::fit ALIAS tandemtune_fit)
-target_link_libraries(tandemtune_fit INTERFACE tandemtune::core Ceres::ceres Eigen3::Eigen nlohmann_json::nlohmann_json)
+target_include_directories(tandemtune_fit PUBLIC
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<INSTALL_INTERFACE:include>)
+target_link_libraries(tandemtune_fit
+  PUBLIC fmt::fmt
+  PRIVATE tandemtune_warnings Ceres::ceres Eigen3::Eigen nlohmann_json::nlohmann_json)

@@ -14,6 +14,7 @@ packages=(
   libcli11-dev                  # command-line parsing
   libfmt-dev                    # formatting
   libgtest-dev libgmock-dev     # tests
+  fuzzylite                     # the fuzzylite command line, to check the exported .fis and .fll
 )
 
 missing=()

@@ -23,3 +23,19 @@ target_link_libraries(optimize_test PRIVATE tandemtune::optimize)
 tandemtune_test(sweep_cli_test sweep_cli_test.cpp)
 target_compile_definitions(sweep_cli_test PRIVATE TANDEMTUNE_CLI="$<TARGET_FILE:tandemtune>")
 add_dependencies(sweep_cli_test tandemtune)
+
+# Exporters against the in-memory model, the compiled header and the real fuzzylite CLI.
+tandemtune_test(export_test export_test.cpp)
+target_link_libraries(export_test PRIVATE tandemtune::fit)
+target_compile_definitions(export_test PRIVATE
+  TANDEMTUNE_CXX_COMPILER="${CMAKE_CXX_COMPILER}"
+  TANDEMTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+tandemtune_test(fit_test fit_test.cpp)
+target_link_libraries(fit_test PRIVATE tandemtune::fit)
+target_compile_definitions(fit_test PRIVATE TANDEMTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+tandemtune_test(fit_cli_test fit_cli_test.cpp)
+target_compile_definitions(fit_cli_test PRIVATE
+  TANDEMTUNE_CLI="$<TARGET_FILE:tandemtune>" TANDEMTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(fit_cli_test tandemtune)

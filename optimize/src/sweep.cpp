@@ -21,9 +21,13 @@ PointResult EvaluatePoint(const Scenario& scenario, Workspace& workspace) {
   return p;
 }
 
-SweepSummary RunSweep(const Scenario& base, const SweepGrid& grid, std::span<PointResult> results,
-                      const SweepOptions& options) {
-  const auto n = static_cast<long long>(grid.size());
+namespace {
+
+// The engine: point i's scenario comes from `scenario_at(i)`; everything else is shared.
+template <class ScenarioAt>
+SweepSummary RunIndexed(std::size_t count, const ScenarioAt& scenario_at,
+                        std::span<PointResult> results, const SweepOptions& options) {
+  const auto n = static_cast<long long>(count);
   SweepSummary summary;
   std::mutex report;
   long long computed = 0, skipped = 0, rhs_evals = 0;
@@ -43,7 +47,7 @@ SweepSummary RunSweep(const Scenario& base, const SweepGrid& grid, std::span<Poi
         cancelled = true;
         continue;
       }
-      results[index] = EvaluatePoint(grid.ScenarioAt(base, index), workspace);
+      results[index] = EvaluatePoint(scenario_at(index), workspace);
       ++computed;
       rhs_evals += results[index].stats.rhs_evals;
       if (options.on_point) {
@@ -57,6 +61,21 @@ SweepSummary RunSweep(const Scenario& base, const SweepGrid& grid, std::span<Poi
   summary.rhs_evals = static_cast<long>(rhs_evals);
   summary.cancelled = cancelled;
   return summary;
+}
+
+}  // namespace
+
+SweepSummary RunSweep(const Scenario& base, const SweepGrid& grid, std::span<PointResult> results,
+                      const SweepOptions& options) {
+  return RunIndexed(
+      grid.size(), [&](std::size_t i) { return grid.ScenarioAt(base, i); }, results, options);
+}
+
+SweepSummary RunScenarios(std::span<const Scenario> scenarios, std::span<PointResult> results,
+                          const SweepOptions& options) {
+  return RunIndexed(
+      scenarios.size(), [&](std::size_t i) -> const Scenario& { return scenarios[i]; }, results,
+      options);
 }
 
 }  // namespace tandemtune

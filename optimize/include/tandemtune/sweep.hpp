@@ -44,6 +44,11 @@ struct SweepSummary {
   long rhs_evals = 0;        ///< right-hand-side evaluations of the computed points
 };
 
+/// Runs every scenario of a list (each must be valid): the same engine for points that are not a
+/// cross product (e.g. a different gain per mass); results[i] for scenarios[i].
+SweepSummary RunScenarios(std::span<const Scenario> scenarios, std::span<PointResult> results,
+                          const SweepOptions& options);
+
 /// Runs every point of `grid` applied to `base` (ValidatePoints must have passed) and stores point
 /// i's result in results[i]; results.size() == grid.size().
 SweepSummary RunSweep(const Scenario& base, const SweepGrid& grid, std::span<PointResult> results,

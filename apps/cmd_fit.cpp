@@ -1,0 +1,133 @@
+// `tandemtune fit` and `tandemtune export` (issue 4): the TS schedule from an adaptation table, and
+// the schedule as a C++ header, MATLAB .fis and fuzzylite .fll.
+#include <fmt/format.h>
+
+#include <iostream>
+#include <memory>
+#include <optional>
+
+#include "cli_common.hpp"
+#include "commands.hpp"
+#include "tandemtune/adaptation_table.hpp"
+#include "tandemtune/exporters.hpp"
+#include "tandemtune/ts_fit.hpp"
+#include "tandemtune/ts_json.hpp"
+
+namespace tandemtune::cli {
+
+TsModel LoadModel(const std::string& path) {
+  TsModel model;
+  const std::string problem = ModelFromJson(ReadTextFile(path), &model);
+  if (!problem.empty()) throw InputError(fmt::format("{}: {}", path, problem));
+  return model;
+}
+
+Action RegisterFitCommand(CLI::App& app) {
+  struct Options {
+    std::string table, out = "model.json", membership = "partition";
+    TsFitOptions fit;
+  };
+  auto o = std::make_shared<Options>();
+  CLI::App* cmd =
+      app.add_subcommand("fit", "Fit the Takagi-Sugeno gain schedule to an adaptation table");
+  cmd->add_option("--table", o->table,
+                  "Adaptation table CSV (tandemtune table's, or mass_kg,pz_opt_rpm_per_N)")
+      ->required();
+  cmd->add_option("--rules", o->fit.rules, "Number of rules, 2-12 (2 points per rule at least)")
+      ->capture_default_str();
+  cmd->add_option("--membership", o->membership,
+                  "partition (triangles meet at the centres) or free")
+      ->capture_default_str();
+  cmd->add_option("--restarts", o->fit.restarts,
+                  "Deterministic restarts besides the grid partition")
+      ->capture_default_str();
+  cmd->add_option("--smoothing", o->fit.smoothing, "Weight of the slope-jump penalty (0 = off)")
+      ->capture_default_str();
+  cmd->add_option("--out", o->out, "Model file (JSON)")->capture_default_str();
+  return [o, cmd]() {
+    if (!cmd->parsed()) return -1;
+    if (o->membership == "partition") {
+      o->fit.membership = MembershipMode::kPartition;
+    } else if (o->membership == "free") {
+      o->fit.membership = MembershipMode::kFree;
+    } else {
+      throw InputError(
+          fmt::format("--membership: must be partition or free (got '{}')", o->membership));
+    }
+    if (!(o->fit.smoothing >= 0) || !std::isfinite(o->fit.smoothing)) {
+      throw InputError(fmt::format("--smoothing: must be >= 0 (got {})", o->fit.smoothing));
+    }
+    AdaptationTable table;
+    if (std::string p = ParseAdaptationTable(ReadTextFile(o->table), &table); !p.empty()) {
+      throw InputError(fmt::format("{}: {}", o->table, p));
+    }
+    if (std::string p = o->fit.Validate(table.masses.size()); !p.empty()) {
+      throw InputError(fmt::format("--{}", p));
+    }
+    CheckOutputPath("--out", o->out, {o->table});
+    for (const std::string& w : table.warnings) {
+      std::cerr << fmt::format("tandemtune: warning: {}: {}\n", o->table, w);
+    }
+    o->fit.source = o->table;
+    TsModel model;
+    if (std::string p = FitTsModel(table.masses, table.gains, o->fit, &model); !p.empty()) {
+      throw InputError(fmt::format("{}: {}", o->table, p));
+    }
+    WriteFileAtomic(o->out, ModelToJson(model));
+    const TsFitReport& f = model.fit;
+    std::cout << fmt::format(
+        "fit: {} rules ({}) on {} points of {}, domain [{}, {}] kg\n"
+        "training RMSE   {:.4f} rpm/N\n"
+        "max |error|     {:.4f} rpm/N\n"
+        "LOO RMSE        {:.4f} rpm/N\n"
+        "Ceres           {} iterations, {} (best of {} starts)\n"
+        "wrote {}\n",
+        model.rules.size(), f.membership, f.points, o->table, model.domain_min, model.domain_max,
+        f.rmse, f.max_abs_error, f.loo_rmse, f.iterations, f.termination, f.starts, o->out);
+    return kExitOk;
+  };
+}
+
+Action RegisterExportCommand(CLI::App& app) {
+  struct Options {
+    std::string model;
+    std::optional<std::string> header, fis, fll;
+  };
+  auto o = std::make_shared<Options>();
+  CLI::App* cmd =
+      app.add_subcommand("export", "Write the schedule as a C++ header, a .fis or a .fll file");
+  cmd->add_option("--model", o->model, "Model file from tandemtune fit")->required();
+  cmd->add_option("--header", o->header, "Self-contained C++11 header with pz_opt(mass)");
+  cmd->add_option("--fis", o->fis, "MATLAB/Octave Sugeno FIS file");
+  cmd->add_option("--fll", o->fll, "fuzzylite FLL file");
+  return [o, cmd]() {
+    if (!cmd->parsed()) return -1;
+    if (!o->header && !o->fis && !o->fll) {
+      throw InputError("export: give at least one of --header, --fis, --fll");
+    }
+    const TsModel model = LoadModel(o->model);
+    std::vector<std::pair<std::string, std::string>> outputs;  // flag, path
+    if (o->header) outputs.emplace_back("--header", *o->header);
+    if (o->fis) outputs.emplace_back("--fis", *o->fis);
+    if (o->fll) outputs.emplace_back("--fll", *o->fll);
+    std::vector<std::string> taken = {o->model};
+    for (const auto& [flag, path] : outputs) {
+      CheckOutputPath(flag, path, taken);
+      for (const auto& [other_flag, other] : outputs) {
+        if (other_flag != flag && other == path) {
+          throw InputError(fmt::format("{}: {} is also the {} output", flag, path, other_flag));
+        }
+      }
+    }
+    for (const auto& [flag, path] : outputs) {
+      const std::string text = flag == "--header" ? ExportCppHeader(model)
+                               : flag == "--fis"  ? ExportFis(model)
+                                                  : ExportFll(model);
+      WriteFileAtomic(path, text);
+      std::cout << fmt::format("wrote {}\n", path);
+    }
+    return kExitOk;
+  };
+}
+
+}  // namespace tandemtune::cli

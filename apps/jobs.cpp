@@ -1,0 +1,256 @@
+#include "jobs.hpp"
+
+#include <fmt/format.h>
+
+#include <chrono>
+#include <cmath>
+#include <iostream>
+#include <limits>
+
+#include "cli_common.hpp"
+#include "tandemtune/scenario_yaml.hpp"
+
+namespace tandemtune::cli {
+namespace {
+
+double Seconds(std::chrono::steady_clock::time_point since) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
+}
+
+// Everything that determines the result files, for the checkpoint key (SPEC §7).
+std::string Key(const std::string& command, const GridJob& job, const std::string& extra) {
+  return HashKey(fmt::format("tandemtune {} {}\n{}{}{}", TANDEMTUNE_VERSION, command,
+                             ScenarioToYaml(job.base), job.grid.Describe(), extra));
+}
+
+std::string RefineKey(const RefineOptions& r) {
+  return fmt::format("refine {} {:.17g} {:.17g} {}\n", static_cast<int>(r.algorithm), r.xtol_abs,
+                     r.ftol_abs, r.max_evals);
+}
+
+template <class Job>
+bool Interrupted(Job* result, const Interruption& interruption, const Checkpoint& checkpoint,
+                 std::size_t done, std::size_t total) {
+  std::cerr << fmt::format(
+      "tandemtune: interrupted with {} of {} points done; {} keeps them: run the same command "
+      "again to resume\n",
+      done, total, checkpoint.path());
+  result->interrupted = true;
+  result->exit_code = interruption.exit_code();
+  return true;
+}
+
+nlohmann::json BaseSummary(const std::string& command, const GridJob& job, const StageResult& stage,
+                           double wall) {
+  const double computed = static_cast<double>(stage.summary.computed);
+  return {{"tool", "tandemtune"},
+          {"version", TANDEMTUNE_VERSION},
+          {"command", command},
+          {"threads", job.threads},
+          {"grid_points", job.grid.size()},
+          {"computed_points", stage.summary.computed},
+          {"resumed_points", stage.resumed},
+          {"sweep_wall_s", wall},
+          {"sweep_runs_per_s", wall > 0 ? computed / wall : 0.0},
+          {"sweep_rhs_evals", stage.summary.rhs_evals}};
+}
+
+// SPEC §7 and issue 3: mass, gain, tuning metric, status, every metric, then the other axes.
+std::string SweepCsv(const GridJob& job, const StageResult& stage) {
+  std::string csv =
+      "mass_kg,pz_rpm_per_N,err_m,status,peak_abs_m,max_m,min_m,rms_m,iae_m_s,final_m";
+  const auto& axes = job.grid.axes();
+  for (std::size_t a = 2; a < axes.size(); ++a) {
+    csv += ',';
+    csv += ColumnName(*axes[a].param);
+  }
+  csv += '\n';
+  std::vector<std::size_t> at(axes.size());
+  for (std::size_t i = 0; i < job.grid.size(); ++i) {
+    job.grid.Coordinates(i, at.data());
+    const PointResult& r = stage.points[i];
+    const Metrics& m = r.metrics;
+    csv +=
+        fmt::format("{:.17g},{:.17g},{},{},{},{},{},{},{},{}", axes[0].values[at[0]],
+                    axes[1].values[at[1]], Cell(r.objective), ToString(r.status), Cell(m.peak_abs),
+                    Cell(m.max), Cell(m.min), Cell(m.rms), Cell(m.iae), Cell(m.final_value));
+    for (std::size_t a = 2; a < axes.size(); ++a) {
+      csv += ',';
+      csv += FormatValue(*axes[a].param, axes[a].values[at[a]]);
+    }
+    csv += '\n';
+  }
+  return csv;
+}
+
+std::string TableCsv(const std::vector<TableRow>& rows) {
+  std::string csv =
+      "mass_kg,pz_grid_rpm_per_N,err_grid_m,pz_opt_rpm_per_N,err_opt_m,evals,status,nlopt_result\n";
+  for (const TableRow& r : rows) {
+    const bool numbers = r.status == RowStatus::kOk || r.status == RowStatus::kAtBound;
+    csv += fmt::format("{:.17g},{},{},{},{},{},{},{}\n", r.mass, numbers ? Cell(r.pz_grid) : "",
+                       numbers ? Cell(r.err_grid) : "", numbers ? Cell(r.pz_opt) : "",
+                       numbers ? Cell(r.err_opt) : "", r.evals, ToString(r.status),
+                       numbers ? r.nlopt_name : "");
+  }
+  return csv;
+}
+
+}  // namespace
+
+SweepJob RunSweepJob(const GridJob& job, const std::string& out, bool fresh,
+                     Interruption& interruption) {
+  SweepJob result;
+  Checkpoint checkpoint(out + ".checkpoint", Key("sweep", job, ""), fresh);
+  const auto start = std::chrono::steady_clock::now();
+  result.stage = RunSweepStage(job.base, job.grid, job.threads, checkpoint, interruption, "sweep");
+  result.wall_s = Seconds(start);
+  if (result.stage.interrupted) {
+    Interrupted(&result, interruption, checkpoint,
+                result.stage.resumed + result.stage.summary.computed, job.grid.size());
+    return result;
+  }
+  WriteFileAtomic(out, SweepCsv(job, result.stage));
+  WriteSummary(out, BaseSummary("sweep", job, result.stage, result.wall_s));
+  checkpoint.Remove();
+  return result;
+}
+
+TableJob RunTableJob(const GridJob& job, const RefineOptions& refine, const std::string& out,
+                     const std::string& sweep_out, bool fresh, Interruption& interruption) {
+  TableJob result;
+  Checkpoint checkpoint(out + ".checkpoint", Key("table", job, RefineKey(refine)), fresh);
+  const auto start = std::chrono::steady_clock::now();
+  result.sweep = RunSweepStage(job.base, job.grid, job.threads, checkpoint, interruption, "sweep ");
+  const double sweep_wall = Seconds(start);
+  const std::size_t masses = job.grid.axes()[0].values.size();
+  const std::size_t total = job.grid.size() + masses;
+  if (result.sweep.interrupted) {
+    Interrupted(&result, interruption, checkpoint,
+                result.sweep.resumed + result.sweep.summary.computed, total);
+    return result;
+  }
+  result.refined = RunRefineStage(job.base, job.grid, result.sweep.points, job.threads, refine,
+                                  checkpoint, interruption);
+  if (result.refined.interrupted) {
+    Interrupted(&result, interruption, checkpoint,
+                job.grid.size() + result.refined.resumed + result.refined.refined, total);
+    return result;
+  }
+  result.wall_s = Seconds(start);
+  if (!sweep_out.empty()) WriteFileAtomic(sweep_out, SweepCsv(job, result.sweep));
+  WriteFileAtomic(out, TableCsv(result.refined.rows));
+  long evals = 0;
+  for (const TableRow& r : result.refined.rows) evals += r.evals;
+  nlohmann::json summary = BaseSummary("table", job, result.sweep, sweep_wall);
+  summary["refine_wall_s"] = result.refined.wall_s;
+  summary["refine_evals"] = evals;
+  summary["resumed_rows"] = result.refined.resumed;
+  summary["wall_s"] = result.wall_s;
+  WriteSummary(out, summary);
+  checkpoint.Remove();
+  return result;
+}
+
+double ScheduledGain(const TsModel& model, const std::string& model_name, double mass) {
+  const double gain = model.Evaluate(mass);
+  if (!CheckValue(*FindParameter("follower.p_z"), gain).empty()) {
+    throw InputError(fmt::format("{}: the schedule gives P_Z = {} at {} kg, not a valid gain",
+                                 model_name, gain, mass));
+  }
+  return gain;
+}
+
+ValidateJob RunValidateJob(const GridJob& job, const TsModel& model, const std::string& model_text,
+                           double fixed_pz, const RefineOptions& refine, const std::string& out,
+                           bool fresh, Interruption& interruption) {
+  ValidateJob result;
+  const std::vector<double>& masses = job.grid.axes()[0].values;
+  // The runs with the fixed gain and with the schedule, two per mass.
+  std::vector<Scenario> runs;
+  result.rows.resize(masses.size());
+  for (std::size_t i = 0; i < masses.size(); ++i) {
+    ValidationRow& row = result.rows[i];
+    row.mass = masses[i];
+    row.pz_fixed = fixed_pz;
+    row.pz_schedule = ScheduledGain(model, "--model", masses[i]);
+    Scenario s = job.base;
+    s.payload.mass = masses[i];
+    s.follower.p_z = fixed_pz;
+    runs.push_back(s);
+    s.follower.p_z = row.pz_schedule;
+    runs.push_back(s);
+  }
+
+  const std::string extra =
+      fmt::format("validate {:.17g}\n{}{}", fixed_pz, model_text, RefineKey(refine));
+  Checkpoint checkpoint(out + ".checkpoint", Key("validate", job, extra), fresh);
+  const auto start = std::chrono::steady_clock::now();
+  const std::size_t total = job.grid.size() + masses.size() + runs.size();
+  const StageResult sweep =
+      RunSweepStage(job.base, job.grid, job.threads, checkpoint, interruption, "sweep  ");
+  if (sweep.interrupted) {
+    Interrupted(&result, interruption, checkpoint, sweep.resumed + sweep.summary.computed, total);
+    return result;
+  }
+  const RefineStageResult refined = RunRefineStage(job.base, job.grid, sweep.points, job.threads,
+                                                   refine, checkpoint, interruption);
+  if (refined.interrupted) {
+    Interrupted(&result, interruption, checkpoint,
+                job.grid.size() + refined.resumed + refined.refined, total);
+    return result;
+  }
+  const StageResult compare = RunListStage(runs, job.threads, checkpoint, interruption, "compare");
+  if (compare.interrupted) {
+    Interrupted(&result, interruption, checkpoint,
+                job.grid.size() + masses.size() + compare.resumed + compare.summary.computed,
+                total);
+    return result;
+  }
+
+  std::string csv =
+      "mass_kg,pz_fixed_rpm_per_N,err_fixed_m,pz_schedule_rpm_per_N,err_schedule_m,"
+      "pz_opt_rpm_per_N,err_opt_m\n";
+  double worst_ratio = 0.0, worst_excess = 0.0, worst_mass = 0.0;
+  std::size_t within = 0;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  for (std::size_t i = 0; i < masses.size(); ++i) {
+    ValidationRow& row = result.rows[i];
+    const TableRow& r = refined.rows[i];
+    const bool has_opt = r.status == RowStatus::kOk || r.status == RowStatus::kAtBound;
+    row.err_fixed = compare.points[2 * i].objective;
+    row.err_schedule = compare.points[2 * i + 1].objective;
+    row.pz_opt = has_opt ? r.pz_opt : nan;
+    row.err_opt = has_opt ? r.err_opt : nan;
+    csv += fmt::format("{:.17g},{:.17g},{},{:.17g},{},{},{}\n", row.mass, row.pz_fixed,
+                       Cell(row.err_fixed), row.pz_schedule, Cell(row.err_schedule),
+                       Cell(row.pz_opt), Cell(row.err_opt));
+    if (has_opt && std::isfinite(row.err_schedule)) {
+      const double ratio = row.err_schedule / row.err_opt;
+      if (ratio > worst_ratio) {
+        worst_ratio = ratio;
+        worst_mass = row.mass;
+      }
+      worst_excess = std::max(worst_excess, row.err_schedule - row.err_opt);
+      within += (ratio <= 1.2 || row.err_schedule - row.err_opt <= 0.002) ? 1 : 0;
+    }
+  }
+  result.wall_s = Seconds(start);
+  WriteFileAtomic(out, csv);
+  nlohmann::json summary = BaseSummary("validate", job, sweep, result.wall_s);
+  summary["refine_wall_s"] = refined.wall_s;
+  summary["wall_s"] = result.wall_s;
+  WriteSummary(out, summary);
+  checkpoint.Remove();
+  const ValidationRow& last = result.rows.back();
+  result.verdict = fmt::format(
+      "schedule within 20 % or 2 mm of the optimum at {} of {} masses; worst ratio {:.3f} at {} "
+      "kg, "
+      "worst excess {:.3f} mm\n"
+      "at {} kg: fixed P_Z = {} gives {:.2f} mm, the schedule {:.2f} mm ({:.1f}x smaller)\n",
+      within, masses.size(), worst_ratio, worst_mass, 1000 * worst_excess, last.mass, fixed_pz,
+      1000 * last.err_fixed, 1000 * last.err_schedule, last.err_fixed / last.err_schedule);
+  return result;
+}
+
+}  // namespace tandemtune::cli

@@ -1,0 +1,23 @@
+// Reading an adaptation table (issue 4): the CSV that `tandemtune table` writes (column
+// `pz_opt_rpm_per_N`, rows whose status is not ok/at_bound skipped with a warning) or the article's
+// two-column form `mass_kg,pz_opt_rpm_per_N` (data/table2_adaptation.csv). Text in, numbers out.
+#pragma once
+
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace tandemtune {
+
+struct AdaptationTable {
+  std::vector<double> masses;         ///< strictly ascending [kg]
+  std::vector<double> gains;          ///< P_Z,opt [rpm/N]
+  std::vector<std::string> warnings;  ///< one line per skipped row
+};
+
+/// Parses the CSV text. Returns "" or one line ("line 4: mass_kg: expected a number, got 'x'").
+/// Refused: missing columns, non-finite or empty numbers in a used row, masses not strictly
+/// ascending (unsorted or duplicate), fewer than 3 usable rows.
+std::string ParseAdaptationTable(std::string_view csv, AdaptationTable* table);
+
+}  // namespace tandemtune

@@ -1,0 +1,98 @@
+#include "tandemtune/adaptation_table.hpp"
+
+#include <fmt/format.h>
+
+#include <charconv>
+#include <cmath>
+
+namespace tandemtune {
+namespace {
+
+std::vector<std::string_view> Cells(std::string_view line) {
+  std::vector<std::string_view> cells;
+  std::size_t start = 0;
+  while (true) {
+    const std::size_t comma = line.find(',', start);
+    std::string_view cell = line.substr(start, comma - start);
+    while (!cell.empty() && cell.front() == ' ') cell.remove_prefix(1);
+    while (!cell.empty() && cell.back() == ' ') cell.remove_suffix(1);
+    cells.push_back(cell);
+    if (comma == std::string_view::npos) break;
+    start = comma + 1;
+  }
+  return cells;
+}
+
+std::string Number(std::string_view cell, double* value) {
+  const auto [ptr, ec] = std::from_chars(cell.data(), cell.data() + cell.size(), *value);
+  if (cell.empty()) return "empty";
+  if (ec != std::errc() || ptr != cell.data() + cell.size()) {
+    return fmt::format("expected a number, got '{}'", cell);
+  }
+  if (!std::isfinite(*value)) return fmt::format("must be a finite number (got {})", cell);
+  return {};
+}
+
+}  // namespace
+
+std::string ParseAdaptationTable(std::string_view csv, AdaptationTable* out) {
+  AdaptationTable table;
+  std::vector<std::string_view> lines;
+  for (std::size_t start = 0; start < csv.size();) {
+    std::size_t end = csv.find('\n', start);
+    if (end == std::string_view::npos) end = csv.size();
+    std::string_view line = csv.substr(start, end - start);
+    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+    lines.push_back(line);
+    start = end + 1;
+  }
+  if (lines.empty() || lines[0].empty()) return "line 1: expected a header row";
+  const std::vector<std::string_view> header = Cells(lines[0]);
+  auto column = [&](std::string_view name) -> long {
+    for (std::size_t i = 0; i < header.size(); ++i) {
+      if (header[i] == name) return static_cast<long>(i);
+    }
+    return -1;
+  };
+  const long mass_col = column("mass_kg");
+  const long gain_col = column("pz_opt_rpm_per_N");
+  const long status_col = column("status");
+  if (mass_col < 0) return "line 1: missing column 'mass_kg'";
+  if (gain_col < 0) return "line 1: missing column 'pz_opt_rpm_per_N'";
+  for (std::size_t i = 1; i < lines.size(); ++i) {
+    if (lines[i].empty()) continue;
+    const std::vector<std::string_view> cells = Cells(lines[i]);
+    const std::size_t line = i + 1;
+    if (cells.size() != header.size()) {
+      return fmt::format("line {}: has {} cells, the header {}", line, cells.size(), header.size());
+    }
+    double mass = 0.0, gain = 0.0;
+    if (std::string p = Number(cells[static_cast<std::size_t>(mass_col)], &mass); !p.empty()) {
+      return fmt::format("line {}: mass_kg: {}", line, p);
+    }
+    if (status_col >= 0) {
+      const std::string_view status = cells[static_cast<std::size_t>(status_col)];
+      if (status != "ok" && status != "at_bound") {
+        table.warnings.push_back(
+            fmt::format("line {}: mass {} kg has status '{}'; skipped", line, mass, status));
+        continue;
+      }
+    }
+    if (std::string p = Number(cells[static_cast<std::size_t>(gain_col)], &gain); !p.empty()) {
+      return fmt::format("line {}: pz_opt_rpm_per_N: {}", line, p);
+    }
+    if (!table.masses.empty() && !(mass > table.masses.back())) {
+      return fmt::format("line {}: mass_kg: masses must be strictly ascending ({} after {})", line,
+                         mass, table.masses.back());
+    }
+    table.masses.push_back(mass);
+    table.gains.push_back(gain);
+  }
+  if (table.masses.size() < 3) {
+    return fmt::format("needs at least 3 usable rows (has {})", table.masses.size());
+  }
+  *out = std::move(table);
+  return {};
+}
+
+}  // namespace tandemtune

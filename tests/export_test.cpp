@@ -1,0 +1,551 @@
+// The exporters of the TS gain schedule (issue 4, SPEC §6), checked against the model itself, the
+// generated header compiled as strict C++11 and run, and the real fuzzylite command-line tool
+// reading the .fis and .fll files.
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <regex>
+#include <sstream>
+#include <string>
+#include <utility>
+#include <vector>
+
+#include "tandemtune/exporters.hpp"
+#include "tandemtune/ts_model.hpp"
+
+namespace {
+
+namespace fs = std::filesystem;
+using tandemtune::ExportCppHeader;
+using tandemtune::ExportFis;
+using tandemtune::ExportFll;
+using tandemtune::MembershipFunction;
+using tandemtune::TsModel;
+using tandemtune::TsRule;
+using Shape = MembershipFunction::Shape;
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+std::string Slurp(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+void Spit(const fs::path& path, const std::string& text) {
+  std::ofstream(path, std::ios::binary) << text;
+}
+
+std::vector<std::string> Lines(const std::string& text) {
+  std::vector<std::string> lines;
+  std::istringstream s(text);
+  for (std::string line; std::getline(s, line);) lines.push_back(line);
+  return lines;
+}
+
+std::vector<std::string> Split(const std::string& line, char sep) {
+  std::vector<std::string> parts;
+  std::stringstream s(line);
+  for (std::string p; std::getline(s, p, sep);) parts.push_back(p);
+  return parts;
+}
+
+// Runs a shell command; its exit code, or -1 when it did not exit normally.
+int Shell(const std::string& command) {
+  const int status = std::system(command.c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+// One "%.17g" number a line, as the header driver and fuzzylite read them.
+std::string NumberLines(const std::vector<double>& values) {
+  std::string text;
+  for (const double v : values) text += fmt::format("{:.17g}\n", v);
+  return text;
+}
+
+// The article's six published rules (data/ts_rules_published.csv) on the uniform partition of
+// [0, 5] kg: centres 0 … 5, half-width 1, shoulders at both ends.
+TsModel PublishedModel() {
+  TsModel model;
+  model.domain_min = 0.0;
+  model.domain_max = 5.0;
+  std::ifstream csv(fs::path(TANDEMTUNE_SOURCE_DIR) / "data" / "ts_rules_published.csv");
+  std::string line;
+  std::getline(csv, line);
+  EXPECT_EQ(line, "rule,label,slope_rpm_per_N_per_kg,intercept_rpm_per_N");
+  while (std::getline(csv, line)) {
+    if (line.empty()) continue;
+    const std::vector<std::string> cells = Split(line, ',');
+    EXPECT_EQ(cells.size(), 4u) << line;
+    if (cells.size() != 4) continue;
+    const double centre = static_cast<double>(model.rules.size());
+    TsRule rule;
+    rule.label = cells[1];
+    rule.premise = {Shape::kTriangle, centre - 1.0, centre, centre + 1.0};
+    rule.slope = std::stod(cells[2]);
+    rule.intercept = std::stod(cells[3]);
+    model.rules.push_back(rule);
+  }
+  EXPECT_EQ(model.rules.size(), 6u);
+  if (model.rules.size() >= 2) {
+    MembershipFunction& left = model.rules.front().premise;
+    left = {Shape::kLeftShoulder, left.b, left.b, left.c};
+    MembershipFunction& right = model.rules.back().premise;
+    right = {Shape::kRightShoulder, right.a, right.b, right.b};
+  }
+  model.fit.points = 21;
+  model.fit.rmse = 0.337;
+  model.fit.membership = "partition";
+  model.fit.source = "data/ts_rules_published.csv (the article's published rules)";
+  return model;
+}
+
+// Four rules on [0.5, 4.5] kg with uneven triangles that overlap but are no partition of unity
+// (feet not at the neighbours' centres), so that one to three rules fire and the weights do not
+// sum to one; the raised middle rule gives the schedule a maximum between two breakpoints.
+TsModel HandMadeModel() {
+  TsModel model;
+  model.domain_min = 0.5;
+  model.domain_max = 4.5;
+  model.rules = {
+      {"Light", {Shape::kLeftShoulder, 0.5, 0.5, 2.3}, -12.5, 212.25},
+      {"Mid_1", {Shape::kTriangle, 0.9, 1.7, 3.6}, -20.75, 260.125},
+      {"Mid_2", {Shape::kTriangle, 2.2, 3.1, 4.1}, -15.3, 160.8},
+      {"Heavy", {Shape::kRightShoulder, 3.3, 4.5, 4.5}, -8.875, 137.0},
+  };
+  model.fit.points = 17;
+  model.fit.rmse = 0.25;
+  model.fit.loo_rmse = 0.5;
+  model.fit.max_abs_error = 0.75;
+  model.fit.membership = "free";
+  model.fit.source = "hand-made test model";
+  return model;
+}
+
+struct NamedModel {
+  std::string name;
+  TsModel model;
+};
+
+std::vector<NamedModel> TestModels() {
+  return {{"published", PublishedModel()}, {"hand_made", HandMadeModel()}};
+}
+
+// n masses evenly across the domain, both ends included.
+std::vector<double> AcrossTheDomain(const TsModel& m, int n) {
+  std::vector<double> masses;
+  for (int i = 0; i < n; ++i) {
+    masses.push_back(m.domain_min + (m.domain_max - m.domain_min) * i / (n - 1));
+  }
+  return masses;
+}
+
+// n masses strictly inside the domain.
+std::vector<double> InsideTheDomain(const TsModel& m, int n) {
+  std::vector<double> masses;
+  for (int i = 1; i <= n; ++i) {
+    masses.push_back(m.domain_min + (m.domain_max - m.domain_min) * i / (n + 1));
+  }
+  return masses;
+}
+
+// Reads one number a line; fails the test on anything else.
+void ReadNumbers(const fs::path& path, std::vector<double>* values) {
+  ASSERT_TRUE(fs::exists(path)) << path;
+  values->clear();
+  for (const std::string& line : Lines(Slurp(path))) {
+    char* end = nullptr;
+    values->push_back(std::strtod(line.c_str(), &end));
+    ASSERT_EQ(*end, '\0') << "not a number: '" << line << "' in " << path;
+  }
+}
+
+class TempDirTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    dir_ = fs::temp_directory_path() / fmt::format("tandemtune_export_{}_{}_{}", ::getpid(),
+                                                   info->test_suite_name(), info->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+
+  // Writes the model's header with a driver (two translation units, so a missing `inline` fails
+  // to link) into `sub`, compiles it with exactly the flags SPEC §6 names and asserts it compiled.
+  void CompileHeader(const TsModel& model, const std::string& sub) {
+    const fs::path dir = dir_ / sub;
+    fs::create_directories(dir);
+    Spit(dir / "pz_opt.hpp", ExportCppHeader(model));
+    Spit(dir / "driver.cpp",
+         "#include <cstdio>\n"
+         "#include <cstdlib>\n"
+         "#include \"pz_opt.hpp\"\n"
+         "#include \"pz_opt.hpp\"  // the include guard makes a second inclusion harmless\n"
+         "double FromOtherUnit(double mass);\n"
+         "static_assert(noexcept(tandemtune::generated::pz_opt(1.0)), \"pz_opt is noexcept\");\n"
+         "int main(int argc, char** argv) {\n"
+         "  if (argc != 3) return 2;\n"
+         "  std::FILE* in = std::fopen(argv[1], \"r\");\n"
+         "  std::FILE* out = std::fopen(argv[2], \"w\");\n"
+         "  if (in == nullptr || out == nullptr) return 2;\n"
+         "  char line[128];\n"
+         "  while (std::fgets(line, sizeof line, in) != nullptr) {\n"
+         "    const double mass = std::strtod(line, nullptr);\n"
+         "    const double pz = tandemtune::generated::pz_opt(mass);\n"
+         "    const double other = FromOtherUnit(mass);\n"
+         "    if (!(pz == other) && !(pz != pz && other != other)) return 3;\n"
+         "    std::fprintf(out, \"%.17g\\n\", pz);\n"
+         "  }\n"
+         "  std::fclose(in);\n"
+         "  return std::fclose(out) == 0 ? 0 : 4;\n"
+         "}\n");
+    Spit(dir / "other.cpp",
+         "#include \"pz_opt.hpp\"\n"
+         "double FromOtherUnit(double mass);\n"
+         "double FromOtherUnit(double mass) { return tandemtune::generated::pz_opt(mass); }\n");
+    const int code = Shell(fmt::format(
+        "cd '{}' && '{}' -std=c++11 -Wall -Wextra -Werror -pedantic -fno-exceptions driver.cpp "
+        "other.cpp -o driver > compile.log 2>&1",
+        dir.string(), TANDEMTUNE_CXX_COMPILER));
+    ASSERT_EQ(code, 0) << Slurp(dir / "compile.log") << "\n--- header ---\n"
+                       << ExportCppHeader(model);
+    EXPECT_EQ(Slurp(dir / "compile.log"), "");  // not even a note
+  }
+
+  // pz_opt at each mass, from the driver CompileHeader built in `sub`.
+  void RunHeader(const std::string& sub, const std::vector<double>& masses,
+                 std::vector<double>* pz) {
+    const fs::path dir = dir_ / sub;
+    Spit(dir / "masses.txt", NumberLines(masses));
+    ASSERT_EQ(Shell(fmt::format("cd '{}' && ./driver masses.txt pz.txt", dir.string())), 0);
+    ASSERT_NO_FATAL_FAILURE(ReadNumbers(dir / "pz.txt", pz));
+    ASSERT_EQ(pz->size(), masses.size());
+  }
+
+  // fuzzylite's output at each mass for `engine` in format `format` ("fis" or "fll"). fuzzylite
+  // exits 0 even when it cannot parse the engine, so the output itself is checked: one line per
+  // input, each the input (12 decimals) and a finite output.
+  void RunFuzzylite(const std::string& engine, const std::string& format,
+                    const std::vector<double>& masses, std::vector<double>* outputs) {
+    const fs::path dir = dir_ / ("fuzzylite_" + format);
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    Spit(dir / ("m." + format), engine);
+    Spit(dir / "in.txt", NumberLines(masses));
+    const std::string binary =
+        Shell("command -v fuzzylite > /dev/null 2>&1") == 0 ? "fuzzylite" : "/usr/bin/fuzzylite";
+    const int code = Shell(fmt::format(
+        "cd '{}' && {} -i m.{} -if {} -of fld -d in.txt -o out.fld -dheader false -dinputs true "
+        "-decimals 12 > stdout.txt 2> stderr.txt < /dev/null",
+        dir.string(), binary, format, format));
+    const std::string log = Slurp(dir / "stdout.txt") + Slurp(dir / "stderr.txt");
+    EXPECT_EQ(code, 0) << log;
+    ASSERT_TRUE(fs::exists(dir / "out.fld")) << "fuzzylite wrote no output:\n" << log;
+    const std::vector<std::string> lines = Lines(Slurp(dir / "out.fld"));
+    ASSERT_EQ(lines.size(), masses.size()) << "fuzzylite's output is incomplete:\n" << log;
+    outputs->clear();
+    for (std::size_t i = 0; i < lines.size(); ++i) {
+      std::istringstream row(lines[i]);
+      std::vector<std::string> cells;
+      for (std::string cell; row >> cell;) cells.push_back(cell);
+      ASSERT_EQ(cells.size(), 2u) << "line " << i + 1 << ": '" << lines[i] << "'";
+      char* end = nullptr;
+      const double input = std::strtod(cells[0].c_str(), &end);
+      ASSERT_EQ(*end, '\0') << lines[i];
+      const double output = std::strtod(cells[1].c_str(), &end);
+      ASSERT_EQ(*end, '\0') << lines[i];
+      ASSERT_TRUE(std::isfinite(input) && std::isfinite(output))
+          << "line " << i + 1 << ": " << lines[i];
+      EXPECT_NEAR(input, masses[i], 1e-12) << "line " << i + 1;  // the rows are in input order
+      outputs->push_back(output);
+    }
+  }
+
+  // fuzzylite reading `format` agrees with the compiled header within 1e-9 rpm/N at ~200 masses
+  // inside each test model's domain; returns the worst difference.
+  void ExpectFuzzyliteAgreesWithTheHeader(const std::string& format) {
+    double worst = 0.0;
+    for (const NamedModel& nm : TestModels()) {
+      SCOPED_TRACE(nm.name);
+      const std::vector<double> masses = InsideTheDomain(nm.model, 200);
+      // fuzzylite 6.0 fires a rule only when its degree exceeds 1e-6, so within ~1e-6 kg of a
+      // membership function's foot it leaves out a rule the model keeps (an error up to ~1e-4
+      // rpm/N). The masses keep away from every breakpoint.
+      for (const TsRule& r : nm.model.rules) {
+        for (const double v : {r.premise.a, r.premise.b, r.premise.c}) {
+          for (const double x : masses) ASSERT_GT(std::abs(x - v), 1e-4) << x << " near " << v;
+        }
+      }
+      std::vector<double> header, fuzzy;
+      ASSERT_NO_FATAL_FAILURE(CompileHeader(nm.model, nm.name));
+      ASSERT_NO_FATAL_FAILURE(RunHeader(nm.name, masses, &header));
+      const std::string engine = format == "fis" ? ExportFis(nm.model) : ExportFll(nm.model);
+      ASSERT_NO_FATAL_FAILURE(RunFuzzylite(engine, format, masses, &fuzzy));
+      for (std::size_t i = 0; i < masses.size(); ++i) {
+        EXPECT_NEAR(fuzzy[i], header[i], 1e-9) << "mP = " << masses[i];
+        worst = std::max(worst, std::abs(fuzzy[i] - header[i]));
+      }
+    }
+    RecordProperty("worst_fuzzylite_vs_header", fmt::format("{:.3g}", worst));
+    std::printf("worst |fuzzylite (%s) - header| = %.3g rpm/N\n", format.c_str(), worst);
+  }
+
+  fs::path dir_;
+};
+
+class CppHeader : public TempDirTest {};
+class Fuzzylite : public TempDirTest {};
+
+// The lines of one section ("[System]", "[Input1]", …) of a .fis text, without the header line.
+std::vector<std::string> FisSection(const std::string& fis, const std::string& section) {
+  std::vector<std::string> lines;
+  bool inside = false;
+  for (const std::string& line : Lines(fis)) {
+    if (!line.empty() && line[0] == '[') {
+      inside = line == section;
+      continue;
+    }
+    if (inside && !line.empty()) lines.push_back(line);
+  }
+  return lines;
+}
+
+// The two numbers of "Range=[lo hi]" or "  range: lo hi".
+std::pair<double, double> ParseRange(std::string text) {
+  for (char& c : text) {
+    if (c == '[' || c == ']') c = ' ';
+  }
+  std::istringstream s(text);
+  double lo = std::nan(""), hi = std::nan("");
+  s >> lo >> hi;
+  return {lo, hi};
+}
+
+TEST(ExportModels, ThePublishedAndTheHandMadeModelPassTheModelCheck) {
+  for (const NamedModel& nm : TestModels()) {
+    EXPECT_EQ(nm.model.Check(), "") << nm.name;
+  }
+  // The hand-made model is no partition of unity: its weights sum to more than one at 1.7 kg and
+  // to less than one at 2.25 kg, where three rules fire.
+  const TsModel m = HandMadeModel();
+  const auto total = [&m](double x) {
+    double sum = 0.0;
+    for (const TsRule& r : m.rules) sum += r.premise.Degree(x);
+    return sum;
+  };
+  EXPECT_GT(total(1.7), 1.2);
+  EXPECT_LT(total(2.25), 0.9);
+  EXPECT_EQ(std::count_if(m.rules.begin(), m.rules.end(),
+                          [](const TsRule& r) { return r.premise.Degree(2.25) > 0.0; }),
+            3);
+}
+
+TEST_F(CppHeader, CompiledAsStrictCpp11ItMatchesEvaluateAcrossTheDomain) {
+  double worst = 0.0;
+  for (const NamedModel& nm : TestModels()) {
+    SCOPED_TRACE(nm.name);
+    const std::vector<double> masses = AcrossTheDomain(nm.model, 1000);
+    std::vector<double> pz;
+    ASSERT_NO_FATAL_FAILURE(CompileHeader(nm.model, nm.name));
+    ASSERT_NO_FATAL_FAILURE(RunHeader(nm.name, masses, &pz));
+    for (std::size_t i = 0; i < masses.size(); ++i) {
+      const double expected = nm.model.Evaluate(masses[i]);
+      EXPECT_NEAR(pz[i], expected, 1e-12) << "mP = " << masses[i];
+      worst = std::max(worst, std::abs(pz[i] - expected));
+    }
+  }
+  RecordProperty("worst_header_vs_model", fmt::format("{:.3g}", worst));
+  std::printf("worst |header - Evaluate| over the domain = %.3g rpm/N\n", worst);
+}
+
+TEST_F(CppHeader, ClampsMassesOutsideTheDomainAndReturnsTheDocumentedValueForNan) {
+  for (const NamedModel& nm : TestModels()) {
+    SCOPED_TRACE(nm.name);
+    const TsModel& m = nm.model;
+    const std::vector<double> below = {m.domain_min - 1e-9, m.domain_min - 0.25, -3.0, -1e300,
+                                       -kInf};
+    const std::vector<double> above = {m.domain_max + 1e-9, m.domain_max + 0.25, 1e300, kInf};
+    std::vector<double> masses = {m.domain_min, m.domain_max, std::nan("")};
+    masses.insert(masses.end(), below.begin(), below.end());
+    masses.insert(masses.end(), above.begin(), above.end());
+    std::vector<double> pz;
+    ASSERT_NO_FATAL_FAILURE(CompileHeader(m, nm.name));
+    ASSERT_NO_FATAL_FAILURE(RunHeader(nm.name, masses, &pz));
+    const double at_min = pz[0], at_max = pz[1];
+    EXPECT_NEAR(at_min, m.Evaluate(m.domain_min), 1e-12);
+    EXPECT_NEAR(at_max, m.Evaluate(m.domain_max), 1e-12);
+    EXPECT_NE(at_min, at_max);
+    EXPECT_EQ(pz[2], m.NanOutput());  // printed with 17 digits: exact
+    for (std::size_t i = 0; i < below.size(); ++i) {
+      EXPECT_EQ(pz[3 + i], at_min) << "mP = " << below[i];
+    }
+    for (std::size_t i = 0; i < above.size(); ++i) {
+      EXPECT_EQ(pz[3 + below.size() + i], at_max) << "mP = " << above[i];
+    }
+  }
+}
+
+TEST(CppHeaderText, DocumentsDomainUnitNanValueRulesFitAndSource) {
+  const TsModel m = HandMadeModel();
+  const std::string h = ExportCppHeader(m);
+  const auto has = [&h](const std::string& s) {
+    EXPECT_NE(h.find(s), std::string::npos) << "missing: " << s << "\n" << h;
+  };
+  has("Takagi-Sugeno");
+  has("payload mass mP [kg], domain [0.5, 4.5]");
+  has("clamped");
+  has("[rpm/N]");
+  has(fmt::format("a NaN mass returns {:.17g} [rpm/N]", m.NanOutput()));
+  has("Rules:  4,");
+  has("RMSE 0.25 [rpm/N], leave-one-out RMSE 0.5 [rpm/N], max |error| 0.75 [rpm/N]");
+  has("over 17 points; membership functions: free.");
+  has("Source: hand-made test model");
+  has("#ifndef TANDEMTUNE_GENERATED_PZ_OPT_HPP_");
+  has("namespace tandemtune {\nnamespace generated {\n");
+  has("inline double pz_opt(double payload_mass_kg) noexcept {");
+  has("constexpr double kRule2Slope = -20.75;");
+  EXPECT_EQ(h.find("#include"), std::string::npos);  // self-contained
+  EXPECT_EQ(h.find("new "), std::string::npos);
+  EXPECT_EQ(h.find("throw"), std::string::npos);
+}
+
+TEST(Exporters, GiveByteIdenticalTextForTheSameModelAndForAnEqualCopy) {
+  for (const NamedModel& nm : TestModels()) {
+    SCOPED_TRACE(nm.name);
+    const TsModel copy = nm.model;
+    const TsModel rebuilt = nm.name == "published" ? PublishedModel() : HandMadeModel();
+    ASSERT_EQ(copy, nm.model);
+    ASSERT_EQ(rebuilt, nm.model);
+    using Exporter = std::string (*)(const TsModel&);
+    for (const Exporter e : {&ExportCppHeader, &ExportFis, &ExportFll}) {
+      const std::string first = e(nm.model);
+      ASSERT_GT(first.size(), 200u);
+      EXPECT_EQ(e(nm.model), first);
+      EXPECT_EQ(e(copy), first);
+      EXPECT_EQ(e(rebuilt), first);
+      EXPECT_EQ(first.back(), '\n');
+      EXPECT_EQ(first.find('\r'), std::string::npos);
+    }
+  }
+  // …and a different model gives different text.
+  EXPECT_NE(ExportFis(PublishedModel()), ExportFis(HandMadeModel()));
+}
+
+TEST(FisText, HasMatlabsSystemKeysInOrderShouldersAsTrapmfAndInteriorRulesAsTrimf) {
+  const std::string fis = ExportFis(PublishedModel());
+  const std::vector<std::string> lines = Lines(fis);
+  ASSERT_FALSE(lines.empty());
+  EXPECT_EQ(lines[0], "[System]");
+  EXPECT_EQ(FisSection(fis, "[System]"),
+            (std::vector<std::string>{"Name='tandemtune_schedule'", "Type='sugeno'", "Version=2.0",
+                                      "NumInputs=1", "NumOutputs=1", "NumRules=6",
+                                      "AndMethod='prod'", "OrMethod='probor'", "ImpMethod='prod'",
+                                      "AggMethod='sum'", "DefuzzMethod='wtaver'"}));
+  EXPECT_EQ(
+      FisSection(fis, "[Input1]"),
+      (std::vector<std::string>{"Name='payload_mass'", "Range=[0 5]", "NumMFs=6",
+                                "MF1='VLW':'trapmf',[-2 -1 0 1]", "MF2='LOW':'trimf',[0 1 2]",
+                                "MF3='RED':'trimf',[1 2 3]", "MF4='INC':'trimf',[2 3 4]",
+                                "MF5='BIG':'trimf',[3 4 5]", "MF6='VBG':'trapmf',[4 5 6 7]"}));
+  const std::vector<std::string> output = FisSection(fis, "[Output1]");
+  ASSERT_EQ(output.size(), 9u);
+  EXPECT_EQ(output[0], "Name='pz_opt'");
+  EXPECT_EQ(output[2], "NumMFs=6");
+  EXPECT_EQ(output[3], fmt::format("MF1='VLW':'linear',[{:.17g} {:.17g}]", 59.06, 210.16));
+  EXPECT_EQ(output[8], fmt::format("MF6='VBG':'linear',[{:.17g} {:.17g}]", 102.1, -415.88));
+  EXPECT_EQ(FisSection(fis, "[Rules]"),
+            (std::vector<std::string>{"1, 1 (1) : 1", "2, 2 (1) : 1", "3, 3 (1) : 1",
+                                      "4, 4 (1) : 1", "5, 5 (1) : 1", "6, 6 (1) : 1"}));
+  // Uneven shoulders: the trapezoid's extra side lies one width outside the domain.
+  const std::vector<std::string> hand = FisSection(ExportFis(HandMadeModel()), "[Input1]");
+  ASSERT_EQ(hand.size(), 7u);
+  EXPECT_EQ(hand[3], fmt::format("MF1='Light':'trapmf',[{:.17g} {:.17g} 0.5 2.2999999999999998]",
+                                 0.5 - 2 * (2.3 - 0.5), 0.5 - (2.3 - 0.5)));
+  EXPECT_EQ(hand[4], "MF2='Mid_1':'trimf',[0.90000000000000002 1.7 3.6000000000000001]");
+  EXPECT_EQ(hand[6], fmt::format("MF4='Heavy':'trapmf',[3.2999999999999998 4.5 {:.17g} {:.17g}]",
+                                 4.5 + (4.5 - 3.3), 4.5 + 2 * (4.5 - 3.3)));
+}
+
+TEST(FisAndFllText, OutputRangeEnclosesTheScheduleAndNamesAreIdentifiers) {
+  const std::regex identifier("[A-Za-z_][A-Za-z0-9_]*");
+  for (const NamedModel& nm : TestModels()) {
+    SCOPED_TRACE(nm.name);
+    const std::string fis = ExportFis(nm.model), fll = ExportFll(nm.model);
+    const std::vector<std::string> output = FisSection(fis, "[Output1]");
+    ASSERT_GE(output.size(), 2u);
+    ASSERT_EQ(output[1].rfind("Range=", 0), 0u) << output[1];
+    const auto [lo, hi] = ParseRange(output[1].substr(6));
+    ASSERT_LT(lo, hi);
+    const std::size_t at = fll.find("range:", fll.find("OutputVariable:"));
+    ASSERT_NE(at, std::string::npos);
+    const auto [fll_lo, fll_hi] = ParseRange(fll.substr(6 + at, fll.find('\n', at) - at - 6));
+    EXPECT_EQ(fll_lo, lo);
+    EXPECT_EQ(fll_hi, hi);
+    // The range is the schedule's own: it encloses every output and is attained (a sampled
+    // extreme lies within the sampling error of a smooth maximum, well under 1e-3).
+    const double slack = 1e-12 * std::max(std::abs(lo), std::abs(hi));
+    double seen_lo = kInf, seen_hi = -kInf;
+    for (const double x : AcrossTheDomain(nm.model, 1000)) {
+      const double y = nm.model.Evaluate(x);
+      EXPECT_GE(y, lo - slack) << "mP = " << x;
+      EXPECT_LE(y, hi + slack) << "mP = " << x;
+      seen_lo = std::min(seen_lo, y);
+      seen_hi = std::max(seen_hi, y);
+    }
+    EXPECT_LT(seen_lo - lo, 1e-3);
+    EXPECT_LT(hi - seen_hi, 1e-3);
+    for (const std::string& line : Lines(fis)) {
+      static const std::regex named("(?:Name|MF[0-9]+)='([^']*)'.*");
+      std::smatch match;
+      if (std::regex_match(line, match, named)) {
+        EXPECT_TRUE(std::regex_match(match[1].str(), identifier)) << line;
+      }
+    }
+  }
+}
+
+TEST_F(Fuzzylite, ReadsTheFisFileAndAgreesWithTheHeaderInsideTheDomain) {
+  ExpectFuzzyliteAgreesWithTheHeader("fis");
+}
+
+TEST_F(Fuzzylite, ReadsTheFllFileAndAgreesWithTheHeaderInsideTheDomain) {
+  ExpectFuzzyliteAgreesWithTheHeader("fll");
+}
+
+// Labels that fuzzylite would read as part of a rule, or that repeat, get distinct term names.
+TEST_F(Fuzzylite, StillAgreesWhenLabelsAreRuleKeywordsOrRepeat) {
+  TsModel m = HandMadeModel();
+  m.rules[0].label = "if";
+  m.rules[1].label = "very";
+  m.rules[2].label = "very";
+  m.rules[3].label = "pz_opt";
+  ASSERT_EQ(m.Check(), "");
+  const std::string fis = ExportFis(m);
+  EXPECT_NE(fis.find("MF1='if_':'trapmf'"), std::string::npos) << fis;
+  EXPECT_NE(fis.find("MF2='very_':'trimf'"), std::string::npos) << fis;
+  EXPECT_NE(fis.find("MF3='very__':'trimf'"), std::string::npos) << fis;
+  EXPECT_NE(fis.find("MF4='pz_opt_':'trapmf'"), std::string::npos) << fis;
+  const std::vector<double> masses = InsideTheDomain(m, 50);
+  for (const std::string format : {"fis", "fll"}) {
+    SCOPED_TRACE(format);
+    std::vector<double> fuzzy;
+    ASSERT_NO_FATAL_FAILURE(
+        RunFuzzylite(format == "fis" ? fis : ExportFll(m), format, masses, &fuzzy));
+    for (std::size_t i = 0; i < masses.size(); ++i) {
+      EXPECT_NEAR(fuzzy[i], m.Evaluate(masses[i]), 1e-9) << "mP = " << masses[i];
+    }
+  }
+}
+
+}  // namespace

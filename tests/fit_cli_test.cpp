@@ -1,0 +1,128 @@
+// `tandemtune fit`, `export` and `validate` end to end (issue 4).
+#include <cmath>
+
+#include "cli_fixture.hpp"
+
+namespace {
+
+using namespace tandemtune::testing_cli;
+namespace fs = std::filesystem;
+
+const std::string kArticleTable =
+    std::string(TANDEMTUNE_SOURCE_DIR) + "/data/table2_adaptation.csv";
+
+TEST_F(Cli, FitReportsTheFitAndWritesAModelThatExportsToEveryFormat) {
+  const Result fit = Tool("fit --table '" + kArticleTable + "' --out m.json");
+  ASSERT_EQ(fit.code, 0) << fit.err;
+  EXPECT_NE(fit.out.find("training RMSE   0.2"), std::string::npos) << fit.out;
+  EXPECT_NE(fit.out.find("LOO RMSE"), std::string::npos);
+  const std::string model = Slurp(dir_ / "m.json");
+  EXPECT_NE(model.find("\"loo_rmse\""), std::string::npos);
+  EXPECT_NE(model.find("\"version\": 1"), std::string::npos);
+  const Result exported = Tool("export --model m.json --header s.hpp --fis s.fis --fll s.fll");
+  ASSERT_EQ(exported.code, 0) << exported.err;
+  const std::string header = Slurp(dir_ / "s.hpp");
+  EXPECT_NE(header.find("pz_opt(double payload_mass_kg) noexcept"), std::string::npos);
+  EXPECT_NE(Slurp(dir_ / "s.fis").find("[System]"), std::string::npos);
+  EXPECT_NE(Slurp(dir_ / "s.fll").find("Engine:"), std::string::npos);
+  // The same model gives the same bytes; so does fitting again.
+  ASSERT_EQ(Tool("export --model m.json --header s2.hpp").code, 0);
+  EXPECT_EQ(Slurp(dir_ / "s2.hpp"), header);
+  ASSERT_EQ(Tool("fit --table '" + kArticleTable + "' --out m2.json").code, 0);
+  EXPECT_EQ(Slurp(dir_ / "m2.json"), model);
+}
+
+TEST_F(Cli, FitWarnsAboutRowsItSkips) {
+  std::string csv = "mass_kg,pz_opt_rpm_per_N,status\n";
+  for (int i = 0; i <= 8; ++i) {
+    csv += std::to_string(i * 0.5) + "," + std::to_string(200 - 10 * i) +
+           (i == 3 ? ",diverged\n" : ",ok\n");
+  }
+  Spit(dir_ / "t.csv", csv);
+  const Result r = Tool("fit --table t.csv --rules 3 --out m.json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.err,
+            "tandemtune: warning: t.csv: line 5: mass 1.5 kg has status 'diverged'; skipped\n");
+  EXPECT_NE(r.out.find("on 8 points"), std::string::npos) << r.out;
+}
+
+// The schedule in closed loop (issue 4): on the default scenario's own table, within 20 % or 2 mm
+// of the refined optimum at every validation mass, and at 5 kg at least 4x better than P_Z = 200.
+TEST_F(Cli, TheFittedScheduleFliesNearTheOptimumAtEveryValidationMass) {
+  ASSERT_EQ(Tool("table --threads 2 --out table.csv").code, 0);
+  ASSERT_EQ(Tool("fit --table table.csv --out model.json").code, 0);
+  const Result v = Tool("validate --model model.json --threads 2 --out v.csv");
+  ASSERT_EQ(v.code, 0) << v.err;
+  const std::vector<std::string> lines = Split(Slurp(dir_ / "v.csv"), '\n');
+  ASSERT_EQ(lines.size(), 51u);  // header + 0.1 … 5.0 kg
+  EXPECT_EQ(lines[0],
+            "mass_kg,pz_fixed_rpm_per_N,err_fixed_m,pz_schedule_rpm_per_N,err_schedule_m,"
+            "pz_opt_rpm_per_N,err_opt_m");
+  for (std::size_t i = 1; i < lines.size(); ++i) {
+    const std::vector<std::string> c = Split(lines[i], ',');
+    ASSERT_EQ(c.size(), 7u) << lines[i];
+    const double mass = std::stod(c[0]), schedule = std::stod(c[4]), opt = std::stod(c[6]);
+    EXPECT_NEAR(mass, 0.1 * static_cast<double>(i), 1e-9);
+    EXPECT_LE(schedule, std::max(1.2 * opt, opt + 0.002)) << lines[i];
+    EXPECT_GE(schedule, opt * (1 - 1e-9)) << "the refined optimum is no optimum: " << lines[i];
+  }
+  const std::vector<std::string> five = Split(lines.back(), ',');
+  EXPECT_EQ(five[0], "5");
+  EXPECT_GE(std::stod(five[2]) / std::stod(five[4]), 4.0);
+  EXPECT_NE(v.out.find("at 50 of 50 masses"), std::string::npos) << v.out;
+}
+
+struct BadFit {
+  const char* args;
+  const char* setup;  // written to t.csv when not null
+  const char* error_line;
+};
+void PrintTo(const BadFit& b, std::ostream* os) {
+  *os << "'" << b.args << "'";
+}
+class FitCliRejects : public Cli, public ::testing::WithParamInterface<BadFit> {};
+
+TEST_P(FitCliRejects, WithExitCode2OneLineAndNothingWritten) {
+  if (GetParam().setup != nullptr) Spit(dir_ / "t.csv", GetParam().setup);
+  Spit(dir_ / "bad.json", "{\"format\": \"tandemtune-ts-model\", \"version\": 7}");
+  const std::vector<std::string> before = Files();
+  const Result r = Tool(GetParam().args);
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(r.err, std::string(GetParam().error_line) + "\n");
+  EXPECT_EQ(Files(), before);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    BadInputs, FitCliRejects,
+    ::testing::Values(
+        BadFit{"fit --table t.csv", "mass_kg,pz_opt_rpm_per_N\n0,210\n1,170\n",
+               "tandemtune: error: t.csv: needs at least 3 usable rows (has 2)"},
+        BadFit{"fit --table t.csv", "mass_kg,pz_opt_rpm_per_N\n0,210\n2,170\n1,180\n",
+               "tandemtune: error: t.csv: line 4: mass_kg: masses must be strictly ascending (1 "
+               "after 2)"},
+        BadFit{"fit --table t.csv", "mass_kg,pz_opt_rpm_per_N\n0,210\n1,nan\n2,150\n",
+               "tandemtune: error: t.csv: line 3: pz_opt_rpm_per_N: must be a finite number (got "
+               "nan)"},
+        BadFit{"fit --table t.csv", "mass,pz\n0,210\n1,170\n2,150\n",
+               "tandemtune: error: t.csv: line 1: missing column 'mass_kg'"},
+        BadFit{"fit --table t.csv --rules 3",
+               "mass_kg,pz_opt_rpm_per_N\n0,210\n1,170\n2,150\n3,140\n",
+               "tandemtune: error: --rules: 3 rules need at least 6 points (2 per rule), the table "
+               "has 4"},
+        BadFit{"fit --table t.csv --rules 1", "mass_kg,pz_opt_rpm_per_N\n0,210\n1,170\n2,150\n",
+               "tandemtune: error: --rules: must be from 2 to 12 (got 1)"},
+        BadFit{"fit --table t.csv --membership fuzzy",
+               "mass_kg,pz_opt_rpm_per_N\n0,210\n1,170\n2,150\n",
+               "tandemtune: error: --membership: must be partition or free (got 'fuzzy')"},
+        BadFit{"fit --table none.csv", nullptr,
+               "tandemtune: error: none.csv: cannot read: No such file or directory"},
+        BadFit{"export --model bad.json --header s.hpp", nullptr,
+               "tandemtune: error: bad.json: version: this tandemtune reads version 1, the file "
+               "has version 7"},
+        BadFit{"export --model bad.json", nullptr,
+               "tandemtune: error: export: give at least one of --header, --fis, --fll"},
+        BadFit{"validate --model bad.json", nullptr,
+               "tandemtune: error: bad.json: version: this tandemtune reads version 1, the file "
+               "has version 7"}));
+
+}  // namespace

@@ -1,0 +1,246 @@
+// The TS model, its Ceres fitter, its JSON file and the adaptation-table reader (issue 4).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "tandemtune/adaptation_table.hpp"
+#include "tandemtune/ts_fit.hpp"
+#include "tandemtune/ts_json.hpp"
+
+namespace tandemtune {
+namespace {
+
+std::string Slurp(const std::string& relative) {
+  std::ifstream in(std::string(TANDEMTUNE_SOURCE_DIR) + "/" + relative);
+  std::stringstream s;
+  s << in.rdbuf();
+  return s.str();
+}
+
+AdaptationTable ArticleTable() {
+  AdaptationTable t;
+  EXPECT_EQ(ParseAdaptationTable(Slurp("data/table2_adaptation.csv"), &t), "");
+  return t;
+}
+
+double Rmse(const TsModel& m, const AdaptationTable& t) {
+  double sum = 0.0;
+  for (std::size_t k = 0; k < t.masses.size(); ++k) {
+    const double e = m.Evaluate(t.masses[k]) - t.gains[k];
+    sum += e * e;
+  }
+  return std::sqrt(sum / static_cast<double>(t.masses.size()));
+}
+
+// The article's six rules (eq. 21 with slope and intercept swapped back, SPEC §8) on triangles
+// centred at 0, 1, …, 5 kg with half-width 1 kg.
+TsModel PublishedModel() {
+  TsModel m;
+  m.domain_min = 0.0;
+  m.domain_max = 5.0;
+  std::istringstream csv(Slurp("data/ts_rules_published.csv"));
+  std::string line;
+  std::getline(csv, line);
+  using Shape = MembershipFunction::Shape;
+  for (int i = 0; std::getline(csv, line); ++i) {
+    std::stringstream cells(line);
+    std::string rule, label, slope, intercept;
+    std::getline(cells, rule, ',');
+    std::getline(cells, label, ',');
+    std::getline(cells, slope, ',');
+    std::getline(cells, intercept, ',');
+    TsRule r;
+    r.label = label;
+    r.slope = std::stod(slope);
+    r.intercept = std::stod(intercept);
+    r.premise = {
+        i == 0 ? Shape::kLeftShoulder : (i == 5 ? Shape::kRightShoulder : Shape::kTriangle),
+        i == 0 ? 0.0 : i - 1.0, static_cast<double>(i), i == 5 ? 5.0 : i + 1.0};
+    m.rules.push_back(r);
+  }
+  return m;
+}
+
+TEST(TsModel, PublishedRulesReproduceTable2WithTheKnownError) {
+  const TsModel m = PublishedModel();
+  ASSERT_EQ(m.rules.size(), 6u);
+  EXPECT_EQ(m.Check(), "");
+  EXPECT_NEAR(Rmse(m, ArticleTable()), 1.11, 0.01);
+  // At the rule centres the weighted average is the rule's own line.
+  EXPECT_NEAR(m.Evaluate(2.0), 90.50 * 2.0 - 34.73, 1e-12);
+}
+
+TEST(TsModel, ClampsItsInputAndHasADocumentedValueForNaN) {
+  const TsModel m = PublishedModel();
+  EXPECT_EQ(m.Evaluate(-3.0), m.Evaluate(0.0));
+  EXPECT_EQ(m.Evaluate(1e300), m.Evaluate(5.0));
+  EXPECT_EQ(m.Evaluate(INFINITY), m.Evaluate(5.0));
+  EXPECT_EQ(m.Evaluate(-INFINITY), m.Evaluate(0.0));
+  EXPECT_EQ(m.Evaluate(NAN), m.NanOutput());
+  EXPECT_EQ(m.NanOutput(), m.Evaluate(5.0));
+}
+
+TEST(TsModel, CheckRefusesMalformedModels) {
+  TsModel m = PublishedModel();
+  m.rules[2].premise = {MembershipFunction::Shape::kTriangle, 0.2, 0.5,
+                        3.0};  // centre below rule 2
+  EXPECT_EQ(m.Check(), "rule 3 (RED): centre must lie above the previous rule's");
+  m = PublishedModel();
+  m.rules[3].premise.a = 3.0;  // starts where the previous rule has died out: a gap
+  EXPECT_EQ(m.Check(), "rule 4 (INC): leaves a gap without a firing rule after rule 3");
+  m = PublishedModel();
+  m.rules[1].label = "2low";
+  EXPECT_EQ(m.Check(), "rule 2 (2low): label must match [A-Za-z_][A-Za-z0-9_]*");
+  m = PublishedModel();
+  m.rules[5].slope = NAN;
+  EXPECT_EQ(m.Check(), "rule 6 (VBG): a parameter is not a finite number");
+}
+
+TEST(TsFit, BeatsTheArticlesAnfisOnTable2) {
+  const AdaptationTable t = ArticleTable();
+  TsModel m;
+  TsFitOptions options;
+  options.source = "data/table2_adaptation.csv";
+  ASSERT_EQ(FitTsModel(t.masses, t.gains, options, &m), "");
+  EXPECT_EQ(m.rules.size(), 6u);
+  EXPECT_EQ(m.Check(), "");
+  EXPECT_LE(m.fit.rmse, 0.30);  // the article's ANFIS: 0.337
+  EXPECT_NEAR(m.fit.rmse, Rmse(m, t), 1e-12);
+  EXPECT_GE(m.fit.max_abs_error, m.fit.rmse);
+  EXPECT_TRUE(std::isfinite(m.fit.loo_rmse));
+  EXPECT_GT(m.fit.loo_rmse, m.fit.rmse);  // held-out points are harder
+  EXPECT_EQ(m.fit.points, 21);
+  EXPECT_EQ(m.fit.starts, 21);
+  EXPECT_EQ(m.fit.termination, "CONVERGENCE");
+  EXPECT_EQ(m.domain_min, 0.0);
+  EXPECT_EQ(m.domain_max, 5.0);
+  std::printf("Table 2, 6 rules: RMSE %.4f, max |error| %.4f, LOO RMSE %.4f rpm/N\n", m.fit.rmse,
+              m.fit.max_abs_error, m.fit.loo_rmse);
+}
+
+TEST(TsFit, IsDeterministicAndRoundTripsThroughJsonExactly) {
+  const AdaptationTable t = ArticleTable();
+  TsFitOptions options;
+  options.leave_one_out = false;
+  options.restarts = 3;
+  TsModel a, b;
+  ASSERT_EQ(FitTsModel(t.masses, t.gains, options, &a), "");
+  ASSERT_EQ(FitTsModel(t.masses, t.gains, options, &b), "");
+  EXPECT_EQ(ModelToJson(a), ModelToJson(b));
+  options.leave_one_out = true;
+  ASSERT_EQ(FitTsModel(t.masses, t.gains, options, &a), "");
+  TsModel read;
+  ASSERT_EQ(ModelFromJson(ModelToJson(a), &read), "");
+  EXPECT_TRUE(read == a);
+  EXPECT_EQ(ModelToJson(read), ModelToJson(a));
+  for (double x = 0.0; x <= 5.0; x += 0.01) EXPECT_EQ(read.Evaluate(x), a.Evaluate(x));
+}
+
+TEST(TsFit, BothMembershipModesGiveValidModelsForSeveralRuleCounts) {
+  const AdaptationTable t = ArticleTable();
+  for (MembershipMode mode : {MembershipMode::kPartition, MembershipMode::kFree}) {
+    for (int rules : {2, 3, 6, 10}) {
+      TsFitOptions options;
+      options.rules = rules;
+      options.membership = mode;
+      options.restarts = 2;
+      options.leave_one_out = false;
+      TsModel m;
+      ASSERT_EQ(FitTsModel(t.masses, t.gains, options, &m), "") << rules;
+      EXPECT_EQ(m.Check(), "") << rules;
+      EXPECT_EQ(m.rules.size(), static_cast<std::size_t>(rules));
+      EXPECT_LT(m.fit.rmse, 6.0) << ToString(mode) << " " << rules;
+    }
+  }
+}
+
+TEST(TsFit, RefusesBadOptionsAndData) {
+  const std::vector<double> x = {0, 1, 2, 3, 4}, y = {5, 4, 3, 2, 1};
+  TsFitOptions options;
+  TsModel m;
+  EXPECT_EQ(FitTsModel(x, y, options, &m),
+            "rules: 6 rules need at least 12 points (2 per rule), the table has 5");
+  options.rules = 13;
+  EXPECT_EQ(FitTsModel(x, y, options, &m), "rules: must be from 2 to 12 (got 13)");
+  options.rules = 2;
+  EXPECT_EQ(FitTsModel(std::vector<double>{0, 2, 1}, std::vector<double>{1, 2, 3}, options, &m),
+            "point 3: masses must be strictly ascending");
+  EXPECT_EQ(FitTsModel(std::vector<double>{0, 1}, std::vector<double>{1, 2}, options, &m),
+            "needs at least 3 points (has 2)");
+}
+
+TEST(AdaptationTable, ReadsTheToolsTableAndSkipsRowsThatAreNotOk) {
+  const std::string csv =
+      "mass_kg,pz_grid_rpm_per_N,err_grid_m,pz_opt_rpm_per_N,err_opt_m,evals,status,nlopt_result\n"
+      "0,210,0.002,210,0.002,3,at_bound,XTOL_REACHED\n"
+      "1,175,0.003,173.5,0.0026,33,ok,XTOL_REACHED\n"
+      "2,,,,,0,diverged,\n"
+      "3,135,0.0048,134.9,0.0047,27,ok,XTOL_REACHED\r\n"
+      "4,125,0.0067,123.4,0.0058,29,ok,XTOL_REACHED\n";
+  AdaptationTable t;
+  ASSERT_EQ(ParseAdaptationTable(csv, &t), "");
+  EXPECT_EQ(t.masses, (std::vector<double>{0, 1, 3, 4}));
+  EXPECT_EQ(t.gains, (std::vector<double>{210, 173.5, 134.9, 123.4}));
+  ASSERT_EQ(t.warnings.size(), 1u);
+  EXPECT_EQ(t.warnings[0], "line 4: mass 2 kg has status 'diverged'; skipped");
+}
+
+struct BadTable {
+  const char* csv;
+  const char* message;
+};
+void PrintTo(const BadTable& b, std::ostream* os) {
+  *os << b.message;
+}
+class AdaptationTableRejects : public ::testing::TestWithParam<BadTable> {};
+
+TEST_P(AdaptationTableRejects, WithOneLine) {
+  AdaptationTable t;
+  EXPECT_EQ(ParseAdaptationTable(GetParam().csv, &t), GetParam().message);
+}
+
+INSTANTIATE_TEST_SUITE_P(
+    BadInputs, AdaptationTableRejects,
+    ::testing::Values(BadTable{"", "line 1: expected a header row"},
+                      BadTable{"mass_kg,gain\n0,1\n", "line 1: missing column 'pz_opt_rpm_per_N'"},
+                      BadTable{"pz_opt_rpm_per_N\n1\n", "line 1: missing column 'mass_kg'"},
+                      BadTable{"mass_kg,pz_opt_rpm_per_N\n0,210\n1,170\n",
+                               "needs at least 3 usable rows (has 2)"},
+                      BadTable{"mass_kg,pz_opt_rpm_per_N\n0,210\n2,170\n1,180\n",
+                               "line 4: mass_kg: masses must be strictly ascending (1 after 2)"},
+                      BadTable{"mass_kg,pz_opt_rpm_per_N\n0,210\n1,170\n1,180\n",
+                               "line 4: mass_kg: masses must be strictly ascending (1 after 1)"},
+                      BadTable{"mass_kg,pz_opt_rpm_per_N\n0,210\n1,nan\n2,150\n",
+                               "line 3: pz_opt_rpm_per_N: must be a finite number (got nan)"},
+                      BadTable{"mass_kg,pz_opt_rpm_per_N\n0,210\nx,170\n2,150\n",
+                               "line 3: mass_kg: expected a number, got 'x'"},
+                      BadTable{"mass_kg,pz_opt_rpm_per_N\n0,210\n1\n2,150\n",
+                               "line 3: has 1 cells, the header 2"}));
+
+TEST(ModelJson, RefusesOtherFormatsVersionsAndShapes) {
+  TsModel m = PublishedModel();
+  const std::string good = ModelToJson(m);
+  TsModel read;
+  ASSERT_EQ(ModelFromJson(good, &read), "");
+  auto replaced = [&](const std::string& from, const std::string& to) {
+    std::string text = good;
+    const std::size_t at = text.find(from);
+    EXPECT_NE(at, std::string::npos) << from;
+    return text.replace(at, from.size(), to);
+  };
+  EXPECT_EQ(ModelFromJson(replaced("\"version\": 1", "\"version\": 2"), &read),
+            "version: this tandemtune reads version 1, the file has version 2");
+  EXPECT_EQ(ModelFromJson(replaced("tandemtune-ts-model", "other"), &read),
+            "format: expected 'tandemtune-ts-model', got 'other'");
+  EXPECT_EQ(ModelFromJson(replaced("\"slope\"", "\"slop\""), &read), "rules[0].slope: missing");
+  EXPECT_EQ(ModelFromJson(replaced("\"shape\": \"triangle\"", "\"shape\": \"gauss\""), &read),
+            "rules[1].premise.shape: expected left_shoulder, triangle or right_shoulder");
+  EXPECT_EQ(ModelFromJson("{\"format\": ", &read), "malformed JSON at byte 12");
+  EXPECT_EQ(ModelFromJson("[1, 2]", &read), "model: expected an object");
+}
+
+}  // namespace
+}  // namespace tandemtune
