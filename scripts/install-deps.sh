@@ -15,6 +15,7 @@ packages=(
   libfmt-dev                    # formatting
   libgtest-dev libgmock-dev     # tests
   fuzzylite                     # the fuzzylite command line, to check the exported .fis and .fll
+  octave octave-fuzzy-logic-toolkit  # Octave reads the exported .fis in a test
 )
 
 missing=()

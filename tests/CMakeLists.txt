@@ -39,3 +39,9 @@ tandemtune_test(fit_cli_test fit_cli_test.cpp)
 target_compile_definitions(fit_cli_test PRIVATE
   TANDEMTUNE_CLI="$<TARGET_FILE:tandemtune>" TANDEMTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(fit_cli_test tandemtune)
+
+tandemtune_test(octave_test octave_test.cpp)
+target_link_libraries(octave_test PRIVATE tandemtune::fit)
+target_compile_definitions(octave_test PRIVATE
+  TANDEMTUNE_CLI="$<TARGET_FILE:tandemtune>" TANDEMTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+add_dependencies(octave_test tandemtune)
