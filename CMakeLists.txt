@@ -15,6 +15,7 @@ option(TANDEMTUNE_BUILD_TESTS "Build the GoogleTest suites" ON)
 # One place for the project's warning flags; every target links it.
 add_library(tandemtune_warnings INTERFACE)
 target_compile_options(tandemtune_warnings INTERFACE -Wall -Wextra -Wpedantic)
+set_target_properties(tandemtune_warnings PROPERTIES EXPORT_NAME warnings)
 
 include(cmake/Dependencies.cmake)
 
@@ -27,3 +28,27 @@ if(TANDEMTUNE_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
 endif()
+
+# Install: the CLI, the libraries with their headers, the plotting script, and a CMake package so
+# that a separate project can `find_package(tandemtune)` (issue 5).
+include(GNUInstallDirs)
+include(CMakePackageConfigHelpers)
+install(TARGETS tandemtune_core tandemtune_optimize tandemtune_fit tandemtune_warnings
+        EXPORT tandemtuneTargets
+        ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
+        INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(TARGETS tandemtune RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY lib/include/tandemtune optimize/include/tandemtune fit/include/tandemtune
+        DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+install(PROGRAMS scripts/plot.py DESTINATION ${CMAKE_INSTALL_DATADIR}/tandemtune)
+install(EXPORT tandemtuneTargets NAMESPACE tandemtune::
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/tandemtune)
+configure_package_config_file(cmake/tandemtuneConfig.cmake.in
+  ${CMAKE_CURRENT_BINARY_DIR}/tandemtuneConfig.cmake
+  INSTALL_DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/tandemtune)
+write_basic_package_version_file(${CMAKE_CURRENT_BINARY_DIR}/tandemtuneConfigVersion.cmake
+  COMPATIBILITY SameMinorVersion)
+install(FILES ${CMAKE_CURRENT_BINARY_DIR}/tandemtuneConfig.cmake
+              ${CMAKE_CURRENT_BINARY_DIR}/tandemtuneConfigVersion.cmake
+        DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/tandemtune)

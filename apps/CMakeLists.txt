@@ -4,12 +4,16 @@ add_executable(tandemtune
   cli_common.cpp
   cmd_scenario.cpp
   cmd_simulate.cpp
+  timeseries.cpp
   cmd_sweep.cpp
   cmd_fit.cpp
   long_run.cpp
   jobs.cpp
+  cmd_run.cpp
+  report.cpp
   sweep_stage.cpp
 )
-target_compile_definitions(tandemtune PRIVATE TANDEMTUNE_VERSION="${PROJECT_VERSION}")
+target_compile_definitions(tandemtune PRIVATE TANDEMTUNE_VERSION="${PROJECT_VERSION}"
+                                             TANDEMTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(tandemtune PRIVATE tandemtune::core tandemtune::optimize tandemtune::fit CLI11::CLI11 fmt::fmt
                                          nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX tandemtune_warnings)

@@ -117,7 +117,8 @@ SweepJob RunSweepJob(const GridJob& job, const std::string& out, bool fresh,
 }
 
 TableJob RunTableJob(const GridJob& job, const RefineOptions& refine, const std::string& out,
-                     const std::string& sweep_out, bool fresh, Interruption& interruption) {
+                     const std::string& sweep_out, bool fresh, Interruption& interruption,
+                     bool keep_checkpoint) {
   TableJob result;
   Checkpoint checkpoint(out + ".checkpoint", Key("table", job, RefineKey(refine)), fresh);
   const auto start = std::chrono::steady_clock::now();
@@ -148,7 +149,7 @@ TableJob RunTableJob(const GridJob& job, const RefineOptions& refine, const std:
   summary["resumed_rows"] = result.refined.resumed;
   summary["wall_s"] = result.wall_s;
   WriteSummary(out, summary);
-  checkpoint.Remove();
+  if (!keep_checkpoint) checkpoint.Remove();
   return result;
 }
 
@@ -163,7 +164,7 @@ double ScheduledGain(const TsModel& model, const std::string& model_name, double
 
 ValidateJob RunValidateJob(const GridJob& job, const TsModel& model, const std::string& model_text,
                            double fixed_pz, const RefineOptions& refine, const std::string& out,
-                           bool fresh, Interruption& interruption) {
+                           bool fresh, Interruption& interruption, bool keep_checkpoint) {
   ValidateJob result;
   const std::vector<double>& masses = job.grid.axes()[0].values;
   // The runs with the fixed gain and with the schedule, two per mass.
@@ -241,7 +242,7 @@ ValidateJob RunValidateJob(const GridJob& job, const TsModel& model, const std::
   summary["refine_wall_s"] = refined.wall_s;
   summary["wall_s"] = result.wall_s;
   WriteSummary(out, summary);
-  checkpoint.Remove();
+  if (!keep_checkpoint) checkpoint.Remove();
   const ValidationRow& last = result.rows.back();
   result.verdict = fmt::format(
       "schedule within 20 % or 2 mm of the optimum at {} of {} masses; worst ratio {:.3f} at {} "

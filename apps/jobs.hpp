@@ -39,8 +39,11 @@ struct TableJob : JobStatus {
   RefineStageResult refined;
 };
 /// The adaptation table to `out`; with `sweep_out`, the grid of the same runs too.
+/// `keep_checkpoint` leaves the finished checkpoint in place (the pipeline removes it at its end,
+/// so that a rerun after a later stage was interrupted does not recompute this one).
 TableJob RunTableJob(const GridJob& job, const RefineOptions& refine, const std::string& out,
-                     const std::string& sweep_out, bool fresh, Interruption& interruption);
+                     const std::string& sweep_out, bool fresh, Interruption& interruption,
+                     bool keep_checkpoint = false);
 
 struct ValidationRow {
   double mass = 0.0;
@@ -57,7 +60,7 @@ struct ValidateJob : JobStatus {
 /// axis (the grid is a table grid), to `out`.
 ValidateJob RunValidateJob(const GridJob& job, const TsModel& model, const std::string& model_text,
                            double fixed_pz, const RefineOptions& refine, const std::string& out,
-                           bool fresh, Interruption& interruption);
+                           bool fresh, Interruption& interruption, bool keep_checkpoint = false);
 
 /// The scenario of `model`'s schedule at `mass`; InputError when the schedule gives no valid gain.
 double ScheduledGain(const TsModel& model, const std::string& model_name, double mass);

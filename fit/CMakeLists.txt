@@ -8,6 +8,7 @@ add_library(tandemtune_fit
   src/exporters.cpp
 )
 add_library(tandemtune::fit ALIAS tandemtune_fit)
+set_target_properties(tandemtune_fit PROPERTIES EXPORT_NAME fit)
 target_include_directories(tandemtune_fit PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:include>)

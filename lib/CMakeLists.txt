@@ -10,6 +10,7 @@ add_library(tandemtune_core
   src/cvode.cpp
 )
 add_library(tandemtune::core ALIAS tandemtune_core)
+set_target_properties(tandemtune_core PROPERTIES EXPORT_NAME core)
 target_include_directories(tandemtune_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:include>)

@@ -7,6 +7,7 @@ add_library(tandemtune_optimize
   src/table.cpp
 )
 add_library(tandemtune::optimize ALIAS tandemtune_optimize)
+set_target_properties(tandemtune_optimize PROPERTIES EXPORT_NAME optimize)
 target_include_directories(tandemtune_optimize PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:include>)

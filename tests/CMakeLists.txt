@@ -45,3 +45,13 @@ target_link_libraries(octave_test PRIVATE tandemtune::fit)
 target_compile_definitions(octave_test PRIVATE
   TANDEMTUNE_CLI="$<TARGET_FILE:tandemtune>" TANDEMTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 add_dependencies(octave_test tandemtune)
+
+tandemtune_test(run_test run_test.cpp)
+target_compile_definitions(run_test PRIVATE
+  TANDEMTUNE_CLI="$<TARGET_FILE:tandemtune>" TANDEMTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
+  TANDEMTUNE_BINARY_DIR="${PROJECT_BINARY_DIR}")
+add_dependencies(run_test tandemtune)
+
+tandemtune_test(article_data_test article_data_test.cpp)
+target_include_directories(article_data_test PRIVATE ${PROJECT_SOURCE_DIR}/apps)
+target_compile_definitions(article_data_test PRIVATE TANDEMTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

@@ -266,6 +266,11 @@ BestFit FitOnce(const Layout& layout, double lo, double hi, std::span<const doub
 
 }  // namespace
 
+std::string CeresVersion() { return CERES_VERSION_STRING; }
+std::string EigenVersion() {
+  return fmt::format("{}.{}.{}", EIGEN_WORLD_VERSION, EIGEN_MAJOR_VERSION, EIGEN_MINOR_VERSION);
+}
+
 const char* ToString(MembershipMode mode) {
   return mode == MembershipMode::kFree ? "free" : "partition";
 }

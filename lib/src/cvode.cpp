@@ -4,6 +4,7 @@
 // through CVodeReInit, so a run allocates nothing.
 #include <cvode/cvode.h>
 #include <nvector/nvector_serial.h>
+#include <sundials/sundials_config.h>
 #include <sundials/sundials_context.h>
 #include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
 
@@ -143,6 +144,8 @@ class CvodeIntegrator final : public Workspace::Integrator {
 };
 
 }  // namespace
+
+const char* SundialsVersion() { return SUNDIALS_VERSION; }
 
 std::unique_ptr<Workspace::Integrator> MakeCvodeIntegrator() {
   return std::make_unique<CvodeIntegrator>();

@@ -57,6 +57,12 @@ nlopt::algorithm ToNlopt(RefineAlgorithm a) {
 
 }  // namespace
 
+std::string NloptVersion() {
+  int major = 0, minor = 0, bugfix = 0;
+  nlopt::version(major, minor, bugfix);
+  return fmt::format("{}.{}.{}", major, minor, bugfix);
+}
+
 const char* NloptResultName(int code) {
   const char* name = nlopt_result_to_string(static_cast<nlopt_result>(code));
   return name != nullptr ? name : "";

@@ -40,4 +40,8 @@ std::string FitTsModel(std::span<const double> masses, std::span<const double> g
 
 const char* ToString(MembershipMode mode);
 
+/// The Ceres and Eigen versions the fitter was built with ("2.1.0", "3.4.0").
+std::string CeresVersion();
+std::string EigenVersion();
+
 }  // namespace tandemtune

@@ -55,6 +55,9 @@ class SampleObserver {
   virtual void OnSample(std::size_t k, double t, std::span<const double> state) = 0;
 };
 
+/// The SUNDIALS version the core was built with ("6.4.1").
+const char* SundialsVersion();
+
 /// Number of states of a coupling (50 for the paper coupling).
 std::size_t StateSize(Coupling coupling);
 

@@ -43,6 +43,9 @@ struct RefineResult {
   const char* nlopt_name = "";  ///< "XTOL_REACHED", …
 };
 
+/// The NLopt version linked ("2.7.1").
+std::string NloptVersion();
+
 /// NLopt's name of a result code ("XTOL_REACHED"), "" for an unknown code.
 const char* NloptResultName(int code);
 

@@ -1,0 +1,23 @@
+// Uses the installed libraries: one closed-loop run, a refinement and a fit.
+#include <cstdio>
+
+#include "tandemtune/refine.hpp"
+#include "tandemtune/simulator.hpp"
+#include "tandemtune/ts_fit.hpp"
+
+int main() {
+  using namespace tandemtune;
+  const Scenario scenario;  // the article's run: 5 kg at P_Z = 200
+  Workspace workspace;
+  const RunResult run = Simulate(BuildModel(scenario), scenario.simulation, workspace);
+  const RefineBound bound{FindParameter("follower.p_z"), 110.0, 120.0, 115.0, 2.5};
+  const RefineResult best = Minimize(scenario, std::span(&bound, 1), RefineOptions{}, workspace);
+  const double masses[] = {0, 1, 2, 3, 4, 5}, gains[] = {210, 174, 151, 135, 123, 114};
+  TsFitOptions options;
+  options.rules = 2;
+  TsModel model;
+  const std::string error = FitTsModel(masses, gains, options, &model);
+  std::printf("status %s peak %.6f best %.3f fit '%s' %.3f\n", ToString(run.status),
+              run.metrics.peak_abs, best.x[0], error.c_str(), model.Evaluate(2.5));
+  return run.status == RunStatus::kOk && error.empty() && best.value < run.metrics.peak_abs ? 0 : 1;
+}
