@@ -47,7 +47,8 @@ std::string FindPlotScript() {
 PlotOutcome RunPlotScript(const std::string& dir) {
   PlotOutcome outcome;
   const std::string script = FindPlotScript();
-  if (!fs::exists(script)) throw std::runtime_error(fmt::format("plot script {} not found", script));
+  if (!fs::exists(script))
+    throw std::runtime_error(fmt::format("plot script {} not found", script));
   const std::string python = fs::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
   const std::string command = fmt::format("'{}' '{}' '{}' 2>&1", python, script, dir);
   std::FILE* pipe = ::popen(command.c_str(), "r");
@@ -77,10 +78,12 @@ Action RegisterPlotCommand(CLI::App& app) {
     if (!fs::is_directory(*dir)) throw InputError(fmt::format("--dir: {} is not a folder", *dir));
     for (const char* needed : {"sweep.csv", "table.csv", "schedule_curve.csv", "membership.csv"}) {
       if (!fs::exists(fs::path(*dir) / needed)) {
-        throw InputError(fmt::format("--dir: {} has no {}; run `tandemtune run` first", *dir, needed));
+        throw InputError(
+            fmt::format("--dir: {} has no {}; run `tandemtune run` first", *dir, needed));
       }
     }
-    for (const std::string& f : RunPlotScript(*dir).figures) std::cout << fmt::format("wrote {}/{}\n", *dir, f);
+    for (const std::string& f : RunPlotScript(*dir).figures)
+      std::cout << fmt::format("wrote {}/{}\n", *dir, f);
     return kExitOk;
   };
 }
@@ -97,13 +100,16 @@ Action RegisterRunCommand(CLI::App& app) {
   auto o = std::make_shared<Options>();
   CLI::App* cmd = app.add_subcommand(
       "run", "The whole pipeline: sweep, table, fit, export, validate, figures and report.md");
-  cmd->add_option("--scenario", o->scenario, "Scenario YAML file (default: the embedded paper scenario)");
+  cmd->add_option("--scenario", o->scenario,
+                  "Scenario YAML file (default: the embedded paper scenario)");
   cmd->add_option("--set", o->sets, "Override one scenario parameter: key=value (repeatable)");
   cmd->add_option("--out", o->out, "Output folder (created if missing)")->capture_default_str();
   cmd->add_option("--masses", o->masses, "Table masses [kg]")->capture_default_str();
   cmd->add_option("--pz", o->gains, "Table gains P_Z [rpm/N]")->capture_default_str();
-  cmd->add_option("--validate-masses", o->validate_masses, "Validation masses [kg]")->capture_default_str();
-  cmd->add_option("--fixed-pz", o->fixed, "The fixed gain to compare with [rpm/N]")->capture_default_str();
+  cmd->add_option("--validate-masses", o->validate_masses, "Validation masses [kg]")
+      ->capture_default_str();
+  cmd->add_option("--fixed-pz", o->fixed, "The fixed gain to compare with [rpm/N]")
+      ->capture_default_str();
   cmd->add_option("--rules", o->rules, "Rules of the TS schedule")->capture_default_str();
   cmd->add_option("--threads", o->threads, "OpenMP threads (default: all cores)");
   cmd->add_flag("--fresh", o->fresh, "Discard checkpoints of another run instead of refusing them");
@@ -116,8 +122,9 @@ Action RegisterRunCommand(CLI::App& app) {
     GridJob table_job;
     table_job.base = LoadScenario(o->scenario, overrides);
     table_job.threads = ParseThreads(o->threads);
-    if (std::string p = MakeTableGrid(ParseAxisFlag("--masses", "payload.mass", o->masses),
-                                      ParseAxisFlag("--pz", "follower.p_z", o->gains), &table_job.grid);
+    if (std::string p =
+            MakeTableGrid(ParseAxisFlag("--masses", "payload.mass", o->masses),
+                          ParseAxisFlag("--pz", "follower.p_z", o->gains), &table_job.grid);
         !p.empty()) {
       throw InputError(p);
     }
@@ -129,8 +136,9 @@ Action RegisterRunCommand(CLI::App& app) {
       throw InputError(fmt::format("--{} (from --masses)", p));
     }
     GridJob validate_job = table_job;
-    if (std::string p = MakeTableGrid(ParseAxisFlag("--validate-masses", "payload.mass", o->validate_masses),
-                                      table_job.grid.axes()[1].values, &validate_job.grid);
+    if (std::string p =
+            MakeTableGrid(ParseAxisFlag("--validate-masses", "payload.mass", o->validate_masses),
+                          table_job.grid.axes()[1].values, &validate_job.grid);
         !p.empty()) {
       throw InputError(p);
     }
@@ -145,15 +153,16 @@ Action RegisterRunCommand(CLI::App& app) {
     }
     fs::create_directories(dir, ec);
     if (ec) throw InputError(fmt::format("--out: cannot create {}: {}", o->out, ec.message()));
-    if (::access(dir.c_str(), W_OK) != 0) throw InputError(fmt::format("--out: {} is not writable", o->out));
+    if (::access(dir.c_str(), W_OK) != 0)
+      throw InputError(fmt::format("--out: {} is not writable", o->out));
     auto at = [&](const std::string& name) { return (dir / name).string(); };
     const RefineOptions refine;
     Interruption interruption;
 
-    std::cout << fmt::format("[1/6] sweep and table: {} x {} grid runs, then the refinement\n", points,
-                             table_job.grid.axes()[1].values.size());
-    const TableJob table = RunTableJob(table_job, refine, at("table.csv"), at("sweep.csv"), o->fresh,
-                                       interruption, /*keep_checkpoint=*/true);
+    std::cout << fmt::format("[1/6] sweep and table: {} x {} grid runs, then the refinement\n",
+                             points, table_job.grid.axes()[1].values.size());
+    const TableJob table = RunTableJob(table_job, refine, at("table.csv"), at("sweep.csv"),
+                                       o->fresh, interruption, /*keep_checkpoint=*/true);
     if (table.interrupted) return table.exit_code;
 
     std::cout << "[2/6] fit the Takagi-Sugeno schedule\n";
@@ -168,7 +177,8 @@ Action RegisterRunCommand(CLI::App& app) {
     if (std::string p = fit.Validate(masses.size()); !p.empty()) {
       throw std::runtime_error(fmt::format("only {} masses have an optimum: {}", masses.size(), p));
     }
-    if (std::string p = FitTsModel(masses, gains, fit, &model); !p.empty()) throw std::runtime_error(p);
+    if (std::string p = FitTsModel(masses, gains, fit, &model); !p.empty())
+      throw std::runtime_error(p);
     const std::string model_text = ModelToJson(model);
     WriteFileAtomic(at("model.json"), model_text);
 
@@ -177,7 +187,8 @@ Action RegisterRunCommand(CLI::App& app) {
     WriteFileAtomic(at("schedule.fis"), ExportFis(model));
     WriteFileAtomic(at("schedule.fll"), ExportFll(model));
 
-    std::cout << fmt::format("[4/6] validate at {} masses\n", validate_job.grid.axes()[0].values.size());
+    std::cout << fmt::format("[4/6] validate at {} masses\n",
+                             validate_job.grid.axes()[0].values.size());
     const ValidateJob validation = RunValidateJob(validate_job, model, model_text, fixed, refine,
                                                   at("validate.csv"), o->fresh, interruption, true);
     if (validation.interrupted) return validation.exit_code;
@@ -193,7 +204,8 @@ Action RegisterRunCommand(CLI::App& app) {
       const double m = model.domain_min + (model.domain_max - model.domain_min) * i / 500.0;
       curve += fmt::format("{:.17g},{:.17g}\n", m, model.Evaluate(m));
       membership += fmt::format("{:.17g}", m);
-      for (const TsRule& r : model.rules) membership += fmt::format(",{:.17g}", r.premise.Degree(m));
+      for (const TsRule& r : model.rules)
+        membership += fmt::format(",{:.17g}", r.premise.Degree(m));
       membership += '\n';
     }
     WriteFileAtomic(at("schedule_curve.csv"), curve);
@@ -201,7 +213,8 @@ Action RegisterRunCommand(CLI::App& app) {
     std::string a1 = "pz_rpm_per_N,err_cm\n", a2 = "mass_kg,pz_opt_rpm_per_N\n",
                 a3 = "mass_kg,pz_fixed_rpm_per_N,err_fixed_cm,pz_opt_rpm_per_N,err_min_cm\n";
     for (const auto& r : article::kTable1) a1 += fmt::format("{},{}\n", r.pz_rpm_per_N, r.err_cm);
-    for (const auto& r : article::kTable2) a2 += fmt::format("{},{}\n", r.mass_kg, r.pz_opt_rpm_per_N);
+    for (const auto& r : article::kTable2)
+      a2 += fmt::format("{},{}\n", r.mass_kg, r.pz_opt_rpm_per_N);
     for (const auto& r : article::kTable3) {
       a3 += fmt::format("{},{},{},{},{}\n", r.mass_kg, r.pz_fixed_rpm_per_N, r.err_fixed_cm,
                         r.pz_opt_rpm_per_N, r.err_min_cm);
@@ -221,7 +234,8 @@ Action RegisterRunCommand(CLI::App& app) {
       for (const char* kind : {"fixed", "schedule"}) {
         Scenario s = table_job.base;
         s.payload.mass = m;
-        s.follower.p_z = std::string(kind) == "fixed" ? fixed : ScheduledGain(model, "model.json", m);
+        s.follower.p_z =
+            std::string(kind) == "fixed" ? fixed : ScheduledGain(model, "model.json", m);
         RunResult run;
         const std::string text = SimulateToCsv(s, &run);
         const std::string name = fmt::format("timeseries_{:g}kg_{}.csv", m, kind);
@@ -240,9 +254,10 @@ Action RegisterRunCommand(CLI::App& app) {
     report.validation = &validation;
     report.fixed_pz = fixed;
     report.plots = &plots;
-    report.command = fmt::format("tandemtune run --out {} --masses {} --pz {} --validate-masses {} "
-                                 "--fixed-pz {} --rules {}",
-                                 o->out, o->masses, o->gains, o->validate_masses, o->fixed, o->rules);
+    report.command = fmt::format(
+        "tandemtune run --out {} --masses {} --pz {} --validate-masses {} "
+        "--fixed-pz {} --rules {}",
+        o->out, o->masses, o->gains, o->validate_masses, o->fixed, o->rules);
     if (o->scenario) report.command += " --scenario " + *o->scenario;
     for (const std::string& s : o->sets) report.command += " --set " + s;
     WriteFileAtomic(at("report.md"), MakeReport(report));
@@ -250,7 +265,8 @@ Action RegisterRunCommand(CLI::App& app) {
     // The stages are done: their checkpoints go, timings go to the summary.
     std::remove((at("table.csv") + ".checkpoint").c_str());
     std::remove((at("validate.csv") + ".checkpoint").c_str());
-    const double wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    const double wall =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     WriteSummary(at("run"), {{"tool", "tandemtune"},
                              {"version", TANDEMTUNE_VERSION},
                              {"command", "run"},
@@ -260,13 +276,16 @@ Action RegisterRunCommand(CLI::App& app) {
                              {"wall_s", wall}});
     std::cout << fmt::format(
         "done in {:.1f} s. In {}:\n"
-        "  report.md                          the report: tables beside the article's, fit, figures\n"
+        "  report.md                          the report: tables beside the article's, fit, "
+        "figures\n"
         "  sweep.csv, table.csv               the grid and the adaptation table (Tables 1, 2)\n"
         "  model.json                         the fitted schedule\n"
-        "  pz_schedule.hpp, schedule.fis/.fll the schedule to fly: C++ header, MATLAB/Octave, fuzzylite\n"
+        "  pz_schedule.hpp, schedule.fis/.fll the schedule to fly: C++ header, MATLAB/Octave, "
+        "fuzzylite\n"
         "  validate.csv                       schedule vs fixed gain vs optimum (Table 3, wider)\n"
         "  figures/                           {} figures, PNG and SVG\n"
-        "  scenario.yaml, timeseries_*.csv, schedule_curve.csv, membership.csv, article_table*.csv\n",
+        "  scenario.yaml, timeseries_*.csv, schedule_curve.csv, membership.csv, "
+        "article_table*.csv\n",
         wall, o->out, plots.figures.size());
     return kExitOk;
   };

@@ -69,10 +69,18 @@ Action RegisterSimulateCommand(CLI::App& app) {
 
     const Metrics& m = run.metrics;
     std::string integrator = ToString(numerics.integrator);
-    integrator +=
-        numerics.integrator == IntegratorKind::kRk4
-            ? fmt::format(" (step {} s)", numerics.rk4_step)
-            : fmt::format(" (Adams, rtol {}, atol {})", numerics.cvode_rtol, numerics.cvode_atol);
+    switch (numerics.integrator) {
+      case IntegratorKind::kRk4Dense:
+        integrator += fmt::format(" (step {} s)", numerics.dense_step);
+        break;
+      case IntegratorKind::kRk4:
+        integrator += fmt::format(" (step {} s)", numerics.rk4_step);
+        break;
+      case IntegratorKind::kCvode:
+        integrator +=
+            fmt::format(" (Adams, rtol {}, atol {})", numerics.cvode_rtol, numerics.cvode_atol);
+        break;
+    }
     std::cout << fmt::format(
         "mP = {} kg, P_Z = {} rpm/N, {} s horizon sampled every {} s, integrator {}\n"
         "status          {}{}\n"

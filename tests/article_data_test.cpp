@@ -1,12 +1,12 @@
 // The article's numbers that `tandemtune run` embeds are those of data/*.csv.
+#include "article_data.hpp"
+
 #include <gtest/gtest.h>
 
 #include <fstream>
 #include <sstream>
 #include <string>
 #include <vector>
-
-#include "article_data.hpp"
 
 namespace {
 

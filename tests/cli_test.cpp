@@ -14,7 +14,8 @@ TEST_F(Cli, SimulateWritesTheTimeSeriesAndPrintsTheMetrics) {
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NE(r.out.find("status          ok"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("peak |Err_z|"), std::string::npos);
-  EXPECT_NE(r.out.find("3750 steps, 15000 right-hand-side evaluations"), std::string::npos);
+  EXPECT_NE(r.out.find("integrator rk4_dense (step 0.03 s)"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("500 steps, 2001 right-hand-side evaluations"), std::string::npos);
   std::istringstream csv(Slurp(dir_ / "run.csv"));
   std::string header;
   std::getline(csv, header);
@@ -136,7 +137,8 @@ INSTANTIATE_TEST_SUITE_P(
         BadCall{"simulate --pz abc --out run.csv", nullptr,
                 "tandemtune: error: --pz: expected a number, got 'abc'"},
         BadCall{"simulate --integrator euler --out run.csv", nullptr,
-                "tandemtune: error: --integrator: must be one of rk4 | cvode (got 'euler')"},
+                "tandemtune: error: --integrator: must be one of rk4 | cvode | rk4_dense (got "
+                "'euler')"},
         BadCall{"simulate --set simulation.rk4_step=-1 --out run.csv", nullptr,
                 "tandemtune: error: --set simulation.rk4_step: must be > 0 (got -1)"},
         BadCall{"simulate --set follower.pz=1 --out run.csv", nullptr,

@@ -44,7 +44,9 @@ TEST(Schema, KeysAreUniqueAndEveryGroupIsContiguous) {
 TEST(Schema, EveryParameterCanBeSetAndReadBack) {
   for (const ParameterInfo& p : ScenarioParameters()) {
     Scenario s;
-    const double value = p.type == ParamType::kChoice ? p.upper : p.get(s) + 1.0;
+    const double value = p.type == ParamType::kChoice
+                             ? std::fmod(p.get(s) + 1.0, static_cast<double>(p.choices.size()))
+                             : p.get(s) + 1.0;
     p.set(s, value);
     EXPECT_EQ(p.get(s), value) << p.key;
     if (p.type != ParamType::kChoice || p.choices.size() > 1) {
@@ -137,14 +139,15 @@ INSTANTIATE_TEST_SUITE_P(
                 "line 2: simulation.cvode_max_order: must be a whole number (got 2.5)"},
         BadYaml{"simulation:\n  cvode_max_order: 13\n",
                 "line 2: simulation.cvode_max_order: must be in [1, 12] (got 13)"},
-        BadYaml{"simulation:\n  integrator: euler\n",
-                "line 2: simulation.integrator: must be one of rk4 | cvode (got 'euler')"},
+        BadYaml{
+            "simulation:\n  integrator: euler\n",
+            "line 2: simulation.integrator: must be one of rk4 | cvode | rk4_dense (got 'euler')"},
         BadYaml{"simulation:\n  output_step: 15\n",
                 "simulation.output_step: must be smaller than simulation.horizon = 15 (got 15)"},
         BadYaml{"simulation:\n  output_step: 0.007\n",
                 "simulation.output_step: must divide simulation.horizon = 15 into whole steps "
                 "(got 0.007)"},
-        BadYaml{"simulation:\n  rk4_step: 0.003\n",
+        BadYaml{"simulation:\n  integrator: rk4\n  rk4_step: 0.003\n",
                 "simulation.rk4_step: must divide simulation.output_step = 0.004 into whole steps "
                 "(got 0.003)"},
         BadYaml{"payload:\n  mass: 1\npayload:\n  mass: 2\n", "line 3: payload: given twice"},

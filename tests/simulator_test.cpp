@@ -16,10 +16,12 @@ namespace {
 
 namespace ps = paper_state;
 
-Scenario At(double mass, double pz) {
+// Issue 2's tests are of the fixed-step RK4 at 4 ms; the fast path has its own below.
+Scenario At(double mass, double pz, IntegratorKind integrator = IntegratorKind::kRk4) {
   Scenario s;
   s.payload.mass = mass;
   s.follower.p_z = pz;
+  s.simulation.integrator = integrator;
   return s;
 }
 
@@ -189,9 +191,66 @@ TEST(Failure, CvodeOutOfStepsIsAFailedRunNotACrash) {
   EXPECT_TRUE(std::isnan(run.metrics.peak_abs));
 }
 
+// Issue 6: the default fast path (RK4 with a larger step and Hermite dense output) keeps the peak
+// within 1e-5 m of CVODE at rtol 1e-10, on a subset of the default grid (bench checks all of it).
+TEST(FastPath, StaysWithinTenMicronsOfTheReferenceOnAGridSubset) {
+  EXPECT_EQ(Scenario{}.simulation.integrator, IntegratorKind::kRk4Dense);
+  double worst = 0.0;
+  for (double mass : {0.0, 1.25, 2.5, 3.75, 5.0}) {
+    for (double pz : {40.0, 85.0, 130.0, 175.0, 210.0}) {
+      const RunResult fast = RunOnce(At(mass, pz, IntegratorKind::kRk4Dense));
+      const RunResult reference = RunOnce(Cvode(At(mass, pz), 1e-10));
+      ASSERT_EQ(fast.status, RunStatus::kOk);
+      ASSERT_EQ(reference.status, RunStatus::kOk);
+      EXPECT_EQ(fast.samples, 3751u);
+      worst = std::max(worst, std::abs(fast.metrics.peak_abs - reference.metrics.peak_abs));
+    }
+  }
+  std::printf("fast path: worst |peak - CVODE(1e-10) peak| over 25 points %.3e m\n", worst);
+  EXPECT_LT(worst, 1e-5);
+}
+
+TEST(FastPath, InterpolatingOnlyTheHeightsGivesTheSameMetricsAsTheFullState) {
+  // With an observer every component is interpolated; without one only z_L and z_F.
+  const Scenario s = At(4.0, 150.0, IntegratorKind::kRk4Dense);
+  ErrZTrace trace;
+  const RunResult full = RunOnce(s, &trace);
+  const RunResult lean = RunOnce(s);
+  EXPECT_EQ(full.metrics.peak_abs, lean.metrics.peak_abs);
+  EXPECT_EQ(full.metrics.iae, lean.metrics.iae);
+  EXPECT_EQ(full.metrics.final_value, lean.metrics.final_value);
+  ASSERT_EQ(trace.err.size(), 3751u);
+  EXPECT_EQ(full.stats.rhs_evals, 4 * 500 + 1);  // f(x1) is the next step's first stage
+}
+
+TEST(FastPath, ConvergesAtFourthOrderAtTheSamples) {
+  // Dense output at every 4 ms sample from steps of 40, 20 and 10 ms, against 1 ms RK4 steps.
+  auto trace = [](IntegratorKind kind, double step) {
+    Scenario s = At(5.0, 120.0, kind);
+    s.simulation.dense_step = step;
+    s.simulation.rk4_step = step;
+    ErrZTrace e;
+    EXPECT_EQ(RunOnce(s, &e).status, RunStatus::kOk);
+    return e.err;
+  };
+  const std::vector<double> reference = trace(IntegratorKind::kRk4, 0.001);
+  std::vector<double> errors;
+  for (double step : {0.04, 0.02, 0.01}) {
+    const std::vector<double> e = trace(IntegratorKind::kRk4Dense, step);
+    ASSERT_EQ(e.size(), reference.size());
+    double worst = 0.0;
+    for (std::size_t k = 0; k < e.size(); ++k)
+      worst = std::max(worst, std::abs(e[k] - reference[k]));
+    errors.push_back(worst);
+  }
+  EXPECT_GE(errors[0] / errors[1], 8.0) << errors[0] << " " << errors[1];
+  EXPECT_GE(errors[1] / errors[2], 8.0) << errors[1] << " " << errors[2];
+}
+
 TEST(Workspace, ReusedAcrossRunsGivesIdenticalResults) {
   Workspace workspace;
-  for (IntegratorKind kind : {IntegratorKind::kRk4, IntegratorKind::kCvode}) {
+  for (IntegratorKind kind :
+       {IntegratorKind::kRk4, IntegratorKind::kCvode, IntegratorKind::kRk4Dense}) {
     Scenario a = At(5.0, 90.0), b = At(1.0, 180.0);
     a.simulation.integrator = b.simulation.integrator = kind;
     const RunResult first = Simulate(BuildModel(a), a.simulation, workspace);

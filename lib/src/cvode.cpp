@@ -68,7 +68,7 @@ class CvodeIntegrator final : public Workspace::Integrator {
     }
     const auto outputs =
         static_cast<std::size_t>(std::llround(numerics.horizon / numerics.output_step));
-    if (sink.OnSample(0, 0.0, x)) {
+    if (sink.CheckState(x) && sink.OnSample(0, 0.0, x)) {
       for (std::size_t k = 1; k <= outputs; ++k) {
         const double t_out = static_cast<double>(k) * numerics.output_step;
         double t_reached = 0.0;
@@ -81,7 +81,7 @@ class CvodeIntegrator final : public Workspace::Integrator {
           break;
         }
         std::copy(y, y + n, x.begin());
-        if (!sink.OnSample(k, t_out, x)) break;
+        if (!sink.CheckState(x) || !sink.OnSample(k, t_out, x)) break;
       }
     }
     // CVodeReInit reset the counters, so these are this run's.
@@ -145,7 +145,9 @@ class CvodeIntegrator final : public Workspace::Integrator {
 
 }  // namespace
 
-const char* SundialsVersion() { return SUNDIALS_VERSION; }
+const char* SundialsVersion() {
+  return SUNDIALS_VERSION;
+}
 
 std::unique_ptr<Workspace::Integrator> MakeCvodeIntegrator() {
   return std::make_unique<CvodeIntegrator>();

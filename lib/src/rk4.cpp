@@ -1,5 +1,6 @@
 // Classical fixed-step Runge–Kutta 4 (SPEC §5). The step divides Δt_out, so every output sample is
 // a step boundary; sample times are k·Δt_out, never accumulated.
+#include <algorithm>
 #include <array>
 #include <cmath>
 
@@ -18,7 +19,7 @@ class Rk4Integrator final : public Workspace::Integrator {
         static_cast<std::size_t>(std::llround(numerics.horizon / numerics.output_step));
     const auto substeps = static_cast<long>(std::llround(numerics.output_step / numerics.rk4_step));
     const double h = numerics.output_step / static_cast<double>(substeps);
-    if (!sink.OnSample(0, 0.0, x)) return outcome;
+    if (!sink.CheckState(x) || !sink.OnSample(0, 0.0, x)) return outcome;
     for (std::size_t k = 1; k <= outputs; ++k) {
       for (long j = 0; j < substeps; ++j) {
         EvaluateDerivatives(model, x.data(), k1_.data());
@@ -34,7 +35,10 @@ class Rk4Integrator final : public Workspace::Integrator {
       }
       outcome.stats.steps += substeps;
       outcome.stats.rhs_evals += 4 * substeps;
-      if (!sink.OnSample(k, static_cast<double>(k) * numerics.output_step, x)) break;
+      if (!sink.CheckState(x) ||
+          !sink.OnSample(k, static_cast<double>(k) * numerics.output_step, x)) {
+        break;
+      }
     }
     return outcome;
   }
@@ -47,6 +51,84 @@ class Rk4Integrator final : public Workspace::Integrator {
 
 std::unique_ptr<Workspace::Integrator> MakeRk4Integrator() {
   return std::make_unique<Rk4Integrator>();
+}
+
+}  // namespace tandemtune
+
+namespace tandemtune {
+namespace {
+
+// The fast path (issue 6): classical RK4 with a fixed step larger than Δt_out and cubic Hermite
+// dense output from the step ends' states and derivatives. The derivative at a step's end is the
+// next step's first stage, so the interpolation costs no extra evaluation. Its error is O(h⁴),
+// like RK4's own. Divergence is checked at every step end; at the samples only the components the
+// sink reads are interpolated.
+class Rk4DenseIntegrator final : public Workspace::Integrator {
+ public:
+  IntegrationOutcome Integrate(const Model& model, const SimulationParams& numerics,
+                               std::span<double> x, SampleSink& sink) override {
+    IntegrationOutcome outcome;
+    const std::size_t n = x.size();
+    const auto steps =
+        static_cast<std::size_t>(std::llround(numerics.horizon / numerics.dense_step));
+    const double h = numerics.horizon / static_cast<double>(steps);
+    const auto outputs =
+        static_cast<std::size_t>(std::llround(numerics.horizon / numerics.output_step));
+    const std::span<const std::size_t> wanted = sink.SampleComponents();
+    std::span<double> sample(sample_.data(), n);
+    if (!sink.CheckState(x) || !sink.OnSample(0, 0.0, x)) return outcome;
+    EvaluateDerivatives(model, x.data(), k1_.data());
+    ++outcome.stats.rhs_evals;
+    std::size_t k = 1;  // the next sample
+    for (std::size_t step = 0; step < steps; ++step) {
+      const double t0 = static_cast<double>(step) * h;
+      const double t1 = static_cast<double>(step + 1) * h;
+      std::copy(x.begin(), x.end(), x0_.begin());
+      std::copy(k1_.begin(), k1_.begin() + static_cast<std::ptrdiff_t>(n), f0_.begin());
+      for (std::size_t i = 0; i < n; ++i) tmp_[i] = x[i] + 0.5 * h * k1_[i];
+      EvaluateDerivatives(model, tmp_.data(), k2_.data());
+      for (std::size_t i = 0; i < n; ++i) tmp_[i] = x[i] + 0.5 * h * k2_[i];
+      EvaluateDerivatives(model, tmp_.data(), k3_.data());
+      for (std::size_t i = 0; i < n; ++i) tmp_[i] = x[i] + h * k3_[i];
+      EvaluateDerivatives(model, tmp_.data(), k4_.data());
+      for (std::size_t i = 0; i < n; ++i) {
+        x[i] += (h / 6.0) * (k1_[i] + 2.0 * (k2_[i] + k3_[i]) + k4_[i]);
+      }
+      ++outcome.stats.steps;
+      outcome.stats.rhs_evals += 3;
+      if (!sink.CheckState(x)) return outcome;
+      EvaluateDerivatives(model, x.data(), k1_.data());  // f(x1): the next step's first stage
+      ++outcome.stats.rhs_evals;
+      // Samples in (t0, t1]: cubic Hermite between (x0, f0) and (x1, f1).
+      for (; k <= outputs; ++k) {
+        const double t = static_cast<double>(k) * numerics.output_step;
+        if (t > t1 * (1.0 + 1e-12) && step + 1 < steps) break;
+        const double s = std::min(1.0, (t - t0) / h);
+        const double s2 = s * s, s3 = s2 * s;
+        const double h00 = 2 * s3 - 3 * s2 + 1, h10 = s3 - 2 * s2 + s;
+        const double h01 = -2 * s3 + 3 * s2, h11 = s3 - s2;
+        auto interpolate = [&](std::size_t i) {
+          sample[i] = h00 * x0_[i] + h10 * h * f0_[i] + h01 * x[i] + h11 * h * k1_[i];
+        };
+        if (wanted.empty()) {
+          for (std::size_t i = 0; i < n; ++i) interpolate(i);
+        } else {
+          for (std::size_t i : wanted) interpolate(i);
+        }
+        if (!sink.OnSample(k, t, sample)) return outcome;
+      }
+    }
+    return outcome;
+  }
+
+ private:
+  std::array<double, kMaxStateSize> k1_{}, k2_{}, k3_{}, k4_{}, tmp_{}, x0_{}, f0_{}, sample_{};
+};
+
+}  // namespace
+
+std::unique_ptr<Workspace::Integrator> MakeRk4DenseIntegrator() {
+  return std::make_unique<Rk4DenseIntegrator>();
 }
 
 }  // namespace tandemtune

@@ -50,6 +50,18 @@ std::string Validate(const Scenario& scenario) {
           sim.output_step, sim.rk4_step);
     }
   }
+  if (sim.integrator == IntegratorKind::kRk4Dense) {
+    if (!(sim.dense_step < sim.horizon)) {
+      return fmt::format(
+          "simulation.dense_step: must be smaller than simulation.horizon = {} (got {})",
+          sim.horizon, sim.dense_step);
+    }
+    if (!IsWholeMultiple(sim.horizon / sim.dense_step)) {
+      return fmt::format(
+          "simulation.dense_step: must divide simulation.horizon = {} into whole steps (got {})",
+          sim.horizon, sim.dense_step);
+    }
+  }
   const AttitudeParams& att = scenario.attitude;
   if (att.gain_mode == AttitudeGainMode::kExplicit) {
     const AttitudeGains& k = att.explicit_gains;

@@ -11,7 +11,7 @@ namespace tandemtune {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-constexpr std::string_view kIntegrators[] = {"rk4", "cvode"};
+constexpr std::string_view kIntegrators[] = {"rk4", "cvode", "rk4_dense"};
 constexpr std::string_view kCouplings[] = {"paper"};
 constexpr std::string_view kMetrics[] = {"peak_abs", "rms", "iae", "final_abs"};
 constexpr std::string_view kGainModes[] = {"designed", "explicit"};
@@ -120,9 +120,12 @@ const std::array kParameters = {
     TT_POSITIVE("simulation.output_step", simulation.output_step, "s",
                 "output and metric sampling period; divides the horizon"),
     TT_CHOICE("simulation.integrator", simulation.integrator, IntegratorKind, kIntegrators,
-              "fixed-step RK4 or SUNDIALS CVODE (Adams)"),
+              "rk4_dense (fast: RK4 with dense output), rk4 (step divides the output step) or "
+              "SUNDIALS CVODE (Adams)"),
     TT_POSITIVE("simulation.rk4_step", simulation.rk4_step, "s",
                 "RK4 step; divides the output step"),
+    TT_POSITIVE("simulation.dense_step", simulation.dense_step, "s",
+                "rk4_dense step; divides the horizon"),
     TT_REAL("simulation.cvode_rtol", simulation.cvode_rtol, "-", 1e-14, false, 0.1, false,
             "CVODE relative tolerance"),
     TT_POSITIVE("simulation.cvode_atol", simulation.cvode_atol, "state units",

@@ -18,12 +18,23 @@ class MetricSink final : public SampleSink {
   MetricSink(const Model& model, double output_step, SampleObserver* observer)
       : model_(model), output_step_(output_step), observer_(observer) {}
 
-  bool OnSample(std::size_t k, double t, std::span<const double> x) override {
-    namespace ps = paper_state;
+  std::span<const std::size_t> SampleComponents() const override {
+    // The metric reads z_L and z_F; an observer wants everything.
+    static constexpr std::size_t kHeights[] = {paper_state::kLeader + paper_state::kPos + 2,
+                                               paper_state::kFollower + paper_state::kPos + 2};
+    return observer_ != nullptr ? std::span<const std::size_t>() : std::span(kHeights);
+  }
+
+  bool CheckState(std::span<const double> x) override {
     if (const char* why = DivergenceReason(x)) {
       reason_ = why;
       return false;
     }
+    return true;
+  }
+
+  bool OnSample(std::size_t k, double t, std::span<const double> x) override {
+    namespace ps = paper_state;
     if (observer_ != nullptr) observer_->OnSample(k, t, x);
     ++samples_;
     end_time_ = t;
@@ -143,9 +154,18 @@ Workspace::Workspace() = default;
 Workspace::~Workspace() = default;
 
 Workspace::Integrator& Workspace::GetIntegrator(IntegratorKind kind) {
-  std::unique_ptr<Integrator>& slot = kind == IntegratorKind::kCvode ? cvode_ : rk4_;
-  if (!slot) slot = kind == IntegratorKind::kCvode ? MakeCvodeIntegrator() : MakeRk4Integrator();
-  return *slot;
+  switch (kind) {
+    case IntegratorKind::kCvode:
+      if (!cvode_) cvode_ = MakeCvodeIntegrator();
+      return *cvode_;
+    case IntegratorKind::kRk4Dense:
+      if (!rk4_dense_) rk4_dense_ = MakeRk4DenseIntegrator();
+      return *rk4_dense_;
+    case IntegratorKind::kRk4:
+      break;
+  }
+  if (!rk4_) rk4_ = MakeRk4Integrator();
+  return *rk4_;
 }
 
 RunResult Simulate(const Model& model, const SimulationParams& numerics, Workspace& workspace,

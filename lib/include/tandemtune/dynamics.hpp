@@ -17,24 +17,43 @@ struct AttitudeCommand {
   T collective;
 };
 
+/// sin and cos of one vehicle's Euler angles, computed once per evaluation (issue 6: no repeated
+/// trigonometry per stage).
+template <class T>
+struct EulerTrig {
+  T sphi, cphi, stheta, ctheta, spsi, cpsi;
+  explicit EulerTrig(const T* x) {
+    using std::cos;
+    using std::sin;
+    namespace ps = paper_state;
+    sphi = sin(x[ps::kEuler + 0]);
+    cphi = cos(x[ps::kEuler + 0]);
+    stheta = sin(x[ps::kEuler + 1]);
+    ctheta = cos(x[ps::kEuler + 1]);
+    spsi = sin(x[ps::kEuler + 2]);
+    cpsi = cos(x[ps::kEuler + 2]);
+  }
+};
+
 /// Thrust u4 = Σ kF ω_i² [N] and the resulting acceleration R(η)·e3·u4/m − g e3 [m/s²] of one
 /// vehicle, from its state block (SPEC §2, eqs. 8–9). Depends on the state only.
 template <class T>
-inline T ThrustAcceleration(const VehicleModel& v, double g, const T* x, T acc[3]) {
+inline T ThrustAcceleration(const VehicleModel& v, double g, const T* x, const EulerTrig<T>& e,
+                            T acc[3]) {
   namespace ps = paper_state;
-  using std::cos;
-  using std::sin;
   const T* w = x + ps::kRotor;
   const T thrust = v.thrust_constant * (w[0] * w[0] + w[1] * w[1] + w[2] * w[2] + w[3] * w[3]);
-  const T phi = x[ps::kEuler + 0], theta = x[ps::kEuler + 1], psi = x[ps::kEuler + 2];
-  const T sphi = sin(phi), cphi = cos(phi), stheta = sin(theta), ctheta = cos(theta);
-  const T spsi = sin(psi), cpsi = cos(psi);
   const T per_mass = thrust / v.mass;
   // R·e3 = (cφ sθ cψ + sφ sψ, cφ sθ sψ − sφ cψ, cφ cθ)  (SPEC §1)
-  acc[0] = (cphi * stheta * cpsi + sphi * spsi) * per_mass;
-  acc[1] = (cphi * stheta * spsi - sphi * cpsi) * per_mass;
-  acc[2] = cphi * ctheta * per_mass - g;
+  acc[0] = (e.cphi * e.stheta * e.cpsi + e.sphi * e.spsi) * per_mass;
+  acc[1] = (e.cphi * e.stheta * e.spsi - e.sphi * e.cpsi) * per_mass;
+  acc[2] = e.cphi * e.ctheta * per_mass - g;
   return thrust;
+}
+
+template <class T>
+inline T ThrustAcceleration(const VehicleModel& v, double g, const T* x, T acc[3]) {
+  return ThrustAcceleration(v, g, x, EulerTrig<T>(x), acc);
 }
 
 /// Derivative of one vehicle's 16-state block (SPEC §2): kinematics, the inner attitude PD (eq. 6),
@@ -44,11 +63,11 @@ template <class T>
 inline void VehicleDerivatives(const VehicleModel& v, double g, const T* x,
                                const AttitudeCommand<T>& cmd, T* dx, T acc[3]) {
   namespace ps = paper_state;
-  using std::cos;
-  using std::sin;
+  const EulerTrig<T> trig(x);
   const T phi = x[ps::kEuler + 0], theta = x[ps::kEuler + 1];
   const T p = x[ps::kRate + 0], q = x[ps::kRate + 1], r = x[ps::kRate + 2];
-  const T sphi = sin(phi), cphi = cos(phi), ctheta = cos(theta), ttheta = sin(theta) / ctheta;
+  const T sphi = trig.sphi, cphi = trig.cphi, ctheta = trig.ctheta;
+  const T ttheta = trig.stheta / ctheta;
 
   // Euler-angle rates η̇ = W(η) ω (SPEC §1) [rad/s].
   const T phi_dot = p + sphi * ttheta * q + cphi * ttheta * r;
@@ -75,7 +94,7 @@ inline void VehicleDerivatives(const VehicleModel& v, double g, const T* x,
   const T u3 = v.drag_constant * (w[0] * w[0] - w[1] * w[1] + w[2] * w[2] - w[3] * w[3]);
 
   // Translation: ṗ = v, m v̇ = R e3 u4 − m g e3.
-  ThrustAcceleration(v, g, x, acc);
+  ThrustAcceleration(v, g, x, trig, acc);
   for (int i = 0; i < 3; ++i) {
     dx[ps::kPos + i] = x[ps::kVel + i];
     dx[ps::kVel + i] = acc[i];

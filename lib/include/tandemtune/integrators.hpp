@@ -10,9 +10,17 @@
 
 namespace tandemtune {
 
-/// Called at every output sample (t = 0 included); returning false stops the integration.
+/// What an integrator reports to: divergence checks of full states, and the output samples.
 class SampleSink {
  public:
+  /// The state components OnSample reads; empty means all. A dense-output integrator interpolates
+  /// only these.
+  virtual std::span<const std::size_t> SampleComponents() const = 0;
+  /// Checks a full state for divergence (SPEC §5), at every sample of a fixed-step or CVODE run and
+  /// at every step end of a dense-output one; returning false stops the integration.
+  virtual bool CheckState(std::span<const double> state) = 0;
+  /// Called at every output sample t_k = k·Δt_out (t = 0 included), in time order, after the
+  /// CheckState of the same or an enclosing step; returning false stops the integration.
   virtual bool OnSample(std::size_t k, double t, std::span<const double> state) = 0;
 
  protected:
@@ -38,6 +46,7 @@ class Workspace::Integrator {
 
 std::unique_ptr<Workspace::Integrator> MakeRk4Integrator();
 std::unique_ptr<Workspace::Integrator> MakeCvodeIntegrator();
+std::unique_ptr<Workspace::Integrator> MakeRk4DenseIntegrator();
 
 /// Largest state vector of any coupling; integrators size their buffers by it.
 inline constexpr std::size_t kMaxStateSize = 128;

@@ -90,14 +90,18 @@ struct FollowerParams {
 /// (rigid-beam) coupling is planned and gets its own state block and right-hand side.
 enum class Coupling { kPaper };
 
-enum class IntegratorKind { kRk4, kCvode };
+/// kRk4: classical RK4, fixed step dividing Δt_out (the SPEC §5 form). kRk4Dense: the same RK4
+/// with a larger fixed step and cubic Hermite dense output at every sample (the fast path, issue
+/// 6). kCvode: SUNDIALS CVODE (Adams), the accuracy reference.
+enum class IntegratorKind { kRk4, kCvode, kRk4Dense };
 
 /// Numerics of one run (SPEC §5).
 struct SimulationParams {
   double horizon = 15.0;       ///< T [s]
   double output_step = 0.004;  ///< Δt_out, metric and CSV sampling period [s]
-  IntegratorKind integrator = IntegratorKind::kRk4;
+  IntegratorKind integrator = IntegratorKind::kRk4Dense;
   double rk4_step = 0.004;       ///< fixed RK4 step; Δt_out must be a multiple of it [s]
+  double dense_step = 0.03;      ///< rk4_dense step; divides the horizon [s]
   double cvode_rtol = 1e-8;      ///< CVODE relative tolerance [-]
   double cvode_atol = 1e-10;     ///< CVODE absolute tolerance (all states) [state units]
   int cvode_max_order = 12;      ///< CVODE Adams maximum order, 1–12 [-]

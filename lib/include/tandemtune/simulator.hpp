@@ -79,6 +79,7 @@ class Workspace {
  private:
   std::unique_ptr<Integrator> rk4_;
   std::unique_ptr<Integrator> cvode_;
+  std::unique_ptr<Integrator> rk4_dense_;
 };
 
 /// Runs the closed loop from InitialState(model) with the integrator and steps of `numerics`
