@@ -11,11 +11,17 @@ if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
 endif()
 
 option(TANDEMTUNE_BUILD_TESTS "Build the GoogleTest suites" ON)
+option(TANDEMTUNE_BUILD_BENCHMARKS "Build the Google Benchmark suite" ON)
+option(TANDEMTUNE_NATIVE "Tune for this machine's CPU (-march=native); never the default" OFF)
 
 # One place for the project's warning flags; every target links it.
 add_library(tandemtune_warnings INTERFACE)
 target_compile_options(tandemtune_warnings INTERFACE -Wall -Wextra -Wpedantic)
 set_target_properties(tandemtune_warnings PROPERTIES EXPORT_NAME warnings)
+
+if(TANDEMTUNE_NATIVE)
+  add_compile_options(-march=native)
+endif()
 
 include(cmake/Dependencies.cmake)
 
@@ -23,6 +29,9 @@ add_subdirectory(lib)
 add_subdirectory(optimize)
 add_subdirectory(fit)
 add_subdirectory(apps)
+if(TANDEMTUNE_BUILD_BENCHMARKS)
+  add_subdirectory(bench)
+endif()
 
 if(TANDEMTUNE_BUILD_TESTS)
   enable_testing()

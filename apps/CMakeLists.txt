@@ -11,6 +11,7 @@ add_executable(tandemtune
   jobs.cpp
   cmd_run.cpp
   report.cpp
+  cmd_bench.cpp
   sweep_stage.cpp
 )
 target_compile_definitions(tandemtune PRIVATE TANDEMTUNE_VERSION="${PROJECT_VERSION}"

@@ -24,5 +24,6 @@ Action RegisterExportCommand(CLI::App& app);
 Action RegisterValidateCommand(CLI::App& app);
 Action RegisterRunCommand(CLI::App& app);
 Action RegisterPlotCommand(CLI::App& app);
+Action RegisterBenchCommand(CLI::App& app);
 
 }  // namespace tandemtune::cli

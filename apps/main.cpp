@@ -16,7 +16,7 @@ int main(int argc, char** argv) {
   std::vector<Action> actions = {
       RegisterScenarioCommand(app), RegisterSimulateCommand(app), RegisterSweepCommand(app),
       RegisterTableCommand(app),    RegisterFitCommand(app),      RegisterExportCommand(app),
-      RegisterValidateCommand(app), RegisterRunCommand(app),      RegisterPlotCommand(app)};
+      RegisterValidateCommand(app), RegisterRunCommand(app),      RegisterPlotCommand(app),     RegisterBenchCommand(app)};
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -31,3 +31,7 @@ endif()
 if(TANDEMTUNE_BUILD_TESTS)
   tandemtune_require(GTest "libgtest-dev libgmock-dev" CONFIG)
 endif()
+
+if(TANDEMTUNE_BUILD_BENCHMARKS)
+  tandemtune_require(benchmark libbenchmark-dev CONFIG)
+endif()

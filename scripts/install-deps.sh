@@ -14,6 +14,7 @@ packages=(
   libcli11-dev                  # command-line parsing
   libfmt-dev                    # formatting
   libgtest-dev libgmock-dev     # tests
+  libbenchmark-dev              # the Google Benchmark suite (bench/)
   python3-matplotlib            # figures (scripts/plot.py, run by Debian's /usr/bin/python3)
   fuzzylite                     # the fuzzylite command line, to check the exported .fis and .fll
   octave octave-fuzzy-logic-toolkit  # Octave reads the exported .fis in a test

@@ -170,3 +170,25 @@ INSTANTIATE_TEST_SUITE_P(
                 "than simulation.horizon = 0.002 (got 0.004)"}));
 
 }  // namespace
+
+namespace {
+
+using namespace tandemtune::testing_cli;
+
+// `bench` on a small grid: the figures it promises are in its JSON, and the fast path's accuracy
+// holds there (issue 6). Timings are measured, never asserted.
+TEST_F(Cli, BenchReportsThroughputAndTheFastPathsAccuracy) {
+  const Result r = Tool("bench --repeats 1 --masses 2,5 --pz 100:25:200 --threads 2 --json b.json");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string json = Slurp(dir_ / "b.json");
+  for (const char* key : {"\"runs_per_s\"", "\"threads\": 2", "\"grid_runs\": 10", "\"wall_s\"",
+                          "\"speedup_vs_1_thread\"", "\"max_err_vs_cvode_m\"",
+                          "\"rhs_ns_per_eval\"", "\"time_to_accuracy\""}) {
+    EXPECT_NE(json.find(key), std::string::npos) << key;
+  }
+  const std::size_t at = json.find("\"max_err_vs_cvode_m\": ");
+  EXPECT_LT(std::stod(json.substr(at + 22)), 1e-5);
+  EXPECT_NE(r.out.find("time to accuracy"), std::string::npos);
+}
+
+}  // namespace
