@@ -19,6 +19,7 @@ namespace {
 std::atomic<bool> g_stop{false};
 std::atomic<int> g_signal{0};
 std::atomic<long long> g_fault_after{-1};
+std::atomic<long long> g_pause_after{-1};
 std::atomic<long long> g_points{0};
 struct sigaction g_old_int, g_old_term;
 
@@ -58,6 +59,10 @@ Interruption::Interruption() {
   if (const char* fault = std::getenv("TANDEMTUNE_FAULT_STOP_AFTER")) {
     g_fault_after = std::atoll(fault);
   }
+  g_pause_after = -1;
+  if (const char* pause = std::getenv("TANDEMTUNE_FAULT_PAUSE_AFTER")) {
+    g_pause_after = std::atoll(pause);
+  }
   struct sigaction action {};
   action.sa_handler = OnSignal;
   sigemptyset(&action.sa_mask);
@@ -75,8 +80,16 @@ const std::atomic<bool>* Interruption::flag() const {
 }
 
 void Interruption::CountPoint() {
+  const long long done = ++g_points;
   const long long limit = g_fault_after.load();
-  if (limit >= 0 && ++g_points >= limit) g_stop = true;
+  if (limit >= 0 && done >= limit) g_stop = true;
+  // Test hook: after N points, wait (holding the engine's report lock, so no other point is
+  // recorded) until a real SIGINT or SIGTERM arrives from outside.
+  if (g_pause_after.load() >= 0 && done == g_pause_after.load()) {
+    std::fprintf(stderr, "tandemtune: paused after %lld points (TANDEMTUNE_FAULT_PAUSE_AFTER)\n",
+                 done);
+    while (!g_stop.load()) ::usleep(1000);
+  }
 }
 
 bool Interruption::requested() const {

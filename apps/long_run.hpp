@@ -30,7 +30,8 @@ std::vector<double> ParseAxisFlag(const std::string& flag, std::string_view key,
 int ParseThreads(const std::optional<std::string>& text);
 
 /// Set by SIGINT/SIGTERM, or by the fault hook TANDEMTUNE_FAULT_STOP_AFTER=N after N computed
-/// points. The engine starts no new point once it is set.
+/// points. The engine starts no new point once it is set. A second hook for tests,
+/// TANDEMTUNE_FAULT_PAUSE_AFTER=N, waits after N points until a real signal arrives.
 class Interruption {
  public:
   Interruption();   ///< installs the signal handlers

@@ -18,6 +18,7 @@ packages=(
   python3-matplotlib            # figures (scripts/plot.py, run by Debian's /usr/bin/python3)
   fuzzylite                     # the fuzzylite command line, to check the exported .fis and .fll
   octave octave-fuzzy-logic-toolkit  # Octave reads the exported .fis in a test
+  clang libclang-rt-14-dev libomp-14-dev  # libFuzzer harnesses (scripts/fuzz.sh)
 )
 
 missing=()

@@ -49,9 +49,14 @@ add_dependencies(octave_test tandemtune)
 tandemtune_test(run_test run_test.cpp)
 target_compile_definitions(run_test PRIVATE
   TANDEMTUNE_CLI="$<TARGET_FILE:tandemtune>" TANDEMTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  TANDEMTUNE_BINARY_DIR="${PROJECT_BINARY_DIR}")
+  TANDEMTUNE_BINARY_DIR="${PROJECT_BINARY_DIR}"
+  TANDEMTUNE_CONSUMER_FLAGS="$<$<BOOL:${TANDEMTUNE_SANITIZE}>:${TANDEMTUNE_SANITIZE_FLAGS}>")
 add_dependencies(run_test tandemtune)
 
 tandemtune_test(article_data_test article_data_test.cpp)
 target_include_directories(article_data_test PRIVATE ${PROJECT_SOURCE_DIR}/apps)
 target_compile_definitions(article_data_test PRIVATE TANDEMTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+tandemtune_test(signal_test signal_test.cpp)
+target_compile_definitions(signal_test PRIVATE TANDEMTUNE_CLI="$<TARGET_FILE:tandemtune>")
+add_dependencies(signal_test tandemtune)

@@ -125,6 +125,19 @@ TEST_F(Cli, RunRefusesBadInputBeforeWritingAnything) {
   EXPECT_FALSE(fs::exists(dir_ / "r"));
 }
 
+// Issue 7: the same inputs give the same result files whatever the thread count.
+TEST_F(Cli, RunGivesTheSameResultFilesWithOneAndTwoThreads) {
+  const std::string args =
+      "run --masses 0:1:5 --pz 60:20:200 --validate-masses 0.5:1.5:5 --rules 3";
+  ASSERT_EQ(Tool(args + " --threads 1 --out one").code, 0);
+  ASSERT_EQ(Tool(args + " --threads 2 --out two").code, 0);
+  for (const char* name : {"sweep.csv", "table.csv", "model.json", "pz_schedule.hpp",
+                           "schedule.fis", "schedule.fll", "validate.csv", "schedule_curve.csv",
+                           "membership.csv", "timeseries_5kg_schedule.csv", "scenario.yaml"}) {
+    EXPECT_EQ(Slurp(dir_ / "one" / name), Slurp(dir_ / "two" / name)) << name;
+  }
+}
+
 // cmake --install into a prefix; a separate project finds the package, links the libraries and
 // compiles the generated header alone; the installed CLI finds its plotting script.
 TEST_F(Cli, TheInstalledPackageWorksFromASeparateProject) {
@@ -146,8 +159,9 @@ TEST_F(Cli, TheInstalledPackageWorksFromASeparateProject) {
   EXPECT_TRUE(fs::exists(dir_ / "r" / "figures" / "heatmap.png"));
   const fs::path build = dir_ / "consumer-build";
   ASSERT_EQ(sh("cmake -S '" TANDEMTUNE_SOURCE_DIR "/tests/consumer' -B '" + build.string() +
-               "' -DCMAKE_PREFIX_PATH='" + prefix.string() + "' -DSCHEDULE_DIR='" +
-               (dir_ / "r").string() + "' && cmake --build '" + build.string() + "' -j2"),
+               "' -DCMAKE_PREFIX_PATH='" + prefix.string() + "' -DCMAKE_CXX_FLAGS='" +
+               TANDEMTUNE_CONSUMER_FLAGS + "' -DSCHEDULE_DIR='" + (dir_ / "r").string() +
+               "' && cmake --build '" + build.string() + "' -j2"),
             0)
       << Slurp(dir_ / "log.txt");
   ASSERT_EQ(sh("'" + (build / "consumer").string() + "'"), 0) << Slurp(dir_ / "log.txt");

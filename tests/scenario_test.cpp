@@ -89,6 +89,8 @@ TEST(ScenarioYaml, PartialFileChangesOnlyWhatItNames) {
   EXPECT_TRUE(s == expected);
   ASSERT_EQ(ApplyScenarioYaml("", &s), "");
   EXPECT_TRUE(s == expected);
+  // Brackets in a comment are not nesting.
+  ASSERT_EQ(ApplyScenarioYaml("payload:\n  mass: 2.5  # [[[[[[[[[[[[[[[[[[ a comment\n", &s), "");
 }
 
 // Each bad input gets one line naming the key (with its line) and the bound; the scenario is left
@@ -152,6 +154,8 @@ INSTANTIATE_TEST_SUITE_P(
                 "(got 0.003)"},
         BadYaml{"payload:\n  mass: 1\npayload:\n  mass: 2\n", "line 3: payload: given twice"},
         BadYaml{"- 1\n- 2\n", "line 1: expected a mapping of scenario parameters"},
+        BadYaml{"a: [[[[[[[[[[[[[[[[[[1]]]]]]]]]]]]]]]]]]\n",
+                "line 1: nested too deeply for a scenario"},
         BadYaml{"attitude:\n  gains: explicit\n",
                 "attitude.explicit.kp_roll: must be > 0 when attitude.gains = explicit (got 0)"}));
 

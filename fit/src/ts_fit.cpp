@@ -6,6 +6,7 @@
 #include <Eigen/Dense>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <vector>
 
 namespace tandemtune {
@@ -260,13 +261,16 @@ BestFit FitOnce(const Layout& layout, double lo, double hi, std::span<const doub
     }
   }
   best.parameters = best.start.parameters;
+  if (best.parameters.empty() && layout.size() > 0) return best;  // no start succeeded
   best.model = Assemble(layout, lo, hi, best.parameters, x, y, options.smoothing);
   return best;
 }
 
 }  // namespace
 
-std::string CeresVersion() { return CERES_VERSION_STRING; }
+std::string CeresVersion() {
+  return CERES_VERSION_STRING;
+}
 std::string EigenVersion() {
   return fmt::format("{}.{}.{}", EIGEN_WORLD_VERSION, EIGEN_MAJOR_VERSION, EIGEN_MINOR_VERSION);
 }
@@ -306,6 +310,10 @@ std::string FitTsModel(std::span<const double> masses, std::span<const double> g
   const Layout layout{options.rules, options.membership};
   const double lo = masses.front(), hi = masses.back();
   BestFit best = FitOnce(layout, lo, hi, masses, gains, options, {});
+  if (!std::isfinite(best.start.cost)) {
+    return fmt::format("the fit failed: Ceres found no solution from any of {} starts",
+                       best.starts);
+  }
   TsModel& m = best.model;
 
   double sum_sq = 0.0, worst = 0.0;
@@ -338,7 +346,8 @@ std::string FitTsModel(std::span<const double> masses, std::span<const double> g
         y.push_back(gains[j]);
       }
       const BestFit loo = FitOnce(layout, lo, hi, x, y, loo_options, {best.parameters});
-      const double e = loo.model.Evaluate(masses[k]) - gains[k];
+      const double e = std::isfinite(loo.start.cost) ? loo.model.Evaluate(masses[k]) - gains[k]
+                                                     : std::numeric_limits<double>::quiet_NaN();
       loo_sq += e * e;
     }
     report.loo_rmse = std::sqrt(loo_sq / static_cast<double>(masses.size()));

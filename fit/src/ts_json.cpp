@@ -59,11 +59,12 @@ struct Reader {
   int Integer(const json& object, const std::string& path, const char* key) {
     const json* v = Field(object, path, key);
     if (v == nullptr) return 0;
-    if (!v->is_number_integer()) {
+    if (!v->is_number_integer() || v->get<long long>() < -1000000000 ||
+        v->get<long long>() > 1000000000) {
       error = fmt::format("{}{}: expected a whole number", path.empty() ? "" : path + ".", key);
       return 0;
     }
-    return v->get<int>();
+    return static_cast<int>(v->get<long long>());
   }
   std::string Text(const json& object, const std::string& path, const char* key) {
     const json* v = Field(object, path, key);
@@ -113,11 +114,34 @@ std::string ModelToJson(const TsModel& model) {
 }
 
 std::string ModelFromJson(std::string_view text, TsModel* model) {
+  // A model file is small and shallow; refuse what is neither before parsing, so that no input can
+  // exhaust the memory or the stack (nlohmann's destructor recurses over nesting).
+  if (text.size() > (1u << 20)) return "file too large for a model (more than 1 MiB)";
+  int depth = 0;
+  bool in_string = false;
+  for (std::size_t i = 0; i < text.size(); ++i) {
+    const char c = text[i];
+    if (in_string) {
+      if (c == '\\')
+        ++i;
+      else if (c == '"')
+        in_string = false;
+    } else if (c == '"') {
+      in_string = true;
+    } else if (c == '[' || c == '{') {
+      if (++depth > 16) return "nested too deeply for a model (more than 16 levels)";
+    } else if (c == ']' || c == '}') {
+      --depth;
+    }
+  }
   json doc;
   try {
     doc = json::parse(text.begin(), text.end());
   } catch (const json::parse_error& e) {
     return fmt::format("malformed JSON at byte {}", e.byte);
+  } catch (
+      const json::exception&) {  // e.g. a number beyond the range of a double (found by fuzzing)
+    return "malformed JSON: a number is out of range";
   }
   Reader r;
   const std::string format = r.Text(doc, "", "format");

@@ -59,7 +59,47 @@ std::string ApplyMapping(const YAML::Node& map, const std::string& prefix, Scena
 
 }  // namespace
 
+// A scenario is small and at most a few levels deep; refuse what is neither before yaml-cpp parses
+// it (its parser recurses over nesting): more than 1 MiB, flow collections nested deeper than 16,
+// or block nesting deeper than 64 columns of indentation or sequence dashes.
+static std::string CheckShape(std::string_view text) {
+  if (text.size() > (1u << 20)) return "file too large for a scenario (more than 1 MiB)";
+  int depth = 0;
+  std::size_t line = 1, column = 0;
+  bool leading = true, comment = false;
+  char quote = 0;
+  for (char c : text) {
+    if (c == '\n') {
+      ++line;
+      column = 0;
+      leading = true;
+      comment = false;
+      quote = 0;
+      continue;
+    }
+    if (comment) continue;
+    if (leading && (c == ' ' || c == '-' || c == '\t')) {
+      if (++column > 64) return fmt::format("line {}: nested too deeply for a scenario", line);
+      continue;
+    }
+    leading = false;
+    if (quote != 0) {
+      if (c == quote) quote = 0;
+    } else if (c == '\'' || c == '"') {
+      quote = c;
+    } else if (c == '#') {
+      comment = true;
+    } else if (c == '[' || c == '{') {
+      if (++depth > 16) return fmt::format("line {}: nested too deeply for a scenario", line);
+    } else if (c == ']' || c == '}') {
+      --depth;
+    }
+  }
+  return {};
+}
+
 std::string ApplyScenarioYaml(std::string_view text, Scenario* scenario) {
+  if (std::string problem = CheckShape(text); !problem.empty()) return problem;
   YAML::Node root;
   try {
     root = YAML::Load(std::string(text));

@@ -1,0 +1,19 @@
+// libFuzzer harness of the scenario reader (issue 7): no input may crash it, and whatever it
+// accepts must write back to YAML that reads to the same scenario.
+#include <cstdint>
+#include <cstdlib>
+#include <string_view>
+
+#include "tandemtune/scenario_yaml.hpp"
+
+extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
+  const std::string_view text(reinterpret_cast<const char*>(data), size);
+  tandemtune::Scenario scenario;
+  if (!tandemtune::ApplyScenarioYaml(text, &scenario).empty()) return 0;
+  tandemtune::Scenario again;
+  if (!tandemtune::ApplyScenarioYaml(tandemtune::ScenarioToYaml(scenario), &again).empty() ||
+      !(again == scenario)) {
+    std::abort();  // an accepted scenario that does not round-trip
+  }
+  return 0;
+}

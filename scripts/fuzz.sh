@@ -1,0 +1,32 @@
+#!/usr/bin/env bash
+# Builds the libFuzzer harnesses with clang (ASan + UBSan) and runs each for a bounded time on a copy
+# of the seed corpus in tests/fuzz_corpus/. Usage: scripts/fuzz.sh [seconds per harness, default 60]
+# A failing input is saved as build-fuzz/<harness>-crash-* and fails the script; reproduce it with
+#   build-fuzz/fuzz/fuzz_<harness> build-fuzz/<harness>-crash-<hash>
+set -euo pipefail
+root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+build="${TANDEMTUNE_FUZZ_BUILD_DIR:-$root/build-fuzz}"
+seconds="${1:-60}"
+"$root/scripts/install-deps.sh"
+CC=clang CXX=clang++ cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DTANDEMTUNE_FUZZ=ON >/dev/null
+cmake --build "$build" -j "$(nproc)" >/dev/null
+failed=0
+for harness in scenario table model; do
+  corpus="$build/corpus/$harness"
+  mkdir -p "$corpus"
+  cp -n "$root/tests/fuzz_corpus/$harness/"* "$corpus/" 2>/dev/null || true
+  set +e
+  "$build/fuzz/fuzz_$harness" -max_total_time="$seconds" -max_len=8192 -timeout=10 -rss_limit_mb=2048 \
+    -print_final_stats=1 -artifact_prefix="$build/$harness-" "$corpus" > "$build/$harness.log" 2>&1
+  rc=$?
+  set -e
+  runs=$(grep -Eo 'stat::number_of_executed_units: [0-9]+' "$build/$harness.log" | grep -Eo '[0-9]+$' || echo "?")
+  if [ $rc -ne 0 ]; then
+    echo "fuzz: $harness FAILED after $runs inputs (exit $rc); see $build/$harness.log"
+    grep -E "ERROR|SUMMARY|Test unit written" "$build/$harness.log" | head -5
+    failed=1
+  else
+    echo "fuzz: $harness: $runs inputs in ${seconds} s, no failure"
+  fi
+done
+exit $failed

@@ -1,0 +1,81 @@
+# tandemtune scenario. Every key is optional; the schema with units and valid ranges is
+# docs/scenario.md (or `tandemtune scenario --schema`).
+gravity: 9.81  # [m/s^2] g, gravitational acceleration
+vehicle:
+  mass: 1  # [kg] mQ, mass of each quadrotor
+  thrust_constant: 1.4e-07  # [N/rpm^2] kF, rotor thrust F_i = kF w_i^2
+  drag_constant: 4.6e-09  # [N*m/rpm^2] kM, rotor drag torque M_i = kM w_i^2
+  arm_length: 0.21  # [m] l, arm length
+  inertia:
+    x: 0.15  # [kg*m^2] Ixx
+    y: 0.15  # [kg*m^2] Iyy
+    z: 0.22  # [kg*m^2] Izz
+  rotor_time_constant: 0.03  # [s] tau_m, first-order lag of the rotor speeds
+payload:
+  mass: 5  # [kg] mP, beam mass; each vehicle carries half
+  beam_length: 2  # [m] L_b; the follower starts at (-L_b, 0, 0)
+attitude:
+  omega_roll_pitch: 8  # [rad/s] w_a, designed roll/pitch bandwidth
+  zeta_roll_pitch: 0.9  # zeta_a, designed roll/pitch damping ratio
+  omega_yaw: 4  # [rad/s] w_psi, designed yaw bandwidth
+  zeta_yaw: 1  # designed yaw damping ratio
+  gains: designed  # designed from the plant (follow the mass) or the explicit gains below
+  explicit:
+    kp_roll: 0  # [rpm/rad] kP_phi when gains = explicit
+    kd_roll: 0  # [rpm*s/rad] kD_phi when gains = explicit
+    kp_pitch: 0  # [rpm/rad] kP_theta when gains = explicit
+    kd_pitch: 0  # [rpm*s/rad] kD_theta when gains = explicit
+    kp_yaw: 0  # [rpm/rad] kP_psi when gains = explicit
+    kd_yaw: 0  # [rpm*s/rad] kD_psi when gains = explicit
+manoeuvre:
+  target:
+    x: 1.15  # [m] leader target x, stepped at t = 0
+    y: 1  # [m] leader target y
+    z: 1.3  # [m] leader target z (up)
+  shaping_omega: 0.9  # [rad/s] w_n of the second-order shaping filter
+  shaping_zeta: 1  # zeta of the shaping filter
+leader:
+  kp:
+    x: 1.5  # [1/s^2] leader position gain kP_x (eq. 2)
+    y: 1.5  # [1/s^2] leader position gain kP_y
+    z: 3  # [1/s^2] leader position gain kP_z
+  kd:
+    x: 2  # [1/s] leader velocity gain kD_x
+    y: 2  # [1/s] leader velocity gain kD_y
+    z: 3.5  # [1/s] leader velocity gain kD_z
+follower:
+  virtual_mass:
+    x: 0.3  # [kg] m_v, x axis
+    y: 0.3  # [kg] m_v, y axis
+    z: 0.3  # [kg] m_v, z axis
+  damping:
+    x: 3  # [N*s/m] c, x axis
+    y: 3  # [N*s/m] c, y axis
+    z: 3  # [N*s/m] c, z axis
+  stiffness:
+    x: 1  # [N/m] K, x axis
+    y: 1  # [N/m] K, y axis
+    z: 1  # [N/m] K, z axis
+  accel_filter_rate: 20  # [1/s] N_a, bandwidth of the IMU acceleration filter
+  derivative_filter_rate: 50  # [1/s] N, filter rate of the derivative of e
+  p_x: 0.08  # [rad*kg/N] P_x = p_x / m
+  p_y: 0.08  # [rad*kg/N] P_y = p_y / m
+  d_x: 0.02  # [rad*s*kg/N] D_x = d_x / m
+  d_y: 0.02  # [rad*s*kg/N] D_y = d_y / m
+  p_z: 200  # [rpm/N] P_Z, the tuned vertical gain
+  d_z: 2  # [rpm*s/N] D_Z
+simulation:
+  horizon: 15  # [s] T, simulated time
+  output_step: 0.004  # [s] output and metric sampling period; divides the horizon
+  integrator: rk4_dense  # rk4_dense (fast: RK4 with dense output), rk4 (step divides the output step) or SUNDIALS CVODE (Adams)
+  rk4_step: 0.004  # [s] RK4 step; divides the output step
+  dense_step: 0.03  # [s] rk4_dense step; divides the horizon
+  cvode_rtol: 1e-08  # CVODE relative tolerance
+  cvode_atol: 1e-10  # [state units] CVODE absolute tolerance, every state
+  cvode_max_order: 12  # CVODE Adams maximum order
+  cvode_max_steps: 100000  # CVODE internal steps allowed between two output samples
+  coupling: paper  # vehicle coupling (SPEC 4); the physical coupling is planned
+  divergence_angle: 1.4  # [rad] |roll| or |pitch| at which a run diverges
+  divergence_half_width: 500  # [m] a position beyond +-this on any axis diverges
+tuning:
+  metric: peak_abs  # figure of merit of a run: peak |Err_z|, RMS, IAE or |final Err_z|
