@@ -9,12 +9,28 @@
 namespace tandemtune {
 namespace {
 
+// The stages of one classical RK4 step, shared by both RK4 integrators.
+struct Rk4Stages {
+  std::array<double, kMaxStateSize> k1{}, k2{}, k3{}, k4{}, tmp{};
+
+  // Advances x by h, given k1 = f(x) already in `k1`: three more evaluations.
+  void Advance(const Model& model, std::span<double> x, double h) {
+    const std::size_t n = x.size();
+    for (std::size_t i = 0; i < n; ++i) tmp[i] = x[i] + 0.5 * h * k1[i];
+    EvaluateDerivatives(model, tmp.data(), k2.data());
+    for (std::size_t i = 0; i < n; ++i) tmp[i] = x[i] + 0.5 * h * k2[i];
+    EvaluateDerivatives(model, tmp.data(), k3.data());
+    for (std::size_t i = 0; i < n; ++i) tmp[i] = x[i] + h * k3[i];
+    EvaluateDerivatives(model, tmp.data(), k4.data());
+    for (std::size_t i = 0; i < n; ++i) x[i] += (h / 6.0) * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
+  }
+};
+
 class Rk4Integrator final : public Workspace::Integrator {
  public:
   IntegrationOutcome Integrate(const Model& model, const SimulationParams& numerics,
                                std::span<double> x, SampleSink& sink) override {
     IntegrationOutcome outcome;
-    const std::size_t n = x.size();
     const auto outputs =
         static_cast<std::size_t>(std::llround(numerics.horizon / numerics.output_step));
     const auto substeps = static_cast<long>(std::llround(numerics.output_step / numerics.rk4_step));
@@ -22,16 +38,8 @@ class Rk4Integrator final : public Workspace::Integrator {
     if (!sink.CheckState(x) || !sink.OnSample(0, 0.0, x)) return outcome;
     for (std::size_t k = 1; k <= outputs; ++k) {
       for (long j = 0; j < substeps; ++j) {
-        EvaluateDerivatives(model, x.data(), k1_.data());
-        for (std::size_t i = 0; i < n; ++i) tmp_[i] = x[i] + 0.5 * h * k1_[i];
-        EvaluateDerivatives(model, tmp_.data(), k2_.data());
-        for (std::size_t i = 0; i < n; ++i) tmp_[i] = x[i] + 0.5 * h * k2_[i];
-        EvaluateDerivatives(model, tmp_.data(), k3_.data());
-        for (std::size_t i = 0; i < n; ++i) tmp_[i] = x[i] + h * k3_[i];
-        EvaluateDerivatives(model, tmp_.data(), k4_.data());
-        for (std::size_t i = 0; i < n; ++i) {
-          x[i] += (h / 6.0) * (k1_[i] + 2.0 * (k2_[i] + k3_[i]) + k4_[i]);
-        }
+        EvaluateDerivatives(model, x.data(), stages_.k1.data());
+        stages_.Advance(model, x, h);
       }
       outcome.stats.steps += substeps;
       outcome.stats.rhs_evals += 4 * substeps;
@@ -44,7 +52,7 @@ class Rk4Integrator final : public Workspace::Integrator {
   }
 
  private:
-  std::array<double, kMaxStateSize> k1_{}, k2_{}, k3_{}, k4_{}, tmp_{};
+  Rk4Stages stages_;
 };
 
 }  // namespace
@@ -77,27 +85,20 @@ class Rk4DenseIntegrator final : public Workspace::Integrator {
     const std::span<const std::size_t> wanted = sink.SampleComponents();
     std::span<double> sample(sample_.data(), n);
     if (!sink.CheckState(x) || !sink.OnSample(0, 0.0, x)) return outcome;
-    EvaluateDerivatives(model, x.data(), k1_.data());
+    std::array<double, kMaxStateSize>& f1 = stages_.k1;  // f at the current step's start, then end
+    EvaluateDerivatives(model, x.data(), f1.data());
     ++outcome.stats.rhs_evals;
     std::size_t k = 1;  // the next sample
     for (std::size_t step = 0; step < steps; ++step) {
       const double t0 = static_cast<double>(step) * h;
       const double t1 = static_cast<double>(step + 1) * h;
       std::copy(x.begin(), x.end(), x0_.begin());
-      std::copy(k1_.begin(), k1_.begin() + static_cast<std::ptrdiff_t>(n), f0_.begin());
-      for (std::size_t i = 0; i < n; ++i) tmp_[i] = x[i] + 0.5 * h * k1_[i];
-      EvaluateDerivatives(model, tmp_.data(), k2_.data());
-      for (std::size_t i = 0; i < n; ++i) tmp_[i] = x[i] + 0.5 * h * k2_[i];
-      EvaluateDerivatives(model, tmp_.data(), k3_.data());
-      for (std::size_t i = 0; i < n; ++i) tmp_[i] = x[i] + h * k3_[i];
-      EvaluateDerivatives(model, tmp_.data(), k4_.data());
-      for (std::size_t i = 0; i < n; ++i) {
-        x[i] += (h / 6.0) * (k1_[i] + 2.0 * (k2_[i] + k3_[i]) + k4_[i]);
-      }
+      std::copy(f1.begin(), f1.begin() + static_cast<std::ptrdiff_t>(n), f0_.begin());
+      stages_.Advance(model, x, h);
       ++outcome.stats.steps;
       outcome.stats.rhs_evals += 3;
       if (!sink.CheckState(x)) return outcome;
-      EvaluateDerivatives(model, x.data(), k1_.data());  // f(x1): the next step's first stage
+      EvaluateDerivatives(model, x.data(), f1.data());  // f(x1): the next step's first stage
       ++outcome.stats.rhs_evals;
       // Samples in (t0, t1]: cubic Hermite between (x0, f0) and (x1, f1).
       for (; k <= outputs; ++k) {
@@ -108,7 +109,7 @@ class Rk4DenseIntegrator final : public Workspace::Integrator {
         const double h00 = 2 * s3 - 3 * s2 + 1, h10 = s3 - 2 * s2 + s;
         const double h01 = -2 * s3 + 3 * s2, h11 = s3 - s2;
         auto interpolate = [&](std::size_t i) {
-          sample[i] = h00 * x0_[i] + h10 * h * f0_[i] + h01 * x[i] + h11 * h * k1_[i];
+          sample[i] = h00 * x0_[i] + h10 * h * f0_[i] + h01 * x[i] + h11 * h * f1[i];
         };
         if (wanted.empty()) {
           for (std::size_t i = 0; i < n; ++i) interpolate(i);
@@ -122,7 +123,8 @@ class Rk4DenseIntegrator final : public Workspace::Integrator {
   }
 
  private:
-  std::array<double, kMaxStateSize> k1_{}, k2_{}, k3_{}, k4_{}, tmp_{}, x0_{}, f0_{}, sample_{};
+  Rk4Stages stages_;
+  std::array<double, kMaxStateSize> x0_{}, f0_{}, sample_{};
 };
 
 }  // namespace
