@@ -12,6 +12,7 @@ endif()
 
 option(TANDEMTUNE_BUILD_TESTS "Build the GoogleTest suites" ON)
 option(TANDEMTUNE_BUILD_BENCHMARKS "Build the Google Benchmark suite" ON)
+option(TANDEMTUNE_MPI "Share sweep, table and validate across MPI ranks (on when MPI is found)" ON)
 option(TANDEMTUNE_SANITIZE "Build everything with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(TANDEMTUNE_FUZZ "Build only the libFuzzer harnesses (clang; scripts/fuzz.sh)" OFF)
 option(TANDEMTUNE_NATIVE "Tune for this machine's CPU (-march=native); never the default" OFF)

@@ -10,6 +10,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "distributed.hpp"
 #include "tandemtune/scenario_yaml.hpp"
 
 namespace tandemtune::cli {
@@ -53,6 +54,7 @@ void CheckOutputPath(const std::string& flag, const std::string& path,
 }
 
 void WriteFileAtomic(const std::string& path, const std::string& content) {
+  if (!GetWorld().root()) return;  // under MPI, rank 0 writes every file
   const std::string temporary = fmt::format("{}.tmp.{}", path, ::getpid());
   {
     std::FILE* file = std::fopen(temporary.c_str(), "wb");

@@ -16,6 +16,7 @@
 #include "article_data.hpp"
 #include "cli_common.hpp"
 #include "commands.hpp"
+#include "distributed.hpp"
 #include "jobs.hpp"
 #include "report.hpp"
 #include "tandemtune/exporters.hpp"
@@ -46,6 +47,7 @@ std::string FindPlotScript() {
 
 PlotOutcome RunPlotScript(const std::string& dir) {
   PlotOutcome outcome;
+  if (!GetWorld().root()) return outcome;  // under MPI, rank 0 draws
   const std::string script = FindPlotScript();
   if (!fs::exists(script))
     throw std::runtime_error(fmt::format("plot script {} not found", script));

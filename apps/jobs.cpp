@@ -8,6 +8,7 @@
 #include <limits>
 
 #include "cli_common.hpp"
+#include "distributed.hpp"
 #include "tandemtune/scenario_yaml.hpp"
 
 namespace tandemtune::cli {
@@ -31,7 +32,7 @@ std::string RefineKey(const RefineOptions& r) {
 template <class Job>
 bool Interrupted(Job* result, const Interruption& interruption, const Checkpoint& checkpoint,
                  std::size_t done, std::size_t total) {
-  std::cerr << fmt::format(
+  if (GetWorld().root()) std::cerr << fmt::format(
       "tandemtune: interrupted with {} of {} points done; {} keeps them: run the same command "
       "again to resume\n",
       done, total, checkpoint.path());

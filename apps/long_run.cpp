@@ -7,11 +7,13 @@
 #include <charconv>
 #include <csignal>
 #include <cstdlib>
+#include <cstring>
 #include <filesystem>
 #include <fstream>
 #include <sstream>
 
 #include "cli_common.hpp"
+#include "distributed.hpp"
 
 namespace tandemtune::cli {
 namespace {
@@ -83,6 +85,14 @@ void Interruption::CountPoint() {
   const long long done = ++g_points;
   const long long limit = g_fault_after.load();
   if (limit >= 0 && done >= limit) g_stop = true;
+  // Test hook for a failed rank (issue 8): TANDEMTUNE_FAULT_KILL_RANK=R:N kills rank R after N
+  // points.
+  if (const char* kill = std::getenv("TANDEMTUNE_FAULT_KILL_RANK")) {
+    const char* colon = std::strchr(kill, ':');
+    if (colon != nullptr && std::atoi(kill) == GetWorld().rank && done >= std::atoll(colon + 1)) {
+      std::raise(SIGKILL);
+    }
+  }
   // Test hook: after N points, wait (holding the engine's report lock, so no other point is
   // recorded) until a real SIGINT or SIGTERM arrives from outside.
   if (g_pause_after.load() >= 0 && done == g_pause_after.load()) {
@@ -105,7 +115,7 @@ Progress::Progress(std::string label, std::size_t total, std::size_t already_don
       total_(total),
       done_(already_done),
       start_done_(already_done),
-      enabled_(::isatty(STDERR_FILENO) == 1),
+      enabled_(::isatty(STDERR_FILENO) == 1 && GetWorld().root()),
       start_(std::chrono::steady_clock::now()),
       last_draw_(start_) {
   Draw(true);
@@ -148,6 +158,30 @@ std::string HashKey(std::string_view text) {
 }
 
 Checkpoint::Checkpoint(std::string path, std::string key, bool fresh) : path_(std::move(path)) {
+  // Under MPI only rank 0 reads and writes the file; it sends the others the records (or the
+  // refusal) so that every rank resumes from the same points.
+  std::string problem;
+  if (GetWorld().root()) {
+    try {
+      Open(key, fresh);
+    } catch (const InputError& e) {
+      problem = e.what();
+    }
+  }
+  problem = Broadcast(problem);
+  if (!problem.empty()) throw InputError(problem);
+  std::string joined;
+  for (const std::string& r : records_) joined += r + "\n";
+  joined = Broadcast(joined);
+  if (!GetWorld().root()) {
+    for (std::size_t start = 0, end; (end = joined.find('\n', start)) != std::string::npos;
+         start = end + 1) {
+      records_.push_back(joined.substr(start, end - start));
+    }
+  }
+}
+
+void Checkpoint::Open(const std::string& key, bool fresh) {
   const std::string header = "tandemtune checkpoint v1 key=" + key;
   std::error_code ec;
   if (!fresh && std::filesystem::exists(path_, ec)) {
@@ -179,6 +213,7 @@ Checkpoint::~Checkpoint() {
 }
 
 void Checkpoint::Append(const std::string& record) {
+  if (file_ == nullptr) return;  // not rank 0
   std::fputs(record.c_str(), file_);
   std::fputc('\n', file_);
   std::fflush(file_);
@@ -187,7 +222,7 @@ void Checkpoint::Append(const std::string& record) {
 void Checkpoint::Remove() {
   if (file_ != nullptr) std::fclose(file_);
   file_ = nullptr;
-  std::remove(path_.c_str());
+  if (GetWorld().root()) std::remove(path_.c_str());
 }
 
 void WriteSummary(const std::string& out, const nlohmann::json& summary) {

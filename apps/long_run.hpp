@@ -75,6 +75,7 @@ class Checkpoint {
   const std::string& path() const { return path_; }
 
  private:
+  void Open(const std::string& key, bool fresh);
   std::string path_;
   std::vector<std::string> records_;
   std::FILE* file_ = nullptr;

@@ -7,16 +7,25 @@
 
 #include "cli_common.hpp"
 #include "commands.hpp"
+#include "distributed.hpp"
 
 int main(int argc, char** argv) {
   using namespace tandemtune::cli;
+  InitWorld(&argc, &argv);  // only when an MPI launcher started us
+  struct Finalize {
+    ~Finalize() { FinalizeWorld(); }
+  } finalize;
+  // Under MPI, rank 0 speaks for all: the others compute in silence.
+  if (!GetWorld().root()) std::cout.setstate(std::ios::failbit);
+  const bool speak = GetWorld().root();
   CLI::App app{"tandemtune: gain scheduling for two quadrotors carrying one beam", "tandemtune"};
   app.set_version_flag("--version", std::string(TANDEMTUNE_VERSION));
   app.require_subcommand(1);
-  std::vector<Action> actions = {
-      RegisterScenarioCommand(app), RegisterSimulateCommand(app), RegisterSweepCommand(app),
-      RegisterTableCommand(app),    RegisterFitCommand(app),      RegisterExportCommand(app),
-      RegisterValidateCommand(app), RegisterRunCommand(app),      RegisterPlotCommand(app),     RegisterBenchCommand(app)};
+  std::vector<Action> actions = {RegisterScenarioCommand(app), RegisterSimulateCommand(app),
+                                 RegisterSweepCommand(app),    RegisterTableCommand(app),
+                                 RegisterFitCommand(app),      RegisterExportCommand(app),
+                                 RegisterValidateCommand(app), RegisterRunCommand(app),
+                                 RegisterPlotCommand(app),     RegisterBenchCommand(app)};
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {
@@ -26,7 +35,8 @@ int main(int argc, char** argv) {
   } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
-    std::cerr << fmt::format("tandemtune: error: {} (see tandemtune --help)\n", e.what());
+    if (speak)
+      std::cerr << fmt::format("tandemtune: error: {} (see tandemtune --help)\n", e.what());
     return kExitUsage;
   }
   try {
@@ -35,10 +45,12 @@ int main(int argc, char** argv) {
       if (code >= 0) return code;
     }
   } catch (const InputError& e) {
-    std::cerr << fmt::format("tandemtune: error: {}\n", e.what());
+    if (speak) std::cerr << fmt::format("tandemtune: error: {}\n", e.what());
     return kExitUsage;
   } catch (const std::exception& e) {
-    std::cerr << fmt::format("tandemtune: internal error: {}\n", e.what());
+    std::cerr << fmt::format("tandemtune: internal error{}: {}\n",
+                             GetWorld().active ? fmt::format(" on rank {}", GetWorld().rank) : "",
+                             e.what());
     return kExitInternal;
   }
   return kExitInternal;

@@ -2,12 +2,14 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <charconv>
 #include <chrono>
 #include <cmath>
 #include <limits>
 
 #include "cli_common.hpp"
+#include "distributed.hpp"
 
 namespace tandemtune::cli {
 namespace {
@@ -97,6 +99,56 @@ bool DecodeRow(std::string_view record, std::size_t* row, TableRow* r) {
 
 namespace {
 
+// Runs the items not yet `known` through `run(skip, on_item)` (the engine), on one rank or shared
+// across MPI ranks (issue 8). On several ranks the items go in batches of 32 per rank: within a
+// batch item i is rank (i mod size)'s; after it every rank receives every record (MPI_Allgatherv)
+// and rank 0 appends them to the checkpoint, so a failed or killed rank loses at most one batch.
+// The stop flag is agreed between batches, so all ranks stop together. Returns false when stopped.
+template <class Run, class Decode>
+bool RunItems(std::size_t n, std::vector<std::uint8_t>& known, Checkpoint& checkpoint,
+              Interruption& interruption, Progress& progress, const Run& run,
+              const Decode& decode) {
+  const World& world = GetWorld();
+  if (world.size == 1) {
+    return run(std::span<const std::uint8_t>(known), [&](const std::string& record) {
+      checkpoint.Append(record);
+      interruption.CountPoint();
+      progress.Advance();
+    });
+  }
+  const std::size_t batch = 32 * static_cast<std::size_t>(world.size);
+  std::vector<std::uint8_t> skip(n);
+  for (std::size_t lo = 0; lo < n; lo += batch) {
+    if (AnyRank(interruption.requested())) return false;
+    const std::size_t hi = std::min(n, lo + batch);
+    for (std::size_t i = 0; i < n; ++i) {
+      skip[i] = (known[i] != 0 || i < lo || i >= hi ||
+                 static_cast<int>(i % static_cast<std::size_t>(world.size)) != world.rank)
+                    ? 1
+                    : 0;
+    }
+    std::string mine;
+    run(std::span<const std::uint8_t>(skip), [&](const std::string& record) {
+      mine += record;
+      mine += '\n';
+      interruption.CountPoint();
+    });
+    for (const std::string& part : AllGather(mine)) {
+      for (std::size_t start = 0, end; (end = part.find('\n', start)) != std::string::npos;
+           start = end + 1) {
+        const std::string record = part.substr(start, end - start);
+        const std::size_t index = decode(record);
+        if (index < n && known[index] == 0) {
+          known[index] = 1;
+          checkpoint.Append(record);
+          progress.Advance();
+        }
+      }
+    }
+  }
+  return true;  // every batch done (a stop during the last one came too late to matter)
+}
+
 // Resumes the points of `tag` from the checkpoint, then runs the rest through `run`.
 template <class Run>
 StageResult RunStage(char tag, std::size_t n, MetricKind metric, Checkpoint& checkpoint,
@@ -104,29 +156,43 @@ StageResult RunStage(char tag, std::size_t n, MetricKind metric, Checkpoint& che
                      const Run& run) {
   StageResult stage;
   stage.points.resize(n);
-  std::vector<std::uint8_t> skip(n, 0);
+  std::vector<std::uint8_t> known(n, 0);
   for (const std::string& record : checkpoint.records()) {
     std::size_t index = 0;
     PointResult p;
-    if (DecodePoint(tag, record, metric, &index, &p) && index < n && skip[index] == 0) {
+    if (DecodePoint(tag, record, metric, &index, &p) && index < n && known[index] == 0) {
       stage.points[index] = p;
-      skip[index] = 1;
+      known[index] = 1;
       ++stage.resumed;
     }
   }
   Progress progress(label, n, stage.resumed);
-  SweepOptions options;
-  options.threads = threads;
-  options.skip = skip;
-  options.cancel = interruption.flag();
-  options.on_point = [&](std::size_t index, const PointResult& p) {
-    checkpoint.Append(EncodePoint(tag, index, p));
-    interruption.CountPoint();
-    progress.Advance();
-  };
-  stage.summary = run(std::span<PointResult>(stage.points), options);
+  const bool complete = RunItems(
+      n, known, checkpoint, interruption, progress,
+      [&](std::span<const std::uint8_t> skip, const auto& report) {
+        SweepOptions options;
+        options.threads = threads;
+        options.skip = skip;
+        options.cancel = interruption.flag();
+        options.on_point = [&](std::size_t index, const PointResult& p) {
+          report(EncodePoint(tag, index, p));
+        };
+        const SweepSummary s = run(std::span<PointResult>(stage.points), options);
+        stage.summary.computed += s.computed;
+        stage.summary.rhs_evals += s.rhs_evals;
+        return !s.cancelled;
+      },
+      [&](const std::string& record) {
+        std::size_t index = n;
+        PointResult p;
+        if (DecodePoint(tag, record, metric, &index, &p) && index < n) stage.points[index] = p;
+        return index;
+      });
   progress.Finish();
-  stage.interrupted = stage.summary.cancelled;
+  stage.interrupted = !complete;
+  // On several ranks this rank computed only its share; count what the stage added in all.
+  stage.summary.computed =
+      static_cast<std::size_t>(std::count(known.begin(), known.end(), 1)) - stage.resumed;
   return stage;
 }
 
@@ -169,19 +235,31 @@ RefineStageResult RunRefineStage(const Scenario& base, const SweepGrid& grid,
     }
   }
   Progress progress("refine", masses.size(), stage.resumed);
-  TableOptions options;
-  options.threads = threads;
-  options.refine = refine;
-  options.skip = skip;
-  options.cancel = interruption.flag();
-  options.on_row = [&](std::size_t row, const TableRow& r) {
-    checkpoint.Append(EncodeRow(row, r));
-    ++stage.refined;
-    interruption.CountPoint();
-    progress.Advance();
-  };
   const auto start = std::chrono::steady_clock::now();
-  stage.interrupted = !RefineTable(base, grid, sweep, stage.rows, options);
+  const bool complete = RunItems(
+      masses.size(), skip, checkpoint, interruption, progress,
+      [&](std::span<const std::uint8_t> not_mine, const auto& report) {
+        TableOptions options;
+        options.threads = threads;
+        options.refine = refine;
+        options.skip = not_mine;
+        options.cancel = interruption.flag();
+        options.on_row = [&](std::size_t row, const TableRow& r) {
+          ++stage.refined;
+          report(EncodeRow(row, r));
+        };
+        return RefineTable(base, grid, sweep, stage.rows, options);
+      },
+      [&](const std::string& record) {
+        std::size_t row = masses.size();
+        TableRow r;
+        if (DecodeRow(record, &row, &r) && row < masses.size()) {
+          r.mass = masses[row];
+          stage.rows[row] = r;
+        }
+        return row;
+      });
+  stage.interrupted = !complete;
   stage.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   progress.Finish();
   return stage;

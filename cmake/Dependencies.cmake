@@ -28,6 +28,15 @@ if(NOT TARGET NLopt::nlopt_cxx)
                       "'libnlopt-cxx-dev' (scripts/install-deps.sh installs every dependency)")
 endif()
 
+# MPI (issue 8) is optional: without it the tool builds and works on one process.
+if(TANDEMTUNE_MPI)
+  find_package(MPI COMPONENTS CXX QUIET)
+  if(NOT MPI_CXX_FOUND)
+    message(STATUS "tandemtune: MPI not found (Debian: libopenmpi-dev openmpi-bin); building without it")
+    set(TANDEMTUNE_MPI OFF)
+  endif()
+endif()
+
 if(TANDEMTUNE_BUILD_TESTS)
   tandemtune_require(GTest "libgtest-dev libgmock-dev" CONFIG)
 endif()

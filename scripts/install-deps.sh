@@ -19,6 +19,7 @@ packages=(
   fuzzylite                     # the fuzzylite command line, to check the exported .fis and .fll
   octave octave-fuzzy-logic-toolkit  # Octave reads the exported .fis in a test
   clang libclang-rt-14-dev libomp-14-dev  # libFuzzer harnesses (scripts/fuzz.sh)
+  openmpi-bin libopenmpi-dev    # MPI-distributed sweeps (optional at build time)
 )
 
 missing=()

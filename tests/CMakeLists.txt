@@ -60,3 +60,10 @@ target_compile_definitions(article_data_test PRIVATE TANDEMTUNE_SOURCE_DIR="${PR
 tandemtune_test(signal_test signal_test.cpp)
 target_compile_definitions(signal_test PRIVATE TANDEMTUNE_CLI="$<TARGET_FILE:tandemtune>")
 add_dependencies(signal_test tandemtune)
+
+if(TANDEMTUNE_MPI)
+  tandemtune_test(mpi_test mpi_test.cpp)
+  target_compile_definitions(mpi_test PRIVATE
+    TANDEMTUNE_CLI="$<TARGET_FILE:tandemtune>" TANDEMTUNE_MPIEXEC="${MPIEXEC_EXECUTABLE}")
+  add_dependencies(mpi_test tandemtune)
+endif()
