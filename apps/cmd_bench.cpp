@@ -131,14 +131,9 @@ Action RegisterBenchCommand(CLI::App& app) {
     // 2. The right-hand side alone, on a state in the middle of the climb.
     {
       const Model model = BuildModel(base);
-      struct Grab final : SampleObserver {
-        PaperState x{};
-        void OnSample(std::size_t k, double, std::span<const double> s) override {
-          if (k == 500) std::copy(s.begin(), s.end(), x.begin());
-        }
-      } grab;
-      Workspace workspace;
-      Simulate(model, base.simulation, workspace, &grab);
+      struct {
+        PaperState x;
+      } grab{StateAtSample(model, base.simulation, 500)};
       PaperState dx{};
       std::vector<double> ns;
       constexpr int kEvals = 200000;

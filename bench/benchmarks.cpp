@@ -10,23 +10,11 @@ namespace {
 
 using namespace tandemtune;
 
-// A state in the middle of the climb, where every loop is active.
-PaperState MidClimbState(const Model& model, const Scenario& scenario) {
-  struct Grab final : SampleObserver {
-    PaperState x{};
-    void OnSample(std::size_t k, double, std::span<const double> s) override {
-      if (k == 500) std::copy(s.begin(), s.end(), x.begin());
-    }
-  } grab;
-  Workspace workspace;
-  Simulate(model, scenario.simulation, workspace, &grab);
-  return grab.x;
-}
-
 void BM_RightHandSide(benchmark::State& state) {
   const Scenario scenario;
   const Model model = BuildModel(scenario);
-  PaperState x = MidClimbState(model, scenario), dx{};
+  // A state in the middle of the climb, where every loop is active.
+  PaperState x = StateAtSample(model, scenario.simulation, 500), dx{};
   for (auto _ : state) {
     EvaluateDerivatives(model, x.data(), dx.data());
     benchmark::DoNotOptimize(dx);

@@ -45,9 +45,10 @@ class Cli : public ::testing::Test {
   }
   void TearDown() override { fs::remove_all(dir_); }
 
-  // Runs `tandemtune args` in the folder; `env` is prepended ("VAR=1").
-  Result Tool(const std::string& args, const std::string& env = "") {
-    const std::string cmd = "cd '" + dir_.string() + "' && " + env + " '" TANDEMTUNE_CLI "' " +
+  // Runs `tandemtune args` in the folder; `prefix` goes before the executable: environment
+  // assignments ("VAR=1") and a launcher ("mpirun -np 2").
+  Result Tool(const std::string& args, const std::string& prefix = "") {
+    const std::string cmd = "cd '" + dir_.string() + "' && " + prefix + " '" TANDEMTUNE_CLI "' " +
                             args + " > stdout.txt 2> stderr.txt < /dev/null";
     const int status = std::system(cmd.c_str());
     Result r{WIFEXITED(status) ? WEXITSTATUS(status) : -1, Slurp(dir_ / "stdout.txt"),

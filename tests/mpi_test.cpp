@@ -1,8 +1,6 @@
 // `mpirun -np 2 tandemtune sweep|table|validate` writes the same bytes as one process, and a rank
 // that is killed leaves a checkpoint from which the rerun finishes (issue 8). CI runs as root, so
 // Open MPI is told that is allowed.
-#include <cstdlib>
-
 #include "cli_fixture.hpp"
 
 namespace {
@@ -13,18 +11,10 @@ namespace fs = std::filesystem;
 class Mpi : public Cli {
  protected:
   Result Ranks(int n, const std::string& args, const std::string& env = "") {
-    const std::string launcher =
-        std::string("OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 ") + env +
-        " '" TANDEMTUNE_MPIEXEC "' --oversubscribe -np " + std::to_string(n) +
-        (env.empty() ? "" : " -x " + env.substr(0, env.find('='))) + " ";
-    const std::string cmd = "cd '" + dir_.string() + "' && " + launcher + "'" TANDEMTUNE_CLI "' " +
-                            args + " > stdout.txt 2> stderr.txt < /dev/null";
-    const int status = std::system(cmd.c_str());
-    Result r{WIFEXITED(status) ? WEXITSTATUS(status) : -1, Slurp(dir_ / "stdout.txt"),
-             Slurp(dir_ / "stderr.txt")};
-    fs::remove(dir_ / "stdout.txt");
-    fs::remove(dir_ / "stderr.txt");
-    return r;
+    const std::string exported = env.empty() ? "" : " -x " + env.substr(0, env.find('='));
+    return Tool(args, "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 " + env +
+                          " '" TANDEMTUNE_MPIEXEC "' --oversubscribe -np " + std::to_string(n) +
+                          exported);
   }
 };
 

@@ -204,4 +204,23 @@ RunResult Simulate(const Model& model, const SimulationParams& numerics, Workspa
   return result;
 }
 
+PaperState StateAtSample(const Model& model, const SimulationParams& numerics, std::size_t k) {
+  class Grab final : public SampleObserver {
+   public:
+    Grab(std::size_t wanted, const PaperState& initial) : wanted_(wanted), x_(initial) {}
+    void OnSample(std::size_t i, double, std::span<const double> s) override {
+      if (i == wanted_)
+        std::copy(s.begin(), s.begin() + static_cast<std::ptrdiff_t>(x_.size()), x_.begin());
+    }
+    const PaperState& state() const { return x_; }
+
+   private:
+    std::size_t wanted_;
+    PaperState x_;
+  } grab(k, InitialState(model));
+  Workspace workspace;
+  Simulate(model, numerics, workspace, &grab);
+  return grab.state();
+}
+
 }  // namespace tandemtune

@@ -82,6 +82,10 @@ class Workspace {
   std::unique_ptr<Integrator> rk4_dense_;
 };
 
+/// The full state at output sample k of a run (e.g. a state in the middle of the climb, for
+/// benchmarks of the right-hand side); the initial state if the run ends before it.
+PaperState StateAtSample(const Model& model, const SimulationParams& numerics, std::size_t k);
+
 /// Runs the closed loop from InitialState(model) with the integrator and steps of `numerics`
 /// (which must have passed Validate as part of a Scenario). Never throws on divergence or solver
 /// failure: the status says so and the metrics are NaN.
