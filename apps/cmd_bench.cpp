@@ -131,17 +131,15 @@ Action RegisterBenchCommand(CLI::App& app) {
     // 2. The right-hand side alone, on a state in the middle of the climb.
     {
       const Model model = BuildModel(base);
-      struct {
-        PaperState x;
-      } grab{StateAtSample(model, base.simulation, 500)};
+      PaperState x = StateAtSample(model, base.simulation, 500);  // mid-climb
       PaperState dx{};
       std::vector<double> ns;
       constexpr int kEvals = 200000;
       for (int r = 0; r < o->repeats; ++r) {
         const auto start = Clock::now();
         for (int i = 0; i < kEvals; ++i) {
-          EvaluateDerivatives(model, grab.x.data(), dx.data());
-          grab.x[0] += dx[0] * 1e-300;  // keeps the loop from being optimised away
+          EvaluateDerivatives(model, x.data(), dx.data());
+          x[0] += dx[0] * 1e-300;  // keeps the loop from being optimised away
         }
         ns.push_back(1e9 * std::chrono::duration<double>(Clock::now() - start).count() / kEvals);
       }

@@ -6,6 +6,7 @@
 #include <charconv>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <limits>
 
 #include "cli_common.hpp"
@@ -266,15 +267,15 @@ RefineStageResult RunRefineStage(const Scenario& base, const SweepGrid& grid,
 }
 
 void CheckRefineFlags(const RefineOptions& refine) {
-  if (!(refine.xtol_abs > 0) || !std::isfinite(refine.xtol_abs)) {
-    throw InputError(fmt::format("--xtol: must be > 0 (got {})", refine.xtol_abs));
+  std::string problem = refine.Validate();  // "xtol_abs: must be > 0 (got 0)"
+  if (problem.empty()) return;
+  // The library names the fields; the user gave flags.
+  for (const auto& [field, flag] :
+       {std::pair{"xtol_abs", "--xtol"}, std::pair{"ftol_abs", "--ftol"},
+        std::pair{"max_evals", "--max-evals"}}) {
+    if (problem.starts_with(std::string(field) + ":")) problem.replace(0, std::strlen(field), flag);
   }
-  if (!(refine.ftol_abs >= 0) || !std::isfinite(refine.ftol_abs)) {
-    throw InputError(fmt::format("--ftol: must be >= 0 (got {})", refine.ftol_abs));
-  }
-  if (refine.max_evals < 1) {
-    throw InputError(fmt::format("--max-evals: must be >= 1 (got {})", refine.max_evals));
-  }
+  throw InputError(problem);
 }
 
 }  // namespace tandemtune::cli

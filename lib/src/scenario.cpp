@@ -15,6 +15,21 @@ bool IsWholeMultiple(double ratio) {
   return n >= 1.0 && std::abs(ratio - n) <= 1e-9 * n;
 }
 
+// A step must be smaller than the horizon and divide `span` (the horizon or the output step) into
+// whole steps; "" or the message naming the rule.
+std::string StepRule(const char* key, double step, double horizon, const char* span_key,
+                     double span) {
+  if (!(step < horizon)) {
+    return fmt::format("{}: must be smaller than simulation.horizon = {} (got {})", key, horizon,
+                       step);
+  }
+  if (!IsWholeMultiple(span / step)) {
+    return fmt::format("{}: must divide {} = {} into whole steps (got {})", key, span_key, span,
+                       step);
+  }
+  return {};
+}
+
 }  // namespace
 
 std::string Validate(const Scenario& scenario) {
@@ -24,43 +39,24 @@ std::string Validate(const Scenario& scenario) {
   }
   // SPEC §5: Δt_out divides T; a fixed integrator step divides Δt_out; no step reaches the horizon.
   const SimulationParams& sim = scenario.simulation;
-  if (!(sim.output_step < sim.horizon)) {
-    return fmt::format(
-        "simulation.output_step: must be smaller than simulation.horizon = {} (got {})",
-        sim.horizon, sim.output_step);
-  }
-  if (!IsWholeMultiple(sim.horizon / sim.output_step)) {
-    return fmt::format(
-        "simulation.output_step: must divide simulation.horizon = {} into whole steps (got {})",
-        sim.horizon, sim.output_step);
+  if (std::string p = StepRule("simulation.output_step", sim.output_step, sim.horizon,
+                               "simulation.horizon", sim.horizon);
+      !p.empty()) {
+    return p;
   }
   if (sim.horizon / sim.output_step > 1e8) {
     return fmt::format("simulation.output_step: gives more than 1e8 output samples (got {})",
                        sim.output_step);
   }
   if (sim.integrator == IntegratorKind::kRk4) {
-    if (!(sim.rk4_step < sim.horizon)) {
-      return fmt::format(
-          "simulation.rk4_step: must be smaller than simulation.horizon = {} (got {})", sim.horizon,
-          sim.rk4_step);
-    }
-    if (!IsWholeMultiple(sim.output_step / sim.rk4_step)) {
-      return fmt::format(
-          "simulation.rk4_step: must divide simulation.output_step = {} into whole steps (got {})",
-          sim.output_step, sim.rk4_step);
-    }
+    std::string p = StepRule("simulation.rk4_step", sim.rk4_step, sim.horizon,
+                             "simulation.output_step", sim.output_step);
+    if (!p.empty()) return p;
   }
   if (sim.integrator == IntegratorKind::kRk4Dense) {
-    if (!(sim.dense_step < sim.horizon)) {
-      return fmt::format(
-          "simulation.dense_step: must be smaller than simulation.horizon = {} (got {})",
-          sim.horizon, sim.dense_step);
-    }
-    if (!IsWholeMultiple(sim.horizon / sim.dense_step)) {
-      return fmt::format(
-          "simulation.dense_step: must divide simulation.horizon = {} into whole steps (got {})",
-          sim.horizon, sim.dense_step);
-    }
+    std::string p = StepRule("simulation.dense_step", sim.dense_step, sim.horizon,
+                             "simulation.horizon", sim.horizon);
+    if (!p.empty()) return p;
   }
   const AttitudeParams& att = scenario.attitude;
   if (att.gain_mode == AttitudeGainMode::kExplicit) {
