@@ -52,6 +52,7 @@ if(TANDEMTUNE_FUZZ)
   return()
 endif()
 add_subdirectory(optimize)
+add_subdirectory(pipeline)
 add_subdirectory(apps)
 if(TANDEMTUNE_BUILD_BENCHMARKS)
   add_subdirectory(bench)
@@ -66,13 +67,15 @@ endif()
 # that a separate project can `find_package(tandemtune)` (issue 5).
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
-install(TARGETS tandemtune_core tandemtune_optimize tandemtune_fit tandemtune_warnings
+install(TARGETS tandemtune_core tandemtune_optimize tandemtune_fit tandemtune_pipeline
+                tandemtune_warnings
         EXPORT tandemtuneTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
         INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(TARGETS tandemtune RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY lib/include/tandemtune optimize/include/tandemtune fit/include/tandemtune
+                  pipeline/include/tandemtune
         DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(PROGRAMS scripts/plot.py DESTINATION ${CMAKE_INSTALL_DATADIR}/tandemtune)
 install(EXPORT tandemtuneTargets NAMESPACE tandemtune::

@@ -1,5 +1,5 @@
 # The one CLI, `tandemtune`: flags, files, threads and progress live here and nowhere else.
-add_executable(tandemtune
+add_library(tandemtune_cli OBJECT
   main.cpp
   cli_common.cpp
   cmd_scenario.cpp
@@ -15,11 +15,25 @@ add_executable(tandemtune
   distributed.cpp
   sweep_stage.cpp
 )
-target_compile_definitions(tandemtune PRIVATE TANDEMTUNE_VERSION="${PROJECT_VERSION}"
-                                             TANDEMTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-target_link_libraries(tandemtune PRIVATE tandemtune::core tandemtune::optimize tandemtune::fit CLI11::CLI11 fmt::fmt
-                                         nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX tandemtune_warnings)
+target_compile_definitions(tandemtune_cli PRIVATE TANDEMTUNE_VERSION="${PROJECT_VERSION}"
+                                                 TANDEMTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_link_libraries(tandemtune_cli PUBLIC tandemtune::core tandemtune::optimize tandemtune::fit
+                                            tandemtune::pipeline CLI11::CLI11 fmt::fmt
+                                            nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX
+                                     PRIVATE tandemtune_warnings)
 if(TANDEMTUNE_MPI)
-  target_link_libraries(tandemtune PRIVATE MPI::MPI_CXX)
-  target_compile_definitions(tandemtune PRIVATE TANDEMTUNE_HAVE_MPI)
+  target_link_libraries(tandemtune_cli PUBLIC MPI::MPI_CXX)
+  target_compile_definitions(tandemtune_cli PRIVATE TANDEMTUNE_HAVE_MPI)
+endif()
+
+# The released tool: the fault hooks compiled out (fault_hooks.cpp without TANDEMTUNE_FAULT_HOOKS).
+add_executable(tandemtune fault_hooks.cpp)
+target_link_libraries(tandemtune PRIVATE tandemtune_cli tandemtune_warnings)
+
+# The same tool with the deterministic fault hooks of docs/reliability.md, for the tests only: it is
+# neither installed nor the tool the README runs.
+if(TANDEMTUNE_BUILD_TESTS)
+  add_executable(tandemtune_test_hooks fault_hooks.cpp)
+  target_compile_definitions(tandemtune_test_hooks PRIVATE TANDEMTUNE_FAULT_HOOKS)
+  target_link_libraries(tandemtune_test_hooks PRIVATE tandemtune_cli tandemtune_warnings)
 endif()

@@ -1,13 +1,18 @@
-// What every subcommand shares: the error type that maps to exit code 2, reading inputs, writing
-// outputs atomically (SPEC §7), and loading the scenario with its command-line overrides.
+// What every subcommand shares: the error type that maps to exit code 2, reading inputs with a size
+// bound, checking a command's inputs and outputs together before any work, writing outputs
+// atomically (SPEC §7, docs/reliability.md), the memory bound, and loading the scenario with its
+// command-line overrides.
 #pragma once
 
+#include <cstddef>
 #include <optional>
 #include <stdexcept>
 #include <string>
+#include <string_view>
 #include <utility>
 #include <vector>
 
+#include "tandemtune/file_io.hpp"
 #include "tandemtune/scenario.hpp"
 
 namespace tandemtune::cli {
@@ -18,27 +23,36 @@ inline constexpr int kExitInternal = 1;   ///< an unexpected failure (a bug, or 
 inline constexpr int kExitUsage = 2;      ///< bad command line or bad input: nothing written
 inline constexpr int kExitRunFailed = 3;  ///< the run ended diverged or failed (results written)
 
+/// The most a file of each kind may hold; larger ones are refused before they are read.
+inline constexpr std::size_t kScenarioBytes = std::size_t{1} << 20;
+inline constexpr std::size_t kModelBytes = std::size_t{1} << 20;
+inline constexpr std::size_t kTableBytes = std::size_t{64} << 20;
+/// The most memory a command may plan to use; larger commands are refused up front.
+inline constexpr double kMemoryLimitBytes = 2.0 * (1u << 30);
+
 /// Bad command line or bad input: one line naming the input and what is wrong; exit code 2.
 class InputError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
 };
 
-/// The whole file, or InputError "<path>: cannot read: <reason>".
-std::string ReadTextFile(const std::string& path);
+/// The file given with `flag`, at most `limit` bytes (`what` names its kind in the message), or
+/// InputError "<path>: cannot read: <reason>" ("<flag>: empty path" for an empty path).
+std::string ReadInput(const std::string& flag, const std::string& path, std::size_t limit,
+                      std::string_view what);
 
-/// Checks before any work that `path` can be written: its folder exists and is writable, it is not
-/// a folder, and it is none of `inputs`. Throws InputError "<flag>: ..." otherwise.
-void CheckOutputPath(const std::string& flag, const std::string& path,
-                     const std::vector<std::string>& inputs);
+/// Throws InputError with the plan's first problem (file_io.hpp).
+void CheckPlan(const IoPlan& plan);
 
-/// Writes `content` to a temporary file beside `path`, then renames it over `path`: an interrupted
-/// or failed write leaves the previous file as it was.
-void WriteFileAtomic(const std::string& path, const std::string& content);
+/// Writes `content` atomically (file_io.hpp); under MPI only rank 0 writes. A failure here is the
+/// disk's, not the input's: std::runtime_error.
+void WriteOutput(const std::string& path, std::string_view content);
+
+/// InputError when `bytes`, the estimated memory of `what`, exceeds kMemoryLimitBytes.
+void CheckMemory(const std::string& what, double bytes);
 
 /// The embedded default scenario, then the YAML file (if any), then the overrides in order
 /// ("key", "value"), each checked against the schema; the result is validated as a whole.
-/// `flag_names` gives the flag to name in errors for each override (e.g. "--mass").
 struct Override {
   std::string flag;   ///< how the user gave it: "--mass", "--set"
   std::string key;    ///< schema key

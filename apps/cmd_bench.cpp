@@ -92,7 +92,11 @@ Action RegisterBenchCommand(CLI::App& app) {
     if (o->repeats < 1 || o->repeats > 1000) {
       throw InputError(fmt::format("--repeats: must be from 1 to 1000 (got {})", o->repeats));
     }
-    if (o->json) CheckOutputPath("--json", *o->json, {});
+    if (o->json) {
+      IoPlan plan;
+      plan.AddOutput("--json", *o->json);
+      CheckPlan(plan);
+    }
     const Scenario base;  // the fast path is the default
     const SweepGrid grid = Grid(o->masses, o->gains);
     const double runs = static_cast<double>(grid.size());
@@ -239,7 +243,7 @@ Action RegisterBenchCommand(CLI::App& app) {
       j["scaling"] = grow;
     }
     j["peak_rss_kib"] = PeakRssKb();
-    if (o->json) WriteFileAtomic(*o->json, j.dump(2) + "\n");
+    if (o->json) WriteOutput(*o->json, j.dump(2) + "\n");
     return kExitOk;
   };
 }

@@ -10,16 +10,21 @@
 #include "commands.hpp"
 #include "tandemtune/adaptation_table.hpp"
 #include "tandemtune/exporters.hpp"
+#include "tandemtune/text.hpp"
 #include "tandemtune/ts_fit.hpp"
 #include "tandemtune/ts_json.hpp"
 
 namespace tandemtune::cli {
 
-TsModel LoadModel(const std::string& path) {
+TsModel ParseModel(const std::string& path, const std::string& text) {
   TsModel model;
-  const std::string problem = ModelFromJson(ReadTextFile(path), &model);
-  if (!problem.empty()) throw InputError(fmt::format("{}: {}", path, problem));
+  const std::string problem = ModelFromJson(text, &model);
+  if (!problem.empty()) throw InputError(fmt::format("{}: {}", Echo(path), problem));
   return model;
+}
+
+TsModel LoadModel(const std::string& path) {
+  return ParseModel(path, ReadInput("--model", path, kModelBytes, "a model file"));
 }
 
 Action RegisterFitCommand(CLI::App& app) {
@@ -52,28 +57,32 @@ Action RegisterFitCommand(CLI::App& app) {
       o->fit.membership = MembershipMode::kFree;
     } else {
       throw InputError(
-          fmt::format("--membership: must be partition or free (got '{}')", o->membership));
+          fmt::format("--membership: must be partition or free (got '{}')", Echo(o->membership)));
     }
     if (!(o->fit.smoothing >= 0) || !std::isfinite(o->fit.smoothing)) {
       throw InputError(fmt::format("--smoothing: must be >= 0 (got {})", o->fit.smoothing));
     }
     AdaptationTable table;
-    if (std::string p = ParseAdaptationTable(ReadTextFile(o->table), &table); !p.empty()) {
-      throw InputError(fmt::format("{}: {}", o->table, p));
+    const std::string text = ReadInput("--table", o->table, kTableBytes, "an adaptation table");
+    if (std::string p = ParseAdaptationTable(text, &table); !p.empty()) {
+      throw InputError(fmt::format("{}: {}", Echo(o->table), p));
     }
     if (std::string p = o->fit.Validate(table.masses.size()); !p.empty()) {
       throw InputError(fmt::format("--{}", p));
     }
-    CheckOutputPath("--out", o->out, {o->table});
+    IoPlan plan;
+    plan.AddInput("--table", o->table);
+    plan.AddOutput("--out", o->out);
+    CheckPlan(plan);
     for (const std::string& w : table.warnings) {
-      std::cerr << fmt::format("tandemtune: warning: {}: {}\n", o->table, w);
+      std::cerr << fmt::format("tandemtune: warning: {}: {}\n", Echo(o->table), w);
     }
     o->fit.source = o->table;
     TsModel model;
     if (std::string p = FitTsModel(table.masses, table.gains, o->fit, &model); !p.empty()) {
-      throw InputError(fmt::format("{}: {}", o->table, p));
+      throw InputError(fmt::format("{}: {}", Echo(o->table), p));
     }
-    WriteFileAtomic(o->out, ModelToJson(model));
+    WriteOutput(o->out, ModelToJson(model));
     const TsFitReport& f = model.fit;
     std::cout << fmt::format(
         "fit: {} rules ({}) on {} points of {}, domain [{}, {}] kg\n"
@@ -82,8 +91,9 @@ Action RegisterFitCommand(CLI::App& app) {
         "LOO RMSE        {:.4f} rpm/N\n"
         "Ceres           {} iterations, {} (best of {} starts)\n"
         "wrote {}\n",
-        model.rules.size(), f.membership, f.points, o->table, model.domain_min, model.domain_max,
-        f.rmse, f.max_abs_error, f.loo_rmse, f.iterations, f.termination, f.starts, o->out);
+        model.rules.size(), f.membership, f.points, Echo(o->table), model.domain_min,
+        model.domain_max, f.rmse, f.max_abs_error, f.loo_rmse, f.iterations, f.termination,
+        f.starts, Echo(o->out));
     return kExitOk;
   };
 }
@@ -110,21 +120,16 @@ Action RegisterExportCommand(CLI::App& app) {
     if (o->header) outputs.emplace_back("--header", *o->header);
     if (o->fis) outputs.emplace_back("--fis", *o->fis);
     if (o->fll) outputs.emplace_back("--fll", *o->fll);
-    std::vector<std::string> taken = {o->model};
-    for (const auto& [flag, path] : outputs) {
-      CheckOutputPath(flag, path, taken);
-      for (const auto& [other_flag, other] : outputs) {
-        if (other_flag != flag && other == path) {
-          throw InputError(fmt::format("{}: {} is also the {} output", flag, path, other_flag));
-        }
-      }
-    }
+    IoPlan plan;
+    plan.AddInput("--model", o->model);
+    for (const auto& [flag, path] : outputs) plan.AddOutput(flag, path);
+    CheckPlan(plan);
     for (const auto& [flag, path] : outputs) {
       const std::string text = flag == "--header" ? ExportCppHeader(model)
                                : flag == "--fis"  ? ExportFis(model)
                                                   : ExportFll(model);
-      WriteFileAtomic(path, text);
-      std::cout << fmt::format("wrote {}\n", path);
+      WriteOutput(path, text);
+      std::cout << fmt::format("wrote {}\n", Echo(path));
     }
     return kExitOk;
   };

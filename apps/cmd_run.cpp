@@ -21,6 +21,7 @@
 #include "report.hpp"
 #include "tandemtune/exporters.hpp"
 #include "tandemtune/scenario_yaml.hpp"
+#include "tandemtune/text.hpp"
 #include "tandemtune/ts_fit.hpp"
 #include "tandemtune/ts_json.hpp"
 #include "timeseries.hpp"
@@ -43,7 +44,29 @@ std::string FindPlotScript() {
   return std::string(TANDEMTUNE_SOURCE_DIR) + "/scripts/plot.py";
 }
 
+// The waveform masses of the article (Figs. 16, 17) inside the validated range, else the heaviest.
+std::vector<double> WaveformMasses(const std::vector<double>& validated) {
+  std::vector<double> masses;
+  for (double m : {4.0, 4.5, 5.0}) {
+    if (m >= validated.front() && m <= validated.back()) masses.push_back(m);
+  }
+  if (masses.empty()) masses.push_back(validated.back());
+  return masses;
+}
+
+std::string TimeSeriesName(double mass, const char* kind) {
+  return fmt::format("timeseries_{:g}kg_{}.csv", mass, kind);
+}
+
 }  // namespace
+
+void AddFigureOutputs(IoPlan& plan, const std::string& label, const std::string& dir) {
+  for (const char* name : kFigureNames) {
+    for (const char* ext : {".png", ".svg"}) {
+      plan.AddOutput(label, (fs::path(dir) / "figures" / (std::string(name) + ext)).string());
+    }
+  }
+}
 
 PlotOutcome RunPlotScript(const std::string& dir) {
   PlotOutcome outcome;
@@ -77,13 +100,19 @@ Action RegisterPlotCommand(CLI::App& app) {
   cmd->add_option("--dir", *dir, "The run folder")->required();
   return [dir, cmd]() {
     if (!cmd->parsed()) return -1;
-    if (!fs::is_directory(*dir)) throw InputError(fmt::format("--dir: {} is not a folder", *dir));
+    if (!fs::is_directory(*dir)) {
+      throw InputError(fmt::format("--dir: {} is not a folder", Echo(*dir)));
+    }
+    IoPlan plan;
     for (const char* needed : {"sweep.csv", "table.csv", "schedule_curve.csv", "membership.csv"}) {
       if (!fs::exists(fs::path(*dir) / needed)) {
         throw InputError(
-            fmt::format("--dir: {} has no {}; run `tandemtune run` first", *dir, needed));
+            fmt::format("--dir: {} has no {}; run `tandemtune run` first", Echo(*dir), needed));
       }
+      plan.AddInput("--dir", (fs::path(*dir) / needed).string());
     }
+    AddFigureOutputs(plan, "--dir", *dir);
+    CheckPlan(plan);
     for (const std::string& f : RunPlotScript(*dir).figures)
       std::cout << fmt::format("wrote {}/{}\n", *dir, f);
     return kExitOk;
@@ -148,16 +177,46 @@ Action RegisterRunCommand(CLI::App& app) {
     if (std::string p = ParseValue(*FindParameter("follower.p_z"), o->fixed, &fixed); !p.empty()) {
       throw InputError(fmt::format("--fixed-pz: {}", p));
     }
+    CheckMemory("grid", JobMemoryBytes(table_job.grid.size() + validate_job.grid.size()));
     const fs::path dir(o->out);
     std::error_code ec;
+    if (o->out.empty()) throw InputError("--out: empty path");
     if (fs::exists(dir, ec) && !fs::is_directory(dir, ec)) {
-      throw InputError(fmt::format("--out: {} exists and is not a folder", o->out));
+      throw InputError(fmt::format("--out: {} exists and is not a folder", Echo(o->out)));
+    }
+    auto at = [&](const std::string& name) { return (dir / name).string(); };
+    // Every file the run writes, checked against the scenario it reads and against each other
+    // before the folder is even created.
+    const std::vector<double> wave_masses = WaveformMasses(validate_job.grid.axes()[0].values);
+    {
+      IoPlan plan;
+      if (o->scenario) plan.AddInput("--scenario", *o->scenario);
+      const bool exists = fs::is_directory(dir, ec);
+      if (exists) {
+        AddJobOutputs(plan, "--out", at("table.csv"));
+        AddJobOutputs(plan, "--out", at("validate.csv"));
+        for (const char* name :
+             {"sweep.csv", "model.json", "pz_schedule.hpp", "schedule.fis", "schedule.fll",
+              "scenario.yaml", "schedule_curve.csv", "membership.csv", "article_table1.csv",
+              "article_table2.csv", "article_table3.csv", "report.md", "run.summary.json"}) {
+          plan.AddOutput("--out", at(name));
+        }
+        for (double m : wave_masses) {
+          for (const char* kind : {"fixed", "schedule"}) {
+            plan.AddOutput("--out", at(TimeSeriesName(m, kind)));
+          }
+        }
+        if (fs::exists(dir / "figures", ec)) AddFigureOutputs(plan, "--out", dir.string());
+      }
+      CheckPlan(plan);
     }
     fs::create_directories(dir, ec);
-    if (ec) throw InputError(fmt::format("--out: cannot create {}: {}", o->out, ec.message()));
-    if (::access(dir.c_str(), W_OK) != 0)
-      throw InputError(fmt::format("--out: {} is not writable", o->out));
-    auto at = [&](const std::string& name) { return (dir / name).string(); };
+    if (ec) {
+      throw InputError(fmt::format("--out: cannot create {}: {}", Echo(o->out), ec.message()));
+    }
+    if (::access(dir.c_str(), W_OK) != 0) {
+      throw InputError(fmt::format("--out: {} is not writable", Echo(o->out)));
+    }
     const RefineOptions refine;
     Interruption interruption;
 
@@ -182,12 +241,12 @@ Action RegisterRunCommand(CLI::App& app) {
     if (std::string p = FitTsModel(masses, gains, fit, &model); !p.empty())
       throw std::runtime_error(p);
     const std::string model_text = ModelToJson(model);
-    WriteFileAtomic(at("model.json"), model_text);
+    WriteOutput(at("model.json"), model_text);
 
     std::cout << "[3/6] export the schedule: C++ header, .fis, .fll\n";
-    WriteFileAtomic(at("pz_schedule.hpp"), ExportCppHeader(model));
-    WriteFileAtomic(at("schedule.fis"), ExportFis(model));
-    WriteFileAtomic(at("schedule.fll"), ExportFll(model));
+    WriteOutput(at("pz_schedule.hpp"), ExportCppHeader(model));
+    WriteOutput(at("schedule.fis"), ExportFis(model));
+    WriteOutput(at("schedule.fll"), ExportFll(model));
 
     std::cout << fmt::format("[4/6] validate at {} masses\n",
                              validate_job.grid.axes()[0].values.size());
@@ -197,7 +256,7 @@ Action RegisterRunCommand(CLI::App& app) {
     std::cout << validation.verdict;
 
     std::cout << "[5/6] time series and curves for the figures\n";
-    WriteFileAtomic(at("scenario.yaml"), ScenarioToYaml(table_job.base));
+    WriteOutput(at("scenario.yaml"), ScenarioToYaml(table_job.base));
     std::string curve = "mass_kg,pz_schedule_rpm_per_N\n";
     std::string membership = "mass_kg";
     for (const TsRule& r : model.rules) membership += "," + r.label;
@@ -210,8 +269,8 @@ Action RegisterRunCommand(CLI::App& app) {
         membership += fmt::format(",{:.17g}", r.premise.Degree(m));
       membership += '\n';
     }
-    WriteFileAtomic(at("schedule_curve.csv"), curve);
-    WriteFileAtomic(at("membership.csv"), membership);
+    WriteOutput(at("schedule_curve.csv"), curve);
+    WriteOutput(at("membership.csv"), membership);
     std::string a1 = "pz_rpm_per_N,err_cm\n", a2 = "mass_kg,pz_opt_rpm_per_N\n",
                 a3 = "mass_kg,pz_fixed_rpm_per_N,err_fixed_cm,pz_opt_rpm_per_N,err_min_cm\n";
     for (const auto& r : article::kTable1) a1 += fmt::format("{},{}\n", r.pz_rpm_per_N, r.err_cm);
@@ -221,16 +280,9 @@ Action RegisterRunCommand(CLI::App& app) {
       a3 += fmt::format("{},{},{},{},{}\n", r.mass_kg, r.pz_fixed_rpm_per_N, r.err_fixed_cm,
                         r.pz_opt_rpm_per_N, r.err_min_cm);
     }
-    WriteFileAtomic(at("article_table1.csv"), a1);
-    WriteFileAtomic(at("article_table2.csv"), a2);
-    WriteFileAtomic(at("article_table3.csv"), a3);
-    // The article's waveform masses (Figs. 16, 17) inside the validated range, else the heaviest.
-    std::vector<double> wave_masses;
-    const std::vector<double>& vm = validate_job.grid.axes()[0].values;
-    for (double m : {4.0, 4.5, 5.0}) {
-      if (m >= vm.front() && m <= vm.back()) wave_masses.push_back(m);
-    }
-    if (wave_masses.empty()) wave_masses.push_back(vm.back());
+    WriteOutput(at("article_table1.csv"), a1);
+    WriteOutput(at("article_table2.csv"), a2);
+    WriteOutput(at("article_table3.csv"), a3);
     std::vector<std::string> series;
     for (double m : wave_masses) {
       for (const char* kind : {"fixed", "schedule"}) {
@@ -238,10 +290,12 @@ Action RegisterRunCommand(CLI::App& app) {
         s.payload.mass = m;
         s.follower.p_z =
             std::string(kind) == "fixed" ? fixed : ScheduledGain(model, "model.json", m);
-        RunResult run;
-        const std::string text = SimulateToCsv(s, &run);
-        const std::string name = fmt::format("timeseries_{:g}kg_{}.csv", m, kind);
-        WriteFileAtomic(at(name), text);
+        const std::string name = TimeSeriesName(m, kind);
+        if (SimulateToCsv(s, at(name), interruption.token()).status == RunStatus::kStopped) {
+          std::cerr << "tandemtune: interrupted while writing the time series; run the same "
+                       "command again to finish\n";
+          return interruption.exit_code();
+        }
         series.push_back(name);
       }
     }
@@ -262,7 +316,7 @@ Action RegisterRunCommand(CLI::App& app) {
         o->out, o->masses, o->gains, o->validate_masses, o->fixed, o->rules);
     if (o->scenario) report.command += " --scenario " + *o->scenario;
     for (const std::string& s : o->sets) report.command += " --set " + s;
-    WriteFileAtomic(at("report.md"), MakeReport(report));
+    WriteOutput(at("report.md"), MakeReport(report));
 
     // The stages are done: their checkpoints go, timings go to the summary.
     std::remove((at("table.csv") + ".checkpoint").c_str());

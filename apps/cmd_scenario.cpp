@@ -39,10 +39,11 @@ Action RegisterScenarioCommand(CLI::App& app) {
       text = ScenarioToYaml(LoadScenario(options->scenario, overrides));
     }
     if (options->out) {
-      std::vector<std::string> inputs;
-      if (options->scenario) inputs.push_back(*options->scenario);
-      CheckOutputPath("--out", *options->out, inputs);
-      WriteFileAtomic(*options->out, text);
+      IoPlan plan;
+      if (options->scenario) plan.AddInput("--scenario", *options->scenario);
+      plan.AddOutput("--out", *options->out);
+      CheckPlan(plan);
+      WriteOutput(*options->out, text);
     } else {
       std::cout << text;
     }

@@ -10,9 +10,12 @@
 
 #include "cli_common.hpp"
 #include "commands.hpp"
+#include "distributed.hpp"
+#include "long_run.hpp"
 #include "tandemtune/dynamics.hpp"
 #include "tandemtune/model.hpp"
 #include "tandemtune/simulator.hpp"
+#include "tandemtune/text.hpp"
 #include "timeseries.hpp"
 
 namespace tandemtune::cli {
@@ -51,22 +54,36 @@ Action RegisterSimulateCommand(CLI::App& app) {
     }
     const Scenario scenario = LoadScenario(options->scenario, overrides);
     if (options->out) {
-      std::vector<std::string> inputs;
-      if (options->scenario) inputs.push_back(*options->scenario);
-      CheckOutputPath("--out", *options->out, inputs);
+      IoPlan plan;
+      if (options->scenario) plan.AddInput("--scenario", *options->scenario);
+      plan.AddOutput("--out", *options->out);
+      CheckPlan(plan);
     }
 
     const Model model = BuildModel(scenario);
     const SimulationParams& numerics = scenario.simulation;
-    const auto samples =
-        static_cast<std::size_t>(std::llround(numerics.horizon / numerics.output_step)) + 1;
+    // The series goes to a temporary beside --out as the run goes; it replaces --out only when
+    // the run has reached its horizon (or diverged: then it says so), never when interrupted.
+    AtomicFileWriter out;
     std::optional<CsvTimeSeries> csv;
-    if (options->out) csv.emplace(model, samples);
+    if (options->out && GetWorld().root()) {
+      if (std::string problem = out.Open(*options->out); !problem.empty()) {
+        throw std::runtime_error(problem);
+      }
+      csv.emplace(model, out);
+    }
+    Interruption interruption;
     Workspace workspace;
     const auto start = std::chrono::steady_clock::now();
-    const RunResult run = Simulate(model, numerics, workspace, csv ? &*csv : nullptr);
+    const RunResult run =
+        Simulate(model, numerics, workspace, csv ? &*csv : nullptr, interruption.token());
     const double wall =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    if (run.status == RunStatus::kStopped) {
+      std::cerr << fmt::format("tandemtune: interrupted at t = {} s of {} s; nothing written\n",
+                               run.end_time, numerics.horizon);
+      return interruption.exit_code();
+    }
 
     const Metrics& m = run.metrics;
     std::string integrator = ToString(numerics.integrator);
@@ -99,8 +116,10 @@ Action RegisterSimulateCommand(CLI::App& app) {
         Meters(m.peak_abs), Meters(m.max), Meters(m.min), Meters(m.rms), Meters(m.iae),
         Meters(m.final_value), run.stats.steps, run.stats.rhs_evals, wall);
     if (csv) {
-      WriteFileAtomic(*options->out, csv->text());
-      std::cout << fmt::format("wrote {} ({} samples)\n", *options->out, csv->rows());
+      std::string problem = csv->Flush();
+      if (problem.empty()) problem = out.Commit();
+      if (!problem.empty()) throw std::runtime_error(problem);
+      std::cout << fmt::format("wrote {} ({} samples)\n", Echo(*options->out), csv->rows());
     }
     return run.status == RunStatus::kOk ? kExitOk : kExitRunFailed;
   };

@@ -14,6 +14,7 @@
 #include "long_run.hpp"
 #include "sweep_stage.hpp"
 #include "tandemtune/scenario_yaml.hpp"
+#include "tandemtune/text.hpp"
 
 namespace tandemtune::cli {
 namespace {
@@ -25,7 +26,7 @@ struct GridFlags {
   std::vector<std::string> sets, sweeps;
   std::string out;
   bool fresh = false;
-  std::vector<std::string> extra_inputs;  ///< other input files --out must not be
+  std::vector<std::pair<std::string, std::string>> extra_inputs;  ///< (flag, path) read too
 
   void Register(CLI::App* cmd, const std::string& default_out, bool with_sweep,
                 const char* default_masses = kDefaultMasses) {
@@ -69,11 +70,13 @@ struct GridFlags {
     for (const std::string& s : sweeps) {
       const std::size_t eq = s.find('=');
       if (eq == std::string::npos || eq == 0) {
-        throw InputError(fmt::format("--sweep: expected key=values, got '{}'", s));
+        throw InputError(fmt::format("--sweep: expected key=values, got '{}'", Echo(s)));
       }
       const std::string key = s.substr(0, eq);
       const ParameterInfo* param = FindParameter(key);
-      if (param == nullptr) throw InputError(fmt::format("--sweep {}: unknown parameter", key));
+      if (param == nullptr) {
+        throw InputError(fmt::format("--sweep {}: unknown parameter", Echo(key)));
+      }
       if (key == "payload.mass" || key == "follower.p_z") {
         throw InputError(
             fmt::format("--sweep {}: use {}", key, key == "payload.mass" ? "--masses" : "--pz"));
@@ -82,12 +85,15 @@ struct GridFlags {
       problem = p.grid.AddAxis({param, std::move(values)});
       if (!problem.empty()) throw InputError(fmt::format("--sweep {}", problem));
     }
+    CheckMemory("grid", JobMemoryBytes(p.grid.size()));
     problem = p.grid.ValidatePoints(p.base);
     if (!problem.empty()) throw InputError(fmt::format("grid: {}", problem));
     p.threads = ParseThreads(threads);
-    std::vector<std::string> inputs = extra_inputs;
-    if (scenario) inputs.push_back(*scenario);
-    CheckOutputPath("--out", out, inputs);
+    IoPlan plan;
+    for (const auto& [flag, path] : extra_inputs) plan.AddInput(flag, path);
+    if (scenario) plan.AddInput("--scenario", *scenario);
+    AddJobOutputs(plan, "--out", out);
+    CheckPlan(plan);
     return p;
   }
 };
@@ -164,15 +170,15 @@ Action RegisterValidateCommand(CLI::App& app) {
   RegisterRefineFlags(cmd, refine.get());
   return [flags, refine, model_path, fixed_text, cmd]() {
     if (!cmd->parsed()) return -1;
-    const std::string model_text = ReadTextFile(*model_path);
-    const TsModel model = LoadModel(*model_path);
+    const std::string model_text = ReadInput("--model", *model_path, kModelBytes, "a model file");
+    const TsModel model = ParseModel(*model_path, model_text);
     double fixed = 0.0;
     if (std::string p = ParseValue(*FindParameter("follower.p_z"), *fixed_text, &fixed);
         !p.empty()) {
       throw InputError(fmt::format("--fixed-pz: {}", p));
     }
     CheckRefineFlags(*refine);
-    flags->extra_inputs = {*model_path};
+    flags->extra_inputs = {{"--model", *model_path}};
     const GridJob job = flags->Prepare(true);
     Interruption interruption;
     const ValidateJob r = RunValidateJob(job, model, model_text, fixed, *refine, flags->out,

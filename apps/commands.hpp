@@ -12,8 +12,10 @@ namespace tandemtune::cli {
 
 using Action = std::function<int()>;
 
-/// Reads a model file; InputError "<path>: <what is wrong>".
+/// Reads a model file given with --model; InputError "<path>: <what is wrong>".
 TsModel LoadModel(const std::string& path);
+/// Parses the text of the model file at `path`; InputError "<path>: <what is wrong>".
+TsModel ParseModel(const std::string& path, const std::string& text);
 
 Action RegisterScenarioCommand(CLI::App& app);
 Action RegisterSimulateCommand(CLI::App& app);

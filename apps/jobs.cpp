@@ -10,6 +10,7 @@
 #include "cli_common.hpp"
 #include "distributed.hpp"
 #include "tandemtune/scenario_yaml.hpp"
+#include "tandemtune/text.hpp"
 
 namespace tandemtune::cli {
 namespace {
@@ -32,10 +33,11 @@ std::string RefineKey(const RefineOptions& r) {
 template <class Job>
 bool Interrupted(Job* result, const Interruption& interruption, const Checkpoint& checkpoint,
                  std::size_t done, std::size_t total) {
-  if (GetWorld().root()) std::cerr << fmt::format(
-      "tandemtune: interrupted with {} of {} points done; {} keeps them: run the same command "
-      "again to resume\n",
-      done, total, checkpoint.path());
+  if (GetWorld().root())
+    std::cerr << fmt::format(
+        "tandemtune: interrupted with {} of {} points done; {} keeps them: run the same command "
+        "again to resume\n",
+        done, total, Echo(checkpoint.path()));
   result->interrupted = true;
   result->exit_code = interruption.exit_code();
   return true;
@@ -99,10 +101,22 @@ std::string TableCsv(const std::vector<TableRow>& rows) {
 
 }  // namespace
 
+void AddJobOutputs(IoPlan& plan, const std::string& label, const std::string& out) {
+  plan.AddOutput(label, out);
+  plan.AddOutput(label, out + ".summary.json", "the timing summary of " + label);
+  plan.AddOutput(label, out + ".checkpoint", "the checkpoint of " + label);
+}
+
+double JobMemoryBytes(std::size_t points) {
+  // A PointResult (~80 bytes), its checkpoint record held as text (~200) and its CSV row (~200),
+  // with room for the containers' slack.
+  return 640.0 * static_cast<double>(points);
+}
+
 SweepJob RunSweepJob(const GridJob& job, const std::string& out, bool fresh,
                      Interruption& interruption) {
   SweepJob result;
-  Checkpoint checkpoint(out + ".checkpoint", Key("sweep", job, ""), fresh);
+  Checkpoint checkpoint(out + ".checkpoint", Key("sweep", job, ""), fresh, job.grid.size());
   const auto start = std::chrono::steady_clock::now();
   result.stage = RunSweepStage(job.base, job.grid, job.threads, checkpoint, interruption, "sweep");
   result.wall_s = Seconds(start);
@@ -111,7 +125,7 @@ SweepJob RunSweepJob(const GridJob& job, const std::string& out, bool fresh,
                 result.stage.resumed + result.stage.summary.computed, job.grid.size());
     return result;
   }
-  WriteFileAtomic(out, SweepCsv(job, result.stage));
+  WriteOutput(out, SweepCsv(job, result.stage));
   WriteSummary(out, BaseSummary("sweep", job, result.stage, result.wall_s));
   checkpoint.Remove();
   return result;
@@ -121,11 +135,12 @@ TableJob RunTableJob(const GridJob& job, const RefineOptions& refine, const std:
                      const std::string& sweep_out, bool fresh, Interruption& interruption,
                      bool keep_checkpoint) {
   TableJob result;
-  Checkpoint checkpoint(out + ".checkpoint", Key("table", job, RefineKey(refine)), fresh);
+  const std::size_t masses = job.grid.axes()[0].values.size();
+  Checkpoint checkpoint(out + ".checkpoint", Key("table", job, RefineKey(refine)), fresh,
+                        job.grid.size() + masses);
   const auto start = std::chrono::steady_clock::now();
   result.sweep = RunSweepStage(job.base, job.grid, job.threads, checkpoint, interruption, "sweep ");
   const double sweep_wall = Seconds(start);
-  const std::size_t masses = job.grid.axes()[0].values.size();
   const std::size_t total = job.grid.size() + masses;
   if (result.sweep.interrupted) {
     Interrupted(&result, interruption, checkpoint,
@@ -140,8 +155,8 @@ TableJob RunTableJob(const GridJob& job, const RefineOptions& refine, const std:
     return result;
   }
   result.wall_s = Seconds(start);
-  if (!sweep_out.empty()) WriteFileAtomic(sweep_out, SweepCsv(job, result.sweep));
-  WriteFileAtomic(out, TableCsv(result.refined.rows));
+  if (!sweep_out.empty()) WriteOutput(sweep_out, SweepCsv(job, result.sweep));
+  WriteOutput(out, TableCsv(result.refined.rows));
   long evals = 0;
   for (const TableRow& r : result.refined.rows) evals += r.evals;
   nlohmann::json summary = BaseSummary("table", job, result.sweep, sweep_wall);
@@ -186,7 +201,8 @@ ValidateJob RunValidateJob(const GridJob& job, const TsModel& model, const std::
 
   const std::string extra =
       fmt::format("validate {:.17g}\n{}{}", fixed_pz, model_text, RefineKey(refine));
-  Checkpoint checkpoint(out + ".checkpoint", Key("validate", job, extra), fresh);
+  Checkpoint checkpoint(out + ".checkpoint", Key("validate", job, extra), fresh,
+                        job.grid.size() + masses.size() + runs.size());
   const auto start = std::chrono::steady_clock::now();
   const std::size_t total = job.grid.size() + masses.size() + runs.size();
   const StageResult sweep =
@@ -238,7 +254,7 @@ ValidateJob RunValidateJob(const GridJob& job, const TsModel& model, const std::
     }
   }
   result.wall_s = Seconds(start);
-  WriteFileAtomic(out, csv);
+  WriteOutput(out, csv);
   nlohmann::json summary = BaseSummary("validate", job, sweep, result.wall_s);
   summary["refine_wall_s"] = refined.wall_s;
   summary["wall_s"] = result.wall_s;

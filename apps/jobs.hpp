@@ -8,10 +8,19 @@
 
 #include "long_run.hpp"
 #include "sweep_stage.hpp"
+#include "tandemtune/file_io.hpp"
 #include "tandemtune/refine.hpp"
 #include "tandemtune/ts_model.hpp"
 
 namespace tandemtune::cli {
+
+/// The files a long job writes for `out` (flag `label`): the result, `<out>.summary.json` and
+/// `<out>.checkpoint`, added to `plan`.
+void AddJobOutputs(IoPlan& plan, const std::string& label, const std::string& out);
+
+/// The memory a job over `points` runs holds at most (results, their records and the CSV text)
+/// [bytes], for CheckMemory.
+double JobMemoryBytes(std::size_t points);
 
 /// A validated scenario, grid and thread count.
 struct GridJob {

@@ -6,22 +6,18 @@
 
 #include <charconv>
 #include <csignal>
-#include <cstdlib>
-#include <cstring>
-#include <filesystem>
-#include <fstream>
-#include <sstream>
+#include <iostream>
 
 #include "cli_common.hpp"
 #include "distributed.hpp"
+#include "fault_hooks.hpp"
+#include "tandemtune/text.hpp"
 
 namespace tandemtune::cli {
 namespace {
 
 std::atomic<bool> g_stop{false};
 std::atomic<int> g_signal{0};
-std::atomic<long long> g_fault_after{-1};
-std::atomic<long long> g_pause_after{-1};
 std::atomic<long long> g_points{0};
 struct sigaction g_old_int, g_old_term;
 
@@ -48,7 +44,7 @@ int ParseThreads(const std::optional<std::string>& text) {
   const auto [ptr, ec] = std::from_chars(text->data(), end, threads);
   if (text->empty() || ec != std::errc() || ptr != end || threads < 1 || threads > 1024) {
     throw InputError(
-        fmt::format("--threads: must be a whole number from 1 to 1024 (got '{}')", *text));
+        fmt::format("--threads: must be a whole number from 1 to 1024 (got '{}')", Echo(*text)));
   }
   return threads;
 }
@@ -57,14 +53,7 @@ Interruption::Interruption() {
   g_stop = false;
   g_signal = 0;
   g_points = 0;
-  g_fault_after = -1;
-  if (const char* fault = std::getenv("TANDEMTUNE_FAULT_STOP_AFTER")) {
-    g_fault_after = std::atoll(fault);
-  }
-  g_pause_after = -1;
-  if (const char* pause = std::getenv("TANDEMTUNE_FAULT_PAUSE_AFTER")) {
-    g_pause_after = std::atoll(pause);
-  }
+  fault::Arm();
   struct sigaction action {};
   action.sa_handler = OnSignal;
   sigemptyset(&action.sa_mask);
@@ -77,29 +66,12 @@ Interruption::~Interruption() {
   sigaction(SIGTERM, &g_old_term, nullptr);
 }
 
-const std::atomic<bool>* Interruption::flag() const {
-  return &g_stop;
+StopToken Interruption::token() const {
+  return StopToken(&g_stop);
 }
 
 void Interruption::CountPoint() {
-  const long long done = ++g_points;
-  const long long limit = g_fault_after.load();
-  if (limit >= 0 && done >= limit) g_stop = true;
-  // Test hook for a failed rank (issue 8): TANDEMTUNE_FAULT_KILL_RANK=R:N kills rank R after N
-  // points.
-  if (const char* kill = std::getenv("TANDEMTUNE_FAULT_KILL_RANK")) {
-    const char* colon = std::strchr(kill, ':');
-    if (colon != nullptr && std::atoi(kill) == GetWorld().rank && done >= std::atoll(colon + 1)) {
-      std::raise(SIGKILL);
-    }
-  }
-  // Test hook: after N points, wait (holding the engine's report lock, so no other point is
-  // recorded) until a real SIGINT or SIGTERM arrives from outside.
-  if (g_pause_after.load() >= 0 && done == g_pause_after.load()) {
-    std::fprintf(stderr, "tandemtune: paused after %lld points (TANDEMTUNE_FAULT_PAUSE_AFTER)\n",
-                 done);
-    while (!g_stop.load()) ::usleep(1000);
-  }
+  fault::OnPoint(++g_points, GetWorld().rank, g_stop);
 }
 
 bool Interruption::requested() const {
@@ -110,8 +82,9 @@ int Interruption::exit_code() const {
   return g_signal.load() == SIGTERM ? 143 : 130;
 }
 
-Progress::Progress(std::string label, std::size_t total, std::size_t already_done)
+Progress::Progress(std::string label, std::size_t total, std::size_t already_done, std::string unit)
     : label_(std::move(label)),
+      unit_(std::move(unit)),
       total_(total),
       done_(already_done),
       start_done_(already_done),
@@ -123,6 +96,11 @@ Progress::Progress(std::string label, std::size_t total, std::size_t already_don
 
 void Progress::Advance() {
   ++done_;
+  Draw(false);
+}
+
+void Progress::Set(std::size_t done) {
+  done_ = done;
   Draw(false);
 }
 
@@ -141,92 +119,64 @@ void Progress::Draw(bool force) {
   const double left = rate > 0 ? static_cast<double>(total_ - done_) / rate : 0.0;
   constexpr int kWidth = 30;
   const int filled = total_ > 0 ? static_cast<int>(kWidth * done_ / total_) : kWidth;
-  std::fprintf(stderr, "\r%s [%s%s] %zu/%zu points, %.0f runs/s, %d:%02d left ", label_.c_str(),
+  std::fprintf(stderr, "\r%s [%s%s] %zu/%zu %s, %.0f/s, %d:%02d left ", label_.c_str(),
                std::string(static_cast<std::size_t>(filled), '#').c_str(),
                std::string(static_cast<std::size_t>(kWidth - filled), '.').c_str(), done_, total_,
-               rate, static_cast<int>(left) / 60, static_cast<int>(left) % 60);
+               unit_.c_str(), rate, static_cast<int>(left) / 60, static_cast<int>(left) % 60);
   std::fflush(stderr);
 }
 
 std::string HashKey(std::string_view text) {
-  std::uint64_t h = 1469598103934665603ull;
-  for (unsigned char c : text) {
-    h ^= c;
-    h *= 1099511628211ull;
-  }
-  return fmt::format("{:016x}", h);
+  return HashText(text);
 }
 
-Checkpoint::Checkpoint(std::string path, std::string key, bool fresh) : path_(std::move(path)) {
-  // Under MPI only rank 0 reads and writes the file; it sends the others the records (or the
-  // refusal) so that every rank resumes from the same points.
+Checkpoint::Checkpoint(std::string path, std::string key, bool fresh, std::size_t max_records)
+    : path_(std::move(path)) {
+  // A record line is at most ~300 bytes (11 numbers as %.17g and a checksum).
+  const std::size_t max_bytes = 4096 + 512 * max_records;
   std::string problem;
   if (GetWorld().root()) {
-    try {
-      Open(key, fresh);
-    } catch (const InputError& e) {
-      problem = e.what();
+    problem = file_.Open(path_, key, fresh, max_bytes);
+    if (problem.empty() && file_.dropped() > 0) {
+      std::cerr << fmt::format(
+          "tandemtune: warning: {}: {} records failed their checksum (the first on line {}); "
+          "their work is done again\n",
+          Echo(path_), file_.dropped(), file_.first_dropped_line());
     }
   }
   problem = Broadcast(problem);
   if (!problem.empty()) throw InputError(problem);
   std::string joined;
-  for (const std::string& r : records_) joined += r + "\n";
+  for (const std::string& r : file_.records()) joined += r + "\n";
   joined = Broadcast(joined);
-  if (!GetWorld().root()) {
-    for (std::size_t start = 0, end; (end = joined.find('\n', start)) != std::string::npos;
-         start = end + 1) {
-      records_.push_back(joined.substr(start, end - start));
-    }
+  for (std::size_t start = 0, end; (end = joined.find('\n', start)) != std::string::npos;
+       start = end + 1) {
+    records_.push_back(joined.substr(start, end - start));
   }
-}
-
-void Checkpoint::Open(const std::string& key, bool fresh) {
-  const std::string header = "tandemtune checkpoint v1 key=" + key;
-  std::error_code ec;
-  if (!fresh && std::filesystem::exists(path_, ec)) {
-    std::ifstream in(path_, std::ios::binary);
-    std::stringstream text;
-    text << in.rdbuf();
-    const std::string all = text.str();
-    std::string line;
-    std::size_t start = 0, end = all.find('\n');
-    if (end == std::string::npos || all.compare(0, end, header) != 0) {
-      throw InputError(fmt::format(
-          "{}: a checkpoint of another run (other scenario, grid, options or version); rerun with "
-          "--fresh to discard it",
-          path_));
-    }
-    for (start = end + 1; (end = all.find('\n', start)) != std::string::npos; start = end + 1) {
-      records_.push_back(all.substr(start, end - start));  // a torn last line has no '\n'
-    }
-  }
-  std::string content = header + "\n";
-  for (const std::string& r : records_) content += r + "\n";
-  WriteFileAtomic(path_, content);
-  file_ = std::fopen(path_.c_str(), "ab");
-  if (file_ == nullptr) throw std::runtime_error(fmt::format("{}: cannot append", path_));
-}
-
-Checkpoint::~Checkpoint() {
-  if (file_ != nullptr) std::fclose(file_);
 }
 
 void Checkpoint::Append(const std::string& record) {
-  if (file_ == nullptr) return;  // not rank 0
-  std::fputs(record.c_str(), file_);
-  std::fputc('\n', file_);
-  std::fflush(file_);
+  if (!GetWorld().root()) return;
+  if (std::string problem = file_.Append(record); !problem.empty()) {
+    throw std::runtime_error(problem);
+  }
 }
 
 void Checkpoint::Remove() {
-  if (file_ != nullptr) std::fclose(file_);
-  file_ = nullptr;
-  if (GetWorld().root()) std::remove(path_.c_str());
+  if (GetWorld().root()) file_.Remove();
+}
+
+void Checkpoint::WarnRefused(std::size_t count, const std::string& first) const {
+  if (count == 0 || !GetWorld().root()) return;
+  std::cerr << fmt::format(
+      "tandemtune: warning: {}: {} records describe no possible run (the first: {}); their work "
+      "is done again\n",
+      Echo(path_), count, first);
 }
 
 void WriteSummary(const std::string& out, const nlohmann::json& summary) {
-  WriteFileAtomic(out + ".summary.json", summary.dump(2) + "\n");
+  WriteOutput(out + ".summary.json",
+              summary.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
 }
 
 std::string ColumnName(const ParameterInfo& param) {

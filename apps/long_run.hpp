@@ -1,6 +1,6 @@
-// What the long-running subcommands (sweep, table) share: grid flags, thread count, interruption
-// (SIGINT, SIGTERM, and a deterministic fault hook for tests), progress on a terminal, checkpoints
-// (SPEC §7) and the timing summary file.
+// What the long-running subcommands (sweep, table, validate, run) share: grid flags, thread count,
+// interruption (SIGINT, SIGTERM; in the test build also the fault hooks), progress on a terminal,
+// the MPI-aware checkpoint (SPEC §7) and the timing summary file.
 #pragma once
 
 #include <atomic>
@@ -13,7 +13,9 @@
 #include <string_view>
 #include <vector>
 
+#include "tandemtune/checkpoint.hpp"
 #include "tandemtune/grid.hpp"
+#include "tandemtune/stop.hpp"
 
 namespace tandemtune::cli {
 
@@ -29,15 +31,14 @@ std::vector<double> ParseAxisFlag(const std::string& flag, std::string_view key,
 /// --threads: "" → OpenMP's default; otherwise a whole number ≥ 1.
 int ParseThreads(const std::optional<std::string>& text);
 
-/// Set by SIGINT/SIGTERM, or by the fault hook TANDEMTUNE_FAULT_STOP_AFTER=N after N computed
-/// points. The engine starts no new point once it is set. A second hook for tests,
-/// TANDEMTUNE_FAULT_PAUSE_AFTER=N, waits after N points until a real signal arrives.
+/// Set by SIGINT/SIGTERM (and, in the test build, the fault hooks). The engines start no new point
+/// once it is set, and a run in flight stops at its next output sample.
 class Interruption {
  public:
   Interruption();   ///< installs the signal handlers
   ~Interruption();  ///< restores the previous ones
-  const std::atomic<bool>* flag() const;
-  /// Counts a computed point for the fault hook.
+  StopToken token() const;
+  /// Counts a computed point for the fault hooks.
   void CountPoint();
   bool requested() const;
   /// The exit code for the signal received: 130 for SIGINT (and the fault hook), 143 for SIGTERM.
@@ -47,41 +48,41 @@ class Interruption {
 /// A one-line progress display on stderr, shown only when stderr is a terminal.
 class Progress {
  public:
-  Progress(std::string label, std::size_t total, std::size_t already_done);
+  Progress(std::string label, std::size_t total, std::size_t already_done,
+           std::string unit = "points");
   void Advance();  ///< one more done; redraws at most ten times a second
+  void Set(std::size_t done);
   void Finish();
 
  private:
   void Draw(bool force);
-  std::string label_;
+  std::string label_, unit_;
   std::size_t total_, done_, start_done_;
   bool enabled_;
   std::chrono::steady_clock::time_point start_, last_draw_;
 };
 
-/// The checkpoint beside an output (`<out>.checkpoint`): a key line, then one record a line, each
-/// flushed as it is written, so a kill loses at most the point in flight. Records are text with
-/// numbers as %.17g; a torn last line is dropped on reading.
+/// The checkpoint beside an output (pipeline's CheckpointFile), shared across MPI ranks: rank 0
+/// reads and writes the file and sends the others its records (or its refusal). Records that fail
+/// their checksum are dropped with a warning on stderr.
 class Checkpoint {
  public:
-  /// Opens `path`: keeps the records of a checkpoint with the same key, refuses one with another
-  /// key (InputError, unless `fresh`), starts an empty one otherwise. Rewrites the file so that it
-  /// holds exactly the valid records, then appends.
-  Checkpoint(std::string path, std::string key, bool fresh);
-  ~Checkpoint();
+  /// `max_records`: the records a complete checkpoint of this command holds (the read bound).
+  Checkpoint(std::string path, std::string key, bool fresh, std::size_t max_records);
   const std::vector<std::string>& records() const { return records_; }
   void Append(const std::string& record);  ///< one line, without the newline
   void Remove();                           ///< after success
   const std::string& path() const { return path_; }
+  /// Warns once about records the stages refused as impossible (`first` gives the first reason).
+  void WarnRefused(std::size_t count, const std::string& first) const;
 
  private:
-  void Open(const std::string& key, bool fresh);
   std::string path_;
+  CheckpointFile file_;
   std::vector<std::string> records_;
-  std::FILE* file_ = nullptr;
 };
 
-/// A 16-hex-digit FNV-1a hash of `text`: the checkpoint key of everything that determines a result.
+/// The checkpoint key of everything that determines a result: a hash of `text`.
 std::string HashKey(std::string_view text);
 
 /// Writes `<out>.summary.json` (timings and counts, never results) atomically.

@@ -8,10 +8,13 @@
 #include "cli_common.hpp"
 #include "commands.hpp"
 #include "distributed.hpp"
+#include "tandemtune/text.hpp"
+#include "tandemtune/ts_fit.hpp"
 
 int main(int argc, char** argv) {
   using namespace tandemtune::cli;
-  InitWorld(&argc, &argv);  // only when an MPI launcher started us
+  InitWorld(&argc, &argv);             // only when an MPI launcher started us
+  tandemtune::SilenceSolverLogging();  // Ceres reports through its summaries, not on stderr
   struct Finalize {
     ~Finalize() { FinalizeWorld(); }
   } finalize;
@@ -36,7 +39,8 @@ int main(int argc, char** argv) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
     if (speak)
-      std::cerr << fmt::format("tandemtune: error: {} (see tandemtune --help)\n", e.what());
+      std::cerr << fmt::format("tandemtune: error: {} (see tandemtune --help)\n",
+                               tandemtune::OneLine(tandemtune::Echo(e.what(), 1024)));
     return kExitUsage;
   }
   try {
@@ -45,12 +49,12 @@ int main(int argc, char** argv) {
       if (code >= 0) return code;
     }
   } catch (const InputError& e) {
-    if (speak) std::cerr << fmt::format("tandemtune: error: {}\n", e.what());
+    if (speak) std::cerr << fmt::format("tandemtune: error: {}\n", tandemtune::OneLine(e.what()));
     return kExitUsage;
   } catch (const std::exception& e) {
     std::cerr << fmt::format("tandemtune: internal error{}: {}\n",
                              GetWorld().active ? fmt::format(" on rank {}", GetWorld().rank) : "",
-                             e.what());
+                             tandemtune::OneLine(e.what()));
     return kExitInternal;
   }
   return kExitInternal;

@@ -5,9 +5,17 @@
 #include <vector>
 
 #include "jobs.hpp"
+#include "tandemtune/file_io.hpp"
 #include "tandemtune/ts_model.hpp"
 
 namespace tandemtune::cli {
+
+/// The figures scripts/plot.py draws into `figures/`, each as .png and .svg.
+inline constexpr const char* kFigureNames[] = {"err_vs_pz",    "pz_opt_vs_mass", "membership",
+                                               "trajectories", "waveforms",      "heatmap"};
+
+/// Adds every figure file of a run folder to `plan` as an output.
+void AddFigureOutputs(IoPlan& plan, const std::string& label, const std::string& dir);
 
 struct PlotOutcome {
   std::vector<std::string> figures;  ///< "figures/err_vs_pz.png", … (each has an .svg beside it)

@@ -1,5 +1,6 @@
-// The sweep stage shared by `sweep` and `table`: run the grid with checkpointing, resume and
-// progress, and the record formats of the checkpoint.
+// The stages the long jobs are made of: the sweep of a grid, the runs of a list and the refinement
+// of a table, each resumed from the checkpoint (its records checked, pipeline/records.hpp), run on
+// one process or shared across MPI ranks, with progress.
 #pragma once
 
 #include <string>
@@ -7,25 +8,15 @@
 #include <vector>
 
 #include "long_run.hpp"
+#include "tandemtune/records.hpp"
 #include "tandemtune/sweep.hpp"
 #include "tandemtune/table.hpp"
 
 namespace tandemtune::cli {
 
-/// "<tag> <index> <status> <peak> <max> <min> <rms> <iae> <final> <steps> <rhs>", numbers as
-/// %.17g; tag 'P' for grid points, 'Q' for the points of a list stage.
-std::string EncodePoint(char tag, std::size_t index, const PointResult& p);
-/// Parses a point record with this tag; false for anything else. `metric` recomputes the objective.
-bool DecodePoint(char tag, std::string_view record, MetricKind metric, std::size_t* index,
-                 PointResult* p);
-
-/// "R <row> <status> <pz_grid> <err_grid> <pz_opt> <err_opt> <evals> <nlopt_code>".
-std::string EncodeRow(std::size_t row, const TableRow& r);
-bool DecodeRow(std::string_view record, std::size_t* row, TableRow* r);
-
 struct StageResult {
   std::vector<PointResult> points;
-  SweepSummary summary;
+  SweepSummary summary;     ///< computed: points this stage ran, on all ranks together
   std::size_t resumed = 0;  ///< points taken from the checkpoint
   bool interrupted = false;
 };
@@ -42,7 +33,7 @@ StageResult RunListStage(std::span<const Scenario> scenarios, int threads, Check
 struct RefineStageResult {
   std::vector<TableRow> rows;
   std::size_t resumed = 0;
-  std::size_t refined = 0;
+  std::size_t refined = 0;  ///< rows this stage refined, on all ranks together
   bool interrupted = false;
   double wall_s = 0.0;
 };

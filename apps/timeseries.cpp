@@ -4,32 +4,38 @@
 
 #include <cmath>
 #include <iterator>
+#include <stdexcept>
 
+#include "distributed.hpp"
 #include "tandemtune/dynamics.hpp"
 
 namespace tandemtune::cli {
 
-CsvTimeSeries::CsvTimeSeries(const Model& model, std::size_t expected_rows) : model_(model) {
-  text_.reserve((expected_rows + 1) * 900);
-  text_ += "t_s";
+namespace {
+constexpr std::size_t kFlushBytes = 256u << 10;
+}  // namespace
+
+CsvTimeSeries::CsvTimeSeries(const Model& model, AtomicFileWriter& out) : model_(model), out_(out) {
+  buffer_.reserve(kFlushBytes + 4096);
+  buffer_ += "t_s";
   for (const char* who : {"leader", "follower"})
-    for (const char* axis : {"x", "y", "z"}) text_ += fmt::format(",{}_{}_m", who, axis);
+    for (const char* axis : {"x", "y", "z"}) buffer_ += fmt::format(",{}_{}_m", who, axis);
   for (const char* who : {"leader", "follower"})
-    for (const char* axis : {"x", "y", "z"}) text_ += fmt::format(",{}_v{}_mps", who, axis);
+    for (const char* axis : {"x", "y", "z"}) buffer_ += fmt::format(",{}_v{}_mps", who, axis);
   for (const char* who : {"leader", "follower"})
     for (const char* angle : {"roll", "pitch", "yaw"})
-      text_ += fmt::format(",{}_{}_rad", who, angle);
-  for (const char* axis : {"x", "y", "z"}) text_ += fmt::format(",contact_force_{}_N", axis);
-  text_ += ",err_z_m";
+      buffer_ += fmt::format(",{}_{}_rad", who, angle);
+  for (const char* axis : {"x", "y", "z"}) buffer_ += fmt::format(",contact_force_{}_N", axis);
+  buffer_ += ",err_z_m";
   for (const char* who : {"leader", "follower"})
-    for (int i = 1; i <= 4; ++i) text_ += fmt::format(",{}_rotor{}_rpm", who, i);
-  text_ += '\n';
+    for (int i = 1; i <= 4; ++i) buffer_ += fmt::format(",{}_rotor{}_rpm", who, i);
+  buffer_ += '\n';
 }
 
 void CsvTimeSeries::OnSample(std::size_t /*k*/, double t, std::span<const double> x) {
   namespace ps = paper_state;
-  auto put = [this](double v) { fmt::format_to(std::back_inserter(text_), ",{:.17g}", v); };
-  fmt::format_to(std::back_inserter(text_), "{:.17g}", t);
+  auto put = [this](double v) { fmt::format_to(std::back_inserter(buffer_), ",{:.17g}", v); };
+  fmt::format_to(std::back_inserter(buffer_), "{:.17g}", t);
   for (std::size_t block : {ps::kPos, ps::kVel, ps::kEuler})
     for (std::size_t vehicle : {ps::kLeader, ps::kFollower})
       for (std::size_t i = 0; i < 3; ++i) put(x[vehicle + block + i]);
@@ -39,18 +45,31 @@ void CsvTimeSeries::OnSample(std::size_t /*k*/, double t, std::span<const double
   put(x[ps::kLeader + ps::kPos + 2] - x[ps::kFollower + ps::kPos + 2]);
   for (std::size_t vehicle : {ps::kLeader, ps::kFollower})
     for (std::size_t i = 0; i < 4; ++i) put(x[vehicle + ps::kRotor + i]);
-  text_ += '\n';
+  buffer_ += '\n';
   ++rows_;
+  if (buffer_.size() >= kFlushBytes) Flush();
 }
 
-std::string SimulateToCsv(const Scenario& scenario, RunResult* result) {
+std::string CsvTimeSeries::Flush() {
+  if (error_.empty() && !buffer_.empty()) error_ = out_.Write(buffer_);
+  buffer_.clear();
+  return error_;
+}
+
+RunResult SimulateToCsv(const Scenario& scenario, const std::string& path, StopToken stop) {
+  RunResult result;
+  if (!GetWorld().root()) return result;
+  AtomicFileWriter out;
+  if (std::string problem = out.Open(path); !problem.empty()) throw std::runtime_error(problem);
   const Model model = BuildModel(scenario);
-  const SimulationParams& numerics = scenario.simulation;
-  CsvTimeSeries csv(
-      model, static_cast<std::size_t>(std::llround(numerics.horizon / numerics.output_step)) + 1);
+  CsvTimeSeries csv(model, out);
   Workspace workspace;
-  *result = Simulate(model, numerics, workspace, &csv);
-  return csv.text();
+  result = Simulate(model, scenario.simulation, workspace, &csv, stop);
+  if (result.status == RunStatus::kStopped) return result;  // the temporary goes with `out`
+  std::string problem = csv.Flush();
+  if (problem.empty()) problem = out.Commit();
+  if (!problem.empty()) throw std::runtime_error(problem);
+  return result;
 }
 
 }  // namespace tandemtune::cli

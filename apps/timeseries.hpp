@@ -1,30 +1,36 @@
-// The time series of one run as CSV (issue 2's columns), shared by `simulate` and `run`.
+// The time series of one run as CSV (issue 2's columns), shared by `simulate` and `run`. It is
+// streamed to the output file as the run goes, so a long run holds a few hundred KiB, not the
+// series.
 #pragma once
 
 #include <span>
 #include <string>
 
+#include "tandemtune/file_io.hpp"
 #include "tandemtune/model.hpp"
 #include "tandemtune/simulator.hpp"
 
 namespace tandemtune::cli {
 
-/// Collects one CSV row per output sample: t_s, positions, velocities, attitudes of both vehicles,
-/// the contact force, err_z_m and the eight rotor speeds.
+/// Writes one CSV row per output sample to `out` (open): t_s, positions, velocities, attitudes of
+/// both vehicles, the contact force, err_z_m and the eight rotor speeds.
 class CsvTimeSeries final : public SampleObserver {
  public:
-  CsvTimeSeries(const Model& model, std::size_t expected_rows);
+  CsvTimeSeries(const Model& model, AtomicFileWriter& out);
   void OnSample(std::size_t k, double t, std::span<const double> x) override;
-  const std::string& text() const { return text_; }
+  /// Writes what is buffered; "" or the write error (the first one seen).
+  std::string Flush();
   std::size_t rows() const { return rows_; }
 
  private:
   const Model& model_;
-  std::string text_;
+  AtomicFileWriter& out_;
+  std::string buffer_, error_;
   std::size_t rows_ = 0;
 };
 
-/// Runs `scenario` once and returns its time series as CSV text (and the run's result).
-std::string SimulateToCsv(const Scenario& scenario, RunResult* result);
+/// Runs `scenario` once and writes its time series to `path` atomically (only rank 0 writes under
+/// MPI; the others run nothing). Throws std::runtime_error when the disk fails.
+RunResult SimulateToCsv(const Scenario& scenario, const std::string& path, StopToken stop = {});
 
 }  // namespace tandemtune::cli

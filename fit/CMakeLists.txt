@@ -13,5 +13,5 @@ target_include_directories(tandemtune_fit PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:include>)
 target_link_libraries(tandemtune_fit
-  PUBLIC fmt::fmt
+  PUBLIC fmt::fmt tandemtune::core
   PRIVATE tandemtune_warnings Ceres::ceres Eigen3::Eigen nlohmann_json::nlohmann_json)

@@ -8,6 +8,7 @@ add_library(tandemtune_core
   src/simulator.cpp
   src/rk4.cpp
   src/cvode.cpp
+  src/text.cpp
 )
 add_library(tandemtune::core ALIAS tandemtune_core)
 set_target_properties(tandemtune_core PROPERTIES EXPORT_NAME core)

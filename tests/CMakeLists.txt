@@ -7,22 +7,27 @@ function(tandemtune_test name)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
 endfunction()
 
+# A test that runs the real tool: TANDEMTUNE_CLI is the released binary, TANDEMTUNE_CLI_HOOKS the
+# test build with the fault hooks (apps/fault_hooks.hpp).
+function(tandemtune_cli_test name)
+  tandemtune_test(${name} ${ARGN})
+  target_compile_definitions(${name} PRIVATE
+    TANDEMTUNE_CLI="$<TARGET_FILE:tandemtune>"
+    TANDEMTUNE_CLI_HOOKS="$<TARGET_FILE:tandemtune_test_hooks>"
+    TANDEMTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+  add_dependencies(${name} tandemtune tandemtune_test_hooks)
+endfunction()
+
 tandemtune_test(scenario_test scenario_test.cpp)
 tandemtune_test(dynamics_test dynamics_test.cpp)
 tandemtune_test(simulator_test simulator_test.cpp)
 
-tandemtune_test(cli_test cli_test.cpp)
-target_compile_definitions(cli_test PRIVATE
-  TANDEMTUNE_CLI="$<TARGET_FILE:tandemtune>"
-  TANDEMTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-add_dependencies(cli_test tandemtune)
+tandemtune_cli_test(cli_test cli_test.cpp)
 
 tandemtune_test(optimize_test optimize_test.cpp)
 target_link_libraries(optimize_test PRIVATE tandemtune::optimize)
 
-tandemtune_test(sweep_cli_test sweep_cli_test.cpp)
-target_compile_definitions(sweep_cli_test PRIVATE TANDEMTUNE_CLI="$<TARGET_FILE:tandemtune>")
-add_dependencies(sweep_cli_test tandemtune)
+tandemtune_cli_test(sweep_cli_test sweep_cli_test.cpp)
 
 # Exporters against the in-memory model, the compiled header and the real fuzzylite CLI.
 tandemtune_test(export_test export_test.cpp)
@@ -35,35 +40,23 @@ tandemtune_test(fit_test fit_test.cpp)
 target_link_libraries(fit_test PRIVATE tandemtune::fit)
 target_compile_definitions(fit_test PRIVATE TANDEMTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
-tandemtune_test(fit_cli_test fit_cli_test.cpp)
-target_compile_definitions(fit_cli_test PRIVATE
-  TANDEMTUNE_CLI="$<TARGET_FILE:tandemtune>" TANDEMTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-add_dependencies(fit_cli_test tandemtune)
+tandemtune_cli_test(fit_cli_test fit_cli_test.cpp)
 
-tandemtune_test(octave_test octave_test.cpp)
+tandemtune_cli_test(octave_test octave_test.cpp)
 target_link_libraries(octave_test PRIVATE tandemtune::fit)
-target_compile_definitions(octave_test PRIVATE
-  TANDEMTUNE_CLI="$<TARGET_FILE:tandemtune>" TANDEMTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
-add_dependencies(octave_test tandemtune)
 
-tandemtune_test(run_test run_test.cpp)
+tandemtune_cli_test(run_test run_test.cpp)
 target_compile_definitions(run_test PRIVATE
-  TANDEMTUNE_CLI="$<TARGET_FILE:tandemtune>" TANDEMTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
   TANDEMTUNE_BINARY_DIR="${PROJECT_BINARY_DIR}"
   TANDEMTUNE_CONSUMER_FLAGS="$<$<BOOL:${TANDEMTUNE_SANITIZE}>:${TANDEMTUNE_SANITIZE_FLAGS}>")
-add_dependencies(run_test tandemtune)
 
 tandemtune_test(article_data_test article_data_test.cpp)
 target_include_directories(article_data_test PRIVATE ${PROJECT_SOURCE_DIR}/apps)
 target_compile_definitions(article_data_test PRIVATE TANDEMTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
-tandemtune_test(signal_test signal_test.cpp)
-target_compile_definitions(signal_test PRIVATE TANDEMTUNE_CLI="$<TARGET_FILE:tandemtune>")
-add_dependencies(signal_test tandemtune)
+tandemtune_cli_test(signal_test signal_test.cpp)
 
 if(TANDEMTUNE_MPI)
-  tandemtune_test(mpi_test mpi_test.cpp)
-  target_compile_definitions(mpi_test PRIVATE
-    TANDEMTUNE_CLI="$<TARGET_FILE:tandemtune>" TANDEMTUNE_MPIEXEC="${MPIEXEC_EXECUTABLE}")
-  add_dependencies(mpi_test tandemtune)
+  tandemtune_cli_test(mpi_test mpi_test.cpp)
+  target_compile_definitions(mpi_test PRIVATE TANDEMTUNE_MPIEXEC="${MPIEXEC_EXECUTABLE}")
 endif()

@@ -48,7 +48,14 @@ class Cli : public ::testing::Test {
   // Runs `tandemtune args` in the folder; `prefix` goes before the executable: environment
   // assignments ("VAR=1") and a launcher ("mpirun -np 2").
   Result Tool(const std::string& args, const std::string& prefix = "") {
-    const std::string cmd = "cd '" + dir_.string() + "' && " + prefix + " '" TANDEMTUNE_CLI "' " +
+    return Run(TANDEMTUNE_CLI, args, prefix);
+  }
+  // The same with the test build, whose fault hooks (TANDEMTUNE_FAULT_*) are live.
+  Result HookedTool(const std::string& args, const std::string& prefix = "") {
+    return Run(TANDEMTUNE_CLI_HOOKS, args, prefix);
+  }
+  Result Run(const std::string& binary, const std::string& args, const std::string& prefix) {
+    const std::string cmd = "cd '" + dir_.string() + "' && " + prefix + " '" + binary + "' " +
                             args + " > stdout.txt 2> stderr.txt < /dev/null";
     const int status = std::system(cmd.c_str());
     Result r{WIFEXITED(status) ? WEXITSTATUS(status) : -1, Slurp(dir_ / "stdout.txt"),

@@ -151,7 +151,8 @@ INSTANTIATE_TEST_SUITE_P(
         BadCall{"simulate --out nowhere/run.csv", nullptr,
                 "tandemtune: error: --out: folder nowhere does not exist"},
         BadCall{"simulate --scenario bad.yaml --out bad.yaml", "payload:\n  mass: 1\n",
-                "tandemtune: error: --out: bad.yaml is also an input; choose another output"},
+                "tandemtune: error: --out: bad.yaml is also the input --scenario; choose another "
+                "output"},
         BadCall{"simulate --bogus", nullptr,
                 "tandemtune: error: The following argument was not expected: --bogus "
                 "(see tandemtune --help)"},

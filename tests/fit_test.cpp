@@ -240,7 +240,8 @@ TEST(ModelJson, RefusesOtherFormatsVersionsAndShapes) {
             "rules[1].premise.shape: expected left_shoulder, triangle or right_shoulder");
   EXPECT_EQ(ModelFromJson("{\"format\": ", &read), "malformed JSON at byte 12");
   EXPECT_EQ(ModelFromJson("[1, 2]", &read), "model: expected an object");
-  EXPECT_EQ(ModelFromJson("{\"format\": 1e999}", &read), "malformed JSON: a number is out of range");
+  EXPECT_EQ(ModelFromJson("{\"format\": 1e999}", &read),
+            "malformed JSON: a number is out of range");
   EXPECT_EQ(ModelFromJson(replaced("\"version\": 1", "\"version\": 99999999999"), &read),
             "version: expected a whole number");
   EXPECT_EQ(ModelFromJson(std::string(100, '[') + std::string(100, ']'), &read),

@@ -10,11 +10,12 @@ namespace fs = std::filesystem;
 
 class Mpi : public Cli {
  protected:
+  // `n` ranks of the released tool, or with `env` (a fault hook) of the test build.
   Result Ranks(int n, const std::string& args, const std::string& env = "") {
     const std::string exported = env.empty() ? "" : " -x " + env.substr(0, env.find('='));
-    return Tool(args, "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 " + env +
-                          " '" TANDEMTUNE_MPIEXEC "' --oversubscribe -np " + std::to_string(n) +
-                          exported);
+    return Run(env.empty() ? TANDEMTUNE_CLI : TANDEMTUNE_CLI_HOOKS, args,
+               "OMPI_ALLOW_RUN_AS_ROOT=1 OMPI_ALLOW_RUN_AS_ROOT_CONFIRM=1 " + env + " '" +
+                   TANDEMTUNE_MPIEXEC "' --oversubscribe -np " + std::to_string(n) + exported);
   }
 };
 

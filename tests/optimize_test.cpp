@@ -146,7 +146,7 @@ TEST(Sweep, SkipsKnownPointsAndStopsWhenCancelled) {
   EXPECT_EQ(seen.size(), 7u);
   EXPECT_EQ(std::count(seen.begin(), seen.end(), 4u), 0);
   std::atomic<bool> cancel{true};
-  options.cancel = &cancel;
+  options.stop = tandemtune::StopToken(&cancel);
   options.skip = {};
   const SweepSummary none = RunSweep(Scenario{}, grid, results, options);
   EXPECT_EQ(none.computed, 0u);

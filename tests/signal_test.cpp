@@ -34,7 +34,7 @@ class Signals : public Cli, public ::testing::WithParamInterface<SignalCase> {
   // and returns the exit code.
   int InterruptedRun(const std::string& args, int pause_after, int sig) {
     const std::string cmd = "cd '" + dir_.string() + "' && exec env TANDEMTUNE_FAULT_PAUSE_AFTER=" +
-                            std::to_string(pause_after) + " '" TANDEMTUNE_CLI "' " + args +
+                            std::to_string(pause_after) + " '" TANDEMTUNE_CLI_HOOKS "' " + args +
                             " > run.out 2> run.err";
     pid_t pid = 0;
     const char* argv[] = {"/bin/sh", "-c", cmd.c_str(), nullptr};

@@ -81,14 +81,15 @@ TEST_P(Resume, AfterAnInterruptionGivesIdenticalBytes) {
   const auto stop = [](int n) { return "TANDEMTUNE_FAULT_STOP_AFTER=" + std::to_string(n); };
   ASSERT_EQ(Tool(command + " --threads 2 --out ref.csv").code, 0);
   Spit(dir_ / "out.csv", "previous result\n");
-  const Result first = Tool(command + " --threads 2 --out out.csv", stop(GetParam().first_stop));
+  const Result first =
+      HookedTool(command + " --threads 2 --out out.csv", stop(GetParam().first_stop));
   EXPECT_EQ(first.code, 130) << first.err;
   EXPECT_NE(first.err.find("run the same command again to resume"), std::string::npos);
   EXPECT_EQ(Slurp(dir_ / "out.csv"), "previous result\n");  // not clobbered
   ASSERT_TRUE(fs::exists(dir_ / "out.csv.checkpoint"));
   if (GetParam().second_stop > 0) {  // interrupted twice, with another thread count in between
     const Result second =
-        Tool(command + " --threads 1 --out out.csv", stop(GetParam().second_stop));
+        HookedTool(command + " --threads 1 --out out.csv", stop(GetParam().second_stop));
     EXPECT_EQ(second.code, 130) << second.err;
   }
   const Result last = Tool(command + " --threads 2 --out out.csv");
@@ -105,8 +106,9 @@ INSTANTIATE_TEST_SUITE_P(SweepAndTable, Resume,
                                            Interruptions{kSmallTable, 19, 0}));
 
 TEST_F(Cli, ACheckpointOfAnotherRunIsRefusedUnlessFresh) {
-  EXPECT_EQ(Tool(std::string(kSmallTable) + " --out t.csv", "TANDEMTUNE_FAULT_STOP_AFTER=3").code,
-            130);
+  EXPECT_EQ(
+      HookedTool(std::string(kSmallTable) + " --out t.csv", "TANDEMTUNE_FAULT_STOP_AFTER=3").code,
+      130);
   const Result other = Tool("table --masses 3:1:5 --pz 100:10:160 --out t.csv");
   EXPECT_EQ(other.code, 2);
   EXPECT_EQ(

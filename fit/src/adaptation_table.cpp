@@ -5,6 +5,8 @@
 #include <charconv>
 #include <cmath>
 
+#include "tandemtune/text.hpp"
+
 namespace tandemtune {
 namespace {
 
@@ -27,9 +29,9 @@ std::string Number(std::string_view cell, double* value) {
   const auto [ptr, ec] = std::from_chars(cell.data(), cell.data() + cell.size(), *value);
   if (cell.empty()) return "empty";
   if (ec != std::errc() || ptr != cell.data() + cell.size()) {
-    return fmt::format("expected a number, got '{}'", cell);
+    return fmt::format("expected a number, got '{}'", Echo(cell));
   }
-  if (!std::isfinite(*value)) return fmt::format("must be a finite number (got {})", cell);
+  if (!std::isfinite(*value)) return fmt::format("must be a finite number (got {})", Echo(cell));
   return {};
 }
 
@@ -74,7 +76,7 @@ std::string ParseAdaptationTable(std::string_view csv, AdaptationTable* out) {
       const std::string_view status = cells[static_cast<std::size_t>(status_col)];
       if (status != "ok" && status != "at_bound") {
         table.warnings.push_back(
-            fmt::format("line {}: mass {} kg has status '{}'; skipped", line, mass, status));
+            fmt::format("line {}: mass {} kg has status '{}'; skipped", line, mass, Echo(status)));
         continue;
       }
     }

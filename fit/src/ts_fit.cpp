@@ -2,6 +2,7 @@
 
 #include <ceres/ceres.h>
 #include <fmt/format.h>
+#include <glog/logging.h>
 
 #include <Eigen/Dense>
 #include <cmath>
@@ -273,6 +274,14 @@ std::string CeresVersion() {
 }
 std::string EigenVersion() {
   return fmt::format("{}.{}.{}", EIGEN_WORLD_VERSION, EIGEN_MAJOR_VERSION, EIGEN_MINOR_VERSION);
+}
+
+void SilenceSolverLogging() {
+  if (!google::IsGoogleLoggingInitialized()) google::InitGoogleLogging("tandemtune");
+  FLAGS_logtostderr = false;
+  FLAGS_alsologtostderr = false;
+  FLAGS_stderrthreshold = google::GLOG_FATAL;
+  FLAGS_minloglevel = google::GLOG_FATAL;
 }
 
 const char* ToString(MembershipMode mode) {

@@ -6,6 +6,8 @@
 #include <limits>
 #include <nlohmann/json.hpp>
 
+#include "tandemtune/text.hpp"
+
 namespace tandemtune {
 namespace {
 
@@ -146,7 +148,7 @@ std::string ModelFromJson(std::string_view text, TsModel* model) {
   Reader r;
   const std::string format = r.Text(doc, "", "format");
   if (r.error.empty() && format != kModelFormat) {
-    return fmt::format("format: expected '{}', got '{}'", kModelFormat, format);
+    return fmt::format("format: expected '{}', got '{}'", kModelFormat, Echo(format));
   }
   const int version = r.Integer(doc, "", "version");
   if (r.error.empty() && version != kModelVersion) {

@@ -58,6 +58,7 @@ class CvodeIntegrator final : public Workspace::Integrator {
     double* y = N_VGetArrayPointer(y_);
     std::copy(x.begin(), x.end(), y);
     model_ = &model;
+    sink_ = &sink;
     rhs_non_finite_ = false;
     if (CVodeReInit(memory_, 0.0, y_) != CV_SUCCESS ||
         CVodeSStolerances(memory_, numerics.cvode_rtol, numerics.cvode_atol) != CV_SUCCESS ||
@@ -88,12 +89,14 @@ class CvodeIntegrator final : public Workspace::Integrator {
     CVodeGetNumSteps(memory_, &outcome.stats.steps);
     CVodeGetNumRhsEvals(memory_, &outcome.stats.rhs_evals);
     model_ = nullptr;
+    sink_ = nullptr;
     return outcome;
   }
 
  private:
   static int Rhs(sunrealtype /*t*/, N_Vector y, N_Vector ydot, void* user_data) {
     auto* self = static_cast<CvodeIntegrator*>(user_data);
+    if (self->sink_->StopRequested()) return -1;  // unrecoverable: CVODE returns at once
     const double* x = N_VGetArrayPointer(y);
     double* dx = N_VGetArrayPointer(ydot);
     EvaluateDerivatives(*self->model_, x, dx);
@@ -140,6 +143,7 @@ class CvodeIntegrator final : public Workspace::Integrator {
   sunindextype size_ = 0;
   int max_order_ = 0;
   const Model* model_ = nullptr;
+  SampleSink* sink_ = nullptr;
   bool rhs_non_finite_ = false;
 };
 

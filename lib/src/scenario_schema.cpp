@@ -7,6 +7,8 @@
 #include <cmath>
 #include <limits>
 
+#include "tandemtune/text.hpp"
+
 namespace tandemtune {
 namespace {
 
@@ -250,7 +252,7 @@ std::string ParseValue(const ParameterInfo& info, std::string_view text, double*
         return {};
       }
     }
-    return fmt::format("must be one of {} (got '{}')", RangeText(info), text);
+    return fmt::format("must be one of {} (got '{}')", RangeText(info), Echo(text));
   }
   std::string_view digits = text;
   if (!digits.empty() && digits.front() == '+') digits.remove_prefix(1);
@@ -259,10 +261,11 @@ std::string ParseValue(const ParameterInfo& info, std::string_view text, double*
   const auto [ptr, ec] = std::from_chars(digits.data(), end, parsed);
   if (digits.empty() || ec == std::errc::invalid_argument || ptr != end) {
     return fmt::format("expected {}, got '{}'",
-                       info.type == ParamType::kInteger ? "a whole number" : "a number", text);
+                       info.type == ParamType::kInteger ? "a whole number" : "a number",
+                       Echo(text));
   }
   if (ec == std::errc::result_out_of_range) {
-    return fmt::format("'{}' is out of the range of a double", text);
+    return fmt::format("'{}' is out of the range of a double", Echo(text));
   }
   std::string problem = CheckValue(info, parsed);
   if (!problem.empty()) return problem;

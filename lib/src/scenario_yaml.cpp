@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "tandemtune/scenario_schema.hpp"
+#include "tandemtune/text.hpp"
 
 namespace tandemtune {
 namespace {
@@ -33,10 +34,12 @@ std::string ApplyMapping(const YAML::Node& map, const std::string& prefix, Scena
     const YAML::Node& value = entry.second;
     if (!key_node.IsScalar()) return At(key_node) + "a key must be a plain name";
     const std::string path = prefix.empty() ? key_node.Scalar() : prefix + "." + key_node.Scalar();
-    if (!seen->insert(path).second) return fmt::format("{}{}: given twice", At(key_node), path);
+    if (!seen->insert(path).second) {
+      return fmt::format("{}{}: given twice", At(key_node), Echo(path));
+    }
     const ParameterInfo* param = FindParameter(path);
     if (param == nullptr) {
-      if (!IsGroup(path)) return fmt::format("{}{}: unknown key", At(key_node), path);
+      if (!IsGroup(path)) return fmt::format("{}{}: unknown key", At(key_node), Echo(path));
       if (!value.IsMap()) {
         return fmt::format("{}{}: expected a mapping of its parameters", At(key_node), path);
       }
@@ -123,7 +126,7 @@ std::string ApplyScenarioYaml(std::string_view text, Scenario* scenario) {
 
 std::string ApplyOverride(std::string_view key, std::string_view value, Scenario* scenario) {
   const ParameterInfo* param = FindParameter(key);
-  if (param == nullptr) return fmt::format("{}: unknown parameter", key);
+  if (param == nullptr) return fmt::format("{}: unknown parameter", Echo(key));
   double parsed = 0.0;
   std::string problem = ParseValue(*param, value, &parsed);
   if (!problem.empty()) return fmt::format("{}: {}", key, problem);

@@ -15,8 +15,8 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 // metrics over k = 1 … N (t = 0 excluded from all but the IAE trapezoid, which starts at t = 0).
 class MetricSink final : public SampleSink {
  public:
-  MetricSink(const Model& model, double output_step, SampleObserver* observer)
-      : model_(model), output_step_(output_step), observer_(observer) {}
+  MetricSink(const Model& model, double output_step, SampleObserver* observer, StopToken stop)
+      : model_(model), output_step_(output_step), observer_(observer), stop_(stop) {}
 
   std::span<const std::size_t> SampleComponents() const override {
     // The metric reads z_L and z_F; an observer wants everything.
@@ -25,7 +25,13 @@ class MetricSink final : public SampleSink {
     return observer_ != nullptr ? std::span<const std::size_t>() : std::span(kHeights);
   }
 
+  bool StopRequested() const override { return stop_.stop_requested(); }
+
   bool CheckState(std::span<const double> x) override {
+    if (stop_.stop_requested()) {
+      stopped_ = true;
+      return false;
+    }
     if (const char* why = DivergenceReason(x)) {
       reason_ = why;
       return false;
@@ -35,6 +41,10 @@ class MetricSink final : public SampleSink {
 
   bool OnSample(std::size_t k, double t, std::span<const double> x) override {
     namespace ps = paper_state;
+    if (stop_.stop_requested()) {
+      stopped_ = true;
+      return false;
+    }
     if (observer_ != nullptr) observer_->OnSample(k, t, x);
     ++samples_;
     end_time_ = t;
@@ -75,6 +85,7 @@ class MetricSink final : public SampleSink {
   }
 
   const char* reason() const { return reason_; }
+  bool stopped() const { return stopped_; }
   std::size_t samples() const { return samples_; }
   double end_time() const { return end_time_; }
 
@@ -93,6 +104,8 @@ class MetricSink final : public SampleSink {
   const Model& model_;
   double output_step_;
   SampleObserver* observer_;
+  StopToken stop_;
+  bool stopped_ = false;
   const char* reason_ = nullptr;
   std::size_t samples_ = 0;
   double end_time_ = 0.0;
@@ -116,6 +129,8 @@ const char* ToString(RunStatus status) {
       return "diverged";
     case RunStatus::kFailed:
       return "failed";
+    case RunStatus::kStopped:
+      return "stopped";
   }
   return "?";
 }
@@ -169,14 +184,14 @@ Workspace::Integrator& Workspace::GetIntegrator(IntegratorKind kind) {
 }
 
 RunResult Simulate(const Model& model, const SimulationParams& numerics, Workspace& workspace,
-                   SampleObserver* observer) {
+                   SampleObserver* observer, StopToken stop) {
   std::array<double, kMaxStateSize> buffer{};
   const std::size_t n = StateSize(model.coupling);
   std::span<double> state(buffer.data(), n);
   const PaperState initial = InitialState(model);
   std::copy(initial.begin(), initial.end(), state.begin());
 
-  MetricSink sink(model, numerics.output_step, observer);
+  MetricSink sink(model, numerics.output_step, observer, stop);
   const IntegrationOutcome outcome =
       workspace.GetIntegrator(numerics.integrator).Integrate(model, numerics, state, sink);
 
@@ -186,6 +201,13 @@ RunResult Simulate(const Model& model, const SimulationParams& numerics, Workspa
   result.end_time = sink.end_time();
   // A solver that gives up between two samples may have been chasing a state that already left the
   // valid region (CVODE leaves its last reached state in `state`): that is divergence, not failure.
+  if (sink.reason() == nullptr &&
+      (sink.stopped() || (outcome.solver_failed && stop.stop_requested()))) {
+    result.status = RunStatus::kStopped;
+    result.reason = "stopped on request";
+    result.metrics = Metrics{kNaN, kNaN, kNaN, kNaN, kNaN, kNaN};
+    return result;
+  }
   const char* diverged = sink.reason();
   if (diverged == nullptr && outcome.rhs_non_finite) diverged = "a state became non-finite";
   if (diverged == nullptr && outcome.solver_failed) diverged = sink.DivergenceReason(state);

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <set>
 
+#include "tandemtune/text.hpp"
+
 namespace tandemtune {
 namespace {
 
@@ -38,7 +40,7 @@ std::string ParseAxisValues(const ParameterInfo& param, std::string_view text,
     const std::size_t second_colon = text.find(':', first_colon + 1);
     if (second_colon == std::string_view::npos ||
         text.find(':', second_colon + 1) != std::string_view::npos) {
-      return fmt::format("expected a range a:step:b, got '{}'", text);
+      return fmt::format("expected a range a:step:b, got '{}'", Echo(text));
     }
     double a = 0, step = 0, b = 0;
     std::string problem = ParseNumber(text.substr(0, first_colon), "range start:", &a);
@@ -68,7 +70,7 @@ std::string ParseAxisValues(const ParameterInfo& param, std::string_view text,
     while (true) {
       const std::size_t comma = text.find(',', start);
       const std::string_view item = Trim(text.substr(start, comma - start));
-      if (item.empty()) return fmt::format("empty value in the list '{}'", text);
+      if (item.empty()) return fmt::format("empty value in the list '{}'", Echo(text));
       double v = 0;
       std::string problem = ParseValue(param, item, &v);
       if (!problem.empty()) return problem;

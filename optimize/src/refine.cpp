@@ -17,6 +17,9 @@ struct Objective {
   const Scenario* base;
   std::span<const RefineBound> bounds;
   Workspace* workspace;
+  StopToken stop;
+  nlopt::opt* opt = nullptr;
+  bool stopped = false;
   int evals = 0;
   std::vector<double> best_x;
   double best = kInf;
@@ -25,7 +28,12 @@ struct Objective {
   double operator()(const std::vector<double>& x) {
     Scenario s = *base;
     for (std::size_t i = 0; i < bounds.size(); ++i) bounds[i].param->set(s, x[i]);
-    const PointResult p = EvaluatePoint(s, *workspace);
+    const PointResult p = EvaluatePoint(s, *workspace, stop);
+    if (p.status == RunStatus::kStopped) {
+      stopped = true;
+      if (opt != nullptr) opt->force_stop();
+      return kInf;
+    }
     ++evals;
     const double value =
         p.status == RunStatus::kOk && std::isfinite(p.objective) ? p.objective : kInf;
@@ -80,9 +88,9 @@ std::string RefineOptions::Validate() const {
 }
 
 RefineResult Minimize(const Scenario& base, std::span<const RefineBound> bounds,
-                      const RefineOptions& options, Workspace& workspace) {
+                      const RefineOptions& options, Workspace& workspace, StopToken stop) {
   const unsigned dim = static_cast<unsigned>(bounds.size());
-  Objective objective{&base, bounds, &workspace, 0, {}, kInf};
+  Objective objective{&base, bounds, &workspace, stop, nullptr, false, 0, {}, kInf};
   std::vector<double> x(dim), lower(dim), upper(dim), step(dim);
   for (unsigned i = 0; i < dim; ++i) {
     lower[i] = bounds[i].lower;
@@ -99,8 +107,9 @@ RefineResult Minimize(const Scenario& base, std::span<const RefineBound> bounds,
     return dim == 0;
   }();
   nlopt::result code = nlopt::SUCCESS;
-  if (!degenerate && options.max_evals > 1) {
+  if (!degenerate && options.max_evals > 1 && !objective.stopped) {
     nlopt::opt opt(ToNlopt(options.algorithm), dim);
+    objective.opt = &opt;
     opt.set_lower_bounds(lower);
     opt.set_upper_bounds(upper);
     opt.set_initial_step(step);
@@ -122,7 +131,9 @@ RefineResult Minimize(const Scenario& base, std::span<const RefineBound> bounds,
     } catch (const std::runtime_error&) {
       code = nlopt::FAILURE;
     }
+    objective.opt = nullptr;
   }
+  result.stopped = objective.stopped;
   result.x = objective.best_x.empty() ? x : objective.best_x;
   result.value = objective.best;
   result.evals = objective.evals;

@@ -9,9 +9,9 @@
 
 namespace tandemtune {
 
-PointResult EvaluatePoint(const Scenario& scenario, Workspace& workspace) {
+PointResult EvaluatePoint(const Scenario& scenario, Workspace& workspace, StopToken stop) {
   const Model model = BuildModel(scenario);
-  const RunResult run = Simulate(model, scenario.simulation, workspace);
+  const RunResult run = Simulate(model, scenario.simulation, workspace, nullptr, stop);
   PointResult p;
   p.status = run.status;
   p.metrics = run.metrics;
@@ -43,11 +43,16 @@ SweepSummary RunIndexed(std::size_t count, const ScenarioAt& scenario_at,
         ++skipped;
         continue;
       }
-      if (options.cancel != nullptr && options.cancel->load(std::memory_order_relaxed)) {
+      if (options.stop.stop_requested()) {
         cancelled = true;
         continue;
       }
-      results[index] = EvaluatePoint(scenario_at(index), workspace);
+      const PointResult point = EvaluatePoint(scenario_at(index), workspace, options.stop);
+      if (point.status == RunStatus::kStopped) {
+        cancelled = true;
+        continue;
+      }
+      results[index] = point;
       ++computed;
       rhs_evals += results[index].stats.rhs_evals;
       if (options.on_point) {

@@ -32,11 +32,8 @@ std::size_t GridArgmin(std::span<const double> objectives) {
   return best;
 }
 
-TableRow RefineMass(const Scenario& base, double mass, std::span<const double> gains,
-                    std::span<const PointResult> column, const RefineOptions& options,
-                    Workspace& workspace) {
-  TableRow row;
-  row.mass = mass;
+GridOptimum FindGridOptimum(std::span<const double> gains, std::span<const PointResult> column) {
+  GridOptimum g;
   std::vector<double> objectives(column.size());
   bool any_failed = false;
   for (std::size_t i = 0; i < column.size(); ++i) {
@@ -45,21 +42,38 @@ TableRow RefineMass(const Scenario& base, double mass, std::span<const double> g
   }
   const std::size_t best = GridArgmin(objectives);
   if (best == objectives.size()) {
-    row.status = any_failed ? RowStatus::kFailed : RowStatus::kDiverged;
-    return row;
+    g.status = any_failed ? RowStatus::kFailed : RowStatus::kDiverged;
+    return g;
   }
-  row.pz_grid = gains[best];
-  row.err_grid = objectives[best];
+  g.pz_grid = gains[best];
+  g.err_grid = objectives[best];
   // SPEC §6: the bracket is the two grid neighbours; at an end of the range, the end and its one
   // neighbour (never outside the swept range), and the row says at_bound.
-  const std::size_t lo = best == 0 ? 0 : best - 1;
-  const std::size_t hi = best + 1 == gains.size() ? best : best + 1;
-  const bool at_bound = best == 0 || best + 1 == gains.size();
+  g.lower = gains[best == 0 ? 0 : best - 1];
+  g.upper = gains[best + 1 == gains.size() ? best : best + 1];
+  g.status = best == 0 || best + 1 == gains.size() ? RowStatus::kAtBound : RowStatus::kOk;
+  return g;
+}
+
+TableRow RefineMass(const Scenario& base, double mass, std::span<const double> gains,
+                    std::span<const PointResult> column, const RefineOptions& options,
+                    Workspace& workspace, StopToken stop, bool* stopped) {
+  TableRow row;
+  row.mass = mass;
+  const GridOptimum grid = FindGridOptimum(gains, column);
+  row.status = grid.status;
+  if (grid.status != RowStatus::kOk && grid.status != RowStatus::kAtBound) return row;
+  row.pz_grid = grid.pz_grid;
+  row.err_grid = grid.err_grid;
   Scenario s = base;
   s.payload.mass = mass;
-  const RefineBound bound{FindParameter("follower.p_z"), gains[lo], gains[hi], row.pz_grid,
-                          0.25 * (gains[hi] - gains[lo])};
-  const RefineResult refined = Minimize(s, std::span(&bound, 1), options, workspace);
+  const RefineBound bound{FindParameter("follower.p_z"), grid.lower, grid.upper, row.pz_grid,
+                          0.25 * (grid.upper - grid.lower)};
+  const RefineResult refined = Minimize(s, std::span(&bound, 1), options, workspace, stop);
+  if (refined.stopped) {
+    if (stopped != nullptr) *stopped = true;
+    return row;
+  }
   row.evals = refined.evals;
   row.nlopt_code = refined.nlopt_code;
   row.nlopt_name = refined.nlopt_name;
@@ -72,7 +86,6 @@ TableRow RefineMass(const Scenario& base, double mass, std::span<const double> g
     row.pz_opt = row.pz_grid;
     row.err_opt = row.err_grid;
   }
-  row.status = at_bound ? RowStatus::kAtBound : RowStatus::kOk;
   return row;
 }
 
@@ -103,13 +116,19 @@ bool RefineTable(const Scenario& base, const SweepGrid& grid, std::span<const Po
     for (long long i = 0; i < n; ++i) {
       const auto row = static_cast<std::size_t>(i);
       if (!options.skip.empty() && options.skip[row] != 0) continue;
-      if (options.cancel != nullptr && options.cancel->load(std::memory_order_relaxed)) {
+      if (options.stop.stop_requested()) {
         cancelled = true;
         continue;
       }
-      rows[row] =
+      bool stopped = false;
+      const TableRow refined =
           RefineMass(base, masses[row], gains, sweep.subspan(row * gains.size(), gains.size()),
-                     options.refine, workspace);
+                     options.refine, workspace, options.stop, &stopped);
+      if (stopped) {
+        cancelled = true;
+        continue;
+      }
+      rows[row] = refined;
       if (options.on_row) {
         const std::lock_guard<std::mutex> lock(report);
         options.on_row(row, rows[row]);

@@ -40,6 +40,11 @@ std::string FitTsModel(std::span<const double> masses, std::span<const double> g
 
 const char* ToString(MembershipMode mode);
 
+/// Ceres logs through glog, which prints to stderr unless told otherwise; a program that owns its
+/// terminal (the CLI, the Python module) calls this once at start-up. The fitter reports through
+/// TsFitReport instead.
+void SilenceSolverLogging();
+
 /// The Ceres and Eigen versions the fitter was built with ("2.1.0", "3.4.0").
 std::string CeresVersion();
 std::string EigenVersion();

@@ -22,6 +22,9 @@ class SampleSink {
   /// Called at every output sample t_k = k·Δt_out (t = 0 included), in time order, after the
   /// CheckState of the same or an enclosing step; returning false stops the integration.
   virtual bool OnSample(std::size_t k, double t, std::span<const double> state) = 0;
+  /// True once the caller asked to stop; an integrator that takes many internal steps between two
+  /// samples (CVODE) polls it there too.
+  virtual bool StopRequested() const { return false; }
 
  protected:
   ~SampleSink() = default;

@@ -13,11 +13,13 @@
 
 #include "tandemtune/model.hpp"
 #include "tandemtune/scenario.hpp"
+#include "tandemtune/stop.hpp"
 
 namespace tandemtune {
 
-enum class RunStatus { kOk, kDiverged, kFailed };
-const char* ToString(RunStatus status);  // "ok", "diverged", "failed" (SPEC §7)
+/// kStopped: the caller's StopToken asked to stop before the horizon; such a run is never a result.
+enum class RunStatus { kOk, kDiverged, kFailed, kStopped };
+const char* ToString(RunStatus status);  // "ok", "diverged", "failed", "stopped"
 
 /// Err_z = z_L − z_F over the output samples k = 1 … T/Δt_out (SPEC §5). NaN unless the run is ok.
 struct Metrics {
@@ -88,8 +90,9 @@ PaperState StateAtSample(const Model& model, const SimulationParams& numerics, s
 
 /// Runs the closed loop from InitialState(model) with the integrator and steps of `numerics`
 /// (which must have passed Validate as part of a Scenario). Never throws on divergence or solver
-/// failure: the status says so and the metrics are NaN.
+/// failure: the status says so and the metrics are NaN. `stop` is polled between output samples
+/// (and by CVODE at every right-hand side); once it asks, the run ends with status kStopped.
 RunResult Simulate(const Model& model, const SimulationParams& numerics, Workspace& workspace,
-                   SampleObserver* observer = nullptr);
+                   SampleObserver* observer = nullptr, StopToken stop = {});
 
 }  // namespace tandemtune

@@ -41,6 +41,7 @@ struct RefineResult {
   int evals = 0;                ///< closed-loop runs made by the refinement
   int nlopt_code = 0;           ///< nlopt_result
   const char* nlopt_name = "";  ///< "XTOL_REACHED", …
+  bool stopped = false;         ///< the StopToken ended it early: no result
 };
 
 /// The NLopt version linked ("2.7.1").
@@ -52,6 +53,6 @@ const char* NloptResultName(int code);
 /// Minimises scenario.tuning.metric over the bounded parameters, from their starts. The start's
 /// value is computed first, so the result is never worse than the start.
 RefineResult Minimize(const Scenario& base, std::span<const RefineBound> bounds,
-                      const RefineOptions& options, Workspace& workspace);
+                      const RefineOptions& options, Workspace& workspace, StopToken stop = {});
 
 }  // namespace tandemtune

@@ -24,8 +24,9 @@ struct PointResult {
   double objective = 0.0;
 };
 
-/// One closed-loop run of `scenario` (which must be valid).
-PointResult EvaluatePoint(const Scenario& scenario, Workspace& workspace);
+/// One closed-loop run of `scenario` (which must be valid). A run stopped by `stop` has status
+/// kStopped and is no result.
+PointResult EvaluatePoint(const Scenario& scenario, Workspace& workspace, StopToken stop = {});
 
 struct SweepOptions {
   int threads = 1;  ///< OpenMP threads, ≥ 1
@@ -33,14 +34,15 @@ struct SweepOptions {
   std::span<const std::uint8_t> skip;
   /// Called after each computed point, never concurrently (the engine serialises the calls).
   std::function<void(std::size_t index, const PointResult& result)> on_point;
-  /// Checked before each point; once true, no new point starts (SIGINT, SIGTERM, a fault hook).
-  const std::atomic<bool>* cancel = nullptr;
+  /// Polled before each point and inside each run; once it asks, no new point starts, a run in
+  /// flight ends without a result, and neither is reported (SIGINT, SIGTERM, a fault hook).
+  StopToken stop;
 };
 
 struct SweepSummary {
   std::size_t computed = 0;  ///< points run by this call
   std::size_t skipped = 0;   ///< points marked in `skip`
-  bool cancelled = false;    ///< stopped by `cancel` before every point was computed
+  bool cancelled = false;    ///< stopped by `stop` before every point was computed
   long rhs_evals = 0;        ///< right-hand-side evaluations of the computed points
 };
 

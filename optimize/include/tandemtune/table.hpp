@@ -36,10 +36,22 @@ struct TableRow {
 /// Index of the smallest finite value (ties: the lowest index), or values.size() if none is finite.
 std::size_t GridArgmin(std::span<const double> objectives);
 
-/// Refines one mass from its column of grid results (one per gain, gains strictly ascending).
+/// The grid half of a row, from its column of grid results (one per gain, gains strictly
+/// ascending): the argmin, its metric, the bracket the refinement searches (the two grid
+/// neighbours; at an end of the range, the end and its one neighbour, SPEC §6) and the status
+/// (at_bound at an end; diverged or failed when no gain gave a finite metric).
+struct GridOptimum {
+  RowStatus status = RowStatus::kFailed;
+  double pz_grid = 0.0, err_grid = 0.0;  ///< [rpm/N], [m]; 0 unless ok/at_bound
+  double lower = 0.0, upper = 0.0;       ///< the bracket [rpm/N]
+};
+GridOptimum FindGridOptimum(std::span<const double> gains, std::span<const PointResult> column);
+
+/// Refines one mass from its column of grid results (one per gain, gains strictly ascending). When
+/// `stop` ends the refinement early, *stopped is set and the row is no result.
 TableRow RefineMass(const Scenario& base, double mass, std::span<const double> gains,
                     std::span<const PointResult> column, const RefineOptions& options,
-                    Workspace& workspace);
+                    Workspace& workspace, StopToken stop = {}, bool* stopped = nullptr);
 
 /// The grid of a table: payload.mass (outer) × follower.p_z (inner).
 std::string MakeTableGrid(std::vector<double> masses, std::vector<double> gains, SweepGrid* grid);
@@ -50,7 +62,7 @@ struct TableOptions {
   std::span<const std::uint8_t> skip;  ///< rows already known (resume)
   /// Called after each refined row, never concurrently.
   std::function<void(std::size_t row, const TableRow&)> on_row;
-  const std::atomic<bool>* cancel = nullptr;
+  StopToken stop;  ///< as SweepOptions::stop; a refinement it stops is not reported
 };
 
 /// Refines every mass of `grid` (from MakeTableGrid) given the sweep's results; rows[i] for mass i.

@@ -1,0 +1,27 @@
+// Text that goes into a one-line message (docs/reliability.md): whatever a user typed or a file
+// held is echoed escaped and truncated, so a message stays one printable line whatever the input.
+#pragma once
+
+#include <cstddef>
+#include <string>
+#include <string_view>
+
+namespace tandemtune {
+
+/// The longest echo of one input (a cell, a value, a key, a path) inside a message [bytes].
+inline constexpr std::size_t kMaxEcho = 96;
+
+/// `text` made safe to print inside a one-line message: control characters (newline, tab, ESC,
+/// NUL, DEL, …) become C escapes (`\n`, `\t`, `\x1b`, `\0`), a backslash becomes `\\`, bytes that
+/// are not UTF-8 become `\xNN`; longer than `max` bytes, it is cut on a character boundary and ends
+/// in "...".
+std::string Echo(std::string_view text, std::size_t max = kMaxEcho);
+
+/// A whole message made one printable line: like Echo, but nothing is cut below `max` bytes and a
+/// backslash already in the message is kept (the echoed parts were escaped by Echo).
+std::string OneLine(std::string_view message, std::size_t max = 4096);
+
+/// `text` as valid UTF-8: each byte that is not part of a valid sequence becomes U+FFFD.
+std::string ValidUtf8(std::string_view text);
+
+}  // namespace tandemtune

@@ -1,0 +1,103 @@
+#include "tandemtune/text.hpp"
+
+#include <fmt/format.h>
+
+namespace tandemtune {
+namespace {
+
+// The length of the valid UTF-8 sequence starting at text[i], or 0 if there is none.
+std::size_t Utf8Length(std::string_view text, std::size_t i) {
+  const auto byte = [&](std::size_t k) { return static_cast<unsigned char>(text[k]); };
+  const unsigned char c = byte(i);
+  std::size_t n = 0;
+  if (c < 0x80) return 1;
+  if (c >= 0xC2 && c <= 0xDF)
+    n = 2;
+  else if (c >= 0xE0 && c <= 0xEF)
+    n = 3;
+  else if (c >= 0xF0 && c <= 0xF4)
+    n = 4;
+  else
+    return 0;
+  if (i + n > text.size()) return 0;
+  for (std::size_t k = 1; k < n; ++k) {
+    if ((byte(i + k) & 0xC0) != 0x80) return 0;
+  }
+  const unsigned char c1 = byte(i + 1);
+  if ((c == 0xE0 && c1 < 0xA0) || (c == 0xED && c1 > 0x9F) || (c == 0xF0 && c1 < 0x90) ||
+      (c == 0xF4 && c1 > 0x8F)) {
+    return 0;  // overlong forms, surrogates, beyond U+10FFFF
+  }
+  return n;
+}
+
+std::string Escape(std::string_view text, std::size_t max, bool escape_backslash, bool cut) {
+  std::string out;
+  for (std::size_t i = 0; i < text.size();) {
+    const auto c = static_cast<unsigned char>(text[i]);
+    std::string piece;
+    std::size_t length = 1;
+    switch (c) {
+      case '\n':
+        piece = "\\n";
+        break;
+      case '\r':
+        piece = "\\r";
+        break;
+      case '\t':
+        piece = "\\t";
+        break;
+      case '\0':
+        piece = "\\0";
+        break;
+      case '\\':
+        piece = escape_backslash ? "\\\\" : "\\";
+        break;
+      default:
+        if (c < 0x20 || c == 0x7F) {
+          piece = fmt::format("\\x{:02x}", c);
+        } else if (c < 0x80) {
+          piece = std::string(1, static_cast<char>(c));
+        } else if ((length = Utf8Length(text, i)) > 0) {
+          piece = std::string(text.substr(i, length));
+        } else {
+          length = 1;
+          piece = fmt::format("\\x{:02x}", c);
+        }
+    }
+    if (out.size() + piece.size() > max) {
+      if (cut) out += "...";
+      return out;
+    }
+    out += piece;
+    i += length;
+  }
+  return out;
+}
+
+}  // namespace
+
+std::string Echo(std::string_view text, std::size_t max) {
+  return Escape(text, max, /*escape_backslash=*/true, /*cut=*/true);
+}
+
+std::string OneLine(std::string_view message, std::size_t max) {
+  return Escape(message, max, /*escape_backslash=*/false, /*cut=*/true);
+}
+
+std::string ValidUtf8(std::string_view text) {
+  std::string out;
+  for (std::size_t i = 0; i < text.size();) {
+    const std::size_t n = Utf8Length(text, i);
+    if (n == 0) {
+      out += "\xEF\xBF\xBD";
+      ++i;
+    } else {
+      out += text.substr(i, n);
+      i += n;
+    }
+  }
+  return out;
+}
+
+}  // namespace tandemtune

@@ -1,0 +1,91 @@
+// Files as the pipeline reads and writes them (docs/reliability.md): inputs read with a size bound
+// checked before reading; outputs written only to regular files, through a temporary created with
+// mkstemp in the destination's folder, fsynced and renamed over the target; and every path a
+// command writes compared, as a file, with every path it reads. Errors come back as one line;
+// nothing here prints.
+#pragma once
+
+#include <cstddef>
+#include <string>
+#include <string_view>
+#include <vector>
+
+namespace tandemtune {
+
+/// What a path names, so that two paths can be compared as files: the same device and inode when
+/// both exist (hard links, symlinks and `./` spellings included), else the same canonical path.
+struct FileIdentity {
+  bool exists = false;
+  unsigned long long device = 0;
+  unsigned long long inode = 0;
+  std::string canonical;  ///< absolute, symlinks resolved as far as they exist
+  bool SameFileAs(const FileIdentity& other) const;
+};
+FileIdentity IdentifyFile(const std::string& path);
+
+/// The kind of file system node at `path` as a phrase ("a regular file", "a folder", "a character
+/// device", "a FIFO", "a socket", "a block device", "a symlink to a missing file"), following
+/// symlinks; "" when nothing is there.
+std::string NodeKind(const std::string& path);
+
+/// Reads the file at `path`, at most `limit` bytes. A regular file larger than `limit` is refused
+/// from its size before a byte is read; any other readable node (a pipe, a character device) is
+/// read up to limit + 1 bytes. `what` names the kind of file in the message ("a scenario").
+/// Returns "" and sets *text, or what is wrong, without the path: "cannot read: No such file or
+/// directory", "is a folder, not a file", "is larger than 1 MiB, the limit for a scenario".
+std::string ReadFileBounded(const std::string& path, std::size_t limit, std::string_view what,
+                            std::string* text);
+
+/// An output written atomically. Open creates `.<name>.tandemtune-<pid>-XXXXXX` with mkstemp
+/// (O_EXCL: a planted symlink is never followed) in the destination's folder, after removing the
+/// stale temporaries of the same output left by processes that no longer run; Commit fsyncs it,
+/// renames it over the destination and fsyncs the folder. The destination must be a regular file
+/// or not exist; a symlink to a regular file is followed (its target is replaced, the link kept).
+/// Destroyed before Commit, it removes the temporary. Every call returns "" or one line naming the
+/// path and the reason.
+class AtomicFileWriter {
+ public:
+  AtomicFileWriter() = default;
+  ~AtomicFileWriter();
+  AtomicFileWriter(const AtomicFileWriter&) = delete;
+  AtomicFileWriter& operator=(const AtomicFileWriter&) = delete;
+
+  std::string Open(const std::string& path);
+  std::string Write(std::string_view bytes);
+  std::string Commit();
+  const std::string& temporary() const { return temporary_; }
+
+ private:
+  void Discard();
+  int fd_ = -1;
+  std::string path_, target_, temporary_;
+};
+
+/// Open, Write(content), Commit in one call.
+std::string WriteFileAtomic(const std::string& path, std::string_view content);
+
+/// The stale temporaries `path`'s writers left behind (processes that no longer run), removed; the
+/// number removed. Called by AtomicFileWriter::Open.
+std::size_t RemoveStaleTemporaries(const std::string& path);
+
+/// The inputs a command reads and the outputs it writes, all checked together before any work:
+/// each output must have a non-empty path, an existing writable folder, be a regular file or not
+/// exist yet (a symlink to a regular file counts as its target), and be neither an input nor
+/// another output, compared as files. `label` names the flag in messages ("--out"); `note` says how
+/// a derived path came about ("the checkpoint of --out").
+class IoPlan {
+ public:
+  void AddInput(std::string label, std::string path);
+  void AddOutput(std::string label, std::string path, std::string note = "");
+  /// "" or the first problem as one line: "--out: /dev/null is a character device, not a regular
+  /// file; outputs are written only to regular files".
+  std::string Check() const;
+
+ private:
+  struct Entry {
+    std::string label, path, note;
+  };
+  std::vector<Entry> inputs_, outputs_;
+};
+
+}  // namespace tandemtune

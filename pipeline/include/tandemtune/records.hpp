@@ -1,0 +1,39 @@
+// The records a checkpoint holds (docs/optimize.md), one a line, numbers as %.17g so that a resumed
+// run writes the same bytes as an uninterrupted one. Decoding checks each record against what the
+// run can produce: a record that decodes to an impossible state is refused with the reason, and the
+// caller recomputes its work.
+#pragma once
+
+#include <span>
+#include <string>
+#include <string_view>
+
+#include "tandemtune/sweep.hpp"
+#include "tandemtune/table.hpp"
+
+namespace tandemtune {
+
+/// "<tag> <index> <status> <peak> <max> <min> <rms> <iae> <final> <steps> <rhs>"; tag 'P' for grid
+/// points, 'Q' for the runs of a list.
+std::string EncodePoint(char tag, std::size_t index, const PointResult& p);
+
+/// Parses a point record with this tag for a stage of `count` points; `metric` recomputes the
+/// objective. Returns "" or why the record is no result: "not a point record", "index 9 is beyond
+/// the 8 points", "ok without metrics", "diverged with metrics", "peak is not max(|max|, |min|)".
+std::string DecodePoint(char tag, std::string_view record, MetricKind metric, std::size_t count,
+                        std::size_t* index, PointResult* p);
+
+/// "R <row> <status> <pz_grid> <err_grid> <pz_opt> <err_opt> <evals> <nlopt_code>".
+std::string EncodeRow(std::size_t row, const TableRow& r);
+
+/// Parses a refined row of a table of `rows` masses. Returns "" or why it is no result.
+std::string DecodeRow(std::string_view record, std::size_t rows, std::size_t* row, TableRow* r);
+
+/// Checks a decoded row against the grid results of its mass (gains ascending) and the refinement's
+/// limits: the grid optimum and its status must be the column's, the refined optimum inside the
+/// searched bracket, its metric finite and no worse than the grid's, the evaluations within
+/// max_evals. "" or why not.
+std::string CheckRow(const TableRow& r, std::span<const double> gains,
+                     std::span<const PointResult> column, int max_evals);
+
+}  // namespace tandemtune

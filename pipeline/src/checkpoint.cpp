@@ -1,0 +1,132 @@
+#include "tandemtune/checkpoint.hpp"
+
+#include <fcntl.h>
+#include <fmt/format.h>
+#include <unistd.h>
+
+#include <cerrno>
+#include <cstring>
+
+#include "tandemtune/file_io.hpp"
+#include "tandemtune/text.hpp"
+
+namespace tandemtune {
+namespace {
+
+constexpr std::string_view kHeaderPrefix = "tandemtune checkpoint ";
+
+std::uint64_t Fnv1a(std::string_view text, std::uint64_t h = 1469598103934665603ull) {
+  for (unsigned char c : text) {
+    h ^= c;
+    h *= 1099511628211ull;
+  }
+  return h;
+}
+
+// splitmix64's finaliser: every input bit reaches every output bit.
+std::uint64_t Mix(std::uint64_t z) {
+  z = (z ^ (z >> 30)) * 0xBF58476D1CE4E5B9ull;
+  z = (z ^ (z >> 27)) * 0x94D049BB133111EBull;
+  return z ^ (z >> 31);
+}
+
+}  // namespace
+
+std::string HashText(std::string_view text) {
+  return fmt::format("{:016x}", Fnv1a(text));
+}
+
+std::string RecordChecksum(std::string_view key, std::string_view record) {
+  return fmt::format("{:016x}", Mix(Fnv1a(record, Fnv1a("\n", Fnv1a(key)))));
+}
+
+bool IsCheckpointHeader(std::string_view first_line) {
+  return first_line.starts_with(kHeaderPrefix);
+}
+
+CheckpointFile::~CheckpointFile() {
+  if (fd_ >= 0) ::close(fd_);
+}
+
+std::string CheckpointFile::Open(const std::string& path, const std::string& key, bool fresh,
+                                 std::size_t max_bytes) {
+  path_ = path;
+  key_ = key;
+  records_.clear();
+  dropped_ = first_dropped_line_ = 0;
+  const std::string header = fmt::format("{}v2 key={}", kHeaderPrefix, key);
+  const std::string kind = NodeKind(path);
+  if (!kind.empty()) {
+    if (kind != "a regular file") {
+      return fmt::format("{}: is {}, not a checkpoint; move it away or choose another output",
+                         Echo(path), kind);
+    }
+    std::string all;
+    if (std::string problem = ReadFileBounded(path, max_bytes, "this command's checkpoint", &all);
+        !problem.empty()) {
+      return fmt::format("{}: {}", Echo(path), problem);
+    }
+    const std::size_t end = all.find('\n');
+    const std::string_view first =
+        std::string_view(all).substr(0, end == std::string::npos ? all.size() : end);
+    if (!IsCheckpointHeader(first)) {
+      return fmt::format(
+          "{}: exists and is not a tandemtune checkpoint; move it away or choose another output",
+          Echo(path));
+    }
+    if (first != header && !fresh) {
+      return fmt::format(
+          "{}: a checkpoint of another run (other scenario, grid, options or version); rerun with "
+          "--fresh to discard it",
+          Echo(path));
+    }
+    if (first == header) {
+      std::size_t line = 1;
+      for (std::size_t start = end + 1, stop;
+           end != std::string::npos && (stop = all.find('\n', start)) != std::string::npos;
+           start = stop + 1) {
+        ++line;
+        const std::string_view text = std::string_view(all).substr(start, stop - start);
+        const std::size_t hash = text.rfind(" #");
+        if (hash != std::string_view::npos && text.size() - hash == 18 &&
+            text.substr(hash + 2) == RecordChecksum(key, text.substr(0, hash))) {
+          records_.emplace_back(text.substr(0, hash));
+        } else {
+          if (dropped_++ == 0) first_dropped_line_ = line;
+        }
+      }
+      // A last line without its newline was torn by a kill while it was written: not a record.
+    }
+  }
+  std::string content = header + "\n";
+  for (const std::string& r : records_) {
+    content += fmt::format("{} #{}\n", r, RecordChecksum(key, r));
+  }
+  if (std::string problem = WriteFileAtomic(path, content); !problem.empty()) return problem;
+  fd_ = ::open(path.c_str(), O_WRONLY | O_APPEND | O_NOFOLLOW | O_CLOEXEC);
+  if (fd_ < 0) return fmt::format("{}: cannot append: {}", Echo(path), std::strerror(errno));
+  return {};
+}
+
+std::string CheckpointFile::Append(std::string_view record) {
+  if (fd_ < 0) return {};
+  std::string line = fmt::format("{} #{}\n", record, RecordChecksum(key_, record));
+  std::string_view rest = line;
+  while (!rest.empty()) {
+    const ssize_t n = ::write(fd_, rest.data(), rest.size());
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      return fmt::format("{}: cannot append: {}", Echo(path_), std::strerror(errno));
+    }
+    rest.remove_prefix(static_cast<std::size_t>(n));
+  }
+  return {};
+}
+
+void CheckpointFile::Remove() {
+  if (fd_ >= 0) ::close(fd_);
+  fd_ = -1;
+  ::unlink(path_.c_str());
+}
+
+}  // namespace tandemtune

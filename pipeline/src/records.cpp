@@ -1,0 +1,144 @@
+#include "tandemtune/records.hpp"
+
+#include <fmt/format.h>
+
+#include <charconv>
+#include <cmath>
+#include <limits>
+#include <vector>
+
+#include "tandemtune/refine.hpp"
+
+namespace tandemtune {
+namespace {
+
+std::vector<std::string_view> Fields(std::string_view record) {
+  std::vector<std::string_view> out;
+  std::size_t start = 0;
+  while (start <= record.size()) {
+    const std::size_t space = record.find(' ', start);
+    out.push_back(record.substr(start, space - start));
+    if (space == std::string_view::npos) break;
+    start = space + 1;
+  }
+  return out;
+}
+
+template <class T>
+bool Number(std::string_view text, T* value) {
+  const auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), *value);
+  return !text.empty() && ec == std::errc() && ptr == text.data() + text.size();
+}
+
+bool RunStatusFrom(std::string_view text, RunStatus* status) {
+  for (RunStatus s : {RunStatus::kOk, RunStatus::kDiverged, RunStatus::kFailed}) {
+    if (text == ToString(s)) {
+      *status = s;
+      return true;
+    }
+  }
+  return false;
+}
+
+// What an ok run's metrics always satisfy (simulator.cpp): finite, the peak the larger of |max|
+// and |min|, the RMS and the final value within the extremes.
+std::string CheckMetrics(const Metrics& m) {
+  for (double v : {m.peak_abs, m.max, m.min, m.rms, m.iae, m.final_value}) {
+    if (!std::isfinite(v)) return "ok without metrics";
+  }
+  if (!(m.peak_abs >= 0) || m.peak_abs != std::max(m.max, -m.min)) {
+    return "peak is not max(|max|, |min|)";
+  }
+  if (!(m.min <= m.max) || !(m.rms >= 0) || !(m.rms <= m.peak_abs) || !(m.iae >= 0) ||
+      !(m.final_value >= m.min && m.final_value <= m.max)) {
+    return "metrics that no run gives";
+  }
+  return {};
+}
+
+}  // namespace
+
+std::string EncodePoint(char tag, std::size_t index, const PointResult& p) {
+  const Metrics& m = p.metrics;
+  return fmt::format("{} {} {} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g} {} {}", tag, index,
+                     ToString(p.status), m.peak_abs, m.max, m.min, m.rms, m.iae, m.final_value,
+                     p.stats.steps, p.stats.rhs_evals);
+}
+
+std::string DecodePoint(char tag, std::string_view record, MetricKind metric, std::size_t count,
+                        std::size_t* index, PointResult* p) {
+  const std::vector<std::string_view> f = Fields(record);
+  if (f.size() != 11 || f[0].size() != 1 || f[0][0] != tag) return "not a point record";
+  Metrics& m = p->metrics;
+  if (!Number(f[1], index) || !RunStatusFrom(f[2], &p->status) || !Number(f[3], &m.peak_abs) ||
+      !Number(f[4], &m.max) || !Number(f[5], &m.min) || !Number(f[6], &m.rms) ||
+      !Number(f[7], &m.iae) || !Number(f[8], &m.final_value) || !Number(f[9], &p->stats.steps) ||
+      !Number(f[10], &p->stats.rhs_evals)) {
+    return "a field is not what it should be";
+  }
+  if (*index >= count) return fmt::format("index {} is beyond the {} points", *index, count);
+  if (p->stats.steps < 0 || p->stats.rhs_evals < 0) return "negative counters";
+  if (p->status == RunStatus::kOk) {
+    if (std::string problem = CheckMetrics(m); !problem.empty()) return problem;
+  } else {
+    for (double v : {m.peak_abs, m.max, m.min, m.rms, m.iae, m.final_value}) {
+      if (!std::isnan(v)) return fmt::format("{} with metrics", ToString(p->status));
+    }
+  }
+  p->objective =
+      p->status == RunStatus::kOk ? m.Get(metric) : std::numeric_limits<double>::quiet_NaN();
+  return {};
+}
+
+std::string EncodeRow(std::size_t row, const TableRow& r) {
+  return fmt::format("R {} {} {:.17g} {:.17g} {:.17g} {:.17g} {} {}", row, ToString(r.status),
+                     r.pz_grid, r.err_grid, r.pz_opt, r.err_opt, r.evals, r.nlopt_code);
+}
+
+std::string DecodeRow(std::string_view record, std::size_t rows, std::size_t* row, TableRow* r) {
+  const std::vector<std::string_view> f = Fields(record);
+  if (f.size() != 9 || f[0] != "R") return "not a row record";
+  bool known = false;
+  for (RowStatus s :
+       {RowStatus::kOk, RowStatus::kAtBound, RowStatus::kDiverged, RowStatus::kFailed}) {
+    if (f[2] == ToString(s)) {
+      r->status = s;
+      known = true;
+    }
+  }
+  if (!known || !Number(f[1], row) || !Number(f[3], &r->pz_grid) || !Number(f[4], &r->err_grid) ||
+      !Number(f[5], &r->pz_opt) || !Number(f[6], &r->err_opt) || !Number(f[7], &r->evals) ||
+      !Number(f[8], &r->nlopt_code)) {
+    return "a field is not what it should be";
+  }
+  if (*row >= rows) return fmt::format("row {} is beyond the {} masses", *row, rows);
+  const char* name = NloptResultName(r->nlopt_code);
+  if (name == nullptr || *name == '\0') return "an unknown NLopt result";
+  r->nlopt_name = name;
+  return {};
+}
+
+std::string CheckRow(const TableRow& r, std::span<const double> gains,
+                     std::span<const PointResult> column, int max_evals) {
+  const GridOptimum grid = FindGridOptimum(gains, column);
+  if (r.status != grid.status) {
+    return fmt::format("status {} where the grid gives {}", ToString(r.status),
+                       ToString(grid.status));
+  }
+  if (grid.status != RowStatus::kOk && grid.status != RowStatus::kAtBound) return {};
+  if (r.pz_grid != grid.pz_grid || r.err_grid != grid.err_grid) {
+    return "a grid optimum that is not the grid's";
+  }
+  if (!(r.pz_opt >= grid.lower && r.pz_opt <= grid.upper)) {
+    return "a refined optimum outside the searched bounds";
+  }
+  if (!std::isfinite(r.err_opt) || !(r.err_opt >= 0) || !(r.err_opt <= r.err_grid)) {
+    return "a refined metric that is not finite or worse than the grid's";
+  }
+  if (r.evals < 1 || r.evals > max_evals) {
+    return fmt::format("{} evaluations where 1 to {} are possible", r.evals, max_evals);
+  }
+  return {};
+}
+
+}  // namespace tandemtune
