@@ -8,6 +8,7 @@
 
 #include "cli_common.hpp"
 #include "commands.hpp"
+#include "long_run.hpp"
 #include "tandemtune/adaptation_table.hpp"
 #include "tandemtune/exporters.hpp"
 #include "tandemtune/text.hpp"
@@ -29,7 +30,7 @@ TsModel LoadModel(const std::string& path) {
 
 Action RegisterFitCommand(CLI::App& app) {
   struct Options {
-    std::string table, out = "model.json", membership = "partition";
+    std::string table, out = "model.json", membership = "partition", loo = "auto";
     TsFitOptions fit;
   };
   auto o = std::make_shared<Options>();
@@ -48,9 +49,24 @@ Action RegisterFitCommand(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--smoothing", o->fit.smoothing, "Weight of the slope-jump penalty (0 = off)")
       ->capture_default_str();
+  cmd->add_option("--loo", o->loo,
+                  "Leave-one-out RMSE: refit (each point out, premises refitted), press (closed "
+                  "form, premises fixed), auto (refit up to 100 points) or off")
+      ->capture_default_str();
   cmd->add_option("--out", o->out, "Model file (JSON)")->capture_default_str();
   return [o, cmd]() {
     if (!cmd->parsed()) return -1;
+    bool known_loo = false;
+    for (LooMethod m : {LooMethod::kAuto, LooMethod::kRefit, LooMethod::kPress, LooMethod::kOff}) {
+      if (o->loo == ToString(m)) {
+        o->fit.loo = m;
+        known_loo = true;
+      }
+    }
+    if (!known_loo) {
+      throw InputError(
+          fmt::format("--loo: must be auto, refit, press or off (got '{}')", Echo(o->loo)));
+    }
     if (o->membership == "partition") {
       o->fit.membership = MembershipMode::kPartition;
     } else if (o->membership == "free") {
@@ -78,8 +94,15 @@ Action RegisterFitCommand(CLI::App& app) {
       std::cerr << fmt::format("tandemtune: warning: {}: {}\n", Echo(o->table), w);
     }
     o->fit.source = o->table;
+    std::optional<Progress> progress;
+    o->fit.progress = [&](std::size_t done, std::size_t total) {
+      if (!progress) progress.emplace("fit", total, 0, "Ceres starts");
+      progress->Set(done);
+    };
     TsModel model;
-    if (std::string p = FitTsModel(table.masses, table.gains, o->fit, &model); !p.empty()) {
+    const std::string fitted = FitTsModel(table.masses, table.gains, o->fit, &model);
+    if (progress) progress->Finish();
+    if (std::string p = fitted; !p.empty()) {
       throw InputError(fmt::format("{}: {}", Echo(o->table), p));
     }
     WriteOutput(o->out, ModelToJson(model));
@@ -88,12 +111,14 @@ Action RegisterFitCommand(CLI::App& app) {
         "fit: {} rules ({}) on {} points of {}, domain [{}, {}] kg\n"
         "training RMSE   {:.4f} rpm/N\n"
         "max |error|     {:.4f} rpm/N\n"
-        "LOO RMSE        {:.4f} rpm/N\n"
+        "LOO RMSE        {:.4f} rpm/N ({})\n"
         "Ceres           {} iterations, {} (best of {} starts)\n"
         "wrote {}\n",
         model.rules.size(), f.membership, f.points, Echo(o->table), model.domain_min,
-        model.domain_max, f.rmse, f.max_abs_error, f.loo_rmse, f.iterations, f.termination,
-        f.starts, Echo(o->out));
+        model.domain_max, f.rmse, f.max_abs_error, f.loo_rmse,
+        f.loo_method == "press" ? "closed form, premises fixed"
+                                : (f.loo_method == "refit" ? "premises refitted" : "not computed"),
+        f.iterations, f.termination, f.starts, Echo(o->out));
     return kExitOk;
   };
 }

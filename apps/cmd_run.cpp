@@ -2,9 +2,11 @@
 // validate, the time series for the figures, the figures, and report.md — into one folder with
 // stable file names. And `tandemtune plot`, the figures of such a folder.
 #include <fmt/format.h>
+#include <sys/wait.h>
 #include <unistd.h>
 
 #include <array>
+#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -75,15 +77,42 @@ PlotOutcome RunPlotScript(const std::string& dir) {
   if (!fs::exists(script))
     throw std::runtime_error(fmt::format("plot script {} not found", script));
   const std::string python = fs::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
-  const std::string command = fmt::format("'{}' '{}' '{}' 2>&1", python, script, dir);
-  std::FILE* pipe = ::popen(command.c_str(), "r");
-  if (pipe == nullptr) throw std::runtime_error("cannot start the plot script");
-  std::array<char, 512> buffer{};
+  // fork and exec with an argument vector, never a shell: a folder name is only ever a name.
+  int fds[2];
+  if (::pipe(fds) != 0) throw std::runtime_error("cannot start the plot script: no pipe");
+  const pid_t pid = ::fork();
+  if (pid < 0) throw std::runtime_error("cannot start the plot script: fork failed");
+  if (pid == 0) {
+    ::dup2(fds[1], STDOUT_FILENO);
+    ::dup2(fds[1], STDERR_FILENO);
+    ::close(fds[0]);
+    ::close(fds[1]);
+    const char* argv[] = {python.c_str(), script.c_str(), dir.c_str(), nullptr};
+    ::execvp(argv[0], const_cast<char* const*>(argv));
+    ::_exit(127);
+  }
+  ::close(fds[1]);
   std::string output;
-  while (std::fgets(buffer.data(), buffer.size(), pipe) != nullptr) output += buffer.data();
-  const int status = ::pclose(pipe);
+  std::array<char, 512> buffer{};
+  for (ssize_t n; (n = ::read(fds[0], buffer.data(), buffer.size())) != 0;) {
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      break;
+    }
+    output.append(buffer.data(), static_cast<std::size_t>(n));
+  }
+  ::close(fds[0]);
+  int status = 0;
+  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
+  if (WIFEXITED(status) && WEXITSTATUS(status) == 2) {  // the script refused an input
+    const std::size_t at = output.find("error: ");
+    const std::string line = at == std::string::npos ? output : output.substr(at + 7);
+    throw InputError(line.substr(0, line.find('\n')));
+  }
   if (status != 0) {
-    throw std::runtime_error(fmt::format("the plot script failed ({}): {}", script, output));
+    throw std::runtime_error(
+        fmt::format("the plot script failed ({}): {}", script, OneLine(output, 2000)));
   }
   std::size_t start = 0;
   for (std::size_t end; (end = output.find('\n', start)) != std::string::npos; start = end + 1) {

@@ -99,3 +99,18 @@ bool AnyRank(bool flag) {
 }
 
 }  // namespace tandemtune::cli
+
+namespace tandemtune::cli {
+
+long long SumRanks(long long value) {
+#ifdef TANDEMTUNE_HAVE_MPI
+  if (g_world.active && g_world.size > 1) {
+    long long sum = 0;
+    MPI_Allreduce(&value, &sum, 1, MPI_LONG_LONG, MPI_SUM, MPI_COMM_WORLD);
+    return sum;
+  }
+#endif
+  return value;
+}
+
+}  // namespace tandemtune::cli

@@ -30,5 +30,7 @@ std::vector<std::string> AllGather(const std::string& mine);
 std::string Broadcast(const std::string& text);
 /// True on every rank when `flag` is true on any rank.
 bool AnyRank(bool flag);
+/// The sum of `value` over all ranks, on every rank.
+long long SumRanks(long long value);
 
 }  // namespace tandemtune::cli

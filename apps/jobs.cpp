@@ -183,6 +183,21 @@ ValidateJob RunValidateJob(const GridJob& job, const TsModel& model, const std::
                            bool fresh, Interruption& interruption, bool keep_checkpoint) {
   ValidateJob result;
   const std::vector<double>& masses = job.grid.axes()[0].values;
+  // The schedule holds its end values outside its domain: say so once, not per mass.
+  std::size_t outside = 0;
+  double first_outside = 0.0, last_outside = 0.0;
+  for (double m : masses) {
+    if (m < model.domain_min || m > model.domain_max) {
+      if (outside++ == 0) first_outside = m;
+      last_outside = m;
+    }
+  }
+  if (outside > 0 && GetWorld().root()) {
+    std::cerr << fmt::format(
+        "tandemtune: warning: --masses: {} of the {} masses ({} to {} kg) lie outside the model's "
+        "domain [{}, {}] kg; the schedule holds its value at the nearer end there\n",
+        outside, masses.size(), first_outside, last_outside, model.domain_min, model.domain_max);
+  }
   // The runs with the fixed gain and with the schedule, two per mass.
   std::vector<Scenario> runs;
   result.rows.resize(masses.size());

@@ -131,6 +131,7 @@ StageResult RunStage(char tag, std::size_t n, MetricKind metric, Checkpoint& che
   // What the stage added, on all ranks together (each rank ran only its share).
   stage.summary.computed =
       static_cast<std::size_t>(std::count(known.begin(), known.end(), 1)) - stage.resumed;
+  stage.summary.rhs_evals = static_cast<long>(SumRanks(stage.summary.rhs_evals));
   return stage;
 }
 

@@ -1,7 +1,8 @@
-# libFuzzer harnesses of the three readers (issue 7). Configured only with -DTANDEMTUNE_FUZZ=ON and
+# libFuzzer harnesses of the readers (issues 7 and 11). Configured only with -DTANDEMTUNE_FUZZ=ON and
 # clang (scripts/fuzz.sh does both); every library is then built with coverage, ASan and UBSan.
-foreach(harness scenario table model)
+foreach(harness scenario table model checkpoint)
   add_executable(fuzz_${harness} fuzz_${harness}.cpp)
   target_link_libraries(fuzz_${harness} PRIVATE tandemtune::core tandemtune::fit)
   target_link_options(fuzz_${harness} PRIVATE -fsanitize=fuzzer,address,undefined)
 endforeach()
+target_link_libraries(fuzz_checkpoint PRIVATE tandemtune::pipeline)

@@ -3,12 +3,17 @@
 
 Usage: plot.py DIR
 Reads the run's CSV files in DIR (fixed names, written by `tandemtune run`) and writes
-DIR/figures/<name>.png and .svg. Prints one line per figure. Exit code 2 on a missing input.
+DIR/figures/<name>.png and .svg. Prints one line per figure. A missing or malformed input, or a
+figure path that exists and is not a regular file, is refused before anything is drawn: one line
+"error: ..." on stderr and exit code 2. Each figure is written to a temporary file created beside it
+(mkstemp, never through a planted symlink) and renamed over it.
 """
 import csv
 import math
 import os
+import stat
 import sys
+import tempfile
 
 import matplotlib
 
@@ -25,26 +30,122 @@ plt.rcParams.update({
     "grid.alpha": 0.3,
 })
 SIZE = (8.0, 5.0)  # inches; 800 x 500 pixels at 100 dpi
+FIGURES = ["err_vs_pz", "pz_opt_vs_mass", "membership", "trajectories", "waveforms", "heatmap"]
+MAX_BYTES = 512 << 20  # the largest CSV file read
 
 
-def read(directory, name):
+def fail(message):
+    sys.stderr.write(f"error: {message}\n")
+    sys.exit(2)
+
+
+def shown(text):
+    """Text from a file, safe to print on one line."""
+    text = text.encode("unicode_escape").decode("ascii")
+    return text if len(text) <= 60 else text[:60] + "..."
+
+
+# Columns that must hold numbers (empty allowed where a run had no result) in each input.
+NUMERIC = {
+    "sweep.csv": ["mass_kg", "pz_rpm_per_N", "err_m"],
+    "table.csv": ["mass_kg", "pz_grid_rpm_per_N", "pz_opt_rpm_per_N", "err_opt_m"],
+    "schedule_curve.csv": ["mass_kg", "pz_schedule_rpm_per_N"],
+    "membership.csv": ["mass_kg"],
+    "article_table2.csv": ["mass_kg", "pz_opt_rpm_per_N"],
+}
+REQUIRED = {  # columns that may never be empty
+    "sweep.csv": ["mass_kg", "pz_rpm_per_N"],
+    "table.csv": ["mass_kg"],
+    "schedule_curve.csv": ["mass_kg", "pz_schedule_rpm_per_N"],
+    "membership.csv": ["mass_kg"],
+    "article_table2.csv": ["mass_kg", "pz_opt_rpm_per_N"],
+}
+
+
+def read(directory, name, numeric=None, required=None):
+    """The rows of one CSV input, checked: the columns are there, every row has every cell, and the
+    numeric columns hold finite numbers (or nothing, where allowed)."""
     path = os.path.join(directory, name)
-    if not os.path.exists(path):
-        sys.stderr.write(f"plot.py: error: {path}: missing\n")
-        sys.exit(2)
-    with open(path, newline="") as f:
-        return list(csv.DictReader(f))
+    base = name if not name.startswith("timeseries_") else "timeseries"
+    numeric = NUMERIC.get(base, []) if numeric is None else numeric
+    required = REQUIRED.get(base, []) if required is None else required
+    if not os.path.isfile(path):
+        fail(f"{shown(path)}: missing")
+    if os.path.getsize(path) > MAX_BYTES:
+        fail(f"{shown(path)}: larger than {MAX_BYTES >> 20} MiB")
+    with open(path, newline="", encoding="utf-8", errors="replace") as f:
+        reader = csv.reader(f)
+        header = next(reader, None)
+        if not header:
+            fail(f"{shown(path)}: no header row")
+        for column in numeric:
+            if column not in header:
+                fail(f"{shown(path)}: line 1: missing column '{column}'")
+        rows = []
+        for line, cells in enumerate(reader, start=2):
+            if not cells:
+                continue
+            if len(cells) != len(header):
+                fail(f"{shown(path)}: line {line}: has {len(cells)} cells, the header {len(header)}")
+            row = dict(zip(header, cells))
+            for column in numeric:
+                cell = row[column].strip()
+                if cell == "" and column not in required:
+                    continue
+                try:
+                    value = float(cell)
+                except ValueError:
+                    fail(f"{shown(path)}: line {line}: {column}: expected a number, got '{shown(cell)}'")
+                if not math.isfinite(value):
+                    fail(f"{shown(path)}: line {line}: {column}: must be a finite number")
+            rows.append(row)
+    if not rows:
+        fail(f"{shown(path)}: no data rows")
+    return rows
 
 
 def num(text):
     return float(text) if text not in ("", None) else math.nan
 
 
+def check_outputs(directory):
+    """Every figure path is a regular file or does not exist yet (a symlink counts as its target)."""
+    out = os.path.join(directory, "figures")
+    if os.path.lexists(out) and not os.path.isdir(out):
+        fail(f"{shown(out)}: exists and is not a folder")
+    for name in FIGURES:
+        for ext in (".png", ".svg"):
+            path = os.path.join(out, name + ext)
+            if os.path.lexists(path):
+                if not os.path.exists(path):
+                    fail(f"{shown(path)}: is a symlink to a missing file")
+                if not stat.S_ISREG(os.stat(path).st_mode):
+                    fail(f"{shown(path)}: exists and is not a regular file; figures are written only "
+                         "to regular files")
+
+
+def write_atomically(fig, path, fmt, metadata):
+    target = os.path.realpath(path) if os.path.islink(path) else path
+    folder, name = os.path.split(target)
+    fd, temporary = tempfile.mkstemp(prefix=f".{name}.tandemtune-{os.getpid()}-", dir=folder)
+    try:
+        with os.fdopen(fd, "wb") as f:
+            fig.savefig(f, format=fmt, metadata=metadata)
+            f.flush()
+            os.fsync(f.fileno())
+        os.chmod(temporary, 0o644)
+        os.replace(temporary, target)
+    except BaseException:
+        if os.path.exists(temporary):
+            os.unlink(temporary)
+        raise
+
+
 def save(fig, directory, name):
     out = os.path.join(directory, "figures")
     os.makedirs(out, exist_ok=True)
-    fig.savefig(os.path.join(out, name + ".png"), metadata={"Software": None})
-    fig.savefig(os.path.join(out, name + ".svg"), metadata={"Date": None, "Creator": None})
+    write_atomically(fig, os.path.join(out, name + ".png"), "png", {"Software": None})
+    write_atomically(fig, os.path.join(out, name + ".svg"), "svg", {"Date": None, "Creator": None})
     plt.close(fig)
     print(f"figures/{name}.png")
 
@@ -167,16 +268,30 @@ def main():
         sys.stderr.write("usage: plot.py DIR\n")
         return 2
     d = sys.argv[1]
+    # Every input is read and checked, and every output path checked, before anything is drawn.
+    check_outputs(d)
     sweep = read(d, "sweep.csv")
     table = read(d, "table.csv")
-    err_vs_pz(d, sweep, table)
-    pz_opt_vs_mass(d, table, read(d, "schedule_curve.csv"), read(d, "article_table2.csv"))
-    membership(d, read(d, "membership.csv"))
+    curve = read(d, "schedule_curve.csv")
+    article = read(d, "article_table2.csv")
+    mf = read(d, "membership.csv")
     runs = {}
     for name in sorted(os.listdir(d)):
         if name.startswith("timeseries_") and name.endswith(".csv"):
-            _, mass, kind = name[:-4].split("_")
-            runs[(float(mass.rstrip("kg")), kind)] = read(d, name)
+            parts = name[:-4].split("_")
+            if len(parts) != 3 or parts[2] not in ("fixed", "schedule"):
+                continue
+            try:
+                mass = float(parts[1].rstrip("kg"))
+            except ValueError:
+                continue
+            runs[(mass, parts[2])] = read(d, name, ["t_s", "err_z_m", "leader_z_m", "follower_z_m"],
+                                          ["t_s", "err_z_m"])
+    if not runs:
+        fail(f"{shown(d)}: no timeseries_<mass>kg_<fixed|schedule>.csv")
+    err_vs_pz(d, sweep, table)
+    pz_opt_vs_mass(d, table, curve, article)
+    membership(d, mf)
     heaviest = max(m for m, _ in runs)
     trajectories(d, runs[(heaviest, "schedule")],
                  f"Leader and follower, mP = {heaviest:g} kg, scheduled P_Z")

@@ -24,6 +24,9 @@ tandemtune_test(simulator_test simulator_test.cpp)
 
 tandemtune_cli_test(cli_test cli_test.cpp)
 
+tandemtune_test(pipeline_test pipeline_test.cpp)
+target_link_libraries(pipeline_test PRIVATE tandemtune::pipeline)
+
 tandemtune_test(optimize_test optimize_test.cpp)
 target_link_libraries(optimize_test PRIVATE tandemtune::optimize)
 
@@ -37,7 +40,7 @@ target_compile_definitions(export_test PRIVATE
   TANDEMTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 tandemtune_test(fit_test fit_test.cpp)
-target_link_libraries(fit_test PRIVATE tandemtune::fit)
+target_link_libraries(fit_test PRIVATE tandemtune::fit Eigen3::Eigen)
 target_compile_definitions(fit_test PRIVATE TANDEMTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 tandemtune_cli_test(fit_cli_test fit_cli_test.cpp)
@@ -55,6 +58,9 @@ target_include_directories(article_data_test PRIVATE ${PROJECT_SOURCE_DIR}/apps)
 target_compile_definitions(article_data_test PRIVATE TANDEMTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 tandemtune_cli_test(signal_test signal_test.cpp)
+
+tandemtune_cli_test(safety_test safety_test.cpp)
+target_link_libraries(safety_test PRIVATE tandemtune::pipeline)
 
 if(TANDEMTUNE_MPI)
   tandemtune_cli_test(mpi_test mpi_test.cpp)

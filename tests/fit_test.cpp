@@ -1,6 +1,7 @@
 // The TS model, its Ceres fitter, its JSON file and the adaptation-table reader (issue 4).
 #include <gtest/gtest.h>
 
+#include <Eigen/Dense>
 #include <cmath>
 #include <filesystem>
 #include <fstream>
@@ -124,19 +125,104 @@ TEST(TsFit, BeatsTheArticlesAnfisOnTable2) {
 TEST(TsFit, IsDeterministicAndRoundTripsThroughJsonExactly) {
   const AdaptationTable t = ArticleTable();
   TsFitOptions options;
-  options.leave_one_out = false;
+  options.loo = LooMethod::kOff;
   options.restarts = 3;
   TsModel a, b;
   ASSERT_EQ(FitTsModel(t.masses, t.gains, options, &a), "");
   ASSERT_EQ(FitTsModel(t.masses, t.gains, options, &b), "");
   EXPECT_EQ(ModelToJson(a), ModelToJson(b));
-  options.leave_one_out = true;
+  options.loo = LooMethod::kRefit;
   ASSERT_EQ(FitTsModel(t.masses, t.gains, options, &a), "");
   TsModel read;
   ASSERT_EQ(ModelFromJson(ModelToJson(a), &read), "");
   EXPECT_TRUE(read == a);
   EXPECT_EQ(ModelToJson(read), ModelToJson(a));
   for (double x = 0.0; x <= 5.0; x += 0.01) EXPECT_EQ(read.Evaluate(x), a.Evaluate(x));
+}
+
+// The closed-form leave-one-out (issue 11) against the same thing done by brute force: with the
+// premises of the fitted model fixed, each point left out, the consequents refitted by least
+// squares on the others, and the left-out point predicted.
+TEST(TsFit, PressLeaveOneOutEqualsRefittingTheConsequentsWithoutEachPoint) {
+  const AdaptationTable t = ArticleTable();
+  TsFitOptions options;
+  options.loo = LooMethod::kPress;
+  options.smoothing = 0.0;  // the brute force below has no penalty either (the ridge is ~1e-10)
+  options.restarts = 2;
+  TsModel m;
+  ASSERT_EQ(FitTsModel(t.masses, t.gains, options, &m), "");
+  EXPECT_EQ(m.fit.loo_method, "press");
+  const std::size_t n = t.masses.size(), rules = m.rules.size();
+  // The fit's ridge, 1e-10 of the mean diagonal of AᵀA over all points, held fixed (docs/fit.md).
+  Eigen::MatrixXd full(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(2 * rules));
+  double sum = 0.0;
+  for (std::size_t left = 0; left < n; ++left) {
+    Eigen::MatrixXd a(static_cast<Eigen::Index>(n - 1), static_cast<Eigen::Index>(2 * rules));
+    Eigen::VectorXd y(static_cast<Eigen::Index>(n - 1));
+    auto row = [&](double x, Eigen::Index r, Eigen::MatrixXd& into) {
+      double total = 0.0;
+      for (const TsRule& rule : m.rules) total += rule.premise.Degree(x);
+      for (std::size_t i = 0; i < rules; ++i) {
+        const double w = m.rules[i].premise.Degree(x) / total;
+        into(r, static_cast<Eigen::Index>(2 * i)) = w * x;
+        into(r, static_cast<Eigen::Index>(2 * i + 1)) = w;
+      }
+    };
+    Eigen::Index r = 0;
+    for (std::size_t k = 0; k < n; ++k) {
+      row(t.masses[k], static_cast<Eigen::Index>(k), full);
+      if (k == left) continue;
+      row(t.masses[k], r, a);
+      y[r++] = t.gains[k];
+    }
+    const double ridge = 1e-10 * (full.transpose() * full).diagonal().mean();
+    Eigen::MatrixXd normal = a.transpose() * a;
+    normal.diagonal().array() += ridge;
+    const Eigen::VectorXd theta = normal.ldlt().solve(a.transpose() * y);
+    Eigen::MatrixXd at(1, static_cast<Eigen::Index>(2 * rules));
+    row(t.masses[left], 0, at);
+    const double e = (at * theta)(0) - t.gains[left];
+    sum += e * e;
+  }
+  const double brute = std::sqrt(sum / static_cast<double>(n));
+  EXPECT_NEAR(m.fit.loo_rmse, brute, 1e-9 * brute);
+  // kAuto refits small tables and uses the closed form above its threshold.
+  options.loo = LooMethod::kAuto;
+  ASSERT_EQ(FitTsModel(t.masses, t.gains, options, &m), "");
+  EXPECT_EQ(m.fit.loo_method, "refit");
+  options.loo_refit_max_points = 20;
+  ASSERT_EQ(FitTsModel(t.masses, t.gains, options, &m), "");
+  EXPECT_EQ(m.fit.loo_method, "press");
+}
+
+TEST(TsFit, ReportsProgressAfterEveryStartAndFold) {
+  const AdaptationTable t = ArticleTable();
+  TsFitOptions options;
+  options.restarts = 3;
+  options.loo = LooMethod::kRefit;
+  std::vector<std::size_t> seen;
+  std::size_t total = 0;
+  options.progress = [&](std::size_t done, std::size_t of) {
+    seen.push_back(done);
+    total = of;
+  };
+  TsModel m;
+  ASSERT_EQ(FitTsModel(t.masses, t.gains, options, &m), "");
+  EXPECT_EQ(total, 4u + 2u * 21u);  // 4 starts, then 2 starts for each of the 21 folds
+  ASSERT_EQ(seen.size(), total);
+  EXPECT_EQ(seen.back(), total);
+}
+
+TEST(TsModel, AModelWhoseOutputWouldOverflowIsInvalid) {
+  TsModel m = PublishedModel();
+  ASSERT_EQ(m.Check(), "");
+  m.rules[2].slope = 1e308;
+  EXPECT_EQ(m.Check(),
+            "rule 3 (RED): slope * mP + intercept overflows at mP = 5 kg; the schedule cannot be "
+            "evaluated or exported faithfully");
+  m = PublishedModel();
+  m.rules[1].intercept = 1e308;  // finite, but two such terms overflow a sum
+  EXPECT_NE(m.Check(), "");
 }
 
 TEST(TsFit, BothMembershipModesGiveValidModelsForSeveralRuleCounts) {
@@ -147,7 +233,7 @@ TEST(TsFit, BothMembershipModesGiveValidModelsForSeveralRuleCounts) {
       options.rules = rules;
       options.membership = mode;
       options.restarts = 2;
-      options.leave_one_out = false;
+      options.loo = LooMethod::kOff;
       TsModel m;
       ASSERT_EQ(FitTsModel(t.masses, t.gains, options, &m), "") << rules;
       EXPECT_EQ(m.Check(), "") << rules;

@@ -80,8 +80,12 @@ std::string ParseAdaptationTable(std::string_view csv, AdaptationTable* out) {
         continue;
       }
     }
+    if (!(mass >= 0)) return fmt::format("line {}: mass_kg: must be >= 0 (got {})", line, mass);
     if (std::string p = Number(cells[static_cast<std::size_t>(gain_col)], &gain); !p.empty()) {
       return fmt::format("line {}: pz_opt_rpm_per_N: {}", line, p);
+    }
+    if (!(gain > 0)) {
+      return fmt::format("line {}: pz_opt_rpm_per_N: must be > 0 (got {})", line, gain);
     }
     if (!table.masses.empty() && !(mass > table.masses.back())) {
       return fmt::format("line {}: mass_kg: masses must be strictly ascending ({} after {})", line,

@@ -166,12 +166,7 @@ OutputRange ComputeOutputRange(const TsModel& model) {
     }
   }
   consider(cuts.back());
-  if (!(lo < hi)) {
-    const double pad = std::max(1.0, std::abs(lo) * 1e-6);
-    lo -= pad;
-    hi += pad;
-  }
-  return {lo, hi};
+  return {lo, hi};  // lo == hi for a constant schedule; both tools accept that range
 }
 
 std::string ShapeName(Shape shape) {
@@ -388,7 +383,9 @@ std::string ExportFll(const TsModel& model) {
   Put(out, "  lock-range: false\n");
   Put(out, "  aggregation: none\n");
   Put(out, "  defuzzifier: WeightedAverage TakagiSugeno\n");
-  Put(out, "  default: nan\n");
+  // Used by fuzzylite when no rule fires, which cannot happen inside the domain; the same value as
+  // the header's answer to a NaN mass, so that no file carries a non-number.
+  Put(out, "  default: {}\n", Number(model.NanOutput()));
   Put(out, "  lock-previous: false\n");
   for (std::size_t i = 0; i < n; ++i) {
     Put(out, "  term: {} Linear {}\n", names[i],

@@ -79,13 +79,23 @@ void Premises(const Layout& layout, double lo, double hi, const double* p,
   }
 }
 
-// Consequents by linear least squares for given premises: y ≈ Σ w̄_i (a_i x + b_i), w̄ normalised.
-// A ridge of 1e-10 of the mean diagonal keeps rules without data well-posed.
-Eigen::VectorXd Consequents(const std::vector<TsRule>& rules, std::span<const double> x,
-                            std::span<const double> y, double smoothing, Eigen::MatrixXd* design) {
+// The normal equations of the consequents for given premises: y ≈ Σ w̄_i (a_i x + b_i), w̄
+// normalised, as (AᵀA + R) θ = Aᵀ y, where R is a ridge of 1e-10 of the mean diagonal (it keeps
+// rules without data well-posed) plus the smoothing term
+// λ·N·Σ_i ((a_{i+1} − a_i)·(b_{i+1} − b_i))², the slope jumps between neighbouring rules times the
+// gap between their centres [rpm/N]; these jumps make the weighted average bulge between data
+// points.
+struct NormalSystem {
+  Eigen::MatrixXd design;  ///< A, points × 2 rules
+  Eigen::MatrixXd normal;  ///< AᵀA + R
+};
+
+NormalSystem BuildNormalSystem(const std::vector<TsRule>& rules, std::span<const double> x,
+                               double smoothing) {
   const auto n = static_cast<Eigen::Index>(rules.size());
   const auto points = static_cast<Eigen::Index>(x.size());
-  Eigen::MatrixXd& a = *design;
+  NormalSystem system;
+  Eigen::MatrixXd& a = system.design;
   a.resize(points, 2 * n);
   for (Eigen::Index k = 0; k < points; ++k) {
     double total = 0.0;
@@ -98,12 +108,10 @@ Eigen::VectorXd Consequents(const std::vector<TsRule>& rules, std::span<const do
       a(k, 2 * i + 1) = w;
     }
   }
-  Eigen::MatrixXd normal = a.transpose() * a;
+  Eigen::MatrixXd& normal = system.normal;
+  normal = a.transpose() * a;
   const double ridge = 1e-10 * normal.diagonal().mean();
   normal.diagonal().array() += ridge;
-  // Smoothing: λ Σ_i ((a_{i+1} − a_i)·(b_{i+1} − b_i))², the slope jumps between neighbouring rules
-  // times the gap between their centres [rpm/N]; these jumps make the weighted average bulge
-  // between data points.
   for (Eigen::Index i = 0; i + 1 < n; ++i) {
     const double gap = rules[static_cast<std::size_t>(i + 1)].premise.b -
                        rules[static_cast<std::size_t>(i)].premise.b;
@@ -113,8 +121,37 @@ Eigen::VectorXd Consequents(const std::vector<TsRule>& rules, std::span<const do
     normal(2 * i, 2 * i + 2) -= w;
     normal(2 * i + 2, 2 * i) -= w;
   }
-  const Eigen::VectorXd rhs = a.transpose() * Eigen::Map<const Eigen::VectorXd>(y.data(), points);
-  return normal.ldlt().solve(rhs);
+  return system;
+}
+
+// Consequents by linear least squares for given premises (BuildNormalSystem).
+Eigen::VectorXd Consequents(const std::vector<TsRule>& rules, std::span<const double> x,
+                            std::span<const double> y, double smoothing, Eigen::MatrixXd* design) {
+  NormalSystem system = BuildNormalSystem(rules, x, smoothing);
+  const auto points = static_cast<Eigen::Index>(x.size());
+  const Eigen::VectorXd rhs =
+      system.design.transpose() * Eigen::Map<const Eigen::VectorXd>(y.data(), points);
+  *design = std::move(system.design);
+  return system.normal.ldlt().solve(rhs);
+}
+
+// The exact leave-one-out residuals of the consequents with the premises fixed (PRESS): for the
+// linear smoother ŷ = H y, H = A (AᵀA + R)⁻¹ Aᵀ, leaving point k out and refitting with the same R
+// gives the residual r_k / (1 − h_kk). Linear in the points. NaN where h_kk reaches 1 (a point
+// that alone determines its consequents).
+std::vector<double> PressResiduals(const TsModel& model, std::span<const double> x,
+                                   std::span<const double> y, double smoothing) {
+  const NormalSystem system = BuildNormalSystem(model.rules, x, smoothing);
+  const Eigen::LDLT<Eigen::MatrixXd> factor = system.normal.ldlt();
+  std::vector<double> residuals(x.size());
+  for (std::size_t k = 0; k < x.size(); ++k) {
+    const Eigen::VectorXd row = system.design.row(static_cast<Eigen::Index>(k)).transpose();
+    const double leverage = row.dot(factor.solve(row));
+    const double r = model.Evaluate(x[k]) - y[k];
+    residuals[k] =
+        leverage < 1.0 - 1e-12 ? r / (1.0 - leverage) : std::numeric_limits<double>::quiet_NaN();
+  }
+  return residuals;
 }
 
 // The residuals of the variable-projection problem, for Ceres (numeric derivatives: the premises
@@ -237,9 +274,11 @@ struct BestFit {
 };
 
 // The grid partition, then the given extra starts, then `restarts` perturbed partitions.
+// `on_start` is called after each start.
 BestFit FitOnce(const Layout& layout, double lo, double hi, std::span<const double> x,
                 std::span<const double> y, const TsFitOptions& options,
-                const std::vector<std::vector<double>>& extra_starts) {
+                const std::vector<std::vector<double>>& extra_starts,
+                const std::function<void()>& on_start = {}) {
   std::vector<std::vector<double>> starts;
   starts.emplace_back(static_cast<std::size_t>(layout.size()), 0.0);
   for (const auto& s : extra_starts) starts.push_back(s);
@@ -257,6 +296,7 @@ BestFit FitOnce(const Layout& layout, double lo, double hi, std::span<const doub
   for (const auto& s : starts) {
     StartResult r = Solve(layout, lo, hi, x, y, options.smoothing, s, options.max_iterations);
     ++best.starts;
+    if (on_start) on_start();
     if (r.cost < best.start.cost) {
       best.start = std::move(r);
     }
@@ -286,6 +326,20 @@ void SilenceSolverLogging() {
 
 const char* ToString(MembershipMode mode) {
   return mode == MembershipMode::kFree ? "free" : "partition";
+}
+
+const char* ToString(LooMethod method) {
+  switch (method) {
+    case LooMethod::kAuto:
+      return "auto";
+    case LooMethod::kRefit:
+      return "refit";
+    case LooMethod::kPress:
+      return "press";
+    case LooMethod::kOff:
+      return "off";
+  }
+  return "?";
 }
 
 std::string TsFitOptions::Validate(std::size_t points) const {
@@ -318,7 +372,20 @@ std::string FitTsModel(std::span<const double> masses, std::span<const double> g
 
   const Layout layout{options.rules, options.membership};
   const double lo = masses.front(), hi = masses.back();
-  BestFit best = FitOnce(layout, lo, hi, masses, gains, options, {});
+  LooMethod loo = options.loo;
+  if (loo == LooMethod::kAuto) {
+    loo = masses.size() <= static_cast<std::size_t>(options.loo_refit_max_points)
+              ? LooMethod::kRefit
+              : LooMethod::kPress;
+  }
+  // Progress: the starts of the full fit, then (refit) the two starts of every fold.
+  const std::size_t total = static_cast<std::size_t>(1 + options.restarts) +
+                            (loo == LooMethod::kRefit ? 2 * masses.size() : 0);
+  std::size_t done = 0;
+  const std::function<void()> tick = [&] {
+    if (options.progress) options.progress(++done, total);
+  };
+  BestFit best = FitOnce(layout, lo, hi, masses, gains, options, {}, tick);
   if (!std::isfinite(best.start.cost)) {
     return fmt::format("the fit failed: Ceres found no solution from any of {} starts",
                        best.starts);
@@ -342,8 +409,14 @@ std::string FitTsModel(std::span<const double> masses, std::span<const double> g
   report.source = options.source;
 
   // Leave-one-out (SPEC §6): each point left out in turn, premises and consequents refitted on the
-  // rest over the same domain (from the grid start and the full fit's premises), then predicted.
-  if (options.leave_one_out) {
+  // rest over the same domain (from the grid start and the full fit's premises), then predicted;
+  // or, for large tables, the closed form with the premises fixed (LooMethod).
+  report.loo_method = ToString(loo);
+  if (loo == LooMethod::kPress) {
+    double loo_sq = 0.0;
+    for (double e : PressResiduals(m, masses, gains, options.smoothing)) loo_sq += e * e;
+    report.loo_rmse = std::sqrt(loo_sq / static_cast<double>(masses.size()));
+  } else if (loo == LooMethod::kRefit) {
     double loo_sq = 0.0;
     TsFitOptions loo_options = options;
     loo_options.restarts = 0;
@@ -354,9 +427,9 @@ std::string FitTsModel(std::span<const double> masses, std::span<const double> g
         x.push_back(masses[j]);
         y.push_back(gains[j]);
       }
-      const BestFit loo = FitOnce(layout, lo, hi, x, y, loo_options, {best.parameters});
-      const double e = std::isfinite(loo.start.cost) ? loo.model.Evaluate(masses[k]) - gains[k]
-                                                     : std::numeric_limits<double>::quiet_NaN();
+      const BestFit fold = FitOnce(layout, lo, hi, x, y, loo_options, {best.parameters}, tick);
+      const double e = std::isfinite(fold.start.cost) ? fold.model.Evaluate(masses[k]) - gains[k]
+                                                      : std::numeric_limits<double>::quiet_NaN();
       loo_sq += e * e;
     }
     report.loo_rmse = std::sqrt(loo_sq / static_cast<double>(masses.size()));

@@ -107,12 +107,14 @@ std::string ModelToJson(const TsModel& model) {
                       {"rmse", Number(f.rmse)},
                       {"max_abs_error", Number(f.max_abs_error)},
                       {"loo_rmse", Number(f.loo_rmse)},
+                      {"loo_method", f.loo_method},
                       {"iterations", f.iterations},
                       {"starts", f.starts},
                       {"termination", f.termination},
                       {"membership", f.membership},
                       {"source", f.source}}}};
-  return doc.dump(2) + "\n";
+  // A path in `source` need not be UTF-8: invalid bytes become U+FFFD rather than an exception.
+  return doc.dump(2, ' ', false, json::error_handler_t::replace) + "\n";
 }
 
 std::string ModelFromJson(std::string_view text, TsModel* model) {
@@ -202,6 +204,8 @@ std::string ModelFromJson(std::string_view text, TsModel* model) {
     f.rmse = r.Real(*fit, "fit", "rmse", true);
     f.max_abs_error = r.Real(*fit, "fit", "max_abs_error", true);
     f.loo_rmse = r.Real(*fit, "fit", "loo_rmse", true);
+    // Files written before the closed form existed always refitted.
+    f.loo_method = fit->contains("loo_method") ? r.Text(*fit, "fit", "loo_method") : "refit";
     f.iterations = r.Integer(*fit, "fit", "iterations");
     f.starts = r.Integer(*fit, "fit", "starts");
     f.termination = r.Text(*fit, "fit", "termination");

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <vector>
 
 namespace tandemtune {
 
@@ -92,6 +93,38 @@ std::string TsModel::Check() const {
   }
   if (!(rules.front().premise.b <= domain_min) || !(rules.back().premise.b >= domain_max)) {
     return "the shoulders must cover both ends of the domain";
+  }
+  // Faithful evaluation: inside the domain the output is a convex combination of the consequents,
+  // each linear in mP, so it is finite everywhere when every consequent stays below
+  // DBL_MAX / (2 n) in magnitude at both ends of the domain (then no sum can overflow either).
+  const double bound =
+      std::numeric_limits<double>::max() / (2.0 * static_cast<double>(rules.size()));
+  for (std::size_t i = 0; i < rules.size(); ++i) {
+    for (const double x : {domain_min, domain_max}) {
+      const double y = rules[i].slope * x + rules[i].intercept;
+      if (!std::isfinite(y) || std::abs(y) > bound) {
+        return fmt::format(
+            "rule {} ({}): slope * mP + intercept overflows at mP = {} kg; the schedule cannot be "
+            "evaluated or exported faithfully",
+            i + 1, rules[i].label, x);
+      }
+    }
+  }
+  // And checked where it is evaluated: at every breakpoint and on a dense sample of the domain.
+  std::vector<double> xs;
+  for (const TsRule& r : rules) {
+    for (const double v : {r.premise.a, r.premise.b, r.premise.c}) {
+      if (v >= domain_min && v <= domain_max) xs.push_back(v);
+    }
+  }
+  constexpr int kSamples = 1024;
+  for (int k = 0; k <= kSamples; ++k) {
+    xs.push_back(domain_min + (domain_max - domain_min) * k / kSamples);
+  }
+  for (const double x : xs) {
+    if (!std::isfinite(Evaluate(x))) {
+      return fmt::format("the schedule is not finite at mP = {} kg", x);
+    }
   }
   return {};
 }

@@ -101,8 +101,46 @@ static std::string CheckShape(std::string_view text) {
   return {};
 }
 
+// A scenario is one YAML document: a "---" after the first document's content, or content after a
+// "..." end marker, starts another, which yaml-cpp's Load would silently ignore. (Counted on the
+// text: yaml-cpp's LoadAll does not return on some malformed inputs, found by fuzzing.)
+static std::string CheckOneDocument(std::string_view text) {
+  bool content = false, ended = false;
+  std::size_t line = 0;
+  for (std::size_t start = 0; start <= text.size();) {
+    std::size_t end = text.find('\n', start);
+    if (end == std::string_view::npos) end = text.size();
+    const std::string_view l = text.substr(start, end - start);
+    ++line;
+    const auto marker = [&](std::string_view m) {
+      return l.starts_with(m) && (l.size() == 3 || l[3] == ' ' || l[3] == '\t' || l[3] == '\r');
+    };
+    const std::size_t first = l.find_first_not_of(" \t\r");
+    const bool blank = first == std::string_view::npos || l[first] == '#';
+    if (marker("---")) {
+      if (content || ended) {
+        return fmt::format("line {}: a scenario is one YAML document, this file has more (---)",
+                           line);
+      }
+      content = l.find_first_not_of(" \t\r", 3) != std::string_view::npos &&
+                l[l.find_first_not_of(" \t\r", 3)] != '#';
+    } else if (marker("...")) {
+      ended = true;
+    } else if (!blank && !(l.starts_with("%") && !content)) {
+      if (ended) {
+        return fmt::format("line {}: a scenario is one YAML document, this file has more (...)",
+                           line);
+      }
+      content = true;
+    }
+    start = end + 1;
+  }
+  return {};
+}
+
 std::string ApplyScenarioYaml(std::string_view text, Scenario* scenario) {
   if (std::string problem = CheckShape(text); !problem.empty()) return problem;
+  if (std::string problem = CheckOneDocument(text); !problem.empty()) return problem;
   YAML::Node root;
   try {
     root = YAML::Load(std::string(text));

@@ -44,6 +44,38 @@ bool IsCheckpointHeader(std::string_view first_line) {
   return first_line.starts_with(kHeaderPrefix);
 }
 
+std::string CheckpointHeader(std::string_view key) {
+  return fmt::format("{}v2 key={}", kHeaderPrefix, key);
+}
+
+ParsedCheckpoint ParseCheckpoint(std::string_view all, std::string_view key) {
+  ParsedCheckpoint parsed;
+  const std::size_t end = all.find('\n');
+  const std::string_view first = all.substr(0, end);
+  if (!IsCheckpointHeader(first)) return parsed;
+  if (first != CheckpointHeader(key)) {
+    parsed.kind = ParsedCheckpoint::Kind::kOtherRun;
+    return parsed;
+  }
+  parsed.kind = ParsedCheckpoint::Kind::kOurs;
+  std::size_t line = 1;
+  // A last line without its newline was torn by a kill while it was written: not a record.
+  for (std::size_t start = end + 1, stop;
+       end != std::string_view::npos && (stop = all.find('\n', start)) != std::string_view::npos;
+       start = stop + 1) {
+    ++line;
+    const std::string_view text = all.substr(start, stop - start);
+    const std::size_t hash = text.rfind(" #");
+    if (hash != std::string_view::npos && text.size() - hash == 18 &&
+        text.substr(hash + 2) == RecordChecksum(key, text.substr(0, hash))) {
+      parsed.records.emplace_back(text.substr(0, hash));
+    } else if (parsed.dropped++ == 0) {
+      parsed.first_dropped_line = line;
+    }
+  }
+  return parsed;
+}
+
 CheckpointFile::~CheckpointFile() {
   if (fd_ >= 0) ::close(fd_);
 }
@@ -54,7 +86,7 @@ std::string CheckpointFile::Open(const std::string& path, const std::string& key
   key_ = key;
   records_.clear();
   dropped_ = first_dropped_line_ = 0;
-  const std::string header = fmt::format("{}v2 key={}", kHeaderPrefix, key);
+  const std::string header = CheckpointHeader(key);
   const std::string kind = NodeKind(path);
   if (!kind.empty()) {
     if (kind != "a regular file") {
@@ -66,36 +98,26 @@ std::string CheckpointFile::Open(const std::string& path, const std::string& key
         !problem.empty()) {
       return fmt::format("{}: {}", Echo(path), problem);
     }
-    const std::size_t end = all.find('\n');
-    const std::string_view first =
-        std::string_view(all).substr(0, end == std::string::npos ? all.size() : end);
-    if (!IsCheckpointHeader(first)) {
-      return fmt::format(
-          "{}: exists and is not a tandemtune checkpoint; move it away or choose another output",
-          Echo(path));
-    }
-    if (first != header && !fresh) {
-      return fmt::format(
-          "{}: a checkpoint of another run (other scenario, grid, options or version); rerun with "
-          "--fresh to discard it",
-          Echo(path));
-    }
-    if (first == header) {
-      std::size_t line = 1;
-      for (std::size_t start = end + 1, stop;
-           end != std::string::npos && (stop = all.find('\n', start)) != std::string::npos;
-           start = stop + 1) {
-        ++line;
-        const std::string_view text = std::string_view(all).substr(start, stop - start);
-        const std::size_t hash = text.rfind(" #");
-        if (hash != std::string_view::npos && text.size() - hash == 18 &&
-            text.substr(hash + 2) == RecordChecksum(key, text.substr(0, hash))) {
-          records_.emplace_back(text.substr(0, hash));
-        } else {
-          if (dropped_++ == 0) first_dropped_line_ = line;
+    ParsedCheckpoint parsed = ParseCheckpoint(all, key);
+    switch (parsed.kind) {
+      case ParsedCheckpoint::Kind::kNotACheckpoint:
+        return fmt::format(
+            "{}: exists and is not a tandemtune checkpoint; move it away or choose another output",
+            Echo(path));
+      case ParsedCheckpoint::Kind::kOtherRun:
+        if (!fresh) {
+          return fmt::format(
+              "{}: a checkpoint of another run (other scenario, grid, options or version); rerun "
+              "with --fresh to discard it",
+              Echo(path));
         }
-      }
-      // A last line without its newline was torn by a kill while it was written: not a record.
+        break;
+      case ParsedCheckpoint::Kind::kOurs:
+        if (fresh) break;  // --fresh starts afresh from a checkpoint of this run too
+        records_ = std::move(parsed.records);
+        dropped_ = parsed.dropped;
+        first_dropped_line_ = parsed.first_dropped_line;
+        break;
     }
   }
   std::string content = header + "\n";

@@ -6,6 +6,7 @@
 // reproducible bit for bit.
 #pragma once
 
+#include <functional>
 #include <span>
 #include <string>
 
@@ -18,6 +19,17 @@ namespace tandemtune {
 /// neighbours still overlap and every point of the domain fires a rule.
 enum class MembershipMode { kPartition, kFree };
 
+/// How the leave-one-out RMSE is computed (docs/fit.md):
+/// - kRefit: each point left out in turn, premises and consequents refitted on the rest (from the
+///   grid partition and the full fit's premises), then predicted: one Ceres fit per point, so the
+///   cost grows with the square of the points;
+/// - kPress: the premises fixed at the full fit, the consequents' exact leave-one-out residuals in
+///   closed form, r_k / (1 − h_kk) with h_kk the diagonal of the (regularised) hat matrix: linear
+///   in the points;
+/// - kAuto: kRefit up to `loo_refit_max_points` points, kPress above;
+/// - kOff: not computed (NaN).
+enum class LooMethod { kAuto, kRefit, kPress, kOff };
+
 struct TsFitOptions {
   int rules = 6;  ///< 2–12, and 2·rules ≤ points
   MembershipMode membership = MembershipMode::kPartition;
@@ -26,8 +38,12 @@ struct TsFitOptions {
   /// λ of the smoothing term λ·N·Σ_i ((a_{i+1} − a_i)(c_{i+1} − c_i))², the slope jumps between
   /// neighbouring rules, which make the weighted average bulge between data points; 0 = off.
   double smoothing = 1e-6;
-  bool leave_one_out = true;  ///< compute the leave-one-out RMSE (one refit per point)
-  std::string source;         ///< recorded in the model's fit report
+  LooMethod loo = LooMethod::kAuto;
+  int loo_refit_max_points = 100;  ///< kAuto refits up to this many points
+  std::string source;              ///< recorded in the model's fit report
+  /// Called after each Ceres start and each leave-one-out fold with (done, total), never
+  /// concurrently; for a progress display.
+  std::function<void(std::size_t done, std::size_t total)> progress;
 
   /// "" when valid for `points` data points, else "--rules: ..." style one line (without the dash).
   std::string Validate(std::size_t points) const;
@@ -39,6 +55,7 @@ std::string FitTsModel(std::span<const double> masses, std::span<const double> g
                        const TsFitOptions& options, TsModel* model);
 
 const char* ToString(MembershipMode mode);
+const char* ToString(LooMethod method);  ///< "auto", "refit", "press", "off"
 
 /// Ceres logs through glog, which prints to stderr unless told otherwise; a program that owns its
 /// terminal (the CLI, the Python module) calls this once at start-up. The fitter reports through

@@ -36,7 +36,8 @@ struct TsFitReport {
   int points = 0;
   double rmse = 0.0;           ///< training RMSE [rpm/N]
   double max_abs_error = 0.0;  ///< [rpm/N]
-  double loo_rmse = 0.0;       ///< leave-one-out RMSE, premises and consequents refitted [rpm/N]
+  double loo_rmse = 0.0;       ///< leave-one-out RMSE [rpm/N]; NaN when not computed
+  std::string loo_method;      ///< how: "refit" or "press" (ts_fit.hpp), "off"
   int iterations = 0;          ///< Ceres iterations of the chosen start
   int starts = 0;              ///< starts tried
   std::string termination;     ///< Ceres termination of the chosen start ("CONVERGENCE", …)

@@ -22,6 +22,19 @@ std::string HashText(std::string_view text);
 /// True when `first_line` is the header of some tandemtune checkpoint (any version or key).
 bool IsCheckpointHeader(std::string_view first_line);
 
+/// The header line of a checkpoint of run `key`.
+std::string CheckpointHeader(std::string_view key);
+
+/// What a checkpoint's text holds for run `key`: the records whose checksums hold, in file order.
+struct ParsedCheckpoint {
+  enum class Kind { kOurs, kOtherRun, kNotACheckpoint };
+  Kind kind = Kind::kNotACheckpoint;
+  std::vector<std::string> records;
+  std::size_t dropped = 0;  ///< lines whose checksum failed (a torn last line is not one)
+  std::size_t first_dropped_line = 0;  ///< 1-based
+};
+ParsedCheckpoint ParseCheckpoint(std::string_view text, std::string_view key);
+
 class CheckpointFile {
  public:
   CheckpointFile() = default;
@@ -30,10 +43,11 @@ class CheckpointFile {
   CheckpointFile& operator=(const CheckpointFile&) = delete;
 
   /// Opens `path` for run `key`. A checkpoint with the same key keeps its records whose checksums
-  /// hold; one with another key is refused unless `fresh`; a file that is not recognisably a
-  /// tandemtune checkpoint is always refused (`fresh` never deletes it). The file is rewritten
-  /// atomically to hold exactly the records kept, then opened for appending (never through a
-  /// symlink). At most `max_bytes` are read. Returns "" or one line, starting with the path.
+  /// hold (none when `fresh`); one with another key is refused unless `fresh`; a file that is not
+  /// recognisably a tandemtune checkpoint is always refused (`fresh` never deletes it). The file is
+  /// rewritten atomically to hold exactly the records kept, then opened for appending (never
+  /// through a symlink). At most `max_bytes` are read. Returns "" or one line, starting with the
+  /// path.
   std::string Open(const std::string& path, const std::string& key, bool fresh,
                    std::size_t max_bytes);
 

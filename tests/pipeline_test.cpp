@@ -1,0 +1,313 @@
+// The pipeline library's defences (issue 11, docs/reliability.md): messages made one printable
+// line, outputs written only to regular files through unguessable temporaries, reads bounded before
+// they start, paths compared as files, and checkpoint records checked before they are believed.
+#include <fcntl.h>
+#include <gtest/gtest.h>
+#include <sys/stat.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cmath>
+#include <filesystem>
+#include <fstream>
+#include <limits>
+#include <sstream>
+#include <thread>
+
+#include "tandemtune/checkpoint.hpp"
+#include "tandemtune/file_io.hpp"
+#include "tandemtune/records.hpp"
+#include "tandemtune/text.hpp"
+
+namespace {
+
+using namespace tandemtune;
+namespace fs = std::filesystem;
+
+class Folder : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::temp_directory_path() /
+           ("tandemtune_pipeline_" + std::to_string(::getpid()) + "_" +
+            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  std::string At(const std::string& name) const { return (dir_ / name).string(); }
+  static std::string Slurp(const std::string& path) {
+    std::ifstream in(path, std::ios::binary);
+    std::ostringstream s;
+    s << in.rdbuf();
+    return s.str();
+  }
+  static void Spit(const std::string& path, const std::string& text) {
+    std::ofstream(path, std::ios::binary) << text;
+  }
+  std::vector<std::string> Names() const {
+    std::vector<std::string> names;
+    for (const auto& e : fs::directory_iterator(dir_)) names.push_back(e.path().filename());
+    std::sort(names.begin(), names.end());
+    return names;
+  }
+  fs::path dir_;
+};
+
+TEST(Echo, EscapesControlCharactersAndCutsLongText) {
+  EXPECT_EQ(Echo("plain"), "plain");
+  EXPECT_EQ(Echo("a\nb\tc\x1b[31md"), "a\\nb\\tc\\x1b[31md");
+  EXPECT_EQ(Echo(std::string("nul\0byte", 8)), "nul\\0byte");
+  EXPECT_EQ(Echo("back\\slash"), "back\\\\slash");
+  EXPECT_EQ(Echo("\xff\xfe"), "\\xff\\xfe");        // not UTF-8
+  EXPECT_EQ(Echo("m\xc3\xa9tre"), "m\xc3\xa9tre");  // UTF-8 is kept
+  const std::string long_text(10000, 'x');
+  const std::string cut = Echo(long_text);
+  EXPECT_LE(cut.size(), kMaxEcho + 3);
+  EXPECT_TRUE(cut.ends_with("...")) << cut;
+  EXPECT_EQ(OneLine("line one\nline two"), "line one\\nline two");
+  EXPECT_EQ(ValidUtf8("a\xff"
+                      "b"),
+            "a\xEF\xBF\xBD"
+            "b");
+}
+
+TEST_F(Folder, AnOutputThatIsNotARegularFileIsRefusedAndLeftAsItWas) {
+  ASSERT_EQ(::mkfifo(At("fifo").c_str(), 0644), 0);
+  fs::create_directory(At("folder"));
+  fs::create_symlink(At("fifo"), At("link_to_fifo"));
+  fs::create_symlink(At("nothing"), At("dangling"));
+  for (const char* name : {"fifo", "folder", "link_to_fifo", "dangling"}) {
+    IoPlan plan;
+    plan.AddOutput("--out", At(name));
+    EXPECT_NE(plan.Check(), "") << name;
+    EXPECT_NE(WriteFileAtomic(At(name), "x"), "") << name;
+  }
+  EXPECT_EQ(NodeKind(At("fifo")), "a FIFO");
+  EXPECT_EQ(NodeKind(At("link_to_fifo")), "a FIFO");
+  EXPECT_EQ(NodeKind(At("folder")), "a folder");
+  EXPECT_TRUE(fs::is_symlink(At("dangling")));
+  IoPlan plan;
+  plan.AddOutput("--out", At("fifo"));
+  EXPECT_EQ(plan.Check(), "--out: " + At("fifo") +
+                              " is a FIFO, not a regular file; outputs are written only to regular "
+                              "files");
+}
+
+TEST_F(Folder, ASymlinkToARegularFileIsFollowedAndKept) {
+  Spit(At("target.csv"), "old\n");
+  fs::create_symlink("target.csv", At("link.csv"));
+  ASSERT_EQ(WriteFileAtomic(At("link.csv"), "new\n"), "");
+  EXPECT_TRUE(fs::is_symlink(At("link.csv")));
+  EXPECT_EQ(Slurp(At("target.csv")), "new\n");
+}
+
+TEST_F(Folder, TheTemporaryIsCreatedExclusivelyBesideTheTargetAndRemovedOnFailure) {
+  {
+    AtomicFileWriter writer;
+    ASSERT_EQ(writer.Open(At("out.csv")), "");
+    const fs::path temporary = writer.temporary();
+    EXPECT_EQ(temporary.parent_path(), dir_);
+    EXPECT_TRUE(temporary.filename().string().starts_with(".out.csv.tandemtune-" +
+                                                          std::to_string(::getpid()) + "-"));
+    EXPECT_TRUE(fs::is_regular_file(fs::symlink_status(temporary)));
+    ASSERT_EQ(writer.Write("partial"), "");
+  }  // destroyed without Commit: the temporary goes, the target never appeared
+  EXPECT_EQ(Names(), std::vector<std::string>{});
+  // The target turned into a FIFO while it was being written: never renamed over.
+  AtomicFileWriter writer;
+  ASSERT_EQ(writer.Open(At("late.csv")), "");
+  ASSERT_EQ(::mkfifo(At("late.csv").c_str(), 0644), 0);
+  EXPECT_NE(writer.Commit(), "");
+  EXPECT_EQ(NodeKind(At("late.csv")), "a FIFO");
+  EXPECT_EQ(Names(), std::vector<std::string>{"late.csv"});
+}
+
+TEST_F(Folder, StaleTemporariesOfDeadProcessesGoAndNothingElseDoes) {
+  // A process that has ended: its pid is free (and not ours).
+  const pid_t child = ::fork();
+  if (child == 0) ::_exit(0);
+  ::waitpid(child, nullptr, 0);
+  const std::string dead = ".out.csv.tandemtune-" + std::to_string(child) + "-AbC123";
+  const std::string alive = ".out.csv.tandemtune-" + std::to_string(::getppid()) + "-AbC123";
+  const std::string other = ".other.csv.tandemtune-" + std::to_string(child) + "-AbC123";
+  const std::string link = ".out.csv.tandemtune-" + std::to_string(child) + "-LiNk12";
+  Spit(At(dead), "stale");
+  Spit(At(alive), "in use");
+  Spit(At(other), "another output's");
+  Spit(At("victim"), "keep");
+  fs::create_symlink(At("victim"), At(link));
+  ASSERT_EQ(WriteFileAtomic(At("out.csv"), "result\n"), "");
+  EXPECT_FALSE(fs::exists(At(dead)));
+  EXPECT_TRUE(fs::exists(At(alive)));
+  EXPECT_TRUE(fs::exists(At(other)));
+  EXPECT_TRUE(fs::is_symlink(At(link)));
+  EXPECT_EQ(Slurp(At("victim")), "keep");
+  EXPECT_EQ(Slurp(At("out.csv")), "result\n");
+}
+
+TEST_F(Folder, ReadsAreBoundedBeforeTheyStart) {
+  std::string text;
+  // A regular file over the limit is refused from its size: a sparse 1 GiB file reads nothing.
+  {
+    const int fd = ::open(At("huge.yaml").c_str(), O_CREAT | O_WRONLY, 0644);
+    ASSERT_EQ(::ftruncate(fd, off_t{1} << 30), 0);
+    ::close(fd);
+  }
+  EXPECT_EQ(ReadFileBounded(At("huge.yaml"), 1 << 20, "a scenario", &text),
+            "is larger than 1 MiB, the limit for a scenario");
+  // A device is read up to the limit and one byte more.
+  const auto start = std::chrono::steady_clock::now();
+  EXPECT_EQ(ReadFileBounded("/dev/zero", 1 << 20, "a scenario", &text),
+            "is larger than 1 MiB, the limit for a scenario");
+  EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(5));
+  EXPECT_EQ(ReadFileBounded(dir_.string(), 1 << 20, "a scenario", &text),
+            "is a folder, not a file");
+  EXPECT_EQ(ReadFileBounded(At("missing"), 1 << 20, "a scenario", &text),
+            "cannot read: No such file or directory");
+  Spit(At("small"), "payload:\n  mass: 1\n");
+  ASSERT_EQ(ReadFileBounded(At("small"), 1 << 20, "a scenario", &text), "");
+  EXPECT_EQ(text, "payload:\n  mass: 1\n");
+  // A pipe within the limit is read whole.
+  ASSERT_EQ(::mkfifo(At("pipe").c_str(), 0644), 0);
+  std::thread writer([&] { Spit(At("pipe"), std::string(3000, 'y')); });
+  ASSERT_EQ(ReadFileBounded(At("pipe"), 1 << 20, "a scenario", &text), "");
+  writer.join();
+  EXPECT_EQ(text.size(), 3000u);
+}
+
+TEST_F(Folder, PathsAreComparedAsFilesNotAsStrings) {
+  Spit(At("in.yaml"), "x");
+  fs::create_hard_link(At("in.yaml"), At("hard.csv"));
+  fs::create_symlink("in.yaml", At("soft.csv"));
+  for (const std::string& out : {At("hard.csv"), At("soft.csv"), (dir_ / "." / "in.yaml").string(),
+                                 (dir_ / "sub" / ".." / "in.yaml").string()}) {
+    fs::create_directories(dir_ / "sub");
+    IoPlan plan;
+    plan.AddInput("--scenario", At("in.yaml"));
+    plan.AddOutput("--out", out);
+    EXPECT_EQ(plan.Check(),
+              "--out: " + out + " is also the input --scenario; choose another output");
+  }
+  IoPlan two;
+  two.AddOutput("--header", At("s.hpp"));
+  two.AddOutput("--fis", (dir_ / "." / "s.hpp").string());
+  EXPECT_EQ(two.Check(),
+            "--fis: " + (dir_ / "." / "s.hpp").string() + " is also the output --header");
+  IoPlan derived;
+  derived.AddInput("--scenario", At("t.csv.summary.json"));
+  derived.AddOutput("--out", At("t.csv"));
+  derived.AddOutput("--out", At("t.csv.summary.json"), "the timing summary of --out");
+  EXPECT_EQ(derived.Check(), "--out: " + At("t.csv.summary.json") +
+                                 " (the timing summary of --out) is also the input --scenario; "
+                                 "choose another output");
+}
+
+TEST_F(Folder, ACheckpointKeepsOnlyRecordsWhoseChecksumsHold) {
+  const std::string key = "k1";
+  std::string text = CheckpointHeader(key) + "\n";
+  for (const char* r : {"P 0 a", "P 1 b", "P 2 c"}) {
+    text += std::string(r) + " #" + RecordChecksum(key, r) + "\n";
+  }
+  ParsedCheckpoint p = ParseCheckpoint(text, key);
+  EXPECT_EQ(p.kind, ParsedCheckpoint::Kind::kOurs);
+  EXPECT_EQ(p.records, (std::vector<std::string>{"P 0 a", "P 1 b", "P 2 c"}));
+  // One byte changed in a record, a torn last line, a record with another key's checksum.
+  std::string edited = text;
+  edited[edited.find("P 1 b") + 4] = 'B';
+  edited += "P 3 d #" + RecordChecksum("k2", "P 3 d") + "\nP 4 e #0123";
+  p = ParseCheckpoint(edited, key);
+  EXPECT_EQ(p.records, (std::vector<std::string>{"P 0 a", "P 2 c"}));
+  EXPECT_EQ(p.dropped, 2u);
+  EXPECT_EQ(p.first_dropped_line, 3u);
+  EXPECT_EQ(ParseCheckpoint(text, "k2").kind, ParsedCheckpoint::Kind::kOtherRun);
+  EXPECT_EQ(ParseCheckpoint("my notes\n", key).kind, ParsedCheckpoint::Kind::kNotACheckpoint);
+}
+
+TEST_F(Folder, FreshNeverDeletesAFileThatIsNotACheckpoint) {
+  Spit(At("t.csv.checkpoint"), "my own notes\n");
+  CheckpointFile file;
+  const std::string problem = file.Open(At("t.csv.checkpoint"), "k", /*fresh=*/true, 1 << 20);
+  EXPECT_EQ(problem, At("t.csv.checkpoint") +
+                         ": exists and is not a tandemtune checkpoint; move it away or choose "
+                         "another output");
+  EXPECT_EQ(problem.find("--fresh"), std::string::npos);
+  EXPECT_EQ(Slurp(At("t.csv.checkpoint")), "my own notes\n");
+}
+
+PointResult OkPoint() {
+  PointResult p;
+  p.status = RunStatus::kOk;
+  p.metrics = {0.2, 0.1, -0.2, 0.05, 0.7, 0.01};
+  p.stats = {500, 2001};
+  return p;
+}
+
+TEST(Records, APointRecordThatNoRunCanProduceIsRefused) {
+  std::size_t index = 0;
+  PointResult p;
+  ASSERT_EQ(DecodePoint('P', EncodePoint('P', 3, OkPoint()), MetricKind::kPeakAbs, 8, &index, &p),
+            "");
+  EXPECT_EQ(index, 3u);
+  EXPECT_EQ(p.objective, 0.2);
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  struct Case {
+    std::string record;
+    std::string why;
+  };
+  PointResult bad = OkPoint();
+  std::vector<Case> cases;
+  bad.metrics.peak_abs = nan;
+  cases.push_back({EncodePoint('P', 1, bad), "ok without metrics"});
+  bad = OkPoint();
+  bad.metrics = {-0.2, 0.1, -0.2, 0.05, 0.7, 0.01};
+  cases.push_back({EncodePoint('P', 1, bad), "peak is not max(|max|, |min|)"});
+  bad = OkPoint();
+  bad.metrics.rms = 5.0;
+  cases.push_back({EncodePoint('P', 1, bad), "metrics that no run gives"});
+  bad = OkPoint();
+  bad.status = RunStatus::kDiverged;
+  cases.push_back({EncodePoint('P', 1, bad), "diverged with metrics"});
+  cases.push_back({EncodePoint('P', 9, OkPoint()), "index 9 is beyond the 8 points"});
+  cases.push_back({"P 1 ok 0.2", "not a point record"});
+  cases.push_back({"Q 1 ok 0.2 0.1 -0.2 0.05 0.7 0.01 500 2001", "not a point record"});
+  for (const Case& c : cases) {
+    EXPECT_EQ(DecodePoint('P', c.record, MetricKind::kPeakAbs, 8, &index, &p), c.why) << c.record;
+  }
+}
+
+TEST(Records, ARefinedRowMustBeTheGridsOwnAndInsideTheSearchedBracket) {
+  const std::vector<double> gains = {100, 110, 120, 130};
+  std::vector<PointResult> column(4, OkPoint());
+  for (int i = 0; i < 4; ++i) {
+    const double e = std::vector<double>{0.3, 0.1, 0.2, 0.4}[static_cast<std::size_t>(i)];
+    column[static_cast<std::size_t>(i)].metrics = {e, e, -e / 2, e / 3, e, 0.0};
+    column[static_cast<std::size_t>(i)].objective = e;
+  }
+  TableRow r;
+  r.status = RowStatus::kOk;
+  r.pz_grid = 110;
+  r.err_grid = 0.1;
+  r.pz_opt = 112;
+  r.err_opt = 0.09;
+  r.evals = 12;
+  EXPECT_EQ(CheckRow(r, gains, column, 200), "");
+  TableRow outside = r;
+  outside.pz_opt = 125;  // the bracket is [100, 120]
+  EXPECT_EQ(CheckRow(outside, gains, column, 200), "a refined optimum outside the searched bounds");
+  TableRow worse = r;
+  worse.err_opt = 0.2;
+  EXPECT_EQ(CheckRow(worse, gains, column, 200),
+            "a refined metric that is not finite or worse than the grid's");
+  TableRow moved = r;
+  moved.pz_grid = 120;
+  EXPECT_EQ(CheckRow(moved, gains, column, 200), "a grid optimum that is not the grid's");
+  TableRow status = r;
+  status.status = RowStatus::kAtBound;
+  EXPECT_EQ(CheckRow(status, gains, column, 200), "status at_bound where the grid gives ok");
+  TableRow evals = r;
+  evals.evals = 201;
+  EXPECT_EQ(CheckRow(evals, gains, column, 200), "201 evaluations where 1 to 200 are possible");
+}
+
+}  // namespace
