@@ -295,15 +295,20 @@ TEST_F(Safety, AnEndlessOrHugeInputIsRefusedAtOnceUsingLittleMemory) {
 
 // 6. Runs are bounded and responsive.
 TEST_F(Safety, SimulateStreamsItsTimeSeriesInsteadOfHoldingIt) {
-  // 150,001 samples of 31 numbers: ~96 MB of CSV, which the tool used to hold in memory.
-  const std::string cmd =
-      "cd '" + dir_.string() +
-      "' && /usr/bin/time -f %M '" TANDEMTUNE_CLI
-      "' simulate --set simulation.horizon=600 --out long.csv > /dev/null 2> rss.txt";
-  ASSERT_EQ(std::system(cmd.c_str()), 0);
-  const long kib = std::stol(Slurp(dir_ / "rss.txt"));
+  // The peak memory of a 600 s run (150,001 samples of 31 numbers: ~96 MB of CSV, which the tool
+  // used to hold) against a 15 s run: streamed, the two differ by far less than the series.
+  const auto peak_kib = [&](const std::string& horizon, const std::string& out) {
+    const std::string cmd = "cd '" + dir_.string() + "' && /usr/bin/time -f %M '" TANDEMTUNE_CLI
+                            "' simulate --set simulation.horizon=" + horizon + " --out " + out +
+                            " > /dev/null 2> rss.txt";
+    EXPECT_EQ(std::system(cmd.c_str()), 0);
+    return std::stol(Slurp(dir_ / "rss.txt"));
+  };
+  const long short_run = peak_kib("15", "short.csv");
+  const long long_run = peak_kib("600", "long.csv");
   EXPECT_GT(fs::file_size(dir_ / "long.csv"), 90'000'000u);
-  EXPECT_LT(kib, 48 * 1024) << "peak RSS " << kib << " KiB";
+  EXPECT_LT(long_run, short_run + 16 * 1024) << "peak RSS " << long_run << " KiB against "
+                                              << short_run << " KiB";
 }
 
 TEST_F(Safety, ACommandWhoseMemoryWouldExceedTheLimitIsRefusedUpFront) {
