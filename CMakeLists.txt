@@ -76,7 +76,9 @@ install(TARGETS tandemtune_core tandemtune_optimize tandemtune_fit tandemtune_pi
 install(TARGETS tandemtune RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY lib/include/tandemtune optimize/include/tandemtune fit/include/tandemtune
                   pipeline/include/tandemtune
-        DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+        DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} PATTERN "*.in" EXCLUDE)
+install(FILES ${PROJECT_BINARY_DIR}/lib/include/tandemtune/version.hpp
+        DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/tandemtune)
 install(PROGRAMS scripts/plot.py DESTINATION ${CMAKE_INSTALL_DATADIR}/tandemtune)
 install(EXPORT tandemtuneTargets NAMESPACE tandemtune::
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/tandemtune)

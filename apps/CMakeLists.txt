@@ -10,13 +10,13 @@ add_library(tandemtune_cli OBJECT
   long_run.cpp
   jobs.cpp
   cmd_run.cpp
+  figures.cpp
   report.cpp
   cmd_bench.cpp
   distributed.cpp
   sweep_stage.cpp
 )
-target_compile_definitions(tandemtune_cli PRIVATE TANDEMTUNE_VERSION="${PROJECT_VERSION}"
-                                                 TANDEMTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+target_compile_definitions(tandemtune_cli PRIVATE TANDEMTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(tandemtune_cli PUBLIC tandemtune::core tandemtune::optimize tandemtune::fit
                                             tandemtune::pipeline CLI11::CLI11 fmt::fmt
                                             nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX

@@ -17,6 +17,7 @@
 #include "long_run.hpp"
 #include "tandemtune/dynamics.hpp"
 #include "tandemtune/sweep.hpp"
+#include "tandemtune/version.hpp"
 
 namespace tandemtune::cli {
 namespace {
@@ -102,7 +103,7 @@ Action RegisterBenchCommand(CLI::App& app) {
     const double runs = static_cast<double>(grid.size());
     nlohmann::json j;
     j["tool"] = "tandemtune";
-    j["version"] = TANDEMTUNE_VERSION;
+    j["version"] = kVersion;
     j["integrator"] = ToString(base.simulation.integrator);
     j["dense_step_s"] = base.simulation.dense_step;
     j["grid_runs"] = grid.size();

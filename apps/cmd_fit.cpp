@@ -11,6 +11,8 @@
 #include "long_run.hpp"
 #include "tandemtune/adaptation_table.hpp"
 #include "tandemtune/exporters.hpp"
+#include "tandemtune/hash.hpp"
+#include "tandemtune/scenario_yaml.hpp"
 #include "tandemtune/text.hpp"
 #include "tandemtune/ts_fit.hpp"
 #include "tandemtune/ts_json.hpp"
@@ -28,9 +30,46 @@ TsModel LoadModel(const std::string& path) {
   return ParseModel(path, ReadInput("--model", path, kModelBytes, "a model file"));
 }
 
+TsModel FitSchedule(FitRequest request) {
+  AdaptationTable table;
+  if (std::string p = ParseAdaptationTable(request.table_text, &table); !p.empty()) {
+    throw InputError(fmt::format("{}: {}", Echo(request.table_file), p));
+  }
+  for (const std::string& w : table.warnings) {
+    std::cerr << fmt::format("tandemtune: warning: {}: {}\n", Echo(request.table_file), w);
+  }
+  if (std::string w = HandleAtBoundRows(&table, request.keep_at_bound); !w.empty()) {
+    std::cerr << fmt::format("tandemtune: warning: {}: {}\n", Echo(request.table_file), w);
+  }
+  if (std::string p = request.options.Validate(table.masses.size()); !p.empty()) {
+    throw InputError(fmt::format("--{}", p));
+  }
+  TsProvenance& provenance = request.options.provenance;
+  provenance.table_file = request.table_file;
+  provenance.table_hash = HashText(request.table_text);
+  if (request.scenario != nullptr) {
+    provenance.scenario_file = request.scenario_file;
+    provenance.scenario_hash = ScenarioHash(*request.scenario);
+    provenance.metric = ToString(request.scenario->tuning.metric);
+  }
+  std::optional<Progress> progress;
+  request.options.progress = [&](std::size_t done, std::size_t total) {
+    if (!progress) progress.emplace("fit", total, 0, "Ceres starts");
+    progress->Set(done);
+  };
+  TsModel model;
+  const std::string fitted = FitTsModel(table.masses, table.gains, request.options, &model);
+  if (progress) progress->Finish();
+  if (!fitted.empty()) throw InputError(fmt::format("{}: {}", Echo(request.table_file), fitted));
+  return model;
+}
+
 Action RegisterFitCommand(CLI::App& app) {
   struct Options {
     std::string table, out = "model.json", membership = "partition", loo = "auto";
+    std::optional<std::string> scenario;
+    std::vector<std::string> sets;
+    bool keep_at_bound = false;
     TsFitOptions fit;
   };
   auto o = std::make_shared<Options>();
@@ -53,6 +92,11 @@ Action RegisterFitCommand(CLI::App& app) {
                   "Leave-one-out RMSE: refit (each point out, premises refitted), press (closed "
                   "form, premises fixed), auto (refit up to 100 points) or off")
       ->capture_default_str();
+  cmd->add_option("--scenario", o->scenario,
+                  "The scenario the table was tuned for, recorded in the model's provenance");
+  cmd->add_option("--set", o->sets, "Override one parameter of that scenario: key=value");
+  cmd->add_flag("--keep-at-bound", o->keep_at_bound,
+                "Keep the rows whose optimum is at the end of the gain range (default: left out)");
   cmd->add_option("--out", o->out, "Model file (JSON)")->capture_default_str();
   return [o, cmd]() {
     if (!cmd->parsed()) return -1;
@@ -78,33 +122,25 @@ Action RegisterFitCommand(CLI::App& app) {
     if (!(o->fit.smoothing >= 0) || !std::isfinite(o->fit.smoothing)) {
       throw InputError(fmt::format("--smoothing: must be >= 0 (got {})", o->fit.smoothing));
     }
-    AdaptationTable table;
-    const std::string text = ReadInput("--table", o->table, kTableBytes, "an adaptation table");
-    if (std::string p = ParseAdaptationTable(text, &table); !p.empty()) {
-      throw InputError(fmt::format("{}: {}", Echo(o->table), p));
+    FitRequest request;
+    request.table_file = o->table;
+    request.table_text = ReadInput("--table", o->table, kTableBytes, "an adaptation table");
+    std::optional<Scenario> scenario;
+    if (o->scenario || !o->sets.empty()) {
+      std::vector<Override> overrides;
+      for (const std::string& s : o->sets) overrides.push_back(ParseSetOption(s));
+      scenario = LoadScenario(o->scenario, overrides);
+      request.scenario = &*scenario;
+      request.scenario_file = o->scenario.value_or("(the embedded scenario)");
     }
-    if (std::string p = o->fit.Validate(table.masses.size()); !p.empty()) {
-      throw InputError(fmt::format("--{}", p));
-    }
+    request.options = o->fit;
+    request.keep_at_bound = o->keep_at_bound;
     IoPlan plan;
     plan.AddInput("--table", o->table);
+    if (o->scenario) plan.AddInput("--scenario", *o->scenario);
     plan.AddOutput("--out", o->out);
     CheckPlan(plan);
-    for (const std::string& w : table.warnings) {
-      std::cerr << fmt::format("tandemtune: warning: {}: {}\n", Echo(o->table), w);
-    }
-    o->fit.source = o->table;
-    std::optional<Progress> progress;
-    o->fit.progress = [&](std::size_t done, std::size_t total) {
-      if (!progress) progress.emplace("fit", total, 0, "Ceres starts");
-      progress->Set(done);
-    };
-    TsModel model;
-    const std::string fitted = FitTsModel(table.masses, table.gains, o->fit, &model);
-    if (progress) progress->Finish();
-    if (std::string p = fitted; !p.empty()) {
-      throw InputError(fmt::format("{}: {}", Echo(o->table), p));
-    }
+    const TsModel model = FitSchedule(std::move(request));
     WriteOutput(o->out, ModelToJson(model));
     const TsFitReport& f = model.fit;
     std::cout << fmt::format(
@@ -127,19 +163,27 @@ Action RegisterExportCommand(CLI::App& app) {
   struct Options {
     std::string model;
     std::optional<std::string> header, fis, fll;
+    ExportOptions exported;
   };
   auto o = std::make_shared<Options>();
   CLI::App* cmd =
       app.add_subcommand("export", "Write the schedule as a C++ header, a .fis or a .fll file");
   cmd->add_option("--model", o->model, "Model file from tandemtune fit")->required();
-  cmd->add_option("--header", o->header, "Self-contained C++11 header with pz_opt(mass)");
+  cmd->add_option("--header", o->header, "Self-contained C++11 header with <name>(mass)");
   cmd->add_option("--fis", o->fis, "MATLAB/Octave Sugeno FIS file");
   cmd->add_option("--fll", o->fll, "fuzzylite FLL file");
+  cmd->add_option("--name", o->exported.name,
+                  "The schedule's name: the C++ function, its namespace and include guard, the "
+                  "engine's name (a C identifier)")
+      ->capture_default_str();
+  cmd->add_flag("--float", o->exported.single_precision,
+                "The C++ header in single precision (float arithmetic)");
   return [o, cmd]() {
     if (!cmd->parsed()) return -1;
     if (!o->header && !o->fis && !o->fll) {
       throw InputError("export: give at least one of --header, --fis, --fll");
     }
+    if (std::string p = o->exported.Check(); !p.empty()) throw InputError("--" + p);
     const TsModel model = LoadModel(o->model);
     std::vector<std::pair<std::string, std::string>> outputs;  // flag, path
     if (o->header) outputs.emplace_back("--header", *o->header);
@@ -150,9 +194,9 @@ Action RegisterExportCommand(CLI::App& app) {
     for (const auto& [flag, path] : outputs) plan.AddOutput(flag, path);
     CheckPlan(plan);
     for (const auto& [flag, path] : outputs) {
-      const std::string text = flag == "--header" ? ExportCppHeader(model)
-                               : flag == "--fis"  ? ExportFis(model)
-                                                  : ExportFll(model);
+      const std::string text = flag == "--header" ? ExportCppHeader(model, o->exported)
+                               : flag == "--fis"  ? ExportFis(model, o->exported)
+                                                  : ExportFll(model, o->exported);
       WriteOutput(path, text);
       std::cout << fmt::format("wrote {}\n", Echo(path));
     }

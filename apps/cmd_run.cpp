@@ -1,12 +1,9 @@
-// `tandemtune run` (issue 5): the whole pipeline in one command — sweep and table, fit, export,
-// validate, the time series for the figures, the figures, and report.md — into one folder with
-// stable file names. And `tandemtune plot`, the figures of such a folder.
+// `tandemtune run`: the whole pipeline in one command — sweep and table, fit, export, validate, the
+// data of the figures, the figures, and report.md — into one folder with stable file names. And
+// `tandemtune plot`, the figures of such a folder (or of a folder made step by step).
 #include <fmt/format.h>
-#include <sys/wait.h>
 #include <unistd.h>
 
-#include <array>
-#include <cerrno>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -15,10 +12,10 @@
 #include <memory>
 #include <optional>
 
-#include "article_data.hpp"
 #include "cli_common.hpp"
 #include "commands.hpp"
 #include "distributed.hpp"
+#include "figures.hpp"
 #include "jobs.hpp"
 #include "report.hpp"
 #include "tandemtune/exporters.hpp"
@@ -26,136 +23,92 @@
 #include "tandemtune/text.hpp"
 #include "tandemtune/ts_fit.hpp"
 #include "tandemtune/ts_json.hpp"
-#include "timeseries.hpp"
+#include "tandemtune/version.hpp"
 
 namespace tandemtune::cli {
 namespace fs = std::filesystem;
 
-namespace {
-
-// The plotting script: $TANDEMTUNE_PLOT_SCRIPT, else beside the installed executable
-// (<prefix>/share/tandemtune/plot.py), else the source tree's scripts/plot.py.
-std::string FindPlotScript() {
-  if (const char* env = std::getenv("TANDEMTUNE_PLOT_SCRIPT")) return env;
-  std::error_code ec;
-  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
-  if (!ec) {
-    const fs::path installed = exe.parent_path().parent_path() / "share" / "tandemtune" / "plot.py";
-    if (fs::exists(installed, ec)) return installed.string();
-  }
-  return std::string(TANDEMTUNE_SOURCE_DIR) + "/scripts/plot.py";
-}
-
-// The waveform masses of the article (Figs. 16, 17) inside the validated range, else the heaviest.
-std::vector<double> WaveformMasses(const std::vector<double>& validated) {
-  std::vector<double> masses;
-  for (double m : {4.0, 4.5, 5.0}) {
-    if (m >= validated.front() && m <= validated.back()) masses.push_back(m);
-  }
-  if (masses.empty()) masses.push_back(validated.back());
-  return masses;
-}
-
-std::string TimeSeriesName(double mass, const char* kind) {
-  return fmt::format("timeseries_{:g}kg_{}.csv", mass, kind);
-}
-
-}  // namespace
-
-void AddFigureOutputs(IoPlan& plan, const std::string& label, const std::string& dir) {
-  for (const char* name : kFigureNames) {
-    for (const char* ext : {".png", ".svg"}) {
-      plan.AddOutput(label, (fs::path(dir) / "figures" / (std::string(name) + ext)).string());
-    }
-  }
-}
-
-PlotOutcome RunPlotScript(const std::string& dir) {
-  PlotOutcome outcome;
-  if (!GetWorld().root()) return outcome;  // under MPI, rank 0 draws
-  const std::string script = FindPlotScript();
-  if (!fs::exists(script))
-    throw std::runtime_error(fmt::format("plot script {} not found", script));
-  const std::string python = fs::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
-  // fork and exec with an argument vector, never a shell: a folder name is only ever a name.
-  int fds[2];
-  if (::pipe(fds) != 0) throw std::runtime_error("cannot start the plot script: no pipe");
-  const pid_t pid = ::fork();
-  if (pid < 0) throw std::runtime_error("cannot start the plot script: fork failed");
-  if (pid == 0) {
-    ::dup2(fds[1], STDOUT_FILENO);
-    ::dup2(fds[1], STDERR_FILENO);
-    ::close(fds[0]);
-    ::close(fds[1]);
-    const char* argv[] = {python.c_str(), script.c_str(), dir.c_str(), nullptr};
-    ::execvp(argv[0], const_cast<char* const*>(argv));
-    ::_exit(127);
-  }
-  ::close(fds[1]);
-  std::string output;
-  std::array<char, 512> buffer{};
-  for (ssize_t n; (n = ::read(fds[0], buffer.data(), buffer.size())) != 0;) {
-    if (n < 0) {
-      if (errno == EINTR) continue;
-      break;
-    }
-    output.append(buffer.data(), static_cast<std::size_t>(n));
-  }
-  ::close(fds[0]);
-  int status = 0;
-  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
-  }
-  if (WIFEXITED(status) && WEXITSTATUS(status) == 2) {  // the script refused an input
-    const std::size_t at = output.find("error: ");
-    const std::string line = at == std::string::npos ? output : output.substr(at + 7);
-    throw InputError(line.substr(0, line.find('\n')));
-  }
-  if (status != 0) {
-    throw std::runtime_error(
-        fmt::format("the plot script failed ({}): {}", script, OneLine(output, 2000)));
-  }
-  std::size_t start = 0;
-  for (std::size_t end; (end = output.find('\n', start)) != std::string::npos; start = end + 1) {
-    const std::string line = output.substr(start, end - start);
-    if (line.starts_with("figures/")) outcome.figures.push_back(line);
-    if (line.starts_with("matplotlib ")) outcome.matplotlib = line.substr(11);
-  }
-  return outcome;
-}
-
 Action RegisterPlotCommand(CLI::App& app) {
-  auto dir = std::make_shared<std::string>();
-  CLI::App* cmd = app.add_subcommand("plot", "Draw the figures of a `tandemtune run` folder");
-  cmd->add_option("--dir", *dir, "The run folder")->required();
-  return [dir, cmd]() {
+  struct Options {
+    std::string dir;
+    std::optional<std::string> model, scenario;
+    std::vector<std::string> sets;
+    std::string fixed = "200";
+  };
+  auto o = std::make_shared<Options>();
+  CLI::App* cmd = app.add_subcommand(
+      "plot", "Draw the figures of a run folder (with --model, write their data first)");
+  cmd->add_option("--dir", o->dir, "The folder: sweep.csv and table.csv, and what run writes")
+      ->required();
+  cmd->add_option("--model", o->model,
+                  "Write the figures' data first, from this model (and --scenario): the schedule "
+                  "curve, the membership functions, the waveforms");
+  cmd->add_option("--scenario", o->scenario, "With --model: the scenario of the runs");
+  cmd->add_option("--set", o->sets, "With --model: override one scenario parameter");
+  cmd->add_option("--fixed-pz", o->fixed, "With --model: the fixed gain of the waveforms [rpm/N]")
+      ->capture_default_str();
+  return [o, cmd]() {
     if (!cmd->parsed()) return -1;
-    if (!fs::is_directory(*dir)) {
-      throw InputError(fmt::format("--dir: {} is not a folder", Echo(*dir)));
+    if (!fs::is_directory(o->dir)) {
+      throw InputError(fmt::format("--dir: {} is not a folder", Echo(o->dir)));
+    }
+    if (!o->model && (o->scenario || !o->sets.empty())) {
+      throw InputError("--scenario and --set go with --model");
     }
     IoPlan plan;
-    for (const char* needed : {"sweep.csv", "table.csv", "schedule_curve.csv", "membership.csv"}) {
-      if (!fs::exists(fs::path(*dir) / needed)) {
-        throw InputError(
-            fmt::format("--dir: {} has no {}; run `tandemtune run` first", Echo(*dir), needed));
+    std::vector<std::string> needed = {"sweep.csv", "table.csv"};
+    std::optional<TsModel> model;
+    std::optional<Scenario> scenario;
+    FigureData data;
+    if (o->model) {
+      model = LoadModel(*o->model);
+      std::vector<Override> overrides;
+      for (const std::string& s : o->sets) overrides.push_back(ParseSetOption(s));
+      scenario = LoadScenario(o->scenario, overrides);
+      if (std::string p = ParseValue(*FindParameter("follower.p_z"), o->fixed, &data.fixed_pz);
+          !p.empty()) {
+        throw InputError(fmt::format("--fixed-pz: {}", p));
       }
-      plan.AddInput("--dir", (fs::path(*dir) / needed).string());
+      data.model = &*model;
+      data.scenario = &*scenario;
+      plan.AddInput("--model", *o->model);
+      if (o->scenario) plan.AddInput("--scenario", *o->scenario);
+      for (const std::string& f : FigureDataFiles(data)) {
+        plan.AddOutput("--dir", (fs::path(o->dir) / f).string());
+      }
+    } else {
+      needed.insert(needed.end(), {"schedule_curve.csv", "membership.csv", "plot.json"});
     }
-    AddFigureOutputs(plan, "--dir", *dir);
+    for (const std::string& f : needed) {
+      if (!fs::exists(fs::path(o->dir) / f)) {
+        throw InputError(fmt::format("--dir: {} has no {}; run `tandemtune run`, or give --model",
+                                     Echo(o->dir), f));
+      }
+      plan.AddInput("--dir", (fs::path(o->dir) / f).string());
+    }
+    AddFigureOutputs(plan, "--dir", o->dir);
     CheckPlan(plan);
-    for (const std::string& f : RunPlotScript(*dir).figures)
-      std::cout << fmt::format("wrote {}/{}\n", *dir, f);
+    if (o->model) {
+      Interruption interruption;
+      if (!WriteFigureData(data, o->dir, interruption.token())) {
+        std::cerr << "tandemtune: interrupted while writing the time series\n";
+        return interruption.exit_code();
+      }
+    }
+    for (const std::string& f : RunPlotScript(o->dir).figures)
+      std::cout << fmt::format("wrote {}/{}\n", Echo(o->dir), f);
     return kExitOk;
   };
 }
 
 Action RegisterRunCommand(CLI::App& app) {
   struct Options {
-    std::optional<std::string> scenario, threads;
+    std::optional<std::string> scenario, threads, validate_masses;
     std::vector<std::string> sets;
     std::string out = "out/paper", masses = kDefaultMasses, gains = kDefaultGains;
-    std::string validate_masses = "0.1:0.1:5", fixed = "200";
+    std::string fixed = "200";
     int rules = 6;
-    bool fresh = false;
+    bool fresh = false, keep_at_bound = false;
   };
   auto o = std::make_shared<Options>();
   CLI::App* cmd = app.add_subcommand(
@@ -166,11 +119,13 @@ Action RegisterRunCommand(CLI::App& app) {
   cmd->add_option("--out", o->out, "Output folder (created if missing)")->capture_default_str();
   cmd->add_option("--masses", o->masses, "Table masses [kg]")->capture_default_str();
   cmd->add_option("--pz", o->gains, "Table gains P_Z [rpm/N]")->capture_default_str();
-  cmd->add_option("--validate-masses", o->validate_masses, "Validation masses [kg]")
-      ->capture_default_str();
+  cmd->add_option("--validate-masses", o->validate_masses,
+                  "Validation masses [kg] (default: 50 steps over the table's masses)");
   cmd->add_option("--fixed-pz", o->fixed, "The fixed gain to compare with [rpm/N]")
       ->capture_default_str();
   cmd->add_option("--rules", o->rules, "Rules of the TS schedule")->capture_default_str();
+  cmd->add_flag("--keep-at-bound", o->keep_at_bound,
+                "Fit the rows whose optimum is at the end of the gain range too");
   cmd->add_option("--threads", o->threads, "OpenMP threads (default: all cores)");
   cmd->add_flag("--fresh", o->fresh, "Discard checkpoints of another run instead of refusing them");
   return [o, cmd]() {
@@ -188,16 +143,18 @@ Action RegisterRunCommand(CLI::App& app) {
         !p.empty()) {
       throw InputError(p);
     }
-    const std::size_t points = table_job.grid.axes()[0].values.size();
+    const std::vector<double>& table_masses = table_job.grid.axes()[0].values;
     TsFitOptions fit;
     fit.rules = o->rules;
-    fit.source = "table.csv";
-    if (std::string p = fit.Validate(points); !p.empty()) {
+    if (std::string p = fit.Validate(table_masses.size()); !p.empty()) {
       throw InputError(fmt::format("--{} (from --masses)", p));
     }
+    // Validation over the table's own mass range unless told otherwise.
+    const std::string validate_masses = o->validate_masses.value_or(
+        DefaultValidationMasses(table_masses.front(), table_masses.back()));
     GridJob validate_job = table_job;
     if (std::string p =
-            MakeTableGrid(ParseAxisFlag("--validate-masses", "payload.mass", o->validate_masses),
+            MakeTableGrid(ParseAxisFlag("--validate-masses", "payload.mass", validate_masses),
                           table_job.grid.axes()[1].values, &validate_job.grid);
         !p.empty()) {
       throw InputError(p);
@@ -215,25 +172,20 @@ Action RegisterRunCommand(CLI::App& app) {
     }
     auto at = [&](const std::string& name) { return (dir / name).string(); };
     // Every file the run writes, checked against the scenario it reads and against each other
-    // before the folder is even created.
-    const std::vector<double> wave_masses = WaveformMasses(validate_job.grid.axes()[0].values);
+    // before the folder is even created. (The figure data's names depend on the model's domain,
+    // so its time series are checked when it is known.)
     {
       IoPlan plan;
       if (o->scenario) plan.AddInput("--scenario", *o->scenario);
-      const bool exists = fs::is_directory(dir, ec);
-      if (exists) {
+      if (fs::is_directory(dir, ec)) {
         AddJobOutputs(plan, "--out", at("table.csv"));
         AddJobOutputs(plan, "--out", at("validate.csv"));
         for (const char* name :
              {"sweep.csv", "model.json", "pz_schedule.hpp", "schedule.fis", "schedule.fll",
-              "scenario.yaml", "schedule_curve.csv", "membership.csv", "article_table1.csv",
-              "article_table2.csv", "article_table3.csv", "report.md", "run.summary.json"}) {
+              "scenario.yaml", "schedule_curve.csv", "membership.csv", "plot.json",
+              "article_table1.csv", "article_table2.csv", "article_table3.csv", "report.md",
+              "run.summary.json"}) {
           plan.AddOutput("--out", at(name));
-        }
-        for (double m : wave_masses) {
-          for (const char* kind : {"fixed", "schedule"}) {
-            plan.AddOutput("--out", at(TimeSeriesName(m, kind)));
-          }
         }
         if (fs::exists(dir / "figures", ec)) AddFigureOutputs(plan, "--out", dir.string());
       }
@@ -248,27 +200,25 @@ Action RegisterRunCommand(CLI::App& app) {
     }
     const RefineOptions refine;
     Interruption interruption;
+    // The effective scenario first: the report's recipes start from this copy.
+    WriteOutput(at("scenario.yaml"), ScenarioToYaml(table_job.base));
 
     std::cout << fmt::format("[1/6] sweep and table: {} x {} grid runs, then the refinement\n",
-                             points, table_job.grid.axes()[1].values.size());
+                             table_masses.size(), table_job.grid.axes()[1].values.size());
     const TableJob table = RunTableJob(table_job, refine, at("table.csv"), at("sweep.csv"),
                                        o->fresh, interruption, /*keep_checkpoint=*/true);
     if (table.interrupted) return table.exit_code;
 
     std::cout << "[2/6] fit the Takagi-Sugeno schedule\n";
-    std::vector<double> masses, gains;
-    for (const TableRow& r : table.refined.rows) {
-      if (r.status == RowStatus::kOk || r.status == RowStatus::kAtBound) {
-        masses.push_back(r.mass);
-        gains.push_back(r.pz_opt);
-      }
-    }
-    TsModel model;
-    if (std::string p = fit.Validate(masses.size()); !p.empty()) {
-      throw std::runtime_error(fmt::format("only {} masses have an optimum: {}", masses.size(), p));
-    }
-    if (std::string p = FitTsModel(masses, gains, fit, &model); !p.empty())
-      throw std::runtime_error(p);
+    // The same path as `tandemtune fit --table table.csv --scenario scenario.yaml`: the same bytes.
+    FitRequest request;
+    request.table_file = "table.csv";
+    request.table_text = table.csv;
+    request.scenario_file = "scenario.yaml";
+    request.scenario = &table_job.base;
+    request.options = fit;
+    request.keep_at_bound = o->keep_at_bound;
+    const TsModel model = FitSchedule(std::move(request));
     const std::string model_text = ModelToJson(model);
     WriteOutput(at("model.json"), model_text);
 
@@ -285,66 +235,31 @@ Action RegisterRunCommand(CLI::App& app) {
     std::cout << validation.verdict;
 
     std::cout << "[5/6] time series and curves for the figures\n";
-    WriteOutput(at("scenario.yaml"), ScenarioToYaml(table_job.base));
-    std::string curve = "mass_kg,pz_schedule_rpm_per_N\n";
-    std::string membership = "mass_kg";
-    for (const TsRule& r : model.rules) membership += "," + r.label;
-    membership += '\n';
-    for (int i = 0; i <= 500; ++i) {
-      const double m = model.domain_min + (model.domain_max - model.domain_min) * i / 500.0;
-      curve += fmt::format("{:.17g},{:.17g}\n", m, model.Evaluate(m));
-      membership += fmt::format("{:.17g}", m);
-      for (const TsRule& r : model.rules)
-        membership += fmt::format(",{:.17g}", r.premise.Degree(m));
-      membership += '\n';
+    FigureData data{&table_job.base, &model, fixed};
+    {
+      IoPlan plan;
+      if (o->scenario) plan.AddInput("--scenario", *o->scenario);
+      for (const std::string& f : FigureDataFiles(data)) plan.AddOutput("--out", at(f));
+      CheckPlan(plan);
     }
-    WriteOutput(at("schedule_curve.csv"), curve);
-    WriteOutput(at("membership.csv"), membership);
-    std::string a1 = "pz_rpm_per_N,err_cm\n", a2 = "mass_kg,pz_opt_rpm_per_N\n",
-                a3 = "mass_kg,pz_fixed_rpm_per_N,err_fixed_cm,pz_opt_rpm_per_N,err_min_cm\n";
-    for (const auto& r : article::kTable1) a1 += fmt::format("{},{}\n", r.pz_rpm_per_N, r.err_cm);
-    for (const auto& r : article::kTable2)
-      a2 += fmt::format("{},{}\n", r.mass_kg, r.pz_opt_rpm_per_N);
-    for (const auto& r : article::kTable3) {
-      a3 += fmt::format("{},{},{},{},{}\n", r.mass_kg, r.pz_fixed_rpm_per_N, r.err_fixed_cm,
-                        r.pz_opt_rpm_per_N, r.err_min_cm);
-    }
-    WriteOutput(at("article_table1.csv"), a1);
-    WriteOutput(at("article_table2.csv"), a2);
-    WriteOutput(at("article_table3.csv"), a3);
-    std::vector<std::string> series;
-    for (double m : wave_masses) {
-      for (const char* kind : {"fixed", "schedule"}) {
-        Scenario s = table_job.base;
-        s.payload.mass = m;
-        s.follower.p_z =
-            std::string(kind) == "fixed" ? fixed : ScheduledGain(model, "model.json", m);
-        const std::string name = TimeSeriesName(m, kind);
-        if (SimulateToCsv(s, at(name), interruption.token()).status == RunStatus::kStopped) {
-          std::cerr << "tandemtune: interrupted while writing the time series; run the same "
-                       "command again to finish\n";
-          return interruption.exit_code();
-        }
-        series.push_back(name);
-      }
+    if (!WriteFigureData(data, dir.string(), interruption.token())) {
+      std::cerr << "tandemtune: interrupted while writing the time series; run the same command "
+                   "again to finish\n";
+      return interruption.exit_code();
     }
 
     std::cout << "[6/6] figures and report.md\n";
     const PlotOutcome plots = RunPlotScript(dir.string());
     ReportInputs report;
-    report.scenario_yaml = ScenarioToYaml(table_job.base);
+    report.scenario = &table_job.base;
     report.table_job = &table_job;
+    report.validate_job = &validate_job;
     report.table = &table;
     report.model = &model;
     report.validation = &validation;
     report.fixed_pz = fixed;
     report.plots = &plots;
-    report.command = fmt::format(
-        "tandemtune run --out {} --masses {} --pz {} --validate-masses {} "
-        "--fixed-pz {} --rules {}",
-        o->out, o->masses, o->gains, o->validate_masses, o->fixed, o->rules);
-    if (o->scenario) report.command += " --scenario " + *o->scenario;
-    for (const std::string& s : o->sets) report.command += " --set " + s;
+    report.recipe = {o->masses, o->gains, validate_masses, o->fixed, o->rules, o->keep_at_bound};
     WriteOutput(at("report.md"), MakeReport(report));
 
     // The stages are done: their checkpoints go, timings go to the summary.
@@ -353,7 +268,7 @@ Action RegisterRunCommand(CLI::App& app) {
     const double wall =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     WriteSummary(at("run"), {{"tool", "tandemtune"},
-                             {"version", TANDEMTUNE_VERSION},
+                             {"version", kVersion},
                              {"command", "run"},
                              {"threads", table_job.threads},
                              {"table_wall_s", table.wall_s},
@@ -361,17 +276,15 @@ Action RegisterRunCommand(CLI::App& app) {
                              {"wall_s", wall}});
     std::cout << fmt::format(
         "done in {:.1f} s. In {}:\n"
-        "  report.md                          the report: tables beside the article's, fit, "
-        "figures\n"
-        "  sweep.csv, table.csv               the grid and the adaptation table (Tables 1, 2)\n"
+        "  report.md                          the report: tables, fit, figures, how to reproduce\n"
+        "  sweep.csv, table.csv               the grid and the adaptation table\n"
         "  model.json                         the fitted schedule\n"
         "  pz_schedule.hpp, schedule.fis/.fll the schedule to fly: C++ header, MATLAB/Octave, "
         "fuzzylite\n"
-        "  validate.csv                       schedule vs fixed gain vs optimum (Table 3, wider)\n"
+        "  validate.csv                       schedule vs fixed gain vs optimum\n"
         "  figures/                           {} figures, PNG and SVG\n"
-        "  scenario.yaml, timeseries_*.csv, schedule_curve.csv, membership.csv, "
-        "article_table*.csv\n",
-        wall, o->out, plots.figures.size());
+        "  scenario.yaml, timeseries_*.csv, schedule_curve.csv, membership.csv, plot.json\n",
+        wall, Echo(o->out), plots.figures.size());
     return kExitOk;
   };
 }

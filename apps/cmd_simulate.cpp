@@ -87,12 +87,16 @@ Action RegisterSimulateCommand(CLI::App& app) {
 
     const Metrics& m = run.metrics;
     std::string integrator = ToString(numerics.integrator);
+    const std::string halved =
+        run.halvings > 0 ? fmt::format(", unstable there: the step halved {} times, to {} s",
+                                       run.halvings, run.step)
+                         : "";
     switch (numerics.integrator) {
       case IntegratorKind::kRk4Dense:
-        integrator += fmt::format(" (step {} s)", numerics.dense_step);
+        integrator += fmt::format(" (step {} s{})", numerics.dense_step, halved);
         break;
       case IntegratorKind::kRk4:
-        integrator += fmt::format(" (step {} s)", numerics.rk4_step);
+        integrator += fmt::format(" (step {} s{})", numerics.rk4_step, halved);
         break;
       case IntegratorKind::kCvode:
         integrator +=

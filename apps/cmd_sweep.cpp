@@ -10,6 +10,7 @@
 
 #include "cli_common.hpp"
 #include "commands.hpp"
+#include "distributed.hpp"
 #include "jobs.hpp"
 #include "long_run.hpp"
 #include "sweep_stage.hpp"
@@ -27,6 +28,8 @@ struct GridFlags {
   std::string out;
   bool fresh = false;
   std::vector<std::pair<std::string, std::string>> extra_inputs;  ///< (flag, path) read too
+  std::string sweep_out;  ///< table: also the sweep's CSV ("" = none)
+  bool masses_given = false;
 
   void Register(CLI::App* cmd, const std::string& default_out, bool with_sweep,
                 const char* default_masses = kDefaultMasses) {
@@ -35,7 +38,8 @@ struct GridFlags {
     cmd->add_option("--scenario", scenario,
                     "Scenario YAML file (default: the embedded paper scenario)");
     cmd->add_option("--masses", masses, "Payload masses [kg]: a:step:b or a,b,c")
-        ->capture_default_str();
+        ->capture_default_str()
+        ->each([this](const std::string&) { masses_given = true; });
     cmd->add_option("--pz", gains, "Follower gains P_Z [rpm/N]: a:step:b or a,b,c")
         ->capture_default_str();
     cmd->add_option("--set", sets, "Override one scenario parameter: key=value (repeatable)");
@@ -93,6 +97,7 @@ struct GridFlags {
     for (const auto& [flag, path] : extra_inputs) plan.AddInput(flag, path);
     if (scenario) plan.AddInput("--scenario", *scenario);
     AddJobOutputs(plan, "--out", out);
+    if (!sweep_out.empty()) plan.AddOutput("--sweep-out", sweep_out);
     CheckPlan(plan);
     return p;
   }
@@ -136,12 +141,15 @@ Action RegisterTableCommand(CLI::App& app) {
       "The adaptation table: best P_Z per mass, grid and NLopt-refined (the article's Table 2)");
   flags->Register(cmd, "table.csv", false);
   RegisterRefineFlags(cmd, refine.get());
+  cmd->add_option("--sweep-out", flags->sweep_out,
+                  "Also write the sweep of the same runs to this CSV (the columns of `sweep`)");
   return [flags, refine, cmd]() {
     if (!cmd->parsed()) return -1;
     const GridJob job = flags->Prepare(true);
     CheckRefineFlags(*refine);
     Interruption interruption;
-    const TableJob r = RunTableJob(job, *refine, flags->out, "", flags->fresh, interruption);
+    const TableJob r =
+        RunTableJob(job, *refine, flags->out, flags->sweep_out, flags->fresh, interruption);
     if (r.interrupted) return r.exit_code;
     long evals = 0;
     for (const TableRow& row : r.refined.rows) evals += row.evals;
@@ -166,7 +174,7 @@ Action RegisterValidateCommand(CLI::App& app) {
   cmd->add_option("--model", *model_path, "Model file from tandemtune fit")->required();
   cmd->add_option("--fixed-pz", *fixed_text, "The fixed gain to compare with [rpm/N]")
       ->capture_default_str();
-  flags->Register(cmd, "validate.csv", false, "0.1:0.1:5");
+  flags->Register(cmd, "validate.csv", false, "(50 steps over the model's domain)");
   RegisterRefineFlags(cmd, refine.get());
   return [flags, refine, model_path, fixed_text, cmd]() {
     if (!cmd->parsed()) return -1;
@@ -179,7 +187,19 @@ Action RegisterValidateCommand(CLI::App& app) {
     }
     CheckRefineFlags(*refine);
     flags->extra_inputs = {{"--model", *model_path}};
+    if (!flags->masses_given) {
+      flags->masses = DefaultValidationMasses(model.domain_min, model.domain_max);
+    }
     const GridJob job = flags->Prepare(true);
+    // A model fitted for another scenario flies a schedule tuned for other vehicles.
+    const TsProvenance& fitted_for = model.provenance;
+    if (!fitted_for.scenario_hash.empty() && fitted_for.scenario_hash != ScenarioHash(job.base) &&
+        GetWorld().root()) {
+      std::cerr << fmt::format(
+          "tandemtune: warning: --scenario: differs from the scenario the model was fitted for "
+          "({}, hash {}); this validates the schedule off its design point\n",
+          Echo(fitted_for.scenario_file), fitted_for.scenario_hash);
+    }
     Interruption interruption;
     const ValidateJob r = RunValidateJob(job, model, model_text, fixed, *refine, flags->out,
                                          flags->fresh, interruption);

@@ -9,8 +9,10 @@
 
 #include "cli_common.hpp"
 #include "distributed.hpp"
+#include "tandemtune/hash.hpp"
 #include "tandemtune/scenario_yaml.hpp"
 #include "tandemtune/text.hpp"
+#include "tandemtune/version.hpp"
 
 namespace tandemtune::cli {
 namespace {
@@ -21,8 +23,8 @@ double Seconds(std::chrono::steady_clock::time_point since) {
 
 // Everything that determines the result files, for the checkpoint key (SPEC §7).
 std::string Key(const std::string& command, const GridJob& job, const std::string& extra) {
-  return HashKey(fmt::format("tandemtune {} {}\n{}{}{}", TANDEMTUNE_VERSION, command,
-                             ScenarioToYaml(job.base), job.grid.Describe(), extra));
+  return HashText(fmt::format("tandemtune {} {}\n{}{}{}", kVersion, command,
+                              ScenarioToYaml(job.base), job.grid.Describe(), extra));
 }
 
 std::string RefineKey(const RefineOptions& r) {
@@ -47,7 +49,7 @@ nlohmann::json BaseSummary(const std::string& command, const GridJob& job, const
                            double wall) {
   const double computed = static_cast<double>(stage.summary.computed);
   return {{"tool", "tandemtune"},
-          {"version", TANDEMTUNE_VERSION},
+          {"version", kVersion},
           {"command", command},
           {"threads", job.threads},
           {"grid_points", job.grid.size()},
@@ -74,9 +76,9 @@ std::string SweepCsv(const GridJob& job, const StageResult& stage) {
     const PointResult& r = stage.points[i];
     const Metrics& m = r.metrics;
     csv +=
-        fmt::format("{:.17g},{:.17g},{},{},{},{},{},{},{},{}", axes[0].values[at[0]],
-                    axes[1].values[at[1]], Cell(r.objective), ToString(r.status), Cell(m.peak_abs),
-                    Cell(m.max), Cell(m.min), Cell(m.rms), Cell(m.iae), Cell(m.final_value));
+        fmt::format("{},{},{},{},{},{},{},{},{},{}", axes[0].values[at[0]], axes[1].values[at[1]],
+                    Cell(r.objective), ToString(r.status), Cell(m.peak_abs), Cell(m.max),
+                    Cell(m.min), Cell(m.rms), Cell(m.iae), Cell(m.final_value));
     for (std::size_t a = 2; a < axes.size(); ++a) {
       csv += ',';
       csv += FormatValue(*axes[a].param, axes[a].values[at[a]]);
@@ -91,7 +93,7 @@ std::string TableCsv(const std::vector<TableRow>& rows) {
       "mass_kg,pz_grid_rpm_per_N,err_grid_m,pz_opt_rpm_per_N,err_opt_m,evals,status,nlopt_result\n";
   for (const TableRow& r : rows) {
     const bool numbers = r.status == RowStatus::kOk || r.status == RowStatus::kAtBound;
-    csv += fmt::format("{:.17g},{},{},{},{},{},{},{}\n", r.mass, numbers ? Cell(r.pz_grid) : "",
+    csv += fmt::format("{},{},{},{},{},{},{},{}\n", r.mass, numbers ? Cell(r.pz_grid) : "",
                        numbers ? Cell(r.err_grid) : "", numbers ? Cell(r.pz_opt) : "",
                        numbers ? Cell(r.err_opt) : "", r.evals, ToString(r.status),
                        numbers ? r.nlopt_name : "");
@@ -156,7 +158,8 @@ TableJob RunTableJob(const GridJob& job, const RefineOptions& refine, const std:
   }
   result.wall_s = Seconds(start);
   if (!sweep_out.empty()) WriteOutput(sweep_out, SweepCsv(job, result.sweep));
-  WriteOutput(out, TableCsv(result.refined.rows));
+  result.csv = TableCsv(result.refined.rows);
+  WriteOutput(out, result.csv);
   long evals = 0;
   for (const TableRow& r : result.refined.rows) evals += r.evals;
   nlohmann::json summary = BaseSummary("table", job, result.sweep, sweep_wall);
@@ -167,6 +170,11 @@ TableJob RunTableJob(const GridJob& job, const RefineOptions& refine, const std:
   WriteSummary(out, summary);
   if (!keep_checkpoint) checkpoint.Remove();
   return result;
+}
+
+std::string DefaultValidationMasses(double lo, double hi) {
+  const double step = (hi - lo) / 50.0;
+  return fmt::format("{}:{}:{}", lo + step, step, hi);
 }
 
 double ScheduledGain(const TsModel& model, const std::string& model_name, double mass) {
@@ -241,11 +249,16 @@ ValidateJob RunValidateJob(const GridJob& job, const TsModel& model, const std::
     return result;
   }
 
-  std::string csv =
-      "mass_kg,pz_fixed_rpm_per_N,err_fixed_m,pz_schedule_rpm_per_N,err_schedule_m,"
-      "pz_opt_rpm_per_N,err_opt_m\n";
+  const MetricKind metric = job.base.tuning.metric;
+  const std::string unit = MetricUnit(metric);
+  std::string csv = fmt::format(
+      "mass_kg,pz_fixed_rpm_per_N,err_fixed_{0},pz_schedule_rpm_per_N,err_schedule_{0},"
+      "pz_opt_rpm_per_N,err_opt_{0},opt_status\n",
+      unit == "m" ? "m" : "m_s");
   double worst_ratio = 0.0, worst_excess = 0.0, worst_mass = 0.0;
-  std::size_t within = 0;
+  std::size_t within = 0, compared = 0;
+  std::vector<double> bound_masses;
+  double bound_ratio = 0.0;
   const double nan = std::numeric_limits<double>::quiet_NaN();
   for (std::size_t i = 0; i < masses.size(); ++i) {
     ValidationRow& row = result.rows[i];
@@ -255,18 +268,26 @@ ValidateJob RunValidateJob(const GridJob& job, const TsModel& model, const std::
     row.err_schedule = compare.points[2 * i + 1].objective;
     row.pz_opt = has_opt ? r.pz_opt : nan;
     row.err_opt = has_opt ? r.err_opt : nan;
-    csv += fmt::format("{:.17g},{:.17g},{},{:.17g},{},{},{}\n", row.mass, row.pz_fixed,
-                       Cell(row.err_fixed), row.pz_schedule, Cell(row.err_schedule),
-                       Cell(row.pz_opt), Cell(row.err_opt));
-    if (has_opt && std::isfinite(row.err_schedule)) {
-      const double ratio = row.err_schedule / row.err_opt;
-      if (ratio > worst_ratio) {
-        worst_ratio = ratio;
-        worst_mass = row.mass;
-      }
-      worst_excess = std::max(worst_excess, row.err_schedule - row.err_opt);
-      within += (ratio <= 1.2 || row.err_schedule - row.err_opt <= 0.002) ? 1 : 0;
+    row.opt_status = r.status;
+    csv += fmt::format("{},{},{},{},{},{},{},{}\n", row.mass, row.pz_fixed, Cell(row.err_fixed),
+                       row.pz_schedule, Cell(row.err_schedule), Cell(row.pz_opt), Cell(row.err_opt),
+                       ToString(r.status));
+    if (!has_opt || !std::isfinite(row.err_schedule)) continue;
+    const double ratio = row.err_schedule / row.err_opt;
+    if (r.status == RowStatus::kAtBound) {
+      // The optimum lies at or beyond the end of the gain range: err_opt is only the best the
+      // range allows, a bound of what is reachable, not the optimum.
+      bound_masses.push_back(row.mass);
+      bound_ratio = std::max(bound_ratio, ratio);
+      continue;
     }
+    ++compared;
+    if (ratio > worst_ratio) {
+      worst_ratio = ratio;
+      worst_mass = row.mass;
+    }
+    worst_excess = std::max(worst_excess, row.err_schedule - row.err_opt);
+    within += (ratio <= 1.2 || row.err_schedule - row.err_opt <= 0.002) ? 1 : 0;
   }
   result.wall_s = Seconds(start);
   WriteOutput(out, csv);
@@ -275,14 +296,30 @@ ValidateJob RunValidateJob(const GridJob& job, const TsModel& model, const std::
   summary["wall_s"] = result.wall_s;
   WriteSummary(out, summary);
   if (!keep_checkpoint) checkpoint.Remove();
+  // In millimetres (or mm·s for the IAE): the numbers an engineer reads.
+  const std::string mm = unit == "m" ? "mm" : "mm*s";
   const ValidationRow& last = result.rows.back();
   result.verdict = fmt::format(
-      "schedule within 20 % or 2 mm of the optimum at {} of {} masses; worst ratio {:.3f} at {} "
-      "kg, "
-      "worst excess {:.3f} mm\n"
-      "at {} kg: fixed P_Z = {} gives {:.2f} mm, the schedule {:.2f} mm ({:.1f}x smaller)\n",
-      within, masses.size(), worst_ratio, worst_mass, 1000 * worst_excess, last.mass, fixed_pz,
-      1000 * last.err_fixed, 1000 * last.err_schedule, last.err_fixed / last.err_schedule);
+      "{} with the schedule within 20 % or 2 {} of the per-mass optimum at {} of {} masses; worst "
+      "ratio {:.3f} at {} kg, worst excess {:.3f} {}\n",
+      MetricLabel(metric), mm, within, compared, worst_ratio, worst_mass, 1000 * worst_excess, mm);
+  if (!bound_masses.empty()) {
+    const std::string where =
+        bound_masses.size() == 1
+            ? fmt::format("at 1 more mass ({} kg)", bound_masses.front())
+            : fmt::format("at {} more masses ({} to {} kg)", bound_masses.size(),
+                          bound_masses.front(), bound_masses.back());
+    result.verdict += fmt::format(
+        "{} the per-mass optimum lies at the end of the gain range (at_bound): it is only the best "
+        "the range allows, a bound of what is reachable; there the schedule gives {:.3f} times "
+        "that "
+        "bound\n",
+        where, bound_ratio);
+  }
+  result.verdict += fmt::format(
+      "at {} kg: fixed P_Z = {} gives {:.2f} {}, the schedule {:.2f} {} ({:.1f}x smaller)\n",
+      last.mass, fixed_pz, 1000 * last.err_fixed, mm, 1000 * last.err_schedule, mm,
+      last.err_fixed / last.err_schedule);
   return result;
 }
 

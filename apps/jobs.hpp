@@ -46,6 +46,7 @@ SweepJob RunSweepJob(const GridJob& job, const std::string& out, bool fresh,
 struct TableJob : JobStatus {
   StageResult sweep;
   RefineStageResult refined;
+  std::string csv;  ///< the table as written to `out`
 };
 /// The adaptation table to `out`; with `sweep_out`, the grid of the same runs too.
 /// `keep_checkpoint` leaves the finished checkpoint in place (the pipeline removes it at its end,
@@ -59,7 +60,12 @@ struct ValidationRow {
   double pz_fixed = 0.0, err_fixed = 0.0;
   double pz_schedule = 0.0, err_schedule = 0.0;
   double pz_opt = 0.0, err_opt = 0.0;  ///< NaN when the row has no optimum
+  RowStatus opt_status = RowStatus::kFailed;
 };
+
+/// The default validation masses over [lo, hi]: 50 equal steps, the lightest end left out
+/// ("0.1:0.1:5" for [0, 5]), as a range for ParseAxisFlag.
+std::string DefaultValidationMasses(double lo, double hi);
 struct ValidateJob : JobStatus {
   std::vector<ValidationRow> rows;
   std::string

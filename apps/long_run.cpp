@@ -32,8 +32,12 @@ std::vector<double> ParseAxisFlag(const std::string& flag, std::string_view key,
                                   const std::string& text) {
   const ParameterInfo* param = FindParameter(key);
   std::vector<double> values;
-  const std::string problem = ParseAxisValues(*param, text, &values);
+  std::string warning;
+  const std::string problem = ParseAxisValues(*param, text, &values, &warning);
   if (!problem.empty()) throw InputError(fmt::format("{}: {}", flag, problem));
+  if (!warning.empty() && GetWorld().root()) {
+    std::cerr << fmt::format("tandemtune: warning: {}: {}\n", flag, warning);
+  }
   return values;
 }
 
@@ -124,10 +128,6 @@ void Progress::Draw(bool force) {
                std::string(static_cast<std::size_t>(kWidth - filled), '.').c_str(), done_, total_,
                unit_.c_str(), rate, static_cast<int>(left) / 60, static_cast<int>(left) % 60);
   std::fflush(stderr);
-}
-
-std::string HashKey(std::string_view text) {
-  return HashText(text);
 }
 
 Checkpoint::Checkpoint(std::string path, std::string key, bool fresh, std::size_t max_records)

@@ -82,9 +82,6 @@ class Checkpoint {
   std::vector<std::string> records_;
 };
 
-/// The checkpoint key of everything that determines a result: a hash of `text`.
-std::string HashKey(std::string_view text);
-
 /// Writes `<out>.summary.json` (timings and counts, never results) atomically.
 void WriteSummary(const std::string& out, const nlohmann::json& summary);
 

@@ -10,6 +10,7 @@
 #include "distributed.hpp"
 #include "tandemtune/text.hpp"
 #include "tandemtune/ts_fit.hpp"
+#include "tandemtune/version.hpp"
 
 int main(int argc, char** argv) {
   using namespace tandemtune::cli;
@@ -22,7 +23,7 @@ int main(int argc, char** argv) {
   if (!GetWorld().root()) std::cout.setstate(std::ios::failbit);
   const bool speak = GetWorld().root();
   CLI::App app{"tandemtune: gain scheduling for two quadrotors carrying one beam", "tandemtune"};
-  app.set_version_flag("--version", std::string(TANDEMTUNE_VERSION));
+  app.set_version_flag("--version", std::string(tandemtune::kVersion));
   app.require_subcommand(1);
   std::vector<Action> actions = {RegisterScenarioCommand(app), RegisterSimulateCommand(app),
                                  RegisterSweepCommand(app),    RegisterTableCommand(app),

@@ -2,12 +2,16 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "article_data.hpp"
+#include "tandemtune/model.hpp"
 #include "tandemtune/refine.hpp"
+#include "tandemtune/scenario_yaml.hpp"
 #include "tandemtune/simulator.hpp"
 #include "tandemtune/ts_fit.hpp"
+#include "tandemtune/version.hpp"
 
 namespace tandemtune::cli {
 namespace {
@@ -16,6 +20,7 @@ bool Near(double a, double b) {
   return std::abs(a - b) <= 1e-9 * std::max(1.0, std::abs(b));
 }
 
+// A metric value in centimetres (cm·s for the IAE), two decimals; "–" for none.
 std::string Cm(double metres) {
   return std::isfinite(metres) ? fmt::format("{:.2f}", 100 * metres) : "–";
 }
@@ -23,46 +28,152 @@ std::string Gain(double g) {
   return std::isfinite(g) ? fmt::format("{:.2f}", g) : "–";
 }
 
-const char* Caption(const std::string& figure) {
+// How the report names the tuning metric and its unit in centimetres.
+struct MetricWords {
+  std::string label;  ///< "peak |Err_z|"
+  std::string cm;     ///< "cm" or "cm·s"
+};
+
+MetricWords WordsFor(MetricKind kind) {
+  return {MetricLabel(kind), kind == MetricKind::kIae ? "cm·s" : "cm"};
+}
+
+// The label in a Markdown table cell: its bars escaped.
+std::string Cell(const std::string& text) {
+  std::string out;
+  for (char c : text) out += c == '|' ? std::string("\\|") : std::string(1, c);
+  return out;
+}
+
+std::string Caption(const std::string& figure, const MetricWords& w, bool article) {
   if (figure.find("err_vs_pz") != std::string::npos) {
-    return "Peak |Err_z| against P_Z for several payload masses; circles mark the refined optimum "
-           "(the article's Fig. 8).";
+    return fmt::format(
+        "{} against P_Z for several payload masses; circles mark the refined optimum{}.", w.label,
+        article ? " (the article's Fig. 8)" : "");
   }
   if (figure.find("pz_opt_vs_mass") != std::string::npos) {
-    return "P_Z,opt against the payload mass: grid optimum, NLopt refinement, the fitted schedule "
-           "and "
-           "the article's Table 2 (Figs. 9, 11).";
+    return fmt::format(
+        "P_Z,opt (minimising {}) against the payload mass: grid optimum, NLopt refinement, the "
+        "fitted schedule and P* = 1/(4√(kF g m)){}.",
+        w.label, article ? ", with the article's Table 2 as crosses (Figs. 9, 11)" : "");
   }
   if (figure.find("membership") != std::string::npos) {
-    return "Membership functions of the fitted schedule (Fig. 10).";
+    return fmt::format("Membership functions of the fitted schedule{}.",
+                       article ? " (Fig. 10)" : "");
   }
   if (figure.find("trajectories") != std::string::npos) {
-    return "Leader and follower positions and Err_z for one run with the scheduled gain (Figs. 13, "
-           "14).";
+    return fmt::format(
+        "Leader and follower positions and Err_z for one run with the scheduled gain{}.",
+        article ? " (Figs. 13, 14)" : "");
   }
   if (figure.find("waveforms") != std::string::npos) {
-    return "Err_z with the fixed gain and with the schedule (Figs. 16, 17).";
+    return fmt::format("Err_z with the fixed gain and with the schedule{}.",
+                       article ? " (Figs. 16, 17)" : "");
   }
   if (figure.find("heatmap") != std::string::npos) {
-    return "Peak |Err_z| over the whole (mass, P_Z) grid, logarithmic colours, with the refined "
-           "optimum.";
+    return fmt::format(
+        "{} over the whole (mass, P_Z) grid, logarithmic colours, with the refined optimum.",
+        w.label);
   }
   return "";
 }
 
+// The masses of Table 3: the article's (5, 4.5, 4 kg) where they were validated and the scenario is
+// the article's; otherwise three of the run's: the heaviest, the middle and the lightest.
+std::vector<double> Table3Masses(const std::vector<ValidationRow>& rows, bool article) {
+  std::vector<double> masses;
+  if (article) {
+    for (const auto& a : article::kTable3) {
+      for (const ValidationRow& v : rows) {
+        if (Near(v.mass, a.mass_kg)) masses.push_back(v.mass);
+      }
+    }
+  }
+  if (masses.empty() && !rows.empty()) {
+    for (std::size_t i : {rows.size() - 1, rows.size() / 2, std::size_t{0}}) {
+      if (std::find(masses.begin(), masses.end(), rows[i].mass) == masses.end()) {
+        masses.push_back(rows[i].mass);
+      }
+    }
+  }
+  return masses;
+}
+
 }  // namespace
+
+std::string ShellQuote(const std::string& text) {
+  const bool plain = !text.empty() && std::all_of(text.begin(), text.end(), [](char c) {
+    return std::isalnum(static_cast<unsigned char>(c)) ||
+           std::string_view("_./:=,+-@%").find(c) != std::string_view::npos;
+  });
+  if (plain) return text;
+  std::string out = "'";
+  for (char c : text) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
+  return out + "'";
+}
+
+std::string RunRecipeCommand(const RunRecipe& r, const std::string& out) {
+  return fmt::format(
+      "tandemtune run --scenario scenario.yaml --out {} --masses {} --pz {} --validate-masses {} "
+      "--fixed-pz {} --rules {}{}",
+      ShellQuote(out), ShellQuote(r.masses), ShellQuote(r.gains), ShellQuote(r.validate_masses),
+      ShellQuote(r.fixed_pz), r.rules, r.keep_at_bound ? " --keep-at-bound" : "");
+}
+
+std::vector<std::string> StepByStepCommands(const RunRecipe& r) {
+  const std::string grid =
+      fmt::format("--masses {} --pz {}", ShellQuote(r.masses), ShellQuote(r.gains));
+  return {
+      fmt::format(
+          "tandemtune table --scenario scenario.yaml {} --sweep-out sweep.csv --out table.csv",
+          grid),
+      fmt::format("tandemtune fit --table table.csv --scenario scenario.yaml --rules {}{} --out "
+                  "model.json",
+                  r.rules, r.keep_at_bound ? " --keep-at-bound" : ""),
+      "tandemtune export --model model.json --header pz_schedule.hpp --fis schedule.fis --fll "
+      "schedule.fll",
+      fmt::format(
+          "tandemtune validate --model model.json --scenario scenario.yaml --masses {} --pz "
+          "{} --fixed-pz {} --out validate.csv",
+          ShellQuote(r.validate_masses), ShellQuote(r.gains), ShellQuote(r.fixed_pz)),
+      fmt::format(
+          "tandemtune plot --dir . --model model.json --scenario scenario.yaml --fixed-pz {}",
+          ShellQuote(r.fixed_pz))};
+}
 
 std::string MakeReport(const ReportInputs& in) {
   const GridJob& job = *in.table_job;
+  const Scenario& scenario = *in.scenario;
   const std::vector<double>& masses = job.grid.axes()[0].values;
   const std::vector<double>& gains = job.grid.axes()[1].values;
   const std::vector<TableRow>& rows = in.table->refined.rows;
   const TsModel& model = *in.model;
   const TsFitReport& fit = model.fit;
-  std::string r = fmt::format(
-      "# tandemtune report\n\n"
-      "Produced by `{}` (tandemtune {}). Every file named here is in this folder.\n\n",
-      in.command, TANDEMTUNE_VERSION);
+  const MetricKind metric = scenario.tuning.metric;
+  const MetricWords w = WordsFor(metric);
+  // The article's numbers are peak values for its own scenario: shown only where they measure the
+  // same thing as this run.
+  const std::vector<std::string> differing = DifferingKeys(scenario, Scenario{});
+  const bool article = differing.empty();
+  const bool article_peaks = article && metric == MetricKind::kPeakAbs;
+
+  std::string r = "# tandemtune report\n\n";
+  if (!article) {
+    std::string keys;
+    for (std::size_t i = 0; i < differing.size() && i < 12; ++i) {
+      keys += fmt::format("{}`{}`", i == 0 ? "" : ", ", differing[i]);
+    }
+    if (differing.size() > 12) keys += ", …";
+    r += fmt::format(
+        "> **Not the article's scenario.** This run's scenario differs from the embedded paper "
+        "scenario in {} {} ({}), so the article's published numbers measure something else: this "
+        "report leaves them out.\n\n",
+        differing.size(), differing.size() == 1 ? "key" : "keys", keys);
+  }
+  r += fmt::format(
+      "Produced by tandemtune {}. Every file named here is in this folder. The tuning metric is "
+      "**{}** (`tuning.metric: {}`), in {}.\n\n",
+      kVersion, w.label, ToString(metric), w.cm);
 
   // Summary.
   const ValidationRow& heavy = in.validation->rows.back();
@@ -72,82 +183,136 @@ std::string MakeReport(const ReportInputs& in) {
       "([table.csv](table.csv), [sweep.csv](sweep.csv)).\n",
       masses.size(), gains.size(), job.grid.size());
   r += fmt::format(
-      "- Schedule: {} rules, training RMSE {:.4f} rpm/N, max |error| {:.4f}, leave-one-out "
-      "RMSE {:.4f} ([model.json](model.json); flight code: [pz_schedule.hpp](pz_schedule.hpp), "
-      "[schedule.fis](schedule.fis), [schedule.fll](schedule.fll)).\n",
-      model.rules.size(), fit.rmse, fit.max_abs_error, fit.loo_rmse);
-  r += fmt::format("- Validation at {} masses ([validate.csv](validate.csv)): {}",
-                   in.validation->rows.size(),
-                   in.validation->verdict.substr(0, in.validation->verdict.find('\n') + 1));
+      "- Schedule: {} rules on {} points, domain [{}, {}] kg, training RMSE {:.4f} rpm/N, max "
+      "|error| {:.4f}, leave-one-out RMSE {:.4f} ([model.json](model.json); flight code: "
+      "[pz_schedule.hpp](pz_schedule.hpp), [schedule.fis](schedule.fis), "
+      "[schedule.fll](schedule.fll)).\n",
+      model.rules.size(), fit.points, model.domain_min, model.domain_max, fit.rmse,
+      fit.max_abs_error, fit.loo_rmse);
+  r += fmt::format("- Validation at {} masses ([validate.csv](validate.csv)):\n",
+                   in.validation->rows.size());
+  for (std::size_t start = 0, end;
+       (end = in.validation->verdict.find('\n', start)) != std::string::npos; start = end + 1) {
+    r += "  - " + in.validation->verdict.substr(start, end - start) + "\n";
+  }
   r += fmt::format(
-      "- At {} kg the fixed gain P_Z = {} gives a peak |Err_z| of {} cm, the schedule {} cm.\n\n",
-      heavy.mass, in.fixed_pz, Cm(heavy.err_fixed), Cm(heavy.err_schedule));
+      "- At {} kg the fixed gain P_Z = {} gives a {} of {} {}, the schedule {} {}.\n\n", heavy.mass,
+      in.fixed_pz, w.label, Cm(heavy.err_fixed), w.cm, Cm(heavy.err_schedule), w.cm);
 
-  // Table 1.
-  r += "## Table 1: peak |Err_z| against P_Z at 5 kg\n\n";
-  std::size_t five = masses.size();
-  for (std::size_t i = 0; i < masses.size(); ++i) five = Near(masses[i], 5.0) ? i : five;
-  if (five == masses.size()) {
-    r += "5 kg is not among this run's masses.\n\n";
+  // Why the numbers differ from the article's, and what does carry over.
+  double worst_deviation = 0.0;
+  for (const TableRow& row : rows) {
+    if (row.status != RowStatus::kOk) continue;
+    Scenario s = scenario;
+    s.payload.mass = row.mass;
+    const double star = AccelerationMatchingGain(s);
+    worst_deviation = std::max(worst_deviation, std::abs(row.pz_opt - star) / star);
+  }
+  if (article) {
+    r += fmt::format(
+        "## Why these numbers differ from the article's\n\n"
+        "The article's inner loops are \"tuned expertly\" and their gains are not published, nor "
+        "are its rotor model and some admittance parameters; this model designs its attitude "
+        "gains from the plant (docs/model.md §2), so its absolute errors differ from the "
+        "article's. What carries over is the shape: for each mass the error falls to one minimum "
+        "and rises again (the follower lags below it and leads above), and the optimum falls "
+        "with the payload. In this model the optimum follows P* = 1/(4√(kF g m)), the gain at "
+        "which the follower's acceleration response to the beam's pull matches the leader's, to "
+        "within {:.1f} % at every mass where it is inside the gain range (Table 2); the "
+        "article's optima lie below P* at heavy payloads (95 against 114 rpm/N at 5 kg).\n\n",
+        100 * worst_deviation);
   } else {
-    r += "| P_Z [rpm/N] | this run [cm] | article [cm] |\n|---|---|---|\n";
-    for (std::size_t j = 0; j < gains.size(); ++j) {
-      std::string article = "";
-      for (const auto& a : article::kTable1)
-        article = Near(a.pz_rpm_per_N, gains[j]) ? fmt::format("{}", a.err_cm) : article;
-      r += fmt::format("| {:g} | {} | {} |\n", gains[j],
-                       Cm(in.table->sweep.points[five * gains.size() + j].objective), article);
-    }
-    r += "\n";
+    r += fmt::format(
+        "The optimum follows P* = 1/(4√(kF g m)) (docs/model.md §5) to within {:.1f} % at every "
+        "mass where it is inside the gain range (Table 2).\n\n",
+        100 * worst_deviation);
   }
 
+  // Table 1: the metric against P_Z at one mass (5 kg, the article's, when in the run).
+  // (For the article's scenario its own 5 kg, else the heaviest payload.)
+  std::size_t t1 = masses.size() - 1;
+  for (std::size_t i = 0; i < masses.size() && article; ++i) t1 = Near(masses[i], 5.0) ? i : t1;
+  const bool t1_article = article_peaks && Near(masses[t1], 5.0);
+  r += fmt::format("## Table 1: {} against P_Z at {} kg\n\n", w.label, masses[t1]);
+  r += fmt::format("| P_Z [rpm/N] | {} [{}] |{}\n|---|---|{}\n", Cell(w.label), w.cm,
+                   t1_article ? " article, peak \\|Err_z\\| [cm] |" : "", t1_article ? "---|" : "");
+  for (std::size_t j = 0; j < gains.size(); ++j) {
+    std::string a;
+    if (t1_article) {
+      for (const auto& row : article::kTable1)
+        a = Near(row.pz_rpm_per_N, gains[j]) ? fmt::format(" {} |", row.err_cm) : a;
+      if (a.empty()) a = "  |";
+    }
+    r += fmt::format("| {} | {} |{}\n", gains[j],
+                     Cm(in.table->sweep.points[t1 * gains.size() + j].objective), a);
+  }
+  r += "\n";
+
   // Table 2.
-  r += "## Table 2: the optimal gain per payload mass\n\n"
-       "| mP [kg] | grid P_Z [rpm/N] | refined P_Z,opt [rpm/N] | peak \\|Err_z\\| at P_Z,opt [cm] "
-       "| status | "
-       "schedule [rpm/N] | article P_Z,opt [rpm/N] |\n|---|---|---|---|---|---|---|\n";
+  r += fmt::format(
+      "## Table 2: the optimal gain per payload mass\n\n"
+      "P* = 1/(4√(kF g m)) with m = mQ + mP/2 (docs/model.md §5). `at_bound`: the optimum lies at "
+      "or beyond the end of the gain range, so P_Z,opt there is only a bound; the fit {}.\n\n"
+      "| mP [kg] | grid P_Z [rpm/N] | refined P_Z,opt [rpm/N] | {} at P_Z,opt [{}] | status | "
+      "schedule [rpm/N] | P* [rpm/N] |{}\n|---|---|---|---|---|---|---|{}\n",
+      in.recipe.keep_at_bound ? "keeps those rows" : "leaves those rows out", Cell(w.label), w.cm,
+      article ? " article P_Z,opt [rpm/N] |" : "", article ? "---|" : "");
   for (const TableRow& row : rows) {
-    std::string article = "";
-    for (const auto& a : article::kTable2)
-      article = Near(a.mass_kg, row.mass) ? fmt::format("{}", a.pz_opt_rpm_per_N) : article;
+    std::string a;
+    if (article) {
+      for (const auto& t : article::kTable2)
+        a = Near(t.mass_kg, row.mass) ? fmt::format(" {} |", t.pz_opt_rpm_per_N) : a;
+      if (a.empty()) a = "  |";
+    }
     const bool ok = row.status == RowStatus::kOk || row.status == RowStatus::kAtBound;
-    r += fmt::format("| {:g} | {} | {} | {} | {} | {} | {} |\n", row.mass,
+    Scenario s = scenario;
+    s.payload.mass = row.mass;
+    r += fmt::format("| {} | {} | {} | {} | {} | {} | {} |{}\n", row.mass,
                      ok ? Gain(row.pz_grid) : "–", ok ? Gain(row.pz_opt) : "–",
                      ok ? Cm(row.err_opt) : "–", ToString(row.status),
-                     Gain(model.Evaluate(row.mass)), article);
+                     Gain(model.Evaluate(row.mass)), Gain(AccelerationMatchingGain(s)), a);
   }
   r += "\n";
 
   // Table 3.
+  const std::vector<ValidationRow>& vrows = in.validation->rows;
   r += fmt::format(
       "## Table 3: the fixed gain against the optimum and the schedule\n\n"
-      "| mP [kg] | err at P_Z = {} [cm] | article [cm] | P_Z,opt [rpm/N] | article | err at "
-      "P_Z,opt [cm] | article [cm] | schedule P_Z [rpm/N] | err with the schedule [cm] |\n"
-      "|---|---|---|---|---|---|---|---|---|\n",
-      in.fixed_pz);
-  for (const auto& a : article::kTable3) {
-    for (const ValidationRow& v : in.validation->rows) {
-      if (!Near(v.mass, a.mass_kg)) continue;
-      r += fmt::format("| {:g} | {} | {} | {} | {} | {} | {} | {} | {} |\n", v.mass,
-                       Cm(v.err_fixed), a.err_fixed_cm, Gain(v.pz_opt), a.pz_opt_rpm_per_N,
-                       Cm(v.err_opt), a.err_min_cm, Gain(v.pz_schedule), Cm(v.err_schedule));
+      "| mP [kg] | {0} at P_Z = {1} [{2}] |{3} P_Z,opt [rpm/N] |{4} {0} at P_Z,opt [{2}] |{5} "
+      "schedule P_Z [rpm/N] | {0} with the schedule [{2}] |\n",
+      Cell(w.label), in.fixed_pz, w.cm, article_peaks ? " article [cm] |" : "",
+      article_peaks ? " article |" : "", article_peaks ? " article [cm] |" : "");
+  r += article_peaks ? "|---|---|---|---|---|---|---|---|---|\n" : "|---|---|---|---|---|---|\n";
+  for (double m : Table3Masses(vrows, article)) {
+    for (const ValidationRow& v : vrows) {
+      if (!Near(v.mass, m)) continue;
+      std::string a1, a2, a3;
+      for (const auto& a : article::kTable3) {
+        if (article_peaks && Near(a.mass_kg, m)) {
+          a1 = fmt::format(" {} |", a.err_fixed_cm);
+          a2 = fmt::format(" {} |", a.pz_opt_rpm_per_N);
+          a3 = fmt::format(" {} |", a.err_min_cm);
+        }
+      }
+      if (article_peaks && a1.empty()) a1 = a2 = a3 = "  |";
+      r += fmt::format("| {} | {} |{} {}{} |{} {} |{} {} | {} |\n", v.mass, Cm(v.err_fixed), a1,
+                       Gain(v.pz_opt), v.opt_status == RowStatus::kAtBound ? " (at_bound)" : "", a2,
+                       Cm(v.err_opt), a3, Gain(v.pz_schedule), Cm(v.err_schedule));
     }
   }
-  r += fmt::format(
-      "\nThe article's fixed gain is 200 rpm/N. The full validation, {} masses: "
-      "[validate.csv](validate.csv).\n\n",
-      in.validation->rows.size());
+  r += fmt::format("\nThe full validation, {} masses: [validate.csv](validate.csv).\n\n",
+                   vrows.size());
 
   // Fit.
   r += fmt::format(
       "## The fitted schedule\n\n"
       "{} rules ({} membership functions) on {} points of [table.csv](table.csv), domain "
       "[{}, {}] kg. Training RMSE {:.4f} rpm/N, max |error| {:.4f} rpm/N, leave-one-out RMSE "
-      "{:.4f} rpm/N; Ceres: {} iterations, {}, best of {} starts.\n\n"
+      "{:.4f} rpm/N ({}); Ceres: {} iterations, {}, best of {} starts.\n\n"
       "| rule | shape | a [kg] | b [kg] | c [kg] | slope [rpm/N/kg] | intercept [rpm/N] |\n"
       "|---|---|---|---|---|---|---|\n",
       model.rules.size(), fit.membership, fit.points, model.domain_min, model.domain_max, fit.rmse,
-      fit.max_abs_error, fit.loo_rmse, fit.iterations, fit.termination, fit.starts);
+      fit.max_abs_error, fit.loo_rmse, fit.loo_method, fit.iterations, fit.termination, fit.starts);
   for (const TsRule& rule : model.rules) {
     const char* shape =
         rule.premise.shape == MembershipFunction::Shape::kLeftShoulder    ? "left shoulder"
@@ -160,27 +325,26 @@ std::string MakeReport(const ReportInputs& in) {
   r += "\n## Figures\n\n";
   for (const std::string& f : in.plots->figures) {
     const std::string svg = f.substr(0, f.size() - 4) + ".svg";
-    r += fmt::format("![{}]({})\n\n{} ([SVG]({}))\n\n", Caption(f), f, Caption(f), svg);
+    const std::string caption = Caption(f, w, article);
+    r += fmt::format("![{}]({})\n\n{} ([SVG]({}))\n\n", caption, f, caption, svg);
   }
   r += fmt::format(
-      "## Scenario\n\nThe effective scenario "
+      "## Scenario\n\nThe effective scenario, every `--set` applied "
       "([scenario.yaml](scenario.yaml)):\n\n```yaml\n{}```\n\n",
-      in.scenario_yaml);
+      ScenarioToYaml(scenario));
+  r +=
+      "## Reproduce\n\nFrom a folder holding a copy of [scenario.yaml](scenario.yaml):\n\n```sh\n" +
+      RunRecipeCommand(in.recipe, "reproduced") +
+      "\n```\n\nOr step by step, into the current folder (the same table.csv and model.json):\n\n"
+      "```sh\n";
+  for (const std::string& c : StepByStepCommands(in.recipe)) r += c + "\n";
   r += fmt::format(
-      "## Reproduce\n\n```sh\n{}\n```\n\nOr step by step:\n\n```sh\n"
-      "tandemtune table --masses <masses> --pz <gains> --out table.csv\n"
-      "tandemtune fit --table table.csv --out model.json\n"
-      "tandemtune export --model model.json --header pz_schedule.hpp --fis schedule.fis --fll "
-      "schedule.fll\n"
-      "tandemtune validate --model model.json --out validate.csv\n"
-      "tandemtune plot --dir .\n```\n\n"
+      "```\n\n"
       "Built with: tandemtune {}, compiler {}, SUNDIALS {}, NLopt {}, Ceres {}, Eigen {}, fmt "
-      "{}.{}.{}; "
-      "figures drawn with matplotlib {}. The result files are byte-identical for any thread "
-      "count.\n",
-      in.command, TANDEMTUNE_VERSION, __VERSION__, SundialsVersion(), NloptVersion(),
-      CeresVersion(), EigenVersion(), FMT_VERSION / 10000, FMT_VERSION / 100 % 100,
-      FMT_VERSION % 100, in.plots->matplotlib);
+      "{}.{}.{}; figures drawn with matplotlib {}. The result files are byte-identical for any "
+      "thread count.\n",
+      kVersion, __VERSION__, SundialsVersion(), NloptVersion(), CeresVersion(), EigenVersion(),
+      FMT_VERSION / 10000, FMT_VERSION / 100 % 100, FMT_VERSION % 100, in.plots->matplotlib);
   return r;
 }
 

@@ -1,43 +1,45 @@
-// The figures (through the plotting script) and report.md of `tandemtune run` (issue 5).
+// report.md of `tandemtune run`: what the run found, in tables and figures whose every heading
+// names the tuning metric; the article's numbers beside them only when the run's scenario is the
+// article's; and recipes that reproduce the run when pasted into a shell.
 #pragma once
 
 #include <string>
 #include <vector>
 
+#include "figures.hpp"
 #include "jobs.hpp"
-#include "tandemtune/file_io.hpp"
 #include "tandemtune/ts_model.hpp"
 
 namespace tandemtune::cli {
 
-/// The figures scripts/plot.py draws into `figures/`, each as .png and .svg.
-inline constexpr const char* kFigureNames[] = {"err_vs_pz",    "pz_opt_vs_mass", "membership",
-                                               "trajectories", "waveforms",      "heatmap"};
-
-/// Adds every figure file of a run folder to `plan` as an output.
-void AddFigureOutputs(IoPlan& plan, const std::string& label, const std::string& dir);
-
-struct PlotOutcome {
-  std::vector<std::string> figures;  ///< "figures/err_vs_pz.png", … (each has an .svg beside it)
-  std::string matplotlib;            ///< the version that drew them
+/// The options that shaped a run besides its scenario, as given (ranges as text).
+struct RunRecipe {
+  std::string masses, gains, validate_masses, fixed_pz;
+  int rules = 6;
+  bool keep_at_bound = false;
 };
 
-/// Runs scripts/plot.py (found as docs/cli.md says) on a run folder; throws on failure.
-PlotOutcome RunPlotScript(const std::string& dir);
-
 struct ReportInputs {
-  std::string scenario_yaml;
+  const Scenario* scenario = nullptr;
   const GridJob* table_job = nullptr;
+  const GridJob* validate_job = nullptr;
   const TableJob* table = nullptr;
   const TsModel* model = nullptr;
   const ValidateJob* validation = nullptr;
   double fixed_pz = 200.0;
   const PlotOutcome* plots = nullptr;
-  std::string command;  ///< the command that reproduces the run
+  RunRecipe recipe;
 };
 
-/// report.md: the scenario, the tables beside the article's, the fit, the figures, how to reproduce
-/// it. No timings, so the same inputs give the same report.
+/// `text` quoted for a POSIX shell when it needs to be ('…', a quote as '\'').
+std::string ShellQuote(const std::string& text);
+
+/// The two recipes of the report: one `run` command, and the same run step by step ending in
+/// `plot`; both start from a copy of the run's scenario.yaml in the current folder.
+std::string RunRecipeCommand(const RunRecipe& r, const std::string& out);
+std::vector<std::string> StepByStepCommands(const RunRecipe& r);
+
+/// report.md. No timings, so the same inputs give the same report.
 std::string MakeReport(const ReportInputs& in);
 
 }  // namespace tandemtune::cli

@@ -13,7 +13,7 @@
 namespace tandemtune::cli {
 
 std::string Cell(double v) {
-  return std::isfinite(v) ? fmt::format("{:.17g}", v) : "";
+  return std::isfinite(v) ? fmt::format("{}", v) : "";
 }
 
 namespace {

@@ -47,7 +47,8 @@ RefineStageResult RunRefineStage(const Scenario& base, const SweepGrid& grid,
 /// The table flags' tolerances, checked: InputError "--xtol: must be > 0 (got 0)".
 void CheckRefineFlags(const RefineOptions& refine);
 
-/// Formats a double for a result file (SPEC §7: round-trips, %.17g); "" for a non-number.
+/// Formats a double for a result file: the shortest text that reads back to the same double ("0.7",
+/// not "0.69999999999999996"); "" for a non-number.
 std::string Cell(double v);
 
 }  // namespace tandemtune::cli

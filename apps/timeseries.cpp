@@ -17,6 +17,17 @@ constexpr std::size_t kFlushBytes = 256u << 10;
 
 CsvTimeSeries::CsvTimeSeries(const Model& model, AtomicFileWriter& out) : model_(model), out_(out) {
   buffer_.reserve(kFlushBytes + 4096);
+  Header();
+}
+
+void CsvTimeSeries::Restart() {
+  buffer_.clear();
+  rows_ = 0;
+  if (error_.empty()) error_ = out_.Rewind();
+  Header();
+}
+
+void CsvTimeSeries::Header() {
   buffer_ += "t_s";
   for (const char* who : {"leader", "follower"})
     for (const char* axis : {"x", "y", "z"}) buffer_ += fmt::format(",{}_{}_m", who, axis);
@@ -34,8 +45,8 @@ CsvTimeSeries::CsvTimeSeries(const Model& model, AtomicFileWriter& out) : model_
 
 void CsvTimeSeries::OnSample(std::size_t /*k*/, double t, std::span<const double> x) {
   namespace ps = paper_state;
-  auto put = [this](double v) { fmt::format_to(std::back_inserter(buffer_), ",{:.17g}", v); };
-  fmt::format_to(std::back_inserter(buffer_), "{:.17g}", t);
+  auto put = [this](double v) { fmt::format_to(std::back_inserter(buffer_), ",{}", v); };
+  fmt::format_to(std::back_inserter(buffer_), "{}", t);
   for (std::size_t block : {ps::kPos, ps::kVel, ps::kEuler})
     for (std::size_t vehicle : {ps::kLeader, ps::kFollower})
       for (std::size_t i = 0; i < 3; ++i) put(x[vehicle + block + i]);

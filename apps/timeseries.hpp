@@ -18,11 +18,14 @@ class CsvTimeSeries final : public SampleObserver {
  public:
   CsvTimeSeries(const Model& model, AtomicFileWriter& out);
   void OnSample(std::size_t k, double t, std::span<const double> x) override;
+  /// A retry at a smaller step (Simulate): the file starts again with its header.
+  void Restart() override;
   /// Writes what is buffered; "" or the write error (the first one seen).
   std::string Flush();
   std::size_t rows() const { return rows_; }
 
  private:
+  void Header();
   const Model& model_;
   AtomicFileWriter& out_;
   std::string buffer_, error_;

@@ -15,3 +15,5 @@ target_include_directories(tandemtune_fit PUBLIC
 target_link_libraries(tandemtune_fit
   PUBLIC fmt::fmt tandemtune::core
   PRIVATE tandemtune_warnings Ceres::ceres Eigen3::Eigen nlohmann_json::nlohmann_json)
+# Consumers of the installed package compile with the standard the headers need.
+target_compile_features(tandemtune_fit PUBLIC cxx_std_20)

@@ -12,9 +12,14 @@ add_library(tandemtune_core
 )
 add_library(tandemtune::core ALIAS tandemtune_core)
 set_target_properties(tandemtune_core PROPERTIES EXPORT_NAME core)
+configure_file(include/tandemtune/version.hpp.in
+               ${CMAKE_CURRENT_BINARY_DIR}/include/tandemtune/version.hpp @ONLY)
 target_include_directories(tandemtune_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>
+  $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/include>
   $<INSTALL_INTERFACE:include>)
 target_link_libraries(tandemtune_core
   PUBLIC fmt::fmt
   PRIVATE tandemtune_warnings yaml-cpp SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared)
+# Consumers of the installed package compile with the standard the headers need.
+target_compile_features(tandemtune_core PUBLIC cxx_std_20)

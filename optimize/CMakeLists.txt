@@ -14,3 +14,5 @@ target_include_directories(tandemtune_optimize PUBLIC
 target_link_libraries(tandemtune_optimize
   PUBLIC tandemtune::core
   PRIVATE tandemtune_warnings NLopt::nlopt_cxx OpenMP::OpenMP_CXX)
+# Consumers of the installed package compile with the standard the headers need.
+target_compile_features(tandemtune_optimize PUBLIC cxx_std_20)

@@ -14,3 +14,5 @@ target_include_directories(tandemtune_pipeline PUBLIC
 target_link_libraries(tandemtune_pipeline
   PUBLIC tandemtune::core tandemtune::optimize
   PRIVATE tandemtune_warnings)
+# Consumers of the installed package compile with the standard the headers need.
+target_compile_features(tandemtune_pipeline PUBLIC cxx_std_20)

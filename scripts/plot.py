@@ -9,6 +9,7 @@ figure path that exists and is not a regular file, is refused before anything is
 (mkstemp, never through a planted symlink) and renamed over it.
 """
 import csv
+import json
 import math
 import os
 import stat
@@ -23,6 +24,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 # Fixed metadata so that the same data give the same files (SPEC §7: figures are best effort).
 plt.rcParams.update({
     "svg.hashsalt": "tandemtune",
+    "svg.fonttype": "none",  # text stays text: searchable, and what the labels say can be checked
     "figure.dpi": 100,
     "savefig.dpi": 100,
     "font.size": 10,
@@ -49,17 +51,43 @@ def shown(text):
 NUMERIC = {
     "sweep.csv": ["mass_kg", "pz_rpm_per_N", "err_m"],
     "table.csv": ["mass_kg", "pz_grid_rpm_per_N", "pz_opt_rpm_per_N", "err_opt_m"],
-    "schedule_curve.csv": ["mass_kg", "pz_schedule_rpm_per_N"],
+    "schedule_curve.csv": ["mass_kg", "pz_schedule_rpm_per_N", "pz_star_rpm_per_N"],
     "membership.csv": ["mass_kg"],
     "article_table2.csv": ["mass_kg", "pz_opt_rpm_per_N"],
 }
 REQUIRED = {  # columns that may never be empty
     "sweep.csv": ["mass_kg", "pz_rpm_per_N"],
     "table.csv": ["mass_kg"],
-    "schedule_curve.csv": ["mass_kg", "pz_schedule_rpm_per_N"],
+    "schedule_curve.csv": ["mass_kg", "pz_schedule_rpm_per_N", "pz_star_rpm_per_N"],
     "membership.csv": ["mass_kg"],
     "article_table2.csv": ["mass_kg", "pz_opt_rpm_per_N"],
 }
+
+# What the labels say (plot.json, written by `tandemtune run` or `tandemtune plot --model`): the
+# tuning metric's name and unit, and whether the scenario is the article's (only then are the
+# article's numbers drawn beside the run's).
+LABELS = {"metric_label": "peak |Err_z|", "metric_unit": "m", "article_scenario": False}
+
+
+def metric_axis():
+    """The metric's axis label in centimetres."""
+    unit = "cm*s" if LABELS["metric_unit"] == "m*s" else "cm"
+    return f"{LABELS['metric_label']} [{unit}]"
+
+
+def read_labels(directory):
+    path = os.path.join(directory, "plot.json")
+    if not os.path.isfile(path):
+        fail(f"{shown(path)}: missing")
+    try:
+        with open(path, encoding="utf-8") as f:
+            labels = json.load(f)
+    except (ValueError, OSError) as e:
+        fail(f"{shown(path)}: not valid JSON ({shown(str(e))})")
+    for key, kind in (("metric_label", str), ("metric_unit", str), ("article_scenario", bool)):
+        if not isinstance(labels.get(key), kind):
+            fail(f"{shown(path)}: {key}: missing or of the wrong type")
+    LABELS.update(labels)
 
 
 def read(directory, name, numeric=None, required=None):
@@ -151,7 +179,7 @@ def save(fig, directory, name):
 
 
 def err_vs_pz(d, sweep, table):
-    """Fig. 8: peak |Err_z| against P_Z for several masses, minima marked."""
+    """Fig. 8: the tuning metric against P_Z for several masses, minima marked."""
     fig, ax = plt.subplots(figsize=SIZE)
     masses = sorted({num(r["mass_kg"]) for r in sweep})
     shown = [m for i, m in enumerate(masses) if i % max(1, len(masses) // 6) == 0 or m == masses[-1]]
@@ -166,14 +194,15 @@ def err_vs_pz(d, sweep, table):
             ax.plot(num(opt[m]["pz_opt_rpm_per_N"]), 100 * num(opt[m]["err_opt_m"]), "o",
                     color=color, markeredgecolor="black", markersize=8)
     ax.set_xlabel("follower vertical gain P_Z [rpm/N]")
-    ax.set_ylabel("peak |Err_z| [cm]")
-    ax.set_title("Peak height error against P_Z (circles: refined optimum)")
+    ax.set_ylabel(metric_axis())
+    ax.set_title(f"{LABELS['metric_label']} against P_Z (circles: refined optimum)")
     ax.legend()
     save(fig, d, "err_vs_pz")
 
 
 def pz_opt_vs_mass(d, table, curve, article):
-    """Figs. 9 and 11: P_Z,opt against mass: grid, refined, fitted TS curve, the article's Table 2."""
+    """Figs. 9 and 11: P_Z,opt against mass: grid, refined, the fitted TS curve and P*; the article's
+    Table 2 only for the article's scenario."""
     fig, ax = plt.subplots(figsize=SIZE)
     ok = [r for r in table if r["pz_opt_rpm_per_N"]]
     ax.plot([num(r["mass_kg"]) for r in ok], [num(r["pz_grid_rpm_per_N"]) for r in ok], "s",
@@ -182,11 +211,14 @@ def pz_opt_vs_mass(d, table, curve, article):
             color="tab:blue", label="refined optimum (NLopt)")
     ax.plot([num(r["mass_kg"]) for r in curve], [num(r["pz_schedule_rpm_per_N"]) for r in curve],
             "-", color="tab:red", label="fitted Takagi-Sugeno schedule")
-    ax.plot([num(r["mass_kg"]) for r in article], [num(r["pz_opt_rpm_per_N"]) for r in article],
-            "x", color="black", label="article, Table 2")
+    ax.plot([num(r["mass_kg"]) for r in curve], [num(r["pz_star_rpm_per_N"]) for r in curve],
+            "--", color="tab:green", label="P* = 1/(4 sqrt(kF g m))")
+    if article:
+        ax.plot([num(r["mass_kg"]) for r in article], [num(r["pz_opt_rpm_per_N"]) for r in article],
+                "x", color="black", label="article, Table 2")
     ax.set_xlabel("payload mass mP [kg]")
     ax.set_ylabel("optimal gain P_Z,opt [rpm/N]")
-    ax.set_title("Optimal follower gain against payload mass")
+    ax.set_title(f"Optimal follower gain against payload mass (minimising {LABELS['metric_label']})")
     ax.legend()
     save(fig, d, "pz_opt_vs_mass")
 
@@ -252,13 +284,13 @@ def heatmap(d, sweep, table):
     if len(masses) > 1 and len(gains) > 1:
         image = ax.pcolormesh(masses, gains, z, shading="nearest", cmap="magma_r",
                               norm=matplotlib.colors.LogNorm())
-        fig.colorbar(image, ax=ax, label="peak |Err_z| [cm]")
+        fig.colorbar(image, ax=ax, label=metric_axis())
     ok = [r for r in table if r["pz_opt_rpm_per_N"]]
     ax.plot([num(r["mass_kg"]) for r in ok], [num(r["pz_opt_rpm_per_N"]) for r in ok], "o-",
             color="tab:cyan", label="refined optimum")
     ax.set_xlabel("payload mass mP [kg]")
     ax.set_ylabel("follower vertical gain P_Z [rpm/N]")
-    ax.set_title("Peak height error over the grid")
+    ax.set_title(f"{LABELS['metric_label']} over the grid")
     ax.legend()
     save(fig, d, "heatmap")
 
@@ -270,10 +302,11 @@ def main():
     d = sys.argv[1]
     # Every input is read and checked, and every output path checked, before anything is drawn.
     check_outputs(d)
+    read_labels(d)
     sweep = read(d, "sweep.csv")
     table = read(d, "table.csv")
     curve = read(d, "schedule_curve.csv")
-    article = read(d, "article_table2.csv")
+    article = read(d, "article_table2.csv") if LABELS["article_scenario"] else []
     mf = read(d, "membership.csv")
     runs = {}
     for name in sorted(os.listdir(d)):

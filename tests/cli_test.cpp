@@ -160,10 +160,43 @@ INSTANTIATE_TEST_SUITE_P(
                 "tandemtune: error: A subcommand is required (see tandemtune --help)"}));
 
 TEST_F(Cli, ADivergedRunExitsWith3AndSaysWhy) {
-  const Result r = Tool("simulate --pz 1e6 --out run.csv");
+  // A leader told to chase a target 400 m away with a stiff gain flips over: the closed loop's own
+  // divergence, at the same time whatever the step (CVODE agrees).
+  const std::string flip = "simulate --set manoeuvre.target.x=400 --set leader.kp.x=100";
+  const Result r = Tool(flip + " --out run.csv");
   EXPECT_EQ(r.code, 3);
-  EXPECT_NE(r.out.find("status          diverged at t = "), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("status          diverged at t = 0.08 s"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("peak |Err_z|    nan m"), std::string::npos);
+  EXPECT_NE(Tool(flip + " --integrator cvode").out.find("diverged at t = 0.08 s"),
+            std::string::npos);
+  EXPECT_EQ(Split(Slurp(dir_ / "run.csv"), '\n').size(), 1u + 21u);  // t = 0 … 0.08 s, one attempt
+}
+
+// A numerical failure is not a physical one (issue 12): where the fast path's 30 ms step goes
+// unstable, the run is retried at half the step until it is not, and reports CVODE's numbers; where
+// no step down to 1/32 of it is stable, the status says so and names the remedy.
+TEST_F(Cli, AnUnstableFastPathIsRetriedAtSmallerStepsNotReportedAsDiverged) {
+  const Result fast = Tool("simulate --mass 8 --set follower.damping.z=1000 --out run.csv");
+  ASSERT_EQ(fast.code, 0) << fast.out;
+  EXPECT_NE(fast.out.find("status          ok"), std::string::npos) << fast.out;
+  EXPECT_NE(fast.out.find("(step 0.03 s, unstable there: the step halved 1 times, to 0.015 s)"),
+            std::string::npos)
+      << fast.out;
+  const Result cvode = Tool("simulate --mass 8 --set follower.damping.z=1000 --integrator cvode");
+  const auto peak = [](const std::string& out) {
+    return std::stod(out.substr(out.find("peak |Err_z|") + 16));
+  };
+  EXPECT_NEAR(peak(fast.out), peak(cvode.out), 1e-6);
+  EXPECT_EQ(Split(Slurp(dir_ / "run.csv"), '\n').size(), 1u + 3751u);  // only the retry's samples
+  const Result failed = Tool("simulate --pz 1e8");
+  EXPECT_EQ(failed.code, 3);
+  EXPECT_NE(failed.out.find("status          integration_failed at t = 0 s: the fixed-step "
+                            "integrator is unstable at every step down to 1/32 of the configured "
+                            "one; use simulation.integrator: cvode"),
+            std::string::npos)
+      << failed.out;
+  EXPECT_NE(Tool("simulate --pz 1e8 --integrator cvode").out.find("status          ok"),
+            std::string::npos);
 }
 
 }  // namespace

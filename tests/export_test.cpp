@@ -28,6 +28,7 @@ namespace fs = std::filesystem;
 using tandemtune::ExportCppHeader;
 using tandemtune::ExportFis;
 using tandemtune::ExportFll;
+using tandemtune::ExportOptions;
 using tandemtune::MembershipFunction;
 using tandemtune::TsModel;
 using tandemtune::TsRule;
@@ -106,7 +107,7 @@ TsModel PublishedModel() {
   model.fit.points = 21;
   model.fit.rmse = 0.337;
   model.fit.membership = "partition";
-  model.fit.source = "data/ts_rules_published.csv (the article's published rules)";
+  model.provenance.table_file = "data/ts_rules_published.csv (the article's published rules)";
   return model;
 }
 
@@ -128,7 +129,7 @@ TsModel HandMadeModel() {
   model.fit.loo_rmse = 0.5;
   model.fit.max_abs_error = 0.75;
   model.fit.membership = "free";
-  model.fit.source = "hand-made test model";
+  model.provenance.table_file = "hand-made test model";
   return model;
 }
 
@@ -182,44 +183,57 @@ class TempDirTest : public ::testing::Test {
   void TearDown() override { fs::remove_all(dir_); }
 
   // Writes the model's header with a driver (two translation units, so a missing `inline` fails
-  // to link) into `sub`, compiles it with exactly the flags SPEC §6 names and asserts it compiled.
-  void CompileHeader(const TsModel& model, const std::string& sub) {
+  // to link) into `sub`, compiles it with exactly the flags docs/fit.md names (and `extra`) and
+  // asserts it compiled. The driver prints the schedule at each mass of a file, in the header's
+  // precision (a float header's outputs widened to double).
+  void CompileHeader(const TsModel& model, const std::string& sub,
+                     const ExportOptions& options = {}, const std::string& extra = "") {
     const fs::path dir = dir_ / sub;
     fs::create_directories(dir);
-    Spit(dir / "pz_opt.hpp", ExportCppHeader(model));
+    Spit(dir / "schedule.hpp", ExportCppHeader(model, options));
+    const std::string real = options.single_precision ? "float" : "double";
+    const std::string f = "tandemtune::generated::" + options.name;
     Spit(dir / "driver.cpp",
          "#include <cstdio>\n"
          "#include <cstdlib>\n"
-         "#include \"pz_opt.hpp\"\n"
-         "#include \"pz_opt.hpp\"  // the include guard makes a second inclusion harmless\n"
-         "double FromOtherUnit(double mass);\n"
-         "static_assert(noexcept(tandemtune::generated::pz_opt(1.0)), \"pz_opt is noexcept\");\n"
-         "int main(int argc, char** argv) {\n"
-         "  if (argc != 3) return 2;\n"
-         "  std::FILE* in = std::fopen(argv[1], \"r\");\n"
-         "  std::FILE* out = std::fopen(argv[2], \"w\");\n"
-         "  if (in == nullptr || out == nullptr) return 2;\n"
-         "  char line[128];\n"
-         "  while (std::fgets(line, sizeof line, in) != nullptr) {\n"
-         "    const double mass = std::strtod(line, nullptr);\n"
-         "    const double pz = tandemtune::generated::pz_opt(mass);\n"
-         "    const double other = FromOtherUnit(mass);\n"
-         "    if (!(pz == other) && !(pz != pz && other != other)) return 3;\n"
-         "    std::fprintf(out, \"%.17g\\n\", pz);\n"
-         "  }\n"
-         "  std::fclose(in);\n"
-         "  return std::fclose(out) == 0 ? 0 : 4;\n"
-         "}\n");
-    Spit(dir / "other.cpp",
-         "#include \"pz_opt.hpp\"\n"
-         "double FromOtherUnit(double mass);\n"
-         "double FromOtherUnit(double mass) { return tandemtune::generated::pz_opt(mass); }\n");
+         "#include \"schedule.hpp\"\n"
+         "#include \"schedule.hpp\"  // the include guard makes a second inclusion harmless\n" +
+             real + " FromOtherUnit(" + real +
+             " mass);\n"
+             "static_assert(noexcept(" +
+             f +
+             "(1)), \"the schedule is noexcept\");\n"
+             "int main(int argc, char** argv) {\n"
+             "  if (argc != 3) return 2;\n"
+             "  std::FILE* in = std::fopen(argv[1], \"r\");\n"
+             "  std::FILE* out = std::fopen(argv[2], \"w\");\n"
+             "  if (in == nullptr || out == nullptr) return 2;\n"
+             "  char line[128];\n"
+             "  while (std::fgets(line, sizeof line, in) != nullptr) {\n"
+             "    const " +
+             real + " mass = static_cast<" + real +
+             ">(std::strtod(line, nullptr));\n"
+             "    const " +
+             real + " pz = " + f +
+             "(mass);\n"
+             "    const " +
+             real +
+             " other = FromOtherUnit(mass);\n"
+             "    if (!(pz == other) && !(pz != pz && other != other)) return 3;\n"
+             "    std::fprintf(out, \"%.17g\\n\", static_cast<double>(pz));\n"
+             "  }\n"
+             "  std::fclose(in);\n"
+             "  return std::fclose(out) == 0 ? 0 : 4;\n"
+             "}\n");
+    Spit(dir / "other.cpp", "#include \"schedule.hpp\"\n" + real + " FromOtherUnit(" + real +
+                                " mass);\n" + real + " FromOtherUnit(" + real + " mass) { return " +
+                                f + "(mass); }\n");
     const int code = Shell(fmt::format(
-        "cd '{}' && '{}' -std=c++11 -Wall -Wextra -Werror -pedantic -fno-exceptions driver.cpp "
+        "cd '{}' && '{}' -std=c++11 -Wall -Wextra -Werror -pedantic -fno-exceptions {} driver.cpp "
         "other.cpp -o driver > compile.log 2>&1",
-        dir.string(), TANDEMTUNE_CXX_COMPILER));
+        dir.string(), TANDEMTUNE_CXX_COMPILER, extra));
     ASSERT_EQ(code, 0) << Slurp(dir / "compile.log") << "\n--- header ---\n"
-                       << ExportCppHeader(model);
+                       << ExportCppHeader(model, options);
     EXPECT_EQ(Slurp(dir / "compile.log"), "");  // not even a note
   }
 
@@ -403,21 +417,30 @@ TEST(CppHeaderText, DocumentsDomainUnitNanValueRulesFitAndSource) {
     EXPECT_NE(h.find(s), std::string::npos) << "missing: " << s << "\n" << h;
   };
   has("Takagi-Sugeno");
-  has("payload mass mP [kg], domain [0.5, 4.5]");
+  has("Input:  payload.mass [kg], domain [0.5, 4.5]");
   has("clamped");
-  has("[rpm/N]");
-  has(fmt::format("a NaN mass returns {:.17g} [rpm/N]", m.NanOutput()));
+  has("Output: follower.p_z [rpm/N]");
+  has(fmt::format("a NaN input returns {:.17g} [rpm/N]", m.NanOutput()));
+  has("survives -ffast-math");
   has("Rules:  4,");
-  has("RMSE 0.25 [rpm/N], leave-one-out RMSE 0.5 [rpm/N], max |error| 0.75 [rpm/N]");
+  has("RMSE 0.25 [rpm/N], leave-one-out RMSE 0.5, max |error| 0.75");
   has("over 17 points; membership functions: free.");
-  has("Source: hand-made test model");
-  has("#ifndef TANDEMTUNE_GENERATED_PZ_OPT_HPP_");
-  has("namespace tandemtune {\nnamespace generated {\n");
-  has("inline double pz_opt(double payload_mass_kg) noexcept {");
+  has("Provenance: fitted by tandemtune (not recorded) to the table hand-made test model");
+  has("#ifndef TANDEMTUNE_GENERATED_PZ_SCHEDULE_HPP_");
+  has("namespace tandemtune {\nnamespace generated {\nnamespace pz_schedule_detail {\n");
+  has("inline double pz_schedule(double payload_mass_kg) noexcept {");
   has("constexpr double kRule2Slope = -20.75;");
-  EXPECT_EQ(h.find("#include"), std::string::npos);  // self-contained
+  // Self-contained: the only includes are two standard headers.
+  std::size_t includes = 0;
+  for (std::size_t at = h.find("#include"); at != std::string::npos;
+       at = h.find("#include", at + 1)) {
+    ++includes;
+  }
+  EXPECT_EQ(includes, 2u);
+  has("#include <cstdint>\n#include <cstring>\n");
   EXPECT_EQ(h.find("new "), std::string::npos);
   EXPECT_EQ(h.find("throw"), std::string::npos);
+  EXPECT_EQ(h.find(" != x"), std::string::npos);  // no NaN test that -ffast-math removes
 }
 
 TEST(Exporters, GiveByteIdenticalTextForTheSameModelAndForAnEqualCopy) {
@@ -427,13 +450,13 @@ TEST(Exporters, GiveByteIdenticalTextForTheSameModelAndForAnEqualCopy) {
     const TsModel rebuilt = nm.name == "published" ? PublishedModel() : HandMadeModel();
     ASSERT_EQ(copy, nm.model);
     ASSERT_EQ(rebuilt, nm.model);
-    using Exporter = std::string (*)(const TsModel&);
+    using Exporter = std::string (*)(const TsModel&, const ExportOptions&);
     for (const Exporter e : {&ExportCppHeader, &ExportFis, &ExportFll}) {
-      const std::string first = e(nm.model);
+      const std::string first = e(nm.model, {});
       ASSERT_GT(first.size(), 200u);
-      EXPECT_EQ(e(nm.model), first);
-      EXPECT_EQ(e(copy), first);
-      EXPECT_EQ(e(rebuilt), first);
+      EXPECT_EQ(e(nm.model, {}), first);
+      EXPECT_EQ(e(copy, {}), first);
+      EXPECT_EQ(e(rebuilt, {}), first);
       EXPECT_EQ(first.back(), '\n');
       EXPECT_EQ(first.find('\r'), std::string::npos);
     }
@@ -446,9 +469,12 @@ TEST(FisText, HasMatlabsSystemKeysInOrderShouldersAsTrapmfAndInteriorRulesAsTrim
   const std::string fis = ExportFis(PublishedModel());
   const std::vector<std::string> lines = Lines(fis);
   ASSERT_FALSE(lines.empty());
-  EXPECT_EQ(lines[0], "[System]");
+  std::size_t first = 0;
+  while (first < lines.size() && lines[first].starts_with("%")) ++first;  // the provenance
+  ASSERT_EQ(first, 4u);
+  EXPECT_EQ(lines[first], "[System]");
   EXPECT_EQ(FisSection(fis, "[System]"),
-            (std::vector<std::string>{"Name='tandemtune_schedule'", "Type='sugeno'", "Version=2.0",
+            (std::vector<std::string>{"Name='pz_schedule'", "Type='sugeno'", "Version=2.0",
                                       "NumInputs=1", "NumOutputs=1", "NumRules=6",
                                       "AndMethod='prod'", "OrMethod='probor'", "ImpMethod='prod'",
                                       "AggMethod='sum'", "DefuzzMethod='wtaver'"}));

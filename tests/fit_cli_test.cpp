@@ -18,11 +18,11 @@ TEST_F(Cli, FitReportsTheFitAndWritesAModelThatExportsToEveryFormat) {
   EXPECT_NE(fit.out.find("LOO RMSE"), std::string::npos);
   const std::string model = Slurp(dir_ / "m.json");
   EXPECT_NE(model.find("\"loo_rmse\""), std::string::npos);
-  EXPECT_NE(model.find("\"version\": 1"), std::string::npos);
+  EXPECT_NE(model.find("\"version\": 2"), std::string::npos);
   const Result exported = Tool("export --model m.json --header s.hpp --fis s.fis --fll s.fll");
   ASSERT_EQ(exported.code, 0) << exported.err;
   const std::string header = Slurp(dir_ / "s.hpp");
-  EXPECT_NE(header.find("pz_opt(double payload_mass_kg) noexcept"), std::string::npos);
+  EXPECT_NE(header.find("pz_schedule(double payload_mass_kg) noexcept"), std::string::npos);
   EXPECT_NE(Slurp(dir_ / "s.fis").find("[System]"), std::string::npos);
   EXPECT_NE(Slurp(dir_ / "s.fll").find("Engine:"), std::string::npos);
   // The same model gives the same bytes; so does fitting again.
@@ -54,15 +54,18 @@ TEST_F(Cli, TheFittedScheduleFliesNearTheOptimumAtEveryValidationMass) {
   const Result v = Tool("validate --model model.json --threads 2 --out v.csv");
   ASSERT_EQ(v.code, 0) << v.err;
   const std::vector<std::string> lines = Split(Slurp(dir_ / "v.csv"), '\n');
-  ASSERT_EQ(lines.size(), 51u);  // header + 0.1 … 5.0 kg
+  // The 0 kg row is at_bound (its optimum lies beyond the range's 210 rpm/N), so the fit leaves it
+  // out; the validation follows the model's domain, 0.25 … 5 kg, in 50 steps.
+  ASSERT_EQ(lines.size(), 51u);
   EXPECT_EQ(lines[0],
             "mass_kg,pz_fixed_rpm_per_N,err_fixed_m,pz_schedule_rpm_per_N,err_schedule_m,"
-            "pz_opt_rpm_per_N,err_opt_m");
+            "pz_opt_rpm_per_N,err_opt_m,opt_status");
   for (std::size_t i = 1; i < lines.size(); ++i) {
     const std::vector<std::string> c = Split(lines[i], ',');
-    ASSERT_EQ(c.size(), 7u) << lines[i];
+    ASSERT_EQ(c.size(), 8u) << lines[i];
     const double mass = std::stod(c[0]), schedule = std::stod(c[4]), opt = std::stod(c[6]);
-    EXPECT_NEAR(mass, 0.1 * static_cast<double>(i), 1e-9);
+    EXPECT_NEAR(mass, 0.25 + 0.095 * static_cast<double>(i), 1e-9);
+    EXPECT_EQ(c[7], "ok");
     EXPECT_LE(schedule, std::max(1.2 * opt, opt + 0.002)) << lines[i];
     EXPECT_GE(schedule, opt * (1 - 1e-9)) << "the refined optimum is no optimum: " << lines[i];
   }
@@ -116,13 +119,15 @@ INSTANTIATE_TEST_SUITE_P(
                "tandemtune: error: --membership: must be partition or free (got 'fuzzy')"},
         BadFit{"fit --table none.csv", nullptr,
                "tandemtune: error: none.csv: cannot read: No such file or directory"},
-        BadFit{"export --model bad.json --header s.hpp", nullptr,
-               "tandemtune: error: bad.json: version: this tandemtune reads version 1, the file "
-               "has version 7"},
+        BadFit{
+            "export --model bad.json --header s.hpp", nullptr,
+            "tandemtune: error: bad.json: version: this tandemtune reads versions 1 to 2, the file "
+            "has version 7"},
         BadFit{"export --model bad.json", nullptr,
                "tandemtune: error: export: give at least one of --header, --fis, --fll"},
-        BadFit{"validate --model bad.json", nullptr,
-               "tandemtune: error: bad.json: version: this tandemtune reads version 1, the file "
-               "has version 7"}));
+        BadFit{
+            "validate --model bad.json", nullptr,
+            "tandemtune: error: bad.json: version: this tandemtune reads versions 1 to 2, the file "
+            "has version 7"}));
 
 }  // namespace

@@ -104,7 +104,7 @@ TEST(TsFit, BeatsTheArticlesAnfisOnTable2) {
   const AdaptationTable t = ArticleTable();
   TsModel m;
   TsFitOptions options;
-  options.source = "data/table2_adaptation.csv";
+  options.provenance.table_file = "data/table2_adaptation.csv";
   ASSERT_EQ(FitTsModel(t.masses, t.gains, options, &m), "");
   EXPECT_EQ(m.rules.size(), 6u);
   EXPECT_EQ(m.Check(), "");
@@ -317,8 +317,8 @@ TEST(ModelJson, RefusesOtherFormatsVersionsAndShapes) {
     EXPECT_NE(at, std::string::npos) << from;
     return text.replace(at, from.size(), to);
   };
-  EXPECT_EQ(ModelFromJson(replaced("\"version\": 1", "\"version\": 2"), &read),
-            "version: this tandemtune reads version 1, the file has version 2");
+  EXPECT_EQ(ModelFromJson(replaced("\"version\": 2", "\"version\": 3"), &read),
+            "version: this tandemtune reads versions 1 to 2, the file has version 3");
   EXPECT_EQ(ModelFromJson(replaced("tandemtune-ts-model", "other"), &read),
             "format: expected 'tandemtune-ts-model', got 'other'");
   EXPECT_EQ(ModelFromJson(replaced("\"slope\"", "\"slop\""), &read), "rules[0].slope: missing");
@@ -328,7 +328,7 @@ TEST(ModelJson, RefusesOtherFormatsVersionsAndShapes) {
   EXPECT_EQ(ModelFromJson("[1, 2]", &read), "model: expected an object");
   EXPECT_EQ(ModelFromJson("{\"format\": 1e999}", &read),
             "malformed JSON: a number is out of range");
-  EXPECT_EQ(ModelFromJson(replaced("\"version\": 1", "\"version\": 99999999999"), &read),
+  EXPECT_EQ(ModelFromJson(replaced("\"version\": 2", "\"version\": 99999999999"), &read),
             "version: expected a whole number");
   EXPECT_EQ(ModelFromJson(std::string(100, '[') + std::string(100, ']'), &read),
             "nested too deeply for a model (more than 16 levels)");

@@ -32,7 +32,7 @@ TEST_F(Mpi, TwoRanksWriteTheSameBytesAsOneProcess) {
   EXPECT_EQ(Slurp(dir_ / "t1.csv"), Slurp(dir_ / "t2.csv"));
   // One line of output, from rank 0 only.
   EXPECT_EQ(std::count(t.out.begin(), t.out.end(), '\n'), 1) << t.out;
-  ASSERT_EQ(Tool("fit --table t1.csv --rules 3 --out m.json").code, 0);
+  ASSERT_EQ(Tool("fit --table t1.csv --rules 2 --out m.json").code, 0);
   const std::string validate = "validate --model m.json --masses 0.5:0.5:5 --pz 60:20:200";
   ASSERT_EQ(Tool(validate + " --out v1.csv").code, 0);
   const Result v = Ranks(2, validate + " --threads 1 --out v2.csv");

@@ -1,4 +1,5 @@
 // Grids, the sweep engine and the NLopt refinement (issue 3, SPEC §6–§7).
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <cmath>
@@ -31,10 +32,16 @@ TEST(Grid, RangesIncludeTheEndWhenTheStepsFitAndNeverAccumulate) {
   ASSERT_EQ(gains.size(), 35u);
   const std::vector<double> tenths = Values("payload.mass", "0:0.1:1");
   ASSERT_EQ(tenths.size(), 11u);
-  for (std::size_t i = 0; i + 1 < tenths.size(); ++i) EXPECT_EQ(tenths[i], 0.0 + i * 0.1);
-  EXPECT_EQ(tenths.back(), 1.0);
-  EXPECT_EQ(Values("payload.mass", "0:0.3:1"),
-            (std::vector<double>{0.0, 0.3, 0.6, 0.8999999999999999}));
+  // a + i·step rounded to the range's decimals: the double the decimal text reads as, 0.7 and not
+  // 0.7000000000000001 (which is what 7 · 0.1 gives).
+  for (std::size_t i = 0; i < tenths.size(); ++i) {
+    EXPECT_EQ(tenths[i], std::stod(fmt::format("{}.{}", i / 10, i % 10))) << i;
+  }
+  EXPECT_NE(7 * 0.1, 0.7);
+  EXPECT_EQ(tenths[7], 0.7);
+  EXPECT_EQ(Values("payload.mass", "0:0.3:1"), (std::vector<double>{0.0, 0.3, 0.6, 0.9}));
+  EXPECT_EQ(Values("payload.mass", "0:1e-1:0.3"), (std::vector<double>{0.0, 0.1, 0.2, 0.3}));
+  EXPECT_EQ(Values("follower.p_z", "40:2.5:50"), (std::vector<double>{40, 42.5, 45, 47.5, 50}));
   EXPECT_EQ(Values("payload.mass", "2:1:2"), std::vector<double>{2.0});
   EXPECT_EQ(Values("payload.mass", "5, 1,2.5"), (std::vector<double>{5.0, 1.0, 2.5}));
   EXPECT_EQ(Values("simulation.integrator", "cvode,rk4"), (std::vector<double>{1.0, 0.0}));

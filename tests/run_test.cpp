@@ -14,7 +14,7 @@ namespace fs = std::filesystem;
 
 constexpr const char* kGrid = "--masses 0:1:5 --pz 60:20:200";
 constexpr const char* kReduced =
-    "--masses 0:1:5 --pz 60:20:200 --validate-masses 0.5:1.5:5 --rules 3 --threads 2";
+    "--masses 0:1:5 --pz 60:20:200 --validate-masses 0.5:1.5:5 --rules 2 --threads 2";
 
 // Decodes an image with matplotlib (a real decoder) and returns "rows cols", or "" on failure.
 std::string DecodedSize(const fs::path& png) {
@@ -105,10 +105,12 @@ TEST_F(Cli, RunOnAReducedGridWritesAConsistentReportWithEveryFigure) {
     SCOPED_TRACE("ItsTableIsTheSameBytesAsTheTableCommands");
     ASSERT_EQ(Tool(std::string("table --threads 1 --out t.csv ") + kGrid).code, 0);
     EXPECT_EQ(Slurp(dir_ / "t.csv"), Slurp(dir_ / "r" / "table.csv"));
-    ASSERT_EQ(Tool("fit --table r/table.csv --rules 3 --out m.json").code, 0);
-    // The model's recorded source differs ("table.csv" inside the run); everything else is equal.
+    ASSERT_EQ(
+        Tool("fit --table r/table.csv --scenario r/scenario.yaml --rules 2 --out m.json").code, 0);
+    // The recorded file names differ ("table.csv" inside the run); everything else is equal.
     std::string a = Slurp(dir_ / "m.json"), b = Slurp(dir_ / "r" / "model.json");
     a.replace(a.find("\"r/table.csv\""), 13, "\"table.csv\"");
+    a.replace(a.find("\"r/scenario.yaml\""), 17, "\"scenario.yaml\"");
     EXPECT_EQ(a, b);
   }
 }
@@ -128,7 +130,7 @@ TEST_F(Cli, RunRefusesBadInputBeforeWritingAnything) {
 // Issue 7: the same inputs give the same result files whatever the thread count.
 TEST_F(Cli, RunGivesTheSameResultFilesWithOneAndTwoThreads) {
   const std::string args =
-      "run --masses 0:1:5 --pz 60:20:200 --validate-masses 0.5:1.5:5 --rules 3";
+      "run --masses 0:1:5 --pz 60:20:200 --validate-masses 0.5:1.5:5 --rules 2";
   ASSERT_EQ(Tool(args + " --threads 1 --out one").code, 0);
   ASSERT_EQ(Tool(args + " --threads 2 --out two").code, 0);
   for (const char* name : {"sweep.csv", "table.csv", "model.json", "pz_schedule.hpp",

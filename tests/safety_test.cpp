@@ -127,7 +127,7 @@ TEST_F(Safety, AStaleTemporaryOfAKilledRunIsRemovedWhenTheSameOutputIsWrittenAga
   // A run killed while it wrote s.csv: its temporary is left, named after its (now gone) process.
   const std::string cmd =
       "cd '" + dir_.string() +
-      "' && sh -c 'exec \"$0\" simulate --set simulation.horizon=600 --out s.csv' '" +
+      "' && sh -c 'exec \"$0\" simulate --set simulation.horizon=3000 --out s.csv' '" +
       std::string(TANDEMTUNE_CLI) +
       "' > /dev/null 2>&1 & pid=$!; sleep 0.5; kill -9 $pid; wait $pid";
   std::system(cmd.c_str());
@@ -298,17 +298,18 @@ TEST_F(Safety, SimulateStreamsItsTimeSeriesInsteadOfHoldingIt) {
   // The peak memory of a 600 s run (150,001 samples of 31 numbers: ~96 MB of CSV, which the tool
   // used to hold) against a 15 s run: streamed, the two differ by far less than the series.
   const auto peak_kib = [&](const std::string& horizon, const std::string& out) {
-    const std::string cmd = "cd '" + dir_.string() + "' && /usr/bin/time -f %M '" TANDEMTUNE_CLI
-                            "' simulate --set simulation.horizon=" + horizon + " --out " + out +
-                            " > /dev/null 2> rss.txt";
+    const std::string cmd = "cd '" + dir_.string() +
+                            "' && /usr/bin/time -f %M '" TANDEMTUNE_CLI
+                            "' simulate --set simulation.horizon=" +
+                            horizon + " --out " + out + " > /dev/null 2> rss.txt";
     EXPECT_EQ(std::system(cmd.c_str()), 0);
     return std::stol(Slurp(dir_ / "rss.txt"));
   };
   const long short_run = peak_kib("15", "short.csv");
   const long long_run = peak_kib("600", "long.csv");
   EXPECT_GT(fs::file_size(dir_ / "long.csv"), 90'000'000u);
-  EXPECT_LT(long_run, short_run + 16 * 1024) << "peak RSS " << long_run << " KiB against "
-                                              << short_run << " KiB";
+  EXPECT_LT(long_run, short_run + 16 * 1024)
+      << "peak RSS " << long_run << " KiB against " << short_run << " KiB";
 }
 
 TEST_F(Safety, ACommandWhoseMemoryWouldExceedTheLimitIsRefusedUpFront) {
@@ -429,7 +430,7 @@ TEST_F(Safety, TheSmallerDefectsAreMended) {
   fs::copy_file(kArticleTable, dir_ / "\xff.csv");
   Result r = Tool("fit --table \"$(printf '\\377.csv')\" --rules 3 --out m.json");
   EXPECT_EQ(r.code, 0) << r.err;
-  EXPECT_NE(Slurp(dir_ / "m.json").find("\"source\": \"\xEF\xBF\xBD.csv\""), std::string::npos);
+  EXPECT_NE(Slurp(dir_ / "m.json").find("\"file\": \"\xEF\xBF\xBD.csv\""), std::string::npos);
   // fit refuses P_Z <= 0 and negative masses.
   Spit(dir_ / "neg.csv", "mass_kg,pz_opt_rpm_per_N\n-1,200\n0,190\n1,180\n2,170\n");
   EXPECT_EQ(Tool("fit --table neg.csv").err,
@@ -450,7 +451,7 @@ TEST_F(Safety, TheSmallerDefectsAreMended) {
             "model's domain [0, 5] kg; the schedule holds its value at the nearer end there\n");
   // plot refuses a malformed sweep.csv instead of drawing blank figures.
   ASSERT_EQ(
-      Tool("run --masses 0:1:5 --pz 60:20:200 --validate-masses 1:1:5 --rules 3 --out r").code, 0);
+      Tool("run --masses 0:1:5 --pz 60:20:200 --validate-masses 1:1:5 --rules 2 --out r").code, 0);
   std::string sweep = Slurp(dir_ / "r" / "sweep.csv");
   sweep.replace(sweep.find('\n') + 1, 1, "x");
   Spit(dir_ / "r" / "sweep.csv", sweep);

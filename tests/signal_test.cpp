@@ -95,7 +95,7 @@ INSTANTIATE_TEST_SUITE_P(
         SignalCase{"table --masses 3:1:5 --pz 100:10:150 --threads 1", "t.csv", 19, SIGINT, 130},
         // 6 x 8 table points + 6 rows, then the validation's own points: the signal lands there.
         SignalCase{
-            "run --masses 0:1:5 --pz 60:20:200 --validate-masses 1:1:5 --rules 3 --threads 2",
+            "run --masses 0:1:5 --pz 60:20:200 --validate-masses 1:1:5 --rules 2 --threads 2",
             "validate.csv", 60, SIGTERM, 143}));
 
 }  // namespace

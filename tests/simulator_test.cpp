@@ -164,14 +164,40 @@ TEST(Divergence, LeavingTheBoxIsDetected) {
   EXPECT_STREQ(run.reason, "a position left the divergence box");
 }
 
-TEST(Divergence, AGainTooHighForTheFixedStepIsReportedNotPropagated) {
+TEST(Divergence, AGainTooHighForTheFixedStepIsRetriedAtSmallerStepsOrReportedAsNumerical) {
   // The continuous loop at P_Z = 1e6 is stable (CVODE integrates it), but RK4 at 4 ms is not: the
-  // numerical blow-up ends the run as diverged instead of producing numbers.
-  const RunResult rk4 = RunOnce(At(5.0, 1e6));
-  EXPECT_EQ(rk4.status, RunStatus::kDiverged);
-  EXPECT_TRUE(std::isnan(rk4.metrics.peak_abs));
-  const RunResult cvode = RunOnce(Cvode(At(5.0, 1e6), 1e-8));
-  EXPECT_EQ(cvode.status, RunStatus::kOk);
+  // step is halved until it is, and the numbers are CVODE's.
+  const RunResult cvode = RunOnce(Cvode(At(5.0, 1e6), 1e-10));
+  ASSERT_EQ(cvode.status, RunStatus::kOk);
+  for (IntegratorKind kind : {IntegratorKind::kRk4, IntegratorKind::kRk4Dense}) {
+    Scenario s = At(5.0, 1e6);
+    s.simulation.integrator = kind;
+    const RunResult fixed = RunOnce(s);
+    ASSERT_EQ(fixed.status, RunStatus::kOk) << ToString(kind);
+    EXPECT_GE(fixed.halvings, 1) << ToString(kind);
+    EXPECT_NEAR(fixed.metrics.peak_abs, cvode.metrics.peak_abs, 1e-6) << ToString(kind);
+  }
+  // At 1e8 no step down to 1/32 of the fast path's 30 ms is stable: a numerical failure, named
+  // so, never "diverged" and never numbers.
+  const RunResult hopeless = RunOnce(At(5.0, 1e8, IntegratorKind::kRk4Dense));
+  EXPECT_EQ(hopeless.status, RunStatus::kIntegrationFailed);
+  EXPECT_EQ(hopeless.halvings, kMaxStepHalvings);
+  EXPECT_TRUE(std::isnan(hopeless.metrics.peak_abs));
+  EXPECT_EQ(RunOnce(Cvode(At(5.0, 1e8), 1e-8)).status, RunStatus::kOk);
+}
+
+TEST(Divergence, APhysicalDivergenceIsTheSameWhateverTheStep) {
+  // A leader told to reach a target 400 m away with a stiff gain flips over at 0.08 s: retried at
+  // smaller steps it flips at the same time, so the run is diverged (CVODE agrees).
+  Scenario s;
+  s.manoeuvre.target[0] = 400.0;
+  s.leader.kp[0] = 100.0;
+  const RunResult fixed = RunOnce(s);
+  EXPECT_EQ(fixed.status, RunStatus::kDiverged);
+  EXPECT_GE(fixed.halvings, 1);
+  const RunResult cvode = RunOnce(Cvode(s, 1e-8));
+  EXPECT_EQ(cvode.status, RunStatus::kDiverged);
+  EXPECT_NEAR(fixed.end_time, cvode.end_time, 0.01);
 }
 
 TEST(Divergence, ASolverThatGivesUpOnALeavingStateReportsDivergence) {

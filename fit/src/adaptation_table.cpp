@@ -93,12 +93,39 @@ std::string ParseAdaptationTable(std::string_view csv, AdaptationTable* out) {
     }
     table.masses.push_back(mass);
     table.gains.push_back(gain);
+    table.at_bound.push_back(status_col >= 0 &&
+                             cells[static_cast<std::size_t>(status_col)] == "at_bound");
   }
   if (table.masses.size() < 3) {
     return fmt::format("needs at least 3 usable rows (has {})", table.masses.size());
   }
   *out = std::move(table);
   return {};
+}
+
+std::string HandleAtBoundRows(AdaptationTable* table, bool keep) {
+  std::vector<double> bound;
+  AdaptationTable kept;
+  for (std::size_t i = 0; i < table->masses.size(); ++i) {
+    if (table->at_bound[i]) bound.push_back(table->masses[i]);
+    if (table->at_bound[i] && !keep) continue;
+    kept.masses.push_back(table->masses[i]);
+    kept.gains.push_back(table->gains[i]);
+    kept.at_bound.push_back(table->at_bound[i]);
+  }
+  if (bound.empty()) return {};
+  std::string masses;
+  for (std::size_t i = 0; i < bound.size() && i < 8; ++i) {
+    masses += fmt::format("{}{}", i == 0 ? "" : ", ", bound[i]);
+  }
+  if (bound.size() > 8) masses += ", ...";
+  kept.warnings = std::move(table->warnings);
+  if (!keep) *table = std::move(kept);
+  return fmt::format(
+      "{} {} at_bound ({} kg): the optimum lies at or beyond an end of the gain range, so the gain "
+      "there is only a bound; {}",
+      bound.size(), bound.size() == 1 ? "row is" : "rows are", masses,
+      keep ? "kept (--keep-at-bound)" : "excluded (--keep-at-bound keeps them)");
 }
 
 }  // namespace tandemtune

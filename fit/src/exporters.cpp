@@ -7,6 +7,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cctype>
 #include <cmath>
 #include <iterator>
 #include <limits>
@@ -14,12 +15,13 @@
 #include <utility>
 #include <vector>
 
+#include "tandemtune/text.hpp"
+
 namespace tandemtune {
 namespace {
 
 using Shape = MembershipFunction::Shape;
 
-constexpr const char* kEngineName = "tandemtune_schedule";
 constexpr const char* kInputName = "payload_mass";
 constexpr const char* kOutputName = "pz_opt";
 
@@ -54,6 +56,53 @@ std::string CommentText(const std::string& text) {
     out += c;
   }
   return out;
+}
+
+// A unit as part of an identifier: "kg" → "kg", "rpm/N" → "rpm_per_N", "N*s/m" → "N_s_per_m".
+std::string UnitIdentifier(const std::string& unit) {
+  std::string out;
+  for (char c : unit) {
+    if (c == '/') {
+      out += "_per_";
+    } else if (std::isalnum(static_cast<unsigned char>(c))) {
+      out += c;
+    } else if (!out.empty() && out.back() != '_') {
+      out += '_';
+    }
+  }
+  while (!out.empty() && out.back() == '_') out.pop_back();
+  return out;
+}
+
+// The generated function's argument: the input's key and unit, "payload.mass" [kg] →
+// "payload_mass_kg".
+std::string ArgumentName(const TsModel& model) {
+  std::string name;
+  for (char c : model.input_key) {
+    name += std::isalnum(static_cast<unsigned char>(c)) ? c : '_';
+  }
+  const std::string unit = UnitIdentifier(model.input_unit);
+  if (!unit.empty() && unit != "_") name += "_" + unit;
+  if (name.empty() || std::isdigit(static_cast<unsigned char>(name[0]))) name = "x_" + name;
+  return name;
+}
+
+// Where the model came from, as comment lines (without the comment marker) for every exporter.
+std::vector<std::string> ProvenanceLines(const TsModel& model) {
+  const TsProvenance& p = model.provenance;
+  const auto text = [](const std::string& v) {
+    return v.empty() ? std::string("(not recorded)") : CommentText(v);
+  };
+  std::vector<std::string> lines;
+  lines.push_back(fmt::format("Provenance: fitted by tandemtune {} to the table {} (hash {})",
+                              text(p.tool_version), text(p.table_file), text(p.table_hash)));
+  if (p.scenario_hash.empty()) {
+    lines.push_back("            for a scenario not recorded (fit was given no --scenario)");
+  } else {
+    lines.push_back(fmt::format("            for the scenario {} (hash {}), tuning metric {}",
+                                text(p.scenario_file), text(p.scenario_hash), text(p.metric)));
+  }
+  return lines;
 }
 
 // The term names used in the .fis and .fll files: the rule labels, except that a label fuzzylite
@@ -183,62 +232,138 @@ std::string ShapeName(Shape shape) {
 
 }  // namespace
 
+std::string ExportOptions::Check() const {
+  static const char* const kKeywords[] = {"alignas",       "alignof",     "and",
+                                          "and_eq",        "asm",         "auto",
+                                          "bitand",        "bitor",       "bool",
+                                          "break",         "case",        "catch",
+                                          "char",          "char8_t",     "char16_t",
+                                          "char32_t",      "class",       "compl",
+                                          "concept",       "const",       "consteval",
+                                          "constexpr",     "constinit",   "const_cast",
+                                          "continue",      "co_await",    "co_return",
+                                          "co_yield",      "decltype",    "default",
+                                          "delete",        "do",          "double",
+                                          "dynamic_cast",  "else",        "enum",
+                                          "explicit",      "export",      "extern",
+                                          "false",         "float",       "for",
+                                          "friend",        "goto",        "if",
+                                          "inline",        "int",         "long",
+                                          "mutable",       "namespace",   "new",
+                                          "noexcept",      "not",         "not_eq",
+                                          "nullptr",       "operator",    "or",
+                                          "or_eq",         "private",     "protected",
+                                          "public",        "register",    "reinterpret_cast",
+                                          "requires",      "return",      "short",
+                                          "signed",        "sizeof",      "static",
+                                          "static_assert", "static_cast", "struct",
+                                          "switch",        "template",    "this",
+                                          "thread_local",  "throw",       "true",
+                                          "try",           "typedef",     "typeid",
+                                          "typename",      "union",       "unsigned",
+                                          "using",         "virtual",     "void",
+                                          "volatile",      "wchar_t",     "while",
+                                          "xor",           "xor_eq",      "tandemtune",
+                                          "generated",     "std"};
+  const bool identifier = !name.empty() && name.size() <= 64 &&
+                          (std::isalpha(static_cast<unsigned char>(name[0])) || name[0] == '_') &&
+                          std::all_of(name.begin(), name.end(), [](char c) {
+                            return std::isalnum(static_cast<unsigned char>(c)) || c == '_';
+                          });
+  if (!identifier) {
+    return fmt::format("name: must be a C identifier of at most 64 characters (got '{}')",
+                       Echo(name));
+  }
+  if (name[0] == '_' || name.find("__") != std::string::npos) {
+    return fmt::format("name: names with a leading '_' or a '__' are reserved in C++ (got '{}')",
+                       name);
+  }
+  for (const char* k : kKeywords) {
+    if (name == k) return fmt::format("name: '{}' is a C++ keyword or a namespace it uses", name);
+  }
+  return {};
+}
+
 // The header writes the rules out one after the other, with one named scalar constant per
 // parameter, rather than looping over constexpr arrays: an inline function that indexes an array
 // with internal linkage odr-uses it, which is an ODR violation once two translation units include
 // the header; reading a scalar constant's value is not an odr-use. The comparisons, subtractions,
 // divisions and sums are those of MembershipFunction::Degree and TsModel::Evaluate, in the same
-// order, so the header returns the same doubles.
-std::string ExportCppHeader(const TsModel& model) {
+// order, so the double header returns the same doubles. Everything lives in a namespace named after
+// the schedule, so two generated headers link and include in one program.
+std::string ExportCppHeader(const TsModel& model, const ExportOptions& options) {
   const std::size_t n = model.rules.size();
+  const bool single = options.single_precision;
+  const char* real = single ? "float" : "double";
+  // A literal of the header's type: a double as CppLiteral, a float as the float nearest to it.
+  const auto literal = [single](double v) {
+    if (!single) return CppLiteral(v);
+    std::string f = fmt::format("{:.9g}", static_cast<float>(v));
+    if (f.find_first_of(".eEn") == std::string::npos) f += ".0";
+    return f + "f";
+  };
+  const std::string& name = options.name;
+  std::string guard;
+  for (char c : name) guard += static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
+  guard = "TANDEMTUNE_GENERATED_" + guard + (single ? "_FLOAT" : "") + "_HPP_";
+  const std::string detail = name + "_detail";
   std::string out;
   const std::string lo = Number(model.domain_min), hi = Number(model.domain_max);
   const TsFitReport& fit = model.fit;
+  const std::string in_name = CommentText(model.input_key),
+                    out_name = CommentText(model.output_key);
+  const std::string in_unit = CommentText(model.input_unit),
+                    out_unit = CommentText(model.output_unit);
 
-  Put(out,
-      "// P_Z,opt gain schedule: a first-order Takagi-Sugeno model generated by tandemtune.\n");
+  Put(out, "// {}: a gain schedule generated by tandemtune (a first-order Takagi-Sugeno model).\n",
+      name);
   Put(out, "// Generated file: regenerate it from the model rather than edit it.\n");
   Put(out, "//\n");
-  Put(out, "//   double tandemtune::generated::pz_opt(double payload_mass_kg) noexcept\n");
+  Put(out, "//   {0} tandemtune::generated::{1}({0} {2}) noexcept\n", real, name,
+      ArgumentName(model));
   Put(out, "//\n");
-  Put(out,
-      "// Input:  the payload mass mP [kg], domain [{}, {}]. A mass outside the domain is clamped "
-      "to\n",
-      lo, hi);
-  Put(out,
-      "//         it: below {} (and -inf) gives pz_opt({}), above {} (and +inf) gives "
-      "pz_opt({}).\n",
-      lo, lo, hi, hi);
-  Put(out, "// Output: the follower's vertical gain P_Z,opt [rpm/N].\n");
-  Put(out, "// NaN:    a NaN mass returns {} [rpm/N], the output at the domain's upper end\n",
-      Number(model.NanOutput()));
-  Put(out,
-      "//         (the heaviest payload, the gentlest gain). NaN is detected with x != x: do "
-      "not\n");
-  Put(out, "//         compile with -ffast-math.\n");
+  Put(out, "// Input:  {} [{}], domain [{}, {}]. A value outside the domain is clamped to it:\n",
+      in_name, in_unit, lo, hi);
+  Put(out, "//         below {} (and -inf) gives {}({}), above {} (and +inf) gives {}({}).\n", lo,
+      name, lo, hi, name, hi);
+  Put(out, "// Output: {} [{}].\n", out_name, out_unit);
+  Put(out, "// NaN:    a NaN input returns {} [{}], the output at the domain's upper end.\n",
+      Number(model.NanOutput()), out_unit);
+  Put(out, "//         NaN is recognised from its bits, so the test survives -ffast-math.\n");
+  if (single) {
+    Put(out,
+        "// Single precision: every constant is the float nearest to the model's double and the\n"
+        "//         arithmetic is float, so the output differs from the model's by float rounding\n"
+        "//         (about 1e-7 relative), for flight computers without double-precision "
+        "floats.\n");
+  }
   Put(out,
       "// Rules:  {}, one input; triangular membership functions with shoulders at both ends,\n",
       n);
   Put(out,
-      "//         consequents y_i = slope_i * mP + intercept_i, output sum(w_i y_i) / sum(w_i).\n");
+      "//         consequents y_i = slope_i * x + intercept_i, output sum(w_i y_i) / sum(w_i).\n");
   if (fit.points > 0) {
-    Put(out, "// Fit:    RMSE {} [rpm/N], leave-one-out RMSE {} [rpm/N], max |error| {} [rpm/N]\n",
-        Number(fit.rmse), Number(fit.loo_rmse), Number(fit.max_abs_error));
+    Put(out, "// Fit:    RMSE {} [{}], leave-one-out RMSE {}{}, max |error| {}\n", Number(fit.rmse),
+        out_unit, Number(fit.loo_rmse),
+        fit.loo_method.empty() ? std::string() : " (" + CommentText(fit.loo_method) + ")",
+        Number(fit.max_abs_error));
     Put(out, "//         over {} points; membership functions: {}.\n", fit.points,
         fit.membership.empty() ? std::string("(not recorded)") : CommentText(fit.membership));
   } else {
     Put(out, "// Fit:    none recorded (the rules were not fitted by tandemtune).\n");
   }
-  Put(out, "// Source: {}\n",
-      fit.source.empty() ? std::string("(not recorded)") : CommentText(fit.source));
+  for (const std::string& line : ProvenanceLines(model)) Put(out, "// {}\n", line);
   Put(out, "//\n");
-  Put(out, "// Self-contained C++11: no includes, no heap, no exceptions, constexpr parameters.\n");
-  Put(out, "#ifndef TANDEMTUNE_GENERATED_PZ_OPT_HPP_\n");
-  Put(out, "#define TANDEMTUNE_GENERATED_PZ_OPT_HPP_\n\n");
-  Put(out, "namespace tandemtune {{\nnamespace generated {{\nnamespace detail {{\n\n");
-  Put(out, "constexpr double kDomainMin = {};  // [kg]\n", CppLiteral(model.domain_min));
-  Put(out, "constexpr double kDomainMax = {};  // [kg]\n", CppLiteral(model.domain_max));
-  Put(out, "constexpr double kNanOutput = {};  // [rpm/N]\n", CppLiteral(model.NanOutput()));
+  Put(out,
+      "// Self-contained C++11: only <cstdint> and <cstring>, no heap, no exceptions, constexpr\n");
+  Put(out, "// parameters.\n");
+  Put(out, "#ifndef {}\n", guard);
+  Put(out, "#define {}\n\n", guard);
+  Put(out, "#include <cstdint>\n#include <cstring>\n\n");
+  Put(out, "namespace tandemtune {{\nnamespace generated {{\nnamespace {} {{\n\n", detail);
+  Put(out, "constexpr {} kDomainMin = {};  // [{}]\n", real, literal(model.domain_min), in_unit);
+  Put(out, "constexpr {} kDomainMax = {};  // [{}]\n", real, literal(model.domain_max), in_unit);
+  Put(out, "constexpr {} kNanOutput = {};  // [{}]\n", real, literal(model.NanOutput()), out_unit);
 
   bool used[3] = {false, false, false};
   for (std::size_t i = 0; i < n; ++i) {
@@ -246,83 +371,107 @@ std::string ExportCppHeader(const TsModel& model) {
     const MembershipFunction& m = r.premise;
     used[static_cast<int>(m.shape)] = true;
     Put(out, "\n// Rule {} ({}), {}.\n", i + 1, CommentText(r.label), ShapeName(m.shape));
-    Put(out, "// P_Z = slope * mP + intercept [rpm/N per kg, rpm/N].\n");
+    Put(out, "// y = slope * x + intercept [{}].\n", out_unit);
     if (m.shape != Shape::kLeftShoulder)
-      Put(out, "constexpr double kRule{}A = {};\n", i + 1, CppLiteral(m.a));
-    Put(out, "constexpr double kRule{}B = {};\n", i + 1, CppLiteral(m.b));
+      Put(out, "constexpr {} kRule{}A = {};\n", real, i + 1, literal(m.a));
+    Put(out, "constexpr {} kRule{}B = {};\n", real, i + 1, literal(m.b));
     if (m.shape != Shape::kRightShoulder)
-      Put(out, "constexpr double kRule{}C = {};\n", i + 1, CppLiteral(m.c));
-    Put(out, "constexpr double kRule{}Slope = {};\n", i + 1, CppLiteral(r.slope));
-    Put(out, "constexpr double kRule{}Intercept = {};\n", i + 1, CppLiteral(r.intercept));
+      Put(out, "constexpr {} kRule{}C = {};\n", real, i + 1, literal(m.c));
+    Put(out, "constexpr {} kRule{}Slope = {};\n", real, i + 1, literal(r.slope));
+    Put(out, "constexpr {} kRule{}Intercept = {};\n", real, i + 1, literal(r.intercept));
   }
 
+  Put(out, "\n// NaN from its bits: an all-ones exponent and a non-zero fraction.\n");
+  if (single) {
+    Put(out, "inline bool IsNan(float x) noexcept {{\n");
+    Put(out, "  std::uint32_t bits = 0;\n");
+    Put(out, "  std::memcpy(&bits, &x, sizeof bits);\n");
+    Put(out, "  return (bits & 0x7F800000u) == 0x7F800000u && (bits & 0x007FFFFFu) != 0u;\n");
+  } else {
+    Put(out, "inline bool IsNan(double x) noexcept {{\n");
+    Put(out, "  std::uint64_t bits = 0;\n");
+    Put(out, "  std::memcpy(&bits, &x, sizeof bits);\n");
+    Put(out,
+        "  return (bits & 0x7FF0000000000000ull) == 0x7FF0000000000000ull &&\n"
+        "         (bits & 0x000FFFFFFFFFFFFFull) != 0ull;\n");
+  }
+  Put(out, "}}\n");
   Put(out,
       "\n// Degrees of membership in [0, 1]; each division happens only strictly inside a side.\n");
   if (used[static_cast<int>(Shape::kLeftShoulder)]) {
-    Put(out, "inline double LeftShoulder(double x, double b, double c) noexcept {{\n");
-    Put(out, "  if (x <= b) return 1.0;\n");
-    Put(out, "  if (x >= c) return 0.0;\n");
+    Put(out, "inline {0} LeftShoulder({0} x, {0} b, {0} c) noexcept {{\n", real);
+    Put(out, "  if (x <= b) return {};\n", literal(1.0));
+    Put(out, "  if (x >= c) return {};\n", literal(0.0));
     Put(out, "  return (c - x) / (c - b);\n");
     Put(out, "}}\n\n");
   }
   if (used[static_cast<int>(Shape::kTriangle)]) {
-    Put(out, "inline double Triangle(double x, double a, double b, double c) noexcept {{\n");
-    Put(out, "  if (x < a || x > c) return 0.0;\n");
+    Put(out, "inline {0} Triangle({0} x, {0} a, {0} b, {0} c) noexcept {{\n", real);
+    Put(out, "  if (x < a || x > c) return {};\n", literal(0.0));
     Put(out, "  if (x < b) return (x - a) / (b - a);\n");
     Put(out, "  if (x > b) return (c - x) / (c - b);\n");
-    Put(out, "  return 1.0;\n");
+    Put(out, "  return {};\n", literal(1.0));
     Put(out, "}}\n\n");
   }
   if (used[static_cast<int>(Shape::kRightShoulder)]) {
-    Put(out, "inline double RightShoulder(double x, double a, double b) noexcept {{\n");
-    Put(out, "  if (x >= b) return 1.0;\n");
-    Put(out, "  if (x <= a) return 0.0;\n");
+    Put(out, "inline {0} RightShoulder({0} x, {0} a, {0} b) noexcept {{\n", real);
+    Put(out, "  if (x >= b) return {};\n", literal(1.0));
+    Put(out, "  if (x <= a) return {};\n", literal(0.0));
     Put(out, "  return (x - a) / (b - a);\n");
     Put(out, "}}\n\n");
   }
-  Put(out, "}}  // namespace detail\n\n");
+  Put(out, "}}  // namespace {}\n\n", detail);
 
-  Put(out, "// P_Z,opt(mP) [rpm/N] for the payload mass mP [kg]; see the top of this file.\n");
-  Put(out, "inline double pz_opt(double payload_mass_kg) noexcept {{\n");
-  Put(out, "  if (payload_mass_kg != payload_mass_kg) return detail::kNanOutput;  // NaN\n");
-  Put(out, "  const double lower =\n");
-  Put(out, "      payload_mass_kg < detail::kDomainMin ? detail::kDomainMin : payload_mass_kg;\n");
-  Put(out, "  const double x = detail::kDomainMax < lower ? detail::kDomainMax : lower;\n");
-  Put(out, "  double weighted = 0.0;\n");
-  Put(out, "  double total = 0.0;\n");
-  Put(out, "  double w = 0.0;\n");
+  const std::string arg = ArgumentName(model);
+  Put(out, "// {} [{}] for {} [{}]; see the top of this file.\n", out_name, out_unit, in_name,
+      in_unit);
+  Put(out, "inline {0} {1}({0} {2}) noexcept {{\n", real, name, arg);
+  Put(out, "  if ({}::IsNan({})) return {}::kNanOutput;\n", detail, arg, detail);
+  Put(out, "  const {} lower = {} < {}::kDomainMin ? {}::kDomainMin : {};\n", real, arg, detail,
+      detail, arg);
+  Put(out, "  const {0} x = {1}::kDomainMax < lower ? {1}::kDomainMax : lower;\n", real, detail);
+  Put(out, "  {} weighted = {};\n", real, literal(0.0));
+  Put(out, "  {} total = {};\n", real, literal(0.0));
+  Put(out, "  {} w = {};\n", real, literal(0.0));
   for (std::size_t i = 0; i < n; ++i) {
     const std::size_t k = i + 1;
     switch (model.rules[i].premise.shape) {
       case Shape::kLeftShoulder:
-        Put(out, "  w = detail::LeftShoulder(x, detail::kRule{0}B, detail::kRule{0}C);\n", k);
+        Put(out, "  w = {0}::LeftShoulder(x, {0}::kRule{1}B, {0}::kRule{1}C);\n", detail, k);
         break;
       case Shape::kTriangle:
-        Put(out,
-            "  w = detail::Triangle(x, detail::kRule{0}A, detail::kRule{0}B, detail::kRule{0}C);\n",
-            k);
+        Put(out, "  w = {0}::Triangle(x, {0}::kRule{1}A, {0}::kRule{1}B, {0}::kRule{1}C);\n",
+            detail, k);
         break;
       case Shape::kRightShoulder:
-        Put(out, "  w = detail::RightShoulder(x, detail::kRule{0}A, detail::kRule{0}B);\n", k);
+        Put(out, "  w = {0}::RightShoulder(x, {0}::kRule{1}A, {0}::kRule{1}B);\n", detail, k);
         break;
     }
-    Put(out, "  weighted += w * (detail::kRule{0}Slope * x + detail::kRule{0}Intercept);\n", k);
+    Put(out, "  weighted += w * ({0}::kRule{1}Slope * x + {0}::kRule{1}Intercept);\n", detail, k);
     Put(out, "  total += w;\n");
   }
   Put(out, "  return weighted / total;\n");
   Put(out, "}}\n\n");
   Put(out, "}}  // namespace generated\n}}  // namespace tandemtune\n\n");
-  Put(out, "#endif  // TANDEMTUNE_GENERATED_PZ_OPT_HPP_\n");
+  Put(out, "#endif  // {}\n", guard);
   return out;
 }
 
-std::string ExportFis(const TsModel& model) {
+std::string ExportFis(const TsModel& model, const ExportOptions& options) {
   const std::size_t n = model.rules.size();
   const std::vector<std::string> names = TermNames(model);
   const OutputRange range = ComputeOutputRange(model);
   std::string out;
+  // '%' comment lines before [System], read past by MATLAB, Octave and fuzzylite. The format has no
+  // way to clamp the input: Octave's evalfis refuses a value outside Range, fuzzylite extrapolates;
+  // clamp to Range before evaluating (docs/fit.md).
+  Put(out, "% {}: a gain schedule generated by tandemtune. Input {} [{}], output {} [{}].\n",
+      options.name, CommentText(model.input_key), CommentText(model.input_unit),
+      CommentText(model.output_key), CommentText(model.output_unit));
+  for (const std::string& line : ProvenanceLines(model)) Put(out, "% {}\n", line);
+  Put(out, "% Clamp the input to the Range of [Input1] before evaluating: this format cannot.\n");
   Put(out, "[System]\n");
-  Put(out, "Name='{}'\n", kEngineName);
+  Put(out, "Name='{}'\n", options.name);
   Put(out, "Type='sugeno'\n");
   Put(out, "Version=2.0\n");
   Put(out, "NumInputs=1\n");
@@ -355,13 +504,14 @@ std::string ExportFis(const TsModel& model) {
   return out;
 }
 
-std::string ExportFll(const TsModel& model) {
+std::string ExportFll(const TsModel& model, const ExportOptions& options) {
   const std::size_t n = model.rules.size();
   const std::vector<std::string> names = TermNames(model);
   const OutputRange range = ComputeOutputRange(model);
   std::string out;
-  // No '#' anywhere: it starts a comment in FLL.
-  Put(out, "Engine: {}\n", kEngineName);
+  // '#' starts a comment in FLL: only in these first lines.
+  for (const std::string& line : ProvenanceLines(model)) Put(out, "# {}\n", line);
+  Put(out, "Engine: {}\n", options.name);
   Put(out,
       "description: P_Z,opt gain schedule, a first-order Takagi-Sugeno model generated by "
       "tandemtune ({} rules)\n",
@@ -370,7 +520,8 @@ std::string ExportFll(const TsModel& model) {
   Put(out, "  description: payload mass mP [kg]\n");
   Put(out, "  enabled: true\n");
   Put(out, "  range: {} {}\n", Number(model.domain_min), Number(model.domain_max));
-  Put(out, "  lock-range: false\n");
+  Put(out, "  lock-range: true\n");  // clamps the input to the domain, like the header
+
   for (std::size_t i = 0; i < n; ++i) {
     const FuzzyTerm t = ToFuzzyTerm(model.rules[i].premise);
     Put(out, "  term: {} {} {}\n", names[i], t.trapezoid ? "Trapezoid" : "Triangle",

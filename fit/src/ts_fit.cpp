@@ -10,6 +10,8 @@
 #include <limits>
 #include <vector>
 
+#include "tandemtune/version.hpp"
+
 namespace tandemtune {
 namespace {
 
@@ -406,7 +408,8 @@ std::string FitTsModel(std::span<const double> masses, std::span<const double> g
   report.starts = best.starts;
   report.termination = best.start.termination;
   report.membership = ToString(options.membership);
-  report.source = options.source;
+  m.provenance = options.provenance;
+  m.provenance.tool_version = kVersion;
 
   // Leave-one-out (SPEC §6): each point left out in turn, premises and consequents refitted on the
   // rest over the same domain (from the grid start and the full fit's premises), then predicted;

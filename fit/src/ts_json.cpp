@@ -94,13 +94,14 @@ std::string ModelToJson(const TsModel& model) {
                      {"intercept", r.intercept}});
   }
   const TsFitReport& f = model.fit;
+  const TsProvenance& p = model.provenance;
   const json doc = {{"format", kModelFormat},
                     {"version", kModelVersion},
                     {"input",
-                     {{"name", "payload_mass"},
-                      {"unit", "kg"},
+                     {{"key", model.input_key},
+                      {"unit", model.input_unit},
                       {"domain", {model.domain_min, model.domain_max}}}},
-                    {"output", {{"name", "pz_opt"}, {"unit", "rpm/N"}}},
+                    {"output", {{"key", model.output_key}, {"unit", model.output_unit}}},
                     {"rules", rules},
                     {"fit",
                      {{"points", f.points},
@@ -111,9 +112,13 @@ std::string ModelToJson(const TsModel& model) {
                       {"iterations", f.iterations},
                       {"starts", f.starts},
                       {"termination", f.termination},
-                      {"membership", f.membership},
-                      {"source", f.source}}}};
-  // A path in `source` need not be UTF-8: invalid bytes become U+FFFD rather than an exception.
+                      {"membership", f.membership}}},
+                    {"provenance",
+                     {{"tool", p.tool_version},
+                      {"scenario", {{"file", p.scenario_file}, {"hash", p.scenario_hash}}},
+                      {"metric", p.metric},
+                      {"table", {{"file", p.table_file}, {"hash", p.table_hash}}}}}};
+  // A path in the provenance need not be UTF-8: invalid bytes become U+FFFD, not an exception.
   return doc.dump(2, ' ', false, json::error_handler_t::replace) + "\n";
 }
 
@@ -153,11 +158,19 @@ std::string ModelFromJson(std::string_view text, TsModel* model) {
     return fmt::format("format: expected '{}', got '{}'", kModelFormat, Echo(format));
   }
   const int version = r.Integer(doc, "", "version");
-  if (r.error.empty() && version != kModelVersion) {
-    return fmt::format("version: this tandemtune reads version {}, the file has version {}",
+  if (r.error.empty() && version != kModelVersion && version != 1) {
+    return fmt::format("version: this tandemtune reads versions 1 to {}, the file has version {}",
                        kModelVersion, version);
   }
   TsModel m;
+  if (const json* input = r.Field(doc, "", "input"); input != nullptr && version >= 2) {
+    m.input_key = r.Text(*input, "input", "key");
+    m.input_unit = r.Text(*input, "input", "unit");
+  }
+  if (const json* output = r.Field(doc, "", "output"); output != nullptr && version >= 2) {
+    m.output_key = r.Text(*output, "output", "key");
+    m.output_unit = r.Text(*output, "output", "unit");
+  }
   if (const json* input = r.Field(doc, "", "input")) {
     const json* domain = r.Field(*input, "input", "domain");
     if (domain != nullptr) {
@@ -210,7 +223,22 @@ std::string ModelFromJson(std::string_view text, TsModel* model) {
     f.starts = r.Integer(*fit, "fit", "starts");
     f.termination = r.Text(*fit, "fit", "termination");
     f.membership = r.Text(*fit, "fit", "membership");
-    f.source = r.Text(*fit, "fit", "source");
+    if (version == 1) m.provenance.table_file = r.Text(*fit, "fit", "source");
+  }
+  if (version >= 2) {
+    if (const json* p = r.Field(doc, "", "provenance")) {
+      TsProvenance& out = m.provenance;
+      out.tool_version = r.Text(*p, "provenance", "tool");
+      out.metric = r.Text(*p, "provenance", "metric");
+      if (const json* s = r.Field(*p, "provenance", "scenario")) {
+        out.scenario_file = r.Text(*s, "provenance.scenario", "file");
+        out.scenario_hash = r.Text(*s, "provenance.scenario", "hash");
+      }
+      if (const json* t = r.Field(*p, "provenance", "table")) {
+        out.table_file = r.Text(*t, "provenance.table", "file");
+        out.table_hash = r.Text(*t, "provenance.table", "hash");
+      }
+    }
   }
   if (!r.error.empty()) return r.error;
   if (std::string problem = m.Check(); !problem.empty()) return problem;

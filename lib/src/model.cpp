@@ -44,6 +44,11 @@ VehicleModel BuildVehicle(const Scenario& s) {
 
 }  // namespace
 
+double AccelerationMatchingGain(const Scenario& s) {
+  const double m = s.vehicle.mass + 0.5 * s.payload.mass;
+  return 1.0 / (4.0 * std::sqrt(s.vehicle.thrust_constant * s.gravity * m));
+}
+
 Model BuildModel(const Scenario& s) {
   Model m;
   m.coupling = s.simulation.coupling;

@@ -6,6 +6,7 @@
 #include <set>
 #include <vector>
 
+#include "tandemtune/hash.hpp"
 #include "tandemtune/scenario_schema.hpp"
 #include "tandemtune/text.hpp"
 
@@ -170,6 +171,18 @@ std::string ApplyOverride(std::string_view key, std::string_view value, Scenario
   if (!problem.empty()) return fmt::format("{}: {}", key, problem);
   param->set(*scenario, parsed);
   return {};
+}
+
+std::string ScenarioHash(const Scenario& scenario) {
+  return HashText(ScenarioToYaml(scenario));
+}
+
+std::vector<std::string> DifferingKeys(const Scenario& a, const Scenario& b) {
+  std::vector<std::string> keys;
+  for (const ParameterInfo& p : ScenarioParameters()) {
+    if (p.get(a) != p.get(b)) keys.emplace_back(p.key);
+  }
+  return keys;
 }
 
 std::string ScenarioToYaml(const Scenario& scenario) {

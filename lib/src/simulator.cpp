@@ -1,5 +1,6 @@
 #include "tandemtune/simulator.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
@@ -131,8 +132,28 @@ const char* ToString(RunStatus status) {
       return "failed";
     case RunStatus::kStopped:
       return "stopped";
+    case RunStatus::kIntegrationFailed:
+      return "integration_failed";
   }
   return "?";
+}
+
+const char* MetricLabel(MetricKind kind) {
+  switch (kind) {
+    case MetricKind::kPeakAbs:
+      return "peak |Err_z|";
+    case MetricKind::kRms:
+      return "RMS of Err_z";
+    case MetricKind::kIae:
+      return "IAE of Err_z";
+    case MetricKind::kFinalAbs:
+      return "|final Err_z|";
+  }
+  return "?";
+}
+
+const char* MetricUnit(MetricKind kind) {
+  return kind == MetricKind::kIae ? "m*s" : "m";
 }
 
 double Metrics::Get(MetricKind kind) const {
@@ -183,8 +204,10 @@ Workspace::Integrator& Workspace::GetIntegrator(IntegratorKind kind) {
   return *rk4_;
 }
 
-RunResult Simulate(const Model& model, const SimulationParams& numerics, Workspace& workspace,
-                   SampleObserver* observer, StopToken stop) {
+namespace {
+
+RunResult SimulateOnce(const Model& model, const SimulationParams& numerics, Workspace& workspace,
+                       SampleObserver* observer, StopToken stop) {
   std::array<double, kMaxStateSize> buffer{};
   const std::size_t n = StateSize(model.coupling);
   std::span<double> state(buffer.data(), n);
@@ -223,6 +246,59 @@ RunResult Simulate(const Model& model, const SimulationParams& numerics, Workspa
     return result;
   }
   result.metrics = Metrics{kNaN, kNaN, kNaN, kNaN, kNaN, kNaN};
+  return result;
+}
+
+// The step of a fixed-step integrator; nullptr for CVODE.
+double* FixedStep(SimulationParams& numerics) {
+  switch (numerics.integrator) {
+    case IntegratorKind::kRk4:
+      return &numerics.rk4_step;
+    case IntegratorKind::kRk4Dense:
+      return &numerics.dense_step;
+    case IntegratorKind::kCvode:
+      break;
+  }
+  return nullptr;
+}
+
+}  // namespace
+
+RunResult Simulate(const Model& model, const SimulationParams& numerics, Workspace& workspace,
+                   SampleObserver* observer, StopToken stop) {
+  SimulationParams attempt = numerics;
+  double* step = FixedStep(attempt);
+  RunResult result = SimulateOnce(model, attempt, workspace, observer, stop);
+  if (step == nullptr) return result;
+  result.step = *step;
+  // Not diverged, or diverged in its initial state (no step was taken): nothing to retry.
+  if (result.status != RunStatus::kDiverged || result.samples == 0) return result;
+  // A step-doubling check, run only when the fixed step ends a run diverged (docs/design.md).
+  IntegratorStats total = result.stats;
+  for (int halving = 1; halving <= kMaxStepHalvings; ++halving) {
+    const double previous_end = result.end_time, previous_step = *step;
+    *step = previous_step / 2.0;  // still divides the output step and the horizon
+    if (observer != nullptr) observer->Restart();
+    result = SimulateOnce(model, attempt, workspace, observer, stop);
+    total.steps += result.stats.steps;
+    total.rhs_evals += result.stats.rhs_evals;
+    result.stats = total;
+    result.step = *step;
+    result.halvings = halving;
+    if (result.status != RunStatus::kDiverged) return result;
+    // The closed loop's own divergence happens at a time of its own, whatever the step; one in the
+    // first few steps tells nothing, so the step is halved again.
+    const double tolerance =
+        std::max(0.05 * previous_end, 2.0 * previous_step + numerics.output_step);
+    if (previous_end >= 20.0 * previous_step &&
+        std::abs(result.end_time - previous_end) <= tolerance) {
+      return result;  // physical
+    }
+  }
+  result.status = RunStatus::kIntegrationFailed;
+  result.reason =
+      "the fixed-step integrator is unstable at every step down to 1/32 of the configured one; use "
+      "simulation.integrator: cvode";
   return result;
 }
 

@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include "tandemtune/hash.hpp"
+
 namespace tandemtune {
 namespace {
 
@@ -98,6 +100,18 @@ std::string ValidUtf8(std::string_view text) {
     }
   }
   return out;
+}
+
+std::uint64_t Fnv1a(std::string_view text, std::uint64_t h) {
+  for (unsigned char c : text) {
+    h ^= c;
+    h *= 1099511628211ull;
+  }
+  return h;
+}
+
+std::string HashText(std::string_view text) {
+  return fmt::format("{:016x}", Fnv1a(text));
 }
 
 }  // namespace tandemtune

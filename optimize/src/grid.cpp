@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <charconv>
 #include <cmath>
 #include <set>
 
@@ -25,11 +27,29 @@ std::string ParseNumber(std::string_view text, std::string_view what, double* va
   return problem.empty() ? problem : fmt::format("{} {}", what, problem);
 }
 
+// The decimal places a number is written with: "0.25" → 2, "5" → 0, "1e-3" → 3, "2.5e1" → 0.
+int DecimalPlaces(std::string_view text) {
+  text = Trim(text);
+  const std::size_t e = text.find_first_of("eE");
+  const std::string_view mantissa = text.substr(0, e);
+  const std::size_t dot = mantissa.find('.');
+  int places = dot == std::string_view::npos ? 0 : static_cast<int>(mantissa.size() - dot - 1);
+  if (e != std::string_view::npos) {
+    int exponent = 0;
+    const std::string_view digits = text.substr(e + 1);
+    const char* first = digits.data() + (digits.starts_with('+') ? 1 : 0);
+    std::from_chars(first, digits.data() + digits.size(), exponent);
+    places -= exponent;
+  }
+  return std::max(places, 0);
+}
+
 }  // namespace
 
 std::string ParseAxisValues(const ParameterInfo& param, std::string_view text,
-                            std::vector<double>* values) {
+                            std::vector<double>* values, std::string* warning) {
   values->clear();
+  if (warning != nullptr) warning->clear();
   text = Trim(text);
   if (text.empty()) return "empty list of values";
   const std::size_t first_colon = text.find(':');
@@ -57,14 +77,29 @@ std::string ParseAxisValues(const ParameterInfo& param, std::string_view text,
       return fmt::format("range {} has more than {} values", text, kMaxGridPoints);
     }
     const double whole = std::round(intervals);
-    // SPEC §7: b is included when (b − a)/step is a whole number within 1e-9.
-    const auto count = static_cast<std::size_t>(
-        std::abs(intervals - whole) <= 1e-9 ? whole + 1 : std::floor(intervals) + 1);
+    // docs/optimize.md: b is included when (b − a)/step is a whole number within 1e-9. Value i is
+    // a + i·step (never accumulated), rounded to the decimal places the range is written with, so
+    // that 0:0.1:1 gives 0.7 and not 0.7000000000000001.
+    const bool reaches_end = std::abs(intervals - whole) <= 1e-9;
+    const auto count =
+        static_cast<std::size_t>(reaches_end ? whole + 1 : std::floor(intervals) + 1);
+    const int places =
+        std::max({DecimalPlaces(text.substr(0, first_colon)),
+                  DecimalPlaces(text.substr(first_colon + 1, second_colon - first_colon - 1)),
+                  DecimalPlaces(text.substr(second_colon + 1))});
+    const double scale = std::pow(10.0, places);
     values->reserve(count);
     for (std::size_t i = 0; i < count; ++i) {
-      values->push_back(a + static_cast<double>(i) * step);
+      const double v = a + static_cast<double>(i) * step;
+      values->push_back(places <= 15 && std::abs(v * scale) < 1e15 ? std::round(v * scale) / scale
+                                                                   : v);
     }
-    if (std::abs(intervals - whole) <= 1e-9) values->back() = b;  // exactly the end given
+    if (reaches_end) {
+      values->back() = b;  // exactly the end given
+    } else if (warning != nullptr) {
+      *warning = fmt::format("the range {} ends at {}: the step {} does not divide the span",
+                             Echo(text), values->back(), step);
+    }
   } else {
     std::size_t start = 0;
     while (true) {

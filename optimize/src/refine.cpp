@@ -89,6 +89,38 @@ std::string RefineOptions::Validate() const {
 
 RefineResult Minimize(const Scenario& base, std::span<const RefineBound> bounds,
                       const RefineOptions& options, Workspace& workspace, StopToken stop) {
+  RefineResult refused;
+  refused.value = kInf;
+  if (std::string problem = options.Validate(); !problem.empty()) {
+    refused.error = "options: " + problem;
+    return refused;
+  }
+  if (std::string problem = Validate(base); !problem.empty()) {
+    refused.error = "scenario: " + problem;
+    return refused;
+  }
+  for (std::size_t i = 0; i < bounds.size(); ++i) {
+    const RefineBound& b = bounds[i];
+    std::string problem;
+    if (b.param == nullptr) {
+      problem = "no parameter (a misspelt key?)";
+    } else if (b.param->type == ParamType::kChoice) {
+      problem = fmt::format("{} is a choice, not a number", b.param->key);
+    } else if (!std::isfinite(b.lower) || !std::isfinite(b.upper) || !std::isfinite(b.start) ||
+               !std::isfinite(b.initial_step)) {
+      problem = "bounds, start and step must be finite numbers";
+    } else if (b.lower > b.upper) {
+      problem = fmt::format("lower {} is above upper {}", b.lower, b.upper);
+    } else if (std::string range = CheckValue(*b.param, b.lower); !range.empty()) {
+      problem = fmt::format("lower: {}: {}", b.param->key, range);
+    } else if (std::string range = CheckValue(*b.param, b.upper); !range.empty()) {
+      problem = fmt::format("upper: {}: {}", b.param->key, range);
+    }
+    if (!problem.empty()) {
+      refused.error = fmt::format("bounds[{}]: {}", i, problem);
+      return refused;
+    }
+  }
   const unsigned dim = static_cast<unsigned>(bounds.size());
   Objective objective{&base, bounds, &workspace, stop, nullptr, false, 0, {}, kInf};
   std::vector<double> x(dim), lower(dim), upper(dim), step(dim);

@@ -38,7 +38,8 @@ GridOptimum FindGridOptimum(std::span<const double> gains, std::span<const Point
   bool any_failed = false;
   for (std::size_t i = 0; i < column.size(); ++i) {
     objectives[i] = column[i].objective;
-    any_failed = any_failed || column[i].status == RunStatus::kFailed;
+    any_failed = any_failed || column[i].status == RunStatus::kFailed ||
+                 column[i].status == RunStatus::kIntegrationFailed;
   }
   const std::size_t best = GridArgmin(objectives);
   if (best == objectives.size()) {

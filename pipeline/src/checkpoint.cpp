@@ -8,20 +8,13 @@
 #include <cstring>
 
 #include "tandemtune/file_io.hpp"
+#include "tandemtune/hash.hpp"
 #include "tandemtune/text.hpp"
 
 namespace tandemtune {
 namespace {
 
 constexpr std::string_view kHeaderPrefix = "tandemtune checkpoint ";
-
-std::uint64_t Fnv1a(std::string_view text, std::uint64_t h = 1469598103934665603ull) {
-  for (unsigned char c : text) {
-    h ^= c;
-    h *= 1099511628211ull;
-  }
-  return h;
-}
 
 // splitmix64's finaliser: every input bit reaches every output bit.
 std::uint64_t Mix(std::uint64_t z) {
@@ -31,10 +24,6 @@ std::uint64_t Mix(std::uint64_t z) {
 }
 
 }  // namespace
-
-std::string HashText(std::string_view text) {
-  return fmt::format("{:016x}", Fnv1a(text));
-}
 
 std::string RecordChecksum(std::string_view key, std::string_view record) {
   return fmt::format("{:016x}", Mix(Fnv1a(record, Fnv1a("\n", Fnv1a(key)))));

@@ -226,6 +226,16 @@ std::string AtomicFileWriter::Write(std::string_view bytes) {
   return {};
 }
 
+std::string AtomicFileWriter::Rewind() {
+  if (fd_ < 0) return fmt::format("{}: not open for writing", Echo(path_));
+  if (::ftruncate(fd_, 0) != 0 || ::lseek(fd_, 0, SEEK_SET) != 0) {
+    const int error = errno;
+    Discard();
+    return fmt::format("{}: write failed: {}", Echo(path_), Errno(error));
+  }
+  return {};
+}
+
 std::string AtomicFileWriter::Commit() {
   if (fd_ < 0) return fmt::format("{}: not open for writing", Echo(path_));
   if (::fsync(fd_) != 0 || ::close(fd_) != 0) {

@@ -31,7 +31,8 @@ bool Number(std::string_view text, T* value) {
 }
 
 bool RunStatusFrom(std::string_view text, RunStatus* status) {
-  for (RunStatus s : {RunStatus::kOk, RunStatus::kDiverged, RunStatus::kFailed}) {
+  for (RunStatus s :
+       {RunStatus::kOk, RunStatus::kDiverged, RunStatus::kFailed, RunStatus::kIntegrationFailed}) {
     if (text == ToString(s)) {
       *status = s;
       return true;

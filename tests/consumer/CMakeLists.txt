@@ -1,7 +1,7 @@
-# A separate project that uses an installed tandemtune through find_package (issue 5).
+# A separate project that uses an installed tandemtune through find_package. It sets no C++
+# standard of its own: the exported targets carry theirs (cxx_std_20).
 cmake_minimum_required(VERSION 3.22)
 project(tandemtune_consumer LANGUAGES CXX)
-set(CMAKE_CXX_STANDARD 20)
 find_package(tandemtune 0.1 REQUIRED)
 add_executable(consumer main.cpp)
 target_link_libraries(consumer PRIVATE tandemtune::core tandemtune::optimize tandemtune::fit)

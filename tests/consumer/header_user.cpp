@@ -4,6 +4,6 @@
 #include "pz_schedule.hpp"
 
 int main() {
-  std::printf("%.6f\n", tandemtune::generated::pz_opt(5.0));
+  std::printf("%.6f\n", tandemtune::generated::pz_schedule(5.0));
   return 0;
 }

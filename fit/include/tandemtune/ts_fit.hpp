@@ -40,7 +40,7 @@ struct TsFitOptions {
   double smoothing = 1e-6;
   LooMethod loo = LooMethod::kAuto;
   int loo_refit_max_points = 100;  ///< kAuto refits up to this many points
-  std::string source;              ///< recorded in the model's fit report
+  TsProvenance provenance;  ///< copied into the model (its tool_version is set by the fitter)
   /// Called after each Ceres start and each leave-one-out fold with (done, total), never
   /// concurrently; for a progress display.
   std::function<void(std::size_t done, std::size_t total)> progress;

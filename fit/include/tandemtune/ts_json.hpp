@@ -10,7 +10,9 @@
 namespace tandemtune {
 
 inline constexpr const char* kModelFormat = "tandemtune-ts-model";
-inline constexpr int kModelVersion = 1;
+/// Version 2 adds the provenance and names the input and output by their scenario keys; version 1
+/// files are still read.
+inline constexpr int kModelVersion = 2;
 
 /// The model as JSON (deterministic: the same model gives the same bytes).
 std::string ModelToJson(const TsModel& model);

@@ -42,15 +42,32 @@ struct TsFitReport {
   int starts = 0;              ///< starts tried
   std::string termination;     ///< Ceres termination of the chosen start ("CONVERGENCE", …)
   std::string membership;      ///< "partition" or "free"
-  std::string source;          ///< the table the model was fitted to
   bool operator==(const TsFitReport&) const = default;
 };
 
+/// Where a model came from, so that a reader can tell whether it belongs to a scenario and a table
+/// (the exporters copy it into the generated files).
+struct TsProvenance {
+  std::string tool_version;   ///< the tandemtune that fitted it
+  std::string scenario_file;  ///< the scenario file fit was given; "" when none was
+  std::string scenario_hash;  ///< ScenarioHash of that effective scenario; "" when none was given
+  std::string metric;      ///< its tuning.metric ("peak_abs", …); "" when no scenario was given
+  std::string table_file;  ///< the adaptation table fitted
+  std::string table_hash;  ///< HashText of the table file's bytes; "" when not read from a file
+  bool operator==(const TsProvenance&) const = default;
+};
+
 struct TsModel {
-  double domain_min = 0.0;  ///< input domain [kg]; the input is clamped to it
+  /// What the schedule maps: the scheduling variable (a scenario key, its unit) to the gain.
+  std::string input_key = "payload.mass";
+  std::string input_unit = "kg";
+  std::string output_key = "follower.p_z";
+  std::string output_unit = "rpm/N";
+  double domain_min = 0.0;  ///< input domain [input_unit]; the input is clamped to it
   double domain_max = 0.0;
   std::vector<TsRule> rules;
   TsFitReport fit;
+  TsProvenance provenance;
 
   /// P_Z,opt(mP) [rpm/N]. The input is clamped to the domain; NaN gives NanOutput().
   double Evaluate(double payload_mass) const;

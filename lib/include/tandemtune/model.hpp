@@ -54,6 +54,11 @@ struct Model {
   double divergence_half_width = 0.0;  ///< [m]
 };
 
+/// P* = 1/(4 √(kF g m)) [rpm/N], m = mQ + mP/2 at the scenario's payload mass: the follower gain at
+/// which its acceleration response matches the leader's (docs/model.md §5); the swept optimum lies
+/// near it.
+double AccelerationMatchingGain(const Scenario& scenario);
+
 /// Derives the model from a scenario that passed Validate (SPEC §2: m, ω_h and the designed
 /// attitude gains follow the payload mass).
 Model BuildModel(const Scenario& scenario);

@@ -5,6 +5,7 @@
 
 #include <string>
 #include <string_view>
+#include <vector>
 
 #include "tandemtune/scenario.hpp"
 
@@ -22,5 +23,12 @@ std::string ApplyOverride(std::string_view key, std::string_view value, Scenario
 /// The full scenario as YAML, every parameter with its unit as a comment. Reads back to the same
 /// values (ApplyScenarioYaml).
 std::string ScenarioToYaml(const Scenario& scenario);
+
+/// The scenario's identity: HashText of ScenarioToYaml, so the same values hash the same however
+/// the file that gave them was written.
+std::string ScenarioHash(const Scenario& scenario);
+
+/// The keys whose values differ between two scenarios, in schema order.
+std::vector<std::string> DifferingKeys(const Scenario& a, const Scenario& b);
 
 }  // namespace tandemtune

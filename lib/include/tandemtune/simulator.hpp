@@ -17,9 +17,13 @@
 
 namespace tandemtune {
 
-/// kStopped: the caller's StopToken asked to stop before the horizon; such a run is never a result.
-enum class RunStatus { kOk, kDiverged, kFailed, kStopped };
-const char* ToString(RunStatus status);  // "ok", "diverged", "failed", "stopped"
+/// kDiverged: the closed loop itself left the valid region (docs/model.md §5). kIntegrationFailed:
+/// a fixed-step integrator went unstable where a smaller step does not, down to the smallest step
+/// it retries (a numerical failure, not a physical one; the reason names the remedy). kFailed:
+/// CVODE gave up. kStopped: the caller's StopToken asked to stop; such a run is never a result.
+enum class RunStatus { kOk, kDiverged, kFailed, kStopped, kIntegrationFailed };
+/// "ok", "diverged", "failed", "stopped", "integration_failed"
+const char* ToString(RunStatus status);
 
 /// Err_z = z_L − z_F over the output samples k = 1 … T/Δt_out (SPEC §5). NaN unless the run is ok.
 struct Metrics {
@@ -36,6 +40,11 @@ struct Metrics {
   double Get(MetricKind kind) const;
 };
 
+/// How a metric is named in headings and sentences ("peak |Err_z|", "RMS of Err_z", "IAE of
+/// Err_z", "|final Err_z|") and its unit ("m", or "m*s" for the IAE).
+const char* MetricLabel(MetricKind kind);
+const char* MetricUnit(MetricKind kind);
+
 struct IntegratorStats {
   long steps = 0;      ///< accepted integrator steps
   long rhs_evals = 0;  ///< right-hand-side evaluations
@@ -47,7 +56,11 @@ struct RunResult {
   std::size_t samples = 0;  ///< output samples delivered, t = 0 included
   double end_time = 0.0;    ///< time of the last delivered sample [s]
   Metrics metrics{};
-  IntegratorStats stats;
+  IntegratorStats stats;  ///< of every attempt together
+  /// A fixed-step integrator's step that gave this result [s] (0 for CVODE), and how many times it
+  /// was halved after the configured step went unstable.
+  double step = 0.0;
+  int halvings = 0;
 };
 
 /// Receives the state at every output sample, t = 0 included, in time order.
@@ -55,6 +68,8 @@ class SampleObserver {
  public:
   virtual ~SampleObserver() = default;
   virtual void OnSample(std::size_t k, double t, std::span<const double> state) = 0;
+  /// The run starts again from t = 0 (a retry at a smaller step): forget the samples so far.
+  virtual void Restart() {}
 };
 
 /// The SUNDIALS version the core was built with ("6.4.1").
@@ -90,9 +105,20 @@ PaperState StateAtSample(const Model& model, const SimulationParams& numerics, s
 
 /// Runs the closed loop from InitialState(model) with the integrator and steps of `numerics`
 /// (which must have passed Validate as part of a Scenario). Never throws on divergence or solver
-/// failure: the status says so and the metrics are NaN. `stop` is polled between output samples
-/// (and by CVODE at every right-hand side); once it asks, the run ends with status kStopped.
+/// failure: the status says so and the metrics are NaN.
+///
+/// A numerical failure is not a physical one: when a fixed-step integrator (rk4, rk4_dense) ends a
+/// run diverged, the run is repeated with the step halved, up to kMaxStepHalvings times. A retry
+/// that reaches the horizon gives the result; one that diverges at the same time as the previous
+/// attempt (within 5 % or two steps) shows the divergence is the closed loop's own, and the run is
+/// diverged; if every step down to the smallest diverges at shifting times, the status is
+/// kIntegrationFailed. The observer is told to Restart before each retry. `stop` is polled between
+/// output samples (and by CVODE at every right-hand side); once it asks, the run ends with status
+/// kStopped.
 RunResult Simulate(const Model& model, const SimulationParams& numerics, Workspace& workspace,
                    SampleObserver* observer = nullptr, StopToken stop = {});
+
+/// How many times Simulate halves an unstable fixed step (30 ms → 0.94 ms for rk4_dense).
+inline constexpr int kMaxStepHalvings = 5;
 
 }  // namespace tandemtune

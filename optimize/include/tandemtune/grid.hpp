@@ -18,12 +18,14 @@ struct SweepAxis {
   std::vector<double> values;
 };
 
-/// Parses the values of one axis: a range "a:step:b" (b included when (b − a)/step is a whole
-/// number within 1e-9; values a + i·step, never accumulated) or a comma-separated list "1,2.5,4"
-/// (names for a choice parameter: "rk4,cvode"). Every value is checked against the parameter's
-/// valid range; values must be distinct. Returns "" or one line saying what is wrong.
+/// Parses the values of one axis: a range "a:step:b" or a comma-separated list "1,2.5,4" (names for
+/// a choice parameter: "rk4,cvode"). A range's values are a + i·step, never accumulated, rounded to
+/// the decimal places it is written with (0:0.1:1 gives 0.7, not 0.7000000000000001); b is included
+/// when (b − a)/step is a whole number within 1e-9, and otherwise *warning (when given) says where
+/// the range ends instead. Every value is checked against the parameter's valid range; values must
+/// be distinct. Returns "" or one line saying what is wrong.
 std::string ParseAxisValues(const ParameterInfo& param, std::string_view text,
-                            std::vector<double>* values);
+                            std::vector<double>* values, std::string* warning = nullptr);
 
 /// The most points a grid may have.
 inline constexpr std::size_t kMaxGridPoints = 100'000'000;

@@ -42,6 +42,9 @@ struct RefineResult {
   int nlopt_code = 0;           ///< nlopt_result
   const char* nlopt_name = "";  ///< "XTOL_REACHED", …
   bool stopped = false;         ///< the StopToken ended it early: no result
+  /// "" unless the arguments were refused (then nothing ran): "bounds[0]: no parameter (a
+  /// misspelt key?)", "bounds[0]: lower 120 is above upper 110", an invalid scenario or option.
+  std::string error;
 };
 
 /// The NLopt version linked ("2.7.1").
@@ -51,7 +54,9 @@ std::string NloptVersion();
 const char* NloptResultName(int code);
 
 /// Minimises scenario.tuning.metric over the bounded parameters, from their starts. The start's
-/// value is computed first, so the result is never worse than the start.
+/// value is computed first, so the result is never worse than the start. Bad arguments (a null
+/// parameter, a choice parameter, non-finite or inverted bounds, bounds outside the parameter's
+/// valid range, an invalid scenario or options) give a result with `error` set and nothing run.
 RefineResult Minimize(const Scenario& base, std::span<const RefineBound> bounds,
                       const RefineOptions& options, Workspace& workspace, StopToken stop = {});
 

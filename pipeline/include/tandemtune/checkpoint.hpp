@@ -15,10 +15,6 @@ namespace tandemtune {
 /// The checksum of one record under a run key: 16 hex digits.
 std::string RecordChecksum(std::string_view key, std::string_view record);
 
-/// A 64-bit hash of `text` as 16 hex digits (FNV-1a with a final mix): the run key of everything
-/// that determines a result.
-std::string HashText(std::string_view text);
-
 /// True when `first_line` is the header of some tandemtune checkpoint (any version or key).
 bool IsCheckpointHeader(std::string_view first_line);
 

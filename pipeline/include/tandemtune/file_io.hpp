@@ -52,6 +52,8 @@ class AtomicFileWriter {
 
   std::string Open(const std::string& path);
   std::string Write(std::string_view bytes);
+  /// Empties the temporary, to write it again from its start.
+  std::string Rewind();
   std::string Commit();
   const std::string& temporary() const { return temporary_; }
 
