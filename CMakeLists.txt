@@ -64,7 +64,7 @@ if(TANDEMTUNE_BUILD_TESTS)
 endif()
 
 # Install: the CLI, the libraries with their headers, the plotting script, and a CMake package so
-# that a separate project can `find_package(tandemtune)` (issue 5).
+# that a separate project can `find_package(tandemtune)`.
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
 install(TARGETS tandemtune_core tandemtune_optimize tandemtune_fit tandemtune_pipeline

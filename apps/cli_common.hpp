@@ -1,7 +1,7 @@
 // What every subcommand shares: the error type that maps to exit code 2, reading inputs with a size
 // bound, checking a command's inputs and outputs together before any work, writing outputs
-// atomically (SPEC §7, docs/reliability.md), the memory bound, and loading the scenario with its
-// command-line overrides.
+// atomically (docs/reliability.md, docs/reliability.md), the memory bound, and loading the scenario
+// with its command-line overrides.
 #pragma once
 
 #include <cstddef>

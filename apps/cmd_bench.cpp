@@ -1,4 +1,4 @@
-// `tandemtune bench` (issue 6): sweep throughput on the default table grid, right-hand-side cost,
+// `tandemtune bench`: sweep throughput on the default table grid, right-hand-side cost,
 // time to accuracy of every integrator, and the fast path's worst error against CVODE at rtol 1e-10
 // on the whole grid. Medians of several repeats; 1-thread and N-thread runs alternate, so their
 // ratio is measured under the same machine load.

@@ -1,4 +1,4 @@
-// `tandemtune fit` and `tandemtune export` (issue 4): the TS schedule from an adaptation table, and
+// `tandemtune fit` and `tandemtune export`: the TS schedule from an adaptation table, and
 // the schedule as a C++ header, MATLAB .fis and fuzzylite .fll.
 #include <fmt/format.h>
 

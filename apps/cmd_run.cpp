@@ -187,7 +187,7 @@ Action RegisterRunCommand(CLI::App& app) {
               "run.summary.json"}) {
           plan.AddOutput("--out", at(name));
         }
-        if (fs::exists(dir / "figures", ec)) AddFigureOutputs(plan, "--out", dir.string());
+        AddFigureOutputs(plan, "--out", dir.string());
       }
       CheckPlan(plan);
     }

@@ -1,5 +1,5 @@
 // `tandemtune simulate`: one closed-loop run; the time series as CSV, the metrics and an integrator
-// summary on the console (issue 2).
+// summary on the console.
 #include <fmt/format.h>
 
 #include <chrono>

@@ -1,4 +1,4 @@
-// `tandemtune sweep`, `table` and `validate` (issues 3 and 4): their flags and console output; the
+// `tandemtune sweep`, `table` and `validate`: their flags and console output; the
 // work is in jobs.cpp.
 #include <fmt/format.h>
 

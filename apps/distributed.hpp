@@ -1,4 +1,4 @@
-// MPI for the long jobs (issue 8): initialised only when the process was started by an MPI
+// MPI for the long jobs: initialised only when the process was started by an MPI
 // launcher (mpirun, mpiexec, srun), so a plain `tandemtune` call never pays MPI's start-up. Without
 // MPI (built with -DTANDEMTUNE_MPI=OFF, or not launched) the world is one rank and every call here
 // is trivial.

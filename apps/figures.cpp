@@ -49,6 +49,8 @@ bool IsArticleScenario(const Scenario& s) {
 }  // namespace
 
 void AddFigureOutputs(IoPlan& plan, const std::string& label, const std::string& dir) {
+  std::error_code ec;
+  if (!fs::exists(fs::path(dir) / "figures", ec)) return;  // plot.py creates it: nothing to clash
   for (const char* name : kFigureNames) {
     for (const char* ext : {".png", ".svg"}) {
       plan.AddOutput(label, (fs::path(dir) / "figures" / (std::string(name) + ext)).string());

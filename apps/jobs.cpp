@@ -21,7 +21,7 @@ double Seconds(std::chrono::steady_clock::time_point since) {
   return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
 }
 
-// Everything that determines the result files, for the checkpoint key (SPEC §7).
+// Everything that determines the result files, for the checkpoint key (docs/reliability.md).
 std::string Key(const std::string& command, const GridJob& job, const std::string& extra) {
   return HashText(fmt::format("tandemtune {} {}\n{}{}{}", kVersion, command,
                               ScenarioToYaml(job.base), job.grid.Describe(), extra));
@@ -60,7 +60,7 @@ nlohmann::json BaseSummary(const std::string& command, const GridJob& job, const
           {"sweep_rhs_evals", stage.summary.rhs_evals}};
 }
 
-// SPEC §7 and issue 3: mass, gain, tuning metric, status, every metric, then the other axes.
+// The columns of docs/cli.md: mass, gain, tuning metric, status, every metric, then the other axes.
 std::string SweepCsv(const GridJob& job, const StageResult& stage) {
   std::string csv =
       "mass_kg,pz_rpm_per_N,err_m,status,peak_abs_m,max_m,min_m,rms_m,iae_m_s,final_m";

@@ -39,7 +39,7 @@ struct JobStatus {
 struct SweepJob : JobStatus {
   StageResult stage;
 };
-/// The grid to `out` (one row per point, SPEC §7), checkpoint `<out>.checkpoint`.
+/// The grid to `out` (one row per point, docs/reliability.md), checkpoint `<out>.checkpoint`.
 SweepJob RunSweepJob(const GridJob& job, const std::string& out, bool fresh,
                      Interruption& interruption);
 

@@ -1,6 +1,6 @@
 // What the long-running subcommands (sweep, table, validate, run) share: grid flags, thread count,
 // interruption (SIGINT, SIGTERM; in the test build also the fault hooks), progress on a terminal,
-// the MPI-aware checkpoint (SPEC §7) and the timing summary file.
+// the MPI-aware checkpoint (docs/reliability.md) and the timing summary file.
 #pragma once
 
 #include <atomic>
@@ -19,7 +19,7 @@
 
 namespace tandemtune::cli {
 
-/// SPEC §6's default grid.
+/// docs/optimize.md's default grid.
 inline constexpr const char* kDefaultMasses = "0:0.25:5";
 inline constexpr const char* kDefaultGains = "40:5:210";
 

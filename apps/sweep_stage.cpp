@@ -28,7 +28,7 @@ struct Refused {
 };
 
 // Runs the items not yet `known` through `run(skip, report)` (the engine), on one rank or shared
-// across MPI ranks (issue 8), and marks each finished item in `known`. On several ranks the items
+// across MPI ranks, and marks each finished item in `known`. On several ranks the items
 // go in batches of 32 per rank: within a batch item i is rank (i mod size)'s; after it every rank
 // receives every record (MPI_Allgatherv) and rank 0 appends them to the checkpoint, so a failed or
 // killed rank loses at most one batch. The stop flag is agreed between batches, so all ranks stop

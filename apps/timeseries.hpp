@@ -1,5 +1,5 @@
-// The time series of one run as CSV (issue 2's columns), shared by `simulate` and `run`. It is
-// streamed to the output file as the run goes, so a long run holds a few hundred KiB, not the
+// The time series of one run as CSV (the columns of docs/cli.md), shared by `simulate` and `run`.
+// It is streamed to the output file as the run goes, so a long run holds a few hundred KiB, not the
 // series.
 #pragma once
 

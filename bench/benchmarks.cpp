@@ -1,4 +1,4 @@
-// Google Benchmark suite (issue 6): the right-hand side and one closed-loop run per integrator.
+// Google Benchmark suite: the right-hand side and one closed-loop run per integrator.
 // Run: build/bench/tandemtune_benchmarks --benchmark_repetitions=5
 // --benchmark_report_aggregates_only
 #include <benchmark/benchmark.h>

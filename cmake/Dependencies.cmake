@@ -28,7 +28,7 @@ if(NOT TARGET NLopt::nlopt_cxx)
                       "'libnlopt-cxx-dev' (scripts/install-deps.sh installs every dependency)")
 endif()
 
-# MPI (issue 8) is optional: without it the tool builds and works on one process.
+# MPI is optional: without it the tool builds and works on one process.
 if(TANDEMTUNE_MPI)
   find_package(MPI COMPONENTS CXX QUIET)
   if(NOT MPI_CXX_FOUND)

@@ -1,5 +1,5 @@
 # tandemtune::fit — the Takagi–Sugeno gain schedule: model, Ceres ANFIS-style fitter, JSON, table
-# reading and the exporters (issue 4, SPEC §6). Text in, text out: the CLI owns the files.
+# reading and the exporters (docs/fit.md). Text in, text out: the CLI owns the files.
 add_library(tandemtune_fit
   src/ts_model.cpp
   src/ts_fit.cpp

@@ -1,4 +1,4 @@
-# libFuzzer harnesses of the readers (issues 7 and 11). Configured only with -DTANDEMTUNE_FUZZ=ON and
+# libFuzzer harnesses of the readers. Configured only with -DTANDEMTUNE_FUZZ=ON and
 # clang (scripts/fuzz.sh does both); every library is then built with coverage, ASan and UBSan.
 foreach(harness scenario table model checkpoint)
   add_executable(fuzz_${harness} fuzz_${harness}.cpp)

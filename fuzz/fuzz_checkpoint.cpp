@@ -1,4 +1,4 @@
-// libFuzzer harness of the checkpoint reader (issue 11): no input may crash it; every record it
+// libFuzzer harness of the checkpoint reader: no input may crash it; every record it
 // keeps has a checksum that holds; every line, checksummed or not, goes through the record
 // decoders, and whatever they accept describes a run that can exist (docs/reliability.md).
 #include <cmath>

@@ -1,4 +1,4 @@
-// libFuzzer harness of the model-file reader (issue 7): no input may crash it, whatever it accepts
+// libFuzzer harness of the model-file reader: no input may crash it, whatever it accepts
 // is a valid model, and it writes back to JSON that reads to the same model.
 #include <cmath>
 #include <cstdint>

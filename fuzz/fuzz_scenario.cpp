@@ -1,4 +1,4 @@
-// libFuzzer harness of the scenario reader (issue 7): no input may crash it, and whatever it
+// libFuzzer harness of the scenario reader: no input may crash it, and whatever it
 // accepts must write back to YAML that reads to the same scenario.
 #include <cstdint>
 #include <cstdlib>

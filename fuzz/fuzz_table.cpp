@@ -1,4 +1,4 @@
-// libFuzzer harness of the adaptation-table reader (issue 7): no input may crash it, and whatever
+// libFuzzer harness of the adaptation-table reader: no input may crash it, and whatever
 // it accepts keeps the reader's promises (finite numbers, strictly ascending masses, at least 3
 // rows).
 #include <cmath>

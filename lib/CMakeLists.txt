@@ -1,5 +1,5 @@
 # tandemtune::core — the simulator core: scenario and its schema, model, right-hand side,
-# integrators (RK4, CVODE) and metrics (SPEC §1–§5). No file I/O: text in, numbers out.
+# integrators (RK4, CVODE) and metrics (docs/model.md §1–§5). No file I/O: text in, numbers out.
 add_library(tandemtune_core
   src/scenario.cpp
   src/scenario_schema.cpp

@@ -1,5 +1,5 @@
 # tandemtune::optimize — sweep grids, the parallel sweep engine (OpenMP) and NLopt refinement
-# (issue 3, SPEC §6). No I/O: the CLI owns files, checkpoints and progress.
+# (docs/optimize.md). No I/O: the CLI owns files, checkpoints and progress.
 add_library(tandemtune_optimize
   src/grid.cpp
   src/sweep.cpp

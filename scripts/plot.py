@@ -1,5 +1,5 @@
 #!/usr/bin/python3
-"""Figures of a `tandemtune run` folder (issue 5), with matplotlib from Debian (python3-matplotlib).
+"""Figures of a `tandemtune run` folder, with matplotlib from Debian (python3-matplotlib).
 
 Usage: plot.py DIR
 Reads the run's CSV files in DIR (fixed names, written by `tandemtune run`) and writes
@@ -21,7 +21,7 @@ import matplotlib
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
-# Fixed metadata so that the same data give the same files (SPEC §7: figures are best effort).
+# Fixed metadata so that the same data give the same files (docs/reliability.md: figures are best effort).
 plt.rcParams.update({
     "svg.hashsalt": "tandemtune",
     "svg.fonttype": "none",  # text stays text: searchable, and what the labels say can be checked

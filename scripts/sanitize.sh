@@ -1,5 +1,5 @@
 #!/usr/bin/env bash
-# The whole test suite built with AddressSanitizer and UndefinedBehaviorSanitizer (issue 7), in
+# The whole test suite built with AddressSanitizer and UndefinedBehaviorSanitizer, in
 # ${TANDEMTUNE_SANITIZE_BUILD_DIR:-build-asan}, without MPI (so CI also builds and tests that way).
 # Any report fails the test that triggered it.
 set -euo pipefail

@@ -60,6 +60,8 @@ target_compile_definitions(article_data_test PRIVATE TANDEMTUNE_SOURCE_DIR="${PR
 tandemtune_cli_test(signal_test signal_test.cpp)
 
 tandemtune_cli_test(safety_test safety_test.cpp)
+
+tandemtune_cli_test(report_test report_test.cpp)
 target_link_libraries(safety_test PRIVATE tandemtune::pipeline)
 
 if(TANDEMTUNE_MPI)

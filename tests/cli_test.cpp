@@ -1,5 +1,5 @@
 // The CLI end to end in a temporary folder: outputs, exit codes, exact error lines, and that a bad
-// input writes nothing and leaves an existing output as it was (issue 2, SPEC §7).
+// input writes nothing and leaves an existing output as it was (docs/reliability.md).
 #include <cmath>
 
 #include "cli_fixture.hpp"
@@ -172,7 +172,7 @@ TEST_F(Cli, ADivergedRunExitsWith3AndSaysWhy) {
   EXPECT_EQ(Split(Slurp(dir_ / "run.csv"), '\n').size(), 1u + 21u);  // t = 0 … 0.08 s, one attempt
 }
 
-// A numerical failure is not a physical one (issue 12): where the fast path's 30 ms step goes
+// A numerical failure is not a physical one: where the fast path's 30 ms step goes
 // unstable, the run is retried at half the step until it is not, and reports CVODE's numbers; where
 // no step down to 1/32 of it is stable, the status says so and names the remedy.
 TEST_F(Cli, AnUnstableFastPathIsRetriedAtSmallerStepsNotReportedAsDiverged) {

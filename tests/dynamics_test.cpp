@@ -1,4 +1,4 @@
-// The right-hand side's physics and every loop's sign (SPEC §2–§5).
+// The right-hand side's physics and every loop's sign (docs/model.md §2–§5).
 #include "tandemtune/dynamics.hpp"
 
 #include <gtest/gtest.h>

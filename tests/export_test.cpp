@@ -1,4 +1,4 @@
-// The exporters of the TS gain schedule (issue 4, SPEC §6), checked against the model itself, the
+// The exporters of the TS gain schedule (docs/fit.md), checked against the model itself, the
 // generated header compiled as strict C++11 and run, and the real fuzzylite command-line tool
 // reading the .fis and .fll files.
 #include <fmt/format.h>
@@ -408,6 +408,120 @@ TEST_F(CppHeader, ClampsMassesOutsideTheDomainAndReturnsTheDocumentedValueForNan
       EXPECT_EQ(pz[3 + below.size() + i], at_max) << "mP = " << above[i];
     }
   }
+}
+
+// Two schedules in one program: each header's name sets its function, its namespace and its include
+// guard, so both include and link together (issue 12).
+TEST_F(CppHeader, TwoSchedulesWithDifferentNamesIncludeAndLinkInOneProgram) {
+  const TsModel a = PublishedModel(), b = HandMadeModel();
+  ExportOptions dz;
+  dz.name = "dz_schedule";
+  Spit(dir_ / "pz.hpp", ExportCppHeader(a));
+  Spit(dir_ / "dz.hpp", ExportCppHeader(b, dz));
+  Spit(dir_ / "both.cpp",
+       "#include <cstdio>\n#include \"pz.hpp\"\n#include \"dz.hpp\"\n"
+       "double Other();\n"
+       "int main() {\n"
+       "  std::printf(\"%.17g %.17g %.17g\\n\", tandemtune::generated::pz_schedule(2.0),\n"
+       "              tandemtune::generated::dz_schedule(2.0), Other());\n"
+       "  return 0;\n}\n");
+  Spit(dir_ / "other.cpp",
+       "#include \"dz.hpp\"\n#include \"pz.hpp\"\n"
+       "double Other();\n"
+       "double Other() { return tandemtune::generated::pz_schedule(3.0); }\n");
+  ASSERT_EQ(Shell(fmt::format("cd '{}' && '{}' -std=c++11 -Wall -Wextra -Werror -pedantic "
+                              "-fno-exceptions both.cpp other.cpp -o both > log.txt 2>&1 && "
+                              "./both > out.txt",
+                              dir_.string(), TANDEMTUNE_CXX_COMPILER)),
+            0)
+      << Slurp(dir_ / "log.txt");
+  std::istringstream out(Slurp(dir_ / "out.txt"));
+  double pz = 0, d = 0, other = 0;
+  out >> pz >> d >> other;
+  EXPECT_EQ(pz, a.Evaluate(2.0));
+  EXPECT_EQ(d, b.Evaluate(2.0));
+  EXPECT_EQ(other, a.Evaluate(3.0));
+  EXPECT_NE(ExportCppHeader(b, dz).find("#ifndef TANDEMTUNE_GENERATED_DZ_SCHEDULE_HPP_"),
+            std::string::npos);
+  EXPECT_NE(ExportFll(b, dz).find("Engine: dz_schedule\n"), std::string::npos);
+  EXPECT_NE(ExportFis(b, dz).find("Name='dz_schedule'\n"), std::string::npos);
+}
+
+// -ffast-math lets the compiler assume there is no NaN, so an `x != x` test disappears; the
+// header tests the bits, so a NaN mass still gets the documented value.
+TEST_F(CppHeader, TheNanAnswerSurvivesFastMath) {
+  const TsModel m = PublishedModel();
+  ASSERT_NO_FATAL_FAILURE(CompileHeader(m, "fast", {}, "-O2 -ffast-math"));
+  std::vector<double> pz;
+  ASSERT_NO_FATAL_FAILURE(RunHeader("fast", {std::nan(""), 2.5, -1.0}, &pz));
+  EXPECT_EQ(pz[0], m.NanOutput());
+  EXPECT_NEAR(pz[1], m.Evaluate(2.5), 1e-9);
+  EXPECT_EQ(pz[2], m.Evaluate(m.domain_min));
+}
+
+// The single-precision variant, for flight computers without doubles: float arithmetic
+// throughout, within float rounding of the model, the same clamping and NaN answer.
+TEST_F(CppHeader, TheFloatVariantFollowsTheModelWithinFloatRounding) {
+  ExportOptions single;
+  single.single_precision = true;
+  for (const NamedModel& nm : TestModels()) {
+    SCOPED_TRACE(nm.name);
+    const std::string header = ExportCppHeader(nm.model, single);
+    EXPECT_NE(header.find("inline float pz_schedule(float payload_mass_kg) noexcept {"),
+              std::string::npos);
+    for (const std::string& line : Lines(header)) {
+      if (!line.starts_with("//")) {
+        EXPECT_EQ(line.find("double"), std::string::npos) << line;
+      }
+    }
+    ASSERT_NO_FATAL_FAILURE(CompileHeader(nm.model, nm.name + "_float", single));
+    std::vector<double> masses = AcrossTheDomain(nm.model, 400);
+    masses.push_back(nm.model.domain_max + 3.0);
+    masses.push_back(std::nan(""));
+    std::vector<double> pz;
+    ASSERT_NO_FATAL_FAILURE(RunHeader(nm.name + "_float", masses, &pz));
+    for (std::size_t i = 0; i < masses.size(); ++i) {
+      const double expected = nm.model.Evaluate(masses[i]);
+      EXPECT_NEAR(pz[i], expected, 2e-6 * std::abs(expected)) << "mP = " << masses[i];
+    }
+  }
+}
+
+// Out of the domain the header and the .fll clamp alike (fuzzylite locks the input range); the
+// .fis agrees inside the domain, and its readers' behaviour outside is documented (docs/fit.md).
+TEST_F(Fuzzylite, BelowInsideAndAboveTheDomainTheHeaderAndTheFllAgree) {
+  const TsModel m = HandMadeModel();
+  const std::vector<double> masses = {m.domain_min - 2.0, m.domain_min - 0.1, 1.23, 2.71,
+                                      m.domain_max + 0.1, m.domain_max + 5.0};
+  std::vector<double> header, fll, fis;
+  ASSERT_NO_FATAL_FAILURE(CompileHeader(m, "clamp"));
+  ASSERT_NO_FATAL_FAILURE(RunHeader("clamp", masses, &header));
+  ASSERT_NO_FATAL_FAILURE(RunFuzzylite(ExportFll(m), "fll", masses, &fll));
+  for (std::size_t i = 0; i < masses.size(); ++i) {
+    const double clamped = std::min(std::max(masses[i], m.domain_min), m.domain_max);
+    EXPECT_NEAR(header[i], m.Evaluate(clamped), 1e-12) << masses[i];
+    EXPECT_NEAR(fll[i], header[i], 1e-9) << masses[i];
+  }
+  ASSERT_NO_FATAL_FAILURE(RunFuzzylite(ExportFis(m), "fis", {1.23, 2.71}, &fis));
+  EXPECT_NEAR(fis[0], header[2], 1e-9);
+  EXPECT_NEAR(fis[1], header[3], 1e-9);
+  EXPECT_NE(ExportFll(m).find("  lock-range: true\n"), std::string::npos);
+  EXPECT_NE(ExportFis(m).find("% Clamp the input to the Range of [Input1] before evaluating"),
+            std::string::npos);
+}
+
+TEST(ExportOptionsCheck, RefusesNamesThatAreNoIdentifierOrAreReserved) {
+  ExportOptions o;
+  EXPECT_EQ(o.Check(), "");
+  o.name = "2fast";
+  EXPECT_EQ(o.Check(), "name: must be a C identifier of at most 64 characters (got '2fast')");
+  o.name = "_Hidden";
+  EXPECT_EQ(o.Check(),
+            "name: names with a leading '_' or a '__' are reserved in C++ (got '_Hidden')");
+  o.name = "namespace";
+  EXPECT_EQ(o.Check(), "name: 'namespace' is a C++ keyword or a namespace it uses");
+  o.name = "a-b";
+  EXPECT_NE(o.Check(), "");
 }
 
 TEST(CppHeaderText, DocumentsDomainUnitNanValueRulesFitAndSource) {

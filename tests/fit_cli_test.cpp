@@ -1,4 +1,4 @@
-// `tandemtune fit`, `export` and `validate` end to end (issue 4).
+// `tandemtune fit`, `export` and `validate` end to end.
 #include <cmath>
 
 #include "cli_fixture.hpp"
@@ -46,7 +46,7 @@ TEST_F(Cli, FitWarnsAboutRowsItSkips) {
   EXPECT_NE(r.out.find("on 8 points"), std::string::npos) << r.out;
 }
 
-// The schedule in closed loop (issue 4): on the default scenario's own table, within 20 % or 2 mm
+// The schedule in closed loop: on the default scenario's own table, within 20 % or 2 mm
 // of the refined optimum at every validation mass, and at 5 kg at least 4x better than P_Z = 200.
 TEST_F(Cli, TheFittedScheduleFliesNearTheOptimumAtEveryValidationMass) {
   ASSERT_EQ(Tool("table --threads 2 --out table.csv").code, 0);
@@ -125,6 +125,9 @@ INSTANTIATE_TEST_SUITE_P(
             "has version 7"},
         BadFit{"export --model bad.json", nullptr,
                "tandemtune: error: export: give at least one of --header, --fis, --fll"},
+        BadFit{"export --model bad.json --name 2x --header s.hpp", nullptr,
+               "tandemtune: error: --name: must be a C identifier of at most 64 characters (got "
+               "'2x')"},
         BadFit{
             "validate --model bad.json", nullptr,
             "tandemtune: error: bad.json: version: this tandemtune reads versions 1 to 2, the file "

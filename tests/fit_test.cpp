@@ -1,4 +1,4 @@
-// The TS model, its Ceres fitter, its JSON file and the adaptation-table reader (issue 4).
+// The TS model, its Ceres fitter, its JSON file and the adaptation-table reader.
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
@@ -36,8 +36,8 @@ double Rmse(const TsModel& m, const AdaptationTable& t) {
   return std::sqrt(sum / static_cast<double>(t.masses.size()));
 }
 
-// The article's six rules (eq. 21 with slope and intercept swapped back, SPEC §8) on triangles
-// centred at 0, 1, …, 5 kg with half-width 1 kg.
+// The article's six rules (eq. 21 with slope and intercept swapped back, docs/model.md §8) on
+// triangles centred at 0, 1, …, 5 kg with half-width 1 kg.
 TsModel PublishedModel() {
   TsModel m;
   m.domain_min = 0.0;
@@ -140,7 +140,7 @@ TEST(TsFit, IsDeterministicAndRoundTripsThroughJsonExactly) {
   for (double x = 0.0; x <= 5.0; x += 0.01) EXPECT_EQ(read.Evaluate(x), a.Evaluate(x));
 }
 
-// The closed-form leave-one-out (issue 11) against the same thing done by brute force: with the
+// The closed-form leave-one-out against the same thing done by brute force: with the
 // premises of the fitted model fixed, each point left out, the consequents refitted by least
 // squares on the others, and the left-out point predicted.
 TEST(TsFit, PressLeaveOneOutEqualsRefittingTheConsequentsWithoutEachPoint) {

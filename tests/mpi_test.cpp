@@ -1,5 +1,5 @@
 // `mpirun -np 2 tandemtune sweep|table|validate` writes the same bytes as one process, and a rank
-// that is killed leaves a checkpoint from which the rerun finishes (issue 8). CI runs as root, so
+// that is killed leaves a checkpoint from which the rerun finishes. CI runs as root, so
 // Open MPI is told that is allowed.
 #include "cli_fixture.hpp"
 

@@ -1,4 +1,4 @@
-// Grids, the sweep engine and the NLopt refinement (issue 3, SPEC §6–§7).
+// Grids, the sweep engine and the NLopt refinement (docs/optimize.md).
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
@@ -160,6 +160,39 @@ TEST(Sweep, SkipsKnownPointsAndStopsWhenCancelled) {
   EXPECT_TRUE(none.cancelled);
 }
 
+// Library entry points check their arguments (issue 12): a misspelt key, inverted or non-finite
+// bounds, a choice parameter or bad options come back as an error, and nothing runs.
+TEST(Refine, MinimizeRefusesBadArgumentsWithAMessageNotACrash) {
+  Workspace workspace;
+  const Scenario s;
+  const auto refused = [&](RefineBound b, RefineOptions o = {}) {
+    const RefineResult r = Minimize(s, std::span(&b, 1), o, workspace);
+    EXPECT_EQ(r.evals, 0);
+    return r.error;
+  };
+  EXPECT_EQ(refused({FindParameter("follower.pz"), 110, 120, 115, 0}),
+            "bounds[0]: no parameter (a misspelt key?)");
+  EXPECT_EQ(refused({FindParameter("follower.p_z"), 120, 110, 115, 0}),
+            "bounds[0]: lower 120 is above upper 110");
+  EXPECT_EQ(refused({FindParameter("follower.p_z"), 110, std::nan(""), 115, 0}),
+            "bounds[0]: bounds, start and step must be finite numbers");
+  EXPECT_EQ(refused({FindParameter("follower.p_z"), -10, 120, 115, 0}),
+            "bounds[0]: lower: follower.p_z: must be > 0 (got -10)");
+  EXPECT_EQ(refused({FindParameter("simulation.integrator"), 0, 1, 0, 0}),
+            "bounds[0]: simulation.integrator is a choice, not a number");
+  RefineOptions bad;
+  bad.max_evals = 0;
+  EXPECT_EQ(refused({FindParameter("follower.p_z"), 110, 120, 115, 0}, bad),
+            "options: max_evals: must be >= 1 (got 0)");
+  Scenario invalid;
+  invalid.simulation.horizon = 0.001;
+  const RefineBound b{FindParameter("follower.p_z"), 110, 120, 115, 0};
+  EXPECT_EQ(Minimize(invalid, std::span(&b, 1), RefineOptions{}, workspace).error,
+            "scenario: simulation.output_step: must be smaller than simulation.horizon = 0.001 "
+            "(got 0.004)");
+  EXPECT_EQ(Minimize(s, std::span(&b, 1), RefineOptions{}, workspace).error, "");
+}
+
 TEST(Table, GridArgminTakesTheLowerGainOnTiesAndIgnoresNonNumbers) {
   const double nan = std::nan("");
   EXPECT_EQ(GridArgmin(std::vector<double>{3, 1, 1, 2}), 1u);
@@ -167,7 +200,7 @@ TEST(Table, GridArgminTakesTheLowerGainOnTiesAndIgnoresNonNumbers) {
   EXPECT_EQ(GridArgmin(std::vector<double>{nan, nan}), 2u);
 }
 
-// The default table (SPEC §6's grid), computed once for the tests below.
+// The default table (docs/optimize.md's grid), computed once for the tests below.
 struct DefaultTable {
   SweepGrid grid;
   std::vector<PointResult> sweep;
@@ -217,7 +250,7 @@ TEST(Table, RefinedOptimumLiesInItsBracketAndIsNeverWorseThanTheGrid) {
 TEST(Table, MasslessBeamOptimumIsAtTheTopOfTheRange) {
   const TableRow& r = DefaultTable::Get().rows.front();
   EXPECT_EQ(r.mass, 0.0);
-  EXPECT_EQ(r.status, RowStatus::kAtBound);  // P* ≈ 213 > 210 (SPEC §6)
+  EXPECT_EQ(r.status, RowStatus::kAtBound);  // P* ≈ 213 > 210 (docs/optimize.md)
   EXPECT_EQ(r.pz_grid, 210.0);
   EXPECT_LE(r.pz_opt, 210.0);
 }
@@ -231,7 +264,7 @@ TEST(Table, OptimalGainFallsWithMassAndSitsNearTheMatchedAccelerationGain) {
     EXPECT_EQ(r.status, RowStatus::kOk) << r.mass;
     EXPECT_LE(r.pz_opt, previous) << r.mass;
     previous = r.pz_opt;
-    // SPEC §5: P* = 1/(4 √(kF g m)), m = mQ + mP/2 [rpm/N].
+    // docs/model.md §5: P* = 1/(4 √(kF g m)), m = mQ + mP/2 [rpm/N].
     const double m = s.vehicle.mass + 0.5 * r.mass;
     const double p_star = 1.0 / (4.0 * std::sqrt(s.vehicle.thrust_constant * s.gravity * m));
     EXPECT_NEAR(r.pz_opt / p_star, 1.0, 0.03) << r.mass;

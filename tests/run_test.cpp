@@ -1,5 +1,5 @@
 // `tandemtune run` end to end on a reduced grid, and the installed package used from a separate
-// project (issue 5).
+// project.
 #include <cmath>
 #include <cstdio>
 #include <regex>

@@ -1,4 +1,4 @@
-// SIGINT and SIGTERM sent to a real `tandemtune` process (issue 7): the checkpoint keeps every
+// SIGINT and SIGTERM sent to a real `tandemtune` process: the checkpoint keeps every
 // finished point, no result file is written or clobbered, the exit code says which signal, and the
 // rerun resumes to the same bytes as an uninterrupted run. The hook TANDEMTUNE_FAULT_PAUSE_AFTER=N
 // holds the process after N points, so the signal always lands at the same place.

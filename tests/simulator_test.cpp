@@ -1,5 +1,5 @@
 // The integrators against each other, RK4's order, the shape of the tuning problem, and runs that
-// end badly (SPEC §5).
+// end badly (docs/model.md §5).
 #include "tandemtune/simulator.hpp"
 
 #include <gtest/gtest.h>
@@ -113,7 +113,7 @@ TEST(TuningProblem, AtFiveKilogramsTheMiddleGainBeatsBothEnds) {
   // Err_z takes both signs within one run.
   EXPECT_GT(mid.max, 0.0);
   EXPECT_LT(mid.min, 0.0);
-  // SPEC §5: the fixed gain 200 is several times worse than the best one.
+  // docs/model.md §5: the fixed gain 200 is several times worse than the best one.
   EXPECT_GT(high.peak_abs / mid.peak_abs, 3.0);
 }
 

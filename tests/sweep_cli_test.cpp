@@ -1,5 +1,5 @@
 // `tandemtune sweep` and `tandemtune table` end to end: files, determinism across thread counts,
-// resume after an interruption, and bad input (issue 3, SPEC §7).
+// resume after an interruption, and bad input (docs/reliability.md).
 #include <cmath>
 
 #include "cli_fixture.hpp"
@@ -178,7 +178,7 @@ namespace {
 using namespace tandemtune::testing_cli;
 
 // `bench` on a small grid: the figures it promises are in its JSON, and the fast path's accuracy
-// holds there (issue 6). Timings are measured, never asserted.
+// holds there. Timings are measured, never asserted.
 TEST_F(Cli, BenchReportsThroughputAndTheFastPathsAccuracy) {
   const Result r = Tool("bench --repeats 1 --masses 2,5 --pz 100:25:200 --threads 2 --json b.json");
   ASSERT_EQ(r.code, 0) << r.err;

@@ -1,4 +1,4 @@
-// The three exporters of a TS gain schedule (issue 4, SPEC §6). Every number is printed with
+// The three exporters of a TS gain schedule (docs/fit.md). Every number is printed with
 // "{:.17g}", so it reads back to the same double; nothing depends on the time, the locale or an
 // address, so the same model always gives the same bytes. The model is expected to pass
 // TsModel::Check() (the fitter and the model reader only produce such models).

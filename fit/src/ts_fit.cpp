@@ -32,7 +32,7 @@ struct Layout {
   int size() const { return logits() + shifts(); }
 };
 
-// Builds the rules' premises from the parameters (SPEC §6: ordered, covering the domain).
+// Builds the rules' premises from the parameters (docs/fit.md: ordered, covering the domain).
 void Premises(const Layout& layout, double lo, double hi, const double* p,
               std::vector<TsRule>* rules) {
   const int n = layout.rules;
@@ -227,7 +227,7 @@ StartResult Solve(const Layout& layout, double lo, double hi, std::span<const do
   options.minimizer_type = ceres::TRUST_REGION;
   options.trust_region_strategy_type = ceres::LEVENBERG_MARQUARDT;
   options.linear_solver_type = ceres::DENSE_QR;
-  options.num_threads = 1;  // SPEC §7: reproducible results
+  options.num_threads = 1;  // docs/reliability.md: reproducible results
   options.max_num_iterations = max_iterations;
   options.function_tolerance = 1e-14;
   options.gradient_tolerance = 1e-14;
@@ -411,9 +411,9 @@ std::string FitTsModel(std::span<const double> masses, std::span<const double> g
   m.provenance = options.provenance;
   m.provenance.tool_version = kVersion;
 
-  // Leave-one-out (SPEC §6): each point left out in turn, premises and consequents refitted on the
-  // rest over the same domain (from the grid start and the full fit's premises), then predicted;
-  // or, for large tables, the closed form with the premises fixed (LooMethod).
+  // Leave-one-out (docs/fit.md): each point left out in turn, premises and consequents refitted on
+  // the rest over the same domain (from the grid start and the full fit's premises), then
+  // predicted; or, for large tables, the closed form with the premises fixed (LooMethod).
   report.loo_method = ToString(loo);
   if (loo == LooMethod::kPress) {
     double loo_sq = 0.0;

@@ -1,7 +1,7 @@
 // SUNDIALS CVODE, Adams–Moulton with fixed-point iteration (the closed loop is not stiff), as the
-// accuracy reference (SPEC §5). Output samples come from CVODE's dense output (CV_NORMAL), so its
-// internal steps are free of the 4 ms grid. The CVODE memory lives in the workspace and is re-used
-// through CVodeReInit, so a run allocates nothing.
+// accuracy reference (docs/model.md §5). Output samples come from CVODE's dense output (CV_NORMAL),
+// so its internal steps are free of the 4 ms grid. The CVODE memory lives in the workspace and is
+// re-used through CVodeReInit, so a run allocates nothing.
 #include <cvode/cvode.h>
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_config.h>

@@ -5,7 +5,7 @@
 namespace tandemtune {
 namespace {
 
-// SPEC §2: m = mQ + mP/2, ω_h = √(m g / (4 kF)), attitude gains designed from the plant.
+// docs/model.md §2: m = mQ + mP/2, ω_h = √(m g / (4 kF)), attitude gains designed from the plant.
 VehicleModel BuildVehicle(const Scenario& s) {
   VehicleModel v;
   v.mass = s.vehicle.mass + 0.5 * s.payload.mass;
@@ -68,7 +68,7 @@ Model BuildModel(const Scenario& s) {
   m.stiffness = f.stiffness;
   m.accel_filter_rate = f.accel_filter_rate;
   m.derivative_filter_rate = f.derivative_filter_rate;
-  const double mass = m.follower.mass;  // SPEC §4: P_x = 0.08/m etc.
+  const double mass = m.follower.mass;  // docs/model.md §4: P_x = 0.08/m etc.
   m.p_x = f.p_x / mass;
   m.p_y = f.p_y / mass;
   m.d_x = f.d_x / mass;

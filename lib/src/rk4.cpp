@@ -1,5 +1,5 @@
-// Classical fixed-step Runge–Kutta 4 (SPEC §5). The step divides Δt_out, so every output sample is
-// a step boundary; sample times are k·Δt_out, never accumulated.
+// Classical fixed-step Runge–Kutta 4 (docs/model.md §5). The step divides Δt_out, so every output
+// sample is a step boundary; sample times are k·Δt_out, never accumulated.
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -66,7 +66,7 @@ std::unique_ptr<Workspace::Integrator> MakeRk4Integrator() {
 namespace tandemtune {
 namespace {
 
-// The fast path (issue 6): classical RK4 with a fixed step larger than Δt_out and cubic Hermite
+// The fast path: classical RK4 with a fixed step larger than Δt_out and cubic Hermite
 // dense output from the step ends' states and derivatives. The derivative at a step's end is the
 // next step's first stage, so the interpolation costs no extra evaluation. Its error is O(h⁴),
 // like RK4's own. Divergence is checked at every step end; at the samples only the components the

@@ -9,7 +9,8 @@
 namespace tandemtune {
 namespace {
 
-// True when ratio is a whole number n >= 1 within 1e-9 relative (SPEC §7's tolerance for ranges).
+// True when ratio is a whole number n >= 1 within 1e-9 relative (docs/reliability.md's tolerance
+// for ranges).
 bool IsWholeMultiple(double ratio) {
   const double n = std::round(ratio);
   return n >= 1.0 && std::abs(ratio - n) <= 1e-9 * n;
@@ -37,7 +38,8 @@ std::string Validate(const Scenario& scenario) {
     std::string problem = CheckValue(p, p.get(scenario));
     if (!problem.empty()) return fmt::format("{}: {}", p.key, problem);
   }
-  // SPEC §5: Δt_out divides T; a fixed integrator step divides Δt_out; no step reaches the horizon.
+  // docs/model.md §5: Δt_out divides T; a fixed integrator step divides Δt_out; no step reaches the
+  // horizon.
   const SimulationParams& sim = scenario.simulation;
   if (std::string p = StepRule("simulation.output_step", sim.output_step, sim.horizon,
                                "simulation.horizon", sim.horizon);

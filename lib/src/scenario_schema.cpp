@@ -42,7 +42,7 @@ constexpr std::string_view kGainModes[] = {"designed", "explicit"};
   }
 
 const std::array kParameters = {
-    // SPEC §2: the vehicles.
+    // docs/model.md §2: the vehicles.
     TT_POSITIVE("gravity", gravity, "m/s^2", "g, gravitational acceleration"),
     TT_POSITIVE("vehicle.mass", vehicle.mass, "kg", "mQ, mass of each quadrotor"),
     TT_POSITIVE("vehicle.thrust_constant", vehicle.thrust_constant, "N/rpm^2",
@@ -58,7 +58,7 @@ const std::array kParameters = {
     TT_NONNEGATIVE("payload.mass", payload.mass, "kg", "mP, beam mass; each vehicle carries half"),
     TT_POSITIVE("payload.beam_length", payload.beam_length, "m",
                 "L_b; the follower starts at (-L_b, 0, 0)"),
-    // SPEC §2: inner attitude loop (eq. 6).
+    // docs/model.md §2: inner attitude loop (eq. 6).
     TT_POSITIVE("attitude.omega_roll_pitch", attitude.omega_roll_pitch, "rad/s",
                 "w_a, designed roll/pitch bandwidth"),
     TT_POSITIVE("attitude.zeta_roll_pitch", attitude.zeta_roll_pitch, "-",
@@ -79,7 +79,7 @@ const std::array kParameters = {
                    "kP_psi when gains = explicit"),
     TT_NONNEGATIVE("attitude.explicit.kd_yaw", attitude.explicit_gains.kd_yaw, "rpm*s/rad",
                    "kD_psi when gains = explicit"),
-    // SPEC §3: manoeuvre and leader.
+    // docs/model.md §3: manoeuvre and leader.
     TT_REAL("manoeuvre.target.x", manoeuvre.target[0], "m", -400.0, false, 400.0, false,
             "leader target x, stepped at t = 0"),
     TT_REAL("manoeuvre.target.y", manoeuvre.target[1], "m", -400.0, false, 400.0, false,
@@ -96,7 +96,7 @@ const std::array kParameters = {
     TT_NONNEGATIVE("leader.kd.x", leader.kd[0], "1/s", "leader velocity gain kD_x"),
     TT_NONNEGATIVE("leader.kd.y", leader.kd[1], "1/s", "leader velocity gain kD_y"),
     TT_NONNEGATIVE("leader.kd.z", leader.kd[2], "1/s", "leader velocity gain kD_z"),
-    // SPEC §4: follower admittance.
+    // docs/model.md §4: follower admittance.
     TT_NONNEGATIVE("follower.virtual_mass.x", follower.virtual_mass[0], "kg", "m_v, x axis"),
     TT_NONNEGATIVE("follower.virtual_mass.y", follower.virtual_mass[1], "kg", "m_v, y axis"),
     TT_NONNEGATIVE("follower.virtual_mass.z", follower.virtual_mass[2], "kg", "m_v, z axis"),
@@ -116,7 +116,7 @@ const std::array kParameters = {
     TT_NONNEGATIVE("follower.d_y", follower.d_y, "rad*s*kg/N", "D_y = d_y / m"),
     TT_POSITIVE("follower.p_z", follower.p_z, "rpm/N", "P_Z, the tuned vertical gain"),
     TT_NONNEGATIVE("follower.d_z", follower.d_z, "rpm*s/N", "D_Z"),
-    // SPEC §5: numerics.
+    // docs/model.md §5: numerics.
     TT_REAL("simulation.horizon", simulation.horizon, "s", 0.0, true, 86400.0, false,
             "T, simulated time"),
     TT_POSITIVE("simulation.output_step", simulation.output_step, "s",
@@ -137,7 +137,7 @@ const std::array kParameters = {
     TT_INTEGER("simulation.cvode_max_steps", simulation.cvode_max_steps, 1.0, 1e9,
                "CVODE internal steps allowed between two output samples"),
     TT_CHOICE("simulation.coupling", simulation.coupling, Coupling, kCouplings,
-              "vehicle coupling (SPEC 4); the physical coupling is planned"),
+              "how the vehicles are coupled (docs/model.md §4)"),
     TT_REAL("simulation.divergence_angle", simulation.divergence_angle, "rad", 0.0, true,
             1.5707963267948966, true, "|roll| or |pitch| at which a run diverges"),
     TT_POSITIVE("simulation.divergence_half_width", simulation.divergence_half_width, "m",

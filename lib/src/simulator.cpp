@@ -12,8 +12,9 @@ namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
-// Checks divergence (SPEC §5), forwards the sample to the observer and accumulates the Err_z
-// metrics over k = 1 … N (t = 0 excluded from all but the IAE trapezoid, which starts at t = 0).
+// Checks divergence (docs/model.md §5), forwards the sample to the observer and accumulates the
+// Err_z metrics over k = 1 … N (t = 0 excluded from all but the IAE trapezoid, which starts at t =
+// 0).
 class MetricSink final : public SampleSink {
  public:
   MetricSink(const Model& model, double output_step, SampleObserver* observer, StopToken stop)
@@ -64,7 +65,7 @@ class MetricSink final : public SampleSink {
     return true;
   }
 
-  // SPEC §5: non-finite state, |φ| or |θ| at the limit, or a position outside the box.
+  // docs/model.md §5: non-finite state, |φ| or |θ| at the limit, or a position outside the box.
   const char* DivergenceReason(std::span<const double> x) const {
     namespace ps = paper_state;
     for (double v : x) {

@@ -48,8 +48,8 @@ GridOptimum FindGridOptimum(std::span<const double> gains, std::span<const Point
   }
   g.pz_grid = gains[best];
   g.err_grid = objectives[best];
-  // SPEC §6: the bracket is the two grid neighbours; at an end of the range, the end and its one
-  // neighbour (never outside the swept range), and the row says at_bound.
+  // docs/optimize.md: the bracket is the two grid neighbours; at an end of the range, the end and
+  // its one neighbour (never outside the swept range), and the row says at_bound.
   g.lower = gains[best == 0 ? 0 : best - 1];
   g.upper = gains[best + 1 == gains.size() ? best : best + 1];
   g.status = best == 0 || best + 1 == gains.size() ? RowStatus::kAtBound : RowStatus::kOk;

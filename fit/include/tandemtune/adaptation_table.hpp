@@ -1,4 +1,4 @@
-// Reading an adaptation table (issue 4): the CSV that `tandemtune table` writes (column
+// Reading an adaptation table: the CSV that `tandemtune table` writes (column
 // `pz_opt_rpm_per_N`, rows whose status is not ok/at_bound skipped with a warning) or the article's
 // two-column form `mass_kg,pz_opt_rpm_per_N` (data/table2_adaptation.csv). Text in, numbers out.
 #pragma once

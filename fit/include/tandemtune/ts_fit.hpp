@@ -1,4 +1,4 @@
-// The ANFIS-style fitter of the TS schedule on Ceres (issue 4, SPEC §6). Hybrid learning as
+// The ANFIS-style fitter of the TS schedule on Ceres (docs/fit.md). Hybrid learning as
 // variable projection: for given premises the consequents are the linear least-squares solution
 // (Eigen), and the premises (the breakpoints) are moved by Ceres' Levenberg–Marquardt on the
 // residuals of that solution. The breakpoints are parametrised so that they stay ordered and cover

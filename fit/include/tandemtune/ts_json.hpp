@@ -1,4 +1,4 @@
-// The toolkit's own model file (issue 4): JSON with a format name and version, the domain, the
+// The toolkit's own model file: JSON with a format name and version, the domain, the
 // rules and the fit report. Text in, text out; reads back exactly what it writes.
 #pragma once
 

@@ -1,4 +1,4 @@
-// The first-order Takagi–Sugeno gain schedule (issue 4, SPEC §6): one input (the payload mass mP),
+// The first-order Takagi–Sugeno gain schedule (docs/fit.md): one input (the payload mass mP),
 // n rules with triangular membership functions and shoulders at both ends, consequents
 // y_i = a_i·mP + b_i, weighted-average output y = Σ w_i y_i / Σ w_i, input clamped to the domain.
 #pragma once
@@ -31,7 +31,7 @@ struct TsRule {
   bool operator==(const TsRule&) const = default;
 };
 
-/// Where the model's data came from and how well it fits it (SPEC §6).
+/// Where the model's data came from and how well it fits it (docs/fit.md).
 struct TsFitReport {
   int points = 0;
   double rmse = 0.0;           ///< training RMSE [rpm/N]

@@ -1,5 +1,6 @@
-// The right-hand side of the closed loop (SPEC §2–§4), templated on the scalar type so that later
-// SIMD batches or automatic differentiation reuse the one model. No allocation, no I/O, no throws.
+// The right-hand side of the closed loop (docs/model.md §2–§4), templated on the scalar type so
+// that later SIMD batches or automatic differentiation reuse the one model. No allocation, no I/O,
+// no throws.
 #pragma once
 
 #include <cmath>
@@ -17,7 +18,7 @@ struct AttitudeCommand {
   T collective;
 };
 
-/// sin and cos of one vehicle's Euler angles, computed once per evaluation (issue 6: no repeated
+/// sin and cos of one vehicle's Euler angles, computed once per evaluation (no repeated
 /// trigonometry per stage).
 template <class T>
 struct EulerTrig {
@@ -36,7 +37,7 @@ struct EulerTrig {
 };
 
 /// Thrust u4 = Σ kF ω_i² [N] and the resulting acceleration R(η)·e3·u4/m − g e3 [m/s²] of one
-/// vehicle, from its state block (SPEC §2, eqs. 8–9). Depends on the state only.
+/// vehicle, from its state block (docs/model.md §2, eqs. 8–9). Depends on the state only.
 template <class T>
 inline T ThrustAcceleration(const VehicleModel& v, double g, const T* x, const EulerTrig<T>& e,
                             T acc[3]) {
@@ -44,7 +45,7 @@ inline T ThrustAcceleration(const VehicleModel& v, double g, const T* x, const E
   const T* w = x + ps::kRotor;
   const T thrust = v.thrust_constant * (w[0] * w[0] + w[1] * w[1] + w[2] * w[2] + w[3] * w[3]);
   const T per_mass = thrust / v.mass;
-  // R·e3 = (cφ sθ cψ + sφ sψ, cφ sθ sψ − sφ cψ, cφ cθ)  (SPEC §1)
+  // R·e3 = (cφ sθ cψ + sφ sψ, cφ sθ sψ − sφ cψ, cφ cθ)  (docs/model.md §1)
   acc[0] = (e.cphi * e.stheta * e.cpsi + e.sphi * e.spsi) * per_mass;
   acc[1] = (e.cphi * e.stheta * e.spsi - e.sphi * e.cpsi) * per_mass;
   acc[2] = e.cphi * e.ctheta * per_mass - g;
@@ -56,9 +57,9 @@ inline T ThrustAcceleration(const VehicleModel& v, double g, const T* x, T acc[3
   return ThrustAcceleration(v, g, x, EulerTrig<T>(x), acc);
 }
 
-/// Derivative of one vehicle's 16-state block (SPEC §2): kinematics, the inner attitude PD (eq. 6),
-/// the mixer (eq. 7, corrected), rotor lag, forces and torques (eqs. 8–9), rigid-body dynamics.
-/// `acc` receives v̇ [m/s²].
+/// Derivative of one vehicle's 16-state block (docs/model.md §2): kinematics, the inner attitude PD
+/// (eq. 6), the mixer (eq. 7, corrected), rotor lag, forces and torques (eqs. 8–9), rigid-body
+/// dynamics. `acc` receives v̇ [m/s²].
 template <class T>
 inline void VehicleDerivatives(const VehicleModel& v, double g, const T* x,
                                const AttitudeCommand<T>& cmd, T* dx, T acc[3]) {
@@ -69,7 +70,7 @@ inline void VehicleDerivatives(const VehicleModel& v, double g, const T* x,
   const T sphi = trig.sphi, cphi = trig.cphi, ctheta = trig.ctheta;
   const T ttheta = trig.stheta / ctheta;
 
-  // Euler-angle rates η̇ = W(η) ω (SPEC §1) [rad/s].
+  // Euler-angle rates η̇ = W(η) ω (docs/model.md §1) [rad/s].
   const T phi_dot = p + sphi * ttheta * q + cphi * ttheta * r;
   const T theta_dot = cphi * q - sphi * r;
   const T psi_dot = (sphi * q + cphi * r) / ctheta;
@@ -79,14 +80,14 @@ inline void VehicleDerivatives(const VehicleModel& v, double g, const T* x,
   const T d_pitch = v.kp_pitch * (cmd.pitch - theta) - v.kd_pitch * theta_dot;
   const T d_yaw = v.kp_yaw * (T(0) - x[ps::kEuler + 2]) - v.kd_yaw * psi_dot;
 
-  // Mixer (eq. 7 as corrected in SPEC §2) and first-order rotor lag [rpm/s].
+  // Mixer (eq. 7 as corrected in docs/model.md §2) and first-order rotor lag [rpm/s].
   const T base = v.hover_speed + cmd.collective;
   const T command[4] = {base - d_pitch + d_yaw, base + d_roll - d_yaw, base + d_pitch + d_yaw,
                         base - d_roll - d_yaw};
   const T* w = x + ps::kRotor;
   for (int i = 0; i < 4; ++i) dx[ps::kRotor + i] = (command[i] - w[i]) * v.rotor_rate;
 
-  // Rotor forces and torques from the actual speeds (eqs. 8–9, signs per SPEC §2).
+  // Rotor forces and torques from the actual speeds (eqs. 8–9, signs per docs/model.md §2).
   const T f[4] = {v.thrust_constant * w[0] * w[0], v.thrust_constant * w[1] * w[1],
                   v.thrust_constant * w[2] * w[2], v.thrust_constant * w[3] * w[3]};
   const T u1 = v.arm_length * (f[1] - f[3]);
@@ -111,7 +112,7 @@ inline void VehicleDerivatives(const VehicleModel& v, double g, const T* x,
 }
 
 /// Contact force F = R(η_L)·e3·u4,L − m g e3 [N] (eq. 16, full rotation): the leader's net force on
-/// its share, which the follower's sensor measures in the paper coupling (SPEC §4).
+/// its share, which the follower's sensor measures in the paper coupling (docs/model.md §4).
 template <class T>
 inline void ContactForce(const Model& m, const T* x, T force[3]) {
   T acc[3];
@@ -119,7 +120,7 @@ inline void ContactForce(const Model& m, const T* x, T force[3]) {
   for (int i = 0; i < 3; ++i) force[i] = m.leader.mass * acc[i];
 }
 
-/// ẋ = f(x) of the paper coupling (SPEC §3–§4); autonomous, 50 states (model.hpp).
+/// ẋ = f(x) of the paper coupling (docs/model.md §3–§4); autonomous, 50 states (model.hpp).
 template <class T>
 inline void PaperDerivatives(const Model& m, const T* x, T* dx) {
   namespace ps = paper_state;
@@ -127,7 +128,7 @@ inline void PaperDerivatives(const Model& m, const T* x, T* dx) {
   const T* follower = x + ps::kFollower;
   const double g = m.gravity;
 
-  // Shaping filter (SPEC §3): r̈_d = ω_n² (r_target − r_d) − 2 ζ ω_n ṙ_d.
+  // Shaping filter (docs/model.md §3): r̈_d = ω_n² (r_target − r_d) − 2 ζ ω_n ṙ_d.
   const double wn2 = m.shaping_omega * m.shaping_omega;
   const double damp = 2.0 * m.shaping_zeta * m.shaping_omega;
   T a_d[3];
@@ -156,7 +157,7 @@ inline void PaperDerivatives(const Model& m, const T* x, T* dx) {
     const T a_c = force[i] / mass;
     dx[ps::kContactPos + i] = x[ps::kContactVel + i];
     dx[ps::kContactVel + i] = a_c;
-    // Admittance force error (eqs. 10–12, sign per SPEC §8) [N].
+    // Admittance force error (eqs. 10–12, sign per docs/model.md §8) [N].
     e[i] = force[i] + m.virtual_mass[i] * (a_c - x[ps::kFollowerAccel + i]) +
            m.damping[i] * (x[ps::kContactVel + i] - follower[ps::kVel + i]) +
            m.stiffness[i] * (x[ps::kContactPos + i] - follower[ps::kPos + i]);
@@ -164,7 +165,7 @@ inline void PaperDerivatives(const Model& m, const T* x, T* dx) {
     e_dot[i] = m.derivative_filter_rate * (e[i] - x[ps::kForceErrorFilter + i]);
     dx[ps::kForceErrorFilter + i] = e_dot[i];
   }
-  // Follower commands (eq. 12, SPEC §4 pairing: θ along x, φ along y).
+  // Follower commands (eq. 12, docs/model.md §4 pairing: θ along x, φ along y).
   const AttitudeCommand<T> follower_cmd{-(m.p_y * e[1] + m.d_y * e_dot[1]),
                                         m.p_x * e[0] + m.d_x * e_dot[0],
                                         m.p_z * e[2] + m.d_z * e_dot[2]};

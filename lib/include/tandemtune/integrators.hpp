@@ -1,5 +1,5 @@
-// The integrator interface behind Simulate (SPEC §5): fixed-step RK4 and SUNDIALS CVODE (Adams),
-// both delivering the state exactly at every output sample t_k = k·Δt_out.
+// The integrator interface behind Simulate (docs/model.md §5): fixed-step RK4 and SUNDIALS CVODE
+// (Adams), both delivering the state exactly at every output sample t_k = k·Δt_out.
 #pragma once
 
 #include <cstddef>
@@ -16,8 +16,8 @@ class SampleSink {
   /// The state components OnSample reads; empty means all. A dense-output integrator interpolates
   /// only these.
   virtual std::span<const std::size_t> SampleComponents() const = 0;
-  /// Checks a full state for divergence (SPEC §5), at every sample of a fixed-step or CVODE run and
-  /// at every step end of a dense-output one; returning false stops the integration.
+  /// Checks a full state for divergence (docs/model.md §5), at every sample of a fixed-step or
+  /// CVODE run and at every step end of a dense-output one; returning false stops the integration.
   virtual bool CheckState(std::span<const double> state) = 0;
   /// Called at every output sample t_k = k·Δt_out (t = 0 included), in time order, after the
   /// CheckState of the same or an enclosing step; returning false stops the integration.

@@ -1,6 +1,6 @@
 // The constant closed-loop model derived from a Scenario: everything the right-hand side needs,
-// computed once per run configuration (SPEC §2–§4). Immutable and shared between threads; the
-// per-run state lives in the integrator's workspace (simulator.hpp).
+// computed once per run configuration (docs/model.md §2–§4). Immutable and shared between threads;
+// the per-run state lives in the integrator's workspace (simulator.hpp).
 #pragma once
 
 #include <array>
@@ -10,7 +10,7 @@
 
 namespace tandemtune {
 
-/// One quadrotor with its inner attitude loop (SPEC §2).
+/// One quadrotor with its inner attitude loop (docs/model.md §2).
 struct VehicleModel {
   double mass = 0.0;             ///< m = mQ + mP/2, the mass this vehicle accelerates [kg]
   double hover_speed = 0.0;      ///< ω_h = √(m g / (4 kF)) [rpm]
@@ -25,7 +25,7 @@ struct VehicleModel {
   double kp_yaw = 0.0, kd_yaw = 0.0;
 };
 
-/// The whole two-vehicle closed loop in the paper coupling (SPEC §3–§4).
+/// The whole two-vehicle closed loop in the paper coupling (docs/model.md §3–§4).
 struct Model {
   Coupling coupling = Coupling::kPaper;
   double gravity = 0.0;  ///< g [m/s²]
@@ -33,13 +33,13 @@ struct Model {
   VehicleModel follower;
   Axes leader_start{};    ///< [m]
   Axes follower_start{};  ///< (−L_b, 0, 0) [m]
-  // Shaping filter and leader outer PD (SPEC §3, eq. 2).
+  // Shaping filter and leader outer PD (docs/model.md §3, eq. 2).
   Axes target{};               ///< [m]
   double shaping_omega = 0.0;  ///< ω_n [rad/s]
   double shaping_zeta = 0.0;   ///< ζ [-]
   Axes leader_kp{};            ///< [1/s²]
   Axes leader_kd{};            ///< [1/s]
-  // Follower admittance (SPEC §4, eqs. 10–12).
+  // Follower admittance (docs/model.md §4, eqs. 10–12).
   Axes virtual_mass{};                  ///< m_v [kg]
   Axes damping{};                       ///< c [N·s/m]
   Axes stiffness{};                     ///< K [N/m]
@@ -49,7 +49,7 @@ struct Model {
   double d_x = 0.0, d_y = 0.0;          ///< D_x, D_y [rad·s/N]
   double p_z = 0.0;                     ///< P_Z [rpm/N]
   double d_z = 0.0;                     ///< D_Z [rpm·s/N]
-  // Divergence limits (SPEC §5).
+  // Divergence limits (docs/model.md §5).
   double divergence_angle = 0.0;       ///< [rad]
   double divergence_half_width = 0.0;  ///< [m]
 };
@@ -59,12 +59,12 @@ struct Model {
 /// near it.
 double AccelerationMatchingGain(const Scenario& scenario);
 
-/// Derives the model from a scenario that passed Validate (SPEC §2: m, ω_h and the designed
-/// attitude gains follow the payload mass).
+/// Derives the model from a scenario that passed Validate (docs/model.md §2: m, ω_h and the
+/// designed attitude gains follow the payload mass).
 Model BuildModel(const Scenario& scenario);
 
-/// The state vector of the paper coupling: 50 doubles (SPEC §4). Offsets name each block so that a
-/// second coupling can define its own layout.
+/// The state vector of the paper coupling: 50 doubles (docs/model.md §4). Offsets name each block
+/// so that a second coupling can define its own layout.
 namespace paper_state {
 // Per vehicle (16): position p, velocity v [m, m/s], Euler angles η = (φ, θ, ψ) [rad], body rates
 // ω = (p, q, r) [rad/s], rotor speeds ω_1..4 [rpm].
@@ -83,8 +83,8 @@ inline constexpr std::size_t kSize = 50;
 
 using PaperState = std::array<double, paper_state::kSize>;
 
-/// The initial state of SPEC §4: both at rest and level, rotors at ω_h, r_d at the leader's start,
-/// p_c = p_F(0), v_c = 0, â_F = 0, s = 0.
+/// The initial state of docs/model.md §4: both at rest and level, rotors at ω_h, r_d at the
+/// leader's start, p_c = p_F(0), v_c = 0, â_F = 0, s = 0.
 PaperState InitialState(const Model& model);
 
 }  // namespace tandemtune

@@ -1,7 +1,7 @@
 // The scenario: the constant description of one closed-loop experiment (vehicles, controllers,
-// manoeuvre, numerics, metric). Every field defaults to the embedded paper scenario (SPEC §2–§5).
-// A Scenario is plain data; `Validate` checks it and `BuildModel` (model.hpp) derives the constants
-// the right-hand side needs. The YAML schema is in scenario_schema.hpp.
+// manoeuvre, numerics, metric). Every field defaults to the embedded paper scenario (docs/model.md
+// §2–§5). A Scenario is plain data; `Validate` checks it and `BuildModel` (model.hpp) derives the
+// constants the right-hand side needs. The YAML schema is in scenario_schema.hpp.
 #pragma once
 
 #include <array>
@@ -12,7 +12,7 @@ namespace tandemtune {
 /// Three values, one per inertial axis (x, y, z).
 using Axes = std::array<double, 3>;
 
-/// Vehicle parameters, identical for leader and follower (SPEC §2).
+/// Vehicle parameters, identical for leader and follower (docs/model.md §2).
 struct VehicleParams {
   double mass = 1.0;                  ///< quadrotor mass mQ [kg]
   double thrust_constant = 0.14e-6;   ///< kF, F_i = kF ω_i² [N/rpm²]
@@ -23,7 +23,7 @@ struct VehicleParams {
   bool operator==(const VehicleParams&) const = default;
 };
 
-/// The beam both vehicles carry; each carries half of its mass (SPEC §2).
+/// The beam both vehicles carry; each carries half of its mass (docs/model.md §2).
 struct PayloadParams {
   double mass = 5.0;         ///< mP [kg] (the article's run; swept 0–5 kg)
   double beam_length = 2.0;  ///< L_b; the follower starts at (−L_b, 0, 0) [m]
@@ -43,8 +43,8 @@ struct AttitudeGains {
 
 enum class AttitudeGainMode { kDesigned, kExplicit };
 
-/// Inner attitude loop design (SPEC §2). Gains are designed from the plant, so they follow the mass
-/// through ω_h, unless `gain_mode` is explicit.
+/// Inner attitude loop design (docs/model.md §2). Gains are designed from the plant, so they follow
+/// the mass through ω_h, unless `gain_mode` is explicit.
 struct AttitudeParams {
   double omega_roll_pitch = 8.0;  ///< ω_a, roll/pitch closed-loop bandwidth [rad/s]
   double zeta_roll_pitch = 0.9;   ///< ζ_a, roll/pitch damping ratio [-]
@@ -55,7 +55,7 @@ struct AttitudeParams {
   bool operator==(const AttitudeParams&) const = default;
 };
 
-/// The manoeuvre: a step of the leader's target, shaped per axis (SPEC §3).
+/// The manoeuvre: a step of the leader's target, shaped per axis (docs/model.md §3).
 struct ManoeuvreParams {
   Axes target = {1.15, 1.0, 1.3};  ///< leader target position, stepped at t = 0 [m]
   double shaping_omega = 0.9;      ///< ω_n of the critically damped shaping filter [rad/s]
@@ -70,7 +70,7 @@ struct LeaderParams {
   bool operator==(const LeaderParams&) const = default;
 };
 
-/// Follower admittance controller (SPEC §4, eqs. 10–12).
+/// Follower admittance controller (docs/model.md §4, eqs. 10–12).
 struct FollowerParams {
   Axes virtual_mass = {0.3, 0.3, 0.3};   ///< m_v [kg]
   Axes damping = {3.0, 3.0, 3.0};        ///< c [N·s/m]
@@ -86,16 +86,16 @@ struct FollowerParams {
   bool operator==(const FollowerParams&) const = default;
 };
 
-/// How the two vehicles are coupled (SPEC §4). Only the paper coupling exists so far; the physical
-/// (rigid-beam) coupling is planned and gets its own state block and right-hand side.
+/// How the two vehicles are coupled (docs/model.md §4). Only the paper coupling exists so far; the
+/// physical (rigid-beam) coupling is planned and gets its own state block and right-hand side.
 enum class Coupling { kPaper };
 
-/// kRk4: classical RK4, fixed step dividing Δt_out (the SPEC §5 form). kRk4Dense: the same RK4
-/// with a larger fixed step and cubic Hermite dense output at every sample (the fast path, issue
-/// 6). kCvode: SUNDIALS CVODE (Adams), the accuracy reference.
+/// kRk4: classical RK4, fixed step dividing Δt_out (the docs/model.md §5 form). kRk4Dense: the same
+/// RK4 with a larger fixed step and cubic Hermite dense output at every sample (the fast path,
+/// docs/performance.md). kCvode: SUNDIALS CVODE (Adams), the accuracy reference.
 enum class IntegratorKind { kRk4, kCvode, kRk4Dense };
 
-/// Numerics of one run (SPEC §5).
+/// Numerics of one run (docs/model.md §5).
 struct SimulationParams {
   double horizon = 15.0;       ///< T [s]
   double output_step = 0.004;  ///< Δt_out, metric and CSV sampling period [s]
@@ -112,7 +112,7 @@ struct SimulationParams {
   bool operator==(const SimulationParams&) const = default;
 };
 
-/// The scalar a run is scored by (SPEC §5). All are computed; this one is used for tuning.
+/// The scalar a run is scored by (docs/model.md §5). All are computed; this one is used for tuning.
 enum class MetricKind { kPeakAbs, kRms, kIae, kFinalAbs };
 
 struct TuningParams {

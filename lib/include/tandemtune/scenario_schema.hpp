@@ -1,4 +1,4 @@
-// The one schema of the scenario (issue 2, SPEC §2–§5): every settable parameter with its key,
+// The one schema of the scenario (docs/model.md §2–§5): every settable parameter with its key,
 // unit, default, valid range and meaning. The YAML reader and writer, `Validate`, `--set`/`--sweep`
 // overrides and the generated docs (docs/scenario.md) all go through this table.
 #pragma once

@@ -1,4 +1,4 @@
-// Scenario files in YAML (issue 2): a nested mapping whose leaves are the schema's parameters
+// Scenario files in YAML: a nested mapping whose leaves are the schema's parameters
 // (scenario_schema.hpp). Any subset may be given; the rest keep their values. Text in, text out:
 // the caller owns the files.
 #pragma once

@@ -1,4 +1,4 @@
-// One closed-loop run (issue 2, SPEC §5): integrate the model over the horizon, deliver the state
+// One closed-loop run (docs/model.md §5): integrate the model over the horizon, deliver the state
 // at every output sample t_k = k·Δt_out, compute the Err_z metrics and detect divergence.
 //
 //   const Model model = BuildModel(scenario);
@@ -25,7 +25,8 @@ enum class RunStatus { kOk, kDiverged, kFailed, kStopped, kIntegrationFailed };
 /// "ok", "diverged", "failed", "stopped", "integration_failed"
 const char* ToString(RunStatus status);
 
-/// Err_z = z_L − z_F over the output samples k = 1 … T/Δt_out (SPEC §5). NaN unless the run is ok.
+/// Err_z = z_L − z_F over the output samples k = 1 … T/Δt_out (docs/model.md §5). NaN unless the
+/// run is ok.
 struct Metrics {
   double peak_abs;     ///< max |Err_z|, the default figure of merit [m]
   double max;          ///< largest Err_z (signed) [m]

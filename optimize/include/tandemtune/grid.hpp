@@ -1,4 +1,4 @@
-// Sweep grids (issue 3, SPEC §6–§7): the cross product of value lists of any scenario parameters.
+// Sweep grids (docs/optimize.md): the cross product of value lists of any scenario parameters.
 // The first axis is outermost; points are numbered row-major, values ascend as given.
 #pragma once
 

@@ -1,4 +1,4 @@
-// Continuous refinement of grid optima with NLopt (issue 3, SPEC §6). The metric has a kink at the
+// Continuous refinement of grid optima with NLopt (docs/optimize.md). The metric has a kink at the
 // optimum (the peak switches between two lobes of the waveform), so the method is derivative-free
 // and does not build a smooth model: NLopt's bounded Nelder–Mead (LN_NELDERMEAD), see
 // docs/optimize.md for the comparison that chose it. A run that is not ok counts as +inf, worse

@@ -1,4 +1,4 @@
-// The parallel sweep engine (issue 3, SPEC §6): one closed-loop run per grid point, in parallel
+// The parallel sweep engine (docs/optimize.md): one closed-loop run per grid point, in parallel
 // with OpenMP (dynamic schedule, one Workspace per thread, no allocation inside a run). Each
 // point's result depends only on its scenario, and results are stored by index, so they are
 // identical whatever the thread count or the order points finish in.

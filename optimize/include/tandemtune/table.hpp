@@ -1,5 +1,5 @@
-// The adaptation table (issue 3; the article's Table 2): for each payload mass the grid optimum of
-// P_Z and its NLopt refinement inside the bracket of the two grid neighbours (SPEC §6).
+// The adaptation table (the article's Table 2): for each payload mass the grid optimum of
+// P_Z and its NLopt refinement inside the bracket of the two grid neighbours (docs/optimize.md).
 #pragma once
 
 #include <atomic>
@@ -15,9 +15,9 @@
 
 namespace tandemtune {
 
-/// Status of a table row (SPEC §7): ok, at_bound (the grid optimum is at an end of the gain range,
-/// so the true optimum may lie outside it), diverged (no gain gave a finite metric), failed (no
-/// finite metric and at least one solver failure).
+/// Status of a table row (docs/reliability.md): ok, at_bound (the grid optimum is at an end of the
+/// gain range, so the true optimum may lie outside it), diverged (no gain gave a finite metric),
+/// failed (no finite metric and at least one solver failure).
 enum class RowStatus { kOk, kAtBound, kDiverged, kFailed };
 const char* ToString(RowStatus status);
 
@@ -38,8 +38,8 @@ std::size_t GridArgmin(std::span<const double> objectives);
 
 /// The grid half of a row, from its column of grid results (one per gain, gains strictly
 /// ascending): the argmin, its metric, the bracket the refinement searches (the two grid
-/// neighbours; at an end of the range, the end and its one neighbour, SPEC §6) and the status
-/// (at_bound at an end; diverged or failed when no gain gave a finite metric).
+/// neighbours; at an end of the range, the end and its one neighbour, docs/optimize.md) and the
+/// status (at_bound at an end; diverged or failed when no gain gave a finite metric).
 struct GridOptimum {
   RowStatus status = RowStatus::kFailed;
   double pz_grid = 0.0, err_grid = 0.0;  ///< [rpm/N], [m]; 0 unless ok/at_bound

@@ -74,7 +74,7 @@ simulation:
   cvode_atol: 1e-10  # [state units] CVODE absolute tolerance, every state
   cvode_max_order: 12  # CVODE Adams maximum order
   cvode_max_steps: 100000  # CVODE internal steps allowed between two output samples
-  coupling: paper  # vehicle coupling (SPEC 4); the physical coupling is planned
+  coupling: paper  # how the vehicles are coupled (docs/model.md §4)
   divergence_angle: 1.4  # [rad] |roll| or |pitch| at which a run diverges
   divergence_half_width: 500  # [m] a position beyond +-this on any axis diverges
 tuning:
