@@ -136,8 +136,8 @@ Action RegisterBenchCommand(CLI::App& app) {
     // 2. The right-hand side alone, on a state in the middle of the climb.
     {
       const Model model = BuildModel(base);
-      PaperState x = StateAtSample(model, base.simulation, 500);  // mid-climb
-      PaperState dx{};
+      std::vector<double> x = StateAtSample(model, base.simulation, 500);  // mid-climb
+      std::vector<double> dx(x.size());
       std::vector<double> ns;
       constexpr int kEvals = 200000;
       for (int r = 0; r < o->repeats; ++r) {

@@ -99,8 +99,9 @@ Action RegisterSimulateCommand(CLI::App& app) {
         integrator += fmt::format(" (step {} s{})", numerics.rk4_step, halved);
         break;
       case IntegratorKind::kCvode:
-        integrator +=
-            fmt::format(" (Adams, rtol {}, atol {})", numerics.cvode_rtol, numerics.cvode_atol);
+        integrator += fmt::format(" ({}, rtol {}, atol {})",
+                                  numerics.cvode_method == CvodeMethod::kBdf ? "BDF" : "Adams",
+                                  numerics.cvode_rtol, numerics.cvode_atol);
         break;
     }
     std::cout << fmt::format(

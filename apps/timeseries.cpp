@@ -15,7 +15,8 @@ namespace {
 constexpr std::size_t kFlushBytes = 256u << 10;
 }  // namespace
 
-CsvTimeSeries::CsvTimeSeries(const Model& model, AtomicFileWriter& out) : model_(model), out_(out) {
+CsvTimeSeries::CsvTimeSeries(const Model& model, AtomicFileWriter& out)
+    : model_(model), out_(out), values_(model.layout->signals().size()) {
   buffer_.reserve(kFlushBytes + 4096);
   Header();
 }
@@ -29,33 +30,18 @@ void CsvTimeSeries::Restart() {
 
 void CsvTimeSeries::Header() {
   buffer_ += "t_s";
-  for (const char* who : {"leader", "follower"})
-    for (const char* axis : {"x", "y", "z"}) buffer_ += fmt::format(",{}_{}_m", who, axis);
-  for (const char* who : {"leader", "follower"})
-    for (const char* axis : {"x", "y", "z"}) buffer_ += fmt::format(",{}_v{}_mps", who, axis);
-  for (const char* who : {"leader", "follower"})
-    for (const char* angle : {"roll", "pitch", "yaw"})
-      buffer_ += fmt::format(",{}_{}_rad", who, angle);
-  for (const char* axis : {"x", "y", "z"}) buffer_ += fmt::format(",contact_force_{}_N", axis);
-  buffer_ += ",err_z_m";
-  for (const char* who : {"leader", "follower"})
-    for (int i = 1; i <= 4; ++i) buffer_ += fmt::format(",{}_rotor{}_rpm", who, i);
+  for (const SignalInfo& signal : model_.layout->signals()) {
+    buffer_ += ',';
+    buffer_ += signal.name;
+  }
   buffer_ += '\n';
 }
 
 void CsvTimeSeries::OnSample(std::size_t /*k*/, double t, std::span<const double> x) {
-  namespace ps = paper_state;
-  auto put = [this](double v) { fmt::format_to(std::back_inserter(buffer_), ",{}", v); };
+  // The layout names the signals; the composed system computes them (model.hpp).
+  EvaluateSignals(model_, x, values_);
   fmt::format_to(std::back_inserter(buffer_), "{}", t);
-  for (std::size_t block : {ps::kPos, ps::kVel, ps::kEuler})
-    for (std::size_t vehicle : {ps::kLeader, ps::kFollower})
-      for (std::size_t i = 0; i < 3; ++i) put(x[vehicle + block + i]);
-  double force[3];
-  dynamics::ContactForce(model_, x.data(), force);
-  for (double f : force) put(f);
-  put(x[ps::kLeader + ps::kPos + 2] - x[ps::kFollower + ps::kPos + 2]);
-  for (std::size_t vehicle : {ps::kLeader, ps::kFollower})
-    for (std::size_t i = 0; i < 4; ++i) put(x[vehicle + ps::kRotor + i]);
+  for (double v : values_) fmt::format_to(std::back_inserter(buffer_), ",{}", v);
   buffer_ += '\n';
   ++rows_;
   if (buffer_.size() >= kFlushBytes) Flush();

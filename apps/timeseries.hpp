@@ -5,6 +5,7 @@
 
 #include <span>
 #include <string>
+#include <vector>
 
 #include "tandemtune/file_io.hpp"
 #include "tandemtune/model.hpp"
@@ -12,8 +13,9 @@
 
 namespace tandemtune::cli {
 
-/// Writes one CSV row per output sample to `out` (open): t_s, positions, velocities, attitudes of
-/// both vehicles, the contact force, err_z_m and the eight rotor speeds.
+/// Writes one CSV row per output sample to `out` (open): t_s, then every signal of the model's
+/// layout (state_layout.hpp: positions, velocities, attitudes, the force the follower's sensor is
+/// exposed to, err_z_m, the rotor speeds).
 class CsvTimeSeries final : public SampleObserver {
  public:
   CsvTimeSeries(const Model& model, AtomicFileWriter& out);
@@ -29,6 +31,7 @@ class CsvTimeSeries final : public SampleObserver {
   const Model& model_;
   AtomicFileWriter& out_;
   std::string buffer_, error_;
+  std::vector<double> values_;
   std::size_t rows_ = 0;
 };
 

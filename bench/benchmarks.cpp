@@ -14,7 +14,7 @@ void BM_RightHandSide(benchmark::State& state) {
   const Scenario scenario;
   const Model model = BuildModel(scenario);
   // A state in the middle of the climb, where every loop is active.
-  PaperState x = StateAtSample(model, scenario.simulation, 500), dx{};
+  std::vector<double> x = StateAtSample(model, scenario.simulation, 500), dx(x.size());
   for (auto _ : state) {
     EvaluateDerivatives(model, x.data(), dx.data());
     benchmark::DoNotOptimize(dx);

@@ -9,6 +9,7 @@ add_library(tandemtune_core
   src/rk4.cpp
   src/cvode.cpp
   src/text.cpp
+  src/state_layout.cpp
 )
 add_library(tandemtune::core ALIAS tandemtune_core)
 set_target_properties(tandemtune_core PROPERTIES EXPORT_NAME core)
@@ -20,6 +21,7 @@ target_include_directories(tandemtune_core PUBLIC
   $<INSTALL_INTERFACE:include>)
 target_link_libraries(tandemtune_core
   PUBLIC fmt::fmt
-  PRIVATE tandemtune_warnings yaml-cpp SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared)
+  PRIVATE tandemtune_warnings yaml-cpp SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared
+          SUNDIALS::sunlinsoldense_shared SUNDIALS::sunmatrixdense_shared)
 # Consumers of the installed package compile with the standard the headers need.
 target_compile_features(tandemtune_core PUBLIC cxx_std_20)

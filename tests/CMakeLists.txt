@@ -21,6 +21,8 @@ endfunction()
 tandemtune_test(scenario_test scenario_test.cpp)
 tandemtune_test(dynamics_test dynamics_test.cpp)
 tandemtune_test(simulator_test simulator_test.cpp)
+tandemtune_test(autodiff_test autodiff_test.cpp)
+target_link_libraries(autodiff_test PRIVATE Ceres::ceres)
 
 tandemtune_cli_test(cli_test cli_test.cpp)
 

@@ -9,12 +9,14 @@
 #include <string>
 #include <vector>
 
+#include "tandemtune/dynamics.hpp"
 #include "tandemtune/model.hpp"
 
 namespace tandemtune {
 namespace {
 
-namespace ps = paper_state;
+namespace vs = vehicle_state;
+using Loop = dynamics::PaperAdmittanceLoop;
 
 // Issue 2's tests are of the fixed-step RK4 at 4 ms; the fast path has its own below.
 Scenario At(double mass, double pz, IntegratorKind integrator = IntegratorKind::kRk4) {
@@ -65,7 +67,7 @@ INSTANTIATE_TEST_SUITE_P(AtFiveKilograms, IntegratorsAgree, ::testing::Values(40
 struct ErrZTrace final : SampleObserver {
   std::vector<double> err;
   void OnSample(std::size_t, double, std::span<const double> x) override {
-    err.push_back(x[ps::kLeader + ps::kPos + 2] - x[ps::kFollower + ps::kPos + 2]);
+    err.push_back(x[Loop::kLeader + vs::kPos + 2] - x[Loop::kFollower + vs::kPos + 2]);
   }
 };
 
@@ -285,6 +287,53 @@ TEST(Workspace, ReusedAcrossRunsGivesIdenticalResults) {
     EXPECT_EQ(first.metrics.peak_abs, again.metrics.peak_abs) << ToString(kind);
     EXPECT_EQ(first.stats.rhs_evals, again.stats.rhs_evals) << ToString(kind);
   }
+}
+
+}  // namespace
+}  // namespace tandemtune
+
+namespace tandemtune {
+namespace {
+
+// CVODE's BDF with a Newton iteration and a dense linear solver (for the stiff coupling to come)
+// integrates the paper coupling to the same numbers as Adams.
+TEST(Cvode, BdfWithNewtonAgreesWithAdams) {
+  Scenario s;
+  s.simulation.integrator = IntegratorKind::kCvode;
+  s.simulation.cvode_rtol = 1e-10;
+  s.simulation.cvode_atol = 1e-12;
+  Workspace workspace;
+  const RunResult adams = Simulate(BuildModel(s), s.simulation, workspace);
+  s.simulation.cvode_method = CvodeMethod::kBdf;
+  const RunResult bdf = Simulate(BuildModel(s), s.simulation, workspace);
+  ASSERT_EQ(adams.status, RunStatus::kOk);
+  ASSERT_EQ(bdf.status, RunStatus::kOk);
+  EXPECT_NEAR(bdf.metrics.peak_abs, adams.metrics.peak_abs, 1e-8);
+  EXPECT_NEAR(bdf.metrics.rms, adams.metrics.rms, 1e-8);
+  // The same workspace switches back to Adams.
+  s.simulation.cvode_method = CvodeMethod::kAdams;
+  EXPECT_EQ(Simulate(BuildModel(s), s.simulation, workspace).metrics.peak_abs,
+            adams.metrics.peak_abs);
+}
+
+// The layout names the blocks and signals; the signals are the state's where they are states.
+TEST(StateLayoutOfThePaperLoop, NamesItsBlocksAndSignals) {
+  const Model model = BuildModel(Scenario{});
+  const StateLayout& layout = *model.layout;
+  EXPECT_EQ(layout.size(), 50u);
+  EXPECT_EQ(layout.Block("sensor").size, 3u);
+  EXPECT_EQ(layout.Block("follower_law").size, 9u);
+  EXPECT_EQ(layout.Block("coupling").size, 0u);
+  EXPECT_EQ(layout.Block("no such block").size, 0u);
+  const std::vector<double> x = StateAtSample(model, Scenario{}.simulation, 300);
+  std::vector<double> signals(layout.signals().size());
+  EvaluateSignals(model, x, signals);
+  EXPECT_EQ(signals[layout.FindSignal("leader_z_m")], x[layout.leader_height()]);
+  EXPECT_EQ(signals[layout.FindSignal("follower_z_m")], x[layout.follower_height()]);
+  EXPECT_EQ(signals[layout.FindSignal("err_z_m")],
+            x[layout.leader_height()] - x[layout.follower_height()]);
+  EXPECT_EQ(layout.FindSignal("nothing"), layout.signals().size());
+  EXPECT_EQ(layout.signals()[layout.FindSignal("contact_force_z_N")].unit, "N");
 }
 
 }  // namespace

@@ -6,8 +6,11 @@
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_config.h>
 #include <sundials/sundials_context.h>
+#include <sunlinsol/sunlinsol_dense.h>
+#include <sunmatrix/sunmatrix_dense.h>
 #include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "tandemtune/integrators.hpp"
@@ -52,8 +55,9 @@ class CvodeIntegrator final : public Workspace::Integrator {
                                std::span<double> x, SampleSink& sink) override {
     IntegrationOutcome outcome;
     const auto n = static_cast<sunindextype>(x.size());
-    if (memory_ == nullptr || n != size_ || numerics.cvode_max_order != max_order_) {
-      Create(n, numerics.cvode_max_order, x);
+    if (memory_ == nullptr || n != size_ || numerics.cvode_max_order != max_order_ ||
+        numerics.cvode_method != method_) {
+      Create(n, numerics.cvode_max_order, numerics.cvode_method, x);
     }
     double* y = N_VGetArrayPointer(y_);
     std::copy(x.begin(), x.end(), y);
@@ -112,27 +116,40 @@ class CvodeIntegrator final : public Workspace::Integrator {
   // CVODE reports errors through this hook instead of printing them: the library does no I/O.
   static void SilentErrors(int, const char*, const char*, char*, void*) {}
 
-  void Create(sunindextype n, int max_order, std::span<const double> x) {
+  void Create(sunindextype n, int max_order, CvodeMethod method, std::span<const double> x) {
     Release();
     size_ = n;
     max_order_ = max_order;
+    method_ = method;
     y_ = N_VNew_Serial(n, context_);
     std::copy(x.begin(), x.end(), N_VGetArrayPointer(y_));
-    memory_ = CVodeCreate(CV_ADAMS, context_);
+    memory_ = CVodeCreate(method == CvodeMethod::kBdf ? CV_BDF : CV_ADAMS, context_);
     CVodeInit(memory_, &CvodeIntegrator::Rhs, 0.0, y_);
     CVodeSetUserData(memory_, this);
     CVodeSetErrHandlerFn(memory_, &CvodeIntegrator::SilentErrors, nullptr);
-    CVodeSetMaxOrd(memory_, max_order);
-    solver_ = SUNNonlinSol_FixedPoint(y_, 0, context_);
-    CVodeSetNonlinearSolver(memory_, solver_);
+    CVodeSetMaxOrd(memory_, method == CvodeMethod::kBdf ? std::min(max_order, 5) : max_order);
+    if (method == CvodeMethod::kBdf) {
+      // Newton (CVODE's default nonlinear solver once a linear solver is attached) on a dense
+      // matrix; the Jacobian by CVODE's difference quotients.
+      matrix_ = SUNDenseMatrix(n, n, context_);
+      linear_ = SUNLinSol_Dense(y_, matrix_, context_);
+      CVodeSetLinearSolver(memory_, linear_, matrix_);
+    } else {
+      solver_ = SUNNonlinSol_FixedPoint(y_, 0, context_);
+      CVodeSetNonlinearSolver(memory_, solver_);
+    }
   }
 
   void Release() {
     if (memory_ != nullptr) CVodeFree(&memory_);
     if (solver_ != nullptr) SUNNonlinSolFree(solver_);
+    if (linear_ != nullptr) SUNLinSolFree(linear_);
+    if (matrix_ != nullptr) SUNMatDestroy(matrix_);
     if (y_ != nullptr) N_VDestroy(y_);
     memory_ = nullptr;
     solver_ = nullptr;
+    linear_ = nullptr;
+    matrix_ = nullptr;
     y_ = nullptr;
   }
 
@@ -140,6 +157,9 @@ class CvodeIntegrator final : public Workspace::Integrator {
   void* memory_ = nullptr;
   N_Vector y_ = nullptr;
   SUNNonlinearSolver solver_ = nullptr;
+  SUNLinearSolver linear_ = nullptr;
+  SUNMatrix matrix_ = nullptr;
+  CvodeMethod method_ = CvodeMethod::kAdams;
   sunindextype size_ = 0;
   int max_order_ = 0;
   const Model* model_ = nullptr;

@@ -1,6 +1,9 @@
 #include "tandemtune/model.hpp"
 
+#include <algorithm>
 #include <cmath>
+
+#include "tandemtune/closed_loop.hpp"
 
 namespace tandemtune {
 namespace {
@@ -9,6 +12,7 @@ namespace {
 VehicleModel BuildVehicle(const Scenario& s) {
   VehicleModel v;
   v.mass = s.vehicle.mass + 0.5 * s.payload.mass;
+  v.trim_mass = v.mass;
   v.thrust_constant = s.vehicle.thrust_constant;
   v.drag_constant = s.vehicle.drag_constant;
   v.arm_length = s.vehicle.arm_length;
@@ -51,49 +55,60 @@ double AccelerationMatchingGain(const Scenario& s) {
 
 Model BuildModel(const Scenario& s) {
   Model m;
-  m.coupling = s.simulation.coupling;
   m.gravity = s.gravity;
   m.leader = BuildVehicle(s);
   m.follower = BuildVehicle(s);
-  m.leader_start = {0.0, 0.0, 0.0};
   m.follower_start = {-s.payload.beam_length, 0.0, 0.0};
-  m.target = s.manoeuvre.target;
-  m.shaping_omega = s.manoeuvre.shaping_omega;
-  m.shaping_zeta = s.manoeuvre.shaping_zeta;
-  m.leader_kp = s.leader.kp;
-  m.leader_kd = s.leader.kd;
+  m.reference.start = {0.0, 0.0, 0.0};
+  m.reference.target = s.manoeuvre.target;
+  m.reference.shaping_omega = s.manoeuvre.shaping_omega;
+  m.reference.shaping_zeta = s.manoeuvre.shaping_zeta;
+  m.leader_law.kp = s.leader.kp;
+  m.leader_law.kd = s.leader.kd;
+  m.sensor.accel_filter_rate = s.follower.accel_filter_rate;
   const FollowerParams& f = s.follower;
-  m.virtual_mass = f.virtual_mass;
-  m.damping = f.damping;
-  m.stiffness = f.stiffness;
-  m.accel_filter_rate = f.accel_filter_rate;
-  m.derivative_filter_rate = f.derivative_filter_rate;
-  const double mass = m.follower.mass;  // docs/model.md §4: P_x = 0.08/m etc.
-  m.p_x = f.p_x / mass;
-  m.p_y = f.p_y / mass;
-  m.d_x = f.d_x / mass;
-  m.d_y = f.d_y / mass;
-  m.p_z = f.p_z;
-  m.d_z = f.d_z;
+  AdmittanceModel& a = m.admittance;
+  a.virtual_mass = f.virtual_mass;
+  a.damping = f.damping;
+  a.stiffness = f.stiffness;
+  a.derivative_filter_rate = f.derivative_filter_rate;
+  const double mass = m.follower.trim_mass;  // docs/model.md §4: P_x = 0.08/m etc.
+  a.p_x = f.p_x / mass;
+  a.p_y = f.p_y / mass;
+  a.d_x = f.d_x / mass;
+  a.d_y = f.d_y / mass;
+  a.p_z = f.p_z;
+  a.d_z = f.d_z;
   m.divergence_angle = s.simulation.divergence_angle;
   m.divergence_half_width = s.simulation.divergence_half_width;
+  m.system = SystemKind::kPaperAdmittance;
+  static const StateLayout kPaperLayout = dynamics::PaperAdmittanceLoop::MakeLayout();
+  m.layout = &kPaperLayout;
   return m;
 }
 
-PaperState InitialState(const Model& model) {
-  namespace ps = paper_state;
-  PaperState x{};
+void InitialState(const Model& model, std::span<double> x) {
+  namespace vs = vehicle_state;
+  using Loop = dynamics::PaperAdmittanceLoop;
+  std::fill(x.begin(), x.end(), 0.0);
   for (std::size_t i = 0; i < 3; ++i) {
-    x[ps::kLeader + ps::kPos + i] = model.leader_start[i];
-    x[ps::kFollower + ps::kPos + i] = model.follower_start[i];
-    x[ps::kShapedPos + i] = model.leader_start[i];
-    x[ps::kContactPos + i] = model.follower_start[i];
+    x[Loop::kLeader + vs::kPos + i] = model.reference.start[i];
+    x[Loop::kFollower + vs::kPos + i] = model.follower_start[i];
+    x[Loop::kReference + dynamics::reference_state::kPos + i] = model.reference.start[i];
+    x[Loop::kLaw + dynamics::AdmittanceLaw::kContactPos + i] = model.follower_start[i];
   }
   for (std::size_t i = 0; i < 4; ++i) {
-    x[ps::kLeader + ps::kRotor + i] = model.leader.hover_speed;
-    x[ps::kFollower + ps::kRotor + i] = model.follower.hover_speed;
+    x[Loop::kLeader + vs::kRotor + i] = model.leader.hover_speed;
+    x[Loop::kFollower + vs::kRotor + i] = model.follower.hover_speed;
   }
-  return x;
+}
+
+void EvaluateSignals(const Model& model, std::span<const double> x, std::span<double> out) {
+  switch (model.system) {
+    case SystemKind::kPaperAdmittance:
+      dynamics::PaperAdmittanceLoop::Signals(model, x.data(), out.data());
+      return;
+  }
 }
 
 }  // namespace tandemtune

@@ -17,6 +17,7 @@ constexpr std::string_view kIntegrators[] = {"rk4", "cvode", "rk4_dense"};
 constexpr std::string_view kCouplings[] = {"paper"};
 constexpr std::string_view kMetrics[] = {"peak_abs", "rms", "iae", "final_abs"};
 constexpr std::string_view kGainModes[] = {"designed", "explicit"};
+constexpr std::string_view kCvodeMethods[] = {"adams", "bdf"};
 
 // A real parameter bound to a Scenario field. Bounds: [lo, hi], open where lo_open / hi_open.
 #define TT_REAL(KEY, FIELD, UNIT, LO, LO_OPEN, HI, HI_OPEN, DESC)    \
@@ -132,8 +133,11 @@ const std::array kParameters = {
             "CVODE relative tolerance"),
     TT_POSITIVE("simulation.cvode_atol", simulation.cvode_atol, "state units",
                 "CVODE absolute tolerance, every state"),
+    TT_CHOICE("simulation.cvode_method", simulation.cvode_method, CvodeMethod, kCvodeMethods,
+              "CVODE method: adams (fixed-point iteration) or bdf (Newton, dense linear solver, "
+              "for stiff systems)"),
     TT_INTEGER("simulation.cvode_max_order", simulation.cvode_max_order, 1.0, 12.0,
-               "CVODE Adams maximum order"),
+               "CVODE maximum order (BDF uses at most 5)"),
     TT_INTEGER("simulation.cvode_max_steps", simulation.cvode_max_steps, 1.0, 1e9,
                "CVODE internal steps allowed between two output samples"),
     TT_CHOICE("simulation.coupling", simulation.coupling, Coupling, kCouplings,
@@ -178,6 +182,9 @@ const char* ToString(Coupling coupling) {
 }
 const char* ToString(AttitudeGainMode mode) {
   return EnumName(mode, kGainModes);
+}
+const char* ToString(CvodeMethod method) {
+  return EnumName(method, kCvodeMethods);
 }
 
 std::span<const ParameterInfo> ScenarioParameters() {

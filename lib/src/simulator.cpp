@@ -18,13 +18,15 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 class MetricSink final : public SampleSink {
  public:
   MetricSink(const Model& model, double output_step, SampleObserver* observer, StopToken stop)
-      : model_(model), output_step_(output_step), observer_(observer), stop_(stop) {}
+      : model_(model),
+        output_step_(output_step),
+        observer_(observer),
+        stop_(stop),
+        heights_{model.layout->leader_height(), model.layout->follower_height()} {}
 
   std::span<const std::size_t> SampleComponents() const override {
     // The metric reads z_L and z_F; an observer wants everything.
-    static constexpr std::size_t kHeights[] = {paper_state::kLeader + paper_state::kPos + 2,
-                                               paper_state::kFollower + paper_state::kPos + 2};
-    return observer_ != nullptr ? std::span<const std::size_t>() : std::span(kHeights);
+    return observer_ != nullptr ? std::span<const std::size_t>() : std::span(heights_);
   }
 
   bool StopRequested() const override { return stop_.stop_requested(); }
@@ -42,7 +44,6 @@ class MetricSink final : public SampleSink {
   }
 
   bool OnSample(std::size_t k, double t, std::span<const double> x) override {
-    namespace ps = paper_state;
     if (stop_.stop_requested()) {
       stopped_ = true;
       return false;
@@ -50,7 +51,7 @@ class MetricSink final : public SampleSink {
     if (observer_ != nullptr) observer_->OnSample(k, t, x);
     ++samples_;
     end_time_ = t;
-    const double err = x[ps::kLeader + ps::kPos + 2] - x[ps::kFollower + ps::kPos + 2];
+    const double err = x[heights_[0]] - x[heights_[1]];
     const double abs_err = std::abs(err);
     if (k > 0) {
       peak_ = std::max(peak_, abs_err);
@@ -67,18 +68,18 @@ class MetricSink final : public SampleSink {
 
   // docs/model.md §5: non-finite state, |φ| or |θ| at the limit, or a position outside the box.
   const char* DivergenceReason(std::span<const double> x) const {
-    namespace ps = paper_state;
+    namespace vs = vehicle_state;
     for (double v : x) {
       if (!std::isfinite(v)) return "a state became non-finite";
     }
-    for (std::size_t vehicle : {ps::kLeader, ps::kFollower}) {
+    for (std::size_t vehicle : {model_.layout->leader(), model_.layout->follower()}) {
       for (std::size_t i = 0; i < 2; ++i) {
-        if (std::abs(x[vehicle + ps::kEuler + i]) >= model_.divergence_angle) {
+        if (std::abs(x[vehicle + vs::kEuler + i]) >= model_.divergence_angle) {
           return "roll or pitch reached the divergence angle";
         }
       }
       for (std::size_t i = 0; i < 3; ++i) {
-        if (std::abs(x[vehicle + ps::kPos + i]) > model_.divergence_half_width) {
+        if (std::abs(x[vehicle + vs::kPos + i]) > model_.divergence_half_width) {
           return "a position left the divergence box";
         }
       }
@@ -107,6 +108,7 @@ class MetricSink final : public SampleSink {
   double output_step_;
   SampleObserver* observer_;
   StopToken stop_;
+  std::size_t heights_[2];
   bool stopped_ = false;
   const char* reason_ = nullptr;
   std::size_t samples_ = 0;
@@ -171,18 +173,10 @@ double Metrics::Get(MetricKind kind) const {
   return kNaN;
 }
 
-std::size_t StateSize(Coupling coupling) {
-  switch (coupling) {
-    case Coupling::kPaper:
-      return paper_state::kSize;
-  }
-  return 0;
-}
-
 void EvaluateDerivatives(const Model& model, const double* x, double* dx) {
-  switch (model.coupling) {
-    case Coupling::kPaper:
-      dynamics::PaperDerivatives(model, x, dx);
+  switch (model.system) {
+    case SystemKind::kPaperAdmittance:
+      dynamics::PaperAdmittanceLoop::Derivatives(model, x, dx);
       return;
   }
 }
@@ -210,10 +204,8 @@ namespace {
 RunResult SimulateOnce(const Model& model, const SimulationParams& numerics, Workspace& workspace,
                        SampleObserver* observer, StopToken stop) {
   std::array<double, kMaxStateSize> buffer{};
-  const std::size_t n = StateSize(model.coupling);
-  std::span<double> state(buffer.data(), n);
-  const PaperState initial = InitialState(model);
-  std::copy(initial.begin(), initial.end(), state.begin());
+  std::span<double> state(buffer.data(), model.layout->size());
+  InitialState(model, state);
 
   MetricSink sink(model, numerics.output_step, observer, stop);
   const IntegrationOutcome outcome =
@@ -303,23 +295,29 @@ RunResult Simulate(const Model& model, const SimulationParams& numerics, Workspa
   return result;
 }
 
-PaperState StateAtSample(const Model& model, const SimulationParams& numerics, std::size_t k) {
+std::vector<double> StateAtSample(const Model& model, const SimulationParams& numerics,
+                                  std::size_t k) {
   class Grab final : public SampleObserver {
    public:
-    Grab(std::size_t wanted, const PaperState& initial) : wanted_(wanted), x_(initial) {}
+    Grab(std::size_t wanted, std::vector<double> initial)
+        : wanted_(wanted), x_(std::move(initial)) {}
     void OnSample(std::size_t i, double, std::span<const double> s) override {
-      if (i == wanted_)
+      if (i == wanted_) {
         std::copy(s.begin(), s.begin() + static_cast<std::ptrdiff_t>(x_.size()), x_.begin());
+      }
     }
-    const PaperState& state() const { return x_; }
+    std::vector<double> take() { return std::move(x_); }
 
    private:
     std::size_t wanted_;
-    PaperState x_;
-  } grab(k, InitialState(model));
+    std::vector<double> x_;
+  };
+  std::vector<double> initial(model.layout->size());
+  InitialState(model, initial);
+  Grab grab(k, std::move(initial));
   Workspace workspace;
   Simulate(model, numerics, workspace, &grab);
-  return grab.state();
+  return grab.take();
 }
 
 }  // namespace tandemtune

@@ -95,16 +95,22 @@ enum class Coupling { kPaper };
 /// docs/performance.md). kCvode: SUNDIALS CVODE (Adams), the accuracy reference.
 enum class IntegratorKind { kRk4, kCvode, kRk4Dense };
 
+/// CVODE's method: Adams–Moulton with fixed-point iteration (the non-stiff reference), or BDF with
+/// a Newton iteration on a dense linear solver (for stiff systems; the Jacobian by CVODE's own
+/// difference quotients).
+enum class CvodeMethod { kAdams, kBdf };
+
 /// Numerics of one run (docs/model.md §5).
 struct SimulationParams {
   double horizon = 15.0;       ///< T [s]
   double output_step = 0.004;  ///< Δt_out, metric and CSV sampling period [s]
   IntegratorKind integrator = IntegratorKind::kRk4Dense;
-  double rk4_step = 0.004;       ///< fixed RK4 step; Δt_out must be a multiple of it [s]
-  double dense_step = 0.03;      ///< rk4_dense step; divides the horizon [s]
-  double cvode_rtol = 1e-8;      ///< CVODE relative tolerance [-]
-  double cvode_atol = 1e-10;     ///< CVODE absolute tolerance (all states) [state units]
-  int cvode_max_order = 12;      ///< CVODE Adams maximum order, 1–12 [-]
+  double rk4_step = 0.004;    ///< fixed RK4 step; Δt_out must be a multiple of it [s]
+  double dense_step = 0.03;   ///< rk4_dense step; divides the horizon [s]
+  double cvode_rtol = 1e-8;   ///< CVODE relative tolerance [-]
+  double cvode_atol = 1e-10;  ///< CVODE absolute tolerance (all states) [state units]
+  CvodeMethod cvode_method = CvodeMethod::kAdams;
+  int cvode_max_order = 12;      ///< CVODE maximum order, 1–12 (BDF uses at most 5) [-]
   int cvode_max_steps = 100000;  ///< CVODE internal steps allowed between two output samples [-]
   Coupling coupling = Coupling::kPaper;
   double divergence_angle = 1.4;         ///< |φ| or |θ| at which a run diverges [rad]
@@ -145,5 +151,6 @@ const char* ToString(IntegratorKind kind);
 const char* ToString(MetricKind kind);
 const char* ToString(Coupling coupling);
 const char* ToString(AttitudeGainMode mode);
+const char* ToString(CvodeMethod method);
 
 }  // namespace tandemtune

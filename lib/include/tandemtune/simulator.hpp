@@ -10,6 +10,7 @@
 #include <cstddef>
 #include <memory>
 #include <span>
+#include <vector>
 
 #include "tandemtune/model.hpp"
 #include "tandemtune/scenario.hpp"
@@ -76,10 +77,8 @@ class SampleObserver {
 /// The SUNDIALS version the core was built with ("6.4.1").
 const char* SundialsVersion();
 
-/// Number of states of a coupling (50 for the paper coupling).
-std::size_t StateSize(Coupling coupling);
-
-/// ẋ = f(x) for the model's coupling; the one right-hand side every integrator calls.
+/// ẋ = f(x) of the model's composed closed loop (closed_loop.hpp); the one right-hand side every
+/// integrator calls. x and dx hold model.layout->size() values.
 void EvaluateDerivatives(const Model& model, const double* x, double* dx);
 
 /// Per-thread scratch for runs: integrator buffers and the CVODE memory, created once and reused,
@@ -102,7 +101,8 @@ class Workspace {
 
 /// The full state at output sample k of a run (e.g. a state in the middle of the climb, for
 /// benchmarks of the right-hand side); the initial state if the run ends before it.
-PaperState StateAtSample(const Model& model, const SimulationParams& numerics, std::size_t k);
+std::vector<double> StateAtSample(const Model& model, const SimulationParams& numerics,
+                                  std::size_t k);
 
 /// Runs the closed loop from InitialState(model) with the integrator and steps of `numerics`
 /// (which must have passed Validate as part of a Scenario). Never throws on divergence or solver

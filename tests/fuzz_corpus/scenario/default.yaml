@@ -72,7 +72,8 @@ simulation:
   dense_step: 0.03  # [s] rk4_dense step; divides the horizon
   cvode_rtol: 1e-08  # CVODE relative tolerance
   cvode_atol: 1e-10  # [state units] CVODE absolute tolerance, every state
-  cvode_max_order: 12  # CVODE Adams maximum order
+  cvode_method: adams  # CVODE method: adams (fixed-point iteration) or bdf (Newton, dense linear solver, for stiff systems)
+  cvode_max_order: 12  # CVODE maximum order (BDF uses at most 5)
   cvode_max_steps: 100000  # CVODE internal steps allowed between two output samples
   coupling: paper  # how the vehicles are coupled (docs/model.md §4)
   divergence_angle: 1.4  # [rad] |roll| or |pitch| at which a run diverges
