@@ -49,6 +49,9 @@ add_subdirectory(lib)
 add_subdirectory(fit)
 add_subdirectory(optimize)
 add_subdirectory(pipeline)
+if(TANDEMTUNE_MPI)
+  add_subdirectory(mpi)
+endif()
 if(TANDEMTUNE_FUZZ)
   add_subdirectory(fuzz)
   return()
@@ -67,8 +70,11 @@ endif()
 # that a separate project can `find_package(tandemtune)`.
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
-install(TARGETS tandemtune_core tandemtune_optimize tandemtune_fit tandemtune_pipeline
-                tandemtune_warnings
+set(_tandemtune_libraries tandemtune_core tandemtune_optimize tandemtune_fit tandemtune_pipeline)
+if(TANDEMTUNE_MPI)
+  list(APPEND _tandemtune_libraries tandemtune_mpi)
+endif()
+install(TARGETS ${_tandemtune_libraries} tandemtune_warnings
         EXPORT tandemtuneTargets
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
@@ -77,6 +83,9 @@ install(TARGETS tandemtune RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY lib/include/tandemtune optimize/include/tandemtune fit/include/tandemtune
                   pipeline/include/tandemtune
         DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} PATTERN "*.in" EXCLUDE)
+if(TANDEMTUNE_MPI)
+  install(DIRECTORY mpi/include/tandemtune DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+endif()
 install(FILES ${PROJECT_BINARY_DIR}/lib/include/tandemtune/version.hpp
         DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/tandemtune)
 install(PROGRAMS scripts/plot.py DESTINATION ${CMAKE_INSTALL_DATADIR}/tandemtune)

@@ -4,17 +4,12 @@ add_library(tandemtune_cli OBJECT
   cli_common.cpp
   cmd_scenario.cpp
   cmd_simulate.cpp
-  timeseries.cpp
   cmd_sweep.cpp
   cmd_fit.cpp
   long_run.cpp
-  jobs.cpp
   cmd_run.cpp
-  figures.cpp
-  report.cpp
+  plot_script.cpp
   cmd_bench.cpp
-  distributed.cpp
-  sweep_stage.cpp
 )
 target_compile_definitions(tandemtune_cli PRIVATE TANDEMTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(tandemtune_cli PUBLIC tandemtune::core tandemtune::optimize tandemtune::fit
@@ -22,7 +17,7 @@ target_link_libraries(tandemtune_cli PUBLIC tandemtune::core tandemtune::optimiz
                                             nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX
                                      PRIVATE tandemtune_warnings)
 if(TANDEMTUNE_MPI)
-  target_link_libraries(tandemtune_cli PUBLIC MPI::MPI_CXX)
+  target_link_libraries(tandemtune_cli PUBLIC tandemtune::mpi)
   target_compile_definitions(tandemtune_cli PRIVATE TANDEMTUNE_HAVE_MPI)
 endif()
 

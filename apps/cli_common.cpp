@@ -2,11 +2,27 @@
 
 #include <fmt/format.h>
 
-#include "distributed.hpp"
+#include <iostream>
+
 #include "tandemtune/scenario_yaml.hpp"
 #include "tandemtune/text.hpp"
 
 namespace tandemtune::cli {
+namespace {
+Distributor* g_world = nullptr;
+}  // namespace
+
+Distributor& World() {
+  return g_world != nullptr ? *g_world : OneProcess();
+}
+
+void SetWorld(Distributor* world) {
+  g_world = world;
+}
+
+void Warn(const std::string& text) {
+  if (World().root()) std::cerr << "tandemtune: warning: " << OneLine(text) << "\n";
+}
 
 std::string ReadInput(const std::string& flag, const std::string& path, std::size_t limit,
                       std::string_view what) {
@@ -23,7 +39,7 @@ void CheckPlan(const IoPlan& plan) {
 }
 
 void WriteOutput(const std::string& path, std::string_view content) {
-  if (!GetWorld().root()) return;  // under MPI, rank 0 writes every file
+  if (!World().root()) return;  // under MPI, rank 0 writes every file
   if (std::string problem = WriteFileAtomic(path, content); !problem.empty()) {
     throw std::runtime_error(problem);
   }

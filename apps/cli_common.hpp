@@ -12,6 +12,7 @@
 #include <utility>
 #include <vector>
 
+#include "tandemtune/distributor.hpp"
 #include "tandemtune/file_io.hpp"
 #include "tandemtune/scenario.hpp"
 
@@ -29,6 +30,11 @@ inline constexpr std::size_t kModelBytes = std::size_t{1} << 20;
 inline constexpr std::size_t kTableBytes = std::size_t{64} << 20;
 /// The most memory a command may plan to use; larger commands are refused up front.
 inline constexpr double kMemoryLimitBytes = 2.0 * (1u << 30);
+
+/// The ranks this process shares its work with: MPI's when an MPI launcher started it (main sets
+/// it), else one process. Rank 0 speaks and writes for all.
+Distributor& World();
+void SetWorld(Distributor* world);
 
 /// Bad command line or bad input: one line naming the input and what is wrong; exit code 2.
 class InputError : public std::runtime_error {
@@ -50,6 +56,9 @@ void WriteOutput(const std::string& path, std::string_view content);
 
 /// InputError when `bytes`, the estimated memory of `what`, exceeds kMemoryLimitBytes.
 void CheckMemory(const std::string& what, double bytes);
+
+/// Prints one warning line "tandemtune: warning: <text>" (rank 0 only).
+void Warn(const std::string& text);
 
 /// The embedded default scenario, then the YAML file (if any), then the overrides in order
 /// ("key", "value"), each checked against the schema; the result is validated as a whole.

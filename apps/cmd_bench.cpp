@@ -166,8 +166,8 @@ Action RegisterBenchCommand(CLI::App& app) {
         "(CVODE took {:.1f} s)\n",
         grid.size(), MaxPeakError(fast, exact), reference_wall);
 
-    // 4. Time to accuracy of each integrator, on every 7th gain of the grid (21 x 5 runs).
-    const SweepGrid subset = Grid(o->masses, "40:35:210");
+    // 4. Time to accuracy of each integrator, on six gains across the grid (21 x 6 runs).
+    const SweepGrid subset = Grid(o->masses, "40:34:210");
     std::vector<PointResult> subset_exact;
     TimeSweep(reference, subset, threads, &subset_exact);
     struct Config {

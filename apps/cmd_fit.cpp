@@ -9,10 +9,9 @@
 #include "cli_common.hpp"
 #include "commands.hpp"
 #include "long_run.hpp"
-#include "tandemtune/adaptation_table.hpp"
 #include "tandemtune/exporters.hpp"
-#include "tandemtune/hash.hpp"
 #include "tandemtune/scenario_yaml.hpp"
+#include "tandemtune/tables.hpp"
 #include "tandemtune/text.hpp"
 #include "tandemtune/ts_fit.hpp"
 #include "tandemtune/ts_json.hpp"
@@ -30,38 +29,19 @@ TsModel LoadModel(const std::string& path) {
   return ParseModel(path, ReadInput("--model", path, kModelBytes, "a model file"));
 }
 
-TsModel FitSchedule(FitRequest request) {
-  AdaptationTable table;
-  if (std::string p = ParseAdaptationTable(request.table_text, &table); !p.empty()) {
-    throw InputError(fmt::format("{}: {}", Echo(request.table_file), p));
-  }
-  for (const std::string& w : table.warnings) {
-    std::cerr << fmt::format("tandemtune: warning: {}: {}\n", Echo(request.table_file), w);
-  }
-  if (std::string w = HandleAtBoundRows(&table, request.keep_at_bound); !w.empty()) {
-    std::cerr << fmt::format("tandemtune: warning: {}: {}\n", Echo(request.table_file), w);
-  }
-  if (std::string p = request.options.Validate(table.masses.size()); !p.empty()) {
-    throw InputError(fmt::format("--{}", p));
-  }
-  TsProvenance& provenance = request.options.provenance;
-  provenance.table_file = request.table_file;
-  provenance.table_hash = HashText(request.table_text);
-  if (request.scenario != nullptr) {
-    provenance.scenario_file = request.scenario_file;
-    provenance.scenario_hash = ScenarioHash(*request.scenario);
-    provenance.metric = ToString(request.scenario->tuning.metric);
-  }
-  std::optional<Progress> progress;
+TsModel FitScheduleOrThrow(FitScheduleRequest request) {
+  Progress progress;
+  bool begun = false;
   request.options.progress = [&](std::size_t done, std::size_t total) {
-    if (!progress) progress.emplace("fit", total, 0, "Ceres starts");
-    progress->Set(done);
+    if (!begun) progress.Begin("fit", total, 0, "Ceres starts");
+    begun = true;
+    progress.Set(done);
   };
-  TsModel model;
-  const std::string fitted = FitTsModel(table.masses, table.gains, request.options, &model);
-  if (progress) progress->Finish();
-  if (!fitted.empty()) throw InputError(fmt::format("{}: {}", Echo(request.table_file), fitted));
-  return model;
+  FitScheduleResult result = FitSchedule(std::move(request));
+  if (begun) progress.End();
+  for (const std::string& w : result.warnings) Warn(w);
+  if (!result.error.empty()) throw InputError(result.error);
+  return std::move(result.model);
 }
 
 Action RegisterFitCommand(CLI::App& app) {
@@ -122,7 +102,7 @@ Action RegisterFitCommand(CLI::App& app) {
     if (!(o->fit.smoothing >= 0) || !std::isfinite(o->fit.smoothing)) {
       throw InputError(fmt::format("--smoothing: must be >= 0 (got {})", o->fit.smoothing));
     }
-    FitRequest request;
+    FitScheduleRequest request;
     request.table_file = o->table;
     request.table_text = ReadInput("--table", o->table, kTableBytes, "an adaptation table");
     std::optional<Scenario> scenario;
@@ -140,18 +120,22 @@ Action RegisterFitCommand(CLI::App& app) {
     if (o->scenario) plan.AddInput("--scenario", *o->scenario);
     plan.AddOutput("--out", o->out);
     CheckPlan(plan);
-    const TsModel model = FitSchedule(std::move(request));
+    const TsModel model = FitScheduleOrThrow(std::move(request));
     WriteOutput(o->out, ModelToJson(model));
     const TsFitReport& f = model.fit;
     std::cout << fmt::format(
-        "fit: {} rules ({}) on {} points of {}, domain [{}, {}] kg\n"
-        "training RMSE   {:.4f} rpm/N\n"
-        "max |error|     {:.4f} rpm/N\n"
-        "LOO RMSE        {:.4f} rpm/N ({})\n"
+        "fit: {} rules ({}){} on {} points of {}, domain [{}, {}] {}\n"
+        "training RMSE   {:.4f} {}\n"
+        "max |error|     {:.4f} {}\n"
+        "LOO RMSE        {:.4f} {} ({})\n"
         "Ceres           {} iterations, {} (best of {} starts)\n"
         "wrote {}\n",
-        model.rules.size(), f.membership, f.points, Echo(o->table), model.domain_min,
-        model.domain_max, f.rmse, f.max_abs_error, f.loo_rmse,
+        model.rules.size(), f.membership,
+        model.output_key == "follower.p_z" && model.input_key == "payload.mass"
+            ? std::string()
+            : fmt::format(" of {} on {}", model.output_key, model.input_key),
+        f.points, Echo(o->table), model.domain_min, model.domain_max, model.input_unit, f.rmse,
+        model.output_unit, f.max_abs_error, model.output_unit, f.loo_rmse, model.output_unit,
         f.loo_method == "press" ? "closed form, premises fixed"
                                 : (f.loo_method == "refit" ? "premises refitted" : "not computed"),
         f.iterations, f.termination, f.starts, Echo(o->out));
@@ -162,7 +146,7 @@ Action RegisterFitCommand(CLI::App& app) {
 Action RegisterExportCommand(CLI::App& app) {
   struct Options {
     std::string model;
-    std::optional<std::string> header, fis, fll;
+    std::optional<std::string> header, fis, fll, name;
     ExportOptions exported;
   };
   auto o = std::make_shared<Options>();
@@ -172,10 +156,9 @@ Action RegisterExportCommand(CLI::App& app) {
   cmd->add_option("--header", o->header, "Self-contained C++11 header with <name>(mass)");
   cmd->add_option("--fis", o->fis, "MATLAB/Octave Sugeno FIS file");
   cmd->add_option("--fll", o->fll, "fuzzylite FLL file");
-  cmd->add_option("--name", o->exported.name,
+  cmd->add_option("--name", o->name,
                   "The schedule's name: the C++ function, its namespace and include guard, the "
-                  "engine's name (a C identifier)")
-      ->capture_default_str();
+                  "engine's name (a C identifier; default: the gain's, pz_schedule for P_Z)");
   cmd->add_flag("--float", o->exported.single_precision,
                 "The C++ header in single precision (float arithmetic)");
   return [o, cmd]() {
@@ -183,8 +166,12 @@ Action RegisterExportCommand(CLI::App& app) {
     if (!o->header && !o->fis && !o->fll) {
       throw InputError("export: give at least one of --header, --fis, --fll");
     }
-    if (std::string p = o->exported.Check(); !p.empty()) throw InputError("--" + p);
+    if (o->name) {
+      o->exported.name = *o->name;
+      if (std::string p = o->exported.Check(); !p.empty()) throw InputError("--" + p);
+    }
     const TsModel model = LoadModel(o->model);
+    if (!o->name) o->exported.name = ShortName(model.output_key) + "_schedule";
     std::vector<std::pair<std::string, std::string>> outputs;  // flag, path
     if (o->header) outputs.emplace_back("--header", *o->header);
     if (o->fis) outputs.emplace_back("--fis", *o->fis);

@@ -14,14 +14,14 @@
 
 #include "cli_common.hpp"
 #include "commands.hpp"
-#include "distributed.hpp"
-#include "figures.hpp"
-#include "jobs.hpp"
-#include "report.hpp"
+#include "long_run.hpp"
+#include "plot_script.hpp"
 #include "tandemtune/exporters.hpp"
+#include "tandemtune/figures.hpp"
+#include "tandemtune/jobs.hpp"
+#include "tandemtune/report.hpp"
 #include "tandemtune/scenario_yaml.hpp"
 #include "tandemtune/text.hpp"
-#include "tandemtune/ts_fit.hpp"
 #include "tandemtune/ts_json.hpp"
 #include "tandemtune/version.hpp"
 
@@ -31,9 +31,8 @@ namespace fs = std::filesystem;
 Action RegisterPlotCommand(CLI::App& app) {
   struct Options {
     std::string dir;
-    std::optional<std::string> model, scenario;
+    std::optional<std::string> model, scenario, fixed;
     std::vector<std::string> sets;
-    std::string fixed = "200";
   };
   auto o = std::make_shared<Options>();
   CLI::App* cmd = app.add_subcommand(
@@ -45,15 +44,16 @@ Action RegisterPlotCommand(CLI::App& app) {
                   "curve, the membership functions, the waveforms");
   cmd->add_option("--scenario", o->scenario, "With --model: the scenario of the runs");
   cmd->add_option("--set", o->sets, "With --model: override one scenario parameter");
-  cmd->add_option("--fixed-pz", o->fixed, "With --model: the fixed gain of the waveforms [rpm/N]")
-      ->capture_default_str();
+  cmd->add_option("--fixed,--fixed-pz", o->fixed,
+                  "With --model: the fixed gain of the waveforms, in the gain's unit (default 200 "
+                  "rpm/N for P_Z)");
   return [o, cmd]() {
     if (!cmd->parsed()) return -1;
     if (!fs::is_directory(o->dir)) {
       throw InputError(fmt::format("--dir: {} is not a folder", Echo(o->dir)));
     }
-    if (!o->model && (o->scenario || !o->sets.empty())) {
-      throw InputError("--scenario and --set go with --model");
+    if (!o->model && (o->scenario || !o->sets.empty() || o->fixed)) {
+      throw InputError("--scenario, --set and --fixed go with --model");
     }
     IoPlan plan;
     std::vector<std::string> needed = {"sweep.csv", "table.csv"};
@@ -65,10 +65,7 @@ Action RegisterPlotCommand(CLI::App& app) {
       std::vector<Override> overrides;
       for (const std::string& s : o->sets) overrides.push_back(ParseSetOption(s));
       scenario = LoadScenario(o->scenario, overrides);
-      if (std::string p = ParseValue(*FindParameter("follower.p_z"), o->fixed, &data.fixed_pz);
-          !p.empty()) {
-        throw InputError(fmt::format("--fixed-pz: {}", p));
-      }
+      data.fixed = ParseFixedGain(*model, o->fixed);
       data.model = &*model;
       data.scenario = &*scenario;
       plan.AddInput("--model", *o->model);
@@ -90,7 +87,12 @@ Action RegisterPlotCommand(CLI::App& app) {
     CheckPlan(plan);
     if (o->model) {
       Interruption interruption;
-      if (!WriteFigureData(data, o->dir, interruption.token())) {
+      bool stopped = false;
+      if (std::string p = WriteFigureData(data, o->dir, interruption.token(), &stopped);
+          !p.empty()) {
+        throw std::runtime_error(p);
+      }
+      if (stopped) {
         std::cerr << "tandemtune: interrupted while writing the time series\n";
         return interruption.exit_code();
       }
@@ -136,7 +138,7 @@ Action RegisterRunCommand(CLI::App& app) {
     for (const std::string& s : o->sets) overrides.push_back(ParseSetOption(s));
     GridJob table_job;
     table_job.base = LoadScenario(o->scenario, overrides);
-    table_job.threads = ParseThreads(o->threads);
+    const int threads = ParseThreads(o->threads);
     if (std::string p =
             MakeTableGrid(ParseAxisFlag("--masses", "payload.mass", o->masses),
                           ParseAxisFlag("--pz", "follower.p_z", o->gains), &table_job.grid);
@@ -151,7 +153,7 @@ Action RegisterRunCommand(CLI::App& app) {
     }
     // Validation over the table's own mass range unless told otherwise.
     const std::string validate_masses = o->validate_masses.value_or(
-        DefaultValidationMasses(table_masses.front(), table_masses.back()));
+        DefaultValidationRange(table_masses.front(), table_masses.back()));
     GridJob validate_job = table_job;
     if (std::string p =
             MakeTableGrid(ParseAxisFlag("--validate-masses", "payload.mass", validate_masses),
@@ -159,7 +161,9 @@ Action RegisterRunCommand(CLI::App& app) {
         !p.empty()) {
       throw InputError(p);
     }
-    double fixed = 0.0;
+    ValidateOptions validate;
+    validate.values_label = "--validate-masses";
+    double& fixed = validate.fixed;
     if (std::string p = ParseValue(*FindParameter("follower.p_z"), o->fixed, &fixed); !p.empty()) {
       throw InputError(fmt::format("--fixed-pz: {}", p));
     }
@@ -178,13 +182,26 @@ Action RegisterRunCommand(CLI::App& app) {
       IoPlan plan;
       if (o->scenario) plan.AddInput("--scenario", *o->scenario);
       if (fs::is_directory(dir, ec)) {
-        AddJobOutputs(plan, "--out", at("table.csv"));
-        AddJobOutputs(plan, "--out", at("validate.csv"));
-        for (const char* name :
-             {"sweep.csv", "model.json", "pz_schedule.hpp", "schedule.fis", "schedule.fll",
-              "scenario.yaml", "schedule_curve.csv", "membership.csv", "plot.json",
-              "article_table1.csv", "article_table2.csv", "article_table3.csv", "report.md",
-              "run.summary.json"}) {
+        for (const char* name : {"table.csv",
+                                 "table.csv.summary.json",
+                                 "table.csv.checkpoint",
+                                 "validate.csv",
+                                 "validate.csv.summary.json",
+                                 "validate.csv.checkpoint",
+                                 "sweep.csv",
+                                 "model.json",
+                                 "pz_schedule.hpp",
+                                 "schedule.fis",
+                                 "schedule.fll",
+                                 "scenario.yaml",
+                                 "schedule_curve.csv",
+                                 "membership.csv",
+                                 "plot.json",
+                                 "article_table1.csv",
+                                 "article_table2.csv",
+                                 "article_table3.csv",
+                                 "report.md",
+                                 "run.summary.json"}) {
           plan.AddOutput("--out", at(name));
         }
         AddFigureOutputs(plan, "--out", dir.string());
@@ -199,26 +216,35 @@ Action RegisterRunCommand(CLI::App& app) {
       throw InputError(fmt::format("--out: {} is not writable", Echo(o->out)));
     }
     const RefineOptions refine;
-    Interruption interruption;
+    // Both stores are opened (and a stale checkpoint refused) before any work; each stage's
+    // checkpoint stays until the whole run is done, so a rerun after a later stage was interrupted
+    // does not recompute an earlier one.
+    JobRunner runner;
+    FileStore table_store, validate_store;
+    runner.Open(table_store, at("table.csv"), TableJobKey(table_job, refine), o->fresh,
+                TableJobRecords(table_job));
     // The effective scenario first: the report's recipes start from this copy.
     WriteOutput(at("scenario.yaml"), ScenarioToYaml(table_job.base));
 
     std::cout << fmt::format("[1/6] sweep and table: {} x {} grid runs, then the refinement\n",
                              table_masses.size(), table_job.grid.axes()[1].values.size());
-    const TableJob table = RunTableJob(table_job, refine, at("table.csv"), at("sweep.csv"),
-                                       o->fresh, interruption, /*keep_checkpoint=*/true);
-    if (table.interrupted) return table.exit_code;
+    const TableJobResult table =
+        RunTableJob(table_job, refine, table_store, runner.Context(threads));
+    if (const int code = runner.Finish(table.summary, table_store); code >= 0) return code;
+    WriteOutput(at("sweep.csv"), table.sweep_csv);
+    WriteOutput(at("table.csv"), table.csv);
+    WriteSummary(at("table.csv"), JobSummaryJson("table", table_job, threads, table.summary));
 
     std::cout << "[2/6] fit the Takagi-Sugeno schedule\n";
     // The same path as `tandemtune fit --table table.csv --scenario scenario.yaml`: the same bytes.
-    FitRequest request;
+    FitScheduleRequest request;
     request.table_file = "table.csv";
     request.table_text = table.csv;
     request.scenario_file = "scenario.yaml";
     request.scenario = &table_job.base;
     request.options = fit;
     request.keep_at_bound = o->keep_at_bound;
-    const TsModel model = FitSchedule(std::move(request));
+    const TsModel model = FitScheduleOrThrow(std::move(request));
     const std::string model_text = ModelToJson(model);
     WriteOutput(at("model.json"), model_text);
 
@@ -229,9 +255,17 @@ Action RegisterRunCommand(CLI::App& app) {
 
     std::cout << fmt::format("[4/6] validate at {} masses\n",
                              validate_job.grid.axes()[0].values.size());
-    const ValidateJob validation = RunValidateJob(validate_job, model, model_text, fixed, refine,
-                                                  at("validate.csv"), o->fresh, interruption, true);
-    if (validation.interrupted) return validation.exit_code;
+    runner.Open(validate_store, at("validate.csv"),
+                ValidateJobKey(validate_job, model_text, validate), o->fresh,
+                ValidateJobRecords(validate_job));
+    std::string error;
+    const ValidateJobResult validation = RunValidateJob(
+        validate_job, model, validate, validate_store, runner.Context(threads), &error);
+    if (!error.empty()) throw InputError(fmt::format("{}: {}", at("model.json"), error));
+    if (const int code = runner.Finish(validation.summary, validate_store); code >= 0) return code;
+    WriteOutput(at("validate.csv"), validation.csv);
+    WriteSummary(at("validate.csv"),
+                 JobSummaryJson("validate", validate_job, threads, validation.summary));
     std::cout << validation.verdict;
 
     std::cout << "[5/6] time series and curves for the figures\n";
@@ -242,18 +276,25 @@ Action RegisterRunCommand(CLI::App& app) {
       for (const std::string& f : FigureDataFiles(data)) plan.AddOutput("--out", at(f));
       CheckPlan(plan);
     }
-    if (!WriteFigureData(data, dir.string(), interruption.token())) {
+    bool stopped = false;
+    if (World().root()) {
+      if (std::string p =
+              WriteFigureData(data, dir.string(), runner.interruption.token(), &stopped);
+          !p.empty()) {
+        throw std::runtime_error(p);
+      }
+    }
+    if (World().AnyRank(stopped)) {
       std::cerr << "tandemtune: interrupted while writing the time series; run the same command "
                    "again to finish\n";
-      return interruption.exit_code();
+      return runner.interruption.exit_code();
     }
 
     std::cout << "[6/6] figures and report.md\n";
-    const PlotOutcome plots = RunPlotScript(dir.string());
+    const DrawnFigures plots = RunPlotScript(dir.string());
     ReportInputs report;
     report.scenario = &table_job.base;
     report.table_job = &table_job;
-    report.validate_job = &validate_job;
     report.table = &table;
     report.model = &model;
     report.validation = &validation;
@@ -263,16 +304,16 @@ Action RegisterRunCommand(CLI::App& app) {
     WriteOutput(at("report.md"), MakeReport(report));
 
     // The stages are done: their checkpoints go, timings go to the summary.
-    std::remove((at("table.csv") + ".checkpoint").c_str());
-    std::remove((at("validate.csv") + ".checkpoint").c_str());
+    table_store.Remove();
+    validate_store.Remove();
     const double wall =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     WriteSummary(at("run"), {{"tool", "tandemtune"},
                              {"version", kVersion},
                              {"command", "run"},
-                             {"threads", table_job.threads},
-                             {"table_wall_s", table.wall_s},
-                             {"validate_wall_s", validation.wall_s},
+                             {"threads", threads},
+                             {"table_wall_s", table.summary.wall_s},
+                             {"validate_wall_s", validation.summary.wall_s},
                              {"wall_s", wall}});
     std::cout << fmt::format(
         "done in {:.1f} s. In {}:\n"

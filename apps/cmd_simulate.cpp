@@ -10,13 +10,12 @@
 
 #include "cli_common.hpp"
 #include "commands.hpp"
-#include "distributed.hpp"
 #include "long_run.hpp"
 #include "tandemtune/dynamics.hpp"
 #include "tandemtune/model.hpp"
 #include "tandemtune/simulator.hpp"
 #include "tandemtune/text.hpp"
-#include "timeseries.hpp"
+#include "tandemtune/timeseries.hpp"
 
 namespace tandemtune::cli {
 namespace {
@@ -66,7 +65,7 @@ Action RegisterSimulateCommand(CLI::App& app) {
     // the run has reached its horizon (or diverged: then it says so), never when interrupted.
     AtomicFileWriter out;
     std::optional<CsvTimeSeries> csv;
-    if (options->out && GetWorld().root()) {
+    if (options->out && World().root()) {
       if (std::string problem = out.Open(*options->out); !problem.empty()) {
         throw std::runtime_error(problem);
       }

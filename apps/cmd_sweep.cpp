@@ -1,8 +1,9 @@
-// `tandemtune sweep`, `table` and `validate`: their flags and console output; the
-// work is in jobs.cpp.
+// `tandemtune sweep`, `table` and `validate`: their flags and console output; the work is the
+// pipeline's (jobs.hpp). A table is "the best value of the gain G for each value of the scheduling
+// variable S": `--by S=RANGE --gain G=RANGE`, with `--masses` and `--pz` the shorthands for the
+// article's payload.mass and follower.p_z.
 #include <fmt/format.h>
 
-#include <chrono>
 #include <cmath>
 #include <iostream>
 #include <memory>
@@ -10,38 +11,35 @@
 
 #include "cli_common.hpp"
 #include "commands.hpp"
-#include "distributed.hpp"
-#include "jobs.hpp"
 #include "long_run.hpp"
-#include "sweep_stage.hpp"
+#include "tandemtune/jobs.hpp"
 #include "tandemtune/scenario_yaml.hpp"
 #include "tandemtune/text.hpp"
 
 namespace tandemtune::cli {
 namespace {
 
-// The flags `sweep` and `table` share.
+// The flags `sweep`, `table` and `validate` share.
 struct GridFlags {
-  std::optional<std::string> scenario, threads;
-  std::string masses = kDefaultMasses, gains = kDefaultGains;
+  std::optional<std::string> scenario, threads, masses, gains, by, gain;
   std::vector<std::string> sets, sweeps;
-  std::string out;
+  std::string out, sweep_out;
   bool fresh = false;
+  std::string default_masses = kDefaultMasses;
   std::vector<std::pair<std::string, std::string>> extra_inputs;  ///< (flag, path) read too
-  std::string sweep_out;  ///< table: also the sweep's CSV ("" = none)
-  bool masses_given = false;
 
-  void Register(CLI::App* cmd, const std::string& default_out, bool with_sweep,
-                const char* default_masses = kDefaultMasses) {
+  void Register(CLI::App* cmd, const std::string& default_out, bool with_sweep) {
     out = default_out;
-    masses = default_masses;
     cmd->add_option("--scenario", scenario,
                     "Scenario YAML file (default: the embedded paper scenario)");
-    cmd->add_option("--masses", masses, "Payload masses [kg]: a:step:b or a,b,c")
-        ->capture_default_str()
-        ->each([this](const std::string&) { masses_given = true; });
-    cmd->add_option("--pz", gains, "Follower gains P_Z [rpm/N]: a:step:b or a,b,c")
-        ->capture_default_str();
+    cmd->add_option("--masses", masses,
+                    "Payload masses [kg]: a:step:b or a,b,c (the scheduling variable; default "
+                    "0:0.25:5)");
+    cmd->add_option("--pz", gains,
+                    "Follower gains P_Z [rpm/N]: a:step:b or a,b,c (default 40:5:210)");
+    cmd->add_option("--by", by,
+                    "The scheduling variable and its values: key=a:step:b or key=a,b,c");
+    cmd->add_option("--gain", gain, "The gain and its grid: key=a:step:b or key=a,b,c");
     cmd->add_option("--set", sets, "Override one scenario parameter: key=value (repeatable)");
     if (with_sweep) {
       cmd->add_option(
@@ -53,57 +51,136 @@ struct GridFlags {
     cmd->add_flag("--fresh", fresh, "Discard a checkpoint of another run instead of refusing it");
   }
 
-  using Prepared = GridJob;
+  // The scheduling variable and the gain with their values, from --by/--masses and --gain/--pz.
+  // `expect_by`/`expect_gain`: the keys they must be (validate's model), or nullptr.
+  std::pair<SweepAxis, SweepAxis> Axes(const ParameterInfo* expect_by,
+                                       const ParameterInfo* expect_gain) const {
+    if (by && masses) throw InputError("--by and --masses both give the scheduling variable");
+    if (gain && gains) throw InputError("--gain and --pz both give the gain");
+    SweepAxis s, g;
+    if (by) {
+      std::tie(s.param, s.values) = ParseKeyAxis("--by", *by);
+    } else {
+      s.param = expect_by != nullptr ? expect_by : FindParameter("payload.mass");
+      if (s.param->key != "payload.mass" && masses) {
+        throw InputError(
+            fmt::format("--masses: the scheduling variable is {}; use --by", s.param->key));
+      }
+      s.values = ParseAxisFlag(s.param->key == "payload.mass" ? "--masses" : "--by", s.param->key,
+                               masses.value_or(default_masses));
+    }
+    if (gain) {
+      std::tie(g.param, g.values) = ParseKeyAxis("--gain", *gain);
+    } else {
+      g.param = expect_gain != nullptr ? expect_gain : FindParameter("follower.p_z");
+      if (g.param->key != "follower.p_z") {
+        if (gains) throw InputError(fmt::format("--pz: the gain is {}; use --gain", g.param->key));
+        // Only P_Z has a default grid; the per-value optimum of any other gain is searched over
+        // the grid the user gives (the table's, as a rule).
+        throw InputError(
+            fmt::format("--gain: give the grid of {} to search the per-value optimum over, as "
+                        "--gain {}=a:step:b (the table's)",
+                        g.param->key, g.param->key));
+      }
+      g.values = ParseAxisFlag("--pz", g.param->key, gains.value_or(kDefaultGains));
+    }
+    if (expect_by != nullptr && s.param != expect_by) {
+      throw InputError(
+          fmt::format("--by {}: the model schedules on {}", s.param->key, expect_by->key));
+    }
+    if (expect_gain != nullptr && g.param != expect_gain) {
+      throw InputError(
+          fmt::format("--gain {}: the model schedules {}", g.param->key, expect_gain->key));
+    }
+    return {std::move(s), std::move(g)};
+  }
 
   // Every input is checked here, before any file is touched.
-  Prepared Prepare(bool table) const {
-    Prepared p;
+  GridJob Prepare(bool table, int* thread_count, const ParameterInfo* expect_by = nullptr,
+                  const ParameterInfo* expect_gain = nullptr) const {
+    GridJob p;
     std::vector<Override> overrides;
     for (const std::string& s : sets) overrides.push_back(ParseSetOption(s));
     p.base = LoadScenario(scenario, overrides);
-    std::vector<double> m = ParseAxisFlag("--masses", "payload.mass", masses);
-    std::vector<double> g = ParseAxisFlag("--pz", "follower.p_z", gains);
+    auto [s, g] = Axes(expect_by, expect_gain);
     std::string problem;
+    const std::string gain_flag = gain ? "--gain " + std::string(g.param->key) : "--pz";
     if (table) {
-      problem = MakeTableGrid(std::move(m), std::move(g), &p.grid);
+      problem = MakeTableGrid(*s.param, std::move(s.values), *g.param, std::move(g.values), &p.grid,
+                              gain_flag);
     } else {
-      problem = p.grid.AddAxis({FindParameter("payload.mass"), std::move(m)});
-      if (problem.empty()) problem = p.grid.AddAxis({FindParameter("follower.p_z"), std::move(g)});
+      if (s.param == g.param) throw InputError("--gain: the gain cannot also be --by");
+      problem = p.grid.AddAxis(std::move(s));
+      if (problem.empty()) problem = p.grid.AddAxis(std::move(g));
     }
     if (!problem.empty()) throw InputError(problem);
-    for (const std::string& s : sweeps) {
-      const std::size_t eq = s.find('=');
-      if (eq == std::string::npos || eq == 0) {
-        throw InputError(fmt::format("--sweep: expected key=values, got '{}'", Echo(s)));
-      }
-      const std::string key = s.substr(0, eq);
-      const ParameterInfo* param = FindParameter(key);
-      if (param == nullptr) {
-        throw InputError(fmt::format("--sweep {}: unknown parameter", Echo(key)));
-      }
-      if (key == "payload.mass" || key == "follower.p_z") {
+    for (const std::string& text : sweeps) {
+      auto [param, values] = ParseKeyAxis("--sweep", text);
+      if (param == p.grid.axes()[0].param || param == p.grid.axes()[1].param) {
         throw InputError(
-            fmt::format("--sweep {}: use {}", key, key == "payload.mass" ? "--masses" : "--pz"));
+            fmt::format("--sweep {}: use {}", param->key,
+                        param == p.grid.axes()[0].param ? "--masses or --by" : "--pz or --gain"));
       }
-      std::vector<double> values = ParseAxisFlag("--sweep " + key, key, s.substr(eq + 1));
       problem = p.grid.AddAxis({param, std::move(values)});
       if (!problem.empty()) throw InputError(fmt::format("--sweep {}", problem));
     }
     CheckMemory("grid", JobMemoryBytes(p.grid.size()));
     problem = p.grid.ValidatePoints(p.base);
     if (!problem.empty()) throw InputError(fmt::format("grid: {}", problem));
-    p.threads = ParseThreads(threads);
+    *thread_count = ParseThreads(threads);
     IoPlan plan;
     for (const auto& [flag, path] : extra_inputs) plan.AddInput(flag, path);
     if (scenario) plan.AddInput("--scenario", *scenario);
-    AddJobOutputs(plan, "--out", out);
+    plan.AddOutput("--out", out);
+    plan.AddOutput("--out", out + ".summary.json", "the timing summary of --out");
+    plan.AddOutput("--out", out + ".checkpoint", "the checkpoint of --out");
     if (!sweep_out.empty()) plan.AddOutput("--sweep-out", sweep_out);
     CheckPlan(plan);
     return p;
   }
 };
 
+// The refinement flags `table` and `validate` share.
+void RegisterRefineFlags(CLI::App* cmd, RefineOptions* refine) {
+  cmd->add_option("--xtol", refine->xtol_abs, "Refinement tolerance on the gain [its unit]")
+      ->capture_default_str();
+  cmd->add_option("--ftol", refine->ftol_abs, "Refinement tolerance on the metric [m]; 0 = off")
+      ->capture_default_str();
+  cmd->add_option("--max-evals", refine->max_evals, "Closed-loop runs per refinement at most")
+      ->capture_default_str();
+}
+
 }  // namespace
+
+double ParseFixedGain(const TsModel& model, const std::optional<std::string>& text) {
+  const ParameterInfo* gain = FindParameter(model.output_key);
+  if (gain == nullptr || FindParameter(model.input_key) == nullptr) {
+    throw InputError(fmt::format("the model schedules {} on {}, which are no scenario keys",
+                                 Echo(model.output_key), Echo(model.input_key)));
+  }
+  if (!text && gain->key != "follower.p_z") {
+    throw InputError(fmt::format("--fixed: give the fixed {} to compare with", gain->key));
+  }
+  double fixed = 0.0;
+  if (std::string p = ParseValue(*gain, text.value_or("200"), &fixed); !p.empty()) {
+    throw InputError(fmt::format("--fixed: {}", p));
+  }
+  return fixed;
+}
+
+void CheckRefineFlags(const RefineOptions& refine) {
+  std::string problem = refine.Validate();  // "xtol_abs: must be > 0 (got 0)"
+  if (problem.empty()) return;
+  // The library names the fields; the user gave flags.
+  for (const auto& [field, flag] :
+       {std::pair{"xtol_abs", "--xtol"}, std::pair{"ftol_abs", "--ftol"},
+        std::pair{"max_evals", "--max-evals"}}) {
+    if (problem.starts_with(std::string(field) + ":")) {
+      problem.replace(0, std::string(field).size(), flag);
+    }
+  }
+  throw InputError(problem);
+}
 
 Action RegisterSweepCommand(CLI::App& app) {
   auto flags = std::make_shared<GridFlags>();
@@ -112,25 +189,21 @@ Action RegisterSweepCommand(CLI::App& app) {
   flags->Register(cmd, "sweep.csv", true);
   return [flags, cmd]() {
     if (!cmd->parsed()) return -1;
-    const GridJob job = flags->Prepare(false);
-    Interruption interruption;
-    const SweepJob r = RunSweepJob(job, flags->out, flags->fresh, interruption);
-    if (r.interrupted) return r.exit_code;
+    int threads = 1;
+    const GridJob job = flags->Prepare(false, &threads);
+    JobRunner runner;
+    FileStore store;
+    runner.Open(store, flags->out, SweepJobKey(job), flags->fresh, SweepJobRecords(job));
+    const SweepJobResult r = RunSweepJob(job, store, runner.Context(threads));
+    if (const int code = runner.Finish(r.summary, store); code >= 0) return code;
+    WriteOutput(flags->out, r.csv);
+    WriteSummary(flags->out, JobSummaryJson("sweep", job, threads, r.summary));
+    store.Remove();
     std::cout << fmt::format(
         "sweep: {} points ({} resumed) in {:.3f} s with {} threads; wrote {}\n", job.grid.size(),
-        r.stage.resumed, r.wall_s, job.threads, flags->out);
+        r.summary.resumed_points, r.summary.wall_s, threads, Echo(flags->out));
     return kExitOk;
   };
-}
-
-// The refinement flags `table` and `validate` share.
-void RegisterRefineFlags(CLI::App* cmd, RefineOptions* refine) {
-  cmd->add_option("--xtol", refine->xtol_abs, "Refinement tolerance on P_Z [rpm/N]")
-      ->capture_default_str();
-  cmd->add_option("--ftol", refine->ftol_abs, "Refinement tolerance on the metric [m]; 0 = off")
-      ->capture_default_str();
-  cmd->add_option("--max-evals", refine->max_evals, "Closed-loop runs per refinement at most")
-      ->capture_default_str();
 }
 
 Action RegisterTableCommand(CLI::App& app) {
@@ -138,27 +211,40 @@ Action RegisterTableCommand(CLI::App& app) {
   auto refine = std::make_shared<RefineOptions>();
   CLI::App* cmd = app.add_subcommand(
       "table",
-      "The adaptation table: best P_Z per mass, grid and NLopt-refined (the article's Table 2)");
+      "The adaptation table: the best gain per value of the scheduling variable (the article's "
+      "Table 2: P_Z per payload mass), grid and NLopt-refined");
   flags->Register(cmd, "table.csv", false);
   RegisterRefineFlags(cmd, refine.get());
   cmd->add_option("--sweep-out", flags->sweep_out,
                   "Also write the sweep of the same runs to this CSV (the columns of `sweep`)");
   return [flags, refine, cmd]() {
     if (!cmd->parsed()) return -1;
-    const GridJob job = flags->Prepare(true);
+    int threads = 1;
+    const GridJob job = flags->Prepare(true, &threads);
     CheckRefineFlags(*refine);
-    Interruption interruption;
-    const TableJob r =
-        RunTableJob(job, *refine, flags->out, flags->sweep_out, flags->fresh, interruption);
-    if (r.interrupted) return r.exit_code;
-    long evals = 0;
-    for (const TableRow& row : r.refined.rows) evals += row.evals;
+    JobRunner runner;
+    FileStore store;
+    runner.Open(store, flags->out, TableJobKey(job, *refine), flags->fresh, TableJobRecords(job));
+    const TableJobResult r = RunTableJob(job, *refine, store, runner.Context(threads));
+    if (const int code = runner.Finish(r.summary, store); code >= 0) return code;
+    if (!flags->sweep_out.empty()) WriteOutput(flags->sweep_out, r.sweep_csv);
+    WriteOutput(flags->out, r.csv);
+    WriteSummary(flags->out, JobSummaryJson("table", job, threads, r.summary));
+    store.Remove();
+    // "21 masses x 35 gains" for the article's table, "6 masses x 13 follower.d_z values" else.
+    const SweepAxis& s = job.grid.axes()[0];
+    const SweepAxis& g = job.grid.axes()[1];
     std::cout << fmt::format(
-        "table: {} masses x {} gains ({} points resumed) and {} refinement runs in {:.3f} s with "
-        "{} "
+        "table: {} {} x {} {} ({} points resumed) and {} refinement runs in {:.3f} s with {} "
         "threads; wrote {}\n",
-        job.grid.axes()[0].values.size(), job.grid.axes()[1].values.size(), r.sweep.resumed, evals,
-        r.wall_s, job.threads, flags->out);
+        s.values.size(),
+        s.param->key == "payload.mass" ? std::string("masses")
+                                       : fmt::format("{} values", s.param->key),
+        g.values.size(),
+        g.param->key == "follower.p_z" ? std::string("gains")
+                                       : fmt::format("{} values", g.param->key),
+        r.summary.resumed_points, r.summary.refine_evals, r.summary.wall_s, threads,
+        Echo(flags->out));
     return kExitOk;
   };
 }
@@ -167,47 +253,60 @@ Action RegisterValidateCommand(CLI::App& app) {
   auto flags = std::make_shared<GridFlags>();
   auto refine = std::make_shared<RefineOptions>();
   auto model_path = std::make_shared<std::string>();
-  auto fixed_text = std::make_shared<std::string>("200");
+  auto fixed_text = std::make_shared<std::optional<std::string>>();
   CLI::App* cmd = app.add_subcommand(
       "validate",
-      "Closed loop with the schedule against a fixed gain and the per-mass optimum (Table 3)");
+      "Closed loop with the schedule against a fixed gain and the per-value optimum (Table 3)");
   cmd->add_option("--model", *model_path, "Model file from tandemtune fit")->required();
-  cmd->add_option("--fixed-pz", *fixed_text, "The fixed gain to compare with [rpm/N]")
-      ->capture_default_str();
-  flags->Register(cmd, "validate.csv", false, "(50 steps over the model's domain)");
+  cmd->add_option("--fixed,--fixed-pz", *fixed_text,
+                  "The fixed gain to compare with, in the gain's unit (default 200 rpm/N for P_Z)");
+  flags->Register(cmd, "validate.csv", false);
   RegisterRefineFlags(cmd, refine.get());
   return [flags, refine, model_path, fixed_text, cmd]() {
     if (!cmd->parsed()) return -1;
     const std::string model_text = ReadInput("--model", *model_path, kModelBytes, "a model file");
     const TsModel model = ParseModel(*model_path, model_text);
-    double fixed = 0.0;
-    if (std::string p = ParseValue(*FindParameter("follower.p_z"), *fixed_text, &fixed);
-        !p.empty()) {
-      throw InputError(fmt::format("--fixed-pz: {}", p));
+    const ParameterInfo* by = FindParameter(model.input_key);
+    const ParameterInfo* gain = FindParameter(model.output_key);
+    if (by == nullptr || gain == nullptr) {
+      throw InputError(fmt::format("{}: schedules {} on {}, which are no scenario keys",
+                                   Echo(*model_path), Echo(model.output_key),
+                                   Echo(model.input_key)));
     }
+    ValidateOptions options;
+    options.fixed = ParseFixedGain(model, *fixed_text);
     CheckRefineFlags(*refine);
+    options.refine = *refine;
+    options.values_label = flags->by ? "--by" : "--masses";
     flags->extra_inputs = {{"--model", *model_path}};
-    if (!flags->masses_given) {
-      flags->masses = DefaultValidationMasses(model.domain_min, model.domain_max);
-    }
-    const GridJob job = flags->Prepare(true);
+    flags->default_masses = DefaultValidationRange(model.domain_min, model.domain_max);
+    int threads = 1;
+    const GridJob job = flags->Prepare(true, &threads, by, gain);
     // A model fitted for another scenario flies a schedule tuned for other vehicles.
     const TsProvenance& fitted_for = model.provenance;
-    if (!fitted_for.scenario_hash.empty() && fitted_for.scenario_hash != ScenarioHash(job.base) &&
-        GetWorld().root()) {
-      std::cerr << fmt::format(
-          "tandemtune: warning: --scenario: differs from the scenario the model was fitted for "
-          "({}, hash {}); this validates the schedule off its design point\n",
-          Echo(fitted_for.scenario_file), fitted_for.scenario_hash);
+    if (!fitted_for.scenario_hash.empty() && fitted_for.scenario_hash != ScenarioHash(job.base)) {
+      Warn(fmt::format(
+          "--scenario: differs from the scenario the model was fitted for ({}, hash {}); this "
+          "validates the schedule off its design point",
+          Echo(fitted_for.scenario_file), fitted_for.scenario_hash));
     }
-    Interruption interruption;
-    const ValidateJob r = RunValidateJob(job, model, model_text, fixed, *refine, flags->out,
-                                         flags->fresh, interruption);
-    if (r.interrupted) return r.exit_code;
-    const std::vector<double>& masses = job.grid.axes()[0].values;
+    JobRunner runner;
+    FileStore store;
+    runner.Open(store, flags->out, ValidateJobKey(job, model_text, options), flags->fresh,
+                ValidateJobRecords(job));
+    std::string error;
+    const ValidateJobResult r =
+        RunValidateJob(job, model, options, store, runner.Context(threads), &error);
+    if (!error.empty()) throw InputError(fmt::format("{}: {}", Echo(*model_path), error));
+    if (const int code = runner.Finish(r.summary, store); code >= 0) return code;
+    WriteOutput(flags->out, r.csv);
+    WriteSummary(flags->out, JobSummaryJson("validate", job, threads, r.summary));
+    store.Remove();
+    const std::vector<double>& values = job.grid.axes()[0].values;
     std::cout << fmt::format(
-        "validate: {} masses from {} to {} kg in {:.3f} s with {} threads; wrote {}\n{}",
-        masses.size(), masses.front(), masses.back(), r.wall_s, job.threads, flags->out, r.verdict);
+        "validate: {} {} from {} to {} {} in {:.3f} s with {} threads; wrote {}\n{}", values.size(),
+        by->key == "payload.mass" ? "masses" : "values", values.front(), values.back(), by->unit,
+        r.summary.wall_s, threads, Echo(flags->out), r.verdict);
     return kExitOk;
   };
 }

@@ -4,9 +4,12 @@
 
 #include <CLI/CLI.hpp>
 #include <functional>
+#include <optional>
 #include <string>
 
+#include "tandemtune/refine.hpp"
 #include "tandemtune/scenario.hpp"
+#include "tandemtune/schedule.hpp"
 #include "tandemtune/ts_fit.hpp"
 #include "tandemtune/ts_model.hpp"
 
@@ -19,20 +22,16 @@ TsModel LoadModel(const std::string& path);
 /// Parses the text of the model file at `path`; InputError "<path>: <what is wrong>".
 TsModel ParseModel(const std::string& path, const std::string& text);
 
-/// What `fit` and `run` fit a schedule from: an adaptation table's text and the file it is (or
-/// will be) in, the scenario it was tuned for (its file name and values) when known.
-struct FitRequest {
-  std::string table_file;
-  std::string table_text;
-  std::string scenario_file;           ///< "" when not known
-  const Scenario* scenario = nullptr;  ///< nullptr when not known
-  TsFitOptions options;
-  bool keep_at_bound = false;
-};
-/// Parses the table (warnings on stderr), leaves out its at_bound rows unless asked to keep them
-/// (saying so), records the provenance and fits, with a progress bar on a terminal. InputError
-/// "<table>: ..." when the table or the fit fails.
-TsModel FitSchedule(FitRequest request);
+/// The pipeline's FitSchedule with its warnings on stderr and a progress bar on a terminal;
+/// InputError "<table>: ..." when the table or the fit fails.
+TsModel FitScheduleOrThrow(FitScheduleRequest request);
+
+/// The fixed gain a schedule is compared with (--fixed, in the unit of the model's gain; default
+/// 200 rpm/N when the gain is follower.p_z, else required); InputError otherwise.
+double ParseFixedGain(const TsModel& model, const std::optional<std::string>& text);
+
+/// The table flags' tolerances, checked: InputError "--xtol: must be > 0 (got 0)".
+void CheckRefineFlags(const RefineOptions& refine);
 
 Action RegisterScenarioCommand(CLI::App& app);
 Action RegisterSimulateCommand(CLI::App& app);

@@ -4,14 +4,15 @@
 #include <omp.h>
 #include <unistd.h>
 
+#include <atomic>
 #include <charconv>
 #include <csignal>
 #include <iostream>
 
 #include "cli_common.hpp"
-#include "distributed.hpp"
 #include "fault_hooks.hpp"
 #include "tandemtune/text.hpp"
+#include "tandemtune/version.hpp"
 
 namespace tandemtune::cli {
 namespace {
@@ -35,10 +36,22 @@ std::vector<double> ParseAxisFlag(const std::string& flag, std::string_view key,
   std::string warning;
   const std::string problem = ParseAxisValues(*param, text, &values, &warning);
   if (!problem.empty()) throw InputError(fmt::format("{}: {}", flag, problem));
-  if (!warning.empty() && GetWorld().root()) {
-    std::cerr << fmt::format("tandemtune: warning: {}: {}\n", flag, warning);
-  }
+  if (!warning.empty()) Warn(fmt::format("{}: {}", flag, warning));
   return values;
+}
+
+std::pair<const ParameterInfo*, std::vector<double>> ParseKeyAxis(const std::string& flag,
+                                                                  const std::string& text) {
+  const std::size_t eq = text.find('=');
+  if (eq == std::string::npos || eq == 0) {
+    throw InputError(fmt::format("{}: expected key=values, got '{}'", flag, Echo(text)));
+  }
+  const std::string key = text.substr(0, eq);
+  const ParameterInfo* param = FindParameter(key);
+  if (param == nullptr) {
+    throw InputError(fmt::format("{} {}: unknown parameter", flag, Echo(key)));
+  }
+  return {param, ParseAxisFlag(flag + " " + key, key, text.substr(eq + 1))};
 }
 
 int ParseThreads(const std::optional<std::string>& text) {
@@ -75,7 +88,7 @@ StopToken Interruption::token() const {
 }
 
 void Interruption::CountPoint() {
-  fault::OnPoint(++g_points, GetWorld().rank, g_stop);
+  fault::OnPoint(++g_points, World().rank(), g_stop);
 }
 
 bool Interruption::requested() const {
@@ -86,15 +99,14 @@ int Interruption::exit_code() const {
   return g_signal.load() == SIGTERM ? 143 : 130;
 }
 
-Progress::Progress(std::string label, std::size_t total, std::size_t already_done, std::string unit)
-    : label_(std::move(label)),
-      unit_(std::move(unit)),
-      total_(total),
-      done_(already_done),
-      start_done_(already_done),
-      enabled_(::isatty(STDERR_FILENO) == 1 && GetWorld().root()),
-      start_(std::chrono::steady_clock::now()),
-      last_draw_(start_) {
+void Progress::Begin(std::string_view label, std::size_t total, std::size_t done,
+                     std::string_view unit) {
+  label_ = label;
+  unit_ = unit;
+  total_ = total;
+  done_ = start_done_ = done;
+  enabled_ = ::isatty(STDERR_FILENO) == 1 && World().root();
+  start_ = last_draw_ = std::chrono::steady_clock::now();
   Draw(true);
 }
 
@@ -108,9 +120,10 @@ void Progress::Set(std::size_t done) {
   Draw(false);
 }
 
-void Progress::Finish() {
+void Progress::End() {
   Draw(true);
   if (enabled_) std::fputc('\n', stderr);
+  enabled_ = false;
 }
 
 void Progress::Draw(bool force) {
@@ -130,48 +143,34 @@ void Progress::Draw(bool force) {
   std::fflush(stderr);
 }
 
-Checkpoint::Checkpoint(std::string path, std::string key, bool fresh, std::size_t max_records)
-    : path_(std::move(path)) {
-  // A record line is at most ~300 bytes (11 numbers as %.17g and a checksum).
-  const std::size_t max_bytes = 4096 + 512 * max_records;
-  std::string problem;
-  if (GetWorld().root()) {
-    problem = file_.Open(path_, key, fresh, max_bytes);
-    if (problem.empty() && file_.dropped() > 0) {
-      std::cerr << fmt::format(
-          "tandemtune: warning: {}: {} records failed their checksum (the first on line {}); "
-          "their work is done again\n",
-          Echo(path_), file_.dropped(), file_.first_dropped_line());
-    }
-  }
-  problem = Broadcast(problem);
-  if (!problem.empty()) throw InputError(problem);
-  std::string joined;
-  for (const std::string& r : file_.records()) joined += r + "\n";
-  joined = Broadcast(joined);
-  for (std::size_t start = 0, end; (end = joined.find('\n', start)) != std::string::npos;
-       start = end + 1) {
-    records_.push_back(joined.substr(start, end - start));
+JobContext JobRunner::Context(int threads) {
+  JobContext c;
+  c.threads = threads;
+  c.distributor = &World();
+  c.progress = &progress;
+  c.stop = interruption.token();
+  c.on_point = [this] { interruption.CountPoint(); };
+  return c;
+}
+
+void JobRunner::Open(FileStore& store, const std::string& out, const std::string& key, bool fresh,
+                     std::size_t records) {
+  if (std::string problem = store.Open(out + ".checkpoint", key, fresh, records, World());
+      !problem.empty()) {
+    throw InputError(problem);
   }
 }
 
-void Checkpoint::Append(const std::string& record) {
-  if (!GetWorld().root()) return;
-  if (std::string problem = file_.Append(record); !problem.empty()) {
-    throw std::runtime_error(problem);
+int JobRunner::Finish(const JobSummary& summary, const FileStore& store) {
+  for (const std::string& w : summary.warnings) Warn(w);
+  if (!summary.interrupted) return -1;
+  if (World().root()) {
+    std::cerr << fmt::format(
+        "tandemtune: interrupted with {} of {} points done; {} keeps them: run the same command "
+        "again to resume\n",
+        summary.done, summary.total, Echo(store.name()));
   }
-}
-
-void Checkpoint::Remove() {
-  if (GetWorld().root()) file_.Remove();
-}
-
-void Checkpoint::WarnRefused(std::size_t count, const std::string& first) const {
-  if (count == 0 || !GetWorld().root()) return;
-  std::cerr << fmt::format(
-      "tandemtune: warning: {}: {} records describe no possible run (the first: {}); their work "
-      "is done again\n",
-      Echo(path_), count, first);
+  return interruption.exit_code();
 }
 
 void WriteSummary(const std::string& out, const nlohmann::json& summary) {
@@ -179,21 +178,27 @@ void WriteSummary(const std::string& out, const nlohmann::json& summary) {
               summary.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
 }
 
-std::string ColumnName(const ParameterInfo& param) {
-  std::string unit;
-  for (char c : param.unit) {
-    if (c == '*') {
-      unit += '_';
-    } else if (c == '/') {
-      unit += "_per_";
-    } else if (c == '^' || c == ' ') {
-      continue;
-    } else {
-      unit += c;
-    }
+nlohmann::json JobSummaryJson(const std::string& command, const GridJob& job, int threads,
+                              const JobSummary& s) {
+  nlohmann::json j = {
+      {"tool", "tandemtune"},
+      {"version", kVersion},
+      {"command", command},
+      {"threads", threads},
+      {"grid_points", job.grid.size()},
+      {"computed_points", s.computed_points},
+      {"resumed_points", s.resumed_points},
+      {"sweep_wall_s", s.sweep_wall_s},
+      {"sweep_runs_per_s",
+       s.sweep_wall_s > 0 ? static_cast<double>(s.computed_points) / s.sweep_wall_s : 0.0},
+      {"sweep_rhs_evals", s.rhs_evals}};
+  if (command != "sweep") {
+    j["refine_wall_s"] = s.refine_wall_s;
+    j["refine_evals"] = s.refine_evals;
+    j["resumed_rows"] = s.resumed_rows;
+    j["wall_s"] = s.wall_s;
   }
-  if (unit.empty() || unit == "-") return std::string(param.key);
-  return fmt::format("{}_{}", param.key, unit);
+  return j;
 }
 
 }  // namespace tandemtune::cli

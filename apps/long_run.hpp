@@ -1,32 +1,36 @@
 // What the long-running subcommands (sweep, table, validate, run) share: grid flags, thread count,
-// interruption (SIGINT, SIGTERM; in the test build also the fault hooks), progress on a terminal,
-// the MPI-aware checkpoint (docs/reliability.md) and the timing summary file.
+// interruption (SIGINT, SIGTERM; in the test build also the fault hooks), a progress bar on a
+// terminal, and the plumbing around a pipeline job: its checkpoint, its warnings, the message when
+// it is interrupted, and its timing summary.
 #pragma once
 
-#include <atomic>
 #include <chrono>
-#include <cstdint>
-#include <cstdio>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
 
-#include "tandemtune/checkpoint.hpp"
 #include "tandemtune/grid.hpp"
+#include "tandemtune/jobs.hpp"
+#include "tandemtune/progress.hpp"
+#include "tandemtune/result_store.hpp"
 #include "tandemtune/stop.hpp"
 
 namespace tandemtune::cli {
 
-/// docs/optimize.md's default grid.
+/// The default grid of docs/optimize.md.
 inline constexpr const char* kDefaultMasses = "0:0.25:5";
 inline constexpr const char* kDefaultGains = "40:5:210";
 
 /// Parses one axis flag ("--masses", payload.mass, "0:0.25:5") into values, or InputError
-/// "--masses: range step must be > 0 (got 0)".
+/// "--masses: range step must be > 0 (got 0)"; a range that stops short warns.
 std::vector<double> ParseAxisFlag(const std::string& flag, std::string_view key,
                                   const std::string& text);
+
+/// "KEY=RANGE" of --by, --gain and --sweep: the parameter and its values; InputError otherwise.
+std::pair<const ParameterInfo*, std::vector<double>> ParseKeyAxis(const std::string& flag,
+                                                                  const std::string& text);
 
 /// --threads: "" → OpenMP's default; otherwise a whole number ≥ 1.
 int ParseThreads(const std::optional<std::string>& text);
@@ -45,47 +49,40 @@ class Interruption {
   int exit_code() const;
 };
 
-/// A one-line progress display on stderr, shown only when stderr is a terminal.
-class Progress {
+/// A one-line progress display on stderr, shown only when stderr is a terminal (rank 0).
+class Progress final : public ProgressSink {
  public:
-  Progress(std::string label, std::size_t total, std::size_t already_done,
-           std::string unit = "points");
-  void Advance();  ///< one more done; redraws at most ten times a second
+  void Begin(std::string_view label, std::size_t total, std::size_t done,
+             std::string_view unit) override;
+  void Advance() override;
+  void End() override;
   void Set(std::size_t done);
-  void Finish();
 
  private:
   void Draw(bool force);
   std::string label_, unit_;
-  std::size_t total_, done_, start_done_;
-  bool enabled_;
+  std::size_t total_ = 0, done_ = 0, start_done_ = 0;
+  bool enabled_ = false;
   std::chrono::steady_clock::time_point start_, last_draw_;
 };
 
-/// The checkpoint beside an output (pipeline's CheckpointFile), shared across MPI ranks: rank 0
-/// reads and writes the file and sends the others its records (or its refusal). Records that fail
-/// their checksum are dropped with a warning on stderr.
-class Checkpoint {
- public:
-  /// `max_records`: the records a complete checkpoint of this command holds (the read bound).
-  Checkpoint(std::string path, std::string key, bool fresh, std::size_t max_records);
-  const std::vector<std::string>& records() const { return records_; }
-  void Append(const std::string& record);  ///< one line, without the newline
-  void Remove();                           ///< after success
-  const std::string& path() const { return path_; }
-  /// Warns once about records the stages refused as impossible (`first` gives the first reason).
-  void WarnRefused(std::size_t count, const std::string& first) const;
-
- private:
-  std::string path_;
-  CheckpointFile file_;
-  std::vector<std::string> records_;
+/// Everything a job run from the command line needs besides its inputs.
+struct JobRunner {
+  Interruption interruption;
+  Progress progress;
+  JobContext Context(int threads);
+  /// Opens `<out>.checkpoint` for a job over the world's ranks; InputError when it is refused.
+  void Open(FileStore& store, const std::string& out, const std::string& key, bool fresh,
+            std::size_t records);
+  /// Prints the job's warnings; when it was interrupted, prints how far it got and returns the
+  /// exit code (130, 143), else -1.
+  int Finish(const JobSummary& summary, const FileStore& store);
 };
 
 /// Writes `<out>.summary.json` (timings and counts, never results) atomically.
 void WriteSummary(const std::string& out, const nlohmann::json& summary);
-
-/// A column name for a swept parameter: its key and its unit, e.g. "follower.d_z_rpm_s_per_N".
-std::string ColumnName(const ParameterInfo& param);
+/// The summary of a grid job: tool, version, command, threads, grid points, the counts and times.
+nlohmann::json JobSummaryJson(const std::string& command, const GridJob& job, int threads,
+                              const JobSummary& summary);
 
 }  // namespace tandemtune::cli

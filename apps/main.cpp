@@ -7,21 +7,26 @@
 
 #include "cli_common.hpp"
 #include "commands.hpp"
-#include "distributed.hpp"
 #include "tandemtune/text.hpp"
 #include "tandemtune/ts_fit.hpp"
 #include "tandemtune/version.hpp"
+#ifdef TANDEMTUNE_HAVE_MPI
+#include "tandemtune/mpi_distributor.hpp"
+#endif
 
 int main(int argc, char** argv) {
   using namespace tandemtune::cli;
-  InitWorld(&argc, &argv);             // only when an MPI launcher started us
+#ifdef TANDEMTUNE_HAVE_MPI
+  tandemtune::MpiDistributor mpi(&argc, &argv);  // MPI only when an MPI launcher started us
+  SetWorld(&mpi);
+  struct Unset {
+    ~Unset() { SetWorld(nullptr); }
+  } unset;
+#endif
   tandemtune::SilenceSolverLogging();  // Ceres reports through its summaries, not on stderr
-  struct Finalize {
-    ~Finalize() { FinalizeWorld(); }
-  } finalize;
   // Under MPI, rank 0 speaks for all: the others compute in silence.
-  if (!GetWorld().root()) std::cout.setstate(std::ios::failbit);
-  const bool speak = GetWorld().root();
+  if (!World().root()) std::cout.setstate(std::ios::failbit);
+  const bool speak = World().root();
   CLI::App app{"tandemtune: gain scheduling for two quadrotors carrying one beam", "tandemtune"};
   app.set_version_flag("--version", std::string(tandemtune::kVersion));
   app.require_subcommand(1);
@@ -54,7 +59,7 @@ int main(int argc, char** argv) {
     return kExitUsage;
   } catch (const std::exception& e) {
     std::cerr << fmt::format("tandemtune: internal error{}: {}\n",
-                             GetWorld().active ? fmt::format(" on rank {}", GetWorld().rank) : "",
+                             World().size() > 1 ? fmt::format(" on rank {}", World().rank()) : "",
                              tandemtune::OneLine(e.what()));
     return kExitInternal;
   }

@@ -4,7 +4,6 @@ add_library(tandemtune_fit
   src/ts_model.cpp
   src/ts_fit.cpp
   src/ts_json.cpp
-  src/adaptation_table.cpp
   src/exporters.cpp
 )
 add_library(tandemtune::fit ALIAS tandemtune_fit)

@@ -47,26 +47,45 @@ def shown(text):
     return text if len(text) <= 60 else text[:60] + "..."
 
 
-# Columns that must hold numbers (empty allowed where a run had no result) in each input.
-NUMERIC = {
-    "sweep.csv": ["mass_kg", "pz_rpm_per_N", "err_m"],
-    "table.csv": ["mass_kg", "pz_grid_rpm_per_N", "pz_opt_rpm_per_N", "err_opt_m"],
-    "schedule_curve.csv": ["mass_kg", "pz_schedule_rpm_per_N", "pz_star_rpm_per_N"],
-    "membership.csv": ["mass_kg"],
-    "article_table2.csv": ["mass_kg", "pz_opt_rpm_per_N"],
-}
-REQUIRED = {  # columns that may never be empty
-    "sweep.csv": ["mass_kg", "pz_rpm_per_N"],
-    "table.csv": ["mass_kg"],
-    "schedule_curve.csv": ["mass_kg", "pz_schedule_rpm_per_N", "pz_star_rpm_per_N"],
-    "membership.csv": ["mass_kg"],
-    "article_table2.csv": ["mass_kg", "pz_opt_rpm_per_N"],
-}
+# What the labels say and which columns hold what (plot.json, written by `tandemtune run` or
+# `tandemtune plot --model`): the tuning metric's name, unit and column, the scheduling variable
+# ("by") and the gain with their columns and axis labels, and whether the scenario is the
+# article's (only then are the article's numbers drawn beside the run's).
+LABELS = {}
+LABEL_TYPES = (("metric_label", str), ("metric_unit", str), ("metric_column", str),
+               ("by_column", str), ("by_label", str), ("gain_column", str), ("gain_stem", str),
+               ("gain_unit", str), ("gain_label", str), ("article_scenario", bool),
+               ("fixed", (int, float)))
+NUMERIC = {}   # columns that must hold numbers (empty allowed where a run had no result)
+REQUIRED = {}  # columns that may never be empty
 
-# What the labels say (plot.json, written by `tandemtune run` or `tandemtune plot --model`): the
-# tuning metric's name and unit, and whether the scenario is the article's (only then are the
-# article's numbers drawn beside the run's).
-LABELS = {"metric_label": "peak |Err_z|", "metric_unit": "m", "article_scenario": False}
+
+def column(kind):
+    """A column of the table or the schedule curve: '<gain stem>_<kind>_<gain unit>'."""
+    return f"{LABELS['gain_stem']}_{kind}_{LABELS['gain_unit']}"
+
+
+def define_columns():
+    by, gain, err = LABELS["by_column"], LABELS["gain_column"], LABELS["metric_column"]
+    err_opt = "err_opt_" + err[len("err_"):]
+    LABELS["err_opt_column"] = err_opt
+    # P* = 1/(4 sqrt(kF g m)) is drawn only where it means something: P_Z scheduled on mass.
+    LABELS["p_star"] = by == "mass_kg" and gain == "pz_rpm_per_N"
+    curve = [by, column("schedule")] + (["pz_star_rpm_per_N"] if LABELS["p_star"] else [])
+    NUMERIC.update({
+        "sweep.csv": [by, gain, err],
+        "table.csv": [by, column("grid"), column("opt"), err_opt],
+        "schedule_curve.csv": curve,
+        "membership.csv": [by],
+        "article_table2.csv": ["mass_kg", "pz_opt_rpm_per_N"],
+    })
+    REQUIRED.update({
+        "sweep.csv": [by, gain],
+        "table.csv": [by],
+        "schedule_curve.csv": curve,
+        "membership.csv": [by],
+        "article_table2.csv": ["mass_kg", "pz_opt_rpm_per_N"],
+    })
 
 
 def metric_axis():
@@ -84,10 +103,13 @@ def read_labels(directory):
             labels = json.load(f)
     except (ValueError, OSError) as e:
         fail(f"{shown(path)}: not valid JSON ({shown(str(e))})")
-    for key, kind in (("metric_label", str), ("metric_unit", str), ("article_scenario", bool)):
+    if not isinstance(labels, dict):
+        fail(f"{shown(path)}: not a JSON object")
+    for key, kind in LABEL_TYPES:
         if not isinstance(labels.get(key), kind):
             fail(f"{shown(path)}: {key}: missing or of the wrong type")
     LABELS.update(labels)
+    define_columns()
 
 
 def read(directory, name, numeric=None, required=None):
@@ -178,24 +200,38 @@ def save(fig, directory, name):
     print(f"figures/{name}.png")
 
 
+def value_label(v):
+    """One value of the scheduling variable, for a legend: 'mP = 4 kg', 'vehicle.mass = 1.2 kg'."""
+    name, _, unit = LABELS["by_label"].partition(" [")
+    name = "mP" if LABELS["by_column"] == "mass_kg" else name
+    return f"{name} = {v:g} {unit.rstrip(']')}"
+
+
+def short(label):
+    """An axis label without its unit: 'P_Z [rpm/N]' -> 'P_Z'."""
+    return label.partition(" [")[0]
+
+
 def err_vs_pz(d, sweep, table):
-    """Fig. 8: the tuning metric against P_Z for several masses, minima marked."""
+    """Fig. 8: the tuning metric against the gain for several values, minima marked."""
+    by, gain, err = LABELS["by_column"], LABELS["gain_column"], LABELS["metric_column"]
     fig, ax = plt.subplots(figsize=SIZE)
-    masses = sorted({num(r["mass_kg"]) for r in sweep})
-    shown = [m for i, m in enumerate(masses) if i % max(1, len(masses) // 6) == 0 or m == masses[-1]]
-    opt = {num(r["mass_kg"]): r for r in table}
+    values = sorted({num(r[by]) for r in sweep})
+    shown = [m for i, m in enumerate(values) if i % max(1, len(values) // 6) == 0 or m == values[-1]]
+    opt = {num(r[by]): r for r in table}
     cmap = plt.get_cmap("viridis")
     for i, m in enumerate(shown):
-        rows = [r for r in sweep if num(r["mass_kg"]) == m]
+        rows = [r for r in sweep if num(r[by]) == m]
         color = cmap(i / max(1, len(shown) - 1))
-        ax.plot([num(r["pz_rpm_per_N"]) for r in rows], [100 * num(r["err_m"]) for r in rows],
-                color=color, marker=".", label=f"mP = {m:g} kg")
-        if m in opt and opt[m]["pz_opt_rpm_per_N"]:
-            ax.plot(num(opt[m]["pz_opt_rpm_per_N"]), 100 * num(opt[m]["err_opt_m"]), "o",
+        ax.plot([num(r[gain]) for r in rows], [100 * num(r[err]) for r in rows],
+                color=color, marker=".", label=value_label(m))
+        if m in opt and opt[m][column("opt")]:
+            ax.plot(num(opt[m][column("opt")]), 100 * num(opt[m][LABELS["err_opt_column"]]), "o",
                     color=color, markeredgecolor="black", markersize=8)
-    ax.set_xlabel("follower vertical gain P_Z [rpm/N]")
+    ax.set_xlabel(f"follower gain {LABELS['gain_label']}")
     ax.set_ylabel(metric_axis())
-    ax.set_title(f"{LABELS['metric_label']} against P_Z (circles: refined optimum)")
+    ax.set_title(f"{LABELS['metric_label']} against {short(LABELS['gain_label'])} "
+                 "(circles: refined optimum)")
     ax.legend()
     save(fig, d, "err_vs_pz")
 
@@ -203,22 +239,27 @@ def err_vs_pz(d, sweep, table):
 def pz_opt_vs_mass(d, table, curve, article):
     """Figs. 9 and 11: P_Z,opt against mass: grid, refined, the fitted TS curve and P*; the article's
     Table 2 only for the article's scenario."""
+    by = LABELS["by_column"]
     fig, ax = plt.subplots(figsize=SIZE)
-    ok = [r for r in table if r["pz_opt_rpm_per_N"]]
-    ax.plot([num(r["mass_kg"]) for r in ok], [num(r["pz_grid_rpm_per_N"]) for r in ok], "s",
+    ok = [r for r in table if r[column("opt")]]
+    ax.plot([num(r[by]) for r in ok], [num(r[column("grid")]) for r in ok], "s",
             color="0.6", label="grid optimum")
-    ax.plot([num(r["mass_kg"]) for r in ok], [num(r["pz_opt_rpm_per_N"]) for r in ok], "o",
+    ax.plot([num(r[by]) for r in ok], [num(r[column("opt")]) for r in ok], "o",
             color="tab:blue", label="refined optimum (NLopt)")
-    ax.plot([num(r["mass_kg"]) for r in curve], [num(r["pz_schedule_rpm_per_N"]) for r in curve],
+    ax.plot([num(r[by]) for r in curve], [num(r[column("schedule")]) for r in curve],
             "-", color="tab:red", label="fitted Takagi-Sugeno schedule")
-    ax.plot([num(r["mass_kg"]) for r in curve], [num(r["pz_star_rpm_per_N"]) for r in curve],
-            "--", color="tab:green", label="P* = 1/(4 sqrt(kF g m))")
+    if LABELS["p_star"]:
+        ax.plot([num(r[by]) for r in curve], [num(r["pz_star_rpm_per_N"]) for r in curve],
+                "--", color="tab:green", label="P* = 1/(4 sqrt(kF g m))")
     if article:
         ax.plot([num(r["mass_kg"]) for r in article], [num(r["pz_opt_rpm_per_N"]) for r in article],
                 "x", color="black", label="article, Table 2")
-    ax.set_xlabel("payload mass mP [kg]")
-    ax.set_ylabel("optimal gain P_Z,opt [rpm/N]")
-    ax.set_title(f"Optimal follower gain against payload mass (minimising {LABELS['metric_label']})")
+    name, _, unit = LABELS["gain_label"].partition(" [")
+    by_name = short(LABELS["by_label"])
+    ax.set_xlabel(LABELS["by_label"])
+    ax.set_ylabel(f"optimal gain {name},opt [{unit}")
+    ax.set_title(f"Optimal follower gain against {by_name} "
+                 f"(minimising {LABELS['metric_label']})")
     ax.legend()
     save(fig, d, "pz_opt_vs_mass")
 
@@ -226,11 +267,12 @@ def pz_opt_vs_mass(d, table, curve, article):
 def membership(d, mf):
     """Fig. 10: the membership functions of the fitted schedule."""
     fig, ax = plt.subplots(figsize=SIZE)
-    names = [k for k in mf[0].keys() if k != "mass_kg"]
-    x = [num(r["mass_kg"]) for r in mf]
+    by = LABELS["by_column"]
+    names = [k for k in mf[0].keys() if k != by]
+    x = [num(r[by]) for r in mf]
     for n in names:
         ax.plot(x, [num(r[n]) for r in mf], label=n)
-    ax.set_xlabel("payload mass mP [kg]")
+    ax.set_xlabel(LABELS["by_label"])
     ax.set_ylabel("degree of membership [-]")
     ax.set_ylim(-0.02, 1.05)
     ax.set_title("Membership functions of the schedule's rules")
@@ -263,8 +305,8 @@ def waveforms(d, runs):
     for (mass, kind), run in sorted(runs.items()):
         ax = axes[0 if kind == "fixed" else 1]
         ax.plot([num(r["t_s"]) for r in run], [100 * num(r["err_z_m"]) for r in run],
-                label=f"mP = {mass:g} kg")
-    axes[0].set_title("fixed gain")
+                label=value_label(mass))
+    axes[0].set_title(f"fixed {short(LABELS['gain_label'])} = {LABELS['fixed']:g}")
     axes[1].set_title("gain schedule")
     for ax in axes:
         ax.set_xlabel("time t [s]")
@@ -275,21 +317,22 @@ def waveforms(d, runs):
 
 
 def heatmap(d, sweep, table):
-    """Peak |Err_z| over the whole (mass, P_Z) grid, with the refined optimum."""
-    masses = sorted({num(r["mass_kg"]) for r in sweep})
-    gains = sorted({num(r["pz_rpm_per_N"]) for r in sweep})
-    grid = {(num(r["mass_kg"]), num(r["pz_rpm_per_N"])): num(r["err_m"]) for r in sweep}
+    """The tuning metric over the whole (scheduling variable, gain) grid, with the refined optimum."""
+    by, gain, err = LABELS["by_column"], LABELS["gain_column"], LABELS["metric_column"]
+    masses = sorted({num(r[by]) for r in sweep})
+    gains = sorted({num(r[gain]) for r in sweep})
+    grid = {(num(r[by]), num(r[gain])): num(r[err]) for r in sweep}
     z = [[100 * grid.get((m, g), math.nan) for m in masses] for g in gains]
     fig, ax = plt.subplots(figsize=SIZE)
     if len(masses) > 1 and len(gains) > 1:
         image = ax.pcolormesh(masses, gains, z, shading="nearest", cmap="magma_r",
                               norm=matplotlib.colors.LogNorm())
         fig.colorbar(image, ax=ax, label=metric_axis())
-    ok = [r for r in table if r["pz_opt_rpm_per_N"]]
-    ax.plot([num(r["mass_kg"]) for r in ok], [num(r["pz_opt_rpm_per_N"]) for r in ok], "o-",
+    ok = [r for r in table if r[column("opt")]]
+    ax.plot([num(r[by]) for r in ok], [num(r[column("opt")]) for r in ok], "o-",
             color="tab:cyan", label="refined optimum")
-    ax.set_xlabel("payload mass mP [kg]")
-    ax.set_ylabel("follower vertical gain P_Z [rpm/N]")
+    ax.set_xlabel(LABELS["by_label"])
+    ax.set_ylabel(f"follower gain {LABELS['gain_label']}")
     ax.set_title(f"{LABELS['metric_label']} over the grid")
     ax.legend()
     save(fig, d, "heatmap")
@@ -315,19 +358,20 @@ def main():
             if len(parts) != 3 or parts[2] not in ("fixed", "schedule"):
                 continue
             try:
-                mass = float(parts[1].rstrip("kg"))
+                mass = float(parts[1][:-2] if parts[1].endswith("kg") else parts[1])
             except ValueError:
                 continue
             runs[(mass, parts[2])] = read(d, name, ["t_s", "err_z_m", "leader_z_m", "follower_z_m"],
                                           ["t_s", "err_z_m"])
     if not runs:
-        fail(f"{shown(d)}: no timeseries_<mass>kg_<fixed|schedule>.csv")
+        fail(f"{shown(d)}: no timeseries_<value>_<fixed|schedule>.csv")
     err_vs_pz(d, sweep, table)
     pz_opt_vs_mass(d, table, curve, article)
     membership(d, mf)
     heaviest = max(m for m, _ in runs)
     trajectories(d, runs[(heaviest, "schedule")],
-                 f"Leader and follower, mP = {heaviest:g} kg, scheduled P_Z")
+                 f"Leader and follower, {value_label(heaviest)}, scheduled "
+                 f"{short(LABELS['gain_label'])}")
     waveforms(d, runs)
     heatmap(d, sweep, table)
     print(f"matplotlib {matplotlib.__version__}")

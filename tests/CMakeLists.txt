@@ -42,7 +42,10 @@ target_compile_definitions(export_test PRIVATE
   TANDEMTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 tandemtune_test(fit_test fit_test.cpp)
-target_link_libraries(fit_test PRIVATE tandemtune::fit Eigen3::Eigen)
+target_link_libraries(fit_test PRIVATE tandemtune::fit tandemtune::pipeline Eigen3::Eigen)
+
+tandemtune_test(tables_test tables_test.cpp)
+target_link_libraries(tables_test PRIVATE tandemtune::pipeline)
 target_compile_definitions(fit_test PRIVATE TANDEMTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 tandemtune_cli_test(fit_cli_test fit_cli_test.cpp)
@@ -56,7 +59,7 @@ target_compile_definitions(run_test PRIVATE
   TANDEMTUNE_CONSUMER_FLAGS="$<$<BOOL:${TANDEMTUNE_SANITIZE}>:${TANDEMTUNE_SANITIZE_FLAGS}>")
 
 tandemtune_test(article_data_test article_data_test.cpp)
-target_include_directories(article_data_test PRIVATE ${PROJECT_SOURCE_DIR}/apps)
+target_include_directories(article_data_test PRIVATE ${PROJECT_SOURCE_DIR}/pipeline/src)
 target_compile_definitions(article_data_test PRIVATE TANDEMTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 tandemtune_cli_test(signal_test signal_test.cpp)

@@ -26,7 +26,7 @@ std::vector<std::vector<double>> ReadCsv(const std::string& name) {
 }
 
 TEST(ArticleData, EmbeddedTablesEqualTheDataFiles) {
-  using namespace tandemtune::cli::article;
+  using namespace tandemtune::article;
   const auto t1 = ReadCsv("table1_err_vs_pz_mp5.csv");
   ASSERT_EQ(t1.size(), std::size(kTable1));
   for (std::size_t i = 0; i < t1.size(); ++i) {

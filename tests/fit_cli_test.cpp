@@ -101,13 +101,15 @@ INSTANTIATE_TEST_SUITE_P(
         BadFit{"fit --table t.csv", "mass_kg,pz_opt_rpm_per_N\n0,210\n1,170\n",
                "tandemtune: error: t.csv: needs at least 3 usable rows (has 2)"},
         BadFit{"fit --table t.csv", "mass_kg,pz_opt_rpm_per_N\n0,210\n2,170\n1,180\n",
-               "tandemtune: error: t.csv: line 4: mass_kg: masses must be strictly ascending (1 "
+               "tandemtune: error: t.csv: line 4: mass_kg: values must be strictly ascending (1 "
                "after 2)"},
         BadFit{"fit --table t.csv", "mass_kg,pz_opt_rpm_per_N\n0,210\n1,nan\n2,150\n",
                "tandemtune: error: t.csv: line 3: pz_opt_rpm_per_N: must be a finite number (got "
                "nan)"},
         BadFit{"fit --table t.csv", "mass,pz\n0,210\n1,170\n2,150\n",
-               "tandemtune: error: t.csv: line 1: missing column 'mass_kg'"},
+               "tandemtune: error: t.csv: line 1: the first column 'mass' names no scenario "
+               "parameter (as "
+               "'mass_kg' does)"},
         BadFit{"fit --table t.csv --rules 3",
                "mass_kg,pz_opt_rpm_per_N\n0,210\n1,170\n2,150\n3,140\n",
                "tandemtune: error: --rules: 3 rules need at least 6 points (2 per rule), the table "

@@ -1,4 +1,4 @@
-// The TS model, its Ceres fitter, its JSON file and the adaptation-table reader.
+// The TS model, its Ceres fitter and its JSON file, fitted to the article's Table 2.
 #include <gtest/gtest.h>
 
 #include <Eigen/Dense>
@@ -7,7 +7,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "tandemtune/adaptation_table.hpp"
+#include "tandemtune/tables.hpp"
 #include "tandemtune/ts_fit.hpp"
 #include "tandemtune/ts_json.hpp"
 
@@ -29,11 +29,11 @@ AdaptationTable ArticleTable() {
 
 double Rmse(const TsModel& m, const AdaptationTable& t) {
   double sum = 0.0;
-  for (std::size_t k = 0; k < t.masses.size(); ++k) {
-    const double e = m.Evaluate(t.masses[k]) - t.gains[k];
+  for (std::size_t k = 0; k < t.by.size(); ++k) {
+    const double e = m.Evaluate(t.by[k]) - t.gains[k];
     sum += e * e;
   }
-  return std::sqrt(sum / static_cast<double>(t.masses.size()));
+  return std::sqrt(sum / static_cast<double>(t.by.size()));
 }
 
 // The article's six rules (eq. 21 with slope and intercept swapped back, docs/model.md §8) on
@@ -105,7 +105,7 @@ TEST(TsFit, BeatsTheArticlesAnfisOnTable2) {
   TsModel m;
   TsFitOptions options;
   options.provenance.table_file = "data/table2_adaptation.csv";
-  ASSERT_EQ(FitTsModel(t.masses, t.gains, options, &m), "");
+  ASSERT_EQ(FitTsModel(t.by, t.gains, options, &m), "");
   EXPECT_EQ(m.rules.size(), 6u);
   EXPECT_EQ(m.Check(), "");
   EXPECT_LE(m.fit.rmse, 0.30);  // the article's ANFIS: 0.337
@@ -128,11 +128,11 @@ TEST(TsFit, IsDeterministicAndRoundTripsThroughJsonExactly) {
   options.loo = LooMethod::kOff;
   options.restarts = 3;
   TsModel a, b;
-  ASSERT_EQ(FitTsModel(t.masses, t.gains, options, &a), "");
-  ASSERT_EQ(FitTsModel(t.masses, t.gains, options, &b), "");
+  ASSERT_EQ(FitTsModel(t.by, t.gains, options, &a), "");
+  ASSERT_EQ(FitTsModel(t.by, t.gains, options, &b), "");
   EXPECT_EQ(ModelToJson(a), ModelToJson(b));
   options.loo = LooMethod::kRefit;
-  ASSERT_EQ(FitTsModel(t.masses, t.gains, options, &a), "");
+  ASSERT_EQ(FitTsModel(t.by, t.gains, options, &a), "");
   TsModel read;
   ASSERT_EQ(ModelFromJson(ModelToJson(a), &read), "");
   EXPECT_TRUE(read == a);
@@ -150,9 +150,9 @@ TEST(TsFit, PressLeaveOneOutEqualsRefittingTheConsequentsWithoutEachPoint) {
   options.smoothing = 0.0;  // the brute force below has no penalty either (the ridge is ~1e-10)
   options.restarts = 2;
   TsModel m;
-  ASSERT_EQ(FitTsModel(t.masses, t.gains, options, &m), "");
+  ASSERT_EQ(FitTsModel(t.by, t.gains, options, &m), "");
   EXPECT_EQ(m.fit.loo_method, "press");
-  const std::size_t n = t.masses.size(), rules = m.rules.size();
+  const std::size_t n = t.by.size(), rules = m.rules.size();
   // The fit's ridge, 1e-10 of the mean diagonal of AᵀA over all points, held fixed (docs/fit.md).
   Eigen::MatrixXd full(static_cast<Eigen::Index>(n), static_cast<Eigen::Index>(2 * rules));
   double sum = 0.0;
@@ -170,9 +170,9 @@ TEST(TsFit, PressLeaveOneOutEqualsRefittingTheConsequentsWithoutEachPoint) {
     };
     Eigen::Index r = 0;
     for (std::size_t k = 0; k < n; ++k) {
-      row(t.masses[k], static_cast<Eigen::Index>(k), full);
+      row(t.by[k], static_cast<Eigen::Index>(k), full);
       if (k == left) continue;
-      row(t.masses[k], r, a);
+      row(t.by[k], r, a);
       y[r++] = t.gains[k];
     }
     const double ridge = 1e-10 * (full.transpose() * full).diagonal().mean();
@@ -180,7 +180,7 @@ TEST(TsFit, PressLeaveOneOutEqualsRefittingTheConsequentsWithoutEachPoint) {
     normal.diagonal().array() += ridge;
     const Eigen::VectorXd theta = normal.ldlt().solve(a.transpose() * y);
     Eigen::MatrixXd at(1, static_cast<Eigen::Index>(2 * rules));
-    row(t.masses[left], 0, at);
+    row(t.by[left], 0, at);
     const double e = (at * theta)(0) - t.gains[left];
     sum += e * e;
   }
@@ -188,10 +188,10 @@ TEST(TsFit, PressLeaveOneOutEqualsRefittingTheConsequentsWithoutEachPoint) {
   EXPECT_NEAR(m.fit.loo_rmse, brute, 1e-9 * brute);
   // kAuto refits small tables and uses the closed form above its threshold.
   options.loo = LooMethod::kAuto;
-  ASSERT_EQ(FitTsModel(t.masses, t.gains, options, &m), "");
+  ASSERT_EQ(FitTsModel(t.by, t.gains, options, &m), "");
   EXPECT_EQ(m.fit.loo_method, "refit");
   options.loo_refit_max_points = 20;
-  ASSERT_EQ(FitTsModel(t.masses, t.gains, options, &m), "");
+  ASSERT_EQ(FitTsModel(t.by, t.gains, options, &m), "");
   EXPECT_EQ(m.fit.loo_method, "press");
 }
 
@@ -207,7 +207,7 @@ TEST(TsFit, ReportsProgressAfterEveryStartAndFold) {
     total = of;
   };
   TsModel m;
-  ASSERT_EQ(FitTsModel(t.masses, t.gains, options, &m), "");
+  ASSERT_EQ(FitTsModel(t.by, t.gains, options, &m), "");
   EXPECT_EQ(total, 4u + 2u * 21u);  // 4 starts, then 2 starts for each of the 21 folds
   ASSERT_EQ(seen.size(), total);
   EXPECT_EQ(seen.back(), total);
@@ -235,7 +235,7 @@ TEST(TsFit, BothMembershipModesGiveValidModelsForSeveralRuleCounts) {
       options.restarts = 2;
       options.loo = LooMethod::kOff;
       TsModel m;
-      ASSERT_EQ(FitTsModel(t.masses, t.gains, options, &m), "") << rules;
+      ASSERT_EQ(FitTsModel(t.by, t.gains, options, &m), "") << rules;
       EXPECT_EQ(m.Check(), "") << rules;
       EXPECT_EQ(m.rules.size(), static_cast<std::size_t>(rules));
       EXPECT_LT(m.fit.rmse, 6.0) << ToString(mode) << " " << rules;
@@ -257,54 +257,6 @@ TEST(TsFit, RefusesBadOptionsAndData) {
   EXPECT_EQ(FitTsModel(std::vector<double>{0, 1}, std::vector<double>{1, 2}, options, &m),
             "needs at least 3 points (has 2)");
 }
-
-TEST(AdaptationTable, ReadsTheToolsTableAndSkipsRowsThatAreNotOk) {
-  const std::string csv =
-      "mass_kg,pz_grid_rpm_per_N,err_grid_m,pz_opt_rpm_per_N,err_opt_m,evals,status,nlopt_result\n"
-      "0,210,0.002,210,0.002,3,at_bound,XTOL_REACHED\n"
-      "1,175,0.003,173.5,0.0026,33,ok,XTOL_REACHED\n"
-      "2,,,,,0,diverged,\n"
-      "3,135,0.0048,134.9,0.0047,27,ok,XTOL_REACHED\r\n"
-      "4,125,0.0067,123.4,0.0058,29,ok,XTOL_REACHED\n";
-  AdaptationTable t;
-  ASSERT_EQ(ParseAdaptationTable(csv, &t), "");
-  EXPECT_EQ(t.masses, (std::vector<double>{0, 1, 3, 4}));
-  EXPECT_EQ(t.gains, (std::vector<double>{210, 173.5, 134.9, 123.4}));
-  ASSERT_EQ(t.warnings.size(), 1u);
-  EXPECT_EQ(t.warnings[0], "line 4: mass 2 kg has status 'diverged'; skipped");
-}
-
-struct BadTable {
-  const char* csv;
-  const char* message;
-};
-void PrintTo(const BadTable& b, std::ostream* os) {
-  *os << b.message;
-}
-class AdaptationTableRejects : public ::testing::TestWithParam<BadTable> {};
-
-TEST_P(AdaptationTableRejects, WithOneLine) {
-  AdaptationTable t;
-  EXPECT_EQ(ParseAdaptationTable(GetParam().csv, &t), GetParam().message);
-}
-
-INSTANTIATE_TEST_SUITE_P(
-    BadInputs, AdaptationTableRejects,
-    ::testing::Values(BadTable{"", "line 1: expected a header row"},
-                      BadTable{"mass_kg,gain\n0,1\n", "line 1: missing column 'pz_opt_rpm_per_N'"},
-                      BadTable{"pz_opt_rpm_per_N\n1\n", "line 1: missing column 'mass_kg'"},
-                      BadTable{"mass_kg,pz_opt_rpm_per_N\n0,210\n1,170\n",
-                               "needs at least 3 usable rows (has 2)"},
-                      BadTable{"mass_kg,pz_opt_rpm_per_N\n0,210\n2,170\n1,180\n",
-                               "line 4: mass_kg: masses must be strictly ascending (1 after 2)"},
-                      BadTable{"mass_kg,pz_opt_rpm_per_N\n0,210\n1,170\n1,180\n",
-                               "line 4: mass_kg: masses must be strictly ascending (1 after 1)"},
-                      BadTable{"mass_kg,pz_opt_rpm_per_N\n0,210\n1,nan\n2,150\n",
-                               "line 3: pz_opt_rpm_per_N: must be a finite number (got nan)"},
-                      BadTable{"mass_kg,pz_opt_rpm_per_N\n0,210\nx,170\n2,150\n",
-                               "line 3: mass_kg: expected a number, got 'x'"},
-                      BadTable{"mass_kg,pz_opt_rpm_per_N\n0,210\n1\n2,150\n",
-                               "line 3: has 1 cells, the header 2"}));
 
 TEST(ModelJson, RefusesOtherFormatsVersionsAndShapes) {
   TsModel m = PublishedModel();

@@ -229,13 +229,13 @@ TEST(Table, RefinedOptimumLiesInItsBracketAndIsNeverWorseThanTheGrid) {
   const DefaultTable& t = DefaultTable::Get();
   const std::vector<double>& gains = t.grid.axes()[1].values;
   for (const TableRow& r : t.rows) {
-    ASSERT_TRUE(r.status == RowStatus::kOk || r.status == RowStatus::kAtBound) << r.mass;
-    const auto at = std::find(gains.begin(), gains.end(), r.pz_grid) - gains.begin();
+    ASSERT_TRUE(r.status == RowStatus::kOk || r.status == RowStatus::kAtBound) << r.by;
+    const auto at = std::find(gains.begin(), gains.end(), r.gain_grid) - gains.begin();
     const double lo = gains[at == 0 ? 0 : at - 1];
     const double hi = gains[std::min<std::size_t>(at + 1, gains.size() - 1)];
-    EXPECT_GE(r.pz_opt, lo) << r.mass;
-    EXPECT_LE(r.pz_opt, hi) << r.mass;
-    EXPECT_LE(r.err_opt, r.err_grid) << r.mass;
+    EXPECT_GE(r.gain_opt, lo) << r.by;
+    EXPECT_LE(r.gain_opt, hi) << r.by;
+    EXPECT_LE(r.err_opt, r.err_grid) << r.by;
     EXPECT_GT(r.evals, 0);
     // The grid value is the sweep's own minimum over the column.
     const auto row = static_cast<std::size_t>(&r - t.rows.data());
@@ -249,10 +249,10 @@ TEST(Table, RefinedOptimumLiesInItsBracketAndIsNeverWorseThanTheGrid) {
 
 TEST(Table, MasslessBeamOptimumIsAtTheTopOfTheRange) {
   const TableRow& r = DefaultTable::Get().rows.front();
-  EXPECT_EQ(r.mass, 0.0);
+  EXPECT_EQ(r.by, 0.0);
   EXPECT_EQ(r.status, RowStatus::kAtBound);  // P* ≈ 213 > 210 (docs/optimize.md)
-  EXPECT_EQ(r.pz_grid, 210.0);
-  EXPECT_LE(r.pz_opt, 210.0);
+  EXPECT_EQ(r.gain_grid, 210.0);
+  EXPECT_LE(r.gain_opt, 210.0);
 }
 
 TEST(Table, OptimalGainFallsWithMassAndSitsNearTheMatchedAccelerationGain) {
@@ -260,14 +260,14 @@ TEST(Table, OptimalGainFallsWithMassAndSitsNearTheMatchedAccelerationGain) {
   const Scenario s;
   double previous = INFINITY;
   for (const TableRow& r : t.rows) {
-    if (r.mass < 0.25) continue;
-    EXPECT_EQ(r.status, RowStatus::kOk) << r.mass;
-    EXPECT_LE(r.pz_opt, previous) << r.mass;
-    previous = r.pz_opt;
+    if (r.by < 0.25) continue;
+    EXPECT_EQ(r.status, RowStatus::kOk) << r.by;
+    EXPECT_LE(r.gain_opt, previous) << r.by;
+    previous = r.gain_opt;
     // docs/model.md §5: P* = 1/(4 √(kF g m)), m = mQ + mP/2 [rpm/N].
-    const double m = s.vehicle.mass + 0.5 * r.mass;
+    const double m = s.vehicle.mass + 0.5 * r.by;
     const double p_star = 1.0 / (4.0 * std::sqrt(s.vehicle.thrust_constant * s.gravity * m));
-    EXPECT_NEAR(r.pz_opt / p_star, 1.0, 0.03) << r.mass;
+    EXPECT_NEAR(r.gain_opt / p_star, 1.0, 0.03) << r.by;
   }
 }
 
@@ -275,7 +275,7 @@ TEST(Refine, SeveralGainsAtOnceWithinUserBoundsNeverWorseThanTheStart) {
   const TableRow& five = DefaultTable::Get().rows.back();
   Scenario s;
   s.payload.mass = 5.0;
-  const RefineBound bounds[] = {{&Param("follower.p_z"), 100.0, 130.0, five.pz_opt, 5.0},
+  const RefineBound bounds[] = {{&Param("follower.p_z"), 100.0, 130.0, five.gain_opt, 5.0},
                                 {&Param("follower.d_z"), 0.5, 4.0, 2.0, 0.5}};
   RefineOptions options;
   options.max_evals = 150;

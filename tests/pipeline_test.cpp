@@ -286,21 +286,21 @@ TEST(Records, ARefinedRowMustBeTheGridsOwnAndInsideTheSearchedBracket) {
   }
   TableRow r;
   r.status = RowStatus::kOk;
-  r.pz_grid = 110;
+  r.gain_grid = 110;
   r.err_grid = 0.1;
-  r.pz_opt = 112;
+  r.gain_opt = 112;
   r.err_opt = 0.09;
   r.evals = 12;
   EXPECT_EQ(CheckRow(r, gains, column, 200), "");
   TableRow outside = r;
-  outside.pz_opt = 125;  // the bracket is [100, 120]
+  outside.gain_opt = 125;  // the bracket is [100, 120]
   EXPECT_EQ(CheckRow(outside, gains, column, 200), "a refined optimum outside the searched bounds");
   TableRow worse = r;
   worse.err_opt = 0.2;
   EXPECT_EQ(CheckRow(worse, gains, column, 200),
             "a refined metric that is not finite or worse than the grid's");
   TableRow moved = r;
-  moved.pz_grid = 120;
+  moved.gain_grid = 120;
   EXPECT_EQ(CheckRow(moved, gains, column, 200), "a grid optimum that is not the grid's");
   TableRow status = r;
   status.status = RowStatus::kAtBound;

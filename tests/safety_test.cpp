@@ -235,9 +235,9 @@ TEST_F(Safety, ForgedRecordsOfImpossibleRunsAreDroppedWithAWarning) {
   negative.metrics = {-0.01, 0.01, -0.005, 0.004, 0.03, 0.001};
   tandemtune::TableRow row;
   row.status = tandemtune::RowStatus::kOk;
-  row.pz_grid = 130;
+  row.gain_grid = 130;
   row.err_grid = 0.5;
-  row.pz_opt = 1000;
+  row.gain_opt = 1000;
   row.err_opt = 0.1;
   row.evals = 3;
   row.nlopt_code = 4;  // XTOL_REACHED

@@ -159,7 +159,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadGrid{"sweep --sweep follower.d_z=-1,1",
                 "tandemtune: error: --sweep follower.d_z: must be >= 0 (got -1)"},
         BadGrid{"sweep --sweep follower.p_z=1,2",
-                "tandemtune: error: --sweep follower.p_z: use --pz"},
+                "tandemtune: error: --sweep follower.p_z: use --pz or --gain"},
         BadGrid{"table --set foo=1", "tandemtune: error: --set foo: unknown parameter"},
         BadGrid{"sweep --threads 0",
                 "tandemtune: error: --threads: must be a whole number from 1 to 1024 (got '0')"},

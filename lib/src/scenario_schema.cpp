@@ -198,6 +198,25 @@ const ParameterInfo* FindParameter(std::string_view key) {
   return nullptr;
 }
 
+std::string ShortName(std::string_view key) {
+  if (key == "payload.mass") return "mass";
+  if (key == "follower.p_z") return "pz";
+  const std::size_t dot = key.rfind('.');
+  return std::string(dot == std::string_view::npos ? key : key.substr(dot + 1));
+}
+
+std::string Symbol(std::string_view key) {
+  if (key == "payload.mass") return "mP";
+  if (key == "follower.p_z") return "P_Z";
+  return std::string(key);
+}
+
+std::string DisplayName(std::string_view key) {
+  if (key == "payload.mass") return "payload mass mP";
+  if (key == "follower.p_z") return "follower vertical gain P_Z";
+  return std::string(key);
+}
+
 std::string RangeText(const ParameterInfo& info) {
   if (info.type == ParamType::kChoice) {
     std::string out;

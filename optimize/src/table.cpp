@@ -46,7 +46,7 @@ GridOptimum FindGridOptimum(std::span<const double> gains, std::span<const Point
     g.status = any_failed ? RowStatus::kFailed : RowStatus::kDiverged;
     return g;
   }
-  g.pz_grid = gains[best];
+  g.gain_grid = gains[best];
   g.err_grid = objectives[best];
   // docs/optimize.md: the bracket is the two grid neighbours; at an end of the range, the end and
   // its one neighbour (never outside the swept range), and the row says at_bound.
@@ -56,20 +56,22 @@ GridOptimum FindGridOptimum(std::span<const double> gains, std::span<const Point
   return g;
 }
 
-TableRow RefineMass(const Scenario& base, double mass, std::span<const double> gains,
-                    std::span<const PointResult> column, const RefineOptions& options,
-                    Workspace& workspace, StopToken stop, bool* stopped) {
+TableRow RefineRow(const Scenario& base, const SweepGrid& grid, double by,
+                   std::span<const PointResult> column, const RefineOptions& options,
+                   Workspace& workspace, StopToken stop, bool* stopped) {
+  const SweepAxis& by_axis = grid.axes()[0];
+  const SweepAxis& gain_axis = grid.axes()[1];
   TableRow row;
-  row.mass = mass;
-  const GridOptimum grid = FindGridOptimum(gains, column);
-  row.status = grid.status;
-  if (grid.status != RowStatus::kOk && grid.status != RowStatus::kAtBound) return row;
-  row.pz_grid = grid.pz_grid;
-  row.err_grid = grid.err_grid;
+  row.by = by;
+  const GridOptimum optimum = FindGridOptimum(gain_axis.values, column);
+  row.status = optimum.status;
+  if (optimum.status != RowStatus::kOk && optimum.status != RowStatus::kAtBound) return row;
+  row.gain_grid = optimum.gain_grid;
+  row.err_grid = optimum.err_grid;
   Scenario s = base;
-  s.payload.mass = mass;
-  const RefineBound bound{FindParameter("follower.p_z"), grid.lower, grid.upper, row.pz_grid,
-                          0.25 * (grid.upper - grid.lower)};
+  by_axis.param->set(s, by);
+  const RefineBound bound{gain_axis.param, optimum.lower, optimum.upper, row.gain_grid,
+                          0.25 * (optimum.upper - optimum.lower)};
   const RefineResult refined = Minimize(s, std::span(&bound, 1), options, workspace, stop);
   if (refined.stopped) {
     if (stopped != nullptr) *stopped = true;
@@ -81,33 +83,45 @@ TableRow RefineMass(const Scenario& base, double mass, std::span<const double> g
   // Minimize evaluates the start itself; the grid value is kept when nothing beat it (the start's
   // recomputed value equals the grid's: the same scenario gives the same bits).
   if (refined.value < row.err_grid) {
-    row.pz_opt = refined.x[0];
+    row.gain_opt = refined.x[0];
     row.err_opt = refined.value;
   } else {
-    row.pz_opt = row.pz_grid;
+    row.gain_opt = row.gain_grid;
     row.err_opt = row.err_grid;
   }
   return row;
 }
 
-std::string MakeTableGrid(std::vector<double> masses, std::vector<double> gains, SweepGrid* grid) {
+std::string MakeTableGrid(const ParameterInfo& by, std::vector<double> by_values,
+                          const ParameterInfo& gain, std::vector<double> gains, SweepGrid* grid,
+                          const std::string& gain_flag) {
+  if (&by == &gain)
+    return fmt::format("{}: the gain cannot also be the scheduling variable", by.key);
+  if (gain.type == ParamType::kChoice) {
+    return fmt::format("{}: {} is a choice, not a gain to tune", gain_flag, gain.key);
+  }
   for (std::size_t i = 1; i < gains.size(); ++i) {
     if (!(gains[i] > gains[i - 1])) {
-      return fmt::format("--pz: gains must be strictly ascending ({} follows {})", gains[i],
-                         gains[i - 1]);
+      return fmt::format("{}: gains must be strictly ascending ({} follows {})", gain_flag,
+                         gains[i], gains[i - 1]);
     }
   }
   *grid = SweepGrid();
-  std::string problem = grid->AddAxis({FindParameter("payload.mass"), std::move(masses)});
-  if (problem.empty()) problem = grid->AddAxis({FindParameter("follower.p_z"), std::move(gains)});
+  std::string problem = grid->AddAxis({&by, std::move(by_values)});
+  if (problem.empty()) problem = grid->AddAxis({&gain, std::move(gains)});
   return problem;
+}
+
+std::string MakeTableGrid(std::vector<double> masses, std::vector<double> gains, SweepGrid* grid) {
+  return MakeTableGrid(*FindParameter("payload.mass"), std::move(masses),
+                       *FindParameter("follower.p_z"), std::move(gains), grid);
 }
 
 bool RefineTable(const Scenario& base, const SweepGrid& grid, std::span<const PointResult> sweep,
                  std::span<TableRow> rows, const TableOptions& options) {
-  const std::vector<double>& masses = grid.axes()[0].values;
+  const std::vector<double>& by = grid.axes()[0].values;
   const std::vector<double>& gains = grid.axes()[1].values;
-  const auto n = static_cast<long long>(masses.size());
+  const auto n = static_cast<long long>(by.size());
   std::mutex report;
   bool cancelled = false;
 #pragma omp parallel num_threads(options.threads) reduction(|| : cancelled)
@@ -123,8 +137,8 @@ bool RefineTable(const Scenario& base, const SweepGrid& grid, std::span<const Po
       }
       bool stopped = false;
       const TableRow refined =
-          RefineMass(base, masses[row], gains, sweep.subspan(row * gains.size(), gains.size()),
-                     options.refine, workspace, options.stop, &stopped);
+          RefineRow(base, grid, by[row], sweep.subspan(row * gains.size(), gains.size()),
+                    options.refine, workspace, options.stop, &stopped);
       if (stopped) {
         cancelled = true;
         continue;

@@ -93,7 +93,7 @@ std::string DecodePoint(char tag, std::string_view record, MetricKind metric, st
 
 std::string EncodeRow(std::size_t row, const TableRow& r) {
   return fmt::format("R {} {} {:.17g} {:.17g} {:.17g} {:.17g} {} {}", row, ToString(r.status),
-                     r.pz_grid, r.err_grid, r.pz_opt, r.err_opt, r.evals, r.nlopt_code);
+                     r.gain_grid, r.err_grid, r.gain_opt, r.err_opt, r.evals, r.nlopt_code);
 }
 
 std::string DecodeRow(std::string_view record, std::size_t rows, std::size_t* row, TableRow* r) {
@@ -107,8 +107,8 @@ std::string DecodeRow(std::string_view record, std::size_t rows, std::size_t* ro
       known = true;
     }
   }
-  if (!known || !Number(f[1], row) || !Number(f[3], &r->pz_grid) || !Number(f[4], &r->err_grid) ||
-      !Number(f[5], &r->pz_opt) || !Number(f[6], &r->err_opt) || !Number(f[7], &r->evals) ||
+  if (!known || !Number(f[1], row) || !Number(f[3], &r->gain_grid) || !Number(f[4], &r->err_grid) ||
+      !Number(f[5], &r->gain_opt) || !Number(f[6], &r->err_opt) || !Number(f[7], &r->evals) ||
       !Number(f[8], &r->nlopt_code)) {
     return "a field is not what it should be";
   }
@@ -127,10 +127,10 @@ std::string CheckRow(const TableRow& r, std::span<const double> gains,
                        ToString(grid.status));
   }
   if (grid.status != RowStatus::kOk && grid.status != RowStatus::kAtBound) return {};
-  if (r.pz_grid != grid.pz_grid || r.err_grid != grid.err_grid) {
+  if (r.gain_grid != grid.gain_grid || r.err_grid != grid.err_grid) {
     return "a grid optimum that is not the grid's";
   }
-  if (!(r.pz_opt >= grid.lower && r.pz_opt <= grid.upper)) {
+  if (!(r.gain_opt >= grid.lower && r.gain_opt <= grid.upper)) {
     return "a refined optimum outside the searched bounds";
   }
   if (!std::isfinite(r.err_opt) || !(r.err_opt >= 0) || !(r.err_opt <= r.err_grid)) {

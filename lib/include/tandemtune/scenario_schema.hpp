@@ -39,6 +39,15 @@ std::span<const ParameterInfo> ScenarioParameters();
 /// The parameter with this key, or nullptr.
 const ParameterInfo* FindParameter(std::string_view key);
 
+/// How generated names and labels call a parameter (a table's columns, an exported schedule's
+/// variables, a figure's axes). The article's two keys keep the article's names.
+/// ShortName: "mass", "pz", else the key's last part ("d_z"): identifiers.
+/// Symbol: "mP", "P_Z", else the key: formulas and short labels.
+/// DisplayName: "payload mass mP", "follower vertical gain P_Z", else the key: descriptions.
+std::string ShortName(std::string_view key);
+std::string Symbol(std::string_view key);
+std::string DisplayName(std::string_view key);
+
 /// "" when `value` is valid for `info`, otherwise "must be > 0 (got -1)" and the like.
 std::string CheckValue(const ParameterInfo& info, double value);
 

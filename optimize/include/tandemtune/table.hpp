@@ -1,5 +1,7 @@
-// The adaptation table (the article's Table 2): for each payload mass the grid optimum of
-// P_Z and its NLopt refinement inside the bracket of the two grid neighbours (docs/optimize.md).
+// The adaptation table (the article's Table 2): for each value of a scheduling variable S (the
+// payload mass by default) the grid optimum of a gain G (P_Z by default) and its NLopt refinement
+// inside the bracket of the two grid neighbours (docs/optimize.md). Its grid has exactly two axes,
+// S outermost and G.
 #pragma once
 
 #include <atomic>
@@ -22,12 +24,12 @@ enum class RowStatus { kOk, kAtBound, kDiverged, kFailed };
 const char* ToString(RowStatus status);
 
 struct TableRow {
-  double mass = 0.0;      ///< mP [kg]
-  double pz_grid = 0.0;   ///< grid argmin of the metric (ties: the lower gain) [rpm/N]
-  double err_grid = 0.0;  ///< metric there [m]
-  double pz_opt = 0.0;    ///< refined optimum [rpm/N]
-  double err_opt = 0.0;   ///< metric there, never above err_grid [m]
-  int evals = 0;          ///< closed-loop runs of the refinement
+  double by = 0.0;         ///< the scheduling variable's value (mP [kg] by default)
+  double gain_grid = 0.0;  ///< grid argmin of the metric (ties: the lower gain) [the gain's unit]
+  double err_grid = 0.0;   ///< metric there [m, or m·s]
+  double gain_opt = 0.0;   ///< refined optimum [the gain's unit]
+  double err_opt = 0.0;    ///< metric there, never above err_grid
+  int evals = 0;           ///< closed-loop runs of the refinement
   int nlopt_code = 0;
   const char* nlopt_name = "";
   RowStatus status = RowStatus::kFailed;  ///< for diverged/failed the numbers are meaningless
@@ -42,18 +44,24 @@ std::size_t GridArgmin(std::span<const double> objectives);
 /// status (at_bound at an end; diverged or failed when no gain gave a finite metric).
 struct GridOptimum {
   RowStatus status = RowStatus::kFailed;
-  double pz_grid = 0.0, err_grid = 0.0;  ///< [rpm/N], [m]; 0 unless ok/at_bound
-  double lower = 0.0, upper = 0.0;       ///< the bracket [rpm/N]
+  double gain_grid = 0.0, err_grid = 0.0;  ///< 0 unless ok/at_bound
+  double lower = 0.0, upper = 0.0;         ///< the bracket [the gain's unit]
 };
 GridOptimum FindGridOptimum(std::span<const double> gains, std::span<const PointResult> column);
 
-/// Refines one mass from its column of grid results (one per gain, gains strictly ascending). When
-/// `stop` ends the refinement early, *stopped is set and the row is no result.
-TableRow RefineMass(const Scenario& base, double mass, std::span<const double> gains,
-                    std::span<const PointResult> column, const RefineOptions& options,
-                    Workspace& workspace, StopToken stop = {}, bool* stopped = nullptr);
+/// Refines one row: at the value `by` of `grid`'s first axis, the gain (its second axis) from its
+/// column of grid results. When `stop` ends the refinement early, *stopped is set and the row is no
+/// result.
+TableRow RefineRow(const Scenario& base, const SweepGrid& grid, double by,
+                   std::span<const PointResult> column, const RefineOptions& options,
+                   Workspace& workspace, StopToken stop = {}, bool* stopped = nullptr);
 
-/// The grid of a table: payload.mass (outer) × follower.p_z (inner).
+/// The grid of a table: `by` (outer, payload.mass by default) × `gain` (follower.p_z by default),
+/// the gains strictly ascending. `by_flag` and `gain_flag` name the flags in messages.
+std::string MakeTableGrid(const ParameterInfo& by, std::vector<double> by_values,
+                          const ParameterInfo& gain, std::vector<double> gains, SweepGrid* grid,
+                          const std::string& gain_flag = "--pz");
+/// payload.mass × follower.p_z.
 std::string MakeTableGrid(std::vector<double> masses, std::vector<double> gains, SweepGrid* grid);
 
 struct TableOptions {

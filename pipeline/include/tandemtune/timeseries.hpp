@@ -11,7 +11,7 @@
 #include "tandemtune/model.hpp"
 #include "tandemtune/simulator.hpp"
 
-namespace tandemtune::cli {
+namespace tandemtune {
 
 /// Writes one CSV row per output sample to `out` (open): t_s, then every signal of the model's
 /// layout (state_layout.hpp: positions, velocities, attitudes, the force the follower's sensor is
@@ -35,8 +35,9 @@ class CsvTimeSeries final : public SampleObserver {
   std::size_t rows_ = 0;
 };
 
-/// Runs `scenario` once and writes its time series to `path` atomically (only rank 0 writes under
-/// MPI; the others run nothing). Throws std::runtime_error when the disk fails.
-RunResult SimulateToCsv(const Scenario& scenario, const std::string& path, StopToken stop = {});
+/// Runs `scenario` once and writes its time series to `path` atomically. *error is "" or the
+/// disk's complaint; a stopped run writes nothing.
+RunResult SimulateToCsv(const Scenario& scenario, const std::string& path, StopToken stop,
+                        std::string* error);
 
-}  // namespace tandemtune::cli
+}  // namespace tandemtune

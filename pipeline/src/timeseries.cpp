@@ -1,4 +1,4 @@
-#include "timeseries.hpp"
+#include "tandemtune/timeseries.hpp"
 
 #include <fmt/format.h>
 
@@ -6,10 +6,9 @@
 #include <iterator>
 #include <stdexcept>
 
-#include "distributed.hpp"
 #include "tandemtune/dynamics.hpp"
 
-namespace tandemtune::cli {
+namespace tandemtune {
 
 namespace {
 constexpr std::size_t kFlushBytes = 256u << 10;
@@ -53,11 +52,14 @@ std::string CsvTimeSeries::Flush() {
   return error_;
 }
 
-RunResult SimulateToCsv(const Scenario& scenario, const std::string& path, StopToken stop) {
+RunResult SimulateToCsv(const Scenario& scenario, const std::string& path, StopToken stop,
+                        std::string* error) {
   RunResult result;
-  if (!GetWorld().root()) return result;
   AtomicFileWriter out;
-  if (std::string problem = out.Open(path); !problem.empty()) throw std::runtime_error(problem);
+  if (std::string problem = out.Open(path); !problem.empty()) {
+    *error = problem;
+    return result;
+  }
   const Model model = BuildModel(scenario);
   CsvTimeSeries csv(model, out);
   Workspace workspace;
@@ -65,8 +67,8 @@ RunResult SimulateToCsv(const Scenario& scenario, const std::string& path, StopT
   if (result.status == RunStatus::kStopped) return result;  // the temporary goes with `out`
   std::string problem = csv.Flush();
   if (problem.empty()) problem = out.Commit();
-  if (!problem.empty()) throw std::runtime_error(problem);
+  *error = problem;
   return result;
 }
 
-}  // namespace tandemtune::cli
+}  // namespace tandemtune

@@ -2,7 +2,7 @@
 // they agree), so that `tandemtune run` can put them beside its own without finding files.
 #pragma once
 
-namespace tandemtune::cli::article {
+namespace tandemtune::article {
 
 struct Table1Row {
   double pz_rpm_per_N;
@@ -42,4 +42,4 @@ inline constexpr Table3Row kTable3[] = {
     {4.00, 200, 11.2, 113, 1.4},
 };
 
-}  // namespace tandemtune::cli::article
+}  // namespace tandemtune::article

@@ -6,11 +6,11 @@
 #include <string>
 #include <vector>
 
-#include "figures.hpp"
-#include "jobs.hpp"
+#include "tandemtune/figures.hpp"
+#include "tandemtune/jobs.hpp"
 #include "tandemtune/ts_model.hpp"
 
-namespace tandemtune::cli {
+namespace tandemtune {
 
 /// The options that shaped a run besides its scenario, as given (ranges as text).
 struct RunRecipe {
@@ -19,15 +19,15 @@ struct RunRecipe {
   bool keep_at_bound = false;
 };
 
+/// What report.md is made of: a run of the article's pipeline, payload.mass × follower.p_z.
 struct ReportInputs {
   const Scenario* scenario = nullptr;
   const GridJob* table_job = nullptr;
-  const GridJob* validate_job = nullptr;
-  const TableJob* table = nullptr;
+  const TableJobResult* table = nullptr;
   const TsModel* model = nullptr;
-  const ValidateJob* validation = nullptr;
+  const ValidateJobResult* validation = nullptr;
   double fixed_pz = 200.0;
-  const PlotOutcome* plots = nullptr;
+  const DrawnFigures* plots = nullptr;
   RunRecipe recipe;
 };
 
@@ -42,4 +42,4 @@ std::vector<std::string> StepByStepCommands(const RunRecipe& r);
 /// report.md. No timings, so the same inputs give the same report.
 std::string MakeReport(const ReportInputs& in);
 
-}  // namespace tandemtune::cli
+}  // namespace tandemtune

@@ -1,4 +1,4 @@
-#include "report.hpp"
+#include "tandemtune/report.hpp"
 
 #include <fmt/format.h>
 
@@ -13,7 +13,7 @@
 #include "tandemtune/ts_fit.hpp"
 #include "tandemtune/version.hpp"
 
-namespace tandemtune::cli {
+namespace tandemtune {
 namespace {
 
 bool Near(double a, double b) {
@@ -39,7 +39,7 @@ MetricWords WordsFor(MetricKind kind) {
 }
 
 // The label in a Markdown table cell: its bars escaped.
-std::string Cell(const std::string& text) {
+std::string MarkdownCell(const std::string& text) {
   std::string out;
   for (char c : text) out += c == '|' ? std::string("\\|") : std::string(1, c);
   return out;
@@ -85,14 +85,14 @@ std::vector<double> Table3Masses(const std::vector<ValidationRow>& rows, bool ar
   if (article) {
     for (const auto& a : article::kTable3) {
       for (const ValidationRow& v : rows) {
-        if (Near(v.mass, a.mass_kg)) masses.push_back(v.mass);
+        if (Near(v.by, a.mass_kg)) masses.push_back(v.by);
       }
     }
   }
   if (masses.empty() && !rows.empty()) {
     for (std::size_t i : {rows.size() - 1, rows.size() / 2, std::size_t{0}}) {
-      if (std::find(masses.begin(), masses.end(), rows[i].mass) == masses.end()) {
-        masses.push_back(rows[i].mass);
+      if (std::find(masses.begin(), masses.end(), rows[i].by) == masses.end()) {
+        masses.push_back(rows[i].by);
       }
     }
   }
@@ -146,7 +146,7 @@ std::string MakeReport(const ReportInputs& in) {
   const Scenario& scenario = *in.scenario;
   const std::vector<double>& masses = job.grid.axes()[0].values;
   const std::vector<double>& gains = job.grid.axes()[1].values;
-  const std::vector<TableRow>& rows = in.table->refined.rows;
+  const std::vector<TableRow>& rows = in.table->rows;
   const TsModel& model = *in.model;
   const TsFitReport& fit = model.fit;
   const MetricKind metric = scenario.tuning.metric;
@@ -196,7 +196,7 @@ std::string MakeReport(const ReportInputs& in) {
     r += "  - " + in.validation->verdict.substr(start, end - start) + "\n";
   }
   r += fmt::format(
-      "- At {} kg the fixed gain P_Z = {} gives a {} of {} {}, the schedule {} {}.\n\n", heavy.mass,
+      "- At {} kg the fixed gain P_Z = {} gives a {} of {} {}, the schedule {} {}.\n\n", heavy.by,
       in.fixed_pz, w.label, Cm(heavy.err_fixed), w.cm, Cm(heavy.err_schedule), w.cm);
 
   // Why the numbers differ from the article's, and what does carry over.
@@ -204,9 +204,9 @@ std::string MakeReport(const ReportInputs& in) {
   for (const TableRow& row : rows) {
     if (row.status != RowStatus::kOk) continue;
     Scenario s = scenario;
-    s.payload.mass = row.mass;
+    s.payload.mass = row.by;
     const double star = AccelerationMatchingGain(s);
-    worst_deviation = std::max(worst_deviation, std::abs(row.pz_opt - star) / star);
+    worst_deviation = std::max(worst_deviation, std::abs(row.gain_opt - star) / star);
   }
   if (article) {
     r += fmt::format(
@@ -234,7 +234,7 @@ std::string MakeReport(const ReportInputs& in) {
   for (std::size_t i = 0; i < masses.size() && article; ++i) t1 = Near(masses[i], 5.0) ? i : t1;
   const bool t1_article = article_peaks && Near(masses[t1], 5.0);
   r += fmt::format("## Table 1: {} against P_Z at {} kg\n\n", w.label, masses[t1]);
-  r += fmt::format("| P_Z [rpm/N] | {} [{}] |{}\n|---|---|{}\n", Cell(w.label), w.cm,
+  r += fmt::format("| P_Z [rpm/N] | {} [{}] |{}\n|---|---|{}\n", MarkdownCell(w.label), w.cm,
                    t1_article ? " article, peak \\|Err_z\\| [cm] |" : "", t1_article ? "---|" : "");
   for (std::size_t j = 0; j < gains.size(); ++j) {
     std::string a;
@@ -244,7 +244,7 @@ std::string MakeReport(const ReportInputs& in) {
       if (a.empty()) a = "  |";
     }
     r += fmt::format("| {} | {} |{}\n", gains[j],
-                     Cm(in.table->sweep.points[t1 * gains.size() + j].objective), a);
+                     Cm(in.table->points[t1 * gains.size() + j].objective), a);
   }
   r += "\n";
 
@@ -255,22 +255,22 @@ std::string MakeReport(const ReportInputs& in) {
       "or beyond the end of the gain range, so P_Z,opt there is only a bound; the fit {}.\n\n"
       "| mP [kg] | grid P_Z [rpm/N] | refined P_Z,opt [rpm/N] | {} at P_Z,opt [{}] | status | "
       "schedule [rpm/N] | P* [rpm/N] |{}\n|---|---|---|---|---|---|---|{}\n",
-      in.recipe.keep_at_bound ? "keeps those rows" : "leaves those rows out", Cell(w.label), w.cm,
-      article ? " article P_Z,opt [rpm/N] |" : "", article ? "---|" : "");
+      in.recipe.keep_at_bound ? "keeps those rows" : "leaves those rows out", MarkdownCell(w.label),
+      w.cm, article ? " article P_Z,opt [rpm/N] |" : "", article ? "---|" : "");
   for (const TableRow& row : rows) {
     std::string a;
     if (article) {
       for (const auto& t : article::kTable2)
-        a = Near(t.mass_kg, row.mass) ? fmt::format(" {} |", t.pz_opt_rpm_per_N) : a;
+        a = Near(t.mass_kg, row.by) ? fmt::format(" {} |", t.pz_opt_rpm_per_N) : a;
       if (a.empty()) a = "  |";
     }
     const bool ok = row.status == RowStatus::kOk || row.status == RowStatus::kAtBound;
     Scenario s = scenario;
-    s.payload.mass = row.mass;
-    r += fmt::format("| {} | {} | {} | {} | {} | {} | {} |{}\n", row.mass,
-                     ok ? Gain(row.pz_grid) : "–", ok ? Gain(row.pz_opt) : "–",
-                     ok ? Cm(row.err_opt) : "–", ToString(row.status),
-                     Gain(model.Evaluate(row.mass)), Gain(AccelerationMatchingGain(s)), a);
+    s.payload.mass = row.by;
+    r += fmt::format("| {} | {} | {} | {} | {} | {} | {} |{}\n", row.by,
+                     ok ? Gain(row.gain_grid) : "–", ok ? Gain(row.gain_opt) : "–",
+                     ok ? Cm(row.err_opt) : "–", ToString(row.status), Gain(model.Evaluate(row.by)),
+                     Gain(AccelerationMatchingGain(s)), a);
   }
   r += "\n";
 
@@ -280,12 +280,12 @@ std::string MakeReport(const ReportInputs& in) {
       "## Table 3: the fixed gain against the optimum and the schedule\n\n"
       "| mP [kg] | {0} at P_Z = {1} [{2}] |{3} P_Z,opt [rpm/N] |{4} {0} at P_Z,opt [{2}] |{5} "
       "schedule P_Z [rpm/N] | {0} with the schedule [{2}] |\n",
-      Cell(w.label), in.fixed_pz, w.cm, article_peaks ? " article [cm] |" : "",
+      MarkdownCell(w.label), in.fixed_pz, w.cm, article_peaks ? " article [cm] |" : "",
       article_peaks ? " article |" : "", article_peaks ? " article [cm] |" : "");
   r += article_peaks ? "|---|---|---|---|---|---|---|---|---|\n" : "|---|---|---|---|---|---|\n";
   for (double m : Table3Masses(vrows, article)) {
     for (const ValidationRow& v : vrows) {
-      if (!Near(v.mass, m)) continue;
+      if (!Near(v.by, m)) continue;
       std::string a1, a2, a3;
       for (const auto& a : article::kTable3) {
         if (article_peaks && Near(a.mass_kg, m)) {
@@ -295,9 +295,9 @@ std::string MakeReport(const ReportInputs& in) {
         }
       }
       if (article_peaks && a1.empty()) a1 = a2 = a3 = "  |";
-      r += fmt::format("| {} | {} |{} {}{} |{} {} |{} {} | {} |\n", v.mass, Cm(v.err_fixed), a1,
-                       Gain(v.pz_opt), v.opt_status == RowStatus::kAtBound ? " (at_bound)" : "", a2,
-                       Cm(v.err_opt), a3, Gain(v.pz_schedule), Cm(v.err_schedule));
+      r += fmt::format("| {} | {} |{} {}{} |{} {} |{} {} | {} |\n", v.by, Cm(v.err_fixed), a1,
+                       Gain(v.opt), v.opt_status == RowStatus::kAtBound ? " (at_bound)" : "", a2,
+                       Cm(v.err_opt), a3, Gain(v.schedule), Cm(v.err_schedule));
     }
   }
   r += fmt::format("\nThe full validation, {} masses: [validate.csv](validate.csv).\n\n",
@@ -348,4 +348,4 @@ std::string MakeReport(const ReportInputs& in) {
   return r;
 }
 
-}  // namespace tandemtune::cli
+}  // namespace tandemtune

@@ -10,7 +10,7 @@
 #include "tandemtune/stop.hpp"
 #include "tandemtune/ts_model.hpp"
 
-namespace tandemtune::cli {
+namespace tandemtune {
 
 /// The figures scripts/plot.py draws into `figures/`, each as .png and .svg.
 inline constexpr const char* kFigureNames[] = {"err_vs_pz",    "pz_opt_vs_mass", "membership",
@@ -19,35 +19,34 @@ inline constexpr const char* kFigureNames[] = {"err_vs_pz",    "pz_opt_vs_mass",
 /// Adds every figure file of a folder to `plan` as an output.
 void AddFigureOutputs(IoPlan& plan, const std::string& label, const std::string& dir);
 
-/// What the figures need beyond sweep.csv and table.csv.
+/// What the figures need beyond sweep.csv and table.csv: the scenario of the runs, the model, and
+/// the fixed gain the waveforms compare with [the gain's unit].
 struct FigureData {
   const Scenario* scenario = nullptr;
   const TsModel* model = nullptr;
-  double fixed_pz = 200.0;  ///< [rpm/N]
+  double fixed = 200.0;
 };
 
-/// The masses of the waveform figures: the article's (4, 4.5, 5 kg) when the model's domain ends at
-/// 5 kg, else half, three quarters and all of its heaviest payload.
+/// The values of the waveform figures: the article's (4, 4.5, 5 kg) when the model's domain ends at
+/// 5, else half, three quarters and all of its upper end.
 std::vector<double> WaveformMasses(const TsModel& model);
 
 /// The files WriteFigureData writes (names inside the folder).
 std::vector<std::string> FigureDataFiles(const FigureData& data);
 
-/// Writes schedule_curve.csv (the schedule and P* against the mass), membership.csv, the time
-/// series of the waveform masses with the fixed gain and the schedule
-/// (timeseries_<m>kg_<kind>.csv), plot.json (what the figures' labels say: the tuning metric,
-/// whether the scenario is the article's) and, for the article's own scenario only, its Tables 1–3
-/// (article_table*.csv). Returns false when `stop` ended a time series (nothing more is written
-/// then).
-bool WriteFigureData(const FigureData& data, const std::string& dir, StopToken stop);
+/// Writes, atomically: schedule_curve.csv (the schedule against its input, with P* when it
+/// schedules follower.p_z on payload.mass), membership.csv, the time series of the waveform values
+/// with the fixed gain and the schedule (timeseries_<v>kg_<kind>.csv), plot.json (what the figures'
+/// labels say: the tuning metric, the two axes, whether the scenario is the article's) and, for the
+/// article's own scenario only, its Tables 1–3 (article_table*.csv). Returns "" or the disk's
+/// complaint; *stopped is set when `stop` ended a time series (nothing more is written then).
+std::string WriteFigureData(const FigureData& data, const std::string& dir, StopToken stop,
+                            bool* stopped);
 
-struct PlotOutcome {
+/// The figures a plotting program drew into a folder, for the report.
+struct DrawnFigures {
   std::vector<std::string> figures;  ///< "figures/err_vs_pz.png", … (each has an .svg beside it)
   std::string matplotlib;            ///< the version that drew them
 };
 
-/// Runs scripts/plot.py (found as docs/cli.md says) on a folder; InputError when the script refuses
-/// an input, std::runtime_error when it fails otherwise.
-PlotOutcome RunPlotScript(const std::string& dir);
-
-}  // namespace tandemtune::cli
+}  // namespace tandemtune

@@ -1,0 +1,93 @@
+#include "plot_script.hpp"
+
+#include <fmt/format.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <array>
+#include <cerrno>
+#include <cstdlib>
+#include <filesystem>
+#include <stdexcept>
+
+#include "cli_common.hpp"
+#include "tandemtune/text.hpp"
+
+namespace tandemtune::cli {
+namespace fs = std::filesystem;
+namespace {
+
+std::string FindPlotScript() {
+  if (const char* env = std::getenv("TANDEMTUNE_PLOT_SCRIPT")) return env;
+  std::error_code ec;
+  const fs::path exe = fs::read_symlink("/proc/self/exe", ec);
+  if (!ec) {
+    const fs::path installed = exe.parent_path().parent_path() / "share" / "tandemtune" / "plot.py";
+    if (fs::exists(installed, ec)) return installed.string();
+  }
+  return std::string(TANDEMTUNE_SOURCE_DIR) + "/scripts/plot.py";
+}
+
+// Runs `python script dir` with an argument vector, never a shell (a folder name is only ever a
+// name); returns its exit status and what it printed on stdout and stderr.
+int RunScript(const std::string& python, const std::string& script, const std::string& dir,
+              std::string& output) {
+  int fds[2];
+  if (::pipe(fds) != 0) throw std::runtime_error("cannot start the plot script: no pipe");
+  const pid_t pid = ::fork();
+  if (pid < 0) throw std::runtime_error("cannot start the plot script: fork failed");
+  if (pid == 0) {
+    ::dup2(fds[1], STDOUT_FILENO);
+    ::dup2(fds[1], STDERR_FILENO);
+    ::close(fds[0]);
+    ::close(fds[1]);
+    const char* argv[] = {python.c_str(), script.c_str(), dir.c_str(), nullptr};
+    ::execvp(argv[0], const_cast<char* const*>(argv));
+    ::_exit(127);
+  }
+  ::close(fds[1]);
+  std::array<char, 512> buffer{};
+  for (ssize_t n; (n = ::read(fds[0], buffer.data(), buffer.size())) != 0;) {
+    if (n < 0) {
+      if (errno == EINTR) continue;
+      break;
+    }
+    output.append(buffer.data(), static_cast<std::size_t>(n));
+  }
+  ::close(fds[0]);
+  int status = 0;
+  while (::waitpid(pid, &status, 0) < 0 && errno == EINTR) {
+  }
+  return status;
+}
+
+}  // namespace
+
+DrawnFigures RunPlotScript(const std::string& dir) {
+  DrawnFigures drawn;
+  if (!World().root()) return drawn;  // under MPI, rank 0 draws
+  const std::string script = FindPlotScript();
+  if (!fs::exists(script))
+    throw std::runtime_error(fmt::format("plot script {} not found", script));
+  const std::string python = fs::exists("/usr/bin/python3") ? "/usr/bin/python3" : "python3";
+  std::string output;
+  const int status = RunScript(python, script, dir, output);
+  if (WIFEXITED(status) && WEXITSTATUS(status) == 2) {  // the script refused an input
+    const std::size_t at = output.find("error: ");
+    const std::string line = at == std::string::npos ? output : output.substr(at + 7);
+    throw InputError(line.substr(0, line.find('\n')));
+  }
+  if (status != 0) {
+    throw std::runtime_error(
+        fmt::format("the plot script failed ({}): {}", script, OneLine(output, 2000)));
+  }
+  std::size_t start = 0;
+  for (std::size_t end; (end = output.find('\n', start)) != std::string::npos; start = end + 1) {
+    const std::string line = output.substr(start, end - start);
+    if (line.starts_with("figures/")) drawn.figures.push_back(line);
+    if (line.starts_with("matplotlib ")) drawn.matplotlib = line.substr(11);
+  }
+  return drawn;
+}
+
+}  // namespace tandemtune::cli

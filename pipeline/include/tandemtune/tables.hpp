@@ -1,0 +1,82 @@
+// The CSV tables of the pipeline, writers beside the reader (docs/cli.md): the sweep, the
+// adaptation table and the validation, each with one header row, units in the column names and
+// numbers in the shortest form that reads back to the same double. A table is "the best value of
+// gain G for each value of the scheduling variable S": its columns are named after the two keys
+// (`mass_kg` and `pz_…_rpm_per_N` for the default payload.mass and follower.p_z).
+#pragma once
+
+#include <span>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "tandemtune/grid.hpp"
+#include "tandemtune/sweep.hpp"
+#include "tandemtune/table.hpp"
+
+namespace tandemtune {
+
+/// How a parameter's values are named in a column: a stem and a unit, "mass" and "kg",
+/// "pz" and "rpm_per_N", or the key itself for the others ("follower.d_z", "rpm_s_per_N").
+struct ColumnName {
+  std::string stem, unit;
+  /// "mass_kg"; "follower.d_z_rpm_s_per_N"; the stem alone for a dimensionless parameter.
+  std::string Plain() const;
+  /// "pz_opt_rpm_per_N" for With("opt").
+  std::string With(std::string_view what) const;
+};
+ColumnName ColumnOf(const ParameterInfo& param);
+
+/// A double for a result file: the shortest text that reads back to the same double ("0.7");
+/// "" for a non-number.
+std::string Cell(double v);
+
+/// The unit suffix of a metric's columns: "m", or "m_s" for the IAE.
+std::string MetricColumnUnit(MetricKind metric);
+
+/// One row per grid point in grid order: the first two axes, the tuning metric err_<unit>, the
+/// status, every metric, then one column per further axis.
+std::string SweepCsv(const SweepGrid& grid, std::span<const PointResult> points, MetricKind metric);
+
+/// The adaptation table of a table grid (axis 0 the scheduling variable, axis 1 the gain): S, the
+/// grid optimum and its metric, the refined optimum and its metric, the refinement's evaluations,
+/// the status and NLopt's result.
+std::string TableCsv(const SweepGrid& grid, std::span<const TableRow> rows, MetricKind metric);
+
+/// One row of a validation: at one value of S, the fixed gain, the schedule's and the per-value
+/// optimum, each with its metric.
+struct ValidationRow {
+  double by = 0.0;
+  double fixed = 0.0, err_fixed = 0.0;
+  double schedule = 0.0, err_schedule = 0.0;
+  double opt = 0.0, err_opt = 0.0;  ///< NaN when the row has no optimum
+  RowStatus opt_status = RowStatus::kFailed;
+};
+std::string ValidationCsv(const SweepGrid& grid, std::span<const ValidationRow> rows,
+                          MetricKind metric);
+
+/// An adaptation table read back: the CSV `TableCsv` writes (rows whose status is not ok/at_bound
+/// skipped with a warning), or a two-column form such as the article's `mass_kg,pz_opt_rpm_per_N`.
+/// The first column names the scheduling variable, the column `<gain>_opt_<unit>` the gain.
+struct AdaptationTable {
+  const ParameterInfo* input = nullptr;   ///< the scheduling variable
+  const ParameterInfo* output = nullptr;  ///< the gain
+  std::vector<double> by;                 ///< the scheduling variable, strictly ascending
+  std::vector<double> gains;              ///< the gain's optimum
+  /// Rows whose status is at_bound: the optimum lies at or beyond an end of the gain range, so the
+  /// gain is a bound of the optimum, not the optimum.
+  std::vector<bool> at_bound;
+  std::vector<std::string> warnings;  ///< one line per skipped row
+};
+
+/// Parses the CSV text. Returns "" or one line ("line 4: mass_kg: expected a number, got 'x'").
+/// Refused: no parameter's column first, no optimum column, non-finite or empty numbers in a used
+/// row, values outside the parameters' valid ranges, the first column not strictly ascending,
+/// fewer than 3 usable rows.
+std::string ParseAdaptationTable(std::string_view csv, AdaptationTable* table);
+
+/// Removes the at_bound rows (unless `keep`) and returns the one-line warning about them ("" when
+/// there are none): how many, their values, and whether they were excluded or kept.
+std::string HandleAtBoundRows(AdaptationTable* table, bool keep);
+
+}  // namespace tandemtune

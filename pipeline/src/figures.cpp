@@ -1,0 +1,160 @@
+#include "tandemtune/figures.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <stdexcept>
+
+#include "article_data.hpp"
+#include "tandemtune/model.hpp"
+#include "tandemtune/scenario_schema.hpp"
+#include "tandemtune/simulator.hpp"
+#include "tandemtune/tables.hpp"
+#include "tandemtune/text.hpp"
+#include "tandemtune/timeseries.hpp"
+
+namespace tandemtune {
+namespace fs = std::filesystem;
+
+namespace {
+
+// "timeseries_4.5kg_fixed.csv" for a payload mass, "timeseries_<value>_<kind>.csv" otherwise.
+std::string TimeSeriesName(const TsModel& model, double value, const char* kind) {
+  return fmt::format("timeseries_{}{}_{}.csv", value, model.input_key == "payload.mass" ? "kg" : "",
+                     kind);
+}
+
+bool IsArticleScenario(const Scenario& s) {
+  return s == Scenario{};
+}
+
+}  // namespace
+
+void AddFigureOutputs(IoPlan& plan, const std::string& label, const std::string& dir) {
+  std::error_code ec;
+  if (!fs::exists(fs::path(dir) / "figures", ec)) return;  // plot.py creates it: nothing to clash
+  for (const char* name : kFigureNames) {
+    for (const char* ext : {".png", ".svg"}) {
+      plan.AddOutput(label, (fs::path(dir) / "figures" / (std::string(name) + ext)).string());
+    }
+  }
+}
+
+std::vector<double> WaveformMasses(const TsModel& model) {
+  const double lo = model.domain_min, hi = model.domain_max;
+  std::vector<double> masses;
+  if (std::abs(hi - 5.0) < 1e-9) {
+    for (double m : {4.0, 4.5, 5.0}) {  // the article's Figs. 16 and 17
+      if (m >= lo) masses.push_back(m);
+    }
+  } else {
+    // Half, three quarters and all of the heaviest payload, to two decimals.
+    for (double share : {0.5, 0.75, 1.0}) {
+      const double m = share == 1.0 ? hi : std::round(100.0 * share * hi) / 100.0;
+      if (m >= lo && (masses.empty() || m > masses.back())) masses.push_back(m);
+    }
+  }
+  if (masses.empty()) masses.push_back(hi);
+  return masses;
+}
+
+std::vector<std::string> FigureDataFiles(const FigureData& data) {
+  std::vector<std::string> files = {"schedule_curve.csv", "membership.csv", "plot.json"};
+  for (double m : WaveformMasses(*data.model)) {
+    for (const char* kind : {"fixed", "schedule"})
+      files.push_back(TimeSeriesName(*data.model, m, kind));
+  }
+  if (IsArticleScenario(*data.scenario)) {
+    for (const char* name : {"article_table1.csv", "article_table2.csv", "article_table3.csv"}) {
+      files.emplace_back(name);
+    }
+  }
+  return files;
+}
+
+std::string WriteFigureData(const FigureData& data, const std::string& dir, StopToken stop,
+                            bool* stopped) {
+  *stopped = false;
+  const TsModel& model = *data.model;
+  const Scenario& base = *data.scenario;
+  const ParameterInfo* by = FindParameter(model.input_key);
+  const ParameterInfo* gain = FindParameter(model.output_key);
+  if (by == nullptr || gain == nullptr) {
+    return fmt::format("the model schedules {} on {}, which are no scenario keys",
+                       Echo(model.output_key), Echo(model.input_key));
+  }
+  const auto at = [&](const std::string& name) { return (fs::path(dir) / name).string(); };
+  // The schedule on 501 values across its domain, and P* = 1/(4 √(kF g m)) (docs/model.md §5)
+  // when it is the article's gain on the payload mass.
+  const bool p_star = model.input_key == "payload.mass" && model.output_key == "follower.p_z";
+  const ColumnName in = ColumnOf(*by), out = ColumnOf(*gain);
+  std::string curve = fmt::format("{},{}{}\n", in.Plain(), out.With("schedule"),
+                                  p_star ? ",pz_star_rpm_per_N" : "");
+  std::string membership = in.Plain();
+  for (const TsRule& r : model.rules) membership += "," + r.label;
+  membership += '\n';
+  for (int i = 0; i <= 500; ++i) {
+    const double m = model.domain_min + (model.domain_max - model.domain_min) * i / 500.0;
+    curve += fmt::format("{},{}", m, model.Evaluate(m));
+    if (p_star) {
+      Scenario s = base;
+      s.payload.mass = m;
+      curve += fmt::format(",{}", AccelerationMatchingGain(s));
+    }
+    curve += '\n';
+    membership += fmt::format("{}", m);
+    for (const TsRule& r : model.rules) membership += fmt::format(",{}", r.premise.Degree(m));
+    membership += '\n';
+  }
+  std::string problem = WriteFileAtomic(at("schedule_curve.csv"), curve);
+  if (problem.empty()) problem = WriteFileAtomic(at("membership.csv"), membership);
+  const MetricKind metric = base.tuning.metric;
+  const nlohmann::json labels = {
+      {"metric", ToString(metric)},
+      {"metric_label", MetricLabel(metric)},
+      {"metric_unit", MetricUnit(metric)},
+      {"metric_column", "err_" + MetricColumnUnit(metric)},
+      {"by_column", in.Plain()},
+      {"by_label", fmt::format("{} [{}]", DisplayName(by->key), by->unit)},
+      {"gain_column", out.Plain()},
+      {"gain_stem", out.stem},
+      {"gain_unit", out.unit},
+      {"gain_label", fmt::format("{} [{}]", Symbol(gain->key), gain->unit)},
+      {"article_scenario", IsArticleScenario(base)},
+      {"fixed", data.fixed}};
+  if (problem.empty()) problem = WriteFileAtomic(at("plot.json"), labels.dump(2) + "\n");
+  if (problem.empty() && IsArticleScenario(base)) {
+    std::string a1 = "pz_rpm_per_N,err_cm\n", a2 = "mass_kg,pz_opt_rpm_per_N\n",
+                a3 = "mass_kg,pz_fixed_rpm_per_N,err_fixed_cm,pz_opt_rpm_per_N,err_min_cm\n";
+    for (const auto& r : article::kTable1) a1 += fmt::format("{},{}\n", r.pz_rpm_per_N, r.err_cm);
+    for (const auto& r : article::kTable2) {
+      a2 += fmt::format("{},{}\n", r.mass_kg, r.pz_opt_rpm_per_N);
+    }
+    for (const auto& r : article::kTable3) {
+      a3 += fmt::format("{},{},{},{},{}\n", r.mass_kg, r.pz_fixed_rpm_per_N, r.err_fixed_cm,
+                        r.pz_opt_rpm_per_N, r.err_min_cm);
+    }
+    problem = WriteFileAtomic(at("article_table1.csv"), a1);
+    if (problem.empty()) problem = WriteFileAtomic(at("article_table2.csv"), a2);
+    if (problem.empty()) problem = WriteFileAtomic(at("article_table3.csv"), a3);
+  }
+  if (!problem.empty()) return problem;
+  for (double m : WaveformMasses(model)) {
+    for (const char* kind : {"fixed", "schedule"}) {
+      Scenario s = base;
+      by->set(s, m);
+      gain->set(s, std::string(kind) == "fixed" ? data.fixed : model.Evaluate(m));
+      const RunResult run = SimulateToCsv(s, at(TimeSeriesName(model, m, kind)), stop, &problem);
+      if (!problem.empty()) return problem;
+      if (run.status == RunStatus::kStopped) {
+        *stopped = true;
+        return {};
+      }
+    }
+  }
+  return {};
+}
+
+}  // namespace tandemtune

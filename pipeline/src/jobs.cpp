@@ -1,0 +1,286 @@
+#include "tandemtune/jobs.hpp"
+
+#include <fmt/format.h>
+
+#include <chrono>
+#include <cmath>
+#include <limits>
+
+#include "stages.hpp"
+#include "tandemtune/hash.hpp"
+#include "tandemtune/scenario_yaml.hpp"
+#include "tandemtune/text.hpp"
+#include "tandemtune/version.hpp"
+
+namespace tandemtune {
+namespace {
+
+double Seconds(std::chrono::steady_clock::time_point since) {
+  return std::chrono::duration<double>(std::chrono::steady_clock::now() - since).count();
+}
+
+// Everything that determines the result files, for the store's key (docs/reliability.md).
+std::string Key(const std::string& command, const GridJob& job, const std::string& extra) {
+  return HashText(fmt::format("tandemtune {} {}\n{}{}{}", kVersion, command,
+                              ScenarioToYaml(job.base), job.grid.Describe(), extra));
+}
+
+std::string RefineKey(const RefineOptions& r) {
+  return fmt::format("refine {} {:.17g} {:.17g} {}\n", static_cast<int>(r.algorithm), r.xtol_abs,
+                     r.ftol_abs, r.max_evals);
+}
+
+stages::Context MakeContext(ResultStore& store, const JobContext& c, JobSummary* summary) {
+  return stages::Context{store,
+                         c.distributor != nullptr ? *c.distributor : OneProcess(),
+                         c.stop,
+                         c.progress,
+                         &c.on_point,
+                         c.threads,
+                         &summary->warnings};
+}
+
+void CountSweep(const stages::PointStage& stage, double wall, JobSummary* s) {
+  s->computed_points = stage.computed;
+  s->resumed_points = stage.resumed;
+  s->rhs_evals = stage.rhs_evals;
+  s->sweep_wall_s = wall;
+}
+
+}  // namespace
+
+double JobMemoryBytes(std::size_t points) {
+  // A PointResult (~80 bytes), its record held as text (~200) and its CSV row (~200), with room
+  // for the containers' slack.
+  return 640.0 * static_cast<double>(points);
+}
+
+std::string SweepJobKey(const GridJob& job) {
+  return Key("sweep", job, "");
+}
+
+std::size_t SweepJobRecords(const GridJob& job) {
+  return job.grid.size();
+}
+
+SweepJobResult RunSweepJob(const GridJob& job, ResultStore& store, const JobContext& context) {
+  SweepJobResult result;
+  JobSummary& s = result.summary;
+  for (const std::string& w : store.warnings()) s.warnings.push_back(w);
+  stages::Context c = MakeContext(store, context, &s);
+  const auto start = std::chrono::steady_clock::now();
+  stages::PointStage stage = stages::Sweep(job.base, job.grid, "sweep", c);
+  CountSweep(stage, Seconds(start), &s);
+  s.wall_s = s.sweep_wall_s;
+  s.total = job.grid.size();
+  s.done = stage.resumed + stage.computed;
+  s.interrupted = stage.interrupted;
+  result.points = std::move(stage.points);
+  if (!s.interrupted) result.csv = SweepCsv(job.grid, result.points, job.base.tuning.metric);
+  return result;
+}
+
+std::string TableJobKey(const GridJob& job, const RefineOptions& refine) {
+  return Key("table", job, RefineKey(refine));
+}
+
+std::size_t TableJobRecords(const GridJob& job) {
+  return job.grid.size() + job.grid.axes()[0].values.size();
+}
+
+TableJobResult RunTableJob(const GridJob& job, const RefineOptions& refine, ResultStore& store,
+                           const JobContext& context) {
+  TableJobResult result;
+  JobSummary& s = result.summary;
+  for (const std::string& w : store.warnings()) s.warnings.push_back(w);
+  stages::Context c = MakeContext(store, context, &s);
+  const std::size_t rows = job.grid.axes()[0].values.size();
+  s.total = job.grid.size() + rows;
+  const auto start = std::chrono::steady_clock::now();
+  stages::PointStage sweep = stages::Sweep(job.base, job.grid, "sweep ", c);
+  CountSweep(sweep, Seconds(start), &s);
+  s.done = sweep.resumed + sweep.computed;
+  result.points = std::move(sweep.points);
+  if (sweep.interrupted) {
+    s.interrupted = true;
+    return result;
+  }
+  stages::RowStage refined = stages::Refine(job.base, job.grid, result.points, refine, c);
+  s.done = job.grid.size() + refined.resumed + refined.refined;
+  s.resumed_rows = refined.resumed;
+  s.refine_wall_s = refined.wall_s;
+  s.wall_s = Seconds(start);
+  result.rows = std::move(refined.rows);
+  if (refined.interrupted) {
+    s.interrupted = true;
+    return result;
+  }
+  for (const TableRow& r : result.rows) s.refine_evals += r.evals;
+  const MetricKind metric = job.base.tuning.metric;
+  result.csv = TableCsv(job.grid, result.rows, metric);
+  result.sweep_csv = SweepCsv(job.grid, result.points, metric);
+  return result;
+}
+
+std::string DefaultValidationRange(double lo, double hi) {
+  const double step = (hi - lo) / 50.0;
+  return fmt::format("{}:{}:{}", lo + step, step, hi);
+}
+
+std::string ValidateJobKey(const GridJob& job, const std::string& model_text,
+                           const ValidateOptions& options) {
+  return Key(
+      "validate", job,
+      fmt::format("validate {:.17g}\n{}{}", options.fixed, model_text, RefineKey(options.refine)));
+}
+
+std::size_t ValidateJobRecords(const GridJob& job) {
+  return job.grid.size() + 3 * job.grid.axes()[0].values.size();
+}
+
+ValidateJobResult RunValidateJob(const GridJob& job, const TsModel& model,
+                                 const ValidateOptions& options, ResultStore& store,
+                                 const JobContext& context, std::string* error) {
+  const double fixed = options.fixed;
+  const RefineOptions& refine = options.refine;
+  ValidateJobResult result;
+  JobSummary& s = result.summary;
+  const SweepAxis& by_axis = job.grid.axes()[0];
+  const SweepAxis& gain_axis = job.grid.axes()[1];
+  const std::vector<double>& values = by_axis.values;
+  const std::string unit(by_axis.param->unit);
+  const bool masses = by_axis.param->key == "payload.mass";
+  const std::string what = masses ? "masses" : "values", one = masses ? "mass" : "value";
+  // The schedule holds its end values outside its domain: say so once, not per value.
+  std::size_t outside = 0;
+  double first_outside = 0.0, last_outside = 0.0;
+  for (double v : values) {
+    if (v < model.domain_min || v > model.domain_max) {
+      if (outside++ == 0) first_outside = v;
+      last_outside = v;
+    }
+  }
+  if (outside > 0) {
+    s.warnings.push_back(fmt::format(
+        "{}{} of the {} {} ({} to {} {}) lie outside the model's domain [{}, {}] {}; the schedule "
+        "holds its value at the nearer end there",
+        options.values_label.empty() ? "" : options.values_label + ": ", outside, values.size(),
+        what, first_outside, last_outside, unit, model.domain_min, model.domain_max, unit));
+  }
+  for (const std::string& w : store.warnings()) s.warnings.push_back(w);
+  // The runs with the fixed gain and with the schedule, two per value.
+  std::vector<Scenario> runs;
+  result.rows.resize(values.size());
+  for (std::size_t i = 0; i < values.size(); ++i) {
+    ValidationRow& row = result.rows[i];
+    row.by = values[i];
+    row.fixed = fixed;
+    row.schedule = model.Evaluate(values[i]);
+    if (std::string p = CheckValue(*gain_axis.param, row.schedule); !p.empty()) {
+      *error = fmt::format("the schedule gives {} = {} at {} {}, not a valid gain",
+                           gain_axis.param->key, row.schedule, values[i], unit);
+      return result;
+    }
+    Scenario scenario = job.base;
+    by_axis.param->set(scenario, values[i]);
+    gain_axis.param->set(scenario, fixed);
+    runs.push_back(scenario);
+    gain_axis.param->set(scenario, row.schedule);
+    runs.push_back(scenario);
+  }
+  stages::Context c = MakeContext(store, context, &s);
+  const auto start = std::chrono::steady_clock::now();
+  s.total = job.grid.size() + values.size() + runs.size();
+  stages::PointStage sweep = stages::Sweep(job.base, job.grid, "sweep  ", c);
+  CountSweep(sweep, Seconds(start), &s);
+  s.done = sweep.resumed + sweep.computed;
+  if (sweep.interrupted) {
+    s.interrupted = true;
+    return result;
+  }
+  const stages::RowStage refined = stages::Refine(job.base, job.grid, sweep.points, refine, c);
+  s.done = job.grid.size() + refined.resumed + refined.refined;
+  s.resumed_rows = refined.resumed;
+  s.refine_wall_s = refined.wall_s;
+  if (refined.interrupted) {
+    s.interrupted = true;
+    return result;
+  }
+  const stages::PointStage compare = stages::List(runs, "compare", c);
+  s.done = job.grid.size() + values.size() + compare.resumed + compare.computed;
+  if (compare.interrupted) {
+    s.interrupted = true;
+    return result;
+  }
+  double worst_ratio = 0.0, worst_excess = 0.0, worst_at = 0.0;
+  std::size_t within = 0, compared = 0;
+  std::vector<double> bound_values;
+  double bound_ratio = 0.0;
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  for (std::size_t i = 0; i < values.size(); ++i) {
+    ValidationRow& row = result.rows[i];
+    const TableRow& r = refined.rows[i];
+    const bool has_opt = r.status == RowStatus::kOk || r.status == RowStatus::kAtBound;
+    row.err_fixed = compare.points[2 * i].objective;
+    row.err_schedule = compare.points[2 * i + 1].objective;
+    row.opt = has_opt ? r.gain_opt : nan;
+    row.err_opt = has_opt ? r.err_opt : nan;
+    row.opt_status = r.status;
+    if (!has_opt || !std::isfinite(row.err_schedule)) continue;
+    const double ratio = row.err_schedule / row.err_opt;
+    if (r.status == RowStatus::kAtBound) {
+      // The optimum lies at or beyond the end of the gain range: err_opt is only the best the
+      // range allows, a bound of what is reachable, not the optimum.
+      bound_values.push_back(row.by);
+      bound_ratio = std::max(bound_ratio, ratio);
+      continue;
+    }
+    ++compared;
+    if (ratio > worst_ratio) {
+      worst_ratio = ratio;
+      worst_at = row.by;
+    }
+    worst_excess = std::max(worst_excess, row.err_schedule - row.err_opt);
+    within += (ratio <= 1.2 || row.err_schedule - row.err_opt <= 0.002) ? 1 : 0;
+  }
+  s.wall_s = Seconds(start);
+  const MetricKind metric = job.base.tuning.metric;
+  result.csv = ValidationCsv(job.grid, result.rows, metric);
+  // In millimetres (or mm·s for the IAE): the numbers an engineer reads.
+  const std::string mm = metric == MetricKind::kIae ? "mm*s" : "mm";
+  const ValidationRow& last = result.rows.back();
+  if (compared > 0) {
+    result.verdict = fmt::format(
+        "{} with the schedule within 20 % or 2 {} of the per-{} optimum at {} of {} {}; worst "
+        "ratio {:.3f} at {} {}, worst excess {:.3f} {}\n",
+        MetricLabel(metric), mm, one, within, compared, what, worst_ratio, worst_at, unit,
+        1000 * worst_excess, mm);
+  } else {
+    result.verdict = fmt::format(
+        "{}: at no {} does the per-{} optimum lie inside the gain range, so there is no optimum to "
+        "compare the schedule with; widen the gain range\n",
+        MetricLabel(metric), one, one);
+  }
+  if (!bound_values.empty()) {
+    const std::string where = bound_values.size() == 1
+                                  ? fmt::format("at 1 {}{} ({} {})", compared > 0 ? "more " : "",
+                                                one, bound_values.front(), unit)
+                                  : fmt::format("at {}{} {} ({} to {} {})", bound_values.size(),
+                                                compared > 0 ? " more" : "", what,
+                                                bound_values.front(), bound_values.back(), unit);
+    result.verdict += fmt::format(
+        "{} the per-{} optimum lies at the end of the gain range (at_bound): it is only the best "
+        "the range allows, a bound of what is reachable; there the schedule gives {:.3f} times "
+        "that bound\n",
+        where, one, bound_ratio);
+  }
+  const double gain_ratio = last.err_fixed / last.err_schedule;
+  result.verdict +=
+      fmt::format("at {} {}: fixed {} = {} gives {:.2f} {}, the schedule {:.2f} {} ({:.1f}x {})\n",
+                  last.by, unit, Symbol(gain_axis.param->key), fixed, 1000 * last.err_fixed, mm,
+                  1000 * last.err_schedule, mm, gain_ratio >= 1.0 ? gain_ratio : 1.0 / gain_ratio,
+                  gain_ratio >= 1.0 ? "smaller" : "larger");
+  return result;
+}
+
+}  // namespace tandemtune

@@ -1,0 +1,249 @@
+#include "tandemtune/tables.hpp"
+
+#include <fmt/format.h>
+
+#include <charconv>
+#include <cmath>
+
+#include "tandemtune/text.hpp"
+
+namespace tandemtune {
+namespace {
+
+std::vector<std::string_view> Cells(std::string_view line) {
+  std::vector<std::string_view> cells;
+  std::size_t start = 0;
+  while (true) {
+    const std::size_t comma = line.find(',', start);
+    std::string_view cell = line.substr(start, comma - start);
+    while (!cell.empty() && cell.front() == ' ') cell.remove_prefix(1);
+    while (!cell.empty() && cell.back() == ' ') cell.remove_suffix(1);
+    cells.push_back(cell);
+    if (comma == std::string_view::npos) break;
+    start = comma + 1;
+  }
+  return cells;
+}
+
+std::string Number(std::string_view cell, double* value) {
+  const auto [ptr, ec] = std::from_chars(cell.data(), cell.data() + cell.size(), *value);
+  if (cell.empty()) return "empty";
+  if (ec != std::errc() || ptr != cell.data() + cell.size()) {
+    return fmt::format("expected a number, got '{}'", Echo(cell));
+  }
+  if (!std::isfinite(*value)) return fmt::format("must be a finite number (got {})", Echo(cell));
+  return {};
+}
+
+// A unit as it appears in a column name: "rpm/N" → "rpm_per_N", "N*s/m" → "N_s_per_m".
+std::string UnitColumn(std::string_view unit) {
+  std::string out;
+  for (char c : unit) {
+    if (c == '*') {
+      out += '_';
+    } else if (c == '/') {
+      out += "_per_";
+    } else if (c == '^' || c == ' ') {
+      continue;
+    } else {
+      out += c;
+    }
+  }
+  return out == "-" ? std::string() : out;
+}
+
+}  // namespace
+
+ColumnName ColumnOf(const ParameterInfo& param) {
+  const bool short_stem = param.key == "payload.mass" || param.key == "follower.p_z";
+  return {short_stem ? ShortName(param.key) : std::string(param.key), UnitColumn(param.unit)};
+}
+
+std::string ColumnName::Plain() const {
+  return unit.empty() ? stem : stem + "_" + unit;
+}
+
+std::string ColumnName::With(std::string_view what) const {
+  return unit.empty() ? fmt::format("{}_{}", stem, what)
+                      : fmt::format("{}_{}_{}", stem, what, unit);
+}
+
+std::string Cell(double v) {
+  return std::isfinite(v) ? fmt::format("{}", v) : "";
+}
+
+std::string MetricColumnUnit(MetricKind metric) {
+  return metric == MetricKind::kIae ? "m_s" : "m";
+}
+
+std::string SweepCsv(const SweepGrid& grid, std::span<const PointResult> points,
+                     MetricKind metric) {
+  const auto& axes = grid.axes();
+  std::string csv = fmt::format("{},{},err_{},status,peak_abs_m,max_m,min_m,rms_m,iae_m_s,final_m",
+                                ColumnOf(*axes[0].param).Plain(), ColumnOf(*axes[1].param).Plain(),
+                                MetricColumnUnit(metric));
+  for (std::size_t a = 2; a < axes.size(); ++a) {
+    csv += ',';
+    csv += ColumnOf(*axes[a].param).Plain();
+  }
+  csv += '\n';
+  std::vector<std::size_t> at(axes.size());
+  for (std::size_t i = 0; i < grid.size(); ++i) {
+    grid.Coordinates(i, at.data());
+    const PointResult& r = points[i];
+    const Metrics& m = r.metrics;
+    csv +=
+        fmt::format("{},{},{},{},{},{},{},{},{},{}", axes[0].values[at[0]], axes[1].values[at[1]],
+                    Cell(r.objective), ToString(r.status), Cell(m.peak_abs), Cell(m.max),
+                    Cell(m.min), Cell(m.rms), Cell(m.iae), Cell(m.final_value));
+    for (std::size_t a = 2; a < axes.size(); ++a) {
+      csv += ',';
+      csv += FormatValue(*axes[a].param, axes[a].values[at[a]]);
+    }
+    csv += '\n';
+  }
+  return csv;
+}
+
+std::string TableCsv(const SweepGrid& grid, std::span<const TableRow> rows, MetricKind metric) {
+  const ColumnName by = ColumnOf(*grid.axes()[0].param), gain = ColumnOf(*grid.axes()[1].param);
+  const std::string err = MetricColumnUnit(metric);
+  std::string csv = fmt::format("{},{},err_grid_{},{},err_opt_{},evals,status,nlopt_result\n",
+                                by.Plain(), gain.With("grid"), err, gain.With("opt"), err);
+  for (const TableRow& r : rows) {
+    const bool numbers = r.status == RowStatus::kOk || r.status == RowStatus::kAtBound;
+    csv += fmt::format("{},{},{},{},{},{},{},{}\n", r.by, numbers ? Cell(r.gain_grid) : "",
+                       numbers ? Cell(r.err_grid) : "", numbers ? Cell(r.gain_opt) : "",
+                       numbers ? Cell(r.err_opt) : "", r.evals, ToString(r.status),
+                       numbers ? r.nlopt_name : "");
+  }
+  return csv;
+}
+
+std::string ValidationCsv(const SweepGrid& grid, std::span<const ValidationRow> rows,
+                          MetricKind metric) {
+  const ColumnName by = ColumnOf(*grid.axes()[0].param), gain = ColumnOf(*grid.axes()[1].param);
+  const std::string err = MetricColumnUnit(metric);
+  std::string csv =
+      fmt::format("{},{},err_fixed_{},{},err_schedule_{},{},err_opt_{},opt_status\n", by.Plain(),
+                  gain.With("fixed"), err, gain.With("schedule"), err, gain.With("opt"), err);
+  for (const ValidationRow& row : rows) {
+    csv += fmt::format("{},{},{},{},{},{},{},{}\n", row.by, row.fixed, Cell(row.err_fixed),
+                       row.schedule, Cell(row.err_schedule), Cell(row.opt), Cell(row.err_opt),
+                       ToString(row.opt_status));
+  }
+  return csv;
+}
+
+std::string ParseAdaptationTable(std::string_view csv, AdaptationTable* out) {
+  AdaptationTable table;
+  std::vector<std::string_view> lines;
+  for (std::size_t start = 0; start < csv.size();) {
+    std::size_t end = csv.find('\n', start);
+    if (end == std::string_view::npos) end = csv.size();
+    std::string_view line = csv.substr(start, end - start);
+    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+    lines.push_back(line);
+    start = end + 1;
+  }
+  if (lines.empty() || lines[0].empty()) return "line 1: expected a header row";
+  const std::vector<std::string_view> header = Cells(lines[0]);
+  // The scheduling variable is the first column; the gain, the parameter whose optimum column is
+  // there.
+  long gain_col = -1, status_col = -1;
+  for (const ParameterInfo& p : ScenarioParameters()) {
+    if (p.type == ParamType::kChoice) continue;
+    if (header[0] == ColumnOf(p).Plain()) table.input = &p;
+    for (std::size_t i = 1; i < header.size(); ++i) {
+      if (gain_col < 0 && header[i] == ColumnOf(p).With("opt")) {
+        table.output = &p;
+        gain_col = static_cast<long>(i);
+      }
+    }
+  }
+  for (std::size_t i = 0; i < header.size(); ++i) {
+    if (header[i] == "status") status_col = static_cast<long>(i);
+  }
+  if (table.input == nullptr) {
+    return fmt::format(
+        "line 1: the first column '{}' names no scenario parameter (as 'mass_kg' does)",
+        Echo(header[0]));
+  }
+  if (table.output == nullptr) {
+    return "line 1: no column of a parameter's optimum (as 'pz_opt_rpm_per_N')";
+  }
+  const std::string in_name = ColumnOf(*table.input).Plain();
+  const std::string out_name = ColumnOf(*table.output).With("opt");
+  for (std::size_t i = 1; i < lines.size(); ++i) {
+    if (lines[i].empty()) continue;
+    const std::vector<std::string_view> cells = Cells(lines[i]);
+    const std::size_t line = i + 1;
+    if (cells.size() != header.size()) {
+      return fmt::format("line {}: has {} cells, the header {}", line, cells.size(), header.size());
+    }
+    double by = 0.0, gain = 0.0;
+    if (std::string p = Number(cells[0], &by); !p.empty()) {
+      return fmt::format("line {}: {}: {}", line, in_name, p);
+    }
+    if (status_col >= 0) {
+      const std::string_view status = cells[static_cast<std::size_t>(status_col)];
+      if (status != "ok" && status != "at_bound") {
+        table.warnings.push_back(fmt::format("line {}: {} {} {} has status '{}'; skipped", line,
+                                             ShortName(table.input->key), by, table.input->unit,
+                                             Echo(status)));
+        continue;
+      }
+    }
+    if (std::string p = CheckValue(*table.input, by); !p.empty()) {
+      return fmt::format("line {}: {}: {}", line, in_name, p);
+    }
+    if (std::string p = Number(cells[static_cast<std::size_t>(gain_col)], &gain); !p.empty()) {
+      return fmt::format("line {}: {}: {}", line, out_name, p);
+    }
+    if (std::string p = CheckValue(*table.output, gain); !p.empty()) {
+      return fmt::format("line {}: {}: {}", line, out_name, p);
+    }
+    if (!table.by.empty() && !(by > table.by.back())) {
+      return fmt::format("line {}: {}: values must be strictly ascending ({} after {})", line,
+                         in_name, by, table.by.back());
+    }
+    table.by.push_back(by);
+    table.gains.push_back(gain);
+    table.at_bound.push_back(status_col >= 0 &&
+                             cells[static_cast<std::size_t>(status_col)] == "at_bound");
+  }
+  if (table.by.size() < 3) {
+    return fmt::format("needs at least 3 usable rows (has {})", table.by.size());
+  }
+  *out = std::move(table);
+  return {};
+}
+
+std::string HandleAtBoundRows(AdaptationTable* table, bool keep) {
+  std::vector<double> bound;
+  AdaptationTable kept;
+  kept.input = table->input;
+  kept.output = table->output;
+  for (std::size_t i = 0; i < table->by.size(); ++i) {
+    if (table->at_bound[i]) bound.push_back(table->by[i]);
+    if (table->at_bound[i] && !keep) continue;
+    kept.by.push_back(table->by[i]);
+    kept.gains.push_back(table->gains[i]);
+    kept.at_bound.push_back(table->at_bound[i]);
+  }
+  if (bound.empty()) return {};
+  std::string values;
+  for (std::size_t i = 0; i < bound.size() && i < 8; ++i) {
+    values += fmt::format("{}{}", i == 0 ? "" : ", ", bound[i]);
+  }
+  if (bound.size() > 8) values += ", ...";
+  kept.warnings = std::move(table->warnings);
+  if (!keep) *table = std::move(kept);
+  return fmt::format(
+      "{} {} at_bound ({} {}): the optimum lies at or beyond an end of the gain range, so the "
+      "gain there is only a bound; {}",
+      bound.size(), bound.size() == 1 ? "row is" : "rows are", values, table->input->unit,
+      keep ? "kept (--keep-at-bound)" : "excluded (--keep-at-bound keeps them)");
+}
+
+}  // namespace tandemtune
