@@ -44,6 +44,7 @@ if(TANDEMTUNE_FUZZ)
 endif()
 
 include(cmake/Dependencies.cmake)
+include(cmake/TandemtuneLibrary.cmake)
 
 add_subdirectory(lib)
 add_subdirectory(fit)

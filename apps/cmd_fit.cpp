@@ -31,14 +31,8 @@ TsModel LoadModel(const std::string& path) {
 
 TsModel FitScheduleOrThrow(FitScheduleRequest request) {
   Progress progress;
-  bool begun = false;
-  request.options.progress = [&](std::size_t done, std::size_t total) {
-    if (!begun) progress.Begin("fit", total, 0, "Ceres starts");
-    begun = true;
-    progress.Set(done);
-  };
+  request.progress = &progress;
   FitScheduleResult result = FitSchedule(std::move(request));
-  if (begun) progress.End();
   for (const std::string& w : result.warnings) Warn(w);
   if (!result.error.empty()) throw InputError(result.error);
   return std::move(result.model);
@@ -80,24 +74,11 @@ Action RegisterFitCommand(CLI::App& app) {
   cmd->add_option("--out", o->out, "Model file (JSON)")->capture_default_str();
   return [o, cmd]() {
     if (!cmd->parsed()) return -1;
-    bool known_loo = false;
-    for (LooMethod m : {LooMethod::kAuto, LooMethod::kRefit, LooMethod::kPress, LooMethod::kOff}) {
-      if (o->loo == ToString(m)) {
-        o->fit.loo = m;
-        known_loo = true;
-      }
+    if (std::string p = ParseLooMethod(o->loo, &o->fit.loo); !p.empty()) {
+      throw InputError("--loo: " + p);
     }
-    if (!known_loo) {
-      throw InputError(
-          fmt::format("--loo: must be auto, refit, press or off (got '{}')", Echo(o->loo)));
-    }
-    if (o->membership == "partition") {
-      o->fit.membership = MembershipMode::kPartition;
-    } else if (o->membership == "free") {
-      o->fit.membership = MembershipMode::kFree;
-    } else {
-      throw InputError(
-          fmt::format("--membership: must be partition or free (got '{}')", Echo(o->membership)));
+    if (std::string p = ParseMembershipMode(o->membership, &o->fit.membership); !p.empty()) {
+      throw InputError("--membership: " + p);
     }
     if (!(o->fit.smoothing >= 0) || !std::isfinite(o->fit.smoothing)) {
       throw InputError(fmt::format("--smoothing: must be >= 0 (got {})", o->fit.smoothing));
@@ -122,23 +103,7 @@ Action RegisterFitCommand(CLI::App& app) {
     CheckPlan(plan);
     const TsModel model = FitScheduleOrThrow(std::move(request));
     WriteOutput(o->out, ModelToJson(model));
-    const TsFitReport& f = model.fit;
-    std::cout << fmt::format(
-        "fit: {} rules ({}){} on {} points of {}, domain [{}, {}] {}\n"
-        "training RMSE   {:.4f} {}\n"
-        "max |error|     {:.4f} {}\n"
-        "LOO RMSE        {:.4f} {} ({})\n"
-        "Ceres           {} iterations, {} (best of {} starts)\n"
-        "wrote {}\n",
-        model.rules.size(), f.membership,
-        model.output_key == "follower.p_z" && model.input_key == "payload.mass"
-            ? std::string()
-            : fmt::format(" of {} on {}", model.output_key, model.input_key),
-        f.points, Echo(o->table), model.domain_min, model.domain_max, model.input_unit, f.rmse,
-        model.output_unit, f.max_abs_error, model.output_unit, f.loo_rmse, model.output_unit,
-        f.loo_method == "press" ? "closed form, premises fixed"
-                                : (f.loo_method == "refit" ? "premises refitted" : "not computed"),
-        f.iterations, f.termination, f.starts, Echo(o->out));
+    std::cout << FitReport(model, Echo(o->table)) << fmt::format("wrote {}\n", Echo(o->out));
     return kExitOk;
   };
 }

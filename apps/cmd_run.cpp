@@ -18,8 +18,7 @@
 #include "plot_script.hpp"
 #include "tandemtune/exporters.hpp"
 #include "tandemtune/figures.hpp"
-#include "tandemtune/jobs.hpp"
-#include "tandemtune/report.hpp"
+#include "tandemtune/run_folder.hpp"
 #include "tandemtune/scenario_yaml.hpp"
 #include "tandemtune/text.hpp"
 #include "tandemtune/ts_json.hpp"
@@ -56,7 +55,6 @@ Action RegisterPlotCommand(CLI::App& app) {
       throw InputError("--scenario, --set and --fixed go with --model");
     }
     IoPlan plan;
-    std::vector<std::string> needed = {"sweep.csv", "table.csv"};
     std::optional<TsModel> model;
     std::optional<Scenario> scenario;
     FigureData data;
@@ -70,20 +68,11 @@ Action RegisterPlotCommand(CLI::App& app) {
       data.scenario = &*scenario;
       plan.AddInput("--model", *o->model);
       if (o->scenario) plan.AddInput("--scenario", *o->scenario);
-      for (const std::string& f : FigureDataFiles(data)) {
-        plan.AddOutput("--dir", (fs::path(o->dir) / f).string());
-      }
-    } else {
-      needed.insert(needed.end(), {"schedule_curve.csv", "membership.csv", "plot.json"});
     }
-    for (const std::string& f : needed) {
-      if (!fs::exists(fs::path(o->dir) / f)) {
-        throw InputError(fmt::format("--dir: {} has no {}; run `tandemtune run`, or give --model",
-                                     Echo(o->dir), f));
-      }
-      plan.AddInput("--dir", (fs::path(o->dir) / f).string());
+    if (std::string p = PlanFigures(o->dir, "--dir", o->model ? &data : nullptr, &plan);
+        !p.empty()) {
+      throw InputError(fmt::format("--dir: {}; run `tandemtune run`, or give --model", p));
     }
-    AddFigureOutputs(plan, "--dir", o->dir);
     CheckPlan(plan);
     if (o->model) {
       Interruption interruption;
@@ -132,82 +121,47 @@ Action RegisterRunCommand(CLI::App& app) {
   cmd->add_flag("--fresh", o->fresh, "Discard checkpoints of another run instead of refusing them");
   return [o, cmd]() {
     if (!cmd->parsed()) return -1;
-    const auto start = std::chrono::steady_clock::now();
     // Every input is checked before anything is written.
     std::vector<Override> overrides;
     for (const std::string& s : o->sets) overrides.push_back(ParseSetOption(s));
-    GridJob table_job;
-    table_job.base = LoadScenario(o->scenario, overrides);
+    RunFolderOptions run;
+    run.scenario = LoadScenario(o->scenario, overrides);
+    run.scenario_path = o->scenario.value_or("");
     const int threads = ParseThreads(o->threads);
-    if (std::string p =
-            MakeTableGrid(ParseAxisFlag("--masses", "payload.mass", o->masses),
-                          ParseAxisFlag("--pz", "follower.p_z", o->gains), &table_job.grid);
-        !p.empty()) {
-      throw InputError(p);
-    }
-    const std::vector<double>& table_masses = table_job.grid.axes()[0].values;
-    TsFitOptions fit;
-    fit.rules = o->rules;
-    if (std::string p = fit.Validate(table_masses.size()); !p.empty()) {
-      throw InputError(fmt::format("--{} (from --masses)", p));
-    }
+    run.masses = ParseAxisFlag("--masses", "payload.mass", o->masses);
+    run.gains = ParseAxisFlag("--pz", "follower.p_z", o->gains);
     // Validation over the table's own mass range unless told otherwise.
-    const std::string validate_masses = o->validate_masses.value_or(
-        DefaultValidationRange(table_masses.front(), table_masses.back()));
-    GridJob validate_job = table_job;
-    if (std::string p =
-            MakeTableGrid(ParseAxisFlag("--validate-masses", "payload.mass", validate_masses),
-                          table_job.grid.axes()[1].values, &validate_job.grid);
+    const std::string validate_masses =
+        o->validate_masses.value_or(DefaultValidationRange(run.masses.front(), run.masses.back()));
+    run.validate_masses = ParseAxisFlag("--validate-masses", "payload.mass", validate_masses);
+    CheckMemory("grid", JobMemoryBytes((run.masses.size() + run.validate_masses.size()) *
+                                       run.gains.size()));
+    run.fit.rules = o->rules;
+    if (std::string p = ParseValue(*FindParameter("follower.p_z"), o->fixed, &run.fixed);
         !p.empty()) {
-      throw InputError(p);
-    }
-    ValidateOptions validate;
-    validate.values_label = "--validate-masses";
-    double& fixed = validate.fixed;
-    if (std::string p = ParseValue(*FindParameter("follower.p_z"), o->fixed, &fixed); !p.empty()) {
       throw InputError(fmt::format("--fixed-pz: {}", p));
     }
-    CheckMemory("grid", JobMemoryBytes(table_job.grid.size() + validate_job.grid.size()));
+    run.keep_at_bound = o->keep_at_bound;
+    run.fresh = o->fresh;
+    run.recipe = {o->masses, o->gains, validate_masses, o->fixed, o->rules, o->keep_at_bound};
+    if (std::string p = run.Validate(); !p.empty()) throw InputError(p);
     const fs::path dir(o->out);
     std::error_code ec;
     if (o->out.empty()) throw InputError("--out: empty path");
     if (fs::exists(dir, ec) && !fs::is_directory(dir, ec)) {
       throw InputError(fmt::format("--out: {} exists and is not a folder", Echo(o->out)));
     }
-    auto at = [&](const std::string& name) { return (dir / name).string(); };
     // Every file the run writes, checked against the scenario it reads and against each other
     // before the folder is even created. (The figure data's names depend on the model's domain,
     // so its time series are checked when it is known.)
-    {
-      IoPlan plan;
-      if (o->scenario) plan.AddInput("--scenario", *o->scenario);
-      if (fs::is_directory(dir, ec)) {
-        for (const char* name : {"table.csv",
-                                 "table.csv.summary.json",
-                                 "table.csv.checkpoint",
-                                 "validate.csv",
-                                 "validate.csv.summary.json",
-                                 "validate.csv.checkpoint",
-                                 "sweep.csv",
-                                 "model.json",
-                                 "pz_schedule.hpp",
-                                 "schedule.fis",
-                                 "schedule.fll",
-                                 "scenario.yaml",
-                                 "schedule_curve.csv",
-                                 "membership.csv",
-                                 "plot.json",
-                                 "article_table1.csv",
-                                 "article_table2.csv",
-                                 "article_table3.csv",
-                                 "report.md",
-                                 "run.summary.json"}) {
-          plan.AddOutput("--out", at(name));
-        }
-        AddFigureOutputs(plan, "--out", dir.string());
-      }
-      CheckPlan(plan);
+    IoPlan plan;
+    if (o->scenario) plan.AddInput("--scenario", *o->scenario);
+    if (fs::is_directory(dir, ec)) {
+      for (const std::string& name : RunFolderFiles())
+        plan.AddOutput("--out", (dir / name).string());
+      AddFigureOutputs(plan, "--out", dir.string());
     }
+    CheckPlan(plan);
     fs::create_directories(dir, ec);
     if (ec) {
       throw InputError(fmt::format("--out: cannot create {}: {}", Echo(o->out), ec.message()));
@@ -215,106 +169,20 @@ Action RegisterRunCommand(CLI::App& app) {
     if (::access(dir.c_str(), W_OK) != 0) {
       throw InputError(fmt::format("--out: {} is not writable", Echo(o->out)));
     }
-    const RefineOptions refine;
-    // Both stores are opened (and a stale checkpoint refused) before any work; each stage's
-    // checkpoint stays until the whole run is done, so a rerun after a later stage was interrupted
-    // does not recompute an earlier one.
     JobRunner runner;
-    FileStore table_store, validate_store;
-    runner.Open(table_store, at("table.csv"), TableJobKey(table_job, refine), o->fresh,
-                TableJobRecords(table_job));
-    // The effective scenario first: the report's recipes start from this copy.
-    WriteOutput(at("scenario.yaml"), ScenarioToYaml(table_job.base));
-
-    std::cout << fmt::format("[1/6] sweep and table: {} x {} grid runs, then the refinement\n",
-                             table_masses.size(), table_job.grid.axes()[1].values.size());
-    const TableJobResult table =
-        RunTableJob(table_job, refine, table_store, runner.Context(threads));
-    if (const int code = runner.Finish(table.summary, table_store); code >= 0) return code;
-    WriteOutput(at("sweep.csv"), table.sweep_csv);
-    WriteOutput(at("table.csv"), table.csv);
-    WriteSummary(at("table.csv"), JobSummaryJson("table", table_job, threads, table.summary));
-
-    std::cout << "[2/6] fit the Takagi-Sugeno schedule\n";
-    // The same path as `tandemtune fit --table table.csv --scenario scenario.yaml`: the same bytes.
-    FitScheduleRequest request;
-    request.table_file = "table.csv";
-    request.table_text = table.csv;
-    request.scenario_file = "scenario.yaml";
-    request.scenario = &table_job.base;
-    request.options = fit;
-    request.keep_at_bound = o->keep_at_bound;
-    const TsModel model = FitScheduleOrThrow(std::move(request));
-    const std::string model_text = ModelToJson(model);
-    WriteOutput(at("model.json"), model_text);
-
-    std::cout << "[3/6] export the schedule: C++ header, .fis, .fll\n";
-    WriteOutput(at("pz_schedule.hpp"), ExportCppHeader(model));
-    WriteOutput(at("schedule.fis"), ExportFis(model));
-    WriteOutput(at("schedule.fll"), ExportFll(model));
-
-    std::cout << fmt::format("[4/6] validate at {} masses\n",
-                             validate_job.grid.axes()[0].values.size());
-    runner.Open(validate_store, at("validate.csv"),
-                ValidateJobKey(validate_job, model_text, validate), o->fresh,
-                ValidateJobRecords(validate_job));
-    std::string error;
-    const ValidateJobResult validation = RunValidateJob(
-        validate_job, model, validate, validate_store, runner.Context(threads), &error);
-    if (!error.empty()) throw InputError(fmt::format("{}: {}", at("model.json"), error));
-    if (const int code = runner.Finish(validation.summary, validate_store); code >= 0) return code;
-    WriteOutput(at("validate.csv"), validation.csv);
-    WriteSummary(at("validate.csv"),
-                 JobSummaryJson("validate", validate_job, threads, validation.summary));
-    std::cout << validation.verdict;
-
-    std::cout << "[5/6] time series and curves for the figures\n";
-    FigureData data{&table_job.base, &model, fixed};
-    {
-      IoPlan plan;
-      if (o->scenario) plan.AddInput("--scenario", *o->scenario);
-      for (const std::string& f : FigureDataFiles(data)) plan.AddOutput("--out", at(f));
-      CheckPlan(plan);
-    }
-    bool stopped = false;
-    if (World().root()) {
-      if (std::string p =
-              WriteFigureData(data, dir.string(), runner.interruption.token(), &stopped);
-          !p.empty()) {
-        throw std::runtime_error(p);
+    RunFolderHooks hooks;
+    hooks.on_stage = [](const std::string& line) { std::cout << line << "\n" << std::flush; };
+    hooks.on_warning = Warn;
+    hooks.draw = RunPlotScript;
+    const RunFolderSummary r = RunFolder(run, dir.string(), runner.Context(threads), hooks);
+    if (!r.error.empty()) throw InputError(r.error);
+    if (r.interrupted) {
+      if (World().root()) {
+        std::cerr << fmt::format("tandemtune: {}: run the same command again to resume\n",
+                                 r.stopped);
       }
-    }
-    if (World().AnyRank(stopped)) {
-      std::cerr << "tandemtune: interrupted while writing the time series; run the same command "
-                   "again to finish\n";
       return runner.interruption.exit_code();
     }
-
-    std::cout << "[6/6] figures and report.md\n";
-    const DrawnFigures plots = RunPlotScript(dir.string());
-    ReportInputs report;
-    report.scenario = &table_job.base;
-    report.table_job = &table_job;
-    report.table = &table;
-    report.model = &model;
-    report.validation = &validation;
-    report.fixed_pz = fixed;
-    report.plots = &plots;
-    report.recipe = {o->masses, o->gains, validate_masses, o->fixed, o->rules, o->keep_at_bound};
-    WriteOutput(at("report.md"), MakeReport(report));
-
-    // The stages are done: their checkpoints go, timings go to the summary.
-    table_store.Remove();
-    validate_store.Remove();
-    const double wall =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    WriteSummary(at("run"), {{"tool", "tandemtune"},
-                             {"version", kVersion},
-                             {"command", "run"},
-                             {"threads", threads},
-                             {"table_wall_s", table.summary.wall_s},
-                             {"validate_wall_s", validation.summary.wall_s},
-                             {"wall_s", wall}});
     std::cout << fmt::format(
         "done in {:.1f} s. In {}:\n"
         "  report.md                          the report: tables, fit, figures, how to reproduce\n"
@@ -325,7 +193,7 @@ Action RegisterRunCommand(CLI::App& app) {
         "  validate.csv                       schedule vs fixed gain vs optimum\n"
         "  figures/                           {} figures, PNG and SVG\n"
         "  scenario.yaml, timeseries_*.csv, schedule_curve.csv, membership.csv, plot.json\n",
-        wall, Echo(o->out), plots.figures.size());
+        r.wall_s, Echo(o->out), r.figures.figures.size());
     return kExitOk;
   };
 }

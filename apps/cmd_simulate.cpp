@@ -3,7 +3,6 @@
 #include <fmt/format.h>
 
 #include <chrono>
-#include <cmath>
 #include <iostream>
 #include <memory>
 #include <optional>
@@ -11,20 +10,11 @@
 #include "cli_common.hpp"
 #include "commands.hpp"
 #include "long_run.hpp"
-#include "tandemtune/dynamics.hpp"
-#include "tandemtune/model.hpp"
 #include "tandemtune/simulator.hpp"
 #include "tandemtune/text.hpp"
 #include "tandemtune/timeseries.hpp"
 
 namespace tandemtune::cli {
-namespace {
-
-std::string Meters(double v) {
-  return std::isfinite(v) ? fmt::format("{:.9f}", v) : "nan";
-}
-
-}  // namespace
 
 Action RegisterSimulateCommand(CLI::App& app) {
   struct Options {
@@ -59,72 +49,24 @@ Action RegisterSimulateCommand(CLI::App& app) {
       CheckPlan(plan);
     }
 
-    const Model model = BuildModel(scenario);
-    const SimulationParams& numerics = scenario.simulation;
     // The series goes to a temporary beside --out as the run goes; it replaces --out only when
     // the run has reached its horizon (or diverged: then it says so), never when interrupted.
-    AtomicFileWriter out;
-    std::optional<CsvTimeSeries> csv;
-    if (options->out && World().root()) {
-      if (std::string problem = out.Open(*options->out); !problem.empty()) {
-        throw std::runtime_error(problem);
-      }
-      csv.emplace(model, out);
-    }
+    const std::string out = options->out && World().root() ? *options->out : "";
     Interruption interruption;
-    Workspace workspace;
+    std::string problem;
+    std::size_t rows = 0;
     const auto start = std::chrono::steady_clock::now();
-    const RunResult run =
-        Simulate(model, numerics, workspace, csv ? &*csv : nullptr, interruption.token());
+    const RunResult run = SimulateToCsv(scenario, out, interruption.token(), &problem, &rows);
     const double wall =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    if (!problem.empty()) throw std::runtime_error(problem);
     if (run.status == RunStatus::kStopped) {
       std::cerr << fmt::format("tandemtune: interrupted at t = {} s of {} s; nothing written\n",
-                               run.end_time, numerics.horizon);
+                               run.end_time, scenario.simulation.horizon);
       return interruption.exit_code();
     }
-
-    const Metrics& m = run.metrics;
-    std::string integrator = ToString(numerics.integrator);
-    const std::string halved =
-        run.halvings > 0 ? fmt::format(", unstable there: the step halved {} times, to {} s",
-                                       run.halvings, run.step)
-                         : "";
-    switch (numerics.integrator) {
-      case IntegratorKind::kRk4Dense:
-        integrator += fmt::format(" (step {} s{})", numerics.dense_step, halved);
-        break;
-      case IntegratorKind::kRk4:
-        integrator += fmt::format(" (step {} s{})", numerics.rk4_step, halved);
-        break;
-      case IntegratorKind::kCvode:
-        integrator += fmt::format(" ({}, rtol {}, atol {})",
-                                  numerics.cvode_method == CvodeMethod::kBdf ? "BDF" : "Adams",
-                                  numerics.cvode_rtol, numerics.cvode_atol);
-        break;
-    }
-    std::cout << fmt::format(
-        "mP = {} kg, P_Z = {} rpm/N, {} s horizon sampled every {} s, integrator {}\n"
-        "status          {}{}\n"
-        "peak |Err_z|    {} m\n"
-        "max Err_z       {} m\n"
-        "min Err_z       {} m\n"
-        "rms Err_z       {} m\n"
-        "iae Err_z       {} m*s\n"
-        "final Err_z     {} m\n"
-        "integrator      {} steps, {} right-hand-side evaluations, {:.4f} s wall\n",
-        scenario.payload.mass, scenario.follower.p_z, numerics.horizon, numerics.output_step,
-        integrator, ToString(run.status),
-        run.status == RunStatus::kOk ? ""
-                                     : fmt::format(" at t = {} s: {}", run.end_time, run.reason),
-        Meters(m.peak_abs), Meters(m.max), Meters(m.min), Meters(m.rms), Meters(m.iae),
-        Meters(m.final_value), run.stats.steps, run.stats.rhs_evals, wall);
-    if (csv) {
-      std::string problem = csv->Flush();
-      if (problem.empty()) problem = out.Commit();
-      if (!problem.empty()) throw std::runtime_error(problem);
-      std::cout << fmt::format("wrote {} ({} samples)\n", Echo(*options->out), csv->rows());
-    }
+    std::cout << RunReport(scenario, run, wall);
+    if (!out.empty()) std::cout << fmt::format("wrote {} ({} samples)\n", Echo(out), rows);
     return run.status == RunStatus::kOk ? kExitOk : kExitRunFailed;
   };
 }

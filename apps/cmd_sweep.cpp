@@ -197,7 +197,7 @@ Action RegisterSweepCommand(CLI::App& app) {
     const SweepJobResult r = RunSweepJob(job, store, runner.Context(threads));
     if (const int code = runner.Finish(r.summary, store); code >= 0) return code;
     WriteOutput(flags->out, r.csv);
-    WriteSummary(flags->out, JobSummaryJson("sweep", job, threads, r.summary));
+    WriteOutput(flags->out + ".summary.json", JobSummaryJson("sweep", job, threads, r.summary));
     store.Remove();
     std::cout << fmt::format(
         "sweep: {} points ({} resumed) in {:.3f} s with {} threads; wrote {}\n", job.grid.size(),
@@ -229,7 +229,7 @@ Action RegisterTableCommand(CLI::App& app) {
     if (const int code = runner.Finish(r.summary, store); code >= 0) return code;
     if (!flags->sweep_out.empty()) WriteOutput(flags->sweep_out, r.sweep_csv);
     WriteOutput(flags->out, r.csv);
-    WriteSummary(flags->out, JobSummaryJson("table", job, threads, r.summary));
+    WriteOutput(flags->out + ".summary.json", JobSummaryJson("table", job, threads, r.summary));
     store.Remove();
     // "21 masses x 35 gains" for the article's table, "6 masses x 13 follower.d_z values" else.
     const SweepAxis& s = job.grid.axes()[0];
@@ -266,15 +266,10 @@ Action RegisterValidateCommand(CLI::App& app) {
     if (!cmd->parsed()) return -1;
     const std::string model_text = ReadInput("--model", *model_path, kModelBytes, "a model file");
     const TsModel model = ParseModel(*model_path, model_text);
+    ValidateOptions options;
+    options.fixed = ParseFixedGain(model, *fixed_text);  // also checks the model's keys
     const ParameterInfo* by = FindParameter(model.input_key);
     const ParameterInfo* gain = FindParameter(model.output_key);
-    if (by == nullptr || gain == nullptr) {
-      throw InputError(fmt::format("{}: schedules {} on {}, which are no scenario keys",
-                                   Echo(*model_path), Echo(model.output_key),
-                                   Echo(model.input_key)));
-    }
-    ValidateOptions options;
-    options.fixed = ParseFixedGain(model, *fixed_text);
     CheckRefineFlags(*refine);
     options.refine = *refine;
     options.values_label = flags->by ? "--by" : "--masses";
@@ -283,13 +278,7 @@ Action RegisterValidateCommand(CLI::App& app) {
     int threads = 1;
     const GridJob job = flags->Prepare(true, &threads, by, gain);
     // A model fitted for another scenario flies a schedule tuned for other vehicles.
-    const TsProvenance& fitted_for = model.provenance;
-    if (!fitted_for.scenario_hash.empty() && fitted_for.scenario_hash != ScenarioHash(job.base)) {
-      Warn(fmt::format(
-          "--scenario: differs from the scenario the model was fitted for ({}, hash {}); this "
-          "validates the schedule off its design point",
-          Echo(fitted_for.scenario_file), fitted_for.scenario_hash));
-    }
+    if (std::string w = DesignPointWarning(model, job.base, "--scenario"); !w.empty()) Warn(w);
     JobRunner runner;
     FileStore store;
     runner.Open(store, flags->out, ValidateJobKey(job, model_text, options), flags->fresh,
@@ -300,7 +289,7 @@ Action RegisterValidateCommand(CLI::App& app) {
     if (!error.empty()) throw InputError(fmt::format("{}: {}", Echo(*model_path), error));
     if (const int code = runner.Finish(r.summary, store); code >= 0) return code;
     WriteOutput(flags->out, r.csv);
-    WriteSummary(flags->out, JobSummaryJson("validate", job, threads, r.summary));
+    WriteOutput(flags->out + ".summary.json", JobSummaryJson("validate", job, threads, r.summary));
     store.Remove();
     const std::vector<double>& values = job.grid.axes()[0].values;
     std::cout << fmt::format(

@@ -173,32 +173,4 @@ int JobRunner::Finish(const JobSummary& summary, const FileStore& store) {
   return interruption.exit_code();
 }
 
-void WriteSummary(const std::string& out, const nlohmann::json& summary) {
-  WriteOutput(out + ".summary.json",
-              summary.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n");
-}
-
-nlohmann::json JobSummaryJson(const std::string& command, const GridJob& job, int threads,
-                              const JobSummary& s) {
-  nlohmann::json j = {
-      {"tool", "tandemtune"},
-      {"version", kVersion},
-      {"command", command},
-      {"threads", threads},
-      {"grid_points", job.grid.size()},
-      {"computed_points", s.computed_points},
-      {"resumed_points", s.resumed_points},
-      {"sweep_wall_s", s.sweep_wall_s},
-      {"sweep_runs_per_s",
-       s.sweep_wall_s > 0 ? static_cast<double>(s.computed_points) / s.sweep_wall_s : 0.0},
-      {"sweep_rhs_evals", s.rhs_evals}};
-  if (command != "sweep") {
-    j["refine_wall_s"] = s.refine_wall_s;
-    j["refine_evals"] = s.refine_evals;
-    j["resumed_rows"] = s.resumed_rows;
-    j["wall_s"] = s.wall_s;
-  }
-  return j;
-}
-
 }  // namespace tandemtune::cli

@@ -5,7 +5,6 @@
 #pragma once
 
 #include <chrono>
-#include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -78,11 +77,5 @@ struct JobRunner {
   /// exit code (130, 143), else -1.
   int Finish(const JobSummary& summary, const FileStore& store);
 };
-
-/// Writes `<out>.summary.json` (timings and counts, never results) atomically.
-void WriteSummary(const std::string& out, const nlohmann::json& summary);
-/// The summary of a grid job: tool, version, command, threads, grid points, the counts and times.
-nlohmann::json JobSummaryJson(const std::string& command, const GridJob& job, int threads,
-                              const JobSummary& summary);
 
 }  // namespace tandemtune::cli

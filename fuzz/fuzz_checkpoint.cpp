@@ -53,7 +53,7 @@ void CheckRowRecord(std::string_view line) {
   if (!DecodeRow(line, 8, &row, &r).empty()) return;
   if (row >= 8) std::abort();
   if (!CheckRow(r, gains, column, 200).empty()) return;
-  if (!(r.pz_opt >= 100 && r.pz_opt <= 120) || !(r.err_opt <= r.err_grid)) std::abort();
+  if (!(r.gain_opt >= 100 && r.gain_opt <= 120) || !(r.err_opt <= r.err_grid)) std::abort();
 }
 
 }  // namespace

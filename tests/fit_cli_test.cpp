@@ -136,3 +136,86 @@ INSTANTIATE_TEST_SUITE_P(
             "has version 7"}));
 
 }  // namespace
+
+namespace {
+
+using namespace tandemtune::testing_cli;
+namespace fs = std::filesystem;
+
+// Any gain on any scheduling variable: the article's derivative gain D_Z scheduled on the payload
+// mass. The table, the model file and every export carry follower.d_z and its unit, never P_Z's.
+TEST_F(Cli, AnyGainOnAnySchedulingVariableCarriesItsNameAndUnitThroughEveryFile) {
+  const Result t = Tool(
+      "table --by payload.mass=0:1:5 --gain follower.d_z=0:0.5:6 --sweep-out sweep.csv --out "
+      "t.csv");
+  ASSERT_EQ(t.code, 0) << t.err;
+  EXPECT_NE(t.out.find("6 masses x 13 follower.d_z values"), std::string::npos) << t.out;
+  const std::vector<std::string> lines = Split(Slurp(dir_ / "t.csv"), '\n');
+  ASSERT_EQ(lines.size(), 7u);
+  EXPECT_EQ(lines[0],
+            "mass_kg,follower.d_z_grid_rpm_s_per_N,err_grid_m,follower.d_z_opt_rpm_s_per_N,"
+            "err_opt_m,evals,status,nlopt_result");
+  // The shorthand is the same table: --masses for --by payload.mass.
+  ASSERT_EQ(Tool("table --masses 0:1:5 --gain follower.d_z=0:0.5:6 --out t2.csv").code, 0);
+  EXPECT_EQ(Slurp(dir_ / "t2.csv"), Slurp(dir_ / "t.csv"));
+
+  // Above 1 kg the best D_Z lies beyond 6 (at_bound): kept, three rules fit the six rows.
+  const Result fit = Tool("fit --table t.csv --keep-at-bound --rules 3 --out m.json");
+  ASSERT_EQ(fit.code, 0) << fit.err;
+  EXPECT_NE(fit.out.find("3 rules (partition) of follower.d_z on payload.mass"), std::string::npos)
+      << fit.out;
+  EXPECT_NE(fit.out.find("rpm*s/N"), std::string::npos) << fit.out;
+  const std::string model = Slurp(dir_ / "m.json");
+  EXPECT_NE(model.find("\"key\": \"follower.d_z\""), std::string::npos) << model;
+  EXPECT_NE(model.find("\"unit\": \"rpm*s/N\""), std::string::npos) << model;
+
+  const Result e = Tool("export --model m.json --header d.hpp --fis d.fis --fll d.fll");
+  ASSERT_EQ(e.code, 0) << e.err;
+  for (const char* file : {"d.hpp", "d.fis", "d.fll"}) {
+    const std::string text = Slurp(dir_ / file);
+    EXPECT_NE(text.find("d_z_schedule"), std::string::npos) << file;
+    EXPECT_EQ(text.find("pz_"), std::string::npos) << file;
+    EXPECT_EQ(text.find("P_Z"), std::string::npos) << file;
+    EXPECT_EQ(text.find("rpm/N"), std::string::npos) << file;
+  }
+  EXPECT_NE(Slurp(dir_ / "d.hpp").find("inline double d_z_schedule(double payload_mass_kg)"),
+            std::string::npos);
+  EXPECT_NE(Slurp(dir_ / "d.hpp").find("// Output: follower.d_z [rpm*s/N]."), std::string::npos);
+  EXPECT_NE(Slurp(dir_ / "d.fll").find("OutputVariable: d_z_opt\n"), std::string::npos);
+  EXPECT_NE(Slurp(dir_ / "d.fis").find("Name='d_z_opt'\n"), std::string::npos);
+
+  // Validation needs the fixed D_Z and the grid to search the optimum over: P_Z's defaults do not
+  // apply to another gain.
+  const Result no_fixed = Tool("validate --model m.json --out v.csv");
+  EXPECT_EQ(no_fixed.code, 2);
+  EXPECT_EQ(no_fixed.err,
+            "tandemtune: error: --fixed: give the fixed follower.d_z to compare with\n");
+  const Result no_grid = Tool("validate --model m.json --fixed 2 --out v.csv");
+  EXPECT_EQ(no_grid.code, 2);
+  EXPECT_EQ(no_grid.err,
+            "tandemtune: error: --gain: give the grid of follower.d_z to search the per-value "
+            "optimum over, as --gain follower.d_z=a:step:b (the table's)\n");
+  EXPECT_FALSE(fs::exists(dir_ / "v.csv"));
+  const Result v = Tool(
+      "validate --model m.json --fixed 2 --gain follower.d_z=0:0.5:6 --masses 1:1:5 --out v.csv");
+  ASSERT_EQ(v.code, 0) << v.err;
+  EXPECT_EQ(Split(Slurp(dir_ / "v.csv"), '\n')[0],
+            "mass_kg,follower.d_z_fixed_rpm_s_per_N,err_fixed_m,follower.d_z_schedule_rpm_s_per_N,"
+            "err_schedule_m,follower.d_z_opt_rpm_s_per_N,err_opt_m,opt_status");
+  EXPECT_NE(v.out.find("fixed follower.d_z = 2 gives"), std::string::npos) << v.out;
+
+  // The figures' data name D_Z too, and the article's P_Z tables are not drawn beside it.
+  fs::copy_file(dir_ / "t.csv", dir_ / "table.csv");
+  const Result plot = Tool("plot --dir . --model m.json --fixed 2");
+  ASSERT_EQ(plot.code, 0) << plot.err;
+  EXPECT_FALSE(fs::exists(dir_ / "article_table2.csv"));
+  const std::string labels = Slurp(dir_ / "plot.json");
+  EXPECT_NE(labels.find("\"article_scenario\": false"), std::string::npos) << labels;
+  EXPECT_NE(labels.find("\"gain_label\": \"follower.d_z [rpm*s/N]\""), std::string::npos);
+  EXPECT_EQ(Split(Slurp(dir_ / "schedule_curve.csv"), '\n')[0],
+            "mass_kg,follower.d_z_schedule_rpm_s_per_N");
+  EXPECT_NE(Slurp(dir_ / "figures" / "pz_opt_vs_mass.svg").find("follower.d_z,opt [rpm*s/N]"),
+            std::string::npos);
+}
+
+}  // namespace

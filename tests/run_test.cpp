@@ -170,6 +170,33 @@ TEST_F(Cli, TheInstalledPackageWorksFromASeparateProject) {
   EXPECT_NE(Slurp(dir_ / "log.txt").find("status ok"), std::string::npos);
   ASSERT_EQ(sh("'" + (build / "header_user").string() + "'"), 0);
   EXPECT_GT(std::stod(Slurp(dir_ / "log.txt")), 50.0);
+
+  // examples/resumable_table, built against the same package: stopped after 40 points it keeps
+  // them and writes no table; run again it resumes and writes the CLI's table, byte for byte.
+  const fs::path example = dir_ / "example-build";
+  ASSERT_EQ(
+      sh("cmake -S '" TANDEMTUNE_SOURCE_DIR "/examples/resumable_table' -B '" + example.string() +
+         "' -DCMAKE_PREFIX_PATH='" + prefix.string() + "' -DCMAKE_CXX_FLAGS='" +
+         TANDEMTUNE_CONSUMER_FLAGS + "' && cmake --build '" + example.string() + "' -j2"),
+      0)
+      << Slurp(dir_ / "log.txt");
+  const std::string program =
+      "'" + (example / "resumable_table").string() + "' '" + (dir_ / "t.csv").string() + "'";
+  ASSERT_EQ(sh(program + " 40"), 130) << Slurp(dir_ / "log.txt");
+  EXPECT_NE(Slurp(dir_ / "log.txt").find("interrupted: "), std::string::npos);
+  EXPECT_FALSE(fs::exists(dir_ / "t.csv"));
+  EXPECT_TRUE(fs::exists(dir_ / "t.csv.checkpoint"));
+  ASSERT_EQ(sh(program), 0) << Slurp(dir_ / "log.txt");
+  const std::string resumed = Slurp(dir_ / "log.txt");
+  const std::size_t at = resumed.find("points resumed");
+  ASSERT_NE(at, std::string::npos) << resumed;
+  EXPECT_GE(std::stoi(resumed.substr(resumed.find(", ") + 2)), 40) << resumed;
+  EXPECT_FALSE(fs::exists(dir_ / "t.csv.checkpoint"));
+  ASSERT_EQ(sh("cd '" + dir_.string() + "' && '" + installed.string() +
+               "' table --masses 0:0.5:5 --pz 40:10:210 --out cli.csv"),
+            0)
+      << Slurp(dir_ / "log.txt");
+  EXPECT_EQ(Slurp(dir_ / "t.csv"), Slurp(dir_ / "cli.csv"));
 }
 
 }  // namespace

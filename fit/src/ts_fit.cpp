@@ -10,6 +10,7 @@
 #include <limits>
 #include <vector>
 
+#include "tandemtune/text.hpp"
 #include "tandemtune/version.hpp"
 
 namespace tandemtune {
@@ -342,6 +343,26 @@ const char* ToString(LooMethod method) {
       return "off";
   }
   return "?";
+}
+
+std::string ParseMembershipMode(std::string_view text, MembershipMode* mode) {
+  for (MembershipMode m : {MembershipMode::kPartition, MembershipMode::kFree}) {
+    if (text == ToString(m)) {
+      *mode = m;
+      return {};
+    }
+  }
+  return fmt::format("must be partition or free (got '{}')", Echo(text));
+}
+
+std::string ParseLooMethod(std::string_view text, LooMethod* method) {
+  for (LooMethod m : {LooMethod::kAuto, LooMethod::kRefit, LooMethod::kPress, LooMethod::kOff}) {
+    if (text == ToString(m)) {
+      *method = m;
+      return {};
+    }
+  }
+  return fmt::format("must be auto, refit, press or off (got '{}')", Echo(text));
 }
 
 std::string TsFitOptions::Validate(std::size_t points) const {

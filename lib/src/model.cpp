@@ -1,7 +1,10 @@
 #include "tandemtune/model.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 #include "tandemtune/closed_loop.hpp"
 
@@ -81,9 +84,18 @@ Model BuildModel(const Scenario& s) {
   a.d_z = f.d_z;
   m.divergence_angle = s.simulation.divergence_angle;
   m.divergence_half_width = s.simulation.divergence_half_width;
-  m.system = SystemKind::kPaperAdmittance;
-  static const StateLayout kPaperLayout = dynamics::PaperAdmittanceLoop::MakeLayout();
-  m.layout = &kPaperLayout;
+  // The composed closed loop of the scenario's coupling, sensor and follower law (docs/design.md):
+  // one SystemKind per combination that exists.
+  if (s.simulation.coupling == Coupling::kPaper && f.sensor == SensorKind::kForceImu &&
+      f.law == FollowerLawKind::kAdmittance) {
+    m.system = SystemKind::kPaperAdmittance;
+    static const StateLayout kPaperLayout = dynamics::PaperAdmittanceLoop::MakeLayout();
+    m.layout = &kPaperLayout;
+  } else {
+    throw std::logic_error(fmt::format("no closed loop composes coupling {}, sensor {}, law {}",
+                                       ToString(s.simulation.coupling), ToString(f.sensor),
+                                       ToString(f.law)));
+  }
   return m;
 }
 

@@ -15,6 +15,8 @@ namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr std::string_view kIntegrators[] = {"rk4", "cvode", "rk4_dense"};
 constexpr std::string_view kCouplings[] = {"paper"};
+constexpr std::string_view kSensors[] = {"force_imu"};
+constexpr std::string_view kFollowerLaws[] = {"admittance"};
 constexpr std::string_view kMetrics[] = {"peak_abs", "rms", "iae", "final_abs"};
 constexpr std::string_view kGainModes[] = {"designed", "explicit"};
 constexpr std::string_view kCvodeMethods[] = {"adams", "bdf"};
@@ -98,6 +100,10 @@ const std::array kParameters = {
     TT_NONNEGATIVE("leader.kd.y", leader.kd[1], "1/s", "leader velocity gain kD_y"),
     TT_NONNEGATIVE("leader.kd.z", leader.kd[2], "1/s", "leader velocity gain kD_z"),
     // docs/model.md §4: follower admittance.
+    TT_CHOICE("follower.sensor", follower.sensor, SensorKind, kSensors,
+              "what the follower measures: force_imu (grip force, filtered IMU acceleration)"),
+    TT_CHOICE("follower.law", follower.law, FollowerLawKind, kFollowerLaws,
+              "the follower's law: admittance (virtual mass-spring-damper, PD commands)"),
     TT_NONNEGATIVE("follower.virtual_mass.x", follower.virtual_mass[0], "kg", "m_v, x axis"),
     TT_NONNEGATIVE("follower.virtual_mass.y", follower.virtual_mass[1], "kg", "m_v, y axis"),
     TT_NONNEGATIVE("follower.virtual_mass.z", follower.virtual_mass[2], "kg", "m_v, z axis"),
@@ -179,6 +185,12 @@ const char* ToString(MetricKind kind) {
 }
 const char* ToString(Coupling coupling) {
   return EnumName(coupling, kCouplings);
+}
+const char* ToString(SensorKind kind) {
+  return EnumName(kind, kSensors);
+}
+const char* ToString(FollowerLawKind kind) {
+  return EnumName(kind, kFollowerLaws);
 }
 const char* ToString(AttitudeGainMode mode) {
   return EnumName(mode, kGainModes);

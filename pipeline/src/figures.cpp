@@ -26,8 +26,11 @@ std::string TimeSeriesName(const TsModel& model, double value, const char* kind)
                      kind);
 }
 
-bool IsArticleScenario(const Scenario& s) {
-  return s == Scenario{};
+// The article's numbers sit beside a run's only when the run is the article's: its scenario, and
+// P_Z scheduled on the payload mass.
+bool IsArticleRun(const FigureData& data) {
+  return *data.scenario == Scenario{} && data.model->input_key == "payload.mass" &&
+         data.model->output_key == "follower.p_z";
 }
 
 }  // namespace
@@ -40,6 +43,25 @@ void AddFigureOutputs(IoPlan& plan, const std::string& label, const std::string&
       plan.AddOutput(label, (fs::path(dir) / "figures" / (std::string(name) + ext)).string());
     }
   }
+}
+
+std::string PlanFigures(const std::string& dir, const std::string& label, const FigureData* data,
+                        IoPlan* plan) {
+  std::vector<std::string> needed = {"sweep.csv", "table.csv"};
+  if (data != nullptr) {
+    for (const std::string& f : FigureDataFiles(*data)) {
+      plan->AddOutput(label, (fs::path(dir) / f).string());
+    }
+  } else {
+    needed.insert(needed.end(), {"schedule_curve.csv", "membership.csv", "plot.json"});
+  }
+  std::error_code ec;
+  for (const std::string& f : needed) {
+    if (!fs::exists(fs::path(dir) / f, ec)) return fmt::format("{} has no {}", Echo(dir), f);
+    plan->AddInput(label, (fs::path(dir) / f).string());
+  }
+  AddFigureOutputs(*plan, label, dir);
+  return {};
 }
 
 std::vector<double> WaveformMasses(const TsModel& model) {
@@ -66,7 +88,7 @@ std::vector<std::string> FigureDataFiles(const FigureData& data) {
     for (const char* kind : {"fixed", "schedule"})
       files.push_back(TimeSeriesName(*data.model, m, kind));
   }
-  if (IsArticleScenario(*data.scenario)) {
+  if (IsArticleRun(data)) {
     for (const char* name : {"article_table1.csv", "article_table2.csv", "article_table3.csv"}) {
       files.emplace_back(name);
     }
@@ -122,10 +144,10 @@ std::string WriteFigureData(const FigureData& data, const std::string& dir, Stop
       {"gain_stem", out.stem},
       {"gain_unit", out.unit},
       {"gain_label", fmt::format("{} [{}]", Symbol(gain->key), gain->unit)},
-      {"article_scenario", IsArticleScenario(base)},
+      {"article_scenario", IsArticleRun(data)},
       {"fixed", data.fixed}};
   if (problem.empty()) problem = WriteFileAtomic(at("plot.json"), labels.dump(2) + "\n");
-  if (problem.empty() && IsArticleScenario(base)) {
+  if (problem.empty() && IsArticleRun(data)) {
     std::string a1 = "pz_rpm_per_N,err_cm\n", a2 = "mass_kg,pz_opt_rpm_per_N\n",
                 a3 = "mass_kg,pz_fixed_rpm_per_N,err_fixed_cm,pz_opt_rpm_per_N,err_min_cm\n";
     for (const auto& r : article::kTable1) a1 += fmt::format("{},{}\n", r.pz_rpm_per_N, r.err_cm);

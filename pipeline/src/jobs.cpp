@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <nlohmann/json.hpp>
 
 #include "stages.hpp"
 #include "tandemtune/hash.hpp"
@@ -281,6 +282,29 @@ ValidateJobResult RunValidateJob(const GridJob& job, const TsModel& model,
                   1000 * last.err_schedule, mm, gain_ratio >= 1.0 ? gain_ratio : 1.0 / gain_ratio,
                   gain_ratio >= 1.0 ? "smaller" : "larger");
   return result;
+}
+
+std::string JobSummaryJson(const std::string& command, const GridJob& job, int threads,
+                           const JobSummary& s) {
+  nlohmann::json j = {
+      {"tool", "tandemtune"},
+      {"version", kVersion},
+      {"command", command},
+      {"threads", threads},
+      {"grid_points", job.grid.size()},
+      {"computed_points", s.computed_points},
+      {"resumed_points", s.resumed_points},
+      {"sweep_wall_s", s.sweep_wall_s},
+      {"sweep_runs_per_s",
+       s.sweep_wall_s > 0 ? static_cast<double>(s.computed_points) / s.sweep_wall_s : 0.0},
+      {"sweep_rhs_evals", s.rhs_evals}};
+  if (command != "sweep") {
+    j["refine_wall_s"] = s.refine_wall_s;
+    j["refine_evals"] = s.refine_evals;
+    j["resumed_rows"] = s.resumed_rows;
+    j["wall_s"] = s.wall_s;
+  }
+  return j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
 }
 
 }  // namespace tandemtune

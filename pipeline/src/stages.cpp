@@ -89,6 +89,30 @@ bool RunItems(std::size_t n, std::vector<std::uint8_t>& known, Context& c, const
   return true;  // every batch done (a stop during the last one came too late to matter)
 }
 
+// Takes what a previous run left of one stage (records starting with `tag`): each is decoded and
+// checked by `decode(record, &index, &item)` ("" or why it describes no possible run), and kept
+// once. Returns how many items were resumed.
+template <class T, class Decode>
+std::size_t Resume(Context& c, char tag, std::vector<T>& items, std::vector<std::uint8_t>& known,
+                   const Decode& decode) {
+  Refused refused;
+  std::size_t resumed = 0;
+  for (const std::string& record : c.store.records()) {
+    if (record.empty() || record[0] != tag) continue;  // another stage's
+    std::size_t index = 0;
+    T item;
+    if (std::string why = decode(record, &index, &item); !why.empty()) {
+      refused.Add(why);
+    } else if (known[index] == 0) {
+      items[index] = item;
+      known[index] = 1;
+      ++resumed;
+    }
+  }
+  refused.Report(c);
+  return resumed;
+}
+
 // Resumes the points of `tag` from the store, then runs the rest through `run`.
 template <class Run>
 PointStage RunPoints(char tag, std::size_t n, MetricKind metric, const std::string& label,
@@ -96,20 +120,10 @@ PointStage RunPoints(char tag, std::size_t n, MetricKind metric, const std::stri
   PointStage stage;
   stage.points.resize(n);
   std::vector<std::uint8_t> known(n, 0);
-  Refused refused;
-  for (const std::string& record : c.store.records()) {
-    if (record.empty() || record[0] != tag) continue;  // another stage's
-    std::size_t index = 0;
-    PointResult p;
-    if (std::string why = DecodePoint(tag, record, metric, n, &index, &p); !why.empty()) {
-      refused.Add(why);
-    } else if (known[index] == 0) {
-      stage.points[index] = p;
-      known[index] = 1;
-      ++stage.resumed;
-    }
-  }
-  refused.Report(c);
+  stage.resumed = Resume(c, tag, stage.points, known,
+                         [&](const std::string& record, std::size_t* index, PointResult* p) {
+                           return DecodePoint(tag, record, metric, n, index, p);
+                         });
   if (c.progress != nullptr) c.progress->Begin(label, n, stage.resumed, "points");
   const bool complete = RunItems(
       n, known, c,
@@ -169,7 +183,6 @@ RowStage Refine(const Scenario& base, const SweepGrid& grid, std::span<const Poi
   const std::size_t n = by.size();
   stage.rows.resize(n);
   std::vector<std::uint8_t> known(n, 0);
-  Refused refused;
   // A row is checked against the sweep's own column (the grid optimum, the bracket, the status).
   const auto decode = [&](const std::string& record, std::size_t* row, TableRow* r) {
     std::string why = DecodeRow(record, n, row, r);
@@ -179,19 +192,7 @@ RowStage Refine(const Scenario& base, const SweepGrid& grid, std::span<const Poi
     }
     return why;
   };
-  for (const std::string& record : c.store.records()) {
-    if (record.empty() || record[0] != 'R') continue;
-    std::size_t row = 0;
-    TableRow r;
-    if (std::string why = decode(record, &row, &r); !why.empty()) {
-      refused.Add(why);
-    } else if (known[row] == 0) {
-      stage.rows[row] = r;
-      known[row] = 1;
-      ++stage.resumed;
-    }
-  }
-  refused.Report(c);
+  stage.resumed = Resume(c, 'R', stage.rows, known, decode);
   if (c.progress != nullptr) c.progress->Begin("refine", n, stage.resumed, "rows");
   const auto start = std::chrono::steady_clock::now();
   const bool complete = RunItems(

@@ -53,22 +53,69 @@ std::string CsvTimeSeries::Flush() {
 }
 
 RunResult SimulateToCsv(const Scenario& scenario, const std::string& path, StopToken stop,
-                        std::string* error) {
+                        std::string* error, std::size_t* rows) {
   RunResult result;
+  error->clear();
+  const Model model = BuildModel(scenario);
+  Workspace workspace;
+  if (path.empty()) return Simulate(model, scenario.simulation, workspace, nullptr, stop);
   AtomicFileWriter out;
   if (std::string problem = out.Open(path); !problem.empty()) {
     *error = problem;
     return result;
   }
-  const Model model = BuildModel(scenario);
   CsvTimeSeries csv(model, out);
-  Workspace workspace;
   result = Simulate(model, scenario.simulation, workspace, &csv, stop);
   if (result.status == RunStatus::kStopped) return result;  // the temporary goes with `out`
   std::string problem = csv.Flush();
   if (problem.empty()) problem = out.Commit();
   *error = problem;
+  if (rows != nullptr) *rows = csv.rows();
   return result;
+}
+
+namespace {
+std::string Meters(double v) {
+  return std::isfinite(v) ? fmt::format("{:.9f}", v) : "nan";
+}
+}  // namespace
+
+std::string RunReport(const Scenario& scenario, const RunResult& run, double wall_s) {
+  const SimulationParams& numerics = scenario.simulation;
+  const Metrics& m = run.metrics;
+  std::string integrator = ToString(numerics.integrator);
+  const std::string halved =
+      run.halvings > 0 ? fmt::format(", unstable there: the step halved {} times, to {} s",
+                                     run.halvings, run.step)
+                       : "";
+  switch (numerics.integrator) {
+    case IntegratorKind::kRk4Dense:
+      integrator += fmt::format(" (step {} s{})", numerics.dense_step, halved);
+      break;
+    case IntegratorKind::kRk4:
+      integrator += fmt::format(" (step {} s{})", numerics.rk4_step, halved);
+      break;
+    case IntegratorKind::kCvode:
+      integrator += fmt::format(" ({}, rtol {}, atol {})",
+                                numerics.cvode_method == CvodeMethod::kBdf ? "BDF" : "Adams",
+                                numerics.cvode_rtol, numerics.cvode_atol);
+      break;
+  }
+  return fmt::format(
+      "mP = {} kg, P_Z = {} rpm/N, {} s horizon sampled every {} s, integrator {}\n"
+      "status          {}{}\n"
+      "peak |Err_z|    {} m\n"
+      "max Err_z       {} m\n"
+      "min Err_z       {} m\n"
+      "rms Err_z       {} m\n"
+      "iae Err_z       {} m*s\n"
+      "final Err_z     {} m\n"
+      "integrator      {} steps, {} right-hand-side evaluations, {:.4f} s wall\n",
+      scenario.payload.mass, scenario.follower.p_z, numerics.horizon, numerics.output_step,
+      integrator, ToString(run.status),
+      run.status == RunStatus::kOk ? "" : fmt::format(" at t = {} s: {}", run.end_time, run.reason),
+      Meters(m.peak_abs), Meters(m.max), Meters(m.min), Meters(m.rms), Meters(m.iae),
+      Meters(m.final_value), run.stats.steps, run.stats.rhs_evals, wall_s);
 }
 
 }  // namespace tandemtune

@@ -9,6 +9,7 @@
 #include <functional>
 #include <span>
 #include <string>
+#include <string_view>
 
 #include "tandemtune/ts_model.hpp"
 
@@ -56,6 +57,9 @@ std::string FitTsModel(std::span<const double> masses, std::span<const double> g
 
 const char* ToString(MembershipMode mode);
 const char* ToString(LooMethod method);  ///< "auto", "refit", "press", "off"
+/// The names back: "" or "must be partition or free (got 'x')".
+std::string ParseMembershipMode(std::string_view text, MembershipMode* mode);
+std::string ParseLooMethod(std::string_view text, LooMethod* method);
 
 /// Ceres logs through glog, which prints to stderr unless told otherwise; a program that owns its
 /// terminal (the CLI, the Python module) calls this once at start-up. The fitter reports through

@@ -71,7 +71,17 @@ struct LeaderParams {
 };
 
 /// Follower admittance controller (docs/model.md §4, eqs. 10–12).
+/// What the follower measures (docs/design.md, the sensor part): kForceImu, the force at its grip
+/// exactly and its own acceleration through a first-order IMU filter (docs/model.md §4).
+enum class SensorKind { kForceImu };
+
+/// The follower's law (docs/design.md, the follower-law part): kAdmittance, the article's virtual
+/// mass–spring–damper with PD attitude and collective commands (docs/model.md §4).
+enum class FollowerLawKind { kAdmittance };
+
 struct FollowerParams {
+  SensorKind sensor = SensorKind::kForceImu;
+  FollowerLawKind law = FollowerLawKind::kAdmittance;
   Axes virtual_mass = {0.3, 0.3, 0.3};   ///< m_v [kg]
   Axes damping = {3.0, 3.0, 3.0};        ///< c [N·s/m]
   Axes stiffness = {1.0, 1.0, 1.0};      ///< K [N/m]
@@ -150,6 +160,8 @@ std::string Validate(const Scenario& scenario);
 const char* ToString(IntegratorKind kind);
 const char* ToString(MetricKind kind);
 const char* ToString(Coupling coupling);
+const char* ToString(SensorKind kind);
+const char* ToString(FollowerLawKind kind);
 const char* ToString(AttitudeGainMode mode);
 const char* ToString(CvodeMethod method);
 

@@ -31,14 +31,22 @@ struct FigureData {
 /// 5, else half, three quarters and all of its upper end.
 std::vector<double> WaveformMasses(const TsModel& model);
 
+/// The plan of drawing a folder's figures (`label` names the folder in messages): its inputs,
+/// the figures, and with `data` the figure data written first. "" or what is missing
+/// ("<dir> has no table.csv").
+std::string PlanFigures(const std::string& dir, const std::string& label, const FigureData* data,
+                        IoPlan* plan);
+
 /// The files WriteFigureData writes (names inside the folder).
 std::vector<std::string> FigureDataFiles(const FigureData& data);
 
 /// Writes, atomically: schedule_curve.csv (the schedule against its input, with P* when it
 /// schedules follower.p_z on payload.mass), membership.csv, the time series of the waveform values
-/// with the fixed gain and the schedule (timeseries_<v>kg_<kind>.csv), plot.json (what the figures'
-/// labels say: the tuning metric, the two axes, whether the scenario is the article's) and, for the
-/// article's own scenario only, its Tables 1–3 (article_table*.csv). Returns "" or the disk's
+/// with the fixed gain and the schedule (timeseries_<v>kg_<kind>.csv, timeseries_<v>_<kind>.csv
+/// for another variable), plot.json (what the figures' labels say and which columns hold what:
+/// the tuning metric, the two axes, whether this is the article's run) and, for the article's own
+/// run only (its scenario, P_Z scheduled on the payload mass), its Tables 1–3
+/// (article_table*.csv). Returns "" or the disk's
 /// complaint; *stopped is set when `stop` ended a time series (nothing more is written then).
 std::string WriteFigureData(const FigureData& data, const std::string& dir, StopToken stop,
                             bool* stopped);

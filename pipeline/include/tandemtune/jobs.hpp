@@ -37,7 +37,8 @@ struct JobContext {
   Distributor* distributor = nullptr;  ///< nullptr: OneProcess()
   ProgressSink* progress = nullptr;    ///< nullptr: no progress
   StopToken stop;                      ///< once it asks, runs in flight stop and nothing is written
-  std::function<void()> on_point;      ///< after each computed item (the CLI's test hooks)
+  /// After each computed item, one call at a time (the CLI's fault hooks, a caller's counter).
+  std::function<void()> on_point;
 };
 
 /// A scenario and a grid over it (a table's: the scheduling variable outermost, then the gain).
@@ -106,6 +107,11 @@ std::size_t ValidateJobRecords(const GridJob& job);
 ValidateJobResult RunValidateJob(const GridJob& job, const TsModel& model,
                                  const ValidateOptions& options, ResultStore& store,
                                  const JobContext& context, std::string* error);
+
+/// `<out>.summary.json` of a job (timings and counts, never results): tool, version, command
+/// ("sweep", "table", "validate"), threads, grid points, the counts and the times.
+std::string JobSummaryJson(const std::string& command, const GridJob& job, int threads,
+                           const JobSummary& summary);
 
 /// The default validation values over [lo, hi]: 50 equal steps, the lowest end left out
 /// ("0.1:0.1:5" for [0, 5]), as range text.

@@ -4,8 +4,10 @@
 #pragma once
 
 #include <string>
+#include <string_view>
 #include <vector>
 
+#include "tandemtune/progress.hpp"
 #include "tandemtune/scenario.hpp"
 #include "tandemtune/ts_fit.hpp"
 #include "tandemtune/ts_model.hpp"
@@ -17,8 +19,9 @@ struct FitScheduleRequest {
   std::string table_text;              ///< the table's bytes
   std::string scenario_file;           ///< "" when not known
   const Scenario* scenario = nullptr;  ///< the scenario the table was tuned for; nullptr: unknown
-  TsFitOptions options;                ///< its progress callback is called as the fit goes
+  TsFitOptions options;
   bool keep_at_bound = false;
+  ProgressSink* progress = nullptr;  ///< told of each finished Ceres start; nullptr: none
 };
 
 struct FitScheduleResult {
@@ -28,5 +31,14 @@ struct FitScheduleResult {
 };
 
 FitScheduleResult FitSchedule(FitScheduleRequest request);
+
+/// The console summary of a fitted schedule (`tandemtune fit`): rules, points, domain, the
+/// training and leave-one-out errors and Ceres' work, ending in a newline.
+std::string FitReport(const TsModel& model, std::string_view table_name);
+
+/// "" or the warning that `scenario` is not the one the model was fitted for (its provenance's
+/// hash differs), naming `flag`: the schedule is then validated off its design point.
+std::string DesignPointWarning(const TsModel& model, const Scenario& scenario,
+                               std::string_view flag);
 
 }  // namespace tandemtune

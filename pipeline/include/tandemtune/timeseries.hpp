@@ -35,9 +35,14 @@ class CsvTimeSeries final : public SampleObserver {
   std::size_t rows_ = 0;
 };
 
-/// Runs `scenario` once and writes its time series to `path` atomically. *error is "" or the
-/// disk's complaint; a stopped run writes nothing.
+/// Runs `scenario` once and writes its time series to `path` atomically ("" writes nothing).
+/// *error is "" or the disk's complaint; a stopped run writes nothing. *rows, when given, is the
+/// number of samples written.
 RunResult SimulateToCsv(const Scenario& scenario, const std::string& path, StopToken stop,
-                        std::string* error);
+                        std::string* error, std::size_t* rows = nullptr);
+
+/// The console summary of one run (`tandemtune simulate`): the case, its status, the metrics
+/// of Err_z [m] and the integrator's work, ending in a newline.
+std::string RunReport(const Scenario& scenario, const RunResult& run, double wall_s);
 
 }  // namespace tandemtune

@@ -1,0 +1,53 @@
+// The figures `tandemtune bench` reports: sweep throughput on a table grid (one thread and N
+// threads alternating, so that their ratio is measured under the same load), the right-hand
+// side's cost, the fast path's worst error against CVODE at rtol 1e-10 on the whole grid, the
+// time to accuracy of every integrator, and optionally the cost against grid size and horizon.
+// Medians of several repeats. For a regression gate use the Google Benchmark suite (bench/).
+#pragma once
+
+#include <cstddef>
+#include <functional>
+#include <string>
+#include <vector>
+
+namespace tandemtune {
+
+struct BenchOptions {
+  std::vector<double> masses, gains;  ///< the grid [kg], [rpm/N]
+  int threads = 1;
+  int repeats = 5;
+  bool scaling = false;
+};
+
+struct BenchReport {
+  std::size_t grid_runs = 0;
+  double horizon_s = 0.0, dense_step_s = 0.0;
+  double wall_s = 0.0, wall_1_thread_s = 0.0;  ///< medians of one sweep of the grid
+  double rhs_ns = 0.0;                         ///< one right-hand side, mid-climb
+  double max_err_vs_cvode_m = 0.0, cvode_wall_s = 0.0;
+  struct Accuracy {
+    std::string integrator;
+    double setting = 0.0;  ///< the step [s], or CVODE's rtol
+    double ms_per_run = 0.0, max_err_m = 0.0;
+  };
+  std::size_t accuracy_runs = 0;
+  std::vector<Accuracy> time_to_accuracy;
+  struct Scaling {
+    std::size_t runs = 0;
+    double horizon_s = 0.0, wall_s = 0.0;
+    long peak_rss_kib = 0;
+  };
+  std::vector<Scaling> scaling;
+  long peak_rss_kib = 0;
+};
+
+/// Runs the measurements; `on_line` receives each result line as soon as it is measured.
+/// "" or what is wrong with the options.
+std::string RunBenchmark(const BenchOptions& options,
+                         const std::function<void(const std::string&)>& on_line,
+                         BenchReport* report);
+
+/// The report as JSON (the `--json` file of `tandemtune bench`).
+std::string BenchJson(const BenchOptions& options, const BenchReport& report);
+
+}  // namespace tandemtune

@@ -1,0 +1,69 @@
+// The whole pipeline into one folder, as `tandemtune run` does it: sweep and table, fit, export,
+// validate, the figures' data, the figures (drawn by the caller's program) and report.md, with
+// stable file names (docs/cli.md). Each stage's checkpoint stays until the whole run is done, so
+// a rerun after an interruption resumes where it stopped and recomputes nothing finished.
+//
+//   tandemtune::RunFolderOptions o;                       // the article's grid and defaults
+//   const tandemtune::RunFolderSummary s = tandemtune::RunFolder(o, "out/paper", {}, {});
+//   if (!s.error.empty()) … else if (s.interrupted) … // rerun to resume
+#pragma once
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "tandemtune/figures.hpp"
+#include "tandemtune/jobs.hpp"
+#include "tandemtune/report.hpp"
+#include "tandemtune/ts_fit.hpp"
+#include "tandemtune/ts_model.hpp"
+
+namespace tandemtune {
+
+/// A run of the article's pipeline: follower.p_z tuned on payload.mass.
+struct RunFolderOptions {
+  Scenario scenario;
+  std::string scenario_path;  ///< the file it was read from ("" when embedded), checked as input
+  std::vector<double> masses, gains;  ///< the table grid [kg], [rpm/N]
+  std::vector<double> validate_masses;
+  std::string validate_label = "--validate-masses";  ///< how warnings name validate_masses
+  double fixed = 200.0;                              ///< the fixed gain to compare with [rpm/N]
+  TsFitOptions fit;
+  bool keep_at_bound = false;
+  bool fresh = false;  ///< discard checkpoints of another run instead of refusing them
+  RefineOptions refine;
+  RunRecipe recipe;  ///< for the report's recipes
+
+  /// "" or what is wrong: a grid ("--masses: ..."), a point of it, the fit's rules.
+  std::string Validate() const;
+};
+
+/// What a run reports as it goes; every member may be empty.
+struct RunFolderHooks {
+  std::function<void(const std::string& line)> on_stage;    ///< "[1/6] sweep and table: …"
+  std::function<void(const std::string& line)> on_warning;  ///< one line each
+  /// Draws the figures of the folder (the caller's plotting program); may throw.
+  std::function<DrawnFigures(const std::string& dir)> draw;
+};
+
+struct RunFolderSummary {
+  std::string error;  ///< "" or one line: a checkpoint refused, a fit or a schedule failed
+  bool interrupted = false;
+  std::string stopped;  ///< when interrupted: how far it got ("… keeps them")
+  TableJobResult table;
+  TsModel model;
+  ValidateJobResult validation;
+  DrawnFigures figures;
+  double wall_s = 0.0;
+};
+
+/// The names (inside the folder) of every file a run writes besides the figures and the time
+/// series, whose names depend on the model (FigureDataFiles).
+std::vector<std::string> RunFolderFiles();
+
+/// Runs into `dir`, which must exist and be writable. Only the distributor's rank 0 writes.
+/// Disk failures throw std::runtime_error.
+RunFolderSummary RunFolder(const RunFolderOptions& options, const std::string& dir,
+                           const JobContext& context, const RunFolderHooks& hooks);
+
+}  // namespace tandemtune

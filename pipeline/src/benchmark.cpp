@@ -1,0 +1,253 @@
+#include "tandemtune/benchmark.hpp"
+
+#include <fmt/format.h>
+#include <sys/resource.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <nlohmann/json.hpp>
+#include <stdexcept>
+
+#include "tandemtune/dynamics.hpp"
+#include "tandemtune/grid.hpp"
+#include "tandemtune/model.hpp"
+#include "tandemtune/simulator.hpp"
+#include "tandemtune/sweep.hpp"
+#include "tandemtune/version.hpp"
+
+namespace tandemtune {
+
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(BenchReport::Accuracy, integrator, setting, ms_per_run,
+                                   max_err_m)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(BenchReport::Scaling, runs, horizon_s, wall_s, peak_rss_kib)
+
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double Median(std::vector<double> v) {
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+SweepGrid Grid(std::vector<double> masses, std::vector<double> gains) {
+  SweepGrid grid;
+  grid.AddAxis({FindParameter("payload.mass"), std::move(masses)});
+  grid.AddAxis({FindParameter("follower.p_z"), std::move(gains)});
+  return grid;
+}
+
+std::vector<double> Range(const char* key, const char* text) {
+  std::vector<double> values;
+  std::string warning;
+  if (std::string p = ParseAxisValues(*FindParameter(key), text, &values, &warning); !p.empty()) {
+    throw std::logic_error(p);
+  }
+  return values;
+}
+
+// Wall time of one sweep [s].
+double TimeSweep(const Scenario& base, const SweepGrid& grid, int threads,
+                 std::vector<PointResult>* out) {
+  std::vector<PointResult> results(grid.size());
+  SweepOptions options;
+  options.threads = threads;
+  const auto start = Clock::now();
+  RunSweep(base, grid, results, options);
+  const double wall = std::chrono::duration<double>(Clock::now() - start).count();
+  if (out != nullptr) *out = std::move(results);
+  return wall;
+}
+
+double MaxPeakError(const std::vector<PointResult>& a, const std::vector<PointResult>& b) {
+  double worst = 0.0;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    const double e = std::abs(a[i].metrics.peak_abs - b[i].metrics.peak_abs);
+    worst = std::isfinite(e) ? std::max(worst, e) : HUGE_VAL;
+  }
+  return worst;
+}
+
+long PeakRssKb() {
+  rusage usage{};
+  getrusage(RUSAGE_SELF, &usage);
+  return usage.ru_maxrss;
+}
+
+}  // namespace
+
+std::string RunBenchmark(const BenchOptions& o,
+                         const std::function<void(const std::string&)>& on_line,
+                         BenchReport* report) {
+  if (o.repeats < 1 || o.repeats > 1000) {
+    return fmt::format("repeats: must be from 1 to 1000 (got {})", o.repeats);
+  }
+  if (o.threads < 1) return fmt::format("threads: must be >= 1 (got {})", o.threads);
+  const auto say = [&](const std::string& line) {
+    if (on_line) on_line(line);
+  };
+  BenchReport& r = *report;
+  const Scenario base;  // the fast path is the default
+  const SweepGrid grid = Grid(o.masses, o.gains);
+  if (std::string p = grid.ValidatePoints(base); !p.empty()) return p;
+  const double runs = static_cast<double>(grid.size());
+  r.grid_runs = grid.size();
+  r.horizon_s = base.simulation.horizon;
+  r.dense_step_s = base.simulation.dense_step;
+
+  // 1. Throughput: 1 thread and N threads alternately, medians.
+  say(fmt::format("sweep: {} runs of {} s, {} repeats", grid.size(), base.simulation.horizon,
+                  o.repeats));
+  TimeSweep(base, grid, o.threads, nullptr);  // warm-up (pages, frequency)
+  std::vector<double> one, many;
+  std::vector<PointResult> fast;
+  for (int k = 0; k < o.repeats; ++k) {
+    one.push_back(TimeSweep(base, grid, 1, nullptr));
+    many.push_back(TimeSweep(base, grid, o.threads, &fast));
+  }
+  r.wall_s = Median(many);
+  r.wall_1_thread_s = Median(one);
+  say(
+      fmt::format("  {} threads: {:.4f} s, {:.0f} runs/s, {:.0f} simulated s per wall s\n"
+                  "  1 thread:  {:.4f} s, {:.0f} runs/s; speedup {:.2f}x",
+                  o.threads, r.wall_s, runs / r.wall_s, runs * base.simulation.horizon / r.wall_s,
+                  r.wall_1_thread_s, runs / r.wall_1_thread_s, r.wall_1_thread_s / r.wall_s));
+
+  // 2. The right-hand side alone, on a state in the middle of the climb.
+  {
+    const Model model = BuildModel(base);
+    std::vector<double> x = StateAtSample(model, base.simulation, 500);  // mid-climb
+    std::vector<double> dx(x.size());
+    std::vector<double> ns;
+    constexpr int kEvals = 200000;
+    for (int k = 0; k < o.repeats; ++k) {
+      const auto start = Clock::now();
+      for (int i = 0; i < kEvals; ++i) {
+        EvaluateDerivatives(model, x.data(), dx.data());
+        x[0] += dx[0] * 1e-300;  // keeps the loop from being optimised away
+      }
+      ns.push_back(1e9 * std::chrono::duration<double>(Clock::now() - start).count() / kEvals);
+    }
+    r.rhs_ns = Median(ns);
+    say(fmt::format("right-hand side: {:.1f} ns per evaluation", r.rhs_ns));
+  }
+
+  // 3. The fast path against CVODE at rtol 1e-10 on the whole grid.
+  Scenario reference = base;
+  reference.simulation.integrator = IntegratorKind::kCvode;
+  reference.simulation.cvode_rtol = 1e-10;
+  reference.simulation.cvode_atol = 1e-12;
+  std::vector<PointResult> exact;
+  r.cvode_wall_s = TimeSweep(reference, grid, o.threads, &exact);
+  r.max_err_vs_cvode_m = MaxPeakError(fast, exact);
+  say(fmt::format(
+      "accuracy: fast path vs CVODE (rtol 1e-10) on all {} runs: max |peak error| {:.3e} m "
+      "(CVODE took {:.1f} s)",
+      grid.size(), r.max_err_vs_cvode_m, r.cvode_wall_s));
+
+  // 4. Time to accuracy of each integrator, on six gains across the grid.
+  const SweepGrid subset = Grid(o.masses, Range("follower.p_z", "40:34:210"));
+  std::vector<PointResult> subset_exact;
+  TimeSweep(reference, subset, o.threads, &subset_exact);
+  struct Config {
+    const char* name;
+    IntegratorKind kind;
+    double value;
+  };
+  const Config configs[] = {{"rk4", IntegratorKind::kRk4, 0.001},
+                            {"rk4", IntegratorKind::kRk4, 0.002},
+                            {"rk4", IntegratorKind::kRk4, 0.004},
+                            {"rk4_dense", IntegratorKind::kRk4Dense, 0.01},
+                            {"rk4_dense", IntegratorKind::kRk4Dense, 0.02},
+                            {"rk4_dense", IntegratorKind::kRk4Dense, 0.03},
+                            {"rk4_dense", IntegratorKind::kRk4Dense, 0.0375},
+                            {"cvode", IntegratorKind::kCvode, 1e-6},
+                            {"cvode", IntegratorKind::kCvode, 1e-8},
+                            {"cvode", IntegratorKind::kCvode, 1e-10}};
+  r.accuracy_runs = subset.size();
+  say(fmt::format("time to accuracy, {} runs, 1 thread (ms per run, max |peak error| [m]):",
+                  subset.size()));
+  for (const Config& c : configs) {
+    Scenario s = base;
+    s.simulation.integrator = c.kind;
+    if (c.kind == IntegratorKind::kRk4) s.simulation.rk4_step = c.value;
+    if (c.kind == IntegratorKind::kRk4Dense) s.simulation.dense_step = c.value;
+    if (c.kind == IntegratorKind::kCvode) {
+      s.simulation.cvode_rtol = c.value;
+      s.simulation.cvode_atol = c.value * 1e-2;
+    }
+    if (const std::string problem = Validate(s); !problem.empty()) {
+      throw std::logic_error(fmt::format("bench configuration: {}", problem));
+    }
+    std::vector<double> walls;
+    std::vector<PointResult> results;
+    for (int k = 0; k < std::min(o.repeats, 3); ++k) {
+      walls.push_back(TimeSweep(s, subset, 1, &results));
+    }
+    BenchReport::Accuracy a{c.name, c.value,
+                            1e3 * Median(walls) / static_cast<double>(subset.size()),
+                            MaxPeakError(results, subset_exact)};
+    const std::string setting = c.kind == IntegratorKind::kCvode
+                                    ? fmt::format("rtol {}", c.value)
+                                    : fmt::format("step {} s", c.value);
+    say(fmt::format("  {:<10} {:<12} {:8.3f} ms  {:.2e}", c.name, setting, a.ms_per_run,
+                    a.max_err_m));
+    r.time_to_accuracy.push_back(a);
+  }
+
+  // 5. How the cost grows with grid size and horizon (optional).
+  if (o.scaling) {
+    say(fmt::format("scaling ({} threads):", o.threads));
+    const std::pair<const char*, const char*> grids[] = {{"0:1:5", "40:5:210"},
+                                                         {"0:0.25:5", "40:5:210"},
+                                                         {"0:0.125:5", "40:2.5:210"},
+                                                         {"0:0.05:5", "40:1:210"}};
+    for (const auto& [m, g] : grids) {
+      const SweepGrid sized = Grid(Range("payload.mass", m), Range("follower.p_z", g));
+      for (double horizon : {7.5, 15.0, 30.0}) {
+        Scenario s = base;
+        s.simulation.horizon = horizon;
+        std::vector<double> walls;
+        for (int k = 0; k < std::min(o.repeats, 3); ++k) {
+          walls.push_back(TimeSweep(s, sized, o.threads, nullptr));
+        }
+        const BenchReport::Scaling row{sized.size(), horizon, Median(walls), PeakRssKb()};
+        say(fmt::format("  {:6} runs x {:4} s: {:8.4f} s, {:.3f} ms per run, peak RSS {} MiB",
+                        row.runs, horizon, row.wall_s, 1e3 * row.wall_s / row.runs,
+                        row.peak_rss_kib / 1024));
+        r.scaling.push_back(row);
+      }
+    }
+  }
+  r.peak_rss_kib = PeakRssKb();
+  return {};
+}
+
+std::string BenchJson(const BenchOptions& o, const BenchReport& r) {
+  const double runs = static_cast<double>(r.grid_runs);
+  nlohmann::json j;
+  j["tool"] = "tandemtune";
+  j["version"] = kVersion;
+  j["integrator"] = ToString(Scenario{}.simulation.integrator);
+  j["dense_step_s"] = r.dense_step_s;
+  j["grid_runs"] = r.grid_runs;
+  j["threads"] = o.threads;
+  j["repeats"] = o.repeats;
+  j["wall_s"] = r.wall_s;
+  j["wall_1_thread_s"] = r.wall_1_thread_s;
+  j["runs_per_s"] = runs / r.wall_s;
+  j["runs_per_s_1_thread"] = runs / r.wall_1_thread_s;
+  j["speedup_vs_1_thread"] = r.wall_1_thread_s / r.wall_s;
+  j["simulated_s_per_wall_s"] = runs * r.horizon_s / r.wall_s;
+  j["rhs_ns_per_eval"] = r.rhs_ns;
+  j["max_err_vs_cvode_m"] = r.max_err_vs_cvode_m;
+  j["cvode_reference_wall_s"] = r.cvode_wall_s;
+  j["time_to_accuracy"] = r.time_to_accuracy;
+  if (o.scaling) j["scaling"] = r.scaling;
+  j["peak_rss_kib"] = r.peak_rss_kib;
+  return j.dump(2) + "\n";
+}
+
+}  // namespace tandemtune

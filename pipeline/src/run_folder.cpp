@@ -1,0 +1,223 @@
+#include "tandemtune/run_folder.hpp"
+
+#include <fmt/format.h>
+
+#include <chrono>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <stdexcept>
+
+#include "tandemtune/exporters.hpp"
+#include "tandemtune/file_io.hpp"
+#include "tandemtune/scenario_yaml.hpp"
+#include "tandemtune/schedule.hpp"
+#include "tandemtune/text.hpp"
+#include "tandemtune/ts_json.hpp"
+#include "tandemtune/version.hpp"
+
+namespace tandemtune {
+namespace {
+
+// Every file is written by rank 0 alone; a failure is the disk's.
+struct Writer {
+  std::string dir;
+  bool root = true;
+  std::string at(const std::string& name) const {
+    return (std::filesystem::path(dir) / name).string();
+  }
+  void operator()(const std::string& name, const std::string& text) const {
+    if (!root) return;
+    if (std::string p = WriteFileAtomic(at(name), text); !p.empty()) throw std::runtime_error(p);
+  }
+};
+
+}  // namespace
+
+std::string RunFolderOptions::Validate() const {
+  for (const auto& [label, values] :
+       {std::pair{"--masses", &masses}, std::pair{"--validate-masses", &validate_masses}}) {
+    SweepGrid grid;
+    if (std::string p = MakeTableGrid(*values, gains, &grid); !p.empty()) return p;
+    if (std::string p = grid.ValidatePoints(scenario); !p.empty()) {
+      return fmt::format("{}: {}", label, p);
+    }
+  }
+  if (std::string p = fit.Validate(masses.size()); !p.empty()) {
+    return fmt::format("--{} (from --masses)", p);
+  }
+  return {};
+}
+
+std::vector<std::string> RunFolderFiles() {
+  return {"table.csv",
+          "table.csv.summary.json",
+          "table.csv.checkpoint",
+          "validate.csv",
+          "validate.csv.summary.json",
+          "validate.csv.checkpoint",
+          "sweep.csv",
+          "model.json",
+          "pz_schedule.hpp",
+          "schedule.fis",
+          "schedule.fll",
+          "scenario.yaml",
+          "schedule_curve.csv",
+          "membership.csv",
+          "plot.json",
+          "article_table1.csv",
+          "article_table2.csv",
+          "article_table3.csv",
+          "report.md",
+          "run.summary.json"};
+}
+
+RunFolderSummary RunFolder(const RunFolderOptions& o, const std::string& dir,
+                           const JobContext& context, const RunFolderHooks& hooks) {
+  const auto start = std::chrono::steady_clock::now();
+  RunFolderSummary r;
+  Distributor& world = context.distributor != nullptr ? *context.distributor : OneProcess();
+  const Writer write{dir, world.root()};
+  const auto stage = [&](const std::string& line) {
+    if (hooks.on_stage) hooks.on_stage(line);
+  };
+  const auto warn = [&](const std::vector<std::string>& lines) {
+    if (!hooks.on_warning) return;
+    for (const std::string& w : lines) hooks.on_warning(w);
+  };
+  const auto interrupted = [&](const JobSummary& s, const ResultStore& store) {
+    r.interrupted = true;
+    r.stopped = fmt::format("interrupted with {} of {} points done; {} keeps them", s.done, s.total,
+                            Echo(store.name()));
+    return r;
+  };
+  GridJob table_job{o.scenario, {}};
+  GridJob validate_job{o.scenario, {}};
+  if (std::string p = MakeTableGrid(o.masses, o.gains, &table_job.grid); !p.empty()) {
+    r.error = p;
+    return r;
+  }
+  if (std::string p = MakeTableGrid(o.validate_masses, o.gains, &validate_job.grid); !p.empty()) {
+    r.error = p;
+    return r;
+  }
+  FileStore table_store, validate_store;
+  if (std::string p =
+          table_store.Open(write.at("table.csv.checkpoint"), TableJobKey(table_job, o.refine),
+                           o.fresh, TableJobRecords(table_job), world);
+      !p.empty()) {
+    r.error = p;
+    return r;
+  }
+  // The effective scenario first: the report's recipes start from this copy.
+  write("scenario.yaml", ScenarioToYaml(o.scenario));
+
+  stage(fmt::format("[1/6] sweep and table: {} x {} grid runs, then the refinement",
+                    o.masses.size(), o.gains.size()));
+  r.table = RunTableJob(table_job, o.refine, table_store, context);
+  warn(r.table.summary.warnings);
+  if (r.table.summary.interrupted) return interrupted(r.table.summary, table_store);
+  write("sweep.csv", r.table.sweep_csv);
+  write("table.csv", r.table.csv);
+  write("table.csv.summary.json",
+        JobSummaryJson("table", table_job, context.threads, r.table.summary));
+
+  stage("[2/6] fit the Takagi-Sugeno schedule");
+  // The same path as `tandemtune fit --table table.csv --scenario scenario.yaml`: the same bytes.
+  FitScheduleRequest request;
+  request.table_file = "table.csv";
+  request.table_text = r.table.csv;
+  request.scenario_file = "scenario.yaml";
+  request.scenario = &o.scenario;
+  request.options = o.fit;
+  request.progress = context.progress;
+  request.keep_at_bound = o.keep_at_bound;
+  FitScheduleResult fitted = FitSchedule(std::move(request));
+  warn(fitted.warnings);
+  if (!fitted.error.empty()) {
+    r.error = fitted.error;
+    return r;
+  }
+  r.model = std::move(fitted.model);
+  const std::string model_text = ModelToJson(r.model);
+  write("model.json", model_text);
+
+  stage("[3/6] export the schedule: C++ header, .fis, .fll");
+  write("pz_schedule.hpp", ExportCppHeader(r.model));
+  write("schedule.fis", ExportFis(r.model));
+  write("schedule.fll", ExportFll(r.model));
+
+  stage(fmt::format("[4/6] validate at {} masses", o.validate_masses.size()));
+  ValidateOptions validate;
+  validate.fixed = o.fixed;
+  validate.refine = o.refine;
+  validate.values_label = o.validate_label;
+  if (std::string p = validate_store.Open(write.at("validate.csv.checkpoint"),
+                                          ValidateJobKey(validate_job, model_text, validate),
+                                          o.fresh, ValidateJobRecords(validate_job), world);
+      !p.empty()) {
+    r.error = p;
+    return r;
+  }
+  std::string error;
+  r.validation = RunValidateJob(validate_job, r.model, validate, validate_store, context, &error);
+  if (!error.empty()) {
+    r.error = fmt::format("{}: {}", write.at("model.json"), error);
+    return r;
+  }
+  warn(r.validation.summary.warnings);
+  if (r.validation.summary.interrupted) return interrupted(r.validation.summary, validate_store);
+  write("validate.csv", r.validation.csv);
+  write("validate.csv.summary.json",
+        JobSummaryJson("validate", validate_job, context.threads, r.validation.summary));
+  stage(r.validation.verdict.substr(0, r.validation.verdict.size() - 1));
+
+  stage("[5/6] time series and curves for the figures");
+  const FigureData data{&o.scenario, &r.model, o.fixed};
+  IoPlan plan;
+  if (!o.scenario_path.empty()) plan.AddInput("--scenario", o.scenario_path);
+  for (const std::string& f : FigureDataFiles(data)) plan.AddOutput("--out", write.at(f));
+  if (std::string p = plan.Check(); !p.empty()) {
+    r.error = p;
+    return r;
+  }
+  bool stopped = false;
+  if (world.root()) {
+    if (std::string p = WriteFigureData(data, dir, context.stop, &stopped); !p.empty()) {
+      throw std::runtime_error(p);
+    }
+  }
+  if (world.AnyRank(stopped)) {
+    r.interrupted = true;
+    r.stopped = "interrupted while writing the time series";
+    return r;
+  }
+
+  stage("[6/6] figures and report.md");
+  if (hooks.draw) r.figures = hooks.draw(dir);
+  ReportInputs report;
+  report.scenario = &o.scenario;
+  report.table_job = &table_job;
+  report.table = &r.table;
+  report.model = &r.model;
+  report.validation = &r.validation;
+  report.fixed_pz = o.fixed;
+  report.plots = &r.figures;
+  report.recipe = o.recipe;
+  write("report.md", MakeReport(report));
+
+  // The stages are done: their checkpoints go, timings go to the summary.
+  table_store.Remove();
+  validate_store.Remove();
+  r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const nlohmann::json summary = {{"tool", "tandemtune"},
+                                  {"version", kVersion},
+                                  {"command", "run"},
+                                  {"threads", context.threads},
+                                  {"table_wall_s", r.table.summary.wall_s},
+                                  {"validate_wall_s", r.validation.summary.wall_s},
+                                  {"wall_s", r.wall_s}};
+  write("run.summary.json", summary.dump(2) + "\n");
+  return r;
+}
+
+}  // namespace tandemtune
