@@ -12,13 +12,14 @@
 #include "commands.hpp"
 #include "long_run.hpp"
 #include "tandemtune/benchmark.hpp"
+#include "tandemtune/text.hpp"
 
 namespace tandemtune::cli {
 
 Action RegisterBenchCommand(CLI::App& app) {
   struct Options {
     std::optional<std::string> threads, json;
-    std::string masses = kDefaultMasses, gains = kDefaultGains;
+    std::string masses = kDefaultMasses, gains = kDefaultGains, coupling = "paper";
     int repeats = 5;
     bool scaling = false;
   };
@@ -35,6 +36,10 @@ Action RegisterBenchCommand(CLI::App& app) {
       ->capture_default_str();
   cmd->add_option("--pz", o->gains, "Grid gains [rpm/N] (default: the table grid)")
       ->capture_default_str();
+  cmd->add_option("--coupling", o->coupling,
+                  "paper (the sweep grid) or physical (one run per law and grip at each of "
+                  "--masses, default 5 kg, P_Z from --pz, default 140)")
+      ->capture_default_str();
   return [o, cmd]() {
     if (!cmd->parsed()) return -1;
     const int threads = ParseThreads(o->threads);
@@ -45,6 +50,33 @@ Action RegisterBenchCommand(CLI::App& app) {
       IoPlan plan;
       plan.AddOutput("--json", *o->json);
       CheckPlan(plan);
+    }
+    if (o->coupling == "physical") {
+      PhysicalBenchOptions bench;
+      if (o->masses != kDefaultMasses) {
+        bench.masses = ParseAxisFlag("--masses", "payload.mass", o->masses);
+      }
+      if (o->gains != kDefaultGains) {
+        const std::vector<double> gains = ParseAxisFlag("--pz", "follower.p_z", o->gains);
+        if (gains.size() != 1) {
+          throw InputError(
+              fmt::format("--pz: takes one gain with --coupling physical (got {})", gains.size()));
+        }
+        bench.gain = gains[0];
+      }
+      bench.threads = threads;
+      bench.repeats = o->repeats;
+      PhysicalBenchReport report;
+      const auto print = [](const std::string& line) { std::cout << line << "\n" << std::flush; };
+      if (std::string p = RunPhysicalBenchmark(bench, print, &report); !p.empty()) {
+        throw InputError(p);
+      }
+      if (o->json) WriteOutput(*o->json, PhysicalBenchJson(bench, report));
+      return kExitOk;
+    }
+    if (o->coupling != "paper") {
+      throw InputError(
+          fmt::format("--coupling: must be paper or physical (got '{}')", Echo(o->coupling)));
     }
     BenchOptions bench;
     bench.masses = ParseAxisFlag("--masses", "payload.mass", o->masses);

@@ -20,6 +20,7 @@
 #include "tandemtune/figures.hpp"
 #include "tandemtune/run_folder.hpp"
 #include "tandemtune/scenario_yaml.hpp"
+#include "tandemtune/study.hpp"
 #include "tandemtune/text.hpp"
 #include "tandemtune/ts_json.hpp"
 #include "tandemtune/version.hpp"
@@ -100,6 +101,7 @@ Action RegisterRunCommand(CLI::App& app) {
     std::string fixed = "200";
     int rules = 6;
     bool fresh = false, keep_at_bound = false;
+    std::vector<std::string> laws, grips;
   };
   auto o = std::make_shared<Options>();
   CLI::App* cmd = app.add_subcommand(
@@ -119,8 +121,17 @@ Action RegisterRunCommand(CLI::App& app) {
                 "Fit the rows whose optimum is at the end of the gain range too");
   cmd->add_option("--threads", o->threads, "OpenMP threads (default: all cores)");
   cmd->add_flag("--fresh", o->fresh, "Discard checkpoints of another run instead of refusing them");
+  cmd->add_option("--laws", o->laws,
+                  "The study of the physical coupling (docs/physical.md): these follower laws "
+                  "(force, far_end, position), one run each per grip, side by side")
+      ->delimiter(',');
+  cmd->add_option("--grips", o->grips, "With --laws: these grips (pin, rigid; default both)")
+      ->delimiter(',');
   return [o, cmd]() {
     if (!cmd->parsed()) return -1;
+    const bool study = !o->laws.empty() || !o->grips.empty();
+    // The study's grid avoids the masses the physical coupling refuses.
+    if (study && o->masses == kDefaultMasses) o->masses = "0.25:0.25:5";
     // Every input is checked before anything is written.
     std::vector<Override> overrides;
     for (const std::string& s : o->sets) overrides.push_back(ParseSetOption(s));
@@ -144,7 +155,29 @@ Action RegisterRunCommand(CLI::App& app) {
     run.keep_at_bound = o->keep_at_bound;
     run.fresh = o->fresh;
     run.recipe = {o->masses, o->gains, validate_masses, o->fixed, o->rules, o->keep_at_bound};
-    if (std::string p = run.Validate(); !p.empty()) throw InputError(p);
+    StudyOptions options;
+    if (study) {
+      if (o->laws.empty()) throw InputError("--grips: goes with --laws");
+      for (const std::string& law : o->laws) {
+        double v = 0.0;
+        if (std::string p = ParseValue(*FindParameter("follower.law"), law, &v); !p.empty()) {
+          throw InputError(fmt::format("--laws: {}", p));
+        }
+        options.laws.push_back(static_cast<FollowerLawKind>(static_cast<int>(v)));
+      }
+      if (o->grips.empty()) o->grips = {"pin", "rigid"};
+      for (const std::string& grip : o->grips) {
+        double v = 0.0;
+        if (std::string p = ParseValue(*FindParameter("grip.kind"), grip, &v); !p.empty()) {
+          throw InputError(fmt::format("--grips: {}", p));
+        }
+        options.grips.push_back(static_cast<GripKind>(static_cast<int>(v)));
+      }
+      options.run = run;
+      if (std::string p = ValidateStudy(options); !p.empty()) throw InputError(p);
+    } else if (std::string p = run.Validate(); !p.empty()) {
+      throw InputError(p);
+    }
     const fs::path dir(o->out);
     std::error_code ec;
     if (o->out.empty()) throw InputError("--out: empty path");
@@ -156,10 +189,13 @@ Action RegisterRunCommand(CLI::App& app) {
     // so its time series are checked when it is known.)
     IoPlan plan;
     if (o->scenario) plan.AddInput("--scenario", *o->scenario);
-    if (fs::is_directory(dir, ec)) {
+    if (fs::is_directory(dir, ec) && !study) {
       for (const std::string& name : RunFolderFiles())
         plan.AddOutput("--out", (dir / name).string());
       AddFigureOutputs(plan, "--out", dir.string());
+    }
+    if (fs::is_directory(dir, ec) && study) {
+      for (const std::string& name : StudyFiles()) plan.AddOutput("--out", (dir / name).string());
     }
     CheckPlan(plan);
     fs::create_directories(dir, ec);
@@ -174,15 +210,26 @@ Action RegisterRunCommand(CLI::App& app) {
     hooks.on_stage = [](const std::string& line) { std::cout << line << "\n" << std::flush; };
     hooks.on_warning = Warn;
     hooks.draw = RunPlotScript;
-    const RunFolderSummary r = RunFolder(run, dir.string(), runner.Context(threads), hooks);
-    if (!r.error.empty()) throw InputError(r.error);
-    if (r.interrupted) {
+    // An interrupted run or study says how far it got; the rerun resumes.
+    const auto stopped = [&](const std::string& how_far) {
       if (World().root()) {
         std::cerr << fmt::format("tandemtune: {}: run the same command again to resume\n",
-                                 r.stopped);
+                                 how_far);
       }
       return runner.interruption.exit_code();
+    };
+    if (study) {
+      const StudySummary s = RunStudy(options, dir.string(), runner.Context(threads), hooks,
+                                      [](const std::string& d) { return RunStudyPlotScript(d); });
+      if (!s.error.empty()) throw InputError(s.error);
+      if (s.interrupted) return stopped(s.stopped);
+      std::cout << fmt::format("done: {} cases; {}/study.md compares them, {} figures\n",
+                               s.cases.size(), Echo(o->out), s.figures.figures.size());
+      return kExitOk;
     }
+    const RunFolderSummary r = RunFolder(run, dir.string(), runner.Context(threads), hooks);
+    if (!r.error.empty()) throw InputError(r.error);
+    if (r.interrupted) return stopped(r.stopped);
     std::cout << fmt::format(
         "done in {:.1f} s. In {}:\n"
         "  report.md                          the report: tables, fit, figures, how to reproduce\n"

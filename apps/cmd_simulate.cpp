@@ -29,7 +29,8 @@ Action RegisterSimulateCommand(CLI::App& app) {
   cmd->add_option("--mass", options->mass, "Payload mass mP [kg] (default 5)");
   cmd->add_option("--pz", options->pz, "Follower vertical gain P_Z [rpm/N] (default 200)");
   cmd->add_option("--integrator", options->integrator,
-                  "rk4_dense (default: fast, dense output), rk4 (fixed 4 ms) or cvode (reference)");
+                  "auto (default: rk4_dense for the paper coupling, CVODE BDF for the physical "
+                  "one), rk4_dense (fast, dense output), rk4 (fixed step) or cvode (reference)");
   cmd->add_option("--set", options->sets, "Override one parameter: key=value (repeatable)");
   cmd->add_option("--out", options->out, "Write the time series to this CSV file");
   return [options, cmd]() {

@@ -4,6 +4,7 @@
 // article's payload.mass and follower.p_z.
 #include <fmt/format.h>
 
+#include <chrono>
 #include <cmath>
 #include <iostream>
 #include <memory>
@@ -12,6 +13,8 @@
 #include "cli_common.hpp"
 #include "commands.hpp"
 #include "long_run.hpp"
+#include "plot_script.hpp"
+#include "tandemtune/analyze.hpp"
 #include "tandemtune/jobs.hpp"
 #include "tandemtune/scenario_yaml.hpp"
 #include "tandemtune/text.hpp"
@@ -245,6 +248,63 @@ Action RegisterTableCommand(CLI::App& app) {
                                        : fmt::format("{} values", g.param->key),
         r.summary.resumed_points, r.summary.refine_evals, r.summary.wall_s, threads,
         Echo(flags->out));
+    return kExitOk;
+  };
+}
+
+Action RegisterAnalyzeCommand(CLI::App& app) {
+  auto flags = std::make_shared<GridFlags>();
+  auto tolerance = std::make_shared<double>(1e-4);
+  auto figure = std::make_shared<std::string>();
+  CLI::App* cmd = app.add_subcommand(
+      "analyze",
+      "Linearise the closed loop at hover at every grid point: its eigenvalues' summary");
+  flags->Register(cmd, "analyze.csv", true);
+  cmd->add_option("--tolerance", *tolerance,
+                  "Eigenvalues with |lambda| below this are neutral modes, counted apart [1/s]")
+      ->capture_default_str();
+  cmd->add_option("--figure", *figure, "Also draw the stability map into this PNG (and its .svg)");
+  return [flags, tolerance, figure, cmd]() {
+    if (!cmd->parsed()) return -1;
+    if (!(*tolerance > 0.0) || !std::isfinite(*tolerance)) {
+      throw InputError(fmt::format("--tolerance: must be a positive number (got {})", *tolerance));
+    }
+    if (!figure->empty()) {
+      if (!figure->ends_with(".png")) {
+        throw InputError(fmt::format("--figure: must end in .png (got '{}')", Echo(*figure)));
+      }
+      IoPlan plan;
+      plan.AddInput("--out", flags->out);
+      plan.AddOutput("--figure", *figure);
+      plan.AddOutput("--figure", figure->substr(0, figure->size() - 4) + ".svg", "its .svg");
+      CheckPlan(plan);
+    }
+    int threads = 1;
+    const GridJob job = flags->Prepare(false, &threads);
+    Progress progress;
+    progress.Begin("analyze", job.grid.size(), 0, "points");
+    const auto start = std::chrono::steady_clock::now();
+    const std::vector<ModeSummary> modes = AnalyzeGrid(job.base, job.grid, *tolerance, threads,
+                                                       [&](std::size_t) { progress.Advance(); });
+    progress.End();
+    const double wall =
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    WriteOutput(flags->out, AnalyzeCsv(job.grid, modes));
+    std::size_t stable = 0;
+    double worst = -HUGE_VAL;
+    for (const ModeSummary& m : modes) {
+      stable += m.stable ? 1 : 0;
+      worst = std::max(worst, m.rightmost_real);
+    }
+    std::cout << fmt::format(
+        "analyze: {} points of {} states in {:.3f} s with {} threads: {} stable, right-most real "
+        "part {:.4g} 1/s at worst; wrote {}\n",
+        job.grid.size(), modes.empty() ? 0 : modes[0].states, wall, threads, stable, worst,
+        Echo(flags->out));
+    if (!figure->empty()) {
+      DrawStabilityMap({flags->out}, *figure);
+      std::cout << fmt::format("analyze: drew {}\n", Echo(*figure));
+    }
     return kExitOk;
   };
 }

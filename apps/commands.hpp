@@ -40,6 +40,7 @@ Action RegisterTableCommand(CLI::App& app);
 Action RegisterFitCommand(CLI::App& app);
 Action RegisterExportCommand(CLI::App& app);
 Action RegisterValidateCommand(CLI::App& app);
+Action RegisterAnalyzeCommand(CLI::App& app);
 Action RegisterRunCommand(CLI::App& app);
 Action RegisterPlotCommand(CLI::App& app);
 Action RegisterBenchCommand(CLI::App& app);

@@ -30,11 +30,11 @@ int main(int argc, char** argv) {
   CLI::App app{"tandemtune: gain scheduling for two quadrotors carrying one beam", "tandemtune"};
   app.set_version_flag("--version", std::string(tandemtune::kVersion));
   app.require_subcommand(1);
-  std::vector<Action> actions = {RegisterScenarioCommand(app), RegisterSimulateCommand(app),
-                                 RegisterSweepCommand(app),    RegisterTableCommand(app),
-                                 RegisterFitCommand(app),      RegisterExportCommand(app),
-                                 RegisterValidateCommand(app), RegisterRunCommand(app),
-                                 RegisterPlotCommand(app),     RegisterBenchCommand(app)};
+  std::vector<Action> actions = {
+      RegisterScenarioCommand(app), RegisterSimulateCommand(app), RegisterSweepCommand(app),
+      RegisterTableCommand(app),    RegisterFitCommand(app),      RegisterExportCommand(app),
+      RegisterValidateCommand(app), RegisterRunCommand(app),      RegisterPlotCommand(app),
+      RegisterBenchCommand(app),    RegisterAnalyzeCommand(app)};
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

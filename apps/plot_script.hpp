@@ -2,6 +2,7 @@
 #pragma once
 
 #include <string>
+#include <vector>
 
 #include "tandemtune/figures.hpp"
 
@@ -12,5 +13,12 @@ namespace tandemtune::cli {
 /// shell; InputError when it refuses an input, std::runtime_error when it fails otherwise. Under
 /// MPI only rank 0 draws.
 DrawnFigures RunPlotScript(const std::string& dir);
+
+/// scripts/study_plot.py on a study folder (study.hpp): its figures/.
+DrawnFigures RunStudyPlotScript(const std::string& dir);
+
+/// scripts/stability_map.py: the right-most eigenvalue's real part over the (mass, gain) grid of
+/// each `analyze` CSV, one panel per file, with the stability boundary, into `png` (and its .svg).
+void DrawStabilityMap(const std::vector<std::string>& csvs, const std::string& png);
 
 }  // namespace tandemtune::cli

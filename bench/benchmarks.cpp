@@ -24,9 +24,8 @@ void BM_RightHandSide(benchmark::State& state) {
 }
 BENCHMARK(BM_RightHandSide);
 
-void BM_OneRun(benchmark::State& state, IntegratorKind kind) {
-  Scenario scenario;
-  scenario.simulation.integrator = kind;
+// One closed-loop run of `scenario` per iteration, on a reused workspace.
+void TimeRuns(benchmark::State& state, const Scenario& scenario) {
   const Model model = BuildModel(scenario);
   Workspace workspace;
   for (auto _ : state) {
@@ -35,10 +34,46 @@ void BM_OneRun(benchmark::State& state, IntegratorKind kind) {
   }
   state.SetItemsProcessed(state.iterations());
 }
+
+void BM_OneRun(benchmark::State& state, IntegratorKind kind) {
+  Scenario scenario;
+  scenario.simulation.integrator = kind;
+  TimeRuns(state, scenario);
+}
 BENCHMARK_CAPTURE(BM_OneRun, rk4_dense_30ms, IntegratorKind::kRk4Dense)
     ->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_OneRun, rk4_4ms, IntegratorKind::kRk4)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_OneRun, cvode_rtol_1e8, IntegratorKind::kCvode)->Unit(benchmark::kMillisecond);
+
+// One physical run at 5 kg (docs/model.md §9): the stiff path (CVODE BDF, each Jacobian) and the
+// fixed-step RK4 at 1 ms.
+void BM_PhysicalRun(benchmark::State& state, IntegratorKind kind, JacobianKind jacobian,
+                    FollowerLawKind law) {
+  Scenario scenario;
+  scenario.simulation.coupling = Coupling::kPhysical;
+  scenario.follower.law = law;
+  scenario.follower.p_z = 140.0;
+  scenario.simulation.integrator = kind;
+  scenario.simulation.cvode_method = CvodeMethod::kBdf;
+  scenario.simulation.cvode_jacobian = jacobian;
+  scenario.simulation.rk4_step = 0.001;
+  // The stiff path's tolerances (the default's).
+  scenario.simulation.cvode_rtol = scenario.simulation.stiff_rtol;
+  scenario.simulation.cvode_atol = scenario.simulation.stiff_atol;
+  TimeRuns(state, scenario);
+}
+BENCHMARK_CAPTURE(BM_PhysicalRun, far_end_bdf_autodiff, IntegratorKind::kCvode,
+                  JacobianKind::kAutodiff, FollowerLawKind::kFarEnd)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_PhysicalRun, far_end_bdf_differences, IntegratorKind::kCvode,
+                  JacobianKind::kDifferences, FollowerLawKind::kFarEnd)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_PhysicalRun, far_end_rk4_1ms, IntegratorKind::kRk4, JacobianKind::kAutodiff,
+                  FollowerLawKind::kFarEnd)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_PhysicalRun, force_bdf_autodiff, IntegratorKind::kCvode,
+                  JacobianKind::kAutodiff, FollowerLawKind::kForce)
+    ->Unit(benchmark::kMillisecond);
 
 }  // namespace
 

@@ -3,8 +3,9 @@
 tandemtune_library(core
   SOURCES src/scenario.cpp src/scenario_schema.cpp src/scenario_yaml.cpp src/model.cpp
           src/simulator.cpp src/rk4.cpp src/cvode.cpp src/text.cpp src/state_layout.cpp
+          src/jacobian.cpp
   PUBLIC fmt::fmt
-  PRIVATE yaml-cpp SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared
+  PRIVATE yaml-cpp Ceres::ceres Eigen3::Eigen SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared
           SUNDIALS::sunlinsoldense_shared SUNDIALS::sunmatrixdense_shared)
 # version.hpp is generated into the build tree.
 configure_file(include/tandemtune/version.hpp.in

@@ -22,9 +22,12 @@ tandemtune_test(scenario_test scenario_test.cpp)
 tandemtune_test(dynamics_test dynamics_test.cpp)
 tandemtune_test(simulator_test simulator_test.cpp)
 tandemtune_test(autodiff_test autodiff_test.cpp)
+tandemtune_test(physical_test physical_test.cpp)
 target_link_libraries(autodiff_test PRIVATE Ceres::ceres)
 
 tandemtune_cli_test(cli_test cli_test.cpp)
+tandemtune_cli_test(physical_cli_test physical_cli_test.cpp)
+target_link_libraries(physical_cli_test PRIVATE tandemtune::pipeline nlohmann_json::nlohmann_json)
 
 tandemtune_test(pipeline_test pipeline_test.cpp)
 target_link_libraries(pipeline_test PRIVATE tandemtune::pipeline)

@@ -15,7 +15,7 @@
 namespace tandemtune {
 namespace {
 
-using Loop = dynamics::PaperAdmittanceLoop;
+using Loop = dynamics::PaperForceLoop;
 using Jet = ceres::Jet<double, static_cast<int>(Loop::kSize)>;
 
 TEST(AutoDiff, TheJetJacobianOfTheClosedLoopAgreesWithCentralDifferences) {

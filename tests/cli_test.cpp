@@ -128,6 +128,31 @@ INSTANTIATE_TEST_SUITE_P(
                 "simulation.horizon = 0.004 (got 0.004)"},
         BadCall{"simulate --mass -1 --out run.csv", nullptr,
                 "tandemtune: error: --mass: must be >= 0 (got -1)"},
+        // The physical coupling's beam and grips (docs/model.md §9).
+        BadCall{"simulate --set grip.stiffness=-1 --out run.csv", nullptr,
+                "tandemtune: error: --set grip.stiffness: must be in (0, 10000000] (got -1)"},
+        BadCall{"simulate --set grip.damping=1e9 --out run.csv", nullptr,
+                "tandemtune: error: --set grip.damping: must be in [0, 100000] (got 1000000000)"},
+        BadCall{"simulate --set grip.kind=welded --out run.csv", nullptr,
+                "tandemtune: error: --set grip.kind: must be one of pin | rigid (got 'welded')"},
+        BadCall{"simulate --set grip.rot_stiffness=-5 --out run.csv", nullptr,
+                "tandemtune: error: --set grip.rot_stiffness: must be in [0, 1000000] (got -5)"},
+        BadCall{"simulate --set payload.radius=0 --out run.csv", nullptr,
+                "tandemtune: error: --set payload.radius: must be > 0 (got 0)"},
+        BadCall{"simulate --set simulation.coupling=physical --mass 0.05 --out run.csv", nullptr,
+                "tandemtune: error: scenario: payload.mass: must be >= 0.1 kg for "
+                "simulation.coupling = physical, where the beam is a body of its own (got 0.05)"},
+        BadCall{
+            "simulate --set simulation.coupling=physical --set payload.radius=1.5 --out run.csv",
+            nullptr,
+            "tandemtune: error: scenario: payload.radius: must be below half of "
+            "payload.beam_length = 2 (got 1.5)"},
+        BadCall{"simulate --set follower.law=far_end --out run.csv", nullptr,
+                "tandemtune: error: scenario: follower.law: far_end needs simulation.coupling = "
+                "physical (it reads the beam's direction at the grip)"},
+        BadCall{"simulate --set follower.far_end_axes=w --out run.csv", nullptr,
+                "tandemtune: error: --set follower.far_end_axes: must be one of x | y | z | xy | "
+                "xz | yz | xyz (got 'w')"},
         BadCall{"simulate --mass nan --out run.csv", nullptr,
                 "tandemtune: error: --mass: must be a finite number (got nan)"},
         BadCall{"simulate --pz inf --out run.csv", nullptr,
@@ -136,9 +161,10 @@ INSTANTIATE_TEST_SUITE_P(
                 "tandemtune: error: --pz: must be > 0 (got 0)"},
         BadCall{"simulate --pz abc --out run.csv", nullptr,
                 "tandemtune: error: --pz: expected a number, got 'abc'"},
-        BadCall{"simulate --integrator euler --out run.csv", nullptr,
-                "tandemtune: error: --integrator: must be one of rk4 | cvode | rk4_dense (got "
-                "'euler')"},
+        BadCall{
+            "simulate --integrator euler --out run.csv", nullptr,
+            "tandemtune: error: --integrator: must be one of rk4 | cvode | rk4_dense | auto (got "
+            "'euler')"},
         BadCall{"simulate --set simulation.rk4_step=-1 --out run.csv", nullptr,
                 "tandemtune: error: --set simulation.rk4_step: must be > 0 (got -1)"},
         BadCall{"simulate --set follower.pz=1 --out run.csv", nullptr,

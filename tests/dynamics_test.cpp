@@ -12,7 +12,7 @@ namespace tandemtune {
 namespace {
 
 namespace vs = vehicle_state;
-using Loop = dynamics::PaperAdmittanceLoop;
+using Loop = dynamics::PaperForceLoop;
 
 std::vector<double> Initial(const Model& model) {
   std::vector<double> x(model.layout->size());
@@ -24,7 +24,10 @@ std::vector<double> Initial(const Model& model) {
 void SensedForce(const Model& model, const std::vector<double>& x, double force[3]) {
   double acc[3];
   dynamics::ThrustAcceleration(model.leader, model.gravity, x.data() + Loop::kLeader, acc);
-  dynamics::PaperCoupling::SensedForce(model, x.data(), acc, force);
+  const dynamics::CouplingReading<double> r =
+      dynamics::PaperCoupling::Sense(model, dynamics::PaperCoupling::Interaction<double>{},
+                                     static_cast<const double*>(nullptr), acc);
+  for (int i = 0; i < 3; ++i) force[i] = r.force[i];
 }
 
 // One vehicle at hover, level and at rest, with its rotors at ω_h.

@@ -16,7 +16,7 @@ namespace tandemtune {
 namespace {
 
 namespace vs = vehicle_state;
-using Loop = dynamics::PaperAdmittanceLoop;
+using Loop = dynamics::PaperForceLoop;
 
 // Issue 2's tests are of the fixed-step RK4 at 4 ms; the fast path has its own below.
 Scenario At(double mass, double pz, IntegratorKind integrator = IntegratorKind::kRk4) {
@@ -222,7 +222,7 @@ TEST(Failure, CvodeOutOfStepsIsAFailedRunNotACrash) {
 // Issue 6: the default fast path (RK4 with a larger step and Hermite dense output) keeps the peak
 // within 1e-5 m of CVODE at rtol 1e-10, on a subset of the default grid (bench checks all of it).
 TEST(FastPath, StaysWithinTenMicronsOfTheReferenceOnAGridSubset) {
-  EXPECT_EQ(Scenario{}.simulation.integrator, IntegratorKind::kRk4Dense);
+  EXPECT_EQ(ResolveIntegrator(Scenario{}.simulation).integrator, IntegratorKind::kRk4Dense);
   double worst = 0.0;
   for (double mass : {0.0, 1.25, 2.5, 3.75, 5.0}) {
     for (double pz : {40.0, 85.0, 130.0, 175.0, 210.0}) {

@@ -1,7 +1,9 @@
-// SUNDIALS CVODE, Adams–Moulton with fixed-point iteration (the closed loop is not stiff), as the
-// accuracy reference (docs/model.md §5). Output samples come from CVODE's dense output (CV_NORMAL),
-// so its internal steps are free of the 4 ms grid. The CVODE memory lives in the workspace and is
-// re-used through CVodeReInit, so a run allocates nothing.
+// SUNDIALS CVODE: Adams–Moulton with fixed-point iteration (the paper closed loop is not stiff),
+// the accuracy reference (docs/model.md §5); or BDF with a Newton iteration on a dense linear
+// solver, its Jacobian exact by automatic differentiation (jacobian.cpp) or by CVODE's difference
+// quotients, for the stiff physical coupling (docs/model.md §9). Output samples come from CVODE's
+// dense output (CV_NORMAL), so its internal steps are free of the 4 ms grid. The CVODE memory lives
+// in the workspace and is re-used through CVodeReInit, so a run allocates nothing.
 #include <cvode/cvode.h>
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_config.h>
@@ -10,7 +12,9 @@
 #include <sunmatrix/sunmatrix_dense.h>
 #include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
 
+#include <Eigen/Dense>
 #include <algorithm>
+#include <array>
 #include <cmath>
 
 #include "tandemtune/integrators.hpp"
@@ -42,6 +46,41 @@ const char* CvodeFailure(int flag) {
   }
 }
 
+// The Newton iteration's linear solver: Eigen's partially pivoted LU of the dense matrix
+// M = I − γJ that CVODE forms, several times faster than SUNDIALS' own dense LU (docs/physical.md
+// has the measurement). Storage sized once; a factorization or a solve allocates nothing.
+struct EigenLu {
+  explicit EigenLu(Eigen::Index n) : lu(n) {}
+  Eigen::PartialPivLU<Eigen::MatrixXd> lu;
+};
+
+SUNLinearSolver MakeEigenLinearSolver(SUNContext context, sunindextype n) {
+  SUNLinearSolver s = SUNLinSolNewEmpty(context);
+  s->content = new EigenLu(static_cast<Eigen::Index>(n));
+  s->ops->gettype = [](SUNLinearSolver) { return SUNLINEARSOLVER_DIRECT; };
+  s->ops->setup = [](SUNLinearSolver self, SUNMatrix a) -> int {
+    auto* c = static_cast<EigenLu*>(self->content);
+    const Eigen::Index n = static_cast<Eigen::Index>(SM_ROWS_D(a));
+    c->lu.compute(Eigen::Map<const Eigen::MatrixXd>(SM_DATA_D(a), n, n));
+    // A zero pivot: CVODE retries with a smaller step (a recoverable failure).
+    return (c->lu.matrixLU().diagonal().array() == 0.0).any() ? SUNLS_LUFACT_FAIL : SUNLS_SUCCESS;
+  };
+  s->ops->solve = [](SUNLinearSolver self, SUNMatrix, N_Vector x, N_Vector b, sunrealtype) -> int {
+    auto* c = static_cast<EigenLu*>(self->content);
+    const Eigen::Index n = c->lu.rows();
+    Eigen::Map<Eigen::VectorXd> xv(N_VGetArrayPointer(x), n);
+    xv = c->lu.solve(Eigen::Map<const Eigen::VectorXd>(N_VGetArrayPointer(b), n));
+    return SUNLS_SUCCESS;
+  };
+  s->ops->free = [](SUNLinearSolver self) -> int {
+    delete static_cast<EigenLu*>(self->content);
+    self->content = nullptr;
+    SUNLinSolFreeEmpty(self);
+    return SUNLS_SUCCESS;
+  };
+  return s;
+}
+
 class CvodeIntegrator final : public Workspace::Integrator {
  public:
   CvodeIntegrator() { SUNContext_Create(nullptr, &context_); }
@@ -56,8 +95,8 @@ class CvodeIntegrator final : public Workspace::Integrator {
     IntegrationOutcome outcome;
     const auto n = static_cast<sunindextype>(x.size());
     if (memory_ == nullptr || n != size_ || numerics.cvode_max_order != max_order_ ||
-        numerics.cvode_method != method_) {
-      Create(n, numerics.cvode_max_order, numerics.cvode_method, x);
+        numerics.cvode_method != method_ || numerics.cvode_jacobian != jacobian_) {
+      Create(n, numerics.cvode_max_order, numerics.cvode_method, numerics.cvode_jacobian, x);
     }
     double* y = N_VGetArrayPointer(y_);
     std::copy(x.begin(), x.end(), y);
@@ -73,7 +112,9 @@ class CvodeIntegrator final : public Workspace::Integrator {
     }
     const auto outputs =
         static_cast<std::size_t>(std::llround(numerics.horizon / numerics.output_step));
-    if (sink.CheckState(x) && sink.OnSample(0, 0.0, x)) {
+    if (method_ == CvodeMethod::kBdf) {
+      IntegrateSteps(numerics, outputs, x, sink, outcome);
+    } else if (sink.CheckState(x) && sink.OnSample(0, 0.0, x)) {
       for (std::size_t k = 1; k <= outputs; ++k) {
         const double t_out = static_cast<double>(k) * numerics.output_step;
         double t_reached = 0.0;
@@ -92,12 +133,62 @@ class CvodeIntegrator final : public Workspace::Integrator {
     // CVodeReInit reset the counters, so these are this run's.
     CVodeGetNumSteps(memory_, &outcome.stats.steps);
     CVodeGetNumRhsEvals(memory_, &outcome.stats.rhs_evals);
+    if (method_ == CvodeMethod::kBdf) {
+      CVodeGetNumJacEvals(memory_, &outcome.stats.jacobian_evals);
+      CVodeGetNumLinSolvSetups(memory_, &outcome.stats.linear_setups);
+      CVodeGetNumLinRhsEvals(memory_, &outcome.stats.jacobian_rhs_evals);
+    }
     model_ = nullptr;
     sink_ = nullptr;
     return outcome;
   }
 
  private:
+  // BDF: one internal step at a time to the horizon (a stop time, never overshot), the divergence
+  // checked at every step end and the samples inside each step by cubic Hermite interpolation of
+  // the components the sink reads, from the step ends' states and CVODE's derivatives there. A
+  // stiff run takes a tenth as many steps as samples, so this spares CVODE's full-state
+  // interpolation at every sample.
+  void IntegrateSteps(const SimulationParams& numerics, std::size_t outputs, std::span<double> x,
+                      SampleSink& sink, IntegrationOutcome& outcome) {
+    const std::size_t n = x.size();
+    double* y = N_VGetArrayPointer(y_);
+    std::span<double> sample(sample_.data(), n);
+    const std::span<const std::size_t> wanted = sink.SampleComponents();
+    if (!sink.CheckState(x) || !sink.OnSample(0, 0.0, x)) return;
+    if (CVodeSetStopTime(memory_, numerics.horizon) != CV_SUCCESS) {
+      outcome.solver_failed = true;
+      outcome.message = CvodeFailure(CV_ILL_INPUT);
+      return;
+    }
+    std::copy(x.begin(), x.end(), x0_.begin());
+    EvaluateDerivatives(*model_, x0_.data(), f0_.data());
+    double t0 = 0.0;
+    std::size_t k = 1;
+    while (k <= outputs) {
+      double t1 = 0.0;
+      const int flag = CVode(memory_, numerics.horizon, y_, &t1, CV_ONE_STEP);
+      std::copy(y, y + n, x.begin());
+      if (flag < 0) {
+        outcome.solver_failed = true;
+        outcome.rhs_non_finite = rhs_non_finite_;
+        outcome.message = CvodeFailure(flag);
+        return;
+      }
+      if (!sink.CheckState(x)) return;
+      CVodeGetDky(memory_, t1, 1, dky_);
+      const double* f1 = N_VGetArrayPointer(dky_);
+      const bool last = flag == CV_TSTOP_RETURN || t1 >= numerics.horizon;
+      if (!HermiteSamples(t0, t1 - t0, x0_.data(), f0_.data(), x.data(), f1, last,
+                          numerics.output_step, outputs, k, sample, wanted, sink)) {
+        return;
+      }
+      t0 = t1;
+      std::copy(x.begin(), x.end(), x0_.begin());
+      std::copy(f1, f1 + n, f0_.begin());
+    }
+  }
+
   static int Rhs(sunrealtype /*t*/, N_Vector y, N_Vector ydot, void* user_data) {
     auto* self = static_cast<CvodeIntegrator*>(user_data);
     if (self->sink_->StopRequested()) return -1;  // unrecoverable: CVODE returns at once
@@ -113,15 +204,27 @@ class CvodeIntegrator final : public Workspace::Integrator {
     return 0;
   }
 
+  // J = ∂f/∂y, exact (jacobian.cpp), into CVODE's column-major dense matrix.
+  static int Jacobian(sunrealtype /*t*/, N_Vector y, N_Vector /*fy*/, SUNMatrix jac,
+                      void* user_data, N_Vector tmp1, N_Vector, N_Vector) {
+    auto* self = static_cast<CvodeIntegrator*>(user_data);
+    EvaluateJacobian(*self->model_, N_VGetArrayPointer(y), N_VGetArrayPointer(tmp1),
+                     SM_DATA_D(jac));
+    return 0;
+  }
+
   // CVODE reports errors through this hook instead of printing them: the library does no I/O.
   static void SilentErrors(int, const char*, const char*, char*, void*) {}
 
-  void Create(sunindextype n, int max_order, CvodeMethod method, std::span<const double> x) {
+  void Create(sunindextype n, int max_order, CvodeMethod method, JacobianKind jacobian,
+              std::span<const double> x) {
     Release();
     size_ = n;
     max_order_ = max_order;
     method_ = method;
+    jacobian_ = jacobian;
     y_ = N_VNew_Serial(n, context_);
+    dky_ = N_VNew_Serial(n, context_);
     std::copy(x.begin(), x.end(), N_VGetArrayPointer(y_));
     memory_ = CVodeCreate(method == CvodeMethod::kBdf ? CV_BDF : CV_ADAMS, context_);
     CVodeInit(memory_, &CvodeIntegrator::Rhs, 0.0, y_);
@@ -130,10 +233,11 @@ class CvodeIntegrator final : public Workspace::Integrator {
     CVodeSetMaxOrd(memory_, method == CvodeMethod::kBdf ? std::min(max_order, 5) : max_order);
     if (method == CvodeMethod::kBdf) {
       // Newton (CVODE's default nonlinear solver once a linear solver is attached) on a dense
-      // matrix; the Jacobian by CVODE's difference quotients.
+      // matrix; the Jacobian exact, or by CVODE's difference quotients when none is set.
       matrix_ = SUNDenseMatrix(n, n, context_);
-      linear_ = SUNLinSol_Dense(y_, matrix_, context_);
+      linear_ = MakeEigenLinearSolver(context_, n);
       CVodeSetLinearSolver(memory_, linear_, matrix_);
+      if (jacobian == JacobianKind::kAutodiff) CVodeSetJacFn(memory_, &CvodeIntegrator::Jacobian);
     } else {
       solver_ = SUNNonlinSol_FixedPoint(y_, 0, context_);
       CVodeSetNonlinearSolver(memory_, solver_);
@@ -146,6 +250,8 @@ class CvodeIntegrator final : public Workspace::Integrator {
     if (linear_ != nullptr) SUNLinSolFree(linear_);
     if (matrix_ != nullptr) SUNMatDestroy(matrix_);
     if (y_ != nullptr) N_VDestroy(y_);
+    if (dky_ != nullptr) N_VDestroy(dky_);
+    dky_ = nullptr;
     memory_ = nullptr;
     solver_ = nullptr;
     linear_ = nullptr;
@@ -156,10 +262,13 @@ class CvodeIntegrator final : public Workspace::Integrator {
   SUNContext context_ = nullptr;
   void* memory_ = nullptr;
   N_Vector y_ = nullptr;
+  N_Vector dky_ = nullptr;  // CVODE's derivative at a step end
+  std::array<double, kMaxStateSize> x0_{}, f0_{}, sample_{};
   SUNNonlinearSolver solver_ = nullptr;
   SUNLinearSolver linear_ = nullptr;
   SUNMatrix matrix_ = nullptr;
   CvodeMethod method_ = CvodeMethod::kAdams;
+  JacobianKind jacobian_ = JacobianKind::kAutodiff;
   sunindextype size_ = 0;
   int max_order_ = 0;
   const Model* model_ = nullptr;

@@ -12,16 +12,18 @@ namespace tandemtune {
 namespace {
 
 // docs/model.md §2: m = mQ + mP/2, ω_h = √(m g / (4 kF)), attitude gains designed from the plant.
+// In the physical coupling (§9) the body accelerates m_Q only; the beam is a body of its own, and
+// the vehicle still holds up m at trim.
 VehicleModel BuildVehicle(const Scenario& s) {
   VehicleModel v;
-  v.mass = s.vehicle.mass + 0.5 * s.payload.mass;
-  v.trim_mass = v.mass;
+  v.trim_mass = s.vehicle.mass + 0.5 * s.payload.mass;
+  v.mass = s.simulation.coupling == Coupling::kPhysical ? s.vehicle.mass : v.trim_mass;
   v.thrust_constant = s.vehicle.thrust_constant;
   v.drag_constant = s.vehicle.drag_constant;
   v.arm_length = s.vehicle.arm_length;
   v.inertia = s.vehicle.inertia;
   v.rotor_rate = 1.0 / s.vehicle.rotor_time_constant;
-  v.hover_speed = std::sqrt(v.mass * s.gravity / (4.0 * v.thrust_constant));
+  v.hover_speed = std::sqrt(v.trim_mass * s.gravity / (4.0 * v.thrust_constant));
   const AttitudeParams& a = s.attitude;
   if (a.gain_mode == AttitudeGainMode::kExplicit) {
     const AttitudeGains& k = a.explicit_gains;
@@ -82,45 +84,63 @@ Model BuildModel(const Scenario& s) {
   a.d_y = f.d_y / mass;
   a.p_z = f.p_z;
   a.d_z = f.d_z;
+  for (int i = 0; i < 3; ++i) a.far_end[i] = Contains(f.far_end_axes, i);
   m.divergence_angle = s.simulation.divergence_angle;
   m.divergence_half_width = s.simulation.divergence_half_width;
+  // docs/model.md §9: the beam as a thin cylinder and its grips.
+  BeamModel& b = m.beam;
+  const double mp = s.payload.mass, lb = s.payload.beam_length, rb = s.payload.radius;
+  b.mass = mp;
+  b.half_length = 0.5 * lb;
+  b.inertia_axial = 0.5 * mp * rb * rb;
+  b.inertia_transverse = mp * (3.0 * rb * rb + lb * lb) / 12.0;
+  b.rigid = s.grip.kind == GripKind::kRigid;
+  b.stiffness = s.grip.stiffness;
+  b.damping = s.grip.damping;
+  b.twist_damping = s.grip.twist_damping;
+  b.rot_stiffness = s.grip.rot_stiffness;
+  b.rot_damping = s.grip.rot_damping;
+  b.static_deflection = mp * s.gravity / (2.0 * s.grip.stiffness);
+  b.divergence_tilt = s.simulation.divergence_tilt;
+  b.divergence_stretch = s.simulation.divergence_stretch;
   // The composed closed loop of the scenario's coupling, sensor and follower law (docs/design.md):
   // one SystemKind per combination that exists.
-  if (s.simulation.coupling == Coupling::kPaper && f.sensor == SensorKind::kForceImu &&
-      f.law == FollowerLawKind::kAdmittance) {
-    m.system = SystemKind::kPaperAdmittance;
-    static const StateLayout kPaperLayout = dynamics::PaperAdmittanceLoop::MakeLayout();
-    m.layout = &kPaperLayout;
-  } else {
-    throw std::logic_error(fmt::format("no closed loop composes coupling {}, sensor {}, law {}",
-                                       ToString(s.simulation.coupling), ToString(f.sensor),
-                                       ToString(f.law)));
+  const bool physical = s.simulation.coupling == Coupling::kPhysical;
+  if (f.sensor != SensorKind::kForceImu) throw std::logic_error("unknown follower.sensor");
+  switch (f.law) {
+    case FollowerLawKind::kForce:
+      m.system = physical ? SystemKind::kPhysicalForce : SystemKind::kPaperForce;
+      break;
+    case FollowerLawKind::kFarEnd:
+      if (!physical) {
+        throw std::logic_error(fmt::format("no closed loop composes coupling {} and law {}",
+                                           ToString(s.simulation.coupling), ToString(f.law)));
+      }
+      m.system = SystemKind::kPhysicalFarEnd;
+      break;
+    case FollowerLawKind::kPosition:
+      m.system = physical ? SystemKind::kPhysicalPosition : SystemKind::kPaperPosition;
+      break;
   }
+  m.layout = dynamics::WithLoop(m.system, [](auto loop) -> const StateLayout* {
+    static const StateLayout kLayout = decltype(loop)::MakeLayout();  // one per composition
+    return &kLayout;
+  });
   return m;
 }
 
 void InitialState(const Model& model, std::span<double> x) {
-  namespace vs = vehicle_state;
-  using Loop = dynamics::PaperAdmittanceLoop;
-  std::fill(x.begin(), x.end(), 0.0);
-  for (std::size_t i = 0; i < 3; ++i) {
-    x[Loop::kLeader + vs::kPos + i] = model.reference.start[i];
-    x[Loop::kFollower + vs::kPos + i] = model.follower_start[i];
-    x[Loop::kReference + dynamics::reference_state::kPos + i] = model.reference.start[i];
-    x[Loop::kLaw + dynamics::AdmittanceLaw::kContactPos + i] = model.follower_start[i];
-  }
-  for (std::size_t i = 0; i < 4; ++i) {
-    x[Loop::kLeader + vs::kRotor + i] = model.leader.hover_speed;
-    x[Loop::kFollower + vs::kRotor + i] = model.follower.hover_speed;
-  }
+  dynamics::WithLoop(model.system, [&](auto loop) { decltype(loop)::Initialize(model, x.data()); });
 }
 
 void EvaluateSignals(const Model& model, std::span<const double> x, std::span<double> out) {
-  switch (model.system) {
-    case SystemKind::kPaperAdmittance:
-      dynamics::PaperAdmittanceLoop::Signals(model, x.data(), out.data());
-      return;
-  }
+  dynamics::WithLoop(model.system,
+                     [&](auto loop) { decltype(loop)::Signals(model, x.data(), out.data()); });
+}
+
+const char* CouplingDivergence(const Model& model, std::span<const double> x) {
+  return dynamics::WithLoop(model.system,
+                            [&](auto loop) { return decltype(loop)::Divergence(model, x.data()); });
 }
 
 }  // namespace tandemtune

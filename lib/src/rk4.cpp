@@ -82,8 +82,8 @@ class Rk4DenseIntegrator final : public Workspace::Integrator {
     const double h = numerics.horizon / static_cast<double>(steps);
     const auto outputs =
         static_cast<std::size_t>(std::llround(numerics.horizon / numerics.output_step));
-    const std::span<const std::size_t> wanted = sink.SampleComponents();
     std::span<double> sample(sample_.data(), n);
+    const std::span<const std::size_t> wanted = sink.SampleComponents();
     if (!sink.CheckState(x) || !sink.OnSample(0, 0.0, x)) return outcome;
     std::array<double, kMaxStateSize>& f1 = stages_.k1;  // f at the current step's start, then end
     EvaluateDerivatives(model, x.data(), f1.data());
@@ -91,7 +91,6 @@ class Rk4DenseIntegrator final : public Workspace::Integrator {
     std::size_t k = 1;  // the next sample
     for (std::size_t step = 0; step < steps; ++step) {
       const double t0 = static_cast<double>(step) * h;
-      const double t1 = static_cast<double>(step + 1) * h;
       std::copy(x.begin(), x.end(), x0_.begin());
       std::copy(f1.begin(), f1.begin() + static_cast<std::ptrdiff_t>(n), f0_.begin());
       stages_.Advance(model, x, h);
@@ -101,22 +100,9 @@ class Rk4DenseIntegrator final : public Workspace::Integrator {
       EvaluateDerivatives(model, x.data(), f1.data());  // f(x1): the next step's first stage
       ++outcome.stats.rhs_evals;
       // Samples in (t0, t1]: cubic Hermite between (x0, f0) and (x1, f1).
-      for (; k <= outputs; ++k) {
-        const double t = static_cast<double>(k) * numerics.output_step;
-        if (t > t1 * (1.0 + 1e-12) && step + 1 < steps) break;
-        const double s = std::min(1.0, (t - t0) / h);
-        const double s2 = s * s, s3 = s2 * s;
-        const double h00 = 2 * s3 - 3 * s2 + 1, h10 = s3 - 2 * s2 + s;
-        const double h01 = -2 * s3 + 3 * s2, h11 = s3 - s2;
-        auto interpolate = [&](std::size_t i) {
-          sample[i] = h00 * x0_[i] + h10 * h * f0_[i] + h01 * x[i] + h11 * h * f1[i];
-        };
-        if (wanted.empty()) {
-          for (std::size_t i = 0; i < n; ++i) interpolate(i);
-        } else {
-          for (std::size_t i : wanted) interpolate(i);
-        }
-        if (!sink.OnSample(k, t, sample)) return outcome;
+      if (!HermiteSamples(t0, h, x0_.data(), f0_.data(), x.data(), f1.data(), step + 1 == steps,
+                          numerics.output_step, outputs, k, sample, wanted, sink)) {
+        return outcome;
       }
     }
     return outcome;

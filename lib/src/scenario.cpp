@@ -33,6 +33,26 @@ std::string StepRule(const char* key, double step, double horizon, const char* s
 
 }  // namespace
 
+bool Contains(AxisSet set, int axis) {
+  // Bit i is axis i: x = 1, y = 2, z = 4.
+  static constexpr unsigned kMasks[] = {1, 2, 4, 3, 5, 6, 7};
+  return (kMasks[static_cast<int>(set)] >> axis) & 1u;
+}
+
+SimulationParams ResolveIntegrator(const SimulationParams& numerics) {
+  SimulationParams r = numerics;
+  if (r.integrator != IntegratorKind::kAuto) return r;
+  if (r.coupling == Coupling::kPhysical) {
+    r.integrator = IntegratorKind::kCvode;
+    r.cvode_method = CvodeMethod::kBdf;
+    r.cvode_rtol = r.stiff_rtol;
+    r.cvode_atol = r.stiff_atol;
+  } else {
+    r.integrator = IntegratorKind::kRk4Dense;
+  }
+  return r;
+}
+
 std::string Validate(const Scenario& scenario) {
   for (const ParameterInfo& p : ScenarioParameters()) {
     std::string problem = CheckValue(p, p.get(scenario));
@@ -50,15 +70,32 @@ std::string Validate(const Scenario& scenario) {
     return fmt::format("simulation.output_step: gives more than 1e8 output samples (got {})",
                        sim.output_step);
   }
-  if (sim.integrator == IntegratorKind::kRk4) {
+  const SimulationParams resolved = ResolveIntegrator(sim);
+  if (resolved.integrator == IntegratorKind::kRk4) {
     std::string p = StepRule("simulation.rk4_step", sim.rk4_step, sim.horizon,
                              "simulation.output_step", sim.output_step);
     if (!p.empty()) return p;
   }
-  if (sim.integrator == IntegratorKind::kRk4Dense) {
+  if (resolved.integrator == IntegratorKind::kRk4Dense) {
     std::string p = StepRule("simulation.dense_step", sim.dense_step, sim.horizon,
                              "simulation.horizon", sim.horizon);
     if (!p.empty()) return p;
+  }
+  // docs/model.md §9: the physical coupling's own rules.
+  const bool physical = sim.coupling == Coupling::kPhysical;
+  if (physical && !(scenario.payload.mass >= kMinPhysicalPayload)) {
+    return fmt::format(
+        "payload.mass: must be >= {} kg for simulation.coupling = physical, where the beam is a "
+        "body of its own (got {})",
+        kMinPhysicalPayload, scenario.payload.mass);
+  }
+  if (physical && !(2.0 * scenario.payload.radius < scenario.payload.beam_length)) {
+    return fmt::format("payload.radius: must be below half of payload.beam_length = {} (got {})",
+                       scenario.payload.beam_length, scenario.payload.radius);
+  }
+  if (!physical && scenario.follower.law == FollowerLawKind::kFarEnd) {
+    return "follower.law: far_end needs simulation.coupling = physical (it reads the beam's "
+           "direction at the grip)";
   }
   const AttitudeParams& att = scenario.attitude;
   if (att.gain_mode == AttitudeGainMode::kExplicit) {

@@ -13,10 +13,13 @@ namespace tandemtune {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-constexpr std::string_view kIntegrators[] = {"rk4", "cvode", "rk4_dense"};
-constexpr std::string_view kCouplings[] = {"paper"};
+constexpr std::string_view kIntegrators[] = {"rk4", "cvode", "rk4_dense", "auto"};
+constexpr std::string_view kCouplings[] = {"paper", "physical"};
 constexpr std::string_view kSensors[] = {"force_imu"};
-constexpr std::string_view kFollowerLaws[] = {"admittance"};
+constexpr std::string_view kFollowerLaws[] = {"force", "far_end", "position"};
+constexpr std::string_view kAxisSets[] = {"x", "y", "z", "xy", "xz", "yz", "xyz"};
+constexpr std::string_view kGripKinds[] = {"pin", "rigid"};
+constexpr std::string_view kJacobians[] = {"autodiff", "differences"};
 constexpr std::string_view kMetrics[] = {"peak_abs", "rms", "iae", "final_abs"};
 constexpr std::string_view kGainModes[] = {"designed", "explicit"};
 constexpr std::string_view kCvodeMethods[] = {"adams", "bdf"};
@@ -61,6 +64,8 @@ const std::array kParameters = {
     TT_NONNEGATIVE("payload.mass", payload.mass, "kg", "mP, beam mass; each vehicle carries half"),
     TT_POSITIVE("payload.beam_length", payload.beam_length, "m",
                 "L_b; the follower starts at (-L_b, 0, 0)"),
+    TT_POSITIVE("payload.radius", payload.radius, "m",
+                "r_b, radius of the beam as a thin cylinder (physical coupling)"),
     // docs/model.md §2: inner attitude loop (eq. 6).
     TT_POSITIVE("attitude.omega_roll_pitch", attitude.omega_roll_pitch, "rad/s",
                 "w_a, designed roll/pitch bandwidth"),
@@ -101,9 +106,14 @@ const std::array kParameters = {
     TT_NONNEGATIVE("leader.kd.z", leader.kd[2], "1/s", "leader velocity gain kD_z"),
     // docs/model.md §4: follower admittance.
     TT_CHOICE("follower.sensor", follower.sensor, SensorKind, kSensors,
-              "what the follower measures: force_imu (grip force, filtered IMU acceleration)"),
+              "what the follower measures: force_imu (grip force, filtered IMU acceleration; "
+              "physical: the six-axis grip sensor and the beam's direction at the grip)"),
     TT_CHOICE("follower.law", follower.law, FollowerLawKind, kFollowerLaws,
-              "the follower's law: admittance (virtual mass-spring-damper, PD commands)"),
+              "force: the admittance law on the measured force; far_end: contact motion rebuilt "
+              "from the beam's far end (physical only); position: a benchmark told the leader's "
+              "position"),
+    TT_CHOICE("follower.far_end_axes", follower.far_end_axes, AxisSet, kAxisSets,
+              "the axes in which far_end rebuilds the contact motion from the beam"),
     TT_NONNEGATIVE("follower.virtual_mass.x", follower.virtual_mass[0], "kg", "m_v, x axis"),
     TT_NONNEGATIVE("follower.virtual_mass.y", follower.virtual_mass[1], "kg", "m_v, y axis"),
     TT_NONNEGATIVE("follower.virtual_mass.z", follower.virtual_mass[2], "kg", "m_v, z axis"),
@@ -123,14 +133,27 @@ const std::array kParameters = {
     TT_NONNEGATIVE("follower.d_y", follower.d_y, "rad*s*kg/N", "D_y = d_y / m"),
     TT_POSITIVE("follower.p_z", follower.p_z, "rpm/N", "P_Z, the tuned vertical gain"),
     TT_NONNEGATIVE("follower.d_z", follower.d_z, "rpm*s/N", "D_Z"),
+    // docs/model.md §9: the grips of the physical coupling.
+    TT_CHOICE("grip.kind", grip.kind, GripKind, kGripKinds,
+              "pin (no moment) or rigid (also a moment) grips"),
+    TT_REAL("grip.stiffness", grip.stiffness, "N/m", 0.0, true, 1e7, false,
+            "k_g, translational grip stiffness"),
+    TT_REAL("grip.damping", grip.damping, "N*s/m", 0.0, false, 1e5, false,
+            "c_g, translational grip damping"),
+    TT_REAL("grip.twist_damping", grip.twist_damping, "N*m*s/rad", 0.0, false, 1e3, false,
+            "c_t, pin grip damping of the beam's spin about its axis"),
+    TT_REAL("grip.rot_stiffness", grip.rot_stiffness, "N*m/rad", 0.0, false, 1e6, false,
+            "k_r, rigid grip rotational stiffness"),
+    TT_REAL("grip.rot_damping", grip.rot_damping, "N*m*s/rad", 0.0, false, 1e4, false,
+            "c_r, rigid grip rotational damping"),
     // docs/model.md §5: numerics.
     TT_REAL("simulation.horizon", simulation.horizon, "s", 0.0, true, 86400.0, false,
             "T, simulated time"),
     TT_POSITIVE("simulation.output_step", simulation.output_step, "s",
                 "output and metric sampling period; divides the horizon"),
     TT_CHOICE("simulation.integrator", simulation.integrator, IntegratorKind, kIntegrators,
-              "rk4_dense (fast: RK4 with dense output), rk4 (step divides the output step) or "
-              "SUNDIALS CVODE (Adams)"),
+              "auto (rk4_dense for paper, CVODE BDF for physical), rk4_dense (RK4 with dense "
+              "output), rk4 (step divides the output step) or SUNDIALS cvode"),
     TT_POSITIVE("simulation.rk4_step", simulation.rk4_step, "s",
                 "RK4 step; divides the output step"),
     TT_POSITIVE("simulation.dense_step", simulation.dense_step, "s",
@@ -142,16 +165,27 @@ const std::array kParameters = {
     TT_CHOICE("simulation.cvode_method", simulation.cvode_method, CvodeMethod, kCvodeMethods,
               "CVODE method: adams (fixed-point iteration) or bdf (Newton, dense linear solver, "
               "for stiff systems)"),
+    TT_REAL("simulation.stiff_rtol", simulation.stiff_rtol, "-", 1e-14, false, 0.1, false,
+            "relative tolerance of CVODE BDF when integrator = auto on the physical coupling"),
+    TT_POSITIVE("simulation.stiff_atol", simulation.stiff_atol, "state units",
+                "absolute tolerance of CVODE BDF when integrator = auto on the physical coupling"),
+    TT_CHOICE("simulation.cvode_jacobian", simulation.cvode_jacobian, JacobianKind, kJacobians,
+              "the BDF Newton iteration's Jacobian: autodiff (exact) or differences (CVODE's "
+              "difference quotients)"),
     TT_INTEGER("simulation.cvode_max_order", simulation.cvode_max_order, 1.0, 12.0,
                "CVODE maximum order (BDF uses at most 5)"),
     TT_INTEGER("simulation.cvode_max_steps", simulation.cvode_max_steps, 1.0, 1e9,
                "CVODE internal steps allowed between two output samples"),
     TT_CHOICE("simulation.coupling", simulation.coupling, Coupling, kCouplings,
-              "how the vehicles are coupled (docs/model.md §4)"),
+              "paper (the vehicles never touch) or physical (a rigid beam held by two grips)"),
     TT_REAL("simulation.divergence_angle", simulation.divergence_angle, "rad", 0.0, true,
             1.5707963267948966, true, "|roll| or |pitch| at which a run diverges"),
     TT_POSITIVE("simulation.divergence_half_width", simulation.divergence_half_width, "m",
                 "a position beyond +-this on any axis diverges"),
+    TT_REAL("simulation.divergence_tilt", simulation.divergence_tilt, "rad", 0.0, true,
+            1.5707963267948966, false, "physical: the beam's tilt from horizontal that diverges"),
+    TT_POSITIVE("simulation.divergence_stretch", simulation.divergence_stretch, "m",
+                "physical: a grip's stretch that diverges"),
     TT_CHOICE("tuning.metric", tuning.metric, MetricKind, kMetrics,
               "figure of merit of a run: peak |Err_z|, RMS, IAE or |final Err_z|"),
 };
@@ -197,6 +231,15 @@ const char* ToString(AttitudeGainMode mode) {
 }
 const char* ToString(CvodeMethod method) {
   return EnumName(method, kCvodeMethods);
+}
+const char* ToString(JacobianKind kind) {
+  return EnumName(kind, kJacobians);
+}
+const char* ToString(GripKind kind) {
+  return EnumName(kind, kGripKinds);
+}
+const char* ToString(AxisSet set) {
+  return EnumName(set, kAxisSets);
 }
 
 std::span<const ParameterInfo> ScenarioParameters() {

@@ -22,7 +22,9 @@ class MetricSink final : public SampleSink {
         output_step_(output_step),
         observer_(observer),
         stop_(stop),
-        heights_{model.layout->leader_height(), model.layout->follower_height()} {}
+        heights_{model.layout->leader_height(), model.layout->follower_height()},
+        vehicles_{model.layout->leader(), model.layout->follower()},
+        coupling_checks_(model.layout->Block("coupling").size > 0) {}
 
   std::span<const std::size_t> SampleComponents() const override {
     // The metric reads z_L and z_F; an observer wants everything.
@@ -72,7 +74,7 @@ class MetricSink final : public SampleSink {
     for (double v : x) {
       if (!std::isfinite(v)) return "a state became non-finite";
     }
-    for (std::size_t vehicle : {model_.layout->leader(), model_.layout->follower()}) {
+    for (std::size_t vehicle : vehicles_) {
       for (std::size_t i = 0; i < 2; ++i) {
         if (std::abs(x[vehicle + vs::kEuler + i]) >= model_.divergence_angle) {
           return "roll or pitch reached the divergence angle";
@@ -84,7 +86,7 @@ class MetricSink final : public SampleSink {
         }
       }
     }
-    return nullptr;
+    return coupling_checks_ ? CouplingDivergence(model_, x) : nullptr;
   }
 
   const char* reason() const { return reason_; }
@@ -109,6 +111,8 @@ class MetricSink final : public SampleSink {
   SampleObserver* observer_;
   StopToken stop_;
   std::size_t heights_[2];
+  std::size_t vehicles_[2];  // the vehicles' blocks
+  bool coupling_checks_;     // the coupling has states, and rules of its own for them
   bool stopped_ = false;
   const char* reason_ = nullptr;
   std::size_t samples_ = 0;
@@ -174,11 +178,12 @@ double Metrics::Get(MetricKind kind) const {
 }
 
 void EvaluateDerivatives(const Model& model, const double* x, double* dx) {
-  switch (model.system) {
-    case SystemKind::kPaperAdmittance:
-      dynamics::PaperAdmittanceLoop::Derivatives(model, x, dx);
-      return;
+  // The article's loop, the sweeps' hot path, first and inlined here.
+  if (model.system == SystemKind::kPaperForce) [[likely]] {
+    dynamics::PaperForceLoop::Derivatives(model, x, dx);
+    return;
   }
+  dynamics::WithLoop(model.system, [&](auto loop) { decltype(loop)::Derivatives(model, x, dx); });
 }
 
 Workspace::Workspace() = default;
@@ -190,6 +195,7 @@ Workspace::Integrator& Workspace::GetIntegrator(IntegratorKind kind) {
       if (!cvode_) cvode_ = MakeCvodeIntegrator();
       return *cvode_;
     case IntegratorKind::kRk4Dense:
+    case IntegratorKind::kAuto:  // resolved before (ResolveIntegrator); never reaches here
       if (!rk4_dense_) rk4_dense_ = MakeRk4DenseIntegrator();
       return *rk4_dense_;
     case IntegratorKind::kRk4:
@@ -250,6 +256,7 @@ double* FixedStep(SimulationParams& numerics) {
     case IntegratorKind::kRk4Dense:
       return &numerics.dense_step;
     case IntegratorKind::kCvode:
+    case IntegratorKind::kAuto:
       break;
   }
   return nullptr;
@@ -259,7 +266,7 @@ double* FixedStep(SimulationParams& numerics) {
 
 RunResult Simulate(const Model& model, const SimulationParams& numerics, Workspace& workspace,
                    SampleObserver* observer, StopToken stop) {
-  SimulationParams attempt = numerics;
+  SimulationParams attempt = ResolveIntegrator(numerics);
   double* step = FixedStep(attempt);
   RunResult result = SimulateOnce(model, attempt, workspace, observer, stop);
   if (step == nullptr) return result;
@@ -275,6 +282,9 @@ RunResult Simulate(const Model& model, const SimulationParams& numerics, Workspa
     result = SimulateOnce(model, attempt, workspace, observer, stop);
     total.steps += result.stats.steps;
     total.rhs_evals += result.stats.rhs_evals;
+    total.jacobian_evals += result.stats.jacobian_evals;
+    total.linear_setups += result.stats.linear_setups;
+    total.jacobian_rhs_evals += result.stats.jacobian_rhs_evals;
     result.stats = total;
     result.step = *step;
     result.halvings = halving;

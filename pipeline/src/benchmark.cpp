@@ -16,6 +16,8 @@
 #include "tandemtune/sweep.hpp"
 #include "tandemtune/version.hpp"
 
+#include "median.hpp"
+
 namespace tandemtune {
 
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(BenchReport::Accuracy, integrator, setting, ms_per_run,
@@ -25,12 +27,6 @@ NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(BenchReport::Scaling, runs, horizon_s, wall_s
 namespace {
 
 using Clock = std::chrono::steady_clock;
-
-double Median(std::vector<double> v) {
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-}
 
 SweepGrid Grid(std::vector<double> masses, std::vector<double> gains) {
   SweepGrid grid;

@@ -81,7 +81,7 @@ std::string Meters(double v) {
 }  // namespace
 
 std::string RunReport(const Scenario& scenario, const RunResult& run, double wall_s) {
-  const SimulationParams& numerics = scenario.simulation;
+  const SimulationParams numerics = ResolveIntegrator(scenario.simulation);
   const Metrics& m = run.metrics;
   std::string integrator = ToString(numerics.integrator);
   const std::string halved =
@@ -96,9 +96,14 @@ std::string RunReport(const Scenario& scenario, const RunResult& run, double wal
       integrator += fmt::format(" (step {} s{})", numerics.rk4_step, halved);
       break;
     case IntegratorKind::kCvode:
-      integrator += fmt::format(" ({}, rtol {}, atol {})",
-                                numerics.cvode_method == CvodeMethod::kBdf ? "BDF" : "Adams",
-                                numerics.cvode_rtol, numerics.cvode_atol);
+      integrator +=
+          fmt::format(" ({}, rtol {}, atol {})",
+                      numerics.cvode_method == CvodeMethod::kBdf
+                          ? fmt::format("BDF, {} Jacobian", ToString(numerics.cvode_jacobian))
+                          : "Adams",
+                      numerics.cvode_rtol, numerics.cvode_atol);
+      break;
+    case IntegratorKind::kAuto:
       break;
   }
   return fmt::format(
@@ -110,12 +115,18 @@ std::string RunReport(const Scenario& scenario, const RunResult& run, double wal
       "rms Err_z       {} m\n"
       "iae Err_z       {} m*s\n"
       "final Err_z     {} m\n"
-      "integrator      {} steps, {} right-hand-side evaluations, {:.4f} s wall\n",
+      "integrator      {} steps, {} right-hand-side evaluations{}, {:.4f} s wall\n",
       scenario.payload.mass, scenario.follower.p_z, numerics.horizon, numerics.output_step,
       integrator, ToString(run.status),
       run.status == RunStatus::kOk ? "" : fmt::format(" at t = {} s: {}", run.end_time, run.reason),
       Meters(m.peak_abs), Meters(m.max), Meters(m.min), Meters(m.rms), Meters(m.iae),
-      Meters(m.final_value), run.stats.steps, run.stats.rhs_evals, wall_s);
+      Meters(m.final_value), run.stats.steps, run.stats.rhs_evals,
+      run.stats.linear_setups > 0
+          ? fmt::format(" ({} more in difference quotients), {} Jacobians, {} factorizations",
+                        run.stats.jacobian_rhs_evals, run.stats.jacobian_evals,
+                        run.stats.linear_setups)
+          : "",
+      wall_s);
 }
 
 }  // namespace tandemtune

@@ -16,11 +16,13 @@
 // law is adding a part and a SystemKind, not editing this function.
 #pragma once
 
+#include <algorithm>
 #include <cstddef>
 #include <initializer_list>
 #include <string>
 #include <vector>
 
+#include "tandemtune/beam.hpp"
 #include "tandemtune/coupling.hpp"
 #include "tandemtune/follower_law.hpp"
 #include "tandemtune/leader_law.hpp"
@@ -46,18 +48,19 @@ struct ClosedLoop {
     const double g = m.gravity;
     const AttitudeCommand<T> leader_cmd =
         LeaderLaw::Derivatives(m, x + kReference, x + kLeader, dx + kReference);
-    const auto interaction = Coupling::Interact(m, x, dx + kCoupling);
+    const auto interaction =
+        Coupling::Interact(m, x + kLeader, x + kFollower, x + kCoupling, dx + kCoupling);
     T leader_acc[3];
-    VehicleDerivatives(m.leader, g, x + kLeader, leader_cmd, interaction.leader, dx + kLeader,
+    VehicleDerivatives(m.leader, g, x + kLeader, leader_cmd, interaction.Leader(), dx + kLeader,
                        leader_acc);
-    T sensed[3];
-    Coupling::SensedForce(m, x, leader_acc, sensed);
-    const Measurement<T> y = Sensor::Measure(m, sensed, x + kSensor);
-    const AttitudeCommand<T> follower_cmd = Law::Command(m, y, x + kFollower, x + kLaw, dx + kLaw);
+    const CouplingReading<T> reading = Coupling::Sense(m, interaction, dx + kCoupling, leader_acc);
+    const Measurement<T> y = Sensor::Measure(m, reading, x + kSensor);
+    const AttitudeCommand<T> follower_cmd =
+        Law::Command(m, y, x + kFollower, x + kLaw, dx + kLaw, x + kLeader);
     T follower_acc[3];
-    VehicleDerivatives(m.follower, g, x + kFollower, follower_cmd, interaction.follower,
+    VehicleDerivatives(m.follower, g, x + kFollower, follower_cmd, interaction.Follower(),
                        dx + kFollower, follower_acc);
-    Sensor::Derivatives(m, follower_acc, x + kSensor, dx + kSensor);
+    Sensor::Derivatives(m, follower_acc, reading, x + kSensor, dx + kSensor);
   }
 
   /// The layout: the blocks, and the signals Signals() computes (the time-series columns of
@@ -81,6 +84,7 @@ struct ClosedLoop {
     }
     signals.push_back({"err_z_m", "m"});
     both("rotor", {"1", "2", "3", "4"}, "rpm", "rpm");
+    Coupling::AddSignals(signals);
     return StateLayout(kSize,
                        {{"leader", kLeader, vehicle_state::kSize},
                         {"follower", kFollower, vehicle_state::kSize},
@@ -100,19 +104,71 @@ struct ClosedLoop {
         for (std::size_t i = 0; i < 3; ++i) out[k++] = x[vehicle + block + i];
       }
     }
-    double leader_acc[3], force[3];
+    double leader_acc[3], down[Coupling::kStates + 1];
+    const auto interaction = Coupling::Interact(m, x + kLeader, x + kFollower, x + kCoupling, down);
     ThrustAcceleration(m.leader, m.gravity, x + kLeader, leader_acc);
-    Coupling::SensedForce(m, x, leader_acc, force);
-    for (double f : force) out[k++] = f;
+    if (const Wrench<double>* w = interaction.Leader()) {
+      for (int i = 0; i < 3; ++i) leader_acc[i] += w->force[i] / m.leader.mass;
+    }
+    const CouplingReading<double> reading = Coupling::Sense(m, interaction, down, leader_acc);
+    for (double f : reading.force) out[k++] = f;
     out[k++] = x[kLeader + vs::kPos + 2] - x[kFollower + vs::kPos + 2];
     for (std::size_t vehicle : {kLeader, kFollower}) {
       for (std::size_t i = 0; i < 4; ++i) out[k++] = x[vehicle + vs::kRotor + i];
     }
+    Coupling::WriteSignals(m, x + kFollower, interaction, out + k);
+  }
+
+  /// docs/model.md §4, §9: both vehicles at rest and level at their start points, rotors at ω_h,
+  /// r_d at the leader's start, the coupling's and the law's own initial states, filters at zero.
+  static void Initialize(const Model& m, double* x) {
+    namespace vs = vehicle_state;
+    std::fill(x, x + kSize, 0.0);
+    for (std::size_t i = 0; i < 3; ++i) {
+      x[kLeader + vs::kPos + i] = m.reference.start[i];
+      x[kFollower + vs::kPos + i] = m.follower_start[i];
+      x[kReference + reference_state::kPos + i] = m.reference.start[i];
+    }
+    for (std::size_t i = 0; i < 4; ++i) {
+      x[kLeader + vs::kRotor + i] = m.leader.hover_speed;
+      x[kFollower + vs::kRotor + i] = m.follower.hover_speed;
+    }
+    Coupling::Initialize(m, x + kCoupling);
+    Law::Initialize(m, x + kLaw);
+  }
+
+  /// Why x left the coupling's valid region, or nullptr.
+  static const char* Divergence(const Model& m, const double* x) {
+    return Coupling::Divergence(m, x + kLeader, x + kFollower, x + kCoupling);
   }
 };
 
 /// The article's closed loop: the paper coupling, the exact force sensor with the IMU filter, the
-/// admittance law: 50 states.
-using PaperAdmittanceLoop = ClosedLoop<PaperCoupling, ForceImuSensor, AdmittanceLaw>;
+/// admittance (force) law: 50 states.
+using PaperForceLoop = ClosedLoop<PaperCoupling, ForceImuSensor, AdmittanceLaw>;
+using PaperPositionLoop = ClosedLoop<PaperCoupling, ForceImuSensor, PositionLaw>;
+/// The physical coupling (docs/model.md §9) with each follower law: 66, 66 and 57 states.
+using PhysicalForceLoop = ClosedLoop<PhysicalCoupling, GripSensor, AdmittanceLaw>;
+using PhysicalFarEndLoop = ClosedLoop<PhysicalCoupling, GripSensor, FarEndLaw>;
+using PhysicalPositionLoop = ClosedLoop<PhysicalCoupling, GripSensor, PositionLaw>;
+
+/// Calls f with a value of the composed loop type of `kind` (a tag: its members are static), so
+/// that one switch serves every function that depends on the composition.
+template <class F>
+inline decltype(auto) WithLoop(SystemKind kind, F&& f) {
+  switch (kind) {
+    case SystemKind::kPaperPosition:
+      return f(PaperPositionLoop{});
+    case SystemKind::kPhysicalForce:
+      return f(PhysicalForceLoop{});
+    case SystemKind::kPhysicalFarEnd:
+      return f(PhysicalFarEndLoop{});
+    case SystemKind::kPhysicalPosition:
+      return f(PhysicalPositionLoop{});
+    case SystemKind::kPaperForce:
+      break;
+  }
+  return f(PaperForceLoop{});
+}
 
 }  // namespace tandemtune::dynamics

@@ -4,10 +4,23 @@
 #pragma once
 
 #include <cstddef>
+#include <vector>
 
 #include "tandemtune/model.hpp"
+#include "tandemtune/state_layout.hpp"
 
 namespace tandemtune::dynamics {
+
+/// What a coupling exposes the follower's sensors to, in the world frame: the force at the grip as
+/// the follower law reads it [N], and the beam's direction d with ḋ [1/s] and d̈ [1/s²] (the
+/// physical coupling's grip encoders; the paper coupling has no beam: d = e1, at rest).
+template <class T>
+struct CouplingReading {
+  T force[3];
+  T direction[3];
+  T direction_rate[3];
+  T direction_acc[3];
+};
 
 /// The paper coupling (docs/model.md §4): the vehicles never touch; the follower's force sensor is
 /// handed the leader's net force on its share, F = R(η_L)·e3·u4,L − m g e3 = m·v̇_L (article eq. 16,
@@ -18,18 +31,37 @@ struct PaperCoupling {
   /// What the coupling does to the vehicles before their dynamics: nothing here.
   template <class T>
   struct Interaction {
-    static constexpr const Wrench<T>* leader = nullptr;
-    static constexpr const Wrench<T>* follower = nullptr;
+    static constexpr const Wrench<T>* Leader() { return nullptr; }
+    static constexpr const Wrench<T>* Follower() { return nullptr; }
   };
   template <class T>
-  static Interaction<T> Interact(const Model&, const T* /*x*/, T* /*dcoupling*/) {
+  static Interaction<T> Interact(const Model&, const T* /*leader*/, const T* /*follower*/,
+                                 const T* /*own*/, T* /*down*/) {
     return {};
   }
 
   /// The force the follower's sensor reads, from the leader's acceleration [N].
   template <class T>
-  static void SensedForce(const Model& m, const T* /*x*/, const T leader_acc[3], T force[3]) {
-    for (int i = 0; i < 3; ++i) force[i] = m.leader.mass * leader_acc[i];
+  static CouplingReading<T> Sense(const Model& m, const Interaction<T>&, const T* /*down*/,
+                                  const T leader_acc[3]) {
+    CouplingReading<T> y;
+    for (int i = 0; i < 3; ++i) {
+      y.force[i] = m.leader.mass * leader_acc[i];
+      y.direction[i] = T(i == 0 ? 1.0 : 0.0);
+      y.direction_rate[i] = T(0.0);
+      y.direction_acc[i] = T(0.0);
+    }
+    return y;
+  }
+
+  /// Its initial state: none.
+  static void Initialize(const Model&, double*) {}
+  /// Signals of its own for the time series (closed_loop.hpp): none.
+  static void AddSignals(std::vector<SignalInfo>&) {}
+  static void WriteSignals(const Model&, const double*, const Interaction<double>&, double*) {}
+  /// Its own divergence rules: none (docs/model.md §5 holds for the vehicles).
+  static const char* Divergence(const Model&, const double*, const double*, const double*) {
+    return nullptr;
   }
 };
 

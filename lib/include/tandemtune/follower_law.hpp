@@ -1,46 +1,127 @@
 // How the follower flies: the follower-law part of the composed closed loop (closed_loop.hpp). From
 // the measurement, the follower's own states and the law's states to an attitude command and the
-// law's state derivatives.
+// law's state derivatives. `leader` is the leader's true state: only the position benchmark reads
+// it (a follower with a link to the leader), the force-only laws never do.
 #pragma once
 
 #include <cstddef>
 
+#include "tandemtune/leader_law.hpp"
 #include "tandemtune/model.hpp"
 #include "tandemtune/sensor.hpp"
 
 namespace tandemtune::dynamics {
 
-/// The article's admittance law (docs/model.md §4, article eqs. 10–12, sign per §8): the contact
-/// motion dead-reckoned from the force, the admittance force error e, its filtered derivative, and
-/// the commands θ^d = P_x e_x + D_x ė_x, φ^d = −(P_y e_y + D_y ė_y), Δω_F = P_Z e_z + D_Z ė_z.
-/// States: p_c [m], v_c [m/s], s [N] (the derivative filter).
+/// The article's admittance law, `force` (docs/model.md §4, article eqs. 10–12, sign per §8): the
+/// contact motion dead-reckoned from the force, the admittance force error e, its filtered
+/// derivative, and the commands θ^d = P_x e_x + D_x ė_x, φ^d = −(P_y e_y + D_y ė_y),
+/// Δω_F = P_Z e_z + D_Z ė_z. States: p_c [m], v_c [m/s], s [N] (the derivative filter).
 struct AdmittanceLaw {
   static constexpr std::size_t kStates = 9;
   static constexpr std::size_t kContactPos = 0, kContactVel = 3, kFilter = 6;
 
+  /// Admittance force error of one axis (eqs. 10–12) [N], from the force F, the contact
+  /// acceleration a_c, the IMU's â_F and the contact motion relative to the follower.
+  template <class T>
+  static T AxisError(const AdmittanceModel& a, int i, const T& force, const T& a_c, const T& accel,
+                     const T& rel_vel, const T& rel_pos) {
+    return force + a.virtual_mass[i] * (a_c - accel) + a.damping[i] * rel_vel +
+           a.stiffness[i] * rel_pos;
+  }
+
+  /// The filtered derivative ṡ = N (e − s), ė ≈ N (e − s) [N/s], and the commands (eq. 12 with
+  /// eq. 3's pairing: θ along x, φ along y).
+  template <class T>
+  static AttitudeCommand<T> Commands(const AdmittanceModel& a, const T e[3], const T* law,
+                                     T* dlaw) {
+    T e_dot[3];
+    for (int i = 0; i < 3; ++i) {
+      e_dot[i] = a.derivative_filter_rate * (e[i] - law[kFilter + i]);
+      dlaw[kFilter + i] = e_dot[i];
+    }
+    return {-(a.p_y * e[1] + a.d_y * e_dot[1]), a.p_x * e[0] + a.d_x * e_dot[0],
+            a.p_z * e[2] + a.d_z * e_dot[2]};
+  }
+
+  /// The contact motion starts at the follower, every filter at zero (docs/model.md §4).
+  static void Initialize(const Model& m, double* law) {
+    for (int i = 0; i < 3; ++i) law[kContactPos + i] = m.follower_start[i];
+  }
+
   template <class T>
   static AttitudeCommand<T> Command(const Model& m, const Measurement<T>& y, const T* follower,
-                                    const T* law, T* dlaw) {
+                                    const T* law, T* dlaw, const T* /*leader*/) {
     namespace vs = vehicle_state;
     const AdmittanceModel& a = m.admittance;
     const double mass = m.follower.trim_mass;
-    T e[3], e_dot[3];
+    T e[3];
     for (int i = 0; i < 3; ++i) {
       // Contact acceleration and motion (eq. 17): v̇_c = a_c = F/m.
       const T a_c = y.force[i] / mass;
       dlaw[kContactPos + i] = law[kContactVel + i];
       dlaw[kContactVel + i] = a_c;
-      // Admittance force error (eqs. 10–12) [N].
-      e[i] = y.force[i] + a.virtual_mass[i] * (a_c - y.accel[i]) +
-             a.damping[i] * (law[kContactVel + i] - follower[vs::kVel + i]) +
-             a.stiffness[i] * (law[kContactPos + i] - follower[vs::kPos + i]);
-      // Filtered derivative: ṡ = N (e − s), ė ≈ N (e − s) [N/s].
-      e_dot[i] = a.derivative_filter_rate * (e[i] - law[kFilter + i]);
-      dlaw[kFilter + i] = e_dot[i];
+      e[i] = AxisError(a, i, y.force[i], a_c, y.accel[i],
+                       law[kContactVel + i] - follower[vs::kVel + i],
+                       law[kContactPos + i] - follower[vs::kPos + i]);
     }
-    // Commands (eq. 12 with eq. 3's pairing: θ along x, φ along y).
-    return {-(a.p_y * e[1] + a.d_y * e_dot[1]), a.p_x * e[0] + a.d_x * e_dot[0],
-            a.p_z * e[2] + a.d_z * e_dot[2]};
+    return Commands(a, e, law, dlaw);
+  }
+};
+
+/// `far_end` (docs/model.md §9): in the far-end axes the contact motion is rebuilt from the beam's
+/// far end instead of dead-reckoned: p_c − p_F = L_b (d − d₀), v_c − v_F = L_b ḋ, a_c = â_far, the
+/// IMU filter of a_F + L_b d̈, and F := m a_c; the other axes are the force law's. d₀ = e1, the
+/// beam's direction at t = 0. Same states as the force law (the rebuilt axes' p_c, v_c are held).
+struct FarEndLaw {
+  static constexpr std::size_t kStates = AdmittanceLaw::kStates;
+  static void Initialize(const Model& m, double* law) { AdmittanceLaw::Initialize(m, law); }
+
+  template <class T>
+  static AttitudeCommand<T> Command(const Model& m, const Measurement<T>& y, const T* follower,
+                                    const T* law, T* dlaw, const T* /*leader*/) {
+    namespace vs = vehicle_state;
+    using L = AdmittanceLaw;
+    const AdmittanceModel& a = m.admittance;
+    const double mass = m.follower.trim_mass, length = 2.0 * m.beam.half_length;
+    T e[3];
+    for (int i = 0; i < 3; ++i) {
+      if (a.far_end[i]) {
+        const T a_c = y.far_accel[i];
+        dlaw[L::kContactPos + i] = T(0.0);
+        dlaw[L::kContactVel + i] = T(0.0);
+        e[i] = L::AxisError(a, i, T(mass * a_c), a_c, y.accel[i], T(length * y.direction_rate[i]),
+                            T(length * (y.direction[i] - (i == 0 ? 1.0 : 0.0))));
+      } else {
+        const T a_c = y.force[i] / mass;
+        dlaw[L::kContactPos + i] = law[L::kContactVel + i];
+        dlaw[L::kContactVel + i] = a_c;
+        e[i] = L::AxisError(a, i, y.force[i], a_c, y.accel[i],
+                            law[L::kContactVel + i] - follower[vs::kVel + i],
+                            law[L::kContactPos + i] - follower[vs::kPos + i]);
+      }
+    }
+    return L::Commands(a, e, law, dlaw);
+  }
+};
+
+/// `position` (docs/model.md §9), a benchmark, not a force-only law: the follower is told the
+/// leader's position and velocity and tracks them offset by (−L_b, 0, 0) with the leader's PD gains
+/// and the leader's mapping to attitude and collective (eqs. 2–4). No states.
+struct PositionLaw {
+  static constexpr std::size_t kStates = 0;
+  static void Initialize(const Model&, double*) {}
+
+  template <class T>
+  static AttitudeCommand<T> Command(const Model& m, const Measurement<T>& /*y*/, const T* follower,
+                                    const T* /*law*/, T* /*dlaw*/, const T* leader) {
+    namespace vs = vehicle_state;
+    T a_d[3];
+    for (int i = 0; i < 3; ++i) {
+      const T target = leader[vs::kPos + i] + (m.follower_start[i] - m.reference.start[i]);
+      a_d[i] = m.leader_law.kp[i] * (target - follower[vs::kPos + i]) +
+               m.leader_law.kd[i] * (leader[vs::kVel + i] - follower[vs::kVel + i]);
+    }
+    return LeaderLaw::Attitude(m, m.follower, a_d);
   }
 };
 

@@ -31,10 +31,16 @@ struct LeaderLaw {
       a_d[i] = m.leader_law.kp[i] * (rd - leader[vs::kPos + i]) +
                m.leader_law.kd[i] * (rd_dot - leader[vs::kVel + i]);
     }
-    // Attitude setpoints (eq. 3, ψ_T = 0) and collective (eq. 4) [rad, rpm].
+    return Attitude(m, m.leader, a_d);
+  }
+
+  /// Attitude setpoints (eq. 3, ψ_T = 0) and collective (eq. 4) [rad, rpm] of vehicle v for the
+  /// desired acceleration a_d [m/s²].
+  template <class T>
+  static AttitudeCommand<T> Attitude(const Model& m, const VehicleModel& v, const T a_d[3]) {
     const double g = m.gravity;
     return {-a_d[1] / g, a_d[0] / g,
-            m.leader.trim_mass * a_d[2] / (8.0 * m.leader.thrust_constant * m.leader.hover_speed)};
+            v.trim_mass * a_d[2] / (8.0 * v.thrust_constant * v.hover_speed)};
   }
 };
 

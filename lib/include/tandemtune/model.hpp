@@ -36,23 +36,47 @@ struct SensorModel {
 
 /// The follower's admittance law (docs/model.md §4, article eqs. 10–12).
 struct AdmittanceModel {
-  Axes virtual_mass{};                  ///< m_v [kg]
-  Axes damping{};                       ///< c [N·s/m]
-  Axes stiffness{};                     ///< K [N/m]
-  double derivative_filter_rate = 0.0;  ///< N [1/s]
-  double p_x = 0.0, p_y = 0.0;          ///< P_x = p_x/m, P_y = p_y/m [rad/N]
-  double d_x = 0.0, d_y = 0.0;          ///< D_x, D_y [rad·s/N]
-  double p_z = 0.0;                     ///< P_Z [rpm/N]
-  double d_z = 0.0;                     ///< D_Z [rpm·s/N]
+  Axes virtual_mass{};                      ///< m_v [kg]
+  Axes damping{};                           ///< c [N·s/m]
+  Axes stiffness{};                         ///< K [N/m]
+  double derivative_filter_rate = 0.0;      ///< N [1/s]
+  double p_x = 0.0, p_y = 0.0;              ///< P_x = p_x/m, P_y = p_y/m [rad/N]
+  double d_x = 0.0, d_y = 0.0;              ///< D_x, D_y [rad·s/N]
+  double p_z = 0.0;                         ///< P_Z [rpm/N]
+  double d_z = 0.0;                         ///< D_Z [rpm·s/N]
+  bool far_end[3] = {false, false, false};  ///< far_end law: the axes rebuilt from the beam
+};
+
+/// The beam and its grips in the physical coupling (docs/model.md §9).
+struct BeamModel {
+  double mass = 0.0;                ///< m_P [kg]
+  double half_length = 0.0;         ///< L_b/2 [m]
+  double inertia_axial = 0.0;       ///< m_P r_b²/2 [kg·m²]
+  double inertia_transverse = 0.0;  ///< m_P (3 r_b² + L_b²)/12 [kg·m²]
+  double static_deflection = 0.0;   ///< δ = m_P g / (2 k_g), each grip at hover [m]
+  bool rigid = false;               ///< rigid grips (a moment) or pins
+  double stiffness = 0.0;           ///< k_g [N/m]
+  double damping = 0.0;             ///< c_g [N·s/m]
+  double twist_damping = 0.0;       ///< c_t [N·m·s/rad]
+  double rot_stiffness = 0.0;       ///< k_r [N·m/rad]
+  double rot_damping = 0.0;         ///< c_r [N·m·s/rad]
+  double divergence_tilt = 0.0;     ///< [rad]
+  double divergence_stretch = 0.0;  ///< [m]
 };
 
 /// Which composition of parts the model is (closed_loop.hpp): the coupling, the sensor and the
 /// follower law.
-enum class SystemKind { kPaperAdmittance };
+enum class SystemKind {
+  kPaperForce,
+  kPaperPosition,
+  kPhysicalForce,
+  kPhysicalFarEnd,
+  kPhysicalPosition
+};
 
 /// The whole two-vehicle closed loop.
 struct Model {
-  SystemKind system = SystemKind::kPaperAdmittance;
+  SystemKind system = SystemKind::kPaperForce;
   const StateLayout* layout =
       nullptr;           ///< the composition's layout (static, never null once built)
   double gravity = 0.0;  ///< g [m/s²]
@@ -63,6 +87,7 @@ struct Model {
   LeaderLawModel leader_law;
   SensorModel sensor;
   AdmittanceModel admittance;
+  BeamModel beam;  ///< physical coupling only
   // Divergence limits (docs/model.md §5).
   double divergence_angle = 0.0;       ///< [rad]
   double divergence_half_width = 0.0;  ///< [m]
@@ -84,5 +109,14 @@ void InitialState(const Model& model, std::span<double> x);
 
 /// The values of every signal of model.layout at state `x`, into `out` (layout->signals().size()).
 void EvaluateSignals(const Model& model, std::span<const double> x, std::span<double> out);
+
+/// Why state `x` has left the coupling's own valid region (the physical beam's tilt or a grip's
+/// stretch, docs/model.md §9), or nullptr.
+const char* CouplingDivergence(const Model& model, std::span<const double> x);
+
+/// The Jacobian ∂f/∂x of EvaluateDerivatives at `x`, exact, by forward-mode automatic
+/// differentiation of the templated right-hand side; column-major into `jacobian` (n·n values,
+/// n = layout->size()), with f(x) into `dx`.
+void EvaluateJacobian(const Model& model, const double* x, double* dx, double* jacobian);
 
 }  // namespace tandemtune

@@ -23,10 +23,12 @@ struct VehicleParams {
   bool operator==(const VehicleParams&) const = default;
 };
 
-/// The beam both vehicles carry; each carries half of its mass (docs/model.md §2).
+/// The beam both vehicles carry; each carries half of its mass (docs/model.md §2). In the physical
+/// coupling it is a thin cylinder of its own (docs/model.md §9).
 struct PayloadParams {
   double mass = 5.0;         ///< mP [kg] (the article's run; swept 0–5 kg)
   double beam_length = 2.0;  ///< L_b; the follower starts at (−L_b, 0, 0) [m]
+  double radius = 0.025;     ///< r_b, the beam's radius (physical coupling) [m]
   bool operator==(const PayloadParams&) const = default;
 };
 
@@ -75,13 +77,22 @@ struct LeaderParams {
 /// exactly and its own acceleration through a first-order IMU filter (docs/model.md §4).
 enum class SensorKind { kForceImu };
 
-/// The follower's law (docs/design.md, the follower-law part): kAdmittance, the article's virtual
-/// mass–spring–damper with PD attitude and collective commands (docs/model.md §4).
-enum class FollowerLawKind { kAdmittance };
+/// The follower's law (docs/design.md, the follower-law part; docs/model.md §4, §9): kForce, the
+/// article's admittance law on the measured force; kFarEnd, the same law with the contact motion
+/// rebuilt from the beam's far end in the far-end axes (physical coupling only); kPosition, a
+/// benchmark told the leader's position and velocity, tracking them with the leader's PD gains.
+enum class FollowerLawKind { kForce, kFarEnd, kPosition };
+
+/// The axes in which the far_end law rebuilds the contact motion from the beam's far end: the
+/// non-empty subsets of {x, y, z}, named "x", "y", "z", "xy", "xz", "yz", "xyz".
+enum class AxisSet { kX, kY, kZ, kXY, kXZ, kYZ, kXYZ };
+/// Whether axis i (0 = x, 1 = y, 2 = z) is in the set.
+bool Contains(AxisSet set, int axis);
 
 struct FollowerParams {
   SensorKind sensor = SensorKind::kForceImu;
-  FollowerLawKind law = FollowerLawKind::kAdmittance;
+  FollowerLawKind law = FollowerLawKind::kForce;
+  AxisSet far_end_axes = AxisSet::kYZ;   ///< the far_end law's rebuilt axes
   Axes virtual_mass = {0.3, 0.3, 0.3};   ///< m_v [kg]
   Axes damping = {3.0, 3.0, 3.0};        ///< c [N·s/m]
   Axes stiffness = {1.0, 1.0, 1.0};      ///< K [N/m]
@@ -96,35 +107,62 @@ struct FollowerParams {
   bool operator==(const FollowerParams&) const = default;
 };
 
-/// How the two vehicles are coupled (docs/model.md §4). Only the paper coupling exists so far; the
-/// physical (rigid-beam) coupling is planned and gets its own state block and right-hand side.
-enum class Coupling { kPaper };
+/// How the two vehicles are coupled: kPaper, they never touch and the follower's sensor is handed
+/// the leader's net force (docs/model.md §4); kPhysical, both hold a rigid beam through grips
+/// (docs/model.md §9).
+enum class Coupling { kPaper, kPhysical };
+
+/// The grips of the physical coupling (docs/model.md §9): pin carries no moment (a spherical joint
+/// with a small twist damping about the beam's axis); rigid also carries a moment.
+enum class GripKind { kPin, kRigid };
+
+struct GripParams {
+  GripKind kind = GripKind::kPin;
+  double stiffness = 2e4;       ///< k_g [N/m]
+  double damping = 100.0;       ///< c_g [N·s/m]
+  double twist_damping = 0.01;  ///< c_t, pin only, about the beam's axis [N·m·s/rad]
+  double rot_stiffness = 2000;  ///< k_r, rigid only [N·m/rad]
+  double rot_damping = 20.0;    ///< c_r, rigid only [N·m·s/rad]
+  bool operator==(const GripParams&) const = default;
+};
 
 /// kRk4: classical RK4, fixed step dividing Δt_out (the docs/model.md §5 form). kRk4Dense: the same
 /// RK4 with a larger fixed step and cubic Hermite dense output at every sample (the fast path,
-/// docs/performance.md). kCvode: SUNDIALS CVODE (Adams), the accuracy reference.
-enum class IntegratorKind { kRk4, kCvode, kRk4Dense };
+/// docs/performance.md). kCvode: SUNDIALS CVODE (Adams or BDF, cvode_method), the accuracy
+/// reference. kAuto: rk4_dense for the paper coupling, CVODE BDF for the stiff physical one
+/// (ResolveIntegrator).
+enum class IntegratorKind { kRk4, kCvode, kRk4Dense, kAuto };
 
 /// CVODE's method: Adams–Moulton with fixed-point iteration (the non-stiff reference), or BDF with
-/// a Newton iteration on a dense linear solver (for stiff systems; the Jacobian by CVODE's own
-/// difference quotients).
+/// a Newton iteration on a dense linear solver (for stiff systems).
 enum class CvodeMethod { kAdams, kBdf };
+
+/// The Jacobian CVODE's Newton iteration uses: kAutodiff, exact, from the templated right-hand
+/// side with forward-mode automatic differentiation; kDifferences, CVODE's difference quotients.
+enum class JacobianKind { kAutodiff, kDifferences };
 
 /// Numerics of one run (docs/model.md §5).
 struct SimulationParams {
   double horizon = 15.0;       ///< T [s]
   double output_step = 0.004;  ///< Δt_out, metric and CSV sampling period [s]
-  IntegratorKind integrator = IntegratorKind::kRk4Dense;
+  IntegratorKind integrator = IntegratorKind::kAuto;
   double rk4_step = 0.004;    ///< fixed RK4 step; Δt_out must be a multiple of it [s]
   double dense_step = 0.03;   ///< rk4_dense step; divides the horizon [s]
   double cvode_rtol = 1e-8;   ///< CVODE relative tolerance [-]
   double cvode_atol = 1e-10;  ///< CVODE absolute tolerance (all states) [state units]
   CvodeMethod cvode_method = CvodeMethod::kAdams;
+  JacobianKind cvode_jacobian = JacobianKind::kAutodiff;
+  /// The tolerances `integrator: auto` gives CVODE BDF on the physical coupling (the stiff path;
+  /// docs/physical.md has the measurement that chose them) [-], [state units].
+  double stiff_rtol = 1e-5;
+  double stiff_atol = 1e-7;
   int cvode_max_order = 12;      ///< CVODE maximum order, 1–12 (BDF uses at most 5) [-]
   int cvode_max_steps = 100000;  ///< CVODE internal steps allowed between two output samples [-]
   Coupling coupling = Coupling::kPaper;
   double divergence_angle = 1.4;         ///< |φ| or |θ| at which a run diverges [rad]
   double divergence_half_width = 500.0;  ///< a position beyond ±this on any axis diverges [m]
+  double divergence_tilt = 1.4;          ///< physical: the beam's tilt from horizontal [rad]
+  double divergence_stretch = 0.5;       ///< physical: a grip's stretch [m]
   bool operator==(const SimulationParams&) const = default;
 };
 
@@ -145,6 +183,7 @@ struct Scenario {
   ManoeuvreParams manoeuvre;
   LeaderParams leader;
   FollowerParams follower;
+  GripParams grip;
   SimulationParams simulation;
   TuningParams tuning;
 
@@ -156,6 +195,15 @@ struct Scenario {
 /// naming the field (by its schema key) and the bound it violates.
 std::string Validate(const Scenario& scenario);
 
+/// The numerics a run actually uses: `auto` resolved for the coupling (rk4_dense for paper; for
+/// physical, CVODE BDF at stiff_rtol and stiff_atol with the Jacobian of cvode_jacobian). Every
+/// other field as given.
+SimulationParams ResolveIntegrator(const SimulationParams& numerics);
+
+/// The lightest payload the physical coupling accepts: below it the beam's dynamics degenerate
+/// (docs/model.md §9) [kg].
+inline constexpr double kMinPhysicalPayload = 0.1;
+
 /// Names used in files and on the command line.
 const char* ToString(IntegratorKind kind);
 const char* ToString(MetricKind kind);
@@ -164,5 +212,8 @@ const char* ToString(SensorKind kind);
 const char* ToString(FollowerLawKind kind);
 const char* ToString(AttitudeGainMode mode);
 const char* ToString(CvodeMethod method);
+const char* ToString(JacobianKind kind);
+const char* ToString(GripKind kind);
+const char* ToString(AxisSet set);
 
 }  // namespace tandemtune

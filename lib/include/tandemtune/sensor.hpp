@@ -4,16 +4,22 @@
 
 #include <cstddef>
 
+#include "tandemtune/coupling.hpp"
 #include "tandemtune/model.hpp"
 
 namespace tandemtune::dynamics {
 
-/// What a force-reading follower law is given: the contact force at the grip [N] and its own
-/// acceleration as its IMU reports it [m/s²] (docs/model.md §4).
+/// What a follower law is given (docs/model.md §4, §9): the contact force at the grip in the world
+/// frame [N], its own acceleration as its IMU reports it [m/s²], the beam's direction d at the grip
+/// with ḋ [1/s] (the physical coupling's encoders; e1 and 0 in the paper coupling), and the IMU
+/// filter applied to a_F + L_b d̈, the far end's acceleration [m/s²].
 template <class T>
 struct Measurement {
   T force[3];
   T accel[3];
+  T direction[3];
+  T direction_rate[3];
+  T far_accel[3];
 };
 
 /// The follower's force sensor, read exactly, and its IMU's acceleration through the first-order
@@ -22,20 +28,57 @@ struct ForceImuSensor {
   static constexpr std::size_t kStates = 3;
 
   template <class T>
-  static Measurement<T> Measure(const Model&, const T sensed_force[3], const T* sensor) {
+  static Measurement<T> Measure(const Model&, const CouplingReading<T>& r, const T* sensor) {
     Measurement<T> y;
     for (int i = 0; i < 3; ++i) {
-      y.force[i] = sensed_force[i];
+      y.force[i] = r.force[i];
       y.accel[i] = sensor[i];
+      y.direction[i] = r.direction[i];
+      y.direction_rate[i] = r.direction_rate[i];
+      y.far_accel[i] = sensor[i];
     }
     return y;
   }
 
   /// The filter's derivatives, once the follower's acceleration is known.
   template <class T>
-  static void Derivatives(const Model& m, const T follower_acc[3], const T* sensor, T* dsensor) {
+  static void Derivatives(const Model& m, const T follower_acc[3], const CouplingReading<T>&,
+                          const T* sensor, T* dsensor) {
     for (int i = 0; i < 3; ++i) {
       dsensor[i] = m.sensor.accel_filter_rate * (follower_acc[i] - sensor[i]);
+    }
+  }
+};
+
+/// The physical coupling's sensors (docs/model.md §9): the six-axis grip sensor (its force, read
+/// in the body frame and rotated back with the follower's own attitude, is the world-frame grip
+/// force: both are exact here), the IMU filter of ForceImuSensor, and the grip encoders' beam
+/// direction. A second filter of the same rate N_a gives the far end's acceleration:
+/// dâ_far/dt = N_a (v̇_F + L_b d̈ − â_far). States: â_F, â_far [m/s²].
+struct GripSensor {
+  static constexpr std::size_t kStates = 6;
+  static constexpr std::size_t kImu = 0, kFar = 3;
+
+  template <class T>
+  static Measurement<T> Measure(const Model&, const CouplingReading<T>& r, const T* sensor) {
+    Measurement<T> y;
+    for (int i = 0; i < 3; ++i) {
+      y.force[i] = r.force[i];
+      y.accel[i] = sensor[kImu + i];
+      y.direction[i] = r.direction[i];
+      y.direction_rate[i] = r.direction_rate[i];
+      y.far_accel[i] = sensor[kFar + i];
+    }
+    return y;
+  }
+
+  template <class T>
+  static void Derivatives(const Model& m, const T follower_acc[3], const CouplingReading<T>& r,
+                          const T* sensor, T* dsensor) {
+    const double rate = m.sensor.accel_filter_rate, length = 2.0 * m.beam.half_length;
+    for (int i = 0; i < 3; ++i) {
+      dsensor[kImu + i] = rate * (follower_acc[i] - sensor[kImu + i]);
+      dsensor[kFar + i] = rate * (follower_acc[i] + length * r.direction_acc[i] - sensor[kFar + i]);
     }
   }
 };

@@ -49,7 +49,10 @@ const char* MetricUnit(MetricKind kind);
 
 struct IntegratorStats {
   long steps = 0;      ///< accepted integrator steps
-  long rhs_evals = 0;  ///< right-hand-side evaluations
+  long rhs_evals = 0;  ///< right-hand-side evaluations (CVODE: besides its difference quotients)
+  long jacobian_evals = 0;      ///< CVODE BDF: Jacobians formed
+  long linear_setups = 0;       ///< CVODE BDF: Newton matrices factored
+  long jacobian_rhs_evals = 0;  ///< CVODE BDF: right-hand sides of the difference quotients
 };
 
 struct RunResult {

@@ -51,3 +51,39 @@ std::string RunBenchmark(const BenchOptions& options,
 std::string BenchJson(const BenchOptions& options, const BenchReport& report);
 
 }  // namespace tandemtune
+
+namespace tandemtune {
+
+/// `tandemtune bench --coupling physical` (docs/physical.md): one physical run per (law, grip) at
+/// each mass, by every integrator setting of the stiff and the fixed-step paths, against CVODE BDF
+/// at rtol 1e-10; and the default path's sweep throughput on a small grid.
+struct PhysicalBenchOptions {
+  std::vector<double> masses = {5.0};  ///< [kg]
+  double gain = 140.0;                 ///< P_Z [rpm/N]
+  int threads = 1;
+  int repeats = 5;
+};
+
+struct PhysicalBenchReport {
+  struct Row {
+    std::string law, grip, integrator;  ///< integrator: "bdf autodiff rtol 1e-05", "rk4 0.001 s"
+    bool is_default = false;            ///< the setting `integrator: auto` uses
+    double mass = 0.0;
+    std::string status;
+    double ms_per_run = 0.0;  ///< median over the repeats, one thread
+    long rhs_evals = 0, jacobians = 0, factorizations = 0;
+    double peak_m = 0.0, err_vs_reference_m = 0.0;
+  };
+  std::vector<Row> rows;
+  std::size_t sweep_runs = 0;
+  double sweep_wall_s = 0.0, sweep_wall_1_thread_s = 0.0;
+};
+
+std::string RunPhysicalBenchmark(const PhysicalBenchOptions& options,
+                                 const std::function<void(const std::string&)>& on_line,
+                                 PhysicalBenchReport* report);
+
+std::string PhysicalBenchJson(const PhysicalBenchOptions& options,
+                              const PhysicalBenchReport& report);
+
+}  // namespace tandemtune

@@ -1,0 +1,44 @@
+// `tandemtune analyze` (docs/physical.md): the closed loop linearised at hover, x' = A δx with A
+// the exact Jacobian of the right-hand side at the initial state (model.hpp's EvaluateJacobian),
+// and the summary of its eigenvalues at every point of a grid. Works for every coupling and law, so
+// the paper coupling's spectrum can be set beside the physical one.
+#pragma once
+
+#include <cstddef>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "tandemtune/grid.hpp"
+#include "tandemtune/scenario.hpp"
+
+namespace tandemtune {
+
+/// The spectrum of A at one point. Modes with |λ| < tolerance are neutral (an integrator of a
+/// position nothing holds, the quaternion's norm, a state the law does not read) and counted apart;
+/// the others give the right-most mode.
+struct ModeSummary {
+  bool stable = false;             ///< every non-neutral mode has Re λ < 0
+  double rightmost_real = 0.0;     ///< max Re λ over the non-neutral modes [1/s]
+  double rightmost_hz = 0.0;       ///< its frequency |Im λ| / 2π [Hz]
+  double rightmost_damping = 0.0;  ///< its damping ratio −Re λ / |λ| [-]
+  double fastest = 0.0;            ///< max |λ|, the stiffness an explicit step must resolve [1/s]
+  int neutral = 0;                 ///< modes with |λ| < tolerance
+  int states = 0;                  ///< the size of A
+  std::vector<double> real, imag;  ///< every eigenvalue, when asked for [1/s]
+};
+
+/// The spectrum of `scenario`'s closed loop at hover (its initial state).
+ModeSummary LinearModes(const Scenario& scenario, double tolerance, bool keep_eigenvalues = false);
+
+/// Every point of the grid, in parallel (OpenMP, `threads`); `on_point` after each (any thread,
+/// serialised).
+std::vector<ModeSummary> AnalyzeGrid(const Scenario& base, const SweepGrid& grid, double tolerance,
+                                     int threads,
+                                     const std::function<void(std::size_t)>& on_point = {});
+
+/// The CSV of `tandemtune analyze`: the grid's columns, then stable, rightmost_real_per_s,
+/// rightmost_hz, rightmost_damping, fastest_per_s, neutral_modes, states.
+std::string AnalyzeCsv(const SweepGrid& grid, const std::vector<ModeSummary>& modes);
+
+}  // namespace tandemtune

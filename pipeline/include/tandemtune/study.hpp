@@ -1,0 +1,57 @@
+// The study of docs/physical.md: the pipeline of `tandemtune run` (run_folder.hpp) for each
+// follower law and grip of the physical coupling, side by side. One subfolder per (law, grip) with
+// the whole run in it (sweep, table where the law has stable runs, fit, validation, figures,
+// report.md) and its linearisation at hover (analyze.csv); then study.md and the study's figures at
+// the top, comparing them: which combination carries the beam, at which gain, and why.
+#pragma once
+
+#include <functional>
+#include <string>
+#include <vector>
+
+#include "tandemtune/run_folder.hpp"
+
+namespace tandemtune {
+
+struct StudyOptions {
+  RunFolderOptions
+      run;  ///< the grid, fit and validation of every (law, grip); run.scenario the base
+  std::vector<FollowerLawKind> laws;
+  std::vector<GripKind> grips;
+  /// The masses of the study table's optimum columns [kg]; each must be on the table grid.
+  std::vector<double> report_masses = {1.0, 2.5, 5.0};
+  double tolerance = 1e-4;  ///< analyze's neutral-mode tolerance [1/s]
+};
+
+struct StudyCase {
+  std::string name;  ///< "far_end_pin": its subfolder
+  FollowerLawKind law;
+  GripKind grip;
+  RunFolderSummary run;  ///< run.error says where a law's pipeline stopped (no stable run, …)
+  std::size_t ok_runs = 0, grid_runs = 0;  ///< of the sweep
+  std::size_t stable_points = 0;           ///< of the linearisation at hover
+  double worst_real = 0.0;                 ///< its right-most real part over the grid [1/s]
+  std::vector<TableRow> optimum;           ///< at report_masses (status kFailed if absent)
+};
+
+struct StudySummary {
+  std::string error;  ///< a refused input or checkpoint; a case's own failure stays in its case
+  bool interrupted = false;
+  std::string stopped;
+  std::vector<StudyCase> cases;
+  DrawnFigures figures;
+};
+
+/// "" or what is wrong with the options (a report mass off the grid, no law, no grip, …).
+std::string ValidateStudy(const StudyOptions& options);
+
+/// Every file of the study's top folder (besides its figures and the cases' subfolders).
+std::vector<std::string> StudyFiles();
+
+/// Runs the study into `dir` (existing, writable). hooks.draw draws a case's folder; draw_study the
+/// study's own figures (plot.json of the top folder), may be empty.
+StudySummary RunStudy(const StudyOptions& options, const std::string& dir,
+                      const JobContext& context, const RunFolderHooks& hooks,
+                      const std::function<DrawnFigures(const std::string& dir)>& draw_study);
+
+}  // namespace tandemtune

@@ -1,0 +1,89 @@
+#include "tandemtune/analyze.hpp"
+
+#include <fmt/format.h>
+
+#include <Eigen/Dense>
+#include <cmath>
+#include <mutex>
+#include <numbers>
+
+#include "tandemtune/model.hpp"
+#include "tandemtune/tables.hpp"
+
+namespace tandemtune {
+
+ModeSummary LinearModes(const Scenario& scenario, double tolerance, bool keep_eigenvalues) {
+  const Model model = BuildModel(scenario);
+  const auto n = static_cast<Eigen::Index>(model.layout->size());
+  std::vector<double> x(static_cast<std::size_t>(n)), dx(x.size());
+  InitialState(model, x);
+  Eigen::MatrixXd a(n, n);
+  EvaluateJacobian(model, x.data(), dx.data(), a.data());  // column-major, as Eigen's default
+  const Eigen::EigenSolver<Eigen::MatrixXd> solver(a, /*computeEigenvectors=*/false);
+  const Eigen::VectorXcd lambda = solver.eigenvalues();
+  ModeSummary s;
+  s.states = static_cast<int>(n);
+  s.rightmost_real = -HUGE_VAL;
+  for (Eigen::Index i = 0; i < n; ++i) {
+    const std::complex<double> l = lambda[i];
+    const double magnitude = std::abs(l);
+    s.fastest = std::max(s.fastest, magnitude);
+    if (keep_eigenvalues) {
+      s.real.push_back(l.real());
+      s.imag.push_back(l.imag());
+    }
+    if (magnitude < tolerance) {
+      ++s.neutral;
+      continue;
+    }
+    // The right-most mode; of a conjugate pair, the one with Im λ >= 0.
+    if (l.real() > s.rightmost_real || (l.real() == s.rightmost_real && l.imag() > 0)) {
+      s.rightmost_real = l.real();
+      s.rightmost_hz = std::abs(l.imag()) / (2.0 * std::numbers::pi);
+      s.rightmost_damping = -l.real() / magnitude;
+    }
+  }
+  s.stable = s.rightmost_real < 0.0;
+  return s;
+}
+
+std::vector<ModeSummary> AnalyzeGrid(const Scenario& base, const SweepGrid& grid, double tolerance,
+                                     int threads,
+                                     const std::function<void(std::size_t)>& on_point) {
+  std::vector<ModeSummary> out(grid.size());
+  std::mutex lock;
+  const auto size = static_cast<long>(grid.size());
+#pragma omp parallel for schedule(dynamic) num_threads(threads)
+  for (long i = 0; i < size; ++i) {
+    const auto index = static_cast<std::size_t>(i);
+    out[index] = LinearModes(grid.ScenarioAt(base, index), tolerance);
+    if (on_point) {
+      const std::lock_guard<std::mutex> hold(lock);
+      on_point(index);
+    }
+  }
+  return out;
+}
+
+std::string AnalyzeCsv(const SweepGrid& grid, const std::vector<ModeSummary>& modes) {
+  const auto& axes = grid.axes();
+  std::string csv;
+  for (const SweepAxis& axis : axes) csv += ColumnOf(*axis.param).Plain() + ",";
+  csv +=
+      "stable,rightmost_real_per_s,rightmost_hz,rightmost_damping,fastest_per_s,neutral_modes,"
+      "states\n";
+  std::vector<std::size_t> at(axes.size());
+  for (std::size_t i = 0; i < grid.size(); ++i) {
+    grid.Coordinates(i, at.data());
+    for (std::size_t a = 0; a < axes.size(); ++a) {
+      csv += FormatValue(*axes[a].param, axes[a].values[at[a]]) + ",";
+    }
+    const ModeSummary& m = modes[i];
+    csv += fmt::format("{},{},{},{},{},{},{}\n", m.stable ? "yes" : "no", Cell(m.rightmost_real),
+                       Cell(m.rightmost_hz), Cell(m.rightmost_damping), Cell(m.fastest), m.neutral,
+                       m.states);
+  }
+  return csv;
+}
+
+}  // namespace tandemtune

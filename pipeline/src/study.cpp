@@ -1,0 +1,245 @@
+#include "tandemtune/study.hpp"
+
+#include <fmt/format.h>
+
+#include <cmath>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <stdexcept>
+
+#include "tandemtune/analyze.hpp"
+#include "tandemtune/file_io.hpp"
+#include "tandemtune/model.hpp"
+#include "tandemtune/tables.hpp"
+#include "tandemtune/text.hpp"
+#include "tandemtune/timeseries.hpp"
+
+namespace tandemtune {
+namespace {
+
+namespace fs = std::filesystem;
+
+void Write(const fs::path& path, const std::string& text) {
+  if (std::string p = WriteFileAtomic(path.string(), text); !p.empty()) {
+    throw std::runtime_error(p);
+  }
+}
+
+std::string Mm(double metres) {
+  return std::isfinite(metres) ? fmt::format("{:.2f}", 1e3 * metres) : "–";
+}
+
+// Whether a case carries the beam: some run of the grid stays in the valid region, and at every
+// report mass the optimum keeps peak |Err_z| below a tenth of the leader's climb.
+std::string Verdict(const StudyCase& c, double climb) {
+  if (c.ok_runs == 0) return "diverges everywhere";
+  for (const TableRow& t : c.optimum) {
+    if (t.status != RowStatus::kOk && t.status != RowStatus::kAtBound) {
+      return "loses the beam at some masses";
+    }
+    if (!(t.err_opt < 0.1 * climb)) {
+      return fmt::format("does not follow (peak error {:.0f} % of the climb)",
+                         100.0 * t.err_opt / climb);
+    }
+  }
+  return c.ok_runs == c.grid_runs ? "carries the beam" : "carries the beam at its optimum";
+}
+
+// A case's line of the study table: stable or not over the grid, the optimum at the report masses.
+std::string CaseRow(const StudyCase& c, bool physical, double climb) {
+  std::string row =
+      fmt::format("| {} | {} | {} | {} of {} | {} of {} ({:.3g} 1/s) |", ToString(c.law),
+                  physical ? ToString(c.grip) : "paper coupling", Verdict(c, climb), c.ok_runs,
+                  c.grid_runs, c.stable_points, c.grid_runs, c.worst_real);
+  for (const TableRow& t : c.optimum) {
+    if (t.status == RowStatus::kOk || t.status == RowStatus::kAtBound) {
+      row += fmt::format(" {:.1f}{} / {} |", t.gain_opt, t.status == RowStatus::kAtBound ? "†" : "",
+                         Mm(t.err_opt));
+    } else {
+      row += fmt::format(" {} |", ToString(t.status));
+    }
+  }
+  row += fmt::format(" {} |\n", c.run.error.empty() ? "fit and validated" : Echo(c.run.error, 80));
+  return row;
+}
+
+}  // namespace
+
+std::string ValidateStudy(const StudyOptions& o) {
+  if (o.laws.empty()) return "--laws: give at least one of force, far_end, position";
+  if (o.grips.empty()) return "--grips: give at least one of pin, rigid";
+  for (double m : o.report_masses) {
+    if (std::find(o.run.masses.begin(), o.run.masses.end(), m) == o.run.masses.end()) {
+      return fmt::format(
+          "--masses: the study reports the optimum at {} kg, which is not on the grid", m);
+    }
+  }
+  Scenario physical = o.run.scenario;
+  physical.simulation.coupling = Coupling::kPhysical;
+  RunFolderOptions run = o.run;
+  run.scenario = physical;
+  return run.Validate();
+}
+
+std::vector<std::string> StudyFiles() {
+  return {"study.md", "study.json", "plot.json"};
+}
+
+StudySummary RunStudy(const StudyOptions& o, const std::string& dir, const JobContext& context,
+                      const RunFolderHooks& hooks,
+                      const std::function<DrawnFigures(const std::string& dir)>& draw_study) {
+  StudySummary summary;
+  Distributor& world = context.distributor != nullptr ? *context.distributor : OneProcess();
+  // The cases: the article's law on the paper coupling first, for reference, then every (law,
+  // grip) of the physical one.
+  struct Plan {
+    std::string name;
+    Coupling coupling;
+    FollowerLawKind law;
+    GripKind grip;
+  };
+  std::vector<Plan> plans = {
+      {"paper_force", Coupling::kPaper, FollowerLawKind::kForce, GripKind::kPin}};
+  for (FollowerLawKind law : o.laws) {
+    for (GripKind grip : o.grips) {
+      plans.push_back(
+          {fmt::format("{}_{}", ToString(law), ToString(grip)), Coupling::kPhysical, law, grip});
+    }
+  }
+  const auto say = [&](const std::string& line) {
+    if (hooks.on_stage) hooks.on_stage(line);
+  };
+  SweepGrid grid;
+  if (std::string p = MakeTableGrid(o.run.masses, o.run.gains, &grid); !p.empty()) {
+    summary.error = p;
+    return summary;
+  }
+  for (std::size_t k = 0; k < plans.size(); ++k) {
+    const Plan& plan = plans[k];
+    const fs::path sub = fs::path(dir) / plan.name;
+    if (world.root()) fs::create_directories(sub);
+    StudyCase c;
+    c.name = plan.name;
+    c.law = plan.law;
+    c.grip = plan.grip;
+    RunFolderOptions run = o.run;
+    run.scenario.simulation.coupling = plan.coupling;
+    run.scenario.follower.law = plan.law;
+    run.scenario.grip.kind = plan.grip;
+    say(fmt::format("== case {} of {}: {} ({})", k + 1, plans.size(), plan.name, sub.string()));
+
+    // Its spectrum at hover over the grid: which modes, which sign.
+    const std::vector<ModeSummary> modes =
+        AnalyzeGrid(run.scenario, grid, o.tolerance, context.threads);
+    c.grid_runs = grid.size();
+    c.worst_real = -HUGE_VAL;
+    for (const ModeSummary& m : modes) {
+      c.stable_points += m.stable ? 1 : 0;
+      c.worst_real = std::max(c.worst_real, m.rightmost_real);
+    }
+    if (world.root()) Write(sub / "analyze.csv", AnalyzeCsv(grid, modes));
+
+    c.run = RunFolder(run, sub.string(), context, hooks);
+    if (c.run.interrupted) {
+      summary.interrupted = true;
+      summary.stopped = c.run.stopped;
+      summary.cases.push_back(std::move(c));
+      return summary;
+    }
+    for (const PointResult& p : c.run.table.points) c.ok_runs += p.status == RunStatus::kOk;
+    for (double m : o.report_masses) {
+      TableRow row;
+      for (const TableRow& t : c.run.table.rows) {
+        if (t.by == m) row = t;
+      }
+      c.optimum.push_back(row);
+    }
+    // The waveform at the middle report mass, at its optimum (else at the fixed gain): Err_z and,
+    // in the physical coupling, the beam's tilt.
+    const double mass = o.report_masses[o.report_masses.size() / 2];
+    const TableRow& at = c.optimum[o.report_masses.size() / 2];
+    Scenario s = run.scenario;
+    s.payload.mass = mass;
+    s.follower.p_z =
+        (at.status == RowStatus::kOk || at.status == RowStatus::kAtBound) ? at.gain_opt : run.fixed;
+    if (world.root()) {
+      std::string error;
+      SimulateToCsv(s, (sub / "waveform.csv").string(), context.stop, &error);
+      if (!error.empty()) throw std::runtime_error(error);
+    }
+    summary.cases.push_back(std::move(c));
+  }
+
+  // The study's own report and figures.
+  std::string md =
+      "# The physical coupling: which follower law carries the beam\n\n"
+      "One row per follower law and grip, each a whole `tandemtune run` in its subfolder; the "
+      "first "
+      "row is the article's law on the paper coupling, for reference. *Runs ok*: sweep points that "
+      "neither diverged nor failed. *Stable at hover*: grid points whose closed loop, linearised "
+      "at "
+      "hover (`analyze.csv`), has every non-neutral eigenvalue in the left half-plane, and the "
+      "right-most real part over the grid. The optimum columns: the refined P_Z [rpm/N] and its "
+      "peak |Err_z| [mm] (†: at the end of the gain range, a bound). *Verdict*: the law carries "
+      "the beam when its optimum keeps peak |Err_z| under a tenth of the leader's climb at every "
+      "one of these masses.\n\n";
+  md += "| law | grip | verdict | runs ok | stable at hover (right-most Re λ) |";
+  for (double m : o.report_masses) md += fmt::format(" optimum at {} kg |", m);
+  md += " schedule |\n|---|---|---|---|---|";
+  for (std::size_t i = 0; i < o.report_masses.size(); ++i) md += "---|";
+  md += "---|\n";
+  const double climb = std::abs(o.run.scenario.manoeuvre.target[2]);
+  for (std::size_t k = 0; k < summary.cases.size(); ++k) {
+    md += CaseRow(summary.cases[k], k > 0, climb);
+  }
+  md += fmt::format(
+      "\nGrid: {} masses × {} gains; waveforms at {} kg. docs/physical.md explains the model, the "
+      "laws and what these numbers mean.\n",
+      o.run.masses.size(), o.run.gains.size(), o.report_masses[o.report_masses.size() / 2]);
+  nlohmann::json plot = {{"report_mass", o.report_masses[o.report_masses.size() / 2]}};
+  nlohmann::json cases = nlohmann::json::array();
+  for (const StudyCase& c : summary.cases) {
+    cases.push_back({{"name", c.name},
+                     {"law", ToString(c.law)},
+                     {"grip", c.name == "paper_force" ? "paper" : ToString(c.grip)}});
+  }
+  plot["cases"] = cases;
+  nlohmann::json pstar = nlohmann::json::array();
+  for (double m : o.run.masses) {
+    Scenario s = o.run.scenario;
+    s.payload.mass = m;
+    pstar.push_back({m, AccelerationMatchingGain(s)});
+  }
+  plot["pstar"] = pstar;
+  nlohmann::json study = nlohmann::json::array();
+  for (const StudyCase& c : summary.cases) {
+    nlohmann::json optimum = nlohmann::json::array();
+    for (std::size_t i = 0; i < c.optimum.size(); ++i) {
+      optimum.push_back({{"mass_kg", o.report_masses[i]},
+                         {"status", ToString(c.optimum[i].status)},
+                         {"pz_opt", c.optimum[i].gain_opt},
+                         {"err_opt_m", c.optimum[i].err_opt}});
+    }
+    study.push_back({{"case", c.name},
+                     {"verdict", Verdict(c, std::abs(o.run.scenario.manoeuvre.target[2]))},
+                     {"runs_ok", c.ok_runs},
+                     {"grid_runs", c.grid_runs},
+                     {"stable_at_hover", c.stable_points},
+                     {"rightmost_real_per_s", c.worst_real},
+                     {"optimum", optimum},
+                     {"error", c.run.error}});
+  }
+  if (world.root()) {
+    Write(fs::path(dir) / "plot.json", plot.dump(2) + "\n");
+    if (draw_study) summary.figures = draw_study(dir);
+    if (!summary.figures.figures.empty()) {
+      md += "\n## Figures\n\n";
+      for (const std::string& f : summary.figures.figures) md += fmt::format("![{}]({})\n", f, f);
+    }
+    Write(fs::path(dir) / "study.md", md);
+    Write(fs::path(dir) / "study.json", study.dump(2) + "\n");
+  }
+  return summary;
+}
+
+}  // namespace tandemtune
