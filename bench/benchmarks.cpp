@@ -56,7 +56,7 @@ void BM_PhysicalRun(benchmark::State& state, IntegratorKind kind, JacobianKind j
   scenario.simulation.integrator = kind;
   scenario.simulation.cvode_method = CvodeMethod::kBdf;
   scenario.simulation.cvode_jacobian = jacobian;
-  scenario.simulation.rk4_step = 0.001;
+  scenario.simulation.stiff_rk4_step = 0.001;
   // The stiff path's tolerances (the default's).
   scenario.simulation.cvode_rtol = scenario.simulation.stiff_rtol;
   scenario.simulation.cvode_atol = scenario.simulation.stiff_atol;

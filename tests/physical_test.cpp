@@ -315,7 +315,7 @@ TEST(Physical, Rk4AtHalfAMillisecondAndCvodeBdfAgree) {
     Workspace workspace;
     SimulationParams rk4 = s.simulation, bdf = s.simulation;
     rk4.integrator = IntegratorKind::kRk4;
-    rk4.rk4_step = 0.0005;
+    rk4.stiff_rk4_step = 0.0005;
     bdf.integrator = IntegratorKind::kCvode;
     bdf.cvode_method = CvodeMethod::kBdf;
     bdf.cvode_rtol = 1e-9;
@@ -351,6 +351,31 @@ TEST(Physical, ThePositionBenchmarkCarriesTheBeamAtEveryMass) {
       EXPECT_LT(tilt.worst, 0.1) << ToString(grip) << " " << mass << " kg";
     }
   }
+}
+
+}  // namespace
+}  // namespace tandemtune
+
+namespace tandemtune {
+namespace {
+
+// The light beam's fastest mode (≈ 2 c_g / m_P) outruns RK4 at 1 ms: the step is halved, said so in
+// the result, and the run agrees with the stiff path; it never ends silently unstable.
+TEST(Physical, RK4AtOneMillisecondIsRetriedAtTheLightestBeamAndAgreesWithBdf) {
+  Scenario s = Physical(GripKind::kPin, FollowerLawKind::kFarEnd, 0.1);
+  s.simulation.horizon = 4.0;
+  const Model m = BuildModel(s);
+  Workspace workspace;
+  SimulationParams rk4 = s.simulation;
+  rk4.integrator = IntegratorKind::kRk4;
+  rk4.stiff_rk4_step = 0.001;
+  const RunResult fixed = Simulate(m, rk4, workspace);
+  const RunResult stiff = Simulate(m, s.simulation, workspace);  // auto: BDF
+  ASSERT_EQ(fixed.status, RunStatus::kOk) << fixed.reason;
+  ASSERT_EQ(stiff.status, RunStatus::kOk) << stiff.reason;
+  EXPECT_GE(fixed.halvings, 1);
+  EXPECT_LT(fixed.step, 0.001);
+  EXPECT_NEAR(fixed.metrics.peak_abs, stiff.metrics.peak_abs, 1e-5);
 }
 
 }  // namespace

@@ -41,6 +41,7 @@ bool Contains(AxisSet set, int axis) {
 
 SimulationParams ResolveIntegrator(const SimulationParams& numerics) {
   SimulationParams r = numerics;
+  if (r.coupling == Coupling::kPhysical) r.rk4_step = r.stiff_rk4_step;
   if (r.integrator != IntegratorKind::kAuto) return r;
   if (r.coupling == Coupling::kPhysical) {
     r.integrator = IntegratorKind::kCvode;
@@ -72,8 +73,10 @@ std::string Validate(const Scenario& scenario) {
   }
   const SimulationParams resolved = ResolveIntegrator(sim);
   if (resolved.integrator == IntegratorKind::kRk4) {
-    std::string p = StepRule("simulation.rk4_step", sim.rk4_step, sim.horizon,
-                             "simulation.output_step", sim.output_step);
+    const bool physical_step = sim.coupling == Coupling::kPhysical;
+    std::string p = StepRule(physical_step ? "simulation.stiff_rk4_step" : "simulation.rk4_step",
+                             resolved.rk4_step, sim.horizon, "simulation.output_step",
+                             sim.output_step);
     if (!p.empty()) return p;
   }
   if (resolved.integrator == IntegratorKind::kRk4Dense) {

@@ -169,6 +169,9 @@ const std::array kParameters = {
             "relative tolerance of CVODE BDF when integrator = auto on the physical coupling"),
     TT_POSITIVE("simulation.stiff_atol", simulation.stiff_atol, "state units",
                 "absolute tolerance of CVODE BDF when integrator = auto on the physical coupling"),
+    TT_POSITIVE("simulation.stiff_rk4_step", simulation.stiff_rk4_step, "s",
+                "RK4 step on the physical coupling (rk4_step is the paper coupling's); divides the "
+                "output step"),
     TT_CHOICE("simulation.cvode_jacobian", simulation.cvode_jacobian, JacobianKind, kJacobians,
               "the BDF Newton iteration's Jacobian: autodiff (exact) or differences (CVODE's "
               "difference quotients)"),

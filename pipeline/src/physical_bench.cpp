@@ -51,7 +51,7 @@ std::vector<Setting> Settings(const SimulationParams& base) {
   for (double step : {0.001, 0.0005}) {
     SimulationParams n = base;
     n.integrator = IntegratorKind::kRk4;
-    n.rk4_step = step;
+    n.stiff_rk4_step = step;
     out.push_back({fmt::format("rk4 step {} s", step), n, false});
   }
   return out;

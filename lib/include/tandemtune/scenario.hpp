@@ -156,6 +156,9 @@ struct SimulationParams {
   /// docs/physical.md has the measurement that chose them) [-], [state units].
   double stiff_rtol = 1e-5;
   double stiff_atol = 1e-7;
+  /// The RK4 step on the physical coupling, where rk4_step (the paper coupling's) would be
+  /// unstable; divides Δt_out [s].
+  double stiff_rk4_step = 0.001;
   int cvode_max_order = 12;      ///< CVODE maximum order, 1–12 (BDF uses at most 5) [-]
   int cvode_max_steps = 100000;  ///< CVODE internal steps allowed between two output samples [-]
   Coupling coupling = Coupling::kPaper;
@@ -196,8 +199,8 @@ struct Scenario {
 std::string Validate(const Scenario& scenario);
 
 /// The numerics a run actually uses: `auto` resolved for the coupling (rk4_dense for paper; for
-/// physical, CVODE BDF at stiff_rtol and stiff_atol with the Jacobian of cvode_jacobian). Every
-/// other field as given.
+/// physical, CVODE BDF at stiff_rtol and stiff_atol with the Jacobian of cvode_jacobian), and on the
+/// physical coupling RK4 at stiff_rk4_step. Every other field as given.
 SimulationParams ResolveIntegrator(const SimulationParams& numerics);
 
 /// The lightest payload the physical coupling accepts: below it the beam's dynamics degenerate
