@@ -46,6 +46,62 @@ const char* CvodeFailure(int flag) {
   }
 }
 
+// The Newton matrix when the Jacobian is ours (autodiff): an n×n column-major block whose copy and
+// shift M = I − γJ, done by CVODE at every factorization, are plain vectorised loops (SUNDIALS'
+// dense matrix does them element by element through its column pointers). The difference-quotient
+// Jacobian needs SUNDIALS' own dense type and keeps it.
+struct DenseBlock {
+  Eigen::Index n = 0;
+  Eigen::MatrixXd a;
+};
+
+DenseBlock& Block(SUNMatrix m) {
+  return *static_cast<DenseBlock*>(m->content);
+}
+
+SUNMatrix MakeDenseBlock(SUNContext context, Eigen::Index n) {
+  SUNMatrix m = SUNMatNewEmpty(context);
+  m->content = new DenseBlock{n, Eigen::MatrixXd::Zero(n, n)};
+  m->ops->getid = [](SUNMatrix) { return SUNMATRIX_CUSTOM; };
+  m->ops->clone = [](SUNMatrix self) { return MakeDenseBlock(self->sunctx, Block(self).n); };
+  m->ops->destroy = [](SUNMatrix self) {
+    if (self == nullptr) return;
+    delete static_cast<DenseBlock*>(self->content);
+    self->content = nullptr;
+    SUNMatFreeEmpty(self);
+  };
+  m->ops->zero = [](SUNMatrix self) -> int {
+    Block(self).a.setZero();
+    return SUNMAT_SUCCESS;
+  };
+  m->ops->copy = [](SUNMatrix from, SUNMatrix to) -> int {
+    Block(to).a = Block(from).a;  // same size: no allocation
+    return SUNMAT_SUCCESS;
+  };
+  m->ops->scaleaddi = [](sunrealtype c, SUNMatrix self) -> int {
+    Eigen::MatrixXd& a = Block(self).a;
+    a *= c;
+    a.diagonal().array() += 1.0;
+    return SUNMAT_SUCCESS;
+  };
+  m->ops->space = [](SUNMatrix self, long* real, long* integer) -> int {
+    *real = static_cast<long>(Block(self).a.size());
+    *integer = 1;
+    return SUNMAT_SUCCESS;
+  };
+  return m;
+}
+
+// The n×n column-major storage of either kind of Newton matrix.
+double* MatrixData(SUNMatrix m, Eigen::Index* n) {
+  if (SUNMatGetID(m) == SUNMATRIX_DENSE) {
+    *n = static_cast<Eigen::Index>(SM_ROWS_D(m));
+    return SM_DATA_D(m);
+  }
+  *n = Block(m).n;
+  return Block(m).a.data();
+}
+
 // The Newton iteration's linear solver: Eigen's partially pivoted LU of the dense matrix
 // M = I − γJ that CVODE forms, several times faster than SUNDIALS' own dense LU (docs/physical.md
 // has the measurement). Storage sized once; a factorization or a solve allocates nothing.
@@ -60,8 +116,9 @@ SUNLinearSolver MakeEigenLinearSolver(SUNContext context, sunindextype n) {
   s->ops->gettype = [](SUNLinearSolver) { return SUNLINEARSOLVER_DIRECT; };
   s->ops->setup = [](SUNLinearSolver self, SUNMatrix a) -> int {
     auto* c = static_cast<EigenLu*>(self->content);
-    const Eigen::Index n = static_cast<Eigen::Index>(SM_ROWS_D(a));
-    c->lu.compute(Eigen::Map<const Eigen::MatrixXd>(SM_DATA_D(a), n, n));
+    Eigen::Index n = 0;
+    const double* data = MatrixData(a, &n);
+    c->lu.compute(Eigen::Map<const Eigen::MatrixXd>(data, n, n));
     // A zero pivot: CVODE retries with a smaller step (a recoverable failure).
     return (c->lu.matrixLU().diagonal().array() == 0.0).any() ? SUNLS_LUFACT_FAIL : SUNLS_SUCCESS;
   };
@@ -208,8 +265,9 @@ class CvodeIntegrator final : public Workspace::Integrator {
   static int Jacobian(sunrealtype /*t*/, N_Vector y, N_Vector /*fy*/, SUNMatrix jac,
                       void* user_data, N_Vector tmp1, N_Vector, N_Vector) {
     auto* self = static_cast<CvodeIntegrator*>(user_data);
+    Eigen::Index n = 0;
     EvaluateJacobian(*self->model_, N_VGetArrayPointer(y), N_VGetArrayPointer(tmp1),
-                     SM_DATA_D(jac));
+                     MatrixData(jac, &n));
     return 0;
   }
 
@@ -234,7 +292,9 @@ class CvodeIntegrator final : public Workspace::Integrator {
     if (method == CvodeMethod::kBdf) {
       // Newton (CVODE's default nonlinear solver once a linear solver is attached) on a dense
       // matrix; the Jacobian exact, or by CVODE's difference quotients when none is set.
-      matrix_ = SUNDenseMatrix(n, n, context_);
+      matrix_ = jacobian == JacobianKind::kAutodiff
+                    ? MakeDenseBlock(context_, static_cast<Eigen::Index>(n))
+                    : SUNDenseMatrix(n, n, context_);
       linear_ = MakeEigenLinearSolver(context_, n);
       CVodeSetLinearSolver(memory_, linear_, matrix_);
       if (jacobian == JacobianKind::kAutodiff) CVodeSetJacFn(memory_, &CvodeIntegrator::Jacobian);
