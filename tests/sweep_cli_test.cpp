@@ -185,7 +185,8 @@ TEST_F(Cli, BenchReportsThroughputAndTheFastPathsAccuracy) {
   const std::string json = Slurp(dir_ / "b.json");
   for (const char* key : {"\"runs_per_s\"", "\"threads\": 2", "\"grid_runs\": 10", "\"wall_s\"",
                           "\"speedup_vs_1_thread\"", "\"max_err_vs_cvode_m\"",
-                          "\"rhs_ns_per_eval\"", "\"time_to_accuracy\""}) {
+                          "\"rhs_ns_per_eval\"", "\"time_to_accuracy\"",
+                          "\"integrator\": \"rk4_dense\""}) {
     EXPECT_NE(json.find(key), std::string::npos) << key;
   }
   const std::size_t at = json.find("\"max_err_vs_cvode_m\": ");

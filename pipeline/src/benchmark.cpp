@@ -226,7 +226,7 @@ std::string BenchJson(const BenchOptions& o, const BenchReport& r) {
   nlohmann::json j;
   j["tool"] = "tandemtune";
   j["version"] = kVersion;
-  j["integrator"] = ToString(Scenario{}.simulation.integrator);
+  j["integrator"] = ToString(ResolveIntegrator(Scenario{}.simulation).integrator);
   j["dense_step_s"] = r.dense_step_s;
   j["grid_runs"] = r.grid_runs;
   j["threads"] = o.threads;
