@@ -60,6 +60,7 @@ void BM_PhysicalRun(benchmark::State& state, IntegratorKind kind, JacobianKind j
   // The stiff path's tolerances (the default's).
   scenario.simulation.cvode_rtol = scenario.simulation.stiff_rtol;
   scenario.simulation.cvode_atol = scenario.simulation.stiff_atol;
+  scenario.simulation.cvode_max_order = scenario.simulation.stiff_max_order;
   TimeRuns(state, scenario);
 }
 BENCHMARK_CAPTURE(BM_PhysicalRun, far_end_bdf_autodiff, IntegratorKind::kCvode,
@@ -73,6 +74,9 @@ BENCHMARK_CAPTURE(BM_PhysicalRun, far_end_rk4_1ms, IntegratorKind::kRk4, Jacobia
     ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_PhysicalRun, force_bdf_autodiff, IntegratorKind::kCvode,
                   JacobianKind::kAutodiff, FollowerLawKind::kForce)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_PhysicalRun, position_bdf_autodiff, IntegratorKind::kCvode,
+                  JacobianKind::kAutodiff, FollowerLawKind::kPosition)
     ->Unit(benchmark::kMillisecond);
 
 }  // namespace

@@ -294,10 +294,11 @@ TEST(Physical, TheJacobianIsExact) {
         for (std::size_t i = 0; i < n; ++i) {
           const double numeric = (f_up[i] - f_down[i]) / (2 * h);
           const double exact = jac[j * n + i];
-          // The differences' round-off floor: f's own size times 1e-16 over h.
+          // Central differences err by h² f''' (1e-4 relative at the stiff entries) and by round-off,
+          // f's own size times 1e-16 over h; a wrong entry is off by its own size.
           const double scale = std::max({1.0, std::abs(exact), std::abs(numeric)});
           const double floor = 1e-9 * std::max(std::abs(f_up[i]), std::abs(f_down[i])) / h;
-          EXPECT_NEAR(exact, numeric, 1e-5 * scale + floor)
+          EXPECT_NEAR(exact, numeric, 1e-4 * scale + floor)
               << ToString(law) << " " << ToString(grip) << ": d f" << i << " / d x" << j;
           nonzero += exact != 0.0 ? 1 : 0;
         }

@@ -48,6 +48,7 @@ SimulationParams ResolveIntegrator(const SimulationParams& numerics) {
     r.cvode_method = CvodeMethod::kBdf;
     r.cvode_rtol = r.stiff_rtol;
     r.cvode_atol = r.stiff_atol;
+    r.cvode_max_order = r.stiff_max_order;
   } else {
     r.integrator = IntegratorKind::kRk4Dense;
   }

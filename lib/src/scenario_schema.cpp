@@ -169,6 +169,8 @@ const std::array kParameters = {
             "relative tolerance of CVODE BDF when integrator = auto on the physical coupling"),
     TT_POSITIVE("simulation.stiff_atol", simulation.stiff_atol, "state units",
                 "absolute tolerance of CVODE BDF when integrator = auto on the physical coupling"),
+    TT_INTEGER("simulation.stiff_max_order", simulation.stiff_max_order, 1.0, 5.0,
+               "BDF order limit when integrator = auto on the physical coupling"),
     TT_POSITIVE("simulation.stiff_rk4_step", simulation.stiff_rk4_step, "s",
                 "RK4 step on the physical coupling (rk4_step is the paper coupling's); divides the "
                 "output step"),

@@ -42,9 +42,12 @@ std::vector<Setting> Settings(const SimulationParams& base) {
       n.cvode_method = CvodeMethod::kBdf;
       n.cvode_jacobian = jacobian;
       n.cvode_rtol = rtol;
-      n.cvode_atol = rtol * 1e-2;
-      const bool is_default = resolved.cvode_jacobian == jacobian && resolved.cvode_rtol == rtol &&
-                              std::abs(resolved.cvode_atol - n.cvode_atol) < 1e-6 * n.cvode_atol;
+      // The default's own atol at the default's rtol (the step counts are sensitive to its last
+      // digits), else two decades below rtol.
+      n.cvode_atol = rtol == resolved.cvode_rtol ? resolved.cvode_atol : rtol * 1e-2;
+      n.cvode_max_order = resolved.integrator == IntegratorKind::kCvode ? resolved.cvode_max_order
+                                                                        : n.cvode_max_order;
+      const bool is_default = resolved.cvode_jacobian == jacobian && resolved.cvode_rtol == rtol;
       out.push_back({fmt::format("bdf {} rtol {}", ToString(jacobian), rtol), n, is_default});
     }
   }

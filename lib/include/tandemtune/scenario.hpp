@@ -156,6 +156,7 @@ struct SimulationParams {
   /// docs/physical.md has the measurement that chose them) [-], [state units].
   double stiff_rtol = 1e-5;
   double stiff_atol = 1e-7;
+  int stiff_max_order = 4;  ///< the BDF order limit there (lightly damped modes favour 4 over 5) [-]
   /// The RK4 step on the physical coupling, where rk4_step (the paper coupling's) would be
   /// unstable; divides Δt_out [s].
   double stiff_rk4_step = 0.001;
@@ -199,7 +200,8 @@ struct Scenario {
 std::string Validate(const Scenario& scenario);
 
 /// The numerics a run actually uses: `auto` resolved for the coupling (rk4_dense for paper; for
-/// physical, CVODE BDF at stiff_rtol and stiff_atol with the Jacobian of cvode_jacobian), and on the
+/// physical, CVODE BDF at stiff_rtol, stiff_atol and stiff_max_order with the Jacobian of
+/// cvode_jacobian), and on the
 /// physical coupling RK4 at stiff_rk4_step. Every other field as given.
 SimulationParams ResolveIntegrator(const SimulationParams& numerics);
 
