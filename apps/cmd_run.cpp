@@ -11,6 +11,7 @@
 #include <iostream>
 #include <memory>
 #include <optional>
+#include <type_traits>
 
 #include "cli_common.hpp"
 #include "commands.hpp"
@@ -158,21 +159,21 @@ Action RegisterRunCommand(CLI::App& app) {
     StudyOptions options;
     if (study) {
       if (o->laws.empty()) throw InputError("--grips: goes with --laws");
-      for (const std::string& law : o->laws) {
-        double v = 0.0;
-        if (std::string p = ParseValue(*FindParameter("follower.law"), law, &v); !p.empty()) {
-          throw InputError(fmt::format("--laws: {}", p));
-        }
-        options.laws.push_back(static_cast<FollowerLawKind>(static_cast<int>(v)));
-      }
       if (o->grips.empty()) o->grips = {"pin", "rigid"};
-      for (const std::string& grip : o->grips) {
-        double v = 0.0;
-        if (std::string p = ParseValue(*FindParameter("grip.kind"), grip, &v); !p.empty()) {
-          throw InputError(fmt::format("--grips: {}", p));
+      // Each name a choice of the schema key it stands for.
+      const auto choices = [](const char* flag, const char* key,
+                              const std::vector<std::string>& names, auto* out) {
+        using Enum = typename std::remove_pointer_t<decltype(out)>::value_type;
+        for (const std::string& name : names) {
+          double v = 0.0;
+          if (std::string p = ParseValue(*FindParameter(key), name, &v); !p.empty()) {
+            throw InputError(fmt::format("{}: {}", flag, p));
+          }
+          out->push_back(static_cast<Enum>(static_cast<int>(v)));
         }
-        options.grips.push_back(static_cast<GripKind>(static_cast<int>(v)));
-      }
+      };
+      choices("--laws", "follower.law", o->laws, &options.laws);
+      choices("--grips", "grip.kind", o->grips, &options.grips);
       options.run = run;
       if (std::string p = ValidateStudy(options); !p.empty()) throw InputError(p);
     } else if (std::string p = run.Validate(); !p.empty()) {
@@ -213,8 +214,7 @@ Action RegisterRunCommand(CLI::App& app) {
     // An interrupted run or study says how far it got; the rerun resumes.
     const auto stopped = [&](const std::string& how_far) {
       if (World().root()) {
-        std::cerr << fmt::format("tandemtune: {}: run the same command again to resume\n",
-                                 how_far);
+        std::cerr << fmt::format("tandemtune: {}: run the same command again to resume\n", how_far);
       }
       return runner.interruption.exit_code();
     };

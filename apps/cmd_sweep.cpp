@@ -290,17 +290,12 @@ Action RegisterAnalyzeCommand(CLI::App& app) {
     const double wall =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     WriteOutput(flags->out, AnalyzeCsv(job.grid, modes));
-    std::size_t stable = 0;
-    double worst = -HUGE_VAL;
-    for (const ModeSummary& m : modes) {
-      stable += m.stable ? 1 : 0;
-      worst = std::max(worst, m.rightmost_real);
-    }
+    const GridStability stability = Summarize(modes);
     std::cout << fmt::format(
         "analyze: {} points of {} states in {:.3f} s with {} threads: {} stable, right-most real "
         "part {:.4g} 1/s at worst; wrote {}\n",
-        job.grid.size(), modes.empty() ? 0 : modes[0].states, wall, threads, stable, worst,
-        Echo(flags->out));
+        job.grid.size(), modes.empty() ? 0 : modes[0].states, wall, threads, stability.stable,
+        stability.worst_real, Echo(flags->out));
     if (!figure->empty()) {
       DrawStabilityMap({flags->out}, *figure);
       std::cout << fmt::format("analyze: drew {}\n", Echo(*figure));

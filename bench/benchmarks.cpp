@@ -45,8 +45,8 @@ BENCHMARK_CAPTURE(BM_OneRun, rk4_dense_30ms, IntegratorKind::kRk4Dense)
 BENCHMARK_CAPTURE(BM_OneRun, rk4_4ms, IntegratorKind::kRk4)->Unit(benchmark::kMicrosecond);
 BENCHMARK_CAPTURE(BM_OneRun, cvode_rtol_1e8, IntegratorKind::kCvode)->Unit(benchmark::kMillisecond);
 
-// One physical run at 5 kg (docs/model.md §9): the stiff path (CVODE BDF, each Jacobian) and the
-// fixed-step RK4 at 1 ms.
+// One physical run at 5 kg (docs/model.md §9): the stiff path (`auto`: CVODE BDF, with each
+// Jacobian) and the fixed-step RK4 at its default 1 ms.
 void BM_PhysicalRun(benchmark::State& state, IntegratorKind kind, JacobianKind jacobian,
                     FollowerLawKind law) {
   Scenario scenario;
@@ -54,28 +54,22 @@ void BM_PhysicalRun(benchmark::State& state, IntegratorKind kind, JacobianKind j
   scenario.follower.law = law;
   scenario.follower.p_z = 140.0;
   scenario.simulation.integrator = kind;
-  scenario.simulation.cvode_method = CvodeMethod::kBdf;
   scenario.simulation.cvode_jacobian = jacobian;
-  scenario.simulation.stiff_rk4_step = 0.001;
-  // The stiff path's tolerances (the default's).
-  scenario.simulation.cvode_rtol = scenario.simulation.stiff_rtol;
-  scenario.simulation.cvode_atol = scenario.simulation.stiff_atol;
-  scenario.simulation.cvode_max_order = scenario.simulation.stiff_max_order;
   TimeRuns(state, scenario);
 }
-BENCHMARK_CAPTURE(BM_PhysicalRun, far_end_bdf_autodiff, IntegratorKind::kCvode,
+BENCHMARK_CAPTURE(BM_PhysicalRun, far_end_bdf_autodiff, IntegratorKind::kAuto,
                   JacobianKind::kAutodiff, FollowerLawKind::kFarEnd)
     ->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_PhysicalRun, far_end_bdf_differences, IntegratorKind::kCvode,
+BENCHMARK_CAPTURE(BM_PhysicalRun, far_end_bdf_differences, IntegratorKind::kAuto,
                   JacobianKind::kDifferences, FollowerLawKind::kFarEnd)
     ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_PhysicalRun, far_end_rk4_1ms, IntegratorKind::kRk4, JacobianKind::kAutodiff,
                   FollowerLawKind::kFarEnd)
     ->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_PhysicalRun, force_bdf_autodiff, IntegratorKind::kCvode,
+BENCHMARK_CAPTURE(BM_PhysicalRun, force_bdf_autodiff, IntegratorKind::kAuto,
                   JacobianKind::kAutodiff, FollowerLawKind::kForce)
     ->Unit(benchmark::kMillisecond);
-BENCHMARK_CAPTURE(BM_PhysicalRun, position_bdf_autodiff, IntegratorKind::kCvode,
+BENCHMARK_CAPTURE(BM_PhysicalRun, position_bdf_autodiff, IntegratorKind::kAuto,
                   JacobianKind::kAutodiff, FollowerLawKind::kPosition)
     ->Unit(benchmark::kMillisecond);
 

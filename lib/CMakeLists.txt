@@ -6,7 +6,7 @@ tandemtune_library(core
           src/jacobian.cpp
   PUBLIC fmt::fmt
   PRIVATE yaml-cpp Ceres::ceres Eigen3::Eigen SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared
-          SUNDIALS::sunlinsoldense_shared SUNDIALS::sunmatrixdense_shared)
+          SUNDIALS::sunmatrixdense_shared)
 # version.hpp is generated into the build tree.
 configure_file(include/tandemtune/version.hpp.in
                ${CMAKE_CURRENT_BINARY_DIR}/include/tandemtune/version.hpp @ONLY)

@@ -8,7 +8,6 @@
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_config.h>
 #include <sundials/sundials_context.h>
-#include <sunlinsol/sunlinsol_dense.h>
 #include <sunmatrix/sunmatrix_dense.h>
 #include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
 
@@ -50,42 +49,37 @@ const char* CvodeFailure(int flag) {
 // shift M = I − γJ, done by CVODE at every factorization, are plain vectorised loops (SUNDIALS'
 // dense matrix does them element by element through its column pointers). The difference-quotient
 // Jacobian needs SUNDIALS' own dense type and keeps it.
-struct DenseBlock {
-  Eigen::Index n = 0;
-  Eigen::MatrixXd a;
-};
-
-DenseBlock& Block(SUNMatrix m) {
-  return *static_cast<DenseBlock*>(m->content);
+Eigen::MatrixXd& Block(SUNMatrix m) {
+  return *static_cast<Eigen::MatrixXd*>(m->content);
 }
 
 SUNMatrix MakeDenseBlock(SUNContext context, Eigen::Index n) {
   SUNMatrix m = SUNMatNewEmpty(context);
-  m->content = new DenseBlock{n, Eigen::MatrixXd::Zero(n, n)};
+  m->content = new Eigen::MatrixXd(Eigen::MatrixXd::Zero(n, n));
   m->ops->getid = [](SUNMatrix) { return SUNMATRIX_CUSTOM; };
-  m->ops->clone = [](SUNMatrix self) { return MakeDenseBlock(self->sunctx, Block(self).n); };
+  m->ops->clone = [](SUNMatrix self) { return MakeDenseBlock(self->sunctx, Block(self).rows()); };
   m->ops->destroy = [](SUNMatrix self) {
     if (self == nullptr) return;
-    delete static_cast<DenseBlock*>(self->content);
+    delete &Block(self);
     self->content = nullptr;
     SUNMatFreeEmpty(self);
   };
   m->ops->zero = [](SUNMatrix self) -> int {
-    Block(self).a.setZero();
+    Block(self).setZero();
     return SUNMAT_SUCCESS;
   };
   m->ops->copy = [](SUNMatrix from, SUNMatrix to) -> int {
-    Block(to).a = Block(from).a;  // same size: no allocation
+    Block(to) = Block(from);  // same size: no allocation
     return SUNMAT_SUCCESS;
   };
   m->ops->scaleaddi = [](sunrealtype c, SUNMatrix self) -> int {
-    Eigen::MatrixXd& a = Block(self).a;
+    Eigen::MatrixXd& a = Block(self);
     a *= c;
     a.diagonal().array() += 1.0;
     return SUNMAT_SUCCESS;
   };
   m->ops->space = [](SUNMatrix self, long* real, long* integer) -> int {
-    *real = static_cast<long>(Block(self).a.size());
+    *real = static_cast<long>(Block(self).size());
     *integer = 1;
     return SUNMAT_SUCCESS;
   };
@@ -98,35 +92,32 @@ double* MatrixData(SUNMatrix m, Eigen::Index* n) {
     *n = static_cast<Eigen::Index>(SM_ROWS_D(m));
     return SM_DATA_D(m);
   }
-  *n = Block(m).n;
-  return Block(m).a.data();
+  *n = Block(m).rows();
+  return Block(m).data();
 }
 
 // The Newton iteration's linear solver: Eigen's partially pivoted LU of the dense matrix
 // M = I − γJ that CVODE forms, several times faster than SUNDIALS' own dense LU (docs/physical.md
 // has the measurement). Storage sized once; a factorization or a solve allocates nothing.
-struct EigenLu {
-  explicit EigenLu(Eigen::Index n) : lu(n) {}
-  Eigen::PartialPivLU<Eigen::MatrixXd> lu;
-};
+using EigenLu = Eigen::PartialPivLU<Eigen::MatrixXd>;
 
 SUNLinearSolver MakeEigenLinearSolver(SUNContext context, sunindextype n) {
   SUNLinearSolver s = SUNLinSolNewEmpty(context);
   s->content = new EigenLu(static_cast<Eigen::Index>(n));
   s->ops->gettype = [](SUNLinearSolver) { return SUNLINEARSOLVER_DIRECT; };
   s->ops->setup = [](SUNLinearSolver self, SUNMatrix a) -> int {
-    auto* c = static_cast<EigenLu*>(self->content);
+    EigenLu& lu = *static_cast<EigenLu*>(self->content);
     Eigen::Index n = 0;
     const double* data = MatrixData(a, &n);
-    c->lu.compute(Eigen::Map<const Eigen::MatrixXd>(data, n, n));
+    lu.compute(Eigen::Map<const Eigen::MatrixXd>(data, n, n));
     // A zero pivot: CVODE retries with a smaller step (a recoverable failure).
-    return (c->lu.matrixLU().diagonal().array() == 0.0).any() ? SUNLS_LUFACT_FAIL : SUNLS_SUCCESS;
+    return (lu.matrixLU().diagonal().array() == 0.0).any() ? SUNLS_LUFACT_FAIL : SUNLS_SUCCESS;
   };
   s->ops->solve = [](SUNLinearSolver self, SUNMatrix, N_Vector x, N_Vector b, sunrealtype) -> int {
-    auto* c = static_cast<EigenLu*>(self->content);
-    const Eigen::Index n = c->lu.rows();
+    const EigenLu& lu = *static_cast<EigenLu*>(self->content);
+    const Eigen::Index n = lu.rows();
     Eigen::Map<Eigen::VectorXd> xv(N_VGetArrayPointer(x), n);
-    xv = c->lu.solve(Eigen::Map<const Eigen::VectorXd>(N_VGetArrayPointer(b), n));
+    xv = lu.solve(Eigen::Map<const Eigen::VectorXd>(N_VGetArrayPointer(b), n));
     return SUNLS_SUCCESS;
   };
   s->ops->free = [](SUNLinearSolver self) -> int {
@@ -178,9 +169,7 @@ class CvodeIntegrator final : public Workspace::Integrator {
         const int flag = CVode(memory_, t_out, y_, &t_reached, CV_NORMAL);
         if (flag < 0) {
           std::copy(y, y + n, x.begin());  // the state CVODE reached, for the divergence check
-          outcome.solver_failed = true;
-          outcome.rhs_non_finite = rhs_non_finite_;
-          outcome.message = CvodeFailure(flag);
+          Failed(flag, outcome);
           break;
         }
         std::copy(y, y + n, x.begin());
@@ -201,6 +190,13 @@ class CvodeIntegrator final : public Workspace::Integrator {
   }
 
  private:
+  // CVODE gave up with `flag`: why, and whether a non-finite right-hand side made it.
+  void Failed(int flag, IntegrationOutcome& outcome) const {
+    outcome.solver_failed = true;
+    outcome.rhs_non_finite = rhs_non_finite_;
+    outcome.message = CvodeFailure(flag);
+  }
+
   // BDF: one internal step at a time to the horizon (a stop time, never overshot), the divergence
   // checked at every step end and the samples inside each step by cubic Hermite interpolation of
   // the components the sink reads, from the step ends' states and CVODE's derivatives there. A
@@ -227,9 +223,7 @@ class CvodeIntegrator final : public Workspace::Integrator {
       const int flag = CVode(memory_, numerics.horizon, y_, &t1, CV_ONE_STEP);
       std::copy(y, y + n, x.begin());
       if (flag < 0) {
-        outcome.solver_failed = true;
-        outcome.rhs_non_finite = rhs_non_finite_;
-        outcome.message = CvodeFailure(flag);
+        Failed(flag, outcome);
         return;
       }
       if (!sink.CheckState(x)) return;

@@ -101,12 +101,11 @@ Model BuildModel(const Scenario& s) {
   b.rot_stiffness = s.grip.rot_stiffness;
   b.rot_damping = s.grip.rot_damping;
   b.static_deflection = mp * s.gravity / (2.0 * s.grip.stiffness);
-  b.divergence_tilt = s.simulation.divergence_tilt;
+  b.sin_divergence_tilt = std::sin(s.simulation.divergence_tilt);
   b.divergence_stretch = s.simulation.divergence_stretch;
   // The composed closed loop of the scenario's coupling, sensor and follower law (docs/design.md):
   // one SystemKind per combination that exists.
   const bool physical = s.simulation.coupling == Coupling::kPhysical;
-  if (f.sensor != SensorKind::kForceImu) throw std::logic_error("unknown follower.sensor");
   switch (f.law) {
     case FollowerLawKind::kForce:
       m.system = physical ? SystemKind::kPhysicalForce : SystemKind::kPaperForce;

@@ -72,12 +72,12 @@ std::string Validate(const Scenario& scenario) {
     return fmt::format("simulation.output_step: gives more than 1e8 output samples (got {})",
                        sim.output_step);
   }
+  const bool physical = sim.coupling == Coupling::kPhysical;
   const SimulationParams resolved = ResolveIntegrator(sim);
   if (resolved.integrator == IntegratorKind::kRk4) {
-    const bool physical_step = sim.coupling == Coupling::kPhysical;
-    std::string p = StepRule(physical_step ? "simulation.stiff_rk4_step" : "simulation.rk4_step",
-                             resolved.rk4_step, sim.horizon, "simulation.output_step",
-                             sim.output_step);
+    std::string p =
+        StepRule(physical ? "simulation.stiff_rk4_step" : "simulation.rk4_step", resolved.rk4_step,
+                 sim.horizon, "simulation.output_step", sim.output_step);
     if (!p.empty()) return p;
   }
   if (resolved.integrator == IntegratorKind::kRk4Dense) {
@@ -86,7 +86,6 @@ std::string Validate(const Scenario& scenario) {
     if (!p.empty()) return p;
   }
   // docs/model.md §9: the physical coupling's own rules.
-  const bool physical = sim.coupling == Coupling::kPhysical;
   if (physical && !(scenario.payload.mass >= kMinPhysicalPayload)) {
     return fmt::format(
         "payload.mass: must be >= {} kg for simulation.coupling = physical, where the beam is a "

@@ -178,11 +178,6 @@ double Metrics::Get(MetricKind kind) const {
 }
 
 void EvaluateDerivatives(const Model& model, const double* x, double* dx) {
-  // The article's loop, the sweeps' hot path, first and inlined here.
-  if (model.system == SystemKind::kPaperForce) [[likely]] {
-    dynamics::PaperForceLoop::Derivatives(model, x, dx);
-    return;
-  }
   dynamics::WithLoop(model.system, [&](auto loop) { decltype(loop)::Derivatives(model, x, dx); });
 }
 

@@ -65,7 +65,7 @@ TableRow RefineRow(const Scenario& base, const SweepGrid& grid, double by,
   row.by = by;
   const GridOptimum optimum = FindGridOptimum(gain_axis.values, column);
   row.status = optimum.status;
-  if (optimum.status != RowStatus::kOk && optimum.status != RowStatus::kAtBound) return row;
+  if (!HasOptimum(optimum.status)) return row;
   row.gain_grid = optimum.gain_grid;
   row.err_grid = optimum.err_grid;
   Scenario s = base;

@@ -65,6 +65,15 @@ std::vector<ModeSummary> AnalyzeGrid(const Scenario& base, const SweepGrid& grid
   return out;
 }
 
+GridStability Summarize(const std::vector<ModeSummary>& modes) {
+  GridStability s;
+  for (const ModeSummary& m : modes) {
+    s.stable += m.stable ? 1 : 0;
+    s.worst_real = std::max(s.worst_real, m.rightmost_real);
+  }
+  return s;
+}
+
 std::string AnalyzeCsv(const SweepGrid& grid, const std::vector<ModeSummary>& modes) {
   const auto& axes = grid.axes();
   std::string csv;

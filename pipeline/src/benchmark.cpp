@@ -9,14 +9,13 @@
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 
+#include "bench_util.hpp"
 #include "tandemtune/dynamics.hpp"
 #include "tandemtune/grid.hpp"
 #include "tandemtune/model.hpp"
 #include "tandemtune/simulator.hpp"
 #include "tandemtune/sweep.hpp"
 #include "tandemtune/version.hpp"
-
-#include "median.hpp"
 
 namespace tandemtune {
 
@@ -44,19 +43,6 @@ std::vector<double> Range(const char* key, const char* text) {
   return values;
 }
 
-// Wall time of one sweep [s].
-double TimeSweep(const Scenario& base, const SweepGrid& grid, int threads,
-                 std::vector<PointResult>* out) {
-  std::vector<PointResult> results(grid.size());
-  SweepOptions options;
-  options.threads = threads;
-  const auto start = Clock::now();
-  RunSweep(base, grid, results, options);
-  const double wall = std::chrono::duration<double>(Clock::now() - start).count();
-  if (out != nullptr) *out = std::move(results);
-  return wall;
-}
-
 double MaxPeakError(const std::vector<PointResult>& a, const std::vector<PointResult>& b) {
   double worst = 0.0;
   for (std::size_t i = 0; i < a.size(); ++i) {
@@ -77,9 +63,7 @@ long PeakRssKb() {
 std::string RunBenchmark(const BenchOptions& o,
                          const std::function<void(const std::string&)>& on_line,
                          BenchReport* report) {
-  if (o.repeats < 1 || o.repeats > 1000) {
-    return fmt::format("repeats: must be from 1 to 1000 (got {})", o.repeats);
-  }
+  if (std::string p = CheckRepeats(o.repeats); !p.empty()) return p;
   if (o.threads < 1) return fmt::format("threads: must be >= 1 (got {})", o.threads);
   const auto say = [&](const std::string& line) {
     if (on_line) on_line(line);

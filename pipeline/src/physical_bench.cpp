@@ -7,13 +7,12 @@
 #include <cmath>
 #include <nlohmann/json.hpp>
 
+#include "bench_util.hpp"
 #include "tandemtune/benchmark.hpp"
 #include "tandemtune/model.hpp"
 #include "tandemtune/simulator.hpp"
 #include "tandemtune/sweep.hpp"
 #include "tandemtune/version.hpp"
-
-#include "median.hpp"
 
 namespace tandemtune {
 
@@ -45,8 +44,7 @@ std::vector<Setting> Settings(const SimulationParams& base) {
       // The default's own atol at the default's rtol (the step counts are sensitive to its last
       // digits), else two decades below rtol.
       n.cvode_atol = rtol == resolved.cvode_rtol ? resolved.cvode_atol : rtol * 1e-2;
-      n.cvode_max_order = resolved.integrator == IntegratorKind::kCvode ? resolved.cvode_max_order
-                                                                        : n.cvode_max_order;
+      n.cvode_max_order = resolved.cvode_max_order;  // base is physical: resolved is BDF
       const bool is_default = resolved.cvode_jacobian == jacobian && resolved.cvode_rtol == rtol;
       out.push_back({fmt::format("bdf {} rtol {}", ToString(jacobian), rtol), n, is_default});
     }
@@ -65,9 +63,7 @@ std::vector<Setting> Settings(const SimulationParams& base) {
 std::string RunPhysicalBenchmark(const PhysicalBenchOptions& o,
                                  const std::function<void(const std::string&)>& on_line,
                                  PhysicalBenchReport* report) {
-  if (o.repeats < 1 || o.repeats > 1000) {
-    return fmt::format("repeats: must be from 1 to 1000 (got {})", o.repeats);
-  }
+  if (std::string p = CheckRepeats(o.repeats); !p.empty()) return p;
   const auto say = [&](const std::string& line) {
     if (on_line) on_line(line);
   };
@@ -145,17 +141,10 @@ std::string RunPhysicalBenchmark(const PhysicalBenchOptions& o,
   SweepGrid grid;
   grid.AddAxis({FindParameter("payload.mass"), {1.0, 2.0, 3.0, 4.0, 5.0}});
   grid.AddAxis({FindParameter("follower.p_z"), {40.0, 74.0, 108.0, 142.0, 176.0, 210.0}});
-  std::vector<PointResult> results(grid.size());
   std::vector<double> one, many;
   for (int k = 0; k < o.repeats; ++k) {
-    for (int threads : {1, o.threads}) {
-      SweepOptions options;
-      options.threads = threads;
-      const auto start = Clock::now();
-      RunSweep(s, grid, results, options);
-      (threads == 1 ? one : many)
-          .push_back(std::chrono::duration<double>(Clock::now() - start).count());
-    }
+    one.push_back(TimeSweep(s, grid, 1, nullptr));
+    many.push_back(TimeSweep(s, grid, o.threads, nullptr));
   }
   report->sweep_runs = grid.size();
   report->sweep_wall_1_thread_s = Median(one);

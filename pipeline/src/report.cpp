@@ -264,7 +264,7 @@ std::string MakeReport(const ReportInputs& in) {
         a = Near(t.mass_kg, row.by) ? fmt::format(" {} |", t.pz_opt_rpm_per_N) : a;
       if (a.empty()) a = "  |";
     }
-    const bool ok = row.status == RowStatus::kOk || row.status == RowStatus::kAtBound;
+    const bool ok = HasOptimum(row.status);
     Scenario s = scenario;
     s.payload.mass = row.by;
     r += fmt::format("| {} | {} | {} | {} | {} | {} | {} |{}\n", row.by,

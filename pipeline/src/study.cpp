@@ -34,7 +34,7 @@ std::string Mm(double metres) {
 std::string Verdict(const StudyCase& c, double climb) {
   if (c.ok_runs == 0) return "diverges everywhere";
   for (const TableRow& t : c.optimum) {
-    if (t.status != RowStatus::kOk && t.status != RowStatus::kAtBound) {
+    if (!HasOptimum(t.status)) {
       return "loses the beam at some masses";
     }
     if (!(t.err_opt < 0.1 * climb)) {
@@ -52,7 +52,7 @@ std::string CaseRow(const StudyCase& c, bool physical, double climb) {
                   physical ? ToString(c.grip) : "paper coupling", Verdict(c, climb), c.ok_runs,
                   c.grid_runs, c.stable_points, c.grid_runs, c.worst_real);
   for (const TableRow& t : c.optimum) {
-    if (t.status == RowStatus::kOk || t.status == RowStatus::kAtBound) {
+    if (HasOptimum(t.status)) {
       row += fmt::format(" {:.1f}{} / {} |", t.gain_opt, t.status == RowStatus::kAtBound ? "†" : "",
                          Mm(t.err_opt));
     } else {
@@ -132,11 +132,9 @@ StudySummary RunStudy(const StudyOptions& o, const std::string& dir, const JobCo
     const std::vector<ModeSummary> modes =
         AnalyzeGrid(run.scenario, grid, o.tolerance, context.threads);
     c.grid_runs = grid.size();
-    c.worst_real = -HUGE_VAL;
-    for (const ModeSummary& m : modes) {
-      c.stable_points += m.stable ? 1 : 0;
-      c.worst_real = std::max(c.worst_real, m.rightmost_real);
-    }
+    const GridStability stability = Summarize(modes);
+    c.stable_points = stability.stable;
+    c.worst_real = stability.worst_real;
     if (world.root()) Write(sub / "analyze.csv", AnalyzeCsv(grid, modes));
 
     c.run = RunFolder(run, sub.string(), context, hooks);
@@ -160,8 +158,7 @@ StudySummary RunStudy(const StudyOptions& o, const std::string& dir, const JobCo
     const TableRow& at = c.optimum[o.report_masses.size() / 2];
     Scenario s = run.scenario;
     s.payload.mass = mass;
-    s.follower.p_z =
-        (at.status == RowStatus::kOk || at.status == RowStatus::kAtBound) ? at.gain_opt : run.fixed;
+    s.follower.p_z = HasOptimum(at.status) ? at.gain_opt : run.fixed;
     if (world.root()) {
       std::string error;
       SimulateToCsv(s, (sub / "waveform.csv").string(), context.stop, &error);

@@ -92,15 +92,25 @@ struct PhysicalCoupling {
 
   template <class T>
   struct Interaction {
-    Wrench<T> wrench[2];   ///< on the leader, on the follower
-    Mat3<T> rotation;      ///< R_b
-    T direction[3];        ///< d = R_b e1, the beam's axis in the world frame
-    T omega[3];            ///< ω_b in the world frame [rad/s]
-    T stretch[2][3];       ///< e_i − p_i [m]
-    T torque_world[2][3];  ///< T_i in the world frame [N·m]
+    Wrench<T> wrench[2];  ///< on the leader, on the follower
+    Mat3<T> rotation;     ///< R_b
+    T direction[3];       ///< d = R_b e1, the beam's axis in the world frame
+    T omega[3];           ///< ω_b in the world frame [rad/s]
     const Wrench<T>* Leader() const { return &wrench[0]; }
     const Wrench<T>* Follower() const { return &wrench[1]; }
   };
+
+  /// Grip k's end relative to the beam's centre, r_k = ±(L_b/2) d (leader +, follower −) [m], and
+  /// its stretch e_k − p_k from the vehicle's centre [m].
+  template <class T>
+  static void GripGeometry(const BeamModel& b, int k, const T* beam, const T direction[3],
+                           const T* vehicle, T r[3], T stretch[3]) {
+    const double side = k == 0 ? b.half_length : -b.half_length;
+    for (int i = 0; i < 3; ++i) {
+      r[i] = side * direction[i];
+      stretch[i] = beam[beam_state::kPos + i] + r[i] - vehicle[vehicle_state::kPos + i];
+    }
+  }
 
   template <class T>
   static Interaction<T> Interact(const Model& m, const T* leader, const T* follower, const T* beam,
@@ -118,15 +128,13 @@ struct PhysicalCoupling {
     T torque_on_beam[3] = {T(0), T(0), T(0)};  // world frame, about p_b
     for (int k = 0; k < 2; ++k) {
       const T* v = k == 0 ? leader : follower;
-      const double side = k == 0 ? b.half_length : -b.half_length;
-      T r[3], omega_cross_r[3];
-      for (int i = 0; i < 3; ++i) r[i] = side * out.direction[i];
+      T r[3], stretch[3], omega_cross_r[3];
+      GripGeometry(b, k, beam, out.direction, v, r, stretch);
       Cross(out.omega, r, omega_cross_r);
       Wrench<T>& w = out.wrench[k];
       for (int i = 0; i < 3; ++i) {
-        out.stretch[k][i] = beam[bs::kPos + i] + r[i] - v[vs::kPos + i];
         const T end_vel = beam[bs::kVel + i] + omega_cross_r[i];
-        w.force[i] = b.stiffness * out.stretch[k][i] + b.damping * (end_vel - v[vs::kVel + i]);
+        w.force[i] = b.stiffness * stretch[i] + b.damping * (end_vel - v[vs::kVel + i]);
         force_on_beam[i] -= w.force[i];
       }
       T minus_f[3] = {-w.force[0], -w.force[1], -w.force[2]}, moment[3];
@@ -136,7 +144,7 @@ struct PhysicalCoupling {
       const Mat3<T> ri = EulerRotation(trig);
       T rate_body[3] = {v[vs::kRate], v[vs::kRate + 1], v[vs::kRate + 2]}, rate[3];
       ri.Apply(rate_body, rate);
-      T* tw = out.torque_world[k];
+      T tw[3];  // T_k in the world frame
       if (b.rigid) {
         // vee(A − Aᵀ)/2 of A = R_b R_iᵀ: A_jl = Σ_c R_b[j][c] R_i[l][c].
         auto a = [&](int j, int l) {
@@ -250,20 +258,16 @@ struct PhysicalCoupling {
   /// docs/model.md §9: the beam's tilt reaching the limit, or a grip stretched beyond it.
   static const char* Divergence(const Model& m, const double* leader, const double* follower,
                                 const double* beam) {
-    namespace bs = beam_state;
-    const Mat3<double> rb = QuaternionRotation(beam + bs::kQuat);
-    if (std::abs(rb.m[2][0]) >= std::sin(m.beam.divergence_tilt)) {
+    const Mat3<double> rb = QuaternionRotation(beam + beam_state::kQuat);
+    const double d[3] = {rb.m[0][0], rb.m[1][0], rb.m[2][0]};
+    if (std::abs(d[2]) >= m.beam.sin_divergence_tilt) {
       return "the beam's tilt reached simulation.divergence_tilt";
     }
     for (int k = 0; k < 2; ++k) {
-      const double* v = k == 0 ? leader : follower;
-      const double side = k == 0 ? m.beam.half_length : -m.beam.half_length;
-      double sq = 0.0;
-      for (int i = 0; i < 3; ++i) {
-        const double s = beam[bs::kPos + i] + side * rb.m[i][0] - v[vehicle_state::kPos + i];
-        sq += s * s;
-      }
-      if (sq > m.beam.divergence_stretch * m.beam.divergence_stretch) {
+      double r[3], s[3];
+      GripGeometry(m.beam, k, beam, d, k == 0 ? leader : follower, r, s);
+      if (s[0] * s[0] + s[1] * s[1] + s[2] * s[2] >
+          m.beam.divergence_stretch * m.beam.divergence_stretch) {
         return "a grip stretched beyond simulation.divergence_stretch";
       }
     }

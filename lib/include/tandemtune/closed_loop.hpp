@@ -106,10 +106,7 @@ struct ClosedLoop {
     }
     double leader_acc[3], down[Coupling::kStates + 1];
     const auto interaction = Coupling::Interact(m, x + kLeader, x + kFollower, x + kCoupling, down);
-    ThrustAcceleration(m.leader, m.gravity, x + kLeader, leader_acc);
-    if (const Wrench<double>* w = interaction.Leader()) {
-      for (int i = 0; i < 3; ++i) leader_acc[i] += w->force[i] / m.leader.mass;
-    }
+    ThrustAcceleration(m.leader, m.gravity, x + kLeader, leader_acc, interaction.Leader());
     const CouplingReading<double> reading = Coupling::Sense(m, interaction, down, leader_acc);
     for (double f : reading.force) out[k++] = f;
     out[k++] = x[kLeader + vs::kPos + 2] - x[kFollower + vs::kPos + 2];

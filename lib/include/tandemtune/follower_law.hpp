@@ -43,6 +43,20 @@ struct AdmittanceLaw {
             a.p_z * e[2] + a.d_z * e_dot[2]};
   }
 
+  /// Axis i dead-reckoned from the force (eq. 17: v̇_c = a_c = F/m): the contact motion's
+  /// derivatives into dlaw, and the axis's admittance force error [N].
+  template <class T>
+  static T DeadReckonedError(const Model& m, const Measurement<T>& y, const T* follower,
+                             const T* law, T* dlaw, int i) {
+    namespace vs = vehicle_state;
+    const T a_c = y.force[i] / m.follower.trim_mass;
+    dlaw[kContactPos + i] = law[kContactVel + i];
+    dlaw[kContactVel + i] = a_c;
+    return AxisError(m.admittance, i, y.force[i], a_c, y.accel[i],
+                     law[kContactVel + i] - follower[vs::kVel + i],
+                     law[kContactPos + i] - follower[vs::kPos + i]);
+  }
+
   /// The contact motion starts at the follower, every filter at zero (docs/model.md §4).
   static void Initialize(const Model& m, double* law) {
     for (int i = 0; i < 3; ++i) law[kContactPos + i] = m.follower_start[i];
@@ -51,20 +65,9 @@ struct AdmittanceLaw {
   template <class T>
   static AttitudeCommand<T> Command(const Model& m, const Measurement<T>& y, const T* follower,
                                     const T* law, T* dlaw, const T* /*leader*/) {
-    namespace vs = vehicle_state;
-    const AdmittanceModel& a = m.admittance;
-    const double mass = m.follower.trim_mass;
     T e[3];
-    for (int i = 0; i < 3; ++i) {
-      // Contact acceleration and motion (eq. 17): v̇_c = a_c = F/m.
-      const T a_c = y.force[i] / mass;
-      dlaw[kContactPos + i] = law[kContactVel + i];
-      dlaw[kContactVel + i] = a_c;
-      e[i] = AxisError(a, i, y.force[i], a_c, y.accel[i],
-                       law[kContactVel + i] - follower[vs::kVel + i],
-                       law[kContactPos + i] - follower[vs::kPos + i]);
-    }
-    return Commands(a, e, law, dlaw);
+    for (int i = 0; i < 3; ++i) e[i] = DeadReckonedError(m, y, follower, law, dlaw, i);
+    return Commands(m.admittance, e, law, dlaw);
   }
 };
 
@@ -79,26 +82,20 @@ struct FarEndLaw {
   template <class T>
   static AttitudeCommand<T> Command(const Model& m, const Measurement<T>& y, const T* follower,
                                     const T* law, T* dlaw, const T* /*leader*/) {
-    namespace vs = vehicle_state;
     using L = AdmittanceLaw;
     const AdmittanceModel& a = m.admittance;
     const double mass = m.follower.trim_mass, length = 2.0 * m.beam.half_length;
     T e[3];
     for (int i = 0; i < 3; ++i) {
-      if (a.far_end[i]) {
-        const T a_c = y.far_accel[i];
-        dlaw[L::kContactPos + i] = T(0.0);
-        dlaw[L::kContactVel + i] = T(0.0);
-        e[i] = L::AxisError(a, i, T(mass * a_c), a_c, y.accel[i], T(length * y.direction_rate[i]),
-                            T(length * (y.direction[i] - (i == 0 ? 1.0 : 0.0))));
-      } else {
-        const T a_c = y.force[i] / mass;
-        dlaw[L::kContactPos + i] = law[L::kContactVel + i];
-        dlaw[L::kContactVel + i] = a_c;
-        e[i] = L::AxisError(a, i, y.force[i], a_c, y.accel[i],
-                            law[L::kContactVel + i] - follower[vs::kVel + i],
-                            law[L::kContactPos + i] - follower[vs::kPos + i]);
+      if (!a.far_end[i]) {
+        e[i] = L::DeadReckonedError(m, y, follower, law, dlaw, i);
+        continue;
       }
+      const T a_c = y.far_accel[i];
+      dlaw[L::kContactPos + i] = T(0.0);
+      dlaw[L::kContactVel + i] = T(0.0);
+      e[i] = L::AxisError(a, i, T(mass * a_c), a_c, y.accel[i], T(length * y.direction_rate[i]),
+                          T(length * (y.direction[i] - (i == 0 ? 1.0 : 0.0))));
     }
     return L::Commands(a, e, law, dlaw);
   }

@@ -49,19 +49,19 @@ struct AdmittanceModel {
 
 /// The beam and its grips in the physical coupling (docs/model.md §9).
 struct BeamModel {
-  double mass = 0.0;                ///< m_P [kg]
-  double half_length = 0.0;         ///< L_b/2 [m]
-  double inertia_axial = 0.0;       ///< m_P r_b²/2 [kg·m²]
-  double inertia_transverse = 0.0;  ///< m_P (3 r_b² + L_b²)/12 [kg·m²]
-  double static_deflection = 0.0;   ///< δ = m_P g / (2 k_g), each grip at hover [m]
-  bool rigid = false;               ///< rigid grips (a moment) or pins
-  double stiffness = 0.0;           ///< k_g [N/m]
-  double damping = 0.0;             ///< c_g [N·s/m]
-  double twist_damping = 0.0;       ///< c_t [N·m·s/rad]
-  double rot_stiffness = 0.0;       ///< k_r [N·m/rad]
-  double rot_damping = 0.0;         ///< c_r [N·m·s/rad]
-  double divergence_tilt = 0.0;     ///< [rad]
-  double divergence_stretch = 0.0;  ///< [m]
+  double mass = 0.0;                 ///< m_P [kg]
+  double half_length = 0.0;          ///< L_b/2 [m]
+  double inertia_axial = 0.0;        ///< m_P r_b²/2 [kg·m²]
+  double inertia_transverse = 0.0;   ///< m_P (3 r_b² + L_b²)/12 [kg·m²]
+  double static_deflection = 0.0;    ///< δ = m_P g / (2 k_g), each grip at hover [m]
+  bool rigid = false;                ///< rigid grips (a moment) or pins
+  double stiffness = 0.0;            ///< k_g [N/m]
+  double damping = 0.0;              ///< c_g [N·s/m]
+  double twist_damping = 0.0;        ///< c_t [N·m·s/rad]
+  double rot_stiffness = 0.0;        ///< k_r [N·m/rad]
+  double rot_damping = 0.0;          ///< c_r [N·m·s/rad]
+  double sin_divergence_tilt = 0.0;  ///< sin of the tilt that diverges [-]
+  double divergence_stretch = 0.0;   ///< [m]
 };
 
 /// Which composition of parts the model is (closed_loop.hpp): the coupling, the sensor and the

@@ -71,10 +71,11 @@ struct EulerTrig {
 };
 
 /// Thrust u4 = Σ kF ω_i² [N] and the resulting acceleration R(η)·e3·u4/m − g e3 [m/s²] of one
-/// vehicle, from its state block (docs/model.md §2, article eqs. 8–9). Depends on the state only.
+/// vehicle, from its state block (docs/model.md §2, article eqs. 8–9), plus F/m of an external
+/// wrench when there is one (a grip, docs/model.md §9). Depends on the state only.
 template <class T>
 inline T ThrustAcceleration(const VehicleModel& v, double g, const T* x, const EulerTrig<T>& e,
-                            T acc[3]) {
+                            T acc[3], const Wrench<T>* external = nullptr) {
   namespace vs = vehicle_state;
   const T* w = x + vs::kRotor;
   const T thrust = v.thrust_constant * (w[0] * w[0] + w[1] * w[1] + w[2] * w[2] + w[3] * w[3]);
@@ -83,12 +84,16 @@ inline T ThrustAcceleration(const VehicleModel& v, double g, const T* x, const E
   acc[0] = (e.cphi * e.stheta * e.cpsi + e.sphi * e.spsi) * per_mass;
   acc[1] = (e.cphi * e.stheta * e.spsi - e.sphi * e.cpsi) * per_mass;
   acc[2] = e.cphi * e.ctheta * per_mass - g;
+  if (external != nullptr) {
+    for (int i = 0; i < 3; ++i) acc[i] += external->force[i] / v.mass;
+  }
   return thrust;
 }
 
 template <class T>
-inline T ThrustAcceleration(const VehicleModel& v, double g, const T* x, T acc[3]) {
-  return ThrustAcceleration(v, g, x, EulerTrig<T>(x), acc);
+inline T ThrustAcceleration(const VehicleModel& v, double g, const T* x, T acc[3],
+                            const Wrench<T>* external = nullptr) {
+  return ThrustAcceleration(v, g, x, EulerTrig<T>(x), acc, external);
 }
 
 /// Derivative of one vehicle's 16-state block (docs/model.md §2): kinematics, the inner attitude
@@ -130,9 +135,8 @@ inline void VehicleDerivatives(const VehicleModel& v, double g, const T* x,
   T u3 = v.drag_constant * (w[0] * w[0] - w[1] * w[1] + w[2] * w[2] - w[3] * w[3]);
 
   // Translation: ṗ = v, m v̇ = R e3 u4 − m g e3 (+ F).
-  ThrustAcceleration(v, g, x, trig, acc);
+  ThrustAcceleration(v, g, x, trig, acc, external);
   if (external != nullptr) {
-    for (int i = 0; i < 3; ++i) acc[i] += external->force[i] / v.mass;
     u1 += external->torque[0];
     u2 += external->torque[1];
     u3 += external->torque[2];

@@ -22,6 +22,11 @@ namespace tandemtune {
 /// failed (no finite metric and at least one solver failure).
 enum class RowStatus { kOk, kAtBound, kDiverged, kFailed };
 const char* ToString(RowStatus status);
+/// Whether a row with this status has an optimum whose numbers mean something (ok, or at_bound:
+/// a bound at an end of the gain range).
+inline bool HasOptimum(RowStatus status) {
+  return status == RowStatus::kOk || status == RowStatus::kAtBound;
+}
 
 struct TableRow {
   double by = 0.0;         ///< the scheduling variable's value (mP [kg] by default)

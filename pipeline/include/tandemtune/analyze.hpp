@@ -4,6 +4,7 @@
 // the paper coupling's spectrum can be set beside the physical one.
 #pragma once
 
+#include <cmath>
 #include <cstddef>
 #include <functional>
 #include <string>
@@ -36,6 +37,14 @@ ModeSummary LinearModes(const Scenario& scenario, double tolerance, bool keep_ei
 std::vector<ModeSummary> AnalyzeGrid(const Scenario& base, const SweepGrid& grid, double tolerance,
                                      int threads,
                                      const std::function<void(std::size_t)>& on_point = {});
+
+/// Over a grid's spectra: how many points are stable, and the right-most real part of all [1/s]
+/// (−∞ for no point).
+struct GridStability {
+  std::size_t stable = 0;
+  double worst_real = -HUGE_VAL;
+};
+GridStability Summarize(const std::vector<ModeSummary>& modes);
 
 /// The CSV of `tandemtune analyze`: the grid's columns, then stable, rightmost_real_per_s,
 /// rightmost_hz, rightmost_damping, fastest_per_s, neutral_modes, states.
