@@ -46,15 +46,16 @@ BENCHMARK_CAPTURE(BM_OneRun, rk4_4ms, IntegratorKind::kRk4)->Unit(benchmark::kMi
 BENCHMARK_CAPTURE(BM_OneRun, cvode_rtol_1e8, IntegratorKind::kCvode)->Unit(benchmark::kMillisecond);
 
 // One physical run at 5 kg (docs/model.md §9): the stiff path (`auto`: CVODE BDF, with each
-// Jacobian) and the fixed-step RK4 at its default 1 ms.
+// Jacobian and linear solver) and the fixed-step RK4 at its default 1 ms.
 void BM_PhysicalRun(benchmark::State& state, IntegratorKind kind, JacobianKind jacobian,
-                    FollowerLawKind law) {
+                    FollowerLawKind law, LinearSolverKind linear = LinearSolverKind::kAuto) {
   Scenario scenario;
   scenario.simulation.coupling = Coupling::kPhysical;
   scenario.follower.law = law;
   scenario.follower.p_z = 140.0;
   scenario.simulation.integrator = kind;
   scenario.simulation.cvode_jacobian = jacobian;
+  scenario.simulation.cvode_linear_solver = linear;
   TimeRuns(state, scenario);
 }
 BENCHMARK_CAPTURE(BM_PhysicalRun, far_end_bdf_autodiff, IntegratorKind::kAuto,
@@ -68,6 +69,9 @@ BENCHMARK_CAPTURE(BM_PhysicalRun, far_end_rk4_1ms, IntegratorKind::kRk4, Jacobia
     ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_PhysicalRun, force_bdf_autodiff, IntegratorKind::kAuto,
                   JacobianKind::kAutodiff, FollowerLawKind::kForce)
+    ->Unit(benchmark::kMillisecond);
+BENCHMARK_CAPTURE(BM_PhysicalRun, force_bdf_autodiff_dense, IntegratorKind::kAuto,
+                  JacobianKind::kAutodiff, FollowerLawKind::kForce, LinearSolverKind::kDense)
     ->Unit(benchmark::kMillisecond);
 BENCHMARK_CAPTURE(BM_PhysicalRun, position_bdf_autodiff, IntegratorKind::kAuto,
                   JacobianKind::kAutodiff, FollowerLawKind::kPosition)

@@ -24,6 +24,10 @@ tandemtune_test(simulator_test simulator_test.cpp)
 tandemtune_test(autodiff_test autodiff_test.cpp)
 tandemtune_test(physical_test physical_test.cpp)
 target_link_libraries(autodiff_test PRIVATE Ceres::ceres)
+# The core's private vector operations against the SUNDIALS library's own.
+tandemtune_test(serial_ops_test serial_ops_test.cpp)
+target_include_directories(serial_ops_test PRIVATE ${PROJECT_SOURCE_DIR}/lib/src)
+target_link_libraries(serial_ops_test PRIVATE SUNDIALS::nvecserial_shared)
 
 tandemtune_cli_test(cli_test cli_test.cpp)
 tandemtune_cli_test(physical_cli_test physical_cli_test.cpp)

@@ -19,7 +19,7 @@ TEST_F(Cli, ThePhysicalTimeSeriesHasTheTiltBothGripForcesAndTheSensorsReading) {
   const Result r =
       Tool("simulate --set simulation.coupling=physical --set follower.law=far_end --out run.csv");
   ASSERT_EQ(r.code, 0) << r.err;
-  EXPECT_NE(r.out.find("cvode (BDF, autodiff Jacobian, rtol 1e-05, atol 1e-07)"), std::string::npos)
+  EXPECT_NE(r.out.find("cvode (BDF, autodiff Jacobian, sparse LU, rtol 1e-05, atol 1e-07)"), std::string::npos)
       << r.out;
   const std::vector<std::string> rows = Lines(Slurp(dir_ / "run.csv"));
   ASSERT_EQ(rows.size(), 3752u);  // header, t = 0 … 15 s
@@ -61,7 +61,9 @@ TEST_F(Cli, AnalyzeWritesTheLibrarysSpectrumForBothCouplings) {
     EXPECT_EQ(last[0], "5");
     EXPECT_EQ(last[2], m.stable ? "yes" : "no");
     EXPECT_NEAR(std::stod(last[3]), m.rightmost_real, 1e-9 * std::abs(m.rightmost_real));
-    EXPECT_EQ(std::stoi(last[8]), std::string(coupling) == "paper" ? 50 : 66);
+    // Paper: two vehicles (16 each), the reference (6), sensor (3) and law (9). Physical with the
+    // force law: the beam's 13 in place of the paper coupling's 0, and no far-end filter.
+    EXPECT_EQ(std::stoi(last[8]), std::string(coupling) == "paper" ? 50 : 63);
     // The physical coupling's grips are the stiff part: two orders above the paper coupling's.
     if (std::string(coupling) == "physical") {
       EXPECT_GT(std::stod(last[6]), 150.0);
@@ -107,7 +109,7 @@ TEST_F(Cli, ThePhysicalBenchReportsEveryIntegratorAgainstTheTightReference) {
   const Result r = Tool("bench --coupling physical --repeats 1 --json b.json");
   ASSERT_EQ(r.code, 0) << r.err;
   const nlohmann::json j = nlohmann::json::parse(Slurp(dir_ / "b.json"));
-  ASSERT_EQ(j["runs"].size(), 6u * 8u);  // 3 laws x 2 grips x 8 settings
+  ASSERT_EQ(j["runs"].size(), 6u * 9u);  // 3 laws x 2 grips x 9 settings
   int defaults = 0;
   for (const auto& row : j["runs"]) {
     if (row["is_default"].get<bool>()) {

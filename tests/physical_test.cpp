@@ -329,6 +329,66 @@ TEST(Physical, Rk4AtHalfAMillisecondAndCvodeBdfAgree) {
   }
 }
 
+// The sparse path's pattern, taken at the initial state, holds every nonzero of the Jacobian at
+// the states the run goes through (RK4 at 1 ms, checked every 0.5 s; the rigid runs until they
+// leave their valid region).
+TEST(Physical, TheJacobianPatternFromTheInitialStateHoldsEveryNonzeroAlongARun) {
+  for (FollowerLawKind law :
+       {FollowerLawKind::kForce, FollowerLawKind::kFarEnd, FollowerLawKind::kPosition}) {
+    for (GripKind grip : {GripKind::kPin, GripKind::kRigid}) {
+      const Model m = BuildModel(Physical(grip, law));
+      std::vector<double> x = Initial(m);
+      const std::size_t n = x.size();
+      std::vector<double> scratch(n * n), jacobian(n * n), dx(n);
+      std::vector<char> pattern(n * n);
+      JacobianPattern(m, x, scratch.data(), pattern.data());
+      std::size_t entries = 0;
+      for (char p : pattern) entries += p != 0 ? 1 : 0;
+      EXPECT_LT(entries, n * n / 4) << ToString(law) << " " << ToString(grip);  // sparse
+      int checked = 0;
+      for (int half_seconds = 1; half_seconds <= 30; ++half_seconds) {
+        Integrate(m, x, 0.001, 500);
+        if (CouplingDivergence(m, x) != nullptr) break;
+        EvaluateJacobian(m, x.data(), dx.data(), jacobian.data());
+        // An entry outside the pattern may only be the round-off of terms that cancel exactly
+        // (a pin's force has no moment about the beam's axis; a force is rotated into the
+        // sensor's frame and back): below 1e-12 of the largest entry, the grips' stiffness.
+        double largest = 0.0;
+        for (double v : jacobian) largest = std::max(largest, std::abs(v));
+        for (std::size_t k = 0; k < n * n; ++k) {
+          if (std::abs(jacobian[k]) > 1e-12 * largest) {
+            ASSERT_EQ(pattern[k], 1) << ToString(law) << " " << ToString(grip) << " at "
+                                     << 0.5 * half_seconds << " s: d f" << k % n << " / d x"
+                                     << k / n << " = " << jacobian[k];
+          }
+        }
+        ++checked;
+      }
+      EXPECT_GE(checked, 4) << ToString(law) << " " << ToString(grip);
+    }
+  }
+}
+
+// KLU on the pattern and Eigen's dense LU solve the same Newton systems: the same run to
+// round-off in the iterates, far inside the tolerance.
+TEST(Physical, TheSparseAndTheDenseLinearSolverGiveTheSameRun) {
+  Workspace workspace;
+  for (FollowerLawKind law :
+       {FollowerLawKind::kForce, FollowerLawKind::kFarEnd, FollowerLawKind::kPosition}) {
+    const Scenario s = Physical(GripKind::kPin, law);
+    const Model m = BuildModel(s);
+    SimulationParams sparse = s.simulation, dense = s.simulation;
+    sparse.cvode_linear_solver = LinearSolverKind::kSparse;
+    dense.cvode_linear_solver = LinearSolverKind::kDense;
+    const RunResult a = Simulate(m, sparse, workspace), b = Simulate(m, dense, workspace);
+    ASSERT_EQ(a.status, RunStatus::kOk) << ToString(law);
+    ASSERT_EQ(b.status, RunStatus::kOk) << ToString(law);
+    EXPECT_GT(a.stats.linear_setups, 0);
+    EXPECT_NEAR(a.metrics.peak_abs, b.metrics.peak_abs, 1e-8) << ToString(law);
+    EXPECT_NEAR(a.metrics.iae, b.metrics.iae, 1e-7) << ToString(law);
+  }
+}
+
 // At the pin grips; with rigid grips the light beams are lost (docs/physical.md says which mode).
 TEST(Physical, ThePositionBenchmarkCarriesTheBeamAtEveryMass) {
   for (GripKind grip : {GripKind::kPin}) {

@@ -295,8 +295,8 @@ TEST(Workspace, ReusedAcrossRunsGivesIdenticalResults) {
 namespace tandemtune {
 namespace {
 
-// CVODE's BDF with a Newton iteration and a dense linear solver (for the stiff coupling to come)
-// integrates the paper coupling to the same numbers as Adams.
+// CVODE's BDF with a Newton iteration, on either linear solver (the stiff coupling's), integrates
+// the paper coupling to the same numbers as Adams.
 TEST(Cvode, BdfWithNewtonAgreesWithAdams) {
   Scenario s;
   s.simulation.integrator = IntegratorKind::kCvode;
@@ -304,12 +304,16 @@ TEST(Cvode, BdfWithNewtonAgreesWithAdams) {
   s.simulation.cvode_atol = 1e-12;
   Workspace workspace;
   const RunResult adams = Simulate(BuildModel(s), s.simulation, workspace);
-  s.simulation.cvode_method = CvodeMethod::kBdf;
-  const RunResult bdf = Simulate(BuildModel(s), s.simulation, workspace);
   ASSERT_EQ(adams.status, RunStatus::kOk);
-  ASSERT_EQ(bdf.status, RunStatus::kOk);
-  EXPECT_NEAR(bdf.metrics.peak_abs, adams.metrics.peak_abs, 1e-8);
-  EXPECT_NEAR(bdf.metrics.rms, adams.metrics.rms, 1e-8);
+  s.simulation.cvode_method = CvodeMethod::kBdf;
+  for (LinearSolverKind linear : {LinearSolverKind::kSparse, LinearSolverKind::kDense}) {
+    s.simulation.cvode_linear_solver = linear;
+    const RunResult bdf = Simulate(BuildModel(s), s.simulation, workspace);
+    ASSERT_EQ(bdf.status, RunStatus::kOk) << ToString(linear);
+    EXPECT_GT(bdf.stats.linear_setups, 0) << ToString(linear);
+    EXPECT_NEAR(bdf.metrics.peak_abs, adams.metrics.peak_abs, 1e-8) << ToString(linear);
+    EXPECT_NEAR(bdf.metrics.rms, adams.metrics.rms, 1e-8) << ToString(linear);
+  }
   // The same workspace switches back to Adams.
   s.simulation.cvode_method = CvodeMethod::kAdams;
   EXPECT_EQ(Simulate(BuildModel(s), s.simulation, workspace).metrics.peak_abs,

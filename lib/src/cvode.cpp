@@ -8,14 +8,18 @@
 #include <nvector/nvector_serial.h>
 #include <sundials/sundials_config.h>
 #include <sundials/sundials_context.h>
+#include <sunlinsol/sunlinsol_klu.h>
 #include <sunmatrix/sunmatrix_dense.h>
+#include <sunmatrix/sunmatrix_sparse.h>
 #include <sunnonlinsol/sunnonlinsol_fixedpoint.h>
 
 #include <Eigen/Dense>
 #include <algorithm>
 #include <array>
 #include <cmath>
+#include <vector>
 
+#include "serial_vector_ops.hpp"
 #include "tandemtune/integrators.hpp"
 
 namespace tandemtune {
@@ -142,15 +146,30 @@ class CvodeIntegrator final : public Workspace::Integrator {
                                std::span<double> x, SampleSink& sink) override {
     IntegrationOutcome outcome;
     const auto n = static_cast<sunindextype>(x.size());
+    const bool sparse = numerics.cvode_method == CvodeMethod::kBdf &&
+                        numerics.cvode_jacobian == JacobianKind::kAutodiff &&
+                        numerics.cvode_linear_solver != LinearSolverKind::kDense;
     if (memory_ == nullptr || n != size_ || numerics.cvode_max_order != max_order_ ||
-        numerics.cvode_method != method_ || numerics.cvode_jacobian != jacobian_) {
-      Create(n, numerics.cvode_max_order, numerics.cvode_method, numerics.cvode_jacobian, x);
+        numerics.cvode_method != method_ || numerics.cvode_jacobian != jacobian_ ||
+        sparse != sparse_) {
+      Create(n, numerics.cvode_max_order, numerics.cvode_method, numerics.cvode_jacobian, sparse,
+             x);
     }
     double* y = N_VGetArrayPointer(y_);
     std::copy(x.begin(), x.end(), y);
     model_ = &model;
     sink_ = &sink;
     rhs_non_finite_ = false;
+    if (sparse_) {
+      // This model's pattern, and KLU's ordering and symbolic analysis redone for it at the first
+      // factorization.
+      JacobianPattern(model, x, dense_jacobian_.data(), pattern_.data());
+      if (SUNLinSol_KLUReInit(linear_, matrix_, n * n, SUNKLU_REINIT_PARTIAL) != SUNLS_SUCCESS) {
+        outcome.solver_failed = true;
+        outcome.message = CvodeFailure(CV_ILL_INPUT);
+        return outcome;
+      }
+    }
     if (CVodeReInit(memory_, 0.0, y_) != CV_SUCCESS ||
         CVodeSStolerances(memory_, numerics.cvode_rtol, numerics.cvode_atol) != CV_SUCCESS ||
         CVodeSetMaxNumSteps(memory_, numerics.cvode_max_steps) != CV_SUCCESS) {
@@ -259,24 +278,52 @@ class CvodeIntegrator final : public Workspace::Integrator {
   static int Jacobian(sunrealtype /*t*/, N_Vector y, N_Vector /*fy*/, SUNMatrix jac,
                       void* user_data, N_Vector tmp1, N_Vector, N_Vector) {
     auto* self = static_cast<CvodeIntegrator*>(user_data);
+    if (self->sparse_) {
+      EvaluateJacobian(*self->model_, N_VGetArrayPointer(y), N_VGetArrayPointer(tmp1),
+                       self->dense_jacobian_.data());
+      self->GatherPattern(jac);
+      return 0;
+    }
     Eigen::Index n = 0;
     EvaluateJacobian(*self->model_, N_VGetArrayPointer(y), N_VGetArrayPointer(tmp1),
                      MatrixData(jac, &n));
     return 0;
   }
 
+  // The Jacobian's entries on the pattern into CVODE's compressed-column matrix.
+  void GatherPattern(SUNMatrix jac) const {
+    const auto n = static_cast<std::size_t>(size_);
+    sunindextype* columns = SM_INDEXPTRS_S(jac);
+    sunindextype* rows = SM_INDEXVALS_S(jac);
+    double* values = SM_DATA_S(jac);
+    sunindextype k = 0;
+    for (std::size_t c = 0; c < n; ++c) {
+      columns[c] = k;
+      for (std::size_t r = 0; r < n; ++r) {
+        if (pattern_[c * n + r] == 0) continue;
+        rows[k] = static_cast<sunindextype>(r);
+        values[k] = dense_jacobian_[c * n + r];
+        ++k;
+      }
+    }
+    columns[n] = k;
+  }
+
   // CVODE reports errors through this hook instead of printing them: the library does no I/O.
   static void SilentErrors(int, const char*, const char*, char*, void*) {}
 
-  void Create(sunindextype n, int max_order, CvodeMethod method, JacobianKind jacobian,
+  void Create(sunindextype n, int max_order, CvodeMethod method, JacobianKind jacobian, bool sparse,
               std::span<const double> x) {
     Release();
     size_ = n;
     max_order_ = max_order;
     method_ = method;
     jacobian_ = jacobian;
+    sparse_ = sparse;
     y_ = N_VNew_Serial(n, context_);
     dky_ = N_VNew_Serial(n, context_);
+    UseOptimizedSerialOps(y_);  // before CVodeInit, which clones y_ for all its vectors
+    UseOptimizedSerialOps(dky_);
     std::copy(x.begin(), x.end(), N_VGetArrayPointer(y_));
     memory_ = CVodeCreate(method == CvodeMethod::kBdf ? CV_BDF : CV_ADAMS, context_);
     CVodeInit(memory_, &CvodeIntegrator::Rhs, 0.0, y_);
@@ -284,12 +331,24 @@ class CvodeIntegrator final : public Workspace::Integrator {
     CVodeSetErrHandlerFn(memory_, &CvodeIntegrator::SilentErrors, nullptr);
     CVodeSetMaxOrd(memory_, method == CvodeMethod::kBdf ? std::min(max_order, 5) : max_order);
     if (method == CvodeMethod::kBdf) {
-      // Newton (CVODE's default nonlinear solver once a linear solver is attached) on a dense
-      // matrix; the Jacobian exact, or by CVODE's difference quotients when none is set.
-      matrix_ = jacobian == JacobianKind::kAutodiff
-                    ? MakeDenseBlock(context_, static_cast<Eigen::Index>(n))
-                    : SUNDenseMatrix(n, n, context_);
-      linear_ = MakeEigenLinearSolver(context_, n);
+      // Newton (CVODE's default nonlinear solver once a linear solver is attached); the
+      // Jacobian exact, or by CVODE's difference quotients when none is set. With the exact one,
+      // by default, KLU on its sparsity pattern (a sixth of the 63 × 63 entries for the force
+      // law), ordered by AMD, which fills in least here (docs/physical.md); else a dense LU.
+      if (sparse) {
+        const auto entries = static_cast<std::size_t>(n * n);
+        matrix_ = SUNSparseMatrix(n, n, n * n, CSC_MAT, context_);  // room for any pattern
+        UseOptimizedSparseOps(matrix_);
+        linear_ = SUNLinSol_KLU(y_, matrix_, context_);
+        SUNLinSol_KLUSetOrdering(linear_, 0);  // AMD
+        dense_jacobian_.assign(entries, 0.0);
+        pattern_.assign(entries, 0);
+      } else {
+        matrix_ = jacobian == JacobianKind::kAutodiff
+                      ? MakeDenseBlock(context_, static_cast<Eigen::Index>(n))
+                      : SUNDenseMatrix(n, n, context_);
+        linear_ = MakeEigenLinearSolver(context_, n);
+      }
       CVodeSetLinearSolver(memory_, linear_, matrix_);
       if (jacobian == JacobianKind::kAutodiff) CVodeSetJacFn(memory_, &CvodeIntegrator::Jacobian);
     } else {
@@ -325,6 +384,9 @@ class CvodeIntegrator final : public Workspace::Integrator {
   JacobianKind jacobian_ = JacobianKind::kAutodiff;
   sunindextype size_ = 0;
   int max_order_ = 0;
+  bool sparse_ = false;
+  std::vector<double> dense_jacobian_;  // the sparse path's n×n Jacobian, column-major
+  std::vector<char> pattern_;           // and where it may be nonzero (JacobianPattern)
   const Model* model_ = nullptr;
   SampleSink* sink_ = nullptr;
   bool rhs_non_finite_ = false;

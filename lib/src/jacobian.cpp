@@ -3,9 +3,12 @@
 // Newton iteration (cvode.cpp) and by the linearisation of `analyze`.
 #include <ceres/jet.h>
 
+#include <algorithm>
 #include <array>
+#include <cmath>
 
 #include "tandemtune/dynamics.hpp"
+#include "tandemtune/integrators.hpp"
 #include "tandemtune/model.hpp"
 
 namespace tandemtune {
@@ -23,6 +26,30 @@ void EvaluateJacobian(const Model& model, const double* x, double* dx, double* j
       for (int j = 0; j < n; ++j) jacobian[j * n + i] = dxj[i].v[j];
     }
   });
+}
+
+void JacobianPattern(const Model& model, std::span<const double> x, double* scratch,
+                     char* pattern) {
+  const std::size_t n = x.size();
+  std::fill(pattern, pattern + n * n, 0);
+  for (std::size_t i = 0; i < n; ++i) pattern[i * n + i] = 1;
+  std::array<double, kMaxStateSize> probe{}, dx{};
+  for (int trial = 0; trial < 3; ++trial) {
+    for (std::size_t i = 0; i < n; ++i) {
+      // A fixed sequence in [−1, 1) (golden-ratio steps): the same pattern on every run.
+      const double r =
+          trial == 0 ? 0.0
+                     : 2.0 * std::fmod(0.6180339887498949 * static_cast<double>(3 * i + trial) +
+                                           0.1 * trial,
+                                       1.0) -
+                           1.0;
+      probe[i] = x[i] + 0.05 * r * (1.0 + std::abs(x[i]));
+    }
+    EvaluateJacobian(model, probe.data(), dx.data(), scratch);
+    for (std::size_t k = 0; k < n * n; ++k) {
+      if (scratch[k] != 0.0) pattern[k] = 1;  // NaN compares unequal: kept
+    }
+  }
 }
 
 }  // namespace tandemtune

@@ -42,6 +42,10 @@ bool Contains(AxisSet set, int axis) {
 SimulationParams ResolveIntegrator(const SimulationParams& numerics) {
   SimulationParams r = numerics;
   if (r.coupling == Coupling::kPhysical) r.rk4_step = r.stiff_rk4_step;
+  if (r.cvode_linear_solver == LinearSolverKind::kAuto) {
+    r.cvode_linear_solver = r.cvode_jacobian == JacobianKind::kAutodiff ? LinearSolverKind::kSparse
+                                                                        : LinearSolverKind::kDense;
+  }
   if (r.integrator != IntegratorKind::kAuto) return r;
   if (r.coupling == Coupling::kPhysical) {
     r.integrator = IntegratorKind::kCvode;
@@ -95,6 +99,11 @@ std::string Validate(const Scenario& scenario) {
   if (physical && !(2.0 * scenario.payload.radius < scenario.payload.beam_length)) {
     return fmt::format("payload.radius: must be below half of payload.beam_length = {} (got {})",
                        scenario.payload.beam_length, scenario.payload.radius);
+  }
+  if (sim.cvode_linear_solver == LinearSolverKind::kSparse &&
+      sim.cvode_jacobian != JacobianKind::kAutodiff) {
+    return "simulation.cvode_linear_solver: sparse needs simulation.cvode_jacobian = autodiff "
+           "(CVODE's difference quotients fill a dense matrix)";
   }
   if (!physical && scenario.follower.law == FollowerLawKind::kFarEnd) {
     return "follower.law: far_end needs simulation.coupling = physical (it reads the beam's "

@@ -20,6 +20,7 @@ constexpr std::string_view kFollowerLaws[] = {"force", "far_end", "position"};
 constexpr std::string_view kAxisSets[] = {"x", "y", "z", "xy", "xz", "yz", "xyz"};
 constexpr std::string_view kGripKinds[] = {"pin", "rigid"};
 constexpr std::string_view kJacobians[] = {"autodiff", "differences"};
+constexpr std::string_view kLinearSolvers[] = {"auto", "sparse", "dense"};
 constexpr std::string_view kMetrics[] = {"peak_abs", "rms", "iae", "final_abs"};
 constexpr std::string_view kGainModes[] = {"designed", "explicit"};
 constexpr std::string_view kCvodeMethods[] = {"adams", "bdf"};
@@ -163,8 +164,7 @@ const std::array kParameters = {
     TT_POSITIVE("simulation.cvode_atol", simulation.cvode_atol, "state units",
                 "CVODE absolute tolerance, every state"),
     TT_CHOICE("simulation.cvode_method", simulation.cvode_method, CvodeMethod, kCvodeMethods,
-              "CVODE method: adams (fixed-point iteration) or bdf (Newton, dense linear solver, "
-              "for stiff systems)"),
+              "CVODE method: adams (fixed-point iteration) or bdf (Newton, for stiff systems)"),
     TT_REAL("simulation.stiff_rtol", simulation.stiff_rtol, "-", 1e-14, false, 0.1, false,
             "relative tolerance of CVODE BDF when integrator = auto on the physical coupling"),
     TT_POSITIVE("simulation.stiff_atol", simulation.stiff_atol, "state units",
@@ -177,6 +177,11 @@ const std::array kParameters = {
     TT_CHOICE("simulation.cvode_jacobian", simulation.cvode_jacobian, JacobianKind, kJacobians,
               "the BDF Newton iteration's Jacobian: autodiff (exact) or differences (CVODE's "
               "difference quotients)"),
+    TT_CHOICE(
+        "simulation.cvode_linear_solver", simulation.cvode_linear_solver, LinearSolverKind,
+        kLinearSolvers,
+        "the BDF Newton iteration's linear solver: sparse (KLU, needs the autodiff Jacobian), "
+        "dense (Eigen's LU), or auto (sparse with autodiff, dense with differences)"),
     TT_INTEGER("simulation.cvode_max_order", simulation.cvode_max_order, 1.0, 12.0,
                "CVODE maximum order (BDF uses at most 5)"),
     TT_INTEGER("simulation.cvode_max_steps", simulation.cvode_max_steps, 1.0, 1e9,
@@ -239,6 +244,9 @@ const char* ToString(CvodeMethod method) {
 }
 const char* ToString(JacobianKind kind) {
   return EnumName(kind, kJacobians);
+}
+const char* ToString(LinearSolverKind kind) {
+  return EnumName(kind, kLinearSolvers);
 }
 const char* ToString(GripKind kind) {
   return EnumName(kind, kGripKinds);

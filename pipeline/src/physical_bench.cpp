@@ -30,7 +30,8 @@ struct Setting {
   bool is_default = false;
 };
 
-// The stiff path at three tolerances with each Jacobian, and RK4 at 1 and 0.5 ms.
+// The stiff path at three tolerances with each Jacobian, the exact one on the dense LU at the
+// default tolerance, and RK4 at 1 and 0.5 ms.
 std::vector<Setting> Settings(const SimulationParams& base) {
   std::vector<Setting> out;
   const SimulationParams resolved = ResolveIntegrator(base);
@@ -47,6 +48,10 @@ std::vector<Setting> Settings(const SimulationParams& base) {
       n.cvode_max_order = resolved.cvode_max_order;  // base is physical: resolved is BDF
       const bool is_default = resolved.cvode_jacobian == jacobian && resolved.cvode_rtol == rtol;
       out.push_back({fmt::format("bdf {} rtol {}", ToString(jacobian), rtol), n, is_default});
+      if (jacobian == JacobianKind::kAutodiff && rtol == resolved.cvode_rtol) {
+        n.cvode_linear_solver = LinearSolverKind::kDense;
+        out.push_back({fmt::format("bdf {} dense rtol {}", ToString(jacobian), rtol), n, false});
+      }
     }
   }
   for (double step : {0.001, 0.0005}) {

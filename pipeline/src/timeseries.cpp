@@ -96,12 +96,13 @@ std::string RunReport(const Scenario& scenario, const RunResult& run, double wal
       integrator += fmt::format(" (step {} s{})", numerics.rk4_step, halved);
       break;
     case IntegratorKind::kCvode:
-      integrator +=
-          fmt::format(" ({}, rtol {}, atol {})",
-                      numerics.cvode_method == CvodeMethod::kBdf
-                          ? fmt::format("BDF, {} Jacobian", ToString(numerics.cvode_jacobian))
-                          : "Adams",
-                      numerics.cvode_rtol, numerics.cvode_atol);
+      integrator += fmt::format(
+          " ({}, rtol {}, atol {})",
+          numerics.cvode_method == CvodeMethod::kBdf
+              ? fmt::format("BDF, {} Jacobian, {} LU", ToString(numerics.cvode_jacobian),
+                            ToString(numerics.cvode_linear_solver))
+              : "Adams",
+          numerics.cvode_rtol, numerics.cvode_atol);
       break;
     case IntegratorKind::kAuto:
       break;

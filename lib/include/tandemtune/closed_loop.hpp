@@ -34,6 +34,8 @@ namespace tandemtune::dynamics {
 
 template <class Coupling, class Sensor, class Law>
 struct ClosedLoop {
+  static_assert(Sensor::kHasFarEnd || !Law::kReadsFarEnd,
+                "a law that reads the far end needs a sensor that filters it");
   static constexpr std::size_t kLeader = 0;
   static constexpr std::size_t kFollower = kLeader + vehicle_state::kSize;
   static constexpr std::size_t kReference = kFollower + vehicle_state::kSize;
@@ -146,7 +148,7 @@ using PaperForceLoop = ClosedLoop<PaperCoupling, ForceImuSensor, AdmittanceLaw>;
 using PaperPositionLoop = ClosedLoop<PaperCoupling, ForceImuSensor, PositionLaw>;
 /// The physical coupling (docs/model.md §9) with each follower law: 66, 66 and 57 states.
 using PhysicalForceLoop = ClosedLoop<PhysicalCoupling, GripSensor, AdmittanceLaw>;
-using PhysicalFarEndLoop = ClosedLoop<PhysicalCoupling, GripSensor, FarEndLaw>;
+using PhysicalFarEndLoop = ClosedLoop<PhysicalCoupling, FarEndGripSensor, FarEndLaw>;
 using PhysicalPositionLoop = ClosedLoop<PhysicalCoupling, GripSensor, PositionLaw>;
 
 /// Calls f with a value of the composed loop type of `kind` (a tag: its members are static), so

@@ -19,6 +19,7 @@ namespace tandemtune::dynamics {
 struct AdmittanceLaw {
   static constexpr std::size_t kStates = 9;
   static constexpr std::size_t kContactPos = 0, kContactVel = 3, kFilter = 6;
+  static constexpr bool kReadsFarEnd = false;
 
   /// Admittance force error of one axis (eqs. 10–12) [N], from the force F, the contact
   /// acceleration a_c, the IMU's â_F and the contact motion relative to the follower.
@@ -77,6 +78,7 @@ struct AdmittanceLaw {
 /// beam's direction at t = 0. Same states as the force law (the rebuilt axes' p_c, v_c are held).
 struct FarEndLaw {
   static constexpr std::size_t kStates = AdmittanceLaw::kStates;
+  static constexpr bool kReadsFarEnd = true;
   static void Initialize(const Model& m, double* law) { AdmittanceLaw::Initialize(m, law); }
 
   template <class T>
@@ -106,6 +108,7 @@ struct FarEndLaw {
 /// and the leader's mapping to attitude and collective (eqs. 2–4). No states.
 struct PositionLaw {
   static constexpr std::size_t kStates = 0;
+  static constexpr bool kReadsFarEnd = false;
   static void Initialize(const Model&, double*) {}
 
   template <class T>

@@ -119,4 +119,11 @@ const char* CouplingDivergence(const Model& model, std::span<const double> x);
 /// n = layout->size()), with f(x) into `dx`.
 void EvaluateJacobian(const Model& model, const double* x, double* dx, double* jacobian);
 
+/// Where the Jacobian of this model can be nonzero near `x`: column-major n·n flags into
+/// `pattern`, 1 on the diagonal and wherever EvaluateJacobian is nonzero (or not finite) at `x`
+/// or at two fixed perturbations of it, each state moved by up to 5 % of (1 + |x_i|). A term that
+/// vanishes at one state (a zero angle, rate or force) does not vanish at all three; a term that
+/// is zero for this model at every state (a zero gain) is left out. `scratch` holds n·n values.
+void JacobianPattern(const Model& model, std::span<const double> x, double* scratch, char* pattern);
+
 }  // namespace tandemtune

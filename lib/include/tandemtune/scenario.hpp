@@ -134,12 +134,17 @@ struct GripParams {
 enum class IntegratorKind { kRk4, kCvode, kRk4Dense, kAuto };
 
 /// CVODE's method: Adams–Moulton with fixed-point iteration (the non-stiff reference), or BDF with
-/// a Newton iteration on a dense linear solver (for stiff systems).
+/// a Newton iteration (for stiff systems; its linear solver is cvode_linear_solver).
 enum class CvodeMethod { kAdams, kBdf };
 
 /// The Jacobian CVODE's Newton iteration uses: kAutodiff, exact, from the templated right-hand
 /// side with forward-mode automatic differentiation; kDifferences, CVODE's difference quotients.
 enum class JacobianKind { kAutodiff, kDifferences };
+
+/// The Newton iteration's linear solver: kSparse, KLU on the Jacobian's sparsity pattern (needs
+/// the exact Jacobian); kDense, Eigen's LU of the full matrix; kAuto, sparse with kAutodiff and
+/// dense with kDifferences (CVODE's difference quotients fill a dense matrix).
+enum class LinearSolverKind { kAuto, kSparse, kDense };
 
 /// Numerics of one run (docs/model.md §5).
 struct SimulationParams {
@@ -152,6 +157,7 @@ struct SimulationParams {
   double cvode_atol = 1e-10;  ///< CVODE absolute tolerance (all states) [state units]
   CvodeMethod cvode_method = CvodeMethod::kAdams;
   JacobianKind cvode_jacobian = JacobianKind::kAutodiff;
+  LinearSolverKind cvode_linear_solver = LinearSolverKind::kAuto;
   /// The tolerances `integrator: auto` gives CVODE BDF on the physical coupling (the stiff path;
   /// docs/physical.md has the measurement that chose them) [-], [state units].
   double stiff_rtol = 1e-5;
@@ -201,8 +207,8 @@ std::string Validate(const Scenario& scenario);
 
 /// The numerics a run actually uses: `auto` resolved for the coupling (rk4_dense for paper; for
 /// physical, CVODE BDF at stiff_rtol, stiff_atol and stiff_max_order with the Jacobian of
-/// cvode_jacobian), and on the
-/// physical coupling RK4 at stiff_rk4_step. Every other field as given.
+/// cvode_jacobian), the linear solver's auto resolved for the Jacobian, and on the physical
+/// coupling RK4 at stiff_rk4_step. Every other field as given.
 SimulationParams ResolveIntegrator(const SimulationParams& numerics);
 
 /// The lightest payload the physical coupling accepts: below it the beam's dynamics degenerate
@@ -218,6 +224,7 @@ const char* ToString(FollowerLawKind kind);
 const char* ToString(AttitudeGainMode mode);
 const char* ToString(CvodeMethod method);
 const char* ToString(JacobianKind kind);
+const char* ToString(LinearSolverKind kind);
 const char* ToString(GripKind kind);
 const char* ToString(AxisSet set);
 

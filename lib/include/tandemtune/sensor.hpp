@@ -26,6 +26,7 @@ struct Measurement {
 /// filter dâ_F/dt = N_a (v̇_F − â_F) (docs/model.md §4). States: â_F [m/s²].
 struct ForceImuSensor {
   static constexpr std::size_t kStates = 3;
+  static constexpr bool kHasFarEnd = false;
 
   template <class T>
   static Measurement<T> Measure(const Model&, const CouplingReading<T>& r, const T* sensor) {
@@ -53,11 +54,15 @@ struct ForceImuSensor {
 /// The physical coupling's sensors (docs/model.md §9): the six-axis grip sensor (its force, read
 /// in the body frame and rotated back with the follower's own attitude, is the world-frame grip
 /// force: both are exact here), the IMU filter of ForceImuSensor, and the grip encoders' beam
-/// direction. A second filter of the same rate N_a gives the far end's acceleration:
-/// dâ_far/dt = N_a (v̇_F + L_b d̈ − â_far). States: â_F, â_far [m/s²].
-struct GripSensor {
-  static constexpr std::size_t kStates = 6;
+/// direction. With `kFarEnd`, a second filter of the same rate N_a gives the far end's
+/// acceleration: dâ_far/dt = N_a (v̇_F + L_b d̈ − â_far). States: â_F, and â_far with kFarEnd
+/// [m/s²]. Only a law that reads the far end carries that filter: unread, its fast states would
+/// still set the stiff integrator's steps.
+template <bool kFarEnd>
+struct GripSensorT {
+  static constexpr bool kHasFarEnd = kFarEnd;
   static constexpr std::size_t kImu = 0, kFar = 3;
+  static constexpr std::size_t kStates = kFarEnd ? 6 : 3;
 
   template <class T>
   static Measurement<T> Measure(const Model&, const CouplingReading<T>& r, const T* sensor) {
@@ -67,7 +72,7 @@ struct GripSensor {
       y.accel[i] = sensor[kImu + i];
       y.direction[i] = r.direction[i];
       y.direction_rate[i] = r.direction_rate[i];
-      y.far_accel[i] = sensor[kFar + i];
+      y.far_accel[i] = kFarEnd ? sensor[kFar + i] : sensor[kImu + i];
     }
     return y;
   }
@@ -78,9 +83,15 @@ struct GripSensor {
     const double rate = m.sensor.accel_filter_rate, length = 2.0 * m.beam.half_length;
     for (int i = 0; i < 3; ++i) {
       dsensor[kImu + i] = rate * (follower_acc[i] - sensor[kImu + i]);
-      dsensor[kFar + i] = rate * (follower_acc[i] + length * r.direction_acc[i] - sensor[kFar + i]);
+      if constexpr (kFarEnd) {
+        dsensor[kFar + i] =
+            rate * (follower_acc[i] + length * r.direction_acc[i] - sensor[kFar + i]);
+      }
     }
   }
 };
+
+using GripSensor = GripSensorT<false>;
+using FarEndGripSensor = GripSensorT<true>;
 
 }  // namespace tandemtune::dynamics
