@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <CLI/CLI.hpp>
 #include <iostream>
 
 #include "tandemtune/scenario_yaml.hpp"
@@ -78,6 +79,18 @@ Scenario LoadScenario(const std::optional<std::string>& scenario_path,
                          : fmt::format("scenario: {}", problem));
   }
   return scenario;
+}
+
+void MonteCarloFlags::Register(CLI::App* cmd) {
+  cmd->add_option("--samples", samples,
+                  "Monte Carlo samples per point (monte_carlo.samples; docs/robust.md)");
+  cmd->add_option("--seed", seed,
+                  "Monte Carlo seed (monte_carlo.seed): the same seed, the same samples");
+}
+
+void MonteCarloFlags::AddTo(std::vector<Override>& overrides) const {
+  if (samples) overrides.push_back({"--samples", "monte_carlo.samples", *samples});
+  if (seed) overrides.push_back({"--seed", "monte_carlo.seed", *seed});
 }
 
 Override ParseSetOption(const std::string& text) {

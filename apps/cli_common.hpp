@@ -16,6 +16,10 @@
 #include "tandemtune/file_io.hpp"
 #include "tandemtune/scenario.hpp"
 
+namespace CLI {
+class App;
+}  // namespace CLI
+
 namespace tandemtune::cli {
 
 /// Exit codes (docs/cli.md).
@@ -72,5 +76,13 @@ Scenario LoadScenario(const std::optional<std::string>& scenario_path,
 
 /// Splits "key=value" from --set; InputError when there is no '='.
 Override ParseSetOption(const std::string& text);
+
+/// --samples N and --seed S (docs/robust.md): monte_carlo.samples and monte_carlo.seed, applied
+/// after --set like any dedicated flag.
+struct MonteCarloFlags {
+  std::optional<std::string> samples, seed;
+  void Register(CLI::App* cmd);
+  void AddTo(std::vector<Override>& overrides) const;
+};
 
 }  // namespace tandemtune::cli

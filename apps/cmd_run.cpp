@@ -103,10 +103,12 @@ Action RegisterRunCommand(CLI::App& app) {
     int rules = 6;
     bool fresh = false, keep_at_bound = false;
     std::vector<std::string> laws, grips;
+    MonteCarloFlags monte_carlo;
   };
   auto o = std::make_shared<Options>();
   CLI::App* cmd = app.add_subcommand(
       "run", "The whole pipeline: sweep, table, fit, export, validate, figures and report.md");
+  o->monte_carlo.Register(cmd);
   cmd->add_option("--scenario", o->scenario,
                   "Scenario YAML file (default: the embedded paper scenario)");
   cmd->add_option("--set", o->sets, "Override one scenario parameter: key=value (repeatable)");
@@ -136,6 +138,7 @@ Action RegisterRunCommand(CLI::App& app) {
     // Every input is checked before anything is written.
     std::vector<Override> overrides;
     for (const std::string& s : o->sets) overrides.push_back(ParseSetOption(s));
+    o->monte_carlo.AddTo(overrides);
     RunFolderOptions run;
     run.scenario = LoadScenario(o->scenario, overrides);
     run.scenario_path = o->scenario.value_or("");

@@ -31,7 +31,11 @@ struct GridFlags {
   std::string default_masses = kDefaultMasses;
   std::vector<std::pair<std::string, std::string>> extra_inputs;  ///< (flag, path) read too
 
-  void Register(CLI::App* cmd, const std::string& default_out, bool with_sweep) {
+  MonteCarloFlags monte_carlo;
+
+  // `with_monte_carlo`: --samples and --seed (not for analyze, which linearises the nominal model).
+  void Register(CLI::App* cmd, const std::string& default_out, bool with_sweep,
+                bool with_monte_carlo = true) {
     out = default_out;
     cmd->add_option("--scenario", scenario,
                     "Scenario YAML file (default: the embedded paper scenario)");
@@ -49,6 +53,7 @@ struct GridFlags {
           "--sweep", sweeps,
           "Sweep another parameter too: key=a:step:b or key=a,b,c (repeatable; inner axes)");
     }
+    if (with_monte_carlo) monte_carlo.Register(cmd);
     cmd->add_option("--threads", threads, "OpenMP threads (default: all cores)");
     cmd->add_option("--out", out, "Output CSV file")->capture_default_str();
     cmd->add_flag("--fresh", fresh, "Discard a checkpoint of another run instead of refusing it");
@@ -104,6 +109,7 @@ struct GridFlags {
     GridJob p;
     std::vector<Override> overrides;
     for (const std::string& s : sets) overrides.push_back(ParseSetOption(s));
+    monte_carlo.AddTo(overrides);
     p.base = LoadScenario(scenario, overrides);
     auto [s, g] = Axes(expect_by, expect_gain);
     std::string problem;
@@ -259,7 +265,7 @@ Action RegisterAnalyzeCommand(CLI::App& app) {
   CLI::App* cmd = app.add_subcommand(
       "analyze",
       "Linearise the closed loop at hover at every grid point: its eigenvalues' summary");
-  flags->Register(cmd, "analyze.csv", true);
+  flags->Register(cmd, "analyze.csv", true, false);
   cmd->add_option("--tolerance", *tolerance,
                   "Eigenvalues with |lambda| below this are neutral modes, counted apart [1/s]")
       ->capture_default_str();

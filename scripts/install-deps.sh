@@ -9,6 +9,7 @@ packages=(
   libnlopt-cxx-dev              # NLopt with its C++ API (optimize/)
   libceres-dev                  # Ceres Solver (fit/)
   libsundials-dev               # SUNDIALS CVODE (lib/)
+  librandom123-dev              # counter-based random numbers for Monte Carlo (lib/)
   libsuitesparse-dev            # KLU, CVODE's sparse linear solver on the physical coupling (lib/)
   libyaml-cpp-dev               # scenario files
   nlohmann-json3-dev            # JSON summaries and models

@@ -37,9 +37,13 @@ tandemtune_test(pipeline_test pipeline_test.cpp)
 target_link_libraries(pipeline_test PRIVATE tandemtune::pipeline)
 
 tandemtune_test(optimize_test optimize_test.cpp)
+tandemtune_test(robust_test robust_test.cpp)
+target_link_libraries(robust_test PRIVATE tandemtune::optimize)
 target_link_libraries(optimize_test PRIVATE tandemtune::optimize)
 
 tandemtune_cli_test(sweep_cli_test sweep_cli_test.cpp)
+tandemtune_cli_test(robust_cli_test robust_cli_test.cpp)
+target_link_libraries(robust_cli_test PRIVATE tandemtune::pipeline)
 
 # Exporters against the in-memory model, the compiled header and the real fuzzylite CLI.
 tandemtune_test(export_test export_test.cpp)

@@ -93,6 +93,10 @@ INSTANTIATE_TEST_SUITE_P(
         SignalCase{"sweep --masses 4,5 --pz 100:10:160 --threads 2", "s.csv", 5, SIGINT, 130},
         SignalCase{"table --masses 3:1:5 --pz 100:10:150 --threads 2", "t.csv", 9, SIGTERM, 143},
         SignalCase{"table --masses 3:1:5 --pz 100:10:150 --threads 1", "t.csv", 19, SIGINT, 130},
+        // Monte Carlo points (docs/robust.md): their samples' summary resumes with them.
+        SignalCase{"table --masses 3:1:5 --pz 100:10:150 --threads 2 --samples 4 --set "
+                   "uncertainty.thrust_constant=0.05 --set tuning.objective=quantile",
+                   "t.csv", 9, SIGTERM, 143},
         // 6 x 8 table points + 6 rows, then the validation's own points: the signal lands there.
         SignalCase{
             "run --masses 0:1:5 --pz 60:20:200 --validate-masses 1:1:5 --rules 2 --threads 2",

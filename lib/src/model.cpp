@@ -19,6 +19,7 @@ VehicleModel BuildVehicle(const Scenario& s) {
   v.trim_mass = s.vehicle.mass + 0.5 * s.payload.mass;
   v.mass = s.simulation.coupling == Coupling::kPhysical ? s.vehicle.mass : v.trim_mass;
   v.thrust_constant = s.vehicle.thrust_constant;
+  v.design_thrust_constant = s.vehicle.thrust_constant;
   v.drag_constant = s.vehicle.drag_constant;
   v.arm_length = s.vehicle.arm_length;
   v.inertia = s.vehicle.inertia;
@@ -91,6 +92,7 @@ Model BuildModel(const Scenario& s) {
   BeamModel& b = m.beam;
   const double mp = s.payload.mass, lb = s.payload.beam_length, rb = s.payload.radius;
   b.mass = mp;
+  b.estimated_mass = mp;
   b.half_length = 0.5 * lb;
   b.inertia_axial = 0.5 * mp * rb * rb;
   b.inertia_transverse = mp * (3.0 * rb * rb + lb * lb) / 12.0;

@@ -21,6 +21,8 @@ constexpr std::string_view kAxisSets[] = {"x", "y", "z", "xy", "xz", "yz", "xyz"
 constexpr std::string_view kGripKinds[] = {"pin", "rigid"};
 constexpr std::string_view kJacobians[] = {"autodiff", "differences"};
 constexpr std::string_view kLinearSolvers[] = {"auto", "sparse", "dense"};
+constexpr std::string_view kObjectives[] = {"nominal", "mean", "quantile", "worst", "cvar"};
+constexpr std::string_view kDistributions[] = {"uniform", "normal"};
 constexpr std::string_view kMetrics[] = {"peak_abs", "rms", "iae", "final_abs"};
 constexpr std::string_view kGainModes[] = {"designed", "explicit"};
 constexpr std::string_view kCvodeMethods[] = {"adams", "bdf"};
@@ -198,6 +200,37 @@ const std::array kParameters = {
                 "physical: a grip's stretch that diverges"),
     TT_CHOICE("tuning.metric", tuning.metric, MetricKind, kMetrics,
               "figure of merit of a run: peak |Err_z|, RMS, IAE or |final Err_z|"),
+    TT_CHOICE("tuning.objective", tuning.objective, ObjectiveKind, kObjectives,
+              "a point's objective over its Monte Carlo samples: nominal (the nominal model's "
+              "metric), mean, quantile (at objective_level), worst, or cvar (the mean of the worst "
+              "1 - objective_level)"),
+    TT_REAL("tuning.objective_level", tuning.objective_level, "-", 0.0, true, 1.0, true,
+            "q of the quantile and cvar objectives"),
+    // docs/robust.md: model error, a wrong mass estimate, the samples.
+    TT_CHOICE("uncertainty.distribution", uncertainty.distribution, SpreadDistribution,
+              kDistributions,
+              "each spread's distribution: uniform in [-spread, spread], or normal with sigma = "
+              "spread truncated at 4 sigma"),
+    TT_REAL("uncertainty.thrust_constant", uncertainty.thrust_constant, "-", 0.0, false, 0.25,
+            false, "relative spread of the true kF about the design's, per vehicle"),
+    TT_REAL("uncertainty.drag_constant", uncertainty.drag_constant, "-", 0.0, false, 0.25, false,
+            "relative spread of the true kM, per vehicle"),
+    TT_REAL("uncertainty.vehicle_mass", uncertainty.vehicle_mass, "-", 0.0, false, 0.25, false,
+            "relative spread of the true mQ, per vehicle"),
+    TT_REAL("uncertainty.inertia", uncertainty.inertia, "-", 0.0, false, 0.25, false,
+            "relative spread of the true inertia (all three axes by one factor), per vehicle"),
+    TT_REAL("uncertainty.rotor_time_constant", uncertainty.rotor_time_constant, "-", 0.0, false,
+            0.25, false, "relative spread of the true rotor time constant, per vehicle"),
+    TT_REAL("uncertainty.grip_stiffness", uncertainty.grip_stiffness, "-", 0.0, false, 0.25, false,
+            "relative spread of the true grip stiffnesses k_g and k_r (physical coupling)"),
+    TT_REAL("uncertainty.grip_damping", uncertainty.grip_damping, "-", 0.0, false, 0.25, false,
+            "relative spread of the true grip dampings c_g, c_t and c_r (physical coupling)"),
+    TT_REAL("disturbance.mass_estimate", disturbance.mass_estimate, "-", 0.0, false, 0.25, false,
+            "relative spread of the payload mass the controllers and the schedule are given"),
+    TT_INTEGER("monte_carlo.samples", monte_carlo.samples, 1.0, 100000.0,
+               "Monte Carlo samples per point (1 with no spread: the nominal run alone)"),
+    TT_INTEGER("monte_carlo.seed", monte_carlo.seed, 0.0, 2147483647.0,
+               "the samples' generator key: the same seed gives the same samples"),
 };
 
 #undef TT_REAL
@@ -244,6 +277,9 @@ const char* ToString(CvodeMethod method) {
 }
 const char* ToString(JacobianKind kind) {
   return EnumName(kind, kJacobians);
+}
+const char* ToString(ObjectiveKind kind) {
+  return EnumName(kind, kObjectives);
 }
 const char* ToString(LinearSolverKind kind) {
   return EnumName(kind, kLinearSolvers);

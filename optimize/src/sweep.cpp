@@ -2,12 +2,52 @@
 
 #include <omp.h>
 
+#include <algorithm>
+#include <cmath>
 #include <limits>
 #include <mutex>
+#include <numeric>
+#include <vector>
 
 #include "tandemtune/model.hpp"
+#include "tandemtune/uncertainty.hpp"
 
 namespace tandemtune {
+
+// docs/model.md §10 (M50).
+double Aggregate(ObjectiveKind kind, double level, std::span<double> values) {
+  const std::size_t n = values.size();
+  if (n == 0 || kind == ObjectiveKind::kNominal) return std::numeric_limits<double>::quiet_NaN();
+  std::sort(values.begin(), values.end());
+  const auto rank = [&](double q) {  // ⌈q·n⌉, in [1, n]
+    const auto k = static_cast<std::size_t>(std::ceil(q * static_cast<double>(n) - 1e-12));
+    return std::clamp<std::size_t>(k, 1, n);
+  };
+  switch (kind) {
+    case ObjectiveKind::kMean:
+      return std::accumulate(values.begin(), values.end(), 0.0) / static_cast<double>(n);
+    case ObjectiveKind::kQuantile:
+      return values[rank(level) - 1];
+    case ObjectiveKind::kWorst:
+      return values[n - 1];
+    case ObjectiveKind::kCvar: {
+      const std::size_t tail = rank(1.0 - level);
+      return std::accumulate(values.end() - static_cast<std::ptrdiff_t>(tail), values.end(), 0.0) /
+             static_cast<double>(tail);
+    }
+    case ObjectiveKind::kNominal:
+      break;
+  }
+  return std::numeric_limits<double>::quiet_NaN();
+}
+
+namespace {
+
+double Finite(double v) {
+  return std::isfinite(v) ? v : std::numeric_limits<double>::quiet_NaN();
+}
+
+}  // namespace
 
 PointResult EvaluatePoint(const Scenario& scenario, Workspace& workspace, StopToken stop) {
   const Model model = BuildModel(scenario);
@@ -18,6 +58,34 @@ PointResult EvaluatePoint(const Scenario& scenario, Workspace& workspace, StopTo
   p.stats = run.stats;
   p.objective = run.status == RunStatus::kOk ? run.metrics.Get(scenario.tuning.metric)
                                              : std::numeric_limits<double>::quiet_NaN();
+  if (!IsMonteCarlo(scenario) || run.status == RunStatus::kStopped) return p;
+  // docs/robust.md: the samples, each its own truth under the nominal design; the same sample
+  // index is the same truth at every gain (common random numbers).
+  const int n = scenario.monte_carlo.samples;
+  std::vector<double> values(static_cast<std::size_t>(n));
+  for (int k = 0; k < n; ++k) {
+    const Model truth =
+        BuildSampleModel(scenario, DrawSample(scenario, static_cast<std::uint64_t>(k)));
+    const RunResult sample = Simulate(truth, scenario.simulation, workspace, nullptr, stop);
+    if (sample.status == RunStatus::kStopped) {
+      p.status = RunStatus::kStopped;
+      return p;
+    }
+    p.stats.rhs_evals += sample.stats.rhs_evals;
+    const bool ok = sample.status == RunStatus::kOk;
+    p.samples_ok += ok ? 1 : 0;
+    values[static_cast<std::size_t>(k)] =
+        ok ? sample.metrics.Get(scenario.tuning.metric) : std::numeric_limits<double>::infinity();
+  }
+  p.samples = n;
+  const TuningParams& t = scenario.tuning;
+  if (t.objective != ObjectiveKind::kNominal) {
+    p.objective = Finite(Aggregate(t.objective, t.objective_level, values));
+  }
+  p.sample_mean = Finite(Aggregate(ObjectiveKind::kMean, 0.5, values));
+  p.sample_median = Finite(Aggregate(ObjectiveKind::kQuantile, 0.5, values));
+  p.sample_p95 = Finite(Aggregate(ObjectiveKind::kQuantile, 0.95, values));
+  p.sample_worst = Finite(Aggregate(ObjectiveKind::kWorst, 0.5, values));
   return p;
 }
 

@@ -61,15 +61,23 @@ std::string CheckMetrics(const Metrics& m) {
 
 std::string EncodePoint(char tag, std::size_t index, const PointResult& p) {
   const Metrics& m = p.metrics;
-  return fmt::format("{} {} {} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g} {} {}", tag, index,
-                     ToString(p.status), m.peak_abs, m.max, m.min, m.rms, m.iae, m.final_value,
-                     p.stats.steps, p.stats.rhs_evals);
+  std::string record = fmt::format("{} {} {} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g} {} {}",
+                                   tag, index, ToString(p.status), m.peak_abs, m.max, m.min, m.rms,
+                                   m.iae, m.final_value, p.stats.steps, p.stats.rhs_evals);
+  if (p.samples > 0) {  // Monte Carlo (docs/robust.md): the samples' summary and the objective
+    record +=
+        fmt::format(" {} {} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g}", p.samples, p.samples_ok,
+                    p.objective, p.sample_mean, p.sample_median, p.sample_p95, p.sample_worst);
+  }
+  return record;
 }
 
 std::string DecodePoint(char tag, std::string_view record, MetricKind metric, std::size_t count,
                         std::size_t* index, PointResult* p) {
   const std::vector<std::string_view> f = Fields(record);
-  if (f.size() != 11 || f[0].size() != 1 || f[0][0] != tag) return "not a point record";
+  if ((f.size() != 11 && f.size() != 18) || f[0].size() != 1 || f[0][0] != tag) {
+    return "not a point record";
+  }
   Metrics& m = p->metrics;
   if (!Number(f[1], index) || !RunStatusFrom(f[2], &p->status) || !Number(f[3], &m.peak_abs) ||
       !Number(f[4], &m.max) || !Number(f[5], &m.min) || !Number(f[6], &m.rms) ||
@@ -88,6 +96,21 @@ std::string DecodePoint(char tag, std::string_view record, MetricKind metric, st
   }
   p->objective =
       p->status == RunStatus::kOk ? m.Get(metric) : std::numeric_limits<double>::quiet_NaN();
+  if (f.size() == 18) {
+    if (!Number(f[11], &p->samples) || !Number(f[12], &p->samples_ok) ||
+        !Number(f[13], &p->objective) || !Number(f[14], &p->sample_mean) ||
+        !Number(f[15], &p->sample_median) || !Number(f[16], &p->sample_p95) ||
+        !Number(f[17], &p->sample_worst)) {
+      return "a field is not what it should be";
+    }
+    if (p->samples < 1 || p->samples_ok < 0 || p->samples_ok > p->samples) {
+      return "sample counts that no run gives";
+    }
+    for (double v :
+         {p->objective, p->sample_mean, p->sample_median, p->sample_p95, p->sample_worst}) {
+      if (!std::isnan(v) && !(v >= 0.0 && std::isfinite(v))) return "a sample summary no run gives";
+    }
+  }
   return {};
 }
 

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <charconv>
 #include <cmath>
 
@@ -86,6 +87,15 @@ std::string SweepCsv(const SweepGrid& grid, std::span<const PointResult> points,
     csv += ',';
     csv += ColumnOf(*axes[a].param).Plain();
   }
+  // Monte Carlo (docs/robust.md): err_ holds the objective over the samples, the metric columns
+  // the nominal model's run, and these the samples' summary.
+  const bool monte_carlo =
+      std::any_of(points.begin(), points.end(), [](const PointResult& p) { return p.samples > 0; });
+  if (monte_carlo) {
+    const std::string unit = MetricColumnUnit(metric);
+    csv += fmt::format(",samples,samples_ok,err_mean_{0},err_median_{0},err_p95_{0},err_worst_{0}",
+                       unit);
+  }
   csv += '\n';
   std::vector<std::size_t> at(axes.size());
   for (std::size_t i = 0; i < grid.size(); ++i) {
@@ -99,6 +109,10 @@ std::string SweepCsv(const SweepGrid& grid, std::span<const PointResult> points,
     for (std::size_t a = 2; a < axes.size(); ++a) {
       csv += ',';
       csv += FormatValue(*axes[a].param, axes[a].values[at[a]]);
+    }
+    if (monte_carlo) {
+      csv += fmt::format(",{},{},{},{},{},{}", r.samples, r.samples_ok, Cell(r.sample_mean),
+                         Cell(r.sample_median), Cell(r.sample_p95), Cell(r.sample_worst));
     }
     csv += '\n';
   }

@@ -197,7 +197,7 @@ struct PhysicalCoupling {
     namespace bs = beam_state;
     CouplingReading<T> y;
     for (int i = 0; i < 3; ++i) y.force[i] = in.wrench[1].force[i];
-    y.force[2] += 0.5 * m.beam.mass * m.gravity;
+    y.force[2] += 0.5 * m.beam.estimated_mass * m.gravity;
     // α = R_b ω̇_b in the world frame (ω's derivative is the same seen from either frame).
     T alpha[3], wxd[3], wxwxd[3], axd[3];
     in.rotation.Apply(dbeam + bs::kRate, alpha);

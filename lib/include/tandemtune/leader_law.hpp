@@ -40,7 +40,7 @@ struct LeaderLaw {
   static AttitudeCommand<T> Attitude(const Model& m, const VehicleModel& v, const T a_d[3]) {
     const double g = m.gravity;
     return {-a_d[1] / g, a_d[0] / g,
-            v.trim_mass * a_d[2] / (8.0 * v.thrust_constant * v.hover_speed)};
+            v.trim_mass * a_d[2] / (8.0 * v.design_thrust_constant * v.hover_speed)};
   }
 };
 

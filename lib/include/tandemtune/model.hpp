@@ -50,6 +50,7 @@ struct AdmittanceModel {
 /// The beam and its grips in the physical coupling (docs/model.md §9).
 struct BeamModel {
   double mass = 0.0;                 ///< m_P [kg]
+  double estimated_mass = 0.0;       ///< m̂_P, whose weight share the sensor removes (M46) [kg]
   double half_length = 0.0;          ///< L_b/2 [m]
   double inertia_axial = 0.0;        ///< m_P r_b²/2 [kg·m²]
   double inertia_transverse = 0.0;   ///< m_P (3 r_b² + L_b²)/12 [kg·m²]

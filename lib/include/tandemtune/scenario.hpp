@@ -179,9 +179,48 @@ struct SimulationParams {
 /// The scalar a run is scored by (docs/model.md §5). All are computed; this one is used for tuning.
 enum class MetricKind { kPeakAbs, kRms, kIae, kFinalAbs };
 
+/// How a point's metric over the Monte Carlo samples becomes its objective (docs/robust.md):
+/// the nominal model's alone, the samples' mean, their quantile at `objective_level`, their worst,
+/// or the mean of their worst (1 − level) fraction (CVaR at the level).
+enum class ObjectiveKind { kNominal, kMean, kQuantile, kWorst, kCvar };
+
 struct TuningParams {
   MetricKind metric = MetricKind::kPeakAbs;
+  ObjectiveKind objective = ObjectiveKind::kNominal;
+  double objective_level = 0.9;  ///< q of quantile and cvar, in (0, 1) [-]
   bool operator==(const TuningParams&) const = default;
+};
+
+/// Model error (docs/robust.md): each sample's truth differs from the design by a relative factor
+/// 1 + spread·u per parameter and vehicle, u uniform in [−1, 1] or a standard normal truncated at
+/// ±4. The controllers (attitude gains, hover speed, the follower's mass) keep the design values.
+enum class SpreadDistribution { kUniform, kNormal };
+
+struct UncertaintyParams {
+  SpreadDistribution distribution = SpreadDistribution::kUniform;
+  double thrust_constant = 0.0;      ///< kF [-]
+  double drag_constant = 0.0;        ///< kM [-]
+  double vehicle_mass = 0.0;         ///< mQ [-]
+  double inertia = 0.0;              ///< Ixx, Iyy, Izz together [-]
+  double rotor_time_constant = 0.0;  ///< τ_m [-]
+  double grip_stiffness = 0.0;       ///< k_g and k_r together [-]
+  double grip_damping = 0.0;         ///< c_g, c_t and c_r together [-]
+  bool operator==(const UncertaintyParams&) const = default;
+};
+
+/// What the follower is told or measures wrongly (docs/robust.md).
+struct DisturbanceParams {
+  /// The payload mass the controllers (and a schedule) are given: m̂ = m (1 + spread·u) [-].
+  double mass_estimate = 0.0;
+  bool operator==(const DisturbanceParams&) const = default;
+};
+
+/// The Monte Carlo samples of each point (docs/robust.md); one sample and no spread is the nominal
+/// run alone.
+struct MonteCarloParams {
+  int samples = 1;  ///< N [-]
+  int seed = 1;     ///< the generator's key with the sample index [-]
+  bool operator==(const MonteCarloParams&) const = default;
 };
 
 /// The whole scenario. Default-constructed, it is the embedded paper scenario.
@@ -196,6 +235,9 @@ struct Scenario {
   GripParams grip;
   SimulationParams simulation;
   TuningParams tuning;
+  UncertaintyParams uncertainty;
+  DisturbanceParams disturbance;
+  MonteCarloParams monte_carlo;
 
   bool operator==(const Scenario&) const = default;
 };
@@ -225,6 +267,7 @@ const char* ToString(AttitudeGainMode mode);
 const char* ToString(CvodeMethod method);
 const char* ToString(JacobianKind kind);
 const char* ToString(LinearSolverKind kind);
+const char* ToString(ObjectiveKind kind);
 const char* ToString(GripKind kind);
 const char* ToString(AxisSet set);
 

@@ -16,7 +16,10 @@ struct VehicleModel {
   double mass = 0.0;             ///< the mass this vehicle's body accelerates [kg]
   double hover_speed = 0.0;      ///< ω_h = √(m g / (4 kF)), m the mass it carries at trim [rpm]
   double trim_mass = 0.0;        ///< m = mQ + mP/2, the mass it holds up at hover [kg]
-  double thrust_constant = 0.0;  ///< kF [N/rpm²]
+  double thrust_constant = 0.0;  ///< kF, the plant's [N/rpm²]
+  /// kF as the controller was designed with: the plant's unless a Monte Carlo sample perturbs it
+  /// (docs/robust.md) [N/rpm²]
+  double design_thrust_constant = 0.0;
   double drag_constant = 0.0;    ///< kM [N·m/rpm²]
   double arm_length = 0.0;       ///< l [m]
   Axes inertia{};                ///< Ixx, Iyy, Izz [kg·m²]

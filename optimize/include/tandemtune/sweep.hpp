@@ -8,6 +8,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <functional>
+#include <limits>
 #include <span>
 
 #include "tandemtune/grid.hpp"
@@ -20,9 +21,25 @@ struct PointResult {
   RunStatus status = RunStatus::kFailed;
   Metrics metrics{};  ///< NaN unless ok
   IntegratorStats stats;
-  /// The tuning metric (scenario.tuning.metric) [m or m·s]; NaN unless ok.
+  /// The tuning objective [m or m·s]: the tuning metric (scenario.tuning.metric) of the run, or
+  /// with Monte Carlo (docs/robust.md) tuning.objective over the samples; NaN when not finite.
   double objective = 0.0;
+  /// Monte Carlo only (else 0 and NaN): the samples run, how many were ok, and the tuning
+  /// metric's mean, median, 95th percentile and worst over them (a sample that is not ok counts
+  /// as +inf). status, metrics and stats above are the nominal model's run.
+  int samples = 0;
+  int samples_ok = 0;
+  double sample_mean = std::numeric_limits<double>::quiet_NaN();
+  double sample_median = std::numeric_limits<double>::quiet_NaN();
+  double sample_p95 = std::numeric_limits<double>::quiet_NaN();
+  double sample_worst = std::numeric_limits<double>::quiet_NaN();
 };
+
+/// The objective of `values`, one per sample (+inf for a sample that is not ok), sorted in place:
+/// the mean; the quantile at `level`, the ⌈level·N⌉-th smallest; the worst; cvar, the mean of
+/// the ⌈(1 − level)·N⌉ largest. +inf when the objective reaches a sample that is not ok.
+/// kNominal is not an aggregate of the samples: NaN.
+double Aggregate(ObjectiveKind kind, double level, std::span<double> values);
 
 /// One closed-loop run of `scenario` (which must be valid). A run stopped by `stop` has status
 /// kStopped and is no result.

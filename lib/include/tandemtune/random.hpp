@@ -1,0 +1,39 @@
+// Counter-based random numbers for Monte Carlo (docs/robust.md): a draw is a pure function of
+// (seed, sample, stream, index), computed by Random123's Philox4x64-10, so every thread count,
+// MPI rank, integrator and resume draws the same numbers, and sample s sees the same realisation
+// at every gain (common random numbers).
+#pragma once
+
+#include <Random123/philox.h>
+
+#include <Random123/boxmuller.hpp>
+#include <Random123/uniform.hpp>
+#include <cstdint>
+
+namespace tandemtune {
+
+/// One stream of draws: the key is (seed, sample), the counter (stream, index).
+class RandomStream {
+ public:
+  RandomStream(std::uint64_t seed, std::uint64_t sample, std::uint64_t stream)
+      : key_{{seed, sample}}, stream_(stream) {}
+
+  /// Uniform in (0, 1] (Random123's u01: never 0).
+  double Uniform(std::uint64_t index) const { return r123::u01<double>(Draw(index).v[0]); }
+
+  /// Standard normal (Box–Muller on the draw's first two words).
+  double Normal(std::uint64_t index) const {
+    const auto r = Draw(index);
+    return r123::boxmuller(r.v[0], r.v[1]).x;
+  }
+
+ private:
+  using Philox = r123::Philox4x64;
+  Philox::ctr_type Draw(std::uint64_t index) const {
+    return Philox()(Philox::ctr_type{{stream_, index, 0, 0}}, key_);
+  }
+  Philox::key_type key_;
+  std::uint64_t stream_;
+};
+
+}  // namespace tandemtune

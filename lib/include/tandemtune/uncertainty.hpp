@@ -1,0 +1,38 @@
+// Monte Carlo samples of model error (docs/robust.md): what one sample's truth is, drawn from the
+// scenario's spreads by the counter-based generator (random.hpp), and the model of that truth
+// under controllers designed for the nominal scenario.
+#pragma once
+
+#include <cstdint>
+
+#include "tandemtune/model.hpp"
+#include "tandemtune/scenario.hpp"
+
+namespace tandemtune {
+
+/// One sample's truth as relative factors on the scenario's values (1 = as designed).
+struct PlantSample {
+  struct Vehicle {
+    double thrust_constant = 1.0, drag_constant = 1.0, mass = 1.0, inertia = 1.0,
+           rotor_time_constant = 1.0;
+  };
+  Vehicle leader, follower;
+  double grip_stiffness = 1.0, grip_damping = 1.0;
+  double mass_estimate = 1.0;  ///< m̂_P / m_P
+};
+
+/// Whether the scenario asks for Monte Carlo: more than one sample, or any spread.
+bool IsMonteCarlo(const Scenario& scenario);
+
+/// Sample `sample`'s truth: factor 1 + spread·u per parameter (per vehicle where it has one), u
+/// from stream (parameter, vehicle) of key (monte_carlo.seed, sample), uniform in [−1, 1] or a
+/// standard normal clipped to ±4 (uncertainty.distribution). A zero spread gives exactly 1.
+PlantSample DrawSample(const Scenario& scenario, std::uint64_t sample);
+
+/// The closed loop of that truth: the controllers (attitude gains, hover speed, the collective's
+/// kF, the follower's mass m, the sensor's weight share) designed for the scenario with payload
+/// mass m̂_P; the bodies (kF, kM, mQ, inertia, τ_m, the grips, the beam at its true m_P) the
+/// sample's. With every factor 1 it is BuildModel(scenario), bit for bit.
+Model BuildSampleModel(const Scenario& scenario, const PlantSample& sample);
+
+}  // namespace tandemtune

@@ -1,0 +1,95 @@
+#include "tandemtune/uncertainty.hpp"
+
+#include <algorithm>
+
+#include "tandemtune/random.hpp"
+
+namespace tandemtune {
+namespace {
+
+// The generator's streams: one per parameter and vehicle (docs/robust.md). Never renumber: a
+// seed's samples would change.
+enum Stream : std::uint64_t {
+  kThrust = 0,
+  kDrag = 1,
+  kMass = 2,
+  kInertia = 3,
+  kRotorLag = 4,
+  kFollowerOffset = 8,  // the follower's streams are the leader's + 8
+  kGripStiffness = 16,
+  kGripDamping = 17,
+  kMassEstimate = 18,
+};
+
+// 1 + s·u of (M49), docs/model.md §10.
+double Factor(const Scenario& s, std::uint64_t sample, std::uint64_t stream, double spread) {
+  if (spread == 0.0) return 1.0;
+  const RandomStream random(static_cast<std::uint64_t>(s.monte_carlo.seed), sample, stream);
+  const double u = s.uncertainty.distribution == SpreadDistribution::kUniform
+                       ? 2.0 * random.Uniform(0) - 1.0
+                       : std::clamp(random.Normal(0), -4.0, 4.0);
+  return 1.0 + spread * u;
+}
+
+PlantSample::Vehicle DrawVehicle(const Scenario& s, std::uint64_t sample, std::uint64_t offset) {
+  const UncertaintyParams& u = s.uncertainty;
+  PlantSample::Vehicle v;
+  v.thrust_constant = Factor(s, sample, offset + kThrust, u.thrust_constant);
+  v.drag_constant = Factor(s, sample, offset + kDrag, u.drag_constant);
+  v.mass = Factor(s, sample, offset + kMass, u.vehicle_mass);
+  v.inertia = Factor(s, sample, offset + kInertia, u.inertia);
+  v.rotor_time_constant = Factor(s, sample, offset + kRotorLag, u.rotor_time_constant);
+  return v;
+}
+
+// The vehicle's body as the sample has it; its controller (gains, ω_h, design kF, trim mass)
+// untouched.
+void ApplyBody(const Scenario& s, const PlantSample::Vehicle& f, VehicleModel& v) {
+  const bool physical = s.simulation.coupling == Coupling::kPhysical;
+  v.thrust_constant = s.vehicle.thrust_constant * f.thrust_constant;
+  v.drag_constant = s.vehicle.drag_constant * f.drag_constant;
+  const double body = s.vehicle.mass * f.mass;
+  v.mass = physical ? body : body + 0.5 * s.payload.mass;  // docs/model.md §2, §9
+  for (int i = 0; i < 3; ++i) v.inertia[i] = s.vehicle.inertia[i] * f.inertia;
+  v.rotor_rate = 1.0 / (s.vehicle.rotor_time_constant * f.rotor_time_constant);
+}
+
+}  // namespace
+
+bool IsMonteCarlo(const Scenario& s) {
+  const UncertaintyParams& u = s.uncertainty;
+  return s.monte_carlo.samples > 1 || u.thrust_constant > 0.0 || u.drag_constant > 0.0 ||
+         u.vehicle_mass > 0.0 || u.inertia > 0.0 || u.rotor_time_constant > 0.0 ||
+         u.grip_stiffness > 0.0 || u.grip_damping > 0.0 || s.disturbance.mass_estimate > 0.0;
+}
+
+PlantSample DrawSample(const Scenario& s, std::uint64_t sample) {
+  PlantSample p;
+  p.leader = DrawVehicle(s, sample, 0);
+  p.follower = DrawVehicle(s, sample, kFollowerOffset);
+  p.grip_stiffness = Factor(s, sample, kGripStiffness, s.uncertainty.grip_stiffness);
+  p.grip_damping = Factor(s, sample, kGripDamping, s.uncertainty.grip_damping);
+  p.mass_estimate = Factor(s, sample, kMassEstimate, s.disturbance.mass_estimate);
+  return p;
+}
+
+// docs/model.md §10 (M49): the controllers of the design at m̂_P, the bodies of the truth.
+Model BuildSampleModel(const Scenario& s, const PlantSample& p) {
+  Scenario design = s;
+  design.payload.mass = s.payload.mass * p.mass_estimate;
+  Model m = BuildModel(design);
+  Scenario truth = s;
+  truth.grip.stiffness *= p.grip_stiffness;
+  truth.grip.rot_stiffness *= p.grip_stiffness;
+  truth.grip.damping *= p.grip_damping;
+  truth.grip.twist_damping *= p.grip_damping;
+  truth.grip.rot_damping *= p.grip_damping;
+  const double estimated = m.beam.estimated_mass;
+  m.beam = BuildModel(truth).beam;  // the beam at its true mass, the grips the sample's
+  m.beam.estimated_mass = estimated;
+  ApplyBody(s, p.leader, m.leader);
+  ApplyBody(s, p.follower, m.follower);
+  return m;
+}
+
+}  // namespace tandemtune

@@ -1,0 +1,123 @@
+// Monte Carlo from the command line (docs/robust.md): the same seed gives the same bytes on any
+// thread count, another seed other bytes; the table optimises the robust objective; bad Monte
+// Carlo inputs are refused; checkpoint records keep the samples' summary.
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "cli_fixture.hpp"
+#include "tandemtune/records.hpp"
+
+namespace tandemtune::testing_cli {
+namespace {
+
+const char* kUncertain =
+    " --masses 1,3 --pz 100:50:200 --set uncertainty.thrust_constant=0.05"
+    " --set uncertainty.inertia=0.1 --set disturbance.mass_estimate=0.1";
+
+TEST_F(Cli, AMonteCarloSweepIsTheSameBytesOnAnyThreadCountAndSeedDependent) {
+  const std::string sweep =
+      std::string("sweep --samples 6 --seed 3") + kUncertain + " --set tuning.objective=cvar";
+  ASSERT_EQ(Tool(sweep + " --threads 1 --out one.csv").code, 0);
+  ASSERT_EQ(Tool(sweep + " --threads 2 --out two.csv").code, 0);
+  const std::string one = Slurp(dir_ / "one.csv");
+  EXPECT_EQ(one, Slurp(dir_ / "two.csv"));
+  const std::vector<std::string> rows = Split(one, '\n');
+  ASSERT_EQ(rows.size(), 7u);  // header and 2 x 3 points
+  EXPECT_EQ(rows[0],
+            "mass_kg,pz_rpm_per_N,err_m,status,peak_abs_m,max_m,min_m,rms_m,iae_m_s,final_m,"
+            "samples,samples_ok,err_mean_m,err_median_m,err_p95_m,err_worst_m");
+  for (std::size_t i = 1; i < rows.size(); ++i) {
+    const std::vector<std::string> f = Split(rows[i], ',');
+    ASSERT_EQ(f.size(), 16u);
+    EXPECT_EQ(f[10], "6");
+    // cvar at 0.9 of 6 samples is the worst one; the nominal peak is another column.
+    EXPECT_EQ(f[2], f[15]);
+    EXPECT_NE(f[2], f[4]);
+  }
+  ASSERT_EQ(Tool(std::string("sweep --samples 6 --seed 4") + kUncertain +
+                 " --set tuning.objective=cvar --out other.csv")
+                .code,
+            0);
+  EXPECT_NE(Slurp(dir_ / "other.csv"), one);
+}
+
+TEST_F(Cli, TheTableOptimisesTheRobustObjective) {
+  const std::string table = std::string("table --samples 8") + kUncertain;
+  ASSERT_EQ(Tool(table + " --out nominal.csv").code, 0);
+  ASSERT_EQ(Tool(table + " --set tuning.objective=worst --out worst.csv").code, 0);
+  const std::vector<std::string> nominal = Split(Slurp(dir_ / "nominal.csv"), '\n');
+  const std::vector<std::string> worst = Split(Slurp(dir_ / "worst.csv"), '\n');
+  ASSERT_EQ(nominal.size(), 3u);
+  ASSERT_EQ(worst.size(), 3u);
+  for (std::size_t i = 1; i < 3; ++i) {
+    const std::vector<std::string> n = Split(nominal[i], ','), w = Split(worst[i], ',');
+    // The worst sample's error at its own optimum exceeds the nominal model's at its optimum.
+    EXPECT_GT(std::stod(w[4]), std::stod(n[4])) << worst[i];
+    EXPECT_NE(w[3], n[3]) << "the robust optimum is another gain";
+  }
+  // A 2-thread run gives the same table.
+  ASSERT_EQ(Tool(table + " --set tuning.objective=worst --threads 2 --out worst2.csv").code, 0);
+  EXPECT_EQ(Slurp(dir_ / "worst2.csv"), Slurp(dir_ / "worst.csv"));
+}
+
+TEST_F(Cli, BadMonteCarloInputsAreRefusedWithExitTwoAndNothingWritten) {
+  const std::pair<const char*, const char*> cases[] = {
+      {"sweep --samples 0 --out x.csv",
+       "tandemtune: error: --samples: must be in [1, 100000] (got 0)\n"},
+      {"sweep --seed -1 --out x.csv",
+       "tandemtune: error: --seed: must be in [0, 2147483647] (got -1)\n"},
+      {"table --set tuning.objective_level=1 --out x.csv",
+       "tandemtune: error: --set tuning.objective_level: must be in (0, 1) (got 1)\n"},
+      {"run --set uncertainty.thrust_constant=-0.05 --out x",
+       "tandemtune: error: --set uncertainty.thrust_constant: must be in [0, 0.25] (got -0.05)\n"},
+      {"sweep --set tuning.objective=median --out x.csv",
+       "tandemtune: error: --set tuning.objective: must be one of nominal | mean | quantile | "
+       "worst "
+       "| cvar (got 'median')\n"},
+  };
+  for (const auto& [args, message] : cases) {
+    const Result r = Tool(args);
+    EXPECT_EQ(r.code, 2) << args;
+    EXPECT_EQ(r.err, message) << args;
+  }
+  EXPECT_FALSE(fs::exists(dir_ / "x.csv"));
+  EXPECT_FALSE(fs::exists(dir_ / "x"));
+}
+
+TEST(Records, AMonteCarloPointKeepsItsSamplesSummaryThroughTheCheckpoint) {
+  PointResult p;
+  p.status = RunStatus::kOk;
+  p.metrics.peak_abs = p.metrics.max = 0.02;
+  p.metrics.min = -0.01;
+  p.metrics.rms = 0.005;
+  p.metrics.iae = 0.03;
+  p.metrics.final_value = 0.001;
+  p.stats.steps = 500;
+  p.stats.rhs_evals = 2000;
+  p.samples = 10;
+  p.samples_ok = 9;
+  p.objective = 0.3;
+  p.sample_mean = 0.2;
+  p.sample_median = 0.18;
+  p.sample_p95 = std::nan("");  // a tenth of the samples failed
+  p.sample_worst = std::nan("");
+  const std::string record = EncodePoint('P', 4, p);
+  std::size_t index = 0;
+  PointResult q;
+  ASSERT_EQ(DecodePoint('P', record, MetricKind::kPeakAbs, 10, &index, &q), "");
+  EXPECT_EQ(index, 4u);
+  EXPECT_EQ(q.samples, 10);
+  EXPECT_EQ(q.samples_ok, 9);
+  EXPECT_EQ(q.objective, 0.3);  // the record's, not the nominal run's metric
+  EXPECT_EQ(q.sample_median, 0.18);
+  EXPECT_TRUE(std::isnan(q.sample_worst));
+  // A forged summary is no result.
+  const std::string forged =
+      record.substr(0, record.find(" 10 9 ")) + " 10 11" + record.substr(record.find(" 10 9 ") + 5);
+  EXPECT_EQ(DecodePoint('P', forged, MetricKind::kPeakAbs, 10, &index, &q),
+            "sample counts that no run gives");
+}
+
+}  // namespace
+}  // namespace tandemtune::testing_cli
