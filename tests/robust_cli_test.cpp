@@ -61,6 +61,61 @@ TEST_F(Cli, TheTableOptimisesTheRobustObjective) {
   EXPECT_EQ(Slurp(dir_ / "worst2.csv"), Slurp(dir_ / "worst.csv"));
 }
 
+// validate (here inside run) reports each case's samples: median ≤ 95th percentile ≤ worst, for
+// the fixed gain, the schedule and the per-mass optimum.
+TEST_F(Cli, ValidateReportsTheSamplesSpreadForEveryCase) {
+  const Result r = Tool(
+      "run --masses 1:1:5 --pz 100:20:200 --validate-masses 2,4 --rules 2 --samples 5 "
+      "--set uncertainty.inertia=0.2 --set uncertainty.rotor_time_constant=0.2 --out r");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::vector<std::string> rows = Split(Slurp(dir_ / "r" / "validate.csv"), '\n');
+  ASSERT_EQ(rows.size(), 3u);
+  const std::vector<std::string> head = Split(rows[0], ',');
+  ASSERT_EQ(head.size(), 17u);
+  EXPECT_EQ(head[8], "err_fixed_median_m");
+  EXPECT_EQ(head[12], "err_schedule_p95_m");
+  EXPECT_EQ(head[16], "err_opt_worst_m");
+  for (std::size_t i = 1; i < rows.size(); ++i) {
+    const std::vector<std::string> f = Split(rows[i], ',');
+    ASSERT_EQ(f.size(), 17u) << rows[i];
+    for (std::size_t c = 8; c < 17; c += 3) {
+      EXPECT_LE(std::stod(f[c]), std::stod(f[c + 1])) << head[c];
+      EXPECT_LE(std::stod(f[c + 1]), std::stod(f[c + 2])) << head[c + 1];
+    }
+  }
+  EXPECT_NE(r.out.find("at 4 kg over 5 samples, 95th percentile: fixed "), std::string::npos)
+      << r.out;
+}
+
+// Rotor bounds: the mixer saturates the commands, so the lagged speeds stay inside them; bounds
+// that are never reached change nothing.
+TEST_F(Cli, SaturationHoldsTheRotorSpeedsInBounds) {
+  const Result r =
+      Tool("simulate --set vehicle.rotor_min=7700 --set vehicle.rotor_max=8000 --out sat.csv");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("integrator rk4 (step 0.004 s)"), std::string::npos) << r.out;
+  const std::vector<std::string> rows = Split(Slurp(dir_ / "sat.csv"), '\n');
+  const std::vector<std::string> head = Split(rows[0], ',');
+  double low = 1e9, high = 0;
+  for (std::size_t i = 1; i < rows.size(); ++i) {
+    const std::vector<std::string> f = Split(rows[i], ',');
+    for (std::size_t c = 0; c < head.size(); ++c) {
+      if (head[c].find("rotor") == std::string::npos) continue;
+      low = std::min(low, std::stod(f[c]));
+      high = std::max(high, std::stod(f[c]));
+    }
+  }
+  EXPECT_LE(high, 8000.0 + 1e-6);
+  EXPECT_GE(low, 7700.0 - 1e-6);
+  EXPECT_GT(high, 7999.0);  // the bound is reached: the climb asks for more
+  const Result free = Tool("simulate --integrator rk4 --out free.csv");
+  const Result wide = Tool("simulate --set vehicle.rotor_max=1e6 --out wide.csv");
+  ASSERT_EQ(free.code, 0);
+  ASSERT_EQ(wide.code, 0);
+  EXPECT_EQ(Slurp(dir_ / "free.csv"), Slurp(dir_ / "wide.csv"));
+  EXPECT_NE(Slurp(dir_ / "free.csv"), Slurp(dir_ / "sat.csv"));
+}
+
 TEST_F(Cli, BadMonteCarloInputsAreRefusedWithExitTwoAndNothingWritten) {
   const std::pair<const char*, const char*> cases[] = {
       {"sweep --samples 0 --out x.csv",
@@ -71,6 +126,12 @@ TEST_F(Cli, BadMonteCarloInputsAreRefusedWithExitTwoAndNothingWritten) {
        "tandemtune: error: --set tuning.objective_level: must be in (0, 1) (got 1)\n"},
       {"run --set uncertainty.thrust_constant=-0.05 --out x",
        "tandemtune: error: --set uncertainty.thrust_constant: must be in [0, 0.25] (got -0.05)\n"},
+      {"simulate --set vehicle.rotor_max=7000 --out x.csv",
+       "tandemtune: error: scenario: vehicle.rotor_max: the hover speed 7830.2 rpm at "
+       "payload.mass = 5 kg must lie inside [vehicle.rotor_min, vehicle.rotor_max] = [0, 7000]\n"},
+      {"simulate --set vehicle.rotor_min=9500 --set vehicle.rotor_max=9000 --out x.csv",
+       "tandemtune: error: scenario: vehicle.rotor_min: must be below vehicle.rotor_max = 9000 "
+       "(got 9500)\n"},
       {"sweep --set tuning.objective=median --out x.csv",
        "tandemtune: error: --set tuning.objective: must be one of nominal | mean | quantile | "
        "worst "

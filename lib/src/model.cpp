@@ -24,6 +24,9 @@ VehicleModel BuildVehicle(const Scenario& s) {
   v.arm_length = s.vehicle.arm_length;
   v.inertia = s.vehicle.inertia;
   v.rotor_rate = 1.0 / s.vehicle.rotor_time_constant;
+  v.rotor_limits = s.vehicle.rotor_max > 0.0;
+  v.rotor_min = s.vehicle.rotor_min;
+  v.rotor_max = s.vehicle.rotor_max;
   v.hover_speed = std::sqrt(v.trim_mass * s.gravity / (4.0 * v.thrust_constant));
   const AttitudeParams& a = s.attitude;
   if (a.gain_mode == AttitudeGainMode::kExplicit) {

@@ -39,7 +39,7 @@ bool Contains(AxisSet set, int axis) {
   return (kMasks[static_cast<int>(set)] >> axis) & 1u;
 }
 
-SimulationParams ResolveIntegrator(const SimulationParams& numerics) {
+SimulationParams ResolveIntegrator(const SimulationParams& numerics, bool rotor_limits) {
   SimulationParams r = numerics;
   if (r.coupling == Coupling::kPhysical) r.rk4_step = r.stiff_rk4_step;
   if (r.cvode_linear_solver == LinearSolverKind::kAuto) {
@@ -54,7 +54,7 @@ SimulationParams ResolveIntegrator(const SimulationParams& numerics) {
     r.cvode_atol = r.stiff_atol;
     r.cvode_max_order = r.stiff_max_order;
   } else {
-    r.integrator = IntegratorKind::kRk4Dense;
+    r.integrator = rotor_limits ? IntegratorKind::kRk4 : IntegratorKind::kRk4Dense;
   }
   return r;
 }
@@ -77,7 +77,7 @@ std::string Validate(const Scenario& scenario) {
                        sim.output_step);
   }
   const bool physical = sim.coupling == Coupling::kPhysical;
-  const SimulationParams resolved = ResolveIntegrator(sim);
+  const SimulationParams resolved = ResolveIntegrator(sim, scenario.vehicle.rotor_max > 0.0);
   if (resolved.integrator == IntegratorKind::kRk4) {
     std::string p =
         StepRule(physical ? "simulation.stiff_rk4_step" : "simulation.rk4_step", resolved.rk4_step,
@@ -99,6 +99,22 @@ std::string Validate(const Scenario& scenario) {
   if (physical && !(2.0 * scenario.payload.radius < scenario.payload.beam_length)) {
     return fmt::format("payload.radius: must be below half of payload.beam_length = {} (got {})",
                        scenario.payload.beam_length, scenario.payload.radius);
+  }
+  // docs/robust.md: rotor bounds must let both vehicles hover.
+  const VehicleParams& veh = scenario.vehicle;
+  if (veh.rotor_max > 0.0) {
+    if (!(veh.rotor_min < veh.rotor_max)) {
+      return fmt::format("vehicle.rotor_min: must be below vehicle.rotor_max = {} (got {})",
+                         veh.rotor_max, veh.rotor_min);
+    }
+    const double hover = std::sqrt((veh.mass + 0.5 * scenario.payload.mass) * scenario.gravity /
+                                   (4.0 * veh.thrust_constant));
+    if (!(veh.rotor_min < hover && hover < veh.rotor_max)) {
+      return fmt::format(
+          "vehicle.rotor_max: the hover speed {:.1f} rpm at payload.mass = {} kg must lie inside "
+          "[vehicle.rotor_min, vehicle.rotor_max] = [{}, {}]",
+          hover, scenario.payload.mass, veh.rotor_min, veh.rotor_max);
+    }
   }
   if (sim.cvode_linear_solver == LinearSolverKind::kSparse &&
       sim.cvode_jacobian != JacobianKind::kAutodiff) {

@@ -261,7 +261,7 @@ double* FixedStep(SimulationParams& numerics) {
 
 RunResult Simulate(const Model& model, const SimulationParams& numerics, Workspace& workspace,
                    SampleObserver* observer, StopToken stop) {
-  SimulationParams attempt = ResolveIntegrator(numerics);
+  SimulationParams attempt = ResolveIntegrator(numerics, model.leader.rotor_limits);
   double* step = FixedStep(attempt);
   RunResult result = SimulateOnce(model, attempt, workspace, observer, stop);
   if (step == nullptr) return result;

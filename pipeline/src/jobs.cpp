@@ -11,6 +11,7 @@
 #include "tandemtune/hash.hpp"
 #include "tandemtune/scenario_yaml.hpp"
 #include "tandemtune/text.hpp"
+#include "tandemtune/uncertainty.hpp"
 #include "tandemtune/version.hpp"
 
 namespace tandemtune {
@@ -136,7 +137,9 @@ std::string ValidateJobKey(const GridJob& job, const std::string& model_text,
 }
 
 std::size_t ValidateJobRecords(const GridJob& job) {
-  return job.grid.size() + 3 * job.grid.axes()[0].values.size();
+  // A row and the fixed-gain and schedule runs per value; with Monte Carlo the optimum's too.
+  const std::size_t per_value = IsMonteCarlo(job.base) ? 4 : 3;
+  return job.grid.size() + per_value * job.grid.axes()[0].values.size();
 }
 
 ValidateJobResult RunValidateJob(const GridJob& job, const TsModel& model,
@@ -169,7 +172,10 @@ ValidateJobResult RunValidateJob(const GridJob& job, const TsModel& model,
         what, first_outside, last_outside, unit, model.domain_min, model.domain_max, unit));
   }
   for (const std::string& w : store.warnings()) s.warnings.push_back(w);
-  // The runs with the fixed gain and with the schedule, two per value.
+  // The runs with the fixed gain and with the schedule, two per value; with Monte Carlo also the
+  // per-value optimum, once the refinement has found it, for its samples' spread.
+  const bool monte_carlo = IsMonteCarlo(job.base);
+  const std::size_t stride = monte_carlo ? 3 : 2;
   std::vector<Scenario> runs;
   result.rows.resize(values.size());
   for (std::size_t i = 0; i < values.size(); ++i) {
@@ -191,7 +197,7 @@ ValidateJobResult RunValidateJob(const GridJob& job, const TsModel& model,
   }
   stages::Context c = MakeContext(store, context, &s);
   const auto start = std::chrono::steady_clock::now();
-  s.total = job.grid.size() + values.size() + runs.size();
+  s.total = job.grid.size() + values.size() + stride * values.size();
   stages::PointStage sweep = stages::Sweep(job.base, job.grid, "sweep  ", c);
   CountSweep(sweep, Seconds(start), &s);
   s.done = sweep.resumed + sweep.computed;
@@ -207,11 +213,35 @@ ValidateJobResult RunValidateJob(const GridJob& job, const TsModel& model,
     s.interrupted = true;
     return result;
   }
+  if (monte_carlo) {
+    std::vector<Scenario> with_optimum;
+    for (std::size_t i = 0; i < values.size(); ++i) {
+      with_optimum.push_back(runs[2 * i]);
+      with_optimum.push_back(runs[2 * i + 1]);
+      Scenario at_optimum = runs[2 * i];  // at the fixed gain where there is no optimum (unused)
+      if (HasOptimum(refined.rows[i].status)) {
+        gain_axis.param->set(at_optimum, refined.rows[i].gain_opt);
+      }
+      with_optimum.push_back(at_optimum);
+    }
+    runs = std::move(with_optimum);
+  }
   const stages::PointStage compare = stages::List(runs, "compare", c);
   s.done = job.grid.size() + values.size() + compare.resumed + compare.computed;
   if (compare.interrupted) {
     s.interrupted = true;
     return result;
+  }
+  // Monte Carlo (docs/robust.md): each case's samples, median, 95th percentile and worst.
+  for (std::size_t i = 0; i < values.size() && monte_carlo; ++i) {
+    ValidationRow& row = result.rows[i];
+    const auto spread = [&](const PointResult& p, SampleSpread* out) {
+      *out = {p.samples, p.sample_median, p.sample_p95, p.sample_worst};
+    };
+    spread(compare.points[stride * i], &row.fixed_samples);
+    spread(compare.points[stride * i + 1], &row.schedule_samples);
+    if (HasOptimum(refined.rows[i].status))
+      spread(compare.points[stride * i + 2], &row.opt_samples);
   }
   double worst_ratio = 0.0, worst_excess = 0.0, worst_at = 0.0;
   std::size_t within = 0, compared = 0;
@@ -222,8 +252,8 @@ ValidateJobResult RunValidateJob(const GridJob& job, const TsModel& model,
     ValidationRow& row = result.rows[i];
     const TableRow& r = refined.rows[i];
     const bool has_opt = r.status == RowStatus::kOk || r.status == RowStatus::kAtBound;
-    row.err_fixed = compare.points[2 * i].objective;
-    row.err_schedule = compare.points[2 * i + 1].objective;
+    row.err_fixed = compare.points[stride * i].objective;
+    row.err_schedule = compare.points[stride * i + 1].objective;
     row.opt = has_opt ? r.gain_opt : nan;
     row.err_opt = has_opt ? r.err_opt : nan;
     row.opt_status = r.status;
@@ -274,6 +304,15 @@ ValidateJobResult RunValidateJob(const GridJob& job, const TsModel& model,
         "the range allows, a bound of what is reachable; there the schedule gives {:.3f} times "
         "that bound\n",
         where, one, bound_ratio);
+  }
+  if (monte_carlo) {
+    const auto mm_of = [](double v) {
+      return std::isfinite(v) ? fmt::format("{:.2f}", 1000 * v) : "-";
+    };
+    result.verdict += fmt::format(
+        "at {} {} over {} samples, 95th percentile: fixed {} {}, schedule {} {}, optimum {} {}\n",
+        last.by, unit, last.fixed_samples.samples, mm_of(last.fixed_samples.p95), mm,
+        mm_of(last.schedule_samples.p95), mm, mm_of(last.opt_samples.p95), mm);
   }
   const double gain_ratio = last.err_fixed / last.err_schedule;
   result.verdict +=

@@ -138,13 +138,28 @@ std::string ValidationCsv(const SweepGrid& grid, std::span<const ValidationRow> 
                           MetricKind metric) {
   const ColumnName by = ColumnOf(*grid.axes()[0].param), gain = ColumnOf(*grid.axes()[1].param);
   const std::string err = MetricColumnUnit(metric);
+  // Monte Carlo (docs/robust.md): each case's median, 95th percentile and worst over the samples.
+  const bool monte_carlo = std::any_of(
+      rows.begin(), rows.end(), [](const ValidationRow& r) { return r.fixed_samples.samples > 0; });
   std::string csv =
-      fmt::format("{},{},err_fixed_{},{},err_schedule_{},{},err_opt_{},opt_status\n", by.Plain(),
+      fmt::format("{},{},err_fixed_{},{},err_schedule_{},{},err_opt_{},opt_status", by.Plain(),
                   gain.With("fixed"), err, gain.With("schedule"), err, gain.With("opt"), err);
+  if (monte_carlo) {
+    for (const char* c : {"fixed", "schedule", "opt"}) {
+      csv += fmt::format(",err_{0}_median_{1},err_{0}_p95_{1},err_{0}_worst_{1}", c, err);
+    }
+  }
+  csv += '\n';
   for (const ValidationRow& row : rows) {
-    csv += fmt::format("{},{},{},{},{},{},{},{}\n", row.by, row.fixed, Cell(row.err_fixed),
+    csv += fmt::format("{},{},{},{},{},{},{},{}", row.by, row.fixed, Cell(row.err_fixed),
                        row.schedule, Cell(row.err_schedule), Cell(row.opt), Cell(row.err_opt),
                        ToString(row.opt_status));
+    if (monte_carlo) {
+      for (const SampleSpread* s : {&row.fixed_samples, &row.schedule_samples, &row.opt_samples}) {
+        csv += fmt::format(",{},{},{}", Cell(s->median), Cell(s->p95), Cell(s->worst));
+      }
+    }
+    csv += '\n';
   }
   return csv;
 }

@@ -81,7 +81,8 @@ std::string Meters(double v) {
 }  // namespace
 
 std::string RunReport(const Scenario& scenario, const RunResult& run, double wall_s) {
-  const SimulationParams numerics = ResolveIntegrator(scenario.simulation);
+  const SimulationParams numerics =
+      ResolveIntegrator(scenario.simulation, scenario.vehicle.rotor_max > 0.0);
   const Metrics& m = run.metrics;
   std::string integrator = ToString(numerics.integrator);
   const std::string halved =

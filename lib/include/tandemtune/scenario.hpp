@@ -20,6 +20,10 @@ struct VehicleParams {
   double arm_length = 0.21;           ///< l [m]
   Axes inertia = {0.15, 0.15, 0.22};  ///< diag(Ixx, Iyy, Izz) [kg·m²]
   double rotor_time_constant = 0.03;  ///< τ_m, first-order rotor-speed lag [s]
+  /// Rotor-speed bounds the mixer saturates each command to (docs/robust.md); rotor_max = 0 is
+  /// no bounds (the default, the article's model) [rpm].
+  double rotor_min = 0.0;
+  double rotor_max = 0.0;
   bool operator==(const VehicleParams&) const = default;
 };
 
@@ -251,7 +255,10 @@ std::string Validate(const Scenario& scenario);
 /// physical, CVODE BDF at stiff_rtol, stiff_atol and stiff_max_order with the Jacobian of
 /// cvode_jacobian), the linear solver's auto resolved for the Jacobian, and on the physical
 /// coupling RK4 at stiff_rk4_step. Every other field as given.
-SimulationParams ResolveIntegrator(const SimulationParams& numerics);
+/// With `rotor_limits` (vehicle.rotor_max > 0), auto on the paper coupling is rk4 at rk4_step:
+/// saturated commands put kinks in the right-hand side that rk4_dense's 30 ms steps do not
+/// resolve (docs/robust.md has the measurement).
+SimulationParams ResolveIntegrator(const SimulationParams& numerics, bool rotor_limits = false);
 
 /// The lightest payload the physical coupling accepts: below it the beam's dynamics degenerate
 /// (docs/model.md §9) [kg].

@@ -20,10 +20,12 @@ struct VehicleModel {
   /// kF as the controller was designed with: the plant's unless a Monte Carlo sample perturbs it
   /// (docs/robust.md) [N/rpm²]
   double design_thrust_constant = 0.0;
-  double drag_constant = 0.0;    ///< kM [N·m/rpm²]
-  double arm_length = 0.0;       ///< l [m]
-  Axes inertia{};                ///< Ixx, Iyy, Izz [kg·m²]
-  double rotor_rate = 0.0;       ///< 1/τ_m [1/s]
+  double drag_constant = 0.0;  ///< kM [N·m/rpm²]
+  double arm_length = 0.0;     ///< l [m]
+  Axes inertia{};              ///< Ixx, Iyy, Izz [kg·m²]
+  double rotor_rate = 0.0;     ///< 1/τ_m [1/s]
+  bool rotor_limits = false;   ///< the mixer saturates its commands to [rotor_min, rotor_max]
+  double rotor_min = 0.0, rotor_max = 0.0;  ///< [rpm]
   // Inner attitude PD (article eq. 6), [rpm/rad] and [rpm·s/rad].
   double kp_roll = 0.0, kd_roll = 0.0;
   double kp_pitch = 0.0, kd_pitch = 0.0;
@@ -125,8 +127,14 @@ inline void VehicleDerivatives(const VehicleModel& v, double g, const T* x,
 
   // Mixer (eq. 7 as corrected in docs/model.md §2) and first-order rotor lag [rpm/s].
   const T base = v.hover_speed + cmd.collective;
-  const T command[4] = {base - d_pitch + d_yaw, base + d_roll - d_yaw, base + d_pitch + d_yaw,
-                        base - d_roll - d_yaw};
+  T command[4] = {base - d_pitch + d_yaw, base + d_roll - d_yaw, base + d_pitch + d_yaw,
+                  base - d_roll - d_yaw};
+  if (v.rotor_limits) {  // docs/model.md §10: each command saturated to the rotor's range
+    for (T& c : command) {
+      if (c < T(v.rotor_min)) c = T(v.rotor_min);
+      if (c > T(v.rotor_max)) c = T(v.rotor_max);
+    }
+  }
   const T* w = x + vs::kRotor;
   for (int i = 0; i < 4; ++i) dx[vs::kRotor + i] = (command[i] - w[i]) * v.rotor_rate;
 

@@ -5,6 +5,7 @@
 // (`mass_kg` and `pz_…_rpm_per_N` for the default payload.mass and follower.p_z).
 #pragma once
 
+#include <limits>
 #include <span>
 #include <string>
 #include <string_view>
@@ -45,12 +46,21 @@ std::string TableCsv(const SweepGrid& grid, std::span<const TableRow> rows, Metr
 
 /// One row of a validation: at one value of S, the fixed gain, the schedule's and the per-value
 /// optimum, each with its metric.
+/// A case's tuning metric over its Monte Carlo samples (docs/robust.md); NaN without them.
+struct SampleSpread {
+  int samples = 0;
+  double median = std::numeric_limits<double>::quiet_NaN();
+  double p95 = std::numeric_limits<double>::quiet_NaN();
+  double worst = std::numeric_limits<double>::quiet_NaN();
+};
+
 struct ValidationRow {
   double by = 0.0;
   double fixed = 0.0, err_fixed = 0.0;
   double schedule = 0.0, err_schedule = 0.0;
   double opt = 0.0, err_opt = 0.0;  ///< NaN when the row has no optimum
   RowStatus opt_status = RowStatus::kFailed;
+  SampleSpread fixed_samples, schedule_samples, opt_samples;  ///< Monte Carlo only
 };
 std::string ValidationCsv(const SweepGrid& grid, std::span<const ValidationRow> rows,
                           MetricKind metric);
