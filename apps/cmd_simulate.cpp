@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <chrono>
+#include <cmath>
 #include <iostream>
 #include <memory>
 #include <optional>
@@ -11,8 +12,10 @@
 #include "commands.hpp"
 #include "long_run.hpp"
 #include "tandemtune/simulator.hpp"
+#include "tandemtune/sweep.hpp"
 #include "tandemtune/text.hpp"
 #include "tandemtune/timeseries.hpp"
+#include "tandemtune/uncertainty.hpp"
 
 namespace tandemtune::cli {
 
@@ -20,6 +23,7 @@ Action RegisterSimulateCommand(CLI::App& app) {
   struct Options {
     std::optional<std::string> scenario, mass, pz, integrator, out;
     std::vector<std::string> sets;
+    MonteCarloFlags monte_carlo;
   };
   auto options = std::make_shared<Options>();
   CLI::App* cmd =
@@ -33,6 +37,7 @@ Action RegisterSimulateCommand(CLI::App& app) {
                   "one), rk4_dense (fast, dense output), rk4 (fixed step) or cvode (reference)");
   cmd->add_option("--set", options->sets, "Override one parameter: key=value (repeatable)");
   cmd->add_option("--out", options->out, "Write the time series to this CSV file");
+  options->monte_carlo.Register(cmd);
   return [options, cmd]() {
     if (!cmd->parsed()) return -1;
     std::vector<Override> overrides;
@@ -42,6 +47,7 @@ Action RegisterSimulateCommand(CLI::App& app) {
     if (options->integrator) {
       overrides.push_back({"--integrator", "simulation.integrator", *options->integrator});
     }
+    options->monte_carlo.AddTo(overrides);
     const Scenario scenario = LoadScenario(options->scenario, overrides);
     if (options->out) {
       IoPlan plan;
@@ -67,6 +73,20 @@ Action RegisterSimulateCommand(CLI::App& app) {
       return interruption.exit_code();
     }
     std::cout << RunReport(scenario, run, wall);
+    if (IsMonteCarlo(scenario)) {
+      // docs/robust.md: the series is the nominal model's; the samples are summarised.
+      Workspace workspace;
+      const PointResult p = EvaluatePoint(scenario, workspace, interruption.token());
+      if (p.status == RunStatus::kStopped) return interruption.exit_code();
+      const MetricKind metric = scenario.tuning.metric;
+      const auto cell = [](double v) { return std::isfinite(v) ? fmt::format("{:.9f}", v) : "-"; };
+      std::cout << fmt::format(
+          "monte carlo     {} samples, {} ok; {} [{}]: median {}, 95th percentile {}, worst {}; "
+          "objective {} {}\n",
+          p.samples, p.samples_ok, MetricLabel(metric), MetricUnit(metric), cell(p.sample_median),
+          cell(p.sample_p95), cell(p.sample_worst), ToString(scenario.tuning.objective),
+          cell(p.objective));
+    }
     if (!out.empty()) std::cout << fmt::format("wrote {} ({} samples)\n", Echo(out), rows);
     return run.status == RunStatus::kOk ? kExitOk : kExitRunFailed;
   };

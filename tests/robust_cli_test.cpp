@@ -116,6 +116,24 @@ TEST_F(Cli, SaturationHoldsTheRotorSpeedsInBounds) {
   EXPECT_NE(Slurp(dir_ / "free.csv"), Slurp(dir_ / "sat.csv"));
 }
 
+// simulate prints the nominal run and the samples' summary; its time series is the nominal run's.
+TEST_F(Cli, SimulateSummarisesTheSamplesBesideTheNominalRun) {
+  const Result mc = Tool(
+      "simulate --mass 3 --samples 6 --set uncertainty.thrust_constant=0.05 "
+      "--set tuning.objective=cvar --out mc.csv");
+  const Result nominal = Tool("simulate --mass 3 --out nominal.csv");
+  ASSERT_EQ(mc.code, 0) << mc.err;
+  ASSERT_EQ(nominal.code, 0) << nominal.err;
+  EXPECT_EQ(Slurp(dir_ / "mc.csv"), Slurp(dir_ / "nominal.csv"));
+  const std::size_t at = mc.out.find("monte carlo     6 samples, 6 ok; peak |Err_z| [m]: median ");
+  ASSERT_NE(at, std::string::npos) << mc.out;
+  // cvar at 0.9 of 6 samples is the worst one.
+  const std::string line = mc.out.substr(at, mc.out.find('\n', at) - at);
+  const std::string worst = line.substr(line.find("worst ") + 6, 11);
+  EXPECT_NE(line.find("objective cvar " + worst), std::string::npos) << line;
+  EXPECT_EQ(nominal.out.find("monte carlo"), std::string::npos);
+}
+
 TEST_F(Cli, BadMonteCarloInputsAreRefusedWithExitTwoAndNothingWritten) {
   const std::pair<const char*, const char*> cases[] = {
       {"sweep --samples 0 --out x.csv",
