@@ -134,6 +134,50 @@ TEST_F(Cli, SimulateSummarisesTheSamplesBesideTheNominalRun) {
   EXPECT_EQ(nominal.out.find("monte carlo"), std::string::npos);
 }
 
+// The effort term: the follower's RMS rotor-speed rate, as the time series shows it, weighted into
+// the objective; with it a damping gain that otherwise wins without limit has an interior optimum.
+TEST_F(Cli, TheEffortTermIsTheRotorRateAndStopsAGainWinningWithoutLimit) {
+  ASSERT_EQ(Tool("sweep --masses 5 --pz 200 --set tuning.effort_weight=2e-4 --out e.csv").code, 0);
+  ASSERT_EQ(Tool("simulate --mass 5 --pz 200 --out series.csv").code, 0);
+  const std::vector<std::string> sweep = Split(Slurp(dir_ / "e.csv"), '\n');
+  const std::vector<std::string> head = Split(sweep[0], ',');
+  ASSERT_EQ(head.back(), "effort_rpm_per_s");
+  const std::vector<std::string> row = Split(sweep[1], ',');
+  const double effort = std::stod(row.back()), peak = std::stod(row[4]), err = std::stod(row[2]);
+  EXPECT_DOUBLE_EQ(err, peak + 2e-4 * effort);
+  // The same from the time series: the four follower rotors between consecutive samples.
+  const std::vector<std::string> series = Split(Slurp(dir_ / "series.csv"), '\n');
+  const std::vector<std::string> columns = Split(series[0], ',');
+  std::vector<std::size_t> rotors;
+  for (std::size_t c = 0; c < columns.size(); ++c) {
+    if (columns[c].starts_with("follower_rotor")) rotors.push_back(c);
+  }
+  ASSERT_EQ(rotors.size(), 4u);
+  double sum = 0.0;
+  std::size_t count = 0;
+  std::vector<std::string> previous = Split(series[1], ',');
+  for (std::size_t k = 2; k < series.size(); ++k) {
+    const std::vector<std::string> f = Split(series[k], ',');
+    for (std::size_t c : rotors) {
+      const double rate = (std::stod(f[c]) - std::stod(previous[c])) / 0.004;
+      sum += rate * rate;
+    }
+    ++count;
+    previous = f;
+  }
+  EXPECT_NEAR(effort, std::sqrt(sum / (4.0 * count)), 1e-9 * effort);
+  // D_Z at 5 kg: without the term the optimum runs to the end of the range, with it it does not.
+  const std::string table = "table --masses 5 --gain follower.d_z=0:0.5:10";
+  ASSERT_EQ(Tool(table + " --out free.csv").code, 0);
+  ASSERT_EQ(Tool(table + " --set tuning.effort_weight=2e-4 --out costly.csv").code, 0);
+  const std::vector<std::string> free = Split(Split(Slurp(dir_ / "free.csv"), '\n')[1], ',');
+  const std::vector<std::string> costly = Split(Split(Slurp(dir_ / "costly.csv"), '\n')[1], ',');
+  EXPECT_EQ(free[6], "at_bound");
+  EXPECT_EQ(free[3], "10");
+  EXPECT_EQ(costly[6], "ok");
+  EXPECT_LT(std::stod(costly[3]), 8.0);
+}
+
 TEST_F(Cli, BadMonteCarloInputsAreRefusedWithExitTwoAndNothingWritten) {
   const std::pair<const char*, const char*> cases[] = {
       {"sweep --samples 0 --out x.csv",
@@ -181,6 +225,18 @@ TEST(Records, AMonteCarloPointKeepsItsSamplesSummaryThroughTheCheckpoint) {
   p.sample_median = 0.18;
   p.sample_p95 = std::nan("");  // a tenth of the samples failed
   p.sample_worst = std::nan("");
+  // With a weighted effort the record keeps it, and the objective is recomputed with it.
+  TuningParams tuning;
+  tuning.effort_weight = 1e-3;
+  PointResult e = p;
+  e.samples = 0;
+  e.metrics.effort = 40.0;
+  PointResult back;
+  std::size_t at = 0;
+  ASSERT_EQ(DecodePoint('P', EncodePoint('P', 2, e, tuning), tuning, 10, &at, &back), "");
+  EXPECT_EQ(back.metrics.effort, 40.0);
+  EXPECT_DOUBLE_EQ(back.objective, 0.02 + 1e-3 * 40.0);
+  EXPECT_EQ(DecodePoint('P', EncodePoint('P', 2, e), tuning, 10, &at, &back), "not a point record");
   const std::string record = EncodePoint('P', 4, p);
   std::size_t index = 0;
   PointResult q;

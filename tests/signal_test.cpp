@@ -93,7 +93,10 @@ INSTANTIATE_TEST_SUITE_P(
         SignalCase{"sweep --masses 4,5 --pz 100:10:160 --threads 2", "s.csv", 5, SIGINT, 130},
         SignalCase{"table --masses 3:1:5 --pz 100:10:150 --threads 2", "t.csv", 9, SIGTERM, 143},
         SignalCase{"table --masses 3:1:5 --pz 100:10:150 --threads 1", "t.csv", 19, SIGINT, 130},
-        // Monte Carlo points (docs/robust.md): their samples' summary resumes with them.
+        // A weighted effort, and Monte Carlo points (docs/robust.md): they resume with them.
+        SignalCase{"table --masses 3:1:5 --pz 100:10:150 --threads 2 --set "
+                   "tuning.effort_weight=1e-4",
+                   "t.csv", 9, SIGTERM, 143},
         SignalCase{"table --masses 3:1:5 --pz 100:10:150 --threads 2 --samples 4 --set "
                    "uncertainty.thrust_constant=0.05 --set tuning.objective=quantile",
                    "t.csv", 9, SIGTERM, 143},

@@ -89,6 +89,7 @@ Model BuildModel(const Scenario& s) {
   a.p_z = f.p_z;
   a.d_z = f.d_z;
   for (int i = 0; i < 3; ++i) a.far_end[i] = Contains(f.far_end_axes, i);
+  m.track_effort = s.tuning.effort_weight > 0.0;
   m.divergence_angle = s.simulation.divergence_angle;
   m.divergence_half_width = s.simulation.divergence_half_width;
   // docs/model.md §9: the beam as a thin cylinder and its grips.

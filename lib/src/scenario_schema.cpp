@@ -210,6 +210,9 @@ const std::array kParameters = {
               "1 - objective_level)"),
     TT_REAL("tuning.objective_level", tuning.objective_level, "-", 0.0, true, 1.0, true,
             "q of the quantile and cvar objectives"),
+    TT_NONNEGATIVE("tuning.effort_weight", tuning.effort_weight, "m*s/rpm",
+                   "w: a run's objective is its metric + w * the follower's RMS rotor-speed rate "
+                   "[rpm/s]; 0 = off"),
     // docs/robust.md: model error, a wrong mass estimate, the samples.
     TT_CHOICE("uncertainty.distribution", uncertainty.distribution, SpreadDistribution,
               kDistributions,

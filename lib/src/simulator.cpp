@@ -22,13 +22,20 @@ class MetricSink final : public SampleSink {
         output_step_(output_step),
         observer_(observer),
         stop_(stop),
-        heights_{model.layout->leader_height(), model.layout->follower_height()},
+        components_{model.layout->leader_height(),
+                    model.layout->follower_height(),
+                    model.layout->follower() + vehicle_state::kRotor,
+                    model.layout->follower() + vehicle_state::kRotor + 1,
+                    model.layout->follower() + vehicle_state::kRotor + 2,
+                    model.layout->follower() + vehicle_state::kRotor + 3},
         vehicles_{model.layout->leader(), model.layout->follower()},
         coupling_checks_(model.layout->Block("coupling").size > 0) {}
 
   std::span<const std::size_t> SampleComponents() const override {
-    // The metric reads z_L and z_F; an observer wants everything.
-    return observer_ != nullptr ? std::span<const std::size_t>() : std::span(heights_);
+    // The metric reads z_L and z_F (and the follower's rotors for the effort); an observer wants
+    // everything.
+    if (observer_ != nullptr) return {};
+    return std::span(components_, model_.track_effort ? 6 : 2);
   }
 
   bool StopRequested() const override { return stop_.stop_requested(); }
@@ -53,7 +60,7 @@ class MetricSink final : public SampleSink {
     if (observer_ != nullptr) observer_->OnSample(k, t, x);
     ++samples_;
     end_time_ = t;
-    const double err = x[heights_[0]] - x[heights_[1]];
+    const double err = x[components_[0]] - x[components_[1]];
     const double abs_err = std::abs(err);
     if (k > 0) {
       peak_ = std::max(peak_, abs_err);
@@ -62,9 +69,18 @@ class MetricSink final : public SampleSink {
       sum_squares_ += err * err;
       iae_ += 0.5 * (previous_abs_ + abs_err) * output_step_;
       ++count_;
+      if (model_.track_effort) {  // docs/robust.md: the follower's rotor-speed rates
+        for (std::size_t i = 2; i < 6; ++i) {
+          const double d = (x[components_[i]] - previous_rotor_[i - 2]) / output_step_;
+          effort_squares_ += d * d;
+        }
+      }
     }
     previous_abs_ = abs_err;
     final_ = err;
+    if (model_.track_effort) {
+      for (std::size_t i = 2; i < 6; ++i) previous_rotor_[i - 2] = x[components_[i]];
+    }
     return true;
   }
 
@@ -102,6 +118,9 @@ class MetricSink final : public SampleSink {
     m.rms = count_ > 0 ? std::sqrt(sum_squares_ / static_cast<double>(count_)) : kNaN;
     m.iae = iae_;
     m.final_value = final_;
+    if (model_.track_effort && count_ > 0) {
+      m.effort = std::sqrt(effort_squares_ / static_cast<double>(4 * count_));
+    }
     return m;
   }
 
@@ -110,9 +129,9 @@ class MetricSink final : public SampleSink {
   double output_step_;
   SampleObserver* observer_;
   StopToken stop_;
-  std::size_t heights_[2];
-  std::size_t vehicles_[2];  // the vehicles' blocks
-  bool coupling_checks_;     // the coupling has states, and rules of its own for them
+  std::size_t components_[6];  // z_L, z_F, the follower's four rotor speeds
+  std::size_t vehicles_[2];    // the vehicles' blocks
+  bool coupling_checks_;       // the coupling has states, and rules of its own for them
   bool stopped_ = false;
   const char* reason_ = nullptr;
   std::size_t samples_ = 0;
@@ -122,6 +141,8 @@ class MetricSink final : public SampleSink {
   double min_ = std::numeric_limits<double>::infinity();
   double sum_squares_ = 0.0;
   double iae_ = 0.0;
+  double effort_squares_ = 0.0;
+  double previous_rotor_[4] = {0.0, 0.0, 0.0, 0.0};
   double previous_abs_ = 0.0;
   double final_ = kNaN;
   std::size_t count_ = 0;
@@ -161,6 +182,11 @@ const char* MetricLabel(MetricKind kind) {
 
 const char* MetricUnit(MetricKind kind) {
   return kind == MetricKind::kIae ? "m*s" : "m";
+}
+
+double Metrics::Objective(const TuningParams& tuning) const {
+  const double metric = Get(tuning.metric);
+  return tuning.effort_weight > 0.0 ? metric + tuning.effort_weight * effort : metric;
 }
 
 double Metrics::Get(MetricKind kind) const {

@@ -56,7 +56,7 @@ PointResult EvaluatePoint(const Scenario& scenario, Workspace& workspace, StopTo
   p.status = run.status;
   p.metrics = run.metrics;
   p.stats = run.stats;
-  p.objective = run.status == RunStatus::kOk ? run.metrics.Get(scenario.tuning.metric)
+  p.objective = run.status == RunStatus::kOk ? run.metrics.Objective(scenario.tuning)
                                              : std::numeric_limits<double>::quiet_NaN();
   if (!IsMonteCarlo(scenario) || run.status == RunStatus::kStopped) return p;
   // docs/robust.md: the samples, each its own truth under the nominal design; the same sample
@@ -75,7 +75,7 @@ PointResult EvaluatePoint(const Scenario& scenario, Workspace& workspace, StopTo
     const bool ok = sample.status == RunStatus::kOk;
     p.samples_ok += ok ? 1 : 0;
     values[static_cast<std::size_t>(k)] =
-        ok ? sample.metrics.Get(scenario.tuning.metric) : std::numeric_limits<double>::infinity();
+        ok ? sample.metrics.Objective(scenario.tuning) : std::numeric_limits<double>::infinity();
   }
   p.samples = n;
   const TuningParams& t = scenario.tuning;

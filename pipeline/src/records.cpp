@@ -60,10 +60,17 @@ std::string CheckMetrics(const Metrics& m) {
 }  // namespace
 
 std::string EncodePoint(char tag, std::size_t index, const PointResult& p) {
+  return EncodePoint(tag, index, p, TuningParams{});
+}
+
+std::string EncodePoint(char tag, std::size_t index, const PointResult& p,
+                        const TuningParams& tuning) {
   const Metrics& m = p.metrics;
   std::string record = fmt::format("{} {} {} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g} {} {}",
                                    tag, index, ToString(p.status), m.peak_abs, m.max, m.min, m.rms,
                                    m.iae, m.final_value, p.stats.steps, p.stats.rhs_evals);
+  // The effort when the tuning weighs it (docs/robust.md), "nan" for a run without one.
+  if (tuning.effort_weight > 0.0) record += fmt::format(" {:.17g}", m.effort);
   if (p.samples > 0) {  // Monte Carlo (docs/robust.md): the samples' summary and the objective
     record +=
         fmt::format(" {} {} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g}", p.samples, p.samples_ok,
@@ -74,9 +81,26 @@ std::string EncodePoint(char tag, std::size_t index, const PointResult& p) {
 
 std::string DecodePoint(char tag, std::string_view record, MetricKind metric, std::size_t count,
                         std::size_t* index, PointResult* p) {
-  const std::vector<std::string_view> f = Fields(record);
-  if ((f.size() != 11 && f.size() != 18) || f[0].size() != 1 || f[0][0] != tag) {
+  TuningParams tuning;
+  tuning.metric = metric;
+  return DecodePoint(tag, record, tuning, count, index, p);
+}
+
+std::string DecodePoint(char tag, std::string_view record, const TuningParams& tuning,
+                        std::size_t count, std::size_t* index, PointResult* p) {
+  std::vector<std::string_view> f = Fields(record);
+  // 11 fields; the effort (12th) when the tuning weighs it; the Monte Carlo summary (7 more).
+  const std::size_t effort = tuning.effort_weight > 0.0 ? 1 : 0;
+  if ((f.size() != 11 + effort && f.size() != 18 + effort) || f[0].size() != 1 || f[0][0] != tag) {
     return "not a point record";
+  }
+  if (effort == 1) {
+    if (!Number(f[11], &p->metrics.effort)) return "a field is not what it should be";
+    if (!std::isnan(p->metrics.effort) &&
+        !(p->metrics.effort >= 0.0 && std::isfinite(p->metrics.effort))) {
+      return "an effort no run gives";
+    }
+    f.erase(f.begin() + 11);
   }
   Metrics& m = p->metrics;
   if (!Number(f[1], index) || !RunStatusFrom(f[2], &p->status) || !Number(f[3], &m.peak_abs) ||
@@ -95,7 +119,7 @@ std::string DecodePoint(char tag, std::string_view record, MetricKind metric, st
     }
   }
   p->objective =
-      p->status == RunStatus::kOk ? m.Get(metric) : std::numeric_limits<double>::quiet_NaN();
+      p->status == RunStatus::kOk ? m.Objective(tuning) : std::numeric_limits<double>::quiet_NaN();
   if (f.size() == 18) {
     if (!Number(f[11], &p->samples) || !Number(f[12], &p->samples_ok) ||
         !Number(f[13], &p->objective) || !Number(f[14], &p->sample_mean) ||

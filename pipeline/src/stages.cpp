@@ -115,7 +115,7 @@ std::size_t Resume(Context& c, char tag, std::vector<T>& items, std::vector<std:
 
 // Resumes the points of `tag` from the store, then runs the rest through `run`.
 template <class Run>
-PointStage RunPoints(char tag, std::size_t n, MetricKind metric, const std::string& label,
+PointStage RunPoints(char tag, std::size_t n, const TuningParams& metric, const std::string& label,
                      Context& c, const Run& run) {
   PointStage stage;
   stage.points.resize(n);
@@ -133,7 +133,7 @@ PointStage RunPoints(char tag, std::size_t n, MetricKind metric, const std::stri
         options.skip = skip;
         options.stop = c.stop;
         options.on_point = [&](std::size_t index, const PointResult& p) {
-          report(index, EncodePoint(tag, index, p));
+          report(index, EncodePoint(tag, index, p, metric));
         };
         const SweepSummary s = run(std::span<PointResult>(stage.points), options);
         stage.rhs_evals += s.rhs_evals;
@@ -161,14 +161,14 @@ PointStage RunPoints(char tag, std::size_t n, MetricKind metric, const std::stri
 
 PointStage Sweep(const Scenario& base, const SweepGrid& grid, const std::string& label,
                  Context& context) {
-  return RunPoints('P', grid.size(), base.tuning.metric, label, context,
+  return RunPoints('P', grid.size(), base.tuning, label, context,
                    [&](std::span<PointResult> results, const SweepOptions& options) {
                      return RunSweep(base, grid, results, options);
                    });
 }
 
 PointStage List(std::span<const Scenario> scenarios, const std::string& label, Context& context) {
-  const MetricKind metric = scenarios.empty() ? MetricKind::kPeakAbs : scenarios[0].tuning.metric;
+  const TuningParams metric = scenarios.empty() ? TuningParams{} : scenarios[0].tuning;
   return RunPoints('Q', scenarios.size(), metric, label, context,
                    [&](std::span<PointResult> results, const SweepOptions& options) {
                      return RunScenarios(scenarios, results, options);

@@ -89,6 +89,7 @@ struct Model {
   SensorModel sensor;
   AdmittanceModel admittance;
   BeamModel beam;  ///< physical coupling only
+  bool track_effort = false;  ///< the metric sink also measures the follower's rotor effort
   // Divergence limits (docs/model.md §5).
   double divergence_angle = 0.0;       ///< [rad]
   double divergence_half_width = 0.0;  ///< [m]

@@ -192,6 +192,10 @@ struct TuningParams {
   MetricKind metric = MetricKind::kPeakAbs;
   ObjectiveKind objective = ObjectiveKind::kNominal;
   double objective_level = 0.9;  ///< q of quantile and cvar, in (0, 1) [-]
+  /// w: a run's objective is its metric + w · effort (Metrics::effort, the follower's RMS
+  /// rotor-speed rate), so that a gain which wins by ever faster rotor commands loses
+  /// (docs/robust.md); 0 = off [m·s/rpm].
+  double effort_weight = 0.0;
   bool operator==(const TuningParams&) const = default;
 };
 

@@ -8,6 +8,7 @@
 #pragma once
 
 #include <cstddef>
+#include <limits>
 #include <memory>
 #include <span>
 #include <vector>
@@ -35,11 +36,16 @@ struct Metrics {
   double rms;          ///< root of the mean of the sample squares [m]
   double iae;          ///< ∫|Err_z| dt over [0, T], trapezoid rule [m·s]
   double final_value;  ///< Err_z(T) [m]
+  /// With tuning.effort_weight > 0 (docs/robust.md): the RMS over the samples k = 1 … N of the
+  /// follower's four rotor-speed rates (ω_i(t_k) − ω_i(t_{k−1}))/Δt_out [rpm/s]; NaN otherwise.
+  double effort = std::numeric_limits<double>::quiet_NaN();
 
   /// The signed extreme of largest magnitude (max or min) [m].
   double dominant_extreme() const { return (max >= -min) ? max : min; }
   /// The scalar a run is tuned by.
   double Get(MetricKind kind) const;
+  /// The run's objective: Get(tuning.metric) + tuning.effort_weight · effort (docs/robust.md).
+  double Objective(const TuningParams& tuning) const;
 };
 
 /// How a metric is named in headings and sentences ("peak |Err_z|", "RMS of Err_z", "IAE of

@@ -16,12 +16,21 @@ namespace tandemtune {
 /// "<tag> <index> <status> <peak> <max> <min> <rms> <iae> <final> <steps> <rhs>"; tag 'P' for grid
 /// points, 'Q' for the runs of a list.
 std::string EncodePoint(char tag, std::size_t index, const PointResult& p);
+/// With the run's tuning: a weighted effort adds its field (docs/robust.md).
+std::string EncodePoint(char tag, std::size_t index, const PointResult& p,
+                        const TuningParams& tuning);
 
 /// Parses a point record with this tag for a stage of `count` points; `metric` recomputes the
 /// objective. Returns "" or why the record is no result: "not a point record", "index 9 is beyond
 /// the 8 points", "ok without metrics", "diverged with metrics", "peak is not max(|max|, |min|)".
 std::string DecodePoint(char tag, std::string_view record, MetricKind metric, std::size_t count,
                         std::size_t* index, PointResult* p);
+/// The same with the whole tuning: its effort weight enters the recomputed objective.
+std::string DecodePoint(char tag, std::string_view record, const TuningParams& tuning,
+                        std::size_t count, std::size_t* index, PointResult* p);
+/// The same with the whole tuning: its effort weight enters the recomputed objective.
+std::string DecodePoint(char tag, std::string_view record, const TuningParams& tuning,
+                        std::size_t count, std::size_t* index, PointResult* p);
 
 /// "R <row> <status> <pz_grid> <err_grid> <pz_opt> <err_opt> <evals> <nlopt_code>".
 std::string EncodeRow(std::size_t row, const TableRow& r);
