@@ -76,7 +76,7 @@ Action RegisterSimulateCommand(CLI::App& app) {
     if (IsMonteCarlo(scenario)) {
       // docs/robust.md: the series is the nominal model's; the samples are summarised.
       Workspace workspace;
-      const PointResult p = EvaluatePoint(scenario, workspace, interruption.token());
+      const PointResult p = EvaluateSamples(scenario, run, workspace, interruption.token());
       if (p.status == RunStatus::kStopped) return interruption.exit_code();
       const MetricKind metric = scenario.tuning.metric;
       const auto cell = [](double v) { return std::isfinite(v) ? fmt::format("{:.9f}", v) : "-"; };

@@ -40,6 +40,14 @@ def title(case):
     return f"{case['law']}, {case['grip']}" if case["grip"] != "paper" else "force, paper coupling"
 
 
+def plot_cases(ax, cases, points, **style):
+    """One line per case through points(case), a list of (x, y); a case without points is left out."""
+    for c in cases:
+        pts = points(c)
+        if pts:
+            ax.plot([p[0] for p in pts], [p[1] for p in pts], label=title(c), **style)
+
+
 def main():
     if len(sys.argv) != 2:
         fail("usage: study_plot.py DIR")
@@ -57,13 +65,18 @@ def main():
                        [folder(c, "analyze.csv") for c in cases], [title(c) for c in cases])
     print("figures/stability_map.png")
 
-    fig, ax = plt.subplots(figsize=(8, 5))
-    for c in cases:
+    def err_vs_pz(c):
         pts = [(number(r["pz_rpm_per_N"]), number(r["peak_abs_m"]))
                for r in rows(folder(c, "sweep.csv")) if number(r["mass_kg"]) == mass]
-        pts = [(g, 1e3 * e) for g, e in pts if math.isfinite(e)]
-        if pts:
-            ax.plot([p[0] for p in pts], [p[1] for p in pts], marker=".", label=title(c))
+        return [(g, 1e3 * e) for g, e in pts if math.isfinite(e)]
+
+    def optimum(c):
+        pts = [(number(r["mass_kg"]), number(r["pz_opt_rpm_per_N"]), r["status"])
+               for r in rows(folder(c, "table.csv"))]
+        return [(m, g) for m, g, s in pts if s in ("ok", "at_bound") and math.isfinite(g)]
+
+    fig, ax = plt.subplots(figsize=(8, 5))
+    plot_cases(ax, cases, err_vs_pz, marker=".")
     ax.set_yscale("log")
     ax.set_xlabel("follower gain P_Z [rpm/N]")
     ax.set_ylabel("peak |Err_z| [mm]")
@@ -74,12 +87,7 @@ def main():
     fig, ax = plt.subplots(figsize=(8, 5))
     star = meta.get("pstar", [])
     ax.plot([p[0] for p in star], [p[1] for p in star], "k--", label="P* = 1/(4 sqrt(kF g m))")
-    for c in cases:
-        pts = [(number(r["mass_kg"]), number(r["pz_opt_rpm_per_N"]), r["status"])
-               for r in rows(folder(c, "table.csv"))]
-        ok = [(m, g) for m, g, s in pts if s in ("ok", "at_bound") and math.isfinite(g)]
-        if ok:
-            ax.plot([p[0] for p in ok], [p[1] for p in ok], marker="o", ms=3, label=title(c))
+    plot_cases(ax, cases, optimum, marker="o", ms=3)
     ax.set_xlabel("payload mass mP [kg]")
     ax.set_ylabel("optimal P_Z [rpm/N]")
     ax.set_title("refined optimum per mass against P* (at_bound rows are bounds)")

@@ -146,9 +146,9 @@ class CvodeIntegrator final : public Workspace::Integrator {
                                std::span<double> x, SampleSink& sink) override {
     IntegrationOutcome outcome;
     const auto n = static_cast<sunindextype>(x.size());
+    // `numerics` is resolved (ResolveIntegrator): the linear solver is sparse or dense.
     const bool sparse = numerics.cvode_method == CvodeMethod::kBdf &&
-                        numerics.cvode_jacobian == JacobianKind::kAutodiff &&
-                        numerics.cvode_linear_solver != LinearSolverKind::kDense;
+                        numerics.cvode_linear_solver == LinearSolverKind::kSparse;
     if (memory_ == nullptr || n != size_ || numerics.cvode_max_order != max_order_ ||
         numerics.cvode_method != method_ || numerics.cvode_jacobian != jacobian_ ||
         sparse != sparse_) {

@@ -9,6 +9,36 @@
 #include "tandemtune/closed_loop.hpp"
 
 namespace tandemtune {
+
+void SetVehicleBody(const Scenario& s, const VehicleParams& body, VehicleModel& v) {
+  v.mass =
+      s.simulation.coupling == Coupling::kPhysical ? body.mass : body.mass + 0.5 * s.payload.mass;
+  v.thrust_constant = body.thrust_constant;
+  v.drag_constant = body.drag_constant;
+  v.inertia = body.inertia;
+  v.rotor_rate = 1.0 / body.rotor_time_constant;
+}
+
+BeamModel BuildBeam(const Scenario& s) {
+  BeamModel b;
+  const double mp = s.payload.mass, lb = s.payload.beam_length, rb = s.payload.radius;
+  b.mass = mp;
+  b.estimated_mass = mp;
+  b.half_length = 0.5 * lb;
+  b.inertia_axial = 0.5 * mp * rb * rb;
+  b.inertia_transverse = mp * (3.0 * rb * rb + lb * lb) / 12.0;
+  b.rigid = s.grip.kind == GripKind::kRigid;
+  b.stiffness = s.grip.stiffness;
+  b.damping = s.grip.damping;
+  b.twist_damping = s.grip.twist_damping;
+  b.rot_stiffness = s.grip.rot_stiffness;
+  b.rot_damping = s.grip.rot_damping;
+  b.static_deflection = mp * s.gravity / (2.0 * s.grip.stiffness);
+  b.sin_divergence_tilt = std::sin(s.simulation.divergence_tilt);
+  b.divergence_stretch = s.simulation.divergence_stretch;
+  return b;
+}
+
 namespace {
 
 // docs/model.md §2: m = mQ + mP/2, ω_h = √(m g / (4 kF)), attitude gains designed from the plant.
@@ -17,13 +47,9 @@ namespace {
 VehicleModel BuildVehicle(const Scenario& s) {
   VehicleModel v;
   v.trim_mass = s.vehicle.mass + 0.5 * s.payload.mass;
-  v.mass = s.simulation.coupling == Coupling::kPhysical ? s.vehicle.mass : v.trim_mass;
-  v.thrust_constant = s.vehicle.thrust_constant;
+  SetVehicleBody(s, s.vehicle, v);
   v.design_thrust_constant = s.vehicle.thrust_constant;
-  v.drag_constant = s.vehicle.drag_constant;
   v.arm_length = s.vehicle.arm_length;
-  v.inertia = s.vehicle.inertia;
-  v.rotor_rate = 1.0 / s.vehicle.rotor_time_constant;
   v.rotor_limits = s.vehicle.rotor_max > 0.0;
   v.rotor_min = s.vehicle.rotor_min;
   v.rotor_max = s.vehicle.rotor_max;
@@ -93,22 +119,7 @@ Model BuildModel(const Scenario& s) {
   m.divergence_angle = s.simulation.divergence_angle;
   m.divergence_half_width = s.simulation.divergence_half_width;
   // docs/model.md §9: the beam as a thin cylinder and its grips.
-  BeamModel& b = m.beam;
-  const double mp = s.payload.mass, lb = s.payload.beam_length, rb = s.payload.radius;
-  b.mass = mp;
-  b.estimated_mass = mp;
-  b.half_length = 0.5 * lb;
-  b.inertia_axial = 0.5 * mp * rb * rb;
-  b.inertia_transverse = mp * (3.0 * rb * rb + lb * lb) / 12.0;
-  b.rigid = s.grip.kind == GripKind::kRigid;
-  b.stiffness = s.grip.stiffness;
-  b.damping = s.grip.damping;
-  b.twist_damping = s.grip.twist_damping;
-  b.rot_stiffness = s.grip.rot_stiffness;
-  b.rot_damping = s.grip.rot_damping;
-  b.static_deflection = mp * s.gravity / (2.0 * s.grip.stiffness);
-  b.sin_divergence_tilt = std::sin(s.simulation.divergence_tilt);
-  b.divergence_stretch = s.simulation.divergence_stretch;
+  m.beam = BuildBeam(s);
   // The composed closed loop of the scenario's coupling, sensor and follower law (docs/design.md):
   // one SystemKind per combination that exists.
   const bool physical = s.simulation.coupling == Coupling::kPhysical;

@@ -45,13 +45,13 @@ PlantSample::Vehicle DrawVehicle(const Scenario& s, std::uint64_t sample, std::u
 // The vehicle's body as the sample has it; its controller (gains, ω_h, design kF, trim mass)
 // untouched.
 void ApplyBody(const Scenario& s, const PlantSample::Vehicle& f, VehicleModel& v) {
-  const bool physical = s.simulation.coupling == Coupling::kPhysical;
-  v.thrust_constant = s.vehicle.thrust_constant * f.thrust_constant;
-  v.drag_constant = s.vehicle.drag_constant * f.drag_constant;
-  const double body = s.vehicle.mass * f.mass;
-  v.mass = physical ? body : body + 0.5 * s.payload.mass;  // docs/model.md §2, §9
-  for (int i = 0; i < 3; ++i) v.inertia[i] = s.vehicle.inertia[i] * f.inertia;
-  v.rotor_rate = 1.0 / (s.vehicle.rotor_time_constant * f.rotor_time_constant);
+  VehicleParams body = s.vehicle;
+  body.thrust_constant *= f.thrust_constant;
+  body.drag_constant *= f.drag_constant;
+  body.mass *= f.mass;
+  for (double& axis : body.inertia) axis *= f.inertia;
+  body.rotor_time_constant *= f.rotor_time_constant;
+  SetVehicleBody(s, body, v);
 }
 
 }  // namespace
@@ -85,7 +85,7 @@ Model BuildSampleModel(const Scenario& s, const PlantSample& p) {
   truth.grip.twist_damping *= p.grip_damping;
   truth.grip.rot_damping *= p.grip_damping;
   const double estimated = m.beam.estimated_mass;
-  m.beam = BuildModel(truth).beam;  // the beam at its true mass, the grips the sample's
+  m.beam = BuildBeam(truth);  // the beam at its true mass, the grips the sample's
   m.beam.estimated_mass = estimated;
   ApplyBody(s, p.leader, m.leader);
   ApplyBody(s, p.follower, m.follower);

@@ -52,6 +52,11 @@ double Finite(double v) {
 PointResult EvaluatePoint(const Scenario& scenario, Workspace& workspace, StopToken stop) {
   const Model model = BuildModel(scenario);
   const RunResult run = Simulate(model, scenario.simulation, workspace, nullptr, stop);
+  return EvaluateSamples(scenario, run, workspace, stop);
+}
+
+PointResult EvaluateSamples(const Scenario& scenario, const RunResult& run, Workspace& workspace,
+                            StopToken stop) {
   PointResult p;
   p.status = run.status;
   p.metrics = run.metrics;

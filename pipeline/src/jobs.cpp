@@ -172,10 +172,10 @@ ValidateJobResult RunValidateJob(const GridJob& job, const TsModel& model,
         what, first_outside, last_outside, unit, model.domain_min, model.domain_max, unit));
   }
   for (const std::string& w : store.warnings()) s.warnings.push_back(w);
-  // The runs with the fixed gain and with the schedule, two per value; with Monte Carlo also the
-  // per-value optimum, once the refinement has found it, for its samples' spread.
+  // The runs with the fixed gain and with the schedule, two per value; with Monte Carlo, after
+  // them, one per value at its optimum once the refinement has found it, for its samples' spread.
   const bool monte_carlo = IsMonteCarlo(job.base);
-  const std::size_t stride = monte_carlo ? 3 : 2;
+  const std::size_t n = values.size();
   std::vector<Scenario> runs;
   result.rows.resize(values.size());
   for (std::size_t i = 0; i < values.size(); ++i) {
@@ -197,7 +197,7 @@ ValidateJobResult RunValidateJob(const GridJob& job, const TsModel& model,
   }
   stages::Context c = MakeContext(store, context, &s);
   const auto start = std::chrono::steady_clock::now();
-  s.total = job.grid.size() + values.size() + stride * values.size();
+  s.total = job.grid.size() + n + (monte_carlo ? 3 : 2) * n;
   stages::PointStage sweep = stages::Sweep(job.base, job.grid, "sweep  ", c);
   CountSweep(sweep, Seconds(start), &s);
   s.done = sweep.resumed + sweep.computed;
@@ -213,18 +213,12 @@ ValidateJobResult RunValidateJob(const GridJob& job, const TsModel& model,
     s.interrupted = true;
     return result;
   }
-  if (monte_carlo) {
-    std::vector<Scenario> with_optimum;
-    for (std::size_t i = 0; i < values.size(); ++i) {
-      with_optimum.push_back(runs[2 * i]);
-      with_optimum.push_back(runs[2 * i + 1]);
-      Scenario at_optimum = runs[2 * i];  // at the fixed gain where there is no optimum (unused)
-      if (HasOptimum(refined.rows[i].status)) {
-        gain_axis.param->set(at_optimum, refined.rows[i].gain_opt);
-      }
-      with_optimum.push_back(at_optimum);
+  for (std::size_t i = 0; i < n && monte_carlo; ++i) {
+    Scenario at_optimum = runs[2 * i];  // at the fixed gain where there is no optimum (unused)
+    if (HasOptimum(refined.rows[i].status)) {
+      gain_axis.param->set(at_optimum, refined.rows[i].gain_opt);
     }
-    runs = std::move(with_optimum);
+    runs.push_back(at_optimum);
   }
   const stages::PointStage compare = stages::List(runs, "compare", c);
   s.done = job.grid.size() + values.size() + compare.resumed + compare.computed;
@@ -232,17 +226,10 @@ ValidateJobResult RunValidateJob(const GridJob& job, const TsModel& model,
     s.interrupted = true;
     return result;
   }
-  // Monte Carlo (docs/robust.md): each case's samples, median, 95th percentile and worst.
-  for (std::size_t i = 0; i < values.size() && monte_carlo; ++i) {
-    ValidationRow& row = result.rows[i];
-    const auto spread = [&](const PointResult& p, SampleSpread* out) {
-      *out = {p.samples, p.sample_median, p.sample_p95, p.sample_worst};
-    };
-    spread(compare.points[stride * i], &row.fixed_samples);
-    spread(compare.points[stride * i + 1], &row.schedule_samples);
-    if (HasOptimum(refined.rows[i].status))
-      spread(compare.points[stride * i + 2], &row.opt_samples);
-  }
+  // Monte Carlo (docs/robust.md): a case's median, 95th percentile and worst over its samples.
+  const auto spread = [](const PointResult& p) {
+    return SampleSpread{p.samples, p.sample_median, p.sample_p95, p.sample_worst};
+  };
   double worst_ratio = 0.0, worst_excess = 0.0, worst_at = 0.0;
   std::size_t within = 0, compared = 0;
   std::vector<double> bound_values;
@@ -251,9 +238,14 @@ ValidateJobResult RunValidateJob(const GridJob& job, const TsModel& model,
   for (std::size_t i = 0; i < values.size(); ++i) {
     ValidationRow& row = result.rows[i];
     const TableRow& r = refined.rows[i];
-    const bool has_opt = r.status == RowStatus::kOk || r.status == RowStatus::kAtBound;
-    row.err_fixed = compare.points[stride * i].objective;
-    row.err_schedule = compare.points[stride * i + 1].objective;
+    const bool has_opt = HasOptimum(r.status);
+    row.err_fixed = compare.points[2 * i].objective;
+    row.err_schedule = compare.points[2 * i + 1].objective;
+    if (monte_carlo) {
+      row.fixed_samples = spread(compare.points[2 * i]);
+      row.schedule_samples = spread(compare.points[2 * i + 1]);
+      if (has_opt) row.opt_samples = spread(compare.points[2 * n + i]);
+    }
     row.opt = has_opt ? r.gain_opt : nan;
     row.err_opt = has_opt ? r.err_opt : nan;
     row.opt_status = r.status;

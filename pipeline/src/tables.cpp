@@ -130,7 +130,7 @@ std::string TableCsv(const SweepGrid& grid, std::span<const TableRow> rows, Metr
   std::string csv = fmt::format("{},{},err_grid_{},{},err_opt_{},evals,status,nlopt_result\n",
                                 by.Plain(), gain.With("grid"), err, gain.With("opt"), err);
   for (const TableRow& r : rows) {
-    const bool numbers = r.status == RowStatus::kOk || r.status == RowStatus::kAtBound;
+    const bool numbers = HasOptimum(r.status);
     csv += fmt::format("{},{},{},{},{},{},{},{}\n", r.by, numbers ? Cell(r.gain_grid) : "",
                        numbers ? Cell(r.err_grid) : "", numbers ? Cell(r.gain_opt) : "",
                        numbers ? Cell(r.err_opt) : "", r.evals, ToString(r.status),

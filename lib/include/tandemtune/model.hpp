@@ -88,12 +88,20 @@ struct Model {
   LeaderLawModel leader_law;
   SensorModel sensor;
   AdmittanceModel admittance;
-  BeamModel beam;  ///< physical coupling only
+  BeamModel beam;             ///< physical coupling only
   bool track_effort = false;  ///< the metric sink also measures the follower's rotor effort
   // Divergence limits (docs/model.md §5).
   double divergence_angle = 0.0;       ///< [rad]
   double divergence_half_width = 0.0;  ///< [m]
 };
+
+/// A vehicle's body from its parameters `body` (docs/model.md §2, §9): the mass it accelerates
+/// (m_Q, plus m_P/2 of the scenario's payload in the paper coupling), kF, kM, the inertia and the
+/// rotor lag. Its controller (gains, ω_h, trim mass) is not touched.
+void SetVehicleBody(const Scenario& scenario, const VehicleParams& body, VehicleModel& v);
+
+/// The beam and its grips of the scenario (docs/model.md §9), at its payload mass.
+BeamModel BuildBeam(const Scenario& scenario);
 
 /// P* = 1/(4 √(kF g m)) [rpm/N], m = mQ + mP/2 at the scenario's payload mass: the follower gain at
 /// which its acceleration response matches the leader's (docs/model.md §5); the swept optimum lies

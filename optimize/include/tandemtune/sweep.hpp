@@ -45,6 +45,11 @@ double Aggregate(ObjectiveKind kind, double level, std::span<double> values);
 /// kStopped and is no result.
 PointResult EvaluatePoint(const Scenario& scenario, Workspace& workspace, StopToken stop = {});
 
+/// The point of `scenario` whose nominal model's run is `run` (a caller that has run it already,
+/// for its time series): its objective, and with Monte Carlo its samples, run here.
+PointResult EvaluateSamples(const Scenario& scenario, const RunResult& run, Workspace& workspace,
+                            StopToken stop = {});
+
 struct SweepOptions {
   int threads = 1;  ///< OpenMP threads, ≥ 1
   /// Points already known (resume, or another MPI rank's share): 1 = do not compute. Empty = none.
