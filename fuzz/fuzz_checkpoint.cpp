@@ -36,6 +36,34 @@ void CheckPoint(std::string_view line) {
   }
 }
 
+// A robust objective with a weighted effort: the record's effort and objective are read, and
+// whatever is accepted encodes back to a record that reads the same.
+void CheckRobustPoint(std::string_view line) {
+  TuningParams tuning;
+  tuning.objective = ObjectiveKind::kCvar;
+  tuning.objective_level = 0.9;
+  tuning.effort_weight = 1e-4;
+  std::size_t index = 0;
+  PointResult p;
+  if (!DecodePoint('P', line, tuning, 64, &index, &p).empty()) return;
+  if (index >= 64) std::abort();
+  if (p.status == RunStatus::kOk && !(p.metrics.effort >= 0.0 || std::isnan(p.metrics.effort))) {
+    std::abort();
+  }
+  if (p.samples == 0 && p.status == RunStatus::kOk && p.objective != p.metrics.Objective(tuning)) {
+    std::abort();
+  }
+  std::size_t again_index = 0;
+  PointResult again;
+  if (!DecodePoint('P', EncodePoint('P', index, p, tuning), tuning, 64, &again_index, &again)
+           .empty() ||
+      again_index != index || again.samples != p.samples ||
+      !(again.objective == p.objective ||
+        (std::isnan(again.objective) && std::isnan(p.objective)))) {
+    std::abort();
+  }
+}
+
 void CheckRowRecord(std::string_view line) {
   static const std::vector<double> gains = {100, 110, 120, 130};
   static const std::vector<PointResult> column = [] {
@@ -78,6 +106,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       line = line.substr(0, hash);
     }
     CheckPoint(line);
+    CheckRobustPoint(line);
     CheckRowRecord(line);
     start = end + 1;
   }

@@ -96,10 +96,6 @@ std::string DecodePoint(char tag, std::string_view record, const TuningParams& t
   }
   if (effort == 1) {
     if (!Number(f[11], &p->metrics.effort)) return "a field is not what it should be";
-    if (!std::isnan(p->metrics.effort) &&
-        !(p->metrics.effort >= 0.0 && std::isfinite(p->metrics.effort))) {
-      return "an effort no run gives";
-    }
     f.erase(f.begin() + 11);
   }
   Metrics& m = p->metrics;
@@ -111,6 +107,11 @@ std::string DecodePoint(char tag, std::string_view record, const TuningParams& t
   }
   if (*index >= count) return fmt::format("index {} is beyond the {} points", *index, count);
   if (p->stats.steps < 0 || p->stats.rhs_evals < 0) return "negative counters";
+  // A finished run that tracks the effort has one, finite and not negative; a failed one has none.
+  if (effort == 1 && (p->status == RunStatus::kOk ? !(m.effort >= 0.0 && std::isfinite(m.effort))
+                                                  : !std::isnan(m.effort))) {
+    return "an effort no run gives";
+  }
   if (p->status == RunStatus::kOk) {
     if (std::string problem = CheckMetrics(m); !problem.empty()) return problem;
   } else {
@@ -121,14 +122,24 @@ std::string DecodePoint(char tag, std::string_view record, const TuningParams& t
   p->objective =
       p->status == RunStatus::kOk ? m.Objective(tuning) : std::numeric_limits<double>::quiet_NaN();
   if (f.size() == 18) {
+    double recorded = 0.0;
     if (!Number(f[11], &p->samples) || !Number(f[12], &p->samples_ok) ||
-        !Number(f[13], &p->objective) || !Number(f[14], &p->sample_mean) ||
+        !Number(f[13], &recorded) || !Number(f[14], &p->sample_mean) ||
         !Number(f[15], &p->sample_median) || !Number(f[16], &p->sample_p95) ||
         !Number(f[17], &p->sample_worst)) {
       return "a field is not what it should be";
     }
     if (p->samples < 1 || p->samples_ok < 0 || p->samples_ok > p->samples) {
       return "sample counts that no run gives";
+    }
+    // Under the nominal objective the samples only summarise: the objective is the nominal
+    // run's, recomputed above, and a record that says otherwise was not written by this tuning.
+    if (tuning.objective == ObjectiveKind::kNominal) {
+      if (!(recorded == p->objective || (std::isnan(recorded) && std::isnan(p->objective)))) {
+        return "an objective that is not the run's";
+      }
+    } else {
+      p->objective = recorded;
     }
     for (double v :
          {p->objective, p->sample_mean, p->sample_median, p->sample_p95, p->sample_worst}) {

@@ -25,10 +25,9 @@ std::string EncodePoint(char tag, std::size_t index, const PointResult& p,
 /// the 8 points", "ok without metrics", "diverged with metrics", "peak is not max(|max|, |min|)".
 std::string DecodePoint(char tag, std::string_view record, MetricKind metric, std::size_t count,
                         std::size_t* index, PointResult* p);
-/// The same with the whole tuning: its effort weight enters the recomputed objective.
-std::string DecodePoint(char tag, std::string_view record, const TuningParams& tuning,
-                        std::size_t count, std::size_t* index, PointResult* p);
-/// The same with the whole tuning: its effort weight enters the recomputed objective.
+/// The same with the whole tuning: its effort weight enters the recomputed objective, and a
+/// Monte Carlo record's objective is the record's under a robust objective, the nominal run's
+/// (checked against the record) under the nominal one.
 std::string DecodePoint(char tag, std::string_view record, const TuningParams& tuning,
                         std::size_t count, std::size_t* index, PointResult* p);
 
