@@ -5,6 +5,7 @@ tandemtune_library(core
           src/simulator.cpp src/rk4.cpp src/cvode.cpp src/text.cpp src/state_layout.cpp
           src/jacobian.cpp src/serial_vector_ops.cpp
           src/uncertainty.cpp
+          src/disturbance.cpp
   PUBLIC fmt::fmt
   PRIVATE yaml-cpp Ceres::ceres Eigen3::Eigen SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared
           SUNDIALS::sunmatrixdense_shared SUNDIALS::sunmatrixsparse_shared

@@ -116,6 +116,10 @@ Model BuildModel(const Scenario& s) {
   a.d_z = f.d_z;
   for (int i = 0; i < 3; ++i) a.far_end[i] = Contains(f.far_end_axes, i);
   m.track_effort = s.tuning.effort_weight > 0.0;
+  // docs/model.md §11: the design has no disturbances; its samples' held noise makes every run of
+  // the scenario, the nominal one included, use the same fixed step.
+  m.disturbance.fixed_step = HasHeldNoise(s);
+  m.disturbance.hold_step = s.simulation.output_step;
   m.divergence_angle = s.simulation.divergence_angle;
   m.divergence_half_width = s.simulation.divergence_half_width;
   // docs/model.md §9: the beam as a thin cylinder and its grips.

@@ -13,15 +13,17 @@ namespace {
 struct Rk4Stages {
   std::array<double, kMaxStateSize> k1{}, k2{}, k3{}, k4{}, tmp{};
 
-  // Advances x by h, given k1 = f(x) already in `k1`: three more evaluations.
-  void Advance(const Model& model, std::span<double> x, double h) {
+  // Advances x by h, given k1 = f(x) already in `k1`: three more evaluations, with the held
+  // disturbance values `held` (nullptr: none).
+  void Advance(const Model& model, std::span<double> x, double h,
+               const DisturbanceInputs* held = nullptr) {
     const std::size_t n = x.size();
     for (std::size_t i = 0; i < n; ++i) tmp[i] = x[i] + 0.5 * h * k1[i];
-    EvaluateDerivatives(model, tmp.data(), k2.data());
+    EvaluateDerivatives(model, tmp.data(), k2.data(), held);
     for (std::size_t i = 0; i < n; ++i) tmp[i] = x[i] + 0.5 * h * k2[i];
-    EvaluateDerivatives(model, tmp.data(), k3.data());
+    EvaluateDerivatives(model, tmp.data(), k3.data(), held);
     for (std::size_t i = 0; i < n; ++i) tmp[i] = x[i] + h * k3[i];
-    EvaluateDerivatives(model, tmp.data(), k4.data());
+    EvaluateDerivatives(model, tmp.data(), k4.data(), held);
     for (std::size_t i = 0; i < n; ++i) x[i] += (h / 6.0) * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
   }
 };
@@ -36,10 +38,13 @@ class Rk4Integrator final : public Workspace::Integrator {
     const auto substeps = static_cast<long>(std::llround(numerics.output_step / numerics.rk4_step));
     const double h = numerics.output_step / static_cast<double>(substeps);
     if (!sink.CheckState(x) || !sink.OnSample(0, 0.0, x)) return outcome;
+    // Held noise changes only at the samples, which are step boundaries: every step of the
+    // interval after sample k sees its values (docs/model.md §11).
+    const DisturbanceInputs* held = sink.Inputs();
     for (std::size_t k = 1; k <= outputs; ++k) {
       for (long j = 0; j < substeps; ++j) {
-        EvaluateDerivatives(model, x.data(), stages_.k1.data());
-        stages_.Advance(model, x, h);
+        EvaluateDerivatives(model, x.data(), stages_.k1.data(), held);
+        stages_.Advance(model, x, h, held);
       }
       outcome.stats.steps += substeps;
       outcome.stats.rhs_evals += 4 * substeps;

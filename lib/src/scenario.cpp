@@ -39,7 +39,23 @@ bool Contains(AxisSet set, int axis) {
   return (kMasks[static_cast<int>(set)] >> axis) & 1u;
 }
 
-SimulationParams ResolveIntegrator(const SimulationParams& numerics, bool rotor_limits) {
+bool HasHeldNoise(const Scenario& s) {
+  const DisturbanceParams& d = s.disturbance;
+  return d.force_sensor.noise > 0.0 || d.imu.accel_noise > 0.0 || d.leader_position_noise > 0.0 ||
+         d.wind.turbulence > 0.0;
+}
+
+bool HasWind(const Scenario& s) {
+  const WindParams& w = s.disturbance.wind;
+  return w.turbulence > 0.0 || w.mean[0] != 0.0 || w.mean[1] != 0.0 || w.mean[2] != 0.0;
+}
+
+SimulationParams ResolveIntegrator(const Scenario& s) {
+  return ResolveIntegrator(s.simulation, s.vehicle.rotor_max > 0.0, HasHeldNoise(s));
+}
+
+SimulationParams ResolveIntegrator(const SimulationParams& numerics, bool rotor_limits,
+                                   bool held_noise) {
   SimulationParams r = numerics;
   if (r.coupling == Coupling::kPhysical) r.rk4_step = r.stiff_rk4_step;
   if (r.cvode_linear_solver == LinearSolverKind::kAuto) {
@@ -47,7 +63,9 @@ SimulationParams ResolveIntegrator(const SimulationParams& numerics, bool rotor_
                                                                         : LinearSolverKind::kDense;
   }
   if (r.integrator != IntegratorKind::kAuto) return r;
-  if (r.coupling == Coupling::kPhysical) {
+  if (held_noise) {
+    r.integrator = IntegratorKind::kRk4;
+  } else if (r.coupling == Coupling::kPhysical) {
     r.integrator = IntegratorKind::kCvode;
     r.cvode_method = CvodeMethod::kBdf;
     r.cvode_rtol = r.stiff_rtol;
@@ -77,7 +95,7 @@ std::string Validate(const Scenario& scenario) {
                        sim.output_step);
   }
   const bool physical = sim.coupling == Coupling::kPhysical;
-  const SimulationParams resolved = ResolveIntegrator(sim, scenario.vehicle.rotor_max > 0.0);
+  const SimulationParams resolved = ResolveIntegrator(scenario);
   if (resolved.integrator == IntegratorKind::kRk4) {
     std::string p =
         StepRule(physical ? "simulation.stiff_rk4_step" : "simulation.rk4_step", resolved.rk4_step,
@@ -115,6 +133,19 @@ std::string Validate(const Scenario& scenario) {
           "[vehicle.rotor_min, vehicle.rotor_max] = [{}, {}]",
           hover, scenario.payload.mass, veh.rotor_min, veh.rotor_max);
     }
+  }
+  // docs/model.md §11: held noise needs a fixed step on the samples; a wind needs a drag to act.
+  if (HasHeldNoise(scenario) &&
+      (sim.integrator == IntegratorKind::kCvode || sim.integrator == IntegratorKind::kRk4Dense)) {
+    return fmt::format(
+        "simulation.integrator: {} cannot integrate noise held over each output sample (the "
+        "disturbance block's noise or turbulence); use rk4 or auto",
+        ToString(sim.integrator));
+  }
+  const WindParams& wind = scenario.disturbance.wind;
+  if (HasWind(scenario) && !(wind.drag > 0.0) && !(physical && wind.beam_drag > 0.0)) {
+    return "disturbance.wind.drag: a wind acts only through a drag coefficient; set it > 0 "
+           "(got 0)";
   }
   if (sim.cvode_linear_solver == LinearSolverKind::kSparse &&
       sim.cvode_jacobian != JacobianKind::kAutodiff) {

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 
+#include "tandemtune/disturbance.hpp"
 #include "tandemtune/dynamics.hpp"
 #include "tandemtune/integrators.hpp"
 
@@ -29,7 +30,13 @@ class MetricSink final : public SampleSink {
                     model.layout->follower() + vehicle_state::kRotor + 2,
                     model.layout->follower() + vehicle_state::kRotor + 3},
         vehicles_{model.layout->leader(), model.layout->follower()},
-        coupling_checks_(model.layout->Block("coupling").size > 0) {}
+        coupling_checks_(model.layout->Block("coupling").size > 0) {
+    if (model.disturbance.held) noise_.Reset(model.disturbance);
+  }
+
+  const DisturbanceInputs* Inputs() const override {
+    return model_.disturbance.held ? &noise_.inputs() : nullptr;
+  }
 
   std::span<const std::size_t> SampleComponents() const override {
     // The metric reads z_L and z_F (and the follower's rotors for the effort); an observer wants
@@ -81,6 +88,7 @@ class MetricSink final : public SampleSink {
     if (model_.track_effort) {
       for (std::size_t i = 2; i < 6; ++i) previous_rotor_[i - 2] = x[components_[i]];
     }
+    if (model_.disturbance.held) noise_.Advance(k);  // the values held over [t_k, t_{k+1})
     return true;
   }
 
@@ -129,9 +137,10 @@ class MetricSink final : public SampleSink {
   double output_step_;
   SampleObserver* observer_;
   StopToken stop_;
-  std::size_t components_[6];  // z_L, z_F, the follower's four rotor speeds
-  std::size_t vehicles_[2];    // the vehicles' blocks
-  bool coupling_checks_;       // the coupling has states, and rules of its own for them
+  std::size_t components_[6];   // z_L, z_F, the follower's four rotor speeds
+  std::size_t vehicles_[2];     // the vehicles' blocks
+  bool coupling_checks_;        // the coupling has states, and rules of its own for them
+  DisturbanceGenerator noise_;  // a sample's held noise (docs/model.md §11)
   bool stopped_ = false;
   const char* reason_ = nullptr;
   std::size_t samples_ = 0;
@@ -203,8 +212,10 @@ double Metrics::Get(MetricKind kind) const {
   return kNaN;
 }
 
-void EvaluateDerivatives(const Model& model, const double* x, double* dx) {
-  dynamics::WithLoop(model.system, [&](auto loop) { decltype(loop)::Derivatives(model, x, dx); });
+void EvaluateDerivatives(const Model& model, const double* x, double* dx,
+                         const DisturbanceInputs* held) {
+  dynamics::WithLoop(model.system,
+                     [&](auto loop) { decltype(loop)::Derivatives(model, x, dx, held); });
 }
 
 Workspace::Workspace() = default;
@@ -287,7 +298,15 @@ double* FixedStep(SimulationParams& numerics) {
 
 RunResult Simulate(const Model& model, const SimulationParams& numerics, Workspace& workspace,
                    SampleObserver* observer, StopToken stop) {
-  SimulationParams attempt = ResolveIntegrator(numerics, model.leader.rotor_limits);
+  SimulationParams attempt =
+      ResolveIntegrator(numerics, model.leader.rotor_limits, model.disturbance.fixed_step);
+  if (model.disturbance.held && attempt.integrator != IntegratorKind::kRk4) {
+    RunResult refused;  // Validate refuses such a scenario; a model built by hand gets this
+    refused.status = RunStatus::kFailed;
+    refused.reason = "held noise needs the fixed-step rk4 integrator";
+    refused.metrics = Metrics{kNaN, kNaN, kNaN, kNaN, kNaN, kNaN};
+    return refused;
+  }
   double* step = FixedStep(attempt);
   RunResult result = SimulateOnce(model, attempt, workspace, observer, stop);
   if (step == nullptr) return result;

@@ -81,8 +81,7 @@ std::string Meters(double v) {
 }  // namespace
 
 std::string RunReport(const Scenario& scenario, const RunResult& run, double wall_s) {
-  const SimulationParams numerics =
-      ResolveIntegrator(scenario.simulation, scenario.vehicle.rotor_max > 0.0);
+  const SimulationParams numerics = ResolveIntegrator(scenario);
   const Metrics& m = run.metrics;
   std::string integrator = ToString(numerics.integrator);
   const std::string halved =

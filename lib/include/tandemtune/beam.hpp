@@ -188,6 +188,16 @@ struct PhysicalCoupling {
     return out;
   }
 
+  /// The wind's drag c_b (air − v_b) on the beam, at its centre (docs/model.md §11), added to its
+  /// acceleration [m/s²].
+  template <class T>
+  static void AddPayloadDrag(const Model& m, double drag, const T air[3], const T* beam, T* dbeam) {
+    namespace bs = beam_state;
+    for (int i = 0; i < 3; ++i) {
+      dbeam[bs::kVel + i] += drag * (air[i] - beam[bs::kVel + i]) / m.beam.mass;
+    }
+  }
+
   /// What the follower's sensors are exposed to: the grip force on it [N] with the static share
   /// m_P g/2 e3 added back (so that it is 0 at hover: the law of docs/model.md §9), and the beam's
   /// direction with its first two derivatives (ḋ = ω × d, d̈ = α × d + ω × (ω × d)).

@@ -24,6 +24,7 @@
 
 #include "tandemtune/beam.hpp"
 #include "tandemtune/coupling.hpp"
+#include "tandemtune/disturbance.hpp"
 #include "tandemtune/follower_law.hpp"
 #include "tandemtune/leader_law.hpp"
 #include "tandemtune/model.hpp"
@@ -44,25 +45,72 @@ struct ClosedLoop {
   static constexpr std::size_t kLaw = kSensor + Sensor::kStates;
   static constexpr std::size_t kSize = kLaw + Law::kStates;
 
-  /// ẋ = f(x); autonomous.
+  /// ẋ = f(x) on the design model; on a sample's truth with disturbances (docs/model.md §11)
+  /// their constant parts, and with `in` the values held over the current output interval.
   template <class T>
-  static void Derivatives(const Model& m, const T* x, T* dx) {
+  static void Derivatives(const Model& m, const T* x, T* dx,
+                          const DisturbanceInputs* in = nullptr) {
     const double g = m.gravity;
+    const DisturbanceModel& d = m.disturbance;
+    // The leader's law sees its position through the GPS-like noise (M53).
+    T seen[vehicle_state::kSize];
+    const T* leader_seen = x + kLeader;
+    if (d.active && in != nullptr && d.leader_noise > 0.0) {
+      std::copy(x + kLeader, x + kLeader + vehicle_state::kSize, seen);
+      for (std::size_t i = 0; i < 3; ++i) seen[vehicle_state::kPos + i] += in->leader_position[i];
+      leader_seen = seen;
+    }
     const AttitudeCommand<T> leader_cmd =
-        LeaderLaw::Derivatives(m, x + kReference, x + kLeader, dx + kReference);
+        LeaderLaw::Derivatives(m, x + kReference, leader_seen, dx + kReference);
     const auto interaction =
         Coupling::Interact(m, x + kLeader, x + kFollower, x + kCoupling, dx + kCoupling);
+    const Wrench<T>* on_leader = interaction.Leader();
+    const Wrench<T>* on_follower = interaction.Follower();
+    Wrench<T> leader_wind, follower_wind;
+    if (d.active && d.wind) {  // the drags on the air-relative velocities (M54)
+      T air[3];
+      for (std::size_t i = 0; i < 3; ++i) {
+        air[i] = T(d.wind_mean[i] + (in != nullptr ? in->gust[i] : 0.0));
+      }
+      on_leader = AddDrag(d.drag, air, x + kLeader, on_leader, leader_wind);
+      on_follower = AddDrag(d.drag, air, x + kFollower, on_follower, follower_wind);
+      Coupling::AddPayloadDrag(m, d.beam_drag, air, x + kCoupling, dx + kCoupling);
+    }
     T leader_acc[3];
-    VehicleDerivatives(m.leader, g, x + kLeader, leader_cmd, interaction.Leader(), dx + kLeader,
-                       leader_acc);
+    VehicleDerivatives(m.leader, g, x + kLeader, leader_cmd, on_leader, dx + kLeader, leader_acc);
     const CouplingReading<T> reading = Coupling::Sense(m, interaction, dx + kCoupling, leader_acc);
-    const Measurement<T> y = Sensor::Measure(m, reading, x + kSensor);
+    Measurement<T> y = Sensor::Measure(m, reading, x + kSensor);
+    if (d.active) {  // the force sensor's bias and noise (M53)
+      for (std::size_t i = 0; i < 3; ++i) {
+        y.force[i] += d.force_bias[i] + (in != nullptr ? in->force[i] : 0.0);
+      }
+    }
     const AttitudeCommand<T> follower_cmd =
         Law::Command(m, y, x + kFollower, x + kLaw, dx + kLaw, x + kLeader);
     T follower_acc[3];
-    VehicleDerivatives(m.follower, g, x + kFollower, follower_cmd, interaction.Follower(),
-                       dx + kFollower, follower_acc);
+    VehicleDerivatives(m.follower, g, x + kFollower, follower_cmd, on_follower, dx + kFollower,
+                       follower_acc);
+    if (d.active) {  // what the accelerometer reads: bias and noise on v̇_F (M53)
+      for (std::size_t i = 0; i < 3; ++i) {
+        follower_acc[i] += d.accel_bias[i] + (in != nullptr ? in->accel[i] : 0.0);
+      }
+    }
     Sensor::Derivatives(m, follower_acc, reading, x + kSensor, dx + kSensor);
+  }
+
+  /// `base` plus the drag c (air − v) of the vehicle with state block `vehicle`, into `out` [N].
+  template <class T>
+  static const Wrench<T>* AddDrag(double drag, const T air[3], const T* vehicle,
+                                  const Wrench<T>* base, Wrench<T>& out) {
+    for (std::size_t i = 0; i < 3; ++i) {
+      out.force[i] = drag * (air[i] - vehicle[vehicle_state::kVel + i]);
+      out.torque[i] = T(0.0);
+      if (base != nullptr) {
+        out.force[i] += base->force[i];
+        out.torque[i] = base->torque[i];
+      }
+    }
+    return &out;
   }
 
   /// The layout: the blocks, and the signals Signals() computes (the time-series columns of

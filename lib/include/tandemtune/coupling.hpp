@@ -54,6 +54,10 @@ struct PaperCoupling {
     return y;
   }
 
+  /// The wind's drag on the payload (docs/model.md §11): the paper's payload is no body of its own.
+  template <class T>
+  static void AddPayloadDrag(const Model&, double, const T*, const T*, T*) {}
+
   /// Its initial state: none.
   static void Initialize(const Model&, double*) {}
   /// Signals of its own for the time series (closed_loop.hpp): none.

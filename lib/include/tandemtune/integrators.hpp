@@ -26,6 +26,10 @@ class SampleSink {
   /// True once the caller asked to stop; an integrator that takes many internal steps between two
   /// samples (CVODE) polls it there too.
   virtual bool StopRequested() const { return false; }
+  /// The disturbance values held over the interval that starts at the last OnSample (docs/model.md
+  /// §11), for every right-hand side until the next one; nullptr without held noise. The pointer
+  /// stays valid for the run.
+  virtual const DisturbanceInputs* Inputs() const { return nullptr; }
 
  protected:
   ~SampleSink() = default;

@@ -6,6 +6,7 @@
 
 #include <array>
 #include <cstddef>
+#include <cstdint>
 #include <span>
 
 #include "tandemtune/scenario.hpp"
@@ -65,6 +66,32 @@ struct BeamModel {
   double divergence_stretch = 0.0;   ///< [m]
 };
 
+/// What one Monte Carlo sample's truth adds to the design (docs/model.md §11): the constant parts
+/// (biases, the mean wind, the drags) and the parameters of its held noise, which
+/// DisturbanceGenerator (disturbance.hpp) turns into the inputs of each output interval. Inactive
+/// in the design model itself.
+struct DisturbanceModel {
+  bool active = false;      ///< this model is a sample's truth with disturbances
+  bool held = false;        ///< ... some of them noise, held over each output interval
+  bool fixed_step = false;  ///< the scenario's samples have held noise: every run of it uses RK4
+  bool wind = false;        ///< a mean wind or turbulence acts through the drags
+  Axes force_bias{};        ///< this sample's force sensor bias [N]
+  Axes accel_bias{};        ///< this sample's accelerometer bias [m/s²]
+  Axes wind_mean{};         ///< [m/s]
+  double drag = 0.0;        ///< each vehicle's [N·s/m]
+  double beam_drag = 0.0;   ///< the physical beam's [N·s/m]
+  // The held noise: key (seed, sample) of its generator, the hold Δt_out and the spectra.
+  std::uint64_t seed = 0, sample = 0;
+  double hold_step = 0.0;            ///< Δt_out [s]
+  double force_noise = 0.0;          ///< σ_F at the sensor's output [N]
+  double force_bandwidth = 0.0;      ///< f_F; 0: white [Hz]
+  double accel_noise = 0.0;          ///< σ_a [m/s²]
+  double leader_noise = 0.0;         ///< σ_p [m]
+  double turbulence = 0.0;           ///< σ_g of each gust component [m/s]
+  double gust_tau_horizontal = 0.0;  ///< L_u / V [s]
+  double gust_tau_vertical = 0.0;    ///< L_w / V [s]
+};
+
 /// Which composition of parts the model is (closed_loop.hpp): the coupling, the sensor and the
 /// follower law.
 enum class SystemKind {
@@ -88,7 +115,8 @@ struct Model {
   LeaderLawModel leader_law;
   SensorModel sensor;
   AdmittanceModel admittance;
-  BeamModel beam;             ///< physical coupling only
+  BeamModel beam;  ///< physical coupling only
+  DisturbanceModel disturbance;
   bool track_effort = false;  ///< the metric sink also measures the follower's rotor effort
   // Divergence limits (docs/model.md §5).
   double divergence_angle = 0.0;       ///< [rad]

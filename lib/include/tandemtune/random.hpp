@@ -27,6 +27,16 @@ class RandomStream {
     return r123::boxmuller(r.v[0], r.v[1]).x;
   }
 
+  /// Four independent standard normals from one draw (Box–Muller on both word pairs).
+  void Normals(std::uint64_t index, double out[4]) const {
+    const auto r = Draw(index);
+    const auto a = r123::boxmuller(r.v[0], r.v[1]), b = r123::boxmuller(r.v[2], r.v[3]);
+    out[0] = a.x;
+    out[1] = a.y;
+    out[2] = b.x;
+    out[3] = b.y;
+  }
+
  private:
   using Philox = r123::Philox4x64;
   Philox::ctr_type Draw(std::uint64_t index) const {

@@ -166,7 +166,8 @@ struct SimulationParams {
   /// docs/physical.md has the measurement that chose them) [-], [state units].
   double stiff_rtol = 1e-5;
   double stiff_atol = 1e-7;
-  int stiff_max_order = 4;  ///< the BDF order limit there (lightly damped modes favour 4 over 5) [-]
+  int stiff_max_order =
+      4;  ///< the BDF order limit there (lightly damped modes favour 4 over 5) [-]
   /// The RK4 step on the physical coupling, where rk4_step (the paper coupling's) would be
   /// unstable; divides Δt_out [s].
   double stiff_rk4_step = 0.001;
@@ -216,10 +217,41 @@ struct UncertaintyParams {
   bool operator==(const UncertaintyParams&) const = default;
 };
 
-/// What the follower is told or measures wrongly (docs/robust.md).
+/// The follower's six-axis sensor, as its force axes are read (docs/model.md §11).
+struct ForceSensorNoise {
+  double noise = 0.0;      ///< σ of each axis's noise at the sensor's output [N]
+  double bias = 0.0;       ///< spread of each axis's constant bias, drawn per sample [N]
+  double bandwidth = 0.0;  ///< the noise's first-order bandwidth; 0: white at the hold rate [Hz]
+  bool operator==(const ForceSensorNoise&) const = default;
+};
+
+/// The follower's accelerometer (docs/model.md §11).
+struct ImuNoise {
+  double accel_noise = 0.0;  ///< σ of each axis's white noise, held at the hold rate [m/s²]
+  double accel_bias = 0.0;   ///< spread of each axis's constant bias, drawn per sample [m/s²]
+  bool operator==(const ImuNoise&) const = default;
+};
+
+/// Wind on both vehicles (and the physical beam): a mean and Dryden turbulence (docs/model.md §11).
+struct WindParams {
+  Axes mean = {0.0, 0.0, 0.0};         ///< mean wind velocity, world frame [m/s]
+  double turbulence = 0.0;             ///< σ of each gust component [m/s]
+  double scale_length = 36.6;          ///< L_u = L_v, horizontal [m]
+  double scale_length_vertical = 5.0;  ///< L_w [m]
+  double drag = 0.0;       ///< each vehicle's linear drag on the air-relative velocity [N·s/m]
+  double beam_drag = 0.0;  ///< the physical beam's, at its centre [N·s/m]
+  bool operator==(const WindParams&) const = default;
+};
+
+/// What the truth adds to the design model in each Monte Carlo sample (docs/robust.md): sensor
+/// noise and bias, GPS noise, wind, and the payload mass the follower is told.
 struct DisturbanceParams {
   /// The payload mass the controllers (and a schedule) are given: m̂ = m (1 + spread·u) [-].
   double mass_estimate = 0.0;
+  ForceSensorNoise force_sensor;
+  ImuNoise imu;
+  double leader_position_noise = 0.0;  ///< σ of the leader's measured position, each axis [m]
+  WindParams wind;
   bool operator==(const DisturbanceParams&) const = default;
 };
 
@@ -262,7 +294,19 @@ std::string Validate(const Scenario& scenario);
 /// With `rotor_limits` (vehicle.rotor_max > 0), auto on the paper coupling is rk4 at rk4_step:
 /// saturated commands put kinks in the right-hand side that rk4_dense's 30 ms steps do not
 /// resolve (docs/robust.md has the measurement).
-SimulationParams ResolveIntegrator(const SimulationParams& numerics, bool rotor_limits = false);
+/// With `held_noise` (HasHeldNoise), auto is rk4 on both couplings: the noise changes at every
+/// output sample, and only a fixed step that lands on the samples integrates it as held
+/// (docs/model.md §11).
+SimulationParams ResolveIntegrator(const SimulationParams& numerics, bool rotor_limits = false,
+                                   bool held_noise = false);
+/// The same with the flags the scenario implies.
+SimulationParams ResolveIntegrator(const Scenario& scenario);
+
+/// Whether the scenario's samples carry noise held over each output interval: force sensor, IMU or
+/// leader position noise, or turbulence (docs/model.md §11).
+bool HasHeldNoise(const Scenario& scenario);
+/// Whether they fly in a wind: a mean or turbulence.
+bool HasWind(const Scenario& scenario);
 
 /// The lightest payload the physical coupling accepts: below it the beam's dynamics degenerate
 /// (docs/model.md §9) [kg].

@@ -19,6 +19,8 @@
 
 namespace tandemtune {
 
+struct DisturbanceInputs;
+
 /// kDiverged: the closed loop itself left the valid region (docs/model.md §5). kIntegrationFailed:
 /// a fixed-step integrator went unstable where a smaller step does not, down to the smallest step
 /// it retries (a numerical failure, not a physical one; the reason names the remedy). kFailed:
@@ -87,8 +89,10 @@ class SampleObserver {
 const char* SundialsVersion();
 
 /// ẋ = f(x) of the model's composed closed loop (closed_loop.hpp); the one right-hand side every
-/// integrator calls. x and dx hold model.layout->size() values.
-void EvaluateDerivatives(const Model& model, const double* x, double* dx);
+/// integrator calls. x and dx hold model.layout->size() values. `held`: a disturbed sample's
+/// values over the current output interval (docs/model.md §11), from the run's SampleSink.
+void EvaluateDerivatives(const Model& model, const double* x, double* dx,
+                         const DisturbanceInputs* held = nullptr);
 
 /// Per-thread scratch for runs: integrator buffers and the CVODE memory, created once and reused,
 /// so a run allocates nothing. Not shareable between threads; one Model may be shared.

@@ -19,6 +19,7 @@ struct PlantSample {
   Vehicle leader, follower;
   double grip_stiffness = 1.0, grip_damping = 1.0;
   double mass_estimate = 1.0;  ///< m̂_P / m_P
+  std::uint64_t index = 0;     ///< the sample's number: the key of its biases and held noise
 };
 
 /// Whether the scenario asks for Monte Carlo: more than one sample, or any spread.
@@ -32,7 +33,8 @@ PlantSample DrawSample(const Scenario& scenario, std::uint64_t sample);
 /// The closed loop of that truth: the controllers (attitude gains, hover speed, the collective's
 /// kF, the follower's mass m, the sensor's weight share) designed for the scenario with payload
 /// mass m̂_P; the bodies (kF, kM, mQ, inertia, τ_m, the grips, the beam at its true m_P) the
-/// sample's. With every factor 1 it is BuildModel(scenario), bit for bit.
+/// sample's; the disturbances of docs/model.md §11 drawn for sample `sample.index`. With every
+/// factor 1 and no disturbance it is BuildModel(scenario), bit for bit.
 Model BuildSampleModel(const Scenario& scenario, const PlantSample& sample);
 
 }  // namespace tandemtune
