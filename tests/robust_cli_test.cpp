@@ -42,6 +42,29 @@ TEST_F(Cli, AMonteCarloSweepIsTheSameBytesOnAnyThreadCountAndSeedDependent) {
   EXPECT_NE(Slurp(dir_ / "other.csv"), one);
 }
 
+TEST_F(Cli, HeldNoiseAndWindAreTheSameBytesOnAnyThreadCountAndAcrossSeedsDiffer) {
+  const std::string sweep =
+      "sweep --samples 4 --masses 1,3 --pz 100:50:200"
+      " --set disturbance.force_sensor.noise=0.2 --set disturbance.force_sensor.bandwidth=50"
+      " --set disturbance.imu.accel_noise=0.05 --set disturbance.leader_position_noise=0.01"
+      " --set disturbance.wind.turbulence=0.5 --set disturbance.wind.mean.x=2"
+      " --set disturbance.wind.drag=0.2 --set tuning.objective=mean";
+  ASSERT_EQ(Tool(sweep + " --seed 3 --threads 1 --out one.csv").code, 0);
+  ASSERT_EQ(Tool(sweep + " --seed 3 --threads 2 --out two.csv").code, 0);
+  const std::string one = Slurp(dir_ / "one.csv");
+  EXPECT_EQ(one, Slurp(dir_ / "two.csv"));
+  const std::vector<std::string> rows = Split(one, '\n');
+  ASSERT_EQ(rows.size(), 7u);
+  for (std::size_t i = 1; i < rows.size(); ++i) {
+    const std::vector<std::string> f = Split(rows[i], ',');
+    ASSERT_EQ(f.size(), 16u);
+    EXPECT_EQ(f[11], "4");      // every sample ok
+    EXPECT_NE(f[2], f[4]);      // the samples' mean is not the quiet nominal run
+  }
+  ASSERT_EQ(Tool(sweep + " --seed 4 --out other.csv").code, 0);
+  EXPECT_NE(Slurp(dir_ / "other.csv"), one);
+}
+
 TEST_F(Cli, TheTableOptimisesTheRobustObjective) {
   const std::string table = std::string("table --samples 8") + kUncertain;
   ASSERT_EQ(Tool(table + " --out nominal.csv").code, 0);
@@ -184,6 +207,15 @@ TEST_F(Cli, BadMonteCarloInputsAreRefusedWithExitTwoAndNothingWritten) {
        "tandemtune: error: --samples: must be in [1, 100000] (got 0)\n"},
       {"sweep --seed -1 --out x.csv",
        "tandemtune: error: --seed: must be in [0, 2147483647] (got -1)\n"},
+      {"sweep --set disturbance.force_sensor.noise=-0.1 --out x.csv",
+       "tandemtune: error: --set disturbance.force_sensor.noise: must be in [0, 100] (got -0.1)\n"},
+      {"table --set disturbance.wind.turbulence=1 --out x.csv",
+       "tandemtune: error: scenario: disturbance.wind.drag: a wind acts only through a drag "
+       "coefficient; set it > 0 (got 0)\n"},
+      {"sweep --set disturbance.imu.accel_noise=0.1 --set simulation.integrator=rk4_dense "
+       "--out x.csv",
+       "tandemtune: error: scenario: simulation.integrator: rk4_dense cannot integrate noise held "
+       "over each output sample (the disturbance block's noise or turbulence); use rk4 or auto\n"},
       {"table --set tuning.objective_level=1 --out x.csv",
        "tandemtune: error: --set tuning.objective_level: must be in (0, 1) (got 1)\n"},
       {"run --set uncertainty.thrust_constant=-0.05 --out x",
