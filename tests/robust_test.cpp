@@ -8,6 +8,7 @@
 
 #include "tandemtune/model.hpp"
 #include "tandemtune/random.hpp"
+#include "tandemtune/scenario_schema.hpp"
 #include "tandemtune/sweep.hpp"
 #include "tandemtune/uncertainty.hpp"
 
@@ -178,6 +179,37 @@ TEST(EvaluatePoint, ModelErrorRaisesTheErrorAndTheObjectivesOrder) {
   EXPECT_LE(cvar90, p.sample_worst);
   s.monte_carlo.seed = 2;
   EXPECT_NE(EvaluatePoint(s, w).sample_worst, p.sample_worst);
+}
+
+TEST(GainSchedule, ASampleFliesTheScheduleAtTheMassItIsTold) {
+  Scenario s;
+  s.payload.mass = 2.5;
+  s.disturbance.mass_estimate = 0.1;
+  s.monte_carlo.samples = 4;
+  s.tuning.objective = ObjectiveKind::kWorst;
+  const GainSchedule schedule{FindParameter("follower.p_z"),
+                              [](double m) { return 100.0 + 20.0 * m; }};
+  s.follower.p_z = schedule.evaluate(s.payload.mass);  // the nominal run knows the mass
+  Workspace w;
+  const PointResult scheduled = EvaluatePoint(s, w, {}, &schedule);
+  // By hand: sample k's controllers at P_Z = S(m̂_k), m̂_k = m (1 + s u_k).
+  double worst = 0.0;
+  bool moved = false;
+  for (std::uint64_t k = 0; k < 4; ++k) {
+    const PlantSample sample = DrawSample(s, k);
+    Scenario told = s;
+    told.follower.p_z = schedule.evaluate(s.payload.mass * sample.mass_estimate);
+    moved = moved || told.follower.p_z != s.follower.p_z;
+    const RunResult r = Simulate(BuildSampleModel(told, sample), s.simulation, w);
+    ASSERT_EQ(r.status, RunStatus::kOk);
+    worst = std::max(worst, r.metrics.peak_abs);
+  }
+  EXPECT_TRUE(moved);
+  EXPECT_EQ(scheduled.objective, worst);
+  // At the true mass instead the samples differ; a flat schedule is no schedule at all.
+  EXPECT_NE(EvaluatePoint(s, w).objective, scheduled.objective);
+  const GainSchedule flat{FindParameter("follower.p_z"), [](double) { return 150.0; }};
+  EXPECT_EQ(EvaluatePoint(s, w, {}, &flat).objective, EvaluatePoint(s, w).objective);
 }
 
 }  // namespace

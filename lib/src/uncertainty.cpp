@@ -113,9 +113,10 @@ PlantSample DrawSample(const Scenario& s, std::uint64_t sample) {
 }
 
 // docs/model.md §10 (M49): the controllers of the design at m̂_P, the bodies of the truth.
-Model BuildSampleModel(const Scenario& s, const PlantSample& p) {
+Model BuildSampleModel(const Scenario& s, const PlantSample& p, const GainSchedule* schedule) {
   Scenario design = s;
   design.payload.mass = s.payload.mass * p.mass_estimate;
+  if (schedule != nullptr) schedule->gain->set(design, schedule->evaluate(design.payload.mass));
   Model m = BuildModel(design);
   Scenario truth = s;
   truth.grip.stiffness *= p.grip_stiffness;

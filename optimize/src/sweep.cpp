@@ -49,14 +49,15 @@ double Finite(double v) {
 
 }  // namespace
 
-PointResult EvaluatePoint(const Scenario& scenario, Workspace& workspace, StopToken stop) {
+PointResult EvaluatePoint(const Scenario& scenario, Workspace& workspace, StopToken stop,
+                          const GainSchedule* schedule) {
   const Model model = BuildModel(scenario);
   const RunResult run = Simulate(model, scenario.simulation, workspace, nullptr, stop);
-  return EvaluateSamples(scenario, run, workspace, stop);
+  return EvaluateSamples(scenario, run, workspace, stop, schedule);
 }
 
 PointResult EvaluateSamples(const Scenario& scenario, const RunResult& run, Workspace& workspace,
-                            StopToken stop) {
+                            StopToken stop, const GainSchedule* schedule) {
   PointResult p;
   p.status = run.status;
   p.metrics = run.metrics;
@@ -70,7 +71,7 @@ PointResult EvaluateSamples(const Scenario& scenario, const RunResult& run, Work
   std::vector<double> values(static_cast<std::size_t>(n));
   for (int k = 0; k < n; ++k) {
     const Model truth =
-        BuildSampleModel(scenario, DrawSample(scenario, static_cast<std::uint64_t>(k)));
+        BuildSampleModel(scenario, DrawSample(scenario, static_cast<std::uint64_t>(k)), schedule);
     const RunResult sample = Simulate(truth, scenario.simulation, workspace, nullptr, stop);
     if (sample.status == RunStatus::kStopped) {
       p.status = RunStatus::kStopped;
@@ -96,10 +97,12 @@ PointResult EvaluateSamples(const Scenario& scenario, const RunResult& run, Work
 
 namespace {
 
-// The engine: point i's scenario comes from `scenario_at(i)`; everything else is shared.
-template <class ScenarioAt>
+// The engine: point i's scenario comes from `scenario_at(i)`, its schedule (or null) from
+// `schedule_at(i)`; everything else is shared.
+template <class ScenarioAt, class ScheduleAt>
 SweepSummary RunIndexed(std::size_t count, const ScenarioAt& scenario_at,
-                        std::span<PointResult> results, const SweepOptions& options) {
+                        const ScheduleAt& schedule_at, std::span<PointResult> results,
+                        const SweepOptions& options) {
   const auto n = static_cast<long long>(count);
   SweepSummary summary;
   std::mutex report;
@@ -120,7 +123,8 @@ SweepSummary RunIndexed(std::size_t count, const ScenarioAt& scenario_at,
         cancelled = true;
         continue;
       }
-      const PointResult point = EvaluatePoint(scenario_at(index), workspace, options.stop);
+      const PointResult point =
+          EvaluatePoint(scenario_at(index), workspace, options.stop, schedule_at(index));
       if (point.status == RunStatus::kStopped) {
         cancelled = true;
         continue;
@@ -145,14 +149,22 @@ SweepSummary RunIndexed(std::size_t count, const ScenarioAt& scenario_at,
 
 SweepSummary RunSweep(const Scenario& base, const SweepGrid& grid, std::span<PointResult> results,
                       const SweepOptions& options) {
+  constexpr auto none = [](std::size_t) -> const GainSchedule* { return nullptr; };
   return RunIndexed(
-      grid.size(), [&](std::size_t i) { return grid.ScenarioAt(base, i); }, results, options);
+      grid.size(), [&](std::size_t i) { return grid.ScenarioAt(base, i); }, none, results, options);
 }
 
 SweepSummary RunScenarios(std::span<const Scenario> scenarios, std::span<PointResult> results,
                           const SweepOptions& options) {
+  return RunScenarios(scenarios, {}, results, options);
+}
+
+SweepSummary RunScenarios(std::span<const Scenario> scenarios,
+                          std::span<const GainSchedule* const> schedules,
+                          std::span<PointResult> results, const SweepOptions& options) {
   return RunIndexed(
-      scenarios.size(), [&](std::size_t i) -> const Scenario& { return scenarios[i]; }, results,
+      scenarios.size(), [&](std::size_t i) -> const Scenario& { return scenarios[i]; },
+      [&](std::size_t i) { return i < schedules.size() ? schedules[i] : nullptr; }, results,
       options);
 }
 

@@ -220,7 +220,14 @@ ValidateJobResult RunValidateJob(const GridJob& job, const TsModel& model,
     }
     runs.push_back(at_optimum);
   }
-  const stages::PointStage compare = stages::List(runs, "compare", c);
+  // docs/robust.md: with a mass estimate, each sample's schedule run takes its gain at the mass
+  // the follower is told, m̂_P, not the true one; the nominal run knows the mass.
+  GainSchedule schedule{gain_axis.param, [&model](double m) { return model.Evaluate(m); }};
+  std::vector<const GainSchedule*> schedules(runs.size(), nullptr);
+  if (masses && job.base.disturbance.mass_estimate > 0.0) {
+    for (std::size_t i = 0; i < n; ++i) schedules[2 * i + 1] = &schedule;
+  }
+  const stages::PointStage compare = stages::List(runs, "compare", c, schedules);
   s.done = job.grid.size() + values.size() + compare.resumed + compare.computed;
   if (compare.interrupted) {
     s.interrupted = true;

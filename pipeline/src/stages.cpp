@@ -167,11 +167,12 @@ PointStage Sweep(const Scenario& base, const SweepGrid& grid, const std::string&
                    });
 }
 
-PointStage List(std::span<const Scenario> scenarios, const std::string& label, Context& context) {
+PointStage List(std::span<const Scenario> scenarios, const std::string& label, Context& context,
+                std::span<const GainSchedule* const> schedules) {
   const TuningParams metric = scenarios.empty() ? TuningParams{} : scenarios[0].tuning;
   return RunPoints('Q', scenarios.size(), metric, label, context,
                    [&](std::span<PointResult> results, const SweepOptions& options) {
-                     return RunScenarios(scenarios, results, options);
+                     return RunScenarios(scenarios, schedules, results, options);
                    });
 }
 

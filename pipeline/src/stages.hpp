@@ -38,8 +38,10 @@ struct PointStage {
 PointStage Sweep(const Scenario& base, const SweepGrid& grid, const std::string& label,
                  Context& context);
 
-/// The runs of a list not already in the store (records 'Q').
-PointStage List(std::span<const Scenario> scenarios, const std::string& label, Context& context);
+/// The runs of a list not already in the store (records 'Q'); run i's samples flown with
+/// schedules[i] where there is one (empty: none).
+PointStage List(std::span<const Scenario> scenarios, const std::string& label, Context& context,
+                std::span<const GainSchedule* const> schedules = {});
 
 struct RowStage {
   std::vector<TableRow> rows;

@@ -4,9 +4,11 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 
 #include "tandemtune/model.hpp"
 #include "tandemtune/scenario.hpp"
+#include "tandemtune/scenario_schema.hpp"
 
 namespace tandemtune {
 
@@ -22,6 +24,12 @@ struct PlantSample {
   std::uint64_t index = 0;     ///< the sample's number: the key of its biases and held noise
 };
 
+/// A gain taken from a schedule of the payload mass (a fitted model's Evaluate).
+struct GainSchedule {
+  const ParameterInfo* gain = nullptr;
+  std::function<double(double)> evaluate;  ///< mass [kg] → gain [the gain's unit]
+};
+
 /// Whether the scenario asks for Monte Carlo: more than one sample, or any spread.
 bool IsMonteCarlo(const Scenario& scenario);
 
@@ -35,6 +43,9 @@ PlantSample DrawSample(const Scenario& scenario, std::uint64_t sample);
 /// mass m̂_P; the bodies (kF, kM, mQ, inertia, τ_m, the grips, the beam at its true m_P) the
 /// sample's; the disturbances of docs/model.md §11 drawn for sample `sample.index`. With every
 /// factor 1 and no disturbance it is BuildModel(scenario), bit for bit.
-Model BuildSampleModel(const Scenario& scenario, const PlantSample& sample);
+/// With `schedule`, the design's gain `schedule->gain` is the schedule's value at the payload mass
+/// the controllers are told, m̂_P, as a scheduled controller would fly it (docs/robust.md).
+Model BuildSampleModel(const Scenario& scenario, const PlantSample& sample,
+                       const GainSchedule* schedule = nullptr);
 
 }  // namespace tandemtune

@@ -13,6 +13,7 @@
 
 #include "tandemtune/grid.hpp"
 #include "tandemtune/simulator.hpp"
+#include "tandemtune/uncertainty.hpp"
 
 namespace tandemtune {
 
@@ -43,12 +44,14 @@ double Aggregate(ObjectiveKind kind, double level, std::span<double> values);
 
 /// One closed-loop run of `scenario` (which must be valid). A run stopped by `stop` has status
 /// kStopped and is no result.
-PointResult EvaluatePoint(const Scenario& scenario, Workspace& workspace, StopToken stop = {});
+PointResult EvaluatePoint(const Scenario& scenario, Workspace& workspace, StopToken stop = {},
+                          const GainSchedule* schedule = nullptr);
 
 /// The point of `scenario` whose nominal model's run is `run` (a caller that has run it already,
 /// for its time series): its objective, and with Monte Carlo its samples, run here.
+/// With `schedule`, each sample's controllers take their gain from it at the mass they are told.
 PointResult EvaluateSamples(const Scenario& scenario, const RunResult& run, Workspace& workspace,
-                            StopToken stop = {});
+                            StopToken stop = {}, const GainSchedule* schedule = nullptr);
 
 struct SweepOptions {
   int threads = 1;  ///< OpenMP threads, ≥ 1
@@ -72,6 +75,10 @@ struct SweepSummary {
 /// cross product (e.g. a different gain per mass); results[i] for scenarios[i].
 SweepSummary RunScenarios(std::span<const Scenario> scenarios, std::span<PointResult> results,
                           const SweepOptions& options);
+/// The same, scenario i's samples flown with schedules[i] where it is not null.
+SweepSummary RunScenarios(std::span<const Scenario> scenarios,
+                          std::span<const GainSchedule* const> schedules,
+                          std::span<PointResult> results, const SweepOptions& options);
 
 /// Runs every point of `grid` applied to `base` (ValidatePoints must have passed) and stores point
 /// i's result in results[i]; results.size() == grid.size().
