@@ -32,7 +32,12 @@ plt.rcParams.update({
     "grid.alpha": 0.3,
 })
 SIZE = (8.0, 5.0)  # inches; 800 x 500 pixels at 100 dpi
-FIGURES = ["err_vs_pz", "pz_opt_vs_mass", "membership", "trajectories", "waveforms", "heatmap"]
+FIGURES = ["err_vs_pz", "pz_opt_vs_mass", "membership", "trajectories", "waveforms", "heatmap",
+           "robust_fan", "robust_optimum", "robust_validation"]
+# The tuning metric's column in sweep.csv for the nominal run of each point (docs/robust.md).
+NOMINAL_COLUMN = {"peak_abs": "peak_abs_m", "rms": "rms_m", "iae": "iae_m_s", "final_abs": "final_m"}
+CASES = (("fixed", "fixed gain", "tab:red"), ("schedule", "schedule", "tab:blue"),
+         ("opt", "per-mass optimum", "tab:green"))
 MAX_BYTES = 512 << 20  # the largest CSV file read
 
 
@@ -338,6 +343,71 @@ def heatmap(d, sweep, table):
     save(fig, d, "heatmap")
 
 
+def robust_fan(d, fan):
+    """Err_z over the Monte Carlo samples: the nominal run and the samples' quantile bands."""
+    t = [num(r["t_s"]) for r in fan]
+    band = {q: [100 * num(r[f"err_z_{q}_m"]) for r in fan] for q in ("p05", "p25", "p50", "p75", "p95")}
+    fig, ax = plt.subplots(figsize=SIZE)
+    ax.fill_between(t, band["p05"], band["p95"], color="tab:blue", alpha=0.2, label="5-95 %")
+    ax.fill_between(t, band["p25"], band["p75"], color="tab:blue", alpha=0.4, label="25-75 %")
+    ax.plot(t, band["p50"], color="tab:blue", label="median")
+    ax.plot(t, [100 * num(r["err_z_nominal_m"]) for r in fan], "k--", label="nominal model")
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("Err_z [cm]")
+    value = LABELS.get("fan_value")
+    where = f", {value_label(value)}" if isinstance(value, (int, float)) else ""
+    ax.set_title(f"Err_z over {LABELS.get('samples', '?')} samples{where}, scheduled "
+                 f"{short(LABELS['gain_label'])}")
+    ax.legend()
+    save(fig, d, "robust_fan")
+
+
+def robust_optimum(d, sweep, table):
+    """The gain that minimises the nominal model's metric, against the one that minimises the
+    objective over the samples."""
+    by, gain, err = LABELS["by_column"], LABELS["gain_column"], LABELS["metric_column"]
+    nominal = NOMINAL_COLUMN.get(LABELS["metric"])
+    best = {}
+    for r in sweep:
+        m, g = num(r[by]), num(r[gain])
+        v = abs(num(r[nominal])) if nominal in r else math.nan
+        if math.isfinite(v) and (m not in best or v < best[m][1]):
+            best[m] = (g, v)
+    fig, ax = plt.subplots(figsize=SIZE)
+    masses = sorted(best)
+    ax.plot(masses, [best[m][0] for m in masses], "s--", color="tab:gray",
+            label=f"nominal model ({LABELS['metric_label']}, grid)")
+    ok = [r for r in table if r[column("opt")]]
+    ax.plot([num(r[by]) for r in ok], [num(r[column("opt")]) for r in ok], "o-", color="tab:blue",
+            label=f"objective: {LABELS.get('objective', '?')} over the samples (refined)")
+    ax.set_xlabel(LABELS["by_label"])
+    ax.set_ylabel(f"optimal {LABELS['gain_label']}")
+    ax.set_title("Nominal against robust optimum")
+    ax.legend()
+    save(fig, d, "robust_optimum")
+
+
+def robust_validation(d, validate):
+    """The validation's distributions: each case's 95th percentile, with its median-to-worst band."""
+    by = LABELS["by_column"]
+    err = LABELS["metric_column"][len("err_"):]
+    fig, ax = plt.subplots(figsize=SIZE)
+    x = [num(r[by]) for r in validate]
+    for case, label, colour in CASES:
+        cols = [f"err_{case}_{q}_{err}" for q in ("median", "p95", "worst")]
+        if not all(c in validate[0] for c in cols):
+            continue
+        median, p95, worst = ([100 * num(r[c]) for r in validate] for c in cols)
+        ax.fill_between(x, median, worst, color=colour, alpha=0.15)
+        ax.plot(x, p95, "o-", color=colour, label=f"{label}: 95th percentile (band: median to worst)")
+    ax.set_yscale("log")
+    ax.set_xlabel(LABELS["by_label"])
+    ax.set_ylabel(metric_axis())
+    ax.set_title(f"Validation over {LABELS.get('samples', '?')} samples")
+    ax.legend()
+    save(fig, d, "robust_validation")
+
+
 def main():
     if len(sys.argv) != 2:
         sys.stderr.write("usage: plot.py DIR\n")
@@ -374,6 +444,13 @@ def main():
                  f"{short(LABELS['gain_label'])}")
     waveforms(d, runs)
     heatmap(d, sweep, table)
+    # Monte Carlo runs (docs/robust.md): the fan chart, the two optima and the validation's spread.
+    if os.path.isfile(os.path.join(d, "robust_fan.csv")):
+        quantiles = [f"err_z_{q}_m" for q in ("p05", "p25", "p50", "p75", "p95")]
+        robust_fan(d, read(d, "robust_fan.csv", ["t_s", "err_z_nominal_m"] + quantiles, ["t_s"]))
+        robust_optimum(d, sweep, table)
+        if os.path.isfile(os.path.join(d, "validate.csv")):
+            robust_validation(d, read(d, "validate.csv", [LABELS["by_column"]], [LABELS["by_column"]]))
     print(f"matplotlib {matplotlib.__version__}")
     return 0
 

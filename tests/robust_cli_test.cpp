@@ -3,6 +3,7 @@
 // Carlo inputs are refused; checkpoint records keep the samples' summary.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "cli_fixture.hpp"
@@ -58,8 +59,8 @@ TEST_F(Cli, HeldNoiseAndWindAreTheSameBytesOnAnyThreadCountAndAcrossSeedsDiffer)
   for (std::size_t i = 1; i < rows.size(); ++i) {
     const std::vector<std::string> f = Split(rows[i], ',');
     ASSERT_EQ(f.size(), 16u);
-    EXPECT_EQ(f[11], "4");      // every sample ok
-    EXPECT_NE(f[2], f[4]);      // the samples' mean is not the quiet nominal run
+    EXPECT_EQ(f[11], "4");  // every sample ok
+    EXPECT_NE(f[2], f[4]);  // the samples' mean is not the quiet nominal run
   }
   ASSERT_EQ(Tool(sweep + " --seed 4 --out other.csv").code, 0);
   EXPECT_NE(Slurp(dir_ / "other.csv"), one);
@@ -108,6 +109,31 @@ TEST_F(Cli, ValidateReportsTheSamplesSpreadForEveryCase) {
   }
   EXPECT_NE(r.out.find("at 4 kg over 5 samples, 95th percentile: fixed "), std::string::npos)
       << r.out;
+  // The fan chart's data: at 5 kg with the schedule, the nominal column is the schedule's time
+  // series (one run through the CSV writer, one through an observer), and the bands are ordered.
+  const std::vector<std::string> fan = Split(Slurp(dir_ / "r" / "robust_fan.csv"), '\n');
+  const std::vector<std::string> series =
+      Split(Slurp(dir_ / "r" / "timeseries_5kg_schedule.csv"), '\n');
+  ASSERT_EQ(fan[0],
+            "t_s,err_z_nominal_m,err_z_p05_m,err_z_p25_m,err_z_p50_m,err_z_p75_m,err_z_p95_m");
+  ASSERT_EQ(fan.size(), series.size());
+  const std::vector<std::string> columns = Split(series[0], ',');
+  const auto err = static_cast<std::size_t>(std::find(columns.begin(), columns.end(), "err_z_m") -
+                                            columns.begin());
+  ASSERT_LT(err, columns.size());
+  for (std::size_t i = 1; i < fan.size(); i += 50) {
+    const std::vector<std::string> f = Split(fan[i], ',');
+    ASSERT_EQ(f.size(), 7u);
+    EXPECT_NEAR(std::stod(f[1]), std::stod(Split(series[i], ',')[err]), 1e-12) << i;
+    for (std::size_t c = 2; c < 6; ++c) EXPECT_LE(std::stod(f[c]), std::stod(f[c + 1])) << i;
+  }
+  // The report's robustness section names the samples and the spreads.
+  const std::string report = Slurp(dir_ / "r" / "report.md");
+  EXPECT_NE(report.find("## Robustness\n\nEvery point ran the nominal model and 5 Monte Carlo "
+                        "samples of the truth (seed 1; docs/robust.md), differing in "
+                        "`uncertainty.inertia`, `uncertainty.rotor_time_constant`."),
+            std::string::npos);
+  EXPECT_NE(report.find("| 4 | "), std::string::npos);
 }
 
 // Rotor bounds: the mixer saturates the commands, so the lagged speeds stay inside them; bounds

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <nlohmann/json.hpp>
@@ -14,6 +15,7 @@
 #include "tandemtune/tables.hpp"
 #include "tandemtune/text.hpp"
 #include "tandemtune/timeseries.hpp"
+#include "tandemtune/uncertainty.hpp"
 
 namespace tandemtune {
 namespace fs = std::filesystem;
@@ -24,6 +26,84 @@ namespace {
 std::string TimeSeriesName(const TsModel& model, double value, const char* kind) {
   return fmt::format("timeseries_{}{}_{}.csv", value, model.input_key == "payload.mass" ? "kg" : "",
                      kind);
+}
+
+// "quantile 0.95", "mean", … : the tuning objective as the figures name it.
+std::string ObjectiveLabel(const TuningParams& t) {
+  const bool level = t.objective == ObjectiveKind::kQuantile || t.objective == ObjectiveKind::kCvar;
+  return level ? fmt::format("{} {}", ToString(t.objective), t.objective_level)
+               : std::string(ToString(t.objective));
+}
+
+// Err_z = z_L − z_F at every output sample of one run [m].
+class ErrZ final : public SampleObserver {
+ public:
+  ErrZ(const Model& model, std::vector<double>& out)
+      : leader_(model.layout->leader_height()),
+        follower_(model.layout->follower_height()),
+        out_(out) {}
+  void OnSample(std::size_t k, double, std::span<const double> x) override {
+    if (k < out_.size()) out_[k] = x[leader_] - x[follower_];
+  }
+  void Restart() override { std::fill(out_.begin(), out_.end(), std::nan("")); }
+
+ private:
+  std::size_t leader_, follower_;
+  std::vector<double>& out_;
+};
+
+// docs/robust.md: the fan chart's data. The nominal run and every sample at value `v` with the
+// schedule (a sample's at its m̂ when the schedule is on the payload mass), then per output sample
+// the quantiles over the samples (a sample that ended early counts as missing from then on).
+std::string FanChart(const Scenario& base, const TsModel& model, const ParameterInfo& by,
+                     const ParameterInfo& gain, double v, StopToken stop, bool* stopped) {
+  Scenario s = base;
+  by.set(s, v);
+  gain.set(s, model.Evaluate(v));
+  const auto samples = static_cast<std::size_t>(s.monte_carlo.samples);
+  const auto outputs =
+      static_cast<std::size_t>(std::llround(s.simulation.horizon / s.simulation.output_step)) + 1;
+  const GainSchedule schedule{&gain, [&model](double m) { return model.Evaluate(m); }};
+  const bool on_mass = model.input_key == "payload.mass";
+  std::vector<double> nominal(outputs, std::nan(""));
+  std::vector<std::vector<double>> runs(samples, std::vector<double>(outputs, std::nan("")));
+  Workspace workspace;
+  const Model design = BuildModel(s);
+  ErrZ nominal_observer(design, nominal);
+  if (Simulate(design, s.simulation, workspace, &nominal_observer, stop).status ==
+      RunStatus::kStopped) {
+    *stopped = true;
+    return {};
+  }
+  for (std::size_t k = 0; k < samples; ++k) {
+    const Model truth = BuildSampleModel(s, DrawSample(s, k), on_mass ? &schedule : nullptr);
+    ErrZ observer(truth, runs[k]);
+    if (Simulate(truth, s.simulation, workspace, &observer, stop).status == RunStatus::kStopped) {
+      *stopped = true;
+      return {};
+    }
+  }
+  std::string csv =
+      "t_s,err_z_nominal_m,err_z_p05_m,err_z_p25_m,err_z_p50_m,err_z_p75_m,err_z_p95_m\n";
+  std::vector<double> column;
+  for (std::size_t i = 0; i < outputs; ++i) {
+    column.clear();
+    for (const auto& run : runs) {
+      if (std::isfinite(run[i])) column.push_back(run[i]);
+    }
+    std::sort(column.begin(), column.end());
+    // The sample quantile J_(⌈qN⌉) of docs/model.md (M50).
+    const auto quantile = [&](double q) -> std::string {
+      if (column.empty()) return "";
+      const auto rank = static_cast<std::size_t>(std::ceil(q * static_cast<double>(column.size())));
+      return fmt::format("{}", column[std::clamp<std::size_t>(rank, 1, column.size()) - 1]);
+    };
+    csv +=
+        fmt::format("{},{},{},{},{},{},{}\n", static_cast<double>(i) * s.simulation.output_step,
+                    std::isfinite(nominal[i]) ? fmt::format("{}", nominal[i]) : "", quantile(0.05),
+                    quantile(0.25), quantile(0.5), quantile(0.75), quantile(0.95));
+  }
+  return csv;
 }
 
 // The article's numbers sit beside a run's only when the run is the article's: its scenario, and
@@ -93,6 +173,7 @@ std::vector<std::string> FigureDataFiles(const FigureData& data) {
       files.emplace_back(name);
     }
   }
+  if (IsMonteCarlo(*data.scenario)) files.emplace_back("robust_fan.csv");
   return files;
 }
 
@@ -145,7 +226,10 @@ std::string WriteFigureData(const FigureData& data, const std::string& dir, Stop
       {"gain_unit", out.unit},
       {"gain_label", fmt::format("{} [{}]", Symbol(gain->key), gain->unit)},
       {"article_scenario", IsArticleRun(data)},
-      {"fixed", data.fixed}};
+      {"fixed", data.fixed},
+      {"objective", ObjectiveLabel(base.tuning)},
+      {"samples", base.monte_carlo.samples},
+      {"fan_value", WaveformMasses(model).back()}};
   if (problem.empty()) problem = WriteFileAtomic(at("plot.json"), labels.dump(2) + "\n");
   if (problem.empty() && IsArticleRun(data)) {
     std::string a1 = "pz_rpm_per_N,err_cm\n", a2 = "mass_kg,pz_opt_rpm_per_N\n",
@@ -163,6 +247,12 @@ std::string WriteFigureData(const FigureData& data, const std::string& dir, Stop
     if (problem.empty()) problem = WriteFileAtomic(at("article_table3.csv"), a3);
   }
   if (!problem.empty()) return problem;
+  if (IsMonteCarlo(base)) {
+    const std::string fan =
+        FanChart(base, model, *by, *gain, WaveformMasses(model).back(), stop, stopped);
+    if (*stopped) return {};
+    if (std::string p = WriteFileAtomic(at("robust_fan.csv"), fan); !p.empty()) return p;
+  }
   for (double m : WaveformMasses(model)) {
     for (const char* kind : {"fixed", "schedule"}) {
       Scenario s = base;

@@ -11,6 +11,7 @@
 #include "tandemtune/scenario_yaml.hpp"
 #include "tandemtune/simulator.hpp"
 #include "tandemtune/ts_fit.hpp"
+#include "tandemtune/uncertainty.hpp"
 #include "tandemtune/version.hpp"
 
 namespace tandemtune {
@@ -69,6 +70,20 @@ std::string Caption(const std::string& figure, const MetricWords& w, bool articl
   if (figure.find("waveforms") != std::string::npos) {
     return fmt::format("Err_z with the fixed gain and with the schedule{}.",
                        article ? " (Figs. 16, 17)" : "");
+  }
+  if (figure.find("robust_fan") != std::string::npos) {
+    return "Err_z with the schedule at the heaviest payload: the nominal model, and the median and "
+           "the 25–75 % and 5–95 % bands over the Monte Carlo samples.";
+  }
+  if (figure.find("robust_optimum") != std::string::npos) {
+    return fmt::format(
+        "The gain that minimises {} on the nominal model (grid), against the one that minimises "
+        "the objective over the samples (refined).",
+        w.label);
+  }
+  if (figure.find("robust_validation") != std::string::npos) {
+    return "The validation's distributions: each case's 95th percentile over the samples, with "
+           "the band from its median to its worst sample.";
   }
   if (figure.find("heatmap") != std::string::npos) {
     return fmt::format(
@@ -140,6 +155,67 @@ std::vector<std::string> StepByStepCommands(const RunRecipe& r) {
           "tandemtune plot --dir . --model model.json --scenario scenario.yaml --fixed-pz {}",
           ShellQuote(r.fixed_pz))};
 }
+
+namespace {
+
+// docs/robust.md: the samples, the nominal against the robust optimum, and the validation's
+// distributions.
+std::string RobustnessSection(const ReportInputs& in, const MetricWords& w) {
+  const Scenario& scenario = *in.scenario;
+  const TuningParams& t = scenario.tuning;
+  const GridJob& job = *in.table_job;
+  const std::vector<double>& gains = job.grid.axes()[1].values;
+  std::string spreads;
+  for (const std::string& key : DifferingKeys(scenario, Scenario{})) {
+    if (key.rfind("uncertainty.", 0) == 0 || key.rfind("disturbance.", 0) == 0) {
+      spreads += fmt::format("{}`{}`", spreads.empty() ? "" : ", ", key);
+    }
+  }
+  const bool level = t.objective == ObjectiveKind::kQuantile || t.objective == ObjectiveKind::kCvar;
+  std::string r = fmt::format(
+      "## Robustness\n\n"
+      "Every point ran the nominal model and {} Monte Carlo samples of the truth (seed {}; "
+      "docs/robust.md){}. The table minimises **{}{}** of {} over the samples (a failed sample "
+      "counts as +∞). A sample's controllers keep the design; with a mass estimate, its "
+      "schedule is flown at the mass it is told.\n\n",
+      scenario.monte_carlo.samples, scenario.monte_carlo.seed,
+      spreads.empty() ? "" : ", differing in " + spreads, ToString(t.objective),
+      level ? fmt::format(" {}", t.objective_level) : "", w.label);
+  r += fmt::format(
+      "| mP [kg] | nominal P_Z,opt (grid) [rpm/N] | nominal {0} there [{1}] | P_Z,opt of the "
+      "objective [rpm/N] | objective there [{1}] | status |\n|---|---|---|---|---|---|\n",
+      MarkdownCell(w.label), w.cm);
+  const std::vector<TableRow>& rows = in.table->rows;
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    double best_gain = std::nan(""), best = std::numeric_limits<double>::infinity();
+    for (std::size_t j = 0; j < gains.size(); ++j) {
+      const PointResult& p = in.table->points[i * gains.size() + j];
+      if (p.status != RunStatus::kOk) continue;
+      const double v = p.metrics.Get(t.metric);
+      if (v < best) best = v, best_gain = gains[j];
+    }
+    const TableRow& row = rows[i];
+    const bool ok = HasOptimum(row.status);
+    r += fmt::format("| {} | {} | {} | {} | {} | {} |\n", row.by,
+                     std::isfinite(best_gain) ? Gain(best_gain) : "–",
+                     std::isfinite(best_gain) ? Cm(best) : "–", ok ? Gain(row.gain_opt) : "–",
+                     ok ? Cm(row.err_opt) : "–", ToString(row.status));
+  }
+  r += fmt::format(
+      "\nThe validation over the samples ({} per case), {} in {}: median / 95th percentile / "
+      "worst.\n\n| mP [kg] | fixed P_Z = {} | schedule | per-mass optimum |\n|---|---|---|---|\n",
+      scenario.monte_carlo.samples, w.label, w.cm, in.fixed_pz);
+  const auto spread = [](const SampleSpread& s) {
+    return fmt::format("{} / {} / {}", Cm(s.median), Cm(s.p95), Cm(s.worst));
+  };
+  for (const ValidationRow& v : in.validation->rows) {
+    r += fmt::format("| {} | {} | {} | {} |\n", v.by, spread(v.fixed_samples),
+                     spread(v.schedule_samples), spread(v.opt_samples));
+  }
+  return r + "\n";
+}
+
+}  // namespace
 
 std::string MakeReport(const ReportInputs& in) {
   const GridJob& job = *in.table_job;
@@ -302,6 +378,8 @@ std::string MakeReport(const ReportInputs& in) {
   }
   r += fmt::format("\nThe full validation, {} masses: [validate.csv](validate.csv).\n\n",
                    vrows.size());
+
+  if (IsMonteCarlo(scenario)) r += RobustnessSection(in, w);
 
   // Fit.
   r += fmt::format(

@@ -13,8 +13,9 @@
 namespace tandemtune {
 
 /// The figures scripts/plot.py draws into `figures/`, each as .png and .svg.
-inline constexpr const char* kFigureNames[] = {"err_vs_pz",    "pz_opt_vs_mass", "membership",
-                                               "trajectories", "waveforms",      "heatmap"};
+inline constexpr const char* kFigureNames[] = {
+    "err_vs_pz", "pz_opt_vs_mass", "membership",     "trajectories",     "waveforms",
+    "heatmap",   "robust_fan",     "robust_optimum", "robust_validation"};
 
 /// Adds every figure file of a folder to `plan` as an output.
 void AddFigureOutputs(IoPlan& plan, const std::string& label, const std::string& dir);
@@ -46,7 +47,9 @@ std::vector<std::string> FigureDataFiles(const FigureData& data);
 /// for another variable), plot.json (what the figures' labels say and which columns hold what:
 /// the tuning metric, the two axes, whether this is the article's run) and, for the article's own
 /// run only (its scenario, P_Z scheduled on the payload mass), its Tables 1–3
-/// (article_table*.csv). Returns "" or the disk's
+/// (article_table*.csv). With Monte Carlo, robust_fan.csv: Err_z against time at the heaviest
+/// waveform value with the schedule, nominal and the samples' 5, 25, 50, 75 and 95 % quantiles
+/// (each sample's schedule at the mass it is told). Returns "" or the disk's
 /// complaint; *stopped is set when `stop` ended a time series (nothing more is written then).
 std::string WriteFigureData(const FigureData& data, const std::string& dir, StopToken stop,
                             bool* stopped);
