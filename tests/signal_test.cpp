@@ -100,6 +100,11 @@ INSTANTIATE_TEST_SUITE_P(
         SignalCase{"table --masses 3:1:5 --pz 100:10:150 --threads 2 --samples 4 --set "
                    "uncertainty.thrust_constant=0.05 --set tuning.objective=quantile",
                    "t.csv", 9, SIGTERM, 143},
+        // Held noise and wind (docs/model.md §11): a resumed point draws the same realisation.
+        SignalCase{"table --masses 3:1:5 --pz 100:10:150 --threads 2 --samples 3 --set "
+                   "disturbance.force_sensor.noise=0.2 --set disturbance.wind.turbulence=0.5 "
+                   "--set disturbance.wind.drag=0.2 --set tuning.objective=mean",
+                   "t.csv", 9, SIGINT, 130},
         // 6 x 8 table points + 6 rows, then the validation's own points: the signal lands there.
         SignalCase{
             "run --masses 0:1:5 --pz 60:20:200 --validate-masses 1:1:5 --rules 2 --threads 2",
