@@ -8,17 +8,7 @@
 namespace tandemtune {
 namespace {
 
-// The generator's streams (docs/robust.md); never renumber. Interval k draws at counter index k;
-// the stationary initial states at index 0 of their own streams.
-enum Stream : std::uint64_t {
-  kForceNoise = 32,
-  kAccelNoise = 33,
-  kLeaderNoise = 34,
-  kGustUV = 35,  // u, v's two, w's first
-  kGustW = 36,   // w's second
-  kInitialGust = 37,
-  kInitialForce = 38,
-};
+using namespace streams;  // NOLINT: the generator's streams, random.hpp
 
 // docs/model.md §11 (M55): the Dryden v/w filter σ √τ (1 + √3 τ s)/(1 + τ s)² as
 // x1' = x2, x2' = (w − x1 − 2τ x2)/τ², y = σ √τ (x1 + √3 τ x2), discretised exactly over Δ: with

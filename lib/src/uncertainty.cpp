@@ -7,21 +7,7 @@
 namespace tandemtune {
 namespace {
 
-// The generator's streams: one per parameter and vehicle (docs/robust.md). Never renumber: a
-// seed's samples would change.
-enum Stream : std::uint64_t {
-  kThrust = 0,
-  kDrag = 1,
-  kMass = 2,
-  kInertia = 3,
-  kRotorLag = 4,
-  kFollowerOffset = 8,  // the follower's streams are the leader's + 8
-  kGripStiffness = 16,
-  kGripDamping = 17,
-  kMassEstimate = 18,
-  kForceBias = 19,  // x, y, z: 19, 20, 21
-  kAccelBias = 22,  // x, y, z: 22, 23, 24
-};
+using namespace streams;  // NOLINT: the generator's streams, random.hpp
 
 // u of (M49), docs/model.md §10: uniform in [−1, 1] or a standard normal clipped to ±4.
 double Spread(const Scenario& s, std::uint64_t sample, std::uint64_t stream) {

@@ -12,6 +12,34 @@
 
 namespace tandemtune {
 
+/// Every stream a Monte Carlo sample draws from (docs/robust.md), in one list so that no two
+/// draws share one. Never renumber: a seed's samples would change.
+namespace streams {
+enum Stream : std::uint64_t {
+  // Model error (docs/model.md §10): one per parameter and vehicle, at counter index 0.
+  kThrust = 0,
+  kDrag = 1,
+  kMass = 2,
+  kInertia = 3,
+  kRotorLag = 4,
+  kFollowerOffset = 8,  // the follower's streams are the leader's + 8
+  kGripStiffness = 16,
+  kGripDamping = 17,
+  kMassEstimate = 18,
+  kForceBias = 19,  // x, y, z: 19, 20, 21
+  kAccelBias = 22,  // x, y, z: 22, 23, 24
+  // Held noise (docs/model.md §11): interval k draws at counter index k; the stationary initial
+  // states at index 0 (and 1) of their own streams.
+  kForceNoise = 32,
+  kAccelNoise = 33,
+  kLeaderNoise = 34,
+  kGustUV = 35,  // u, v's two, w's first
+  kGustW = 36,   // w's second
+  kInitialGust = 37,
+  kInitialForce = 38,
+};
+}  // namespace streams
+
 /// One stream of draws: the key is (seed, sample), the counter (stream, index).
 class RandomStream {
  public:
