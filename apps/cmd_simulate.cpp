@@ -86,6 +86,10 @@ Action RegisterSimulateCommand(CLI::App& app) {
           p.samples, p.samples_ok, MetricLabel(metric), MetricUnit(metric), cell(p.sample_median),
           cell(p.sample_p95), cell(p.sample_worst), ToString(scenario.tuning.objective),
           cell(p.objective));
+      if (p.first_failure != nullptr) {
+        std::cout << fmt::format("first failed    sample {}: {}\n", p.first_failed_sample,
+                                 p.first_failure);
+      }
     }
     if (!out.empty()) std::cout << fmt::format("wrote {} ({} samples)\n", Echo(out), rows);
     return run.status == RunStatus::kOk ? kExitOk : kExitRunFailed;

@@ -136,6 +136,27 @@ TEST_F(Cli, ValidateReportsTheSamplesSpreadForEveryCase) {
   EXPECT_NE(report.find("| 4 | "), std::string::npos);
 }
 
+// The shipped realistic scenario loads as it is, and simulate names why a sample failed: in the
+// physical coupling a thrust and mass error the far-end law cannot hold tilts the beam upright.
+TEST_F(Cli, TheRealisticScenarioRunsAndSimulateSaysWhyASampleFailed) {
+  const std::string realistic =
+      std::string(" --scenario ") + TANDEMTUNE_SOURCE_DIR + "/data/scenarios/realistic.yaml";
+  const Result paper = Tool("simulate" + realistic + " --samples 3 --out paper.csv");
+  ASSERT_EQ(paper.code, 0) << paper.err;
+  EXPECT_NE(paper.out.find("integrator rk4 (step 0.004 s)"), std::string::npos) << paper.out;
+  EXPECT_NE(paper.out.find("monte carlo     3 samples, 3 ok;"), std::string::npos) << paper.out;
+  const Result physical = Tool("simulate" + realistic +
+                               " --set simulation.coupling=physical --set follower.law=far_end"
+                               " --mass 2.5 --pz 144.5 --samples 5 --out physical.csv");
+  ASSERT_EQ(physical.code, 0) << physical.err;
+  EXPECT_NE(physical.out.find("monte carlo     5 samples, 4 ok;"), std::string::npos)
+      << physical.out;
+  EXPECT_NE(physical.out.find(
+                "first failed    sample 4: the beam's tilt reached simulation.divergence_tilt\n"),
+            std::string::npos)
+      << physical.out;
+}
+
 // Rotor bounds: the mixer saturates the commands, so the lagged speeds stay inside them; bounds
 // that are never reached change nothing.
 TEST_F(Cli, SaturationHoldsTheRotorSpeedsInBounds) {

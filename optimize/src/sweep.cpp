@@ -80,6 +80,10 @@ PointResult EvaluateSamples(const Scenario& scenario, const RunResult& run, Work
     p.stats.rhs_evals += sample.stats.rhs_evals;
     const bool ok = sample.status == RunStatus::kOk;
     p.samples_ok += ok ? 1 : 0;
+    if (!ok && p.first_failure == nullptr) {
+      p.first_failed_sample = k;
+      p.first_failure = sample.reason;
+    }
     values[static_cast<std::size_t>(k)] =
         ok ? sample.metrics.Objective(scenario.tuning) : std::numeric_limits<double>::infinity();
   }

@@ -34,6 +34,9 @@ struct PointResult {
   double sample_median = std::numeric_limits<double>::quiet_NaN();
   double sample_p95 = std::numeric_limits<double>::quiet_NaN();
   double sample_worst = std::numeric_limits<double>::quiet_NaN();
+  /// The first sample that is not ok: its index and its run's static reason (not checkpointed).
+  int first_failed_sample = -1;
+  const char* first_failure = nullptr;
 };
 
 /// The objective of `values`, one per sample (+inf for a sample that is not ok), sorted in place:
