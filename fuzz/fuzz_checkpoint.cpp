@@ -36,18 +36,23 @@ void CheckPoint(std::string_view line) {
   }
 }
 
-// A robust objective with a weighted effort: the record's effort and objective are read, and
-// whatever is accepted encodes back to a record that reads the same.
-void CheckRobustPoint(std::string_view line) {
+// A robust objective with a weighted effort (and, with `tilt`, a weighted tilt): the record's
+// effort, tilt and objective are read, and whatever is accepted encodes back to a record that
+// reads the same.
+void CheckRobustPoint(std::string_view line, bool tilt) {
   TuningParams tuning;
   tuning.objective = ObjectiveKind::kCvar;
   tuning.objective_level = 0.9;
   tuning.effort_weight = 1e-4;
+  tuning.tilt_weight = tilt ? 0.5 : 0.0;
   std::size_t index = 0;
   PointResult p;
   if (!DecodePoint('P', line, tuning, 64, &index, &p).empty()) return;
   if (index >= 64) std::abort();
   if (p.status == RunStatus::kOk && !(p.metrics.effort >= 0.0 || std::isnan(p.metrics.effort))) {
+    std::abort();
+  }
+  if (tilt && p.status == RunStatus::kOk && !(p.metrics.tilt >= 0.0 && p.metrics.tilt <= 1.6)) {
     std::abort();
   }
   if (p.samples == 0 && p.status == RunStatus::kOk && p.objective != p.metrics.Objective(tuning)) {
@@ -106,7 +111,8 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
       line = line.substr(0, hash);
     }
     CheckPoint(line);
-    CheckRobustPoint(line);
+    CheckRobustPoint(line, false);
+    CheckRobustPoint(line, true);
     CheckRowRecord(line);
     start = end + 1;
   }

@@ -39,6 +39,7 @@ target_link_libraries(pipeline_test PRIVATE tandemtune::pipeline)
 tandemtune_test(optimize_test optimize_test.cpp)
 tandemtune_test(robust_test robust_test.cpp)
 tandemtune_test(disturbance_test disturbance_test.cpp)
+tandemtune_test(objective_test objective_test.cpp)
 target_link_libraries(robust_test PRIVATE tandemtune::optimize)
 target_link_libraries(optimize_test PRIVATE tandemtune::optimize)
 

@@ -359,5 +359,56 @@ TEST(Records, AMonteCarloPointKeepsItsSamplesSummaryThroughTheCheckpoint) {
   EXPECT_EQ(q.sample_mean, 0.2);
 }
 
+TEST(Records, ATiltKeepsItsFieldAfterTheEffort) {
+  PointResult p;
+  p.status = RunStatus::kOk;
+  p.metrics = {0.02, 0.02, -0.01, 0.005, 0.03, 0.001};
+  p.metrics.effort = 40.0;
+  p.metrics.tilt = 0.01;
+  TuningParams tuning;
+  tuning.effort_weight = 1e-4;
+  tuning.tilt_weight = 0.5;
+  PointResult back;
+  std::size_t at = 0;
+  ASSERT_EQ(DecodePoint('P', EncodePoint('P', 3, p, tuning), tuning, 10, &at, &back), "");
+  EXPECT_EQ(back.metrics.effort, 40.0);
+  EXPECT_EQ(back.metrics.tilt, 0.01);
+  EXPECT_DOUBLE_EQ(back.objective, 0.02 + 1e-4 * 40.0 + 0.5 * 0.01);
+  p.metrics.tilt = 2.0;  // steeper than vertical
+  EXPECT_EQ(DecodePoint('P', EncodePoint('P', 3, p, tuning), tuning, 10, &at, &back),
+            "a tilt no run gives");
+  TuningParams effort_only = tuning;
+  effort_only.tilt_weight = 0.0;
+  EXPECT_EQ(DecodePoint('P', EncodePoint('P', 3, p, tuning), effort_only, 10, &at, &back),
+            "not a point record");
+}
+
+TEST_F(Cli, ATiltWeightAddsItsColumnAndEntersTheObjective) {
+  ASSERT_EQ(Tool("sweep --masses 2.5 --pz 140,200 --set tuning.tilt_weight=0.5 --out t.csv").code,
+            0);
+  const std::vector<std::string> rows = Split(Slurp(dir_ / "t.csv"), '\n');
+  ASSERT_EQ(rows.size(), 3u);
+  const std::vector<std::string> head = Split(rows[0], ',');
+  EXPECT_EQ(head.back(), "tilt_peak_rad");
+  for (std::size_t i = 1; i < rows.size(); ++i) {
+    const std::vector<std::string> f = Split(rows[i], ',');
+    const double err = std::stod(f[2]), peak = std::stod(f[4]), tilt = std::stod(f.back());
+    EXPECT_GT(tilt, 0.0);
+    EXPECT_NEAR(err, peak + 0.5 * tilt, 1e-15);
+  }
+  const std::pair<const char*, const char*> bad[] = {
+      {"sweep --set tuning.metric_weight=0 --out x.csv",
+       "tandemtune: error: scenario: tuning.metric_weight: the objective's weights "
+       "(tuning.metric_weight, tuning.effort_weight, tuning.tilt_weight) are all 0, so every gain "
+       "would tie\n"},
+  };
+  for (const auto& [args, message] : bad) {
+    const Result r = Tool(args);
+    EXPECT_EQ(r.code, 2) << args;
+    EXPECT_EQ(r.err, message) << args;
+  }
+  EXPECT_FALSE(fs::exists(dir_ / "x.csv"));
+}
+
 }  // namespace
 }  // namespace tandemtune::testing_cli

@@ -116,6 +116,7 @@ Model BuildModel(const Scenario& s) {
   a.d_z = f.d_z;
   for (int i = 0; i < 3; ++i) a.far_end[i] = Contains(f.far_end_axes, i);
   m.track_effort = s.tuning.effort_weight > 0.0;
+  m.track_tilt = s.tuning.tilt_weight > 0.0;
   // docs/model.md §11: the design has no disturbances; its samples' held noise makes every run of
   // the scenario, the nominal one included, use the same fixed step.
   m.disturbance.fixed_step = HasHeldNoise(s);
@@ -156,6 +157,11 @@ void InitialState(const Model& model, std::span<double> x) {
 void EvaluateSignals(const Model& model, std::span<const double> x, std::span<double> out) {
   dynamics::WithLoop(model.system,
                      [&](auto loop) { decltype(loop)::Signals(model, x.data(), out.data()); });
+}
+
+double BeamTilt(const Model& model, std::span<const double> x) {
+  return dynamics::WithLoop(model.system,
+                            [&](auto loop) { return decltype(loop)::Tilt(model, x.data()); });
 }
 
 const char* CouplingDivergence(const Model& model, std::span<const double> x) {

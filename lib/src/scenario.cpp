@@ -134,6 +134,11 @@ std::string Validate(const Scenario& scenario) {
           hover, scenario.payload.mass, veh.rotor_min, veh.rotor_max);
     }
   }
+  const TuningParams& t = scenario.tuning;
+  if (t.metric_weight == 0.0 && t.effort_weight == 0.0 && t.tilt_weight == 0.0) {
+    return "tuning.metric_weight: the objective's weights (tuning.metric_weight, "
+           "tuning.effort_weight, tuning.tilt_weight) are all 0, so every gain would tie";
+  }
   // docs/model.md §11: held noise needs a fixed step on the samples; a wind needs a drag to act.
   if (HasHeldNoise(scenario) &&
       (sim.integrator == IntegratorKind::kCvode || sim.integrator == IntegratorKind::kRk4Dense)) {

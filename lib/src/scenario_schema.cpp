@@ -213,6 +213,11 @@ const std::array kParameters = {
     TT_NONNEGATIVE("tuning.effort_weight", tuning.effort_weight, "m*s/rpm",
                    "w: a run's objective is its metric + w * the follower's RMS rotor-speed rate "
                    "[rpm/s]; 0 = off"),
+    TT_NONNEGATIVE("tuning.tilt_weight", tuning.tilt_weight, "m/rad",
+                   "w_t: a run's objective gains w_t * the beam's peak tilt from the horizontal "
+                   "[rad]; 0 = off"),
+    TT_NONNEGATIVE("tuning.metric_weight", tuning.metric_weight, "-",
+                   "w_m: the weight of tuning.metric in the objective w_m J + w_e E + w_t tilt"),
     // docs/robust.md: model error, a wrong mass estimate, the samples.
     TT_CHOICE("uncertainty.distribution", uncertainty.distribution, SpreadDistribution,
               kDistributions,

@@ -41,7 +41,7 @@ class MetricSink final : public SampleSink {
   std::span<const std::size_t> SampleComponents() const override {
     // The metric reads z_L and z_F (and the follower's rotors for the effort); an observer wants
     // everything.
-    if (observer_ != nullptr) return {};
+    if (observer_ != nullptr || model_.track_tilt) return {};  // the tilt reads whole states
     return std::span(components_, model_.track_effort ? 6 : 2);
   }
 
@@ -88,6 +88,7 @@ class MetricSink final : public SampleSink {
     if (model_.track_effort) {
       for (std::size_t i = 2; i < 6; ++i) previous_rotor_[i - 2] = x[components_[i]];
     }
+    if (model_.track_tilt) tilt_ = std::max(tilt_, std::abs(BeamTilt(model_, x)));
     if (model_.disturbance.held) noise_.Advance(k);  // the values held over [t_k, t_{k+1})
     return true;
   }
@@ -129,6 +130,7 @@ class MetricSink final : public SampleSink {
     if (model_.track_effort && count_ > 0) {
       m.effort = std::sqrt(effort_squares_ / static_cast<double>(4 * count_));
     }
+    if (model_.track_tilt) m.tilt = tilt_;
     return m;
   }
 
@@ -151,6 +153,7 @@ class MetricSink final : public SampleSink {
   double sum_squares_ = 0.0;
   double iae_ = 0.0;
   double effort_squares_ = 0.0;
+  double tilt_ = 0.0;
   double previous_rotor_[4] = {0.0, 0.0, 0.0, 0.0};
   double previous_abs_ = 0.0;
   double final_ = kNaN;
@@ -194,8 +197,13 @@ const char* MetricUnit(MetricKind kind) {
 }
 
 double Metrics::Objective(const TuningParams& tuning) const {
-  const double metric = Get(tuning.metric);
-  return tuning.effort_weight > 0.0 ? metric + tuning.effort_weight * effort : metric;
+  // docs/model.md §5 (M56): w_m J + w_e E + w_t Θ; each term only where its weight is set, so the
+  // default objective is the metric itself, bit for bit.
+  double value = Get(tuning.metric);
+  if (tuning.metric_weight != 1.0) value *= tuning.metric_weight;
+  if (tuning.effort_weight > 0.0) value += tuning.effort_weight * effort;
+  if (tuning.tilt_weight > 0.0) value += tuning.tilt_weight * tilt;
+  return value;
 }
 
 double Metrics::Get(MetricKind kind) const {

@@ -71,6 +71,8 @@ std::string EncodePoint(char tag, std::size_t index, const PointResult& p,
                                    m.iae, m.final_value, p.stats.steps, p.stats.rhs_evals);
   // The effort when the tuning weighs it (docs/robust.md), "nan" for a run without one.
   if (tuning.effort_weight > 0.0) record += fmt::format(" {:.17g}", m.effort);
+  // The beam's peak tilt when the tuning weighs it (docs/model.md §5), after the effort.
+  if (tuning.tilt_weight > 0.0) record += fmt::format(" {:.17g}", m.tilt);
   if (p.samples > 0) {  // Monte Carlo (docs/robust.md): the samples' summary and the objective
     record +=
         fmt::format(" {} {} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g}", p.samples, p.samples_ok,
@@ -89,13 +91,20 @@ std::string DecodePoint(char tag, std::string_view record, MetricKind metric, st
 std::string DecodePoint(char tag, std::string_view record, const TuningParams& tuning,
                         std::size_t count, std::size_t* index, PointResult* p) {
   std::vector<std::string_view> f = Fields(record);
-  // 11 fields; the effort (12th) when the tuning weighs it; the Monte Carlo summary (7 more).
+  // 11 fields; the effort and the tilt (after them) where the tuning weighs them; the Monte Carlo
+  // summary (7 more).
   const std::size_t effort = tuning.effort_weight > 0.0 ? 1 : 0;
-  if ((f.size() != 11 + effort && f.size() != 18 + effort) || f[0].size() != 1 || f[0][0] != tag) {
+  const std::size_t tilt = tuning.tilt_weight > 0.0 ? 1 : 0;
+  const std::size_t extra = effort + tilt;
+  if ((f.size() != 11 + extra && f.size() != 18 + extra) || f[0].size() != 1 || f[0][0] != tag) {
     return "not a point record";
   }
   if (effort == 1) {
     if (!Number(f[11], &p->metrics.effort)) return "a field is not what it should be";
+    f.erase(f.begin() + 11);
+  }
+  if (tilt == 1) {
+    if (!Number(f[11], &p->metrics.tilt)) return "a field is not what it should be";
     f.erase(f.begin() + 11);
   }
   Metrics& m = p->metrics;
@@ -111,6 +120,11 @@ std::string DecodePoint(char tag, std::string_view record, const TuningParams& t
   if (effort == 1 && (p->status == RunStatus::kOk ? !(m.effort >= 0.0 && std::isfinite(m.effort))
                                                   : !std::isnan(m.effort))) {
     return "an effort no run gives";
+  }
+  // A tilt is an angle from the horizontal: [0, π/2].
+  if (tilt == 1 && (p->status == RunStatus::kOk ? !(m.tilt >= 0.0 && m.tilt <= M_PI / 2)
+                                                : !std::isnan(m.tilt))) {
+    return "a tilt no run gives";
   }
   if (p->status == RunStatus::kOk) {
     if (std::string problem = CheckMetrics(m); !problem.empty()) return problem;

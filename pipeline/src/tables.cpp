@@ -94,7 +94,10 @@ std::string SweepCsv(const SweepGrid& grid, std::span<const PointResult> points,
   const bool effort = std::any_of(points.begin(), points.end(), [](const PointResult& p) {
     return !std::isnan(p.metrics.effort);
   });
+  const bool tilt = std::any_of(points.begin(), points.end(),
+                                [](const PointResult& p) { return !std::isnan(p.metrics.tilt); });
   if (effort) csv += ",effort_rpm_per_s";  // the nominal run's, with tuning.effort_weight
+  if (tilt) csv += ",tilt_peak_rad";       // ... with tuning.tilt_weight
   if (monte_carlo) {
     const std::string unit = MetricColumnUnit(metric);
     csv += fmt::format(",samples,samples_ok,err_mean_{0},err_median_{0},err_p95_{0},err_worst_{0}",
@@ -115,6 +118,7 @@ std::string SweepCsv(const SweepGrid& grid, std::span<const PointResult> points,
       csv += FormatValue(*axes[a].param, axes[a].values[at[a]]);
     }
     if (effort) csv += fmt::format(",{}", Cell(m.effort));
+    if (tilt) csv += fmt::format(",{}", Cell(m.tilt));
     if (monte_carlo) {
       csv += fmt::format(",{},{},{},{},{},{}", r.samples, r.samples_ok, Cell(r.sample_mean),
                          Cell(r.sample_median), Cell(r.sample_p95), Cell(r.sample_worst));

@@ -265,6 +265,13 @@ struct PhysicalCoupling {
     for (double t : in.wrench[1].torque) out[k++] = t;  // already in the body frame
   }
 
+  /// The beam's tilt from the horizontal, asin(d_z) [rad] (the beam_tilt_rad signal).
+  static double Tilt(const Model&, const double* /*leader*/, const double* /*follower*/,
+                     const double* beam) {
+    const Mat3<double> rb = QuaternionRotation(beam + beam_state::kQuat);
+    return std::asin(std::clamp(rb.m[2][0], -1.0, 1.0));
+  }
+
   /// docs/model.md §9: the beam's tilt reaching the limit, or a grip stretched beyond it.
   static const char* Divergence(const Model& m, const double* leader, const double* follower,
                                 const double* beam) {

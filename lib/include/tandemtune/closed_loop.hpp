@@ -184,6 +184,11 @@ struct ClosedLoop {
     Law::Initialize(m, x + kLaw);
   }
 
+  /// The beam's tilt from the horizontal at state x [rad] (docs/model.md §5).
+  static double Tilt(const Model& m, const double* x) {
+    return Coupling::Tilt(m, x + kLeader, x + kFollower, x + kCoupling);
+  }
+
   /// Why x left the coupling's valid region, or nullptr.
   static const char* Divergence(const Model& m, const double* x) {
     return Coupling::Divergence(m, x + kLeader, x + kFollower, x + kCoupling);

@@ -58,6 +58,16 @@ struct PaperCoupling {
   template <class T>
   static void AddPayloadDrag(const Model&, double, const T*, const T*, T*) {}
 
+  /// The tilt of the line from the follower to the leader from the horizontal (the paper's beam
+  /// joins the two vehicles) [rad].
+  static double Tilt(const Model&, const double* leader, const double* follower, const double*) {
+    namespace vs = vehicle_state;
+    const double dx = leader[vs::kPos] - follower[vs::kPos];
+    const double dy = leader[vs::kPos + 1] - follower[vs::kPos + 1];
+    const double dz = leader[vs::kPos + 2] - follower[vs::kPos + 2];
+    return std::atan2(dz, std::hypot(dx, dy));
+  }
+
   /// Its initial state: none.
   static void Initialize(const Model&, double*) {}
   /// Signals of its own for the time series (closed_loop.hpp): none.

@@ -118,6 +118,7 @@ struct Model {
   BeamModel beam;  ///< physical coupling only
   DisturbanceModel disturbance;
   bool track_effort = false;  ///< the metric sink also measures the follower's rotor effort
+  bool track_tilt = false;    ///< ... and the beam's peak tilt
   // Divergence limits (docs/model.md §5).
   double divergence_angle = 0.0;       ///< [rad]
   double divergence_half_width = 0.0;  ///< [m]
@@ -151,6 +152,9 @@ void EvaluateSignals(const Model& model, std::span<const double> x, std::span<do
 /// Why state `x` has left the coupling's own valid region (the physical beam's tilt or a grip's
 /// stretch, docs/model.md §9), or nullptr.
 const char* CouplingDivergence(const Model& model, std::span<const double> x);
+/// The beam's tilt from the horizontal at state `x` [rad]: the physical beam's axis, or in the
+/// paper coupling the line from the follower to the leader.
+double BeamTilt(const Model& model, std::span<const double> x);
 
 /// The Jacobian ∂f/∂x of EvaluateDerivatives at `x`, exact, by forward-mode automatic
 /// differentiation of the templated right-hand side; column-major into `jacobian` (n·n values,

@@ -197,6 +197,10 @@ struct TuningParams {
   /// rotor-speed rate), so that a gain which wins by ever faster rotor commands loses
   /// (docs/robust.md); 0 = off [m·s/rpm].
   double effort_weight = 0.0;
+  /// w_t: + w_t · the beam's peak tilt from the horizontal (Metrics::tilt) [m/rad]; 0 = off.
+  double tilt_weight = 0.0;
+  /// w_m: the metric's own weight in the composite objective w_m J + w_e E + w_t Θ [-].
+  double metric_weight = 1.0;
   bool operator==(const TuningParams&) const = default;
 };
 

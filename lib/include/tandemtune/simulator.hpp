@@ -41,6 +41,9 @@ struct Metrics {
   /// With tuning.effort_weight > 0 (docs/robust.md): the RMS over the samples k = 1 … N of the
   /// follower's four rotor-speed rates (ω_i(t_k) − ω_i(t_{k−1}))/Δt_out [rpm/s]; NaN otherwise.
   double effort = std::numeric_limits<double>::quiet_NaN();
+  /// With tuning.tilt_weight > 0 (docs/model.md §5): the largest |tilt| of the beam from the
+  /// horizontal over the samples [rad]; NaN otherwise.
+  double tilt = std::numeric_limits<double>::quiet_NaN();
 
   /// The signed extreme of largest magnitude (max or min) [m].
   double dominant_extreme() const { return (max >= -min) ? max : min; }
