@@ -24,7 +24,8 @@ namespace {
 
 // The flags `sweep`, `table` and `validate` share.
 struct GridFlags {
-  std::optional<std::string> scenario, threads, masses, gains, by, gain;
+  std::optional<std::string> scenario, threads, masses, gains, by;
+  std::vector<std::string> gain;  ///< --gain, repeatable for a table of several gains
   std::vector<std::string> sets, sweeps;
   std::string out, sweep_out;
   bool fresh = false;
@@ -46,7 +47,9 @@ struct GridFlags {
                     "Follower gains P_Z [rpm/N]: a:step:b or a,b,c (default 40:5:210)");
     cmd->add_option("--by", by,
                     "The scheduling variable and its values: key=a:step:b or key=a,b,c");
-    cmd->add_option("--gain", gain, "The gain and its grid: key=a:step:b or key=a,b,c");
+    cmd->add_option("--gain", gain,
+                    "The gain and its grid: key=a:step:b or key=a,b,c (repeatable on table: "
+                    "several gains, refined jointly)");
     cmd->add_option("--set", sets, "Override one scenario parameter: key=value (repeatable)");
     if (with_sweep) {
       cmd->add_option(
@@ -64,7 +67,7 @@ struct GridFlags {
   std::pair<SweepAxis, SweepAxis> Axes(const ParameterInfo* expect_by,
                                        const ParameterInfo* expect_gain) const {
     if (by && masses) throw InputError("--by and --masses both give the scheduling variable");
-    if (gain && gains) throw InputError("--gain and --pz both give the gain");
+    if (!gain.empty() && gains) throw InputError("--gain and --pz both give the gain");
     SweepAxis s, g;
     if (by) {
       std::tie(s.param, s.values) = ParseKeyAxis("--by", *by);
@@ -77,8 +80,8 @@ struct GridFlags {
       s.values = ParseAxisFlag(s.param->key == "payload.mass" ? "--masses" : "--by", s.param->key,
                                masses.value_or(default_masses));
     }
-    if (gain) {
-      std::tie(g.param, g.values) = ParseKeyAxis("--gain", *gain);
+    if (!gain.empty()) {
+      std::tie(g.param, g.values) = ParseKeyAxis("--gain", gain[0]);
     } else {
       g.param = expect_gain != nullptr ? expect_gain : FindParameter("follower.p_z");
       if (g.param->key != "follower.p_z") {
@@ -113,8 +116,20 @@ struct GridFlags {
     p.base = LoadScenario(scenario, overrides);
     auto [s, g] = Axes(expect_by, expect_gain);
     std::string problem;
-    const std::string gain_flag = gain ? "--gain " + std::string(g.param->key) : "--pz";
-    if (table) {
+    const std::string gain_flag = !gain.empty() ? "--gain " + std::string(g.param->key) : "--pz";
+    if (gain.size() > 1 && (!table || expect_gain != nullptr)) {
+      throw InputError(
+          "--gain: only table takes several gains (sweep further parameters with --sweep)");
+    }
+    if (table && gain.size() > 1) {  // docs/optimize.md: several gains, refined jointly
+      std::vector<SweepAxis> all = {std::move(g)};
+      for (std::size_t i = 1; i < gain.size(); ++i) {
+        SweepAxis more;
+        std::tie(more.param, more.values) = ParseKeyAxis("--gain", gain[i]);
+        all.push_back(std::move(more));
+      }
+      problem = MakeTableGrid(*s.param, std::move(s.values), all, &p.grid);
+    } else if (table) {
       problem = MakeTableGrid(*s.param, std::move(s.values), *g.param, std::move(g.values), &p.grid,
                               gain_flag);
     } else {
@@ -240,19 +255,25 @@ Action RegisterTableCommand(CLI::App& app) {
     WriteOutput(flags->out, r.csv);
     WriteOutput(flags->out + ".summary.json", JobSummaryJson("table", job, threads, r.summary));
     store.Remove();
-    // "21 masses x 35 gains" for the article's table, "6 masses x 13 follower.d_z values" else.
+    // "21 masses x 35 gains" for the article's table, "6 masses x 13 follower.d_z values" else;
+    // a table of several gains names each.
     const SweepAxis& s = job.grid.axes()[0];
-    const SweepAxis& g = job.grid.axes()[1];
+    const bool several = job.grid.axes().size() > 2;
+    std::string gains;
+    for (std::size_t a = 1; a < job.grid.axes().size(); ++a) {
+      const SweepAxis& g = job.grid.axes()[a];
+      gains += fmt::format(" x {} {}", g.values.size(),
+                           g.param->key == "follower.p_z" && !several
+                               ? std::string("gains")
+                               : fmt::format("{} values", g.param->key));
+    }
     std::cout << fmt::format(
-        "table: {} {} x {} {} ({} points resumed) and {} refinement runs in {:.3f} s with {} "
+        "table: {} {}{} ({} points resumed) and {} refinement runs in {:.3f} s with {} "
         "threads; wrote {}\n",
         s.values.size(),
         s.param->key == "payload.mass" ? std::string("masses")
                                        : fmt::format("{} values", s.param->key),
-        g.values.size(),
-        g.param->key == "follower.p_z" ? std::string("gains")
-                                       : fmt::format("{} values", g.param->key),
-        r.summary.resumed_points, r.summary.refine_evals, r.summary.wall_s, threads,
+        gains, r.summary.resumed_points, r.summary.refine_evals, r.summary.wall_s, threads,
         Echo(flags->out));
     return kExitOk;
   };

@@ -89,6 +89,35 @@ void CheckRowRecord(std::string_view line) {
   if (!(r.gain_opt >= 100 && r.gain_opt <= 120) || !(r.err_opt <= r.err_grid)) std::abort();
 }
 
+// A row of a two-gain table: whatever its checks accept lies inside both brackets and encodes back
+// to a record that reads the same.
+void CheckJointRowRecord(std::string_view line) {
+  static const std::vector<SweepAxis> axes = {{nullptr, {100, 110, 120}}, {nullptr, {0, 1, 2}}};
+  static const std::vector<PointResult> block = [] {
+    std::vector<PointResult> b(9);
+    for (std::size_t i = 0; i < 9; ++i) {
+      b[i].status = RunStatus::kOk;
+      b[i].objective = 0.1 + 0.01 * static_cast<double>(i);
+    }
+    b[4].objective = 0.05;  // (110, 1): inside both ranges
+    return b;
+  }();
+  std::size_t row = 0;
+  TableRow r;
+  if (!DecodeRow(line, 8, &row, &r, 2).empty()) return;
+  if (row >= 8 || r.more_grid.size() != 1 || r.more_opt.size() != 1) std::abort();
+  std::size_t again_row = 0;
+  TableRow again;
+  if (!DecodeRow(EncodeRow(row, r), 8, &again_row, &again, 2).empty() || again_row != row ||
+      EncodeRow(again_row, again) != EncodeRow(row, r)) {
+    std::abort();
+  }
+  if (!CheckJointRow(r, axes, block, 200).empty()) return;
+  if (!(r.gain_opt >= 100 && r.gain_opt <= 120 && r.more_opt[0] >= 0 && r.more_opt[0] <= 2)) {
+    std::abort();
+  }
+}
+
 }  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
@@ -114,6 +143,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     CheckRobustPoint(line, false);
     CheckRobustPoint(line, true);
     CheckRowRecord(line);
+    CheckJointRowRecord(line);
     start = end + 1;
   }
   return 0;

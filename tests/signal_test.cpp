@@ -100,6 +100,10 @@ INSTANTIATE_TEST_SUITE_P(
         SignalCase{"table --masses 3:1:5 --pz 100:10:150 --threads 2 --samples 4 --set "
                    "uncertainty.thrust_constant=0.05 --set tuning.objective=quantile",
                    "t.csv", 9, SIGTERM, 143},
+        // A table of two gains (docs/optimize.md): its rows carry both gains through the store.
+        SignalCase{"table --masses 3:1:5 --gain follower.p_z=100:10:150 --gain follower.d_z=0,1 "
+                   "--threads 2",
+                   "t.csv", 9, SIGTERM, 143},
         // Held noise and wind (docs/model.md §11): a resumed point draws the same realisation.
         SignalCase{"table --masses 3:1:5 --pz 100:10:150 --threads 2 --samples 3 --set "
                    "disturbance.force_sensor.noise=0.2 --set disturbance.wind.turbulence=0.5 "

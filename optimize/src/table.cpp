@@ -32,20 +32,33 @@ std::size_t GridArgmin(std::span<const double> objectives) {
   return best;
 }
 
-GridOptimum FindGridOptimum(std::span<const double> gains, std::span<const PointResult> column) {
-  GridOptimum g;
-  std::vector<double> objectives(column.size());
+namespace {
+
+// The grid argmin of a row's points, or their status when none is finite (failed if a solver
+// failed, else diverged).
+std::size_t RowArgmin(std::span<const PointResult> points, std::vector<double>& objectives,
+                      RowStatus* status) {
+  objectives.resize(points.size());
   bool any_failed = false;
-  for (std::size_t i = 0; i < column.size(); ++i) {
-    objectives[i] = column[i].objective;
-    any_failed = any_failed || column[i].status == RunStatus::kFailed ||
-                 column[i].status == RunStatus::kIntegrationFailed;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    objectives[i] = points[i].objective;
+    any_failed = any_failed || points[i].status == RunStatus::kFailed ||
+                 points[i].status == RunStatus::kIntegrationFailed;
   }
   const std::size_t best = GridArgmin(objectives);
-  if (best == objectives.size()) {
-    g.status = any_failed ? RowStatus::kFailed : RowStatus::kDiverged;
-    return g;
-  }
+  *status = best < objectives.size() ? RowStatus::kOk
+            : any_failed             ? RowStatus::kFailed
+                                     : RowStatus::kDiverged;
+  return best;
+}
+
+}  // namespace
+
+GridOptimum FindGridOptimum(std::span<const double> gains, std::span<const PointResult> column) {
+  GridOptimum g;
+  std::vector<double> objectives;
+  const std::size_t best = RowArgmin(column, objectives, &g.status);
+  if (best == objectives.size()) return g;
   g.gain_grid = gains[best];
   g.err_grid = objectives[best];
   // docs/optimize.md: the bracket is the two grid neighbours; at an end of the range, the end and
@@ -56,23 +69,57 @@ GridOptimum FindGridOptimum(std::span<const double> gains, std::span<const Point
   return g;
 }
 
-TableRow RefineRow(const Scenario& base, const SweepGrid& grid, double by,
-                   std::span<const PointResult> column, const RefineOptions& options,
-                   Workspace& workspace, StopToken stop, bool* stopped) {
-  const SweepAxis& by_axis = grid.axes()[0];
-  const SweepAxis& gain_axis = grid.axes()[1];
+JointGridOptimum FindJointGridOptimum(std::span<const SweepAxis> gain_axes,
+                                      std::span<const PointResult> block) {
+  JointGridOptimum g;
+  std::vector<double> objectives;
+  const std::size_t best = RowArgmin(block, objectives, &g.status);  // ties: the lowest index
+  if (best == objectives.size()) return g;
+  g.err_grid = objectives[best];
+  // The argmin's coordinate on each axis, the last axis innermost.
+  std::vector<std::size_t> at(gain_axes.size());
+  std::size_t rest = best;
+  for (std::size_t a = gain_axes.size(); a-- > 0;) {
+    at[a] = rest % gain_axes[a].values.size();
+    rest /= gain_axes[a].values.size();
+  }
+  for (std::size_t a = 0; a < gain_axes.size(); ++a) {
+    const std::vector<double>& v = gain_axes[a].values;
+    const std::size_t i = at[a];
+    g.gains.push_back(v[i]);
+    g.lower.push_back(v[i == 0 ? 0 : i - 1]);
+    g.upper.push_back(v[i + 1 == v.size() ? i : i + 1]);
+    if (i == 0 || i + 1 == v.size()) g.status = RowStatus::kAtBound;
+  }
+  return g;
+}
+
+namespace {
+
+// docs/optimize.md: the gains (one or several), refined jointly from the best grid point inside
+// the box of each gain's two grid neighbours. Minimize evaluates the start itself; the grid value
+// is kept when nothing beat it (the start's recomputed value equals the grid's: the same scenario
+// gives the same bits).
+TableRow RefineJointRow(const Scenario& base, const SweepGrid& grid, double by,
+                        std::span<const PointResult> block, const RefineOptions& options,
+                        Workspace& workspace, StopToken stop, bool* stopped) {
+  const std::span<const SweepAxis> gain_axes = std::span(grid.axes()).subspan(1);
   TableRow row;
   row.by = by;
-  const GridOptimum optimum = FindGridOptimum(gain_axis.values, column);
+  const JointGridOptimum optimum = FindJointGridOptimum(gain_axes, block);
   row.status = optimum.status;
   if (!HasOptimum(optimum.status)) return row;
-  row.gain_grid = optimum.gain_grid;
+  row.gain_grid = optimum.gains[0];
+  row.more_grid.assign(optimum.gains.begin() + 1, optimum.gains.end());
   row.err_grid = optimum.err_grid;
   Scenario s = base;
-  by_axis.param->set(s, by);
-  const RefineBound bound{gain_axis.param, optimum.lower, optimum.upper, row.gain_grid,
-                          0.25 * (optimum.upper - optimum.lower)};
-  const RefineResult refined = Minimize(s, std::span(&bound, 1), options, workspace, stop);
+  grid.axes()[0].param->set(s, by);
+  std::vector<RefineBound> bounds;
+  for (std::size_t a = 0; a < gain_axes.size(); ++a) {
+    bounds.push_back({gain_axes[a].param, optimum.lower[a], optimum.upper[a], optimum.gains[a],
+                      0.25 * (optimum.upper[a] - optimum.lower[a])});
+  }
+  const RefineResult refined = Minimize(s, bounds, options, workspace, stop);
   if (refined.stopped) {
     if (stopped != nullptr) *stopped = true;
     return row;
@@ -80,16 +127,21 @@ TableRow RefineRow(const Scenario& base, const SweepGrid& grid, double by,
   row.evals = refined.evals;
   row.nlopt_code = refined.nlopt_code;
   row.nlopt_name = refined.nlopt_name;
-  // Minimize evaluates the start itself; the grid value is kept when nothing beat it (the start's
-  // recomputed value equals the grid's: the same scenario gives the same bits).
-  if (refined.value < row.err_grid) {
-    row.gain_opt = refined.x[0];
-    row.err_opt = refined.value;
-  } else {
-    row.gain_opt = row.gain_grid;
-    row.err_opt = row.err_grid;
-  }
+  const bool better = refined.value < row.err_grid;
+  row.gain_opt = better ? refined.x[0] : row.gain_grid;
+  row.more_opt =
+      better ? std::vector<double>(refined.x.begin() + 1, refined.x.end()) : row.more_grid;
+  row.err_opt = better ? refined.value : row.err_grid;
   return row;
+}
+
+}  // namespace
+
+TableRow RefineRow(const Scenario& base, const SweepGrid& grid, double by,
+                   std::span<const PointResult> column, const RefineOptions& options,
+                   Workspace& workspace, StopToken stop, bool* stopped) {
+  // One gain is the joint search in one dimension: the same argmin, bracket and NLopt run.
+  return RefineJointRow(base, grid, by, column, options, workspace, stop, stopped);
 }
 
 std::string MakeTableGrid(const ParameterInfo& by, std::vector<double> by_values,
@@ -112,6 +164,39 @@ std::string MakeTableGrid(const ParameterInfo& by, std::vector<double> by_values
   return problem;
 }
 
+std::string MakeTableGrid(const ParameterInfo& by, std::vector<double> by_values,
+                          std::span<const SweepAxis> gains, SweepGrid* grid,
+                          const std::string& gain_flag) {
+  if (gains.empty()) return fmt::format("{}: a table needs a gain", gain_flag);
+  for (std::size_t a = 0; a < gains.size(); ++a) {
+    for (std::size_t b = 0; b < a; ++b) {
+      if (gains[a].param == gains[b].param) {
+        return fmt::format("{}: {} is given twice", gain_flag, gains[a].param->key);
+      }
+    }
+  }
+  std::string problem = MakeTableGrid(by, std::move(by_values), *gains[0].param, gains[0].values,
+                                      grid, fmt::format("{} {}", gain_flag, gains[0].param->key));
+  for (std::size_t a = 1; a < gains.size() && problem.empty(); ++a) {
+    const std::string flag = fmt::format("{} {}", gain_flag, gains[a].param->key);
+    if (gains[a].param == &by) {
+      return fmt::format("{}: the gain cannot also be the scheduling variable", by.key);
+    }
+    if (gains[a].param->type == ParamType::kChoice) {
+      return fmt::format("{}: {} is a choice, not a gain to tune", flag, gains[a].param->key);
+    }
+    const std::vector<double>& v = gains[a].values;
+    for (std::size_t i = 1; i < v.size(); ++i) {
+      if (!(v[i] > v[i - 1])) {
+        return fmt::format("{}: gains must be strictly ascending ({} follows {})", flag, v[i],
+                           v[i - 1]);
+      }
+    }
+    problem = grid->AddAxis(gains[a]);
+  }
+  return problem;
+}
+
 std::string MakeTableGrid(std::vector<double> masses, std::vector<double> gains, SweepGrid* grid) {
   return MakeTableGrid(*FindParameter("payload.mass"), std::move(masses),
                        *FindParameter("follower.p_z"), std::move(gains), grid);
@@ -120,7 +205,7 @@ std::string MakeTableGrid(std::vector<double> masses, std::vector<double> gains,
 bool RefineTable(const Scenario& base, const SweepGrid& grid, std::span<const PointResult> sweep,
                  std::span<TableRow> rows, const TableOptions& options) {
   const std::vector<double>& by = grid.axes()[0].values;
-  const std::vector<double>& gains = grid.axes()[1].values;
+  const std::size_t block = grid.size() / by.size();  // one row's points: every gain's grid
   const auto n = static_cast<long long>(by.size());
   std::mutex report;
   bool cancelled = false;
@@ -136,9 +221,8 @@ bool RefineTable(const Scenario& base, const SweepGrid& grid, std::span<const Po
         continue;
       }
       bool stopped = false;
-      const TableRow refined =
-          RefineRow(base, grid, by[row], sweep.subspan(row * gains.size(), gains.size()),
-                    options.refine, workspace, options.stop, &stopped);
+      const TableRow refined = RefineRow(base, grid, by[row], sweep.subspan(row * block, block),
+                                         options.refine, workspace, options.stop, &stopped);
       if (stopped) {
         cancelled = true;
         continue;

@@ -164,13 +164,26 @@ std::string DecodePoint(char tag, std::string_view record, const TuningParams& t
 }
 
 std::string EncodeRow(std::size_t row, const TableRow& r) {
-  return fmt::format("R {} {} {:.17g} {:.17g} {:.17g} {:.17g} {} {}", row, ToString(r.status),
-                     r.gain_grid, r.err_grid, r.gain_opt, r.err_opt, r.evals, r.nlopt_code);
+  std::string record =
+      fmt::format("R {} {} {:.17g} {:.17g} {:.17g} {:.17g} {} {}", row, ToString(r.status),
+                  r.gain_grid, r.err_grid, r.gain_opt, r.err_opt, r.evals, r.nlopt_code);
+  for (double g : r.more_grid) record += fmt::format(" {:.17g}", g);
+  for (double g : r.more_opt) record += fmt::format(" {:.17g}", g);
+  return record;
 }
 
-std::string DecodeRow(std::string_view record, std::size_t rows, std::size_t* row, TableRow* r) {
+std::string DecodeRow(std::string_view record, std::size_t rows, std::size_t* row, TableRow* r,
+                      std::size_t gains) {
   const std::vector<std::string_view> f = Fields(record);
-  if (f.size() != 9 || f[0] != "R") return "not a row record";
+  const std::size_t more = gains - 1;
+  if (f.size() != 9 + 2 * more || f[0] != "R") return "not a row record";
+  r->more_grid.assign(more, 0.0);
+  r->more_opt.assign(more, 0.0);
+  for (std::size_t a = 0; a < more; ++a) {
+    if (!Number(f[9 + a], &r->more_grid[a]) || !Number(f[9 + more + a], &r->more_opt[a])) {
+      return "a field is not what it should be";
+    }
+  }
   bool known = false;
   for (RowStatus s :
        {RowStatus::kOk, RowStatus::kAtBound, RowStatus::kDiverged, RowStatus::kFailed}) {
@@ -191,20 +204,10 @@ std::string DecodeRow(std::string_view record, std::size_t rows, std::size_t* ro
   return {};
 }
 
-std::string CheckRow(const TableRow& r, std::span<const double> gains,
-                     std::span<const PointResult> column, int max_evals) {
-  const GridOptimum grid = FindGridOptimum(gains, column);
-  if (r.status != grid.status) {
-    return fmt::format("status {} where the grid gives {}", ToString(r.status),
-                       ToString(grid.status));
-  }
-  if (grid.status != RowStatus::kOk && grid.status != RowStatus::kAtBound) return {};
-  if (r.gain_grid != grid.gain_grid || r.err_grid != grid.err_grid) {
-    return "a grid optimum that is not the grid's";
-  }
-  if (!(r.gain_opt >= grid.lower && r.gain_opt <= grid.upper)) {
-    return "a refined optimum outside the searched bounds";
-  }
+namespace {
+
+// The refinement's own limits: a finite metric no worse than the grid's, within max_evals runs.
+std::string CheckRefined(const TableRow& r, int max_evals) {
   if (!std::isfinite(r.err_opt) || !(r.err_opt >= 0) || !(r.err_opt <= r.err_grid)) {
     return "a refined metric that is not finite or worse than the grid's";
   }
@@ -212,6 +215,39 @@ std::string CheckRow(const TableRow& r, std::span<const double> gains,
     return fmt::format("{} evaluations where 1 to {} are possible", r.evals, max_evals);
   }
   return {};
+}
+
+}  // namespace
+
+std::string CheckJointRow(const TableRow& r, std::span<const SweepAxis> gain_axes,
+                          std::span<const PointResult> block, int max_evals) {
+  const JointGridOptimum grid = FindJointGridOptimum(gain_axes, block);
+  if (r.status != grid.status) {
+    return fmt::format("status {} where the grid gives {}", ToString(r.status),
+                       ToString(grid.status));
+  }
+  if (!HasOptimum(grid.status)) return {};
+  const std::size_t n = gain_axes.size();
+  if (r.more_grid.size() + 1 != n || r.more_opt.size() + 1 != n) return "not a row of these gains";
+  for (std::size_t a = 0; a < n; ++a) {
+    if ((a == 0 ? r.gain_grid : r.more_grid[a - 1]) != grid.gains[a]) {
+      return "a grid optimum that is not the grid's";
+    }
+  }
+  if (r.err_grid != grid.err_grid) return "a grid optimum that is not the grid's";
+  for (std::size_t a = 0; a < n; ++a) {
+    const double at_opt = a == 0 ? r.gain_opt : r.more_opt[a - 1];
+    if (!(at_opt >= grid.lower[a] && at_opt <= grid.upper[a])) {
+      return "a refined optimum outside the searched bounds";
+    }
+  }
+  return CheckRefined(r, max_evals);
+}
+
+std::string CheckRow(const TableRow& r, std::span<const double> gains,
+                     std::span<const PointResult> column, int max_evals) {
+  const SweepAxis axis{nullptr, std::vector<double>(gains.begin(), gains.end())};
+  return CheckJointRow(r, std::span(&axis, 1), column, max_evals);
 }
 
 }  // namespace tandemtune

@@ -181,15 +181,18 @@ RowStage Refine(const Scenario& base, const SweepGrid& grid, std::span<const Poi
   RowStage stage;
   const std::vector<double>& by = grid.axes()[0].values;
   const std::vector<double>& gains = grid.axes()[1].values;
-  const std::size_t n = by.size();
+  const std::span<const SweepAxis> gain_axes = std::span(grid.axes()).subspan(1);
+  const std::size_t n = by.size(), block = grid.size() / n;
   stage.rows.resize(n);
   std::vector<std::uint8_t> known(n, 0);
   // A row is checked against the sweep's own column (the grid optimum, the bracket, the status).
   const auto decode = [&](const std::string& record, std::size_t* row, TableRow* r) {
-    std::string why = DecodeRow(record, n, row, r);
+    std::string why = DecodeRow(record, n, row, r, gain_axes.size());
     if (why.empty()) {
       r->by = by[*row];
-      why = CheckRow(*r, gains, sweep.subspan(*row * gains.size(), gains.size()), refine.max_evals);
+      const auto points = sweep.subspan(*row * block, block);
+      why = gain_axes.size() == 1 ? CheckRow(*r, gains, points, refine.max_evals)
+                                  : CheckJointRow(*r, gain_axes, points, refine.max_evals);
     }
     return why;
   };

@@ -131,14 +131,27 @@ std::string SweepCsv(const SweepGrid& grid, std::span<const PointResult> points,
 std::string TableCsv(const SweepGrid& grid, std::span<const TableRow> rows, MetricKind metric) {
   const ColumnName by = ColumnOf(*grid.axes()[0].param), gain = ColumnOf(*grid.axes()[1].param);
   const std::string err = MetricColumnUnit(metric);
-  std::string csv = fmt::format("{},{},err_grid_{},{},err_opt_{},evals,status,nlopt_result\n",
+  std::string csv = fmt::format("{},{},err_grid_{},{},err_opt_{},evals,status,nlopt_result",
                                 by.Plain(), gain.With("grid"), err, gain.With("opt"), err);
+  // docs/optimize.md: a table of several gains appends each further gain's grid and refined value.
+  const std::size_t more = grid.axes().size() - 2;
+  for (std::size_t a = 0; a < more; ++a) {
+    const ColumnName g = ColumnOf(*grid.axes()[2 + a].param);
+    csv += fmt::format(",{},{}", g.With("grid"), g.With("opt"));
+  }
+  csv += '\n';
   for (const TableRow& r : rows) {
     const bool numbers = HasOptimum(r.status);
-    csv += fmt::format("{},{},{},{},{},{},{},{}\n", r.by, numbers ? Cell(r.gain_grid) : "",
+    csv += fmt::format("{},{},{},{},{},{},{},{}", r.by, numbers ? Cell(r.gain_grid) : "",
                        numbers ? Cell(r.err_grid) : "", numbers ? Cell(r.gain_opt) : "",
                        numbers ? Cell(r.err_opt) : "", r.evals, ToString(r.status),
                        numbers ? r.nlopt_name : "");
+    for (std::size_t a = 0; a < more; ++a) {
+      const bool known = numbers && a < r.more_grid.size() && a < r.more_opt.size();
+      csv += fmt::format(",{},{}", known ? Cell(r.more_grid[a]) : "",
+                         known ? Cell(r.more_opt[a]) : "");
+    }
+    csv += '\n';
   }
   return csv;
 }
@@ -201,6 +214,22 @@ std::string ParseAdaptationTable(std::string_view csv, AdaptationTable* out) {
   }
   for (std::size_t i = 0; i < header.size(); ++i) {
     if (header[i] == "status") status_col = static_cast<long>(i);
+  }
+  std::string optima;
+  std::size_t gains = 0;
+  for (const ParameterInfo& p : ScenarioParameters()) {
+    if (p.type == ParamType::kChoice) continue;
+    for (std::size_t i = 1; i < header.size(); ++i) {
+      if (header[i] == ColumnOf(p).With("opt")) {
+        optima += fmt::format("{}{}", gains++ == 0 ? "" : ", ", header[i]);
+      }
+    }
+  }
+  if (gains > 1) {
+    return fmt::format(
+        "line 1: the optima of {} gains ({}): a schedule of several gains is not built yet; fit "
+        "a table of one gain",
+        gains, optima);
   }
   if (table.input == nullptr) {
     return fmt::format(

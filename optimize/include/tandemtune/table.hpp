@@ -38,6 +38,9 @@ struct TableRow {
   int nlopt_code = 0;
   const char* nlopt_name = "";
   RowStatus status = RowStatus::kFailed;  ///< for diverged/failed the numbers are meaningless
+  /// A table of several gains (docs/optimize.md): the second and later gains' grid and refined
+  /// values, in the grid's axis order (gain_grid and gain_opt are the first gain's). Empty for one.
+  std::vector<double> more_grid, more_opt;
 };
 
 /// Index of the smallest finite value (ties: the lowest index), or values.size() if none is finite.
@@ -54,9 +57,21 @@ struct GridOptimum {
 };
 GridOptimum FindGridOptimum(std::span<const double> gains, std::span<const PointResult> column);
 
+/// The same over several gains: `block` holds one row's points, row-major over `gain_axes` (the
+/// grid's axes after the first). The argmin's gains, each gain's bracket (its two grid neighbours,
+/// as for one gain), and at_bound when any gain sits at an end of its range.
+struct JointGridOptimum {
+  RowStatus status = RowStatus::kFailed;
+  std::vector<double> gains, lower, upper;  ///< per gain [its unit]; empty unless ok/at_bound
+  double err_grid = 0.0;
+};
+JointGridOptimum FindJointGridOptimum(std::span<const SweepAxis> gain_axes,
+                                      std::span<const PointResult> block);
+
 /// Refines one row: at the value `by` of `grid`'s first axis, the gain (its second axis) from its
-/// column of grid results. When `stop` ends the refinement early, *stopped is set and the row is no
-/// result.
+/// column of grid results; with more axes, every gain jointly from the row's block of results
+/// (one bounded NLopt search in all of them from the best grid point). When `stop` ends the
+/// refinement early, *stopped is set and the row is no result.
 TableRow RefineRow(const Scenario& base, const SweepGrid& grid, double by,
                    std::span<const PointResult> column, const RefineOptions& options,
                    Workspace& workspace, StopToken stop = {}, bool* stopped = nullptr);
@@ -66,6 +81,11 @@ TableRow RefineRow(const Scenario& base, const SweepGrid& grid, double by,
 std::string MakeTableGrid(const ParameterInfo& by, std::vector<double> by_values,
                           const ParameterInfo& gain, std::vector<double> gains, SweepGrid* grid,
                           const std::string& gain_flag = "--pz");
+/// `by` × every gain of `gains` (at least one; each a numeric parameter, none twice, none the
+/// scheduling variable, its values strictly ascending). `gain_flag` names the flag in messages.
+std::string MakeTableGrid(const ParameterInfo& by, std::vector<double> by_values,
+                          std::span<const SweepAxis> gains, SweepGrid* grid,
+                          const std::string& gain_flag = "--gain");
 /// payload.mass × follower.p_z.
 std::string MakeTableGrid(std::vector<double> masses, std::vector<double> gains, SweepGrid* grid);
 

@@ -32,10 +32,13 @@ std::string DecodePoint(char tag, std::string_view record, const TuningParams& t
                         std::size_t count, std::size_t* index, PointResult* p);
 
 /// "R <row> <status> <pz_grid> <err_grid> <pz_opt> <err_opt> <evals> <nlopt_code>".
+/// A table of several gains appends the further gains' grid values, then their refined ones.
 std::string EncodeRow(std::size_t row, const TableRow& r);
 
-/// Parses a refined row of a table of `rows` masses. Returns "" or why it is no result.
-std::string DecodeRow(std::string_view record, std::size_t rows, std::size_t* row, TableRow* r);
+/// Parses a refined row of a table of `rows` masses and `gains` gains. Returns "" or why it is no
+/// result.
+std::string DecodeRow(std::string_view record, std::size_t rows, std::size_t* row, TableRow* r,
+                      std::size_t gains = 1);
 
 /// Checks a decoded row against the grid results of its mass (gains ascending) and the refinement's
 /// limits: the grid optimum and its status must be the column's, the refined optimum inside the
@@ -43,5 +46,8 @@ std::string DecodeRow(std::string_view record, std::size_t rows, std::size_t* ro
 /// max_evals. "" or why not.
 std::string CheckRow(const TableRow& r, std::span<const double> gains,
                      std::span<const PointResult> column, int max_evals);
+/// The same for a table of several gains, from the row's block of grid results.
+std::string CheckJointRow(const TableRow& r, std::span<const SweepAxis> gain_axes,
+                          std::span<const PointResult> block, int max_evals);
 
 }  // namespace tandemtune

@@ -1,0 +1,116 @@
+// Tables of several gains (docs/optimize.md): the grid over every gain, then one NLopt refinement
+// in all of them from the best grid point; checked against a fine scan of the same objective.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <limits>
+
+#include "cli_fixture.hpp"
+#include "tandemtune/table.hpp"
+
+namespace tandemtune::testing_cli {
+namespace {
+
+TEST(JointGridOptimum, FindsTheArgminItsBracketsAndWhetherItIsAtAnEnd) {
+  SweepAxis p{nullptr, {100, 110, 120, 130}}, d{nullptr, {0, 1, 2}};
+  const std::vector<SweepAxis> axes = {p, d};
+  std::vector<PointResult> block(12);
+  for (std::size_t i = 0; i < 12; ++i) {
+    block[i].status = RunStatus::kOk;
+    // (p, d) row-major, d innermost: the smallest at p = 120, d = 1.
+    const double pv = p.values[i / 3], dv = d.values[i % 3];
+    block[i].objective = std::abs(pv - 120) + std::abs(dv - 1) + 0.5;
+  }
+  JointGridOptimum g = FindJointGridOptimum(axes, block);
+  EXPECT_EQ(g.status, RowStatus::kOk);
+  EXPECT_EQ(g.gains, (std::vector<double>{120, 1}));
+  EXPECT_EQ(g.lower, (std::vector<double>{110, 0}));
+  EXPECT_EQ(g.upper, (std::vector<double>{130, 2}));
+  EXPECT_EQ(g.err_grid, 0.5);
+  block[2].objective = 0.1;  // p = 100, d = 2: both at an end of their ranges
+  g = FindJointGridOptimum(axes, block);
+  EXPECT_EQ(g.status, RowStatus::kAtBound);
+  EXPECT_EQ(g.gains, (std::vector<double>{100, 2}));
+  EXPECT_EQ(g.lower, (std::vector<double>{100, 1}));
+  EXPECT_EQ(g.upper, (std::vector<double>{110, 2}));
+  for (PointResult& r : block) r.objective = std::numeric_limits<double>::quiet_NaN();
+  EXPECT_EQ(FindJointGridOptimum(axes, block).status, RowStatus::kDiverged);
+}
+
+TEST_F(Cli, ATwoGainTableFindsTheJointOptimumOfAFineScan) {
+  // At 5 kg with the effort weighed, P_Z and D_Z have an interior joint optimum.
+  const std::string effort = " --set tuning.effort_weight=2e-4";
+  const Result table = Tool(
+      "table --masses 5 --gain follower.p_z=100:5:130 "
+      "--gain follower.d_z=0:0.5:3 --threads 2 --out t.csv" +
+      effort);
+  ASSERT_EQ(table.code, 0) << table.err;
+  EXPECT_NE(table.out.find("table: 1 masses x 7 follower.p_z values x 7 follower.d_z values"),
+            std::string::npos)
+      << table.out;
+  const std::vector<std::string> rows = Split(Slurp(dir_ / "t.csv"), '\n');
+  ASSERT_EQ(rows.size(), 2u);
+  EXPECT_EQ(rows[0],
+            "mass_kg,pz_grid_rpm_per_N,err_grid_m,pz_opt_rpm_per_N,err_opt_m,evals,status,"
+            "nlopt_result,follower.d_z_grid_rpm_s_per_N,follower.d_z_opt_rpm_s_per_N");
+  const std::vector<std::string> f = Split(rows[1], ',');
+  ASSERT_EQ(f.size(), 10u);
+  EXPECT_EQ(f[6], "ok");
+  const double pz = std::stod(f[3]), dz = std::stod(f[9]), best = std::stod(f[4]);
+  // The fine scan: P_Z every 0.5 rpm/N, D_Z every 0.1 rpm·s/N around the optimum.
+  ASSERT_EQ(Tool("sweep --masses 5 --pz 108:0.5:122 --sweep follower.d_z=0:0.1:2 --threads 2 "
+                 "--out fine.csv" +
+                 effort)
+                .code,
+            0);
+  double scan = std::numeric_limits<double>::infinity(), scan_pz = 0, scan_dz = 0;
+  const std::vector<std::string> fine = Split(Slurp(dir_ / "fine.csv"), '\n');
+  for (std::size_t i = 1; i < fine.size(); ++i) {
+    const std::vector<std::string> c = Split(fine[i], ',');
+    if (c[3] != "ok") continue;
+    if (const double v = std::stod(c[2]); v < scan)
+      scan = v, scan_pz = std::stod(c[1]), scan_dz = std::stod(c[10]);
+  }
+  // The joint refinement is no worse than the fine scan and finds the same valley.
+  EXPECT_LE(best, scan * (1.0 + 1e-9));
+  EXPECT_NEAR(pz, scan_pz, 1.5);
+  EXPECT_NEAR(dz, scan_dz, 0.3);
+  // The grid half of the row is the coarse grid's argmin: P_Z 115, D_Z 0.5.
+  EXPECT_EQ(f[1], "115");
+  EXPECT_EQ(f[8], "0.5");
+}
+
+TEST_F(Cli, BadSeveralGainInputsAreRefusedWithExitTwo) {
+  const std::pair<const char*, const char*> cases[] = {
+      {"table --masses 5 --gain follower.p_z=100:10:130 --gain follower.p_z=100:20:140 --out x.csv",
+       "tandemtune: error: --gain: follower.p_z is given twice\n"},
+      {"table --masses 5 --gain follower.p_z=100:10:130 --gain simulation.integrator=rk4,cvode "
+       "--out x.csv",
+       "tandemtune: error: --gain simulation.integrator: simulation.integrator is a choice, not a "
+       "gain to tune\n"},
+      {"sweep --masses 5 --gain follower.p_z=100:10:130 --gain follower.d_z=0:1:2 --out x.csv",
+       "tandemtune: error: --gain: only table takes several gains (sweep further parameters with "
+       "--sweep)\n"},
+  };
+  for (const auto& [args, message] : cases) {
+    const Result r = Tool(args);
+    EXPECT_EQ(r.code, 2) << args;
+    EXPECT_EQ(r.err, message) << args;
+  }
+  EXPECT_FALSE(fs::exists(dir_ / "x.csv"));
+  // A schedule of several gains is not built: fit says so instead of fitting one of them.
+  ASSERT_EQ(Tool("table --masses 1:1:5 --gain follower.p_z=100:20:200 --gain follower.d_z=0,2 "
+                 "--out two.csv")
+                .code,
+            0);
+  const Result fit = Tool("fit --table two.csv --rules 2 --out m.json");
+  EXPECT_EQ(fit.code, 2);
+  EXPECT_EQ(fit.err,
+            "tandemtune: error: two.csv: line 1: the optima of 2 gains "
+            "(pz_opt_rpm_per_N, follower.d_z_opt_rpm_s_per_N): a schedule of several gains is not "
+            "built yet; fit a table of one gain\n");
+  EXPECT_FALSE(fs::exists(dir_ / "m.json"));
+}
+
+}  // namespace
+}  // namespace tandemtune::testing_cli
