@@ -6,12 +6,14 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <set>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <set>
+#include <span>
 #include <sstream>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace tandemtune::testing_cli {
@@ -64,6 +66,15 @@ class Cli : public ::testing::Test {
     fs::remove(dir_ / "stdout.txt");
     fs::remove(dir_ / "stderr.txt");
     return r;
+  }
+
+  // Each (args, message): `tandemtune args` exits 2 with exactly `message` on standard error.
+  void ExpectRefused(std::span<const std::pair<const char*, const char*>> cases) {
+    for (const auto& [args, message] : cases) {
+      const Result r = Tool(args);
+      EXPECT_EQ(r.code, 2) << args;
+      EXPECT_EQ(r.err, message) << args;
+    }
   }
 
   // Files in the folder, so a test can check that a failed command wrote none.

@@ -92,11 +92,7 @@ TEST_F(Cli, BadSeveralGainInputsAreRefusedWithExitTwo) {
        "tandemtune: error: --gain: only table takes several gains (sweep further parameters with "
        "--sweep)\n"},
   };
-  for (const auto& [args, message] : cases) {
-    const Result r = Tool(args);
-    EXPECT_EQ(r.code, 2) << args;
-    EXPECT_EQ(r.err, message) << args;
-  }
+  ExpectRefused(cases);
   EXPECT_FALSE(fs::exists(dir_ / "x.csv"));
   // A schedule of several gains is not built: fit says so instead of fitting one of them.
   ASSERT_EQ(Tool("table --masses 1:1:5 --gain follower.p_z=100:20:200 --gain follower.d_z=0,2 "

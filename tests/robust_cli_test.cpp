@@ -278,11 +278,7 @@ TEST_F(Cli, BadMonteCarloInputsAreRefusedWithExitTwoAndNothingWritten) {
        "worst "
        "| cvar (got 'median')\n"},
   };
-  for (const auto& [args, message] : cases) {
-    const Result r = Tool(args);
-    EXPECT_EQ(r.code, 2) << args;
-    EXPECT_EQ(r.err, message) << args;
-  }
+  ExpectRefused(cases);
   EXPECT_FALSE(fs::exists(dir_ / "x.csv"));
   EXPECT_FALSE(fs::exists(dir_ / "x"));
 }
@@ -402,11 +398,7 @@ TEST_F(Cli, ATiltWeightAddsItsColumnAndEntersTheObjective) {
        "(tuning.metric_weight, tuning.effort_weight, tuning.tilt_weight) are all 0, so every gain "
        "would tie\n"},
   };
-  for (const auto& [args, message] : bad) {
-    const Result r = Tool(args);
-    EXPECT_EQ(r.code, 2) << args;
-    EXPECT_EQ(r.err, message) << args;
-  }
+  ExpectRefused(bad);
   EXPECT_FALSE(fs::exists(dir_ / "x.csv"));
 }
 

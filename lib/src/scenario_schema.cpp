@@ -322,6 +322,11 @@ const char* ToString(JacobianKind kind) {
 const char* ToString(ObjectiveKind kind) {
   return EnumName(kind, kObjectives);
 }
+std::string ObjectiveLabel(const TuningParams& t) {
+  const bool level = t.objective == ObjectiveKind::kQuantile || t.objective == ObjectiveKind::kCvar;
+  return level ? fmt::format("{} {}", ToString(t.objective), t.objective_level)
+               : std::string(ToString(t.objective));
+}
 const char* ToString(LinearSolverKind kind) {
   return EnumName(kind, kLinearSolvers);
 }

@@ -28,13 +28,6 @@ std::string TimeSeriesName(const TsModel& model, double value, const char* kind)
                      kind);
 }
 
-// "quantile 0.95", "mean", … : the tuning objective as the figures name it.
-std::string ObjectiveLabel(const TuningParams& t) {
-  const bool level = t.objective == ObjectiveKind::kQuantile || t.objective == ObjectiveKind::kCvar;
-  return level ? fmt::format("{} {}", ToString(t.objective), t.objective_level)
-               : std::string(ToString(t.objective));
-}
-
 // Err_z = z_L − z_F at every output sample of one run [m].
 class ErrZ final : public SampleObserver {
  public:

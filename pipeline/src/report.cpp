@@ -171,16 +171,14 @@ std::string RobustnessSection(const ReportInputs& in, const MetricWords& w) {
       spreads += fmt::format("{}`{}`", spreads.empty() ? "" : ", ", key);
     }
   }
-  const bool level = t.objective == ObjectiveKind::kQuantile || t.objective == ObjectiveKind::kCvar;
   std::string r = fmt::format(
       "## Robustness\n\n"
       "Every point ran the nominal model and {} Monte Carlo samples of the truth (seed {}; "
-      "docs/robust.md){}. The table minimises **{}{}** of {} over the samples (a failed sample "
+      "docs/robust.md){}. The table minimises **{}** of {} over the samples (a failed sample "
       "counts as +∞). A sample's controllers keep the design; with a mass estimate, its "
       "schedule is flown at the mass it is told.\n\n",
       scenario.monte_carlo.samples, scenario.monte_carlo.seed,
-      spreads.empty() ? "" : ", differing in " + spreads, ToString(t.objective),
-      level ? fmt::format(" {}", t.objective_level) : "", w.label);
+      spreads.empty() ? "" : ", differing in " + spreads, ObjectiveLabel(t), w.label);
   r += fmt::format(
       "| mP [kg] | nominal P_Z,opt (grid) [rpm/N] | nominal {0} there [{1}] | P_Z,opt of the "
       "objective [rpm/N] | objective there [{1}] | status |\n|---|---|---|---|---|---|\n",

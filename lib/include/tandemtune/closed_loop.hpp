@@ -19,6 +19,7 @@
 #include <algorithm>
 #include <cstddef>
 #include <initializer_list>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -52,28 +53,19 @@ struct ClosedLoop {
                           const DisturbanceInputs* in = nullptr) {
     const double g = m.gravity;
     const DisturbanceModel& d = m.disturbance;
-    // The leader's law sees its position through the GPS-like noise (M53).
-    T seen[vehicle_state::kSize];
-    const T* leader_seen = x + kLeader;
-    if (d.active && in != nullptr && d.leader_noise > 0.0) {
-      std::copy(x + kLeader, x + kLeader + vehicle_state::kSize, seen);
-      for (std::size_t i = 0; i < 3; ++i) seen[vehicle_state::kPos + i] += in->leader_position[i];
-      leader_seen = seen;
-    }
-    const AttitudeCommand<T> leader_cmd =
-        LeaderLaw::Derivatives(m, x + kReference, leader_seen, dx + kReference);
+    const AttitudeCommand<T> leader_cmd = LeaderCommand(m, x, dx, in);
     const auto interaction =
         Coupling::Interact(m, x + kLeader, x + kFollower, x + kCoupling, dx + kCoupling);
     const Wrench<T>* on_leader = interaction.Leader();
     const Wrench<T>* on_follower = interaction.Follower();
-    Wrench<T> leader_wind, follower_wind;
+    std::optional<Wrench<T>> leader_wind, follower_wind;  // built only in a wind
     if (d.active && d.wind) {  // the drags on the air-relative velocities (M54)
       T air[3];
       for (std::size_t i = 0; i < 3; ++i) {
         air[i] = T(d.wind_mean[i] + (in != nullptr ? in->gust[i] : 0.0));
       }
-      on_leader = AddDrag(d.drag, air, x + kLeader, on_leader, leader_wind);
-      on_follower = AddDrag(d.drag, air, x + kFollower, on_follower, follower_wind);
+      on_leader = AddDrag(d.drag, air, x + kLeader, on_leader, leader_wind.emplace());
+      on_follower = AddDrag(d.drag, air, x + kFollower, on_follower, follower_wind.emplace());
       Coupling::AddPayloadDrag(m, d.beam_drag, air, x + kCoupling, dx + kCoupling);
     }
     T leader_acc[3];
@@ -96,6 +88,21 @@ struct ClosedLoop {
       }
     }
     Sensor::Derivatives(m, follower_acc, reading, x + kSensor, dx + kSensor);
+  }
+
+  /// The leader's command; its law sees its position through the GPS-like noise (M53) where a
+  /// sample has one, and the true state otherwise.
+  template <class T>
+  static AttitudeCommand<T> LeaderCommand(const Model& m, const T* x, T* dx,
+                                          const DisturbanceInputs* in) {
+    const DisturbanceModel& d = m.disturbance;
+    if (!(d.active && in != nullptr && d.leader_noise > 0.0)) {
+      return LeaderLaw::Derivatives(m, x + kReference, x + kLeader, dx + kReference);
+    }
+    T seen[vehicle_state::kSize];
+    std::copy(x + kLeader, x + kLeader + vehicle_state::kSize, seen);
+    for (std::size_t i = 0; i < 3; ++i) seen[vehicle_state::kPos + i] += in->leader_position[i];
+    return LeaderLaw::Derivatives(m, x + kReference, seen, dx + kReference);
   }
 
   /// `base` plus the drag c (air − v) of the vehicle with state block `vehicle`, into `out` [N].

@@ -327,6 +327,8 @@ const char* ToString(CvodeMethod method);
 const char* ToString(JacobianKind kind);
 const char* ToString(LinearSolverKind kind);
 const char* ToString(ObjectiveKind kind);
+/// The objective as figures and reports name it: "nominal", "mean", "quantile 0.95", "cvar 0.9".
+std::string ObjectiveLabel(const TuningParams& tuning);
 const char* ToString(GripKind kind);
 const char* ToString(AxisSet set);
 
