@@ -10,37 +10,46 @@
 #include "commands.hpp"
 #include "long_run.hpp"
 #include "tandemtune/exporters.hpp"
+#include "tandemtune/model_json.hpp"
 #include "tandemtune/scenario_yaml.hpp"
 #include "tandemtune/tables.hpp"
 #include "tandemtune/text.hpp"
 #include "tandemtune/ts_fit.hpp"
-#include "tandemtune/ts_json.hpp"
 
 namespace tandemtune::cli {
 
-TsModel ParseModel(const std::string& path, const std::string& text) {
-  TsModel model;
+ScheduleModel ParseModel(const std::string& path, const std::string& text) {
+  ScheduleModel model;
   const std::string problem = ModelFromJson(text, &model);
   if (!problem.empty()) throw InputError(fmt::format("{}: {}", Echo(path), problem));
   return model;
 }
 
-TsModel LoadModel(const std::string& path) {
+ScheduleSet ParseModelSet(const std::string& path, const std::string& text);
+
+ScheduleModel LoadModel(const std::string& path) {
   return ParseModel(path, ReadInput("--model", path, kModelBytes, "a model file"));
 }
 
-TsModel FitScheduleOrThrow(FitScheduleRequest request) {
+ScheduleSet FitScheduleOrThrow(FitScheduleRequest request) {
   Progress progress;
   request.progress = &progress;
   FitScheduleResult result = FitSchedule(std::move(request));
+  if (!result.error.empty()) throw InputError(result.error);  // one line, no warnings before it
   for (const std::string& w : result.warnings) Warn(w);
-  if (!result.error.empty()) throw InputError(result.error);
-  return std::move(result.model);
+  return std::move(result.set);
+}
+
+ScheduleSet ParseModelSet(const std::string& path, const std::string& text) {
+  ScheduleSet set;
+  const std::string problem = SetFromJson(text, &set);
+  if (!problem.empty()) throw InputError(fmt::format("{}: {}", Echo(path), problem));
+  return set;
 }
 
 Action RegisterFitCommand(CLI::App& app) {
   struct Options {
-    std::string table, out = "model.json", membership = "partition", loo = "auto";
+    std::string table, out = "model.json", membership = "partition", loo = "auto", form = "ts";
     std::optional<std::string> scenario;
     std::vector<std::string> sets;
     bool keep_at_bound = false;
@@ -52,6 +61,11 @@ Action RegisterFitCommand(CLI::App& app) {
   cmd->add_option("--table", o->table,
                   "Adaptation table CSV (tandemtune table's, or mass_kg,pz_opt_rpm_per_N)")
       ->required();
+  cmd->add_option("--form", o->form,
+                  "The schedule's form: ts (the Takagi-Sugeno model), analytic (the "
+                  "acceleration-matching law scaled by kappa; needs --scenario), poly:N (degree "
+                  "N) or lut:N (N knots)")
+      ->capture_default_str();
   cmd->add_option("--rules", o->fit.rules, "Number of rules, 2-12 (2 points per rule at least)")
       ->capture_default_str();
   cmd->add_option("--membership", o->membership,
@@ -84,6 +98,9 @@ Action RegisterFitCommand(CLI::App& app) {
       throw InputError(fmt::format("--smoothing: must be >= 0 (got {})", o->fit.smoothing));
     }
     FitScheduleRequest request;
+    if (std::string p = ParseFormSpec(o->form, &request.form); !p.empty()) {
+      throw InputError("--form: " + p);
+    }
     request.table_file = o->table;
     request.table_text = ReadInput("--table", o->table, kTableBytes, "an adaptation table");
     std::optional<Scenario> scenario;
@@ -101,9 +118,10 @@ Action RegisterFitCommand(CLI::App& app) {
     if (o->scenario) plan.AddInput("--scenario", *o->scenario);
     plan.AddOutput("--out", o->out);
     CheckPlan(plan);
-    const TsModel model = FitScheduleOrThrow(std::move(request));
-    WriteOutput(o->out, ModelToJson(model));
-    std::cout << FitReport(model, Echo(o->table)) << fmt::format("wrote {}\n", Echo(o->out));
+    const ScheduleSet set = FitScheduleOrThrow(std::move(request));
+    WriteOutput(o->out, SetToJson(set));
+    for (const ScheduleModel& model : set.gains) std::cout << FitReport(model, Echo(o->table));
+    std::cout << fmt::format("wrote {}\n", Echo(o->out));
     return kExitOk;
   };
 }
@@ -135,8 +153,15 @@ Action RegisterExportCommand(CLI::App& app) {
       o->exported.name = *o->name;
       if (std::string p = o->exported.Check(); !p.empty()) throw InputError("--" + p);
     }
-    const TsModel model = LoadModel(o->model);
-    if (!o->name) o->exported.name = ShortName(model.output_key) + "_schedule";
+    const ScheduleSet set =
+        ParseModelSet(o->model, ReadInput("--model", o->model, kModelBytes, "a model file"));
+    if (!o->name) {
+      o->exported.name =
+          set.gains.size() == 1 ? ShortName(set.gains[0].output_key) + "_schedule" : "gains";
+    }
+    if (o->fis) {
+      if (std::string p = FisUnsupported(set); !p.empty()) throw InputError("--fis: " + p);
+    }
     std::vector<std::pair<std::string, std::string>> outputs;  // flag, path
     if (o->header) outputs.emplace_back("--header", *o->header);
     if (o->fis) outputs.emplace_back("--fis", *o->fis);
@@ -146,9 +171,9 @@ Action RegisterExportCommand(CLI::App& app) {
     for (const auto& [flag, path] : outputs) plan.AddOutput(flag, path);
     CheckPlan(plan);
     for (const auto& [flag, path] : outputs) {
-      const std::string text = flag == "--header" ? ExportCppHeader(model, o->exported)
-                               : flag == "--fis"  ? ExportFis(model, o->exported)
-                                                  : ExportFll(model, o->exported);
+      const std::string text = flag == "--header" ? ExportCppHeader(set, o->exported)
+                               : flag == "--fis"  ? ExportFis(set, o->exported)
+                                                  : ExportFll(set, o->exported);
       WriteOutput(path, text);
       std::cout << fmt::format("wrote {}\n", Echo(path));
     }

@@ -23,7 +23,7 @@
 #include "tandemtune/scenario_yaml.hpp"
 #include "tandemtune/study.hpp"
 #include "tandemtune/text.hpp"
-#include "tandemtune/ts_json.hpp"
+#include "tandemtune/model_json.hpp"
 #include "tandemtune/version.hpp"
 
 namespace tandemtune::cli {
@@ -57,7 +57,7 @@ Action RegisterPlotCommand(CLI::App& app) {
       throw InputError("--scenario, --set and --fixed go with --model");
     }
     IoPlan plan;
-    std::optional<TsModel> model;
+    std::optional<ScheduleModel> model;
     std::optional<Scenario> scenario;
     FigureData data;
     if (o->model) {

@@ -176,7 +176,7 @@ void RegisterRefineFlags(CLI::App* cmd, RefineOptions* refine) {
 
 }  // namespace
 
-double ParseFixedGain(const TsModel& model, const std::optional<std::string>& text) {
+double ParseFixedGain(const ScheduleModel& model, const std::optional<std::string>& text) {
   const ParameterInfo* gain = FindParameter(model.output_key);
   if (gain == nullptr || FindParameter(model.input_key) == nullptr) {
     throw InputError(fmt::format("the model schedules {} on {}, which are no scenario keys",
@@ -347,7 +347,7 @@ Action RegisterValidateCommand(CLI::App& app) {
   return [flags, refine, model_path, fixed_text, cmd]() {
     if (!cmd->parsed()) return -1;
     const std::string model_text = ReadInput("--model", *model_path, kModelBytes, "a model file");
-    const TsModel model = ParseModel(*model_path, model_text);
+    const ScheduleModel model = ParseModel(*model_path, model_text);
     ValidateOptions options;
     options.fixed = ParseFixedGain(model, *fixed_text);  // also checks the model's keys
     const ParameterInfo* by = FindParameter(model.input_key);

@@ -11,24 +11,24 @@
 #include "tandemtune/scenario.hpp"
 #include "tandemtune/schedule.hpp"
 #include "tandemtune/ts_fit.hpp"
-#include "tandemtune/ts_model.hpp"
+#include "tandemtune/schedule_model.hpp"
 
 namespace tandemtune::cli {
 
 using Action = std::function<int()>;
 
 /// Reads a model file given with --model; InputError "<path>: <what is wrong>".
-TsModel LoadModel(const std::string& path);
+ScheduleModel LoadModel(const std::string& path);
 /// Parses the text of the model file at `path`; InputError "<path>: <what is wrong>".
-TsModel ParseModel(const std::string& path, const std::string& text);
+ScheduleModel ParseModel(const std::string& path, const std::string& text);
 
 /// The pipeline's FitSchedule with its warnings on stderr and a progress bar on a terminal;
 /// InputError "<table>: ..." when the table or the fit fails.
-TsModel FitScheduleOrThrow(FitScheduleRequest request);
+ScheduleSet FitScheduleOrThrow(FitScheduleRequest request);
 
 /// The fixed gain a schedule is compared with (--fixed, in the unit of the model's gain; default
 /// 200 rpm/N when the gain is follower.p_z, else required); InputError otherwise.
-double ParseFixedGain(const TsModel& model, const std::optional<std::string>& text);
+double ParseFixedGain(const ScheduleModel& model, const std::optional<std::string>& text);
 
 /// The table flags' tolerances, checked: InputError "--xtol: must be > 0 (got 0)".
 void CheckRefineFlags(const RefineOptions& refine);

@@ -1,27 +1,43 @@
 // libFuzzer harness of the model-file reader: no input may crash it, whatever it accepts
-// is a valid model, and it writes back to JSON that reads to the same model.
+// is a valid set of schedules, it writes back to JSON that reads to the same set, and every
+// exporter writes it.
 #include <cmath>
 #include <cstdint>
 #include <cstdlib>
 #include <string_view>
 
-#include "tandemtune/ts_json.hpp"
+#include "tandemtune/exporters.hpp"
+#include "tandemtune/model_json.hpp"
+
+namespace {
+
+bool HasNan(const tandemtune::ScheduleSet& set) {
+  for (const tandemtune::ScheduleModel& m : set.gains) {
+    if (std::isnan(m.fit.rmse) || std::isnan(m.fit.loo_rmse) || std::isnan(m.fit.max_abs_error)) {
+      return true;
+    }
+  }
+  return false;
+}
+
+}  // namespace
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string_view text(reinterpret_cast<const char*>(data), size);
-  tandemtune::TsModel model;
-  if (!tandemtune::ModelFromJson(text, &model).empty()) return 0;
-  if (!model.Check().empty()) std::abort();
-  tandemtune::TsModel again;
-  if (!tandemtune::ModelFromJson(tandemtune::ModelToJson(model), &again).empty()) std::abort();
-  if (!std::isnan(model.fit.rmse) && !std::isnan(model.fit.loo_rmse) &&
-      !std::isnan(model.fit.max_abs_error) && !(again == model)) {
-    std::abort();
-  }
+  tandemtune::ScheduleSet set;
+  if (!tandemtune::SetFromJson(text, &set).empty()) return 0;
+  if (!set.Check().empty()) std::abort();
+  tandemtune::ScheduleSet again;
+  if (!tandemtune::SetFromJson(tandemtune::SetToJson(set), &again).empty()) std::abort();
+  if (!HasNan(set) && !(again == set)) std::abort();
   // Evaluating an accepted model never crashes, whatever the input mass.
-  for (double x : {model.domain_min, 0.5 * (model.domain_min + model.domain_max), model.domain_max,
-                   -1e308, 1e308, std::nan("")}) {
-    (void)model.Evaluate(x);
+  for (const tandemtune::ScheduleModel& model : set.gains) {
+    for (double x : {model.domain_min, 0.5 * (model.domain_min + model.domain_max),
+                     model.domain_max, -1e308, 1e308, std::nan("")}) {
+      (void)model.Evaluate(x);
+    }
   }
+  if (tandemtune::ExportCppHeader(set).empty() || tandemtune::ExportFll(set).empty()) std::abort();
+  if (tandemtune::FisUnsupported(set).empty() && tandemtune::ExportFis(set).empty()) std::abort();
   return 0;
 }

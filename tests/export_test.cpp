@@ -20,7 +20,7 @@
 #include <vector>
 
 #include "tandemtune/exporters.hpp"
-#include "tandemtune/ts_model.hpp"
+#include "tandemtune/schedule_model.hpp"
 
 namespace {
 
@@ -30,7 +30,7 @@ using tandemtune::ExportFis;
 using tandemtune::ExportFll;
 using tandemtune::ExportOptions;
 using tandemtune::MembershipFunction;
-using tandemtune::TsModel;
+using tandemtune::ScheduleModel;
 using tandemtune::TsRule;
 using Shape = MembershipFunction::Shape;
 
@@ -76,8 +76,8 @@ std::string NumberLines(const std::vector<double>& values) {
 
 // The article's six published rules (data/ts_rules_published.csv) on the uniform partition of
 // [0, 5] kg: centres 0 … 5, half-width 1, shoulders at both ends.
-TsModel PublishedModel() {
-  TsModel model;
+ScheduleModel PublishedModel() {
+  ScheduleModel model;
   model.domain_min = 0.0;
   model.domain_max = 5.0;
   std::ifstream csv(fs::path(TANDEMTUNE_SOURCE_DIR) / "data" / "ts_rules_published.csv");
@@ -114,8 +114,8 @@ TsModel PublishedModel() {
 // Four rules on [0.5, 4.5] kg with uneven triangles that overlap but are no partition of unity
 // (feet not at the neighbours' centres), so that one to three rules fire and the weights do not
 // sum to one; the raised middle rule gives the schedule a maximum between two breakpoints.
-TsModel HandMadeModel() {
-  TsModel model;
+ScheduleModel HandMadeModel() {
+  ScheduleModel model;
   model.domain_min = 0.5;
   model.domain_max = 4.5;
   model.rules = {
@@ -135,7 +135,7 @@ TsModel HandMadeModel() {
 
 struct NamedModel {
   std::string name;
-  TsModel model;
+  ScheduleModel model;
 };
 
 std::vector<NamedModel> TestModels() {
@@ -143,7 +143,7 @@ std::vector<NamedModel> TestModels() {
 }
 
 // n masses evenly across the domain, both ends included.
-std::vector<double> AcrossTheDomain(const TsModel& m, int n) {
+std::vector<double> AcrossTheDomain(const ScheduleModel& m, int n) {
   std::vector<double> masses;
   for (int i = 0; i < n; ++i) {
     masses.push_back(m.domain_min + (m.domain_max - m.domain_min) * i / (n - 1));
@@ -152,7 +152,7 @@ std::vector<double> AcrossTheDomain(const TsModel& m, int n) {
 }
 
 // n masses strictly inside the domain.
-std::vector<double> InsideTheDomain(const TsModel& m, int n) {
+std::vector<double> InsideTheDomain(const ScheduleModel& m, int n) {
   std::vector<double> masses;
   for (int i = 1; i <= n; ++i) {
     masses.push_back(m.domain_min + (m.domain_max - m.domain_min) * i / (n + 1));
@@ -186,7 +186,7 @@ class TempDirTest : public ::testing::Test {
   // to link) into `sub`, compiles it with exactly the flags docs/fit.md names (and `extra`) and
   // asserts it compiled. The driver prints the schedule at each mass of a file, in the header's
   // precision (a float header's outputs widened to double).
-  void CompileHeader(const TsModel& model, const std::string& sub,
+  void CompileHeader(const ScheduleModel& model, const std::string& sub,
                      const ExportOptions& options = {}, const std::string& extra = "") {
     const fs::path dir = dir_ / sub;
     fs::create_directories(dir);
@@ -352,7 +352,7 @@ TEST(ExportModels, ThePublishedAndTheHandMadeModelPassTheModelCheck) {
   }
   // The hand-made model is no partition of unity: its weights sum to more than one at 1.7 kg and
   // to less than one at 2.25 kg, where three rules fire.
-  const TsModel m = HandMadeModel();
+  const ScheduleModel m = HandMadeModel();
   const auto total = [&m](double x) {
     double sum = 0.0;
     for (const TsRule& r : m.rules) sum += r.premise.Degree(x);
@@ -386,7 +386,7 @@ TEST_F(CppHeader, CompiledAsStrictCpp11ItMatchesEvaluateAcrossTheDomain) {
 TEST_F(CppHeader, ClampsMassesOutsideTheDomainAndReturnsTheDocumentedValueForNan) {
   for (const NamedModel& nm : TestModels()) {
     SCOPED_TRACE(nm.name);
-    const TsModel& m = nm.model;
+    const ScheduleModel& m = nm.model;
     const std::vector<double> below = {m.domain_min - 1e-9, m.domain_min - 0.25, -3.0, -1e300,
                                        -kInf};
     const std::vector<double> above = {m.domain_max + 1e-9, m.domain_max + 0.25, 1e300, kInf};
@@ -413,7 +413,7 @@ TEST_F(CppHeader, ClampsMassesOutsideTheDomainAndReturnsTheDocumentedValueForNan
 // Two schedules in one program: each header's name sets its function, its namespace and its include
 // guard, so both include and link together (issue 12).
 TEST_F(CppHeader, TwoSchedulesWithDifferentNamesIncludeAndLinkInOneProgram) {
-  const TsModel a = PublishedModel(), b = HandMadeModel();
+  const ScheduleModel a = PublishedModel(), b = HandMadeModel();
   ExportOptions dz;
   dz.name = "dz_schedule";
   Spit(dir_ / "pz.hpp", ExportCppHeader(a));
@@ -450,7 +450,7 @@ TEST_F(CppHeader, TwoSchedulesWithDifferentNamesIncludeAndLinkInOneProgram) {
 // -ffast-math lets the compiler assume there is no NaN, so an `x != x` test disappears; the
 // header tests the bits, so a NaN mass still gets the documented value.
 TEST_F(CppHeader, TheNanAnswerSurvivesFastMath) {
-  const TsModel m = PublishedModel();
+  const ScheduleModel m = PublishedModel();
   ASSERT_NO_FATAL_FAILURE(CompileHeader(m, "fast", {}, "-O2 -ffast-math"));
   std::vector<double> pz;
   ASSERT_NO_FATAL_FAILURE(RunHeader("fast", {std::nan(""), 2.5, -1.0}, &pz));
@@ -490,7 +490,7 @@ TEST_F(CppHeader, TheFloatVariantFollowsTheModelWithinFloatRounding) {
 // Out of the domain the header and the .fll clamp alike (fuzzylite locks the input range); the
 // .fis agrees inside the domain, and its readers' behaviour outside is documented (docs/fit.md).
 TEST_F(Fuzzylite, BelowInsideAndAboveTheDomainTheHeaderAndTheFllAgree) {
-  const TsModel m = HandMadeModel();
+  const ScheduleModel m = HandMadeModel();
   const std::vector<double> masses = {m.domain_min - 2.0, m.domain_min - 0.1, 1.23, 2.71,
                                       m.domain_max + 0.1, m.domain_max + 5.0};
   std::vector<double> header, fll, fis;
@@ -525,7 +525,7 @@ TEST(ExportOptionsCheck, RefusesNamesThatAreNoIdentifierOrAreReserved) {
 }
 
 TEST(CppHeaderText, DocumentsDomainUnitNanValueRulesFitAndSource) {
-  const TsModel m = HandMadeModel();
+  const ScheduleModel m = HandMadeModel();
   const std::string h = ExportCppHeader(m);
   const auto has = [&h](const std::string& s) {
     EXPECT_NE(h.find(s), std::string::npos) << "missing: " << s << "\n" << h;
@@ -560,12 +560,13 @@ TEST(CppHeaderText, DocumentsDomainUnitNanValueRulesFitAndSource) {
 TEST(Exporters, GiveByteIdenticalTextForTheSameModelAndForAnEqualCopy) {
   for (const NamedModel& nm : TestModels()) {
     SCOPED_TRACE(nm.name);
-    const TsModel copy = nm.model;
-    const TsModel rebuilt = nm.name == "published" ? PublishedModel() : HandMadeModel();
+    const ScheduleModel copy = nm.model;
+    const ScheduleModel rebuilt = nm.name == "published" ? PublishedModel() : HandMadeModel();
     ASSERT_EQ(copy, nm.model);
     ASSERT_EQ(rebuilt, nm.model);
-    using Exporter = std::string (*)(const TsModel&, const ExportOptions&);
-    for (const Exporter e : {&ExportCppHeader, &ExportFis, &ExportFll}) {
+    using Exporter = std::string (*)(const ScheduleModel&, const ExportOptions&);
+    for (const Exporter e :
+         std::initializer_list<Exporter>{&ExportCppHeader, &ExportFis, &ExportFll}) {
       const std::string first = e(nm.model, {});
       ASSERT_GT(first.size(), 200u);
       EXPECT_EQ(e(nm.model, {}), first);
@@ -665,7 +666,7 @@ TEST_F(Fuzzylite, ReadsTheFllFileAndAgreesWithTheHeaderInsideTheDomain) {
 
 // Labels that fuzzylite would read as part of a rule, or that repeat, get distinct term names.
 TEST_F(Fuzzylite, StillAgreesWhenLabelsAreRuleKeywordsOrRepeat) {
-  TsModel m = HandMadeModel();
+  ScheduleModel m = HandMadeModel();
   m.rules[0].label = "if";
   m.rules[1].label = "very";
   m.rules[2].label = "very";
@@ -686,6 +687,223 @@ TEST_F(Fuzzylite, StillAgreesWhenLabelsAreRuleKeywordsOrRepeat) {
       EXPECT_NEAR(fuzzy[i], m.Evaluate(masses[i]), 1e-9) << "mP = " << masses[i];
     }
   }
+}
+
+// ---- The other forms and sets of several gains (docs/fit.md) --------------------------------
+
+using tandemtune::AnalyticLaw;
+using tandemtune::FisUnsupported;
+using tandemtune::ScheduleForm;
+using tandemtune::ScheduleSet;
+
+ScheduleModel FormModel(ScheduleForm form, std::vector<double> coefficients) {
+  ScheduleModel m;
+  m.domain_min = 0.5;
+  m.domain_max = 4.5;
+  m.form = form;
+  m.coefficients = std::move(coefficients);
+  if (form == ScheduleForm::kAnalytic) m.law = AnalyticLaw{0.95, 1.4e-7, 9.81, 1.0, 0.5};
+  m.fit.points = 9;
+  m.fit.termination = "linear least squares";
+  return m;
+}
+
+struct NamedSet {
+  std::string name;
+  ScheduleSet set;
+};
+
+// Every form alone, and two sets of two gains: TS with a lookup table, polynomial with the law.
+std::vector<NamedSet> FormSets() {
+  const ScheduleModel analytic = FormModel(ScheduleForm::kAnalytic, {});
+  const ScheduleModel poly0 = FormModel(ScheduleForm::kPoly, {120.0});
+  const ScheduleModel poly2 = FormModel(ScheduleForm::kPoly, {150.0, -30.0, 5.0});
+  const ScheduleModel poly5 = FormModel(ScheduleForm::kPoly, {150.0, -30.0, 5.0, 2.0, -1.0, 0.5});
+  const ScheduleModel lut2 = FormModel(ScheduleForm::kLut, {200.0, 110.0});
+  ScheduleModel lut5 = FormModel(ScheduleForm::kLut, {0.4, 1.1, 0.9, 1.6, 1.2});
+  ScheduleModel poly1 = FormModel(ScheduleForm::kPoly, {1.0, 0.25});
+  for (ScheduleModel* m : {&lut5, &poly1}) {
+    m->output_key = "follower.d_z";
+    m->output_unit = "rpm*s/N";
+  }
+  return {{"analytic", {{analytic}}},
+          {"poly0", {{poly0}}},
+          {"poly2", {{poly2}}},
+          {"poly5", {{poly5}}},
+          {"lut2", {{lut2}}},
+          {"lut5", {{lut5}}},
+          {"ts_and_lut", {{HandMadeModel(), lut5}}},
+          {"poly_and_law", {{analytic, poly1}}}};
+}
+
+// Masses inside the domain [0.5, 4.5], at least 1e-4 kg from every knot and breakpoint (fuzzylite
+// fires a rule only above a degree of 1e-6).
+std::vector<double> OffTheBreakpoints(int n) {
+  std::vector<double> masses;
+  for (int i = 0; i < n; ++i) masses.push_back(0.5 + 4.0 * (i + 0.37) / n);
+  return masses;
+}
+
+class Forms : public TempDirTest {
+ protected:
+  // Compiles the set's header with a driver that prints every gain's function at each mass, one
+  // line per mass, and runs it; rows[i][g] is gain g at masses[i].
+  void RunSetHeader(const ScheduleSet& set, const std::string& sub, const std::vector<double>& x,
+                    std::vector<std::vector<double>>* rows) {
+    const fs::path dir = dir_ / sub;
+    fs::create_directories(dir);
+    const ExportOptions options{"gains", false};
+    Spit(dir / "schedule.hpp", ExportCppHeader(set, options));
+    std::string calls;
+    for (const ScheduleModel& m : set.gains) {
+      std::string f = "gains";
+      if (set.gains.size() > 1) f += m.output_key == "follower.p_z" ? "_pz" : "_d_z";
+      calls += "    std::fprintf(out, \"%.17g \", tandemtune::generated::" + f + "(mass));\n";
+    }
+    Spit(dir / "driver.cpp",
+         "#include <cstdio>\n#include <cstdlib>\n#include \"schedule.hpp\"\n"
+         "int main(int argc, char** argv) {\n"
+         "  if (argc != 3) return 2;\n"
+         "  std::FILE* in = std::fopen(argv[1], \"r\");\n"
+         "  std::FILE* out = std::fopen(argv[2], \"w\");\n"
+         "  if (in == nullptr || out == nullptr) return 2;\n"
+         "  char line[128];\n"
+         "  while (std::fgets(line, sizeof line, in) != nullptr) {\n"
+         "    const double mass = std::strtod(line, nullptr);\n" +
+             calls +
+             "    std::fprintf(out, \"\\n\");\n"
+             "  }\n"
+             "  std::fclose(in);\n"
+             "  return std::fclose(out) == 0 ? 0 : 4;\n"
+             "}\n");
+    const int code = Shell(fmt::format(
+        "cd '{}' && '{}' -std=c++11 -Wall -Wextra -Werror -pedantic -fno-exceptions driver.cpp "
+        "-o driver > compile.log 2>&1",
+        dir.string(), TANDEMTUNE_CXX_COMPILER));
+    ASSERT_EQ(code, 0) << Slurp(dir / "compile.log") << "\n--- header ---\n"
+                       << ExportCppHeader(set, options);
+    EXPECT_EQ(Slurp(dir / "compile.log"), "");
+    Spit(dir / "masses.txt", NumberLines(x));
+    ASSERT_EQ(Shell(fmt::format("cd '{}' && ./driver masses.txt out.txt", dir.string())), 0);
+    rows->clear();
+    for (const std::string& line : Lines(Slurp(dir / "out.txt"))) {
+      std::istringstream row(line);
+      std::vector<double> values;
+      for (double v; row >> v;) values.push_back(v);
+      ASSERT_EQ(values.size(), set.gains.size()) << line;
+      rows->push_back(values);
+    }
+    ASSERT_EQ(rows->size(), x.size());
+  }
+
+  // fuzzylite's outputs at each mass for an engine of `outputs` output variables.
+  void RunFuzzyliteRows(const std::string& engine, const std::string& format,
+                        const std::vector<double>& x, std::size_t outputs,
+                        std::vector<std::vector<double>>* rows) {
+    const fs::path dir = dir_ / ("fuzzylite_" + format);
+    fs::remove_all(dir);
+    fs::create_directories(dir);
+    Spit(dir / ("m." + format), engine);
+    Spit(dir / "in.txt", NumberLines(x));
+    const int code = Shell(fmt::format(
+        "cd '{}' && fuzzylite -i m.{} -if {} -of fld -d in.txt -o out.fld -dheader false "
+        "-dinputs true -decimals 12 > log.txt 2>&1 < /dev/null",
+        dir.string(), format, format));
+    const std::string log = Slurp(dir / "log.txt");
+    EXPECT_EQ(code, 0) << log;
+    ASSERT_TRUE(fs::exists(dir / "out.fld")) << log;
+    rows->clear();
+    for (const std::string& line : Lines(Slurp(dir / "out.fld"))) {
+      std::istringstream row(line);
+      std::vector<double> values;
+      for (double v; row >> v;) values.push_back(v);
+      ASSERT_EQ(values.size(), outputs + 1) << "'" << line << "'\n" << log;
+      ASSERT_NEAR(values[0], x[rows->size()], 1e-12);
+      values.erase(values.begin());
+      for (double v : values) ASSERT_TRUE(std::isfinite(v)) << line << "\n" << log;
+      rows->push_back(values);
+    }
+    ASSERT_EQ(rows->size(), x.size()) << log;
+  }
+};
+
+// The header repeats ScheduleModel::Evaluate's operations in order: the same doubles, for every
+// form, inside and outside the domain, and for each gain of a set.
+TEST_F(Forms, TheHeaderReturnsTheModelsDoublesForEveryFormAndEveryGain) {
+  std::vector<double> x = OffTheBreakpoints(97);
+  for (double v : {-3.0, 0.0, 0.5, 1.5, 2.5, 3.5, 4.5, 7.0}) x.push_back(v);  // ends and knots
+  for (const NamedSet& ns : FormSets()) {
+    SCOPED_TRACE(ns.name);
+    ASSERT_EQ(ns.set.Check(), "");
+    std::vector<std::vector<double>> rows;
+    ASSERT_NO_FATAL_FAILURE(RunSetHeader(ns.set, ns.name, x, &rows));
+    for (std::size_t i = 0; i < x.size(); ++i) {
+      for (std::size_t g = 0; g < ns.set.gains.size(); ++g) {
+        EXPECT_EQ(rows[i][g], ns.set.gains[g].Evaluate(x[i])) << "x = " << x[i] << ", gain " << g;
+      }
+    }
+  }
+}
+
+// fuzzylite reads the .fll of every form and set, and the .fis of those the format can carry, and
+// agrees with the header within 1e-9 (the .fis refuses the others with one line).
+TEST_F(Forms, FuzzyliteReadsEveryFormAndSeveralOutputsLikeTheHeader) {
+  const std::vector<double> x = OffTheBreakpoints(60);
+  double worst = 0.0;
+  for (const NamedSet& ns : FormSets()) {
+    SCOPED_TRACE(ns.name);
+    std::vector<std::vector<double>> header;
+    ASSERT_NO_FATAL_FAILURE(RunSetHeader(ns.set, ns.name, x, &header));
+    const bool fis = FisUnsupported(ns.set).empty();
+    EXPECT_EQ(fis, ns.name != "analytic" && ns.name != "poly5" && ns.name != "poly_and_law");
+    for (const std::string format : {"fll", "fis"}) {
+      if (format == "fis" && !fis) continue;
+      const std::string engine = format == "fll" ? ExportFll(ns.set, {"gains", false})
+                                                 : ExportFis(ns.set, {"gains", false});
+      std::vector<std::vector<double>> fuzzy;
+      ASSERT_NO_FATAL_FAILURE(RunFuzzyliteRows(engine, format, x, ns.set.gains.size(), &fuzzy));
+      for (std::size_t i = 0; i < x.size(); ++i) {
+        for (std::size_t g = 0; g < ns.set.gains.size(); ++g) {
+          const double scale = std::max(1.0, std::abs(header[i][g]));
+          EXPECT_NEAR(fuzzy[i][g], header[i][g], 1e-9 * scale) << format << " x = " << x[i];
+          worst = std::max(worst, std::abs(fuzzy[i][g] - header[i][g]) / scale);
+        }
+      }
+    }
+  }
+  std::printf("worst relative |fuzzylite - header| over the forms and sets: %.3g\n", worst);
+}
+
+TEST(FormsText, TheFisRefusesWhatItCannotCarryAndASetNamesEachFunctionAndOutput) {
+  const std::vector<NamedSet> sets = FormSets();
+  const auto find = [&](const std::string& name) {
+    for (const NamedSet& ns : sets) {
+      if (ns.name == name) return ns.set;
+    }
+    return ScheduleSet{};
+  };
+  EXPECT_EQ(FisUnsupported(find("analytic")),
+            "the .fis format has only constant and linear rules, and the analytic schedule of "
+            "follower.p_z is none; export it as --header or --fll");
+  EXPECT_EQ(FisUnsupported(find("poly5")),
+            "the .fis format has only constant and linear rules, and the poly:5 schedule of "
+            "follower.p_z is none; export it as --header or --fll");
+  const ScheduleSet two = find("ts_and_lut");
+  const std::string header = ExportCppHeader(two, {"gains", false});
+  EXPECT_NE(header.find("inline double gains_pz(double payload_mass_kg) noexcept {"),
+            std::string::npos);
+  EXPECT_NE(header.find("inline double gains_d_z(double payload_mass_kg) noexcept {"),
+            std::string::npos);
+  const std::string fis = ExportFis(two, {"gains", false});
+  EXPECT_NE(fis.find("NumOutputs=2\nNumRules=9\n"), std::string::npos) << fis;
+  EXPECT_NE(fis.find("[Output2]\nName='d_z_opt'\n"), std::string::npos) << fis;
+  EXPECT_NE(fis.find("\n5, 0 1 (1) : 1\n"), std::string::npos) << fis;  // the lut's first knot
+  ScheduleSet repeated = two;
+  repeated.gains[1].output_key = "follower.p_z";
+  EXPECT_EQ(repeated.Check(), "outputs[1]: the gain follower.p_z repeats");
+  ScheduleSet other_domain = two;
+  other_domain.gains[1].domain_max = 5.0;
+  EXPECT_EQ(other_domain.Check(), "outputs[1]: every gain must share the first's input and domain");
 }
 
 }  // namespace

@@ -123,7 +123,7 @@ INSTANTIATE_TEST_SUITE_P(
                "tandemtune: error: none.csv: cannot read: No such file or directory"},
         BadFit{
             "export --model bad.json --header s.hpp", nullptr,
-            "tandemtune: error: bad.json: version: this tandemtune reads versions 1 to 2, the file "
+            "tandemtune: error: bad.json: version: this tandemtune reads versions 1 to 3, the file "
             "has version 7"},
         BadFit{"export --model bad.json", nullptr,
                "tandemtune: error: export: give at least one of --header, --fis, --fll"},
@@ -132,7 +132,7 @@ INSTANTIATE_TEST_SUITE_P(
                "'2x')"},
         BadFit{
             "validate --model bad.json", nullptr,
-            "tandemtune: error: bad.json: version: this tandemtune reads versions 1 to 2, the file "
+            "tandemtune: error: bad.json: version: this tandemtune reads versions 1 to 3, the file "
             "has version 7"}));
 
 }  // namespace

@@ -7,9 +7,10 @@
 #include <fstream>
 #include <sstream>
 
+#include "tandemtune/form_fit.hpp"
+#include "tandemtune/model_json.hpp"
 #include "tandemtune/tables.hpp"
 #include "tandemtune/ts_fit.hpp"
-#include "tandemtune/ts_json.hpp"
 
 namespace tandemtune {
 namespace {
@@ -27,7 +28,7 @@ AdaptationTable ArticleTable() {
   return t;
 }
 
-double Rmse(const TsModel& m, const AdaptationTable& t) {
+double Rmse(const ScheduleModel& m, const AdaptationTable& t) {
   double sum = 0.0;
   for (std::size_t k = 0; k < t.by.size(); ++k) {
     const double e = m.Evaluate(t.by[k]) - t.gains[k];
@@ -38,8 +39,8 @@ double Rmse(const TsModel& m, const AdaptationTable& t) {
 
 // The article's six rules (eq. 21 with slope and intercept swapped back, docs/model.md §8) on
 // triangles centred at 0, 1, …, 5 kg with half-width 1 kg.
-TsModel PublishedModel() {
-  TsModel m;
+ScheduleModel PublishedModel() {
+  ScheduleModel m;
   m.domain_min = 0.0;
   m.domain_max = 5.0;
   std::istringstream csv(Slurp("data/ts_rules_published.csv"));
@@ -65,8 +66,8 @@ TsModel PublishedModel() {
   return m;
 }
 
-TEST(TsModel, PublishedRulesReproduceTable2WithTheKnownError) {
-  const TsModel m = PublishedModel();
+TEST(ScheduleModel, PublishedRulesReproduceTable2WithTheKnownError) {
+  const ScheduleModel m = PublishedModel();
   ASSERT_EQ(m.rules.size(), 6u);
   EXPECT_EQ(m.Check(), "");
   EXPECT_NEAR(Rmse(m, ArticleTable()), 1.11, 0.01);
@@ -74,8 +75,8 @@ TEST(TsModel, PublishedRulesReproduceTable2WithTheKnownError) {
   EXPECT_NEAR(m.Evaluate(2.0), 90.50 * 2.0 - 34.73, 1e-12);
 }
 
-TEST(TsModel, ClampsItsInputAndHasADocumentedValueForNaN) {
-  const TsModel m = PublishedModel();
+TEST(ScheduleModel, ClampsItsInputAndHasADocumentedValueForNaN) {
+  const ScheduleModel m = PublishedModel();
   EXPECT_EQ(m.Evaluate(-3.0), m.Evaluate(0.0));
   EXPECT_EQ(m.Evaluate(1e300), m.Evaluate(5.0));
   EXPECT_EQ(m.Evaluate(INFINITY), m.Evaluate(5.0));
@@ -84,8 +85,8 @@ TEST(TsModel, ClampsItsInputAndHasADocumentedValueForNaN) {
   EXPECT_EQ(m.NanOutput(), m.Evaluate(5.0));
 }
 
-TEST(TsModel, CheckRefusesMalformedModels) {
-  TsModel m = PublishedModel();
+TEST(ScheduleModel, CheckRefusesMalformedModels) {
+  ScheduleModel m = PublishedModel();
   m.rules[2].premise = {MembershipFunction::Shape::kTriangle, 0.2, 0.5,
                         3.0};  // centre below rule 2
   EXPECT_EQ(m.Check(), "rule 3 (RED): centre must lie above the previous rule's");
@@ -102,7 +103,7 @@ TEST(TsModel, CheckRefusesMalformedModels) {
 
 TEST(TsFit, BeatsTheArticlesAnfisOnTable2) {
   const AdaptationTable t = ArticleTable();
-  TsModel m;
+  ScheduleModel m;
   TsFitOptions options;
   options.provenance.table_file = "data/table2_adaptation.csv";
   ASSERT_EQ(FitTsModel(t.by, t.gains, options, &m), "");
@@ -127,13 +128,13 @@ TEST(TsFit, IsDeterministicAndRoundTripsThroughJsonExactly) {
   TsFitOptions options;
   options.loo = LooMethod::kOff;
   options.restarts = 3;
-  TsModel a, b;
+  ScheduleModel a, b;
   ASSERT_EQ(FitTsModel(t.by, t.gains, options, &a), "");
   ASSERT_EQ(FitTsModel(t.by, t.gains, options, &b), "");
   EXPECT_EQ(ModelToJson(a), ModelToJson(b));
   options.loo = LooMethod::kRefit;
   ASSERT_EQ(FitTsModel(t.by, t.gains, options, &a), "");
-  TsModel read;
+  ScheduleModel read;
   ASSERT_EQ(ModelFromJson(ModelToJson(a), &read), "");
   EXPECT_TRUE(read == a);
   EXPECT_EQ(ModelToJson(read), ModelToJson(a));
@@ -149,7 +150,7 @@ TEST(TsFit, PressLeaveOneOutEqualsRefittingTheConsequentsWithoutEachPoint) {
   options.loo = LooMethod::kPress;
   options.smoothing = 0.0;  // the brute force below has no penalty either (the ridge is ~1e-10)
   options.restarts = 2;
-  TsModel m;
+  ScheduleModel m;
   ASSERT_EQ(FitTsModel(t.by, t.gains, options, &m), "");
   EXPECT_EQ(m.fit.loo_method, "press");
   const std::size_t n = t.by.size(), rules = m.rules.size();
@@ -206,15 +207,15 @@ TEST(TsFit, ReportsProgressAfterEveryStartAndFold) {
     seen.push_back(done);
     total = of;
   };
-  TsModel m;
+  ScheduleModel m;
   ASSERT_EQ(FitTsModel(t.by, t.gains, options, &m), "");
   EXPECT_EQ(total, 4u + 2u * 21u);  // 4 starts, then 2 starts for each of the 21 folds
   ASSERT_EQ(seen.size(), total);
   EXPECT_EQ(seen.back(), total);
 }
 
-TEST(TsModel, AModelWhoseOutputWouldOverflowIsInvalid) {
-  TsModel m = PublishedModel();
+TEST(ScheduleModel, AModelWhoseOutputWouldOverflowIsInvalid) {
+  ScheduleModel m = PublishedModel();
   ASSERT_EQ(m.Check(), "");
   m.rules[2].slope = 1e308;
   EXPECT_EQ(m.Check(),
@@ -234,7 +235,7 @@ TEST(TsFit, BothMembershipModesGiveValidModelsForSeveralRuleCounts) {
       options.membership = mode;
       options.restarts = 2;
       options.loo = LooMethod::kOff;
-      TsModel m;
+      ScheduleModel m;
       ASSERT_EQ(FitTsModel(t.by, t.gains, options, &m), "") << rules;
       EXPECT_EQ(m.Check(), "") << rules;
       EXPECT_EQ(m.rules.size(), static_cast<std::size_t>(rules));
@@ -246,7 +247,7 @@ TEST(TsFit, BothMembershipModesGiveValidModelsForSeveralRuleCounts) {
 TEST(TsFit, RefusesBadOptionsAndData) {
   const std::vector<double> x = {0, 1, 2, 3, 4}, y = {5, 4, 3, 2, 1};
   TsFitOptions options;
-  TsModel m;
+  ScheduleModel m;
   EXPECT_EQ(FitTsModel(x, y, options, &m),
             "rules: 6 rules need at least 12 points (2 per rule), the table has 5");
   options.rules = 13;
@@ -259,9 +260,9 @@ TEST(TsFit, RefusesBadOptionsAndData) {
 }
 
 TEST(ModelJson, RefusesOtherFormatsVersionsAndShapes) {
-  TsModel m = PublishedModel();
+  ScheduleModel m = PublishedModel();
   const std::string good = ModelToJson(m);
-  TsModel read;
+  ScheduleModel read;
   ASSERT_EQ(ModelFromJson(good, &read), "");
   auto replaced = [&](const std::string& from, const std::string& to) {
     std::string text = good;
@@ -269,10 +270,10 @@ TEST(ModelJson, RefusesOtherFormatsVersionsAndShapes) {
     EXPECT_NE(at, std::string::npos) << from;
     return text.replace(at, from.size(), to);
   };
-  EXPECT_EQ(ModelFromJson(replaced("\"version\": 2", "\"version\": 3"), &read),
-            "version: this tandemtune reads versions 1 to 2, the file has version 3");
+  EXPECT_EQ(ModelFromJson(replaced("\"version\": 2", "\"version\": 4"), &read),
+            "version: this tandemtune reads versions 1 to 3, the file has version 4");
   EXPECT_EQ(ModelFromJson(replaced("tandemtune-ts-model", "other"), &read),
-            "format: expected 'tandemtune-ts-model', got 'other'");
+            "format: expected 'tandemtune-schedule' or 'tandemtune-ts-model', got 'other'");
   EXPECT_EQ(ModelFromJson(replaced("\"slope\"", "\"slop\""), &read), "rules[0].slope: missing");
   EXPECT_EQ(ModelFromJson(replaced("\"shape\": \"triangle\"", "\"shape\": \"gauss\""), &read),
             "rules[1].premise.shape: expected left_shoulder, triangle or right_shoulder");
@@ -285,8 +286,166 @@ TEST(ModelJson, RefusesOtherFormatsVersionsAndShapes) {
   EXPECT_EQ(ModelFromJson(std::string(100, '[') + std::string(100, ']'), &read),
             "nested too deeply for a model (more than 16 levels)");
   EXPECT_EQ(ModelFromJson("{\"format\": \"[[[[[[[[[[[[[[[[[[[[\"}", &read),
-            "format: expected 'tandemtune-ts-model', got '[[[[[[[[[[[[[[[[[[[['");
+            "format: expected 'tandemtune-schedule' or 'tandemtune-ts-model', got "
+            "'[[[[[[[[[[[[[[[[[[[['");
 }
 
 }  // namespace
 }  // namespace tandemtune
+
+// ---- The linear forms (docs/fit.md) ------------------------------------------------------------
+
+namespace forms {
+
+using tandemtune::AnalyticLaw;
+using tandemtune::FitLinearForm;
+using tandemtune::FormSpec;
+using tandemtune::ScheduleForm;
+using tandemtune::ScheduleModel;
+using tandemtune::ScheduleSet;
+
+std::vector<double> Masses(int n) {
+  std::vector<double> x;
+  for (int i = 0; i < n; ++i) x.push_back(5.0 * i / (n - 1));
+  return x;
+}
+
+// Data that a form holds exactly is fitted exactly, and a perturbed point's exact leave-one-out
+// error (PRESS) equals refitting without it.
+TEST(LinearForms, RecoverDataTheyHoldExactlyAndPressEqualsRefitting) {
+  const std::vector<double> x = Masses(21);
+  const AnalyticLaw law{1.0, 1.4e-7, 9.81, 1.0, 0.5};
+  struct Case {
+    FormSpec spec;
+    std::function<double(double)> truth;
+  };
+  const std::vector<Case> cases = {
+      {{ScheduleForm::kPoly, 3},
+       [](double m) { return 150 - 8 * m + 1.5 * m * m - 0.1 * m * m * m; }},
+      {{ScheduleForm::kLut, 6},
+       [](double m) {  // knots at 0, 1, …, 5
+         const double v[] = {210, 180, 150, 140, 120, 112};
+         const int j = std::min(4, static_cast<int>(m));
+         return v[j] + (m - j) * (v[j + 1] - v[j]);
+       }},
+      {{ScheduleForm::kAnalytic, 0},
+       [&](double m) { return 0.93 / (4 * std::sqrt(1.4e-7 * 9.81 * (1.0 + 0.5 * m))); }},
+  };
+  for (const Case& c : cases) {
+    SCOPED_TRACE(tandemtune::ToString(c.spec));
+    std::vector<double> y;
+    for (double m : x) y.push_back(c.truth(m));
+    ScheduleModel model;
+    ASSERT_EQ(FitLinearForm(x, y, c.spec, law, &model), "");
+    EXPECT_EQ(model.Spec(), c.spec);
+    EXPECT_LT(model.fit.rmse, 1e-9);
+    for (double m : {0.0, 0.77, 2.5, 4.31, 5.0}) EXPECT_NEAR(model.Evaluate(m), c.truth(m), 1e-9);
+    if (c.spec.form == ScheduleForm::kAnalytic) {
+      EXPECT_NEAR(model.law.kappa, 0.93, 1e-12);
+    }
+    // PRESS against refitting each point out, on perturbed data (the polynomial's space does not
+    // depend on the domain, so leaving out an end changes nothing but the points).
+    if (c.spec.form == ScheduleForm::kLut) continue;  // the next test, on fixed knots
+    for (std::size_t i = 0; i < y.size(); ++i) y[i] += (i % 3 == 0 ? 1.0 : -0.5) * (i % 5);
+    ASSERT_EQ(FitLinearForm(x, y, c.spec, law, &model), "");
+    double press = 0.0;
+    for (std::size_t k = 0; k < x.size(); ++k) {
+      std::vector<double> xs, ys;
+      for (std::size_t i = 0; i < x.size(); ++i) {
+        if (i != k) xs.push_back(x[i]), ys.push_back(y[i]);
+      }
+      ScheduleModel out;
+      ASSERT_EQ(FitLinearForm(xs, ys, c.spec, law, &out), "");
+      out.domain_min = x.front();  // evaluated at the left-out point, not clamped
+      out.domain_max = x.back();
+      if (c.spec.form == ScheduleForm::kPoly) {  // the same polynomial on the full domain's u
+        Eigen::MatrixXd a(xs.size(), c.spec.n + 1);
+        Eigen::VectorXd b(xs.size());
+        std::vector<double> phi(c.spec.n + 1);
+        for (std::size_t i = 0; i < xs.size(); ++i) {
+          tandemtune::FormBasis(model, xs[i], phi);
+          for (int j = 0; j <= c.spec.n; ++j) a(i, j) = phi[j];
+          b(i) = ys[i];
+        }
+        const Eigen::VectorXd t = a.colPivHouseholderQr().solve(b);
+        out = model;
+        out.coefficients.assign(t.data(), t.data() + t.size());
+      }
+      press += std::pow(out.Evaluate(x[k]) - y[k], 2);
+    }
+    EXPECT_NEAR(std::sqrt(press / x.size()), model.fit.loo_rmse, 1e-9);
+    EXPECT_EQ(model.fit.loo_method, "press");
+  }
+}
+
+// The exact PRESS of the lookup table against refitting on the same knots, every point out.
+TEST(LinearForms, LookupTablePressEqualsRefittingOnTheSameKnots) {
+  const std::vector<double> x = Masses(16);
+  std::vector<double> y;
+  for (std::size_t i = 0; i < x.size(); ++i) y.push_back(200 - 17 * x[i] + ((i * 7) % 5) * 0.6);
+  ScheduleModel model;
+  ASSERT_EQ(FitLinearForm(x, y, {ScheduleForm::kLut, 4}, {}, &model), "");
+  double press = 0.0;
+  for (std::size_t k = 0; k < x.size(); ++k) {
+    Eigen::MatrixXd a(x.size() - 1, 4);
+    Eigen::VectorXd b(x.size() - 1);
+    std::vector<double> phi(4);
+    for (std::size_t i = 0, row = 0; i < x.size(); ++i) {
+      if (i == k) continue;
+      tandemtune::FormBasis(model, x[i], phi);
+      for (int j = 0; j < 4; ++j) a(row, j) = phi[j];
+      b(row++) = y[i];
+    }
+    const Eigen::VectorXd t = a.colPivHouseholderQr().solve(b);
+    ScheduleModel refit = model;
+    refit.coefficients.assign(t.data(), t.data() + 4);
+    press += std::pow(refit.Evaluate(x[k]) - y[k], 2);
+  }
+  EXPECT_NEAR(std::sqrt(press / x.size()), model.fit.loo_rmse, 1e-10);
+}
+
+// Every form and a set of two gains read back exactly from the model file; one ts gain is still
+// the version 2 file.
+TEST(LinearForms, ModelFilesOfEveryFormAndOfTwoGainsReadBackExactly) {
+  const std::vector<double> x = Masses(11);
+  std::vector<double> y;
+  for (double m : x) y.push_back(200 - 20 * m + m * m);
+  ScheduleSet set;
+  for (const FormSpec spec : {FormSpec{ScheduleForm::kAnalytic, 0},
+                              FormSpec{ScheduleForm::kPoly, 2}, FormSpec{ScheduleForm::kLut, 3}}) {
+    ScheduleModel m;
+    ASSERT_EQ(FitLinearForm(x, y, spec, {1.0, 1.4e-7, 9.81, 1.0, 0.5}, &m), "");
+    ScheduleModel back;
+    ASSERT_EQ(tandemtune::ModelFromJson(tandemtune::ModelToJson(m), &back), "");
+    EXPECT_EQ(back, m);
+    m.output_key = "follower.p_z";
+    set.gains = {m};
+  }
+  ScheduleModel dz = set.gains[0];
+  dz.output_key = "follower.d_z";
+  dz.output_unit = "rpm*s/N";
+  set.gains.push_back(dz);
+  const std::string text = tandemtune::SetToJson(set);
+  EXPECT_NE(text.find("\"version\": 3"), std::string::npos);
+  ScheduleSet back;
+  ASSERT_EQ(tandemtune::SetFromJson(text, &back), "");
+  EXPECT_EQ(back, set);
+  ScheduleModel one;
+  EXPECT_EQ(tandemtune::ModelFromJson(text, &one),
+            "the file holds 2 gains; only fit and export take a schedule of several");
+  std::string bad = text;
+  bad.replace(bad.find("\"lut\""), 5, "\"spline\"");
+  EXPECT_EQ(tandemtune::SetFromJson(bad, &back),
+            "outputs[0].form: expected ts, analytic, poly or lut (got 'spline')");
+  // Too few points for the form's parameters, and a lookup knot with no point beside it.
+  ScheduleModel m;
+  EXPECT_EQ(FitLinearForm(std::vector<double>{0, 1, 2}, std::vector<double>{1, 2, 3},
+                          {ScheduleForm::kPoly, 4}, {}, &m),
+            "poly:4 needs at least 5 points (the table has 3)");
+  EXPECT_EQ(FitLinearForm(std::vector<double>{0, 0.1, 0.2, 5}, std::vector<double>{1, 2, 3, 4},
+                          {ScheduleForm::kLut, 4}, {}, &m),
+            "lut:4: the table's 4 points do not determine its 4 parameters (a knot with no point "
+            "beside it?); use fewer");
+}
+
+}  // namespace forms

@@ -94,18 +94,34 @@ TEST_F(Cli, BadSeveralGainInputsAreRefusedWithExitTwo) {
   };
   ExpectRefused(cases);
   EXPECT_FALSE(fs::exists(dir_ / "x.csv"));
-  // A schedule of several gains is not built: fit says so instead of fitting one of them.
+  // fit makes one schedule per gain; validate flies one gain's and says so of a file of two.
   ASSERT_EQ(Tool("table --masses 1:1:5 --gain follower.p_z=100:20:200 --gain follower.d_z=0,2 "
                  "--out two.csv")
                 .code,
             0);
-  const Result fit = Tool("fit --table two.csv --rules 2 --out m.json");
-  EXPECT_EQ(fit.code, 2);
-  EXPECT_EQ(fit.err,
-            "tandemtune: error: two.csv: line 1: the optima of 2 gains "
-            "(pz_opt_rpm_per_N, follower.d_z_opt_rpm_s_per_N): a schedule of several gains is not "
-            "built yet; fit a table of one gain\n");
-  EXPECT_FALSE(fs::exists(dir_ / "m.json"));
+  ASSERT_EQ(Tool("fit --table two.csv --rules 2 --keep-at-bound --out m.json").code, 0);
+  const std::string model = Slurp(dir_ / "m.json");
+  EXPECT_NE(model.find("\"version\": 3"), std::string::npos);
+  EXPECT_NE(model.find("\"key\": \"follower.d_z\""), std::string::npos);
+  const std::vector<std::pair<const char*, const char*>> refused = {
+      {"validate --model m.json --masses 1,2 --out v.csv",
+       "tandemtune: error: m.json: the file holds 2 gains; only fit and export take a schedule of "
+       "several\n"},
+      {"fit --table two.csv --form analytic --scenario /dev/null --out a.json",
+       "tandemtune: error: --form analytic: the law is one of follower.p_z over payload.mass; "
+       "two.csv schedules 2 gains over payload.mass\n"},
+      {"fit --table two.csv --form lut:0 --out a.json",
+       "tandemtune: error: --form: lut:0 has zero parameters; a lookup table needs at least 2 "
+       "knots\n"},
+      {"fit --table two.csv --form poly:-1 --out a.json",
+       "tandemtune: error: --form: poly:-1 has zero parameters; a polynomial has degree N >= 0\n"},
+      {"fit --table two.csv --form lut:9 --keep-at-bound --out a.json",
+       "tandemtune: error: two.csv: follower.p_z: lut:9 needs at least 9 points (the table has "
+       "5)\n"},
+  };
+  ExpectRefused(refused);
+  EXPECT_FALSE(fs::exists(dir_ / "a.json"));
+  EXPECT_FALSE(fs::exists(dir_ / "v.csv"));
 }
 
 }  // namespace

@@ -1,7 +1,7 @@
 // The three exporters of a TS gain schedule (docs/fit.md). Every number is printed with
 // "{:.17g}", so it reads back to the same double; nothing depends on the time, the locale or an
 // address, so the same model always gives the same bytes. The model is expected to pass
-// TsModel::Check() (the fitter and the model reader only produce such models).
+// ScheduleModel::Check() (the fitter and the model reader only produce such models).
 #include "tandemtune/exporters.hpp"
 
 #include <fmt/format.h>
@@ -25,13 +25,13 @@ using Shape = MembershipFunction::Shape;
 
 // The variables of the .fis and .fll files: "payload_mass" and "pz_opt" for the article's
 // schedule, "<input key with '_' for '.'>" and "<short name>_opt" for any other.
-std::string InputName(const TsModel& model) {
+std::string InputName(const ScheduleModel& model) {
   std::string name;
   for (char c : model.input_key) name += std::isalnum(static_cast<unsigned char>(c)) ? c : '_';
   if (name.empty() || std::isdigit(static_cast<unsigned char>(name[0]))) name = "x_" + name;
   return name;
 }
-std::string OutputName(const TsModel& model) {
+std::string OutputName(const ScheduleModel& model) {
   std::string name;
   for (char c : ShortName(model.output_key)) {
     name += std::isalnum(static_cast<unsigned char>(c)) ? c : '_';
@@ -91,7 +91,7 @@ std::string UnitIdentifier(const std::string& unit) {
 
 // The generated function's argument: the input's key and unit, "payload.mass" [kg] →
 // "payload_mass_kg".
-std::string ArgumentName(const TsModel& model) {
+std::string ArgumentName(const ScheduleModel& model) {
   std::string name = InputName(model);
   const std::string unit = UnitIdentifier(model.input_unit);
   if (!unit.empty() && unit != "_") name += "_" + unit;
@@ -99,7 +99,7 @@ std::string ArgumentName(const TsModel& model) {
 }
 
 // Where the model came from, as comment lines (without the comment marker) for every exporter.
-std::vector<std::string> ProvenanceLines(const TsModel& model) {
+std::vector<std::string> ProvenanceLines(const ScheduleModel& model) {
   const TsProvenance& p = model.provenance;
   const auto text = [](const std::string& v) {
     return v.empty() ? std::string("(not recorded)") : CommentText(v);
@@ -114,27 +114,6 @@ std::vector<std::string> ProvenanceLines(const TsModel& model) {
                                 text(p.scenario_file), text(p.scenario_hash), text(p.metric)));
   }
   return lines;
-}
-
-// The term names used in the .fis and .fll files: the rule labels, except that a label fuzzylite
-// would read as part of a rule (if, is, then, and, or, with, a hedge, a variable's name) or that
-// repeats an earlier one gets '_' appended until it is neither. fuzzylite turns the .fis rules
-// into "if payload_mass is <name> then pz_opt is <name>", so this matters for both formats.
-std::vector<std::string> TermNames(const TsModel& model) {
-  const std::vector<std::string> kReserved = {
-      "if",  "is",     "then",     "and",  "or",        "with",           "any",
-      "not", "seldom", "somewhat", "very", "extremely", InputName(model), OutputName(model)};
-  std::vector<std::string> names;
-  for (std::size_t i = 0; i < model.rules.size(); ++i) {
-    std::string name =
-        model.rules[i].label.empty() ? fmt::format("R{}", i + 1) : model.rules[i].label;
-    while (std::find(kReserved.begin(), kReserved.end(), name) != kReserved.end() ||
-           std::find(names.begin(), names.end(), name) != names.end()) {
-      name += '_';
-    }
-    names.push_back(name);
-  }
-  return names;
 }
 
 // The parameters of a premise as a fuzzylite/MATLAB trapezoid or triangle. A shoulder becomes a
@@ -176,15 +155,15 @@ std::string Joined(const std::vector<double>& values) {
 // every weight is linear in mP; on a piece [x0, x1], with mP = x0 + t (x1 - x0) and t in [0, 1],
 // w_i = p_i + q_i t and y_i = u_i + v_i t, so the output is N(t) / D(t) with N = A t^2 + B t + C
 // and D = E t + F, and its derivative vanishes where A E t^2 + 2 A F t + (B F - C E) = 0. The
-// range is the extremes of TsModel::Evaluate at the ends of the pieces and at those roots; it is
-// widened only when the schedule is constant, so that lo < hi.
+// range is the extremes of ScheduleModel::Evaluate at the ends of the pieces and at those roots; it
+// is widened only when the schedule is constant, so that lo < hi.
 struct OutputRange {
   double lo, hi;
 };
 
-OutputRange ComputeOutputRange(const TsModel& model) {
+OutputRange ComputeOutputRange(const ScheduleModel& model, const std::vector<TsRule>& rules) {
   std::vector<double> cuts = {model.domain_min, model.domain_max};
-  for (const TsRule& r : model.rules) {
+  for (const TsRule& r : rules) {
     for (const double v : {r.premise.a, r.premise.b, r.premise.c}) {
       if (v > model.domain_min && v < model.domain_max) cuts.push_back(v);
     }
@@ -195,7 +174,7 @@ OutputRange ComputeOutputRange(const TsModel& model) {
   double lo = std::numeric_limits<double>::infinity();
   double hi = -lo;
   const auto consider = [&](double x) {
-    const double y = model.Evaluate(x);
+    const double y = model.Evaluate(x);  // the TS equivalent evaluates to the same within 1e-13
     lo = std::min(lo, y);
     hi = std::max(hi, y);
   };
@@ -203,7 +182,7 @@ OutputRange ComputeOutputRange(const TsModel& model) {
     const double x0 = cuts[k], x1 = cuts[k + 1];
     consider(x0);
     double a = 0.0, b = 0.0, c = 0.0, e = 0.0, f = 0.0;
-    for (const TsRule& r : model.rules) {
+    for (const TsRule& r : rules) {
       const double p = r.premise.Degree(x0), q = r.premise.Degree(x1) - p;
       const double u = r.slope * x0 + r.intercept, v = r.slope * x1 + r.intercept - u;
       a += q * v;
@@ -226,6 +205,12 @@ OutputRange ComputeOutputRange(const TsModel& model) {
     }
   }
   consider(cuts.back());
+  if (rules.empty()) {  // a Function term: the extremes of a dense sample, for the file's range
+    constexpr int kSamples = 1024;
+    for (int k = 1; k < kSamples; ++k) {
+      consider(model.domain_min + (model.domain_max - model.domain_min) * k / kSamples);
+    }
+  }
   return {lo, hi};  // lo == hi for a constant schedule; both tools accept that range
 }
 
@@ -239,6 +224,176 @@ std::string ShapeName(Shape shape) {
       break;
   }
   return "triangle: 0 at a, rising to 1 at b, falling to 0 at c";
+}
+
+// The rules a .fis or .fll file carries for one gain: the TS model's own; for a lookup table, one
+// rule per knot with a constant consequent (triangles whose feet are the neighbouring knots, so the
+// weighted average is the linear interpolation); for a polynomial of degree at most 2, two rules
+// with shoulders at the domain's ends whose linear consequents make the weighted average that
+// polynomial exactly: with w = (1 ∓ u)/2 and consequents p ∓ ... below,
+//   ((1 − u)(p1 + q1 u) + (1 + u)(p2 + q2 u)) / 2 = c0 + c1 u + c2 u²
+// for p1 = c0 − c1, p2 = c0 + c1, q1 = −c2, q2 = c2. The analytic law and higher polynomials have
+// no such rules: the .fll writes them as a fuzzylite Function, the .fis cannot carry them.
+struct FuzzyGain {
+  const ScheduleModel* model = nullptr;
+  std::string output;         ///< the output variable's name
+  std::vector<TsRule> rules;  ///< the TS rules; empty when `function` is used
+  std::string function;       ///< a fuzzylite Function of the input variable
+};
+
+std::vector<TsRule> EquivalentRules(const ScheduleModel& m) {
+  const double lo = m.domain_min, hi = m.domain_max;
+  switch (m.form) {
+    case ScheduleForm::kTs:
+      return m.rules;
+    case ScheduleForm::kLut: {
+      std::vector<TsRule> rules;
+      const std::size_t n = m.coefficients.size();
+      for (std::size_t j = 0; j < n; ++j) {
+        TsRule r;
+        r.label = fmt::format("K{}", j + 1);
+        const double b = m.Knot(j);
+        if (j == 0) {
+          r.premise = {Shape::kLeftShoulder, b, b, m.Knot(1)};
+        } else if (j + 1 == n) {
+          r.premise = {Shape::kRightShoulder, m.Knot(j - 1), b, b};
+        } else {
+          r.premise = {Shape::kTriangle, m.Knot(j - 1), b, m.Knot(j + 1)};
+        }
+        r.intercept = m.coefficients[j];
+        rules.push_back(r);
+      }
+      return rules;
+    }
+    case ScheduleForm::kPoly: {
+      if (m.coefficients.size() > 3) return {};
+      const double c0 = m.coefficients[0];
+      const double c1 = m.coefficients.size() > 1 ? m.coefficients[1] : 0.0;
+      const double c2 = m.coefficients.size() > 2 ? m.coefficients[2] : 0.0;
+      // Consequent p + q u in the input x: u = (2x − lo − hi)/(hi − lo).
+      const auto rule = [&](const char* label, MembershipFunction premise, double p, double q) {
+        return TsRule{label, premise, 2.0 * q / (hi - lo), p - q * (lo + hi) / (hi - lo)};
+      };
+      return {rule("Low", {Shape::kLeftShoulder, lo, lo, hi}, c0 - c1, -c2),
+              rule("High", {Shape::kRightShoulder, lo, hi, hi}, c0 + c1, c2)};
+    }
+    case ScheduleForm::kAnalytic:
+      break;
+  }
+  return {};
+}
+
+// A number for a fuzzylite Function, whose parser knows neither exponents nor a unary minus: fixed
+// notation with 17 significant digits (which reads back to the same double), a negative one as
+// (0.0 - |v|), exact.
+std::string FunctionNumber(double v) {
+  const double a = std::abs(v);
+  const int exponent = a == 0.0 ? 0 : static_cast<int>(std::floor(std::log10(a)));
+  const std::string text = fmt::format("{:.{}f}", a, std::max(1, 16 - exponent));
+  return v < 0.0 ? "(0.0 - " + text + ")" : text;
+}
+
+// The schedule as a fuzzylite Function of the input variable `x`, the operations of
+// ScheduleModel::Evaluate in the same order.
+std::string FunctionOf(const ScheduleModel& m, const std::string& x) {
+  const auto Number = FunctionNumber;
+  if (m.form == ScheduleForm::kAnalytic) {
+    const AnalyticLaw& l = m.law;
+    return fmt::format("{} / (4.0 * sqrt({} * {} * ({} + {} * {})))", Number(l.kappa),
+                       Number(l.thrust_constant), Number(l.gravity), Number(l.vehicle_mass),
+                       Number(l.payload_share), x);
+  }
+  const std::string u =
+      fmt::format("((2.0 * {} - {} - {}) / ({} - {}))", x, Number(m.domain_min),
+                  Number(m.domain_max), Number(m.domain_max), Number(m.domain_min));
+  std::string y = Number(m.coefficients.back());
+  for (std::size_t j = m.coefficients.size() - 1; j-- > 0;) {
+    y = fmt::format("({} * {} + {})", y, u, Number(m.coefficients[j]));
+  }
+  return y;
+}
+
+std::vector<FuzzyGain> FuzzyGains(const ScheduleSet& set) {
+  std::vector<FuzzyGain> gains;
+  std::vector<std::string> used = {InputName(set.gains.front())};
+  for (const ScheduleModel& m : set.gains) {
+    FuzzyGain g;
+    g.model = &m;
+    g.output = OutputName(m);
+    while (std::find(used.begin(), used.end(), g.output) != used.end()) g.output += '_';
+    used.push_back(g.output);
+    g.rules = EquivalentRules(m);
+    if (g.rules.empty()) g.function = FunctionOf(m, InputName(m));
+    gains.push_back(std::move(g));
+  }
+  return gains;
+}
+
+// The term names used in the .fis and .fll files, one per rule of every gain in order (a Function
+// gain's one rule takes its form's name): the rule labels, except that a label fuzzylite would read
+// as part of a rule (if, is, then, and, or, with, a hedge, a variable's name) or that repeats an
+// earlier one gets '_' appended until it is neither. fuzzylite turns the .fis rules into "if
+// payload_mass is <name> then pz_opt is <name>", so this matters for both formats.
+std::vector<std::vector<std::string>> TermNames(const std::vector<FuzzyGain>& gains) {
+  std::vector<std::string> reserved = {"if",  "is",  "then",   "and",      "or",   "with",
+                                       "any", "not", "seldom", "somewhat", "very", "extremely"};
+  reserved.push_back(InputName(*gains.front().model));
+  for (const FuzzyGain& g : gains) reserved.push_back(g.output);
+  std::vector<std::string> all;
+  std::vector<std::vector<std::string>> names;
+  for (const FuzzyGain& g : gains) {
+    std::vector<std::string> labels;
+    for (std::size_t i = 0; i < g.rules.size(); ++i) {
+      labels.push_back(g.rules[i].label.empty() ? fmt::format("R{}", i + 1) : g.rules[i].label);
+    }
+    if (g.rules.empty())
+      labels.push_back(g.model->form == ScheduleForm::kAnalytic ? "law" : "poly");
+    std::vector<std::string> mine;
+    for (std::string name : labels) {
+      while (std::find(reserved.begin(), reserved.end(), name) != reserved.end() ||
+             std::find(all.begin(), all.end(), name) != all.end()) {
+        name += '_';
+      }
+      all.push_back(name);
+      mine.push_back(name);
+    }
+    names.push_back(std::move(mine));
+  }
+  return names;
+}
+
+// What a gain's form is, for the files' comments.
+std::string FormDescription(const ScheduleModel& m) {
+  switch (m.form) {
+    case ScheduleForm::kTs:
+      return "a first-order Takagi-Sugeno model";
+    case ScheduleForm::kAnalytic:
+      return "the acceleration-matching law scaled by kappa";
+    case ScheduleForm::kPoly:
+      return fmt::format("a polynomial of degree {}", m.coefficients.size() - 1);
+    case ScheduleForm::kLut:
+      return fmt::format("a lookup table of {} knots", m.coefficients.size());
+  }
+  return "?";
+}
+
+// The generated function of gain `i` of the set: the schedule's name for a set of one, else the
+// name and the gain's short name ("gains_pz", "gains_d_z").
+std::vector<std::string> FunctionNames(const ScheduleSet& set, const std::string& name) {
+  std::vector<std::string> names;
+  for (const ScheduleModel& m : set.gains) {
+    if (set.gains.size() == 1) {
+      names.push_back(name);
+      continue;
+    }
+    std::string f = name + "_";
+    for (char c : ShortName(m.output_key)) {
+      f += std::isalnum(static_cast<unsigned char>(c)) ? c : '_';
+    }
+    while (std::find(names.begin(), names.end(), f) != names.end()) f += "_2";
+    names.push_back(f);
+  }
+  return names;
 }
 
 }  // namespace
@@ -295,15 +450,29 @@ std::string ExportOptions::Check() const {
   return {};
 }
 
+std::string FisUnsupported(const ScheduleSet& set) {
+  for (const ScheduleModel& m : set.gains) {
+    if (EquivalentRules(m).empty()) {
+      return fmt::format(
+          "the .fis format has only constant and linear rules, and the {} schedule of {} is none; "
+          "export it as --header or --fll",
+          ToString(m.Spec()), m.output_key);
+    }
+  }
+  return {};
+}
+
 // The header writes the rules out one after the other, with one named scalar constant per
 // parameter, rather than looping over constexpr arrays: an inline function that indexes an array
 // with internal linkage odr-uses it, which is an ODR violation once two translation units include
 // the header; reading a scalar constant's value is not an odr-use. The comparisons, subtractions,
-// divisions and sums are those of MembershipFunction::Degree and TsModel::Evaluate, in the same
-// order, so the double header returns the same doubles. Everything lives in a namespace named after
-// the schedule, so two generated headers link and include in one program.
-std::string ExportCppHeader(const TsModel& model, const ExportOptions& options) {
-  const std::size_t n = model.rules.size();
+// divisions and sums are those of MembershipFunction::Degree and ScheduleModel::Evaluate, in the
+// same order, so the double header returns the same doubles. Everything lives in a namespace named
+// after the schedule, so two generated headers link and include in one program. A set of several
+// gains gives one function per gain, its constants prefixed kG1, kG2, ….
+std::string ExportCppHeader(const ScheduleSet& set, const ExportOptions& options) {
+  const ScheduleModel& first = set.gains.front();
+  const bool several = set.gains.size() > 1;
   const bool single = options.single_precision;
   const char* real = single ? "float" : "double";
   // A literal of the header's type: a double as CppLiteral, a float as the float nearest to it.
@@ -314,82 +483,170 @@ std::string ExportCppHeader(const TsModel& model, const ExportOptions& options) 
     return f + "f";
   };
   const std::string& name = options.name;
+  const std::vector<std::string> functions = FunctionNames(set, name);
   std::string guard;
   for (char c : name) guard += static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
   guard = "TANDEMTUNE_GENERATED_" + guard + (single ? "_FLOAT" : "") + "_HPP_";
   const std::string detail = name + "_detail";
   std::string out;
-  const std::string lo = Number(model.domain_min), hi = Number(model.domain_max);
-  const TsFitReport& fit = model.fit;
-  const std::string in_name = CommentText(model.input_key),
-                    out_name = CommentText(model.output_key);
-  const std::string in_unit = CommentText(model.input_unit),
-                    out_unit = CommentText(model.output_unit);
+  const std::string lo = Number(first.domain_min), hi = Number(first.domain_max);
+  const std::string in_name = CommentText(first.input_key), in_unit = CommentText(first.input_unit);
+  bool analytic = false;
+  for (const ScheduleModel& m : set.gains) analytic |= m.form == ScheduleForm::kAnalytic;
 
-  Put(out, "// {}: a gain schedule generated by tandemtune (a first-order Takagi-Sugeno model).\n",
-      name);
+  Put(out, "// {}: a gain schedule generated by tandemtune ({}).\n", name,
+      several ? fmt::format("{} gains", set.gains.size()) : FormDescription(first));
   Put(out, "// Generated file: regenerate it from the model rather than edit it.\n");
   Put(out, "//\n");
-  Put(out, "//   {0} tandemtune::generated::{1}({0} {2}) noexcept\n", real, name,
-      ArgumentName(model));
+  for (const std::string& f : functions) {
+    Put(out, "//   {0} tandemtune::generated::{1}({0} {2}) noexcept\n", real, f,
+        ArgumentName(first));
+  }
   Put(out, "//\n");
   Put(out, "// Input:  {} [{}], domain [{}, {}]. A value outside the domain is clamped to it:\n",
       in_name, in_unit, lo, hi);
-  Put(out, "//         below {} (and -inf) gives {}({}), above {} (and +inf) gives {}({}).\n", lo,
-      name, lo, hi, name, hi);
-  Put(out, "// Output: {} [{}].\n", out_name, out_unit);
-  Put(out, "// NaN:    a NaN input returns {} [{}], the output at the domain's upper end.\n",
-      Number(model.NanOutput()), out_unit);
-  Put(out, "//         NaN is recognised from its bits, so the test survives -ffast-math.\n");
-  if (single) {
-    Put(out,
-        "// Single precision: every constant is the float nearest to the model's double and the\n"
-        "//         arithmetic is float, so the output differs from the model's by float rounding\n"
-        "//         (about 1e-7 relative), for flight computers without double-precision "
-        "floats.\n");
-  }
-  Put(out,
-      "// Rules:  {}, one input; triangular membership functions with shoulders at both ends,\n",
-      n);
-  Put(out,
-      "//         consequents y_i = slope_i * x + intercept_i, output sum(w_i y_i) / sum(w_i).\n");
-  if (fit.points > 0) {
-    Put(out, "// Fit:    RMSE {} [{}], leave-one-out RMSE {}{}, max |error| {}\n", Number(fit.rmse),
-        out_unit, Number(fit.loo_rmse),
-        fit.loo_method.empty() ? std::string() : " (" + CommentText(fit.loo_method) + ")",
-        Number(fit.max_abs_error));
-    Put(out, "//         over {} points; membership functions: {}.\n", fit.points,
-        fit.membership.empty() ? std::string("(not recorded)") : CommentText(fit.membership));
+  if (several) {
+    Put(out, "//         below {} (and -inf) each function gives its value at {}, above {} (and\n",
+        lo, lo, hi);
+    Put(out, "//         +inf) its value at {}.\n", hi);
   } else {
-    Put(out, "// Fit:    none recorded (the rules were not fitted by tandemtune).\n");
+    Put(out, "//         below {} (and -inf) gives {}({}), above {} (and +inf) gives {}({}).\n", lo,
+        name, lo, hi, name, hi);
   }
-  for (const std::string& line : ProvenanceLines(model)) Put(out, "// {}\n", line);
+  const auto nan_lines = [&] {
+    Put(out, "//         NaN is recognised from its bits, so the test survives -ffast-math.\n");
+    if (single) {
+      Put(out,
+          "// Single precision: every constant is the float nearest to the model's double and "
+          "the\n"
+          "//         arithmetic is float, so the output differs from the model's by float "
+          "rounding\n"
+          "//         (about 1e-7 relative), for flight computers without double-precision "
+          "floats.\n");
+    }
+  };
+  for (std::size_t g = 0; g < set.gains.size(); ++g) {
+    const ScheduleModel& m = set.gains[g];
+    const std::string out_unit = CommentText(m.output_unit);
+    if (several) {
+      Put(out, "// Gain {}: {}(), {}.\n", g + 1, functions[g], FormDescription(m));
+    }
+    Put(out, "// Output: {} [{}].\n", CommentText(m.output_key), out_unit);
+    Put(out, "// NaN:    a NaN input returns {} [{}], the output at the domain's upper end.\n",
+        Number(m.NanOutput()), out_unit);
+    if (!several) nan_lines();
+    switch (m.form) {
+      case ScheduleForm::kTs:
+        Put(out,
+            "// Rules:  {}, one input; triangular membership functions with shoulders at both "
+            "ends,\n",
+            m.rules.size());
+        Put(out,
+            "//         consequents y_i = slope_i * x + intercept_i, output sum(w_i y_i) / "
+            "sum(w_i).\n");
+        break;
+      case ScheduleForm::kAnalytic:
+        Put(out, "// Form:   y = kappa / (4 sqrt(kF g (mQ + share x))), kappa = {}, the\n",
+            Number(m.law.kappa));
+        Put(out, "//         dimensionless gain (1 is the acceleration-matching law itself).\n");
+        break;
+      case ScheduleForm::kPoly:
+        Put(out, "// Form:   y = sum_j c_j u^j, u = (2 x - {} - {}) / ({} - {}), degree {}.\n", lo,
+            hi, hi, lo, m.coefficients.size() - 1);
+        break;
+      case ScheduleForm::kLut:
+        Put(out,
+            "// Form:   values at {} knots evenly spaced over the domain, linear between them.\n",
+            m.coefficients.size());
+        break;
+    }
+    const TsFitReport& fit = m.fit;
+    if (fit.points > 0) {
+      Put(out, "// Fit:    RMSE {} [{}], leave-one-out RMSE {}{}, max |error| {}\n",
+          Number(fit.rmse), out_unit, Number(fit.loo_rmse),
+          fit.loo_method.empty() ? std::string() : " (" + CommentText(fit.loo_method) + ")",
+          Number(fit.max_abs_error));
+      if (m.form == ScheduleForm::kTs) {
+        Put(out, "//         over {} points; membership functions: {}.\n", fit.points,
+            fit.membership.empty() ? std::string("(not recorded)") : CommentText(fit.membership));
+      } else {
+        Put(out, "//         over {} points; {}.\n", fit.points, CommentText(fit.termination));
+      }
+    } else {
+      Put(out, "// Fit:    none recorded (the {} not fitted by tandemtune).\n",
+          m.form == ScheduleForm::kTs ? "rules were" : "parameters were");
+    }
+  }
+  if (several) nan_lines();
+  for (const std::string& line : ProvenanceLines(first)) Put(out, "// {}\n", line);
   Put(out, "//\n");
-  Put(out,
-      "// Self-contained C++11: only <cstdint> and <cstring>, no heap, no exceptions, constexpr\n");
-  Put(out, "// parameters.\n");
+  if (analytic) {
+    Put(out,
+        "// Self-contained C++11: only <cmath>, <cstdint> and <cstring>, no heap, no "
+        "exceptions,\n");
+    Put(out, "// constexpr parameters.\n");
+  } else {
+    Put(out,
+        "// Self-contained C++11: only <cstdint> and <cstring>, no heap, no exceptions, "
+        "constexpr\n");
+    Put(out, "// parameters.\n");
+  }
   Put(out, "#ifndef {}\n", guard);
   Put(out, "#define {}\n\n", guard);
-  Put(out, "#include <cstdint>\n#include <cstring>\n\n");
+  Put(out, "{}#include <cstdint>\n#include <cstring>\n\n", analytic ? "#include <cmath>\n" : "");
   Put(out, "namespace tandemtune {{\nnamespace generated {{\nnamespace {} {{\n\n", detail);
-  Put(out, "constexpr {} kDomainMin = {};  // [{}]\n", real, literal(model.domain_min), in_unit);
-  Put(out, "constexpr {} kDomainMax = {};  // [{}]\n", real, literal(model.domain_max), in_unit);
-  Put(out, "constexpr {} kNanOutput = {};  // [{}]\n", real, literal(model.NanOutput()), out_unit);
+  Put(out, "constexpr {} kDomainMin = {};  // [{}]\n", real, literal(first.domain_min), in_unit);
+  Put(out, "constexpr {} kDomainMax = {};  // [{}]\n", real, literal(first.domain_max), in_unit);
 
   bool used[3] = {false, false, false};
-  for (std::size_t i = 0; i < n; ++i) {
-    const TsRule& r = model.rules[i];
-    const MembershipFunction& m = r.premise;
-    used[static_cast<int>(m.shape)] = true;
-    Put(out, "\n// Rule {} ({}), {}.\n", i + 1, CommentText(r.label), ShapeName(m.shape));
-    Put(out, "// y = slope * x + intercept [{}].\n", out_unit);
-    if (m.shape != Shape::kLeftShoulder)
-      Put(out, "constexpr {} kRule{}A = {};\n", real, i + 1, literal(m.a));
-    Put(out, "constexpr {} kRule{}B = {};\n", real, i + 1, literal(m.b));
-    if (m.shape != Shape::kRightShoulder)
-      Put(out, "constexpr {} kRule{}C = {};\n", real, i + 1, literal(m.c));
-    Put(out, "constexpr {} kRule{}Slope = {};\n", real, i + 1, literal(r.slope));
-    Put(out, "constexpr {} kRule{}Intercept = {};\n", real, i + 1, literal(r.intercept));
+  for (std::size_t g = 0; g < set.gains.size(); ++g) {
+    const ScheduleModel& m = set.gains[g];
+    const std::string k = several ? fmt::format("kG{}", g + 1) : "k";
+    const std::string out_unit = CommentText(m.output_unit);
+    if (several) Put(out, "\n// Gain {}: {} [{}].\n", g + 1, CommentText(m.output_key), out_unit);
+    Put(out, "constexpr {} {}NanOutput = {};  // [{}]\n", real, k, literal(m.NanOutput()),
+        out_unit);
+    const auto constant = [&](const std::string& what, double v) {
+      Put(out, "constexpr {} {}{} = {};\n", real, k, what, literal(v));
+    };
+    switch (m.form) {
+      case ScheduleForm::kTs:
+        for (std::size_t i = 0; i < m.rules.size(); ++i) {
+          const TsRule& r = m.rules[i];
+          const MembershipFunction& mf = r.premise;
+          used[static_cast<int>(mf.shape)] = true;
+          Put(out, "\n// Rule {} ({}), {}.\n", i + 1, CommentText(r.label), ShapeName(mf.shape));
+          Put(out, "// y = slope * x + intercept [{}].\n", out_unit);
+          if (mf.shape != Shape::kLeftShoulder) constant(fmt::format("Rule{}A", i + 1), mf.a);
+          constant(fmt::format("Rule{}B", i + 1), mf.b);
+          if (mf.shape != Shape::kRightShoulder) constant(fmt::format("Rule{}C", i + 1), mf.c);
+          constant(fmt::format("Rule{}Slope", i + 1), r.slope);
+          constant(fmt::format("Rule{}Intercept", i + 1), r.intercept);
+        }
+        break;
+      case ScheduleForm::kAnalytic:
+        Put(out,
+            "\n// The law's constants: kappa [-], kF [N/rpm^2], g [m/s^2], mQ [kg], share [-].\n");
+        constant("Kappa", m.law.kappa);
+        constant("ThrustConstant", m.law.thrust_constant);
+        constant("Gravity", m.law.gravity);
+        constant("VehicleMass", m.law.vehicle_mass);
+        constant("PayloadShare", m.law.payload_share);
+        break;
+      case ScheduleForm::kPoly:
+        Put(out, "\n// The coefficients c_0 ... c_{} [{}].\n", m.coefficients.size() - 1, out_unit);
+        for (std::size_t j = 0; j < m.coefficients.size(); ++j) {
+          constant(fmt::format("Coefficient{}", j), m.coefficients[j]);
+        }
+        break;
+      case ScheduleForm::kLut:
+        Put(out, "\n// The knots [{}] and the values there [{}].\n", in_unit, out_unit);
+        for (std::size_t j = 0; j < m.coefficients.size(); ++j) {
+          constant(fmt::format("Knot{}", j), m.Knot(j));
+          constant(fmt::format("Value{}", j), m.coefficients[j]);
+        }
+        break;
+    }
   }
 
   Put(out, "\n// NaN from its bits: an all-ones exponent and a non-zero fraction.\n");
@@ -407,8 +664,13 @@ std::string ExportCppHeader(const TsModel& model, const ExportOptions& options) 
         "         (bits & 0x000FFFFFFFFFFFFFull) != 0ull;\n");
   }
   Put(out, "}}\n");
-  Put(out,
-      "\n// Degrees of membership in [0, 1]; each division happens only strictly inside a side.\n");
+  if (used[0] || used[1] || used[2]) {
+    Put(out,
+        "\n// Degrees of membership in [0, 1]; each division happens only strictly inside a "
+        "side.\n");
+  } else {
+    Put(out, "\n");
+  }
   if (used[static_cast<int>(Shape::kLeftShoulder)]) {
     Put(out, "inline {0} LeftShoulder({0} x, {0} b, {0} c) noexcept {{\n", real);
     Put(out, "  if (x <= b) return {};\n", literal(1.0));
@@ -433,127 +695,218 @@ std::string ExportCppHeader(const TsModel& model, const ExportOptions& options) 
   }
   Put(out, "}}  // namespace {}\n\n", detail);
 
-  const std::string arg = ArgumentName(model);
-  Put(out, "// {} [{}] for {} [{}]; see the top of this file.\n", out_name, out_unit, in_name,
-      in_unit);
-  Put(out, "inline {0} {1}({0} {2}) noexcept {{\n", real, name, arg);
-  Put(out, "  if ({}::IsNan({})) return {}::kNanOutput;\n", detail, arg, detail);
-  Put(out, "  const {} lower = {} < {}::kDomainMin ? {}::kDomainMin : {};\n", real, arg, detail,
-      detail, arg);
-  Put(out, "  const {0} x = {1}::kDomainMax < lower ? {1}::kDomainMax : lower;\n", real, detail);
-  Put(out, "  {} weighted = {};\n", real, literal(0.0));
-  Put(out, "  {} total = {};\n", real, literal(0.0));
-  Put(out, "  {} w = {};\n", real, literal(0.0));
-  for (std::size_t i = 0; i < n; ++i) {
-    const std::size_t k = i + 1;
-    switch (model.rules[i].premise.shape) {
-      case Shape::kLeftShoulder:
-        Put(out, "  w = {0}::LeftShoulder(x, {0}::kRule{1}B, {0}::kRule{1}C);\n", detail, k);
+  const std::string arg = ArgumentName(first);
+  for (std::size_t g = 0; g < set.gains.size(); ++g) {
+    const ScheduleModel& m = set.gains[g];
+    const std::string k = detail + "::" + (several ? fmt::format("kG{}", g + 1) : "k");
+    Put(out, "// {} [{}] for {} [{}]; see the top of this file.\n", CommentText(m.output_key),
+        CommentText(m.output_unit), in_name, in_unit);
+    Put(out, "inline {0} {1}({0} {2}) noexcept {{\n", real, functions[g], arg);
+    Put(out, "  if ({}::IsNan({})) return {}NanOutput;\n", detail, arg, k);
+    Put(out, "  const {} lower = {} < {}::kDomainMin ? {}::kDomainMin : {};\n", real, arg, detail,
+        detail, arg);
+    Put(out, "  const {0} x = {1}::kDomainMax < lower ? {1}::kDomainMax : lower;\n", real, detail);
+    switch (m.form) {
+      case ScheduleForm::kTs:
+        Put(out, "  {} weighted = {};\n", real, literal(0.0));
+        Put(out, "  {} total = {};\n", real, literal(0.0));
+        Put(out, "  {} w = {};\n", real, literal(0.0));
+        for (std::size_t i = 0; i < m.rules.size(); ++i) {
+          const std::size_t r = i + 1;
+          switch (m.rules[i].premise.shape) {
+            case Shape::kLeftShoulder:
+              Put(out, "  w = {0}::LeftShoulder(x, {1}Rule{2}B, {1}Rule{2}C);\n", detail, k, r);
+              break;
+            case Shape::kTriangle:
+              Put(out, "  w = {0}::Triangle(x, {1}Rule{2}A, {1}Rule{2}B, {1}Rule{2}C);\n", detail,
+                  k, r);
+              break;
+            case Shape::kRightShoulder:
+              Put(out, "  w = {0}::RightShoulder(x, {1}Rule{2}A, {1}Rule{2}B);\n", detail, k, r);
+              break;
+          }
+          Put(out, "  weighted += w * ({0}Rule{1}Slope * x + {0}Rule{1}Intercept);\n", k, r);
+          Put(out, "  total += w;\n");
+        }
+        Put(out, "  return weighted / total;\n");
         break;
-      case Shape::kTriangle:
-        Put(out, "  w = {0}::Triangle(x, {0}::kRule{1}A, {0}::kRule{1}B, {0}::kRule{1}C);\n",
-            detail, k);
+      case ScheduleForm::kAnalytic:
+        Put(out,
+            "  return {0}Kappa / ({1} * std::sqrt({0}ThrustConstant * {0}Gravity *\n"
+            "                                     ({0}VehicleMass + {0}PayloadShare * x)));\n",
+            k, literal(4.0));
         break;
-      case Shape::kRightShoulder:
-        Put(out, "  w = {0}::RightShoulder(x, {0}::kRule{1}A, {0}::kRule{1}B);\n", detail, k);
+      case ScheduleForm::kPoly: {
+        const std::size_t n = m.coefficients.size();
+        if (n > 1) {
+          Put(out, "  const {0} u = ({1} * x - {2}::kDomainMin - {2}::kDomainMax) /\n", real,
+              literal(2.0), detail);
+          Put(out, "                  ({0}::kDomainMax - {0}::kDomainMin);\n", detail);
+        }
+        if (n == 1) Put(out, "  static_cast<void>(x);  // a constant schedule\n");
+        Put(out, "  {} y = {}Coefficient{};\n", real, k, n - 1);
+        for (std::size_t j = n - 1; j-- > 0;) Put(out, "  y = y * u + {}Coefficient{};\n", k, j);
+        Put(out, "  return y;\n");
         break;
+      }
+      case ScheduleForm::kLut: {
+        const std::size_t n = m.coefficients.size();
+        for (std::size_t j = 0; j + 1 < n; ++j) {
+          const bool last = j + 2 == n;
+          const std::string pad = last ? "  " : "    ";
+          if (!last) Put(out, "  if (x <= {}Knot{}) {{\n", k, j + 1);
+          Put(out, "{0}const {1} t = (x - {2}Knot{3}) / ({2}Knot{4} - {2}Knot{3});\n", pad, real, k,
+              j, j + 1);
+          Put(out, "{0}return {1}Value{2} + t * ({1}Value{3} - {1}Value{2});\n", pad, k, j, j + 1);
+          if (!last) Put(out, "  }}\n");
+        }
+        break;
+      }
     }
-    Put(out, "  weighted += w * ({0}::kRule{1}Slope * x + {0}::kRule{1}Intercept);\n", detail, k);
-    Put(out, "  total += w;\n");
+    Put(out, "}}\n\n");
   }
-  Put(out, "  return weighted / total;\n");
-  Put(out, "}}\n\n");
   Put(out, "}}  // namespace generated\n}}  // namespace tandemtune\n\n");
   Put(out, "#endif  // {}\n", guard);
   return out;
 }
 
-std::string ExportFis(const TsModel& model, const ExportOptions& options) {
-  const std::size_t n = model.rules.size();
-  const std::vector<std::string> names = TermNames(model);
-  const OutputRange range = ComputeOutputRange(model);
+std::string ExportFis(const ScheduleSet& set, const ExportOptions& options) {
+  const ScheduleModel& first = set.gains.front();
+  const std::vector<FuzzyGain> gains = FuzzyGains(set);
+  const std::vector<std::vector<std::string>> names = TermNames(gains);
+  std::size_t total = 0;
+  for (const FuzzyGain& g : gains) total += g.rules.size();
   std::string out;
   // '%' comment lines before [System], read past by MATLAB, Octave and fuzzylite. The format has no
   // way to clamp the input: Octave's evalfis refuses a value outside Range, fuzzylite extrapolates;
   // clamp to Range before evaluating (docs/fit.md).
-  Put(out, "% {}: a gain schedule generated by tandemtune. Input {} [{}], output {} [{}].\n",
-      options.name, CommentText(model.input_key), CommentText(model.input_unit),
-      CommentText(model.output_key), CommentText(model.output_unit));
-  for (const std::string& line : ProvenanceLines(model)) Put(out, "% {}\n", line);
+  std::string outputs;
+  for (const ScheduleModel& m : set.gains) {
+    outputs += fmt::format("{}{} [{}]", outputs.empty() ? "" : ", ", CommentText(m.output_key),
+                           CommentText(m.output_unit));
+  }
+  Put(out, "% {}: a gain schedule generated by tandemtune. Input {} [{}], output{} {}.\n",
+      options.name, CommentText(first.input_key), CommentText(first.input_unit),
+      set.gains.size() > 1 ? "s" : "", outputs);
+  for (const ScheduleModel& m : set.gains) {
+    if (m.form != ScheduleForm::kTs) {
+      Put(out, "% {} is {}, written as the equivalent rules.\n", CommentText(m.output_key),
+          FormDescription(m));
+    }
+  }
+  for (const std::string& line : ProvenanceLines(first)) Put(out, "% {}\n", line);
   Put(out, "% Clamp the input to the Range of [Input1] before evaluating: this format cannot.\n");
   Put(out, "[System]\n");
   Put(out, "Name='{}'\n", options.name);
   Put(out, "Type='sugeno'\n");
   Put(out, "Version=2.0\n");
   Put(out, "NumInputs=1\n");
-  Put(out, "NumOutputs=1\n");
-  Put(out, "NumRules={}\n", n);
+  Put(out, "NumOutputs={}\n", gains.size());
+  Put(out, "NumRules={}\n", total);
   Put(out, "AndMethod='prod'\n");
   Put(out, "OrMethod='probor'\n");
   Put(out, "ImpMethod='prod'\n");
   Put(out, "AggMethod='sum'\n");
   Put(out, "DefuzzMethod='wtaver'\n");
   Put(out, "\n[Input1]\n");
-  Put(out, "Name='{}'\n", InputName(model));
-  Put(out, "Range=[{} {}]\n", Number(model.domain_min), Number(model.domain_max));
-  Put(out, "NumMFs={}\n", n);
-  for (std::size_t i = 0; i < n; ++i) {
-    const FuzzyTerm t = ToFuzzyTerm(model.rules[i].premise);
-    Put(out, "MF{}='{}':'{}',[{}]\n", i + 1, names[i], t.trapezoid ? "trapmf" : "trimf",
-        Joined(t.vertices));
+  Put(out, "Name='{}'\n", InputName(first));
+  Put(out, "Range=[{} {}]\n", Number(first.domain_min), Number(first.domain_max));
+  Put(out, "NumMFs={}\n", total);
+  std::size_t mf = 0;
+  for (std::size_t g = 0; g < gains.size(); ++g) {
+    for (std::size_t i = 0; i < gains[g].rules.size(); ++i) {
+      const FuzzyTerm t = ToFuzzyTerm(gains[g].rules[i].premise);
+      Put(out, "MF{}='{}':'{}',[{}]\n", ++mf, names[g][i], t.trapezoid ? "trapmf" : "trimf",
+          Joined(t.vertices));
+    }
   }
-  Put(out, "\n[Output1]\n");
-  Put(out, "Name='{}'\n", OutputName(model));
-  Put(out, "Range=[{} {}]\n", Number(range.lo), Number(range.hi));
-  Put(out, "NumMFs={}\n", n);
-  for (std::size_t i = 0; i < n; ++i) {
-    Put(out, "MF{}='{}':'linear',[{}]\n", i + 1, names[i],
-        Joined({model.rules[i].slope, model.rules[i].intercept}));
+  for (std::size_t g = 0; g < gains.size(); ++g) {
+    const FuzzyGain& fg = gains[g];
+    const OutputRange range = ComputeOutputRange(*fg.model, fg.rules);
+    Put(out, "\n[Output{}]\n", g + 1);
+    Put(out, "Name='{}'\n", fg.output);
+    Put(out, "Range=[{} {}]\n", Number(range.lo), Number(range.hi));
+    Put(out, "NumMFs={}\n", fg.rules.size());
+    for (std::size_t i = 0; i < fg.rules.size(); ++i) {
+      Put(out, "MF{}='{}':'linear',[{}]\n", i + 1, names[g][i],
+          Joined({fg.rules[i].slope, fg.rules[i].intercept}));
+    }
   }
+  // A rule names its input term and, for each output, its term there or 0 where it does not act.
   Put(out, "\n[Rules]\n");
-  for (std::size_t i = 0; i < n; ++i) Put(out, "{0}, {0} (1) : 1\n", i + 1);
+  mf = 0;
+  for (std::size_t g = 0; g < gains.size(); ++g) {
+    for (std::size_t i = 0; i < gains[g].rules.size(); ++i) {
+      std::string consequents;
+      for (std::size_t o = 0; o < gains.size(); ++o) {
+        consequents += fmt::format("{}{}", o == 0 ? "" : " ", o == g ? i + 1 : 0);
+      }
+      Put(out, "{}, {} (1) : 1\n", ++mf, consequents);
+    }
+  }
   return out;
 }
 
-std::string ExportFll(const TsModel& model, const ExportOptions& options) {
-  const std::size_t n = model.rules.size();
-  const std::vector<std::string> names = TermNames(model);
-  const OutputRange range = ComputeOutputRange(model);
+std::string ExportFll(const ScheduleSet& set, const ExportOptions& options) {
+  const ScheduleModel& first = set.gains.front();
+  const std::vector<FuzzyGain> gains = FuzzyGains(set);
+  const std::vector<std::vector<std::string>> names = TermNames(gains);
   std::string out;
   // '#' starts a comment in FLL: only in these first lines.
-  for (const std::string& line : ProvenanceLines(model)) Put(out, "# {}\n", line);
+  for (const std::string& line : ProvenanceLines(first)) Put(out, "# {}\n", line);
   Put(out, "Engine: {}\n", options.name);
-  Put(out,
-      "description: {},opt gain schedule, a first-order Takagi-Sugeno model generated by "
-      "tandemtune ({} rules)\n",
-      OneLine(Symbol(model.output_key)), n);
-  Put(out, "InputVariable: {}\n", InputName(model));
-  Put(out, "  description: {} [{}]\n", OneLine(DisplayName(model.input_key)),
-      OneLine(model.input_unit));
-  Put(out, "  enabled: true\n");
-  Put(out, "  range: {} {}\n", Number(model.domain_min), Number(model.domain_max));
-  Put(out, "  lock-range: true\n");  // clamps the input to the domain, like the header
-
-  for (std::size_t i = 0; i < n; ++i) {
-    const FuzzyTerm t = ToFuzzyTerm(model.rules[i].premise);
-    Put(out, "  term: {} {} {}\n", names[i], t.trapezoid ? "Trapezoid" : "Triangle",
-        Joined(t.vertices));
+  if (set.gains.size() == 1 && first.form == ScheduleForm::kTs) {
+    Put(out,
+        "description: {},opt gain schedule, a first-order Takagi-Sugeno model generated by "
+        "tandemtune ({} rules)\n",
+        OneLine(Symbol(first.output_key)), first.rules.size());
+  } else {
+    std::string what;
+    for (const ScheduleModel& m : set.gains) {
+      what += fmt::format("{}{},opt ({})", what.empty() ? "" : "; ", OneLine(Symbol(m.output_key)),
+                          FormDescription(m));
+    }
+    Put(out, "description: gain schedule{} generated by tandemtune: {}\n",
+        set.gains.size() > 1 ? "s" : "", what);
   }
-  Put(out, "OutputVariable: {}\n", OutputName(model));
-  Put(out, "  description: {},opt [{}]\n", OneLine(DisplayName(model.output_key)),
-      OneLine(model.output_unit));
+  Put(out, "InputVariable: {}\n", InputName(first));
+  Put(out, "  description: {} [{}]\n", OneLine(DisplayName(first.input_key)),
+      OneLine(first.input_unit));
   Put(out, "  enabled: true\n");
-  Put(out, "  range: {} {}\n", Number(range.lo), Number(range.hi));
-  Put(out, "  lock-range: false\n");
-  Put(out, "  aggregation: none\n");
-  Put(out, "  defuzzifier: WeightedAverage TakagiSugeno\n");
-  // Used by fuzzylite when no rule fires, which cannot happen inside the domain; the same value as
-  // the header's answer to a NaN mass, so that no file carries a non-number.
-  Put(out, "  default: {}\n", Number(model.NanOutput()));
-  Put(out, "  lock-previous: false\n");
-  for (std::size_t i = 0; i < n; ++i) {
-    Put(out, "  term: {} Linear {}\n", names[i],
-        Joined({model.rules[i].slope, model.rules[i].intercept}));
+  Put(out, "  range: {} {}\n", Number(first.domain_min), Number(first.domain_max));
+  Put(out, "  lock-range: true\n");  // clamps the input to the domain, like the header
+  for (std::size_t g = 0; g < gains.size(); ++g) {
+    for (std::size_t i = 0; i < gains[g].rules.size(); ++i) {
+      const FuzzyTerm t = ToFuzzyTerm(gains[g].rules[i].premise);
+      Put(out, "  term: {} {} {}\n", names[g][i], t.trapezoid ? "Trapezoid" : "Triangle",
+          Joined(t.vertices));
+    }
+    if (gains[g].rules.empty()) {  // one rule that always fires inside the (locked) domain
+      Put(out, "  term: {} Rectangle {} {}\n", names[g][0], Number(first.domain_min),
+          Number(first.domain_max));
+    }
+  }
+  for (std::size_t g = 0; g < gains.size(); ++g) {
+    const FuzzyGain& fg = gains[g];
+    const ScheduleModel& m = *fg.model;
+    const OutputRange range = ComputeOutputRange(m, fg.rules);
+    Put(out, "OutputVariable: {}\n", fg.output);
+    Put(out, "  description: {},opt [{}]\n", OneLine(DisplayName(m.output_key)),
+        OneLine(m.output_unit));
+    Put(out, "  enabled: true\n");
+    Put(out, "  range: {} {}\n", Number(range.lo), Number(range.hi));
+    Put(out, "  lock-range: false\n");
+    Put(out, "  aggregation: none\n");
+    Put(out, "  defuzzifier: WeightedAverage TakagiSugeno\n");
+    // Used by fuzzylite when no rule fires, which cannot happen inside the domain; the same value
+    // as the header's answer to a NaN mass, so that no file carries a non-number.
+    Put(out, "  default: {}\n", Number(m.NanOutput()));
+    Put(out, "  lock-previous: false\n");
+    for (std::size_t i = 0; i < fg.rules.size(); ++i) {
+      Put(out, "  term: {} Linear {}\n", names[g][i],
+          Joined({fg.rules[i].slope, fg.rules[i].intercept}));
+    }
+    if (fg.rules.empty()) Put(out, "  term: {} Function {}\n", names[g][0], fg.function);
   }
   Put(out, "RuleBlock: rules\n");
   Put(out, "  enabled: true\n");
@@ -561,11 +914,23 @@ std::string ExportFll(const TsModel& model, const ExportOptions& options) {
   Put(out, "  disjunction: none\n");
   Put(out, "  implication: none\n");
   Put(out, "  activation: General\n");
-  for (std::size_t i = 0; i < n; ++i) {
-    Put(out, "  rule: if {} is {} then {} is {}\n", InputName(model), names[i], OutputName(model),
-        names[i]);
+  for (std::size_t g = 0; g < gains.size(); ++g) {
+    for (const std::string& term : names[g]) {
+      Put(out, "  rule: if {} is {} then {} is {}\n", InputName(first), term, gains[g].output,
+          term);
+    }
   }
   return out;
+}
+
+std::string ExportCppHeader(const ScheduleModel& model, const ExportOptions& options) {
+  return ExportCppHeader(ScheduleSet{{model}}, options);
+}
+std::string ExportFis(const ScheduleModel& model, const ExportOptions& options) {
+  return ExportFis(ScheduleSet{{model}}, options);
+}
+std::string ExportFll(const ScheduleModel& model, const ExportOptions& options) {
+  return ExportFll(ScheduleSet{{model}}, options);
 }
 
 }  // namespace tandemtune

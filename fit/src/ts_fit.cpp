@@ -142,7 +142,7 @@ Eigen::VectorXd Consequents(const std::vector<TsRule>& rules, std::span<const do
 // linear smoother ŷ = H y, H = A (AᵀA + R)⁻¹ Aᵀ, leaving point k out and refitting with the same R
 // gives the residual r_k / (1 − h_kk). Linear in the points. NaN where h_kk reaches 1 (a point
 // that alone determines its consequents).
-std::vector<double> PressResiduals(const TsModel& model, std::span<const double> x,
+std::vector<double> PressResiduals(const ScheduleModel& model, std::span<const double> x,
                                    std::span<const double> y, double smoothing) {
   const NormalSystem system = BuildNormalSystem(model.rules, x, smoothing);
   const Eigen::LDLT<Eigen::MatrixXd> factor = system.normal.ldlt();
@@ -254,9 +254,9 @@ double NextUniform(std::uint64_t* state) {
   return static_cast<double>(z >> 11) * 0x1.0p-53;
 }
 
-TsModel Assemble(const Layout& layout, double lo, double hi, const std::vector<double>& p,
-                 std::span<const double> x, std::span<const double> y, double smoothing) {
-  TsModel model;
+ScheduleModel Assemble(const Layout& layout, double lo, double hi, const std::vector<double>& p,
+                       std::span<const double> x, std::span<const double> y, double smoothing) {
+  ScheduleModel model;
   model.domain_min = lo;
   model.domain_max = hi;
   Premises(layout, lo, hi, p.data(), &model.rules);
@@ -270,7 +270,7 @@ TsModel Assemble(const Layout& layout, double lo, double hi, const std::vector<d
 }
 
 struct BestFit {
-  TsModel model;
+  ScheduleModel model;
   std::vector<double> parameters;
   StartResult start;
   int starts = 0;
@@ -380,7 +380,7 @@ std::string TsFitOptions::Validate(std::size_t points) const {
 }
 
 std::string FitTsModel(std::span<const double> masses, std::span<const double> gains,
-                       const TsFitOptions& options, TsModel* model) {
+                       const TsFitOptions& options, ScheduleModel* model) {
   if (masses.size() != gains.size()) return "masses and gains differ in number";
   if (masses.size() < 3) return fmt::format("needs at least 3 points (has {})", masses.size());
   for (std::size_t k = 0; k < masses.size(); ++k) {
@@ -413,7 +413,7 @@ std::string FitTsModel(std::span<const double> masses, std::span<const double> g
     return fmt::format("the fit failed: Ceres found no solution from any of {} starts",
                        best.starts);
   }
-  TsModel& m = best.model;
+  ScheduleModel& m = best.model;
 
   double sum_sq = 0.0, worst = 0.0;
   for (std::size_t k = 0; k < masses.size(); ++k) {

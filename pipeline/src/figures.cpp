@@ -23,7 +23,7 @@ namespace fs = std::filesystem;
 namespace {
 
 // "timeseries_4.5kg_fixed.csv" for a payload mass, "timeseries_<value>_<kind>.csv" otherwise.
-std::string TimeSeriesName(const TsModel& model, double value, const char* kind) {
+std::string TimeSeriesName(const ScheduleModel& model, double value, const char* kind) {
   return fmt::format("timeseries_{}{}_{}.csv", value, model.input_key == "payload.mass" ? "kg" : "",
                      kind);
 }
@@ -48,7 +48,7 @@ class ErrZ final : public SampleObserver {
 // docs/robust.md: the fan chart's data. The nominal run and every sample at value `v` with the
 // schedule (a sample's at its m̂ when the schedule is on the payload mass), then per output sample
 // the quantiles over the samples (a sample that ended early counts as missing from then on).
-std::string FanChart(const Scenario& base, const TsModel& model, const ParameterInfo& by,
+std::string FanChart(const Scenario& base, const ScheduleModel& model, const ParameterInfo& by,
                      const ParameterInfo& gain, double v, StopToken stop, bool* stopped) {
   Scenario s = base;
   by.set(s, v);
@@ -137,7 +137,7 @@ std::string PlanFigures(const std::string& dir, const std::string& label, const 
   return {};
 }
 
-std::vector<double> WaveformMasses(const TsModel& model) {
+std::vector<double> WaveformMasses(const ScheduleModel& model) {
   const double lo = model.domain_min, hi = model.domain_max;
   std::vector<double> masses;
   if (std::abs(hi - 5.0) < 1e-9) {
@@ -173,7 +173,7 @@ std::vector<std::string> FigureDataFiles(const FigureData& data) {
 std::string WriteFigureData(const FigureData& data, const std::string& dir, StopToken stop,
                             bool* stopped) {
   *stopped = false;
-  const TsModel& model = *data.model;
+  const ScheduleModel& model = *data.model;
   const Scenario& base = *data.scenario;
   const ParameterInfo* by = FindParameter(model.input_key);
   const ParameterInfo* gain = FindParameter(model.output_key);

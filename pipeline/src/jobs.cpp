@@ -142,7 +142,7 @@ std::size_t ValidateJobRecords(const GridJob& job) {
   return job.grid.size() + per_value * job.grid.axes()[0].values.size();
 }
 
-ValidateJobResult RunValidateJob(const GridJob& job, const TsModel& model,
+ValidateJobResult RunValidateJob(const GridJob& job, const ScheduleModel& model,
                                  const ValidateOptions& options, ResultStore& store,
                                  const JobContext& context, std::string* error) {
   const double fixed = options.fixed;

@@ -221,7 +221,7 @@ std::string MakeReport(const ReportInputs& in) {
   const std::vector<double>& masses = job.grid.axes()[0].values;
   const std::vector<double>& gains = job.grid.axes()[1].values;
   const std::vector<TableRow>& rows = in.table->rows;
-  const TsModel& model = *in.model;
+  const ScheduleModel& model = *in.model;
   const TsFitReport& fit = model.fit;
   const MetricKind metric = scenario.tuning.metric;
   const MetricWords w = WordsFor(metric);

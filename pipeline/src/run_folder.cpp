@@ -12,7 +12,7 @@
 #include "tandemtune/scenario_yaml.hpp"
 #include "tandemtune/schedule.hpp"
 #include "tandemtune/text.hpp"
-#include "tandemtune/ts_json.hpp"
+#include "tandemtune/model_json.hpp"
 #include "tandemtune/version.hpp"
 
 namespace tandemtune {
@@ -137,7 +137,7 @@ RunFolderSummary RunFolder(const RunFolderOptions& o, const std::string& dir,
     r.error = fitted.error;
     return r;
   }
-  r.model = std::move(fitted.model);
+  r.model = std::move(fitted.set.gains.front());  // run tunes one gain
   const std::string model_text = ModelToJson(r.model);
   write("model.json", model_text);
 

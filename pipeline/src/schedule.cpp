@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include "tandemtune/form_fit.hpp"
 #include "tandemtune/hash.hpp"
 #include "tandemtune/scenario_yaml.hpp"
 #include "tandemtune/tables.hpp"
@@ -21,7 +22,8 @@ FitScheduleResult FitSchedule(FitScheduleRequest request) {
   if (std::string w = HandleAtBoundRows(&table, request.keep_at_bound); !w.empty()) {
     result.warnings.push_back(name + ": " + w);
   }
-  if (std::string p = request.options.Validate(table.by.size()); !p.empty()) {
+  if (std::string p = request.options.Validate(table.by.size());
+      !p.empty() && request.form.form == ScheduleForm::kTs) {
     result.error = "--" + p;
     return result;
   }
@@ -33,48 +35,111 @@ FitScheduleResult FitSchedule(FitScheduleRequest request) {
     provenance.scenario_hash = ScenarioHash(*request.scenario);
     provenance.metric = ToString(request.scenario->tuning.metric);
   }
-  bool begun = false;
-  if (request.progress != nullptr) {
-    request.options.progress = [&, last = std::size_t{0}](std::size_t done,
-                                                          std::size_t total) mutable {
-      if (!begun) request.progress->Begin("fit", total, 0, "Ceres starts");
-      begun = true;
-      for (; last < done; ++last) request.progress->Advance();
-    };
+  const FormSpec& form = request.form;
+  std::vector<const ParameterInfo*> outputs = {table.output};
+  std::vector<const std::vector<double>*> columns = {&table.gains};
+  for (std::size_t k = 0; k < table.more_outputs.size(); ++k) {
+    outputs.push_back(table.more_outputs[k]);
+    columns.push_back(&table.more_gains[k]);
   }
-  const std::string problem = FitTsModel(table.by, table.gains, request.options, &result.model);
-  if (begun) request.progress->End();
-  if (!problem.empty()) {
-    result.error = fmt::format("{}: {}", name, problem);
-    return result;
+  // (M35) holds for the follower's vertical gain over the payload mass, with the scenario's
+  // constants.
+  AnalyticLaw law;
+  if (form.form == ScheduleForm::kAnalytic) {
+    if (table.input->key != "payload.mass" || outputs.size() != 1 ||
+        outputs[0]->key != "follower.p_z") {
+      result.error = fmt::format(
+          "--form analytic: the law is one of follower.p_z over payload.mass; {} schedules {} "
+          "over {}",
+          name, outputs.size() == 1 ? outputs[0]->key : fmt::format("{} gains", outputs.size()),
+          table.input->key);
+      return result;
+    }
+    if (request.scenario == nullptr) {
+      result.error =
+          "--form analytic: needs the scenario the table was tuned for (--scenario or --set): the "
+          "law takes its kF, g and vehicle mass";
+      return result;
+    }
+    law.thrust_constant = request.scenario->vehicle.thrust_constant;
+    law.gravity = request.scenario->gravity;
+    law.vehicle_mass = request.scenario->vehicle.mass;
+    law.payload_share = 0.5;  // the follower carries half the beam's weight at hover
   }
-  result.model.input_key = table.input->key;
-  result.model.input_unit = table.input->unit;
-  result.model.output_key = table.output->key;
-  result.model.output_unit = table.output->unit;
+  for (std::size_t k = 0; k < outputs.size(); ++k) {
+    ScheduleModel m;
+    m.provenance = provenance;
+    std::string problem;
+    if (form.form == ScheduleForm::kTs) {
+      bool begun = false;
+      TsFitOptions options = request.options;
+      if (request.progress != nullptr) {
+        const std::string label =
+            outputs.size() == 1 ? std::string("fit") : "fit " + ShortName(outputs[k]->key);
+        options.progress = [&, label, last = std::size_t{0}](std::size_t done,
+                                                             std::size_t total) mutable {
+          if (!begun) request.progress->Begin(label, total, 0, "Ceres starts");
+          begun = true;
+          for (; last < done; ++last) request.progress->Advance();
+        };
+      }
+      problem = FitTsModel(table.by, *columns[k], options, &m);
+      if (begun) request.progress->End();
+    } else {
+      problem = FitLinearForm(table.by, *columns[k], form, law, &m);
+    }
+    if (!problem.empty()) {
+      result.error = outputs.size() == 1
+                         ? fmt::format("{}: {}", name, problem)
+                         : fmt::format("{}: {}: {}", name, outputs[k]->key, problem);
+      return result;
+    }
+    m.input_key = table.input->key;
+    m.input_unit = table.input->unit;
+    m.output_key = outputs[k]->key;
+    m.output_unit = outputs[k]->unit;
+    result.set.gains.push_back(std::move(m));
+  }
   return result;
 }
 
-std::string FitReport(const TsModel& model, std::string_view table_name) {
+std::string FitReport(const ScheduleModel& model, std::string_view table_name) {
   const TsFitReport& f = model.fit;
+  const std::string of = model.output_key == "follower.p_z" && model.input_key == "payload.mass"
+                             ? std::string()
+                             : fmt::format(" of {} on {}", model.output_key, model.input_key);
+  if (model.form != ScheduleForm::kTs) {
+    const std::string what =
+        model.form == ScheduleForm::kAnalytic
+            ? fmt::format("analytic, kappa = {:.6f}", model.law.kappa)
+            : fmt::format("{}, {} parameters", ToString(model.Spec()), model.Parameters());
+    return fmt::format(
+        "fit: {}{} on {} points of {}, domain [{}, {}] {}\n"
+        "training RMSE   {:.4f} {}\n"
+        "max |error|     {:.4f} {}\n"
+        "LOO RMSE        {:.4f} {} ({})\n"
+        "solver          {}\n",
+        what, of, f.points, table_name, model.domain_min, model.domain_max, model.input_unit,
+        f.rmse, model.output_unit, f.max_abs_error, model.output_unit, f.loo_rmse,
+        model.output_unit,
+        f.loo_method == "press" ? "closed form" : "not computed: a point alone sets a parameter",
+        f.termination);
+  }
   return fmt::format(
       "fit: {} rules ({}){} on {} points of {}, domain [{}, {}] {}\n"
       "training RMSE   {:.4f} {}\n"
       "max |error|     {:.4f} {}\n"
       "LOO RMSE        {:.4f} {} ({})\n"
       "Ceres           {} iterations, {} (best of {} starts)\n",
-      model.rules.size(), f.membership,
-      model.output_key == "follower.p_z" && model.input_key == "payload.mass"
-          ? std::string()
-          : fmt::format(" of {} on {}", model.output_key, model.input_key),
-      f.points, table_name, model.domain_min, model.domain_max, model.input_unit, f.rmse,
-      model.output_unit, f.max_abs_error, model.output_unit, f.loo_rmse, model.output_unit,
+      model.rules.size(), f.membership, of, f.points, table_name, model.domain_min,
+      model.domain_max, model.input_unit, f.rmse, model.output_unit, f.max_abs_error,
+      model.output_unit, f.loo_rmse, model.output_unit,
       f.loo_method == "press" ? "closed form, premises fixed"
                               : (f.loo_method == "refit" ? "premises refitted" : "not computed"),
       f.iterations, f.termination, f.starts);
 }
 
-std::string DesignPointWarning(const TsModel& model, const Scenario& scenario,
+std::string DesignPointWarning(const ScheduleModel& model, const Scenario& scenario,
                                std::string_view flag) {
   const TsProvenance& fitted_for = model.provenance;
   if (fitted_for.scenario_hash.empty() || fitted_for.scenario_hash == ScenarioHash(scenario)) {

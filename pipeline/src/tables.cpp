@@ -201,35 +201,31 @@ std::string ParseAdaptationTable(std::string_view csv, AdaptationTable* out) {
   const std::vector<std::string_view> header = Cells(lines[0]);
   // The scheduling variable is the first column; the gain, the parameter whose optimum column is
   // there.
-  long gain_col = -1, status_col = -1;
+  // A table of several gains (docs/optimize.md) has one optimum column per gain, in its order.
+  long status_col = -1;
+  std::vector<std::size_t> gain_cols;
+  std::vector<const ParameterInfo*> outputs;
   for (const ParameterInfo& p : ScenarioParameters()) {
     if (p.type == ParamType::kChoice) continue;
     if (header[0] == ColumnOf(p).Plain()) table.input = &p;
-    for (std::size_t i = 1; i < header.size(); ++i) {
-      if (gain_col < 0 && header[i] == ColumnOf(p).With("opt")) {
-        table.output = &p;
-        gain_col = static_cast<long>(i);
+  }
+  for (std::size_t i = 1; i < header.size(); ++i) {
+    for (const ParameterInfo& p : ScenarioParameters()) {
+      if (p.type != ParamType::kChoice && header[i] == ColumnOf(p).With("opt")) {
+        gain_cols.push_back(i);
+        outputs.push_back(&p);
+        break;
       }
     }
   }
+  if (!outputs.empty()) table.output = outputs.front();
+  for (std::size_t i = 1; i < outputs.size(); ++i) {
+    table.more_outputs.push_back(outputs[i]);
+    table.more_gains.emplace_back();
+  }
+  const long gain_col = gain_cols.empty() ? -1 : static_cast<long>(gain_cols.front());
   for (std::size_t i = 0; i < header.size(); ++i) {
     if (header[i] == "status") status_col = static_cast<long>(i);
-  }
-  std::string optima;
-  std::size_t gains = 0;
-  for (const ParameterInfo& p : ScenarioParameters()) {
-    if (p.type == ParamType::kChoice) continue;
-    for (std::size_t i = 1; i < header.size(); ++i) {
-      if (header[i] == ColumnOf(p).With("opt")) {
-        optima += fmt::format("{}{}", gains++ == 0 ? "" : ", ", header[i]);
-      }
-    }
-  }
-  if (gains > 1) {
-    return fmt::format(
-        "line 1: the optima of {} gains ({}): a schedule of several gains is not built yet; fit "
-        "a table of one gain",
-        gains, optima);
   }
   if (table.input == nullptr) {
     return fmt::format(
@@ -274,6 +270,17 @@ std::string ParseAdaptationTable(std::string_view csv, AdaptationTable* out) {
       return fmt::format("line {}: {}: values must be strictly ascending ({} after {})", line,
                          in_name, by, table.by.back());
     }
+    for (std::size_t k = 1; k < gain_cols.size(); ++k) {
+      double more = 0.0;
+      const std::string column = ColumnOf(*outputs[k]).With("opt");
+      if (std::string p = Number(cells[gain_cols[k]], &more); !p.empty()) {
+        return fmt::format("line {}: {}: {}", line, column, p);
+      }
+      if (std::string p = CheckValue(*outputs[k], more); !p.empty()) {
+        return fmt::format("line {}: {}: {}", line, column, p);
+      }
+      table.more_gains[k - 1].push_back(more);
+    }
     table.by.push_back(by);
     table.gains.push_back(gain);
     table.at_bound.push_back(status_col >= 0 &&
@@ -291,11 +298,16 @@ std::string HandleAtBoundRows(AdaptationTable* table, bool keep) {
   AdaptationTable kept;
   kept.input = table->input;
   kept.output = table->output;
+  kept.more_outputs = table->more_outputs;
+  kept.more_gains.resize(table->more_gains.size());
   for (std::size_t i = 0; i < table->by.size(); ++i) {
     if (table->at_bound[i]) bound.push_back(table->by[i]);
     if (table->at_bound[i] && !keep) continue;
     kept.by.push_back(table->by[i]);
     kept.gains.push_back(table->gains[i]);
+    for (std::size_t k = 0; k < kept.more_gains.size(); ++k) {
+      kept.more_gains[k].push_back(table->more_gains[k][i]);
+    }
     kept.at_bound.push_back(table->at_bound[i]);
   }
   if (bound.empty()) return {};

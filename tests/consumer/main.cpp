@@ -22,7 +22,7 @@ int main() {
   const double masses[] = {0, 1, 2, 3, 4, 5}, gains[] = {210, 174, 151, 135, 123, 114};
   TsFitOptions options;
   options.rules = 2;
-  TsModel model;
+  ScheduleModel model;
   const std::string error = FitTsModel(masses, gains, options, &model);
   std::printf("status %s peak %.6f best %.3f fit '%s' %.3f\n", ToString(run.status),
               run.metrics.peak_abs, best.x[0], error.c_str(), model.Evaluate(2.5));

@@ -1,11 +1,12 @@
-// Exporters of a TS gain schedule (docs/fit.md). Each returns the file's text; the CLI writes it.
-// The same model and options always give the same bytes (numbers as %.17g, no dates). The model is
-// expected to pass TsModel::Check() (the fitter and the model reader only produce such models).
+// Exporters of a gain schedule (docs/fit.md). Each returns the file's text; the CLI writes it.
+// The same model and options always give the same bytes (numbers as %.17g, no dates). The model
+// is expected to pass ScheduleModel::Check() (the fitters and the model reader only produce such
+// models).
 #pragma once
 
 #include <string>
 
-#include "tandemtune/ts_model.hpp"
+#include "tandemtune/schedule_model.hpp"
 
 namespace tandemtune {
 
@@ -25,17 +26,30 @@ struct ExportOptions {
 ///   inline double <name>(double <input>_<unit>) noexcept; } }
 /// with constexpr parameters, no heap, no exceptions, only <cstdint> and <cstring>; it clamps its
 /// input to the domain and returns model.NanOutput() for NaN (tested from the bits, so -ffast-math
-/// cannot remove the test). Its arithmetic is TsModel::Evaluate's (float throughout for
+/// cannot remove the test). Its arithmetic is ScheduleModel::Evaluate's (float throughout for
 /// single_precision). Comments carry the model's names, units, fit and provenance.
-std::string ExportCppHeader(const TsModel& model, const ExportOptions& options = {});
+std::string ExportCppHeader(const ScheduleModel& model, const ExportOptions& options = {});
 
 /// A Sugeno .fis file in MATLAB's documented format (Version=2.0, shoulders as trapmf, linear
 /// outputs, weighted average), read by fuzzylite and Octave's fuzzy-logic-toolkit, with the
 /// provenance in leading '%' comments. The format cannot clamp its input (docs/fit.md).
-std::string ExportFis(const TsModel& model, const ExportOptions& options = {});
+std::string ExportFis(const ScheduleModel& model, const ExportOptions& options = {});
 
 /// The same engine in fuzzylite's FLL language; its input variable has lock-range on, so fuzzylite
 /// clamps the input to the domain as the header does.
-std::string ExportFll(const TsModel& model, const ExportOptions& options = {});
+std::string ExportFll(const ScheduleModel& model, const ExportOptions& options = {});
+
+/// The same for every form and for a set of several gains (docs/fit.md). The header has one
+/// function per gain, `<name>_<gain's short name>` (one gain: `<name>`); the analytic form adds
+/// <cmath>. The .fis and .fll carry one output variable per gain, each gain's rules acting on its
+/// output only (separate premises): a lookup table as one rule per knot with a constant consequent,
+/// a polynomial of degree ≤ 2 as two rules whose weighted average is that polynomial exactly. The
+/// .fll writes the analytic law and higher polynomials as a fuzzylite Function; the .fis cannot
+/// carry them (FisUnsupported says so).
+std::string ExportCppHeader(const ScheduleSet& set, const ExportOptions& options = {});
+std::string ExportFis(const ScheduleSet& set, const ExportOptions& options = {});
+std::string ExportFll(const ScheduleSet& set, const ExportOptions& options = {});
+/// "" when ExportFis can write the set, else the one line why not.
+std::string FisUnsupported(const ScheduleSet& set);
 
 }  // namespace tandemtune

@@ -11,7 +11,7 @@
 #include <string>
 #include <string_view>
 
-#include "tandemtune/ts_model.hpp"
+#include "tandemtune/schedule_model.hpp"
 
 namespace tandemtune {
 
@@ -53,7 +53,7 @@ struct TsFitOptions {
 /// Fits the model to (mass, gain) points, masses strictly ascending. The domain is [min, max] of
 /// the masses. Returns "" and sets *model, or a one-line error.
 std::string FitTsModel(std::span<const double> masses, std::span<const double> gains,
-                       const TsFitOptions& options, TsModel* model);
+                       const TsFitOptions& options, ScheduleModel* model);
 
 const char* ToString(MembershipMode mode);
 const char* ToString(LooMethod method);  ///< "auto", "refit", "press", "off"

@@ -8,7 +8,7 @@
 #include "tandemtune/file_io.hpp"
 #include "tandemtune/scenario.hpp"
 #include "tandemtune/stop.hpp"
-#include "tandemtune/ts_model.hpp"
+#include "tandemtune/schedule_model.hpp"
 
 namespace tandemtune {
 
@@ -24,13 +24,13 @@ void AddFigureOutputs(IoPlan& plan, const std::string& label, const std::string&
 /// the fixed gain the waveforms compare with [the gain's unit].
 struct FigureData {
   const Scenario* scenario = nullptr;
-  const TsModel* model = nullptr;
+  const ScheduleModel* model = nullptr;
   double fixed = 200.0;
 };
 
 /// The values of the waveform figures: the article's (4, 4.5, 5 kg) when the model's domain ends at
 /// 5, else half, three quarters and all of its upper end.
-std::vector<double> WaveformMasses(const TsModel& model);
+std::vector<double> WaveformMasses(const ScheduleModel& model);
 
 /// The plan of drawing a folder's figures (`label` names the folder in messages): its inputs,
 /// the figures, and with `data` the figure data written first. "" or what is missing

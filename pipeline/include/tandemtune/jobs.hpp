@@ -27,7 +27,7 @@
 #include "tandemtune/sweep.hpp"
 #include "tandemtune/table.hpp"
 #include "tandemtune/tables.hpp"
-#include "tandemtune/ts_model.hpp"
+#include "tandemtune/schedule_model.hpp"
 
 namespace tandemtune {
 
@@ -104,7 +104,7 @@ std::size_t ValidateJobRecords(const GridJob& job);
 /// The schedule against the fixed gain and the per-value optimum at every value of the grid's
 /// first axis (a table grid). The schedule's gain at a value must be a valid gain: otherwise the
 /// result's `error` says so and nothing runs.
-ValidateJobResult RunValidateJob(const GridJob& job, const TsModel& model,
+ValidateJobResult RunValidateJob(const GridJob& job, const ScheduleModel& model,
                                  const ValidateOptions& options, ResultStore& store,
                                  const JobContext& context, std::string* error);
 

@@ -8,7 +8,7 @@
 
 #include "tandemtune/figures.hpp"
 #include "tandemtune/jobs.hpp"
-#include "tandemtune/ts_model.hpp"
+#include "tandemtune/schedule_model.hpp"
 
 namespace tandemtune {
 
@@ -24,7 +24,7 @@ struct ReportInputs {
   const Scenario* scenario = nullptr;
   const GridJob* table_job = nullptr;
   const TableJobResult* table = nullptr;
-  const TsModel* model = nullptr;
+  const ScheduleModel* model = nullptr;
   const ValidateJobResult* validation = nullptr;
   double fixed_pz = 200.0;
   const DrawnFigures* plots = nullptr;

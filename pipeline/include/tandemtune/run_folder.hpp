@@ -16,7 +16,7 @@
 #include "tandemtune/jobs.hpp"
 #include "tandemtune/report.hpp"
 #include "tandemtune/ts_fit.hpp"
-#include "tandemtune/ts_model.hpp"
+#include "tandemtune/schedule_model.hpp"
 
 namespace tandemtune {
 
@@ -51,7 +51,7 @@ struct RunFolderSummary {
   bool interrupted = false;
   std::string stopped;  ///< when interrupted: how far it got ("… keeps them")
   TableJobResult table;
-  TsModel model;
+  ScheduleModel model;
   ValidateJobResult validation;
   DrawnFigures figures;
   double wall_s = 0.0;

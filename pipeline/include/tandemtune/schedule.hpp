@@ -1,6 +1,7 @@
 // The schedule fitted from an adaptation table, as `fit` and `run` both do it: the table read back
-// (tables.hpp), its at_bound rows left out unless asked to keep them, the provenance recorded, the
-// TS model fitted (ts_fit.hpp) with the table's input and output named in the model.
+// (tables.hpp), its at_bound rows left out unless asked to keep them, the provenance recorded, and
+// per gain of the table one schedule of the asked form fitted (ts_fit.hpp, form_fit.hpp), named
+// after the table's input and that gain.
 #pragma once
 
 #include <string>
@@ -10,7 +11,7 @@
 #include "tandemtune/progress.hpp"
 #include "tandemtune/scenario.hpp"
 #include "tandemtune/ts_fit.hpp"
-#include "tandemtune/ts_model.hpp"
+#include "tandemtune/schedule_model.hpp"
 
 namespace tandemtune {
 
@@ -19,14 +20,15 @@ struct FitScheduleRequest {
   std::string table_text;              ///< the table's bytes
   std::string scenario_file;           ///< "" when not known
   const Scenario* scenario = nullptr;  ///< the scenario the table was tuned for; nullptr: unknown
-  TsFitOptions options;
+  TsFitOptions options;  ///< the ts form's
+  FormSpec form;         ///< ts, analytic (needs `scenario`), poly:N or lut:N
   bool keep_at_bound = false;
   ProgressSink* progress = nullptr;  ///< told of each finished Ceres start; nullptr: none
 };
 
 struct FitScheduleResult {
   std::string error;  ///< "" or one line naming the table and the problem
-  TsModel model;
+  ScheduleSet set;  ///< one schedule per gain of the table, in its column order
   std::vector<std::string> warnings;  ///< skipped rows, at_bound rows
 };
 
@@ -34,11 +36,11 @@ FitScheduleResult FitSchedule(FitScheduleRequest request);
 
 /// The console summary of a fitted schedule (`tandemtune fit`): rules, points, domain, the
 /// training and leave-one-out errors and Ceres' work, ending in a newline.
-std::string FitReport(const TsModel& model, std::string_view table_name);
+std::string FitReport(const ScheduleModel& model, std::string_view table_name);
 
 /// "" or the warning that `scenario` is not the one the model was fitted for (its provenance's
 /// hash differs), naming `flag`: the schedule is then validated off its design point.
-std::string DesignPointWarning(const TsModel& model, const Scenario& scenario,
+std::string DesignPointWarning(const ScheduleModel& model, const Scenario& scenario,
                                std::string_view flag);
 
 }  // namespace tandemtune

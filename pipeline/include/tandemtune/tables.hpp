@@ -73,6 +73,9 @@ struct AdaptationTable {
   const ParameterInfo* output = nullptr;  ///< the gain
   std::vector<double> by;                 ///< the scheduling variable, strictly ascending
   std::vector<double> gains;              ///< the gain's optimum
+  /// A table of several gains: the further gains, in the table's column order, and their optima.
+  std::vector<const ParameterInfo*> more_outputs;
+  std::vector<std::vector<double>> more_gains;
   /// Rows whose status is at_bound: the optimum lies at or beyond an end of the gain range, so the
   /// gain is a bound of the optimum, not the optimum.
   std::vector<bool> at_bound;

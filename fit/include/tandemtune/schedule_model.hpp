@@ -1,9 +1,16 @@
-// The first-order Takagi–Sugeno gain schedule (docs/fit.md): one input (the payload mass mP),
-// n rules with triangular membership functions and shoulders at both ends, consequents
-// y_i = a_i·mP + b_i, weighted-average output y = Σ w_i y_i / Σ w_i, input clamped to the domain.
+// A gain schedule (docs/fit.md): one gain as a function of one scheduling variable (the payload
+// mass mP), its input clamped to the domain, in one of four forms:
+// - ts: the first-order Takagi–Sugeno model, n rules with triangular membership functions and
+//   shoulders at both ends, consequents y_i = a_i·mP + b_i, output y = Σ w_i y_i / Σ w_i;
+// - analytic: the acceleration-matching law (M35) scaled by a dimensionless κ,
+//   y = κ / (4 √(kF g (m_Q + s·mP)));
+// - poly: a polynomial Σ c_j u^j in u = (2 mP − lo − hi) / (hi − lo) ∈ [−1, 1];
+// - lut: the piecewise-linear interpolation of values at N evenly spaced knots over the domain.
+// A ScheduleSet holds one such schedule per gain, over the same input and domain.
 #pragma once
 
 #include <string>
+#include <string_view>
 #include <vector>
 
 namespace tandemtune {
@@ -57,7 +64,34 @@ struct TsProvenance {
   bool operator==(const TsProvenance&) const = default;
 };
 
-struct TsModel {
+enum class ScheduleForm { kTs, kAnalytic, kPoly, kLut };
+
+/// A form and its size: ts (n from the fitter's --rules), poly:N (degree N), lut:N (N knots).
+struct FormSpec {
+  ScheduleForm form = ScheduleForm::kTs;
+  int n = 0;  ///< the degree of poly, the knots of lut; unused for ts and analytic
+  bool operator==(const FormSpec&) const = default;
+};
+/// "ts", "analytic", "poly:2", "lut:3".
+std::string ToString(const FormSpec& spec);
+/// "" or why the text is no form: "must be ts, analytic, poly:N or lut:N (got 'x')",
+/// "lut:0 has zero parameters; a lookup table needs at least 2 knots".
+std::string ParseFormSpec(std::string_view text, FormSpec* spec);
+inline constexpr int kMaxPolyDegree = 8;
+inline constexpr int kMaxLutKnots = 64;
+
+/// The constants of the analytic form (M35) [SI units], copied from the scenario it was fitted
+/// for: y = kappa / (4 √(thrust_constant · gravity · (vehicle_mass + payload_share · x))).
+struct AnalyticLaw {
+  double kappa = 1.0;            ///< the dimensionless gain κ = P_Z · 4 √(kF g m); 1 is (M35)
+  double thrust_constant = 0.0;  ///< kF [N/rpm²]
+  double gravity = 0.0;          ///< g [m/s²]
+  double vehicle_mass = 0.0;     ///< m_Q [kg]
+  double payload_share = 0.5;    ///< the follower's share of the payload's weight
+  bool operator==(const AnalyticLaw&) const = default;
+};
+
+struct ScheduleModel {
   /// What the schedule maps: the scheduling variable (a scenario key, its unit) to the gain.
   std::string input_key = "payload.mass";
   std::string input_unit = "kg";
@@ -65,12 +99,23 @@ struct TsModel {
   std::string output_unit = "rpm/N";
   double domain_min = 0.0;  ///< input domain [input_unit]; the input is clamped to it
   double domain_max = 0.0;
-  std::vector<TsRule> rules;
+  ScheduleForm form = ScheduleForm::kTs;
+  std::vector<TsRule> rules;  ///< ts only
+  /// poly: c_0 … c_N of the normalised input u; lut: the values at the N knots Knot(0 … N−1);
+  /// empty for ts and analytic [output_unit].
+  std::vector<double> coefficients;
+  AnalyticLaw law;  ///< analytic only
   TsFitReport fit;
   TsProvenance provenance;
 
   /// P_Z,opt(mP) [rpm/N]. The input is clamped to the domain; NaN gives NanOutput().
   double Evaluate(double payload_mass) const;
+  /// The form and its size.
+  FormSpec Spec() const;
+  /// The free parameters of the form: 2 per rule, N + 1, N, or 1 (κ).
+  int Parameters() const;
+  /// The lut's knot j of N: lo + (hi − lo)·j/(N − 1), with both ends exact.
+  double Knot(std::size_t j) const;
   /// The documented value for a NaN input: the output at domain_max, the heaviest payload and the
   /// gentlest gain of the schedule.
   double NanOutput() const;
@@ -78,7 +123,20 @@ struct TsModel {
   /// leave no point of the domain without a firing rule, finite numbers, valid labels), else why
   /// not.
   std::string Check() const;
-  bool operator==(const TsModel&) const = default;
+  bool operator==(const ScheduleModel&) const = default;
+
+ private:
+  std::string CheckForm() const;  ///< Check() of the forms other than ts
+};
+
+/// One schedule per gain, all over the same input and domain with the same provenance (docs/fit.md:
+/// separate premises, each gain fitted on its own). What `fit` writes and `export` reads.
+struct ScheduleSet {
+  std::vector<ScheduleModel> gains;
+  /// "" when every gain passes Check(), there is at least one, the inputs, domains and provenance
+  /// agree and no gain's key repeats; else why not.
+  std::string Check() const;
+  bool operator==(const ScheduleSet&) const = default;
 };
 
 }  // namespace tandemtune
