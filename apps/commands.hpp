@@ -44,5 +44,6 @@ Action RegisterAnalyzeCommand(CLI::App& app);
 Action RegisterRunCommand(CLI::App& app);
 Action RegisterPlotCommand(CLI::App& app);
 Action RegisterBenchCommand(CLI::App& app);
+Action RegisterTuneScheduleCommand(CLI::App& app);
 
 }  // namespace tandemtune::cli

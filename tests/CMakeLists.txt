@@ -88,3 +88,6 @@ if(TANDEMTUNE_MPI)
   tandemtune_cli_test(mpi_test mpi_test.cpp)
   target_compile_definitions(mpi_test PRIVATE TANDEMTUNE_MPIEXEC="${MPIEXEC_EXECUTABLE}")
 endif()
+
+tandemtune_cli_test(tune_schedule_test tune_schedule_test.cpp)
+target_link_libraries(tune_schedule_test PRIVATE tandemtune::pipeline)

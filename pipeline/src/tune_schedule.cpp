@@ -1,0 +1,216 @@
+#include "tandemtune/tune_schedule.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <nlopt.hpp>
+
+#include "tandemtune/form_fit.hpp"
+#include "tandemtune/sweep.hpp"
+#include "tandemtune/table.hpp"
+#include "tandemtune/tables.hpp"
+
+namespace tandemtune {
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+
+double Sum(const std::vector<double>& v) {
+  double s = 0.0;
+  for (double x : v) s += x;
+  return s;
+}
+
+double Median(std::vector<double> v) {
+  if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
+  std::sort(v.begin(), v.end());
+  const std::size_t n = v.size();
+  return n % 2 == 1 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
+}
+
+struct DirectObjective {
+  const ScheduleObjective* objective;
+  const DirectTuneOptions* options;
+  ScheduleModel model;
+  nlopt::opt* opt = nullptr;
+  DirectTuneResult* result;
+
+  double operator()(const std::vector<double>& theta) {
+    SetFormParameters(theta, &model);
+    bool stopped = false;
+    const std::vector<double> per_mass =
+        EvaluateSchedule(*objective, model, options->threads, options->stop, &stopped);
+    if (stopped) {
+      result->stopped = true;
+      opt->force_stop();
+      return kInf;
+    }
+    ++result->evals;
+    const double value = Sum(per_mass);
+    if (value < result->best) {
+      result->best = value;
+      result->best_per_mass = per_mass;
+      result->model = model;
+    }
+    if (options->on_eval) options->on_eval(result->evals, result->best);
+    return value;
+  }
+  static double Call(const std::vector<double>& x, std::vector<double>& /*grad*/, void* self) {
+    return (*static_cast<DirectObjective*>(self))(x);
+  }
+};
+
+}  // namespace
+
+std::vector<double> EvaluateSchedule(const ScheduleObjective& objective,
+                                     const ScheduleModel& schedule, int threads, StopToken stop,
+                                     bool* stopped) {
+  const std::size_t n = objective.masses.size();
+  std::vector<double> values(n, kInf);
+  std::vector<Scenario> runs;
+  std::vector<std::size_t> index;
+  const ParameterInfo& mass = *FindParameter("payload.mass");
+  for (std::size_t i = 0; i < n; ++i) {
+    const double gain = schedule.Evaluate(objective.masses[i]);
+    if (!CheckValue(*objective.gain, gain).empty()) continue;  // +inf: not a gain to fly
+    Scenario s = objective.base;
+    mass.set(s, objective.masses[i]);
+    objective.gain->set(s, gain);
+    runs.push_back(s);
+    index.push_back(i);
+  }
+  // docs/robust.md: with a mass estimate, each sample's schedule takes its gain at the mass the
+  // follower is told.
+  const GainSchedule flown{objective.gain, [&schedule](double m) { return schedule.Evaluate(m); }};
+  std::vector<const GainSchedule*> schedules(
+      runs.size(), objective.base.disturbance.mass_estimate > 0.0 ? &flown : nullptr);
+  std::vector<PointResult> results(runs.size());
+  SweepOptions options;
+  options.threads = threads;
+  options.stop = stop;
+  const SweepSummary summary = RunScenarios(runs, schedules, results, options);
+  *stopped = summary.cancelled;
+  for (std::size_t k = 0; k < runs.size(); ++k) {
+    const PointResult& p = results[k];
+    if (std::isfinite(p.objective) && (p.status == RunStatus::kOk || p.samples > 0)) {
+      values[index[k]] = p.objective;
+    }
+  }
+  return values;
+}
+
+DirectTuneResult TuneScheduleDirect(const ScheduleObjective& objective, const ScheduleModel& start,
+                                    const DirectTuneOptions& options) {
+  DirectTuneResult result;
+  result.model = start;
+  bool stopped = false;
+  result.start_per_mass =
+      EvaluateSchedule(objective, start, options.threads, options.stop, &stopped);
+  if (stopped) {
+    result.stopped = true;
+    return result;
+  }
+  result.start = Sum(result.start_per_mass);
+  result.best = result.start;
+  result.best_per_mass = result.start_per_mass;
+  result.evals = 1;
+  const std::vector<double> theta0 = FormParameters(start);
+  const unsigned dim = static_cast<unsigned>(theta0.size());
+  nlopt::opt opt(nlopt::LN_SBPLX, dim);
+  std::vector<double> lower(dim), upper(dim), step(dim, options.scale / 20.0);
+  for (unsigned j = 0; j < dim; ++j) {
+    lower[j] = theta0[j] - options.scale;
+    upper[j] = theta0[j] + options.scale;
+  }
+  opt.set_lower_bounds(lower);
+  opt.set_upper_bounds(upper);
+  opt.set_initial_step(step);
+  opt.set_xtol_rel(options.xtol_rel);
+  opt.set_maxeval(std::max(1, options.max_evals - 1));
+  DirectObjective f{&objective, &options, start, &opt, &result};
+  opt.set_min_objective(&DirectObjective::Call, &f);
+  std::vector<double> theta = theta0;
+  double value = 0.0;
+  try {
+    const nlopt::result code = opt.optimize(theta, value);
+    result.nlopt_result = NloptResultName(static_cast<int>(code));
+  } catch (const nlopt::forced_stop&) {
+    result.nlopt_result = "FORCED_STOP";
+  } catch (const std::exception& e) {  // roundoff-limited and the like: the best so far stands
+    result.nlopt_result = e.what();
+  }
+  return result;
+}
+
+ValidationOptima FindValidationOptima(const ComparisonInputs& inputs, const JobContext& context) {
+  ValidationOptima out;
+  GridJob job{inputs.validation.base, {}};
+  if (std::string p = MakeTableGrid(*FindParameter("payload.mass"), inputs.validation.masses,
+                                    *inputs.validation.gain, inputs.gains, &job.grid);
+      !p.empty()) {
+    out.interrupted = true;  // the caller checked the axes; no grid means nothing to compare
+    return out;
+  }
+  MemoryStore store;
+  const TableJobResult r = RunTableJob(job, inputs.refine, store, context);
+  out.interrupted = r.summary.interrupted;
+  for (const TableRow& row : r.rows) {
+    out.masses.push_back(row.by);
+    out.gain_opt.push_back(row.gain_opt);
+    out.err_opt.push_back(row.err_opt);
+    out.status.push_back(row.status);
+  }
+  return out;
+}
+
+void CompareWithOptima(const std::vector<double>& objective, const ValidationOptima& optima,
+                       FormComparisonRow* row) {
+  row->validation = objective;
+  row->validation_median = Median(objective);
+  std::vector<double> ratios;
+  row->worst_ratio = 0.0;
+  for (std::size_t i = 0; i < objective.size() && i < optima.err_opt.size(); ++i) {
+    if (!HasOptimum(optima.status[i])) continue;
+    const double ratio = objective[i] / optima.err_opt[i];
+    ratios.push_back(ratio);
+    if (ratio > row->worst_ratio) {
+      row->worst_ratio = ratio;
+      row->worst_at = optima.masses[i];
+    }
+  }
+  row->median_ratio = Median(ratios);
+}
+
+std::string ComparisonCsv(const std::vector<FormComparisonRow>& rows) {
+  std::string out =
+      "form,stage,parameters,design_sum_m,validation_median_m,median_ratio,worst_ratio,"
+      "worst_at_kg,evals\n";
+  for (const FormComparisonRow& r : rows) {
+    out += fmt::format("{},{},{},{},{},{},{},{},{}\n", r.form, r.stage, r.parameters,
+                       Cell(r.design_sum), Cell(r.validation_median), Cell(r.median_ratio),
+                       Cell(r.worst_ratio), Cell(r.worst_at), r.evals);
+  }
+  return out;
+}
+
+std::string ComparisonMarkdown(const std::vector<FormComparisonRow>& rows, MetricKind metric) {
+  const std::string mm = metric == MetricKind::kIae ? "mm·s" : "mm";
+  const auto v = [](double x, const char* format) {
+    return std::isfinite(x) ? fmt::format(fmt::runtime(format), x) : std::string("∞");
+  };
+  std::string out = fmt::format(
+      "| form | stage | parameters | Σ objective, design masses [{0}] | validation median [{0}] | "
+      "median ratio to the optimum | worst ratio (at) | evaluations |\n"
+      "|---|---|---|---|---|---|---|---|\n",
+      mm);
+  for (const FormComparisonRow& r : rows) {
+    out += fmt::format("| {} | {} | {} | {} | {} | {} | {} (at {} kg) | {} |\n", r.form, r.stage,
+                       r.parameters, v(1000 * r.design_sum, "{:.2f}"),
+                       v(1000 * r.validation_median, "{:.2f}"), v(r.median_ratio, "{:.3f}"),
+                       v(r.worst_ratio, "{:.3f}"), r.worst_at, r.evals);
+  }
+  return out;
+}
+
+}  // namespace tandemtune

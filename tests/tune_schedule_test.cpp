@@ -1,0 +1,135 @@
+// End-to-end schedule optimisation and the form comparison (docs/optimize.md, "Tuning the schedule
+// itself"): never worse than its start, its reported objective the one the schedule gives, the
+// command's files deterministic, and bad input refused with one line.
+#include "tandemtune/tune_schedule.hpp"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+#include "cli_fixture.hpp"
+#include "tandemtune/form_fit.hpp"
+
+namespace tandemtune::testing_cli {
+namespace {
+
+double Sum(const std::vector<double>& v) {
+  double s = 0.0;
+  for (double x : v) s += x;
+  return s;
+}
+
+ScheduleModel Lut(std::vector<double> values) {
+  ScheduleModel m;
+  m.domain_min = 0.5;
+  m.domain_max = 4.5;
+  m.form = ScheduleForm::kLut;
+  m.coefficients = std::move(values);
+  return m;
+}
+
+// From a poor start (a lookup table 40 rpm/N off the optimum curve) and from a good one, the result
+// is never worse than the start, strictly better from the poor one, and its reported objective is
+// the objective its schedule gives when flown again.
+TEST(DirectTune, IsNeverWorseThanItsStartAndReportsTheObjectiveItsScheduleGives) {
+  const ScheduleObjective design{Scenario{}, FindParameter("follower.p_z"), {0.5, 2.0, 3.5, 4.5}};
+  DirectTuneOptions options;
+  options.max_evals = 40;
+  options.scale = 170.0;
+  options.threads = 2;
+  for (const ScheduleModel& start : {Lut({140.0, 110.0, 80.0}), Lut({197.0, 140.0, 114.0})}) {
+    const DirectTuneResult r = TuneScheduleDirect(design, start, options);
+    ASSERT_FALSE(r.stopped);
+    EXPECT_TRUE(std::isfinite(r.start));
+    EXPECT_LE(r.best, r.start);
+    EXPECT_LE(r.evals, options.max_evals);
+    bool stopped = false;
+    EXPECT_EQ(Sum(EvaluateSchedule(design, r.model, 1, {}, &stopped)), r.best);
+    EXPECT_EQ(Sum(r.start_per_mass), r.start);
+    EXPECT_EQ(r.model.Spec(), start.Spec());
+    if (start.coefficients[0] == 140.0) {
+      EXPECT_LT(r.best, 0.5 * r.start);
+    }
+  }
+  // The parameters of every form go to the optimiser and back unchanged.
+  ScheduleModel ts;
+  ts.domain_min = 0.0;
+  ts.domain_max = 5.0;
+  ts.rules = {{"R1", {MembershipFunction::Shape::kLeftShoulder, 0, 0, 2.5}, -20, 210},
+              {"R2", {MembershipFunction::Shape::kTriangle, 0, 2.5, 5}, -12, 170},
+              {"R3", {MembershipFunction::Shape::kRightShoulder, 2.5, 5, 5}, -6, 140}};
+  ScheduleModel law;
+  law.domain_min = 0.0;
+  law.domain_max = 5.0;
+  law.form = ScheduleForm::kAnalytic;
+  law.law = {0.97, 1.4e-7, 9.81, 1.0, 0.5};
+  for (const ScheduleModel& m : {ts, law, Lut({1, 2, 3})}) {
+    ScheduleModel back = m;
+    SetFormParameters(FormParameters(m), &back);
+    for (double x : {0.0, 1.3, 2.5, 4.9}) EXPECT_NEAR(back.Evaluate(x), m.Evaluate(x), 1e-12);
+  }
+  // A gain the schedule gives that is no valid gain is +inf, not a run.
+  bool stopped = false;
+  const std::vector<double> v =
+      EvaluateSchedule(design, Lut({-5.0, 100.0, 100.0}), 1, {}, &stopped);
+  EXPECT_EQ(v[0], std::numeric_limits<double>::infinity());
+  EXPECT_TRUE(std::isfinite(v[3]));
+}
+
+// The command: every form's two-stage and direct schedule, the direct one never worse on the
+// design masses, the same bytes on 1 and 2 threads.
+TEST_F(Cli, TuneScheduleComparesTheFormsAndGivesTheSameBytesOnAnyThreadCount) {
+  ASSERT_EQ(Tool("table --masses 0.5:0.5:4.5 --pz 60:15:210 --out t.csv").code, 0);
+  const std::string args =
+      "tune-schedule --table t.csv --forms ts,analytic,poly:1,lut:3 --rules 3 --max-evals 25 "
+      "--gains 60:15:210 ";
+  const Result one = Tool(args + "--threads 1 --out a");
+  ASSERT_EQ(one.code, 0) << one.err;
+  ASSERT_EQ(Tool(args + "--threads 2 --out b").code, 0);
+  for (const char* f : {"comparison.csv", "report.md", "ts.direct.json", "analytic.two_stage.json",
+                        "poly1.direct.json", "lut3.two_stage.json"}) {
+    EXPECT_EQ(Slurp(dir_ / "a" / f), Slurp(dir_ / "b" / f)) << f;
+  }
+  const std::vector<std::string> lines = Split(Slurp(dir_ / "a" / "comparison.csv"), '\n');
+  ASSERT_GE(lines.size(), 9u);
+  EXPECT_EQ(lines[0],
+            "form,stage,parameters,design_sum_m,validation_median_m,median_ratio,worst_ratio,"
+            "worst_at_kg,evals");
+  for (std::size_t i = 1; i + 1 < 9; i += 2) {
+    const std::vector<std::string> two = Split(lines[i], ','), direct = Split(lines[i + 1], ',');
+    ASSERT_EQ(two[1], "two-stage");
+    ASSERT_EQ(direct[1], "direct");
+    EXPECT_EQ(two[0], direct[0]);
+    EXPECT_LE(std::stod(direct[3]), std::stod(two[3])) << lines[i + 1];
+  }
+  EXPECT_NE(Slurp(dir_ / "a" / "report.md").find("| analytic | direct | 1 |"), std::string::npos);
+  // The direct model is a model file like any other: export reads it.
+  EXPECT_EQ(Tool("export --model a/lut3.direct.json --header l.hpp --fis l.fis").code, 0);
+}
+
+TEST_F(Cli, TuneScheduleRefusesBadInputWithOneLineAndWritesNothing) {
+  ASSERT_EQ(Tool("table --masses 1:1:4 --pz 60:30:210 --out t.csv").code, 0);
+  ASSERT_EQ(Tool("table --masses 1:1:4 --gain follower.p_z=100:50:200 --gain follower.d_z=0,2 "
+                 "--out two.csv")
+                .code,
+            0);
+  const std::pair<const char*, const char*> cases[] = {
+      {"tune-schedule --table t.csv --forms ts,ts --out o",
+       "tandemtune: error: --forms: ts is given twice\n"},
+      {"tune-schedule --table t.csv --forms lut:0 --out o",
+       "tandemtune: error: --forms: lut:0 has zero parameters; a lookup table needs at least 2 "
+       "knots\n"},
+      {"tune-schedule --table t.csv --max-evals 0 --out o",
+       "tandemtune: error: --max-evals: must be >= 1 (got 0)\n"},
+      {"tune-schedule --table two.csv --out o",
+       "tandemtune: error: two.csv: tune-schedule tunes one gain over payload.mass; the table "
+       "schedules 2 gains over payload.mass\n"},
+      {"tune-schedule --table t.csv --forms lut:9 --out o",
+       "tandemtune: error: t.csv: lut:9 needs at least 9 points (the table has 4)\n"},
+  };
+  ExpectRefused(cases);
+  EXPECT_FALSE(fs::exists(dir_ / "o"));
+}
+
+}  // namespace
+}  // namespace tandemtune::testing_cli
