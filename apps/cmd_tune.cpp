@@ -206,6 +206,23 @@ Action RegisterTuneScheduleCommand(CLI::App& app) {
       const DirectTuneResult tuned = TuneScheduleDirect(design, starts[k], options);
       runner.progress.End();
       if (tuned.stopped) return interrupted();
+      // The acceleration-matching law itself, κ = 1 (M35), beside the fitted and the tuned κ: what
+      // the physics gives with nothing fitted.
+      if (forms[k].form == ScheduleForm::kAnalytic) {
+        ScheduleModel law = starts[k];
+        law.law.kappa = 1.0;
+        FormComparisonRow row;
+        row.form = names[k];
+        row.stage = "law (kappa = 1)";
+        bool stopped = false;
+        std::vector<double> at_design =
+            EvaluateSchedule(design, law, threads, context.stop, &stopped);
+        for (double v : at_design) row.design_sum += v;
+        CompareWithOptima(EvaluateSchedule(held_out, law, threads, context.stop, &stopped), optima,
+                          &row);
+        if (stopped) return interrupted();
+        rows.push_back(row);
+      }
       for (const bool direct : {false, true}) {
         const ScheduleModel& m = direct ? tuned.model : starts[k];
         FormComparisonRow row;

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <map>
 
 #include "cli_fixture.hpp"
 #include "tandemtune/form_fit.hpp"
@@ -91,17 +92,22 @@ TEST_F(Cli, TuneScheduleComparesTheFormsAndGivesTheSameBytesOnAnyThreadCount) {
     EXPECT_EQ(Slurp(dir_ / "a" / f), Slurp(dir_ / "b" / f)) << f;
   }
   const std::vector<std::string> lines = Split(Slurp(dir_ / "a" / "comparison.csv"), '\n');
-  ASSERT_GE(lines.size(), 9u);
   EXPECT_EQ(lines[0],
             "form,stage,parameters,design_sum_m,validation_median_m,median_ratio,worst_ratio,"
             "worst_at_kg,evals");
-  for (std::size_t i = 1; i + 1 < 9; i += 2) {
-    const std::vector<std::string> two = Split(lines[i], ','), direct = Split(lines[i + 1], ',');
-    ASSERT_EQ(two[1], "two-stage");
-    ASSERT_EQ(direct[1], "direct");
-    EXPECT_EQ(two[0], direct[0]);
-    EXPECT_LE(std::stod(direct[3]), std::stod(two[3])) << lines[i + 1];
+  std::map<std::string, std::map<std::string, double>> design;  // form → stage → Σ objective
+  for (std::size_t i = 1; i < lines.size(); ++i) {
+    if (lines[i].empty()) continue;
+    const std::vector<std::string> cells = Split(lines[i], ',');
+    ASSERT_EQ(cells.size(), 9u) << lines[i];
+    design[cells[0]][cells[1]] = std::stod(cells[3]);
   }
+  ASSERT_EQ(design.size(), 4u);
+  for (const auto& [form, stages] : design) {
+    ASSERT_TRUE(stages.count("two-stage") && stages.count("direct")) << form;
+    EXPECT_LE(stages.at("direct"), stages.at("two-stage")) << form;
+  }
+  EXPECT_EQ(design["analytic"].size(), 3u);  // and the law itself, kappa = 1
   EXPECT_NE(Slurp(dir_ / "a" / "report.md").find("| analytic | direct | 1 |"), std::string::npos);
   // The direct model is a model file like any other: export reads it.
   EXPECT_EQ(Tool("export --model a/lut3.direct.json --header l.hpp --fis l.fis").code, 0);
