@@ -45,5 +45,6 @@ Action RegisterRunCommand(CLI::App& app);
 Action RegisterPlotCommand(CLI::App& app);
 Action RegisterBenchCommand(CLI::App& app);
 Action RegisterTuneScheduleCommand(CLI::App& app);
+Action RegisterCalibrateCommand(CLI::App& app);
 
 }  // namespace tandemtune::cli

@@ -34,7 +34,8 @@ int main(int argc, char** argv) {
       RegisterScenarioCommand(app), RegisterSimulateCommand(app), RegisterSweepCommand(app),
       RegisterTableCommand(app),    RegisterFitCommand(app),      RegisterExportCommand(app),
       RegisterValidateCommand(app), RegisterRunCommand(app),      RegisterPlotCommand(app),
-      RegisterBenchCommand(app),    RegisterAnalyzeCommand(app),  RegisterTuneScheduleCommand(app)};
+      RegisterBenchCommand(app),    RegisterAnalyzeCommand(app),  RegisterTuneScheduleCommand(app),
+      RegisterCalibrateCommand(app)};
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

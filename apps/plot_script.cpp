@@ -104,9 +104,17 @@ DrawnFigures RunPlotScript(const std::string& dir) {
 }
 
 DrawnFigures RunStudyPlotScript(const std::string& dir) {
+  return RunFolderScript("study_plot.py", dir);
+}
+
+DrawnFigures RunCalibrationPlotScript(const std::string& dir) {
+  return RunFolderScript("calibration_plot.py", dir);
+}
+
+DrawnFigures RunFolderScript(const char* script, const std::string& dir) {
   DrawnFigures drawn;
   if (!World().root()) return drawn;
-  const std::string output = RunPython("study_plot.py", {dir});
+  const std::string output = RunPython(script, {dir});
   std::size_t start = 0;
   for (std::size_t end; (end = output.find('\n', start)) != std::string::npos; start = end + 1) {
     const std::string line = output.substr(start, end - start);

@@ -17,6 +17,12 @@ DrawnFigures RunPlotScript(const std::string& dir);
 /// scripts/study_plot.py on a study folder (study.hpp): its figures/.
 DrawnFigures RunStudyPlotScript(const std::string& dir);
 
+/// scripts/calibration_plot.py on a calibration folder: figures/profile.png and figures/fit.png.
+DrawnFigures RunCalibrationPlotScript(const std::string& dir);
+
+/// scripts/<script> on a folder; the figures/… lines it prints.
+DrawnFigures RunFolderScript(const char* script, const std::string& dir);
+
 /// scripts/stability_map.py: the right-most eigenvalue's real part over the (mass, gain) grid of
 /// each `analyze` CSV, one panel per file, with the stability boundary, into `png` (and its .svg).
 void DrawStabilityMap(const std::vector<std::string>& csvs, const std::string& png);

@@ -91,3 +91,4 @@ endif()
 
 tandemtune_cli_test(tune_schedule_test tune_schedule_test.cpp)
 target_link_libraries(tune_schedule_test PRIVATE tandemtune::pipeline)
+tandemtune_cli_test(calibrate_test calibrate_test.cpp)

@@ -9,9 +9,21 @@
 #include "tandemtune/text.hpp"
 
 namespace tandemtune {
-namespace {
 
-std::vector<std::string_view> Cells(std::string_view line) {
+std::vector<std::string_view> CsvLines(std::string_view csv) {
+  std::vector<std::string_view> lines;
+  for (std::size_t start = 0; start < csv.size();) {
+    std::size_t end = csv.find('\n', start);
+    if (end == std::string_view::npos) end = csv.size();
+    std::string_view line = csv.substr(start, end - start);
+    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+    lines.push_back(line);
+    start = end + 1;
+  }
+  return lines;
+}
+
+std::vector<std::string_view> CsvCells(std::string_view line) {
   std::vector<std::string_view> cells;
   std::size_t start = 0;
   while (true) {
@@ -26,7 +38,7 @@ std::vector<std::string_view> Cells(std::string_view line) {
   return cells;
 }
 
-std::string Number(std::string_view cell, double* value) {
+std::string CsvNumber(std::string_view cell, double* value) {
   const auto [ptr, ec] = std::from_chars(cell.data(), cell.data() + cell.size(), *value);
   if (cell.empty()) return "empty";
   if (ec != std::errc() || ptr != cell.data() + cell.size()) {
@@ -35,6 +47,8 @@ std::string Number(std::string_view cell, double* value) {
   if (!std::isfinite(*value)) return fmt::format("must be a finite number (got {})", Echo(cell));
   return {};
 }
+
+namespace {
 
 // A unit as it appears in a column name: "rpm/N" → "rpm_per_N", "N*s/m" → "N_s_per_m".
 std::string UnitColumn(std::string_view unit) {
@@ -188,17 +202,9 @@ std::string ValidationCsv(const SweepGrid& grid, std::span<const ValidationRow> 
 
 std::string ParseAdaptationTable(std::string_view csv, AdaptationTable* out) {
   AdaptationTable table;
-  std::vector<std::string_view> lines;
-  for (std::size_t start = 0; start < csv.size();) {
-    std::size_t end = csv.find('\n', start);
-    if (end == std::string_view::npos) end = csv.size();
-    std::string_view line = csv.substr(start, end - start);
-    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
-    lines.push_back(line);
-    start = end + 1;
-  }
+  const std::vector<std::string_view> lines = CsvLines(csv);
   if (lines.empty() || lines[0].empty()) return "line 1: expected a header row";
-  const std::vector<std::string_view> header = Cells(lines[0]);
+  const std::vector<std::string_view> header = CsvCells(lines[0]);
   // The scheduling variable is the first column; the gain, the parameter whose optimum column is
   // there.
   // A table of several gains (docs/optimize.md) has one optimum column per gain, in its order.
@@ -239,13 +245,13 @@ std::string ParseAdaptationTable(std::string_view csv, AdaptationTable* out) {
   const std::string out_name = ColumnOf(*table.output).With("opt");
   for (std::size_t i = 1; i < lines.size(); ++i) {
     if (lines[i].empty()) continue;
-    const std::vector<std::string_view> cells = Cells(lines[i]);
+    const std::vector<std::string_view> cells = CsvCells(lines[i]);
     const std::size_t line = i + 1;
     if (cells.size() != header.size()) {
       return fmt::format("line {}: has {} cells, the header {}", line, cells.size(), header.size());
     }
     double by = 0.0, gain = 0.0;
-    if (std::string p = Number(cells[0], &by); !p.empty()) {
+    if (std::string p = CsvNumber(cells[0], &by); !p.empty()) {
       return fmt::format("line {}: {}: {}", line, in_name, p);
     }
     if (status_col >= 0) {
@@ -260,7 +266,7 @@ std::string ParseAdaptationTable(std::string_view csv, AdaptationTable* out) {
     if (std::string p = CheckValue(*table.input, by); !p.empty()) {
       return fmt::format("line {}: {}: {}", line, in_name, p);
     }
-    if (std::string p = Number(cells[static_cast<std::size_t>(gain_col)], &gain); !p.empty()) {
+    if (std::string p = CsvNumber(cells[static_cast<std::size_t>(gain_col)], &gain); !p.empty()) {
       return fmt::format("line {}: {}: {}", line, out_name, p);
     }
     if (std::string p = CheckValue(*table.output, gain); !p.empty()) {
@@ -273,7 +279,7 @@ std::string ParseAdaptationTable(std::string_view csv, AdaptationTable* out) {
     for (std::size_t k = 1; k < gain_cols.size(); ++k) {
       double more = 0.0;
       const std::string column = ColumnOf(*outputs[k]).With("opt");
-      if (std::string p = Number(cells[gain_cols[k]], &more); !p.empty()) {
+      if (std::string p = CsvNumber(cells[gain_cols[k]], &more); !p.empty()) {
         return fmt::format("line {}: {}: {}", line, column, p);
       }
       if (std::string p = CheckValue(*outputs[k], more); !p.empty()) {

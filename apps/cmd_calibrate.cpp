@@ -1,0 +1,182 @@
+// `tandemtune calibrate`: the scenario's unknown parameters fitted to measured sweep tables,
+// adaptation tables and flight logs (docs/calibration.md).
+#include <fmt/format.h>
+#include <unistd.h>
+
+#include <filesystem>
+#include <iostream>
+#include <memory>
+#include <optional>
+
+#include "cli_common.hpp"
+#include "commands.hpp"
+#include "long_run.hpp"
+#include "plot_script.hpp"
+#include "tandemtune/calibrate.hpp"
+#include "tandemtune/scenario_yaml.hpp"
+#include "tandemtune/text.hpp"
+
+namespace tandemtune::cli {
+namespace {
+
+namespace fs = std::filesystem;
+
+// "KIND=FILE[@WEIGHT]".
+CalibrationTarget ParseTargetFlag(const std::string& text, const Scenario& scenario) {
+  const std::size_t eq = text.find('=');
+  const std::string kind = text.substr(0, eq);
+  TargetKind k = TargetKind::kSweep;
+  if (kind == "sweep") {
+    k = TargetKind::kSweep;
+  } else if (kind == "table") {
+    k = TargetKind::kTable;
+  } else if (kind == "timeseries") {
+    k = TargetKind::kTimeSeries;
+  } else {
+    throw InputError(fmt::format(
+        "--target: expected sweep=FILE, table=FILE or timeseries=FILE[@WEIGHT] (got '{}')",
+        Echo(text)));
+  }
+  std::string file = eq == std::string::npos ? "" : text.substr(eq + 1);
+  double weight = 1.0;
+  if (const std::size_t at = file.rfind('@'); at != std::string::npos) {
+    const std::string w = file.substr(at + 1);
+    char* end = nullptr;
+    weight = std::strtod(w.c_str(), &end);
+    if (w.empty() || *end != '\0' || !(weight > 0) || !std::isfinite(weight)) {
+      throw InputError(
+          fmt::format("--target {}: the weight must be a number > 0 (got '{}')", kind, Echo(w)));
+    }
+    file = file.substr(0, at);
+  }
+  if (file.empty()) throw InputError(fmt::format("--target {}: empty path", kind));
+  const std::string content = ReadInput("--target", file, kTableBytes, "a target file");
+  CalibrationTarget target;
+  if (std::string p = ParseCalibrationTarget(k, file, content, weight, scenario, &target);
+      !p.empty()) {
+    throw InputError(p);
+  }
+  return target;
+}
+
+}  // namespace
+
+Action RegisterCalibrateCommand(CLI::App& app) {
+  struct Options {
+    std::vector<std::string> targets, params, sets;
+    std::optional<std::string> scenario, threads;
+    std::string out = "out/calibrate", gains = "40:5:210";
+    int starts = 4, max_iterations = 50;
+    double step = 1e-3;
+    bool no_figures = false;
+    MonteCarloFlags monte_carlo;
+  };
+  auto o = std::make_shared<Options>();
+  CLI::App* cmd = app.add_subcommand(
+      "calibrate", "Fit the scenario's unknown parameters to measured tables or flight logs");
+  o->monte_carlo.Register(cmd);
+  cmd->add_option("--target", o->targets,
+                  "KIND=FILE[@WEIGHT], KIND sweep, table or timeseries (repeatable)")
+      ->required();
+  cmd->add_option("--param", o->params, "KEY=LO:HI or KEY=LO:HI:log (repeatable)")->required();
+  cmd->add_option("--scenario", o->scenario, "Scenario YAML file (default: the embedded one)");
+  cmd->add_option("--set", o->sets, "Override one scenario parameter: key=value (repeatable)");
+  cmd->add_option("--starts", o->starts, "Starts: the scenario's values, then a Halton design")
+      ->capture_default_str();
+  cmd->add_option("--max-iterations", o->max_iterations, "Levenberg-Marquardt iterations per start")
+      ->capture_default_str();
+  cmd->add_option("--step", o->step,
+                  "Central-difference step in the parameters' [0, 1] coordinates")
+      ->capture_default_str();
+  cmd->add_option("--gains", o->gains, "Gain grid of a table target's nested optimum")
+      ->capture_default_str();
+  cmd->add_flag("--no-figures", o->no_figures, "Write no figures (no matplotlib needed)");
+  cmd->add_option("--threads", o->threads, "OpenMP threads (default: all cores)");
+  cmd->add_option("--out", o->out, "Output folder (created if missing)")->capture_default_str();
+  return [o, cmd]() {
+    if (!cmd->parsed()) return -1;
+    std::vector<Override> overrides;
+    for (const std::string& s : o->sets) overrides.push_back(ParseSetOption(s));
+    o->monte_carlo.AddTo(overrides);
+    const Scenario scenario = LoadScenario(o->scenario, overrides);
+    const int threads = ParseThreads(o->threads);
+    if (o->starts < 1 || o->starts > 64) {
+      throw InputError(fmt::format("--starts: must be 1 to 64 (got {})", o->starts));
+    }
+    if (o->max_iterations < 1) {
+      throw InputError(fmt::format("--max-iterations: must be >= 1 (got {})", o->max_iterations));
+    }
+    if (!(o->step > 0 && o->step < 0.1)) {
+      throw InputError(fmt::format("--step: must lie in (0, 0.1) (got {})", o->step));
+    }
+    CalibrationOptions options;
+    options.starts = o->starts;
+    options.max_iterations = o->max_iterations;
+    options.step = o->step;
+    for (const std::string& text : o->params) {
+      CalibrationParam p;
+      if (std::string e = ParseCalibrationParam(text, &p); !e.empty()) {
+        throw InputError("--param " + e);
+      }
+      for (const CalibrationParam& q : options.params) {
+        if (q.param == p.param)
+          throw InputError(fmt::format("--param: {} is given twice", p.param->key));
+      }
+      options.params.push_back(p);
+    }
+    for (const std::string& text : o->targets)
+      options.targets.push_back(ParseTargetFlag(text, scenario));
+    options.table_gains = ParseAxisFlag("--gains", "follower.p_z", o->gains);
+    const fs::path dir(o->out);
+    std::error_code ec;
+    if (o->out.empty()) throw InputError("--out: empty path");
+    if (fs::exists(dir, ec) && !fs::is_directory(dir, ec)) {
+      throw InputError(fmt::format("--out: {} exists and is not a folder", Echo(o->out)));
+    }
+    const std::vector<std::string> files = {"calibrated.yaml", "report.md", "residuals.csv",
+                                            "profile.csv"};
+    IoPlan plan;
+    if (o->scenario) plan.AddInput("--scenario", *o->scenario);
+    for (const CalibrationTarget& t : options.targets) plan.AddInput("--target", t.file);
+    if (fs::is_directory(dir, ec)) {
+      for (const std::string& f : files) plan.AddOutput("--out", (dir / f).string());
+    }
+    CheckPlan(plan);
+    fs::create_directories(dir, ec);
+    if (ec)
+      throw InputError(fmt::format("--out: cannot create {}: {}", Echo(o->out), ec.message()));
+    if (::access(dir.c_str(), W_OK) != 0) {
+      throw InputError(fmt::format("--out: {} is not writable", Echo(o->out)));
+    }
+    JobRunner runner;
+    const CalibrationResult r = Calibrate(scenario, options, runner.Context(threads));
+    if (!r.error.empty()) throw InputError(r.error);
+    if (r.interrupted) {
+      std::cerr << "tandemtune: calibrate interrupted; nothing written\n";
+      return runner.interruption.exit_code();
+    }
+    WriteOutput((dir / "calibrated.yaml").string(), ScenarioToYaml(r.calibrated));
+    WriteOutput((dir / "residuals.csv").string(), ResidualsCsv(options, r));
+    WriteOutput((dir / "profile.csv").string(), ProfileCsv(options, r));
+    std::vector<std::string> figures;
+    if (!o->no_figures) figures = RunCalibrationPlotScript(dir.string()).figures;
+    WriteOutput((dir / "report.md").string(), CalibrationReport(scenario, options, r, figures));
+    for (std::size_t j = 0; j < options.params.size(); ++j) {
+      std::cout << fmt::format("{:<32} {:.6g} ± {:.3g} {}\n", options.params[j].param->key,
+                               r.estimate[j], r.standard_error[j], options.params[j].param->unit);
+    }
+    for (std::size_t k = 0; k < options.targets.size(); ++k) {
+      std::cout << fmt::format("RMS {:<10} {:.6g}  ({})\n",
+                               options.targets[k].kind == TargetKind::kTable   ? "table"
+                               : options.targets[k].kind == TargetKind::kSweep ? "sweep"
+                                                                               : "timeseries",
+                               r.per_target_rms[k], Echo(options.targets[k].file));
+    }
+    for (const std::string& line : r.identifiability) std::cout << line << "\n";
+    std::cout << fmt::format("cost {:.6g} -> {:.6g}; wrote {}/calibrated.yaml and report.md\n",
+                             r.initial_cost, r.cost, Echo(o->out));
+    return kExitOk;
+  };
+}
+
+}  // namespace tandemtune::cli

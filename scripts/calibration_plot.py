@@ -1,0 +1,65 @@
+#!/usr/bin/python3
+"""Figures of a `tandemtune calibrate` folder: the cost along each parameter (profile.csv) and each
+target's measured against simulated values (residuals.csv). Prints one line per figure written."""
+import csv
+import os
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+
+def read(path):
+    with open(path, newline="") as f:
+        return list(csv.DictReader(f))
+
+
+def main(folder):
+    profile = read(os.path.join(folder, "profile.csv"))
+    residuals = read(os.path.join(folder, "residuals.csv"))
+    os.makedirs(os.path.join(folder, "figures"), exist_ok=True)
+    params = list(dict.fromkeys(r["param"] for r in profile))
+    fig, axes = plt.subplots(1, len(params), figsize=(4 * len(params), 3.2), squeeze=False)
+    for ax, p in zip(axes[0], params):
+        rows = [r for r in profile if r["param"] == p]
+        ax.plot([float(r["value"]) for r in rows], [float(r["cost"]) for r in rows], "o-")
+        ax.set_xlabel(p)
+        ax.set_ylabel("cost ½Σr²")
+        ax.set_yscale("log")
+        ax.grid(True, alpha=0.3)
+    fig.suptitle("Cost along each parameter, the others at the estimate")
+    fig.tight_layout()
+    fig.savefig(os.path.join(folder, "figures", "profile.png"), dpi=120)
+    print("figures/profile.png")
+    targets = list(dict.fromkeys((r["target"], r["file"]) for r in residuals))
+    fig, axes = plt.subplots(1, len(targets), figsize=(4.5 * len(targets), 3.4), squeeze=False)
+    for ax, (kind, name) in zip(axes[0], targets):
+        rows = [r for r in residuals if r["target"] == kind and r["file"] == name]
+        if kind == "timeseries":
+            for signal in dict.fromkeys(r["gain_or_signal"] for r in rows):
+                s = [r for r in rows if r["gain_or_signal"] == signal]
+                t = [float(r["mass_kg_or_t_s"]) for r in s]
+                ax.plot(t, [float(r["measured"]) for r in s], ".", ms=2, label=signal + " measured")
+                ax.plot(t, [float(r["simulated"] or "nan") for r in s], "-", label="simulated")
+            ax.set_xlabel("t [s]")
+        else:
+            x = [float(r["mass_kg_or_t_s"] if kind == "table" else r["gain_or_signal"]) for r in rows]
+            ax.plot(x, [float(r["measured"]) for r in rows], "o", label="measured")
+            ax.plot(x, [float(r["simulated"] or "nan") for r in rows], "x-", label="simulated")
+            ax.set_xlabel("payload mass [kg]" if kind == "table" else "P_Z [rpm/N]")
+            ax.set_ylabel("optimum gain" if kind == "table" else "metric [m]")
+        ax.set_title(f"{kind}: {os.path.basename(name)}", fontsize=9)
+        ax.legend(fontsize=7)
+        ax.grid(True, alpha=0.3)
+    fig.tight_layout()
+    fig.savefig(os.path.join(folder, "figures", "fit.png"), dpi=120)
+    print("figures/fit.png")
+
+
+if __name__ == "__main__":
+    if len(sys.argv) != 2:
+        print("error: usage: calibration_plot.py FOLDER", file=sys.stderr)
+        sys.exit(2)
+    main(sys.argv[1])
