@@ -1,8 +1,10 @@
 #include "cli_common.hpp"
 
 #include <fmt/format.h>
+#include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <filesystem>
 #include <iostream>
 
 #include "tandemtune/scenario_yaml.hpp"
@@ -99,6 +101,30 @@ Override ParseSetOption(const std::string& text) {
     throw InputError(fmt::format("--set: expected key=value, got '{}'", Echo(text)));
   }
   return Override{"--set", text.substr(0, eq), text.substr(eq + 1)};
+}
+
+std::string CheckOutputFolder(const std::string& out, const std::vector<std::string>& files,
+                              IoPlan& plan) {
+  namespace fs = std::filesystem;
+  const fs::path dir(out);
+  std::error_code ec;
+  if (out.empty()) throw InputError("--out: empty path");
+  if (fs::exists(dir, ec) && !fs::is_directory(dir, ec)) {
+    throw InputError(fmt::format("--out: {} exists and is not a folder", Echo(out)));
+  }
+  if (fs::is_directory(dir, ec)) {
+    for (const std::string& name : files) plan.AddOutput("--out", (dir / name).string());
+  }
+  return dir.string();
+}
+
+void CreateOutputFolder(const std::string& out) {
+  std::error_code ec;
+  std::filesystem::create_directories(out, ec);
+  if (ec) throw InputError(fmt::format("--out: cannot create {}: {}", Echo(out), ec.message()));
+  if (::access(out.c_str(), W_OK) != 0) {
+    throw InputError(fmt::format("--out: {} is not writable", Echo(out)));
+  }
 }
 
 }  // namespace tandemtune::cli

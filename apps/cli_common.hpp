@@ -61,6 +61,15 @@ void WriteOutput(const std::string& path, std::string_view content);
 /// InputError when `bytes`, the estimated memory of `what`, exceeds kMemoryLimitBytes.
 void CheckMemory(const std::string& what, double bytes);
 
+/// The folder a command writes (`--out DIR` of run, tune-schedule, calibrate): InputError for an
+/// empty path or an existing path that is not a folder; when the folder exists, each of `files`
+/// in it is added to `plan` as an output (so that none is an input).
+std::string CheckOutputFolder(const std::string& out, const std::vector<std::string>& files,
+                              IoPlan& plan);
+/// Creates the folder (and its parents) once every check has passed; InputError when it cannot be
+/// created or is not writable.
+void CreateOutputFolder(const std::string& out);
+
 /// Prints one warning line "tandemtune: warning: <text>" (rank 0 only).
 void Warn(const std::string& text);
 

@@ -1,7 +1,6 @@
 // `tandemtune calibrate`: the scenario's unknown parameters fitted to measured sweep tables,
 // adaptation tables and flight logs (docs/calibration.md).
 #include <fmt/format.h>
-#include <unistd.h>
 
 #include <filesystem>
 #include <iostream>
@@ -127,27 +126,13 @@ Action RegisterCalibrateCommand(CLI::App& app) {
     for (const std::string& text : o->targets)
       options.targets.push_back(ParseTargetFlag(text, scenario));
     options.table_gains = ParseAxisFlag("--gains", "follower.p_z", o->gains);
-    const fs::path dir(o->out);
-    std::error_code ec;
-    if (o->out.empty()) throw InputError("--out: empty path");
-    if (fs::exists(dir, ec) && !fs::is_directory(dir, ec)) {
-      throw InputError(fmt::format("--out: {} exists and is not a folder", Echo(o->out)));
-    }
-    const std::vector<std::string> files = {"calibrated.yaml", "report.md", "residuals.csv",
-                                            "profile.csv"};
     IoPlan plan;
     if (o->scenario) plan.AddInput("--scenario", *o->scenario);
     for (const CalibrationTarget& t : options.targets) plan.AddInput("--target", t.file);
-    if (fs::is_directory(dir, ec)) {
-      for (const std::string& f : files) plan.AddOutput("--out", (dir / f).string());
-    }
+    const fs::path dir = CheckOutputFolder(
+        o->out, {"calibrated.yaml", "report.md", "residuals.csv", "profile.csv"}, plan);
     CheckPlan(plan);
-    fs::create_directories(dir, ec);
-    if (ec)
-      throw InputError(fmt::format("--out: cannot create {}: {}", Echo(o->out), ec.message()));
-    if (::access(dir.c_str(), W_OK) != 0) {
-      throw InputError(fmt::format("--out: {} is not writable", Echo(o->out)));
-    }
+    CreateOutputFolder(o->out);
     JobRunner runner;
     const CalibrationResult r = Calibrate(scenario, options, runner.Context(threads));
     if (!r.error.empty()) throw InputError(r.error);

@@ -19,11 +19,11 @@
 #include "plot_script.hpp"
 #include "tandemtune/exporters.hpp"
 #include "tandemtune/figures.hpp"
+#include "tandemtune/model_json.hpp"
 #include "tandemtune/run_folder.hpp"
 #include "tandemtune/scenario_yaml.hpp"
 #include "tandemtune/study.hpp"
 #include "tandemtune/text.hpp"
-#include "tandemtune/model_json.hpp"
 #include "tandemtune/version.hpp"
 
 namespace tandemtune::cli {
@@ -182,33 +182,16 @@ Action RegisterRunCommand(CLI::App& app) {
     } else if (std::string p = run.Validate(); !p.empty()) {
       throw InputError(p);
     }
-    const fs::path dir(o->out);
-    std::error_code ec;
-    if (o->out.empty()) throw InputError("--out: empty path");
-    if (fs::exists(dir, ec) && !fs::is_directory(dir, ec)) {
-      throw InputError(fmt::format("--out: {} exists and is not a folder", Echo(o->out)));
-    }
     // Every file the run writes, checked against the scenario it reads and against each other
     // before the folder is even created. (The figure data's names depend on the model's domain,
     // so its time series are checked when it is known.)
     IoPlan plan;
     if (o->scenario) plan.AddInput("--scenario", *o->scenario);
-    if (fs::is_directory(dir, ec) && !study) {
-      for (const std::string& name : RunFolderFiles())
-        plan.AddOutput("--out", (dir / name).string());
-      AddFigureOutputs(plan, "--out", dir.string());
-    }
-    if (fs::is_directory(dir, ec) && study) {
-      for (const std::string& name : StudyFiles()) plan.AddOutput("--out", (dir / name).string());
-    }
+    const fs::path dir = CheckOutputFolder(o->out, study ? StudyFiles() : RunFolderFiles(), plan);
+    std::error_code ec;
+    if (fs::is_directory(dir, ec) && !study) AddFigureOutputs(plan, "--out", dir.string());
     CheckPlan(plan);
-    fs::create_directories(dir, ec);
-    if (ec) {
-      throw InputError(fmt::format("--out: cannot create {}: {}", Echo(o->out), ec.message()));
-    }
-    if (::access(dir.c_str(), W_OK) != 0) {
-      throw InputError(fmt::format("--out: {} is not writable", Echo(o->out)));
-    }
+    CreateOutputFolder(o->out);
     JobRunner runner;
     RunFolderHooks hooks;
     hooks.on_stage = [](const std::string& line) { std::cout << line << "\n" << std::flush; };

@@ -2,7 +2,6 @@
 // end on the closed-loop objective summed over the design masses (NLopt), and both compared at
 // held-out masses with the per-mass optimum there (docs/optimize.md, "Tuning the schedule itself").
 #include <fmt/format.h>
-#include <unistd.h>
 
 #include <filesystem>
 #include <iostream>
@@ -142,12 +141,6 @@ Action RegisterTuneScheduleCommand(CLI::App& app) {
     if (!(scale > 0)) throw InputError("--gains: needs at least two gains");
     CheckMemory("grid", JobMemoryBytes(held_out.masses.size() * inputs.gains.size()));
 
-    const fs::path dir(o->out);
-    std::error_code ec;
-    if (o->out.empty()) throw InputError("--out: empty path");
-    if (fs::exists(dir, ec) && !fs::is_directory(dir, ec)) {
-      throw InputError(fmt::format("--out: {} exists and is not a folder", Echo(o->out)));
-    }
     IoPlan plan;
     plan.AddInput("--table", o->table);
     if (o->scenario) plan.AddInput("--scenario", *o->scenario);
@@ -156,9 +149,7 @@ Action RegisterTuneScheduleCommand(CLI::App& app) {
       files.push_back(FileStem(n) + ".two_stage.json");
       files.push_back(FileStem(n) + ".direct.json");
     }
-    if (fs::is_directory(dir, ec)) {
-      for (const std::string& f : files) plan.AddOutput("--out", (dir / f).string());
-    }
+    const fs::path dir = CheckOutputFolder(o->out, files, plan);
     CheckPlan(plan);
 
     // The two-stage schedules first: a form the table cannot carry is refused before any run.
@@ -175,13 +166,7 @@ Action RegisterTuneScheduleCommand(CLI::App& app) {
       if (!fitted.error.empty()) throw InputError(fitted.error);
       starts.push_back(std::move(fitted.set.gains.front()));
     }
-    fs::create_directories(dir, ec);
-    if (ec) {
-      throw InputError(fmt::format("--out: cannot create {}: {}", Echo(o->out), ec.message()));
-    }
-    if (::access(dir.c_str(), W_OK) != 0) {
-      throw InputError(fmt::format("--out: {} is not writable", Echo(o->out)));
-    }
+    CreateOutputFolder(o->out);
     JobRunner runner;
     const JobContext context = runner.Context(threads);
     const auto interrupted = [&] {

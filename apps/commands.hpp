@@ -10,8 +10,8 @@
 #include "tandemtune/refine.hpp"
 #include "tandemtune/scenario.hpp"
 #include "tandemtune/schedule.hpp"
-#include "tandemtune/ts_fit.hpp"
 #include "tandemtune/schedule_model.hpp"
+#include "tandemtune/ts_fit.hpp"
 
 namespace tandemtune::cli {
 
