@@ -127,4 +127,12 @@ void CreateOutputFolder(const std::string& out) {
   }
 }
 
+Scenario LoadScenario(const std::optional<std::string>& scenario_path,
+                      const std::vector<std::string>& sets, const MonteCarloFlags& monte_carlo) {
+  std::vector<Override> overrides;
+  for (const std::string& s : sets) overrides.push_back(ParseSetOption(s));
+  monte_carlo.AddTo(overrides);
+  return LoadScenario(scenario_path, overrides);
+}
+
 }  // namespace tandemtune::cli

@@ -94,4 +94,8 @@ struct MonteCarloFlags {
   void AddTo(std::vector<Override>& overrides) const;
 };
 
+/// LoadScenario of `--scenario`, the `--set key=value` texts in order, then --samples/--seed.
+Scenario LoadScenario(const std::optional<std::string>& scenario_path,
+                      const std::vector<std::string>& sets, const MonteCarloFlags& monte_carlo);
+
 }  // namespace tandemtune::cli

@@ -94,10 +94,7 @@ Action RegisterCalibrateCommand(CLI::App& app) {
   cmd->add_option("--out", o->out, "Output folder (created if missing)")->capture_default_str();
   return [o, cmd]() {
     if (!cmd->parsed()) return -1;
-    std::vector<Override> overrides;
-    for (const std::string& s : o->sets) overrides.push_back(ParseSetOption(s));
-    o->monte_carlo.AddTo(overrides);
-    const Scenario scenario = LoadScenario(o->scenario, overrides);
+    const Scenario scenario = LoadScenario(o->scenario, o->sets, o->monte_carlo);
     const int threads = ParseThreads(o->threads);
     if (o->starts < 1 || o->starts > 64) {
       throw InputError(fmt::format("--starts: must be 1 to 64 (got {})", o->starts));

@@ -136,11 +136,8 @@ Action RegisterRunCommand(CLI::App& app) {
     // The study's grid avoids the masses the physical coupling refuses.
     if (study && o->masses == kDefaultMasses) o->masses = "0.25:0.25:5";
     // Every input is checked before anything is written.
-    std::vector<Override> overrides;
-    for (const std::string& s : o->sets) overrides.push_back(ParseSetOption(s));
-    o->monte_carlo.AddTo(overrides);
     RunFolderOptions run;
-    run.scenario = LoadScenario(o->scenario, overrides);
+    run.scenario = LoadScenario(o->scenario, o->sets, o->monte_carlo);
     run.scenario_path = o->scenario.value_or("");
     const int threads = ParseThreads(o->threads);
     run.masses = ParseAxisFlag("--masses", "payload.mass", o->masses);

@@ -87,10 +87,7 @@ Action RegisterTuneScheduleCommand(CLI::App& app) {
   cmd->add_option("--out", o->out, "Output folder (created if missing)")->capture_default_str();
   return [o, cmd]() {
     if (!cmd->parsed()) return -1;
-    std::vector<Override> overrides;
-    for (const std::string& s : o->sets) overrides.push_back(ParseSetOption(s));
-    o->monte_carlo.AddTo(overrides);
-    const Scenario scenario = LoadScenario(o->scenario, overrides);
+    const Scenario scenario = LoadScenario(o->scenario, o->sets, o->monte_carlo);
     const int threads = ParseThreads(o->threads);
     if (o->max_evals < 1) {
       throw InputError(fmt::format("--max-evals: must be >= 1 (got {})", o->max_evals));
