@@ -21,10 +21,17 @@ def main(folder):
     residuals = read(os.path.join(folder, "residuals.csv"))
     os.makedirs(os.path.join(folder, "figures"), exist_ok=True)
     params = list(dict.fromkeys(r["param"] for r in profile))
-    fig, axes = plt.subplots(1, len(params), figsize=(4 * len(params), 3.2), squeeze=False)
-    for ax, p in zip(axes[0], params):
+    cols = min(4, len(params))
+    nrows = (len(params) + cols - 1) // cols
+    fig, axes = plt.subplots(nrows, cols, figsize=(4 * cols, 3.0 * nrows), squeeze=False)
+    for ax in axes.flat[len(params):]:
+        ax.set_visible(False)
+    for ax, p in zip(axes.flat, params):
         rows = [r for r in profile if r["param"] == p]
-        ax.plot([float(r["value"]) for r in rows], [float(r["cost"]) for r in rows], "o-")
+        x = [float(r["value"]) for r in rows]
+        ax.plot(x, [float(r["cost"]) for r in rows], "o-")
+        if min(x) > 0 and max(x) / min(x) > 20:  # a log-scaled parameter's points
+            ax.set_xscale("log")
         ax.set_xlabel(p)
         ax.set_ylabel("cost ½Σr²")
         ax.set_yscale("log")
