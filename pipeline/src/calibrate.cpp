@@ -675,6 +675,9 @@ std::string CalibrationReport(const Scenario& base, const CalibrationOptions& op
       "estimate ({} iterations of the best start, {}; {} evaluations in all).\n\n",
       options.params.size(), m, options.targets.size(), options.starts, options.step,
       result.initial_cost, result.cost, result.iterations, result.termination, result.evaluations);
+  out += "Final cost of each start:";
+  for (double c : result.start_costs) out += fmt::format(" {:.6g}", c);
+  out += ".\n\n";
   out +=
       "## Estimates\n\n| parameter | unit | bounds | scenario's | estimate | standard error |\n"
       "|---|---|---|---|---|---|\n";
