@@ -134,8 +134,13 @@ TEST_F(Calibrate, ReportsAPairThatEntersOnlyAsAProduct) {
       "calibrate --set follower.d_z=0 --set payload.mass=2.5 --set follower.p_z=140 "
       "--set vehicle.thrust_constant=1.3e-7 --target timeseries=log.csv "
       "--param follower.p_z=100:200 --param vehicle.thrust_constant=1e-7:2e-7:log --starts 1 "
-      "--no-figures --out o");
+      "--out o");
   ASSERT_EQ(r.code, 0) << r.err;
+  // The figures are drawn and the report shows them.
+  EXPECT_TRUE(fs::exists(dir_ / "o" / "figures" / "profile.png"));
+  EXPECT_TRUE(fs::exists(dir_ / "o" / "figures" / "fit.png"));
+  EXPECT_NE(Slurp(dir_ / "o" / "report.md").find("![figures/profile.png](figures/profile.png)"),
+            std::string::npos);
   EXPECT_NE(r.out.find("follower.p_z and vehicle.thrust_constant cannot be told apart by these "
                        "data"),
             std::string::npos)
