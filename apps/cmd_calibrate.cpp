@@ -148,10 +148,7 @@ Action RegisterCalibrateCommand(CLI::App& app) {
                                r.estimate[j], r.standard_error[j], options.params[j].param->unit);
     }
     for (std::size_t k = 0; k < options.targets.size(); ++k) {
-      std::cout << fmt::format("RMS {:<10} {:.6g}  ({})\n",
-                               options.targets[k].kind == TargetKind::kTable   ? "table"
-                               : options.targets[k].kind == TargetKind::kSweep ? "sweep"
-                                                                               : "timeseries",
+      std::cout << fmt::format("RMS {:<10} {:.6g}  ({})\n", ToString(options.targets[k].kind),
                                r.per_target_rms[k], Echo(options.targets[k].file));
     }
     for (const std::string& line : r.identifiability) std::cout << line << "\n";

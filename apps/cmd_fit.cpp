@@ -25,8 +25,6 @@ ScheduleModel ParseModel(const std::string& path, const std::string& text) {
   return model;
 }
 
-ScheduleSet ParseModelSet(const std::string& path, const std::string& text);
-
 ScheduleModel LoadModel(const std::string& path) {
   return ParseModel(path, ReadInput("--model", path, kModelBytes, "a model file"));
 }

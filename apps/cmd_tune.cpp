@@ -173,6 +173,7 @@ Action RegisterTuneScheduleCommand(CLI::App& app) {
     std::cout << fmt::format("per-mass optimum at {} held-out masses\n", held_out.masses.size())
               << std::flush;
     const ValidationOptima optima = FindValidationOptima(inputs, context);
+    if (!optima.error.empty()) throw InputError(optima.error);
     if (optima.interrupted) return interrupted();
     std::vector<FormComparisonRow> rows;
     std::vector<std::pair<std::string, std::string>> outputs;  // file, text

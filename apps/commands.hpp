@@ -21,6 +21,8 @@ using Action = std::function<int()>;
 ScheduleModel LoadModel(const std::string& path);
 /// Parses the text of the model file at `path`; InputError "<path>: <what is wrong>".
 ScheduleModel ParseModel(const std::string& path, const std::string& text);
+/// The same for a model file of any number of gains (what `export` reads).
+ScheduleSet ParseModelSet(const std::string& path, const std::string& text);
 
 /// The pipeline's FitSchedule with its warnings on stderr and a progress bar on a terminal;
 /// InputError "<table>: ..." when the table or the fit fails.

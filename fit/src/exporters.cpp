@@ -296,19 +296,18 @@ std::string FunctionNumber(double v) {
 // The schedule as a fuzzylite Function of the input variable `x`, the operations of
 // ScheduleModel::Evaluate in the same order.
 std::string FunctionOf(const ScheduleModel& m, const std::string& x) {
-  const auto Number = FunctionNumber;
   if (m.form == ScheduleForm::kAnalytic) {
     const AnalyticLaw& l = m.law;
-    return fmt::format("{} / (4.0 * sqrt({} * {} * ({} + {} * {})))", Number(l.kappa),
-                       Number(l.thrust_constant), Number(l.gravity), Number(l.vehicle_mass),
-                       Number(l.payload_share), x);
+    return fmt::format("{} / (4.0 * sqrt({} * {} * ({} + {} * {})))", FunctionNumber(l.kappa),
+                       FunctionNumber(l.thrust_constant), FunctionNumber(l.gravity),
+                       FunctionNumber(l.vehicle_mass), FunctionNumber(l.payload_share), x);
   }
-  const std::string u =
-      fmt::format("((2.0 * {} - {} - {}) / ({} - {}))", x, Number(m.domain_min),
-                  Number(m.domain_max), Number(m.domain_max), Number(m.domain_min));
-  std::string y = Number(m.coefficients.back());
+  const std::string u = fmt::format("((2.0 * {} - {} - {}) / ({} - {}))", x,
+                                    FunctionNumber(m.domain_min), FunctionNumber(m.domain_max),
+                                    FunctionNumber(m.domain_max), FunctionNumber(m.domain_min));
+  std::string y = FunctionNumber(m.coefficients.back());
   for (std::size_t j = m.coefficients.size() - 1; j-- > 0;) {
-    y = fmt::format("({} * {} + {})", y, u, Number(m.coefficients[j]));
+    y = fmt::format("({} * {} + {})", y, u, FunctionNumber(m.coefficients[j]));
   }
   return y;
 }

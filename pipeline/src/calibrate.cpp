@@ -68,18 +68,18 @@ double DValueDUnit(const CalibrationParam& p, double z) {
 class SignalRecorder final : public SampleObserver {
  public:
   SignalRecorder(const Model& model, const std::vector<std::size_t>& columns)
-      : model_(model), columns_(columns), values_(model.layout->signals().size()) {}
+      : series(columns.size()),
+        model_(model),
+        columns_(columns),
+        values_(model.layout->signals().size()) {}
   void OnSample(std::size_t /*k*/, double t, std::span<const double> x) override {
     EvaluateSignals(model_, x, values_);
     times.push_back(t);
-    for (std::size_t c = 0; c < columns_.size(); ++c) {
-      if (series.size() < columns_.size()) series.resize(columns_.size());
-      series[c].push_back(values_[columns_[c]]);
-    }
+    for (std::size_t c = 0; c < columns_.size(); ++c) series[c].push_back(values_[columns_[c]]);
   }
   void Restart() override {
     times.clear();
-    series.clear();
+    for (std::vector<double>& s : series) s.clear();
   }
   std::vector<double> times;
   std::vector<std::vector<double>> series;
@@ -229,15 +229,21 @@ class CalibrationCost final : public ceres::CostFunction {
     if (evaluate_->stopped) return false;
     std::copy(r.begin(), r.end(), residuals);
     if (jacobians == nullptr || jacobians[0] == nullptr) return true;
+    return CentralDifferences(*evaluate_, z, m, step_, jacobians[0]);
+  }
+
+  // ∂r/∂z by central differences of `step`, one-sided at a bound, row-major m × p into `jacobian`;
+  // false when stopped.
+  static bool CentralDifferences(Evaluator& evaluate, const std::vector<double>& z, std::size_t m,
+                                 double step, double* jacobian) {
+    const std::size_t p = z.size();
     for (std::size_t j = 0; j < p; ++j) {
       std::vector<double> up = z, down = z;
-      up[j] = std::min(1.0, z[j] + step_);
-      down[j] = std::max(0.0, z[j] - step_);
-      const std::vector<double> ru = (*evaluate_)(up), rd = (*evaluate_)(down);
-      if (evaluate_->stopped) return false;
-      for (std::size_t i = 0; i < m; ++i) {
-        jacobians[0][i * p + j] = (ru[i] - rd[i]) / (up[j] - down[j]);
-      }
+      up[j] = std::min(1.0, z[j] + step);
+      down[j] = std::max(0.0, z[j] - step);
+      const std::vector<double> ru = evaluate(up), rd = evaluate(down);
+      if (evaluate.stopped) return false;
+      for (std::size_t i = 0; i < m; ++i) jacobian[i * p + j] = (ru[i] - rd[i]) / (up[j] - down[j]);
     }
     return true;
   }
@@ -247,17 +253,34 @@ class CalibrationCost final : public ceres::CostFunction {
   double step_;
 };
 
+// Calls row(line number, cells) for each non-empty line after the header, in order; a line whose
+// cell count differs from the header's, or the first problem `row` returns, ends it.
+template <class Row>
+std::string ForEachRow(const std::vector<std::string_view>& lines, std::size_t columns,
+                       const std::string& name, Row row) {
+  for (std::size_t i = 1; i < lines.size(); ++i) {
+    if (lines[i].empty()) continue;
+    const std::vector<std::string_view> cells = CsvCells(lines[i]);
+    if (cells.size() != columns) {
+      return fmt::format("{}: line {}: has {} cells, the header {}", name, i + 1, cells.size(),
+                         columns);
+    }
+    if (std::string p = row(i + 1, cells); !p.empty()) return p;
+  }
+  return {};
+}
+
 double HalfSquares(const std::vector<double>& r) {
   double s = 0.0;
   for (double v : r) s += v * v;
   return 0.5 * s;
 }
 
-std::string KindName(TargetKind kind) {
+}  // namespace
+
+const char* ToString(TargetKind kind) {
   return kind == TargetKind::kSweep ? "sweep" : kind == TargetKind::kTable ? "table" : "timeseries";
 }
-
-}  // namespace
 
 std::size_t CalibrationTarget::Residuals() const {
   return kind == TargetKind::kTimeSeries ? t.size() * signals.size() : value.size();
@@ -345,33 +368,31 @@ std::string ParseCalibrationTarget(TargetKind kind, const std::string& file, std
           name, metric_column);
     }
     t.gain_param = FindParameter("follower.p_z");
-    for (std::size_t i = 1; i < lines.size(); ++i) {
-      if (lines[i].empty()) continue;
-      const std::vector<std::string_view> cells = CsvCells(lines[i]);
-      if (cells.size() != header.size()) {
-        return fmt::format("{}: line {}: has {} cells, the header {}", name, i + 1, cells.size(),
-                           header.size());
-      }
-      if (status >= 0 && cells[static_cast<std::size_t>(status)] != "ok") continue;
-      double m = scenario.payload.mass, g = 0.0, v = 0.0;
-      if (cm < 0) {
-        if (std::string p = CsvNumber(cells[static_cast<std::size_t>(mass_col)], &m); !p.empty())
-          return fmt::format("{}: line {}: mass_kg: {}", name, i + 1, p);
-      }
-      if (std::string p = CsvNumber(cells[static_cast<std::size_t>(pz)], &g); !p.empty())
-        return fmt::format("{}: line {}: pz_rpm_per_N: {}", name, i + 1, p);
-      const long vc = cm >= 0 ? cm : err;
-      if (std::string p = CsvNumber(cells[static_cast<std::size_t>(vc)], &v); !p.empty())
-        return fmt::format("{}: line {}: {}: {}", name, i + 1, header[static_cast<std::size_t>(vc)],
-                           p);
-      if (std::string p = CheckValue(*FindParameter("payload.mass"), m); !p.empty())
-        return fmt::format("{}: line {}: mass_kg: {}", name, i + 1, p);
-      if (std::string p = CheckValue(*t.gain_param, g); !p.empty())
-        return fmt::format("{}: line {}: pz_rpm_per_N: {}", name, i + 1, p);
-      t.mass.push_back(m);
-      t.gain.push_back(g);
-      t.value.push_back(cm >= 0 ? v / 100.0 : v);
-    }
+    const std::string problem =
+        ForEachRow(lines, header.size(), name, [&](std::size_t line, const auto& cells) {
+          if (status >= 0 && cells[static_cast<std::size_t>(status)] != "ok") return std::string();
+          double m = scenario.payload.mass, g = 0.0, v = 0.0;
+          if (cm < 0) {
+            if (std::string p = CsvNumber(cells[static_cast<std::size_t>(mass_col)], &m);
+                !p.empty())
+              return fmt::format("{}: line {}: mass_kg: {}", name, line, p);
+          }
+          if (std::string p = CsvNumber(cells[static_cast<std::size_t>(pz)], &g); !p.empty())
+            return fmt::format("{}: line {}: pz_rpm_per_N: {}", name, line, p);
+          const long vc = cm >= 0 ? cm : err;
+          if (std::string p = CsvNumber(cells[static_cast<std::size_t>(vc)], &v); !p.empty())
+            return fmt::format("{}: line {}: {}: {}", name, line,
+                               header[static_cast<std::size_t>(vc)], p);
+          if (std::string p = CheckValue(*FindParameter("payload.mass"), m); !p.empty())
+            return fmt::format("{}: line {}: mass_kg: {}", name, line, p);
+          if (std::string p = CheckValue(*t.gain_param, g); !p.empty())
+            return fmt::format("{}: line {}: pz_rpm_per_N: {}", name, line, p);
+          t.mass.push_back(m);
+          t.gain.push_back(g);
+          t.value.push_back(cm >= 0 ? v / 100.0 : v);
+          return std::string();
+        });
+    if (!problem.empty()) return problem;
     if (t.value.empty()) return name + ": no usable row";
     *out = std::move(t);
     return {};
@@ -393,28 +414,25 @@ std::string ParseCalibrationTarget(TargetKind kind, const std::string& file, std
     t.signal_scale.push_back(UnitScale(signals[index].unit));
   }
   t.series.resize(t.signals.size());
-  for (std::size_t i = 1; i < lines.size(); ++i) {
-    if (lines[i].empty()) continue;
-    const std::vector<std::string_view> cells = CsvCells(lines[i]);
-    if (cells.size() != header.size()) {
-      return fmt::format("{}: line {}: has {} cells, the header {}", name, i + 1, cells.size(),
-                         header.size());
-    }
-    double time = 0.0;
-    if (std::string p = CsvNumber(cells[0], &time); !p.empty())
-      return fmt::format("{}: line {}: t_s: {}", name, i + 1, p);
-    if (!t.t.empty() && !(time > t.t.back())) {
-      return fmt::format("{}: line {}: t_s must be strictly ascending ({} after {})", name, i + 1,
-                         time, t.t.back());
-    }
-    t.t.push_back(time);
-    for (std::size_t c = 1; c < cells.size(); ++c) {
-      double v = 0.0;
-      if (std::string p = CsvNumber(cells[c], &v); !p.empty())
-        return fmt::format("{}: line {}: {}: {}", name, i + 1, header[c], p);
-      t.series[c - 1].push_back(v);
-    }
-  }
+  const std::string problem =
+      ForEachRow(lines, header.size(), name, [&](std::size_t line, const auto& cells) {
+        double time = 0.0;
+        if (std::string p = CsvNumber(cells[0], &time); !p.empty())
+          return fmt::format("{}: line {}: t_s: {}", name, line, p);
+        if (!t.t.empty() && !(time > t.t.back())) {
+          return fmt::format("{}: line {}: t_s must be strictly ascending ({} after {})", name,
+                             line, time, t.t.back());
+        }
+        t.t.push_back(time);
+        for (std::size_t c = 1; c < cells.size(); ++c) {
+          double v = 0.0;
+          if (std::string p = CsvNumber(cells[c], &v); !p.empty())
+            return fmt::format("{}: line {}: {}: {}", name, line, header[c], p);
+          t.series[c - 1].push_back(v);
+        }
+        return std::string();
+      });
+  if (!problem.empty()) return problem;
   const double horizon = scenario.simulation.horizon, step = scenario.simulation.output_step;
   if (t.t.size() < 2 || t.t.front() < -1e-12 || t.t.front() > step + 1e-12 ||
       t.t.back() < horizon - step - 1e-12 || t.t.back() > horizon + 1e-12) {
@@ -481,11 +499,15 @@ CalibrationResult Calibrate(const Scenario& base, const CalibrationOptions& opti
       if (context.progress != nullptr) context.progress->End();
       return result;
     }
-    const double cost = HalfSquares(evaluate(z));
+    std::vector<std::vector<double>> simulated;
+    std::vector<double> residuals = evaluate(z, &simulated);
+    const double cost = HalfSquares(residuals);
     result.start_costs.push_back(cost);
     if (cost < best) {
       best = cost;
       best_z = z;
+      result.residuals = std::move(residuals);
+      result.simulated = std::move(simulated);
       best_start = start;
       result.iterations = static_cast<int>(summary.iterations.size());
       result.termination = ceres::TerminationTypeToString(summary.termination_type);
@@ -495,7 +517,6 @@ CalibrationResult Calibrate(const Scenario& base, const CalibrationOptions& opti
   if (context.progress != nullptr) context.progress->End();
   // At the estimate: the residuals, the Jacobian, its SVD and the covariance.
   result.cost = best;
-  result.residuals = evaluate(best_z, &result.simulated);
   result.calibrated = evaluate.At(best_z);
   for (std::size_t j = 0; j < p; ++j) {
     result.estimate.push_back(ToValue(options.params[j], best_z[j]));
@@ -514,12 +535,8 @@ CalibrationResult Calibrate(const Scenario& base, const CalibrationOptions& opti
     result.per_target_rms.push_back(std::sqrt(s / static_cast<double>(n)));
     offset += n;
   }
-  CalibrationCost cost(&evaluate, static_cast<int>(m), static_cast<int>(p), options.step);
-  std::vector<double> r(m), jac(m * p);
-  const double* params[] = {best_z.data()};
-  double* jacobians[] = {jac.data()};
-  cost.Evaluate(params, r.data(), jacobians);
-  if (evaluate.stopped) {
+  std::vector<double> jac(m * p);
+  if (!CalibrationCost::CentralDifferences(evaluate, best_z, m, options.step, jac.data())) {
     result.interrupted = true;
     return result;
   }
@@ -634,14 +651,14 @@ std::string ResidualsCsv(const CalibrationOptions& options, const CalibrationRes
     if (t.kind == TargetKind::kTimeSeries) {
       for (std::size_t c = 0; c < t.signals.size(); ++c) {
         for (std::size_t i = 0; i < t.t.size(); ++i) {
-          out += fmt::format("{},{},{},{},{},{},{},{}\n", KindName(t.kind), Echo(t.file), i,
+          out += fmt::format("{},{},{},{},{},{},{},{}\n", ToString(t.kind), Echo(t.file), i,
                              Cell(t.t[i]), t.signals[c], Cell(t.series[c][i]),
                              Cell(sim[c * t.t.size() + i]), Cell(result.residuals[offset++]));
         }
       }
     } else {
       for (std::size_t i = 0; i < t.value.size(); ++i) {
-        out += fmt::format("{},{},{},{},{},{},{},{}\n", KindName(t.kind), Echo(t.file), i,
+        out += fmt::format("{},{},{},{},{},{},{},{}\n", ToString(t.kind), Echo(t.file), i,
                            Cell(t.mass[i]),
                            t.kind == TargetKind::kSweep ? Cell(t.gain[i]) : t.gain_param->key,
                            Cell(t.value[i]), Cell(sim[i]), Cell(result.residuals[offset++]));
@@ -717,7 +734,7 @@ std::string CalibrationReport(const Scenario& base, const CalibrationOptions& op
     const std::string unit = t.kind == TargetKind::kTable   ? std::string(t.gain_param->unit)
                              : t.kind == TargetKind::kSweep ? "m"
                                                             : "signal units";
-    out += fmt::format("| {} | {} | {} | {} | {:.6g} {} |\n", KindName(t.kind), Echo(t.file),
+    out += fmt::format("| {} | {} | {} | {} | {:.6g} {} |\n", ToString(t.kind), Echo(t.file),
                        t.Residuals(), t.weight, result.per_target_rms[k], unit);
   }
   out +=

@@ -9,10 +9,10 @@
 
 #include "tandemtune/exporters.hpp"
 #include "tandemtune/file_io.hpp"
+#include "tandemtune/model_json.hpp"
 #include "tandemtune/scenario_yaml.hpp"
 #include "tandemtune/schedule.hpp"
 #include "tandemtune/text.hpp"
-#include "tandemtune/model_json.hpp"
 #include "tandemtune/version.hpp"
 
 namespace tandemtune {

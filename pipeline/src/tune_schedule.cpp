@@ -146,12 +146,9 @@ DirectTuneResult TuneScheduleDirect(const ScheduleObjective& objective, const Sc
 ValidationOptima FindValidationOptima(const ComparisonInputs& inputs, const JobContext& context) {
   ValidationOptima out;
   GridJob job{inputs.validation.base, {}};
-  if (std::string p = MakeTableGrid(*FindParameter("payload.mass"), inputs.validation.masses,
-                                    *inputs.validation.gain, inputs.gains, &job.grid);
-      !p.empty()) {
-    out.interrupted = true;  // the caller checked the axes; no grid means nothing to compare
-    return out;
-  }
+  out.error = MakeTableGrid(*FindParameter("payload.mass"), inputs.validation.masses,
+                            *inputs.validation.gain, inputs.gains, &job.grid, "--gains");
+  if (!out.error.empty()) return out;
   MemoryStore store;
   const TableJobResult r = RunTableJob(job, inputs.refine, store, context);
   out.interrupted = r.summary.interrupted;

@@ -28,6 +28,7 @@ struct CalibrationParam {
 std::string ParseCalibrationParam(std::string_view text, CalibrationParam* out);
 
 enum class TargetKind { kSweep, kTable, kTimeSeries };
+const char* ToString(TargetKind kind);  ///< "sweep", "table", "timeseries"
 
 /// One target: what it measures, its points, its weight. Residual k is
 /// √weight · (simulated − measured) / scale, scale 0.01 m for lengths (so residuals read in cm),

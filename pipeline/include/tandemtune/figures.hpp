@@ -7,8 +7,8 @@
 
 #include "tandemtune/file_io.hpp"
 #include "tandemtune/scenario.hpp"
-#include "tandemtune/stop.hpp"
 #include "tandemtune/schedule_model.hpp"
+#include "tandemtune/stop.hpp"
 
 namespace tandemtune {
 

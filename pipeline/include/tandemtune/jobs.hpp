@@ -23,11 +23,11 @@
 #include "tandemtune/progress.hpp"
 #include "tandemtune/refine.hpp"
 #include "tandemtune/result_store.hpp"
+#include "tandemtune/schedule_model.hpp"
 #include "tandemtune/stop.hpp"
 #include "tandemtune/sweep.hpp"
 #include "tandemtune/table.hpp"
 #include "tandemtune/tables.hpp"
-#include "tandemtune/schedule_model.hpp"
 
 namespace tandemtune {
 

@@ -15,8 +15,8 @@
 #include "tandemtune/figures.hpp"
 #include "tandemtune/jobs.hpp"
 #include "tandemtune/report.hpp"
-#include "tandemtune/ts_fit.hpp"
 #include "tandemtune/schedule_model.hpp"
+#include "tandemtune/ts_fit.hpp"
 
 namespace tandemtune {
 

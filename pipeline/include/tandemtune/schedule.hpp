@@ -10,8 +10,8 @@
 
 #include "tandemtune/progress.hpp"
 #include "tandemtune/scenario.hpp"
-#include "tandemtune/ts_fit.hpp"
 #include "tandemtune/schedule_model.hpp"
+#include "tandemtune/ts_fit.hpp"
 
 namespace tandemtune {
 
@@ -20,15 +20,15 @@ struct FitScheduleRequest {
   std::string table_text;              ///< the table's bytes
   std::string scenario_file;           ///< "" when not known
   const Scenario* scenario = nullptr;  ///< the scenario the table was tuned for; nullptr: unknown
-  TsFitOptions options;  ///< the ts form's
-  FormSpec form;         ///< ts, analytic (needs `scenario`), poly:N or lut:N
+  TsFitOptions options;                ///< the ts form's
+  FormSpec form;                       ///< ts, analytic (needs `scenario`), poly:N or lut:N
   bool keep_at_bound = false;
   ProgressSink* progress = nullptr;  ///< told of each finished Ceres start; nullptr: none
 };
 
 struct FitScheduleResult {
-  std::string error;  ///< "" or one line naming the table and the problem
-  ScheduleSet set;  ///< one schedule per gain of the table, in its column order
+  std::string error;                  ///< "" or one line naming the table and the problem
+  ScheduleSet set;                    ///< one schedule per gain of the table, in its column order
   std::vector<std::string> warnings;  ///< skipped rows, at_bound rows
 };
 

@@ -80,6 +80,7 @@ struct ComparisonInputs {
 struct ValidationOptima {
   std::vector<double> masses, gain_opt, err_opt;
   std::vector<RowStatus> status;
+  std::string error;  ///< "" or why the held-out masses and gains make no table grid
   bool interrupted = false;
 };
 ValidationOptima FindValidationOptima(const ComparisonInputs& inputs, const JobContext& context);
