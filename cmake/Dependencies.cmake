@@ -15,6 +15,9 @@ tandemtune_require(yaml-cpp libyaml-cpp-dev CONFIG)
 tandemtune_require(nlohmann_json nlohmann-json3-dev 3.2 CONFIG)
 tandemtune_require(CLI11 libcli11-dev CONFIG)
 tandemtune_require(fmt libfmt-dev CONFIG)
+# xsimd is header-only in /usr/include; its target is not linked (Debian's names an xtl library
+# that does not exist), it is only required to be there.
+tandemtune_require(xsimd libxsimd-dev 8.0 CONFIG)
 tandemtune_require(OpenMP "g++ (libgomp1)")
 tandemtune_require(Ceres libceres-dev CONFIG)
 

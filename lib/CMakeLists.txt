@@ -6,6 +6,7 @@ tandemtune_library(core
           src/jacobian.cpp src/serial_vector_ops.cpp
           src/uncertainty.cpp
           src/disturbance.cpp
+          src/batch.cpp src/batch_avx512.cpp src/batch_avx2.cpp src/batch_sse2.cpp
   PUBLIC fmt::fmt
   PRIVATE yaml-cpp Ceres::ceres Eigen3::Eigen SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared
           SUNDIALS::sunmatrixdense_shared SUNDIALS::sunmatrixsparse_shared
@@ -15,3 +16,14 @@ configure_file(include/tandemtune/version.hpp.in
                ${CMAKE_CURRENT_BINARY_DIR}/include/tandemtune/version.hpp @ONLY)
 target_include_directories(tandemtune_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/include>)
+
+# Batches of runs (batch.hpp): each kernel file is compiled for its instruction set and chosen at
+# run time. No contraction into fused multiply-adds anywhere in the core, so that a lane's
+# arithmetic is the scalar run's, bit for bit (lanes.hpp).
+target_compile_options(tandemtune_core PRIVATE -ffp-contract=off)
+if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
+  # -O3 in every build type: inlined, the helpers a kernel calls leave no copy of their own that
+  # the linker could pick for code running on a CPU without the instruction set.
+  set_source_files_properties(src/batch_avx512.cpp PROPERTIES COMPILE_OPTIONS "-mavx512f;-O3")
+  set_source_files_properties(src/batch_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-O3")
+endif()

@@ -6,6 +6,7 @@ set -euo pipefail
 packages=(
   g++ make cmake                # toolchain (OpenMP comes with g++: libgomp)
   libeigen3-dev                 # linear algebra (fit/)
+  libxsimd-dev                  # SIMD batches of runs (lib/)
   libnlopt-cxx-dev              # NLopt with its C++ API (optimize/)
   libceres-dev                  # Ceres Solver (fit/)
   libsundials-dev               # SUNDIALS CVODE (lib/)

@@ -21,6 +21,10 @@ endfunction()
 tandemtune_test(scenario_test scenario_test.cpp)
 tandemtune_test(dynamics_test dynamics_test.cpp)
 tandemtune_test(simulator_test simulator_test.cpp)
+tandemtune_test(batch_test batch_test.cpp)
+# The kernels' object files, whose shared symbols the test reads with nm.
+target_compile_definitions(batch_test PRIVATE
+  "TANDEMTUNE_CORE_OBJECTS=\"$<JOIN:$<TARGET_OBJECTS:tandemtune_core>,:>\"")
 tandemtune_test(autodiff_test autodiff_test.cpp)
 tandemtune_test(physical_test physical_test.cpp)
 target_link_libraries(autodiff_test PRIVATE Ceres::ceres)

@@ -19,8 +19,14 @@ TEST_F(Cli, ThePhysicalTimeSeriesHasTheTiltBothGripForcesAndTheSensorsReading) {
   const Result r =
       Tool("simulate --set simulation.coupling=physical --set follower.law=far_end --out run.csv");
   ASSERT_EQ(r.code, 0) << r.err;
-  EXPECT_NE(r.out.find("cvode (BDF, autodiff Jacobian, sparse LU, rtol 1e-05, atol 1e-07)"), std::string::npos)
-      << r.out;
+  // The explicit stiff path at 5 kg: rk4_dense at 2 over the fastest mode's rate (about 207 /s).
+  EXPECT_NE(r.out.find("integrator rk4_dense (step 0.009"), std::string::npos) << r.out;
+  const Result bdf = Tool(
+      "simulate --set simulation.coupling=physical --set follower.law=far_end "
+      "--set simulation.stiff_method=bdf");
+  EXPECT_NE(bdf.out.find("cvode (BDF, autodiff Jacobian, sparse LU, rtol 1e-05, atol 1e-07)"),
+            std::string::npos)
+      << bdf.out;
   const std::vector<std::string> rows = Lines(Slurp(dir_ / "run.csv"));
   ASSERT_EQ(rows.size(), 3752u);  // header, t = 0 … 15 s
   const std::vector<std::string> head = Split(rows[0], ',');

@@ -53,3 +53,34 @@ void JacobianPattern(const Model& model, std::span<const double> x, double* scra
 }
 
 }  // namespace tandemtune
+
+namespace tandemtune {
+
+double SpectralRadiusEstimate(const Model& model, std::span<const double> x) {
+  const std::size_t n = x.size();
+  std::array<double, kMaxStateSize> dx{}, v{}, w{};
+  std::array<double, kMaxStateSize * kMaxStateSize> jacobian;
+  EvaluateJacobian(model, x.data(), dx.data(), jacobian.data());
+  // The power iteration's mean growth rate per product, ‖J^k v‖^(1/k), after a burn-in: it tends
+  // to the spectral radius from any start with a component along the fastest mode (a fixed,
+  // irrational-looking start has one), complex pairs included.
+  for (std::size_t i = 0; i < n; ++i) v[i] = std::fmod(0.6180339887498949 * (i + 1), 1.0) - 0.5;
+  constexpr int kBurnIn = 8, kProducts = 32;
+  double log_growth = 0.0;
+  for (int k = 0; k < kProducts; ++k) {
+    std::fill(w.begin(), w.begin() + static_cast<std::ptrdiff_t>(n), 0.0);
+    for (std::size_t j = 0; j < n; ++j) {  // w = J v, column by column (contiguous)
+      const double* column = jacobian.data() + j * n;
+      for (std::size_t i = 0; i < n; ++i) w[i] += column[i] * v[j];
+    }
+    double norm = 0.0;
+    for (std::size_t i = 0; i < n; ++i) norm += w[i] * w[i];
+    norm = std::sqrt(norm);
+    if (!(norm > 0.0) || !std::isfinite(norm)) return norm;  // 0, or not finite
+    if (k >= kBurnIn) log_growth += std::log(norm);
+    for (std::size_t i = 0; i < n; ++i) v[i] = w[i] / norm;
+  }
+  return std::exp(log_growth / (kProducts - kBurnIn));
+}
+
+}  // namespace tandemtune

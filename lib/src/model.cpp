@@ -170,3 +170,22 @@ const char* CouplingDivergence(const Model& model, std::span<const double> x) {
 }
 
 }  // namespace tandemtune
+
+namespace tandemtune {
+
+bool SameStructure(const Model& a, const Model& b) {
+  const DisturbanceModel &d = a.disturbance, &e = b.disturbance;
+  return a.system == b.system && a.layout == b.layout &&
+         a.leader.rotor_limits == b.leader.rotor_limits &&
+         a.follower.rotor_limits == b.follower.rotor_limits &&
+         std::equal(a.admittance.far_end, a.admittance.far_end + 3, b.admittance.far_end) &&
+         a.beam.rigid == b.beam.rigid && d.active == e.active && d.held == e.held &&
+         d.fixed_step == e.fixed_step && d.wind == e.wind && d.hold_step == e.hold_step &&
+         d.force_noise == e.force_noise && d.force_bandwidth == e.force_bandwidth &&
+         d.accel_noise == e.accel_noise && d.leader_noise == e.leader_noise &&
+         d.turbulence == e.turbulence && d.gust_tau_horizontal == e.gust_tau_horizontal &&
+         d.gust_tau_vertical == e.gust_tau_vertical && a.track_effort == b.track_effort &&
+         a.track_tilt == b.track_tilt;
+}
+
+}  // namespace tandemtune

@@ -26,6 +26,7 @@ constexpr std::string_view kDistributions[] = {"uniform", "normal"};
 constexpr std::string_view kMetrics[] = {"peak_abs", "rms", "iae", "final_abs"};
 constexpr std::string_view kGainModes[] = {"designed", "explicit"};
 constexpr std::string_view kCvodeMethods[] = {"adams", "bdf"};
+constexpr std::string_view kStiffMethods[] = {"explicit", "bdf"};
 
 // A real parameter bound to a Scenario field. Bounds: [lo, hi], open where lo_open / hi_open.
 #define TT_REAL(KEY, FIELD, UNIT, LO, LO_OPEN, HI, HI_OPEN, DESC)    \
@@ -180,6 +181,13 @@ const std::array kParameters = {
     TT_POSITIVE("simulation.stiff_rk4_step", simulation.stiff_rk4_step, "s",
                 "RK4 step on the physical coupling (rk4_step is the paper coupling's); divides the "
                 "output step"),
+    TT_CHOICE("simulation.stiff_method", simulation.stiff_method, StiffMethod, kStiffMethods,
+              "integrator = auto on the physical coupling: explicit (rk4_dense in SIMD batches at "
+              "stiff_step_factor over the fastest mode's rate, BDF below stiff_min_step) or bdf"),
+    TT_REAL("simulation.stiff_step_factor", simulation.stiff_step_factor, "-", 0.0, true, 2.5,
+            false, "the explicit stiff path's step times the fastest mode's rate (RK4: < 2.8)"),
+    TT_POSITIVE("simulation.stiff_min_step", simulation.stiff_min_step, "s",
+                "the smallest step of the explicit stiff path; below it, BDF"),
     TT_CHOICE("simulation.cvode_jacobian", simulation.cvode_jacobian, JacobianKind, kJacobians,
               "the BDF Newton iteration's Jacobian: autodiff (exact) or differences (CVODE's "
               "difference quotients)"),
@@ -315,6 +323,10 @@ const char* ToString(AttitudeGainMode mode) {
 }
 const char* ToString(CvodeMethod method) {
   return EnumName(method, kCvodeMethods);
+}
+
+const char* ToString(StiffMethod method) {
+  return EnumName(method, kStiffMethods);
 }
 const char* ToString(JacobianKind kind) {
   return EnumName(kind, kJacobians);

@@ -4,6 +4,7 @@
 #include <cmath>
 #include <limits>
 
+#include "tandemtune/batch.hpp"
 #include "tandemtune/disturbance.hpp"
 #include "tandemtune/dynamics.hpp"
 #include "tandemtune/integrators.hpp"
@@ -304,10 +305,30 @@ double* FixedStep(SimulationParams& numerics) {
 
 }  // namespace
 
+SimulationParams ResolveRun(const Model& model, const SimulationParams& numerics) {
+  SimulationParams r =
+      ResolveIntegrator(numerics, model.leader.rotor_limits, model.disturbance.fixed_step);
+  if (numerics.integrator != IntegratorKind::kAuto || numerics.coupling != Coupling::kPhysical ||
+      numerics.stiff_method != StiffMethod::kExplicit || r.integrator != IntegratorKind::kCvode) {
+    return r;  // not the stiff path (held noise resolved to rk4 already)
+  }
+  std::array<double, kMaxStateSize> x{};
+  const std::span<double> state(x.data(), model.layout->size());
+  InitialState(model, state);
+  const double rho = SpectralRadiusEstimate(model, state);
+  if (!(rho > 0.0) || !std::isfinite(rho)) return r;
+  const double h = std::min(numerics.dense_step, numerics.stiff_step_factor / rho);
+  if (h < numerics.stiff_min_step) return r;
+  constexpr double kMultiple = 16.0;
+  const double steps = kMultiple * std::ceil(numerics.horizon / h / kMultiple);
+  r.integrator = IntegratorKind::kRk4Dense;
+  r.dense_step = numerics.horizon / steps;
+  return r;
+}
+
 RunResult Simulate(const Model& model, const SimulationParams& numerics, Workspace& workspace,
                    SampleObserver* observer, StopToken stop) {
-  SimulationParams attempt =
-      ResolveIntegrator(numerics, model.leader.rotor_limits, model.disturbance.fixed_step);
+  SimulationParams attempt = ResolveRun(model, numerics);
   if (model.disturbance.held && attempt.integrator != IntegratorKind::kRk4) {
     RunResult refused;  // Validate refuses such a scenario; a model built by hand gets this
     refused.status = RunStatus::kFailed;

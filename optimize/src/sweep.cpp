@@ -9,6 +9,7 @@
 #include <numeric>
 #include <vector>
 
+#include "tandemtune/batch.hpp"
 #include "tandemtune/model.hpp"
 #include "tandemtune/uncertainty.hpp"
 
@@ -50,14 +51,14 @@ double Finite(double v) {
 }  // namespace
 
 PointResult EvaluatePoint(const Scenario& scenario, Workspace& workspace, StopToken stop,
-                          const GainSchedule* schedule) {
+                          const GainSchedule* schedule, bool batch) {
   const Model model = BuildModel(scenario);
   const RunResult run = Simulate(model, scenario.simulation, workspace, nullptr, stop);
-  return EvaluateSamples(scenario, run, workspace, stop, schedule);
+  return EvaluateSamples(scenario, run, workspace, stop, schedule, batch);
 }
 
 PointResult EvaluateSamples(const Scenario& scenario, const RunResult& run, Workspace& workspace,
-                            StopToken stop, const GainSchedule* schedule) {
+                            StopToken stop, const GainSchedule* schedule, bool batch) {
   PointResult p;
   p.status = run.status;
   p.metrics = run.metrics;
@@ -69,10 +70,19 @@ PointResult EvaluateSamples(const Scenario& scenario, const RunResult& run, Work
   // index is the same truth at every gain (common random numbers).
   const int n = scenario.monte_carlo.samples;
   std::vector<double> values(static_cast<std::size_t>(n));
+  // The samples run in batches (batch.hpp): each one's result is its scalar run's.
+  std::vector<Model> truths;
+  std::vector<RunRequest> requests;
+  truths.reserve(static_cast<std::size_t>(n));
   for (int k = 0; k < n; ++k) {
-    const Model truth =
-        BuildSampleModel(scenario, DrawSample(scenario, static_cast<std::uint64_t>(k)), schedule);
-    const RunResult sample = Simulate(truth, scenario.simulation, workspace, nullptr, stop);
+    truths.push_back(
+        BuildSampleModel(scenario, DrawSample(scenario, static_cast<std::uint64_t>(k)), schedule));
+  }
+  for (const Model& truth : truths) requests.push_back({&truth, &scenario.simulation});
+  std::vector<RunResult> runs(requests.size());
+  SimulateEach(requests, workspace, runs, stop, batch);
+  for (int k = 0; k < n; ++k) {
+    const RunResult& sample = runs[static_cast<std::size_t>(k)];
     if (sample.status == RunStatus::kStopped) {
       p.status = RunStatus::kStopped;
       return p;
@@ -112,33 +122,61 @@ SweepSummary RunIndexed(std::size_t count, const ScenarioAt& scenario_at,
   std::mutex report;
   long long computed = 0, skipped = 0, rhs_evals = 0;
   bool cancelled = false;
+  // Chunks of consecutive indices, one batch of nominal runs each (batch.hpp). A chunk depends
+  // on the index alone, never on the thread, and each run's result is its scalar run's anyway.
+  const auto chunk = static_cast<long long>(options.batch ? BatchWidth() : 1);
+  const long long chunks = (n + chunk - 1) / chunk;
 #pragma omp parallel num_threads(options.threads) reduction(+ : computed, skipped, rhs_evals) \
     reduction(|| : cancelled)
   {
     Workspace workspace;  // per thread, reused by every point this thread runs
+    std::vector<Scenario> scenarios;
+    std::vector<Model> models;
+    std::vector<RunRequest> requests;
+    std::vector<RunResult> runs;
+    std::vector<std::size_t> indices;
 #pragma omp for schedule(dynamic, 1)
-    for (long long i = 0; i < n; ++i) {
-      const auto index = static_cast<std::size_t>(i);
-      if (!options.skip.empty() && options.skip[index] != 0) {
-        ++skipped;
-        continue;
+    for (long long c = 0; c < chunks; ++c) {
+      scenarios.clear(), models.clear(), requests.clear(), indices.clear();
+      for (long long i = c * chunk; i < std::min(n, (c + 1) * chunk); ++i) {
+        const auto index = static_cast<std::size_t>(i);
+        if (!options.skip.empty() && options.skip[index] != 0) {
+          ++skipped;
+          continue;
+        }
+        indices.push_back(index);
+        scenarios.push_back(scenario_at(index));
       }
+      if (indices.empty()) continue;
       if (options.stop.stop_requested()) {
         cancelled = true;
         continue;
       }
-      const PointResult point =
-          EvaluatePoint(scenario_at(index), workspace, options.stop, schedule_at(index));
-      if (point.status == RunStatus::kStopped) {
-        cancelled = true;
-        continue;
+      for (const Scenario& s : scenarios) models.push_back(BuildModel(s));
+      for (std::size_t k = 0; k < models.size(); ++k) {
+        requests.push_back({&models[k], &scenarios[k].simulation});
       }
-      results[index] = point;
-      ++computed;
-      rhs_evals += results[index].stats.rhs_evals;
-      if (options.on_point) {
-        const std::lock_guard<std::mutex> lock(report);
-        options.on_point(index, results[index]);
+      runs.resize(requests.size());
+      SimulateEach(requests, workspace, runs, options.stop, options.batch);
+      for (std::size_t k = 0; k < indices.size(); ++k) {
+        const std::size_t index = indices[k];
+        if (options.stop.stop_requested()) {  // polled before each point, as without batches
+          cancelled = true;
+          continue;
+        }
+        const PointResult point = EvaluateSamples(scenarios[k], runs[k], workspace, options.stop,
+                                                  schedule_at(index), options.batch);
+        if (point.status == RunStatus::kStopped) {
+          cancelled = true;
+          continue;
+        }
+        results[index] = point;
+        ++computed;
+        rhs_evals += results[index].stats.rhs_evals;
+        if (options.on_point) {
+          const std::lock_guard<std::mutex> lock(report);
+          options.on_point(index, results[index]);
+        }
       }
     }
   }

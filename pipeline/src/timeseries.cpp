@@ -81,7 +81,7 @@ std::string Meters(double v) {
 }  // namespace
 
 std::string RunReport(const Scenario& scenario, const RunResult& run, double wall_s) {
-  const SimulationParams numerics = ResolveIntegrator(scenario);
+  const SimulationParams numerics = ResolveRun(BuildModel(scenario), scenario.simulation);
   const Metrics& m = run.metrics;
   std::string integrator = ToString(numerics.integrator);
   const std::string halved =

@@ -102,22 +102,22 @@ struct PhysicalCoupling {
 
   /// Grip k's end relative to the beam's centre, r_k = ±(L_b/2) d (leader +, follower −) [m], and
   /// its stretch e_k − p_k from the vehicle's centre [m].
-  template <class T>
-  static void GripGeometry(const BeamModel& b, int k, const T* beam, const T direction[3],
+  template <class T, class P>
+  static void GripGeometry(const BeamModelT<P>& b, int k, const T* beam, const T direction[3],
                            const T* vehicle, T r[3], T stretch[3]) {
-    const double side = k == 0 ? b.half_length : -b.half_length;
+    const P side = k == 0 ? b.half_length : -b.half_length;
     for (int i = 0; i < 3; ++i) {
       r[i] = side * direction[i];
       stretch[i] = beam[beam_state::kPos + i] + r[i] - vehicle[vehicle_state::kPos + i];
     }
   }
 
-  template <class T>
-  static Interaction<T> Interact(const Model& m, const T* leader, const T* follower, const T* beam,
-                                 T* dbeam) {
+  template <class T, class P>
+  static Interaction<T> Interact(const ModelT<P>& m, const T* leader, const T* follower,
+                                 const T* beam, T* dbeam) {
     namespace bs = beam_state;
     namespace vs = vehicle_state;
-    const BeamModel& b = m.beam;
+    const BeamModelT<P>& b = m.beam;
     Interaction<T> out;
     out.rotation = QuaternionRotation(beam + bs::kQuat);
     const Mat3<T>& rb = out.rotation;
@@ -181,7 +181,7 @@ struct PhysicalCoupling {
     T tau[3];
     rb.ApplyTransposed(torque_on_beam, tau);
     // Euler's equations with I_b = diag(I_axial, I_t, I_t).
-    const double ia = b.inertia_axial, it = b.inertia_transverse;
+    const P ia = b.inertia_axial, it = b.inertia_transverse;
     dbeam[bs::kRate + 0] = tau[0] / ia;
     dbeam[bs::kRate + 1] = (tau[1] - (ia - it) * r * p) / it;
     dbeam[bs::kRate + 2] = (tau[2] - (it - ia) * p * qq) / it;
@@ -190,8 +190,9 @@ struct PhysicalCoupling {
 
   /// The wind's drag c_b (air − v_b) on the beam, at its centre (docs/model.md §11), added to its
   /// acceleration [m/s²].
-  template <class T>
-  static void AddPayloadDrag(const Model& m, double drag, const T air[3], const T* beam, T* dbeam) {
+  template <class T, class P>
+  static void AddPayloadDrag(const ModelT<P>& m, const P& drag, const T air[3], const T* beam,
+                             T* dbeam) {
     namespace bs = beam_state;
     for (int i = 0; i < 3; ++i) {
       dbeam[bs::kVel + i] += drag * (air[i] - beam[bs::kVel + i]) / m.beam.mass;
@@ -201,8 +202,8 @@ struct PhysicalCoupling {
   /// What the follower's sensors are exposed to: the grip force on it [N] with the static share
   /// m_P g/2 e3 added back (so that it is 0 at hover: the law of docs/model.md §9), and the beam's
   /// direction with its first two derivatives (ḋ = ω × d, d̈ = α × d + ω × (ω × d)).
-  template <class T>
-  static CouplingReading<T> Sense(const Model& m, const Interaction<T>& in, const T* dbeam,
+  template <class T, class P>
+  static CouplingReading<T> Sense(const ModelT<P>& m, const Interaction<T>& in, const T* dbeam,
                                   const T* /*leader_acc*/) {
     namespace bs = beam_state;
     CouplingReading<T> y;

@@ -48,11 +48,11 @@ struct ClosedLoop {
 
   /// ẋ = f(x) on the design model; on a sample's truth with disturbances (docs/model.md §11)
   /// their constant parts, and with `in` the values held over the current output interval.
-  template <class T>
-  static void Derivatives(const Model& m, const T* x, T* dx,
-                          const DisturbanceInputs* in = nullptr) {
-    const double g = m.gravity;
-    const DisturbanceModel& d = m.disturbance;
+  template <class T, class P>
+  static void Derivatives(const ModelT<P>& m, const T* x, T* dx,
+                          const DisturbanceInputsT<P>* in = nullptr) {
+    const P g = m.gravity;
+    const DisturbanceModelT<P>& d = m.disturbance;
     const AttitudeCommand<T> leader_cmd = LeaderCommand(m, x, dx, in);
     const auto interaction =
         Coupling::Interact(m, x + kLeader, x + kFollower, x + kCoupling, dx + kCoupling);
@@ -62,7 +62,7 @@ struct ClosedLoop {
     if (d.active && d.wind) {  // the drags on the air-relative velocities (M54)
       T air[3];
       for (std::size_t i = 0; i < 3; ++i) {
-        air[i] = T(d.wind_mean[i] + (in != nullptr ? in->gust[i] : 0.0));
+        air[i] = T(d.wind_mean[i] + (in != nullptr ? in->gust[i] : P(0.0)));
       }
       on_leader = AddDrag(d.drag, air, x + kLeader, on_leader, leader_wind.emplace());
       on_follower = AddDrag(d.drag, air, x + kFollower, on_follower, follower_wind.emplace());
@@ -74,7 +74,7 @@ struct ClosedLoop {
     Measurement<T> y = Sensor::Measure(m, reading, x + kSensor);
     if (d.active) {  // the force sensor's bias and noise (M53)
       for (std::size_t i = 0; i < 3; ++i) {
-        y.force[i] += d.force_bias[i] + (in != nullptr ? in->force[i] : 0.0);
+        y.force[i] += d.force_bias[i] + (in != nullptr ? in->force[i] : P(0.0));
       }
     }
     const AttitudeCommand<T> follower_cmd =
@@ -84,7 +84,7 @@ struct ClosedLoop {
                        follower_acc);
     if (d.active) {  // what the accelerometer reads: bias and noise on v̇_F (M53)
       for (std::size_t i = 0; i < 3; ++i) {
-        follower_acc[i] += d.accel_bias[i] + (in != nullptr ? in->accel[i] : 0.0);
+        follower_acc[i] += d.accel_bias[i] + (in != nullptr ? in->accel[i] : P(0.0));
       }
     }
     Sensor::Derivatives(m, follower_acc, reading, x + kSensor, dx + kSensor);
@@ -92,10 +92,10 @@ struct ClosedLoop {
 
   /// The leader's command; its law sees its position through the GPS-like noise (M53) where a
   /// sample has one, and the true state otherwise.
-  template <class T>
-  static AttitudeCommand<T> LeaderCommand(const Model& m, const T* x, T* dx,
-                                          const DisturbanceInputs* in) {
-    const DisturbanceModel& d = m.disturbance;
+  template <class T, class P>
+  static AttitudeCommand<T> LeaderCommand(const ModelT<P>& m, const T* x, T* dx,
+                                          const DisturbanceInputsT<P>* in) {
+    const DisturbanceModelT<P>& d = m.disturbance;
     if (!(d.active && in != nullptr && d.leader_noise > 0.0)) {
       return LeaderLaw::Derivatives(m, x + kReference, x + kLeader, dx + kReference);
     }
@@ -106,8 +106,8 @@ struct ClosedLoop {
   }
 
   /// `base` plus the drag c (air − v) of the vehicle with state block `vehicle`, into `out` [N].
-  template <class T>
-  static const Wrench<T>* AddDrag(double drag, const T air[3], const T* vehicle,
+  template <class T, class P>
+  static const Wrench<T>* AddDrag(const P& drag, const T air[3], const T* vehicle,
                                   const Wrench<T>* base, Wrench<T>& out) {
     for (std::size_t i = 0; i < 3; ++i) {
       out.force[i] = drag * (air[i] - vehicle[vehicle_state::kVel + i]);

@@ -34,15 +34,15 @@ struct PaperCoupling {
     static constexpr const Wrench<T>* Leader() { return nullptr; }
     static constexpr const Wrench<T>* Follower() { return nullptr; }
   };
-  template <class T>
-  static Interaction<T> Interact(const Model&, const T* /*leader*/, const T* /*follower*/,
+  template <class T, class P>
+  static Interaction<T> Interact(const ModelT<P>&, const T* /*leader*/, const T* /*follower*/,
                                  const T* /*own*/, T* /*down*/) {
     return {};
   }
 
   /// The force the follower's sensor reads, from the leader's acceleration [N].
-  template <class T>
-  static CouplingReading<T> Sense(const Model& m, const Interaction<T>&, const T* /*down*/,
+  template <class T, class P>
+  static CouplingReading<T> Sense(const ModelT<P>& m, const Interaction<T>&, const T* /*down*/,
                                   const T leader_acc[3]) {
     CouplingReading<T> y;
     for (int i = 0; i < 3; ++i) {
@@ -55,8 +55,8 @@ struct PaperCoupling {
   }
 
   /// The wind's drag on the payload (docs/model.md §11): the paper's payload is no body of its own.
-  template <class T>
-  static void AddPayloadDrag(const Model&, double, const T*, const T*, T*) {}
+  template <class T, class P>
+  static void AddPayloadDrag(const ModelT<P>&, const P&, const T*, const T*, T*) {}
 
   /// The tilt of the line from the follower to the leader from the horizontal (the paper's beam
   /// joins the two vehicles) [rad].

@@ -23,17 +23,17 @@ struct AdmittanceLaw {
 
   /// Admittance force error of one axis (eqs. 10–12) [N], from the force F, the contact
   /// acceleration a_c, the IMU's â_F and the contact motion relative to the follower.
-  template <class T>
-  static T AxisError(const AdmittanceModel& a, int i, const T& force, const T& a_c, const T& accel,
-                     const T& rel_vel, const T& rel_pos) {
+  template <class T, class P>
+  static T AxisError(const AdmittanceModelT<P>& a, int i, const T& force, const T& a_c,
+                     const T& accel, const T& rel_vel, const T& rel_pos) {
     return force + a.virtual_mass[i] * (a_c - accel) + a.damping[i] * rel_vel +
            a.stiffness[i] * rel_pos;
   }
 
   /// The filtered derivative ṡ = N (e − s), ė ≈ N (e − s) [N/s], and the commands (eq. 12 with
   /// eq. 3's pairing: θ along x, φ along y).
-  template <class T>
-  static AttitudeCommand<T> Commands(const AdmittanceModel& a, const T e[3], const T* law,
+  template <class T, class P>
+  static AttitudeCommand<T> Commands(const AdmittanceModelT<P>& a, const T e[3], const T* law,
                                      T* dlaw) {
     T e_dot[3];
     for (int i = 0; i < 3; ++i) {
@@ -46,8 +46,8 @@ struct AdmittanceLaw {
 
   /// Axis i dead-reckoned from the force (eq. 17: v̇_c = a_c = F/m): the contact motion's
   /// derivatives into dlaw, and the axis's admittance force error [N].
-  template <class T>
-  static T DeadReckonedError(const Model& m, const Measurement<T>& y, const T* follower,
+  template <class T, class P>
+  static T DeadReckonedError(const ModelT<P>& m, const Measurement<T>& y, const T* follower,
                              const T* law, T* dlaw, int i) {
     namespace vs = vehicle_state;
     const T a_c = y.force[i] / m.follower.trim_mass;
@@ -63,8 +63,8 @@ struct AdmittanceLaw {
     for (int i = 0; i < 3; ++i) law[kContactPos + i] = m.follower_start[i];
   }
 
-  template <class T>
-  static AttitudeCommand<T> Command(const Model& m, const Measurement<T>& y, const T* follower,
+  template <class T, class P>
+  static AttitudeCommand<T> Command(const ModelT<P>& m, const Measurement<T>& y, const T* follower,
                                     const T* law, T* dlaw, const T* /*leader*/) {
     T e[3];
     for (int i = 0; i < 3; ++i) e[i] = DeadReckonedError(m, y, follower, law, dlaw, i);
@@ -81,12 +81,12 @@ struct FarEndLaw {
   static constexpr bool kReadsFarEnd = true;
   static void Initialize(const Model& m, double* law) { AdmittanceLaw::Initialize(m, law); }
 
-  template <class T>
-  static AttitudeCommand<T> Command(const Model& m, const Measurement<T>& y, const T* follower,
+  template <class T, class P>
+  static AttitudeCommand<T> Command(const ModelT<P>& m, const Measurement<T>& y, const T* follower,
                                     const T* law, T* dlaw, const T* /*leader*/) {
     using L = AdmittanceLaw;
-    const AdmittanceModel& a = m.admittance;
-    const double mass = m.follower.trim_mass, length = 2.0 * m.beam.half_length;
+    const AdmittanceModelT<P>& a = m.admittance;
+    const P mass = m.follower.trim_mass, length = 2.0 * m.beam.half_length;
     T e[3];
     for (int i = 0; i < 3; ++i) {
       if (!a.far_end[i]) {
@@ -111,9 +111,10 @@ struct PositionLaw {
   static constexpr bool kReadsFarEnd = false;
   static void Initialize(const Model&, double*) {}
 
-  template <class T>
-  static AttitudeCommand<T> Command(const Model& m, const Measurement<T>& /*y*/, const T* follower,
-                                    const T* /*law*/, T* /*dlaw*/, const T* leader) {
+  template <class T, class P>
+  static AttitudeCommand<T> Command(const ModelT<P>& m, const Measurement<T>& /*y*/,
+                                    const T* follower, const T* /*law*/, T* /*dlaw*/,
+                                    const T* leader) {
     namespace vs = vehicle_state;
     T a_d[3];
     for (int i = 0; i < 3; ++i) {

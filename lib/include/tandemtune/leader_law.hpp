@@ -15,13 +15,14 @@ inline constexpr std::size_t kPos = 0, kVel = 3, kSize = 6;
 
 struct LeaderLaw {
   /// The shaping filter's derivatives into `dref` and the leader's attitude command.
-  template <class T>
-  static AttitudeCommand<T> Derivatives(const Model& m, const T* ref, const T* leader, T* dref) {
+  template <class T, class P>
+  static AttitudeCommand<T> Derivatives(const ModelT<P>& m, const T* ref, const T* leader,
+                                        T* dref) {
     namespace rs = reference_state;
     namespace vs = vehicle_state;
     // Shaping filter (docs/model.md §3): r̈_d = ω_n² (r_target − r_d) − 2 ζ ω_n ṙ_d.
-    const double wn2 = m.reference.shaping_omega * m.reference.shaping_omega;
-    const double damp = 2.0 * m.reference.shaping_zeta * m.reference.shaping_omega;
+    const P wn2 = m.reference.shaping_omega * m.reference.shaping_omega;
+    const P damp = 2.0 * m.reference.shaping_zeta * m.reference.shaping_omega;
     T a_d[3];
     for (int i = 0; i < 3; ++i) {
       const T rd = ref[rs::kPos + i], rd_dot = ref[rs::kVel + i];
@@ -36,9 +37,10 @@ struct LeaderLaw {
 
   /// Attitude setpoints (eq. 3, ψ_T = 0) and collective (eq. 4) [rad, rpm] of vehicle v for the
   /// desired acceleration a_d [m/s²].
-  template <class T>
-  static AttitudeCommand<T> Attitude(const Model& m, const VehicleModel& v, const T a_d[3]) {
-    const double g = m.gravity;
+  template <class T, class P>
+  static AttitudeCommand<T> Attitude(const ModelT<P>& m, const VehicleModelT<P>& v,
+                                     const T a_d[3]) {
+    const P g = m.gravity;
     return {-a_d[1] / g, a_d[0] / g,
             v.trim_mass * a_d[2] / (8.0 * v.design_thrust_constant * v.hover_speed)};
   }

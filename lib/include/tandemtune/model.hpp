@@ -16,71 +16,83 @@
 namespace tandemtune {
 
 /// The leader's reference: the target stepped at t = 0 and its shaping filter (docs/model.md §3).
-struct ReferenceModel {
-  Axes start{};                ///< the leader's start, r_d(0) [m]
-  Axes target{};               ///< [m]
-  double shaping_omega = 0.0;  ///< ω_n [rad/s]
-  double shaping_zeta = 0.0;   ///< ζ [-]
+template <class P = double>
+struct ReferenceModelT {
+  AxesOf<P> start{};      ///< the leader's start, r_d(0) [m]
+  AxesOf<P> target{};     ///< [m]
+  P shaping_omega = 0.0;  ///< ω_n [rad/s]
+  P shaping_zeta = 0.0;   ///< ζ [-]
 };
+using ReferenceModel = ReferenceModelT<double>;
 
 /// The leader's outer PD loop (docs/model.md §3, article eq. 2).
-struct LeaderLawModel {
-  Axes kp{};  ///< [1/s²]
-  Axes kd{};  ///< [1/s]
+template <class P = double>
+struct LeaderLawModelT {
+  AxesOf<P> kp{};  ///< [1/s²]
+  AxesOf<P> kd{};  ///< [1/s]
 };
+using LeaderLawModel = LeaderLawModelT<double>;
 
 /// What the follower measures (docs/model.md §4): its force sensor and its IMU's filtered
 /// acceleration.
-struct SensorModel {
-  double accel_filter_rate = 0.0;  ///< N_a [1/s]
+template <class P = double>
+struct SensorModelT {
+  P accel_filter_rate = 0.0;  ///< N_a [1/s]
 };
+using SensorModel = SensorModelT<double>;
 
 /// The follower's admittance law (docs/model.md §4, article eqs. 10–12).
-struct AdmittanceModel {
-  Axes virtual_mass{};                      ///< m_v [kg]
-  Axes damping{};                           ///< c [N·s/m]
-  Axes stiffness{};                         ///< K [N/m]
-  double derivative_filter_rate = 0.0;      ///< N [1/s]
-  double p_x = 0.0, p_y = 0.0;              ///< P_x = p_x/m, P_y = p_y/m [rad/N]
-  double d_x = 0.0, d_y = 0.0;              ///< D_x, D_y [rad·s/N]
-  double p_z = 0.0;                         ///< P_Z [rpm/N]
-  double d_z = 0.0;                         ///< D_Z [rpm·s/N]
+template <class P = double>
+struct AdmittanceModelT {
+  AxesOf<P> virtual_mass{};                 ///< m_v [kg]
+  AxesOf<P> damping{};                      ///< c [N·s/m]
+  AxesOf<P> stiffness{};                    ///< K [N/m]
+  P derivative_filter_rate = 0.0;           ///< N [1/s]
+  P p_x = 0.0, p_y = 0.0;                   ///< P_x = p_x/m, P_y = p_y/m [rad/N]
+  P d_x = 0.0, d_y = 0.0;                   ///< D_x, D_y [rad·s/N]
+  P p_z = 0.0;                              ///< P_Z [rpm/N]
+  P d_z = 0.0;                              ///< D_Z [rpm·s/N]
   bool far_end[3] = {false, false, false};  ///< far_end law: the axes rebuilt from the beam
 };
+using AdmittanceModel = AdmittanceModelT<double>;
 
 /// The beam and its grips in the physical coupling (docs/model.md §9).
-struct BeamModel {
-  double mass = 0.0;                 ///< m_P [kg]
-  double estimated_mass = 0.0;       ///< m̂_P, whose weight share the sensor removes (M46) [kg]
-  double half_length = 0.0;          ///< L_b/2 [m]
-  double inertia_axial = 0.0;        ///< m_P r_b²/2 [kg·m²]
-  double inertia_transverse = 0.0;   ///< m_P (3 r_b² + L_b²)/12 [kg·m²]
-  double static_deflection = 0.0;    ///< δ = m_P g / (2 k_g), each grip at hover [m]
-  bool rigid = false;                ///< rigid grips (a moment) or pins
-  double stiffness = 0.0;            ///< k_g [N/m]
-  double damping = 0.0;              ///< c_g [N·s/m]
-  double twist_damping = 0.0;        ///< c_t [N·m·s/rad]
-  double rot_stiffness = 0.0;        ///< k_r [N·m/rad]
-  double rot_damping = 0.0;          ///< c_r [N·m·s/rad]
-  double sin_divergence_tilt = 0.0;  ///< sin of the tilt that diverges [-]
-  double divergence_stretch = 0.0;   ///< [m]
+template <class P = double>
+struct BeamModelT {
+  P mass = 0.0;                 ///< m_P [kg]
+  P estimated_mass = 0.0;       ///< m̂_P, whose weight share the sensor removes (M46) [kg]
+  P half_length = 0.0;          ///< L_b/2 [m]
+  P inertia_axial = 0.0;        ///< m_P r_b²/2 [kg·m²]
+  P inertia_transverse = 0.0;   ///< m_P (3 r_b² + L_b²)/12 [kg·m²]
+  P static_deflection = 0.0;    ///< δ = m_P g / (2 k_g), each grip at hover [m]
+  bool rigid = false;           ///< rigid grips (a moment) or pins
+  P stiffness = 0.0;            ///< k_g [N/m]
+  P damping = 0.0;              ///< c_g [N·s/m]
+  P twist_damping = 0.0;        ///< c_t [N·m·s/rad]
+  P rot_stiffness = 0.0;        ///< k_r [N·m/rad]
+  P rot_damping = 0.0;          ///< c_r [N·m·s/rad]
+  P sin_divergence_tilt = 0.0;  ///< sin of the tilt that diverges [-]
+  P divergence_stretch = 0.0;   ///< [m]
 };
+using BeamModel = BeamModelT<double>;
 
 /// What one Monte Carlo sample's truth adds to the design (docs/model.md §11): the constant parts
 /// (biases, the mean wind, the drags) and the parameters of its held noise, which
 /// DisturbanceGenerator (disturbance.hpp) turns into the inputs of each output interval. Inactive
 /// in the design model itself.
-struct DisturbanceModel {
+template <class P = double>
+struct DisturbanceModelT {
   bool active = false;      ///< this model is a sample's truth with disturbances
   bool held = false;        ///< ... some of them noise, held over each output interval
   bool fixed_step = false;  ///< the scenario's samples have held noise: every run of it uses RK4
   bool wind = false;        ///< a mean wind or turbulence acts through the drags
-  Axes force_bias{};        ///< this sample's force sensor bias [N]
-  Axes accel_bias{};        ///< this sample's accelerometer bias [m/s²]
-  Axes wind_mean{};         ///< [m/s]
-  double drag = 0.0;        ///< each vehicle's [N·s/m]
-  double beam_drag = 0.0;   ///< the physical beam's [N·s/m]
-  // The held noise: key (seed, sample) of its generator, the hold Δt_out and the spectra.
+  AxesOf<P> force_bias{};   ///< this sample's force sensor bias [N]
+  AxesOf<P> accel_bias{};   ///< this sample's accelerometer bias [m/s²]
+  AxesOf<P> wind_mean{};    ///< [m/s]
+  P drag = 0.0;             ///< each vehicle's [N·s/m]
+  P beam_drag = 0.0;        ///< the physical beam's [N·s/m]
+  // The held noise: key (seed, sample) of its generator, the hold Δt_out and the spectra, alike
+  // for every sample of a scenario (double also in a batch: they shape a run, not one lane).
   std::uint64_t seed = 0, sample = 0;
   double hold_step = 0.0;            ///< Δt_out [s]
   double force_noise = 0.0;          ///< σ_F at the sensor's output [N]
@@ -91,6 +103,7 @@ struct DisturbanceModel {
   double gust_tau_horizontal = 0.0;  ///< L_u / V [s]
   double gust_tau_vertical = 0.0;    ///< L_w / V [s]
 };
+using DisturbanceModel = DisturbanceModelT<double>;
 
 /// Which composition of parts the model is (closed_loop.hpp): the coupling, the sensor and the
 /// follower law.
@@ -103,26 +116,88 @@ enum class SystemKind {
 };
 
 /// The whole two-vehicle closed loop.
-struct Model {
+template <class P = double>
+struct ModelT {
   SystemKind system = SystemKind::kPaperForce;
   const StateLayout* layout =
-      nullptr;           ///< the composition's layout (static, never null once built)
-  double gravity = 0.0;  ///< g [m/s²]
-  VehicleModel leader;
-  VehicleModel follower;
-  Axes follower_start{};  ///< (−L_b, 0, 0) [m]
-  ReferenceModel reference;
-  LeaderLawModel leader_law;
-  SensorModel sensor;
-  AdmittanceModel admittance;
-  BeamModel beam;  ///< physical coupling only
-  DisturbanceModel disturbance;
+      nullptr;      ///< the composition's layout (static, never null once built)
+  P gravity = 0.0;  ///< g [m/s²]
+  VehicleModelT<P> leader;
+  VehicleModelT<P> follower;
+  AxesOf<P> follower_start{};  ///< (−L_b, 0, 0) [m]
+  ReferenceModelT<P> reference;
+  LeaderLawModelT<P> leader_law;
+  SensorModelT<P> sensor;
+  AdmittanceModelT<P> admittance;
+  BeamModelT<P> beam;  ///< physical coupling only
+  DisturbanceModelT<P> disturbance;
   bool track_effort = false;  ///< the metric sink also measures the follower's rotor effort
   bool track_tilt = false;    ///< ... and the beam's peak tilt
   // Divergence limits (docs/model.md §5).
-  double divergence_angle = 0.0;       ///< [rad]
-  double divergence_half_width = 0.0;  ///< [m]
+  P divergence_angle = 0.0;       ///< [rad]
+  P divergence_half_width = 0.0;  ///< [m]
 };
+using Model = ModelT<double>;
+
+/// Calls f(from.x, to.x) for every parameter x of type P (a double of `from`, its counterpart of
+/// `to`: a batch packs one model per lane this way, batch.hpp). The other members (the system,
+/// the layout, flags, the noise's key and spectra) are the structure a batch's lanes share;
+/// SameStructure compares them. A member added to a model above is listed here too: the sizes
+/// checked in lib/src/batch_kernel.hpp fail to compile until it is.
+template <class A, class B, class F>
+void ForEachParameter(const VehicleModelT<A>& from, VehicleModelT<B>& to, F&& f) {
+  f(from.mass, to.mass), f(from.hover_speed, to.hover_speed), f(from.trim_mass, to.trim_mass);
+  f(from.thrust_constant, to.thrust_constant);
+  f(from.design_thrust_constant, to.design_thrust_constant);
+  f(from.drag_constant, to.drag_constant), f(from.arm_length, to.arm_length);
+  for (int i = 0; i < 3; ++i) f(from.inertia[i], to.inertia[i]);
+  f(from.rotor_rate, to.rotor_rate), f(from.rotor_min, to.rotor_min);
+  f(from.rotor_max, to.rotor_max);
+  f(from.kp_roll, to.kp_roll), f(from.kd_roll, to.kd_roll), f(from.kp_pitch, to.kp_pitch);
+  f(from.kd_pitch, to.kd_pitch), f(from.kp_yaw, to.kp_yaw), f(from.kd_yaw, to.kd_yaw);
+}
+
+template <class A, class B, class F>
+void ForEachParameter(const ModelT<A>& from, ModelT<B>& to, F&& f) {
+  const auto axes = [&](const AxesOf<A>& a, AxesOf<B>& b) {
+    for (int i = 0; i < 3; ++i) f(a[i], b[i]);
+  };
+  f(from.gravity, to.gravity);
+  ForEachParameter(from.leader, to.leader, f);
+  ForEachParameter(from.follower, to.follower, f);
+  axes(from.follower_start, to.follower_start);
+  axes(from.reference.start, to.reference.start), axes(from.reference.target, to.reference.target);
+  f(from.reference.shaping_omega, to.reference.shaping_omega);
+  f(from.reference.shaping_zeta, to.reference.shaping_zeta);
+  axes(from.leader_law.kp, to.leader_law.kp), axes(from.leader_law.kd, to.leader_law.kd);
+  f(from.sensor.accel_filter_rate, to.sensor.accel_filter_rate);
+  const AdmittanceModelT<A>& a = from.admittance;
+  AdmittanceModelT<B>& b = to.admittance;
+  axes(a.virtual_mass, b.virtual_mass), axes(a.damping, b.damping);
+  axes(a.stiffness, b.stiffness);
+  f(a.derivative_filter_rate, b.derivative_filter_rate), f(a.p_x, b.p_x), f(a.p_y, b.p_y);
+  f(a.d_x, b.d_x), f(a.d_y, b.d_y), f(a.p_z, b.p_z), f(a.d_z, b.d_z);
+  const BeamModelT<A>& e = from.beam;
+  BeamModelT<B>& g = to.beam;
+  f(e.mass, g.mass), f(e.estimated_mass, g.estimated_mass), f(e.half_length, g.half_length);
+  f(e.inertia_axial, g.inertia_axial), f(e.inertia_transverse, g.inertia_transverse);
+  f(e.static_deflection, g.static_deflection), f(e.stiffness, g.stiffness);
+  f(e.damping, g.damping), f(e.twist_damping, g.twist_damping);
+  f(e.rot_stiffness, g.rot_stiffness), f(e.rot_damping, g.rot_damping);
+  f(e.sin_divergence_tilt, g.sin_divergence_tilt);
+  f(e.divergence_stretch, g.divergence_stretch);
+  const DisturbanceModelT<A>& d = from.disturbance;
+  DisturbanceModelT<B>& h = to.disturbance;
+  axes(d.force_bias, h.force_bias), axes(d.accel_bias, h.accel_bias);
+  axes(d.wind_mean, h.wind_mean);
+  f(d.drag, h.drag), f(d.beam_drag, h.beam_drag);
+  f(from.divergence_angle, to.divergence_angle);
+  f(from.divergence_half_width, to.divergence_half_width);
+}
+
+/// Whether a and b share everything but their parameters (ForEachParameter), and so can run as
+/// two lanes of one batch.
+bool SameStructure(const Model& a, const Model& b);
 
 /// A vehicle's body from its parameters `body` (docs/model.md §2, §9): the mass it accelerates
 /// (m_Q, plus m_P/2 of the scenario's payload in the paper coupling), kF, kM, the inertia and the
@@ -167,5 +242,10 @@ void EvaluateJacobian(const Model& model, const double* x, double* dx, double* j
 /// vanishes at one state (a zero angle, rate or force) does not vanish at all three; a term that
 /// is zero for this model at every state (a zero gain) is left out. `scratch` holds n·n values.
 void JacobianPattern(const Model& model, std::span<const double> x, double* scratch, char* pattern);
+
+/// An estimate of the spectral radius of ∂f/∂x at `x`, the rate of the fastest mode [1/s], by 32
+/// power-iteration products with the exact Jacobian; what the explicit stiff path's step is chosen
+/// from (docs/performance.md). 0 or not finite where the iteration is.
+double SpectralRadiusEstimate(const Model& model, std::span<const double> x);
 
 }  // namespace tandemtune

@@ -11,6 +11,9 @@ namespace tandemtune {
 
 /// Three values, one per inertial axis (x, y, z).
 using Axes = std::array<double, 3>;
+/// Three values of a parameter type P: double, or a SIMD batch of one value per run (batch.hpp).
+template <class P>
+using AxesOf = std::array<P, 3>;
 
 /// Vehicle parameters, identical for leader and follower (docs/model.md §2).
 struct VehicleParams {
@@ -133,13 +136,19 @@ struct GripParams {
 /// kRk4: classical RK4, fixed step dividing Δt_out (the docs/model.md §5 form). kRk4Dense: the same
 /// RK4 with a larger fixed step and cubic Hermite dense output at every sample (the fast path,
 /// docs/performance.md). kCvode: SUNDIALS CVODE (Adams or BDF, cvode_method), the accuracy
-/// reference. kAuto: rk4_dense for the paper coupling, CVODE BDF for the stiff physical one
-/// (ResolveIntegrator).
+/// reference. kAuto: rk4_dense for the paper coupling; for the stiff physical one rk4_dense at a
+/// step from its fastest mode, or CVODE BDF where that is too fast (stiff_method; ResolveRun).
 enum class IntegratorKind { kRk4, kCvode, kRk4Dense, kAuto };
 
 /// CVODE's method: Adams–Moulton with fixed-point iteration (the non-stiff reference), or BDF with
 /// a Newton iteration (for stiff systems; its linear solver is cvode_linear_solver).
 enum class CvodeMethod { kAdams, kBdf };
+
+/// What `integrator: auto` does on the stiff physical coupling (docs/performance.md, "The stiff
+/// path"): kExplicit, rk4_dense in SIMD batches at the step stiff_step_factor / ρ, ρ the fastest
+/// mode's rate at the initial state, where that step is at least stiff_min_step, else BDF; kBdf,
+/// CVODE BDF always.
+enum class StiffMethod { kExplicit, kBdf };
 
 /// The Jacobian CVODE's Newton iteration uses: kAutodiff, exact, from the templated right-hand
 /// side with forward-mode automatic differentiation; kDifferences, CVODE's difference quotients.
@@ -171,6 +180,12 @@ struct SimulationParams {
   /// The RK4 step on the physical coupling, where rk4_step (the paper coupling's) would be
   /// unstable; divides Δt_out [s].
   double stiff_rk4_step = 0.001;
+  StiffMethod stiff_method = StiffMethod::kExplicit;
+  /// h ρ of the explicit stiff path: its step times the fastest mode's rate (RK4 is stable up to
+  /// about 2.8 on the real axis and on the imaginary one) [-].
+  double stiff_step_factor = 2.0;
+  /// The smallest step the explicit stiff path takes; a faster system goes to BDF [s].
+  double stiff_min_step = 0.001;
   int cvode_max_order = 12;      ///< CVODE maximum order, 1–12 (BDF uses at most 5) [-]
   int cvode_max_steps = 100000;  ///< CVODE internal steps allowed between two output samples [-]
   Coupling coupling = Coupling::kPaper;
@@ -324,6 +339,7 @@ const char* ToString(SensorKind kind);
 const char* ToString(FollowerLawKind kind);
 const char* ToString(AttitudeGainMode mode);
 const char* ToString(CvodeMethod method);
+const char* ToString(StiffMethod method);
 const char* ToString(JacobianKind kind);
 const char* ToString(LinearSolverKind kind);
 const char* ToString(ObjectiveKind kind);

@@ -28,8 +28,8 @@ struct ForceImuSensor {
   static constexpr std::size_t kStates = 3;
   static constexpr bool kHasFarEnd = false;
 
-  template <class T>
-  static Measurement<T> Measure(const Model&, const CouplingReading<T>& r, const T* sensor) {
+  template <class T, class P>
+  static Measurement<T> Measure(const ModelT<P>&, const CouplingReading<T>& r, const T* sensor) {
     Measurement<T> y;
     for (int i = 0; i < 3; ++i) {
       y.force[i] = r.force[i];
@@ -42,8 +42,8 @@ struct ForceImuSensor {
   }
 
   /// The filter's derivatives, once the follower's acceleration is known.
-  template <class T>
-  static void Derivatives(const Model& m, const T follower_acc[3], const CouplingReading<T>&,
+  template <class T, class P>
+  static void Derivatives(const ModelT<P>& m, const T follower_acc[3], const CouplingReading<T>&,
                           const T* sensor, T* dsensor) {
     for (int i = 0; i < 3; ++i) {
       dsensor[i] = m.sensor.accel_filter_rate * (follower_acc[i] - sensor[i]);
@@ -64,8 +64,8 @@ struct GripSensorT {
   static constexpr std::size_t kImu = 0, kFar = 3;
   static constexpr std::size_t kStates = kFarEnd ? 6 : 3;
 
-  template <class T>
-  static Measurement<T> Measure(const Model&, const CouplingReading<T>& r, const T* sensor) {
+  template <class T, class P>
+  static Measurement<T> Measure(const ModelT<P>&, const CouplingReading<T>& r, const T* sensor) {
     Measurement<T> y;
     for (int i = 0; i < 3; ++i) {
       y.force[i] = r.force[i];
@@ -77,10 +77,10 @@ struct GripSensorT {
     return y;
   }
 
-  template <class T>
-  static void Derivatives(const Model& m, const T follower_acc[3], const CouplingReading<T>& r,
+  template <class T, class P>
+  static void Derivatives(const ModelT<P>& m, const T follower_acc[3], const CouplingReading<T>& r,
                           const T* sensor, T* dsensor) {
-    const double rate = m.sensor.accel_filter_rate, length = 2.0 * m.beam.half_length;
+    const P rate = m.sensor.accel_filter_rate, length = 2.0 * m.beam.half_length;
     for (int i = 0; i < 3; ++i) {
       dsensor[kImu + i] = rate * (follower_acc[i] - sensor[kImu + i]);
       if constexpr (kFarEnd) {

@@ -19,7 +19,10 @@
 
 namespace tandemtune {
 
-struct DisturbanceInputs;
+template <class P>
+struct DisturbanceInputsT;
+class BatchKernel;
+using DisturbanceInputs = DisturbanceInputsT<double>;
 
 /// kDiverged: the closed loop itself left the valid region (docs/model.md §5). kIntegrationFailed:
 /// a fixed-step integrator went unstable where a smaller step does not, down to the smallest step
@@ -91,6 +94,13 @@ class SampleObserver {
 /// The SUNDIALS version the core was built with ("6.4.1").
 const char* SundialsVersion();
 
+/// The numerics a run of `model` uses: ResolveIntegrator, and on the physical coupling with
+/// `integrator: auto` and `stiff_method: explicit`, rk4_dense at h = T / ⌈T / min(dense_step,
+/// stiff_step_factor / ρ)⌉ (the step count rounded up to a multiple of 16, so that the runs of
+/// one mass share it and batch together), ρ = SpectralRadiusEstimate at the initial state, unless
+/// stiff_step_factor / ρ < stiff_min_step (then BDF, as ResolveIntegrator has it).
+SimulationParams ResolveRun(const Model& model, const SimulationParams& numerics);
+
 /// ẋ = f(x) of the model's composed closed loop (closed_loop.hpp); the one right-hand side every
 /// integrator calls. x and dx hold model.layout->size() values. `held`: a disturbed sample's
 /// values over the current output interval (docs/model.md §11), from the run's SampleSink.
@@ -108,8 +118,12 @@ class Workspace {
 
   class Integrator;  // the interface both integrators implement (integrators.hpp)
   Integrator& GetIntegrator(IntegratorKind kind);
+  /// This thread's lock-step kernel (batch.hpp), made on first use; nullptr without one.
+  BatchKernel* GetBatchKernel();
 
  private:
+  std::unique_ptr<BatchKernel> batch_;
+  bool batch_made_ = false;
   std::unique_ptr<Integrator> rk4_;
   std::unique_ptr<Integrator> cvode_;
   std::unique_ptr<Integrator> rk4_dense_;

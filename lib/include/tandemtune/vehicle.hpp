@@ -7,30 +7,33 @@
 #include <cmath>
 #include <cstddef>
 
+#include "tandemtune/lanes.hpp"
 #include "tandemtune/scenario.hpp"
 
 namespace tandemtune {
 
 /// The constants of one vehicle (docs/model.md §2).
-struct VehicleModel {
-  double mass = 0.0;             ///< the mass this vehicle's body accelerates [kg]
-  double hover_speed = 0.0;      ///< ω_h = √(m g / (4 kF)), m the mass it carries at trim [rpm]
-  double trim_mass = 0.0;        ///< m = mQ + mP/2, the mass it holds up at hover [kg]
-  double thrust_constant = 0.0;  ///< kF, the plant's [N/rpm²]
+template <class P = double>
+struct VehicleModelT {
+  P mass = 0.0;             ///< the mass this vehicle's body accelerates [kg]
+  P hover_speed = 0.0;      ///< ω_h = √(m g / (4 kF)), m the mass it carries at trim [rpm]
+  P trim_mass = 0.0;        ///< m = mQ + mP/2, the mass it holds up at hover [kg]
+  P thrust_constant = 0.0;  ///< kF, the plant's [N/rpm²]
   /// kF as the controller was designed with: the plant's unless a Monte Carlo sample perturbs it
   /// (docs/robust.md) [N/rpm²]
-  double design_thrust_constant = 0.0;
-  double drag_constant = 0.0;  ///< kM [N·m/rpm²]
-  double arm_length = 0.0;     ///< l [m]
-  Axes inertia{};              ///< Ixx, Iyy, Izz [kg·m²]
-  double rotor_rate = 0.0;     ///< 1/τ_m [1/s]
-  bool rotor_limits = false;   ///< the mixer saturates its commands to [rotor_min, rotor_max]
-  double rotor_min = 0.0, rotor_max = 0.0;  ///< [rpm]
+  P design_thrust_constant = 0.0;
+  P drag_constant = 0.0;      ///< kM [N·m/rpm²]
+  P arm_length = 0.0;         ///< l [m]
+  AxesOf<P> inertia{};        ///< Ixx, Iyy, Izz [kg·m²]
+  P rotor_rate = 0.0;         ///< 1/τ_m [1/s]
+  bool rotor_limits = false;  ///< the mixer saturates its commands to [rotor_min, rotor_max]
+  P rotor_min = 0.0, rotor_max = 0.0;  ///< [rpm]
   // Inner attitude PD (article eq. 6), [rpm/rad] and [rpm·s/rad].
-  double kp_roll = 0.0, kd_roll = 0.0;
-  double kp_pitch = 0.0, kd_pitch = 0.0;
-  double kp_yaw = 0.0, kd_yaw = 0.0;
+  P kp_roll = 0.0, kd_roll = 0.0;
+  P kp_pitch = 0.0, kd_pitch = 0.0;
+  P kp_yaw = 0.0, kd_yaw = 0.0;
 };
+using VehicleModel = VehicleModelT<double>;
 
 /// The offsets inside one vehicle's block: position p, velocity v [m, m/s], Euler angles
 /// η = (φ, θ, ψ) [rad], body rates ω = (p, q, r) [rad/s], rotor speeds ω_1..4 [rpm].
@@ -63,24 +66,19 @@ template <class T>
 struct EulerTrig {
   T sphi, cphi, stheta, ctheta, spsi, cpsi;
   explicit EulerTrig(const T* x) {
-    using std::cos;
-    using std::sin;
     namespace vs = vehicle_state;
-    sphi = sin(x[vs::kEuler + 0]);
-    cphi = cos(x[vs::kEuler + 0]);
-    stheta = sin(x[vs::kEuler + 1]);
-    ctheta = cos(x[vs::kEuler + 1]);
-    spsi = sin(x[vs::kEuler + 2]);
-    cpsi = cos(x[vs::kEuler + 2]);
+    lanes::SinCos(x[vs::kEuler + 0], sphi, cphi);
+    lanes::SinCos(x[vs::kEuler + 1], stheta, ctheta);
+    lanes::SinCos(x[vs::kEuler + 2], spsi, cpsi);
   }
 };
 
 /// Thrust u4 = Σ kF ω_i² [N] and the resulting acceleration R(η)·e3·u4/m − g e3 [m/s²] of one
 /// vehicle, from its state block (docs/model.md §2, article eqs. 8–9), plus F/m of an external
 /// wrench when there is one (a grip, docs/model.md §9). Depends on the state only.
-template <class T>
-inline T ThrustAcceleration(const VehicleModel& v, double g, const T* x, const EulerTrig<T>& e,
-                            T acc[3], const Wrench<T>* external = nullptr) {
+template <class T, class P>
+inline T ThrustAcceleration(const VehicleModelT<P>& v, const P& g, const T* x,
+                            const EulerTrig<T>& e, T acc[3], const Wrench<T>* external = nullptr) {
   namespace vs = vehicle_state;
   const T* w = x + vs::kRotor;
   const T thrust = v.thrust_constant * (w[0] * w[0] + w[1] * w[1] + w[2] * w[2] + w[3] * w[3]);
@@ -95,8 +93,8 @@ inline T ThrustAcceleration(const VehicleModel& v, double g, const T* x, const E
   return thrust;
 }
 
-template <class T>
-inline T ThrustAcceleration(const VehicleModel& v, double g, const T* x, T acc[3],
+template <class T, class P>
+inline T ThrustAcceleration(const VehicleModelT<P>& v, const P& g, const T* x, T acc[3],
                             const Wrench<T>* external = nullptr) {
   return ThrustAcceleration(v, g, x, EulerTrig<T>(x), acc, external);
 }
@@ -104,8 +102,8 @@ inline T ThrustAcceleration(const VehicleModel& v, double g, const T* x, T acc[3
 /// Derivative of one vehicle's 16-state block (docs/model.md §2): kinematics, the inner attitude
 /// PD (article eq. 6), the mixer (eq. 7, corrected), rotor lag, forces and torques (eqs. 8–9),
 /// rigid-body dynamics with the optional external wrench. `acc` receives v̇ [m/s²].
-template <class T>
-inline void VehicleDerivatives(const VehicleModel& v, double g, const T* x,
+template <class T, class P>
+inline void VehicleDerivatives(const VehicleModelT<P>& v, const P& g, const T* x,
                                const AttitudeCommand<T>& cmd, const Wrench<T>* external, T* dx,
                                T acc[3]) {
   namespace vs = vehicle_state;
@@ -131,8 +129,7 @@ inline void VehicleDerivatives(const VehicleModel& v, double g, const T* x,
                   base - d_roll - d_yaw};
   if (v.rotor_limits) {  // docs/model.md §10: each command saturated to the rotor's range
     for (T& c : command) {
-      if (c < T(v.rotor_min)) c = T(v.rotor_min);
-      if (c > T(v.rotor_max)) c = T(v.rotor_max);
+      c = lanes::LowerTo(lanes::RaiseTo(c, T(v.rotor_min)), T(v.rotor_max));
     }
   }
   const T* w = x + vs::kRotor;
@@ -161,7 +158,7 @@ inline void VehicleDerivatives(const VehicleModel& v, double g, const T* x,
   dx[vs::kEuler + 2] = psi_dot;
 
   // Rotation: I ω̇ = u − ω × (I ω) (+ T).
-  const double ixx = v.inertia[0], iyy = v.inertia[1], izz = v.inertia[2];
+  const P ixx = v.inertia[0], iyy = v.inertia[1], izz = v.inertia[2];
   dx[vs::kRate + 0] = (u1 - (izz - iyy) * q * r) / ixx;
   dx[vs::kRate + 1] = (u2 - (ixx - izz) * r * p) / iyy;
   dx[vs::kRate + 2] = (u3 - (iyy - ixx) * p * q) / izz;

@@ -48,16 +48,21 @@ double Aggregate(ObjectiveKind kind, double level, std::span<double> values);
 /// One closed-loop run of `scenario` (which must be valid). A run stopped by `stop` has status
 /// kStopped and is no result.
 PointResult EvaluatePoint(const Scenario& scenario, Workspace& workspace, StopToken stop = {},
-                          const GainSchedule* schedule = nullptr);
+                          const GainSchedule* schedule = nullptr, bool batch = true);
 
+/// (`batch`: its samples in SIMD batches, batch.hpp; the results are the same bits either way.)
 /// The point of `scenario` whose nominal model's run is `run` (a caller that has run it already,
 /// for its time series): its objective, and with Monte Carlo its samples, run here.
 /// With `schedule`, each sample's controllers take their gain from it at the mass they are told.
 PointResult EvaluateSamples(const Scenario& scenario, const RunResult& run, Workspace& workspace,
-                            StopToken stop = {}, const GainSchedule* schedule = nullptr);
+                            StopToken stop = {}, const GainSchedule* schedule = nullptr,
+                            bool batch = true);
 
 struct SweepOptions {
   int threads = 1;  ///< OpenMP threads, ≥ 1
+  /// Runs in SIMD batches (batch.hpp): the points in chunks of the batch width by index, a point's
+  /// Monte Carlo samples together. false: one run at a time (the scalar baseline; same bytes).
+  bool batch = true;
   /// Points already known (resume, or another MPI rank's share): 1 = do not compute. Empty = none.
   std::span<const std::uint8_t> skip;
   /// Called after each computed point, never concurrently (the engine serialises the calls).

@@ -1,0 +1,261 @@
+// Batches of runs (batch.hpp) against the scalar path: every lane's result is Simulate's, bit for
+// bit, on the paper and the physical coupling, with effort tracking, rotor limits, held noise,
+// runs that diverge, a mix of structures, and a stop.
+#include "tandemtune/batch.hpp"
+
+#include <gtest/gtest.h>
+
+#include <atomic>
+#include <cmath>
+#include <cstdio>
+#include <cstring>
+#include <string>
+#include <vector>
+
+#include "tandemtune/model.hpp"
+#include "tandemtune/scenario_yaml.hpp"
+#include "tandemtune/uncertainty.hpp"
+
+namespace tandemtune {
+namespace {
+
+bool SameBits(double a, double b) {
+  return std::memcmp(&a, &b, sizeof a) == 0;
+}
+
+// Everything a caller of Simulate can see.
+void ExpectIdentical(const RunResult& batch, const RunResult& scalar, const std::string& what) {
+  SCOPED_TRACE(what);
+  EXPECT_EQ(batch.status, scalar.status);
+  EXPECT_STREQ(batch.reason, scalar.reason);
+  EXPECT_EQ(batch.samples, scalar.samples);
+  EXPECT_TRUE(SameBits(batch.end_time, scalar.end_time));
+  const Metrics &a = batch.metrics, &b = scalar.metrics;
+  for (auto [x, y] : {std::pair{a.peak_abs, b.peak_abs},
+                      {a.max, b.max},
+                      {a.min, b.min},
+                      {a.rms, b.rms},
+                      {a.iae, b.iae},
+                      {a.final_value, b.final_value},
+                      {a.effort, b.effort},
+                      {a.tilt, b.tilt}}) {
+    EXPECT_TRUE(SameBits(x, y)) << x << " against " << y;
+  }
+  EXPECT_EQ(batch.stats.steps, scalar.stats.steps);
+  EXPECT_EQ(batch.stats.rhs_evals, scalar.stats.rhs_evals);
+  EXPECT_TRUE(SameBits(batch.step, scalar.step));
+  EXPECT_EQ(batch.halvings, scalar.halvings);
+}
+
+// Runs the scenarios batched and one by one; returns how many runs went through the kernel.
+void ExpectBatchIsScalar(const std::vector<Scenario>& scenarios, std::vector<Model> models = {}) {
+  if (models.empty()) {
+    for (const Scenario& s : scenarios) models.push_back(BuildModel(s));
+  }
+  std::vector<RunRequest> runs;
+  for (std::size_t i = 0; i < models.size(); ++i) {
+    runs.push_back({&models[i], &scenarios[i % scenarios.size()].simulation});
+  }
+  std::vector<RunResult> batched(runs.size()), scalar(runs.size());
+  Workspace workspace;
+  SimulateEach(runs, workspace, batched);
+  SimulateEach(runs, workspace, scalar, {}, /*batch=*/false);
+  for (std::size_t i = 0; i < runs.size(); ++i) {
+    ExpectIdentical(batched[i], scalar[i], "run " + std::to_string(i));
+    Workspace fresh;  // and SimulateEach's scalar path is Simulate itself
+    ExpectIdentical(scalar[i], Simulate(*runs[i].model, *runs[i].numerics, fresh),
+                    "scalar " + std::to_string(i));
+  }
+}
+
+Scenario At(double mass, double pz) {
+  Scenario s;
+  s.payload.mass = mass;
+  s.follower.p_z = pz;
+  return s;
+}
+
+TEST(Batch, HasTheCpusWidth) {
+  EXPECT_GE(BatchWidth(), 2u);
+  EXPECT_STRNE(BatchInstructionSet(), "none");
+}
+
+TEST(Batch, PaperRunsAreTheScalarRunsBitForBit) {
+  // 2 masses × 11 gains: batches straddle masses and the last is partly filled; P_Z 5 diverges
+  // at 5 kg (the lane is rerun alone, with its step halving).
+  std::vector<Scenario> scenarios;
+  for (double mass : {0.5, 5.0}) {
+    for (double pz : {5.0, 40.0, 60.0, 80.0, 100.0, 120.0, 140.0, 160.0, 180.0, 200.0, 210.0}) {
+      scenarios.push_back(At(mass, pz));
+    }
+  }
+  scenarios[3].tuning.effort_weight = 1e-3;  // another structure: the sink tracks effort
+  scenarios[4].tuning.effort_weight = 1e-3;
+  ExpectBatchIsScalar(scenarios);
+}
+
+TEST(Batch, DivergedAndTightLimitsAreTheScalarRuns) {
+  std::vector<Scenario> scenarios;
+  for (double pz : {100.0, 140.0, 180.0, 220.0, 260.0, 300.0, 340.0, 380.0, 420.0}) {
+    Scenario s = At(2.0, pz);
+    s.simulation.divergence_half_width = 1.02;  // the climb leaves this box: every lane diverges
+    scenarios.push_back(s);
+  }
+  ExpectBatchIsScalar(scenarios);
+}
+
+TEST(Batch, RotorLimitsAndThePositionLawAreTheScalarRuns) {
+  std::vector<Scenario> scenarios;
+  for (double pz : {60.0, 100.0, 140.0}) {
+    Scenario s = At(5.0, pz);
+    s.vehicle.rotor_min = 3000, s.vehicle.rotor_max = 9000;  // rk4 at 4 ms, saturating
+    scenarios.push_back(s);
+  }
+  for (double pz : {60.0, 100.0, 140.0}) {
+    Scenario s = At(1.0, pz);
+    s.follower.law = FollowerLawKind::kPosition;
+    scenarios.push_back(s);
+  }
+  ExpectBatchIsScalar(scenarios);
+}
+
+TEST(Batch, PhysicalRunsAreTheScalarRuns) {
+  std::vector<Scenario> scenarios;
+  for (FollowerLawKind law : {FollowerLawKind::kFarEnd, FollowerLawKind::kForce}) {
+    for (double pz : {80.0, 140.0, 200.0}) {
+      Scenario s = At(5.0, pz);
+      s.simulation.coupling = Coupling::kPhysical;
+      s.simulation.integrator = IntegratorKind::kRk4;
+      s.simulation.horizon = 3.0;
+      s.follower.law = law;
+      scenarios.push_back(s);
+    }
+  }
+  scenarios.back().grip.kind = GripKind::kRigid;
+  scenarios.back().simulation.stiff_rk4_step = 0.0005;
+  ExpectBatchIsScalar(scenarios);
+}
+
+TEST(Batch, MonteCarloSamplesWithHeldNoiseAreTheScalarRuns) {
+  Scenario s = At(3.0, 120.0);
+  for (auto [key, value] : {std::pair{"uncertainty.thrust_constant", "0.05"},
+                            {"disturbance.mass_estimate", "0.1"},
+                            {"disturbance.force_sensor.noise", "0.1"},
+                            {"disturbance.force_sensor.bandwidth", "50"},
+                            {"disturbance.force_sensor.bias", "0.2"},
+                            {"disturbance.imu.accel_noise", "0.02"},
+                            {"disturbance.leader_position_noise", "0.02"},
+                            {"disturbance.wind.mean.x", "1.5"},
+                            {"disturbance.wind.turbulence", "0.5"},
+                            {"monte_carlo.samples", "11"}}) {
+    ASSERT_EQ(ApplyOverride(key, value, &s), "") << key;
+  }
+  s.simulation.horizon = 4.0;
+  std::vector<Model> models;
+  for (std::uint64_t k = 0; k < 11; ++k) models.push_back(BuildSampleModel(s, DrawSample(s, k)));
+  ASSERT_TRUE(models[0].disturbance.held);
+  ExpectBatchIsScalar({s}, std::move(models));
+}
+
+TEST(Batch, AStopStopsEveryLane) {
+  std::vector<Scenario> scenarios(5, At(2.0, 140.0));
+  std::vector<Model> models;
+  std::vector<RunRequest> runs;
+  for (const Scenario& s : scenarios) models.push_back(BuildModel(s));
+  for (std::size_t i = 0; i < models.size(); ++i)
+    runs.push_back({&models[i], &scenarios[i].simulation});
+  const std::atomic<bool> stop{true};
+  std::vector<RunResult> results(runs.size());
+  Workspace workspace;
+  SimulateEach(runs, workspace, results, StopToken(&stop));
+  for (const RunResult& r : results) EXPECT_EQ(r.status, RunStatus::kStopped);
+}
+
+}  // namespace
+}  // namespace tandemtune
+
+namespace tandemtune {
+namespace {
+
+Scenario Physical(double mass, const char* law, const char* grip) {
+  Scenario s;
+  s.payload.mass = mass;
+  for (auto [key, value] :
+       {std::pair{"simulation.coupling", "physical"}, {"follower.law", law}, {"grip.kind", grip}}) {
+    EXPECT_EQ(ApplyOverride(key, value, &s), "") << key;
+  }
+  return s;
+}
+
+TEST(ResolveRun, TheStiffPathStepsAtItsFactorOverTheFastestModeOrGoesToBdf) {
+  Scenario s = Physical(5.0, "far_end", "pin");
+  const SimulationParams r = ResolveRun(BuildModel(s), s.simulation);
+  ASSERT_EQ(r.integrator, IntegratorKind::kRk4Dense);
+  // ρ ≈ 210 /s at 5 kg (docs/physical.md): h ≈ 2/210 s, the step count a multiple of 16.
+  const double steps = s.simulation.horizon / r.dense_step;
+  EXPECT_NEAR(steps, std::round(steps), 1e-9);
+  EXPECT_EQ(std::fmod(std::round(steps), 16.0), 0.0);
+  EXPECT_GT(r.dense_step, 0.0085);
+  EXPECT_LE(r.dense_step, 2.0 / 200.0);
+  // A rigid grip's torsion (2.6e4 /s) and a 0.25 kg pin (2280 /s) are below stiff_min_step.
+  for (const Scenario& fast : {Physical(5.0, "far_end", "rigid"), Physical(0.25, "force", "pin")}) {
+    EXPECT_EQ(ResolveRun(BuildModel(fast), fast.simulation).integrator, IntegratorKind::kCvode);
+  }
+  Scenario bdf = s;
+  bdf.simulation.stiff_method = StiffMethod::kBdf;
+  EXPECT_EQ(ResolveRun(BuildModel(bdf), bdf.simulation).integrator, IntegratorKind::kCvode);
+  Scenario paper;
+  EXPECT_EQ(ResolveRun(BuildModel(paper), paper.simulation), ResolveIntegrator(paper));
+}
+
+TEST(Batch, TheExplicitStiffPathIsTheScalarRuns) {
+  std::vector<Scenario> scenarios;
+  for (double pz : {60.0, 100.0, 140.0, 180.0, 220.0}) {
+    Scenario s = Physical(4.0, "far_end", "pin");
+    s.follower.p_z = pz;
+    s.simulation.horizon = 6.0;
+    scenarios.push_back(s);
+  }
+  ASSERT_EQ(ResolveRun(BuildModel(scenarios[0]), scenarios[0].simulation).integrator,
+            IntegratorKind::kRk4Dense);
+  ExpectBatchIsScalar(scenarios);
+}
+
+}  // namespace
+}  // namespace tandemtune
+
+namespace tandemtune {
+namespace {
+
+// A kernel file is compiled for its instruction set. Code of it that the linker could pick for
+// another file (a weak or unique symbol: an inline function or a template instantiation) must
+// depend on its batch type, or a machine without that instruction set would run it.
+TEST(BatchKernels, ShareNoCodeWithTheRestOfTheProgram) {
+  std::string objects = TANDEMTUNE_CORE_OBJECTS;
+  int kernels = 0;
+  for (std::size_t start = 0; start < objects.size();) {
+    const std::size_t end = std::min(objects.find(':', start), objects.size());
+    const std::string path = objects.substr(start, end - start);
+    start = end + 1;
+    if (path.find("batch_avx") == std::string::npos) continue;
+    ++kernels;
+    FILE* nm = ::popen(("nm -C --defined-only '" + path + "'").c_str(), "r");
+    ASSERT_NE(nm, nullptr);
+    char line[4096];
+    int shared = 0;
+    while (std::fgets(line, sizeof line, nm) != nullptr) {
+      const std::string l = line;
+      if (l.size() < 20 || (l[17] != 'W' && l[17] != 'V' && l[17] != 'u')) continue;
+      ++shared;
+      const bool data = l.find("typeinfo") != std::string::npos ||
+                        l.find("DW.ref.__gxx_personality_v0") != std::string::npos;
+      EXPECT_TRUE(data || l.find("xsimd::") != std::string::npos) << path << ": " << l;
+    }
+    EXPECT_EQ(::pclose(nm), 0) << path;
+    EXPECT_GT(shared, 0) << path;  // the kernel's own instantiations are there
+  }
+  EXPECT_EQ(kernels, 2);
+}
+
+}  // namespace
+}  // namespace tandemtune
