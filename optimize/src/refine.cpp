@@ -18,6 +18,7 @@ struct Objective {
   std::span<const RefineBound> bounds;
   Workspace* workspace;
   StopToken stop;
+  bool batch = true;
   nlopt::opt* opt = nullptr;
   bool stopped = false;
   int evals = 0;
@@ -28,7 +29,7 @@ struct Objective {
   double operator()(const std::vector<double>& x) {
     Scenario s = *base;
     for (std::size_t i = 0; i < bounds.size(); ++i) bounds[i].param->set(s, x[i]);
-    const PointResult p = EvaluatePoint(s, *workspace, stop);
+    const PointResult p = EvaluatePoint(s, *workspace, stop, nullptr, batch);
     if (p.status == RunStatus::kStopped) {
       stopped = true;
       if (opt != nullptr) opt->force_stop();
@@ -122,7 +123,7 @@ RefineResult Minimize(const Scenario& base, std::span<const RefineBound> bounds,
     }
   }
   const unsigned dim = static_cast<unsigned>(bounds.size());
-  Objective objective{&base, bounds, &workspace, stop, nullptr, false, 0, {}, kInf};
+  Objective objective{&base, bounds, &workspace, stop, options.batch, nullptr, false, 0, {}, kInf};
   std::vector<double> x(dim), lower(dim), upper(dim), step(dim);
   for (unsigned i = 0; i < dim; ++i) {
     lower[i] = bounds[i].lower;

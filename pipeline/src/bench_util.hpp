@@ -29,10 +29,11 @@ inline std::string CheckRepeats(int repeats) {
 
 /// Wall time of one sweep of `grid` on `threads` [s]; its results into *out when given.
 inline double TimeSweep(const Scenario& base, const SweepGrid& grid, int threads,
-                        std::vector<PointResult>* out) {
+                        std::vector<PointResult>* out, bool batch = true) {
   std::vector<PointResult> results(grid.size());
   SweepOptions options;
   options.threads = threads;
+  options.batch = batch;
   const auto start = std::chrono::steady_clock::now();
   RunSweep(base, grid, results, options);
   const double wall =

@@ -6,15 +6,19 @@
 #include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstring>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 
 #include "bench_util.hpp"
+#include "tandemtune/batch.hpp"
 #include "tandemtune/dynamics.hpp"
 #include "tandemtune/grid.hpp"
 #include "tandemtune/model.hpp"
+#include "tandemtune/scenario_yaml.hpp"
 #include "tandemtune/simulator.hpp"
 #include "tandemtune/sweep.hpp"
+#include "tandemtune/table.hpp"
 #include "tandemtune/version.hpp"
 
 namespace tandemtune {
@@ -50,6 +54,29 @@ double MaxPeakError(const std::vector<PointResult>& a, const std::vector<PointRe
     worst = std::isfinite(e) ? std::max(worst, e) : HUGE_VAL;
   }
   return worst;
+}
+
+Scenario With(Scenario s, std::initializer_list<std::pair<const char*, const char*>> sets) {
+  for (const auto& [key, value] : sets) {
+    if (std::string p = ApplyOverride(key, value, &s); !p.empty()) throw std::logic_error(p);
+  }
+  return s;
+}
+
+// The whole table as `table` makes it: the grid, then the refinement of every mass.
+double TimeTable(const Scenario& base, const SweepGrid& grid, int threads, bool batch,
+                 std::vector<TableRow>* rows) {
+  const auto start = Clock::now();
+  std::vector<PointResult> sweep;
+  TimeSweep(base, grid, threads, &sweep, batch);
+  std::vector<TableRow> out(grid.axes()[0].values.size());
+  TableOptions options;
+  options.threads = threads;
+  options.refine.batch = batch;
+  RefineTable(base, grid, sweep, out, options);
+  const double wall = std::chrono::duration<double>(Clock::now() - start).count();
+  *rows = std::move(out);
+  return wall;
 }
 
 long PeakRssKb() {
@@ -89,11 +116,38 @@ std::string RunBenchmark(const BenchOptions& o,
   }
   r.wall_s = Median(many);
   r.wall_1_thread_s = Median(one);
-  say(
-      fmt::format("  {} threads: {:.4f} s, {:.0f} runs/s, {:.0f} simulated s per wall s\n"
-                  "  1 thread:  {:.4f} s, {:.0f} runs/s; speedup {:.2f}x",
-                  o.threads, r.wall_s, runs / r.wall_s, runs * base.simulation.horizon / r.wall_s,
-                  r.wall_1_thread_s, runs / r.wall_1_thread_s, r.wall_1_thread_s / r.wall_s));
+  r.batch_width = BatchWidth();
+  r.batch_isa = BatchInstructionSet();
+  say(fmt::format(
+      "  batches of {} runs ({}), {} threads: {:.4f} s, {:.0f} runs/s, {:.0f} simulated "
+      "s per wall s\n"
+      "  1 thread:  {:.4f} s, {:.0f} runs/s; speedup {:.2f}x",
+      r.batch_width, r.batch_isa, o.threads, r.wall_s, runs / r.wall_s,
+      runs * base.simulation.horizon / r.wall_s, r.wall_1_thread_s, runs / r.wall_1_thread_s,
+      r.wall_1_thread_s / r.wall_s));
+  {  // the scalar baseline: one run at a time, alternating with the batches' own repeats
+    std::vector<double> scalar_one, scalar_many, batch_one, batch_many;
+    std::vector<PointResult> scalar;
+    for (int k = 0; k < o.repeats; ++k) {
+      scalar_one.push_back(TimeSweep(base, grid, 1, nullptr, false));
+      scalar_many.push_back(TimeSweep(base, grid, o.threads, &scalar, false));
+    }
+    r.scalar_wall_s = Median(scalar_many);
+    r.scalar_wall_1_thread_s = Median(scalar_one);
+    r.max_err_batch_vs_scalar_m = MaxPeakError(fast, scalar);
+    const double evals = static_cast<double>(fast[0].stats.rhs_evals);
+    say(fmt::format(
+        "  one run at a time, {} threads: {:.4f} s, {:.0f} runs/s; 1 thread: {:.4f} s, {:.0f} "
+        "runs/s\n"
+        "  batches against one at a time: {:.2f}x ({} threads), {:.2f}x (1 thread); "
+        "max |peak difference| {:.1e} m\n"
+        "  sweep time per right-hand side (1 thread, everything included): {:.1f} ns batched, "
+        "{:.1f} ns one at a time",
+        o.threads, r.scalar_wall_s, runs / r.scalar_wall_s, r.scalar_wall_1_thread_s,
+        runs / r.scalar_wall_1_thread_s, r.scalar_wall_s / r.wall_s, o.threads,
+        r.scalar_wall_1_thread_s / r.wall_1_thread_s, r.max_err_batch_vs_scalar_m,
+        1e9 * r.wall_1_thread_s / (runs * evals), 1e9 * r.scalar_wall_1_thread_s / (runs * evals)));
+  }
 
   // 2. The right-hand side alone, on a state in the middle of the climb.
   {
@@ -178,6 +232,74 @@ std::string RunBenchmark(const BenchOptions& o,
   }
 
   // 5. How the cost grows with grid size and horizon (optional).
+  {  // the physical coupling's stiff path
+    const Scenario physical = With(base, {{"simulation.coupling", "physical"},
+                                          {"follower.law", "far_end"},
+                                          {"grip.kind", "pin"},
+                                          {"payload.mass", "5"}});
+    const SweepGrid gains = Grid({5.0}, Range("follower.p_z", "40:1:210"));
+    r.physical_runs = gains.size();
+    r.physical_step_s = ResolveRun(BuildModel(physical), physical.simulation).dense_step;
+    Scenario bdf = physical;
+    bdf.simulation.stiff_method = StiffMethod::kBdf;
+    Scenario tight = physical;
+    tight.simulation.integrator = IntegratorKind::kCvode;
+    tight.simulation.cvode_method = CvodeMethod::kBdf;
+    tight.simulation.cvode_rtol = 1e-10;
+    tight.simulation.cvode_atol = 1e-12;
+    std::vector<PointResult> exact, batched, by_bdf;
+    r.physical_reference_wall_s = TimeSweep(tight, gains, o.threads, &exact);
+    std::vector<double> walls, scalar_walls, bdf_walls;
+    for (int k = 0; k < o.repeats; ++k) {
+      walls.push_back(TimeSweep(physical, gains, o.threads, &batched));
+      scalar_walls.push_back(TimeSweep(physical, gains, o.threads, nullptr, false));
+      bdf_walls.push_back(TimeSweep(bdf, gains, o.threads, &by_bdf));
+    }
+    r.physical_wall_s = Median(walls);
+    r.physical_scalar_wall_s = Median(scalar_walls);
+    r.physical_bdf_wall_s = Median(bdf_walls);
+    r.physical_max_err_m = MaxPeakError(batched, exact);
+    r.physical_bdf_max_err_m = MaxPeakError(by_bdf, exact);
+    const double n = static_cast<double>(gains.size());
+    say(fmt::format(
+        "physical coupling (far_end, pin, 5 kg, {} runs, {} threads): rk4_dense at {:.4f} s in "
+        "batches {:.0f} runs/s, one at a time {:.0f} runs/s, BDF rtol {} {:.0f} runs/s\n"
+        "  max |peak error| vs BDF rtol 1e-10: {:.2e} m (explicit), {:.2e} m (BDF)",
+        gains.size(), o.threads, r.physical_step_s, n / r.physical_wall_s,
+        n / r.physical_scalar_wall_s, physical.simulation.stiff_rtol, n / r.physical_bdf_wall_s,
+        r.physical_max_err_m, r.physical_bdf_max_err_m));
+  }
+
+  {  // the 100-sample robust table
+    const Scenario robust = With(base, {{"monte_carlo.samples", "100"},
+                                        {"uncertainty.thrust_constant", "0.05"},
+                                        {"uncertainty.inertia", "0.1"},
+                                        {"uncertainty.rotor_time_constant", "0.1"},
+                                        {"disturbance.mass_estimate", "0.1"},
+                                        {"tuning.objective", "quantile"}});
+    r.robust_runs = grid.size() * 101;
+    std::vector<TableRow> batched, scalar;
+    std::vector<double> walls;
+    for (int k = 0; k < o.repeats; ++k) {
+      walls.push_back(TimeTable(robust, grid, o.threads, true, &batched));
+    }
+    r.robust_table_s = Median(walls);
+    r.robust_table_scalar_s = TimeTable(robust, grid, o.threads, false, &scalar);
+    r.robust_tables_identical = true;
+    for (std::size_t i = 0; i < batched.size(); ++i) {
+      const TableRow &a = batched[i], &b = scalar[i];
+      r.robust_tables_identical = r.robust_tables_identical && a.evals == b.evals &&
+                                  std::memcmp(&a.gain_opt, &b.gain_opt, sizeof(double)) == 0 &&
+                                  std::memcmp(&a.err_opt, &b.err_opt, sizeof(double)) == 0;
+    }
+    say(fmt::format(
+        "robust table (100 samples, {} sample and nominal runs on the grid, {} threads): {:.2f} s "
+        "in batches (median), {:.2f} s one at a time (one run): {:.2f}x; tables {}",
+        r.robust_runs, o.threads, r.robust_table_s, r.robust_table_scalar_s,
+        r.robust_table_scalar_s / r.robust_table_s,
+        r.robust_tables_identical ? "identical" : "DIFFER"));
+  }
+
   if (o.scaling) {
     say(fmt::format("scaling ({} threads):", o.threads));
     const std::pair<const char*, const char*> grids[] = {{"0:1:5", "40:5:210"},
@@ -227,6 +349,25 @@ std::string BenchJson(const BenchOptions& o, const BenchReport& r) {
   j["time_to_accuracy"] = r.time_to_accuracy;
   if (o.scaling) j["scaling"] = r.scaling;
   j["peak_rss_kib"] = r.peak_rss_kib;
+  j["batch_width"] = r.batch_width;
+  j["batch_isa"] = r.batch_isa;
+  j["scalar_wall_s"] = r.scalar_wall_s;
+  j["scalar_runs_per_s"] = runs / r.scalar_wall_s;
+  j["scalar_runs_per_s_1_thread"] = runs / r.scalar_wall_1_thread_s;
+  j["batch_speedup"] = r.scalar_wall_s / r.wall_s;
+  j["max_err_batch_vs_scalar_m"] = r.max_err_batch_vs_scalar_m;
+  const double physical = static_cast<double>(r.physical_runs);
+  j["physical_runs"] = r.physical_runs;
+  j["physical_step_s"] = r.physical_step_s;
+  j["physical_runs_per_s"] = physical / r.physical_wall_s;
+  j["physical_scalar_runs_per_s"] = physical / r.physical_scalar_wall_s;
+  j["physical_bdf_runs_per_s"] = physical / r.physical_bdf_wall_s;
+  j["physical_max_err_m"] = r.physical_max_err_m;
+  j["physical_bdf_max_err_m"] = r.physical_bdf_max_err_m;
+  j["robust_runs"] = r.robust_runs;
+  j["robust_table_s"] = r.robust_table_s;
+  j["robust_table_scalar_s"] = r.robust_table_scalar_s;
+  j["robust_tables_identical"] = r.robust_tables_identical;
   return j.dump(2) + "\n";
 }
 

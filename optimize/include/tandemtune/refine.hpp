@@ -22,6 +22,7 @@ struct RefineOptions {
   double xtol_abs = 1e-3;  ///< stop when the simplex is this small, in each parameter's unit
   double ftol_abs = 0.0;   ///< stop when the metric changes by less [m]; 0 = off
   int max_evals = 200;     ///< closed-loop runs at most
+  bool batch = true;       ///< a point's Monte Carlo samples in SIMD batches (SweepOptions::batch)
   /// "" when valid, else "xtol_abs: must be > 0 (got 0)" and the like.
   std::string Validate() const;
 };

@@ -39,6 +39,23 @@ struct BenchReport {
   };
   std::vector<Scaling> scaling;
   long peak_rss_kib = 0;
+  // Batches of runs (batch.hpp) against one run at a time, measured in the same invocation.
+  std::size_t batch_width = 1;
+  std::string batch_isa;
+  double scalar_wall_s = 0.0, scalar_wall_1_thread_s = 0.0;  ///< the same sweep, no batches
+  double max_err_batch_vs_scalar_m = 0.0;                    ///< 0: bit for bit
+  /// The physical coupling (far_end law, pin grip) at 5 kg over P_Z 40:1:210: `integrator: auto`
+  /// (the explicit stiff path in batches), the same without batches, and BDF.
+  std::size_t physical_runs = 0;
+  double physical_wall_s = 0.0, physical_scalar_wall_s = 0.0, physical_bdf_wall_s = 0.0;
+  double physical_step_s = 0.0;
+  double physical_max_err_m = 0.0, physical_bdf_max_err_m = 0.0;  ///< vs BDF at rtol 1e-10
+  double physical_reference_wall_s = 0.0;
+  /// The 100-sample robust table over the grid (docs/performance.md, "Monte Carlo tables"): the
+  /// whole table (grid and refinement), batched (median) and without batches (one run).
+  std::size_t robust_runs = 0;
+  double robust_table_s = 0.0, robust_table_scalar_s = 0.0;
+  bool robust_tables_identical = false;
 };
 
 /// Runs the measurements; `on_line` receives each result line as soon as it is measured.
