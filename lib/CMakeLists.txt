@@ -2,13 +2,13 @@
 # integrators (RK4, CVODE) and metrics (docs/model.md §1–§5). No file I/O: text in, numbers out.
 tandemtune_library(core
   SOURCES src/scenario.cpp src/scenario_schema.cpp src/scenario_yaml.cpp src/model.cpp
-          src/simulator.cpp src/rk4.cpp src/cvode.cpp src/text.cpp src/state_layout.cpp
+          src/simulator.cpp src/rk4.cpp src/dopri.cpp src/arkode.cpp src/cvode.cpp src/text.cpp src/state_layout.cpp
           src/jacobian.cpp src/serial_vector_ops.cpp
           src/uncertainty.cpp
           src/disturbance.cpp
           src/batch.cpp src/batch_avx512.cpp src/batch_avx2.cpp src/batch_sse2.cpp
   PUBLIC fmt::fmt
-  PRIVATE yaml-cpp Ceres::ceres Eigen3::Eigen SUNDIALS::cvode_shared SUNDIALS::nvecserial_shared
+  PRIVATE yaml-cpp Ceres::ceres Eigen3::Eigen SUNDIALS::cvode_shared SUNDIALS::arkode_shared SUNDIALS::nvecserial_shared
           SUNDIALS::sunmatrixdense_shared SUNDIALS::sunmatrixsparse_shared
           SUNDIALS::sunlinsolklu_shared)
 # version.hpp is generated into the build tree.

@@ -163,7 +163,7 @@ INSTANTIATE_TEST_SUITE_P(
                 "tandemtune: error: --pz: expected a number, got 'abc'"},
         BadCall{
             "simulate --integrator euler --out run.csv", nullptr,
-            "tandemtune: error: --integrator: must be one of rk4 | cvode | rk4_dense | auto (got "
+            "tandemtune: error: --integrator: must be one of rk4 | cvode | rk4_dense | auto | dp5 | dopri5 | dirk (got "
             "'euler')"},
         BadCall{"simulate --set simulation.rk4_step=-1 --out run.csv", nullptr,
                 "tandemtune: error: --set simulation.rk4_step: must be > 0 (got -1)"},

@@ -79,9 +79,9 @@ INSTANTIATE_TEST_SUITE_P(
         BadAxis{"payload.mass", "1,2,1", "value 1 is given twice"},
         BadAxis{"payload.mass", "0:1e-9:1", "range 0:1e-9:1 has more than 100000000 values"},
         BadAxis{"simulation.integrator", "rk4:1:2",
-                "takes a list of names (rk4 | cvode | rk4_dense | auto), not a range"},
+                "takes a list of names (rk4 | cvode | rk4_dense | auto | dp5 | dopri5 | dirk), not a range"},
         BadAxis{"simulation.integrator", "rk4,euler",
-                "must be one of rk4 | cvode | rk4_dense | auto (got 'euler')"}));
+                "must be one of rk4 | cvode | rk4_dense | auto | dp5 | dopri5 | dirk (got 'euler')"}));
 
 TEST(Grid, FirstAxisIsOutermost) {
   SweepGrid grid;

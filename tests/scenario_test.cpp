@@ -142,7 +142,7 @@ INSTANTIATE_TEST_SUITE_P(
         BadYaml{"simulation:\n  cvode_max_order: 13\n",
                 "line 2: simulation.cvode_max_order: must be in [1, 12] (got 13)"},
         BadYaml{"simulation:\n  integrator: euler\n",
-                "line 2: simulation.integrator: must be one of rk4 | cvode | rk4_dense | auto (got "
+                "line 2: simulation.integrator: must be one of rk4 | cvode | rk4_dense | auto | dp5 | dopri5 | dirk (got "
                 "'euler')"},
         BadYaml{"simulation:\n  output_step: 15\n",
                 "simulation.output_step: must be smaller than simulation.horizon = 15 (got 15)"},

@@ -342,3 +342,76 @@ TEST(StateLayoutOfThePaperLoop, NamesItsBlocksAndSignals) {
 
 }  // namespace
 }  // namespace tandemtune
+
+namespace tandemtune {
+namespace {
+
+// The fewer-evaluations study's methods (docs/performance.md): each converges to the reference.
+TEST(DormandPrince, TheFixedStepIsOfHighOrderAndTheAdaptivePairMeetsItsTolerance) {
+  Scenario s;
+  s.payload.mass = 5.0;
+  s.follower.p_z = 200.0;
+  Scenario ref = s;
+  ref.simulation.integrator = IntegratorKind::kCvode;
+  ref.simulation.cvode_rtol = 1e-11;
+  ref.simulation.cvode_atol = 1e-13;
+  Workspace w;
+  const double exact = Simulate(BuildModel(ref), ref.simulation, w).metrics.peak_abs;
+  const auto error = [&](IntegratorKind kind, double value) {
+    Scenario t = s;
+    t.simulation.integrator = kind;
+    t.simulation.dense_step = value;
+    t.simulation.cvode_rtol = value;
+    t.simulation.cvode_atol = value * 1e-2;
+    EXPECT_EQ(Validate(t), "");
+    const RunResult r = Simulate(BuildModel(t), t.simulation, w);
+    EXPECT_EQ(r.status, RunStatus::kOk);
+    return std::abs(r.metrics.peak_abs - exact);
+  };
+  // Fifth order at the steps, fourth in between: halving 12 ms takes the error down ≥ 16×.
+  const double coarse = error(IntegratorKind::kDp5, 0.012),
+               fine = error(IntegratorKind::kDp5, 0.006);
+  EXPECT_GT(coarse / fine, 16.0) << coarse << " " << fine;
+  EXPECT_LT(error(IntegratorKind::kDp5, 0.004), 1e-10);
+  for (double rtol : {1e-5, 1e-7, 1e-9}) {
+    EXPECT_LT(error(IntegratorKind::kDopri5, rtol), 100 * rtol) << rtol;
+  }
+}
+
+TEST(Dirk, TheImplicitRungeKuttaMatchesBdfOnThePhysicalCoupling) {
+  Scenario s;
+  s.payload.mass = 3.0;
+  s.simulation.coupling = Coupling::kPhysical;
+  s.follower.law = FollowerLawKind::kFarEnd;
+  s.simulation.horizon = 5.0;
+  Scenario ref = s, dirk = s;
+  ref.simulation.integrator = IntegratorKind::kCvode;
+  ref.simulation.cvode_method = CvodeMethod::kBdf;
+  ref.simulation.cvode_rtol = 1e-10;
+  ref.simulation.cvode_atol = 1e-12;
+  dirk.simulation.integrator = IntegratorKind::kDirk;
+  dirk.simulation.cvode_rtol = 1e-6;
+  dirk.simulation.cvode_atol = 1e-8;
+  Workspace w;
+  const RunResult a = Simulate(BuildModel(ref), ref.simulation, w);
+  const RunResult b = Simulate(BuildModel(dirk), dirk.simulation, w);
+  ASSERT_EQ(b.status, RunStatus::kOk) << b.reason;
+  EXPECT_NEAR(a.metrics.peak_abs, b.metrics.peak_abs, 1e-6);
+  EXPECT_GT(b.stats.jacobian_evals, 0);
+  EXPECT_EQ(b.samples, a.samples);
+}
+
+TEST(Validate, HeldNoiseRefusesTheMethodsThatDoNotStepOnTheSamples) {
+  Scenario s;
+  s.disturbance.force_sensor.noise = 0.1;
+  for (IntegratorKind kind :
+       {IntegratorKind::kDp5, IntegratorKind::kDopri5, IntegratorKind::kDirk}) {
+    s.simulation.integrator = kind;
+    EXPECT_NE(Validate(s).find("cannot integrate noise held over each output sample"),
+              std::string::npos)
+        << ToString(kind);
+  }
+}
+
+}  // namespace
+}  // namespace tandemtune

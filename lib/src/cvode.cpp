@@ -20,42 +20,17 @@
 #include <vector>
 
 #include "serial_vector_ops.hpp"
+#include "sundials_solvers.hpp"
 #include "tandemtune/integrators.hpp"
 
 namespace tandemtune {
 namespace {
 
-const char* CvodeFailure(int flag) {
-  switch (flag) {
-    case CV_TOO_MUCH_WORK:
-      return "CVODE: too many steps between two output samples (CV_TOO_MUCH_WORK)";
-    case CV_TOO_MUCH_ACC:
-      return "CVODE: the tolerances cannot be met (CV_TOO_MUCH_ACC)";
-    case CV_ERR_FAILURE:
-      return "CVODE: repeated error-test failures (CV_ERR_FAILURE)";
-    case CV_CONV_FAILURE:
-      return "CVODE: repeated convergence failures (CV_CONV_FAILURE)";
-    case CV_RHSFUNC_FAIL:
-    case CV_FIRST_RHSFUNC_ERR:
-    case CV_REPTD_RHSFUNC_ERR:
-    case CV_UNREC_RHSFUNC_ERR:
-      return "CVODE: the right-hand side failed";
-    case CV_NLS_FAIL:
-      return "CVODE: the nonlinear solver failed (CV_NLS_FAIL)";
-    case CV_ILL_INPUT:
-      return "CVODE: illegal input (CV_ILL_INPUT)";
-    default:
-      return "CVODE: solver error";
-  }
-}
-
-// The Newton matrix when the Jacobian is ours (autodiff): an n×n column-major block whose copy and
-// shift M = I − γJ, done by CVODE at every factorization, are plain vectorised loops (SUNDIALS'
-// dense matrix does them element by element through its column pointers). The difference-quotient
-// Jacobian needs SUNDIALS' own dense type and keeps it.
 Eigen::MatrixXd& Block(SUNMatrix m) {
   return *static_cast<Eigen::MatrixXd*>(m->content);
 }
+
+}  // namespace
 
 SUNMatrix MakeDenseBlock(SUNContext context, Eigen::Index n) {
   SUNMatrix m = SUNMatNewEmpty(context);
@@ -103,7 +78,9 @@ double* MatrixData(SUNMatrix m, Eigen::Index* n) {
 // The Newton iteration's linear solver: Eigen's partially pivoted LU of the dense matrix
 // M = I − γJ that CVODE forms, several times faster than SUNDIALS' own dense LU (docs/physical.md
 // has the measurement). Storage sized once; a factorization or a solve allocates nothing.
+namespace {
 using EigenLu = Eigen::PartialPivLU<Eigen::MatrixXd>;
+}  // namespace
 
 SUNLinearSolver MakeEigenLinearSolver(SUNContext context, sunindextype n) {
   SUNLinearSolver s = SUNLinSolNewEmpty(context);
@@ -133,6 +110,53 @@ SUNLinearSolver MakeEigenLinearSolver(SUNContext context, sunindextype n) {
   return s;
 }
 
+void GatherPattern(const char* pattern, const double* dense, std::size_t n, SUNMatrix jac) {
+  sunindextype* columns = SM_INDEXPTRS_S(jac);
+  sunindextype* rows = SM_INDEXVALS_S(jac);
+  double* values = SM_DATA_S(jac);
+  sunindextype k = 0;
+  for (std::size_t c = 0; c < n; ++c) {
+    columns[c] = k;
+    for (std::size_t r = 0; r < n; ++r) {
+      if (pattern[c * n + r] == 0) continue;
+      rows[k] = static_cast<sunindextype>(r);
+      values[k] = dense[c * n + r];
+      ++k;
+    }
+  }
+  columns[n] = k;
+}
+
+namespace {
+
+const char* CvodeFailure(int flag) {
+  switch (flag) {
+    case CV_TOO_MUCH_WORK:
+      return "CVODE: too many steps between two output samples (CV_TOO_MUCH_WORK)";
+    case CV_TOO_MUCH_ACC:
+      return "CVODE: the tolerances cannot be met (CV_TOO_MUCH_ACC)";
+    case CV_ERR_FAILURE:
+      return "CVODE: repeated error-test failures (CV_ERR_FAILURE)";
+    case CV_CONV_FAILURE:
+      return "CVODE: repeated convergence failures (CV_CONV_FAILURE)";
+    case CV_RHSFUNC_FAIL:
+    case CV_FIRST_RHSFUNC_ERR:
+    case CV_REPTD_RHSFUNC_ERR:
+    case CV_UNREC_RHSFUNC_ERR:
+      return "CVODE: the right-hand side failed";
+    case CV_NLS_FAIL:
+      return "CVODE: the nonlinear solver failed (CV_NLS_FAIL)";
+    case CV_ILL_INPUT:
+      return "CVODE: illegal input (CV_ILL_INPUT)";
+    default:
+      return "CVODE: solver error";
+  }
+}
+
+// The Newton matrix when the Jacobian is ours (autodiff): an n×n column-major block whose copy and
+// shift M = I − γJ, done by CVODE at every factorization, are plain vectorised loops (SUNDIALS'
+// dense matrix does them element by element through its column pointers). The difference-quotient
+// Jacobian needs SUNDIALS' own dense type and keeps it.
 class CvodeIntegrator final : public Workspace::Integrator {
  public:
   CvodeIntegrator() { SUNContext_Create(nullptr, &context_); }
@@ -281,7 +305,8 @@ class CvodeIntegrator final : public Workspace::Integrator {
     if (self->sparse_) {
       EvaluateJacobian(*self->model_, N_VGetArrayPointer(y), N_VGetArrayPointer(tmp1),
                        self->dense_jacobian_.data());
-      self->GatherPattern(jac);
+      GatherPattern(self->pattern_.data(), self->dense_jacobian_.data(),
+                    static_cast<std::size_t>(self->size_), jac);
       return 0;
     }
     Eigen::Index n = 0;
@@ -291,25 +316,6 @@ class CvodeIntegrator final : public Workspace::Integrator {
   }
 
   // The Jacobian's entries on the pattern into CVODE's compressed-column matrix.
-  void GatherPattern(SUNMatrix jac) const {
-    const auto n = static_cast<std::size_t>(size_);
-    sunindextype* columns = SM_INDEXPTRS_S(jac);
-    sunindextype* rows = SM_INDEXVALS_S(jac);
-    double* values = SM_DATA_S(jac);
-    sunindextype k = 0;
-    for (std::size_t c = 0; c < n; ++c) {
-      columns[c] = k;
-      for (std::size_t r = 0; r < n; ++r) {
-        if (pattern_[c * n + r] == 0) continue;
-        rows[k] = static_cast<sunindextype>(r);
-        values[k] = dense_jacobian_[c * n + r];
-        ++k;
-      }
-    }
-    columns[n] = k;
-  }
-
-  // CVODE reports errors through this hook instead of printing them: the library does no I/O.
   static void SilentErrors(int, const char*, const char*, char*, void*) {}
 
   void Create(sunindextype n, int max_order, CvodeMethod method, JacobianKind jacobian, bool sparse,

@@ -102,7 +102,8 @@ std::string Validate(const Scenario& scenario) {
                  sim.horizon, "simulation.output_step", sim.output_step);
     if (!p.empty()) return p;
   }
-  if (resolved.integrator == IntegratorKind::kRk4Dense) {
+  if (resolved.integrator == IntegratorKind::kRk4Dense ||
+      resolved.integrator == IntegratorKind::kDp5) {
     std::string p = StepRule("simulation.dense_step", sim.dense_step, sim.horizon,
                              "simulation.horizon", sim.horizon);
     if (!p.empty()) return p;
@@ -140,8 +141,8 @@ std::string Validate(const Scenario& scenario) {
            "tuning.effort_weight, tuning.tilt_weight) are all 0, so every gain would tie";
   }
   // docs/model.md §11: held noise needs a fixed step on the samples; a wind needs a drag to act.
-  if (HasHeldNoise(scenario) &&
-      (sim.integrator == IntegratorKind::kCvode || sim.integrator == IntegratorKind::kRk4Dense)) {
+  if (HasHeldNoise(scenario) && sim.integrator != IntegratorKind::kRk4 &&
+      sim.integrator != IntegratorKind::kAuto) {
     return fmt::format(
         "simulation.integrator: {} cannot integrate noise held over each output sample (the "
         "disturbance block's noise or turbulence); use rk4 or auto",

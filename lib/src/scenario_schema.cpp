@@ -13,7 +13,8 @@ namespace tandemtune {
 namespace {
 
 constexpr double kInf = std::numeric_limits<double>::infinity();
-constexpr std::string_view kIntegrators[] = {"rk4", "cvode", "rk4_dense", "auto"};
+constexpr std::string_view kIntegrators[] = {"rk4", "cvode",  "rk4_dense", "auto",
+                                             "dp5", "dopri5", "dirk"};
 constexpr std::string_view kCouplings[] = {"paper", "physical"};
 constexpr std::string_view kSensors[] = {"force_imu"};
 constexpr std::string_view kFollowerLaws[] = {"force", "far_end", "position"};
@@ -160,8 +161,10 @@ const std::array kParameters = {
     TT_POSITIVE("simulation.output_step", simulation.output_step, "s",
                 "output and metric sampling period; divides the horizon"),
     TT_CHOICE("simulation.integrator", simulation.integrator, IntegratorKind, kIntegrators,
-              "auto (rk4_dense for paper, CVODE BDF for physical), rk4_dense (RK4 with dense "
-              "output), rk4 (step divides the output step) or SUNDIALS cvode"),
+              "auto (rk4_dense for paper; for physical, stiff_method), rk4_dense (RK4 with dense "
+              "output), rk4 (step divides the output step), SUNDIALS cvode, dp5 (Dormand-Prince "
+              "at dense_step), dopri5 (the adaptive pair at cvode_rtol) or dirk (ARKODE's "
+              "implicit RK at cvode_rtol)"),
     TT_POSITIVE("simulation.rk4_step", simulation.rk4_step, "s",
                 "RK4 step; divides the output step"),
     TT_POSITIVE("simulation.dense_step", simulation.dense_step, "s",

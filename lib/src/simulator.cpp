@@ -239,6 +239,15 @@ Workspace::Integrator& Workspace::GetIntegrator(IntegratorKind kind) {
     case IntegratorKind::kAuto:  // resolved before (ResolveIntegrator); never reaches here
       if (!rk4_dense_) rk4_dense_ = MakeRk4DenseIntegrator();
       return *rk4_dense_;
+    case IntegratorKind::kDp5:
+      if (!dp5_) dp5_ = MakeDp5Integrator(false);
+      return *dp5_;
+    case IntegratorKind::kDopri5:
+      if (!dopri5_) dopri5_ = MakeDp5Integrator(true);
+      return *dopri5_;
+    case IntegratorKind::kDirk:
+      if (!dirk_) dirk_ = MakeArkodeIntegrator();
+      return *dirk_;
     case IntegratorKind::kRk4:
       break;
   }
@@ -295,9 +304,12 @@ double* FixedStep(SimulationParams& numerics) {
     case IntegratorKind::kRk4:
       return &numerics.rk4_step;
     case IntegratorKind::kRk4Dense:
+    case IntegratorKind::kDp5:
       return &numerics.dense_step;
     case IntegratorKind::kCvode:
     case IntegratorKind::kAuto:
+    case IntegratorKind::kDopri5:
+    case IntegratorKind::kDirk:
       break;
   }
   return nullptr;

@@ -7,6 +7,7 @@
 #include <chrono>
 #include <cmath>
 #include <cstring>
+#include <limits>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 
@@ -24,7 +25,8 @@
 namespace tandemtune {
 
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(BenchReport::Accuracy, integrator, setting, ms_per_run,
-                                   max_err_m)
+                                   max_err_m, batched, grid_max_err_m, robust_max_err_m,
+                                   rhs_per_run)
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(BenchReport::Scaling, runs, horizon_s, wall_s, peak_rss_kib)
 
 namespace {
@@ -183,32 +185,64 @@ std::string RunBenchmark(const BenchOptions& o,
 
   // 4. Time to accuracy of each integrator, on six gains across the grid.
   const SweepGrid subset = Grid(o.masses, Range("follower.p_z", "40:34:210"));
-  std::vector<PointResult> subset_exact;
+  std::vector<PointResult> subset_exact, robust_exact;
   TimeSweep(reference, subset, o.threads, &subset_exact);
+  // The robust subset: the model-error samples of the robust table, 10 at each subset point.
+  const auto robust_of = [](Scenario s) {
+    return With(s, {{"monte_carlo.samples", "10"},
+                    {"uncertainty.thrust_constant", "0.05"},
+                    {"uncertainty.inertia", "0.1"},
+                    {"uncertainty.rotor_time_constant", "0.1"},
+                    {"disturbance.mass_estimate", "0.1"},
+                    {"tuning.objective", "quantile"}});
+  };
+  TimeSweep(robust_of(reference), subset, o.threads, &robust_exact);
+  const auto max_objective_error = [](const std::vector<PointResult>& a,
+                                      const std::vector<PointResult>& b) {
+    double worst = 0.0;
+    for (std::size_t i = 0; i < a.size(); ++i) {
+      const double e = std::abs(a[i].objective - b[i].objective);
+      worst = std::isfinite(e) ? std::max(worst, e) : HUGE_VAL;
+    }
+    return worst;
+  };
   struct Config {
     const char* name;
     IntegratorKind kind;
     double value;
+    bool batched = false;
   };
   const Config configs[] = {{"rk4", IntegratorKind::kRk4, 0.001},
-                            {"rk4", IntegratorKind::kRk4, 0.002},
                             {"rk4", IntegratorKind::kRk4, 0.004},
                             {"rk4_dense", IntegratorKind::kRk4Dense, 0.01},
                             {"rk4_dense", IntegratorKind::kRk4Dense, 0.02},
                             {"rk4_dense", IntegratorKind::kRk4Dense, 0.03},
                             {"rk4_dense", IntegratorKind::kRk4Dense, 0.0375},
+                            {"rk4_dense", IntegratorKind::kRk4Dense, 0.03, true},
+                            {"rk4_dense", IntegratorKind::kRk4Dense, 0.0375, true},
+                            {"dp5", IntegratorKind::kDp5, 0.03},
+                            {"dp5", IntegratorKind::kDp5, 0.05},
+                            {"dp5", IntegratorKind::kDp5, 0.06},
+                            {"dopri5", IntegratorKind::kDopri5, 1e-4},
+                            {"dopri5", IntegratorKind::kDopri5, 1e-5},
+                            {"dopri5", IntegratorKind::kDopri5, 1e-6},
                             {"cvode", IntegratorKind::kCvode, 1e-6},
                             {"cvode", IntegratorKind::kCvode, 1e-8},
                             {"cvode", IntegratorKind::kCvode, 1e-10}};
   r.accuracy_runs = subset.size();
-  say(fmt::format("time to accuracy, {} runs, 1 thread (ms per run, max |peak error| [m]):",
-                  subset.size()));
+  say(fmt::format(
+      "time to accuracy, {} runs, 1 thread, one run at a time unless batched (ms per run, "
+      "right-hand sides per run, max |peak error| [m] on them, on the whole grid's {} runs, on "
+      "the robust subset's objectives):",
+      subset.size(), grid.size()));
   for (const Config& c : configs) {
     Scenario s = base;
     s.simulation.integrator = c.kind;
     if (c.kind == IntegratorKind::kRk4) s.simulation.rk4_step = c.value;
-    if (c.kind == IntegratorKind::kRk4Dense) s.simulation.dense_step = c.value;
-    if (c.kind == IntegratorKind::kCvode) {
+    if (c.kind == IntegratorKind::kRk4Dense || c.kind == IntegratorKind::kDp5) {
+      s.simulation.dense_step = c.value;
+    }
+    if (c.kind == IntegratorKind::kCvode || c.kind == IntegratorKind::kDopri5) {
       s.simulation.cvode_rtol = c.value;
       s.simulation.cvode_atol = c.value * 1e-2;
     }
@@ -218,20 +252,32 @@ std::string RunBenchmark(const BenchOptions& o,
     std::vector<double> walls;
     std::vector<PointResult> results;
     for (int k = 0; k < std::min(o.repeats, 3); ++k) {
-      walls.push_back(TimeSweep(s, subset, 1, &results));
+      walls.push_back(TimeSweep(s, subset, 1, &results, c.batched));
     }
     BenchReport::Accuracy a{c.name, c.value,
                             1e3 * Median(walls) / static_cast<double>(subset.size()),
-                            MaxPeakError(results, subset_exact)};
-    const std::string setting = c.kind == IntegratorKind::kCvode
-                                    ? fmt::format("rtol {}", c.value)
-                                    : fmt::format("step {} s", c.value);
-    say(fmt::format("  {:<10} {:<12} {:8.3f} ms  {:.2e}", c.name, setting, a.ms_per_run,
-                    a.max_err_m));
+                            MaxPeakError(results, subset_exact), c.batched};
+    a.rhs_per_run = results[0].stats.rhs_evals;
+    a.grid_max_err_m = a.robust_max_err_m = std::numeric_limits<double>::quiet_NaN();
+    // The fast candidates, on the whole grid and the robust subset.
+    if (c.kind == IntegratorKind::kDopri5 ||
+        (c.kind != IntegratorKind::kCvode && c.value >= 0.004)) {
+      std::vector<PointResult> whole, robust;
+      TimeSweep(s, grid, o.threads, &whole, c.batched);
+      a.grid_max_err_m = MaxPeakError(whole, exact);
+      TimeSweep(robust_of(s), subset, o.threads, &robust, c.batched);
+      a.robust_max_err_m = max_objective_error(robust, robust_exact);
+    }
+    const std::string setting =
+        c.kind == IntegratorKind::kCvode || c.kind == IntegratorKind::kDopri5
+            ? fmt::format("rtol {}", c.value)
+            : fmt::format("step {} s", c.value);
+    say(fmt::format("  {:<10} {:<12} {:<8} {:8.3f} ms {:6} rhs  {:.2e}  {:.2e}  {:.2e}", c.name,
+                    setting, c.batched ? "batched" : "", a.ms_per_run, a.rhs_per_run, a.max_err_m,
+                    a.grid_max_err_m, a.robust_max_err_m));
     r.time_to_accuracy.push_back(a);
   }
 
-  // 5. How the cost grows with grid size and horizon (optional).
   {  // the physical coupling's stiff path
     const Scenario physical = With(base, {{"simulation.coupling", "physical"},
                                           {"follower.law", "far_end"},
@@ -258,16 +304,26 @@ std::string RunBenchmark(const BenchOptions& o,
     r.physical_wall_s = Median(walls);
     r.physical_scalar_wall_s = Median(scalar_walls);
     r.physical_bdf_wall_s = Median(bdf_walls);
+    Scenario dirk = physical;
+    dirk.simulation.integrator = IntegratorKind::kDirk;
+    dirk.simulation.cvode_rtol = 1e-4;
+    dirk.simulation.cvode_atol = 1e-6;
+    std::vector<PointResult> by_dirk;
+    r.physical_dirk_wall_s = TimeSweep(dirk, gains, o.threads, &by_dirk);
+    r.physical_dirk_max_err_m = MaxPeakError(by_dirk, exact);
     r.physical_max_err_m = MaxPeakError(batched, exact);
     r.physical_bdf_max_err_m = MaxPeakError(by_bdf, exact);
     const double n = static_cast<double>(gains.size());
     say(fmt::format(
         "physical coupling (far_end, pin, 5 kg, {} runs, {} threads): rk4_dense at {:.4f} s in "
-        "batches {:.0f} runs/s, one at a time {:.0f} runs/s, BDF rtol {} {:.0f} runs/s\n"
-        "  max |peak error| vs BDF rtol 1e-10: {:.2e} m (explicit), {:.2e} m (BDF)",
+        "batches {:.0f} runs/s, one at a time {:.0f} runs/s, BDF rtol {} {:.0f} runs/s, DIRK "
+        "rtol 1e-4 {:.0f} runs/s\n"
+        "  max |peak error| vs BDF rtol 1e-10: {:.2e} m (explicit), {:.2e} m (BDF), {:.2e} m "
+        "(DIRK)",
         gains.size(), o.threads, r.physical_step_s, n / r.physical_wall_s,
         n / r.physical_scalar_wall_s, physical.simulation.stiff_rtol, n / r.physical_bdf_wall_s,
-        r.physical_max_err_m, r.physical_bdf_max_err_m));
+        n / r.physical_dirk_wall_s, r.physical_max_err_m, r.physical_bdf_max_err_m,
+        r.physical_dirk_max_err_m));
   }
 
   {  // the 100-sample robust table
@@ -364,6 +420,8 @@ std::string BenchJson(const BenchOptions& o, const BenchReport& r) {
   j["physical_bdf_runs_per_s"] = physical / r.physical_bdf_wall_s;
   j["physical_max_err_m"] = r.physical_max_err_m;
   j["physical_bdf_max_err_m"] = r.physical_bdf_max_err_m;
+  j["physical_dirk_runs_per_s"] = physical / r.physical_dirk_wall_s;
+  j["physical_dirk_max_err_m"] = r.physical_dirk_max_err_m;
   j["robust_runs"] = r.robust_runs;
   j["robust_table_s"] = r.robust_table_s;
   j["robust_table_scalar_s"] = r.robust_table_scalar_s;

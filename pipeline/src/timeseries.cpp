@@ -90,7 +90,12 @@ std::string RunReport(const Scenario& scenario, const RunResult& run, double wal
                        : "";
   switch (numerics.integrator) {
     case IntegratorKind::kRk4Dense:
+    case IntegratorKind::kDp5:
       integrator += fmt::format(" (step {} s{})", numerics.dense_step, halved);
+      break;
+    case IntegratorKind::kDopri5:
+    case IntegratorKind::kDirk:
+      integrator += fmt::format(" (rtol {}, atol {})", numerics.cvode_rtol, numerics.cvode_atol);
       break;
     case IntegratorKind::kRk4:
       integrator += fmt::format(" (step {} s{})", numerics.rk4_step, halved);

@@ -55,6 +55,10 @@ class Workspace::Integrator {
 std::unique_ptr<Workspace::Integrator> MakeRk4Integrator();
 std::unique_ptr<Workspace::Integrator> MakeCvodeIntegrator();
 std::unique_ptr<Workspace::Integrator> MakeRk4DenseIntegrator();
+/// Dormand–Prince 5(4) (dopri.cpp): at the fixed dense_step, or `adaptive` at cvode_rtol/atol.
+std::unique_ptr<Workspace::Integrator> MakeDp5Integrator(bool adaptive);
+/// ARKODE's DIRK (arkode.cpp).
+std::unique_ptr<Workspace::Integrator> MakeArkodeIntegrator();
 
 /// Largest state vector of any coupling; integrators size their buffers by it.
 inline constexpr std::size_t kMaxStateSize = 128;

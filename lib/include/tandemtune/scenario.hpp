@@ -138,7 +138,11 @@ struct GripParams {
 /// docs/performance.md). kCvode: SUNDIALS CVODE (Adams or BDF, cvode_method), the accuracy
 /// reference. kAuto: rk4_dense for the paper coupling; for the stiff physical one rk4_dense at a
 /// step from its fastest mode, or CVODE BDF where that is too fast (stiff_method; ResolveRun).
-enum class IntegratorKind { kRk4, kCvode, kRk4Dense, kAuto };
+/// kDp5: the Dormand–Prince fifth-order solution at the fixed step dense_step; kDopri5: the
+/// 5(4) pair with step control at cvode_rtol and cvode_atol; both with their continuous
+/// extension at the samples (docs/performance.md, "Fewer evaluations").
+/// kDirk: ARKODE's diagonally implicit RK (order 4), at cvode_rtol/atol, with BDF's Newton setup.
+enum class IntegratorKind { kRk4, kCvode, kRk4Dense, kAuto, kDp5, kDopri5, kDirk };
 
 /// CVODE's method: Adams–Moulton with fixed-point iteration (the non-stiff reference), or BDF with
 /// a Newton iteration (for stiff systems; its linear solver is cvode_linear_solver).

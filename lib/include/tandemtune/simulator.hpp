@@ -127,6 +127,7 @@ class Workspace {
   std::unique_ptr<Integrator> rk4_;
   std::unique_ptr<Integrator> cvode_;
   std::unique_ptr<Integrator> rk4_dense_;
+  std::unique_ptr<Integrator> dp5_, dopri5_, dirk_;
 };
 
 /// The full state at output sample k of a run (e.g. a state in the middle of the climb, for

@@ -29,6 +29,11 @@ struct BenchReport {
     std::string integrator;
     double setting = 0.0;  ///< the step [s], or CVODE's rtol
     double ms_per_run = 0.0, max_err_m = 0.0;
+    bool batched = false;  ///< the batches of batch.hpp; else one run at a time
+    /// Over the whole grid, and on the robust subset's objectives (10 samples at each point of
+    /// the 126-run subset), against CVODE at rtol 1e-10; NaN where not measured (CVODE itself).
+    double grid_max_err_m = 0.0, robust_max_err_m = 0.0;
+    long rhs_per_run = 0;
   };
   std::size_t accuracy_runs = 0;
   std::vector<Accuracy> time_to_accuracy;
@@ -51,6 +56,8 @@ struct BenchReport {
   double physical_step_s = 0.0;
   double physical_max_err_m = 0.0, physical_bdf_max_err_m = 0.0;  ///< vs BDF at rtol 1e-10
   double physical_reference_wall_s = 0.0;
+  /// ARKODE's DIRK at rtol 1e-4 (one timing: it is the slowest of the three).
+  double physical_dirk_wall_s = 0.0, physical_dirk_max_err_m = 0.0;
   /// The 100-sample robust table over the grid (docs/performance.md, "Monte Carlo tables"): the
   /// whole table (grid and refinement), batched (median) and without batches (one run).
   std::size_t robust_runs = 0;

@@ -1,0 +1,211 @@
+// `integrator: dirk`: SUNDIALS ARKODE's ARKStep with the whole right-hand side implicit, its
+// default diagonally implicit Runge–Kutta method of order 4 with an embedded order-3 error
+// estimate, at cvode_rtol and cvode_atol. Its Newton iteration uses what CVODE BDF does: the exact
+// Jacobian, KLU on the model's pattern (or Eigen's dense LU, cvode_linear_solver). The samples come
+// from the cubic Hermite between step ends, as CVODE BDF's do. The stiff-path study of
+// docs/performance.md measured it against BDF and the explicit path.
+#include <arkode/arkode_arkstep.h>
+#include <nvector/nvector_serial.h>
+#include <sunlinsol/sunlinsol_klu.h>
+#include <sunmatrix/sunmatrix_sparse.h>
+
+#include <algorithm>
+#include <array>
+#include <cmath>
+#include <vector>
+
+#include "serial_vector_ops.hpp"
+#include "sundials_solvers.hpp"
+#include "tandemtune/integrators.hpp"
+
+namespace tandemtune {
+namespace {
+
+const char* ArkodeFailure(int flag) {
+  switch (flag) {
+    case ARK_TOO_MUCH_WORK:
+      return "ARKODE: too many steps (ARK_TOO_MUCH_WORK)";
+    case ARK_ERR_FAILURE:
+      return "ARKODE: repeated error-test failures (ARK_ERR_FAILURE)";
+    case ARK_CONV_FAILURE:
+      return "ARKODE: repeated convergence failures (ARK_CONV_FAILURE)";
+    case ARK_RHSFUNC_FAIL:
+    case ARK_FIRST_RHSFUNC_ERR:
+    case ARK_REPTD_RHSFUNC_ERR:
+    case ARK_UNREC_RHSFUNC_ERR:
+      return "ARKODE: the right-hand side failed";
+    default:
+      return "ARKODE: solver error";
+  }
+}
+
+class ArkodeIntegrator final : public Workspace::Integrator {
+ public:
+  ArkodeIntegrator() { SUNContext_Create(nullptr, &context_); }
+  ~ArkodeIntegrator() override {
+    Release();
+    SUNContext_Free(&context_);
+  }
+
+  IntegrationOutcome Integrate(const Model& model, const SimulationParams& numerics,
+                               std::span<double> x, SampleSink& sink) override {
+    IntegrationOutcome outcome;
+    const auto n = static_cast<sunindextype>(x.size());
+    const bool sparse = numerics.cvode_linear_solver == LinearSolverKind::kSparse;
+    if (memory_ == nullptr || n != size_ || sparse != sparse_) Create(n, sparse, x);
+    double* y = N_VGetArrayPointer(y_);
+    std::copy(x.begin(), x.end(), y);
+    model_ = &model;
+    sink_ = &sink;
+    rhs_non_finite_ = false;
+    const auto fail = [&](int flag) {
+      outcome.solver_failed = true;
+      outcome.rhs_non_finite = rhs_non_finite_;
+      outcome.message = ArkodeFailure(flag);
+    };
+    if (sparse_) {
+      JacobianPattern(model, x, dense_jacobian_.data(), pattern_.data());
+      if (SUNLinSol_KLUReInit(linear_, matrix_, n * n, SUNKLU_REINIT_PARTIAL) != SUNLS_SUCCESS) {
+        fail(ARK_ILL_INPUT);
+        return outcome;
+      }
+    }
+    if (ARKStepReInit(memory_, nullptr, &ArkodeIntegrator::Rhs, 0.0, y_) != ARK_SUCCESS ||
+        ARKStepSStolerances(memory_, numerics.cvode_rtol, numerics.cvode_atol) != ARK_SUCCESS ||
+        ARKStepSetMaxNumSteps(memory_, numerics.cvode_max_steps) != ARK_SUCCESS ||
+        ARKStepSetStopTime(memory_, numerics.horizon) != ARK_SUCCESS) {
+      fail(ARK_ILL_INPUT);
+      return outcome;
+    }
+    const auto outputs =
+        static_cast<std::size_t>(std::llround(numerics.horizon / numerics.output_step));
+    std::span<double> sample(sample_.data(), x.size());
+    const std::span<const std::size_t> wanted = sink.SampleComponents();
+    if (sink.CheckState(x) && sink.OnSample(0, 0.0, x)) {
+      std::copy(x.begin(), x.end(), x0_.begin());
+      EvaluateDerivatives(model, x0_.data(), f0_.data());
+      double t0 = 0.0;
+      std::size_t k = 1;
+      while (k <= outputs) {
+        double t1 = 0.0;
+        const int flag = ARKStepEvolve(memory_, numerics.horizon, y_, &t1, ARK_ONE_STEP);
+        std::copy(y, y + n, x.begin());
+        if (flag < 0) {
+          fail(flag);
+          break;
+        }
+        if (!sink.CheckState(x)) break;
+        EvaluateDerivatives(model, x.data(), f1_.data());
+        const bool last = flag == ARK_TSTOP_RETURN || t1 >= numerics.horizon;
+        if (!HermiteSamples(t0, t1 - t0, x0_.data(), f0_.data(), x.data(), f1_.data(), last,
+                            numerics.output_step, outputs, k, sample, wanted, sink)) {
+          break;
+        }
+        t0 = t1;
+        std::copy(x.begin(), x.end(), x0_.begin());
+        std::copy(f1_.begin(), f1_.begin() + n, f0_.begin());
+      }
+    }
+    long explicit_evals = 0, implicit_evals = 0;
+    ARKStepGetNumSteps(memory_, &outcome.stats.steps);
+    ARKStepGetNumRhsEvals(memory_, &explicit_evals, &implicit_evals);
+    outcome.stats.rhs_evals = implicit_evals + outcome.stats.steps;  // + the samples' f(x1)
+    ARKStepGetNumJacEvals(memory_, &outcome.stats.jacobian_evals);
+    ARKStepGetNumLinSolvSetups(memory_, &outcome.stats.linear_setups);
+    model_ = nullptr;
+    sink_ = nullptr;
+    return outcome;
+  }
+
+ private:
+  static int Rhs(sunrealtype /*t*/, N_Vector y, N_Vector ydot, void* user_data) {
+    auto* self = static_cast<ArkodeIntegrator*>(user_data);
+    if (self->sink_->StopRequested()) return -1;
+    double* dx = N_VGetArrayPointer(ydot);
+    EvaluateDerivatives(*self->model_, N_VGetArrayPointer(y), dx);
+    for (sunindextype i = 0; i < self->size_; ++i) {
+      if (!std::isfinite(dx[i])) {
+        self->rhs_non_finite_ = true;
+        return 1;
+      }
+    }
+    return 0;
+  }
+
+  static int Jacobian(sunrealtype /*t*/, N_Vector y, N_Vector /*fy*/, SUNMatrix jac,
+                      void* user_data, N_Vector tmp1, N_Vector, N_Vector) {
+    auto* self = static_cast<ArkodeIntegrator*>(user_data);
+    if (self->sparse_) {
+      EvaluateJacobian(*self->model_, N_VGetArrayPointer(y), N_VGetArrayPointer(tmp1),
+                       self->dense_jacobian_.data());
+      GatherPattern(self->pattern_.data(), self->dense_jacobian_.data(),
+                    static_cast<std::size_t>(self->size_), jac);
+      return 0;
+    }
+    Eigen::Index n = 0;
+    EvaluateJacobian(*self->model_, N_VGetArrayPointer(y), N_VGetArrayPointer(tmp1),
+                     MatrixData(jac, &n));
+    return 0;
+  }
+
+  static void SilentErrors(int, const char*, const char*, char*, void*) {}
+
+  void Create(sunindextype n, bool sparse, std::span<const double> x) {
+    Release();
+    size_ = n;
+    sparse_ = sparse;
+    y_ = N_VNew_Serial(n, context_);
+    UseOptimizedSerialOps(y_);
+    std::copy(x.begin(), x.end(), N_VGetArrayPointer(y_));
+    memory_ = ARKStepCreate(nullptr, &ArkodeIntegrator::Rhs, 0.0, y_, context_);
+    ARKStepSetUserData(memory_, this);
+    ARKStepSetErrHandlerFn(memory_, &ArkodeIntegrator::SilentErrors, nullptr);
+    if (sparse) {
+      const auto entries = static_cast<std::size_t>(n * n);
+      matrix_ = SUNSparseMatrix(n, n, n * n, CSC_MAT, context_);
+      UseOptimizedSparseOps(matrix_);
+      linear_ = SUNLinSol_KLU(y_, matrix_, context_);
+      SUNLinSol_KLUSetOrdering(linear_, 0);  // AMD
+      dense_jacobian_.assign(entries, 0.0);
+      pattern_.assign(entries, 0);
+    } else {
+      matrix_ = MakeDenseBlock(context_, static_cast<Eigen::Index>(n));
+      linear_ = MakeEigenLinearSolver(context_, n);
+    }
+    ARKStepSetLinearSolver(memory_, linear_, matrix_);
+    ARKStepSetJacFn(memory_, &ArkodeIntegrator::Jacobian);
+  }
+
+  void Release() {
+    if (memory_ != nullptr) ARKStepFree(&memory_);
+    if (linear_ != nullptr) SUNLinSolFree(linear_);
+    if (matrix_ != nullptr) SUNMatDestroy(matrix_);
+    if (y_ != nullptr) N_VDestroy(y_);
+    memory_ = nullptr;
+    linear_ = nullptr;
+    matrix_ = nullptr;
+    y_ = nullptr;
+  }
+
+  SUNContext context_ = nullptr;
+  void* memory_ = nullptr;
+  N_Vector y_ = nullptr;
+  SUNLinearSolver linear_ = nullptr;
+  SUNMatrix matrix_ = nullptr;
+  sunindextype size_ = 0;
+  bool sparse_ = false;
+  std::array<double, kMaxStateSize> x0_{}, f0_{}, f1_{}, sample_{};
+  std::vector<double> dense_jacobian_;
+  std::vector<char> pattern_;
+  const Model* model_ = nullptr;
+  SampleSink* sink_ = nullptr;
+  bool rhs_non_finite_ = false;
+};
+
+}  // namespace
+
+std::unique_ptr<Workspace::Integrator> MakeArkodeIntegrator() {
+  return std::make_unique<ArkodeIntegrator>();
+}
+
+}  // namespace tandemtune
