@@ -81,6 +81,7 @@ Action RegisterBenchCommand(CLI::App& app) {
     BenchOptions bench;
     bench.masses = ParseAxisFlag("--masses", "payload.mass", o->masses);
     bench.gains = ParseAxisFlag("--pz", "follower.p_z", o->gains);
+    if (o->gains != kDefaultGains) bench.physical_gains = bench.gains;
     bench.threads = threads;
     bench.repeats = o->repeats;
     bench.scaling = o->scaling;

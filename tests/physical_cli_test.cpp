@@ -115,7 +115,7 @@ TEST_F(Cli, ThePhysicalBenchReportsEveryIntegratorAgainstTheTightReference) {
   const Result r = Tool("bench --coupling physical --repeats 1 --json b.json");
   ASSERT_EQ(r.code, 0) << r.err;
   const nlohmann::json j = nlohmann::json::parse(Slurp(dir_ / "b.json"));
-  ASSERT_EQ(j["runs"].size(), 6u * 9u);  // 3 laws x 2 grips x 9 settings
+  ASSERT_EQ(j["runs"].size(), 6u * 10u);  // 3 laws x 2 grips x 10 settings (auto the last)
   int defaults = 0;
   for (const auto& row : j["runs"]) {
     if (row["is_default"].get<bool>()) {

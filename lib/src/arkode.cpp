@@ -39,7 +39,7 @@ const char* ArkodeFailure(int flag) {
   }
 }
 
-class ArkodeIntegrator final : public Workspace::Integrator {
+class ArkodeIntegrator final : public Workspace::Integrator, SundialsProblem {
  public:
   ArkodeIntegrator() { SUNContext_Create(nullptr, &context_); }
   ~ArkodeIntegrator() override {
@@ -70,7 +70,7 @@ class ArkodeIntegrator final : public Workspace::Integrator {
         return outcome;
       }
     }
-    if (ARKStepReInit(memory_, nullptr, &ArkodeIntegrator::Rhs, 0.0, y_) != ARK_SUCCESS ||
+    if (ARKStepReInit(memory_, nullptr, &SundialsProblem::Rhs, 0.0, y_) != ARK_SUCCESS ||
         ARKStepSStolerances(memory_, numerics.cvode_rtol, numerics.cvode_atol) != ARK_SUCCESS ||
         ARKStepSetMaxNumSteps(memory_, numerics.cvode_max_steps) != ARK_SUCCESS ||
         ARKStepSetStopTime(memory_, numerics.horizon) != ARK_SUCCESS) {
@@ -118,38 +118,6 @@ class ArkodeIntegrator final : public Workspace::Integrator {
   }
 
  private:
-  static int Rhs(sunrealtype /*t*/, N_Vector y, N_Vector ydot, void* user_data) {
-    auto* self = static_cast<ArkodeIntegrator*>(user_data);
-    if (self->sink_->StopRequested()) return -1;
-    double* dx = N_VGetArrayPointer(ydot);
-    EvaluateDerivatives(*self->model_, N_VGetArrayPointer(y), dx);
-    for (sunindextype i = 0; i < self->size_; ++i) {
-      if (!std::isfinite(dx[i])) {
-        self->rhs_non_finite_ = true;
-        return 1;
-      }
-    }
-    return 0;
-  }
-
-  static int Jacobian(sunrealtype /*t*/, N_Vector y, N_Vector /*fy*/, SUNMatrix jac,
-                      void* user_data, N_Vector tmp1, N_Vector, N_Vector) {
-    auto* self = static_cast<ArkodeIntegrator*>(user_data);
-    if (self->sparse_) {
-      EvaluateJacobian(*self->model_, N_VGetArrayPointer(y), N_VGetArrayPointer(tmp1),
-                       self->dense_jacobian_.data());
-      GatherPattern(self->pattern_.data(), self->dense_jacobian_.data(),
-                    static_cast<std::size_t>(self->size_), jac);
-      return 0;
-    }
-    Eigen::Index n = 0;
-    EvaluateJacobian(*self->model_, N_VGetArrayPointer(y), N_VGetArrayPointer(tmp1),
-                     MatrixData(jac, &n));
-    return 0;
-  }
-
-  static void SilentErrors(int, const char*, const char*, char*, void*) {}
-
   void Create(sunindextype n, bool sparse, std::span<const double> x) {
     Release();
     size_ = n;
@@ -157,9 +125,9 @@ class ArkodeIntegrator final : public Workspace::Integrator {
     y_ = N_VNew_Serial(n, context_);
     UseOptimizedSerialOps(y_);
     std::copy(x.begin(), x.end(), N_VGetArrayPointer(y_));
-    memory_ = ARKStepCreate(nullptr, &ArkodeIntegrator::Rhs, 0.0, y_, context_);
-    ARKStepSetUserData(memory_, this);
-    ARKStepSetErrHandlerFn(memory_, &ArkodeIntegrator::SilentErrors, nullptr);
+    memory_ = ARKStepCreate(nullptr, &SundialsProblem::Rhs, 0.0, y_, context_);
+    ARKStepSetUserData(memory_, static_cast<SundialsProblem*>(this));
+    ARKStepSetErrHandlerFn(memory_, &SundialsProblem::SilentErrors, nullptr);
     if (sparse) {
       const auto entries = static_cast<std::size_t>(n * n);
       matrix_ = SUNSparseMatrix(n, n, n * n, CSC_MAT, context_);
@@ -173,7 +141,7 @@ class ArkodeIntegrator final : public Workspace::Integrator {
       linear_ = MakeEigenLinearSolver(context_, n);
     }
     ARKStepSetLinearSolver(memory_, linear_, matrix_);
-    ARKStepSetJacFn(memory_, &ArkodeIntegrator::Jacobian);
+    ARKStepSetJacFn(memory_, &SundialsProblem::Jacobian);
   }
 
   void Release() {
@@ -192,14 +160,7 @@ class ArkodeIntegrator final : public Workspace::Integrator {
   N_Vector y_ = nullptr;
   SUNLinearSolver linear_ = nullptr;
   SUNMatrix matrix_ = nullptr;
-  sunindextype size_ = 0;
-  bool sparse_ = false;
   std::array<double, kMaxStateSize> x0_{}, f0_{}, f1_{}, sample_{};
-  std::vector<double> dense_jacobian_;
-  std::vector<char> pattern_;
-  const Model* model_ = nullptr;
-  SampleSink* sink_ = nullptr;
-  bool rhs_non_finite_ = false;
 };
 
 }  // namespace

@@ -266,21 +266,17 @@ class Kernel final : public BatchKernel {
         Derivatives<Loop>(x, f1, false);
         ++stats.rhs_evals;
         // HermiteSamples (integrators.hpp), on the wanted components.
-        const double t1 = t0 + h;
-        const bool last = step + 1 == steps;
-        for (; k <= outputs; ++k) {
-          const double t = static_cast<double>(k) * output_step;
-          if (t > t1 * (1.0 + 1e-12) && !last) break;
-          const double s = std::min(1.0, (t - t0) / h);
-          const double s2 = s * s, s3 = s2 * s;
-          const double h00 = 2 * s3 - 3 * s2 + 1, h10 = s3 - 2 * s2 + s;
-          const double h01 = -2 * s3 + 3 * s2, h11 = s3 - s2;
-          for (std::size_t c = 0; c < wanted; ++c) {
-            const std::size_t i = components[c];
-            z[c] = h00 * x0_[i] + h10 * h * f0_[i] + h01 * x[i] + h11 * h * f1[i];
-          }
-          Sample(k, z, output_step, effort, metric);
-        }
+        ForEachSample(t0, h, step + 1 == steps, output_step, outputs, k,
+                      [&](std::size_t j, double, double s) {
+                        const HermiteBasis b(s);
+                        for (std::size_t c = 0; c < wanted; ++c) {
+                          const std::size_t i = components[c];
+                          z[c] = b.h00 * x0_[i] + b.h10 * h * f0_[i] + b.h01 * x[i] +
+                                 b.h11 * h * f1[i];
+                        }
+                        Sample(j, z, output_step, effort, metric);
+                        return true;
+                      });
       }
     } else {  // kRk4: substeps of rk4_step per output interval, sampled at its end
       const auto substeps = static_cast<long>(std::llround(output_step / numerics.rk4_step));

@@ -32,6 +32,10 @@ Eigen::MatrixXd& Block(SUNMatrix m) {
 
 }  // namespace
 
+// The Newton matrix when the Jacobian is ours (autodiff): an n×n column-major block whose copy and
+// shift M = I − γJ, done by CVODE at every factorization, are plain vectorised loops (SUNDIALS'
+// dense matrix does them element by element through its column pointers). The difference-quotient
+// Jacobian needs SUNDIALS' own dense type and keeps it.
 SUNMatrix MakeDenseBlock(SUNContext context, Eigen::Index n) {
   SUNMatrix m = SUNMatNewEmpty(context);
   m->content = new Eigen::MatrixXd(Eigen::MatrixXd::Zero(n, n));
@@ -110,6 +114,36 @@ SUNLinearSolver MakeEigenLinearSolver(SUNContext context, sunindextype n) {
   return s;
 }
 
+int SundialsProblem::Rhs(sunrealtype /*t*/, N_Vector y, N_Vector ydot, void* user_data) {
+  auto* self = static_cast<SundialsProblem*>(user_data);
+  if (self->sink_->StopRequested()) return -1;
+  double* dx = N_VGetArrayPointer(ydot);
+  EvaluateDerivatives(*self->model_, N_VGetArrayPointer(y), dx);
+  for (sunindextype i = 0; i < self->size_; ++i) {
+    if (!std::isfinite(dx[i])) {
+      self->rhs_non_finite_ = true;
+      return 1;
+    }
+  }
+  return 0;
+}
+
+int SundialsProblem::Jacobian(sunrealtype /*t*/, N_Vector y, N_Vector /*fy*/, SUNMatrix jac,
+                              void* user_data, N_Vector tmp1, N_Vector, N_Vector) {
+  auto* self = static_cast<SundialsProblem*>(user_data);
+  if (self->sparse_) {
+    EvaluateJacobian(*self->model_, N_VGetArrayPointer(y), N_VGetArrayPointer(tmp1),
+                     self->dense_jacobian_.data());
+    GatherPattern(self->pattern_.data(), self->dense_jacobian_.data(),
+                  static_cast<std::size_t>(self->size_), jac);
+    return 0;
+  }
+  Eigen::Index n = 0;
+  EvaluateJacobian(*self->model_, N_VGetArrayPointer(y), N_VGetArrayPointer(tmp1),
+                   MatrixData(jac, &n));
+  return 0;
+}
+
 void GatherPattern(const char* pattern, const double* dense, std::size_t n, SUNMatrix jac) {
   sunindextype* columns = SM_INDEXPTRS_S(jac);
   sunindextype* rows = SM_INDEXVALS_S(jac);
@@ -153,11 +187,7 @@ const char* CvodeFailure(int flag) {
   }
 }
 
-// The Newton matrix when the Jacobian is ours (autodiff): an n×n column-major block whose copy and
-// shift M = I − γJ, done by CVODE at every factorization, are plain vectorised loops (SUNDIALS'
-// dense matrix does them element by element through its column pointers). The difference-quotient
-// Jacobian needs SUNDIALS' own dense type and keeps it.
-class CvodeIntegrator final : public Workspace::Integrator {
+class CvodeIntegrator final : public Workspace::Integrator, SundialsProblem {
  public:
   CvodeIntegrator() { SUNContext_Create(nullptr, &context_); }
 
@@ -283,41 +313,6 @@ class CvodeIntegrator final : public Workspace::Integrator {
     }
   }
 
-  static int Rhs(sunrealtype /*t*/, N_Vector y, N_Vector ydot, void* user_data) {
-    auto* self = static_cast<CvodeIntegrator*>(user_data);
-    if (self->sink_->StopRequested()) return -1;  // unrecoverable: CVODE returns at once
-    const double* x = N_VGetArrayPointer(y);
-    double* dx = N_VGetArrayPointer(ydot);
-    EvaluateDerivatives(*self->model_, x, dx);
-    for (sunindextype i = 0; i < self->size_; ++i) {
-      if (!std::isfinite(dx[i])) {
-        self->rhs_non_finite_ = true;
-        return 1;  // recoverable: CVODE retries with a smaller step, then gives up
-      }
-    }
-    return 0;
-  }
-
-  // J = ∂f/∂y, exact (jacobian.cpp), into CVODE's column-major dense matrix.
-  static int Jacobian(sunrealtype /*t*/, N_Vector y, N_Vector /*fy*/, SUNMatrix jac,
-                      void* user_data, N_Vector tmp1, N_Vector, N_Vector) {
-    auto* self = static_cast<CvodeIntegrator*>(user_data);
-    if (self->sparse_) {
-      EvaluateJacobian(*self->model_, N_VGetArrayPointer(y), N_VGetArrayPointer(tmp1),
-                       self->dense_jacobian_.data());
-      GatherPattern(self->pattern_.data(), self->dense_jacobian_.data(),
-                    static_cast<std::size_t>(self->size_), jac);
-      return 0;
-    }
-    Eigen::Index n = 0;
-    EvaluateJacobian(*self->model_, N_VGetArrayPointer(y), N_VGetArrayPointer(tmp1),
-                     MatrixData(jac, &n));
-    return 0;
-  }
-
-  // The Jacobian's entries on the pattern into CVODE's compressed-column matrix.
-  static void SilentErrors(int, const char*, const char*, char*, void*) {}
-
   void Create(sunindextype n, int max_order, CvodeMethod method, JacobianKind jacobian, bool sparse,
               std::span<const double> x) {
     Release();
@@ -332,9 +327,9 @@ class CvodeIntegrator final : public Workspace::Integrator {
     UseOptimizedSerialOps(dky_);
     std::copy(x.begin(), x.end(), N_VGetArrayPointer(y_));
     memory_ = CVodeCreate(method == CvodeMethod::kBdf ? CV_BDF : CV_ADAMS, context_);
-    CVodeInit(memory_, &CvodeIntegrator::Rhs, 0.0, y_);
-    CVodeSetUserData(memory_, this);
-    CVodeSetErrHandlerFn(memory_, &CvodeIntegrator::SilentErrors, nullptr);
+    CVodeInit(memory_, &SundialsProblem::Rhs, 0.0, y_);
+    CVodeSetUserData(memory_, static_cast<SundialsProblem*>(this));
+    CVodeSetErrHandlerFn(memory_, &SundialsProblem::SilentErrors, nullptr);
     CVodeSetMaxOrd(memory_, method == CvodeMethod::kBdf ? std::min(max_order, 5) : max_order);
     if (method == CvodeMethod::kBdf) {
       // Newton (CVODE's default nonlinear solver once a linear solver is attached); the
@@ -356,7 +351,7 @@ class CvodeIntegrator final : public Workspace::Integrator {
         linear_ = MakeEigenLinearSolver(context_, n);
       }
       CVodeSetLinearSolver(memory_, linear_, matrix_);
-      if (jacobian == JacobianKind::kAutodiff) CVodeSetJacFn(memory_, &CvodeIntegrator::Jacobian);
+      if (jacobian == JacobianKind::kAutodiff) CVodeSetJacFn(memory_, &SundialsProblem::Jacobian);
     } else {
       solver_ = SUNNonlinSol_FixedPoint(y_, 0, context_);
       CVodeSetNonlinearSolver(memory_, solver_);
@@ -388,14 +383,7 @@ class CvodeIntegrator final : public Workspace::Integrator {
   SUNMatrix matrix_ = nullptr;
   CvodeMethod method_ = CvodeMethod::kAdams;
   JacobianKind jacobian_ = JacobianKind::kAutodiff;
-  sunindextype size_ = 0;
   int max_order_ = 0;
-  bool sparse_ = false;
-  std::vector<double> dense_jacobian_;  // the sparse path's n×n Jacobian, column-major
-  std::vector<char> pattern_;           // and where it may be nonzero (JacobianPattern)
-  const Model* model_ = nullptr;
-  SampleSink* sink_ = nullptr;
-  bool rhs_non_finite_ = false;
 };
 
 }  // namespace

@@ -76,25 +76,22 @@ class DormandPrince {
   bool Samples(double t0, double h, const double* x0, bool last, double output_step,
                std::size_t outputs, std::size_t& k, std::span<double> sample,
                std::span<const std::size_t> wanted, SampleSink& sink) const {
-    const double t1 = t0 + h;
-    for (; k <= outputs; ++k) {
-      const double t = static_cast<double>(k) * output_step;
-      if (t > t1 * (1.0 + 1e-12) && !last) break;
-      const double s = std::min(1.0, (t - t0) / h), r = 1.0 - s;
-      const auto interpolate = [&](std::size_t i) {
-        const double diff = x1[i] - x0[i], b = h * k1[i] - diff;
-        const double d = h * (kD1 * k1[i] + kD3 * k3_[i] + kD4 * k4_[i] + kD5 * k5_[i] +
-                              kD6 * k6_[i] + kD7 * k7[i]);
-        sample[i] = x0[i] + s * (diff + r * (b + s * ((diff - h * k7[i] - b) + r * d)));
-      };
-      if (wanted.empty()) {
-        for (std::size_t i = 0; i < sample.size(); ++i) interpolate(i);
-      } else {
-        for (std::size_t i : wanted) interpolate(i);
-      }
-      if (!sink.OnSample(k, t, sample)) return false;
-    }
-    return true;
+    return ForEachSample(
+        t0, h, last, output_step, outputs, k, [&](std::size_t j, double t, double s) {
+          const double r = 1.0 - s;
+          const auto interpolate = [&](std::size_t i) {
+            const double diff = x1[i] - x0[i], b = h * k1[i] - diff;
+            const double d = h * (kD1 * k1[i] + kD3 * k3_[i] + kD4 * k4_[i] + kD5 * k5_[i] +
+                                  kD6 * k6_[i] + kD7 * k7[i]);
+            sample[i] = x0[i] + s * (diff + r * (b + s * ((diff - h * k7[i] - b) + r * d)));
+          };
+          if (wanted.empty()) {
+            for (std::size_t i = 0; i < sample.size(); ++i) interpolate(i);
+          } else {
+            for (std::size_t i : wanted) interpolate(i);
+          }
+          return sink.OnSample(j, t, sample);
+        });
   }
 
   Vec k1{}, k7{}, x1{};

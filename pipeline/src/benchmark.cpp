@@ -27,7 +27,8 @@ namespace tandemtune {
 NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(BenchReport::Accuracy, integrator, setting, ms_per_run,
                                    max_err_m, batched, grid_max_err_m, robust_max_err_m,
                                    rhs_per_run)
-NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(BenchReport::Scaling, runs, horizon_s, wall_s, peak_rss_kib)
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(BenchReport::Scaling, runs, horizon_s, wall_s, peak_rss_kib,
+                                   path, samples)
 
 namespace {
 
@@ -283,7 +284,8 @@ std::string RunBenchmark(const BenchOptions& o,
                                           {"follower.law", "far_end"},
                                           {"grip.kind", "pin"},
                                           {"payload.mass", "5"}});
-    const SweepGrid gains = Grid({5.0}, Range("follower.p_z", "40:1:210"));
+    const SweepGrid gains = Grid(
+        {5.0}, o.physical_gains.empty() ? Range("follower.p_z", "40:1:210") : o.physical_gains);
     r.physical_runs = gains.size();
     r.physical_step_s = ResolveRun(BuildModel(physical), physical.simulation).dense_step;
     Scenario bdf = physical;
@@ -358,25 +360,52 @@ std::string RunBenchmark(const BenchOptions& o,
 
   if (o.scaling) {
     say(fmt::format("scaling ({} threads):", o.threads));
+    // One row: the sweep of `sized` at `s`, the median of up to 3 repeats.
+    const auto row = [&](const char* path, const Scenario& s, const SweepGrid& sized) {
+      std::vector<double> walls;
+      for (int k = 0; k < std::min(o.repeats, 3); ++k) {
+        walls.push_back(TimeSweep(s, sized, o.threads, nullptr));
+      }
+      const int samples = s.monte_carlo.samples;
+      const std::size_t runs_made =
+          sized.size() * static_cast<std::size_t>(samples > 1 ? samples + 1 : 1);
+      const BenchReport::Scaling out{
+          runs_made, s.simulation.horizon, Median(walls), PeakRssKb(), path, samples};
+      say(
+          fmt::format("  {:8} {:4} samples, {:7} runs x {:4} s: {:8.4f} s, {:.4f} ms per run, "
+                      "peak RSS {} MiB",
+                      path, samples, runs_made, out.horizon_s, out.wall_s,
+                      1e3 * out.wall_s / static_cast<double>(runs_made), out.peak_rss_kib / 1024));
+      r.scaling.push_back(out);
+    };
     const std::pair<const char*, const char*> grids[] = {{"0:1:5", "40:5:210"},
                                                          {"0:0.25:5", "40:5:210"},
                                                          {"0:0.125:5", "40:2.5:210"},
                                                          {"0:0.05:5", "40:1:210"}};
-    for (const auto& [m, g] : grids) {
-      const SweepGrid sized = Grid(Range("payload.mass", m), Range("follower.p_z", g));
-      for (double horizon : {7.5, 15.0, 30.0}) {
-        Scenario s = base;
-        s.simulation.horizon = horizon;
-        std::vector<double> walls;
-        for (int k = 0; k < std::min(o.repeats, 3); ++k) {
-          walls.push_back(TimeSweep(s, sized, o.threads, nullptr));
-        }
-        const BenchReport::Scaling row{sized.size(), horizon, Median(walls), PeakRssKb()};
-        say(fmt::format("  {:6} runs x {:4} s: {:8.4f} s, {:.3f} ms per run, peak RSS {} MiB",
-                        row.runs, horizon, row.wall_s, 1e3 * row.wall_s / row.runs,
-                        row.peak_rss_kib / 1024));
-        r.scaling.push_back(row);
+    // The physical stiff path: far_end, pin, 5 kg.
+    const Scenario physical = With(
+        base,
+        {{"simulation.coupling", "physical"}, {"follower.law", "far_end"}, {"grip.kind", "pin"}});
+    for (double horizon : {7.5, 15.0, 30.0}) {
+      Scenario s = base, p = physical;
+      s.simulation.horizon = p.simulation.horizon = horizon;
+      for (const auto& [m, g] : grids) {
+        row("paper", s, Grid(Range("payload.mass", m), Range("follower.p_z", g)));
       }
+      for (const char* g : {"40:5:210", "40:1:210", "40:0.25:210"}) {
+        row("physical", p, Grid({5.0}, Range("follower.p_z", g)));
+      }
+    }
+    // The robust sweep (the robust table's model error) against the samples, on the grid.
+    for (const char* samples : {"10", "30", "100"}) {
+      row("robust",
+          With(base, {{"monte_carlo.samples", samples},
+                      {"uncertainty.thrust_constant", "0.05"},
+                      {"uncertainty.inertia", "0.1"},
+                      {"uncertainty.rotor_time_constant", "0.1"},
+                      {"disturbance.mass_estimate", "0.1"},
+                      {"tuning.objective", "quantile"}}),
+          grid);
     }
   }
   r.peak_rss_kib = PeakRssKb();

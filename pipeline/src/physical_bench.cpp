@@ -46,8 +46,7 @@ std::vector<Setting> Settings(const SimulationParams& base) {
       // digits), else two decades below rtol.
       n.cvode_atol = rtol == resolved.cvode_rtol ? resolved.cvode_atol : rtol * 1e-2;
       n.cvode_max_order = resolved.cvode_max_order;  // base is physical: resolved is BDF
-      const bool is_default = resolved.cvode_jacobian == jacobian && resolved.cvode_rtol == rtol;
-      out.push_back({fmt::format("bdf {} rtol {}", ToString(jacobian), rtol), n, is_default});
+      out.push_back({fmt::format("bdf {} rtol {}", ToString(jacobian), rtol), n, false});
       if (jacobian == JacobianKind::kAutodiff && rtol == resolved.cvode_rtol) {
         n.cvode_linear_solver = LinearSolverKind::kDense;
         out.push_back({fmt::format("bdf {} dense rtol {}", ToString(jacobian), rtol), n, false});
@@ -60,6 +59,9 @@ std::vector<Setting> Settings(const SimulationParams& base) {
     n.stiff_rk4_step = step;
     out.push_back({fmt::format("rk4 step {} s", step), n, false});
   }
+  // The default: the explicit stiff path (rk4_dense at 2 / ρ), or BDF where that step is too
+  // small (ResolveRun), one run at a time here.
+  out.push_back({"auto", base, true});
   return out;
 }
 

@@ -63,33 +63,51 @@ std::unique_ptr<Workspace::Integrator> MakeArkodeIntegrator();
 /// Largest state vector of any coupling; integrators size their buffers by it.
 inline constexpr std::size_t kMaxStateSize = 128;
 
-/// Dense output between two step ends (t0, x0, f0) and (t0 + h, x1, f1): the samples k, k+1, …
-/// with t_k = k·Δt_out in (t0, t0 + h] (all remaining ones when `last`) by cubic Hermite
+/// The samples of one step of h from t0: for k, k+1, … with t_k = k·Δt_out in (t0, t0 + h] (all
+/// remaining ones when `last`), at(k, t_k, s) with s = (t_k − t0)/h ∈ (0, 1]; advances k. False
+/// once `at` returns false. Every dense-output integrator and the batch kernel sample this way.
+template <class At>
+bool ForEachSample(double t0, double h, bool last, double output_step, std::size_t outputs,
+                   std::size_t& k, At&& at) {
+  const double t1 = t0 + h;
+  for (; k <= outputs; ++k) {
+    const double t = static_cast<double>(k) * output_step;
+    if (t > t1 * (1.0 + 1e-12) && !last) break;
+    if (!at(k, t, std::min(1.0, (t - t0) / h))) return false;
+  }
+  return true;
+}
+
+/// The cubic Hermite basis at s ∈ [0, 1]: x(s) = h00 x0 + h10 h f0 + h01 x1 + h11 h f1.
+struct HermiteBasis {
+  double h00, h10, h01, h11;
+  explicit HermiteBasis(double s) {
+    const double s2 = s * s, s3 = s2 * s;
+    h00 = 2 * s3 - 3 * s2 + 1, h10 = s3 - 2 * s2 + s;
+    h01 = -2 * s3 + 3 * s2, h11 = s3 - s2;
+  }
+};
+
+/// Dense output between two step ends (t0, x0, f0) and (t0 + h, x1, f1) by cubic Hermite
 /// interpolation, O(h⁴) like RK4 itself, of only the components the sink reads (`wanted`, its
 /// SampleComponents(); all when empty). Advances k; false once the sink asks to stop.
 inline bool HermiteSamples(double t0, double h, const double* x0, const double* f0,
                            const double* x1, const double* f1, bool last, double output_step,
                            std::size_t outputs, std::size_t& k, std::span<double> sample,
                            std::span<const std::size_t> wanted, SampleSink& sink) {
-  const double t1 = t0 + h;
-  for (; k <= outputs; ++k) {
-    const double t = static_cast<double>(k) * output_step;
-    if (t > t1 * (1.0 + 1e-12) && !last) break;
-    const double s = std::min(1.0, (t - t0) / h);
-    const double s2 = s * s, s3 = s2 * s;
-    const double h00 = 2 * s3 - 3 * s2 + 1, h10 = s3 - 2 * s2 + s;
-    const double h01 = -2 * s3 + 3 * s2, h11 = s3 - s2;
-    auto interpolate = [&](std::size_t i) {
-      sample[i] = h00 * x0[i] + h10 * h * f0[i] + h01 * x1[i] + h11 * h * f1[i];
-    };
-    if (wanted.empty()) {
-      for (std::size_t i = 0; i < sample.size(); ++i) interpolate(i);
-    } else {
-      for (std::size_t i : wanted) interpolate(i);
-    }
-    if (!sink.OnSample(k, t, sample)) return false;
-  }
-  return true;
+  return ForEachSample(
+      t0, h, last, output_step, outputs, k, [&](std::size_t j, double t, double s) {
+        const HermiteBasis b(s);
+        auto interpolate = [&](std::size_t i) {
+          sample[i] = b.h00 * x0[i] + b.h10 * h * f0[i] + b.h01 * x1[i] + b.h11 * h * f1[i];
+        };
+        if (wanted.empty()) {
+          for (std::size_t i = 0; i < sample.size(); ++i) interpolate(i);
+        } else {
+          for (std::size_t i : wanted) interpolate(i);
+        }
+        return sink.OnSample(j, t, sample);
+      });
 }
 
 }  // namespace tandemtune

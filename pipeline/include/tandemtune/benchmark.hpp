@@ -14,6 +14,8 @@ namespace tandemtune {
 
 struct BenchOptions {
   std::vector<double> masses, gains;  ///< the grid [kg], [rpm/N]
+  /// The physical path's gains at 5 kg [rpm/N]; empty: 40:1:210 (171 runs).
+  std::vector<double> physical_gains;
   int threads = 1;
   int repeats = 5;
   bool scaling = false;
@@ -41,6 +43,8 @@ struct BenchReport {
     std::size_t runs = 0;
     double horizon_s = 0.0, wall_s = 0.0;
     long peak_rss_kib = 0;
+    std::string path = "paper";  ///< paper, physical (far_end, pin, 5 kg), robust (N samples)
+    int samples = 1;
   };
   std::vector<Scaling> scaling;
   long peak_rss_kib = 0;
