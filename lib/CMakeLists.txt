@@ -24,6 +24,9 @@ target_compile_options(tandemtune_core PRIVATE -ffp-contract=off)
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
   # -O3 in every build type: inlined, the helpers a kernel calls leave no copy of their own that
   # the linker could pick for code running on a CPU without the instruction set.
-  set_source_files_properties(src/batch_avx512.cpp PROPERTIES COMPILE_OPTIONS "-mavx512f;-O3")
+  # (GCC 12's own AVX-512 header warns of its `__m512d __Y = __Y;`, the undefined vector it
+  # returns on purpose: that warning is off for this file.)
+  set_source_files_properties(src/batch_avx512.cpp PROPERTIES
+                              COMPILE_OPTIONS "-mavx512f;-O3;-Wno-uninitialized")
   set_source_files_properties(src/batch_avx2.cpp PROPERTIES COMPILE_OPTIONS "-mavx2;-O3")
 endif()
