@@ -5,10 +5,13 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <cstdint>
 #include <cstdio>
 #include <cstring>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -255,6 +258,47 @@ TEST(BatchKernels, ShareNoCodeWithTheRestOfTheProgram) {
     EXPECT_GT(shared, 0) << path;  // the kernel's own instantiations are there
   }
   EXPECT_EQ(kernels, 2);
+}
+
+}  // namespace
+}  // namespace tandemtune
+
+namespace tandemtune {
+namespace {
+
+long Ulps(double a, double b) {
+  std::int64_t x, y;
+  std::memcpy(&x, &a, sizeof x);
+  std::memcpy(&y, &b, sizeof y);
+  if ((x < 0) != (y < 0)) return a == b ? 0 : 1L << 40;
+  return std::abs(x - y);
+}
+
+// lanes.hpp's sine and cosine: within 2 ulp of the C library's, the C library's own beyond the
+// reduced range, and every batch lane the double's bits.
+TEST(SinCos, IsTheCLibrarysWithinTwoUlpAndTheBatchIsTheDouble) {
+  using B = xsimd::batch<double>;
+  long worst = 0;
+  alignas(64) double xs[B::size], ss[B::size], cs[B::size];
+  for (int i = -200000; i <= 200000; i += static_cast<int>(B::size)) {
+    for (std::size_t j = 0; j < B::size; ++j) xs[j] = (i + static_cast<int>(j)) * 3.3e-4;
+    B s, c;
+    lanes::SinCos(B::load_aligned(xs), s, c);
+    s.store_aligned(ss), c.store_aligned(cs);
+    for (std::size_t j = 0; j < B::size; ++j) {
+      double s1, c1;
+      lanes::SinCos(xs[j], s1, c1);
+      ASSERT_TRUE(SameBits(s1, ss[j]) && SameBits(c1, cs[j])) << xs[j];
+      worst = std::max({worst, Ulps(s1, std::sin(xs[j])), Ulps(c1, std::cos(xs[j]))});
+    }
+  }
+  EXPECT_LE(worst, 2);
+  for (double x : {1e6, -3e7, std::numeric_limits<double>::infinity()}) {
+    double s, c;
+    lanes::SinCos(x, s, c);
+    EXPECT_TRUE(SameBits(s, std::sin(x)) || (std::isnan(s) && std::isnan(std::sin(x)))) << x;
+    EXPECT_TRUE(SameBits(c, std::cos(x)) || (std::isnan(c) && std::isnan(std::cos(x)))) << x;
+  }
 }
 
 }  // namespace

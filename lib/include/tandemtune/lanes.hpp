@@ -43,7 +43,7 @@ inline constexpr double kSinCosReducedRange = 1e5;
 
 /// sin x and cos x for |x| ≤ kSinCosReducedRange: x = q π/2 + r with q the nearest integer
 /// (Cody–Waite, π/2 in three parts, each q·part exact), the minimax polynomials of Cephes on
-/// |r| ≤ π/4 (within about one ulp of the correctly rounded value), then the quadrant q mod 4.
+/// |r| ≤ π/4, then the quadrant q mod 4: within 2 ulp of the C library's (tests/batch_test.cpp).
 template <class T>
 void SinCosReduced(const T& x, T& s, T& c) {
   constexpr double kTwoOverPi = 0.63661977236758134308;
