@@ -66,6 +66,16 @@ Scenario With(Scenario s, std::initializer_list<std::pair<const char*, const cha
   return s;
 }
 
+// `s` run by `kind` at rtol (atol two decades below), BDF where it is CVODE's `method`.
+Scenario Integrated(Scenario s, IntegratorKind kind, double rtol,
+                    CvodeMethod method = CvodeMethod::kAdams) {
+  s.simulation.integrator = kind;
+  s.simulation.cvode_method = method;
+  s.simulation.cvode_rtol = rtol;
+  s.simulation.cvode_atol = rtol * 1e-2;
+  return s;
+}
+
 // The whole table as `table` makes it: the grid, then the refinement of every mass.
 double TimeTable(const Scenario& base, const SweepGrid& grid, int threads, bool batch,
                  std::vector<TableRow>* rows) {
@@ -172,10 +182,7 @@ std::string RunBenchmark(const BenchOptions& o,
   }
 
   // 3. The fast path against CVODE at rtol 1e-10 on the whole grid.
-  Scenario reference = base;
-  reference.simulation.integrator = IntegratorKind::kCvode;
-  reference.simulation.cvode_rtol = 1e-10;
-  reference.simulation.cvode_atol = 1e-12;
+  const Scenario reference = Integrated(base, IntegratorKind::kCvode, 1e-10);
   std::vector<PointResult> exact;
   r.cvode_wall_s = TimeSweep(reference, grid, o.threads, &exact);
   r.max_err_vs_cvode_m = MaxPeakError(fast, exact);
@@ -290,11 +297,7 @@ std::string RunBenchmark(const BenchOptions& o,
     r.physical_step_s = ResolveRun(BuildModel(physical), physical.simulation).dense_step;
     Scenario bdf = physical;
     bdf.simulation.stiff_method = StiffMethod::kBdf;
-    Scenario tight = physical;
-    tight.simulation.integrator = IntegratorKind::kCvode;
-    tight.simulation.cvode_method = CvodeMethod::kBdf;
-    tight.simulation.cvode_rtol = 1e-10;
-    tight.simulation.cvode_atol = 1e-12;
+    const Scenario tight = Integrated(physical, IntegratorKind::kCvode, 1e-10, CvodeMethod::kBdf);
     std::vector<PointResult> exact, batched, by_bdf;
     r.physical_reference_wall_s = TimeSweep(tight, gains, o.threads, &exact);
     std::vector<double> walls, scalar_walls, bdf_walls;
@@ -306,10 +309,7 @@ std::string RunBenchmark(const BenchOptions& o,
     r.physical_wall_s = Median(walls);
     r.physical_scalar_wall_s = Median(scalar_walls);
     r.physical_bdf_wall_s = Median(bdf_walls);
-    Scenario dirk = physical;
-    dirk.simulation.integrator = IntegratorKind::kDirk;
-    dirk.simulation.cvode_rtol = 1e-4;
-    dirk.simulation.cvode_atol = 1e-6;
+    const Scenario dirk = Integrated(physical, IntegratorKind::kDirk, 1e-4);
     std::vector<PointResult> by_dirk;
     r.physical_dirk_wall_s = TimeSweep(dirk, gains, o.threads, &by_dirk);
     r.physical_dirk_max_err_m = MaxPeakError(by_dirk, exact);
