@@ -314,6 +314,7 @@ std::string RunBenchmark(const BenchOptions& o,
     r.physical_dirk_wall_s = TimeSweep(dirk, gains, o.threads, &by_dirk);
     r.physical_dirk_max_err_m = MaxPeakError(by_dirk, exact);
     r.physical_max_err_m = MaxPeakError(batched, exact);
+    r.physical_rhs_per_run = static_cast<double>(batched[0].stats.rhs_evals);
     r.physical_bdf_max_err_m = MaxPeakError(by_bdf, exact);
     const double n = static_cast<double>(gains.size());
     say(fmt::format(
@@ -321,11 +322,15 @@ std::string RunBenchmark(const BenchOptions& o,
         "batches {:.0f} runs/s, one at a time {:.0f} runs/s, BDF rtol {} {:.0f} runs/s, DIRK "
         "rtol 1e-4 {:.0f} runs/s\n"
         "  max |peak error| vs BDF rtol 1e-10: {:.2e} m (explicit), {:.2e} m (BDF), {:.2e} m "
-        "(DIRK)",
+        "(DIRK)\n"
+        "  thread time per right-hand side ({:.0f} per run, everything included): {:.1f} ns "
+        "batched, {:.1f} ns one at a time",
         gains.size(), o.threads, r.physical_step_s, n / r.physical_wall_s,
         n / r.physical_scalar_wall_s, physical.simulation.stiff_rtol, n / r.physical_bdf_wall_s,
         n / r.physical_dirk_wall_s, r.physical_max_err_m, r.physical_bdf_max_err_m,
-        r.physical_dirk_max_err_m));
+        r.physical_dirk_max_err_m, r.physical_rhs_per_run,
+        1e9 * r.physical_wall_s * o.threads / (n * r.physical_rhs_per_run),
+        1e9 * r.physical_scalar_wall_s * o.threads / (n * r.physical_rhs_per_run)));
   }
 
   {  // the 100-sample robust table
@@ -448,6 +453,11 @@ std::string BenchJson(const BenchOptions& o, const BenchReport& r) {
   j["physical_scalar_runs_per_s"] = physical / r.physical_scalar_wall_s;
   j["physical_bdf_runs_per_s"] = physical / r.physical_bdf_wall_s;
   j["physical_max_err_m"] = r.physical_max_err_m;
+  // Thread time per right-hand side, everything included.
+  j["physical_ns_per_rhs"] =
+      1e9 * r.physical_wall_s * o.threads / (physical * r.physical_rhs_per_run);
+  j["physical_scalar_ns_per_rhs"] =
+      1e9 * r.physical_scalar_wall_s * o.threads / (physical * r.physical_rhs_per_run);
   j["physical_bdf_max_err_m"] = r.physical_bdf_max_err_m;
   j["physical_dirk_runs_per_s"] = physical / r.physical_dirk_wall_s;
   j["physical_dirk_max_err_m"] = r.physical_dirk_max_err_m;

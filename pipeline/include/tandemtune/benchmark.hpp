@@ -58,6 +58,7 @@ struct BenchReport {
   std::size_t physical_runs = 0;
   double physical_wall_s = 0.0, physical_scalar_wall_s = 0.0, physical_bdf_wall_s = 0.0;
   double physical_step_s = 0.0;
+  double physical_rhs_per_run = 0.0;  ///< the explicit path's right-hand sides per run
   double physical_max_err_m = 0.0, physical_bdf_max_err_m = 0.0;  ///< vs BDF at rtol 1e-10
   double physical_reference_wall_s = 0.0;
   /// ARKODE's DIRK at rtol 1e-4 (one timing: it is the slowest of the three).
