@@ -149,6 +149,7 @@ std::string RunBenchmark(const BenchOptions& o,
     r.scalar_wall_1_thread_s = Median(scalar_one);
     r.max_err_batch_vs_scalar_m = MaxPeakError(fast, scalar);
     const double evals = static_cast<double>(fast[0].stats.rhs_evals);
+    r.rhs_per_run = evals;
     say(fmt::format(
         "  one run at a time, {} threads: {:.4f} s, {:.0f} runs/s; 1 thread: {:.4f} s, {:.0f} "
         "runs/s\n"
@@ -445,6 +446,9 @@ std::string BenchJson(const BenchOptions& o, const BenchReport& r) {
   j["scalar_runs_per_s"] = runs / r.scalar_wall_s;
   j["scalar_runs_per_s_1_thread"] = runs / r.scalar_wall_1_thread_s;
   j["batch_speedup"] = r.scalar_wall_s / r.wall_s;
+  // 1 thread's time per right-hand side in the sweep, everything included.
+  j["sweep_ns_per_rhs"] = 1e9 * r.wall_1_thread_s / (runs * r.rhs_per_run);
+  j["sweep_scalar_ns_per_rhs"] = 1e9 * r.scalar_wall_1_thread_s / (runs * r.rhs_per_run);
   j["max_err_batch_vs_scalar_m"] = r.max_err_batch_vs_scalar_m;
   const double physical = static_cast<double>(r.physical_runs);
   j["physical_runs"] = r.physical_runs;

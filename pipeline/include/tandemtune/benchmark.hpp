@@ -53,6 +53,7 @@ struct BenchReport {
   std::string batch_isa;
   double scalar_wall_s = 0.0, scalar_wall_1_thread_s = 0.0;  ///< the same sweep, no batches
   double max_err_batch_vs_scalar_m = 0.0;                    ///< 0: bit for bit
+  double rhs_per_run = 0.0;  ///< the grid's first run's right-hand sides
   /// The physical coupling (far_end law, pin grip) at 5 kg over P_Z 40:1:210: `integrator: auto`
   /// (the explicit stiff path in batches), the same without batches, and BDF.
   std::size_t physical_runs = 0;
