@@ -84,8 +84,7 @@ TEST(Batch, HasTheCpusWidth) {
 }
 
 TEST(Batch, PaperRunsAreTheScalarRunsBitForBit) {
-  // 2 masses × 11 gains: batches straddle masses and the last is partly filled; P_Z 5 diverges
-  // at 5 kg (the lane is rerun alone, with its step halving).
+  // 2 masses × 11 gains: batches straddle masses and the last is partly filled.
   std::vector<Scenario> scenarios;
   for (double mass : {0.5, 5.0}) {
     for (double pz : {5.0, 40.0, 60.0, 80.0, 100.0, 120.0, 140.0, 160.0, 180.0, 200.0, 210.0}) {
@@ -98,13 +97,28 @@ TEST(Batch, PaperRunsAreTheScalarRunsBitForBit) {
 }
 
 TEST(Batch, DivergedAndTightLimitsAreTheScalarRuns) {
+  // One batch of lanes that diverge (a 1.02 m box: the climb leaves it) and lanes that do not:
+  // the box is a parameter, so they share the batch; the diverged lanes are rerun alone.
   std::vector<Scenario> scenarios;
+  int diverging = 0;
   for (double pz : {100.0, 140.0, 180.0, 220.0, 260.0, 300.0, 340.0, 380.0, 420.0}) {
     Scenario s = At(2.0, pz);
-    s.simulation.divergence_half_width = 1.02;  // the climb leaves this box: every lane diverges
+    if (scenarios.size() % 2 == 0) {
+      s.simulation.divergence_half_width = 1.02;
+      ++diverging;
+    }
     scenarios.push_back(s);
   }
-  ExpectBatchIsScalar(scenarios);
+  // The models carry their own box; one numerics for all, so that the lanes share a batch.
+  std::vector<Model> models;
+  for (const Scenario& s : scenarios) models.push_back(BuildModel(s));
+  Workspace w;
+  int diverged = 0;
+  for (const Model& m : models) {
+    diverged += Simulate(m, scenarios[1].simulation, w).status == RunStatus::kDiverged ? 1 : 0;
+  }
+  EXPECT_EQ(diverged, diverging);
+  ExpectBatchIsScalar({scenarios[1]}, std::move(models));
 }
 
 TEST(Batch, RotorLimitsAndThePositionLawAreTheScalarRuns) {
