@@ -25,6 +25,9 @@ set_target_properties(tandemtune_warnings PROPERTIES EXPORT_NAME warnings)
 if(TANDEMTUNE_NATIVE)
   add_compile_options(-march=native)
 endif()
+# No multiply-add is fused anywhere: a right-hand side instantiated for a double in any file must
+# compute what a batch's lane does (lib/include/tandemtune/lanes.hpp), with -march=native too.
+add_compile_options(-ffp-contract=off)
 
 set(TANDEMTUNE_SANITIZE_FLAGS "-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer")
 if(TANDEMTUNE_SANITIZE)

@@ -18,9 +18,8 @@ target_include_directories(tandemtune_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/include>)
 
 # Batches of runs (batch.hpp): each kernel file is compiled for its instruction set and chosen at
-# run time. No contraction into fused multiply-adds anywhere in the core, so that a lane's
-# arithmetic is the scalar run's, bit for bit (lanes.hpp).
-target_compile_options(tandemtune_core PRIVATE -ffp-contract=off)
+# run time. (No contraction into fused multiply-adds: the top-level CMakeLists.txt turns it off
+# everywhere, so that a lane's arithmetic is the scalar run's, bit for bit; lanes.hpp.)
 if(CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64")
   # -O3 in every build type: inlined, the helpers a kernel calls leave no copy of their own that
   # the linker could pick for code running on a CPU without the instruction set.

@@ -3,8 +3,8 @@
 // rotor command's saturation. Each is written once, as a sequence of IEEE operations that are
 // exact or correctly rounded in every lane (+, −, ×, rounding to an integer, selection), so a
 // batch's lane holds the same bits as the scalar run of the same model: the batched sweep and
-// `simulate` agree bit for bit, on any SIMD width. No fused multiply-add: the files that
-// instantiate a batch are compiled with -ffp-contract=off.
+// `simulate` agree bit for bit, on any SIMD width. No fused multiply-add anywhere:
+// the project is compiled with -ffp-contract=off (the top-level CMakeLists.txt).
 #pragma once
 
 #include <cmath>
