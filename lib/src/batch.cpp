@@ -2,6 +2,8 @@
 
 #include <vector>
 
+#include "tandemtune/integrators.hpp"
+
 namespace tandemtune {
 
 // One per instruction set, each in a file of its own compiled for it (batch_<isa>.cpp).
@@ -73,7 +75,8 @@ void SimulateEach(std::span<const RunRequest> runs, Workspace& workspace,
   while (i < runs.size()) {
     const RunRequest& first = runs[i];
     if (!Batchable(*first.model, resolved[i])) {
-      results[i] = Simulate(*first.model, *first.numerics, workspace, nullptr, stop);
+      results[i] =
+          SimulateResolved(*first.model, *first.numerics, resolved[i], workspace, nullptr, stop);
       ++i;
       continue;
     }
@@ -89,7 +92,8 @@ void SimulateEach(std::span<const RunRequest> runs, Workspace& workspace,
     kernel->Run(lanes, resolved[i], results.subspan(i, lanes.size()), marks, stop);
     for (std::size_t j = 0; j < lanes.size(); ++j) {
       if (marks[j])
-        results[i + j] = Simulate(*lanes[j], *runs[i + j].numerics, workspace, nullptr, stop);
+        results[i + j] = SimulateResolved(*lanes[j], *runs[i + j].numerics, resolved[i + j],
+                                          workspace, nullptr, stop);
     }
     i = end;
   }

@@ -340,7 +340,13 @@ SimulationParams ResolveRun(const Model& model, const SimulationParams& numerics
 
 RunResult Simulate(const Model& model, const SimulationParams& numerics, Workspace& workspace,
                    SampleObserver* observer, StopToken stop) {
-  SimulationParams attempt = ResolveRun(model, numerics);
+  return SimulateResolved(model, numerics, ResolveRun(model, numerics), workspace, observer, stop);
+}
+
+RunResult SimulateResolved(const Model& model, const SimulationParams& numerics,
+                           const SimulationParams& resolved, Workspace& workspace,
+                           SampleObserver* observer, StopToken stop) {
+  SimulationParams attempt = resolved;
   if (model.disturbance.held && attempt.integrator != IntegratorKind::kRk4) {
     RunResult refused;  // Validate refuses such a scenario; a model built by hand gets this
     refused.status = RunStatus::kFailed;

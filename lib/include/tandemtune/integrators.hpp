@@ -63,6 +63,12 @@ std::unique_ptr<Workspace::Integrator> MakeArkodeIntegrator();
 /// Largest state vector of any coupling; integrators size their buffers by it.
 inline constexpr std::size_t kMaxStateSize = 128;
 
+/// Simulate with its numerics already resolved (`resolved` = ResolveRun(model, numerics)), for a
+/// caller that has resolved them: the stiff path's spectral radius is estimated once per run.
+RunResult SimulateResolved(const Model& model, const SimulationParams& numerics,
+                           const SimulationParams& resolved, Workspace& workspace,
+                           SampleObserver* observer, StopToken stop);
+
 /// The samples of one step of h from t0: for k, k+1, … with t_k = k·Δt_out in (t0, t0 + h] (all
 /// remaining ones when `last`), at(k, t_k, s) with s = (t_k − t0)/h ∈ (0, 1]; advances k. False
 /// once `at` returns false. Every dense-output integrator and the batch kernel sample this way.
