@@ -76,6 +76,17 @@ Scenario Integrated(Scenario s, IntegratorKind kind, double rtol,
   return s;
 }
 
+// `s` with the robust table's model error (kF ±5 %, inertia ±10 %, τ_m ±10 %, mass estimate
+// ±10 %, the quantile objective) and `samples` samples.
+Scenario RobustSpread(const Scenario& s, const char* samples) {
+  return With(s, {{"monte_carlo.samples", samples},
+                  {"uncertainty.thrust_constant", "0.05"},
+                  {"uncertainty.inertia", "0.1"},
+                  {"uncertainty.rotor_time_constant", "0.1"},
+                  {"disturbance.mass_estimate", "0.1"},
+                  {"tuning.objective", "quantile"}});
+}
+
 // The whole table as `table` makes it: the grid, then the refinement of every mass.
 double TimeTable(const Scenario& base, const SweepGrid& grid, int threads, bool batch,
                  std::vector<TableRow>* rows) {
@@ -197,14 +208,7 @@ std::string RunBenchmark(const BenchOptions& o,
   std::vector<PointResult> subset_exact, robust_exact;
   TimeSweep(reference, subset, o.threads, &subset_exact);
   // The robust subset: the model-error samples of the robust table, 10 at each subset point.
-  const auto robust_of = [](Scenario s) {
-    return With(s, {{"monte_carlo.samples", "10"},
-                    {"uncertainty.thrust_constant", "0.05"},
-                    {"uncertainty.inertia", "0.1"},
-                    {"uncertainty.rotor_time_constant", "0.1"},
-                    {"disturbance.mass_estimate", "0.1"},
-                    {"tuning.objective", "quantile"}});
-  };
+  const auto robust_of = [](Scenario s) { return RobustSpread(s, "10"); };
   TimeSweep(robust_of(reference), subset, o.threads, &robust_exact);
   const auto max_objective_error = [](const std::vector<PointResult>& a,
                                       const std::vector<PointResult>& b) {
@@ -335,12 +339,7 @@ std::string RunBenchmark(const BenchOptions& o,
   }
 
   {  // the 100-sample robust table
-    const Scenario robust = With(base, {{"monte_carlo.samples", "100"},
-                                        {"uncertainty.thrust_constant", "0.05"},
-                                        {"uncertainty.inertia", "0.1"},
-                                        {"uncertainty.rotor_time_constant", "0.1"},
-                                        {"disturbance.mass_estimate", "0.1"},
-                                        {"tuning.objective", "quantile"}});
+    const Scenario robust = RobustSpread(base, "100");
     r.robust_runs = grid.size() * 101;
     std::vector<TableRow> batched, scalar;
     std::vector<double> walls;
@@ -404,14 +403,7 @@ std::string RunBenchmark(const BenchOptions& o,
     }
     // The robust sweep (the robust table's model error) against the samples, on the grid.
     for (const char* samples : {"10", "30", "100"}) {
-      row("robust",
-          With(base, {{"monte_carlo.samples", samples},
-                      {"uncertainty.thrust_constant", "0.05"},
-                      {"uncertainty.inertia", "0.1"},
-                      {"uncertainty.rotor_time_constant", "0.1"},
-                      {"disturbance.mass_estimate", "0.1"},
-                      {"tuning.objective", "quantile"}}),
-          grid);
+      row("robust", RobustSpread(base, samples), grid);
     }
   }
   r.peak_rss_kib = PeakRssKb();
