@@ -7,6 +7,7 @@
 #include <filesystem>
 #include <iostream>
 
+#include "tandemtune/jobs.hpp"
 #include "tandemtune/scenario_yaml.hpp"
 #include "tandemtune/text.hpp"
 
@@ -49,11 +50,9 @@ void WriteOutput(const std::string& path, std::string_view content) {
 }
 
 void CheckMemory(const std::string& what, double bytes) {
-  if (bytes <= kMemoryLimitBytes) return;
-  throw InputError(
-      fmt::format("{}: needs an estimated {:.1f} GiB of memory, more than the limit of {:.0f} GiB "
-                  "(docs/reliability.md); split it into smaller runs",
-                  what, bytes / (1u << 30), kMemoryLimitBytes / (1u << 30)));
+  if (std::string p = MemoryProblem(what, bytes, kMemoryLimitBytes); !p.empty()) {
+    throw InputError(p);
+  }
 }
 
 Scenario LoadScenario(const std::optional<std::string>& scenario_path,

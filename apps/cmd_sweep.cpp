@@ -62,50 +62,6 @@ struct GridFlags {
     cmd->add_flag("--fresh", fresh, "Discard a checkpoint of another run instead of refusing it");
   }
 
-  // The scheduling variable and the gain with their values, from --by/--masses and --gain/--pz.
-  // `expect_by`/`expect_gain`: the keys they must be (validate's model), or nullptr.
-  std::pair<SweepAxis, SweepAxis> Axes(const ParameterInfo* expect_by,
-                                       const ParameterInfo* expect_gain) const {
-    if (by && masses) throw InputError("--by and --masses both give the scheduling variable");
-    if (!gain.empty() && gains) throw InputError("--gain and --pz both give the gain");
-    SweepAxis s, g;
-    if (by) {
-      std::tie(s.param, s.values) = ParseKeyAxis("--by", *by);
-    } else {
-      s.param = expect_by != nullptr ? expect_by : FindParameter("payload.mass");
-      if (s.param->key != "payload.mass" && masses) {
-        throw InputError(
-            fmt::format("--masses: the scheduling variable is {}; use --by", s.param->key));
-      }
-      s.values = ParseAxisFlag(s.param->key == "payload.mass" ? "--masses" : "--by", s.param->key,
-                               masses.value_or(default_masses));
-    }
-    if (!gain.empty()) {
-      std::tie(g.param, g.values) = ParseKeyAxis("--gain", gain[0]);
-    } else {
-      g.param = expect_gain != nullptr ? expect_gain : FindParameter("follower.p_z");
-      if (g.param->key != "follower.p_z") {
-        if (gains) throw InputError(fmt::format("--pz: the gain is {}; use --gain", g.param->key));
-        // Only P_Z has a default grid; the per-value optimum of any other gain is searched over
-        // the grid the user gives (the table's, as a rule).
-        throw InputError(
-            fmt::format("--gain: give the grid of {} to search the per-value optimum over, as "
-                        "--gain {}=a:step:b (the table's)",
-                        g.param->key, g.param->key));
-      }
-      g.values = ParseAxisFlag("--pz", g.param->key, gains.value_or(kDefaultGains));
-    }
-    if (expect_by != nullptr && s.param != expect_by) {
-      throw InputError(
-          fmt::format("--by {}: the model schedules on {}", s.param->key, expect_by->key));
-    }
-    if (expect_gain != nullptr && g.param != expect_gain) {
-      throw InputError(
-          fmt::format("--gain {}: the model schedules {}", g.param->key, expect_gain->key));
-    }
-    return {std::move(s), std::move(g)};
-  }
-
   // Every input is checked here, before any file is touched.
   GridJob Prepare(bool table, int* thread_count, const ParameterInfo* expect_by = nullptr,
                   const ParameterInfo* expect_gain = nullptr) const {
@@ -114,43 +70,21 @@ struct GridFlags {
     for (const std::string& s : sets) overrides.push_back(ParseSetOption(s));
     monte_carlo.AddTo(overrides);
     p.base = LoadScenario(scenario, overrides);
-    auto [s, g] = Axes(expect_by, expect_gain);
-    std::string problem;
-    const std::string gain_flag = !gain.empty() ? "--gain " + std::string(g.param->key) : "--pz";
-    if (gain.size() > 1 && (!table || expect_gain != nullptr)) {
-      throw InputError(
-          "--gain: only table takes several gains (sweep further parameters with --sweep)");
-    }
-    if (table && gain.size() > 1) {  // docs/optimize.md: several gains, refined jointly
-      std::vector<SweepAxis> all = {std::move(g)};
-      for (std::size_t i = 1; i < gain.size(); ++i) {
-        SweepAxis more;
-        std::tie(more.param, more.values) = ParseKeyAxis("--gain", gain[i]);
-        all.push_back(std::move(more));
-      }
-      problem = MakeTableGrid(*s.param, std::move(s.values), all, &p.grid);
-    } else if (table) {
-      problem = MakeTableGrid(*s.param, std::move(s.values), *g.param, std::move(g.values), &p.grid,
-                              gain_flag);
-    } else {
-      if (s.param == g.param) throw InputError("--gain: the gain cannot also be --by");
-      problem = p.grid.AddAxis(std::move(s));
-      if (problem.empty()) problem = p.grid.AddAxis(std::move(g));
-    }
+    GridRequest request;
+    request.by = by;
+    request.masses = masses;
+    request.gain = gain;
+    request.pz = gains;
+    request.sweeps = sweeps;
+    request.default_masses = default_masses;
+    request.table = table;
+    request.expect_by = expect_by;
+    request.expect_gain = expect_gain;
+    request.memory_limit_bytes = kMemoryLimitBytes;
+    std::vector<std::string> warnings;
+    const std::string problem = MakeRequestedGrid(p.base, request, &p.grid, &warnings);
+    for (const std::string& w : warnings) Warn(w);
     if (!problem.empty()) throw InputError(problem);
-    for (const std::string& text : sweeps) {
-      auto [param, values] = ParseKeyAxis("--sweep", text);
-      if (param == p.grid.axes()[0].param || param == p.grid.axes()[1].param) {
-        throw InputError(
-            fmt::format("--sweep {}: use {}", param->key,
-                        param == p.grid.axes()[0].param ? "--masses or --by" : "--pz or --gain"));
-      }
-      problem = p.grid.AddAxis({param, std::move(values)});
-      if (!problem.empty()) throw InputError(fmt::format("--sweep {}", problem));
-    }
-    CheckMemory("grid", JobMemoryBytes(p.grid.size()));
-    problem = p.grid.ValidatePoints(p.base);
-    if (!problem.empty()) throw InputError(fmt::format("grid: {}", problem));
     *thread_count = ParseThreads(threads);
     IoPlan plan;
     for (const auto& [flag, path] : extra_inputs) plan.AddInput(flag, path);

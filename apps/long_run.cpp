@@ -31,27 +31,23 @@ extern "C" void OnSignal(int signal) {
 
 std::vector<double> ParseAxisFlag(const std::string& flag, std::string_view key,
                                   const std::string& text) {
-  const ParameterInfo* param = FindParameter(key);
   std::vector<double> values;
-  std::string warning;
-  const std::string problem = ParseAxisValues(*param, text, &values, &warning);
-  if (!problem.empty()) throw InputError(fmt::format("{}: {}", flag, problem));
-  if (!warning.empty()) Warn(fmt::format("{}: {}", flag, warning));
+  std::vector<std::string> warnings;
+  const std::string problem = ParseAxisText(flag, *FindParameter(key), text, &values, &warnings);
+  if (!problem.empty()) throw InputError(problem);
+  for (const std::string& w : warnings) Warn(w);
   return values;
 }
 
 std::pair<const ParameterInfo*, std::vector<double>> ParseKeyAxis(const std::string& flag,
                                                                   const std::string& text) {
-  const std::size_t eq = text.find('=');
-  if (eq == std::string::npos || eq == 0) {
-    throw InputError(fmt::format("{}: expected key=values, got '{}'", flag, Echo(text)));
-  }
-  const std::string key = text.substr(0, eq);
-  const ParameterInfo* param = FindParameter(key);
-  if (param == nullptr) {
-    throw InputError(fmt::format("{} {}: unknown parameter", flag, Echo(key)));
-  }
-  return {param, ParseAxisFlag(flag + " " + key, key, text.substr(eq + 1))};
+  const ParameterInfo* param = nullptr;
+  std::vector<double> values;
+  std::vector<std::string> warnings;
+  const std::string problem = ParseKeyAxisText(flag, text, &param, &values, &warnings);
+  if (!problem.empty()) throw InputError(problem);
+  for (const std::string& w : warnings) Warn(w);
+  return {param, std::move(values)};
 }
 
 int ParseThreads(const std::optional<std::string>& text) {

@@ -11,16 +11,13 @@
 #include <vector>
 
 #include "tandemtune/grid.hpp"
+#include "tandemtune/grid_request.hpp"
 #include "tandemtune/jobs.hpp"
 #include "tandemtune/progress.hpp"
 #include "tandemtune/result_store.hpp"
 #include "tandemtune/stop.hpp"
 
 namespace tandemtune::cli {
-
-/// The default grid of docs/optimize.md.
-inline constexpr const char* kDefaultMasses = "0:0.25:5";
-inline constexpr const char* kDefaultGains = "40:5:210";
 
 /// Parses one axis flag ("--masses", payload.mass, "0:0.25:5") into values, or InputError
 /// "--masses: range step must be > 0 (got 0)"; a range that stops short warns.

@@ -16,6 +16,7 @@
 #include <cstddef>
 #include <functional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include "tandemtune/distributor.hpp"
@@ -63,6 +64,8 @@ struct JobSummary {
 /// The memory a job over `points` runs holds at most (results, their records, the CSV text)
 /// [bytes]; callers refuse jobs above their limit before starting.
 double JobMemoryBytes(std::size_t points);
+/// "" when `bytes`, the estimated memory of `what`, is within `limit`; else the one-line refusal.
+std::string MemoryProblem(std::string_view what, double bytes, double limit);
 
 struct SweepJobResult {
   JobSummary summary;
