@@ -48,20 +48,22 @@ ModeSummary LinearModes(const Scenario& scenario, double tolerance, bool keep_ei
 }
 
 std::vector<ModeSummary> AnalyzeGrid(const Scenario& base, const SweepGrid& grid, double tolerance,
-                                     int threads,
-                                     const std::function<void(std::size_t)>& on_point) {
+                                     int threads, const std::function<void(std::size_t)>& on_point,
+                                     StopToken stop) {
   std::vector<ModeSummary> out(grid.size());
   std::mutex lock;
   const auto size = static_cast<long>(grid.size());
 #pragma omp parallel for schedule(dynamic) num_threads(threads)
   for (long i = 0; i < size; ++i) {
     const auto index = static_cast<std::size_t>(i);
+    if (stop.stop_requested()) continue;
     out[index] = LinearModes(grid.ScenarioAt(base, index), tolerance);
     if (on_point) {
       const std::lock_guard<std::mutex> hold(lock);
       on_point(index);
     }
   }
+  if (stop.stop_requested()) return {};
   return out;
 }
 

@@ -27,21 +27,29 @@ void CsvTimeSeries::Restart() {
   Header();
 }
 
-void CsvTimeSeries::Header() {
-  buffer_ += "t_s";
-  for (const SignalInfo& signal : model_.layout->signals()) {
-    buffer_ += ',';
-    buffer_ += signal.name;
+void AppendTimeSeriesHeader(const Model& model, std::string* out) {
+  *out += "t_s";
+  for (const SignalInfo& signal : model.layout->signals()) {
+    *out += ',';
+    *out += signal.name;
   }
-  buffer_ += '\n';
+  *out += '\n';
+}
+
+void AppendTimeSeriesRow(double t, std::span<const double> signals, std::string* out) {
+  fmt::format_to(std::back_inserter(*out), "{}", t);
+  for (double v : signals) fmt::format_to(std::back_inserter(*out), ",{}", v);
+  *out += '\n';
+}
+
+void CsvTimeSeries::Header() {
+  AppendTimeSeriesHeader(model_, &buffer_);
 }
 
 void CsvTimeSeries::OnSample(std::size_t /*k*/, double t, std::span<const double> x) {
   // The layout names the signals; the composed system computes them (model.hpp).
   EvaluateSignals(model_, x, values_);
-  fmt::format_to(std::back_inserter(buffer_), "{}", t);
-  for (double v : values_) fmt::format_to(std::back_inserter(buffer_), ",{}", v);
-  buffer_ += '\n';
+  AppendTimeSeriesRow(t, values_, &buffer_);
   ++rows_;
   if (buffer_.size() >= kFlushBytes) Flush();
 }
@@ -50,6 +58,34 @@ std::string CsvTimeSeries::Flush() {
   if (error_.empty() && !buffer_.empty()) error_ = out_.Write(buffer_);
   buffer_.clear();
   return error_;
+}
+
+TimeSeriesRecorder::TimeSeriesRecorder(const Model& model, const SimulationParams& simulation)
+    : model_(model), signals_(model.layout->signals().size()), scratch_(signals_) {
+  const auto samples =
+      static_cast<std::size_t>(std::ceil(simulation.horizon / simulation.output_step)) + 2;
+  t_.reserve(samples);
+  values_.reserve(samples * signals_);
+}
+
+void TimeSeriesRecorder::OnSample(std::size_t /*k*/, double t, std::span<const double> x) {
+  EvaluateSignals(model_, x, scratch_);
+  t_.push_back(t);
+  values_.insert(values_.end(), scratch_.begin(), scratch_.end());
+}
+
+void TimeSeriesRecorder::Restart() {
+  t_.clear();
+  values_.clear();
+}
+
+std::string TimeSeriesRecorder::Csv() const {
+  std::string out;
+  AppendTimeSeriesHeader(model_, &out);
+  for (std::size_t k = 0; k < t_.size(); ++k) {
+    AppendTimeSeriesRow(t_[k], std::span(values_).subspan(k * signals_, signals_), &out);
+  }
+  return out;
 }
 
 RunResult SimulateToCsv(const Scenario& scenario, const std::string& path, StopToken stop,

@@ -12,6 +12,7 @@
 
 #include "tandemtune/grid.hpp"
 #include "tandemtune/scenario.hpp"
+#include "tandemtune/stop.hpp"
 
 namespace tandemtune {
 
@@ -33,10 +34,11 @@ struct ModeSummary {
 ModeSummary LinearModes(const Scenario& scenario, double tolerance, bool keep_eigenvalues = false);
 
 /// Every point of the grid, in parallel (OpenMP, `threads`); `on_point` after each (any thread,
-/// serialised).
+/// serialised). Once `stop` asks, no further point starts and the result is empty.
 std::vector<ModeSummary> AnalyzeGrid(const Scenario& base, const SweepGrid& grid, double tolerance,
                                      int threads,
-                                     const std::function<void(std::size_t)>& on_point = {});
+                                     const std::function<void(std::size_t)>& on_point = {},
+                                     StopToken stop = {});
 
 /// Over a grid's spectra: how many points are stable, and the right-most real part of all [1/s]
 /// (−∞ for no point).

@@ -35,6 +35,32 @@ class CsvTimeSeries final : public SampleObserver {
   std::size_t rows_ = 0;
 };
 
+/// The header line of the series ("t_s,leader_x_m,…\n") and one row (t, then `signals`), as
+/// CsvTimeSeries writes them.
+void AppendTimeSeriesHeader(const Model& model, std::string* out);
+void AppendTimeSeriesRow(double t, std::span<const double> signals, std::string* out);
+
+/// Keeps the series in memory (the Python module's `simulate`): t and every signal of the model's
+/// layout at every output sample. Room for a run's samples is reserved up front.
+class TimeSeriesRecorder final : public SampleObserver {
+ public:
+  TimeSeriesRecorder(const Model& model, const SimulationParams& simulation);
+  void OnSample(std::size_t k, double t, std::span<const double> x) override;
+  void Restart() override;
+  std::size_t rows() const { return t_.size(); }
+  std::size_t signals() const { return signals_; }
+  const std::vector<double>& t() const { return t_; }  ///< [s]
+  /// Signal j at sample k is values()[k * signals() + j], in the layout's unit.
+  const std::vector<double>& values() const { return values_; }
+  /// The series as CsvTimeSeries writes it, byte for byte.
+  std::string Csv() const;
+
+ private:
+  const Model& model_;
+  std::size_t signals_;
+  std::vector<double> t_, values_, scratch_;
+};
+
 /// Runs `scenario` once and writes its time series to `path` atomically ("" writes nothing).
 /// *error is "" or the disk's complaint; a stopped run writes nothing. *rows, when given, is the
 /// number of samples written.
