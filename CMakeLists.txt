@@ -16,6 +16,7 @@ option(TANDEMTUNE_MPI "Share sweep, table and validate across MPI ranks (on when
 option(TANDEMTUNE_SANITIZE "Build everything with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
 option(TANDEMTUNE_FUZZ "Build only the libFuzzer harnesses (clang; scripts/fuzz.sh)" OFF)
 option(TANDEMTUNE_NATIVE "Tune for this machine's CPU (-march=native); never the default" OFF)
+option(TANDEMTUNE_PYTHON "Build the Python module (on when pybind11 and Python are found)" ON)
 
 # One place for the project's warning flags; every target links it.
 add_library(tandemtune_warnings INTERFACE)
@@ -68,6 +69,9 @@ endif()
 if(TANDEMTUNE_BUILD_TESTS)
   enable_testing()
   add_subdirectory(tests)
+endif()
+if(TANDEMTUNE_PYTHON)  # after enable_testing(): it registers its pytest suites with CTest
+  add_subdirectory(python)
 endif()
 
 # Install: the CLI, the libraries with their headers, the plotting script, and a CMake package so

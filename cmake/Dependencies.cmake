@@ -40,6 +40,27 @@ if(TANDEMTUNE_MPI)
   endif()
 endif()
 
+# The Python module is optional too: Debian's interpreter (/usr/bin/python3, which sees Debian's
+# python3-* packages) and pybind11 (pybind11-dev). An instrumented module cannot load into an
+# uninstrumented interpreter, so the sanitizer and fuzzing builds go without it.
+if(TANDEMTUNE_PYTHON AND (TANDEMTUNE_SANITIZE OR TANDEMTUNE_FUZZ))
+  set(TANDEMTUNE_PYTHON OFF)
+endif()
+if(TANDEMTUNE_PYTHON)
+  if(NOT DEFINED Python_EXECUTABLE AND EXISTS /usr/bin/python3)
+    set(Python_EXECUTABLE /usr/bin/python3)
+  endif()
+  find_package(Python 3.9 COMPONENTS Interpreter Development.Module QUIET)
+  if(Python_FOUND)
+    find_package(pybind11 2.6 CONFIG QUIET)
+  endif()
+  if(NOT Python_FOUND OR NOT pybind11_FOUND)
+    message(STATUS "tandemtune: Python or pybind11 not found (Debian: python3-dev pybind11-dev); "
+                   "building without the Python module")
+    set(TANDEMTUNE_PYTHON OFF)
+  endif()
+endif()
+
 if(TANDEMTUNE_BUILD_TESTS)
   tandemtune_require(GTest "libgtest-dev libgmock-dev" CONFIG)
 endif()

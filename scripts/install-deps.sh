@@ -19,6 +19,8 @@ packages=(
   libgtest-dev libgmock-dev     # tests
   libbenchmark-dev              # the Google Benchmark suite (bench/)
   python3-matplotlib            # figures (scripts/plot.py, run by Debian's /usr/bin/python3)
+  python3-dev pybind11-dev      # the Python module (python/), built for Debian's /usr/bin/python3
+  python3-numpy python3-pytest  # its arrays and its tests
   fuzzylite                     # the fuzzylite command line, to check the exported .fis and .fll
   octave octave-fuzzy-logic-toolkit  # Octave reads the exported .fis in a test
   clang libclang-rt-14-dev libomp-14-dev  # libFuzzer harnesses (scripts/fuzz.sh)

@@ -1,0 +1,144 @@
+"""The module's results are the command line's: the same bytes for the same inputs."""
+import os
+import threading
+
+import numpy as np
+import pytest
+
+import tandemtune as tt
+from conftest import read
+
+
+def test_the_default_scenario_is_the_cli_one(cli):
+    code, out, _ = cli("scenario")
+    assert code == 0
+    assert tt.Scenario().to_yaml() == out
+
+
+def test_a_scenario_reads_back_from_its_yaml(tmp_path):
+    s = tt.Scenario()
+    s["follower.p_z"] = 123.5
+    s["simulation.coupling"] = "physical"
+    s["monte_carlo.samples"] = 7
+    back = tt.Scenario.from_yaml(s.to_yaml())
+    assert back == s and back.hash() == s.hash()
+    assert back["follower.p_z"] == 123.5 and back["simulation.coupling"] == "physical"
+    assert back["monte_carlo.samples"] == 7 and isinstance(back["monte_carlo.samples"], int)
+    s.save(tmp_path / "s.yaml")
+    assert tt.Scenario.load(tmp_path / "s.yaml") == s
+    assert s.differs(tt.Scenario()) == ["follower.p_z", "simulation.coupling", "monte_carlo.samples"]
+
+
+def test_the_schema_is_the_scenarios():
+    schema = tt.schema()
+    assert list(schema) == tt.Scenario().keys()
+    pz = schema["follower.p_z"]
+    assert pz["unit"] == "rpm/N" and pz["default"] == tt.Scenario()["follower.p_z"]
+    assert pz["lower"] == 0 and pz["lower_open"] and pz["range"] == "> 0"
+    assert "physical" in schema["simulation.coupling"]["choices"]
+
+
+def test_simulate_writes_what_simulate_out_writes(cli, tmp_path):
+    code, out, _ = cli("simulate --mass 2 --pz 150 --out run.csv")
+    assert code == 0
+    r = tt.simulate(mass=2, pz=150)
+    assert r.status == "ok" and r.ok
+    assert r.csv == read(tmp_path / "run.csv")
+    # The console's metrics, to its 9 decimals.
+    assert "peak |Err_z|    %.9f m" % r.metrics["peak_abs"] in out
+    assert "iae Err_z       %.9f m*s" % r.metrics["iae"] in out
+    assert r.report.splitlines()[:8] == out.splitlines()[:8]
+    # The arrays are the file's columns.
+    cols = tt.records(r.csv)
+    assert np.array_equal(r.t, cols["t_s"])
+    assert list(r.signals) == list(cols)[1:]
+    for name, values in r.signals.items():
+        assert np.array_equal(values, cols[name]), name
+    assert abs(np.max(np.abs(r.signals["err_z_m"])) - r.metrics["peak_abs"]) == 0.0
+
+
+def test_simulate_runs_the_physical_coupling_and_monte_carlo(cli, tmp_path):
+    s = tt.Scenario()
+    s["simulation.coupling"] = "physical"
+    code, _, _ = cli("simulate --set simulation.coupling=physical --mass 3 --out run.csv")
+    assert code == 0
+    r = tt.simulate(s, mass=3)
+    assert r.ok and r.csv == read(tmp_path / "run.csv")
+    mc = tt.simulate(samples=8, seed=3)
+    code, out, _ = cli("simulate --samples 8 --seed 3")
+    assert mc.monte_carlo["samples"] == 8
+    assert "median %.9f" % mc.monte_carlo["median"] in out
+
+
+def test_sweep_and_table_write_what_the_cli_writes(cli, tmp_path):
+    code, _, err = cli("sweep --masses 1,2.5 --pz 100:25:200 --sweep follower.d_z=0,0.5 --out s.csv")
+    assert code == 0, err
+    s = tt.sweep(masses=[1, 2.5], pz="100:25:200", sweep=("follower.d_z", [0, 0.5]), threads=2)
+    assert s.csv == read(tmp_path / "s.csv")
+    assert tt.sweep(masses="1,2.5", pz="100:25:200", sweep="follower.d_z=0,0.5", threads=1).csv == s.csv
+    assert s.summary["total"] == 20 and s.records["err_m"].shape == (20,)
+    assert list(s.records["status"]) == ["ok"] * 20
+
+    code, _, err = cli("table --masses 0.5:0.5:2 --pz 60:10:210 --samples 4 --out t.csv "
+                       "--sweep-out ts.csv")
+    assert code == 0, err
+    t = tt.table(masses="0.5:0.5:2", pz="60:10:210", samples=4)
+    assert t.csv == read(tmp_path / "t.csv") and t.sweep_csv == read(tmp_path / "ts.csv")
+    assert np.all(t.records["err_opt_m"] <= t.records["err_grid_m"])
+
+
+def test_fit_export_validate_and_analyze_write_what_the_cli_writes(cli, tmp_path):
+    assert cli("table --masses 0.25:0.25:5 --out t.csv")[0] == 0
+    assert cli("fit --table t.csv --out model.json")[0] == 0
+    # The provenance names the table as given: the CLI was given "t.csv".
+    assert tt.fit(str(tmp_path / "t.csv")).to_json() != read(tmp_path / "model.json")
+    os.chdir(tmp_path)
+    model = tt.fit("t.csv")
+    assert model.to_json() == read(tmp_path / "model.json")
+    assert tt.Model.load("model.json") == model
+
+    assert cli("export --model model.json --header h.hpp --fis s.fis --fll s.fll")[0] == 0
+    texts = tt.export(model, header="h2.hpp", fis=True, fll=True)
+    assert texts["header"] == read(tmp_path / "h.hpp") == read(tmp_path / "h2.hpp")
+    assert texts["fis"] == read(tmp_path / "s.fis") and texts["fll"] == read(tmp_path / "s.fll")
+
+    code, out, err = cli("validate --model model.json --masses 0.5:0.5:5 --out v.csv")
+    assert code == 0, err
+    v = tt.validate("model.json", masses="0.5:0.5:5")
+    assert v.csv == read(tmp_path / "v.csv")
+    assert v.verdict in out
+
+    assert cli("analyze --masses 1,3 --pz 50:50:200 --out a.csv")[0] == 0
+    a = tt.analyze(masses=[1, 3], pz=[50, 100, 150, 200])
+    assert a.csv == read(tmp_path / "a.csv") and a.points == 8
+
+
+def test_the_model_evaluates_arrays_as_it_evaluates_numbers(cli, tmp_path):
+    t = tt.table(masses="0.5:0.25:5")
+    model = tt.fit(t)
+    x = np.linspace(-1.0, 7.0, 97).reshape(97, 1)
+    y = model(x)
+    assert y.shape == x.shape
+    assert [model(float(v)) for v in x.ravel()] == list(y.ravel())
+    lo, hi = model.domain
+    assert model(-1.0) == model(lo) and model(7.0) == model(hi)  # clamped to the domain
+    assert isinstance(model(2.0), float)
+    assert model.fit_reports[0]["rules"] == 6 and model.fit_reports[0]["rmse"] < 2.0
+
+
+def test_calibrate_writes_what_the_cli_writes(cli, tmp_path):
+    truth = "--set vehicle.thrust_constant=1.498e-7"
+    assert cli("sweep %s --masses 5 --pz 60:30:210 --out s.csv" % truth)[0] == 0
+    code, out, err = cli("calibrate --set vehicle.thrust_constant=1.2e-7 --target sweep=s.csv "
+                         "--param vehicle.thrust_constant=0.8e-7:2.5e-7:log --starts 1 "
+                         "--no-figures --out o")
+    assert code == 0, err
+    s = tt.Scenario().set(vehicle__thrust_constant=1.2e-7)
+    os.chdir(tmp_path)
+    r = tt.calibrate("sweep=s.csv", "vehicle.thrust_constant=0.8e-7:2.5e-7:log", s, starts=1)
+    assert r.residuals_csv == read(tmp_path / "o" / "residuals.csv")
+    assert r.profile_csv == read(tmp_path / "o" / "profile.csv")
+    assert r.scenario.to_yaml() == read(tmp_path / "o" / "calibrated.yaml")
+    assert r.report == read(tmp_path / "o" / "report.md")
+    assert abs(r.estimate["vehicle.thrust_constant"] - 1.498e-7) < 0.01 * 1.498e-7
+    assert r.residuals["residual"].shape[0] == 6
