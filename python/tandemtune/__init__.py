@@ -178,10 +178,20 @@ def _mc(samples, seed, objective=None):
 # --------------------------------------------------------------------------------------------
 # One run.
 
+class _Signals(dict):
+    """The columns by their full names ("err_z_m"), and by the names without their unit ("err_z")."""
+
+    def __missing__(self, name):
+        for key in self:
+            if key.rsplit("_", 1)[0] == name:
+                return self[key]
+        raise KeyError("%s: no signal of this run (the signals: %s)" % (name, ", ".join(self)))
+
+
 class SimulationResult:
     """One closed-loop run: status ("ok", "diverged", ...), reason, metrics (peak_abs, max, min,
     rms, iae, final of Err_z [m, m*s]), t [s] and signals (name -> numpy array, the columns of
-    `simulate --out`), csv (that file's bytes), report (simulate's console summary) and, with
+    `simulate --out`; signals["err_z"] is signals["err_z_m"]), csv (that file's bytes), report (simulate's console summary) and, with
     Monte Carlo, monte_carlo (the samples' summary)."""
 
     def __init__(self, d):
@@ -196,7 +206,7 @@ class SimulationResult:
     @property
     def signals(self):
         values = self._series.values()
-        return {name: values[:, j] for j, name in enumerate(self._series.names)}
+        return _Signals((name, values[:, j]) for j, name in enumerate(self._series.names))
 
     @property
     def csv(self):

@@ -55,6 +55,10 @@ def test_simulate_writes_what_simulate_out_writes(cli, tmp_path):
     for name, values in r.signals.items():
         assert np.array_equal(values, cols[name]), name
     assert abs(np.max(np.abs(r.signals["err_z_m"])) - r.metrics["peak_abs"]) == 0.0
+    assert r.signals["err_z"] is not None and np.array_equal(r.signals["err_z"], cols["err_z_m"])
+    assert np.array_equal(r.signals["follower_vz"], cols["follower_vz_mps"])
+    with pytest.raises(KeyError, match="err_q: no signal of this run"):
+        r.signals["err_q"]
 
 
 def test_simulate_runs_the_physical_coupling_and_monte_carlo(cli, tmp_path):
