@@ -3,6 +3,7 @@ and the fitted schedule through the refined optima (Table 2).
 
     PYTHONPATH=build/python /usr/bin/python3 examples/python/schedule_figure.py [out.png]
 """
+import os
 import sys
 import time
 
@@ -12,7 +13,8 @@ import matplotlib.pyplot as plt
 import numpy as np
 import tandemtune as tt
 
-out = sys.argv[1] if len(sys.argv) > 1 else "schedule_figure.png"
+out = sys.argv[1] if len(sys.argv) > 1 else "out/python/schedule_figure.png"
+os.makedirs(os.path.dirname(out) or ".", exist_ok=True)
 start = time.monotonic()
 table = tt.table(tt.Scenario())                 # the default grid: 21 masses x 35 gains, refined
 model = tt.fit(table)                           # the six-rule Takagi-Sugeno schedule
