@@ -233,8 +233,8 @@ Scenario FromYaml(const std::string& text, const std::string& name) {
 
 py::dict Schema() {
   py::dict out;
+  const Scenario defaults;
   for (const ParameterInfo& p : ScenarioParameters()) {
-    const Scenario defaults;
     py::dict d;
     d["unit"] = std::string(p.unit);
     d["description"] = std::string(p.description);
@@ -571,9 +571,8 @@ py::dict FitFn(const std::string& table_text, const std::string& table_name,
   return d;
 }
 
-py::dict ValidateFn(const ScheduleSet& set, const std::string& model_text,
-                    const std::string& model_name, const Scenario& base, const GridArgs& a,
-                    const py::object& fixed_arg, std::optional<double> xtol,
+py::dict ValidateFn(const ScheduleSet& set, const std::string& model_name, const Scenario& base,
+                    const GridArgs& a, const py::object& fixed_arg, std::optional<double> xtol,
                     std::optional<double> ftol, std::optional<int> max_evals,
                     std::optional<int> threads_arg, const py::object& progress) {
   if (set.gains.size() != 1) {
@@ -622,7 +621,6 @@ py::dict ValidateFn(const ScheduleSet& set, const std::string& model_text,
   d["verdict"] = std::move(r.verdict);
   d["summary"] = SummaryDict(r.summary, threads);
   d["warnings"] = warnings;
-  (void)model_text;
   return d;
 }
 

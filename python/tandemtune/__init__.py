@@ -117,7 +117,7 @@ class Scenario:
         self._s.set(key, value)
 
     def __contains__(self, key):
-        return key in schema()
+        return key in self.keys()
 
     def keys(self):
         return _core._Scenario.keys()
@@ -451,7 +451,7 @@ def validate(model, scenario=None, *, masses=None, by=None, pz=None, gain=None, 
     model file."""
     m = _model(model)
     s = _scenario(scenario, _mc(samples, seed, objective))
-    return ValidationResult(_core._validate(m._m, m.to_json(), m.source, s._s,
+    return ValidationResult(_core._validate(m._m, m.source, s._s,
                                             _grid(by, masses, pz, gain, None), fixed, xtol,
                                             ftol, max_evals, threads, progress))
 
