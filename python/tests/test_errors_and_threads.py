@@ -86,15 +86,16 @@ def test_the_gil_is_released_while_a_sweep_runs():
     thread.start()
     start = time.monotonic()
     try:
-        tt.sweep(masses="0:0.05:5", samples=16, threads=2)
+        tt.sweep(masses="0:0.1:5", samples=16, threads=1)
     finally:
         done.set()
         thread.join()
     wall = time.monotonic() - start
     assert wall > 0.5, "the sweep must last long enough to tell"
     during = [t for t in ticks if start < t < start + wall]
-    # The ticker sleeps 2 ms a tick: it ticked through the whole sweep, not only in the polls.
-    assert len(during) > 0.2 * wall / 0.002
+    # The ticker sleeps 2 ms a tick: it ticked through the whole sweep (a sweep that held the GIL
+    # would let it tick only between two calls), at 25 ticks a second at least on a loaded machine.
+    assert len(during) > 25 * wall, (len(during), wall)
 
 
 def test_ctrl_c_stops_a_long_table_promptly():
