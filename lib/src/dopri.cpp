@@ -13,9 +13,9 @@
 namespace tandemtune {
 namespace {
 
-// The tableau (c_i, a_ij), the fifth-order weights b (= row 7, FSAL), the error weights b − b̂
-// and the dense output's d_i.
-constexpr double kC2 = 1.0 / 5, kC3 = 3.0 / 10, kC4 = 4.0 / 5, kC5 = 8.0 / 9;
+// The tableau a_ij, the fifth-order weights b (= row 7, FSAL), the error weights b − b̂ and the
+// dense output's d_i. The nodes c_i (1/5, 3/10, 4/5, 8/9, 1, 1) are not needed: the closed loop is
+// autonomous, its right-hand side has no t (model.md §5).
 constexpr double kA21 = 1.0 / 5;
 constexpr double kA31 = 3.0 / 40, kA32 = 9.0 / 40;
 constexpr double kA41 = 44.0 / 45, kA42 = -56.0 / 15, kA43 = 32.0 / 9;
