@@ -1,10 +1,17 @@
 include(GoogleTest)
 
 # One executable per area; every test is registered with CTest through gtest_discover_tests.
+# COST n makes CTest start the executable's tests before the others (a fresh build has no timing
+# data): the long ones then overlap with the rest instead of running alone at the end.
 function(tandemtune_test name)
-  add_executable(${name} ${ARGN})
+  cmake_parse_arguments(ARG "" "COST" "" ${ARGN})
+  add_executable(${name} ${ARG_UNPARSED_ARGUMENTS})
   target_link_libraries(${name} PRIVATE tandemtune::core GTest::gtest_main tandemtune_warnings)
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+  if(ARG_COST)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES COST ${ARG_COST})
+  else()
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+  endif()
 endfunction()
 
 # A test that runs the real tool: TANDEMTUNE_CLI is the released binary, TANDEMTUNE_CLI_HOOKS the
@@ -95,4 +102,5 @@ endif()
 
 tandemtune_cli_test(tune_schedule_test tune_schedule_test.cpp)
 target_link_libraries(tune_schedule_test PRIVATE tandemtune::pipeline)
-tandemtune_cli_test(calibrate_test calibrate_test.cpp)
+# The longest tests of the suite (under the sanitizers, one takes three minutes).
+tandemtune_cli_test(calibrate_test calibrate_test.cpp COST 1000)
