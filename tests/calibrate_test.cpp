@@ -157,9 +157,13 @@ TEST_F(Calibrate, ReportsAPairThatEntersOnlyAsAProduct) {
 }
 
 // The physical coupling, and disturbances with a fixed seed (a Monte Carlo objective).
+// Over the first 6 s of the climb (the peak of Err_z is at 0.9 s, the leader at 98 % of its
+// height by 6 s): the same estimates as over 15 s, in a third of the time, which is three minutes
+// less under the sanitizers.
 TEST_F(Calibrate, WorksOnThePhysicalCouplingAndWithDisturbancesOnAFixedSeed) {
   const std::string physical =
-      "--set simulation.coupling=physical --set follower.law=far_end --set grip.kind=pin ";
+      "--set simulation.coupling=physical --set follower.law=far_end --set grip.kind=pin "
+      "--set simulation.horizon=6 ";
   ASSERT_EQ(Tool("simulate " + physical +
                  "--set vehicle.rotor_time_constant=0.05 --mass 2.5 --pz 140 --out full.csv")
                 .code,
@@ -172,7 +176,8 @@ TEST_F(Calibrate, WorksOnThePhysicalCouplingAndWithDisturbancesOnAFixedSeed) {
   ASSERT_EQ(r.code, 0) << r.err;
   EXPECT_NEAR(Estimates(r.out).at("vehicle.rotor_time_constant").first, 0.05, 5e-4) << r.out;
   const std::string noisy =
-      "--samples 4 --seed 9 --set disturbance.force_sensor.noise=0.1 --set tuning.objective=mean ";
+      "--samples 4 --seed 9 --set disturbance.force_sensor.noise=0.1 --set tuning.objective=mean "
+      "--set simulation.horizon=6 ";
   ASSERT_EQ(Tool("sweep " + noisy +
                  "--set vehicle.rotor_time_constant=0.05 --masses 5 --pz 80:20:200 --out s.csv")
                 .code,
