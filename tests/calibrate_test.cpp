@@ -158,8 +158,8 @@ TEST_F(Calibrate, ReportsAPairThatEntersOnlyAsAProduct) {
 
 // The physical coupling, and disturbances with a fixed seed (a Monte Carlo objective).
 // Over the first 6 s of the climb (the peak of Err_z is at 0.9 s, the leader at 98 % of its
-// height by 6 s): the same estimates as over 15 s, in a third of the time, which is three minutes
-// less under the sanitizers.
+// height by 6 s): the same estimates as over 15 s, in a third of the time (the suite's longest test
+// under the sanitizers).
 TEST_F(Calibrate, WorksOnThePhysicalCouplingAndWithDisturbancesOnAFixedSeed) {
   const std::string physical =
       "--set simulation.coupling=physical --set follower.law=far_end --set grip.kind=pin "
