@@ -96,19 +96,14 @@ Action RegisterCalibrateCommand(CLI::App& app) {
     if (!cmd->parsed()) return -1;
     const Scenario scenario = LoadScenario(o->scenario, o->sets, o->monte_carlo);
     const int threads = ParseThreads(o->threads);
-    if (o->starts < 1 || o->starts > 64) {
-      throw InputError(fmt::format("--starts: must be 1 to 64 (got {})", o->starts));
-    }
-    if (o->max_iterations < 1) {
-      throw InputError(fmt::format("--max-iterations: must be >= 1 (got {})", o->max_iterations));
-    }
-    if (!(o->step > 0 && o->step < 0.1)) {
-      throw InputError(fmt::format("--step: must lie in (0, 0.1) (got {})", o->step));
-    }
     CalibrationOptions options;
     options.starts = o->starts;
     options.max_iterations = o->max_iterations;
     options.step = o->step;
+    if (std::string p = options.ValidateSearch(); !p.empty()) {  // the fields, as flags
+      if (p.starts_with("max_iterations:")) p.replace(0, 14, "max-iterations");
+      throw InputError("--" + p);
+    }
     for (const std::string& text : o->params) {
       CalibrationParam p;
       if (std::string e = ParseCalibrationParam(text, &p); !e.empty()) {

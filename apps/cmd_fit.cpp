@@ -153,10 +153,7 @@ Action RegisterExportCommand(CLI::App& app) {
     }
     const ScheduleSet set =
         ParseModelSet(o->model, ReadInput("--model", o->model, kModelBytes, "a model file"));
-    if (!o->name) {
-      o->exported.name =
-          set.gains.size() == 1 ? ShortName(set.gains[0].output_key) + "_schedule" : "gains";
-    }
+    if (!o->name) o->exported.name = DefaultScheduleName(set);
     if (o->fis) {
       if (std::string p = FisUnsupported(set); !p.empty()) throw InputError("--fis: " + p);
     }

@@ -111,17 +111,9 @@ void RegisterRefineFlags(CLI::App* cmd, RefineOptions* refine) {
 }  // namespace
 
 double ParseFixedGain(const ScheduleModel& model, const std::optional<std::string>& text) {
-  const ParameterInfo* gain = FindParameter(model.output_key);
-  if (gain == nullptr || FindParameter(model.input_key) == nullptr) {
-    throw InputError(fmt::format("the model schedules {} on {}, which are no scenario keys",
-                                 Echo(model.output_key), Echo(model.input_key)));
-  }
-  if (!text && gain->key != "follower.p_z") {
-    throw InputError(fmt::format("--fixed: give the fixed {} to compare with", gain->key));
-  }
   double fixed = 0.0;
-  if (std::string p = ParseValue(*gain, text.value_or("200"), &fixed); !p.empty()) {
-    throw InputError(fmt::format("--fixed: {}", p));
+  if (std::string p = tandemtune::ParseFixedGain(model, text, "--fixed", &fixed); !p.empty()) {
+    throw InputError(p);
   }
   return fixed;
 }

@@ -582,23 +582,11 @@ py::dict ValidateFn(const ScheduleSet& set, const std::string& model_name, const
   const ScheduleModel& model = set.gains[0];
   const ParameterInfo* by = FindParameter(model.input_key);
   const ParameterInfo* gain = FindParameter(model.output_key);
-  if (by == nullptr || gain == nullptr) {
-    throw py::value_error(fmt::format("the model schedules {} on {}, which are no scenario keys",
-                                      Echo(model.output_key), Echo(model.input_key)));
-  }
   ValidateOptions options;
-  if (fixed_arg.is_none()) {
-    if (gain->key != "follower.p_z") {
-      throw py::value_error(fmt::format("fixed: give the fixed {} to compare with", gain->key));
-    }
-    options.fixed = 200.0;
-  } else {
-    double fixed = 0.0;
-    if (std::string p = ParseValue(*gain, ValueText(*gain, fixed_arg), &fixed); !p.empty()) {
-      throw py::value_error("fixed: " + p);
-    }
-    if (std::string p = CheckValue(*gain, fixed); !p.empty()) throw py::value_error("fixed: " + p);
-    options.fixed = fixed;
+  std::optional<std::string> fixed_text;
+  if (!fixed_arg.is_none() && gain != nullptr) fixed_text = ValueText(*gain, fixed_arg);
+  if (std::string p = ParseFixedGain(model, fixed_text, "fixed", &options.fixed); !p.empty()) {
+    throw py::value_error(p);  // also checks the model's keys
   }
   options.refine = Refine(xtol, ftol, max_evals);
   options.values_label = a.by ? "by" : "masses";
@@ -632,8 +620,7 @@ py::dict ExportFn(const ScheduleSet& set, const std::vector<std::string>& kinds,
     options.name = *name;
     if (std::string p = options.Check(); !p.empty()) throw py::value_error(p);
   } else {
-    options.name =
-        set.gains.size() == 1 ? ShortName(set.gains[0].output_key) + "_schedule" : "gains";
+    options.name = DefaultScheduleName(set);
   }
   py::dict d;
   for (const std::string& kind : kinds) {
@@ -660,19 +647,11 @@ py::dict CalibrateFn(const Scenario& base, const std::vector<TargetArg>& targets
                      double step, const std::string& gains, std::optional<int> threads_arg,
                      const py::object& progress) {
   CheckScenario(base);
-  if (starts < 1 || starts > 64) {
-    throw py::value_error(fmt::format("starts: must be 1 to 64 (got {})", starts));
-  }
-  if (max_iterations < 1) {
-    throw py::value_error(fmt::format("max_iterations: must be >= 1 (got {})", max_iterations));
-  }
-  if (!(step > 0 && step < 0.1)) {
-    throw py::value_error(fmt::format("step: must lie in (0, 0.1) (got {})", step));
-  }
   CalibrationOptions options;
   options.starts = starts;
   options.max_iterations = max_iterations;
   options.step = step;
+  if (std::string p = options.ValidateSearch(); !p.empty()) throw py::value_error(p);
   if (params.empty()) throw py::value_error("params: give at least one KEY=LO:HI");
   for (const std::string& text : params) {
     CalibrationParam p;

@@ -449,6 +449,10 @@ std::string ExportOptions::Check() const {
   return {};
 }
 
+std::string DefaultScheduleName(const ScheduleSet& set) {
+  return set.gains.size() == 1 ? ShortName(set.gains[0].output_key) + "_schedule" : "gains";
+}
+
 std::string FisUnsupported(const ScheduleSet& set) {
   for (const ScheduleModel& m : set.gains) {
     if (EquivalentRules(m).empty()) {

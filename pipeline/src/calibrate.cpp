@@ -445,6 +445,15 @@ std::string ParseCalibrationTarget(TargetKind kind, const std::string& file, std
   return {};
 }
 
+std::string CalibrationOptions::ValidateSearch() const {
+  if (starts < 1 || starts > 64) return fmt::format("starts: must be 1 to 64 (got {})", starts);
+  if (max_iterations < 1) {
+    return fmt::format("max_iterations: must be >= 1 (got {})", max_iterations);
+  }
+  if (!(step > 0 && step < 0.1)) return fmt::format("step: must lie in (0, 0.1) (got {})", step);
+  return "";
+}
+
 CalibrationResult Calibrate(const Scenario& base, const CalibrationOptions& options,
                             const JobContext& context) {
   CalibrationResult result;

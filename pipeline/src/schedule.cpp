@@ -151,4 +151,20 @@ std::string DesignPointWarning(const ScheduleModel& model, const Scenario& scena
       flag, Echo(fitted_for.scenario_file), fitted_for.scenario_hash);
 }
 
+std::string ParseFixedGain(const ScheduleModel& model, const std::optional<std::string>& text,
+                           std::string_view name, double* fixed) {
+  const ParameterInfo* gain = FindParameter(model.output_key);
+  if (gain == nullptr || FindParameter(model.input_key) == nullptr) {
+    return fmt::format("the model schedules {} on {}, which are no scenario keys",
+                       Echo(model.output_key), Echo(model.input_key));
+  }
+  if (!text && gain->key != "follower.p_z") {
+    return fmt::format("{}: give the fixed {} to compare with", name, gain->key);
+  }
+  if (std::string p = ParseValue(*gain, text.value_or("200"), fixed); !p.empty()) {
+    return fmt::format("{}: {}", name, p);
+  }
+  return "";
+}
+
 }  // namespace tandemtune

@@ -52,4 +52,8 @@ std::string ExportFll(const ScheduleSet& set, const ExportOptions& options = {})
 /// "" when ExportFis can write the set, else the one line why not.
 std::string FisUnsupported(const ScheduleSet& set);
 
+/// The name a set's exports take when none is given: the gain's short name and "_schedule"
+/// ("pz_schedule"), "gains" for a set of several.
+std::string DefaultScheduleName(const ScheduleSet& set);
+
 }  // namespace tandemtune

@@ -65,6 +65,10 @@ struct CalibrationOptions {
   std::vector<double> table_gains;  ///< kTable: the grid of the nested optimum
   RefineOptions refine;             ///< kTable: its refinement
   int profile_points = 11;          ///< per parameter, across its bounds
+
+  /// "" when the search's settings are valid, else "starts: must be 1 to 64 (got 0)" and the like,
+  /// naming the field (starts, max_iterations, step).
+  std::string ValidateSearch() const;
 };
 
 struct CalibrationResult {

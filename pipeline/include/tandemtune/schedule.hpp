@@ -4,6 +4,7 @@
 // after the table's input and that gain.
 #pragma once
 
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -37,6 +38,12 @@ FitScheduleResult FitSchedule(FitScheduleRequest request);
 /// The console summary of a fitted schedule (`tandemtune fit`): rules, points, domain, the
 /// training and leave-one-out errors and Ceres' work, ending in a newline.
 std::string FitReport(const ScheduleModel& model, std::string_view table_name);
+
+/// The fixed gain a schedule is validated against: `text` in the gain's unit, or for P_Z 200 rpm/N
+/// when not given. "" and *fixed, or one line: the model's keys are no scenario keys, or
+/// "<name>: <what is wrong with the value>" (`name` as the caller calls the input: "--fixed").
+std::string ParseFixedGain(const ScheduleModel& model, const std::optional<std::string>& text,
+                           std::string_view name, double* fixed);
 
 /// "" or the warning that `scenario` is not the one the model was fitted for (its provenance's
 /// hash differs), naming `flag`: the schedule is then validated off its design point.
