@@ -122,23 +122,23 @@ INSTANTIATE_TEST_SUITE_P(
             "simulate --scenario bad.yaml --out run.csv", "payload:\n  mass: heavy\n",
             "tandemtune: error: bad.yaml: line 2: payload.mass: expected a number, got 'heavy'"},
         BadCall{"simulate --scenario bad.yaml --out run.csv", "payload:\n  mass: -1\n",
-                "tandemtune: error: bad.yaml: line 2: payload.mass: must be >= 0 (got -1)"},
+                "tandemtune: error: bad.yaml: line 2: payload.mass: must be in [0, 200] (got -1)"},
         BadCall{"simulate --scenario bad.yaml --out run.csv", "simulation:\n  horizon: 0.004\n",
                 "tandemtune: error: bad.yaml: simulation.output_step: must be smaller than "
                 "simulation.horizon = 0.004 (got 0.004)"},
         BadCall{"simulate --mass -1 --out run.csv", nullptr,
-                "tandemtune: error: --mass: must be >= 0 (got -1)"},
+                "tandemtune: error: --mass: must be in [0, 200] (got -1)"},
         // The physical coupling's beam and grips (docs/model.md §9).
         BadCall{"simulate --set grip.stiffness=-1 --out run.csv", nullptr,
-                "tandemtune: error: --set grip.stiffness: must be in (0, 10000000] (got -1)"},
+                "tandemtune: error: --set grip.stiffness: must be in (0, 1e7] (got -1)"},
         BadCall{"simulate --set grip.damping=1e9 --out run.csv", nullptr,
-                "tandemtune: error: --set grip.damping: must be in [0, 100000] (got 1000000000)"},
+                "tandemtune: error: --set grip.damping: must be in [0, 1e5] (got 1000000000)"},
         BadCall{"simulate --set grip.kind=welded --out run.csv", nullptr,
                 "tandemtune: error: --set grip.kind: must be one of pin | rigid (got 'welded')"},
         BadCall{"simulate --set grip.rot_stiffness=-5 --out run.csv", nullptr,
-                "tandemtune: error: --set grip.rot_stiffness: must be in [0, 1000000] (got -5)"},
+                "tandemtune: error: --set grip.rot_stiffness: must be in [0, 1e6] (got -5)"},
         BadCall{"simulate --set payload.radius=0 --out run.csv", nullptr,
-                "tandemtune: error: --set payload.radius: must be > 0 (got 0)"},
+                "tandemtune: error: --set payload.radius: must be in [1e-4, 5] (got 0)"},
         BadCall{"simulate --set simulation.coupling=physical --mass 0.05 --out run.csv", nullptr,
                 "tandemtune: error: scenario: payload.mass: must be >= 0.1 kg for "
                 "simulation.coupling = physical, where the beam is a body of its own (got 0.05)"},
@@ -158,15 +158,15 @@ INSTANTIATE_TEST_SUITE_P(
         BadCall{"simulate --pz inf --out run.csv", nullptr,
                 "tandemtune: error: --pz: must be a finite number (got inf)"},
         BadCall{"simulate --pz 0 --out run.csv", nullptr,
-                "tandemtune: error: --pz: must be > 0 (got 0)"},
+                "tandemtune: error: --pz: must be in (0, 1e9] (got 0)"},
         BadCall{"simulate --pz abc --out run.csv", nullptr,
                 "tandemtune: error: --pz: expected a number, got 'abc'"},
-        BadCall{
-            "simulate --integrator euler --out run.csv", nullptr,
-            "tandemtune: error: --integrator: must be one of rk4 | cvode | rk4_dense | auto | dp5 | dopri5 | dirk (got "
-            "'euler')"},
+        BadCall{"simulate --integrator euler --out run.csv", nullptr,
+                "tandemtune: error: --integrator: must be one of rk4 | cvode | rk4_dense | auto | "
+                "dp5 | dopri5 | dirk (got "
+                "'euler')"},
         BadCall{"simulate --set simulation.rk4_step=-1 --out run.csv", nullptr,
-                "tandemtune: error: --set simulation.rk4_step: must be > 0 (got -1)"},
+                "tandemtune: error: --set simulation.rk4_step: must be in [1e-12, 100] (got -1)"},
         BadCall{"simulate --set follower.pz=1 --out run.csv", nullptr,
                 "tandemtune: error: --set follower.pz: unknown parameter"},
         BadCall{"simulate --set follower.p_z --out run.csv", nullptr,
@@ -187,34 +187,45 @@ INSTANTIATE_TEST_SUITE_P(
 
 TEST_F(Cli, ADivergedRunExitsWith3AndSaysWhy) {
   // A leader told to chase a target 400 m away with a stiff gain flips over: the closed loop's own
-  // divergence, at the same time whatever the step (CVODE agrees).
+  // divergence, at the same time whatever the integrator. Unstable at hover, the loop is
+  // integrated by the reference itself on the default path.
   const std::string flip = "simulate --set manoeuvre.target.x=400 --set leader.kp.x=100";
   const Result r = Tool(flip + " --out run.csv");
   EXPECT_EQ(r.code, 3);
-  EXPECT_NE(r.out.find("status          diverged at t = 0.08 s"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("integrator cvode (BDF, autodiff Jacobian, sparse LU, rtol 1e-09"),
+            std::string::npos)
+      << r.out;
+  EXPECT_NE(r.out.find("status          diverged at t = 0.088 s"), std::string::npos) << r.out;
   EXPECT_NE(r.out.find("peak |Err_z|    nan m"), std::string::npos);
-  EXPECT_NE(Tool(flip + " --integrator cvode").out.find("diverged at t = 0.08 s"),
+  EXPECT_NE(Tool(flip + " --integrator rk4_dense").out.find("diverged at t = 0.088 s"),
             std::string::npos);
-  EXPECT_EQ(Split(Slurp(dir_ / "run.csv"), '\n').size(), 1u + 21u);  // t = 0 … 0.08 s, one attempt
+  EXPECT_EQ(Split(Slurp(dir_ / "run.csv"), '\n').size(), 1u + 23u);  // t = 0 … 0.088 s
 }
 
-// A numerical failure is not a physical one: where the fast path's 30 ms step goes
-// unstable, the run is retried at half the step until it is not, and reports CVODE's numbers; where
-// no step down to 1/32 of it is stable, the status says so and names the remedy.
+// A numerical failure is not a physical one: where a fixed step the user chose lies outside RK4's
+// stability region at hover, the run is retried at half the step until it is not, and reports
+// CVODE's numbers; where no step down to 1/32 of it is stable, the status says so and names the
+// remedy. The default path chooses a stable step, or BDF, from the start.
 TEST_F(Cli, AnUnstableFastPathIsRetriedAtSmallerStepsNotReportedAsDiverged) {
-  const Result fast = Tool("simulate --mass 8 --set follower.damping.z=1000 --out run.csv");
+  const Result fast =
+      Tool("simulate --mass 8 --set follower.damping.z=1000 --integrator rk4_dense --out run.csv");
   ASSERT_EQ(fast.code, 0) << fast.out;
   EXPECT_NE(fast.out.find("status          ok"), std::string::npos) << fast.out;
   EXPECT_NE(fast.out.find("(step 0.03 s, unstable there: the step halved 1 times, to 0.015 s)"),
             std::string::npos)
       << fast.out;
+  const Result automatic = Tool("simulate --mass 8 --set follower.damping.z=1000");
+  EXPECT_NE(automatic.out.find("integrator rk4_dense (step 0.01358695652173913 s)\n"),
+            std::string::npos)
+      << automatic.out;
   const Result cvode = Tool("simulate --mass 8 --set follower.damping.z=1000 --integrator cvode");
   const auto peak = [](const std::string& out) {
     return std::stod(out.substr(out.find("peak |Err_z|") + 16));
   };
   EXPECT_NEAR(peak(fast.out), peak(cvode.out), 1e-6);
   EXPECT_EQ(Split(Slurp(dir_ / "run.csv"), '\n').size(), 1u + 3751u);  // only the retry's samples
-  const Result failed = Tool("simulate --pz 1e8");
+  EXPECT_NEAR(peak(automatic.out), peak(cvode.out), 1e-6);
+  const Result failed = Tool("simulate --pz 1e8 --integrator rk4_dense");
   EXPECT_EQ(failed.code, 3);
   EXPECT_NE(failed.out.find("status          integration_failed at t = 0 s: the fixed-step "
                             "integrator is unstable at every step down to 1/32 of the configured "
@@ -223,6 +234,7 @@ TEST_F(Cli, AnUnstableFastPathIsRetriedAtSmallerStepsNotReportedAsDiverged) {
       << failed.out;
   EXPECT_NE(Tool("simulate --pz 1e8 --integrator cvode").out.find("status          ok"),
             std::string::npos);
+  EXPECT_NE(Tool("simulate --pz 1e8").out.find("status          ok"), std::string::npos);
 }
 
 }  // namespace

@@ -73,15 +73,17 @@ INSTANTIATE_TEST_SUITE_P(
         BadAxis{"follower.p_z", "40:5", "expected a range a:step:b, got '40:5'"},
         BadAxis{"follower.p_z", "40:x:210", "range step: expected a number, got 'x'"},
         BadAxis{"follower.p_z", "40:nan:210", "range step: must be a finite number (got nan)"},
-        BadAxis{"follower.p_z", "0:5:20", "must be > 0 (got 0)"},
-        BadAxis{"payload.mass", "-1:1:2", "must be >= 0 (got -1)"},
+        BadAxis{"follower.p_z", "0:5:20", "must be in (0, 1e9] (got 0)"},
+        BadAxis{"payload.mass", "-1:1:2", "must be in [0, 200] (got -1)"},
         BadAxis{"payload.mass", "1,,2", "empty value in the list '1,,2'"},
         BadAxis{"payload.mass", "1,2,1", "value 1 is given twice"},
         BadAxis{"payload.mass", "0:1e-9:1", "range 0:1e-9:1 has more than 100000000 values"},
         BadAxis{"simulation.integrator", "rk4:1:2",
-                "takes a list of names (rk4 | cvode | rk4_dense | auto | dp5 | dopri5 | dirk), not a range"},
-        BadAxis{"simulation.integrator", "rk4,euler",
-                "must be one of rk4 | cvode | rk4_dense | auto | dp5 | dopri5 | dirk (got 'euler')"}));
+                "takes a list of names (rk4 | cvode | rk4_dense | auto | dp5 | dopri5 | dirk), not "
+                "a range"},
+        BadAxis{
+            "simulation.integrator", "rk4,euler",
+            "must be one of rk4 | cvode | rk4_dense | auto | dp5 | dopri5 | dirk (got 'euler')"}));
 
 TEST(Grid, FirstAxisIsOutermost) {
   SweepGrid grid;
@@ -177,7 +179,7 @@ TEST(Refine, MinimizeRefusesBadArgumentsWithAMessageNotACrash) {
   EXPECT_EQ(refused({FindParameter("follower.p_z"), 110, std::nan(""), 115, 0}),
             "bounds[0]: bounds, start and step must be finite numbers");
   EXPECT_EQ(refused({FindParameter("follower.p_z"), -10, 120, 115, 0}),
-            "bounds[0]: lower: follower.p_z: must be > 0 (got -10)");
+            "bounds[0]: lower: follower.p_z: must be in (0, 1e9] (got -10)");
   EXPECT_EQ(refused({FindParameter("simulation.integrator"), 0, 1, 0, 0}),
             "bounds[0]: simulation.integrator is a choice, not a number");
   RefineOptions bad;
@@ -295,22 +297,20 @@ TEST(Refine, SeveralGainsAtOnceWithinUserBoundsNeverWorseThanTheStart) {
 }
 
 TEST(Refine, RunsThatDivergeCountAsWorseThanAnyFiniteOne) {
-  // Without z damping the loop diverges at high gains; the first simplex step from 1200 lands on
-  // the diverging upper bound 3000, and the search must turn back towards finite runs.
+  // The follower's horizontal loop rolls over at high P_x; the first simplex step from 1 lands on
+  // the diverging upper bound 5, and the search must turn back towards finite runs.
   Scenario s;
-  s.follower.virtual_mass[2] = 0.0;
-  s.follower.damping[2] = 0.0;
   Workspace workspace;
-  s.follower.p_z = 3000.0;
-  ASSERT_NE(EvaluatePoint(s, workspace).status, RunStatus::kOk);
-  s.follower.p_z = 1200.0;
+  s.follower.p_x = 5.0;
+  ASSERT_EQ(EvaluatePoint(s, workspace).status, RunStatus::kDiverged);
+  s.follower.p_x = 0.1;
   const double start = EvaluatePoint(s, workspace).objective;
   ASSERT_TRUE(std::isfinite(start));
-  const RefineBound bound{&Param("follower.p_z"), 100.0, 3000.0, 1200.0, 1800.0};
+  const RefineBound bound{&Param("follower.p_x"), 0.05, 5.0, 0.1, 4.9};
   const RefineResult r = Minimize(s, std::span(&bound, 1), RefineOptions{}, workspace);
   ASSERT_TRUE(std::isfinite(r.value));
   EXPECT_LT(r.value, start);
-  s.follower.p_z = r.x[0];
+  s.follower.p_x = r.x[0];
   EXPECT_EQ(EvaluatePoint(s, workspace).status, RunStatus::kOk);
 }
 

@@ -312,6 +312,7 @@ TEST(Physical, Rk4AtHalfAMillisecondAndCvodeBdfAgree) {
   for (FollowerLawKind law : {FollowerLawKind::kForce, FollowerLawKind::kFarEnd}) {
     Scenario s = Physical(GripKind::kPin, law);
     s.simulation.horizon = 6.0;
+    s.acceptance.max_tilt = 1.5;  // the force law tips the beam to 48°: compared all the same
     const Model m = BuildModel(s);
     Workspace workspace;
     SimulationParams rk4 = s.simulation, bdf = s.simulation;
@@ -349,7 +350,7 @@ TEST(Physical, TheJacobianPatternFromTheInitialStateHoldsEveryNonzeroAlongARun) 
       int checked = 0;
       for (int half_seconds = 1; half_seconds <= 30; ++half_seconds) {
         Integrate(m, x, 0.001, 500);
-        if (CouplingDivergence(m, x) != nullptr) break;
+        if (CouplingDivergence(m, x).status == RunStatus::kDiverged) break;
         EvaluateJacobian(m, x.data(), dx.data(), jacobian.data());
         // An entry outside the pattern may only be the round-off of terms that cancel exactly
         // (a pin's force has no moment about the beam's axis; a force is rotated into the
@@ -378,6 +379,7 @@ TEST(Physical, TheSparseAndTheDenseLinearSolverGiveTheSameRun) {
        {FollowerLawKind::kForce, FollowerLawKind::kFarEnd, FollowerLawKind::kPosition}) {
     Scenario s = Physical(GripKind::kPin, law);
     s.simulation.stiff_method = StiffMethod::kBdf;  // auto's explicit path has no linear solver
+    s.acceptance.max_tilt = 1.5;  // the force law tips the beam to 48°: compared all the same
     const Model m = BuildModel(s);
     SimulationParams sparse = s.simulation, dense = s.simulation;
     sparse.cvode_linear_solver = LinearSolverKind::kSparse;

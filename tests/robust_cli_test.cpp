@@ -137,7 +137,8 @@ TEST_F(Cli, ValidateReportsTheSamplesSpreadForEveryCase) {
 }
 
 // The shipped realistic scenario loads as it is, and simulate names why a sample failed: in the
-// physical coupling a thrust and mass error the far-end law cannot hold tilts the beam upright.
+// physical coupling a thrust and mass error the far-end law cannot hold tilts the beam beyond the
+// acceptance's 15°, which ends the sample.
 TEST_F(Cli, TheRealisticScenarioRunsAndSimulateSaysWhyASampleFailed) {
   const std::string realistic =
       std::string(" --scenario ") + TANDEMTUNE_SOURCE_DIR + "/data/scenarios/realistic.yaml";
@@ -149,11 +150,11 @@ TEST_F(Cli, TheRealisticScenarioRunsAndSimulateSaysWhyASampleFailed) {
                                " --set simulation.coupling=physical --set follower.law=far_end"
                                " --mass 2.5 --pz 144.5 --samples 5 --out physical.csv");
   ASSERT_EQ(physical.code, 0) << physical.err;
-  EXPECT_NE(physical.out.find("monte carlo     5 samples, 4 ok;"), std::string::npos)
+  EXPECT_NE(physical.out.find("monte carlo     5 samples, 3 ok;"), std::string::npos)
       << physical.out;
-  EXPECT_NE(physical.out.find(
-                "first failed    sample 4: the beam's tilt reached simulation.divergence_tilt\n"),
-            std::string::npos)
+  EXPECT_NE(
+      physical.out.find("first failed    sample 0: the beam's tilt exceeded acceptance.max_tilt\n"),
+      std::string::npos)
       << physical.out;
 }
 

@@ -123,7 +123,7 @@ TEST_F(Cli, RunRefusesBadInputBeforeWritingAnything) {
             "has 4 (from --masses)\n");
   r = Tool("run --out r --fixed-pz -5");
   EXPECT_EQ(r.code, 2);
-  EXPECT_EQ(r.err, "tandemtune: error: --fixed-pz: must be > 0 (got -5)\n");
+  EXPECT_EQ(r.err, "tandemtune: error: --fixed-pz: must be in (0, 1e9] (got -5)\n");
   EXPECT_FALSE(fs::exists(dir_ / "r"));
 }
 

@@ -434,10 +434,10 @@ TEST_F(Safety, TheSmallerDefectsAreMended) {
   // fit refuses P_Z <= 0 and negative masses.
   Spit(dir_ / "neg.csv", "mass_kg,pz_opt_rpm_per_N\n-1,200\n0,190\n1,180\n2,170\n");
   EXPECT_EQ(Tool("fit --table neg.csv").err,
-            "tandemtune: error: neg.csv: line 2: mass_kg: must be >= 0 (got -1)\n");
+            "tandemtune: error: neg.csv: line 2: mass_kg: must be in [0, 200] (got -1)\n");
   Spit(dir_ / "zero.csv", "mass_kg,pz_opt_rpm_per_N\n0,200\n1,0\n2,170\n3,160\n");
   EXPECT_EQ(Tool("fit --table zero.csv").err,
-            "tandemtune: error: zero.csv: line 3: pz_opt_rpm_per_N: must be > 0 (got 0)\n");
+            "tandemtune: error: zero.csv: line 3: pz_opt_rpm_per_N: must be in (0, 1e9] (got 0)\n");
   // A multi-document YAML is refused.
   Spit(dir_ / "two.yaml", "payload:\n  mass: 1\n---\npayload:\n  mass: 2\n");
   EXPECT_EQ(Tool("simulate --scenario two.yaml").err,

@@ -131,18 +131,19 @@ INSTANTIATE_TEST_SUITE_P(
                 "line 2: follower.p_z: must be a finite number (got inf)"},
         BadYaml{"follower:\n  p_z: 1e999\n",
                 "line 2: follower.p_z: '1e999' is out of the range of a double"},
-        BadYaml{"follower:\n  p_z: 0\n", "line 2: follower.p_z: must be > 0 (got 0)"},
-        BadYaml{"payload:\n  mass: -1\n", "line 2: payload.mass: must be >= 0 (got -1)"},
+        BadYaml{"follower:\n  p_z: 0\n", "line 2: follower.p_z: must be in (0, 1e9] (got 0)"},
+        BadYaml{"payload:\n  mass: -1\n", "line 2: payload.mass: must be in [0, 200] (got -1)"},
         BadYaml{"vehicle:\n  rotor_time_constant: -0.03\n",
-                "line 2: vehicle.rotor_time_constant: must be > 0 (got -0.03)"},
+                "line 2: vehicle.rotor_time_constant: must be in [1e-4, 2] (got -0.03)"},
         BadYaml{"simulation:\n  rk4_step: -0.004\n",
-                "line 2: simulation.rk4_step: must be > 0 (got -0.004)"},
+                "line 2: simulation.rk4_step: must be in [1e-12, 100] (got -0.004)"},
         BadYaml{"simulation:\n  cvode_max_order: 2.5\n",
                 "line 2: simulation.cvode_max_order: must be a whole number (got 2.5)"},
         BadYaml{"simulation:\n  cvode_max_order: 13\n",
                 "line 2: simulation.cvode_max_order: must be in [1, 12] (got 13)"},
         BadYaml{"simulation:\n  integrator: euler\n",
-                "line 2: simulation.integrator: must be one of rk4 | cvode | rk4_dense | auto | dp5 | dopri5 | dirk (got "
+                "line 2: simulation.integrator: must be one of rk4 | cvode | rk4_dense | auto | "
+                "dp5 | dopri5 | dirk (got "
                 "'euler')"},
         BadYaml{"simulation:\n  output_step: 15\n",
                 "simulation.output_step: must be smaller than simulation.horizon = 15 (got 15)"},
@@ -164,7 +165,7 @@ TEST(ScenarioOverride, UsesTheSchemaAndItsBounds) {
   EXPECT_EQ(ApplyOverride("follower.p_z", "120", &s), "");
   EXPECT_EQ(s.follower.p_z, 120.0);
   EXPECT_EQ(ApplyOverride("follower.pz", "120", &s), "follower.pz: unknown parameter");
-  EXPECT_EQ(ApplyOverride("payload.mass", "-2", &s), "payload.mass: must be >= 0 (got -2)");
+  EXPECT_EQ(ApplyOverride("payload.mass", "-2", &s), "payload.mass: must be in [0, 200] (got -2)");
   EXPECT_EQ(ApplyOverride("simulation.integrator", "cvode", &s), "");
   EXPECT_EQ(s.simulation.integrator, IntegratorKind::kCvode);
 }

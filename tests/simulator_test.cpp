@@ -143,11 +143,13 @@ TEST(Metrics, AreConsistentWithTheirDefinitions) {
 }
 
 TEST(Divergence, AnUnstableFollowerEndsTheRunWithAStatusAndNoNumbers) {
-  for (IntegratorKind kind : {IntegratorKind::kRk4, IntegratorKind::kCvode}) {
-    // Without virtual mass and damping on z, a high P_Z makes the vertical loop unstable.
-    Scenario s = At(5.0, 2000.0);
-    s.follower.virtual_mass[2] = 0.0;
-    s.follower.damping[2] = 0.0;
+  for (IntegratorKind kind :
+       {IntegratorKind::kRk4, IntegratorKind::kCvode, IntegratorKind::kAuto}) {
+    // A high P_x without its derivative term makes the follower's horizontal loop unstable: it
+    // rolls over.
+    Scenario s = At(5.0, 200.0);
+    s.follower.p_x = 5.0;
+    s.follower.d_x = 0.0;
     s.simulation.integrator = kind;
     const RunResult run = RunOnce(s);
     EXPECT_EQ(run.status, RunStatus::kDiverged) << ToString(kind);
@@ -168,7 +170,9 @@ TEST(Divergence, LeavingTheBoxIsDetected) {
 
 TEST(Divergence, AGainTooHighForTheFixedStepIsRetriedAtSmallerStepsOrReportedAsNumerical) {
   // The continuous loop at P_Z = 1e6 is stable (CVODE integrates it), but RK4 at 4 ms is not: the
-  // step is halved until it is, and the numbers are CVODE's.
+  // step is halved until it is inside RK4's stability region at hover, and the numbers are
+  // CVODE's. (The follower's rotors, floored at 0, keep the unstable step from blowing up: it is
+  // the hover spectrum that shows it.)
   const RunResult cvode = RunOnce(Cvode(At(5.0, 1e6), 1e-10));
   ASSERT_EQ(cvode.status, RunStatus::kOk);
   for (IntegratorKind kind : {IntegratorKind::kRk4, IntegratorKind::kRk4Dense}) {
@@ -194,12 +198,19 @@ TEST(Divergence, APhysicalDivergenceIsTheSameWhateverTheStep) {
   Scenario s;
   s.manoeuvre.target[0] = 400.0;
   s.leader.kp[0] = 100.0;
+  s.simulation.integrator = IntegratorKind::kRk4Dense;
   const RunResult fixed = RunOnce(s);
   EXPECT_EQ(fixed.status, RunStatus::kDiverged);
   EXPECT_GE(fixed.halvings, 1);
   const RunResult cvode = RunOnce(Cvode(s, 1e-8));
   EXPECT_EQ(cvode.status, RunStatus::kDiverged);
   EXPECT_NEAR(fixed.end_time, cvode.end_time, 0.01);
+  // The default path integrates this loop, unstable at hover, with the reference itself.
+  s.simulation.integrator = IntegratorKind::kAuto;
+  const RunResult automatic = RunOnce(s);
+  EXPECT_EQ(automatic.status, RunStatus::kDiverged);
+  EXPECT_EQ(automatic.step, 0.0);
+  EXPECT_NEAR(automatic.end_time, cvode.end_time, 0.01);
 }
 
 TEST(Divergence, ASolverThatGivesUpOnALeavingStateReportsDivergence) {

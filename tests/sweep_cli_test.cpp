@@ -146,8 +146,9 @@ INSTANTIATE_TEST_SUITE_P(
         BadGrid{"sweep --pz 40:-5:210", "tandemtune: error: --pz: range step must be > 0 (got -5)"},
         BadGrid{"table --masses 5:0.25:0",
                 "tandemtune: error: --masses: range end 0 is below its start 5"},
-        BadGrid{"sweep --masses -1:1:2", "tandemtune: error: --masses: must be >= 0 (got -1)"},
-        BadGrid{"table --pz 0,40", "tandemtune: error: --pz: must be > 0 (got 0)"},
+        BadGrid{"sweep --masses -1:1:2",
+                "tandemtune: error: --masses: must be in [0, 200] (got -1)"},
+        BadGrid{"table --pz 0,40", "tandemtune: error: --pz: must be in (0, 1e9] (got 0)"},
         BadGrid{"table --pz 50,40",
                 "tandemtune: error: --pz: gains must be strictly ascending (40 "
                 "follows 50)"},
@@ -157,7 +158,7 @@ INSTANTIATE_TEST_SUITE_P(
                 "tandemtune: error: --sweep: expected key=values, got "
                 "'follower.d_z'"},
         BadGrid{"sweep --sweep follower.d_z=-1,1",
-                "tandemtune: error: --sweep follower.d_z: must be >= 0 (got -1)"},
+                "tandemtune: error: --sweep follower.d_z: must be in [0, 1e6] (got -1)"},
         BadGrid{"sweep --sweep follower.p_z=1,2",
                 "tandemtune: error: --sweep follower.p_z: use --pz or --gain"},
         BadGrid{"table --set foo=1", "tandemtune: error: --set foo: unknown parameter"},
@@ -183,10 +184,10 @@ TEST_F(Cli, BenchReportsThroughputAndTheFastPathsAccuracy) {
   const Result r = Tool("bench --repeats 1 --masses 2,5 --pz 100:25:200 --threads 2 --json b.json");
   ASSERT_EQ(r.code, 0) << r.err;
   const std::string json = Slurp(dir_ / "b.json");
-  for (const char* key : {"\"runs_per_s\"", "\"threads\": 2", "\"grid_runs\": 10", "\"wall_s\"",
-                          "\"speedup_vs_1_thread\"", "\"max_err_vs_cvode_m\"",
-                          "\"rhs_ns_per_eval\"", "\"time_to_accuracy\"",
-                          "\"integrator\": \"rk4_dense\""}) {
+  for (const char* key :
+       {"\"runs_per_s\"", "\"threads\": 2", "\"grid_runs\": 10", "\"wall_s\"",
+        "\"speedup_vs_1_thread\"", "\"max_err_vs_cvode_m\"", "\"rhs_ns_per_eval\"",
+        "\"time_to_accuracy\"", "\"integrator\": \"rk4_dense\""}) {
     EXPECT_NE(json.find(key), std::string::npos) << key;
   }
   const std::size_t at = json.find("\"max_err_vs_cvode_m\": ");

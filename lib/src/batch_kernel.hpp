@@ -26,8 +26,8 @@ namespace tandemtune::batch_detail {
 // model must go into one of the two (model.hpp), and these sizes remind whoever adds one.
 static_assert(sizeof(VehicleModel) == 160 && sizeof(ReferenceModel) == 64 &&
                   sizeof(LeaderLawModel) == 48 && sizeof(SensorModel) == 8 &&
-                  sizeof(AdmittanceModel) == 136 && sizeof(BeamModel) == 112 &&
-                  sizeof(DisturbanceModel) == 176 && sizeof(Model) == 936,
+                  sizeof(AdmittanceModel) == 136 && sizeof(BeamModel) == 120 &&
+                  sizeof(DisturbanceModel) == 176 && sizeof(Model) == 952,
               "a model member was added: list it in ForEachParameter or SameStructure");
 
 template <class Arch>
@@ -104,6 +104,7 @@ class Kernel final : public BatchKernel {
     B peak = B(0.0), max = B(-std::numeric_limits<double>::infinity());
     B min = B(std::numeric_limits<double>::infinity()), sum_squares = B(0.0), iae = B(0.0);
     B effort_squares = B(0.0), previous_abs = B(0.0), final = B(0.0);
+    B third_quarter = B(0.0), last_quarter = B(0.0);  // the envelope's (docs/model.md §12)
     B previous_rotor[4] = {B(0.0), B(0.0), B(0.0), B(0.0)};
   };
 
@@ -127,7 +128,8 @@ class Kernel final : public BatchKernel {
   }
 
   /// MetricSink::OnSample on the components the metric reads (z_L, z_F, the follower's rotors).
-  void Sample(std::size_t k, const B* z, double output_step, bool effort, Metric& m) const {
+  void Sample(std::size_t k, std::size_t outputs, const B* z, double output_step, bool effort,
+              Metric& m) const {
     const B err = z[0] - z[1];
     const B abs_err = xsimd::abs(err);
     if (k > 0) {
@@ -136,6 +138,11 @@ class Kernel final : public BatchKernel {
       m.min = xsimd::select(err < m.min, err, m.min);
       m.sum_squares += err * err;
       m.iae += 0.5 * (m.previous_abs + abs_err) * output_step;
+      if (4 * k > 3 * outputs) {
+        m.last_quarter = xsimd::select(m.last_quarter < abs_err, abs_err, m.last_quarter);
+      } else if (2 * k > outputs) {
+        m.third_quarter = xsimd::select(m.third_quarter < abs_err, abs_err, m.third_quarter);
+      }
       if (effort) {
         for (std::size_t i = 0; i < 4; ++i) {
           const B d = (z[2 + i] - m.previous_rotor[i]) / output_step;
@@ -173,7 +180,7 @@ class Kernel final : public BatchKernel {
       std::array<double, Loop::kSize> one;
       for (std::size_t j = 0; j < W; ++j) {
         for (std::size_t i = 0; i < Loop::kSize; ++i) one[i] = lanes[i][j];
-        if (CouplingDivergence(*lanes_[j], one) != nullptr) flag[j] = 1.0;
+        if (CouplingDivergence(*lanes_[j], one)) flag[j] = 1.0;
       }
       bad = B::load_aligned(flag) != B(0.0);
     }
@@ -240,7 +247,7 @@ class Kernel final : public BatchKernel {
       for (std::size_t j = 0; j < W; ++j) noise_[j].Reset(lanes_[j]->disturbance);
     }
     gather(x);
-    Sample(0, z, output_step, effort, metric);
+    Sample(0, outputs, z, output_step, effort, metric);
     if (held) {
       for (std::size_t j = 0; j < W; ++j) noise_[j].Advance(0);
       PackInputs();
@@ -274,7 +281,7 @@ class Kernel final : public BatchKernel {
                           z[c] = b.h00 * x0_[i] + b.h10 * h * f0_[i] + b.h01 * x[i] +
                                  b.h11 * h * f1[i];
                         }
-                        Sample(j, z, output_step, effort, metric);
+                        Sample(j, outputs, z, output_step, effort, metric);
                         return true;
                       });
       }
@@ -291,11 +298,23 @@ class Kernel final : public BatchKernel {
         stats.rhs_evals += 4 * substeps;
         if (!Check<Loop>(x, n, rerun, dead)) return;
         gather(x);
-        Sample(k, z, output_step, effort, metric);
+        Sample(k, outputs, z, output_step, effort, metric);
         if (held) {
           for (std::size_t j = 0; j < W; ++j) noise_[j].Advance(k);
           PackInputs();
         }
+      }
+    }
+    // docs/model.md §12: a stalled leader, judged on each lane's horizon state like the scalar
+    // run's, is left to the scalar run to report.
+    {
+      alignas(64) double lanes[size][W];
+      for (std::size_t i = 0; i < size; ++i) x[i].store_aligned(lanes[i]);
+      std::array<double, size> one;
+      for (std::size_t j = 0; j < n; ++j) {
+        if (rerun[j]) continue;
+        for (std::size_t i = 0; i < size; ++i) one[i] = lanes[i][j];
+        rerun[j] = LeaderStalled(*lanes_[j], one);
       }
     }
     Finish(n, numerics, outputs, stats, metric, results, rerun);
@@ -316,9 +335,11 @@ class Kernel final : public BatchKernel {
               const IntegratorStats& stats, const Metric& m, std::span<RunResult> results,
               std::span<const bool> rerun) const {
     alignas(64) double peak[W], max[W], min[W], squares[W], iae[W], final[W], effort[W];
+    alignas(64) double third[W], last[W];
     m.peak.store_aligned(peak), m.max.store_aligned(max), m.min.store_aligned(min);
     m.sum_squares.store_aligned(squares), m.iae.store_aligned(iae);
     m.final.store_aligned(final), m.effort_squares.store_aligned(effort);
+    m.third_quarter.store_aligned(third), m.last_quarter.store_aligned(last);
     const auto count = static_cast<double>(outputs);
     for (std::size_t j = 0; j < n; ++j) {
       if (rerun[j]) continue;
@@ -335,6 +356,10 @@ class Kernel final : public BatchKernel {
       out.iae = iae[j];
       out.final_value = final[j];
       if (packed_.track_effort && outputs > 0) out.effort = std::sqrt(effort[j] / (4 * count));
+      if (outputs >= 8) {  // MetricSink::metrics()
+        out.tail_peak = last[j];
+        if (third[j] > 0.0) out.growth = last[j] / third[j];
+      }
       r.step = numerics.integrator == IntegratorKind::kRk4Dense ? numerics.dense_step
                                                                 : numerics.rk4_step;
     }

@@ -43,7 +43,7 @@ void JacobianPattern(const Model& model, std::span<const double> x, double* scra
                                            0.1 * trial,
                                        1.0) -
                            1.0;
-      probe[i] = x[i] + 0.05 * r * (1.0 + std::abs(x[i]));
+      probe[i] = x[i] + 1e-6 * r * (1.0 + std::abs(x[i]));  // no command saturates
     }
     EvaluateJacobian(model, probe.data(), dx.data(), scratch);
     for (std::size_t k = 0; k < n * n; ++k) {

@@ -35,6 +35,7 @@ BeamModel BuildBeam(const Scenario& s) {
   b.rot_damping = s.grip.rot_damping;
   b.static_deflection = mp * s.gravity / (2.0 * s.grip.stiffness);
   b.sin_divergence_tilt = std::sin(s.simulation.divergence_tilt);
+  b.sin_max_tilt = std::sin(s.acceptance.max_tilt);
   b.divergence_stretch = s.simulation.divergence_stretch;
   return b;
 }
@@ -50,9 +51,10 @@ VehicleModel BuildVehicle(const Scenario& s) {
   SetVehicleBody(s, s.vehicle, v);
   v.design_thrust_constant = s.vehicle.thrust_constant;
   v.arm_length = s.vehicle.arm_length;
-  v.rotor_limits = s.vehicle.rotor_max > 0.0;
-  v.rotor_min = s.vehicle.rotor_min;
-  v.rotor_max = s.vehicle.rotor_max;
+  const RotorBoundsInfo bounds = RotorBounds(s);  // docs/model.md §10
+  v.rotor_limits = bounds.on;
+  v.rotor_min = bounds.on ? bounds.min : 0.0;
+  v.rotor_max = bounds.on ? bounds.max : 0.0;
   v.hover_speed = std::sqrt(v.trim_mass * s.gravity / (4.0 * v.thrust_constant));
   const AttitudeParams& a = s.attitude;
   if (a.gain_mode == AttitudeGainMode::kExplicit) {
@@ -123,6 +125,7 @@ Model BuildModel(const Scenario& s) {
   m.disturbance.hold_step = s.simulation.output_step;
   m.divergence_angle = s.simulation.divergence_angle;
   m.divergence_half_width = s.simulation.divergence_half_width;
+  m.min_progress = s.acceptance.min_progress;
   // docs/model.md §9: the beam as a thin cylinder and its grips.
   m.beam = BuildBeam(s);
   // The composed closed loop of the scenario's coupling, sensor and follower law (docs/design.md):
@@ -164,9 +167,22 @@ double BeamTilt(const Model& model, std::span<const double> x) {
                             [&](auto loop) { return decltype(loop)::Tilt(model, x.data()); });
 }
 
-const char* CouplingDivergence(const Model& model, std::span<const double> x) {
+Departure CouplingDivergence(const Model& model, std::span<const double> x) {
   return dynamics::WithLoop(model.system,
                             [&](auto loop) { return decltype(loop)::Divergence(model, x.data()); });
+}
+
+bool LeaderStalled(const Model& model, std::span<const double> x) {
+  // docs/model.md §12: per axis, the leader's displacement over its reference's.
+  const std::size_t leader = model.layout->leader() + vehicle_state::kPos;
+  const std::size_t reference = model.layout->Block("reference").offset;
+  for (int i = 0; i < 3; ++i) {
+    const double start = model.reference.start[i];
+    const double commanded = x[reference + dynamics::reference_state::kPos + i] - start;
+    if (!(std::abs(commanded) >= 0.1)) continue;
+    if (!((x[leader + i] - start) / commanded >= model.min_progress)) return true;
+  }
+  return false;
 }
 
 }  // namespace tandemtune
@@ -185,7 +201,7 @@ bool SameStructure(const Model& a, const Model& b) {
          d.accel_noise == e.accel_noise && d.leader_noise == e.leader_noise &&
          d.turbulence == e.turbulence && d.gust_tau_horizontal == e.gust_tau_horizontal &&
          d.gust_tau_vertical == e.gust_tau_vertical && a.track_effort == b.track_effort &&
-         a.track_tilt == b.track_tilt;
+         a.track_tilt == b.track_tilt && a.min_progress == b.min_progress;
 }
 
 }  // namespace tandemtune

@@ -50,8 +50,16 @@ bool HasWind(const Scenario& s) {
   return w.turbulence > 0.0 || w.mean[0] != 0.0 || w.mean[1] != 0.0 || w.mean[2] != 0.0;
 }
 
+RotorBoundsInfo RotorBounds(const Scenario& s) {
+  RotorBoundsInfo b;
+  b.on = s.vehicle.rotor_max > 0.0 || s.simulation.coupling == Coupling::kPhysical;
+  b.min = s.vehicle.rotor_min;
+  b.max = s.vehicle.rotor_max > 0.0 ? s.vehicle.rotor_max : kPhysicalRotorMax;
+  return b;
+}
+
 SimulationParams ResolveIntegrator(const Scenario& s) {
-  return ResolveIntegrator(s.simulation, s.vehicle.rotor_max > 0.0, HasHeldNoise(s));
+  return ResolveIntegrator(s.simulation, RotorBounds(s).on, HasHeldNoise(s));
 }
 
 SimulationParams ResolveIntegrator(const SimulationParams& numerics, bool rotor_limits,
@@ -119,20 +127,21 @@ std::string Validate(const Scenario& scenario) {
     return fmt::format("payload.radius: must be below half of payload.beam_length = {} (got {})",
                        scenario.payload.beam_length, scenario.payload.radius);
   }
-  // docs/robust.md: rotor bounds must let both vehicles hover.
+  // docs/model.md §10: rotor bounds must let both vehicles hover.
   const VehicleParams& veh = scenario.vehicle;
-  if (veh.rotor_max > 0.0) {
-    if (!(veh.rotor_min < veh.rotor_max)) {
-      return fmt::format("vehicle.rotor_min: must be below vehicle.rotor_max = {} (got {})",
-                         veh.rotor_max, veh.rotor_min);
+  if (const RotorBoundsInfo bounds = RotorBounds(scenario); bounds.on) {
+    const char* whose = veh.rotor_max > 0.0 ? "" : " (the physical coupling's default)";
+    if (!(bounds.min < bounds.max)) {
+      return fmt::format("vehicle.rotor_min: must be below vehicle.rotor_max = {}{} (got {})",
+                         bounds.max, whose, veh.rotor_min);
     }
     const double hover = std::sqrt((veh.mass + 0.5 * scenario.payload.mass) * scenario.gravity /
                                    (4.0 * veh.thrust_constant));
-    if (!(veh.rotor_min < hover && hover < veh.rotor_max)) {
+    if (!(bounds.min < hover && hover < bounds.max)) {
       return fmt::format(
           "vehicle.rotor_max: the hover speed {:.1f} rpm at payload.mass = {} kg must lie inside "
-          "[vehicle.rotor_min, vehicle.rotor_max] = [{}, {}]",
-          hover, scenario.payload.mass, veh.rotor_min, veh.rotor_max);
+          "[vehicle.rotor_min, vehicle.rotor_max] = [{}, {}]{}",
+          hover, scenario.payload.mass, bounds.min, bounds.max, whose);
     }
   }
   const TuningParams& t = scenario.tuning;

@@ -12,7 +12,6 @@
 namespace tandemtune {
 namespace {
 
-constexpr double kInf = std::numeric_limits<double>::infinity();
 constexpr std::string_view kIntegrators[] = {"rk4", "cvode",  "rk4_dense", "auto",
                                              "dp5", "dopri5", "dirk"};
 constexpr std::string_view kCouplings[] = {"paper", "physical"};
@@ -36,9 +35,6 @@ constexpr std::string_view kStiffMethods[] = {"explicit", "bdf"};
         [](const Scenario& s) -> double { return s.FIELD; },         \
         [](Scenario& s, double v) { s.FIELD = v; }                   \
   }
-#define TT_POSITIVE(KEY, FIELD, UNIT, DESC) TT_REAL(KEY, FIELD, UNIT, 0.0, true, kInf, true, DESC)
-#define TT_NONNEGATIVE(KEY, FIELD, UNIT, DESC) \
-  TT_REAL(KEY, FIELD, UNIT, 0.0, false, kInf, true, DESC)
 #define TT_INTEGER(KEY, FIELD, LO, HI, DESC)                                      \
   ParameterInfo {                                                                 \
     KEY, "-", DESC, ParamType::kInteger, LO, HI, false, false, {},                \
@@ -54,48 +50,54 @@ constexpr std::string_view kStiffMethods[] = {"explicit", "bdf"};
 
 const std::array kParameters = {
     // docs/model.md §2: the vehicles.
-    TT_POSITIVE("gravity", gravity, "m/s^2", "g, gravitational acceleration"),
-    TT_POSITIVE("vehicle.mass", vehicle.mass, "kg", "mQ, mass of each quadrotor"),
-    TT_POSITIVE("vehicle.thrust_constant", vehicle.thrust_constant, "N/rpm^2",
-                "kF, rotor thrust F_i = kF w_i^2"),
-    TT_POSITIVE("vehicle.drag_constant", vehicle.drag_constant, "N*m/rpm^2",
-                "kM, rotor drag torque M_i = kM w_i^2"),
-    TT_POSITIVE("vehicle.arm_length", vehicle.arm_length, "m", "l, arm length"),
-    TT_POSITIVE("vehicle.inertia.x", vehicle.inertia[0], "kg*m^2", "Ixx"),
-    TT_POSITIVE("vehicle.inertia.y", vehicle.inertia[1], "kg*m^2", "Iyy"),
-    TT_POSITIVE("vehicle.inertia.z", vehicle.inertia[2], "kg*m^2", "Izz"),
-    TT_POSITIVE("vehicle.rotor_time_constant", vehicle.rotor_time_constant, "s",
-                "tau_m, first-order lag of the rotor speeds"),
-    TT_NONNEGATIVE("vehicle.rotor_min", vehicle.rotor_min, "rpm",
-                   "lowest rotor speed the mixer commands (with rotor_max > 0)"),
-    TT_NONNEGATIVE("vehicle.rotor_max", vehicle.rotor_max, "rpm",
-                   "highest rotor speed the mixer commands; 0 = no bounds"),
-    TT_NONNEGATIVE("payload.mass", payload.mass, "kg", "mP, beam mass; each vehicle carries half"),
-    TT_POSITIVE("payload.beam_length", payload.beam_length, "m",
-                "L_b; the follower starts at (-L_b, 0, 0)"),
-    TT_POSITIVE("payload.radius", payload.radius, "m",
-                "r_b, radius of the beam as a thin cylinder (physical coupling)"),
+    TT_REAL("gravity", gravity, "m/s^2", 0.5, false, 50.0, false, "g, gravitational acceleration"),
+    TT_REAL("vehicle.mass", vehicle.mass, "kg", 0.02, false, 200.0, false,
+            "mQ, mass of each quadrotor"),
+    TT_REAL("vehicle.thrust_constant", vehicle.thrust_constant, "N/rpm^2", 1e-11, false, 1e-4,
+            false, "kF, rotor thrust F_i = kF w_i^2"),
+    TT_REAL("vehicle.drag_constant", vehicle.drag_constant, "N*m/rpm^2", 1e-13, false, 1e-5, false,
+            "kM, rotor drag torque M_i = kM w_i^2"),
+    TT_REAL("vehicle.arm_length", vehicle.arm_length, "m", 0.01, false, 5.0, false,
+            "l, arm length"),
+    TT_REAL("vehicle.inertia.x", vehicle.inertia[0], "kg*m^2", 1e-6, false, 1e3, false, "Ixx"),
+    TT_REAL("vehicle.inertia.y", vehicle.inertia[1], "kg*m^2", 1e-6, false, 1e3, false, "Iyy"),
+    TT_REAL("vehicle.inertia.z", vehicle.inertia[2], "kg*m^2", 1e-6, false, 1e3, false, "Izz"),
+    TT_REAL("vehicle.rotor_time_constant", vehicle.rotor_time_constant, "s", 1e-4, false, 2.0,
+            false, "tau_m, first-order lag of the rotor speeds"),
+    TT_REAL("vehicle.rotor_min", vehicle.rotor_min, "rpm", 0.0, false, 1e6, false,
+            "lowest rotor speed the mixer commands, where the rotors are bounded"),
+    TT_REAL("vehicle.rotor_max", vehicle.rotor_max, "rpm", 0.0, false, 1e6, false,
+            "highest rotor speed the mixer commands; 0 = the coupling's default: none on "
+            "paper, 10000 on physical"),
+    TT_REAL("payload.mass", payload.mass, "kg", 0.0, false, 200.0, false,
+            "mP, beam mass; each vehicle carries half"),
+    TT_REAL("payload.beam_length", payload.beam_length, "m", 0.1, false, 100.0, false,
+            "L_b; the follower starts at (-L_b, 0, 0)"),
+    TT_REAL("payload.radius", payload.radius, "m", 1e-4, false, 5.0, false,
+            "r_b, radius of the beam as a thin cylinder (physical coupling)"),
     // docs/model.md §2: inner attitude loop (eq. 6).
-    TT_POSITIVE("attitude.omega_roll_pitch", attitude.omega_roll_pitch, "rad/s",
-                "w_a, designed roll/pitch bandwidth"),
-    TT_POSITIVE("attitude.zeta_roll_pitch", attitude.zeta_roll_pitch, "-",
-                "zeta_a, designed roll/pitch damping ratio"),
-    TT_POSITIVE("attitude.omega_yaw", attitude.omega_yaw, "rad/s", "w_psi, designed yaw bandwidth"),
-    TT_POSITIVE("attitude.zeta_yaw", attitude.zeta_yaw, "-", "designed yaw damping ratio"),
+    TT_REAL("attitude.omega_roll_pitch", attitude.omega_roll_pitch, "rad/s", 0.01, false, 1e3,
+            false, "w_a, designed roll/pitch bandwidth"),
+    TT_REAL("attitude.zeta_roll_pitch", attitude.zeta_roll_pitch, "-", 0.01, false, 100.0, false,
+            "zeta_a, designed roll/pitch damping ratio"),
+    TT_REAL("attitude.omega_yaw", attitude.omega_yaw, "rad/s", 0.01, false, 1e3, false,
+            "w_psi, designed yaw bandwidth"),
+    TT_REAL("attitude.zeta_yaw", attitude.zeta_yaw, "-", 0.01, false, 100.0, false,
+            "designed yaw damping ratio"),
     TT_CHOICE("attitude.gains", attitude.gain_mode, AttitudeGainMode, kGainModes,
               "designed from the plant (follow the mass) or the explicit gains below"),
-    TT_NONNEGATIVE("attitude.explicit.kp_roll", attitude.explicit_gains.kp_roll, "rpm/rad",
-                   "kP_phi when gains = explicit"),
-    TT_NONNEGATIVE("attitude.explicit.kd_roll", attitude.explicit_gains.kd_roll, "rpm*s/rad",
-                   "kD_phi when gains = explicit"),
-    TT_NONNEGATIVE("attitude.explicit.kp_pitch", attitude.explicit_gains.kp_pitch, "rpm/rad",
-                   "kP_theta when gains = explicit"),
-    TT_NONNEGATIVE("attitude.explicit.kd_pitch", attitude.explicit_gains.kd_pitch, "rpm*s/rad",
-                   "kD_theta when gains = explicit"),
-    TT_NONNEGATIVE("attitude.explicit.kp_yaw", attitude.explicit_gains.kp_yaw, "rpm/rad",
-                   "kP_psi when gains = explicit"),
-    TT_NONNEGATIVE("attitude.explicit.kd_yaw", attitude.explicit_gains.kd_yaw, "rpm*s/rad",
-                   "kD_psi when gains = explicit"),
+    TT_REAL("attitude.explicit.kp_roll", attitude.explicit_gains.kp_roll, "rpm/rad", 0.0, false,
+            1e9, false, "kP_phi when gains = explicit"),
+    TT_REAL("attitude.explicit.kd_roll", attitude.explicit_gains.kd_roll, "rpm*s/rad", 0.0, false,
+            1e9, false, "kD_phi when gains = explicit"),
+    TT_REAL("attitude.explicit.kp_pitch", attitude.explicit_gains.kp_pitch, "rpm/rad", 0.0, false,
+            1e9, false, "kP_theta when gains = explicit"),
+    TT_REAL("attitude.explicit.kd_pitch", attitude.explicit_gains.kd_pitch, "rpm*s/rad", 0.0, false,
+            1e9, false, "kD_theta when gains = explicit"),
+    TT_REAL("attitude.explicit.kp_yaw", attitude.explicit_gains.kp_yaw, "rpm/rad", 0.0, false, 1e9,
+            false, "kP_psi when gains = explicit"),
+    TT_REAL("attitude.explicit.kd_yaw", attitude.explicit_gains.kd_yaw, "rpm*s/rad", 0.0, false,
+            1e9, false, "kD_psi when gains = explicit"),
     // docs/model.md §3: manoeuvre and leader.
     TT_REAL("manoeuvre.target.x", manoeuvre.target[0], "m", -400.0, false, 400.0, false,
             "leader target x, stepped at t = 0"),
@@ -103,16 +105,22 @@ const std::array kParameters = {
             "leader target y"),
     TT_REAL("manoeuvre.target.z", manoeuvre.target[2], "m", -400.0, false, 400.0, false,
             "leader target z (up)"),
-    TT_POSITIVE("manoeuvre.shaping_omega", manoeuvre.shaping_omega, "rad/s",
-                "w_n of the second-order shaping filter"),
-    TT_POSITIVE("manoeuvre.shaping_zeta", manoeuvre.shaping_zeta, "-",
-                "zeta of the shaping filter"),
-    TT_NONNEGATIVE("leader.kp.x", leader.kp[0], "1/s^2", "leader position gain kP_x (eq. 2)"),
-    TT_NONNEGATIVE("leader.kp.y", leader.kp[1], "1/s^2", "leader position gain kP_y"),
-    TT_NONNEGATIVE("leader.kp.z", leader.kp[2], "1/s^2", "leader position gain kP_z"),
-    TT_NONNEGATIVE("leader.kd.x", leader.kd[0], "1/s", "leader velocity gain kD_x"),
-    TT_NONNEGATIVE("leader.kd.y", leader.kd[1], "1/s", "leader velocity gain kD_y"),
-    TT_NONNEGATIVE("leader.kd.z", leader.kd[2], "1/s", "leader velocity gain kD_z"),
+    TT_REAL("manoeuvre.shaping_omega", manoeuvre.shaping_omega, "rad/s", 1e-3, false, 1e3, false,
+            "w_n of the second-order shaping filter"),
+    TT_REAL("manoeuvre.shaping_zeta", manoeuvre.shaping_zeta, "-", 0.01, false, 100.0, false,
+            "zeta of the shaping filter"),
+    TT_REAL("leader.kp.x", leader.kp[0], "1/s^2", 0.0, false, 1e4, false,
+            "leader position gain kP_x (eq. 2)"),
+    TT_REAL("leader.kp.y", leader.kp[1], "1/s^2", 0.0, false, 1e4, false,
+            "leader position gain kP_y"),
+    TT_REAL("leader.kp.z", leader.kp[2], "1/s^2", 0.0, false, 1e4, false,
+            "leader position gain kP_z"),
+    TT_REAL("leader.kd.x", leader.kd[0], "1/s", 0.0, false, 1e4, false,
+            "leader velocity gain kD_x"),
+    TT_REAL("leader.kd.y", leader.kd[1], "1/s", 0.0, false, 1e4, false,
+            "leader velocity gain kD_y"),
+    TT_REAL("leader.kd.z", leader.kd[2], "1/s", 0.0, false, 1e4, false,
+            "leader velocity gain kD_z"),
     // docs/model.md §4: follower admittance.
     TT_CHOICE("follower.sensor", follower.sensor, SensorKind, kSensors,
               "what the follower measures: force_imu (grip force, filtered IMU acceleration; "
@@ -123,25 +131,35 @@ const std::array kParameters = {
               "position"),
     TT_CHOICE("follower.far_end_axes", follower.far_end_axes, AxisSet, kAxisSets,
               "the axes in which far_end rebuilds the contact motion from the beam"),
-    TT_NONNEGATIVE("follower.virtual_mass.x", follower.virtual_mass[0], "kg", "m_v, x axis"),
-    TT_NONNEGATIVE("follower.virtual_mass.y", follower.virtual_mass[1], "kg", "m_v, y axis"),
-    TT_NONNEGATIVE("follower.virtual_mass.z", follower.virtual_mass[2], "kg", "m_v, z axis"),
-    TT_NONNEGATIVE("follower.damping.x", follower.damping[0], "N*s/m", "c, x axis"),
-    TT_NONNEGATIVE("follower.damping.y", follower.damping[1], "N*s/m", "c, y axis"),
-    TT_NONNEGATIVE("follower.damping.z", follower.damping[2], "N*s/m", "c, z axis"),
-    TT_NONNEGATIVE("follower.stiffness.x", follower.stiffness[0], "N/m", "K, x axis"),
-    TT_NONNEGATIVE("follower.stiffness.y", follower.stiffness[1], "N/m", "K, y axis"),
-    TT_NONNEGATIVE("follower.stiffness.z", follower.stiffness[2], "N/m", "K, z axis"),
-    TT_POSITIVE("follower.accel_filter_rate", follower.accel_filter_rate, "1/s",
-                "N_a, bandwidth of the IMU acceleration filter"),
-    TT_POSITIVE("follower.derivative_filter_rate", follower.derivative_filter_rate, "1/s",
-                "N, filter rate of the derivative of e"),
-    TT_NONNEGATIVE("follower.p_x", follower.p_x, "rad*kg/N", "P_x = p_x / m"),
-    TT_NONNEGATIVE("follower.p_y", follower.p_y, "rad*kg/N", "P_y = p_y / m"),
-    TT_NONNEGATIVE("follower.d_x", follower.d_x, "rad*s*kg/N", "D_x = d_x / m"),
-    TT_NONNEGATIVE("follower.d_y", follower.d_y, "rad*s*kg/N", "D_y = d_y / m"),
-    TT_POSITIVE("follower.p_z", follower.p_z, "rpm/N", "P_Z, the tuned vertical gain"),
-    TT_NONNEGATIVE("follower.d_z", follower.d_z, "rpm*s/N", "D_Z"),
+    TT_REAL("follower.virtual_mass.x", follower.virtual_mass[0], "kg", 0.0, false, 1e4, false,
+            "m_v, x axis"),
+    TT_REAL("follower.virtual_mass.y", follower.virtual_mass[1], "kg", 0.0, false, 1e4, false,
+            "m_v, y axis"),
+    TT_REAL("follower.virtual_mass.z", follower.virtual_mass[2], "kg", 0.0, false, 1e4, false,
+            "m_v, z axis"),
+    TT_REAL("follower.damping.x", follower.damping[0], "N*s/m", 0.0, false, 1e6, false,
+            "c, x axis"),
+    TT_REAL("follower.damping.y", follower.damping[1], "N*s/m", 0.0, false, 1e6, false,
+            "c, y axis"),
+    TT_REAL("follower.damping.z", follower.damping[2], "N*s/m", 0.0, false, 1e6, false,
+            "c, z axis"),
+    TT_REAL("follower.stiffness.x", follower.stiffness[0], "N/m", 0.0, false, 1e6, false,
+            "K, x axis"),
+    TT_REAL("follower.stiffness.y", follower.stiffness[1], "N/m", 0.0, false, 1e6, false,
+            "K, y axis"),
+    TT_REAL("follower.stiffness.z", follower.stiffness[2], "N/m", 0.0, false, 1e6, false,
+            "K, z axis"),
+    TT_REAL("follower.accel_filter_rate", follower.accel_filter_rate, "1/s", 1e-3, false, 1e5,
+            false, "N_a, bandwidth of the IMU acceleration filter"),
+    TT_REAL("follower.derivative_filter_rate", follower.derivative_filter_rate, "1/s", 1e-3, false,
+            1e5, false, "N, filter rate of the derivative of e"),
+    TT_REAL("follower.p_x", follower.p_x, "rad*kg/N", 0.0, false, 1e3, false, "P_x = p_x / m"),
+    TT_REAL("follower.p_y", follower.p_y, "rad*kg/N", 0.0, false, 1e3, false, "P_y = p_y / m"),
+    TT_REAL("follower.d_x", follower.d_x, "rad*s*kg/N", 0.0, false, 1e3, false, "D_x = d_x / m"),
+    TT_REAL("follower.d_y", follower.d_y, "rad*s*kg/N", 0.0, false, 1e3, false, "D_y = d_y / m"),
+    TT_REAL("follower.p_z", follower.p_z, "rpm/N", 0.0, true, 1e9, false,
+            "P_Z, the tuned vertical gain"),
+    TT_REAL("follower.d_z", follower.d_z, "rpm*s/N", 0.0, false, 1e6, false, "D_Z"),
     // docs/model.md §9: the grips of the physical coupling.
     TT_CHOICE("grip.kind", grip.kind, GripKind, kGripKinds,
               "pin (no moment) or rigid (also a moment) grips"),
@@ -158,39 +176,39 @@ const std::array kParameters = {
     // docs/model.md §5: numerics.
     TT_REAL("simulation.horizon", simulation.horizon, "s", 0.0, true, 86400.0, false,
             "T, simulated time"),
-    TT_POSITIVE("simulation.output_step", simulation.output_step, "s",
-                "output and metric sampling period; divides the horizon"),
+    TT_REAL("simulation.output_step", simulation.output_step, "s", 1e-9, false, 100.0, false,
+            "output and metric sampling period; divides the horizon"),
     TT_CHOICE("simulation.integrator", simulation.integrator, IntegratorKind, kIntegrators,
               "auto (rk4_dense for paper; for physical, stiff_method), rk4_dense (RK4 with dense "
               "output), rk4 (step divides the output step), SUNDIALS cvode, dp5 (Dormand-Prince "
               "at dense_step), dopri5 (the adaptive pair at cvode_rtol) or dirk (ARKODE's "
               "implicit RK at cvode_rtol)"),
-    TT_POSITIVE("simulation.rk4_step", simulation.rk4_step, "s",
-                "RK4 step; divides the output step"),
-    TT_POSITIVE("simulation.dense_step", simulation.dense_step, "s",
-                "rk4_dense step; divides the horizon"),
+    TT_REAL("simulation.rk4_step", simulation.rk4_step, "s", 1e-12, false, 100.0, false,
+            "RK4 step; divides the output step"),
+    TT_REAL("simulation.dense_step", simulation.dense_step, "s", 1e-12, false, 100.0, false,
+            "rk4_dense step; divides the horizon"),
     TT_REAL("simulation.cvode_rtol", simulation.cvode_rtol, "-", 1e-14, false, 0.1, false,
             "CVODE relative tolerance"),
-    TT_POSITIVE("simulation.cvode_atol", simulation.cvode_atol, "state units",
-                "CVODE absolute tolerance, every state"),
+    TT_REAL("simulation.cvode_atol", simulation.cvode_atol, "state units", 1e-16, false, 1.0, false,
+            "CVODE absolute tolerance, every state"),
     TT_CHOICE("simulation.cvode_method", simulation.cvode_method, CvodeMethod, kCvodeMethods,
               "CVODE method: adams (fixed-point iteration) or bdf (Newton, for stiff systems)"),
     TT_REAL("simulation.stiff_rtol", simulation.stiff_rtol, "-", 1e-14, false, 0.1, false,
             "relative tolerance of CVODE BDF when integrator = auto on the physical coupling"),
-    TT_POSITIVE("simulation.stiff_atol", simulation.stiff_atol, "state units",
-                "absolute tolerance of CVODE BDF when integrator = auto on the physical coupling"),
+    TT_REAL("simulation.stiff_atol", simulation.stiff_atol, "state units", 1e-16, false, 1.0, false,
+            "absolute tolerance of CVODE BDF when integrator = auto on the physical coupling"),
     TT_INTEGER("simulation.stiff_max_order", simulation.stiff_max_order, 1.0, 5.0,
                "BDF order limit when integrator = auto on the physical coupling"),
-    TT_POSITIVE("simulation.stiff_rk4_step", simulation.stiff_rk4_step, "s",
-                "RK4 step on the physical coupling (rk4_step is the paper coupling's); divides the "
-                "output step"),
+    TT_REAL("simulation.stiff_rk4_step", simulation.stiff_rk4_step, "s", 1e-12, false, 100.0, false,
+            "RK4 step on the physical coupling (rk4_step is the paper coupling's); divides the "
+            "output step"),
     TT_CHOICE("simulation.stiff_method", simulation.stiff_method, StiffMethod, kStiffMethods,
               "integrator = auto on the physical coupling: explicit (rk4_dense in SIMD batches at "
               "stiff_step_factor over the fastest mode's rate, BDF below stiff_min_step) or bdf"),
     TT_REAL("simulation.stiff_step_factor", simulation.stiff_step_factor, "-", 0.0, true, 2.5,
             false, "the explicit stiff path's step times the fastest mode's rate (RK4: < 2.8)"),
-    TT_POSITIVE("simulation.stiff_min_step", simulation.stiff_min_step, "s",
-                "the smallest step of the explicit stiff path; below it, BDF"),
+    TT_REAL("simulation.stiff_min_step", simulation.stiff_min_step, "s", 1e-12, false, 100.0, false,
+            "the smallest step of the explicit stiff path; below it, BDF"),
     TT_CHOICE("simulation.cvode_jacobian", simulation.cvode_jacobian, JacobianKind, kJacobians,
               "the BDF Newton iteration's Jacobian: autodiff (exact) or differences (CVODE's "
               "difference quotients)"),
@@ -207,12 +225,12 @@ const std::array kParameters = {
               "paper (the vehicles never touch) or physical (a rigid beam held by two grips)"),
     TT_REAL("simulation.divergence_angle", simulation.divergence_angle, "rad", 0.0, true,
             1.5707963267948966, true, "|roll| or |pitch| at which a run diverges"),
-    TT_POSITIVE("simulation.divergence_half_width", simulation.divergence_half_width, "m",
-                "a position beyond +-this on any axis diverges"),
+    TT_REAL("simulation.divergence_half_width", simulation.divergence_half_width, "m", 1e-3, false,
+            1e6, false, "a position beyond +-this on any axis diverges"),
     TT_REAL("simulation.divergence_tilt", simulation.divergence_tilt, "rad", 0.0, true,
             1.5707963267948966, false, "physical: the beam's tilt from horizontal that diverges"),
-    TT_POSITIVE("simulation.divergence_stretch", simulation.divergence_stretch, "m",
-                "physical: a grip's stretch that diverges"),
+    TT_REAL("simulation.divergence_stretch", simulation.divergence_stretch, "m", 1e-4, false, 100.0,
+            false, "physical: a grip's stretch that diverges"),
     TT_CHOICE("tuning.metric", tuning.metric, MetricKind, kMetrics,
               "figure of merit of a run: peak |Err_z|, RMS, IAE or |final Err_z|"),
     TT_CHOICE("tuning.objective", tuning.objective, ObjectiveKind, kObjectives,
@@ -221,14 +239,31 @@ const std::array kParameters = {
               "1 - objective_level)"),
     TT_REAL("tuning.objective_level", tuning.objective_level, "-", 0.0, true, 1.0, true,
             "q of the quantile and cvar objectives"),
-    TT_NONNEGATIVE("tuning.effort_weight", tuning.effort_weight, "m*s/rpm",
-                   "w: a run's objective is its metric + w * the follower's RMS rotor-speed rate "
-                   "[rpm/s]; 0 = off"),
-    TT_NONNEGATIVE("tuning.tilt_weight", tuning.tilt_weight, "m/rad",
-                   "w_t: a run's objective gains w_t * the beam's peak tilt from the horizontal "
-                   "[rad]; 0 = off"),
-    TT_NONNEGATIVE("tuning.metric_weight", tuning.metric_weight, "-",
-                   "w_m: the weight of tuning.metric in the objective w_m J + w_e E + w_t tilt"),
+    TT_REAL("tuning.effort_weight", tuning.effort_weight, "m*s/rpm", 0.0, false, 1e6, false,
+            "w: a run's objective is its metric + w * the follower's RMS rotor-speed rate "
+            "[rpm/s]; 0 = off"),
+    TT_REAL("tuning.tilt_weight", tuning.tilt_weight, "m/rad", 0.0, false, 1e6, false,
+            "w_t: a run's objective gains w_t * the beam's peak tilt from the horizontal "
+            "[rad]; 0 = off"),
+    TT_REAL("tuning.metric_weight", tuning.metric_weight, "-", 0.0, false, 1e6, false,
+            "w_m: the weight of tuning.metric in the objective w_m J + w_e E + w_t tilt"),
+    // docs/model.md §12: acceptance, set by the user.
+    TT_REAL("acceptance.max_error", acceptance.max_error, "m", 0.0, true, 1e3, false,
+            "the largest tuning metric (a robust objective: over the samples) a validated case "
+            "may reach [m, or m*s for the IAE]"),
+    TT_REAL("acceptance.max_tilt", acceptance.max_tilt, "rad", 0.0, true, 1.5707963267948966, true,
+            "physical: the largest tilt of the beam from the horizontal; beyond it a run "
+            "ends tilted"),
+    TT_REAL("acceptance.max_growth", acceptance.max_growth, "-", 1.0, false, 1e6, false,
+            "the largest growth of the error's envelope: peak |Err_z| of the horizon's last "
+            "quarter over the quarter before's"),
+    TT_REAL("acceptance.min_progress", acceptance.min_progress, "-", 0.0, false, 1.0, false,
+            "the least share of its reference's displacement the leader must cover by the "
+            "horizon; below it a run ends stalled"),
+    TT_REAL("acceptance.relative_ratio", acceptance.relative_ratio, "-", 1.0, false, 1e3, false,
+            "the schedule is flagged near the per-mass optimum within this ratio of its metric"),
+    TT_REAL("acceptance.relative_floor", acceptance.relative_floor, "m", 0.0, false, 1e3, false,
+            "... or within this excess over it [m, or m*s for the IAE]"),
     // docs/robust.md: model error, a wrong mass estimate, the samples.
     TT_CHOICE("uncertainty.distribution", uncertainty.distribution, SpreadDistribution,
               kDistributions,
@@ -286,8 +321,6 @@ const std::array kParameters = {
 };
 
 #undef TT_REAL
-#undef TT_POSITIVE
-#undef TT_NONNEGATIVE
 #undef TT_INTEGER
 #undef TT_CHOICE
 
@@ -382,6 +415,29 @@ std::string DisplayName(std::string_view key) {
   return std::string(key);
 }
 
+namespace {
+
+// A bound as a reader types it: shortest round-trip digits, in powers of ten written "1e9" and
+// "1e-7" beyond [1e-3, 1e5); an integer's in its digits.
+std::string BoundText(double v, ParamType type) {
+  const double magnitude = std::abs(v);
+  if (type == ParamType::kInteger) return fmt::format("{}", static_cast<long long>(v));
+  if (v == 0.0 || (magnitude >= 1e-3 && magnitude < 1e5)) return fmt::format("{}", v);
+  for (int digits = 0; digits <= 16; ++digits) {
+    std::string text = fmt::format("{:.{}e}", v, digits);
+    if (std::stod(text) != v) continue;
+    const std::size_t e = text.find('e');
+    std::string mantissa = text.substr(0, e), exponent = text.substr(e + 1);
+    const bool negative = exponent.front() == '-';
+    exponent.erase(0, 1);
+    exponent.erase(0, std::min(exponent.find_first_not_of('0'), exponent.size() - 1));
+    return mantissa + "e" + (negative ? "-" : "") + exponent;
+  }
+  return fmt::format("{}", v);
+}
+
+}  // namespace
+
 std::string RangeText(const ParameterInfo& info) {
   if (info.type == ParamType::kChoice) {
     std::string out;
@@ -394,14 +450,14 @@ std::string RangeText(const ParameterInfo& info) {
   const bool has_lower = std::isfinite(info.lower);
   const bool has_upper = std::isfinite(info.upper);
   if (has_lower && !has_upper) {
-    return fmt::format("{} {}", info.lower_open ? ">" : ">=", info.lower);
+    return fmt::format("{} {}", info.lower_open ? ">" : ">=", BoundText(info.lower, info.type));
   }
   if (!has_lower && has_upper) {
-    return fmt::format("{} {}", info.upper_open ? "<" : "<=", info.upper);
+    return fmt::format("{} {}", info.upper_open ? "<" : "<=", BoundText(info.upper, info.type));
   }
   if (!has_lower && !has_upper) return "any finite";
-  return fmt::format("{}{}, {}{}", info.lower_open ? "(" : "[", info.lower, info.upper,
-                     info.upper_open ? ")" : "]");
+  return fmt::format("{}{}, {}{}", info.lower_open ? "(" : "[", BoundText(info.lower, info.type),
+                     BoundText(info.upper, info.type), info.upper_open ? ")" : "]");
 }
 
 std::string FormatValue(const ParameterInfo& info, double value) {

@@ -8,6 +8,7 @@
 #include "tandemtune/disturbance.hpp"
 #include "tandemtune/dynamics.hpp"
 #include "tandemtune/integrators.hpp"
+#include "tandemtune/spectrum.hpp"
 
 namespace tandemtune {
 namespace {
@@ -19,9 +20,11 @@ constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 // 0).
 class MetricSink final : public SampleSink {
  public:
-  MetricSink(const Model& model, double output_step, SampleObserver* observer, StopToken stop)
+  MetricSink(const Model& model, const SimulationParams& numerics, SampleObserver* observer,
+             StopToken stop)
       : model_(model),
-        output_step_(output_step),
+        output_step_(numerics.output_step),
+        outputs_(static_cast<std::size_t>(std::llround(numerics.horizon / numerics.output_step))),
         observer_(observer),
         stop_(stop),
         components_{model.layout->leader_height(),
@@ -53,8 +56,8 @@ class MetricSink final : public SampleSink {
       stopped_ = true;
       return false;
     }
-    if (const char* why = DivergenceReason(x)) {
-      reason_ = why;
+    if (const Departure why = DivergenceReason(x)) {
+      departure_ = why;
       return false;
     }
     return true;
@@ -77,6 +80,12 @@ class MetricSink final : public SampleSink {
       sum_squares_ += err * err;
       iae_ += 0.5 * (previous_abs_ + abs_err) * output_step_;
       ++count_;
+      // docs/model.md §12: the envelope's last two quarters, (N/2, 3N/4] and (3N/4, N].
+      if (4 * k > 3 * outputs_) {
+        last_quarter_ = std::max(last_quarter_, abs_err);
+      } else if (2 * k > outputs_) {
+        third_quarter_ = std::max(third_quarter_, abs_err);
+      }
       if (model_.track_effort) {  // docs/robust.md: the follower's rotor-speed rates
         for (std::size_t i = 2; i < 6; ++i) {
           const double d = (x[components_[i]] - previous_rotor_[i - 2]) / output_step_;
@@ -94,28 +103,30 @@ class MetricSink final : public SampleSink {
     return true;
   }
 
-  // docs/model.md §5: non-finite state, |φ| or |θ| at the limit, or a position outside the box.
-  const char* DivergenceReason(std::span<const double> x) const {
+  // docs/model.md §5: non-finite state, |φ| or |θ| at the limit, or a position outside the box;
+  // the coupling's own rules (§9, §12).
+  Departure DivergenceReason(std::span<const double> x) const {
     namespace vs = vehicle_state;
+    constexpr RunStatus kDiverged = RunStatus::kDiverged;
     for (double v : x) {
-      if (!std::isfinite(v)) return "a state became non-finite";
+      if (!std::isfinite(v)) return {kDiverged, "a state became non-finite"};
     }
     for (std::size_t vehicle : vehicles_) {
       for (std::size_t i = 0; i < 2; ++i) {
         if (std::abs(x[vehicle + vs::kEuler + i]) >= model_.divergence_angle) {
-          return "roll or pitch reached the divergence angle";
+          return {kDiverged, "roll or pitch reached the divergence angle"};
         }
       }
       for (std::size_t i = 0; i < 3; ++i) {
         if (std::abs(x[vehicle + vs::kPos + i]) > model_.divergence_half_width) {
-          return "a position left the divergence box";
+          return {kDiverged, "a position left the divergence box"};
         }
       }
     }
-    return coupling_checks_ ? CouplingDivergence(model_, x) : nullptr;
+    return coupling_checks_ ? CouplingDivergence(model_, x) : Departure{};
   }
 
-  const char* reason() const { return reason_; }
+  const Departure& departure() const { return departure_; }
   bool stopped() const { return stopped_; }
   std::size_t samples() const { return samples_; }
   double end_time() const { return end_time_; }
@@ -132,12 +143,17 @@ class MetricSink final : public SampleSink {
       m.effort = std::sqrt(effort_squares_ / static_cast<double>(4 * count_));
     }
     if (model_.track_tilt) m.tilt = tilt_;
+    if (outputs_ >= 8) {
+      m.tail_peak = last_quarter_;
+      if (third_quarter_ > 0.0) m.growth = last_quarter_ / third_quarter_;
+    }
     return m;
   }
 
  private:
   const Model& model_;
   double output_step_;
+  std::size_t outputs_;  // N, the samples after t = 0
   SampleObserver* observer_;
   StopToken stop_;
   std::size_t components_[6];   // z_L, z_F, the follower's four rotor speeds
@@ -145,7 +161,7 @@ class MetricSink final : public SampleSink {
   bool coupling_checks_;        // the coupling has states, and rules of its own for them
   DisturbanceGenerator noise_;  // a sample's held noise (docs/model.md §11)
   bool stopped_ = false;
-  const char* reason_ = nullptr;
+  Departure departure_;
   std::size_t samples_ = 0;
   double end_time_ = 0.0;
   double peak_ = 0.0;
@@ -155,6 +171,7 @@ class MetricSink final : public SampleSink {
   double iae_ = 0.0;
   double effort_squares_ = 0.0;
   double tilt_ = 0.0;
+  double third_quarter_ = 0.0, last_quarter_ = 0.0;  // the envelope's peaks there
   double previous_rotor_[4] = {0.0, 0.0, 0.0, 0.0};
   double previous_abs_ = 0.0;
   double final_ = kNaN;
@@ -175,6 +192,10 @@ const char* ToString(RunStatus status) {
       return "stopped";
     case RunStatus::kIntegrationFailed:
       return "integration_failed";
+    case RunStatus::kTilted:
+      return "tilted";
+    case RunStatus::kStalled:
+      return "stalled";
   }
   return "?";
 }
@@ -263,7 +284,7 @@ RunResult SimulateOnce(const Model& model, const SimulationParams& numerics, Wor
   std::span<double> state(buffer.data(), model.layout->size());
   InitialState(model, state);
 
-  MetricSink sink(model, numerics.output_step, observer, stop);
+  MetricSink sink(model, numerics, observer, stop);
   const IntegrationOutcome outcome =
       workspace.GetIntegrator(numerics.integrator).Integrate(model, numerics, state, sink);
 
@@ -273,22 +294,26 @@ RunResult SimulateOnce(const Model& model, const SimulationParams& numerics, Wor
   result.end_time = sink.end_time();
   // A solver that gives up between two samples may have been chasing a state that already left the
   // valid region (CVODE leaves its last reached state in `state`): that is divergence, not failure.
-  if (sink.reason() == nullptr &&
-      (sink.stopped() || (outcome.solver_failed && stop.stop_requested()))) {
+  if (!sink.departure() && (sink.stopped() || (outcome.solver_failed && stop.stop_requested()))) {
     result.status = RunStatus::kStopped;
     result.reason = "stopped on request";
     result.metrics = Metrics{kNaN, kNaN, kNaN, kNaN, kNaN, kNaN};
     return result;
   }
-  const char* diverged = sink.reason();
-  if (diverged == nullptr && outcome.rhs_non_finite) diverged = "a state became non-finite";
-  if (diverged == nullptr && outcome.solver_failed) diverged = sink.DivergenceReason(state);
-  if (diverged != nullptr) {
-    result.status = RunStatus::kDiverged;
-    result.reason = diverged;
+  Departure departure = sink.departure();
+  if (!departure && outcome.rhs_non_finite) {
+    departure = {RunStatus::kDiverged, "a state became non-finite"};
+  }
+  if (!departure && outcome.solver_failed) departure = sink.DivergenceReason(state);
+  if (departure) {
+    result.status = departure.status;
+    result.reason = departure.reason;
   } else if (outcome.solver_failed) {
     result.status = RunStatus::kFailed;
     result.reason = outcome.message;
+  } else if (LeaderStalled(model, state)) {  // `state` is the horizon's
+    result.status = RunStatus::kStalled;
+    result.reason = "the leader covered less than acceptance.min_progress of its reference";
   } else {
     result.status = RunStatus::kOk;
     result.metrics = sink.metrics();
@@ -317,20 +342,74 @@ double* FixedStep(SimulationParams& numerics) {
 
 }  // namespace
 
+namespace {
+
+// CVODE BDF at the stiff path's tolerances (docs/performance.md).
+SimulationParams StiffBdf(const SimulationParams& numerics, bool rotor_limits) {
+  SimulationParams bdf = numerics;
+  bdf.integrator = IntegratorKind::kCvode;
+  bdf.cvode_method = CvodeMethod::kBdf;
+  bdf.cvode_rtol = numerics.stiff_rtol;
+  bdf.cvode_atol = numerics.stiff_atol;
+  bdf.cvode_max_order = numerics.stiff_max_order;
+  return ResolveIntegrator(bdf, rotor_limits, false);
+}
+
+// The accurate reference: CVODE BDF at rtol 1e-9, atol 1e-11, the exact Jacobian
+// (docs/performance.md, "The verdict guard").
+SimulationParams ReferenceBdf(const SimulationParams& numerics, bool rotor_limits) {
+  SimulationParams bdf = numerics;
+  bdf.integrator = IntegratorKind::kCvode;
+  bdf.cvode_method = CvodeMethod::kBdf;
+  bdf.cvode_rtol = kReferenceRtol;
+  bdf.cvode_atol = kReferenceAtol;
+  bdf.cvode_max_order = 5;
+  bdf.cvode_jacobian = JacobianKind::kAutodiff;
+  bdf.cvode_linear_solver = LinearSolverKind::kAuto;
+  return ResolveIntegrator(bdf, rotor_limits, false);
+}
+
+}  // namespace
+
+SimulationParams ReferenceNumerics(const Model& model, const SimulationParams& numerics) {
+  return ReferenceBdf(numerics, model.leader.rotor_limits);
+}
+
 SimulationParams ResolveRun(const Model& model, const SimulationParams& numerics) {
-  SimulationParams r =
-      ResolveIntegrator(numerics, model.leader.rotor_limits, model.disturbance.fixed_step);
-  if (numerics.integrator != IntegratorKind::kAuto || numerics.coupling != Coupling::kPhysical ||
-      numerics.stiff_method != StiffMethod::kExplicit || r.integrator != IntegratorKind::kCvode) {
-    return r;  // not the stiff path (held noise resolved to rk4 already)
+  const bool limits = model.leader.rotor_limits, held = model.disturbance.fixed_step;
+  SimulationParams r = ResolveIntegrator(numerics, limits, held);
+  if (numerics.integrator != IntegratorKind::kAuto) return r;  // the user's integrator stands
+  // The verdict guard (docs/performance.md): the explicit step from the loop's modes at hover,
+  // so that RK4's numerical damping hides no growth and makes none.
+  const Spectrum spectrum = HoverSpectrum(model);
+  if (!spectrum.trusted) return r;  // a non-finite Jacobian: the run says the rest
+  if (HasGrowingMode(spectrum)) {
+    // A loop unstable at hover: where its growth ends (a limit, saturated rotors, a tilt) is
+    // sensitive to every error, so the reference integrates it; held noise keeps RK4 on the
+    // samples, at an eighth of the guarded step.
+    if (!held) return ReferenceBdf(numerics, limits);
+    const double h =
+        GuardedRk4Step(spectrum, r.rk4_step, numerics.horizon, numerics.stiff_step_factor) / 8.0;
+    r.rk4_step = numerics.output_step / std::ceil(numerics.output_step / h);
+    return r;
   }
-  std::array<double, kMaxStateSize> x{};
-  const std::span<double> state(x.data(), model.layout->size());
-  InitialState(model, state);
-  const double rho = SpectralRadiusEstimate(model, state);
-  if (!(rho > 0.0) || !std::isfinite(rho)) return r;
-  const double h = std::min(numerics.dense_step, numerics.stiff_step_factor / rho);
-  if (h < numerics.stiff_min_step) return r;
+  const bool explicit_stiff =
+      r.integrator == IntegratorKind::kCvode && numerics.stiff_method == StiffMethod::kExplicit;
+  if (r.integrator == IntegratorKind::kRk4) {  // held noise or rotor bounds: steps on the samples
+    const double h =
+        GuardedRk4Step(spectrum, r.rk4_step, numerics.horizon, numerics.stiff_step_factor);
+    if (h == r.rk4_step) return r;
+    if (!held && h < numerics.stiff_min_step) return StiffBdf(numerics, limits);
+    r.rk4_step = numerics.output_step / std::ceil(numerics.output_step / h);
+    return r;
+  }
+  if (r.integrator != IntegratorKind::kRk4Dense && !explicit_stiff) return r;  // BDF asked for
+  const double h =
+      GuardedRk4Step(spectrum, numerics.dense_step, numerics.horizon, numerics.stiff_step_factor);
+  if (r.integrator == IntegratorKind::kRk4Dense && h == numerics.dense_step) return r;
+  if (h < numerics.stiff_min_step) return StiffBdf(numerics, limits);
+  // The step count rounded up to a multiple of 16, so that the runs of one mass share it and
+  // batch together.
   constexpr double kMultiple = 16.0;
   const double steps = kMultiple * std::ceil(numerics.horizon / h / kMultiple);
   r.integrator = IntegratorKind::kRk4Dense;
@@ -355,14 +434,36 @@ RunResult SimulateResolved(const Model& model, const SimulationParams& numerics,
     return refused;
   }
   double* step = FixedStep(attempt);
+  // A fixed step the user chose outside RK4's stability region at hover is halved first: with the
+  // rotors bounded (or floored at 0) an unstable step need not blow up, and so need not show.
+  int halvings = 0;
+  if (step != nullptr && numerics.integrator != IntegratorKind::kAuto) {
+    const double radius = HoverSpectrum(model).Radius();
+    while (halvings<kMaxStepHalvings&& * step * radius> kRk4StableStepRadius) {
+      *step /= 2.0;
+      ++halvings;
+    }
+    if (*step * radius > kRk4StableStepRadius) {
+      RunResult refused;
+      refused.status = RunStatus::kIntegrationFailed;
+      refused.reason =
+          "the fixed-step integrator is unstable at every step down to 1/32 of the configured "
+          "one; use simulation.integrator: cvode";
+      refused.metrics = Metrics{kNaN, kNaN, kNaN, kNaN, kNaN, kNaN};
+      refused.step = *step;
+      refused.halvings = halvings;
+      return refused;
+    }
+  }
   RunResult result = SimulateOnce(model, attempt, workspace, observer, stop);
   if (step == nullptr) return result;
   result.step = *step;
-  // Not diverged, or diverged in its initial state (no step was taken): nothing to retry.
-  if (result.status != RunStatus::kDiverged || result.samples == 0) return result;
+  result.halvings = halvings;
+  // Not diverged (or tilted), or so in its initial state (no step was taken): nothing to retry.
+  if (!IsDeparture(result.status) || result.samples == 0) return result;
   // A step-doubling check, run only when the fixed step ends a run diverged (docs/design.md).
   IntegratorStats total = result.stats;
-  for (int halving = 1; halving <= kMaxStepHalvings; ++halving) {
+  for (int halving = halvings + 1; halving <= kMaxStepHalvings; ++halving) {
     const double previous_end = result.end_time, previous_step = *step;
     *step = previous_step / 2.0;  // still divides the output step and the horizon
     if (observer != nullptr) observer->Restart();
@@ -375,7 +476,7 @@ RunResult SimulateResolved(const Model& model, const SimulationParams& numerics,
     result.stats = total;
     result.step = *step;
     result.halvings = halving;
-    if (result.status != RunStatus::kDiverged) return result;
+    if (!IsDeparture(result.status)) return result;
     // The closed loop's own divergence happens at a time of its own, whatever the step; one in the
     // first few steps tells nothing, so the step is halved again.
     const double tolerance =
@@ -384,6 +485,17 @@ RunResult SimulateResolved(const Model& model, const SimulationParams& numerics,
         std::abs(result.end_time - previous_end) <= tolerance) {
       return result;  // physical
     }
+  }
+  // `auto` is the tool's choice, not the user's: it falls back to the stiff path's BDF, which
+  // held noise alone cannot take (docs/performance.md, "The verdict guard").
+  if (numerics.integrator == IntegratorKind::kAuto && !model.disturbance.fixed_step) {
+    if (observer != nullptr) observer->Restart();
+    RunResult bdf = SimulateOnce(model, StiffBdf(numerics, model.leader.rotor_limits), workspace,
+                                 observer, stop);
+    bdf.stats.steps += total.steps;
+    bdf.stats.rhs_evals += total.rhs_evals;
+    bdf.halvings = kMaxStepHalvings;
+    return bdf;
   }
   result.status = RunStatus::kIntegrationFailed;
   result.reason =

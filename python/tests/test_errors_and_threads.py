@@ -56,7 +56,7 @@ def test_the_keywords_are_named_as_the_flags_are(cli):
 
 def test_a_scenario_file_error_names_the_file_and_the_line(tmp_path):
     (tmp_path / "bad.yaml").write_text("follower:\n  p_z: -3\n")
-    with pytest.raises(ValueError, match=r"bad.yaml: line 2: follower.p_z: must be > 0 \(got -3\)"):
+    with pytest.raises(ValueError, match=r"bad.yaml: line 2: follower.p_z: must be in \(0, 1e9\] \(got -3\)"):
         tt.Scenario.load(tmp_path / "bad.yaml")
     with pytest.raises(FileNotFoundError):
         tt.Scenario.load(tmp_path / "missing.yaml")

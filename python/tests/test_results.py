@@ -34,7 +34,7 @@ def test_the_schema_is_the_scenarios():
     assert list(schema) == tt.Scenario().keys()
     pz = schema["follower.p_z"]
     assert pz["unit"] == "rpm/N" and pz["default"] == tt.Scenario()["follower.p_z"]
-    assert pz["lower"] == 0 and pz["lower_open"] and pz["range"] == "> 0"
+    assert pz["lower"] == 0 and pz["lower_open"] and pz["range"] == "(0, 1e9]"
     assert "physical" in schema["simulation.coupling"]["choices"]
 
 
@@ -64,7 +64,10 @@ def test_simulate_writes_what_simulate_out_writes(cli, tmp_path):
 def test_simulate_runs_the_physical_coupling_and_monte_carlo(cli, tmp_path):
     s = tt.Scenario()
     s["simulation.coupling"] = "physical"
-    code, _, _ = cli("simulate --set simulation.coupling=physical --mass 3 --out run.csv")
+    s["follower.law"] = "far_end"  # the law that carries the beam (the force law tips it)
+    code, _, _ = cli(
+        "simulate --set simulation.coupling=physical --set follower.law=far_end --mass 3 --out run.csv"
+    )
     assert code == 0
     r = tt.simulate(s, mass=3)
     assert r.ok and r.csv == read(tmp_path / "run.csv")

@@ -273,23 +273,27 @@ struct PhysicalCoupling {
     return std::asin(std::clamp(rb.m[2][0], -1.0, 1.0));
   }
 
-  /// docs/model.md §9: the beam's tilt reaching the limit, or a grip stretched beyond it.
-  static const char* Divergence(const Model& m, const double* leader, const double* follower,
-                                const double* beam) {
+  /// docs/model.md §9: the beam's tilt reaching the limit, or a grip stretched beyond it, is
+  /// divergence; a tilt beyond acceptance.max_tilt ends the run tilted (docs/model.md §12).
+  static Departure Divergence(const Model& m, const double* leader, const double* follower,
+                              const double* beam) {
     const Mat3<double> rb = QuaternionRotation(beam + beam_state::kQuat);
     const double d[3] = {rb.m[0][0], rb.m[1][0], rb.m[2][0]};
     if (std::abs(d[2]) >= m.beam.sin_divergence_tilt) {
-      return "the beam's tilt reached simulation.divergence_tilt";
+      return {RunStatus::kDiverged, "the beam's tilt reached simulation.divergence_tilt"};
     }
     for (int k = 0; k < 2; ++k) {
       double r[3], s[3];
       GripGeometry(m.beam, k, beam, d, k == 0 ? leader : follower, r, s);
       if (s[0] * s[0] + s[1] * s[1] + s[2] * s[2] >
           m.beam.divergence_stretch * m.beam.divergence_stretch) {
-        return "a grip stretched beyond simulation.divergence_stretch";
+        return {RunStatus::kDiverged, "a grip stretched beyond simulation.divergence_stretch"};
       }
     }
-    return nullptr;
+    if (std::abs(d[2]) > m.beam.sin_max_tilt) {
+      return {RunStatus::kTilted, "the beam's tilt exceeded acceptance.max_tilt"};
+    }
+    return {};
   }
 };
 

@@ -196,8 +196,8 @@ struct ClosedLoop {
     return Coupling::Tilt(m, x + kLeader, x + kFollower, x + kCoupling);
   }
 
-  /// Why x left the coupling's valid region, or nullptr.
-  static const char* Divergence(const Model& m, const double* x) {
+  /// Why x left the coupling's valid region, or none.
+  static Departure Divergence(const Model& m, const double* x) {
     return Coupling::Divergence(m, x + kLeader, x + kFollower, x + kCoupling);
   }
 };

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "tandemtune/model.hpp"
+#include "tandemtune/run_status.hpp"
 #include "tandemtune/state_layout.hpp"
 
 namespace tandemtune::dynamics {
@@ -74,8 +75,8 @@ struct PaperCoupling {
   static void AddSignals(std::vector<SignalInfo>&) {}
   static void WriteSignals(const Model&, const double*, const Interaction<double>&, double*) {}
   /// Its own divergence rules: none (docs/model.md §5 holds for the vehicles).
-  static const char* Divergence(const Model&, const double*, const double*, const double*) {
-    return nullptr;
+  static Departure Divergence(const Model&, const double*, const double*, const double*) {
+    return {};
   }
 };
 

@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <span>
 
+#include "tandemtune/run_status.hpp"
 #include "tandemtune/scenario.hpp"
 #include "tandemtune/state_layout.hpp"
 #include "tandemtune/vehicle.hpp"
@@ -72,6 +73,7 @@ struct BeamModelT {
   P rot_stiffness = 0.0;        ///< k_r [N·m/rad]
   P rot_damping = 0.0;          ///< c_r [N·m·s/rad]
   P sin_divergence_tilt = 0.0;  ///< sin of the tilt that diverges [-]
+  P sin_max_tilt = 0.0;         ///< sin of acceptance.max_tilt, beyond which a run is tilted [-]
   P divergence_stretch = 0.0;   ///< [m]
 };
 using BeamModel = BeamModelT<double>;
@@ -136,6 +138,9 @@ struct ModelT {
   // Divergence limits (docs/model.md §5).
   P divergence_angle = 0.0;       ///< [rad]
   P divergence_half_width = 0.0;  ///< [m]
+  /// acceptance.min_progress: below it the run is stalled (docs/model.md §12); read from each
+  /// lane's own model, never packed [-].
+  double min_progress = 0.0;
 };
 using Model = ModelT<double>;
 
@@ -184,7 +189,7 @@ void ForEachParameter(const ModelT<A>& from, ModelT<B>& to, F&& f) {
   f(e.static_deflection, g.static_deflection), f(e.stiffness, g.stiffness);
   f(e.damping, g.damping), f(e.twist_damping, g.twist_damping);
   f(e.rot_stiffness, g.rot_stiffness), f(e.rot_damping, g.rot_damping);
-  f(e.sin_divergence_tilt, g.sin_divergence_tilt);
+  f(e.sin_divergence_tilt, g.sin_divergence_tilt), f(e.sin_max_tilt, g.sin_max_tilt);
   f(e.divergence_stretch, g.divergence_stretch);
   const DisturbanceModelT<A>& d = from.disturbance;
   DisturbanceModelT<B>& h = to.disturbance;
@@ -225,8 +230,12 @@ void InitialState(const Model& model, std::span<double> x);
 void EvaluateSignals(const Model& model, std::span<const double> x, std::span<double> out);
 
 /// Why state `x` has left the coupling's own valid region (the physical beam's tilt or a grip's
-/// stretch, docs/model.md §9), or nullptr.
-const char* CouplingDivergence(const Model& model, std::span<const double> x);
+/// stretch, docs/model.md §9; its tilt beyond acceptance.max_tilt, §12), or none.
+Departure CouplingDivergence(const Model& model, std::span<const double> x);
+
+/// Whether the leader, at the horizon's state `x`, covered less than model.min_progress of its
+/// reference's displacement on some axis the reference moved by at least 10 cm (docs/model.md §12).
+bool LeaderStalled(const Model& model, std::span<const double> x);
 /// The beam's tilt from the horizontal at state `x` [rad]: the physical beam's axis, or in the
 /// paper coupling the line from the follower to the leader.
 double BeamTilt(const Model& model, std::span<const double> x);
@@ -238,7 +247,8 @@ void EvaluateJacobian(const Model& model, const double* x, double* dx, double* j
 
 /// Where the Jacobian of this model can be nonzero near `x`: column-major n·n flags into
 /// `pattern`, 1 on the diagonal and wherever EvaluateJacobian is nonzero (or not finite) at `x`
-/// or at two fixed perturbations of it, each state moved by up to 5 % of (1 + |x_i|). A term that
+/// or at two fixed perturbations of it, each state moved by up to 1e-6 (1 + |x_i|), small enough
+/// that no rotor command saturates (a saturated command has no derivative). A term that
 /// vanishes at one state (a zero angle, rate or force) does not vanish at all three; a term that
 /// is zero for this model at every state (a zero gain) is left out. `scratch` holds n·n values.
 void JacobianPattern(const Model& model, std::span<const double> x, double* scratch, char* pattern);

@@ -23,8 +23,9 @@ struct VehicleParams {
   double arm_length = 0.21;           ///< l [m]
   Axes inertia = {0.15, 0.15, 0.22};  ///< diag(Ixx, Iyy, Izz) [kg·m²]
   double rotor_time_constant = 0.03;  ///< τ_m, first-order rotor-speed lag [s]
-  /// Rotor-speed bounds the mixer saturates each command to (docs/robust.md); rotor_max = 0 is
-  /// no bounds (the default, the article's model) [rpm].
+  /// Rotor-speed bounds the mixer saturates each command to (docs/model.md §10); rotor_max = 0
+  /// is the coupling's default: no bounds on the paper coupling (the article's model),
+  /// [rotor_min, kPhysicalRotorMax] on the physical one (RotorBounds) [rpm].
   double rotor_min = 0.0;
   double rotor_max = 0.0;
   bool operator==(const VehicleParams&) const = default;
@@ -223,6 +224,32 @@ struct TuningParams {
   bool operator==(const TuningParams&) const = default;
 };
 
+/// What a run must do to pass (docs/model.md §12): absolute limits set by the user, judged by
+/// validate, run, the study and the robust report; the relative comparison with the per-mass
+/// optimum is reported beside them as flags. max_tilt and min_progress are also run statuses
+/// (tilted, stalled): such a run is no result for any command.
+struct AcceptanceParams {
+  /// The largest tuning metric a validated case may reach (under a robust objective, the
+  /// objective over the samples): 5 % of the default 2 m beam [m, or m·s for the IAE].
+  double max_error = 0.1;
+  /// The largest tilt of the physical beam from the horizontal; beyond it the run ends tilted
+  /// (15°) [rad].
+  double max_tilt = 0.2617993877991494;
+  /// The largest growth of the error's envelope at the end of the horizon: peak |Err_z| over the
+  /// last quarter of the horizon over the peak of the quarter before (Metrics::growth), judged
+  /// where the last quarter's peak exceeds 1 % of max_error [-].
+  double max_growth = 1.25;
+  /// The least share of its reference's displacement the leader must cover by the horizon, on
+  /// every axis the reference moves by 10 cm or more; below it the run ends stalled [-].
+  double min_progress = 0.5;
+  /// The relative comparison with the per-mass optimum (flags, not the verdict): the schedule is
+  /// "near the optimum" within this ratio of the optimum's metric ... [-]
+  double relative_ratio = 1.2;
+  /// ... or within this excess over it [m, or m·s for the IAE].
+  double relative_floor = 0.002;
+  bool operator==(const AcceptanceParams&) const = default;
+};
+
 /// Model error (docs/robust.md): each sample's truth differs from the design by a relative factor
 /// 1 + spread·u per parameter and vehicle, u uniform in [−1, 1] or a standard normal truncated at
 /// ±4. The controllers (attitude gains, hover speed, the follower's mass) keep the design values.
@@ -298,6 +325,7 @@ struct Scenario {
   GripParams grip;
   SimulationParams simulation;
   TuningParams tuning;
+  AcceptanceParams acceptance;
   UncertaintyParams uncertainty;
   DisturbanceParams disturbance;
   MonteCarloParams monte_carlo;
@@ -314,7 +342,7 @@ std::string Validate(const Scenario& scenario);
 /// physical, CVODE BDF at stiff_rtol, stiff_atol and stiff_max_order with the Jacobian of
 /// cvode_jacobian), the linear solver's auto resolved for the Jacobian, and on the physical
 /// coupling RK4 at stiff_rk4_step. Every other field as given.
-/// With `rotor_limits` (vehicle.rotor_max > 0), auto on the paper coupling is rk4 at rk4_step:
+/// With `rotor_limits` (RotorBounds), auto on the paper coupling is rk4 at rk4_step:
 /// saturated commands put kinks in the right-hand side that rk4_dense's 30 ms steps do not
 /// resolve (docs/robust.md has the measurement).
 /// With `held_noise` (HasHeldNoise), auto is rk4 on both couplings: the noise changes at every
@@ -330,6 +358,20 @@ SimulationParams ResolveIntegrator(const Scenario& scenario);
 bool HasHeldNoise(const Scenario& scenario);
 /// Whether they fly in a wind: a mean or turbulence.
 bool HasWind(const Scenario& scenario);
+
+/// The highest rotor speed of the physical coupling when vehicle.rotor_max is 0: with the default
+/// kF = 1.4e-7 N/rpm², 14 N a rotor, a thrust-to-weight of 1.6 for a 1 kg vehicle carrying half of
+/// a 5 kg beam (docs/model.md §10) [rpm].
+inline constexpr double kPhysicalRotorMax = 10000.0;
+
+/// The rotor-speed bounds a scenario's vehicles fly with (docs/model.md §10): on when
+/// vehicle.rotor_max > 0, or on the physical coupling, whose default upper bound is
+/// kPhysicalRotorMax. Without bounds a rotor command is still floored at 0.
+struct RotorBoundsInfo {
+  bool on = false;
+  double min = 0.0, max = 0.0;  ///< [rpm], when on
+};
+RotorBoundsInfo RotorBounds(const Scenario& scenario);
 
 /// The lightest payload the physical coupling accepts: below it the beam's dynamics degenerate
 /// (docs/model.md §9) [kg].

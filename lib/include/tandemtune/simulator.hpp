@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "tandemtune/model.hpp"
+#include "tandemtune/run_status.hpp"
 #include "tandemtune/scenario.hpp"
 #include "tandemtune/stop.hpp"
 
@@ -23,14 +24,6 @@ template <class P>
 struct DisturbanceInputsT;
 class BatchKernel;
 using DisturbanceInputs = DisturbanceInputsT<double>;
-
-/// kDiverged: the closed loop itself left the valid region (docs/model.md §5). kIntegrationFailed:
-/// a fixed-step integrator went unstable where a smaller step does not, down to the smallest step
-/// it retries (a numerical failure, not a physical one; the reason names the remedy). kFailed:
-/// CVODE gave up. kStopped: the caller's StopToken asked to stop; such a run is never a result.
-enum class RunStatus { kOk, kDiverged, kFailed, kStopped, kIntegrationFailed };
-/// "ok", "diverged", "failed", "stopped", "integration_failed"
-const char* ToString(RunStatus status);
 
 /// Err_z = z_L − z_F over the output samples k = 1 … T/Δt_out (docs/model.md §5). NaN unless the
 /// run is ok.
@@ -47,6 +40,12 @@ struct Metrics {
   /// With tuning.tilt_weight > 0 (docs/model.md §5): the largest |tilt| of the beam from the
   /// horizontal over the samples [rad]; NaN otherwise.
   double tilt = std::numeric_limits<double>::quiet_NaN();
+  /// The growth of the error's envelope at the end of the horizon (docs/model.md §12): peak
+  /// |Err_z| over the samples of the last quarter of the horizon, (3N/4, N], divided by the peak
+  /// over the quarter before, (N/2, 3N/4] [-]; NaN with fewer than 8 samples or a zero peak there.
+  double growth = std::numeric_limits<double>::quiet_NaN();
+  /// The peak |Err_z| of the last quarter itself [m].
+  double tail_peak = std::numeric_limits<double>::quiet_NaN();
 
   /// The signed extreme of largest magnitude (max or min) [m].
   double dominant_extreme() const { return (max >= -min) ? max : min; }
@@ -101,6 +100,12 @@ const char* SundialsVersion();
 /// stiff_step_factor / ρ < stiff_min_step (then BDF, as ResolveIntegrator has it).
 SimulationParams ResolveRun(const Model& model, const SimulationParams& numerics);
 
+/// The accurate reference every default verdict is checked against (docs/performance.md, "The
+/// verdict guard"): CVODE BDF at rtol kReferenceRtol and atol kReferenceAtol, order 5, the exact
+/// Jacobian; `integrator: auto` integrates a loop unstable at hover with it.
+SimulationParams ReferenceNumerics(const Model& model, const SimulationParams& numerics);
+inline constexpr double kReferenceRtol = 1e-9, kReferenceAtol = 1e-11;
+
 /// ẋ = f(x) of the model's composed closed loop (closed_loop.hpp); the one right-hand side every
 /// integrator calls. x and dx hold model.layout->size() values. `held`: a disturbed sample's
 /// values over the current output interval (docs/model.md §11), from the run's SampleSink.
@@ -152,5 +157,8 @@ RunResult Simulate(const Model& model, const SimulationParams& numerics, Workspa
 
 /// How many times Simulate halves an unstable fixed step (30 ms → 0.94 ms for rk4_dense).
 inline constexpr int kMaxStepHalvings = 5;
+/// h ρ beyond which a fixed RK4 step the user chose is halved before the run: inside the
+/// method's stability region (2.78 on the real axis, 2.83 on the imaginary one) with a margin.
+inline constexpr double kRk4StableStepRadius = 2.5;
 
 }  // namespace tandemtune

@@ -22,11 +22,13 @@ struct VehicleModelT {
   /// kF as the controller was designed with: the plant's unless a Monte Carlo sample perturbs it
   /// (docs/robust.md) [N/rpm²]
   P design_thrust_constant = 0.0;
-  P drag_constant = 0.0;      ///< kM [N·m/rpm²]
-  P arm_length = 0.0;         ///< l [m]
-  AxesOf<P> inertia{};        ///< Ixx, Iyy, Izz [kg·m²]
-  P rotor_rate = 0.0;         ///< 1/τ_m [1/s]
-  bool rotor_limits = false;  ///< the mixer saturates its commands to [rotor_min, rotor_max]
+  P drag_constant = 0.0;  ///< kM [N·m/rpm²]
+  P arm_length = 0.0;     ///< l [m]
+  AxesOf<P> inertia{};    ///< Ixx, Iyy, Izz [kg·m²]
+  P rotor_rate = 0.0;     ///< 1/τ_m [1/s]
+  /// The mixer saturates its commands to [rotor_min, rotor_max]; without bounds it still floors
+  /// them at 0: a rotor never turns backwards (docs/model.md §10).
+  bool rotor_limits = false;
   P rotor_min = 0.0, rotor_max = 0.0;  ///< [rpm]
   // Inner attitude PD (article eq. 6), [rpm/rad] and [rpm·s/rad].
   P kp_roll = 0.0, kd_roll = 0.0;
@@ -73,6 +75,14 @@ struct EulerTrig {
   }
 };
 
+/// ω² of a rotor speed ω, from its non-negative part: a rotor that a numerical step took below 0
+/// makes no thrust and no torque (docs/model.md §10) [rpm²].
+template <class T>
+inline T SpeedSquared(const T& w) {
+  const T positive = lanes::RaiseTo(w, T(0.0));
+  return positive * positive;
+}
+
 /// Thrust u4 = Σ kF ω_i² [N] and the resulting acceleration R(η)·e3·u4/m − g e3 [m/s²] of one
 /// vehicle, from its state block (docs/model.md §2, article eqs. 8–9), plus F/m of an external
 /// wrench when there is one (a grip, docs/model.md §9). Depends on the state only.
@@ -81,7 +91,8 @@ inline T ThrustAcceleration(const VehicleModelT<P>& v, const P& g, const T* x,
                             const EulerTrig<T>& e, T acc[3], const Wrench<T>* external = nullptr) {
   namespace vs = vehicle_state;
   const T* w = x + vs::kRotor;
-  const T thrust = v.thrust_constant * (w[0] * w[0] + w[1] * w[1] + w[2] * w[2] + w[3] * w[3]);
+  const T thrust = v.thrust_constant * (SpeedSquared(w[0]) + SpeedSquared(w[1]) +
+                                        SpeedSquared(w[2]) + SpeedSquared(w[3]));
   const T per_mass = thrust / v.mass;
   // R·e3 = (cφ sθ cψ + sφ sψ, cφ sθ sψ − sφ cψ, cφ cθ)  (docs/model.md §1)
   acc[0] = (e.cphi * e.stheta * e.cpsi + e.sphi * e.spsi) * per_mass;
@@ -131,16 +142,21 @@ inline void VehicleDerivatives(const VehicleModelT<P>& v, const P& g, const T* x
     for (T& c : command) {
       c = lanes::LowerTo(lanes::RaiseTo(c, T(v.rotor_min)), T(v.rotor_max));
     }
+  } else {  // no bounds, but no rotor is commanded to turn backwards
+    for (T& c : command) c = lanes::RaiseTo(c, T(0.0));
   }
   const T* w = x + vs::kRotor;
   for (int i = 0; i < 4; ++i) dx[vs::kRotor + i] = (command[i] - w[i]) * v.rotor_rate;
 
   // Rotor forces and torques from the actual speeds (eqs. 8–9, signs per docs/model.md §2).
-  const T f[4] = {v.thrust_constant * w[0] * w[0], v.thrust_constant * w[1] * w[1],
-                  v.thrust_constant * w[2] * w[2], v.thrust_constant * w[3] * w[3]};
+  // A rotor that a numerical step took below 0 makes no thrust and no torque (docs/model.md §10).
+  const T wp[4] = {lanes::RaiseTo(w[0], T(0.0)), lanes::RaiseTo(w[1], T(0.0)),
+                   lanes::RaiseTo(w[2], T(0.0)), lanes::RaiseTo(w[3], T(0.0))};
+  const T f[4] = {v.thrust_constant * wp[0] * wp[0], v.thrust_constant * wp[1] * wp[1],
+                  v.thrust_constant * wp[2] * wp[2], v.thrust_constant * wp[3] * wp[3]};
   T u1 = v.arm_length * (f[1] - f[3]);
   T u2 = v.arm_length * (f[2] - f[0]);
-  T u3 = v.drag_constant * (w[0] * w[0] - w[1] * w[1] + w[2] * w[2] - w[3] * w[3]);
+  T u3 = v.drag_constant * (wp[0] * wp[0] - wp[1] * wp[1] + wp[2] * wp[2] - wp[3] * wp[3]);
 
   // Translation: ṗ = v, m v̇ = R e3 u4 − m g e3 (+ F).
   ThrustAcceleration(v, g, x, trig, acc, external);

@@ -1,0 +1,58 @@
+// The closed loop linearised at a state: the eigenvalues of the exact Jacobian ∂f/∂x (model.hpp's
+// EvaluateJacobian), and the step at which classical RK4 keeps every mode's verdict
+// (docs/performance.md, "The verdict guard"). The Jacobian is split into its strongly connected
+// blocks (a permutation to block-triangular form), whose eigenvalues together are the matrix's, so
+// that a loop of weakly coupled parts costs the small blocks' decompositions, not the whole one.
+#pragma once
+
+#include <array>
+#include <complex>
+#include <cstddef>
+#include <span>
+
+#include "tandemtune/model.hpp"
+
+namespace tandemtune {
+
+/// Every eigenvalue of ∂f/∂x at one state [1/s].
+struct Spectrum {
+  static constexpr std::size_t kMax = 128;  ///< the largest state (integrators.hpp's kMaxStateSize)
+  std::size_t size = 0;                     ///< the number of eigenvalues, the state's size
+  std::array<std::complex<double>, kMax> eigenvalues{};
+  /// Every entry of the Jacobian finite and the eigenvalue solver converged: without it the
+  /// eigenvalues are not the loop's and say nothing.
+  bool trusted = false;
+  /// max |λ|, the stiffness an explicit step must resolve [1/s].
+  double Radius() const;
+  std::span<const std::complex<double>> values() const { return {eigenvalues.data(), size}; }
+};
+
+/// Below this |λ| a mode is neutral: an integrator of a position nothing holds, the beam
+/// quaternion's norm, a state no law reads (the default of `analyze --tolerance`) [1/s].
+inline constexpr double kNeutralRate = 1e-4;
+
+/// Whether a mode grows: not neutral (|λ| ≥ `neutral`), and Re λ above the round-off of an
+/// eigenvalue of that size, 1e-7 max(1, |λ|) [1/s].
+bool Grows(std::complex<double> lambda, double neutral = kNeutralRate);
+/// Whether some mode of the spectrum grows (docs/model.md §12: "unstable at hover").
+bool HasGrowingMode(const Spectrum& spectrum, double neutral = kNeutralRate);
+
+/// The spectrum at `x` (model.layout->size() values). Allocates nothing after a thread's first
+/// call: its scratch is the thread's own.
+Spectrum LinearSpectrum(const Model& model, std::span<const double> x);
+/// The same at the model's initial state, the hover rest state (docs/model.md §4, §9).
+Spectrum HoverSpectrum(const Model& model);
+
+/// RK4's numerical damping of a mode λ at step h: Re λ − ln|R(hλ)|/h, R the method's stability
+/// polynomial 1 + z + z²/2 + z³/6 + z⁴/24; positive where RK4 damps the mode more than the
+/// truth does [1/s].
+double Rk4NumericalDamping(std::complex<double> lambda, double h);
+
+/// The verdict guard (docs/performance.md): the largest step h ≤ h_max with h ρ ≤ factor (ρ the
+/// spectral radius: inside RK4's stability region) at which RK4's numerical damping changes no
+/// mode with Re λ ≥ −10/horizon by more than a tenth of max(|Re λ|, 1/horizon): an unstable mode
+/// stays unstable at nearly its rate, a neutral one stays neutral over the horizon. Searched in
+/// steps of 2^(−1/8) from h_max.
+double GuardedRk4Step(const Spectrum& spectrum, double h_max, double horizon, double factor);
+
+}  // namespace tandemtune

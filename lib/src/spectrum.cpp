@@ -1,0 +1,167 @@
+#include "tandemtune/spectrum.hpp"
+
+#include <Eigen/Eigenvalues>
+#include <algorithm>
+#include <cmath>
+#include <memory>
+
+#include "tandemtune/integrators.hpp"
+
+namespace tandemtune {
+namespace {
+
+static_assert(Spectrum::kMax == kMaxStateSize);
+
+using Block = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor,
+                            static_cast<int>(kMaxStateSize), static_cast<int>(kMaxStateSize)>;
+
+// One thread's scratch, made on its first call: the Jacobian, the blocks and Eigen's solver, all
+// of fixed capacity, so that no later call allocates.
+struct Scratch {
+  std::array<double, kMaxStateSize * kMaxStateSize> jacobian{};
+  std::array<double, kMaxStateSize> dx{};
+  // Tarjan's strongly connected components, iteratively.
+  std::array<int, kMaxStateSize> index{}, low{}, stack{}, component{}, next_edge{}, calls{};
+  std::array<bool, kMaxStateSize> on_stack{};
+  std::array<int, kMaxStateSize> members{};
+  Block block;
+  Eigen::EigenSolver<Block> solver;
+};
+
+Scratch& ThreadScratch() {
+  thread_local std::unique_ptr<Scratch> scratch;
+  if (!scratch) scratch = std::make_unique<Scratch>();
+  return *scratch;
+}
+
+// The strongly connected components of the graph i → j where A(i, j) ≠ 0, numbered into
+// s.component; returns their count.
+int Components(Scratch& s, int n) {
+  const auto edge = [&](int i, int j) { return i != j && s.jacobian[j * n + i] != 0.0; };
+  std::fill(s.index.begin(), s.index.begin() + n, -1);
+  int counter = 0, top = 0, components = 0;
+  for (int root = 0; root < n; ++root) {
+    if (s.index[root] >= 0) continue;
+    int depth = 0;
+    s.calls[depth] = root;
+    s.index[root] = s.low[root] = counter++;
+    s.stack[top++] = root;
+    s.on_stack[root] = true;
+    s.next_edge[root] = 0;
+    while (depth >= 0) {
+      const int v = s.calls[depth];
+      if (s.next_edge[v] < n) {
+        const int w = s.next_edge[v]++;
+        if (!edge(v, w)) continue;
+        if (s.index[w] < 0) {
+          s.index[w] = s.low[w] = counter++;
+          s.stack[top++] = w;
+          s.on_stack[w] = true;
+          s.next_edge[w] = 0;
+          s.calls[++depth] = w;
+        } else if (s.on_stack[w]) {
+          s.low[v] = std::min(s.low[v], s.index[w]);
+        }
+        continue;
+      }
+      if (s.low[v] == s.index[v]) {
+        int w;
+        do {
+          w = s.stack[--top];
+          s.on_stack[w] = false;
+          s.component[w] = components;
+        } while (w != v);
+        ++components;
+      }
+      if (--depth >= 0) {
+        const int parent = s.calls[depth];
+        s.low[parent] = std::min(s.low[parent], s.low[v]);
+      }
+    }
+  }
+  return components;
+}
+
+}  // namespace
+
+double Spectrum::Radius() const {
+  double r = 0.0;
+  for (const std::complex<double>& l : values()) r = std::max(r, std::abs(l));
+  return r;
+}
+
+bool Grows(std::complex<double> lambda, double neutral) {
+  const double magnitude = std::abs(lambda);
+  return magnitude >= neutral && lambda.real() > 1e-7 * std::max(1.0, magnitude);
+}
+
+bool HasGrowingMode(const Spectrum& spectrum, double neutral) {
+  for (const std::complex<double>& l : spectrum.values()) {
+    if (Grows(l, neutral)) return true;
+  }
+  return false;
+}
+
+Spectrum LinearSpectrum(const Model& model, std::span<const double> x) {
+  Spectrum out;
+  const int n = static_cast<int>(x.size());
+  out.size = x.size();
+  Scratch& s = ThreadScratch();
+  EvaluateJacobian(model, x.data(), s.dx.data(), s.jacobian.data());
+  for (int k = 0; k < n * n; ++k) {
+    if (!std::isfinite(s.jacobian[k])) return out;  // untrusted
+  }
+  const int components = Components(s, n);
+  std::size_t next = 0;
+  for (int c = 0; c < components; ++c) {
+    int size = 0;
+    for (int i = 0; i < n; ++i) {
+      if (s.component[i] == c) s.members[size++] = i;
+    }
+    if (size == 1) {
+      out.eigenvalues[next++] = s.jacobian[s.members[0] * n + s.members[0]];
+      continue;
+    }
+    s.block.resize(size, size);
+    for (int j = 0; j < size; ++j) {
+      for (int i = 0; i < size; ++i) s.block(i, j) = s.jacobian[s.members[j] * n + s.members[i]];
+    }
+    s.solver.compute(s.block, /*computeEigenvectors=*/false);
+    if (s.solver.info() != Eigen::Success) return out;
+    for (int i = 0; i < size; ++i) out.eigenvalues[next++] = s.solver.eigenvalues()[i];
+  }
+  out.trusted = true;
+  return out;
+}
+
+Spectrum HoverSpectrum(const Model& model) {
+  std::array<double, kMaxStateSize> x{};
+  const std::span<double> state(x.data(), model.layout->size());
+  InitialState(model, state);
+  return LinearSpectrum(model, state);
+}
+
+double Rk4NumericalDamping(std::complex<double> lambda, double h) {
+  const std::complex<double> z = h * lambda;
+  const std::complex<double> r = 1.0 + z * (1.0 + z * (0.5 + z * (1.0 / 6.0 + z / 24.0)));
+  return lambda.real() - std::log(std::abs(r)) / h;
+}
+
+double GuardedRk4Step(const Spectrum& spectrum, double h_max, double horizon, double factor) {
+  const double radius = spectrum.Radius();
+  double h = radius > 0.0 ? std::min(h_max, factor / radius) : h_max;
+  const double slowest = -10.0 / horizon, floor = 1.0 / horizon;
+  const auto keeps_verdicts = [&](double step) {
+    for (const std::complex<double>& l : spectrum.values()) {
+      if (l.real() < slowest) continue;
+      const double allowed = 0.1 * std::max(std::abs(l.real()), floor);
+      if (!(std::abs(Rk4NumericalDamping(l, step)) <= allowed)) return false;
+    }
+    return true;
+  };
+  const double shrink = std::exp2(-1.0 / 8.0);
+  for (int i = 0; i < 400 && !keeps_verdicts(h); ++i) h *= shrink;
+  return h;
+}
+
+}  // namespace tandemtune
