@@ -34,6 +34,9 @@ target_compile_definitions(batch_test PRIVATE
   "TANDEMTUNE_CORE_OBJECTS=\"$<JOIN:$<TARGET_OBJECTS:tandemtune_core>,:>\"")
 tandemtune_test(autodiff_test autodiff_test.cpp)
 tandemtune_test(physical_test physical_test.cpp)
+# The default path's verdicts against the reference at 300 points: started first.
+tandemtune_test(verdict_test verdict_test.cpp COST 50)
+target_link_libraries(verdict_test PRIVATE Eigen3::Eigen)
 target_link_libraries(autodiff_test PRIVATE Ceres::ceres)
 # The core's private vector operations against the SUNDIALS library's own.
 tandemtune_test(serial_ops_test serial_ops_test.cpp)

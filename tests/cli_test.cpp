@@ -128,6 +128,10 @@ INSTANTIATE_TEST_SUITE_P(
                 "simulation.horizon = 0.004 (got 0.004)"},
         BadCall{"simulate --mass -1 --out run.csv", nullptr,
                 "tandemtune: error: --mass: must be in [0, 200] (got -1)"},
+        // A rotor that never responds kept the leader on the ground and the run "ok".
+        BadCall{"simulate --set vehicle.rotor_time_constant=1e300 --out run.csv", nullptr,
+                "tandemtune: error: --set vehicle.rotor_time_constant: must be in [1e-4, 2] (got "
+                "1e+300)"},
         // The physical coupling's beam and grips (docs/model.md §9).
         BadCall{"simulate --set grip.stiffness=-1 --out run.csv", nullptr,
                 "tandemtune: error: --set grip.stiffness: must be in (0, 1e7] (got -1)"},

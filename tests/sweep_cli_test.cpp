@@ -149,6 +149,10 @@ INSTANTIATE_TEST_SUITE_P(
         BadGrid{"sweep --masses -1:1:2",
                 "tandemtune: error: --masses: must be in [0, 200] (got -1)"},
         BadGrid{"table --pz 0,40", "tandemtune: error: --pz: must be in (0, 1e9] (got 0)"},
+        // Masses beyond any beam two quadrotors carry are not results (they ran "ok" with empty
+        // metrics, and table took an optimum from them).
+        BadGrid{"sweep --masses 1e154,1e300",
+                "tandemtune: error: --masses: must be in [0, 200] (got 1e+154)"},
         BadGrid{"table --pz 50,40",
                 "tandemtune: error: --pz: gains must be strictly ascending (40 "
                 "follows 50)"},
