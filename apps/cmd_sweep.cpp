@@ -245,9 +245,13 @@ Action RegisterAnalyzeCommand(CLI::App& app) {
     WriteOutput(flags->out, AnalyzeCsv(job.grid, modes));
     const GridStability stability = Summarize(modes);
     std::cout << fmt::format(
-        "analyze: {} points of {} states in {:.3f} s with {} threads: {} stable, right-most real "
-        "part {:.4g} 1/s at worst; wrote {}\n",
+        "analyze: {} points of {} states in {:.3f} s with {} threads: {} stable{}, right-most "
+        "real part {:.4g} 1/s at worst; wrote {}\n",
         job.grid.size(), modes.empty() ? 0 : modes[0].states, wall, threads, stability.stable,
+        stability.untrusted > 0
+            ? fmt::format(", {} untrusted (a degenerate linearisation: see the csv)",
+                          stability.untrusted)
+            : "",
         stability.worst_real, Echo(flags->out));
     if (!figure->empty()) {
       DrawStabilityMap({flags->out}, *figure);

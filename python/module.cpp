@@ -467,6 +467,7 @@ py::dict AnalyzeFn(const Scenario& base, const GridArgs& a, double tolerance,
   d["csv"] = out.csv;
   d["points"] = job.grid.size();
   d["stable"] = out.stability.stable;
+  d["untrusted"] = out.stability.untrusted;
   d["worst_real"] = out.stability.worst_real;
   d["states"] = out.states;
   d["wall_s"] = out.wall;

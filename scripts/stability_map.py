@@ -3,8 +3,8 @@
 
 Usage: stability_map.py OUT.png A.csv [B.csv ...]
 One panel per CSV: the right-most eigenvalue's real part (of the closed loop linearised at hover)
-over its first two columns (the scheduling variable and the gain), with the boundary Re = 0 drawn
-and the unstable points marked. Writes OUT.png and OUT.svg, each through a temporary file beside it
+over its first two columns (the scheduling variable and the gain), with the boundary Re = 0 drawn,
+the unstable points marked and the untrusted ones (a degenerate linearisation) apart. Writes OUT.png and OUT.svg, each through a temporary file beside it
 (mkstemp) renamed over it, with plot.py's writer. A missing or malformed input: one line "error: ..." on stderr, exit 2.
 """
 import csv
@@ -34,12 +34,17 @@ def read(path):
         fail(f"{path}: larger than {MAX_BYTES >> 20} MiB")
     with open(path, newline="") as f:
         rows = list(csv.reader(f))
-    if len(rows) < 2 or "rightmost_real_per_s" not in rows[0]:
+    if len(rows) < 2 or "rightmost_real_per_s" not in rows[0] or "stable" not in rows[0]:
         fail(f"{path}: not a CSV of tandemtune analyze")
     head = rows[0]
-    col = head.index("rightmost_real_per_s")
+    col, verdict = head.index("rightmost_real_per_s"), head.index("stable")
+    points = []
     try:
-        points = [(float(r[0]), float(r[1]), float(r[col])) for r in rows[1:]]
+        for r in rows[1:]:
+            if r[verdict] not in ("yes", "no", "untrusted"):
+                raise ValueError(r[verdict])
+            value = float(r[col]) if r[verdict] != "untrusted" else math.nan
+            points.append((float(r[0]), float(r[1]), value, r[verdict]))
     except (ValueError, IndexError):
         fail(f"{path}: a row is not numeric")
     return head[0], head[1], points
@@ -70,16 +75,22 @@ def draw(out, files, titles=None):
         xs = sorted({p[0] for p in pts})
         ys = sorted({p[1] for p in pts})
         grid = [[math.nan] * len(xs) for _ in ys]
-        for x, y, v in pts:
-            grid[ys.index(y)][xs.index(x)] = math.copysign(math.log10(1 + abs(v)), v)
+        for x, y, v, _ in pts:
+            if math.isfinite(v):
+                grid[ys.index(y)][xs.index(x)] = math.copysign(math.log10(1 + abs(v)), v)
         ax.grid(False)
         mesh = ax.pcolormesh(xs, ys, grid, cmap="RdBu_r", norm=norm, shading="nearest")
         signs = {v > 0 for row in grid for v in row if math.isfinite(v)}
         if len(xs) > 1 and len(ys) > 1 and len(signs) == 2:
             ax.contour(xs, ys, grid, levels=[0.0], colors="k", linewidths=1.2)
-        bad = [(x, y) for x, y, v in pts if v >= 0]
+        bad = [(x, y) for x, y, _, stable in pts if stable == "no"]
         if bad:
             ax.plot([b[0] for b in bad], [b[1] for b in bad], "kx", ms=3, label="unstable")
+        odd = [(x, y) for x, y, _, stable in pts if stable == "untrusted"]
+        if odd:
+            ax.plot([b[0] for b in odd], [b[1] for b in odd], "o", color="0.5", ms=3,
+                    label="untrusted")
+        if bad or odd:
             ax.legend(loc="upper right", fontsize=7)
         title = titles[k] if titles else os.path.splitext(os.path.basename(path))[0]
         ax.set_title(title, fontsize=9)

@@ -82,6 +82,30 @@ TEST_F(Cli, AnalyzeWritesTheLibrarysSpectrumForBothCouplings) {
   EXPECT_EQ(bad.err, "tandemtune: error: --tolerance: must be a positive number (got 0)\n");
 }
 
+// A linearisation whose modes vanish at the tolerance cannot say "stable": an IMU filter of 1e-3
+// 1/s under a tolerance of 1e-2 adds three neutral modes to the composition's own six. It used to
+// count as stable.
+TEST_F(Cli, AnalyzeCallsADegenerateLinearisationUntrustedNeverStable) {
+  const Result r = Tool(
+      "analyze --set follower.accel_filter_rate=1e-3 --tolerance 1e-2 --masses 5 --pz 200 --out "
+      "a.csv");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("0 stable, 1 untrusted (a degenerate linearisation: see the csv)"),
+            std::string::npos)
+      << r.out;
+  const std::vector<std::string> rows = Lines(Slurp(dir_ / "a.csv"));
+  ASSERT_EQ(rows.size(), 2u);
+  EXPECT_EQ(rows[1].substr(0, rows[1].find(",,,,")), "5,200,untrusted");
+  Scenario s;
+  s.follower.accel_filter_rate = 1e-3;
+  const ModeSummary m = LinearModes(s, 1e-2);
+  EXPECT_FALSE(m.trusted);
+  EXPECT_FALSE(m.stable);
+  EXPECT_EQ(m.untrusted, "9 neutral modes where the composition has 6");
+  // At the default tolerance the same loop is judged.
+  EXPECT_TRUE(LinearModes(s, 1e-4).trusted);
+}
+
 TEST_F(Cli, TheStudyRunsEveryLawAndGripAndComparesThemInOneTable) {
   const Result r = Tool(
       "run --laws far_end,position --grips pin --masses 1,2,2.5,4,5 --pz 80:60:200 --rules 2 "

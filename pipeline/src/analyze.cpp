@@ -2,31 +2,61 @@
 
 #include <fmt/format.h>
 
-#include <Eigen/Dense>
 #include <cmath>
+#include <map>
 #include <mutex>
 #include <numbers>
+#include <tuple>
 
 #include "tandemtune/model.hpp"
+#include "tandemtune/spectrum.hpp"
 #include "tandemtune/tables.hpp"
 
 namespace tandemtune {
 
+namespace {
+
+int NeutralModes(const Spectrum& spectrum, double tolerance) {
+  int neutral = 0;
+  for (const std::complex<double>& l : spectrum.values()) neutral += std::abs(l) < tolerance;
+  return neutral;
+}
+
+// The neutral modes of the scenario's composition at the embedded defaults: the structure's own
+// (positions nothing holds, the quaternion's norm, the far end's held states). Computed once per
+// composition and tolerance.
+int StructuralNeutralModes(const Scenario& scenario, double tolerance) {
+  Scenario defaults;
+  defaults.simulation.coupling = scenario.simulation.coupling;
+  defaults.follower.law = scenario.follower.law;
+  defaults.follower.far_end_axes = scenario.follower.far_end_axes;
+  defaults.grip.kind = scenario.grip.kind;
+  using Key = std::tuple<Coupling, FollowerLawKind, AxisSet, GripKind, double>;
+  static std::mutex lock;
+  static std::map<Key, int> known;
+  const Key key{defaults.simulation.coupling, defaults.follower.law, defaults.follower.far_end_axes,
+                defaults.grip.kind, tolerance};
+  {
+    const std::lock_guard<std::mutex> hold(lock);
+    if (const auto it = known.find(key); it != known.end()) return it->second;
+  }
+  const int neutral = NeutralModes(HoverSpectrum(BuildModel(defaults)), tolerance);
+  const std::lock_guard<std::mutex> hold(lock);
+  known.emplace(key, neutral);
+  return neutral;
+}
+
+}  // namespace
+
 ModeSummary LinearModes(const Scenario& scenario, double tolerance, bool keep_eigenvalues) {
   const Model model = BuildModel(scenario);
-  const auto n = static_cast<Eigen::Index>(model.layout->size());
-  std::vector<double> x(static_cast<std::size_t>(n)), dx(x.size());
-  InitialState(model, x);
-  Eigen::MatrixXd a(n, n);
-  EvaluateJacobian(model, x.data(), dx.data(), a.data());  // column-major, as Eigen's default
-  const Eigen::EigenSolver<Eigen::MatrixXd> solver(a, /*computeEigenvectors=*/false);
-  const Eigen::VectorXcd lambda = solver.eigenvalues();
+  const Spectrum spectrum = HoverSpectrum(model);
   ModeSummary s;
-  s.states = static_cast<int>(n);
+  s.states = static_cast<int>(spectrum.size);
   s.rightmost_real = -HUGE_VAL;
-  for (Eigen::Index i = 0; i < n; ++i) {
-    const std::complex<double> l = lambda[i];
+  for (const std::complex<double>& l : spectrum.values()) {
     const double magnitude = std::abs(l);
+    if (!std::isfinite(magnitude)) continue;
     s.fastest = std::max(s.fastest, magnitude);
     if (keep_eigenvalues) {
       s.real.push_back(l.real());
@@ -43,7 +73,18 @@ ModeSummary LinearModes(const Scenario& scenario, double tolerance, bool keep_ei
       s.rightmost_damping = -l.real() / magnitude;
     }
   }
-  s.stable = s.rightmost_real < 0.0;
+  if (!spectrum.trusted) {
+    s.untrusted = "a non-finite Jacobian entry or no convergence of the eigenvalues";
+    return s;
+  }
+  const int structural = StructuralNeutralModes(scenario, tolerance);
+  if (s.neutral > structural) {
+    s.untrusted =
+        fmt::format("{} neutral modes where the composition has {}", s.neutral, structural);
+    return s;
+  }
+  s.trusted = true;
+  s.stable = !HasGrowingMode(spectrum, tolerance);
   return s;
 }
 
@@ -71,7 +112,8 @@ GridStability Summarize(const std::vector<ModeSummary>& modes) {
   GridStability s;
   for (const ModeSummary& m : modes) {
     s.stable += m.stable ? 1 : 0;
-    s.worst_real = std::max(s.worst_real, m.rightmost_real);
+    s.untrusted += m.trusted ? 0 : 1;
+    if (m.trusted) s.worst_real = std::max(s.worst_real, m.rightmost_real);
   }
   return s;
 }
@@ -90,6 +132,10 @@ std::string AnalyzeCsv(const SweepGrid& grid, const std::vector<ModeSummary>& mo
       csv += FormatValue(*axes[a].param, axes[a].values[at[a]]) + ",";
     }
     const ModeSummary& m = modes[i];
+    if (!m.trusted) {
+      csv += fmt::format("untrusted,,,,{},{},{}\n", Cell(m.fastest), m.neutral, m.states);
+      continue;
+    }
     csv += fmt::format("{},{},{},{},{},{},{}\n", m.stable ? "yes" : "no", Cell(m.rightmost_real),
                        Cell(m.rightmost_hz), Cell(m.rightmost_damping), Cell(m.fastest), m.neutral,
                        m.states);

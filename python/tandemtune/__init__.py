@@ -293,8 +293,9 @@ class ValidationResult(_CsvResult):
 
 
 class AnalysisResult(_CsvResult):
-    """`tandemtune analyze`'s results: csv, records, points, stable (how many), worst_real (the
-    right-most real part of all [1/s]), states, wall_s."""
+    """`tandemtune analyze`'s results: csv, records, points, stable (how many), untrusted (how
+    many linearisations cannot be judged), worst_real (the right-most real part of the trusted
+    ones [1/s]), states, wall_s."""
 
 
 def sweep(scenario=None, *, masses=None, pz=None, by=None, gain=None, sweep=None, samples=None,

@@ -20,7 +20,13 @@ namespace tandemtune {
 /// position nothing holds, the quaternion's norm, a state the law does not read) and counted apart;
 /// the others give the right-most mode.
 struct ModeSummary {
-  bool stable = false;             ///< every non-neutral mode has Re λ < 0
+  /// The linearisation can be judged: every entry of A finite, the eigenvalue solver converged, and
+  /// no more neutral modes than the same composition (coupling, law, grip) has at the embedded
+  /// defaults; a degenerate parameter (a rotor that never responds, a vanishing mass) makes
+  /// whole parts neutral. An untrusted point is neither stable nor unstable.
+  bool trusted = false;
+  std::string untrusted;           ///< why not, when not: one phrase
+  bool stable = false;             ///< trusted, and no mode grows (spectrum.hpp's Grows)
   double rightmost_real = 0.0;     ///< max Re λ over the non-neutral modes [1/s]
   double rightmost_hz = 0.0;       ///< its frequency |Im λ| / 2π [Hz]
   double rightmost_damping = 0.0;  ///< its damping ratio −Re λ / |λ| [-]
@@ -40,16 +46,18 @@ std::vector<ModeSummary> AnalyzeGrid(const Scenario& base, const SweepGrid& grid
                                      const std::function<void(std::size_t)>& on_point = {},
                                      StopToken stop = {});
 
-/// Over a grid's spectra: how many points are stable, and the right-most real part of all [1/s]
-/// (−∞ for no point).
+/// Over a grid's spectra: how many points are stable, how many cannot be judged, and the
+/// right-most real part of the trusted ones [1/s] (−∞ for no point).
 struct GridStability {
   std::size_t stable = 0;
+  std::size_t untrusted = 0;
   double worst_real = -HUGE_VAL;
 };
 GridStability Summarize(const std::vector<ModeSummary>& modes);
 
-/// The CSV of `tandemtune analyze`: the grid's columns, then stable, rightmost_real_per_s,
-/// rightmost_hz, rightmost_damping, fastest_per_s, neutral_modes, states.
+/// The CSV of `tandemtune analyze`: the grid's columns, then stable (yes, no, or untrusted),
+/// rightmost_real_per_s, rightmost_hz, rightmost_damping, fastest_per_s, neutral_modes, states
+/// (the right-most columns empty where untrusted).
 std::string AnalyzeCsv(const SweepGrid& grid, const std::vector<ModeSummary>& modes);
 
 }  // namespace tandemtune
