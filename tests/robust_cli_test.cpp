@@ -297,6 +297,7 @@ TEST(Records, AMonteCarloPointKeepsItsSamplesSummaryThroughTheCheckpoint) {
   p.samples = 10;
   p.samples_ok = 9;
   p.objective = 0.3;
+  p.error = 0.3;  // no weights: the objective is the error
   p.sample_mean = 0.2;
   p.sample_median = 0.18;
   p.sample_p95 = std::nan("");  // a tenth of the samples failed
@@ -348,9 +349,14 @@ TEST(Records, AMonteCarloPointKeepsItsSamplesSummaryThroughTheCheckpoint) {
   const std::string forged =
       record.substr(0, record.find(" 10 9 ")) + " 10 11" + record.substr(record.find(" 10 9 ") + 5);
   EXPECT_EQ(DecodePoint('P', forged, robust, 10, &index, &q), "sample counts that no run gives");
+  // Without weights an error other than the objective was not written by this tuning.
+  PointResult other = p;
+  other.error = 0.25;
+  EXPECT_EQ(DecodePoint('P', EncodePoint('P', 4, other), robust, 10, &index, &q),
+            "an error that is not the run's");
   // Under the nominal objective a record whose objective is the nominal run's reads back.
   PointResult n = p;
-  n.objective = p.metrics.peak_abs;
+  n.objective = n.error = p.metrics.peak_abs;
   ASSERT_EQ(DecodePoint('P', EncodePoint('P', 4, n), MetricKind::kPeakAbs, 10, &index, &q), "");
   EXPECT_EQ(q.objective, 0.02);
   EXPECT_EQ(q.sample_mean, 0.2);

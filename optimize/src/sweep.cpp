@@ -65,11 +65,14 @@ PointResult EvaluateSamples(const Scenario& scenario, const RunResult& run, Work
   p.stats = run.stats;
   p.objective = run.status == RunStatus::kOk ? run.metrics.Objective(scenario.tuning)
                                              : std::numeric_limits<double>::quiet_NaN();
+  p.error = run.status == RunStatus::kOk ? run.metrics.Get(scenario.tuning.metric)
+                                         : std::numeric_limits<double>::quiet_NaN();
   if (!IsMonteCarlo(scenario) || run.status == RunStatus::kStopped) return p;
   // docs/robust.md: the samples, each its own truth under the nominal design; the same sample
   // index is the same truth at every gain (common random numbers).
   const int n = scenario.monte_carlo.samples;
-  std::vector<double> values(static_cast<std::size_t>(n));
+  // Each sample's objective, and its metric alone (the same numbers without weights).
+  std::vector<double> values(static_cast<std::size_t>(n)), errors(values.size());
   // The samples run in batches (batch.hpp): each one's result is its scalar run's.
   std::vector<Model> truths;
   std::vector<RunRequest> requests;
@@ -94,18 +97,21 @@ PointResult EvaluateSamples(const Scenario& scenario, const RunResult& run, Work
       p.first_failed_sample = k;
       p.first_failure = sample.reason;
     }
-    values[static_cast<std::size_t>(k)] =
-        ok ? sample.metrics.Objective(scenario.tuning) : std::numeric_limits<double>::infinity();
+    constexpr double kInf = std::numeric_limits<double>::infinity();
+    values[static_cast<std::size_t>(k)] = ok ? sample.metrics.Objective(scenario.tuning) : kInf;
+    errors[static_cast<std::size_t>(k)] = ok ? sample.metrics.Get(scenario.tuning.metric) : kInf;
   }
   p.samples = n;
   const TuningParams& t = scenario.tuning;
   if (t.objective != ObjectiveKind::kNominal) {
     p.objective = Finite(Aggregate(t.objective, t.objective_level, values));
+    p.error = Finite(Aggregate(t.objective, t.objective_level, errors));
   }
-  p.sample_mean = Finite(Aggregate(ObjectiveKind::kMean, 0.5, values));
-  p.sample_median = Finite(Aggregate(ObjectiveKind::kQuantile, 0.5, values));
-  p.sample_p95 = Finite(Aggregate(ObjectiveKind::kQuantile, 0.95, values));
-  p.sample_worst = Finite(Aggregate(ObjectiveKind::kWorst, 0.5, values));
+  // The spread of the metric over the samples, in its own unit.
+  p.sample_mean = Finite(Aggregate(ObjectiveKind::kMean, 0.5, errors));
+  p.sample_median = Finite(Aggregate(ObjectiveKind::kQuantile, 0.5, errors));
+  p.sample_p95 = Finite(Aggregate(ObjectiveKind::kQuantile, 0.95, errors));
+  p.sample_worst = Finite(Aggregate(ObjectiveKind::kWorst, 0.5, errors));
   return p;
 }
 

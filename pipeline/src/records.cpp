@@ -66,17 +66,18 @@ std::string EncodePoint(char tag, std::size_t index, const PointResult& p) {
 std::string EncodePoint(char tag, std::size_t index, const PointResult& p,
                         const TuningParams& tuning) {
   const Metrics& m = p.metrics;
-  std::string record = fmt::format("{} {} {} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g} {} {}",
-                                   tag, index, ToString(p.status), m.peak_abs, m.max, m.min, m.rms,
-                                   m.iae, m.final_value, p.stats.steps, p.stats.rhs_evals);
+  std::string record =
+      fmt::format("{} {} {} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g} {} {} {:.17g} {:.17g}",
+                  tag, index, ToString(p.status), m.peak_abs, m.max, m.min, m.rms, m.iae,
+                  m.final_value, p.stats.steps, p.stats.rhs_evals, m.growth, m.tail_peak);
   // The effort when the tuning weighs it (docs/robust.md), "nan" for a run without one.
   if (tuning.effort_weight > 0.0) record += fmt::format(" {:.17g}", m.effort);
   // The beam's peak tilt when the tuning weighs it (docs/model.md §5), after the effort.
   if (tuning.tilt_weight > 0.0) record += fmt::format(" {:.17g}", m.tilt);
   if (p.samples > 0) {  // Monte Carlo (docs/robust.md): the samples' summary and the objective
-    record +=
-        fmt::format(" {} {} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g}", p.samples, p.samples_ok,
-                    p.objective, p.sample_mean, p.sample_median, p.sample_p95, p.sample_worst);
+    record += fmt::format(" {} {} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g} {:.17g}", p.samples,
+                          p.samples_ok, p.objective, p.error, p.sample_mean, p.sample_median,
+                          p.sample_p95, p.sample_worst);
   }
   return record;
 }
@@ -91,14 +92,19 @@ std::string DecodePoint(char tag, std::string_view record, MetricKind metric, st
 std::string DecodePoint(char tag, std::string_view record, const TuningParams& tuning,
                         std::size_t count, std::size_t* index, PointResult* p) {
   std::vector<std::string_view> f = Fields(record);
-  // 11 fields; the effort and the tilt (after them) where the tuning weighs them; the Monte Carlo
-  // summary (7 more).
+  // 13 fields (the metrics, the counters, the envelope's growth and last peak); the effort and the
+  // tilt (after them) where the tuning weighs them; the Monte Carlo summary (8 more).
   const std::size_t effort = tuning.effort_weight > 0.0 ? 1 : 0;
   const std::size_t tilt = tuning.tilt_weight > 0.0 ? 1 : 0;
   const std::size_t extra = effort + tilt;
-  if ((f.size() != 11 + extra && f.size() != 18 + extra) || f[0].size() != 1 || f[0][0] != tag) {
+  if ((f.size() != 13 + extra && f.size() != 21 + extra) || f[0].size() != 1 || f[0][0] != tag) {
     return "not a point record";
   }
+  Metrics& m = p->metrics;
+  if (!Number(f[11], &m.growth) || !Number(f[12], &m.tail_peak)) {
+    return "a field is not what it should be";
+  }
+  f.erase(f.begin() + 11, f.begin() + 13);
   if (effort == 1) {
     if (!Number(f[11], &p->metrics.effort)) return "a field is not what it should be";
     f.erase(f.begin() + 11);
@@ -107,7 +113,6 @@ std::string DecodePoint(char tag, std::string_view record, const TuningParams& t
     if (!Number(f[11], &p->metrics.tilt)) return "a field is not what it should be";
     f.erase(f.begin() + 11);
   }
-  Metrics& m = p->metrics;
   if (!Number(f[1], index) || !RunStatusFrom(f[2], &p->status) || !Number(f[3], &m.peak_abs) ||
       !Number(f[4], &m.max) || !Number(f[5], &m.min) || !Number(f[6], &m.rms) ||
       !Number(f[7], &m.iae) || !Number(f[8], &m.final_value) || !Number(f[9], &p->stats.steps) ||
@@ -128,19 +133,26 @@ std::string DecodePoint(char tag, std::string_view record, const TuningParams& t
   }
   if (p->status == RunStatus::kOk) {
     if (std::string problem = CheckMetrics(m); !problem.empty()) return problem;
+    // The envelope's growth and last peak: not negative, NaN where a run has too few samples.
+    if (!(std::isnan(m.growth) || (m.growth >= 0.0 && std::isfinite(m.growth))) ||
+        !(std::isnan(m.tail_peak) || (m.tail_peak >= 0.0 && m.tail_peak <= m.peak_abs))) {
+      return "an envelope no run gives";
+    }
   } else {
-    for (double v : {m.peak_abs, m.max, m.min, m.rms, m.iae, m.final_value}) {
+    for (double v :
+         {m.peak_abs, m.max, m.min, m.rms, m.iae, m.final_value, m.growth, m.tail_peak}) {
       if (!std::isnan(v)) return fmt::format("{} with metrics", ToString(p->status));
     }
   }
-  p->objective =
-      p->status == RunStatus::kOk ? m.Objective(tuning) : std::numeric_limits<double>::quiet_NaN();
-  if (f.size() == 18) {
-    double recorded = 0.0;
+  constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+  p->objective = p->status == RunStatus::kOk ? m.Objective(tuning) : kNaN;
+  p->error = p->status == RunStatus::kOk ? m.Get(tuning.metric) : kNaN;
+  if (f.size() == 19) {
+    double recorded = 0.0, recorded_error = 0.0;
     if (!Number(f[11], &p->samples) || !Number(f[12], &p->samples_ok) ||
-        !Number(f[13], &recorded) || !Number(f[14], &p->sample_mean) ||
-        !Number(f[15], &p->sample_median) || !Number(f[16], &p->sample_p95) ||
-        !Number(f[17], &p->sample_worst)) {
+        !Number(f[13], &recorded) || !Number(f[14], &recorded_error) ||
+        !Number(f[15], &p->sample_mean) || !Number(f[16], &p->sample_median) ||
+        !Number(f[17], &p->sample_p95) || !Number(f[18], &p->sample_worst)) {
       return "a field is not what it should be";
     }
     if (p->samples < 1 || p->samples_ok < 0 || p->samples_ok > p->samples) {
@@ -148,15 +160,20 @@ std::string DecodePoint(char tag, std::string_view record, const TuningParams& t
     }
     // Under the nominal objective the samples only summarise: the objective is the nominal
     // run's, recomputed above, and a record that says otherwise was not written by this tuning.
+    const auto same = [](double a, double b) { return a == b || (std::isnan(a) && std::isnan(b)); };
     if (tuning.objective == ObjectiveKind::kNominal) {
-      if (!(recorded == p->objective || (std::isnan(recorded) && std::isnan(p->objective)))) {
+      if (!same(recorded, p->objective) || !same(recorded_error, p->error)) {
         return "an objective that is not the run's";
       }
     } else {
       p->objective = recorded;
+      p->error = recorded_error;
     }
-    for (double v :
-         {p->objective, p->sample_mean, p->sample_median, p->sample_p95, p->sample_worst}) {
+    // Without weights the objective is the error (HasWeights).
+    if (!HasWeights(tuning) && !same(p->objective, p->error))
+      return "an error that is not the run's";
+    for (double v : {p->objective, p->error, p->sample_mean, p->sample_median, p->sample_p95,
+                     p->sample_worst}) {
       if (!std::isnan(v) && !(v >= 0.0 && std::isfinite(v))) return "a sample summary no run gives";
     }
   }

@@ -55,6 +55,12 @@ struct Metrics {
   double Objective(const TuningParams& tuning) const;
 };
 
+/// Whether the objective weighs more than the tuning metric (an effort or tilt weight, or a metric
+/// weight other than 1), so that the objective and the error differ (docs/model.md §5, (M56)).
+inline bool HasWeights(const TuningParams& t) {
+  return t.effort_weight > 0.0 || t.tilt_weight > 0.0 || t.metric_weight != 1.0;
+}
+
 /// How a metric is named in headings and sentences ("peak |Err_z|", "RMS of Err_z", "IAE of
 /// Err_z", "|final Err_z|") and its unit ("m", or "m*s" for the IAE).
 const char* MetricLabel(MetricKind kind);

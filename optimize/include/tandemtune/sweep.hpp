@@ -25,6 +25,11 @@ struct PointResult {
   /// The tuning objective [m or m·s]: the tuning metric (scenario.tuning.metric) of the run, or
   /// with Monte Carlo (docs/robust.md) tuning.objective over the samples; NaN when not finite.
   double objective = 0.0;
+  /// The error in the tuning metric's own unit [m or m·s]: the metric alone, aggregated as the
+  /// objective is (the nominal run's, or the same aggregate of the samples' metric); the
+  /// objective itself unless the objective weighs more than the metric (HasWeights). NaN when not
+  /// finite.
+  double error = 0.0;
   /// Monte Carlo only (else 0 and NaN): the samples run, how many were ok, and the tuning
   /// metric's mean, median, 95th percentile and worst over them (a sample that is not ok counts
   /// as +inf). status, metrics and stats above are the nominal model's run.
