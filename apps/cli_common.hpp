@@ -27,6 +27,9 @@ inline constexpr int kExitOk = 0;
 inline constexpr int kExitInternal = 1;   ///< an unexpected failure (a bug, or the disk)
 inline constexpr int kExitUsage = 2;      ///< bad command line or bad input: nothing written
 inline constexpr int kExitRunFailed = 3;  ///< the run ended diverged or failed (results written)
+/// validate and run: the schedule failed the acceptance limits (docs/model.md §12); every file is
+/// written and the verdict says why.
+inline constexpr int kExitNotAccepted = 4;
 
 /// The most a file of each kind may hold; larger ones are refused before they are read.
 inline constexpr std::size_t kScenarioBytes = std::size_t{1} << 20;

@@ -224,7 +224,7 @@ Action RegisterRunCommand(CLI::App& app) {
         "  figures/                           {} figures, PNG and SVG\n"
         "  scenario.yaml, timeseries_*.csv, schedule_curve.csv, membership.csv, plot.json\n",
         r.wall_s, Echo(o->out), r.figures.figures.size());
-    return kExitOk;
+    return r.validation.acceptance.passed ? kExitOk : kExitNotAccepted;
   };
 }
 

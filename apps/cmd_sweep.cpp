@@ -301,14 +301,15 @@ Action RegisterValidateCommand(CLI::App& app) {
     if (!error.empty()) throw InputError(fmt::format("{}: {}", Echo(*model_path), error));
     if (const int code = runner.Finish(r.summary, store); code >= 0) return code;
     WriteOutput(flags->out, r.csv);
-    WriteOutput(flags->out + ".summary.json", JobSummaryJson("validate", job, threads, r.summary));
+    WriteOutput(flags->out + ".summary.json",
+                JobSummaryJson("validate", job, threads, r.summary, &r.acceptance));
     store.Remove();
     const std::vector<double>& values = job.grid.axes()[0].values;
     std::cout << fmt::format(
         "validate: {} {} from {} to {} {} in {:.3f} s with {} threads; wrote {}\n{}", values.size(),
         by->key == "payload.mass" ? "masses" : "values", values.front(), values.back(), by->unit,
         r.summary.wall_s, threads, Echo(flags->out), r.verdict);
-    return kExitOk;
+    return r.acceptance.passed ? kExitOk : kExitNotAccepted;
   };
 }
 

@@ -609,6 +609,7 @@ py::dict ValidateFn(const ScheduleSet& set, const std::string& model_name, const
   d["csv"] = std::move(r.csv);
   d["verdict"] = std::move(r.verdict);
   d["summary"] = SummaryDict(r.summary, threads);
+  d["acceptance"] = AcceptanceJson(r.acceptance);
   d["warnings"] = warnings;
   return d;
 }

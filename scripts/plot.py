@@ -376,7 +376,7 @@ def robust_optimum(d, sweep, table):
     fig, ax = plt.subplots(figsize=SIZE)
     masses = sorted(best)
     ax.plot(masses, [best[m][0] for m in masses], "s--", color="tab:gray",
-            label=f"nominal model ({LABELS['metric_label']}, grid)")
+            label=f"nominal model ({LABELS.get('nominal_label', '?')}, grid)")
     ok = [r for r in table if r[column("opt")]]
     ax.plot([num(r[by]) for r in ok], [num(r[column("opt")]) for r in ok], "o-", color="tab:blue",
             label=f"objective: {LABELS.get('objective', '?')} over the samples (refined)")
@@ -393,16 +393,22 @@ def robust_validation(d, validate):
     err = LABELS["metric_column"][len("err_"):]
     fig, ax = plt.subplots(figsize=SIZE)
     x = [num(r[by]) for r in validate]
-    for case, label, colour in CASES:
+    # Each case its own marker and dash, the schedule drawn last and on top: where the schedule
+    # and the optimum coincide, the optimum's line shows through the schedule's open markers.
+    styles = {"fixed": ("s", "-", 5, 2), "opt": ("o", "--", 7, 3), "schedule": ("x", ":", 7, 4)}
+    for case, label, colour in sorted(CASES, key=lambda c: styles[c[0]][3]):
         cols = [f"err_{case}_{q}_{err}" for q in ("median", "p95", "worst")]
         if not all(c in validate[0] for c in cols):
             continue
         median, p95, worst = ([100 * num(r[c]) for r in validate] for c in cols)
-        ax.fill_between(x, median, worst, color=colour, alpha=0.15)
-        ax.plot(x, p95, "o-", color=colour, label=f"{label}: 95th percentile (band: median to worst)")
+        marker, dash, size, order = styles[case]
+        ax.fill_between(x, median, worst, color=colour, alpha=0.12, zorder=order - 1)
+        ax.plot(x, p95, marker=marker, linestyle=dash, color=colour, ms=size, mfc="none",
+                zorder=order, label=f"{label}: 95th percentile (band: median to worst)")
     ax.set_yscale("log")
     ax.set_xlabel(LABELS["by_label"])
-    ax.set_ylabel(metric_axis())
+    unit = "cm*s" if LABELS["metric_unit"] == "m*s" else "cm"
+    ax.set_ylabel(f"{LABELS.get('nominal_label', LABELS['metric_label'])} of the samples [{unit}]")
     ax.set_title(f"Validation over {LABELS.get('samples', '?')} samples")
     ax.legend()
     save(fig, d, "robust_validation")

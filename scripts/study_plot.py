@@ -101,8 +101,13 @@ def main():
         top.plot(t, [1e3 * number(r["err_z_m"]) for r in w], color=f"C{k}", label=title(c))
         if "beam_tilt_rad" in (w[0] if w else {}):
             bottom.plot(t, [math.degrees(number(r["beam_tilt_rad"])) for r in w], color=f"C{k}")
-    top.set_ylabel("Err_z = z_L - z_F [mm]")
-    bottom.set_ylabel("beam tilt [deg]")
+    # A case that loses the beam errs by metres where the others err by millimetres: a symmetric
+    # log axis, linear within 20 mm (2° of tilt), keeps both readable. A run that ends early
+    # (tilted, diverged) ends its line there.
+    top.set_yscale("symlog", linthresh=20.0)
+    bottom.set_yscale("symlog", linthresh=2.0)
+    top.set_ylabel("Err_z = z_L - z_F [mm], symlog")
+    bottom.set_ylabel("beam tilt [deg], symlog")
     bottom.set_xlabel("t [s]")
     top.set_title(f"at mP = {mass:g} kg, each at its optimum P_Z")
     top.legend(fontsize=7)

@@ -78,6 +78,8 @@ target_link_libraries(tables_test PRIVATE tandemtune::pipeline)
 target_compile_definitions(fit_test PRIVATE TANDEMTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 tandemtune_cli_test(fit_cli_test fit_cli_test.cpp)
+tandemtune_cli_test(acceptance_test acceptance_test.cpp)
+target_link_libraries(acceptance_test PRIVATE tandemtune::pipeline nlohmann_json::nlohmann_json)
 
 tandemtune_cli_test(octave_test octave_test.cpp)
 target_link_libraries(octave_test PRIVATE tandemtune::fit)

@@ -59,10 +59,15 @@ TEST_F(Cli, TheFittedScheduleFliesNearTheOptimumAtEveryValidationMass) {
   ASSERT_EQ(lines.size(), 51u);
   EXPECT_EQ(lines[0],
             "mass_kg,pz_fixed_rpm_per_N,err_fixed_m,pz_schedule_rpm_per_N,err_schedule_m,"
-            "pz_opt_rpm_per_N,err_opt_m,opt_status");
+            "pz_opt_rpm_per_N,err_opt_m,opt_status,status_schedule,growth_schedule,"
+            "hover_schedule,near_opt,acceptance,acceptance_reason");
   for (std::size_t i = 1; i < lines.size(); ++i) {
     const std::vector<std::string> c = Split(lines[i], ',');
-    ASSERT_EQ(c.size(), 8u) << lines[i];
+    ASSERT_EQ(c.size(), 13u) << lines[i];  // the empty reason ends the line
+    EXPECT_EQ(c[8], "ok");
+    EXPECT_EQ(c[10], "stable");
+    EXPECT_EQ(c[11], "yes");
+    EXPECT_EQ(c[12], "pass");
     const double mass = std::stod(c[0]), schedule = std::stod(c[4]), opt = std::stod(c[6]);
     EXPECT_NEAR(mass, 0.25 + 0.095 * static_cast<double>(i), 1e-9);
     EXPECT_EQ(c[7], "ok");
@@ -198,10 +203,17 @@ TEST_F(Cli, AnyGainOnAnySchedulingVariableCarriesItsNameAndUnitThroughEveryFile)
   EXPECT_FALSE(fs::exists(dir_ / "v.csv"));
   const Result v = Tool(
       "validate --model m.json --fixed 2 --gain follower.d_z=0:0.5:6 --masses 1:1:5 --out v.csv");
-  ASSERT_EQ(v.code, 0) << v.err;
+  // D_Z alone at P_Z = 200 leaves 13 and 16 cm at 4 and 5 kg: beyond the 10 cm the acceptance
+  // allows, so validate says so and exits 4, its files written.
+  ASSERT_EQ(v.code, 4) << v.err;
+  EXPECT_NE(v.out.find("acceptance: FAILED at 2 of 5 masses inside the schedule's domain: at 4 kg: "
+                       "peak |Err_z| 0.127 m > acceptance.max_error 0.1 m"),
+            std::string::npos)
+      << v.out;
   EXPECT_EQ(Split(Slurp(dir_ / "v.csv"), '\n')[0],
             "mass_kg,follower.d_z_fixed_rpm_s_per_N,err_fixed_m,follower.d_z_schedule_rpm_s_per_N,"
-            "err_schedule_m,follower.d_z_opt_rpm_s_per_N,err_opt_m,opt_status");
+            "err_schedule_m,follower.d_z_opt_rpm_s_per_N,err_opt_m,opt_status,status_schedule,"
+            "growth_schedule,hover_schedule,near_opt,acceptance,acceptance_reason");
   EXPECT_NE(v.out.find("fixed follower.d_z = 2 gives"), std::string::npos) << v.out;
 
   // The figures' data name D_Z too, and the article's P_Z tables are not drawn beside it.

@@ -50,13 +50,16 @@ TEST_F(Cli, ATwoGainTableFindsTheJointOptimumOfAFineScan) {
       << table.out;
   const std::vector<std::string> rows = Split(Slurp(dir_ / "t.csv"), '\n');
   ASSERT_EQ(rows.size(), 2u);
+  // The effort weighed: the error in metres at both optima, the objective at the end.
   EXPECT_EQ(rows[0],
             "mass_kg,pz_grid_rpm_per_N,err_grid_m,pz_opt_rpm_per_N,err_opt_m,evals,status,"
-            "nlopt_result,follower.d_z_grid_rpm_s_per_N,follower.d_z_opt_rpm_s_per_N");
+            "nlopt_result,follower.d_z_grid_rpm_s_per_N,follower.d_z_opt_rpm_s_per_N,"
+            "objective_grid,objective_opt");
   const std::vector<std::string> f = Split(rows[1], ',');
-  ASSERT_EQ(f.size(), 10u);
+  ASSERT_EQ(f.size(), 12u);
   EXPECT_EQ(f[6], "ok");
-  const double pz = std::stod(f[3]), dz = std::stod(f[9]), best = std::stod(f[4]);
+  const double pz = std::stod(f[3]), dz = std::stod(f[9]), best = std::stod(f[11]);
+  EXPECT_LT(std::stod(f[4]), best);  // the error alone, below the objective that adds the effort
   // The fine scan: P_Z every 0.5 rpm/N, D_Z every 0.1 rpm·s/N around the optimum.
   ASSERT_EQ(Tool("sweep --masses 5 --pz 108:0.5:122 --sweep follower.d_z=0:0.1:2 --threads 2 "
                  "--out fine.csv" +
@@ -68,7 +71,7 @@ TEST_F(Cli, ATwoGainTableFindsTheJointOptimumOfAFineScan) {
   for (std::size_t i = 1; i < fine.size(); ++i) {
     const std::vector<std::string> c = Split(fine[i], ',');
     if (c[3] != "ok") continue;
-    if (const double v = std::stod(c[2]); v < scan)
+    if (const double v = std::stod(c.back()); v < scan)  // the objective
       scan = v, scan_pz = std::stod(c[1]), scan_dz = std::stod(c[10]);
   }
   // The joint refinement is no worse than the fine scan and finds the same valley.

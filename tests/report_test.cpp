@@ -66,7 +66,9 @@ TEST_F(Cli, EveryLabelNamesTheTuningMetric) {
   const std::size_t at = report.find("## Summary");
   const std::string summary = report.substr(at, report.find("\n## ", at + 1) - at);
   EXPECT_EQ(summary.find("peak"), std::string::npos) << summary;
-  EXPECT_NE(summary.find("RMS of Err_z with the schedule within 20 %"), std::string::npos);
+  EXPECT_NE(summary.find("RMS of Err_z with the schedule near the per-mass optimum (within 20 %"),
+            std::string::npos)
+      << summary;
   EXPECT_EQ(report.find("| article"), std::string::npos);
   EXPECT_NE(r.out.find("RMS of Err_z with the schedule"), std::string::npos) << r.out;
   // The figures' own text: matplotlib keeps SVG text as text.
@@ -227,8 +229,10 @@ TEST_F(Cli, TheReportShowsPStarAndSaysWhyTheArticleDiffers) {
   const std::size_t five = report.find("\n| 5 | ", report.find("## Table 2"));
   ASSERT_NE(five, std::string::npos);
   EXPECT_NE(report.substr(five, report.find('\n', five + 1) - five).find(row), std::string::npos);
+  // "follows" only within a stated tolerance, and with the masses it was compared at.
   const std::regex why(
-      R"(the optimum follows P\* = 1/\(4√\(kF g m\)\), [^.]+ to within ([0-9.]+) %)");
+      R"(P\* = 1/\(4√\(kF g m\)\) is the gain [^:]+: the optimum follows it, within ([0-9.]+) % )"
+      R"(at the [0-9]+ masses where it lies inside the gain range \(Table 2\) \("follows": within 5 %\))");
   std::smatch m;
   ASSERT_TRUE(std::regex_search(report, m, why)) << report.substr(0, 3000);
   EXPECT_LT(std::stod(m[1]), 1.0);  // within a percent, as the model says

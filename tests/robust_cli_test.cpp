@@ -95,13 +95,14 @@ TEST_F(Cli, ValidateReportsTheSamplesSpreadForEveryCase) {
   const std::vector<std::string> rows = Split(Slurp(dir_ / "r" / "validate.csv"), '\n');
   ASSERT_EQ(rows.size(), 3u);
   const std::vector<std::string> head = Split(rows[0], ',');
-  ASSERT_EQ(head.size(), 17u);
+  ASSERT_EQ(head.size(), 23u);  // the acceptance's six after the samples'
   EXPECT_EQ(head[8], "err_fixed_median_m");
   EXPECT_EQ(head[12], "err_schedule_p95_m");
   EXPECT_EQ(head[16], "err_opt_worst_m");
+  EXPECT_EQ(head[21], "acceptance");
   for (std::size_t i = 1; i < rows.size(); ++i) {
     const std::vector<std::string> f = Split(rows[i], ',');
-    ASSERT_EQ(f.size(), 17u) << rows[i];
+    ASSERT_GE(f.size(), 22u) << rows[i];  // an empty reason (a pass) ends the line
     for (std::size_t c = 8; c < 17; c += 3) {
       EXPECT_LE(std::stod(f[c]), std::stod(f[c + 1])) << head[c];
       EXPECT_LE(std::stod(f[c + 1]), std::stod(f[c + 2])) << head[c + 1];
@@ -212,10 +213,15 @@ TEST_F(Cli, TheEffortTermIsTheRotorRateAndStopsAGainWinningWithoutLimit) {
   ASSERT_EQ(Tool("simulate --mass 5 --pz 200 --out series.csv").code, 0);
   const std::vector<std::string> sweep = Split(Slurp(dir_ / "e.csv"), '\n');
   const std::vector<std::string> head = Split(sweep[0], ',');
-  ASSERT_EQ(head.back(), "effort_rpm_per_s");
+  // The error in metres and the objective (J + w E) in columns of their own: the err column held
+  // the objective, and no column the error.
+  ASSERT_EQ(head[head.size() - 2], "effort_rpm_per_s");
+  ASSERT_EQ(head.back(), "objective");
   const std::vector<std::string> row = Split(sweep[1], ',');
-  const double effort = std::stod(row.back()), peak = std::stod(row[4]), err = std::stod(row[2]);
-  EXPECT_DOUBLE_EQ(err, peak + 2e-4 * effort);
+  const double effort = std::stod(row[row.size() - 2]), peak = std::stod(row[4]),
+               err = std::stod(row[2]), objective = std::stod(row.back());
+  EXPECT_EQ(err, peak);
+  EXPECT_DOUBLE_EQ(objective, peak + 2e-4 * effort);
   // The same from the time series: the four follower rotors between consecutive samples.
   const std::vector<std::string> series = Split(Slurp(dir_ / "series.csv"), '\n');
   const std::vector<std::string> columns = Split(series[0], ',');
@@ -392,12 +398,14 @@ TEST_F(Cli, ATiltWeightAddsItsColumnAndEntersTheObjective) {
   const std::vector<std::string> rows = Split(Slurp(dir_ / "t.csv"), '\n');
   ASSERT_EQ(rows.size(), 3u);
   const std::vector<std::string> head = Split(rows[0], ',');
-  EXPECT_EQ(head.back(), "tilt_peak_rad");
+  EXPECT_EQ(head[head.size() - 2], "tilt_peak_rad");
+  EXPECT_EQ(head.back(), "objective");
   for (std::size_t i = 1; i < rows.size(); ++i) {
     const std::vector<std::string> f = Split(rows[i], ',');
-    const double err = std::stod(f[2]), peak = std::stod(f[4]), tilt = std::stod(f.back());
+    const double err = std::stod(f[2]), peak = std::stod(f[4]), tilt = std::stod(f[f.size() - 2]);
     EXPECT_GT(tilt, 0.0);
-    EXPECT_NEAR(err, peak + 0.5 * tilt, 1e-15);
+    EXPECT_EQ(err, peak);
+    EXPECT_NEAR(std::stod(f.back()), peak + 0.5 * tilt, 1e-15);
   }
   const std::pair<const char*, const char*> bad[] = {
       {"sweep --set tuning.metric_weight=0 --out x.csv",

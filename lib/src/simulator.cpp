@@ -1,5 +1,7 @@
 #include "tandemtune/simulator.hpp"
 
+#include <fmt/format.h>
+
 #include <algorithm>
 #include <cmath>
 #include <limits>
@@ -212,6 +214,34 @@ const char* MetricLabel(MetricKind kind) {
       return "|final Err_z|";
   }
   return "?";
+}
+
+std::string AggregatedMetricLabel(const TuningParams& t) {
+  const std::string metric = MetricLabel(t.metric);
+  const auto percent = [](double q) { return fmt::format("{:.4g}", 100.0 * q); };
+  switch (t.objective) {
+    case ObjectiveKind::kNominal:
+      return metric;
+    case ObjectiveKind::kMean:
+      return "mean " + metric + " of the samples";
+    case ObjectiveKind::kQuantile: {
+      const std::string p = percent(t.objective_level);
+      const bool whole = p.find('.') == std::string::npos;
+      const int last = whole ? std::stoi(p) % 100 : 0;
+      const char* suffix = !whole || (last >= 11 && last <= 13) ? "th"
+                           : last % 10 == 1                     ? "st"
+                           : last % 10 == 2                     ? "nd"
+                           : last % 10 == 3                     ? "rd"
+                                                                : "th";
+      return fmt::format("{}{} percentile of {} over the samples", p, suffix, metric);
+    }
+    case ObjectiveKind::kWorst:
+      return "worst " + metric + " of the samples";
+    case ObjectiveKind::kCvar:
+      return fmt::format("CVaR {} of {} (the mean of the worst {} % of the samples)",
+                         t.objective_level, metric, percent(1.0 - t.objective_level));
+  }
+  return metric;
 }
 
 const char* MetricUnit(MetricKind kind) {

@@ -24,6 +24,7 @@ struct Objective {
   int evals = 0;
   std::vector<double> best_x;
   double best = kInf;
+  double best_error = kInf;  // the error there (PointResult::error)
 
   // Never throws into NLopt: a run that is not ok is +inf.
   double operator()(const std::vector<double>& x) {
@@ -41,6 +42,7 @@ struct Objective {
     if (value < best) {
       best = value;
       best_x = x;
+      best_error = p.error;
     }
     return value;
   }
@@ -169,6 +171,7 @@ RefineResult Minimize(const Scenario& base, std::span<const RefineBound> bounds,
   result.stopped = objective.stopped;
   result.x = objective.best_x.empty() ? x : objective.best_x;
   result.value = objective.best;
+  result.error_at_x = objective.best_error;
   result.evals = objective.evals;
   result.nlopt_code = static_cast<int>(code);
   result.nlopt_name = NloptResultName(static_cast<int>(code));

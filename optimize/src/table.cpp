@@ -61,6 +61,7 @@ GridOptimum FindGridOptimum(std::span<const double> gains, std::span<const Point
   if (best == objectives.size()) return g;
   g.gain_grid = gains[best];
   g.err_grid = objectives[best];
+  g.error_grid = column[best].error;
   // docs/optimize.md: the bracket is the two grid neighbours; at an end of the range, the end and
   // its one neighbour (never outside the swept range), and the row says at_bound.
   g.lower = gains[best == 0 ? 0 : best - 1];
@@ -76,6 +77,7 @@ JointGridOptimum FindJointGridOptimum(std::span<const SweepAxis> gain_axes,
   const std::size_t best = RowArgmin(block, objectives, &g.status);  // ties: the lowest index
   if (best == objectives.size()) return g;
   g.err_grid = objectives[best];
+  g.error_grid = block[best].error;
   // The argmin's coordinate on each axis, the last axis innermost.
   std::vector<std::size_t> at(gain_axes.size());
   std::size_t rest = best;
@@ -112,6 +114,7 @@ TableRow RefineJointRow(const Scenario& base, const SweepGrid& grid, double by,
   row.gain_grid = optimum.gains[0];
   row.more_grid.assign(optimum.gains.begin() + 1, optimum.gains.end());
   row.err_grid = optimum.err_grid;
+  row.error_grid = row.error_opt = optimum.error_grid;
   Scenario s = base;
   grid.axes()[0].param->set(s, by);
   std::vector<RefineBound> bounds;
@@ -132,6 +135,7 @@ TableRow RefineJointRow(const Scenario& base, const SweepGrid& grid, double by,
   row.more_opt =
       better ? std::vector<double>(refined.x.begin() + 1, refined.x.end()) : row.more_grid;
   row.err_opt = better ? refined.value : row.err_grid;
+  row.error_opt = better ? refined.error_at_x : row.error_grid;
   return row;
 }
 

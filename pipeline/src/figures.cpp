@@ -209,7 +209,9 @@ std::string WriteFigureData(const FigureData& data, const std::string& dir, Stop
   const MetricKind metric = base.tuning.metric;
   const nlohmann::json labels = {
       {"metric", ToString(metric)},
-      {"metric_label", MetricLabel(metric)},
+      // The error columns' label: the metric as the objective aggregates it over the samples.
+      {"metric_label", AggregatedMetricLabel(base.tuning)},
+      {"nominal_label", MetricLabel(metric)},
       {"metric_unit", MetricUnit(metric)},
       {"metric_column", "err_" + MetricColumnUnit(metric)},
       {"by_column", in.Plain()},

@@ -8,8 +8,10 @@
 #include <nlohmann/json.hpp>
 
 #include "stages.hpp"
+#include "tandemtune/analyze.hpp"
 #include "tandemtune/hash.hpp"
 #include "tandemtune/scenario_yaml.hpp"
+#include "tandemtune/spectrum.hpp"
 #include "tandemtune/text.hpp"
 #include "tandemtune/uncertainty.hpp"
 #include "tandemtune/version.hpp"
@@ -86,7 +88,7 @@ SweepJobResult RunSweepJob(const GridJob& job, ResultStore& store, const JobCont
   s.done = stage.resumed + stage.computed;
   s.interrupted = stage.interrupted;
   result.points = std::move(stage.points);
-  if (!s.interrupted) result.csv = SweepCsv(job.grid, result.points, job.base.tuning.metric);
+  if (!s.interrupted) result.csv = SweepCsv(job.grid, result.points, job.base.tuning);
   return result;
 }
 
@@ -126,9 +128,8 @@ TableJobResult RunTableJob(const GridJob& job, const RefineOptions& refine, Resu
     return result;
   }
   for (const TableRow& r : result.rows) s.refine_evals += r.evals;
-  const MetricKind metric = job.base.tuning.metric;
-  result.csv = TableCsv(job.grid, result.rows, metric);
-  result.sweep_csv = SweepCsv(job.grid, result.points, metric);
+  result.csv = TableCsv(job.grid, result.rows, job.base.tuning);
+  result.sweep_csv = SweepCsv(job.grid, result.points, job.base.tuning);
   return result;
 }
 
@@ -149,6 +150,122 @@ std::size_t ValidateJobRecords(const GridJob& job) {
   const std::size_t per_value = IsMonteCarlo(job.base) ? 4 : 3;
   return job.grid.size() + per_value * job.grid.axes()[0].values.size();
 }
+
+namespace {
+
+// The validation's lines (ValidateJobResult::verdict): the acceptance verdict, the values outside
+// the domain, the relative flag, the at_bound rows, the samples' spread, the fixed gain.
+std::string ValidationVerdict(const ValidateJobResult& result, const GridJob& job,
+                              const ScheduleModel& model, const ValidateOptions& options) {
+  const SweepAxis& by_axis = job.grid.axes()[0];
+  const SweepAxis& gain_axis = job.grid.axes()[1];
+  const std::string unit(by_axis.param->unit);
+  const bool masses = by_axis.param->key == "payload.mass";
+  const std::string what = masses ? "masses" : "values", one = masses ? "mass" : "value";
+  const AcceptanceSummary& a = result.acceptance;
+  const MetricKind metric = job.base.tuning.metric;
+  const std::string label = MetricLabel(metric);
+  // In millimetres (or mm·s for the IAE): the numbers an engineer reads.
+  const std::string mm = metric == MetricKind::kIae ? "mm*s" : "mm";
+  std::string v = "acceptance: " + AcceptanceHeadline(a, what);
+  if (a.passed) {
+    v += fmt::format(
+        ": {} at most {:.4g} {} (at {} {}) within acceptance.max_error {} {}; every nominal run "
+        "ends ok; no error's envelope grows beyond {}; {}\n",
+        a.judged_label, a.worst_error, a.unit, a.worst_error_at, unit, a.limits.max_error, a.unit,
+        a.limits.max_growth,
+        a.untrusted_hover == 0
+            ? "stable at hover"
+            : fmt::format("stable at hover where the linearisation can be judged ({} of {})",
+                          a.judged - a.untrusted_hover, a.judged));
+  } else if (a.judged > 0) {
+    v += ":";
+    for (std::size_t i = 0; i < a.failures.size() && i < 3; ++i) {
+      v += fmt::format("{} at {} {}: {}", i == 0 ? "" : ";", a.failures[i].by, unit,
+                       a.failures[i].reasons);
+    }
+    if (a.failures.size() > 3) v += fmt::format("; and {} more", a.failures.size() - 3);
+    v += "\n";
+  } else {
+    v += "\n";
+  }
+  if (a.outside > 0) {
+    std::vector<double> outside;
+    for (const ValidationRow& r : result.rows) {
+      if (!r.in_domain) outside.push_back(r.by);
+    }
+    v += fmt::format(
+        "{} {} outside the schedule's domain [{}, {}] {} ({}{} {}): reported apart in {}, not "
+        "judged\n",
+        a.outside, a.outside == 1 ? one : what, model.domain_min, model.domain_max, unit,
+        outside.front(), outside.size() > 1 ? fmt::format(" to {}", outside.back()) : "", unit,
+        options.values_label.empty() ? "the table" : "validate.csv");
+  }
+  // The relative comparison with the per-value optimum: a flag beside the verdict.
+  const AcceptanceParams& limits = job.base.acceptance;
+  double worst_ratio = 0.0, worst_excess = 0.0, worst_at = 0.0, bound_ratio = 0.0;
+  std::vector<double> bound_values;
+  for (const ValidationRow& r : result.rows) {
+    if (!r.in_domain || !HasOptimum(r.opt_status) || !std::isfinite(r.err_schedule)) continue;
+    const double ratio = r.err_schedule / r.err_opt;
+    if (r.opt_status == RowStatus::kAtBound) {
+      // The optimum lies at or beyond the end of the gain range: err_opt is only the best the
+      // range allows, a bound of what is reachable, not the optimum.
+      bound_values.push_back(r.by);
+      bound_ratio = std::max(bound_ratio, ratio);
+      continue;
+    }
+    if (ratio > worst_ratio) {
+      worst_ratio = ratio;
+      worst_at = r.by;
+    }
+    worst_excess = std::max(worst_excess, r.err_schedule - r.err_opt);
+  }
+  if (a.compared > 0) {
+    v += fmt::format(
+        "beside it, {} with the schedule near the per-{} optimum (within {:.4g} % or {:.4g} {}) "
+        "at {} of {} {}; worst ratio {:.3f} at {} {}, worst excess {:.3f} {}\n",
+        label, one, 100.0 * (limits.relative_ratio - 1.0), 1000.0 * limits.relative_floor, mm,
+        a.near_optimum, a.compared, what, worst_ratio, worst_at, unit, 1000 * worst_excess, mm);
+  } else {
+    v += fmt::format(
+        "beside it, {}: at no {} does the per-{} optimum lie inside the gain range, so there is "
+        "no optimum to compare the schedule with; widen the gain range\n",
+        label, one, one);
+  }
+  if (!bound_values.empty()) {
+    const std::string where = bound_values.size() == 1
+                                  ? fmt::format("at 1 {}{} ({} {})", a.compared > 0 ? "more " : "",
+                                                one, bound_values.front(), unit)
+                                  : fmt::format("at {}{} {} ({} to {} {})", bound_values.size(),
+                                                a.compared > 0 ? " more" : "", what,
+                                                bound_values.front(), bound_values.back(), unit);
+    v += fmt::format(
+        "{} the per-{} optimum lies at the end of the gain range (at_bound): it is only the best "
+        "the range allows, a bound of what is reachable; there the schedule gives {:.3f} times "
+        "that bound\n",
+        where, one, bound_ratio);
+  }
+  const ValidationRow& last = result.rows.back();
+  if (IsMonteCarlo(job.base)) {
+    const auto mm_of = [](double x) {
+      return std::isfinite(x) ? fmt::format("{:.2f}", 1000 * x) : "-";
+    };
+    v += fmt::format(
+        "at {} {} over {} samples, 95th percentile: fixed {} {}, schedule {} {}, optimum {} {}\n",
+        last.by, unit, last.fixed_samples.samples, mm_of(last.fixed_samples.p95), mm,
+        mm_of(last.schedule_samples.p95), mm, mm_of(last.opt_samples.p95), mm);
+  }
+  const double gain_ratio = last.err_fixed / last.err_schedule;
+  v += fmt::format("at {} {}: fixed {} = {} gives {:.2f} {}, the schedule {:.2f} {} ({:.1f}x {})\n",
+                   last.by, unit, Symbol(gain_axis.param->key), options.fixed,
+                   1000 * last.err_fixed, mm, 1000 * last.err_schedule, mm,
+                   gain_ratio >= 1.0 ? gain_ratio : 1.0 / gain_ratio,
+                   gain_ratio >= 1.0 ? "smaller" : "larger");
+  return v;
+}
+
+}  // namespace
 
 ValidateJobResult RunValidateJob(const GridJob& job, const ScheduleModel& model,
                                  const ValidateOptions& options, ResultStore& store,
@@ -245,93 +362,54 @@ ValidateJobResult RunValidateJob(const GridJob& job, const ScheduleModel& model,
   const auto spread = [](const PointResult& p) {
     return SampleSpread{p.samples, p.sample_median, p.sample_p95, p.sample_worst};
   };
-  double worst_ratio = 0.0, worst_excess = 0.0, worst_at = 0.0;
-  std::size_t within = 0, compared = 0;
-  std::vector<double> bound_values;
-  double bound_ratio = 0.0;
+  const TuningParams& tuning = job.base.tuning;
+  const AcceptanceParams& limits = job.base.acceptance;
+  const bool weighted = HasWeights(tuning);
   const double nan = std::numeric_limits<double>::quiet_NaN();
   for (std::size_t i = 0; i < values.size(); ++i) {
     ValidationRow& row = result.rows[i];
     const TableRow& r = refined.rows[i];
     const bool has_opt = HasOptimum(r.status);
-    row.err_fixed = compare.points[2 * i].objective;
-    row.err_schedule = compare.points[2 * i + 1].objective;
+    const PointResult& at_fixed = compare.points[2 * i];
+    const PointResult& at_schedule = compare.points[2 * i + 1];
+    row.err_fixed = at_fixed.error;
+    row.err_schedule = at_schedule.error;
+    if (weighted) {
+      row.objective_fixed = at_fixed.objective;
+      row.objective_schedule = at_schedule.objective;
+      row.objective_opt = has_opt ? r.err_opt : nan;
+    }
     if (monte_carlo) {
-      row.fixed_samples = spread(compare.points[2 * i]);
-      row.schedule_samples = spread(compare.points[2 * i + 1]);
+      row.fixed_samples = spread(at_fixed);
+      row.schedule_samples = spread(at_schedule);
       if (has_opt) row.opt_samples = spread(compare.points[2 * n + i]);
     }
     row.opt = has_opt ? r.gain_opt : nan;
-    row.err_opt = has_opt ? r.err_opt : nan;
+    row.err_opt = has_opt ? r.error_opt : nan;
     row.opt_status = r.status;
-    if (!has_opt || !std::isfinite(row.err_schedule)) continue;
-    const double ratio = row.err_schedule / row.err_opt;
-    if (r.status == RowStatus::kAtBound) {
-      // The optimum lies at or beyond the end of the gain range: err_opt is only the best the
-      // range allows, a bound of what is reachable, not the optimum.
-      bound_values.push_back(row.by);
-      bound_ratio = std::max(bound_ratio, ratio);
-      continue;
-    }
-    ++compared;
-    if (ratio > worst_ratio) {
-      worst_ratio = ratio;
-      worst_at = row.by;
-    }
-    worst_excess = std::max(worst_excess, row.err_schedule - row.err_opt);
-    within += (ratio <= 1.2 || row.err_schedule - row.err_opt <= 0.002) ? 1 : 0;
+    row.in_domain = values[i] >= model.domain_min && values[i] <= model.domain_max;
+    row.status_schedule = at_schedule.status;
+    row.growth_schedule = at_schedule.metrics.growth;
+    const ModeSummary hover = LinearModes(runs[2 * i + 1], kNeutralRate);
+    row.hover = !hover.trusted ? HoverVerdict::kUntrusted
+                : hover.stable ? HoverVerdict::kStable
+                               : HoverVerdict::kUnstable;
+    row.hover_rightmost = hover.trusted ? hover.rightmost_real : nan;
+    row.near_opt = has_opt && std::isfinite(row.err_schedule) &&
+                   (row.err_schedule <= limits.relative_ratio * row.err_opt ||
+                    row.err_schedule - row.err_opt <= limits.relative_floor);
+    row.reasons = AcceptanceReasons(row, at_schedule, job.base);
+    row.passed = row.reasons.empty();
   }
   s.wall_s = Seconds(start);
-  const MetricKind metric = job.base.tuning.metric;
-  result.csv = ValidationCsv(job.grid, result.rows, metric);
-  // In millimetres (or mm·s for the IAE): the numbers an engineer reads.
-  const std::string mm = metric == MetricKind::kIae ? "mm*s" : "mm";
-  const ValidationRow& last = result.rows.back();
-  if (compared > 0) {
-    result.verdict = fmt::format(
-        "{} with the schedule within 20 % or 2 {} of the per-{} optimum at {} of {} {}; worst "
-        "ratio {:.3f} at {} {}, worst excess {:.3f} {}\n",
-        MetricLabel(metric), mm, one, within, compared, what, worst_ratio, worst_at, unit,
-        1000 * worst_excess, mm);
-  } else {
-    result.verdict = fmt::format(
-        "{}: at no {} does the per-{} optimum lie inside the gain range, so there is no optimum to "
-        "compare the schedule with; widen the gain range\n",
-        MetricLabel(metric), one, one);
-  }
-  if (!bound_values.empty()) {
-    const std::string where = bound_values.size() == 1
-                                  ? fmt::format("at 1 {}{} ({} {})", compared > 0 ? "more " : "",
-                                                one, bound_values.front(), unit)
-                                  : fmt::format("at {}{} {} ({} to {} {})", bound_values.size(),
-                                                compared > 0 ? " more" : "", what,
-                                                bound_values.front(), bound_values.back(), unit);
-    result.verdict += fmt::format(
-        "{} the per-{} optimum lies at the end of the gain range (at_bound): it is only the best "
-        "the range allows, a bound of what is reachable; there the schedule gives {:.3f} times "
-        "that bound\n",
-        where, one, bound_ratio);
-  }
-  if (monte_carlo) {
-    const auto mm_of = [](double v) {
-      return std::isfinite(v) ? fmt::format("{:.2f}", 1000 * v) : "-";
-    };
-    result.verdict += fmt::format(
-        "at {} {} over {} samples, 95th percentile: fixed {} {}, schedule {} {}, optimum {} {}\n",
-        last.by, unit, last.fixed_samples.samples, mm_of(last.fixed_samples.p95), mm,
-        mm_of(last.schedule_samples.p95), mm, mm_of(last.opt_samples.p95), mm);
-  }
-  const double gain_ratio = last.err_fixed / last.err_schedule;
-  result.verdict +=
-      fmt::format("at {} {}: fixed {} = {} gives {:.2f} {}, the schedule {:.2f} {} ({:.1f}x {})\n",
-                  last.by, unit, Symbol(gain_axis.param->key), fixed, 1000 * last.err_fixed, mm,
-                  1000 * last.err_schedule, mm, gain_ratio >= 1.0 ? gain_ratio : 1.0 / gain_ratio,
-                  gain_ratio >= 1.0 ? "smaller" : "larger");
+  result.csv = ValidationCsv(job.grid, result.rows, tuning);
+  result.acceptance = SummarizeAcceptance(result.rows, job.base, model);
+  result.verdict = ValidationVerdict(result, job, model, options);
   return result;
 }
 
 std::string JobSummaryJson(const std::string& command, const GridJob& job, int threads,
-                           const JobSummary& s) {
+                           const JobSummary& s, const AcceptanceSummary* acceptance) {
   nlohmann::json j = {
       {"tool", "tandemtune"},
       {"version", kVersion},
@@ -350,6 +428,7 @@ std::string JobSummaryJson(const std::string& command, const GridJob& job, int t
     j["resumed_rows"] = s.resumed_rows;
     j["wall_s"] = s.wall_s;
   }
+  if (acceptance != nullptr) j["acceptance"] = nlohmann::json::parse(AcceptanceJson(*acceptance));
   return j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
 }
 

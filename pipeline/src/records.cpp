@@ -181,9 +181,9 @@ std::string DecodePoint(char tag, std::string_view record, const TuningParams& t
 }
 
 std::string EncodeRow(std::size_t row, const TableRow& r) {
-  std::string record =
-      fmt::format("R {} {} {:.17g} {:.17g} {:.17g} {:.17g} {} {}", row, ToString(r.status),
-                  r.gain_grid, r.err_grid, r.gain_opt, r.err_opt, r.evals, r.nlopt_code);
+  std::string record = fmt::format("R {} {} {:.17g} {:.17g} {:.17g} {:.17g} {} {} {:.17g} {:.17g}",
+                                   row, ToString(r.status), r.gain_grid, r.err_grid, r.gain_opt,
+                                   r.err_opt, r.evals, r.nlopt_code, r.error_grid, r.error_opt);
   for (double g : r.more_grid) record += fmt::format(" {:.17g}", g);
   for (double g : r.more_opt) record += fmt::format(" {:.17g}", g);
   return record;
@@ -193,13 +193,16 @@ std::string DecodeRow(std::string_view record, std::size_t rows, std::size_t* ro
                       std::size_t gains) {
   const std::vector<std::string_view> f = Fields(record);
   const std::size_t more = gains - 1;
-  if (f.size() != 9 + 2 * more || f[0] != "R") return "not a row record";
+  if (f.size() != 11 + 2 * more || f[0] != "R") return "not a row record";
   r->more_grid.assign(more, 0.0);
   r->more_opt.assign(more, 0.0);
   for (std::size_t a = 0; a < more; ++a) {
-    if (!Number(f[9 + a], &r->more_grid[a]) || !Number(f[9 + more + a], &r->more_opt[a])) {
+    if (!Number(f[11 + a], &r->more_grid[a]) || !Number(f[11 + more + a], &r->more_opt[a])) {
       return "a field is not what it should be";
     }
+  }
+  if (!Number(f[9], &r->error_grid) || !Number(f[10], &r->error_opt)) {
+    return "a field is not what it should be";
   }
   bool known = false;
   for (RowStatus s :
@@ -251,7 +254,9 @@ std::string CheckJointRow(const TableRow& r, std::span<const SweepAxis> gain_axe
       return "a grid optimum that is not the grid's";
     }
   }
-  if (r.err_grid != grid.err_grid) return "a grid optimum that is not the grid's";
+  if (r.err_grid != grid.err_grid || r.error_grid != grid.error_grid) {
+    return "a grid optimum that is not the grid's";
+  }
   for (std::size_t a = 0; a < n; ++a) {
     const double at_opt = a == 0 ? r.gain_opt : r.more_opt[a - 1];
     if (!(at_opt >= grid.lower[a] && at_opt <= grid.upper[a])) {

@@ -35,8 +35,10 @@ struct MetricWords {
   std::string cm;     ///< "cm" or "cm·s"
 };
 
-MetricWords WordsFor(MetricKind kind) {
-  return {MetricLabel(kind), kind == MetricKind::kIae ? "cm·s" : "cm"};
+// The label is the metric as the objective aggregates it (the 95th percentile of ... over the
+// samples, under a robust objective): what the tables' error columns hold.
+MetricWords WordsFor(const TuningParams& tuning) {
+  return {AggregatedMetricLabel(tuning), tuning.metric == MetricKind::kIae ? "cm·s" : "cm"};
 }
 
 // The label in a Markdown table cell: its bars escaped.
@@ -178,11 +180,11 @@ std::string RobustnessSection(const ReportInputs& in, const MetricWords& w) {
       "counts as +∞). A sample's controllers keep the design; with a mass estimate, its "
       "schedule is flown at the mass it is told.\n\n",
       scenario.monte_carlo.samples, scenario.monte_carlo.seed,
-      spreads.empty() ? "" : ", differing in " + spreads, ObjectiveLabel(t), w.label);
+      spreads.empty() ? "" : ", differing in " + spreads, ObjectiveLabel(t), MetricLabel(t.metric));
   r += fmt::format(
       "| mP [kg] | nominal P_Z,opt (grid) [rpm/N] | nominal {0} there [{1}] | P_Z,opt of the "
       "objective [rpm/N] | objective there [{1}] | status |\n|---|---|---|---|---|---|\n",
-      MarkdownCell(w.label), w.cm);
+      MarkdownCell(MetricLabel(t.metric)), w.cm);
   const std::vector<TableRow>& rows = in.table->rows;
   for (std::size_t i = 0; i < rows.size(); ++i) {
     double best_gain = std::nan(""), best = std::numeric_limits<double>::infinity();
@@ -202,7 +204,7 @@ std::string RobustnessSection(const ReportInputs& in, const MetricWords& w) {
   r += fmt::format(
       "\nThe validation over the samples ({} per case), {} in {}: median / 95th percentile / "
       "worst.\n\n| mP [kg] | fixed P_Z = {} | schedule | per-mass optimum |\n|---|---|---|---|\n",
-      scenario.monte_carlo.samples, w.label, w.cm, in.fixed_pz);
+      scenario.monte_carlo.samples, MetricLabel(t.metric), w.cm, in.fixed_pz);
   const auto spread = [](const SampleSpread& s) {
     return fmt::format("{} / {} / {}", Cm(s.median), Cm(s.p95), Cm(s.worst));
   };
@@ -211,6 +213,61 @@ std::string RobustnessSection(const ReportInputs& in, const MetricWords& w) {
                      spread(v.schedule_samples), spread(v.opt_samples));
   }
   return r + "\n";
+}
+
+// docs/model.md §5: how far the refined optima lie from P*, and whether that is "follows" (within
+// kFollowsPStar) or only "differs by up to".
+constexpr double kFollowsPStar = 0.05;
+
+std::string PStarSentence(const Scenario& scenario, const std::vector<TableRow>& rows) {
+  double worst = 0.0;
+  std::size_t compared = 0;
+  for (const TableRow& row : rows) {
+    if (row.status != RowStatus::kOk) continue;
+    Scenario s = scenario;
+    s.payload.mass = row.by;
+    const double star = AccelerationMatchingGain(s);
+    worst = std::max(worst, std::abs(row.gain_opt - star) / star);
+    ++compared;
+  }
+  if (compared == 0) {
+    return "at no mass does the optimum lie inside the gain range, so none is compared with P*";
+  }
+  const std::string at = fmt::format("at the {} {} where it lies inside the gain range (Table 2)",
+                                     compared, compared == 1 ? "mass" : "masses");
+  if (worst <= kFollowsPStar) {
+    return fmt::format("the optimum follows it, within {:.1f} % {} (\"follows\": within {:.0f} %)",
+                       100 * worst, at, 100 * kFollowsPStar);
+  }
+  return fmt::format("the optimum differs from it by up to {:.1f} % {}", 100 * worst, at);
+}
+
+// report.md's first lines (docs/model.md §12): what the schedule was tuned on — the coupling, the
+// law, the grips — and its acceptance outcome; on the paper coupling, that its vehicles never
+// touch the beam.
+std::string WhatWasTuned(const Scenario& s, const ValidateJobResult& validation) {
+  const bool physical = s.simulation.coupling == Coupling::kPhysical;
+  std::string r = fmt::format(
+      "**Tuned on** the {} coupling{}, follower law `{}`{}. **Acceptance: {}** "
+      "(`acceptance.*`: {} within {} {}{}, the error's envelope growing by at most {}, the "
+      "leader covering {:.3g} % of its reference, stable at hover).\n\n",
+      ToString(s.simulation.coupling),
+      physical ? fmt::format(" (a rigid beam held by {} grips)", ToString(s.grip.kind)) : "",
+      ToString(s.follower.law),
+      IsMonteCarlo(s) ? fmt::format(", objective {}", ObjectiveLabel(s.tuning)) : "",
+      AcceptanceHeadline(validation.acceptance, "masses"), validation.acceptance.judged_label,
+      s.acceptance.max_error, MetricUnit(s.tuning.metric),
+      physical ? fmt::format(", the beam within {:.3g}°", s.acceptance.max_tilt * 180.0 / M_PI)
+               : "",
+      s.acceptance.max_growth, 100.0 * s.acceptance.min_progress);
+  if (!physical) {
+    r += "> **The vehicles do not touch the beam here.** On the paper coupling the follower is "
+         "handed the leader's net force (docs/model.md §4): this schedule says how the article's "
+         "model behaves, not whether a real beam is carried. The physical study, "
+         "`tandemtune run --laws force,far_end,position --grips pin,rigid`, says which law "
+         "carries one (docs/physical.md).\n\n";
+  }
+  return r;
 }
 
 }  // namespace
@@ -224,7 +281,7 @@ std::string MakeReport(const ReportInputs& in) {
   const ScheduleModel& model = *in.model;
   const TsFitReport& fit = model.fit;
   const MetricKind metric = scenario.tuning.metric;
-  const MetricWords w = WordsFor(metric);
+  const MetricWords w = WordsFor(scenario.tuning);
   // The article's numbers are peak values for its own scenario: shown only where they measure the
   // same thing as this run.
   const std::vector<std::string> differing = DifferingKeys(scenario, Scenario{});
@@ -232,6 +289,7 @@ std::string MakeReport(const ReportInputs& in) {
   const bool article_peaks = article && metric == MetricKind::kPeakAbs;
 
   std::string r = "# tandemtune report\n\n";
+  r += WhatWasTuned(scenario, *in.validation);
   if (!article) {
     std::string keys;
     for (std::size_t i = 0; i < differing.size() && i < 12; ++i) {
@@ -246,8 +304,11 @@ std::string MakeReport(const ReportInputs& in) {
   }
   r += fmt::format(
       "Produced by tandemtune {}. Every file named here is in this folder. The tuning metric is "
-      "**{}** (`tuning.metric: {}`), in {}.\n\n",
-      kVersion, w.label, ToString(metric), w.cm);
+      "**{}** (`tuning.metric: {}`), in {}{}.\n\n",
+      kVersion, MetricLabel(metric), ToString(metric), w.cm,
+      scenario.tuning.objective == ObjectiveKind::kNominal
+          ? ""
+          : fmt::format("; its tables give the {}", w.label));
 
   // Summary.
   const ValidationRow& heavy = in.validation->rows.back();
@@ -274,14 +335,7 @@ std::string MakeReport(const ReportInputs& in) {
       in.fixed_pz, w.label, Cm(heavy.err_fixed), w.cm, Cm(heavy.err_schedule), w.cm);
 
   // Why the numbers differ from the article's, and what does carry over.
-  double worst_deviation = 0.0;
-  for (const TableRow& row : rows) {
-    if (row.status != RowStatus::kOk) continue;
-    Scenario s = scenario;
-    s.payload.mass = row.by;
-    const double star = AccelerationMatchingGain(s);
-    worst_deviation = std::max(worst_deviation, std::abs(row.gain_opt - star) / star);
-  }
+  const std::string pstar = PStarSentence(scenario, rows);
   if (article) {
     r += fmt::format(
         "## Why these numbers differ from the article's\n\n"
@@ -290,16 +344,12 @@ std::string MakeReport(const ReportInputs& in) {
         "gains from the plant (docs/model.md §2), so its absolute errors differ from the "
         "article's. What carries over is the shape: for each mass the error falls to one minimum "
         "and rises again (the follower lags below it and leads above), and the optimum falls "
-        "with the payload. In this model the optimum follows P* = 1/(4√(kF g m)), the gain at "
-        "which the follower's acceleration response to the beam's pull matches the leader's, to "
-        "within {:.1f} % at every mass where it is inside the gain range (Table 2); the "
-        "article's optima lie below P* at heavy payloads (95 against 114 rpm/N at 5 kg).\n\n",
-        100 * worst_deviation);
+        "with the payload. P* = 1/(4√(kF g m)) is the gain at which the follower's acceleration "
+        "response to the beam's pull matches the leader's: {}; the article's optima lie below P* "
+        "at heavy payloads (95 against 114 rpm/N at 5 kg).\n\n",
+        pstar);
   } else {
-    r += fmt::format(
-        "The optimum follows P* = 1/(4√(kF g m)) (docs/model.md §5) to within {:.1f} % at every "
-        "mass where it is inside the gain range (Table 2).\n\n",
-        100 * worst_deviation);
+    r += fmt::format("P* = 1/(4√(kF g m)) (docs/model.md §5): {}.\n\n", pstar);
   }
 
   // Table 1: the metric against P_Z at one mass (5 kg, the article's, when in the run).
@@ -317,8 +367,8 @@ std::string MakeReport(const ReportInputs& in) {
         a = Near(row.pz_rpm_per_N, gains[j]) ? fmt::format(" {} |", row.err_cm) : a;
       if (a.empty()) a = "  |";
     }
-    r += fmt::format("| {} | {} |{}\n", gains[j],
-                     Cm(in.table->points[t1 * gains.size() + j].objective), a);
+    r += fmt::format("| {} | {} |{}\n", gains[j], Cm(in.table->points[t1 * gains.size() + j].error),
+                     a);
   }
   r += "\n";
 
@@ -343,8 +393,8 @@ std::string MakeReport(const ReportInputs& in) {
     s.payload.mass = row.by;
     r += fmt::format("| {} | {} | {} | {} | {} | {} | {} |{}\n", row.by,
                      ok ? Gain(row.gain_grid) : "–", ok ? Gain(row.gain_opt) : "–",
-                     ok ? Cm(row.err_opt) : "–", ToString(row.status), Gain(model.Evaluate(row.by)),
-                     Gain(AccelerationMatchingGain(s)), a);
+                     ok ? Cm(row.error_opt) : "–", ToString(row.status),
+                     Gain(model.Evaluate(row.by)), Gain(AccelerationMatchingGain(s)), a);
   }
   r += "\n";
 

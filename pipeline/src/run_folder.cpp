@@ -168,7 +168,8 @@ RunFolderSummary RunFolder(const RunFolderOptions& o, const std::string& dir,
   if (r.validation.summary.interrupted) return interrupted(r.validation.summary, validate_store);
   write("validate.csv", r.validation.csv);
   write("validate.csv.summary.json",
-        JobSummaryJson("validate", validate_job, context.threads, r.validation.summary));
+        JobSummaryJson("validate", validate_job, context.threads, r.validation.summary,
+                       &r.validation.acceptance));
   stage(r.validation.verdict.substr(0, r.validation.verdict.size() - 1));
 
   stage("[5/6] time series and curves for the figures");
@@ -209,13 +210,15 @@ RunFolderSummary RunFolder(const RunFolderOptions& o, const std::string& dir,
   table_store.Remove();
   validate_store.Remove();
   r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-  const nlohmann::json summary = {{"tool", "tandemtune"},
-                                  {"version", kVersion},
-                                  {"command", "run"},
-                                  {"threads", context.threads},
-                                  {"table_wall_s", r.table.summary.wall_s},
-                                  {"validate_wall_s", r.validation.summary.wall_s},
-                                  {"wall_s", r.wall_s}};
+  const nlohmann::json summary = {
+      {"tool", "tandemtune"},
+      {"version", kVersion},
+      {"command", "run"},
+      {"threads", context.threads},
+      {"table_wall_s", r.table.summary.wall_s},
+      {"validate_wall_s", r.validation.summary.wall_s},
+      {"wall_s", r.wall_s},
+      {"acceptance", nlohmann::json::parse(AcceptanceJson(r.validation.acceptance))}};
   write("run.summary.json", summary.dump(2) + "\n");
   return r;
 }

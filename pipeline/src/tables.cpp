@@ -92,7 +92,9 @@ std::string MetricColumnUnit(MetricKind metric) {
 }
 
 std::string SweepCsv(const SweepGrid& grid, std::span<const PointResult> points,
-                     MetricKind metric) {
+                     const TuningParams& tuning) {
+  const MetricKind metric = tuning.metric;
+  const bool weighted = HasWeights(tuning);
   const auto& axes = grid.axes();
   std::string csv = fmt::format("{},{},err_{},status,peak_abs_m,max_m,min_m,rms_m,iae_m_s,final_m",
                                 ColumnOf(*axes[0].param).Plain(), ColumnOf(*axes[1].param).Plain(),
@@ -101,8 +103,8 @@ std::string SweepCsv(const SweepGrid& grid, std::span<const PointResult> points,
     csv += ',';
     csv += ColumnOf(*axes[a].param).Plain();
   }
-  // Monte Carlo (docs/robust.md): err_ holds the objective over the samples, the metric columns
-  // the nominal model's run, and these the samples' summary.
+  // Monte Carlo (docs/robust.md): err_ holds the error over the samples, the metric columns the
+  // nominal model's run, and these the samples' summary.
   const bool monte_carlo =
       std::any_of(points.begin(), points.end(), [](const PointResult& p) { return p.samples > 0; });
   const bool effort = std::any_of(points.begin(), points.end(), [](const PointResult& p) {
@@ -117,16 +119,16 @@ std::string SweepCsv(const SweepGrid& grid, std::span<const PointResult> points,
     csv += fmt::format(",samples,samples_ok,err_mean_{0},err_median_{0},err_p95_{0},err_worst_{0}",
                        unit);
   }
+  if (weighted) csv += ",objective";  // w_m J + w_e E + w_t tilt (M56), in J's unit
   csv += '\n';
   std::vector<std::size_t> at(axes.size());
   for (std::size_t i = 0; i < grid.size(); ++i) {
     grid.Coordinates(i, at.data());
     const PointResult& r = points[i];
     const Metrics& m = r.metrics;
-    csv +=
-        fmt::format("{},{},{},{},{},{},{},{},{},{}", axes[0].values[at[0]], axes[1].values[at[1]],
-                    Cell(r.objective), ToString(r.status), Cell(m.peak_abs), Cell(m.max),
-                    Cell(m.min), Cell(m.rms), Cell(m.iae), Cell(m.final_value));
+    csv += fmt::format("{},{},{},{},{},{},{},{},{},{}", axes[0].values[at[0]],
+                       axes[1].values[at[1]], Cell(r.error), ToString(r.status), Cell(m.peak_abs),
+                       Cell(m.max), Cell(m.min), Cell(m.rms), Cell(m.iae), Cell(m.final_value));
     for (std::size_t a = 2; a < axes.size(); ++a) {
       csv += ',';
       csv += FormatValue(*axes[a].param, axes[a].values[at[a]]);
@@ -137,12 +139,16 @@ std::string SweepCsv(const SweepGrid& grid, std::span<const PointResult> points,
       csv += fmt::format(",{},{},{},{},{},{}", r.samples, r.samples_ok, Cell(r.sample_mean),
                          Cell(r.sample_median), Cell(r.sample_p95), Cell(r.sample_worst));
     }
+    if (weighted) csv += fmt::format(",{}", Cell(r.objective));
     csv += '\n';
   }
   return csv;
 }
 
-std::string TableCsv(const SweepGrid& grid, std::span<const TableRow> rows, MetricKind metric) {
+std::string TableCsv(const SweepGrid& grid, std::span<const TableRow> rows,
+                     const TuningParams& tuning) {
+  const MetricKind metric = tuning.metric;
+  const bool weighted = HasWeights(tuning);
   const ColumnName by = ColumnOf(*grid.axes()[0].param), gain = ColumnOf(*grid.axes()[1].param);
   const std::string err = MetricColumnUnit(metric);
   std::string csv = fmt::format("{},{},err_grid_{},{},err_opt_{},evals,status,nlopt_result",
@@ -153,27 +159,44 @@ std::string TableCsv(const SweepGrid& grid, std::span<const TableRow> rows, Metr
     const ColumnName g = ColumnOf(*grid.axes()[2 + a].param);
     csv += fmt::format(",{},{}", g.With("grid"), g.With("opt"));
   }
+  if (weighted) csv += ",objective_grid,objective_opt";  // (M56), in J's unit
   csv += '\n';
   for (const TableRow& r : rows) {
     const bool numbers = HasOptimum(r.status);
     csv += fmt::format("{},{},{},{},{},{},{},{}", r.by, numbers ? Cell(r.gain_grid) : "",
-                       numbers ? Cell(r.err_grid) : "", numbers ? Cell(r.gain_opt) : "",
-                       numbers ? Cell(r.err_opt) : "", r.evals, ToString(r.status),
+                       numbers ? Cell(r.error_grid) : "", numbers ? Cell(r.gain_opt) : "",
+                       numbers ? Cell(r.error_opt) : "", r.evals, ToString(r.status),
                        numbers ? r.nlopt_name : "");
     for (std::size_t a = 0; a < more; ++a) {
       const bool known = numbers && a < r.more_grid.size() && a < r.more_opt.size();
       csv += fmt::format(",{},{}", known ? Cell(r.more_grid[a]) : "",
                          known ? Cell(r.more_opt[a]) : "");
     }
+    if (weighted) {
+      csv += fmt::format(",{},{}", numbers ? Cell(r.err_grid) : "", numbers ? Cell(r.err_opt) : "");
+    }
     csv += '\n';
   }
   return csv;
 }
 
+const char* ToString(HoverVerdict verdict) {
+  switch (verdict) {
+    case HoverVerdict::kStable:
+      return "stable";
+    case HoverVerdict::kUnstable:
+      return "unstable";
+    case HoverVerdict::kUntrusted:
+      break;
+  }
+  return "untrusted";
+}
+
 std::string ValidationCsv(const SweepGrid& grid, std::span<const ValidationRow> rows,
-                          MetricKind metric) {
+                          const TuningParams& tuning) {
   const ColumnName by = ColumnOf(*grid.axes()[0].param), gain = ColumnOf(*grid.axes()[1].param);
-  const std::string err = MetricColumnUnit(metric);
+  const std::string err = MetricColumnUnit(tuning.metric);
+  const bool weighted = HasWeights(tuning);
   // Monte Carlo (docs/robust.md): each case's median, 95th percentile and worst over the samples.
   const bool monte_carlo = std::any_of(
       rows.begin(), rows.end(), [](const ValidationRow& r) { return r.fixed_samples.samples > 0; });
@@ -185,7 +208,9 @@ std::string ValidationCsv(const SweepGrid& grid, std::span<const ValidationRow> 
       csv += fmt::format(",err_{0}_median_{1},err_{0}_p95_{1},err_{0}_worst_{1}", c, err);
     }
   }
-  csv += '\n';
+  if (weighted) csv += ",objective_fixed,objective_schedule,objective_opt";
+  // docs/model.md §12: the schedule's case against the acceptance limits.
+  csv += ",status_schedule,growth_schedule,hover_schedule,near_opt,acceptance,acceptance_reason\n";
   for (const ValidationRow& row : rows) {
     csv += fmt::format("{},{},{},{},{},{},{},{}", row.by, row.fixed, Cell(row.err_fixed),
                        row.schedule, Cell(row.err_schedule), Cell(row.opt), Cell(row.err_opt),
@@ -195,7 +220,21 @@ std::string ValidationCsv(const SweepGrid& grid, std::span<const ValidationRow> 
         csv += fmt::format(",{},{},{}", Cell(s->median), Cell(s->p95), Cell(s->worst));
       }
     }
-    csv += '\n';
+    if (weighted) {
+      csv += fmt::format(",{},{},{}", Cell(row.objective_fixed), Cell(row.objective_schedule),
+                         Cell(row.objective_opt));
+    }
+    std::string reasons = row.reasons;
+    std::replace(reasons.begin(), reasons.end(), ',', ';');  // one cell
+    csv += fmt::format(",{},{},{},{},{},{}\n", ToString(row.status_schedule),
+                       Cell(row.growth_schedule), ToString(row.hover),
+                       std::isfinite(row.err_opt) && row.opt_status == RowStatus::kOk
+                           ? (row.near_opt ? "yes" : "no")
+                           : "",
+                       !row.in_domain ? "outside"
+                       : row.passed   ? "pass"
+                                      : "fail",
+                       reasons);
   }
   return csv;
 }

@@ -289,7 +289,16 @@ class TableResult(_CsvResult):
 
 
 class ValidationResult(_CsvResult):
-    """`tandemtune validate`'s results: csv, records, verdict (its console lines), summary."""
+    """`tandemtune validate`'s results: csv, records, verdict (its console lines), summary, and
+    acceptance: the verdict against the scenario's acceptance limits (docs/model.md §12) as a
+    dict, passed (bool), the counts, the limits, what was judged and each failure; the same as
+    the summary file's "acceptance"."""
+
+    def __init__(self, d):
+        import json as _json
+
+        d["acceptance"] = _json.loads(d["acceptance"])
+        super().__init__(d)
 
 
 class AnalysisResult(_CsvResult):

@@ -11,6 +11,7 @@
 #include <limits>
 #include <memory>
 #include <span>
+#include <string>
 #include <vector>
 
 #include "tandemtune/model.hpp"
@@ -65,6 +66,11 @@ inline bool HasWeights(const TuningParams& t) {
 /// Err_z", "|final Err_z|") and its unit ("m", or "m*s" for the IAE).
 const char* MetricLabel(MetricKind kind);
 const char* MetricUnit(MetricKind kind);
+/// The tuning metric as the objective aggregates it, for axes, headers and sentences: "peak
+/// |Err_z|" (nominal), "mean peak |Err_z| of the samples", "95th percentile of peak |Err_z| over
+/// the samples", "worst peak |Err_z| of the samples", "CVaR 0.9 of peak |Err_z| (the mean of the
+/// worst 10 % of the samples)".
+std::string AggregatedMetricLabel(const TuningParams& tuning);
 
 struct IntegratorStats {
   long steps = 0;      ///< accepted integrator steps

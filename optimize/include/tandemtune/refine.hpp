@@ -38,7 +38,8 @@ struct RefineBound {
 
 struct RefineResult {
   std::vector<double> x;        ///< best parameters found (the start if nothing was better)
-  double value = 0.0;           ///< metric at x; +inf when no run was ok
+  double value = 0.0;           ///< the objective at x; +inf when no run was ok
+  double error_at_x = 0.0;      ///< the error there (PointResult::error); +inf when none
   int evals = 0;                ///< closed-loop runs made by the refinement
   int nlopt_code = 0;           ///< nlopt_result
   const char* nlopt_name = "";  ///< "XTOL_REACHED", …

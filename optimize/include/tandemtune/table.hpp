@@ -29,12 +29,16 @@ inline bool HasOptimum(RowStatus status) {
 }
 
 struct TableRow {
-  double by = 0.0;         ///< the scheduling variable's value (mP [kg] by default)
-  double gain_grid = 0.0;  ///< grid argmin of the metric (ties: the lower gain) [the gain's unit]
-  double err_grid = 0.0;   ///< metric there [m, or m·s]
-  double gain_opt = 0.0;   ///< refined optimum [the gain's unit]
-  double err_opt = 0.0;    ///< metric there, never above err_grid
-  int evals = 0;           ///< closed-loop runs of the refinement
+  double by = 0.0;  ///< the scheduling variable's value (mP [kg] by default)
+  double gain_grid =
+      0.0;                ///< grid argmin of the objective (ties: the lower gain) [the gain's unit]
+  double err_grid = 0.0;  ///< the objective there [m, or m·s]
+  double gain_opt = 0.0;  ///< refined optimum [the gain's unit]
+  double err_opt = 0.0;   ///< the objective there, never above err_grid
+  /// The error (PointResult::error: the tuning metric alone) at the grid and the refined optimum,
+  /// equal to err_grid and err_opt unless the objective has weights (HasWeights) [m, or m·s].
+  double error_grid = 0.0, error_opt = 0.0;
+  int evals = 0;  ///< closed-loop runs of the refinement
   int nlopt_code = 0;
   const char* nlopt_name = "";
   RowStatus status = RowStatus::kFailed;  ///< for diverged/failed the numbers are meaningless
@@ -53,6 +57,7 @@ std::size_t GridArgmin(std::span<const double> objectives);
 struct GridOptimum {
   RowStatus status = RowStatus::kFailed;
   double gain_grid = 0.0, err_grid = 0.0;  ///< 0 unless ok/at_bound
+  double error_grid = 0.0;                 ///< the error there (PointResult::error)
   double lower = 0.0, upper = 0.0;         ///< the bracket [the gain's unit]
 };
 GridOptimum FindGridOptimum(std::span<const double> gains, std::span<const PointResult> column);
@@ -64,6 +69,7 @@ struct JointGridOptimum {
   RowStatus status = RowStatus::kFailed;
   std::vector<double> gains, lower, upper;  ///< per gain [its unit]; empty unless ok/at_bound
   double err_grid = 0.0;
+  double error_grid = 0.0;  ///< the error there (PointResult::error)
 };
 JointGridOptimum FindJointGridOptimum(std::span<const SweepAxis> gain_axes,
                                       std::span<const PointResult> block);

@@ -19,6 +19,7 @@
 #include <string_view>
 #include <vector>
 
+#include "tandemtune/acceptance.hpp"
 #include "tandemtune/distributor.hpp"
 #include "tandemtune/grid.hpp"
 #include "tandemtune/progress.hpp"
@@ -91,8 +92,12 @@ TableJobResult RunTableJob(const GridJob& job, const RefineOptions& refine, Resu
 struct ValidateJobResult {
   JobSummary summary;
   std::vector<ValidationRow> rows;
-  std::string csv;      ///< ValidationCsv; empty when interrupted
-  std::string verdict;  ///< lines: where the schedule stands against the optimum and the fixed gain
+  std::string csv;  ///< ValidationCsv; empty when interrupted
+  /// The verdict against the acceptance limits (docs/model.md §12).
+  AcceptanceSummary acceptance;
+  /// Lines: the acceptance verdict first, then where the schedule stands against the optimum (the
+  /// relative flag) and the fixed gain.
+  std::string verdict;
 };
 struct ValidateOptions {
   double fixed = 200.0;  ///< the fixed gain the schedule is compared with [the gain's unit]
@@ -111,10 +116,12 @@ ValidateJobResult RunValidateJob(const GridJob& job, const ScheduleModel& model,
                                  const ValidateOptions& options, ResultStore& store,
                                  const JobContext& context, std::string* error);
 
-/// `<out>.summary.json` of a job (timings and counts, never results): tool, version, command
-/// ("sweep", "table", "validate"), threads, grid points, the counts and the times.
+/// `<out>.summary.json` of a job (timings and counts): tool, version, command ("sweep", "table",
+/// "validate"), threads, grid points, the counts and the times; a validation's also its
+/// `"acceptance"` verdict (AcceptanceJson), the one result it carries.
 std::string JobSummaryJson(const std::string& command, const GridJob& job, int threads,
-                           const JobSummary& summary);
+                           const JobSummary& summary,
+                           const AcceptanceSummary* acceptance = nullptr);
 
 /// The default validation values over [lo, hi]: 50 equal steps, the lowest end left out
 /// ("0.1:0.1:5" for [0, 5]), as range text.

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "tandemtune/grid.hpp"
+#include "tandemtune/scenario.hpp"
 #include "tandemtune/sweep.hpp"
 #include "tandemtune/table.hpp"
 
@@ -41,14 +42,18 @@ std::string CsvNumber(std::string_view cell, double* value);
 /// The unit suffix of a metric's columns: "m", or "m_s" for the IAE.
 std::string MetricColumnUnit(MetricKind metric);
 
-/// One row per grid point in grid order: the first two axes, the tuning metric err_<unit>, the
-/// status, every metric, then one column per further axis.
-std::string SweepCsv(const SweepGrid& grid, std::span<const PointResult> points, MetricKind metric);
+/// One row per grid point in grid order: the first two axes, the error err_<unit> (the tuning
+/// metric, over the samples as the objective aggregates them), the status, every metric, then one
+/// column per further axis; with weights (HasWeights) the objective in a column of its own at the
+/// end.
+std::string SweepCsv(const SweepGrid& grid, std::span<const PointResult> points,
+                     const TuningParams& tuning);
 
 /// The adaptation table of a table grid (axis 0 the scheduling variable, axis 1 the gain): S, the
-/// grid optimum and its metric, the refined optimum and its metric, the refinement's evaluations,
-/// the status and NLopt's result.
-std::string TableCsv(const SweepGrid& grid, std::span<const TableRow> rows, MetricKind metric);
+/// grid optimum and its error, the refined optimum and its error, the refinement's evaluations,
+/// the status and NLopt's result; with weights the objective at both optima at the end.
+std::string TableCsv(const SweepGrid& grid, std::span<const TableRow> rows,
+                     const TuningParams& tuning);
 
 /// One row of a validation: at one value of S, the fixed gain, the schedule's and the per-value
 /// optimum, each with its metric.
@@ -60,16 +65,40 @@ struct SampleSpread {
   double worst = std::numeric_limits<double>::quiet_NaN();
 };
 
+/// What the closed loop linearised at hover says of a case (docs/model.md §12): no growing mode,
+/// one, or a linearisation that cannot be judged (analyze.hpp's ModeSummary::trusted).
+enum class HoverVerdict { kStable, kUnstable, kUntrusted };
+const char* ToString(HoverVerdict verdict);  ///< "stable", "unstable", "untrusted"
+
 struct ValidationRow {
   double by = 0.0;
-  double fixed = 0.0, err_fixed = 0.0;
+  double fixed = 0.0, err_fixed = 0.0;  ///< the errors (PointResult::error) [m, or m·s]
   double schedule = 0.0, err_schedule = 0.0;
   double opt = 0.0, err_opt = 0.0;  ///< NaN when the row has no optimum
+  /// The objectives where they differ from the errors (HasWeights), else NaN [the objective's].
+  double objective_fixed = std::numeric_limits<double>::quiet_NaN();
+  double objective_schedule = std::numeric_limits<double>::quiet_NaN();
+  double objective_opt = std::numeric_limits<double>::quiet_NaN();
   RowStatus opt_status = RowStatus::kFailed;
   SampleSpread fixed_samples, schedule_samples, opt_samples;  ///< Monte Carlo only
+  // The schedule's case against the acceptance limits (docs/model.md §12).
+  bool in_domain = true;  ///< inside the schedule's domain; outside it is reported, not judged
+  RunStatus status_schedule = RunStatus::kFailed;                     ///< its nominal run's
+  double growth_schedule = std::numeric_limits<double>::quiet_NaN();  ///< (M59) [-]
+  HoverVerdict hover = HoverVerdict::kUntrusted;
+  double hover_rightmost = std::numeric_limits<double>::quiet_NaN();  ///< [1/s]
+  /// The relative flag: the schedule's error within acceptance.relative_ratio of the optimum's or
+  /// within relative_floor of it; false without an optimum inside the gain range.
+  bool near_opt = false;
+  bool passed = false;
+  std::string reasons;  ///< why not, "" when passed: phrases joined by "; " (no commas)
 };
+/// The validation table: the values, each case's gain and error (its objective apart where the
+/// objective has weights), the optimum's status, with Monte Carlo the samples' spreads, and the
+/// schedule's acceptance: its run's status, growth, the hover verdict, the relative flag, pass,
+/// fail or outside (the schedule's domain), and why.
 std::string ValidationCsv(const SweepGrid& grid, std::span<const ValidationRow> rows,
-                          MetricKind metric);
+                          const TuningParams& tuning);
 
 /// An adaptation table read back: the CSV `TableCsv` writes (rows whose status is not ok/at_bound
 /// skipped with a warning), or a two-column form such as the article's `mass_kg,pz_opt_rpm_per_N`.

@@ -1,0 +1,138 @@
+// Acceptance (docs/model.md §12): the schedule judged against the user's absolute limits, value by
+// value and overall, in words, in the summary JSON and in the exit code; the relative comparison
+// with the optimum kept as a flag whose thresholds the user sets.
+#include "tandemtune/acceptance.hpp"
+
+#include <nlohmann/json.hpp>
+
+#include "cli_fixture.hpp"
+
+namespace {
+
+using namespace tandemtune::testing_cli;
+namespace fs = std::filesystem;
+using tandemtune::AcceptanceReasons;
+using tandemtune::HoverVerdict;
+using tandemtune::PointResult;
+using tandemtune::RunStatus;
+using tandemtune::Scenario;
+using tandemtune::ValidationRow;
+
+nlohmann::json Json(const fs::path& path) {
+  return nlohmann::json::parse(Slurp(path));
+}
+
+// A force-sensor bias makes the article's law rebuild a contact point that runs away (b t²/2m):
+// every gain errs by metres, so the schedule matches the best of them and the relative rule
+// passed it. The acceptance, judged on the 95th percentile over the samples, fails it: validate
+// exits 4 and every file says why.
+TEST_F(Cli, AScheduleAsBadAsEveryGainFailsTheAbsoluteLimitsNotOnlyTheRelativeOne) {
+  const Result r = Tool(
+      "run --masses 1:1:5 --pz 100:20:200 --validate-masses 1,3,5 --rules 2 --keep-at-bound "
+      "--samples 5 --set disturbance.force_sensor.bias=0.2 --set tuning.objective=quantile "
+      "--set tuning.objective_level=0.95 --threads 2 --out r");
+  EXPECT_EQ(r.code, 4) << r.err;
+  EXPECT_NE(r.out.find("acceptance: FAILED at 3 of 3 masses inside the schedule's domain: at 1 kg: "
+                       "95th percentile of peak |Err_z| over the samples 10.83 m > "
+                       "acceptance.max_error 0.1 m"),
+            std::string::npos)
+      << r.out;
+  const nlohmann::json run = Json(dir_ / "r" / "run.summary.json");
+  EXPECT_EQ(run["acceptance"]["passed"], false);
+  EXPECT_EQ(run["acceptance"]["judged"], "95th percentile of peak |Err_z| over the samples");
+  EXPECT_EQ(run["acceptance"]["failures"].size(), 3u);
+  EXPECT_EQ(Json(dir_ / "r" / "validate.csv.summary.json")["acceptance"], run["acceptance"]);
+  const std::string report = Slurp(dir_ / "r" / "report.md");
+  EXPECT_EQ(report.find("**Tuned on** the paper coupling, follower law `force`, objective quantile "
+                        "0.95. **Acceptance: FAILED at 3 of 3 masses inside the schedule's "
+                        "domain**"),
+            report.find("**Tuned on**"));
+  EXPECT_NE(report.find("**Tuned on**"), std::string::npos) << report.substr(0, 800);
+  // The validation table says it row by row.
+  const std::vector<std::string> rows = Split(Slurp(dir_ / "r" / "validate.csv"), '\n');
+  ASSERT_EQ(rows.size(), 4u);
+  for (std::size_t i = 1; i < rows.size(); ++i) {
+    EXPECT_NE(rows[i].find(",fail,95th percentile of peak |Err_z| over the samples "),
+              std::string::npos)
+        << rows[i];
+  }
+}
+
+// The embedded scenario passes; the masses outside the schedule's domain (0.1, 0.2 kg below its
+// 0.25 kg) are reported apart and counted nowhere; the relative flag's thresholds are the user's.
+TEST_F(Cli, TheDefaultSchedulePassesAndTheMassesOutsideItsDomainAreNotCounted) {
+  ASSERT_EQ(Tool("table --threads 2 --out t.csv").code, 0);
+  ASSERT_EQ(Tool("fit --table t.csv --out m.json").code, 0);
+  const Result v = Tool("validate --model m.json --masses 0.1:0.1:5 --threads 2 --out v.csv");
+  ASSERT_EQ(v.code, 0) << v.err;
+  EXPECT_NE(v.out.find("acceptance: passed at all 48 masses inside the schedule's domain: peak "
+                       "|Err_z| at most 0.006843 m (at 5 kg) within acceptance.max_error 0.1 m"),
+            std::string::npos)
+      << v.out;
+  EXPECT_NE(v.out.find("2 masses outside the schedule's domain [0.25, 5] kg (0.1 to 0.2 kg): "
+                       "reported apart in validate.csv, not judged"),
+            std::string::npos)
+      << v.out;
+  EXPECT_NE(v.out.find("near the per-mass optimum (within 20 % or 2 mm) at 48 of 48 masses"),
+            std::string::npos)
+      << v.out;
+  const nlohmann::json a = Json(dir_ / "v.csv.summary.json")["acceptance"];
+  EXPECT_EQ(a["passed"], true);
+  EXPECT_EQ(a["judged_values"], 48);
+  EXPECT_EQ(a["outside_domain"], 2);
+  const std::vector<std::string> rows = Split(Slurp(dir_ / "v.csv"), '\n');
+  EXPECT_NE(rows[1].find(",outside"), std::string::npos) << rows[1];
+  // Tighter relative thresholds flag fewer masses; the verdict stays the absolute one.
+  const Result tight = Tool(
+      "validate --model m.json --masses 0.1:0.1:5 --set acceptance.relative_ratio=1.001 --set "
+      "acceptance.relative_floor=0 --threads 2 --out v.csv");
+  ASSERT_EQ(tight.code, 0) << tight.err;
+  EXPECT_NE(tight.out.find("acceptance: passed at all 48 masses"), std::string::npos);
+  EXPECT_NE(tight.out.find("(within 0.1 % or 0 mm) at "), std::string::npos) << tight.out;
+  EXPECT_EQ(tight.out.find("at 48 of 48 masses;"), std::string::npos) << tight.out;
+  // A limit the schedule does not meet fails it, naming the mass and the numbers.
+  const Result strict =
+      Tool("validate --model m.json --set acceptance.max_error=0.005 --threads 2 --out v.csv");
+  EXPECT_EQ(strict.code, 4);
+  EXPECT_NE(strict.out.find("acceptance: FAILED at 19 of 50 masses inside the schedule's domain: "
+                            "at 3.29 kg: peak |Err_z| 0.005092 m > acceptance.max_error 0.005 m"),
+            std::string::npos)
+      << strict.out;
+}
+
+// The phrases of a failed case, each from its own rule.
+TEST(Acceptance, EachRuleNamesItsNumbersAndTheLimit) {
+  Scenario s;
+  ValidationRow row;
+  row.status_schedule = RunStatus::kOk;
+  row.err_schedule = 0.02;
+  row.hover = HoverVerdict::kStable;
+  PointResult p;
+  p.metrics.growth = 2.4;
+  p.metrics.tail_peak = 0.01;
+  EXPECT_EQ(AcceptanceReasons(row, p, s),
+            "its error's envelope grows by 2.4 over the horizon's last quarter > "
+            "acceptance.max_growth 1.25");
+  // Below 1 % of max_error the last quarter is round-off or settled noise: not judged.
+  p.metrics.tail_peak = 0.0009;
+  EXPECT_EQ(AcceptanceReasons(row, p, s), "");
+  row.hover = HoverVerdict::kUnstable;
+  row.hover_rightmost = 0.237;
+  EXPECT_EQ(AcceptanceReasons(row, p, s), "unstable at hover (a mode at Re λ = +0.237 1/s)");
+  row.hover = HoverVerdict::kUntrusted;  // cannot say: not a failure
+  EXPECT_EQ(AcceptanceReasons(row, p, s), "");
+  row.status_schedule = RunStatus::kTilted;
+  row.err_schedule = std::nan("");
+  EXPECT_EQ(AcceptanceReasons(row, p, s), "its nominal run ends tilted");
+  // Under a robust objective a failed sample makes the quantile infinite.
+  s.tuning.objective = tandemtune::ObjectiveKind::kQuantile;
+  s.tuning.objective_level = 0.9;
+  row.status_schedule = RunStatus::kOk;
+  p.samples = 10;
+  p.samples_ok = 8;
+  EXPECT_EQ(AcceptanceReasons(row, p, s),
+            "8 of 10 samples end ok: the 90th percentile of peak |Err_z| over the samples is not "
+            "finite");
+}
+
+}  // namespace
