@@ -29,28 +29,15 @@ std::string Mm(double metres) {
   return std::isfinite(metres) ? fmt::format("{:.2f}", 1e3 * metres) : "–";
 }
 
-// Whether a case carries the beam: some run of the grid stays in the valid region, and at every
-// report mass the optimum keeps peak |Err_z| below a tenth of the leader's climb.
-std::string Verdict(const StudyCase& c, double climb) {
-  if (c.ok_runs == 0) return "diverges everywhere";
-  for (const TableRow& t : c.optimum) {
-    if (!HasOptimum(t.status)) {
-      return "loses the beam at some masses";
-    }
-    if (!(t.err_opt < 0.1 * climb)) {
-      return fmt::format("does not follow (peak error {:.0f} % of the climb)",
-                         100.0 * t.err_opt / climb);
-    }
-  }
-  return c.ok_runs == c.grid_runs ? "carries the beam" : "carries the beam at its optimum";
-}
-
-// A case's line of the study table: stable or not over the grid, the optimum at the report masses.
-std::string CaseRow(const StudyCase& c, bool physical, double climb) {
+// A case's line of the study table: its verdict, how many grid runs end ok, stable or not over the
+// grid, the optimum at the report masses, its acceptance.
+std::string CaseRow(const StudyCase& c, bool physical) {
   std::string row =
-      fmt::format("| {} | {} | {} | {} of {} | {} of {} ({:.3g} 1/s) |", ToString(c.law),
-                  physical ? ToString(c.grip) : "paper coupling", Verdict(c, climb), c.ok_runs,
-                  c.grid_runs, c.stable_points, c.grid_runs, c.worst_real);
+      fmt::format("| {} | {} | {} | {} of {} | {} of {}{} ({:.3g} 1/s) |", ToString(c.law),
+                  physical ? ToString(c.grip) : "paper coupling", CaseVerdict(c), c.ok_runs,
+                  c.grid_runs, c.stable_points, c.grid_runs,
+                  c.untrusted_points > 0 ? fmt::format(", {} untrusted", c.untrusted_points) : "",
+                  c.worst_real);
   for (const TableRow& t : c.optimum) {
     if (HasOptimum(t.status)) {
       row += fmt::format(" {:.1f}{} / {} |", t.gain_opt, t.status == RowStatus::kAtBound ? "†" : "",
@@ -59,11 +46,26 @@ std::string CaseRow(const StudyCase& c, bool physical, double climb) {
       row += fmt::format(" {} |", ToString(t.status));
     }
   }
-  row += fmt::format(" {} |\n", c.run.error.empty() ? "fit and validated" : Echo(c.run.error, 80));
+  row += fmt::format(" {} |\n",
+                     c.run.error.empty()
+                         ? "acceptance " + AcceptanceHeadline(c.run.validation.acceptance, "masses")
+                         : Echo(c.run.error, 80));
   return row;
 }
 
 }  // namespace
+
+std::string CaseVerdict(const StudyCase& c) {
+  if (c.ok_runs == 0) return "diverges everywhere";
+  if (!c.run.error.empty()) return "no schedule (see its row)";
+  const AcceptanceSummary& a = c.run.validation.acceptance;
+  if (a.passed) return "carries the beam";
+  if (a.judged == 0) return "not judged";
+  // The first failure's first reason, shortened: what a reader needs to see first.
+  const std::string& why = a.failures.front().reasons;
+  return fmt::format("fails acceptance at {} of {} masses ({})", a.judged - a.passed_values,
+                     a.judged, Echo(why.substr(0, why.find(';')), 60));
+}
 
 std::string ValidateStudy(const StudyOptions& o) {
   if (o.laws.empty()) return "--laws: give at least one of force, far_end, position";
@@ -134,6 +136,7 @@ StudySummary RunStudy(const StudyOptions& o, const std::string& dir, const JobCo
     c.grid_runs = grid.size();
     const GridStability stability = Summarize(modes);
     c.stable_points = stability.stable;
+    c.untrusted_points = stability.untrusted;
     c.worst_real = stability.worst_real;
     if (world.root()) Write(sub / "analyze.csv", AnalyzeCsv(grid, modes));
 
@@ -175,19 +178,20 @@ StudySummary RunStudy(const StudyOptions& o, const std::string& dir, const JobCo
       "row is the article's law on the paper coupling, for reference. *Runs ok*: sweep points that "
       "neither diverged nor failed. *Stable at hover*: grid points whose closed loop, linearised "
       "at "
-      "hover (`analyze.csv`), has every non-neutral eigenvalue in the left half-plane, and the "
-      "right-most real part over the grid. The optimum columns: the refined P_Z [rpm/N] and its "
-      "peak |Err_z| [mm] (†: at the end of the gain range, a bound). *Verdict*: the law carries "
-      "the beam when its optimum keeps peak |Err_z| under a tenth of the leader's climb at every "
-      "one of these masses.\n\n";
+      "hover (`analyze.csv`), has no growing mode, and the right-most real part over the grid. "
+      "The optimum columns: the refined P_Z [rpm/N] and its peak |Err_z| [mm] (†: at the end of "
+      "the gain range, a bound). *Verdict*: the law carries the beam when its fitted schedule "
+      "passes the acceptance (`acceptance.*`, docs/model.md §12) at every validation mass inside "
+      "its domain: its error within acceptance.max_error, every run ending ok (the beam within "
+      "acceptance.max_tilt, the leader climbing), no growing envelope, stable at hover where the "
+      "linearisation can be judged.\n\n";
   md += "| law | grip | verdict | runs ok | stable at hover (right-most Re λ) |";
   for (double m : o.report_masses) md += fmt::format(" optimum at {} kg |", m);
   md += " schedule |\n|---|---|---|---|---|";
   for (std::size_t i = 0; i < o.report_masses.size(); ++i) md += "---|";
   md += "---|\n";
-  const double climb = std::abs(o.run.scenario.manoeuvre.target[2]);
   for (std::size_t k = 0; k < summary.cases.size(); ++k) {
-    md += CaseRow(summary.cases[k], k > 0, climb);
+    md += CaseRow(summary.cases[k], k > 0);
   }
   md += fmt::format(
       "\nGrid: {} masses × {} gains; waveforms at {} kg. docs/physical.md explains the model, the "
@@ -218,7 +222,10 @@ StudySummary RunStudy(const StudyOptions& o, const std::string& dir, const JobCo
                          {"err_opt_m", c.optimum[i].err_opt}});
     }
     study.push_back({{"case", c.name},
-                     {"verdict", Verdict(c, std::abs(o.run.scenario.manoeuvre.target[2]))},
+                     {"verdict", CaseVerdict(c)},
+                     {"acceptance", c.run.error.empty() ? nlohmann::json::parse(AcceptanceJson(
+                                                              c.run.validation.acceptance))
+                                                        : nlohmann::json(nullptr)},
                      {"runs_ok", c.ok_runs},
                      {"grid_runs", c.grid_runs},
                      {"stable_at_hover", c.stable_points},

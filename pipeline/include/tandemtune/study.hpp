@@ -30,6 +30,7 @@ struct StudyCase {
   RunFolderSummary run;  ///< run.error says where a law's pipeline stopped (no stable run, …)
   std::size_t ok_runs = 0, grid_runs = 0;  ///< of the sweep
   std::size_t stable_points = 0;           ///< of the linearisation at hover
+  std::size_t untrusted_points = 0;        ///< ... whose linearisation cannot be judged
   double worst_real = 0.0;                 ///< its right-most real part over the grid [1/s]
   std::vector<TableRow> optimum;           ///< at report_masses (status kFailed if absent)
 };
@@ -47,6 +48,11 @@ std::string ValidateStudy(const StudyOptions& options);
 
 /// Every file of the study's top folder (besides its figures and the cases' subfolders).
 std::vector<std::string> StudyFiles();
+
+/// A case's verdict (docs/model.md §12): "carries the beam" only when its schedule passes the
+/// acceptance at every validation mass inside its domain (its error, its runs ending ok, no growth,
+/// stable at hover where the linearisation can be judged); else why not, in a few words.
+std::string CaseVerdict(const StudyCase& c);
 
 /// Runs the study into `dir` (existing, writable). hooks.draw draws a case's folder; draw_study the
 /// study's own figures (plot.json of the top folder), may be empty.
