@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+
 #include "tandemtune/form_fit.hpp"
 #include "tandemtune/hash.hpp"
 #include "tandemtune/scenario_yaml.hpp"
@@ -34,6 +36,11 @@ FitScheduleResult FitSchedule(FitScheduleRequest request) {
     provenance.scenario_file = request.scenario_file;
     provenance.scenario_hash = ScenarioHash(*request.scenario);
     provenance.metric = ToString(request.scenario->tuning.metric);
+    const Scenario& s = *request.scenario;
+    provenance.coupling = ToString(s.simulation.coupling);
+    provenance.law = ToString(s.follower.law);
+    provenance.grip = s.simulation.coupling == Coupling::kPhysical ? ToString(s.grip.kind) : "";
+    provenance.objective = ObjectiveLabel(s.tuning);
   }
   const FormSpec& form = request.form;
   std::vector<const ParameterInfo*> outputs = {table.output};
@@ -69,6 +76,10 @@ FitScheduleResult FitSchedule(FitScheduleRequest request) {
   for (std::size_t k = 0; k < outputs.size(); ++k) {
     ScheduleModel m;
     m.provenance = provenance;
+    // The table's gain range: no output of the schedule leaves what some row of it needed.
+    const auto [lo, hi] = std::minmax_element(columns[k]->begin(), columns[k]->end());
+    m.output_min = *lo;
+    m.output_max = *hi;
     std::string problem;
     if (form.form == ScheduleForm::kTs) {
       bool begun = false;

@@ -9,6 +9,7 @@
 // A ScheduleSet holds one such schedule per gain, over the same input and domain.
 #pragma once
 
+#include <limits>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -61,6 +62,13 @@ struct TsProvenance {
   std::string metric;      ///< its tuning.metric ("peak_abs", …); "" when no scenario was given
   std::string table_file;  ///< the adaptation table fitted
   std::string table_hash;  ///< HashText of the table file's bytes; "" when not read from a file
+  /// What the schedule was tuned on (docs/model.md §12), from the scenario; "" when none was given:
+  /// simulation.coupling ("paper", "physical"), follower.law, grip.kind (physical only, else ""),
+  /// and the objective as ObjectiveLabel names it ("nominal", "quantile 0.95").
+  std::string coupling, law, grip, objective;
+  /// The acceptance outcome of the schedule's validation (AcceptanceHeadline: "passed at all 48
+  /// masses inside the schedule's domain", "FAILED at 3 of 49 …"); "" when it was not validated.
+  std::string acceptance;
   bool operator==(const TsProvenance&) const = default;
 };
 
@@ -99,6 +107,11 @@ struct ScheduleModel {
   std::string output_unit = "rpm/N";
   double domain_min = 0.0;  ///< input domain [input_unit]; the input is clamped to it
   double domain_max = 0.0;
+  /// The output range [output_unit]: the gains of the table the schedule was fitted to, from its
+  /// smallest to its largest; every output is clamped to it (±infinity: not recorded, no clamp,
+  /// as in a model file written before it was).
+  double output_min = -std::numeric_limits<double>::infinity();
+  double output_max = std::numeric_limits<double>::infinity();
   ScheduleForm form = ScheduleForm::kTs;
   std::vector<TsRule> rules;  ///< ts only
   /// poly: c_0 … c_N of the normalised input u; lut: the values at the N knots Knot(0 … N−1);
