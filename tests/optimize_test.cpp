@@ -162,7 +162,7 @@ TEST(Sweep, SkipsKnownPointsAndStopsWhenCancelled) {
   EXPECT_TRUE(none.cancelled);
 }
 
-// Library entry points check their arguments (issue 12): a misspelt key, inverted or non-finite
+// Library entry points check their arguments: a misspelt key, inverted or non-finite
 // bounds, a choice parameter or bad options come back as an error, and nothing runs.
 TEST(Refine, MinimizeRefusesBadArgumentsWithAMessageNotACrash) {
   Workspace workspace;

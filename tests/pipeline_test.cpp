@@ -1,4 +1,4 @@
-// The pipeline library's defences (issue 11, docs/reliability.md): messages made one printable
+// The pipeline library's defences (docs/reliability.md): messages made one printable
 // line, outputs written only to regular files through unguessable temporaries, reads bounded before
 // they start, paths compared as files, and checkpoint records checked before they are believed.
 #include <fcntl.h>

@@ -1,4 +1,4 @@
-// What the outputs say is true and what they tell you to run runs (issue 12): every label names the
+// What the outputs say is true and what they tell you to run runs: every label names the
 // tuning metric, the article is compared only with the article's scenario, the report's recipes
 // reproduce the run's bytes, defaults follow the data, models record where they came from, numbers
 // print cleanly, and the source tree documents its own model. Report text is checked by parsing it.

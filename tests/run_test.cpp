@@ -29,7 +29,7 @@ std::string DecodedSize(const fs::path& png) {
   return s;
 }
 
-// One run (each CTest test is its own process), then every check of issue 5 on its files.
+// One run (each CTest test is its own process), then every check of docs/cli.md's `run` on its files.
 TEST_F(Cli, RunOnAReducedGridWritesAConsistentReportWithEveryFigure) {
   const Result r = Tool(std::string("run --out r ") + kReduced);
   ASSERT_EQ(r.code, 0) << r.out << r.err;
@@ -127,7 +127,7 @@ TEST_F(Cli, RunRefusesBadInputBeforeWritingAnything) {
   EXPECT_FALSE(fs::exists(dir_ / "r"));
 }
 
-// Issue 7: the same inputs give the same result files whatever the thread count.
+// The same inputs give the same result files whatever the thread count (docs/reliability.md).
 TEST_F(Cli, RunGivesTheSameResultFilesWithOneAndTwoThreads) {
   const std::string args =
       "run --masses 0:1:5 --pz 60:20:200 --validate-masses 0.5:1.5:5 --rules 2";

@@ -1,4 +1,4 @@
-// The classes of defect of issue 11, end to end against the real tool (docs/reliability.md): each
+// The classes of defect of docs/reliability.md's "Safety", end to end against the real tool (docs/reliability.md): each
 // test fails on the tool before the fix. Devices, FIFOs and sockets are made inside the test's own
 // folder, never the system's.
 #include <signal.h>

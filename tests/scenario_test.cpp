@@ -1,4 +1,4 @@
-// The scenario, its schema and its YAML form (issue 2, item 4).
+// The scenario, its schema and its YAML form (docs/scenario.md).
 #include "tandemtune/scenario.hpp"
 
 #include <gtest/gtest.h>

@@ -18,7 +18,7 @@ namespace {
 namespace vs = vehicle_state;
 using Loop = dynamics::PaperForceLoop;
 
-// Issue 2's tests are of the fixed-step RK4 at 4 ms; the fast path has its own below.
+// These tests are of the fixed-step RK4 at 4 ms (docs/model.md §5); the fast path has its own below.
 Scenario At(double mass, double pz, IntegratorKind integrator = IntegratorKind::kRk4) {
   Scenario s;
   s.payload.mass = mass;
@@ -230,7 +230,7 @@ TEST(Failure, CvodeOutOfStepsIsAFailedRunNotACrash) {
   EXPECT_TRUE(std::isnan(run.metrics.peak_abs));
 }
 
-// Issue 6: the default fast path (RK4 with a larger step and Hermite dense output) keeps the peak
+// The fast path (RK4 with a larger step and Hermite dense output) keeps the peak
 // within 1e-5 m of CVODE at rtol 1e-10, on a subset of the default grid (bench checks all of it).
 TEST(FastPath, StaysWithinTenMicronsOfTheReferenceOnAGridSubset) {
   EXPECT_EQ(ResolveIntegrator(Scenario{}.simulation).integrator, IntegratorKind::kRk4Dense);
