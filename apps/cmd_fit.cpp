@@ -128,6 +128,7 @@ Action RegisterExportCommand(CLI::App& app) {
   struct Options {
     std::string model;
     std::optional<std::string> header, fis, fll, name;
+    std::vector<std::string> nan_output;
     ExportOptions exported;
   };
   auto o = std::make_shared<Options>();
@@ -142,6 +143,10 @@ Action RegisterExportCommand(CLI::App& app) {
                   "engine's name (a C identifier; default: the gain's, pz_schedule for P_Z)");
   cmd->add_flag("--float", o->exported.single_precision,
                 "The C++ header in single precision (float arithmetic)");
+  cmd->add_option("--nan-output", o->nan_output,
+                  "What a NaN input returns in the exported files: VALUE (a model of one gain) or "
+                  "KEY=VALUE per gain (KEY the gain's scenario key), inside the table's gain range "
+                  "(default: the output at the domain's lower end)");
   return [o, cmd]() {
     if (!cmd->parsed()) return -1;
     if (!o->header && !o->fis && !o->fll) {
@@ -151,9 +156,20 @@ Action RegisterExportCommand(CLI::App& app) {
       o->exported.name = *o->name;
       if (std::string p = o->exported.Check(); !p.empty()) throw InputError("--" + p);
     }
+    std::vector<NanOutputArg> nan_outputs;
+    for (const std::string& text : o->nan_output) {
+      NanOutputArg arg;
+      if (std::string p = ParseNanOutputText(text, &arg); !p.empty()) {
+        throw InputError("--nan-output: " + p);
+      }
+      nan_outputs.push_back(std::move(arg));
+    }
     const ScheduleSet set =
         ParseModelSet(o->model, ReadInput("--model", o->model, kModelBytes, "a model file"));
     if (!o->name) o->exported.name = DefaultScheduleName(set);
+    if (std::string p = SetNanOutputs(set, nan_outputs, "--nan-output", &o->exported); !p.empty()) {
+      throw InputError(p);
+    }
     if (o->fis) {
       if (std::string p = FisUnsupported(set); !p.empty()) throw InputError("--fis: " + p);
     }

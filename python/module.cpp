@@ -614,8 +614,20 @@ py::dict ValidateFn(const ScheduleSet& set, const std::string& model_name, const
   return d;
 }
 
+// A number for nan_output: a float, an int or a numpy scalar, not a bool or a string.
+double NanOutputValue(const py::handle& value, const std::string& what) {
+  if (py::isinstance<py::bool_>(value) || py::isinstance<py::str>(value) ||
+      !(PyFloat_Check(value.ptr()) != 0 || PyNumber_Check(value.ptr()) != 0)) {
+    throw py::type_error(
+        fmt::format("{}: expected a number, got {}", what,
+                    py::str(value.get_type().attr("__name__")).cast<std::string>()));
+  }
+  return py::float_(py::reinterpret_borrow<py::object>(value)).cast<double>();
+}
+
 py::dict ExportFn(const ScheduleSet& set, const std::vector<std::string>& kinds,
-                  const std::optional<std::string>& name, bool single_precision) {
+                  const std::optional<std::string>& name, bool single_precision,
+                  const py::object& nan_output) {
   ExportOptions options;
   options.single_precision = single_precision;
   if (name) {
@@ -623,6 +635,23 @@ py::dict ExportFn(const ScheduleSet& set, const std::vector<std::string>& kinds,
     if (std::string p = options.Check(); !p.empty()) throw py::value_error(p);
   } else {
     options.name = DefaultScheduleName(set);
+  }
+  // nan_output: one number (a model of one gain) or {gain key: number}, checked by the library as
+  // the CLI's --nan-output is.
+  std::vector<NanOutputArg> nan_outputs;
+  if (py::isinstance<py::dict>(nan_output)) {
+    for (const auto& [key, value] : nan_output.cast<py::dict>()) {
+      if (!py::isinstance<py::str>(key)) {
+        throw py::type_error("nan_output: expected {gain key: number}, a key is no str");
+      }
+      const std::string k = key.cast<std::string>();
+      nan_outputs.push_back({k, NanOutputValue(value, "nan_output[" + k + "]")});
+    }
+  } else if (!nan_output.is_none()) {
+    nan_outputs.push_back({"", NanOutputValue(nan_output, "nan_output")});
+  }
+  if (std::string p = SetNanOutputs(set, nan_outputs, "nan_output", &options); !p.empty()) {
+    throw py::value_error(p);
   }
   py::dict d;
   for (const std::string& kind : kinds) {

@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "tandemtune/exporters.hpp"
+#include "tandemtune/model_json.hpp"
 #include "tandemtune/schedule_model.hpp"
 
 namespace {
@@ -585,8 +586,10 @@ TEST(FisText, HasMatlabsSystemKeysInOrderShouldersAsTrapmfAndInteriorRulesAsTrim
   const std::vector<std::string> lines = Lines(fis);
   ASSERT_FALSE(lines.empty());
   std::size_t first = 0;
-  while (first < lines.size() && lines[first].starts_with("%")) ++first;  // the provenance
-  ASSERT_EQ(first, 4u);
+  // The description, the provenance (4 lines) and what the caller must do: clamp the input and
+  // the output, answer NaN (2 lines).
+  while (first < lines.size() && lines[first].starts_with("%")) ++first;
+  ASSERT_EQ(first, 9u);
   EXPECT_EQ(lines[first], "[System]");
   EXPECT_EQ(FisSection(fis, "[System]"),
             (std::vector<std::string>{"Name='pz_schedule'", "Type='sugeno'", "Version=2.0",
@@ -749,10 +752,10 @@ class Forms : public TempDirTest {
   // Compiles the set's header with a driver that prints every gain's function at each mass, one
   // line per mass, and runs it; rows[i][g] is gain g at masses[i].
   void RunSetHeader(const ScheduleSet& set, const std::string& sub, const std::vector<double>& x,
-                    std::vector<std::vector<double>>* rows) {
+                    std::vector<std::vector<double>>* rows,
+                    const ExportOptions& options = {"gains", false}) {
     const fs::path dir = dir_ / sub;
     fs::create_directories(dir);
-    const ExportOptions options{"gains", false};
     Spit(dir / "schedule.hpp", ExportCppHeader(set, options));
     std::string calls;
     for (const ScheduleModel& m : set.gains) {
@@ -815,10 +818,14 @@ class Forms : public TempDirTest {
     rows->clear();
     for (const std::string& line : Lines(Slurp(dir / "out.fld"))) {
       std::istringstream row(line);
-      std::vector<double> values;
-      for (double v; row >> v;) values.push_back(v);
+      std::vector<double> values;  // strtod, as the stream reads no "nan" (a NaN input's)
+      for (std::string cell; row >> cell;) values.push_back(std::strtod(cell.c_str(), nullptr));
       ASSERT_EQ(values.size(), outputs + 1) << "'" << line << "'\n" << log;
-      ASSERT_NEAR(values[0], x[rows->size()], 1e-12);
+      if (std::isnan(x[rows->size()])) {
+        ASSERT_TRUE(std::isnan(values[0])) << line;
+      } else {
+        ASSERT_NEAR(values[0], x[rows->size()], 1e-12);
+      }
       values.erase(values.begin());
       for (double v : values) ASSERT_TRUE(std::isfinite(v)) << line << "\n" << log;
       rows->push_back(values);
@@ -904,6 +911,603 @@ TEST(FormsText, TheFisRefusesWhatItCannotCarryAndASetNamesEachFunctionAndOutput)
   ScheduleSet other_domain = two;
   other_domain.gains[1].domain_max = 5.0;
   EXPECT_EQ(other_domain.Check(), "outputs[1]: every gain must share the first's input and domain");
+}
+
+// ---- The output range, the NaN policy and the provenance (docs/fit.md) ------------------------
+
+using tandemtune::ModelFromJson;
+using tandemtune::ModelToJson;
+using tandemtune::NanOutputArg;
+using tandemtune::ParseNanOutputText;
+using tandemtune::SetFromJson;
+using tandemtune::SetNanOutputs;
+using tandemtune::SetToJson;
+using tandemtune::TsProvenance;
+
+// A D_Z schedule that leaves the gain range of its table, [1, 12] rpm*s/N, inside its domain
+// [0, 5] kg: 11 at 0 kg, 11 + 3.55 mP - 2.3 mP^2 up to 2.5 kg, so 12.2 at 0.5 kg (above the table's
+// largest gain, 12), then down to 0 at 5 kg (below its smallest, 1). Clamped, it gives 12 at
+// 0.5 kg and 1 at 5 kg. It is not monotone: its value at the lower end (11, the NaN answer) is
+// neither its largest nor its smallest.
+ScheduleModel DzOutsideItsTable() {
+  ScheduleModel m;
+  m.output_key = "follower.d_z";
+  m.output_unit = "rpm*s/N";
+  m.domain_min = 0.0;
+  m.domain_max = 5.0;
+  m.output_min = 1.0;
+  m.output_max = 12.0;
+  m.rules = {{"Light", {Shape::kLeftShoulder, 0.0, 0.0, 2.5}, 4.75, 11.0},
+             {"Mid", {Shape::kTriangle, 0.0, 2.5, 5.0}, -1.0, 8.0},
+             {"Heavy", {Shape::kRightShoulder, 2.5, 5.0, 5.0}, -2.0, 10.0}};
+  m.fit.points = 13;
+  m.fit.rmse = 0.25;
+  m.fit.membership = "partition";
+  m.provenance.table_file = "hand-made D_Z test model";
+  return m;
+}
+
+// The model without its output range: the form's own values, unclamped.
+ScheduleModel Unclamped(ScheduleModel m) {
+  m.output_min = -kInf;
+  m.output_max = kInf;
+  return m;
+}
+
+// Each gain's output range set to the middle 60 % of what its form gives over the domain, so that
+// the clamp acts at both ends inside the domain (a constant schedule keeps its one value).
+ScheduleSet WithNarrowRanges(ScheduleSet set) {
+  for (ScheduleModel& m : set.gains) {
+    double lo = kInf, hi = -kInf;
+    for (const double x : AcrossTheDomain(Unclamped(m), 2001)) {
+      lo = std::min(lo, Unclamped(m).Evaluate(x));
+      hi = std::max(hi, Unclamped(m).Evaluate(x));
+    }
+    m.output_min = lo + 0.2 * (hi - lo);
+    m.output_max = hi - 0.2 * (hi - lo);
+  }
+  return set;
+}
+
+// The clamped sets: every form and set of FormSets() with a narrow range, and the D_Z schedule.
+std::vector<NamedSet> ClampedSets() {
+  std::vector<NamedSet> sets;
+  for (const NamedSet& ns : FormSets()) sets.push_back({ns.name, WithNarrowRanges(ns.set)});
+  sets.push_back({"d_z", ScheduleSet{{DzOutsideItsTable()}}});
+  return sets;
+}
+
+// The set called `name` among `sets`.
+ScheduleSet Named(const std::vector<NamedSet>& sets, const std::string& name) {
+  for (const NamedSet& ns : sets) {
+    if (ns.name == name) return ns.set;
+  }
+  ADD_FAILURE() << "no set " << name;
+  return {};
+}
+
+TEST(OutputRange, EvaluateClampsTheOutputToTheTablesGainRangeInEveryForm) {
+  const ScheduleModel dz = DzOutsideItsTable();
+  ASSERT_EQ(dz.Check(), "");
+  const ScheduleModel raw = Unclamped(dz);
+  EXPECT_NEAR(raw.Evaluate(0.5), 12.2, 1e-12);  // above the table's largest gain
+  EXPECT_EQ(dz.Evaluate(0.5), 12.0);
+  EXPECT_NEAR(raw.Evaluate(5.0), 0.0, 1e-12);  // below its smallest
+  EXPECT_EQ(dz.Evaluate(5.0), 1.0);
+  EXPECT_EQ(dz.Evaluate(9.0), 1.0);                // the input clamped to 5 kg, then the output
+  EXPECT_EQ(dz.Evaluate(2.5), raw.Evaluate(2.5));  // inside the range: untouched
+  for (const NamedSet& ns : ClampedSets()) {
+    SCOPED_TRACE(ns.name);
+    ASSERT_EQ(ns.set.Check(), "");
+    for (const ScheduleModel& m : ns.set.gains) {
+      const ScheduleModel form = Unclamped(m);
+      int above = 0, below = 0;
+      std::vector<double> x = AcrossTheDomain(m, 1001);
+      for (const double v : {-1e300, m.domain_min - 1.0, m.domain_max + 1.0, kInf}) x.push_back(v);
+      for (const double v : x) {
+        const double y = form.Evaluate(v);
+        above += y > m.output_max;
+        below += y < m.output_min;
+        EXPECT_EQ(m.Evaluate(v), std::min(std::max(y, m.output_min), m.output_max)) << v;
+      }
+      if (m.output_min < m.output_max) {  // the constant poly:0 has nothing to clamp
+        EXPECT_GT(above, 0);
+        EXPECT_GT(below, 0);
+      }
+    }
+  }
+}
+
+TEST(OutputRange, IsNotRecordedOrAFiniteIntervalAndCheckRefusesAnyOther) {
+  ScheduleModel m = DzOutsideItsTable();
+  m.output_min = 13.0;
+  EXPECT_EQ(m.Check(), "output range [13, 12] is inverted: its min lies above its max");
+  m.output_min = -kInf;
+  EXPECT_EQ(m.Check(),
+            "output range [-inf, 12] must be finite at both ends (or not recorded: -inf and inf)");
+  m.output_min = std::nan("");
+  EXPECT_EQ(m.Check(),
+            "output range [nan, 12] must be finite at both ends (or not recorded: -inf and inf)");
+  m.output_min = 12.0;  // a table whose gains are all 12
+  EXPECT_EQ(m.Check(), "");
+  EXPECT_EQ(m.Evaluate(3.0), 12.0);
+  m = Unclamped(m);
+  EXPECT_EQ(m.Check(), "");
+  ScheduleModel pz = HandMadeModel();
+  pz.domain_min = 0.0;
+  pz.domain_max = 5.0;
+  pz.rules.front().premise = {Shape::kLeftShoulder, 0.0, 0.0, 2.3};
+  pz.rules.back().premise = {Shape::kRightShoulder, 3.3, 5.0, 5.0};
+  ScheduleSet set{{pz, DzOutsideItsTable()}};
+  ASSERT_EQ(set.Check(), "");
+  set.gains[1].output_max = 0.5;
+  EXPECT_EQ(set.Check(),
+            "outputs[1]: output range [1, 0.5] is inverted: its min lies above its max");
+}
+
+// The header returns Evaluate's doubles for a clamped schedule of every form, NaN included; the
+// .fll locks its output range to the table's gain range, so fuzzylite clamps as the header does
+// and answers NaN with its default; the .fis carries the range, which its caller must clamp to.
+TEST_F(Forms, TheHeaderAndTheFllClampTheOutputAsEvaluateDoesAndTheFisCallerCan) {
+  std::vector<double> x = OffTheBreakpoints(97);
+  for (double v : {-3.0, 0.0, 0.5, 1.5, 2.5, 3.5, 4.5, 5.0, 7.0, std::nan("")}) x.push_back(v);
+  std::vector<double> off = OffTheBreakpoints(60);
+  std::vector<double> with_nan = off;
+  with_nan.push_back(std::nan(""));
+  for (const NamedSet& ns : ClampedSets()) {
+    SCOPED_TRACE(ns.name);
+    const std::size_t n = ns.set.gains.size();
+    std::vector<std::vector<double>> rows;
+    ASSERT_NO_FATAL_FAILURE(RunSetHeader(ns.set, ns.name, x, &rows));
+    for (std::size_t i = 0; i < x.size(); ++i) {
+      for (std::size_t g = 0; g < n; ++g) {
+        EXPECT_EQ(rows[i][g], ns.set.gains[g].Evaluate(x[i])) << "x = " << x[i] << ", gain " << g;
+      }
+    }
+    const std::string fll = ExportFll(ns.set, {"gains", false});
+    const std::string fis =
+        FisUnsupported(ns.set).empty() ? ExportFis(ns.set, {"gains", false}) : "";
+    for (std::size_t g = 0; g < n; ++g) {
+      const ScheduleModel& m = ns.set.gains[g];
+      const std::string range = fmt::format("{:.17g} {:.17g}", m.output_min, m.output_max);
+      EXPECT_NE(fll.find(fmt::format("  range: {}\n  lock-range: true\n", range)),
+                std::string::npos)
+          << fll;
+      EXPECT_NE(fll.find(fmt::format("  default: {:.17g}\n", m.Evaluate(m.domain_min))),
+                std::string::npos);
+      if (!fis.empty()) {
+        EXPECT_EQ(FisSection(fis, fmt::format("[Output{}]", g + 1))[1],
+                  fmt::format("Range=[{}]", range));
+      }
+    }
+    std::vector<std::vector<double>> fuzzy;
+    ASSERT_NO_FATAL_FAILURE(RunFuzzyliteRows(fll, "fll", with_nan, n, &fuzzy));
+    for (std::size_t i = 0; i < with_nan.size(); ++i) {
+      for (std::size_t g = 0; g < n; ++g) {
+        const double expected = ns.set.gains[g].Evaluate(with_nan[i]);
+        EXPECT_NEAR(fuzzy[i][g], expected, 1e-9 * std::max(1.0, std::abs(expected)))
+            << "fll, x = " << with_nan[i] << ", gain " << g;
+      }
+    }
+    if (fis.empty()) continue;
+    EXPECT_NE(fis.find(n == 1 ? "% Clamp the output to the Range of [Output1] after evaluating: "
+                                "this format cannot either.\n"
+                              : "% Clamp each output to the Range of its [OutputN] after "
+                                "evaluating: this format cannot either.\n"),
+              std::string::npos)
+        << fis;
+    ASSERT_NO_FATAL_FAILURE(RunFuzzyliteRows(fis, "fis", off, n, &fuzzy));
+    for (std::size_t i = 0; i < off.size(); ++i) {
+      for (std::size_t g = 0; g < n; ++g) {
+        const ScheduleModel& m = ns.set.gains[g];
+        const double clamped = std::min(std::max(fuzzy[i][g], m.output_min), m.output_max);
+        EXPECT_NEAR(clamped, m.Evaluate(off[i]), 1e-9 * std::max(1.0, std::abs(clamped)))
+            << "fis, x = " << off[i] << ", gain " << g;
+      }
+    }
+  }
+  // The D_Z schedule where it leaves its table's range: fuzzylite's .fll gives the bounds.
+  const ScheduleModel dz = DzOutsideItsTable();
+  std::vector<std::vector<double>> bounds;
+  ASSERT_NO_FATAL_FAILURE(
+      RunFuzzyliteRows(ExportFll(dz, {"gains", false}), "fll", {0.5, 0.77, 4.8}, 1, &bounds));
+  EXPECT_NEAR(bounds[0][0], 12.0, 1e-12);
+  EXPECT_NEAR(bounds[1][0], 12.0, 1e-12);
+  EXPECT_NEAR(bounds[2][0], 1.0, 1e-12);
+}
+
+// The D_Z schedule's header in double (bit for bit, -ffast-math too) and in float (within float
+// rounding) clamps its output, and says so.
+TEST_F(CppHeader, ClampsTheOutputToTheTablesGainRangeInDoubleAndFloat) {
+  const ScheduleModel dz = DzOutsideItsTable();
+  ExportOptions options;
+  options.name = "d_z_schedule";
+  const std::vector<double> masses = {0.0, 0.5, 0.77, 1.0, 2.5, 4.8, 5.0, -1.0, 9.0, std::nan("")};
+  std::vector<double> out;
+  ASSERT_NO_FATAL_FAILURE(CompileHeader(dz, "double", options));
+  ASSERT_NO_FATAL_FAILURE(RunHeader("double", masses, &out));
+  for (std::size_t i = 0; i < masses.size(); ++i) EXPECT_EQ(out[i], dz.Evaluate(masses[i]));
+  EXPECT_EQ(out[1], 12.0);
+  EXPECT_EQ(out[6], 1.0);
+  EXPECT_EQ(out[9], 11.0);  // NaN: the lower end's
+  ASSERT_NO_FATAL_FAILURE(CompileHeader(dz, "fast", options, "-O2 -ffast-math"));
+  ASSERT_NO_FATAL_FAILURE(RunHeader("fast", masses, &out));
+  for (std::size_t i = 0; i < masses.size(); ++i) {
+    EXPECT_NEAR(out[i], dz.Evaluate(masses[i]), 1e-9) << masses[i];
+  }
+  options.single_precision = true;
+  ASSERT_NO_FATAL_FAILURE(CompileHeader(dz, "float", options));
+  ASSERT_NO_FATAL_FAILURE(RunHeader("float", masses, &out));
+  for (std::size_t i = 0; i < masses.size(); ++i) {
+    EXPECT_NEAR(out[i], dz.Evaluate(masses[i]), 2e-6 * std::abs(dz.Evaluate(masses[i])))
+        << masses[i];
+  }
+  const std::string h = ExportCppHeader(dz, {"d_z_schedule", false});
+  EXPECT_NE(h.find("// Output: follower.d_z [rpm*s/N].\n"
+                   "//         Clamped to the gain range of the table it was fitted to:\n"
+                   "//         [1, 12].\n"),
+            std::string::npos)
+      << h;
+  EXPECT_NE(h.find("constexpr double kOutputMin = 1.0;  // [rpm*s/N]\n"
+                   "constexpr double kOutputMax = 12.0;  // [rpm*s/N]\n"),
+            std::string::npos);
+  EXPECT_NE(ExportCppHeader(Unclamped(dz))
+                .find("//         Not clamped: the model records no gain range of its table.\n"),
+            std::string::npos);
+  EXPECT_EQ(ExportCppHeader(Unclamped(dz)).find("ClampOutput"), std::string::npos);
+}
+
+// One NaN policy for every schedule: the clamped output at the domain's lower end, the gain the
+// schedule gives the lightest payload it was fitted to; not the top end's, not the smallest gain.
+TEST(NanPolicy, ANanInputGetsTheClampedOutputAtTheLowerEndOfTheDomain) {
+  const ScheduleModel dz = DzOutsideItsTable();
+  EXPECT_EQ(dz.NanOutput(), 11.0);
+  EXPECT_EQ(dz.Evaluate(std::nan("")), 11.0);
+  EXPECT_NE(dz.Evaluate(std::nan("")), dz.Evaluate(dz.domain_max));
+  ScheduleModel high = dz;  // starts above the range: the NaN answer is clamped too
+  high.rules.front().intercept = 14.0;
+  ASSERT_EQ(high.Check(), "");
+  EXPECT_EQ(high.Evaluate(std::nan("")), 12.0);
+  for (const NamedSet& ns : ClampedSets()) {
+    for (const ScheduleModel& m : ns.set.gains) {
+      EXPECT_EQ(m.Evaluate(std::nan("")), m.Evaluate(m.domain_min)) << ns.name;
+      EXPECT_EQ(Unclamped(m).Evaluate(std::nan("")), Unclamped(m).Evaluate(m.domain_min));
+    }
+  }
+  // The files say why, with the value.
+  const std::string h = ExportCppHeader(dz, {"d_z_schedule", false});
+  EXPECT_NE(h.find("// NaN:    a NaN input returns 11 [rpm*s/N]: the output at the domain's lower "
+                   "end,\n//         the gain the schedule gives the lightest payload it was "
+                   "fitted to.\n"),
+            std::string::npos)
+      << h;
+  EXPECT_NE(h.find("constexpr double kNanOutput = 11.0;"), std::string::npos);
+  EXPECT_NE(ExportFis(dz, {"d_z_schedule", false})
+                .find("% A NaN input is the caller's to catch: return 11 [rpm*s/N] for d_z_opt "
+                      "(follower.d_z):\n%   the output at the domain's lower end, the gain the "
+                      "schedule gives the lightest payload it was fitted to.\n"),
+            std::string::npos);
+  EXPECT_NE(ExportFll(dz, {"d_z_schedule", false}).find("  default: 11\n"), std::string::npos);
+}
+
+// A value given to the export for a NaN input (export --nan-output, Python's nan_output) is what
+// the header returns, the .fll's default and fuzzylite's answer, for that gain only.
+TEST_F(Forms, ANanOutputGivenToTheExportIsWhatTheHeaderAndTheFllReturn) {
+  ScheduleSet set = Named(ClampedSets(), "ts_and_lut");
+  ASSERT_EQ(set.gains.size(), 2u);
+  ExportOptions options{"gains", false};
+  const double dz = 0.5 * (set.gains[1].output_min + set.gains[1].output_max);
+  ASSERT_EQ(SetNanOutputs(set, {{"follower.d_z", dz}}, "--nan-output", &options), "");
+  const std::vector<double> x = {std::nan(""), 1.3};
+  std::vector<std::vector<double>> rows;
+  ASSERT_NO_FATAL_FAILURE(RunSetHeader(set, "given", x, &rows, options));
+  EXPECT_EQ(rows[0][0], set.gains[0].NanOutput());
+  EXPECT_EQ(rows[0][1], dz);
+  EXPECT_EQ(rows[1][0], set.gains[0].Evaluate(1.3));
+  EXPECT_EQ(rows[1][1], set.gains[1].Evaluate(1.3));
+  const std::string fll = ExportFll(set, options);
+  EXPECT_NE(fll.find(fmt::format("  default: {:.17g}\n", dz)), std::string::npos) << fll;
+  EXPECT_NE(fll.find(fmt::format("  default: {:.17g}\n", set.gains[0].NanOutput())),
+            std::string::npos);
+  std::vector<std::vector<double>> fuzzy;
+  ASSERT_NO_FATAL_FAILURE(RunFuzzyliteRows(fll, "fll", x, 2, &fuzzy));
+  EXPECT_NEAR(fuzzy[0][0], set.gains[0].NanOutput(), 1e-9);
+  EXPECT_NEAR(fuzzy[0][1], dz, 1e-9);
+  const std::string h = ExportCppHeader(set, options);
+  EXPECT_NE(h.find(fmt::format("// NaN:    a NaN input returns {:.17g} [rpm*s/N]: the value the "
+                               "export was given for it.\n",
+                               dz)),
+            std::string::npos)
+      << h;
+  EXPECT_NE(ExportFis(set, options).find("the value the export was given for it."),
+            std::string::npos);
+}
+
+TEST(NanOutputOption, IsCheckedAgainstTheModelsGainsAndTheirRanges) {
+  const ScheduleSet one{{DzOutsideItsTable()}};
+  ExportOptions o;
+  EXPECT_EQ(SetNanOutputs(one, {{"", 3.5}}, "--nan-output", &o), "");
+  EXPECT_EQ(o.nan_output, (std::vector<std::pair<std::string, double>>{{"follower.d_z", 3.5}}));
+  EXPECT_EQ(o.NanOutputFor(one.gains[0]), 3.5);
+  EXPECT_EQ(SetNanOutputs(one, {{"follower.d_z", 12.0}}, "--nan-output", &o), "");  // the ends
+  EXPECT_EQ(SetNanOutputs(one, {{"", 1.0}}, "--nan-output", &o), "");
+  EXPECT_EQ(SetNanOutputs(one, {{"", 12.5}}, "--nan-output", &o),
+            "--nan-output: follower.d_z = 12.5 lies outside the gain range of the table it was "
+            "fitted to, [1, 12] rpm*s/N");
+  EXPECT_EQ(SetNanOutputs(one, {{"", 0.5}}, "nan_output", &o),
+            "nan_output: follower.d_z = 0.5 lies outside the gain range of the table it was "
+            "fitted to, [1, 12] rpm*s/N");
+  EXPECT_EQ(o.nan_output, (std::vector<std::pair<std::string, double>>{{"follower.d_z", 1.0}}));
+  EXPECT_EQ(SetNanOutputs(one, {{"", std::nan("")}}, "--nan-output", &o),
+            "--nan-output: follower.d_z must be a finite number (got nan)");
+  EXPECT_EQ(SetNanOutputs(one, {{"", kInf}}, "--nan-output", &o),
+            "--nan-output: follower.d_z must be a finite number (got inf)");
+  EXPECT_EQ(SetNanOutputs(one, {{"follower.p_z", 100.0}}, "nan_output", &o),
+            "nan_output: the model has no gain 'follower.p_z' (its gains: follower.d_z)");
+  EXPECT_EQ(SetNanOutputs(one, {{"", 3.0}, {"follower.d_z", 4.0}}, "--nan-output", &o),
+            "--nan-output: follower.d_z is given twice");
+  const ScheduleSet two = Named(FormSets(), "ts_and_lut");  // no range recorded: any finite value
+  EXPECT_EQ(SetNanOutputs(two, {{"", 3.0}}, "--nan-output", &o),
+            "--nan-output: the model has 2 gains (follower.p_z, follower.d_z); name the gain each "
+            "value is for");
+  EXPECT_EQ(SetNanOutputs(two, {{"follower.d_z", -1e6}, {"follower.p_z", 1e6}}, "--nan-output", &o),
+            "");
+  EXPECT_EQ(o.NanOutputFor(two.gains[0]), 1e6);
+  EXPECT_EQ(o.NanOutputFor(two.gains[1]), -1e6);
+  EXPECT_EQ(SetNanOutputs(two, {}, "--nan-output", &o), "");
+  EXPECT_TRUE(o.nan_output.empty());
+  EXPECT_EQ(o.NanOutputFor(two.gains[1]), two.gains[1].NanOutput());
+
+  NanOutputArg a;
+  EXPECT_EQ(ParseNanOutputText("12.5", &a), "");
+  EXPECT_EQ(a.key, "");
+  EXPECT_EQ(a.value, 12.5);
+  EXPECT_EQ(ParseNanOutputText("follower.d_z=+3", &a), "");
+  EXPECT_EQ(a.key, "follower.d_z");
+  EXPECT_EQ(a.value, 3.0);
+  for (const char* bad : {"abc", "=3", "follower.d_z=", "3 ", "", "1,5"}) {
+    EXPECT_EQ(ParseNanOutputText(bad, &a),
+              fmt::format("expected VALUE or KEY=VALUE with VALUE a number (got '{}')", bad));
+  }
+  EXPECT_EQ(ParseNanOutputText("1e999", &a), "'1e999' is out of the range of a double");
+  EXPECT_EQ(ParseNanOutputText("nan", &a), "");  // refused by SetNanOutputs, which names the gain
+}
+
+// Every file's comments name what the schedule was tuned on and the acceptance outcome, within
+// each format's comment rules.
+TEST(ProvenanceLines, NameTheCouplingLawGripMetricObjectiveAndAcceptanceInEveryFormat) {
+  ScheduleModel m = DzOutsideItsTable();
+  TsProvenance& p = m.provenance;
+  p.tool_version = "0.1.0";
+  p.table_file = "table.csv";
+  p.table_hash = "0123456789abcdef";
+  p.scenario_file = "scenario.yaml";
+  p.scenario_hash = "fedcba9876543210";
+  p.metric = "iae";
+  p.coupling = "physical";
+  p.law = "far_end";
+  p.grip = "rigid";
+  p.objective = "quantile 0.95";
+  p.acceptance =
+      "FAILED at 2 of 5 masses inside the schedule's domain: at 4 kg: peak |Err_z| 0.127 m > "
+      "acceptance.max_error 0.1 m";
+  const auto expect_lines = [&](const std::vector<std::string>& lines) {
+    for (const auto& [text, marker] :
+         {std::pair{ExportCppHeader(m, {"d_z_schedule", false}), std::string("// ")},
+          std::pair{ExportFis(m, {"d_z_schedule", false}), std::string("% ")},
+          std::pair{ExportFll(m, {"d_z_schedule", false}), std::string("# ")}}) {
+      std::string block;
+      for (const std::string& line : lines) block += marker + line + "\n";
+      EXPECT_NE(text.find(block), std::string::npos) << "missing:\n" << block << "in:\n" << text;
+    }
+  };
+  expect_lines(
+      {"Provenance: fitted by tandemtune 0.1.0 to the table table.csv (hash 0123456789abcdef)",
+       "            for the scenario scenario.yaml (hash fedcba9876543210), tuning metric iae",
+       "            tuned on: coupling physical, grip rigid, follower law far_end, objective "
+       "quantile 0.95",
+       "            acceptance: FAILED at 2 of 5 masses inside the schedule's domain: at 4 kg: "
+       "peak |Err_z| 0.127 m > acceptance.max_error 0.1 m"});
+  p.coupling = "paper";
+  p.grip = "";
+  p.law = "force";
+  p.objective = "nominal";
+  p.acceptance = "";
+  expect_lines({"            tuned on: coupling paper, follower law force, objective nominal",
+                "            acceptance: not validated"});
+  m.provenance = TsProvenance{};
+  expect_lines({"            for a scenario not recorded (fit was given no --scenario)",
+                "            tuned on: coupling (not recorded), follower law (not recorded), "
+                "objective (not recorded)",
+                "            acceptance: not validated"});
+  // Text that would break out of a comment stays inside it: each leading line is a comment.
+  m.provenance.acceptance = "passed\n#include <cstdlib>\r\\";
+  m.provenance.law =
+      "force?"
+      "?/";  // a trigraph, written apart so this file holds none
+  const std::string h = ExportCppHeader(m, {"d_z_schedule", false});
+  for (const std::string& line : Lines(h.substr(0, h.find("#ifndef")))) {
+    EXPECT_TRUE(line.starts_with("//")) << line;
+  }
+  EXPECT_NE(h.find("//             acceptance: passed #include <cstdlib> /\n"), std::string::npos)
+      << h;
+  EXPECT_EQ(h.find("??"), std::string::npos);
+  const std::string fis = ExportFis(m, {"d_z_schedule", false});
+  for (const std::string& line : Lines(fis.substr(0, fis.find("[System]")))) {
+    EXPECT_TRUE(line.starts_with("%")) << line;
+  }
+  const std::string fll = ExportFll(m, {"d_z_schedule", false});
+  for (const std::string& line : Lines(fll.substr(0, fll.find("Engine:")))) {
+    EXPECT_TRUE(line.starts_with("#")) << line;
+  }
+}
+
+// A version 2 model file as tandemtune wrote it before the output range and what the schedule
+// was tuned on were recorded.
+const char* const kOldVersion2File = R"({
+  "fit": {
+    "iterations": 12,
+    "loo_method": "refit",
+    "loo_rmse": 0.5,
+    "max_abs_error": 0.75,
+    "membership": "partition",
+    "points": 6,
+    "rmse": 0.25,
+    "starts": 21,
+    "termination": "CONVERGENCE"
+  },
+  "format": "tandemtune-ts-model",
+  "input": {
+    "domain": [
+      0.0,
+      5.0
+    ],
+    "key": "payload.mass",
+    "unit": "kg"
+  },
+  "output": {
+    "key": "follower.p_z",
+    "unit": "rpm/N"
+  },
+  "provenance": {
+    "metric": "peak_abs",
+    "scenario": {
+      "file": "scenario.yaml",
+      "hash": "a70de9fb46e693ab"
+    },
+    "table": {
+      "file": "table.csv",
+      "hash": "088e80da17224917"
+    },
+    "tool": "0.1.0"
+  },
+  "rules": [
+    {
+      "intercept": 210.5,
+      "label": "R1",
+      "premise": {
+        "a": 0.0,
+        "b": 0.0,
+        "c": 5.0,
+        "shape": "left_shoulder"
+      },
+      "slope": -20.0
+    },
+    {
+      "intercept": 300.0,
+      "label": "R2",
+      "premise": {
+        "a": 0.0,
+        "b": 5.0,
+        "c": 5.0,
+        "shape": "right_shoulder"
+      },
+      "slope": -37.25
+    }
+  ],
+  "version": 2
+}
+)";
+
+// The five provenance fields as the writer inserts them, empty, into an older file's provenance.
+std::string WithEmptyNewProvenance(std::string text, const std::string& indent) {
+  const std::string at = "\"provenance\": {\n";
+  const std::size_t where = text.find(at);
+  EXPECT_NE(where, std::string::npos);
+  std::string added;
+  for (const char* key : {"acceptance", "coupling", "grip", "law"}) {
+    added += fmt::format("{}\"{}\": \"\",\n", indent, key);
+  }
+  text.insert(where + at.size(), added);
+  const std::string metric = "\"metric\": \"peak_abs\",\n";
+  const std::string metric_empty = "\"metric\": \"\",\n";
+  const std::size_t m =
+      text.find(metric) != std::string::npos ? text.find(metric) : text.find(metric_empty);
+  EXPECT_NE(m, std::string::npos);
+  const std::size_t end = text.find('\n', m) + 1;
+  text.insert(end, indent + "\"objective\": \"\",\n");
+  return text;
+}
+
+TEST(ModelFile, AnOlderFileWithoutTheNewFieldsReadsBehavesAsBeforeAndKeepsItsBytes) {
+  ScheduleModel m;
+  ASSERT_EQ(ModelFromJson(kOldVersion2File, &m), "");
+  EXPECT_EQ(m.output_min, -kInf);
+  EXPECT_EQ(m.output_max, kInf);
+  EXPECT_EQ(m.provenance.coupling, "");
+  EXPECT_EQ(m.provenance.law, "");
+  EXPECT_EQ(m.provenance.grip, "");
+  EXPECT_EQ(m.provenance.objective, "");
+  EXPECT_EQ(m.provenance.acceptance, "");
+  EXPECT_EQ(m.provenance.metric, "peak_abs");
+  // Not clamped: the weighted average of the two lines, 210.5 at 0 kg to 113.75 at 5 kg.
+  EXPECT_EQ(m.Evaluate(0.0), 210.5);
+  EXPECT_EQ(m.Evaluate(5.0), 113.75);
+  EXPECT_EQ(m.Evaluate(2.5), 0.5 * (210.5 - 50.0) + 0.5 * (300.0 - 93.125));
+  // Written back: every byte of the older file, the five provenance fields added (empty).
+  EXPECT_EQ(ModelToJson(m), WithEmptyNewProvenance(kOldVersion2File, "    "));
+  // The older files of the fuzzing corpus (version 1, and version 3 of several gains and forms)
+  // read too, without a range; version 3 keeps its bytes the same way.
+  for (const char* name : {"model.json", "two_gains.json", "lut.json", "poly.json"}) {
+    SCOPED_TRACE(name);
+    const std::string text =
+        Slurp(fs::path(TANDEMTUNE_SOURCE_DIR) / "tests" / "fuzz_corpus" / "model" / name);
+    ScheduleSet set;
+    ASSERT_EQ(SetFromJson(text, &set), "");
+    for (const ScheduleModel& g : set.gains) {
+      EXPECT_EQ(g.output_min, -kInf);
+      EXPECT_EQ(g.output_max, kInf);
+      EXPECT_EQ(g.provenance.acceptance, "");
+    }
+    if (std::string(name) == "two_gains.json") {
+      EXPECT_EQ(SetToJson(set), WithEmptyNewProvenance(text, "    "));
+    }
+  }
+}
+
+TEST(ModelFile, TheRangeAndTheProvenanceRoundTripAndABadRangeIsRefused) {
+  ScheduleModel m = DzOutsideItsTable();
+  m.provenance.coupling = "physical";
+  m.provenance.law = "position";
+  m.provenance.grip = "pin";
+  m.provenance.objective = "quantile 0.95";
+  m.provenance.acceptance = "passed at all 48 masses inside the schedule's domain";
+  const std::string text = ModelToJson(m);
+  EXPECT_NE(text.find("  \"output\": {\n    \"key\": \"follower.d_z\",\n    \"range\": [\n      "
+                      "1.0,\n      12.0\n    ],\n    \"unit\": \"rpm*s/N\"\n  },\n"),
+            std::string::npos)
+      << text;
+  EXPECT_NE(text.find("\"acceptance\": \"passed at all 48 masses inside the schedule's domain\""),
+            std::string::npos);
+  ScheduleModel back;
+  ASSERT_EQ(ModelFromJson(text, &back), "");
+  EXPECT_EQ(back, m);
+  EXPECT_EQ(ModelToJson(back), text);
+  // Version 3: a range per gain, the provenance once.
+  ScheduleSet set = Named(ClampedSets(), "ts_and_lut");
+  for (ScheduleModel& g : set.gains) g.provenance = m.provenance;
+  ScheduleSet set_back;
+  ASSERT_EQ(SetFromJson(SetToJson(set), &set_back), "");
+  EXPECT_EQ(set_back, set);
+  // Refused: an inverted range, or one that is not two finite numbers.
+  const std::string range = "[\n      1.0,\n      12.0\n    ]";
+  const auto with_range = [&](const std::string& replacement) {
+    std::string t = text;
+    return t.replace(t.find(range), range.size(), replacement);
+  };
+  EXPECT_EQ(ModelFromJson(with_range("[12.0, 1.0]"), &back),
+            "output.range: min must not lie above max (got [12, 1])");
+  for (const char* bad : {"[null, 12.0]", "[1.0]", "\"1 12\"", "[1.0, 12.0, 13.0]"}) {
+    EXPECT_EQ(ModelFromJson(with_range(bad), &back),
+              "output.range: expected [min, max], two finite numbers")
+        << bad;
+  }
+  std::string v3 = SetToJson(set);
+  const std::size_t second = v3.find("\"range\": [", v3.find("\"range\": [") + 1);
+  v3.replace(v3.find('[', second), v3.find(']', second) - v3.find('[', second) + 1, "[5, 4]");
+  EXPECT_EQ(SetFromJson(v3, &set_back),
+            "outputs[1].range: min must not lie above max (got [5, 4])");
+  EXPECT_EQ(back, m);  // unchanged by the refusals
 }
 
 }  // namespace

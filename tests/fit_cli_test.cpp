@@ -231,3 +231,110 @@ TEST_F(Cli, AnyGainOnAnySchedulingVariableCarriesItsNameAndUnitThroughEveryFile)
 }
 
 }  // namespace
+
+namespace {
+
+using namespace tandemtune::testing_cli;
+
+// A small P_Z table whose gains span [120, 210] rpm/N: fitted in a moment with two rules.
+const char* const kSmallTable =
+    "mass_kg,pz_opt_rpm_per_N\n0,210\n1,170\n2,150\n3,140\n4,130\n5,120\n";
+
+// export --nan-output: one value for a model of one gain, or KEY=VALUE; what the header returns
+// for a NaN mass, the .fll's default and the .fis's comment, instead of the lower end's output.
+TEST_F(Cli, ExportTakesANanOutputInsideTheTablesGainRange) {
+  Spit(dir_ / "t.csv", kSmallTable);
+  ASSERT_EQ(Tool("fit --table t.csv --rules 2 --out m.json").code, 0);
+  EXPECT_NE(Slurp(dir_ / "m.json").find("\"range\": [\n      120.0,\n      210.0\n    ],"),
+            std::string::npos)
+      << Slurp(dir_ / "m.json");
+  ASSERT_EQ(Tool("export --model m.json --header a.hpp").code, 0);
+  EXPECT_NE(Slurp(dir_ / "a.hpp").find("[rpm/N]: the output at the domain's lower end,\n"),
+            std::string::npos);
+  const Result r =
+      Tool("export --model m.json --nan-output 150 --header b.hpp --fis b.fis --fll b.fll");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_EQ(r.err, "");
+  const std::string header = Slurp(dir_ / "b.hpp");
+  EXPECT_NE(header.find("constexpr double kNanOutput = 150.0;  // [rpm/N]\n"), std::string::npos)
+      << header;
+  EXPECT_NE(header.find("// NaN:    a NaN input returns 150 [rpm/N]: the value the export was "
+                        "given for it.\n"),
+            std::string::npos);
+  EXPECT_NE(Slurp(dir_ / "b.fll").find("  default: 150\n"), std::string::npos);
+  EXPECT_NE(Slurp(dir_ / "b.fis")
+                .find("% A NaN input is the caller's to catch: return 150 [rpm/N] "
+                      "for pz_opt (follower.p_z):\n"),
+            std::string::npos);
+  // The gain named, and the ends of the range: accepted.
+  ASSERT_EQ(Tool("export --model m.json --nan-output follower.p_z=150 --header c.hpp").code, 0);
+  EXPECT_EQ(Slurp(dir_ / "c.hpp"), header);
+  ASSERT_EQ(Tool("export --model m.json --nan-output 120 --header d.hpp").code, 0);
+  ASSERT_EQ(Tool("export --model m.json --nan-output follower.p_z=210 --header d.hpp").code, 0);
+  EXPECT_NE(Slurp(dir_ / "d.hpp").find("constexpr double kNanOutput = 210.0;"), std::string::npos);
+}
+
+TEST_F(Cli, ExportRefusesABadNanOutputWithExitCode2OneLineAndNothingWritten) {
+  Spit(dir_ / "t.csv", kSmallTable);
+  ASSERT_EQ(Tool("fit --table t.csv --rules 2 --out m.json").code, 0);
+  const std::pair<const char*, const char*> cases[] = {
+      {"--nan-output 250",
+       "--nan-output: follower.p_z = 250 lies outside the gain range of the table it was fitted "
+       "to, [120, 210] rpm/N"},
+      {"--nan-output follower.p_z=119.5",
+       "--nan-output: follower.p_z = 119.5 lies outside the gain range of the table it was fitted "
+       "to, [120, 210] rpm/N"},
+      {"--nan-output -5",
+       "--nan-output: follower.p_z = -5 lies outside the gain range of the table it was fitted "
+       "to, [120, 210] rpm/N"},
+      {"--nan-output nan", "--nan-output: follower.p_z must be a finite number (got nan)"},
+      {"--nan-output inf", "--nan-output: follower.p_z must be a finite number (got inf)"},
+      {"--nan-output follower.d_z=1",
+       "--nan-output: the model has no gain 'follower.d_z' (its gains: follower.p_z)"},
+      {"--nan-output abc",
+       "--nan-output: expected VALUE or KEY=VALUE with VALUE a number (got 'abc')"},
+      {"--nan-output 150 --nan-output follower.p_z=160",
+       "--nan-output: follower.p_z is given twice"},
+  };
+  for (const auto& [flag, message] : cases) {
+    const std::vector<std::string> before = Files();
+    const Result r =
+        Tool(std::string("export --model m.json --header h.hpp --fis h.fis --fll h.fll ") + flag);
+    EXPECT_EQ(r.code, 2) << flag;
+    EXPECT_EQ(r.err, std::string("tandemtune: error: ") + message + "\n") << flag;
+    EXPECT_EQ(r.out, "") << flag;
+    EXPECT_EQ(Files(), before) << flag;
+  }
+}
+
+// Every exported file says what the schedule was tuned on (coupling, follower law, metric,
+// objective) and whether it was validated, from the model file's provenance.
+TEST_F(Cli, EveryExportNamesWhatTheScheduleWasTunedOnAndItsAcceptance) {
+  Spit(dir_ / "t.csv", kSmallTable);
+  ASSERT_EQ(Tool("scenario --out s.yaml").code, 0);
+  ASSERT_EQ(Tool("fit --table t.csv --scenario s.yaml --rules 2 --out m.json").code, 0);
+  const std::string model = Slurp(dir_ / "m.json");
+  for (const char* field :
+       {"\"acceptance\": \"\"", "\"coupling\": \"paper\"", "\"grip\": \"\"", "\"law\": \"force\"",
+        "\"metric\": \"peak_abs\"", "\"objective\": \"nominal\""}) {
+    EXPECT_NE(model.find(field), std::string::npos) << field << "\n" << model;
+  }
+  ASSERT_EQ(Tool("export --model m.json --header h.hpp --fis h.fis --fll h.fll").code, 0);
+  for (const auto& [file, marker] :
+       {std::pair{"h.hpp", "// "}, std::pair{"h.fis", "% "}, std::pair{"h.fll", "# "}}) {
+    const std::string text = Slurp(dir_ / file);
+    EXPECT_NE(text.find(std::string(marker) + "            for the scenario s.yaml (hash "),
+              std::string::npos)
+        << file;
+    EXPECT_NE(text.find("), tuning metric peak_abs\n"), std::string::npos) << file;
+    EXPECT_NE(text.find(std::string(marker) +
+                        "            tuned on: coupling paper, follower law force, objective "
+                        "nominal\n" +
+                        marker + "            acceptance: not validated\n"),
+              std::string::npos)
+        << file << ":\n"
+        << text;
+  }
+}
+
+}  // namespace

@@ -82,7 +82,7 @@ TEST(ScheduleModel, ClampsItsInputAndHasADocumentedValueForNaN) {
   EXPECT_EQ(m.Evaluate(INFINITY), m.Evaluate(5.0));
   EXPECT_EQ(m.Evaluate(-INFINITY), m.Evaluate(0.0));
   EXPECT_EQ(m.Evaluate(NAN), m.NanOutput());
-  EXPECT_EQ(m.NanOutput(), m.Evaluate(5.0));
+  EXPECT_EQ(m.NanOutput(), m.Evaluate(0.0));  // the lower end of the domain (docs/fit.md)
 }
 
 TEST(ScheduleModel, CheckRefusesMalformedModels) {

@@ -175,7 +175,7 @@ TEST_F(Cli, TheModelRecordsWhereItCameFromAndTheExportsSayIt) {
   ASSERT_EQ(Tool("fit --table t.csv --scenario s.yaml --rules 2 --out m.json").code, 0);
   const std::string model = Slurp(dir_ / "m.json");
   const std::regex provenance(
-      R"re("provenance": \{\s*"metric": "peak_abs",\s*"scenario": \{\s*"file": "s.yaml",\s*"hash": "([0-9a-f]{16})"\s*\},\s*"table": \{\s*"file": "t.csv",\s*"hash": "([0-9a-f]{16})"\s*\},\s*"tool": "[0-9.]+")re");
+      R"re("provenance": \{\s*"acceptance": "",\s*"coupling": "paper",\s*"grip": "",\s*"law": "[a-z_]+",\s*"metric": "peak_abs",\s*"objective": "nominal",\s*"scenario": \{\s*"file": "s.yaml",\s*"hash": "([0-9a-f]{16})"\s*\},\s*"table": \{\s*"file": "t.csv",\s*"hash": "([0-9a-f]{16})"\s*\},\s*"tool": "[0-9.]+")re");
   std::smatch m;
   ASSERT_TRUE(std::regex_search(model, m, provenance)) << model;
   const std::string scenario_hash = m[1], table_hash = m[2];

@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cctype>
+#include <charconv>
 #include <cmath>
 #include <iterator>
 #include <limits>
@@ -113,7 +114,34 @@ std::vector<std::string> ProvenanceLines(const ScheduleModel& model) {
     lines.push_back(fmt::format("            for the scenario {} (hash {}), tuning metric {}",
                                 text(p.scenario_file), text(p.scenario_hash), text(p.metric)));
   }
+  // The grip exists only in the physical coupling.
+  const std::string grip = p.grip.empty() ? std::string() : ", grip " + CommentText(p.grip);
+  lines.push_back(fmt::format("            tuned on: coupling {}{}, follower law {}, objective {}",
+                              text(p.coupling), grip, text(p.law), text(p.objective)));
+  lines.push_back(fmt::format("            acceptance: {}", p.acceptance.empty()
+                                                                ? std::string("not validated")
+                                                                : CommentText(p.acceptance)));
   return lines;
+}
+
+// Whether the model records its output range (else ±infinity; ScheduleModel::Check allows no
+// half-recorded range).
+bool RecordsOutputRange(const ScheduleModel& m) {
+  return std::isfinite(m.output_min) && std::isfinite(m.output_max);
+}
+
+// Why a NaN input returns what it returns, for the files' comments (docs/fit.md, the NaN policy),
+// as two lines, the second "" when one suffices.
+std::pair<std::string, std::string> NanReason(const ScheduleModel& m,
+                                              const ExportOptions& options) {
+  for (const auto& [key, value] : options.nan_output) {
+    if (key == m.output_key) return {"the value the export was given for it", ""};
+  }
+  return {"the output at the domain's lower end,",
+          m.input_key == "payload.mass"
+              ? std::string("the gain the schedule gives the lightest payload it was fitted to")
+              : fmt::format("the gain the schedule gives the smallest {} it was fitted to",
+                            CommentText(m.input_key))};
 }
 
 // The parameters of a premise as a fuzzylite/MATLAB trapezoid or triangle. A shoulder becomes a
@@ -212,6 +240,13 @@ OutputRange ComputeOutputRange(const ScheduleModel& model, const std::vector<TsR
     }
   }
   return {lo, hi};  // lo == hi for a constant schedule; both tools accept that range
+}
+
+// The output range the .fis and .fll files carry: the table's gain range when the model records
+// it (the .fll locks its output to it, as the header clamps), else the schedule's own extremes.
+OutputRange FileOutputRange(const ScheduleModel& model, const std::vector<TsRule>& rules) {
+  if (RecordsOutputRange(model)) return {model.output_min, model.output_max};
+  return ComputeOutputRange(model, rules);
 }
 
 std::string ShapeName(Shape shape) {
@@ -449,6 +484,74 @@ std::string ExportOptions::Check() const {
   return {};
 }
 
+double ExportOptions::NanOutputFor(const ScheduleModel& model) const {
+  for (const auto& [key, value] : nan_output) {
+    if (key == model.output_key) return value;
+  }
+  return model.NanOutput();
+}
+
+std::string ParseNanOutputText(std::string_view text, NanOutputArg* arg) {
+  const std::size_t eq = text.find('=');
+  const std::string_view key =
+      eq == std::string_view::npos ? std::string_view() : text.substr(0, eq);
+  std::string_view digits = eq == std::string_view::npos ? text : text.substr(eq + 1);
+  if (!digits.empty() && digits.front() == '+') digits.remove_prefix(1);
+  double value = 0.0;
+  const char* end = digits.data() + digits.size();
+  const auto [ptr, ec] = std::from_chars(digits.data(), end, value);
+  if (eq == 0 || digits.empty() || ec == std::errc::invalid_argument || ptr != end) {
+    return fmt::format("expected VALUE or KEY=VALUE with VALUE a number (got '{}')", Echo(text));
+  }
+  if (ec == std::errc::result_out_of_range) {
+    return fmt::format("'{}' is out of the range of a double", Echo(text));
+  }
+  // from_chars reads "nan" and "inf" too: SetNanOutputs refuses them as values that are not finite.
+  *arg = {std::string(key), value};
+  return {};
+}
+
+std::string SetNanOutputs(const ScheduleSet& set, const std::vector<NanOutputArg>& args,
+                          std::string_view name, ExportOptions* options) {
+  std::vector<std::pair<std::string, double>> resolved;
+  std::string gains;
+  for (const ScheduleModel& m : set.gains) gains += (gains.empty() ? "" : ", ") + m.output_key;
+  for (const NanOutputArg& a : args) {
+    const ScheduleModel* gain = nullptr;
+    if (a.key.empty()) {
+      if (set.gains.size() != 1) {
+        return fmt::format("{}: the model has {} gains ({}); name the gain each value is for", name,
+                           set.gains.size(), gains);
+      }
+      gain = &set.gains.front();
+    } else {
+      for (const ScheduleModel& m : set.gains) {
+        if (m.output_key == a.key) gain = &m;
+      }
+      if (gain == nullptr) {
+        return fmt::format("{}: the model has no gain '{}' (its gains: {})", name, Echo(a.key),
+                           gains);
+      }
+    }
+    const std::string& key = gain->output_key;
+    for (const auto& [k, v] : resolved) {
+      if (k == key) return fmt::format("{}: {} is given twice", name, key);
+    }
+    if (!std::isfinite(a.value)) {
+      return fmt::format("{}: {} must be a finite number (got {})", name, key, a.value);
+    }
+    if (RecordsOutputRange(*gain) &&
+        !(a.value >= gain->output_min && a.value <= gain->output_max)) {
+      return fmt::format(
+          "{}: {} = {} lies outside the gain range of the table it was fitted to, [{}, {}] {}",
+          name, key, a.value, gain->output_min, gain->output_max, gain->output_unit);
+    }
+    resolved.emplace_back(key, a.value);
+  }
+  options->nan_output = std::move(resolved);
+  return {};
+}
+
 std::string DefaultScheduleName(const ScheduleSet& set) {
   return set.gains.size() == 1 ? ShortName(set.gains[0].output_key) + "_schedule" : "gains";
 }
@@ -535,8 +638,16 @@ std::string ExportCppHeader(const ScheduleSet& set, const ExportOptions& options
       Put(out, "// Gain {}: {}(), {}.\n", g + 1, functions[g], FormDescription(m));
     }
     Put(out, "// Output: {} [{}].\n", CommentText(m.output_key), out_unit);
-    Put(out, "// NaN:    a NaN input returns {} [{}], the output at the domain's upper end.\n",
-        Number(m.NanOutput()), out_unit);
+    if (RecordsOutputRange(m)) {
+      Put(out, "//         Clamped to the gain range of the table it was fitted to:\n");
+      Put(out, "//         [{}, {}].\n", Number(m.output_min), Number(m.output_max));
+    } else {
+      Put(out, "//         Not clamped: the model records no gain range of its table.\n");
+    }
+    const auto [why, why_more] = NanReason(m, options);
+    Put(out, "// NaN:    a NaN input returns {} [{}]: {}{}\n", Number(options.NanOutputFor(m)),
+        out_unit, why, why_more.empty() ? "." : "");
+    if (!why_more.empty()) Put(out, "//         {}.\n", why_more);
     if (!several) nan_lines();
     switch (m.form) {
       case ScheduleForm::kTs:
@@ -607,8 +718,14 @@ std::string ExportCppHeader(const ScheduleSet& set, const ExportOptions& options
     const std::string k = several ? fmt::format("kG{}", g + 1) : "k";
     const std::string out_unit = CommentText(m.output_unit);
     if (several) Put(out, "\n// Gain {}: {} [{}].\n", g + 1, CommentText(m.output_key), out_unit);
-    Put(out, "constexpr {} {}NanOutput = {};  // [{}]\n", real, k, literal(m.NanOutput()),
+    Put(out, "constexpr {} {}NanOutput = {};  // [{}]\n", real, k, literal(options.NanOutputFor(m)),
         out_unit);
+    if (RecordsOutputRange(m)) {
+      Put(out, "constexpr {} {}OutputMin = {};  // [{}]\n", real, k, literal(m.output_min),
+          out_unit);
+      Put(out, "constexpr {} {}OutputMax = {};  // [{}]\n", real, k, literal(m.output_max),
+          out_unit);
+    }
     const auto constant = [&](const std::string& what, double v) {
       Put(out, "constexpr {} {}{} = {};\n", real, k, what, literal(v));
     };
@@ -667,6 +784,15 @@ std::string ExportCppHeader(const ScheduleSet& set, const ExportOptions& options
         "         (bits & 0x000FFFFFFFFFFFFFull) != 0ull;\n");
   }
   Put(out, "}}\n");
+  if (std::any_of(set.gains.begin(), set.gains.end(), RecordsOutputRange)) {
+    Put(out,
+        "\n// The output clamped to the gain range [lo, hi], with the comparisons of\n"
+        "// std::min(std::max(y, lo), hi).\n");
+    Put(out, "inline {0} ClampOutput({0} y, {0} lo, {0} hi) noexcept {{\n", real);
+    Put(out, "  const {} lower = y < lo ? lo : y;\n", real);
+    Put(out, "  return hi < lower ? hi : lower;\n");
+    Put(out, "}}\n");
+  }
   if (used[0] || used[1] || used[2]) {
     Put(out,
         "\n// Degrees of membership in [0, 1]; each division happens only strictly inside a "
@@ -709,6 +835,13 @@ std::string ExportCppHeader(const ScheduleSet& set, const ExportOptions& options
     Put(out, "  const {} lower = {} < {}::kDomainMin ? {}::kDomainMin : {};\n", real, arg, detail,
         detail, arg);
     Put(out, "  const {0} x = {1}::kDomainMax < lower ? {1}::kDomainMax : lower;\n", real, detail);
+    // The return statement at indentation `pad`: the form's value, clamped to the output range
+    // when the model records one.
+    const auto result = [&](const std::string& pad, const std::string& value) {
+      if (!RecordsOutputRange(m)) return fmt::format("{}return {};\n", pad, value);
+      return fmt::format("{0}return {1}::ClampOutput({2},\n{0}    {3}OutputMin, {3}OutputMax);\n",
+                         pad, detail, value, k);
+    };
     switch (m.form) {
       case ScheduleForm::kTs:
         Put(out, "  {} weighted = {};\n", real, literal(0.0));
@@ -731,13 +864,14 @@ std::string ExportCppHeader(const ScheduleSet& set, const ExportOptions& options
           Put(out, "  weighted += w * ({0}Rule{1}Slope * x + {0}Rule{1}Intercept);\n", k, r);
           Put(out, "  total += w;\n");
         }
-        Put(out, "  return weighted / total;\n");
+        out += result("  ", "weighted / total");
         break;
       case ScheduleForm::kAnalytic:
         Put(out,
-            "  return {0}Kappa / ({1} * std::sqrt({0}ThrustConstant * {0}Gravity *\n"
-            "                                     ({0}VehicleMass + {0}PayloadShare * x)));\n",
-            k, literal(4.0));
+            "  const {2} y = {0}Kappa / ({1} * std::sqrt({0}ThrustConstant * {0}Gravity *\n"
+            "                                        ({0}VehicleMass + {0}PayloadShare * x)));\n",
+            k, literal(4.0), real);
+        out += result("  ", "y");
         break;
       case ScheduleForm::kPoly: {
         const std::size_t n = m.coefficients.size();
@@ -749,7 +883,7 @@ std::string ExportCppHeader(const ScheduleSet& set, const ExportOptions& options
         if (n == 1) Put(out, "  static_cast<void>(x);  // a constant schedule\n");
         Put(out, "  {} y = {}Coefficient{};\n", real, k, n - 1);
         for (std::size_t j = n - 1; j-- > 0;) Put(out, "  y = y * u + {}Coefficient{};\n", k, j);
-        Put(out, "  return y;\n");
+        out += result("  ", "y");
         break;
       }
       case ScheduleForm::kLut: {
@@ -760,7 +894,8 @@ std::string ExportCppHeader(const ScheduleSet& set, const ExportOptions& options
           if (!last) Put(out, "  if (x <= {}Knot{}) {{\n", k, j + 1);
           Put(out, "{0}const {1} t = (x - {2}Knot{3}) / ({2}Knot{4} - {2}Knot{3});\n", pad, real, k,
               j, j + 1);
-          Put(out, "{0}return {1}Value{2} + t * ({1}Value{3} - {1}Value{2});\n", pad, k, j, j + 1);
+          out += result(pad,
+                        fmt::format("{0}Value{1} + t * ({0}Value{2} - {0}Value{1})", k, j, j + 1));
           if (!last) Put(out, "  }}\n");
         }
         break;
@@ -782,7 +917,8 @@ std::string ExportFis(const ScheduleSet& set, const ExportOptions& options) {
   std::string out;
   // '%' comment lines before [System], read past by MATLAB, Octave and fuzzylite. The format has no
   // way to clamp the input: Octave's evalfis refuses a value outside Range, fuzzylite extrapolates;
-  // clamp to Range before evaluating (docs/fit.md).
+  // clamp to Range before evaluating (docs/fit.md). Nor can it clamp an output or answer a NaN
+  // input: the comments say what the caller must do, as the header does it.
   std::string outputs;
   for (const ScheduleModel& m : set.gains) {
     outputs += fmt::format("{}{} [{}]", outputs.empty() ? "" : ", ", CommentText(m.output_key),
@@ -799,6 +935,23 @@ std::string ExportFis(const ScheduleSet& set, const ExportOptions& options) {
   }
   for (const std::string& line : ProvenanceLines(first)) Put(out, "% {}\n", line);
   Put(out, "% Clamp the input to the Range of [Input1] before evaluating: this format cannot.\n");
+  if (set.gains.size() == 1) {
+    Put(out,
+        "% Clamp the output to the Range of [Output1] after evaluating: this format cannot "
+        "either.\n");
+  } else {
+    Put(out,
+        "% Clamp each output to the Range of its [OutputN] after evaluating: this format cannot "
+        "either.\n");
+  }
+  for (std::size_t g = 0; g < gains.size(); ++g) {
+    const ScheduleModel& m = *gains[g].model;
+    const auto [why, why_more] = NanReason(m, options);
+    Put(out, "% A NaN input is the caller's to catch: return {} [{}] for {} ({}):\n",
+        Number(options.NanOutputFor(m)), CommentText(m.output_unit), gains[g].output,
+        CommentText(m.output_key));
+    Put(out, "%   {}{}{}.\n", why, why_more.empty() ? "" : " ", why_more);
+  }
   Put(out, "[System]\n");
   Put(out, "Name='{}'\n", options.name);
   Put(out, "Type='sugeno'\n");
@@ -825,7 +978,7 @@ std::string ExportFis(const ScheduleSet& set, const ExportOptions& options) {
   }
   for (std::size_t g = 0; g < gains.size(); ++g) {
     const FuzzyGain& fg = gains[g];
-    const OutputRange range = ComputeOutputRange(*fg.model, fg.rules);
+    const OutputRange range = FileOutputRange(*fg.model, fg.rules);
     Put(out, "\n[Output{}]\n", g + 1);
     Put(out, "Name='{}'\n", fg.output);
     Put(out, "Range=[{} {}]\n", Number(range.lo), Number(range.hi));
@@ -892,18 +1045,18 @@ std::string ExportFll(const ScheduleSet& set, const ExportOptions& options) {
   for (std::size_t g = 0; g < gains.size(); ++g) {
     const FuzzyGain& fg = gains[g];
     const ScheduleModel& m = *fg.model;
-    const OutputRange range = ComputeOutputRange(m, fg.rules);
+    const OutputRange range = FileOutputRange(m, fg.rules);
     Put(out, "OutputVariable: {}\n", fg.output);
     Put(out, "  description: {},opt [{}]\n", OneLine(DisplayName(m.output_key)),
         OneLine(m.output_unit));
     Put(out, "  enabled: true\n");
     Put(out, "  range: {} {}\n", Number(range.lo), Number(range.hi));
-    Put(out, "  lock-range: false\n");
+    Put(out, "  lock-range: true\n");  // clamps the output to the range, like the header
     Put(out, "  aggregation: none\n");
     Put(out, "  defuzzifier: WeightedAverage TakagiSugeno\n");
-    // Used by fuzzylite when no rule fires, which cannot happen inside the domain; the same value
-    // as the header's answer to a NaN mass, so that no file carries a non-number.
-    Put(out, "  default: {}\n", Number(m.NanOutput()));
+    // What fuzzylite returns when no rule fires: for a NaN input (tested), never inside the
+    // domain. The header's answer to a NaN input (the NaN policy), so no file carries a non-number.
+    Put(out, "  default: {}\n", Number(options.NanOutputFor(m)));
     Put(out, "  lock-previous: false\n");
     for (std::size_t i = 0; i < fg.rules.size(); ++i) {
       Put(out, "  term: {} Linear {}\n", names[g][i],

@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <nlohmann/json.hpp>
+#include <utility>
 
 #include "tandemtune/text.hpp"
 
@@ -110,7 +111,22 @@ json ProvenanceJson(const TsProvenance& p) {
   return {{"tool", p.tool_version},
           {"scenario", {{"file", p.scenario_file}, {"hash", p.scenario_hash}}},
           {"metric", p.metric},
-          {"table", {{"file", p.table_file}, {"hash", p.table_hash}}}};
+          {"table", {{"file", p.table_file}, {"hash", p.table_hash}}},
+          {"coupling", p.coupling},
+          {"law", p.law},
+          {"grip", p.grip},
+          {"objective", p.objective},
+          {"acceptance", p.acceptance}};
+}
+
+// A gain's key and unit, and its output range when recorded (finite; ScheduleModel::Check allows
+// no other recorded range), as "range": [min, max] beside them.
+json OutputJson(const ScheduleModel& model) {
+  json o = {{"key", model.output_key}, {"unit", model.output_unit}};
+  if (std::isfinite(model.output_min) && std::isfinite(model.output_max)) {
+    o["range"] = {model.output_min, model.output_max};
+  }
+  return o;
 }
 
 json InputJson(const ScheduleModel& model) {
@@ -218,6 +234,14 @@ void ReadFit(Reader& r, const json& fit, const std::string& path, TsFitReport* o
 void ReadProvenance(Reader& r, const json& p, TsProvenance* out) {
   out->tool_version = r.Text(p, "provenance", "tool");
   out->metric = r.Text(p, "provenance", "metric");
+  // What the schedule was tuned on and its acceptance outcome: absent from files written before
+  // they were recorded.
+  for (const auto& [key, field] :
+       {std::pair{"coupling", &out->coupling}, std::pair{"law", &out->law},
+        std::pair{"grip", &out->grip}, std::pair{"objective", &out->objective},
+        std::pair{"acceptance", &out->acceptance}}) {
+    if (p.is_object() && p.contains(key)) *field = r.Text(p, "provenance", key);
+  }
   if (const json* s = r.Field(p, "provenance", "scenario")) {
     out->scenario_file = r.Text(*s, "provenance.scenario", "file");
     out->scenario_hash = r.Text(*s, "provenance.scenario", "hash");
@@ -248,10 +272,33 @@ std::string ReadInput(Reader& r, const json& doc, int version, ScheduleModel* m)
   return {};
 }
 
+// The output range of the gain `object` describes ("output" or "outputs[i]"): absent in files
+// written before it was recorded (then ±infinity, no clamp), else two finite numbers, min <= max.
+void ReadOutputRange(Reader& r, const json& object, const std::string& path, ScheduleModel* m) {
+  if (!r.error.empty() || !object.is_object() || !object.contains("range")) return;
+  const json& range = *object.find("range");
+  if (!range.is_array() || range.size() != 2 || !range[0].is_number() || !range[1].is_number()) {
+    r.error = fmt::format("{}.range: expected [min, max], two finite numbers", path);
+    return;
+  }
+  const double lo = range[0].get<double>(), hi = range[1].get<double>();
+  if (!std::isfinite(lo) || !std::isfinite(hi)) {
+    r.error = fmt::format("{}.range: expected [min, max], two finite numbers", path);
+    return;
+  }
+  if (lo > hi) {
+    r.error = fmt::format("{}.range: min must not lie above max (got [{}, {}])", path, lo, hi);
+    return;
+  }
+  m->output_min = lo;
+  m->output_max = hi;
+}
+
 // One gain of a version 3 file, outputs[i].
 void ReadOutput(Reader& r, const json& item, const std::string& path, ScheduleModel* m) {
   m->output_key = r.Text(item, path, "key");
   m->output_unit = r.Text(item, path, "unit");
+  ReadOutputRange(r, item, path, m);
   const std::string form = r.Text(item, path, "form");
   if (!r.error.empty()) return;
   if (form == "ts") {
@@ -298,7 +345,7 @@ std::string ModelToJson(const ScheduleModel& model) {
   const json doc = {{"format", kModelFormat},
                     {"version", 2},
                     {"input", InputJson(model)},
-                    {"output", {{"key", model.output_key}, {"unit", model.output_unit}}},
+                    {"output", OutputJson(model)},
                     {"rules", RulesJson(model)},
                     {"fit", FitJson(model.fit)},
                     {"provenance", ProvenanceJson(model.provenance)}};
@@ -312,7 +359,8 @@ std::string SetToJson(const ScheduleSet& set) {
   }
   json outputs = json::array();
   for (const ScheduleModel& g : set.gains) {
-    json o = {{"key", g.output_key}, {"unit", g.output_unit}, {"form", FormName(g.form)}};
+    json o = OutputJson(g);
+    o["form"] = FormName(g.form);
     switch (g.form) {
       case ScheduleForm::kTs:
         o["rules"] = RulesJson(g);
@@ -368,6 +416,7 @@ std::string SetFromJson(std::string_view text, ScheduleSet* set) {
     if (const json* output = r.Field(doc, "", "output"); output != nullptr && version >= 2) {
       m.output_key = r.Text(*output, "output", "key");
       m.output_unit = r.Text(*output, "output", "unit");
+      ReadOutputRange(r, *output, "output", &m);
     }
     ReadRules(r, doc, "", &m);
     if (const json* fit = r.Field(doc, "", "fit")) {

@@ -109,10 +109,15 @@ double ScheduleModel::Knot(std::size_t j) const {
 }
 
 // The exporters repeat these operations in the same order (exporters.cpp), so that the header
-// returns the same doubles.
+// returns the same doubles: the input clamped to the domain, the form evaluated, the output clamped
+// to the output range (an identity when it is not recorded, ±infinity).
 double ScheduleModel::Evaluate(double payload_mass) const {
   if (std::isnan(payload_mass)) return NanOutput();
   const double x = std::min(std::max(payload_mass, domain_min), domain_max);
+  return std::min(std::max(Unclamped(x), output_min), output_max);
+}
+
+double ScheduleModel::Unclamped(double x) const {
   switch (form) {
     case ScheduleForm::kTs:
       break;
@@ -143,12 +148,24 @@ double ScheduleModel::Evaluate(double payload_mass) const {
 }
 
 double ScheduleModel::NanOutput() const {
-  return Evaluate(domain_max);
+  return Evaluate(domain_min);
 }
 
 std::string ScheduleModel::Check() const {
   if (!(std::isfinite(domain_min) && std::isfinite(domain_max) && domain_min < domain_max)) {
     return fmt::format("domain [{}, {}] is not a finite interval", domain_min, domain_max);
+  }
+  constexpr double kInf = std::numeric_limits<double>::infinity();
+  if (!(output_min == -kInf && output_max == kInf)) {
+    if (!std::isfinite(output_min) || !std::isfinite(output_max)) {
+      return fmt::format(
+          "output range [{}, {}] must be finite at both ends (or not recorded: -inf and inf)",
+          output_min, output_max);
+    }
+    if (output_min > output_max) {
+      return fmt::format("output range [{}, {}] is inverted: its min lies above its max",
+                         output_min, output_max);
+    }
   }
   if (form != ScheduleForm::kTs) return CheckForm();
   if (!coefficients.empty()) return "a ts schedule has rules, not coefficients";
@@ -225,7 +242,7 @@ std::string ScheduleModel::Check() const {
     xs.push_back(domain_min + (domain_max - domain_min) * k / kSamples);
   }
   for (const double x : xs) {
-    if (!std::isfinite(Evaluate(x))) {
+    if (!std::isfinite(Unclamped(x))) {
       return fmt::format("the schedule is not finite at mP = {} kg", x);
     }
   }
@@ -276,7 +293,7 @@ std::string ScheduleModel::CheckForm() const {
   constexpr int kSamples = 1024;
   for (int k = 0; k <= kSamples; ++k) {
     const double x = domain_min + (domain_max - domain_min) * k / kSamples;
-    const double y = Evaluate(x);
+    const double y = Unclamped(x);
     if (!std::isfinite(y) || std::abs(y) > 1e300) {
       return fmt::format("the schedule is not finite at {} = {} {}", input_key, x, input_unit);
     }

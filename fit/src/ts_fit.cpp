@@ -414,6 +414,8 @@ std::string FitTsModel(std::span<const double> masses, std::span<const double> g
                        best.starts);
   }
   ScheduleModel& m = best.model;
+  m.output_min = model->output_min;
+  m.output_max = model->output_max;
 
   double sum_sq = 0.0, worst = 0.0;
   for (std::size_t k = 0; k < masses.size(); ++k) {

@@ -436,16 +436,19 @@ def _model(model):
     return Model.load(model)
 
 
-def export(model, *, header=None, fis=None, fll=None, name=None, single_precision=False):
+def export(model, *, header=None, fis=None, fll=None, name=None, single_precision=False,
+           nan_output=None):
     """The schedule as a self-contained C++ header, a MATLAB/Octave .fis and a fuzzylite .fll, as
     `tandemtune export`. Each of header, fis, fll is a path to write (atomically) or True for the
-    text only. Returns {"header": text, ...} for those asked for."""
+    text only. nan_output (`--nan-output`): what a NaN input returns, a number for a model of one
+    gain or {gain key: number}, each inside the table's gain range (default: the output at the
+    domain's lower end). Returns {"header": text, ...} for those asked for."""
     m = _model(model)
     asked = [(k, v) for k, v in (("header", header), ("fis", fis), ("fll", fll))
              if v is not None and v is not False]
     if not asked:
         raise ValueError("export: give at least one of header, fis, fll")
-    texts = _core._export(m._m, [k for k, _ in asked], name, single_precision)
+    texts = _core._export(m._m, [k for k, _ in asked], name, single_precision, nan_output)
     for kind, target in asked:
         if target is not True:
             _core._write_atomic(_os.fspath(target), texts[kind])

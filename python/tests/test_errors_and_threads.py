@@ -54,6 +54,30 @@ def test_the_keywords_are_named_as_the_flags_are(cli):
         assert e.value.args[0] == expected.replace(flag, keyword, 1).replace(" '0'", " 0"), args
 
 
+def test_nan_output_is_checked_and_written_as_the_cli_does_it(cli, tmp_path):
+    (tmp_path / "t.csv").write_text(
+        "mass_kg,pz_opt_rpm_per_N\n0,210\n1,170\n2,150\n3,140\n4,130\n5,120\n")
+    assert cli("fit --table t.csv --rules 2 --out m.json")[0] == 0
+    model = tt.Model.load(str(tmp_path / "m.json"))
+    assert cli("export --model m.json --nan-output 150 --header h.hpp --fll s.fll")[0] == 0
+    for given in (150, 150.0, {"follower.p_z": 150.0}):
+        texts = tt.export(model, header=True, fll=True, nan_output=given)
+        assert texts["header"] == (tmp_path / "h.hpp").read_text()
+        assert texts["fll"] == (tmp_path / "s.fll").read_text()
+    assert "  default: 150\n" in texts["fll"]
+    for flag, value in (("250", 250.0), ("nan", float("nan")),
+                        ("follower.d_z=1", {"follower.d_z": 1})):
+        code, _, err = cli("export --model m.json --header x.hpp --nan-output " + flag)
+        assert code == 2, flag
+        with pytest.raises(ValueError) as e:
+            tt.export(model, header=str(tmp_path / "y.hpp"), nan_output=value)
+        expected = err.removeprefix("tandemtune: error: ").rstrip("\n")
+        assert e.value.args[0] == expected.replace("--nan-output", "nan_output", 1), flag
+    assert not (tmp_path / "x.hpp").exists() and not (tmp_path / "y.hpp").exists()
+    with pytest.raises(TypeError):
+        tt.export(model, header=True, nan_output="150")
+
+
 def test_a_scenario_file_error_names_the_file_and_the_line(tmp_path):
     (tmp_path / "bad.yaml").write_text("follower:\n  p_z: -3\n")
     with pytest.raises(ValueError, match=r"bad.yaml: line 2: follower.p_z: must be in \(0, 1e9\] \(got -3\)"):

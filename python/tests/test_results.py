@@ -114,6 +114,15 @@ def test_fit_export_validate_and_analyze_write_what_the_cli_writes(cli, tmp_path
     v = tt.validate("model.json", masses="0.5:0.5:5")
     assert v.csv == read(tmp_path / "v.csv")
     assert v.verdict in out
+    # The acceptance verdict: the summary file's object, as a dict.
+    import json
+
+    assert v.acceptance == json.loads(read(tmp_path / "v.csv.summary.json"))["acceptance"]
+    assert v.acceptance["passed"] is True and v.acceptance["judged_values"] == 10
+    strict = tt.validate("model.json", scenario=tt.Scenario().set(acceptance__max_error=0.005),
+                         masses="0.5:0.5:5")
+    assert strict.acceptance["passed"] is False
+    assert strict.acceptance["failures"][0]["reasons"].startswith("peak |Err_z| ")
 
     assert cli("analyze --masses 1,3 --pz 50:50:200 --out a.csv")[0] == 0
     a = tt.analyze(masses=[1, 3], pz=[50, 100, 150, 200])

@@ -5,6 +5,9 @@
 #pragma once
 
 #include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
 
 #include "tandemtune/schedule_model.hpp"
 
@@ -17,26 +20,56 @@ struct ExportOptions {
   std::string name = "pz_schedule";
   /// The C++ header in float instead of double (flight computers without double precision).
   bool single_precision = false;
+  /// What a NaN input returns in the exported files, per gain: (the gain's output key, the value),
+  /// as SetNanOutputs checks and fills it. A gain not listed returns its NanOutput() (docs/fit.md,
+  /// the NaN policy).
+  std::vector<std::pair<std::string, double>> nan_output = {};
   /// "" when valid, else "name: must be a C identifier (got '2x')" and the like.
   std::string Check() const;
+  /// The value a NaN input of `model` returns: its entry in nan_output, else model.NanOutput().
+  double NanOutputFor(const ScheduleModel& model) const;
 };
+
+/// One value the user gives for a NaN input: for the gain `key` (a scenario key, "follower.p_z"),
+/// or with `key` empty for the only gain of the set.
+struct NanOutputArg {
+  std::string key;
+  double value = 0.0;
+};
+
+/// One `export --nan-output` text, "VALUE" or "KEY=VALUE"; "" or why not, without the flag's name
+/// ("expected VALUE or KEY=VALUE with VALUE a number (got 'abc')"). The value is checked by
+/// SetNanOutputs, not here.
+std::string ParseNanOutputText(std::string_view text, NanOutputArg* arg);
+
+/// Checks the values given for a NaN input against the set and sets options->nan_output; "" or one
+/// line naming the input as its front end calls it (`name`: "--nan-output", "nan_output"): a value
+/// that is not finite or lies outside the gain's output range (when recorded), a key that is no
+/// gain of the set, a gain given twice, a value without a key for a set of several gains. The CLI
+/// and the Python module both check here.
+std::string SetNanOutputs(const ScheduleSet& set, const std::vector<NanOutputArg>& args,
+                          std::string_view name, ExportOptions* options);
 
 /// A self-contained C++11 header declaring
 ///   namespace tandemtune { namespace generated {
 ///   inline double <name>(double <input>_<unit>) noexcept; } }
 /// with constexpr parameters, no heap, no exceptions, only <cstdint> and <cstring>; it clamps its
-/// input to the domain and returns model.NanOutput() for NaN (tested from the bits, so -ffast-math
-/// cannot remove the test). Its arithmetic is ScheduleModel::Evaluate's (float throughout for
-/// single_precision). Comments carry the model's names, units, fit and provenance.
+/// input to the domain and its output to the output range (when recorded), and returns
+/// options.NanOutputFor(model) for NaN (tested from the bits, so -ffast-math cannot remove the
+/// test). Its arithmetic is ScheduleModel::Evaluate's (float throughout for single_precision).
+/// Comments carry the model's names, units, output range, NaN answer, fit and provenance.
 std::string ExportCppHeader(const ScheduleModel& model, const ExportOptions& options = {});
 
 /// A Sugeno .fis file in MATLAB's documented format (Version=2.0, shoulders as trapmf, linear
 /// outputs, weighted average), read by fuzzylite and Octave's fuzzy-logic-toolkit, with the
-/// provenance in leading '%' comments. The format cannot clamp its input (docs/fit.md).
+/// provenance in leading '%' comments. Each output's Range is the output range when recorded. The
+/// format can clamp neither its input nor its output, nor answer NaN; the comments tell the caller
+/// to (docs/fit.md).
 std::string ExportFis(const ScheduleModel& model, const ExportOptions& options = {});
 
-/// The same engine in fuzzylite's FLL language; its input variable has lock-range on, so fuzzylite
-/// clamps the input to the domain as the header does.
+/// The same engine in fuzzylite's FLL language; its input and output variables have lock-range on,
+/// so fuzzylite clamps the input to the domain and the output to the output range (when recorded)
+/// as the header does; each output's default is the NaN answer.
 std::string ExportFll(const ScheduleModel& model, const ExportOptions& options = {});
 
 /// The same for every form and for a set of several gains (docs/fit.md). The header has one

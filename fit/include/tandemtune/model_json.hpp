@@ -13,7 +13,10 @@ inline constexpr const char* kModelFormat = "tandemtune-ts-model";     ///< vers
 inline constexpr const char* kScheduleFormat = "tandemtune-schedule";  ///< version 3
 /// Version 2 adds the provenance and names the input and output by their scenario keys; version 3
 /// holds several gains and the forms other than ts. A set of one ts gain is still written as
-/// version 2, byte for byte as before; versions 1 and 2 are still read.
+/// version 2, every field it had byte for byte as before; versions 1 and 2 are still read. Each
+/// gain's output range ("range": [min, max] beside its key and unit, when recorded) and the
+/// provenance's coupling, law, grip, objective and acceptance were added within versions 2 and 3:
+/// a file without them reads with no range (no clamp) and those fields "".
 inline constexpr int kModelVersion = 3;
 
 /// The model as JSON (deterministic: the same model gives the same bytes).

@@ -1,5 +1,6 @@
 // A gain schedule (docs/fit.md): one gain as a function of one scheduling variable (the payload
-// mass mP), its input clamped to the domain, in one of four forms:
+// mass mP), its input clamped to the domain and its output to the gain range of the table it was
+// fitted to, in one of four forms:
 // - ts: the first-order Takagi–Sugeno model, n rules with triangular membership functions and
 //   shoulders at both ends, consequents y_i = a_i·mP + b_i, output y = Σ w_i y_i / Σ w_i;
 // - analytic: the acceleration-matching law (M35) scaled by a dimensionless κ,
@@ -109,7 +110,7 @@ struct ScheduleModel {
   double domain_max = 0.0;
   /// The output range [output_unit]: the gains of the table the schedule was fitted to, from its
   /// smallest to its largest; every output is clamped to it (±infinity: not recorded, no clamp,
-  /// as in a model file written before it was).
+  /// as in a model file written before it was). Either both ends are finite or neither is.
   double output_min = -std::numeric_limits<double>::infinity();
   double output_max = std::numeric_limits<double>::infinity();
   ScheduleForm form = ScheduleForm::kTs;
@@ -121,7 +122,8 @@ struct ScheduleModel {
   TsFitReport fit;
   TsProvenance provenance;
 
-  /// P_Z,opt(mP) [rpm/N]. The input is clamped to the domain; NaN gives NanOutput().
+  /// P_Z,opt(mP) [rpm/N]. The input is clamped to the domain and the output to
+  /// [output_min, output_max]; NaN gives NanOutput().
   double Evaluate(double payload_mass) const;
   /// The form and its size.
   FormSpec Spec() const;
@@ -129,17 +131,20 @@ struct ScheduleModel {
   int Parameters() const;
   /// The lut's knot j of N: lo + (hi − lo)·j/(N − 1), with both ends exact.
   double Knot(std::size_t j) const;
-  /// The documented value for a NaN input: the output at domain_max, the heaviest payload and the
-  /// gentlest gain of the schedule.
+  /// The answer to a NaN input (docs/fit.md, the NaN policy): the output, clamped, at domain_min,
+  /// the gain the schedule gives the lightest payload it was fitted to. The exporters return it
+  /// too unless ExportOptions::nan_output gives another.
   double NanOutput() const;
   /// "" when the model is well formed (at least 2 rules, ordered breakpoints inside the domain that
-  /// leave no point of the domain without a firing rule, finite numbers, valid labels), else why
-  /// not.
+  /// leave no point of the domain without a firing rule, finite numbers, valid labels, an output
+  /// range that is either not recorded or a finite interval), else why not.
   std::string Check() const;
   bool operator==(const ScheduleModel&) const = default;
 
  private:
   std::string CheckForm() const;  ///< Check() of the forms other than ts
+  /// The form's value at x, which lies inside the domain, before the output is clamped.
+  double Unclamped(double x) const;
 };
 
 /// One schedule per gain, all over the same input and domain with the same provenance (docs/fit.md:

@@ -51,7 +51,9 @@ struct TsFitOptions {
 };
 
 /// Fits the model to (mass, gain) points, masses strictly ascending. The domain is [min, max] of
-/// the masses. Returns "" and sets *model, or a one-line error.
+/// the masses. Returns "" and sets *model, or a one-line error. The output range *model holds
+/// (ScheduleModel::output_min/max, as FitSchedule sets it from the table) is kept, so the fit
+/// report's errors are those of the clamped schedule, as FitLinearForm's are.
 std::string FitTsModel(std::span<const double> masses, std::span<const double> gains,
                        const TsFitOptions& options, ScheduleModel* model);
 
