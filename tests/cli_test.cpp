@@ -128,6 +128,12 @@ INSTANTIATE_TEST_SUITE_P(
                 "simulation.horizon = 0.004 (got 0.004)"},
         BadCall{"simulate --mass -1 --out run.csv", nullptr,
                 "tandemtune: error: --mass: must be in [0, 200] (got -1)"},
+        // A grip so soft that the beam's weight alone stretches it past the divergence limit.
+        BadCall{"simulate --set simulation.coupling=physical --set grip.stiffness=10 --out run.csv",
+                nullptr,
+                "tandemtune: error: scenario: grip.stiffness: the beam's weight alone stretches "
+                "each grip by 2.453 m at payload.mass = 5 kg, beyond "
+                "simulation.divergence_stretch = 0.5 m (got 10 N/m)"},
         // A rotor that never responds kept the leader on the ground and the run "ok".
         BadCall{"simulate --set vehicle.rotor_time_constant=1e300 --out run.csv", nullptr,
                 "tandemtune: error: --set vehicle.rotor_time_constant: must be in [1e-4, 2] (got "

@@ -123,6 +123,16 @@ std::string Validate(const Scenario& scenario) {
         "body of its own (got {})",
         kMinPhysicalPayload, scenario.payload.mass);
   }
+  // A grip so soft that the beam's weight alone stretches it beyond the divergence limit: the run
+  // would end at its first state.
+  if (const double stretch =
+          scenario.payload.mass * scenario.gravity / (2.0 * scenario.grip.stiffness);
+      physical && !(stretch < sim.divergence_stretch)) {
+    return fmt::format(
+        "grip.stiffness: the beam's weight alone stretches each grip by {:.4g} m at payload.mass = "
+        "{} kg, beyond simulation.divergence_stretch = {} m (got {} N/m)",
+        stretch, scenario.payload.mass, sim.divergence_stretch, scenario.grip.stiffness);
+  }
   if (physical && !(2.0 * scenario.payload.radius < scenario.payload.beam_length)) {
     return fmt::format("payload.radius: must be below half of payload.beam_length = {} (got {})",
                        scenario.payload.beam_length, scenario.payload.radius);

@@ -4,6 +4,7 @@
 
 #include <cmath>
 #include <filesystem>
+#include <map>
 #include <nlohmann/json.hpp>
 #include <stdexcept>
 
@@ -32,12 +33,12 @@ std::string Mm(double metres) {
 // A case's line of the study table: its verdict, how many grid runs end ok, stable or not over the
 // grid, the optimum at the report masses, its acceptance.
 std::string CaseRow(const StudyCase& c, bool physical) {
-  std::string row =
-      fmt::format("| {} | {} | {} | {} of {} | {} of {}{} ({:.3g} 1/s) |", ToString(c.law),
-                  physical ? ToString(c.grip) : "paper coupling", CaseVerdict(c), c.ok_runs,
-                  c.grid_runs, c.stable_points, c.grid_runs,
-                  c.untrusted_points > 0 ? fmt::format(", {} untrusted", c.untrusted_points) : "",
-                  c.worst_real);
+  std::string row = fmt::format(
+      "| {} | {} | {} | {} of {}{} | {} of {}{} ({:.3g} 1/s) |", ToString(c.law),
+      physical ? ToString(c.grip) : "paper coupling", CaseVerdict(c), c.ok_runs, c.grid_runs,
+      c.endings.empty() || c.ok_runs == 0 ? "" : fmt::format(" ({})", c.endings), c.stable_points,
+      c.grid_runs, c.untrusted_points > 0 ? fmt::format(", {} untrusted", c.untrusted_points) : "",
+      c.worst_real);
   for (const TableRow& t : c.optimum) {
     if (HasOptimum(t.status)) {
       row += fmt::format(" {:.1f}{} / {} |", t.gain_opt, t.status == RowStatus::kAtBound ? "†" : "",
@@ -56,7 +57,10 @@ std::string CaseRow(const StudyCase& c, bool physical) {
 }  // namespace
 
 std::string CaseVerdict(const StudyCase& c) {
-  if (c.ok_runs == 0) return "diverges everywhere";
+  if (c.ok_runs == 0) return fmt::format("no run ends ok ({})", c.endings);
+  if (c.law == FollowerLawKind::kPosition) {
+    return "a benchmark: P_Z does not act on it, no schedule to judge";
+  }
   if (!c.run.error.empty()) return "no schedule (see its row)";
   const AcceptanceSummary& a = c.run.validation.acceptance;
   if (a.passed) return "carries the beam";
@@ -147,7 +151,14 @@ StudySummary RunStudy(const StudyOptions& o, const std::string& dir, const JobCo
       summary.cases.push_back(std::move(c));
       return summary;
     }
-    for (const PointResult& p : c.run.table.points) c.ok_runs += p.status == RunStatus::kOk;
+    std::map<std::string, std::size_t> endings;
+    for (const PointResult& p : c.run.table.points) {
+      c.ok_runs += p.status == RunStatus::kOk;
+      if (p.status != RunStatus::kOk) ++endings[ToString(p.status)];
+    }
+    for (const auto& [status, count] : endings) {
+      c.endings += fmt::format("{}{} {}", c.endings.empty() ? "" : ", ", count, status);
+    }
     for (double m : o.report_masses) {
       TableRow row;
       for (const TableRow& t : c.run.table.rows) {
@@ -227,6 +238,7 @@ StudySummary RunStudy(const StudyOptions& o, const std::string& dir, const JobCo
                                                               c.run.validation.acceptance))
                                                         : nlohmann::json(nullptr)},
                      {"runs_ok", c.ok_runs},
+                     {"other_endings", c.endings},
                      {"grid_runs", c.grid_runs},
                      {"stable_at_hover", c.stable_points},
                      {"rightmost_real_per_s", c.worst_real},

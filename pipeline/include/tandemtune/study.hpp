@@ -29,10 +29,12 @@ struct StudyCase {
   GripKind grip;
   RunFolderSummary run;  ///< run.error says where a law's pipeline stopped (no stable run, …)
   std::size_t ok_runs = 0, grid_runs = 0;  ///< of the sweep
-  std::size_t stable_points = 0;           ///< of the linearisation at hover
-  std::size_t untrusted_points = 0;        ///< ... whose linearisation cannot be judged
-  double worst_real = 0.0;                 ///< its right-most real part over the grid [1/s]
-  std::vector<TableRow> optimum;           ///< at report_masses (status kFailed if absent)
+  /// How the sweep's other runs ended: "12 tilted, 3 diverged" ("" when every run is ok).
+  std::string endings;
+  std::size_t stable_points = 0;     ///< of the linearisation at hover
+  std::size_t untrusted_points = 0;  ///< ... whose linearisation cannot be judged
+  double worst_real = 0.0;           ///< its right-most real part over the grid [1/s]
+  std::vector<TableRow> optimum;     ///< at report_masses (status kFailed if absent)
 };
 
 struct StudySummary {
