@@ -9,6 +9,7 @@
 #include "cli_common.hpp"
 #include "commands.hpp"
 #include "long_run.hpp"
+#include "tandemtune/acceptance.hpp"
 #include "tandemtune/exporters.hpp"
 #include "tandemtune/model_json.hpp"
 #include "tandemtune/scenario_yaml.hpp"
@@ -129,6 +130,7 @@ Action RegisterExportCommand(CLI::App& app) {
     std::string model;
     std::optional<std::string> header, fis, fll, name;
     std::vector<std::string> nan_output;
+    std::optional<std::string> acceptance;
     ExportOptions exported;
   };
   auto o = std::make_shared<Options>();
@@ -147,6 +149,9 @@ Action RegisterExportCommand(CLI::App& app) {
                   "What a NaN input returns in the exported files: VALUE (a model of one gain) or "
                   "KEY=VALUE per gain (KEY the gain's scenario key), inside the table's gain range "
                   "(default: the output at the domain's lower end)");
+  cmd->add_option("--acceptance", o->acceptance,
+                  "The summary of this model's validation (validate.csv.summary.json): the exports "
+                  "name its acceptance outcome (default: not validated)");
   return [o, cmd]() {
     if (!cmd->parsed()) return -1;
     if (!o->header && !o->fis && !o->fll) {
@@ -164,8 +169,24 @@ Action RegisterExportCommand(CLI::App& app) {
       }
       nan_outputs.push_back(std::move(arg));
     }
-    const ScheduleSet set =
+    ScheduleSet set =
         ParseModelSet(o->model, ReadInput("--model", o->model, kModelBytes, "a model file"));
+    if (o->acceptance) {  // the outcome of this model's validation, checked to be this model's
+      AcceptanceSummary verdict;
+      const std::string text =
+          ReadInput("--acceptance", *o->acceptance, kModelBytes, "a validation summary");
+      if (std::string p = ParseAcceptanceSummary(text, &verdict); !p.empty()) {
+        throw InputError(fmt::format("--acceptance: {}: {}", Echo(*o->acceptance), p));
+      }
+      if (set.gains.size() != 1 || verdict.model_hash != ModelHash(set.gains[0])) {
+        throw InputError(fmt::format(
+            "--acceptance: {} is the validation of another model (its hash {}, {}'s {})",
+            Echo(*o->acceptance), Echo(verdict.model_hash), Echo(o->model),
+            set.gains.size() == 1 ? ModelHash(set.gains[0]) : "a set of several gains"));
+      }
+      set.gains[0].provenance.acceptance = AcceptanceHeadline(
+          verdict, set.gains[0].input_key == "payload.mass" ? "masses" : "values");
+    }
     if (!o->name) o->exported.name = DefaultScheduleName(set);
     if (std::string p = SetNanOutputs(set, nan_outputs, "--nan-output", &o->exported); !p.empty()) {
       throw InputError(p);
@@ -179,6 +200,7 @@ Action RegisterExportCommand(CLI::App& app) {
     if (o->fll) outputs.emplace_back("--fll", *o->fll);
     IoPlan plan;
     plan.AddInput("--model", o->model);
+    if (o->acceptance) plan.AddInput("--acceptance", *o->acceptance);
     for (const auto& [flag, path] : outputs) plan.AddOutput(flag, path);
     CheckPlan(plan);
     for (const auto& [flag, path] : outputs) {

@@ -48,6 +48,16 @@ TEST_F(Cli, AScheduleAsBadAsEveryGainFailsTheAbsoluteLimitsNotOnlyTheRelativeOne
                         "domain**"),
             report.find("**Tuned on**"));
   EXPECT_NE(report.find("**Tuned on**"), std::string::npos) << report.substr(0, 800);
+  // The exports name it too: what the schedule was tuned on and how it fared.
+  for (const char* file : {"pz_schedule.hpp", "schedule.fis", "schedule.fll"}) {
+    const std::string text = Slurp(dir_ / "r" / file);
+    EXPECT_NE(text.find("tuned on: coupling paper, follower law force, objective quantile 0.95"),
+              std::string::npos)
+        << file;
+    EXPECT_NE(text.find("acceptance: FAILED at 3 of 3 masses inside the schedule's domain"),
+              std::string::npos)
+        << file;
+  }
   // The validation table says it row by row.
   const std::vector<std::string> rows = Split(Slurp(dir_ / "r" / "validate.csv"), '\n');
   ASSERT_EQ(rows.size(), 4u);
@@ -82,6 +92,27 @@ TEST_F(Cli, TheDefaultSchedulePassesAndTheMassesOutsideItsDomainAreNotCounted) {
   EXPECT_EQ(a["outside_domain"], 2);
   const std::vector<std::string> rows = Split(Slurp(dir_ / "v.csv"), '\n');
   EXPECT_NE(rows[1].find(",outside"), std::string::npos) << rows[1];
+  // The exports name the outcome of this model's validation, and refuse another model's.
+  const Result e = Tool("export --model m.json --acceptance v.csv.summary.json --header h.hpp");
+  ASSERT_EQ(e.code, 0) << e.err;
+  EXPECT_NE(Slurp(dir_ / "h.hpp")
+                .find("//             acceptance: passed at all 48 masses inside "
+                      "the schedule's domain\n"),
+            std::string::npos);
+  ASSERT_EQ(Tool("fit --table t.csv --rules 3 --out other.json").code, 0);
+  const Result wrong =
+      Tool("export --model other.json --acceptance v.csv.summary.json --header h2.hpp");
+  EXPECT_EQ(wrong.code, 2);
+  EXPECT_EQ(wrong.err.find("tandemtune: error: --acceptance: v.csv.summary.json is the validation "
+                           "of another model (its hash "),
+            0u)
+      << wrong.err;
+  EXPECT_FALSE(fs::exists(dir_ / "h2.hpp"));
+  const Result table_summary =
+      Tool("export --model m.json --acceptance t.csv.summary.json --header h2.hpp");
+  EXPECT_EQ(table_summary.err,
+            "tandemtune: error: --acceptance: t.csv.summary.json: no \"acceptance\" object (not a "
+            "validation's summary)\n");
   // Tighter relative thresholds flag fewer masses; the verdict stays the absolute one.
   const Result tight = Tool(
       "validate --model m.json --masses 0.1:0.1:5 --set acceptance.relative_ratio=1.001 --set "

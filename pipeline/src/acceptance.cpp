@@ -4,6 +4,8 @@
 
 #include <nlohmann/json.hpp>
 
+#include "tandemtune/hash.hpp"
+#include "tandemtune/model_json.hpp"
 #include "tandemtune/simulator.hpp"
 
 namespace tandemtune {
@@ -55,6 +57,7 @@ AcceptanceSummary SummarizeAcceptance(std::span<const ValidationRow> rows, const
   s.domain_min = model.domain_min;
   s.domain_max = model.domain_max;
   s.by_unit = model.input_unit;
+  s.model_hash = ModelHash(model);
   for (const ValidationRow& row : rows) {
     if (!row.in_domain) {
       ++s.outside;
@@ -109,8 +112,58 @@ std::string AcceptanceJson(const AcceptanceSummary& s) {
                               {"floor", s.limits.relative_floor},
                               {"near_optimum", s.near_optimum},
                               {"compared", s.compared}}},
-                            {"failures", failures}};
+                            {"failures", failures},
+                            {"model_hash", s.model_hash}};
   return j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace);
+}
+
+std::string ModelHash(const ScheduleModel& model) {
+  return HashText(ModelToJson(model));
+}
+
+std::string ParseAcceptanceSummary(std::string_view text, AcceptanceSummary* out) {
+  const nlohmann::json doc = nlohmann::json::parse(text, nullptr, /*allow_exceptions=*/false);
+  if (doc.is_discarded() || !doc.is_object()) return "not a JSON object";
+  const auto it = doc.find("acceptance");
+  if (it == doc.end() || !it->is_object())
+    return "no \"acceptance\" object (not a validation's summary)";
+  const nlohmann::json& a = *it;
+  AcceptanceSummary s;
+  const auto count = [&](const char* key, std::size_t* v) -> std::string {
+    const auto f = a.find(key);
+    if (f == a.end() || !f->is_number_unsigned()) {
+      return fmt::format("acceptance.{}: expected a count", key);
+    }
+    *v = f->get<std::size_t>();
+    return {};
+  };
+  const auto passed = a.find("passed");
+  if (passed == a.end() || !passed->is_boolean())
+    return "acceptance.passed: expected true or false";
+  s.passed = passed->get<bool>();
+  for (const auto& [key, v] :
+       {std::pair{"judged_values", &s.judged}, std::pair{"passed_values", &s.passed_values},
+        std::pair{"outside_domain", &s.outside}}) {
+    if (std::string p = count(key, v); !p.empty()) return p;
+  }
+  const auto domain = a.find("domain");
+  if (domain == a.end() || !domain->is_array() || domain->size() != 2 ||
+      !(*domain)[0].is_number() || !(*domain)[1].is_number()) {
+    return "acceptance.domain: expected [lo, hi]";
+  }
+  s.domain_min = (*domain)[0].get<double>();
+  s.domain_max = (*domain)[1].get<double>();
+  const auto unit = a.find("domain_unit");
+  const auto hash = a.find("model_hash");
+  if (unit == a.end() || !unit->is_string()) return "acceptance.domain_unit: expected a text";
+  if (hash == a.end() || !hash->is_string()) return "acceptance.model_hash: expected a text";
+  s.by_unit = unit->get<std::string>();
+  s.model_hash = hash->get<std::string>();
+  if (s.passed_values > s.judged || s.passed != (s.judged > 0 && s.passed_values == s.judged)) {
+    return "acceptance: counts that do not give its verdict";
+  }
+  *out = std::move(s);
+  return {};
 }
 
 std::string AcceptanceHeadline(const AcceptanceSummary& s, const std::string& what) {

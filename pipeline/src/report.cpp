@@ -147,12 +147,12 @@ std::vector<std::string> StepByStepCommands(const RunRecipe& r) {
       fmt::format("tandemtune fit --table table.csv --scenario scenario.yaml --rules {}{} --out "
                   "model.json",
                   r.rules, r.keep_at_bound ? " --keep-at-bound" : ""),
-      "tandemtune export --model model.json --header pz_schedule.hpp --fis schedule.fis --fll "
-      "schedule.fll",
       fmt::format(
           "tandemtune validate --model model.json --scenario scenario.yaml --masses {} --pz "
           "{} --fixed-pz {} --out validate.csv",
           ShellQuote(r.validate_masses), ShellQuote(r.gains), ShellQuote(r.fixed_pz)),
+      "tandemtune export --model model.json --acceptance validate.csv.summary.json --header "
+      "pz_schedule.hpp --fis schedule.fis --fll schedule.fll",
       fmt::format(
           "tandemtune plot --dir . --model model.json --scenario scenario.yaml --fixed-pz {}",
           ShellQuote(r.fixed_pz))};

@@ -141,12 +141,7 @@ RunFolderSummary RunFolder(const RunFolderOptions& o, const std::string& dir,
   const std::string model_text = ModelToJson(r.model);
   write("model.json", model_text);
 
-  stage("[3/6] export the schedule: C++ header, .fis, .fll");
-  write("pz_schedule.hpp", ExportCppHeader(r.model));
-  write("schedule.fis", ExportFis(r.model));
-  write("schedule.fll", ExportFll(r.model));
-
-  stage(fmt::format("[4/6] validate at {} masses", o.validate_masses.size()));
+  stage(fmt::format("[3/6] validate at {} masses", o.validate_masses.size()));
   ValidateOptions validate;
   validate.fixed = o.fixed;
   validate.refine = o.refine;
@@ -171,6 +166,15 @@ RunFolderSummary RunFolder(const RunFolderOptions& o, const std::string& dir,
         JobSummaryJson("validate", validate_job, context.threads, r.validation.summary,
                        &r.validation.acceptance));
   stage(r.validation.verdict.substr(0, r.validation.verdict.size() - 1));
+
+  // The exports after the validation, so that their provenance names its outcome (model.json
+  // stays the fit's own, as `tandemtune fit` writes it).
+  stage("[4/6] export the schedule: C++ header, .fis, .fll");
+  ScheduleModel exported = r.model;
+  exported.provenance.acceptance = AcceptanceHeadline(r.validation.acceptance, "masses");
+  write("pz_schedule.hpp", ExportCppHeader(exported));
+  write("schedule.fis", ExportFis(exported));
+  write("schedule.fll", ExportFll(exported));
 
   stage("[5/6] time series and curves for the figures");
   const FigureData data{&o.scenario, &r.model, o.fixed};

@@ -48,7 +48,13 @@ struct AcceptanceSummary {
   AcceptanceParams limits;
   double domain_min = 0.0, domain_max = 0.0;
   std::string by_unit;  ///< the scheduling variable's
+  /// HashText of the validated schedule's model file text as ModelToJson writes it, so that an
+  /// export can check that a verdict is its model's (ModelHash).
+  std::string model_hash;
 };
+
+/// The hash a verdict names its model by: HashText(ModelToJson(model)).
+std::string ModelHash(const ScheduleModel& model);
 
 AcceptanceSummary SummarizeAcceptance(std::span<const ValidationRow> rows, const Scenario& scenario,
                                       const ScheduleModel& model);
@@ -56,6 +62,11 @@ AcceptanceSummary SummarizeAcceptance(std::span<const ValidationRow> rows, const
 /// The summary as the JSON object of `"acceptance": {...}` in the summary files: passed, the
 /// counts, the limits with their units, what was judged, the worst error and each failure.
 std::string AcceptanceJson(const AcceptanceSummary& summary);
+
+/// Reads back what AcceptanceJson wrote, from a summary file's text (`validate.csv.summary.json`,
+/// `run.summary.json`): "" or why not, one line ("no \"acceptance\" object", "acceptance.passed:
+/// expected true or false"). Only the counts, the domain and the model hash are read.
+std::string ParseAcceptanceSummary(std::string_view summary_json, AcceptanceSummary* out);
 
 /// One sentence of it: "passed at all 49 masses inside the schedule's domain" or "FAILED at 3 of
 /// 49 masses inside the schedule's domain".
