@@ -3,6 +3,7 @@
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <memory>
 
 #include "tandemtune/integrators.hpp"
@@ -12,11 +13,24 @@ namespace {
 
 static_assert(Spectrum::kMax == kMaxStateSize);
 
-using Block = Eigen::Matrix<double, Eigen::Dynamic, Eigen::Dynamic, Eigen::ColMajor,
-                            static_cast<int>(kMaxStateSize), static_cast<int>(kMaxStateSize)>;
+// A block's matrix and Eigen's solver for it, one per block size, made on the size's first use:
+// the same size's later calls reuse their memory.
+struct BlockSolver {
+  Eigen::MatrixXd matrix;
+  Eigen::EigenSolver<Eigen::MatrixXd> solver;
+};
 
-// One thread's scratch, made on its first call: the Jacobian, the blocks and Eigen's solver, all
-// of fixed capacity, so that no later call allocates.
+// The eigenvalues of a few blocks met lately, found by their entries: a sweep over a gain leaves
+// the blocks the gain does not enter (the leader's, the reference's) the same from point to point.
+struct KnownBlock {
+  int size = 0;
+  std::array<double, kMaxStateSize * kMaxStateSize> entries{};
+  std::array<std::complex<double>, kMaxStateSize> eigenvalues{};
+};
+constexpr std::size_t kKnownBlocks = 4;
+
+// One thread's scratch, made on its first call: the Jacobian, the components, the block solvers
+// and the known blocks, so that no later call of the same sizes allocates.
 struct Scratch {
   std::array<double, kMaxStateSize * kMaxStateSize> jacobian{};
   std::array<double, kMaxStateSize> dx{};
@@ -24,8 +38,10 @@ struct Scratch {
   std::array<int, kMaxStateSize> index{}, low{}, stack{}, component{}, next_edge{}, calls{};
   std::array<bool, kMaxStateSize> on_stack{};
   std::array<int, kMaxStateSize> members{};
-  Block block;
-  Eigen::EigenSolver<Block> solver;
+  std::array<std::unique_ptr<BlockSolver>, kMaxStateSize + 1> solvers;
+  std::array<KnownBlock, kKnownBlocks> known;
+  std::size_t next_known = 0;  // the entry a new block replaces, round robin
+  std::array<double, kMaxStateSize * kMaxStateSize> entries{};  // the current block's, packed
 };
 
 Scratch& ThreadScratch() {
@@ -122,13 +138,39 @@ Spectrum LinearSpectrum(const Model& model, std::span<const double> x) {
       out.eigenvalues[next++] = s.jacobian[s.members[0] * n + s.members[0]];
       continue;
     }
-    s.block.resize(size, size);
+    const auto entries = static_cast<std::size_t>(size) * static_cast<std::size_t>(size);
     for (int j = 0; j < size; ++j) {
-      for (int i = 0; i < size; ++i) s.block(i, j) = s.jacobian[s.members[j] * n + s.members[i]];
+      for (int i = 0; i < size; ++i) {
+        s.entries[static_cast<std::size_t>(j * size + i)] =
+            s.jacobian[s.members[j] * n + s.members[i]];
+      }
     }
-    s.solver.compute(s.block, /*computeEigenvectors=*/false);
-    if (s.solver.info() != Eigen::Success) return out;
-    for (int i = 0; i < size; ++i) out.eigenvalues[next++] = s.solver.eigenvalues()[i];
+    // The same block met lately: its eigenvalues, the same bits (the solver is deterministic).
+    const KnownBlock* known = nullptr;
+    for (const KnownBlock& k : s.known) {
+      if (k.size == size &&
+          std::memcmp(k.entries.data(), s.entries.data(), entries * sizeof(double)) == 0) {
+        known = &k;
+      }
+    }
+    if (known == nullptr) {
+      std::unique_ptr<BlockSolver>& b = s.solvers[static_cast<std::size_t>(size)];
+      if (!b) b = std::make_unique<BlockSolver>(BlockSolver{Eigen::MatrixXd(size, size), {}});
+      std::copy(s.entries.begin(), s.entries.begin() + static_cast<std::ptrdiff_t>(entries),
+                b->matrix.data());
+      b->solver.compute(b->matrix, /*computeEigenvectors=*/false);
+      if (b->solver.info() != Eigen::Success) return out;
+      KnownBlock& slot = s.known[s.next_known];
+      s.next_known = (s.next_known + 1) % kKnownBlocks;
+      slot.size = size;
+      std::copy(s.entries.begin(), s.entries.begin() + static_cast<std::ptrdiff_t>(entries),
+                slot.entries.begin());
+      for (int i = 0; i < size; ++i)
+        slot.eigenvalues[static_cast<std::size_t>(i)] = b->solver.eigenvalues()[i];
+      known = &slot;
+    }
+    for (int i = 0; i < size; ++i)
+      out.eigenvalues[next++] = known->eigenvalues[static_cast<std::size_t>(i)];
   }
   out.trusted = true;
   return out;
