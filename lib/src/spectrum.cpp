@@ -98,6 +98,45 @@ int Components(Scratch& s, int n) {
   return components;
 }
 
+// The mixer's directions (docs/model.md §2, (M11)) as an orthonormal basis of one vehicle's four
+// rotor speeds, columns collective, pitch, roll and yaw: rotor i's row holds its share of each.
+constexpr double kHalf = 0.5, kRoot = 0.70710678118654752440;
+constexpr double kMixer[4][4] = {{kHalf, -kRoot, 0.0, kHalf},
+                                 {kHalf, 0.0, kRoot, -kHalf},
+                                 {kHalf, kRoot, 0.0, kHalf},
+                                 {kHalf, 0.0, -kRoot, -kHalf}};
+
+// A ← Qᵀ A Q with Q the identity but for the mixer's basis on each vehicle's rotor speeds (an
+// orthogonal similarity: the same eigenvalues). At hover the collective, the pitch, the roll and
+// the yaw of a vehicle act on different axes, so in this basis the loop falls apart into blocks
+// per axis, each far smaller than the whole. Entries below 1e-13 of the largest are the round-off
+// of terms that cancel exactly, and are set to 0 so that the blocks separate.
+void MixerBasis(const Model& model, int n, double* a) {
+  for (const std::size_t vehicle : {model.layout->leader(), model.layout->follower()}) {
+    const int r = static_cast<int>(vehicle + vehicle_state::kRotor);
+    double t[4];
+    for (int row = 0; row < n; ++row) {  // A Q on the four columns
+      for (int j = 0; j < 4; ++j) {
+        t[j] = 0.0;
+        for (int i = 0; i < 4; ++i) t[j] += a[(r + i) * n + row] * kMixer[i][j];
+      }
+      for (int j = 0; j < 4; ++j) a[(r + j) * n + row] = t[j];
+    }
+    for (int col = 0; col < n; ++col) {  // Qᵀ (A Q) on the four rows
+      for (int j = 0; j < 4; ++j) {
+        t[j] = 0.0;
+        for (int i = 0; i < 4; ++i) t[j] += kMixer[i][j] * a[col * n + r + i];
+      }
+      for (int j = 0; j < 4; ++j) a[col * n + r + j] = t[j];
+    }
+  }
+  double largest = 0.0;
+  for (int k = 0; k < n * n; ++k) largest = std::max(largest, std::abs(a[k]));
+  for (int k = 0; k < n * n; ++k) {
+    if (std::abs(a[k]) < 1e-13 * largest) a[k] = 0.0;
+  }
+}
+
 }  // namespace
 
 double Spectrum::Radius() const {
@@ -127,6 +166,7 @@ Spectrum LinearSpectrum(const Model& model, std::span<const double> x) {
   for (int k = 0; k < n * n; ++k) {
     if (!std::isfinite(s.jacobian[k])) return out;  // untrusted
   }
+  MixerBasis(model, n, s.jacobian.data());
   const int components = Components(s, n);
   std::size_t next = 0;
   for (int c = 0; c < components; ++c) {

@@ -1,8 +1,10 @@
 // The closed loop linearised at a state: the eigenvalues of the exact Jacobian ∂f/∂x (model.hpp's
 // EvaluateJacobian), and the step at which classical RK4 keeps every mode's verdict
-// (docs/performance.md, "The verdict guard"). The Jacobian is split into its strongly connected
-// blocks (a permutation to block-triangular form), whose eigenvalues together are the matrix's, so
-// that a loop of weakly coupled parts costs the small blocks' decompositions, not the whole one.
+// (docs/performance.md, "The verdict guard"). The Jacobian is taken to the mixer's basis on each
+// vehicle's rotor speeds (an orthogonal similarity, in which the axes of a vehicle at hover
+// decouple) and split into its strongly connected blocks (a permutation to block-triangular form),
+// whose eigenvalues together are the matrix's, so that the loop costs the small blocks'
+// decompositions, not the whole one's.
 #pragma once
 
 #include <array>
