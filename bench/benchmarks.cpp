@@ -3,6 +3,8 @@
 // --benchmark_report_aggregates_only
 #include <benchmark/benchmark.h>
 
+#include <vector>
+
 #include "tandemtune/model.hpp"
 #include "tandemtune/simulator.hpp"
 
@@ -76,6 +78,33 @@ BENCHMARK_CAPTURE(BM_PhysicalRun, force_bdf_autodiff_dense, IntegratorKind::kAut
 BENCHMARK_CAPTURE(BM_PhysicalRun, position_bdf_autodiff, IntegratorKind::kAuto,
                   JacobianKind::kAutodiff, FollowerLawKind::kPosition)
     ->Unit(benchmark::kMillisecond);
+
+// The verdict guard's own cost per run (docs/performance.md, "The verdict guard"): the numerics
+// `auto` resolves, from the loop's spectrum at hover, over the models of a whole grid (20 masses ×
+// 35 gains), as a sweep meets them.
+void BM_ResolveRun(benchmark::State& state, Coupling coupling) {
+  Scenario scenario;
+  scenario.simulation.coupling = coupling;
+  if (coupling == Coupling::kPhysical) scenario.follower.law = FollowerLawKind::kFarEnd;
+  std::vector<Model> models;
+  for (int m = 1; m <= 20; ++m) {
+    for (int g = 0; g < 35; ++g) {
+      scenario.payload.mass = 0.25 * m;
+      scenario.follower.p_z = 40.0 + 5.0 * g;
+      models.push_back(BuildModel(scenario));
+    }
+  }
+  std::size_t i = 0;
+  for (auto _ : state) {
+    const SimulationParams resolved = ResolveRun(models[i], scenario.simulation);
+    benchmark::DoNotOptimize(resolved.dense_step);
+    i = (i + 1) % models.size();
+  }
+  state.SetItemsProcessed(state.iterations());
+}
+BENCHMARK_CAPTURE(BM_ResolveRun, paper, Coupling::kPaper)->Unit(benchmark::kMicrosecond);
+BENCHMARK_CAPTURE(BM_ResolveRun, physical_far_end, Coupling::kPhysical)
+    ->Unit(benchmark::kMicrosecond);
 
 }  // namespace
 
