@@ -109,31 +109,30 @@ constexpr double kMixer[4][4] = {{kHalf, -kRoot, 0.0, kHalf},
 // A ← Qᵀ A Q with Q the identity but for the mixer's basis on each vehicle's rotor speeds (an
 // orthogonal similarity: the same eigenvalues). At hover the collective, the pitch, the roll and
 // the yaw of a vehicle act on different axes, so in this basis the loop falls apart into blocks
-// per axis, each far smaller than the whole. Entries below 1e-13 of the largest are the round-off
-// of terms that cancel exactly, and are set to 0 so that the blocks separate.
+// per axis, each far smaller than the whole. A new entry that is a sum of four terms cancelling to
+// their round-off (below 1e-13 of the sum of their magnitudes) is exactly 0, and set so, so that
+// the blocks separate; no other entry is touched.
 void MixerBasis(const Model& model, int n, double* a) {
+  const auto combine = [](const double* terms, const double(&q)[4][4], int j, int stride) {
+    double sum = 0.0, scale = 0.0;
+    for (int i = 0; i < 4; ++i) {
+      const double term = terms[i * stride] * q[i][j];
+      sum += term;
+      scale += std::abs(term);
+    }
+    return std::abs(sum) <= 1e-13 * scale ? 0.0 : sum;
+  };
   for (const std::size_t vehicle : {model.layout->leader(), model.layout->follower()}) {
     const int r = static_cast<int>(vehicle + vehicle_state::kRotor);
     double t[4];
     for (int row = 0; row < n; ++row) {  // A Q on the four columns
-      for (int j = 0; j < 4; ++j) {
-        t[j] = 0.0;
-        for (int i = 0; i < 4; ++i) t[j] += a[(r + i) * n + row] * kMixer[i][j];
-      }
+      for (int j = 0; j < 4; ++j) t[j] = combine(a + r * n + row, kMixer, j, n);
       for (int j = 0; j < 4; ++j) a[(r + j) * n + row] = t[j];
     }
     for (int col = 0; col < n; ++col) {  // Qᵀ (A Q) on the four rows
-      for (int j = 0; j < 4; ++j) {
-        t[j] = 0.0;
-        for (int i = 0; i < 4; ++i) t[j] += kMixer[i][j] * a[col * n + r + i];
-      }
+      for (int j = 0; j < 4; ++j) t[j] = combine(a + col * n + r, kMixer, j, 1);
       for (int j = 0; j < 4; ++j) a[col * n + r + j] = t[j];
     }
-  }
-  double largest = 0.0;
-  for (int k = 0; k < n * n; ++k) largest = std::max(largest, std::abs(a[k]));
-  for (int k = 0; k < n * n; ++k) {
-    if (std::abs(a[k]) < 1e-13 * largest) a[k] = 0.0;
   }
 }
 
