@@ -154,9 +154,12 @@ TEST(Verdict, Rk4sNumericalDampingIsTheClosedForm) {
 // The strongly connected blocks give the eigenvalues of the whole matrix: against Eigen's
 // decomposition of the full Jacobian (the right-most mode) and the traces tr(A^k) = Σ λ^k.
 TEST(Verdict, TheBlockSpectrumIsTheWholeMatricesSpectrum) {
-  for (const Coupling coupling : {Coupling::kPaper, Coupling::kPhysical}) {
+  for (const auto& [coupling, mass] :
+       {std::pair{Coupling::kPaper, 5.0}, std::pair{Coupling::kPhysical, 5.0},
+        std::pair{Coupling::kPhysical, 0.25}}) {
     Scenario s;
     s.simulation.coupling = coupling;
+    s.payload.mass = mass;
     s.follower.law =
         coupling == Coupling::kPhysical ? FollowerLawKind::kFarEnd : FollowerLawKind::kForce;
     const Model m = BuildModel(s);
@@ -178,6 +181,14 @@ TEST(Verdict, TheBlockSpectrumIsTheWholeMatricesSpectrum) {
     };
     // Both are the eigenvalues of a non-normal matrix to its conditioning, ~1e-8 here [1/s].
     EXPECT_NEAR(rightmost(blocks.values()), rightmost(whole), 1e-6) << ToString(coupling);
+    // The same neutral modes at every mass: the positions nothing holds, the quaternion's norm
+    // (a light beam's small true entries are not round-off to drop).
+    const auto neutral = [](auto&& values) {
+      int k = 0;
+      for (const std::complex<double>& l : values) k += std::abs(l) < kNeutralRate;
+      return k;
+    };
+    EXPECT_EQ(neutral(blocks.values()), 6) << ToString(coupling) << " " << mass;
     Eigen::MatrixXd power = Eigen::MatrixXd::Identity(n, n);
     for (int k = 1; k <= 3; ++k) {
       power = power * a;
