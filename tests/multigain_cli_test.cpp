@@ -35,6 +35,11 @@ TEST(JointGridOptimum, FindsTheArgminItsBracketsAndWhetherItIsAtAnEnd) {
   EXPECT_EQ(g.upper, (std::vector<double>{110, 2}));
   for (PointResult& r : block) r.objective = std::numeric_limits<double>::quiet_NaN();
   EXPECT_EQ(FindJointGridOptimum(axes, block).status, RowStatus::kDiverged);
+  // Without an ok run the row says why: a tipped beam everywhere is tilted, not diverged.
+  for (PointResult& r : block) r.status = RunStatus::kTilted;
+  EXPECT_EQ(FindJointGridOptimum(axes, block).status, RowStatus::kTilted);
+  block[5].status = RunStatus::kDiverged;
+  EXPECT_EQ(FindJointGridOptimum(axes, block).status, RowStatus::kDiverged);
 }
 
 TEST_F(Cli, ATwoGainTableFindsTheJointOptimumOfAFineScan) {

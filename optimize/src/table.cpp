@@ -17,6 +17,10 @@ const char* ToString(RowStatus status) {
       return "diverged";
     case RowStatus::kFailed:
       return "failed";
+    case RowStatus::kTilted:
+      return "tilted";
+    case RowStatus::kStalled:
+      return "stalled";
   }
   return "?";
 }
@@ -39,15 +43,22 @@ namespace {
 std::size_t RowArgmin(std::span<const PointResult> points, std::vector<double>& objectives,
                       RowStatus* status) {
   objectives.resize(points.size());
-  bool any_failed = false;
+  bool failed = false, diverged = false, tilted = false, stalled = false;
   for (std::size_t i = 0; i < points.size(); ++i) {
     objectives[i] = points[i].objective;
-    any_failed = any_failed || points[i].status == RunStatus::kFailed ||
-                 points[i].status == RunStatus::kIntegrationFailed;
+    const RunStatus s = points[i].status;
+    failed = failed || s == RunStatus::kFailed || s == RunStatus::kIntegrationFailed;
+    diverged = diverged || s == RunStatus::kDiverged;
+    tilted = tilted || s == RunStatus::kTilted;
+    stalled = stalled || s == RunStatus::kStalled;
   }
+  // Without a finite objective (an ok nominal run whose samples failed counts as diverged).
   const std::size_t best = GridArgmin(objectives);
   *status = best < objectives.size() ? RowStatus::kOk
-            : any_failed             ? RowStatus::kFailed
+            : failed                 ? RowStatus::kFailed
+            : diverged               ? RowStatus::kDiverged
+            : tilted                 ? RowStatus::kTilted
+            : stalled                ? RowStatus::kStalled
                                      : RowStatus::kDiverged;
   return best;
 }

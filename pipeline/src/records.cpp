@@ -205,8 +205,8 @@ std::string DecodeRow(std::string_view record, std::size_t rows, std::size_t* ro
     return "a field is not what it should be";
   }
   bool known = false;
-  for (RowStatus s :
-       {RowStatus::kOk, RowStatus::kAtBound, RowStatus::kDiverged, RowStatus::kFailed}) {
+  for (RowStatus s : {RowStatus::kOk, RowStatus::kAtBound, RowStatus::kDiverged, RowStatus::kFailed,
+                      RowStatus::kTilted, RowStatus::kStalled}) {
     if (f[2] == ToString(s)) {
       r->status = s;
       known = true;

@@ -18,9 +18,10 @@
 namespace tandemtune {
 
 /// Status of a table row (docs/reliability.md): ok, at_bound (the grid optimum is at an end of the
-/// gain range, so the true optimum may lie outside it), diverged (no gain gave a finite metric),
-/// failed (no finite metric and at least one solver failure).
-enum class RowStatus { kOk, kAtBound, kDiverged, kFailed };
+/// gain range, so the true optimum may lie outside it); without an ok run at any gain, why: failed
+/// (a solver failure), else diverged (some run diverged), else tilted (the physical beam tipped
+/// beyond acceptance.max_tilt), else stalled (the leader did not climb) (docs/model.md §12).
+enum class RowStatus { kOk, kAtBound, kDiverged, kFailed, kTilted, kStalled };
 const char* ToString(RowStatus status);
 /// Whether a row with this status has an optimum whose numbers mean something (ok, or at_bound:
 /// a bound at an end of the gain range).
