@@ -13,6 +13,7 @@
 #include <string>
 #include <vector>
 
+#include "tandemtune/batch.hpp"
 #include "tandemtune/integrators.hpp"
 #include "tandemtune/model.hpp"
 #include "tandemtune/simulator.hpp"
@@ -137,6 +138,43 @@ TEST(Verdict, AGrowingGripModeIsNotHiddenByTheDefaultPath) {
   EXPECT_EQ(rk4.status, RunStatus::kDiverged);
   EXPECT_NEAR(unbounded.end_time, rk4.end_time, 0.02);
   EXPECT_STREQ(unbounded.reason, rk4.reason);
+}
+
+// A stiff attitude loop (ω_a = 27.7 rad/s) floors its rotor commands at 0 in the climb, stable at
+// hover: the kinks of the floor are what the 30 ms dense step does not resolve (it said ok, peak
+// 1.05 m). A saturated command at a step end sends the run to the reference, which diverges at
+// 1.076 s with every accurate integrator; so does the batched path.
+TEST(Verdict, ASaturatedRotorCommandSendsTheDensePathToTheReference) {
+  Scenario s;
+  s.payload.mass = 1.9697605458543241;
+  s.follower.p_z = 100.21105585063947;
+  s.follower.d_z = 0.042348341731111162;
+  s.follower.stiffness[2] = 1.9141745422982923;
+  s.attitude.omega_roll_pitch = 27.687626717768204;
+  const Model m = BuildModel(s);
+  ASSERT_FALSE(HasGrowingMode(HoverSpectrum(m)));
+  ASSERT_EQ(ResolveRun(m, s.simulation).integrator, IntegratorKind::kRk4Dense);
+  std::vector<double> x(m.layout->size()), dx(x.size());
+  InitialState(m, x);
+  EvaluateDerivatives(m, x.data(), dx.data());
+  EXPECT_FALSE(RotorSaturated(m, x.data(), dx.data()));  // hover: every command at ω_h
+  const RunResult fast = RunWith(s, s.simulation), reference = ReferenceRun(s);
+  EXPECT_EQ(reference.status, RunStatus::kDiverged);
+  EXPECT_EQ(fast.status, RunStatus::kDiverged);
+  EXPECT_TRUE(fast.saturated);
+  EXPECT_NEAR(fast.end_time, 1.076, 0.005);
+  SimulationParams fine = s.simulation;
+  fine.integrator = IntegratorKind::kRk4;
+  fine.rk4_step = 5e-4;
+  EXPECT_NEAR(RunWith(s, fine).end_time, 1.076, 0.005);
+  // In a batch the lane is marked and run again alone: the same status.
+  Workspace workspace;
+  const std::vector<Model> models(3, m);
+  std::vector<RunRequest> requests;
+  for (const Model& model : models) requests.push_back({&model, &s.simulation});
+  std::vector<RunResult> results(requests.size());
+  SimulateEach(requests, workspace, results);
+  for (const RunResult& r : results) EXPECT_EQ(r.status, RunStatus::kDiverged);
 }
 
 // RK4's numerical damping against the closed form on the imaginary axis:

@@ -187,11 +187,32 @@ class Kernel final : public BatchKernel {
     return bad;
   }
 
-  /// Marks the newly diverged lanes, holds them at their initial state; false when no real lane
-  /// is left.
+  /// The lanes whose rotor command of either vehicle sits at its floor or at rotor_max at state x
+  /// with derivative dx: RotorSaturated's test, lane by lane.
   template <class Loop>
-  bool Check(B* x, std::size_t n, std::span<bool> rerun, Mask& dead) {
-    const Mask bad = Diverged<Loop>(x) && !dead;
+  Mask Saturated(const B* x, const B* dx) const {
+    const B tolerance(1e-6);
+    Mask saturated(false);
+    for (const auto& [vehicle, block] : {std::pair{&packed_.leader, Loop::kLeader},
+                                         std::pair{&packed_.follower, Loop::kFollower}}) {
+      const B floor = vehicle->rotor_limits ? vehicle->rotor_min : B(0.0);
+      for (std::size_t i = 0; i < 4; ++i) {
+        const std::size_t k = block + vehicle_state::kRotor + i;
+        const B command = x[k] + dx[k] / vehicle->rotor_rate;
+        saturated = saturated || (command <= floor + tolerance);
+        if (vehicle->rotor_limits) {
+          saturated = saturated || (command >= vehicle->rotor_max - tolerance);
+        }
+      }
+    }
+    return saturated;
+  }
+
+  /// Marks the newly diverged lanes (and those of `also`), holds them at their initial state;
+  /// false when no real lane is left.
+  template <class Loop>
+  bool Check(B* x, std::size_t n, std::span<bool> rerun, Mask& dead, Mask also = Mask(false)) {
+    const Mask bad = (Diverged<Loop>(x) || also) && !dead;
     if (xsimd::any(bad)) {
       alignas(64) double flag[W];
       xsimd::select(bad, B(1.0), B(0.0)).store_aligned(flag);
@@ -272,6 +293,11 @@ class Kernel final : public BatchKernel {
         if (!Check<Loop>(x, n, rerun, dead)) return;
         Derivatives<Loop>(x, f1, false);
         ++stats.rhs_evals;
+        // A saturated rotor command: the scalar run takes it to the reference (SimulateResolved).
+        if (const Mask saturated = Saturated<Loop>(x, f1) && !dead; xsimd::any(saturated)) {
+          if (!Check<Loop>(x, n, rerun, dead, saturated)) return;
+          Derivatives<Loop>(x, f1, false);  // the held lanes' own, as after any other check
+        }
         // HermiteSamples (integrators.hpp), on the wanted components.
         ForEachSample(t0, h, step + 1 == steps, output_step, outputs, k,
                       [&](std::size_t j, double, double s) {

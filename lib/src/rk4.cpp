@@ -104,6 +104,7 @@ class Rk4DenseIntegrator final : public Workspace::Integrator {
       if (!sink.CheckState(x)) return outcome;
       EvaluateDerivatives(model, x.data(), f1.data());  // f(x1): the next step's first stage
       ++outcome.stats.rhs_evals;
+      if (RotorSaturated(model, x.data(), f1.data())) sink.OnSaturation();
       // Samples in (t0, t1]: cubic Hermite between (x0, f0) and (x1, f1).
       if (!HermiteSamples(t0, h, x0_.data(), f0_.data(), x.data(), f1.data(), step + 1 == steps,
                           numerics.output_step, outputs, k, sample, wanted, sink)) {
@@ -119,6 +120,21 @@ class Rk4DenseIntegrator final : public Workspace::Integrator {
 };
 
 }  // namespace
+
+bool RotorSaturated(const Model& model, const double* x, const double* dx) {
+  constexpr double kTolerance = 1e-6;  // [rpm]
+  for (const auto& [vehicle, block] : {std::pair{&model.leader, model.layout->leader()},
+                                       std::pair{&model.follower, model.layout->follower()}}) {
+    const double floor = vehicle->rotor_limits ? vehicle->rotor_min : 0.0;
+    for (std::size_t i = 0; i < 4; ++i) {
+      const std::size_t k = block + vehicle_state::kRotor + i;
+      const double command = x[k] + dx[k] / vehicle->rotor_rate;
+      if (command <= floor + kTolerance) return true;
+      if (vehicle->rotor_limits && command >= vehicle->rotor_max - kTolerance) return true;
+    }
+  }
+  return false;
+}
 
 std::unique_ptr<Workspace::Integrator> MakeRk4DenseIntegrator() {
   return std::make_unique<Rk4DenseIntegrator>();

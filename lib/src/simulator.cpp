@@ -53,6 +53,9 @@ class MetricSink final : public SampleSink {
 
   bool StopRequested() const override { return stop_.stop_requested(); }
 
+  void OnSaturation() override { saturated_ = true; }
+  bool saturated() const { return saturated_; }
+
   bool CheckState(std::span<const double> x) override {
     if (stop_.stop_requested()) {
       stopped_ = true;
@@ -163,6 +166,7 @@ class MetricSink final : public SampleSink {
   bool coupling_checks_;        // the coupling has states, and rules of its own for them
   DisturbanceGenerator noise_;  // a sample's held noise (docs/model.md §11)
   bool stopped_ = false;
+  bool saturated_ = false;  // a rotor command was saturated at a dense step's end
   Departure departure_;
   std::size_t samples_ = 0;
   double end_time_ = 0.0;
@@ -322,6 +326,7 @@ RunResult SimulateOnce(const Model& model, const SimulationParams& numerics, Wor
   result.stats = outcome.stats;
   result.samples = sink.samples();
   result.end_time = sink.end_time();
+  result.saturated = sink.saturated();
   // A solver that gives up between two samples may have been chasing a state that already left the
   // valid region (CVODE leaves its last reached state in `state`): that is divergence, not failure.
   if (!sink.departure() && (sink.stopped() || (outcome.solver_failed && stop.stop_requested()))) {
@@ -452,9 +457,12 @@ RunResult Simulate(const Model& model, const SimulationParams& numerics, Workspa
   return SimulateResolved(model, numerics, ResolveRun(model, numerics), workspace, observer, stop);
 }
 
-RunResult SimulateResolved(const Model& model, const SimulationParams& numerics,
-                           const SimulationParams& resolved, Workspace& workspace,
-                           SampleObserver* observer, StopToken stop) {
+namespace {
+
+// SimulateResolved but for its saturation rerun: the fixed step's halving and auto's fallback.
+RunResult SimulateWithRetries(const Model& model, const SimulationParams& numerics,
+                              const SimulationParams& resolved, Workspace& workspace,
+                              SampleObserver* observer, StopToken stop) {
   SimulationParams attempt = resolved;
   if (model.disturbance.held && attempt.integrator != IntegratorKind::kRk4) {
     RunResult refused;  // Validate refuses such a scenario; a model built by hand gets this
@@ -531,6 +539,31 @@ RunResult SimulateResolved(const Model& model, const SimulationParams& numerics,
   result.reason =
       "the fixed-step integrator is unstable at every step down to 1/32 of the configured one; use "
       "simulation.integrator: cvode";
+  return result;
+}
+
+}  // namespace
+
+RunResult SimulateResolved(const Model& model, const SimulationParams& numerics,
+                           const SimulationParams& resolved, Workspace& workspace,
+                           SampleObserver* observer, StopToken stop) {
+  RunResult result = SimulateWithRetries(model, numerics, resolved, workspace, observer, stop);
+  // `auto`'s explicit dense path was chosen for a smooth right-hand side; where a rotor command
+  // saturated, the reference integrates the kinks (docs/performance.md, "The verdict guard").
+  // So does it where the stiff path's loose BDF gave up.
+  const bool stiff_bdf_failed = result.status == RunStatus::kFailed &&
+                                resolved.integrator == IntegratorKind::kCvode &&
+                                resolved.cvode_rtol != kReferenceRtol;
+  if (numerics.integrator == IntegratorKind::kAuto && (result.saturated || stiff_bdf_failed) &&
+      result.status != RunStatus::kStopped && !model.disturbance.fixed_step) {
+    if (observer != nullptr) observer->Restart();
+    RunResult reference = SimulateOnce(model, ReferenceBdf(numerics, model.leader.rotor_limits),
+                                       workspace, observer, stop);
+    reference.stats.steps += result.stats.steps;
+    reference.stats.rhs_evals += result.stats.rhs_evals;
+    reference.saturated = result.saturated;
+    return reference;
+  }
   return result;
 }
 

@@ -30,10 +30,19 @@ class SampleSink {
   /// §11), for every right-hand side until the next one; nullptr without held noise. The pointer
   /// stays valid for the run.
   virtual const DisturbanceInputs* Inputs() const { return nullptr; }
+  /// Told at a step end of a dense-output integrator that a rotor's command was saturated there
+  /// (RotorSaturated): the step may not resolve the kink.
+  virtual void OnSaturation() {}
 
  protected:
   ~SampleSink() = default;
 };
+
+/// Whether a rotor command of either vehicle sits at its floor (0, or rotor_min with bounds) or at
+/// rotor_max, recovered from a state x and its derivative dx: ω_cmd = ω + τ_m ω̇ (M8), within
+/// 1e-6 rpm. Saturation puts a kink in the right-hand side, which a long explicit step does not
+/// resolve (docs/performance.md, "The verdict guard").
+bool RotorSaturated(const Model& model, const double* x, const double* dx);
 
 /// What an integrator reports besides the samples.
 struct IntegrationOutcome {

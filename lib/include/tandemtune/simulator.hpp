@@ -91,6 +91,9 @@ struct RunResult {
   /// was halved after the configured step went unstable.
   double step = 0.0;
   int halvings = 0;
+  /// A rotor command was saturated at a step end of the dense-output RK4 (RotorSaturated): with
+  /// `integrator: auto` such a run is integrated again by the reference.
+  bool saturated = false;
 };
 
 /// Receives the state at every output sample, t = 0 included, in time order.
