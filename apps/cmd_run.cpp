@@ -213,17 +213,21 @@ Action RegisterRunCommand(CLI::App& app) {
     const RunFolderSummary r = RunFolder(run, dir.string(), runner.Context(threads), hooks);
     if (!r.error.empty()) throw InputError(r.error);
     if (r.interrupted) return stopped(r.stopped);
+    const bool passed = r.validation.acceptance.passed;
     std::cout << fmt::format(
         "done in {:.1f} s. In {}:\n"
         "  report.md                          the report: tables, fit, figures, how to reproduce\n"
         "  sweep.csv, table.csv               the grid and the adaptation table\n"
         "  model.json                         the fitted schedule\n"
-        "  pz_schedule.hpp, schedule.fis/.fll the schedule to fly: C++ header, MATLAB/Octave, "
-        "fuzzylite\n"
-        "  validate.csv                       schedule vs fixed gain vs optimum\n"
+        "  pz_schedule.hpp, schedule.fis/.fll the schedule as C++ header, MATLAB/Octave, "
+        "fuzzylite{}\n"
+        "  validate.csv                       schedule vs fixed gain vs optimum, and its "
+        "acceptance\n"
         "  figures/                           {} figures, PNG and SVG\n"
         "  scenario.yaml, timeseries_*.csv, schedule_curve.csv, membership.csv, plot.json\n",
-        r.wall_s, Echo(o->out), r.figures.figures.size());
+        r.wall_s, Echo(o->out),
+        passed ? " (it passed the acceptance)" : ": it FAILED the acceptance, not one to fly",
+        r.figures.figures.size());
     return r.validation.acceptance.passed ? kExitOk : kExitNotAccepted;
   };
 }
