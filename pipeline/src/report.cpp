@@ -160,6 +160,12 @@ std::vector<std::string> StepByStepCommands(const RunRecipe& r) {
 
 namespace {
 
+// A validation row's acceptance in a table cell: pass, outside (the domain), or FAIL and why.
+std::string AcceptanceCell(const ValidationRow& v) {
+  if (!v.in_domain) return "outside the domain";
+  return v.passed ? "pass" : "**FAIL**: " + MarkdownCell(v.reasons);
+}
+
 // docs/robust.md: the samples, the nominal against the robust optimum, and the validation's
 // distributions.
 std::string RobustnessSection(const ReportInputs& in, const MetricWords& w) {
@@ -203,14 +209,15 @@ std::string RobustnessSection(const ReportInputs& in, const MetricWords& w) {
   }
   r += fmt::format(
       "\nThe validation over the samples ({} per case), {} in {}: median / 95th percentile / "
-      "worst.\n\n| mP [kg] | fixed P_Z = {} | schedule | per-mass optimum |\n|---|---|---|---|\n",
+      "worst, and the schedule's acceptance (docs/model.md §12).\n\n| mP [kg] | fixed P_Z = {} | "
+      "schedule | per-mass optimum | acceptance |\n|---|---|---|---|---|\n",
       scenario.monte_carlo.samples, MetricLabel(t.metric), w.cm, in.fixed_pz);
   const auto spread = [](const SampleSpread& s) {
     return fmt::format("{} / {} / {}", Cm(s.median), Cm(s.p95), Cm(s.worst));
   };
   for (const ValidationRow& v : in.validation->rows) {
-    r += fmt::format("| {} | {} | {} | {} |\n", v.by, spread(v.fixed_samples),
-                     spread(v.schedule_samples), spread(v.opt_samples));
+    r += fmt::format("| {} | {} | {} | {} | {} |\n", v.by, spread(v.fixed_samples),
+                     spread(v.schedule_samples), spread(v.opt_samples), AcceptanceCell(v));
   }
   return r + "\n";
 }
@@ -403,10 +410,11 @@ std::string MakeReport(const ReportInputs& in) {
   r += fmt::format(
       "## Table 3: the fixed gain against the optimum and the schedule\n\n"
       "| mP [kg] | {0} at P_Z = {1} [{2}] |{3} P_Z,opt [rpm/N] |{4} {0} at P_Z,opt [{2}] |{5} "
-      "schedule P_Z [rpm/N] | {0} with the schedule [{2}] |\n",
+      "schedule P_Z [rpm/N] | {0} with the schedule [{2}] | acceptance |\n",
       MarkdownCell(w.label), in.fixed_pz, w.cm, article_peaks ? " article [cm] |" : "",
       article_peaks ? " article |" : "", article_peaks ? " article [cm] |" : "");
-  r += article_peaks ? "|---|---|---|---|---|---|---|---|---|\n" : "|---|---|---|---|---|---|\n";
+  r += article_peaks ? "|---|---|---|---|---|---|---|---|---|---|\n"
+                     : "|---|---|---|---|---|---|---|\n";
   for (double m : Table3Masses(vrows, article)) {
     for (const ValidationRow& v : vrows) {
       if (!Near(v.by, m)) continue;
@@ -419,13 +427,15 @@ std::string MakeReport(const ReportInputs& in) {
         }
       }
       if (article_peaks && a1.empty()) a1 = a2 = a3 = "  |";
-      r += fmt::format("| {} | {} |{} {}{} |{} {} |{} {} | {} |\n", v.by, Cm(v.err_fixed), a1,
+      r += fmt::format("| {} | {} |{} {}{} |{} {} |{} {} | {} | {} |\n", v.by, Cm(v.err_fixed), a1,
                        Gain(v.opt), v.opt_status == RowStatus::kAtBound ? " (at_bound)" : "", a2,
-                       Cm(v.err_opt), a3, Gain(v.schedule), Cm(v.err_schedule));
+                       Cm(v.err_opt), a3, Gain(v.schedule), Cm(v.err_schedule), AcceptanceCell(v));
     }
   }
-  r += fmt::format("\nThe full validation, {} masses: [validate.csv](validate.csv).\n\n",
-                   vrows.size());
+  r += fmt::format(
+      "\nThe full validation, {} masses, each with its acceptance: "
+      "[validate.csv](validate.csv).\n\n",
+      vrows.size());
 
   if (IsMonteCarlo(scenario)) r += RobustnessSection(in, w);
 
