@@ -131,6 +131,23 @@ TEST_F(Cli, TheDefaultSchedulePassesAndTheMassesOutsideItsDomainAreNotCounted) {
       << strict.out;
 }
 
+// A leader loop unstable at hover (kP 100 against kD 2 on x): every case fails, and its reasons
+// name the run's ending and the growing mode at hover.
+TEST_F(Cli, ALoopUnstableAtHoverFailsWithTheGrowingModeNamed) {
+  ASSERT_EQ(Tool("table --masses 1:1:5 --threads 2 --out t.csv").code, 0);
+  ASSERT_EQ(Tool("fit --table t.csv --rules 2 --out m.json").code, 0);
+  const Result v = Tool("validate --model m.json --set leader.kp.x=100 --masses 1,5 --out v.csv");
+  EXPECT_EQ(v.code, 4);
+  EXPECT_NE(v.out.find("acceptance: FAILED at 2 of 2 masses inside the schedule's domain: at 1 kg: "
+                       "its nominal run ends diverged; unstable at hover (a mode at Re λ = +3.12 "
+                       "1/s)"),
+            std::string::npos)
+      << v.out;
+  const std::vector<std::string> rows = Split(Slurp(dir_ / "v.csv"), '\n');
+  ASSERT_EQ(rows.size(), 3u);
+  EXPECT_NE(rows[1].find(",diverged,,unstable,"), std::string::npos) << rows[1];
+}
+
 // The phrases of a failed case, each from its own rule.
 TEST(Acceptance, EachRuleNamesItsNumbersAndTheLimit) {
   Scenario s;

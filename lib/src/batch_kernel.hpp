@@ -193,8 +193,11 @@ class Kernel final : public BatchKernel {
   Mask Saturated(const B* x, const B* dx) const {
     const B tolerance(1e-6);
     Mask saturated(false);
-    for (const auto& [vehicle, block] : {std::pair{&packed_.leader, Loop::kLeader},
-                                         std::pair{&packed_.follower, Loop::kFollower}}) {
+    // The blocks' offsets as values: a reference to the static members would emit them as data
+    // this kernel shares with the rest of the program.
+    constexpr std::size_t leader = Loop::kLeader, follower = Loop::kFollower;
+    for (const auto& [vehicle, block] :
+         {std::pair{&packed_.leader, leader}, std::pair{&packed_.follower, follower}}) {
       const B floor = vehicle->rotor_limits ? vehicle->rotor_min : B(0.0);
       for (std::size_t i = 0; i < 4; ++i) {
         const std::size_t k = block + vehicle_state::kRotor + i;

@@ -16,6 +16,7 @@ static_assert(Spectrum::kMax == kMaxStateSize);
 // A block's matrix and Eigen's solver for it, one per block size, made on the size's first use:
 // the same size's later calls reuse their memory.
 struct BlockSolver {
+  explicit BlockSolver(int size) : matrix(size, size), solver(size) {}  // made in place, not copied
   Eigen::MatrixXd matrix;
   Eigen::EigenSolver<Eigen::MatrixXd> solver;
 };
@@ -194,7 +195,7 @@ Spectrum LinearSpectrum(const Model& model, std::span<const double> x) {
     }
     if (known == nullptr) {
       std::unique_ptr<BlockSolver>& b = s.solvers[static_cast<std::size_t>(size)];
-      if (!b) b = std::make_unique<BlockSolver>(BlockSolver{Eigen::MatrixXd(size, size), {}});
+      if (!b) b = std::make_unique<BlockSolver>(size);
       std::copy(s.entries.begin(), s.entries.begin() + static_cast<std::ptrdiff_t>(entries),
                 b->matrix.data());
       b->solver.compute(b->matrix, /*computeEigenvectors=*/false);
