@@ -40,9 +40,12 @@ struct Result {
 class Cli : public ::testing::Test {
  protected:
   void SetUp() override {
+    // A parameterised test's name is "Name/3": one folder per test, not a folder per suite name
+    // with the instance inside it, so TearDown removes all of it.
+    std::string name = ::testing::UnitTest::GetInstance()->current_test_info()->name();
+    std::replace(name.begin(), name.end(), '/', '_');
     dir_ = fs::temp_directory_path() /
-           ("tandemtune_cli_" + std::to_string(::getpid()) + "_" +
-            ::testing::UnitTest::GetInstance()->current_test_info()->name());
+           ("tandemtune_cli_" + std::to_string(::getpid()) + "_" + name);
     fs::remove_all(dir_);
     fs::create_directories(dir_);
   }
