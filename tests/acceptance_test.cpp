@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_fixture.hpp"
+#include "tandemtune/study.hpp"
 
 namespace {
 
@@ -181,6 +182,40 @@ TEST(Acceptance, EachRuleNamesItsNumbersAndTheLimit) {
   EXPECT_EQ(AcceptanceReasons(row, p, s),
             "8 of 10 samples end ok: the 90th percentile of peak |Err_z| over the samples is not "
             "finite");
+}
+
+// A study case says "carries the beam" only when its schedule passed the acceptance; a case whose
+// runs all end otherwise, whose pipeline stopped, or whose schedule fails a limit says so instead.
+TEST(Acceptance, AStudyCaseCarriesTheBeamOnlyWhenItsSchedulePassed) {
+  tandemtune::StudyCase c;
+  c.law = tandemtune::FollowerLawKind::kFarEnd;
+  c.ok_runs = 0;
+  c.grid_runs = 700;
+  c.endings = "700 tilted";
+  c.run.validation.acceptance.passed = true;  // cannot outweigh: no run ends ok
+  EXPECT_EQ(tandemtune::CaseVerdict(c), "no run ends ok (700 tilted)");
+  c.ok_runs = 180;
+  c.endings = "1 stalled, 519 tilted";
+  c.run.error = "no stable run at 0.5 kg";
+  EXPECT_EQ(tandemtune::CaseVerdict(c), "no schedule (see its row)");
+  c.run.error.clear();
+  EXPECT_EQ(tandemtune::CaseVerdict(c), "carries the beam");
+  tandemtune::AcceptanceSummary& a = c.run.validation.acceptance;
+  a.passed = false;
+  a.judged = 3;
+  a.passed_values = 1;
+  a.failures.push_back({});
+  a.failures.back().reasons =
+      "unstable at hover (a mode at Re λ = +0.237 1/s); its nominal run "
+      "ends tilted";
+  EXPECT_EQ(tandemtune::CaseVerdict(c),
+            "fails acceptance at 2 of 3 masses (unstable at hover (a mode at Re λ = +0.237 1/s))");
+  a.judged = 0;
+  a.failures.clear();
+  EXPECT_EQ(tandemtune::CaseVerdict(c), "not judged");
+  c.law = tandemtune::FollowerLawKind::kPosition;
+  EXPECT_EQ(tandemtune::CaseVerdict(c),
+            "a benchmark: P_Z does not act on it, no schedule to judge");
 }
 
 }  // namespace

@@ -71,6 +71,8 @@ TEST_F(Cli, EveryLabelNamesTheTuningMetric) {
       << summary;
   EXPECT_EQ(report.find("| article"), std::string::npos);
   EXPECT_NE(r.out.find("RMS of Err_z with the schedule"), std::string::npos) << r.out;
+  // On the paper coupling no beam is carried: the report says so rather than pass one.
+  EXPECT_NE(report.find("> **The vehicles do not touch the beam here.**"), std::string::npos);
   // The figures' own text: matplotlib keeps SVG text as text.
   for (const char* figure : {"err_vs_pz", "heatmap"}) {
     const std::string svg = Slurp(dir_ / "r" / "figures" / (std::string(figure) + ".svg"));
