@@ -126,6 +126,25 @@ void CreateOutputFolder(const std::string& out) {
   }
 }
 
+OutputFolder::OutputFolder(const std::string& out) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  for (fs::path p = fs::absolute(out, ec).lexically_normal(); !p.empty() && !fs::exists(p, ec);
+       p = p.parent_path()) {
+    if (!p.has_filename()) p = p.parent_path();  // "dir/" names dir
+    if (fs::exists(p, ec)) break;
+    created_.push_back(p.string());
+    if (p == p.parent_path()) break;
+  }
+  CreateOutputFolder(out);
+}
+
+OutputFolder::~OutputFolder() {
+  if (keep_) return;
+  std::error_code ec;
+  for (const std::string& p : created_) std::filesystem::remove(p, ec);  // only if empty
+}
+
 Scenario LoadScenario(const std::optional<std::string>& scenario_path,
                       const std::vector<std::string>& sets, const MonteCarloFlags& monte_carlo) {
   std::vector<Override> overrides;

@@ -31,12 +31,8 @@ inline constexpr int kExitRunFailed = 3;  ///< the run ended diverged or failed 
 /// written and the verdict says why.
 inline constexpr int kExitNotAccepted = 4;
 
-/// The most a file of each kind may hold; larger ones are refused before they are read.
-inline constexpr std::size_t kScenarioBytes = std::size_t{1} << 20;
-inline constexpr std::size_t kModelBytes = std::size_t{1} << 20;
-inline constexpr std::size_t kTableBytes = std::size_t{64} << 20;
-/// The most memory a command may plan to use; larger commands are refused up front.
-inline constexpr double kMemoryLimitBytes = 2.0 * (1u << 30);
+// The read and memory limits (kScenarioBytes, kModelBytes, kTableBytes, kMemoryLimitBytes) are
+// the library's (file_io.hpp), shared with the Python module.
 
 /// The ranks this process shares its work with: MPI's when an MPI launcher started it (main sets
 /// it), else one process. Rank 0 speaks and writes for all.
@@ -72,6 +68,21 @@ std::string CheckOutputFolder(const std::string& out, const std::vector<std::str
 /// Creates the folder (and its parents) once every check has passed; InputError when it cannot be
 /// created or is not writable.
 void CreateOutputFolder(const std::string& out);
+
+/// CreateOutputFolder in a scope: unless Keep() is called, the folders it created are removed
+/// again (when still empty) as the scope ends, so that refused or interrupted work leaves nothing.
+class OutputFolder {
+ public:
+  explicit OutputFolder(const std::string& out);
+  ~OutputFolder();
+  OutputFolder(const OutputFolder&) = delete;
+  OutputFolder& operator=(const OutputFolder&) = delete;
+  void Keep() { keep_ = true; }
+
+ private:
+  std::vector<std::string> created_;  ///< innermost first
+  bool keep_ = false;
+};
 
 /// Prints one warning line "tandemtune: warning: <text>" (rank 0 only).
 void Warn(const std::string& text);

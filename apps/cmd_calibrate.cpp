@@ -42,9 +42,12 @@ CalibrationTarget ParseTargetFlag(const std::string& text, const Scenario& scena
     const std::string w = file.substr(at + 1);
     char* end = nullptr;
     weight = std::strtod(w.c_str(), &end);
-    if (w.empty() || *end != '\0' || !(weight > 0) || !std::isfinite(weight)) {
+    if (w.empty() || *end != '\0') {
       throw InputError(
-          fmt::format("--target {}: the weight must be a number > 0 (got '{}')", kind, Echo(w)));
+          fmt::format("--target {}: the weight must be a number (got '{}')", kind, Echo(w)));
+    }
+    if (std::string e = CheckCalibrationWeight(weight); !e.empty()) {
+      throw InputError(fmt::format("--target {}: the weight {}", kind, e));
     }
     file = file.substr(0, at);
   }
@@ -123,8 +126,14 @@ Action RegisterCalibrateCommand(CLI::App& app) {
     for (const CalibrationTarget& t : options.targets) plan.AddInput("--target", t.file);
     const fs::path dir = CheckOutputFolder(
         o->out, {"calibrated.yaml", "report.md", "residuals.csv", "profile.csv"}, plan);
+    std::error_code ec;
+    if (!o->no_figures && fs::is_directory(dir, ec)) {
+      AddFigureOutputs(plan, "--out", dir.string(), kCalibrationFigureNames);
+    }
     CheckPlan(plan);
-    CreateOutputFolder(o->out);
+    // Created now, so that an unwritable place is refused before the work; removed again when the
+    // work ends without results.
+    OutputFolder folder(o->out);
     JobRunner runner;
     const CalibrationResult r = Calibrate(scenario, options, runner.Context(threads));
     if (!r.error.empty()) throw InputError(r.error);
@@ -132,19 +141,31 @@ Action RegisterCalibrateCommand(CLI::App& app) {
       std::cerr << "tandemtune: calibrate interrupted; nothing written\n";
       return runner.interruption.exit_code();
     }
+    folder.Keep();
     WriteOutput((dir / "calibrated.yaml").string(), ScenarioToYaml(r.calibrated));
     WriteOutput((dir / "residuals.csv").string(), ResidualsCsv(options, r));
     WriteOutput((dir / "profile.csv").string(), ProfileCsv(options, r));
-    std::vector<std::string> figures;
-    if (!o->no_figures) figures = RunCalibrationPlotScript(dir.string()).figures;
-    WriteOutput((dir / "report.md").string(), CalibrationReport(scenario, options, r, figures));
+    DrawnFigures figures;
+    if (!o->no_figures) figures = DrawOrSay(RunCalibrationPlotScript, dir.string());
+    WriteOutput((dir / "report.md").string(),
+                CalibrationReport(scenario, options, r, figures.figures, figures.problem));
     for (std::size_t j = 0; j < options.params.size(); ++j) {
-      std::cout << fmt::format("{:<32} {:.6g} ± {:.3g} {}\n", options.params[j].param->key,
-                               r.estimate[j], r.standard_error[j], options.params[j].param->unit);
+      std::cout << fmt::format("{:<32} {:.6g} {} {}\n", options.params[j].param->key, r.estimate[j],
+                               std::isnan(r.standard_error[j])
+                                   ? std::string("(no standard error)")
+                                   : fmt::format("± {:.3g}", r.standard_error[j]),
+                               options.params[j].param->unit);
     }
+    if (!r.uncertainty.empty()) std::cout << r.uncertainty << "\n";
     for (std::size_t k = 0; k < options.targets.size(); ++k) {
       std::cout << fmt::format("RMS {:<10} {:.6g}  ({})\n", ToString(options.targets[k].kind),
                                r.per_target_rms[k], Echo(options.targets[k].file));
+    }
+    if (!r.failures.empty()) {
+      Warn(fmt::format(
+          "{} evaluation{} at the estimate failed (the first: {}); left out of the "
+          "statistics, listed in report.md",
+          r.failures.size(), r.failures.size() == 1 ? "" : "s", r.failures.front().why));
     }
     for (const std::string& line : r.identifiability) std::cout << line << "\n";
     std::cout << fmt::format("cost {:.6g} -> {:.6g}; wrote {}/calibrated.yaml and report.md\n",

@@ -186,14 +186,20 @@ Action RegisterRunCommand(CLI::App& app) {
     if (o->scenario) plan.AddInput("--scenario", *o->scenario);
     const fs::path dir = CheckOutputFolder(o->out, study ? StudyFiles() : RunFolderFiles(), plan);
     std::error_code ec;
-    if (fs::is_directory(dir, ec) && !study) AddFigureOutputs(plan, "--out", dir.string());
+    if (fs::is_directory(dir, ec)) {
+      if (study) {
+        AddFigureOutputs(plan, "--out", dir.string(), kStudyFigureNames);
+      } else {
+        AddFigureOutputs(plan, "--out", dir.string());
+      }
+    }
     CheckPlan(plan);
     CreateOutputFolder(o->out);
     JobRunner runner;
     RunFolderHooks hooks;
     hooks.on_stage = [](const std::string& line) { std::cout << line << "\n" << std::flush; };
     hooks.on_warning = Warn;
-    hooks.draw = RunPlotScript;
+    hooks.draw = [](const std::string& d) { return DrawOrSay(RunPlotScript, d); };
     // An interrupted run or study says how far it got; the rerun resumes.
     const auto stopped = [&](const std::string& how_far) {
       if (World().root()) {
@@ -202,8 +208,9 @@ Action RegisterRunCommand(CLI::App& app) {
       return runner.interruption.exit_code();
     };
     if (study) {
-      const StudySummary s = RunStudy(options, dir.string(), runner.Context(threads), hooks,
-                                      [](const std::string& d) { return RunStudyPlotScript(d); });
+      const StudySummary s =
+          RunStudy(options, dir.string(), runner.Context(threads), hooks,
+                   [](const std::string& d) { return DrawOrSay(RunStudyPlotScript, d); });
       if (!s.error.empty()) throw InputError(s.error);
       if (s.interrupted) return stopped(s.stopped);
       std::cout << fmt::format("done: {} cases; {}/study.md compares them, {} figures\n",

@@ -81,9 +81,15 @@ std::string RunPython(const char* name, const std::vector<std::string>& args) {
     const std::string line = at == std::string::npos ? output : output.substr(at + 7);
     throw InputError(line.substr(0, line.find('\n')));
   }
-  if (status != 0) {
-    throw std::runtime_error(
-        fmt::format("the plot script failed ({}): {}", script, OneLine(output, 2000)));
+  if (status != 0) {  // its last line says why (a Python exception's is its type and message)
+    std::string last = output;
+    while (!last.empty() && (last.back() == '\n' || last.back() == ' ')) last.pop_back();
+    last = last.substr(last.rfind('\n') == std::string::npos ? 0 : last.rfind('\n') + 1);
+    throw std::runtime_error(fmt::format("the plot script failed ({}, {}): {}", name,
+                                         WIFEXITED(status)
+                                             ? fmt::format("exit code {}", WEXITSTATUS(status))
+                                             : std::string("killed by a signal"),
+                                         OneLine(last, 300)));
   }
   return output;
 }
@@ -121,6 +127,20 @@ DrawnFigures RunFolderScript(const char* script, const std::string& dir) {
     if (line.starts_with("figures/")) drawn.figures.push_back(line);
   }
   return drawn;
+}
+
+DrawnFigures DrawOrSay(const std::function<DrawnFigures(const std::string&)>& draw,
+                       const std::string& dir) {
+  try {
+    return draw(dir);
+  } catch (const InputError&) {
+    throw;
+  } catch (const std::runtime_error& e) {
+    DrawnFigures none;
+    none.problem = OneLine(e.what(), 300);
+    Warn("no figures drawn: " + none.problem);
+    return none;
+  }
 }
 
 void DrawStabilityMap(const std::vector<std::string>& csvs, const std::string& png) {

@@ -1,6 +1,7 @@
 // scripts/plot.py, run on a folder to draw its figures (matplotlib from Debian, /usr/bin/python3).
 #pragma once
 
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -22,6 +23,11 @@ DrawnFigures RunCalibrationPlotScript(const std::string& dir);
 
 /// scripts/<script> on a folder; the figures/… lines it prints.
 DrawnFigures RunFolderScript(const char* script, const std::string& dir);
+
+/// draw(dir), a script's failure (not an input it refuses) turned into a warning and
+/// DrawnFigures::problem: a run's results stand when only its figures fail, and its report says so.
+DrawnFigures DrawOrSay(const std::function<DrawnFigures(const std::string&)>& draw,
+                       const std::string& dir);
 
 /// scripts/stability_map.py: the right-most eigenvalue's real part over the (mass, gain) grid of
 /// each `analyze` CSV, one panel per file, with the stability boundary, into `png` (and its .svg).

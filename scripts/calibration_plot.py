@@ -1,14 +1,17 @@
 #!/usr/bin/python3
 """Figures of a `tandemtune calibrate` folder: the cost along each parameter (profile.csv) and each
-target's measured against simulated values (residuals.csv). Prints one line per figure written."""
+target's measured against simulated values (residuals.csv), as figures/<name>.png and .svg. Prints
+one line per figure written. A figure path that exists and is not a regular file is refused before
+anything is drawn (exit 2); each figure is written with plot.py's atomic writer (a temporary beside
+it, renamed over it)."""
 import csv
 import os
 import sys
 
-import matplotlib
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+from plot import check_outputs, fail, plt, save  # noqa: E402
 
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
+FIGURES = ["profile", "fit"]
 
 
 def read(path):
@@ -19,7 +22,7 @@ def read(path):
 def main(folder):
     profile = read(os.path.join(folder, "profile.csv"))
     residuals = read(os.path.join(folder, "residuals.csv"))
-    os.makedirs(os.path.join(folder, "figures"), exist_ok=True)
+    check_outputs(folder, FIGURES)
     params = list(dict.fromkeys(r["param"] for r in profile))
     cols = min(4, len(params))
     nrows = (len(params) + cols - 1) // cols
@@ -38,8 +41,7 @@ def main(folder):
         ax.grid(True, alpha=0.3)
     fig.suptitle("Cost along each parameter, the others at the estimate")
     fig.tight_layout()
-    fig.savefig(os.path.join(folder, "figures", "profile.png"), dpi=120)
-    print("figures/profile.png")
+    save(fig, folder, "profile")
     targets = list(dict.fromkeys((r["target"], r["file"]) for r in residuals))
     fig, axes = plt.subplots(1, len(targets), figsize=(4.5 * len(targets), 3.4), squeeze=False)
     for ax, (kind, name) in zip(axes[0], targets):
@@ -61,12 +63,10 @@ def main(folder):
         ax.legend(fontsize=7)
         ax.grid(True, alpha=0.3)
     fig.tight_layout()
-    fig.savefig(os.path.join(folder, "figures", "fit.png"), dpi=120)
-    print("figures/fit.png")
+    save(fig, folder, "fit")
 
 
 if __name__ == "__main__":
     if len(sys.argv) != 2:
-        print("error: usage: calibration_plot.py FOLDER", file=sys.stderr)
-        sys.exit(2)
+        fail("usage: calibration_plot.py FOLDER")
     main(sys.argv[1])

@@ -163,12 +163,12 @@ def num(text):
     return float(text) if text not in ("", None) else math.nan
 
 
-def check_outputs(directory):
+def check_outputs(directory, names=FIGURES):
     """Every figure path is a regular file or does not exist yet (a symlink counts as its target)."""
     out = os.path.join(directory, "figures")
     if os.path.lexists(out) and not os.path.isdir(out):
         fail(f"{shown(out)}: exists and is not a folder")
-    for name in FIGURES:
+    for name in names:
         for ext in (".png", ".svg"):
             path = os.path.join(out, name + ext)
             if os.path.lexists(path):

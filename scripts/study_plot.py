@@ -17,7 +17,9 @@ import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import stability_map  # noqa: E402
-from plot import fail, plt, save  # noqa: E402
+from plot import check_outputs, fail, plt, save  # noqa: E402
+
+FIGURES = ["stability_map", "err_vs_pz", "optimum_vs_mass", "waveforms"]
 
 
 def rows(path):
@@ -60,6 +62,7 @@ def main():
         fail(f"{os.path.join(d, 'plot.json')}: {e}")
     folder = lambda c, name: os.path.join(d, c["name"], name)  # noqa: E731
 
+    check_outputs(d, FIGURES)
     os.makedirs(os.path.join(d, "figures"), exist_ok=True)
     stability_map.draw(os.path.join(d, "figures", "stability_map.png"),
                        [folder(c, "analyze.csv") for c in cases], [title(c) for c in cases])

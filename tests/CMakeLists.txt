@@ -109,3 +109,4 @@ tandemtune_cli_test(tune_schedule_test tune_schedule_test.cpp)
 target_link_libraries(tune_schedule_test PRIVATE tandemtune::pipeline)
 # The longest tests of the suite (under the sanitizers, one takes three minutes).
 tandemtune_cli_test(calibrate_test calibrate_test.cpp COST 1000)
+target_link_libraries(calibrate_test PRIVATE tandemtune::pipeline)

@@ -44,8 +44,8 @@ class Cli : public ::testing::Test {
     // with the instance inside it, so TearDown removes all of it.
     std::string name = ::testing::UnitTest::GetInstance()->current_test_info()->name();
     std::replace(name.begin(), name.end(), '/', '_');
-    dir_ = fs::temp_directory_path() /
-           ("tandemtune_cli_" + std::to_string(::getpid()) + "_" + name);
+    dir_ =
+        fs::temp_directory_path() / ("tandemtune_cli_" + std::to_string(::getpid()) + "_" + name);
     fs::remove_all(dir_);
     fs::create_directories(dir_);
   }
@@ -81,9 +81,10 @@ class Cli : public ::testing::Test {
   }
 
   // Files in the folder, so a test can check that a failed command wrote none.
-  std::vector<std::string> Files() {
+  std::vector<std::string> Files() { return Files(dir_); }
+  static std::vector<std::string> Files(const fs::path& folder) {
     std::vector<std::string> names;
-    for (const auto& e : fs::directory_iterator(dir_))
+    for (const auto& e : fs::directory_iterator(folder))
       names.push_back(e.path().filename().string());
     std::sort(names.begin(), names.end());
     return names;

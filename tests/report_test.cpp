@@ -71,6 +71,23 @@ TEST_F(Cli, EveryLabelNamesTheTuningMetric) {
       << summary;
   EXPECT_EQ(report.find("| article"), std::string::npos);
   EXPECT_NE(r.out.find("RMS of Err_z with the schedule"), std::string::npos) << r.out;
+  // When matplotlib fails the results stand: the run ends as it would, its report says why it has
+  // no figures.
+  fs::create_directories(dir_ / "broken" / "matplotlib");
+  Spit(dir_ / "broken" / "matplotlib" / "__init__.py", "raise RuntimeError('no display')\n");
+  const Result bare = Tool(std::string("run --out bare ") + kSmall,
+                           "PYTHONPATH='" + (dir_ / "broken").string() + "'");
+  ASSERT_EQ(bare.code, 0) << bare.err;
+  EXPECT_EQ(bare.err,
+            "tandemtune: warning: no figures drawn: the plot script failed (plot.py, exit code 1): "
+            "RuntimeError: no display\n");
+  EXPECT_NE(Slurp(dir_ / "bare" / "report.md")
+                .find("No figures were drawn: the plot script failed (plot.py, exit code 1): "
+                      "RuntimeError: no display."),
+            std::string::npos);
+  for (const char* f : {"table.csv", "model.json", "validate.csv", "pz_schedule.hpp"})
+    EXPECT_TRUE(fs::exists(dir_ / "bare" / f)) << f;
+  EXPECT_FALSE(fs::exists(dir_ / "bare" / "figures" / "err_vs_pz.png"));
   // On the paper coupling no beam is carried: the report says so rather than pass one.
   EXPECT_NE(report.find("> **The vehicles do not touch the beam here.**"), std::string::npos);
   // The figures' own text: matplotlib keeps SVG text as text.

@@ -105,6 +105,7 @@ struct Evaluator {
   const Scenario* base;
   const CalibrationOptions* options;
   const JobContext* context;
+  double max_weight = 1.0;  ///< the targets' weights count relative to the largest
   int evaluations = 0;
   bool stopped = false;
 
@@ -116,21 +117,34 @@ struct Evaluator {
     return s;
   }
 
-  // The residuals at z, all targets in order; `simulated` gets each target's simulated values.
+  // The residuals at z, all targets in order; `simulated` gets each target's simulated values,
+  // `failures` each failed evaluation (a point of a sweep or table target, or a whole time series).
   std::vector<double> operator()(const std::vector<double>& z,
-                                 std::vector<std::vector<double>>* simulated = nullptr) {
+                                 std::vector<std::vector<double>>* simulated = nullptr,
+                                 std::vector<CalibrationFailure>* failures = nullptr) {
     ++evaluations;
     const Scenario s = At(z);
     std::vector<double> r;
     std::vector<std::vector<double>> sims;
-    const bool valid = Validate(s).empty();
-    for (const CalibrationTarget& target : options->targets) {
+    const std::string invalid = Validate(s);
+    for (std::size_t k = 0; k < options->targets.size(); ++k) {
+      const CalibrationTarget& target = options->targets[k];
       std::vector<double> sim(target.kind == TargetKind::kTimeSeries
                                   ? target.t.size() * target.signals.size()
                                   : target.value.size(),
                               std::numeric_limits<double>::quiet_NaN());
-      if (valid && !stopped) Simulated(s, target, &sim);
-      const double w = std::sqrt(target.weight);
+      std::vector<std::string> why(target.kind == TargetKind::kTimeSeries ? 1 : sim.size());
+      if (!invalid.empty()) {
+        std::fill(why.begin(), why.end(), "the scenario is invalid there: " + invalid);
+      } else if (!stopped) {
+        Simulated(s, target, &sim, &why);
+      }
+      if (failures != nullptr) {
+        for (std::size_t i = 0; i < why.size(); ++i) {
+          if (!why[i].empty()) failures->push_back({k, i, why[i]});
+        }
+      }
+      const double w = std::sqrt(target.weight / max_weight);
       if (target.kind == TargetKind::kTimeSeries) {
         for (std::size_t c = 0; c < target.signals.size(); ++c) {
           for (std::size_t i = 0; i < target.t.size(); ++i) {
@@ -151,7 +165,9 @@ struct Evaluator {
     return r;
   }
 
-  void Simulated(const Scenario& s, const CalibrationTarget& target, std::vector<double>* sim) {
+  // Fills *sim; why[i] says why point i (a time series: why[0], the run) has no value.
+  void Simulated(const Scenario& s, const CalibrationTarget& target, std::vector<double>* sim,
+                 std::vector<std::string>* why) {
     const ParameterInfo& mass = *FindParameter("payload.mass");
     if (target.kind == TargetKind::kSweep) {
       std::vector<Scenario> runs;
@@ -167,12 +183,18 @@ struct Evaluator {
       o.stop = context->stop;
       if (RunScenarios(runs, results, o).cancelled) stopped = true;
       for (std::size_t i = 0; i < results.size(); ++i) {
-        if (std::isfinite(results[i].objective)) (*sim)[i] = results[i].objective;
+        if (std::isfinite(results[i].objective)) {
+          (*sim)[i] = results[i].objective;
+        } else {
+          (*why)[i] = fmt::format("its run ends {}", ToString(results[i].status));
+        }
       }
     } else if (target.kind == TargetKind::kTable) {
       GridJob job{s, {}};
-      if (!MakeTableGrid(mass, target.mass, *target.gain_param, options->table_gains, &job.grid)
-               .empty()) {
+      if (std::string p =
+              MakeTableGrid(mass, target.mass, *target.gain_param, options->table_gains, &job.grid);
+          !p.empty()) {
+        std::fill(why->begin(), why->end(), "no table grid: " + p);
         return;
       }
       MemoryStore store;
@@ -184,7 +206,11 @@ struct Evaluator {
         return;
       }
       for (std::size_t i = 0; i < t.rows.size(); ++i) {
-        if (HasOptimum(t.rows[i].status)) (*sim)[i] = t.rows[i].gain_opt;
+        if (HasOptimum(t.rows[i].status)) {
+          (*sim)[i] = t.rows[i].gain_opt;
+        } else {
+          (*why)[i] = fmt::format("no optimum ({})", ToString(t.rows[i].status));
+        }
       }
     } else {
       // A flight log is one realisation: with Monte Carlo, sample 0 of the seed (its model error
@@ -201,7 +227,11 @@ struct Evaluator {
         stopped = true;
         return;
       }
-      if (run.status != RunStatus::kOk) return;
+      if (run.status != RunStatus::kOk) {
+        (*why)[0] =
+            fmt::format("its run ends {} at t = {:.3f} s", ToString(run.status), run.end_time);
+        return;
+      }
       for (std::size_t c = 0; c < columns.size(); ++c) {
         for (std::size_t i = 0; i < target.t.size(); ++i) {
           (*sim)[c * target.t.size() + i] =
@@ -298,6 +328,9 @@ std::string ParseCalibrationParam(std::string_view text, CalibrationParam* out) 
   if (p.param->type == ParamType::kChoice) {
     return fmt::format("{}: is a choice, not a number to calibrate", key);
   }
+  if (p.param->type == ParamType::kInteger) {
+    return fmt::format("{}: is a whole number, not a continuous parameter to calibrate", key);
+  }
   std::vector<std::string_view> parts;
   for (std::string_view rest = text.substr(eq + 1);;) {
     const std::size_t colon = rest.find(':');
@@ -330,6 +363,9 @@ std::string ParseCalibrationTarget(TargetKind kind, const std::string& file, std
                                    double weight, const Scenario& scenario,
                                    CalibrationTarget* out) {
   const std::string name = Echo(file);
+  if (std::string e = CheckCalibrationWeight(weight); !e.empty()) {
+    return fmt::format("{}: the weight {}", name, e);
+  }
   CalibrationTarget t;
   t.kind = kind;
   t.file = file;
@@ -383,6 +419,12 @@ std::string ParseCalibrationTarget(TargetKind kind, const std::string& file, std
           if (std::string p = CsvNumber(cells[static_cast<std::size_t>(vc)], &v); !p.empty())
             return fmt::format("{}: line {}: {}: {}", name, line,
                                header[static_cast<std::size_t>(vc)], p);
+          if (std::abs(v) > kMaxMeasuredMagnitude * (cm >= 0 ? 100.0 : 1.0)) {
+            return fmt::format("{}: line {}: {}: must be at most {:g} {} in magnitude (got {})",
+                               name, line, header[static_cast<std::size_t>(vc)],
+                               kMaxMeasuredMagnitude * (cm >= 0 ? 100.0 : 1.0),
+                               cm >= 0 ? "cm" : MetricUnit(scenario.tuning.metric), v);
+          }
           if (std::string p = CheckValue(*FindParameter("payload.mass"), m); !p.empty())
             return fmt::format("{}: line {}: mass_kg: {}", name, line, p);
           if (std::string p = CheckValue(*t.gain_param, g); !p.empty())
@@ -428,6 +470,11 @@ std::string ParseCalibrationTarget(TargetKind kind, const std::string& file, std
           double v = 0.0;
           if (std::string p = CsvNumber(cells[c], &v); !p.empty())
             return fmt::format("{}: line {}: {}: {}", name, line, header[c], p);
+          if (std::abs(v) > kMaxMeasuredMagnitude) {
+            return fmt::format("{}: line {}: {}: must be at most {:g} {} in magnitude (got {})",
+                               name, line, header[c], kMaxMeasuredMagnitude,
+                               signals[model.layout->FindSignal(header[c])].unit, v);
+          }
           t.series[c - 1].push_back(v);
         }
         return std::string();
@@ -442,6 +489,14 @@ std::string ParseCalibrationTarget(TargetKind kind, const std::string& file, std
         name, t.t.empty() ? 0.0 : t.t.front(), t.t.empty() ? 0.0 : t.t.back(), horizon);
   }
   *out = std::move(t);
+  return {};
+}
+
+std::string CheckCalibrationWeight(double weight) {
+  if (!(weight >= kMinTargetWeight && weight <= kMaxTargetWeight)) {
+    return fmt::format("must be a number in [{:g}, {:g}] (got {})", kMinTargetWeight,
+                       kMaxTargetWeight, weight);
+  }
   return {};
 }
 
@@ -465,6 +520,15 @@ CalibrationResult Calibrate(const Scenario& base, const CalibrationOptions& opti
     return result;
   }
   Evaluator evaluate{&base, &options, &context};
+  for (const CalibrationTarget& t : options.targets) {
+    if (std::string e = CheckCalibrationWeight(t.weight); !e.empty()) {
+      result.error = fmt::format("{}: the weight {}", Echo(t.file), e);
+      return result;
+    }
+  }
+  evaluate.max_weight = 0.0;
+  for (const CalibrationTarget& t : options.targets)
+    evaluate.max_weight = std::max(evaluate.max_weight, t.weight);
   std::vector<double> z0(p);
   for (std::size_t j = 0; j < p; ++j) {
     z0[j] = ToUnit(options.params[j], options.params[j].param->get(base));
@@ -509,14 +573,16 @@ CalibrationResult Calibrate(const Scenario& base, const CalibrationOptions& opti
       return result;
     }
     std::vector<std::vector<double>> simulated;
-    std::vector<double> residuals = evaluate(z, &simulated);
+    std::vector<CalibrationFailure> failures;
+    std::vector<double> residuals = evaluate(z, &simulated, &failures);
     const double cost = HalfSquares(residuals);
     result.start_costs.push_back(cost);
-    if (cost < best) {
+    if (std::isfinite(cost) && cost < best) {  // a start whose cost overflows is never the best
       best = cost;
       best_z = z;
       result.residuals = std::move(residuals);
       result.simulated = std::move(simulated);
+      result.failures = std::move(failures);
       best_start = start;
       result.iterations = static_cast<int>(summary.iterations.size());
       result.termination = ceres::TerminationTypeToString(summary.termination_type);
@@ -524,6 +590,13 @@ CalibrationResult Calibrate(const Scenario& base, const CalibrationOptions& opti
     if (context.progress != nullptr) context.progress->Advance();
   }
   if (context.progress != nullptr) context.progress->End();
+  if (!std::isfinite(best)) {
+    result.error = fmt::format(
+        "calibrate: no start reaches a finite cost (final costs {}): the residuals overflow; "
+        "every measured value and weight must be of its unit's size",
+        fmt::join(result.start_costs, ", "));
+    return result;
+  }
   // At the estimate: the residuals, the Jacobian, its SVD and the covariance.
   result.cost = best;
   result.calibrated = evaluate.At(best_z);
@@ -531,17 +604,43 @@ CalibrationResult Calibrate(const Scenario& base, const CalibrationOptions& opti
     result.estimate.push_back(ToValue(options.params[j], best_z[j]));
     result.start.push_back(ToValue(options.params[j], best_start[j]));
   }
+  // The statistics leave the failed evaluations out: their residuals are the fixed penalty that
+  // lets Levenberg–Marquardt back away, not a measurement's misfit.
+  std::vector<bool> failed(m, false);
+  {
+    std::vector<std::size_t> first(options.targets.size(), 0);
+    for (std::size_t k = 1; k < options.targets.size(); ++k)
+      first[k] = first[k - 1] + options.targets[k - 1].Residuals();
+    for (const CalibrationFailure& f : result.failures) {
+      const CalibrationTarget& t = options.targets[f.target];
+      if (t.kind == TargetKind::kTimeSeries) {  // the run failed: every sample of every signal
+        std::fill(failed.begin() + static_cast<long>(first[f.target]),
+                  failed.begin() + static_cast<long>(first[f.target] + t.Residuals()), true);
+      } else {
+        failed[first[f.target] + f.point] = true;
+      }
+    }
+  }
+  const std::size_t m_used =
+      static_cast<std::size_t>(std::count(failed.begin(), failed.end(), false));
+  double cost_used = 0.0;
   std::size_t offset = 0;
   for (const CalibrationTarget& t : options.targets) {
     const std::size_t n = t.Residuals();
     double s = 0.0;
+    std::size_t used = 0;
     for (std::size_t i = 0; i < n; ++i) {
+      if (failed[offset + i]) continue;
       const double scale =
           t.kind == TargetKind::kTimeSeries ? t.signal_scale[i / t.t.size()] : t.scale;
-      const double d = result.residuals[offset + i] * scale / std::sqrt(t.weight);
+      const double r = result.residuals[offset + i];
+      const double d = r * scale / std::sqrt(t.weight / evaluate.max_weight);
       s += d * d;
+      cost_used += 0.5 * r * r;
+      ++used;
     }
-    result.per_target_rms.push_back(std::sqrt(s / static_cast<double>(n)));
+    result.per_target_rms.push_back(used > 0 ? std::sqrt(s / static_cast<double>(used))
+                                             : std::numeric_limits<double>::quiet_NaN());
     offset += n;
   }
   std::vector<double> jac(m * p);
@@ -581,12 +680,30 @@ CalibrationResult Calibrate(const Scenario& base, const CalibrationOptions& opti
     std::vector<double> c(p * p, std::numeric_limits<double>::quiet_NaN());
     if (covariance.Compute(blocks, &problem))
       covariance.GetCovarianceBlock(best_z.data(), best_z.data(), c.data());
-    const double s2 = m > p ? 2.0 * best / static_cast<double>(m - p) : 1.0;
+    // No standard error the data cannot give: without more residuals than parameters there is no
+    // noise level to scale by, and at an exact fit (cost 0) the scale is 0, not a certainty.
+    const bool computed = std::isfinite(c[0]);
+    if (m_used <= p) {
+      result.uncertainty = fmt::format(
+          "no standard errors: {} usable residual{} for {} parameter{}, no degree of freedom is "
+          "left to estimate the noise from",
+          m_used, m_used == 1 ? "" : "s", p, p == 1 ? "" : "s");
+    } else if (!(cost_used > 0.0)) {
+      result.uncertainty =
+          "no standard errors: the fit is exact (cost 0), so the residuals give no noise level to "
+          "scale the covariance by";
+    } else if (!computed) {
+      result.uncertainty =
+          "no standard errors: the covariance cannot be computed (the Jacobian is rank-deficient)";
+    }
+    const double s2 = result.uncertainty.empty() ? 2.0 * cost_used / static_cast<double>(m_used - p)
+                                                 : std::numeric_limits<double>::quiet_NaN();
     result.standard_error.resize(p);
     result.correlation.assign(p, std::vector<double>(p));
     for (std::size_t a = 0; a < p; ++a) {
       const double da = DValueDUnit(options.params[a], best_z[a]);
-      result.standard_error[a] = std::sqrt(std::max(0.0, c[a * p + a] * s2)) * da;
+      result.standard_error[a] = std::isnan(s2) ? std::numeric_limits<double>::quiet_NaN()
+                                                : std::sqrt(std::max(0.0, c[a * p + a] * s2)) * da;
       for (std::size_t b = 0; b < p; ++b) {
         result.correlation[a][b] = c[a * p + b] / std::sqrt(c[a * p + a] * c[b * p + b]);
       }
@@ -690,7 +807,8 @@ std::string ProfileCsv(const CalibrationOptions& options, const CalibrationResul
 
 std::string CalibrationReport(const Scenario& base, const CalibrationOptions& options,
                               const CalibrationResult& result,
-                              const std::vector<std::string>& figures) {
+                              const std::vector<std::string>& figures,
+                              const std::string& figures_problem) {
   std::string out = "# Calibration\n\n";
   std::size_t m = 0;
   for (const CalibrationTarget& t : options.targets) m += t.Residuals();
@@ -709,13 +827,36 @@ std::string CalibrationReport(const Scenario& base, const CalibrationOptions& op
       "|---|---|---|---|---|---|\n";
   for (std::size_t j = 0; j < options.params.size(); ++j) {
     const CalibrationParam& p = options.params[j];
-    out += fmt::format("| {} | {} | [{}, {}]{} | {:.6g} | {:.6g} | {:.3g} |\n", p.param->key,
-                       p.param->unit, p.lower, p.upper, p.log ? " log" : "", p.param->get(base),
-                       result.estimate[j], result.standard_error[j]);
+    out += fmt::format(
+        "| {} | {} | [{}, {}]{} | {:.6g} | {:.6g} | {} |\n", p.param->key, p.param->unit, p.lower,
+        p.upper, p.log ? " log" : "", p.param->get(base), result.estimate[j],
+        std::isnan(result.standard_error[j]) ? std::string("none")
+                                             : fmt::format("{:.3g}", result.standard_error[j]));
   }
-  out +=
-      "\nStandard errors: Ceres' covariance at the estimate, scaled by the residual variance "
-      "2·cost/(m − p); they assume independent residuals of equal variance.\n\n";
+  out += result.uncertainty.empty()
+             ? std::string(
+                   "\nStandard errors: Ceres' covariance at the estimate, scaled by the residual "
+                   "variance 2·cost/(m − p) over the usable residuals; they assume independent "
+                   "residuals of equal variance.\n\n")
+             : fmt::format("\n**N{}.**\n\n", result.uncertainty.substr(1));
+  if (!result.failures.empty()) {
+    out += fmt::format(
+        "## Failed evaluations\n\n{} evaluation{} at the estimate gave no value. Each entered the "
+        "search as a fixed residual of {:g} (so that it can back away) and is left out of the RMS, "
+        "the residual variance and the standard errors.\n\n| target | file | point | why |\n"
+        "|---|---|---|---|\n",
+        result.failures.size(), result.failures.size() == 1 ? "" : "s", kFailedResidual);
+    for (const CalibrationFailure& f : result.failures) {
+      const CalibrationTarget& t = options.targets[f.target];
+      const std::string point = t.kind == TargetKind::kTimeSeries ? std::string("the whole log")
+                                : t.kind == TargetKind::kSweep
+                                    ? fmt::format("{} ({} kg, {} {})", f.point, t.mass[f.point],
+                                                  t.gain[f.point], t.gain_param->unit)
+                                    : fmt::format("{} ({} kg)", f.point, t.mass[f.point]);
+      out += fmt::format("| {} | {} | {} | {} |\n", ToString(t.kind), Echo(t.file), point, f.why);
+    }
+    out += "\n";
+  }
   out += "## Correlations\n\n|  |";
   for (const CalibrationParam& p : options.params) out += fmt::format(" {} |", p.param->key);
   out += "\n|---|";
@@ -743,12 +884,20 @@ std::string CalibrationReport(const Scenario& base, const CalibrationOptions& op
     const std::string unit = t.kind == TargetKind::kTable   ? std::string(t.gain_param->unit)
                              : t.kind == TargetKind::kSweep ? "m"
                                                             : "signal units";
-    out += fmt::format("| {} | {} | {} | {} | {:.6g} {} |\n", ToString(t.kind), Echo(t.file),
-                       t.Residuals(), t.weight, result.per_target_rms[k], unit);
+    std::size_t failed = 0;
+    for (const CalibrationFailure& f : result.failures) failed += f.target == k ? 1 : 0;
+    out +=
+        fmt::format("| {} | {} | {}{} | {} | {} |\n", ToString(t.kind), Echo(t.file), t.Residuals(),
+                    failed > 0 ? fmt::format(" ({} failed, left out)", failed) : "", t.weight,
+                    std::isnan(result.per_target_rms[k])
+                        ? std::string("none (every point failed)")
+                        : fmt::format("{:.6g} {}", result.per_target_rms[k], unit));
   }
   out +=
       "\nEvery point: residuals.csv. The cost along each parameter, the others at the "
       "estimate: profile.csv.\n";
+  if (!figures_problem.empty())
+    out += fmt::format("\nNo figures were drawn: {}.\n", figures_problem);
   for (const std::string& f : figures) out += fmt::format("\n![{}]({})\n", f, f);
   return out;
 }

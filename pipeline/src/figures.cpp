@@ -109,9 +109,14 @@ bool IsArticleRun(const FigureData& data) {
 }  // namespace
 
 void AddFigureOutputs(IoPlan& plan, const std::string& label, const std::string& dir) {
+  AddFigureOutputs(plan, label, dir, kFigureNames);
+}
+
+void AddFigureOutputs(IoPlan& plan, const std::string& label, const std::string& dir,
+                      std::span<const char* const> names) {
   std::error_code ec;
-  if (!fs::exists(fs::path(dir) / "figures", ec)) return;  // plot.py creates it: nothing to clash
-  for (const char* name : kFigureNames) {
+  if (!fs::exists(fs::path(dir) / "figures", ec)) return;  // the script creates it: no clash
+  for (const char* name : names) {
     for (const char* ext : {".png", ".svg"}) {
       plan.AddOutput(label, (fs::path(dir) / "figures" / (std::string(name) + ext)).string());
     }

@@ -11,6 +11,7 @@
 #include <charconv>
 #include <cstring>
 #include <filesystem>
+#include <memory>
 
 #include "tandemtune/text.hpp"
 
@@ -272,6 +273,20 @@ std::string WriteFileAtomic(const std::string& path, std::string_view content) {
   if (problem.empty()) problem = writer.Write(content);
   if (problem.empty()) problem = writer.Commit();
   return problem;
+}
+
+std::string WriteFilesAtomic(const std::vector<std::pair<std::string, std::string>>& files) {
+  std::vector<std::unique_ptr<AtomicFileWriter>> writers;
+  for (const auto& [path, content] : files) {
+    writers.push_back(std::make_unique<AtomicFileWriter>());
+    std::string problem = writers.back()->Open(path);
+    if (problem.empty()) problem = writers.back()->Write(content);
+    if (!problem.empty()) return problem;  // the writers remove their temporaries
+  }
+  for (const std::unique_ptr<AtomicFileWriter>& w : writers) {
+    if (std::string problem = w->Commit(); !problem.empty()) return problem;
+  }
+  return {};
 }
 
 void IoPlan::AddInput(std::string label, std::string path) {

@@ -459,6 +459,12 @@ std::string MakeReport(const ReportInputs& in) {
                     rule.premise.a, rule.premise.b, rule.premise.c, rule.slope, rule.intercept);
   }
   r += "\n## Figures\n\n";
+  if (!in.plots->problem.empty()) {
+    r += fmt::format(
+        "No figures were drawn: {}. The results above do not depend on them; "
+        "`tandemtune plot` draws them from this folder.\n\n",
+        in.plots->problem);
+  }
   for (const std::string& f : in.plots->figures) {
     const std::string svg = f.substr(0, f.size() - 4) + ".svg";
     const std::string caption = Caption(f, w, article);

@@ -56,6 +56,18 @@ struct CalibrationTarget {
 std::string ParseCalibrationTarget(TargetKind kind, const std::string& file, std::string_view text,
                                    double weight, const Scenario& scenario, CalibrationTarget* out);
 
+/// A target's weight [-]: the weights count relative to the largest (a single target's weight does
+/// not change the estimate), inside [kMinTargetWeight, kMaxTargetWeight].
+inline constexpr double kMinTargetWeight = 1e-6;
+inline constexpr double kMaxTargetWeight = 1e6;
+/// "" or what is wrong with a weight, without its name: "must be a number in [1e-06, 1e+06] (got
+/// 0)".
+std::string CheckCalibrationWeight(double weight);
+
+/// The largest measured value a target may hold, in its unit [m, N, rad, the gain's unit, …]:
+/// larger ones are no measurement of this system, and their squares would overflow the cost.
+inline constexpr double kMaxMeasuredMagnitude = 1e6;
+
 struct CalibrationOptions {
   std::vector<CalibrationParam> params;
   std::vector<CalibrationTarget> targets;
@@ -71,12 +83,23 @@ struct CalibrationOptions {
   std::string ValidateSearch() const;
 };
 
+/// An evaluation at the estimate that gave no value: its residual is a fixed penalty in the search,
+/// and it is left out of the RMS, the residual variance and the standard errors.
+struct CalibrationFailure {
+  std::size_t target = 0;  ///< index into CalibrationOptions::targets
+  std::size_t point = 0;   ///< the point of a sweep or table target; 0 for a time series (its run)
+  std::string why;         ///< "its run ends diverged", "no optimum (failed)", …
+};
+
 struct CalibrationResult {
   std::string error;  ///< "" or one line
   bool interrupted = false;
   Scenario calibrated;
   std::vector<double> start, estimate;  ///< the best start and the estimate [their units]
-  std::vector<double> standard_error;   ///< from the covariance, scaled by the residual variance
+  std::vector<double> standard_error;   ///< from the covariance, scaled by the residual variance;
+                                        ///< NaN when `uncertainty` says why there are none
+  std::string uncertainty;              ///< "" or why the data give no standard errors
+  std::vector<CalibrationFailure> failures;  ///< at the estimate
   std::vector<std::vector<double>> correlation;
   std::vector<double> singular_values;  ///< of the Jacobian w.r.t. ln x (x ≠ 0) or x
   std::vector<std::vector<double>> singular_vectors;  ///< right singular vectors, columns
@@ -100,10 +123,12 @@ CalibrationResult Calibrate(const Scenario& base, const CalibrationOptions& opti
 std::string ResidualsCsv(const CalibrationOptions& options, const CalibrationResult& result);
 /// profile.csv: param, value, cost.
 std::string ProfileCsv(const CalibrationOptions& options, const CalibrationResult& result);
-/// report.md: the parameters with standard errors, correlations, identifiability, residuals per
-/// target and the profile, with the figures `figures` names (may be empty).
+/// report.md: the parameters with standard errors (or why there are none), correlations,
+/// identifiability, every failed evaluation, residuals per target and the profile, with the figures
+/// `figures` names (may be empty; `figures_problem` says why none were drawn).
 std::string CalibrationReport(const Scenario& base, const CalibrationOptions& options,
                               const CalibrationResult& result,
-                              const std::vector<std::string>& figures);
+                              const std::vector<std::string>& figures,
+                              const std::string& figures_problem = "");
 
 }  // namespace tandemtune

@@ -2,6 +2,7 @@
 // model and a scenario), and scripts/plot.py, which draws them.
 #pragma once
 
+#include <span>
 #include <string>
 #include <vector>
 
@@ -17,8 +18,18 @@ inline constexpr const char* kFigureNames[] = {
     "err_vs_pz", "pz_opt_vs_mass", "membership",     "trajectories",     "waveforms",
     "heatmap",   "robust_fan",     "robust_optimum", "robust_validation"};
 
-/// Adds every figure file of a folder to `plan` as an output.
+/// The figures scripts/study_plot.py draws into a study's `figures/`, each as .png and .svg.
+inline constexpr const char* kStudyFigureNames[] = {"stability_map", "err_vs_pz", "optimum_vs_mass",
+                                                    "waveforms"};
+/// The figures scripts/calibration_plot.py draws into a calibration's `figures/`, each as .png and
+/// .svg.
+inline constexpr const char* kCalibrationFigureNames[] = {"profile", "fit"};
+
+/// Adds every figure file of a folder to `plan` as an output: by default plot.py's, else `names`'.
+/// Each is then a regular file or absent, and no input, before any work (file_io.hpp).
 void AddFigureOutputs(IoPlan& plan, const std::string& label, const std::string& dir);
+void AddFigureOutputs(IoPlan& plan, const std::string& label, const std::string& dir,
+                      std::span<const char* const> names);
 
 /// What the figures need beyond sweep.csv and table.csv: the scenario of the runs, the model, and
 /// the fixed gain the waveforms compare with [the gain's unit].
@@ -58,6 +69,9 @@ std::string WriteFigureData(const FigureData& data, const std::string& dir, Stop
 struct DrawnFigures {
   std::vector<std::string> figures;  ///< "figures/err_vs_pz.png", … (each has an .svg beside it)
   std::string matplotlib;            ///< the version that drew them
+  /// "" or why no figure was drawn (matplotlib missing, the script failed): the results stand,
+  /// the report says so.
+  std::string problem;
 };
 
 }  // namespace tandemtune

@@ -8,9 +8,18 @@
 #include <cstddef>
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 namespace tandemtune {
+
+/// The most a file of each kind may hold (both front ends read with these bounds); larger ones are
+/// refused before they are read [bytes].
+inline constexpr std::size_t kScenarioBytes = std::size_t{1} << 20;
+inline constexpr std::size_t kModelBytes = std::size_t{1} << 20;
+inline constexpr std::size_t kTableBytes = std::size_t{64} << 20;
+/// The most memory a job may plan to use; larger jobs are refused up front [bytes].
+inline constexpr double kMemoryLimitBytes = 2.0 * (1u << 30);
 
 /// What a path names, so that two paths can be compared as files: the same device and inode when
 /// both exist (hard links, symlinks and `./` spellings included), else the same canonical path.
@@ -65,6 +74,11 @@ class AtomicFileWriter {
 
 /// Open, Write(content), Commit in one call.
 std::string WriteFileAtomic(const std::string& path, std::string_view content);
+
+/// Several outputs, all or none as far as a file system allows: every temporary is opened and
+/// written before the first is renamed, so a path that cannot be written leaves every destination
+/// as it was. Each entry is (path, content); "" or the first problem as one line.
+std::string WriteFilesAtomic(const std::vector<std::pair<std::string, std::string>>& files);
 
 /// The stale temporaries `path`'s writers left behind (processes that no longer run), removed; the
 /// number removed. Called by AtomicFileWriter::Open.
