@@ -11,8 +11,11 @@
 #include <pybind11/numpy.h>
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
+#include <sys/stat.h>
+#include <unistd.h>
 
 #include <atomic>
+#include <cerrno>
 #include <chrono>
 #include <condition_variable>
 #include <exception>
@@ -46,8 +49,32 @@ namespace py = pybind11;
 namespace tandemtune::python {
 namespace {
 
-/// The most memory a job may plan to use, as on the command line (docs/reliability.md) [bytes].
-constexpr double kMemoryLimitBytes = 2.0 * (1u << 30);
+// Every message the module raises is one printable line, as on the command line: control
+// characters escaped (a raw ESC or newline from a key or a path), and nothing cut at a NUL, since
+// pybind11 hands a message over as a C string.
+py::value_error ValueError(std::string_view message) {
+  return py::value_error(OneLine(message));
+}
+py::key_error KeyError(std::string_view message) {
+  return py::key_error(OneLine(message));
+}
+py::type_error TypeError(std::string_view message) {
+  return py::type_error(OneLine(message));
+}
+// OSError(errno, message): Python makes it the errno's subclass (FileNotFoundError, …).
+[[noreturn]] void RaiseOSError(int error, std::string_view message) {
+  PyObject* e = PyObject_CallFunction(PyExc_OSError, "is", error, OneLine(message).c_str());
+  PyErr_SetObject(reinterpret_cast<PyObject*>(Py_TYPE(e)), e);
+  Py_XDECREF(e);
+  throw py::error_already_set();
+}
+// The errno of a path that cannot be read: stat's, else open's for reading (without opening).
+int ReadErrno(const std::string& path) {
+  struct stat st {};
+  if (::stat(path.c_str(), &st) != 0) return errno;
+  if (::access(path.c_str(), R_OK) != 0) return errno;
+  return EIO;
+}
 
 // ---------------------------------------------------------------------------------------------
 // Running a job off the interpreter.
@@ -101,7 +128,7 @@ class PolledProgress final : public ProgressSink {
 int Threads(std::optional<int> threads) {
   if (!threads) return omp_get_max_threads();
   if (*threads < 1 || *threads > 1024) {
-    throw py::value_error(
+    throw ValueError(
         fmt::format("threads: must be a whole number from 1 to 1024 (got {})", *threads));
   }
   return *threads;
@@ -175,7 +202,7 @@ auto RunJob(int threads, const py::object& progress, Work&& work)
 
 const ParameterInfo& Parameter(std::string_view key) {
   const ParameterInfo* p = FindParameter(key);
-  if (p == nullptr) throw py::key_error(fmt::format("{}: unknown parameter", Echo(key)));
+  if (p == nullptr) throw KeyError(fmt::format("{}: unknown parameter", Echo(key)));
   return *p;
 }
 
@@ -196,16 +223,25 @@ py::object GetValue(const Scenario& s, const std::string& key) {
 // A Python value as the text a scenario file or --set would give.
 std::string ValueText(const ParameterInfo& p, const py::handle& value) {
   if (py::isinstance<py::bool_>(value)) {
-    throw py::type_error(fmt::format("{}: expected a number or a name, got a bool", p.key));
+    throw TypeError(fmt::format("{}: expected a number{}, got a bool", p.key,
+                                p.type == ParamType::kChoice ? " or a name" : ""));
   }
-  if (py::isinstance<py::str>(value)) return value.cast<std::string>();
+  const bool is_str = py::isinstance<py::str>(value);
+  if (p.type == ParamType::kChoice) {
+    if (is_str) return value.cast<std::string>();
+    throw TypeError(fmt::format("{}: expected a name (one of {}), got {}", p.key, RangeText(p),
+                                py::str(value.get_type().attr("__name__")).cast<std::string>()));
+  }
+  if (is_str) {
+    throw TypeError(fmt::format("{}: expected a number, got str", p.key));
+  }
   if (py::isinstance<py::int_>(value)) return py::str(value).cast<std::string>();
   if (PyFloat_Check(value.ptr()) != 0 || PyNumber_Check(value.ptr()) != 0) {
     // repr() of a float is its shortest round-trip text; numpy scalars convert through float.
     return py::repr(py::float_(py::reinterpret_borrow<py::object>(value))).cast<std::string>();
   }
-  throw py::type_error(fmt::format("{}: expected a number or a name, got {}", p.key,
-                                   py::str(value.get_type().attr("__name__")).cast<std::string>()));
+  throw TypeError(fmt::format("{}: expected a number, got {}", p.key,
+                              py::str(value.get_type().attr("__name__")).cast<std::string>()));
 }
 
 // Sets `key`; a bad value raises ValueError "<key>: must be > 0 (got -1)" (the CLI's --set says
@@ -216,17 +252,17 @@ void SetValue(Scenario& s, const std::string& key, const py::handle& value,
   std::string problem = ApplyOverride(key, ValueText(p, value), &s);
   if (problem.empty()) return;
   if (!name.empty()) problem = name + problem.substr(problem.find(": "));
-  throw py::value_error(problem);
+  throw ValueError(problem);
 }
 
 void CheckScenario(const Scenario& s) {
-  if (std::string p = Validate(s); !p.empty()) throw py::value_error("scenario: " + p);
+  if (std::string p = Validate(s); !p.empty()) throw ValueError("scenario: " + p);
 }
 
 Scenario FromYaml(const std::string& text, const std::string& name) {
   Scenario s;
   if (std::string p = ApplyScenarioYaml(text, &s); !p.empty()) {
-    throw py::value_error(name.empty() ? p : fmt::format("{}: {}", name, p));
+    throw ValueError(name.empty() ? p : fmt::format("{}: {}", name, p));
   }
   return s;
 }
@@ -362,7 +398,16 @@ GridJob PrepareJob(const Scenario& base, const GridArgs& a, bool table,
   r.names = GridNames{"by", "masses", "gain", "pz", "sweep"};
   r.memory_limit_bytes = kMemoryLimitBytes;
   if (std::string p = MakeRequestedGrid(base, r, &job.grid, warnings); !p.empty()) {
-    throw py::value_error(p);
+    // The grid's message, as the CLI's; an unknown key raises KeyError, as everywhere in the
+    // module, a bad value ValueError.
+    const auto unknown = [](const std::string& text) {
+      return FindParameter(text.substr(0, text.find('='))) == nullptr;
+    };
+    bool key = a.by && unknown(*a.by);
+    for (const std::string& g : a.gain) key = key || unknown(g);
+    for (const std::string& g : a.sweeps) key = key || unknown(g);
+    if (key) throw KeyError(p);
+    throw ValueError(p);
   }
   return job;
 }
@@ -380,7 +425,7 @@ RefineOptions Refine(std::optional<double> xtol, std::optional<double> ftol,
       problem.replace(0, std::string(field).size(), name);
     }
   }
-  if (!problem.empty()) throw py::value_error(problem);
+  if (!problem.empty()) throw ValueError(problem);
   return r;
 }
 
@@ -437,7 +482,7 @@ py::dict TableFn(const Scenario& base, const GridArgs& a, std::optional<double> 
 py::dict AnalyzeFn(const Scenario& base, const GridArgs& a, double tolerance,
                    std::optional<int> threads_arg, const py::object& progress) {
   if (!(tolerance > 0.0) || !std::isfinite(tolerance)) {
-    throw py::value_error(fmt::format("tolerance: must be a positive number (got {})", tolerance));
+    throw ValueError(fmt::format("tolerance: must be a positive number (got {})", tolerance));
   }
   std::vector<std::string> warnings;
   const GridJob job = PrepareJob(base, a, false, &warnings);
@@ -481,7 +526,7 @@ py::dict AnalyzeFn(const Scenario& base, const GridArgs& a, double tolerance,
 ScheduleSet SetFromText(const std::string& text, const std::string& name) {
   ScheduleSet set;
   if (std::string p = SetFromJson(text, &set); !p.empty()) {
-    throw py::value_error(name.empty() ? p : fmt::format("{}: {}", name, p));
+    throw ValueError(name.empty() ? p : fmt::format("{}: {}", name, p));
   }
   return set;
 }
@@ -530,17 +575,17 @@ py::dict FitFn(const std::string& table_text, const std::string& table_name,
                bool keep_at_bound, const py::object& progress) {
   FitScheduleRequest request;
   if (std::string p = ParseLooMethod(loo, &request.options.loo); !p.empty()) {
-    throw py::value_error("loo: " + p);
+    throw ValueError("loo: " + p);
   }
   if (std::string p = ParseMembershipMode(membership, &request.options.membership); !p.empty()) {
-    throw py::value_error("membership: " + p);
+    throw ValueError("membership: " + p);
   }
   const double smoothing = smoothing_arg.value_or(request.options.smoothing);
   if (!(smoothing >= 0) || !std::isfinite(smoothing)) {
-    throw py::value_error(fmt::format("smoothing: must be >= 0 (got {})", smoothing));
+    throw ValueError(fmt::format("smoothing: must be >= 0 (got {})", smoothing));
   }
   if (std::string p = ParseFormSpec(form, &request.form); !p.empty()) {
-    throw py::value_error("form: " + p);
+    throw ValueError("form: " + p);
   }
   request.options.rules = rules.value_or(request.options.rules);
   request.options.restarts = restarts.value_or(request.options.restarts);
@@ -559,8 +604,7 @@ py::dict FitFn(const std::string& table_text, const std::string& table_name,
   });
   // The library names the fit's options as the CLI's flags do ("--rules: ..."); Python's keywords
   // have no dashes.
-  if (!r.error.empty())
-    throw py::value_error(r.error.starts_with("--") ? r.error.substr(2) : r.error);
+  if (!r.error.empty()) throw ValueError(r.error.starts_with("--") ? r.error.substr(2) : r.error);
   for (std::string& w : r.warnings) {  // the one flag the fit's warnings name
     if (const std::size_t at = w.find("--keep-at-bound"); at != std::string::npos) {
       w.replace(at, 15, "keep_at_bound=True");
@@ -577,8 +621,8 @@ py::dict ValidateFn(const ScheduleSet& set, const std::string& model_name, const
                     std::optional<double> ftol, std::optional<int> max_evals,
                     std::optional<int> threads_arg, const py::object& progress) {
   if (set.gains.size() != 1) {
-    throw py::value_error(fmt::format("{}: validate takes a model of one gain (this one has {})",
-                                      model_name, set.gains.size()));
+    throw ValueError(fmt::format("{}: validate takes a model of one gain (this one has {})",
+                                 model_name, set.gains.size()));
   }
   const ScheduleModel& model = set.gains[0];
   const ParameterInfo* by = FindParameter(model.input_key);
@@ -587,7 +631,7 @@ py::dict ValidateFn(const ScheduleSet& set, const std::string& model_name, const
   std::optional<std::string> fixed_text;
   if (!fixed_arg.is_none() && gain != nullptr) fixed_text = ValueText(*gain, fixed_arg);
   if (std::string p = ParseFixedGain(model, fixed_text, "fixed", &options.fixed); !p.empty()) {
-    throw py::value_error(p);  // also checks the model's keys
+    throw ValueError(p);  // also checks the model's keys
   }
   options.refine = Refine(xtol, ftol, max_evals);
   options.values_label = a.by ? "by" : "masses";
@@ -603,7 +647,7 @@ py::dict ValidateFn(const ScheduleSet& set, const std::string& model_name, const
     MemoryStore store;
     return RunValidateJob(job, model, options, store, c, &error);
   });
-  if (!error.empty()) throw py::value_error(fmt::format("{}: {}", model_name, error));
+  if (!error.empty()) throw ValueError(fmt::format("{}: {}", model_name, error));
   warnings.insert(warnings.end(), r.summary.warnings.begin(), r.summary.warnings.end());
   py::dict d;
   d["csv"] = std::move(r.csv);
@@ -618,9 +662,8 @@ py::dict ValidateFn(const ScheduleSet& set, const std::string& model_name, const
 double NanOutputValue(const py::handle& value, const std::string& what) {
   if (py::isinstance<py::bool_>(value) || py::isinstance<py::str>(value) ||
       !(PyFloat_Check(value.ptr()) != 0 || PyNumber_Check(value.ptr()) != 0)) {
-    throw py::type_error(
-        fmt::format("{}: expected a number, got {}", what,
-                    py::str(value.get_type().attr("__name__")).cast<std::string>()));
+    throw TypeError(fmt::format("{}: expected a number, got {}", what,
+                                py::str(value.get_type().attr("__name__")).cast<std::string>()));
   }
   return py::float_(py::reinterpret_borrow<py::object>(value)).cast<double>();
 }
@@ -632,7 +675,7 @@ py::dict ExportFn(const ScheduleSet& set, const std::vector<std::string>& kinds,
   options.single_precision = single_precision;
   if (name) {
     options.name = *name;
-    if (std::string p = options.Check(); !p.empty()) throw py::value_error(p);
+    if (std::string p = options.Check(); !p.empty()) throw ValueError(p);
   } else {
     options.name = DefaultScheduleName(set);
   }
@@ -642,7 +685,7 @@ py::dict ExportFn(const ScheduleSet& set, const std::vector<std::string>& kinds,
   if (py::isinstance<py::dict>(nan_output)) {
     for (const auto& [key, value] : nan_output.cast<py::dict>()) {
       if (!py::isinstance<py::str>(key)) {
-        throw py::type_error("nan_output: expected {gain key: number}, a key is no str");
+        throw TypeError("nan_output: expected {gain key: number}, a key is no str");
       }
       const std::string k = key.cast<std::string>();
       nan_outputs.push_back({k, NanOutputValue(value, "nan_output[" + k + "]")});
@@ -651,12 +694,12 @@ py::dict ExportFn(const ScheduleSet& set, const std::vector<std::string>& kinds,
     nan_outputs.push_back({"", NanOutputValue(nan_output, "nan_output")});
   }
   if (std::string p = SetNanOutputs(set, nan_outputs, "nan_output", &options); !p.empty()) {
-    throw py::value_error(p);
+    throw ValueError(p);
   }
   py::dict d;
   for (const std::string& kind : kinds) {
     if (kind == "fis") {
-      if (std::string p = FisUnsupported(set); !p.empty()) throw py::value_error("fis: " + p);
+      if (std::string p = FisUnsupported(set); !p.empty()) throw ValueError("fis: " + p);
     }
     d[py::str(kind)] = kind == "header" ? ExportCppHeader(set, options)
                        : kind == "fis"  ? ExportFis(set, options)
@@ -682,21 +725,21 @@ py::dict CalibrateFn(const Scenario& base, const std::vector<TargetArg>& targets
   options.starts = starts;
   options.max_iterations = max_iterations;
   options.step = step;
-  if (std::string p = options.ValidateSearch(); !p.empty()) throw py::value_error(p);
-  if (params.empty()) throw py::value_error("params: give at least one KEY=LO:HI");
+  if (std::string p = options.ValidateSearch(); !p.empty()) throw ValueError(p);
+  if (params.empty()) throw ValueError("params: give at least one KEY=LO:HI");
   for (const std::string& text : params) {
     CalibrationParam p;
     if (std::string e = ParseCalibrationParam(text, &p); !e.empty()) {
-      throw py::value_error("params " + e);
+      throw ValueError("params " + e);
     }
     for (const CalibrationParam& q : options.params) {
       if (q.param == p.param) {
-        throw py::value_error(fmt::format("params: {} is given twice", p.param->key));
+        throw ValueError(fmt::format("params: {} is given twice", p.param->key));
       }
     }
     options.params.push_back(p);
   }
-  if (targets.empty()) throw py::value_error("targets: give at least one target");
+  if (targets.empty()) throw ValueError("targets: give at least one target");
   for (const TargetArg& t : targets) {
     TargetKind kind = TargetKind::kSweep;
     if (t.kind == "table") {
@@ -704,17 +747,16 @@ py::dict CalibrateFn(const Scenario& base, const std::vector<TargetArg>& targets
     } else if (t.kind == "timeseries") {
       kind = TargetKind::kTimeSeries;
     } else if (t.kind != "sweep") {
-      throw py::value_error(fmt::format(
+      throw ValueError(fmt::format(
           "targets: the kind must be sweep, table or timeseries (got '{}')", Echo(t.kind)));
     }
-    if (!(t.weight > 0) || !std::isfinite(t.weight)) {
-      throw py::value_error(
-          fmt::format("targets {}: the weight must be a number > 0 (got {})", t.kind, t.weight));
+    if (std::string e = CheckCalibrationWeight(t.weight); !e.empty()) {
+      throw ValueError(fmt::format("targets {}: the weight {}", t.kind, e));
     }
     CalibrationTarget target;
     if (std::string p = ParseCalibrationTarget(kind, t.file, t.text, t.weight, base, &target);
         !p.empty()) {
-      throw py::value_error(p);
+      throw ValueError(p);
     }
     options.targets.push_back(std::move(target));
   }
@@ -722,12 +764,12 @@ py::dict CalibrateFn(const Scenario& base, const std::vector<TargetArg>& targets
   if (std::string p = ParseAxisText("gains", *FindParameter("follower.p_z"), gains,
                                     &options.table_gains, &warnings);
       !p.empty()) {
-    throw py::value_error(p);
+    throw ValueError(p);
   }
   const int threads = Threads(threads_arg);
   CalibrationResult r =
       RunJob(threads, progress, [&](const JobContext& c) { return Calibrate(base, options, c); });
-  if (!r.error.empty()) throw py::value_error(r.error);
+  if (!r.error.empty()) throw ValueError(r.error);
   py::dict d;
   py::dict estimate, standard_error;
   std::vector<std::string> keys;
@@ -765,6 +807,7 @@ PYBIND11_MODULE(_tandemtune, m) {
   using namespace tandemtune;
   using namespace tandemtune::python;
   m.doc() = "tandemtune's C++ core; use the package `tandemtune` (docs/python.md).";
+  SilenceSolverLogging();  // Ceres reports through the fit's summary, not on stderr
   m.attr("__version__") = std::string(kVersion);
 
   py::class_<Series>(m, "_Series")
@@ -859,7 +902,34 @@ PYBIND11_MODULE(_tandemtune, m) {
   m.def("_export", &ExportFn);
   m.def("_calibrate", &CalibrateFn);
   m.def("_default_validation_range", &DefaultValidationRange);
-  m.def("_write_atomic", [](const std::string& path, const std::string& content) {
-    if (std::string p = WriteFileAtomic(path, content); !p.empty()) throw py::value_error(p);
+  // Files read as the CLI reads them: with the library's bound per kind, checked before reading.
+  m.def("_read", [](const std::string& path, const std::string& kind) {
+    const auto [limit, what] = kind == "scenario" ? std::pair{kScenarioBytes, "a scenario"}
+                               : kind == "model"  ? std::pair{kModelBytes, "a model file"}
+                               : kind == "target" ? std::pair{kTableBytes, "a target file"}
+                                                  : std::pair{kTableBytes, "an adaptation table"};
+    if (path.empty()) throw ValueError(fmt::format("{}: empty path", kind));
+    std::string text, problem;
+    {
+      py::gil_scoped_release release;  // a pipe may take its time
+      problem = ReadFileBounded(path, limit, what, &text);
+    }
+    if (problem.starts_with("cannot read"))
+      RaiseOSError(ReadErrno(path), Echo(path) + ": " + problem);
+    if (!problem.empty()) throw ValueError(Echo(path) + ": " + problem);
+    return py::bytes(text);
   });
+  // Outputs written as the CLI writes them: the plan checked first (each output a regular file or
+  // absent, in a writable folder, neither an input nor another output), then all or none.
+  m.def("_write_outputs",
+        [](const std::vector<std::tuple<std::string, std::string, std::string>>& outputs,
+           const std::vector<std::pair<std::string, std::string>>& inputs) {
+          IoPlan plan;
+          for (const auto& [label, path] : inputs) plan.AddInput(label, path);
+          for (const auto& [label, path, content] : outputs) plan.AddOutput(label, path);
+          if (std::string p = plan.Check(); !p.empty()) throw ValueError(p);
+          std::vector<std::pair<std::string, std::string>> files;
+          for (const auto& [label, path, content] : outputs) files.emplace_back(path, content);
+          if (std::string p = WriteFilesAtomic(files); !p.empty()) RaiseOSError(EIO, p);
+        });
 }

@@ -59,9 +59,16 @@ def records(csv_text):
     return out
 
 
-def _read(path):
-    with open(_os.fspath(path), encoding="utf-8") as f:
-        return f.read()
+def _read(path, kind):
+    """The file's bytes, read as the command line reads a file of this kind: at most its size
+    limit (docs/reliability.md), refused before reading when larger; OSError when unreadable."""
+    return _core._read(_os.fspath(path), kind)
+
+
+def _write(path, text, label="path", inputs=()):
+    """Writes `text` to `path` as the command line writes an output: a regular file or none yet,
+    not one of `inputs` ((label, path) pairs), atomically."""
+    _core._write_outputs([(label, _os.fspath(path), text)], list(inputs))
 
 
 # --------------------------------------------------------------------------------------------
@@ -100,7 +107,7 @@ class Scenario:
     def load(cls, path):
         """The scenario of a YAML file; ValueError names the file and the line."""
         path = _os.fspath(path)
-        return cls._wrap(_core._Scenario.from_yaml(_read(path), path), path)
+        return cls._wrap(_core._Scenario.from_yaml(_read(path, "scenario"), path), path)
 
     def to_yaml(self):
         """Every key with its value and unit, as `tandemtune scenario` writes it."""
@@ -108,7 +115,7 @@ class Scenario:
 
     def save(self, path):
         """Writes to_yaml() to `path` atomically."""
-        _core._write_atomic(_os.fspath(path), self.to_yaml())
+        _write(path, self.to_yaml())
 
     def __getitem__(self, key):
         return self._s.get(key)
@@ -130,6 +137,12 @@ class Scenario:
 
     def copy(self):
         return Scenario._wrap(self._s.copy(), self.source)
+
+    def __copy__(self):  # copy.copy: a scenario of its own, never one sharing the original's values
+        return self.copy()
+
+    def __deepcopy__(self, memo):
+        return self.copy()
 
     def set(self, **values):
         """A copy with keys set, the dots of a key written as double underscores:
@@ -268,7 +281,7 @@ class _CsvResult:
 
     def save(self, path):
         """Writes csv to `path` atomically."""
-        _core._write_atomic(_os.fspath(path), self.csv)
+        _write(path, self.csv)
 
     def __repr__(self):
         return "%s(%d rows)" % (type(self).__name__, max(0, self.csv.count("\n") - 1))
@@ -357,14 +370,14 @@ class Model:
     @classmethod
     def load(cls, path):
         path = _os.fspath(path)
-        return cls(_core._Schedule.from_json(_read(path), path), path)
+        return cls(_core._Schedule.from_json(_read(path, "model"), path), path)
 
     def to_json(self):
         """The model file's bytes, as `tandemtune fit` writes them."""
         return self._m.to_json()
 
     def save(self, path):
-        _core._write_atomic(_os.fspath(path), self.to_json())
+        _write(path, self.to_json())
 
     def __call__(self, x):
         import numpy as np
@@ -413,7 +426,7 @@ def _table_text(table):
     if isinstance(table, str) and "\n" in table:
         return table, "(csv text)"
     path = _os.fspath(table)
-    return _read(path), path
+    return _read(path, "table"), path
 
 
 def fit(table, *, form="ts", rules=None, membership="partition", restarts=None, smoothing=None,
@@ -449,9 +462,12 @@ def export(model, *, header=None, fis=None, fll=None, name=None, single_precisio
     if not asked:
         raise ValueError("export: give at least one of header, fis, fll")
     texts = _core._export(m._m, [k for k, _ in asked], name, single_precision, nan_output)
-    for kind, target in asked:
-        if target is not True:
-            _core._write_atomic(_os.fspath(target), texts[kind])
+    # As the command line: every output checked against the model read and against each other
+    # before any is written, then all of them or none.
+    outputs = [(kind, _os.fspath(target), texts[kind]) for kind, target in asked if target is not True]
+    if outputs:
+        inputs = [("model", m.source)] if _os.path.exists(m.source) else []
+        _core._write_outputs(outputs, inputs)
     return texts
 
 
@@ -501,7 +517,7 @@ def _target(t):
         t = (kind, path, weight)
     kind, path, weight = (tuple(t) + (1.0,))[:3]
     path = _os.fspath(path)
-    return _core._TargetArg(kind, path, _read(path), float(weight))
+    return _core._TargetArg(kind, path, _read(path, "target"), float(weight))
 
 
 def calibrate(targets, params, scenario=None, *, starts=4, max_iterations=50, step=1e-3,

@@ -23,7 +23,7 @@ def test_an_unknown_key_raises_key_error_with_the_cli_message(cli):
 
 @pytest.mark.parametrize("key,value,text", [
     ("follower.p_z", -1, "-1"), ("simulation.integrator", "xx", "xx"),
-    ("follower.p_z", "abc", "abc"), ("monte_carlo.samples", 2.5, "2.5"),
+    ("monte_carlo.samples", 2.5, "2.5"),
 ])
 def test_a_bad_value_raises_value_error_with_the_cli_message(cli, key, value, text):
     code, _, err = cli("simulate --set %s=%s" % (key, text))
@@ -39,7 +39,6 @@ def test_the_keywords_are_named_as_the_flags_are(cli):
     cases = [
         ("sweep --masses 0:0:1", lambda: tt.sweep(masses="0:0:1"), "--masses", "masses"),
         ("sweep --pz 1,x", lambda: tt.sweep(pz="1,x"), "--pz", "pz"),
-        ("sweep --by nope=1:1:2", lambda: tt.sweep(by="nope=1:1:2"), "--by", "by"),
         ("sweep --threads 0", lambda: tt.sweep(threads=0), "--threads", "threads"),
         ("simulate --mass -1", lambda: tt.simulate(mass=-1), "--mass", "mass"),
         ("table --xtol 0", lambda: tt.table(xtol=0), "--xtol", "xtol"),
