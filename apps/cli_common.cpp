@@ -33,7 +33,7 @@ std::string ReadInput(const std::string& flag, const std::string& path, std::siz
   if (path.empty()) throw InputError(fmt::format("{}: empty path", flag));
   std::string text;
   if (std::string problem = ReadFileBounded(path, limit, what, &text); !problem.empty()) {
-    throw InputError(fmt::format("{}: {}", Echo(path), problem));
+    throw InputError(fmt::format("{}: {}", EchoPath(path), problem));
   }
   return text;
 }
@@ -61,7 +61,8 @@ Scenario LoadScenario(const std::optional<std::string>& scenario_path,
   if (scenario_path) {
     const std::string text = ReadInput("--scenario", *scenario_path, kScenarioBytes, "a scenario");
     const std::string problem = ApplyScenarioYaml(text, &scenario);
-    if (!problem.empty()) throw InputError(fmt::format("{}: {}", Echo(*scenario_path), problem));
+    if (!problem.empty())
+      throw InputError(fmt::format("{}: {}", EchoPath(*scenario_path), problem));
   }
   for (const Override& o : overrides) {
     const std::string problem = ApplyOverride(o.key, o.value, &scenario);
@@ -76,7 +77,7 @@ Scenario LoadScenario(const std::optional<std::string>& scenario_path,
   const std::string problem = Validate(scenario);
   if (!problem.empty()) {
     throw InputError(scenario_path && overrides.empty()
-                         ? fmt::format("{}: {}", Echo(*scenario_path), problem)
+                         ? fmt::format("{}: {}", EchoPath(*scenario_path), problem)
                          : fmt::format("scenario: {}", problem));
   }
   return scenario;
@@ -109,7 +110,7 @@ std::string CheckOutputFolder(const std::string& out, const std::vector<std::str
   std::error_code ec;
   if (out.empty()) throw InputError("--out: empty path");
   if (fs::exists(dir, ec) && !fs::is_directory(dir, ec)) {
-    throw InputError(fmt::format("--out: {} exists and is not a folder", Echo(out)));
+    throw InputError(fmt::format("--out: {} exists and is not a folder", EchoPath(out)));
   }
   if (fs::is_directory(dir, ec)) {
     for (const std::string& name : files) plan.AddOutput("--out", (dir / name).string());
@@ -120,9 +121,9 @@ std::string CheckOutputFolder(const std::string& out, const std::vector<std::str
 void CreateOutputFolder(const std::string& out) {
   std::error_code ec;
   std::filesystem::create_directories(out, ec);
-  if (ec) throw InputError(fmt::format("--out: cannot create {}: {}", Echo(out), ec.message()));
+  if (ec) throw InputError(fmt::format("--out: cannot create {}: {}", EchoPath(out), ec.message()));
   if (::access(out.c_str(), W_OK) != 0) {
-    throw InputError(fmt::format("--out: {} is not writable", Echo(out)));
+    throw InputError(fmt::format("--out: {} is not writable", EchoPath(out)));
   }
 }
 

@@ -159,7 +159,7 @@ Action RegisterCalibrateCommand(CLI::App& app) {
     if (!r.uncertainty.empty()) std::cout << r.uncertainty << "\n";
     for (std::size_t k = 0; k < options.targets.size(); ++k) {
       std::cout << fmt::format("RMS {:<10} {:.6g}  ({})\n", ToString(options.targets[k].kind),
-                               r.per_target_rms[k], Echo(options.targets[k].file));
+                               r.per_target_rms[k], EchoPath(options.targets[k].file));
     }
     if (!r.failures.empty()) {
       Warn(fmt::format(
@@ -169,7 +169,7 @@ Action RegisterCalibrateCommand(CLI::App& app) {
     }
     for (const std::string& line : r.identifiability) std::cout << line << "\n";
     std::cout << fmt::format("cost {:.6g} -> {:.6g}; wrote {}/calibrated.yaml and report.md\n",
-                             r.initial_cost, r.cost, Echo(o->out));
+                             r.initial_cost, r.cost, EchoPath(o->out));
     return kExitOk;
   };
 }

@@ -22,7 +22,7 @@ namespace tandemtune::cli {
 ScheduleModel ParseModel(const std::string& path, const std::string& text) {
   ScheduleModel model;
   const std::string problem = ModelFromJson(text, &model);
-  if (!problem.empty()) throw InputError(fmt::format("{}: {}", Echo(path), problem));
+  if (!problem.empty()) throw InputError(fmt::format("{}: {}", EchoPath(path), problem));
   return model;
 }
 
@@ -42,7 +42,7 @@ ScheduleSet FitScheduleOrThrow(FitScheduleRequest request) {
 ScheduleSet ParseModelSet(const std::string& path, const std::string& text) {
   ScheduleSet set;
   const std::string problem = SetFromJson(text, &set);
-  if (!problem.empty()) throw InputError(fmt::format("{}: {}", Echo(path), problem));
+  if (!problem.empty()) throw InputError(fmt::format("{}: {}", EchoPath(path), problem));
   return set;
 }
 
@@ -119,8 +119,8 @@ Action RegisterFitCommand(CLI::App& app) {
     CheckPlan(plan);
     const ScheduleSet set = FitScheduleOrThrow(std::move(request));
     WriteOutput(o->out, SetToJson(set));
-    for (const ScheduleModel& model : set.gains) std::cout << FitReport(model, Echo(o->table));
-    std::cout << fmt::format("wrote {}\n", Echo(o->out));
+    for (const ScheduleModel& model : set.gains) std::cout << FitReport(model, EchoPath(o->table));
+    std::cout << fmt::format("wrote {}\n", EchoPath(o->out));
     return kExitOk;
   };
 }
@@ -176,12 +176,12 @@ Action RegisterExportCommand(CLI::App& app) {
       const std::string text =
           ReadInput("--acceptance", *o->acceptance, kModelBytes, "a validation summary");
       if (std::string p = ParseAcceptanceSummary(text, &verdict); !p.empty()) {
-        throw InputError(fmt::format("--acceptance: {}: {}", Echo(*o->acceptance), p));
+        throw InputError(fmt::format("--acceptance: {}: {}", EchoPath(*o->acceptance), p));
       }
       if (set.gains.size() != 1 || verdict.model_hash != ModelHash(set.gains[0])) {
         throw InputError(fmt::format(
             "--acceptance: {} is the validation of another model (its hash {}, {}'s {})",
-            Echo(*o->acceptance), Echo(verdict.model_hash), Echo(o->model),
+            EchoPath(*o->acceptance), Echo(verdict.model_hash), EchoPath(o->model),
             set.gains.size() == 1 ? ModelHash(set.gains[0]) : "a set of several gains"));
       }
       set.gains[0].provenance.acceptance = AcceptanceHeadline(
@@ -208,7 +208,7 @@ Action RegisterExportCommand(CLI::App& app) {
                                : flag == "--fis"  ? ExportFis(set, o->exported)
                                                   : ExportFll(set, o->exported);
       WriteOutput(path, text);
-      std::cout << fmt::format("wrote {}\n", Echo(path));
+      std::cout << fmt::format("wrote {}\n", EchoPath(path));
     }
     return kExitOk;
   };

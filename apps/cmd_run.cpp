@@ -51,7 +51,7 @@ Action RegisterPlotCommand(CLI::App& app) {
   return [o, cmd]() {
     if (!cmd->parsed()) return -1;
     if (!fs::is_directory(o->dir)) {
-      throw InputError(fmt::format("--dir: {} is not a folder", Echo(o->dir)));
+      throw InputError(fmt::format("--dir: {} is not a folder", EchoPath(o->dir)));
     }
     if (!o->model && (o->scenario || !o->sets.empty() || o->fixed)) {
       throw InputError("--scenario, --set and --fixed go with --model");
@@ -89,7 +89,7 @@ Action RegisterPlotCommand(CLI::App& app) {
       }
     }
     for (const std::string& f : RunPlotScript(o->dir).figures)
-      std::cout << fmt::format("wrote {}/{}\n", Echo(o->dir), f);
+      std::cout << fmt::format("wrote {}/{}\n", EchoPath(o->dir), f);
     return kExitOk;
   };
 }
@@ -214,7 +214,7 @@ Action RegisterRunCommand(CLI::App& app) {
       if (!s.error.empty()) throw InputError(s.error);
       if (s.interrupted) return stopped(s.stopped);
       std::cout << fmt::format("done: {} cases; {}/study.md compares them, {} figures\n",
-                               s.cases.size(), Echo(o->out), s.figures.figures.size());
+                               s.cases.size(), EchoPath(o->out), s.figures.figures.size());
       return kExitOk;
     }
     const RunFolderSummary r = RunFolder(run, dir.string(), runner.Context(threads), hooks);
@@ -232,7 +232,7 @@ Action RegisterRunCommand(CLI::App& app) {
         "acceptance\n"
         "  figures/                           {} figures, PNG and SVG\n"
         "  scenario.yaml, timeseries_*.csv, schedule_curve.csv, membership.csv, plot.json\n",
-        r.wall_s, Echo(o->out),
+        r.wall_s, EchoPath(o->out),
         passed ? " (it passed the acceptance)" : ": it FAILED the acceptance, not one to fly",
         r.figures.figures.size());
     return r.validation.acceptance.passed ? kExitOk : kExitNotAccepted;

@@ -91,7 +91,7 @@ Action RegisterSimulateCommand(CLI::App& app) {
                                  p.first_failure);
       }
     }
-    if (!out.empty()) std::cout << fmt::format("wrote {} ({} samples)\n", Echo(out), rows);
+    if (!out.empty()) std::cout << fmt::format("wrote {} ({} samples)\n", EchoPath(out), rows);
     return run.status == RunStatus::kOk ? kExitOk : kExitRunFailed;
   };
 }

@@ -151,7 +151,7 @@ Action RegisterSweepCommand(CLI::App& app) {
     store.Remove();
     std::cout << fmt::format(
         "sweep: {} points ({} resumed) in {:.3f} s with {} threads; wrote {}\n", job.grid.size(),
-        r.summary.resumed_points, r.summary.wall_s, threads, Echo(flags->out));
+        r.summary.resumed_points, r.summary.wall_s, threads, EchoPath(flags->out));
     return kExitOk;
   };
 }
@@ -200,7 +200,7 @@ Action RegisterTableCommand(CLI::App& app) {
         s.param->key == "payload.mass" ? std::string("masses")
                                        : fmt::format("{} values", s.param->key),
         gains, r.summary.resumed_points, r.summary.refine_evals, r.summary.wall_s, threads,
-        Echo(flags->out));
+        EchoPath(flags->out));
     return kExitOk;
   };
 }
@@ -224,7 +224,7 @@ Action RegisterAnalyzeCommand(CLI::App& app) {
     }
     if (!figure->empty()) {
       if (!figure->ends_with(".png")) {
-        throw InputError(fmt::format("--figure: must end in .png (got '{}')", Echo(*figure)));
+        throw InputError(fmt::format("--figure: must end in .png (got '{}')", EchoPath(*figure)));
       }
       IoPlan plan;
       plan.AddInput("--out", flags->out);
@@ -252,10 +252,10 @@ Action RegisterAnalyzeCommand(CLI::App& app) {
             ? fmt::format(", {} untrusted (a degenerate linearisation: see the csv)",
                           stability.untrusted)
             : "",
-        stability.worst_real, Echo(flags->out));
+        stability.worst_real, EchoPath(flags->out));
     if (!figure->empty()) {
       DrawStabilityMap({flags->out}, *figure);
-      std::cout << fmt::format("analyze: drew {}\n", Echo(*figure));
+      std::cout << fmt::format("analyze: drew {}\n", EchoPath(*figure));
     }
     return kExitOk;
   };
@@ -298,7 +298,7 @@ Action RegisterValidateCommand(CLI::App& app) {
     std::string error;
     const ValidateJobResult r =
         RunValidateJob(job, model, options, store, runner.Context(threads), &error);
-    if (!error.empty()) throw InputError(fmt::format("{}: {}", Echo(*model_path), error));
+    if (!error.empty()) throw InputError(fmt::format("{}: {}", EchoPath(*model_path), error));
     if (const int code = runner.Finish(r.summary, store); code >= 0) return code;
     WriteOutput(flags->out, r.csv);
     WriteOutput(flags->out + ".summary.json",
@@ -308,7 +308,7 @@ Action RegisterValidateCommand(CLI::App& app) {
     std::cout << fmt::format(
         "validate: {} {} from {} to {} {} in {:.3f} s with {} threads; wrote {}\n{}", values.size(),
         by->key == "payload.mass" ? "masses" : "values", values.front(), values.back(), by->unit,
-        r.summary.wall_s, threads, Echo(flags->out), r.verdict);
+        r.summary.wall_s, threads, EchoPath(flags->out), r.verdict);
     return r.acceptance.passed ? kExitOk : kExitNotAccepted;
   };
 }

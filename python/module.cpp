@@ -915,8 +915,8 @@ PYBIND11_MODULE(_tandemtune, m) {
       problem = ReadFileBounded(path, limit, what, &text);
     }
     if (problem.starts_with("cannot read"))
-      RaiseOSError(ReadErrno(path), Echo(path) + ": " + problem);
-    if (!problem.empty()) throw ValueError(Echo(path) + ": " + problem);
+      RaiseOSError(ReadErrno(path), EchoPath(path) + ": " + problem);
+    if (!problem.empty()) throw ValueError(EchoPath(path) + ": " + problem);
     return py::bytes(text);
   });
   // Outputs written as the CLI writes them: the plan checked first (each output a regular file or

@@ -110,3 +110,18 @@ target_link_libraries(tune_schedule_test PRIVATE tandemtune::pipeline)
 # The longest tests of the suite (under the sanitizers, one takes three minutes).
 tandemtune_cli_test(calibrate_test calibrate_test.cpp COST 1000)
 target_link_libraries(calibrate_test PRIVATE tandemtune::pipeline)
+
+# The suites whose messages name paths, again under a TMPDIR of 200 characters: a message keeps a
+# deep path whole (EchoPath), and nothing in the tests assumes a short one.
+set(_deep_tmp "${CMAKE_CURRENT_BINARY_DIR}/deep_tmp")
+string(LENGTH "${_deep_tmp}" _deep_length)
+math(EXPR _pad "200 - ${_deep_length} - 1")
+if(_pad GREATER 0)
+  string(REPEAT "d" ${_pad} _deep_name)
+  set(_deep_tmp "${_deep_tmp}/${_deep_name}")
+endif()
+file(MAKE_DIRECTORY "${_deep_tmp}")
+foreach(_suite pipeline_test safety_test)
+  add_test(NAME deep_tmpdir.${_suite} COMMAND ${_suite})
+  set_tests_properties(deep_tmpdir.${_suite} PROPERTIES ENVIRONMENT "TMPDIR=${_deep_tmp}")
+endforeach()

@@ -1,6 +1,6 @@
-// The classes of defect of docs/reliability.md's "Safety", end to end against the real tool (docs/reliability.md): each
-// test fails on the tool before the fix. Devices, FIFOs and sockets are made inside the test's own
-// folder, never the system's.
+// The classes of defect of docs/reliability.md's "Safety", end to end against the real tool
+// (docs/reliability.md): each test fails on the tool before the fix. Devices, FIFOs and sockets are
+// made inside the test's own folder, never the system's.
 #include <signal.h>
 #include <spawn.h>
 #include <sys/resource.h>
@@ -11,6 +11,7 @@
 
 #include <chrono>
 #include <random>
+#include <regex>
 #include <thread>
 
 #include "cli_fixture.hpp"
@@ -39,8 +40,14 @@ class Safety : public Cli {
     const int fd = ::socket(AF_UNIX, SOCK_STREAM, 0);
     sockaddr_un address{};
     address.sun_family = AF_UNIX;
-    std::snprintf(address.sun_path, sizeof(address.sun_path), "%s", (dir_ / "sock").c_str());
-    ASSERT_EQ(::bind(fd, reinterpret_cast<sockaddr*>(&address), sizeof(address)), 0);
+    // A socket's path holds at most 107 bytes: bound by its name from inside the folder, so that
+    // the suite also runs under a deep TMPDIR.
+    std::snprintf(address.sun_path, sizeof(address.sun_path), "%s", "sock");
+    const fs::path here = fs::current_path();
+    fs::current_path(dir_);
+    const int bound = ::bind(fd, reinterpret_cast<sockaddr*>(&address), sizeof(address));
+    fs::current_path(here);
+    ASSERT_EQ(bound, 0);
     ::close(fd);
     if (::geteuid() == 0) fs::create_symlink("null", dir_ / "link");
   }
@@ -469,3 +476,27 @@ TEST_F(Safety, TheSmallerDefectsAreMended) {
 }
 
 }  // namespace
+
+namespace tandemtune::testing_cli {
+namespace {
+// The docs speak of the project itself: what a thing is, never which tracker entry asked for it.
+TEST(Docs, NameNoIssueNumbers) {
+  const std::regex cited(R"(\bissues? ?#?[0-9]+)", std::regex::icase);
+  const fs::path root = TANDEMTUNE_SOURCE_DIR;
+  std::vector<fs::path> files = {root / "README.md"};
+  for (const char* folder :
+       {"docs", "tests", "apps", "lib", "pipeline", "fit", "optimize", "python", "scripts"}) {
+    for (const auto& e : fs::recursive_directory_iterator(root / folder)) {
+      const std::string ext = e.path().extension().string();
+      if (e.is_regular_file() && (ext == ".md" || ext == ".cpp" || ext == ".hpp" || ext == ".py"))
+        files.push_back(e.path());
+    }
+  }
+  for (const fs::path& f : files) {
+    const std::string text = Slurp(f);
+    std::smatch m;
+    EXPECT_FALSE(std::regex_search(text, m, cited)) << f << ": " << m.str();
+  }
+}
+}  // namespace
+}  // namespace tandemtune::testing_cli

@@ -36,11 +36,11 @@ std::string ApplyMapping(const YAML::Node& map, const std::string& prefix, Scena
     if (!key_node.IsScalar()) return At(key_node) + "a key must be a plain name";
     const std::string path = prefix.empty() ? key_node.Scalar() : prefix + "." + key_node.Scalar();
     if (!seen->insert(path).second) {
-      return fmt::format("{}{}: given twice", At(key_node), Echo(path));
+      return fmt::format("{}{}: given twice", At(key_node), EchoPath(path));
     }
     const ParameterInfo* param = FindParameter(path);
     if (param == nullptr) {
-      if (!IsGroup(path)) return fmt::format("{}{}: unknown key", At(key_node), Echo(path));
+      if (!IsGroup(path)) return fmt::format("{}{}: unknown key", At(key_node), EchoPath(path));
       if (!value.IsMap()) {
         return fmt::format("{}{}: expected a mapping of its parameters", At(key_node), path);
       }

@@ -83,6 +83,17 @@ std::string Echo(std::string_view text, std::size_t max) {
   return Escape(text, max, /*escape_backslash=*/true, /*cut=*/true);
 }
 
+std::string EchoPath(std::string_view path) {
+  std::string whole = Escape(path, std::string::npos, /*escape_backslash=*/true, /*cut=*/false);
+  if (whole.size() <= kMaxPathEcho) return whole;
+  // The head and the tail, each cut on a character boundary (not inside an escape's bytes: the
+  // escaped text is ASCII but for whole UTF-8 sequences).
+  std::size_t head = kMaxPathEcho / 4, tail = whole.size() - (kMaxPathEcho - head - 3);
+  while (head > 0 && (static_cast<unsigned char>(whole[head]) & 0xC0) == 0x80) --head;
+  while (tail < whole.size() && (static_cast<unsigned char>(whole[tail]) & 0xC0) == 0x80) ++tail;
+  return whole.substr(0, head) + "..." + whole.substr(tail);
+}
+
 std::string OneLine(std::string_view message, std::size_t max) {
   return Escape(message, max, /*escape_backslash=*/false, /*cut=*/true);
 }

@@ -362,7 +362,7 @@ std::string ParseCalibrationParam(std::string_view text, CalibrationParam* out) 
 std::string ParseCalibrationTarget(TargetKind kind, const std::string& file, std::string_view text,
                                    double weight, const Scenario& scenario,
                                    CalibrationTarget* out) {
-  const std::string name = Echo(file);
+  const std::string name = EchoPath(file);
   if (std::string e = CheckCalibrationWeight(weight); !e.empty()) {
     return fmt::format("{}: the weight {}", name, e);
   }
@@ -522,7 +522,7 @@ CalibrationResult Calibrate(const Scenario& base, const CalibrationOptions& opti
   Evaluator evaluate{&base, &options, &context};
   for (const CalibrationTarget& t : options.targets) {
     if (std::string e = CheckCalibrationWeight(t.weight); !e.empty()) {
-      result.error = fmt::format("{}: the weight {}", Echo(t.file), e);
+      result.error = fmt::format("{}: the weight {}", EchoPath(t.file), e);
       return result;
     }
   }
@@ -777,14 +777,14 @@ std::string ResidualsCsv(const CalibrationOptions& options, const CalibrationRes
     if (t.kind == TargetKind::kTimeSeries) {
       for (std::size_t c = 0; c < t.signals.size(); ++c) {
         for (std::size_t i = 0; i < t.t.size(); ++i) {
-          out += fmt::format("{},{},{},{},{},{},{},{}\n", ToString(t.kind), Echo(t.file), i,
+          out += fmt::format("{},{},{},{},{},{},{},{}\n", ToString(t.kind), EchoPath(t.file), i,
                              Cell(t.t[i]), t.signals[c], Cell(t.series[c][i]),
                              Cell(sim[c * t.t.size() + i]), Cell(result.residuals[offset++]));
         }
       }
     } else {
       for (std::size_t i = 0; i < t.value.size(); ++i) {
-        out += fmt::format("{},{},{},{},{},{},{},{}\n", ToString(t.kind), Echo(t.file), i,
+        out += fmt::format("{},{},{},{},{},{},{},{}\n", ToString(t.kind), EchoPath(t.file), i,
                            Cell(t.mass[i]),
                            t.kind == TargetKind::kSweep ? Cell(t.gain[i]) : t.gain_param->key,
                            Cell(t.value[i]), Cell(sim[i]), Cell(result.residuals[offset++]));
@@ -853,7 +853,8 @@ std::string CalibrationReport(const Scenario& base, const CalibrationOptions& op
                                     ? fmt::format("{} ({} kg, {} {})", f.point, t.mass[f.point],
                                                   t.gain[f.point], t.gain_param->unit)
                                     : fmt::format("{} ({} kg)", f.point, t.mass[f.point]);
-      out += fmt::format("| {} | {} | {} | {} |\n", ToString(t.kind), Echo(t.file), point, f.why);
+      out +=
+          fmt::format("| {} | {} | {} | {} |\n", ToString(t.kind), EchoPath(t.file), point, f.why);
     }
     out += "\n";
   }
@@ -886,12 +887,12 @@ std::string CalibrationReport(const Scenario& base, const CalibrationOptions& op
                                                             : "signal units";
     std::size_t failed = 0;
     for (const CalibrationFailure& f : result.failures) failed += f.target == k ? 1 : 0;
-    out +=
-        fmt::format("| {} | {} | {}{} | {} | {} |\n", ToString(t.kind), Echo(t.file), t.Residuals(),
-                    failed > 0 ? fmt::format(" ({} failed, left out)", failed) : "", t.weight,
-                    std::isnan(result.per_target_rms[k])
-                        ? std::string("none (every point failed)")
-                        : fmt::format("{:.6g} {}", result.per_target_rms[k], unit));
+    out += fmt::format("| {} | {} | {}{} | {} | {} |\n", ToString(t.kind), EchoPath(t.file),
+                       t.Residuals(),
+                       failed > 0 ? fmt::format(" ({} failed, left out)", failed) : "", t.weight,
+                       std::isnan(result.per_target_rms[k])
+                           ? std::string("none (every point failed)")
+                           : fmt::format("{:.6g} {}", result.per_target_rms[k], unit));
   }
   out +=
       "\nEvery point: residuals.csv. The cost along each parameter, the others at the "

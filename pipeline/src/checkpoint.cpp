@@ -80,25 +80,25 @@ std::string CheckpointFile::Open(const std::string& path, const std::string& key
   if (!kind.empty()) {
     if (kind != "a regular file") {
       return fmt::format("{}: is {}, not a checkpoint; move it away or choose another output",
-                         Echo(path), kind);
+                         EchoPath(path), kind);
     }
     std::string all;
     if (std::string problem = ReadFileBounded(path, max_bytes, "this command's checkpoint", &all);
         !problem.empty()) {
-      return fmt::format("{}: {}", Echo(path), problem);
+      return fmt::format("{}: {}", EchoPath(path), problem);
     }
     ParsedCheckpoint parsed = ParseCheckpoint(all, key);
     switch (parsed.kind) {
       case ParsedCheckpoint::Kind::kNotACheckpoint:
         return fmt::format(
             "{}: exists and is not a tandemtune checkpoint; move it away or choose another output",
-            Echo(path));
+            EchoPath(path));
       case ParsedCheckpoint::Kind::kOtherRun:
         if (!fresh) {
           return fmt::format(
               "{}: a checkpoint of another run (other scenario, grid, options or version); rerun "
               "with --fresh to discard it",
-              Echo(path));
+              EchoPath(path));
         }
         break;
       case ParsedCheckpoint::Kind::kOurs:
@@ -115,7 +115,7 @@ std::string CheckpointFile::Open(const std::string& path, const std::string& key
   }
   if (std::string problem = WriteFileAtomic(path, content); !problem.empty()) return problem;
   fd_ = ::open(path.c_str(), O_WRONLY | O_APPEND | O_NOFOLLOW | O_CLOEXEC);
-  if (fd_ < 0) return fmt::format("{}: cannot append: {}", Echo(path), std::strerror(errno));
+  if (fd_ < 0) return fmt::format("{}: cannot append: {}", EchoPath(path), std::strerror(errno));
   return {};
 }
 

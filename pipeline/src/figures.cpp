@@ -135,7 +135,7 @@ std::string PlanFigures(const std::string& dir, const std::string& label, const 
   }
   std::error_code ec;
   for (const std::string& f : needed) {
-    if (!fs::exists(fs::path(dir) / f, ec)) return fmt::format("{} has no {}", Echo(dir), f);
+    if (!fs::exists(fs::path(dir) / f, ec)) return fmt::format("{} has no {}", EchoPath(dir), f);
     plan->AddInput(label, (fs::path(dir) / f).string());
   }
   AddFigureOutputs(*plan, label, dir);

@@ -195,14 +195,14 @@ std::string AtomicFileWriter::Open(const std::string& path) {
   path_ = path;
   if (path.empty()) return "empty path";
   if (std::string problem = ResolveOutput(path, &target_); !problem.empty()) {
-    return fmt::format("{}: {}", Echo(path), problem);
+    return fmt::format("{}: {}", EchoPath(path), problem);
   }
   RemoveStaleTemporaries(target_);
   const auto [folder, name] = Split(target_);
   std::string pattern = fmt::format("{}/.{}.tandemtune-{}-XXXXXX", folder, name, ::getpid());
   const int fd = ::mkstemp(pattern.data());
   if (fd < 0)
-    return fmt::format("{}: cannot create a temporary file: {}", Echo(path), Errno(errno));
+    return fmt::format("{}: cannot create a temporary file: {}", EchoPath(path), Errno(errno));
   fd_ = fd;
   temporary_ = pattern;
   // mkstemp creates 0600; a result file gets the usual 0666 less the umask.
@@ -213,14 +213,14 @@ std::string AtomicFileWriter::Open(const std::string& path) {
 }
 
 std::string AtomicFileWriter::Write(std::string_view bytes) {
-  if (fd_ < 0) return fmt::format("{}: not open for writing", Echo(path_));
+  if (fd_ < 0) return fmt::format("{}: not open for writing", EchoPath(path_));
   while (!bytes.empty()) {
     const ssize_t n = ::write(fd_, bytes.data(), bytes.size());
     if (n < 0) {
       if (errno == EINTR) continue;
       const int error = errno;
       Discard();
-      return fmt::format("{}: write failed: {}", Echo(path_), Errno(error));
+      return fmt::format("{}: write failed: {}", EchoPath(path_), Errno(error));
     }
     bytes.remove_prefix(static_cast<std::size_t>(n));
   }
@@ -228,35 +228,35 @@ std::string AtomicFileWriter::Write(std::string_view bytes) {
 }
 
 std::string AtomicFileWriter::Rewind() {
-  if (fd_ < 0) return fmt::format("{}: not open for writing", Echo(path_));
+  if (fd_ < 0) return fmt::format("{}: not open for writing", EchoPath(path_));
   if (::ftruncate(fd_, 0) != 0 || ::lseek(fd_, 0, SEEK_SET) != 0) {
     const int error = errno;
     Discard();
-    return fmt::format("{}: write failed: {}", Echo(path_), Errno(error));
+    return fmt::format("{}: write failed: {}", EchoPath(path_), Errno(error));
   }
   return {};
 }
 
 std::string AtomicFileWriter::Commit() {
-  if (fd_ < 0) return fmt::format("{}: not open for writing", Echo(path_));
+  if (fd_ < 0) return fmt::format("{}: not open for writing", EchoPath(path_));
   if (::fsync(fd_) != 0 || ::close(fd_) != 0) {
     const int error = errno;
     fd_ = -1;
     Discard();
-    return fmt::format("{}: write failed: {}", Echo(path_), Errno(error));
+    return fmt::format("{}: write failed: {}", EchoPath(path_), Errno(error));
   }
   fd_ = -1;
   // The destination may have changed since Open: never rename over anything but a regular file.
   std::string target;
   if (std::string problem = ResolveOutput(path_, &target); !problem.empty() || target != target_) {
     Discard();
-    return fmt::format("{}: {}", Echo(path_),
+    return fmt::format("{}: {}", EchoPath(path_),
                        problem.empty() ? "changed while it was being written" : problem);
   }
   if (::rename(temporary_.c_str(), target_.c_str()) != 0) {
     const int error = errno;
     Discard();
-    return fmt::format("{}: cannot replace: {}", Echo(path_), Errno(error));
+    return fmt::format("{}: cannot replace: {}", EchoPath(path_), Errno(error));
   }
   temporary_.clear();
   const int dir = ::open(Split(target_).first.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
@@ -299,7 +299,7 @@ void IoPlan::AddOutput(std::string label, std::string path, std::string note) {
 
 std::string IoPlan::Check() const {
   const auto named = [](const Entry& e) {
-    return e.note.empty() ? Echo(e.path) : fmt::format("{} ({})", Echo(e.path), e.note);
+    return e.note.empty() ? EchoPath(e.path) : fmt::format("{} ({})", EchoPath(e.path), e.note);
   };
   std::vector<FileIdentity> inputs, outputs;
   for (const Entry& in : inputs_) inputs.push_back(IdentifyFile(in.path));
@@ -313,10 +313,10 @@ std::string IoPlan::Check() const {
     const std::string folder = Split(target).first;
     std::error_code ec;
     if (!fs::is_directory(folder, ec)) {
-      return fmt::format("{}: folder {} does not exist", out.label, Echo(folder));
+      return fmt::format("{}: folder {} does not exist", out.label, EchoPath(folder));
     }
     if (::access(folder.c_str(), W_OK) != 0) {
-      return fmt::format("{}: folder {} is not writable", out.label, Echo(folder));
+      return fmt::format("{}: folder {} is not writable", out.label, EchoPath(folder));
     }
     outputs.push_back(IdentifyFile(out.path));
     for (std::size_t j = 0; j < inputs_.size(); ++j) {

@@ -30,7 +30,7 @@ std::string FileStore::Open(const std::string& path, const std::string& key, boo
     if (problem.empty() && file_.dropped() > 0) {
       warnings_.push_back(fmt::format(
           "{}: {} records failed their checksum (the first on line {}); their work is done again",
-          Echo(path), file_.dropped(), file_.first_dropped_line()));
+          EchoPath(path), file_.dropped(), file_.first_dropped_line()));
     }
   }
   problem = distributor.Broadcast(problem);

@@ -87,7 +87,7 @@ RunFolderSummary RunFolder(const RunFolderOptions& o, const std::string& dir,
   const auto interrupted = [&](const JobSummary& s, const ResultStore& store) {
     r.interrupted = true;
     r.stopped = fmt::format("interrupted with {} of {} points done; {} keeps them", s.done, s.total,
-                            Echo(store.name()));
+                            EchoPath(store.name()));
     return r;
   };
   GridJob table_job{o.scenario, {}};

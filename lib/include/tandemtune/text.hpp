@@ -17,6 +17,14 @@ inline constexpr std::size_t kMaxEcho = 96;
 /// in "...".
 std::string Echo(std::string_view text, std::size_t max = kMaxEcho);
 
+/// The longest echo of a path inside a message [bytes]: Linux allows 4096, a message keeps a
+/// deep path whole up to here.
+inline constexpr std::size_t kMaxPathEcho = 1024;
+
+/// A path made safe to print like Echo, whole up to kMaxPathEcho bytes; a longer one keeps its
+/// head and its tail (the file's name) around "...".
+std::string EchoPath(std::string_view path);
+
 /// A whole message made one printable line: like Echo, but nothing is cut below `max` bytes and a
 /// backslash already in the message is kept (the echoed parts were escaped by Echo).
 std::string OneLine(std::string_view message, std::size_t max = 4096);
