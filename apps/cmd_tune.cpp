@@ -107,12 +107,12 @@ Action RegisterTuneScheduleCommand(CLI::App& app) {
         ReadInput("--table", o->table, kTableBytes, "an adaptation table");
     AdaptationTable table;
     if (std::string p = ParseAdaptationTable(table_text, &table); !p.empty()) {
-      throw InputError(fmt::format("{}: {}", Echo(o->table), p));
+      throw InputError(fmt::format("{}: {}", EchoPath(o->table), p));
     }
     if (!table.more_outputs.empty() || table.input->key != "payload.mass") {
       throw InputError(fmt::format(
           "{}: tune-schedule tunes one gain over payload.mass; the table schedules {} over {}",
-          Echo(o->table),
+          EchoPath(o->table),
           table.more_outputs.empty() ? table.output->key
                                      : fmt::format("{} gains", table.more_outputs.size() + 1),
           table.input->key));
@@ -175,6 +175,9 @@ Action RegisterTuneScheduleCommand(CLI::App& app) {
     const ValidationOptima optima = FindValidationOptima(inputs, context);
     if (!optima.error.empty()) throw InputError(optima.error);
     if (optima.interrupted) return interrupted();
+    const std::vector<std::string> warnings =
+        ComparisonWarnings(table.by, table.gains, inputs, design.masses, gain, &optima);
+    for (const std::string& w : warnings) Warn(w);
     std::vector<FormComparisonRow> rows;
     std::vector<std::pair<std::string, std::string>> outputs;  // file, text
     for (std::size_t k = 0; k < forms.size(); ++k) {
@@ -239,15 +242,21 @@ Action RegisterTuneScheduleCommand(CLI::App& app) {
         "to {}, then refined); a ratio of 1 is the optimum, and below 1 where the optimum lies at "
         "the end of that grid and the schedule beyond it.\n\n",
         o->scenario ? Echo(*o->scenario) : "the embedded scenario", gain.key,
-        ObjectiveLabel(scenario.tuning), Echo(o->table), scale, design.masses.size(),
+        ObjectiveLabel(scenario.tuning), EchoPath(o->table), scale, design.masses.size(),
         MassList(design.masses), o->max_evals, held_out.masses.size(), MassList(held_out.masses),
         inputs.gains.front(), inputs.gains.back());
+    if (!warnings.empty()) {
+      report += "## Warnings\n\n";
+      for (const std::string& w : warnings) report += "- " + w + "\n";
+      report += "\n";
+    }
     report += markdown;
     outputs.emplace_back("comparison.csv", ComparisonCsv(rows));
     outputs.emplace_back("report.md", report);
     for (const auto& [name, text] : outputs) WriteOutput((dir / name).string(), text);
     std::cout << "\n"
-              << markdown << fmt::format("wrote {} files in {}\n", outputs.size(), Echo(o->out));
+              << markdown
+              << fmt::format("wrote {} files in {}\n", outputs.size(), EchoPath(o->out));
     return kExitOk;
   };
 }

@@ -338,3 +338,22 @@ TEST_F(Cli, EveryExportNamesWhatTheScheduleWasTunedOnAndItsAcceptance) {
 }
 
 }  // namespace
+
+namespace tandemtune::testing_cli {
+namespace {
+// A table whose every optimum lay at an end of the gain range holds bounds: fit says so and names
+// the end, instead of asking for more points for the rules.
+TEST_F(Cli, ATableOfBoundsOnlySaysWhichEndItLayAt) {
+  Spit(dir_ / "ab.csv",
+       "mass_kg,pz_opt_rpm_per_N,status\n1,210,at_bound\n2,210,at_bound\n3,210,at_bound\n");
+  const Result r = Tool("fit --table ab.csv --out ab.json");
+  EXPECT_EQ(r.code, 2);
+  EXPECT_EQ(
+      r.err,
+      "tandemtune: error: ab.csv: every row is at_bound: each optimum lies at or beyond an end "
+      "of the gain range (all 3 at 210 rpm/N), so the table holds bounds, not optima; widen "
+      "the gain grid past that end, or fit the bounds with --keep-at-bound\n");
+  EXPECT_FALSE(fs::exists(dir_ / "ab.json"));
+}
+}  // namespace
+}  // namespace tandemtune::testing_cli

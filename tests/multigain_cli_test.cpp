@@ -115,7 +115,7 @@ TEST_F(Cli, BadSeveralGainInputsAreRefusedWithExitTwo) {
       {"validate --model m.json --masses 1,2 --out v.csv",
        "tandemtune: error: m.json: the file holds 2 gains; only fit and export take a schedule of "
        "several\n"},
-      {"fit --table two.csv --form analytic --scenario /dev/null --out a.json",
+      {"fit --table two.csv --keep-at-bound --form analytic --scenario /dev/null --out a.json",
        "tandemtune: error: --form analytic: the law is one of follower.p_z over payload.mass; "
        "two.csv schedules 2 gains over payload.mass\n"},
       {"fit --table two.csv --form lut:0 --out a.json",

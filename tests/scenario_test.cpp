@@ -172,3 +172,17 @@ TEST(ScenarioOverride, UsesTheSchemaAndItsBounds) {
 
 }  // namespace
 }  // namespace tandemtune
+
+namespace {
+// A whole number too large for a long long is echoed as the number it is, not as a wrapped cast.
+TEST(Schema, AWholeNumberBeyondALongLongIsEchoedAsItIs) {
+  double v = 0.0;
+  EXPECT_EQ(tandemtune::ParseValue(*tandemtune::FindParameter("monte_carlo.samples"),
+                                   "99999999999999999999", &v),
+            "must be in [1, 100000] (got 1e+20)");
+  EXPECT_EQ(tandemtune::ParseValue(*tandemtune::FindParameter("monte_carlo.seed"), "1e30", &v),
+            "must be in [0, 2147483647] (got 1e+30)");
+  EXPECT_EQ(tandemtune::ParseValue(*tandemtune::FindParameter("monte_carlo.seed"), "-1e19", &v),
+            "must be in [0, 2147483647] (got -1e+19)");
+}
+}  // namespace

@@ -113,6 +113,31 @@ TEST_F(Cli, TuneScheduleComparesTheFormsAndGivesTheSameBytesOnAnyThreadCount) {
   EXPECT_EQ(Tool("export --model a/lut3.direct.json --header l.hpp --fis l.fis").code, 0);
 }
 
+// A comparison that means less than it says is warned about, on the terminal and in the report:
+// a gain grid that cannot contain the optimum (every held-out optimum at its lower end), and
+// design and held-out masses beyond the table's.
+TEST_F(Cli, TuneScheduleWarnsWhereTheGridOrTheMassesCannotSupportTheComparison) {
+  ASSERT_EQ(Tool("table --masses 1:1:4 --pz 60:15:210 --out t.csv").code, 0);
+  const Result r = Tool(
+      "tune-schedule --table t.csv --forms poly:1 --max-evals 5 --gains 1000:1:1010 "
+      "--design-masses 1,2,5 --validate-masses 1.5,4.5 --threads 2 --out o");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const std::string warnings[] = {
+      "design mass 5 kg lies outside the table's masses [1, 4] kg: the two-stage schedule "
+      "extrapolates there",
+      "held-out mass 4.5 kg lies outside the table's masses [1, 4] kg: the two-stage schedule "
+      "extrapolates there",
+      "the gain grid 1000 to 1010 rpm/N misses every optimum of the table",
+      "at 1.5 kg the optimum lies at the gain grid's lower end (1000 rpm/N): the grid cannot "
+      "contain it, so the ratio there is against a bound",
+  };
+  const std::string report = Slurp(dir_ / "o" / "report.md");
+  for (const std::string& w : warnings) {
+    EXPECT_NE(r.err.find("tandemtune: warning: " + w), std::string::npos) << w << "\n" << r.err;
+    EXPECT_NE(report.find("- " + w), std::string::npos) << w;
+  }
+}
+
 TEST_F(Cli, TuneScheduleRefusesBadInputWithOneLineAndWritesNothing) {
   ASSERT_EQ(Tool("table --masses 1:1:4 --pz 60:30:210 --out t.csv").code, 0);
   ASSERT_EQ(Tool("table --masses 1:1:4 --gain follower.p_z=100:50:200 --gain follower.d_z=0,2 "

@@ -421,7 +421,9 @@ namespace {
 // "1e-7" beyond [1e-3, 1e5); an integer's in its digits.
 std::string BoundText(double v, ParamType type) {
   const double magnitude = std::abs(v);
-  if (type == ParamType::kInteger) return fmt::format("{}", static_cast<long long>(v));
+  if (type == ParamType::kInteger && magnitude < 9.2e18) {
+    return fmt::format("{}", static_cast<long long>(v));
+  }
   if (v == 0.0 || (magnitude >= 1e-3 && magnitude < 1e5)) return fmt::format("{}", v);
   for (int digits = 0; digits <= 16; ++digits) {
     std::string text = fmt::format("{:.{}e}", v, digits);
@@ -467,7 +469,10 @@ std::string FormatValue(const ParameterInfo& info, double value) {
       return index < info.choices.size() ? std::string(info.choices[index]) : "?";
     }
     case ParamType::kInteger:
-      return fmt::format("{}", static_cast<long long>(value));
+      // Beyond what a long long holds (2^63) the cast is undefined: such a number is shown as the
+      // double it is ("1e+30"), not as -9223372036854775808.
+      if (std::abs(value) < 9.2e18) return fmt::format("{}", static_cast<long long>(value));
+      break;
     case ParamType::kReal:
       break;
   }

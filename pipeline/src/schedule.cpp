@@ -21,6 +21,20 @@ FitScheduleResult FitSchedule(FitScheduleRequest request) {
     return result;
   }
   for (const std::string& w : table.warnings) result.warnings.push_back(name + ": " + w);
+  // Every row at_bound: no optimum to fit, and the way out is the gain grid, not the rules.
+  if (!request.keep_at_bound && !table.by.empty() && table.at_bound.size() == table.by.size() &&
+      std::all_of(table.at_bound.begin(), table.at_bound.end(), [](bool b) { return b; })) {
+    const auto [lo, hi] = std::minmax_element(table.gains.begin(), table.gains.end());
+    result.error = fmt::format(
+        "{}: every row is at_bound: each optimum lies at or beyond an end of the gain range ({} "
+        "{}), so the table holds bounds, not optima; widen the gain grid past that end, or fit the "
+        "bounds with --keep-at-bound",
+        name,
+        *lo == *hi ? fmt::format("all {} at {}", table.by.size(), *lo)
+                   : fmt::format("from {} to {}", *lo, *hi),
+        table.output->unit);
+    return result;
+  }
   if (std::string w = HandleAtBoundRows(&table, request.keep_at_bound); !w.empty()) {
     result.warnings.push_back(name + ": " + w);
   }

@@ -1,6 +1,7 @@
 #include "tandemtune/tune_schedule.hpp"
 
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 
 #include <algorithm>
 #include <cmath>
@@ -206,6 +207,51 @@ std::string ComparisonMarkdown(const std::vector<FormComparisonRow>& rows, Metri
                        r.parameters, v(1000 * r.design_sum, "{:.2f}"),
                        v(1000 * r.validation_median, "{:.2f}"), v(r.median_ratio, "{:.3f}"),
                        v(r.worst_ratio, "{:.3f}"), r.worst_at, r.evals);
+  }
+  return out;
+}
+
+std::vector<std::string> ComparisonWarnings(const std::vector<double>& table_masses,
+                                            const std::vector<double>& table_gains,
+                                            const ComparisonInputs& inputs,
+                                            const std::vector<double>& design_masses,
+                                            const ParameterInfo& gain,
+                                            const ValidationOptima* optima) {
+  std::vector<std::string> out;
+  if (table_masses.empty() || table_gains.empty() || inputs.gains.empty()) return out;
+  const double lo = table_masses.front(), hi = table_masses.back();
+  const auto outside = [&](const std::vector<double>& masses, const char* what) {
+    std::vector<double> off;
+    for (double m : masses) {
+      if (m < lo || m > hi) off.push_back(m);
+    }
+    if (!off.empty()) {
+      out.push_back(fmt::format(
+          "{} mass{} {} kg lie{} outside the table's masses [{}, {}] kg: the two-stage schedule "
+          "extrapolates there",
+          what, off.size() == 1 ? "" : "es", fmt::join(off, ", "), off.size() == 1 ? "s" : "", lo,
+          hi));
+    }
+  };
+  outside(design_masses, "design");
+  outside(inputs.validation.masses, "held-out");
+  const auto [gmin, gmax] = std::minmax_element(table_gains.begin(), table_gains.end());
+  const double g0 = inputs.gains.front(), g1 = inputs.gains.back();
+  if (*gmax < g0 || *gmin > g1) {
+    out.push_back(fmt::format(
+        "the gain grid {} to {} {} misses every optimum of the table ({} to {} {}): the held-out "
+        "optima found on it are bounds, and ratios below 1 mean nothing; widen the grid",
+        g0, g1, gain.unit, *gmin, *gmax, gain.unit));
+  }
+  if (optima != nullptr) {
+    for (std::size_t i = 0; i < optima->masses.size(); ++i) {
+      if (optima->status[i] != RowStatus::kAtBound) continue;
+      const bool low = std::abs(optima->gain_opt[i] - g0) <= std::abs(optima->gain_opt[i] - g1);
+      out.push_back(fmt::format(
+          "at {} kg the optimum lies at the gain grid's {} end ({} {}): the grid cannot contain "
+          "it, so the ratio there is against a bound",
+          optima->masses[i], low ? "lower" : "upper", low ? g0 : g1, gain.unit));
+    }
   }
   return out;
 }

@@ -84,6 +84,17 @@ struct ValidationOptima {
   bool interrupted = false;
 };
 ValidationOptima FindValidationOptima(const ComparisonInputs& inputs, const JobContext& context);
+
+/// What makes a comparison mean less than it says, one line each: design or held-out masses outside
+/// the table's masses (the two-stage schedule extrapolates there), a gain grid that misses the
+/// table's optima, and, with `optima`, each held-out optimum at an end of the grid (the grid cannot
+/// contain it: a ratio below 1 is against a bound, not the optimum). `gain` names the grid's unit.
+std::vector<std::string> ComparisonWarnings(const std::vector<double>& table_masses,
+                                            const std::vector<double>& table_gains,
+                                            const ComparisonInputs& inputs,
+                                            const std::vector<double>& design_masses,
+                                            const ParameterInfo& gain,
+                                            const ValidationOptima* optima);
 /// Fills `row`'s validation fields from the schedule's objective at the validation masses.
 void CompareWithOptima(const std::vector<double>& objective, const ValidationOptima& optima,
                        FormComparisonRow* row);
