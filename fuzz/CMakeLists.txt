@@ -1,9 +1,10 @@
 # libFuzzer harnesses of the readers. Configured only with -DTANDEMTUNE_FUZZ=ON and
 # clang (scripts/fuzz.sh does both); every library is then built with coverage, ASan and UBSan.
-foreach(harness scenario table model checkpoint)
+foreach(harness scenario table model checkpoint calibrate_target frontend)
   add_executable(fuzz_${harness} fuzz_${harness}.cpp)
   target_link_libraries(fuzz_${harness} PRIVATE tandemtune::core tandemtune::fit)
   target_link_options(fuzz_${harness} PRIVATE -fsanitize=fuzzer,address,undefined)
 endforeach()
 target_link_libraries(fuzz_checkpoint PRIVATE tandemtune::pipeline)
 target_link_libraries(fuzz_table PRIVATE tandemtune::pipeline)
+target_link_libraries(fuzz_calibrate_target PRIVATE tandemtune::pipeline)

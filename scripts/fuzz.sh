@@ -11,7 +11,7 @@ seconds="${1:-60}"
 CC=clang CXX=clang++ cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DTANDEMTUNE_FUZZ=ON >/dev/null
 cmake --build "$build" -j "$(nproc)" >/dev/null
 failed=0
-for harness in scenario table model checkpoint; do
+for harness in scenario table model checkpoint calibrate_target frontend; do
   corpus="$build/corpus/$harness"
   mkdir -p "$corpus"
   cp -n "$root/tests/fuzz_corpus/$harness/"* "$corpus/" 2>/dev/null || true

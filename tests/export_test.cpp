@@ -412,7 +412,7 @@ TEST_F(CppHeader, ClampsMassesOutsideTheDomainAndReturnsTheDocumentedValueForNan
 }
 
 // Two schedules in one program: each header's name sets its function, its namespace and its include
-// guard, so both include and link together (issue 12).
+// guard, so both include and link together.
 TEST_F(CppHeader, TwoSchedulesWithDifferentNamesIncludeAndLinkInOneProgram) {
   const ScheduleModel a = PublishedModel(), b = HandMadeModel();
   ExportOptions dz;
