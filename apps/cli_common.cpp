@@ -28,11 +28,10 @@ void Warn(const std::string& text) {
   if (World().root()) std::cerr << "tandemtune: warning: " << OneLine(text) << "\n";
 }
 
-std::string ReadInput(const std::string& flag, const std::string& path, std::size_t limit,
-                      std::string_view what) {
+std::string ReadInput(const std::string& flag, const std::string& path, InputKind kind) {
   if (path.empty()) throw InputError(fmt::format("{}: empty path", flag));
   std::string text;
-  if (std::string problem = ReadFileBounded(path, limit, what, &text); !problem.empty()) {
+  if (std::string problem = ReadFileBounded(path, kind.limit, kind.what, &text); !problem.empty()) {
     throw InputError(fmt::format("{}: {}", EchoPath(path), problem));
   }
   return text;
@@ -59,7 +58,7 @@ Scenario LoadScenario(const std::optional<std::string>& scenario_path,
                       const std::vector<Override>& overrides) {
   Scenario scenario;
   if (scenario_path) {
-    const std::string text = ReadInput("--scenario", *scenario_path, kScenarioBytes, "a scenario");
+    const std::string text = ReadInput("--scenario", *scenario_path, kScenarioInput);
     const std::string problem = ApplyScenarioYaml(text, &scenario);
     if (!problem.empty())
       throw InputError(fmt::format("{}: {}", EchoPath(*scenario_path), problem));
@@ -130,12 +129,10 @@ void CreateOutputFolder(const std::string& out) {
 OutputFolder::OutputFolder(const std::string& out) {
   namespace fs = std::filesystem;
   std::error_code ec;
-  for (fs::path p = fs::absolute(out, ec).lexically_normal(); !p.empty() && !fs::exists(p, ec);
-       p = p.parent_path()) {
-    if (!p.has_filename()) p = p.parent_path();  // "dir/" names dir
-    if (fs::exists(p, ec)) break;
+  fs::path p = fs::absolute(out, ec).lexically_normal();
+  if (!p.has_filename()) p = p.parent_path();  // "dir/" names dir
+  for (; !fs::exists(p, ec) && p != p.parent_path(); p = p.parent_path()) {
     created_.push_back(p.string());
-    if (p == p.parent_path()) break;
   }
   CreateOutputFolder(out);
 }

@@ -31,7 +31,7 @@ inline constexpr int kExitRunFailed = 3;  ///< the run ended diverged or failed 
 /// written and the verdict says why.
 inline constexpr int kExitNotAccepted = 4;
 
-// The read and memory limits (kScenarioBytes, kModelBytes, kTableBytes, kMemoryLimitBytes) are
+// The read limits per kind of input (InputKind) and the memory limit (kMemoryLimitBytes) are
 // the library's (file_io.hpp), shared with the Python module.
 
 /// The ranks this process shares its work with: MPI's when an MPI launcher started it (main sets
@@ -45,10 +45,9 @@ class InputError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
-/// The file given with `flag`, at most `limit` bytes (`what` names its kind in the message), or
+/// The file given with `flag`, at most `kind.limit` bytes (`kind.what` names it in the message), or
 /// InputError "<path>: cannot read: <reason>" ("<flag>: empty path" for an empty path).
-std::string ReadInput(const std::string& flag, const std::string& path, std::size_t limit,
-                      std::string_view what);
+std::string ReadInput(const std::string& flag, const std::string& path, InputKind kind);
 
 /// Throws InputError with the plan's first problem (file_io.hpp).
 void CheckPlan(const IoPlan& plan);

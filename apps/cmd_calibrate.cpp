@@ -52,7 +52,7 @@ CalibrationTarget ParseTargetFlag(const std::string& text, const Scenario& scena
     file = file.substr(0, at);
   }
   if (file.empty()) throw InputError(fmt::format("--target {}: empty path", kind));
-  const std::string content = ReadInput("--target", file, kTableBytes, "a target file");
+  const std::string content = ReadInput("--target", file, kTargetInput);
   CalibrationTarget target;
   if (std::string p = ParseCalibrationTarget(k, file, content, weight, scenario, &target);
       !p.empty()) {

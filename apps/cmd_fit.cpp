@@ -27,7 +27,7 @@ ScheduleModel ParseModel(const std::string& path, const std::string& text) {
 }
 
 ScheduleModel LoadModel(const std::string& path) {
-  return ParseModel(path, ReadInput("--model", path, kModelBytes, "a model file"));
+  return ParseModel(path, ReadInput("--model", path, kModelInput));
 }
 
 ScheduleSet FitScheduleOrThrow(FitScheduleRequest request) {
@@ -101,7 +101,7 @@ Action RegisterFitCommand(CLI::App& app) {
       throw InputError("--form: " + p);
     }
     request.table_file = o->table;
-    request.table_text = ReadInput("--table", o->table, kTableBytes, "an adaptation table");
+    request.table_text = ReadInput("--table", o->table, kTableInput);
     std::optional<Scenario> scenario;
     if (o->scenario || !o->sets.empty()) {
       std::vector<Override> overrides;
@@ -169,12 +169,10 @@ Action RegisterExportCommand(CLI::App& app) {
       }
       nan_outputs.push_back(std::move(arg));
     }
-    ScheduleSet set =
-        ParseModelSet(o->model, ReadInput("--model", o->model, kModelBytes, "a model file"));
+    ScheduleSet set = ParseModelSet(o->model, ReadInput("--model", o->model, kModelInput));
     if (o->acceptance) {  // the outcome of this model's validation, checked to be this model's
       AcceptanceSummary verdict;
-      const std::string text =
-          ReadInput("--acceptance", *o->acceptance, kModelBytes, "a validation summary");
+      const std::string text = ReadInput("--acceptance", *o->acceptance, kSummaryInput);
       if (std::string p = ParseAcceptanceSummary(text, &verdict); !p.empty()) {
         throw InputError(fmt::format("--acceptance: {}: {}", EchoPath(*o->acceptance), p));
       }

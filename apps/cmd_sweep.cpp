@@ -276,7 +276,7 @@ Action RegisterValidateCommand(CLI::App& app) {
   RegisterRefineFlags(cmd, refine.get());
   return [flags, refine, model_path, fixed_text, cmd]() {
     if (!cmd->parsed()) return -1;
-    const std::string model_text = ReadInput("--model", *model_path, kModelBytes, "a model file");
+    const std::string model_text = ReadInput("--model", *model_path, kModelInput);
     const ScheduleModel model = ParseModel(*model_path, model_text);
     ValidateOptions options;
     options.fixed = ParseFixedGain(model, *fixed_text);  // also checks the model's keys

@@ -103,8 +103,7 @@ Action RegisterTuneScheduleCommand(CLI::App& app) {
       forms.push_back(spec);
       names.push_back(ToString(spec));
     }
-    const std::string table_text =
-        ReadInput("--table", o->table, kTableBytes, "an adaptation table");
+    const std::string table_text = ReadInput("--table", o->table, kTableInput);
     AdaptationTable table;
     if (std::string p = ParseAdaptationTable(table_text, &table); !p.empty()) {
       throw InputError(fmt::format("{}: {}", EchoPath(o->table), p));

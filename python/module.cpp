@@ -904,15 +904,15 @@ PYBIND11_MODULE(_tandemtune, m) {
   m.def("_default_validation_range", &DefaultValidationRange);
   // Files read as the CLI reads them: with the library's bound per kind, checked before reading.
   m.def("_read", [](const std::string& path, const std::string& kind) {
-    const auto [limit, what] = kind == "scenario" ? std::pair{kScenarioBytes, "a scenario"}
-                               : kind == "model"  ? std::pair{kModelBytes, "a model file"}
-                               : kind == "target" ? std::pair{kTableBytes, "a target file"}
-                                                  : std::pair{kTableBytes, "an adaptation table"};
+    const InputKind input = kind == "scenario" ? kScenarioInput
+                            : kind == "model"  ? kModelInput
+                            : kind == "target" ? kTargetInput
+                                               : kTableInput;
     if (path.empty()) throw ValueError(fmt::format("{}: empty path", kind));
     std::string text, problem;
     {
       py::gil_scoped_release release;  // a pipe may take its time
-      problem = ReadFileBounded(path, limit, what, &text);
+      problem = ReadFileBounded(path, input.limit, input.what, &text);
     }
     if (problem.starts_with("cannot read"))
       RaiseOSError(ReadErrno(path), EchoPath(path) + ": " + problem);

@@ -379,26 +379,27 @@ double* FixedStep(SimulationParams& numerics) {
 
 namespace {
 
-// CVODE BDF at the stiff path's tolerances (docs/performance.md).
-SimulationParams StiffBdf(const SimulationParams& numerics, bool rotor_limits) {
-  SimulationParams bdf = numerics;
+// CVODE BDF at the given tolerances and maximum order; the rest as `numerics` says.
+SimulationParams Bdf(SimulationParams bdf, double rtol, double atol, int max_order) {
   bdf.integrator = IntegratorKind::kCvode;
   bdf.cvode_method = CvodeMethod::kBdf;
-  bdf.cvode_rtol = numerics.stiff_rtol;
-  bdf.cvode_atol = numerics.stiff_atol;
-  bdf.cvode_max_order = numerics.stiff_max_order;
-  return ResolveIntegrator(bdf, rotor_limits, false);
+  bdf.cvode_rtol = rtol;
+  bdf.cvode_atol = atol;
+  bdf.cvode_max_order = max_order;
+  return bdf;
+}
+
+// CVODE BDF at the stiff path's tolerances (docs/performance.md).
+SimulationParams StiffBdf(const SimulationParams& numerics, bool rotor_limits) {
+  return ResolveIntegrator(
+      Bdf(numerics, numerics.stiff_rtol, numerics.stiff_atol, numerics.stiff_max_order),
+      rotor_limits, false);
 }
 
 // The accurate reference: CVODE BDF at rtol 1e-9, atol 1e-11, the exact Jacobian
 // (docs/performance.md, "The verdict guard").
 SimulationParams ReferenceBdf(const SimulationParams& numerics, bool rotor_limits) {
-  SimulationParams bdf = numerics;
-  bdf.integrator = IntegratorKind::kCvode;
-  bdf.cvode_method = CvodeMethod::kBdf;
-  bdf.cvode_rtol = kReferenceRtol;
-  bdf.cvode_atol = kReferenceAtol;
-  bdf.cvode_max_order = 5;
+  SimulationParams bdf = Bdf(numerics, kReferenceRtol, kReferenceAtol, 5);
   bdf.cvode_jacobian = JacobianKind::kAutodiff;
   bdf.cvode_linear_solver = LinearSolverKind::kAuto;
   return ResolveIntegrator(bdf, rotor_limits, false);
@@ -459,6 +460,11 @@ RunResult Simulate(const Model& model, const SimulationParams& numerics, Workspa
 
 namespace {
 
+static_assert(kMaxStepHalvings == 5, "the message below says 1/32 = 2^-kMaxStepHalvings");
+constexpr const char* kUnstableAtEveryStep =
+    "the fixed-step integrator is unstable at every step down to 1/32 of the configured one; use "
+    "simulation.integrator: cvode";
+
 // SimulateResolved but for its saturation rerun: the fixed step's halving and auto's fallback.
 RunResult SimulateWithRetries(const Model& model, const SimulationParams& numerics,
                               const SimulationParams& resolved, Workspace& workspace,
@@ -477,16 +483,12 @@ RunResult SimulateWithRetries(const Model& model, const SimulationParams& numeri
   int halvings = 0;
   if (step != nullptr && numerics.integrator != IntegratorKind::kAuto) {
     const double radius = HoverSpectrum(model).Radius();
-    while (halvings<kMaxStepHalvings&& * step * radius> kRk4StableStepRadius) {
-      *step /= 2.0;
-      ++halvings;
-    }
-    if (*step * radius > kRk4StableStepRadius) {
+    const auto unstable = [&] { return (*step) * radius > kRk4StableStepRadius; };
+    for (; halvings < kMaxStepHalvings && unstable(); ++halvings) *step /= 2.0;
+    if (unstable()) {
       RunResult refused;
       refused.status = RunStatus::kIntegrationFailed;
-      refused.reason =
-          "the fixed-step integrator is unstable at every step down to 1/32 of the configured "
-          "one; use simulation.integrator: cvode";
+      refused.reason = kUnstableAtEveryStep;
       refused.metrics = Metrics{kNaN, kNaN, kNaN, kNaN, kNaN, kNaN};
       refused.step = *step;
       refused.halvings = halvings;
@@ -536,9 +538,7 @@ RunResult SimulateWithRetries(const Model& model, const SimulationParams& numeri
     return bdf;
   }
   result.status = RunStatus::kIntegrationFailed;
-  result.reason =
-      "the fixed-step integrator is unstable at every step down to 1/32 of the configured one; use "
-      "simulation.integrator: cvode";
+  result.reason = kUnstableAtEveryStep;
   return result;
 }
 

@@ -191,6 +191,7 @@ Spectrum LinearSpectrum(const Model& model, std::span<const double> x) {
       if (k.size == size &&
           std::memcmp(k.entries.data(), s.entries.data(), entries * sizeof(double)) == 0) {
         known = &k;
+        break;
       }
     }
     if (known == nullptr) {

@@ -51,7 +51,6 @@ AcceptanceSummary SummarizeAcceptance(std::span<const ValidationRow> rows, const
                                       const ScheduleModel& model) {
   AcceptanceSummary s;
   s.limits = scenario.acceptance;
-  s.judged = 0;
   s.judged_label = AggregatedMetricLabel(scenario.tuning);
   s.unit = MetricUnit(scenario.tuning.metric);
   s.domain_min = model.domain_min;

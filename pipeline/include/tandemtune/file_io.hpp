@@ -18,6 +18,17 @@ namespace tandemtune {
 inline constexpr std::size_t kScenarioBytes = std::size_t{1} << 20;
 inline constexpr std::size_t kModelBytes = std::size_t{1} << 20;
 inline constexpr std::size_t kTableBytes = std::size_t{64} << 20;
+/// A kind of input file: its size limit and how messages name it. Both front ends read each kind
+/// with these.
+struct InputKind {
+  std::size_t limit;
+  const char* what;
+};
+inline constexpr InputKind kScenarioInput{kScenarioBytes, "a scenario"};
+inline constexpr InputKind kModelInput{kModelBytes, "a model file"};
+inline constexpr InputKind kTableInput{kTableBytes, "an adaptation table"};
+inline constexpr InputKind kTargetInput{kTableBytes, "a target file"};
+inline constexpr InputKind kSummaryInput{kModelBytes, "a validation summary"};
 /// The most memory a job may plan to use; larger jobs are refused up front [bytes].
 inline constexpr double kMemoryLimitBytes = 2.0 * (1u << 30);
 
