@@ -213,7 +213,7 @@ py::object GetValue(const Scenario& s, const std::string& key) {
     case ParamType::kInteger:
       return py::int_(static_cast<long long>(v));
     case ParamType::kChoice:
-      return py::str(std::string(p.choices[static_cast<std::size_t>(v)]));
+      return py::str(std::string(p.Choices()[static_cast<std::size_t>(v)]));
     case ParamType::kReal:
       break;
   }
@@ -282,7 +282,8 @@ py::dict Schema() {
     d["lower_open"] = p.lower_open;
     d["upper_open"] = p.upper_open;
     d["range"] = RangeText(p);
-    std::vector<std::string> choices(p.choices.begin(), p.choices.end());
+    const auto names = p.Choices();
+    std::vector<std::string> choices(names.begin(), names.end());
     d["choices"] = choices;
     d["default"] = GetValue(defaults, std::string(p.key));
     out[py::str(std::string(p.key))] = d;

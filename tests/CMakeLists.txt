@@ -33,6 +33,11 @@ tandemtune_test(batch_test batch_test.cpp)
 target_compile_definitions(batch_test PRIVATE
   "TANDEMTUNE_CORE_OBJECTS=\"$<JOIN:$<TARGET_OBJECTS:tandemtune_core>,:>\"")
 tandemtune_test(autodiff_test autodiff_test.cpp)
+# A follower law defined under tests/parts and registered in one line (docs/design.md): it reaches
+# the baseline batch kernel through the core's private kernel header.
+tandemtune_test(parts_test parts_test.cpp)
+target_include_directories(parts_test PRIVATE ${PROJECT_SOURCE_DIR}/lib/src ${CMAKE_CURRENT_SOURCE_DIR})
+target_link_libraries(parts_test PRIVATE tandemtune::optimize Ceres::ceres)
 tandemtune_test(physical_test physical_test.cpp)
 # The default path's verdicts against the reference at 300 points: started first.
 tandemtune_test(verdict_test verdict_test.cpp COST 50)

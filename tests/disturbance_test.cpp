@@ -71,8 +71,9 @@ TEST(HeldNoise, TheForceNoiseHasItsStandardDeviationAndBandwidth) {
   const double step = s.simulation.output_step;
   const std::size_t n = 400000;  // 1600 s at 250 Hz
   for (int axis = 0; axis < 3; ++axis) {
-    const std::vector<double> y =
-        Sequence(d, n, [axis](const DisturbanceInputs& in) { return in.force[axis]; });
+    const std::vector<double> y = Sequence(d, n, [axis](const DisturbanceInputs& in) {
+      return in.Of<dynamics::ForceSensorError>()[axis];
+    });
     // σ within 2 %: the AR(1) estimate's standard error is about √((1+φ²)/(1−φ²)/(2n)) ≈ 0.5 %.
     EXPECT_NEAR(std::sqrt(Variance(y)), 0.3, 0.3 * 0.02) << axis;
     const double phi = std::exp(-2.0 * M_PI * 10.0 * step);
@@ -102,10 +103,12 @@ TEST(HeldNoise, WhiteNoiseIsUncorrelatedFromIntervalToInterval) {
   s.disturbance.force_sensor.noise = 0.1;  // bandwidth 0: white
   const DisturbanceModel d = SampleDisturbance(s);
   const std::size_t n = 200000;
-  const auto accel = Sequence(d, n, [](const DisturbanceInputs& in) { return in.accel[2]; });
-  const auto gps =
-      Sequence(d, n, [](const DisturbanceInputs& in) { return in.leader_position[0]; });
-  const auto force = Sequence(d, n, [](const DisturbanceInputs& in) { return in.force[1]; });
+  const auto accel = Sequence(
+      d, n, [](const DisturbanceInputs& in) { return in.Of<dynamics::AccelerometerError>()[2]; });
+  const auto gps = Sequence(
+      d, n, [](const DisturbanceInputs& in) { return in.Of<dynamics::LeaderPositionNoise>()[0]; });
+  const auto force = Sequence(
+      d, n, [](const DisturbanceInputs& in) { return in.Of<dynamics::ForceSensorError>()[1]; });
   EXPECT_NEAR(std::sqrt(Variance(accel)), 0.05, 0.05 * 0.02);
   EXPECT_NEAR(std::sqrt(Variance(gps)), 0.02, 0.02 * 0.02);
   EXPECT_NEAR(std::sqrt(Variance(force)), 0.1, 0.1 * 0.02);
@@ -122,7 +125,8 @@ TEST(HeldNoise, TheDrydenGustsHaveTheirVarianceAndCorrelationLength) {
   const std::size_t n = 2000000;  // 8000 s: over 4000 correlation times of u
   const double taus[3] = {36.6 / v, 36.6 / v, 5.0 / v};
   for (int axis = 0; axis < 3; ++axis) {
-    const auto y = Sequence(d, n, [axis](const DisturbanceInputs& in) { return in.gust[axis]; });
+    const auto y = Sequence(
+        d, n, [axis](const DisturbanceInputs& in) { return in.Of<dynamics::WindDrag>()[axis]; });
     // σ within 5 % (the estimate's standard error is √(2τ/T) ≈ 2 % for u and v).
     EXPECT_NEAR(std::sqrt(Variance(y)), 1.5, 1.5 * 0.05) << axis;
     // The correlation one time constant (one scale length of flow) later: e^{−1} for u, and

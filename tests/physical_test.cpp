@@ -320,8 +320,8 @@ TEST(Physical, Rk4AtHalfAMillisecondAndCvodeBdfAgree) {
     rk4.stiff_rk4_step = 0.0005;
     bdf.integrator = IntegratorKind::kCvode;
     bdf.cvode_method = CvodeMethod::kBdf;
-    bdf.cvode_rtol = 1e-9;
-    bdf.cvode_atol = 1e-11;
+    bdf.rtol = 1e-9;
+    bdf.atol = 1e-11;
     const RunResult a = Simulate(m, rk4, workspace), b = Simulate(m, bdf, workspace);
     ASSERT_EQ(a.status, RunStatus::kOk) << ToString(law);
     ASSERT_EQ(b.status, RunStatus::kOk) << ToString(law);

@@ -45,11 +45,11 @@ TEST(Schema, EveryParameterCanBeSetAndReadBack) {
   for (const ParameterInfo& p : ScenarioParameters()) {
     Scenario s;
     const double value = p.type == ParamType::kChoice
-                             ? std::fmod(p.get(s) + 1.0, static_cast<double>(p.choices.size()))
+                             ? std::fmod(p.get(s) + 1.0, static_cast<double>(p.Choices().size()))
                              : p.get(s) + 1.0;
     p.set(s, value);
     EXPECT_EQ(p.get(s), value) << p.key;
-    if (p.type != ParamType::kChoice || p.choices.size() > 1) {
+    if (p.type != ParamType::kChoice || p.Choices().size() > 1) {
       EXPECT_FALSE(s == Scenario()) << p.key << " is not wired to its own field";
     }
   }

@@ -18,7 +18,8 @@ namespace {
 namespace vs = vehicle_state;
 using Loop = dynamics::PaperForceLoop;
 
-// These tests are of the fixed-step RK4 at 4 ms (docs/model.md §5); the fast path has its own below.
+// These tests are of the fixed-step RK4 at 4 ms (docs/model.md §5); the fast path has its own
+// below.
 Scenario At(double mass, double pz, IntegratorKind integrator = IntegratorKind::kRk4) {
   Scenario s;
   s.payload.mass = mass;
@@ -34,8 +35,8 @@ RunResult RunOnce(const Scenario& s, SampleObserver* observer = nullptr) {
 
 Scenario Cvode(Scenario s, double rtol) {
   s.simulation.integrator = IntegratorKind::kCvode;
-  s.simulation.cvode_rtol = rtol;
-  s.simulation.cvode_atol = rtol * 1e-2;
+  s.simulation.rtol = rtol;
+  s.simulation.atol = rtol * 1e-2;
   return s;
 }
 
@@ -311,8 +312,8 @@ namespace {
 TEST(Cvode, BdfWithNewtonAgreesWithAdams) {
   Scenario s;
   s.simulation.integrator = IntegratorKind::kCvode;
-  s.simulation.cvode_rtol = 1e-10;
-  s.simulation.cvode_atol = 1e-12;
+  s.simulation.rtol = 1e-10;
+  s.simulation.atol = 1e-12;
   Workspace workspace;
   const RunResult adams = Simulate(BuildModel(s), s.simulation, workspace);
   ASSERT_EQ(adams.status, RunStatus::kOk);
@@ -364,16 +365,16 @@ TEST(DormandPrince, TheFixedStepIsOfHighOrderAndTheAdaptivePairMeetsItsTolerance
   s.follower.p_z = 200.0;
   Scenario ref = s;
   ref.simulation.integrator = IntegratorKind::kCvode;
-  ref.simulation.cvode_rtol = 1e-11;
-  ref.simulation.cvode_atol = 1e-13;
+  ref.simulation.rtol = 1e-11;
+  ref.simulation.atol = 1e-13;
   Workspace w;
   const double exact = Simulate(BuildModel(ref), ref.simulation, w).metrics.peak_abs;
   const auto error = [&](IntegratorKind kind, double value) {
     Scenario t = s;
     t.simulation.integrator = kind;
     t.simulation.dense_step = value;
-    t.simulation.cvode_rtol = value;
-    t.simulation.cvode_atol = value * 1e-2;
+    t.simulation.rtol = value;
+    t.simulation.atol = value * 1e-2;
     EXPECT_EQ(Validate(t), "");
     const RunResult r = Simulate(BuildModel(t), t.simulation, w);
     EXPECT_EQ(r.status, RunStatus::kOk);
@@ -398,11 +399,11 @@ TEST(Dirk, TheImplicitRungeKuttaMatchesBdfOnThePhysicalCoupling) {
   Scenario ref = s, dirk = s;
   ref.simulation.integrator = IntegratorKind::kCvode;
   ref.simulation.cvode_method = CvodeMethod::kBdf;
-  ref.simulation.cvode_rtol = 1e-10;
-  ref.simulation.cvode_atol = 1e-12;
+  ref.simulation.rtol = 1e-10;
+  ref.simulation.atol = 1e-12;
   dirk.simulation.integrator = IntegratorKind::kDirk;
-  dirk.simulation.cvode_rtol = 1e-6;
-  dirk.simulation.cvode_atol = 1e-8;
+  dirk.simulation.rtol = 1e-6;
+  dirk.simulation.atol = 1e-8;
   Workspace w;
   const RunResult a = Simulate(BuildModel(ref), ref.simulation, w);
   const RunResult b = Simulate(BuildModel(dirk), dirk.simulation, w);

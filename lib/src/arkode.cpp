@@ -1,6 +1,6 @@
 // `integrator: dirk`: SUNDIALS ARKODE's ARKStep with the whole right-hand side implicit, its
 // default diagonally implicit Runge–Kutta method of order 4 with an embedded order-3 error
-// estimate, at cvode_rtol and cvode_atol. Its Newton iteration uses what CVODE BDF does: the exact
+// estimate, at rtol and atol. Its Newton iteration uses what CVODE BDF does: the exact
 // Jacobian, KLU on the model's pattern (or Eigen's dense LU, cvode_linear_solver). The samples come
 // from the cubic Hermite between step ends, as CVODE BDF's do. The stiff-path study of
 // docs/performance.md measured it against BDF and the explicit path.
@@ -71,7 +71,7 @@ class ArkodeIntegrator final : public Workspace::Integrator, SundialsProblem {
       }
     }
     if (ARKStepReInit(memory_, nullptr, &SundialsProblem::Rhs, 0.0, y_) != ARK_SUCCESS ||
-        ARKStepSStolerances(memory_, numerics.cvode_rtol, numerics.cvode_atol) != ARK_SUCCESS ||
+        ARKStepSStolerances(memory_, numerics.rtol, numerics.atol) != ARK_SUCCESS ||
         ARKStepSetMaxNumSteps(memory_, numerics.cvode_max_steps) != ARK_SUCCESS ||
         ARKStepSetStopTime(memory_, numerics.horizon) != ARK_SUCCESS) {
       fail(ARK_ILL_INPUT);

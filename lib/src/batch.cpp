@@ -24,6 +24,14 @@ std::unique_ptr<BatchKernel> MakeBatchKernel() {
 #endif
 }
 
+std::unique_ptr<BatchKernel> MakeBaselineBatchKernel() {
+#if defined(__x86_64__)
+  return MakeBatchKernel_sse2();
+#else
+  return nullptr;
+#endif
+}
+
 namespace {
 
 const BatchKernel* CpuKernel() {
@@ -49,13 +57,6 @@ BatchKernel* Workspace::GetBatchKernel() {
   return batch_.get();
 }
 
-bool Batchable(const Model& model, const SimulationParams& resolved) {
-  const bool fixed = resolved.integrator == IntegratorKind::kRk4Dense ||
-                     resolved.integrator == IntegratorKind::kRk4;
-  return fixed && !model.track_tilt && model.layout != nullptr &&
-         (!model.disturbance.held || resolved.integrator == IntegratorKind::kRk4);
-}
-
 void SimulateEach(std::span<const RunRequest> runs, Workspace& workspace,
                   std::span<RunResult> results, StopToken stop, bool batch) {
   BatchKernel* kernel = batch ? workspace.GetBatchKernel() : nullptr;
@@ -74,7 +75,7 @@ void SimulateEach(std::span<const RunRequest> runs, Workspace& workspace,
   std::size_t i = 0;
   while (i < runs.size()) {
     const RunRequest& first = runs[i];
-    if (!Batchable(*first.model, resolved[i])) {
+    if (!Batchable(*first.model, resolved[i]) || !kernel->Supports(*first.model->composition)) {
       results[i] =
           SimulateResolved(*first.model, *first.numerics, resolved[i], workspace, nullptr, stop);
       ++i;

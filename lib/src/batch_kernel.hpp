@@ -2,9 +2,9 @@
 // batch_<isa>.cpp, each compiled for its instruction set; everything here depends on the batch
 // type, so nothing compiled for one instruction set is shared with code compiled for another.
 //
-// It repeats, lane by lane, what the scalar path does (rk4.cpp, simulator.cpp's MetricSink):
-// the same RK4 stages, the same Hermite weights, the same metric updates, in the same order,
-// so each lane's bits are the scalar run's. A lane that leaves the valid region is only marked:
+// It runs, lane by lane, what the scalar path runs: the one RK4 step and the one metric
+// accumulator of run_steps.hpp, the same Hermite weights, in the same order, so each lane's bits
+// are the scalar run's. A lane that leaves the valid region is only marked:
 // Simulate reruns it alone (with its step halving and its reason); until the batch ends the lane
 // is held at its initial state so that it costs nothing and disturbs nothing.
 #pragma once
@@ -17,18 +17,41 @@
 
 #include "tandemtune/batch.hpp"
 #include "tandemtune/closed_loop.hpp"
+#include "tandemtune/composition.hpp"
 #include "tandemtune/disturbance.hpp"
 #include "tandemtune/integrators.hpp"
+#include "tandemtune/part_lists.hpp"
+#include "tandemtune/run_steps.hpp"
 
 namespace tandemtune::batch_detail {
 
-// The members ForEachParameter does not list are compared by SameStructure; a member added to a
-// model must go into one of the two (model.hpp), and these sizes remind whoever adds one.
-static_assert(sizeof(VehicleModel) == 160 && sizeof(ReferenceModel) == 64 &&
-                  sizeof(LeaderLawModel) == 48 && sizeof(SensorModel) == 8 &&
-                  sizeof(AdmittanceModel) == 136 && sizeof(BeamModel) == 120 &&
-                  sizeof(DisturbanceModel) == 176 && sizeof(Model) == 952,
-              "a model member was added: list it in ForEachParameter or SameStructure");
+/// The library's compositions (part_lists.hpp) in the order of their index: f(Loop{}) for the one
+/// at `index`, true if there is one. Only ClosedLoop templates are named here: nothing compiled for
+/// this kernel's instruction set is shared with the rest of the program.
+template <class F, class... Cs, class... Ls>
+bool WithBuiltinLoop(std::size_t index, F&& f, dynamics::PartList<Cs...>,
+                     dynamics::PartList<Ls...> laws) {
+  bool found = false;
+  std::size_t c = 0;
+  const auto per_coupling = [&](auto coupling) {
+    using C = std::remove_cvref_t<decltype(coupling)>;
+    std::size_t l = 0;
+    const auto per_law = [&](auto law) {
+      using L = std::remove_cvref_t<decltype(law)>;
+      if constexpr (dynamics::kComposes<C, L>) {
+        if (!found && index == c * sizeof...(Ls) + l) {
+          f(dynamics::LoopOf<C, L>{});
+          found = true;
+        }
+      }
+      ++l;
+    };
+    dynamics::ForEachPart(laws, per_law);
+    ++c;
+  };
+  (per_coupling(Cs{}), ...);
+  return found;
+}
 
 template <class Arch>
 class Kernel final : public BatchKernel {
@@ -40,14 +63,30 @@ class Kernel final : public BatchKernel {
   std::size_t width() const override { return W; }
   const char* instruction_set() const override { return Arch::name(); }
 
+  bool Supports(const Composition& c) const override {
+    if (c.builtin != Composition::kNotBuiltin) return true;
+    return std::is_same_v<Arch, xsimd::sse2> && c.batch_baseline != nullptr;
+  }
+
   void Run(std::span<const Model* const> models, const SimulationParams& numerics,
            std::span<RunResult> results, std::span<bool> rerun, StopToken stop) override {
     const std::size_t n = models.size();
     for (std::size_t j = 0; j < W; ++j) lanes_[j] = models[std::min(j, n - 1)];  // pad
     Pack();
-    dynamics::WithLoop(models[0]->system, [&](auto loop) {
-      Integrate<decltype(loop)>(n, numerics, results, rerun, stop);
-    });
+    const Composition& c = *models[0]->composition;
+    const bool builtin = WithBuiltinLoop(
+        c.builtin, [&](auto loop) { Integrate<decltype(loop)>(n, numerics, results, rerun, stop); },
+        dynamics::Couplings{}, dynamics::FollowerLaws{});
+    if (!builtin && c.batch_baseline != nullptr)
+      c.batch_baseline(*this, n, numerics, results, rerun, stop);
+  }
+
+  /// The entry of a composition registered outside the library (compose.hpp): this kernel's
+  /// Integrate of Loop, for the composition's batch_baseline.
+  template <class Loop>
+  static void RunLoop(BatchKernel& kernel, std::size_t n, const SimulationParams& numerics,
+                      std::span<RunResult> results, std::span<bool> rerun, const StopToken& stop) {
+    static_cast<Kernel&>(kernel).template Integrate<Loop>(n, numerics, results, rerun, stop);
   }
 
  private:
@@ -60,53 +99,25 @@ class Kernel final : public BatchKernel {
 
   /// The batch model: the structure of lane 0, the parameters of each lane.
   void Pack() {
-    const Model& m = *lanes_[0];
-    ModelT<B>& p = packed_;
-    p.system = m.system;
-    p.layout = m.layout;
-    p.leader.rotor_limits = m.leader.rotor_limits;
-    p.follower.rotor_limits = m.follower.rotor_limits;
-    std::copy(m.admittance.far_end, m.admittance.far_end + 3, p.admittance.far_end);
-    p.beam.rigid = m.beam.rigid;
-    const DisturbanceModel& d = m.disturbance;
-    DisturbanceModelT<B>& e = p.disturbance;
-    e.active = d.active, e.held = d.held, e.fixed_step = d.fixed_step, e.wind = d.wind;
-    e.seed = d.seed, e.sample = d.sample, e.hold_step = d.hold_step;
-    e.force_noise = d.force_noise, e.force_bandwidth = d.force_bandwidth;
-    e.accel_noise = d.accel_noise, e.leader_noise = d.leader_noise;
-    e.turbulence = d.turbulence, e.gust_tau_horizontal = d.gust_tau_horizontal;
-    e.gust_tau_vertical = d.gust_tau_vertical;
-    p.track_effort = m.track_effort;
-    p.track_tilt = m.track_tilt;
+    CopyStructure(*lanes_[0], packed_);
     for (std::size_t j = 0; j < W; ++j) {
-      ForEachParameter(*lanes_[j], p, [j](const double& from, B& to) { to = Lane(to, j, from); });
+      ForEachParameter(*lanes_[j], packed_,
+                       [j](const double& from, B& to) { to = Lane(to, j, from); });
     }
   }
 
+  /// The lanes' held inputs, as the disturbances declare them (disturbance_parts.hpp).
   void PackInputs() {
-    alignas(64) double v[12][W];
+    constexpr std::size_t size = DisturbanceInputs::kSize;
+    alignas(64) double v[size][W];
     for (std::size_t j = 0; j < W; ++j) {
       const DisturbanceInputs& in = noise_[j].inputs();
-      for (int i = 0; i < 3; ++i) {
-        v[i][j] = in.force[i], v[3 + i][j] = in.accel[i];
-        v[6 + i][j] = in.leader_position[i], v[9 + i][j] = in.gust[i];
-      }
+      for (std::size_t i = 0; i < size; ++i) v[i][j] = in.values[i];
     }
-    for (int i = 0; i < 3; ++i) {
-      inputs_.force[i] = B::load_aligned(v[i]), inputs_.accel[i] = B::load_aligned(v[3 + i]);
-      inputs_.leader_position[i] = B::load_aligned(v[6 + i]);
-      inputs_.gust[i] = B::load_aligned(v[9 + i]);
-    }
+    for (std::size_t i = 0; i < size; ++i) inputs_.values[i] = B::load_aligned(v[i]);
   }
 
-  /// Per-lane metric accumulators: MetricSink's, one lane each.
-  struct Metric {
-    B peak = B(0.0), max = B(-std::numeric_limits<double>::infinity());
-    B min = B(std::numeric_limits<double>::infinity()), sum_squares = B(0.0), iae = B(0.0);
-    B effort_squares = B(0.0), previous_abs = B(0.0), final = B(0.0);
-    B third_quarter = B(0.0), last_quarter = B(0.0);  // the envelope's (docs/model.md §12)
-    B previous_rotor[4] = {B(0.0), B(0.0), B(0.0), B(0.0)};
-  };
+  using Metric = ErrorAccumulator<B>;
 
   template <class Loop>
   void Derivatives(const B* x, B* dx, bool held) const {
@@ -115,46 +126,8 @@ class Kernel final : public BatchKernel {
 
   template <class Loop>
   void Advance(B* x, const B* k1, double h, bool held) {
-    constexpr std::size_t n = Loop::kSize;
-    for (std::size_t i = 0; i < n; ++i) tmp_[i] = x[i] + 0.5 * h * k1[i];
-    Derivatives<Loop>(tmp_.data(), k2_.data(), held);
-    for (std::size_t i = 0; i < n; ++i) tmp_[i] = x[i] + 0.5 * h * k2_[i];
-    Derivatives<Loop>(tmp_.data(), k3_.data(), held);
-    for (std::size_t i = 0; i < n; ++i) tmp_[i] = x[i] + h * k3_[i];
-    Derivatives<Loop>(tmp_.data(), k4_.data(), held);
-    for (std::size_t i = 0; i < n; ++i) {
-      x[i] += (h / 6.0) * (k1[i] + 2.0 * (k2_[i] + k3_[i]) + k4_[i]);
-    }
-  }
-
-  /// MetricSink::OnSample on the components the metric reads (z_L, z_F, the follower's rotors).
-  void Sample(std::size_t k, std::size_t outputs, const B* z, double output_step, bool effort,
-              Metric& m) const {
-    const B err = z[0] - z[1];
-    const B abs_err = xsimd::abs(err);
-    if (k > 0) {
-      m.peak = xsimd::select(m.peak < abs_err, abs_err, m.peak);
-      m.max = xsimd::select(m.max < err, err, m.max);
-      m.min = xsimd::select(err < m.min, err, m.min);
-      m.sum_squares += err * err;
-      m.iae += 0.5 * (m.previous_abs + abs_err) * output_step;
-      if (4 * k > 3 * outputs) {
-        m.last_quarter = xsimd::select(m.last_quarter < abs_err, abs_err, m.last_quarter);
-      } else if (2 * k > outputs) {
-        m.third_quarter = xsimd::select(m.third_quarter < abs_err, abs_err, m.third_quarter);
-      }
-      if (effort) {
-        for (std::size_t i = 0; i < 4; ++i) {
-          const B d = (z[2 + i] - m.previous_rotor[i]) / output_step;
-          m.effort_squares += d * d;
-        }
-      }
-    }
-    m.previous_abs = abs_err;
-    m.final = err;
-    if (effort) {
-      for (std::size_t i = 0; i < 4; ++i) m.previous_rotor[i] = z[2 + i];
-    }
+    Rk4Step([&](const B* at, B* dx) { Derivatives<Loop>(at, dx, held); }, x, k1, k2_.data(),
+            k3_.data(), k4_.data(), tmp_.data(), Loop::kSize, h);
   }
 
   /// The lanes of x that MetricSink::DivergenceReason would reject (non-finite, an attitude or a
@@ -271,7 +244,7 @@ class Kernel final : public BatchKernel {
       for (std::size_t j = 0; j < W; ++j) noise_[j].Reset(lanes_[j]->disturbance);
     }
     gather(x);
-    Sample(0, outputs, z, output_step, effort, metric);
+    metric.Add(0, outputs, z, output_step, effort);
     if (held) {
       for (std::size_t j = 0; j < W; ++j) noise_[j].Advance(0);
       PackInputs();
@@ -310,7 +283,7 @@ class Kernel final : public BatchKernel {
                           z[c] = b.h00 * x0_[i] + b.h10 * h * f0_[i] + b.h01 * x[i] +
                                  b.h11 * h * f1[i];
                         }
-                        Sample(j, outputs, z, output_step, effort, metric);
+                        metric.Add(j, outputs, z, output_step, effort);
                         return true;
                       });
       }
@@ -327,7 +300,7 @@ class Kernel final : public BatchKernel {
         stats.rhs_evals += 4 * substeps;
         if (!Check<Loop>(x, n, rerun, dead)) return;
         gather(x);
-        Sample(k, outputs, z, output_step, effort, metric);
+        metric.Add(k, outputs, z, output_step, effort);
         if (held) {
           for (std::size_t j = 0; j < W; ++j) noise_[j].Advance(k);
           PackInputs();
@@ -363,32 +336,26 @@ class Kernel final : public BatchKernel {
   void Finish(std::size_t n, const SimulationParams& numerics, std::size_t outputs,
               const IntegratorStats& stats, const Metric& m, std::span<RunResult> results,
               std::span<const bool> rerun) const {
-    alignas(64) double peak[W], max[W], min[W], squares[W], iae[W], final[W], effort[W];
-    alignas(64) double third[W], last[W];
-    m.peak.store_aligned(peak), m.max.store_aligned(max), m.min.store_aligned(min);
-    m.sum_squares.store_aligned(squares), m.iae.store_aligned(iae);
-    m.final.store_aligned(final), m.effort_squares.store_aligned(effort);
-    m.third_quarter.store_aligned(third), m.last_quarter.store_aligned(last);
-    const auto count = static_cast<double>(outputs);
+    const B* values[] = {&m.peak,           &m.max,   &m.min,           &m.sum_squares, &m.iae,
+                         &m.effort_squares, &m.final, &m.third_quarter, &m.last_quarter};
+    constexpr std::size_t kValues = std::size(values);
+    alignas(64) double lanes[kValues][W];
+    for (std::size_t i = 0; i < kValues; ++i) values[i]->store_aligned(lanes[i]);
     for (std::size_t j = 0; j < n; ++j) {
       if (rerun[j]) continue;
+      ErrorAccumulator<double> one;  // lane j's accumulator
+      double* out[] = {&one.peak,        &one.max,           &one.min,
+                       &one.sum_squares, &one.iae,           &one.effort_squares,
+                       &one.final,       &one.third_quarter, &one.last_quarter};
+      for (std::size_t i = 0; i < kValues; ++i) *out[i] = lanes[i][j];
+      one.count = m.count;
       RunResult& r = results[j];
       r = RunResult{};
       r.status = RunStatus::kOk;
       r.stats = stats;
       r.samples = outputs + 1;
       r.end_time = static_cast<double>(outputs) * numerics.output_step;
-      Metrics& out = r.metrics;
-      out.peak_abs = peak[j], out.max = max[j], out.min = min[j];
-      out.rms =
-          outputs > 0 ? std::sqrt(squares[j] / count) : std::numeric_limits<double>::quiet_NaN();
-      out.iae = iae[j];
-      out.final_value = final[j];
-      if (packed_.track_effort && outputs > 0) out.effort = std::sqrt(effort[j] / (4 * count));
-      if (outputs >= 8) {  // MetricSink::metrics()
-        out.tail_peak = last[j];
-        if (third[j] > 0.0) out.growth = last[j] / third[j];
-      }
+      r.metrics = ToMetrics(one, packed_.track_effort, outputs);
       r.step = numerics.integrator == IntegratorKind::kRk4Dense ? numerics.dense_step
                                                                 : numerics.rk4_step;
     }
@@ -403,3 +370,15 @@ class Kernel final : public BatchKernel {
 };
 
 }  // namespace tandemtune::batch_detail
+
+namespace tandemtune {
+
+/// The baseline (SSE2) kernel's entry for a loop registered outside the library:
+/// RegisterFollowerLaw<Law, BaselineBatch>() (compose.hpp) lets that kernel run its lanes. Only
+/// for x86-64, where SSE2 is every CPU's and needs no flags of its own.
+template <class Loop>
+struct BaselineBatch {
+  static constexpr BatchLoopFn kEntry = &batch_detail::Kernel<xsimd::sse2>::template RunLoop<Loop>;
+};
+
+}  // namespace tandemtune

@@ -225,7 +225,7 @@ class CvodeIntegrator final : public Workspace::Integrator, SundialsProblem {
       }
     }
     if (CVodeReInit(memory_, 0.0, y_) != CV_SUCCESS ||
-        CVodeSStolerances(memory_, numerics.cvode_rtol, numerics.cvode_atol) != CV_SUCCESS ||
+        CVodeSStolerances(memory_, numerics.rtol, numerics.atol) != CV_SUCCESS ||
         CVodeSetMaxNumSteps(memory_, numerics.cvode_max_steps) != CV_SUCCESS) {
       outcome.solver_failed = true;
       outcome.message = CvodeFailure(CV_ILL_INPUT);

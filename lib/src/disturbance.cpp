@@ -53,6 +53,10 @@ void DisturbanceGenerator::Reset(const DisturbanceModel& d) {
   d_ = &d;
   k_ = 0;
   inputs_ = DisturbanceInputs{};
+  double* force = inputs_.Of<dynamics::ForceSensorError>();
+  double* accel = inputs_.Of<dynamics::AccelerometerError>();
+  double* leader = inputs_.Of<dynamics::LeaderPositionNoise>();
+  double* gust = inputs_.Of<dynamics::WindDrag>();
   const double step = d.hold_step;
   // A first-order filter of bandwidth f, sampled: y_k = φ y_{k−1} + σ √(1 − φ²) z_k, φ = e^{−2π f
   // Δ}.
@@ -61,61 +65,65 @@ void DisturbanceGenerator::Reset(const DisturbanceModel& d) {
   double z[4];
   if (d.force_noise > 0.0) {
     RandomStream(d.seed, d.sample, kInitialForce).Normals(0, z);
-    for (int i = 0; i < 3; ++i) inputs_.force[i] = d.force_noise * z[i];
+    for (int i = 0; i < 3; ++i) force[i] = d.force_noise * z[i];
   }
   if (d.turbulence > 0.0) {
     double pv[2], pw[2];  // the stationary variances of the v and w filters' states
     SecondOrder(d.turbulence, d.gust_tau_horizontal, step, gust_v_.phi, gust_v_.l, gust_v_.c, pv);
     SecondOrder(d.turbulence, d.gust_tau_vertical, step, gust_w_.phi, gust_w_.l, gust_w_.c, pw);
     RandomStream(d.seed, d.sample, kInitialGust).Normals(0, z);
-    inputs_.gust[0] = d.turbulence * z[0];
+    gust[0] = d.turbulence * z[0];
     gust_v_.x[0] = std::sqrt(pv[0]) * z[1];
     gust_v_.x[1] = std::sqrt(pv[1]) * z[2];
     gust_w_.x[0] = std::sqrt(pw[0]) * z[3];
     RandomStream(d.seed, d.sample, kInitialGust).Normals(1, z);
     gust_w_.x[1] = std::sqrt(pw[1]) * z[0];
-    inputs_.gust[1] = Output(gust_v_.c, gust_v_.x);
-    inputs_.gust[2] = Output(gust_w_.c, gust_w_.x);
+    gust[1] = Output(gust_v_.c, gust_v_.x);
+    gust[2] = Output(gust_w_.c, gust_w_.x);
   }
   // White noise: interval 0 draws like every other.
   if (d.accel_noise > 0.0) {
     RandomStream(d.seed, d.sample, kAccelNoise).Normals(0, z);
-    for (int i = 0; i < 3; ++i) inputs_.accel[i] = d.accel_noise * z[i];
+    for (int i = 0; i < 3; ++i) accel[i] = d.accel_noise * z[i];
   }
   if (d.leader_noise > 0.0) {
     RandomStream(d.seed, d.sample, kLeaderNoise).Normals(0, z);
-    for (int i = 0; i < 3; ++i) inputs_.leader_position[i] = d.leader_noise * z[i];
+    for (int i = 0; i < 3; ++i) leader[i] = d.leader_noise * z[i];
   }
 }
 
 const DisturbanceInputs& DisturbanceGenerator::Advance(std::size_t k) {
   const DisturbanceModel& d = *d_;
+  double* force = inputs_.Of<dynamics::ForceSensorError>();
+  double* accel = inputs_.Of<dynamics::AccelerometerError>();
+  double* leader = inputs_.Of<dynamics::LeaderPositionNoise>();
+  double* gust = inputs_.Of<dynamics::WindDrag>();
   while (k_ < k) {  // one interval at a time: the filters see every draw
     ++k_;
     double z[4];
     if (d.force_noise > 0.0) {
       RandomStream(d.seed, d.sample, kForceNoise).Normals(k_, z);
       const double gain = d.force_noise * std::sqrt(1.0 - force_phi_ * force_phi_);
-      for (int i = 0; i < 3; ++i) inputs_.force[i] = force_phi_ * inputs_.force[i] + gain * z[i];
+      for (int i = 0; i < 3; ++i) force[i] = force_phi_ * force[i] + gain * z[i];
     }
     if (d.accel_noise > 0.0) {
       RandomStream(d.seed, d.sample, kAccelNoise).Normals(k_, z);
-      for (int i = 0; i < 3; ++i) inputs_.accel[i] = d.accel_noise * z[i];
+      for (int i = 0; i < 3; ++i) accel[i] = d.accel_noise * z[i];
     }
     if (d.leader_noise > 0.0) {
       RandomStream(d.seed, d.sample, kLeaderNoise).Normals(k_, z);
-      for (int i = 0; i < 3; ++i) inputs_.leader_position[i] = d.leader_noise * z[i];
+      for (int i = 0; i < 3; ++i) leader[i] = d.leader_noise * z[i];
     }
     if (d.turbulence > 0.0) {
       double w[4];
       RandomStream(d.seed, d.sample, kGustUV).Normals(k_, z);
       RandomStream(d.seed, d.sample, kGustW).Normals(k_, w);
-      inputs_.gust[0] = gust_u_phi_ * inputs_.gust[0] +
-                        d.turbulence * std::sqrt(1.0 - gust_u_phi_ * gust_u_phi_) * z[0];
+      gust[0] =
+          gust_u_phi_ * gust[0] + d.turbulence * std::sqrt(1.0 - gust_u_phi_ * gust_u_phi_) * z[0];
       Step(gust_v_.phi, gust_v_.l, z[1], z[2], gust_v_.x);
       Step(gust_w_.phi, gust_w_.l, z[3], w[0], gust_w_.x);
-      inputs_.gust[1] = Output(gust_v_.c, gust_v_.x);
-      inputs_.gust[2] = Output(gust_w_.c, gust_w_.x);
+      gust[1] = Output(gust_v_.c, gust_v_.x);
+      gust[2] = Output(gust_w_.c, gust_w_.x);
     }
   }
   return inputs_;

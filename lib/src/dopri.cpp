@@ -128,8 +128,7 @@ class Dp5Integrator final : public Workspace::Integrator {
       dp_.Step(model, n, x0_.data(), h);
       outcome.stats.rhs_evals += 6;
       if (adaptive_) {
-        const double err =
-            dp_.ErrorNorm(n, x0_.data(), h, numerics.cvode_rtol, numerics.cvode_atol);
+        const double err = dp_.ErrorNorm(n, x0_.data(), h, numerics.rtol, numerics.atol);
         const double factor = std::isfinite(err)
                                   ? std::clamp(0.9 * std::pow(std::max(err, 1e-10), -0.2), 0.2, 5.0)
                                   : 0.2;

@@ -6,13 +6,13 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "tandemtune/closed_loop.hpp"
+#include "tandemtune/composition.hpp"
+#include "tandemtune/leader_law.hpp"
 
 namespace tandemtune {
 
 void SetVehicleBody(const Scenario& s, const VehicleParams& body, VehicleModel& v) {
-  v.mass =
-      s.simulation.coupling == Coupling::kPhysical ? body.mass : body.mass + 0.5 * s.payload.mass;
+  v.mass = HasBeam(s.simulation.coupling) ? body.mass : body.mass + 0.5 * s.payload.mass;
   v.thrust_constant = body.thrust_constant;
   v.drag_constant = body.drag_constant;
   v.inertia = body.inertia;
@@ -110,10 +110,10 @@ Model BuildModel(const Scenario& s) {
   a.stiffness = f.stiffness;
   a.derivative_filter_rate = f.derivative_filter_rate;
   const double mass = m.follower.trim_mass;  // docs/model.md §4: P_x = 0.08/m etc.
-  a.p_x = f.p_x / mass;
-  a.p_y = f.p_y / mass;
-  a.d_x = f.d_x / mass;
-  a.d_y = f.d_y / mass;
+  a.kp_x = f.p_x / mass;
+  a.kp_y = f.p_y / mass;
+  a.kd_x = f.d_x / mass;
+  a.kd_y = f.d_y / mass;
   a.p_z = f.p_z;
   a.d_z = f.d_z;
   for (int i = 0; i < 3; ++i) a.far_end[i] = Contains(f.far_end_axes, i);
@@ -128,48 +128,31 @@ Model BuildModel(const Scenario& s) {
   m.min_progress = s.acceptance.min_progress;
   // docs/model.md §9: the beam as a thin cylinder and its grips.
   m.beam = BuildBeam(s);
-  // The composed closed loop of the scenario's coupling, sensor and follower law (docs/design.md):
-  // one SystemKind per combination that exists.
-  const bool physical = s.simulation.coupling == Coupling::kPhysical;
-  switch (f.law) {
-    case FollowerLawKind::kForce:
-      m.system = physical ? SystemKind::kPhysicalForce : SystemKind::kPaperForce;
-      break;
-    case FollowerLawKind::kFarEnd:
-      if (!physical) {
-        throw std::logic_error(fmt::format("no closed loop composes coupling {} and law {}",
-                                           ToString(s.simulation.coupling), ToString(f.law)));
-      }
-      m.system = SystemKind::kPhysicalFarEnd;
-      break;
-    case FollowerLawKind::kPosition:
-      m.system = physical ? SystemKind::kPhysicalPosition : SystemKind::kPaperPosition;
-      break;
+  // The composed closed loop of the scenario's coupling and follower law, with the sensor the
+  // coupling gives that law (docs/design.md, "Compositions").
+  m.composition = FindComposition(s.simulation.coupling, f.law);
+  if (m.composition == nullptr) {
+    throw std::logic_error(fmt::format("no closed loop composes coupling {} and law {}",
+                                       ToString(s.simulation.coupling), ToString(f.law)));
   }
-  m.layout = dynamics::WithLoop(m.system, [](auto loop) -> const StateLayout* {
-    static const StateLayout kLayout = decltype(loop)::MakeLayout();  // one per composition
-    return &kLayout;
-  });
+  m.layout = m.composition->layout;
   return m;
 }
 
 void InitialState(const Model& model, std::span<double> x) {
-  dynamics::WithLoop(model.system, [&](auto loop) { decltype(loop)::Initialize(model, x.data()); });
+  model.composition->initialize(model, x.data());
 }
 
 void EvaluateSignals(const Model& model, std::span<const double> x, std::span<double> out) {
-  dynamics::WithLoop(model.system,
-                     [&](auto loop) { decltype(loop)::Signals(model, x.data(), out.data()); });
+  model.composition->signals(model, x.data(), out.data());
 }
 
 double BeamTilt(const Model& model, std::span<const double> x) {
-  return dynamics::WithLoop(model.system,
-                            [&](auto loop) { return decltype(loop)::Tilt(model, x.data()); });
+  return model.composition->tilt(model, x.data());
 }
 
 Departure CouplingDivergence(const Model& model, std::span<const double> x) {
-  return dynamics::WithLoop(model.system,
-                            [&](auto loop) { return decltype(loop)::Divergence(model, x.data()); });
+  return model.composition->divergence(model, x.data());
 }
 
 bool LeaderStalled(const Model& model, std::span<const double> x) {
@@ -190,18 +173,13 @@ bool LeaderStalled(const Model& model, std::span<const double> x) {
 namespace tandemtune {
 
 bool SameStructure(const Model& a, const Model& b) {
-  const DisturbanceModel &d = a.disturbance, &e = b.disturbance;
-  return a.system == b.system && a.layout == b.layout &&
-         a.leader.rotor_limits == b.leader.rotor_limits &&
-         a.follower.rotor_limits == b.follower.rotor_limits &&
-         std::equal(a.admittance.far_end, a.admittance.far_end + 3, b.admittance.far_end) &&
-         a.beam.rigid == b.beam.rigid && d.active == e.active && d.held == e.held &&
-         d.fixed_step == e.fixed_step && d.wind == e.wind && d.hold_step == e.hold_step &&
-         d.force_noise == e.force_noise && d.force_bandwidth == e.force_bandwidth &&
-         d.accel_noise == e.accel_noise && d.leader_noise == e.leader_noise &&
-         d.turbulence == e.turbulence && d.gust_tau_horizontal == e.gust_tau_horizontal &&
-         d.gust_tau_vertical == e.gust_tau_vertical && a.track_effort == b.track_effort &&
-         a.track_tilt == b.track_tilt && a.min_progress == b.min_progress;
+  return a.composition == b.composition && a.layout == b.layout &&
+         SameStructure(a.leader, b.leader) && SameStructure(a.follower, b.follower) &&
+         SameStructure(a.reference, b.reference) && SameStructure(a.leader_law, b.leader_law) &&
+         SameStructure(a.sensor, b.sensor) && SameStructure(a.admittance, b.admittance) &&
+         SameStructure(a.beam, b.beam) && SameStructure(a.disturbance, b.disturbance) &&
+         a.track_effort == b.track_effort && a.track_tilt == b.track_tilt &&
+         a.min_progress == b.min_progress;
 }
 
 }  // namespace tandemtune

@@ -5,6 +5,7 @@
 #include <cmath>
 
 #include "tandemtune/integrators.hpp"
+#include "tandemtune/run_steps.hpp"
 
 namespace tandemtune {
 namespace {
@@ -17,14 +18,8 @@ struct Rk4Stages {
   // disturbance values `held` (nullptr: none).
   void Advance(const Model& model, std::span<double> x, double h,
                const DisturbanceInputs* held = nullptr) {
-    const std::size_t n = x.size();
-    for (std::size_t i = 0; i < n; ++i) tmp[i] = x[i] + 0.5 * h * k1[i];
-    EvaluateDerivatives(model, tmp.data(), k2.data(), held);
-    for (std::size_t i = 0; i < n; ++i) tmp[i] = x[i] + 0.5 * h * k2[i];
-    EvaluateDerivatives(model, tmp.data(), k3.data(), held);
-    for (std::size_t i = 0; i < n; ++i) tmp[i] = x[i] + h * k3[i];
-    EvaluateDerivatives(model, tmp.data(), k4.data(), held);
-    for (std::size_t i = 0; i < n; ++i) x[i] += (h / 6.0) * (k1[i] + 2.0 * (k2[i] + k3[i]) + k4[i]);
+    Rk4Step([&](const double* at, double* dx) { EvaluateDerivatives(model, at, dx, held); },
+            x.data(), k1.data(), k2.data(), k3.data(), k4.data(), tmp.data(), x.size(), h);
   }
 };
 

@@ -4,6 +4,8 @@
 
 #include <cmath>
 
+#include "tandemtune/composition.hpp"
+#include "tandemtune/run_numerics.hpp"
 #include "tandemtune/scenario_schema.hpp"
 
 namespace tandemtune {
@@ -52,37 +54,10 @@ bool HasWind(const Scenario& s) {
 
 RotorBoundsInfo RotorBounds(const Scenario& s) {
   RotorBoundsInfo b;
-  b.on = s.vehicle.rotor_max > 0.0 || s.simulation.coupling == Coupling::kPhysical;
+  b.on = s.vehicle.rotor_max > 0.0 || HasBeam(s.simulation.coupling);
   b.min = s.vehicle.rotor_min;
   b.max = s.vehicle.rotor_max > 0.0 ? s.vehicle.rotor_max : kPhysicalRotorMax;
   return b;
-}
-
-SimulationParams ResolveIntegrator(const Scenario& s) {
-  return ResolveIntegrator(s.simulation, RotorBounds(s).on, HasHeldNoise(s));
-}
-
-SimulationParams ResolveIntegrator(const SimulationParams& numerics, bool rotor_limits,
-                                   bool held_noise) {
-  SimulationParams r = numerics;
-  if (r.coupling == Coupling::kPhysical) r.rk4_step = r.stiff_rk4_step;
-  if (r.cvode_linear_solver == LinearSolverKind::kAuto) {
-    r.cvode_linear_solver = r.cvode_jacobian == JacobianKind::kAutodiff ? LinearSolverKind::kSparse
-                                                                        : LinearSolverKind::kDense;
-  }
-  if (r.integrator != IntegratorKind::kAuto) return r;
-  if (held_noise) {
-    r.integrator = IntegratorKind::kRk4;
-  } else if (r.coupling == Coupling::kPhysical) {
-    r.integrator = IntegratorKind::kCvode;
-    r.cvode_method = CvodeMethod::kBdf;
-    r.cvode_rtol = r.stiff_rtol;
-    r.cvode_atol = r.stiff_atol;
-    r.cvode_max_order = r.stiff_max_order;
-  } else {
-    r.integrator = rotor_limits ? IntegratorKind::kRk4 : IntegratorKind::kRk4Dense;
-  }
-  return r;
 }
 
 std::string Validate(const Scenario& scenario) {
@@ -102,11 +77,11 @@ std::string Validate(const Scenario& scenario) {
     return fmt::format("simulation.output_step: gives more than 1e8 output samples (got {})",
                        sim.output_step);
   }
-  const bool physical = sim.coupling == Coupling::kPhysical;
+  const bool physical = HasBeam(sim.coupling), stiff = IsStiff(sim.coupling);
   const SimulationParams resolved = ResolveIntegrator(scenario);
   if (resolved.integrator == IntegratorKind::kRk4) {
     std::string p =
-        StepRule(physical ? "simulation.stiff_rk4_step" : "simulation.rk4_step", resolved.rk4_step,
+        StepRule(stiff ? "simulation.stiff_rk4_step" : "simulation.rk4_step", resolved.rk4_step,
                  sim.horizon, "simulation.output_step", sim.output_step);
     if (!p.empty()) return p;
   }
@@ -177,9 +152,8 @@ std::string Validate(const Scenario& scenario) {
     return "simulation.cvode_linear_solver: sparse needs simulation.cvode_jacobian = autodiff "
            "(CVODE's difference quotients fill a dense matrix)";
   }
-  if (!physical && scenario.follower.law == FollowerLawKind::kFarEnd) {
-    return "follower.law: far_end needs simulation.coupling = physical (it reads the beam's "
-           "direction at the grip)";
+  if (std::string p = CompositionProblem(sim.coupling, scenario.follower.law); !p.empty()) {
+    return p;
   }
   const AttitudeParams& att = scenario.attitude;
   if (att.gain_mode == AttitudeGainMode::kExplicit) {

@@ -7,16 +7,14 @@
 #include <cmath>
 #include <limits>
 
+#include "tandemtune/composition.hpp"
+#include "tandemtune/run_numerics.hpp"
 #include "tandemtune/text.hpp"
 
 namespace tandemtune {
 namespace {
 
-constexpr std::string_view kIntegrators[] = {"rk4", "cvode",  "rk4_dense", "auto",
-                                             "dp5", "dopri5", "dirk"};
-constexpr std::string_view kCouplings[] = {"paper", "physical"};
 constexpr std::string_view kSensors[] = {"force_imu"};
-constexpr std::string_view kFollowerLaws[] = {"force", "far_end", "position"};
 constexpr std::string_view kAxisSets[] = {"x", "y", "z", "xy", "xz", "yz", "xyz"};
 constexpr std::string_view kGripKinds[] = {"pin", "rigid"};
 constexpr std::string_view kJacobians[] = {"autodiff", "differences"};
@@ -46,6 +44,15 @@ constexpr std::string_view kStiffMethods[] = {"explicit", "bdf"};
     KEY, "", DESC, ParamType::kChoice, 0.0, double(std::size(NAMES) - 1), false, false, NAMES, \
         [](const Scenario& s) -> double { return static_cast<double>(s.FIELD); },              \
         [](Scenario& s, double v) { s.FIELD = static_cast<ENUM>(static_cast<int>(v)); }        \
+  }
+
+// A choice whose names a list of the library gives: the parts of one kind (composition.hpp),
+// the integrators (run_numerics.hpp).
+#define TT_LIST_CHOICE(KEY, FIELD, ENUM, NAMES_OF, DESC)                                          \
+  ParameterInfo {                                                                                 \
+    KEY, "", DESC, ParamType::kChoice, 0.0, 0.0, false, false, {},                                \
+        [](const Scenario& s) -> double { return static_cast<double>(s.FIELD); },                 \
+        [](Scenario& s, double v) { s.FIELD = static_cast<ENUM>(static_cast<int>(v)); }, NAMES_OF \
   }
 
 const std::array kParameters = {
@@ -125,10 +132,11 @@ const std::array kParameters = {
     TT_CHOICE("follower.sensor", follower.sensor, SensorKind, kSensors,
               "what the follower measures: force_imu (grip force, filtered IMU acceleration; "
               "physical: the six-axis grip sensor and the beam's direction at the grip)"),
-    TT_CHOICE("follower.law", follower.law, FollowerLawKind, kFollowerLaws,
-              "force: the admittance law on the measured force; far_end: contact motion rebuilt "
-              "from the beam's far end (physical only); position: a benchmark told the leader's "
-              "position"),
+    TT_LIST_CHOICE(
+        "follower.law", follower.law, FollowerLawKind, &FollowerLawNames,
+        "force: the admittance law on the measured force; far_end: contact motion rebuilt "
+        "from the beam's far end (physical only); position: a benchmark told the leader's "
+        "position"),
     TT_CHOICE("follower.far_end_axes", follower.far_end_axes, AxisSet, kAxisSets,
               "the axes in which far_end rebuilds the contact motion from the beam"),
     TT_REAL("follower.virtual_mass.x", follower.virtual_mass[0], "kg", 0.0, false, 1e4, false,
@@ -178,18 +186,19 @@ const std::array kParameters = {
             "T, simulated time"),
     TT_REAL("simulation.output_step", simulation.output_step, "s", 1e-9, false, 100.0, false,
             "output and metric sampling period; divides the horizon"),
-    TT_CHOICE("simulation.integrator", simulation.integrator, IntegratorKind, kIntegrators,
-              "auto (rk4_dense for paper; for physical, stiff_method), rk4_dense (RK4 with dense "
-              "output), rk4 (step divides the output step), SUNDIALS cvode, dp5 (Dormand-Prince "
-              "at dense_step), dopri5 (the adaptive pair at cvode_rtol) or dirk (ARKODE's "
-              "implicit RK at cvode_rtol)"),
+    TT_LIST_CHOICE(
+        "simulation.integrator", simulation.integrator, IntegratorKind, &IntegratorNames,
+        "auto (rk4_dense for paper; for physical, stiff_method), rk4_dense (RK4 with dense "
+        "output), rk4 (step divides the output step), SUNDIALS cvode, dp5 (Dormand-Prince "
+        "at dense_step), dopri5 (the adaptive pair at cvode_rtol) or dirk (ARKODE's "
+        "implicit RK at cvode_rtol)"),
     TT_REAL("simulation.rk4_step", simulation.rk4_step, "s", 1e-12, false, 100.0, false,
             "RK4 step; divides the output step"),
     TT_REAL("simulation.dense_step", simulation.dense_step, "s", 1e-12, false, 100.0, false,
             "rk4_dense step; divides the horizon"),
-    TT_REAL("simulation.cvode_rtol", simulation.cvode_rtol, "-", 1e-14, false, 0.1, false,
+    TT_REAL("simulation.cvode_rtol", simulation.rtol, "-", 1e-14, false, 0.1, false,
             "CVODE relative tolerance"),
-    TT_REAL("simulation.cvode_atol", simulation.cvode_atol, "state units", 1e-16, false, 1.0, false,
+    TT_REAL("simulation.cvode_atol", simulation.atol, "state units", 1e-16, false, 1.0, false,
             "CVODE absolute tolerance, every state"),
     TT_CHOICE("simulation.cvode_method", simulation.cvode_method, CvodeMethod, kCvodeMethods,
               "CVODE method: adams (fixed-point iteration) or bdf (Newton, for stiff systems)"),
@@ -221,8 +230,8 @@ const std::array kParameters = {
                "CVODE maximum order (BDF uses at most 5)"),
     TT_INTEGER("simulation.cvode_max_steps", simulation.cvode_max_steps, 1.0, 1e9,
                "CVODE internal steps allowed between two output samples"),
-    TT_CHOICE("simulation.coupling", simulation.coupling, Coupling, kCouplings,
-              "paper (the vehicles never touch) or physical (a rigid beam held by two grips)"),
+    TT_LIST_CHOICE("simulation.coupling", simulation.coupling, Coupling, &CouplingNames,
+                   "paper (the vehicles never touch) or physical (a rigid beam held by two grips)"),
     TT_REAL("simulation.divergence_angle", simulation.divergence_angle, "rad", 0.0, true,
             1.5707963267948966, true, "|roll| or |pitch| at which a run diverges"),
     TT_REAL("simulation.divergence_half_width", simulation.divergence_half_width, "m", 1e-3, false,
@@ -337,22 +346,29 @@ const char* EnumName(Enum value, const std::string_view (&names)[N]) {
   return index < N ? names[index].data() : "?";
 }
 
+// The same for a list the library gives (names of string literals, so data() ends in a NUL).
+template <class Enum>
+const char* NameAt(std::span<const std::string_view> names, Enum value) {
+  const auto index = static_cast<std::size_t>(value);
+  return index < names.size() ? names[index].data() : "?";
+}
+
 }  // namespace
 
 const char* ToString(IntegratorKind kind) {
-  return EnumName(kind, kIntegrators);
+  return NameAt(IntegratorNames(), kind);
 }
 const char* ToString(MetricKind kind) {
   return EnumName(kind, kMetrics);
 }
 const char* ToString(Coupling coupling) {
-  return EnumName(coupling, kCouplings);
+  return NameAt(CouplingNames(), coupling);
 }
 const char* ToString(SensorKind kind) {
   return EnumName(kind, kSensors);
 }
 const char* ToString(FollowerLawKind kind) {
-  return EnumName(kind, kFollowerLaws);
+  return NameAt(FollowerLawNames(), kind);
 }
 const char* ToString(AttitudeGainMode mode) {
   return EnumName(mode, kGainModes);
@@ -443,7 +459,7 @@ std::string BoundText(double v, ParamType type) {
 std::string RangeText(const ParameterInfo& info) {
   if (info.type == ParamType::kChoice) {
     std::string out;
-    for (std::string_view c : info.choices) {
+    for (std::string_view c : info.Choices()) {
       if (!out.empty()) out += " | ";
       out += c;
     }
@@ -466,7 +482,8 @@ std::string FormatValue(const ParameterInfo& info, double value) {
   switch (info.type) {
     case ParamType::kChoice: {
       const auto index = static_cast<std::size_t>(value);
-      return index < info.choices.size() ? std::string(info.choices[index]) : "?";
+      const auto names = info.Choices();
+      return index < names.size() ? std::string(names[index]) : "?";
     }
     case ParamType::kInteger:
       // Beyond what a long long holds (2^63) the cast is undefined: such a number is shown as the
@@ -479,7 +496,9 @@ std::string FormatValue(const ParameterInfo& info, double value) {
   return fmt::format("{}", value);
 }
 
-std::string CheckValue(const ParameterInfo& info, double value) {
+std::string CheckValue(const ParameterInfo& given, double value) {
+  ParameterInfo info = given;
+  if (info.type == ParamType::kChoice) info.upper = double(info.Choices().size()) - 1.0;
   if (!std::isfinite(value)) return fmt::format("must be a finite number (got {})", value);
   if (info.type == ParamType::kInteger && value != std::floor(value)) {
     return fmt::format("must be a whole number (got {})", value);
@@ -498,8 +517,9 @@ std::string CheckValue(const ParameterInfo& info, double value) {
 std::string ParseValue(const ParameterInfo& info, std::string_view text, double* value) {
   text = Trim(text);
   if (info.type == ParamType::kChoice) {
-    for (std::size_t i = 0; i < info.choices.size(); ++i) {
-      if (info.choices[i] == text) {
+    const auto names = info.Choices();
+    for (std::size_t i = 0; i < names.size(); ++i) {
+      if (names[i] == text) {
         *value = static_cast<double>(i);
         return {};
       }

@@ -7,9 +7,10 @@
 #include <limits>
 
 #include "tandemtune/batch.hpp"
+#include "tandemtune/composition.hpp"
 #include "tandemtune/disturbance.hpp"
-#include "tandemtune/dynamics.hpp"
 #include "tandemtune/integrators.hpp"
+#include "tandemtune/run_steps.hpp"
 #include "tandemtune/spectrum.hpp"
 
 namespace tandemtune {
@@ -18,8 +19,7 @@ namespace {
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
 
 // Checks divergence (docs/model.md §5), forwards the sample to the observer and accumulates the
-// Err_z metrics over k = 1 … N (t = 0 excluded from all but the IAE trapezoid, which starts at t =
-// 0).
+// Err_z metrics (ErrorAccumulator, run_steps.hpp, which the batch kernel's lanes share).
 class MetricSink final : public SampleSink {
  public:
   MetricSink(const Model& model, const SimulationParams& numerics, SampleObserver* observer,
@@ -36,7 +36,7 @@ class MetricSink final : public SampleSink {
                     model.layout->follower() + vehicle_state::kRotor + 2,
                     model.layout->follower() + vehicle_state::kRotor + 3},
         vehicles_{model.layout->leader(), model.layout->follower()},
-        coupling_checks_(model.layout->Block("coupling").size > 0) {
+        coupling_checks_(model.composition->coupling_states) {
     if (model.disturbance.held) noise_.Reset(model.disturbance);
   }
 
@@ -76,33 +76,10 @@ class MetricSink final : public SampleSink {
     if (observer_ != nullptr) observer_->OnSample(k, t, x);
     ++samples_;
     end_time_ = t;
-    const double err = x[components_[0]] - x[components_[1]];
-    const double abs_err = std::abs(err);
-    if (k > 0) {
-      peak_ = std::max(peak_, abs_err);
-      max_ = std::max(max_, err);
-      min_ = std::min(min_, err);
-      sum_squares_ += err * err;
-      iae_ += 0.5 * (previous_abs_ + abs_err) * output_step_;
-      ++count_;
-      // docs/model.md §12: the envelope's last two quarters, (N/2, 3N/4] and (3N/4, N].
-      if (4 * k > 3 * outputs_) {
-        last_quarter_ = std::max(last_quarter_, abs_err);
-      } else if (2 * k > outputs_) {
-        third_quarter_ = std::max(third_quarter_, abs_err);
-      }
-      if (model_.track_effort) {  // docs/robust.md: the follower's rotor-speed rates
-        for (std::size_t i = 2; i < 6; ++i) {
-          const double d = (x[components_[i]] - previous_rotor_[i - 2]) / output_step_;
-          effort_squares_ += d * d;
-        }
-      }
-    }
-    previous_abs_ = abs_err;
-    final_ = err;
-    if (model_.track_effort) {
-      for (std::size_t i = 2; i < 6; ++i) previous_rotor_[i - 2] = x[components_[i]];
-    }
+    const std::size_t wanted = model_.track_effort ? 6 : 2;
+    double z[6];
+    for (std::size_t c = 0; c < wanted; ++c) z[c] = x[components_[c]];
+    errors_.Add(k, outputs_, z, output_step_, model_.track_effort);
     if (model_.track_tilt) tilt_ = std::max(tilt_, std::abs(BeamTilt(model_, x)));
     if (model_.disturbance.held) noise_.Advance(k);  // the values held over [t_k, t_{k+1})
     return true;
@@ -137,21 +114,8 @@ class MetricSink final : public SampleSink {
   double end_time() const { return end_time_; }
 
   Metrics metrics() const {
-    Metrics m;
-    m.peak_abs = peak_;
-    m.max = max_;
-    m.min = min_;
-    m.rms = count_ > 0 ? std::sqrt(sum_squares_ / static_cast<double>(count_)) : kNaN;
-    m.iae = iae_;
-    m.final_value = final_;
-    if (model_.track_effort && count_ > 0) {
-      m.effort = std::sqrt(effort_squares_ / static_cast<double>(4 * count_));
-    }
+    Metrics m = ToMetrics(errors_, model_.track_effort, outputs_);
     if (model_.track_tilt) m.tilt = tilt_;
-    if (outputs_ >= 8) {
-      m.tail_peak = last_quarter_;
-      if (third_quarter_ > 0.0) m.growth = last_quarter_ / third_quarter_;
-    }
     return m;
   }
 
@@ -170,18 +134,8 @@ class MetricSink final : public SampleSink {
   Departure departure_;
   std::size_t samples_ = 0;
   double end_time_ = 0.0;
-  double peak_ = 0.0;
-  double max_ = -std::numeric_limits<double>::infinity();
-  double min_ = std::numeric_limits<double>::infinity();
-  double sum_squares_ = 0.0;
-  double iae_ = 0.0;
-  double effort_squares_ = 0.0;
+  ErrorAccumulator<double> errors_;  // the Err_z metrics (run_steps.hpp)
   double tilt_ = 0.0;
-  double third_quarter_ = 0.0, last_quarter_ = 0.0;  // the envelope's peaks there
-  double previous_rotor_[4] = {0.0, 0.0, 0.0, 0.0};
-  double previous_abs_ = 0.0;
-  double final_ = kNaN;
-  std::size_t count_ = 0;
 };
 
 }  // namespace
@@ -278,36 +232,18 @@ double Metrics::Get(MetricKind kind) const {
 
 void EvaluateDerivatives(const Model& model, const double* x, double* dx,
                          const DisturbanceInputs* held) {
-  dynamics::WithLoop(model.system,
-                     [&](auto loop) { decltype(loop)::Derivatives(model, x, dx, held); });
+  model.composition->derivatives(model, x, dx, held);
 }
 
 Workspace::Workspace() = default;
 Workspace::~Workspace() = default;
 
 Workspace::Integrator& Workspace::GetIntegrator(IntegratorKind kind) {
-  switch (kind) {
-    case IntegratorKind::kCvode:
-      if (!cvode_) cvode_ = MakeCvodeIntegrator();
-      return *cvode_;
-    case IntegratorKind::kRk4Dense:
-    case IntegratorKind::kAuto:  // resolved before (ResolveIntegrator); never reaches here
-      if (!rk4_dense_) rk4_dense_ = MakeRk4DenseIntegrator();
-      return *rk4_dense_;
-    case IntegratorKind::kDp5:
-      if (!dp5_) dp5_ = MakeDp5Integrator(false);
-      return *dp5_;
-    case IntegratorKind::kDopri5:
-      if (!dopri5_) dopri5_ = MakeDp5Integrator(true);
-      return *dopri5_;
-    case IntegratorKind::kDirk:
-      if (!dirk_) dirk_ = MakeArkodeIntegrator();
-      return *dirk_;
-    case IntegratorKind::kRk4:
-      break;
-  }
-  if (!rk4_) rk4_ = MakeRk4Integrator();
-  return *rk4_;
+  // auto never reaches here (ResolveRun resolves it); it would get rk4_dense.
+  if (kind == IntegratorKind::kAuto) kind = IntegratorKind::kRk4Dense;
+  std::unique_ptr<Integrator>& slot = integrators_[static_cast<std::size_t>(kind)];
+  if (!slot) slot = MakeIntegrator(kind);
+  return *slot;
 }
 
 namespace {
@@ -358,100 +294,7 @@ RunResult SimulateOnce(const Model& model, const SimulationParams& numerics, Wor
   return result;
 }
 
-// The step of a fixed-step integrator; nullptr for CVODE.
-double* FixedStep(SimulationParams& numerics) {
-  switch (numerics.integrator) {
-    case IntegratorKind::kRk4:
-      return &numerics.rk4_step;
-    case IntegratorKind::kRk4Dense:
-    case IntegratorKind::kDp5:
-      return &numerics.dense_step;
-    case IntegratorKind::kCvode:
-    case IntegratorKind::kAuto:
-    case IntegratorKind::kDopri5:
-    case IntegratorKind::kDirk:
-      break;
-  }
-  return nullptr;
-}
-
 }  // namespace
-
-namespace {
-
-// CVODE BDF at the given tolerances and maximum order; the rest as `numerics` says.
-SimulationParams Bdf(SimulationParams bdf, double rtol, double atol, int max_order) {
-  bdf.integrator = IntegratorKind::kCvode;
-  bdf.cvode_method = CvodeMethod::kBdf;
-  bdf.cvode_rtol = rtol;
-  bdf.cvode_atol = atol;
-  bdf.cvode_max_order = max_order;
-  return bdf;
-}
-
-// CVODE BDF at the stiff path's tolerances (docs/performance.md).
-SimulationParams StiffBdf(const SimulationParams& numerics, bool rotor_limits) {
-  return ResolveIntegrator(
-      Bdf(numerics, numerics.stiff_rtol, numerics.stiff_atol, numerics.stiff_max_order),
-      rotor_limits, false);
-}
-
-// The accurate reference: CVODE BDF at rtol 1e-9, atol 1e-11, the exact Jacobian
-// (docs/performance.md, "The verdict guard").
-SimulationParams ReferenceBdf(const SimulationParams& numerics, bool rotor_limits) {
-  SimulationParams bdf = Bdf(numerics, kReferenceRtol, kReferenceAtol, 5);
-  bdf.cvode_jacobian = JacobianKind::kAutodiff;
-  bdf.cvode_linear_solver = LinearSolverKind::kAuto;
-  return ResolveIntegrator(bdf, rotor_limits, false);
-}
-
-}  // namespace
-
-SimulationParams ReferenceNumerics(const Model& model, const SimulationParams& numerics) {
-  return ReferenceBdf(numerics, model.leader.rotor_limits);
-}
-
-SimulationParams ResolveRun(const Model& model, const SimulationParams& numerics) {
-  const bool limits = model.leader.rotor_limits, held = model.disturbance.fixed_step;
-  SimulationParams r = ResolveIntegrator(numerics, limits, held);
-  if (numerics.integrator != IntegratorKind::kAuto) return r;  // the user's integrator stands
-  // The verdict guard (docs/performance.md): the explicit step from the loop's modes at hover,
-  // so that RK4's numerical damping hides no growth and makes none.
-  const Spectrum spectrum = HoverSpectrum(model);
-  if (!spectrum.trusted) return r;  // a non-finite Jacobian: the run says the rest
-  if (HasGrowingMode(spectrum)) {
-    // A loop unstable at hover: where its growth ends (a limit, saturated rotors, a tilt) is
-    // sensitive to every error, so the reference integrates it; held noise keeps RK4 on the
-    // samples, at an eighth of the guarded step.
-    if (!held) return ReferenceBdf(numerics, limits);
-    const double h =
-        GuardedRk4Step(spectrum, r.rk4_step, numerics.horizon, numerics.stiff_step_factor) / 8.0;
-    r.rk4_step = numerics.output_step / std::ceil(numerics.output_step / h);
-    return r;
-  }
-  const bool explicit_stiff =
-      r.integrator == IntegratorKind::kCvode && numerics.stiff_method == StiffMethod::kExplicit;
-  if (r.integrator == IntegratorKind::kRk4) {  // held noise or rotor bounds: steps on the samples
-    const double h =
-        GuardedRk4Step(spectrum, r.rk4_step, numerics.horizon, numerics.stiff_step_factor);
-    if (h == r.rk4_step) return r;
-    if (!held && h < numerics.stiff_min_step) return StiffBdf(numerics, limits);
-    r.rk4_step = numerics.output_step / std::ceil(numerics.output_step / h);
-    return r;
-  }
-  if (r.integrator != IntegratorKind::kRk4Dense && !explicit_stiff) return r;  // BDF asked for
-  const double h =
-      GuardedRk4Step(spectrum, numerics.dense_step, numerics.horizon, numerics.stiff_step_factor);
-  if (r.integrator == IntegratorKind::kRk4Dense && h == numerics.dense_step) return r;
-  if (h < numerics.stiff_min_step) return StiffBdf(numerics, limits);
-  // The step count rounded up to a multiple of 16, so that the runs of one mass share it and
-  // batch together.
-  constexpr double kMultiple = 16.0;
-  const double steps = kMultiple * std::ceil(numerics.horizon / h / kMultiple);
-  r.integrator = IntegratorKind::kRk4Dense;
-  r.dense_step = numerics.horizon / steps;
-  return r;
-}
 
 RunResult Simulate(const Model& model, const SimulationParams& numerics, Workspace& workspace,
                    SampleObserver* observer, StopToken stop) {
@@ -530,8 +373,8 @@ RunResult SimulateWithRetries(const Model& model, const SimulationParams& numeri
   // held noise alone cannot take (docs/performance.md, "The verdict guard").
   if (numerics.integrator == IntegratorKind::kAuto && !model.disturbance.fixed_step) {
     if (observer != nullptr) observer->Restart();
-    RunResult bdf = SimulateOnce(model, StiffBdf(numerics, model.leader.rotor_limits), workspace,
-                                 observer, stop);
+    RunResult bdf = SimulateOnce(model, StiffNumerics(numerics, model.leader.rotor_limits),
+                                 workspace, observer, stop);
     bdf.stats.steps += total.steps;
     bdf.stats.rhs_evals += total.rhs_evals;
     bdf.halvings = kMaxStepHalvings;
@@ -553,12 +396,12 @@ RunResult SimulateResolved(const Model& model, const SimulationParams& numerics,
   // So does it where the stiff path's loose BDF gave up.
   const bool stiff_bdf_failed = result.status == RunStatus::kFailed &&
                                 resolved.integrator == IntegratorKind::kCvode &&
-                                resolved.cvode_rtol != kReferenceRtol;
+                                resolved.rtol != kReferenceRtol;
   if (numerics.integrator == IntegratorKind::kAuto && (result.saturated || stiff_bdf_failed) &&
       result.status != RunStatus::kStopped && !model.disturbance.fixed_step) {
     if (observer != nullptr) observer->Restart();
-    RunResult reference = SimulateOnce(model, ReferenceBdf(numerics, model.leader.rotor_limits),
-                                       workspace, observer, stop);
+    RunResult reference =
+        SimulateOnce(model, ReferenceNumerics(model, numerics), workspace, observer, stop);
     reference.stats.steps += result.stats.steps;
     reference.stats.rhs_evals += result.stats.rhs_evals;
     reference.saturated = result.saturated;

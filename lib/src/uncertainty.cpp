@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "tandemtune/composition.hpp"
 #include "tandemtune/random.hpp"
 
 namespace tandemtune {
@@ -38,7 +39,7 @@ void SetDisturbances(const Scenario& s, std::uint64_t sample, DisturbanceModel& 
     d.wind_mean[i] = w.mean[i];
   }
   d.drag = w.drag;
-  d.beam_drag = s.simulation.coupling == Coupling::kPhysical ? w.beam_drag : 0.0;
+  d.beam_drag = HasBeam(s.simulation.coupling) ? w.beam_drag : 0.0;
   d.seed = static_cast<std::uint64_t>(s.monte_carlo.seed);
   d.sample = sample;
   d.force_noise = p.force_sensor.noise;

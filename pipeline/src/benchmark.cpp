@@ -71,8 +71,8 @@ Scenario Integrated(Scenario s, IntegratorKind kind, double rtol,
                     CvodeMethod method = CvodeMethod::kAdams) {
   s.simulation.integrator = kind;
   s.simulation.cvode_method = method;
-  s.simulation.cvode_rtol = rtol;
-  s.simulation.cvode_atol = rtol * 1e-2;
+  s.simulation.rtol = rtol;
+  s.simulation.atol = rtol * 1e-2;
   return s;
 }
 
@@ -256,8 +256,8 @@ std::string RunBenchmark(const BenchOptions& o,
       s.simulation.dense_step = c.value;
     }
     if (c.kind == IntegratorKind::kCvode || c.kind == IntegratorKind::kDopri5) {
-      s.simulation.cvode_rtol = c.value;
-      s.simulation.cvode_atol = c.value * 1e-2;
+      s.simulation.rtol = c.value;
+      s.simulation.atol = c.value * 1e-2;
     }
     if (const std::string problem = Validate(s); !problem.empty()) {
       throw std::logic_error(fmt::format("bench configuration: {}", problem));

@@ -41,13 +41,13 @@ std::vector<Setting> Settings(const SimulationParams& base) {
       n.integrator = IntegratorKind::kCvode;
       n.cvode_method = CvodeMethod::kBdf;
       n.cvode_jacobian = jacobian;
-      n.cvode_rtol = rtol;
+      n.rtol = rtol;
       // The default's own atol at the default's rtol (the step counts are sensitive to its last
       // digits), else two decades below rtol.
-      n.cvode_atol = rtol == resolved.cvode_rtol ? resolved.cvode_atol : rtol * 1e-2;
+      n.atol = rtol == resolved.rtol ? resolved.atol : rtol * 1e-2;
       n.cvode_max_order = resolved.cvode_max_order;  // base is physical: resolved is BDF
       out.push_back({fmt::format("bdf {} rtol {}", ToString(jacobian), rtol), n, false});
-      if (jacobian == JacobianKind::kAutodiff && rtol == resolved.cvode_rtol) {
+      if (jacobian == JacobianKind::kAutodiff && rtol == resolved.rtol) {
         n.cvode_linear_solver = LinearSolverKind::kDense;
         out.push_back({fmt::format("bdf {} dense rtol {}", ToString(jacobian), rtol), n, false});
       }
@@ -99,8 +99,8 @@ std::string RunPhysicalBenchmark(const PhysicalBenchOptions& o,
         SimulationParams tight = s.simulation;
         tight.integrator = IntegratorKind::kCvode;
         tight.cvode_method = CvodeMethod::kBdf;
-        tight.cvode_rtol = 1e-10;
-        tight.cvode_atol = 1e-12;
+        tight.rtol = 1e-10;
+        tight.atol = 1e-12;
         const RunResult reference = Simulate(model, tight, workspace);
         say(fmt::format("  {} law, {} grip, {} kg: reference {}{}", ToString(law), ToString(grip),
                         mass, ToString(reference.status),

@@ -131,7 +131,7 @@ std::string RunReport(const Scenario& scenario, const RunResult& run, double wal
       break;
     case IntegratorKind::kDopri5:
     case IntegratorKind::kDirk:
-      integrator += fmt::format(" (rtol {}, atol {})", numerics.cvode_rtol, numerics.cvode_atol);
+      integrator += fmt::format(" (rtol {}, atol {})", numerics.rtol, numerics.atol);
       break;
     case IntegratorKind::kRk4:
       integrator += fmt::format(" (step {} s{})", numerics.rk4_step, halved);
@@ -143,7 +143,7 @@ std::string RunReport(const Scenario& scenario, const RunResult& run, double wal
               ? fmt::format("BDF, {} Jacobian, {} LU", ToString(numerics.cvode_jacobian),
                             ToString(numerics.cvode_linear_solver))
               : "Adams",
-          numerics.cvode_rtol, numerics.cvode_atol);
+          numerics.rtol, numerics.atol);
       break;
     case IntegratorKind::kAuto:
       break;

@@ -9,6 +9,8 @@
 #include <memory>
 #include <span>
 
+#include "tandemtune/composition.hpp"
+#include "tandemtune/run_numerics.hpp"
 #include "tandemtune/simulator.hpp"
 
 namespace tandemtune {
@@ -28,22 +30,22 @@ class BatchKernel {
   virtual ~BatchKernel();  // out of line (batch.cpp): no kernel file emits the vtable
   virtual std::size_t width() const = 0;
   virtual const char* instruction_set() const = 0;
+  /// Whether this kernel integrates the composition: every one of the library's, and on the
+  /// baseline kernel those registered with a batch entry (compose.hpp).
+  virtual bool Supports(const Composition& composition) const = 0;
   virtual void Run(std::span<const Model* const> models, const SimulationParams& resolved,
                    std::span<RunResult> results, std::span<bool> rerun, StopToken stop) = 0;
 };
 
 /// The kernel for this CPU, or nullptr where no SIMD kernel was built.
 std::unique_ptr<BatchKernel> MakeBatchKernel();
+/// The baseline instruction set's kernel (SSE2 on x86-64: every such CPU has it), or nullptr.
+std::unique_ptr<BatchKernel> MakeBaselineBatchKernel();
 
 /// Lanes per batch on this CPU (1: no batches), and the instruction set's name ("avx512f",
 /// "avx2", "sse2", "none").
 std::size_t BatchWidth();
 const char* BatchInstructionSet();
-
-/// Whether a run with these numerics (resolved: ResolveRun) can be a lane of a batch: a fixed-step
-/// RK4 (rk4 or rk4_dense), no tilt tracking (it reads whole states at every sample). Others run
-/// alone.
-bool Batchable(const Model& model, const SimulationParams& resolved);
 
 /// results[i] = Simulate(*runs[i].model, *runs[i].numerics, workspace, nullptr, stop), bit for bit;
 /// consecutive batchable runs of one structure and resolved numerics go through the kernel W at a

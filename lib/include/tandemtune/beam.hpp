@@ -7,6 +7,8 @@
 #include <cmath>
 #include <cstddef>
 #include <string>
+#include <string_view>
+#include <type_traits>
 #include <vector>
 
 #include "tandemtune/coupling.hpp"
@@ -88,7 +90,14 @@ inline Mat3<T> EulerRotation(const EulerTrig<T>& e) {
 /// energy exactly. The beam: m_P v̇_b = −F_L − F_F − m_P g e3,
 /// I_b ω̇_b = R_bᵀ Σ_i (r_i × (−F_i) − T_i) − ω_b × I_b ω_b.
 struct PhysicalCoupling {
+  static constexpr std::string_view kName = "physical";
   static constexpr std::size_t kStates = beam_state::kSize;
+  static constexpr bool kHasBeam = true;
+  static constexpr bool kStiff = true;  // the grips' fast modes
+  /// The grip sensor; with the far end's filter only for a law that reads it (unread, its fast
+  /// states would still set the stiff integrator's steps).
+  template <class Law>
+  using SensorFor = std::conditional_t<Law::kReadsFarEnd, FarEndGripSensor, GripSensor>;
 
   template <class T>
   struct Interaction {

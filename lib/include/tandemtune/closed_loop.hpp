@@ -7,13 +7,14 @@
 //   coupling               → wrenches on the vehicles (and the coupling's own derivatives)
 //   leader vehicle         → its acceleration
 //   coupling               → what the follower's sensor is exposed to
-//   sensor                 → the measurement
+//   sensor                 → the measurement (and the disturbances' force error)
 //   follower law           → follower's command (and the law's derivatives)
 //   follower vehicle       → its acceleration
 //   sensor                 → its filters' derivatives
 //
-// Templated on the scalar type; no allocation, no I/O, no throws. Adding a coupling, a sensor or a
-// law is adding a part and a SystemKind, not editing this function.
+// Templated on the scalar type; no allocation, no I/O, no throws. Adding a coupling, a sensor, a
+// law or a disturbance is adding a part (parts.hpp) and its entry in a list (part_lists.hpp), not
+// editing this function.
 #pragma once
 
 #include <algorithm>
@@ -25,26 +26,37 @@
 
 #include "tandemtune/beam.hpp"
 #include "tandemtune/coupling.hpp"
-#include "tandemtune/disturbance.hpp"
+#include "tandemtune/disturbance_parts.hpp"
 #include "tandemtune/follower_law.hpp"
 #include "tandemtune/leader_law.hpp"
 #include "tandemtune/model.hpp"
+#include "tandemtune/parts.hpp"
 #include "tandemtune/sensor.hpp"
 #include "tandemtune/vehicle.hpp"
 
 namespace tandemtune::dynamics {
 
-template <class Coupling, class Sensor, class Law>
+/// The composed loop of a coupling, the sensor it gives the law (TheCoupling::SensorFor) and a
+/// follower law, with the leader's law, the disturbances and (to come) a pre-flight routine.
+template <CouplingPart TheCoupling, SensorPart TheSensor, FollowerLawPart TheLaw,
+          PreflightPart ThePreflight = NoPreflight>
 struct ClosedLoop {
-  static_assert(Sensor::kHasFarEnd || !Law::kReadsFarEnd,
+  static_assert(TheSensor::kHasFarEnd || !TheLaw::kReadsFarEnd,
                 "a law that reads the far end needs a sensor that filters it");
+  static_assert(TheCoupling::kHasBeam || !TheLaw::kNeedsBeam,
+                "a law that needs the beam composes only with a coupling that has one");
+  using Coupling = TheCoupling;
+  using Sensor = TheSensor;
+  using Law = TheLaw;
+  using Preflight = ThePreflight;
   static constexpr std::size_t kLeader = 0;
   static constexpr std::size_t kFollower = kLeader + vehicle_state::kSize;
   static constexpr std::size_t kReference = kFollower + vehicle_state::kSize;
   static constexpr std::size_t kCoupling = kReference + reference_state::kSize;
   static constexpr std::size_t kSensor = kCoupling + Coupling::kStates;
   static constexpr std::size_t kLaw = kSensor + Sensor::kStates;
-  static constexpr std::size_t kSize = kLaw + Law::kStates;
+  static constexpr std::size_t kPreflight = kLaw + Law::kStates;
+  static constexpr std::size_t kSize = kPreflight + Preflight::kStates;
 
   /// ẋ = f(x) on the design model; on a sample's truth with disturbances (docs/model.md §11)
   /// their constant parts, and with `in` the values held over the current output interval.
@@ -52,72 +64,54 @@ struct ClosedLoop {
   static void Derivatives(const ModelT<P>& m, const T* x, T* dx,
                           const DisturbanceInputsT<P>* in = nullptr) {
     const P g = m.gravity;
-    const DisturbanceModelT<P>& d = m.disturbance;
     const AttitudeCommand<T> leader_cmd = LeaderCommand(m, x, dx, in);
     const auto interaction =
         Coupling::Interact(m, x + kLeader, x + kFollower, x + kCoupling, dx + kCoupling);
     const Wrench<T>* on_leader = interaction.Leader();
     const Wrench<T>* on_follower = interaction.Follower();
-    std::optional<Wrench<T>> leader_wind, follower_wind;  // built only in a wind
-    if (d.active && d.wind) {  // the drags on the air-relative velocities (M54)
-      T air[3];
-      for (std::size_t i = 0; i < 3; ++i) {
-        air[i] = T(d.wind_mean[i] + (in != nullptr ? in->gust[i] : P(0.0)));
-      }
-      on_leader = AddDrag(d.drag, air, x + kLeader, on_leader, leader_wind.emplace());
-      on_follower = AddDrag(d.drag, air, x + kFollower, on_follower, follower_wind.emplace());
-      Coupling::AddPayloadDrag(m, d.beam_drag, air, x + kCoupling, dx + kCoupling);
-    }
+    std::optional<Wrench<T>> store[Disturbances::kSize][2];  // built only where a part acts
+    std::size_t part = 0;
+    ForEachPart(Disturbances{}, [&](auto d) {
+      decltype(d)::template Wrenches<Coupling>(m, Held<decltype(d)>(in), x + kLeader, x + kFollower,
+                                               x + kCoupling, dx + kCoupling, on_leader,
+                                               on_follower, store[part++]);
+    });
     T leader_acc[3];
     VehicleDerivatives(m.leader, g, x + kLeader, leader_cmd, on_leader, dx + kLeader, leader_acc);
     const CouplingReading<T> reading = Coupling::Sense(m, interaction, dx + kCoupling, leader_acc);
     Measurement<T> y = Sensor::Measure(m, reading, x + kSensor);
-    if (d.active) {  // the force sensor's bias and noise (M53)
-      for (std::size_t i = 0; i < 3; ++i) {
-        y.force[i] += d.force_bias[i] + (in != nullptr ? in->force[i] : P(0.0));
-      }
-    }
+    ForEachPart(Disturbances{},
+                [&](auto d) { decltype(d)::Measurement(m, Held<decltype(d)>(in), y.force); });
     const AttitudeCommand<T> follower_cmd =
         Law::Command(m, y, x + kFollower, x + kLaw, dx + kLaw, x + kLeader);
     T follower_acc[3];
     VehicleDerivatives(m.follower, g, x + kFollower, follower_cmd, on_follower, dx + kFollower,
                        follower_acc);
-    if (d.active) {  // what the accelerometer reads: bias and noise on v̇_F (M53)
-      for (std::size_t i = 0; i < 3; ++i) {
-        follower_acc[i] += d.accel_bias[i] + (in != nullptr ? in->accel[i] : P(0.0));
-      }
-    }
+    ForEachPart(Disturbances{},
+                [&](auto d) { decltype(d)::Acceleration(m, Held<decltype(d)>(in), follower_acc); });
     Sensor::Derivatives(m, follower_acc, reading, x + kSensor, dx + kSensor);
   }
 
-  /// The leader's command; its law sees its position through the GPS-like noise (M53) where a
-  /// sample has one, and the true state otherwise.
+  /// Disturbance D's held values over the current interval, or nullptr without any.
+  template <class D, class P>
+  static const P* Held(const DisturbanceInputsT<P>* in) {
+    return in != nullptr ? in->template Of<D>() : nullptr;
+  }
+
+  /// The leader's command; its law sees its position through the disturbances that move it
+  /// (M53) where a sample has them, and the true state otherwise.
   template <class T, class P>
   static AttitudeCommand<T> LeaderCommand(const ModelT<P>& m, const T* x, T* dx,
                                           const DisturbanceInputsT<P>* in) {
-    const DisturbanceModelT<P>& d = m.disturbance;
-    if (!(d.active && in != nullptr && d.leader_noise > 0.0)) {
+    using Noise = LeaderPositionNoise;
+    if (!Noise::Moves(m, Held<Noise>(in))) {
       return LeaderLaw::Derivatives(m, x + kReference, x + kLeader, dx + kReference);
     }
     T seen[vehicle_state::kSize];
     std::copy(x + kLeader, x + kLeader + vehicle_state::kSize, seen);
-    for (std::size_t i = 0; i < 3; ++i) seen[vehicle_state::kPos + i] += in->leader_position[i];
+    ForEachPart(Disturbances{},
+                [&](auto d) { decltype(d)::LeaderView(m, Held<decltype(d)>(in), seen); });
     return LeaderLaw::Derivatives(m, x + kReference, seen, dx + kReference);
-  }
-
-  /// `base` plus the drag c (air − v) of the vehicle with state block `vehicle`, into `out` [N].
-  template <class T, class P>
-  static const Wrench<T>* AddDrag(const P& drag, const T air[3], const T* vehicle,
-                                  const Wrench<T>* base, Wrench<T>& out) {
-    for (std::size_t i = 0; i < 3; ++i) {
-      out.force[i] = drag * (air[i] - vehicle[vehicle_state::kVel + i]);
-      out.torque[i] = T(0.0);
-      if (base != nullptr) {
-        out.force[i] += base->force[i];
-        out.torque[i] = base->torque[i];
-      }
-    }
-    return &out;
   }
 
   /// The layout: the blocks, and the signals Signals() computes (the time-series columns of
@@ -148,7 +142,8 @@ struct ClosedLoop {
                         {"reference", kReference, reference_state::kSize},
                         {"coupling", kCoupling, Coupling::kStates},
                         {"sensor", kSensor, Sensor::kStates},
-                        {"follower_law", kLaw, Law::kStates}},
+                        {"follower_law", kLaw, Law::kStates},
+                        {"preflight", kPreflight, Preflight::kStates}},
                        std::move(signals));
   }
 
@@ -189,6 +184,7 @@ struct ClosedLoop {
     }
     Coupling::Initialize(m, x + kCoupling);
     Law::Initialize(m, x + kLaw);
+    Preflight::Initialize(m, x + kPreflight);
   }
 
   /// The beam's tilt from the horizontal at state x [rad] (docs/model.md §5).
@@ -202,32 +198,13 @@ struct ClosedLoop {
   }
 };
 
-/// The article's closed loop: the paper coupling, the exact force sensor with the IMU filter, the
-/// admittance (force) law: 50 states.
-using PaperForceLoop = ClosedLoop<PaperCoupling, ForceImuSensor, AdmittanceLaw>;
-using PaperPositionLoop = ClosedLoop<PaperCoupling, ForceImuSensor, PositionLaw>;
-/// The physical coupling (docs/model.md §9) with each follower law: 66, 66 and 57 states.
-using PhysicalForceLoop = ClosedLoop<PhysicalCoupling, GripSensor, AdmittanceLaw>;
-using PhysicalFarEndLoop = ClosedLoop<PhysicalCoupling, FarEndGripSensor, FarEndLaw>;
-using PhysicalPositionLoop = ClosedLoop<PhysicalCoupling, GripSensor, PositionLaw>;
+/// The loop of a coupling and a law, with the sensor the coupling gives that law.
+template <CouplingPart C, FollowerLawPart L>
+using LoopOf = ClosedLoop<C, typename C::template SensorFor<L>, L>;
 
-/// Calls f with a value of the composed loop type of `kind` (a tag: its members are static), so
-/// that one switch serves every function that depends on the composition.
-template <class F>
-inline decltype(auto) WithLoop(SystemKind kind, F&& f) {
-  switch (kind) {
-    case SystemKind::kPaperPosition:
-      return f(PaperPositionLoop{});
-    case SystemKind::kPhysicalForce:
-      return f(PhysicalForceLoop{});
-    case SystemKind::kPhysicalFarEnd:
-      return f(PhysicalFarEndLoop{});
-    case SystemKind::kPhysicalPosition:
-      return f(PhysicalPositionLoop{});
-    case SystemKind::kPaperForce:
-      break;
-  }
-  return f(PaperForceLoop{});
-}
+/// Whether law L composes with coupling C (a law that needs the beam, with a coupling that has
+/// one).
+template <class C, class L>
+inline constexpr bool kComposes = C::kHasBeam || !L::kNeedsBeam;
 
 }  // namespace tandemtune::dynamics

@@ -7,27 +7,24 @@
 #include <vector>
 
 #include "tandemtune/model.hpp"
+#include "tandemtune/parts.hpp"
 #include "tandemtune/run_status.hpp"
+#include "tandemtune/sensor.hpp"
 #include "tandemtune/state_layout.hpp"
 
 namespace tandemtune::dynamics {
-
-/// What a coupling exposes the follower's sensors to, in the world frame: the force at the grip as
-/// the follower law reads it [N], and the beam's direction d with ḋ [1/s] and d̈ [1/s²] (the
-/// physical coupling's grip encoders; the paper coupling has no beam: d = e1, at rest).
-template <class T>
-struct CouplingReading {
-  T force[3];
-  T direction[3];
-  T direction_rate[3];
-  T direction_acc[3];
-};
 
 /// The paper coupling (docs/model.md §4): the vehicles never touch; the follower's force sensor is
 /// handed the leader's net force on its share, F = R(η_L)·e3·u4,L − m g e3 = m·v̇_L (article eq. 16,
 /// full rotation).
 struct PaperCoupling {
+  static constexpr std::string_view kName = "paper";
   static constexpr std::size_t kStates = 0;
+  static constexpr bool kHasBeam = false;
+  static constexpr bool kStiff = false;
+  /// The follower reads the force exactly and filters its IMU, whatever its law.
+  template <class Law>
+  using SensorFor = ForceImuSensor;
 
   /// What the coupling does to the vehicles before their dynamics: nothing here.
   template <class T>

@@ -7,19 +7,10 @@
 
 #include <cstddef>
 
+#include "tandemtune/disturbance_parts.hpp"
 #include "tandemtune/model.hpp"
 
 namespace tandemtune {
-
-/// The values held over one output interval.
-template <class P = double>
-struct DisturbanceInputsT {
-  P force[3] = {0.0, 0.0, 0.0};            ///< force sensor noise, world axes [N]
-  P accel[3] = {0.0, 0.0, 0.0};            ///< accelerometer noise [m/s²]
-  P leader_position[3] = {0.0, 0.0, 0.0};  ///< leader position noise [m]
-  P gust[3] = {0.0, 0.0, 0.0};             ///< Dryden gust u, v, w (along x, y, z) [m/s]
-};
-using DisturbanceInputs = DisturbanceInputsT<double>;
 
 /// Generates the inputs of one run interval by interval; allocation-free. The shaping filters'
 /// states are its own, advanced once per interval: y_k = Φ y_{k−1} + L z_k with Φ = e^{AΔ} and

@@ -3,3 +3,4 @@
 #pragma once
 
 #include "tandemtune/closed_loop.hpp"
+#include "tandemtune/part_lists.hpp"

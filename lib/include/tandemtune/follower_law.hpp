@@ -5,6 +5,7 @@
 #pragma once
 
 #include <cstddef>
+#include <string_view>
 
 #include "tandemtune/leader_law.hpp"
 #include "tandemtune/model.hpp"
@@ -17,9 +18,11 @@ namespace tandemtune::dynamics {
 /// derivative, and the commands θ^d = P_x e_x + D_x ė_x, φ^d = −(P_y e_y + D_y ė_y),
 /// Δω_F = P_Z e_z + D_Z ė_z. States: p_c [m], v_c [m/s], s [N] (the derivative filter).
 struct AdmittanceLaw {
+  static constexpr std::string_view kName = "force";
   static constexpr std::size_t kStates = 9;
   static constexpr std::size_t kContactPos = 0, kContactVel = 3, kFilter = 6;
   static constexpr bool kReadsFarEnd = false;
+  static constexpr bool kNeedsBeam = false;
 
   /// Admittance force error of one axis (eqs. 10–12) [N], from the force F, the contact
   /// acceleration a_c, the IMU's â_F and the contact motion relative to the follower.
@@ -40,7 +43,7 @@ struct AdmittanceLaw {
       e_dot[i] = a.derivative_filter_rate * (e[i] - law[kFilter + i]);
       dlaw[kFilter + i] = e_dot[i];
     }
-    return {-(a.p_y * e[1] + a.d_y * e_dot[1]), a.p_x * e[0] + a.d_x * e_dot[0],
+    return {-(a.kp_y * e[1] + a.kd_y * e_dot[1]), a.kp_x * e[0] + a.kd_x * e_dot[0],
             a.p_z * e[2] + a.d_z * e_dot[2]};
   }
 
@@ -77,8 +80,11 @@ struct AdmittanceLaw {
 /// IMU filter of a_F + L_b d̈, and F := m a_c; the other axes are the force law's. d₀ = e1, the
 /// beam's direction at t = 0. Same states as the force law (the rebuilt axes' p_c, v_c are held).
 struct FarEndLaw {
+  static constexpr std::string_view kName = "far_end";
   static constexpr std::size_t kStates = AdmittanceLaw::kStates;
   static constexpr bool kReadsFarEnd = true;
+  static constexpr bool kNeedsBeam = true;
+  static constexpr std::string_view kWhyBeam = "it reads the beam's direction at the grip";
   static void Initialize(const Model& m, double* law) { AdmittanceLaw::Initialize(m, law); }
 
   template <class T, class P>
@@ -107,8 +113,10 @@ struct FarEndLaw {
 /// leader's position and velocity and tracks them offset by (−L_b, 0, 0) with the leader's PD gains
 /// and the leader's mapping to attitude and collective (eqs. 2–4). No states.
 struct PositionLaw {
+  static constexpr std::string_view kName = "position";
   static constexpr std::size_t kStates = 0;
   static constexpr bool kReadsFarEnd = false;
+  static constexpr bool kNeedsBeam = false;
   static void Initialize(const Model&, double*) {}
 
   template <class T, class P>

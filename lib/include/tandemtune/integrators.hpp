@@ -61,10 +61,12 @@ class Workspace::Integrator {
                                        std::span<double> state, SampleSink& sink) = 0;
 };
 
+/// The integrator of this kind (run_numerics.cpp's table); nullptr for auto.
+std::unique_ptr<Workspace::Integrator> MakeIntegrator(IntegratorKind kind);
 std::unique_ptr<Workspace::Integrator> MakeRk4Integrator();
 std::unique_ptr<Workspace::Integrator> MakeCvodeIntegrator();
 std::unique_ptr<Workspace::Integrator> MakeRk4DenseIntegrator();
-/// Dormand–Prince 5(4) (dopri.cpp): at the fixed dense_step, or `adaptive` at cvode_rtol/atol.
+/// Dormand–Prince 5(4) (dopri.cpp): at the fixed dense_step, or `adaptive` at rtol/atol.
 std::unique_ptr<Workspace::Integrator> MakeDp5Integrator(bool adaptive);
 /// ARKODE's DIRK (arkode.cpp).
 std::unique_ptr<Workspace::Integrator> MakeArkodeIntegrator();

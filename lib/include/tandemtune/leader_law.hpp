@@ -14,6 +14,7 @@ inline constexpr std::size_t kPos = 0, kVel = 3, kSize = 6;
 }  // namespace reference_state
 
 struct LeaderLaw {
+  static constexpr std::size_t kStates = reference_state::kSize;  // its reference's
   /// The shaping filter's derivatives into `dref` and the leader's attitude command.
   template <class T, class P>
   static AttitudeCommand<T> Derivatives(const ModelT<P>& m, const T* ref, const T* leader,

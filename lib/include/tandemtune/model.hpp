@@ -26,6 +26,18 @@ struct ReferenceModelT {
 };
 using ReferenceModel = ReferenceModelT<double>;
 
+template <class A, class B, class F>
+void ForEachParameter(const ReferenceModelT<A>& from, ReferenceModelT<B>& to, F&& f) {
+  for (int i = 0; i < 3; ++i) f(from.start[i], to.start[i]);
+  for (int i = 0; i < 3; ++i) f(from.target[i], to.target[i]);
+  f(from.shaping_omega, to.shaping_omega), f(from.shaping_zeta, to.shaping_zeta);
+}
+inline bool SameStructure(const ReferenceModel&, const ReferenceModel&) {
+  return true;
+}
+static_assert(sizeof(ReferenceModel) == 64,
+              "a member was added: walk it (ForEachParameter) or compare it (SameStructure)");
+
 /// The leader's outer PD loop (docs/model.md §3, article eq. 2).
 template <class P = double>
 struct LeaderLawModelT {
@@ -33,6 +45,17 @@ struct LeaderLawModelT {
   AxesOf<P> kd{};  ///< [1/s]
 };
 using LeaderLawModel = LeaderLawModelT<double>;
+
+template <class A, class B, class F>
+void ForEachParameter(const LeaderLawModelT<A>& from, LeaderLawModelT<B>& to, F&& f) {
+  for (int i = 0; i < 3; ++i) f(from.kp[i], to.kp[i]);
+  for (int i = 0; i < 3; ++i) f(from.kd[i], to.kd[i]);
+}
+inline bool SameStructure(const LeaderLawModel&, const LeaderLawModel&) {
+  return true;
+}
+static_assert(sizeof(LeaderLawModel) == 48,
+              "a member was added: walk it (ForEachParameter) or compare it (SameStructure)");
 
 /// What the follower measures (docs/model.md §4): its force sensor and its IMU's filtered
 /// acceleration.
@@ -42,20 +65,51 @@ struct SensorModelT {
 };
 using SensorModel = SensorModelT<double>;
 
+template <class A, class B, class F>
+void ForEachParameter(const SensorModelT<A>& from, SensorModelT<B>& to, F&& f) {
+  f(from.accel_filter_rate, to.accel_filter_rate);
+}
+inline bool SameStructure(const SensorModel&, const SensorModel&) {
+  return true;
+}
+static_assert(sizeof(SensorModel) == 8,
+              "a member was added: walk it (ForEachParameter) or compare it (SameStructure)");
+
 /// The follower's admittance law (docs/model.md §4, article eqs. 10–12).
 template <class P = double>
 struct AdmittanceModelT {
-  AxesOf<P> virtual_mass{};                 ///< m_v [kg]
-  AxesOf<P> damping{};                      ///< c [N·s/m]
-  AxesOf<P> stiffness{};                    ///< K [N/m]
-  P derivative_filter_rate = 0.0;           ///< N [1/s]
-  P p_x = 0.0, p_y = 0.0;                   ///< P_x = p_x/m, P_y = p_y/m [rad/N]
-  P d_x = 0.0, d_y = 0.0;                   ///< D_x, D_y [rad·s/N]
+  AxesOf<P> virtual_mass{};        ///< m_v [kg]
+  AxesOf<P> damping{};             ///< c [N·s/m]
+  AxesOf<P> stiffness{};           ///< K [N/m]
+  P derivative_filter_rate = 0.0;  ///< N [1/s]
+  /// P_x, P_y [rad/N]: the scenario's follower.p_x, p_y (P·m) over m
+  P kp_x = 0.0, kp_y = 0.0;
+  P kd_x = 0.0, kd_y = 0.0;                 ///< D_x, D_y [rad·s/N], follower.d_x, d_y over m
   P p_z = 0.0;                              ///< P_Z [rpm/N]
   P d_z = 0.0;                              ///< D_Z [rpm·s/N]
   bool far_end[3] = {false, false, false};  ///< far_end law: the axes rebuilt from the beam
 };
 using AdmittanceModel = AdmittanceModelT<double>;
+
+template <class A, class B, class F>
+void ForEachParameter(const AdmittanceModelT<A>& from, AdmittanceModelT<B>& to, F&& f) {
+  for (int i = 0; i < 3; ++i) f(from.virtual_mass[i], to.virtual_mass[i]);
+  for (int i = 0; i < 3; ++i) f(from.damping[i], to.damping[i]);
+  for (int i = 0; i < 3; ++i) f(from.stiffness[i], to.stiffness[i]);
+  f(from.derivative_filter_rate, to.derivative_filter_rate);
+  f(from.kp_x, to.kp_x), f(from.kp_y, to.kp_y), f(from.kd_x, to.kd_x), f(from.kd_y, to.kd_y);
+  f(from.p_z, to.p_z), f(from.d_z, to.d_z);
+}
+inline bool SameStructure(const AdmittanceModel& a, const AdmittanceModel& b) {
+  return a.far_end[0] == b.far_end[0] && a.far_end[1] == b.far_end[1] &&
+         a.far_end[2] == b.far_end[2];
+}
+static_assert(sizeof(AdmittanceModel) == 136,
+              "a member was added: walk it (ForEachParameter) or compare it (SameStructure)");
+template <class A, class B>
+void CopyStructure(const AdmittanceModelT<A>& from, AdmittanceModelT<B>& to) {
+  for (int i = 0; i < 3; ++i) to.far_end[i] = from.far_end[i];
+}
 
 /// The beam and its grips in the physical coupling (docs/model.md §9).
 template <class P = double>
@@ -77,6 +131,26 @@ struct BeamModelT {
   P divergence_stretch = 0.0;   ///< [m]
 };
 using BeamModel = BeamModelT<double>;
+
+template <class A, class B, class F>
+void ForEachParameter(const BeamModelT<A>& e, BeamModelT<B>& g, F&& f) {
+  f(e.mass, g.mass), f(e.estimated_mass, g.estimated_mass), f(e.half_length, g.half_length);
+  f(e.inertia_axial, g.inertia_axial), f(e.inertia_transverse, g.inertia_transverse);
+  f(e.static_deflection, g.static_deflection), f(e.stiffness, g.stiffness);
+  f(e.damping, g.damping), f(e.twist_damping, g.twist_damping);
+  f(e.rot_stiffness, g.rot_stiffness), f(e.rot_damping, g.rot_damping);
+  f(e.sin_divergence_tilt, g.sin_divergence_tilt), f(e.sin_max_tilt, g.sin_max_tilt);
+  f(e.divergence_stretch, g.divergence_stretch);
+}
+inline bool SameStructure(const BeamModel& a, const BeamModel& b) {
+  return a.rigid == b.rigid;
+}
+static_assert(sizeof(BeamModel) == 120,
+              "a member was added: walk it (ForEachParameter) or compare it (SameStructure)");
+template <class A, class B>
+void CopyStructure(const BeamModelT<A>& from, BeamModelT<B>& to) {
+  to.rigid = from.rigid;
+}
 
 /// What one Monte Carlo sample's truth adds to the design (docs/model.md §11): the constant parts
 /// (biases, the mean wind, the drags) and the parameters of its held noise, which
@@ -107,23 +181,45 @@ struct DisturbanceModelT {
 };
 using DisturbanceModel = DisturbanceModelT<double>;
 
-/// Which composition of parts the model is (closed_loop.hpp): the coupling, the sensor and the
-/// follower law.
-enum class SystemKind {
-  kPaperForce,
-  kPaperPosition,
-  kPhysicalForce,
-  kPhysicalFarEnd,
-  kPhysicalPosition
-};
+template <class A, class B, class F>
+void ForEachParameter(const DisturbanceModelT<A>& d, DisturbanceModelT<B>& h, F&& f) {
+  for (int i = 0; i < 3; ++i) f(d.force_bias[i], h.force_bias[i]);
+  for (int i = 0; i < 3; ++i) f(d.accel_bias[i], h.accel_bias[i]);
+  for (int i = 0; i < 3; ++i) f(d.wind_mean[i], h.wind_mean[i]);
+  f(d.drag, h.drag), f(d.beam_drag, h.beam_drag);
+}
+/// The flags, the noise's key and its spectra: what a batch's lanes share.
+template <class A, class B>
+void CopyStructure(const DisturbanceModelT<A>& d, DisturbanceModelT<B>& e) {
+  e.active = d.active, e.held = d.held, e.fixed_step = d.fixed_step, e.wind = d.wind;
+  e.seed = d.seed, e.sample = d.sample, e.hold_step = d.hold_step;
+  e.force_noise = d.force_noise, e.force_bandwidth = d.force_bandwidth;
+  e.accel_noise = d.accel_noise, e.leader_noise = d.leader_noise;
+  e.turbulence = d.turbulence, e.gust_tau_horizontal = d.gust_tau_horizontal;
+  e.gust_tau_vertical = d.gust_tau_vertical;
+}
+inline bool SameStructure(const DisturbanceModel& d, const DisturbanceModel& e) {
+  // The key (seed, sample) differs between lanes: each lane's generator is its own.
+  return d.active == e.active && d.held == e.held && d.fixed_step == e.fixed_step &&
+         d.wind == e.wind && d.hold_step == e.hold_step && d.force_noise == e.force_noise &&
+         d.force_bandwidth == e.force_bandwidth && d.accel_noise == e.accel_noise &&
+         d.leader_noise == e.leader_noise && d.turbulence == e.turbulence &&
+         d.gust_tau_horizontal == e.gust_tau_horizontal &&
+         d.gust_tau_vertical == e.gust_tau_vertical;
+}
+static_assert(sizeof(DisturbanceModel) == 176,
+              "a member was added: walk it (ForEachParameter) or compare it (SameStructure)");
+
+/// The composed closed loop a model is (composition.hpp): its parts' names, its state layout, and
+/// the right-hand side and the other functions generated for it.
+struct Composition;
 
 /// The whole two-vehicle closed loop.
 template <class P = double>
 struct ModelT {
-  SystemKind system = SystemKind::kPaperForce;
-  const StateLayout* layout =
-      nullptr;      ///< the composition's layout (static, never null once built)
-  P gravity = 0.0;  ///< g [m/s²]
+  const Composition* composition = nullptr;  ///< the composed loop (static, never null once built)
+  const StateLayout* layout = nullptr;       ///< its layout
+  P gravity = 0.0;                           ///< g [m/s²]
   VehicleModelT<P> leader;
   VehicleModelT<P> follower;
   AxesOf<P> follower_start{};  ///< (−L_b, 0, 0) [m]
@@ -145,59 +241,38 @@ struct ModelT {
 using Model = ModelT<double>;
 
 /// Calls f(from.x, to.x) for every parameter x of type P (a double of `from`, its counterpart of
-/// `to`: a batch packs one model per lane this way, batch.hpp). The other members (the system,
-/// the layout, flags, the noise's key and spectra) are the structure a batch's lanes share;
-/// SameStructure compares them. A member added to a model above is listed here too: the sizes
-/// checked in lib/src/batch_kernel.hpp fail to compile until it is.
-template <class A, class B, class F>
-void ForEachParameter(const VehicleModelT<A>& from, VehicleModelT<B>& to, F&& f) {
-  f(from.mass, to.mass), f(from.hover_speed, to.hover_speed), f(from.trim_mass, to.trim_mass);
-  f(from.thrust_constant, to.thrust_constant);
-  f(from.design_thrust_constant, to.design_thrust_constant);
-  f(from.drag_constant, to.drag_constant), f(from.arm_length, to.arm_length);
-  for (int i = 0; i < 3; ++i) f(from.inertia[i], to.inertia[i]);
-  f(from.rotor_rate, to.rotor_rate), f(from.rotor_min, to.rotor_min);
-  f(from.rotor_max, to.rotor_max);
-  f(from.kp_roll, to.kp_roll), f(from.kd_roll, to.kd_roll), f(from.kp_pitch, to.kp_pitch);
-  f(from.kd_pitch, to.kd_pitch), f(from.kp_yaw, to.kp_yaw), f(from.kd_yaw, to.kd_yaw);
-}
-
+/// `to`: a batch packs one model per lane this way, batch.hpp): each part's parameters by its own
+/// walk, beside its params above. The other members (the composition, flags, the noise's key and
+/// spectra) are the structure a batch's lanes share: SameStructure compares them and
+/// CopyStructure copies them.
 template <class A, class B, class F>
 void ForEachParameter(const ModelT<A>& from, ModelT<B>& to, F&& f) {
-  const auto axes = [&](const AxesOf<A>& a, AxesOf<B>& b) {
-    for (int i = 0; i < 3; ++i) f(a[i], b[i]);
-  };
   f(from.gravity, to.gravity);
   ForEachParameter(from.leader, to.leader, f);
   ForEachParameter(from.follower, to.follower, f);
-  axes(from.follower_start, to.follower_start);
-  axes(from.reference.start, to.reference.start), axes(from.reference.target, to.reference.target);
-  f(from.reference.shaping_omega, to.reference.shaping_omega);
-  f(from.reference.shaping_zeta, to.reference.shaping_zeta);
-  axes(from.leader_law.kp, to.leader_law.kp), axes(from.leader_law.kd, to.leader_law.kd);
-  f(from.sensor.accel_filter_rate, to.sensor.accel_filter_rate);
-  const AdmittanceModelT<A>& a = from.admittance;
-  AdmittanceModelT<B>& b = to.admittance;
-  axes(a.virtual_mass, b.virtual_mass), axes(a.damping, b.damping);
-  axes(a.stiffness, b.stiffness);
-  f(a.derivative_filter_rate, b.derivative_filter_rate), f(a.p_x, b.p_x), f(a.p_y, b.p_y);
-  f(a.d_x, b.d_x), f(a.d_y, b.d_y), f(a.p_z, b.p_z), f(a.d_z, b.d_z);
-  const BeamModelT<A>& e = from.beam;
-  BeamModelT<B>& g = to.beam;
-  f(e.mass, g.mass), f(e.estimated_mass, g.estimated_mass), f(e.half_length, g.half_length);
-  f(e.inertia_axial, g.inertia_axial), f(e.inertia_transverse, g.inertia_transverse);
-  f(e.static_deflection, g.static_deflection), f(e.stiffness, g.stiffness);
-  f(e.damping, g.damping), f(e.twist_damping, g.twist_damping);
-  f(e.rot_stiffness, g.rot_stiffness), f(e.rot_damping, g.rot_damping);
-  f(e.sin_divergence_tilt, g.sin_divergence_tilt), f(e.sin_max_tilt, g.sin_max_tilt);
-  f(e.divergence_stretch, g.divergence_stretch);
-  const DisturbanceModelT<A>& d = from.disturbance;
-  DisturbanceModelT<B>& h = to.disturbance;
-  axes(d.force_bias, h.force_bias), axes(d.accel_bias, h.accel_bias);
-  axes(d.wind_mean, h.wind_mean);
-  f(d.drag, h.drag), f(d.beam_drag, h.beam_drag);
+  for (int i = 0; i < 3; ++i) f(from.follower_start[i], to.follower_start[i]);
+  ForEachParameter(from.reference, to.reference, f);
+  ForEachParameter(from.leader_law, to.leader_law, f);
+  ForEachParameter(from.sensor, to.sensor, f);
+  ForEachParameter(from.admittance, to.admittance, f);
+  ForEachParameter(from.beam, to.beam, f);
+  ForEachParameter(from.disturbance, to.disturbance, f);
   f(from.divergence_angle, to.divergence_angle);
   f(from.divergence_half_width, to.divergence_half_width);
+}
+
+/// The structure of `from` (all but ForEachParameter's members) into `to`.
+template <class A, class B>
+void CopyStructure(const ModelT<A>& from, ModelT<B>& to) {
+  to.composition = from.composition;
+  to.layout = from.layout;
+  CopyStructure(from.leader, to.leader);
+  CopyStructure(from.follower, to.follower);
+  CopyStructure(from.admittance, to.admittance);
+  CopyStructure(from.beam, to.beam);
+  CopyStructure(from.disturbance, to.disturbance);
+  to.track_effort = from.track_effort;
+  to.track_tilt = from.track_tilt;
 }
 
 /// Whether a and b share everything but their parameters (ForEachParameter), and so can run as

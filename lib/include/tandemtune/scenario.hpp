@@ -5,6 +5,7 @@
 #pragma once
 
 #include <array>
+#include <cstddef>
 #include <string>
 
 namespace tandemtune {
@@ -140,10 +141,12 @@ struct GripParams {
 /// reference. kAuto: rk4_dense for the paper coupling; for the stiff physical one rk4_dense at a
 /// step from its fastest mode, or CVODE BDF where that is too fast (stiff_method; ResolveRun).
 /// kDp5: the Dormand–Prince fifth-order solution at the fixed step dense_step; kDopri5: the
-/// 5(4) pair with step control at cvode_rtol and cvode_atol; both with their continuous
+/// 5(4) pair with step control at rtol and atol; both with their continuous
 /// extension at the samples (docs/performance.md, "Fewer evaluations").
-/// kDirk: ARKODE's diagonally implicit RK (order 4), at cvode_rtol/atol, with BDF's Newton setup.
+/// kDirk: ARKODE's diagonally implicit RK (order 4), at rtol/atol, with BDF's Newton setup.
+/// Each has its row (name, maker, fixed step) in run_numerics.cpp.
 enum class IntegratorKind { kRk4, kCvode, kRk4Dense, kAuto, kDp5, kDopri5, kDirk };
+inline constexpr std::size_t kIntegratorKinds = 7;
 
 /// CVODE's method: Adams–Moulton with fixed-point iteration (the non-stiff reference), or BDF with
 /// a Newton iteration (for stiff systems; its linear solver is cvode_linear_solver).
@@ -169,10 +172,13 @@ struct SimulationParams {
   double horizon = 15.0;       ///< T [s]
   double output_step = 0.004;  ///< Δt_out, metric and CSV sampling period [s]
   IntegratorKind integrator = IntegratorKind::kAuto;
-  double rk4_step = 0.004;    ///< fixed RK4 step; Δt_out must be a multiple of it [s]
-  double dense_step = 0.03;   ///< rk4_dense step; divides the horizon [s]
-  double cvode_rtol = 1e-8;   ///< CVODE relative tolerance [-]
-  double cvode_atol = 1e-10;  ///< CVODE absolute tolerance (all states) [state units]
+  double rk4_step = 0.004;   ///< fixed RK4 step; Δt_out must be a multiple of it [s]
+  double dense_step = 0.03;  ///< rk4_dense step; divides the horizon [s]
+  /// The relative and absolute tolerances of every adaptive integrator: cvode, dopri5 and dirk
+  /// (their keys keep the names simulation.cvode_rtol and cvode_atol, so that every scenario file
+  /// reads as before) [-], [state units, all states].
+  double rtol = 1e-8;
+  double atol = 1e-10;
   CvodeMethod cvode_method = CvodeMethod::kAdams;
   JacobianKind cvode_jacobian = JacobianKind::kAutodiff;
   LinearSolverKind cvode_linear_solver = LinearSolverKind::kAuto;
@@ -337,21 +343,6 @@ struct Scenario {
 /// horizon, steps smaller than the horizon). Returns an empty string when valid, otherwise one line
 /// naming the field (by its schema key) and the bound it violates.
 std::string Validate(const Scenario& scenario);
-
-/// The numerics a run actually uses: `auto` resolved for the coupling (rk4_dense for paper; for
-/// physical, CVODE BDF at stiff_rtol, stiff_atol and stiff_max_order with the Jacobian of
-/// cvode_jacobian), the linear solver's auto resolved for the Jacobian, and on the physical
-/// coupling RK4 at stiff_rk4_step. Every other field as given.
-/// With `rotor_limits` (RotorBounds), auto on the paper coupling is rk4 at rk4_step:
-/// saturated commands put kinks in the right-hand side that rk4_dense's 30 ms steps do not
-/// resolve (docs/robust.md has the measurement).
-/// With `held_noise` (HasHeldNoise), auto is rk4 on both couplings: the noise changes at every
-/// output sample, and only a fixed step that lands on the samples integrates it as held
-/// (docs/model.md §11).
-SimulationParams ResolveIntegrator(const SimulationParams& numerics, bool rotor_limits = false,
-                                   bool held_noise = false);
-/// The same with the flags the scenario implies.
-SimulationParams ResolveIntegrator(const Scenario& scenario);
 
 /// Whether the scenario's samples carry noise held over each output interval: force sensor, IMU or
 /// leader position noise, or turbulence (docs/model.md §11).

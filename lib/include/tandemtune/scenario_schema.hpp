@@ -28,9 +28,17 @@ struct ParameterInfo {
   double upper = 0.0;
   bool lower_open = false;
   bool upper_open = false;
-  std::span<const std::string_view> choices;  ///< for kChoice
+  std::span<const std::string_view> choices;  ///< for kChoice: fixed names ...
   double (*get)(const Scenario&) = nullptr;
   void (*set)(Scenario&, double) = nullptr;
+  /// ... or the names of a kind of part, which the part lists and registrations give
+  /// (composition.hpp): follower.law, simulation.coupling.
+  std::span<const std::string_view> (*choices_of)() = nullptr;
+
+  /// The names of a kChoice, in the order of their values.
+  std::span<const std::string_view> Choices() const {
+    return choices_of != nullptr ? choices_of() : choices;
+  }
 };
 
 /// All parameters, in the order the YAML file and the docs list them.

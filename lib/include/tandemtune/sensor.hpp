@@ -3,28 +3,17 @@
 #pragma once
 
 #include <cstddef>
+#include <string_view>
 
-#include "tandemtune/coupling.hpp"
 #include "tandemtune/model.hpp"
+#include "tandemtune/parts.hpp"
 
 namespace tandemtune::dynamics {
-
-/// What a follower law is given (docs/model.md §4, §9): the contact force at the grip in the world
-/// frame [N], its own acceleration as its IMU reports it [m/s²], the beam's direction d at the grip
-/// with ḋ [1/s] (the physical coupling's encoders; e1 and 0 in the paper coupling), and the IMU
-/// filter applied to a_F + L_b d̈, the far end's acceleration [m/s²].
-template <class T>
-struct Measurement {
-  T force[3];
-  T accel[3];
-  T direction[3];
-  T direction_rate[3];
-  T far_accel[3];
-};
 
 /// The follower's force sensor, read exactly, and its IMU's acceleration through the first-order
 /// filter dâ_F/dt = N_a (v̇_F − â_F) (docs/model.md §4). States: â_F [m/s²].
 struct ForceImuSensor {
+  static constexpr std::string_view kName = "force_imu";
   static constexpr std::size_t kStates = 3;
   static constexpr bool kHasFarEnd = false;
 
@@ -60,6 +49,7 @@ struct ForceImuSensor {
 /// still set the stiff integrator's steps.
 template <bool kFarEnd>
 struct GripSensorT {
+  static constexpr std::string_view kName = kFarEnd ? "grip_far_end" : "grip";
   static constexpr bool kHasFarEnd = kFarEnd;
   static constexpr std::size_t kImu = 0, kFar = 3;
   static constexpr std::size_t kStates = kFarEnd ? 6 : 3;

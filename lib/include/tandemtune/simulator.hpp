@@ -7,6 +7,7 @@
 //   if (run.status == RunStatus::kOk) use(run.metrics.peak_abs);
 #pragma once
 
+#include <array>
 #include <cstddef>
 #include <limits>
 #include <memory>
@@ -15,6 +16,7 @@
 #include <vector>
 
 #include "tandemtune/model.hpp"
+#include "tandemtune/run_numerics.hpp"
 #include "tandemtune/run_status.hpp"
 #include "tandemtune/scenario.hpp"
 #include "tandemtune/stop.hpp"
@@ -108,19 +110,6 @@ class SampleObserver {
 /// The SUNDIALS version the core was built with ("6.4.1").
 const char* SundialsVersion();
 
-/// The numerics a run of `model` uses: ResolveIntegrator, and on the physical coupling with
-/// `integrator: auto` and `stiff_method: explicit`, rk4_dense at h = T / ⌈T / min(dense_step,
-/// stiff_step_factor / ρ)⌉ (the step count rounded up to a multiple of 16, so that the runs of
-/// one mass share it and batch together), ρ = SpectralRadiusEstimate at the initial state, unless
-/// stiff_step_factor / ρ < stiff_min_step (then BDF, as ResolveIntegrator has it).
-SimulationParams ResolveRun(const Model& model, const SimulationParams& numerics);
-
-/// The accurate reference every default verdict is checked against (docs/performance.md, "The
-/// verdict guard"): CVODE BDF at rtol kReferenceRtol and atol kReferenceAtol, order 5, the exact
-/// Jacobian; `integrator: auto` integrates a loop unstable at hover with it.
-SimulationParams ReferenceNumerics(const Model& model, const SimulationParams& numerics);
-inline constexpr double kReferenceRtol = 1e-9, kReferenceAtol = 1e-11;
-
 /// ẋ = f(x) of the model's composed closed loop (closed_loop.hpp); the one right-hand side every
 /// integrator calls. x and dx hold model.layout->size() values. `held`: a disturbed sample's
 /// values over the current output interval (docs/model.md §11), from the run's SampleSink.
@@ -136,7 +125,7 @@ class Workspace {
   Workspace(const Workspace&) = delete;
   Workspace& operator=(const Workspace&) = delete;
 
-  class Integrator;  // the interface both integrators implement (integrators.hpp)
+  class Integrator;  // the interface every integrator implements (integrators.hpp)
   Integrator& GetIntegrator(IntegratorKind kind);
   /// This thread's lock-step kernel (batch.hpp), made on first use; nullptr without one.
   BatchKernel* GetBatchKernel();
@@ -144,10 +133,7 @@ class Workspace {
  private:
   std::unique_ptr<BatchKernel> batch_;
   bool batch_made_ = false;
-  std::unique_ptr<Integrator> rk4_;
-  std::unique_ptr<Integrator> cvode_;
-  std::unique_ptr<Integrator> rk4_dense_;
-  std::unique_ptr<Integrator> dp5_, dopri5_, dirk_;
+  std::array<std::unique_ptr<Integrator>, kIntegratorKinds> integrators_;  // made on first use
 };
 
 /// The full state at output sample k of a run (e.g. a state in the middle of the climb, for

@@ -37,6 +37,30 @@ struct VehicleModelT {
 };
 using VehicleModel = VehicleModelT<double>;
 
+/// Calls f(from.x, to.x) for every parameter of a vehicle (model.hpp's ForEachParameter).
+template <class A, class B, class F>
+void ForEachParameter(const VehicleModelT<A>& from, VehicleModelT<B>& to, F&& f) {
+  f(from.mass, to.mass), f(from.hover_speed, to.hover_speed), f(from.trim_mass, to.trim_mass);
+  f(from.thrust_constant, to.thrust_constant);
+  f(from.design_thrust_constant, to.design_thrust_constant);
+  f(from.drag_constant, to.drag_constant), f(from.arm_length, to.arm_length);
+  for (int i = 0; i < 3; ++i) f(from.inertia[i], to.inertia[i]);
+  f(from.rotor_rate, to.rotor_rate), f(from.rotor_min, to.rotor_min);
+  f(from.rotor_max, to.rotor_max);
+  f(from.kp_roll, to.kp_roll), f(from.kd_roll, to.kd_roll), f(from.kp_pitch, to.kp_pitch);
+  f(from.kd_pitch, to.kd_pitch), f(from.kp_yaw, to.kp_yaw), f(from.kd_yaw, to.kd_yaw);
+}
+/// The vehicle's structure: whether its rotors are bounded.
+inline bool SameStructure(const VehicleModel& a, const VehicleModel& b) {
+  return a.rotor_limits == b.rotor_limits;
+}
+template <class A, class B>
+void CopyStructure(const VehicleModelT<A>& from, VehicleModelT<B>& to) {
+  to.rotor_limits = from.rotor_limits;
+}
+// A member added above goes into one of the walks; the size reminds whoever adds one.
+static_assert(sizeof(VehicleModel) == 160, "a vehicle member was added: walk it above");
+
 /// The offsets inside one vehicle's block: position p, velocity v [m, m/s], Euler angles
 /// η = (φ, θ, ψ) [rad], body rates ω = (p, q, r) [rad/s], rotor speeds ω_1..4 [rpm].
 namespace vehicle_state {

@@ -1,0 +1,111 @@
+// Generates a Composition (composition.hpp) from a ClosedLoop type: its layout and the functions
+// the library calls through it, the Jacobian by ceres::Jet on the same template. The library's
+// compositions are generated from its part lists (part_lists.hpp, composition.cpp); a follower law
+// of one's own is registered with one line,
+//
+//   const FollowerLawKind kMyLaw = tandemtune::RegisterFollowerLaw<MyLaw>();
+//
+// which composes it with every coupling it composes with and gives its name to the scenario's
+// `follower.law`. Including this header costs the Jet instantiation of each composed loop.
+#pragma once
+
+#include <ceres/jet.h>
+
+#include <array>
+
+#include "tandemtune/closed_loop.hpp"
+#include "tandemtune/composition.hpp"
+#include "tandemtune/part_lists.hpp"
+
+namespace tandemtune::dynamics {
+
+/// f and ∂f/∂x of Loop at x by forward-mode AD: one derivative direction per state.
+template <class Loop>
+void LoopJacobian(const Model& model, const double* x, double* dx, double* jacobian) {
+  constexpr int n = static_cast<int>(Loop::kSize);
+  using Jet = ceres::Jet<double, n>;
+  std::array<Jet, Loop::kSize> xj, dxj;
+  for (int j = 0; j < n; ++j) xj[j] = Jet(x[j], j);
+  Loop::Derivatives(model, xj.data(), dxj.data());
+  for (int i = 0; i < n; ++i) {
+    dx[i] = dxj[i].a;
+    for (int j = 0; j < n; ++j) jacobian[j * n + i] = dxj[i].v[j];
+  }
+}
+
+/// Loop's index among the library's compositions (coupling index × laws + law index), or
+/// Composition::kNotBuiltin.
+template <class Loop>
+constexpr std::size_t BuiltinIndex() {
+  constexpr std::size_t c = kIndexOf<typename Loop::Coupling, Couplings>;
+  constexpr std::size_t l = kIndexOf<typename Loop::Law, FollowerLaws>;
+  if (c == Couplings::kSize || l == FollowerLaws::kSize ||
+      !std::is_same_v<Loop, LoopOf<typename Loop::Coupling, typename Loop::Law>>) {
+    return Composition::kNotBuiltin;
+  }
+  return c * FollowerLaws::kSize + l;
+}
+
+/// The composition of Loop, built once; `batch` the baseline kernel's entry where the caller has
+/// one (nullptr: the library's kernels dispatch their own loops).
+template <class Loop>
+const Composition& Compose(BatchLoopFn batch = nullptr) {
+  static const StateLayout kLayout = Loop::MakeLayout();
+  static const Composition kComposition = [batch] {
+    Composition c;
+    c.coupling = Loop::Coupling::kName;
+    c.sensor = Loop::Sensor::kName;
+    c.law = Loop::Law::kName;
+    c.builtin = BuiltinIndex<Loop>();
+    c.layout = &kLayout;
+    c.has_beam = Loop::Coupling::kHasBeam;
+    c.coupling_states = Loop::Coupling::kStates > 0;
+    c.derivatives = [](const Model& m, const double* x, double* dx, const DisturbanceInputs* in) {
+      Loop::Derivatives(m, x, dx, in);
+    };
+    c.jacobian = &LoopJacobian<Loop>;
+    c.initialize = [](const Model& m, double* x) { Loop::Initialize(m, x); };
+    c.signals = [](const Model& m, const double* x, double* out) { Loop::Signals(m, x, out); };
+    c.tilt = [](const Model& m, const double* x) { return Loop::Tilt(m, x); };
+    c.divergence = [](const Model& m, const double* x) { return Loop::Divergence(m, x); };
+    c.batch_baseline = batch;
+    return c;
+  }();
+  return kComposition;
+}
+
+/// Law's composition with every coupling of the list (nullptr where it does not compose); Batch
+/// a template giving a loop's baseline batch entry (Batch<Loop>::kEntry), or none.
+template <class Law, template <class> class Batch = std::type_identity_t, class... Cs>
+std::array<const Composition*, sizeof...(Cs)> ComposeWithEach(PartList<Cs...>) {
+  const auto one = [](auto c) -> const Composition* {
+    using C = decltype(c);
+    if constexpr (kComposes<C, Law>) {
+      using Loop = LoopOf<C, Law>;
+      if constexpr (requires { Batch<Loop>::kEntry; }) {
+        return &Compose<Loop>(Batch<Loop>::kEntry);
+      } else {
+        return &Compose<Loop>();
+      }
+    } else {
+      return nullptr;
+    }
+  };
+  return {one(Cs{})...};
+}
+
+}  // namespace tandemtune::dynamics
+
+namespace tandemtune {
+
+/// Registers Law (a FollowerLawPart) under Law::kName with every coupling of the library it
+/// composes with; returns its value for Scenario::follower.law. Batch: as ComposeWithEach.
+template <dynamics::FollowerLawPart Law, template <class> class Batch = std::type_identity_t>
+FollowerLawKind RegisterFollowerLaw() {
+  const auto by_coupling = dynamics::ComposeWithEach<Law, Batch>(dynamics::Couplings{});
+  std::string_view why_beam;
+  if constexpr (Law::kNeedsBeam) why_beam = Law::kWhyBeam;
+  return AddFollowerLaw(Law::kName, why_beam, by_coupling);
+}
+
+}  // namespace tandemtune

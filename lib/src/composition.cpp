@@ -1,0 +1,130 @@
+// The registry of compositions: the library's, generated from its part lists (part_lists.hpp), and
+// the follower laws registered after them (compose.hpp's RegisterFollowerLaw).
+#include "tandemtune/composition.hpp"
+
+#include <fmt/format.h>
+
+#include <array>
+#include <stdexcept>
+#include <string>
+
+#include "tandemtune/compose.hpp"
+#include "tandemtune/part_lists.hpp"
+
+namespace tandemtune {
+namespace {
+
+using dynamics::Couplings;
+using dynamics::FollowerLaws;
+
+// The scenario's enums name the library's parts by their place in the lists.
+static_assert(dynamics::kIndexOf<dynamics::PaperCoupling, Couplings> ==
+                  static_cast<std::size_t>(Coupling::kPaper) &&
+              dynamics::kIndexOf<dynamics::PhysicalCoupling, Couplings> ==
+                  static_cast<std::size_t>(Coupling::kPhysical));
+static_assert(dynamics::kIndexOf<dynamics::AdmittanceLaw, FollowerLaws> ==
+                  static_cast<std::size_t>(FollowerLawKind::kForce) &&
+              dynamics::kIndexOf<dynamics::FarEndLaw, FollowerLaws> ==
+                  static_cast<std::size_t>(FollowerLawKind::kFarEnd) &&
+              dynamics::kIndexOf<dynamics::PositionLaw, FollowerLaws> ==
+                  static_cast<std::size_t>(FollowerLawKind::kPosition));
+
+constexpr std::size_t kMaxLaws = 16;
+constexpr std::size_t kCouplings = Couplings::kSize;
+
+struct CouplingTraits {
+  bool has_beam, stiff;
+};
+constexpr std::array<CouplingTraits, kCouplings> kCouplingTraits = [] {
+  std::array<CouplingTraits, kCouplings> t{};
+  std::size_t i = 0;
+  dynamics::ForEachPart(Couplings{}, [&](auto c) {
+    t[i++] = {decltype(c)::kHasBeam, decltype(c)::kStiff};
+  });
+  return t;
+}();
+
+struct Registry {
+  std::array<std::string_view, kMaxLaws> names{};
+  std::array<std::string_view, kMaxLaws> why_beam{};
+  std::array<std::array<const Composition*, kCouplings>, kMaxLaws> loops{};
+  std::size_t size = 0;
+
+  Registry() {
+    dynamics::ForEachPart(FollowerLaws{}, [&](auto law) {
+      using L = decltype(law);
+      std::string_view why;
+      if constexpr (L::kNeedsBeam) why = L::kWhyBeam;
+      Add(L::kName, why, dynamics::ComposeWithEach<L>(Couplings{}));
+    });
+  }
+
+  std::size_t Add(std::string_view name, std::string_view why,
+                  std::span<const Composition* const> by_coupling) {
+    for (std::size_t i = 0; i < size; ++i) {
+      if (names[i] == name) {
+        throw std::logic_error(fmt::format("a follower law named {} is registered already", name));
+      }
+    }
+    if (size == kMaxLaws || by_coupling.size() != kCouplings) {
+      throw std::logic_error(fmt::format("cannot register follower law {}", name));
+    }
+    names[size] = name;
+    why_beam[size] = why;
+    std::copy(by_coupling.begin(), by_coupling.end(), loops[size].begin());
+    return size++;
+  }
+};
+
+Registry& TheRegistry() {
+  static Registry registry;
+  return registry;
+}
+
+}  // namespace
+
+const Composition* FindComposition(Coupling coupling, FollowerLawKind law) {
+  const Registry& r = TheRegistry();
+  const auto c = static_cast<std::size_t>(coupling), l = static_cast<std::size_t>(law);
+  return c < kCouplings && l < r.size ? r.loops[l][c] : nullptr;
+}
+
+std::span<const std::string_view> CouplingNames() {
+  return Couplings::kNames;
+}
+
+std::span<const std::string_view> FollowerLawNames() {
+  const Registry& r = TheRegistry();
+  return {r.names.data(), r.size};
+}
+
+bool HasBeam(Coupling coupling) {
+  const auto c = static_cast<std::size_t>(coupling);
+  return c < kCouplings && kCouplingTraits[c].has_beam;
+}
+
+bool IsStiff(Coupling coupling) {
+  const auto c = static_cast<std::size_t>(coupling);
+  return c < kCouplings && kCouplingTraits[c].stiff;
+}
+
+std::string CompositionProblem(Coupling coupling, FollowerLawKind law) {
+  if (FindComposition(coupling, law) != nullptr) return {};
+  const Registry& r = TheRegistry();
+  const auto l = static_cast<std::size_t>(law);
+  if (l >= r.size) return "follower.law: no such law";
+  std::string with;  // the couplings it composes with
+  for (std::size_t c = 0; c < kCouplings; ++c) {
+    if (r.loops[l][c] == nullptr) continue;
+    with += fmt::format("{}{}", with.empty() ? "" : " or ", Couplings::kNames[c]);
+  }
+  return fmt::format("follower.law: {} needs simulation.coupling = {} ({})", r.names[l], with,
+                     r.why_beam[l].empty() ? "it does not compose with the others" : r.why_beam[l]);
+}
+
+FollowerLawKind AddFollowerLaw(std::string_view name, std::string_view why_beam,
+                               std::span<const Composition* const> by_coupling) {
+  return static_cast<FollowerLawKind>(TheRegistry().Add(name, why_beam, by_coupling));
+}
+
+}  // namespace tandemtune

@@ -1,0 +1,40 @@
+// A follower law defined outside the library, to show what adding one takes: this header and one
+// registration line (parts_test.cpp). The article's admittance law (AdmittanceLaw) with an integral
+// of the vertical admittance error added to the collective: Δω_F += k_I ∫ e_z dt, k_I = P_Z / 5
+// [rpm/(N·s)]. States: the force law's nine, then ∫ e_z [N·s].
+#pragma once
+
+#include <cstddef>
+#include <string_view>
+
+#include "tandemtune/follower_law.hpp"
+
+namespace tandemtune::test_parts {
+
+struct IntegralLaw {
+  static constexpr std::string_view kName = "test_integral";
+  static constexpr std::size_t kStates = dynamics::AdmittanceLaw::kStates + 1;
+  static constexpr std::size_t kIntegral = dynamics::AdmittanceLaw::kStates;
+  static constexpr bool kReadsFarEnd = false;
+  static constexpr bool kNeedsBeam = false;
+
+  static void Initialize(const Model& m, double* law) {
+    dynamics::AdmittanceLaw::Initialize(m, law);
+    law[kIntegral] = 0.0;
+  }
+
+  template <class T, class P>
+  static dynamics::AttitudeCommand<T> Command(const ModelT<P>& m,
+                                              const dynamics::Measurement<T>& y, const T* follower,
+                                              const T* law, T* dlaw, const T* /*leader*/) {
+    using L = dynamics::AdmittanceLaw;
+    T e[3];
+    for (int i = 0; i < 3; ++i) e[i] = L::DeadReckonedError(m, y, follower, law, dlaw, i);
+    dynamics::AttitudeCommand<T> command = L::Commands(m.admittance, e, law, dlaw);
+    dlaw[kIntegral] = e[2];
+    command.collective += 0.2 * m.admittance.p_z * law[kIntegral];
+    return command;
+  }
+};
+
+}  // namespace tandemtune::test_parts
