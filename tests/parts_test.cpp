@@ -165,6 +165,16 @@ TEST(Parts, ItsJetJacobianAgreesWithCentralDifferences) {
       nonzero += exact != 0.0 ? 1 : 0;
     }
   }
+  // Its signal is its state, in the time series before the coupling's.
+  const auto& signals = model.layout->signals();
+  const std::size_t at = model.layout->FindSignal("integral_err_z_Ns");
+  ASSERT_LT(at, signals.size());
+  EXPECT_EQ(at, model.layout->FindSignal("follower_rotor4_rpm") + 1);
+  std::vector<double> values(signals.size());
+  EvaluateSignals(model, x, values);
+  const std::size_t integral_state = model.layout->Block("follower_law").offset + 9;
+  EXPECT_TRUE(SameBits(values[at], x[integral_state]));
+  EXPECT_NE(values[at], 0.0);
   // The integral's row: d(∫e_z)/dt = e_z depends on the follower's height.
   const std::size_t integral = model.layout->Block("follower_law").offset + 9;
   const std::size_t follower_z = model.layout->follower_height();

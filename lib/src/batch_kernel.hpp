@@ -25,34 +25,6 @@
 
 namespace tandemtune::batch_detail {
 
-/// The library's compositions (part_lists.hpp) in the order of their index: f(Loop{}) for the one
-/// at `index`, true if there is one. Only ClosedLoop templates are named here: nothing compiled for
-/// this kernel's instruction set is shared with the rest of the program.
-template <class F, class... Cs, class... Ls>
-bool WithBuiltinLoop(std::size_t index, F&& f, dynamics::PartList<Cs...>,
-                     dynamics::PartList<Ls...> laws) {
-  bool found = false;
-  std::size_t c = 0;
-  const auto per_coupling = [&](auto coupling) {
-    using C = std::remove_cvref_t<decltype(coupling)>;
-    std::size_t l = 0;
-    const auto per_law = [&](auto law) {
-      using L = std::remove_cvref_t<decltype(law)>;
-      if constexpr (dynamics::kComposes<C, L>) {
-        if (!found && index == c * sizeof...(Ls) + l) {
-          f(dynamics::LoopOf<C, L>{});
-          found = true;
-        }
-      }
-      ++l;
-    };
-    dynamics::ForEachPart(laws, per_law);
-    ++c;
-  };
-  (per_coupling(Cs{}), ...);
-  return found;
-}
-
 template <class Arch>
 class Kernel final : public BatchKernel {
  public:
@@ -74,9 +46,9 @@ class Kernel final : public BatchKernel {
     for (std::size_t j = 0; j < W; ++j) lanes_[j] = models[std::min(j, n - 1)];  // pad
     Pack();
     const Composition& c = *models[0]->composition;
-    const bool builtin = WithBuiltinLoop(
-        c.builtin, [&](auto loop) { Integrate<decltype(loop)>(n, numerics, results, rerun, stop); },
-        dynamics::Couplings{}, dynamics::FollowerLaws{});
+    const bool builtin = dynamics::WithLibraryLoop(c.builtin, [&](auto loop) {
+      Integrate<decltype(loop)>(n, numerics, results, rerun, stop);
+    });
     if (!builtin && c.batch_baseline != nullptr)
       c.batch_baseline(*this, n, numerics, results, rerun, stop);
   }

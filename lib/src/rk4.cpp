@@ -10,7 +10,7 @@
 namespace tandemtune {
 namespace {
 
-// The stages of one classical RK4 step, shared by both RK4 integrators.
+// The stages of one classical RK4 step (run_steps.hpp's Rk4Step), for rk4 and rk4_dense.
 struct Rk4Stages {
   std::array<double, kMaxStateSize> k1{}, k2{}, k3{}, k4{}, tmp{};
 

@@ -10,6 +10,7 @@
 #include "tandemtune/composition.hpp"
 #include "tandemtune/disturbance.hpp"
 #include "tandemtune/integrators.hpp"
+#include "tandemtune/part_lists.hpp"
 #include "tandemtune/run_steps.hpp"
 #include "tandemtune/spectrum.hpp"
 
@@ -232,7 +233,10 @@ double Metrics::Get(MetricKind kind) const {
 
 void EvaluateDerivatives(const Model& model, const double* x, double* dx,
                          const DisturbanceInputs* held) {
-  model.composition->derivatives(model, x, dx, held);
+  const Composition& c = *model.composition;
+  const bool library = dynamics::WithLibraryLoop(
+      c.builtin, [&](auto loop) { decltype(loop)::Derivatives(model, x, dx, held); });
+  if (!library) c.derivatives(model, x, dx, held);
 }
 
 Workspace::Workspace() = default;

@@ -6,6 +6,7 @@
 
 #include <cstddef>
 #include <string_view>
+#include <vector>
 
 #include "tandemtune/follower_law.hpp"
 
@@ -18,15 +19,24 @@ struct IntegralLaw {
   static constexpr bool kReadsFarEnd = false;
   static constexpr bool kNeedsBeam = false;
 
+  /// Its own signal in the time series: the integral it feeds back.
+  static void AddSignals(std::vector<SignalInfo>& signals) {
+    signals.push_back({"integral_err_z_Ns", "N*s"});
+  }
+  static std::size_t WriteSignals(const Model&, const double* law, double* out) {
+    out[0] = law[kIntegral];
+    return 1;
+  }
+
   static void Initialize(const Model& m, double* law) {
     dynamics::AdmittanceLaw::Initialize(m, law);
     law[kIntegral] = 0.0;
   }
 
   template <class T, class P>
-  static dynamics::AttitudeCommand<T> Command(const ModelT<P>& m,
-                                              const dynamics::Measurement<T>& y, const T* follower,
-                                              const T* law, T* dlaw, const T* /*leader*/) {
+  static dynamics::AttitudeCommand<T> Command(const ModelT<P>& m, const dynamics::Measurement<T>& y,
+                                              const T* follower, const T* law, T* dlaw,
+                                              const T* /*leader*/) {
     using L = dynamics::AdmittanceLaw;
     T e[3];
     for (int i = 0; i < 3; ++i) e[i] = L::DeadReckonedError(m, y, follower, law, dlaw, i);

@@ -135,6 +135,7 @@ struct ClosedLoop {
     }
     signals.push_back({"err_z_m", "m"});
     both("rotor", {"1", "2", "3", "4"}, "rpm", "rpm");
+    if constexpr (requires { Law::AddSignals(signals); }) Law::AddSignals(signals);
     Coupling::AddSignals(signals);
     return StateLayout(kSize,
                        {{"leader", kLeader, vehicle_state::kSize},
@@ -164,6 +165,9 @@ struct ClosedLoop {
     out[k++] = x[kLeader + vs::kPos + 2] - x[kFollower + vs::kPos + 2];
     for (std::size_t vehicle : {kLeader, kFollower}) {
       for (std::size_t i = 0; i < 4; ++i) out[k++] = x[vehicle + vs::kRotor + i];
+    }
+    if constexpr (requires { Law::WriteSignals(m, x + kLaw, out + k); }) {
+      k += Law::WriteSignals(m, x + kLaw, out + k);  // a law's own signals, where it has some
     }
     Coupling::WriteSignals(m, x + kFollower, interaction, out + k);
   }

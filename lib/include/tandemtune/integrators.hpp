@@ -1,5 +1,6 @@
-// The integrator interface behind Simulate (docs/model.md §5): fixed-step RK4 and SUNDIALS CVODE
-// (Adams), both delivering the state exactly at every output sample t_k = k·Δt_out.
+// The integrator interface behind Simulate (docs/model.md §5), which every integrator of the table
+// in run_numerics.cpp implements (rk4, rk4_dense, dp5, dopri5, cvode, dirk), each delivering the
+// state at every output sample t_k = k·Δt_out.
 #pragma once
 
 #include <algorithm>

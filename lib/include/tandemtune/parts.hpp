@@ -131,7 +131,9 @@ concept SensorPart = requires(const Model& m, const CouplingReading<double>& r, 
 /// A follower law (follower_law.hpp): from the measurement, the follower's state and its own to
 /// the follower's attitude command and its own derivatives. kReadsFarEnd: it needs a sensor that
 /// filters the far end; kNeedsBeam: it composes only with a coupling that has a beam, and then
-/// says why in kWhyBeam (the scenario's message).
+/// says why in kWhyBeam (the scenario's message). A law may add signals of its own to the time
+/// series: AddSignals(std::vector<SignalInfo>&) and WriteSignals(model, its states, out) returning
+/// how many it wrote (they come after the rotor speeds, before the coupling's).
 template <class L>
 concept FollowerLawPart = NamedPart<L> && InitializedPart<L> &&
     requires(const Model& m, const Measurement<double>& y, const double* x, double* dx) {
