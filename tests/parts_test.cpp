@@ -11,6 +11,7 @@
 #include <vector>
 
 #include "batch_kernel.hpp"  // BaselineBatch: the SSE2 kernel's entry for the new law
+#include "jacobian_check.hpp"
 #include "parts/integral_law.hpp"
 #include "tandemtune/batch.hpp"
 #include "tandemtune/compose.hpp"
@@ -149,22 +150,8 @@ TEST(Parts, ItsJetJacobianAgreesWithCentralDifferences) {
   ASSERT_EQ(n, model.layout->size());
   std::vector<double> dx(n), jacobian(n * n);
   EvaluateJacobian(model, x.data(), dx.data(), jacobian.data());
-  std::size_t nonzero = 0;
-  for (std::size_t j = 0; j < n; ++j) {
-    const double h = 1e-6 * std::max(1.0, std::abs(x[j]));
-    std::vector<double> up = x, down = x, f_up(n), f_down(n);
-    up[j] += h;
-    down[j] -= h;
-    EvaluateDerivatives(model, up.data(), f_up.data());
-    EvaluateDerivatives(model, down.data(), f_down.data());
-    for (std::size_t i = 0; i < n; ++i) {
-      const double numeric = (f_up[i] - f_down[i]) / (2 * h);
-      const double exact = jacobian[j * n + i];
-      const double scale = std::max({1.0, std::abs(exact), std::abs(numeric)});
-      EXPECT_NEAR(exact, numeric, 1e-5 * scale) << "d dx[" << i << "] / d x[" << j << "]";
-      nonzero += exact != 0.0 ? 1 : 0;
-    }
-  }
+  const std::size_t nonzero =
+      test_support::ExpectCentralDifferences(model, x, jacobian, 1e-5, 0.0, "test_integral");
   // Its signal is its state, in the time series before the coupling's.
   const auto& signals = model.layout->signals();
   const std::size_t at = model.layout->FindSignal("integral_err_z_Ns");

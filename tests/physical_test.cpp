@@ -8,6 +8,7 @@
 #include <cmath>
 #include <vector>
 
+#include "jacobian_check.hpp"
 #include "tandemtune/dynamics.hpp"
 #include "tandemtune/model.hpp"
 #include "tandemtune/simulator.hpp"
@@ -283,26 +284,10 @@ TEST(Physical, TheJacobianIsExact) {
                     1e-10 * std::max({1.0, std::abs(exact_dx[i]), 1e2 * std::abs(x[i])}))
             << i;
       }
-      std::size_t nonzero = 0;
-      for (std::size_t j = 0; j < n; ++j) {
-        const double h = 1e-6 * std::max(1.0, std::abs(x[j]));
-        std::vector<double> up = x, down = x, f_up(n), f_down(n);
-        up[j] += h;
-        down[j] -= h;
-        EvaluateDerivatives(m, up.data(), f_up.data());
-        EvaluateDerivatives(m, down.data(), f_down.data());
-        for (std::size_t i = 0; i < n; ++i) {
-          const double numeric = (f_up[i] - f_down[i]) / (2 * h);
-          const double exact = jac[j * n + i];
-          // Central differences err by h² f''' (1e-4 relative at the stiff entries) and by
-          // round-off, f's own size times 1e-16 over h; a wrong entry is off by its own size.
-          const double scale = std::max({1.0, std::abs(exact), std::abs(numeric)});
-          const double floor = 1e-9 * std::max(std::abs(f_up[i]), std::abs(f_down[i])) / h;
-          EXPECT_NEAR(exact, numeric, 1e-4 * scale + floor)
-              << ToString(law) << " " << ToString(grip) << ": d f" << i << " / d x" << j;
-          nonzero += exact != 0.0 ? 1 : 0;
-        }
-      }
+      // Central differences err by h^2 f''' (1e-4 relative at the stiff entries) and by
+      // round-off, f's own size times 1e-16 over h; a wrong entry is off by its own size.
+      const std::size_t nonzero = test_support::ExpectCentralDifferences(
+          m, x, jac, 1e-4, 1e-9, std::string(ToString(law)) + " " + ToString(grip));
       EXPECT_GT(nonzero, 300u);
     }
   }
