@@ -58,6 +58,17 @@ TEST(Parts, TheScenarioNamesARegisteredLawAndComposesItWithEveryCoupling) {
   const Model physical = BuildModel(s);
   EXPECT_EQ(physical.composition->sensor, "grip");
   EXPECT_TRUE(physical.composition->has_beam);
+  // Its own setting is a scenario key with its range and its default, in the model.
+  const ParameterInfo* ratio = FindParameter("follower.test_integral.ratio");
+  ASSERT_NE(ratio, nullptr);
+  EXPECT_EQ(ratio->get(s), 0.2);
+  EXPECT_EQ(physical.law_settings.values[0], 0.2);
+  EXPECT_EQ(CheckValue(*ratio, -1.0), "must be in [0, 100] (got -1)");
+  Scenario bad = s;
+  ratio->set(bad, 150.0);
+  EXPECT_EQ(Validate(bad), "follower.test_integral.ratio: must be in [0, 100] (got 150)");
+  ratio->set(bad, 0.5);
+  EXPECT_EQ(BuildModel(bad).law_settings.values[0], 0.5);
   // A name is a law's once.
   EXPECT_THROW(RegisterFollowerLaw<test_parts::IntegralLaw>(), std::logic_error);
   // The choice's range lists it, and a name that is not a law is still refused.
@@ -80,12 +91,19 @@ TEST(Parts, SimulateFliesTheLawAndAgreesWithATightReference) {
   ASSERT_EQ(reference.status, RunStatus::kOk) << reference.reason;
   EXPECT_NEAR(fast.metrics.peak_abs, reference.metrics.peak_abs, 1e-5);
   EXPECT_NEAR(fast.metrics.final_value, reference.metrics.final_value, 1e-5);
-  // The integral acts: the same gains without it (the article's law) fly otherwise.
+  // The integral acts: the same gains without it (the article's law) fly otherwise; at a ratio of
+  // 0 the law is the article's, to the integrators' accuracy.
   Scenario plain = s;
   plain.follower.law = FollowerLawKind::kForce;
   const RunResult force = Simulate(BuildModel(plain), plain.simulation, workspace);
   ASSERT_EQ(force.status, RunStatus::kOk);
   EXPECT_GT(std::abs(force.metrics.final_value - fast.metrics.final_value), 1e-4);
+  Scenario none = s;
+  FindParameter("follower.test_integral.ratio")->set(none, 0.0);
+  const RunResult zero = Simulate(BuildModel(none), none.simulation, workspace);
+  ASSERT_EQ(zero.status, RunStatus::kOk);
+  EXPECT_NEAR(zero.metrics.peak_abs, force.metrics.peak_abs, 1e-6);
+  EXPECT_NEAR(zero.metrics.final_value, force.metrics.final_value, 1e-6);
 }
 
 TEST(Parts, TheSweepEngineRunsItPointByPointAsSimulateDoes) {

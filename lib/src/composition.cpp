@@ -5,11 +5,14 @@
 #include <fmt/format.h>
 
 #include <array>
+#include <deque>
 #include <stdexcept>
 #include <string>
 
 #include "tandemtune/compose.hpp"
+#include "tandemtune/model.hpp"
 #include "tandemtune/part_lists.hpp"
+#include "tandemtune/scenario_schema.hpp"
 
 namespace tandemtune {
 namespace {
@@ -48,15 +51,35 @@ struct Registry {
   std::array<std::string_view, kMaxLaws> names{};
   std::array<std::string_view, kMaxLaws> why_beam{};
   std::array<std::array<const Composition*, kCouplings>, kMaxLaws> loops{};
+  std::array<std::pair<std::size_t, std::size_t>, kMaxLaws> settings{};
   std::size_t size = 0;
+  std::array<double, PartSettings::kCapacity> defaults{};
+  std::size_t slots = 0;  // PartSettings slots reserved
 
+  // The library's laws, as RegisterFollowerLaw registers one (compose.hpp), but on this registry
+  // while it is being built.
   Registry() {
     dynamics::ForEachPart(FollowerLaws{}, [&](auto law) {
       using L = decltype(law);
       std::string_view why;
       if constexpr (L::kNeedsBeam) why = L::kWhyBeam;
-      Add(L::kName, why, dynamics::ComposeWithEach<L>(Couplings{}));
+      std::pair<std::size_t, std::size_t> own{0, 0};
+      if constexpr (requires { std::size(L::kSettings); }) {
+        own = {Reserve(L::kSettings), std::size(L::kSettings)};
+        detail::SettingSlots<L>::base = own.first;
+        detail::AddSettingRows<L>("follower", std::make_index_sequence<std::size(L::kSettings)>{});
+      }
+      settings[Add(L::kName, why, dynamics::ComposeWithEach<L>(Couplings{}))] = own;
     });
+  }
+
+  std::size_t Reserve(std::span<const PartSetting> own) {
+    if (slots + own.size() > PartSettings::kCapacity) {
+      throw std::logic_error("the registered parts' settings exceed PartSettings::kCapacity");
+    }
+    const std::size_t base = slots;
+    for (const PartSetting& setting : own) defaults[slots++] = setting.default_value;
+    return base;
   }
 
   std::size_t Add(std::string_view name, std::string_view why,
@@ -123,8 +146,36 @@ std::string CompositionProblem(Coupling coupling, FollowerLawKind law) {
 }
 
 FollowerLawKind AddFollowerLaw(std::string_view name, std::string_view why_beam,
-                               std::span<const Composition* const> by_coupling) {
-  return static_cast<FollowerLawKind>(TheRegistry().Add(name, why_beam, by_coupling));
+                               std::span<const Composition* const> by_coupling,
+                               std::size_t settings_base, std::size_t settings_count) {
+  if (settings_count > LawSettingsT<double>::kCapacity) {
+    throw std::logic_error(fmt::format("follower law {} has more than {} settings", name,
+                                       LawSettingsT<double>::kCapacity));
+  }
+  Registry& r = TheRegistry();
+  const std::size_t index = r.Add(name, why_beam, by_coupling);
+  r.settings[index] = {settings_base, settings_count};
+  return static_cast<FollowerLawKind>(index);
+}
+
+std::pair<std::size_t, std::size_t> LawSettingSlots(FollowerLawKind law) {
+  const Registry& r = TheRegistry();
+  const auto l = static_cast<std::size_t>(law);
+  return l < r.size ? r.settings[l] : std::pair<std::size_t, std::size_t>{0, 0};
+}
+
+std::size_t ReservePartSettings(std::span<const PartSetting> settings) {
+  return TheRegistry().Reserve(settings);
+}
+
+std::string_view KeepText(std::string text) {
+  static std::deque<std::string> texts;  // never moves its strings
+  return texts.emplace_back(std::move(text));
+}
+
+std::array<double, 64> RegisteredSettingDefaults() {
+  static_assert(PartSettings::kCapacity == 64);
+  return TheRegistry().defaults;
 }
 
 }  // namespace tandemtune

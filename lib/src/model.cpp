@@ -136,6 +136,9 @@ Model BuildModel(const Scenario& s) {
                                        ToString(s.simulation.coupling), ToString(f.law)));
   }
   m.layout = m.composition->layout;
+  // A registered law's own constants, in the order it declares them (compose.hpp).
+  const auto [first, count] = LawSettingSlots(f.law);
+  for (std::size_t j = 0; j < count; ++j) m.law_settings.values[j] = s.parts.values[first + j];
   return m;
 }
 

@@ -6,6 +6,7 @@
 #include <charconv>
 #include <cmath>
 #include <limits>
+#include <stdexcept>
 
 #include "tandemtune/composition.hpp"
 #include "tandemtune/run_numerics.hpp"
@@ -401,12 +402,40 @@ const char* ToString(AxisSet set) {
   return EnumName(set, kAxisSets);
 }
 
+namespace {
+
+// The library's rows and those registered parts add, in one table that never moves.
+struct ParameterTable {
+  static constexpr std::size_t kAdded = 64;
+  std::array<ParameterInfo, std::size(kParameters) + kAdded> rows{};
+  std::size_t size = 0;
+  ParameterTable() {
+    for (const ParameterInfo& p : kParameters) rows[size++] = p;
+  }
+};
+
+ParameterTable& Table() {
+  static ParameterTable table;
+  return table;
+}
+
+}  // namespace
+
 std::span<const ParameterInfo> ScenarioParameters() {
-  return kParameters;
+  const ParameterTable& t = Table();
+  return {t.rows.data(), t.size};
+}
+
+void AddScenarioParameter(const ParameterInfo& info) {
+  ParameterTable& t = Table();
+  if (FindParameter(info.key) != nullptr || t.size == t.rows.size()) {
+    throw std::logic_error(fmt::format("cannot add the scenario parameter {}", info.key));
+  }
+  t.rows[t.size++] = info;
 }
 
 const ParameterInfo* FindParameter(std::string_view key) {
-  for (const ParameterInfo& p : kParameters) {
+  for (const ParameterInfo& p : ScenarioParameters()) {
     if (p.key == key) return &p;
   }
   return nullptr;
@@ -550,7 +579,7 @@ std::string SchemaMarkdown() {
   std::string out =
       "| key | unit | default | valid range | meaning |\n"
       "|---|---|---|---|---|\n";
-  for (const ParameterInfo& p : kParameters) {
+  for (const ParameterInfo& p : ScenarioParameters()) {
     std::string range = RangeText(p);
     for (std::size_t at = range.find('|'); at != std::string::npos; at = range.find('|', at + 2)) {
       range.replace(at, 1, "\\|");  // a literal bar inside a Markdown table cell

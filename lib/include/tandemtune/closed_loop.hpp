@@ -71,30 +71,35 @@ struct ClosedLoop {
     const Wrench<T>* on_follower = interaction.Follower();
     std::optional<Wrench<T>> store[Disturbances::kSize][2];  // built only where a part acts
     std::size_t part = 0;
-    ForEachPart(Disturbances{}, [&](auto d) {
-      decltype(d)::template Wrenches<Coupling>(m, Held<decltype(d)>(in), x + kLeader, x + kFollower,
-                                               x + kCoupling, dx + kCoupling, on_leader,
-                                               on_follower, store[part++]);
-    });
+    ForEachPart(
+        Disturbances{}, [&](auto d) __attribute__((always_inline)) {
+          decltype(d)::template Wrenches<Coupling>(m, Held<decltype(d)>(in), x + kLeader,
+                                                   x + kFollower, x + kCoupling, dx + kCoupling,
+                                                   on_leader, on_follower, store[part++]);
+        });
     T leader_acc[3];
     VehicleDerivatives(m.leader, g, x + kLeader, leader_cmd, on_leader, dx + kLeader, leader_acc);
     const CouplingReading<T> reading = Coupling::Sense(m, interaction, dx + kCoupling, leader_acc);
     Measurement<T> y = Sensor::Measure(m, reading, x + kSensor);
-    ForEachPart(Disturbances{},
-                [&](auto d) { decltype(d)::Measurement(m, Held<decltype(d)>(in), y.force); });
+    ForEachPart(
+        Disturbances{}, [&](auto d) __attribute__((always_inline)) {
+          decltype(d)::Measurement(m, Held<decltype(d)>(in), y.force);
+        });
     const AttitudeCommand<T> follower_cmd =
         Law::Command(m, y, x + kFollower, x + kLaw, dx + kLaw, x + kLeader);
     T follower_acc[3];
     VehicleDerivatives(m.follower, g, x + kFollower, follower_cmd, on_follower, dx + kFollower,
                        follower_acc);
-    ForEachPart(Disturbances{},
-                [&](auto d) { decltype(d)::Acceleration(m, Held<decltype(d)>(in), follower_acc); });
+    ForEachPart(
+        Disturbances{}, [&](auto d) __attribute__((always_inline)) {
+          decltype(d)::Acceleration(m, Held<decltype(d)>(in), follower_acc);
+        });
     Sensor::Derivatives(m, follower_acc, reading, x + kSensor, dx + kSensor);
   }
 
   /// Disturbance D's held values over the current interval, or nullptr without any.
   template <class D, class P>
-  static const P* Held(const DisturbanceInputsT<P>* in) {
+  [[gnu::always_inline]] static const P* Held(const DisturbanceInputsT<P>* in) {
     return in != nullptr ? in->template Of<D>() : nullptr;
   }
 
@@ -109,8 +114,10 @@ struct ClosedLoop {
     }
     T seen[vehicle_state::kSize];
     std::copy(x + kLeader, x + kLeader + vehicle_state::kSize, seen);
-    ForEachPart(Disturbances{},
-                [&](auto d) { decltype(d)::LeaderView(m, Held<decltype(d)>(in), seen); });
+    ForEachPart(
+        Disturbances{}, [&](auto d) __attribute__((always_inline)) {
+          decltype(d)::LeaderView(m, Held<decltype(d)>(in), seen);
+        });
     return LeaderLaw::Derivatives(m, x + kReference, seen, dx + kReference);
   }
 

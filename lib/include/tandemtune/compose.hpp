@@ -12,10 +12,15 @@
 #include <ceres/jet.h>
 
 #include <array>
+#include <iterator>
+#include <stdexcept>
+#include <string>
+#include <utility>
 
 #include "tandemtune/closed_loop.hpp"
 #include "tandemtune/composition.hpp"
 #include "tandemtune/part_lists.hpp"
+#include "tandemtune/scenario_schema.hpp"
 
 namespace tandemtune::dynamics {
 
@@ -98,14 +103,71 @@ std::array<const Composition*, sizeof...(Cs)> ComposeWithEach(PartList<Cs...>) {
 
 namespace tandemtune {
 
+namespace detail {
+
+/// Where a registered part's settings start in PartSettings (set once, at its registration).
+template <class Part>
+struct SettingSlots {
+  inline static std::size_t base = 0;
+};
+
+/// The scenario's accessors of setting J of Part: plain functions, as the schema's rows hold.
+template <class Part, std::size_t J>
+double GetSetting(const Scenario& s) {
+  return s.parts.values[SettingSlots<Part>::base + J];
+}
+template <class Part, std::size_t J>
+void SetSetting(Scenario& s, double v) {
+  s.parts.values[SettingSlots<Part>::base + J] = v;
+}
+
+/// Adds Part's settings as schema rows "<prefix>.<Part::kName>.<setting>" (scenario_schema.hpp).
+template <class Part, std::size_t... J>
+void AddSettingRows(std::string_view prefix, std::index_sequence<J...>) {
+  const auto row = [&](std::size_t j, double (*get)(const Scenario&),
+                       void (*set)(Scenario&, double)) {
+    const PartSetting& s = Part::kSettings[j];
+    ParameterInfo info;
+    info.key =
+        KeepText(std::string(prefix) + "." + std::string(Part::kName) + "." + std::string(s.name));
+    info.unit = s.unit;
+    info.description = s.description;
+    info.type = ParamType::kReal;
+    info.lower = s.lower, info.upper = s.upper;
+    info.lower_open = s.lower_open, info.upper_open = s.upper_open;
+    info.get = get;
+    info.set = set;
+    AddScenarioParameter(info);
+  };
+  (row(J, &GetSetting<Part, J>, &SetSetting<Part, J>), ...);
+}
+
+}  // namespace detail
+
 /// Registers Law (a FollowerLawPart) under Law::kName with every coupling of the library it
-/// composes with; returns its value for Scenario::follower.law. Batch: as ComposeWithEach.
+/// composes with; returns its value for Scenario::follower.law. Batch: as ComposeWithEach. A law
+/// with constants of its own declares them as `static constexpr PartSetting kSettings[]`: each
+/// becomes the scenario key "follower.<law>.<setting>" with its range and default, and reaches the
+/// law as model.law_settings.values[j] (j its place in kSettings).
 template <dynamics::FollowerLawPart Law, template <class> class Batch = std::type_identity_t>
 FollowerLawKind RegisterFollowerLaw() {
+  for (std::string_view taken : FollowerLawNames()) {  // before any slot or row is taken
+    if (taken == Law::kName) {
+      throw std::logic_error("a follower law named " + std::string(Law::kName) +
+                             " is registered already");
+    }
+  }
   const auto by_coupling = dynamics::ComposeWithEach<Law, Batch>(dynamics::Couplings{});
   std::string_view why_beam;
   if constexpr (Law::kNeedsBeam) why_beam = Law::kWhyBeam;
-  return AddFollowerLaw(Law::kName, why_beam, by_coupling);
+  std::size_t base = 0, count = 0;
+  if constexpr (requires { std::size(Law::kSettings); }) {
+    count = std::size(Law::kSettings);
+    base = ReservePartSettings(Law::kSettings);
+    detail::SettingSlots<Law>::base = base;
+    detail::AddSettingRows<Law>("follower", std::make_index_sequence<std::size(Law::kSettings)>{});
+  }
+  return AddFollowerLaw(Law::kName, why_beam, by_coupling, base, count);
 }
 
 }  // namespace tandemtune

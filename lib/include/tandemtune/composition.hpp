@@ -8,6 +8,7 @@
 #include <span>
 #include <string>
 #include <string_view>
+#include <utility>
 
 #include "tandemtune/run_status.hpp"
 #include "tandemtune/scenario.hpp"
@@ -72,11 +73,33 @@ bool IsStiff(Coupling coupling);
 /// ("follower.law: far_end needs simulation.coupling = physical (…)").
 std::string CompositionProblem(Coupling coupling, FollowerLawKind law);
 
-/// Adds a follower law: its name, why it needs a beam ("" if it does not), and its composition
-/// with every coupling (nullptr where it does not compose); returns its value. Throws
+/// One setting a registered part declares (its kSettings, compose.hpp): the last part of its
+/// scenario key, its unit, its meaning, its valid range [lower, upper] (open where the flags say)
+/// and its default.
+struct PartSetting {
+  std::string_view name, unit, description;
+  double lower = 0.0, upper = 0.0;
+  bool lower_open = false, upper_open = false;
+  double default_value = 0.0;
+};
+
+/// Reserves a range of PartSettings slots for these settings, sets their defaults, and returns
+/// the first slot; throws std::logic_error beyond PartSettings::kCapacity.
+std::size_t ReservePartSettings(std::span<const PartSetting> settings);
+
+/// Keeps `text` for the program's life (a registered setting's key) and returns a view of it.
+std::string_view KeepText(std::string text);
+
+/// Adds a follower law: its name, why it needs a beam ("" if it does not), its composition with
+/// every coupling (nullptr where it does not compose), and the slots of its own settings
+/// (ReservePartSettings; `settings_count` 0 for none); returns its value. Throws
 /// std::logic_error for a name already taken or beyond the registry's capacity (16 laws). Called
 /// by RegisterFollowerLaw (compose.hpp).
 FollowerLawKind AddFollowerLaw(std::string_view name, std::string_view why_beam,
-                               std::span<const Composition* const> by_coupling);
+                               std::span<const Composition* const> by_coupling,
+                               std::size_t settings_base = 0, std::size_t settings_count = 0);
+
+/// The slots of a law's own settings in PartSettings: {first, count} ({0, 0} for the library's).
+std::pair<std::size_t, std::size_t> LawSettingSlots(FollowerLawKind law);
 
 }  // namespace tandemtune

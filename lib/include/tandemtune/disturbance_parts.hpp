@@ -26,14 +26,15 @@ namespace tandemtune::dynamics {
 /// The no-op seams a disturbance inherits and hides where it acts.
 struct DisturbanceSeams {
   template <class T, class P>
-  static void LeaderView(const ModelT<P>&, const P*, T*) {}
+  [[gnu::always_inline]] static void LeaderView(const ModelT<P>&, const P*, T*) {}
   template <class Coupling, class T, class P>
-  static void Wrenches(const ModelT<P>&, const P*, const T*, const T*, const T*, T*,
-                       const Wrench<T>*&, const Wrench<T>*&, std::optional<Wrench<T>> (&)[2]) {}
+  [[gnu::always_inline]] static void Wrenches(const ModelT<P>&, const P*, const T*, const T*,
+                                              const T*, T*, const Wrench<T>*&, const Wrench<T>*&,
+                                              std::optional<Wrench<T>> (&)[2]) {}
   template <class T, class P>
-  static void Measurement(const ModelT<P>&, const P*, T*) {}
+  [[gnu::always_inline]] static void Measurement(const ModelT<P>&, const P*, T*) {}
   template <class T, class P>
-  static void Acceleration(const ModelT<P>&, const P*, T*) {}
+  [[gnu::always_inline]] static void Acceleration(const ModelT<P>&, const P*, T*) {}
 };
 
 /// The leader's GPS-like position noise σ_p (M53): its law sees p_L + n [m]. Held: n (3).
@@ -44,13 +45,13 @@ struct LeaderPositionNoise : DisturbanceSeams {
 
   /// `seen` is the leader's vehicle block as its law reads it; `held` nullptr: no noise drawn.
   template <class T, class P>
-  static void LeaderView(const ModelT<P>& m, const P* held, T* seen) {
+  [[gnu::always_inline]] static void LeaderView(const ModelT<P>& m, const P* held, T* seen) {
     if (!(m.disturbance.active && held != nullptr && m.disturbance.leader_noise > 0.0)) return;
     for (std::size_t i = 0; i < 3; ++i) seen[vehicle_state::kPos + i] += held[i];
   }
   /// Whether LeaderView changes anything (the law then reads a copy of the leader's block).
   template <class P>
-  static bool Moves(const ModelT<P>& m, const P* held) {
+  [[gnu::always_inline]] static bool Moves(const ModelT<P>& m, const P* held) {
     return m.disturbance.active && held != nullptr && m.disturbance.leader_noise > 0.0;
   }
 };
@@ -64,8 +65,9 @@ struct WindDrag : DisturbanceSeams {
 
   /// `base` plus the drag c (air − v) of the vehicle with state block `vehicle`, into `out` [N].
   template <class T, class P>
-  static const Wrench<T>* AddDrag(const P& drag, const T air[3], const T* vehicle,
-                                  const Wrench<T>* base, Wrench<T>& out) {
+  [[gnu::always_inline]] static const Wrench<T>* AddDrag(const P& drag, const T air[3],
+                                                         const T* vehicle, const Wrench<T>* base,
+                                                         Wrench<T>& out) {
     for (std::size_t i = 0; i < 3; ++i) {
       out.force[i] = drag * (air[i] - vehicle[vehicle_state::kVel + i]);
       out.torque[i] = T(0.0);
@@ -78,9 +80,11 @@ struct WindDrag : DisturbanceSeams {
   }
 
   template <class Coupling, class T, class P>
-  static void Wrenches(const ModelT<P>& m, const P* held, const T* leader, const T* follower,
-                       const T* beam, T* dbeam, const Wrench<T>*& on_leader,
-                       const Wrench<T>*& on_follower, std::optional<Wrench<T>> (&store)[2]) {
+  [[gnu::always_inline]] static void Wrenches(const ModelT<P>& m, const P* held, const T* leader,
+                                              const T* follower, const T* beam, T* dbeam,
+                                              const Wrench<T>*& on_leader,
+                                              const Wrench<T>*& on_follower,
+                                              std::optional<Wrench<T>> (&store)[2]) {
     const DisturbanceModelT<P>& d = m.disturbance;
     if (!(d.active && d.wind)) return;
     T air[3];
@@ -101,7 +105,7 @@ struct ForceSensorError : DisturbanceSeams {
   static bool Active(const DisturbanceModel& d) { return d.active; }
 
   template <class T, class P>
-  static void Measurement(const ModelT<P>& m, const P* held, T* force) {
+  [[gnu::always_inline]] static void Measurement(const ModelT<P>& m, const P* held, T* force) {
     const DisturbanceModelT<P>& d = m.disturbance;
     if (!d.active) return;
     for (std::size_t i = 0; i < 3; ++i) {
@@ -118,7 +122,7 @@ struct AccelerometerError : DisturbanceSeams {
   static bool Active(const DisturbanceModel& d) { return d.active; }
 
   template <class T, class P>
-  static void Acceleration(const ModelT<P>& m, const P* held, T* acc) {
+  [[gnu::always_inline]] static void Acceleration(const ModelT<P>& m, const P* held, T* acc) {
     const DisturbanceModelT<P>& d = m.disturbance;
     if (!d.active) return;
     for (std::size_t i = 0; i < 3; ++i) {

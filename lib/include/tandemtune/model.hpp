@@ -210,6 +210,18 @@ inline bool SameStructure(const DisturbanceModel& d, const DisturbanceModel& e) 
 static_assert(sizeof(DisturbanceModel) == 176,
               "a member was added: walk it (ForEachParameter) or compare it (SameStructure)");
 
+/// The own constants of a follower law registered outside the library (its kSettings,
+/// compose.hpp), in the order it declares them; the library's laws read AdmittanceModel.
+template <class P = double>
+struct LawSettingsT {
+  static constexpr std::size_t kCapacity = 8;
+  P values[kCapacity] = {};
+};
+template <class A, class B, class F>
+void ForEachParameter(const LawSettingsT<A>& from, LawSettingsT<B>& to, F&& f) {
+  for (std::size_t i = 0; i < LawSettingsT<A>::kCapacity; ++i) f(from.values[i], to.values[i]);
+}
+
 /// The composed closed loop a model is (composition.hpp): its parts' names, its state layout, and
 /// the right-hand side and the other functions generated for it.
 struct Composition;
@@ -229,8 +241,9 @@ struct ModelT {
   AdmittanceModelT<P> admittance;
   BeamModelT<P> beam;  ///< physical coupling only
   DisturbanceModelT<P> disturbance;
-  bool track_effort = false;  ///< the metric sink also measures the follower's rotor effort
-  bool track_tilt = false;    ///< ... and the beam's peak tilt
+  LawSettingsT<P> law_settings;  ///< a registered law's own constants
+  bool track_effort = false;     ///< the metric sink also measures the follower's rotor effort
+  bool track_tilt = false;       ///< ... and the beam's peak tilt
   // Divergence limits (docs/model.md §5).
   P divergence_angle = 0.0;       ///< [rad]
   P divergence_half_width = 0.0;  ///< [m]
@@ -257,6 +270,7 @@ void ForEachParameter(const ModelT<A>& from, ModelT<B>& to, F&& f) {
   ForEachParameter(from.admittance, to.admittance, f);
   ForEachParameter(from.beam, to.beam, f);
   ForEachParameter(from.disturbance, to.disturbance, f);
+  ForEachParameter(from.law_settings, to.law_settings, f);
   f(from.divergence_angle, to.divergence_angle);
   f(from.divergence_half_width, to.divergence_half_width);
 }

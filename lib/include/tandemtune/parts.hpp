@@ -68,7 +68,7 @@ inline constexpr std::size_t kIndexOf = IndexOf<Part, List>::value;
 
 /// Calls f(Part{}) for every part of the list, in order.
 template <class... Parts, class F>
-constexpr void ForEachPart(PartList<Parts...>, F&& f) {
+[[gnu::always_inline]] constexpr void ForEachPart(PartList<Parts...>, F&& f) {
   (f(Parts{}), ...);
 }
 

@@ -320,6 +320,19 @@ struct MonteCarloParams {
 };
 
 /// The whole scenario. Default-constructed, it is the embedded paper scenario.
+/// The defaults of the settings registered parts declare (composition.cpp), in their slots.
+std::array<double, 64> RegisteredSettingDefaults();
+
+/// The settings of the parts registered outside the library (compose.hpp: a follower law's own
+/// constants, keys "follower.<law>.<setting>"), each part's a contiguous range of slots given at
+/// its registration; the library's own parts keep their fields above. Each value starts at its
+/// setting's default.
+struct PartSettings {
+  static constexpr std::size_t kCapacity = 64;
+  std::array<double, kCapacity> values = RegisteredSettingDefaults();
+  bool operator==(const PartSettings&) const = default;
+};
+
 struct Scenario {
   double gravity = 9.81;  ///< g [m/s²]
   VehicleParams vehicle;
@@ -335,6 +348,7 @@ struct Scenario {
   UncertaintyParams uncertainty;
   DisturbanceParams disturbance;
   MonteCarloParams monte_carlo;
+  PartSettings parts;  ///< registered parts' own settings
 
   bool operator==(const Scenario&) const = default;
 };

@@ -41,8 +41,13 @@ struct ParameterInfo {
   }
 };
 
-/// All parameters, in the order the YAML file and the docs list them.
+/// All parameters, in the order the YAML file and the docs list them: the library's, then those
+/// registered parts added (AddScenarioParameter).
 std::span<const ParameterInfo> ScenarioParameters();
+
+/// Adds a registered part's setting (compose.hpp's RegisterFollowerLaw), before any scenario is
+/// read; its key must be new. Throws std::logic_error otherwise or beyond 64 added rows.
+void AddScenarioParameter(const ParameterInfo& info);
 
 /// The parameter with this key, or nullptr.
 const ParameterInfo* FindParameter(std::string_view key);
