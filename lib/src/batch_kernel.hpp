@@ -308,19 +308,14 @@ class Kernel final : public BatchKernel {
   void Finish(std::size_t n, const SimulationParams& numerics, std::size_t outputs,
               const IntegratorStats& stats, const Metric& m, std::span<RunResult> results,
               std::span<const bool> rerun) const {
-    const B* values[] = {&m.peak,           &m.max,   &m.min,           &m.sum_squares, &m.iae,
-                         &m.effort_squares, &m.final, &m.third_quarter, &m.last_quarter};
-    constexpr std::size_t kValues = std::size(values);
-    alignas(64) double lanes[kValues][W];
-    for (std::size_t i = 0; i < kValues; ++i) values[i]->store_aligned(lanes[i]);
     for (std::size_t j = 0; j < n; ++j) {
       if (rerun[j]) continue;
       ErrorAccumulator<double> one;  // lane j's accumulator
-      double* out[] = {&one.peak,        &one.max,           &one.min,
-                       &one.sum_squares, &one.iae,           &one.effort_squares,
-                       &one.final,       &one.third_quarter, &one.last_quarter};
-      for (std::size_t i = 0; i < kValues; ++i) *out[i] = lanes[i][j];
-      one.count = m.count;
+      ForEachValue(m, one, [j](const B& from, double& to) {
+        alignas(64) double lanes[W];
+        from.store_aligned(lanes);
+        to = lanes[j];
+      });
       RunResult& r = results[j];
       r = RunResult{};
       r.status = RunStatus::kOk;

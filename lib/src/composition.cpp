@@ -60,26 +60,26 @@ struct Registry {
   // while it is being built.
   Registry() {
     dynamics::ForEachPart(FollowerLaws{}, [&](auto law) {
-      using L = decltype(law);
-      std::string_view why;
-      if constexpr (L::kNeedsBeam) why = L::kWhyBeam;
-      std::pair<std::size_t, std::size_t> own{0, 0};
-      if constexpr (requires { std::size(L::kSettings); }) {
-        own = {Reserve(L::kSettings), std::size(L::kSettings)};
-        detail::SettingSlots<L>::base = own.first;
-        detail::AddSettingRows<L>("follower", std::make_index_sequence<std::size(L::kSettings)>{});
-      }
-      settings[Add(L::kName, why, dynamics::ComposeWithEach<L>(Couplings{}))] = own;
+      detail::RegisterLaw<decltype(law), std::type_identity_t>(
+          [&](std::string_view name, std::string_view why, const auto& by_coupling) {
+            return static_cast<FollowerLawKind>(Add(name, why, by_coupling));
+          },
+          [&](FollowerLawKind l, std::span<const PartSetting> own) { return AddSettings(l, own); });
     });
   }
 
-  std::size_t Reserve(std::span<const PartSetting> own) {
+  std::size_t AddSettings(FollowerLawKind law, std::span<const PartSetting> own) {
+    const auto l = static_cast<std::size_t>(law);
+    if (own.size() > LawSettingsT<double>::kCapacity) {
+      throw std::logic_error(fmt::format("follower law {} has more than {} settings", names[l],
+                                         LawSettingsT<double>::kCapacity));
+    }
     if (slots + own.size() > PartSettings::kCapacity) {
       throw std::logic_error("the registered parts' settings exceed PartSettings::kCapacity");
     }
-    const std::size_t base = slots;
+    settings[l] = {slots, own.size()};
     for (const PartSetting& setting : own) defaults[slots++] = setting.default_value;
-    return base;
+    return settings[l].first;
   }
 
   std::size_t Add(std::string_view name, std::string_view why,
@@ -146,16 +146,8 @@ std::string CompositionProblem(Coupling coupling, FollowerLawKind law) {
 }
 
 FollowerLawKind AddFollowerLaw(std::string_view name, std::string_view why_beam,
-                               std::span<const Composition* const> by_coupling,
-                               std::size_t settings_base, std::size_t settings_count) {
-  if (settings_count > LawSettingsT<double>::kCapacity) {
-    throw std::logic_error(fmt::format("follower law {} has more than {} settings", name,
-                                       LawSettingsT<double>::kCapacity));
-  }
-  Registry& r = TheRegistry();
-  const std::size_t index = r.Add(name, why_beam, by_coupling);
-  r.settings[index] = {settings_base, settings_count};
-  return static_cast<FollowerLawKind>(index);
+                               std::span<const Composition* const> by_coupling) {
+  return static_cast<FollowerLawKind>(TheRegistry().Add(name, why_beam, by_coupling));
 }
 
 std::pair<std::size_t, std::size_t> LawSettingSlots(FollowerLawKind law) {
@@ -164,8 +156,8 @@ std::pair<std::size_t, std::size_t> LawSettingSlots(FollowerLawKind law) {
   return l < r.size ? r.settings[l] : std::pair<std::size_t, std::size_t>{0, 0};
 }
 
-std::size_t ReservePartSettings(std::span<const PartSetting> settings) {
-  return TheRegistry().Reserve(settings);
+std::size_t AddLawSettings(FollowerLawKind law, std::span<const PartSetting> settings) {
+  return TheRegistry().AddSettings(law, settings);
 }
 
 std::string_view KeepText(std::string text) {

@@ -340,16 +340,10 @@ std::string_view Trim(std::string_view s) {
   return s;
 }
 
-// The names of an enum's values are the schema's choices, so files and messages agree.
-template <class Enum, std::size_t N>
-const char* EnumName(Enum value, const std::string_view (&names)[N]) {
-  const auto index = static_cast<std::size_t>(value);
-  return index < N ? names[index].data() : "?";
-}
-
-// The same for a list the library gives (names of string literals, so data() ends in a NUL).
+// The names of an enum's values are the schema's choices, so files and messages agree: a fixed
+// array here or a list the library gives, all of string literals (so data() ends in a NUL).
 template <class Enum>
-const char* NameAt(std::span<const std::string_view> names, Enum value) {
+const char* EnumName(Enum value, std::span<const std::string_view> names) {
   const auto index = static_cast<std::size_t>(value);
   return index < names.size() ? names[index].data() : "?";
 }
@@ -357,19 +351,19 @@ const char* NameAt(std::span<const std::string_view> names, Enum value) {
 }  // namespace
 
 const char* ToString(IntegratorKind kind) {
-  return NameAt(IntegratorNames(), kind);
+  return EnumName(kind, IntegratorNames());
 }
 const char* ToString(MetricKind kind) {
   return EnumName(kind, kMetrics);
 }
 const char* ToString(Coupling coupling) {
-  return NameAt(CouplingNames(), coupling);
+  return EnumName(coupling, CouplingNames());
 }
 const char* ToString(SensorKind kind) {
   return EnumName(kind, kSensors);
 }
 const char* ToString(FollowerLawKind kind) {
-  return NameAt(FollowerLawNames(), kind);
+  return EnumName(kind, FollowerLawNames());
 }
 const char* ToString(AttitudeGainMode mode) {
   return EnumName(mode, kGainModes);

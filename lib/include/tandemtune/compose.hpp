@@ -13,7 +13,6 @@
 
 #include <array>
 #include <iterator>
-#include <stdexcept>
 #include <string>
 #include <utility>
 
@@ -144,6 +143,26 @@ void AddSettingRows(std::string_view prefix, std::index_sequence<J...>) {
 
 }  // namespace detail
 
+namespace detail {
+
+/// Registers Law through `add(name, why_beam, compositions)`, which gives its value, and, where it
+/// has constants of its own, `add_settings(value, settings)`, which gives its first slot; the
+/// library's registry (composition.cpp) and RegisterFollowerLaw both register this way.
+template <class Law, template <class> class Batch, class Add, class AddSettings>
+FollowerLawKind RegisterLaw(Add&& add, AddSettings&& add_settings) {
+  std::string_view why_beam;
+  if constexpr (Law::kNeedsBeam) why_beam = Law::kWhyBeam;
+  const FollowerLawKind law =
+      add(Law::kName, why_beam, dynamics::ComposeWithEach<Law, Batch>(dynamics::Couplings{}));
+  if constexpr (requires { std::size(Law::kSettings); }) {
+    SettingSlots<Law>::base = add_settings(law, std::span<const PartSetting>(Law::kSettings));
+    AddSettingRows<Law>("follower", std::make_index_sequence<std::size(Law::kSettings)>{});
+  }
+  return law;
+}
+
+}  // namespace detail
+
 /// Registers Law (a FollowerLawPart) under Law::kName with every coupling of the library it
 /// composes with; returns its value for Scenario::follower.law. Batch: as ComposeWithEach. A law
 /// with constants of its own declares them as `static constexpr PartSetting kSettings[]`: each
@@ -151,23 +170,11 @@ void AddSettingRows(std::string_view prefix, std::index_sequence<J...>) {
 /// law as model.law_settings.values[j] (j its place in kSettings).
 template <dynamics::FollowerLawPart Law, template <class> class Batch = std::type_identity_t>
 FollowerLawKind RegisterFollowerLaw() {
-  for (std::string_view taken : FollowerLawNames()) {  // before any slot or row is taken
-    if (taken == Law::kName) {
-      throw std::logic_error("a follower law named " + std::string(Law::kName) +
-                             " is registered already");
-    }
-  }
-  const auto by_coupling = dynamics::ComposeWithEach<Law, Batch>(dynamics::Couplings{});
-  std::string_view why_beam;
-  if constexpr (Law::kNeedsBeam) why_beam = Law::kWhyBeam;
-  std::size_t base = 0, count = 0;
-  if constexpr (requires { std::size(Law::kSettings); }) {
-    count = std::size(Law::kSettings);
-    base = ReservePartSettings(Law::kSettings);
-    detail::SettingSlots<Law>::base = base;
-    detail::AddSettingRows<Law>("follower", std::make_index_sequence<std::size(Law::kSettings)>{});
-  }
-  return AddFollowerLaw(Law::kName, why_beam, by_coupling, base, count);
+  return detail::RegisterLaw<Law, Batch>(
+      [](std::string_view name, std::string_view why, const auto& by_coupling) {
+        return AddFollowerLaw(name, why, by_coupling);
+      },
+      &AddLawSettings);
 }
 
 }  // namespace tandemtune

@@ -83,21 +83,19 @@ struct PartSetting {
   double default_value = 0.0;
 };
 
-/// Reserves a range of PartSettings slots for these settings, sets their defaults, and returns
-/// the first slot; throws std::logic_error beyond PartSettings::kCapacity.
-std::size_t ReservePartSettings(std::span<const PartSetting> settings);
-
 /// Keeps `text` for the program's life (a registered setting's key) and returns a view of it.
 std::string_view KeepText(std::string text);
 
-/// Adds a follower law: its name, why it needs a beam ("" if it does not), its composition with
-/// every coupling (nullptr where it does not compose), and the slots of its own settings
-/// (ReservePartSettings; `settings_count` 0 for none); returns its value. Throws
+/// Adds a follower law: its name, why it needs a beam ("" if it does not) and its composition with
+/// every coupling (nullptr where it does not compose); returns its value. Throws
 /// std::logic_error for a name already taken or beyond the registry's capacity (16 laws). Called
 /// by RegisterFollowerLaw (compose.hpp).
 FollowerLawKind AddFollowerLaw(std::string_view name, std::string_view why_beam,
-                               std::span<const Composition* const> by_coupling,
-                               std::size_t settings_base = 0, std::size_t settings_count = 0);
+                               std::span<const Composition* const> by_coupling);
+
+/// Gives the law's own settings a range of PartSettings slots with their defaults; returns the
+/// first. Throws std::logic_error beyond LawSettingsT's 8 or PartSettings::kCapacity in all.
+std::size_t AddLawSettings(FollowerLawKind law, std::span<const PartSetting> settings);
 
 /// The slots of a law's own settings in PartSettings: {first, count} ({0, 0} for the library's).
 std::pair<std::size_t, std::size_t> LawSettingSlots(FollowerLawKind law);

@@ -1,7 +1,7 @@
 // The disturbances of a Monte Carlo sample's truth as parts of the closed loop (docs/model.md §11,
 // docs/design.md "Parts"). Each declares the values it is held over an output interval (kInputs;
-// DisturbanceGenerator draws them, disturbance.hpp), whether a sample's model has it (Active), and
-// the seams it acts at, called by ClosedLoop in the order the information flows:
+// DisturbanceGenerator draws them, disturbance.hpp) and the seams it acts at, which ClosedLoop
+// calls in the order the information flows:
 //
 //   LeaderView   the leader's law sees its position through the part
 //   Wrenches     forces on the vehicles and the beam
@@ -35,18 +35,26 @@ struct DisturbanceSeams {
   [[gnu::always_inline]] static void Measurement(const ModelT<P>&, const P*, T*) {}
   template <class T, class P>
   [[gnu::always_inline]] static void Acceleration(const ModelT<P>&, const P*, T*) {}
+
+ protected:
+  /// v += bias + the held noise (none without `held`), in a sample that has disturbances.
+  template <class T, class P>
+  [[gnu::always_inline]] static void AddBiasAndNoise(const ModelT<P>& m, const AxesOf<P>& bias,
+                                                     const P* held, T* v) {
+    if (!m.disturbance.active) return;
+    for (std::size_t i = 0; i < 3; ++i) v[i] += bias[i] + (held != nullptr ? held[i] : P(0.0));
+  }
 };
 
 /// The leader's GPS-like position noise σ_p (M53): its law sees p_L + n [m]. Held: n (3).
 struct LeaderPositionNoise : DisturbanceSeams {
   static constexpr std::string_view kName = "leader_position_noise";
   static constexpr std::size_t kInputs = 3;
-  static bool Active(const DisturbanceModel& d) { return d.active && d.leader_noise > 0.0; }
 
   /// `seen` is the leader's vehicle block as its law reads it; `held` nullptr: no noise drawn.
   template <class T, class P>
   [[gnu::always_inline]] static void LeaderView(const ModelT<P>& m, const P* held, T* seen) {
-    if (!(m.disturbance.active && held != nullptr && m.disturbance.leader_noise > 0.0)) return;
+    if (!Moves(m, held)) return;
     for (std::size_t i = 0; i < 3; ++i) seen[vehicle_state::kPos + i] += held[i];
   }
   /// Whether LeaderView changes anything (the law then reads a copy of the leader's block).
@@ -61,7 +69,6 @@ struct LeaderPositionNoise : DisturbanceSeams {
 struct WindDrag : DisturbanceSeams {
   static constexpr std::string_view kName = "wind";
   static constexpr std::size_t kInputs = 3;
-  static bool Active(const DisturbanceModel& d) { return d.active && d.wind; }
 
   /// `base` plus the drag c (air − v) of the vehicle with state block `vehicle`, into `out` [N].
   template <class T, class P>
@@ -102,15 +109,10 @@ struct WindDrag : DisturbanceSeams {
 struct ForceSensorError : DisturbanceSeams {
   static constexpr std::string_view kName = "force_sensor";
   static constexpr std::size_t kInputs = 3;
-  static bool Active(const DisturbanceModel& d) { return d.active; }
 
   template <class T, class P>
   [[gnu::always_inline]] static void Measurement(const ModelT<P>& m, const P* held, T* force) {
-    const DisturbanceModelT<P>& d = m.disturbance;
-    if (!d.active) return;
-    for (std::size_t i = 0; i < 3; ++i) {
-      force[i] += d.force_bias[i] + (held != nullptr ? held[i] : P(0.0));
-    }
+    AddBiasAndNoise(m, m.disturbance.force_bias, held, force);
   }
 };
 
@@ -119,15 +121,10 @@ struct ForceSensorError : DisturbanceSeams {
 struct AccelerometerError : DisturbanceSeams {
   static constexpr std::string_view kName = "accelerometer";
   static constexpr std::size_t kInputs = 3;
-  static bool Active(const DisturbanceModel& d) { return d.active; }
 
   template <class T, class P>
   [[gnu::always_inline]] static void Acceleration(const ModelT<P>& m, const P* held, T* acc) {
-    const DisturbanceModelT<P>& d = m.disturbance;
-    if (!d.active) return;
-    for (std::size_t i = 0; i < 3; ++i) {
-      acc[i] += d.accel_bias[i] + (held != nullptr ? held[i] : P(0.0));
-    }
+    AddBiasAndNoise(m, m.disturbance.accel_bias, held, acc);
   }
 };
 

@@ -72,14 +72,6 @@ template <class... Parts, class F>
   (f(Parts{}), ...);
 }
 
-/// The scalar types every part is instantiated on: double here; the Jacobian's Jet and the batch
-/// kernel's SIMD batch check the same expressions when they instantiate the loop.
-template <class T>
-concept Scalar = requires(T a, double d) {
-  { a + a } -> std::convertible_to<T>;
-  { a* d } -> std::convertible_to<T>;
-};
-
 /// Every part: a name, a state block of a fixed size.
 template <class Part>
 concept NamedPart = requires {
@@ -152,14 +144,13 @@ concept LeaderLawPart = requires(const Model& m, const double* x, double* dx) {
 
 /// A disturbance (disturbance_parts.hpp, docs/model.md §11): the held inputs it declares (kInputs
 /// values per output interval, their offset in the run's DisturbanceInputs given by its place in
-/// the list), its constants in the sample's DisturbanceModel, and the seams it acts at; each seam
-/// is optional and asked by `requires` (the leader's view of its position, the wrenches on the
-/// vehicles and the beam, the force reading, the accelerometer's input).
+/// the list), its constants in the sample's DisturbanceModel, and the seams it acts at (the
+/// leader's view of its position, the wrenches on the vehicles and the beam, the force reading,
+/// the accelerometer's input); a seam it does not act at is DisturbanceSeams' no-op.
 template <class D>
 concept DisturbancePart = requires {
   { D::kName } -> std::convertible_to<std::string_view>;
   { D::kInputs } -> std::convertible_to<std::size_t>;
-  { D::Active(DisturbanceModel{}) } -> std::same_as<bool>;
 };
 
 /// The pre-flight routine (docs/model.md §10): what runs before the manoeuvre, with its own state

@@ -78,6 +78,18 @@ struct ErrorAccumulator {
   }
 };
 
+/// Calls f(from.x, to.x) for every accumulated value x (a batch's lanes are read out this way).
+template <class A, class B, class F>
+void ForEachValue(const ErrorAccumulator<A>& from, ErrorAccumulator<B>& to, F&& f) {
+  f(from.peak, to.peak), f(from.max, to.max), f(from.min, to.min);
+  f(from.sum_squares, to.sum_squares), f(from.iae, to.iae);
+  f(from.effort_squares, to.effort_squares), f(from.previous_abs, to.previous_abs);
+  f(from.final, to.final), f(from.third_quarter, to.third_quarter);
+  f(from.last_quarter, to.last_quarter);
+  for (std::size_t i = 0; i < 4; ++i) f(from.previous_rotor[i], to.previous_rotor[i]);
+  to.count = from.count;
+}
+
 /// The metrics of a finished run from its accumulator (one lane's, for a batch); `effort`: it
 /// accumulated the effort; the tilt is the caller's.
 inline Metrics ToMetrics(const ErrorAccumulator<double>& a, bool effort, std::size_t outputs) {
