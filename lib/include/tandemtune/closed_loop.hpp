@@ -20,7 +20,6 @@
 #include <algorithm>
 #include <cstddef>
 #include <initializer_list>
-#include <optional>
 #include <string>
 #include <vector>
 
@@ -69,7 +68,7 @@ struct ClosedLoop {
         Coupling::Interact(m, x + kLeader, x + kFollower, x + kCoupling, dx + kCoupling);
     const Wrench<T>* on_leader = interaction.Leader();
     const Wrench<T>* on_follower = interaction.Follower();
-    std::optional<Wrench<T>> store[Disturbances::kSize][2];  // built only where a part acts
+    WrenchSlot<T> store[Disturbances::kSize][2];  // built only where a part acts
     std::size_t part = 0;
     ForEachPart(
         Disturbances{}, [&](auto d) __attribute__((always_inline)) {

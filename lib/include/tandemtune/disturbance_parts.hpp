@@ -14,14 +14,33 @@
 
 #include <algorithm>
 #include <cstddef>
-#include <optional>
+#include <new>
 #include <string_view>
+#include <type_traits>
 
 #include "tandemtune/model.hpp"
 #include "tandemtune/parts.hpp"
 #include "tandemtune/vehicle.hpp"
 
 namespace tandemtune::dynamics {
+
+/// Room for a wrench a disturbance builds only where it acts: nothing is written until Make(). (An
+/// array of std::optional was zeroed whole on every evaluation, 448 bytes of the scalar path's
+/// right-hand side.) The wrench types are trivially destructible, so nothing is undone.
+template <class T>
+class WrenchSlot {
+ public:
+  static_assert(std::is_trivially_destructible_v<Wrench<T>>);
+  WrenchSlot() {}
+  WrenchSlot(const WrenchSlot&) = delete;
+  WrenchSlot& operator=(const WrenchSlot&) = delete;
+  Wrench<T>& Make() { return *::new (static_cast<void*>(&wrench_)) Wrench<T>; }
+
+ private:
+  union {
+    Wrench<T> wrench_;
+  };
+};
 
 /// The no-op seams a disturbance inherits and hides where it acts.
 struct DisturbanceSeams {
@@ -30,7 +49,7 @@ struct DisturbanceSeams {
   template <class Coupling, class T, class P>
   [[gnu::always_inline]] static void Wrenches(const ModelT<P>&, const P*, const T*, const T*,
                                               const T*, T*, const Wrench<T>*&, const Wrench<T>*&,
-                                              std::optional<Wrench<T>> (&)[2]) {}
+                                              WrenchSlot<T> (&)[2]) {}
   template <class T, class P>
   [[gnu::always_inline]] static void Measurement(const ModelT<P>&, const P*, T*) {}
   template <class T, class P>
@@ -91,15 +110,15 @@ struct WindDrag : DisturbanceSeams {
                                               const T* follower, const T* beam, T* dbeam,
                                               const Wrench<T>*& on_leader,
                                               const Wrench<T>*& on_follower,
-                                              std::optional<Wrench<T>> (&store)[2]) {
+                                              WrenchSlot<T> (&store)[2]) {
     const DisturbanceModelT<P>& d = m.disturbance;
     if (!(d.active && d.wind)) return;
     T air[3];
     for (std::size_t i = 0; i < 3; ++i) {
       air[i] = T(d.wind_mean[i] + (held != nullptr ? held[i] : P(0.0)));
     }
-    on_leader = AddDrag(d.drag, air, leader, on_leader, store[0].emplace());
-    on_follower = AddDrag(d.drag, air, follower, on_follower, store[1].emplace());
+    on_leader = AddDrag(d.drag, air, leader, on_leader, store[0].Make());
+    on_follower = AddDrag(d.drag, air, follower, on_follower, store[1].Make());
     Coupling::AddPayloadDrag(m, d.beam_drag, air, beam, dbeam);
   }
 };
