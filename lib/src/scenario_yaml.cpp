@@ -3,7 +3,12 @@
 #include <fmt/format.h>
 #include <yaml-cpp/yaml.h>
 
+#include <algorithm>
+#include <map>
 #include <set>
+#include <span>
+#include <string_view>
+#include <utility>
 #include <vector>
 
 #include "tandemtune/hash.hpp"
@@ -185,19 +190,52 @@ std::vector<std::string> DifferingKeys(const Scenario& a, const Scenario& b) {
   return keys;
 }
 
+namespace {
+
+std::vector<std::string_view> KeyParts(std::string_view key) {
+  std::vector<std::string_view> parts;
+  for (std::size_t start = 0;;) {
+    const std::size_t dot = key.find('.', start);
+    parts.push_back(key.substr(start, dot - start));
+    if (dot == std::string_view::npos) return parts;
+    start = dot + 1;
+  }
+}
+
+// The parameters with every mapping's keys together: each key sorts by where each of its mappings
+// first appears, then by its own place. The library's table is written that way already; a
+// setting a part adds later (follower.<law>.<setting>) joins its mapping instead of opening it
+// twice, which YAML refuses.
+std::vector<const ParameterInfo*> GroupedByMapping(std::span<const ParameterInfo> table) {
+  std::map<std::string_view, std::size_t> first;  // a mapping's key prefix → its first row
+  std::vector<std::pair<std::vector<std::size_t>, const ParameterInfo*>> rows;
+  for (std::size_t i = 0; i < table.size(); ++i) {
+    const std::string_view key = table[i].key;
+    std::vector<std::size_t> order;
+    for (std::size_t dot = key.find('.'); dot != std::string_view::npos;
+         dot = key.find('.', dot + 1)) {
+      order.push_back(first.emplace(key.substr(0, dot), i).first->second);
+    }
+    order.push_back(i);
+    rows.emplace_back(std::move(order), &table[i]);
+  }
+  std::sort(rows.begin(), rows.end(),
+            [](const auto& a, const auto& b) { return a.first < b.first; });
+  std::vector<const ParameterInfo*> out;
+  for (const auto& row : rows) out.push_back(row.second);
+  return out;
+}
+
+}  // namespace
+
 std::string ScenarioToYaml(const Scenario& scenario) {
   std::string out =
       "# tandemtune scenario. Every key is optional; the schema with units and valid ranges is\n"
       "# docs/scenario.md (or `tandemtune scenario --schema`).\n";
   std::vector<std::string_view> open;  // the mapping levels written so far
-  for (const ParameterInfo& p : ScenarioParameters()) {
-    std::vector<std::string_view> parts;
-    for (std::size_t start = 0;;) {
-      const std::size_t dot = p.key.find('.', start);
-      parts.push_back(p.key.substr(start, dot - start));
-      if (dot == std::string_view::npos) break;
-      start = dot + 1;
-    }
+  for (const ParameterInfo* row : GroupedByMapping(ScenarioParameters())) {
+    const ParameterInfo& p = *row;
+    const std::vector<std::string_view> parts = KeyParts(p.key);
     std::size_t common = 0;
     while (common < open.size() && common + 1 < parts.size() && open[common] == parts[common]) {
       ++common;
