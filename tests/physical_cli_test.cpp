@@ -129,9 +129,9 @@ TEST_F(Cli, TheStudyRunsEveryLawAndGripAndComparesThemInOneTable) {
   // A bad law is refused before anything is written.
   const Result bad = Tool("run --laws magnet --out other");
   EXPECT_EQ(bad.code, 2);
-  EXPECT_EQ(
-      bad.err,
-      "tandemtune: error: --laws: must be one of force | far_end | position (got 'magnet')\n");
+  EXPECT_EQ(bad.err,
+            "tandemtune: error: --laws: must be one of force | far_end | position | "
+            "far_end_integral (got 'magnet')\n");
   EXPECT_FALSE(fs::exists(dir_ / "other"));
 }
 

@@ -6,7 +6,10 @@
 
 #include <cstddef>
 #include <string_view>
+#include <vector>
 
+#include "tandemtune/composition.hpp"
+#include "tandemtune/lanes.hpp"
 #include "tandemtune/leader_law.hpp"
 #include "tandemtune/model.hpp"
 #include "tandemtune/sensor.hpp"
@@ -90,10 +93,19 @@ struct FarEndLaw {
   template <class T, class P>
   static AttitudeCommand<T> Command(const ModelT<P>& m, const Measurement<T>& y, const T* follower,
                                     const T* law, T* dlaw, const T* /*leader*/) {
+    T e[3];
+    Errors(m, y, follower, law, dlaw, e);
+    return AdmittanceLaw::Commands(m.admittance, e, law, dlaw);
+  }
+
+  /// The admittance force error e of every axis [N]: rebuilt from the far end in its axes,
+  /// dead-reckoned in the others (their contact motion's derivatives into dlaw).
+  template <class T, class P>
+  static void Errors(const ModelT<P>& m, const Measurement<T>& y, const T* follower, const T* law,
+                     T* dlaw, T e[3]) {
     using L = AdmittanceLaw;
     const AdmittanceModelT<P>& a = m.admittance;
     const P mass = m.follower.trim_mass, length = 2.0 * m.beam.half_length;
-    T e[3];
     for (int i = 0; i < 3; ++i) {
       if (!a.far_end[i]) {
         e[i] = L::DeadReckonedError(m, y, follower, law, dlaw, i);
@@ -105,7 +117,72 @@ struct FarEndLaw {
       e[i] = L::AxisError(a, i, T(mass * a_c), a_c, y.accel[i], T(length * y.direction_rate[i]),
                           T(length * (y.direction[i] - (i == 0 ? 1.0 : 0.0))));
     }
-    return L::Commands(a, e, law, dlaw);
+  }
+};
+
+/// `far_end_integral` (docs/model.md §9, M48a): far_end with integral action on the height error
+/// the beam shows, h = L_b d_z (the far grip's height over the follower's grip, read from the
+/// beam's direction at the grip) [m]: Δω_F = P_Z (e_z + k_I ξ) + D_Z ė_z with ξ̇ = h: k_I ξ [N] is
+/// an integral spring beside the admittance spring K_z h of e_z. In steady state ξ̇ = 0 forces h =
+/// 0, so a constant trim error (a thrust constant or a payload mass the follower got wrong) leaves
+/// no standing error, where far_end keeps ΔT_F / (G K_z). Anti-windup by clamping: ξ holds where
+/// the integral's share K_I ξ has reached ±u_I,max and h pushes it further, and where the
+/// collective ω_h + Δω_F has reached a rotor bound in the direction h pushes it. Settings: k_I
+/// [N/(m·s)] (follower.far_end_integral.gain) and u_I,max [rpm] (follower.far_end_integral.limit).
+/// States: far_end's nine, then ξ [m·s], starting at 0.
+struct FarEndIntegralLaw {
+  static constexpr std::string_view kName = "far_end_integral";
+  static constexpr std::size_t kStates = FarEndLaw::kStates + 1;
+  static constexpr std::size_t kIntegral = FarEndLaw::kStates;
+  static constexpr bool kReadsFarEnd = true;
+  static constexpr bool kNeedsBeam = true;
+  static constexpr std::string_view kWhyBeam = FarEndLaw::kWhyBeam;
+  static constexpr std::size_t kGain = 0, kLimit = 1;  // places in kSettings
+  static constexpr PartSetting kSettings[] = {
+      {"gain", "N/(m*s)",
+       "k_I, the integral spring's rate: k_I times the integral of the height error", 0.0, 1e4,
+       false, false, 20.0},
+      {"limit", "rpm", "u_I,max, the most the integral adds to or takes from the collective", 0.0,
+       1e5, false, false, 2000.0}};
+
+  /// Its own signal: the integral's share of the collective, K_I ξ [rpm].
+  static void AddSignals(std::vector<SignalInfo>& signals) {
+    signals.push_back({"follower_integral_rpm", "rpm"});
+  }
+  static std::size_t WriteSignals(const Model& m, const double* law, double* out) {
+    out[0] = IntegralGain(m) * law[kIntegral];
+    return 1;
+  }
+
+  static void Initialize(const Model& m, double* law) {
+    FarEndLaw::Initialize(m, law);
+    law[kIntegral] = 0.0;
+  }
+
+  /// K_I = P_Z k_I [rpm/(m·s)].
+  template <class P>
+  static P IntegralGain(const ModelT<P>& m) {
+    return m.admittance.p_z * m.law_settings.values[kGain];
+  }
+
+  template <class T, class P>
+  static AttitudeCommand<T> Command(const ModelT<P>& m, const Measurement<T>& y, const T* follower,
+                                    const T* law, T* dlaw, const T* /*leader*/) {
+    T e[3];
+    FarEndLaw::Errors(m, y, follower, law, dlaw, e);
+    AttitudeCommand<T> command = AdmittanceLaw::Commands(m.admittance, e, law, dlaw);
+    const T share = IntegralGain(m) * law[kIntegral];
+    command.collective += share;
+    const T h = (2.0 * m.beam.half_length) * y.direction[2];
+    const T limit(m.law_settings.values[kLimit]), zero(0.0);
+    auto hold = ((share >= limit) & (h > zero)) | ((share <= -limit) & (h < zero));
+    if (m.follower.rotor_limits) {
+      const T base = m.follower.hover_speed + command.collective;
+      hold = hold | ((base >= T(m.follower.rotor_max)) & (h > zero)) |
+             ((base <= T(m.follower.rotor_min)) & (h < zero));
+    }
+    dlaw[kIntegral] = lanes::Select(hold, zero, h);
+    return command;
   }
 };
 

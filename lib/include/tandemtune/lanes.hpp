@@ -24,6 +24,11 @@ inline double Floor(double x) {
 inline double Select(bool mask, double a, double b) {
   return mask ? a : b;
 }
+/// a where `mask`, else b, for a Jet (or any scalar type) with a plain mask.
+template <class T>
+T Select(bool mask, const T& a, const T& b) {
+  return mask ? a : b;
+}
 template <class A>
 Batch<A> Round(const Batch<A>& x) {
   return xsimd::nearbyint(x);

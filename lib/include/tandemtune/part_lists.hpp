@@ -18,12 +18,12 @@
 namespace tandemtune::dynamics {
 
 using Couplings = PartList<PaperCoupling, PhysicalCoupling>;
-using FollowerLaws = PartList<AdmittanceLaw, FarEndLaw, PositionLaw>;
+using FollowerLaws = PartList<AdmittanceLaw, FarEndLaw, PositionLaw, FarEndIntegralLaw>;
 
 static_assert(CouplingPart<PaperCoupling> && CouplingPart<PhysicalCoupling>);
 static_assert(SensorPart<ForceImuSensor> && SensorPart<GripSensor> && SensorPart<FarEndGripSensor>);
 static_assert(FollowerLawPart<AdmittanceLaw> && FollowerLawPart<FarEndLaw> &&
-              FollowerLawPart<PositionLaw>);
+              FollowerLawPart<PositionLaw> && FollowerLawPart<FarEndIntegralLaw>);
 static_assert(LeaderLawPart<LeaderLaw>);
 
 /// WithLibraryLoop: calls f(Loop{}) for the library's composition of index `index`
