@@ -91,6 +91,12 @@ std::string Validate(const Scenario& scenario) {
                              "simulation.horizon", sim.horizon);
     if (!p.empty()) return p;
   }
+  // docs/model.md §13: a pre-flight step the coupling cannot do.
+  if (scenario.preflight.hover > 0.0 && scenario.preflight.mass_from_force == Switch::kOn &&
+      !physical) {
+    return "preflight.mass_from_force: needs a grip that carries the beam (simulation.coupling = "
+           "physical); set it off or preflight.hover = 0";
+  }
   // docs/model.md §9: the physical coupling's own rules.
   if (physical && !(scenario.payload.mass >= kMinPhysicalPayload)) {
     return fmt::format(

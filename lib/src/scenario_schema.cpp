@@ -26,6 +26,7 @@ constexpr std::string_view kMetrics[] = {"peak_abs", "rms", "iae", "final_abs"};
 constexpr std::string_view kGainModes[] = {"designed", "explicit"};
 constexpr std::string_view kCvodeMethods[] = {"adams", "bdf"};
 constexpr std::string_view kStiffMethods[] = {"explicit", "bdf"};
+constexpr std::string_view kSwitches[] = {"off", "on"};
 
 // A real parameter bound to a Scenario field. Bounds: [lo, hi], open where lo_open / hi_open.
 #define TT_REAL(KEY, FIELD, UNIT, LO, LO_OPEN, HI, HI_OPEN, DESC)    \
@@ -325,6 +326,19 @@ const std::array kParameters = {
             "each vehicle's linear drag on its air-relative velocity (acts only with a wind)"),
     TT_REAL("disturbance.wind.beam_drag", disturbance.wind.beam_drag, "N*s/m", 0.0, false, 100.0,
             false, "the physical beam's linear drag at its centre (acts only with a wind)"),
+    // docs/model.md §13: the pre-flight routine.
+    TT_REAL("preflight.hover", preflight.hover, "s", 0.0, false, 600.0, false,
+            "T_h, the hover before the climb (and the tare's average); 0 = no pre-flight routine"),
+    TT_CHOICE("preflight.tare", preflight.tare, Switch, kSwitches,
+              "tare the force sensor on the ground (grip unloaded) and the accelerometer in the "
+              "hover: their constant biases vanish, their noise's average over T_h remains"),
+    TT_CHOICE(
+        "preflight.mass_from_force", preflight.mass_from_force, Switch, kSwitches,
+        "read the payload mass from the static grip force in the hover, m = 2 F / g, in place "
+        "of the mass the follower is told (physical coupling)"),
+    TT_CHOICE("preflight.hover_thrust", preflight.hover_thrust, Switch, kSwitches,
+              "learn the follower's hover rotor speed in the hover and trim at it (absorbs kF and "
+              "mass errors)"),
     TT_INTEGER("monte_carlo.samples", monte_carlo.samples, 1.0, 100000.0,
                "Monte Carlo samples per point (1 with no spread: the nominal run alone)"),
     TT_INTEGER("monte_carlo.seed", monte_carlo.seed, 0.0, 2147483647.0,

@@ -1,6 +1,8 @@
 #include "tandemtune/uncertainty.hpp"
 
 #include <algorithm>
+#include <cmath>
+#include <numbers>
 
 #include "tandemtune/composition.hpp"
 #include "tandemtune/random.hpp"
@@ -24,6 +26,60 @@ double Factor(const Scenario& s, std::uint64_t sample, std::uint64_t stream, dou
   return 1.0 + spread * Spread(s, sample, stream);
 }
 
+// Axis i's constant force-sensor bias of the sample [N] (M53).
+double ForceBias(const Scenario& s, std::uint64_t sample, std::uint64_t i) {
+  const double spread = s.disturbance.force_sensor.bias;
+  return spread > 0.0 ? spread * Spread(s, sample, kForceBias + i) : 0.0;
+}
+
+// σ of a held noise's average over a window of T seconds (docs/model.md §13), exactly as the
+// run's generator makes it (disturbance.cpp): N = T / Δt_out held values of a first-order
+// (AR(1)) sequence of σ and correlation ρ = e^{−2π f_c Δt_out} between holds (ρ = 0: white).
+// Var = σ²/N [(1 + ρ)/(1 − ρ) − 2ρ (1 − ρ^N) / (N (1 − ρ)²)].
+double AverageSigma(double sigma, double bandwidth, double window, double hold) {
+  if (sigma == 0.0) return 0.0;
+  const double n = std::max(1.0, std::round(window / hold));
+  const double rho = bandwidth > 0.0 ? std::exp(-2.0 * std::numbers::pi * bandwidth * hold) : 0.0;
+  const double ratio = (1.0 + rho) / (1.0 - rho) -
+                       2.0 * rho * (1.0 - std::pow(rho, n)) / (n * (1.0 - rho) * (1.0 - rho));
+  return sigma * std::sqrt(ratio / n);
+}
+
+// What the pre-flight routine leaves (docs/model.md §13): the sensors' offsets after it and the
+// mass it reads. Without noise the tare leaves no offset and the mass is exact.
+struct PreflightResult {
+  double force_offset[3] = {};  // the force sensor's offset in the climb [N]
+  double accel_offset[3] = {};  // the accelerometer's [m/s²]
+  double mass = 0.0;            // m̂_P read from the static grip force [kg]
+};
+PreflightResult RunPreflight(const Scenario& s, std::uint64_t sample) {
+  const PreflightParams& r = s.preflight;
+  const ForceSensorNoise& f = s.disturbance.force_sensor;
+  const double hold = s.simulation.output_step;
+  const double force_sigma = AverageSigma(f.noise, f.bandwidth, r.hover, hold);
+  const double accel_sigma = AverageSigma(s.disturbance.imu.accel_noise, 0.0, r.hover, hold);
+  const auto draw = [&](std::uint64_t stream, double sigma) {
+    if (sigma == 0.0) return 0.0;
+    const RandomStream random(static_cast<std::uint64_t>(s.monte_carlo.seed), sample, stream);
+    return sigma * random.Normal(0);
+  };
+  PreflightResult out;
+  for (std::uint64_t i = 0; i < 3; ++i) {
+    const double accel_bias = s.disturbance.imu.accel_bias > 0.0
+                                  ? s.disturbance.imu.accel_bias * Spread(s, sample, kAccelBias + i)
+                                  : 0.0;
+    // A tare takes the average reading for the offset: the bias goes, the average noise stays.
+    out.force_offset[i] =
+        r.tare == Switch::kOn ? -draw(kTareForce + i, force_sigma) : ForceBias(s, sample, i);
+    out.accel_offset[i] = r.tare == Switch::kOn ? -draw(kHoverAccel + i, accel_sigma) : accel_bias;
+  }
+  // A level beam on pins loads each grip with m_P g/2, read as −m_P g/2 + offset + noise.
+  const double static_reading =
+      -0.5 * s.payload.mass * s.gravity + out.force_offset[2] + draw(kHoverForce + 2, force_sigma);
+  out.mass = std::max(0.0, -2.0 * static_reading / s.gravity);
+  return out;
+}
+
 // docs/model.md §11: the sample's disturbances; the design keeps none.
 void SetDisturbances(const Scenario& s, std::uint64_t sample, DisturbanceModel& d) {
   const DisturbanceParams& p = s.disturbance;
@@ -32,8 +88,7 @@ void SetDisturbances(const Scenario& s, std::uint64_t sample, DisturbanceModel& 
   d.wind = HasWind(s);
   d.active = d.held || d.wind || p.force_sensor.bias > 0.0 || p.imu.accel_bias > 0.0;
   for (std::uint64_t i = 0; i < 3; ++i) {
-    d.force_bias[i] =
-        p.force_sensor.bias > 0.0 ? p.force_sensor.bias * Spread(s, sample, kForceBias + i) : 0.0;
+    d.force_bias[i] = ForceBias(s, sample, i);
     d.accel_bias[i] =
         p.imu.accel_bias > 0.0 ? p.imu.accel_bias * Spread(s, sample, kAccelBias + i) : 0.0;
     d.wind_mean[i] = w.mean[i];
@@ -77,6 +132,22 @@ void ApplyBody(const Scenario& s, const PlantSample::Vehicle& f, VehicleModel& v
   SetVehicleBody(s, body, v);
 }
 
+// docs/model.md §13: the offsets the routine leaves, and the hover speed it learnt: the truth's
+// trim ω = √(m g / (4 kF)) of the mass the follower holds up with its own rotors' kF.
+void ApplyPreflight(const Scenario& s, const PreflightResult& routine, Model& m) {
+  DisturbanceModel& d = m.disturbance;
+  for (int i = 0; i < 3; ++i) {
+    d.force_bias[i] = routine.force_offset[i];
+    d.accel_bias[i] = routine.accel_offset[i];
+    d.active = d.active || d.force_bias[i] != 0.0 || d.accel_bias[i] != 0.0;
+  }
+  if (s.preflight.hover_thrust == Switch::kOn) {
+    const double held =
+        m.follower.mass + (HasBeam(s.simulation.coupling) ? 0.5 * s.payload.mass : 0.0);
+    m.follower.hover_speed = std::sqrt(held * s.gravity / (4.0 * m.follower.thrust_constant));
+  }
+}
+
 }  // namespace
 
 bool IsMonteCarlo(const Scenario& s) {
@@ -101,8 +172,11 @@ PlantSample DrawSample(const Scenario& s, std::uint64_t sample) {
 
 // docs/model.md §10 (M49): the controllers of the design at m̂_P, the bodies of the truth.
 Model BuildSampleModel(const Scenario& s, const PlantSample& p, const GainSchedule* schedule) {
+  const bool preflight = s.preflight.hover > 0.0;
+  const PreflightResult routine = preflight ? RunPreflight(s, p.index) : PreflightResult{};
   Scenario design = s;
   design.payload.mass = s.payload.mass * p.mass_estimate;
+  if (preflight && s.preflight.mass_from_force == Switch::kOn) design.payload.mass = routine.mass;
   if (schedule != nullptr) schedule->gain->set(design, schedule->evaluate(design.payload.mass));
   Model m = BuildModel(design);
   Scenario truth = s;
@@ -117,6 +191,7 @@ Model BuildSampleModel(const Scenario& s, const PlantSample& p, const GainSchedu
   ApplyBody(s, p.leader, m.leader);
   ApplyBody(s, p.follower, m.follower);
   SetDisturbances(s, p.index, m.disturbance);
+  if (preflight) ApplyPreflight(s, routine, m);
   return m;
 }
 

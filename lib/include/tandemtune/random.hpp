@@ -37,6 +37,12 @@ enum Stream : std::uint64_t {
   kGustW = 36,   // w's second
   kInitialGust = 37,
   kInitialForce = 38,
+  // The pre-flight routine (docs/model.md §13): the noise's averages over its windows, at counter
+  // index 0: the force sensor's tare (x, y, z), the force sensor's and the accelerometer's over
+  // the hover.
+  kTareForce = 40,   // 40, 41, 42
+  kHoverForce = 43,  // 43, 44, 45
+  kHoverAccel = 46,  // 46, 47, 48
 };
 }  // namespace streams
 

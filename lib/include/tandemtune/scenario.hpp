@@ -311,6 +311,22 @@ struct DisturbanceParams {
   bool operator==(const DisturbanceParams&) const = default;
 };
 
+/// A step of a routine, done or not.
+enum class Switch { kOff, kOn };
+
+/// The routine a crew flies before the climb (docs/model.md §13), with the sensors' own bias and
+/// noise acting meanwhile: the force sensor tared on the ground with its grip unloaded, then a
+/// hover of `hover` seconds with the beam attached, in which the accelerometer is tared (the true
+/// acceleration is zero), the payload's mass is read from the tared static grip force
+/// (m̂_P = 2 F_static / g) and the hover rotor speed is learnt. hover = 0: no routine.
+struct PreflightParams {
+  double hover = 0.0;  ///< T_h, the length of the hover and of the tare's average [s]
+  Switch tare = Switch::kOn;
+  Switch mass_from_force = Switch::kOn;
+  Switch hover_thrust = Switch::kOn;
+  bool operator==(const PreflightParams&) const = default;
+};
+
 /// The Monte Carlo samples of each point (docs/robust.md); one sample and no spread is the nominal
 /// run alone.
 struct MonteCarloParams {
@@ -347,6 +363,7 @@ struct Scenario {
   AcceptanceParams acceptance;
   UncertaintyParams uncertainty;
   DisturbanceParams disturbance;
+  PreflightParams preflight;
   MonteCarloParams monte_carlo;
   PartSettings parts;  ///< registered parts' own settings
 

@@ -1,0 +1,156 @@
+// The pre-flight routine (uncertainty.cpp, docs/model.md §13): its estimates against their
+// analytic values without noise, its residual noise against an independent simulation of the
+// sensor's held noise, what it removes in closed loop, and the step a coupling cannot do.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "tandemtune/model.hpp"
+#include "tandemtune/scenario_schema.hpp"
+#include "tandemtune/scenario_yaml.hpp"
+#include "tandemtune/simulator.hpp"
+#include "tandemtune/uncertainty.hpp"
+
+namespace tandemtune {
+namespace {
+
+Scenario With(std::initializer_list<std::pair<const char*, const char*>> sets) {
+  Scenario s;
+  for (const auto& [key, value] : sets) EXPECT_EQ(ApplyOverride(key, value, &s), "") << key;
+  EXPECT_EQ(Validate(s), "");
+  return s;
+}
+
+// Biases, a wrong told mass and a wrong kF, no noise.
+Scenario Erroneous(const char* hover) {
+  return With({{"simulation.coupling", "physical"},
+               {"payload.mass", "2.5"},
+               {"disturbance.force_sensor.bias", "0.3"},
+               {"disturbance.imu.accel_bias", "0.05"},
+               {"disturbance.mass_estimate", "0.2"},
+               {"uncertainty.thrust_constant", "0.05"},
+               {"monte_carlo.samples", "8"},
+               {"preflight.hover", hover}});
+}
+
+// Without noise the tare leaves no offset, the static force of the level pinned beam gives the
+// payload's mass, and the hover speed gives the plant's kF: kF = m g / (4 ω_h²).
+TEST(Preflight, WithoutNoiseItsEstimatesAreExact) {
+  const Scenario none = Erroneous("0"), routine = Erroneous("10");
+  bool mass_was_wrong = false, kf_was_wrong = false;
+  for (std::uint64_t k = 0; k < 8; ++k) {
+    const Model told = BuildSampleModel(none, DrawSample(none, k));
+    const Model m = BuildSampleModel(routine, DrawSample(routine, k));
+    mass_was_wrong |= std::abs(told.beam.estimated_mass - 2.5) > 0.05;
+    kf_was_wrong |=
+        std::abs(told.follower.thrust_constant / told.follower.design_thrust_constant - 1.0) > 0.01;
+    for (int i = 0; i < 3; ++i) {
+      EXPECT_NE(told.disturbance.force_bias[i], 0.0);
+      EXPECT_EQ(m.disturbance.force_bias[i], 0.0);
+      EXPECT_EQ(m.disturbance.accel_bias[i], 0.0);
+    }
+    EXPECT_DOUBLE_EQ(m.beam.estimated_mass, 2.5);
+    const double held = m.follower.mass + 0.5 * 2.5;
+    const double kf = held * routine.gravity / (4.0 * std::pow(m.follower.hover_speed, 2));
+    EXPECT_NEAR(kf, m.follower.thrust_constant, 1e-14 * m.follower.thrust_constant);
+  }
+  EXPECT_TRUE(mass_was_wrong && kf_was_wrong);  // the samples did have something to remove
+}
+
+// Without a tare, the static reading carries the bias into the mass: m̂ = m_P − 2 b_z / g.
+TEST(Preflight, WithoutATareTheBiasReachesTheMassRead) {
+  Scenario s = Erroneous("10");
+  ASSERT_EQ(ApplyOverride("preflight.tare", "off", &s), "");
+  const Scenario none = Erroneous("0");
+  for (std::uint64_t k = 0; k < 8; ++k) {
+    const Model m = BuildSampleModel(s, DrawSample(s, k));
+    const double b_z = BuildSampleModel(none, DrawSample(none, k)).disturbance.force_bias[2];
+    EXPECT_NE(b_z, 0.0);
+    EXPECT_EQ(m.disturbance.force_bias[2], b_z);
+    EXPECT_DOUBLE_EQ(m.beam.estimated_mass, 2.5 - 2.0 * b_z / s.gravity);
+  }
+}
+
+// With noise, the tare leaves the average of the sensor's held noise over T_h. Its spread across
+// 4000 samples against the same average of a first-order sequence simulated here, with its own
+// generator (σ 0.3 N, 50 Hz, held every 4 ms, T_h = 8 s), and of a white one.
+TEST(Preflight, TheTareLeavesTheNoisesAverageOverTheHover) {
+  for (const char* bandwidth : {"50", "0"}) {
+    const Scenario s = With({{"simulation.coupling", "physical"},
+                             {"disturbance.force_sensor.noise", "0.3"},
+                             {"disturbance.force_sensor.bandwidth", bandwidth},
+                             {"monte_carlo.samples", "4000"},
+                             {"preflight.hover", "8"}});
+    const int n = 4000, holds = 2000;
+    double tool = 0.0, here = 0.0;
+    const double rho = std::string(bandwidth) == "0" ? 0.0 : std::exp(-2.0 * M_PI * 50.0 * 0.004);
+    std::mt19937_64 engine(7);
+    std::normal_distribution<double> normal;
+    for (int k = 0; k < n; ++k) {
+      const double r = BuildSampleModel(s, DrawSample(s, k)).disturbance.force_bias[0];
+      tool += r * r;
+      double x = 0.3 * normal(engine), sum = 0.0;  // stationary start, then AR(1)
+      for (int j = 0; j < holds; ++j) {
+        sum += x;
+        x = rho * x + 0.3 * std::sqrt(1.0 - rho * rho) * normal(engine);
+      }
+      here += std::pow(sum / holds, 2);
+    }
+    EXPECT_NEAR(std::sqrt(tool / n), std::sqrt(here / n), 0.06 * std::sqrt(here / n))
+        << "bandwidth " << bandwidth;
+  }
+}
+
+// In closed loop: a hover of the pinned beam with a wrong told mass and kF, no noise. far_end
+// holds the spring's standing error without the routine and none after it.
+TEST(Preflight, RemovesTheStandingErrorOfAWrongMassAndThrustConstant) {
+  const auto hover = [](const char* preflight) {
+    return With({{"simulation.coupling", "physical"},
+                 {"follower.law", "far_end"},
+                 {"follower.stiffness.z", "50"},
+                 {"payload.mass", "2.5"},
+                 {"manoeuvre.target.x", "0"},
+                 {"manoeuvre.target.y", "0"},
+                 {"manoeuvre.target.z", "0"},
+                 {"acceptance.min_progress", "0"},
+                 {"simulation.horizon", "40"},
+                 {"simulation.integrator", "cvode"},
+                 {"simulation.cvode_method", "bdf"},
+                 {"simulation.cvode_rtol", "1e-10"},
+                 {"simulation.cvode_atol", "1e-12"},
+                 {"disturbance.mass_estimate", "0.2"},
+                 {"uncertainty.thrust_constant", "0.05"},
+                 {"monte_carlo.samples", "4"},
+                 {"preflight.hover", preflight}});
+  };
+  const Scenario none = hover("0"), routine = hover("10");
+  Workspace w;
+  for (std::uint64_t k = 0; k < 4; ++k) {
+    const RunResult before =
+        Simulate(BuildSampleModel(none, DrawSample(none, k)), none.simulation, w);
+    const RunResult after =
+        Simulate(BuildSampleModel(routine, DrawSample(routine, k)), routine.simulation, w);
+    ASSERT_EQ(before.status, RunStatus::kOk) << before.reason;
+    ASSERT_EQ(after.status, RunStatus::kOk) << after.reason;
+    EXPECT_GT(std::abs(before.metrics.final_value), 3e-4) << k;
+    EXPECT_LT(std::abs(after.metrics.final_value), 1e-6) << k;
+  }
+}
+
+TEST(Preflight, AStepTheCouplingCannotDoIsRefused) {
+  Scenario s;
+  ASSERT_EQ(ApplyOverride("preflight.hover", "10", &s), "");
+  EXPECT_EQ(Validate(s),
+            "preflight.mass_from_force: needs a grip that carries the beam (simulation.coupling = "
+            "physical); set it off or preflight.hover = 0");
+  ASSERT_EQ(ApplyOverride("preflight.mass_from_force", "off", &s), "");
+  EXPECT_EQ(Validate(s), "");
+  EXPECT_EQ(ApplyOverride("preflight.hover", "-1", &s),
+            "preflight.hover: must be in [0, 600] (got -1)");
+}
+
+}  // namespace
+}  // namespace tandemtune
