@@ -128,6 +128,12 @@ INSTANTIATE_TEST_SUITE_P(
                 "simulation.horizon = 0.004 (got 0.004)"},
         BadCall{"simulate --mass -1 --out run.csv", nullptr,
                 "tandemtune: error: --mass: must be in [0, 200] (got -1)"},
+        // The pre-flight routine: a key out of its range, a step the coupling cannot do.
+        BadCall{"simulate --set preflight.hover=700 --out run.csv", nullptr,
+                "tandemtune: error: --set preflight.hover: must be in [0, 600] (got 700)"},
+        BadCall{"simulate --set preflight.hover=10 --out run.csv", nullptr,
+                "tandemtune: error: scenario: preflight.mass_from_force: needs a grip that carries "
+                "the beam (simulation.coupling = physical); set it off or preflight.hover = 0"},
         // A grip so soft that the beam's weight alone stretches it past the divergence limit.
         BadCall{"simulate --set simulation.coupling=physical --set grip.stiffness=10 --out run.csv",
                 nullptr,
