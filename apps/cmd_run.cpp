@@ -2,6 +2,7 @@
 // data of the figures, the figures, and report.md — into one folder with stable file names. And
 // `tandemtune plot`, the figures of such a folder (or of a folder made step by step).
 #include <fmt/format.h>
+#include <fmt/ranges.h>
 #include <unistd.h>
 
 #include <chrono>
@@ -17,6 +18,7 @@
 #include "commands.hpp"
 #include "long_run.hpp"
 #include "plot_script.hpp"
+#include "tandemtune/composition.hpp"
 #include "tandemtune/exporters.hpp"
 #include "tandemtune/figures.hpp"
 #include "tandemtune/model_json.hpp"
@@ -125,8 +127,9 @@ Action RegisterRunCommand(CLI::App& app) {
   cmd->add_option("--threads", o->threads, "OpenMP threads (default: all cores)");
   cmd->add_flag("--fresh", o->fresh, "Discard checkpoints of another run instead of refusing them");
   cmd->add_option("--laws", o->laws,
-                  "The study of the physical coupling (docs/physical.md): these follower laws "
-                  "(force, far_end, position), one run each per grip, side by side")
+                  fmt::format("The study of the physical coupling (docs/physical.md): these "
+                              "follower laws ({}), one run each per grip, side by side",
+                              fmt::join(FollowerLawNames(), ", ")))
       ->delimiter(',');
   cmd->add_option("--grips", o->grips, "With --laws: these grips (pin, rigid; default both)")
       ->delimiter(',');
