@@ -159,6 +159,27 @@ TEST_F(Cli, TheRealisticScenarioRunsAndSimulateSaysWhyASampleFailed) {
       << physical.out;
 }
 
+// The shipped realistic physical scenario (the integral law, K_z = 50 and the pre-flight routine)
+// carries the beam at 2.5 kg: 10 of 10 samples ok, the worst under 3 cm; the same world without
+// the routine errs several times more.
+TEST_F(Cli, TheRealisticPhysicalScenarioCarriesTheBeamAndTheRoutineIsWhy) {
+  const std::string scenario = std::string(" --scenario ") + TANDEMTUNE_SOURCE_DIR +
+                               "/data/scenarios/realistic_physical.yaml --mass 2.5 --pz 140"
+                               " --samples 10";
+  const auto worst = [](const std::string& out) {
+    const std::size_t at = out.find("worst ");
+    return at == std::string::npos ? -1.0 : std::stod(out.substr(at + 6));
+  };
+  const Result with = Tool("simulate" + scenario + " --out with.csv");
+  ASSERT_EQ(with.code, 0) << with.err;
+  EXPECT_NE(with.out.find("monte carlo     10 samples, 10 ok;"), std::string::npos) << with.out;
+  EXPECT_GT(worst(with.out), 0.0);
+  EXPECT_LT(worst(with.out), 0.03);
+  const Result without = Tool("simulate" + scenario + " --set preflight.hover=0 --out without.csv");
+  ASSERT_EQ(without.code, 0) << without.err;
+  EXPECT_GT(worst(without.out), 2.0 * worst(with.out)) << without.out;
+}
+
 // Rotor bounds: the mixer saturates the commands, so the lagged speeds stay inside them; bounds
 // that are never reached change nothing.
 TEST_F(Cli, SaturationHoldsTheRotorSpeedsInBounds) {
