@@ -16,7 +16,6 @@
 #include <vector>
 
 #include "tandemtune/model.hpp"
-#include "tandemtune/scenario_schema.hpp"
 #include "tandemtune/scenario_yaml.hpp"
 #include "tandemtune/uncertainty.hpp"
 
@@ -139,14 +138,13 @@ TEST(Batch, RotorLimitsAndThePositionLawAreTheScalarRuns) {
 
 TEST(Batch, PhysicalRunsAreTheScalarRuns) {
   std::vector<Scenario> scenarios;
-  double integral = 0.0;  // far_end with integral action, by its name, with its own setting
-  ASSERT_EQ(ParseValue(*FindParameter("follower.law"), "far_end_integral", &integral), "");
   for (double pz : {80.0, 200.0}) {
     Scenario s = At(5.0, pz);
     s.simulation.coupling = Coupling::kPhysical;
     s.simulation.integrator = IntegratorKind::kRk4;
     s.simulation.horizon = 3.0;
-    FindParameter("follower.law")->set(s, integral);
+    // far_end with integral action, by its name, with its own setting
+    ASSERT_EQ(ApplyOverride("follower.law", "far_end_integral", &s), "");
     ASSERT_EQ(ApplyOverride("follower.far_end_integral.gain", "60", &s), "");
     scenarios.push_back(s);
   }

@@ -11,7 +11,7 @@
 #include "jacobian_check.hpp"
 #include "tandemtune/model.hpp"
 #include "tandemtune/part_lists.hpp"
-#include "tandemtune/scenario_schema.hpp"
+#include "tandemtune/scenario_yaml.hpp"
 #include "tandemtune/simulator.hpp"
 
 namespace tandemtune {
@@ -22,11 +22,7 @@ using dynamics::FarEndIntegralLaw;
 constexpr std::size_t kXi = Loop::kLaw + FarEndIntegralLaw::kIntegral;
 
 void Set(Scenario& s, const char* key, const char* value) {
-  const ParameterInfo* p = FindParameter(key);
-  ASSERT_NE(p, nullptr) << key;
-  double v = 0.0;
-  ASSERT_EQ(ParseValue(*p, value, &v), "") << key;
-  p->set(s, v);
+  ASSERT_EQ(ApplyOverride(key, value, &s), "") << key;
 }
 
 // A hover of the pinned beam on the physical coupling, far_end_integral, K_z = 50 N/m, with the

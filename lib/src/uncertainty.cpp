@@ -32,6 +32,12 @@ double ForceBias(const Scenario& s, std::uint64_t sample, std::uint64_t i) {
   return spread > 0.0 ? spread * Spread(s, sample, kForceBias + i) : 0.0;
 }
 
+// Axis i's constant accelerometer bias of the sample [m/s²] (M53).
+double AccelBias(const Scenario& s, std::uint64_t sample, std::uint64_t i) {
+  const double spread = s.disturbance.imu.accel_bias;
+  return spread > 0.0 ? spread * Spread(s, sample, kAccelBias + i) : 0.0;
+}
+
 // σ of a held noise's average over a window of T seconds (docs/model.md §13), exactly as the
 // run's generator makes it (disturbance.cpp): N = T / Δt_out held values of a first-order
 // (AR(1)) sequence of σ and correlation ρ = e^{−2π f_c Δt_out} between holds (ρ = 0: white).
@@ -65,13 +71,11 @@ PreflightResult RunPreflight(const Scenario& s, std::uint64_t sample) {
   };
   PreflightResult out;
   for (std::uint64_t i = 0; i < 3; ++i) {
-    const double accel_bias = s.disturbance.imu.accel_bias > 0.0
-                                  ? s.disturbance.imu.accel_bias * Spread(s, sample, kAccelBias + i)
-                                  : 0.0;
     // A tare takes the average reading for the offset: the bias goes, the average noise stays.
     out.force_offset[i] =
         r.tare == Switch::kOn ? -draw(kTareForce + i, force_sigma) : ForceBias(s, sample, i);
-    out.accel_offset[i] = r.tare == Switch::kOn ? -draw(kHoverAccel + i, accel_sigma) : accel_bias;
+    out.accel_offset[i] =
+        r.tare == Switch::kOn ? -draw(kHoverAccel + i, accel_sigma) : AccelBias(s, sample, i);
   }
   // A level beam on pins loads each grip with m_P g/2, read as −m_P g/2 + offset + noise.
   const double static_reading =
@@ -89,8 +93,7 @@ void SetDisturbances(const Scenario& s, std::uint64_t sample, DisturbanceModel& 
   d.active = d.held || d.wind || p.force_sensor.bias > 0.0 || p.imu.accel_bias > 0.0;
   for (std::uint64_t i = 0; i < 3; ++i) {
     d.force_bias[i] = ForceBias(s, sample, i);
-    d.accel_bias[i] =
-        p.imu.accel_bias > 0.0 ? p.imu.accel_bias * Spread(s, sample, kAccelBias + i) : 0.0;
+    d.accel_bias[i] = AccelBias(s, sample, i);
     d.wind_mean[i] = w.mean[i];
   }
   d.drag = w.drag;
