@@ -176,14 +176,17 @@ Action RegisterExportCommand(CLI::App& app) {
       if (std::string p = ParseAcceptanceSummary(text, &verdict); !p.empty()) {
         throw InputError(fmt::format("--acceptance: {}: {}", EchoPath(*o->acceptance), p));
       }
-      if (set.gains.size() != 1 || verdict.model_hash != ModelHash(set.gains[0])) {
+      if (verdict.model_hash != ModelHash(set)) {
         throw InputError(fmt::format(
             "--acceptance: {} is the validation of another model (its hash {}, {}'s {})",
             EchoPath(*o->acceptance), Echo(verdict.model_hash), EchoPath(o->model),
-            set.gains.size() == 1 ? ModelHash(set.gains[0]) : "a set of several gains"));
+            ModelHash(set)));
       }
-      set.gains[0].provenance.acceptance = AcceptanceHeadline(
-          verdict, set.gains[0].input_key == "payload.mass" ? "masses" : "values");
+      // Every gain carries the same provenance (ScheduleSet::Check).
+      for (ScheduleModel& g : set.gains) {
+        g.provenance.acceptance =
+            AcceptanceHeadline(verdict, g.input_key == "payload.mass" ? "masses" : "values");
+      }
     }
     if (!o->name) o->exported.name = DefaultScheduleName(set);
     if (std::string p = SetNanOutputs(set, nan_outputs, "--nan-output", &o->exported); !p.empty()) {

@@ -64,7 +64,8 @@ struct GridFlags {
 
   // Every input is checked here, before any file is touched.
   GridJob Prepare(bool table, int* thread_count, const ParameterInfo* expect_by = nullptr,
-                  const ParameterInfo* expect_gain = nullptr) const {
+                  const ParameterInfo* expect_gain = nullptr,
+                  std::vector<const ParameterInfo*> expect_more_gains = {}) const {
     GridJob p;
     std::vector<Override> overrides;
     for (const std::string& s : sets) overrides.push_back(ParseSetOption(s));
@@ -80,6 +81,7 @@ struct GridFlags {
     request.table = table;
     request.expect_by = expect_by;
     request.expect_gain = expect_gain;
+    request.expect_more_gains = std::move(expect_more_gains);
     request.memory_limit_bytes = kMemoryLimitBytes;
     std::vector<std::string> warnings;
     const std::string problem = MakeRequestedGrid(p.base, request, &p.grid, &warnings);
@@ -277,7 +279,8 @@ Action RegisterValidateCommand(CLI::App& app) {
   return [flags, refine, model_path, fixed_text, cmd]() {
     if (!cmd->parsed()) return -1;
     const std::string model_text = ReadInput("--model", *model_path, kModelInput);
-    const ScheduleModel model = ParseModel(*model_path, model_text);
+    const ScheduleSet set = ParseModelSet(*model_path, model_text);
+    const ScheduleModel& model = set.gains.front();
     ValidateOptions options;
     options.fixed = ParseFixedGain(model, *fixed_text);  // also checks the model's keys
     const ParameterInfo* by = FindParameter(model.input_key);
@@ -287,8 +290,12 @@ Action RegisterValidateCommand(CLI::App& app) {
     options.values_label = flags->by ? "--by" : "--masses";
     flags->extra_inputs = {{"--model", *model_path}};
     flags->default_masses = DefaultValidationRange(model.domain_min, model.domain_max);
+    std::vector<const ParameterInfo*> more_gains;  // a schedule of several gains
+    for (std::size_t k = 1; k < set.gains.size(); ++k) {
+      more_gains.push_back(FindParameter(set.gains[k].output_key));
+    }
     int threads = 1;
-    const GridJob job = flags->Prepare(true, &threads, by, gain);
+    const GridJob job = flags->Prepare(true, &threads, by, gain, more_gains);
     // A model fitted for another scenario flies a schedule tuned for other vehicles.
     if (std::string w = DesignPointWarning(model, job.base, "--scenario"); !w.empty()) Warn(w);
     JobRunner runner;
@@ -297,7 +304,7 @@ Action RegisterValidateCommand(CLI::App& app) {
                 ValidateJobRecords(job));
     std::string error;
     const ValidateJobResult r =
-        RunValidateJob(job, model, options, store, runner.Context(threads), &error);
+        RunValidateJob(job, set, options, store, runner.Context(threads), &error);
     if (!error.empty()) throw InputError(fmt::format("{}: {}", EchoPath(*model_path), error));
     if (const int code = runner.Finish(r.summary, store); code >= 0) return code;
     WriteOutput(flags->out, r.csv);

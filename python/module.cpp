@@ -646,7 +646,7 @@ py::dict ValidateFn(const ScheduleSet& set, const std::string& model_name, const
   std::string error;
   ValidateJobResult r = RunJob(threads, progress, [&](const JobContext& c) {
     MemoryStore store;
-    return RunValidateJob(job, model, options, store, c, &error);
+    return RunValidateJob(job, ScheduleSet{{model}}, options, store, c, &error);
   });
   if (!error.empty()) throw ValueError(fmt::format("{}: {}", model_name, error));
   warnings.insert(warnings.end(), r.summary.warnings.begin(), r.summary.warnings.end());

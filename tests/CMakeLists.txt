@@ -67,7 +67,7 @@ target_link_libraries(optimize_test PRIVATE tandemtune::optimize)
 tandemtune_cli_test(sweep_cli_test sweep_cli_test.cpp)
 tandemtune_cli_test(robust_cli_test robust_cli_test.cpp)
 tandemtune_cli_test(multigain_cli_test multigain_cli_test.cpp)
-target_link_libraries(multigain_cli_test PRIVATE tandemtune::optimize)
+target_link_libraries(multigain_cli_test PRIVATE tandemtune::pipeline)
 target_link_libraries(robust_cli_test PRIVATE tandemtune::pipeline)
 
 # Exporters against the in-memory model, the compiled header and the real fuzzylite CLI.

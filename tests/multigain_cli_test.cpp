@@ -2,10 +2,13 @@
 // in all of them from the best grid point; checked against a fine scan of the same objective.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <limits>
 
 #include "cli_fixture.hpp"
+#include "tandemtune/model_json.hpp"
+#include "tandemtune/sweep.hpp"
 #include "tandemtune/table.hpp"
 
 namespace tandemtune::testing_cli {
@@ -102,7 +105,8 @@ TEST_F(Cli, BadSeveralGainInputsAreRefusedWithExitTwo) {
   };
   ExpectRefused(cases);
   EXPECT_FALSE(fs::exists(dir_ / "x.csv"));
-  // fit makes one schedule per gain; validate flies one gain's and says so of a file of two.
+  // fit makes one schedule per gain; validate flies them all and wants each one's grid; plot
+  // draws one gain's and says so of a file of two.
   ASSERT_EQ(Tool("table --masses 1:1:5 --gain follower.p_z=100:20:200 --gain follower.d_z=0,2 "
                  "--out two.csv")
                 .code,
@@ -113,8 +117,17 @@ TEST_F(Cli, BadSeveralGainInputsAreRefusedWithExitTwo) {
   EXPECT_NE(model.find("\"key\": \"follower.d_z\""), std::string::npos);
   const std::vector<std::pair<const char*, const char*>> refused = {
       {"validate --model m.json --masses 1,2 --out v.csv",
-       "tandemtune: error: m.json: the file holds 2 gains; only fit and export take a schedule of "
-       "several\n"},
+       "tandemtune: error: --gain: give the grid of follower.d_z to search the per-value optimum "
+       "over, as --gain follower.d_z=a:step:b (the table's); the model schedules 2 gains\n"},
+      {"validate --model m.json --masses 1,2 --gain follower.d_z=0,2 --gain follower.p_x=1,2 "
+       "--out v.csv",
+       "tandemtune: error: --gain follower.p_x: the model does not schedule it\n"},
+      {"validate --model m.json --masses 1,2 --gain follower.d_z=0,2 --gain follower.d_z=0,1 "
+       "--out v.csv",
+       "tandemtune: error: --gain follower.d_z: given twice\n"},
+      {"plot --dir . --model m.json",
+       "tandemtune: error: m.json: the file holds 2 gains; only fit, export and validate take a "
+       "schedule of several\n"},
       {"fit --table two.csv --keep-at-bound --form analytic --scenario /dev/null --out a.json",
        "tandemtune: error: --form analytic: the law is one of follower.p_z over payload.mass; "
        "two.csv schedules 2 gains over payload.mass\n"},
@@ -130,6 +143,53 @@ TEST_F(Cli, BadSeveralGainInputsAreRefusedWithExitTwo) {
   ExpectRefused(refused);
   EXPECT_FALSE(fs::exists(dir_ / "a.json"));
   EXPECT_FALSE(fs::exists(dir_ / "v.csv"));
+}
+
+TEST_F(Cli, AScheduleOfTwoGainsValidatesWithEveryGainFlown) {
+  ASSERT_EQ(Tool("table --masses 1:1:5 --gain follower.p_z=100:20:200 --gain follower.d_z=0:1:3 "
+                 "--out two.csv")
+                .code,
+            0);
+  ASSERT_EQ(Tool("fit --table two.csv --form lut:3 --keep-at-bound --out m.json").code, 0);
+  const Result v = Tool(
+      "validate --model m.json --masses 1.5,2.5,3.5 --gain follower.d_z=0:1:3 --pz 100:20:200 "
+      "--out v.csv");
+  ASSERT_EQ(v.code, 0) << v.err;
+  EXPECT_NE(v.out.find("acceptance: passed at all 3 masses"), std::string::npos) << v.out;
+  ScheduleSet set;
+  ASSERT_EQ(SetFromJson(Slurp(dir_ / "m.json"), &set), "");
+  ASSERT_EQ(set.gains.size(), 2u);
+  const std::vector<std::string> rows = Split(Slurp(dir_ / "v.csv"), '\n');
+  ASSERT_EQ(rows.size(), 4u);
+  const std::vector<std::string> header = Split(rows[0], ',');
+  ASSERT_GE(header.size(), 3u);
+  EXPECT_EQ(std::vector<std::string>(header.end() - 3, header.end()),
+            (std::vector<std::string>{"follower.d_z_fixed_rpm_s_per_N",
+                                      "follower.d_z_schedule_rpm_s_per_N",
+                                      "follower.d_z_opt_rpm_s_per_N"}));
+  const auto column = [&](const std::string& name) {
+    return static_cast<std::size_t>(std::find(header.begin(), header.end(), name) -
+                                    header.begin());
+  };
+  Workspace w;
+  for (std::size_t i = 1; i < rows.size(); ++i) {
+    const std::vector<std::string> f = Split(rows[i], ',');
+    ASSERT_EQ(f.size(), header.size());
+    const double mass = std::stod(f[0]);
+    // Every gain at its schedule's value; the fixed case keeps D_Z at the scenario's 2 rpm·s/N.
+    EXPECT_EQ(std::stod(f[column("pz_schedule_rpm_per_N")]), set.gains[0].Evaluate(mass));
+    EXPECT_EQ(std::stod(f[column("follower.d_z_schedule_rpm_s_per_N")]),
+              set.gains[1].Evaluate(mass));
+    EXPECT_EQ(f[column("follower.d_z_fixed_rpm_s_per_N")], "2");
+    // The schedule's error is that of one closed-loop run with both gains set by hand.
+    Scenario s;
+    s.payload.mass = mass;
+    s.follower.p_z = set.gains[0].Evaluate(mass);
+    s.follower.d_z = set.gains[1].Evaluate(mass);
+    const PointResult by_hand = EvaluatePoint(s, w);
+    EXPECT_DOUBLE_EQ(std::stod(f[column("err_schedule_m")]), by_hand.error) << rows[i];
+    EXPECT_EQ(f[column("acceptance")], "pass");
+  }
 }
 
 }  // namespace

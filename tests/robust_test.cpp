@@ -187,9 +187,9 @@ TEST(GainSchedule, ASampleFliesTheScheduleAtTheMassItIsTold) {
   s.disturbance.mass_estimate = 0.1;
   s.monte_carlo.samples = 4;
   s.tuning.objective = ObjectiveKind::kWorst;
-  const GainSchedule schedule{FindParameter("follower.p_z"),
-                              [](double m) { return 100.0 + 20.0 * m; }};
-  s.follower.p_z = schedule.evaluate(s.payload.mass);  // the nominal run knows the mass
+  const auto pz = [](double m) { return 100.0 + 20.0 * m; };
+  const GainSchedule schedule{{{FindParameter("follower.p_z"), pz}}};
+  s.follower.p_z = pz(s.payload.mass);  // the nominal run knows the mass
   Workspace w;
   const PointResult scheduled = EvaluatePoint(s, w, {}, &schedule);
   // By hand: sample k's controllers at P_Z = S(m̂_k), m̂_k = m (1 + s u_k).
@@ -198,7 +198,7 @@ TEST(GainSchedule, ASampleFliesTheScheduleAtTheMassItIsTold) {
   for (std::uint64_t k = 0; k < 4; ++k) {
     const PlantSample sample = DrawSample(s, k);
     Scenario told = s;
-    told.follower.p_z = schedule.evaluate(s.payload.mass * sample.mass_estimate);
+    told.follower.p_z = pz(s.payload.mass * sample.mass_estimate);
     moved = moved || told.follower.p_z != s.follower.p_z;
     const RunResult r = Simulate(BuildSampleModel(told, sample), s.simulation, w);
     ASSERT_EQ(r.status, RunStatus::kOk);
@@ -208,7 +208,7 @@ TEST(GainSchedule, ASampleFliesTheScheduleAtTheMassItIsTold) {
   EXPECT_EQ(scheduled.objective, worst);
   // At the true mass instead the samples differ; a flat schedule is no schedule at all.
   EXPECT_NE(EvaluatePoint(s, w).objective, scheduled.objective);
-  const GainSchedule flat{FindParameter("follower.p_z"), [](double) { return 150.0; }};
+  const GainSchedule flat{{{FindParameter("follower.p_z"), [](double) { return 150.0; }}}};
   EXPECT_EQ(EvaluatePoint(s, w, {}, &flat).objective, EvaluatePoint(s, w).objective);
 }
 

@@ -153,6 +153,15 @@ void ApplyPreflight(const Scenario& s, const PreflightResult& routine, Model& m)
 
 }  // namespace
 
+void GainSchedule::Apply(double mass, Scenario& scenario) const {
+  for (const Gain& g : gains) g.param->set(scenario, g.evaluate(mass));
+}
+
+bool FliesEstimatedMass(const Scenario& s) {
+  return s.disturbance.mass_estimate > 0.0 ||
+         (s.preflight.hover > 0.0 && s.preflight.mass_from_force == Switch::kOn);
+}
+
 bool IsMonteCarlo(const Scenario& s) {
   const UncertaintyParams& u = s.uncertainty;
   return s.monte_carlo.samples > 1 || u.thrust_constant > 0.0 || u.drag_constant > 0.0 ||
@@ -180,7 +189,7 @@ Model BuildSampleModel(const Scenario& s, const PlantSample& p, const GainSchedu
   Scenario design = s;
   design.payload.mass = s.payload.mass * p.mass_estimate;
   if (preflight && s.preflight.mass_from_force == Switch::kOn) design.payload.mass = routine.mass;
-  if (schedule != nullptr) schedule->gain->set(design, schedule->evaluate(design.payload.mass));
+  if (schedule != nullptr) schedule->Apply(design.payload.mass, design);
   Model m = BuildModel(design);
   Scenario truth = s;
   truth.grip.stiffness *= p.grip_stiffness;

@@ -48,7 +48,8 @@ std::string AcceptanceReasons(const ValidationRow& row, const PointResult& sched
 }
 
 AcceptanceSummary SummarizeAcceptance(std::span<const ValidationRow> rows, const Scenario& scenario,
-                                      const ScheduleModel& model) {
+                                      const ScheduleSet& set) {
+  const ScheduleModel& model = set.gains.front();
   AcceptanceSummary s;
   s.limits = scenario.acceptance;
   s.judged_label = AggregatedMetricLabel(scenario.tuning);
@@ -56,7 +57,7 @@ AcceptanceSummary SummarizeAcceptance(std::span<const ValidationRow> rows, const
   s.domain_min = model.domain_min;
   s.domain_max = model.domain_max;
   s.by_unit = model.input_unit;
-  s.model_hash = ModelHash(model);
+  s.model_hash = ModelHash(set);
   for (const ValidationRow& row : rows) {
     if (!row.in_domain) {
       ++s.outside;
@@ -118,6 +119,10 @@ std::string AcceptanceJson(const AcceptanceSummary& s) {
 
 std::string ModelHash(const ScheduleModel& model) {
   return HashText(ModelToJson(model));
+}
+
+std::string ModelHash(const ScheduleSet& set) {
+  return set.gains.size() == 1 ? ModelHash(set.gains.front()) : HashText(SetToJson(set));
 }
 
 std::string ParseAcceptanceSummary(std::string_view text, AcceptanceSummary* out) {

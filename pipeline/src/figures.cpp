@@ -56,7 +56,7 @@ std::string FanChart(const Scenario& base, const ScheduleModel& model, const Par
   const auto samples = static_cast<std::size_t>(s.monte_carlo.samples);
   const auto outputs =
       static_cast<std::size_t>(std::llround(s.simulation.horizon / s.simulation.output_step)) + 1;
-  const GainSchedule schedule{&gain, [&model](double m) { return model.Evaluate(m); }};
+  const GainSchedule schedule{{{&gain, [&model](double m) { return model.Evaluate(m); }}}};
   const bool on_mass = model.input_key == "payload.mass";
   std::vector<double> nominal(outputs, std::nan(""));
   std::vector<std::vector<double>> runs(samples, std::vector<double>(outputs, std::nan("")));

@@ -2,6 +2,8 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+
 #include "tandemtune/jobs.hpp"
 #include "tandemtune/table.hpp"
 #include "tandemtune/text.hpp"
@@ -91,8 +93,56 @@ std::string RequestedAxes(const GridRequest& r, SweepAxis* s, SweepAxis* g,
 
 }  // namespace
 
-std::string MakeRequestedGrid(const Scenario& base, const GridRequest& r, SweepGrid* grid,
+namespace {
+
+// A model of several gains: the request with one grid per gain, in the model's order.
+std::string OrderModelGains(const GridRequest& r, GridRequest* ordered) {
+  const GridNames& n = r.names;
+  std::vector<const ParameterInfo*> expected = {r.expect_gain};
+  expected.insert(expected.end(), r.expect_more_gains.begin(), r.expect_more_gains.end());
+  std::vector<std::string> texts(expected.size());
+  std::vector<std::string> given = r.gain;
+  if (r.pz) given.push_back("follower.p_z=" + *r.pz);
+  for (const std::string& text : given) {
+    const std::string key = text.substr(0, text.find('='));
+    const auto at = std::find_if(expected.begin(), expected.end(),
+                                 [&](const ParameterInfo* p) { return p->key == key; });
+    if (at == expected.end()) {
+      return fmt::format("{} {}: the model does not schedule it", n.gain, Echo(key));
+    }
+    std::string& slot = texts[static_cast<std::size_t>(at - expected.begin())];
+    if (!slot.empty()) return fmt::format("{} {}: given twice", n.gain, key);
+    slot = text;
+  }
+  for (std::size_t i = 0; i < expected.size(); ++i) {
+    // Only P_Z has a default grid, as for a model of one gain.
+    if (texts[i].empty() && expected[i]->key == "follower.p_z") {
+      texts[i] = fmt::format("follower.p_z={}", kDefaultGains);
+    }
+    if (texts[i].empty()) {
+      return fmt::format(
+          "{}: give the grid of {} to search the per-value optimum over, as {} {}=a:step:b (the "
+          "table's); the model schedules {} gains",
+          n.gain, expected[i]->key, n.gain, expected[i]->key, expected.size());
+    }
+  }
+  *ordered = r;
+  ordered->gain = std::move(texts);
+  ordered->pz.reset();
+  ordered->expect_gain = nullptr;
+  ordered->expect_more_gains.clear();
+  return "";
+}
+
+}  // namespace
+
+std::string MakeRequestedGrid(const Scenario& base, const GridRequest& request, SweepGrid* grid,
                               std::vector<std::string>* warnings) {
+  GridRequest ordered;
+  if (!request.expect_more_gains.empty()) {
+    if (std::string p = OrderModelGains(request, &ordered); !p.empty()) return p;
+  }
+  const GridRequest& r = request.expect_more_gains.empty() ? request : ordered;
   const GridNames& n = r.names;
   SweepAxis s, g;
   if (std::string p = RequestedAxes(r, &s, &g, warnings); !p.empty()) return p;

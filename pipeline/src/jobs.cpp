@@ -267,9 +267,10 @@ std::string ValidationVerdict(const ValidateJobResult& result, const GridJob& jo
 
 }  // namespace
 
-ValidateJobResult RunValidateJob(const GridJob& job, const ScheduleModel& model,
+ValidateJobResult RunValidateJob(const GridJob& job, const ScheduleSet& set,
                                  const ValidateOptions& options, ResultStore& store,
                                  const JobContext& context, std::string* error) {
+  const ScheduleModel& model = set.gains.front();
   const double fixed = options.fixed;
   const RefineOptions& refine = options.refine;
   ValidateJobResult result;
@@ -308,16 +309,30 @@ ValidateJobResult RunValidateJob(const GridJob& job, const ScheduleModel& model,
     row.by = values[i];
     row.fixed = fixed;
     row.schedule = model.Evaluate(values[i]);
-    if (std::string p = CheckValue(*gain_axis.param, row.schedule); !p.empty()) {
-      *error = fmt::format("the schedule gives {} = {} at {} {}, not a valid gain",
-                           gain_axis.param->key, row.schedule, values[i], unit);
-      return result;
+    // A schedule of several gains: the fixed case keeps the further gains at the scenario's
+    // values (the unscheduled controller), the schedule's case sets every gain.
+    for (std::size_t k = 1; k < set.gains.size(); ++k) {
+      const ParameterInfo& more = *job.grid.axes()[k + 1].param;
+      row.more_fixed.push_back(more.get(job.base));
+      row.more_schedule.push_back(set.gains[k].Evaluate(values[i]));
+    }
+    for (std::size_t k = 0; k < set.gains.size(); ++k) {
+      const ParameterInfo& g = *job.grid.axes()[k + 1].param;
+      const double value = k == 0 ? row.schedule : row.more_schedule[k - 1];
+      if (std::string p = CheckValue(g, value); !p.empty()) {
+        *error = fmt::format("the schedule gives {} = {} at {} {}, not a valid gain", g.key, value,
+                             values[i], unit);
+        return result;
+      }
     }
     Scenario scenario = job.base;
     by_axis.param->set(scenario, values[i]);
     gain_axis.param->set(scenario, fixed);
     runs.push_back(scenario);
     gain_axis.param->set(scenario, row.schedule);
+    for (std::size_t k = 1; k < set.gains.size(); ++k) {
+      job.grid.axes()[k + 1].param->set(scenario, row.more_schedule[k - 1]);
+    }
     runs.push_back(scenario);
   }
   stages::Context c = MakeContext(store, context, &s);
@@ -342,14 +357,21 @@ ValidateJobResult RunValidateJob(const GridJob& job, const ScheduleModel& model,
     Scenario at_optimum = runs[2 * i];  // at the fixed gain where there is no optimum (unused)
     if (HasOptimum(refined.rows[i].status)) {
       gain_axis.param->set(at_optimum, refined.rows[i].gain_opt);
+      for (std::size_t k = 1; k < set.gains.size(); ++k) {
+        job.grid.axes()[k + 1].param->set(at_optimum, refined.rows[i].more_opt[k - 1]);
+      }
     }
     runs.push_back(at_optimum);
   }
-  // docs/robust.md: with a mass estimate, each sample's schedule run takes its gain at the mass
-  // the follower is told, m̂_P, not the true one; the nominal run knows the mass.
-  GainSchedule schedule{gain_axis.param, [&model](double m) { return model.Evaluate(m); }};
+  // docs/robust.md: with a mass estimate, each sample's schedule run takes its gains at the mass
+  // the follower is told or reads, m̂_P, not the true one; the nominal run knows the mass.
+  GainSchedule schedule;
+  for (std::size_t k = 0; k < set.gains.size(); ++k) {
+    const ScheduleModel& g = set.gains[k];
+    schedule.gains.push_back({job.grid.axes()[k + 1].param, [&g](double m) { return g.Evaluate(m); }});
+  }
   std::vector<const GainSchedule*> schedules(runs.size(), nullptr);
-  if (masses && job.base.disturbance.mass_estimate > 0.0) {
+  if (masses && FliesEstimatedMass(job.base)) {
     for (std::size_t i = 0; i < n; ++i) schedules[2 * i + 1] = &schedule;
   }
   const stages::PointStage compare = stages::List(runs, "compare", c, schedules);
@@ -385,6 +407,9 @@ ValidateJobResult RunValidateJob(const GridJob& job, const ScheduleModel& model,
       if (has_opt) row.opt_samples = spread(compare.points[2 * n + i]);
     }
     row.opt = has_opt ? r.gain_opt : nan;
+    for (std::size_t k = 1; k < set.gains.size(); ++k) {
+      row.more_opt.push_back(has_opt ? r.more_opt[k - 1] : nan);
+    }
     row.err_opt = has_opt ? r.error_opt : nan;
     row.opt_status = r.status;
     row.in_domain = values[i] >= model.domain_min && values[i] <= model.domain_max;
@@ -403,7 +428,7 @@ ValidateJobResult RunValidateJob(const GridJob& job, const ScheduleModel& model,
   }
   s.wall_s = Seconds(start);
   result.csv = ValidationCsv(job.grid, result.rows, tuning);
-  result.acceptance = SummarizeAcceptance(result.rows, job.base, model);
+  result.acceptance = SummarizeAcceptance(result.rows, job.base, set);
   result.verdict = ValidationVerdict(result, job, model, options);
   return result;
 }

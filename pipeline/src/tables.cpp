@@ -210,7 +210,13 @@ std::string ValidationCsv(const SweepGrid& grid, std::span<const ValidationRow> 
   }
   if (weighted) csv += ",objective_fixed,objective_schedule,objective_opt";
   // docs/model.md §12: the schedule's case against the acceptance limits.
-  csv += ",status_schedule,growth_schedule,hover_schedule,near_opt,acceptance,acceptance_reason\n";
+  csv += ",status_schedule,growth_schedule,hover_schedule,near_opt,acceptance,acceptance_reason";
+  // A schedule of several gains: each further gain's three values at the end, in axis order.
+  for (std::size_t a = 2; a < grid.axes().size(); ++a) {
+    const ColumnName more = ColumnOf(*grid.axes()[a].param);
+    csv += fmt::format(",{},{},{}", more.With("fixed"), more.With("schedule"), more.With("opt"));
+  }
+  csv += "\n";
   for (const ValidationRow& row : rows) {
     csv += fmt::format("{},{},{},{},{},{},{},{}", row.by, row.fixed, Cell(row.err_fixed),
                        row.schedule, Cell(row.err_schedule), Cell(row.opt), Cell(row.err_opt),
@@ -226,7 +232,7 @@ std::string ValidationCsv(const SweepGrid& grid, std::span<const ValidationRow> 
     }
     std::string reasons = row.reasons;
     std::replace(reasons.begin(), reasons.end(), ',', ';');  // one cell
-    csv += fmt::format(",{},{},{},{},{},{}\n", ToString(row.status_schedule),
+    csv += fmt::format(",{},{},{},{},{},{}", ToString(row.status_schedule),
                        Cell(row.growth_schedule), ToString(row.hover),
                        std::isfinite(row.err_opt) && row.opt_status == RowStatus::kOk
                            ? (row.near_opt ? "yes" : "no")
@@ -235,6 +241,10 @@ std::string ValidationCsv(const SweepGrid& grid, std::span<const ValidationRow> 
                        : row.passed   ? "pass"
                                       : "fail",
                        reasons);
+    for (std::size_t k = 0; k < row.more_schedule.size(); ++k) {
+      csv += fmt::format(",{},{},{}", row.more_fixed[k], row.more_schedule[k], Cell(row.more_opt[k]));
+    }
+    csv += "\n";
   }
   return csv;
 }

@@ -5,6 +5,7 @@
 
 #include <cstdint>
 #include <functional>
+#include <vector>
 
 #include "tandemtune/model.hpp"
 #include "tandemtune/scenario.hpp"
@@ -24,11 +25,22 @@ struct PlantSample {
   std::uint64_t index = 0;     ///< the sample's number: the key of its biases and held noise
 };
 
-/// A gain taken from a schedule of the payload mass (a fitted model's Evaluate).
+/// Gains taken from schedules of the payload mass (a fitted model's Evaluate per gain): one for a
+/// schedule of P_Z, several for a schedule of several gains.
 struct GainSchedule {
-  const ParameterInfo* gain = nullptr;
-  std::function<double(double)> evaluate;  ///< mass [kg] → gain [the gain's unit]
+  struct Gain {
+    const ParameterInfo* param = nullptr;
+    std::function<double(double)> evaluate;  ///< mass [kg] → gain [the gain's unit]
+  };
+  std::vector<Gain> gains;
+  /// Sets every gain in `scenario` to its schedule's value at `mass` [kg].
+  void Apply(double mass, Scenario& scenario) const;
 };
+
+/// Whether the follower's controllers are designed for a mass it is told or reads rather than the
+/// true one (disturbance.mass_estimate, or the pre-flight routine's mass from force): a scheduled
+/// controller then takes its gains at that mass, per sample.
+bool FliesEstimatedMass(const Scenario& scenario);
 
 /// Whether the scenario asks for Monte Carlo: more than one sample, or any spread.
 bool IsMonteCarlo(const Scenario& scenario);
@@ -43,8 +55,8 @@ PlantSample DrawSample(const Scenario& scenario, std::uint64_t sample);
 /// mass m̂_P; the bodies (kF, kM, mQ, inertia, τ_m, the grips, the beam at its true m_P) the
 /// sample's; the disturbances of docs/model.md §11 drawn for sample `sample.index`. With every
 /// factor 1 and no disturbance it is BuildModel(scenario), bit for bit.
-/// With `schedule`, the design's gain `schedule->gain` is the schedule's value at the payload mass
-/// the controllers are told, m̂_P, as a scheduled controller would fly it (docs/robust.md).
+/// With `schedule`, the design's gains are the schedule's values at the payload mass the
+/// controllers are told or read, m̂_P, as a scheduled controller would fly them (docs/robust.md).
 Model BuildSampleModel(const Scenario& scenario, const PlantSample& sample,
                        const GainSchedule* schedule = nullptr);
 

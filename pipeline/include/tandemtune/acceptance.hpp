@@ -48,16 +48,18 @@ struct AcceptanceSummary {
   AcceptanceParams limits;
   double domain_min = 0.0, domain_max = 0.0;
   std::string by_unit;  ///< the scheduling variable's
-  /// HashText of the validated schedule's model file text as ModelToJson writes it, so that an
-  /// export can check that a verdict is its model's (ModelHash).
+  /// The validated schedule's ModelHash, so that an export can check that a verdict is its
+  /// model's.
   std::string model_hash;
 };
 
-/// The hash a verdict names its model by: HashText(ModelToJson(model)).
+/// The hash a verdict names its model by: HashText(ModelToJson(model)); for a set, its one gain's,
+/// or HashText(SetToJson(set)) for a set of several gains.
 std::string ModelHash(const ScheduleModel& model);
+std::string ModelHash(const ScheduleSet& set);
 
 AcceptanceSummary SummarizeAcceptance(std::span<const ValidationRow> rows, const Scenario& scenario,
-                                      const ScheduleModel& model);
+                                      const ScheduleSet& set);
 
 /// The summary as the JSON object of `"acceptance": {...}` in the summary files: passed, the
 /// counts, the limits with their units, what was judged, the worst error and each failure.

@@ -38,6 +38,10 @@ struct GridRequest {
   /// The keys the scheduling variable and the gain must be (a model's, for validate), or nullptr.
   const ParameterInfo* expect_by = nullptr;
   const ParameterInfo* expect_gain = nullptr;
+  /// A model of several gains (validate): its further gains, in its order. Each gain's grid is
+  /// then given by one `gain` entry (or `pz` for follower.p_z) in any order; the grid's gain axes
+  /// follow the model's order.
+  std::vector<const ParameterInfo*> expect_more_gains;
   GridNames names;
   /// The most memory the job may hold (JobMemoryBytes) [bytes]; 0: no limit.
   double memory_limit_bytes = 0.0;

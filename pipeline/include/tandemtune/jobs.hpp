@@ -110,9 +110,11 @@ std::string ValidateJobKey(const GridJob& job, const std::string& model_text,
                            const ValidateOptions& options);
 std::size_t ValidateJobRecords(const GridJob& job);
 /// The schedule against the fixed gain and the per-value optimum at every value of the grid's
-/// first axis (a table grid). The schedule's gain at a value must be a valid gain: otherwise the
-/// result's `error` says so and nothing runs.
-ValidateJobResult RunValidateJob(const GridJob& job, const ScheduleModel& model,
+/// first axis (a table grid whose gain axes are the set's gains, in its order). A set of several
+/// gains is flown whole; its fixed case sets the first gain to the fixed value and keeps the
+/// others at the scenario's, its optimum is the joint one (docs/optimize.md). The schedule's gains
+/// at a value must be valid gains: otherwise the result's `error` says so and nothing runs.
+ValidateJobResult RunValidateJob(const GridJob& job, const ScheduleSet& set,
                                  const ValidateOptions& options, ResultStore& store,
                                  const JobContext& context, std::string* error);
 

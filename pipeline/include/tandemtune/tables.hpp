@@ -92,11 +92,15 @@ struct ValidationRow {
   bool near_opt = false;
   bool passed = false;
   std::string reasons;  ///< why not, "" when passed: phrases joined by "; " (no commas)
+  /// A schedule of several gains: the second and later gains in each case, in the grid's axis
+  /// order (fixed: the scenario's own value; opt: NaN without an optimum). Empty for one gain.
+  std::vector<double> more_fixed, more_schedule, more_opt;
 };
 /// The validation table: the values, each case's gain and error (its objective apart where the
 /// objective has weights), the optimum's status, with Monte Carlo the samples' spreads, and the
 /// schedule's acceptance: its run's status, growth, the hover verdict, the relative flag, pass,
-/// fail or outside (the schedule's domain), and why.
+/// fail or outside (the schedule's domain), and why; for a schedule of several gains, then each
+/// further gain's fixed, scheduled and optimal value.
 std::string ValidationCsv(const SweepGrid& grid, std::span<const ValidationRow> rows,
                           const TuningParams& tuning);
 
