@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "tandemtune/disturbance.hpp"
 #include "tandemtune/model.hpp"
 #include "tandemtune/scenario_schema.hpp"
 #include "tandemtune/scenario_yaml.hpp"
@@ -102,6 +103,47 @@ TEST(Preflight, TheTareLeavesTheNoisesAverageOverTheHover) {
     EXPECT_NEAR(std::sqrt(tool / n), std::sqrt(here / n), 0.06 * std::sqrt(here / n))
         << "bandwidth " << bandwidth;
   }
+}
+
+// The offset's drift, a random walk from the ground tare: its value when the climb starts and its
+// average over the hover (which the mass read sees) against a Brownian path simulated here by
+// fine steps, and the held force reading's spread growing as q²(T_h + t) through the climb.
+TEST(Preflight, TheDriftRunsFromTheTareThroughTheHoverIntoTheClimb) {
+  const double q = 0.05, hover = 8.0, g = 9.81;
+  const Scenario s = With({{"simulation.coupling", "physical"},
+                           {"payload.mass", "2.5"},
+                           {"disturbance.force_sensor.drift", "0.05"},
+                           {"monte_carlo.samples", "4000"},
+                           {"preflight.hover", "8"}});
+  const int n = 4000, steps = 400;
+  const std::size_t holds = 2500;  // 10 s of the climb at the 4 ms hold
+  double tool_b = 0.0, tool_m = 0.0, tool_bm = 0.0, tool_late = 0.0;
+  double here_b = 0.0, here_m = 0.0, here_bm = 0.0;
+  std::mt19937_64 engine(11);
+  std::normal_distribution<double> normal;
+  for (int k = 0; k < n; ++k) {
+    const Model m = BuildSampleModel(s, DrawSample(s, k));
+    const double b = m.disturbance.force_drift_start[2];
+    const double mean = -0.5 * g * (m.beam.estimated_mass - 2.5);  // m̂ = m − 2 M / g
+    tool_b += b * b, tool_m += mean * mean, tool_bm += b * mean;
+    DisturbanceGenerator generator;
+    generator.Reset(m.disturbance);
+    generator.Advance(0);
+    tool_late += std::pow(generator.Advance(holds).Of<dynamics::ForceSensorError>()[2], 2);
+    double w = 0.0, sum = 0.0;
+    const double dt = hover / steps;
+    for (int j = 0; j < steps; ++j) {
+      const double dw = q * std::sqrt(dt) * normal(engine);
+      sum += w + 0.5 * dw;  // the path's average over the step, to first order
+      w += dw;
+    }
+    here_b += w * w, here_m += std::pow(sum / steps, 2), here_bm += w * sum / steps;
+  }
+  EXPECT_NEAR(std::sqrt(tool_b / n), std::sqrt(here_b / n), 0.06 * std::sqrt(here_b / n));
+  EXPECT_NEAR(std::sqrt(tool_m / n), std::sqrt(here_m / n), 0.06 * std::sqrt(here_m / n));
+  EXPECT_NEAR(tool_bm / std::sqrt(tool_b * tool_m), here_bm / std::sqrt(here_b * here_m), 0.05);
+  const double late = q * std::sqrt(hover + 0.004 * holds);
+  EXPECT_NEAR(std::sqrt(tool_late / n), late, 0.06 * late);
 }
 
 // In closed loop: a hover of the pinned beam with a wrong told mass and kF, no noise. far_end

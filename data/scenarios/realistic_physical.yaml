@@ -34,6 +34,7 @@ disturbance:
     noise: 0.1       # [N] σ of a small six-axis load cell at 50 Hz
     bandwidth: 50
     bias: 0.2        # [N] offset before a tare
+    drift: 0.01      # [N/sqrt(s)] the offset's random walk after the tare: 0.05 N at the climb's end
   imu:
     accel_noise: 0.02  # [m/s^2]
     accel_bias: 0.05   # [m/s^2] before the hover's tare

@@ -49,11 +49,19 @@ void Step(const double phi[2][2], const double l[2][2], double z0, double z1, do
 
 }  // namespace
 
+// The held force error: the noise, plus the drift where there is one.
+void DisturbanceGenerator::SumForce() {
+  double* force = inputs_.Of<dynamics::ForceSensorError>();
+  for (int i = 0; i < 3; ++i) {
+    force[i] = d_->force_drift > 0.0 ? force_noise_[i] + force_drift_[i] : force_noise_[i];
+  }
+}
+
 void DisturbanceGenerator::Reset(const DisturbanceModel& d) {
   d_ = &d;
   k_ = 0;
   inputs_ = DisturbanceInputs{};
-  double* force = inputs_.Of<dynamics::ForceSensorError>();
+  for (int i = 0; i < 3; ++i) force_noise_[i] = force_drift_[i] = 0.0;
   double* accel = inputs_.Of<dynamics::AccelerometerError>();
   double* leader = inputs_.Of<dynamics::LeaderPositionNoise>();
   double* gust = inputs_.Of<dynamics::WindDrag>();
@@ -65,8 +73,10 @@ void DisturbanceGenerator::Reset(const DisturbanceModel& d) {
   double z[4];
   if (d.force_noise > 0.0) {
     RandomStream(d.seed, d.sample, kInitialForce).Normals(0, z);
-    for (int i = 0; i < 3; ++i) force[i] = d.force_noise * z[i];
+    for (int i = 0; i < 3; ++i) force_noise_[i] = d.force_noise * z[i];
   }
+  for (int i = 0; i < 3; ++i) force_drift_[i] = d.force_drift > 0.0 ? d.force_drift_start[i] : 0.0;
+  SumForce();
   if (d.turbulence > 0.0) {
     double pv[2], pw[2];  // the stationary variances of the v and w filters' states
     SecondOrder(d.turbulence, d.gust_tau_horizontal, step, gust_v_.phi, gust_v_.l, gust_v_.c, pv);
@@ -94,7 +104,6 @@ void DisturbanceGenerator::Reset(const DisturbanceModel& d) {
 
 const DisturbanceInputs& DisturbanceGenerator::Advance(std::size_t k) {
   const DisturbanceModel& d = *d_;
-  double* force = inputs_.Of<dynamics::ForceSensorError>();
   double* accel = inputs_.Of<dynamics::AccelerometerError>();
   double* leader = inputs_.Of<dynamics::LeaderPositionNoise>();
   double* gust = inputs_.Of<dynamics::WindDrag>();
@@ -104,8 +113,15 @@ const DisturbanceInputs& DisturbanceGenerator::Advance(std::size_t k) {
     if (d.force_noise > 0.0) {
       RandomStream(d.seed, d.sample, kForceNoise).Normals(k_, z);
       const double gain = d.force_noise * std::sqrt(1.0 - force_phi_ * force_phi_);
-      for (int i = 0; i < 3; ++i) force[i] = force_phi_ * force[i] + gain * z[i];
+      for (int i = 0; i < 3; ++i) force_noise_[i] = force_phi_ * force_noise_[i] + gain * z[i];
     }
+    // docs/model.md §11 (M53b): the drift's exact increment over one hold, q √Δt z.
+    if (d.force_drift > 0.0) {
+      RandomStream(d.seed, d.sample, kForceDrift).Normals(k_, z);
+      const double gain = d.force_drift * std::sqrt(d.hold_step);
+      for (int i = 0; i < 3; ++i) force_drift_[i] += gain * z[i];
+    }
+    SumForce();
     if (d.accel_noise > 0.0) {
       RandomStream(d.seed, d.sample, kAccelNoise).Normals(k_, z);
       for (int i = 0; i < 3; ++i) accel[i] = d.accel_noise * z[i];

@@ -43,8 +43,8 @@ bool Contains(AxisSet set, int axis) {
 
 bool HasHeldNoise(const Scenario& s) {
   const DisturbanceParams& d = s.disturbance;
-  return d.force_sensor.noise > 0.0 || d.imu.accel_noise > 0.0 || d.leader_position_noise > 0.0 ||
-         d.wind.turbulence > 0.0;
+  return d.force_sensor.noise > 0.0 || d.force_sensor.drift > 0.0 || d.imu.accel_noise > 0.0 ||
+         d.leader_position_noise > 0.0 || d.wind.turbulence > 0.0;
 }
 
 bool HasWind(const Scenario& s) {

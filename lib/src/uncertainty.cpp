@@ -51,6 +51,26 @@ double AverageSigma(double sigma, double bandwidth, double window, double hold) 
   return sigma * std::sqrt(ratio / n);
 }
 
+// The force sensor's offset drift on axis i (docs/model.md §11, M53b): a random walk B of
+// intensity q from the last tare. The pre-flight routine tares on the ground before its hover of
+// T_h seconds, so at the climb's start B has run for T_h (without the routine it starts at t = 0).
+// B(T_h) and the hover's average M = (1/T_h)∫B dt are jointly Gaussian, Var B = q²T_h,
+// Var M = q²T_h/3, Cov = q²T_h/2; drawn exactly as B = q√T_h z₁, M = B/2 + q√(T_h/12) z₂.
+struct DriftDraw {
+  double start = 0.0, hover_mean = 0.0;  // [N]
+};
+DriftDraw DrawDrift(const Scenario& s, std::uint64_t sample, std::uint64_t i) {
+  const double q = s.disturbance.force_sensor.drift, t = s.preflight.hover;
+  if (q == 0.0 || t == 0.0) return {};
+  double z[4];
+  RandomStream(static_cast<std::uint64_t>(s.monte_carlo.seed), sample, kDriftStart + i)
+      .Normals(0, z);
+  DriftDraw d;
+  d.start = q * std::sqrt(t) * z[0];
+  d.hover_mean = 0.5 * d.start + q * std::sqrt(t / 12.0) * z[1];
+  return d;
+}
+
 // What the pre-flight routine leaves (docs/model.md §13): the sensors' offsets after it and the
 // mass it reads. Without noise the tare leaves no offset and the mass is exact.
 struct PreflightResult {
@@ -77,9 +97,10 @@ PreflightResult RunPreflight(const Scenario& s, std::uint64_t sample) {
     out.accel_offset[i] =
         r.tare == Switch::kOn ? -draw(kHoverAccel + i, accel_sigma) : AccelBias(s, sample, i);
   }
-  // A level beam on pins loads each grip with m_P g/2, read as −m_P g/2 + offset + noise.
-  const double static_reading =
-      -0.5 * s.payload.mass * s.gravity + out.force_offset[2] + draw(kHoverForce + 2, force_sigma);
+  // A level beam on pins loads each grip with m_P g/2, read as −m_P g/2 + offset + noise + the
+  // drift's average over the hover.
+  const double static_reading = -0.5 * s.payload.mass * s.gravity + out.force_offset[2] +
+                                draw(kHoverForce + 2, force_sigma) + DrawDrift(s, sample, 2).hover_mean;
   out.mass = std::max(0.0, -2.0 * static_reading / s.gravity);
   return out;
 }
@@ -102,6 +123,8 @@ void SetDisturbances(const Scenario& s, std::uint64_t sample, DisturbanceModel& 
   d.sample = sample;
   d.force_noise = p.force_sensor.noise;
   d.force_bandwidth = p.force_sensor.bandwidth;
+  d.force_drift = p.force_sensor.drift;
+  for (std::uint64_t i = 0; i < 3; ++i) d.force_drift_start[i] = DrawDrift(s, sample, i).start;
   d.accel_noise = p.imu.accel_noise;
   d.leader_noise = p.leader_position_noise;
   d.turbulence = w.turbulence;

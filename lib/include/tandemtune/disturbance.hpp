@@ -26,6 +26,7 @@ class DisturbanceGenerator {
   const DisturbanceInputs& inputs() const { return inputs_; }
 
  private:
+  void SumForce();
   struct Second {  // a second-order Dryden filter (v or w): Φ, the noise factor L, the output C
     double phi[2][2] = {{0, 0}, {0, 0}}, l[2][2] = {{0, 0}, {0, 0}}, c[2] = {0, 0};
     double x[2] = {0, 0};
@@ -33,6 +34,7 @@ class DisturbanceGenerator {
   const DisturbanceModel* d_ = nullptr;
   DisturbanceInputs inputs_;
   double force_phi_ = 0.0, gust_u_phi_ = 0.0;
+  double force_noise_[3] = {}, force_drift_[3] = {};  // the force reading's two parts [N]
   Second gust_v_, gust_w_;
   std::size_t k_ = 0;
 };

@@ -173,6 +173,8 @@ struct DisturbanceModelT {
   double hold_step = 0.0;            ///< Δt_out [s]
   double force_noise = 0.0;          ///< σ_F at the sensor's output [N]
   double force_bandwidth = 0.0;      ///< f_F; 0: white [Hz]
+  double force_drift = 0.0;          ///< q, the offset's random walk [N/√s]
+  double force_drift_start[3] = {};  ///< this sample's drift at t = 0, since the tare [N]
   double accel_noise = 0.0;          ///< σ_a [m/s²]
   double leader_noise = 0.0;         ///< σ_p [m]
   double turbulence = 0.0;           ///< σ_g of each gust component [m/s]
@@ -194,20 +196,23 @@ void CopyStructure(const DisturbanceModelT<A>& d, DisturbanceModelT<B>& e) {
   e.active = d.active, e.held = d.held, e.fixed_step = d.fixed_step, e.wind = d.wind;
   e.seed = d.seed, e.sample = d.sample, e.hold_step = d.hold_step;
   e.force_noise = d.force_noise, e.force_bandwidth = d.force_bandwidth;
+  e.force_drift = d.force_drift;
   e.accel_noise = d.accel_noise, e.leader_noise = d.leader_noise;
   e.turbulence = d.turbulence, e.gust_tau_horizontal = d.gust_tau_horizontal;
   e.gust_tau_vertical = d.gust_tau_vertical;
 }
 inline bool SameStructure(const DisturbanceModel& d, const DisturbanceModel& e) {
-  // The key (seed, sample) differs between lanes: each lane's generator is its own.
+  // The key (seed, sample) and the drift's start differ between lanes: each lane's generator is
+  // its own.
   return d.active == e.active && d.held == e.held && d.fixed_step == e.fixed_step &&
          d.wind == e.wind && d.hold_step == e.hold_step && d.force_noise == e.force_noise &&
-         d.force_bandwidth == e.force_bandwidth && d.accel_noise == e.accel_noise &&
+         d.force_bandwidth == e.force_bandwidth && d.force_drift == e.force_drift &&
+         d.accel_noise == e.accel_noise &&
          d.leader_noise == e.leader_noise && d.turbulence == e.turbulence &&
          d.gust_tau_horizontal == e.gust_tau_horizontal &&
          d.gust_tau_vertical == e.gust_tau_vertical;
 }
-static_assert(sizeof(DisturbanceModel) == 176,
+static_assert(sizeof(DisturbanceModel) == 208,
               "a member was added: walk it (ForEachParameter) or compare it (SameStructure)");
 
 /// The own constants of a follower law registered outside the library (its kSettings,

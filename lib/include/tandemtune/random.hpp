@@ -43,6 +43,11 @@ enum Stream : std::uint64_t {
   kTareForce = 40,   // 40, 41, 42
   kHoverForce = 43,  // 43, 44, 45
   kHoverAccel = 46,  // 46, 47, 48
+  // The force sensor's offset drift (docs/model.md §11): its value at the climb's start and its
+  // average over the hover, jointly, at counter index 0 (x, y, z); its increments, one counter
+  // index per output interval.
+  kDriftStart = 49,  // 49, 50, 51
+  kForceDrift = 52,
 };
 }  // namespace streams
 

@@ -278,6 +278,9 @@ struct ForceSensorNoise {
   double noise = 0.0;      ///< σ of each axis's noise at the sensor's output [N]
   double bias = 0.0;       ///< spread of each axis's constant bias, drawn per sample [N]
   double bandwidth = 0.0;  ///< the noise's first-order bandwidth; 0: white at the hold rate [Hz]
+  /// Intensity q of each axis's offset drift, a random walk from the last tare: σ after 1 s
+  /// [N/√s].
+  double drift = 0.0;
   bool operator==(const ForceSensorNoise&) const = default;
 };
 
