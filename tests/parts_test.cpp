@@ -42,9 +42,9 @@ Scenario WithLaw(double mass, double pz) {
 
 TEST(Parts, TheScenarioNamesARegisteredLawAndComposesItWithEveryCoupling) {
   const auto names = FollowerLawNames();
-  ASSERT_EQ(names.size(), 5u);
-  EXPECT_EQ(names[4], "test_integral");
-  EXPECT_EQ(static_cast<std::size_t>(kIntegral), 4u);
+  ASSERT_EQ(names.size(), 6u);
+  EXPECT_EQ(names[5], "test_integral");
+  EXPECT_EQ(static_cast<std::size_t>(kIntegral), 5u);
   Scenario s = WithLaw(2.5, 140.0);
   EXPECT_EQ(s.follower.law, kIntegral);
   EXPECT_STREQ(ToString(s.follower.law), "test_integral");
@@ -74,8 +74,8 @@ TEST(Parts, TheScenarioNamesARegisteredLawAndComposesItWithEveryCoupling) {
   // The choice's range lists it, and a name that is not a law is still refused.
   double value = 0.0;
   EXPECT_EQ(ParseValue(*FindParameter("follower.law"), "nonsense", &value),
-            "must be one of force | far_end | position | far_end_integral | test_integral (got "
-            "'nonsense')");
+            "must be one of force | far_end | position | far_end_integral | force_washout | "
+            "test_integral (got 'nonsense')");
 }
 
 TEST(Parts, SimulateFliesTheLawAndAgreesWithATightReference) {

@@ -131,7 +131,7 @@ TEST_F(Cli, TheStudyRunsEveryLawAndGripAndComparesThemInOneTable) {
   EXPECT_EQ(bad.code, 2);
   EXPECT_EQ(bad.err,
             "tandemtune: error: --laws: must be one of force | far_end | position | "
-            "far_end_integral (got 'magnet')\n");
+            "far_end_integral | force_washout (got 'magnet')\n");
   EXPECT_FALSE(fs::exists(dir_ / "other"));
 }
 

@@ -139,7 +139,8 @@ const std::array kParameters = {
         "force: the admittance law on the measured force; far_end: contact motion rebuilt "
         "from the beam's far end (physical only); position: a benchmark told the leader's "
         "position; far_end_integral: far_end with integral action on the beam's height error "
-        "(physical only)"),
+        "(physical only); force_washout: the force law with a washout on the dead-reckoned "
+        "contact motion"),
     TT_CHOICE("follower.far_end_axes", follower.far_end_axes, AxisSet, kAxisSets,
               "the axes in which far_end rebuilds the contact motion from the beam"),
     TT_REAL("follower.virtual_mass.x", follower.virtual_mass[0], "kg", 0.0, false, 1e4, false,

@@ -78,6 +78,42 @@ struct AdmittanceLaw {
   }
 };
 
+/// `force_washout` (docs/model.md §4, M17a): the article's law with a washout on the dead-reckoned
+/// contact motion. Its position and velocity leak towards the follower's own at the rate ω_w:
+/// ṗ_c = v_c − ω_w (p_c − p_F), v̇_c = F/m − ω_w (v_c − v_F). A constant force bias b then
+/// moves the rebuilt contact by a bounded b/(m ω_w) [m/s] and b/(m ω_w²) [m] instead of
+/// b t²/(2m): the reference no longer runs away. ω_w = 0 is the article's law, bit for bit. Same
+/// states as the force law.
+struct ForceWashoutLaw {
+  static constexpr std::string_view kName = "force_washout";
+  static constexpr std::size_t kStates = AdmittanceLaw::kStates;
+  static constexpr bool kReadsFarEnd = false;
+  static constexpr bool kNeedsBeam = false;
+  static constexpr std::size_t kRate = 0;  // place in kSettings
+  static constexpr PartSetting kSettings[] = {
+      {"rate", "1/s",
+       "omega_w, the rate at which the dead-reckoned contact motion leaks towards the "
+       "follower's own",
+       0.0, 1e3, false, false, 0.5}};
+
+  static void Initialize(const Model& m, double* law) { AdmittanceLaw::Initialize(m, law); }
+
+  template <class T, class P>
+  static AttitudeCommand<T> Command(const ModelT<P>& m, const Measurement<T>& y, const T* follower,
+                                    const T* law, T* dlaw, const T* /*leader*/) {
+    namespace vs = vehicle_state;
+    using L = AdmittanceLaw;
+    const P rate = m.law_settings.values[kRate];
+    T e[3];
+    for (int i = 0; i < 3; ++i) {
+      e[i] = L::DeadReckonedError(m, y, follower, law, dlaw, i);
+      dlaw[L::kContactPos + i] -= rate * (law[L::kContactPos + i] - follower[vs::kPos + i]);
+      dlaw[L::kContactVel + i] -= rate * (law[L::kContactVel + i] - follower[vs::kVel + i]);
+    }
+    return L::Commands(m.admittance, e, law, dlaw);
+  }
+};
+
 /// `far_end` (docs/model.md §9): in the far-end axes the contact motion is rebuilt from the beam's
 /// far end instead of dead-reckoned: p_c − p_F = L_b (d − d₀), v_c − v_F = L_b ḋ, a_c = â_far, the
 /// IMU filter of a_F + L_b d̈, and F := m a_c; the other axes are the force law's. d₀ = e1, the

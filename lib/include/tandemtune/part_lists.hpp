@@ -18,7 +18,8 @@
 namespace tandemtune::dynamics {
 
 using Couplings = PartList<PaperCoupling, PhysicalCoupling>;
-using FollowerLaws = PartList<AdmittanceLaw, FarEndLaw, PositionLaw, FarEndIntegralLaw>;
+using FollowerLaws =
+    PartList<AdmittanceLaw, FarEndLaw, PositionLaw, FarEndIntegralLaw, ForceWashoutLaw>;
 
 static_assert(CouplingPart<PaperCoupling> && CouplingPart<PhysicalCoupling>);
 static_assert(SensorPart<ForceImuSensor> && SensorPart<GripSensor> && SensorPart<FarEndGripSensor>);
