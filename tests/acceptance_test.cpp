@@ -219,3 +219,28 @@ TEST(Acceptance, AStudyCaseCarriesTheBeamOnlyWhenItsSchedulePassed) {
 }
 
 }  // namespace
+
+namespace {
+
+// The study's report masses follow its grid unless given; a given one must be on it.
+TEST(StudyReportMasses, FollowTheGridUnlessGiven) {
+  tandemtune::StudyOptions o;
+  for (int i = 1; i <= 20; ++i) o.run.masses.push_back(0.25 * i);
+  EXPECT_EQ(tandemtune::StudyReportMasses(o), (std::vector<double>{1.0, 2.5, 5.0}));
+  o.run.masses.clear();
+  for (int i = 1; i <= 10; ++i) o.run.masses.push_back(0.4 * i);
+  const std::vector<double> on = tandemtune::StudyReportMasses(o);
+  ASSERT_EQ(on.size(), 3u);
+  EXPECT_EQ(on[0], o.run.masses[1]);  // 0.8 kg
+  EXPECT_EQ(on[1], o.run.masses[4]);  // 2 kg
+  EXPECT_EQ(on[2], o.run.masses[9]);  // 4 kg
+  o.run.masses = {3.0};
+  EXPECT_EQ(tandemtune::StudyReportMasses(o), (std::vector<double>{3.0}));
+  o.laws = {tandemtune::FollowerLawKind::kForce};
+  o.grips = {tandemtune::GripKind::kPin};
+  o.report_masses = {2.5};
+  EXPECT_EQ(tandemtune::ValidateStudy(o),
+            "--masses: the study reports the optimum at 2.5 kg, which is not on the grid");
+}
+
+}  // namespace

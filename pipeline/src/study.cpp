@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <filesystem>
 #include <map>
@@ -71,10 +72,26 @@ std::string CaseVerdict(const StudyCase& c) {
                      a.judged, Echo(why.substr(0, why.find(';')), 60));
 }
 
+std::vector<double> StudyReportMasses(const StudyOptions& o) {
+  if (!o.report_masses.empty() || o.run.masses.empty()) return o.report_masses;
+  const double heaviest = *std::max_element(o.run.masses.begin(), o.run.masses.end());
+  std::vector<double> out;
+  for (double share : {0.2, 0.5, 1.0}) {
+    const auto nearest = std::min_element(
+        o.run.masses.begin(), o.run.masses.end(), [&](double a, double b) {
+          return std::abs(a - share * heaviest) < std::abs(b - share * heaviest);
+        });
+    if (std::find(out.begin(), out.end(), *nearest) == out.end()) out.push_back(*nearest);
+  }
+  std::sort(out.begin(), out.end());
+  return out;
+}
+
 std::string ValidateStudy(const StudyOptions& o) {
   if (o.laws.empty()) return "--laws: give at least one of force, far_end, position";
   if (o.grips.empty()) return "--grips: give at least one of pin, rigid";
-  for (double m : o.report_masses) {
+  if (o.run.masses.empty()) return "--masses: give at least one mass";
+  for (double m : StudyReportMasses(o)) {
     if (std::find(o.run.masses.begin(), o.run.masses.end(), m) == o.run.masses.end()) {
       return fmt::format(
           "--masses: the study reports the optimum at {} kg, which is not on the grid", m);
@@ -95,6 +112,7 @@ StudySummary RunStudy(const StudyOptions& o, const std::string& dir, const JobCo
                       const RunFolderHooks& hooks,
                       const std::function<DrawnFigures(const std::string& dir)>& draw_study) {
   StudySummary summary;
+  const std::vector<double> report_masses = StudyReportMasses(o);
   Distributor& world = context.distributor != nullptr ? *context.distributor : OneProcess();
   // The cases: the article's law on the paper coupling first, for reference, then every (law,
   // grip) of the physical one.
@@ -159,7 +177,7 @@ StudySummary RunStudy(const StudyOptions& o, const std::string& dir, const JobCo
     for (const auto& [status, count] : endings) {
       c.endings += fmt::format("{}{} {}", c.endings.empty() ? "" : ", ", count, status);
     }
-    for (double m : o.report_masses) {
+    for (double m : report_masses) {
       TableRow row;
       for (const TableRow& t : c.run.table.rows) {
         if (t.by == m) row = t;
@@ -168,8 +186,8 @@ StudySummary RunStudy(const StudyOptions& o, const std::string& dir, const JobCo
     }
     // The waveform at the middle report mass, at its optimum (else at the fixed gain): Err_z and,
     // in the physical coupling, the beam's tilt.
-    const double mass = o.report_masses[o.report_masses.size() / 2];
-    const TableRow& at = c.optimum[o.report_masses.size() / 2];
+    const double mass = report_masses[report_masses.size() / 2];
+    const TableRow& at = c.optimum[report_masses.size() / 2];
     Scenario s = run.scenario;
     s.payload.mass = mass;
     s.follower.p_z = HasOptimum(at.status) ? at.gain_opt : run.fixed;
@@ -197,9 +215,9 @@ StudySummary RunStudy(const StudyOptions& o, const std::string& dir, const JobCo
       "acceptance.max_tilt, the leader climbing), no growing envelope, stable at hover where the "
       "linearisation can be judged.\n\n";
   md += "| law | grip | verdict | runs ok | stable at hover (right-most Re λ) |";
-  for (double m : o.report_masses) md += fmt::format(" optimum at {} kg |", m);
+  for (double m : report_masses) md += fmt::format(" optimum at {} kg |", m);
   md += " schedule |\n|---|---|---|---|---|";
-  for (std::size_t i = 0; i < o.report_masses.size(); ++i) md += "---|";
+  for (std::size_t i = 0; i < report_masses.size(); ++i) md += "---|";
   md += "---|\n";
   for (std::size_t k = 0; k < summary.cases.size(); ++k) {
     md += CaseRow(summary.cases[k], k > 0);
@@ -207,8 +225,8 @@ StudySummary RunStudy(const StudyOptions& o, const std::string& dir, const JobCo
   md += fmt::format(
       "\nGrid: {} masses × {} gains; waveforms at {} kg. docs/physical.md explains the model, the "
       "laws and what these numbers mean.\n",
-      o.run.masses.size(), o.run.gains.size(), o.report_masses[o.report_masses.size() / 2]);
-  nlohmann::json plot = {{"report_mass", o.report_masses[o.report_masses.size() / 2]}};
+      o.run.masses.size(), o.run.gains.size(), report_masses[report_masses.size() / 2]);
+  nlohmann::json plot = {{"report_mass", report_masses[report_masses.size() / 2]}};
   nlohmann::json cases = nlohmann::json::array();
   for (const StudyCase& c : summary.cases) {
     cases.push_back({{"name", c.name},
@@ -227,7 +245,7 @@ StudySummary RunStudy(const StudyOptions& o, const std::string& dir, const JobCo
   for (const StudyCase& c : summary.cases) {
     nlohmann::json optimum = nlohmann::json::array();
     for (std::size_t i = 0; i < c.optimum.size(); ++i) {
-      optimum.push_back({{"mass_kg", o.report_masses[i]},
+      optimum.push_back({{"mass_kg", report_masses[i]},
                          {"status", ToString(c.optimum[i].status)},
                          {"pz_opt", c.optimum[i].gain_opt},
                          {"err_opt_m", c.optimum[i].err_opt}});

@@ -18,8 +18,9 @@ struct StudyOptions {
       run;  ///< the grid, fit and validation of every (law, grip); run.scenario the base
   std::vector<FollowerLawKind> laws;
   std::vector<GripKind> grips;
-  /// The masses of the study table's optimum columns [kg]; each must be on the table grid.
-  std::vector<double> report_masses = {1.0, 2.5, 5.0};
+  /// The masses of the study table's optimum columns [kg], each on the table grid; empty: chosen
+  /// from the grid (StudyReportMasses).
+  std::vector<double> report_masses;
   double tolerance = 1e-4;  ///< analyze's neutral-mode tolerance [1/s]
 };
 
@@ -44,6 +45,11 @@ struct StudySummary {
   std::vector<StudyCase> cases;
   DrawnFigures figures;
 };
+
+/// The study's report masses: the given ones, or the grid's masses nearest a fifth, a half and
+/// all of its heaviest, each once, ascending (1, 2.5 and 5 kg on 0.25:0.25:5; 0.8, 2 and 4 kg on
+/// 0.4:0.4:4). The middle one is the waveforms'.
+std::vector<double> StudyReportMasses(const StudyOptions& options);
 
 /// "" or what is wrong with the options (a report mass off the grid, no law, no grip, …).
 std::string ValidateStudy(const StudyOptions& options);
