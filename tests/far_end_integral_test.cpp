@@ -8,6 +8,7 @@
 #include <cstring>
 #include <vector>
 
+#include "hover_scenario.hpp"
 #include "jacobian_check.hpp"
 #include "tandemtune/model.hpp"
 #include "tandemtune/part_lists.hpp"
@@ -32,19 +33,7 @@ Scenario Hover(const char* law, double horizon) {
   Set(s, "simulation.coupling", "physical");
   Set(s, "follower.law", law);
   Set(s, "follower.stiffness.z", "50");
-  for (const char* axis : {"manoeuvre.target.x", "manoeuvre.target.y", "manoeuvre.target.z"}) {
-    Set(s, axis, "0");
-  }
-  Set(s, "acceptance.min_progress", "0");
-  s.payload.mass = 2.5;
-  s.follower.p_z = 140.0;
-  s.simulation.horizon = horizon;
-  s.simulation.integrator = IntegratorKind::kCvode;
-  s.simulation.cvode_method = CvodeMethod::kBdf;
-  s.simulation.rtol = 1e-10;
-  s.simulation.atol = 1e-12;
-  EXPECT_EQ(Validate(s), "");
-  return s;
+  return test_support::Hover(s, horizon);
 }
 
 // The follower's plant thrust constant (1 + eps) times its design's: at its hover speed ω_h its

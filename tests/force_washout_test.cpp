@@ -8,6 +8,7 @@
 #include <cmath>
 #include <vector>
 
+#include "hover_scenario.hpp"
 #include "tandemtune/model.hpp"
 #include "tandemtune/part_lists.hpp"
 #include "tandemtune/scenario_yaml.hpp"
@@ -59,17 +60,7 @@ TEST(ForceWashout, UnderABiasTheReferenceIsBoundedButTheFollowerStillRunsAway) {
   Scenario s;
   Set(s, "follower.law", "force_washout");
   Set(s, "follower.force_washout.rate", "0.5");
-  for (const char* axis : {"manoeuvre.target.x", "manoeuvre.target.y", "manoeuvre.target.z"}) {
-    Set(s, axis, "0");
-  }
-  Set(s, "acceptance.min_progress", "0");
-  s.payload.mass = 2.5;
-  s.follower.p_z = 140.0;
-  s.simulation.horizon = 60.0;
-  s.simulation.integrator = IntegratorKind::kCvode;
-  s.simulation.rtol = 1e-10;
-  s.simulation.atol = 1e-12;
-  ASSERT_EQ(Validate(s), "");
+  s = test_support::Hover(s, 60.0);
   Model m = BuildModel(s);
   m.disturbance.active = true;
   m.disturbance.force_bias[2] = b;

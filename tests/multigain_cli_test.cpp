@@ -168,8 +168,7 @@ TEST_F(Cli, AScheduleOfTwoGainsValidatesWithEveryGainFlown) {
                                       "follower.d_z_schedule_rpm_s_per_N",
                                       "follower.d_z_opt_rpm_s_per_N"}));
   const auto column = [&](const std::string& name) {
-    return static_cast<std::size_t>(std::find(header.begin(), header.end(), name) -
-                                    header.begin());
+    return static_cast<std::size_t>(std::find(header.begin(), header.end(), name) - header.begin());
   };
   Workspace w;
   for (std::size_t i = 1; i < rows.size(); ++i) {

@@ -305,9 +305,10 @@ const std::array kParameters = {
     TT_REAL("disturbance.force_sensor.bandwidth", disturbance.force_sensor.bandwidth, "Hz", 0.0,
             false, 1e6, false,
             "first-order bandwidth of the force noise (0: white at the hold rate)"),
-    TT_REAL("disturbance.force_sensor.drift", disturbance.force_sensor.drift, "N/sqrt(s)", 0.0,
-            false, 100.0, false,
-            "each force axis's offset drift, a random walk from the last tare: its sigma after 1 s"),
+    TT_REAL(
+        "disturbance.force_sensor.drift", disturbance.force_sensor.drift, "N/sqrt(s)", 0.0, false,
+        100.0, false,
+        "each force axis's offset drift, a random walk from the last tare: its sigma after 1 s"),
     TT_REAL("disturbance.imu.accel_noise", disturbance.imu.accel_noise, "m/s^2", 0.0, false, 50.0,
             false, "sigma of the accelerometer's white noise on each axis, held at the hold rate"),
     TT_REAL("disturbance.imu.accel_bias", disturbance.imu.accel_bias, "m/s^2", 0.0, false, 50.0,

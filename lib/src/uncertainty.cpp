@@ -100,7 +100,8 @@ PreflightResult RunPreflight(const Scenario& s, std::uint64_t sample) {
   // A level beam on pins loads each grip with m_P g/2, read as −m_P g/2 + offset + noise + the
   // drift's average over the hover.
   const double static_reading = -0.5 * s.payload.mass * s.gravity + out.force_offset[2] +
-                                draw(kHoverForce + 2, force_sigma) + DrawDrift(s, sample, 2).hover_mean;
+                                draw(kHoverForce + 2, force_sigma) +
+                                DrawDrift(s, sample, 2).hover_mean;
   out.mass = std::max(0.0, -2.0 * static_reading / s.gravity);
   return out;
 }

@@ -368,7 +368,8 @@ ValidateJobResult RunValidateJob(const GridJob& job, const ScheduleSet& set,
   GainSchedule schedule;
   for (std::size_t k = 0; k < set.gains.size(); ++k) {
     const ScheduleModel& g = set.gains[k];
-    schedule.gains.push_back({job.grid.axes()[k + 1].param, [&g](double m) { return g.Evaluate(m); }});
+    schedule.gains.push_back(
+        {job.grid.axes()[k + 1].param, [&g](double m) { return g.Evaluate(m); }});
   }
   std::vector<const GainSchedule*> schedules(runs.size(), nullptr);
   if (masses && FliesEstimatedMass(job.base)) {

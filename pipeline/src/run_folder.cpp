@@ -154,7 +154,8 @@ RunFolderSummary RunFolder(const RunFolderOptions& o, const std::string& dir,
     return r;
   }
   std::string error;
-  r.validation = RunValidateJob(validate_job, ScheduleSet{{r.model}}, validate, validate_store, context, &error);
+  r.validation = RunValidateJob(validate_job, ScheduleSet{{r.model}}, validate, validate_store,
+                                context, &error);
   if (!error.empty()) {
     r.error = fmt::format("{}: {}", write.at("model.json"), error);
     return r;

@@ -77,8 +77,8 @@ std::vector<double> StudyReportMasses(const StudyOptions& o) {
   const double heaviest = *std::max_element(o.run.masses.begin(), o.run.masses.end());
   std::vector<double> out;
   for (double share : {0.2, 0.5, 1.0}) {
-    const auto nearest = std::min_element(
-        o.run.masses.begin(), o.run.masses.end(), [&](double a, double b) {
+    const auto nearest =
+        std::min_element(o.run.masses.begin(), o.run.masses.end(), [&](double a, double b) {
           return std::abs(a - share * heaviest) < std::abs(b - share * heaviest);
         });
     if (std::find(out.begin(), out.end(), *nearest) == out.end()) out.push_back(*nearest);

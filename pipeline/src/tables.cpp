@@ -242,7 +242,8 @@ std::string ValidationCsv(const SweepGrid& grid, std::span<const ValidationRow> 
                                       : "fail",
                        reasons);
     for (std::size_t k = 0; k < row.more_schedule.size(); ++k) {
-      csv += fmt::format(",{},{},{}", row.more_fixed[k], row.more_schedule[k], Cell(row.more_opt[k]));
+      csv +=
+          fmt::format(",{},{},{}", row.more_fixed[k], row.more_schedule[k], Cell(row.more_opt[k]));
     }
     csv += "\n";
   }

@@ -83,9 +83,10 @@ std::vector<double> EvaluateSchedule(const ScheduleObjective& objective,
   }
   // docs/robust.md: with a mass estimate, each sample's schedule takes its gain at the mass the
   // follower is told.
-  const GainSchedule flown{{{objective.gain, [&schedule](double m) { return schedule.Evaluate(m); }}}};
-  std::vector<const GainSchedule*> schedules(
-      runs.size(), FliesEstimatedMass(objective.base) ? &flown : nullptr);
+  const GainSchedule flown{
+      {{objective.gain, [&schedule](double m) { return schedule.Evaluate(m); }}}};
+  std::vector<const GainSchedule*> schedules(runs.size(),
+                                             FliesEstimatedMass(objective.base) ? &flown : nullptr);
   std::vector<PointResult> results(runs.size());
   SweepOptions options;
   options.threads = threads;

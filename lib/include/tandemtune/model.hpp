@@ -207,9 +207,8 @@ inline bool SameStructure(const DisturbanceModel& d, const DisturbanceModel& e) 
   return d.active == e.active && d.held == e.held && d.fixed_step == e.fixed_step &&
          d.wind == e.wind && d.hold_step == e.hold_step && d.force_noise == e.force_noise &&
          d.force_bandwidth == e.force_bandwidth && d.force_drift == e.force_drift &&
-         d.accel_noise == e.accel_noise &&
-         d.leader_noise == e.leader_noise && d.turbulence == e.turbulence &&
-         d.gust_tau_horizontal == e.gust_tau_horizontal &&
+         d.accel_noise == e.accel_noise && d.leader_noise == e.leader_noise &&
+         d.turbulence == e.turbulence && d.gust_tau_horizontal == e.gust_tau_horizontal &&
          d.gust_tau_vertical == e.gust_tau_vertical;
 }
 static_assert(sizeof(DisturbanceModel) == 208,
