@@ -6,11 +6,15 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <nlohmann/json.hpp>
 #include <optional>
 
 #include "cli_common.hpp"
 #include "commands.hpp"
 #include "long_run.hpp"
+#include "plot_script.hpp"
+#include "tandemtune/exporters.hpp"
+#include "tandemtune/figures.hpp"
 #include "tandemtune/model_json.hpp"
 #include "tandemtune/scenario_yaml.hpp"
 #include "tandemtune/tables.hpp"
@@ -58,6 +62,7 @@ Action RegisterTuneScheduleCommand(CLI::App& app) {
     std::optional<std::string> scenario, design, validate, gains, threads;
     std::vector<std::string> sets;
     int rules = 6, max_evals = 400;
+    bool no_figures = false;
     MonteCarloFlags monte_carlo;
   };
   auto o = std::make_shared<Options>();
@@ -72,6 +77,7 @@ Action RegisterTuneScheduleCommand(CLI::App& app) {
   cmd->add_option("--set", o->sets, "Override one scenario parameter: key=value (repeatable)");
   cmd->add_option("--forms", o->forms, "The forms to compare: ts, analytic, poly:N, lut:N")
       ->capture_default_str();
+  cmd->add_flag("--no-figures", o->no_figures, "Write no figures (no matplotlib needed)");
   cmd->add_option("--design-masses", o->design,
                   "Masses whose summed objective is minimised [kg] (default: the table's)");
   cmd->add_option("--validate-masses", o->validate,
@@ -140,12 +146,17 @@ Action RegisterTuneScheduleCommand(CLI::App& app) {
     IoPlan plan;
     plan.AddInput("--table", o->table);
     if (o->scenario) plan.AddInput("--scenario", *o->scenario);
-    std::vector<std::string> files = {"comparison.csv", "report.md"};
+    std::vector<std::string> files = {"comparison.csv", "report.md",        "validation.csv",
+                                      "plot.json",      "recommended.json", "recommended.hpp"};
     for (const std::string& n : names) {
       files.push_back(FileStem(n) + ".two_stage.json");
       files.push_back(FileStem(n) + ".direct.json");
     }
     const fs::path dir = CheckOutputFolder(o->out, files, plan);
+    std::error_code ec;
+    if (!o->no_figures && fs::is_directory(dir, ec)) {
+      AddFigureOutputs(plan, "--out", dir.string(), kTuneFigureNames);
+    }
     CheckPlan(plan);
 
     // The two-stage schedules first: a form the table cannot carry is refused before any run.
@@ -178,6 +189,7 @@ Action RegisterTuneScheduleCommand(CLI::App& app) {
         ComparisonWarnings(table.by, table.gains, inputs, design.masses, gain, &optima);
     for (const std::string& w : warnings) Warn(w);
     std::vector<FormComparisonRow> rows;
+    std::vector<ScheduleModel> row_models;                     // each row's schedule
     std::vector<std::pair<std::string, std::string>> outputs;  // file, text
     for (std::size_t k = 0; k < forms.size(); ++k) {
       DirectTuneOptions options;
@@ -207,6 +219,7 @@ Action RegisterTuneScheduleCommand(CLI::App& app) {
                           &row);
         if (stopped) return interrupted();
         rows.push_back(row);
+        row_models.push_back(law);
       }
       for (const bool direct : {false, true}) {
         const ScheduleModel& m = direct ? tuned.model : starts[k];
@@ -221,6 +234,7 @@ Action RegisterTuneScheduleCommand(CLI::App& app) {
                           &row);
         if (stopped) return interrupted();
         rows.push_back(row);
+        row_models.push_back(m);
         outputs.emplace_back(FileStem(names[k]) + (direct ? ".direct.json" : ".two_stage.json"),
                              ModelToJson(m));
       }
@@ -250,12 +264,50 @@ Action RegisterTuneScheduleCommand(CLI::App& app) {
       report += "\n";
     }
     report += markdown;
+    // The form to fly, its model and its header (docs/optimize.md, "Which form to fly").
+    const FormRecommendation pick =
+        RecommendForm(rows, scenario.acceptance.max_error, scenario.tuning.metric);
+    std::string recommendation = "\n## What to fly\n\n";
+    if (pick.row < rows.size()) {
+      ScheduleModel chosen = row_models[pick.row];
+      recommendation += fmt::format(
+          "Fly {}{}. The schedule is [recommended.json](recommended.json) and its header "
+          "[recommended.hpp](recommended.hpp); [figures/comparison.png](figures/comparison.png) "
+          "shows every form against the per-mass optimum.\n",
+          pick.why,
+          pick.within_max_error
+              ? ""
+              : "; no form meets the acceptance limit at every held-out mass, so none is ready "
+                "to fly as it is");
+      ExportOptions header;
+      header.name = DefaultScheduleName(ScheduleSet{{chosen}});
+      outputs.emplace_back("recommended.json", ModelToJson(chosen));
+      outputs.emplace_back("recommended.hpp", ExportCppHeader(chosen, header));
+    } else {
+      recommendation += pick.why + ": there is nothing to recommend.\n";
+    }
+    nlohmann::json plot = {
+        {"recommended_form", pick.row < rows.size() ? rows[pick.row].form : ""},
+        {"recommended_stage", pick.row < rows.size() ? rows[pick.row].stage : ""},
+        {"max_error", scenario.acceptance.max_error},
+        {"unit", scenario.tuning.metric == MetricKind::kIae ? "m*s" : "m"}};
     outputs.emplace_back("comparison.csv", ComparisonCsv(rows));
-    outputs.emplace_back("report.md", report);
+    outputs.emplace_back("validation.csv", ComparisonValidationCsv(rows, optima));
+    outputs.emplace_back("plot.json", plot.dump(2) + "\n");
     for (const auto& [name, text] : outputs) WriteOutput((dir / name).string(), text);
+    DrawnFigures figures;
+    if (!o->no_figures) {
+      figures = DrawOrSay([](const std::string& d) { return RunFolderScript("tune_plot.py", d); },
+                          dir.string());
+    }
+    if (!figures.problem.empty()) {
+      recommendation += fmt::format("\nNo figures were drawn: {}\n", figures.problem);
+    }
+    WriteOutput((dir / "report.md").string(), report + recommendation);
     std::cout << "\n"
-              << markdown
-              << fmt::format("wrote {} files in {}\n", outputs.size(), EchoPath(o->out));
+              << markdown << recommendation.substr(1)
+              << fmt::format("wrote {} files in {}\n", outputs.size() + 1 + figures.figures.size(),
+                             EchoPath(o->out));
     return kExitOk;
   };
 }

@@ -5,8 +5,11 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <limits>
 #include <map>
+#include <nlohmann/json.hpp>
 
 #include "cli_fixture.hpp"
 #include "tandemtune/form_fit.hpp"
@@ -77,6 +80,52 @@ TEST(DirectTune, IsNeverWorseThanItsStartAndReportsTheObjectiveItsScheduleGives)
   EXPECT_TRUE(std::isfinite(v[3]));
 }
 
+FormComparisonRow Row(const char* form, int parameters, double worst_ratio,
+                      std::vector<double> validation) {
+  FormComparisonRow r;
+  r.form = form;
+  r.stage = "direct";
+  r.parameters = parameters;
+  r.worst_ratio = worst_ratio;
+  r.median_ratio = 1.0;
+  r.worst_at = 1.0;
+  r.validation = std::move(validation);
+  return r;
+}
+
+// The rule: the smallest worst ratio among the forms within the acceptance limit at every held-out
+// mass; fewer parameters within 2 % of it; a form beyond the limit only when no form is within.
+TEST(RecommendForm, TakesTheWorstRatioThenFewerParametersInsideTheLimit) {
+  const double inf = std::numeric_limits<double>::infinity();
+  std::vector<FormComparisonRow> rows = {
+      Row("ts", 12, 1.10, {0.004, 0.005}), Row("poly:2", 3, 1.115, {0.004, 0.006}),
+      Row("lut:3", 3, 1.30, {0.004, 0.005}), Row("analytic", 1, 1.05, {0.004, inf})};
+  FormRecommendation r = RecommendForm(rows, 0.1, MetricKind::kPeakAbs);
+  EXPECT_EQ(r.row, 1u);  // poly:2: within 2 % of ts's 1.10 with 3 parameters, not 12
+  EXPECT_TRUE(r.within_max_error);
+  EXPECT_EQ(r.worst, 0.006);
+  EXPECT_EQ(r.why,
+            "poly:2 (direct, 3 parameters): at worst 1.115 times the per-mass optimum (at 1 kg), "
+            "1.000 at the median; within acceptance.max_error, at most 6.00 mm at every held-out "
+            "mass; chosen over ts (direct), whose worst ratio 1.100 is within 2 % with more "
+            "parameters");
+  rows[1].worst_ratio = 1.13;  // beyond 2 %: the better ratio wins
+  EXPECT_EQ(RecommendForm(rows, 0.1, MetricKind::kPeakAbs).row, 0u);
+  // Only lut:3 is within 4.5 mm at both masses.
+  rows[0].validation[1] = 0.0046;
+  rows[2].validation[1] = 0.0045;
+  EXPECT_EQ(RecommendForm(rows, 0.0045, MetricKind::kPeakAbs).row, 2u);
+  // None within 3 mm: the best of all, said to fail the limit.
+  r = RecommendForm(rows, 0.003, MetricKind::kPeakAbs);
+  EXPECT_EQ(r.row, 0u);
+  EXPECT_FALSE(r.within_max_error);
+  EXPECT_NE(r.why.find("NOT within acceptance.max_error"), std::string::npos);
+  for (FormComparisonRow& row : rows) row.validation[0] = inf;
+  r = RecommendForm(rows, 0.1, MetricKind::kPeakAbs);
+  EXPECT_EQ(r.row, rows.size());
+  EXPECT_EQ(r.why, "no form has a finite objective at every held-out mass");
+}
+
 // The command: every form's two-stage and direct schedule, the direct one never worse on the
 // design masses, the same bytes on 1 and 2 threads.
 TEST_F(Cli, TuneScheduleComparesTheFormsAndGivesTheSameBytesOnAnyThreadCount) {
@@ -86,9 +135,10 @@ TEST_F(Cli, TuneScheduleComparesTheFormsAndGivesTheSameBytesOnAnyThreadCount) {
       "--gains 60:15:210 ";
   const Result one = Tool(args + "--threads 1 --out a");
   ASSERT_EQ(one.code, 0) << one.err;
-  ASSERT_EQ(Tool(args + "--threads 2 --out b").code, 0);
-  for (const char* f : {"comparison.csv", "report.md", "ts.direct.json", "analytic.two_stage.json",
-                        "poly1.direct.json", "lut3.two_stage.json"}) {
+  ASSERT_EQ(Tool(args + "--threads 2 --no-figures --out b").code, 0);
+  for (const char* f : {"comparison.csv", "ts.direct.json", "analytic.two_stage.json",
+                        "poly1.direct.json", "lut3.two_stage.json", "validation.csv",
+                        "recommended.json", "recommended.hpp", "plot.json"}) {
     EXPECT_EQ(Slurp(dir_ / "a" / f), Slurp(dir_ / "b" / f)) << f;
   }
   const std::vector<std::string> lines = Split(Slurp(dir_ / "a" / "comparison.csv"), '\n');
@@ -109,6 +159,26 @@ TEST_F(Cli, TuneScheduleComparesTheFormsAndGivesTheSameBytesOnAnyThreadCount) {
   }
   EXPECT_EQ(design["analytic"].size(), 3u);  // and the law itself, kappa = 1
   EXPECT_NE(Slurp(dir_ / "a" / "report.md").find("| analytic | direct | 1 |"), std::string::npos);
+  // It ends with the form to fly: the one the rule picks from comparison.csv's own rows, its model
+  // and header, and the figure; the report says the same with or without the figure.
+  const std::string report = Slurp(dir_ / "a" / "report.md");
+  EXPECT_EQ(report, Slurp(dir_ / "b" / "report.md").substr(0, report.size()));
+  EXPECT_NE(report.find("\n## What to fly\n\nFly "), std::string::npos);
+  EXPECT_NE(one.out.find("## What to fly"), std::string::npos);
+  EXPECT_TRUE(fs::exists(dir_ / "a" / "figures" / "comparison.png"));
+  EXPECT_TRUE(fs::exists(dir_ / "a" / "figures" / "comparison.svg"));
+  EXPECT_FALSE(fs::exists(dir_ / "b" / "figures"));
+  const nlohmann::json plot = nlohmann::json::parse(Slurp(dir_ / "a" / "plot.json"));
+  const std::string form = plot["recommended_form"], stage = plot["recommended_stage"];
+  EXPECT_NE(report.find("Fly " + form + " (" + stage + ", "), std::string::npos) << report;
+  if (stage != "law (kappa = 1)") {
+    std::string stem = form;
+    stem.erase(std::remove(stem.begin(), stem.end(), ':'), stem.end());
+    EXPECT_EQ(
+        Slurp(dir_ / "a" / "recommended.json"),
+        Slurp(dir_ / "a" / (stem + (stage == "direct" ? ".direct.json" : ".two_stage.json"))));
+  }
+  EXPECT_EQ(Tool("export --model a/recommended.json --header r.hpp").code, 0);
   // The direct model is a model file like any other: export reads it.
   EXPECT_EQ(Tool("export --model a/lut3.direct.json --header l.hpp --fis l.fis").code, 0);
 }

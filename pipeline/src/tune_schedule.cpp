@@ -181,6 +181,75 @@ void CompareWithOptima(const std::vector<double>& objective, const ValidationOpt
   row->median_ratio = Median(ratios);
 }
 
+FormRecommendation RecommendForm(const std::vector<FormComparisonRow>& rows, double max_error,
+                                 MetricKind metric) {
+  FormRecommendation out;
+  out.row = rows.size();
+  const auto worst = [](const FormComparisonRow& r) {
+    double w = 0.0;
+    for (double v : r.validation) w = std::isfinite(v) ? std::max(w, v) : v;
+    return w;
+  };
+  std::vector<std::size_t> finite, within;
+  for (std::size_t i = 0; i < rows.size(); ++i) {
+    const double w = worst(rows[i]);
+    if (rows[i].validation.empty() || !std::isfinite(w) || !std::isfinite(rows[i].worst_ratio)) {
+      continue;
+    }
+    finite.push_back(i);
+    if (w <= max_error) within.push_back(i);
+  }
+  const std::vector<std::size_t>& pool = within.empty() ? finite : within;
+  if (pool.empty()) {
+    out.why = "no form has a finite objective at every held-out mass";
+    return out;
+  }
+  std::size_t best = pool.front();
+  for (std::size_t i : pool) {
+    if (rows[i].worst_ratio < rows[best].worst_ratio) best = i;
+  }
+  std::size_t pick = best;
+  for (std::size_t i : pool) {
+    if (rows[i].worst_ratio <= 1.02 * rows[best].worst_ratio &&
+        (rows[i].parameters < rows[pick].parameters ||
+         (rows[i].parameters == rows[pick].parameters &&
+          rows[i].worst_ratio < rows[pick].worst_ratio))) {
+      pick = i;
+    }
+  }
+  const FormComparisonRow& r = rows[pick];
+  out.row = pick;
+  out.worst = worst(r);
+  out.within_max_error = !within.empty();
+  const std::string mm = metric == MetricKind::kIae ? "mm·s" : "mm";
+  out.why = fmt::format(
+      "{} ({}, {} parameter{}): at worst {:.3f} times the per-mass optimum (at {} kg), {:.3f} at "
+      "the median; {} {:.2f} {} at every held-out mass{}",
+      r.form, r.stage, r.parameters, r.parameters == 1 ? "" : "s", r.worst_ratio, r.worst_at,
+      r.median_ratio,
+      out.within_max_error ? "within acceptance.max_error, at most"
+                           : "NOT within "
+                             "acceptance.max_error: at most",
+      1000 * out.worst, mm,
+      pick != best ? fmt::format("; chosen over {} ({}), whose worst ratio {:.3f} is within 2 % "
+                                 "with more parameters",
+                                 rows[best].form, rows[best].stage, rows[best].worst_ratio)
+                   : "");
+  return out;
+}
+
+std::string ComparisonValidationCsv(const std::vector<FormComparisonRow>& rows,
+                                    const ValidationOptima& optima) {
+  std::string out = "form,stage,mass_kg,objective_m,optimum_m\n";
+  for (const FormComparisonRow& r : rows) {
+    for (std::size_t i = 0; i < r.validation.size() && i < optima.masses.size(); ++i) {
+      out += fmt::format("{},{},{},{},{}\n", r.form, r.stage, optima.masses[i],
+                         Cell(r.validation[i]), Cell(optima.err_opt[i]));
+    }
+  }
+  return out;
+}
+
 std::string ComparisonCsv(const std::vector<FormComparisonRow>& rows) {
   std::string out =
       "form,stage,parameters,design_sum_m,validation_median_m,median_ratio,worst_ratio,"

@@ -24,6 +24,8 @@ inline constexpr const char* kStudyFigureNames[] = {"stability_map", "err_vs_pz"
 /// The figures scripts/calibration_plot.py draws into a calibration's `figures/`, each as .png and
 /// .svg.
 inline constexpr const char* kCalibrationFigureNames[] = {"profile", "fit"};
+/// The figure scripts/tune_plot.py draws into a tune-schedule folder's `figures/`.
+inline constexpr const char* kTuneFigureNames[] = {"comparison"};
 
 /// Adds every figure file of a folder to `plan` as an output: by default plot.py's, else `names`'.
 /// Each is then a regular file or absent, and no input, before any work (file_io.hpp).

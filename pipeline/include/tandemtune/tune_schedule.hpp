@@ -99,6 +99,23 @@ std::vector<std::string> ComparisonWarnings(const std::vector<double>& table_mas
 void CompareWithOptima(const std::vector<double>& objective, const ValidationOptima& optima,
                        FormComparisonRow* row);
 
+/// The form to fly (docs/optimize.md, "Which form to fly"): among the rows with a finite objective
+/// at every held-out mass, those within `max_error` (acceptance.max_error) at all of them if any
+/// are, the one with the smallest worst ratio to the optimum; a row within 2 % of that worst ratio
+/// with fewer parameters is preferred (fewest first), as it generalises with less to fit.
+struct FormRecommendation {
+  std::size_t row = 0;            ///< into the rows; rows.size() when none has a finite objective
+  bool within_max_error = false;  ///< the recommended row meets max_error at every held-out mass
+  double worst = 0.0;             ///< its largest objective over the held-out masses [m, or m·s]
+  std::string why;                ///< one sentence, in the rows' own numbers
+};
+FormRecommendation RecommendForm(const std::vector<FormComparisonRow>& rows, double max_error,
+                                 MetricKind metric);
+
+/// validation.csv: per row and held-out mass, the schedule's objective and the optimum's.
+std::string ComparisonValidationCsv(const std::vector<FormComparisonRow>& rows,
+                                    const ValidationOptima& optima);
+
 /// comparison.csv: one row per form and stage.
 std::string ComparisonCsv(const std::vector<FormComparisonRow>& rows);
 /// The markdown table of the rows (objectives in mm, or mm·s for the IAE), with a heading line.
