@@ -40,6 +40,7 @@ target_include_directories(parts_test PRIVATE ${PROJECT_SOURCE_DIR}/lib/src ${CM
 target_link_libraries(parts_test PRIVATE tandemtune::optimize Ceres::ceres)
 tandemtune_test(far_end_integral_test far_end_integral_test.cpp)
 tandemtune_test(force_washout_test force_washout_test.cpp)
+tandemtune_test(rigid_grip_test rigid_grip_test.cpp)
 tandemtune_test(preflight_test preflight_test.cpp)
 tandemtune_test(physical_test physical_test.cpp)
 # The default path's verdicts against the reference at 300 points: started first.
