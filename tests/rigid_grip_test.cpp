@@ -21,8 +21,10 @@ using Loop = dynamics::LoopOf<dynamics::PhysicalCoupling, dynamics::FarEndLaw>;
 
 Scenario Clamped(bool horizontal_gains, double target_x) {
   Scenario s;
-  for (const auto& [key, value] : std::vector<std::pair<const char*, const char*>>{
-           {"simulation.coupling", "physical"}, {"grip.kind", "rigid"}, {"follower.law", "far_end"}}) {
+  for (const auto& [key, value] :
+       std::vector<std::pair<const char*, const char*>>{{"simulation.coupling", "physical"},
+                                                        {"grip.kind", "rigid"},
+                                                        {"follower.law", "far_end"}}) {
     EXPECT_EQ(ApplyOverride(key, value, &s), "") << key;
   }
   if (!horizontal_gains) s.follower.p_x = s.follower.p_y = s.follower.d_x = s.follower.d_y = 0.0;
@@ -55,8 +57,8 @@ TEST(RigidGrip, LeavingTheHorizontalToTheClampCarriesTheBeamAtThePitchItMustTake
     ASSERT_EQ(r.status, RunStatus::kOk) << target_x;
     double a_peak = 0.0;  // central differences of the sampled velocity [m/s²]
     for (std::size_t k = 1; k + 1 < trace.t.size(); ++k) {
-      a_peak = std::max(a_peak, std::abs(trace.vx[k + 1] - trace.vx[k - 1]) /
-                                    (trace.t[k + 1] - trace.t[k - 1]));
+      a_peak = std::max(
+          a_peak, std::abs(trace.vx[k + 1] - trace.vx[k - 1]) / (trace.t[k + 1] - trace.t[k - 1]));
     }
     const double pitch = std::atan(a_peak / s.gravity);
     EXPECT_NEAR(r.metrics.peak_abs, s.payload.beam_length * std::sin(pitch),

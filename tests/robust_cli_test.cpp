@@ -1,6 +1,7 @@
 // Monte Carlo from the command line (docs/robust.md): the same seed gives the same bytes on any
 // thread count, another seed other bytes; the table optimises the robust objective; bad Monte
 // Carlo inputs are refused; checkpoint records keep the samples' summary.
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -182,6 +183,51 @@ TEST_F(Cli, TheRealisticPhysicalScenarioCarriesTheBeamAndTheRoutineIsWhy) {
 
 // Rotor bounds: the mixer saturates the commands, so the lagged speeds stay inside them; bounds
 // that are never reached change nothing.
+// report.md's "What to fly": the schedule against the gain tuned on the nominal world and the
+// article's law, both flown in the run's world. Each number is checked against its own command:
+// the nominal tuning is `table` without the model error and noise, its error in the world is
+// `sweep` at that gain with the samples; on the paper coupling with the force law the article's
+// law is this run's law, so its columns equal the nominal tuning's.
+TEST_F(Cli, TheReportSaysWhatToFlyAgainstTheNominalTuningAndTheArticlesLaw) {
+  const std::string world =
+      " --set uncertainty.thrust_constant=0.05 --set disturbance.force_sensor.noise=0.1"
+      " --set tuning.objective=quantile --set tuning.objective_level=0.95 --samples 5 --threads 2";
+  const Result run = Tool(
+      "run --masses 1:1:5 --pz 100:20:240 --validate-masses 1.5,2.5,3.5 "
+      "--rules 2 --keep-at-bound --out r" +
+      world);
+  ASSERT_TRUE(run.code == 0 || run.code == 4) << run.err;
+  const std::string report = Slurp(dir_ / "r" / "report.md");
+  const std::size_t at =
+      report.find("## What to fly\n\n- **The law**: `force` on the paper coupling");
+  ASSERT_NE(at, std::string::npos) << report.substr(0, 1500);
+  const std::size_t table = report.find("| 1.5 |", at);
+  ASSERT_NE(table, std::string::npos);
+  const std::vector<std::string> lines = Split(report.substr(table), '\n');
+  ASSERT_GE(lines.size(), 3u);
+  const auto cells = [](const std::string& line) {
+    std::vector<std::string> out;
+    for (const std::string& c : Split(line, '|')) {
+      const std::size_t a = c.find_first_not_of(' '), b = c.find_last_not_of(' ');
+      if (a != std::string::npos) out.push_back(c.substr(a, b - a + 1));
+    }
+    return out;
+  };
+  for (std::size_t i = 0; i < 3; ++i) {
+    const std::vector<std::string> c = cells(lines[i]);
+    ASSERT_EQ(c.size(), 8u) << lines[i];
+    const std::string mass = c[0];
+    ASSERT_EQ(Tool("table --masses " + mass + " --pz 100:20:240 --out n.csv").code, 0);
+    const std::vector<std::string> f = Split(Split(Slurp(dir_ / "n.csv"), '\n')[1], ',');
+    EXPECT_EQ(c[4], fmt::format("{:.2f}", std::stod(f[3]))) << lines[i];
+    ASSERT_EQ(Tool("sweep --masses " + mass + " --pz " + f[3] + " --out s.csv" + world).code, 0);
+    const std::vector<std::string> g = Split(Split(Slurp(dir_ / "s.csv"), '\n')[1], ',');
+    EXPECT_EQ(c[5], fmt::format("{:.2f}", 100 * std::stod(g[2]))) << lines[i];
+    EXPECT_EQ(c[6], c[4]);  // the article's law is this run's
+    EXPECT_EQ(c[7], c[5]);
+  }
+}
+
 TEST_F(Cli, SaturationHoldsTheRotorSpeedsInBounds) {
   const Result r =
       Tool("simulate --set vehicle.rotor_min=7700 --set vehicle.rotor_max=8000 --out sat.csv");

@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "article_data.hpp"
+#include "tandemtune/composition.hpp"
 #include "tandemtune/model.hpp"
 #include "tandemtune/refine.hpp"
 #include "tandemtune/scenario_yaml.hpp"
@@ -249,6 +250,65 @@ std::string PStarSentence(const Scenario& scenario, const std::vector<TableRow>&
   return fmt::format("the optimum differs from it by up to {:.1f} % {}", 100 * worst, at);
 }
 
+// "What to fly" (docs/robust.md): the law and its settings as this scenario sets them, the
+// schedule and its files, and the comparison with the nominal tuning and the article's law.
+std::string WhatToFlySection(const ReportInputs& in, const MetricWords& w) {
+  const Scenario& s = *in.scenario;
+  // The follower's settings where they differ from the article's, the law's own settings and
+  // the pre-flight routine whatever their values, and the rotor bounds the law flies within.
+  const std::string own = fmt::format("follower.{}.", ToString(s.follower.law));
+  const std::vector<std::string> differing = DifferingKeys(s, Scenario{});
+  std::string settings;
+  for (const ParameterInfo& p : ScenarioParameters()) {
+    const std::string key(p.key);
+    const bool differs = std::find(differing.begin(), differing.end(), key) != differing.end();
+    const bool shown = key.starts_with(own) ||
+                       (key.starts_with("preflight.") && s.preflight.hover > 0.0) ||
+                       (differs && key != "follower.law" &&
+                        (key.starts_with("follower.") || key.starts_with("grip.") ||
+                         key.starts_with("vehicle.rotor_")));
+    if (!shown) continue;
+    const bool unit = p.type != ParamType::kChoice && p.unit != "-" && !p.unit.empty();
+    settings += fmt::format("{}`{}` = {}{}", settings.empty() ? "" : ", ", key,
+                            FormatValue(p, p.get(s)), unit ? fmt::format(" {}", p.unit) : "");
+  }
+  std::string r = "## What to fly\n\n";
+  r += fmt::format(
+      "- **The law**: `{}` on the {} coupling{}; {}.\n", ToString(s.follower.law),
+      ToString(s.simulation.coupling),
+      HasBeam(s.simulation.coupling) ? fmt::format(", {} grips", ToString(s.grip.kind)) : "",
+      settings.empty() ? "every follower setting the article's" : settings);
+  r += fmt::format(
+      "- **The schedule**: P_Z over {} on [{}, {}] kg ([model.json](model.json)); flight code "
+      "[pz_schedule.hpp](pz_schedule.hpp), [schedule.fis](schedule.fis), "
+      "[schedule.fll](schedule.fll). **Acceptance: {}.**\n",
+      FliesEstimatedMass(s) ? "the mass the follower reads or is told" : "the payload mass",
+      in.model->domain_min, in.model->domain_max,
+      AcceptanceHeadline(in.validation->acceptance, "masses"));
+  if (in.fly == nullptr || in.fly->rows.empty()) {
+    return r + (IsMonteCarlo(s) ? "- The run tunes the nominal objective (`tuning.objective: "
+                                  "nominal`), so the schedule is the nominal tuning; the samples' "
+                                  "spread is in the Robustness section.\n\n"
+                                : "- The run's world is the nominal one: the schedule is the "
+                                  "nominal tuning.\n\n");
+  }
+  r += fmt::format(
+      "- **Against the alternatives**, {} [{}] in this run's world (its samples) unless said: "
+      "the schedule, the gain tuned on the nominal world (no model error, no disturbance) flown "
+      "here, and the article's law as the article tuned it (the embedded scenario's optimum) "
+      "flown here.\n\n"
+      "| mP [kg] | schedule P_Z | schedule | schedule, nominal world | nominal tuning P_Z | "
+      "nominal tuning | article's law P_Z | article's law |\n|---|---|---|---|---|---|---|---|\n",
+      MarkdownCell(w.label), w.cm);
+  for (const WhatToFlyRow& row : in.fly->rows) {
+    r += fmt::format("| {} | {} | {} | {} | {} | {} | {} | {} |\n", row.mass,
+                     Gain(row.schedule_gain), Cm(row.schedule_world), Cm(row.schedule_nominal),
+                     Gain(row.nominal_gain), Cm(row.nominal_world), Gain(row.article_gain),
+                     Cm(row.article_world));
+  }
+  return r + "\n";
+}
+
 // report.md's first lines (docs/model.md §12): what the schedule was tuned on — the coupling, the
 // law, the grips — and its acceptance outcome; on the paper coupling, that its vehicles never
 // touch the beam.
@@ -297,6 +357,7 @@ std::string MakeReport(const ReportInputs& in) {
 
   std::string r = "# tandemtune report\n\n";
   r += WhatWasTuned(scenario, *in.validation);
+  r += WhatToFlySection(in, w);
   if (!article) {
     std::string keys;
     for (std::size_t i = 0; i < differing.size() && i < 12; ++i) {

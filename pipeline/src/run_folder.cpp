@@ -10,9 +10,13 @@
 #include "tandemtune/exporters.hpp"
 #include "tandemtune/file_io.hpp"
 #include "tandemtune/model_json.hpp"
+#include "tandemtune/result_store.hpp"
 #include "tandemtune/scenario_yaml.hpp"
 #include "tandemtune/schedule.hpp"
+#include "tandemtune/sweep.hpp"
+#include "tandemtune/table.hpp"
 #include "tandemtune/text.hpp"
+#include "tandemtune/uncertainty.hpp"
 #include "tandemtune/version.hpp"
 
 namespace tandemtune {
@@ -69,6 +73,130 @@ std::vector<std::string> RunFolderFiles() {
           "article_table3.csv",
           "report.md",
           "run.summary.json"};
+}
+
+namespace {
+
+// The run's scenario without model error or disturbance: the nominal world.
+Scenario NominalWorld(Scenario s) {
+  s.uncertainty = UncertaintyParams{};
+  s.disturbance = DisturbanceParams{};
+  s.monte_carlo.samples = 1;
+  s.tuning.objective = ObjectiveKind::kNominal;
+  return s;
+}
+
+// The article's law and coupling (the embedded scenario) on the run's airframe, manoeuvre and
+// horizon, in the run's world: its model errors, disturbances, samples and objective.
+Scenario ArticleInWorld(const Scenario& s) {
+  Scenario a;
+  a.vehicle = s.vehicle;
+  a.manoeuvre = s.manoeuvre;
+  a.simulation.horizon = s.simulation.horizon;
+  a.simulation.output_step = s.simulation.output_step;
+  a.uncertainty = s.uncertainty;
+  a.uncertainty.grip_stiffness = a.uncertainty.grip_damping = 0.0;  // no grips on this coupling
+  a.disturbance = s.disturbance;
+  a.disturbance.wind.beam_drag = 0.0;  // nor a beam
+  a.monte_carlo = s.monte_carlo;
+  a.tuning = s.tuning;
+  a.acceptance = s.acceptance;
+  return a;
+}
+
+// The per-mass optimum of `base` over `gains` at `masses` (NaN where none lies inside the range).
+std::vector<double> NominalOptima(const Scenario& base, const std::vector<double>& masses,
+                                  const std::vector<double>& gains, const RefineOptions& refine,
+                                  const JobContext& context, bool* stopped) {
+  std::vector<double> out(masses.size(), std::nan(""));
+  GridJob job{base, {}};
+  if (!MakeTableGrid(masses, gains, &job.grid).empty()) return out;
+  MemoryStore store;
+  JobContext quiet = context;
+  quiet.progress = nullptr;
+  const TableJobResult t = RunTableJob(job, refine, store, quiet);
+  if (t.summary.interrupted) {
+    *stopped = true;
+    return out;
+  }
+  for (std::size_t i = 0; i < t.rows.size() && i < out.size(); ++i) {
+    if (HasOptimum(t.rows[i].status)) out[i] = t.rows[i].gain_opt;
+  }
+  return out;
+}
+
+}  // namespace
+
+WhatToFly CompareWhatToFly(const RunFolderOptions& o, const ScheduleModel& model,
+                           const ValidateJobResult& validation, const JobContext& context,
+                           bool* stopped) {
+  WhatToFly fly;
+  *stopped = false;
+  if (!IsMonteCarlo(o.scenario) || o.scenario.tuning.objective == ObjectiveKind::kNominal) {
+    return fly;
+  }
+  std::vector<const ValidationRow*> inside;
+  for (const ValidationRow& v : validation.rows) {
+    if (v.in_domain) inside.push_back(&v);
+  }
+  if (inside.empty()) return fly;
+  std::vector<const ValidationRow*> at;  // the lightest, the middle and the heaviest
+  for (std::size_t i : {std::size_t{0}, inside.size() / 2, inside.size() - 1}) {
+    if (at.empty() || at.back() != inside[i]) at.push_back(inside[i]);
+  }
+  std::vector<double> masses;
+  for (const ValidationRow* v : at) masses.push_back(v->by);
+  const Scenario nominal = NominalWorld(o.scenario);
+  const Scenario article = ArticleInWorld(o.scenario);
+  const bool with_article = Validate(article).empty();
+  const std::vector<double> tuned =
+      NominalOptima(nominal, masses, o.gains, o.refine, context, stopped);
+  if (*stopped) return fly;
+  const std::vector<double> article_gains =
+      with_article
+          ? NominalOptima(NominalWorld(article), masses, o.gains, o.refine, context, stopped)
+          : std::vector<double>(masses.size(), std::nan(""));
+  if (*stopped) return fly;
+  // Per mass: the nominal tuning here, the article's law here, the schedule in the nominal world.
+  std::vector<Scenario> runs;
+  std::vector<int> slot;  // 0, 1, 2 per run, -1 for a case not flown
+  for (std::size_t i = 0; i < masses.size(); ++i) {
+    const double cases[3] = {tuned[i], article_gains[i], model.Evaluate(masses[i])};
+    const Scenario* bases[3] = {&o.scenario, &article, &nominal};
+    for (int c = 0; c < 3; ++c) {
+      if (!std::isfinite(cases[c])) continue;
+      Scenario s = *bases[c];
+      s.payload.mass = masses[i];
+      s.follower.p_z = cases[c];
+      runs.push_back(s);
+      slot.push_back(static_cast<int>(3 * i) + c);
+    }
+  }
+  std::vector<PointResult> results(runs.size());
+  SweepOptions options;
+  options.threads = context.threads;
+  options.stop = context.stop;
+  if (RunScenarios(runs, results, options).cancelled) {
+    *stopped = true;
+    return fly;
+  }
+  std::vector<double> errors(3 * masses.size(), std::nan(""));
+  for (std::size_t k = 0; k < runs.size(); ++k) {
+    errors[static_cast<std::size_t>(slot[k])] = results[k].error;
+  }
+  for (std::size_t i = 0; i < masses.size(); ++i) {
+    WhatToFlyRow row;
+    row.mass = masses[i];
+    row.schedule_gain = at[i]->schedule;
+    row.schedule_world = at[i]->err_schedule;
+    row.nominal_gain = tuned[i];
+    row.nominal_world = errors[3 * i];
+    row.article_gain = article_gains[i];
+    row.article_world = errors[3 * i + 1];
+    row.schedule_nominal = errors[3 * i + 2];
+    fly.rows.push_back(row);
+  }
+  return fly;
 }
 
 RunFolderSummary RunFolder(const RunFolderOptions& o, const std::string& dir,
@@ -167,6 +295,13 @@ RunFolderSummary RunFolder(const RunFolderOptions& o, const std::string& dir,
         JobSummaryJson("validate", validate_job, context.threads, r.validation.summary,
                        &r.validation.acceptance));
   stage(r.validation.verdict.substr(0, r.validation.verdict.size() - 1));
+  bool stopped_comparing = false;
+  r.fly = CompareWhatToFly(o, r.model, r.validation, context, &stopped_comparing);
+  if (stopped_comparing) {
+    r.interrupted = true;
+    r.stopped = "interrupted while comparing the schedule with the alternatives";
+    return r;
+  }
 
   // The exports after the validation, so that their provenance names its outcome (model.json
   // stays the fit's own, as `tandemtune fit` writes it).
@@ -208,6 +343,7 @@ RunFolderSummary RunFolder(const RunFolderOptions& o, const std::string& dir,
   report.validation = &r.validation;
   report.fixed_pz = o.fixed;
   report.plots = &r.figures;
+  report.fly = &r.fly;
   report.recipe = o.recipe;
   write("report.md", MakeReport(report));
 

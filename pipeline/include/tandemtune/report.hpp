@@ -19,6 +19,22 @@ struct RunRecipe {
   bool keep_at_bound = false;
 };
 
+/// The report's "What to fly" comparison at a few validation masses (docs/robust.md, "What to
+/// fly"): the schedule in the run's world and in the nominal one (no model error, no
+/// disturbance), beside the gain tuned on the nominal world and the article's law as the article
+/// tuned it (the embedded scenario's per-mass optimum), both flown in the run's world. Errors are
+/// PointResult::error, the tuning metric as the objective aggregates the samples [m, or m·s]; NaN
+/// where a case has no optimum or no finite error.
+struct WhatToFlyRow {
+  double mass = 0.0;  ///< [kg]
+  double schedule_gain = 0.0, schedule_world = 0.0, schedule_nominal = 0.0;
+  double nominal_gain = 0.0, nominal_world = 0.0;
+  double article_gain = 0.0, article_world = 0.0;
+};
+struct WhatToFly {
+  std::vector<WhatToFlyRow> rows;  ///< empty when the run's world is the nominal one
+};
+
 /// What report.md is made of: a run of the article's pipeline, payload.mass × follower.p_z.
 struct ReportInputs {
   const Scenario* scenario = nullptr;
@@ -28,6 +44,7 @@ struct ReportInputs {
   const ValidateJobResult* validation = nullptr;
   double fixed_pz = 200.0;
   const DrawnFigures* plots = nullptr;
+  const WhatToFly* fly = nullptr;  ///< the comparison; null or empty: none (the nominal world)
   RunRecipe recipe;
 };
 

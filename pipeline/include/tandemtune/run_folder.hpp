@@ -53,6 +53,7 @@ struct RunFolderSummary {
   TableJobResult table;
   ScheduleModel model;
   ValidateJobResult validation;
+  WhatToFly fly;  ///< the report's comparison (empty in the nominal world)
   DrawnFigures figures;
   double wall_s = 0.0;
 };
@@ -60,6 +61,16 @@ struct RunFolderSummary {
 /// The names (inside the folder) of every file a run writes besides the figures and the time
 /// series, whose names depend on the model (FigureDataFiles).
 std::vector<std::string> RunFolderFiles();
+
+/// The report's "What to fly" comparison (report.hpp) of a validated schedule: at the lightest,
+/// middle and heaviest validation mass inside its domain, the gain tuned on the run's nominal world
+/// and the article's law at the embedded scenario's optimum, both flown in the run's world, and the
+/// schedule flown in the nominal one. Empty without model error or disturbance, or under the
+/// nominal objective (the schedule is then the nominal tuning). Sets *stopped when
+/// the context's stop asks.
+WhatToFly CompareWhatToFly(const RunFolderOptions& options, const ScheduleModel& model,
+                           const ValidateJobResult& validation, const JobContext& context,
+                           bool* stopped);
 
 /// Runs into `dir`, which must exist and be writable. Only the distributor's rank 0 writes.
 /// Disk failures throw std::runtime_error.
