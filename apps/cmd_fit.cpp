@@ -19,17 +19,6 @@
 
 namespace tandemtune::cli {
 
-ScheduleModel ParseModel(const std::string& path, const std::string& text) {
-  ScheduleModel model;
-  const std::string problem = ModelFromJson(text, &model);
-  if (!problem.empty()) throw InputError(fmt::format("{}: {}", EchoPath(path), problem));
-  return model;
-}
-
-ScheduleModel LoadModel(const std::string& path) {
-  return ParseModel(path, ReadInput("--model", path, kModelInput));
-}
-
 ScheduleSet FitScheduleOrThrow(FitScheduleRequest request) {
   Progress progress;
   request.progress = &progress;

@@ -59,16 +59,17 @@ Action RegisterPlotCommand(CLI::App& app) {
       throw InputError("--scenario, --set and --fixed go with --model");
     }
     IoPlan plan;
-    std::optional<ScheduleModel> model;
+    std::optional<ScheduleSet> model;
     std::optional<Scenario> scenario;
     FigureData data;
     if (o->model) {
-      model = LoadModel(*o->model);
+      model = ParseModelSet(*o->model, ReadInput("--model", *o->model, kModelInput));
       std::vector<Override> overrides;
       for (const std::string& s : o->sets) overrides.push_back(ParseSetOption(s));
       scenario = LoadScenario(o->scenario, overrides);
-      data.fixed = ParseFixedGain(*model, o->fixed);
-      data.model = &*model;
+      data.fixed = ParseFixedGain(model->gains.front(), o->fixed);
+      data.model = &model->gains.front();
+      if (model->gains.size() > 1) data.set = &*model;
       data.scenario = &*scenario;
       plan.AddInput("--model", *o->model);
       if (o->scenario) plan.AddInput("--scenario", *o->scenario);
@@ -104,7 +105,7 @@ Action RegisterRunCommand(CLI::App& app) {
     std::string fixed = "200";
     int rules = 6;
     bool fresh = false, keep_at_bound = false;
-    std::vector<std::string> laws, grips;
+    std::vector<std::string> laws, grips, more_gains;
     MonteCarloFlags monte_carlo;
   };
   auto o = std::make_shared<Options>();
@@ -117,6 +118,9 @@ Action RegisterRunCommand(CLI::App& app) {
   cmd->add_option("--out", o->out, "Output folder (created if missing)")->capture_default_str();
   cmd->add_option("--masses", o->masses, "Table masses [kg]")->capture_default_str();
   cmd->add_option("--pz", o->gains, "Table gains P_Z [rpm/N]")->capture_default_str();
+  cmd->add_option("--gain", o->more_gains,
+                  "A further gain tuned jointly with P_Z, and its grid: key=a:step:b or key=a,b,c "
+                  "(repeatable)");
   cmd->add_option("--validate-masses", o->validate_masses,
                   "Validation masses [kg] (default: 50 steps over the table's masses)");
   cmd->add_option("--fixed-pz", o->fixed, "The fixed gain to compare with [rpm/N]")
@@ -145,12 +149,29 @@ Action RegisterRunCommand(CLI::App& app) {
     const int threads = ParseThreads(o->threads);
     run.masses = ParseAxisFlag("--masses", "payload.mass", o->masses);
     run.gains = ParseAxisFlag("--pz", "follower.p_z", o->gains);
+    for (const std::string& text : o->more_gains) {  // tuned jointly with P_Z
+      SweepAxis axis;
+      std::vector<std::string> warnings;
+      if (std::string p = ParseKeyAxisText("--gain", text, &axis.param, &axis.values, &warnings);
+          !p.empty()) {
+        throw InputError(p);
+      }
+      for (const std::string& w : warnings) Warn(w);
+      if (axis.param->key == "follower.p_z" || axis.param->key == "payload.mass") {
+        throw InputError(fmt::format("--gain {}: give it with {}", axis.param->key,
+                                     axis.param->key == "follower.p_z" ? "--pz" : "--masses"));
+      }
+      run.more_gains.push_back(std::move(axis));
+    }
     // Validation over the table's own mass range unless told otherwise.
     const std::string validate_masses =
         o->validate_masses.value_or(DefaultValidationRange(run.masses.front(), run.masses.back()));
     run.validate_masses = ParseAxisFlag("--validate-masses", "payload.mass", validate_masses);
-    CheckMemory("grid", JobMemoryBytes((run.masses.size() + run.validate_masses.size()) *
-                                       run.gains.size()));
+    std::size_t gain_points = run.gains.size();
+    for (const SweepAxis& a : run.more_gains) gain_points *= a.values.size();
+    CheckMemory("grid",
+                JobMemoryBytes((run.masses.size() + run.validate_masses.size()) * gain_points));
+    if (study && !run.more_gains.empty()) throw InputError("--gain: not with --laws");
     run.fit.rules = o->rules;
     if (std::string p = ParseValue(*FindParameter("follower.p_z"), o->fixed, &run.fixed);
         !p.empty()) {
@@ -158,7 +179,8 @@ Action RegisterRunCommand(CLI::App& app) {
     }
     run.keep_at_bound = o->keep_at_bound;
     run.fresh = o->fresh;
-    run.recipe = {o->masses, o->gains, validate_masses, o->fixed, o->rules, o->keep_at_bound};
+    run.recipe = {o->masses, o->gains,         validate_masses, o->fixed,
+                  o->rules,  o->keep_at_bound, o->more_gains};
     StudyOptions options;
     if (study) {
       if (o->laws.empty()) throw InputError("--grips: goes with --laws");

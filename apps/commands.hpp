@@ -17,11 +17,8 @@ namespace tandemtune::cli {
 
 using Action = std::function<int()>;
 
-/// Reads a model file given with --model; InputError "<path>: <what is wrong>".
-ScheduleModel LoadModel(const std::string& path);
-/// Parses the text of the model file at `path`; InputError "<path>: <what is wrong>".
-ScheduleModel ParseModel(const std::string& path, const std::string& text);
-/// The same for a model file of any number of gains (what `export` reads).
+/// Parses the text of the model file at `path`, of one gain or several; InputError "<path>: <what
+/// is wrong>".
 ScheduleSet ParseModelSet(const std::string& path, const std::string& text);
 
 /// The pipeline's FitSchedule with its warnings on stderr and a progress bar on a terminal;

@@ -163,6 +163,23 @@ def num(text):
     return float(text) if text not in ("", None) else math.nan
 
 
+def profile(sweep):
+    """A run that tuned further gains beside the gain (plot.json's further_gains) has one sweep row
+    per (value, gain, further gains): keep, per (value, gain), the row with the smallest metric, the
+    best the further gains give there, so that every figure over the gain reads one curve."""
+    further = LABELS.get("further_gains") or []
+    if not further:
+        return sweep
+    by, gain, err = LABELS["by_column"], LABELS["gain_column"], LABELS["metric_column"]
+    best = {}
+    for row in sweep:
+        key = (num(row[by]), num(row[gain]))
+        value = num(row[err])
+        if key not in best or (math.isfinite(value) and not value >= num(best[key][err])):
+            best[key] = row
+    return list(best.values())
+
+
 def check_outputs(directory, names=FIGURES):
     """Every figure path is a regular file or does not exist yet (a symlink counts as its target)."""
     out = os.path.join(directory, "figures")
@@ -422,7 +439,7 @@ def main():
     # Every input is read and checked, and every output path checked, before anything is drawn.
     check_outputs(d)
     read_labels(d)
-    sweep = read(d, "sweep.csv")
+    sweep = profile(read(d, "sweep.csv"))
     table = read(d, "table.csv")
     curve = read(d, "schedule_curve.csv")
     article = read(d, "article_table2.csv") if LABELS["article_scenario"] else []

@@ -432,7 +432,7 @@ TEST(LinearForms, ModelFilesOfEveryFormAndOfTwoGainsReadBackExactly) {
   EXPECT_EQ(back, set);
   ScheduleModel one;
   EXPECT_EQ(tandemtune::ModelFromJson(text, &one),
-            "the file holds 2 gains; only fit, export and validate take a schedule of several");
+            "the file holds 2 gains where one is expected (SetFromJson reads it)");
   std::string bad = text;
   bad.replace(bad.find("\"lut\""), 5, "\"spline\"");
   EXPECT_EQ(tandemtune::SetFromJson(bad, &back),

@@ -105,8 +105,7 @@ TEST_F(Cli, BadSeveralGainInputsAreRefusedWithExitTwo) {
   };
   ExpectRefused(cases);
   EXPECT_FALSE(fs::exists(dir_ / "x.csv"));
-  // fit makes one schedule per gain; validate flies them all and wants each one's grid; plot
-  // draws one gain's and says so of a file of two.
+  // fit makes one schedule per gain; validate flies them all and wants each one's grid.
   ASSERT_EQ(Tool("table --masses 1:1:5 --gain follower.p_z=100:20:200 --gain follower.d_z=0,2 "
                  "--out two.csv")
                 .code,
@@ -125,9 +124,7 @@ TEST_F(Cli, BadSeveralGainInputsAreRefusedWithExitTwo) {
       {"validate --model m.json --masses 1,2 --gain follower.d_z=0,2 --gain follower.d_z=0,1 "
        "--out v.csv",
        "tandemtune: error: --gain follower.d_z: given twice\n"},
-      {"plot --dir . --model m.json",
-       "tandemtune: error: m.json: the file holds 2 gains; only fit, export and validate take a "
-       "schedule of several\n"},
+
       {"fit --table two.csv --keep-at-bound --form analytic --scenario /dev/null --out a.json",
        "tandemtune: error: --form analytic: the law is one of follower.p_z over payload.mass; "
        "two.csv schedules 2 gains over payload.mass\n"},

@@ -155,6 +155,42 @@ TEST_F(Cli, TheReportsRecipesReproduceTheRunsBytes) {
             "tandemtune plot ");
 }
 
+// A run that tunes D_Z beside P_Z: one table of both, a schedule of each, the validation flying
+// both, the header with a function per gain, and both recipes reproduce its bytes.
+TEST_F(Cli, ARunOfSeveralGainsIsReproducedByItsRecipes) {
+  const Result run = Tool(std::string("run --out r --gain follower.d_z=0,2 --keep-at-bound "
+                                      "--validate-masses 1.5,3.5 ") +
+                          kSmall);
+  ASSERT_EQ(run.code, 0) << run.err;
+  EXPECT_NE(run.out.find("[1/6] sweep and table: 5 x 8 x 2 grid runs"), std::string::npos);
+  EXPECT_NE(Slurp(dir_ / "r" / "model.json").find("\"key\": \"follower.d_z\""), std::string::npos);
+  const std::string header = Split(Slurp(dir_ / "r" / "validate.csv"), '\n')[0];
+  EXPECT_TRUE(
+      header.ends_with(",follower.d_z_fixed_rpm_s_per_N,follower.d_z_schedule_rpm_s_per_N,"
+                       "follower.d_z_opt_rpm_s_per_N"))
+      << header;
+  const std::string code = Slurp(dir_ / "r" / "pz_schedule.hpp");
+  EXPECT_NE(code.find("gains_pz(double payload_mass_kg)"), std::string::npos);
+  EXPECT_NE(code.find("gains_d_z(double payload_mass_kg)"), std::string::npos);
+  const std::string report = Slurp(dir_ / "r" / "report.md");
+  EXPECT_NE(report.find("- **The schedule**: P_Z and `follower.d_z` over the payload mass"),
+            std::string::npos);
+  const std::vector<std::string> blocks = ShellBlocks(report, "## Reproduce");
+  ASSERT_EQ(blocks.size(), 2u);
+  for (const auto& [folder, block] : {std::pair{"one", 0}, std::pair{"steps", 1}}) {
+    fs::create_directories(dir_ / folder);
+    fs::copy_file(dir_ / "r" / "scenario.yaml", dir_ / folder / "scenario.yaml");
+    const std::string& script = blocks[static_cast<std::size_t>(block)];
+    ASSERT_EQ(Sh(dir_ / folder, script), 0) << script << Slurp(dir_ / folder / "recipe.out");
+    const fs::path out = block == 0 ? dir_ / folder / "reproduced" : dir_ / folder;
+    for (const char* name : {"table.csv", "model.json", "sweep.csv", "validate.csv",
+                             "pz_schedule.hpp", "schedule.fll", "timeseries_5kg_schedule.csv"}) {
+      EXPECT_EQ(Slurp(out / name), Slurp(dir_ / "r" / name)) << folder << " " << name;
+    }
+  }
+  EXPECT_TRUE(fs::exists(dir_ / "steps" / "figures" / "err_vs_pz.png"));
+}
+
 TEST_F(Cli, DefaultsFollowTheData) {
   // run validates over the table's masses: 50 steps up to its heaviest.
   ASSERT_EQ(Tool("run --out r --masses 0:1:3 --pz 60:20:200 --rules 2 --keep-at-bound").code, 0);

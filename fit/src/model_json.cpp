@@ -445,9 +445,8 @@ std::string ModelFromJson(std::string_view text, ScheduleModel* model) {
   ScheduleSet set;
   if (std::string p = SetFromJson(text, &set); !p.empty()) return p;
   if (set.gains.size() != 1) {
-    return fmt::format(
-        "the file holds {} gains; only fit, export and validate take a schedule of several",
-        set.gains.size());
+    return fmt::format("the file holds {} gains where one is expected (SetFromJson reads it)",
+                       set.gains.size());
   }
   *model = std::move(set.gains.front());
   return {};

@@ -48,15 +48,30 @@ class ErrZ final : public SampleObserver {
 // docs/robust.md: the fan chart's data. The nominal run and every sample at value `v` with the
 // schedule (a sample's at its m̂ when the schedule is on the payload mass), then per output sample
 // the quantiles over the samples (a sample that ended early counts as missing from then on).
-std::string FanChart(const Scenario& base, const ScheduleModel& model, const ParameterInfo& by,
-                     const ParameterInfo& gain, double v, StopToken stop, bool* stopped) {
+// The further gains of a schedule of several (FigureData::set) at value v.
+void SetFurtherGains(const ScheduleSet* set, double v, Scenario& s) {
+  if (set == nullptr) return;
+  for (std::size_t k = 1; k < set->gains.size(); ++k) {
+    FindParameter(set->gains[k].output_key)->set(s, set->gains[k].Evaluate(v));
+  }
+}
+
+std::string FanChart(const Scenario& base, const ScheduleModel& model, const ScheduleSet* set,
+                     const ParameterInfo& by, const ParameterInfo& gain, double v, StopToken stop,
+                     bool* stopped) {
   Scenario s = base;
   by.set(s, v);
   gain.set(s, model.Evaluate(v));
+  SetFurtherGains(set, v, s);
   const auto samples = static_cast<std::size_t>(s.monte_carlo.samples);
   const auto outputs =
       static_cast<std::size_t>(std::llround(s.simulation.horizon / s.simulation.output_step)) + 1;
-  const GainSchedule schedule{{{&gain, [&model](double m) { return model.Evaluate(m); }}}};
+  GainSchedule schedule{{{&gain, [&model](double m) { return model.Evaluate(m); }}}};
+  for (std::size_t k = 1; set != nullptr && k < set->gains.size(); ++k) {
+    const ScheduleModel& g = set->gains[k];
+    schedule.gains.push_back(
+        {FindParameter(g.output_key), [&g](double m) { return g.Evaluate(m); }});
+  }
   const bool on_mass = model.input_key == "payload.mass";
   std::vector<double> nominal(outputs, std::nan(""));
   std::vector<std::vector<double>> runs(samples, std::vector<double>(outputs, std::nan("")));
@@ -212,7 +227,7 @@ std::string WriteFigureData(const FigureData& data, const std::string& dir, Stop
   std::string problem = WriteFileAtomic(at("schedule_curve.csv"), curve);
   if (problem.empty()) problem = WriteFileAtomic(at("membership.csv"), membership);
   const MetricKind metric = base.tuning.metric;
-  const nlohmann::json labels = {
+  nlohmann::json labels = {
       {"metric", ToString(metric)},
       // The error columns' label: the metric as the objective aggregates it over the samples.
       {"metric_label", AggregatedMetricLabel(base.tuning)},
@@ -230,6 +245,13 @@ std::string WriteFigureData(const FigureData& data, const std::string& dir, Stop
       {"objective", ObjectiveLabel(base.tuning)},
       {"samples", base.monte_carlo.samples},
       {"fan_value", WaveformMasses(model).back()}};
+  if (data.set != nullptr && data.set->gains.size() > 1) {
+    nlohmann::json further = nlohmann::json::array();
+    for (std::size_t k = 1; k < data.set->gains.size(); ++k) {
+      further.push_back(ColumnOf(*FindParameter(data.set->gains[k].output_key)).Plain());
+    }
+    labels["further_gains"] = further;
+  }
   if (problem.empty()) problem = WriteFileAtomic(at("plot.json"), labels.dump(2) + "\n");
   if (problem.empty() && IsArticleRun(data)) {
     std::string a1 = "pz_rpm_per_N,err_cm\n", a2 = "mass_kg,pz_opt_rpm_per_N\n",
@@ -249,7 +271,7 @@ std::string WriteFigureData(const FigureData& data, const std::string& dir, Stop
   if (!problem.empty()) return problem;
   if (IsMonteCarlo(base)) {
     const std::string fan =
-        FanChart(base, model, *by, *gain, WaveformMasses(model).back(), stop, stopped);
+        FanChart(base, model, data.set, *by, *gain, WaveformMasses(model).back(), stop, stopped);
     if (*stopped) return {};
     if (std::string p = WriteFileAtomic(at("robust_fan.csv"), fan); !p.empty()) return p;
   }
@@ -258,6 +280,7 @@ std::string WriteFigureData(const FigureData& data, const std::string& dir, Stop
       Scenario s = base;
       by->set(s, m);
       gain->set(s, std::string(kind) == "fixed" ? data.fixed : model.Evaluate(m));
+      if (std::string(kind) == "schedule") SetFurtherGains(data.set, m, s);
       const RunResult run = SimulateToCsv(s, at(TimeSeriesName(model, m, kind)), stop, &problem);
       if (!problem.empty()) return problem;
       if (run.status == RunStatus::kStopped) {

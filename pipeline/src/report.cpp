@@ -130,17 +130,33 @@ std::string ShellQuote(const std::string& text) {
   return out + "'";
 }
 
+namespace {
+
+// " --gain key=range" for each further gain.
+std::string MoreGains(const RunRecipe& r) {
+  std::string out;
+  for (const std::string& g : r.more_gains) out += " --gain " + ShellQuote(g);
+  return out;
+}
+
+}  // namespace
+
 std::string RunRecipeCommand(const RunRecipe& r, const std::string& out) {
   return fmt::format(
-      "tandemtune run --scenario scenario.yaml --out {} --masses {} --pz {} --validate-masses {} "
+      "tandemtune run --scenario scenario.yaml --out {} --masses {} --pz {}{} --validate-masses {} "
       "--fixed-pz {} --rules {}{}",
-      ShellQuote(out), ShellQuote(r.masses), ShellQuote(r.gains), ShellQuote(r.validate_masses),
-      ShellQuote(r.fixed_pz), r.rules, r.keep_at_bound ? " --keep-at-bound" : "");
+      ShellQuote(out), ShellQuote(r.masses), ShellQuote(r.gains), MoreGains(r),
+      ShellQuote(r.validate_masses), ShellQuote(r.fixed_pz), r.rules,
+      r.keep_at_bound ? " --keep-at-bound" : "");
 }
 
 std::vector<std::string> StepByStepCommands(const RunRecipe& r) {
+  // A table of several gains gives each one's grid with --gain, P_Z's too.
   const std::string grid =
-      fmt::format("--masses {} --pz {}", ShellQuote(r.masses), ShellQuote(r.gains));
+      r.more_gains.empty()
+          ? fmt::format("--masses {} --pz {}", ShellQuote(r.masses), ShellQuote(r.gains))
+          : fmt::format("--masses {} --gain {}{}", ShellQuote(r.masses),
+                        ShellQuote("follower.p_z=" + r.gains), MoreGains(r));
   return {
       fmt::format(
           "tandemtune table --scenario scenario.yaml {} --sweep-out sweep.csv --out table.csv",
@@ -150,8 +166,8 @@ std::vector<std::string> StepByStepCommands(const RunRecipe& r) {
                   r.rules, r.keep_at_bound ? " --keep-at-bound" : ""),
       fmt::format(
           "tandemtune validate --model model.json --scenario scenario.yaml --masses {} --pz "
-          "{} --fixed-pz {} --out validate.csv",
-          ShellQuote(r.validate_masses), ShellQuote(r.gains), ShellQuote(r.fixed_pz)),
+          "{}{} --fixed-pz {} --out validate.csv",
+          ShellQuote(r.validate_masses), ShellQuote(r.gains), MoreGains(r), ShellQuote(r.fixed_pz)),
       "tandemtune export --model model.json --acceptance validate.csv.summary.json --header "
       "pz_schedule.hpp --fis schedule.fis --fll schedule.fll",
       fmt::format(
@@ -160,6 +176,21 @@ std::vector<std::string> StepByStepCommands(const RunRecipe& r) {
 }
 
 namespace {
+
+// The table's point at (mass i, gain j); in a table of several gains, the best of the further
+// gains there (the smallest finite objective), as the figures draw it.
+const PointResult& PointAt(const ReportInputs& in, std::size_t i, std::size_t j) {
+  const auto& axes = in.table_job->grid.axes();
+  std::size_t inner = 1;
+  for (std::size_t a = 2; a < axes.size(); ++a) inner *= axes[a].values.size();
+  const std::size_t first = (i * axes[1].values.size() + j) * inner;
+  const PointResult* best = &in.table->points[first];
+  for (std::size_t k = 1; k < inner; ++k) {
+    const PointResult& p = in.table->points[first + k];
+    if (std::isfinite(p.objective) && !(p.objective >= best->objective)) best = &p;
+  }
+  return *best;
+}
 
 // A validation row's acceptance in a table cell: pass, outside (the domain), or FAIL and why.
 std::string AcceptanceCell(const ValidationRow& v) {
@@ -196,7 +227,7 @@ std::string RobustnessSection(const ReportInputs& in, const MetricWords& w) {
   for (std::size_t i = 0; i < rows.size(); ++i) {
     double best_gain = std::nan(""), best = std::numeric_limits<double>::infinity();
     for (std::size_t j = 0; j < gains.size(); ++j) {
-      const PointResult& p = in.table->points[i * gains.size() + j];
+      const PointResult& p = PointAt(in, i, j);
       if (p.status != RunStatus::kOk) continue;
       const double v = p.metrics.Get(t.metric);
       if (v < best) best = v, best_gain = gains[j];
@@ -278,11 +309,18 @@ std::string WhatToFlySection(const ReportInputs& in, const MetricWords& w) {
       ToString(s.simulation.coupling),
       HasBeam(s.simulation.coupling) ? fmt::format(", {} grips", ToString(s.grip.kind)) : "",
       settings.empty() ? "every follower setting the article's" : settings);
+  std::string gains = "P_Z";
+  if (in.set != nullptr) {
+    for (std::size_t k = 1; k < in.set->gains.size(); ++k) {
+      gains += fmt::format("{} `{}`", k + 1 == in.set->gains.size() ? " and" : ",",
+                           in.set->gains[k].output_key);
+    }
+  }
   r += fmt::format(
-      "- **The schedule**: P_Z over {} on [{}, {}] kg ([model.json](model.json)); flight code "
+      "- **The schedule**: {} over {} on [{}, {}] kg ([model.json](model.json)); flight code "
       "[pz_schedule.hpp](pz_schedule.hpp), [schedule.fis](schedule.fis), "
       "[schedule.fll](schedule.fll). **Acceptance: {}.**\n",
-      FliesEstimatedMass(s) ? "the mass the follower reads or is told" : "the payload mass",
+      gains, FliesEstimatedMass(s) ? "the mass the follower reads or is told" : "the payload mass",
       in.model->domain_min, in.model->domain_max,
       AcceptanceHeadline(in.validation->acceptance, "masses"));
   if (in.fly == nullptr || in.fly->rows.empty()) {
@@ -435,8 +473,7 @@ std::string MakeReport(const ReportInputs& in) {
         a = Near(row.pz_rpm_per_N, gains[j]) ? fmt::format(" {} |", row.err_cm) : a;
       if (a.empty()) a = "  |";
     }
-    r += fmt::format("| {} | {} |{}\n", gains[j], Cm(in.table->points[t1 * gains.size() + j].error),
-                     a);
+    r += fmt::format("| {} | {} |{}\n", gains[j], Cm(PointAt(in, t1, j).error), a);
   }
   r += "\n";
 

@@ -37,11 +37,19 @@ struct Writer {
 
 }  // namespace
 
+std::string RunFolderOptions::MakeGrid(const std::vector<double>& by_values,
+                                       SweepGrid* grid) const {
+  if (more_gains.empty()) return MakeTableGrid(by_values, gains, grid);
+  std::vector<SweepAxis> all = {{FindParameter("follower.p_z"), gains}};
+  all.insert(all.end(), more_gains.begin(), more_gains.end());
+  return MakeTableGrid(*FindParameter("payload.mass"), by_values, all, grid);
+}
+
 std::string RunFolderOptions::Validate() const {
   for (const auto& [label, values] :
        {std::pair{"--masses", &masses}, std::pair{"--validate-masses", &validate_masses}}) {
     SweepGrid grid;
-    if (std::string p = MakeTableGrid(*values, gains, &grid); !p.empty()) return p;
+    if (std::string p = MakeGrid(*values, &grid); !p.empty()) return p;
     if (std::string p = grid.ValidatePoints(scenario); !p.empty()) {
       return fmt::format("{}: {}", label, p);
     }
@@ -220,11 +228,11 @@ RunFolderSummary RunFolder(const RunFolderOptions& o, const std::string& dir,
   };
   GridJob table_job{o.scenario, {}};
   GridJob validate_job{o.scenario, {}};
-  if (std::string p = MakeTableGrid(o.masses, o.gains, &table_job.grid); !p.empty()) {
+  if (std::string p = o.MakeGrid(o.masses, &table_job.grid); !p.empty()) {
     r.error = p;
     return r;
   }
-  if (std::string p = MakeTableGrid(o.validate_masses, o.gains, &validate_job.grid); !p.empty()) {
+  if (std::string p = o.MakeGrid(o.validate_masses, &validate_job.grid); !p.empty()) {
     r.error = p;
     return r;
   }
@@ -239,8 +247,10 @@ RunFolderSummary RunFolder(const RunFolderOptions& o, const std::string& dir,
   // The effective scenario first: the report's recipes start from this copy.
   write("scenario.yaml", ScenarioToYaml(o.scenario));
 
-  stage(fmt::format("[1/6] sweep and table: {} x {} grid runs, then the refinement",
-                    o.masses.size(), o.gains.size()));
+  std::string further;
+  for (const SweepAxis& a : o.more_gains) further += fmt::format(" x {}", a.values.size());
+  stage(fmt::format("[1/6] sweep and table: {} x {}{} grid runs, then the refinement",
+                    o.masses.size(), o.gains.size(), further));
   r.table = RunTableJob(table_job, o.refine, table_store, context);
   warn(r.table.summary.warnings);
   if (r.table.summary.interrupted) return interrupted(r.table.summary, table_store);
@@ -265,8 +275,9 @@ RunFolderSummary RunFolder(const RunFolderOptions& o, const std::string& dir,
     r.error = fitted.error;
     return r;
   }
-  r.model = std::move(fitted.set.gains.front());  // run tunes one gain
-  const std::string model_text = ModelToJson(r.model);
+  r.set = std::move(fitted.set);
+  r.model = r.set.gains.front();
+  const std::string model_text = r.set.gains.size() == 1 ? ModelToJson(r.model) : SetToJson(r.set);
   write("model.json", model_text);
 
   stage(fmt::format("[3/6] validate at {} masses", o.validate_masses.size()));
@@ -282,8 +293,7 @@ RunFolderSummary RunFolder(const RunFolderOptions& o, const std::string& dir,
     return r;
   }
   std::string error;
-  r.validation = RunValidateJob(validate_job, ScheduleSet{{r.model}}, validate, validate_store,
-                                context, &error);
+  r.validation = RunValidateJob(validate_job, r.set, validate, validate_store, context, &error);
   if (!error.empty()) {
     r.error = fmt::format("{}: {}", write.at("model.json"), error);
     return r;
@@ -306,14 +316,26 @@ RunFolderSummary RunFolder(const RunFolderOptions& o, const std::string& dir,
   // The exports after the validation, so that their provenance names its outcome (model.json
   // stays the fit's own, as `tandemtune fit` writes it).
   stage("[4/6] export the schedule: C++ header, .fis, .fll");
-  ScheduleModel exported = r.model;
-  exported.provenance.acceptance = AcceptanceHeadline(r.validation.acceptance, "masses");
-  write("pz_schedule.hpp", ExportCppHeader(exported));
-  write("schedule.fis", ExportFis(exported));
-  write("schedule.fll", ExportFll(exported));
+  if (r.set.gains.size() == 1) {
+    ScheduleModel exported = r.model;
+    exported.provenance.acceptance = AcceptanceHeadline(r.validation.acceptance, "masses");
+    write("pz_schedule.hpp", ExportCppHeader(exported));
+    write("schedule.fis", ExportFis(exported));
+    write("schedule.fll", ExportFll(exported));
+  } else {  // one function per gain in the header, one output per gain in the .fis and .fll
+    ScheduleSet exported = r.set;
+    for (ScheduleModel& g : exported.gains) {
+      g.provenance.acceptance = AcceptanceHeadline(r.validation.acceptance, "masses");
+    }
+    ExportOptions options;
+    options.name = DefaultScheduleName(exported);  // as `export` names it
+    write("pz_schedule.hpp", ExportCppHeader(exported, options));
+    write("schedule.fis", ExportFis(exported, options));
+    write("schedule.fll", ExportFll(exported, options));
+  }
 
   stage("[5/6] time series and curves for the figures");
-  const FigureData data{&o.scenario, &r.model, o.fixed};
+  const FigureData data{&o.scenario, &r.model, o.fixed, r.set.gains.size() > 1 ? &r.set : nullptr};
   IoPlan plan;
   if (!o.scenario_path.empty()) plan.AddInput("--scenario", o.scenario_path);
   for (const std::string& f : FigureDataFiles(data)) plan.AddOutput("--out", write.at(f));
@@ -340,6 +362,7 @@ RunFolderSummary RunFolder(const RunFolderOptions& o, const std::string& dir,
   report.table_job = &table_job;
   report.table = &r.table;
   report.model = &r.model;
+  report.set = r.set.gains.size() > 1 ? &r.set : nullptr;
   report.validation = &r.validation;
   report.fixed_pz = o.fixed;
   report.plots = &r.figures;

@@ -39,6 +39,11 @@ struct FigureData {
   const Scenario* scenario = nullptr;
   const ScheduleModel* model = nullptr;
   double fixed = 200.0;
+  /// A schedule of several gains whose first is *model, or null: its further gains are flown
+  /// with the schedule in every time series (at the scenario's values with the fixed gain), and
+  /// plot.json names their sweep columns ("further_gains") so that the figures over the gain take,
+  /// at each (value, gain), the best over them.
+  const ScheduleSet* set = nullptr;
 };
 
 /// The values of the waveform figures: the article's (4, 4.5, 5 kg) when the model's domain ends at

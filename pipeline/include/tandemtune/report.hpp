@@ -17,6 +17,7 @@ struct RunRecipe {
   std::string masses, gains, validate_masses, fixed_pz;
   int rules = 6;
   bool keep_at_bound = false;
+  std::vector<std::string> more_gains;  ///< "key=range" of each further gain, as given
 };
 
 /// The report's "What to fly" comparison at a few validation masses (docs/robust.md, "What to
@@ -41,6 +42,8 @@ struct ReportInputs {
   const GridJob* table_job = nullptr;
   const TableJobResult* table = nullptr;
   const ScheduleModel* model = nullptr;
+  /// Every gain's schedule when the run tuned further gains beside P_Z (model first), or null.
+  const ScheduleSet* set = nullptr;
   const ValidateJobResult* validation = nullptr;
   double fixed_pz = 200.0;
   const DrawnFigures* plots = nullptr;

@@ -25,6 +25,9 @@ struct RunFolderOptions {
   Scenario scenario;
   std::string scenario_path;  ///< the file it was read from ("" when embedded), checked as input
   std::vector<double> masses, gains;  ///< the table grid [kg], [rpm/N]
+  /// Further gains tuned jointly with P_Z (docs/optimize.md, tables of several gains), each its
+  /// key and grid: the table, the schedule, the validation and the exports then hold every gain.
+  std::vector<SweepAxis> more_gains;
   std::vector<double> validate_masses;
   std::string validate_label = "--validate-masses";  ///< how warnings name validate_masses
   double fixed = 200.0;                              ///< the fixed gain to compare with [rpm/N]
@@ -36,6 +39,8 @@ struct RunFolderOptions {
 
   /// "" or what is wrong: a grid ("--masses: ..."), a point of it, the fit's rules.
   std::string Validate() const;
+  /// The table grid over `by_values`: payload.mass × P_Z (× every further gain).
+  std::string MakeGrid(const std::vector<double>& by_values, SweepGrid* grid) const;
 };
 
 /// What a run reports as it goes; every member may be empty.
@@ -51,7 +56,8 @@ struct RunFolderSummary {
   bool interrupted = false;
   std::string stopped;  ///< when interrupted: how far it got ("… keeps them")
   TableJobResult table;
-  ScheduleModel model;
+  ScheduleModel model;  ///< P_Z's schedule
+  ScheduleSet set;      ///< every gain's: model first, then more_gains' in their order
   ValidateJobResult validation;
   WhatToFly fly;  ///< the report's comparison (empty in the nominal world)
   DrawnFigures figures;
