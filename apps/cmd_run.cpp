@@ -116,7 +116,9 @@ Action RegisterRunCommand(CLI::App& app) {
                   "Scenario YAML file (default: the embedded paper scenario)");
   cmd->add_option("--set", o->sets, "Override one scenario parameter: key=value (repeatable)");
   cmd->add_option("--out", o->out, "Output folder (created if missing)")->capture_default_str();
-  cmd->add_option("--masses", o->masses, "Table masses [kg]")->capture_default_str();
+  cmd->add_option("--masses", o->masses,
+                  "Table masses [kg] (0.25:0.25:5 on the physical coupling)")
+      ->capture_default_str();
   cmd->add_option("--pz", o->gains, "Table gains P_Z [rpm/N]")->capture_default_str();
   cmd->add_option("--gain", o->more_gains,
                   "A further gain tuned jointly with P_Z, and its grid: key=a:step:b or key=a,b,c "
@@ -141,10 +143,14 @@ Action RegisterRunCommand(CLI::App& app) {
     if (!cmd->parsed()) return -1;
     const bool study = !o->laws.empty() || !o->grips.empty();
     // The study's grid avoids the masses the physical coupling refuses.
-    if (study && o->masses == kDefaultMasses) o->masses = "0.25:0.25:5";
+    if (study && o->masses == kDefaultMasses) o->masses = kDefaultBeamMasses;
     // Every input is checked before anything is written.
     RunFolderOptions run;
     run.scenario = LoadScenario(o->scenario, o->sets, o->monte_carlo);
+    // A beam of its own refuses m_P < 0.1 kg: its default grid starts at 0.25 kg, as the study's.
+    if (o->masses == kDefaultMasses && HasBeam(run.scenario.simulation.coupling)) {
+      o->masses = kDefaultBeamMasses;
+    }
     run.scenario_path = o->scenario.value_or("");
     const int threads = ParseThreads(o->threads);
     run.masses = ParseAxisFlag("--masses", "payload.mass", o->masses);

@@ -159,3 +159,20 @@ TEST_F(Cli, ThePhysicalBenchReportsEveryIntegratorAgainstTheTightReference) {
 
 }  // namespace
 }  // namespace tandemtune::testing_cli
+
+namespace tandemtune::testing_cli {
+namespace {
+
+// A beam of its own refuses m_P < 0.1 kg, so without --masses the grid starts at 0.25 kg there.
+TEST_F(Cli, ThePhysicalCouplingsDefaultMassesStartAtAQuarterKilogram) {
+  ASSERT_EQ(Tool("sweep --set simulation.coupling=physical --pz 140 --out s.csv").code, 0);
+  const std::vector<std::string> rows = Split(Slurp(dir_ / "s.csv"), '\n');
+  ASSERT_EQ(rows.size(), 21u);
+  EXPECT_EQ(Split(rows[1], ',')[0], "0.25");
+  EXPECT_EQ(Split(rows[20], ',')[0], "5");
+  ASSERT_EQ(Tool("sweep --pz 140 --out p.csv").code, 0);  // the paper coupling's from 0
+  EXPECT_EQ(Split(Split(Slurp(dir_ / "p.csv"), '\n')[1], ',')[0], "0");
+}
+
+}  // namespace
+}  // namespace tandemtune::testing_cli

@@ -21,6 +21,8 @@ namespace tandemtune {
 /// The default grid of docs/optimize.md.
 inline constexpr const char* kDefaultMasses = "0:0.25:5";
 inline constexpr const char* kDefaultGains = "40:5:210";
+/// The default masses where the beam is a body of its own (it refuses m_P < 0.1 kg).
+inline constexpr const char* kDefaultBeamMasses = "0.25:0.25:5";
 
 /// How messages name each input.
 struct GridNames {
