@@ -116,8 +116,7 @@ Action RegisterRunCommand(CLI::App& app) {
                   "Scenario YAML file (default: the embedded paper scenario)");
   cmd->add_option("--set", o->sets, "Override one scenario parameter: key=value (repeatable)");
   cmd->add_option("--out", o->out, "Output folder (created if missing)")->capture_default_str();
-  cmd->add_option("--masses", o->masses,
-                  "Table masses [kg] (0.25:0.25:5 on the physical coupling)")
+  cmd->add_option("--masses", o->masses, "Table masses [kg] (0.25:0.25:5 on the physical coupling)")
       ->capture_default_str();
   cmd->add_option("--pz", o->gains, "Table gains P_Z [rpm/N]")->capture_default_str();
   cmd->add_option("--gain", o->more_gains,

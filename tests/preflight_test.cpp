@@ -192,6 +192,31 @@ TEST(Preflight, AStepTheCouplingCannotDoIsRefused) {
   EXPECT_EQ(Validate(s), "");
   EXPECT_EQ(ApplyOverride("preflight.hover", "-1", &s),
             "preflight.hover: must be in [0, 600] (got -1)");
+  ASSERT_EQ(ApplyOverride("preflight.gain_scaling", "on", &s), "");
+  ASSERT_EQ(ApplyOverride("preflight.hover_thrust", "off", &s), "");
+  EXPECT_EQ(Validate(s),
+            "preflight.gain_scaling: scales by the hover speed the routine learns; needs "
+            "preflight.hover > 0 and preflight.hover_thrust on");
+}
+
+// The dimensionless gain G = P_Z · 2 m g / ω_h (M61a): with the learnt hover speed, P_Z and D_Z
+// scale by ω̂_h / ω_h, which with the mass read exactly is √(kF,design / kF,true), so that the loop
+// gain 8 kF ω_h P_Z / m is the design's in every sample.
+TEST(Preflight, TheGainScalingKeepsTheDesignsLoopGain) {
+  Scenario s = Erroneous("10");
+  ASSERT_EQ(ApplyOverride("preflight.gain_scaling", "on", &s), "");
+  ASSERT_EQ(Validate(s), "");
+  const Model design = BuildModel(s);
+  for (std::uint64_t k = 0; k < 8; ++k) {
+    const Model m = BuildSampleModel(s, DrawSample(s, k));
+    const double kf = m.follower.thrust_constant, kf_design = m.follower.design_thrust_constant;
+    const double ratio = std::sqrt(kf_design / kf);
+    EXPECT_NEAR(m.admittance.p_z, design.admittance.p_z * ratio, 1e-12 * design.admittance.p_z);
+    EXPECT_NEAR(m.admittance.d_z, design.admittance.d_z * ratio, 1e-12 * design.admittance.d_z);
+    const double loop = 8.0 * kf * m.follower.hover_speed * m.admittance.p_z;
+    const double designed = 8.0 * kf_design * design.follower.hover_speed * design.admittance.p_z;
+    EXPECT_NEAR(loop, designed, 1e-12 * designed) << k;
+  }
 }
 
 }  // namespace

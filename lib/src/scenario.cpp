@@ -97,6 +97,11 @@ std::string Validate(const Scenario& scenario) {
     return "preflight.mass_from_force: needs a grip that carries the beam (simulation.coupling = "
            "physical); set it off or preflight.hover = 0";
   }
+  if (scenario.preflight.gain_scaling == Switch::kOn &&
+      (scenario.preflight.hover_thrust == Switch::kOff || scenario.preflight.hover == 0.0)) {
+    return "preflight.gain_scaling: scales by the hover speed the routine learns; needs "
+           "preflight.hover > 0 and preflight.hover_thrust on";
+  }
   // docs/model.md §9: the physical coupling's own rules.
   if (physical && !(scenario.payload.mass >= kMinPhysicalPayload)) {
     return fmt::format(

@@ -344,6 +344,9 @@ const std::array kParameters = {
     TT_CHOICE("preflight.hover_thrust", preflight.hover_thrust, Switch, kSwitches,
               "learn the follower's hover rotor speed in the hover and trim at it (absorbs kF and "
               "mass errors)"),
+    TT_CHOICE("preflight.gain_scaling", preflight.gain_scaling, Switch, kSwitches,
+              "fly the dimensionless gain G = P_Z 2 m g / omega_h: scale P_Z and D_Z by the learnt "
+              "hover speed over the design's (needs hover_thrust)"),
     TT_INTEGER("monte_carlo.samples", monte_carlo.samples, 1.0, 100000.0,
                "Monte Carlo samples per point (1 with no spread: the nominal run alone)"),
     TT_INTEGER("monte_carlo.seed", monte_carlo.seed, 0.0, 2147483647.0,

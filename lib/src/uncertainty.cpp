@@ -171,7 +171,14 @@ void ApplyPreflight(const Scenario& s, const PreflightResult& routine, Model& m)
   if (s.preflight.hover_thrust == Switch::kOn) {
     const double held =
         m.follower.mass + (HasBeam(s.simulation.coupling) ? 0.5 * s.payload.mass : 0.0);
+    const double design = m.follower.hover_speed;
     m.follower.hover_speed = std::sqrt(held * s.gravity / (4.0 * m.follower.thrust_constant));
+    // (M61a): the loop gain 8 kF ω_h P_Z / m_held = 2 g P_Z / ω_h kept at the design's.
+    if (s.preflight.gain_scaling == Switch::kOn) {
+      const double ratio = m.follower.hover_speed / design;
+      m.admittance.p_z *= ratio;
+      m.admittance.d_z *= ratio;
+    }
   }
 }
 

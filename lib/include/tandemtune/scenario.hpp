@@ -327,6 +327,9 @@ struct PreflightParams {
   Switch tare = Switch::kOn;
   Switch mass_from_force = Switch::kOn;
   Switch hover_thrust = Switch::kOn;
+  /// Fly the dimensionless loop gain G = P_Z · 2 m g / ω_h as designed: P_Z and D_Z scaled by the
+  /// learnt ω̂_h over the design's ω_h (needs hover_thrust).
+  Switch gain_scaling = Switch::kOff;
   bool operator==(const PreflightParams&) const = default;
 };
 
