@@ -211,11 +211,12 @@ struct FarEndIntegralLaw {
     command.collective += share;
     const T h = (2.0 * m.beam.half_length) * y.direction[2];
     const T limit(m.law_settings.values[kLimit]), zero(0.0);
-    auto hold = ((share >= limit) & (h > zero)) | ((share <= -limit) & (h < zero));
+    using lanes::And, lanes::Or;
+    auto hold = Or(And(share >= limit, h > zero), And(share <= -limit, h < zero));
     if (m.follower.rotor_limits) {
       const T base = m.follower.hover_speed + command.collective;
-      hold = hold | ((base >= T(m.follower.rotor_max)) & (h > zero)) |
-             ((base <= T(m.follower.rotor_min)) & (h < zero));
+      hold = Or(hold, Or(And(base >= T(m.follower.rotor_max), h > zero),
+                         And(base <= T(m.follower.rotor_min), h < zero)));
     }
     dlaw[kIntegral] = lanes::Select(hold, zero, h);
     return command;

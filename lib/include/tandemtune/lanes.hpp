@@ -29,6 +29,23 @@ template <class T>
 T Select(bool mask, const T& a, const T& b) {
   return mask ? a : b;
 }
+/// a and b, a or b, for masks: plain bools (a scalar or Jet lane) or a batch's lanes.
+inline bool And(bool a, bool b) {
+  return a && b;
+}
+inline bool Or(bool a, bool b) {
+  return a || b;
+}
+template <class A>
+xsimd::batch_bool<double, A> And(const xsimd::batch_bool<double, A>& a,
+                                 const xsimd::batch_bool<double, A>& b) {
+  return a & b;
+}
+template <class A>
+xsimd::batch_bool<double, A> Or(const xsimd::batch_bool<double, A>& a,
+                                const xsimd::batch_bool<double, A>& b) {
+  return a | b;
+}
 template <class A>
 Batch<A> Round(const Batch<A>& x) {
   return xsimd::nearbyint(x);
