@@ -177,16 +177,17 @@ TEST_F(Cli, ARunOfSeveralGainsIsReproducedByItsRecipes) {
             std::string::npos);
   const std::vector<std::string> blocks = ShellBlocks(report, "## Reproduce");
   ASSERT_EQ(blocks.size(), 2u);
-  for (const auto& [folder, block] : {std::pair{"one", 0}, std::pair{"steps", 1}}) {
-    fs::create_directories(dir_ / folder);
-    fs::copy_file(dir_ / "r" / "scenario.yaml", dir_ / folder / "scenario.yaml");
-    const std::string& script = blocks[static_cast<std::size_t>(block)];
-    ASSERT_EQ(Sh(dir_ / folder, script), 0) << script << Slurp(dir_ / folder / "recipe.out");
-    const fs::path out = block == 0 ? dir_ / folder / "reproduced" : dir_ / folder;
-    for (const char* name : {"table.csv", "model.json", "sweep.csv", "validate.csv",
-                             "pz_schedule.hpp", "schedule.fll", "timeseries_5kg_schedule.csv"}) {
-      EXPECT_EQ(Slurp(out / name), Slurp(dir_ / "r" / name)) << folder << " " << name;
-    }
+  // The one command carries the further gain (TheReportsRecipesReproduceTheRunsBytes runs that
+  // recipe); the steps are run here, each stage of several gains on its own.
+  EXPECT_NE(blocks[0].find("--pz 60:20:200 --gain follower.d_z=0,2 --validate-masses"),
+            std::string::npos)
+      << blocks[0];
+  fs::create_directories(dir_ / "steps");
+  fs::copy_file(dir_ / "r" / "scenario.yaml", dir_ / "steps" / "scenario.yaml");
+  ASSERT_EQ(Sh(dir_ / "steps", blocks[1]), 0) << blocks[1] << Slurp(dir_ / "steps" / "recipe.out");
+  for (const char* name : {"table.csv", "model.json", "sweep.csv", "validate.csv",
+                           "pz_schedule.hpp", "schedule.fll", "timeseries_5kg_schedule.csv"}) {
+    EXPECT_EQ(Slurp(dir_ / "steps" / name), Slurp(dir_ / "r" / name)) << name;
   }
   EXPECT_TRUE(fs::exists(dir_ / "steps" / "figures" / "err_vs_pz.png"));
 }
