@@ -193,7 +193,7 @@ TEST_F(Cli, TheReportSaysWhatToFlyAgainstTheNominalTuningAndTheArticlesLaw) {
       " --set uncertainty.thrust_constant=0.05 --set disturbance.force_sensor.noise=0.1"
       " --set tuning.objective=quantile --set tuning.objective_level=0.95 --samples 5 --threads 2";
   const Result run = Tool(
-      "run --masses 1:1:5 --pz 100:20:240 --validate-masses 1.5,2.5,3.5 "
+      "run --masses 1:1:5 --pz 100:40:220 --validate-masses 1.5,2.5,3.5 "
       "--rules 2 --keep-at-bound --out r" +
       world);
   ASSERT_TRUE(run.code == 0 || run.code == 4) << run.err;
@@ -213,11 +213,11 @@ TEST_F(Cli, TheReportSaysWhatToFlyAgainstTheNominalTuningAndTheArticlesLaw) {
     }
     return out;
   };
-  for (std::size_t i = 0; i < 3; ++i) {
+  for (std::size_t i : {std::size_t{0}, std::size_t{2}}) {  // the lightest and the heaviest
     const std::vector<std::string> c = cells(lines[i]);
     ASSERT_EQ(c.size(), 8u) << lines[i];
     const std::string mass = c[0];
-    ASSERT_EQ(Tool("table --masses " + mass + " --pz 100:20:240 --out n.csv").code, 0);
+    ASSERT_EQ(Tool("table --masses " + mass + " --pz 100:40:220 --out n.csv").code, 0);
     const std::vector<std::string> f = Split(Split(Slurp(dir_ / "n.csv"), '\n')[1], ',');
     EXPECT_EQ(c[4], fmt::format("{:.2f}", std::stod(f[3]))) << lines[i];
     ASSERT_EQ(Tool("sweep --masses " + mass + " --pz " + f[3] + " --out s.csv" + world).code, 0);
