@@ -122,7 +122,7 @@ std::string ModelHash(const ScheduleModel& model) {
 }
 
 std::string ModelHash(const ScheduleSet& set) {
-  return set.gains.size() == 1 ? ModelHash(set.gains.front()) : HashText(SetToJson(set));
+  return HashText(SetToJson(set));  // a set of one gain writes its model's file
 }
 
 std::string ParseAcceptanceSummary(std::string_view text, AcceptanceSummary* out) {

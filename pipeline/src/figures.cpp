@@ -11,6 +11,7 @@
 #include "article_data.hpp"
 #include "tandemtune/model.hpp"
 #include "tandemtune/scenario_schema.hpp"
+#include "tandemtune/schedule.hpp"
 #include "tandemtune/simulator.hpp"
 #include "tandemtune/tables.hpp"
 #include "tandemtune/text.hpp"
@@ -48,31 +49,14 @@ class ErrZ final : public SampleObserver {
 // docs/robust.md: the fan chart's data. The nominal run and every sample at value `v` with the
 // schedule (a sample's at its m̂ when the schedule is on the payload mass), then per output sample
 // the quantiles over the samples (a sample that ended early counts as missing from then on).
-// The further gains of a schedule of several (FigureData::set) at value v.
-void SetFurtherGains(const ScheduleSet* set, double v, Scenario& s) {
-  if (set == nullptr) return;
-  for (std::size_t k = 1; k < set->gains.size(); ++k) {
-    FindParameter(set->gains[k].output_key)->set(s, set->gains[k].Evaluate(v));
-  }
-}
-
-std::string FanChart(const Scenario& base, const ScheduleModel& model, const ScheduleSet* set,
-                     const ParameterInfo& by, const ParameterInfo& gain, double v, StopToken stop,
-                     bool* stopped) {
+std::string FanChart(const Scenario& base, const GainSchedule& schedule, bool on_mass,
+                     const ParameterInfo& by, double v, StopToken stop, bool* stopped) {
   Scenario s = base;
   by.set(s, v);
-  gain.set(s, model.Evaluate(v));
-  SetFurtherGains(set, v, s);
+  schedule.Apply(v, s);
   const auto samples = static_cast<std::size_t>(s.monte_carlo.samples);
   const auto outputs =
       static_cast<std::size_t>(std::llround(s.simulation.horizon / s.simulation.output_step)) + 1;
-  GainSchedule schedule{{{&gain, [&model](double m) { return model.Evaluate(m); }}}};
-  for (std::size_t k = 1; set != nullptr && k < set->gains.size(); ++k) {
-    const ScheduleModel& g = set->gains[k];
-    schedule.gains.push_back(
-        {FindParameter(g.output_key), [&g](double m) { return g.Evaluate(m); }});
-  }
-  const bool on_mass = model.input_key == "payload.mass";
   std::vector<double> nominal(outputs, std::nan(""));
   std::vector<std::vector<double>> runs(samples, std::vector<double>(outputs, std::nan("")));
   Workspace workspace;
@@ -269,9 +253,12 @@ std::string WriteFigureData(const FigureData& data, const std::string& dir, Stop
     if (problem.empty()) problem = WriteFileAtomic(at("article_table3.csv"), a3);
   }
   if (!problem.empty()) return problem;
+  // Every gain of the schedule flown: P_Z's, and a schedule of several gains' further ones.
+  const ScheduleSet one{{model}};
+  const GainSchedule flown = FlownSchedule(data.set != nullptr ? *data.set : one);
   if (IsMonteCarlo(base)) {
-    const std::string fan =
-        FanChart(base, model, data.set, *by, *gain, WaveformMasses(model).back(), stop, stopped);
+    const std::string fan = FanChart(base, flown, model.input_key == "payload.mass", *by,
+                                     WaveformMasses(model).back(), stop, stopped);
     if (*stopped) return {};
     if (std::string p = WriteFileAtomic(at("robust_fan.csv"), fan); !p.empty()) return p;
   }
@@ -279,8 +266,11 @@ std::string WriteFigureData(const FigureData& data, const std::string& dir, Stop
     for (const char* kind : {"fixed", "schedule"}) {
       Scenario s = base;
       by->set(s, m);
-      gain->set(s, std::string(kind) == "fixed" ? data.fixed : model.Evaluate(m));
-      if (std::string(kind) == "schedule") SetFurtherGains(data.set, m, s);
+      if (std::string(kind) == "fixed") {
+        gain->set(s, data.fixed);
+      } else {
+        flown.Apply(m, s);
+      }
       const RunResult run = SimulateToCsv(s, at(TimeSeriesName(model, m, kind)), stop, &problem);
       if (!problem.empty()) return problem;
       if (run.status == RunStatus::kStopped) {

@@ -11,6 +11,7 @@
 #include "tandemtune/analyze.hpp"
 #include "tandemtune/hash.hpp"
 #include "tandemtune/scenario_yaml.hpp"
+#include "tandemtune/schedule.hpp"
 #include "tandemtune/spectrum.hpp"
 #include "tandemtune/text.hpp"
 #include "tandemtune/uncertainty.hpp"
@@ -303,6 +304,7 @@ ValidateJobResult RunValidateJob(const GridJob& job, const ScheduleSet& set,
   const bool monte_carlo = IsMonteCarlo(job.base);
   const std::size_t n = values.size();
   std::vector<Scenario> runs;
+  const GainSchedule schedule = FlownSchedule(set);
   result.rows.resize(values.size());
   for (std::size_t i = 0; i < values.size(); ++i) {
     ValidationRow& row = result.rows[i];
@@ -329,10 +331,7 @@ ValidateJobResult RunValidateJob(const GridJob& job, const ScheduleSet& set,
     by_axis.param->set(scenario, values[i]);
     gain_axis.param->set(scenario, fixed);
     runs.push_back(scenario);
-    gain_axis.param->set(scenario, row.schedule);
-    for (std::size_t k = 1; k < set.gains.size(); ++k) {
-      job.grid.axes()[k + 1].param->set(scenario, row.more_schedule[k - 1]);
-    }
+    schedule.Apply(values[i], scenario);
     runs.push_back(scenario);
   }
   stages::Context c = MakeContext(store, context, &s);
@@ -365,12 +364,6 @@ ValidateJobResult RunValidateJob(const GridJob& job, const ScheduleSet& set,
   }
   // docs/robust.md: with a mass estimate, each sample's schedule run takes its gains at the mass
   // the follower is told or reads, m̂_P, not the true one; the nominal run knows the mass.
-  GainSchedule schedule;
-  for (std::size_t k = 0; k < set.gains.size(); ++k) {
-    const ScheduleModel& g = set.gains[k];
-    schedule.gains.push_back(
-        {job.grid.axes()[k + 1].param, [&g](double m) { return g.Evaluate(m); }});
-  }
   std::vector<const GainSchedule*> schedules(runs.size(), nullptr);
   if (masses && FliesEstimatedMass(job.base)) {
     for (std::size_t i = 0; i < n; ++i) schedules[2 * i + 1] = &schedule;

@@ -277,7 +277,7 @@ RunFolderSummary RunFolder(const RunFolderOptions& o, const std::string& dir,
   }
   r.set = std::move(fitted.set);
   r.model = r.set.gains.front();
-  const std::string model_text = r.set.gains.size() == 1 ? ModelToJson(r.model) : SetToJson(r.set);
+  const std::string model_text = SetToJson(r.set);  // a set of one is ModelToJson's file
   write("model.json", model_text);
 
   stage(fmt::format("[3/6] validate at {} masses", o.validate_masses.size()));
@@ -316,23 +316,17 @@ RunFolderSummary RunFolder(const RunFolderOptions& o, const std::string& dir,
   // The exports after the validation, so that their provenance names its outcome (model.json
   // stays the fit's own, as `tandemtune fit` writes it).
   stage("[4/6] export the schedule: C++ header, .fis, .fll");
-  if (r.set.gains.size() == 1) {
-    ScheduleModel exported = r.model;
-    exported.provenance.acceptance = AcceptanceHeadline(r.validation.acceptance, "masses");
-    write("pz_schedule.hpp", ExportCppHeader(exported));
-    write("schedule.fis", ExportFis(exported));
-    write("schedule.fll", ExportFll(exported));
-  } else {  // one function per gain in the header, one output per gain in the .fis and .fll
-    ScheduleSet exported = r.set;
-    for (ScheduleModel& g : exported.gains) {
-      g.provenance.acceptance = AcceptanceHeadline(r.validation.acceptance, "masses");
-    }
-    ExportOptions options;
-    options.name = DefaultScheduleName(exported);  // as `export` names it
-    write("pz_schedule.hpp", ExportCppHeader(exported, options));
-    write("schedule.fis", ExportFis(exported, options));
-    write("schedule.fll", ExportFll(exported, options));
+  // A set of one gain exports as that gain's model does; several give one function or output
+  // per gain. Named as `export` names them.
+  ScheduleSet exported = r.set;
+  for (ScheduleModel& g : exported.gains) {
+    g.provenance.acceptance = AcceptanceHeadline(r.validation.acceptance, "masses");
   }
+  ExportOptions options;
+  options.name = DefaultScheduleName(exported);
+  write("pz_schedule.hpp", ExportCppHeader(exported, options));
+  write("schedule.fis", ExportFis(exported, options));
+  write("schedule.fll", ExportFll(exported, options));
 
   stage("[5/6] time series and curves for the figures");
   const FigureData data{&o.scenario, &r.model, o.fixed, r.set.gains.size() > 1 ? &r.set : nullptr};

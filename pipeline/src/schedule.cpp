@@ -192,4 +192,12 @@ std::string ParseFixedGain(const ScheduleModel& model, const std::optional<std::
   return "";
 }
 
+GainSchedule FlownSchedule(const ScheduleSet& set) {
+  GainSchedule flown;
+  for (const ScheduleModel& g : set.gains) {
+    flown.gains.push_back({FindParameter(g.output_key), [&g](double m) { return g.Evaluate(m); }});
+  }
+  return flown;
+}
+
 }  // namespace tandemtune

@@ -53,8 +53,8 @@ struct AcceptanceSummary {
   std::string model_hash;
 };
 
-/// The hash a verdict names its model by: HashText(ModelToJson(model)); for a set, its one gain's,
-/// or HashText(SetToJson(set)) for a set of several gains.
+/// The hash a verdict names its model by: HashText of its model file's text (ModelToJson, or
+/// SetToJson for a set, which for one gain is the same file).
 std::string ModelHash(const ScheduleModel& model);
 std::string ModelHash(const ScheduleSet& set);
 

@@ -13,6 +13,7 @@
 #include "tandemtune/scenario.hpp"
 #include "tandemtune/schedule_model.hpp"
 #include "tandemtune/ts_fit.hpp"
+#include "tandemtune/uncertainty.hpp"
 
 namespace tandemtune {
 
@@ -49,5 +50,9 @@ std::string ParseFixedGain(const ScheduleModel& model, const std::optional<std::
 /// hash differs), naming `flag`: the schedule is then validated off its design point.
 std::string DesignPointWarning(const ScheduleModel& model, const Scenario& scenario,
                                std::string_view flag);
+
+/// Every gain of `set` as the closed loop flies it (uncertainty.hpp): each output key's parameter
+/// and its schedule's Evaluate. It refers to `set`, which must outlive it.
+GainSchedule FlownSchedule(const ScheduleSet& set);
 
 }  // namespace tandemtune
