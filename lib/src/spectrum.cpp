@@ -1,10 +1,16 @@
 #include "tandemtune/spectrum.hpp"
 
+#include <fmt/format.h>
+
 #include <Eigen/Eigenvalues>
 #include <algorithm>
 #include <cmath>
 #include <cstring>
+#include <map>
 #include <memory>
+#include <mutex>
+#include <numbers>
+#include <tuple>
 
 #include "tandemtune/integrators.hpp"
 
@@ -245,6 +251,80 @@ double GuardedRk4Step(const Spectrum& spectrum, double h_max, double horizon, do
   const double shrink = std::exp2(-1.0 / 8.0);
   for (int i = 0; i < 400 && !keeps_verdicts(h); ++i) h *= shrink;
   return h;
+}
+
+namespace {
+
+int NeutralModes(const Spectrum& spectrum, double tolerance) {
+  int neutral = 0;
+  for (const std::complex<double>& l : spectrum.values()) neutral += std::abs(l) < tolerance;
+  return neutral;
+}
+
+// The neutral modes of the scenario's composition at the embedded defaults: the structure's own
+// (positions nothing holds, the quaternion's norm, the far end's held states). Computed once per
+// composition and tolerance.
+int StructuralNeutralModes(const Scenario& scenario, double tolerance) {
+  Scenario defaults;
+  defaults.simulation.coupling = scenario.simulation.coupling;
+  defaults.follower.law = scenario.follower.law;
+  defaults.follower.far_end_axes = scenario.follower.far_end_axes;
+  defaults.grip.kind = scenario.grip.kind;
+  using Key = std::tuple<Coupling, FollowerLawKind, AxisSet, GripKind, double>;
+  static std::mutex lock;
+  static std::map<Key, int> known;
+  const Key key{defaults.simulation.coupling, defaults.follower.law, defaults.follower.far_end_axes,
+                defaults.grip.kind, tolerance};
+  {
+    const std::lock_guard<std::mutex> hold(lock);
+    if (const auto it = known.find(key); it != known.end()) return it->second;
+  }
+  const int neutral = NeutralModes(HoverSpectrum(BuildModel(defaults)), tolerance);
+  const std::lock_guard<std::mutex> hold(lock);
+  known.emplace(key, neutral);
+  return neutral;
+}
+
+}  // namespace
+
+ModeSummary LinearModes(const Scenario& scenario, double tolerance, bool keep_eigenvalues) {
+  const Model model = BuildModel(scenario);
+  const Spectrum spectrum = HoverSpectrum(model);
+  ModeSummary s;
+  s.states = static_cast<int>(spectrum.size);
+  s.rightmost_real = -HUGE_VAL;
+  for (const std::complex<double>& l : spectrum.values()) {
+    const double magnitude = std::abs(l);
+    if (!std::isfinite(magnitude)) continue;
+    s.fastest = std::max(s.fastest, magnitude);
+    if (keep_eigenvalues) {
+      s.real.push_back(l.real());
+      s.imag.push_back(l.imag());
+    }
+    if (magnitude < tolerance) {
+      ++s.neutral;
+      continue;
+    }
+    // The right-most mode; of a conjugate pair, the one with Im λ >= 0.
+    if (l.real() > s.rightmost_real || (l.real() == s.rightmost_real && l.imag() > 0)) {
+      s.rightmost_real = l.real();
+      s.rightmost_hz = std::abs(l.imag()) / (2.0 * std::numbers::pi);
+      s.rightmost_damping = -l.real() / magnitude;
+    }
+  }
+  if (!spectrum.trusted) {
+    s.untrusted = "a non-finite Jacobian entry or no convergence of the eigenvalues";
+    return s;
+  }
+  const int structural = StructuralNeutralModes(scenario, tolerance);
+  if (s.neutral > structural) {
+    s.untrusted =
+        fmt::format("{} neutral modes where the composition has {}", s.neutral, structural);
+    return s;
+  }
+  s.trusted = true;
+  s.stable = !HasGrowingMode(spectrum, tolerance);
+  return s;
 }
 
 }  // namespace tandemtune
