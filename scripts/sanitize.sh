@@ -11,4 +11,17 @@ cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=None -DCMAKE_CXX_FLAGS=-O1 -DTAN
 cmake --build "$build" -j "$(nproc)"
 export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:halt_on_error=1"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
-ctest --test-dir "$build" --output-on-failure -j "$(nproc)"
+# The end-to-end tests that take longest under the sanitizers run in the Release suite only: whole
+# runs with figures (smaller runs of run, validate and tune-schedule stay here), the study, the two
+# benchmarks, the installed-package build (no sanitized code), the physical calibration (the paper
+# coupling's stay here) and the safety suite again in a deep TMPDIR. Together they took half of this
+# suite's time; what only they reach here is the study, the benchmarks and the report's what-to-fly
+# comparison.
+long='^(deep_tmpdir\.safety_test|Calibrate\.WorksOnThePhysicalCouplingAndWithDisturbancesOnAFixedSeed'
+long+='|Cli\.(TheDefaultSchedulePassesAndTheMassesOutsideItsDomainAreNotCounted'
+long+='|TheReportSaysWhatToFlyAgainstTheNominalTuningAndTheArticlesLaw|TheReportsRecipesReproduceTheRunsBytes'
+long+='|BenchReportsThroughputAndTheFastPathsAccuracy|TheFittedScheduleFliesNearTheOptimumAtEveryValidationMass'
+long+='|TheInstalledPackageWorksFromASeparateProject|TheArticleIsComparedOnlyWithTheArticlesScenario'
+long+='|TheStudyRunsEveryLawAndGripAndComparesThemInOneTable'
+long+='|ThePhysicalBenchReportsEveryIntegratorAgainstTheTightReference))$'
+ctest --test-dir "$build" --output-on-failure -j "$(nproc)" -E "$long"
