@@ -70,6 +70,8 @@ tandemtune_cli_test(sweep_cli_test sweep_cli_test.cpp)
 tandemtune_cli_test(robust_cli_test robust_cli_test.cpp)
 tandemtune_cli_test(multigain_cli_test multigain_cli_test.cpp)
 target_link_libraries(multigain_cli_test PRIVATE tandemtune::pipeline)
+tandemtune_cli_test(tuning_limits_test tuning_limits_test.cpp)
+target_link_libraries(tuning_limits_test PRIVATE tandemtune::pipeline)
 target_link_libraries(robust_cli_test PRIVATE tandemtune::pipeline)
 
 # Exporters against the in-memory model, the compiled header and the real fuzzylite CLI.

@@ -182,6 +182,11 @@ TEST(Acceptance, EachRuleNamesItsNumbersAndTheLimit) {
   EXPECT_EQ(AcceptanceReasons(row, p, s),
             "8 of 10 samples end ok: the 90th percentile of peak |Err_z| over the samples is not "
             "finite");
+  // A failed sample above the quantile leaves it finite, and still fails the case.
+  row.err_schedule = 0.02;
+  EXPECT_EQ(AcceptanceReasons(row, p, s), "2 of 10 samples do not end ok");
+  p.samples_ok = 10;
+  EXPECT_EQ(AcceptanceReasons(row, p, s), "");
 }
 
 // A study case says "carries the beam" only when its schedule passed the acceptance; a case whose

@@ -7,6 +7,7 @@
 #include <nlopt.hpp>
 
 #include "tandemtune/sweep.hpp"
+#include "tandemtune/tuning_limits.hpp"
 
 namespace tandemtune {
 namespace {
@@ -37,8 +38,11 @@ struct Objective {
       return kInf;
     }
     ++evals;
-    const double value =
-        p.status == RunStatus::kOk && std::isfinite(p.objective) ? p.objective : kInf;
+    // tuning_limits.hpp: a point that breaks an acceptance limit is no better than a failed run;
+    // stability at hover is checked only where the point would become the best.
+    double value = p.status == RunStatus::kOk && std::isfinite(p.objective) ? p.objective : kInf;
+    if (value < kInf && ResultBreach(p, s) != Breach::kNone) value = kInf;
+    if (value < best && UnstableAtHover(s)) value = kInf;
     if (value < best) {
       best = value;
       best_x = x;

@@ -5,6 +5,8 @@
 #include <cmath>
 #include <mutex>
 
+#include "tandemtune/tuning_limits.hpp"
+
 namespace tandemtune {
 
 const char* ToString(RowStatus status) {
@@ -21,6 +23,8 @@ const char* ToString(RowStatus status) {
       return "tilted";
     case RowStatus::kStalled:
       return "stalled";
+    case RowStatus::kInfeasible:
+      return "infeasible";
   }
   return "?";
 }
@@ -38,12 +42,14 @@ std::size_t GridArgmin(std::span<const double> objectives) {
 
 namespace {
 
-// The grid argmin of a row's points, or their status when none is finite (failed if a solver
-// failed, else diverged).
-std::size_t RowArgmin(std::span<const PointResult> points, std::vector<double>& objectives,
-                      RowStatus* status) {
+// The grid argmin of a row's points among those meeting the acceptance limits (tuning_limits.hpp),
+// or their status when none does: infeasible when some point has a finite objective but breaks a
+// limit, else failed if a solver failed, else diverged, tilted, stalled. The hover check, the only
+// costly one, is made at the candidates only, from the best objective up.
+std::size_t RowArgmin(std::span<const PointResult> points, const RowLimits& limits,
+                      std::vector<double>& objectives, RowStatus* status) {
   objectives.resize(points.size());
-  bool failed = false, diverged = false, tilted = false, stalled = false;
+  bool failed = false, diverged = false, tilted = false, stalled = false, breached = false;
   for (std::size_t i = 0; i < points.size(); ++i) {
     objectives[i] = points[i].objective;
     const RunStatus s = points[i].status;
@@ -51,10 +57,23 @@ std::size_t RowArgmin(std::span<const PointResult> points, std::vector<double>& 
     diverged = diverged || s == RunStatus::kDiverged;
     tilted = tilted || s == RunStatus::kTilted;
     stalled = stalled || s == RunStatus::kStalled;
+    if (limits.base != nullptr && std::isfinite(objectives[i]) &&
+        ResultBreach(points[i], *limits.base) != Breach::kNone) {
+      objectives[i] = HUGE_VAL;
+      breached = true;
+    }
+  }
+  std::size_t best = GridArgmin(objectives);
+  if (limits.unstable_at_hover) {
+    for (; best < objectives.size(); best = GridArgmin(objectives)) {
+      if (!limits.unstable_at_hover(best)) break;
+      objectives[best] = HUGE_VAL;
+      breached = true;
+    }
   }
   // Without a finite objective (an ok nominal run whose samples failed counts as diverged).
-  const std::size_t best = GridArgmin(objectives);
   *status = best < objectives.size() ? RowStatus::kOk
+            : breached               ? RowStatus::kInfeasible
             : failed                 ? RowStatus::kFailed
             : diverged               ? RowStatus::kDiverged
             : tilted                 ? RowStatus::kTilted
@@ -65,10 +84,28 @@ std::size_t RowArgmin(std::span<const PointResult> points, std::vector<double>& 
 
 }  // namespace
 
-GridOptimum FindGridOptimum(std::span<const double> gains, std::span<const PointResult> column) {
+RowLimits LimitsOfRow(const Scenario& base, const SweepGrid& grid, double by) {
+  RowLimits limits;
+  limits.base = &base;
+  Scenario row = base;
+  grid.axes()[0].param->set(row, by);
+  limits.unstable_at_hover = [row, &grid](std::size_t point) {
+    Scenario at = row;
+    for (std::size_t a = grid.axes().size(); a-- > 1;) {
+      const SweepAxis& axis = grid.axes()[a];
+      axis.param->set(at, axis.values[point % axis.values.size()]);
+      point /= axis.values.size();
+    }
+    return UnstableAtHover(at);
+  };
+  return limits;
+}
+
+GridOptimum FindGridOptimum(std::span<const double> gains, std::span<const PointResult> column,
+                            const RowLimits& limits) {
   GridOptimum g;
   std::vector<double> objectives;
-  const std::size_t best = RowArgmin(column, objectives, &g.status);
+  const std::size_t best = RowArgmin(column, limits, objectives, &g.status);
   if (best == objectives.size()) return g;
   g.gain_grid = gains[best];
   g.err_grid = objectives[best];
@@ -82,10 +119,11 @@ GridOptimum FindGridOptimum(std::span<const double> gains, std::span<const Point
 }
 
 JointGridOptimum FindJointGridOptimum(std::span<const SweepAxis> gain_axes,
-                                      std::span<const PointResult> block) {
+                                      std::span<const PointResult> block, const RowLimits& limits) {
   JointGridOptimum g;
   std::vector<double> objectives;
-  const std::size_t best = RowArgmin(block, objectives, &g.status);  // ties: the lowest index
+  // ties: the lowest index
+  const std::size_t best = RowArgmin(block, limits, objectives, &g.status);
   if (best == objectives.size()) return g;
   g.err_grid = objectives[best];
   g.error_grid = block[best].error;
@@ -119,7 +157,8 @@ TableRow RefineJointRow(const Scenario& base, const SweepGrid& grid, double by,
   const std::span<const SweepAxis> gain_axes = std::span(grid.axes()).subspan(1);
   TableRow row;
   row.by = by;
-  const JointGridOptimum optimum = FindJointGridOptimum(gain_axes, block);
+  const JointGridOptimum optimum =
+      FindJointGridOptimum(gain_axes, block, LimitsOfRow(base, grid, by));
   row.status = optimum.status;
   if (!HasOptimum(optimum.status)) return row;
   row.gain_grid = optimum.gains[0];

@@ -7,6 +7,7 @@
 #include "tandemtune/hash.hpp"
 #include "tandemtune/model_json.hpp"
 #include "tandemtune/simulator.hpp"
+#include "tandemtune/tuning_limits.hpp"
 
 namespace tandemtune {
 
@@ -29,10 +30,15 @@ std::string AcceptanceReasons(const ValidationRow& row, const PointResult& sched
     phrases.push_back(fmt::format("{} of {} samples end ok: the {} is not finite",
                                   schedule.samples_ok, schedule.samples, judged));
   }
+  // Every sample must end ok, also where the aggregate stays finite (a quantile below the
+  // failures).
+  if (std::isfinite(row.err_schedule) && schedule.samples_ok < schedule.samples) {
+    phrases.push_back(fmt::format("{} of {} samples do not end ok",
+                                  schedule.samples - schedule.samples_ok, schedule.samples));
+  }
   // docs/model.md §12 (M59): growth judged where the last quarter's error is more than round-off.
   const Metrics& m = schedule.metrics;
-  if (row.status_schedule == RunStatus::kOk && m.tail_peak > 0.01 * a.max_error &&
-      m.growth > a.max_growth) {
+  if (row.status_schedule == RunStatus::kOk && EnvelopeGrows(m, a)) {
     phrases.push_back(
         fmt::format("its error's envelope grows by {:.3g} over the horizon's last quarter > "
                     "acceptance.max_growth {}",

@@ -206,7 +206,7 @@ std::string DecodeRow(std::string_view record, std::size_t rows, std::size_t* ro
   }
   bool known = false;
   for (RowStatus s : {RowStatus::kOk, RowStatus::kAtBound, RowStatus::kDiverged, RowStatus::kFailed,
-                      RowStatus::kTilted, RowStatus::kStalled}) {
+                      RowStatus::kTilted, RowStatus::kStalled, RowStatus::kInfeasible}) {
     if (f[2] == ToString(s)) {
       r->status = s;
       known = true;
@@ -240,8 +240,9 @@ std::string CheckRefined(const TableRow& r, int max_evals) {
 }  // namespace
 
 std::string CheckJointRow(const TableRow& r, std::span<const SweepAxis> gain_axes,
-                          std::span<const PointResult> block, int max_evals) {
-  const JointGridOptimum grid = FindJointGridOptimum(gain_axes, block);
+                          std::span<const PointResult> block, int max_evals,
+                          const RowLimits& limits) {
+  const JointGridOptimum grid = FindJointGridOptimum(gain_axes, block, limits);
   if (r.status != grid.status) {
     return fmt::format("status {} where the grid gives {}", ToString(r.status),
                        ToString(grid.status));
@@ -267,9 +268,9 @@ std::string CheckJointRow(const TableRow& r, std::span<const SweepAxis> gain_axe
 }
 
 std::string CheckRow(const TableRow& r, std::span<const double> gains,
-                     std::span<const PointResult> column, int max_evals) {
+                     std::span<const PointResult> column, int max_evals, const RowLimits& limits) {
   const SweepAxis axis{nullptr, std::vector<double>(gains.begin(), gains.end())};
-  return CheckJointRow(r, std::span(&axis, 1), column, max_evals);
+  return CheckJointRow(r, std::span(&axis, 1), column, max_evals, limits);
 }
 
 }  // namespace tandemtune

@@ -191,8 +191,9 @@ RowStage Refine(const Scenario& base, const SweepGrid& grid, std::span<const Poi
     if (why.empty()) {
       r->by = by[*row];
       const auto points = sweep.subspan(*row * block, block);
-      why = gain_axes.size() == 1 ? CheckRow(*r, gains, points, refine.max_evals)
-                                  : CheckJointRow(*r, gain_axes, points, refine.max_evals);
+      const RowLimits limits = LimitsOfRow(base, grid, r->by);
+      why = gain_axes.size() == 1 ? CheckRow(*r, gains, points, refine.max_evals, limits)
+                                  : CheckJointRow(*r, gain_axes, points, refine.max_evals, limits);
     }
     return why;
   };

@@ -2,7 +2,7 @@
 // optimum (the peak switches between two lobes of the waveform), so the method is derivative-free
 // and does not build a smooth model: NLopt's bounded Nelder–Mead (LN_NELDERMEAD), see
 // docs/optimize.md for the comparison that chose it. A run that is not ok counts as +inf, worse
-// than any finite result.
+// than any finite result, and so does a point that breaks an acceptance limit (tuning_limits.hpp).
 #pragma once
 
 #include <span>

@@ -21,7 +21,9 @@ namespace tandemtune {
 /// gain range, so the true optimum may lie outside it); without an ok run at any gain, why: failed
 /// (a solver failure), else diverged (some run diverged), else tilted (the physical beam tipped
 /// beyond acceptance.max_tilt), else stalled (the leader did not climb) (docs/model.md §12).
-enum class RowStatus { kOk, kAtBound, kDiverged, kFailed, kTilted, kStalled };
+/// infeasible: some gain has a finite objective, but every such gain breaks an acceptance limit
+/// that tuning enforces (tuning_limits.hpp; docs/optimize.md).
+enum class RowStatus { kOk, kAtBound, kDiverged, kFailed, kTilted, kStalled, kInfeasible };
 const char* ToString(RowStatus status);
 /// Whether a row with this status has an optimum whose numbers mean something (ok, or at_bound:
 /// a bound at an end of the gain range).
@@ -51,17 +53,31 @@ struct TableRow {
 /// Index of the smallest finite value (ties: the lowest index), or values.size() if none is finite.
 std::size_t GridArgmin(std::span<const double> objectives);
 
+/// What a row's optimum must meet beyond a finite objective (tuning_limits.hpp): the acceptance
+/// limits of `base` that its results show (nullptr: none, the bare argmin), and stability at hover
+/// at a point of the row's block (by its index there; empty: not checked), checked at the
+/// candidates only, from the best up.
+struct RowLimits {
+  const Scenario* base = nullptr;
+  std::function<bool(std::size_t)> unstable_at_hover;
+};
+/// The limits of the row at `by` of `grid` (from MakeTableGrid) with `base`'s acceptance limits.
+/// It refers to `base` and `grid`, which must outlive it.
+RowLimits LimitsOfRow(const Scenario& base, const SweepGrid& grid, double by);
+
 /// The grid half of a row, from its column of grid results (one per gain, gains strictly
 /// ascending): the argmin, its metric, the bracket the refinement searches (the two grid
 /// neighbours; at an end of the range, the end and its one neighbour, docs/optimize.md) and the
-/// status (at_bound at an end; diverged or failed when no gain gave a finite metric).
+/// status (at_bound at an end; diverged or failed when no gain gave a finite metric; infeasible
+/// when none that did meets `limits`).
 struct GridOptimum {
   RowStatus status = RowStatus::kFailed;
   double gain_grid = 0.0, err_grid = 0.0;  ///< 0 unless ok/at_bound
   double error_grid = 0.0;                 ///< the error there (PointResult::error)
   double lower = 0.0, upper = 0.0;         ///< the bracket [the gain's unit]
 };
-GridOptimum FindGridOptimum(std::span<const double> gains, std::span<const PointResult> column);
+GridOptimum FindGridOptimum(std::span<const double> gains, std::span<const PointResult> column,
+                            const RowLimits& limits = {});
 
 /// The same over several gains: `block` holds one row's points, row-major over `gain_axes` (the
 /// grid's axes after the first). The argmin's gains, each gain's bracket (its two grid neighbours,
@@ -73,7 +89,8 @@ struct JointGridOptimum {
   double error_grid = 0.0;  ///< the error there (PointResult::error)
 };
 JointGridOptimum FindJointGridOptimum(std::span<const SweepAxis> gain_axes,
-                                      std::span<const PointResult> block);
+                                      std::span<const PointResult> block,
+                                      const RowLimits& limits = {});
 
 /// Refines one row: at the value `by` of `grid`'s first axis, the gain (its second axis) from its
 /// column of grid results; with more axes, every gain jointly from the row's block of results

@@ -19,10 +19,10 @@
 namespace tandemtune {
 
 /// Why the schedule's case at one value fails the limits: "" when it passes. Phrases joined by
-/// "; ": its nominal run's status when not ok, the judged error over acceptance.max_error, the
-/// envelope's growth over acceptance.max_growth (where the last quarter's peak exceeds 1 % of
-/// max_error), a growing mode at hover. `schedule` is the case's point (its error, samples and
-/// nominal metrics).
+/// "; ": its nominal run's status when not ok, the judged error over acceptance.max_error, Monte
+/// Carlo samples that do not end ok (also where the aggregate stays finite), the envelope's growth
+/// over acceptance.max_growth (where the last quarter's peak exceeds 1 % of max_error), a growing
+/// mode at hover. `schedule` is the case's point (its error, samples and nominal metrics).
 std::string AcceptanceReasons(const ValidationRow& row, const PointResult& schedule,
                               const Scenario& scenario);
 

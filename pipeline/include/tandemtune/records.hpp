@@ -41,13 +41,15 @@ std::string DecodeRow(std::string_view record, std::size_t rows, std::size_t* ro
                       std::size_t gains = 1);
 
 /// Checks a decoded row against the grid results of its mass (gains ascending) and the refinement's
-/// limits: the grid optimum and its status must be the column's, the refined optimum inside the
-/// searched bracket, its metric finite and no worse than the grid's, the evaluations within
-/// max_evals. "" or why not.
+/// limits: the grid optimum under `limits` (table.hpp's LimitsOfRow) and its status must be the
+/// column's, the refined optimum inside the searched bracket, its metric finite and no worse than
+/// the grid's, the evaluations within max_evals. "" or why not.
 std::string CheckRow(const TableRow& r, std::span<const double> gains,
-                     std::span<const PointResult> column, int max_evals);
+                     std::span<const PointResult> column, int max_evals,
+                     const RowLimits& limits = {});
 /// The same for a table of several gains, from the row's block of grid results.
 std::string CheckJointRow(const TableRow& r, std::span<const SweepAxis> gain_axes,
-                          std::span<const PointResult> block, int max_evals);
+                          std::span<const PointResult> block, int max_evals,
+                          const RowLimits& limits = {});
 
 }  // namespace tandemtune
