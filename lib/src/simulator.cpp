@@ -15,6 +15,27 @@
 #include "tandemtune/spectrum.hpp"
 
 namespace tandemtune {
+
+// run_steps.hpp: here, compiled for the baseline instruction set.
+Metrics ToMetrics(const ErrorAccumulator<double>& a, bool effort, std::size_t outputs) {
+  constexpr double nan = std::numeric_limits<double>::quiet_NaN();
+  Metrics m;
+  m.peak_abs = a.peak;
+  m.max = a.max;
+  m.min = a.min;
+  m.rms = a.count > 0 ? std::sqrt(a.sum_squares / static_cast<double>(a.count)) : nan;
+  m.iae = a.iae;
+  m.final_value = a.final;
+  if (effort && a.count > 0) {
+    m.effort = std::sqrt(a.effort_squares / static_cast<double>(4 * a.count));
+  }
+  if (outputs >= 8) {
+    m.tail_peak = a.last_quarter;
+    if (a.third_quarter > 0.0) m.growth = a.last_quarter / a.third_quarter;
+  }
+  return m;
+}
+
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();

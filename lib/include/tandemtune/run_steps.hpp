@@ -91,24 +91,9 @@ void ForEachValue(const ErrorAccumulator<A>& from, ErrorAccumulator<B>& to, F&& 
 }
 
 /// The metrics of a finished run from its accumulator (one lane's, for a batch); `effort`: it
-/// accumulated the effort; the tilt is the caller's.
-inline Metrics ToMetrics(const ErrorAccumulator<double>& a, bool effort, std::size_t outputs) {
-  constexpr double nan = std::numeric_limits<double>::quiet_NaN();
-  Metrics m;
-  m.peak_abs = a.peak;
-  m.max = a.max;
-  m.min = a.min;
-  m.rms = a.count > 0 ? std::sqrt(a.sum_squares / static_cast<double>(a.count)) : nan;
-  m.iae = a.iae;
-  m.final_value = a.final;
-  if (effort && a.count > 0) {
-    m.effort = std::sqrt(a.effort_squares / static_cast<double>(4 * a.count));
-  }
-  if (outputs >= 8) {
-    m.tail_peak = a.last_quarter;
-    if (a.third_quarter > 0.0) m.growth = a.last_quarter / a.third_quarter;
-  }
-  return m;
-}
+/// accumulated the effort; the tilt is the caller's. Not inline: defined in simulator.cpp with the
+/// baseline instruction set, so that a batch kernel compiled for another one (batch_<isa>.cpp)
+/// emits no copy of it the linker could keep for the whole program.
+Metrics ToMetrics(const ErrorAccumulator<double>& a, bool effort, std::size_t outputs);
 
 }  // namespace tandemtune
