@@ -1,5 +1,6 @@
 # libFuzzer harnesses of the readers. Configured only with -DTANDEMTUNE_FUZZ=ON and
-# clang (scripts/fuzz.sh does both); every library is then built with coverage, ASan and UBSan.
+# clang (scripts/sanitize.sh does both, with TANDEMTUNE_SANITIZE beside it); every library is then
+# built with coverage, ASan and UBSan.
 foreach(harness scenario table model checkpoint calibrate_target frontend)
   add_executable(fuzz_${harness} fuzz_${harness}.cpp)
   target_link_libraries(fuzz_${harness} PRIVATE tandemtune::core tandemtune::fit)

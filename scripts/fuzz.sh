@@ -1,15 +1,15 @@
 #!/usr/bin/env bash
-# Builds the libFuzzer harnesses with clang (ASan + UBSan) and runs each for a bounded time on a copy
-# of the seed corpus in tests/fuzz_corpus/. Usage: scripts/fuzz.sh [seconds per harness, default 60]
-# A failing input is saved as build-fuzz/<harness>-crash-* and fails the script; reproduce it with
-#   build-fuzz/fuzz/fuzz_<harness> build-fuzz/<harness>-crash-<hash>
+# Runs each libFuzzer harness for a bounded time on a copy of the seed corpus in tests/fuzz_corpus/.
+# The harnesses are built by scripts/sanitize.sh (clang, ASan + UBSan, coverage), in its build
+# folder ${TANDEMTUNE_SANITIZE_BUILD_DIR:-build-asan}; after it, nothing is rebuilt.
+# Usage: scripts/fuzz.sh [seconds per harness, default 60]
+# A failing input is saved as build-asan/<harness>-crash-* and fails the script; reproduce it with
+#   build-asan/fuzz/fuzz_<harness> build-asan/<harness>-crash-<hash>
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
-build="${TANDEMTUNE_FUZZ_BUILD_DIR:-$root/build-fuzz}"
+build="${TANDEMTUNE_SANITIZE_BUILD_DIR:-$root/build-asan}"
 seconds="${1:-60}"
-"$root/scripts/install-deps.sh"
-CC=clang CXX=clang++ cmake -S "$root" -B "$build" -DCMAKE_BUILD_TYPE=RelWithDebInfo -DTANDEMTUNE_FUZZ=ON >/dev/null
-cmake --build "$build" -j "$(nproc)" >/dev/null
+"$root/scripts/sanitize.sh" --build-only >/dev/null
 failed=0
 for harness in scenario table model checkpoint calibrate_target frontend; do
   corpus="$build/corpus/$harness"

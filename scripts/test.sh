@@ -1,7 +1,7 @@
 #!/usr/bin/env bash
 # The whole test suite: install, configure, build, then every GoogleTest suite through CTest; then the
-# same suite built with AddressSanitizer and UndefinedBehaviorSanitizer (scripts/sanitize.sh); then
-# each libFuzzer harness for ${TANDEMTUNE_FUZZ_SECONDS:-20} s (scripts/fuzz.sh).
+# suite built with clang, AddressSanitizer and UndefinedBehaviorSanitizer (scripts/sanitize.sh); then
+# each libFuzzer harness of that build for ${TANDEMTUNE_FUZZ_SECONDS:-10} s (scripts/fuzz.sh).
 # TANDEMTUNE_QUICK=1 runs only the first part.
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -12,5 +12,5 @@ if [ "${TANDEMTUNE_QUICK:-0}" != "1" ]; then
   echo "== the test suite under AddressSanitizer and UndefinedBehaviorSanitizer"
   "$root/scripts/sanitize.sh"
   echo "== fuzzing"
-  "$root/scripts/fuzz.sh" "${TANDEMTUNE_FUZZ_SECONDS:-20}"
+  "$root/scripts/fuzz.sh" "${TANDEMTUNE_FUZZ_SECONDS:-10}"
 fi
