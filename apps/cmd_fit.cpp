@@ -10,6 +10,7 @@
 #include "commands.hpp"
 #include "long_run.hpp"
 #include "tandemtune/acceptance.hpp"
+#include "tandemtune/controller_export.hpp"
 #include "tandemtune/exporters.hpp"
 #include "tandemtune/model_json.hpp"
 #include "tandemtune/scenario_yaml.hpp"
@@ -121,6 +122,9 @@ Action RegisterExportCommand(CLI::App& app) {
     std::vector<std::string> nan_output;
     std::optional<std::string> acceptance;
     ExportOptions exported;
+    std::optional<std::string> controller, scenario;
+    std::vector<std::string> sets;
+    ControllerExportOptions law;
   };
   auto o = std::make_shared<Options>();
   CLI::App* cmd =
@@ -138,13 +142,26 @@ Action RegisterExportCommand(CLI::App& app) {
                   "What a NaN input returns in the exported files: VALUE (a model of one gain) or "
                   "KEY=VALUE per gain (KEY the gain's scenario key), inside the table's gain range "
                   "(default: the output at the domain's lower end)");
+  cmd->add_option("--controller", o->controller,
+                  "Self-contained C++11 header with the follower's whole law discretised at "
+                  "--rate, its gains scheduled by the model (docs/controller.md)");
+  cmd->add_option("--rate", o->law.rate_hz, "The controller's sample rate [Hz]")
+      ->capture_default_str();
+  cmd->add_option("--scenario", o->scenario,
+                  "With --controller: the scenario whose law it is (default: the embedded one)");
+  cmd->add_option("--set", o->sets,
+                  "With --controller: override one scenario parameter: key=value");
   cmd->add_option("--acceptance", o->acceptance,
                   "The summary of this model's validation (validate.csv.summary.json): the exports "
                   "name its acceptance outcome (default: not validated)");
   return [o, cmd]() {
     if (!cmd->parsed()) return -1;
-    if (!o->header && !o->fis && !o->fll) {
-      throw InputError("export: give at least one of --header, --fis, --fll");
+    if (!o->header && !o->fis && !o->fll && !o->controller) {
+      throw InputError("export: give at least one of --header, --fis, --fll, --controller");
+    }
+    if (!o->controller && (o->scenario || !o->sets.empty())) {
+      throw InputError(
+          fmt::format("{}: only with --controller", o->scenario ? "--scenario" : "--set"));
     }
     if (o->name) {
       o->exported.name = *o->name;
@@ -184,19 +201,46 @@ Action RegisterExportCommand(CLI::App& app) {
     if (o->fis) {
       if (std::string p = FisUnsupported(set); !p.empty()) throw InputError("--fis: " + p);
     }
+    std::string controller_text;
+    if (o->controller) {
+      std::vector<Override> overrides;
+      for (const std::string& text : o->sets) overrides.push_back(ParseSetOption(text));
+      const Scenario scenario = LoadScenario(o->scenario, overrides);
+      o->law.single_precision = o->exported.single_precision;
+      if (o->name) o->law.name = *o->name;
+      if (const ControllerExportProblem p =
+              ExportController(scenario, set, o->law, &controller_text)) {
+        // The request's fields as this command spells them.
+        const std::string flag = p.field == "rate_hz" ? "--rate: "
+                                 : p.field == "name"  ? "--name: "
+                                 : p.field == "model" ? "--model: "
+                                                      : "--scenario: ";
+        throw InputError(flag + p.message);
+      }
+      if (o->law.rate_hz < RecommendedControllerRate(scenario)) {
+        Warn(
+            fmt::format("--rate {} Hz leaves the law's fastest filter fewer than two samples per "
+                        "time constant; {:.4g} Hz or more keeps its discretisation close to the "
+                        "continuous law (docs/controller.md)",
+                        o->law.rate_hz, RecommendedControllerRate(scenario)));
+      }
+    }
     std::vector<std::pair<std::string, std::string>> outputs;  // flag, path
+    if (o->controller) outputs.emplace_back("--controller", *o->controller);
     if (o->header) outputs.emplace_back("--header", *o->header);
     if (o->fis) outputs.emplace_back("--fis", *o->fis);
     if (o->fll) outputs.emplace_back("--fll", *o->fll);
     IoPlan plan;
     plan.AddInput("--model", o->model);
     if (o->acceptance) plan.AddInput("--acceptance", *o->acceptance);
+    if (o->scenario) plan.AddInput("--scenario", *o->scenario);
     for (const auto& [flag, path] : outputs) plan.AddOutput(flag, path);
     CheckPlan(plan);
     for (const auto& [flag, path] : outputs) {
-      const std::string text = flag == "--header" ? ExportCppHeader(set, o->exported)
-                               : flag == "--fis"  ? ExportFis(set, o->exported)
-                                                  : ExportFll(set, o->exported);
+      const std::string text = flag == "--controller" ? controller_text
+                               : flag == "--header"   ? ExportCppHeader(set, o->exported)
+                               : flag == "--fis"      ? ExportFis(set, o->exported)
+                                                      : ExportFll(set, o->exported);
       WriteOutput(path, text);
       std::cout << fmt::format("wrote {}\n", EchoPath(path));
     }

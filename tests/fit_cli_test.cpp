@@ -130,8 +130,9 @@ INSTANTIATE_TEST_SUITE_P(
             "export --model bad.json --header s.hpp", nullptr,
             "tandemtune: error: bad.json: version: this tandemtune reads versions 1 to 3, the file "
             "has version 7"},
-        BadFit{"export --model bad.json", nullptr,
-               "tandemtune: error: export: give at least one of --header, --fis, --fll"},
+        BadFit{
+            "export --model bad.json", nullptr,
+            "tandemtune: error: export: give at least one of --header, --fis, --fll, --controller"},
         BadFit{"export --model bad.json --name 2x --header s.hpp", nullptr,
                "tandemtune: error: --name: must be a C identifier of at most 64 characters (got "
                "'2x')"},

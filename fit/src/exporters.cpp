@@ -411,9 +411,9 @@ std::string FormDescription(const ScheduleModel& m) {
   return "?";
 }
 
-// The generated function of gain `i` of the set: the schedule's name for a set of one, else the
-// name and the gain's short name ("gains_pz", "gains_d_z").
-std::vector<std::string> FunctionNames(const ScheduleSet& set, const std::string& name) {
+}  // namespace
+
+std::vector<std::string> ScheduleFunctionNames(const ScheduleSet& set, const std::string& name) {
   std::vector<std::string> names;
   for (const ScheduleModel& m : set.gains) {
     if (set.gains.size() == 1) {
@@ -429,8 +429,6 @@ std::vector<std::string> FunctionNames(const ScheduleSet& set, const std::string
   }
   return names;
 }
-
-}  // namespace
 
 std::string ExportOptions::Check() const {
   static const char* const kKeywords[] = {"alignas",       "alignof",     "and",
@@ -589,7 +587,7 @@ std::string ExportCppHeader(const ScheduleSet& set, const ExportOptions& options
     return f + "f";
   };
   const std::string& name = options.name;
-  const std::vector<std::string> functions = FunctionNames(set, name);
+  const std::vector<std::string> functions = ScheduleFunctionNames(set, name);
   std::string guard;
   for (char c : name) guard += static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
   guard = "TANDEMTUNE_GENERATED_" + guard + (single ? "_FLOAT" : "") + "_HPP_";

@@ -82,6 +82,9 @@ std::string ExportFll(const ScheduleModel& model, const ExportOptions& options =
 std::string ExportCppHeader(const ScheduleSet& set, const ExportOptions& options = {});
 std::string ExportFis(const ScheduleSet& set, const ExportOptions& options = {});
 std::string ExportFll(const ScheduleSet& set, const ExportOptions& options = {});
+/// The header's function of each gain of the set, in its order: `name` for a set of one, else the
+/// name and the gain's short name ("gains_pz", "gains_d_z").
+std::vector<std::string> ScheduleFunctionNames(const ScheduleSet& set, const std::string& name);
 /// "" when ExportFis can write the set, else the one line why not.
 std::string FisUnsupported(const ScheduleSet& set);
 

@@ -1,0 +1,229 @@
+// The follower's law exported as flight code (docs/controller.md): the generated header compiled as
+// strict C++11 by g++ and clang, in double and float, replays an input sequence; its outputs are
+// checked against an independent discretisation written here from docs/model.md (M21-M26) — the
+// law's states integrated under held inputs by RK4 at 400 substeps a sample — and its bad inputs.
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cmath>
+#include <cstdio>
+#include <cstdlib>
+#include <numbers>
+
+#include "cli_fixture.hpp"
+#include "tandemtune/controller_export.hpp"
+#include "tandemtune/model_json.hpp"
+#include "tandemtune/scenario_yaml.hpp"
+
+namespace tandemtune::testing_cli {
+namespace {
+
+int Shell(const std::string& command) {
+  const int status = std::system(command.c_str());
+  return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+}
+
+// One sample's inputs: force, acceleration, velocity, position (3 each) and the payload mass.
+struct Sample {
+  double f[3], a[3], v[3], p[3], mass;
+};
+
+std::vector<Sample> InputSequence(std::size_t n, double h) {
+  std::vector<Sample> out(n);
+  for (std::size_t k = 0; k < n; ++k) {
+    const double t = static_cast<double>(k) * h;
+    Sample& s = out[k];
+    for (int i = 0; i < 3; ++i) {
+      s.f[i] = 0.4 * std::sin(2 * std::numbers::pi * 0.7 * t + i) + 0.05 * i;
+      s.a[i] = 0.3 * std::cos(2 * std::numbers::pi * 0.9 * t + 2 * i);
+      s.v[i] = 0.1 * std::sin(2 * std::numbers::pi * 0.3 * t - i);
+      s.p[i] = (i == 0 ? -2.0 : 0.0) + 0.05 * std::sin(2 * std::numbers::pi * 0.2 * t + i);
+    }
+    s.mass = 2.5 + 2.0 * std::sin(2 * std::numbers::pi * 0.05 * t);
+  }
+  return out;
+}
+
+// The law from docs/model.md, its states integrated with the inputs held over each sample.
+std::vector<std::array<double, 4>> Reference(const Scenario& sc, const ScheduleSet& set,
+                                             double washout, double h,
+                                             const std::vector<Sample>& in) {
+  const FollowerParams& f = sc.follower;
+  double pc[3], vc[3] = {0, 0, 0}, s[3] = {0, 0, 0};
+  for (int i = 0; i < 3; ++i) pc[i] = in[0].p[i];
+  std::vector<std::array<double, 4>> out;
+  for (const Sample& x : in) {
+    const double m = sc.vehicle.mass + 0.5 * x.mass;
+    double e[3], ed[3], ac[3];
+    for (int i = 0; i < 3; ++i) {
+      ac[i] = x.f[i] / m;
+      e[i] = x.f[i] + f.virtual_mass[i] * (ac[i] - x.a[i]) + f.damping[i] * (vc[i] - x.v[i]) +
+             f.stiffness[i] * (pc[i] - x.p[i]);
+      ed[i] = f.derivative_filter_rate * (e[i] - s[i]);
+    }
+    double pz = f.p_z, dz = f.d_z;
+    for (const ScheduleModel& g : set.gains) {
+      (g.output_key == "follower.p_z" ? pz : dz) = g.Evaluate(x.mass);
+    }
+    out.push_back({-(f.p_y / m * e[1] + f.d_y / m * ed[1]), f.p_x / m * e[0] + f.d_x / m * ed[0],
+                   0.0, pz * e[2] + dz * ed[2]});
+    const int sub = 400;
+    const double dt = h / sub;
+    for (int i = 0; i < 3; ++i) {
+      // y = (p_c, v_c, s): ṗ = v − ω (p − p_F), v̇ = a_c − ω (v − v_F), ṡ = N (e − s).
+      const auto rhs = [&](const double y[3], double dy[3]) {
+        dy[0] = y[1] - washout * (y[0] - x.p[i]);
+        dy[1] = ac[i] - washout * (y[1] - x.v[i]);
+        dy[2] = f.derivative_filter_rate * (e[i] - y[2]);
+      };
+      double y[3] = {pc[i], vc[i], s[i]};
+      for (int k = 0; k < sub; ++k) {
+        double k1[3], k2[3], k3[3], k4[3], t[3];
+        rhs(y, k1);
+        for (int j = 0; j < 3; ++j) t[j] = y[j] + 0.5 * dt * k1[j];
+        rhs(t, k2);
+        for (int j = 0; j < 3; ++j) t[j] = y[j] + 0.5 * dt * k2[j];
+        rhs(t, k3);
+        for (int j = 0; j < 3; ++j) t[j] = y[j] + dt * k3[j];
+        rhs(t, k4);
+        for (int j = 0; j < 3; ++j) y[j] += dt / 6 * (k1[j] + 2 * k2[j] + 2 * k3[j] + k4[j]);
+      }
+      pc[i] = y[0], vc[i] = y[1], s[i] = y[2];
+    }
+  }
+  return out;
+}
+
+const char* kReplay = R"(#include <cstdio>
+#include "law.hpp"
+int main() {
+  using namespace tandemtune::generated;
+  follower_controller law;
+  follower_controller_inputs in;
+  double v[13];
+  while (std::scanf("%lf %lf %lf %lf %lf %lf %lf %lf %lf %lf %lf %lf %lf", &v[0], &v[1], &v[2],
+                    &v[3], &v[4], &v[5], &v[6], &v[7], &v[8], &v[9], &v[10], &v[11], &v[12]) == 13) {
+    for (int i = 0; i < 3; ++i) {
+      in.force_N[i] = static_cast<REAL>(v[i]);
+      in.accel_m_s2[i] = static_cast<REAL>(v[3 + i]);
+      in.vel_m_s[i] = static_cast<REAL>(v[6 + i]);
+      in.pos_m[i] = static_cast<REAL>(v[9 + i]);
+    }
+    in.payload_kg = static_cast<REAL>(v[12]);
+    const follower_controller_outputs out = law.step(in);
+    std::printf("%.17g %.17g %.17g %.17g %u\n", static_cast<double>(out.roll_rad),
+                static_cast<double>(out.pitch_rad), static_cast<double>(out.yaw_rad),
+                static_cast<double>(out.rotor_rpm), static_cast<unsigned>(law.status()));
+  }
+  return 0;
+}
+)";
+
+class Controller : public Cli {
+ protected:
+  // The schedule of a small table of the default scenario, fitted by the tool.
+  ScheduleSet Fitted() {
+    EXPECT_EQ(Tool("table --masses 0:0.25:5 --pz 100:10:220 --out t.csv").code, 0);
+    EXPECT_EQ(Tool("fit --table t.csv --keep-at-bound --out m.json").code, 0);
+    ScheduleSet set;
+    EXPECT_EQ(SetFromJson(Slurp(dir_ / "m.json"), &set), "");
+    return set;
+  }
+};
+
+TEST_F(Controller, TheGeneratedLawIsTheModelsDiscretisedExactlyInDoubleAndCloselyInFloat) {
+  const ScheduleSet set = Fitted();
+  const double h = 1.0 / 250;
+  const std::vector<Sample> in = InputSequence(1500, h);
+  std::string text;
+  for (const Sample& x : in) {
+    for (const double* p : {x.f, x.a, x.v, x.p})
+      text += fmt::format("{:.17g} {:.17g} {:.17g} ", p[0], p[1], p[2]);
+    text += fmt::format("{:.17g}\n", x.mass);
+  }
+  Spit(dir_ / "in.txt", text);
+  Spit(dir_ / "replay.cpp", kReplay);
+  for (const double washout : {0.0, 0.5}) {
+    Scenario sc;
+    if (washout > 0) {
+      ASSERT_EQ(ApplyOverride("follower.law", "force_washout", &sc), "");
+    }
+    const auto reference = Reference(sc, set, washout, h, in);
+    for (const bool single : {false, true}) {
+      ControllerExportOptions o;
+      o.rate_hz = 250;
+      o.single_precision = single;
+      std::string law;
+      ASSERT_FALSE(ExportController(sc, set, o, &law));
+      Spit(dir_ / "law.hpp", law);
+      for (const std::string& cxx :
+           {std::string(TANDEMTUNE_CXX_COMPILER), std::string("clang++")}) {
+        const std::string exe = (dir_ / "replay").string();
+        ASSERT_EQ(
+            Shell(fmt::format("cd '{}' && {} -std=c++11 -fno-exceptions -fno-rtti -Wall -Wextra "
+                              "-Wconversion -Werror -pedantic -DREAL={} replay.cpp -o '{}'",
+                              dir_.string(), cxx, single ? "float" : "double", exe)),
+            0)
+            << cxx;
+        ASSERT_EQ(Shell(fmt::format("'{}' < '{}' > '{}'", exe, (dir_ / "in.txt").string(),
+                                    (dir_ / "out.txt").string())),
+                  0);
+        const std::vector<std::string> lines = Split(Slurp(dir_ / "out.txt"), '\n');
+        ASSERT_EQ(lines.size(), in.size());
+        double worst = 0.0;
+        for (std::size_t k = 0; k < in.size(); ++k) {
+          const std::vector<std::string> v = Split(lines[k], ' ');
+          ASSERT_EQ(v.size(), 5u);
+          EXPECT_EQ(v[4], "0") << "status at sample " << k;
+          for (int j = 0; j < 4; ++j) {
+            const double want = reference[k][static_cast<std::size_t>(j)];
+            worst = std::max(worst, std::abs(std::stod(v[static_cast<std::size_t>(j)]) - want) /
+                                        (1.0 + std::abs(want)));
+          }
+        }
+        // Double: the exact hold against RK4 at 400 substeps, to round-off; float: its epsilon
+        // over 1500 samples of dead reckoning.
+        std::printf("%s %s, washout %g: worst difference %.3g\n", cxx.c_str(),
+                    single ? "float" : "double", washout, worst);
+        EXPECT_LT(worst, single ? 2e-4 : 1e-10)
+            << cxx << (single ? " float" : " double") << ", washout " << washout;
+      }
+    }
+  }
+}
+
+TEST_F(Controller, EveryRefusalNamesItsInputAndWritesNothing) {
+  Fitted();
+  const std::pair<const char*, const char*> cases[] = {
+      {"export --model m.json --controller c.hpp --rate 10",
+       "tandemtune: error: --rate: must be above 15.92 Hz, where the law's fastest filter (50 1/s) "
+       "stays below the Nyquist frequency, and at most 1e6 (got 10)\n"},
+      {"export --model m.json --controller c.hpp --set simulation.coupling=physical --set "
+       "follower.law=far_end",
+       "tandemtune: error: --scenario: follower.law: far_end has no generated form yet (force and "
+       "force_washout have)\n"},
+      {"export --model m.json --controller c.hpp --set simulation.coupling=physical --set "
+       "preflight.hover=5",
+       "tandemtune: error: --scenario: preflight.hover: the pre-flight routine has no generated "
+       "form yet (set preflight.hover = 0)\n"},
+      {"export --model m.json --controller c.hpp --name 2x",
+       "tandemtune: error: --name: must be a C identifier of at most 64 characters (got '2x')\n"},
+      {"export --model m.json --header h.hpp --set follower.p_z=100",
+       "tandemtune: error: --set: only with --controller\n"},
+  };
+  ExpectRefused(cases);
+  EXPECT_FALSE(fs::exists(dir_ / "c.hpp"));
+  EXPECT_FALSE(fs::exists(dir_ / "h.hpp"));
+  // Slower than two samples per time constant of the fastest filter: a warning, and the file.
+  const Result slow = Tool("export --model m.json --controller c.hpp --rate 60");
+  EXPECT_EQ(slow.code, 0);
+  EXPECT_EQ(slow.err,
+            "tandemtune: warning: --rate 60 Hz leaves the law's fastest filter fewer than two "
+            "samples per time constant; 100 Hz or more keeps its discretisation close to the "
+            "continuous law (docs/controller.md)\n");
+  EXPECT_TRUE(fs::exists(dir_ / "c.hpp"));
+}
+
+}  // namespace
+}  // namespace tandemtune::testing_cli
