@@ -1,5 +1,6 @@
-// The follower's law exported as flight code (docs/controller.md): the generated header compiled as
-// strict C++11 by g++ and clang, in double and float, replays an input sequence; its outputs are
+// The follower's law exported as flight code (docs/controller.md): the example flight-code program
+// (examples/controller/replay.cpp) compiled against the generated header alone, as strict C++11 by
+// g++ and clang, in double and float, replays an input sequence; its outputs are
 // checked against an independent discretisation written here from docs/model.md (M21-M26) — the
 // law's states integrated under held inputs by RK4 at 400 substeps a sample — and its bad inputs.
 #include <fmt/format.h>
@@ -95,31 +96,6 @@ std::vector<std::array<double, 4>> Reference(const Scenario& sc, const ScheduleS
   return out;
 }
 
-const char* kReplay = R"(#include <cstdio>
-#include "law.hpp"
-int main() {
-  using namespace tandemtune::generated;
-  follower_controller law;
-  follower_controller_inputs in;
-  double v[13];
-  while (std::scanf("%lf %lf %lf %lf %lf %lf %lf %lf %lf %lf %lf %lf %lf", &v[0], &v[1], &v[2],
-                    &v[3], &v[4], &v[5], &v[6], &v[7], &v[8], &v[9], &v[10], &v[11], &v[12]) == 13) {
-    for (int i = 0; i < 3; ++i) {
-      in.force_N[i] = static_cast<REAL>(v[i]);
-      in.accel_m_s2[i] = static_cast<REAL>(v[3 + i]);
-      in.vel_m_s[i] = static_cast<REAL>(v[6 + i]);
-      in.pos_m[i] = static_cast<REAL>(v[9 + i]);
-    }
-    in.payload_kg = static_cast<REAL>(v[12]);
-    const follower_controller_outputs out = law.step(in);
-    std::printf("%.17g %.17g %.17g %.17g %u\n", static_cast<double>(out.roll_rad),
-                static_cast<double>(out.pitch_rad), static_cast<double>(out.yaw_rad),
-                static_cast<double>(out.rotor_rpm), static_cast<unsigned>(law.status()));
-  }
-  return 0;
-}
-)";
-
 class Controller : public Cli {
  protected:
   // The schedule of a small table of the default scenario, fitted by the tool.
@@ -136,14 +112,19 @@ TEST_F(Controller, TheGeneratedLawIsTheModelsDiscretisedExactlyInDoubleAndClosel
   const ScheduleSet set = Fitted();
   const double h = 1.0 / 250;
   const std::vector<Sample> in = InputSequence(1500, h);
-  std::string text;
+  // The readings as the example program (examples/controller/replay.cpp) reads them.
+  std::string text =
+      "force_x_N,force_y_N,force_z_N,accel_x_m_s2,accel_y_m_s2,accel_z_m_s2,"
+      "vel_x_m_s,vel_y_m_s,vel_z_m_s,pos_x_m,pos_y_m,pos_z_m,payload_kg\n";
   for (const Sample& x : in) {
-    for (const double* p : {x.f, x.a, x.v, x.p})
-      text += fmt::format("{:.17g} {:.17g} {:.17g} ", p[0], p[1], p[2]);
+    for (const double* p : {x.f, x.a, x.v, x.p}) {
+      text += fmt::format("{:.17g},{:.17g},{:.17g},", p[0], p[1], p[2]);
+    }
     text += fmt::format("{:.17g}\n", x.mass);
   }
-  Spit(dir_ / "in.txt", text);
-  Spit(dir_ / "replay.cpp", kReplay);
+  Spit(dir_ / "in.csv", text);
+  const std::string example =
+      (fs::path(TANDEMTUNE_SOURCE_DIR) / "examples" / "controller" / "replay.cpp").string();
   for (const double washout : {0.0, 0.5}) {
     Scenario sc;
     if (washout > 0) {
@@ -156,30 +137,30 @@ TEST_F(Controller, TheGeneratedLawIsTheModelsDiscretisedExactlyInDoubleAndClosel
       o.single_precision = single;
       std::string law;
       ASSERT_FALSE(ExportController(sc, set, o, &law));
-      Spit(dir_ / "law.hpp", law);
+      Spit(dir_ / "follower_controller.hpp", law);
       for (const std::string& cxx :
            {std::string(TANDEMTUNE_CXX_COMPILER), std::string("clang++")}) {
         const std::string exe = (dir_ / "replay").string();
-        ASSERT_EQ(
-            Shell(fmt::format("cd '{}' && {} -std=c++11 -fno-exceptions -fno-rtti -Wall -Wextra "
-                              "-Wconversion -Werror -pedantic -DREAL={} replay.cpp -o '{}'",
-                              dir_.string(), cxx, single ? "float" : "double", exe)),
-            0)
+        // Against the header alone: no tandemtune include path, no library.
+        ASSERT_EQ(Shell(fmt::format("{} -std=c++11 -fno-exceptions -fno-rtti -Wall -Wextra "
+                                    "-Wconversion -Werror -pedantic -I '{}' '{}' -o '{}'",
+                                    cxx, dir_.string(), example, exe)),
+                  0)
             << cxx;
-        ASSERT_EQ(Shell(fmt::format("'{}' < '{}' > '{}'", exe, (dir_ / "in.txt").string(),
-                                    (dir_ / "out.txt").string())),
+        ASSERT_EQ(Shell(fmt::format("'{}' < '{}' > '{}'", exe, (dir_ / "in.csv").string(),
+                                    (dir_ / "out.csv").string())),
                   0);
-        const std::vector<std::string> lines = Split(Slurp(dir_ / "out.txt"), '\n');
-        ASSERT_EQ(lines.size(), in.size());
+        const std::vector<std::string> lines = Split(Slurp(dir_ / "out.csv"), '\n');
+        ASSERT_EQ(lines.size(), in.size() + 1);
+        EXPECT_EQ(lines[0], "roll_rad,pitch_rad,yaw_rad,rotor_rpm,status");
         double worst = 0.0;
         for (std::size_t k = 0; k < in.size(); ++k) {
-          const std::vector<std::string> v = Split(lines[k], ' ');
+          const std::vector<std::string> v = Split(lines[k + 1], ',');
           ASSERT_EQ(v.size(), 5u);
           EXPECT_EQ(v[4], "0") << "status at sample " << k;
-          for (int j = 0; j < 4; ++j) {
-            const double want = reference[k][static_cast<std::size_t>(j)];
-            worst = std::max(worst, std::abs(std::stod(v[static_cast<std::size_t>(j)]) - want) /
-                                        (1.0 + std::abs(want)));
+          for (std::size_t j = 0; j < 4; ++j) {
+            const double want = reference[k][j];
+            worst = std::max(worst, std::abs(std::stod(v[j]) - want) / (1.0 + std::abs(want)));
           }
         }
         // Double: the exact hold against RK4 at 400 substeps, to round-off; float: its epsilon
