@@ -45,7 +45,10 @@ if(TANDEMTUNE_FUZZ)
     set(TANDEMTUNE_BUILD_TESTS OFF)
     set(TANDEMTUNE_BUILD_BENCHMARKS OFF)
   endif()
-  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer -g)
+  # Line tables only: file and line in every sanitizer and fuzzer report, at a fraction of the
+  # build time and size of full debug information.
+  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
+                      -gline-tables-only)
   add_link_options(-fsanitize=address,undefined)
 endif()
 

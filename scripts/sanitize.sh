@@ -23,7 +23,9 @@ export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
 # benchmarks, the installed-package build (no sanitized code), the physical calibration and the
 # calibration of kF from a table (the other calibrations stay here), the safety suite again in a
 # deep TMPDIR, the 300-point and retried-step comparisons with the reference integrator (the
-# smaller verdict and divergence tests stay here), and the several-gain recipe and label checks.
+# smaller verdict and divergence tests stay here), the several-gain recipe and label checks, the
+# constrained table on the physical coupling (the constraint's unit tests stay here) and the
+# generated controller's replay (its programs are compiled without the sanitizers anyway).
 # Together they took two thirds of this suite's time; what only they reach here is the study, the
 # benchmarks and the report's what-to-fly comparison.
 long='^(deep_tmpdir\.safety_test|Calibrate\.(WorksOnThePhysicalCouplingAndWithDisturbancesOnAFixedSeed'
@@ -36,5 +38,7 @@ long+='|TheInstalledPackageWorksFromASeparateProject|TheArticleIsComparedOnlyWit
 long+='|TheStudyRunsEveryLawAndGripAndComparesThemInOneTable'
 long+='|ThePhysicalBenchReportsEveryIntegratorAgainstTheTightReference'
 long+='|AnUnstableFastPathIsRetriedAtSmallerStepsNotReportedAsDiverged|EveryLabelNamesTheTuningMetric'
-long+='|DefaultsFollowTheData|ARunOfSeveralGainsIsReproducedByItsRecipes))$'
+long+='|DefaultsFollowTheData|ARunOfSeveralGainsIsReproducedByItsRecipes'
+long+='|ATableNeverHandsOverAGainUnstableAtHoverAndIsThePlainArgminWhereAllAreStable)'
+long+='|Controller\.TheGeneratedLawIsTheModelsDiscretisedExactlyInDoubleAndCloselyInFloat)$'
 ctest --test-dir "$build" --output-on-failure -j "$(nproc)" -E "$long"

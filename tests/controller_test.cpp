@@ -100,7 +100,7 @@ class Controller : public Cli {
  protected:
   // The schedule of a small table of the default scenario, fitted by the tool.
   ScheduleSet Fitted() {
-    EXPECT_EQ(Tool("table --masses 0:0.25:5 --pz 100:10:220 --out t.csv").code, 0);
+    EXPECT_EQ(Tool("table --masses 0:0.25:5 --pz 100:20:220 --out t.csv").code, 0);
     EXPECT_EQ(Tool("fit --table t.csv --keep-at-bound --out m.json").code, 0);
     ScheduleSet set;
     EXPECT_EQ(SetFromJson(Slurp(dir_ / "m.json"), &set), "");
