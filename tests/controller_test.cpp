@@ -101,7 +101,10 @@ class Controller : public Cli {
   // The schedule of a small table of the default scenario, fitted by the tool.
   ScheduleSet Fitted() {
     EXPECT_EQ(Tool("table --masses 0:0.25:5 --pz 100:20:220 --out t.csv").code, 0);
-    EXPECT_EQ(Tool("fit --table t.csv --keep-at-bound --out m.json").code, 0);
+    const Result scenario = Tool("scenario");
+    EXPECT_EQ(scenario.code, 0);
+    Spit(dir_ / "s.yaml", scenario.out);  // so that the model records the law it was tuned for
+    EXPECT_EQ(Tool("fit --table t.csv --keep-at-bound --scenario s.yaml --out m.json").code, 0);
     ScheduleSet set;
     EXPECT_EQ(SetFromJson(Slurp(dir_ / "m.json"), &set), "");
     return set;
@@ -130,13 +133,16 @@ TEST_F(Controller, TheGeneratedLawIsTheModelsDiscretisedExactlyInDoubleAndClosel
     if (washout > 0) {
       ASSERT_EQ(ApplyOverride("follower.law", "force_washout", &sc), "");
     }
-    const auto reference = Reference(sc, set, washout, h, in);
+    // The replay compares the discretisations: the schedule stands in for one tuned for the law.
+    ScheduleSet tuned = set;
+    for (ScheduleModel& g : tuned.gains) g.provenance.law = washout > 0 ? "force_washout" : "force";
+    const auto reference = Reference(sc, tuned, washout, h, in);
     for (const bool single : {false, true}) {
       ControllerExportOptions o;
       o.rate_hz = 250;
       o.single_precision = single;
       std::string law;
-      ASSERT_FALSE(ExportController(sc, set, o, &law));
+      ASSERT_FALSE(ExportController(sc, tuned, o, &law));
       Spit(dir_ / "follower_controller.hpp", law);
       for (const std::string& cxx :
            {std::string(TANDEMTUNE_CXX_COMPILER), std::string("clang++")}) {
@@ -188,6 +194,12 @@ TEST_F(Controller, EveryRefusalNamesItsInputAndWritesNothing) {
        "preflight.hover=5",
        "tandemtune: error: --scenario: preflight.hover: the pre-flight routine has no generated "
        "form yet (set preflight.hover = 0)\n"},
+      {"export --model m.json --controller c.hpp --set follower.law=force_washout",
+       "tandemtune: error: --model: the schedule was tuned for follower.law force, the scenario's "
+       "is force_washout\n"},
+      {"export --model m.json --controller c.hpp --set simulation.coupling=physical",
+       "tandemtune: error: --model: the schedule was tuned on simulation.coupling paper, the "
+       "scenario's is physical\n"},
       {"export --model m.json --controller c.hpp --name 2x",
        "tandemtune: error: --name: must be a C identifier of at most 64 characters (got '2x')\n"},
       {"export --model m.json --header h.hpp --set follower.p_z=100",

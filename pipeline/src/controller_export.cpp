@@ -77,6 +77,19 @@ ControllerExportProblem ExportController(const Scenario& scenario, const Schedul
                         "stays below the Nyquist frequency, and at most 1e6 (got {})",
                         minimum, FastestFilter(scenario), options.rate_hz)};
   }
+  // The schedule must be the one tuned for this law: its provenance names the law and coupling.
+  const TsProvenance& tuned = set.gains.front().provenance;
+  const std::string_view coupling =
+      CouplingNames()[static_cast<std::size_t>(scenario.simulation.coupling)];
+  if (!tuned.law.empty() && tuned.law != named) {
+    return {"model", fmt::format("the schedule was tuned for follower.law {}, the scenario's is {}",
+                                 tuned.law, named)};
+  }
+  if (!tuned.coupling.empty() && tuned.coupling != coupling) {
+    return {"model",
+            fmt::format("the schedule was tuned on simulation.coupling {}, the scenario's is {}",
+                        tuned.coupling, coupling)};
+  }
   int pz_gain = -1, dz_gain = -1;
   for (std::size_t g = 0; g < set.gains.size(); ++g) {
     const ScheduleModel& m = set.gains[g];

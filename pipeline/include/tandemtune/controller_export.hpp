@@ -37,8 +37,9 @@ double RecommendedControllerRate(const Scenario& scenario);
 
 /// The header's text for `scenario`'s follower law with the gains of `set` scheduled (set.gains:
 /// follower.p_z and/or follower.d_z over payload.mass; every other gain is the scenario's), or a
-/// problem: a law without a generated form, the pre-flight routine, a gain the generated law does
-/// not schedule, a rate at or below MinimumControllerRate, a bad name.
+/// problem: a law without a generated form, the pre-flight routine, a schedule tuned for another
+/// law or coupling (as its provenance names them), a gain the generated law does not schedule, a
+/// rate at or below MinimumControllerRate, a bad name.
 ControllerExportProblem ExportController(const Scenario& scenario, const ScheduleSet& set,
                                          const ControllerExportOptions& options, std::string* text);
 
