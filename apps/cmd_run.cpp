@@ -147,9 +147,7 @@ Action RegisterRunCommand(CLI::App& app) {
     RunFolderOptions run;
     run.scenario = LoadScenario(o->scenario, o->sets, o->monte_carlo);
     // A beam of its own refuses m_P < 0.1 kg: its default grid starts at 0.25 kg, as the study's.
-    if (o->masses == kDefaultMasses && HasBeam(run.scenario.simulation.coupling)) {
-      o->masses = kDefaultBeamMasses;
-    }
+    if (o->masses == kDefaultMasses) o->masses = DefaultMasses(run.scenario.simulation.coupling);
     run.scenario_path = o->scenario.value_or("");
     const int threads = ParseThreads(o->threads);
     run.masses = ParseAxisFlag("--masses", "payload.mass", o->masses);

@@ -15,7 +15,6 @@
 #include "long_run.hpp"
 #include "plot_script.hpp"
 #include "tandemtune/analyze.hpp"
-#include "tandemtune/composition.hpp"
 #include "tandemtune/jobs.hpp"
 #include "tandemtune/scenario_yaml.hpp"
 #include "tandemtune/text.hpp"
@@ -79,10 +78,6 @@ struct GridFlags {
     request.pz = gains;
     request.sweeps = sweeps;
     request.default_masses = default_masses;
-    // A beam of its own refuses m_P < 0.1 kg: its default grid starts at 0.25 kg.
-    if (default_masses == kDefaultMasses && HasBeam(p.base.simulation.coupling)) {
-      request.default_masses = kDefaultBeamMasses;
-    }
     request.table = table;
     request.expect_by = expect_by;
     request.expect_gain = expect_gain;

@@ -51,14 +51,6 @@ std::string Number(double v) {
   return fmt::format("{:.17g}", v);
 }
 
-// A C++ double literal: "{:.17g}" plus ".0" when it reads as an integer, so that "-0" keeps its
-// sign and no literal is an int.
-std::string CppLiteral(double v) {
-  std::string s = Number(v);
-  if (s.find_first_of(".eEn") == std::string::npos) s += ".0";
-  return s;
-}
-
 // Text safe inside a // comment of a C++11 header: no control characters (a newline would end the
 // comment), no backslash (a trailing one continues the comment on the next line) and no "??"
 // (trigraphs are on in ISO C++11, and -Wtrigraphs -Werror rejects them).
@@ -430,6 +422,12 @@ std::vector<std::string> ScheduleFunctionNames(const ScheduleSet& set, const std
   return names;
 }
 
+std::string CppLiteral(double v, bool single_precision) {
+  std::string s = single_precision ? fmt::format("{:.9g}", static_cast<float>(v)) : Number(v);
+  if (s.find_first_of(".eEn") == std::string::npos) s += ".0";
+  return single_precision ? s + "f" : s;
+}
+
 std::string ExportOptions::Check() const {
   static const char* const kKeywords[] = {"alignas",       "alignof",     "and",
                                           "and_eq",        "asm",         "auto",
@@ -579,13 +577,7 @@ std::string ExportCppHeader(const ScheduleSet& set, const ExportOptions& options
   const bool several = set.gains.size() > 1;
   const bool single = options.single_precision;
   const char* real = single ? "float" : "double";
-  // A literal of the header's type: a double as CppLiteral, a float as the float nearest to it.
-  const auto literal = [single](double v) {
-    if (!single) return CppLiteral(v);
-    std::string f = fmt::format("{:.9g}", static_cast<float>(v));
-    if (f.find_first_of(".eEn") == std::string::npos) f += ".0";
-    return f + "f";
-  };
+  const auto literal = [single](double v) { return CppLiteral(v, single); };
   const std::string& name = options.name;
   const std::vector<std::string> functions = ScheduleFunctionNames(set, name);
   std::string guard;

@@ -41,7 +41,7 @@ struct Objective {
     // tuning_limits.hpp: a point that breaks an acceptance limit is no better than a failed run;
     // stability at hover is checked only where the point would become the best.
     double value = p.status == RunStatus::kOk && std::isfinite(p.objective) ? p.objective : kInf;
-    if (value < kInf && ResultBreach(p, s) != Breach::kNone) value = kInf;
+    if (ResultBreach(p, s) != Breach::kNone) value = kInf;
     if (value < best && UnstableAtHover(s)) value = kInf;
     if (value < best) {
       best = value;

@@ -87,15 +87,11 @@ std::size_t RowArgmin(std::span<const PointResult> points, const RowLimits& limi
 RowLimits LimitsOfRow(const Scenario& base, const SweepGrid& grid, double by) {
   RowLimits limits;
   limits.base = &base;
-  Scenario row = base;
-  grid.axes()[0].param->set(row, by);
-  limits.unstable_at_hover = [row, &grid](std::size_t point) {
-    Scenario at = row;
-    for (std::size_t a = grid.axes().size(); a-- > 1;) {
-      const SweepAxis& axis = grid.axes()[a];
-      axis.param->set(at, axis.values[point % axis.values.size()]);
-      point /= axis.values.size();
-    }
+  // A point of the row's block is the grid's point of that index in the first row (the block's
+  // gains), moved to the row's value.
+  limits.unstable_at_hover = [&base, &grid, by](std::size_t point) {
+    Scenario at = grid.ScenarioAt(base, point);
+    grid.axes()[0].param->set(at, by);
     return UnstableAtHover(at);
   };
   return limits;

@@ -6,29 +6,14 @@
 
 namespace tandemtune {
 
-const char* ToString(Breach breach) {
-  switch (breach) {
-    case Breach::kNone:
-      return "none";
-    case Breach::kSamples:
-      return "samples";
-    case Breach::kGrowth:
-      return "growth";
-    case Breach::kHover:
-      return "hover";
-  }
-  return "?";
-}
-
 bool EnvelopeGrows(const Metrics& metrics, const AcceptanceParams& limits) {
   return metrics.tail_peak > 0.01 * limits.max_error && metrics.growth > limits.max_growth;
 }
 
 Breach ResultBreach(const PointResult& point, const Scenario& scenario) {
   if (point.status != RunStatus::kOk || !std::isfinite(point.objective)) return Breach::kNone;
-  const AcceptanceParams& limits = scenario.acceptance;
   if (point.samples_ok < point.samples) return Breach::kSamples;
-  if (EnvelopeGrows(point.metrics, limits)) return Breach::kGrowth;
+  if (EnvelopeGrows(point.metrics, scenario.acceptance)) return Breach::kGrowth;
   return Breach::kNone;
 }
 

@@ -8,31 +8,26 @@
 
 #include "tandemtune/composition.hpp"
 #include "tandemtune/exporters.hpp"
-#include "tandemtune/model.hpp"
 #include "tandemtune/scenario_yaml.hpp"
 #include "tandemtune/version.hpp"
 
 namespace tandemtune {
 namespace {
 
-// The generated law's name and its washout rate ω_w [1/s] (0 for the article's law), or "" for a
-// law without a generated form.
-std::string_view GeneratedLaw(const Scenario& scenario, double* washout) {
-  const std::string_view law = FollowerLawNames()[static_cast<std::size_t>(scenario.follower.law)];
-  *washout = 0.0;
-  if (law == "force") return law;
-  if (law == "force_washout") {
-    *washout = BuildModel(scenario).law_settings.values[0];
-    return law;
-  }
-  return {};
+std::string_view LawName(const Scenario& scenario) {
+  return FollowerLawNames()[static_cast<std::size_t>(scenario.follower.law)];
+}
+
+// The washout rate ω_w of the law (follower.force_washout.rate, its first own setting) [1/s]; 0
+// for every other law.
+double WashoutRate(const Scenario& scenario) {
+  if (LawName(scenario) != "force_washout") return 0.0;
+  return scenario.parts.values[LawSettingSlots(scenario.follower.law).first];
 }
 
 // The fastest rate of the law's discretised filters [1/s].
 double FastestFilter(const Scenario& scenario) {
-  double washout = 0.0;
-  GeneratedLaw(scenario, &washout);
-  return std::max(scenario.follower.derivative_filter_rate, washout);
+  return std::max(scenario.follower.derivative_filter_rate, WashoutRate(scenario));
 }
 
 template <typename... Args>
@@ -56,15 +51,13 @@ ControllerExportProblem ExportController(const Scenario& scenario, const Schedul
   ExportOptions schedule_options;
   schedule_options.name = options.name;
   if (std::string p = schedule_options.Check(); !p.empty()) return {"name", p.substr(6)};
-  double washout = 0.0;
-  const std::string_view law = GeneratedLaw(scenario, &washout);
-  const std::string_view named =
-      FollowerLawNames()[static_cast<std::size_t>(scenario.follower.law)];
-  if (law.empty()) {
+  const std::string_view law = LawName(scenario);
+  if (law != "force" && law != "force_washout") {
     return {"law", fmt::format("follower.law: {} has no generated form yet (force and "
                                "force_washout have)",
-                               named)};
+                               law)};
   }
+  const double washout = WashoutRate(scenario);
   if (scenario.preflight.hover > 0.0) {
     return {"preflight",
             "preflight.hover: the pre-flight routine has no generated form yet "
@@ -81,9 +74,9 @@ ControllerExportProblem ExportController(const Scenario& scenario, const Schedul
   const TsProvenance& tuned = set.gains.front().provenance;
   const std::string_view coupling =
       CouplingNames()[static_cast<std::size_t>(scenario.simulation.coupling)];
-  if (!tuned.law.empty() && tuned.law != named) {
+  if (!tuned.law.empty() && tuned.law != law) {
     return {"model", fmt::format("the schedule was tuned for follower.law {}, the scenario's is {}",
-                                 tuned.law, named)};
+                                 tuned.law, law)};
   }
   if (!tuned.coupling.empty() && tuned.coupling != coupling) {
     return {"model",
@@ -110,12 +103,7 @@ ControllerExportProblem ExportController(const Scenario& scenario, const Schedul
   }
   const bool single = options.single_precision;
   const char* real = single ? "float" : "double";
-  const auto lit = [single](double v) {
-    std::string s =
-        single ? fmt::format("{:.9g}", static_cast<float>(v)) : fmt::format("{:.17g}", v);
-    if (s.find_first_of(".eEn") == std::string::npos) s += ".0";
-    return single ? s + "f" : s;
-  };
+  const auto lit = [single](double v) { return CppLiteral(v, single); };
   const std::string& name = options.name;
   schedule_options.name = name + "_schedule";
   schedule_options.single_precision = single;

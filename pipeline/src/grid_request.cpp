@@ -4,6 +4,7 @@
 
 #include <algorithm>
 
+#include "tandemtune/composition.hpp"
 #include "tandemtune/jobs.hpp"
 #include "tandemtune/table.hpp"
 #include "tandemtune/text.hpp"
@@ -33,10 +34,14 @@ std::string ParseKeyAxisText(std::string_view name, std::string_view text,
                        warnings);
 }
 
+const char* DefaultMasses(Coupling coupling) {
+  return HasBeam(coupling) ? kDefaultBeamMasses : kDefaultMasses;
+}
+
 namespace {
 
 // The scheduling variable and the gain with their values, from by/masses and gain/pz.
-std::string RequestedAxes(const GridRequest& r, SweepAxis* s, SweepAxis* g,
+std::string RequestedAxes(const Scenario& base, const GridRequest& r, SweepAxis* s, SweepAxis* g,
                           std::vector<std::string>* warnings) {
   const GridNames& n = r.names;
   if (r.by && r.masses) {
@@ -54,8 +59,12 @@ std::string RequestedAxes(const GridRequest& r, SweepAxis* s, SweepAxis* g,
       return fmt::format("{}: the scheduling variable is {}; use {}", n.masses, s->param->key,
                          n.by);
     }
-    if (std::string p = ParseAxisText(s->param->key == "payload.mass" ? n.masses : n.by, *s->param,
-                                      r.masses.value_or(r.default_masses), &s->values, warnings);
+    if (std::string p =
+            ParseAxisText(s->param->key == "payload.mass" ? n.masses : n.by, *s->param,
+                          r.masses.value_or(r.default_masses == kDefaultMasses
+                                                ? DefaultMasses(base.simulation.coupling)
+                                                : r.default_masses),
+                          &s->values, warnings);
         !p.empty()) {
       return p;
     }
@@ -145,7 +154,7 @@ std::string MakeRequestedGrid(const Scenario& base, const GridRequest& request, 
   const GridRequest& r = request.expect_more_gains.empty() ? request : ordered;
   const GridNames& n = r.names;
   SweepAxis s, g;
-  if (std::string p = RequestedAxes(r, &s, &g, warnings); !p.empty()) return p;
+  if (std::string p = RequestedAxes(base, r, &s, &g, warnings); !p.empty()) return p;
   const std::string gain_flag = !r.gain.empty() ? fmt::format("{} {}", n.gain, g.param->key) : n.pz;
   if (r.gain.size() > 1 && (!r.table || r.expect_gain != nullptr)) {
     return fmt::format("{}: only table takes several gains (sweep further parameters with {})",

@@ -82,6 +82,11 @@ std::string ExportFll(const ScheduleModel& model, const ExportOptions& options =
 std::string ExportCppHeader(const ScheduleSet& set, const ExportOptions& options = {});
 std::string ExportFis(const ScheduleSet& set, const ExportOptions& options = {});
 std::string ExportFll(const ScheduleSet& set, const ExportOptions& options = {});
+/// A C++ literal of `v` that reads back exactly: "{:.17g}" for a double, the nearest float's
+/// "{:.9g}" with an "f" suffix for a float; ".0" added where it would read as an integer, so that
+/// "-0" keeps its sign and no literal is an int.
+std::string CppLiteral(double v, bool single_precision = false);
+
 /// The header's function of each gain of the set, in its order: `name` for a set of one, else the
 /// name and the gain's short name ("gains_pz", "gains_d_z").
 std::vector<std::string> ScheduleFunctionNames(const ScheduleSet& set, const std::string& name);

@@ -10,15 +10,13 @@
 
 namespace tandemtune {
 
-/// The first acceptance limit a point breaks, in the order they are checked.
+/// The first acceptance limit a point's result shows it breaks, in the order they are checked
+/// (stability at hover, which the result does not show, is UnstableAtHover).
 enum class Breach {
   kNone,
   kSamples,  ///< a Monte Carlo sample whose run does not end ok
   kGrowth,   ///< the nominal run's envelope grows beyond acceptance.max_growth
-  kHover,    ///< unstable at hover (a growing mode of the linearised loop)
 };
-/// "none", "samples", "growth", "hover".
-const char* ToString(Breach breach);
 
 /// Whether the envelope of a run's error grows beyond acceptance.max_growth where that is judged:
 /// the last quarter's peak above 1 % of acceptance.max_error, so that round-off around a settled

@@ -23,6 +23,8 @@ inline constexpr const char* kDefaultMasses = "0:0.25:5";
 inline constexpr const char* kDefaultGains = "40:5:210";
 /// The default masses where the beam is a body of its own (it refuses m_P < 0.1 kg).
 inline constexpr const char* kDefaultBeamMasses = "0.25:0.25:5";
+/// The default masses of `coupling`: kDefaultBeamMasses where it has a beam, else kDefaultMasses.
+const char* DefaultMasses(Coupling coupling);
 
 /// How messages name each input.
 struct GridNames {
@@ -35,6 +37,7 @@ struct GridRequest {
   std::vector<std::string> gain;      ///< "key=values", several only for a table (joint gains)
   std::optional<std::string> pz;      ///< values of follower.p_z (when `gain` is not given)
   std::vector<std::string> sweeps;    ///< "key=values": inner axes (not for a table)
+  /// The masses when none are given; kDefaultMasses is the coupling's DefaultMasses.
   std::string default_masses = kDefaultMasses;
   bool table = false;  ///< a table's grid (MakeTableGrid): the scheduling variable, then gains
   /// The keys the scheduling variable and the gain must be (a model's, for validate), or nullptr.
