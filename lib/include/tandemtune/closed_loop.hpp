@@ -62,6 +62,42 @@ struct ClosedLoop {
   template <class T, class P>
   static void Derivatives(const ModelT<P>& m, const T* x, T* dx,
                           const DisturbanceInputsT<P>* in = nullptr) {
+    Sensed(
+        m, x, dx, in,
+        [&](const Measurement<T>& y, const Wrench<T>* on_follower,
+            const CouplingReading<T>& reading) __attribute__((always_inline)) {
+          const AttitudeCommand<T> follower_cmd =
+              Law::Command(m, y, x + kFollower, x + kLaw, dx + kLaw, x + kLeader);
+          T follower_acc[3];
+          VehicleDerivatives(m.follower, m.gravity, x + kFollower, follower_cmd, on_follower,
+                             dx + kFollower, follower_acc);
+          ForEachPart(
+              Disturbances{}, [&](auto d) __attribute__((always_inline)) {
+                decltype(d)::Acceleration(m, Held<decltype(d)>(in), follower_acc);
+              });
+          Sensor::Derivatives(m, follower_acc, reading, x + kSensor, dx + kSensor);
+        });
+  }
+
+  /// What the follower law is given at state x (docs/model.md §4, §9): the sensor's measurement
+  /// with the disturbances' force error, as Derivatives hands it to the law. For a controller
+  /// sampled outside the loop (SimulateSampled, sampled.hpp).
+  static Measurement<double> Measure(const Model& m, const double* x,
+                                     const DisturbanceInputs* in = nullptr) {
+    double dx[kSize];
+    Measurement<double> measured{};
+    Sensed(m, x, dx, in,
+           [&](const Measurement<double>& y, const Wrench<double>*,
+               const CouplingReading<double>&) { measured = y; });
+    return measured;
+  }
+
+  /// The first half of Derivatives, up to the follower law: the leader's command and motion, the
+  /// coupling's wrenches with the disturbances', and what the sensor measures; then
+  /// `then(y, wrench on the follower, coupling reading)` with everything still in scope.
+  template <class T, class P, class Then>
+  [[gnu::always_inline]] static void Sensed(const ModelT<P>& m, const T* x, T* dx,
+                                            const DisturbanceInputsT<P>* in, Then&& then) {
     const P g = m.gravity;
     const AttitudeCommand<T> leader_cmd = LeaderCommand(m, x, dx, in);
     const auto interaction =
@@ -84,16 +120,7 @@ struct ClosedLoop {
         Disturbances{}, [&](auto d) __attribute__((always_inline)) {
           decltype(d)::Measurement(m, Held<decltype(d)>(in), y.force);
         });
-    const AttitudeCommand<T> follower_cmd =
-        Law::Command(m, y, x + kFollower, x + kLaw, dx + kLaw, x + kLeader);
-    T follower_acc[3];
-    VehicleDerivatives(m.follower, g, x + kFollower, follower_cmd, on_follower, dx + kFollower,
-                       follower_acc);
-    ForEachPart(
-        Disturbances{}, [&](auto d) __attribute__((always_inline)) {
-          decltype(d)::Acceleration(m, Held<decltype(d)>(in), follower_acc);
-        });
-    Sensor::Derivatives(m, follower_acc, reading, x + kSensor, dx + kSensor);
+    then(static_cast<const Measurement<T>&>(y), on_follower, reading);
   }
 
   /// Disturbance D's held values over the current interval, or nullptr without any.

@@ -249,3 +249,32 @@ struct PositionLaw {
 };
 
 }  // namespace tandemtune::dynamics
+
+namespace tandemtune::dynamics {
+
+/// A follower controller sampled outside the loop (software in the loop, sampled.hpp): the
+/// commands it gave at its last sample, held until its next (a zero-order hold), are this part's
+/// states, with zero derivatives, so that an integrator keeps them exactly between samples; the
+/// sampled run writes them at each sample. kFarEnd: composed with the sensor of a law that reads
+/// the far end. Not a scenario's law: it is never in the library's list. States: φ^d, θ^d [rad],
+/// Δω_F [rpm].
+template <bool kFarEnd>
+struct HeldCommandLawT {
+  static constexpr std::string_view kName = kFarEnd ? "held_command_far_end" : "held_command";
+  static constexpr std::size_t kStates = 3;
+  static constexpr std::size_t kRoll = 0, kPitch = 1, kCollective = 2;
+  static constexpr bool kReadsFarEnd = kFarEnd;
+  static constexpr bool kNeedsBeam = false;
+  static void Initialize(const Model&, double* law) {
+    for (std::size_t i = 0; i < kStates; ++i) law[i] = 0.0;
+  }
+
+  template <class T, class P>
+  static AttitudeCommand<T> Command(const ModelT<P>&, const Measurement<T>&, const T*, const T* law,
+                                    T* dlaw, const T*) {
+    for (std::size_t i = 0; i < kStates; ++i) dlaw[i] = T(0.0);
+    return {law[kRoll], law[kPitch], law[kCollective]};
+  }
+};
+
+}  // namespace tandemtune::dynamics
