@@ -72,7 +72,8 @@ std::vector<std::array<double, 4>> Reference(const Scenario& sc, const ScheduleS
     const int sub = 400;
     const double dt = h / sub;
     for (int i = 0; i < 3; ++i) {
-      // y = (p_c, v_c, s): ṗ = v − ω (p − p_F), v̇ = a_c − ω (v − v_F), ṡ = N (e − s).
+      // y = (p_c, v_c, s): ṗ = v − ω (p − p_F), v̇ = a_c − ω (v − v_F), ṡ = N (e − s), the
+      // inputs and the sample's e held (docs/controller.md).
       const auto rhs = [&](const double y[3], double dy[3]) {
         dy[0] = y[1] - washout * (y[0] - x.p[i]);
         dy[1] = ac[i] - washout * (y[1] - x.v[i]);
@@ -186,10 +187,9 @@ TEST_F(Controller, EveryRefusalNamesItsInputAndWritesNothing) {
       {"export --model m.json --controller c.hpp --rate 10",
        "tandemtune: error: --rate: must be above 15.92 Hz, where the law's fastest filter (50 1/s) "
        "stays below the Nyquist frequency, and at most 1e6 (got 10)\n"},
-      {"export --model m.json --controller c.hpp --set simulation.coupling=physical --set "
-       "follower.law=far_end",
-       "tandemtune: error: --scenario: follower.law: far_end has no generated form yet (force and "
-       "force_washout have)\n"},
+      {"export --model m.json --controller c.hpp --set follower.law=position",
+       "tandemtune: error: --scenario: follower.law: position has no generated form (force, "
+       "force_washout, far_end and far_end_integral have)\n"},
       {"export --model m.json --controller c.hpp --set simulation.coupling=physical --set "
        "preflight.hover=5",
        "tandemtune: error: --scenario: preflight.hover: the pre-flight routine has no generated "
@@ -216,6 +216,53 @@ TEST_F(Controller, EveryRefusalNamesItsInputAndWritesNothing) {
             "samples per time constant; 100 Hz or more keeps its discretisation close to the "
             "continuous law (docs/controller.md)\n");
   EXPECT_TRUE(fs::exists(dir_ / "c.hpp"));
+}
+
+TEST_F(Controller, SilFliesTheHeaderAndWritesItsFolderOrRefusesWithOneLine) {
+  Fitted();
+  ASSERT_EQ(Tool("export --model m.json --controller c.hpp --rate 250").code, 0);
+  const Result ok = Tool("sil --controller c.hpp --masses 1,5 --samples 3 --out o --no-figures");
+  ASSERT_EQ(ok.code, 0) << ok.err;
+  const std::vector<std::string> rows = Split(Slurp(dir_ / "o" / "sil.csv"), '\n');
+  ASSERT_GE(rows.size(), 3u);
+  EXPECT_EQ(rows[0],
+            "mass_kg,continuous_status,sil_status,err_continuous_m,err_sil_m,difference_m,"
+            "relative_difference,samples,err_continuous_p50_m,err_continuous_p95_m,"
+            "err_continuous_worst_m,err_sil_p50_m,err_sil_p95_m,err_sil_worst_m");
+  EXPECT_TRUE(rows[1].starts_with("1,ok,ok,")) << rows[1];
+  EXPECT_EQ(Split(Slurp(dir_ / "o" / "sil_series.csv"), '\n')[0],
+            "t_s,mass_kg,err_z_continuous_m,err_z_sil_m");
+  const std::string report = Slurp(dir_ / "o" / "report.md");
+  EXPECT_NE(report.find("-std=c++17 -O2 -fPIC -shared -o sil_controller_0.so sil_controller_0.cpp"),
+            std::string::npos)
+      << report;
+
+  Spit(dir_ / "bad.hpp", "struct follower_controller_inputs { double force_N[3]; };\nint x = ;\n");
+  const Result bad = Tool("sil --controller bad.hpp --masses 1 --out b");
+  EXPECT_EQ(bad.code, 2);
+  EXPECT_TRUE(bad.err.starts_with("tandemtune: error: --controller: bad.hpp: does not compile ("))
+      << bad.err;
+  EXPECT_NE(bad.err.find("bad.hpp:2:"), std::string::npos) << bad.err;
+  EXPECT_EQ(std::count(bad.err.begin(), bad.err.end(), '\n'), 1) << bad.err;
+  EXPECT_FALSE(fs::exists(dir_ / "b"));
+  const std::pair<const char*, const char*> cases[] = {
+      {"sil --masses 1 --out b",
+       "tandemtune: error: sil: give one of --controller FILE or --rates LIST\n"},
+      {"sil --rates 250 --out b",
+       "tandemtune: error: --rates: needs --model (the schedule to export)\n"},
+      {"sil --rates 250,x --model m.json --out b",
+       "tandemtune: error: --rates: expected rates in Hz separated by commas (got 'x')\n"},
+      {"sil --rates 10 --model m.json --out b",
+       "tandemtune: error: --rates: must be above 15.92 Hz, where the law's fastest filter (50 "
+       "1/s) stays below the Nyquist frequency, and at most 1e6 (got 10)\n"},
+      {"sil --controller c.hpp --set follower.law=force_washout --masses 1 --out b",
+       "tandemtune: error: --controller: the header implements follower.law force, the "
+       "scenario's is force_washout\n"},
+      {"sil --controller c.hpp --max-step 0 --out b",
+       "tandemtune: error: --max-step: must be in (0, 0.1] s (got 0)\n"},
+  };
+  ExpectRefused(cases);
+  EXPECT_FALSE(fs::exists(dir_ / "b"));
 }
 
 }  // namespace

@@ -2,12 +2,16 @@
 
 #include <fmt/format.h>
 
+#include <Eigen/Dense>
+#include <array>
 #include <cctype>
 #include <cmath>
 #include <numbers>
+#include <unsupported/Eigen/MatrixFunctions>
 
 #include "tandemtune/composition.hpp"
 #include "tandemtune/exporters.hpp"
+#include "tandemtune/model.hpp"
 #include "tandemtune/scenario_yaml.hpp"
 #include "tandemtune/version.hpp"
 
@@ -52,9 +56,11 @@ ControllerExportProblem ExportController(const Scenario& scenario, const Schedul
   schedule_options.name = options.name;
   if (std::string p = schedule_options.Check(); !p.empty()) return {"name", p.substr(6)};
   const std::string_view law = LawName(scenario);
-  if (law != "force" && law != "force_washout") {
-    return {"law", fmt::format("follower.law: {} has no generated form yet (force and "
-                               "force_washout have)",
+  const bool far = law == "far_end" || law == "far_end_integral";
+  const bool integral = law == "far_end_integral";
+  if (law != "force" && law != "force_washout" && !far) {
+    return {"law", fmt::format("follower.law: {} has no generated form (force, force_washout, "
+                               "far_end and far_end_integral have)",
                                law)};
   }
   const double washout = WashoutRate(scenario);
@@ -109,16 +115,42 @@ ControllerExportProblem ExportController(const Scenario& scenario, const Schedul
   schedule_options.single_precision = single;
   const std::vector<std::string> functions = ScheduleFunctionNames(set, schedule_options.name);
   const FollowerParams& f = scenario.follower;
+  const Model model = BuildModel(scenario);  // the constants the far-end laws read
+  const double beam_length = 2.0 * model.beam.half_length;
   const ScheduleModel& first = set.gains.front();
   const double h = 1.0 / options.rate_hz;
   // docs/controller.md: exact zero-order hold of each linear filter over one sample.
   const double filter_a = std::exp(-f.derivative_filter_rate * h);
   const double filter_b = -std::expm1(-f.derivative_filter_rate * h);
-  const double wh = washout * h;
-  const double e0 = std::exp(-wh);
-  const double g0 = washout > 0.0 ? -std::expm1(-wh) / washout : h;
-  const double g1 =
-      washout > 0.0 ? (-std::expm1(-wh) - wh * e0) / (washout * washout) : 0.5 * h * h;
+  // docs/controller.md: per axis, the exact hold of x = (p_c, v_c, s), x' = A x + u with u and
+  // the admittance error e held over the sample: Phi = e^{A h}, Gamma = int_0^h e^{A t} dt, from
+  // the exponential of [[A h, I h], [0, 0]]. (Holding e rather than letting it follow p_c and v_c
+  // under frozen p_F, v_F keeps the sampled loop closer to the continuous one: docs/controller.md.)
+  std::array<Eigen::Matrix3d, 3> phi, gamma;
+  for (int i = 0; i < 3; ++i) {
+    const double n = f.derivative_filter_rate;
+    Eigen::Matrix3d a;
+    a << -washout, 1.0, 0.0, 0.0, -washout, 0.0, 0.0, 0.0, -n;
+    Eigen::Matrix<double, 6, 6> big = Eigen::Matrix<double, 6, 6>::Zero();
+    big.topLeftCorner<3, 3>() = a * h;
+    big.topRightCorner<3, 3>() = Eigen::Matrix3d::Identity() * h;
+    const Eigen::Matrix<double, 6, 6> e = big.exp();
+    phi[i] = e.topLeftCorner<3, 3>();
+    gamma[i] = e.topRightCorner<3, 3>();
+  }
+  const auto matrices = [&](bool of_phi) {
+    std::string text = "{";
+    for (int i = 0; i < 3; ++i) {
+      text += i ? ",\n        {" : "{";
+      for (int r = 0; r < 3; ++r) {
+        for (int c = 0; c < 3; ++c) {
+          text += (r || c ? ", " : "") + lit(of_phi ? phi[i](r, c) : gamma[i](r, c));
+        }
+      }
+      text += "}";
+    }
+    return text + "}";
+  };
 
   std::string guard;
   for (char c : name) guard += static_cast<char>(std::toupper(static_cast<unsigned char>(c)));
@@ -129,13 +161,15 @@ ControllerExportProblem ExportController(const Scenario& scenario, const Schedul
   Put(out, "// tandemtune {} from scenario {} (docs/controller.md). Do not edit: export again.\n",
       kVersion, ScenarioHash(scenario));
   Put(out,
-      "// C++11 and later; no heap, no exceptions, no RTTI; nothing outside <cstdint>, "
-      "<cstring>.\n");
+      "// C++11 and later; no heap, no exceptions, no RTTI, no static storage in functions; "
+      "nothing\n// outside <cstdint>, <cstring> and <cmath>.\n");
   Put(out,
-      "// Each linear filter advances by its exact zero-order hold with its input held over the\n");
+      "// The linear states advance by their exact zero-order hold with the inputs held over the\n");
   Put(out,
-      "// sample; the outputs are the law's at the sample instant (docs/model.md §4, M22-M27).\n");
-  Put(out, "#ifndef {}\n#define {}\n\n#include <cstdint>\n#include <cstring>\n\n", guard, guard);
+      "// sample; the outputs are the law's at the sample instant (docs/model.md §4, §9).\n");
+  Put(out, "#ifndef {}\n#define {}\n\n", guard, guard);
+  if (integral && model.follower.rotor_limits) Put(out, "#include <cmath>\n");
+  Put(out, "#include <cstdint>\n#include <cstring>\n\n");
   std::string schedules = ExportCppHeader(set, schedule_options);
   out += schedules;
   out += "\nnamespace tandemtune {\nnamespace generated {\n\n";
@@ -150,8 +184,19 @@ ControllerExportProblem ExportController(const Scenario& scenario, const Schedul
       real);
   Put(out, "  {} vel_m_s[3];     // its own velocity [m/s]\n", real);
   Put(out, "  {} pos_m[3];       // its own position [m]\n", real);
-  Put(out, "  {} payload_kg;     // the payload mass the gains are scheduled at [kg]\n}};\n\n",
-      real);
+  Put(out, "  {} payload_kg;     // the payload mass the gains are scheduled at [kg]\n", real);
+  if (far) {
+    Put(out,
+        "  {} dir[3];         // the beam's unit direction at the grip, from it to the far end "
+        "(grip encoders) [-]\n",
+        real);
+    Put(out, "  {} dir_rate_1_s[3];  // its rate of change [1/s]\n", real);
+    Put(out,
+        "  {} far_accel_m_s2[3];  // the far end's acceleration a_F + L_b d'', through the IMU's "
+        "filter [m/s^2]\n",
+        real);
+  }
+  Put(out, "}};\n\n");
   Put(out, "/// What its inner loop takes (docs/model.md §2, M12).\n");
   Put(out, "struct {}_outputs {{\n", name);
   Put(out, "  {} roll_rad;   // phi^d, the roll target [rad]\n", real);
@@ -161,6 +206,8 @@ ControllerExportProblem ExportController(const Scenario& scenario, const Schedul
       real);
   Put(out, "class {} {{\n public:\n", name);
   Put(out, "  static constexpr {} kRateHz = {};  // [Hz]\n", real, lit(options.rate_hz));
+  Put(out, "  /// The scenario's follower.law this code implements.\n");
+  Put(out, "  static const char* law() {{ return \"{}\"; }}\n", law);
   Put(out, "  /// The flags of the last step (0: ok).\n");
   Put(out, "  enum Status : std::uint32_t {{\n");
   Put(out, "    kOk = 0u,\n    kNotStarted = 1u,         // no step since reset()\n");
@@ -176,10 +223,17 @@ ControllerExportProblem ExportController(const Scenario& scenario, const Schedul
   Put(out,
       "  void reset() {{\n    std::memset(pc_, 0, sizeof pc_);\n    std::memset(vc_, 0, sizeof "
       "vc_);\n");
-  Put(out,
-      "    std::memset(s_, 0, sizeof s_);\n    started_ = false;\n    status_ = kNotStarted;\n  "
-      "}}\n\n");
+  Put(out, "    std::memset(s_, 0, sizeof s_);\n");
+  if (integral) Put(out, "    xi_ = {};\n", lit(0));
+  Put(out, "    started_ = false;\n    status_ = kNotStarted;\n  }}\n\n");
   Put(out, "  std::uint32_t status() const {{ return status_; }}\n\n");
+  Put(out, "  /// The vertical gains it flies at a payload: P_Z [rpm/N] and D_Z [rpm s/N].\n");
+  Put(out, "  static {} gain_p_z({} payload_kg) {{ return {}; }}\n", real, real,
+      pz_gain >= 0 ? functions[static_cast<std::size_t>(pz_gain)] + "(payload_kg)"
+                   : "static_cast<void>(payload_kg), " + lit(f.p_z));
+  Put(out, "  static {} gain_d_z({} payload_kg) {{ return {}; }}\n\n", real, real,
+      dz_gain >= 0 ? functions[static_cast<std::size_t>(dz_gain)] + "(payload_kg)"
+                   : "static_cast<void>(payload_kg), " + lit(f.d_z));
   Put(out, "  {}_outputs step(const {}_inputs& in) {{\n", name, name);
   Put(out, "    {}_outputs out = {{{}, {}, {}, {}}};\n", name, lit(0), lit(0), lit(0), lit(0));
   Put(out,
@@ -194,10 +248,7 @@ ControllerExportProblem ExportController(const Scenario& scenario, const Schedul
       lit(0.5));
   Put(out, "    const {} kp_x = {} / m, kp_y = {} / m, kd_x = {} / m, kd_y = {} / m;\n", real,
       lit(f.p_x), lit(f.p_y), lit(f.d_x), lit(f.d_y));
-  Put(out, "    const {} p_z = {};  // [rpm/N]\n", real,
-      pz_gain >= 0 ? functions[static_cast<std::size_t>(pz_gain)] + "(in.payload_kg)" : lit(f.p_z));
-  Put(out, "    const {} d_z = {};  // [rpm s/N]\n", real,
-      dz_gain >= 0 ? functions[static_cast<std::size_t>(dz_gain)] + "(in.payload_kg)" : lit(f.d_z));
+  Put(out, "    const {} p_z = gain_p_z(in.payload_kg), d_z = gain_d_z(in.payload_kg);\n", real);
   const auto axes = [&](const Axes& a) {
     return fmt::format("{{{}, {}, {}}}", lit(a[0]), lit(a[1]), lit(a[2]));
   };
@@ -205,7 +256,24 @@ ControllerExportProblem ExportController(const Scenario& scenario, const Schedul
   Put(out, "    const {} damping[3] = {};  // c [N s/m]\n", real, axes(f.damping));
   Put(out, "    const {} stiffness[3] = {};  // K [N/m]\n", real, axes(f.stiffness));
   Put(out, "    {} e[3], e_dot[3], a_c[3];\n", real);
+  if (far) {
+    Put(out, "    const bool far_end[3] = {{{}, {}, {}}};  // the axes rebuilt from the far end\n",
+        model.admittance.far_end[0], model.admittance.far_end[1], model.admittance.far_end[2]);
+  }
   Put(out, "    for (int i = 0; i < 3; ++i) {{\n");
+  if (far) {
+    Put(out, "      if (far_end[i]) {{\n");
+    Put(out,
+        "        // M48: the contact motion rebuilt from the far end, p_c - p_F = L_b (d - e1),\n"
+        "        // v_c - v_F = L_b d', a_c the far end's acceleration and F := m a_c.\n");
+    Put(out, "        a_c[i] = in.far_accel_m_s2[i];\n");
+    Put(out,
+        "        e[i] = m * a_c[i] + virtual_mass[i] * (a_c[i] - in.accel_m_s2[i]) +\n"
+        "               damping[i] * (kBeamLength * in.dir_rate_1_s[i]) +\n"
+        "               stiffness[i] * (kBeamLength * (in.dir[i] - (i == 0 ? {} : {})));\n",
+        lit(1), lit(0));
+    Put(out, "        e_dot[i] = kFilterRate * (e[i] - s_[i]);\n        continue;\n      }}\n");
+  }
   Put(out, "      a_c[i] = in.force_N[i] / m;  // M21 [m/s^2]\n");
   Put(out, "      // M24: the admittance force error [N]; M25: its filtered derivative [N/s].\n");
   Put(out, "      e[i] = in.force_N[i] + virtual_mass[i] * (a_c[i] - in.accel_m_s2[i]) +\n");
@@ -217,23 +285,57 @@ ControllerExportProblem ExportController(const Scenario& scenario, const Schedul
   Put(out, "    out.roll_rad = -(kp_y * e[1] + kd_y * e_dot[1]);\n");
   Put(out, "    out.pitch_rad = kp_x * e[0] + kd_x * e_dot[0];\n");
   Put(out, "    out.rotor_rpm = p_z * e[2] + d_z * e_dot[2];\n");
-  Put(out, "    // The states to the next sample, each filter's input held.\n");
-  Put(out, "    for (int i = 0; i < 3; ++i) {{\n");
-  if (washout > 0.0) {
+  if (integral) {
     Put(out,
-        "      // M22a: the contact motion leaks towards the follower's own at omega_w = {} 1/s.\n",
-        fmt::format("{:.17g}", washout));
+        "    // M48a: the integral spring on the height the beam shows, h = L_b d_z, with its\n"
+        "    // share K_I xi (K_I = P_Z k_I) clamped: xi holds where the share has reached its "
+        "limit\n"
+        "    // or the collective a rotor bound, and h pushes further.\n");
+    Put(out, "    const {} share = p_z * kIntegralRate * xi_;  // [rpm]\n", real);
+    Put(out, "    out.rotor_rpm += share;\n");
+    Put(out, "    const {} h = kBeamLength * in.dir[2];  // [m]\n", real);
+    Put(out, "    const {} zero = {};\n", real, lit(0));
     Put(out,
-        "      const {} u_p = kWashout * in.pos_m[i], u_v = a_c[i] + kWashout * in.vel_m_s[i];\n",
-        real);
-    Put(out, "      const {} pc = kE0 * (pc_[i] + kDt * vc_[i]) + kG0 * u_p + kG1 * u_v;\n", real);
-    Put(out, "      vc_[i] = kE0 * vc_[i] + kG0 * u_v;\n      pc_[i] = pc;\n");
-  } else {
-    Put(out, "      // M22: the contact motion dead-reckoned from the force.\n");
-    Put(out, "      pc_[i] += kDt * vc_[i] + kHalfDt2 * a_c[i];\n");
-    Put(out, "      vc_[i] += kDt * a_c[i];\n");
+        "    bool hold = (share >= kIntegralLimit && h > zero) || (share <= -kIntegralLimit && h < "
+        "zero);\n");
+    if (model.follower.rotor_limits) {
+      Put(out,
+          "    // M4: the hover speed the inner loop adds the collective to, at the trim mass "
+          "[rpm].\n");
+      Put(out, "    const {} base = std::sqrt(m * kGravity / kFourThrust) + out.rotor_rpm;\n",
+          real);
+      Put(out,
+          "    hold = hold || (base >= kRotorMax && h > zero) || (base <= kRotorMin && h < "
+          "zero);\n");
+    }
+    Put(out, "    if (!hold) xi_ += kDt * h;  // the integral of the held h over the sample\n");
   }
-  Put(out, "      s_[i] = kFilterA * s_[i] + kFilterB * e[i];\n    }}\n    return out;\n  }}\n\n");
+  Put(out,
+      "    // The states to the next sample: each axis's (p_c, v_c, s) by the exact hold of its\n"
+      "    // linear dynamics with the inputs and e held over the sample, x <- Phi x + Gamma u.\n");
+  Put(out, "    const {} kPhi[3][9] = {};\n", real, matrices(true));
+  Put(out, "    const {} kGamma[3][9] = {};\n", real, matrices(false));
+  Put(out, "    for (int i = 0; i < 3; ++i) {{\n");
+  if (far) {
+    Put(out, "      if (far_end[i]) {{  // rebuilt, not integrated: e is the inputs' alone\n");
+    Put(out, "        s_[i] = kFilterA * s_[i] + kFilterB * e[i];\n        continue;\n      }}\n");
+  }
+  Put(out,
+      "      // M22, M22a, M25: p_c' = v_c - w (p_c - p_F), v_c' = a_c - w (v_c - v_F), s' = N (e "
+      "- "
+      "s),\n      // the inputs and e held.\n");
+  Put(out, "      const {} u[3] = {{kWashout * in.pos_m[i], a_c[i] + kWashout * in.vel_m_s[i],\n",
+      real);
+  Put(out, "                       kFilterRate * e[i]}};\n");
+  Put(out, "      const {} x[3] = {{pc_[i], vc_[i], s_[i]}};\n", real);
+  Put(out, "      {} next[3];\n", real);
+  Put(out, "      for (int r = 0; r < 3; ++r) {{\n");
+  Put(out,
+      "        next[r] = kPhi[i][3 * r] * x[0] + kPhi[i][3 * r + 1] * x[1] + kPhi[i][3 * r + 2] * "
+      "x[2] +\n                  kGamma[i][3 * r] * u[0] + kGamma[i][3 * r + 1] * u[1] +\n"
+      "                  kGamma[i][3 * r + 2] * u[2];\n      }}\n");
+  Put(out, "      pc_[i] = next[0];\n      vc_[i] = next[1];\n      s_[i] = next[2];\n");
+  Put(out, "    }}\n    return out;\n  }}\n\n");
   Put(out, " private:\n");
   Put(out,
       "  static bool Finite({} v) {{ return v - v == v - v; }}  // false for NaN and infinities\n",
@@ -243,28 +345,43 @@ ControllerExportProblem ExportController(const Scenario& scenario, const Schedul
   Put(out,
       "    for (int i = 0; i < 3; ++i) {{\n      ok = ok && Finite(in.force_N[i]) && "
       "Finite(in.accel_m_s2[i]) &&\n");
-  Put(out,
-      "           Finite(in.vel_m_s[i]) && Finite(in.pos_m[i]);\n    }}\n    return ok;\n  }}\n\n");
+  Put(out, "           Finite(in.vel_m_s[i]) && Finite(in.pos_m[i]);\n");
+  if (far) {
+    Put(out,
+        "      ok = ok && Finite(in.dir[i]) && Finite(in.dir_rate_1_s[i]) && "
+        "Finite(in.far_accel_m_s2[i]);\n");
+  }
+  Put(out, "    }}\n    return ok;\n  }}\n\n");
   Put(out, "  static constexpr {} kDt = {};  // [s]\n", real, lit(h));
   Put(out, "  static constexpr {} kFilterRate = {};  // N [1/s]\n", real,
       lit(f.derivative_filter_rate));
   Put(out, "  static constexpr {} kFilterA = {};  // exp(-N dt)\n", real, lit(filter_a));
   Put(out, "  static constexpr {} kFilterB = {};  // 1 - exp(-N dt)\n", real, lit(filter_b));
-  if (washout > 0.0) {
-    Put(out, "  static constexpr {} kWashout = {};  // omega_w [1/s]\n", real, lit(washout));
-    Put(out, "  static constexpr {} kE0 = {};  // exp(-omega_w dt)\n", real, lit(e0));
-    Put(out, "  static constexpr {} kG0 = {};  // (1 - exp(-omega_w dt)) / omega_w [s]\n", real,
-        lit(g0));
-    Put(out,
-        "  static constexpr {} kG1 = {};  // (1 - exp(-omega_w dt) (1 + omega_w dt)) / omega_w^2 "
-        "[s^2]\n",
-        real, lit(g1));
-  } else {
-    Put(out, "  static constexpr {} kHalfDt2 = {};  // dt^2 / 2 [s^2]\n", real, lit(g1));
+  Put(out, "  static constexpr {} kWashout = {};  // omega_w [1/s]{}\n", real, lit(washout),
+      washout > 0.0 ? "" : " (the force law: none)");
+  if (far) {
+    Put(out, "  static constexpr {} kBeamLength = {};  // L_b [m]\n", real, lit(beam_length));
+  }
+  if (integral) {
+    const std::size_t slot = LawSettingSlots(scenario.follower.law).first;
+    Put(out, "  static constexpr {} kIntegralRate = {};  // k_I [N/(m s)]\n", real,
+        lit(scenario.parts.values[slot]));
+    Put(out, "  static constexpr {} kIntegralLimit = {};  // u_I,max [rpm]\n", real,
+        lit(scenario.parts.values[slot + 1]));
+    if (model.follower.rotor_limits) {
+      Put(out, "  static constexpr {} kGravity = {};  // g [m/s^2]\n", real, lit(scenario.gravity));
+      Put(out, "  static constexpr {} kFourThrust = {};  // 4 kF [N/rpm^2]\n", real,
+          lit(4.0 * scenario.vehicle.thrust_constant));
+      Put(out, "  static constexpr {} kRotorMin = {};  // [rpm]\n", real,
+          lit(model.follower.rotor_min));
+      Put(out, "  static constexpr {} kRotorMax = {};  // [rpm]\n", real,
+          lit(model.follower.rotor_max));
+    }
   }
   Put(out,
       "  {} pc_[3], vc_[3], s_[3];  // p_c [m], v_c [m/s], the derivative filter's state [N]\n",
       real);
+  if (integral) Put(out, "  {} xi_;  // the integral of the height error [m s]\n", real);
   Put(out, "  bool started_;\n  std::uint32_t status_;\n}};\n\n");
   Put(out, "}}  // namespace generated\n}}  // namespace tandemtune\n\n#endif  // {}\n", guard);
   *text = std::move(out);

@@ -1,8 +1,8 @@
 // The follower's whole law as flight code (docs/controller.md): one self-contained C++11 header
 // holding the admittance law discretised at a sample rate, with the schedule of every tuned gain,
 // a reset, a step from the sensor readings to the inner loop's commands, and a status. Laws with a
-// generated form: `force` (the article's) and `force_washout`; the others, and the pre-flight
-// routine, are refused by name.
+// generated form: `force` (the article's), `force_washout`, `far_end` and `far_end_integral`; the
+// position benchmark and the pre-flight routine are refused by name. sil.hpp flies the result.
 #pragma once
 
 #include <string>
