@@ -45,5 +45,6 @@ Action RegisterPlotCommand(CLI::App& app);
 Action RegisterBenchCommand(CLI::App& app);
 Action RegisterTuneScheduleCommand(CLI::App& app);
 Action RegisterCalibrateCommand(CLI::App& app);
+Action RegisterSilCommand(CLI::App& app);
 
 }  // namespace tandemtune::cli

@@ -31,11 +31,11 @@ int main(int argc, char** argv) {
   app.set_version_flag("--version", std::string(tandemtune::kVersion));
   app.require_subcommand(1);
   std::vector<Action> actions = {
-      RegisterScenarioCommand(app), RegisterSimulateCommand(app), RegisterSweepCommand(app),
-      RegisterTableCommand(app),    RegisterFitCommand(app),      RegisterExportCommand(app),
-      RegisterValidateCommand(app), RegisterRunCommand(app),      RegisterPlotCommand(app),
-      RegisterBenchCommand(app),    RegisterAnalyzeCommand(app),  RegisterTuneScheduleCommand(app),
-      RegisterCalibrateCommand(app)};
+      RegisterScenarioCommand(app),  RegisterSimulateCommand(app), RegisterSweepCommand(app),
+      RegisterTableCommand(app),     RegisterFitCommand(app),      RegisterExportCommand(app),
+      RegisterValidateCommand(app),  RegisterRunCommand(app),      RegisterPlotCommand(app),
+      RegisterBenchCommand(app),     RegisterAnalyzeCommand(app),  RegisterTuneScheduleCommand(app),
+      RegisterCalibrateCommand(app), RegisterSilCommand(app)};
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

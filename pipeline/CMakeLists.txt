@@ -8,7 +8,7 @@ tandemtune_library(pipeline
           src/jobs.cpp src/tables.cpp src/schedule.cpp src/timeseries.cpp src/figures.cpp
           src/report.cpp src/run_folder.cpp src/benchmark.cpp src/physical_bench.cpp src/analyze.cpp
           src/study.cpp src/tune_schedule.cpp src/calibrate.cpp src/grid_request.cpp
-          src/acceptance.cpp src/controller_export.cpp
+          src/acceptance.cpp src/controller_export.cpp src/sil.cpp
   PUBLIC tandemtune::core tandemtune::optimize tandemtune::fit
-  PRIVATE nlohmann_json::nlohmann_json Eigen3::Eigen OpenMP::OpenMP_CXX NLopt::nlopt_cxx
+  PRIVATE nlohmann_json::nlohmann_json Eigen3::Eigen OpenMP::OpenMP_CXX NLopt::nlopt_cxx ${CMAKE_DL_LIBS}
           Ceres::ceres)

@@ -139,3 +139,7 @@ foreach(_suite pipeline_test safety_test)
   add_test(NAME deep_tmpdir.${_suite} COMMAND ${_suite})
   set_tests_properties(deep_tmpdir.${_suite} PROPERTIES ENVIRONMENT "TMPDIR=${_deep_tmp}")
 endforeach()
+
+# Software in the loop: the exported controller compiled and flown against the continuous law.
+tandemtune_test(sil_test sil_test.cpp)
+target_link_libraries(sil_test PRIVATE tandemtune::pipeline)
