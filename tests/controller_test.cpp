@@ -190,10 +190,6 @@ TEST_F(Controller, EveryRefusalNamesItsInputAndWritesNothing) {
       {"export --model m.json --controller c.hpp --set follower.law=position",
        "tandemtune: error: --scenario: follower.law: position has no generated form (force, "
        "force_washout, far_end and far_end_integral have)\n"},
-      {"export --model m.json --controller c.hpp --set simulation.coupling=physical --set "
-       "preflight.hover=5",
-       "tandemtune: error: --scenario: preflight.hover: the pre-flight routine has no generated "
-       "form yet (set preflight.hover = 0)\n"},
       {"export --model m.json --controller c.hpp --set follower.law=force_washout",
        "tandemtune: error: --model: the schedule was tuned for follower.law force, the scenario's "
        "is force_washout\n"},

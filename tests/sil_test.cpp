@@ -86,6 +86,8 @@ class Sil : public ::testing::Test {
   fs::path dir_;
 };
 
+Scenario WithRoutine();
+
 Scenario PhysicalFarEnd() {
   Scenario s;
   EXPECT_EQ(ApplyOverride("simulation.coupling", "physical", &s), "");
@@ -168,7 +170,8 @@ TEST_F(Sil, TheIntegralFarEndLawFliesItsGeneratedFormAndEveryFarEndHeaderIsStric
   // far_end and far_end_integral with rotor bounds (which bring <cmath>), float and double, as
   // the flight code's compilers take them.
   Scenario plain = PhysicalFarEnd();
-  for (const Scenario* law : {&plain, &s}) {
+  Scenario routine = WithRoutine();
+  for (const Scenario* law : {&plain, &s, &routine}) {
     for (const bool single : {false, true}) {
       ControllerExportOptions o;
       o.single_precision = single;
@@ -267,6 +270,125 @@ TEST_F(Sil, TheGeneratedFarEndLawsReplayInputsAsTheSimulatorsOwnLawPartsDo) {
     }
     std::printf("%s: worst difference %.3g\n", code->law().c_str(), worst);
     EXPECT_LT(worst, 1e-10) << code->law();
+  }
+}
+
+// The realistic physical world with the pre-flight routine (data/scenarios/realistic_physical.yaml
+// as far as `sil_test` needs it): far_end_integral on pins, rotor bounds, the routine on.
+Scenario WithRoutine() {
+  Scenario s = PhysicalFarEnd();
+  for (const auto& [key, value] : std::initializer_list<std::pair<const char*, const char*>>{
+           {"grip.kind", "pin"},
+           {"follower.law", "far_end_integral"},
+           {"follower.stiffness.z", "50"},
+           {"vehicle.rotor_min", "3000"},
+           {"vehicle.rotor_max", "10000"},
+           {"preflight.hover", "10"}}) {
+    EXPECT_EQ(ApplyOverride(key, value, &s), "") << key;
+  }
+  return s;
+}
+
+// The routine's state machine in the generated code, by hand: the tare is the ground's mean, the
+// mass −2 F̄_z / g of the tared hover load (M60), the hover speed the rotors' mean (M61); the law
+// is silent until the climb and refuses a hover before the tare and a climb before the routine.
+TEST_F(Sil, TheGeneratedRoutineTaresReadsTheMassAndLearnsTheHoverSpeed) {
+  const Scenario s = WithRoutine();
+  ControllerExportOptions o;
+  std::string text;
+  ASSERT_FALSE(ExportController(s, Schedule(s, 200.0, 120.0), o, &text));
+  std::ofstream(dir_ / "follower_controller.hpp") << text;
+  std::ofstream(dir_ / "routine.cpp") << R"(#include <cstdio>
+#include "follower_controller.hpp"
+int main() {
+  using namespace tandemtune::generated;
+  follower_controller c;
+  follower_controller_inputs in = {};
+  in.payload_kg = 3.0;
+  in.dir[0] = 1.0;
+  const unsigned n = follower_controller::kRoutineSamples;
+  in.phase = follower_controller::kHover;  // before the tare: refused
+  c.step(in);
+  std::printf("%u %u\n", n, c.status());
+  in.phase = follower_controller::kClimb;  // before the routine: silent
+  follower_controller_outputs out = c.step(in);
+  std::printf("%u %g\n", c.status(), out.rotor_rpm);
+  in.phase = follower_controller::kGround;
+  for (unsigned k = 0; k < n; ++k) {  // a bias of (0.1, -0.2, 0.3) N with a +-0.05 N square wave
+    const double wave = k % 2 == 0 ? 0.05 : -0.05;
+    in.force_N[0] = 0.1 + wave; in.force_N[1] = -0.2 + wave; in.force_N[2] = 0.3 + wave;
+    out = c.step(in);
+  }
+  std::printf("%u %g\n", c.status(), out.rotor_rpm);
+  in.phase = follower_controller::kHover;
+  for (unsigned k = 0; k < n; ++k) {  // a 2.5 kg beam on two pins, the rotors at 6000 +- 10 rpm
+    in.force_N[2] = 0.3 - 0.5 * 2.5 * 9.81 + (k % 2 == 0 ? 0.02 : -0.02);
+    in.accel_m_s2[0] = 0.04; in.accel_m_s2[1] = -0.03; in.accel_m_s2[2] = 0.02;
+    in.rotor_rpm_mean = 6000.0 + (k % 2 == 0 ? 10.0 : -10.0);
+    out = c.step(in);
+  }
+  std::printf("%u %d %.17g %.17g %g\n", c.status(), c.routine_done() ? 1 : 0,
+              c.routine_mass_kg(), c.routine_hover_rpm(), out.hover_rpm);
+  return 0;
+}
+)";
+  const std::string exe = (dir_ / "routine").string();
+  ASSERT_EQ(std::system(fmt::format("c++ -std=c++11 -Wall -Wextra -Werror -I '{}' '{}' -o '{}'",
+                                    dir_.string(), (dir_ / "routine.cpp").string(), exe)
+                            .c_str()),
+            0);
+  ASSERT_EQ(std::system(fmt::format("'{}' > '{}'", exe, (dir_ / "out.txt").string()).c_str()), 0);
+  std::ifstream in(dir_ / "out.txt");
+  unsigned samples = 0, status = 0;
+  double rpm = 0.0, mass = 0.0, hover = 0.0, hover_out = 0.0;
+  int done = 0;
+  in >> samples >> status;
+  EXPECT_EQ(samples, 2500u);  // 10 s at 250 Hz
+  EXPECT_EQ(status, 32u);     // kPreflightOrder
+  in >> status >> rpm;
+  EXPECT_EQ(status, 16u);  // kPreflightIncomplete
+  EXPECT_EQ(rpm, 0.0);
+  in >> status >> rpm;
+  EXPECT_EQ(status, 8u);  // kPreflightRunning: the ground phase just ended
+  EXPECT_EQ(rpm, 0.0);
+  in >> status >> done >> mass >> hover >> hover_out;
+  EXPECT_EQ(status, 0u);
+  EXPECT_EQ(done, 1);
+  // The square waves average out over an even count: the tare is 0.3 N on z, the tared load
+  // −2.5 g / 2, so m̂ = 2.5 kg; the hover speed 6000 rpm (to the running means' round-off).
+  EXPECT_NEAR(mass, 2.5, 1e-12);
+  EXPECT_NEAR(hover, 6000.0, 1e-9);
+  EXPECT_EQ(hover_out, hover);
+}
+
+// In the loop the code flies its routine before the climb (the plant keeps the sensors' offsets
+// before any tare); the continuous law flies the model's routine (RunPreflight, applied to the
+// sample's model). Where the routine's readings are the model's averages and nothing is noisy, the
+// two agree within the rate's bound, nominal and over samples with biases, kF and mass errors.
+TEST_F(Sil, TheRoutineInTheLoopAgreesWithTheModelsRoutine) {
+  Scenario s = WithRoutine();
+  for (const auto& [key, value] : std::initializer_list<std::pair<const char*, const char*>>{
+           {"uncertainty.thrust_constant", "0.05"},
+           {"disturbance.mass_estimate", "0.1"},
+           {"disturbance.force_sensor.bias", "0.2"},
+           {"disturbance.imu.accel_bias", "0.05"},
+           {"monte_carlo.samples", "6"}}) {
+    ASSERT_EQ(ApplyOverride(key, value, &s), "") << key;
+  }
+  const auto code = Compiled(s, Schedule(s, 200.0, 120.0), 250.0, false);
+  ASSERT_TRUE(code);
+  EXPECT_TRUE(code->has_routine());
+  const SilResult r = Fly(s, *code, {0.5, 5.0});
+  for (const SilRow& row : r.rows) {
+    ASSERT_EQ(row.sil_status, RunStatus::kOk);
+    std::printf("%g kg: nominal %.4f / %.4f mm, p95 %.4f / %.4f mm, worst %.4f / %.4f mm\n",
+                row.mass, 1e3 * row.err_continuous, 1e3 * row.err_sil, 1e3 * row.continuous_p95,
+                1e3 * row.sil_p95, 1e3 * row.continuous_worst, 1e3 * row.sil_worst);
+    for (const auto& [a, b] :
+         {std::pair{row.err_continuous, row.err_sil}, std::pair{row.continuous_p95, row.sil_p95},
+          std::pair{row.continuous_worst, row.sil_worst}}) {
+      EXPECT_LE(std::abs(a - b), std::max(0.05 * a, 1e-3)) << row.mass << " kg";
+    }
   }
 }
 

@@ -61,6 +61,11 @@ RunResult Fly(const Model& scenario_model, const SimulationParams& numerics,
   constexpr std::size_t n = SilLoop::kSize;
   std::array<double, n> x{}, k1{}, k2{}, k3{}, k4{}, tmp{};
   SilLoop::Initialize(model, x.data());
+  if (options.settled_sensors) {  // every filter of the sensor block filters the acceleration
+    for (std::size_t j = 0; j < SilLoop::Sensor::kStates; ++j) {
+      x[SilLoop::kSensor + j] = model.disturbance.accel_bias[j % 3];
+    }
+  }
   detail::MetricSink sink(model, numerics, observer, stop);
   IntegrationOutcome outcome;
   const auto outputs =

@@ -71,13 +71,8 @@ DriftDraw DrawDrift(const Scenario& s, std::uint64_t sample, std::uint64_t i) {
   return d;
 }
 
-// What the pre-flight routine leaves (docs/model.md §13): the sensors' offsets after it and the
-// mass it reads. Without noise the tare leaves no offset and the mass is exact.
-struct PreflightResult {
-  double force_offset[3] = {};  // the force sensor's offset in the climb [N]
-  double accel_offset[3] = {};  // the accelerometer's [m/s²]
-  double mass = 0.0;            // m̂_P read from the static grip force [kg]
-};
+}  // namespace
+
 PreflightResult RunPreflight(const Scenario& s, std::uint64_t sample) {
   const PreflightParams& r = s.preflight;
   const ForceSensorNoise& f = s.disturbance.force_sensor;
@@ -105,6 +100,8 @@ PreflightResult RunPreflight(const Scenario& s, std::uint64_t sample) {
   out.mass = std::max(0.0, -2.0 * static_reading / s.gravity);
   return out;
 }
+
+namespace {
 
 // docs/model.md §11: the sample's disturbances; the design keeps none.
 void SetDisturbances(const Scenario& s, std::uint64_t sample, DisturbanceModel& d) {

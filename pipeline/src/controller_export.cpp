@@ -64,11 +64,8 @@ ControllerExportProblem ExportController(const Scenario& scenario, const Schedul
                                law)};
   }
   const double washout = WashoutRate(scenario);
-  if (scenario.preflight.hover > 0.0) {
-    return {"preflight",
-            "preflight.hover: the pre-flight routine has no generated form yet "
-            "(set preflight.hover = 0)"};
-  }
+  const PreflightParams& routine = scenario.preflight;
+  const bool preflight = routine.hover > 0.0;
   const double minimum = MinimumControllerRate(scenario);
   if (!std::isfinite(options.rate_hz) || !(options.rate_hz > minimum) || options.rate_hz > 1e6) {
     return {"rate_hz",
@@ -164,11 +161,12 @@ ControllerExportProblem ExportController(const Scenario& scenario, const Schedul
       "// C++11 and later; no heap, no exceptions, no RTTI, no static storage in functions; "
       "nothing\n// outside <cstdint>, <cstring> and <cmath>.\n");
   Put(out,
-      "// The linear states advance by their exact zero-order hold with the inputs held over the\n");
-  Put(out,
-      "// sample; the outputs are the law's at the sample instant (docs/model.md §4, §9).\n");
+      "// The linear states advance by their exact zero-order hold with the inputs held over "
+      "the\n");
+  Put(out, "// sample; the outputs are the law's at the sample instant (docs/model.md §4, §9).\n");
   Put(out, "#ifndef {}\n#define {}\n\n", guard, guard);
-  if (integral && model.follower.rotor_limits) Put(out, "#include <cmath>\n");
+  const bool trim = (integral && model.follower.rotor_limits) || preflight;
+  if (trim) Put(out, "#include <cmath>\n");
   Put(out, "#include <cstdint>\n#include <cstring>\n\n");
   std::string schedules = ExportCppHeader(set, schedule_options);
   out += schedules;
@@ -177,14 +175,33 @@ ControllerExportProblem ExportController(const Scenario& scenario, const Schedul
       "/// What the follower measures at one sample, in the world frame (x forward, y left, z "
       "up).\n");
   Put(out, "struct {}_inputs {{\n", name);
-  Put(out, "  {} force_N[3];     // the grip force its sensor reads, tared [N]\n", real);
+  if (preflight) {
+    Put(out,
+        "  {} force_N[3];     // the grip force its sensor reads, raw: this code tares it and "
+        "removes the beam's weight [N]\n",
+        real);
+  } else {
+    Put(out, "  {} force_N[3];     // the grip force its sensor reads, tared [N]\n", real);
+  }
   Put(out,
       "  {} accel_m_s2[3];  // its own inertial acceleration, gravity removed, as its IMU filters "
       "it [m/s^2]\n",
       real);
   Put(out, "  {} vel_m_s[3];     // its own velocity [m/s]\n", real);
   Put(out, "  {} pos_m[3];       // its own position [m]\n", real);
-  Put(out, "  {} payload_kg;     // the payload mass the gains are scheduled at [kg]\n", real);
+  Put(out, "  {} payload_kg;     // {} [kg]\n", real,
+      preflight && routine.mass_from_force == Switch::kOn
+          ? "the payload mass the crew was told (the routine reads its own)"
+          : "the payload mass the gains are scheduled at");
+  if (preflight) {
+    Put(out,
+        "  {} rotor_rpm_mean;  // the mean of its four rotor speeds, measured (the hover's) "
+        "[rpm]\n",
+        real);
+    Put(out,
+        "  std::uint32_t phase;  // kGround (unloaded, on the ground), kHover (beam attached, "
+        "level), kClimb\n");
+  }
   if (far) {
     Put(out,
         "  {} dir[3];         // the beam's unit direction at the grip, from it to the far end "
@@ -202,8 +219,14 @@ ControllerExportProblem ExportController(const Scenario& scenario, const Schedul
   Put(out, "  {} roll_rad;   // phi^d, the roll target [rad]\n", real);
   Put(out, "  {} pitch_rad;  // theta^d, the pitch target [rad]\n", real);
   Put(out, "  {} yaw_rad;    // psi^d, the yaw target, always 0 [rad]\n", real);
-  Put(out, "  {} rotor_rpm;  // the collective rotor-speed increment over hover [rpm]\n}};\n\n",
-      real);
+  Put(out, "  {} rotor_rpm;  // the collective rotor-speed increment over hover [rpm]\n", real);
+  if (preflight) {
+    Put(out,
+        "  {} hover_rpm;  // the hover speed the inner loop adds rotor_rpm to (the routine's) "
+        "[rpm]\n",
+        real);
+  }
+  Put(out, "}};\n\n");
   Put(out, "class {} {{\n public:\n", name);
   Put(out, "  static constexpr {} kRateHz = {};  // [Hz]\n", real, lit(options.rate_hz));
   Put(out, "  /// The scenario's follower.law this code implements.\n");
@@ -214,9 +237,24 @@ ControllerExportProblem ExportController(const Scenario& scenario, const Schedul
   Put(out,
       "    kNonFiniteInput = 2u,     // an input was NaN or infinite: outputs 0, state held\n");
   Put(out,
-      "    kMassOutsideDomain = 4u   // the payload lies outside [{}, {}] kg: the schedule holds "
-      "its end\n  }};\n\n",
-      fmt::format("{:.17g}", first.domain_min), fmt::format("{:.17g}", first.domain_max));
+      "    kMassOutsideDomain = 4u{}  // the payload lies outside [{}, {}] kg: the schedule holds "
+      "its end\n{}  }};\n\n",
+      preflight ? "," : "", fmt::format("{:.17g}", first.domain_min),
+      fmt::format("{:.17g}", first.domain_max),
+      preflight
+          ? "    kPreflightRunning = 8u,     // a phase of the routine is averaging: outputs 0\n"
+            "    kPreflightIncomplete = 16u,  // kClimb before the routine is done: outputs 0\n"
+            "    kPreflightOrder = 32u       // kHover before the ground's tare: ignored\n"
+          : "");
+  if (preflight) {
+    Put(out, "  /// The phases of the flight: in.phase tells the code which one it is in.\n");
+    Put(out, "  enum Phase : std::uint32_t {{ kGround = 0u, kHover = 1u, kClimb = 2u }};\n");
+    const long samples = std::max(1L, std::lround(routine.hover * options.rate_hz));
+    Put(out,
+        "  /// The samples the routine averages in each of kGround and kHover (T_h f_s).\n"
+        "  static constexpr std::uint32_t kRoutineSamples = {}u;\n\n",
+        samples);
+  }
   Put(out, "  {}() {{ reset(); }}\n\n", name);
   Put(out,
       "  /// Arms the law: the next step takes the follower's position as the contact point's.\n");
@@ -225,8 +263,28 @@ ControllerExportProblem ExportController(const Scenario& scenario, const Schedul
       "vc_);\n");
   Put(out, "    std::memset(s_, 0, sizeof s_);\n");
   if (integral) Put(out, "    xi_ = {};\n", lit(0));
+  if (preflight) {
+    Put(out,
+        "    std::memset(force_offset_, 0, sizeof force_offset_);\n"
+        "    std::memset(accel_offset_, 0, sizeof accel_offset_);\n"
+        "    std::memset(mean_force_, 0, sizeof mean_force_);\n"
+        "    std::memset(mean_accel_, 0, sizeof mean_accel_);\n");
+    Put(out,
+        "    mean_load_ = mean_rotor_ = mass_ = hover_ = {};\n    routine_ = kRoutineStart;\n    "
+        "count_ = 0u;\n",
+        lit(0));
+  }
   Put(out, "    started_ = false;\n    status_ = kNotStarted;\n  }}\n\n");
   Put(out, "  std::uint32_t status() const {{ return status_; }}\n\n");
+  if (preflight) {
+    Put(out,
+        "  /// What the routine learnt, once status() has left kPreflightRunning in kHover: the "
+        "payload\n  /// mass it read [kg] and the hover speed it holds [rpm].\n");
+    Put(out, "  bool routine_done() const {{ return routine_ == kHoverDone; }}\n");
+    Put(out, "  {} routine_mass_kg() const {{ return mass_; }}\n", real);
+    Put(out, "  {} routine_hover_rpm() const {{ return hover_; }}\n\n", real);
+  }
+
   Put(out, "  /// The vertical gains it flies at a payload: P_Z [rpm/N] and D_Z [rpm s/N].\n");
   Put(out, "  static {} gain_p_z({} payload_kg) {{ return {}; }}\n", real, real,
       pz_gain >= 0 ? functions[static_cast<std::size_t>(pz_gain)] + "(payload_kg)"
@@ -235,20 +293,62 @@ ControllerExportProblem ExportController(const Scenario& scenario, const Schedul
       dz_gain >= 0 ? functions[static_cast<std::size_t>(dz_gain)] + "(payload_kg)"
                    : "static_cast<void>(payload_kg), " + lit(f.d_z));
   Put(out, "  {}_outputs step(const {}_inputs& in) {{\n", name, name);
-  Put(out, "    {}_outputs out = {{{}, {}, {}, {}}};\n", name, lit(0), lit(0), lit(0), lit(0));
+  Put(out, "    {}_outputs out = {{{}, {}, {}, {}{}}};\n", name, lit(0), lit(0), lit(0), lit(0),
+      preflight ? ", hover_" : "");
   Put(out,
       "    if (!Finite(in)) {{\n      status_ = kNonFiniteInput;\n      return out;\n    }}\n");
-  Put(out, "    status_ = in.payload_kg < {} || in.payload_kg > {} ? kMassOutsideDomain : kOk;\n",
+  if (preflight) {
+    Put(out,
+        "    // docs/model.md §13: the routine on the ground and in the hover; the law flies once "
+        "it is done.\n");
+    Put(out,
+        "    if (in.phase != kClimb) {{\n      Preflight(in);\n      out.hover_rpm = hover_;\n"
+        "      return out;\n    }}\n");
+    Put(out,
+        "    if (routine_ != kHoverDone) {{\n      status_ = kPreflightIncomplete;\n      "
+        "return out;\n    }}\n");
+  }
+  Put(out, "    const {} payload = {};  // the payload the law is designed for [kg]\n", real,
+      preflight && routine.mass_from_force == Switch::kOn ? "mass_" : "in.payload_kg");
+  Put(out, "    status_ = payload < {} || payload > {} ? kMassOutsideDomain : kOk;\n",
       lit(first.domain_min), lit(first.domain_max));
   Put(out,
       "    if (!started_) {{\n      for (int i = 0; i < 3; ++i) pc_[i] = in.pos_m[i];\n      "
       "started_ = true;\n    }}\n");
   Put(out, "    // M4, M27: the trim mass and the horizontal gains over it.\n");
-  Put(out, "    const {} m = {} + {} * in.payload_kg;  // [kg]\n", real, lit(scenario.vehicle.mass),
+  Put(out, "    const {} m = {} + {} * payload;  // [kg]\n", real, lit(scenario.vehicle.mass),
       lit(0.5));
+  // What the law reads of the sensors: with the routine, the raw readings less its tares, and
+  // the beam's weight share at the payload removed (M46).
+  Put(out, "    {} force[3], accel[3]{};\n    for (int i = 0; i < 3; ++i) {{\n", real,
+      far ? ", far_accel[3]" : "");
+  if (preflight) {
+    Put(out, "      force[i] = in.force_N[i] - force_offset_[i];\n");
+    Put(out, "      accel[i] = in.accel_m_s2[i] - accel_offset_[i];\n");
+    if (far) {
+      Put(out, "      far_accel[i] = in.far_accel_m_s2[i] - accel_offset_[i];  // the same IMU\n");
+    }
+    Put(out, "    }}\n");
+    if (model.composition->has_beam) {
+      Put(out, "    force[2] += {} * payload * kGravity;  // M46: the weight share\n", lit(0.5));
+    }
+  } else {
+    Put(out, "      force[i] = in.force_N[i];\n      accel[i] = in.accel_m_s2[i];\n");
+    if (far) Put(out, "      far_accel[i] = in.far_accel_m_s2[i];\n");
+    Put(out, "    }}\n");
+  }
   Put(out, "    const {} kp_x = {} / m, kp_y = {} / m, kd_x = {} / m, kd_y = {} / m;\n", real,
       lit(f.p_x), lit(f.p_y), lit(f.d_x), lit(f.d_y));
-  Put(out, "    const {} p_z = gain_p_z(in.payload_kg), d_z = gain_d_z(in.payload_kg);\n", real);
+  if (preflight && routine.gain_scaling == Switch::kOn) {
+    Put(out,
+        "    // M61a: the loop gain flown as designed, P_Z and D_Z scaled by the learnt hover "
+        "speed over the design's.\n");
+    Put(out, "    const {} ratio = hover_ / std::sqrt(m * kGravity / kFourThrust);\n", real);
+    Put(out, "    const {} p_z = ratio * gain_p_z(payload), d_z = ratio * gain_d_z(payload);\n",
+        real);
+  } else {
+    Put(out, "    const {} p_z = gain_p_z(payload), d_z = gain_d_z(payload);\n", real);
+  }
   const auto axes = [&](const Axes& a) {
     return fmt::format("{{{}, {}, {}}}", lit(a[0]), lit(a[1]), lit(a[2]));
   };
@@ -266,17 +366,17 @@ ControllerExportProblem ExportController(const Scenario& scenario, const Schedul
     Put(out,
         "        // M48: the contact motion rebuilt from the far end, p_c - p_F = L_b (d - e1),\n"
         "        // v_c - v_F = L_b d', a_c the far end's acceleration and F := m a_c.\n");
-    Put(out, "        a_c[i] = in.far_accel_m_s2[i];\n");
+    Put(out, "        a_c[i] = far_accel[i];\n");
     Put(out,
-        "        e[i] = m * a_c[i] + virtual_mass[i] * (a_c[i] - in.accel_m_s2[i]) +\n"
+        "        e[i] = m * a_c[i] + virtual_mass[i] * (a_c[i] - accel[i]) +\n"
         "               damping[i] * (kBeamLength * in.dir_rate_1_s[i]) +\n"
         "               stiffness[i] * (kBeamLength * (in.dir[i] - (i == 0 ? {} : {})));\n",
         lit(1), lit(0));
     Put(out, "        e_dot[i] = kFilterRate * (e[i] - s_[i]);\n        continue;\n      }}\n");
   }
-  Put(out, "      a_c[i] = in.force_N[i] / m;  // M21 [m/s^2]\n");
+  Put(out, "      a_c[i] = force[i] / m;  // M21 [m/s^2]\n");
   Put(out, "      // M24: the admittance force error [N]; M25: its filtered derivative [N/s].\n");
-  Put(out, "      e[i] = in.force_N[i] + virtual_mass[i] * (a_c[i] - in.accel_m_s2[i]) +\n");
+  Put(out, "      e[i] = force[i] + virtual_mass[i] * (a_c[i] - accel[i]) +\n");
   Put(out,
       "             damping[i] * (vc_[i] - in.vel_m_s[i]) + stiffness[i] * (pc_[i] - "
       "in.pos_m[i]);\n");
@@ -302,8 +402,8 @@ ControllerExportProblem ExportController(const Scenario& scenario, const Schedul
       Put(out,
           "    // M4: the hover speed the inner loop adds the collective to, at the trim mass "
           "[rpm].\n");
-      Put(out, "    const {} base = std::sqrt(m * kGravity / kFourThrust) + out.rotor_rpm;\n",
-          real);
+      Put(out, "    const {} base = {} + out.rotor_rpm;\n", real,
+          preflight ? "hover_" : "std::sqrt(m * kGravity / kFourThrust)");
       Put(out,
           "    hold = hold || (base >= kRotorMax && h > zero) || (base <= kRotorMin && h < "
           "zero);\n");
@@ -346,6 +446,7 @@ ControllerExportProblem ExportController(const Scenario& scenario, const Schedul
       "    for (int i = 0; i < 3; ++i) {{\n      ok = ok && Finite(in.force_N[i]) && "
       "Finite(in.accel_m_s2[i]) &&\n");
   Put(out, "           Finite(in.vel_m_s[i]) && Finite(in.pos_m[i]);\n");
+  if (preflight) Put(out, "      ok = ok && Finite(in.rotor_rpm_mean);\n");
   if (far) {
     Put(out,
         "      ok = ok && Finite(in.dir[i]) && Finite(in.dir_rate_1_s[i]) && "
@@ -369,18 +470,83 @@ ControllerExportProblem ExportController(const Scenario& scenario, const Schedul
     Put(out, "  static constexpr {} kIntegralLimit = {};  // u_I,max [rpm]\n", real,
         lit(scenario.parts.values[slot + 1]));
     if (model.follower.rotor_limits) {
-      Put(out, "  static constexpr {} kGravity = {};  // g [m/s^2]\n", real, lit(scenario.gravity));
-      Put(out, "  static constexpr {} kFourThrust = {};  // 4 kF [N/rpm^2]\n", real,
-          lit(4.0 * scenario.vehicle.thrust_constant));
       Put(out, "  static constexpr {} kRotorMin = {};  // [rpm]\n", real,
           lit(model.follower.rotor_min));
       Put(out, "  static constexpr {} kRotorMax = {};  // [rpm]\n", real,
           lit(model.follower.rotor_max));
     }
   }
+  if (trim) {
+    Put(out, "  static constexpr {} kGravity = {};  // g [m/s^2]\n", real, lit(scenario.gravity));
+    Put(out, "  static constexpr {} kFourThrust = {};  // 4 kF, the design's [N/rpm^2]\n", real,
+        lit(4.0 * scenario.vehicle.thrust_constant));
+  }
+  if (preflight) {
+    Put(out,
+        "  enum Routine : std::uint32_t {{ kRoutineStart = 0u, kGroundDone = 1u, kHoverDone = 2u "
+        "}};\n");
+    Put(out, "  // docs/model.md §13: one phase's averages, then what it learns.\n");
+    Put(out, "  void Preflight(const {}_inputs& in) {{\n", name);
+    Put(out,
+        "    if (routine_ == kHoverDone) {{  // done: the law waits for kClimb\n      status_ = "
+        "kOk;\n      return;\n    }}\n    status_ = kPreflightRunning;\n");
+    Put(out,
+        "    if (in.phase == kGround) {{\n      if (routine_ != kRoutineStart) return;  // tared "
+        "once\n      ++count_;\n");
+    Put(out,
+        "      for (int i = 0; i < 3; ++i) mean_force_[i] += (in.force_N[i] - mean_force_[i]) / "
+        "static_cast<{}>(count_);\n",
+        real);
+    Put(out, "      if (count_ < kRoutineSamples) return;\n");
+    Put(out,
+        "      // The tare, unloaded on the ground: the average reading becomes the offset.\n");
+    Put(out, "      for (int i = 0; i < 3; ++i) force_offset_[i] = {};\n",
+        routine.tare == Switch::kOn ? "mean_force_[i]" : lit(0));
+    Put(out, "      routine_ = kGroundDone;\n      count_ = 0u;\n      return;\n    }}\n");
+    Put(out,
+        "    // The hover with the beam attached: it starts after the ground's tare.\n    if "
+        "(routine_ != kGroundDone) {{\n      if (routine_ == kRoutineStart) status_ = "
+        "kPreflightOrder;\n      return;\n    }}\n");
+    Put(out, "    ++count_;\n    const {} n = static_cast<{}>(count_);\n", real, real);
+    Put(out,
+        "    for (int i = 0; i < 3; ++i) mean_accel_[i] += (in.accel_m_s2[i] - mean_accel_[i]) / "
+        "n;\n");
+    Put(out,
+        "    mean_load_ += (in.force_N[2] - force_offset_[2] - mean_load_) / n;\n"
+        "    mean_rotor_ += (in.rotor_rpm_mean - mean_rotor_) / n;\n");
+    Put(out, "    if (count_ < kRoutineSamples) return;\n");
+    Put(out,
+        "    // The accelerometer's tare (the true acceleration is zero), the mass from the static "
+        "load\n    // (M60: a level beam on pins loads the grip with m_P g / 2), the hover speed "
+        "(M61).\n");
+    Put(out, "    for (int i = 0; i < 3; ++i) accel_offset_[i] = {};\n",
+        routine.tare == Switch::kOn ? "mean_accel_[i]" : lit(0));
+    if (routine.mass_from_force == Switch::kOn) {
+      Put(out, "    mass_ = -{} * mean_load_ / kGravity;\n    if (mass_ < {}) mass_ = {};\n",
+          lit(2), lit(0), lit(0));
+    } else {
+      Put(out, "    mass_ = in.payload_kg;\n");
+    }
+    if (routine.hover_thrust == Switch::kOn) {
+      Put(out, "    hover_ = mean_rotor_;\n");
+    } else {
+      Put(out, "    hover_ = std::sqrt(({} + {} * mass_) * kGravity / kFourThrust);\n",
+          lit(scenario.vehicle.mass), lit(0.5));
+    }
+    Put(out, "    routine_ = kHoverDone;\n    status_ = kOk;\n  }}\n\n");
+  }
   Put(out,
       "  {} pc_[3], vc_[3], s_[3];  // p_c [m], v_c [m/s], the derivative filter's state [N]\n",
       real);
+  if (preflight) {
+    Put(out,
+        "  {} force_offset_[3], accel_offset_[3];  // the tares [N], [m/s^2]\n"
+        "  {} mean_force_[3], mean_accel_[3], mean_load_, mean_rotor_;  // the phase's running "
+        "means\n"
+        "  {} mass_, hover_;  // m^_P [kg], the hover speed the inner loop adds to [rpm]\n"
+        "  std::uint32_t routine_, count_;\n",
+        real, real, real);
+  }
   if (integral) Put(out, "  {} xi_;  // the integral of the height error [m s]\n", real);
   Put(out, "  bool started_;\n  std::uint32_t status_;\n}};\n\n");
   Put(out, "}}  // namespace generated\n}}  // namespace tandemtune\n\n#endif  // {}\n", guard);

@@ -36,7 +36,21 @@ struct CompiledController::Api {
   double (*rate)();
   int (*real_bytes)();
   void (*gains)(double payload, double* p_z, double* d_z);
+  long (*routine_samples)();
 };
+
+namespace {
+// What the pre-flight routine of a header reads in the loop (LoadedController::Reset).
+struct PreflightWorld {
+  /// The readings' averages over the phases [N], [m/s²]: on the ground, unloaded, the force
+  /// sensor's; in the hover the force sensor's and the accelerometer's.
+  double ground_force[3] = {}, hover_force[3] = {}, hover_accel[3] = {};
+  double hover_rpm = 0.0;        ///< the speed the rotors hold the hover at (M61) [rpm]
+  double told_payload = 0.0;     ///< [kg]
+  double weight_removed = 0.0;   ///< the weight share the plant's sensor removes (M46) [N]
+  double plant_hover_rpm = 0.0;  ///< the plant's trim, which the code's hover speed replaces [rpm]
+};
+}  // namespace
 
 namespace {
 
@@ -68,6 +82,22 @@ auto SetFarEnd(I& in, const double* v, int) -> decltype(in.dir[0], void()) {{
 }}
 template <class I>
 void SetFarEnd(I&, const double*, long) {{}}
+// The pre-flight routine's inputs and output, where the header has the routine.
+template <class I>
+auto SetRoutine(I& in, const double* v, int) -> decltype(in.phase, void()) {{
+  in.phase = static_cast<std::uint32_t>(v[22]);
+  in.rotor_rpm_mean = static_cast<Real>(v[23]);
+}}
+template <class I>
+void SetRoutine(I&, const double*, long) {{}}
+template <class O>
+auto Hover(const O& o, int) -> decltype(o.hover_rpm, double()) {{ return o.hover_rpm; }}
+template <class O>
+double Hover(const O&, long) {{ return -1.0; }}
+template <class C>
+auto RoutineSamples(int) -> decltype(C::kRoutineSamples, long()) {{ return C::kRoutineSamples; }}
+template <class C>
+long RoutineSamples(long) {{ return 0; }}
 }}  // namespace
 
 extern "C" {{
@@ -84,16 +114,19 @@ unsigned tt_sil_step(void* c, const double* v, double* out) {{
   }}
   in.payload_kg = static_cast<Real>(v[12]);
   SetFarEnd(in, v, 0);
+  SetRoutine(in, v, 0);
   Controller& controller = *static_cast<Controller*>(c);
   const Outputs o = controller.step(in);
   out[0] = o.roll_rad;
   out[1] = o.pitch_rad;
   out[2] = o.rotor_rpm;
+  out[3] = Hover(o, 0);
   return controller.status();
 }}
 const char* tt_sil_law() {{ return Controller::law(); }}
 double tt_sil_rate() {{ return Controller::kRateHz; }}
 int tt_sil_real_bytes() {{ return static_cast<int>(sizeof(Real)); }}
+long tt_sil_routine_samples() {{ return RoutineSamples<Controller>(0); }}
 void tt_sil_gains(double payload_kg, double* p_z, double* d_z) {{
   *p_z = Controller::gain_p_z(static_cast<Real>(payload_kg));
   *d_z = Controller::gain_d_z(static_cast<Real>(payload_kg));
@@ -157,12 +190,31 @@ class LoadedController final : public SampledController {
  public:
   explicit LoadedController(const CompiledController::Api* api) : api_(api), self_(api->create()) {}
   ~LoadedController() override { api_->destroy(self_); }
+  /// Where the header has the pre-flight routine: what its phases read, and the plant's trim.
+  void SetWorld(const PreflightWorld& world) { world_ = world; }
+
   void Reset() override {
     api_->reset(self_);
     flags_ = 0;
+    const long samples = api_->routine_samples();
+    if (samples == 0) return;
+    // docs/controller.md, "The pre-flight routine in the loop": the ground's tare, unloaded, then
+    // the hover with the beam attached, read as the routine of docs/model.md §13 has them.
+    double in[24] = {}, out[4];
+    in[12] = world_.told_payload;
+    for (int phase = 0; phase < 2; ++phase) {
+      for (int i = 0; i < 3; ++i) {
+        in[i] = phase == 0 ? world_.ground_force[i] : world_.hover_force[i];
+        in[3 + i] = phase == 1 ? world_.hover_accel[i] : 0.0;
+      }
+      in[13] = 1.0;  // the beam's direction, level along x
+      in[22] = phase;
+      in[23] = world_.hover_rpm;
+      for (long k = 0; k < samples; ++k) api_->step(self_, in, out);
+    }
   }
   ControllerCommands Step(const ControllerReadings& r) override {
-    double in[22], out[3];
+    double in[24], out[4];
     for (int i = 0; i < 3; ++i) {
       in[i] = r.force[i];
       in[3 + i] = r.accel[i];
@@ -173,8 +225,15 @@ class LoadedController final : public SampledController {
       in[19 + i] = r.far_accel[i];
     }
     in[12] = r.payload;
+    in[22] = 2.0;  // the climb
+    in[23] = world_.hover_rpm;
+    // With the routine the code reads the raw force: the plant's sensor removed the weight share
+    // at the mass it was told (M46), which the code removes itself at the mass it read.
+    in[2] -= world_.weight_removed;
     flags_ |= api_->step(self_, in, out);
-    return {out[0], out[1], out[2]};
+    // The code's hover speed, where it has one, replaces the plant's trim.
+    const double trim = out[3] >= 0.0 ? out[3] - world_.plant_hover_rpm : 0.0;
+    return {out[0], out[1], out[2] + trim};
   }
   unsigned flags() const { return flags_; }
 
@@ -182,6 +241,7 @@ class LoadedController final : public SampledController {
   const CompiledController::Api* api_;
   void* self_;
   unsigned flags_ = 0;
+  PreflightWorld world_;
 };
 
 }  // namespace
@@ -244,7 +304,8 @@ std::string CompiledController::Compile(const std::string& header, const std::st
   if (!find(api.create, "tt_sil_create") || !find(api.destroy, "tt_sil_destroy") ||
       !find(api.reset, "tt_sil_reset") || !find(api.step, "tt_sil_step") ||
       !find(api.law, "tt_sil_law") || !find(api.rate, "tt_sil_rate") ||
-      !find(api.real_bytes, "tt_sil_real_bytes") || !find(api.gains, "tt_sil_gains")) {
+      !find(api.real_bytes, "tt_sil_real_bytes") || !find(api.gains, "tt_sil_gains") ||
+      !find(api.routine_samples, "tt_sil_routine_samples")) {
     return "the compiled code lacks the wrapper's functions";
   }
   c->command_ = command;
@@ -252,6 +313,7 @@ std::string CompiledController::Compile(const std::string& header, const std::st
   c->rate_hz_ = api.rate();
   c->name_ = name;
   c->single_ = api.real_bytes() == static_cast<int>(sizeof(float));
+  c->routine_ = api.routine_samples() > 0;
   *out = std::move(c);
   return "";
 }
@@ -353,6 +415,43 @@ std::string RunSil(const SilRequest& request, SilResult* result) {
         told = s.payload.mass * draw.mass_estimate;
         model = BuildSampleModel(s, draw, &schedule);
       }
+      // The code flies the routine itself: its plant is the continuous law's (designed at the
+      // mass the routine reads, trimmed at the hover speed it learns, its IMU filters settled
+      // through the hover), but with the sensors' offsets before any tare (docs/controller.md).
+      Model plant = model;
+      PreflightWorld world;
+      world.told_payload = told;
+      if (request.controller->has_routine()) {
+        Scenario bare = s;
+        bare.preflight.hover = 0.0;
+        const Model raw =
+            run == 0
+                ? BuildModel(bare)
+                : BuildSampleModel(bare, DrawSample(bare, static_cast<std::uint64_t>(run - 1)));
+        // The phases' averages that leave the continuous law's routine its offsets and mass
+        // (RunPreflight): the same noise averages and drift, read by the code instead.
+        PreflightResult left;
+        left.mass = s.payload.mass;
+        if (run > 0) left = RunPreflight(s, static_cast<std::uint64_t>(run - 1));
+        const bool tare = s.preflight.tare == Switch::kOn;
+        const bool beam = plant.composition->has_beam;
+        for (int i = 0; i < 3; ++i) {
+          const double b = raw.disturbance.force_bias[i], a = raw.disturbance.accel_bias[i];
+          plant.disturbance.force_bias[i] = b;
+          plant.disturbance.accel_bias[i] = a;
+          const double tared = tare ? b - left.force_offset[i] : 0.0;  // what the code tares
+          world.ground_force[i] = tare ? tared : b;
+          world.hover_force[i] = tared + (i == 2 && beam ? -0.5 * left.mass * s.gravity : 0.0);
+          world.hover_accel[i] = tare ? a - left.accel_offset[i] : a;
+        }
+        plant.disturbance.active = plant.disturbance.active || raw.disturbance.active;
+        const VehicleModel& f = plant.follower;
+        const double held = f.mass + (beam ? 0.5 * s.payload.mass : 0.0);
+        world.hover_rpm = std::sqrt(held * s.gravity / (4.0 * f.thrust_constant));  // M61
+        world.weight_removed = beam ? 0.5 * plant.beam.estimated_mass * s.gravity : 0.0;
+        world.plant_hover_rpm = f.hover_speed;
+      }
+      static_cast<LoadedController&>(*controller).SetWorld(world);
       SilRow& row = result->rows[m];
       std::vector<double> t_cont, t_sil, e_cont, e_sil;
       ErrorSeries cont_series(model, &t_cont, &e_cont), sil_series(model, &t_sil, &e_sil);
@@ -363,7 +462,8 @@ std::string RunSil(const SilRequest& request, SilResult* result) {
       options.rate_hz = request.controller->rate_hz();
       options.payload = told;
       options.max_step = request.max_step;
-      const RunResult b = SimulateSampled(model, s.simulation, *controller, options,
+      options.settled_sensors = request.controller->has_routine();
+      const RunResult b = SimulateSampled(plant, s.simulation, *controller, options,
                                           series ? &sil_series : nullptr, request.stop);
       if (a.status == RunStatus::kStopped || b.status == RunStatus::kStopped) {
 #pragma omp critical

@@ -55,6 +55,9 @@ struct SampledRunOptions {
   /// The longest RK4 step of the plant between two instants (samples of the controller or of the
   /// output) [s]: each interval is cut into equal steps no longer than this.
   double max_step = 1e-3;
+  /// The follower's IMU filters start at their input's constant part, the accelerometer's bias
+  /// (as after a hover, where the true acceleration is zero), instead of at zero.
+  bool settled_sensors = false;
 };
 
 /// "" where `model` can be flown by a sampled controller, else why not (a composition registered

@@ -45,6 +45,16 @@ bool FliesEstimatedMass(const Scenario& scenario);
 /// Whether the scenario asks for Monte Carlo: more than one sample, or any spread.
 bool IsMonteCarlo(const Scenario& scenario);
 
+/// What the pre-flight routine leaves in sample `sample` (docs/model.md §13, M60–M62a): the
+/// sensors' offsets in the climb and the payload mass it reads. Without noise the tare leaves no
+/// offset and the mass is exact. Meaningful where scenario.preflight.hover > 0.
+struct PreflightResult {
+  double force_offset[3] = {};  ///< the force sensor's offset in the climb [N]
+  double accel_offset[3] = {};  ///< the accelerometer's [m/s²]
+  double mass = 0.0;            ///< m̂_P read from the static grip force [kg]
+};
+PreflightResult RunPreflight(const Scenario& scenario, std::uint64_t sample);
+
 /// Sample `sample`'s truth: factor 1 + spread·u per parameter (per vehicle where it has one), u
 /// from stream (parameter, vehicle) of key (monte_carlo.seed, sample), uniform in [−1, 1] or a
 /// standard normal clipped to ±4 (uncertainty.distribution). A zero spread gives exactly 1.

@@ -2,7 +2,8 @@
 // holding the admittance law discretised at a sample rate, with the schedule of every tuned gain,
 // a reset, a step from the sensor readings to the inner loop's commands, and a status. Laws with a
 // generated form: `force` (the article's), `force_washout`, `far_end` and `far_end_integral`; the
-// position benchmark and the pre-flight routine are refused by name. sil.hpp flies the result.
+// position benchmark is refused by name; the pre-flight routine, where the scenario has one, is a
+// state machine before the climb. sil.hpp flies the result.
 #pragma once
 
 #include <string>
@@ -21,7 +22,7 @@ struct ControllerExportOptions {
 };
 
 /// What an export refused: the field of the request it names ("rate_hz", "name", "law",
-/// "preflight", "model"), which each front end spells its own way, and the one-line message.
+/// "model"), which each front end spells its own way, and the one-line message.
 struct ControllerExportProblem {
   std::string field;
   std::string message;
@@ -37,7 +38,7 @@ double RecommendedControllerRate(const Scenario& scenario);
 
 /// The header's text for `scenario`'s follower law with the gains of `set` scheduled (set.gains:
 /// follower.p_z and/or follower.d_z over payload.mass; every other gain is the scenario's), or a
-/// problem: a law without a generated form, the pre-flight routine, a schedule tuned for another
+/// problem: a law without a generated form, a schedule tuned for another
 /// law or coupling (as its provenance names them), a gain the generated law does not schedule, a
 /// rate at or below MinimumControllerRate, a bad name.
 ControllerExportProblem ExportController(const Scenario& scenario, const ScheduleSet& set,

@@ -38,6 +38,8 @@ class CompiledController {
   double rate_hz() const { return rate_hz_; }
   const std::string& name() const { return name_; }
   bool single_precision() const { return single_; }
+  /// Whether the code flies the pre-flight routine (docs/model.md §13) before the climb.
+  bool has_routine() const { return routine_; }
   /// The generated header's status flags of a controller's last step (its Status enum).
   static constexpr unsigned kNonFiniteInput = 2u, kMassOutsideDomain = 4u;
 
@@ -57,6 +59,7 @@ class CompiledController {
   std::string command_, law_, name_;
   double rate_hz_ = 0.0;
   bool single_ = false;
+  bool routine_ = false;
 };
 
 /// One SIL comparison: the scenario (its law the controller's), the schedule the continuous law
