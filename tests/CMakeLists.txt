@@ -143,3 +143,4 @@ endforeach()
 # Software in the loop: the exported controller compiled and flown against the continuous law.
 tandemtune_test(sil_test sil_test.cpp)
 target_link_libraries(sil_test PRIVATE tandemtune::pipeline)
+target_compile_definitions(sil_test PRIVATE TANDEMTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

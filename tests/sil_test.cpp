@@ -177,7 +177,7 @@ TEST_F(Sil, TheIntegralFarEndLawFliesItsGeneratedFormAndEveryFarEndHeaderIsStric
       o.single_precision = single;
       std::string text;
       ASSERT_FALSE(ExportController(*law, Schedule(*law, 200.0, 120.0), o, &text));
-      const fs::path header = dir_ / "strict.hpp";
+      const fs::path header = dir_ / "follower_controller.hpp";
       std::ofstream(header) << text;
       for (const char* cxx : {"g++", "clang++"}) {
         const std::string command = fmt::format(
@@ -186,6 +186,13 @@ TEST_F(Sil, TheIntegralFarEndLawFliesItsGeneratedFormAndEveryFarEndHeaderIsStric
             cxx, header.string());
         const int status = std::system(command.c_str());
         EXPECT_TRUE(WIFEXITED(status) && WEXITSTATUS(status) == 0) << command;
+        // The example consumer builds against each form of the header alone.
+        const std::string example = fmt::format(
+            "{} -std=c++11 -fno-exceptions -fno-rtti -Wall -Wextra -Wconversion -Werror -pedantic "
+            "-I '{}' '{}/examples/controller/replay.cpp' -o '{}/replay'",
+            cxx, dir_.string(), TANDEMTUNE_SOURCE_DIR, dir_.string());
+        const int built = std::system(example.c_str());
+        EXPECT_TRUE(WIFEXITED(built) && WEXITSTATUS(built) == 0) << example;
       }
     }
   }
