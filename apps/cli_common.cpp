@@ -24,8 +24,41 @@ void SetWorld(Distributor* world) {
   g_world = world;
 }
 
+const Spellings& CliSpellings() {
+  static const Spellings kFlags = {
+      {"by", "--by"},
+      {"masses", "--masses"},
+      {"gain", "--gain"},
+      {"pz", "--pz"},
+      {"sweep", "--sweep"},
+      {"gains", "--gains"},
+      {"laws", "--laws"},
+      {"grips", "--grips"},
+      {"validate_masses", "--validate-masses"},
+      {"scenario", "--scenario"},
+      {"set", "--set"},
+      {"out", "--out"},
+      {"keep_at_bound", "--keep-at-bound"},
+      {"form", "--form"},
+      {"fresh", "--fresh"},
+      {"param", "--param"},
+      {"target", "--target"},
+      {"header", "--header"},
+      {"fll", "--fll"},
+      {"rules", "--rules"},
+      {"restarts", "--restarts"},
+      {"max_iterations", "--max-iterations"},
+      {"controller_export", "export --controller"},
+  };
+  return kFlags;
+}
+
+std::string Spelled(std::string_view text) {
+  return CliSpellings().Spell(text);
+}
+
 void Warn(const std::string& text) {
-  if (World().root()) std::cerr << "tandemtune: warning: " << OneLine(text) << "\n";
+  if (World().root()) std::cerr << "tandemtune: warning: " << OneLine(Spelled(text)) << "\n";
 }
 
 std::string ReadInput(const std::string& flag, const std::string& path, InputKind kind) {

@@ -15,6 +15,7 @@
 #include "tandemtune/distributor.hpp"
 #include "tandemtune/file_io.hpp"
 #include "tandemtune/scenario.hpp"
+#include "tandemtune/text.hpp"
 
 namespace CLI {
 class App;
@@ -82,6 +83,12 @@ class OutputFolder {
   std::vector<std::string> created_;  ///< innermost first
   bool keep_ = false;
 };
+
+/// The CLI's names of the fields the libraries name in their messages (text.hpp's Field): its
+/// flags. Every message of a library reaches the terminal through Spelled.
+const Spellings& CliSpellings();
+/// CliSpellings().Spell(text).
+std::string Spelled(std::string_view text);
 
 /// Prints one warning line "tandemtune: warning: <text>" (rank 0 only).
 void Warn(const std::string& text);

@@ -31,6 +31,64 @@
 namespace tandemtune::cli {
 namespace fs = std::filesystem;
 
+namespace {
+
+// The report's recipes (RunRecipe): the CLI's own commands for the run as given.
+struct RunOptionsText {
+  std::string masses, gains, validate_masses, fixed_pz;
+  int rules = 6;
+  bool keep_at_bound = false;
+  std::vector<std::string> more_gains;  // "key=range" of each further gain, as given
+};
+
+// " --gain key=range" for each further gain.
+std::string MoreGains(const RunOptionsText& r) {
+  std::string out;
+  for (const std::string& g : r.more_gains) out += " --gain " + ShellQuote(g);
+  return out;
+}
+
+std::string RunRecipeCommand(const RunOptionsText& r, const std::string& out) {
+  return fmt::format(
+      "tandemtune run --scenario scenario.yaml --out {} --masses {} --pz {}{} --validate-masses {} "
+      "--fixed-pz {} --rules {}{}",
+      ShellQuote(out), ShellQuote(r.masses), ShellQuote(r.gains), MoreGains(r),
+      ShellQuote(r.validate_masses), ShellQuote(r.fixed_pz), r.rules,
+      r.keep_at_bound ? " --keep-at-bound" : "");
+}
+
+std::vector<std::string> StepByStepCommands(const RunOptionsText& r) {
+  // A table of several gains gives each one's grid with --gain, P_Z's too.
+  const std::string grid =
+      r.more_gains.empty()
+          ? fmt::format("--masses {} --pz {}", ShellQuote(r.masses), ShellQuote(r.gains))
+          : fmt::format("--masses {} --gain {}{}", ShellQuote(r.masses),
+                        ShellQuote("follower.p_z=" + r.gains), MoreGains(r));
+  return {
+      fmt::format(
+          "tandemtune table --scenario scenario.yaml {} --sweep-out sweep.csv --out table.csv",
+          grid),
+      fmt::format("tandemtune fit --table table.csv --scenario scenario.yaml --rules {}{} --out "
+                  "model.json",
+                  r.rules, r.keep_at_bound ? " --keep-at-bound" : ""),
+      fmt::format(
+          "tandemtune validate --model model.json --scenario scenario.yaml --masses {} --pz "
+          "{}{} --fixed-pz {} --out validate.csv",
+          ShellQuote(r.validate_masses), ShellQuote(r.gains), MoreGains(r), ShellQuote(r.fixed_pz)),
+      "tandemtune export --model model.json --acceptance validate.csv.summary.json --header "
+      "pz_schedule.hpp --fis schedule.fis --fll schedule.fll",
+      fmt::format(
+          "tandemtune plot --dir . --model model.json --scenario scenario.yaml --fixed-pz {}",
+          ShellQuote(r.fixed_pz))};
+}
+
+RunRecipe Recipe(const RunOptionsText& r) {
+  return {RunRecipeCommand(r, "reproduced"), StepByStepCommands(r),
+          "tandemtune run --laws force,far_end,position --grips pin,rigid"};
+}
+
+}  // namespace
+
 Action RegisterPlotCommand(CLI::App& app) {
   struct Options {
     std::string dir;
@@ -182,8 +240,9 @@ Action RegisterRunCommand(CLI::App& app) {
     }
     run.keep_at_bound = o->keep_at_bound;
     run.fresh = o->fresh;
-    run.recipe = {o->masses, o->gains,         validate_masses, o->fixed,
-                  o->rules,  o->keep_at_bound, o->more_gains};
+    run.recipe = Recipe({o->masses, o->gains, validate_masses, o->fixed, o->rules, o->keep_at_bound,
+                         o->more_gains});
+    run.spellings = &CliSpellings();
     StudyOptions options;
     if (study) {
       if (o->laws.empty()) throw InputError("--grips: goes with --laws");

@@ -56,12 +56,14 @@ int main(int argc, char** argv) {
       if (code >= 0) return code;
     }
   } catch (const InputError& e) {
-    if (speak) std::cerr << fmt::format("tandemtune: error: {}\n", tandemtune::OneLine(e.what()));
+    if (speak) {
+      std::cerr << fmt::format("tandemtune: error: {}\n", tandemtune::OneLine(Spelled(e.what())));
+    }
     return kExitUsage;
   } catch (const std::exception& e) {
     std::cerr << fmt::format("tandemtune: internal error{}: {}\n",
                              World().size() > 1 ? fmt::format(" on rank {}", World().rank()) : "",
-                             tandemtune::OneLine(e.what()));
+                             tandemtune::OneLine(Spelled(e.what())));
     return kExitInternal;
   }
   return kExitInternal;

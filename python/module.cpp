@@ -52,11 +52,22 @@ namespace {
 // Every message the module raises is one printable line, as on the command line: control
 // characters escaped (a raw ESC or newline from a key or a path), and nothing cut at a NUL, since
 // pybind11 hands a message over as a C string.
+// The module's names of the fields the libraries name (text.hpp's Field): its keywords, which
+// are the fields themselves but for a flag the keyword sets.
+const Spellings& Keywords() {
+  static const Spellings kKeywords = {{"keep_at_bound", "keep_at_bound=True"}};
+  return kKeywords;
+}
+std::vector<std::string> Spelled(std::vector<std::string> texts) {
+  for (std::string& t : texts) t = Keywords().Spell(t);
+  return texts;
+}
+
 py::value_error ValueError(std::string_view message) {
-  return py::value_error(OneLine(message));
+  return py::value_error(OneLine(Keywords().Spell(message)));
 }
 py::key_error KeyError(std::string_view message) {
-  return py::key_error(OneLine(message));
+  return py::key_error(OneLine(Keywords().Spell(message)));
 }
 py::type_error TypeError(std::string_view message) {
   return py::type_error(OneLine(message));
@@ -396,7 +407,6 @@ GridJob PrepareJob(const Scenario& base, const GridArgs& a, bool table,
   r.expect_by = expect_by;
   r.expect_gain = expect_gain;
   r.default_masses = default_masses;
-  r.names = GridNames{"by", "masses", "gain", "pz", "sweep"};
   r.memory_limit_bytes = kMemoryLimitBytes;
   if (std::string p = MakeRequestedGrid(base, r, &job.grid, warnings); !p.empty()) {
     // The grid's message, as the CLI's; an unknown key raises KeyError, as everywhere in the
@@ -456,7 +466,7 @@ py::dict SweepFn(const Scenario& base, const GridArgs& a, std::optional<int> thr
   py::dict d;
   d["csv"] = std::move(r.csv);
   d["summary"] = SummaryDict(r.summary, threads);
-  d["warnings"] = warnings;
+  d["warnings"] = Spelled(std::move(warnings));
   return d;
 }
 
@@ -476,7 +486,7 @@ py::dict TableFn(const Scenario& base, const GridArgs& a, std::optional<double> 
   d["csv"] = std::move(r.csv);
   d["sweep_csv"] = std::move(r.sweep_csv);
   d["summary"] = SummaryDict(r.summary, threads);
-  d["warnings"] = warnings;
+  d["warnings"] = Spelled(std::move(warnings));
   return d;
 }
 
@@ -517,7 +527,7 @@ py::dict AnalyzeFn(const Scenario& base, const GridArgs& a, double tolerance,
   d["worst_real"] = out.stability.worst_real;
   d["states"] = out.states;
   d["wall_s"] = out.wall;
-  d["warnings"] = warnings;
+  d["warnings"] = Spelled(std::move(warnings));
   return d;
 }
 
@@ -605,15 +615,10 @@ py::dict FitFn(const std::string& table_text, const std::string& table_name,
   });
   // The library names the fit's options as the CLI's flags do ("--rules: ..."); Python's keywords
   // have no dashes.
-  if (!r.error.empty()) throw ValueError(r.error.starts_with("--") ? r.error.substr(2) : r.error);
-  for (std::string& w : r.warnings) {  // the one flag the fit's warnings name
-    if (const std::size_t at = w.find("--keep-at-bound"); at != std::string::npos) {
-      w.replace(at, 15, "keep_at_bound=True");
-    }
-  }
+  if (!r.error.empty()) throw ValueError(r.error);
   py::dict d;
   d["set"] = std::move(r.set);
-  d["warnings"] = r.warnings;
+  d["warnings"] = Spelled(std::move(r.warnings));
   return d;
 }
 
@@ -655,7 +660,7 @@ py::dict ValidateFn(const ScheduleSet& set, const std::string& model_name, const
   d["verdict"] = std::move(r.verdict);
   d["summary"] = SummaryDict(r.summary, threads);
   d["acceptance"] = AcceptanceJson(r.acceptance);
-  d["warnings"] = warnings;
+  d["warnings"] = Spelled(std::move(warnings));
   return d;
 }
 
@@ -797,7 +802,7 @@ py::dict CalibrateFn(const Scenario& base, const std::vector<TargetArg>& targets
   d["report"] = CalibrationReport(base, options, r, {});
   d["scenario_yaml"] = ScenarioToYaml(r.calibrated);
   d["scenario"] = r.calibrated;
-  d["warnings"] = warnings;
+  d["warnings"] = Spelled(std::move(warnings));
   return d;
 }
 

@@ -144,3 +144,7 @@ endforeach()
 tandemtune_test(sil_test sil_test.cpp)
 target_link_libraries(sil_test PRIVATE tandemtune::pipeline)
 target_compile_definitions(sil_test PRIVATE TANDEMTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+
+# The libraries name fields, the front ends spell them.
+tandemtune_test(layering_test layering_test.cpp)
+target_compile_definitions(layering_test PRIVATE TANDEMTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

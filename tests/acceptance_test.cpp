@@ -7,6 +7,7 @@
 
 #include "cli_fixture.hpp"
 #include "tandemtune/study.hpp"
+#include "tandemtune/text.hpp"
 
 namespace {
 
@@ -245,7 +246,8 @@ TEST(StudyReportMasses, FollowTheGridUnlessGiven) {
   o.grips = {tandemtune::GripKind::kPin};
   o.report_masses = {2.5};
   EXPECT_EQ(tandemtune::ValidateStudy(o),
-            "--masses: the study reports the optimum at 2.5 kg, which is not on the grid");
+            tandemtune::Field("masses") +
+                ": the study reports the optimum at 2.5 kg, which is not on the grid");
 }
 
 }  // namespace

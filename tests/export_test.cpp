@@ -22,6 +22,7 @@
 #include "tandemtune/exporters.hpp"
 #include "tandemtune/model_json.hpp"
 #include "tandemtune/schedule_model.hpp"
+#include "tandemtune/text.hpp"
 
 namespace {
 
@@ -889,10 +890,12 @@ TEST(FormsText, TheFisRefusesWhatItCannotCarryAndASetNamesEachFunctionAndOutput)
     }
     return ScheduleSet{};
   };
-  EXPECT_EQ(FisUnsupported(find("analytic")),
+  // The library names the other exports by their fields; the CLI spells them --header, --fll.
+  const tandemtune::Spellings flags = {{"header", "--header"}, {"fll", "--fll"}};
+  EXPECT_EQ(flags.Spell(FisUnsupported(find("analytic"))),
             "the .fis format has only constant and linear rules, and the analytic schedule of "
             "follower.p_z is none; export it as --header or --fll");
-  EXPECT_EQ(FisUnsupported(find("poly5")),
+  EXPECT_EQ(flags.Spell(FisUnsupported(find("poly5"))),
             "the .fis format has only constant and linear rules, and the poly:5 schedule of "
             "follower.p_z is none; export it as --header or --fll");
   const ScheduleSet two = find("ts_and_lut");
@@ -1316,7 +1319,7 @@ TEST(ProvenanceLines, NameTheCouplingLawGripMetricObjectiveAndAcceptanceInEveryF
   expect_lines({"            tuned on: coupling paper, follower law force, objective nominal",
                 "            acceptance: not validated"});
   m.provenance = TsProvenance{};
-  expect_lines({"            for a scenario not recorded (fit was given no --scenario)",
+  expect_lines({"            for a scenario not recorded (fit was given no scenario)",
                 "            tuned on: coupling (not recorded), follower law (not recorded), "
                 "objective (not recorded)",
                 "            acceptance: not validated"});

@@ -23,6 +23,7 @@
 #include "tandemtune/follower_law.hpp"
 #include "tandemtune/model.hpp"
 #include "tandemtune/scenario_yaml.hpp"
+#include "tandemtune/text.hpp"
 
 namespace tandemtune {
 namespace {
@@ -414,7 +415,8 @@ TEST_F(Sil, AHeaderThatDoesNotCompileIsRefusedWithTheCompilersFirstErrorLine) {
             "cannot run the compiler no-such-compiler-here: No such file or directory");
   std::ofstream(dir_ / "plain.hpp") << "int x;\n";
   EXPECT_EQ(CompiledController::Compile((dir_ / "plain.hpp").string(), "c++", dir_.string(), &c),
-            "is not a controller header written by export --controller (no <name>_inputs struct)");
+            "is not a controller header written by " + Field("controller_export") +
+                " (no <name>_inputs struct)");
   // A header of another law than the scenario's.
   const Scenario paper;
   const auto far = Compiled(PhysicalFarEnd(), Schedule(PhysicalFarEnd(), 200.0, 120.0), 250, false);

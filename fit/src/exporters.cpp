@@ -101,7 +101,8 @@ std::vector<std::string> ProvenanceLines(const ScheduleModel& model) {
   lines.push_back(fmt::format("Provenance: fitted by tandemtune {} to the table {} (hash {})",
                               text(p.tool_version), text(p.table_file), text(p.table_hash)));
   if (p.scenario_hash.empty()) {
-    lines.push_back("            for a scenario not recorded (fit was given no --scenario)");
+    // Front-end neutral: the files are the same whichever front end wrote them.
+    lines.push_back("            for a scenario not recorded (fit was given no scenario)");
   } else {
     lines.push_back(fmt::format("            for the scenario {} (hash {}), tuning metric {}",
                                 text(p.scenario_file), text(p.scenario_hash), text(p.metric)));
@@ -557,8 +558,8 @@ std::string FisUnsupported(const ScheduleSet& set) {
     if (EquivalentRules(m).empty()) {
       return fmt::format(
           "the .fis format has only constant and linear rules, and the {} schedule of {} is none; "
-          "export it as --header or --fll",
-          ToString(m.Spec()), m.output_key);
+          "export it as {} or {}",
+          ToString(m.Spec()), m.output_key, Field("header"), Field("fll"));
     }
   }
   return {};

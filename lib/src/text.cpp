@@ -125,4 +125,43 @@ std::string HashText(std::string_view text) {
   return fmt::format("{:016x}", Fnv1a(text));
 }
 
+namespace {
+constexpr char kFieldStart = '\x1e', kFieldEnd = '\x1f';
+}  // namespace
+
+std::string Field(std::string_view field) {
+  std::string out(1, kFieldStart);
+  out += field;
+  out += kFieldEnd;
+  return out;
+}
+
+Spellings::Spellings(std::initializer_list<std::pair<std::string_view, std::string_view>> names) {
+  for (const auto& [field, name] : names) names_.emplace_back(field, name);
+}
+
+std::string_view Spellings::NameOf(std::string_view field) const {
+  for (const auto& [f, name] : names_) {
+    if (f == field) return name;
+  }
+  return field;
+}
+
+std::string Spellings::Spell(std::string_view text) const {
+  std::string out;
+  out.reserve(text.size());
+  std::size_t at = 0;
+  while (at < text.size()) {
+    const std::size_t start = text.find(kFieldStart, at);
+    if (start == std::string_view::npos) break;
+    const std::size_t end = text.find(kFieldEnd, start + 1);
+    if (end == std::string_view::npos) break;
+    out += text.substr(at, start - at);
+    out += NameOf(text.substr(start + 1, end - start - 1));
+    at = end + 1;
+  }
+  out += text.substr(at);
+  return out;
+}
+
 }  // namespace tandemtune

@@ -516,7 +516,7 @@ CalibrationResult Calibrate(const Scenario& base, const CalibrationOptions& opti
   std::size_t m = 0;
   for (const CalibrationTarget& t : options.targets) m += t.Residuals();
   if (p == 0 || m == 0) {
-    result.error = p == 0 ? "--param: give at least one" : "--target: give at least one";
+    result.error = Field(p == 0 ? "param" : "target") + ": give at least one";
     return result;
   }
   Evaluator evaluate{&base, &options, &context};

@@ -97,8 +97,8 @@ std::string CheckpointFile::Open(const std::string& path, const std::string& key
         if (!fresh) {
           return fmt::format(
               "{}: a checkpoint of another run (other scenario, grid, options or version); rerun "
-              "with --fresh to discard it",
-              EchoPath(path));
+              "with {} to discard it",
+              EchoPath(path), Field("fresh"));
         }
         break;
       case ParsedCheckpoint::Kind::kOurs:

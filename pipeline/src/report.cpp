@@ -132,51 +132,6 @@ std::string ShellQuote(const std::string& text) {
 
 namespace {
 
-// " --gain key=range" for each further gain.
-std::string MoreGains(const RunRecipe& r) {
-  std::string out;
-  for (const std::string& g : r.more_gains) out += " --gain " + ShellQuote(g);
-  return out;
-}
-
-}  // namespace
-
-std::string RunRecipeCommand(const RunRecipe& r, const std::string& out) {
-  return fmt::format(
-      "tandemtune run --scenario scenario.yaml --out {} --masses {} --pz {}{} --validate-masses {} "
-      "--fixed-pz {} --rules {}{}",
-      ShellQuote(out), ShellQuote(r.masses), ShellQuote(r.gains), MoreGains(r),
-      ShellQuote(r.validate_masses), ShellQuote(r.fixed_pz), r.rules,
-      r.keep_at_bound ? " --keep-at-bound" : "");
-}
-
-std::vector<std::string> StepByStepCommands(const RunRecipe& r) {
-  // A table of several gains gives each one's grid with --gain, P_Z's too.
-  const std::string grid =
-      r.more_gains.empty()
-          ? fmt::format("--masses {} --pz {}", ShellQuote(r.masses), ShellQuote(r.gains))
-          : fmt::format("--masses {} --gain {}{}", ShellQuote(r.masses),
-                        ShellQuote("follower.p_z=" + r.gains), MoreGains(r));
-  return {
-      fmt::format(
-          "tandemtune table --scenario scenario.yaml {} --sweep-out sweep.csv --out table.csv",
-          grid),
-      fmt::format("tandemtune fit --table table.csv --scenario scenario.yaml --rules {}{} --out "
-                  "model.json",
-                  r.rules, r.keep_at_bound ? " --keep-at-bound" : ""),
-      fmt::format(
-          "tandemtune validate --model model.json --scenario scenario.yaml --masses {} --pz "
-          "{}{} --fixed-pz {} --out validate.csv",
-          ShellQuote(r.validate_masses), ShellQuote(r.gains), MoreGains(r), ShellQuote(r.fixed_pz)),
-      "tandemtune export --model model.json --acceptance validate.csv.summary.json --header "
-      "pz_schedule.hpp --fis schedule.fis --fll schedule.fll",
-      fmt::format(
-          "tandemtune plot --dir . --model model.json --scenario scenario.yaml --fixed-pz {}",
-          ShellQuote(r.fixed_pz))};
-}
-
-namespace {
-
 // The table's point at (mass i, gain j); in a table of several gains, the best of the further
 // gains there (the smallest finite objective), as the figures draw it.
 const PointResult& PointAt(const ReportInputs& in, std::size_t i, std::size_t j) {
@@ -350,7 +305,8 @@ std::string WhatToFlySection(const ReportInputs& in, const MetricWords& w) {
 // report.md's first lines (docs/model.md §12): what the schedule was tuned on — the coupling, the
 // law, the grips — and its acceptance outcome; on the paper coupling, that its vehicles never
 // touch the beam.
-std::string WhatWasTuned(const Scenario& s, const ValidateJobResult& validation) {
+std::string WhatWasTuned(const Scenario& s, const ValidateJobResult& validation,
+                         const std::string& study) {
   const bool physical = s.simulation.coupling == Coupling::kPhysical;
   std::string r = fmt::format(
       "**Tuned on** the {} coupling{}, follower law `{}`{}. **Acceptance: {}** "
@@ -369,7 +325,9 @@ std::string WhatWasTuned(const Scenario& s, const ValidateJobResult& validation)
     r += "> **The vehicles do not touch the beam here.** On the paper coupling the follower is "
          "handed the leader's net force (docs/model.md §4): this schedule says how the article's "
          "model behaves, not whether a real beam is carried. The physical study, "
-         "`tandemtune run --laws force,far_end,position --grips pin,rigid`, says which law "
+         "`" +
+         study +
+         "`, says which law "
          "carries one (docs/physical.md).\n\n";
   }
   return r;
@@ -394,7 +352,7 @@ std::string MakeReport(const ReportInputs& in) {
   const bool article_peaks = article && metric == MetricKind::kPeakAbs;
 
   std::string r = "# tandemtune report\n\n";
-  r += WhatWasTuned(scenario, *in.validation);
+  r += WhatWasTuned(scenario, *in.validation, in.recipe.study);
   r += WhatToFlySection(in, w);
   if (!article) {
     std::string keys;
@@ -484,8 +442,8 @@ std::string MakeReport(const ReportInputs& in) {
       "or beyond the end of the gain range, so P_Z,opt there is only a bound; the fit {}.\n\n"
       "| mP [kg] | grid P_Z [rpm/N] | refined P_Z,opt [rpm/N] | {} at P_Z,opt [{}] | status | "
       "schedule [rpm/N] | P* [rpm/N] |{}\n|---|---|---|---|---|---|---|{}\n",
-      in.recipe.keep_at_bound ? "keeps those rows" : "leaves those rows out", MarkdownCell(w.label),
-      w.cm, article ? " article P_Z,opt [rpm/N] |" : "", article ? "---|" : "");
+      in.keep_at_bound ? "keeps those rows" : "leaves those rows out", MarkdownCell(w.label), w.cm,
+      article ? " article P_Z,opt [rpm/N] |" : "", article ? "---|" : "");
   for (const TableRow& row : rows) {
     std::string a;
     if (article) {
@@ -569,15 +527,15 @@ std::string MakeReport(const ReportInputs& in) {
     r += fmt::format("![{}]({})\n\n{} ([SVG]({}))\n\n", caption, f, caption, svg);
   }
   r += fmt::format(
-      "## Scenario\n\nThe effective scenario, every `--set` applied "
+      "## Scenario\n\nThe effective scenario, every `{}` applied "
       "([scenario.yaml](scenario.yaml)):\n\n```yaml\n{}```\n\n",
-      ScenarioToYaml(scenario));
+      Field("set"), ScenarioToYaml(scenario));
   r +=
       "## Reproduce\n\nFrom a folder holding a copy of [scenario.yaml](scenario.yaml):\n\n```sh\n" +
-      RunRecipeCommand(in.recipe, "reproduced") +
+      in.recipe.command +
       "\n```\n\nOr step by step, into the current folder (the same table.csv and model.json):\n\n"
       "```sh\n";
-  for (const std::string& c : StepByStepCommands(in.recipe)) r += c + "\n";
+  for (const std::string& c : in.recipe.steps) r += c + "\n";
   r += fmt::format(
       "```\n\n"
       "Built with: tandemtune {}, compiler {}, SUNDIALS {}, NLopt {}, Ceres {}, Eigen {}, fmt "

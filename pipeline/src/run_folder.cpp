@@ -46,8 +46,8 @@ std::string RunFolderOptions::MakeGrid(const std::vector<double>& by_values,
 }
 
 std::string RunFolderOptions::Validate() const {
-  for (const auto& [label, values] :
-       {std::pair{"--masses", &masses}, std::pair{"--validate-masses", &validate_masses}}) {
+  for (const auto& [label, values] : {std::pair{Field("masses"), &masses},
+                                      std::pair{Field("validate_masses"), &validate_masses}}) {
     SweepGrid grid;
     if (std::string p = MakeGrid(*values, &grid); !p.empty()) return p;
     if (std::string p = grid.ValidatePoints(scenario); !p.empty()) {
@@ -55,7 +55,9 @@ std::string RunFolderOptions::Validate() const {
     }
   }
   if (std::string p = fit.Validate(masses.size()); !p.empty()) {
-    return fmt::format("--{} (from --masses)", p);
+    const std::size_t colon = p.find(':');  // "rules: ...": the fit's field, then what is wrong
+    return fmt::format("{}{} (from {})", Field(p.substr(0, colon)), p.substr(colon),
+                       Field("masses"));
   }
   return {};
 }
@@ -331,8 +333,8 @@ RunFolderSummary RunFolder(const RunFolderOptions& o, const std::string& dir,
   stage("[5/6] time series and curves for the figures");
   const FigureData data{&o.scenario, &r.model, o.fixed, r.set.gains.size() > 1 ? &r.set : nullptr};
   IoPlan plan;
-  if (!o.scenario_path.empty()) plan.AddInput("--scenario", o.scenario_path);
-  for (const std::string& f : FigureDataFiles(data)) plan.AddOutput("--out", write.at(f));
+  if (!o.scenario_path.empty()) plan.AddInput(Field("scenario"), o.scenario_path);
+  for (const std::string& f : FigureDataFiles(data)) plan.AddOutput(Field("out"), write.at(f));
   if (std::string p = plan.Check(); !p.empty()) {
     r.error = p;
     return r;
@@ -362,7 +364,9 @@ RunFolderSummary RunFolder(const RunFolderOptions& o, const std::string& dir,
   report.plots = &r.figures;
   report.fly = &r.fly;
   report.recipe = o.recipe;
-  write("report.md", MakeReport(report));
+  report.keep_at_bound = o.keep_at_bound;
+  static const Spellings kBare = {};
+  write("report.md", (o.spellings != nullptr ? *o.spellings : kBare).Spell(MakeReport(report)));
 
   // The stages are done: their checkpoints go, timings go to the summary.
   table_store.Remove();

@@ -28,11 +28,11 @@ FitScheduleResult FitSchedule(FitScheduleRequest request) {
     result.error = fmt::format(
         "{}: every row is at_bound: each optimum lies at or beyond an end of the gain range ({} "
         "{}), so the table holds bounds, not optima; widen the gain grid past that end, or fit the "
-        "bounds with --keep-at-bound",
+        "bounds with {}",
         name,
         *lo == *hi ? fmt::format("all {} at {}", table.by.size(), *lo)
                    : fmt::format("from {} to {}", *lo, *hi),
-        table.output->unit);
+        table.output->unit, Field("keep_at_bound"));
     return result;
   }
   if (std::string w = HandleAtBoundRows(&table, request.keep_at_bound); !w.empty()) {
@@ -70,16 +70,18 @@ FitScheduleResult FitSchedule(FitScheduleRequest request) {
     if (table.input->key != "payload.mass" || outputs.size() != 1 ||
         outputs[0]->key != "follower.p_z") {
       result.error = fmt::format(
-          "--form analytic: the law is one of follower.p_z over payload.mass; {} schedules {} "
+          "{} analytic: the law is one of follower.p_z over payload.mass; {} schedules {} "
           "over {}",
-          name, outputs.size() == 1 ? outputs[0]->key : fmt::format("{} gains", outputs.size()),
+          Field("form"), name,
+          outputs.size() == 1 ? outputs[0]->key : fmt::format("{} gains", outputs.size()),
           table.input->key);
       return result;
     }
     if (request.scenario == nullptr) {
-      result.error =
-          "--form analytic: needs the scenario the table was tuned for (--scenario or --set): the "
-          "law takes its kF, g and vehicle mass";
+      result.error = fmt::format(
+          "{} analytic: needs the scenario the table was tuned for ({} or {}): the law takes its "
+          "kF, g and vehicle mass",
+          Field("form"), Field("scenario"), Field("set"));
       return result;
     }
     law.thrust_constant = request.scenario->vehicle.thrust_constant;

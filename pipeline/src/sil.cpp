@@ -20,6 +20,7 @@
 #include "tandemtune/scenario_schema.hpp"
 #include "tandemtune/schedule.hpp"
 #include "tandemtune/sweep.hpp"
+#include "tandemtune/text.hpp"
 #include "tandemtune/uncertainty.hpp"
 
 extern char** environ;
@@ -259,7 +260,8 @@ std::string CompiledController::Compile(const std::string& header, const std::st
   }
   std::smatch match;
   if (!std::regex_search(text, match, std::regex(R"(struct ([A-Za-z_][A-Za-z0-9_]*)_inputs \{)"))) {
-    return "is not a controller header written by export --controller (no <name>_inputs struct)";
+    return fmt::format("is not a controller header written by {} (no <name>_inputs struct)",
+                       Field("controller_export"));
   }
   const std::string name = match[1];
   char resolved[PATH_MAX];

@@ -88,13 +88,13 @@ std::vector<double> StudyReportMasses(const StudyOptions& o) {
 }
 
 std::string ValidateStudy(const StudyOptions& o) {
-  if (o.laws.empty()) return "--laws: give at least one of force, far_end, position";
-  if (o.grips.empty()) return "--grips: give at least one of pin, rigid";
-  if (o.run.masses.empty()) return "--masses: give at least one mass";
+  if (o.laws.empty()) return Field("laws") + ": give at least one of force, far_end, position";
+  if (o.grips.empty()) return Field("grips") + ": give at least one of pin, rigid";
+  if (o.run.masses.empty()) return Field("masses") + ": give at least one mass";
   for (double m : StudyReportMasses(o)) {
     if (std::find(o.run.masses.begin(), o.run.masses.end(), m) == o.run.masses.end()) {
-      return fmt::format(
-          "--masses: the study reports the optimum at {} kg, which is not on the grid", m);
+      return fmt::format("{}: the study reports the optimum at {} kg, which is not on the grid",
+                         Field("masses"), m);
     }
   }
   Scenario physical = o.run.scenario;

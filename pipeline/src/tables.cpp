@@ -378,7 +378,8 @@ std::string HandleAtBoundRows(AdaptationTable* table, bool keep) {
       "{} {} at_bound ({} {}): the optimum lies at or beyond an end of the gain range, so the "
       "gain there is only a bound; {}",
       bound.size(), bound.size() == 1 ? "row is" : "rows are", values, table->input->unit,
-      keep ? "kept (--keep-at-bound)" : "excluded (--keep-at-bound keeps them)");
+      keep ? fmt::format("kept ({})", Field("keep_at_bound"))
+           : fmt::format("excluded ({} keeps them)", Field("keep_at_bound")));
 }
 
 }  // namespace tandemtune

@@ -11,6 +11,7 @@
 #include "tandemtune/sweep.hpp"
 #include "tandemtune/table.hpp"
 #include "tandemtune/tables.hpp"
+#include "tandemtune/text.hpp"
 
 namespace tandemtune {
 namespace {
@@ -149,7 +150,7 @@ ValidationOptima FindValidationOptima(const ComparisonInputs& inputs, const JobC
   ValidationOptima out;
   GridJob job{inputs.validation.base, {}};
   out.error = MakeTableGrid(*FindParameter("payload.mass"), inputs.validation.masses,
-                            *inputs.validation.gain, inputs.gains, &job.grid, "--gains");
+                            *inputs.validation.gain, inputs.gains, &job.grid, Field("gains"));
   if (!out.error.empty()) return out;
   MemoryStore store;
   const TableJobResult r = RunTableJob(job, inputs.refine, store, context);

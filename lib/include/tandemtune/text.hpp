@@ -3,8 +3,11 @@
 #pragma once
 
 #include <cstddef>
+#include <initializer_list>
 #include <string>
 #include <string_view>
+#include <utility>
+#include <vector>
 
 namespace tandemtune {
 
@@ -31,5 +34,25 @@ std::string OneLine(std::string_view message, std::size_t max = 4096);
 
 /// `text` as valid UTF-8: each byte that is not part of a valid sequence becomes U+FFFD.
 std::string ValidUtf8(std::string_view text);
+
+/// An input named inside a library's text by its field, the member of the options it fills
+/// ("masses", "keep_at_bound"), for each front end to spell as its user calls it (Spellings):
+/// the field between the control characters 0x1e and 0x1f, which no echoed input can hold (Echo
+/// escapes them). Libraries speak in fields; `--masses` and `masses=` are the front ends'.
+std::string Field(std::string_view field);
+
+/// A front end's names of the fields its user fills: the CLI's flags, the Python keywords.
+class Spellings {
+ public:
+  Spellings(std::initializer_list<std::pair<std::string_view, std::string_view>> names);
+  /// `text` with every Field(f) in it replaced by f's name here (f itself where the table has
+  /// none). To be applied before OneLine, which would escape the markers.
+  std::string Spell(std::string_view text) const;
+  /// The name of field `f` here (f itself where the table has none).
+  std::string_view NameOf(std::string_view field) const;
+
+ private:
+  std::vector<std::pair<std::string, std::string>> names_;
+};
 
 }  // namespace tandemtune

@@ -14,6 +14,7 @@
 #include "tandemtune/grid.hpp"
 #include "tandemtune/refine.hpp"
 #include "tandemtune/sweep.hpp"
+#include "tandemtune/text.hpp"
 
 namespace tandemtune {
 
@@ -101,15 +102,17 @@ TableRow RefineRow(const Scenario& base, const SweepGrid& grid, double by,
                    Workspace& workspace, StopToken stop = {}, bool* stopped = nullptr);
 
 /// The grid of a table: `by` (outer, payload.mass by default) × `gain` (follower.p_z by default),
-/// the gains strictly ascending. `by_flag` and `gain_flag` name the flags in messages.
+/// the gains strictly ascending. `gain_name` names the gains in messages (by default the field
+/// `pz`, text.hpp's Field, which the front end spells).
 std::string MakeTableGrid(const ParameterInfo& by, std::vector<double> by_values,
                           const ParameterInfo& gain, std::vector<double> gains, SweepGrid* grid,
-                          const std::string& gain_flag = "--pz");
+                          const std::string& gain_name = Field("pz"));
 /// `by` × every gain of `gains` (at least one; each a numeric parameter, none twice, none the
-/// scheduling variable, its values strictly ascending). `gain_flag` names the flag in messages.
+/// scheduling variable, its values strictly ascending). `gain_name` names them in messages (by
+/// default the field `gain`).
 std::string MakeTableGrid(const ParameterInfo& by, std::vector<double> by_values,
                           std::span<const SweepAxis> gains, SweepGrid* grid,
-                          const std::string& gain_flag = "--gain");
+                          const std::string& gain_name = Field("gain"));
 /// payload.mass × follower.p_z.
 std::string MakeTableGrid(std::vector<double> masses, std::vector<double> gains, SweepGrid* grid);
 

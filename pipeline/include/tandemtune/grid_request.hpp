@@ -2,8 +2,8 @@
 // (`by`, or `masses` for payload.mass), the gain (`gain`, or `pz` for follower.p_z), further swept
 // parameters, each as "a:step:b" or "a,b,c" (and "key=..." where the key is given too). The CLI
 // (`sweep`, `table`, `validate`, `analyze`) and the Python module build their grids here, so a grid
-// means the same and is refused with the same reasons in both; messages name the inputs as the
-// caller calls them (`GridNames`: "--masses" on the command line, "masses" in Python).
+// means the same and is refused with the same reasons in both; messages name the inputs by their
+// fields (text.hpp's Field), which each front end spells its own way (`--masses`, `masses`).
 #pragma once
 
 #include <optional>
@@ -15,6 +15,7 @@
 #include "tandemtune/grid.hpp"
 #include "tandemtune/scenario.hpp"
 #include "tandemtune/scenario_schema.hpp"
+#include "tandemtune/text.hpp"
 
 namespace tandemtune {
 
@@ -26,9 +27,10 @@ inline constexpr const char* kDefaultBeamMasses = "0.25:0.25:5";
 /// The default masses of `coupling`: kDefaultBeamMasses where it has a beam, else kDefaultMasses.
 const char* DefaultMasses(Coupling coupling);
 
-/// How messages name each input.
+/// How messages name each input: by default its field, for the front end to spell.
 struct GridNames {
-  std::string by = "--by", masses = "--masses", gain = "--gain", pz = "--pz", sweep = "--sweep";
+  std::string by = Field("by"), masses = Field("masses"), gain = Field("gain"), pz = Field("pz"),
+              sweep = Field("sweep");
 };
 
 struct GridRequest {

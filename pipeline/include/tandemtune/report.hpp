@@ -12,12 +12,13 @@
 
 namespace tandemtune {
 
-/// The options that shaped a run besides its scenario, as given (ranges as text).
+/// The report's recipes, in the front end's own words (the CLI's commands): one command that
+/// reproduces the run from a copy of its scenario.yaml into the folder `reproduced`, the same run
+/// step by step into the current folder, and the command of the physical study.
 struct RunRecipe {
-  std::string masses, gains, validate_masses, fixed_pz;
-  int rules = 6;
-  bool keep_at_bound = false;
-  std::vector<std::string> more_gains;  ///< "key=range" of each further gain, as given
+  std::string command;
+  std::vector<std::string> steps;
+  std::string study;
 };
 
 /// The report's "What to fly" comparison at a few validation masses (docs/robust.md, "What to
@@ -49,15 +50,11 @@ struct ReportInputs {
   const DrawnFigures* plots = nullptr;
   const WhatToFly* fly = nullptr;  ///< the comparison; null or empty: none (the nominal world)
   RunRecipe recipe;
+  bool keep_at_bound = false;  ///< the fit kept the at_bound rows
 };
 
 /// `text` quoted for a POSIX shell when it needs to be ('…', a quote as '\'').
 std::string ShellQuote(const std::string& text);
-
-/// The two recipes of the report: one `run` command, and the same run step by step ending in
-/// `plot`; both start from a copy of the run's scenario.yaml in the current folder.
-std::string RunRecipeCommand(const RunRecipe& r, const std::string& out);
-std::vector<std::string> StepByStepCommands(const RunRecipe& r);
 
 /// report.md. No timings, so the same inputs give the same report.
 std::string MakeReport(const ReportInputs& in);

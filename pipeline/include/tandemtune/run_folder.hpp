@@ -16,6 +16,7 @@
 #include "tandemtune/jobs.hpp"
 #include "tandemtune/report.hpp"
 #include "tandemtune/schedule_model.hpp"
+#include "tandemtune/text.hpp"
 #include "tandemtune/ts_fit.hpp"
 
 namespace tandemtune {
@@ -29,13 +30,16 @@ struct RunFolderOptions {
   /// key and grid: the table, the schedule, the validation and the exports then hold every gain.
   std::vector<SweepAxis> more_gains;
   std::vector<double> validate_masses;
-  std::string validate_label = "--validate-masses";  ///< how warnings name validate_masses
-  double fixed = 200.0;                              ///< the fixed gain to compare with [rpm/N]
+  std::string validate_label = Field("validate_masses");  ///< how warnings name validate_masses
+  double fixed = 200.0;  ///< the fixed gain to compare with [rpm/N]
   TsFitOptions fit;
   bool keep_at_bound = false;
   bool fresh = false;  ///< discard checkpoints of another run instead of refusing them
   RefineOptions refine;
   RunRecipe recipe;  ///< for the report's recipes
+  /// How the files it writes spell the fields they name (text.hpp): the front end's; nullptr
+  /// gives the bare field names.
+  const Spellings* spellings = nullptr;
 
   /// "" or what is wrong: a grid ("--masses: ..."), a point of it, the fit's rules.
   std::string Validate() const;
