@@ -3,21 +3,28 @@ include(GoogleTest)
 # One executable per area; every test is registered with CTest through gtest_discover_tests.
 # COST n makes CTest start the executable's tests before the others (a fresh build has no timing
 # data): the long ones then overlap with the rest instead of running alone at the end.
+# Labels, matched as regular expressions (`ctest -L unit`, `ctest -LE slow`): `unit` for in-process
+# tests, `cli` for tests that run the tool, `unit_slow` or `cli_slow` for the executables given a
+# COST, `python` for the pytest suites.
 function(tandemtune_test name)
-  cmake_parse_arguments(ARG "" "COST" "" ${ARGN})
+  cmake_parse_arguments(ARG "" "COST;LABEL" "" ${ARGN})
+  if(NOT ARG_LABEL)
+    set(ARG_LABEL unit)
+  endif()
   add_executable(${name} ${ARG_UNPARSED_ARGUMENTS})
   target_link_libraries(${name} PRIVATE tandemtune::core GTest::gtest_main tandemtune_warnings)
   if(ARG_COST)
-    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES COST ${ARG_COST})
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
+                         PROPERTIES COST ${ARG_COST} LABELS ${ARG_LABEL}_slow)
   else()
-    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60)
+    gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${ARG_LABEL})
   endif()
 endfunction()
 
 # A test that runs the real tool: TANDEMTUNE_CLI is the released binary, TANDEMTUNE_CLI_HOOKS the
 # test build with the fault hooks (apps/fault_hooks.hpp).
 function(tandemtune_cli_test name)
-  tandemtune_test(${name} ${ARGN})
+  tandemtune_test(${name} ${ARGN} LABEL cli)
   target_compile_definitions(${name} PRIVATE
     TANDEMTUNE_CLI="$<TARGET_FILE:tandemtune>"
     TANDEMTUNE_CLI_HOOKS="$<TARGET_FILE:tandemtune_test_hooks>"
@@ -137,6 +144,7 @@ endif()
 file(MAKE_DIRECTORY "${_deep_tmp}")
 foreach(_suite pipeline_test safety_test)
   add_test(NAME deep_tmpdir.${_suite} COMMAND ${_suite})
+  set_tests_properties(deep_tmpdir.${_suite} PROPERTIES LABELS cli)
   set_tests_properties(deep_tmpdir.${_suite} PROPERTIES ENVIRONMENT "TMPDIR=${_deep_tmp}")
 endforeach()
 

@@ -78,9 +78,18 @@ Scenario At(double mass, double pz) {
   return s;
 }
 
+// The kernel is the widest this CPU runs, as the CPU itself says (its feature flags on x86-64);
+// elsewhere there is none and every run goes one at a time.
 TEST(Batch, HasTheCpusWidth) {
-  EXPECT_GE(BatchWidth(), 2u);
-  EXPECT_STRNE(BatchInstructionSet(), "none");
+#if defined(__x86_64__)
+  __builtin_cpu_init();
+  const bool avx512 = __builtin_cpu_supports("avx512f"), avx2 = __builtin_cpu_supports("avx2");
+  EXPECT_EQ(BatchWidth(), avx512 ? 8u : avx2 ? 4u : 2u);
+  EXPECT_STREQ(BatchInstructionSet(), avx512 ? "avx512f" : avx2 ? "avx2" : "sse2");
+#else
+  EXPECT_EQ(BatchWidth(), 1u);
+  EXPECT_STREQ(BatchInstructionSet(), "none");
+#endif
 }
 
 TEST(Batch, PaperRunsAreTheScalarRunsBitForBit) {

@@ -1,13 +1,16 @@
-// The libraries speak in fields, never in a front end's flag names (docs/design.md, "Fields and
-// spellings"): no string literal in lib/, optimize/, fit/ or pipeline/ names a CLI flag; a field
-// is named with Field() and each front end spells it (the CLI's --masses, Python's masses). And
-// the spelling itself: a field in a message comes out as the front end's name, an unknown one as
-// its bare name, and text without fields as it is.
+// The source tree's own rules, read from the files: the libraries speak in fields, never in a
+// front end's flag names (docs/design.md, "Fields and spellings"): no string literal in lib/,
+// optimize/, fit/ or pipeline/ names a CLI flag; a field is named with Field() and each front end
+// spells it (the CLI's --masses, Python's masses), which is checked too. And the project
+// documents its own model: nothing cites a document outside the repository, every docs/model.md
+// section a comment cites exists, and installed headers carry no project history.
 #include <gtest/gtest.h>
 
 #include <filesystem>
 #include <fstream>
 #include <regex>
+#include <set>
+#include <sstream>
 #include <string>
 
 #include "tandemtune/text.hpp"
@@ -16,6 +19,13 @@ namespace tandemtune {
 namespace {
 
 namespace fs = std::filesystem;
+
+std::string Slurp(const fs::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  std::ostringstream text;
+  text << in.rdbuf();
+  return text.str();
+}
 
 TEST(Layering, NoLibrarySourceNamesACliFlag) {
   // A string literal holding "--" and a letter: a flag's spelling ("--masses", " --keep-at-bound").
@@ -60,6 +70,39 @@ TEST(Layering, EachFrontEndSpellsTheFieldsItsOwnWay) {
   EXPECT_EQ(cli.Spell("a \x1emasses"), "a \x1emasses");
   // An echoed input cannot hold a marker: Echo escapes the control characters.
   EXPECT_EQ(cli.Spell(Echo(Field("masses"))), "\\x1emasses\\x1f");
+}
+
+// The project documents its own model: nothing cites a document outside the repository, every
+// docs/model.md section a comment cites exists, and installed headers carry no project history.
+TEST(SourceTree, CitesOnlyItsOwnModelAndItsHeadersCarryNoHistory) {
+  const fs::path root(TANDEMTUNE_SOURCE_DIR);
+  const std::string model = Slurp(root / "docs" / "model.md");
+  std::set<std::string> sections;
+  const std::regex heading(R"(\n## ([0-9]+)\. )");
+  for (auto it = std::sregex_iterator(model.begin(), model.end(), heading);
+       it != std::sregex_iterator(); ++it) {
+    sections.insert((*it)[1]);
+  }
+  for (const char* s : {"1", "2", "3", "4", "5", "8"}) EXPECT_TRUE(sections.count(s)) << s;
+  const std::regex cite(R"(docs/model\.md §([0-9]+))");
+  std::size_t citations = 0;
+  for (const char* folder : {"lib", "optimize", "fit", "pipeline", "apps", "docs", "scripts"}) {
+    for (const auto& e : fs::recursive_directory_iterator(root / folder)) {
+      if (!e.is_regular_file()) continue;
+      const std::string text = Slurp(e.path());
+      EXPECT_EQ(text.find("SPEC"), std::string::npos) << e.path();
+      EXPECT_EQ(text.find("../shared"), std::string::npos) << e.path();
+      for (auto it = std::sregex_iterator(text.begin(), text.end(), cite);
+           it != std::sregex_iterator(); ++it, ++citations) {
+        EXPECT_TRUE(sections.count((*it)[1])) << e.path() << " cites §" << (*it)[1];
+      }
+      const std::string path = e.path().string();
+      if (path.find("/include/") != std::string::npos) {
+        EXPECT_FALSE(std::regex_search(text, std::regex(R"([Ii]ssues? [0-9])"))) << e.path();
+      }
+    }
+  }
+  EXPECT_GT(citations, 20u);
 }
 
 }  // namespace

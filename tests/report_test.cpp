@@ -1,7 +1,7 @@
 // What the outputs say is true and what they tell you to run runs: every label names the
 // tuning metric, the article is compared only with the article's scenario, the report's recipes
 // reproduce the run's bytes, defaults follow the data, models record where they came from, numbers
-// print cleanly, and the source tree documents its own model. Report text is checked by parsing it.
+// print cleanly. Report text is checked by parsing it.
 #include <cmath>
 #include <regex>
 
@@ -296,39 +296,6 @@ TEST_F(Cli, TheReportShowsPStarAndSaysWhyTheArticleDiffers) {
   EXPECT_NE(Slurp(dir_ / "r" / "schedule_curve.csv").find("pz_star_rpm_per_N"), std::string::npos);
   const std::string svg = Slurp(dir_ / "r" / "figures" / "pz_opt_vs_mass.svg");
   EXPECT_NE(svg.find("P* = 1/(4 sqrt(kF g m))"), std::string::npos);
-}
-
-// The project documents its own model: nothing cites a document outside the repository, every
-// docs/model.md section a comment cites exists, and installed headers carry no project history.
-TEST(SourceTree, CitesOnlyItsOwnModelAndItsHeadersCarryNoHistory) {
-  const fs::path root(TANDEMTUNE_SOURCE_DIR);
-  const std::string model = Slurp(root / "docs" / "model.md");
-  std::set<std::string> sections;
-  const std::regex heading(R"(\n## ([0-9]+)\. )");
-  for (auto it = std::sregex_iterator(model.begin(), model.end(), heading);
-       it != std::sregex_iterator(); ++it) {
-    sections.insert((*it)[1]);
-  }
-  for (const char* s : {"1", "2", "3", "4", "5", "8"}) EXPECT_TRUE(sections.count(s)) << s;
-  const std::regex cite(R"(docs/model\.md §([0-9]+))");
-  std::size_t citations = 0;
-  for (const char* folder : {"lib", "optimize", "fit", "pipeline", "apps", "docs", "scripts"}) {
-    for (const auto& e : fs::recursive_directory_iterator(root / folder)) {
-      if (!e.is_regular_file()) continue;
-      const std::string text = Slurp(e.path());
-      EXPECT_EQ(text.find("SPEC"), std::string::npos) << e.path();
-      EXPECT_EQ(text.find("../shared"), std::string::npos) << e.path();
-      for (auto it = std::sregex_iterator(text.begin(), text.end(), cite);
-           it != std::sregex_iterator(); ++it, ++citations) {
-        EXPECT_TRUE(sections.count((*it)[1])) << e.path() << " cites §" << (*it)[1];
-      }
-      const std::string path = e.path().string();
-      if (path.find("/include/") != std::string::npos) {
-        EXPECT_FALSE(std::regex_search(text, std::regex(R"([Ii]ssues? [0-9])"))) << e.path();
-      }
-    }
-  }
-  EXPECT_GT(citations, 20u);
 }
 
 }  // namespace

@@ -55,6 +55,26 @@ TEST(Schema, EveryParameterCanBeSetAndReadBack) {
   }
 }
 
+// Setting one key changes no other key's value: two keys wired to one field (which the test above
+// cannot see, each key reading back what it set) would each move the other.
+TEST(Schema, NoTwoKeysShareAField) {
+  const Scenario defaults;
+  const auto params = ScenarioParameters();
+  for (const ParameterInfo& p : params) {
+    if (p.type == ParamType::kChoice && p.Choices().size() < 2) continue;
+    Scenario s;
+    p.set(s, p.type == ParamType::kChoice
+                 ? std::fmod(p.get(s) + 1.0, static_cast<double>(p.Choices().size()))
+                 : p.get(s) + 1.0);
+    for (const ParameterInfo& q : params) {
+      if (&q == &p) continue;
+      const double before = q.get(defaults), after = q.get(s);
+      EXPECT_TRUE(after == before || (std::isnan(after) && std::isnan(before)))
+          << "setting " << p.key << " changed " << q.key;
+    }
+  }
+}
+
 TEST(ScenarioYaml, DefaultRoundTripsToIdenticalValues) {
   const Scenario defaults;
   Scenario read;
