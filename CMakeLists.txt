@@ -94,6 +94,17 @@ install(TARGETS ${_tandemtune_libraries} tandemtune_warnings
         ARCHIVE DESTINATION ${CMAKE_INSTALL_LIBDIR}
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
         INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+# The C++ API reference (docs/api): `cmake --build build --target api_docs`; a Doxygen warning fails it.
+find_program(TANDEMTUNE_DOXYGEN doxygen)
+if(TANDEMTUNE_DOXYGEN)
+  configure_file(docs/api/Doxyfile.in ${PROJECT_BINARY_DIR}/docs/api/Doxyfile @ONLY)
+  add_custom_target(api_docs
+    COMMAND ${TANDEMTUNE_DOXYGEN} ${PROJECT_BINARY_DIR}/docs/api/Doxyfile
+    WORKING_DIRECTORY ${PROJECT_SOURCE_DIR}
+    COMMENT "The C++ API reference into ${PROJECT_BINARY_DIR}/docs/api/html"
+    VERBATIM)
+endif()
+
 install(TARGETS tandemtune RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY lib/include/tandemtune optimize/include/tandemtune fit/include/tandemtune
                   pipeline/include/tandemtune

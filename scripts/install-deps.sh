@@ -25,6 +25,7 @@ packages=(
   octave octave-fuzzy-logic-toolkit  # Octave reads the exported .fis in a test
   clang libclang-rt-14-dev libomp-14-dev  # libFuzzer harnesses (scripts/fuzz.sh)
   openmpi-bin libopenmpi-dev    # MPI-distributed sweeps (optional at build time)
+  doxygen                       # the C++ API reference (the api_docs target)
 )
 
 missing=()

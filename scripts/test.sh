@@ -1,5 +1,6 @@
 #!/usr/bin/env bash
-# The whole test suite: install, configure, build, then every GoogleTest suite through CTest; then the
+# The whole test suite: install, configure, build, the C++ API reference (docs/api, warnings as
+# errors), then every GoogleTest suite through CTest; then the
 # suite built with clang, AddressSanitizer and UndefinedBehaviorSanitizer (scripts/sanitize.sh); then
 # each libFuzzer harness of that build for ${TANDEMTUNE_FUZZ_SECONDS:-10} s (scripts/fuzz.sh).
 # TANDEMTUNE_QUICK=1 runs only the first part.
@@ -7,6 +8,8 @@ set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${TANDEMTUNE_BUILD_DIR:-$root/build}"
 "$root/scripts/build.sh"
+echo "== the C++ API reference (Doxygen; a warning fails it)"
+cmake --build "$build" --target api_docs
 ctest --test-dir "$build" --output-on-failure -j "$(nproc)"
 if [ "${TANDEMTUNE_QUICK:-0}" != "1" ]; then
   echo "== the test suite under AddressSanitizer and UndefinedBehaviorSanitizer"

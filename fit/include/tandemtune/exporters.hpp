@@ -15,7 +15,7 @@ namespace tandemtune {
 
 struct ExportOptions {
   /// The schedule's name: the generated C++ function, its namespace tandemtune::generated::
-  /// <name>_detail and include guard, and the engine name of the .fis and .fll, so that two
+  /// `<name>_detail` and include guard, and the engine name of the .fis and .fll, so that two
   /// schedules coexist in one program. A C identifier, not a C++ keyword, not reserved.
   std::string name = "pz_schedule";
   /// The C++ header in float instead of double (flight computers without double precision).
@@ -51,9 +51,9 @@ std::string SetNanOutputs(const ScheduleSet& set, const std::vector<NanOutputArg
                           std::string_view name, ExportOptions* options);
 
 /// A self-contained C++11 header declaring
-///   namespace tandemtune { namespace generated {
-///   inline double <name>(double <input>_<unit>) noexcept; } }
-/// with constexpr parameters, no heap, no exceptions, only <cstdint> and <cstring>; it clamps its
+///   `namespace tandemtune { namespace generated {`
+///   `inline double <name>(double <input>_<unit>) noexcept; } }`
+/// with constexpr parameters, no heap, no exceptions, only `<cstdint>` and `<cstring>`; it clamps its
 /// input to the domain and its output to the output range (when recorded), and returns
 /// options.NanOutputFor(model) for NaN (tested from the bits, so -ffast-math cannot remove the
 /// test). Its arithmetic is ScheduleModel::Evaluate's (float throughout for single_precision).
@@ -74,7 +74,7 @@ std::string ExportFll(const ScheduleModel& model, const ExportOptions& options =
 
 /// The same for every form and for a set of several gains (docs/fit.md). The header has one
 /// function per gain, `<name>_<gain's short name>` (one gain: `<name>`); the analytic form adds
-/// <cmath>. The .fis and .fll carry one output variable per gain, each gain's rules acting on its
+/// `<cmath>`. The .fis and .fll carry one output variable per gain, each gain's rules acting on its
 /// output only (separate premises): a lookup table as one rule per knot with a constant consequent,
 /// a polynomial of degree ≤ 2 as two rules whose weighted average is that polynomial exactly. The
 /// .fll writes the analytic law and higher polynomials as a fuzzylite Function; the .fis cannot

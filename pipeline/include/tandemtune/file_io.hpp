@@ -33,7 +33,7 @@ inline constexpr InputKind kSummaryInput{kModelBytes, "a validation summary"};
 inline constexpr double kMemoryLimitBytes = 2.0 * (1u << 30);
 
 /// What a path names, so that two paths can be compared as files: the same device and inode when
-/// both exist (hard links, symlinks and `./` spellings included), else the same canonical path.
+/// both exist (hard links, symlinks and "./" spellings included), else the same canonical path.
 struct FileIdentity {
   bool exists = false;
   unsigned long long device = 0;

@@ -33,7 +33,7 @@ ColumnName ColumnOf(const ParameterInfo& param);
 /// "" for a non-number.
 std::string Cell(double v);
 
-/// The lines of a CSV text (a trailing '\r' removed), its cells with the surrounding spaces
+/// The lines of a CSV text (a trailing carriage return removed), its cells with the surrounding spaces
 /// removed, and a cell as a finite number ("" or "empty", "expected a number, got 'x'").
 std::vector<std::string_view> CsvLines(std::string_view csv);
 std::vector<std::string_view> CsvCells(std::string_view line);
