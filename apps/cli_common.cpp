@@ -49,6 +49,13 @@ const Spellings& CliSpellings() {
       {"restarts", "--restarts"},
       {"max_iterations", "--max-iterations"},
       {"controller_export", "export --controller"},
+      {"controller", "--controller"},
+      {"xtol_abs", "--xtol"},
+      {"ftol_abs", "--ftol"},
+      {"max_evals", "--max-evals"},
+      {"starts", "--starts"},
+      {"step", "--step"},
+      {"name", "--name"},
   };
   return kFlags;
 }

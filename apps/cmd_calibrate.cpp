@@ -104,8 +104,7 @@ Action RegisterCalibrateCommand(CLI::App& app) {
     options.max_iterations = o->max_iterations;
     options.step = o->step;
     if (std::string p = options.ValidateSearch(); !p.empty()) {  // the fields, as flags
-      if (p.starts_with("max_iterations:")) p.replace(0, 14, "max-iterations");
-      throw InputError("--" + p);
+      throw InputError(p);
     }
     for (const std::string& text : o->params) {
       CalibrationParam p;

@@ -165,7 +165,7 @@ Action RegisterExportCommand(CLI::App& app) {
     }
     if (o->name) {
       o->exported.name = *o->name;
-      if (std::string p = o->exported.Check(); !p.empty()) throw InputError("--" + p);
+      if (std::string p = o->exported.Check(); !p.empty()) throw InputError(p);
     }
     std::vector<NanOutputArg> nan_outputs;
     for (const std::string& text : o->nan_output) {

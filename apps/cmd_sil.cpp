@@ -178,7 +178,7 @@ Action RegisterSilCommand(CLI::App& app) {
       info.provenance = OneLine(text.substr(0, text.find('\n')), 300);
       SilResult result;
       if (std::string p = RunSil(request, &result); !p.empty()) {
-        throw InputError("--" + p);
+        throw InputError(p);
       }
       if (result.stopped) {
         std::cerr << "tandemtune: sil interrupted; nothing written\n";
@@ -206,7 +206,7 @@ Action RegisterSilCommand(CLI::App& app) {
           if (info.command.empty()) info.command = controller->command();
           request.controller = controller.get();
           SilResult result;
-          if (std::string p = RunSil(request, &result); !p.empty()) throw InputError("--" + p);
+          if (std::string p = RunSil(request, &result); !p.empty()) throw InputError(p);
           if (result.stopped) {
             std::cerr << "tandemtune: sil interrupted; nothing written\n";
             return interruption.exit_code();

@@ -121,17 +121,8 @@ double ParseFixedGain(const ScheduleModel& model, const std::optional<std::strin
 }
 
 void CheckRefineFlags(const RefineOptions& refine) {
-  std::string problem = refine.Validate();  // "xtol_abs: must be > 0 (got 0)"
-  if (problem.empty()) return;
-  // The library names the fields; the user gave flags.
-  for (const auto& [field, flag] :
-       {std::pair{"xtol_abs", "--xtol"}, std::pair{"ftol_abs", "--ftol"},
-        std::pair{"max_evals", "--max-evals"}}) {
-    if (problem.starts_with(std::string(field) + ":")) {
-      problem.replace(0, std::string(field).size(), flag);
-    }
-  }
-  throw InputError(problem);
+  // The library names the fields (xtol_abs); the CLI spells them as its flags (--xtol).
+  if (std::string problem = refine.Validate(); !problem.empty()) throw InputError(problem);
 }
 
 Action RegisterSweepCommand(CLI::App& app) {

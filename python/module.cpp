@@ -55,7 +55,8 @@ namespace {
 // The module's names of the fields the libraries name (text.hpp's Field): its keywords, which
 // are the fields themselves but for a flag the keyword sets.
 const Spellings& Keywords() {
-  static const Spellings kKeywords = {{"keep_at_bound", "keep_at_bound=True"}};
+  static const Spellings kKeywords = {
+      {"keep_at_bound", "keep_at_bound=True"}, {"xtol_abs", "xtol"}, {"ftol_abs", "ftol"}};
   return kKeywords;
 }
 std::vector<std::string> Spelled(std::vector<std::string> texts) {
@@ -429,14 +430,7 @@ RefineOptions Refine(std::optional<double> xtol, std::optional<double> ftol,
   r.xtol_abs = xtol.value_or(r.xtol_abs);
   r.ftol_abs = ftol.value_or(r.ftol_abs);
   r.max_evals = max_evals.value_or(r.max_evals);
-  std::string problem = r.Validate();  // "xtol_abs: must be > 0 (got 0)": the keywords' names
-  for (const auto& [field, name] : {std::pair{"xtol_abs", "xtol"}, std::pair{"ftol_abs", "ftol"},
-                                    std::pair{"max_evals", "max_evals"}}) {
-    if (problem.starts_with(std::string(field) + ":")) {
-      problem.replace(0, std::string(field).size(), name);
-    }
-  }
-  if (!problem.empty()) throw ValueError(problem);
+  if (std::string problem = r.Validate(); !problem.empty()) throw ValueError(problem);
   return r;
 }
 

@@ -514,14 +514,16 @@ TEST_F(Fuzzylite, BelowInsideAndAboveTheDomainTheHeaderAndTheFllAgree) {
 
 TEST(ExportOptionsCheck, RefusesNamesThatAreNoIdentifierOrAreReserved) {
   ExportOptions o;
+  const tandemtune::Spellings bare = {};  // the fields as the library names them
   EXPECT_EQ(o.Check(), "");
   o.name = "2fast";
-  EXPECT_EQ(o.Check(), "name: must be a C identifier of at most 64 characters (got '2fast')");
+  EXPECT_EQ(bare.Spell(o.Check()),
+            "name: must be a C identifier of at most 64 characters (got '2fast')");
   o.name = "_Hidden";
-  EXPECT_EQ(o.Check(),
+  EXPECT_EQ(bare.Spell(o.Check()),
             "name: names with a leading '_' or a '__' are reserved in C++ (got '_Hidden')");
   o.name = "namespace";
-  EXPECT_EQ(o.Check(), "name: 'namespace' is a C++ keyword or a namespace it uses");
+  EXPECT_EQ(bare.Spell(o.Check()), "name: 'namespace' is a C++ keyword or a namespace it uses");
   o.name = "a-b";
   EXPECT_NE(o.Check(), "");
 }

@@ -10,6 +10,7 @@
 #include "tandemtune/form_fit.hpp"
 #include "tandemtune/model_json.hpp"
 #include "tandemtune/tables.hpp"
+#include "tandemtune/text.hpp"
 #include "tandemtune/ts_fit.hpp"
 
 namespace tandemtune {
@@ -248,10 +249,11 @@ TEST(TsFit, RefusesBadOptionsAndData) {
   const std::vector<double> x = {0, 1, 2, 3, 4}, y = {5, 4, 3, 2, 1};
   TsFitOptions options;
   ScheduleModel m;
-  EXPECT_EQ(FitTsModel(x, y, options, &m),
+  const Spellings bare = {};  // the fields as the library names them
+  EXPECT_EQ(bare.Spell(FitTsModel(x, y, options, &m)),
             "rules: 6 rules need at least 12 points (2 per rule), the table has 5");
   options.rules = 13;
-  EXPECT_EQ(FitTsModel(x, y, options, &m), "rules: must be from 2 to 12 (got 13)");
+  EXPECT_EQ(bare.Spell(FitTsModel(x, y, options, &m)), "rules: must be from 2 to 12 (got 13)");
   options.rules = 2;
   EXPECT_EQ(FitTsModel(std::vector<double>{0, 2, 1}, std::vector<double>{1, 2, 3}, options, &m),
             "point 3: masses must be strictly ascending");

@@ -10,6 +10,7 @@
 #include "tandemtune/refine.hpp"
 #include "tandemtune/sweep.hpp"
 #include "tandemtune/table.hpp"
+#include "tandemtune/text.hpp"
 
 namespace tandemtune {
 namespace {
@@ -184,7 +185,7 @@ TEST(Refine, MinimizeRefusesBadArgumentsWithAMessageNotACrash) {
             "bounds[0]: simulation.integrator is a choice, not a number");
   RefineOptions bad;
   bad.max_evals = 0;
-  EXPECT_EQ(refused({FindParameter("follower.p_z"), 110, 120, 115, 0}, bad),
+  EXPECT_EQ(Spellings{}.Spell(refused({FindParameter("follower.p_z"), 110, 120, 115, 0}, bad)),
             "options: max_evals: must be >= 1 (got 0)");
   Scenario invalid;
   invalid.simulation.horizon = 0.001;

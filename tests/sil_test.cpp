@@ -426,7 +426,7 @@ TEST_F(Sil, AHeaderThatDoesNotCompileIsRefusedWithTheCompilersFirstErrorLine) {
   r.masses = {1.0};
   r.controller = far.get();
   SilResult result;
-  EXPECT_EQ(RunSil(r, &result),
+  EXPECT_EQ(Spellings{}.Spell(RunSil(r, &result)),
             "controller: the header implements follower.law far_end, the scenario's is force");
 }
 

@@ -468,15 +468,17 @@ std::string ExportOptions::Check() const {
                             return std::isalnum(static_cast<unsigned char>(c)) || c == '_';
                           });
   if (!identifier) {
-    return fmt::format("name: must be a C identifier of at most 64 characters (got '{}')",
-                       Echo(name));
+    return fmt::format("{}: must be a C identifier of at most 64 characters (got '{}')",
+                       Field("name"), Echo(name));
   }
   if (name[0] == '_' || name.find("__") != std::string::npos) {
-    return fmt::format("name: names with a leading '_' or a '__' are reserved in C++ (got '{}')",
-                       name);
+    return fmt::format("{}: names with a leading '_' or a '__' are reserved in C++ (got '{}')",
+                       Field("name"), name);
   }
   for (const char* k : kKeywords) {
-    if (name == k) return fmt::format("name: '{}' is a C++ keyword or a namespace it uses", name);
+    if (name == k) {
+      return fmt::format("{}: '{}' is a C++ keyword or a namespace it uses", Field("name"), name);
+    }
   }
   return {};
 }

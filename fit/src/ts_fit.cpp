@@ -366,16 +366,17 @@ std::string ParseLooMethod(std::string_view text, LooMethod* method) {
 }
 
 std::string TsFitOptions::Validate(std::size_t points) const {
-  if (rules < 2 || rules > 12) return fmt::format("rules: must be from 2 to 12 (got {})", rules);
+  if (rules < 2 || rules > 12)
+    return fmt::format("{}: must be from 2 to 12 (got {})", Field("rules"), rules);
   if (static_cast<std::size_t>(2 * rules) > points) {
-    return fmt::format("rules: {} rules need at least {} points (2 per rule), the table has {}",
-                       rules, 2 * rules, points);
+    return fmt::format("{}: {} rules need at least {} points (2 per rule), the table has {}",
+                       Field("rules"), rules, 2 * rules, points);
   }
   if (restarts < 0 || restarts > 100) {
-    return fmt::format("restarts: must be from 0 to 100 (got {})", restarts);
+    return fmt::format("{}: must be from 0 to 100 (got {})", Field("restarts"), restarts);
   }
   if (max_iterations < 1)
-    return fmt::format("max_iterations: must be >= 1 (got {})", max_iterations);
+    return fmt::format("{}: must be >= 1 (got {})", Field("max_iterations"), max_iterations);
   return {};
 }
 

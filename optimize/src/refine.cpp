@@ -7,6 +7,7 @@
 #include <nlopt.hpp>
 
 #include "tandemtune/sweep.hpp"
+#include "tandemtune/text.hpp"
 #include "tandemtune/tuning_limits.hpp"
 
 namespace tandemtune {
@@ -85,12 +86,12 @@ const char* NloptResultName(int code) {
 
 std::string RefineOptions::Validate() const {
   if (!(xtol_abs > 0) || !std::isfinite(xtol_abs)) {
-    return fmt::format("xtol_abs: must be > 0 (got {})", xtol_abs);
+    return fmt::format("{}: must be > 0 (got {})", Field("xtol_abs"), xtol_abs);
   }
   if (!(ftol_abs >= 0) || !std::isfinite(ftol_abs)) {
-    return fmt::format("ftol_abs: must be >= 0 (got {})", ftol_abs);
+    return fmt::format("{}: must be >= 0 (got {})", Field("ftol_abs"), ftol_abs);
   }
-  if (max_evals < 1) return fmt::format("max_evals: must be >= 1 (got {})", max_evals);
+  if (max_evals < 1) return fmt::format("{}: must be >= 1 (got {})", Field("max_evals"), max_evals);
   return {};
 }
 

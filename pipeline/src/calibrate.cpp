@@ -501,11 +501,15 @@ std::string CheckCalibrationWeight(double weight) {
 }
 
 std::string CalibrationOptions::ValidateSearch() const {
-  if (starts < 1 || starts > 64) return fmt::format("starts: must be 1 to 64 (got {})", starts);
-  if (max_iterations < 1) {
-    return fmt::format("max_iterations: must be >= 1 (got {})", max_iterations);
+  if (starts < 1 || starts > 64) {
+    return fmt::format("{}: must be 1 to 64 (got {})", Field("starts"), starts);
   }
-  if (!(step > 0 && step < 0.1)) return fmt::format("step: must lie in (0, 0.1) (got {})", step);
+  if (max_iterations < 1) {
+    return fmt::format("{}: must be >= 1 (got {})", Field("max_iterations"), max_iterations);
+  }
+  if (!(step > 0 && step < 0.1)) {
+    return fmt::format("{}: must lie in (0, 0.1) (got {})", Field("step"), step);
+  }
   return "";
 }
 

@@ -13,6 +13,7 @@
 #include "tandemtune/exporters.hpp"
 #include "tandemtune/model.hpp"
 #include "tandemtune/scenario_yaml.hpp"
+#include "tandemtune/text.hpp"
 #include "tandemtune/version.hpp"
 
 namespace tandemtune {
@@ -54,7 +55,9 @@ ControllerExportProblem ExportController(const Scenario& scenario, const Schedul
                                          std::string* text) {
   ExportOptions schedule_options;
   schedule_options.name = options.name;
-  if (std::string p = schedule_options.Check(); !p.empty()) return {"name", p.substr(6)};
+  if (std::string p = schedule_options.Check(); !p.empty()) {
+    return {"name", p.substr(Field("name").size() + 2)};  // the message after "<name>: "
+  }
   const std::string_view law = LawName(scenario);
   const bool far = law == "far_end" || law == "far_end_integral";
   const bool integral = law == "far_end_integral";

@@ -55,9 +55,7 @@ std::string RunFolderOptions::Validate() const {
     }
   }
   if (std::string p = fit.Validate(masses.size()); !p.empty()) {
-    const std::size_t colon = p.find(':');  // "rules: ...": the fit's field, then what is wrong
-    return fmt::format("{}{} (from {})", Field(p.substr(0, colon)), p.substr(colon),
-                       Field("masses"));
+    return fmt::format("{} (from {})", p, Field("masses"));
   }
   return {};
 }

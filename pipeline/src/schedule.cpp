@@ -40,7 +40,7 @@ FitScheduleResult FitSchedule(FitScheduleRequest request) {
   }
   if (std::string p = request.options.Validate(table.by.size());
       !p.empty() && request.form.form == ScheduleForm::kTs) {
-    result.error = "--" + p;
+    result.error = p;
     return result;
   }
   TsProvenance& provenance = request.options.provenance;

@@ -361,13 +361,13 @@ class ErrorSeries final : public SampleObserver {
 }  // namespace
 
 std::string RunSil(const SilRequest& request, SilResult* result) {
-  if (request.controller == nullptr) return "controller: none given";
-  if (request.masses.empty()) return "masses: none given";
+  if (request.controller == nullptr) return Field("controller") + ": none given";
+  if (request.masses.empty()) return Field("masses") + ": none given";
   const std::string_view law =
       FollowerLawNames()[static_cast<std::size_t>(request.scenario.follower.law)];
   if (request.controller->law() != law) {
-    return fmt::format("controller: the header implements follower.law {}, the scenario's is {}",
-                       request.controller->law(), law);
+    return fmt::format("{}: the header implements follower.law {}, the scenario's is {}",
+                       Field("controller"), request.controller->law(), law);
   }
   // The continuous law flies the model's schedule, or else the gains the code itself flies.
   GainSchedule schedule;
