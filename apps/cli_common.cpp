@@ -56,6 +56,7 @@ const Spellings& CliSpellings() {
       {"starts", "--starts"},
       {"step", "--step"},
       {"name", "--name"},
+      {"table_gains", "--gains"},
   };
   return kFlags;
 }

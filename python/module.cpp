@@ -55,8 +55,10 @@ namespace {
 // The module's names of the fields the libraries name (text.hpp's Field): its keywords, which
 // are the fields themselves but for a flag the keyword sets.
 const Spellings& Keywords() {
-  static const Spellings kKeywords = {
-      {"keep_at_bound", "keep_at_bound=True"}, {"xtol_abs", "xtol"}, {"ftol_abs", "ftol"}};
+  static const Spellings kKeywords = {{"keep_at_bound", "keep_at_bound=True"},
+                                      {"xtol_abs", "xtol"},
+                                      {"ftol_abs", "ftol"},
+                                      {"table_gains", "gains"}};
   return kKeywords;
 }
 std::vector<std::string> Spelled(std::vector<std::string> texts) {

@@ -210,7 +210,11 @@ TEST_F(Calibrate, RefusesBadInputWithOneLineAndWritesNothing) {
   for (int k = 0; k <= 150; ++k) log += std::to_string(0.1 * k) + (k == 7 ? ",1e308\n" : ",0\n");
   Spit(dir_ / "huge_log.csv", log);
   ASSERT_EQ(Tool("sweep --masses 5 --pz 100:50:200 --out s.csv").code, 0);
+  ASSERT_EQ(Tool("table --masses 1,2,3 --pz 100:50:200 --out t.csv").code, 0);
   const std::pair<const char*, const char*> cases[] = {
+      // A table target's nested grid, refused before any evaluation (each one once failed alone).
+      {"calibrate --target table=t.csv --param vehicle.mass=1:2 --gains 100,50 --out o",
+       "tandemtune: error: --gains: gains must be strictly ascending (50 follows 100)\n"},
       {"calibrate --target sweep=huge_cm.csv --param vehicle.rotor_time_constant=0.01:0.1:log "
        "--starts 1 --out o",
        "tandemtune: error: huge_cm.csv: line 2: err_cm: must be at most 1e+08 cm in magnitude (got "

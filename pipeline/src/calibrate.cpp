@@ -191,8 +191,8 @@ struct Evaluator {
       }
     } else if (target.kind == TargetKind::kTable) {
       GridJob job{s, {}};
-      if (std::string p =
-              MakeTableGrid(mass, target.mass, *target.gain_param, options->table_gains, &job.grid);
+      if (std::string p = MakeTableGrid(mass, target.mass, *target.gain_param, options->table_gains,
+                                        &job.grid, Field("table_gains"));
           !p.empty()) {
         std::fill(why->begin(), why->end(), "no table grid: " + p);
         return;
@@ -528,6 +528,16 @@ CalibrationResult Calibrate(const Scenario& base, const CalibrationOptions& opti
     if (std::string e = CheckCalibrationWeight(t.weight); !e.empty()) {
       result.error = fmt::format("{}: the weight {}", EchoPath(t.file), e);
       return result;
+    }
+    // A table target's nested grid is refused before any evaluation, not by every one of them.
+    if (t.kind == TargetKind::kTable) {
+      SweepGrid grid;
+      if (std::string e = MakeTableGrid(*FindParameter("payload.mass"), t.mass, *t.gain_param,
+                                        options.table_gains, &grid, Field("table_gains"));
+          !e.empty()) {
+        result.error = e;
+        return result;
+      }
     }
   }
   evaluate.max_weight = 0.0;
