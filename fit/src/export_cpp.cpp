@@ -6,6 +6,201 @@ namespace tandemtune {
 
 using namespace exporter_detail;
 
+namespace {
+
+// One gain of the header as its form writes it: where it writes, the model, the prefix of its
+// constants, the arithmetic, the names the header uses.
+struct CppGain {
+  std::string& out;
+  const ScheduleModel& m;
+  std::string k;  ///< the prefix of its constants ("kG2", or with the namespace in a function)
+  const char* real;
+  bool single;
+  const std::string& detail;  ///< the namespace of the constants and the helpers
+  const std::string& lo;      ///< the domain's ends, as the comments print them
+  const std::string& hi;
+  const std::string& in_unit;
+  const std::string& out_unit;
+
+  std::string Literal(double v) const { return CppLiteral(v, single); }
+  void Constant(const std::string& what, double v) const {
+    Put(out, "constexpr {} {}{} = {};\n", real, k, what, Literal(v));
+  }
+  /// The return statement at indentation `pad`: the form's value, clamped to the output range
+  /// when the model records one.
+  std::string Result(const std::string& pad, const std::string& value) const {
+    if (!RecordsOutputRange(m)) return fmt::format("{}return {};\n", pad, value);
+    return fmt::format("{0}return {1}::ClampOutput({2},\n{0}    {3}OutputMin, {3}OutputMax);\n",
+                       pad, detail, value, k);
+  }
+};
+
+// What the header writes per form (docs/fit.md): its lines in the leading comment, its constants
+// (marking the membership shapes it uses), and the body of its function from the clamped input x
+// to its value. A new form is one more of these and its line in CppFormOf.
+class CppForm {
+ public:
+  virtual ~CppForm() = default;
+  virtual void Describe(const CppGain& g) const = 0;
+  virtual void Constants(const CppGain& g, bool used[3]) const = 0;
+  virtual void Body(const CppGain& g) const = 0;
+};
+
+// The TS rules: their membership functions and linear consequents.
+class TsForm final : public CppForm {
+ public:
+  void Describe(const CppGain& g) const override {
+    Put(g.out,
+        "// Rules:  {}, one input; triangular membership functions with shoulders at both "
+        "ends,\n",
+        g.m.rules.size());
+    Put(g.out,
+        "//         consequents y_i = slope_i * x + intercept_i, output sum(w_i y_i) / "
+        "sum(w_i).\n");
+  }
+  void Constants(const CppGain& g, bool used[3]) const override {
+    for (std::size_t i = 0; i < g.m.rules.size(); ++i) {
+      const TsRule& r = g.m.rules[i];
+      const MembershipFunction& mf = r.premise;
+      used[static_cast<int>(mf.shape)] = true;
+      Put(g.out, "\n// Rule {} ({}), {}.\n", i + 1, CommentText(r.label), ShapeName(mf.shape));
+      Put(g.out, "// y = slope * x + intercept [{}].\n", g.out_unit);
+      if (mf.shape != Shape::kLeftShoulder) g.Constant(fmt::format("Rule{}A", i + 1), mf.a);
+      g.Constant(fmt::format("Rule{}B", i + 1), mf.b);
+      if (mf.shape != Shape::kRightShoulder) g.Constant(fmt::format("Rule{}C", i + 1), mf.c);
+      g.Constant(fmt::format("Rule{}Slope", i + 1), r.slope);
+      g.Constant(fmt::format("Rule{}Intercept", i + 1), r.intercept);
+    }
+  }
+  void Body(const CppGain& g) const override {
+    Put(g.out, "  {} weighted = {};\n", g.real, g.Literal(0.0));
+    Put(g.out, "  {} total = {};\n", g.real, g.Literal(0.0));
+    Put(g.out, "  {} w = {};\n", g.real, g.Literal(0.0));
+    for (std::size_t i = 0; i < g.m.rules.size(); ++i) {
+      const std::size_t r = i + 1;
+      switch (g.m.rules[i].premise.shape) {
+        case Shape::kLeftShoulder:
+          Put(g.out, "  w = {0}::LeftShoulder(x, {1}Rule{2}B, {1}Rule{2}C);\n", g.detail, g.k, r);
+          break;
+        case Shape::kTriangle:
+          Put(g.out, "  w = {0}::Triangle(x, {1}Rule{2}A, {1}Rule{2}B, {1}Rule{2}C);\n", g.detail,
+              g.k, r);
+          break;
+        case Shape::kRightShoulder:
+          Put(g.out, "  w = {0}::RightShoulder(x, {1}Rule{2}A, {1}Rule{2}B);\n", g.detail, g.k, r);
+          break;
+      }
+      Put(g.out, "  weighted += w * ({0}Rule{1}Slope * x + {0}Rule{1}Intercept);\n", g.k, r);
+      Put(g.out, "  total += w;\n");
+    }
+    g.out += g.Result("  ", "weighted / total");
+  }
+};
+
+// The analytic law (M35) with its constants.
+class AnalyticForm final : public CppForm {
+ public:
+  void Describe(const CppGain& g) const override {
+    Put(g.out, "// Form:   y = kappa / (4 sqrt(kF g (mQ + share x))), kappa = {}, the\n",
+        Number(g.m.law.kappa));
+    Put(g.out, "//         dimensionless gain (1 is the acceleration-matching law itself).\n");
+  }
+  void Constants(const CppGain& g, bool* /*used: no membership functions*/) const override {
+    Put(g.out,
+        "\n// The law's constants: kappa [-], kF [N/rpm^2], g [m/s^2], mQ [kg], share [-].\n");
+    g.Constant("Kappa", g.m.law.kappa);
+    g.Constant("ThrustConstant", g.m.law.thrust_constant);
+    g.Constant("Gravity", g.m.law.gravity);
+    g.Constant("VehicleMass", g.m.law.vehicle_mass);
+    g.Constant("PayloadShare", g.m.law.payload_share);
+  }
+  void Body(const CppGain& g) const override {
+    Put(g.out,
+        "  const {2} y = {0}Kappa / ({1} * std::sqrt({0}ThrustConstant * {0}Gravity *\n"
+        "                                        ({0}VehicleMass + {0}PayloadShare * x)));\n",
+        g.k, g.Literal(4.0), g.real);
+    g.out += g.Result("  ", "y");
+  }
+};
+
+// A polynomial of the normalised input, evaluated by Horner's rule.
+class PolyForm final : public CppForm {
+ public:
+  void Describe(const CppGain& g) const override {
+    Put(g.out, "// Form:   y = sum_j c_j u^j, u = (2 x - {} - {}) / ({} - {}), degree {}.\n", g.lo,
+        g.hi, g.hi, g.lo, g.m.coefficients.size() - 1);
+  }
+  void Constants(const CppGain& g, bool* /*used: no membership functions*/) const override {
+    Put(g.out, "\n// The coefficients c_0 ... c_{} [{}].\n", g.m.coefficients.size() - 1,
+        g.out_unit);
+    for (std::size_t j = 0; j < g.m.coefficients.size(); ++j) {
+      g.Constant(fmt::format("Coefficient{}", j), g.m.coefficients[j]);
+    }
+  }
+  void Body(const CppGain& g) const override {
+    const std::size_t n = g.m.coefficients.size();
+    if (n > 1) {
+      Put(g.out, "  const {0} u = ({1} * x - {2}::kDomainMin - {2}::kDomainMax) /\n", g.real,
+          g.Literal(2.0), g.detail);
+      Put(g.out, "                  ({0}::kDomainMax - {0}::kDomainMin);\n", g.detail);
+    }
+    if (n == 1) Put(g.out, "  static_cast<void>(x);  // a constant schedule\n");
+    Put(g.out, "  {} y = {}Coefficient{};\n", g.real, g.k, n - 1);
+    for (std::size_t j = n - 1; j-- > 0;) Put(g.out, "  y = y * u + {}Coefficient{};\n", g.k, j);
+    g.out += g.Result("  ", "y");
+  }
+};
+
+// A lookup table of evenly spaced knots, linear between them.
+class LutForm final : public CppForm {
+ public:
+  void Describe(const CppGain& g) const override {
+    Put(g.out,
+        "// Form:   values at {} knots evenly spaced over the domain, linear between them.\n",
+        g.m.coefficients.size());
+  }
+  void Constants(const CppGain& g, bool* /*used: no membership functions*/) const override {
+    Put(g.out, "\n// The knots [{}] and the values there [{}].\n", g.in_unit, g.out_unit);
+    for (std::size_t j = 0; j < g.m.coefficients.size(); ++j) {
+      g.Constant(fmt::format("Knot{}", j), g.m.Knot(j));
+      g.Constant(fmt::format("Value{}", j), g.m.coefficients[j]);
+    }
+  }
+  void Body(const CppGain& g) const override {
+    const std::size_t n = g.m.coefficients.size();
+    for (std::size_t j = 0; j + 1 < n; ++j) {
+      const bool last = j + 2 == n;
+      const std::string pad = last ? "  " : "    ";
+      if (!last) Put(g.out, "  if (x <= {}Knot{}) {{\n", g.k, j + 1);
+      Put(g.out, "{0}const {1} t = (x - {2}Knot{3}) / ({2}Knot{4} - {2}Knot{3});\n", pad, g.real,
+          g.k, j, j + 1);
+      g.out += g.Result(
+          pad, fmt::format("{0}Value{1} + t * ({0}Value{2} - {0}Value{1})", g.k, j, j + 1));
+      if (!last) Put(g.out, "  }}\n");
+    }
+  }
+};
+
+const CppForm& CppFormOf(ScheduleForm form) {
+  static const TsForm kTs;
+  static const AnalyticForm kAnalytic;
+  static const PolyForm kPoly;
+  static const LutForm kLut;
+  switch (form) {
+    case ScheduleForm::kTs:
+      return kTs;
+    case ScheduleForm::kAnalytic:
+      return kAnalytic;
+    case ScheduleForm::kPoly:
+      return kPoly;
+    case ScheduleForm::kLut:
+      break;
+  }
+  return kLut;
+}
+
+}  // namespace
+
 std::string ExportCppHeader(const ScheduleSet& set, const ExportOptions& options) {
   const ScheduleModel& first = set.gains.front();
   const bool several = set.gains.size() > 1;
@@ -73,31 +268,7 @@ std::string ExportCppHeader(const ScheduleSet& set, const ExportOptions& options
         out_unit, why, why_more.empty() ? "." : "");
     if (!why_more.empty()) Put(out, "//         {}.\n", why_more);
     if (!several) nan_lines();
-    switch (m.form) {
-      case ScheduleForm::kTs:
-        Put(out,
-            "// Rules:  {}, one input; triangular membership functions with shoulders at both "
-            "ends,\n",
-            m.rules.size());
-        Put(out,
-            "//         consequents y_i = slope_i * x + intercept_i, output sum(w_i y_i) / "
-            "sum(w_i).\n");
-        break;
-      case ScheduleForm::kAnalytic:
-        Put(out, "// Form:   y = kappa / (4 sqrt(kF g (mQ + share x))), kappa = {}, the\n",
-            Number(m.law.kappa));
-        Put(out, "//         dimensionless gain (1 is the acceleration-matching law itself).\n");
-        break;
-      case ScheduleForm::kPoly:
-        Put(out, "// Form:   y = sum_j c_j u^j, u = (2 x - {} - {}) / ({} - {}), degree {}.\n", lo,
-            hi, hi, lo, m.coefficients.size() - 1);
-        break;
-      case ScheduleForm::kLut:
-        Put(out,
-            "// Form:   values at {} knots evenly spaced over the domain, linear between them.\n",
-            m.coefficients.size());
-        break;
-    }
+    CppFormOf(m.form).Describe({out, m, "", real, single, detail, lo, hi, in_unit, out_unit});
     const TsFitReport& fit = m.fit;
     if (fit.points > 0) {
       Put(out, "// Fit:    RMSE {} [{}], leave-one-out RMSE {}{}, max |error| {}\n",
@@ -150,47 +321,7 @@ std::string ExportCppHeader(const ScheduleSet& set, const ExportOptions& options
       Put(out, "constexpr {} {}OutputMax = {};  // [{}]\n", real, k, literal(m.output_max),
           out_unit);
     }
-    const auto constant = [&](const std::string& what, double v) {
-      Put(out, "constexpr {} {}{} = {};\n", real, k, what, literal(v));
-    };
-    switch (m.form) {
-      case ScheduleForm::kTs:
-        for (std::size_t i = 0; i < m.rules.size(); ++i) {
-          const TsRule& r = m.rules[i];
-          const MembershipFunction& mf = r.premise;
-          used[static_cast<int>(mf.shape)] = true;
-          Put(out, "\n// Rule {} ({}), {}.\n", i + 1, CommentText(r.label), ShapeName(mf.shape));
-          Put(out, "// y = slope * x + intercept [{}].\n", out_unit);
-          if (mf.shape != Shape::kLeftShoulder) constant(fmt::format("Rule{}A", i + 1), mf.a);
-          constant(fmt::format("Rule{}B", i + 1), mf.b);
-          if (mf.shape != Shape::kRightShoulder) constant(fmt::format("Rule{}C", i + 1), mf.c);
-          constant(fmt::format("Rule{}Slope", i + 1), r.slope);
-          constant(fmt::format("Rule{}Intercept", i + 1), r.intercept);
-        }
-        break;
-      case ScheduleForm::kAnalytic:
-        Put(out,
-            "\n// The law's constants: kappa [-], kF [N/rpm^2], g [m/s^2], mQ [kg], share [-].\n");
-        constant("Kappa", m.law.kappa);
-        constant("ThrustConstant", m.law.thrust_constant);
-        constant("Gravity", m.law.gravity);
-        constant("VehicleMass", m.law.vehicle_mass);
-        constant("PayloadShare", m.law.payload_share);
-        break;
-      case ScheduleForm::kPoly:
-        Put(out, "\n// The coefficients c_0 ... c_{} [{}].\n", m.coefficients.size() - 1, out_unit);
-        for (std::size_t j = 0; j < m.coefficients.size(); ++j) {
-          constant(fmt::format("Coefficient{}", j), m.coefficients[j]);
-        }
-        break;
-      case ScheduleForm::kLut:
-        Put(out, "\n// The knots [{}] and the values there [{}].\n", in_unit, out_unit);
-        for (std::size_t j = 0; j < m.coefficients.size(); ++j) {
-          constant(fmt::format("Knot{}", j), m.Knot(j));
-          constant(fmt::format("Value{}", j), m.coefficients[j]);
-        }
-        break;
-    }
+    CppFormOf(m.form).Constants({out, m, k, real, single, detail, lo, hi, in_unit, out_unit}, used);
   }
 
   Put(out, "\n// NaN from its bits: an all-ones exponent and a non-zero fraction.\n");
@@ -259,72 +390,8 @@ std::string ExportCppHeader(const ScheduleSet& set, const ExportOptions& options
     Put(out, "  const {} lower = {} < {}::kDomainMin ? {}::kDomainMin : {};\n", real, arg, detail,
         detail, arg);
     Put(out, "  const {0} x = {1}::kDomainMax < lower ? {1}::kDomainMax : lower;\n", real, detail);
-    // The return statement at indentation `pad`: the form's value, clamped to the output range
-    // when the model records one.
-    const auto result = [&](const std::string& pad, const std::string& value) {
-      if (!RecordsOutputRange(m)) return fmt::format("{}return {};\n", pad, value);
-      return fmt::format("{0}return {1}::ClampOutput({2},\n{0}    {3}OutputMin, {3}OutputMax);\n",
-                         pad, detail, value, k);
-    };
-    switch (m.form) {
-      case ScheduleForm::kTs:
-        Put(out, "  {} weighted = {};\n", real, literal(0.0));
-        Put(out, "  {} total = {};\n", real, literal(0.0));
-        Put(out, "  {} w = {};\n", real, literal(0.0));
-        for (std::size_t i = 0; i < m.rules.size(); ++i) {
-          const std::size_t r = i + 1;
-          switch (m.rules[i].premise.shape) {
-            case Shape::kLeftShoulder:
-              Put(out, "  w = {0}::LeftShoulder(x, {1}Rule{2}B, {1}Rule{2}C);\n", detail, k, r);
-              break;
-            case Shape::kTriangle:
-              Put(out, "  w = {0}::Triangle(x, {1}Rule{2}A, {1}Rule{2}B, {1}Rule{2}C);\n", detail,
-                  k, r);
-              break;
-            case Shape::kRightShoulder:
-              Put(out, "  w = {0}::RightShoulder(x, {1}Rule{2}A, {1}Rule{2}B);\n", detail, k, r);
-              break;
-          }
-          Put(out, "  weighted += w * ({0}Rule{1}Slope * x + {0}Rule{1}Intercept);\n", k, r);
-          Put(out, "  total += w;\n");
-        }
-        out += result("  ", "weighted / total");
-        break;
-      case ScheduleForm::kAnalytic:
-        Put(out,
-            "  const {2} y = {0}Kappa / ({1} * std::sqrt({0}ThrustConstant * {0}Gravity *\n"
-            "                                        ({0}VehicleMass + {0}PayloadShare * x)));\n",
-            k, literal(4.0), real);
-        out += result("  ", "y");
-        break;
-      case ScheduleForm::kPoly: {
-        const std::size_t n = m.coefficients.size();
-        if (n > 1) {
-          Put(out, "  const {0} u = ({1} * x - {2}::kDomainMin - {2}::kDomainMax) /\n", real,
-              literal(2.0), detail);
-          Put(out, "                  ({0}::kDomainMax - {0}::kDomainMin);\n", detail);
-        }
-        if (n == 1) Put(out, "  static_cast<void>(x);  // a constant schedule\n");
-        Put(out, "  {} y = {}Coefficient{};\n", real, k, n - 1);
-        for (std::size_t j = n - 1; j-- > 0;) Put(out, "  y = y * u + {}Coefficient{};\n", k, j);
-        out += result("  ", "y");
-        break;
-      }
-      case ScheduleForm::kLut: {
-        const std::size_t n = m.coefficients.size();
-        for (std::size_t j = 0; j + 1 < n; ++j) {
-          const bool last = j + 2 == n;
-          const std::string pad = last ? "  " : "    ";
-          if (!last) Put(out, "  if (x <= {}Knot{}) {{\n", k, j + 1);
-          Put(out, "{0}const {1} t = (x - {2}Knot{3}) / ({2}Knot{4} - {2}Knot{3});\n", pad, real, k,
-              j, j + 1);
-          out += result(pad,
-                        fmt::format("{0}Value{1} + t * ({0}Value{2} - {0}Value{1})", k, j, j + 1));
-          if (!last) Put(out, "  }}\n");
-        }
-        break;
-      }
-    }
+    CppFormOf(m.form).Body(
+        {out, m, k, real, single, detail, lo, hi, in_unit, CommentText(m.output_unit)});
     Put(out, "}}\n\n");
   }
   Put(out, "}}  // namespace generated\n}}  // namespace tandemtune\n\n");
