@@ -20,6 +20,7 @@
 #include "tandemtune/file_io.hpp"
 #include "tandemtune/scenario_yaml.hpp"
 #include "tandemtune/sil.hpp"
+#include "tandemtune/tables.hpp"
 #include "tandemtune/text.hpp"
 #include "tandemtune/uncertainty.hpp"
 
@@ -61,17 +62,6 @@ std::unique_ptr<CompiledController> CompileOrThrow(const std::string& flag,
     throw InputError(fmt::format("{}: {}: {}", flag, EchoPath(header), OneLine(p, 400)));
   }
   return c;
-}
-
-std::vector<std::string> SplitList(const std::string& text) {
-  std::vector<std::string> items;
-  std::size_t start = 0;
-  for (;;) {
-    const std::size_t comma = text.find(',', start);
-    items.push_back(text.substr(start, comma - start));
-    if (comma == std::string::npos) return items;
-    start = comma + 1;
-  }
 }
 
 }  // namespace
@@ -122,10 +112,9 @@ Action RegisterSilCommand(CLI::App& app) {
     const std::vector<double> masses = ParseAxisFlag("--masses", "payload.mass", o->masses);
     std::vector<double> rates;
     if (o->rates) {
-      for (const std::string& item : SplitList(*o->rates)) {
-        char* end = nullptr;
-        const double r = std::strtod(item.c_str(), &end);
-        if (item.empty() || *end != '\0' || !std::isfinite(r) || !(r > 0.0)) {
+      for (const std::string_view item : CsvCells(*o->rates)) {
+        double r = 0.0;
+        if (!CsvNumber(item, &r).empty() || !(r > 0.0)) {
           throw InputError(fmt::format(
               "--rates: expected rates in Hz separated by commas (got '{}')", Echo(item)));
         }

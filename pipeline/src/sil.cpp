@@ -17,6 +17,7 @@
 
 #include "tandemtune/composition.hpp"
 #include "tandemtune/file_io.hpp"
+#include "tandemtune/report.hpp"
 #include "tandemtune/scenario_schema.hpp"
 #include "tandemtune/schedule.hpp"
 #include "tandemtune/sweep.hpp"
@@ -135,16 +136,6 @@ void tt_sil_gains(double payload_kg, double* p_z, double* d_z) {{
 }}
 )",
                      header, name);
-}
-
-std::string ShellQuoted(const std::string& s) {
-  if (!s.empty() && s.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ"
-                                        "0123456789-_=+./,:@") == std::string::npos) {
-    return s;
-  }
-  std::string out = "'";
-  for (char c : s) out += c == '\'' ? std::string("'\\''") : std::string(1, c);
-  return out + "'";
 }
 
 // Runs argv in the folder `dir` without a shell, its stdout and stderr into `log` there; its exit
@@ -282,7 +273,7 @@ std::string CompiledController::Compile(const std::string& header, const std::st
   const std::vector<std::string> argv = {program,   "-std=c++17", "-O2",        "-fPIC",
                                          "-shared", "-o",         stem + ".so", stem + ".cpp"};
   std::string command;
-  for (const std::string& a : argv) command += (command.empty() ? "" : " ") + ShellQuoted(a);
+  for (const std::string& a : argv) command += (command.empty() ? "" : " ") + ShellQuote(a);
   int error = 0;
   const int status = RunProgram(argv, build_dir, stem + ".log", &error);
   if (status < 0) {
@@ -394,7 +385,6 @@ std::string RunSil(const SilRequest& request, SilResult* result) {
   const long jobs = static_cast<long>(request.masses.size()) * runs;
   std::vector<double> continuous(static_cast<std::size_t>(jobs), kNaN),
       sil(static_cast<std::size_t>(jobs), kNaN);
-  std::string problem;
   bool stopped = false;
 #pragma omp parallel num_threads(std::max(1, request.threads))
   {
@@ -407,14 +397,14 @@ std::string RunSil(const SilRequest& request, SilResult* result) {
       const int run = static_cast<int>(job % runs);
       Scenario s = request.scenario;
       s.payload.mass = request.masses[m];
-      double told = s.payload.mass;
+      const PlantSample draw =
+          run == 0 ? PlantSample{} : DrawSample(s, static_cast<std::uint64_t>(run - 1));
+      const double told = run == 0 ? s.payload.mass : s.payload.mass * draw.mass_estimate;
       Model model;
       if (run == 0) {
         schedule.Apply(s.payload.mass, s);
         model = BuildModel(s);
       } else {
-        const PlantSample draw = DrawSample(s, static_cast<std::uint64_t>(run - 1));
-        told = s.payload.mass * draw.mass_estimate;
         model = BuildSampleModel(s, draw, &schedule);
       }
       // The code flies the routine itself: its plant is the continuous law's (designed at the
@@ -426,10 +416,7 @@ std::string RunSil(const SilRequest& request, SilResult* result) {
       if (request.controller->has_routine()) {
         Scenario bare = s;
         bare.preflight.hover = 0.0;
-        const Model raw =
-            run == 0
-                ? BuildModel(bare)
-                : BuildSampleModel(bare, DrawSample(bare, static_cast<std::uint64_t>(run - 1)));
+        const Model raw = run == 0 ? BuildModel(bare) : BuildSampleModel(bare, draw);
         // The phases' averages that leave the continuous law's routine its offsets and mass
         // (RunPreflight): the same noise averages and drift, read by the code instead.
         PreflightResult left;
@@ -492,7 +479,6 @@ std::string RunSil(const SilRequest& request, SilResult* result) {
       }
     }
   }
-  if (!problem.empty()) return problem;
   result->stopped = stopped || request.stop.stop_requested();
   for (std::size_t m = 0; m < request.masses.size() && samples > 0; ++m) {
     SilRow& row = result->rows[m];
@@ -512,7 +498,8 @@ std::string RunSil(const SilRequest& request, SilResult* result) {
 }
 
 namespace {
-std::string Cell(double v) {
+// sil.csv's cells: 9 digits, and "inf" for a quantile a sample that is not ok reaches.
+std::string SilCell(double v) {
   if (std::isnan(v)) return "";
   if (std::isinf(v)) return v > 0 ? "inf" : "-inf";
   return fmt::format("{:.9g}", v);
@@ -532,13 +519,13 @@ std::string SilCsv(const SilResult& result) {
   out += "\n";
   for (const SilRow& r : result.rows) {
     const double difference = r.err_sil - r.err_continuous;
-    out += fmt::format("{},{},{},{},{},{},{}", Cell(r.mass), ToString(r.continuous_status),
-                       ToString(r.sil_status), Cell(r.err_continuous), Cell(r.err_sil),
-                       Cell(difference), Cell(difference / r.err_continuous));
+    out += fmt::format("{},{},{},{},{},{},{}", SilCell(r.mass), ToString(r.continuous_status),
+                       ToString(r.sil_status), SilCell(r.err_continuous), SilCell(r.err_sil),
+                       SilCell(difference), SilCell(difference / r.err_continuous));
     if (monte_carlo) {
-      out += fmt::format(",{},{},{},{},{},{},{}", r.samples, Cell(r.continuous_p50),
-                         Cell(r.continuous_p95), Cell(r.continuous_worst), Cell(r.sil_p50),
-                         Cell(r.sil_p95), Cell(r.sil_worst));
+      out += fmt::format(",{},{},{},{},{},{},{}", r.samples, SilCell(r.continuous_p50),
+                         SilCell(r.continuous_p95), SilCell(r.continuous_worst), SilCell(r.sil_p50),
+                         SilCell(r.sil_p95), SilCell(r.sil_worst));
     }
     out += "\n";
   }
@@ -550,8 +537,8 @@ std::string SilSeriesCsv(const SilResult& result) {
   for (const SilRow& r : result.rows) {
     for (std::size_t k = 0; k < r.time.size(); ++k) {
       const double sil = k < r.err_z_sil.size() ? r.err_z_sil[k] : kNaN;
-      out += fmt::format("{},{},{},{}\n", Cell(r.time[k]), Cell(r.mass),
-                         Cell(r.err_z_continuous[k]), Cell(sil));
+      out += fmt::format("{},{},{},{}\n", SilCell(r.time[k]), SilCell(r.mass),
+                         SilCell(r.err_z_continuous[k]), SilCell(sil));
     }
   }
   return out;
@@ -569,9 +556,9 @@ std::string RateCostCsv(const std::vector<RateCostRow>& rows) {
     const SilRow& s = r.row;
     const double difference = s.err_sil - s.err_continuous;
     out += fmt::format(
-        "{},{},{},{},{},{},{},{},{}\n", Cell(r.rate_hz), r.single_precision ? "float" : "double",
-        Cell(s.mass), ToString(s.continuous_status), ToString(s.sil_status), Cell(s.err_continuous),
-        Cell(s.err_sil), Cell(difference), Cell(difference / s.err_continuous));
+        "{},{},{},{},{},{},{},{},{}\n", SilCell(r.rate_hz), r.single_precision ? "float" : "double",
+        SilCell(s.mass), ToString(s.continuous_status), ToString(s.sil_status), SilCell(s.err_continuous),
+        SilCell(s.err_sil), SilCell(difference), SilCell(difference / s.err_continuous));
   }
   return out;
 }
