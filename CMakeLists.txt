@@ -27,7 +27,7 @@ if(TANDEMTUNE_NATIVE)
   add_compile_options(-march=native)
 endif()
 # No multiply-add is fused anywhere: a right-hand side instantiated for a double in any file must
-# compute what a batch's lane does (lib/include/tandemtune/lanes.hpp), with -march=native too.
+# compute what a batch's lane does (lib/include/tandemtune/core/lanes.hpp), with -march=native too.
 add_compile_options(-ffp-contract=off)
 
 set(TANDEMTUNE_SANITIZE_FLAGS "-fsanitize=address,undefined -fno-sanitize-recover=undefined -fno-omit-frame-pointer")
@@ -58,7 +58,8 @@ include(cmake/TandemtuneLibrary.cmake)
 add_subdirectory(lib)
 add_subdirectory(fit)
 add_subdirectory(optimize)
-add_subdirectory(pipeline)
+add_subdirectory(engine)
+add_subdirectory(studies)
 if(TANDEMTUNE_MPI)
   add_subdirectory(mpi)
 endif()
@@ -85,7 +86,8 @@ endif()
 # that a separate project can `find_package(tandemtune)`.
 include(GNUInstallDirs)
 include(CMakePackageConfigHelpers)
-set(_tandemtune_libraries tandemtune_core tandemtune_optimize tandemtune_fit tandemtune_pipeline)
+set(_tandemtune_libraries tandemtune_core tandemtune_optimize tandemtune_fit tandemtune_engine
+                           tandemtune_studies)
 if(TANDEMTUNE_MPI)
   list(APPEND _tandemtune_libraries tandemtune_mpi)
 endif()
@@ -107,13 +109,13 @@ endif()
 
 install(TARGETS tandemtune RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY lib/include/tandemtune optimize/include/tandemtune fit/include/tandemtune
-                  pipeline/include/tandemtune
+                  engine/include/tandemtune studies/include/tandemtune
         DESTINATION ${CMAKE_INSTALL_INCLUDEDIR} PATTERN "*.in" EXCLUDE)
 if(TANDEMTUNE_MPI)
   install(DIRECTORY mpi/include/tandemtune DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 endif()
-install(FILES ${PROJECT_BINARY_DIR}/lib/include/tandemtune/version.hpp
-        DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/tandemtune)
+install(FILES ${PROJECT_BINARY_DIR}/lib/include/tandemtune/core/version.hpp
+        DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/tandemtune/core)
 install(PROGRAMS scripts/plot.py scripts/stability_map.py scripts/study_plot.py scripts/tune_plot.py
   scripts/calibration_plot.py scripts/sil_plot.py DESTINATION ${CMAKE_INSTALL_DATADIR}/tandemtune)
 install(EXPORT tandemtuneTargets NAMESPACE tandemtune::

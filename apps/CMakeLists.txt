@@ -16,7 +16,7 @@ add_library(tandemtune_cli OBJECT
 )
 target_compile_definitions(tandemtune_cli PRIVATE TANDEMTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(tandemtune_cli PUBLIC tandemtune::core tandemtune::optimize tandemtune::fit
-                                            tandemtune::pipeline CLI11::CLI11 fmt::fmt
+                                            tandemtune::studies CLI11::CLI11 fmt::fmt
                                             nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX
                                      PRIVATE tandemtune_warnings)
 if(TANDEMTUNE_MPI)

@@ -7,9 +7,9 @@
 #include <filesystem>
 #include <iostream>
 
-#include "tandemtune/jobs.hpp"
-#include "tandemtune/scenario_yaml.hpp"
-#include "tandemtune/text.hpp"
+#include "tandemtune/core/scenario_yaml.hpp"
+#include "tandemtune/core/text.hpp"
+#include "tandemtune/engine/jobs.hpp"
 
 namespace tandemtune::cli {
 namespace {

@@ -12,10 +12,10 @@
 #include <utility>
 #include <vector>
 
-#include "tandemtune/distributor.hpp"
-#include "tandemtune/file_io.hpp"
-#include "tandemtune/scenario.hpp"
-#include "tandemtune/text.hpp"
+#include "tandemtune/core/scenario.hpp"
+#include "tandemtune/core/text.hpp"
+#include "tandemtune/engine/distributor.hpp"
+#include "tandemtune/engine/file_io.hpp"
 
 namespace CLI {
 class App;

@@ -11,8 +11,8 @@
 #include "cli_common.hpp"
 #include "commands.hpp"
 #include "long_run.hpp"
-#include "tandemtune/benchmark.hpp"
-#include "tandemtune/text.hpp"
+#include "tandemtune/core/text.hpp"
+#include "tandemtune/studies/benchmark.hpp"
 
 namespace tandemtune::cli {
 

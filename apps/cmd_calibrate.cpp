@@ -11,9 +11,9 @@
 #include "commands.hpp"
 #include "long_run.hpp"
 #include "plot_script.hpp"
-#include "tandemtune/calibrate.hpp"
-#include "tandemtune/scenario_yaml.hpp"
-#include "tandemtune/text.hpp"
+#include "tandemtune/core/scenario_yaml.hpp"
+#include "tandemtune/core/text.hpp"
+#include "tandemtune/studies/calibrate.hpp"
 
 namespace tandemtune::cli {
 namespace {

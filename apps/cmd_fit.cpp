@@ -9,14 +9,14 @@
 #include "cli_common.hpp"
 #include "commands.hpp"
 #include "long_run.hpp"
-#include "tandemtune/acceptance.hpp"
-#include "tandemtune/controller_export.hpp"
-#include "tandemtune/exporters.hpp"
-#include "tandemtune/model_json.hpp"
-#include "tandemtune/scenario_yaml.hpp"
-#include "tandemtune/tables.hpp"
-#include "tandemtune/text.hpp"
-#include "tandemtune/ts_fit.hpp"
+#include "tandemtune/core/scenario_yaml.hpp"
+#include "tandemtune/core/text.hpp"
+#include "tandemtune/engine/acceptance.hpp"
+#include "tandemtune/engine/csv_tables.hpp"
+#include "tandemtune/fit/exporters.hpp"
+#include "tandemtune/fit/model_json.hpp"
+#include "tandemtune/fit/ts_fit.hpp"
+#include "tandemtune/studies/controller_export.hpp"
 
 namespace tandemtune::cli {
 

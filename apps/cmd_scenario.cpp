@@ -7,8 +7,8 @@
 
 #include "cli_common.hpp"
 #include "commands.hpp"
-#include "tandemtune/scenario_schema.hpp"
-#include "tandemtune/scenario_yaml.hpp"
+#include "tandemtune/core/scenario_schema.hpp"
+#include "tandemtune/core/scenario_yaml.hpp"
 
 namespace tandemtune::cli {
 

@@ -15,14 +15,14 @@
 #include "commands.hpp"
 #include "long_run.hpp"
 #include "plot_script.hpp"
-#include "tandemtune/composition.hpp"
-#include "tandemtune/controller_export.hpp"
-#include "tandemtune/file_io.hpp"
-#include "tandemtune/scenario_yaml.hpp"
-#include "tandemtune/sil.hpp"
-#include "tandemtune/tables.hpp"
-#include "tandemtune/text.hpp"
-#include "tandemtune/uncertainty.hpp"
+#include "tandemtune/core/composition.hpp"
+#include "tandemtune/core/scenario_yaml.hpp"
+#include "tandemtune/core/text.hpp"
+#include "tandemtune/core/uncertainty.hpp"
+#include "tandemtune/engine/csv_tables.hpp"
+#include "tandemtune/engine/file_io.hpp"
+#include "tandemtune/studies/controller_export.hpp"
+#include "tandemtune/studies/sil.hpp"
 
 namespace tandemtune::cli {
 namespace {

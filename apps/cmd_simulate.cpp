@@ -11,11 +11,11 @@
 #include "cli_common.hpp"
 #include "commands.hpp"
 #include "long_run.hpp"
-#include "tandemtune/simulator.hpp"
-#include "tandemtune/sweep.hpp"
-#include "tandemtune/text.hpp"
-#include "tandemtune/timeseries.hpp"
-#include "tandemtune/uncertainty.hpp"
+#include "tandemtune/core/simulator.hpp"
+#include "tandemtune/core/text.hpp"
+#include "tandemtune/core/uncertainty.hpp"
+#include "tandemtune/engine/timeseries.hpp"
+#include "tandemtune/optimize/sweep.hpp"
 
 namespace tandemtune::cli {
 

@@ -14,10 +14,10 @@
 #include "commands.hpp"
 #include "long_run.hpp"
 #include "plot_script.hpp"
-#include "tandemtune/analyze.hpp"
-#include "tandemtune/jobs.hpp"
-#include "tandemtune/scenario_yaml.hpp"
-#include "tandemtune/text.hpp"
+#include "tandemtune/core/scenario_yaml.hpp"
+#include "tandemtune/core/text.hpp"
+#include "tandemtune/engine/analyze.hpp"
+#include "tandemtune/engine/jobs.hpp"
 
 namespace tandemtune::cli {
 namespace {

@@ -13,13 +13,13 @@
 #include "commands.hpp"
 #include "long_run.hpp"
 #include "plot_script.hpp"
-#include "tandemtune/exporters.hpp"
-#include "tandemtune/figures.hpp"
-#include "tandemtune/model_json.hpp"
-#include "tandemtune/scenario_yaml.hpp"
-#include "tandemtune/tables.hpp"
-#include "tandemtune/text.hpp"
-#include "tandemtune/tune_schedule.hpp"
+#include "tandemtune/core/scenario_yaml.hpp"
+#include "tandemtune/core/text.hpp"
+#include "tandemtune/engine/csv_tables.hpp"
+#include "tandemtune/fit/exporters.hpp"
+#include "tandemtune/fit/model_json.hpp"
+#include "tandemtune/studies/figures.hpp"
+#include "tandemtune/studies/tune_schedule.hpp"
 
 namespace tandemtune::cli {
 namespace {

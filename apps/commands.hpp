@@ -7,11 +7,11 @@
 #include <optional>
 #include <string>
 
-#include "tandemtune/refine.hpp"
-#include "tandemtune/scenario.hpp"
-#include "tandemtune/schedule.hpp"
-#include "tandemtune/schedule_model.hpp"
-#include "tandemtune/ts_fit.hpp"
+#include "tandemtune/core/scenario.hpp"
+#include "tandemtune/engine/fit_schedule.hpp"
+#include "tandemtune/fit/schedule_model.hpp"
+#include "tandemtune/fit/ts_fit.hpp"
+#include "tandemtune/optimize/refine.hpp"
 
 namespace tandemtune::cli {
 

@@ -11,8 +11,8 @@
 
 #include "cli_common.hpp"
 #include "fault_hooks.hpp"
-#include "tandemtune/text.hpp"
-#include "tandemtune/version.hpp"
+#include "tandemtune/core/text.hpp"
+#include "tandemtune/core/version.hpp"
 
 namespace tandemtune::cli {
 namespace {

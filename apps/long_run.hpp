@@ -10,12 +10,12 @@
 #include <string_view>
 #include <vector>
 
-#include "tandemtune/grid.hpp"
-#include "tandemtune/grid_request.hpp"
-#include "tandemtune/jobs.hpp"
-#include "tandemtune/progress.hpp"
-#include "tandemtune/result_store.hpp"
-#include "tandemtune/stop.hpp"
+#include "tandemtune/core/stop.hpp"
+#include "tandemtune/engine/grid_request.hpp"
+#include "tandemtune/engine/jobs.hpp"
+#include "tandemtune/engine/progress.hpp"
+#include "tandemtune/engine/result_store.hpp"
+#include "tandemtune/optimize/grid.hpp"
 
 namespace tandemtune::cli {
 

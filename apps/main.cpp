@@ -7,11 +7,11 @@
 
 #include "cli_common.hpp"
 #include "commands.hpp"
-#include "tandemtune/text.hpp"
-#include "tandemtune/ts_fit.hpp"
-#include "tandemtune/version.hpp"
+#include "tandemtune/core/text.hpp"
+#include "tandemtune/core/version.hpp"
+#include "tandemtune/fit/ts_fit.hpp"
 #ifdef TANDEMTUNE_HAVE_MPI
-#include "tandemtune/mpi_distributor.hpp"
+#include "tandemtune/mpi/mpi_distributor.hpp"
 #endif
 
 int main(int argc, char** argv) {

@@ -11,7 +11,7 @@
 #include <stdexcept>
 
 #include "cli_common.hpp"
-#include "tandemtune/text.hpp"
+#include "tandemtune/core/text.hpp"
 
 namespace tandemtune::cli {
 namespace fs = std::filesystem;

@@ -5,7 +5,7 @@
 #include <string>
 #include <vector>
 
-#include "tandemtune/figures.hpp"
+#include "tandemtune/studies/figures.hpp"
 
 namespace tandemtune::cli {
 

@@ -8,7 +8,7 @@
 #include <string>
 #include <string_view>
 
-#include "tandemtune/calibrate.hpp"
+#include "tandemtune/studies/calibrate.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   if (size == 0) return 0;

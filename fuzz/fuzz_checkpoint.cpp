@@ -8,8 +8,8 @@
 #include <string_view>
 #include <vector>
 
-#include "tandemtune/checkpoint.hpp"
-#include "tandemtune/records.hpp"
+#include "tandemtune/engine/checkpoint.hpp"
+#include "tandemtune/engine/records.hpp"
 
 namespace {
 

@@ -8,9 +8,9 @@
 #include <string>
 #include <string_view>
 
-#include "tandemtune/scenario_schema.hpp"
-#include "tandemtune/scenario_yaml.hpp"
-#include "tandemtune/text.hpp"
+#include "tandemtune/core/scenario_schema.hpp"
+#include "tandemtune/core/scenario_yaml.hpp"
+#include "tandemtune/core/text.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string_view input(reinterpret_cast<const char*>(data), size);

@@ -6,8 +6,8 @@
 #include <cstdlib>
 #include <string_view>
 
-#include "tandemtune/exporters.hpp"
-#include "tandemtune/model_json.hpp"
+#include "tandemtune/fit/exporters.hpp"
+#include "tandemtune/fit/model_json.hpp"
 
 namespace {
 

@@ -4,7 +4,7 @@
 #include <cstdlib>
 #include <string_view>
 
-#include "tandemtune/scenario_yaml.hpp"
+#include "tandemtune/core/scenario_yaml.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string_view text(reinterpret_cast<const char*>(data), size);

@@ -6,7 +6,7 @@
 #include <cstdlib>
 #include <string_view>
 
-#include "tandemtune/tables.hpp"
+#include "tandemtune/engine/csv_tables.hpp"
 
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string_view text(reinterpret_cast<const char*>(data), size);

@@ -1,5 +1,11 @@
 # tandemtune::core — the simulator core: scenario and its schema, model, right-hand side,
 # integrators (RK4, CVODE) and metrics (docs/model.md §1–§5). No file I/O: text in, numbers out.
+# The core's internal headers (lib/internal, included as tandemtune/core/internal/…): the
+# integrator interface, the run's steps, the library's loops, the random streams and the hash.
+# In-tree libraries and tests link this target; nothing of it is installed.
+add_library(tandemtune_core_internal INTERFACE)
+target_include_directories(tandemtune_core_internal INTERFACE ${CMAKE_CURRENT_SOURCE_DIR}/internal)
+
 tandemtune_library(core
   SOURCES src/scenario.cpp src/scenario_schema.cpp src/scenario_yaml.cpp src/model.cpp
           src/simulator.cpp src/rk4.cpp src/dopri.cpp src/arkode.cpp src/cvode.cpp src/text.cpp src/state_layout.cpp
@@ -8,12 +14,12 @@ tandemtune_library(core
           src/disturbance.cpp
           src/batch.cpp src/batch_avx512.cpp src/batch_avx2.cpp src/batch_sse2.cpp
   PUBLIC fmt::fmt
-  PRIVATE yaml-cpp Ceres::ceres Eigen3::Eigen SUNDIALS::cvode_shared SUNDIALS::arkode_shared SUNDIALS::nvecserial_shared
+  PRIVATE $<BUILD_INTERFACE:tandemtune_core_internal> yaml-cpp Ceres::ceres Eigen3::Eigen SUNDIALS::cvode_shared SUNDIALS::arkode_shared SUNDIALS::nvecserial_shared
           SUNDIALS::sunmatrixdense_shared SUNDIALS::sunmatrixsparse_shared
           SUNDIALS::sunlinsolklu_shared)
 # version.hpp is generated into the build tree.
-configure_file(include/tandemtune/version.hpp.in
-               ${CMAKE_CURRENT_BINARY_DIR}/include/tandemtune/version.hpp @ONLY)
+configure_file(include/tandemtune/core/version.hpp.in
+               ${CMAKE_CURRENT_BINARY_DIR}/include/tandemtune/core/version.hpp @ONLY)
 target_include_directories(tandemtune_core PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_BINARY_DIR}/include>)
 

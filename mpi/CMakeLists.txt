@@ -1,4 +1,4 @@
 # tandemtune::mpi — the MPI Distributor of the pipeline (optional: built when MPI is found).
 tandemtune_library(mpi
   SOURCES src/mpi_distributor.cpp
-  PUBLIC tandemtune::pipeline MPI::MPI_CXX)
+  PUBLIC tandemtune::engine MPI::MPI_CXX)

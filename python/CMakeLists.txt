@@ -2,7 +2,7 @@
 # half, so that the build tree's python/ folder is importable (PYTHONPATH=build/python), and both
 # installed into TANDEMTUNE_PYTHON_INSTALL_DIR under the prefix.
 pybind11_add_module(tandemtune_python module.cpp)
-target_link_libraries(tandemtune_python PRIVATE tandemtune::pipeline tandemtune_warnings
+target_link_libraries(tandemtune_python PRIVATE tandemtune::studies tandemtune_warnings
                       OpenMP::OpenMP_CXX)
 set(_package_dir ${PROJECT_BINARY_DIR}/python/tandemtune)
 set_target_properties(tandemtune_python PROPERTIES OUTPUT_NAME _tandemtune

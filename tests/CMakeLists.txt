@@ -12,7 +12,9 @@ function(tandemtune_test name)
     set(ARG_LABEL unit)
   endif()
   add_executable(${name} ${ARG_UNPARSED_ARGUMENTS})
-  target_link_libraries(${name} PRIVATE tandemtune::core GTest::gtest_main tandemtune_warnings)
+  # In-process tests may look inside the core (its internal headers).
+  target_link_libraries(${name} PRIVATE tandemtune::core tandemtune_core_internal GTest::gtest_main
+                                        tandemtune_warnings)
   if(ARG_COST)
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
                          PROPERTIES COST ${ARG_COST} LABELS ${ARG_LABEL}_slow)
@@ -61,10 +63,10 @@ target_link_libraries(serial_ops_test PRIVATE SUNDIALS::nvecserial_shared)
 
 tandemtune_cli_test(cli_test cli_test.cpp)
 tandemtune_cli_test(physical_cli_test physical_cli_test.cpp)
-target_link_libraries(physical_cli_test PRIVATE tandemtune::pipeline nlohmann_json::nlohmann_json)
+target_link_libraries(physical_cli_test PRIVATE tandemtune::studies nlohmann_json::nlohmann_json)
 
 tandemtune_test(pipeline_test pipeline_test.cpp)
-target_link_libraries(pipeline_test PRIVATE tandemtune::pipeline)
+target_link_libraries(pipeline_test PRIVATE tandemtune::studies)
 
 tandemtune_test(optimize_test optimize_test.cpp)
 tandemtune_test(robust_test robust_test.cpp)
@@ -76,13 +78,13 @@ target_link_libraries(optimize_test PRIVATE tandemtune::optimize)
 tandemtune_cli_test(sweep_cli_test sweep_cli_test.cpp)
 tandemtune_cli_test(robust_cli_test robust_cli_test.cpp)
 tandemtune_cli_test(multigain_cli_test multigain_cli_test.cpp)
-target_link_libraries(multigain_cli_test PRIVATE tandemtune::pipeline)
+target_link_libraries(multigain_cli_test PRIVATE tandemtune::studies)
 tandemtune_cli_test(tuning_limits_test tuning_limits_test.cpp)
 tandemtune_cli_test(controller_test controller_test.cpp)
-target_link_libraries(controller_test PRIVATE tandemtune::pipeline)
+target_link_libraries(controller_test PRIVATE tandemtune::studies)
 target_compile_definitions(controller_test PRIVATE TANDEMTUNE_CXX_COMPILER="${CMAKE_CXX_COMPILER}")
-target_link_libraries(tuning_limits_test PRIVATE tandemtune::pipeline)
-target_link_libraries(robust_cli_test PRIVATE tandemtune::pipeline)
+target_link_libraries(tuning_limits_test PRIVATE tandemtune::studies)
+target_link_libraries(robust_cli_test PRIVATE tandemtune::studies)
 
 # Exporters against the in-memory model, the compiled header and the real fuzzylite CLI.
 tandemtune_test(export_test export_test.cpp)
@@ -92,15 +94,15 @@ target_compile_definitions(export_test PRIVATE
   TANDEMTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 tandemtune_test(fit_test fit_test.cpp)
-target_link_libraries(fit_test PRIVATE tandemtune::fit tandemtune::pipeline Eigen3::Eigen)
+target_link_libraries(fit_test PRIVATE tandemtune::fit tandemtune::studies Eigen3::Eigen)
 
 tandemtune_test(tables_test tables_test.cpp)
-target_link_libraries(tables_test PRIVATE tandemtune::pipeline)
+target_link_libraries(tables_test PRIVATE tandemtune::studies)
 target_compile_definitions(fit_test PRIVATE TANDEMTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 tandemtune_cli_test(fit_cli_test fit_cli_test.cpp)
 tandemtune_cli_test(acceptance_test acceptance_test.cpp)
-target_link_libraries(acceptance_test PRIVATE tandemtune::pipeline nlohmann_json::nlohmann_json)
+target_link_libraries(acceptance_test PRIVATE tandemtune::studies nlohmann_json::nlohmann_json)
 
 tandemtune_cli_test(octave_test octave_test.cpp)
 target_link_libraries(octave_test PRIVATE tandemtune::fit)
@@ -111,7 +113,7 @@ target_compile_definitions(run_test PRIVATE
   TANDEMTUNE_CONSUMER_FLAGS="$<$<BOOL:${TANDEMTUNE_SANITIZE}>:${TANDEMTUNE_SANITIZE_FLAGS}>")
 
 tandemtune_test(article_data_test article_data_test.cpp)
-target_include_directories(article_data_test PRIVATE ${PROJECT_SOURCE_DIR}/pipeline/src)
+target_include_directories(article_data_test PRIVATE ${PROJECT_SOURCE_DIR}/studies/src)
 target_compile_definitions(article_data_test PRIVATE TANDEMTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 tandemtune_cli_test(signal_test signal_test.cpp)
@@ -119,7 +121,7 @@ tandemtune_cli_test(signal_test signal_test.cpp)
 tandemtune_cli_test(safety_test safety_test.cpp)
 
 tandemtune_cli_test(report_test report_test.cpp)
-target_link_libraries(safety_test PRIVATE tandemtune::pipeline)
+target_link_libraries(safety_test PRIVATE tandemtune::studies)
 
 if(TANDEMTUNE_MPI)
   tandemtune_cli_test(mpi_test mpi_test.cpp)
@@ -127,10 +129,10 @@ if(TANDEMTUNE_MPI)
 endif()
 
 tandemtune_cli_test(tune_schedule_test tune_schedule_test.cpp)
-target_link_libraries(tune_schedule_test PRIVATE tandemtune::pipeline)
+target_link_libraries(tune_schedule_test PRIVATE tandemtune::studies)
 # The longest tests of the suite (under the sanitizers, one takes three minutes).
 tandemtune_cli_test(calibrate_test calibrate_test.cpp COST 1000)
-target_link_libraries(calibrate_test PRIVATE tandemtune::pipeline)
+target_link_libraries(calibrate_test PRIVATE tandemtune::studies)
 
 # The suites whose messages name paths, again under a TMPDIR of 200 characters: a message keeps a
 # deep path whole (EchoPath), and nothing in the tests assumes a short one.
@@ -150,7 +152,7 @@ endforeach()
 
 # Software in the loop: the exported controller compiled and flown against the continuous law.
 tandemtune_test(sil_test sil_test.cpp)
-target_link_libraries(sil_test PRIVATE tandemtune::pipeline)
+target_link_libraries(sil_test PRIVATE tandemtune::studies)
 target_compile_definitions(sil_test PRIVATE TANDEMTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # The libraries name fields, the front ends spell them.

@@ -1,13 +1,13 @@
 // Acceptance (docs/model.md §12): the schedule judged against the user's absolute limits, value by
 // value and overall, in words, in the summary JSON and in the exit code; the relative comparison
 // with the optimum kept as a flag whose thresholds the user sets.
-#include "tandemtune/acceptance.hpp"
+#include "tandemtune/engine/acceptance.hpp"
 
 #include <nlohmann/json.hpp>
 
 #include "cli_fixture.hpp"
-#include "tandemtune/study.hpp"
-#include "tandemtune/text.hpp"
+#include "tandemtune/core/text.hpp"
+#include "tandemtune/studies/study.hpp"
 
 namespace {
 

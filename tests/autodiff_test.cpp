@@ -8,9 +8,9 @@
 #include <cmath>
 #include <vector>
 
-#include "tandemtune/dynamics.hpp"
-#include "tandemtune/model.hpp"
-#include "tandemtune/simulator.hpp"
+#include "tandemtune/core/internal/dynamics.hpp"
+#include "tandemtune/core/model.hpp"
+#include "tandemtune/core/simulator.hpp"
 
 namespace tandemtune {
 namespace {

@@ -1,7 +1,7 @@
 // Batches of runs (batch.hpp) against the scalar path: every lane's result is Simulate's, bit for
 // bit, on the paper and the physical coupling, with effort tracking, rotor limits, held noise,
 // runs that diverge, a mix of structures, and a stop.
-#include "tandemtune/batch.hpp"
+#include "tandemtune/core/batch.hpp"
 
 #include <gtest/gtest.h>
 
@@ -15,9 +15,9 @@
 #include <string>
 #include <vector>
 
-#include "tandemtune/model.hpp"
-#include "tandemtune/scenario_yaml.hpp"
-#include "tandemtune/uncertainty.hpp"
+#include "tandemtune/core/model.hpp"
+#include "tandemtune/core/scenario_yaml.hpp"
+#include "tandemtune/core/uncertainty.hpp"
 
 namespace tandemtune {
 namespace {

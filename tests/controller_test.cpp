@@ -13,9 +13,9 @@
 #include <numbers>
 
 #include "cli_fixture.hpp"
-#include "tandemtune/controller_export.hpp"
-#include "tandemtune/model_json.hpp"
-#include "tandemtune/scenario_yaml.hpp"
+#include "tandemtune/core/scenario_yaml.hpp"
+#include "tandemtune/fit/model_json.hpp"
+#include "tandemtune/studies/controller_export.hpp"
 
 namespace tandemtune::testing_cli {
 namespace {

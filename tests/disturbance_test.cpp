@@ -1,6 +1,6 @@
 // Disturbances of a Monte Carlo sample (docs/model.md §11): the held noise's spectra, the Dryden
 // gusts' variance and correlation, and what the disturbances do to the closed loop.
-#include "tandemtune/disturbance.hpp"
+#include "tandemtune/core/disturbance.hpp"
 
 #include <gtest/gtest.h>
 
@@ -8,9 +8,9 @@
 #include <complex>
 #include <vector>
 
-#include "tandemtune/model.hpp"
-#include "tandemtune/simulator.hpp"
-#include "tandemtune/uncertainty.hpp"
+#include "tandemtune/core/model.hpp"
+#include "tandemtune/core/simulator.hpp"
+#include "tandemtune/core/uncertainty.hpp"
 
 namespace tandemtune {
 namespace {

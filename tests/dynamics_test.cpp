@@ -1,12 +1,12 @@
 // The right-hand side's physics and every loop's sign (docs/model.md §2–§5).
-#include "tandemtune/dynamics.hpp"
+#include "tandemtune/core/internal/dynamics.hpp"
 
 #include <gtest/gtest.h>
 
 #include <cmath>
 
-#include "tandemtune/model.hpp"
-#include "tandemtune/simulator.hpp"
+#include "tandemtune/core/model.hpp"
+#include "tandemtune/core/simulator.hpp"
 
 namespace tandemtune {
 namespace {

@@ -19,10 +19,10 @@
 #include <utility>
 #include <vector>
 
-#include "tandemtune/exporters.hpp"
-#include "tandemtune/model_json.hpp"
-#include "tandemtune/schedule_model.hpp"
-#include "tandemtune/text.hpp"
+#include "tandemtune/core/text.hpp"
+#include "tandemtune/fit/exporters.hpp"
+#include "tandemtune/fit/model_json.hpp"
+#include "tandemtune/fit/schedule_model.hpp"
 
 namespace {
 

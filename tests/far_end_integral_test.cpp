@@ -10,10 +10,10 @@
 
 #include "hover_scenario.hpp"
 #include "jacobian_check.hpp"
-#include "tandemtune/model.hpp"
-#include "tandemtune/part_lists.hpp"
-#include "tandemtune/scenario_yaml.hpp"
-#include "tandemtune/simulator.hpp"
+#include "tandemtune/core/model.hpp"
+#include "tandemtune/core/part_lists.hpp"
+#include "tandemtune/core/scenario_yaml.hpp"
+#include "tandemtune/core/simulator.hpp"
 
 namespace tandemtune {
 namespace {

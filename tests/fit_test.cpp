@@ -7,11 +7,11 @@
 #include <fstream>
 #include <sstream>
 
-#include "tandemtune/form_fit.hpp"
-#include "tandemtune/model_json.hpp"
-#include "tandemtune/tables.hpp"
-#include "tandemtune/text.hpp"
-#include "tandemtune/ts_fit.hpp"
+#include "tandemtune/core/text.hpp"
+#include "tandemtune/engine/csv_tables.hpp"
+#include "tandemtune/fit/form_fit.hpp"
+#include "tandemtune/fit/model_json.hpp"
+#include "tandemtune/fit/ts_fit.hpp"
 
 namespace tandemtune {
 namespace {

@@ -9,10 +9,10 @@
 #include <vector>
 
 #include "hover_scenario.hpp"
-#include "tandemtune/model.hpp"
-#include "tandemtune/part_lists.hpp"
-#include "tandemtune/scenario_yaml.hpp"
-#include "tandemtune/simulator.hpp"
+#include "tandemtune/core/model.hpp"
+#include "tandemtune/core/part_lists.hpp"
+#include "tandemtune/core/scenario_yaml.hpp"
+#include "tandemtune/core/simulator.hpp"
 
 namespace tandemtune {
 namespace {

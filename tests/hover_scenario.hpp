@@ -5,7 +5,7 @@
 
 #include <gtest/gtest.h>
 
-#include "tandemtune/scenario_yaml.hpp"
+#include "tandemtune/core/scenario_yaml.hpp"
 
 namespace tandemtune::test_support {
 

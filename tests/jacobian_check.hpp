@@ -10,8 +10,8 @@
 #include <string>
 #include <vector>
 
-#include "tandemtune/model.hpp"
-#include "tandemtune/simulator.hpp"
+#include "tandemtune/core/model.hpp"
+#include "tandemtune/core/simulator.hpp"
 
 namespace tandemtune::test_support {
 

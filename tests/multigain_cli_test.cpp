@@ -7,9 +7,9 @@
 #include <limits>
 
 #include "cli_fixture.hpp"
-#include "tandemtune/model_json.hpp"
-#include "tandemtune/sweep.hpp"
-#include "tandemtune/table.hpp"
+#include "tandemtune/fit/model_json.hpp"
+#include "tandemtune/optimize/sweep.hpp"
+#include "tandemtune/optimize/table.hpp"
 
 namespace tandemtune::testing_cli {
 namespace {

@@ -5,8 +5,8 @@
 #include <cmath>
 #include <vector>
 
-#include "tandemtune/model.hpp"
-#include "tandemtune/simulator.hpp"
+#include "tandemtune/core/model.hpp"
+#include "tandemtune/core/simulator.hpp"
 
 namespace tandemtune {
 namespace {

@@ -3,7 +3,7 @@
 #include <cmath>
 
 #include "cli_fixture.hpp"
-#include "tandemtune/model_json.hpp"
+#include "tandemtune/fit/model_json.hpp"
 
 namespace {
 

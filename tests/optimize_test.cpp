@@ -6,11 +6,11 @@
 #include <cstring>
 #include <vector>
 
-#include "tandemtune/grid.hpp"
-#include "tandemtune/refine.hpp"
-#include "tandemtune/sweep.hpp"
-#include "tandemtune/table.hpp"
-#include "tandemtune/text.hpp"
+#include "tandemtune/core/text.hpp"
+#include "tandemtune/optimize/grid.hpp"
+#include "tandemtune/optimize/refine.hpp"
+#include "tandemtune/optimize/sweep.hpp"
+#include "tandemtune/optimize/table.hpp"
 
 namespace tandemtune {
 namespace {

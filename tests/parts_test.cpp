@@ -13,12 +13,12 @@
 #include "batch_kernel.hpp"  // BaselineBatch: the SSE2 kernel's entry for the new law
 #include "jacobian_check.hpp"
 #include "parts/integral_law.hpp"
-#include "tandemtune/batch.hpp"
-#include "tandemtune/compose.hpp"
-#include "tandemtune/grid.hpp"
-#include "tandemtune/model.hpp"
-#include "tandemtune/scenario_schema.hpp"
-#include "tandemtune/sweep.hpp"
+#include "tandemtune/core/batch.hpp"
+#include "tandemtune/core/compose.hpp"
+#include "tandemtune/core/model.hpp"
+#include "tandemtune/core/scenario_schema.hpp"
+#include "tandemtune/optimize/grid.hpp"
+#include "tandemtune/optimize/sweep.hpp"
 
 namespace tandemtune {
 namespace {

@@ -6,7 +6,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_fixture.hpp"
-#include "tandemtune/analyze.hpp"
+#include "tandemtune/engine/analyze.hpp"
 
 namespace tandemtune::testing_cli {
 namespace {

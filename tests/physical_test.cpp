@@ -9,9 +9,9 @@
 #include <vector>
 
 #include "jacobian_check.hpp"
-#include "tandemtune/dynamics.hpp"
-#include "tandemtune/model.hpp"
-#include "tandemtune/simulator.hpp"
+#include "tandemtune/core/internal/dynamics.hpp"
+#include "tandemtune/core/model.hpp"
+#include "tandemtune/core/simulator.hpp"
 
 namespace tandemtune {
 namespace {

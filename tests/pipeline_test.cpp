@@ -15,10 +15,10 @@
 #include <sstream>
 #include <thread>
 
-#include "tandemtune/checkpoint.hpp"
-#include "tandemtune/file_io.hpp"
-#include "tandemtune/records.hpp"
-#include "tandemtune/text.hpp"
+#include "tandemtune/core/text.hpp"
+#include "tandemtune/engine/checkpoint.hpp"
+#include "tandemtune/engine/file_io.hpp"
+#include "tandemtune/engine/records.hpp"
 
 namespace {
 

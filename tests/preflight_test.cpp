@@ -8,12 +8,12 @@
 #include <string>
 #include <vector>
 
-#include "tandemtune/disturbance.hpp"
-#include "tandemtune/model.hpp"
-#include "tandemtune/scenario_schema.hpp"
-#include "tandemtune/scenario_yaml.hpp"
-#include "tandemtune/simulator.hpp"
-#include "tandemtune/uncertainty.hpp"
+#include "tandemtune/core/disturbance.hpp"
+#include "tandemtune/core/model.hpp"
+#include "tandemtune/core/scenario_schema.hpp"
+#include "tandemtune/core/scenario_yaml.hpp"
+#include "tandemtune/core/simulator.hpp"
+#include "tandemtune/core/uncertainty.hpp"
 
 namespace tandemtune {
 namespace {

@@ -8,10 +8,10 @@
 #include <cmath>
 #include <vector>
 
-#include "tandemtune/model.hpp"
-#include "tandemtune/part_lists.hpp"
-#include "tandemtune/scenario_yaml.hpp"
-#include "tandemtune/simulator.hpp"
+#include "tandemtune/core/model.hpp"
+#include "tandemtune/core/part_lists.hpp"
+#include "tandemtune/core/scenario_yaml.hpp"
+#include "tandemtune/core/simulator.hpp"
 
 namespace tandemtune {
 namespace {

@@ -8,7 +8,7 @@
 #include <cmath>
 
 #include "cli_fixture.hpp"
-#include "tandemtune/records.hpp"
+#include "tandemtune/engine/records.hpp"
 
 namespace tandemtune::testing_cli {
 namespace {

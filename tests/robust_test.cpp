@@ -6,11 +6,11 @@
 #include <limits>
 #include <vector>
 
-#include "tandemtune/model.hpp"
-#include "tandemtune/random.hpp"
-#include "tandemtune/scenario_schema.hpp"
-#include "tandemtune/sweep.hpp"
-#include "tandemtune/uncertainty.hpp"
+#include "tandemtune/core/internal/random.hpp"
+#include "tandemtune/core/model.hpp"
+#include "tandemtune/core/scenario_schema.hpp"
+#include "tandemtune/core/uncertainty.hpp"
+#include "tandemtune/optimize/sweep.hpp"
 
 namespace tandemtune {
 namespace {

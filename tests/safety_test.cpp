@@ -15,8 +15,8 @@
 #include <thread>
 
 #include "cli_fixture.hpp"
-#include "tandemtune/checkpoint.hpp"
-#include "tandemtune/records.hpp"
+#include "tandemtune/engine/checkpoint.hpp"
+#include "tandemtune/engine/records.hpp"
 
 extern char** environ;
 

@@ -1,5 +1,5 @@
 // The scenario, its schema and its YAML form (docs/scenario.md).
-#include "tandemtune/scenario.hpp"
+#include "tandemtune/core/scenario.hpp"
 
 #include <gtest/gtest.h>
 
@@ -7,8 +7,8 @@
 #include <set>
 #include <string>
 
-#include "tandemtune/scenario_schema.hpp"
-#include "tandemtune/scenario_yaml.hpp"
+#include "tandemtune/core/scenario_schema.hpp"
+#include "tandemtune/core/scenario_yaml.hpp"
 
 namespace tandemtune {
 namespace {

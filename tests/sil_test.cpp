@@ -5,7 +5,7 @@
 // hold's first order says when the rate doubles; float flies as double does; the far-end headers
 // compile as strict C++11 with g++ and clang; a header that does not compile, or implements
 // another law, is refused with one line.
-#include "tandemtune/sil.hpp"
+#include "tandemtune/studies/sil.hpp"
 
 #include <fmt/format.h>
 #include <gtest/gtest.h>
@@ -18,12 +18,12 @@
 #include <fstream>
 #include <numbers>
 
-#include "tandemtune/composition.hpp"
-#include "tandemtune/controller_export.hpp"
-#include "tandemtune/follower_law.hpp"
-#include "tandemtune/model.hpp"
-#include "tandemtune/scenario_yaml.hpp"
-#include "tandemtune/text.hpp"
+#include "tandemtune/core/composition.hpp"
+#include "tandemtune/core/follower_law.hpp"
+#include "tandemtune/core/model.hpp"
+#include "tandemtune/core/scenario_yaml.hpp"
+#include "tandemtune/core/text.hpp"
+#include "tandemtune/studies/controller_export.hpp"
 
 namespace tandemtune {
 namespace {

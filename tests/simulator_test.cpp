@@ -1,6 +1,6 @@
 // The integrators against each other, RK4's order, the shape of the tuning problem, and runs that
 // end badly (docs/model.md §5).
-#include "tandemtune/simulator.hpp"
+#include "tandemtune/core/simulator.hpp"
 
 #include <gtest/gtest.h>
 
@@ -9,8 +9,8 @@
 #include <string>
 #include <vector>
 
-#include "tandemtune/dynamics.hpp"
-#include "tandemtune/model.hpp"
+#include "tandemtune/core/internal/dynamics.hpp"
+#include "tandemtune/core/model.hpp"
 
 namespace tandemtune {
 namespace {

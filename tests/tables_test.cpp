@@ -1,11 +1,11 @@
 // The CSV tables beside their readers: the adaptation table read back for the fit, for any
 // scheduling variable and gain.
-#include "tandemtune/tables.hpp"
-
 #include <gtest/gtest.h>
 
 #include <ostream>
 #include <string>
+
+#include "tandemtune/engine/csv_tables.hpp"
 
 namespace tandemtune {
 namespace {

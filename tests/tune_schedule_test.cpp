@@ -1,7 +1,7 @@
 // End-to-end schedule optimisation and the form comparison (docs/optimize.md, "Tuning the schedule
 // itself"): never worse than its start, its reported objective the one the schedule gives, the
 // command's files deterministic, and bad input refused with one line.
-#include "tandemtune/tune_schedule.hpp"
+#include "tandemtune/studies/tune_schedule.hpp"
 
 #include <gtest/gtest.h>
 
@@ -12,7 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_fixture.hpp"
-#include "tandemtune/form_fit.hpp"
+#include "tandemtune/fit/form_fit.hpp"
 
 namespace tandemtune::testing_cli {
 namespace {

@@ -4,7 +4,7 @@
 // smaller peak (the rotors' limits bound the growing mode): the table's optimum is the best gain
 // that `analyze` calls stable, which `sweep` and `analyze` confirm from their own files, and at
 // 1 kg, where every gain is stable, it is the plain argmin.
-#include "tandemtune/tuning_limits.hpp"
+#include "tandemtune/optimize/tuning_limits.hpp"
 
 #include <gtest/gtest.h>
 
@@ -13,9 +13,9 @@
 #include <map>
 
 #include "cli_fixture.hpp"
-#include "tandemtune/scenario_yaml.hpp"
-#include "tandemtune/spectrum.hpp"
-#include "tandemtune/table.hpp"
+#include "tandemtune/core/scenario_yaml.hpp"
+#include "tandemtune/core/spectrum.hpp"
+#include "tandemtune/optimize/table.hpp"
 
 namespace tandemtune::testing_cli {
 namespace {

@@ -13,11 +13,11 @@
 #include <string>
 #include <vector>
 
-#include "tandemtune/batch.hpp"
-#include "tandemtune/integrators.hpp"
-#include "tandemtune/model.hpp"
-#include "tandemtune/simulator.hpp"
-#include "tandemtune/spectrum.hpp"
+#include "tandemtune/core/batch.hpp"
+#include "tandemtune/core/internal/integrators.hpp"
+#include "tandemtune/core/model.hpp"
+#include "tandemtune/core/simulator.hpp"
+#include "tandemtune/core/spectrum.hpp"
 
 namespace tandemtune {
 namespace {

@@ -8,8 +8,8 @@
 #include <cstdio>
 #include <cstdlib>
 #include <string>
-#include <tandemtune/file_io.hpp>
-#include <tandemtune/jobs.hpp>
+#include <tandemtune/engine/file_io.hpp>
+#include <tandemtune/engine/jobs.hpp>
 
 namespace {
 std::atomic<bool> g_stop{false};

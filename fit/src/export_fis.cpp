@@ -1,6 +1,6 @@
 // The MATLAB/Octave .fis of a schedule (docs/fit.md).
 #include "exporter_parts.hpp"
-#include "tandemtune/exporters.hpp"
+#include "tandemtune/fit/exporters.hpp"
 
 namespace tandemtune {
 

@@ -15,9 +15,9 @@
 #include <utility>
 #include <vector>
 
-#include "tandemtune/exporters.hpp"
-#include "tandemtune/scenario_schema.hpp"
-#include "tandemtune/text.hpp"
+#include "tandemtune/core/scenario_schema.hpp"
+#include "tandemtune/core/text.hpp"
+#include "tandemtune/fit/exporters.hpp"
 
 namespace tandemtune::exporter_detail {
 

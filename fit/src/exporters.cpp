@@ -5,7 +5,7 @@
 // with "{:.17g}", so it reads back to the same double; nothing depends on the time, the locale or
 // an address, so the same model always gives the same bytes. The model is expected to pass
 // ScheduleModel::Check() (the fitter and the model reader only produce such models).
-#include "tandemtune/exporters.hpp"
+#include "tandemtune/fit/exporters.hpp"
 
 #include "exporter_parts.hpp"
 

@@ -1,4 +1,4 @@
-#include "tandemtune/form_fit.hpp"
+#include "tandemtune/fit/form_fit.hpp"
 
 #include <fmt/format.h>
 
@@ -8,7 +8,7 @@
 #include <limits>
 #include <vector>
 
-#include "tandemtune/version.hpp"
+#include "tandemtune/core/version.hpp"
 
 namespace tandemtune {
 

@@ -1,4 +1,4 @@
-#include "tandemtune/model_json.hpp"
+#include "tandemtune/fit/model_json.hpp"
 
 #include <fmt/format.h>
 
@@ -7,7 +7,7 @@
 #include <nlohmann/json.hpp>
 #include <utility>
 
-#include "tandemtune/text.hpp"
+#include "tandemtune/core/text.hpp"
 
 namespace tandemtune {
 namespace {

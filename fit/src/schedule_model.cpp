@@ -1,4 +1,4 @@
-#include "tandemtune/schedule_model.hpp"
+#include "tandemtune/fit/schedule_model.hpp"
 
 #include <fmt/format.h>
 

@@ -1,4 +1,4 @@
-#include "tandemtune/ts_fit.hpp"
+#include "tandemtune/fit/ts_fit.hpp"
 
 #include <ceres/ceres.h>
 #include <fmt/format.h>
@@ -10,8 +10,8 @@
 #include <limits>
 #include <vector>
 
-#include "tandemtune/text.hpp"
-#include "tandemtune/version.hpp"
+#include "tandemtune/core/text.hpp"
+#include "tandemtune/core/version.hpp"
 
 namespace tandemtune {
 namespace {

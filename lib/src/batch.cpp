@@ -1,8 +1,8 @@
-#include "tandemtune/batch.hpp"
+#include "tandemtune/core/batch.hpp"
 
 #include <vector>
 
-#include "tandemtune/integrators.hpp"
+#include "tandemtune/core/internal/integrators.hpp"
 
 namespace tandemtune {
 

@@ -15,13 +15,13 @@
 #include <cstring>
 #include <limits>
 
-#include "tandemtune/batch.hpp"
-#include "tandemtune/closed_loop.hpp"
-#include "tandemtune/composition.hpp"
-#include "tandemtune/disturbance.hpp"
-#include "tandemtune/integrators.hpp"
-#include "tandemtune/part_lists.hpp"
-#include "tandemtune/run_steps.hpp"
+#include "tandemtune/core/batch.hpp"
+#include "tandemtune/core/closed_loop.hpp"
+#include "tandemtune/core/composition.hpp"
+#include "tandemtune/core/disturbance.hpp"
+#include "tandemtune/core/internal/integrators.hpp"
+#include "tandemtune/core/internal/run_steps.hpp"
+#include "tandemtune/core/part_lists.hpp"
 
 namespace tandemtune::batch_detail {
 

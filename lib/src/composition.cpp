@@ -1,6 +1,6 @@
 // The registry of compositions: the library's, generated from its part lists (part_lists.hpp), and
 // the follower laws registered after them (compose.hpp's RegisterFollowerLaw).
-#include "tandemtune/composition.hpp"
+#include "tandemtune/core/composition.hpp"
 
 #include <fmt/format.h>
 
@@ -9,10 +9,10 @@
 #include <stdexcept>
 #include <string>
 
-#include "tandemtune/compose.hpp"
-#include "tandemtune/model.hpp"
-#include "tandemtune/part_lists.hpp"
-#include "tandemtune/scenario_schema.hpp"
+#include "tandemtune/core/compose.hpp"
+#include "tandemtune/core/model.hpp"
+#include "tandemtune/core/part_lists.hpp"
+#include "tandemtune/core/scenario_schema.hpp"
 
 namespace tandemtune {
 namespace {

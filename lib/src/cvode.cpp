@@ -21,7 +21,7 @@
 
 #include "serial_vector_ops.hpp"
 #include "sundials_solvers.hpp"
-#include "tandemtune/integrators.hpp"
+#include "tandemtune/core/internal/integrators.hpp"
 
 namespace tandemtune {
 namespace {

@@ -1,9 +1,9 @@
-#include "tandemtune/disturbance.hpp"
+#include "tandemtune/core/disturbance.hpp"
 
 #include <algorithm>
 #include <cmath>
 
-#include "tandemtune/random.hpp"
+#include "tandemtune/core/internal/random.hpp"
 
 namespace tandemtune {
 namespace {

@@ -8,7 +8,7 @@
 #include <array>
 #include <cmath>
 
-#include "tandemtune/integrators.hpp"
+#include "tandemtune/core/internal/integrators.hpp"
 
 namespace tandemtune {
 namespace {

@@ -6,9 +6,9 @@
 #include <array>
 #include <cmath>
 
-#include "tandemtune/composition.hpp"
-#include "tandemtune/integrators.hpp"
-#include "tandemtune/model.hpp"
+#include "tandemtune/core/composition.hpp"
+#include "tandemtune/core/internal/integrators.hpp"
+#include "tandemtune/core/model.hpp"
 
 namespace tandemtune {
 

@@ -7,12 +7,12 @@
 #include <cmath>
 #include <span>
 
-#include "tandemtune/composition.hpp"
-#include "tandemtune/disturbance.hpp"
-#include "tandemtune/integrators.hpp"
-#include "tandemtune/run_steps.hpp"
-#include "tandemtune/simulator.hpp"
-#include "tandemtune/spectrum.hpp"
+#include "tandemtune/core/composition.hpp"
+#include "tandemtune/core/disturbance.hpp"
+#include "tandemtune/core/internal/integrators.hpp"
+#include "tandemtune/core/internal/run_steps.hpp"
+#include "tandemtune/core/simulator.hpp"
+#include "tandemtune/core/spectrum.hpp"
 
 namespace tandemtune::detail {
 

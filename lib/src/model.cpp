@@ -1,4 +1,4 @@
-#include "tandemtune/model.hpp"
+#include "tandemtune/core/model.hpp"
 
 #include <fmt/format.h>
 
@@ -6,8 +6,8 @@
 #include <cmath>
 #include <stdexcept>
 
-#include "tandemtune/composition.hpp"
-#include "tandemtune/leader_law.hpp"
+#include "tandemtune/core/composition.hpp"
+#include "tandemtune/core/leader_law.hpp"
 
 namespace tandemtune {
 

@@ -4,8 +4,8 @@
 #include <array>
 #include <cmath>
 
-#include "tandemtune/integrators.hpp"
-#include "tandemtune/run_steps.hpp"
+#include "tandemtune/core/internal/integrators.hpp"
+#include "tandemtune/core/internal/run_steps.hpp"
 
 namespace tandemtune {
 namespace {

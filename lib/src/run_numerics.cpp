@@ -1,6 +1,6 @@
 // The one place that decides a run's numerics (run_numerics.hpp): `auto` resolved, the verdict
 // guard's step, the reference and the stiff path's BDF, batchability.
-#include "tandemtune/run_numerics.hpp"
+#include "tandemtune/core/run_numerics.hpp"
 
 #include <array>
 #include <cmath>
@@ -8,11 +8,11 @@
 #include <span>
 #include <string_view>
 
-#include "tandemtune/composition.hpp"
-#include "tandemtune/integrators.hpp"
-#include "tandemtune/model.hpp"
-#include "tandemtune/simulator.hpp"
-#include "tandemtune/spectrum.hpp"
+#include "tandemtune/core/composition.hpp"
+#include "tandemtune/core/internal/integrators.hpp"
+#include "tandemtune/core/model.hpp"
+#include "tandemtune/core/simulator.hpp"
+#include "tandemtune/core/spectrum.hpp"
 
 namespace tandemtune {
 

@@ -1,4 +1,4 @@
-#include "tandemtune/sampled.hpp"
+#include "tandemtune/core/sampled.hpp"
 
 #include <fmt/format.h>
 
@@ -6,10 +6,10 @@
 #include <cmath>
 
 #include "metric_sink.hpp"
-#include "tandemtune/closed_loop.hpp"
-#include "tandemtune/composition.hpp"
-#include "tandemtune/part_lists.hpp"
-#include "tandemtune/run_steps.hpp"
+#include "tandemtune/core/closed_loop.hpp"
+#include "tandemtune/core/composition.hpp"
+#include "tandemtune/core/internal/run_steps.hpp"
+#include "tandemtune/core/part_lists.hpp"
 
 namespace tandemtune {
 namespace {

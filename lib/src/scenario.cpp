@@ -1,12 +1,12 @@
-#include "tandemtune/scenario.hpp"
+#include "tandemtune/core/scenario.hpp"
 
 #include <fmt/format.h>
 
 #include <cmath>
 
-#include "tandemtune/composition.hpp"
-#include "tandemtune/run_numerics.hpp"
-#include "tandemtune/scenario_schema.hpp"
+#include "tandemtune/core/composition.hpp"
+#include "tandemtune/core/run_numerics.hpp"
+#include "tandemtune/core/scenario_schema.hpp"
 
 namespace tandemtune {
 namespace {

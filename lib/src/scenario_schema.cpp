@@ -1,4 +1,4 @@
-#include "tandemtune/scenario_schema.hpp"
+#include "tandemtune/core/scenario_schema.hpp"
 
 #include <fmt/format.h>
 
@@ -8,9 +8,9 @@
 #include <limits>
 #include <stdexcept>
 
-#include "tandemtune/composition.hpp"
-#include "tandemtune/run_numerics.hpp"
-#include "tandemtune/text.hpp"
+#include "tandemtune/core/composition.hpp"
+#include "tandemtune/core/run_numerics.hpp"
+#include "tandemtune/core/text.hpp"
 
 namespace tandemtune {
 namespace {

@@ -1,4 +1,4 @@
-#include "tandemtune/scenario_yaml.hpp"
+#include "tandemtune/core/scenario_yaml.hpp"
 
 #include <fmt/format.h>
 #include <yaml-cpp/yaml.h>
@@ -11,9 +11,9 @@
 #include <utility>
 #include <vector>
 
-#include "tandemtune/hash.hpp"
-#include "tandemtune/scenario_schema.hpp"
-#include "tandemtune/text.hpp"
+#include "tandemtune/core/internal/hash.hpp"
+#include "tandemtune/core/scenario_schema.hpp"
+#include "tandemtune/core/text.hpp"
 
 namespace tandemtune {
 namespace {

@@ -1,4 +1,4 @@
-#include "tandemtune/simulator.hpp"
+#include "tandemtune/core/simulator.hpp"
 
 #include <fmt/format.h>
 
@@ -7,13 +7,13 @@
 #include <limits>
 
 #include "metric_sink.hpp"
-#include "tandemtune/batch.hpp"
-#include "tandemtune/composition.hpp"
-#include "tandemtune/disturbance.hpp"
-#include "tandemtune/integrators.hpp"
-#include "tandemtune/part_lists.hpp"
-#include "tandemtune/run_steps.hpp"
-#include "tandemtune/spectrum.hpp"
+#include "tandemtune/core/batch.hpp"
+#include "tandemtune/core/composition.hpp"
+#include "tandemtune/core/disturbance.hpp"
+#include "tandemtune/core/internal/integrators.hpp"
+#include "tandemtune/core/internal/run_steps.hpp"
+#include "tandemtune/core/part_lists.hpp"
+#include "tandemtune/core/spectrum.hpp"
 
 namespace tandemtune {
 

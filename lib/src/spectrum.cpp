@@ -1,4 +1,4 @@
-#include "tandemtune/spectrum.hpp"
+#include "tandemtune/core/spectrum.hpp"
 
 #include <fmt/format.h>
 
@@ -12,7 +12,7 @@
 #include <numbers>
 #include <tuple>
 
-#include "tandemtune/integrators.hpp"
+#include "tandemtune/core/internal/integrators.hpp"
 
 namespace tandemtune {
 namespace {

@@ -1,6 +1,6 @@
-#include "tandemtune/state_layout.hpp"
+#include "tandemtune/core/state_layout.hpp"
 
-#include "tandemtune/vehicle.hpp"
+#include "tandemtune/core/vehicle.hpp"
 
 namespace tandemtune {
 

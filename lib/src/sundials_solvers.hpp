@@ -12,7 +12,7 @@
 #include <cstddef>
 #include <vector>
 
-#include "tandemtune/integrators.hpp"
+#include "tandemtune/core/internal/integrators.hpp"
 
 namespace tandemtune {
 

@@ -1,8 +1,9 @@
-#include "tandemtune/text.hpp"
+#include "tandemtune/core/text.hpp"
 
 #include <fmt/format.h>
 
-#include "tandemtune/hash.hpp"
+#include "tandemtune/core/internal/hash.hpp"
+#include "tandemtune/core/status.hpp"
 
 namespace tandemtune {
 namespace {
@@ -162,6 +163,21 @@ std::string Spellings::Spell(std::string_view text) const {
   }
   out += text.substr(at);
   return out;
+}
+
+Status Status::InvalidField(std::string_view field, std::string_view what) {
+  std::string message = Field(field);
+  message += ": ";
+  message += what;
+  return {Code::kInvalid, std::string(field), std::move(message)};
+}
+
+Status Status::WithContext(std::string_view context) const {
+  if (ok()) return *this;
+  std::string message(context);
+  message += ": ";
+  message += message_;
+  return {code_, field_, std::move(message)};
 }
 
 }  // namespace tandemtune

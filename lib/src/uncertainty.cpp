@@ -1,11 +1,11 @@
-#include "tandemtune/uncertainty.hpp"
+#include "tandemtune/core/uncertainty.hpp"
 
 #include <algorithm>
 #include <cmath>
 #include <numbers>
 
-#include "tandemtune/composition.hpp"
-#include "tandemtune/random.hpp"
+#include "tandemtune/core/composition.hpp"
+#include "tandemtune/core/internal/random.hpp"
 
 namespace tandemtune {
 namespace {

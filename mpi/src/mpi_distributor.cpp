@@ -1,4 +1,4 @@
-#include "tandemtune/mpi_distributor.hpp"
+#include "tandemtune/mpi/mpi_distributor.hpp"
 
 #include <mpi.h>
 

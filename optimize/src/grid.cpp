@@ -1,4 +1,4 @@
-#include "tandemtune/grid.hpp"
+#include "tandemtune/optimize/grid.hpp"
 
 #include <fmt/format.h>
 
@@ -7,7 +7,7 @@
 #include <cmath>
 #include <set>
 
-#include "tandemtune/text.hpp"
+#include "tandemtune/core/text.hpp"
 
 namespace tandemtune {
 namespace {

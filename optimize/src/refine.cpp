@@ -1,4 +1,4 @@
-#include "tandemtune/refine.hpp"
+#include "tandemtune/optimize/refine.hpp"
 
 #include <fmt/format.h>
 
@@ -6,9 +6,9 @@
 #include <limits>
 #include <nlopt.hpp>
 
-#include "tandemtune/sweep.hpp"
-#include "tandemtune/text.hpp"
-#include "tandemtune/tuning_limits.hpp"
+#include "tandemtune/core/text.hpp"
+#include "tandemtune/optimize/sweep.hpp"
+#include "tandemtune/optimize/tuning_limits.hpp"
 
 namespace tandemtune {
 namespace {

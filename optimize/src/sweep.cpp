@@ -1,4 +1,4 @@
-#include "tandemtune/sweep.hpp"
+#include "tandemtune/optimize/sweep.hpp"
 
 #include <omp.h>
 
@@ -9,9 +9,9 @@
 #include <numeric>
 #include <vector>
 
-#include "tandemtune/batch.hpp"
-#include "tandemtune/model.hpp"
-#include "tandemtune/uncertainty.hpp"
+#include "tandemtune/core/batch.hpp"
+#include "tandemtune/core/model.hpp"
+#include "tandemtune/core/uncertainty.hpp"
 
 namespace tandemtune {
 

@@ -1,11 +1,11 @@
-#include "tandemtune/table.hpp"
+#include "tandemtune/optimize/table.hpp"
 
 #include <fmt/format.h>
 
 #include <cmath>
 #include <mutex>
 
-#include "tandemtune/tuning_limits.hpp"
+#include "tandemtune/optimize/tuning_limits.hpp"
 
 namespace tandemtune {
 

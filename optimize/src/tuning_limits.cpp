@@ -1,8 +1,8 @@
-#include "tandemtune/tuning_limits.hpp"
+#include "tandemtune/optimize/tuning_limits.hpp"
 
 #include <cmath>
 
-#include "tandemtune/spectrum.hpp"
+#include "tandemtune/core/spectrum.hpp"
 
 namespace tandemtune {
 

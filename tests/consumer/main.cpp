@@ -1,9 +1,9 @@
 // Uses the installed libraries: one closed-loop run, a refinement and a fit.
 #include <cstdio>
 
-#include "tandemtune/refine.hpp"
-#include "tandemtune/simulator.hpp"
-#include "tandemtune/ts_fit.hpp"
+#include "tandemtune/core/simulator.hpp"
+#include "tandemtune/fit/ts_fit.hpp"
+#include "tandemtune/optimize/refine.hpp"
 
 int main() {
   using namespace tandemtune;

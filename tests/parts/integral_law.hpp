@@ -9,8 +9,8 @@
 #include <string_view>
 #include <vector>
 
-#include "tandemtune/composition.hpp"
-#include "tandemtune/follower_law.hpp"
+#include "tandemtune/core/composition.hpp"
+#include "tandemtune/core/follower_law.hpp"
 
 namespace tandemtune::test_parts {
 

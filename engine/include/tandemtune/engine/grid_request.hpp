@@ -1,0 +1,73 @@
+// A job's grid from the texts its caller was given (docs/optimize.md): the scheduling variable
+// (`by`, or `masses` for payload.mass), the gain (`gain`, or `pz` for follower.p_z), further swept
+// parameters, each as "a:step:b" or "a,b,c" (and "key=..." where the key is given too). The CLI
+// (`sweep`, `table`, `validate`, `analyze`) and the Python module build their grids here, so a grid
+// means the same and is refused with the same reasons in both; messages name the inputs by their
+// fields (text.hpp's Field), which each front end spells its own way (`--masses`, `masses`).
+#pragma once
+
+#include <optional>
+#include <string>
+#include <string_view>
+#include <utility>
+#include <vector>
+
+#include "tandemtune/core/scenario.hpp"
+#include "tandemtune/core/scenario_schema.hpp"
+#include "tandemtune/core/text.hpp"
+#include "tandemtune/optimize/grid.hpp"
+
+namespace tandemtune {
+
+/// The default grid of docs/optimize.md.
+inline constexpr const char* kDefaultMasses = "0:0.25:5";
+inline constexpr const char* kDefaultGains = "40:5:210";
+/// The default masses where the beam is a body of its own (it refuses m_P < 0.1 kg).
+inline constexpr const char* kDefaultBeamMasses = "0.25:0.25:5";
+/// The default masses of `coupling`: kDefaultBeamMasses where it has a beam, else kDefaultMasses.
+const char* DefaultMasses(Coupling coupling);
+
+/// How messages name each input: by default its field, for the front end to spell.
+struct GridNames {
+  std::string by = Field("by"), masses = Field("masses"), gain = Field("gain"), pz = Field("pz"),
+              sweep = Field("sweep");
+};
+
+struct GridRequest {
+  std::optional<std::string> by;      ///< "key=values": the scheduling variable
+  std::optional<std::string> masses;  ///< values of payload.mass (when `by` is not given)
+  std::vector<std::string> gain;      ///< "key=values", several only for a table (joint gains)
+  std::optional<std::string> pz;      ///< values of follower.p_z (when `gain` is not given)
+  std::vector<std::string> sweeps;    ///< "key=values": inner axes (not for a table)
+  /// The masses when none are given; kDefaultMasses is the coupling's DefaultMasses.
+  std::string default_masses = kDefaultMasses;
+  bool table = false;  ///< a table's grid (MakeTableGrid): the scheduling variable, then gains
+  /// The keys the scheduling variable and the gain must be (a model's, for validate), or nullptr.
+  const ParameterInfo* expect_by = nullptr;
+  const ParameterInfo* expect_gain = nullptr;
+  /// A model of several gains (validate): its further gains, in its order. Each gain's grid is
+  /// then given by one `gain` entry (or `pz` for follower.p_z) in any order; the grid's gain axes
+  /// follow the model's order.
+  std::vector<const ParameterInfo*> expect_more_gains;
+  GridNames names;
+  /// The most memory the job may hold (JobMemoryBytes) [bytes]; 0: no limit.
+  double memory_limit_bytes = 0.0;
+};
+
+/// Parses the values of one axis of `key` ("0:0.25:5"); "" or "<name>: <problem>". A range that
+/// stops short of its end adds "<name>: <warning>" to *warnings.
+std::string ParseAxisText(std::string_view name, const ParameterInfo& param, std::string_view text,
+                          std::vector<double>* values, std::vector<std::string>* warnings);
+
+/// "key=values" ("follower.d_z=1:1:5"): the parameter and its values; "" or one line.
+std::string ParseKeyAxisText(std::string_view name, std::string_view text,
+                             const ParameterInfo** param, std::vector<double>* values,
+                             std::vector<std::string>* warnings);
+
+/// The grid of `request` over `base`, its memory checked, then every point of it against `base`
+/// (ValidatePoints).
+/// "" or one line naming the input and what is wrong; the axes' warnings go to *warnings.
+std::string MakeRequestedGrid(const Scenario& base, const GridRequest& request, SweepGrid* grid,
+                              std::vector<std::string>* warnings);
+
+}  // namespace tandemtune

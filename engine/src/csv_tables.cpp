@@ -1,0 +1,385 @@
+#include "tandemtune/engine/csv_tables.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+
+#include "tandemtune/core/text.hpp"
+
+namespace tandemtune {
+
+std::vector<std::string_view> CsvLines(std::string_view csv) {
+  std::vector<std::string_view> lines;
+  for (std::size_t start = 0; start < csv.size();) {
+    std::size_t end = csv.find('\n', start);
+    if (end == std::string_view::npos) end = csv.size();
+    std::string_view line = csv.substr(start, end - start);
+    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+    lines.push_back(line);
+    start = end + 1;
+  }
+  return lines;
+}
+
+std::vector<std::string_view> CsvCells(std::string_view line) {
+  std::vector<std::string_view> cells;
+  std::size_t start = 0;
+  while (true) {
+    const std::size_t comma = line.find(',', start);
+    std::string_view cell = line.substr(start, comma - start);
+    while (!cell.empty() && cell.front() == ' ') cell.remove_prefix(1);
+    while (!cell.empty() && cell.back() == ' ') cell.remove_suffix(1);
+    cells.push_back(cell);
+    if (comma == std::string_view::npos) break;
+    start = comma + 1;
+  }
+  return cells;
+}
+
+std::string CsvNumber(std::string_view cell, double* value) {
+  const auto [ptr, ec] = std::from_chars(cell.data(), cell.data() + cell.size(), *value);
+  if (cell.empty()) return "empty";
+  if (ec != std::errc() || ptr != cell.data() + cell.size()) {
+    return fmt::format("expected a number, got '{}'", Echo(cell));
+  }
+  if (!std::isfinite(*value)) return fmt::format("must be a finite number (got {})", Echo(cell));
+  return {};
+}
+
+namespace {
+
+// A unit as it appears in a column name: "rpm/N" → "rpm_per_N", "N*s/m" → "N_s_per_m".
+std::string UnitColumn(std::string_view unit) {
+  std::string out;
+  for (char c : unit) {
+    if (c == '*') {
+      out += '_';
+    } else if (c == '/') {
+      out += "_per_";
+    } else if (c == '^' || c == ' ') {
+      continue;
+    } else {
+      out += c;
+    }
+  }
+  return out == "-" ? std::string() : out;
+}
+
+}  // namespace
+
+ColumnName ColumnOf(const ParameterInfo& param) {
+  const bool short_stem = param.key == "payload.mass" || param.key == "follower.p_z";
+  return {short_stem ? ShortName(param.key) : std::string(param.key), UnitColumn(param.unit)};
+}
+
+std::string ColumnName::Plain() const {
+  return unit.empty() ? stem : stem + "_" + unit;
+}
+
+std::string ColumnName::With(std::string_view what) const {
+  return unit.empty() ? fmt::format("{}_{}", stem, what)
+                      : fmt::format("{}_{}_{}", stem, what, unit);
+}
+
+std::string Cell(double v) {
+  return std::isfinite(v) ? fmt::format("{}", v) : "";
+}
+
+std::string MetricColumnUnit(MetricKind metric) {
+  return metric == MetricKind::kIae ? "m_s" : "m";
+}
+
+std::string SweepCsv(const SweepGrid& grid, std::span<const PointResult> points,
+                     const TuningParams& tuning) {
+  const MetricKind metric = tuning.metric;
+  const bool weighted = HasWeights(tuning);
+  const auto& axes = grid.axes();
+  std::string csv = fmt::format("{},{},err_{},status,peak_abs_m,max_m,min_m,rms_m,iae_m_s,final_m",
+                                ColumnOf(*axes[0].param).Plain(), ColumnOf(*axes[1].param).Plain(),
+                                MetricColumnUnit(metric));
+  for (std::size_t a = 2; a < axes.size(); ++a) {
+    csv += ',';
+    csv += ColumnOf(*axes[a].param).Plain();
+  }
+  // Monte Carlo (docs/robust.md): err_ holds the error over the samples, the metric columns the
+  // nominal model's run, and these the samples' summary.
+  const bool monte_carlo =
+      std::any_of(points.begin(), points.end(), [](const PointResult& p) { return p.samples > 0; });
+  const bool effort = std::any_of(points.begin(), points.end(), [](const PointResult& p) {
+    return !std::isnan(p.metrics.effort);
+  });
+  const bool tilt = std::any_of(points.begin(), points.end(),
+                                [](const PointResult& p) { return !std::isnan(p.metrics.tilt); });
+  if (effort) csv += ",effort_rpm_per_s";  // the nominal run's, with tuning.effort_weight
+  if (tilt) csv += ",tilt_peak_rad";       // ... with tuning.tilt_weight
+  if (monte_carlo) {
+    const std::string unit = MetricColumnUnit(metric);
+    csv += fmt::format(",samples,samples_ok,err_mean_{0},err_median_{0},err_p95_{0},err_worst_{0}",
+                       unit);
+  }
+  if (weighted) csv += ",objective";  // w_m J + w_e E + w_t tilt (M56), in J's unit
+  csv += '\n';
+  std::vector<std::size_t> at(axes.size());
+  for (std::size_t i = 0; i < grid.size(); ++i) {
+    grid.Coordinates(i, at.data());
+    const PointResult& r = points[i];
+    const Metrics& m = r.metrics;
+    csv += fmt::format("{},{},{},{},{},{},{},{},{},{}", axes[0].values[at[0]],
+                       axes[1].values[at[1]], Cell(r.error), ToString(r.status), Cell(m.peak_abs),
+                       Cell(m.max), Cell(m.min), Cell(m.rms), Cell(m.iae), Cell(m.final_value));
+    for (std::size_t a = 2; a < axes.size(); ++a) {
+      csv += ',';
+      csv += FormatValue(*axes[a].param, axes[a].values[at[a]]);
+    }
+    if (effort) csv += fmt::format(",{}", Cell(m.effort));
+    if (tilt) csv += fmt::format(",{}", Cell(m.tilt));
+    if (monte_carlo) {
+      csv += fmt::format(",{},{},{},{},{},{}", r.samples, r.samples_ok, Cell(r.sample_mean),
+                         Cell(r.sample_median), Cell(r.sample_p95), Cell(r.sample_worst));
+    }
+    if (weighted) csv += fmt::format(",{}", Cell(r.objective));
+    csv += '\n';
+  }
+  return csv;
+}
+
+std::string TableCsv(const SweepGrid& grid, std::span<const TableRow> rows,
+                     const TuningParams& tuning) {
+  const MetricKind metric = tuning.metric;
+  const bool weighted = HasWeights(tuning);
+  const ColumnName by = ColumnOf(*grid.axes()[0].param), gain = ColumnOf(*grid.axes()[1].param);
+  const std::string err = MetricColumnUnit(metric);
+  std::string csv = fmt::format("{},{},err_grid_{},{},err_opt_{},evals,status,nlopt_result",
+                                by.Plain(), gain.With("grid"), err, gain.With("opt"), err);
+  // docs/optimize.md: a table of several gains appends each further gain's grid and refined value.
+  const std::size_t more = grid.axes().size() - 2;
+  for (std::size_t a = 0; a < more; ++a) {
+    const ColumnName g = ColumnOf(*grid.axes()[2 + a].param);
+    csv += fmt::format(",{},{}", g.With("grid"), g.With("opt"));
+  }
+  if (weighted) csv += ",objective_grid,objective_opt";  // (M56), in J's unit
+  csv += '\n';
+  for (const TableRow& r : rows) {
+    const bool numbers = HasOptimum(r.status);
+    csv += fmt::format("{},{},{},{},{},{},{},{}", r.by, numbers ? Cell(r.gain_grid) : "",
+                       numbers ? Cell(r.error_grid) : "", numbers ? Cell(r.gain_opt) : "",
+                       numbers ? Cell(r.error_opt) : "", r.evals, ToString(r.status),
+                       numbers ? r.nlopt_name : "");
+    for (std::size_t a = 0; a < more; ++a) {
+      const bool known = numbers && a < r.more_grid.size() && a < r.more_opt.size();
+      csv += fmt::format(",{},{}", known ? Cell(r.more_grid[a]) : "",
+                         known ? Cell(r.more_opt[a]) : "");
+    }
+    if (weighted) {
+      csv += fmt::format(",{},{}", numbers ? Cell(r.err_grid) : "", numbers ? Cell(r.err_opt) : "");
+    }
+    csv += '\n';
+  }
+  return csv;
+}
+
+const char* ToString(HoverVerdict verdict) {
+  switch (verdict) {
+    case HoverVerdict::kStable:
+      return "stable";
+    case HoverVerdict::kUnstable:
+      return "unstable";
+    case HoverVerdict::kUntrusted:
+      break;
+  }
+  return "untrusted";
+}
+
+std::string ValidationCsv(const SweepGrid& grid, std::span<const ValidationRow> rows,
+                          const TuningParams& tuning) {
+  const ColumnName by = ColumnOf(*grid.axes()[0].param), gain = ColumnOf(*grid.axes()[1].param);
+  const std::string err = MetricColumnUnit(tuning.metric);
+  const bool weighted = HasWeights(tuning);
+  // Monte Carlo (docs/robust.md): each case's median, 95th percentile and worst over the samples.
+  const bool monte_carlo = std::any_of(
+      rows.begin(), rows.end(), [](const ValidationRow& r) { return r.fixed_samples.samples > 0; });
+  std::string csv =
+      fmt::format("{},{},err_fixed_{},{},err_schedule_{},{},err_opt_{},opt_status", by.Plain(),
+                  gain.With("fixed"), err, gain.With("schedule"), err, gain.With("opt"), err);
+  if (monte_carlo) {
+    for (const char* c : {"fixed", "schedule", "opt"}) {
+      csv += fmt::format(",err_{0}_median_{1},err_{0}_p95_{1},err_{0}_worst_{1}", c, err);
+    }
+  }
+  if (weighted) csv += ",objective_fixed,objective_schedule,objective_opt";
+  // docs/model.md §12: the schedule's case against the acceptance limits.
+  csv += ",status_schedule,growth_schedule,hover_schedule,near_opt,acceptance,acceptance_reason";
+  // A schedule of several gains: each further gain's three values at the end, in axis order.
+  for (std::size_t a = 2; a < grid.axes().size(); ++a) {
+    const ColumnName more = ColumnOf(*grid.axes()[a].param);
+    csv += fmt::format(",{},{},{}", more.With("fixed"), more.With("schedule"), more.With("opt"));
+  }
+  csv += "\n";
+  for (const ValidationRow& row : rows) {
+    csv += fmt::format("{},{},{},{},{},{},{},{}", row.by, row.fixed, Cell(row.err_fixed),
+                       row.schedule, Cell(row.err_schedule), Cell(row.opt), Cell(row.err_opt),
+                       ToString(row.opt_status));
+    if (monte_carlo) {
+      for (const SampleSpread* s : {&row.fixed_samples, &row.schedule_samples, &row.opt_samples}) {
+        csv += fmt::format(",{},{},{}", Cell(s->median), Cell(s->p95), Cell(s->worst));
+      }
+    }
+    if (weighted) {
+      csv += fmt::format(",{},{},{}", Cell(row.objective_fixed), Cell(row.objective_schedule),
+                         Cell(row.objective_opt));
+    }
+    std::string reasons = row.reasons;
+    std::replace(reasons.begin(), reasons.end(), ',', ';');  // one cell
+    csv += fmt::format(",{},{},{},{},{},{}", ToString(row.status_schedule),
+                       Cell(row.growth_schedule), ToString(row.hover),
+                       std::isfinite(row.err_opt) && row.opt_status == RowStatus::kOk
+                           ? (row.near_opt ? "yes" : "no")
+                           : "",
+                       !row.in_domain ? "outside"
+                       : row.passed   ? "pass"
+                                      : "fail",
+                       reasons);
+    for (std::size_t k = 0; k < row.more_schedule.size(); ++k) {
+      csv +=
+          fmt::format(",{},{},{}", row.more_fixed[k], row.more_schedule[k], Cell(row.more_opt[k]));
+    }
+    csv += "\n";
+  }
+  return csv;
+}
+
+std::string ParseAdaptationTable(std::string_view csv, AdaptationTable* out) {
+  AdaptationTable table;
+  const std::vector<std::string_view> lines = CsvLines(csv);
+  if (lines.empty() || lines[0].empty()) return "line 1: expected a header row";
+  const std::vector<std::string_view> header = CsvCells(lines[0]);
+  // The scheduling variable is the first column; the gain, the parameter whose optimum column is
+  // there.
+  // A table of several gains (docs/optimize.md) has one optimum column per gain, in its order.
+  long status_col = -1;
+  std::vector<std::size_t> gain_cols;
+  std::vector<const ParameterInfo*> outputs;
+  for (const ParameterInfo& p : ScenarioParameters()) {
+    if (p.type == ParamType::kChoice) continue;
+    if (header[0] == ColumnOf(p).Plain()) table.input = &p;
+  }
+  for (std::size_t i = 1; i < header.size(); ++i) {
+    for (const ParameterInfo& p : ScenarioParameters()) {
+      if (p.type != ParamType::kChoice && header[i] == ColumnOf(p).With("opt")) {
+        gain_cols.push_back(i);
+        outputs.push_back(&p);
+        break;
+      }
+    }
+  }
+  if (!outputs.empty()) table.output = outputs.front();
+  for (std::size_t i = 1; i < outputs.size(); ++i) {
+    table.more_outputs.push_back(outputs[i]);
+    table.more_gains.emplace_back();
+  }
+  const long gain_col = gain_cols.empty() ? -1 : static_cast<long>(gain_cols.front());
+  for (std::size_t i = 0; i < header.size(); ++i) {
+    if (header[i] == "status") status_col = static_cast<long>(i);
+  }
+  if (table.input == nullptr) {
+    return fmt::format(
+        "line 1: the first column '{}' names no scenario parameter (as 'mass_kg' does)",
+        Echo(header[0]));
+  }
+  if (table.output == nullptr) {
+    return "line 1: no column of a parameter's optimum (as 'pz_opt_rpm_per_N')";
+  }
+  const std::string in_name = ColumnOf(*table.input).Plain();
+  const std::string out_name = ColumnOf(*table.output).With("opt");
+  for (std::size_t i = 1; i < lines.size(); ++i) {
+    if (lines[i].empty()) continue;
+    const std::vector<std::string_view> cells = CsvCells(lines[i]);
+    const std::size_t line = i + 1;
+    if (cells.size() != header.size()) {
+      return fmt::format("line {}: has {} cells, the header {}", line, cells.size(), header.size());
+    }
+    double by = 0.0, gain = 0.0;
+    if (std::string p = CsvNumber(cells[0], &by); !p.empty()) {
+      return fmt::format("line {}: {}: {}", line, in_name, p);
+    }
+    if (status_col >= 0) {
+      const std::string_view status = cells[static_cast<std::size_t>(status_col)];
+      if (status != "ok" && status != "at_bound") {
+        table.warnings.push_back(fmt::format("line {}: {} {} {} has status '{}'; skipped", line,
+                                             ShortName(table.input->key), by, table.input->unit,
+                                             Echo(status)));
+        continue;
+      }
+    }
+    if (std::string p = CheckValue(*table.input, by); !p.empty()) {
+      return fmt::format("line {}: {}: {}", line, in_name, p);
+    }
+    if (std::string p = CsvNumber(cells[static_cast<std::size_t>(gain_col)], &gain); !p.empty()) {
+      return fmt::format("line {}: {}: {}", line, out_name, p);
+    }
+    if (std::string p = CheckValue(*table.output, gain); !p.empty()) {
+      return fmt::format("line {}: {}: {}", line, out_name, p);
+    }
+    if (!table.by.empty() && !(by > table.by.back())) {
+      return fmt::format("line {}: {}: values must be strictly ascending ({} after {})", line,
+                         in_name, by, table.by.back());
+    }
+    for (std::size_t k = 1; k < gain_cols.size(); ++k) {
+      double more = 0.0;
+      const std::string column = ColumnOf(*outputs[k]).With("opt");
+      if (std::string p = CsvNumber(cells[gain_cols[k]], &more); !p.empty()) {
+        return fmt::format("line {}: {}: {}", line, column, p);
+      }
+      if (std::string p = CheckValue(*outputs[k], more); !p.empty()) {
+        return fmt::format("line {}: {}: {}", line, column, p);
+      }
+      table.more_gains[k - 1].push_back(more);
+    }
+    table.by.push_back(by);
+    table.gains.push_back(gain);
+    table.at_bound.push_back(status_col >= 0 &&
+                             cells[static_cast<std::size_t>(status_col)] == "at_bound");
+  }
+  if (table.by.size() < 3) {
+    return fmt::format("needs at least 3 usable rows (has {})", table.by.size());
+  }
+  *out = std::move(table);
+  return {};
+}
+
+std::string HandleAtBoundRows(AdaptationTable* table, bool keep) {
+  std::vector<double> bound;
+  AdaptationTable kept;
+  kept.input = table->input;
+  kept.output = table->output;
+  kept.more_outputs = table->more_outputs;
+  kept.more_gains.resize(table->more_gains.size());
+  for (std::size_t i = 0; i < table->by.size(); ++i) {
+    if (table->at_bound[i]) bound.push_back(table->by[i]);
+    if (table->at_bound[i] && !keep) continue;
+    kept.by.push_back(table->by[i]);
+    kept.gains.push_back(table->gains[i]);
+    for (std::size_t k = 0; k < kept.more_gains.size(); ++k) {
+      kept.more_gains[k].push_back(table->more_gains[k][i]);
+    }
+    kept.at_bound.push_back(table->at_bound[i]);
+  }
+  if (bound.empty()) return {};
+  std::string values;
+  for (std::size_t i = 0; i < bound.size() && i < 8; ++i) {
+    values += fmt::format("{}{}", i == 0 ? "" : ", ", bound[i]);
+  }
+  if (bound.size() > 8) values += ", ...";
+  kept.warnings = std::move(table->warnings);
+  if (!keep) *table = std::move(kept);
+  return fmt::format(
+      "{} {} at_bound ({} {}): the optimum lies at or beyond an end of the gain range, so the "
+      "gain there is only a bound; {}",
+      bound.size(), bound.size() == 1 ? "row is" : "rows are", values, table->input->unit,
+      keep ? fmt::format("kept ({})", Field("keep_at_bound"))
+           : fmt::format("excluded ({} keeps them)", Field("keep_at_bound")));
+}
+
+}  // namespace tandemtune

@@ -1,0 +1,34 @@
+// Scenario files in YAML: a nested mapping whose leaves are the schema's parameters
+// (scenario_schema.hpp). Any subset may be given; the rest keep their values. Text in, text out:
+// the caller owns the files.
+#pragma once
+
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "tandemtune/core/scenario.hpp"
+
+namespace tandemtune {
+
+/// Applies the YAML document `text` on top of *scenario and validates the result. Returns "" on
+/// success; otherwise one line such as "line 4: follower.p_z: must be > 0 (got -1)" and leaves
+/// *scenario unchanged.
+std::string ApplyScenarioYaml(std::string_view text, Scenario* scenario);
+
+/// Sets one parameter from its text ("follower.p_z", "120"); the scenario is not re-validated as a
+/// whole (call Validate). Returns "" or "follower.p_z: must be > 0 (got -1)".
+std::string ApplyOverride(std::string_view key, std::string_view value, Scenario* scenario);
+
+/// The full scenario as YAML, every parameter with its unit as a comment. Reads back to the same
+/// values (ApplyScenarioYaml).
+std::string ScenarioToYaml(const Scenario& scenario);
+
+/// The scenario's identity: HashText of ScenarioToYaml, so the same values hash the same however
+/// the file that gave them was written.
+std::string ScenarioHash(const Scenario& scenario);
+
+/// The keys whose values differ between two scenarios, in schema order.
+std::vector<std::string> DifferingKeys(const Scenario& a, const Scenario& b);
+
+}  // namespace tandemtune

@@ -1,0 +1,38 @@
+// The acceptance limits as constraints of tuning (docs/optimize.md, "The acceptance limits as
+// constraints"): a gain is an optimum only where it also meets the limits the verdict judges it by
+// (docs/model.md §12), so that no table, joint table or refinement hands over a gain the
+// validation would fail for a reason other than its error.
+#pragma once
+
+#include "tandemtune/core/scenario.hpp"
+#include "tandemtune/core/simulator.hpp"
+#include "tandemtune/optimize/sweep.hpp"
+
+namespace tandemtune {
+
+/// The first acceptance limit a point's result shows it breaks, in the order they are checked
+/// (stability at hover, which the result does not show, is UnstableAtHover).
+enum class Breach {
+  kNone,
+  kSamples,  ///< a Monte Carlo sample whose run does not end ok
+  kGrowth,   ///< the nominal run's envelope grows beyond acceptance.max_growth
+};
+
+/// Whether the envelope of a run's error grows beyond acceptance.max_growth where that is judged:
+/// the last quarter's peak above 1 % of acceptance.max_error, so that round-off around a settled
+/// error is not growth (docs/model.md §12).
+bool EnvelopeGrows(const Metrics& metrics, const AcceptanceParams& limits);
+
+/// The limit an evaluated point breaks among those its result shows (samples, growth); kNone for a
+/// point that meets them and for a point with no result (its run not ok or its objective not
+/// finite: it is no candidate anyway). acceptance.max_error is not a constraint of tuning: the
+/// error is what tuning minimises, so a limit on it would only relabel the best gain there is; the
+/// validation judges it.
+Breach ResultBreach(const PointResult& point, const Scenario& scenario);
+
+/// Whether `scenario`'s closed loop is unstable at hover: its linearisation can be judged and has a
+/// growing mode (spectrum.hpp's LinearModes at kNeutralRate). A linearisation that cannot be judged
+/// is not a breach.
+bool UnstableAtHover(const Scenario& scenario);
+
+}  // namespace tandemtune

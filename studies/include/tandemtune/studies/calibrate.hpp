@@ -1,0 +1,134 @@
+// Calibration (docs/calibration.md): the scenario's unknown parameters fitted to measured data by
+// nonlinear least squares over the closed-loop simulator. Targets are sweep tables (a metric
+// against a gain at a mass), adaptation tables (the optimum gain per mass, which nests the
+// refinement) and time series (a flight log of named signals). Ceres' Levenberg–Marquardt works on
+// the parameters mapped to [0, 1] (linearly, or logarithmically for log-scaled ones), with central
+// differences of a fixed step there, from a deterministic multi-start design; the result carries
+// the residuals, the covariance (Ceres Covariance), the Jacobian's singular values and a profile of
+// the cost along each parameter.
+#pragma once
+
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "tandemtune/core/scenario.hpp"
+#include "tandemtune/engine/jobs.hpp"
+
+namespace tandemtune {
+
+/// `--param KEY=LO:HI[:log]`: a numeric scenario key, its bounds, and whether it moves on a log
+/// scale (then 0 < LO).
+struct CalibrationParam {
+  const ParameterInfo* param = nullptr;
+  double lower = 0.0, upper = 0.0;
+  bool log = false;
+};
+/// Parses "KEY=LO:HI" or "KEY=LO:HI:log"; "" or one line ("follower.p_q: no such parameter").
+std::string ParseCalibrationParam(std::string_view text, CalibrationParam* out);
+
+enum class TargetKind { kSweep, kTable, kTimeSeries };
+const char* ToString(TargetKind kind);  ///< "sweep", "table", "timeseries"
+
+/// One target: what it measures, its points, its weight. Residual k is
+/// √weight · (simulated − measured) / scale, scale 0.01 m for lengths (so residuals read in cm),
+/// 1 for gains [their unit], 0.1 N for forces, 0.01 rad for angles, 1 otherwise.
+struct CalibrationTarget {
+  TargetKind kind = TargetKind::kSweep;
+  std::string file;
+  double weight = 1.0;
+  // kSweep: the metric (the scenario's tuning.metric) at (mass, gain) [m]; kTable: the optimum gain
+  // at each mass; kTimeSeries: signal values at times t.
+  std::vector<double> mass, gain, value;
+  const ParameterInfo* gain_param = nullptr;  ///< the swept or tuned gain (follower.p_z)
+  std::vector<double> t;                      ///< kTimeSeries [s]
+  std::vector<std::string> signals;           ///< kTimeSeries: the columns, as simulate names them
+  std::vector<std::vector<double>> series;    ///< kTimeSeries: series[signal][i] at t[i]
+  std::vector<double> signal_scale;           ///< kTimeSeries: per signal
+  double scale = 0.01;                        ///< kSweep, kTable
+  std::size_t Residuals() const;
+};
+
+/// Parses a target file of `kind`: the columns `sweep` or `table` writes, the article's
+/// `pz_rpm_per_N,err_cm` (at the scenario's mass) or `mass_kg,pz_opt_rpm_per_N`, or a time series
+/// (t_s and any of simulate's columns) covering the scenario's horizon. "" or one line naming the
+/// file and what is wrong.
+std::string ParseCalibrationTarget(TargetKind kind, const std::string& file, std::string_view text,
+                                   double weight, const Scenario& scenario, CalibrationTarget* out);
+
+/// A target's weight [-]: the weights count relative to the largest (a single target's weight does
+/// not change the estimate), inside [kMinTargetWeight, kMaxTargetWeight].
+inline constexpr double kMinTargetWeight = 1e-6;
+inline constexpr double kMaxTargetWeight = 1e6;
+/// "" or what is wrong with a weight, without its name: "must be a number in [1e-06, 1e+06] (got
+/// 0)".
+std::string CheckCalibrationWeight(double weight);
+
+/// The largest measured value a target may hold, in its unit [m, N, rad, the gain's unit, …]:
+/// larger ones are no measurement of this system, and their squares would overflow the cost.
+inline constexpr double kMaxMeasuredMagnitude = 1e6;
+
+struct CalibrationOptions {
+  std::vector<CalibrationParam> params;
+  std::vector<CalibrationTarget> targets;
+  int starts = 4;                   ///< the scenario's values, then a Halton design over the box
+  int max_iterations = 50;          ///< Levenberg–Marquardt iterations per start
+  double step = 1e-3;               ///< central-difference step in the [0, 1] coordinates
+  std::vector<double> table_gains;  ///< kTable: the grid of the nested optimum
+  RefineOptions refine;             ///< kTable: its refinement
+  int profile_points = 11;          ///< per parameter, across its bounds
+
+  /// "" when the search's settings are valid, else "starts: must be 1 to 64 (got 0)" and the like,
+  /// naming the field (starts, max_iterations, step).
+  std::string ValidateSearch() const;
+};
+
+/// An evaluation at the estimate that gave no value: its residual is a fixed penalty in the search,
+/// and it is left out of the RMS, the residual variance and the standard errors.
+struct CalibrationFailure {
+  std::size_t target = 0;  ///< index into CalibrationOptions::targets
+  std::size_t point = 0;   ///< the point of a sweep or table target; 0 for a time series (its run)
+  std::string why;         ///< "its run ends diverged", "no optimum (failed)", …
+};
+
+struct CalibrationResult {
+  std::string error;  ///< "" or one line
+  bool interrupted = false;
+  Scenario calibrated;
+  std::vector<double> start, estimate;  ///< the best start and the estimate [their units]
+  std::vector<double> standard_error;   ///< from the covariance, scaled by the residual variance;
+                                        ///< NaN when `uncertainty` says why there are none
+  std::string uncertainty;              ///< "" or why the data give no standard errors
+  std::vector<CalibrationFailure> failures;  ///< at the estimate
+  std::vector<std::vector<double>> correlation;
+  std::vector<double> singular_values;  ///< of the Jacobian w.r.t. ln x (x ≠ 0) or x
+  std::vector<std::vector<double>> singular_vectors;  ///< right singular vectors, columns
+  std::vector<std::string> identifiability;           ///< one line per finding
+  double cost = 0.0;                                  ///< ½ Σ r² at the estimate
+  double initial_cost = 0.0;                          ///< ½ Σ r² at the scenario's values
+  std::vector<double> residuals;                      ///< at the estimate, all targets in order
+  std::vector<double> per_target_rms;  ///< RMS of each target's (simulated − measured) [unit]
+  std::vector<std::vector<double>> simulated;  ///< per target, the simulated values at its points
+  std::vector<std::vector<double>> profile_x, profile_cost;  ///< per parameter
+  int evaluations = 0, iterations = 0;
+  std::vector<double> start_costs;  ///< the final cost from each start
+  std::string termination;
+};
+
+/// Runs the calibration of `base`; never throws.
+CalibrationResult Calibrate(const Scenario& base, const CalibrationOptions& options,
+                            const JobContext& context);
+
+/// residuals.csv: target, file, point, time or mass, gain or signal, measured, simulated, residual.
+std::string ResidualsCsv(const CalibrationOptions& options, const CalibrationResult& result);
+/// profile.csv: param, value, cost.
+std::string ProfileCsv(const CalibrationOptions& options, const CalibrationResult& result);
+/// report.md: the parameters with standard errors (or why there are none), correlations,
+/// identifiability, every failed evaluation, residuals per target and the profile, with the figures
+/// `figures` names (may be empty; `figures_problem` says why none were drawn).
+std::string CalibrationReport(const Scenario& base, const CalibrationOptions& options,
+                              const CalibrationResult& result,
+                              const std::vector<std::string>& figures,
+                              const std::string& figures_problem = "");
+
+}  // namespace tandemtune

@@ -1,0 +1,84 @@
+// The figures of a run folder: the data they are drawn from (written by `run`, or by `plot` from a
+// model and a scenario), and scripts/plot.py, which draws them.
+#pragma once
+
+#include <span>
+#include <string>
+#include <vector>
+
+#include "tandemtune/core/scenario.hpp"
+#include "tandemtune/core/stop.hpp"
+#include "tandemtune/engine/file_io.hpp"
+#include "tandemtune/fit/schedule_model.hpp"
+
+namespace tandemtune {
+
+/// The figures scripts/plot.py draws into `figures/`, each as .png and .svg.
+inline constexpr const char* kFigureNames[] = {
+    "err_vs_pz", "pz_opt_vs_mass", "membership",     "trajectories",     "waveforms",
+    "heatmap",   "robust_fan",     "robust_optimum", "robust_validation"};
+
+/// The figures scripts/study_plot.py draws into a study's `figures/`, each as .png and .svg.
+inline constexpr const char* kStudyFigureNames[] = {"stability_map", "err_vs_pz", "optimum_vs_mass",
+                                                    "waveforms"};
+/// The figures scripts/calibration_plot.py draws into a calibration's `figures/`, each as .png and
+/// .svg.
+inline constexpr const char* kCalibrationFigureNames[] = {"profile", "fit"};
+/// The figure scripts/tune_plot.py draws into a tune-schedule folder's `figures/`.
+inline constexpr const char* kTuneFigureNames[] = {"comparison"};
+
+/// Adds every figure file of a folder to `plan` as an output: by default plot.py's, else `names`'.
+/// Each is then a regular file or absent, and no input, before any work (file_io.hpp).
+void AddFigureOutputs(IoPlan& plan, const std::string& label, const std::string& dir);
+void AddFigureOutputs(IoPlan& plan, const std::string& label, const std::string& dir,
+                      std::span<const char* const> names);
+
+/// What the figures need beyond sweep.csv and table.csv: the scenario of the runs, the model, and
+/// the fixed gain the waveforms compare with [the gain's unit].
+struct FigureData {
+  const Scenario* scenario = nullptr;
+  const ScheduleModel* model = nullptr;
+  double fixed = 200.0;
+  /// A schedule of several gains whose first is *model, or null: its further gains are flown
+  /// with the schedule in every time series (at the scenario's values with the fixed gain), and
+  /// plot.json names their sweep columns ("further_gains") so that the figures over the gain take,
+  /// at each (value, gain), the best over them.
+  const ScheduleSet* set = nullptr;
+};
+
+/// The values of the waveform figures: the article's (4, 4.5, 5 kg) when the model's domain ends at
+/// 5, else half, three quarters and all of its upper end.
+std::vector<double> WaveformMasses(const ScheduleModel& model);
+
+/// The plan of drawing a folder's figures (`label` names the folder in messages): its inputs,
+/// the figures, and with `data` the figure data written first. "" or what is missing
+/// ("<dir> has no table.csv").
+std::string PlanFigures(const std::string& dir, const std::string& label, const FigureData* data,
+                        IoPlan* plan);
+
+/// The files WriteFigureData writes (names inside the folder).
+std::vector<std::string> FigureDataFiles(const FigureData& data);
+
+/// Writes, atomically: schedule_curve.csv (the schedule against its input, with P* when it
+/// schedules follower.p_z on payload.mass), membership.csv, the time series of the waveform values
+/// with the fixed gain and the schedule (timeseries_<v>kg_<kind>.csv, timeseries_<v>_<kind>.csv
+/// for another variable), plot.json (what the figures' labels say and which columns hold what:
+/// the tuning metric, the two axes, whether this is the article's run) and, for the article's own
+/// run only (its scenario, P_Z scheduled on the payload mass), its Tables 1–3
+/// (article_table*.csv). With Monte Carlo, robust_fan.csv: Err_z against time at the heaviest
+/// waveform value with the schedule, nominal and the samples' 5, 25, 50, 75 and 95 % quantiles
+/// (each sample's schedule at the mass it is told). Returns "" or the disk's
+/// complaint; *stopped is set when `stop` ended a time series (nothing more is written then).
+std::string WriteFigureData(const FigureData& data, const std::string& dir, StopToken stop,
+                            bool* stopped);
+
+/// The figures a plotting program drew into a folder, for the report.
+struct DrawnFigures {
+  std::vector<std::string> figures;  ///< "figures/err_vs_pz.png", … (each has an .svg beside it)
+  std::string matplotlib;            ///< the version that drew them
+  /// "" or why no figure was drawn (matplotlib missing, the script failed): the results stand,
+  /// the report says so.
+  std::string problem;
+};
+
+}  // namespace tandemtune

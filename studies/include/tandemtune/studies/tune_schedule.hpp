@@ -1,0 +1,124 @@
+// End-to-end schedule optimisation and the comparison of schedule forms (docs/optimize.md, "Tuning
+// the schedule itself"). The two-stage schedule (a table, then a fit) is the start; NLopt
+// (derivative-free, bounded) then moves the form's parameters to minimise the closed-loop objective
+// summed over the design masses, with no table in between. Both are then flown at held-out masses
+// and compared with the per-mass optimum there.
+#pragma once
+
+#include <functional>
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "tandemtune/engine/jobs.hpp"
+#include "tandemtune/fit/schedule_model.hpp"
+#include "tandemtune/optimize/refine.hpp"
+
+namespace tandemtune {
+
+/// The closed-loop objective of a schedule of `gain`: at each mass, one point (its Monte Carlo
+/// samples flying the schedule at the mass each is told, docs/robust.md).
+struct ScheduleObjective {
+  Scenario base;
+  const ParameterInfo* gain = nullptr;
+  std::vector<double> masses;  ///< [kg]
+};
+
+/// The objective at each mass [m, or m·s]: +inf where the run is not ok or the schedule's gain is
+/// not a valid value of `gain`. Sets *stopped (and returns early) when `stop` asks.
+std::vector<double> EvaluateSchedule(const ScheduleObjective& objective,
+                                     const ScheduleModel& schedule, int threads, StopToken stop,
+                                     bool* stopped);
+
+struct DirectTuneOptions {
+  int max_evals = 400;     ///< evaluations of the summed objective (each one run per mass)
+  double xtol_rel = 1e-4;  ///< NLopt's relative tolerance on the parameters
+  /// The parameters' scale [the gain's unit] (form_fit.hpp's FormParameters are all in it): each
+  /// moves within ± scale of its start, with a first step of scale / 20.
+  double scale = 100.0;
+  int threads = 1;
+  StopToken stop;
+  std::function<void(int evals, double best)> on_eval;  ///< after each evaluation
+};
+
+struct DirectTuneResult {
+  ScheduleModel model;  ///< the best schedule found (the start when nothing was better)
+  double start = std::numeric_limits<double>::infinity();  ///< Σ objective of the start
+  double best = std::numeric_limits<double>::infinity();   ///< Σ objective of `model`, ≤ start
+  std::vector<double> start_per_mass, best_per_mass;
+  int evals = 0;
+  std::string nlopt_result;  ///< "XTOL_REACHED", "MAXEVAL_REACHED", …
+  bool stopped = false;      ///< interrupted: no result
+};
+
+/// Minimises Σ_m objective(m, schedule(m)) over the schedule's FormParameters from `start`
+/// (LN_SBPLX, bounded); never worse than the start, deterministic.
+DirectTuneResult TuneScheduleDirect(const ScheduleObjective& objective, const ScheduleModel& start,
+                                    const DirectTuneOptions& options);
+
+/// One row of the comparison: a form, two-stage or direct, on the design and the held-out masses.
+struct FormComparisonRow {
+  std::string form;   ///< "ts", "analytic", "poly:2", "lut:3"
+  std::string stage;  ///< "two-stage" or "direct"
+  int parameters = 0;
+  double design_sum = 0.0;         ///< Σ objective over the design masses [m]
+  std::vector<double> validation;  ///< objective at each validation mass [m]
+  double validation_median = 0.0;  ///< [m]
+  double median_ratio = 0.0;       ///< median over the validation masses of objective / optimum
+  double worst_ratio = 0.0;        ///< the largest such ratio
+  double worst_at = 0.0;           ///< where [kg]
+  int evals = 0;                   ///< direct: evaluations of the sum; two-stage: 0
+};
+
+/// The per-mass optimum at the validation masses (a table job over `gains`) and each schedule
+/// flown there: the rows' validation fields, given their design fields.
+struct ComparisonInputs {
+  ScheduleObjective validation;  ///< the held-out masses
+  std::vector<double> gains;     ///< the gain grid of the per-mass optimum
+  RefineOptions refine;
+};
+struct ValidationOptima {
+  std::vector<double> masses, gain_opt, err_opt;
+  std::vector<RowStatus> status;
+  std::string error;  ///< "" or why the held-out masses and gains make no table grid
+  bool interrupted = false;
+};
+ValidationOptima FindValidationOptima(const ComparisonInputs& inputs, const JobContext& context);
+
+/// What makes a comparison mean less than it says, one line each: design or held-out masses outside
+/// the table's masses (the two-stage schedule extrapolates there), a gain grid that misses the
+/// table's optima, and, with `optima`, each held-out optimum at an end of the grid (the grid cannot
+/// contain it: a ratio below 1 is against a bound, not the optimum). `gain` names the grid's unit.
+std::vector<std::string> ComparisonWarnings(const std::vector<double>& table_masses,
+                                            const std::vector<double>& table_gains,
+                                            const ComparisonInputs& inputs,
+                                            const std::vector<double>& design_masses,
+                                            const ParameterInfo& gain,
+                                            const ValidationOptima* optima);
+/// Fills `row`'s validation fields from the schedule's objective at the validation masses.
+void CompareWithOptima(const std::vector<double>& objective, const ValidationOptima& optima,
+                       FormComparisonRow* row);
+
+/// The form to fly (docs/optimize.md, "Which form to fly"): among the rows with a finite objective
+/// at every held-out mass, those within `max_error` (acceptance.max_error) at all of them if any
+/// are, the one with the smallest worst ratio to the optimum; a row within 2 % of that worst ratio
+/// with fewer parameters is preferred (fewest first), as it generalises with less to fit.
+struct FormRecommendation {
+  std::size_t row = 0;            ///< into the rows; rows.size() when none has a finite objective
+  bool within_max_error = false;  ///< the recommended row meets max_error at every held-out mass
+  double worst = 0.0;             ///< its largest objective over the held-out masses [m, or m·s]
+  std::string why;                ///< one sentence, in the rows' own numbers
+};
+FormRecommendation RecommendForm(const std::vector<FormComparisonRow>& rows, double max_error,
+                                 MetricKind metric);
+
+/// validation.csv: per row and held-out mass, the schedule's objective and the optimum's.
+std::string ComparisonValidationCsv(const std::vector<FormComparisonRow>& rows,
+                                    const ValidationOptima& optima);
+
+/// comparison.csv: one row per form and stage.
+std::string ComparisonCsv(const std::vector<FormComparisonRow>& rows);
+/// The markdown table of the rows (objectives in mm, or mm·s for the IAE), with a heading line.
+std::string ComparisonMarkdown(const std::vector<FormComparisonRow>& rows, MetricKind metric);
+
+}  // namespace tandemtune

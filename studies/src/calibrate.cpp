@@ -1,0 +1,920 @@
+#include "tandemtune/studies/calibrate.hpp"
+
+#include <ceres/ceres.h>
+#include <fmt/format.h>
+
+#include <Eigen/Dense>
+#include <algorithm>
+#include <charconv>
+#include <cmath>
+#include <limits>
+
+#include "tandemtune/core/simulator.hpp"
+#include "tandemtune/core/text.hpp"
+#include "tandemtune/core/uncertainty.hpp"
+#include "tandemtune/engine/csv_tables.hpp"
+#include "tandemtune/optimize/sweep.hpp"
+#include "tandemtune/optimize/table.hpp"
+
+namespace tandemtune {
+namespace {
+
+// A run that fails, or a gain the refinement cannot find, counts as 1 m (or 100 of the gain's unit)
+// off: finite, so that Levenberg–Marquardt can back away from it.
+constexpr double kFailedResidual = 100.0;
+
+std::string ParseNumber(std::string_view text, double* v) {
+  const auto [ptr, ec] = std::from_chars(text.data(), text.data() + text.size(), *v);
+  if (text.empty() || ec != std::errc() || ptr != text.data() + text.size() || !std::isfinite(*v)) {
+    return fmt::format("expected a number, got '{}'", Echo(text));
+  }
+  return {};
+}
+
+// The unit scale of a residual: lengths in cm, forces in 0.1 N, angles in 0.01 rad.
+double UnitScale(std::string_view unit) {
+  if (unit == "m") return 0.01;
+  if (unit == "N") return 0.1;
+  if (unit == "rad") return 0.01;
+  return 1.0;
+}
+
+// The Halton sequence's radical inverse of `index` in `base`.
+double RadicalInverse(unsigned index, unsigned base) {
+  double f = 1.0, r = 0.0;
+  for (; index > 0; index /= base) {
+    f /= base;
+    r += f * static_cast<double>(index % base);
+  }
+  return r;
+}
+
+// [0, 1] ↔ the parameter's value.
+double ToValue(const CalibrationParam& p, double z) {
+  z = std::clamp(z, 0.0, 1.0);
+  if (p.log) return p.lower * std::pow(p.upper / p.lower, z);
+  return p.lower + z * (p.upper - p.lower);
+}
+double ToUnit(const CalibrationParam& p, double x) {
+  x = std::clamp(x, p.lower, p.upper);
+  if (p.log) return std::log(x / p.lower) / std::log(p.upper / p.lower);
+  return (x - p.lower) / (p.upper - p.lower);
+}
+double DValueDUnit(const CalibrationParam& p, double z) {
+  return p.log ? ToValue(p, z) * std::log(p.upper / p.lower) : p.upper - p.lower;
+}
+
+// Collects the named signals at every output sample.
+class SignalRecorder final : public SampleObserver {
+ public:
+  SignalRecorder(const Model& model, const std::vector<std::size_t>& columns)
+      : series(columns.size()),
+        model_(model),
+        columns_(columns),
+        values_(model.layout->signals().size()) {}
+  void OnSample(std::size_t /*k*/, double t, std::span<const double> x) override {
+    EvaluateSignals(model_, x, values_);
+    times.push_back(t);
+    for (std::size_t c = 0; c < columns_.size(); ++c) series[c].push_back(values_[columns_[c]]);
+  }
+  void Restart() override {
+    times.clear();
+    for (std::vector<double>& s : series) s.clear();
+  }
+  std::vector<double> times;
+  std::vector<std::vector<double>> series;
+
+ private:
+  const Model& model_;
+  const std::vector<std::size_t>& columns_;
+  std::vector<double> values_;
+};
+
+double Interpolate(const std::vector<double>& t, const std::vector<double>& y, double at) {
+  if (t.empty()) return std::numeric_limits<double>::quiet_NaN();
+  if (at <= t.front()) return y.front();
+  if (at >= t.back()) return y.back();
+  const auto it = std::upper_bound(t.begin(), t.end(), at);
+  const std::size_t j = static_cast<std::size_t>(it - t.begin());
+  const double w = (at - t[j - 1]) / (t[j] - t[j - 1]);
+  return y[j - 1] + w * (y[j] - y[j - 1]);
+}
+
+// Everything one evaluation needs; counts evaluations.
+struct Evaluator {
+  const Scenario* base;
+  const CalibrationOptions* options;
+  const JobContext* context;
+  double max_weight = 1.0;  ///< the targets' weights count relative to the largest
+  int evaluations = 0;
+  bool stopped = false;
+
+  Scenario At(const std::vector<double>& z) const {
+    Scenario s = *base;
+    for (std::size_t j = 0; j < options->params.size(); ++j) {
+      options->params[j].param->set(s, ToValue(options->params[j], z[j]));
+    }
+    return s;
+  }
+
+  // The residuals at z, all targets in order; `simulated` gets each target's simulated values,
+  // `failures` each failed evaluation (a point of a sweep or table target, or a whole time series).
+  std::vector<double> operator()(const std::vector<double>& z,
+                                 std::vector<std::vector<double>>* simulated = nullptr,
+                                 std::vector<CalibrationFailure>* failures = nullptr) {
+    ++evaluations;
+    const Scenario s = At(z);
+    std::vector<double> r;
+    std::vector<std::vector<double>> sims;
+    const std::string invalid = Validate(s);
+    for (std::size_t k = 0; k < options->targets.size(); ++k) {
+      const CalibrationTarget& target = options->targets[k];
+      std::vector<double> sim(target.kind == TargetKind::kTimeSeries
+                                  ? target.t.size() * target.signals.size()
+                                  : target.value.size(),
+                              std::numeric_limits<double>::quiet_NaN());
+      std::vector<std::string> why(target.kind == TargetKind::kTimeSeries ? 1 : sim.size());
+      if (!invalid.empty()) {
+        std::fill(why.begin(), why.end(), "the scenario is invalid there: " + invalid);
+      } else if (!stopped) {
+        Simulated(s, target, &sim, &why);
+      }
+      if (failures != nullptr) {
+        for (std::size_t i = 0; i < why.size(); ++i) {
+          if (!why[i].empty()) failures->push_back({k, i, why[i]});
+        }
+      }
+      const double w = std::sqrt(target.weight / max_weight);
+      if (target.kind == TargetKind::kTimeSeries) {
+        for (std::size_t c = 0; c < target.signals.size(); ++c) {
+          for (std::size_t i = 0; i < target.t.size(); ++i) {
+            const double v = sim[c * target.t.size() + i];
+            r.push_back(std::isfinite(v) ? w * (v - target.series[c][i]) / target.signal_scale[c]
+                                         : w * kFailedResidual);
+          }
+        }
+      } else {
+        for (std::size_t i = 0; i < target.value.size(); ++i) {
+          r.push_back(std::isfinite(sim[i]) ? w * (sim[i] - target.value[i]) / target.scale
+                                            : w * kFailedResidual);
+        }
+      }
+      sims.push_back(std::move(sim));
+    }
+    if (simulated != nullptr) *simulated = std::move(sims);
+    return r;
+  }
+
+  // Fills *sim; why[i] says why point i (a time series: why[0], the run) has no value.
+  void Simulated(const Scenario& s, const CalibrationTarget& target, std::vector<double>* sim,
+                 std::vector<std::string>* why) {
+    const ParameterInfo& mass = *FindParameter("payload.mass");
+    if (target.kind == TargetKind::kSweep) {
+      std::vector<Scenario> runs;
+      for (std::size_t i = 0; i < target.mass.size(); ++i) {
+        Scenario run = s;
+        mass.set(run, target.mass[i]);
+        target.gain_param->set(run, target.gain[i]);
+        runs.push_back(run);
+      }
+      std::vector<PointResult> results(runs.size());
+      SweepOptions o;
+      o.threads = context->threads;
+      o.stop = context->stop;
+      if (RunScenarios(runs, results, o).cancelled) stopped = true;
+      for (std::size_t i = 0; i < results.size(); ++i) {
+        if (std::isfinite(results[i].objective)) {
+          (*sim)[i] = results[i].objective;
+        } else {
+          (*why)[i] = fmt::format("its run ends {}", ToString(results[i].status));
+        }
+      }
+    } else if (target.kind == TargetKind::kTable) {
+      GridJob job{s, {}};
+      if (std::string p = MakeTableGrid(mass, target.mass, *target.gain_param, options->table_gains,
+                                        &job.grid, Field("table_gains"));
+          !p.empty()) {
+        std::fill(why->begin(), why->end(), "no table grid: " + p);
+        return;
+      }
+      MemoryStore store;
+      JobContext quiet = *context;
+      quiet.progress = nullptr;
+      const TableJobResult t = RunTableJob(job, options->refine, store, quiet);
+      if (t.summary.interrupted) {
+        stopped = true;
+        return;
+      }
+      for (std::size_t i = 0; i < t.rows.size(); ++i) {
+        if (HasOptimum(t.rows[i].status)) {
+          (*sim)[i] = t.rows[i].gain_opt;
+        } else {
+          (*why)[i] = fmt::format("no optimum ({})", ToString(t.rows[i].status));
+        }
+      }
+    } else {
+      // A flight log is one realisation: with Monte Carlo, sample 0 of the seed (its model error
+      // and disturbances), else the nominal model.
+      const Model model = IsMonteCarlo(s) ? BuildSampleModel(s, DrawSample(s, 0)) : BuildModel(s);
+      std::vector<std::size_t> columns;
+      for (const std::string& name : target.signals) {
+        columns.push_back(model.layout->FindSignal(name));
+      }
+      SignalRecorder recorder(model, columns);
+      Workspace workspace;
+      const RunResult run = Simulate(model, s.simulation, workspace, &recorder, context->stop);
+      if (run.status == RunStatus::kStopped) {
+        stopped = true;
+        return;
+      }
+      if (run.status != RunStatus::kOk) {
+        (*why)[0] =
+            fmt::format("its run ends {} at t = {:.3f} s", ToString(run.status), run.end_time);
+        return;
+      }
+      for (std::size_t c = 0; c < columns.size(); ++c) {
+        for (std::size_t i = 0; i < target.t.size(); ++i) {
+          (*sim)[c * target.t.size() + i] =
+              Interpolate(recorder.times, recorder.series[c], target.t[i]);
+        }
+      }
+    }
+  }
+};
+
+// The residuals and their central-difference Jacobian in the [0, 1] coordinates.
+class CalibrationCost final : public ceres::CostFunction {
+ public:
+  CalibrationCost(Evaluator* evaluate, int residuals, int params, double step)
+      : evaluate_(evaluate), step_(step) {
+    set_num_residuals(residuals);
+    mutable_parameter_block_sizes()->push_back(params);
+  }
+  bool Evaluate(double const* const* parameters, double* residuals,
+                double** jacobians) const override {
+    const std::size_t p = static_cast<std::size_t>(parameter_block_sizes()[0]);
+    const std::size_t m = static_cast<std::size_t>(num_residuals());
+    std::vector<double> z(parameters[0], parameters[0] + p);
+    const std::vector<double> r = (*evaluate_)(z);
+    if (evaluate_->stopped) return false;
+    std::copy(r.begin(), r.end(), residuals);
+    if (jacobians == nullptr || jacobians[0] == nullptr) return true;
+    return CentralDifferences(*evaluate_, z, m, step_, jacobians[0]);
+  }
+
+  // ∂r/∂z by central differences of `step`, one-sided at a bound, row-major m × p into `jacobian`;
+  // false when stopped.
+  static bool CentralDifferences(Evaluator& evaluate, const std::vector<double>& z, std::size_t m,
+                                 double step, double* jacobian) {
+    const std::size_t p = z.size();
+    for (std::size_t j = 0; j < p; ++j) {
+      std::vector<double> up = z, down = z;
+      up[j] = std::min(1.0, z[j] + step);
+      down[j] = std::max(0.0, z[j] - step);
+      const std::vector<double> ru = evaluate(up), rd = evaluate(down);
+      if (evaluate.stopped) return false;
+      for (std::size_t i = 0; i < m; ++i) jacobian[i * p + j] = (ru[i] - rd[i]) / (up[j] - down[j]);
+    }
+    return true;
+  }
+
+ private:
+  Evaluator* evaluate_;
+  double step_;
+};
+
+// Calls row(line number, cells) for each non-empty line after the header, in order; a line whose
+// cell count differs from the header's, or the first problem `row` returns, ends it.
+template <class Row>
+std::string ForEachRow(const std::vector<std::string_view>& lines, std::size_t columns,
+                       const std::string& name, Row row) {
+  for (std::size_t i = 1; i < lines.size(); ++i) {
+    if (lines[i].empty()) continue;
+    const std::vector<std::string_view> cells = CsvCells(lines[i]);
+    if (cells.size() != columns) {
+      return fmt::format("{}: line {}: has {} cells, the header {}", name, i + 1, cells.size(),
+                         columns);
+    }
+    if (std::string p = row(i + 1, cells); !p.empty()) return p;
+  }
+  return {};
+}
+
+double HalfSquares(const std::vector<double>& r) {
+  double s = 0.0;
+  for (double v : r) s += v * v;
+  return 0.5 * s;
+}
+
+}  // namespace
+
+const char* ToString(TargetKind kind) {
+  return kind == TargetKind::kSweep ? "sweep" : kind == TargetKind::kTable ? "table" : "timeseries";
+}
+
+std::size_t CalibrationTarget::Residuals() const {
+  return kind == TargetKind::kTimeSeries ? t.size() * signals.size() : value.size();
+}
+
+std::string ParseCalibrationParam(std::string_view text, CalibrationParam* out) {
+  const std::size_t eq = text.find('=');
+  if (eq == std::string_view::npos) {
+    return fmt::format("expected KEY=LO:HI or KEY=LO:HI:log (got '{}')", Echo(text));
+  }
+  const std::string_view key = text.substr(0, eq);
+  CalibrationParam p;
+  p.param = FindParameter(key);
+  if (p.param == nullptr) return fmt::format("{}: no such parameter", Echo(key));
+  if (p.param->type == ParamType::kChoice) {
+    return fmt::format("{}: is a choice, not a number to calibrate", key);
+  }
+  if (p.param->type == ParamType::kInteger) {
+    return fmt::format("{}: is a whole number, not a continuous parameter to calibrate", key);
+  }
+  std::vector<std::string_view> parts;
+  for (std::string_view rest = text.substr(eq + 1);;) {
+    const std::size_t colon = rest.find(':');
+    parts.push_back(rest.substr(0, colon));
+    if (colon == std::string_view::npos) break;
+    rest = rest.substr(colon + 1);
+  }
+  if (parts.size() < 2 || parts.size() > 3 || (parts.size() == 3 && parts[2] != "log")) {
+    return fmt::format("{}: expected LO:HI or LO:HI:log (got '{}')", key,
+                       Echo(text.substr(eq + 1)));
+  }
+  if (std::string e = ParseNumber(parts[0], &p.lower); !e.empty())
+    return fmt::format("{}: LO: {}", key, e);
+  if (std::string e = ParseNumber(parts[1], &p.upper); !e.empty())
+    return fmt::format("{}: HI: {}", key, e);
+  p.log = parts.size() == 3;
+  if (!(p.lower < p.upper)) {
+    return fmt::format("{}: LO must be below HI (got {} and {})", key, p.lower, p.upper);
+  }
+  for (const double v : {p.lower, p.upper}) {
+    if (std::string e = CheckValue(*p.param, v); !e.empty()) return fmt::format("{}: {}", key, e);
+  }
+  if (p.log && !(p.lower > 0.0))
+    return fmt::format("{}: a log scale needs LO > 0 (got {})", key, p.lower);
+  *out = p;
+  return {};
+}
+
+std::string ParseCalibrationTarget(TargetKind kind, const std::string& file, std::string_view text,
+                                   double weight, const Scenario& scenario,
+                                   CalibrationTarget* out) {
+  const std::string name = EchoPath(file);
+  if (std::string e = CheckCalibrationWeight(weight); !e.empty()) {
+    return fmt::format("{}: the weight {}", name, e);
+  }
+  CalibrationTarget t;
+  t.kind = kind;
+  t.file = file;
+  t.weight = weight;
+  const std::vector<std::string_view> lines = CsvLines(text);
+  if (lines.empty() || lines[0].empty()) return name + ": line 1: expected a header row";
+  const std::vector<std::string_view> header = CsvCells(lines[0]);
+  const auto column = [&](std::string_view wanted) {
+    for (std::size_t i = 0; i < header.size(); ++i) {
+      if (header[i] == wanted) return static_cast<long>(i);
+    }
+    return -1L;
+  };
+  if (kind == TargetKind::kTable) {
+    AdaptationTable table;
+    if (std::string p = ParseAdaptationTable(text, &table); !p.empty()) return name + ": " + p;
+    if (table.input->key != "payload.mass" || !table.more_outputs.empty()) {
+      return name + ": a table target is one gain's optimum over payload.mass";
+    }
+    t.mass = table.by;
+    t.value = table.gains;
+    t.gain_param = table.output;
+    t.scale = 1.0;
+    *out = std::move(t);
+    return {};
+  }
+  if (kind == TargetKind::kSweep) {
+    const long pz = column("pz_rpm_per_N");
+    const long cm = column("err_cm");
+    const std::string metric_column = "err_" + MetricColumnUnit(scenario.tuning.metric);
+    const long mass_col = column("mass_kg"), err = column(metric_column), status = column("status");
+    if (pz < 0 || (cm < 0 && (mass_col < 0 || err < 0))) {
+      return fmt::format(
+          "{}: line 1: expected the columns sweep writes (mass_kg,pz_rpm_per_N,{},status,…) or "
+          "the article's pz_rpm_per_N,err_cm",
+          name, metric_column);
+    }
+    t.gain_param = FindParameter("follower.p_z");
+    const std::string problem =
+        ForEachRow(lines, header.size(), name, [&](std::size_t line, const auto& cells) {
+          if (status >= 0 && cells[static_cast<std::size_t>(status)] != "ok") return std::string();
+          double m = scenario.payload.mass, g = 0.0, v = 0.0;
+          if (cm < 0) {
+            if (std::string p = CsvNumber(cells[static_cast<std::size_t>(mass_col)], &m);
+                !p.empty())
+              return fmt::format("{}: line {}: mass_kg: {}", name, line, p);
+          }
+          if (std::string p = CsvNumber(cells[static_cast<std::size_t>(pz)], &g); !p.empty())
+            return fmt::format("{}: line {}: pz_rpm_per_N: {}", name, line, p);
+          const long vc = cm >= 0 ? cm : err;
+          if (std::string p = CsvNumber(cells[static_cast<std::size_t>(vc)], &v); !p.empty())
+            return fmt::format("{}: line {}: {}: {}", name, line,
+                               header[static_cast<std::size_t>(vc)], p);
+          if (std::abs(v) > kMaxMeasuredMagnitude * (cm >= 0 ? 100.0 : 1.0)) {
+            return fmt::format("{}: line {}: {}: must be at most {:g} {} in magnitude (got {})",
+                               name, line, header[static_cast<std::size_t>(vc)],
+                               kMaxMeasuredMagnitude * (cm >= 0 ? 100.0 : 1.0),
+                               cm >= 0 ? "cm" : MetricUnit(scenario.tuning.metric), v);
+          }
+          if (std::string p = CheckValue(*FindParameter("payload.mass"), m); !p.empty())
+            return fmt::format("{}: line {}: mass_kg: {}", name, line, p);
+          if (std::string p = CheckValue(*t.gain_param, g); !p.empty())
+            return fmt::format("{}: line {}: pz_rpm_per_N: {}", name, line, p);
+          t.mass.push_back(m);
+          t.gain.push_back(g);
+          t.value.push_back(cm >= 0 ? v / 100.0 : v);
+          return std::string();
+        });
+    if (!problem.empty()) return problem;
+    if (t.value.empty()) return name + ": no usable row";
+    *out = std::move(t);
+    return {};
+  }
+  // A time series: t_s and any of the columns simulate writes.
+  const Model model = BuildModel(scenario);
+  const std::vector<SignalInfo>& signals = model.layout->signals();
+  if (header[0] != "t_s") return name + ": line 1: the first column must be t_s";
+  if (header.size() < 2) return name + ": line 1: no signal column besides t_s";
+  for (std::size_t c = 1; c < header.size(); ++c) {
+    const std::size_t index = model.layout->FindSignal(header[c]);
+    if (index >= signals.size()) {
+      return fmt::format(
+          "{}: line 1: '{}' is no signal of this coupling's time series (as err_z_m, leader_z_m, "
+          "follower_z_m, contact_force_z_N)",
+          name, Echo(header[c]));
+    }
+    t.signals.emplace_back(header[c]);
+    t.signal_scale.push_back(UnitScale(signals[index].unit));
+  }
+  t.series.resize(t.signals.size());
+  const std::string problem =
+      ForEachRow(lines, header.size(), name, [&](std::size_t line, const auto& cells) {
+        double time = 0.0;
+        if (std::string p = CsvNumber(cells[0], &time); !p.empty())
+          return fmt::format("{}: line {}: t_s: {}", name, line, p);
+        if (!t.t.empty() && !(time > t.t.back())) {
+          return fmt::format("{}: line {}: t_s must be strictly ascending ({} after {})", name,
+                             line, time, t.t.back());
+        }
+        t.t.push_back(time);
+        for (std::size_t c = 1; c < cells.size(); ++c) {
+          double v = 0.0;
+          if (std::string p = CsvNumber(cells[c], &v); !p.empty())
+            return fmt::format("{}: line {}: {}: {}", name, line, header[c], p);
+          if (std::abs(v) > kMaxMeasuredMagnitude) {
+            return fmt::format("{}: line {}: {}: must be at most {:g} {} in magnitude (got {})",
+                               name, line, header[c], kMaxMeasuredMagnitude,
+                               signals[model.layout->FindSignal(header[c])].unit, v);
+          }
+          t.series[c - 1].push_back(v);
+        }
+        return std::string();
+      });
+  if (!problem.empty()) return problem;
+  const double horizon = scenario.simulation.horizon, step = scenario.simulation.output_step;
+  if (t.t.size() < 2 || t.t.front() < -1e-12 || t.t.front() > step + 1e-12 ||
+      t.t.back() < horizon - step - 1e-12 || t.t.back() > horizon + 1e-12) {
+    return fmt::format(
+        "{}: covers {} to {} s, not the scenario's horizon 0 to {} s (set simulation.horizon to "
+        "the log's length)",
+        name, t.t.empty() ? 0.0 : t.t.front(), t.t.empty() ? 0.0 : t.t.back(), horizon);
+  }
+  *out = std::move(t);
+  return {};
+}
+
+std::string CheckCalibrationWeight(double weight) {
+  if (!(weight >= kMinTargetWeight && weight <= kMaxTargetWeight)) {
+    return fmt::format("must be a number in [{:g}, {:g}] (got {})", kMinTargetWeight,
+                       kMaxTargetWeight, weight);
+  }
+  return {};
+}
+
+std::string CalibrationOptions::ValidateSearch() const {
+  if (starts < 1 || starts > 64) {
+    return fmt::format("{}: must be 1 to 64 (got {})", Field("starts"), starts);
+  }
+  if (max_iterations < 1) {
+    return fmt::format("{}: must be >= 1 (got {})", Field("max_iterations"), max_iterations);
+  }
+  if (!(step > 0 && step < 0.1)) {
+    return fmt::format("{}: must lie in (0, 0.1) (got {})", Field("step"), step);
+  }
+  return "";
+}
+
+CalibrationResult Calibrate(const Scenario& base, const CalibrationOptions& options,
+                            const JobContext& context) {
+  CalibrationResult result;
+  const std::size_t p = options.params.size();
+  std::size_t m = 0;
+  for (const CalibrationTarget& t : options.targets) m += t.Residuals();
+  if (p == 0 || m == 0) {
+    result.error = Field(p == 0 ? "param" : "target") + ": give at least one";
+    return result;
+  }
+  Evaluator evaluate{&base, &options, &context};
+  for (const CalibrationTarget& t : options.targets) {
+    if (std::string e = CheckCalibrationWeight(t.weight); !e.empty()) {
+      result.error = fmt::format("{}: the weight {}", EchoPath(t.file), e);
+      return result;
+    }
+    // A table target's nested grid is refused before any evaluation, not by every one of them.
+    if (t.kind == TargetKind::kTable) {
+      SweepGrid grid;
+      if (std::string e = MakeTableGrid(*FindParameter("payload.mass"), t.mass, *t.gain_param,
+                                        options.table_gains, &grid, Field("table_gains"));
+          !e.empty()) {
+        result.error = e;
+        return result;
+      }
+    }
+  }
+  evaluate.max_weight = 0.0;
+  for (const CalibrationTarget& t : options.targets)
+    evaluate.max_weight = std::max(evaluate.max_weight, t.weight);
+  std::vector<double> z0(p);
+  for (std::size_t j = 0; j < p; ++j) {
+    z0[j] = ToUnit(options.params[j], options.params[j].param->get(base));
+  }
+  result.initial_cost = HalfSquares(evaluate(z0));
+  static const unsigned kPrimes[] = {2, 3, 5, 7, 11, 13, 17, 19, 23, 29, 31, 37};
+  std::vector<double> best_z = z0;
+  double best = std::numeric_limits<double>::infinity();
+  std::vector<double> best_start;
+  if (context.progress != nullptr) {
+    context.progress->Begin("calibrate", static_cast<std::size_t>(options.starts), 0, "starts");
+  }
+  for (int k = 0; k < options.starts; ++k) {
+    std::vector<double> z = z0;
+    if (k > 0) {
+      for (std::size_t j = 0; j < p; ++j) {
+        z[j] = RadicalInverse(static_cast<unsigned>(k), kPrimes[j % 12]);
+      }
+    }
+    const std::vector<double> start = z;
+    ceres::Problem problem;
+    problem.AddResidualBlock(
+        new CalibrationCost(&evaluate, static_cast<int>(m), static_cast<int>(p), options.step),
+        nullptr, z.data());
+    for (std::size_t j = 0; j < p; ++j) {
+      problem.SetParameterLowerBound(z.data(), static_cast<int>(j), 0.0);
+      problem.SetParameterUpperBound(z.data(), static_cast<int>(j), 1.0);
+    }
+    ceres::Solver::Options solver;
+    solver.linear_solver_type = ceres::DENSE_QR;
+    solver.max_num_iterations = options.max_iterations;
+    solver.function_tolerance = 1e-10;
+    solver.parameter_tolerance = 1e-10;
+    solver.gradient_tolerance = 1e-12;
+    solver.num_threads = 1;
+    solver.logging_type = ceres::SILENT;
+    ceres::Solver::Summary summary;
+    ceres::Solve(solver, &problem, &summary);
+    if (evaluate.stopped) {
+      result.interrupted = true;
+      if (context.progress != nullptr) context.progress->End();
+      return result;
+    }
+    std::vector<std::vector<double>> simulated;
+    std::vector<CalibrationFailure> failures;
+    std::vector<double> residuals = evaluate(z, &simulated, &failures);
+    const double cost = HalfSquares(residuals);
+    result.start_costs.push_back(cost);
+    if (std::isfinite(cost) && cost < best) {  // a start whose cost overflows is never the best
+      best = cost;
+      best_z = z;
+      result.residuals = std::move(residuals);
+      result.simulated = std::move(simulated);
+      result.failures = std::move(failures);
+      best_start = start;
+      result.iterations = static_cast<int>(summary.iterations.size());
+      result.termination = ceres::TerminationTypeToString(summary.termination_type);
+    }
+    if (context.progress != nullptr) context.progress->Advance();
+  }
+  if (context.progress != nullptr) context.progress->End();
+  if (!std::isfinite(best)) {
+    result.error = fmt::format(
+        "calibrate: no start reaches a finite cost (final costs {}): the residuals overflow; "
+        "every measured value and weight must be of its unit's size",
+        fmt::join(result.start_costs, ", "));
+    return result;
+  }
+  // At the estimate: the residuals, the Jacobian, its SVD and the covariance.
+  result.cost = best;
+  result.calibrated = evaluate.At(best_z);
+  for (std::size_t j = 0; j < p; ++j) {
+    result.estimate.push_back(ToValue(options.params[j], best_z[j]));
+    result.start.push_back(ToValue(options.params[j], best_start[j]));
+  }
+  // The statistics leave the failed evaluations out: their residuals are the fixed penalty that
+  // lets Levenberg–Marquardt back away, not a measurement's misfit.
+  std::vector<bool> failed(m, false);
+  {
+    std::vector<std::size_t> first(options.targets.size(), 0);
+    for (std::size_t k = 1; k < options.targets.size(); ++k)
+      first[k] = first[k - 1] + options.targets[k - 1].Residuals();
+    for (const CalibrationFailure& f : result.failures) {
+      const CalibrationTarget& t = options.targets[f.target];
+      if (t.kind == TargetKind::kTimeSeries) {  // the run failed: every sample of every signal
+        std::fill(failed.begin() + static_cast<long>(first[f.target]),
+                  failed.begin() + static_cast<long>(first[f.target] + t.Residuals()), true);
+      } else {
+        failed[first[f.target] + f.point] = true;
+      }
+    }
+  }
+  const std::size_t m_used =
+      static_cast<std::size_t>(std::count(failed.begin(), failed.end(), false));
+  double cost_used = 0.0;
+  std::size_t offset = 0;
+  for (const CalibrationTarget& t : options.targets) {
+    const std::size_t n = t.Residuals();
+    double s = 0.0;
+    std::size_t used = 0;
+    for (std::size_t i = 0; i < n; ++i) {
+      if (failed[offset + i]) continue;
+      const double scale =
+          t.kind == TargetKind::kTimeSeries ? t.signal_scale[i / t.t.size()] : t.scale;
+      const double r = result.residuals[offset + i];
+      const double d = r * scale / std::sqrt(t.weight / evaluate.max_weight);
+      s += d * d;
+      cost_used += 0.5 * r * r;
+      ++used;
+    }
+    result.per_target_rms.push_back(used > 0 ? std::sqrt(s / static_cast<double>(used))
+                                             : std::numeric_limits<double>::quiet_NaN());
+    offset += n;
+  }
+  std::vector<double> jac(m * p);
+  if (!CalibrationCost::CentralDifferences(evaluate, best_z, m, options.step, jac.data())) {
+    result.interrupted = true;
+    return result;
+  }
+  Eigen::MatrixXd j_rel(m, p);  // ∂r/∂ln x (∂r/∂x where x = 0)
+  for (std::size_t j = 0; j < p; ++j) {
+    const double x = result.estimate[j];
+    const double dxdz = DValueDUnit(options.params[j], best_z[j]);
+    for (std::size_t i = 0; i < m; ++i) {
+      j_rel(static_cast<Eigen::Index>(i), static_cast<Eigen::Index>(j)) =
+          jac[i * p + j] / dxdz * (x != 0.0 ? std::abs(x) : 1.0);
+    }
+  }
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(j_rel, Eigen::ComputeThinV);
+  for (Eigen::Index k = 0; k < svd.singularValues().size(); ++k) {
+    result.singular_values.push_back(svd.singularValues()(k));
+    std::vector<double> v;
+    for (std::size_t j = 0; j < p; ++j) v.push_back(svd.matrixV()(static_cast<Eigen::Index>(j), k));
+    result.singular_vectors.push_back(v);
+  }
+  // Ceres' covariance of the [0, 1] coordinates, scaled by the residual variance s² = 2 cost /
+  // (m − p), mapped to the parameters' units.
+  {
+    ceres::Problem problem;
+    problem.AddResidualBlock(
+        new CalibrationCost(&evaluate, static_cast<int>(m), static_cast<int>(p), options.step),
+        nullptr, best_z.data());
+    ceres::Covariance::Options co;
+    co.algorithm_type = ceres::DENSE_SVD;
+    co.null_space_rank = -1;
+    co.min_reciprocal_condition_number = 1e-14;
+    ceres::Covariance covariance(co);
+    std::vector<std::pair<const double*, const double*>> blocks = {{best_z.data(), best_z.data()}};
+    std::vector<double> c(p * p, std::numeric_limits<double>::quiet_NaN());
+    if (covariance.Compute(blocks, &problem))
+      covariance.GetCovarianceBlock(best_z.data(), best_z.data(), c.data());
+    // No standard error the data cannot give: without more residuals than parameters there is no
+    // noise level to scale by, and at an exact fit (cost 0) the scale is 0, not a certainty.
+    const bool computed = std::isfinite(c[0]);
+    if (m_used <= p) {
+      result.uncertainty = fmt::format(
+          "no standard errors: {} usable residual{} for {} parameter{}, no degree of freedom is "
+          "left to estimate the noise from",
+          m_used, m_used == 1 ? "" : "s", p, p == 1 ? "" : "s");
+    } else if (!(cost_used > 0.0)) {
+      result.uncertainty =
+          "no standard errors: the fit is exact (cost 0), so the residuals give no noise level to "
+          "scale the covariance by";
+    } else if (!computed) {
+      result.uncertainty =
+          "no standard errors: the covariance cannot be computed (the Jacobian is rank-deficient)";
+    }
+    const double s2 = result.uncertainty.empty() ? 2.0 * cost_used / static_cast<double>(m_used - p)
+                                                 : std::numeric_limits<double>::quiet_NaN();
+    result.standard_error.resize(p);
+    result.correlation.assign(p, std::vector<double>(p));
+    for (std::size_t a = 0; a < p; ++a) {
+      const double da = DValueDUnit(options.params[a], best_z[a]);
+      result.standard_error[a] = std::isnan(s2) ? std::numeric_limits<double>::quiet_NaN()
+                                                : std::sqrt(std::max(0.0, c[a * p + a] * s2)) * da;
+      for (std::size_t b = 0; b < p; ++b) {
+        result.correlation[a][b] = c[a * p + b] / std::sqrt(c[a * p + a] * c[b * p + b]);
+      }
+    }
+  }
+  // What the data cannot tell apart.
+  const double top = result.singular_values.front();
+  for (std::size_t a = 0; a < p; ++a) {
+    if (j_rel.col(static_cast<Eigen::Index>(a)).norm() == 0.0) {
+      result.identifiability.push_back(
+          fmt::format("{} has no effect on these targets: it cannot be calibrated from them",
+                      options.params[a].param->key));
+    }
+    for (std::size_t b = a + 1; b < p; ++b) {
+      if (std::abs(result.correlation[a][b]) > 0.99) {
+        result.identifiability.push_back(fmt::format(
+            "{} and {} cannot be told apart by these data: their estimates are correlated {:.4f}",
+            options.params[a].param->key, options.params[b].param->key, result.correlation[a][b]));
+      }
+    }
+  }
+  const double weakest = result.singular_values.back();
+  if (top > 0.0 && weakest / top < 1e-3) {
+    const std::vector<double>& v = result.singular_vectors.back();
+    std::string direction;
+    for (std::size_t j = 0; j < p; ++j) {
+      if (std::abs(v[j]) > 0.1) {
+        direction += fmt::format("{}{:+.3f} ln {}", direction.empty() ? "" : " ", v[j],
+                                 options.params[j].param->key);
+      }
+    }
+    result.identifiability.push_back(fmt::format(
+        "the data determine the parameters only in combination: along {} the residuals change "
+        "only {:.1e} times as fast as along the best-determined direction (smallest / largest "
+        "singular value)",
+        direction, weakest / top));
+  }
+  if (result.identifiability.empty()) {
+    result.identifiability.push_back(fmt::format(
+        "every parameter is identifiable from these data: condition number {:.3g} of the "
+        "Jacobian in relative parameters",
+        weakest > 0 ? top / weakest : std::numeric_limits<double>::infinity()));
+  }
+  // The profile of the cost along each parameter, the others at the estimate.
+  for (std::size_t j = 0; j < p; ++j) {
+    std::vector<double> xs, costs;
+    for (int k = 0; k < options.profile_points; ++k) {
+      std::vector<double> z = best_z;
+      z[j] = options.profile_points == 1 ? best_z[j]
+                                         : static_cast<double>(k) / (options.profile_points - 1);
+      xs.push_back(ToValue(options.params[j], z[j]));
+      costs.push_back(HalfSquares(evaluate(z)));
+      if (evaluate.stopped) {
+        result.interrupted = true;
+        return result;
+      }
+    }
+    result.profile_x.push_back(xs);
+    result.profile_cost.push_back(costs);
+  }
+  result.evaluations = evaluate.evaluations;
+  return result;
+}
+
+std::string ResidualsCsv(const CalibrationOptions& options, const CalibrationResult& result) {
+  std::string out = "target,file,point,mass_kg_or_t_s,gain_or_signal,measured,simulated,residual\n";
+  std::size_t offset = 0;
+  for (std::size_t k = 0; k < options.targets.size(); ++k) {
+    const CalibrationTarget& t = options.targets[k];
+    const std::vector<double>& sim = result.simulated[k];
+    if (t.kind == TargetKind::kTimeSeries) {
+      for (std::size_t c = 0; c < t.signals.size(); ++c) {
+        for (std::size_t i = 0; i < t.t.size(); ++i) {
+          out += fmt::format("{},{},{},{},{},{},{},{}\n", ToString(t.kind), EchoPath(t.file), i,
+                             Cell(t.t[i]), t.signals[c], Cell(t.series[c][i]),
+                             Cell(sim[c * t.t.size() + i]), Cell(result.residuals[offset++]));
+        }
+      }
+    } else {
+      for (std::size_t i = 0; i < t.value.size(); ++i) {
+        out += fmt::format("{},{},{},{},{},{},{},{}\n", ToString(t.kind), EchoPath(t.file), i,
+                           Cell(t.mass[i]),
+                           t.kind == TargetKind::kSweep ? Cell(t.gain[i]) : t.gain_param->key,
+                           Cell(t.value[i]), Cell(sim[i]), Cell(result.residuals[offset++]));
+      }
+    }
+  }
+  return out;
+}
+
+std::string ProfileCsv(const CalibrationOptions& options, const CalibrationResult& result) {
+  std::string out = "param,value,cost\n";
+  for (std::size_t j = 0; j < result.profile_x.size(); ++j) {
+    for (std::size_t k = 0; k < result.profile_x[j].size(); ++k) {
+      out += fmt::format("{},{},{}\n", options.params[j].param->key, Cell(result.profile_x[j][k]),
+                         Cell(result.profile_cost[j][k]));
+    }
+  }
+  return out;
+}
+
+std::string CalibrationReport(const Scenario& base, const CalibrationOptions& options,
+                              const CalibrationResult& result,
+                              const std::vector<std::string>& figures,
+                              const std::string& figures_problem) {
+  std::string out = "# Calibration\n\n";
+  std::size_t m = 0;
+  for (const CalibrationTarget& t : options.targets) m += t.Residuals();
+  out += fmt::format(
+      "{} parameters from {} residuals of {} targets; Ceres Levenberg–Marquardt from {} starts "
+      "(the scenario's values, then a Halton design), central differences of step {} in the "
+      "parameters' [0, 1] coordinates. Cost ½Σr²: {:.6g} at the scenario's values, {:.6g} at the "
+      "estimate ({} iterations of the best start, {}; {} evaluations in all).\n\n",
+      options.params.size(), m, options.targets.size(), options.starts, options.step,
+      result.initial_cost, result.cost, result.iterations, result.termination, result.evaluations);
+  out += "Final cost of each start:";
+  for (double c : result.start_costs) out += fmt::format(" {:.6g}", c);
+  out += ".\n\n";
+  out +=
+      "## Estimates\n\n| parameter | unit | bounds | scenario's | estimate | standard error |\n"
+      "|---|---|---|---|---|---|\n";
+  for (std::size_t j = 0; j < options.params.size(); ++j) {
+    const CalibrationParam& p = options.params[j];
+    out += fmt::format(
+        "| {} | {} | [{}, {}]{} | {:.6g} | {:.6g} | {} |\n", p.param->key, p.param->unit, p.lower,
+        p.upper, p.log ? " log" : "", p.param->get(base), result.estimate[j],
+        std::isnan(result.standard_error[j]) ? std::string("none")
+                                             : fmt::format("{:.3g}", result.standard_error[j]));
+  }
+  out += result.uncertainty.empty()
+             ? std::string(
+                   "\nStandard errors: Ceres' covariance at the estimate, scaled by the residual "
+                   "variance 2·cost/(m − p) over the usable residuals; they assume independent "
+                   "residuals of equal variance.\n\n")
+             : fmt::format("\n**N{}.**\n\n", result.uncertainty.substr(1));
+  if (!result.failures.empty()) {
+    out += fmt::format(
+        "## Failed evaluations\n\n{} evaluation{} at the estimate gave no value. Each entered the "
+        "search as a fixed residual of {:g} (so that it can back away) and is left out of the RMS, "
+        "the residual variance and the standard errors.\n\n| target | file | point | why |\n"
+        "|---|---|---|---|\n",
+        result.failures.size(), result.failures.size() == 1 ? "" : "s", kFailedResidual);
+    for (const CalibrationFailure& f : result.failures) {
+      const CalibrationTarget& t = options.targets[f.target];
+      const std::string point = t.kind == TargetKind::kTimeSeries ? std::string("the whole log")
+                                : t.kind == TargetKind::kSweep
+                                    ? fmt::format("{} ({} kg, {} {})", f.point, t.mass[f.point],
+                                                  t.gain[f.point], t.gain_param->unit)
+                                    : fmt::format("{} ({} kg)", f.point, t.mass[f.point]);
+      out +=
+          fmt::format("| {} | {} | {} | {} |\n", ToString(t.kind), EchoPath(t.file), point, f.why);
+    }
+    out += "\n";
+  }
+  out += "## Correlations\n\n|  |";
+  for (const CalibrationParam& p : options.params) out += fmt::format(" {} |", p.param->key);
+  out += "\n|---|";
+  for (std::size_t j = 0; j < options.params.size(); ++j) out += "---|";
+  out += "\n";
+  for (std::size_t a = 0; a < options.params.size(); ++a) {
+    out += fmt::format("| {} |", options.params[a].param->key);
+    for (std::size_t b = 0; b < options.params.size(); ++b) {
+      out += fmt::format(" {:.4f} |", result.correlation[a][b]);
+    }
+    out += "\n";
+  }
+  out +=
+      "\n## Identifiability\n\nSingular values of the Jacobian in relative parameters "
+      "(∂r/∂ln x):";
+  for (double s : result.singular_values) out += fmt::format(" {:.4g}", s);
+  out += ".\n\n";
+  for (const std::string& line : result.identifiability) out += "- " + line + "\n";
+  out +=
+      "\n## Residuals per target\n\n| target | file | points | weight | RMS (simulated − measured) "
+      "|\n"
+      "|---|---|---|---|---|\n";
+  for (std::size_t k = 0; k < options.targets.size(); ++k) {
+    const CalibrationTarget& t = options.targets[k];
+    const std::string unit = t.kind == TargetKind::kTable   ? std::string(t.gain_param->unit)
+                             : t.kind == TargetKind::kSweep ? "m"
+                                                            : "signal units";
+    std::size_t failed = 0;
+    for (const CalibrationFailure& f : result.failures) failed += f.target == k ? 1 : 0;
+    out += fmt::format("| {} | {} | {}{} | {} | {} |\n", ToString(t.kind), EchoPath(t.file),
+                       t.Residuals(),
+                       failed > 0 ? fmt::format(" ({} failed, left out)", failed) : "", t.weight,
+                       std::isnan(result.per_target_rms[k])
+                           ? std::string("none (every point failed)")
+                           : fmt::format("{:.6g} {}", result.per_target_rms[k], unit));
+  }
+  out +=
+      "\nEvery point: residuals.csv. The cost along each parameter, the others at the "
+      "estimate: profile.csv.\n";
+  if (!figures_problem.empty())
+    out += fmt::format("\nNo figures were drawn: {}.\n", figures_problem);
+  for (const std::string& f : figures) out += fmt::format("\n![{}]({})\n", f, f);
+  return out;
+}
+
+}  // namespace tandemtune
