@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <cmath>
+#include <limits>
 #include <mutex>
 
 #include "tandemtune/core/model.hpp"
@@ -41,29 +42,42 @@ GridStability Summarize(const std::vector<ModeSummary>& modes) {
   return s;
 }
 
-std::string AnalyzeCsv(const SweepGrid& grid, const std::vector<ModeSummary>& modes) {
+CsvTable AnalyzeTable(const SweepGrid& grid, const std::vector<ModeSummary>& modes) {
+  using Kind = CsvColumn::Kind;
   const auto& axes = grid.axes();
-  std::string csv;
-  for (const SweepAxis& axis : axes) csv += ColumnOf(*axis.param).Plain() + ",";
-  csv +=
-      "stable,rightmost_real_per_s,rightmost_hz,rightmost_damping,fastest_per_s,neutral_modes,"
-      "states\n";
+  CsvTable t;
+  for (const SweepAxis& axis : axes) t.AddValues(ColumnOf(*axis.param).Plain(), *axis.param);
+  t.Add("stable", Kind::kText);
+  for (const char* c :
+       {"rightmost_real_per_s", "rightmost_hz", "rightmost_damping", "fastest_per_s"}) {
+    t.Add(c, Kind::kCell);
+  }
+  t.Add("neutral_modes", Kind::kInteger);
+  t.Add("states", Kind::kInteger);
+  constexpr double kNone = std::numeric_limits<double>::quiet_NaN();
   std::vector<std::size_t> at(axes.size());
   for (std::size_t i = 0; i < grid.size(); ++i) {
     grid.Coordinates(i, at.data());
+    std::vector<CsvColumn>& c = t.columns;
     for (std::size_t a = 0; a < axes.size(); ++a) {
-      csv += FormatValue(*axes[a].param, axes[a].values[at[a]]) + ",";
+      CsvTable::AppendValue(c[a], *axes[a].param, axes[a].values[at[a]]);
     }
     const ModeSummary& m = modes[i];
-    if (!m.trusted) {
-      csv += fmt::format("untrusted,,,,{},{},{}\n", Cell(m.fastest), m.neutral, m.states);
-      continue;
+    std::size_t j = axes.size();
+    // An untrusted linearisation leaves the right-most mode's columns empty.
+    c[j++].texts.emplace_back(!m.trusted ? "untrusted" : m.stable ? "yes" : "no");
+    for (double v : {m.rightmost_real, m.rightmost_hz, m.rightmost_damping}) {
+      c[j++].numbers.push_back(m.trusted ? v : kNone);
     }
-    csv += fmt::format("{},{},{},{},{},{},{}\n", m.stable ? "yes" : "no", Cell(m.rightmost_real),
-                       Cell(m.rightmost_hz), Cell(m.rightmost_damping), Cell(m.fastest), m.neutral,
-                       m.states);
+    c[j++].numbers.push_back(m.fastest);
+    c[j++].numbers.push_back(m.neutral);
+    c[j++].numbers.push_back(m.states);
   }
-  return csv;
+  return t;
+}
+
+std::string AnalyzeCsv(const SweepGrid& grid, const std::vector<ModeSummary>& modes) {
+  return AnalyzeTable(grid, modes).Text();
 }
 
 }  // namespace tandemtune

@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <limits>
 
 #include "tandemtune/core/text.hpp"
 
@@ -91,17 +92,90 @@ std::string MetricColumnUnit(MetricKind metric) {
   return metric == MetricKind::kIae ? "m_s" : "m";
 }
 
-std::string SweepCsv(const SweepGrid& grid, std::span<const PointResult> points,
-                     const TuningParams& tuning) {
+std::string CsvColumn::CellAt(std::size_t row) const {
+  switch (kind) {
+    case Kind::kNumber:
+      return fmt::format("{}", numbers[row]);
+    case Kind::kCell:
+      return Cell(numbers[row]);
+    case Kind::kInteger:
+      // As FormatValue: beyond what a long long holds, the double it is.
+      if (std::abs(numbers[row]) < 9.2e18) {
+        return fmt::format("{}", static_cast<long long>(numbers[row]));
+      }
+      return fmt::format("{}", numbers[row]);
+    case Kind::kText:
+      break;
+  }
+  return texts[row];
+}
+
+CsvColumn& CsvTable::Add(std::string name, CsvColumn::Kind kind) {
+  CsvColumn& c = columns.emplace_back();
+  c.name = std::move(name);
+  c.kind = kind;
+  return c;
+}
+
+CsvColumn& CsvTable::AddValues(std::string name, const ParameterInfo& param) {
+  return Add(std::move(name), param.type == ParamType::kChoice    ? CsvColumn::Kind::kText
+                              : param.type == ParamType::kInteger ? CsvColumn::Kind::kInteger
+                                                                  : CsvColumn::Kind::kNumber);
+}
+
+void CsvTable::AppendValue(CsvColumn& column, const ParameterInfo& param, double value) {
+  if (column.kind == CsvColumn::Kind::kText) {
+    column.texts.push_back(FormatValue(param, value));
+  } else {
+    column.numbers.push_back(value);
+  }
+}
+
+std::size_t CsvTable::Rows() const {
+  if (columns.empty()) return 0;
+  const CsvColumn& c = columns.front();
+  return c.kind == CsvColumn::Kind::kText ? c.texts.size() : c.numbers.size();
+}
+
+std::string CsvTable::Text() const {
+  std::string csv;
+  for (std::size_t j = 0; j < columns.size(); ++j) {
+    if (j > 0) csv += ',';
+    csv += columns[j].name;
+  }
+  csv += '\n';
+  const std::size_t rows = Rows();
+  for (std::size_t i = 0; i < rows; ++i) {
+    for (std::size_t j = 0; j < columns.size(); ++j) {
+      if (j > 0) csv += ',';
+      csv += columns[j].CellAt(i);
+    }
+    csv += '\n';
+  }
+  return csv;
+}
+
+namespace {
+using Kind = CsvColumn::Kind;
+}  // namespace
+
+CsvTable SweepTable(const SweepGrid& grid, std::span<const PointResult> points,
+                    const TuningParams& tuning) {
   const MetricKind metric = tuning.metric;
   const bool weighted = HasWeights(tuning);
   const auto& axes = grid.axes();
-  std::string csv = fmt::format("{},{},err_{},status,peak_abs_m,max_m,min_m,rms_m,iae_m_s,final_m",
-                                ColumnOf(*axes[0].param).Plain(), ColumnOf(*axes[1].param).Plain(),
-                                MetricColumnUnit(metric));
+  const std::string unit = MetricColumnUnit(metric);
+  CsvTable t;
+  t.Add(ColumnOf(*axes[0].param).Plain(), Kind::kNumber);
+  t.Add(ColumnOf(*axes[1].param).Plain(), Kind::kNumber);
+  t.Add("err_" + unit, Kind::kCell);
+  t.Add("status", Kind::kText);
+  for (const char* name : {"peak_abs_m", "max_m", "min_m", "rms_m", "iae_m_s", "final_m"}) {
+    t.Add(name, Kind::kCell);
+  }
+  const std::size_t first_axis = t.columns.size();
   for (std::size_t a = 2; a < axes.size(); ++a) {
-    csv += ',';
-    csv += ColumnOf(*axes[a].param).Plain();
+    t.AddValues(ColumnOf(*axes[a].param).Plain(), *axes[a].param);
   }
   // Monte Carlo (docs/robust.md): err_ holds the error over the samples, the metric columns the
   // nominal model's run, and these the samples' summary.
@@ -112,72 +186,106 @@ std::string SweepCsv(const SweepGrid& grid, std::span<const PointResult> points,
   });
   const bool tilt = std::any_of(points.begin(), points.end(),
                                 [](const PointResult& p) { return !std::isnan(p.metrics.tilt); });
-  if (effort) csv += ",effort_rpm_per_s";  // the nominal run's, with tuning.effort_weight
-  if (tilt) csv += ",tilt_peak_rad";       // ... with tuning.tilt_weight
+  if (effort)
+    t.Add("effort_rpm_per_s", Kind::kCell);       // the nominal run's, with tuning.effort_weight
+  if (tilt) t.Add("tilt_peak_rad", Kind::kCell);  // ... with tuning.tilt_weight
   if (monte_carlo) {
-    const std::string unit = MetricColumnUnit(metric);
-    csv += fmt::format(",samples,samples_ok,err_mean_{0},err_median_{0},err_p95_{0},err_worst_{0}",
-                       unit);
+    t.Add("samples", Kind::kInteger);
+    t.Add("samples_ok", Kind::kInteger);
+    for (const char* what : {"mean", "median", "p95", "worst"}) {
+      t.Add(fmt::format("err_{}_{}", what, unit), Kind::kCell);
+    }
   }
-  if (weighted) csv += ",objective";  // w_m J + w_e E + w_t tilt (M56), in J's unit
-  csv += '\n';
+  if (weighted) t.Add("objective", Kind::kCell);  // w_m J + w_e E + w_t tilt (M56), in J's unit
   std::vector<std::size_t> at(axes.size());
   for (std::size_t i = 0; i < grid.size(); ++i) {
     grid.Coordinates(i, at.data());
     const PointResult& r = points[i];
     const Metrics& m = r.metrics;
-    csv += fmt::format("{},{},{},{},{},{},{},{},{},{}", axes[0].values[at[0]],
-                       axes[1].values[at[1]], Cell(r.error), ToString(r.status), Cell(m.peak_abs),
-                       Cell(m.max), Cell(m.min), Cell(m.rms), Cell(m.iae), Cell(m.final_value));
+    std::vector<CsvColumn>& c = t.columns;
+    c[0].numbers.push_back(axes[0].values[at[0]]);
+    c[1].numbers.push_back(axes[1].values[at[1]]);
+    c[2].numbers.push_back(r.error);
+    c[3].texts.emplace_back(ToString(r.status));
+    std::size_t j = 4;
+    for (double v : {m.peak_abs, m.max, m.min, m.rms, m.iae, m.final_value}) {
+      c[j++].numbers.push_back(v);
+    }
     for (std::size_t a = 2; a < axes.size(); ++a) {
-      csv += ',';
-      csv += FormatValue(*axes[a].param, axes[a].values[at[a]]);
+      CsvTable::AppendValue(c[first_axis + a - 2], *axes[a].param, axes[a].values[at[a]]);
     }
-    if (effort) csv += fmt::format(",{}", Cell(m.effort));
-    if (tilt) csv += fmt::format(",{}", Cell(m.tilt));
+    j = first_axis + axes.size() - 2;
+    if (effort) c[j++].numbers.push_back(m.effort);
+    if (tilt) c[j++].numbers.push_back(m.tilt);
     if (monte_carlo) {
-      csv += fmt::format(",{},{},{},{},{},{}", r.samples, r.samples_ok, Cell(r.sample_mean),
-                         Cell(r.sample_median), Cell(r.sample_p95), Cell(r.sample_worst));
+      for (double v : {static_cast<double>(r.samples), static_cast<double>(r.samples_ok),
+                       r.sample_mean, r.sample_median, r.sample_p95, r.sample_worst}) {
+        c[j++].numbers.push_back(v);
+      }
     }
-    if (weighted) csv += fmt::format(",{}", Cell(r.objective));
-    csv += '\n';
+    if (weighted) c[j++].numbers.push_back(r.objective);
   }
-  return csv;
+  return t;
 }
 
-std::string TableCsv(const SweepGrid& grid, std::span<const TableRow> rows,
+std::string SweepCsv(const SweepGrid& grid, std::span<const PointResult> points,
                      const TuningParams& tuning) {
-  const MetricKind metric = tuning.metric;
+  return SweepTable(grid, points, tuning).Text();
+}
+
+CsvTable AdaptationTableColumns(const SweepGrid& grid, std::span<const TableRow> rows,
+                                const TuningParams& tuning) {
   const bool weighted = HasWeights(tuning);
   const ColumnName by = ColumnOf(*grid.axes()[0].param), gain = ColumnOf(*grid.axes()[1].param);
-  const std::string err = MetricColumnUnit(metric);
-  std::string csv = fmt::format("{},{},err_grid_{},{},err_opt_{},evals,status,nlopt_result",
-                                by.Plain(), gain.With("grid"), err, gain.With("opt"), err);
+  const std::string err = MetricColumnUnit(tuning.metric);
+  CsvTable t;
+  t.Add(by.Plain(), Kind::kNumber);
+  t.Add(gain.With("grid"), Kind::kCell);
+  t.Add("err_grid_" + err, Kind::kCell);
+  t.Add(gain.With("opt"), Kind::kCell);
+  t.Add("err_opt_" + err, Kind::kCell);
+  t.Add("evals", Kind::kInteger);
+  t.Add("status", Kind::kText);
+  t.Add("nlopt_result", Kind::kText);
   // docs/optimize.md: a table of several gains appends each further gain's grid and refined value.
   const std::size_t more = grid.axes().size() - 2;
   for (std::size_t a = 0; a < more; ++a) {
     const ColumnName g = ColumnOf(*grid.axes()[2 + a].param);
-    csv += fmt::format(",{},{}", g.With("grid"), g.With("opt"));
+    t.Add(g.With("grid"), Kind::kCell);
+    t.Add(g.With("opt"), Kind::kCell);
   }
-  if (weighted) csv += ",objective_grid,objective_opt";  // (M56), in J's unit
-  csv += '\n';
+  if (weighted) {  // (M56), in J's unit
+    t.Add("objective_grid", Kind::kCell);
+    t.Add("objective_opt", Kind::kCell);
+  }
+  constexpr double kNone = std::numeric_limits<double>::quiet_NaN();
   for (const TableRow& r : rows) {
     const bool numbers = HasOptimum(r.status);
-    csv += fmt::format("{},{},{},{},{},{},{},{}", r.by, numbers ? Cell(r.gain_grid) : "",
-                       numbers ? Cell(r.error_grid) : "", numbers ? Cell(r.gain_opt) : "",
-                       numbers ? Cell(r.error_opt) : "", r.evals, ToString(r.status),
-                       numbers ? r.nlopt_name : "");
+    std::vector<CsvColumn>& c = t.columns;
+    c[0].numbers.push_back(r.by);
+    std::size_t j = 1;
+    for (double v : {r.gain_grid, r.error_grid, r.gain_opt, r.error_opt}) {
+      c[j++].numbers.push_back(numbers ? v : kNone);
+    }
+    c[j++].numbers.push_back(r.evals);
+    c[j++].texts.emplace_back(ToString(r.status));
+    c[j++].texts.emplace_back(numbers ? r.nlopt_name : "");
     for (std::size_t a = 0; a < more; ++a) {
       const bool known = numbers && a < r.more_grid.size() && a < r.more_opt.size();
-      csv += fmt::format(",{},{}", known ? Cell(r.more_grid[a]) : "",
-                         known ? Cell(r.more_opt[a]) : "");
+      c[j++].numbers.push_back(known ? r.more_grid[a] : kNone);
+      c[j++].numbers.push_back(known ? r.more_opt[a] : kNone);
     }
     if (weighted) {
-      csv += fmt::format(",{},{}", numbers ? Cell(r.err_grid) : "", numbers ? Cell(r.err_opt) : "");
+      c[j++].numbers.push_back(numbers ? r.err_grid : kNone);
+      c[j++].numbers.push_back(numbers ? r.err_opt : kNone);
     }
-    csv += '\n';
   }
-  return csv;
+  return t;
+}
+
+std::string TableCsv(const SweepGrid& grid, std::span<const TableRow> rows,
+                     const TuningParams& tuning) {
+  return AdaptationTableColumns(grid, rows, tuning).Text();
 }
 
 const char* ToString(HoverVerdict verdict) {
@@ -192,62 +300,88 @@ const char* ToString(HoverVerdict verdict) {
   return "untrusted";
 }
 
-std::string ValidationCsv(const SweepGrid& grid, std::span<const ValidationRow> rows,
-                          const TuningParams& tuning) {
+CsvTable ValidationTable(const SweepGrid& grid, std::span<const ValidationRow> rows,
+                         const TuningParams& tuning) {
   const ColumnName by = ColumnOf(*grid.axes()[0].param), gain = ColumnOf(*grid.axes()[1].param);
   const std::string err = MetricColumnUnit(tuning.metric);
   const bool weighted = HasWeights(tuning);
   // Monte Carlo (docs/robust.md): each case's median, 95th percentile and worst over the samples.
   const bool monte_carlo = std::any_of(
       rows.begin(), rows.end(), [](const ValidationRow& r) { return r.fixed_samples.samples > 0; });
-  std::string csv =
-      fmt::format("{},{},err_fixed_{},{},err_schedule_{},{},err_opt_{},opt_status", by.Plain(),
-                  gain.With("fixed"), err, gain.With("schedule"), err, gain.With("opt"), err);
+  CsvTable t;
+  t.Add(by.Plain(), Kind::kNumber);
+  t.Add(gain.With("fixed"), Kind::kNumber);
+  t.Add("err_fixed_" + err, Kind::kCell);
+  t.Add(gain.With("schedule"), Kind::kNumber);
+  t.Add("err_schedule_" + err, Kind::kCell);
+  t.Add(gain.With("opt"), Kind::kCell);
+  t.Add("err_opt_" + err, Kind::kCell);
+  t.Add("opt_status", Kind::kText);
   if (monte_carlo) {
     for (const char* c : {"fixed", "schedule", "opt"}) {
-      csv += fmt::format(",err_{0}_median_{1},err_{0}_p95_{1},err_{0}_worst_{1}", c, err);
+      for (const char* what : {"median", "p95", "worst"}) {
+        t.Add(fmt::format("err_{}_{}_{}", c, what, err), Kind::kCell);
+      }
     }
   }
-  if (weighted) csv += ",objective_fixed,objective_schedule,objective_opt";
+  if (weighted) {
+    for (const char* c : {"objective_fixed", "objective_schedule", "objective_opt"}) {
+      t.Add(c, Kind::kCell);
+    }
+  }
   // docs/model.md §12: the schedule's case against the acceptance limits.
-  csv += ",status_schedule,growth_schedule,hover_schedule,near_opt,acceptance,acceptance_reason";
+  t.Add("status_schedule", Kind::kText);
+  t.Add("growth_schedule", Kind::kCell);
+  for (const char* c : {"hover_schedule", "near_opt", "acceptance", "acceptance_reason"}) {
+    t.Add(c, Kind::kText);
+  }
   // A schedule of several gains: each further gain's three values at the end, in axis order.
   for (std::size_t a = 2; a < grid.axes().size(); ++a) {
     const ColumnName more = ColumnOf(*grid.axes()[a].param);
-    csv += fmt::format(",{},{},{}", more.With("fixed"), more.With("schedule"), more.With("opt"));
+    t.Add(more.With("fixed"), Kind::kNumber);
+    t.Add(more.With("schedule"), Kind::kNumber);
+    t.Add(more.With("opt"), Kind::kCell);
   }
-  csv += "\n";
   for (const ValidationRow& row : rows) {
-    csv += fmt::format("{},{},{},{},{},{},{},{}", row.by, row.fixed, Cell(row.err_fixed),
-                       row.schedule, Cell(row.err_schedule), Cell(row.opt), Cell(row.err_opt),
-                       ToString(row.opt_status));
+    std::vector<CsvColumn>& c = t.columns;
+    std::size_t j = 0;
+    for (double v :
+         {row.by, row.fixed, row.err_fixed, row.schedule, row.err_schedule, row.opt, row.err_opt}) {
+      c[j++].numbers.push_back(v);
+    }
+    c[j++].texts.emplace_back(ToString(row.opt_status));
     if (monte_carlo) {
       for (const SampleSpread* s : {&row.fixed_samples, &row.schedule_samples, &row.opt_samples}) {
-        csv += fmt::format(",{},{},{}", Cell(s->median), Cell(s->p95), Cell(s->worst));
+        for (double v : {s->median, s->p95, s->worst}) c[j++].numbers.push_back(v);
       }
     }
     if (weighted) {
-      csv += fmt::format(",{},{},{}", Cell(row.objective_fixed), Cell(row.objective_schedule),
-                         Cell(row.objective_opt));
+      for (double v : {row.objective_fixed, row.objective_schedule, row.objective_opt}) {
+        c[j++].numbers.push_back(v);
+      }
     }
     std::string reasons = row.reasons;
     std::replace(reasons.begin(), reasons.end(), ',', ';');  // one cell
-    csv += fmt::format(",{},{},{},{},{},{}", ToString(row.status_schedule),
-                       Cell(row.growth_schedule), ToString(row.hover),
-                       std::isfinite(row.err_opt) && row.opt_status == RowStatus::kOk
-                           ? (row.near_opt ? "yes" : "no")
-                           : "",
-                       !row.in_domain ? "outside"
-                       : row.passed   ? "pass"
-                                      : "fail",
-                       reasons);
+    c[j++].texts.emplace_back(ToString(row.status_schedule));
+    c[j++].numbers.push_back(row.growth_schedule);
+    c[j++].texts.emplace_back(ToString(row.hover));
+    c[j++].texts.emplace_back(std::isfinite(row.err_opt) && row.opt_status == RowStatus::kOk
+                                  ? (row.near_opt ? "yes" : "no")
+                                  : "");
+    c[j++].texts.emplace_back(!row.in_domain ? "outside" : row.passed ? "pass" : "fail");
+    c[j++].texts.push_back(std::move(reasons));
     for (std::size_t k = 0; k < row.more_schedule.size(); ++k) {
-      csv +=
-          fmt::format(",{},{},{}", row.more_fixed[k], row.more_schedule[k], Cell(row.more_opt[k]));
+      c[j++].numbers.push_back(row.more_fixed[k]);
+      c[j++].numbers.push_back(row.more_schedule[k]);
+      c[j++].numbers.push_back(row.more_opt[k]);
     }
-    csv += "\n";
   }
-  return csv;
+  return t;
+}
+
+std::string ValidationCsv(const SweepGrid& grid, std::span<const ValidationRow> rows,
+                          const TuningParams& tuning) {
+  return ValidationTable(grid, rows, tuning).Text();
 }
 
 std::string ParseAdaptationTable(std::string_view csv, AdaptationTable* out) {

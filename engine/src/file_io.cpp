@@ -337,4 +337,28 @@ std::string IoPlan::Check() const {
   return {};
 }
 
+std::string PlanOutputFolder(const std::string& label, const std::string& dir,
+                             const std::vector<std::string>& files, IoPlan* plan) {
+  namespace fs = std::filesystem;
+  std::error_code ec;
+  if (dir.empty()) return fmt::format("{}: empty path", label);
+  if (fs::exists(dir, ec) && !fs::is_directory(dir, ec)) {
+    return fmt::format("{}: {} exists and is not a folder", label, EchoPath(dir));
+  }
+  if (fs::is_directory(dir, ec)) {
+    for (const std::string& name : files) plan->AddOutput(label, (fs::path(dir) / name).string());
+  }
+  return "";
+}
+
+std::string MakeOutputFolder(const std::string& label, const std::string& dir) {
+  std::error_code ec;
+  std::filesystem::create_directories(dir, ec);
+  if (ec) return fmt::format("{}: cannot create {}: {}", label, EchoPath(dir), ec.message());
+  if (::access(dir.c_str(), W_OK) != 0) {
+    return fmt::format("{}: {} is not writable", label, EchoPath(dir));
+  }
+  return "";
+}
+
 }  // namespace tandemtune

@@ -34,6 +34,28 @@ std::string ParseKeyAxisText(std::string_view name, std::string_view text,
                        warnings);
 }
 
+std::string ParseAxis(std::string_view name, const ParameterInfo& param, const AxisValues& given,
+                      std::vector<double>* values, std::vector<std::string>* warnings) {
+  if (!given.given_as_numbers) return ParseAxisText(name, param, given.text, values, warnings);
+  *values = given.numbers;
+  if (std::string problem = CheckAxisValues(param, *values); !problem.empty()) {
+    return fmt::format("{}: {}", name, problem);
+  }
+  return "";
+}
+
+std::string KeyedAxis::Key() const {
+  return values ? key : text.substr(0, text.find('='));
+}
+
+std::string ParseKeyAxis(std::string_view name, const KeyedAxis& given, const ParameterInfo** param,
+                         std::vector<double>* values, std::vector<std::string>* warnings) {
+  if (!given.values) return ParseKeyAxisText(name, given.text, param, values, warnings);
+  *param = FindParameter(given.key);
+  if (*param == nullptr) return fmt::format("{} {}: unknown parameter", name, Echo(given.key));
+  return ParseAxis(fmt::format("{} {}", name, given.key), **param, *given.values, values, warnings);
+}
+
 const char* DefaultMasses(Coupling coupling) {
   return HasBeam(coupling) ? kDefaultBeamMasses : kDefaultMasses;
 }
@@ -49,8 +71,7 @@ std::string RequestedAxes(const Scenario& base, const GridRequest& r, SweepAxis*
   }
   if (!r.gain.empty() && r.pz) return fmt::format("{} and {} both give the gain", n.gain, n.pz);
   if (r.by) {
-    if (std::string p = ParseKeyAxisText(n.by, *r.by, &s->param, &s->values, warnings);
-        !p.empty()) {
+    if (std::string p = ParseKeyAxis(n.by, *r.by, &s->param, &s->values, warnings); !p.empty()) {
       return p;
     }
   } else {
@@ -59,18 +80,17 @@ std::string RequestedAxes(const Scenario& base, const GridRequest& r, SweepAxis*
       return fmt::format("{}: the scheduling variable is {}; use {}", n.masses, s->param->key,
                          n.by);
     }
-    if (std::string p =
-            ParseAxisText(s->param->key == "payload.mass" ? n.masses : n.by, *s->param,
-                          r.masses.value_or(r.default_masses == kDefaultMasses
-                                                ? DefaultMasses(base.simulation.coupling)
-                                                : r.default_masses),
-                          &s->values, warnings);
+    if (std::string p = ParseAxis(s->param->key == "payload.mass" ? n.masses : n.by, *s->param,
+                                  r.masses.value_or(r.default_masses == kDefaultMasses
+                                                        ? DefaultMasses(base.simulation.coupling)
+                                                        : r.default_masses),
+                                  &s->values, warnings);
         !p.empty()) {
       return p;
     }
   }
   if (!r.gain.empty()) {
-    if (std::string p = ParseKeyAxisText(n.gain, r.gain[0], &g->param, &g->values, warnings);
+    if (std::string p = ParseKeyAxis(n.gain, r.gain[0], &g->param, &g->values, warnings);
         !p.empty()) {
       return p;
     }
@@ -86,7 +106,7 @@ std::string RequestedAxes(const Scenario& base, const GridRequest& r, SweepAxis*
           n.gain, g->param->key, n.gain, g->param->key);
     }
     if (std::string p =
-            ParseAxisText(n.pz, *g->param, r.pz.value_or(kDefaultGains), &g->values, warnings);
+            ParseAxis(n.pz, *g->param, r.pz.value_or(kDefaultGains), &g->values, warnings);
         !p.empty()) {
       return p;
     }
@@ -109,34 +129,36 @@ std::string OrderModelGains(const GridRequest& r, GridRequest* ordered) {
   const GridNames& n = r.names;
   std::vector<const ParameterInfo*> expected = {r.expect_gain};
   expected.insert(expected.end(), r.expect_more_gains.begin(), r.expect_more_gains.end());
-  std::vector<std::string> texts(expected.size());
-  std::vector<std::string> given = r.gain;
-  if (r.pz) given.push_back("follower.p_z=" + *r.pz);
-  for (const std::string& text : given) {
-    const std::string key = text.substr(0, text.find('='));
+  std::vector<std::optional<KeyedAxis>> axes(expected.size());
+  KeyedAxes given = r.gain;
+  if (r.pz) given.emplace_back("follower.p_z", *r.pz);
+  for (const KeyedAxis& axis : given) {
+    const std::string key = axis.Key();
     const auto at = std::find_if(expected.begin(), expected.end(),
                                  [&](const ParameterInfo* p) { return p->key == key; });
     if (at == expected.end()) {
       return fmt::format("{} {}: the model does not schedule it", n.gain, Echo(key));
     }
-    std::string& slot = texts[static_cast<std::size_t>(at - expected.begin())];
-    if (!slot.empty()) return fmt::format("{} {}: given twice", n.gain, key);
-    slot = text;
+    std::optional<KeyedAxis>& slot = axes[static_cast<std::size_t>(at - expected.begin())];
+    if (slot) return fmt::format("{} {}: given twice", n.gain, key);
+    slot = axis;
   }
+  KeyedAxes ordered_gains;
   for (std::size_t i = 0; i < expected.size(); ++i) {
     // Only P_Z has a default grid, as for a model of one gain.
-    if (texts[i].empty() && expected[i]->key == "follower.p_z") {
-      texts[i] = fmt::format("follower.p_z={}", kDefaultGains);
+    if (!axes[i] && expected[i]->key == "follower.p_z") {
+      axes[i] = KeyedAxis(fmt::format("follower.p_z={}", kDefaultGains));
     }
-    if (texts[i].empty()) {
+    if (!axes[i]) {
       return fmt::format(
           "{}: give the grid of {} to search the per-value optimum over, as {} {}=a:step:b (the "
           "table's); the model schedules {} gains",
           n.gain, expected[i]->key, n.gain, expected[i]->key, expected.size());
     }
+    ordered_gains.push_back(std::move(*axes[i]));
   }
   *ordered = r;
-  ordered->gain = std::move(texts);
+  ordered->gain = std::move(ordered_gains);
   ordered->pz.reset();
   ordered->expect_gain = nullptr;
   ordered->expect_more_gains.clear();
@@ -165,7 +187,7 @@ std::string MakeRequestedGrid(const Scenario& base, const GridRequest& request, 
     std::vector<SweepAxis> all = {std::move(g)};
     for (std::size_t i = 1; i < r.gain.size(); ++i) {
       SweepAxis more;
-      if (std::string p = ParseKeyAxisText(n.gain, r.gain[i], &more.param, &more.values, warnings);
+      if (std::string p = ParseKeyAxis(n.gain, r.gain[i], &more.param, &more.values, warnings);
           !p.empty()) {
         return p;
       }
@@ -181,9 +203,9 @@ std::string MakeRequestedGrid(const Scenario& base, const GridRequest& request, 
     if (problem.empty()) problem = grid->AddAxis(std::move(g));
   }
   if (!problem.empty()) return problem;
-  for (const std::string& text : r.sweeps) {
+  for (const KeyedAxis& text : r.sweeps) {
     SweepAxis axis;
-    if (std::string p = ParseKeyAxisText(n.sweep, text, &axis.param, &axis.values, warnings);
+    if (std::string p = ParseKeyAxis(n.sweep, text, &axis.param, &axis.values, warnings);
         !p.empty()) {
       return p;
     }

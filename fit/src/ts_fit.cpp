@@ -377,6 +377,9 @@ std::string TsFitOptions::Validate(std::size_t points) const {
   }
   if (max_iterations < 1)
     return fmt::format("{}: must be >= 1 (got {})", Field("max_iterations"), max_iterations);
+  if (!(smoothing >= 0) || !std::isfinite(smoothing)) {
+    return fmt::format("{}: must be >= 0 (got {})", Field("smoothing"), smoothing);
+  }
   return {};
 }
 

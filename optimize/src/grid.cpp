@@ -114,8 +114,13 @@ std::string ParseAxisValues(const ParameterInfo& param, std::string_view text,
       start = comma + 1;
     }
   }
+  return CheckAxisValues(param, *values);
+}
+
+std::string CheckAxisValues(const ParameterInfo& param, std::span<const double> values) {
+  if (values.empty()) return "empty list of values";
   std::set<double> seen;
-  for (double v : *values) {
+  for (double v : values) {
     std::string problem = CheckValue(param, v);
     if (!problem.empty()) return problem;
     if (!seen.insert(v).second) {

@@ -782,41 +782,70 @@ CalibrationResult Calibrate(const Scenario& base, const CalibrationOptions& opti
   return result;
 }
 
-std::string ResidualsCsv(const CalibrationOptions& options, const CalibrationResult& result) {
-  std::string out = "target,file,point,mass_kg_or_t_s,gain_or_signal,measured,simulated,residual\n";
+CsvTable ResidualsTable(const CalibrationOptions& options, const CalibrationResult& result) {
+  using Kind = CsvColumn::Kind;
+  CsvTable out;
+  out.Add("target", Kind::kText);
+  out.Add("file", Kind::kText);
+  out.Add("point", Kind::kInteger);
+  out.Add("mass_kg_or_t_s", Kind::kCell);
+  out.Add("gain_or_signal", Kind::kText);
+  for (const char* c : {"measured", "simulated", "residual"}) out.Add(c, Kind::kCell);
+  std::vector<CsvColumn>& c = out.columns;
+  const auto row = [&](const CalibrationTarget& t, std::size_t i, double x, std::string what,
+                       double measured, double simulated, double residual) {
+    c[0].texts.emplace_back(ToString(t.kind));
+    c[1].texts.push_back(EchoPath(t.file));
+    c[2].numbers.push_back(static_cast<double>(i));
+    c[3].numbers.push_back(x);
+    c[4].texts.push_back(std::move(what));
+    c[5].numbers.push_back(measured);
+    c[6].numbers.push_back(simulated);
+    c[7].numbers.push_back(residual);
+  };
   std::size_t offset = 0;
   for (std::size_t k = 0; k < options.targets.size(); ++k) {
     const CalibrationTarget& t = options.targets[k];
     const std::vector<double>& sim = result.simulated[k];
     if (t.kind == TargetKind::kTimeSeries) {
-      for (std::size_t c = 0; c < t.signals.size(); ++c) {
+      for (std::size_t s = 0; s < t.signals.size(); ++s) {
         for (std::size_t i = 0; i < t.t.size(); ++i) {
-          out += fmt::format("{},{},{},{},{},{},{},{}\n", ToString(t.kind), EchoPath(t.file), i,
-                             Cell(t.t[i]), t.signals[c], Cell(t.series[c][i]),
-                             Cell(sim[c * t.t.size() + i]), Cell(result.residuals[offset++]));
+          row(t, i, t.t[i], t.signals[s], t.series[s][i], sim[s * t.t.size() + i],
+              result.residuals[offset++]);
         }
       }
     } else {
       for (std::size_t i = 0; i < t.value.size(); ++i) {
-        out += fmt::format("{},{},{},{},{},{},{},{}\n", ToString(t.kind), EchoPath(t.file), i,
-                           Cell(t.mass[i]),
-                           t.kind == TargetKind::kSweep ? Cell(t.gain[i]) : t.gain_param->key,
-                           Cell(t.value[i]), Cell(sim[i]), Cell(result.residuals[offset++]));
+        row(t, i, t.mass[i],
+            t.kind == TargetKind::kSweep ? Cell(t.gain[i]) : std::string(t.gain_param->key),
+            t.value[i], sim[i], result.residuals[offset++]);
       }
     }
   }
   return out;
 }
 
-std::string ProfileCsv(const CalibrationOptions& options, const CalibrationResult& result) {
-  std::string out = "param,value,cost\n";
+std::string ResidualsCsv(const CalibrationOptions& options, const CalibrationResult& result) {
+  return ResidualsTable(options, result).Text();
+}
+
+CsvTable ProfileTable(const CalibrationOptions& options, const CalibrationResult& result) {
+  CsvTable out;
+  out.Add("param", CsvColumn::Kind::kText);
+  out.Add("value", CsvColumn::Kind::kCell);
+  out.Add("cost", CsvColumn::Kind::kCell);
   for (std::size_t j = 0; j < result.profile_x.size(); ++j) {
     for (std::size_t k = 0; k < result.profile_x[j].size(); ++k) {
-      out += fmt::format("{},{},{}\n", options.params[j].param->key, Cell(result.profile_x[j][k]),
-                         Cell(result.profile_cost[j][k]));
+      out.columns[0].texts.emplace_back(options.params[j].param->key);
+      out.columns[1].numbers.push_back(result.profile_x[j][k]);
+      out.columns[2].numbers.push_back(result.profile_cost[j][k]);
     }
   }
   return out;
+}
+
+std::string ProfileCsv(const CalibrationOptions& options, const CalibrationResult& result) {
+  return ProfileTable(options, result).Text();
 }
 
 std::string CalibrationReport(const Scenario& base, const CalibrationOptions& options,

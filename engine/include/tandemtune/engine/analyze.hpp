@@ -13,6 +13,7 @@
 #include "tandemtune/core/scenario.hpp"
 #include "tandemtune/core/spectrum.hpp"
 #include "tandemtune/core/stop.hpp"
+#include "tandemtune/engine/csv_tables.hpp"
 #include "tandemtune/optimize/grid.hpp"
 
 namespace tandemtune {
@@ -37,5 +38,7 @@ GridStability Summarize(const std::vector<ModeSummary>& modes);
 /// rightmost_real_per_s, rightmost_hz, rightmost_damping, fastest_per_s, neutral_modes, states
 /// (the right-most columns empty where untrusted).
 std::string AnalyzeCsv(const SweepGrid& grid, const std::vector<ModeSummary>& modes);
+/// The same as columns: AnalyzeCsv is its Text().
+CsvTable AnalyzeTable(const SweepGrid& grid, const std::vector<ModeSummary>& modes);
 
 }  // namespace tandemtune

@@ -39,6 +39,37 @@ std::vector<std::string_view> CsvLines(std::string_view csv);
 std::vector<std::string_view> CsvCells(std::string_view line);
 std::string CsvNumber(std::string_view cell, double* value);
 
+/// One column of a result table, typed, named as its file's header names it.
+struct CsvColumn {
+  enum class Kind {
+    kNumber,   ///< a double in its shortest form; a NaN is written "nan"
+    kCell,     ///< a double as Cell writes it: an empty cell where it is not finite
+    kInteger,  ///< a count or an integer parameter's value
+    kText,     ///< a word, a name, a path
+  };
+  std::string name;
+  Kind kind = Kind::kNumber;
+  std::vector<double> numbers;     ///< every kind but kText: one per row
+  std::vector<std::string> texts;  ///< kText: one per row
+  /// Row `row`'s cell as the file writes it.
+  std::string CellAt(std::size_t row) const;
+};
+
+/// A result file as its columns, in order: what the Python module hands over as arrays, and
+/// Text(), the file's bytes (one header row, then one line per row).
+struct CsvTable {
+  std::vector<CsvColumn> columns;
+  /// A new column at the end.
+  CsvColumn& Add(std::string name, CsvColumn::Kind kind);
+  /// A new column of `param`'s values, as FormatValue writes them: a choice's names as text, an
+  /// integer parameter's as integers, a real one's as numbers.
+  CsvColumn& AddValues(std::string name, const ParameterInfo& param);
+  /// Appends `value` to `column` as the parameter's column made by AddValues holds it.
+  static void AppendValue(CsvColumn& column, const ParameterInfo& param, double value);
+  std::size_t Rows() const;
+  std::string Text() const;
+};
+
 /// The unit suffix of a metric's columns: "m", or "m_s" for the IAE.
 std::string MetricColumnUnit(MetricKind metric);
 
@@ -48,12 +79,18 @@ std::string MetricColumnUnit(MetricKind metric);
 /// end.
 std::string SweepCsv(const SweepGrid& grid, std::span<const PointResult> points,
                      const TuningParams& tuning);
+/// The same as columns: SweepCsv is its Text().
+CsvTable SweepTable(const SweepGrid& grid, std::span<const PointResult> points,
+                    const TuningParams& tuning);
 
 /// The adaptation table of a table grid (axis 0 the scheduling variable, axis 1 the gain): S, the
 /// grid optimum and its error, the refined optimum and its error, the refinement's evaluations,
 /// the status and NLopt's result; with weights the objective at both optima at the end.
 std::string TableCsv(const SweepGrid& grid, std::span<const TableRow> rows,
                      const TuningParams& tuning);
+/// The same as columns: TableCsv is its Text().
+CsvTable AdaptationTableColumns(const SweepGrid& grid, std::span<const TableRow> rows,
+                                const TuningParams& tuning);
 
 /// One row of a validation: at one value of S, the fixed gain, the schedule's and the per-value
 /// optimum, each with its metric.
@@ -103,6 +140,9 @@ struct ValidationRow {
 /// further gain's fixed, scheduled and optimal value.
 std::string ValidationCsv(const SweepGrid& grid, std::span<const ValidationRow> rows,
                           const TuningParams& tuning);
+/// The same as columns: ValidationCsv is its Text().
+CsvTable ValidationTable(const SweepGrid& grid, std::span<const ValidationRow> rows,
+                         const TuningParams& tuning);
 
 /// An adaptation table read back: the CSV `TableCsv` writes (rows whose status is not ok/at_bound
 /// skipped with a warning), or a two-column form such as the article's `mass_kg,pz_opt_rpm_per_N`.

@@ -115,4 +115,13 @@ class IoPlan {
   std::vector<Entry> inputs_, outputs_;
 };
 
+/// The folder a run writes its files into (`files`, names inside it), planned before any work:
+/// "" or why it cannot be one (an empty path, a path that exists and is no folder), each message
+/// naming it `label`. When the folder exists, each file goes into `plan` as an output of `label`.
+std::string PlanOutputFolder(const std::string& label, const std::string& dir,
+                             const std::vector<std::string>& files, IoPlan* plan);
+/// Creates the folder and its parents: "" or why not ("<label>: cannot create …", "<label>: … is
+/// not writable").
+std::string MakeOutputFolder(const std::string& label, const std::string& dir);
+
 }  // namespace tandemtune

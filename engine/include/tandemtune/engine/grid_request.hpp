@@ -33,12 +33,43 @@ struct GridNames {
               sweep = Field("sweep");
 };
 
+/// One axis's values as the caller has them: a text ("0:0.25:5", "1,2.5,4"), parsed by
+/// ParseAxisValues, or the numbers themselves (a front end's list), checked by CheckAxisValues.
+struct AxisValues {
+  AxisValues(std::string text) : text(std::move(text)) {}  // NOLINT: a text is an axis's values
+  AxisValues(const char* text) : text(text) {}             // NOLINT
+  AxisValues(std::vector<double> numbers) : numbers(std::move(numbers)), given_as_numbers(true) {}
+  std::string text;
+  std::vector<double> numbers;
+  bool given_as_numbers = false;
+};
+
+/// A parameter and its values: the text "key=values", or the key and the values given apart.
+struct KeyedAxis {
+  KeyedAxis(std::string text) : text(std::move(text)) {}  // NOLINT: "key=values"
+  KeyedAxis(const char* text) : text(text) {}             // NOLINT
+  KeyedAxis(std::string key, AxisValues values) : key(std::move(key)), values(std::move(values)) {}
+  std::string text;                  ///< "key=values", or "" when key and values are apart
+  std::string key;                   ///< the key given apart
+  std::optional<AxisValues> values;  ///< the values given apart
+  /// The key: the given one, or the text's part before its '='.
+  std::string Key() const;
+};
+
+/// Several keyed axes; from the texts a command line collects, too.
+struct KeyedAxes : std::vector<KeyedAxis> {
+  KeyedAxes() = default;
+  KeyedAxes(const std::vector<std::string>& texts)  // NOLINT: each "key=values"
+      : std::vector<KeyedAxis>(texts.begin(), texts.end()) {}
+  KeyedAxes(std::vector<KeyedAxis> axes) : std::vector<KeyedAxis>(std::move(axes)) {}  // NOLINT
+};
+
 struct GridRequest {
-  std::optional<std::string> by;      ///< "key=values": the scheduling variable
-  std::optional<std::string> masses;  ///< values of payload.mass (when `by` is not given)
-  std::vector<std::string> gain;      ///< "key=values", several only for a table (joint gains)
-  std::optional<std::string> pz;      ///< values of follower.p_z (when `gain` is not given)
-  std::vector<std::string> sweeps;    ///< "key=values": inner axes (not for a table)
+  std::optional<KeyedAxis> by;       ///< the scheduling variable and its values
+  std::optional<AxisValues> masses;  ///< values of payload.mass (when `by` is not given)
+  KeyedAxes gain;                    ///< several only for a table (joint gains)
+  std::optional<AxisValues> pz;      ///< values of follower.p_z (when `gain` is not given)
+  KeyedAxes sweeps;                  ///< inner axes (not for a table)
   /// The masses when none are given; kDefaultMasses is the coupling's DefaultMasses.
   std::string default_masses = kDefaultMasses;
   bool table = false;  ///< a table's grid (MakeTableGrid): the scheduling variable, then gains
@@ -63,6 +94,15 @@ std::string ParseAxisText(std::string_view name, const ParameterInfo& param, std
 std::string ParseKeyAxisText(std::string_view name, std::string_view text,
                              const ParameterInfo** param, std::vector<double>* values,
                              std::vector<std::string>* warnings);
+
+/// The values of one axis of `key`, as a text (ParseAxisText) or as numbers (CheckAxisValues);
+/// "" or "<name>: <problem>".
+std::string ParseAxis(std::string_view name, const ParameterInfo& param, const AxisValues& given,
+                      std::vector<double>* values, std::vector<std::string>* warnings);
+
+/// A keyed axis, as a text (ParseKeyAxisText) or as a key and its values; "" or one line.
+std::string ParseKeyAxis(std::string_view name, const KeyedAxis& given, const ParameterInfo** param,
+                         std::vector<double>* values, std::vector<std::string>* warnings);
 
 /// The grid of `request` over `base`, its memory checked, then every point of it against `base`
 /// (ValidatePoints).

@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstddef>
+#include <span>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -26,6 +27,9 @@ struct SweepAxis {
 /// be distinct. Returns "" or one line saying what is wrong.
 std::string ParseAxisValues(const ParameterInfo& param, std::string_view text,
                             std::vector<double>* values, std::string* warning = nullptr);
+/// The checks ParseAxisValues makes of the values it parsed, for values given as numbers: at
+/// least one, each in the parameter's valid range, all distinct. "" or one line.
+std::string CheckAxisValues(const ParameterInfo& param, std::span<const double> values);
 
 /// The most points a grid may have.
 inline constexpr std::size_t kMaxGridPoints = 100'000'000;

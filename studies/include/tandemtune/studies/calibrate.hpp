@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "tandemtune/core/scenario.hpp"
+#include "tandemtune/engine/csv_tables.hpp"
 #include "tandemtune/engine/jobs.hpp"
 
 namespace tandemtune {
@@ -121,8 +122,12 @@ CalibrationResult Calibrate(const Scenario& base, const CalibrationOptions& opti
 
 /// residuals.csv: target, file, point, time or mass, gain or signal, measured, simulated, residual.
 std::string ResidualsCsv(const CalibrationOptions& options, const CalibrationResult& result);
+/// The same as columns: ResidualsCsv is its Text().
+CsvTable ResidualsTable(const CalibrationOptions& options, const CalibrationResult& result);
 /// profile.csv: param, value, cost.
 std::string ProfileCsv(const CalibrationOptions& options, const CalibrationResult& result);
+/// The same as columns: ProfileCsv is its Text().
+CsvTable ProfileTable(const CalibrationOptions& options, const CalibrationResult& result);
 /// report.md: the parameters with standard errors (or why there are none), correlations,
 /// identifiability, every failed evaluation, residuals per target and the profile, with the figures
 /// `figures` names (may be empty; `figures_problem` says why none were drawn).
