@@ -4,6 +4,8 @@
 pybind11_add_module(tandemtune_python module.cpp)
 target_link_libraries(tandemtune_python PRIVATE tandemtune::studies tandemtune_warnings
                       OpenMP::OpenMP_CXX)
+# The plotting scripts of the source tree, found when the package is used from the build tree.
+target_compile_definitions(tandemtune_python PRIVATE TANDEMTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 set(_package_dir ${PROJECT_BINARY_DIR}/python/tandemtune)
 set_target_properties(tandemtune_python PROPERTIES OUTPUT_NAME _tandemtune
                       LIBRARY_OUTPUT_DIRECTORY ${_package_dir})

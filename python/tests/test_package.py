@@ -1,6 +1,7 @@
 """The package as a user gets it: installed by `cmake --install`, documented, with its example."""
 import inspect
 import os
+import re
 import subprocess
 import sys
 import sysconfig
@@ -34,10 +35,12 @@ def test_the_reference_has_every_public_name_and_every_function_with_its_signatu
     for name in tt.__all__:
         assert "`%s" % name in doc, name
         obj = getattr(tt, name)
-        if inspect.isfunction(obj):
+        if inspect.isbuiltin(obj):  # a C++ function: its signature is its docstring's first line
             documented = headings[name].split("(", 1)[1].rsplit(")", 1)[0].split(", ")
             documented = [p.split("=")[0] for p in documented if p not in ("*", "")]
-            assert documented == list(inspect.signature(obj).parameters), name
+            signature = re.match(r"^\w+\((.*)\) -> ", obj.__doc__).group(1).split(", ")
+            actual = [p.split(":")[0].strip() for p in signature if p not in ("*", "")]
+            assert documented == actual, name
 
 
 def test_the_example_draws_both_figures_in_under_40_lines(tmp_path):

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 import tandemtune as tt
-from conftest import read
+from conftest import assert_table_is_its_csv, csv_columns, read
 
 
 def test_the_default_scenario_is_the_cli_one(cli):
@@ -49,7 +49,8 @@ def test_simulate_writes_what_simulate_out_writes(cli, tmp_path):
     assert "iae Err_z       %.9f m*s" % r.metrics["iae"] in out
     assert r.report.splitlines()[:8] == out.splitlines()[:8]
     # The arrays are the file's columns.
-    cols = tt.records(r.csv)
+    assert r.to_csv() == r.csv
+    cols = {k: np.array([float(c) for c in v]) for k, v in csv_columns(r.csv).items()}
     assert np.array_equal(r.t, cols["t_s"])
     assert list(r.signals) == list(cols)[1:]
     for name, values in r.signals.items():
@@ -85,13 +86,20 @@ def test_sweep_and_table_write_what_the_cli_writes(cli, tmp_path):
     assert tt.sweep(masses="1,2.5", pz="100:25:200", sweep="follower.d_z=0,0.5", threads=1).csv == s.csv
     assert s.summary["total"] == 20 and s.records["err_m"].shape == (20,)
     assert list(s.records["status"]) == ["ok"] * 20
+    assert s.to_csv() == s.csv and s.table.to_csv() == s.csv
+    assert_table_is_its_csv(s.table)
+    assert s.table["follower.d_z_rpm_s_per_N"].tolist() == [0, 0.5] * 10
 
     code, _, err = cli("table --masses 0.5:0.5:2 --pz 60:10:210 --samples 4 --out t.csv "
                        "--sweep-out ts.csv")
     assert code == 0, err
     t = tt.table(masses="0.5:0.5:2", pz="60:10:210", samples=4)
     assert t.csv == read(tmp_path / "t.csv") and t.sweep_csv == read(tmp_path / "ts.csv")
+    assert t.to_csv() == t.csv and t.sweep.to_csv() == t.sweep_csv
     assert np.all(t.records["err_opt_m"] <= t.records["err_grid_m"])
+    assert t.table["evals"].dtype.kind == "i" and t.sweep["samples"].tolist() == [4] * 64
+    assert_table_is_its_csv(t.table)
+    assert_table_is_its_csv(t.sweep)
 
 
 def test_fit_export_validate_and_analyze_write_what_the_cli_writes(cli, tmp_path):
@@ -112,7 +120,9 @@ def test_fit_export_validate_and_analyze_write_what_the_cli_writes(cli, tmp_path
     code, out, err = cli("validate --model model.json --masses 0.5:0.5:5 --out v.csv")
     assert code == 0, err
     v = tt.validate("model.json", masses="0.5:0.5:5")
-    assert v.csv == read(tmp_path / "v.csv")
+    assert v.csv == read(tmp_path / "v.csv") == v.to_csv()
+    assert_table_is_its_csv(v.table)
+    assert list(v.table["acceptance"]) == ["pass"] * 10 and v.passed
     assert v.verdict in out
     # The acceptance verdict: the summary file's object, as a dict.
     import json
@@ -127,6 +137,9 @@ def test_fit_export_validate_and_analyze_write_what_the_cli_writes(cli, tmp_path
     assert cli("analyze --masses 1,3 --pz 50:50:200 --out a.csv")[0] == 0
     a = tt.analyze(masses=[1, 3], pz=[50, 100, 150, 200])
     assert a.csv == read(tmp_path / "a.csv") and a.points == 8
+    assert a.to_csv() == a.csv
+    assert_table_is_its_csv(a.table)
+    assert a.table["states"].dtype.kind == "i"
 
 
 def test_the_model_evaluates_arrays_as_it_evaluates_numbers(cli, tmp_path):
@@ -151,9 +164,11 @@ def test_calibrate_writes_what_the_cli_writes(cli, tmp_path):
     assert code == 0, err
     s = tt.Scenario().set(vehicle__thrust_constant=1.2e-7)
     os.chdir(tmp_path)
-    r = tt.calibrate("sweep=s.csv", "vehicle.thrust_constant=0.8e-7:2.5e-7:log", s, starts=1)
-    assert r.residuals_csv == read(tmp_path / "o" / "residuals.csv")
-    assert r.profile_csv == read(tmp_path / "o" / "profile.csv")
+    r = tt.calibrate(("sweep", "s.csv"), "vehicle.thrust_constant=0.8e-7:2.5e-7:log", s, starts=1)
+    assert r.residuals_csv == read(tmp_path / "o" / "residuals.csv") == r.residuals.to_csv()
+    assert r.profile_csv == read(tmp_path / "o" / "profile.csv") == r.profile.to_csv()
+    assert_table_is_its_csv(r.residuals)
+    assert_table_is_its_csv(r.profile)
     assert r.scenario.to_yaml() == read(tmp_path / "o" / "calibrated.yaml")
     assert r.report == read(tmp_path / "o" / "report.md")
     assert abs(r.estimate["vehicle.thrust_constant"] - 1.498e-7) < 0.01 * 1.498e-7
