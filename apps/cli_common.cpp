@@ -72,20 +72,20 @@ void Warn(const std::string& text) {
 std::string ReadInput(const std::string& flag, const std::string& path, InputKind kind) {
   if (path.empty()) throw InputError(fmt::format("{}: empty path", flag));
   std::string text;
-  if (std::string problem = ReadFileBounded(path, kind.limit, kind.what, &text); !problem.empty()) {
-    throw InputError(fmt::format("{}: {}", EchoPath(path), problem));
+  if (Status problem = ReadFileBounded(path, kind.limit, kind.what, &text); !problem.ok()) {
+    throw InputError(fmt::format("{}: {}", EchoPath(path), problem.message()));
   }
   return text;
 }
 
 void CheckPlan(const IoPlan& plan) {
-  if (std::string problem = plan.Check(); !problem.empty()) throw InputError(problem);
+  if (Status problem = plan.Check(); !problem.ok()) throw InputError(problem.message());
 }
 
 void WriteOutput(const std::string& path, std::string_view content) {
   if (!World().root()) return;  // under MPI, rank 0 writes every file
-  if (std::string problem = WriteFileAtomic(path, content); !problem.empty()) {
-    throw std::runtime_error(problem);
+  if (Status problem = WriteFileAtomic(path, content); !problem.ok()) {
+    throw std::runtime_error(problem.message());
   }
 }
 
@@ -100,12 +100,12 @@ Scenario LoadScenario(const std::optional<std::string>& scenario_path,
   Scenario scenario;
   if (scenario_path) {
     const std::string text = ReadInput("--scenario", *scenario_path, kScenarioInput);
-    const std::string problem = ApplyScenarioYaml(text, &scenario);
+    const std::string problem = ApplyScenarioYaml(text, &scenario).message();
     if (!problem.empty())
       throw InputError(fmt::format("{}: {}", EchoPath(*scenario_path), problem));
   }
   for (const Override& o : overrides) {
-    const std::string problem = ApplyOverride(o.key, o.value, &scenario);
+    const std::string problem = ApplyOverride(o.key, o.value, &scenario).message();
     if (!problem.empty()) {
       // "--mass: must be >= 0 (got -1)" for dedicated flags, "--set follower.p_z: ..." for --set.
       const std::size_t colon = problem.find(": ");
@@ -114,7 +114,7 @@ Scenario LoadScenario(const std::optional<std::string>& scenario_path,
                            : fmt::format("{}: {}", o.flag, problem.substr(colon + 2)));
     }
   }
-  const std::string problem = Validate(scenario);
+  const std::string problem = Validate(scenario).message();
   if (!problem.empty()) {
     throw InputError(scenario_path && overrides.empty()
                          ? fmt::format("{}: {}", EchoPath(*scenario_path), problem)

@@ -31,7 +31,7 @@ ScheduleSet FitScheduleOrThrow(FitScheduleRequest request) {
 
 ScheduleSet ParseModelSet(const std::string& path, const std::string& text) {
   ScheduleSet set;
-  const std::string problem = SetFromJson(text, &set);
+  const std::string problem = SetFromJson(text, &set).message();
   if (!problem.empty()) throw InputError(fmt::format("{}: {}", EchoPath(path), problem));
   return set;
 }
@@ -77,18 +77,18 @@ Action RegisterFitCommand(CLI::App& app) {
   cmd->add_option("--out", o->out, "Model file (JSON)")->capture_default_str();
   return [o, cmd]() {
     if (!cmd->parsed()) return -1;
-    if (std::string p = ParseLooMethod(o->loo, &o->fit.loo); !p.empty()) {
-      throw InputError("--loo: " + p);
+    if (Status p = ParseLooMethod(o->loo, &o->fit.loo); !p.ok()) {
+      throw InputError("--loo: " + p.message());
     }
-    if (std::string p = ParseMembershipMode(o->membership, &o->fit.membership); !p.empty()) {
-      throw InputError("--membership: " + p);
+    if (Status p = ParseMembershipMode(o->membership, &o->fit.membership); !p.ok()) {
+      throw InputError("--membership: " + p.message());
     }
     if (!(o->fit.smoothing >= 0) || !std::isfinite(o->fit.smoothing)) {
       throw InputError(fmt::format("--smoothing: must be >= 0 (got {})", o->fit.smoothing));
     }
     FitScheduleRequest request;
-    if (std::string p = ParseFormSpec(o->form, &request.form); !p.empty()) {
-      throw InputError("--form: " + p);
+    if (Status p = ParseFormSpec(o->form, &request.form); !p.ok()) {
+      throw InputError("--form: " + p.message());
     }
     request.table_file = o->table;
     request.table_text = ReadInput("--table", o->table, kTableInput);
@@ -165,13 +165,13 @@ Action RegisterExportCommand(CLI::App& app) {
     }
     if (o->name) {
       o->exported.name = *o->name;
-      if (std::string p = o->exported.Check(); !p.empty()) throw InputError(p);
+      if (Status p = o->exported.Validate(); !p.ok()) throw InputError(p.message());
     }
     std::vector<NanOutputArg> nan_outputs;
     for (const std::string& text : o->nan_output) {
       NanOutputArg arg;
-      if (std::string p = ParseNanOutputText(text, &arg); !p.empty()) {
-        throw InputError("--nan-output: " + p);
+      if (Status p = ParseNanOutputText(text, &arg); !p.ok()) {
+        throw InputError("--nan-output: " + p.message());
       }
       nan_outputs.push_back(std::move(arg));
     }
@@ -195,11 +195,11 @@ Action RegisterExportCommand(CLI::App& app) {
       }
     }
     if (!o->name) o->exported.name = DefaultScheduleName(set);
-    if (std::string p = SetNanOutputs(set, nan_outputs, "--nan-output", &o->exported); !p.empty()) {
-      throw InputError(p);
+    if (Status p = SetNanOutputs(set, nan_outputs, "--nan-output", &o->exported); !p.ok()) {
+      throw InputError(p.message());
     }
     if (o->fis) {
-      if (std::string p = FisUnsupported(set); !p.empty()) throw InputError("--fis: " + p);
+      if (Status p = FisUnsupported(set); !p.ok()) throw InputError("--fis: " + p.message());
     }
     std::string controller_text;
     if (o->controller) {

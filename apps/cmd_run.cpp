@@ -234,9 +234,8 @@ Action RegisterRunCommand(CLI::App& app) {
                 JobMemoryBytes((run.masses.size() + run.validate_masses.size()) * gain_points));
     if (study && !run.more_gains.empty()) throw InputError("--gain: not with --laws");
     run.fit.rules = o->rules;
-    if (std::string p = ParseValue(*FindParameter("follower.p_z"), o->fixed, &run.fixed);
-        !p.empty()) {
-      throw InputError(fmt::format("--fixed-pz: {}", p));
+    if (Status p = ParseValue(*FindParameter("follower.p_z"), o->fixed, &run.fixed); !p.ok()) {
+      throw InputError(fmt::format("--fixed-pz: {}", p.message()));
     }
     run.keep_at_bound = o->keep_at_bound;
     run.fresh = o->fresh;
@@ -253,8 +252,8 @@ Action RegisterRunCommand(CLI::App& app) {
         using Enum = typename std::remove_pointer_t<decltype(out)>::value_type;
         for (const std::string& name : names) {
           double v = 0.0;
-          if (std::string p = ParseValue(*FindParameter(key), name, &v); !p.empty()) {
-            throw InputError(fmt::format("{}: {}", flag, p));
+          if (Status p = ParseValue(*FindParameter(key), name, &v); !p.ok()) {
+            throw InputError(fmt::format("{}: {}", flag, p.message()));
           }
           out->push_back(static_cast<Enum>(static_cast<int>(v)));
         }

@@ -114,7 +114,7 @@ Action RegisterSilCommand(CLI::App& app) {
     if (o->rates) {
       for (const std::string_view item : CsvCells(*o->rates)) {
         double r = 0.0;
-        if (!CsvNumber(item, &r).empty() || !(r > 0.0)) {
+        if (!CsvNumber(item, &r).ok() || !(r > 0.0)) {
           throw InputError(fmt::format(
               "--rates: expected rates in Hz separated by commas (got '{}')", Echo(item)));
         }
@@ -188,8 +188,8 @@ Action RegisterSilCommand(CLI::App& app) {
           }
           const std::string header = fmt::format("{}/controller_{}_{}.hpp", build.path(), rate,
                                                  single ? "float" : "double");
-          if (std::string p = WriteFileAtomic(header, text); !p.empty()) {
-            throw std::runtime_error(header + ": " + p);
+          if (Status p = WriteFileAtomic(header, text); !p.ok()) {
+            throw std::runtime_error(header + ": " + p.message());
           }
           const auto controller = CompileOrThrow("--rates", header, compiler, build.path());
           if (info.command.empty()) info.command = controller->command();

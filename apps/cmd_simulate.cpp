@@ -60,13 +60,13 @@ Action RegisterSimulateCommand(CLI::App& app) {
     // the run has reached its horizon (or diverged: then it says so), never when interrupted.
     const std::string out = options->out && World().root() ? *options->out : "";
     Interruption interruption;
-    std::string problem;
+    Status problem;
     std::size_t rows = 0;
     const auto start = std::chrono::steady_clock::now();
     const RunResult run = SimulateToCsv(scenario, out, interruption.token(), &problem, &rows);
     const double wall =
         std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    if (!problem.empty()) throw std::runtime_error(problem);
+    if (!problem.ok()) throw std::runtime_error(problem.message());
     if (run.status == RunStatus::kStopped) {
       std::cerr << fmt::format("tandemtune: interrupted at t = {} s of {} s; nothing written\n",
                                run.end_time, scenario.simulation.horizon);

@@ -122,7 +122,7 @@ double ParseFixedGain(const ScheduleModel& model, const std::optional<std::strin
 
 void CheckRefineFlags(const RefineOptions& refine) {
   // The library names the fields (xtol_abs); the CLI spells them as its flags (--xtol).
-  if (std::string problem = refine.Validate(); !problem.empty()) throw InputError(problem);
+  if (Status problem = refine.Validate(); !problem.ok()) throw InputError(problem.message());
 }
 
 Action RegisterSweepCommand(CLI::App& app) {

@@ -102,7 +102,8 @@ Action RegisterTuneScheduleCommand(CLI::App& app) {
     std::vector<std::string> names;
     for (const std::string& text : SplitList(o->forms)) {
       FormSpec spec;
-      if (std::string p = ParseFormSpec(text, &spec); !p.empty()) throw InputError("--forms: " + p);
+      if (Status p = ParseFormSpec(text, &spec); !p.ok())
+        throw InputError("--forms: " + p.message());
       if (std::find(names.begin(), names.end(), ToString(spec)) != names.end()) {
         throw InputError(fmt::format("--forms: {} is given twice", ToString(spec)));
       }
@@ -111,8 +112,8 @@ Action RegisterTuneScheduleCommand(CLI::App& app) {
     }
     const std::string table_text = ReadInput("--table", o->table, kTableInput);
     AdaptationTable table;
-    if (std::string p = ParseAdaptationTable(table_text, &table); !p.empty()) {
-      throw InputError(fmt::format("{}: {}", EchoPath(o->table), p));
+    if (Status p = ParseAdaptationTable(table_text, &table); !p.ok()) {
+      throw InputError(fmt::format("{}: {}", EchoPath(o->table), p.message()));
     }
     if (!table.more_outputs.empty() || table.input->key != "payload.mass") {
       throw InputError(fmt::format(

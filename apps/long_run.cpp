@@ -151,9 +151,9 @@ JobContext JobRunner::Context(int threads) {
 
 void JobRunner::Open(FileStore& store, const std::string& out, const std::string& key, bool fresh,
                      std::size_t records) {
-  if (std::string problem = store.Open(out + ".checkpoint", key, fresh, records, World());
-      !problem.empty()) {
-    throw InputError(problem);
+  if (Status problem = store.Open(out + ".checkpoint", key, fresh, records, World());
+      !problem.ok()) {
+    throw InputError(problem.message());
   }
 }
 

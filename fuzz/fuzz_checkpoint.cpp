@@ -18,7 +18,7 @@ using namespace tandemtune;
 void CheckPoint(std::string_view line) {
   std::size_t index = 0;
   PointResult p;
-  if (!DecodePoint('P', line, MetricKind::kPeakAbs, 64, &index, &p).empty()) return;
+  if (!DecodePoint('P', line, MetricKind::kPeakAbs, 64, &index, &p).ok()) return;
   if (index >= 64) std::abort();
   const Metrics& m = p.metrics;
   if (p.status == RunStatus::kOk) {
@@ -30,7 +30,7 @@ void CheckPoint(std::string_view line) {
   std::size_t again_index = 0;
   PointResult again;
   if (!DecodePoint('P', EncodePoint('P', index, p), MetricKind::kPeakAbs, 64, &again_index, &again)
-           .empty() ||
+           .ok() ||
       again_index != index) {
     std::abort();
   }
@@ -47,7 +47,7 @@ void CheckRobustPoint(std::string_view line, bool tilt) {
   tuning.tilt_weight = tilt ? 0.5 : 0.0;
   std::size_t index = 0;
   PointResult p;
-  if (!DecodePoint('P', line, tuning, 64, &index, &p).empty()) return;
+  if (!DecodePoint('P', line, tuning, 64, &index, &p).ok()) return;
   if (index >= 64) std::abort();
   if (p.status == RunStatus::kOk && !(p.metrics.effort >= 0.0 || std::isnan(p.metrics.effort))) {
     std::abort();
@@ -61,7 +61,7 @@ void CheckRobustPoint(std::string_view line, bool tilt) {
   std::size_t again_index = 0;
   PointResult again;
   if (!DecodePoint('P', EncodePoint('P', index, p, tuning), tuning, 64, &again_index, &again)
-           .empty() ||
+           .ok() ||
       again_index != index || again.samples != p.samples ||
       !(again.objective == p.objective ||
         (std::isnan(again.objective) && std::isnan(p.objective)))) {
@@ -83,9 +83,9 @@ void CheckRowRecord(std::string_view line) {
   }();
   std::size_t row = 0;
   TableRow r;
-  if (!DecodeRow(line, 8, &row, &r).empty()) return;
+  if (!DecodeRow(line, 8, &row, &r).ok()) return;
   if (row >= 8) std::abort();
-  if (!CheckRow(r, gains, column, 200).empty()) return;
+  if (!CheckRow(r, gains, column, 200).ok()) return;
   if (!(r.gain_opt >= 100 && r.gain_opt <= 120) || !(r.err_opt <= r.err_grid)) std::abort();
 }
 
@@ -104,15 +104,15 @@ void CheckJointRowRecord(std::string_view line) {
   }();
   std::size_t row = 0;
   TableRow r;
-  if (!DecodeRow(line, 8, &row, &r, 2).empty()) return;
+  if (!DecodeRow(line, 8, &row, &r, 2).ok()) return;
   if (row >= 8 || r.more_grid.size() != 1 || r.more_opt.size() != 1) std::abort();
   std::size_t again_row = 0;
   TableRow again;
-  if (!DecodeRow(EncodeRow(row, r), 8, &again_row, &again, 2).empty() || again_row != row ||
+  if (!DecodeRow(EncodeRow(row, r), 8, &again_row, &again, 2).ok() || again_row != row ||
       EncodeRow(again_row, again) != EncodeRow(row, r)) {
     std::abort();
   }
-  if (!CheckJointRow(r, axes, block, 200).empty()) return;
+  if (!CheckJointRow(r, axes, block, 200).ok()) return;
   if (!(r.gain_opt >= 100 && r.gain_opt <= 120 && r.more_opt[0] >= 0 && r.more_opt[0] <= 2)) {
     std::abort();
   }

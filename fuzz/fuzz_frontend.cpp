@@ -19,7 +19,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const std::string key(input.substr(0, newline));
   const std::string value(input.substr(newline + 1));
   tandemtune::Scenario scenario;
-  const std::string problem = tandemtune::ApplyOverride(key, value, &scenario);
+  const std::string problem = tandemtune::ApplyOverride(key, value, &scenario).message();
   if (!problem.empty()) {
     for (const char c : problem) {
       const auto u = static_cast<unsigned char>(c);
@@ -30,9 +30,9 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   }
   // A value can be valid alone and leave the scenario invalid as a whole (a weight of 0 beside
   // other weights of 0): every run refuses that scenario, and so does the YAML reader.
-  if (!tandemtune::Validate(scenario).empty()) return 0;
+  if (!tandemtune::Validate(scenario).ok()) return 0;
   tandemtune::Scenario again;
-  if (!tandemtune::ApplyScenarioYaml(tandemtune::ScenarioToYaml(scenario), &again).empty() ||
+  if (!tandemtune::ApplyScenarioYaml(tandemtune::ScenarioToYaml(scenario), &again).ok() ||
       !(again == scenario)) {
     std::abort();
   }

@@ -25,10 +25,10 @@ bool HasNan(const tandemtune::ScheduleSet& set) {
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string_view text(reinterpret_cast<const char*>(data), size);
   tandemtune::ScheduleSet set;
-  if (!tandemtune::SetFromJson(text, &set).empty()) return 0;
-  if (!set.Check().empty()) std::abort();
+  if (!tandemtune::SetFromJson(text, &set).ok()) return 0;
+  if (!set.Check().ok()) std::abort();
   tandemtune::ScheduleSet again;
-  if (!tandemtune::SetFromJson(tandemtune::SetToJson(set), &again).empty()) std::abort();
+  if (!tandemtune::SetFromJson(tandemtune::SetToJson(set), &again).ok()) std::abort();
   if (!HasNan(set) && !(again == set)) std::abort();
   // Evaluating an accepted model never crashes, whatever the input mass.
   for (const tandemtune::ScheduleModel& model : set.gains) {
@@ -38,6 +38,6 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
     }
   }
   if (tandemtune::ExportCppHeader(set).empty() || tandemtune::ExportFll(set).empty()) std::abort();
-  if (tandemtune::FisUnsupported(set).empty() && tandemtune::ExportFis(set).empty()) std::abort();
+  if (tandemtune::FisUnsupported(set).ok() && tandemtune::ExportFis(set).empty()) std::abort();
   return 0;
 }

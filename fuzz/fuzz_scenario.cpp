@@ -9,9 +9,9 @@
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string_view text(reinterpret_cast<const char*>(data), size);
   tandemtune::Scenario scenario;
-  if (!tandemtune::ApplyScenarioYaml(text, &scenario).empty()) return 0;
+  if (!tandemtune::ApplyScenarioYaml(text, &scenario).ok()) return 0;
   tandemtune::Scenario again;
-  if (!tandemtune::ApplyScenarioYaml(tandemtune::ScenarioToYaml(scenario), &again).empty() ||
+  if (!tandemtune::ApplyScenarioYaml(tandemtune::ScenarioToYaml(scenario), &again).ok() ||
       !(again == scenario)) {
     std::abort();  // an accepted scenario that does not round-trip
   }

@@ -11,7 +11,7 @@
 extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size) {
   const std::string_view text(reinterpret_cast<const char*>(data), size);
   tandemtune::AdaptationTable table;
-  if (!tandemtune::ParseAdaptationTable(text, &table).empty()) return 0;
+  if (!tandemtune::ParseAdaptationTable(text, &table).ok()) return 0;
   if (table.by.size() < 3 || table.by.size() != table.gains.size()) std::abort();
   for (std::size_t i = 0; i < table.by.size(); ++i) {
     if (!std::isfinite(table.by[i]) || !std::isfinite(table.gains[i])) std::abort();

@@ -263,20 +263,20 @@ std::string ValueText(const ParameterInfo& p, const py::handle& value) {
 void SetValue(Scenario& s, const std::string& key, const py::handle& value,
               const std::string& name = "") {
   const ParameterInfo& p = Parameter(key);
-  std::string problem = ApplyOverride(key, ValueText(p, value), &s);
+  std::string problem = ApplyOverride(key, ValueText(p, value), &s).message();
   if (problem.empty()) return;
   if (!name.empty()) problem = name + problem.substr(problem.find(": "));
   throw ValueError(problem);
 }
 
 void CheckScenario(const Scenario& s) {
-  if (std::string p = Validate(s); !p.empty()) throw ValueError("scenario: " + p);
+  if (Status p = Validate(s); !p.ok()) throw ValueError("scenario: " + p.message());
 }
 
 Scenario FromYaml(const std::string& text, const std::string& name) {
   Scenario s;
-  if (std::string p = ApplyScenarioYaml(text, &s); !p.empty()) {
-    throw ValueError(name.empty() ? p : fmt::format("{}: {}", name, p));
+  if (Status p = ApplyScenarioYaml(text, &s); !p.ok()) {
+    throw ValueError(name.empty() ? p.message() : fmt::format("{}: {}", name, p.message()));
   }
   return s;
 }
@@ -432,7 +432,7 @@ RefineOptions Refine(std::optional<double> xtol, std::optional<double> ftol,
   r.xtol_abs = xtol.value_or(r.xtol_abs);
   r.ftol_abs = ftol.value_or(r.ftol_abs);
   r.max_evals = max_evals.value_or(r.max_evals);
-  if (std::string problem = r.Validate(); !problem.empty()) throw ValueError(problem);
+  if (Status problem = r.Validate(); !problem.ok()) throw ValueError(problem.message());
   return r;
 }
 
@@ -532,8 +532,8 @@ py::dict AnalyzeFn(const Scenario& base, const GridArgs& a, double tolerance,
 
 ScheduleSet SetFromText(const std::string& text, const std::string& name) {
   ScheduleSet set;
-  if (std::string p = SetFromJson(text, &set); !p.empty()) {
-    throw ValueError(name.empty() ? p : fmt::format("{}: {}", name, p));
+  if (Status p = SetFromJson(text, &set); !p.ok()) {
+    throw ValueError(name.empty() ? p.message() : fmt::format("{}: {}", name, p.message()));
   }
   return set;
 }
@@ -581,18 +581,18 @@ py::dict FitFn(const std::string& table_text, const std::string& table_name,
                const std::string& loo, const Scenario* scenario, const std::string& scenario_name,
                bool keep_at_bound, const py::object& progress) {
   FitScheduleRequest request;
-  if (std::string p = ParseLooMethod(loo, &request.options.loo); !p.empty()) {
-    throw ValueError("loo: " + p);
+  if (Status p = ParseLooMethod(loo, &request.options.loo); !p.ok()) {
+    throw ValueError("loo: " + p.message());
   }
-  if (std::string p = ParseMembershipMode(membership, &request.options.membership); !p.empty()) {
-    throw ValueError("membership: " + p);
+  if (Status p = ParseMembershipMode(membership, &request.options.membership); !p.ok()) {
+    throw ValueError("membership: " + p.message());
   }
   const double smoothing = smoothing_arg.value_or(request.options.smoothing);
   if (!(smoothing >= 0) || !std::isfinite(smoothing)) {
     throw ValueError(fmt::format("smoothing: must be >= 0 (got {})", smoothing));
   }
-  if (std::string p = ParseFormSpec(form, &request.form); !p.empty()) {
-    throw ValueError("form: " + p);
+  if (Status p = ParseFormSpec(form, &request.form); !p.ok()) {
+    throw ValueError("form: " + p.message());
   }
   request.options.rules = rules.value_or(request.options.rules);
   request.options.restarts = restarts.value_or(request.options.restarts);
@@ -677,7 +677,7 @@ py::dict ExportFn(const ScheduleSet& set, const std::vector<std::string>& kinds,
   options.single_precision = single_precision;
   if (name) {
     options.name = *name;
-    if (std::string p = options.Check(); !p.empty()) throw ValueError(p);
+    if (Status p = options.Validate(); !p.ok()) throw ValueError(p.message());
   } else {
     options.name = DefaultScheduleName(set);
   }
@@ -695,13 +695,13 @@ py::dict ExportFn(const ScheduleSet& set, const std::vector<std::string>& kinds,
   } else if (!nan_output.is_none()) {
     nan_outputs.push_back({"", NanOutputValue(nan_output, "nan_output")});
   }
-  if (std::string p = SetNanOutputs(set, nan_outputs, "nan_output", &options); !p.empty()) {
-    throw ValueError(p);
+  if (Status p = SetNanOutputs(set, nan_outputs, "nan_output", &options); !p.ok()) {
+    throw ValueError(p.message());
   }
   py::dict d;
   for (const std::string& kind : kinds) {
     if (kind == "fis") {
-      if (std::string p = FisUnsupported(set); !p.empty()) throw ValueError("fis: " + p);
+      if (Status p = FisUnsupported(set); !p.ok()) throw ValueError("fis: " + p.message());
     }
     d[py::str(kind)] = kind == "header" ? ExportCppHeader(set, options)
                        : kind == "fis"  ? ExportFis(set, options)
@@ -911,14 +911,15 @@ PYBIND11_MODULE(_tandemtune, m) {
                             : kind == "target" ? kTargetInput
                                                : kTableInput;
     if (path.empty()) throw ValueError(fmt::format("{}: empty path", kind));
-    std::string text, problem;
+    std::string text;
+    Status problem;
     {
       py::gil_scoped_release release;  // a pipe may take its time
       problem = ReadFileBounded(path, input.limit, input.what, &text);
     }
-    if (problem.starts_with("cannot read"))
-      RaiseOSError(ReadErrno(path), EchoPath(path) + ": " + problem);
-    if (!problem.empty()) throw ValueError(EchoPath(path) + ": " + problem);
+    if (problem.code() == Status::Code::kFailed)
+      RaiseOSError(ReadErrno(path), EchoPath(path) + ": " + problem.message());
+    if (!problem.ok()) throw ValueError(EchoPath(path) + ": " + problem.message());
     return py::bytes(text);
   });
   // Outputs written as the CLI writes them: the plan checked first (each output a regular file or
@@ -929,9 +930,9 @@ PYBIND11_MODULE(_tandemtune, m) {
           IoPlan plan;
           for (const auto& [label, path] : inputs) plan.AddInput(label, path);
           for (const auto& [label, path, content] : outputs) plan.AddOutput(label, path);
-          if (std::string p = plan.Check(); !p.empty()) throw ValueError(p);
+          if (Status p = plan.Check(); !p.ok()) throw ValueError(p.message());
           std::vector<std::pair<std::string, std::string>> files;
           for (const auto& [label, path, content] : outputs) files.emplace_back(path, content);
-          if (std::string p = WriteFilesAtomic(files); !p.empty()) RaiseOSError(EIO, p);
+          if (Status p = WriteFilesAtomic(files); !p.ok()) RaiseOSError(EIO, p.message());
         });
 }

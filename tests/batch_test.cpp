@@ -153,8 +153,8 @@ TEST(Batch, PhysicalRunsAreTheScalarRuns) {
     s.simulation.integrator = IntegratorKind::kRk4;
     s.simulation.horizon = 3.0;
     // far_end with integral action, by its name, with its own setting
-    ASSERT_EQ(ApplyOverride("follower.law", "far_end_integral", &s), "");
-    ASSERT_EQ(ApplyOverride("follower.far_end_integral.gain", "60", &s), "");
+    ASSERT_EQ(ApplyOverride("follower.law", "far_end_integral", &s).message(), "");
+    ASSERT_EQ(ApplyOverride("follower.far_end_integral.gain", "60", &s).message(), "");
     scenarios.push_back(s);
   }
   for (FollowerLawKind law : {FollowerLawKind::kFarEnd, FollowerLawKind::kForce}) {
@@ -184,7 +184,7 @@ TEST(Batch, MonteCarloSamplesWithHeldNoiseAreTheScalarRuns) {
                             {"disturbance.wind.mean.x", "1.5"},
                             {"disturbance.wind.turbulence", "0.5"},
                             {"monte_carlo.samples", "11"}}) {
-    ASSERT_EQ(ApplyOverride(key, value, &s), "") << key;
+    ASSERT_EQ(ApplyOverride(key, value, &s).message(), "") << key;
   }
   s.simulation.horizon = 4.0;
   std::vector<Model> models;
@@ -218,7 +218,7 @@ Scenario Physical(double mass, const char* law, const char* grip) {
   s.payload.mass = mass;
   for (auto [key, value] :
        {std::pair{"simulation.coupling", "physical"}, {"follower.law", law}, {"grip.kind", grip}}) {
-    EXPECT_EQ(ApplyOverride(key, value, &s), "") << key;
+    EXPECT_EQ(ApplyOverride(key, value, &s).message(), "") << key;
   }
   return s;
 }

@@ -107,7 +107,7 @@ class Controller : public Cli {
     Spit(dir_ / "s.yaml", scenario.out);  // so that the model records the law it was tuned for
     EXPECT_EQ(Tool("fit --table t.csv --keep-at-bound --scenario s.yaml --out m.json").code, 0);
     ScheduleSet set;
-    EXPECT_EQ(SetFromJson(Slurp(dir_ / "m.json"), &set), "");
+    EXPECT_EQ(SetFromJson(Slurp(dir_ / "m.json"), &set).message(), "");
     return set;
   }
 };
@@ -132,7 +132,7 @@ TEST_F(Controller, TheGeneratedLawIsTheModelsDiscretisedExactlyInDoubleAndClosel
   for (const double washout : {0.0, 0.5}) {
     Scenario sc;
     if (washout > 0) {
-      ASSERT_EQ(ApplyOverride("follower.law", "force_washout", &sc), "");
+      ASSERT_EQ(ApplyOverride("follower.law", "force_washout", &sc).message(), "");
     }
     // The replay compares the discretisations: the schedule stands in for one tuned for the law.
     ScheduleSet tuned = set;

@@ -191,7 +191,7 @@ TEST(Wind, TheBeamFeelsItsOwnDragInThePhysicalCoupling) {
   s.payload.mass = 1.0;
   s.disturbance.wind.mean = {0.0, 0.0, -2.0};  // a downdraft
   s.disturbance.wind.beam_drag = 0.5;          // on the beam alone
-  ASSERT_EQ(Validate(s), "");
+  ASSERT_EQ(Validate(s).message(), "");
   const Model m = Truth(s);
   Workspace w;
   const RunResult with = Simulate(m, s.simulation, w);
@@ -203,7 +203,7 @@ TEST(Wind, TheBeamFeelsItsOwnDragInThePhysicalCoupling) {
   s.simulation.coupling = Coupling::kPaper;
   s.follower.law = FollowerLawKind::kForce;
   EXPECT_EQ(
-      Validate(s),
+      Validate(s).message(),
       "disturbance.wind.drag: a wind acts only through a drag coefficient; set it > 0 (got 0)");
 }
 
@@ -227,7 +227,7 @@ TEST(HeldNoise, RK4IntegratesTheHeldInputsToItsOrder) {
     Scenario s = Noisy();
     s.simulation.coupling = coupling;
     if (coupling == Coupling::kPhysical) s.follower.law = FollowerLawKind::kFarEnd;
-    ASSERT_EQ(Validate(s), "");
+    ASSERT_EQ(Validate(s).message(), "");
     const Model m = Truth(s, 3);
     ASSERT_TRUE(m.disturbance.held);
     Workspace w;
@@ -288,11 +288,11 @@ TEST(HeldNoise, BiasesAreDrawnPerSampleWithinTheirSpread) {
 TEST(HeldNoise, TheScenarioRefusesIntegratorsThatCannotHoldIt) {
   Scenario s = Noisy();
   s.simulation.integrator = IntegratorKind::kCvode;
-  EXPECT_EQ(Validate(s),
+  EXPECT_EQ(Validate(s).message(),
             "simulation.integrator: cvode cannot integrate noise held over each output sample (the "
             "disturbance block's noise or turbulence); use rk4 or auto");
   s.simulation.integrator = IntegratorKind::kRk4Dense;
-  EXPECT_NE(Validate(s), "");
+  EXPECT_NE(Validate(s).message(), "");
   s.simulation.integrator = IntegratorKind::kAuto;
   EXPECT_EQ(ResolveIntegrator(s).integrator, IntegratorKind::kRk4);
   s.simulation.coupling = Coupling::kPhysical;

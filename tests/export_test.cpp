@@ -350,7 +350,7 @@ std::pair<double, double> ParseRange(std::string text) {
 
 TEST(ExportModels, ThePublishedAndTheHandMadeModelPassTheModelCheck) {
   for (const NamedModel& nm : TestModels()) {
-    EXPECT_EQ(nm.model.Check(), "") << nm.name;
+    EXPECT_EQ(nm.model.Check().message(), "") << nm.name;
   }
   // The hand-made model is no partition of unity: its weights sum to more than one at 1.7 kg and
   // to less than one at 2.25 kg, where three rules fire.
@@ -515,17 +515,18 @@ TEST_F(Fuzzylite, BelowInsideAndAboveTheDomainTheHeaderAndTheFllAgree) {
 TEST(ExportOptionsCheck, RefusesNamesThatAreNoIdentifierOrAreReserved) {
   ExportOptions o;
   const tandemtune::Spellings bare = {};  // the fields as the library names them
-  EXPECT_EQ(o.Check(), "");
+  EXPECT_EQ(o.Validate().message(), "");
   o.name = "2fast";
-  EXPECT_EQ(bare.Spell(o.Check()),
+  EXPECT_EQ(bare.Spell(o.Validate().message()),
             "name: must be a C identifier of at most 64 characters (got '2fast')");
   o.name = "_Hidden";
-  EXPECT_EQ(bare.Spell(o.Check()),
+  EXPECT_EQ(bare.Spell(o.Validate().message()),
             "name: names with a leading '_' or a '__' are reserved in C++ (got '_Hidden')");
   o.name = "namespace";
-  EXPECT_EQ(bare.Spell(o.Check()), "name: 'namespace' is a C++ keyword or a namespace it uses");
+  EXPECT_EQ(bare.Spell(o.Validate().message()),
+            "name: 'namespace' is a C++ keyword or a namespace it uses");
   o.name = "a-b";
-  EXPECT_NE(o.Check(), "");
+  EXPECT_NE(o.Validate().message(), "");
 }
 
 TEST(CppHeaderText, DocumentsDomainUnitNanValueRulesFitAndSource) {
@@ -677,7 +678,7 @@ TEST_F(Fuzzylite, StillAgreesWhenLabelsAreRuleKeywordsOrRepeat) {
   m.rules[1].label = "very";
   m.rules[2].label = "very";
   m.rules[3].label = "pz_opt";
-  ASSERT_EQ(m.Check(), "");
+  ASSERT_EQ(m.Check().message(), "");
   const std::string fis = ExportFis(m);
   EXPECT_NE(fis.find("MF1='if_':'trapmf'"), std::string::npos) << fis;
   EXPECT_NE(fis.find("MF2='very_':'trimf'"), std::string::npos) << fis;
@@ -844,7 +845,7 @@ TEST_F(Forms, TheHeaderReturnsTheModelsDoublesForEveryFormAndEveryGain) {
   for (double v : {-3.0, 0.0, 0.5, 1.5, 2.5, 3.5, 4.5, 7.0}) x.push_back(v);  // ends and knots
   for (const NamedSet& ns : FormSets()) {
     SCOPED_TRACE(ns.name);
-    ASSERT_EQ(ns.set.Check(), "");
+    ASSERT_EQ(ns.set.Check().message(), "");
     std::vector<std::vector<double>> rows;
     ASSERT_NO_FATAL_FAILURE(RunSetHeader(ns.set, ns.name, x, &rows));
     for (std::size_t i = 0; i < x.size(); ++i) {
@@ -864,7 +865,7 @@ TEST_F(Forms, FuzzyliteReadsEveryFormAndSeveralOutputsLikeTheHeader) {
     SCOPED_TRACE(ns.name);
     std::vector<std::vector<double>> header;
     ASSERT_NO_FATAL_FAILURE(RunSetHeader(ns.set, ns.name, x, &header));
-    const bool fis = FisUnsupported(ns.set).empty();
+    const bool fis = FisUnsupported(ns.set).ok();
     EXPECT_EQ(fis, ns.name != "analytic" && ns.name != "poly5" && ns.name != "poly_and_law");
     for (const std::string format : {"fll", "fis"}) {
       if (format == "fis" && !fis) continue;
@@ -894,10 +895,10 @@ TEST(FormsText, TheFisRefusesWhatItCannotCarryAndASetNamesEachFunctionAndOutput)
   };
   // The library names the other exports by their fields; the CLI spells them --header, --fll.
   const tandemtune::Spellings flags = {{"header", "--header"}, {"fll", "--fll"}};
-  EXPECT_EQ(flags.Spell(FisUnsupported(find("analytic"))),
+  EXPECT_EQ(flags.Spell(FisUnsupported(find("analytic")).message()),
             "the .fis format has only constant and linear rules, and the analytic schedule of "
             "follower.p_z is none; export it as --header or --fll");
-  EXPECT_EQ(flags.Spell(FisUnsupported(find("poly5"))),
+  EXPECT_EQ(flags.Spell(FisUnsupported(find("poly5")).message()),
             "the .fis format has only constant and linear rules, and the poly:5 schedule of "
             "follower.p_z is none; export it as --header or --fll");
   const ScheduleSet two = find("ts_and_lut");
@@ -912,10 +913,11 @@ TEST(FormsText, TheFisRefusesWhatItCannotCarryAndASetNamesEachFunctionAndOutput)
   EXPECT_NE(fis.find("\n5, 0 1 (1) : 1\n"), std::string::npos) << fis;  // the lut's first knot
   ScheduleSet repeated = two;
   repeated.gains[1].output_key = "follower.p_z";
-  EXPECT_EQ(repeated.Check(), "outputs[1]: the gain follower.p_z repeats");
+  EXPECT_EQ(repeated.Check().message(), "outputs[1]: the gain follower.p_z repeats");
   ScheduleSet other_domain = two;
   other_domain.gains[1].domain_max = 5.0;
-  EXPECT_EQ(other_domain.Check(), "outputs[1]: every gain must share the first's input and domain");
+  EXPECT_EQ(other_domain.Check().message(),
+            "outputs[1]: every gain must share the first's input and domain");
 }
 
 // ---- The output range, the NaN policy and the provenance (docs/fit.md) ------------------------
@@ -993,7 +995,7 @@ ScheduleSet Named(const std::vector<NamedSet>& sets, const std::string& name) {
 
 TEST(OutputRange, EvaluateClampsTheOutputToTheTablesGainRangeInEveryForm) {
   const ScheduleModel dz = DzOutsideItsTable();
-  ASSERT_EQ(dz.Check(), "");
+  ASSERT_EQ(dz.Check().message(), "");
   const ScheduleModel raw = Unclamped(dz);
   EXPECT_NEAR(raw.Evaluate(0.5), 12.2, 1e-12);  // above the table's largest gain
   EXPECT_EQ(dz.Evaluate(0.5), 12.0);
@@ -1003,7 +1005,7 @@ TEST(OutputRange, EvaluateClampsTheOutputToTheTablesGainRangeInEveryForm) {
   EXPECT_EQ(dz.Evaluate(2.5), raw.Evaluate(2.5));  // inside the range: untouched
   for (const NamedSet& ns : ClampedSets()) {
     SCOPED_TRACE(ns.name);
-    ASSERT_EQ(ns.set.Check(), "");
+    ASSERT_EQ(ns.set.Check().message(), "");
     for (const ScheduleModel& m : ns.set.gains) {
       const ScheduleModel form = Unclamped(m);
       int above = 0, below = 0;
@@ -1026,27 +1028,27 @@ TEST(OutputRange, EvaluateClampsTheOutputToTheTablesGainRangeInEveryForm) {
 TEST(OutputRange, IsNotRecordedOrAFiniteIntervalAndCheckRefusesAnyOther) {
   ScheduleModel m = DzOutsideItsTable();
   m.output_min = 13.0;
-  EXPECT_EQ(m.Check(), "output range [13, 12] is inverted: its min lies above its max");
+  EXPECT_EQ(m.Check().message(), "output range [13, 12] is inverted: its min lies above its max");
   m.output_min = -kInf;
-  EXPECT_EQ(m.Check(),
+  EXPECT_EQ(m.Check().message(),
             "output range [-inf, 12] must be finite at both ends (or not recorded: -inf and inf)");
   m.output_min = std::nan("");
-  EXPECT_EQ(m.Check(),
+  EXPECT_EQ(m.Check().message(),
             "output range [nan, 12] must be finite at both ends (or not recorded: -inf and inf)");
   m.output_min = 12.0;  // a table whose gains are all 12
-  EXPECT_EQ(m.Check(), "");
+  EXPECT_EQ(m.Check().message(), "");
   EXPECT_EQ(m.Evaluate(3.0), 12.0);
   m = Unclamped(m);
-  EXPECT_EQ(m.Check(), "");
+  EXPECT_EQ(m.Check().message(), "");
   ScheduleModel pz = HandMadeModel();
   pz.domain_min = 0.0;
   pz.domain_max = 5.0;
   pz.rules.front().premise = {Shape::kLeftShoulder, 0.0, 0.0, 2.3};
   pz.rules.back().premise = {Shape::kRightShoulder, 3.3, 5.0, 5.0};
   ScheduleSet set{{pz, DzOutsideItsTable()}};
-  ASSERT_EQ(set.Check(), "");
+  ASSERT_EQ(set.Check().message(), "");
   set.gains[1].output_max = 0.5;
-  EXPECT_EQ(set.Check(),
+  EXPECT_EQ(set.Check().message(),
             "outputs[1]: output range [1, 0.5] is inverted: its min lies above its max");
 }
 
@@ -1070,8 +1072,7 @@ TEST_F(Forms, TheHeaderAndTheFllClampTheOutputAsEvaluateDoesAndTheFisCallerCan) 
       }
     }
     const std::string fll = ExportFll(ns.set, {"gains", false});
-    const std::string fis =
-        FisUnsupported(ns.set).empty() ? ExportFis(ns.set, {"gains", false}) : "";
+    const std::string fis = FisUnsupported(ns.set).ok() ? ExportFis(ns.set, {"gains", false}) : "";
     for (std::size_t g = 0; g < n; ++g) {
       const ScheduleModel& m = ns.set.gains[g];
       const std::string range = fmt::format("{:.17g} {:.17g}", m.output_min, m.output_max);
@@ -1171,7 +1172,7 @@ TEST(NanPolicy, ANanInputGetsTheClampedOutputAtTheLowerEndOfTheDomain) {
   EXPECT_NE(dz.Evaluate(std::nan("")), dz.Evaluate(dz.domain_max));
   ScheduleModel high = dz;  // starts above the range: the NaN answer is clamped too
   high.rules.front().intercept = 14.0;
-  ASSERT_EQ(high.Check(), "");
+  ASSERT_EQ(high.Check().message(), "");
   EXPECT_EQ(high.Evaluate(std::nan("")), 12.0);
   for (const NamedSet& ns : ClampedSets()) {
     for (const ScheduleModel& m : ns.set.gains) {
@@ -1202,7 +1203,7 @@ TEST_F(Forms, ANanOutputGivenToTheExportIsWhatTheHeaderAndTheFllReturn) {
   ASSERT_EQ(set.gains.size(), 2u);
   ExportOptions options{"gains", false};
   const double dz = 0.5 * (set.gains[1].output_min + set.gains[1].output_max);
-  ASSERT_EQ(SetNanOutputs(set, {{"follower.d_z", dz}}, "--nan-output", &options), "");
+  ASSERT_EQ(SetNanOutputs(set, {{"follower.d_z", dz}}, "--nan-output", &options).message(), "");
   const std::vector<double> x = {std::nan(""), 1.3};
   std::vector<std::vector<double>> rows;
   ASSERT_NO_FATAL_FAILURE(RunSetHeader(set, "given", x, &rows, options));
@@ -1231,51 +1232,54 @@ TEST_F(Forms, ANanOutputGivenToTheExportIsWhatTheHeaderAndTheFllReturn) {
 TEST(NanOutputOption, IsCheckedAgainstTheModelsGainsAndTheirRanges) {
   const ScheduleSet one{{DzOutsideItsTable()}};
   ExportOptions o;
-  EXPECT_EQ(SetNanOutputs(one, {{"", 3.5}}, "--nan-output", &o), "");
+  EXPECT_EQ(SetNanOutputs(one, {{"", 3.5}}, "--nan-output", &o).message(), "");
   EXPECT_EQ(o.nan_output, (std::vector<std::pair<std::string, double>>{{"follower.d_z", 3.5}}));
   EXPECT_EQ(o.NanOutputFor(one.gains[0]), 3.5);
-  EXPECT_EQ(SetNanOutputs(one, {{"follower.d_z", 12.0}}, "--nan-output", &o), "");  // the ends
-  EXPECT_EQ(SetNanOutputs(one, {{"", 1.0}}, "--nan-output", &o), "");
-  EXPECT_EQ(SetNanOutputs(one, {{"", 12.5}}, "--nan-output", &o),
+  EXPECT_EQ(SetNanOutputs(one, {{"follower.d_z", 12.0}}, "--nan-output", &o).message(),
+            "");  // the ends
+  EXPECT_EQ(SetNanOutputs(one, {{"", 1.0}}, "--nan-output", &o).message(), "");
+  EXPECT_EQ(SetNanOutputs(one, {{"", 12.5}}, "--nan-output", &o).message(),
             "--nan-output: follower.d_z = 12.5 lies outside the gain range of the table it was "
             "fitted to, [1, 12] rpm*s/N");
-  EXPECT_EQ(SetNanOutputs(one, {{"", 0.5}}, "nan_output", &o),
+  EXPECT_EQ(SetNanOutputs(one, {{"", 0.5}}, "nan_output", &o).message(),
             "nan_output: follower.d_z = 0.5 lies outside the gain range of the table it was "
             "fitted to, [1, 12] rpm*s/N");
   EXPECT_EQ(o.nan_output, (std::vector<std::pair<std::string, double>>{{"follower.d_z", 1.0}}));
-  EXPECT_EQ(SetNanOutputs(one, {{"", std::nan("")}}, "--nan-output", &o),
+  EXPECT_EQ(SetNanOutputs(one, {{"", std::nan("")}}, "--nan-output", &o).message(),
             "--nan-output: follower.d_z must be a finite number (got nan)");
-  EXPECT_EQ(SetNanOutputs(one, {{"", kInf}}, "--nan-output", &o),
+  EXPECT_EQ(SetNanOutputs(one, {{"", kInf}}, "--nan-output", &o).message(),
             "--nan-output: follower.d_z must be a finite number (got inf)");
-  EXPECT_EQ(SetNanOutputs(one, {{"follower.p_z", 100.0}}, "nan_output", &o),
+  EXPECT_EQ(SetNanOutputs(one, {{"follower.p_z", 100.0}}, "nan_output", &o).message(),
             "nan_output: the model has no gain 'follower.p_z' (its gains: follower.d_z)");
-  EXPECT_EQ(SetNanOutputs(one, {{"", 3.0}, {"follower.d_z", 4.0}}, "--nan-output", &o),
+  EXPECT_EQ(SetNanOutputs(one, {{"", 3.0}, {"follower.d_z", 4.0}}, "--nan-output", &o).message(),
             "--nan-output: follower.d_z is given twice");
   const ScheduleSet two = Named(FormSets(), "ts_and_lut");  // no range recorded: any finite value
-  EXPECT_EQ(SetNanOutputs(two, {{"", 3.0}}, "--nan-output", &o),
+  EXPECT_EQ(SetNanOutputs(two, {{"", 3.0}}, "--nan-output", &o).message(),
             "--nan-output: the model has 2 gains (follower.p_z, follower.d_z); name the gain each "
             "value is for");
-  EXPECT_EQ(SetNanOutputs(two, {{"follower.d_z", -1e6}, {"follower.p_z", 1e6}}, "--nan-output", &o),
+  EXPECT_EQ(SetNanOutputs(two, {{"follower.d_z", -1e6}, {"follower.p_z", 1e6}}, "--nan-output", &o)
+                .message(),
             "");
   EXPECT_EQ(o.NanOutputFor(two.gains[0]), 1e6);
   EXPECT_EQ(o.NanOutputFor(two.gains[1]), -1e6);
-  EXPECT_EQ(SetNanOutputs(two, {}, "--nan-output", &o), "");
+  EXPECT_EQ(SetNanOutputs(two, {}, "--nan-output", &o).message(), "");
   EXPECT_TRUE(o.nan_output.empty());
   EXPECT_EQ(o.NanOutputFor(two.gains[1]), two.gains[1].NanOutput());
 
   NanOutputArg a;
-  EXPECT_EQ(ParseNanOutputText("12.5", &a), "");
+  EXPECT_EQ(ParseNanOutputText("12.5", &a).message(), "");
   EXPECT_EQ(a.key, "");
   EXPECT_EQ(a.value, 12.5);
-  EXPECT_EQ(ParseNanOutputText("follower.d_z=+3", &a), "");
+  EXPECT_EQ(ParseNanOutputText("follower.d_z=+3", &a).message(), "");
   EXPECT_EQ(a.key, "follower.d_z");
   EXPECT_EQ(a.value, 3.0);
   for (const char* bad : {"abc", "=3", "follower.d_z=", "3 ", "", "1,5"}) {
-    EXPECT_EQ(ParseNanOutputText(bad, &a),
+    EXPECT_EQ(ParseNanOutputText(bad, &a).message(),
               fmt::format("expected VALUE or KEY=VALUE with VALUE a number (got '{}')", bad));
   }
-  EXPECT_EQ(ParseNanOutputText("1e999", &a), "'1e999' is out of the range of a double");
-  EXPECT_EQ(ParseNanOutputText("nan", &a), "");  // refused by SetNanOutputs, which names the gain
+  EXPECT_EQ(ParseNanOutputText("1e999", &a).message(), "'1e999' is out of the range of a double");
+  EXPECT_EQ(ParseNanOutputText("nan", &a).message(),
+            "");  // refused by SetNanOutputs, which names the gain
 }
 
 // Every file's comments name what the schedule was tuned on and the acceptance outcome, within
@@ -1436,7 +1440,7 @@ std::string WithEmptyNewProvenance(std::string text, const std::string& indent) 
 
 TEST(ModelFile, AnOlderFileWithoutTheNewFieldsReadsBehavesAsBeforeAndKeepsItsBytes) {
   ScheduleModel m;
-  ASSERT_EQ(ModelFromJson(kOldVersion2File, &m), "");
+  ASSERT_EQ(ModelFromJson(kOldVersion2File, &m).message(), "");
   EXPECT_EQ(m.output_min, -kInf);
   EXPECT_EQ(m.output_max, kInf);
   EXPECT_EQ(m.provenance.coupling, "");
@@ -1458,7 +1462,7 @@ TEST(ModelFile, AnOlderFileWithoutTheNewFieldsReadsBehavesAsBeforeAndKeepsItsByt
     const std::string text =
         Slurp(fs::path(TANDEMTUNE_SOURCE_DIR) / "tests" / "fuzz_corpus" / "model" / name);
     ScheduleSet set;
-    ASSERT_EQ(SetFromJson(text, &set), "");
+    ASSERT_EQ(SetFromJson(text, &set).message(), "");
     for (const ScheduleModel& g : set.gains) {
       EXPECT_EQ(g.output_min, -kInf);
       EXPECT_EQ(g.output_max, kInf);
@@ -1485,14 +1489,14 @@ TEST(ModelFile, TheRangeAndTheProvenanceRoundTripAndABadRangeIsRefused) {
   EXPECT_NE(text.find("\"acceptance\": \"passed at all 48 masses inside the schedule's domain\""),
             std::string::npos);
   ScheduleModel back;
-  ASSERT_EQ(ModelFromJson(text, &back), "");
+  ASSERT_EQ(ModelFromJson(text, &back).message(), "");
   EXPECT_EQ(back, m);
   EXPECT_EQ(ModelToJson(back), text);
   // Version 3: a range per gain, the provenance once.
   ScheduleSet set = Named(ClampedSets(), "ts_and_lut");
   for (ScheduleModel& g : set.gains) g.provenance = m.provenance;
   ScheduleSet set_back;
-  ASSERT_EQ(SetFromJson(SetToJson(set), &set_back), "");
+  ASSERT_EQ(SetFromJson(SetToJson(set), &set_back).message(), "");
   EXPECT_EQ(set_back, set);
   // Refused: an inverted range, or one that is not two finite numbers.
   const std::string range = "[\n      1.0,\n      12.0\n    ]";
@@ -1500,17 +1504,17 @@ TEST(ModelFile, TheRangeAndTheProvenanceRoundTripAndABadRangeIsRefused) {
     std::string t = text;
     return t.replace(t.find(range), range.size(), replacement);
   };
-  EXPECT_EQ(ModelFromJson(with_range("[12.0, 1.0]"), &back),
+  EXPECT_EQ(ModelFromJson(with_range("[12.0, 1.0]"), &back).message(),
             "output.range: min must not lie above max (got [12, 1])");
   for (const char* bad : {"[null, 12.0]", "[1.0]", "\"1 12\"", "[1.0, 12.0, 13.0]"}) {
-    EXPECT_EQ(ModelFromJson(with_range(bad), &back),
+    EXPECT_EQ(ModelFromJson(with_range(bad), &back).message(),
               "output.range: expected [min, max], two finite numbers")
         << bad;
   }
   std::string v3 = SetToJson(set);
   const std::size_t second = v3.find("\"range\": [", v3.find("\"range\": [") + 1);
   v3.replace(v3.find('[', second), v3.find(']', second) - v3.find('[', second) + 1, "[5, 4]");
-  EXPECT_EQ(SetFromJson(v3, &set_back),
+  EXPECT_EQ(SetFromJson(v3, &set_back).message(),
             "outputs[1].range: min must not lie above max (got [5, 4])");
   EXPECT_EQ(back, m);  // unchanged by the refusals
 }

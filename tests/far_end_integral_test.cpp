@@ -23,7 +23,7 @@ using dynamics::FarEndIntegralLaw;
 constexpr std::size_t kXi = Loop::kLaw + FarEndIntegralLaw::kIntegral;
 
 void Set(Scenario& s, const char* key, const char* value) {
-  ASSERT_EQ(ApplyOverride(key, value, &s), "") << key;
+  ASSERT_EQ(ApplyOverride(key, value, &s).message(), "") << key;
 }
 
 // A hover of the pinned beam on the physical coupling, far_end_integral, K_z = 50 N/m, with the
@@ -99,7 +99,7 @@ TEST(FarEndIntegral, AntiWindupHoldsAtTheRotorBoundAndAtItsOwnLimit) {
   Scenario free = bounded;
   bounded.vehicle.rotor_max = w_h + 100.0;
   free.vehicle.rotor_max = 1e5;
-  ASSERT_EQ(Validate(bounded), "");
+  ASSERT_EQ(Validate(bounded).message(), "");
   const Model m = WithThrustError(bounded, -0.06), mf = WithThrustError(free, -0.06);
   ASSERT_TRUE(m.follower.rotor_limits);
   const End saturated = Fly(bounded, m), unbounded = Fly(free, mf);

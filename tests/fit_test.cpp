@@ -25,7 +25,7 @@ std::string Slurp(const std::string& relative) {
 
 AdaptationTable ArticleTable() {
   AdaptationTable t;
-  EXPECT_EQ(ParseAdaptationTable(Slurp("data/table2_adaptation.csv"), &t), "");
+  EXPECT_EQ(ParseAdaptationTable(Slurp("data/table2_adaptation.csv"), &t).message(), "");
   return t;
 }
 
@@ -70,7 +70,7 @@ ScheduleModel PublishedModel() {
 TEST(ScheduleModel, PublishedRulesReproduceTable2WithTheKnownError) {
   const ScheduleModel m = PublishedModel();
   ASSERT_EQ(m.rules.size(), 6u);
-  EXPECT_EQ(m.Check(), "");
+  EXPECT_EQ(m.Check().message(), "");
   EXPECT_NEAR(Rmse(m, ArticleTable()), 1.11, 0.01);
   // At the rule centres the weighted average is the rule's own line.
   EXPECT_NEAR(m.Evaluate(2.0), 90.50 * 2.0 - 34.73, 1e-12);
@@ -90,16 +90,16 @@ TEST(ScheduleModel, CheckRefusesMalformedModels) {
   ScheduleModel m = PublishedModel();
   m.rules[2].premise = {MembershipFunction::Shape::kTriangle, 0.2, 0.5,
                         3.0};  // centre below rule 2
-  EXPECT_EQ(m.Check(), "rule 3 (RED): centre must lie above the previous rule's");
+  EXPECT_EQ(m.Check().message(), "rule 3 (RED): centre must lie above the previous rule's");
   m = PublishedModel();
   m.rules[3].premise.a = 3.0;  // starts where the previous rule has died out: a gap
-  EXPECT_EQ(m.Check(), "rule 4 (INC): leaves a gap without a firing rule after rule 3");
+  EXPECT_EQ(m.Check().message(), "rule 4 (INC): leaves a gap without a firing rule after rule 3");
   m = PublishedModel();
   m.rules[1].label = "2low";
-  EXPECT_EQ(m.Check(), "rule 2 (2low): label must match [A-Za-z_][A-Za-z0-9_]*");
+  EXPECT_EQ(m.Check().message(), "rule 2 (2low): label must match [A-Za-z_][A-Za-z0-9_]*");
   m = PublishedModel();
   m.rules[5].slope = NAN;
-  EXPECT_EQ(m.Check(), "rule 6 (VBG): a parameter is not a finite number");
+  EXPECT_EQ(m.Check().message(), "rule 6 (VBG): a parameter is not a finite number");
 }
 
 TEST(TsFit, BeatsTheArticlesAnfisOnTable2) {
@@ -107,9 +107,9 @@ TEST(TsFit, BeatsTheArticlesAnfisOnTable2) {
   ScheduleModel m;
   TsFitOptions options;
   options.provenance.table_file = "data/table2_adaptation.csv";
-  ASSERT_EQ(FitTsModel(t.by, t.gains, options, &m), "");
+  ASSERT_EQ(FitTsModel(t.by, t.gains, options, &m).message(), "");
   EXPECT_EQ(m.rules.size(), 6u);
-  EXPECT_EQ(m.Check(), "");
+  EXPECT_EQ(m.Check().message(), "");
   EXPECT_LE(m.fit.rmse, 0.30);  // the article's ANFIS: 0.337
   EXPECT_NEAR(m.fit.rmse, Rmse(m, t), 1e-12);
   EXPECT_GE(m.fit.max_abs_error, m.fit.rmse);
@@ -130,13 +130,13 @@ TEST(TsFit, IsDeterministicAndRoundTripsThroughJsonExactly) {
   options.loo = LooMethod::kOff;
   options.restarts = 3;
   ScheduleModel a, b;
-  ASSERT_EQ(FitTsModel(t.by, t.gains, options, &a), "");
-  ASSERT_EQ(FitTsModel(t.by, t.gains, options, &b), "");
+  ASSERT_EQ(FitTsModel(t.by, t.gains, options, &a).message(), "");
+  ASSERT_EQ(FitTsModel(t.by, t.gains, options, &b).message(), "");
   EXPECT_EQ(ModelToJson(a), ModelToJson(b));
   options.loo = LooMethod::kRefit;
-  ASSERT_EQ(FitTsModel(t.by, t.gains, options, &a), "");
+  ASSERT_EQ(FitTsModel(t.by, t.gains, options, &a).message(), "");
   ScheduleModel read;
-  ASSERT_EQ(ModelFromJson(ModelToJson(a), &read), "");
+  ASSERT_EQ(ModelFromJson(ModelToJson(a), &read).message(), "");
   EXPECT_TRUE(read == a);
   EXPECT_EQ(ModelToJson(read), ModelToJson(a));
   for (double x = 0.0; x <= 5.0; x += 0.01) EXPECT_EQ(read.Evaluate(x), a.Evaluate(x));
@@ -152,7 +152,7 @@ TEST(TsFit, PressLeaveOneOutEqualsRefittingTheConsequentsWithoutEachPoint) {
   options.smoothing = 0.0;  // the brute force below has no penalty either (the ridge is ~1e-10)
   options.restarts = 2;
   ScheduleModel m;
-  ASSERT_EQ(FitTsModel(t.by, t.gains, options, &m), "");
+  ASSERT_EQ(FitTsModel(t.by, t.gains, options, &m).message(), "");
   EXPECT_EQ(m.fit.loo_method, "press");
   const std::size_t n = t.by.size(), rules = m.rules.size();
   // The fit's ridge, 1e-10 of the mean diagonal of AᵀA over all points, held fixed (docs/fit.md).
@@ -190,10 +190,10 @@ TEST(TsFit, PressLeaveOneOutEqualsRefittingTheConsequentsWithoutEachPoint) {
   EXPECT_NEAR(m.fit.loo_rmse, brute, 1e-9 * brute);
   // kAuto refits small tables and uses the closed form above its threshold.
   options.loo = LooMethod::kAuto;
-  ASSERT_EQ(FitTsModel(t.by, t.gains, options, &m), "");
+  ASSERT_EQ(FitTsModel(t.by, t.gains, options, &m).message(), "");
   EXPECT_EQ(m.fit.loo_method, "refit");
   options.loo_refit_max_points = 20;
-  ASSERT_EQ(FitTsModel(t.by, t.gains, options, &m), "");
+  ASSERT_EQ(FitTsModel(t.by, t.gains, options, &m).message(), "");
   EXPECT_EQ(m.fit.loo_method, "press");
 }
 
@@ -209,7 +209,7 @@ TEST(TsFit, ReportsProgressAfterEveryStartAndFold) {
     total = of;
   };
   ScheduleModel m;
-  ASSERT_EQ(FitTsModel(t.by, t.gains, options, &m), "");
+  ASSERT_EQ(FitTsModel(t.by, t.gains, options, &m).message(), "");
   EXPECT_EQ(total, 4u + 2u * 21u);  // 4 starts, then 2 starts for each of the 21 folds
   ASSERT_EQ(seen.size(), total);
   EXPECT_EQ(seen.back(), total);
@@ -217,14 +217,14 @@ TEST(TsFit, ReportsProgressAfterEveryStartAndFold) {
 
 TEST(ScheduleModel, AModelWhoseOutputWouldOverflowIsInvalid) {
   ScheduleModel m = PublishedModel();
-  ASSERT_EQ(m.Check(), "");
+  ASSERT_EQ(m.Check().message(), "");
   m.rules[2].slope = 1e308;
-  EXPECT_EQ(m.Check(),
+  EXPECT_EQ(m.Check().message(),
             "rule 3 (RED): slope * mP + intercept overflows at mP = 5 kg; the schedule cannot be "
             "evaluated or exported faithfully");
   m = PublishedModel();
   m.rules[1].intercept = 1e308;  // finite, but two such terms overflow a sum
-  EXPECT_NE(m.Check(), "");
+  EXPECT_NE(m.Check().message(), "");
 }
 
 TEST(TsFit, BothMembershipModesGiveValidModelsForSeveralRuleCounts) {
@@ -237,8 +237,8 @@ TEST(TsFit, BothMembershipModesGiveValidModelsForSeveralRuleCounts) {
       options.restarts = 2;
       options.loo = LooMethod::kOff;
       ScheduleModel m;
-      ASSERT_EQ(FitTsModel(t.by, t.gains, options, &m), "") << rules;
-      EXPECT_EQ(m.Check(), "") << rules;
+      ASSERT_EQ(FitTsModel(t.by, t.gains, options, &m).message(), "") << rules;
+      EXPECT_EQ(m.Check().message(), "") << rules;
       EXPECT_EQ(m.rules.size(), static_cast<std::size_t>(rules));
       EXPECT_LT(m.fit.rmse, 6.0) << ToString(mode) << " " << rules;
     }
@@ -250,14 +250,16 @@ TEST(TsFit, RefusesBadOptionsAndData) {
   TsFitOptions options;
   ScheduleModel m;
   const Spellings bare = {};  // the fields as the library names them
-  EXPECT_EQ(bare.Spell(FitTsModel(x, y, options, &m)),
+  EXPECT_EQ(bare.Spell(FitTsModel(x, y, options, &m).message()),
             "rules: 6 rules need at least 12 points (2 per rule), the table has 5");
   options.rules = 13;
-  EXPECT_EQ(bare.Spell(FitTsModel(x, y, options, &m)), "rules: must be from 2 to 12 (got 13)");
+  EXPECT_EQ(bare.Spell(FitTsModel(x, y, options, &m).message()),
+            "rules: must be from 2 to 12 (got 13)");
   options.rules = 2;
-  EXPECT_EQ(FitTsModel(std::vector<double>{0, 2, 1}, std::vector<double>{1, 2, 3}, options, &m),
-            "point 3: masses must be strictly ascending");
-  EXPECT_EQ(FitTsModel(std::vector<double>{0, 1}, std::vector<double>{1, 2}, options, &m),
+  EXPECT_EQ(
+      FitTsModel(std::vector<double>{0, 2, 1}, std::vector<double>{1, 2, 3}, options, &m).message(),
+      "point 3: masses must be strictly ascending");
+  EXPECT_EQ(FitTsModel(std::vector<double>{0, 1}, std::vector<double>{1, 2}, options, &m).message(),
             "needs at least 3 points (has 2)");
 }
 
@@ -265,29 +267,31 @@ TEST(ModelJson, RefusesOtherFormatsVersionsAndShapes) {
   ScheduleModel m = PublishedModel();
   const std::string good = ModelToJson(m);
   ScheduleModel read;
-  ASSERT_EQ(ModelFromJson(good, &read), "");
+  ASSERT_EQ(ModelFromJson(good, &read).message(), "");
   auto replaced = [&](const std::string& from, const std::string& to) {
     std::string text = good;
     const std::size_t at = text.find(from);
     EXPECT_NE(at, std::string::npos) << from;
     return text.replace(at, from.size(), to);
   };
-  EXPECT_EQ(ModelFromJson(replaced("\"version\": 2", "\"version\": 4"), &read),
+  EXPECT_EQ(ModelFromJson(replaced("\"version\": 2", "\"version\": 4"), &read).message(),
             "version: this tandemtune reads versions 1 to 3, the file has version 4");
-  EXPECT_EQ(ModelFromJson(replaced("tandemtune-ts-model", "other"), &read),
+  EXPECT_EQ(ModelFromJson(replaced("tandemtune-ts-model", "other"), &read).message(),
             "format: expected 'tandemtune-schedule' or 'tandemtune-ts-model', got 'other'");
-  EXPECT_EQ(ModelFromJson(replaced("\"slope\"", "\"slop\""), &read), "rules[0].slope: missing");
-  EXPECT_EQ(ModelFromJson(replaced("\"shape\": \"triangle\"", "\"shape\": \"gauss\""), &read),
-            "rules[1].premise.shape: expected left_shoulder, triangle or right_shoulder");
-  EXPECT_EQ(ModelFromJson("{\"format\": ", &read), "malformed JSON at byte 12");
-  EXPECT_EQ(ModelFromJson("[1, 2]", &read), "model: expected an object");
-  EXPECT_EQ(ModelFromJson("{\"format\": 1e999}", &read),
+  EXPECT_EQ(ModelFromJson(replaced("\"slope\"", "\"slop\""), &read).message(),
+            "rules[0].slope: missing");
+  EXPECT_EQ(
+      ModelFromJson(replaced("\"shape\": \"triangle\"", "\"shape\": \"gauss\""), &read).message(),
+      "rules[1].premise.shape: expected left_shoulder, triangle or right_shoulder");
+  EXPECT_EQ(ModelFromJson("{\"format\": ", &read).message(), "malformed JSON at byte 12");
+  EXPECT_EQ(ModelFromJson("[1, 2]", &read).message(), "model: expected an object");
+  EXPECT_EQ(ModelFromJson("{\"format\": 1e999}", &read).message(),
             "malformed JSON: a number is out of range");
-  EXPECT_EQ(ModelFromJson(replaced("\"version\": 2", "\"version\": 99999999999"), &read),
+  EXPECT_EQ(ModelFromJson(replaced("\"version\": 2", "\"version\": 99999999999"), &read).message(),
             "version: expected a whole number");
-  EXPECT_EQ(ModelFromJson(std::string(100, '[') + std::string(100, ']'), &read),
+  EXPECT_EQ(ModelFromJson(std::string(100, '[') + std::string(100, ']'), &read).message(),
             "nested too deeply for a model (more than 16 levels)");
-  EXPECT_EQ(ModelFromJson("{\"format\": \"[[[[[[[[[[[[[[[[[[[[\"}", &read),
+  EXPECT_EQ(ModelFromJson("{\"format\": \"[[[[[[[[[[[[[[[[[[[[\"}", &read).message(),
             "format: expected 'tandemtune-schedule' or 'tandemtune-ts-model', got "
             "'[[[[[[[[[[[[[[[[[[[['");
 }
@@ -338,7 +342,7 @@ TEST(LinearForms, RecoverDataTheyHoldExactlyAndPressEqualsRefitting) {
     std::vector<double> y;
     for (double m : x) y.push_back(c.truth(m));
     ScheduleModel model;
-    ASSERT_EQ(FitLinearForm(x, y, c.spec, law, &model), "");
+    ASSERT_EQ(FitLinearForm(x, y, c.spec, law, &model).message(), "");
     EXPECT_EQ(model.Spec(), c.spec);
     EXPECT_LT(model.fit.rmse, 1e-9);
     for (double m : {0.0, 0.77, 2.5, 4.31, 5.0}) EXPECT_NEAR(model.Evaluate(m), c.truth(m), 1e-9);
@@ -349,7 +353,7 @@ TEST(LinearForms, RecoverDataTheyHoldExactlyAndPressEqualsRefitting) {
     // depend on the domain, so leaving out an end changes nothing but the points).
     if (c.spec.form == ScheduleForm::kLut) continue;  // the next test, on fixed knots
     for (std::size_t i = 0; i < y.size(); ++i) y[i] += (i % 3 == 0 ? 1.0 : -0.5) * (i % 5);
-    ASSERT_EQ(FitLinearForm(x, y, c.spec, law, &model), "");
+    ASSERT_EQ(FitLinearForm(x, y, c.spec, law, &model).message(), "");
     double press = 0.0;
     for (std::size_t k = 0; k < x.size(); ++k) {
       std::vector<double> xs, ys;
@@ -357,7 +361,7 @@ TEST(LinearForms, RecoverDataTheyHoldExactlyAndPressEqualsRefitting) {
         if (i != k) xs.push_back(x[i]), ys.push_back(y[i]);
       }
       ScheduleModel out;
-      ASSERT_EQ(FitLinearForm(xs, ys, c.spec, law, &out), "");
+      ASSERT_EQ(FitLinearForm(xs, ys, c.spec, law, &out).message(), "");
       out.domain_min = x.front();  // evaluated at the left-out point, not clamped
       out.domain_max = x.back();
       if (c.spec.form == ScheduleForm::kPoly) {  // the same polynomial on the full domain's u
@@ -386,7 +390,7 @@ TEST(LinearForms, LookupTablePressEqualsRefittingOnTheSameKnots) {
   std::vector<double> y;
   for (std::size_t i = 0; i < x.size(); ++i) y.push_back(200 - 17 * x[i] + ((i * 7) % 5) * 0.6);
   ScheduleModel model;
-  ASSERT_EQ(FitLinearForm(x, y, {ScheduleForm::kLut, 4}, {}, &model), "");
+  ASSERT_EQ(FitLinearForm(x, y, {ScheduleForm::kLut, 4}, {}, &model).message(), "");
   double press = 0.0;
   for (std::size_t k = 0; k < x.size(); ++k) {
     Eigen::MatrixXd a(x.size() - 1, 4);
@@ -416,9 +420,9 @@ TEST(LinearForms, ModelFilesOfEveryFormAndOfTwoGainsReadBackExactly) {
   for (const FormSpec spec : {FormSpec{ScheduleForm::kAnalytic, 0},
                               FormSpec{ScheduleForm::kPoly, 2}, FormSpec{ScheduleForm::kLut, 3}}) {
     ScheduleModel m;
-    ASSERT_EQ(FitLinearForm(x, y, spec, {1.0, 1.4e-7, 9.81, 1.0, 0.5}, &m), "");
+    ASSERT_EQ(FitLinearForm(x, y, spec, {1.0, 1.4e-7, 9.81, 1.0, 0.5}, &m).message(), "");
     ScheduleModel back;
-    ASSERT_EQ(tandemtune::ModelFromJson(tandemtune::ModelToJson(m), &back), "");
+    ASSERT_EQ(tandemtune::ModelFromJson(tandemtune::ModelToJson(m), &back).message(), "");
     EXPECT_EQ(back, m);
     m.output_key = "follower.p_z";
     set.gains = {m};
@@ -430,22 +434,24 @@ TEST(LinearForms, ModelFilesOfEveryFormAndOfTwoGainsReadBackExactly) {
   const std::string text = tandemtune::SetToJson(set);
   EXPECT_NE(text.find("\"version\": 3"), std::string::npos);
   ScheduleSet back;
-  ASSERT_EQ(tandemtune::SetFromJson(text, &back), "");
+  ASSERT_EQ(tandemtune::SetFromJson(text, &back).message(), "");
   EXPECT_EQ(back, set);
   ScheduleModel one;
-  EXPECT_EQ(tandemtune::ModelFromJson(text, &one),
+  EXPECT_EQ(tandemtune::ModelFromJson(text, &one).message(),
             "the file holds 2 gains where one is expected (SetFromJson reads it)");
   std::string bad = text;
   bad.replace(bad.find("\"lut\""), 5, "\"spline\"");
-  EXPECT_EQ(tandemtune::SetFromJson(bad, &back),
+  EXPECT_EQ(tandemtune::SetFromJson(bad, &back).message(),
             "outputs[0].form: expected ts, analytic, poly or lut (got 'spline')");
   // Too few points for the form's parameters, and a lookup knot with no point beside it.
   ScheduleModel m;
   EXPECT_EQ(FitLinearForm(std::vector<double>{0, 1, 2}, std::vector<double>{1, 2, 3},
-                          {ScheduleForm::kPoly, 4}, {}, &m),
+                          {ScheduleForm::kPoly, 4}, {}, &m)
+                .message(),
             "poly:4 needs at least 5 points (the table has 3)");
   EXPECT_EQ(FitLinearForm(std::vector<double>{0, 0.1, 0.2, 5}, std::vector<double>{1, 2, 3, 4},
-                          {ScheduleForm::kLut, 4}, {}, &m),
+                          {ScheduleForm::kLut, 4}, {}, &m)
+                .message(),
             "lut:4: the table's 4 points do not determine its 4 parameters (a knot with no point "
             "beside it?); use fewer");
 }

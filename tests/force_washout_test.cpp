@@ -22,7 +22,7 @@ using Law = dynamics::AdmittanceLaw;
 namespace vs = vehicle_state;
 
 void Set(Scenario& s, const char* key, const char* value) {
-  ASSERT_EQ(ApplyOverride(key, value, &s), "") << key;
+  ASSERT_EQ(ApplyOverride(key, value, &s).message(), "") << key;
 }
 
 struct Samples : SampleObserver {

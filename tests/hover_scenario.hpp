@@ -12,7 +12,7 @@ namespace tandemtune::test_support {
 inline Scenario Hover(Scenario s, double horizon) {
   for (const char* key : {"manoeuvre.target.x", "manoeuvre.target.y", "manoeuvre.target.z",
                           "acceptance.min_progress"}) {
-    EXPECT_EQ(ApplyOverride(key, "0", &s), "") << key;
+    EXPECT_EQ(ApplyOverride(key, "0", &s).message(), "") << key;
   }
   s.payload.mass = 2.5;
   s.follower.p_z = 140.0;
@@ -21,7 +21,7 @@ inline Scenario Hover(Scenario s, double horizon) {
   s.simulation.cvode_method = CvodeMethod::kBdf;
   s.simulation.rtol = 1e-10;
   s.simulation.atol = 1e-12;
-  EXPECT_EQ(Validate(s), "");
+  EXPECT_EQ(Validate(s).message(), "");
   return s;
 }
 

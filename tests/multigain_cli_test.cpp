@@ -154,7 +154,7 @@ TEST_F(Cli, AScheduleOfTwoGainsValidatesWithEveryGainFlown) {
   ASSERT_EQ(v.code, 0) << v.err;
   EXPECT_NE(v.out.find("acceptance: passed at all 3 masses"), std::string::npos) << v.out;
   ScheduleSet set;
-  ASSERT_EQ(SetFromJson(Slurp(dir_ / "m.json"), &set), "");
+  ASSERT_EQ(SetFromJson(Slurp(dir_ / "m.json"), &set).message(), "");
   ASSERT_EQ(set.gains.size(), 2u);
   const std::vector<std::string> rows = Split(Slurp(dir_ / "v.csv"), '\n');
   ASSERT_EQ(rows.size(), 4u);

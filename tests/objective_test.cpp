@@ -49,7 +49,7 @@ TEST(Objective, ThePeakTiltIsTheLargestTiltOfTheRun) {
     s.tuning.tilt_weight = 0.1;
     s.simulation.coupling = coupling;
     if (coupling == Coupling::kPhysical) s.follower.law = FollowerLawKind::kFarEnd;
-    ASSERT_EQ(Validate(s), "");
+    ASSERT_EQ(Validate(s).message(), "");
     const Model model = BuildModel(s);
     ASSERT_TRUE(model.track_tilt);
     Workspace w;
@@ -90,11 +90,11 @@ TEST(Objective, ThePeakTiltIsTheLargestTiltOfTheRun) {
 TEST(Objective, AllZeroWeightsAreRefused) {
   Scenario s;
   s.tuning.metric_weight = 0.0;
-  EXPECT_EQ(Validate(s),
+  EXPECT_EQ(Validate(s).message(),
             "tuning.metric_weight: the objective's weights (tuning.metric_weight, "
             "tuning.effort_weight, tuning.tilt_weight) are all 0, so every gain would tie");
   s.tuning.tilt_weight = 1.0;
-  EXPECT_EQ(Validate(s), "");
+  EXPECT_EQ(Validate(s).message(), "");
 }
 
 }  // namespace

@@ -14,7 +14,7 @@ TEST_F(Cli, OctavesFuzzyLogicToolkitEvaluatesTheFisLikeTheModel) {
   ASSERT_EQ(Tool("fit --table '" + table + "' --out m.json").code, 0);
   ASSERT_EQ(Tool("export --model m.json --fis s.fis").code, 0);
   tandemtune::ScheduleModel model;
-  ASSERT_EQ(tandemtune::ModelFromJson(Slurp(dir_ / "m.json"), &model), "");
+  ASSERT_EQ(tandemtune::ModelFromJson(Slurp(dir_ / "m.json"), &model).message(), "");
   std::string masses;
   std::vector<double> x;
   for (int i = 0; i < 50; ++i) {
@@ -58,7 +58,7 @@ TEST_F(Cli, OctaveRefusesAMassOutsideTheFisRangeAsDocumented) {
     const std::string out = Slurp(dir_ / "octave.txt");
     if (std::string(mass) == "2.5") {
       tandemtune::ScheduleModel model;
-      ASSERT_EQ(tandemtune::ModelFromJson(Slurp(dir_ / "m.json"), &model), "");
+      ASSERT_EQ(tandemtune::ModelFromJson(Slurp(dir_ / "m.json"), &model).message(), "");
       EXPECT_NEAR(std::stod(out), model.Evaluate(2.5), 1e-9) << out;
     } else {
       EXPECT_NE(out.find("error: evalfis"), std::string::npos) << mass << ": " << out;
@@ -81,7 +81,7 @@ TEST_F(Cli, OctaveEvaluatesATwoOutputFisLikeTheModel) {
         0);
     ASSERT_EQ(Tool("export --model m.json --fis s.fis").code, 0);
     tandemtune::ScheduleSet set;
-    ASSERT_EQ(tandemtune::SetFromJson(Slurp(dir_ / "m.json"), &set), "");
+    ASSERT_EQ(tandemtune::SetFromJson(Slurp(dir_ / "m.json"), &set).message(), "");
     ASSERT_EQ(set.gains.size(), 2u);
     EXPECT_EQ(set.gains[1].output_key, "follower.d_z");
     std::string masses;

@@ -21,7 +21,7 @@ const ParameterInfo& Param(const char* key) {
 
 std::vector<double> Values(const char* key, const char* text) {
   std::vector<double> v;
-  EXPECT_EQ(ParseAxisValues(Param(key), text, &v), "") << text;
+  EXPECT_EQ(ParseAxisValues(Param(key), text, &v).message(), "") << text;
   return v;
 }
 
@@ -61,7 +61,8 @@ class GridRejects : public ::testing::TestWithParam<BadAxis> {};
 
 TEST_P(GridRejects, WithOneLineSayingWhatIsWrong) {
   std::vector<double> v;
-  EXPECT_EQ(ParseAxisValues(Param(GetParam().key), GetParam().text, &v), GetParam().message);
+  EXPECT_EQ(ParseAxisValues(Param(GetParam().key), GetParam().text, &v).message(),
+            GetParam().message);
 }
 
 INSTANTIATE_TEST_SUITE_P(
@@ -88,9 +89,9 @@ INSTANTIATE_TEST_SUITE_P(
 
 TEST(Grid, FirstAxisIsOutermost) {
   SweepGrid grid;
-  ASSERT_EQ(grid.AddAxis({&Param("payload.mass"), {1.0, 2.0}}), "");
-  ASSERT_EQ(grid.AddAxis({&Param("follower.p_z"), {100.0, 150.0, 200.0}}), "");
-  EXPECT_EQ(grid.AddAxis({&Param("payload.mass"), {3.0}}), "payload.mass: swept twice");
+  ASSERT_EQ(grid.AddAxis({&Param("payload.mass"), {1.0, 2.0}}).message(), "");
+  ASSERT_EQ(grid.AddAxis({&Param("follower.p_z"), {100.0, 150.0, 200.0}}).message(), "");
+  EXPECT_EQ(grid.AddAxis({&Param("payload.mass"), {3.0}}).message(), "payload.mass: swept twice");
   ASSERT_EQ(grid.size(), 6u);
   const Scenario base;
   EXPECT_EQ(grid.ScenarioAt(base, 0).payload.mass, 1.0);
@@ -105,8 +106,8 @@ TEST(Grid, FirstAxisIsOutermost) {
 
 TEST(Grid, ChecksCrossFieldRulesAtEveryPoint) {
   SweepGrid grid;
-  ASSERT_EQ(grid.AddAxis({&Param("simulation.horizon"), {15.0, 0.002}}), "");
-  EXPECT_EQ(grid.ValidatePoints(Scenario{}),
+  ASSERT_EQ(grid.AddAxis({&Param("simulation.horizon"), {15.0, 0.002}}).message(), "");
+  EXPECT_EQ(grid.ValidatePoints(Scenario{}).message(),
             "grid point 1: simulation.output_step: must be smaller than simulation.horizon = "
             "0.002 (got 0.004)");
 }
@@ -120,8 +121,8 @@ bool SameBits(const PointResult& a, const PointResult& b) {
 
 SweepGrid SmallGrid() {
   SweepGrid grid;
-  EXPECT_EQ(grid.AddAxis({&Param("payload.mass"), {0.0, 2.5, 5.0}}), "");
-  EXPECT_EQ(grid.AddAxis({&Param("follower.p_z"), {60.0, 120.0, 180.0}}), "");
+  EXPECT_EQ(grid.AddAxis({&Param("payload.mass"), {0.0, 2.5, 5.0}}).message(), "");
+  EXPECT_EQ(grid.AddAxis({&Param("follower.p_z"), {60.0, 120.0, 180.0}}).message(), "");
   return grid;
 }
 
@@ -171,7 +172,7 @@ TEST(Refine, MinimizeRefusesBadArgumentsWithAMessageNotACrash) {
   const auto refused = [&](RefineBound b, RefineOptions o = {}) {
     const RefineResult r = Minimize(s, std::span(&b, 1), o, workspace);
     EXPECT_EQ(r.evals, 0);
-    return r.error;
+    return r.status.message();
   };
   EXPECT_EQ(refused({FindParameter("follower.pz"), 110, 120, 115, 0}),
             "bounds[0]: no parameter (a misspelt key?)");
@@ -190,10 +191,10 @@ TEST(Refine, MinimizeRefusesBadArgumentsWithAMessageNotACrash) {
   Scenario invalid;
   invalid.simulation.horizon = 0.001;
   const RefineBound b{FindParameter("follower.p_z"), 110, 120, 115, 0};
-  EXPECT_EQ(Minimize(invalid, std::span(&b, 1), RefineOptions{}, workspace).error,
+  EXPECT_EQ(Minimize(invalid, std::span(&b, 1), RefineOptions{}, workspace).status.message(),
             "scenario: simulation.output_step: must be smaller than simulation.horizon = 0.001 "
             "(got 0.004)");
-  EXPECT_EQ(Minimize(s, std::span(&b, 1), RefineOptions{}, workspace).error, "");
+  EXPECT_EQ(Minimize(s, std::span(&b, 1), RefineOptions{}, workspace).status.message(), "");
 }
 
 TEST(Table, GridArgminTakesTheLowerGainOnTiesAndIgnoresNonNumbers) {
@@ -210,9 +211,9 @@ struct DefaultTable {
   std::vector<TableRow> rows;
   DefaultTable() {
     std::vector<double> m, g;
-    EXPECT_EQ(ParseAxisValues(Param("payload.mass"), "0:0.25:5", &m), "");
-    EXPECT_EQ(ParseAxisValues(Param("follower.p_z"), "40:5:210", &g), "");
-    EXPECT_EQ(MakeTableGrid(m, g, &grid), "");
+    EXPECT_EQ(ParseAxisValues(Param("payload.mass"), "0:0.25:5", &m).message(), "");
+    EXPECT_EQ(ParseAxisValues(Param("follower.p_z"), "40:5:210", &g).message(), "");
+    EXPECT_EQ(MakeTableGrid(m, g, &grid).message(), "");
     sweep.resize(grid.size());
     SweepOptions so;
     so.threads = 2;

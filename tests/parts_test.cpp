@@ -33,7 +33,7 @@ bool SameBits(double a, double b) {
 Scenario WithLaw(double mass, double pz) {
   Scenario s;
   double law = 0.0;
-  EXPECT_EQ(ParseValue(*FindParameter("follower.law"), "test_integral", &law), "");
+  EXPECT_EQ(ParseValue(*FindParameter("follower.law"), "test_integral", &law).message(), "");
   FindParameter("follower.law")->set(s, law);
   s.payload.mass = mass;
   s.follower.p_z = pz;
@@ -48,13 +48,13 @@ TEST(Parts, TheScenarioNamesARegisteredLawAndComposesItWithEveryCoupling) {
   Scenario s = WithLaw(2.5, 140.0);
   EXPECT_EQ(s.follower.law, kIntegral);
   EXPECT_STREQ(ToString(s.follower.law), "test_integral");
-  EXPECT_EQ(Validate(s), "");
+  EXPECT_EQ(Validate(s).message(), "");
   const Model paper = BuildModel(s);
   EXPECT_EQ(paper.composition->law, "test_integral");
   EXPECT_EQ(paper.composition->sensor, "force_imu");
   EXPECT_EQ(paper.layout->Block("follower_law").size, 10u);
   s.simulation.coupling = Coupling::kPhysical;
-  EXPECT_EQ(Validate(s), "");
+  EXPECT_EQ(Validate(s).message(), "");
   const Model physical = BuildModel(s);
   EXPECT_EQ(physical.composition->sensor, "grip");
   EXPECT_TRUE(physical.composition->has_beam);
@@ -63,17 +63,17 @@ TEST(Parts, TheScenarioNamesARegisteredLawAndComposesItWithEveryCoupling) {
   ASSERT_NE(ratio, nullptr);
   EXPECT_EQ(ratio->get(s), 0.2);
   EXPECT_EQ(physical.law_settings.values[0], 0.2);
-  EXPECT_EQ(CheckValue(*ratio, -1.0), "must be in [0, 100] (got -1)");
+  EXPECT_EQ(CheckValue(*ratio, -1.0).message(), "must be in [0, 100] (got -1)");
   Scenario bad = s;
   ratio->set(bad, 150.0);
-  EXPECT_EQ(Validate(bad), "follower.test_integral.ratio: must be in [0, 100] (got 150)");
+  EXPECT_EQ(Validate(bad).message(), "follower.test_integral.ratio: must be in [0, 100] (got 150)");
   ratio->set(bad, 0.5);
   EXPECT_EQ(BuildModel(bad).law_settings.values[0], 0.5);
   // A name is a law's once.
   EXPECT_THROW(RegisterFollowerLaw<test_parts::IntegralLaw>(), std::logic_error);
   // The choice's range lists it, and a name that is not a law is still refused.
   double value = 0.0;
-  EXPECT_EQ(ParseValue(*FindParameter("follower.law"), "nonsense", &value),
+  EXPECT_EQ(ParseValue(*FindParameter("follower.law"), "nonsense", &value).message(),
             "must be one of force | far_end | position | far_end_integral | force_washout | "
             "test_integral (got 'nonsense')");
 }
@@ -110,9 +110,9 @@ TEST(Parts, SimulateFliesTheLawAndAgreesWithATightReference) {
 TEST(Parts, TheSweepEngineRunsItPointByPointAsSimulateDoes) {
   const Scenario base = WithLaw(2.5, 140.0);
   SweepGrid grid;
-  ASSERT_EQ(grid.AddAxis({FindParameter("payload.mass"), {1.0, 4.0}}), "");
-  ASSERT_EQ(grid.AddAxis({FindParameter("follower.p_z"), {80.0, 140.0, 200.0}}), "");
-  ASSERT_EQ(grid.ValidatePoints(base), "");
+  ASSERT_EQ(grid.AddAxis({FindParameter("payload.mass"), {1.0, 4.0}}).message(), "");
+  ASSERT_EQ(grid.AddAxis({FindParameter("follower.p_z"), {80.0, 140.0, 200.0}}).message(), "");
+  ASSERT_EQ(grid.ValidatePoints(base).message(), "");
   std::vector<PointResult> results(grid.size());
   SweepOptions options;
   options.threads = 2;

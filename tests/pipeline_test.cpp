@@ -80,8 +80,8 @@ TEST_F(Folder, AnOutputThatIsNotARegularFileIsRefusedAndLeftAsItWas) {
   for (const char* name : {"fifo", "folder", "link_to_fifo", "dangling"}) {
     IoPlan plan;
     plan.AddOutput("--out", At(name));
-    EXPECT_NE(plan.Check(), "") << name;
-    EXPECT_NE(WriteFileAtomic(At(name), "x"), "") << name;
+    EXPECT_NE(plan.Check().message(), "") << name;
+    EXPECT_NE(WriteFileAtomic(At(name), "x").message(), "") << name;
   }
   EXPECT_EQ(NodeKind(At("fifo")), "a FIFO");
   EXPECT_EQ(NodeKind(At("link_to_fifo")), "a FIFO");
@@ -89,15 +89,16 @@ TEST_F(Folder, AnOutputThatIsNotARegularFileIsRefusedAndLeftAsItWas) {
   EXPECT_TRUE(fs::is_symlink(At("dangling")));
   IoPlan plan;
   plan.AddOutput("--out", At("fifo"));
-  EXPECT_EQ(plan.Check(), "--out: " + At("fifo") +
-                              " is a FIFO, not a regular file; outputs are written only to regular "
-                              "files");
+  EXPECT_EQ(plan.Check().message(),
+            "--out: " + At("fifo") +
+                " is a FIFO, not a regular file; outputs are written only to regular "
+                "files");
 }
 
 TEST_F(Folder, ASymlinkToARegularFileIsFollowedAndKept) {
   Spit(At("target.csv"), "old\n");
   fs::create_symlink("target.csv", At("link.csv"));
-  ASSERT_EQ(WriteFileAtomic(At("link.csv"), "new\n"), "");
+  ASSERT_EQ(WriteFileAtomic(At("link.csv"), "new\n").message(), "");
   EXPECT_TRUE(fs::is_symlink(At("link.csv")));
   EXPECT_EQ(Slurp(At("target.csv")), "new\n");
 }
@@ -105,20 +106,20 @@ TEST_F(Folder, ASymlinkToARegularFileIsFollowedAndKept) {
 TEST_F(Folder, TheTemporaryIsCreatedExclusivelyBesideTheTargetAndRemovedOnFailure) {
   {
     AtomicFileWriter writer;
-    ASSERT_EQ(writer.Open(At("out.csv")), "");
+    ASSERT_EQ(writer.Open(At("out.csv")).message(), "");
     const fs::path temporary = writer.temporary();
     EXPECT_EQ(temporary.parent_path(), dir_);
     EXPECT_TRUE(temporary.filename().string().starts_with(".out.csv.tandemtune-" +
                                                           std::to_string(::getpid()) + "-"));
     EXPECT_TRUE(fs::is_regular_file(fs::symlink_status(temporary)));
-    ASSERT_EQ(writer.Write("partial"), "");
+    ASSERT_EQ(writer.Write("partial").message(), "");
   }  // destroyed without Commit: the temporary goes, the target never appeared
   EXPECT_EQ(Names(), std::vector<std::string>{});
   // The target turned into a FIFO while it was being written: never renamed over.
   AtomicFileWriter writer;
-  ASSERT_EQ(writer.Open(At("late.csv")), "");
+  ASSERT_EQ(writer.Open(At("late.csv")).message(), "");
   ASSERT_EQ(::mkfifo(At("late.csv").c_str(), 0644), 0);
-  EXPECT_NE(writer.Commit(), "");
+  EXPECT_NE(writer.Commit().message(), "");
   EXPECT_EQ(NodeKind(At("late.csv")), "a FIFO");
   EXPECT_EQ(Names(), std::vector<std::string>{"late.csv"});
 }
@@ -137,7 +138,7 @@ TEST_F(Folder, StaleTemporariesOfDeadProcessesGoAndNothingElseDoes) {
   Spit(At(other), "another output's");
   Spit(At("victim"), "keep");
   fs::create_symlink(At("victim"), At(link));
-  ASSERT_EQ(WriteFileAtomic(At("out.csv"), "result\n"), "");
+  ASSERT_EQ(WriteFileAtomic(At("out.csv"), "result\n").message(), "");
   EXPECT_FALSE(fs::exists(At(dead)));
   EXPECT_TRUE(fs::exists(At(alive)));
   EXPECT_TRUE(fs::exists(At(other)));
@@ -154,24 +155,24 @@ TEST_F(Folder, ReadsAreBoundedBeforeTheyStart) {
     ASSERT_EQ(::ftruncate(fd, off_t{1} << 30), 0);
     ::close(fd);
   }
-  EXPECT_EQ(ReadFileBounded(At("huge.yaml"), 1 << 20, "a scenario", &text),
+  EXPECT_EQ(ReadFileBounded(At("huge.yaml"), 1 << 20, "a scenario", &text).message(),
             "is larger than 1 MiB, the limit for a scenario");
   // A device is read up to the limit and one byte more.
   const auto start = std::chrono::steady_clock::now();
-  EXPECT_EQ(ReadFileBounded("/dev/zero", 1 << 20, "a scenario", &text),
+  EXPECT_EQ(ReadFileBounded("/dev/zero", 1 << 20, "a scenario", &text).message(),
             "is larger than 1 MiB, the limit for a scenario");
   EXPECT_LT(std::chrono::steady_clock::now() - start, std::chrono::seconds(5));
-  EXPECT_EQ(ReadFileBounded(dir_.string(), 1 << 20, "a scenario", &text),
+  EXPECT_EQ(ReadFileBounded(dir_.string(), 1 << 20, "a scenario", &text).message(),
             "is a folder, not a file");
-  EXPECT_EQ(ReadFileBounded(At("missing"), 1 << 20, "a scenario", &text),
+  EXPECT_EQ(ReadFileBounded(At("missing"), 1 << 20, "a scenario", &text).message(),
             "cannot read: No such file or directory");
   Spit(At("small"), "payload:\n  mass: 1\n");
-  ASSERT_EQ(ReadFileBounded(At("small"), 1 << 20, "a scenario", &text), "");
+  ASSERT_EQ(ReadFileBounded(At("small"), 1 << 20, "a scenario", &text).message(), "");
   EXPECT_EQ(text, "payload:\n  mass: 1\n");
   // A pipe within the limit is read whole.
   ASSERT_EQ(::mkfifo(At("pipe").c_str(), 0644), 0);
   std::thread writer([&] { Spit(At("pipe"), std::string(3000, 'y')); });
-  ASSERT_EQ(ReadFileBounded(At("pipe"), 1 << 20, "a scenario", &text), "");
+  ASSERT_EQ(ReadFileBounded(At("pipe"), 1 << 20, "a scenario", &text).message(), "");
   writer.join();
   EXPECT_EQ(text.size(), 3000u);
 }
@@ -186,21 +187,22 @@ TEST_F(Folder, PathsAreComparedAsFilesNotAsStrings) {
     IoPlan plan;
     plan.AddInput("--scenario", At("in.yaml"));
     plan.AddOutput("--out", out);
-    EXPECT_EQ(plan.Check(),
+    EXPECT_EQ(plan.Check().message(),
               "--out: " + out + " is also the input --scenario; choose another output");
   }
   IoPlan two;
   two.AddOutput("--header", At("s.hpp"));
   two.AddOutput("--fis", (dir_ / "." / "s.hpp").string());
-  EXPECT_EQ(two.Check(),
+  EXPECT_EQ(two.Check().message(),
             "--fis: " + (dir_ / "." / "s.hpp").string() + " is also the output --header");
   IoPlan derived;
   derived.AddInput("--scenario", At("t.csv.summary.json"));
   derived.AddOutput("--out", At("t.csv"));
   derived.AddOutput("--out", At("t.csv.summary.json"), "the timing summary of --out");
-  EXPECT_EQ(derived.Check(), "--out: " + At("t.csv.summary.json") +
-                                 " (the timing summary of --out) is also the input --scenario; "
-                                 "choose another output");
+  EXPECT_EQ(derived.Check().message(),
+            "--out: " + At("t.csv.summary.json") +
+                " (the timing summary of --out) is also the input --scenario; "
+                "choose another output");
 }
 
 TEST_F(Folder, ACheckpointKeepsOnlyRecordsWhoseChecksumsHold) {
@@ -227,7 +229,8 @@ TEST_F(Folder, ACheckpointKeepsOnlyRecordsWhoseChecksumsHold) {
 TEST_F(Folder, FreshNeverDeletesAFileThatIsNotACheckpoint) {
   Spit(At("t.csv.checkpoint"), "my own notes\n");
   CheckpointFile file;
-  const std::string problem = file.Open(At("t.csv.checkpoint"), "k", /*fresh=*/true, 1 << 20);
+  const std::string problem =
+      file.Open(At("t.csv.checkpoint"), "k", /*fresh=*/true, 1 << 20).message();
   EXPECT_EQ(problem, At("t.csv.checkpoint") +
                          ": exists and is not a tandemtune checkpoint; move it away or choose "
                          "another output");
@@ -246,7 +249,8 @@ PointResult OkPoint() {
 TEST(Records, APointRecordThatNoRunCanProduceIsRefused) {
   std::size_t index = 0;
   PointResult p;
-  ASSERT_EQ(DecodePoint('P', EncodePoint('P', 3, OkPoint()), MetricKind::kPeakAbs, 8, &index, &p),
+  ASSERT_EQ(DecodePoint('P', EncodePoint('P', 3, OkPoint()), MetricKind::kPeakAbs, 8, &index, &p)
+                .message(),
             "");
   EXPECT_EQ(index, 3u);
   EXPECT_EQ(p.objective, 0.2);
@@ -272,7 +276,8 @@ TEST(Records, APointRecordThatNoRunCanProduceIsRefused) {
   cases.push_back({"P 1 ok 0.2", "not a point record"});
   cases.push_back({"Q 1 ok 0.2 0.1 -0.2 0.05 0.7 0.01 500 2001", "not a point record"});
   for (const Case& c : cases) {
-    EXPECT_EQ(DecodePoint('P', c.record, MetricKind::kPeakAbs, 8, &index, &p), c.why) << c.record;
+    EXPECT_EQ(DecodePoint('P', c.record, MetricKind::kPeakAbs, 8, &index, &p).message(), c.why)
+        << c.record;
   }
 }
 
@@ -291,23 +296,26 @@ TEST(Records, ARefinedRowMustBeTheGridsOwnAndInsideTheSearchedBracket) {
   r.gain_opt = 112;
   r.err_opt = 0.09;
   r.evals = 12;
-  EXPECT_EQ(CheckRow(r, gains, column, 200), "");
+  EXPECT_EQ(CheckRow(r, gains, column, 200).message(), "");
   TableRow outside = r;
   outside.gain_opt = 125;  // the bracket is [100, 120]
-  EXPECT_EQ(CheckRow(outside, gains, column, 200), "a refined optimum outside the searched bounds");
+  EXPECT_EQ(CheckRow(outside, gains, column, 200).message(),
+            "a refined optimum outside the searched bounds");
   TableRow worse = r;
   worse.err_opt = 0.2;
-  EXPECT_EQ(CheckRow(worse, gains, column, 200),
+  EXPECT_EQ(CheckRow(worse, gains, column, 200).message(),
             "a refined metric that is not finite or worse than the grid's");
   TableRow moved = r;
   moved.gain_grid = 120;
-  EXPECT_EQ(CheckRow(moved, gains, column, 200), "a grid optimum that is not the grid's");
+  EXPECT_EQ(CheckRow(moved, gains, column, 200).message(), "a grid optimum that is not the grid's");
   TableRow status = r;
   status.status = RowStatus::kAtBound;
-  EXPECT_EQ(CheckRow(status, gains, column, 200), "status at_bound where the grid gives ok");
+  EXPECT_EQ(CheckRow(status, gains, column, 200).message(),
+            "status at_bound where the grid gives ok");
   TableRow evals = r;
   evals.evals = 201;
-  EXPECT_EQ(CheckRow(evals, gains, column, 200), "201 evaluations where 1 to 200 are possible");
+  EXPECT_EQ(CheckRow(evals, gains, column, 200).message(),
+            "201 evaluations where 1 to 200 are possible");
 }
 
 }  // namespace

@@ -20,8 +20,9 @@ namespace {
 
 Scenario With(std::initializer_list<std::pair<const char*, const char*>> sets) {
   Scenario s;
-  for (const auto& [key, value] : sets) EXPECT_EQ(ApplyOverride(key, value, &s), "") << key;
-  EXPECT_EQ(Validate(s), "");
+  for (const auto& [key, value] : sets)
+    EXPECT_EQ(ApplyOverride(key, value, &s).message(), "") << key;
+  EXPECT_EQ(Validate(s).message(), "");
   return s;
 }
 
@@ -64,7 +65,7 @@ TEST(Preflight, WithoutNoiseItsEstimatesAreExact) {
 // Without a tare, the static reading carries the bias into the mass: m̂ = m_P − 2 b_z / g.
 TEST(Preflight, WithoutATareTheBiasReachesTheMassRead) {
   Scenario s = Erroneous("10");
-  ASSERT_EQ(ApplyOverride("preflight.tare", "off", &s), "");
+  ASSERT_EQ(ApplyOverride("preflight.tare", "off", &s).message(), "");
   const Scenario none = Erroneous("0");
   for (std::uint64_t k = 0; k < 8; ++k) {
     const Model m = BuildSampleModel(s, DrawSample(s, k));
@@ -184,17 +185,17 @@ TEST(Preflight, RemovesTheStandingErrorOfAWrongMassAndThrustConstant) {
 
 TEST(Preflight, AStepTheCouplingCannotDoIsRefused) {
   Scenario s;
-  ASSERT_EQ(ApplyOverride("preflight.hover", "10", &s), "");
-  EXPECT_EQ(Validate(s),
+  ASSERT_EQ(ApplyOverride("preflight.hover", "10", &s).message(), "");
+  EXPECT_EQ(Validate(s).message(),
             "preflight.mass_from_force: needs a grip that carries the beam (simulation.coupling = "
             "physical); set it off or preflight.hover = 0");
-  ASSERT_EQ(ApplyOverride("preflight.mass_from_force", "off", &s), "");
-  EXPECT_EQ(Validate(s), "");
-  EXPECT_EQ(ApplyOverride("preflight.hover", "-1", &s),
+  ASSERT_EQ(ApplyOverride("preflight.mass_from_force", "off", &s).message(), "");
+  EXPECT_EQ(Validate(s).message(), "");
+  EXPECT_EQ(ApplyOverride("preflight.hover", "-1", &s).message(),
             "preflight.hover: must be in [0, 600] (got -1)");
-  ASSERT_EQ(ApplyOverride("preflight.gain_scaling", "on", &s), "");
-  ASSERT_EQ(ApplyOverride("preflight.hover_thrust", "off", &s), "");
-  EXPECT_EQ(Validate(s),
+  ASSERT_EQ(ApplyOverride("preflight.gain_scaling", "on", &s).message(), "");
+  ASSERT_EQ(ApplyOverride("preflight.hover_thrust", "off", &s).message(), "");
+  EXPECT_EQ(Validate(s).message(),
             "preflight.gain_scaling: scales by the hover speed the routine learns; needs "
             "preflight.hover > 0 and preflight.hover_thrust on");
 }
@@ -204,8 +205,8 @@ TEST(Preflight, AStepTheCouplingCannotDoIsRefused) {
 // gain 8 kF ω_h P_Z / m is the design's in every sample.
 TEST(Preflight, TheGainScalingKeepsTheDesignsLoopGain) {
   Scenario s = Erroneous("10");
-  ASSERT_EQ(ApplyOverride("preflight.gain_scaling", "on", &s), "");
-  ASSERT_EQ(Validate(s), "");
+  ASSERT_EQ(ApplyOverride("preflight.gain_scaling", "on", &s).message(), "");
+  ASSERT_EQ(Validate(s).message(), "");
   const Model design = BuildModel(s);
   for (std::uint64_t k = 0; k < 8; ++k) {
     const Model m = BuildSampleModel(s, DrawSample(s, k));

@@ -25,13 +25,13 @@ Scenario Clamped(bool horizontal_gains, double target_x) {
        std::vector<std::pair<const char*, const char*>>{{"simulation.coupling", "physical"},
                                                         {"grip.kind", "rigid"},
                                                         {"follower.law", "far_end"}}) {
-    EXPECT_EQ(ApplyOverride(key, value, &s), "") << key;
+    EXPECT_EQ(ApplyOverride(key, value, &s).message(), "") << key;
   }
   if (!horizontal_gains) s.follower.p_x = s.follower.p_y = s.follower.d_x = s.follower.d_y = 0.0;
   s.manoeuvre.target[0] = target_x;
   s.payload.mass = 2.5;
   s.follower.p_z = 140.0;
-  EXPECT_EQ(Validate(s), "");
+  EXPECT_EQ(Validate(s).message(), "");
   return s;
 }
 

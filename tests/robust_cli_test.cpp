@@ -383,35 +383,38 @@ TEST(Records, AMonteCarloPointKeepsItsSamplesSummaryThroughTheCheckpoint) {
   e.metrics.effort = 40.0;
   PointResult back;
   std::size_t at = 0;
-  ASSERT_EQ(DecodePoint('P', EncodePoint('P', 2, e, tuning), tuning, 10, &at, &back), "");
+  ASSERT_EQ(DecodePoint('P', EncodePoint('P', 2, e, tuning), tuning, 10, &at, &back).message(), "");
   EXPECT_EQ(back.metrics.effort, 40.0);
   EXPECT_DOUBLE_EQ(back.objective, 0.02 + 1e-3 * 40.0);
-  EXPECT_EQ(DecodePoint('P', EncodePoint('P', 2, e), tuning, 10, &at, &back), "not a point record");
+  EXPECT_EQ(DecodePoint('P', EncodePoint('P', 2, e), tuning, 10, &at, &back).message(),
+            "not a point record");
   // A finished run without an effort, or a failed one with one, is no run this tuning wrote.
   PointResult no_effort = e;
   no_effort.metrics.effort = std::nan("");
-  EXPECT_EQ(DecodePoint('P', EncodePoint('P', 2, no_effort, tuning), tuning, 10, &at, &back),
-            "an effort no run gives");
+  EXPECT_EQ(
+      DecodePoint('P', EncodePoint('P', 2, no_effort, tuning), tuning, 10, &at, &back).message(),
+      "an effort no run gives");
   PointResult failed = e;
   failed.status = RunStatus::kDiverged;
   const double nan = std::nan("");
   failed.metrics = Metrics{nan, nan, nan, nan, nan, nan};
   failed.metrics.effort = 3.0;
-  EXPECT_EQ(DecodePoint('P', EncodePoint('P', 2, failed, tuning), tuning, 10, &at, &back),
+  EXPECT_EQ(DecodePoint('P', EncodePoint('P', 2, failed, tuning), tuning, 10, &at, &back).message(),
             "an effort no run gives");
   failed.metrics.effort = std::nan("");
-  EXPECT_EQ(DecodePoint('P', EncodePoint('P', 2, failed, tuning), tuning, 10, &at, &back), "");
+  EXPECT_EQ(DecodePoint('P', EncodePoint('P', 2, failed, tuning), tuning, 10, &at, &back).message(),
+            "");
   const std::string record = EncodePoint('P', 4, p);
   std::size_t index = 0;
   PointResult q;
   // Written under a robust objective, the record's objective is not the nominal run's metric:
   // read under the nominal objective it is refused, not silently replaced or believed.
-  EXPECT_EQ(DecodePoint('P', record, MetricKind::kPeakAbs, 10, &index, &q),
+  EXPECT_EQ(DecodePoint('P', record, MetricKind::kPeakAbs, 10, &index, &q).message(),
             "an objective that is not the run's");
   TuningParams robust;
   robust.objective = ObjectiveKind::kQuantile;
   robust.objective_level = 0.9;
-  ASSERT_EQ(DecodePoint('P', record, robust, 10, &index, &q), "");
+  ASSERT_EQ(DecodePoint('P', record, robust, 10, &index, &q).message(), "");
   EXPECT_EQ(index, 4u);
   EXPECT_EQ(q.samples, 10);
   EXPECT_EQ(q.samples_ok, 9);
@@ -421,16 +424,18 @@ TEST(Records, AMonteCarloPointKeepsItsSamplesSummaryThroughTheCheckpoint) {
   // A forged summary is no result.
   const std::string forged =
       record.substr(0, record.find(" 10 9 ")) + " 10 11" + record.substr(record.find(" 10 9 ") + 5);
-  EXPECT_EQ(DecodePoint('P', forged, robust, 10, &index, &q), "sample counts that no run gives");
+  EXPECT_EQ(DecodePoint('P', forged, robust, 10, &index, &q).message(),
+            "sample counts that no run gives");
   // Without weights an error other than the objective was not written by this tuning.
   PointResult other = p;
   other.error = 0.25;
-  EXPECT_EQ(DecodePoint('P', EncodePoint('P', 4, other), robust, 10, &index, &q),
+  EXPECT_EQ(DecodePoint('P', EncodePoint('P', 4, other), robust, 10, &index, &q).message(),
             "an error that is not the run's");
   // Under the nominal objective a record whose objective is the nominal run's reads back.
   PointResult n = p;
   n.objective = n.error = p.metrics.peak_abs;
-  ASSERT_EQ(DecodePoint('P', EncodePoint('P', 4, n), MetricKind::kPeakAbs, 10, &index, &q), "");
+  ASSERT_EQ(
+      DecodePoint('P', EncodePoint('P', 4, n), MetricKind::kPeakAbs, 10, &index, &q).message(), "");
   EXPECT_EQ(q.objective, 0.02);
   EXPECT_EQ(q.sample_mean, 0.2);
 }
@@ -446,16 +451,16 @@ TEST(Records, ATiltKeepsItsFieldAfterTheEffort) {
   tuning.tilt_weight = 0.5;
   PointResult back;
   std::size_t at = 0;
-  ASSERT_EQ(DecodePoint('P', EncodePoint('P', 3, p, tuning), tuning, 10, &at, &back), "");
+  ASSERT_EQ(DecodePoint('P', EncodePoint('P', 3, p, tuning), tuning, 10, &at, &back).message(), "");
   EXPECT_EQ(back.metrics.effort, 40.0);
   EXPECT_EQ(back.metrics.tilt, 0.01);
   EXPECT_DOUBLE_EQ(back.objective, 0.02 + 1e-4 * 40.0 + 0.5 * 0.01);
   p.metrics.tilt = 2.0;  // steeper than vertical
-  EXPECT_EQ(DecodePoint('P', EncodePoint('P', 3, p, tuning), tuning, 10, &at, &back),
+  EXPECT_EQ(DecodePoint('P', EncodePoint('P', 3, p, tuning), tuning, 10, &at, &back).message(),
             "a tilt no run gives");
   TuningParams effort_only = tuning;
   effort_only.tilt_weight = 0.0;
-  EXPECT_EQ(DecodePoint('P', EncodePoint('P', 3, p, tuning), effort_only, 10, &at, &back),
+  EXPECT_EQ(DecodePoint('P', EncodePoint('P', 3, p, tuning), effort_only, 10, &at, &back).message(),
             "not a point record");
 }
 

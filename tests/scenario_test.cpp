@@ -15,7 +15,7 @@ namespace {
 
 TEST(Scenario, DefaultsAreTheValidPaperScenario) {
   const Scenario s;
-  EXPECT_EQ(Validate(s), "");
+  EXPECT_EQ(Validate(s).message(), "");
   EXPECT_EQ(s.payload.mass, 5.0);
   EXPECT_EQ(s.follower.p_z, 200.0);
   EXPECT_EQ(s.simulation.horizon, 15.0);
@@ -79,7 +79,7 @@ TEST(ScenarioYaml, DefaultRoundTripsToIdenticalValues) {
   const Scenario defaults;
   Scenario read;
   read.payload.mass = 1.0;  // must be overwritten by the file
-  ASSERT_EQ(ApplyScenarioYaml(ScenarioToYaml(defaults), &read), "");
+  ASSERT_EQ(ApplyScenarioYaml(ScenarioToYaml(defaults), &read).message(), "");
   EXPECT_TRUE(read == defaults);
 }
 
@@ -93,24 +93,26 @@ TEST(ScenarioYaml, EveryValueRoundTripsBitForBit) {
   s.attitude.gain_mode = AttitudeGainMode::kExplicit;
   s.attitude.explicit_gains = {1.5, 0.25, 1.5, 0.25, 3.0, 1.0};
   s.manoeuvre.target = {-1.0 / 7.0, 2.0, 1e-300};
-  ASSERT_EQ(Validate(s), "");
+  ASSERT_EQ(Validate(s).message(), "");
   Scenario read;
-  ASSERT_EQ(ApplyScenarioYaml(ScenarioToYaml(s), &read), "");
+  ASSERT_EQ(ApplyScenarioYaml(ScenarioToYaml(s), &read).message(), "");
   EXPECT_TRUE(read == s);
   EXPECT_EQ(ScenarioToYaml(read), ScenarioToYaml(s));
 }
 
 TEST(ScenarioYaml, PartialFileChangesOnlyWhatItNames) {
   Scenario s;
-  ASSERT_EQ(ApplyScenarioYaml("payload:\n  mass: 2.5\nfollower:\n  p_z: 140\n", &s), "");
+  ASSERT_EQ(ApplyScenarioYaml("payload:\n  mass: 2.5\nfollower:\n  p_z: 140\n", &s).message(), "");
   Scenario expected;
   expected.payload.mass = 2.5;
   expected.follower.p_z = 140;
   EXPECT_TRUE(s == expected);
-  ASSERT_EQ(ApplyScenarioYaml("", &s), "");
+  ASSERT_EQ(ApplyScenarioYaml("", &s).message(), "");
   EXPECT_TRUE(s == expected);
   // Brackets in a comment are not nesting.
-  ASSERT_EQ(ApplyScenarioYaml("payload:\n  mass: 2.5  # [[[[[[[[[[[[[[[[[[ a comment\n", &s), "");
+  ASSERT_EQ(
+      ApplyScenarioYaml("payload:\n  mass: 2.5  # [[[[[[[[[[[[[[[[[[ a comment\n", &s).message(),
+      "");
 }
 
 // Each bad input gets one line naming the key (with its line) and the bound; the scenario is left
@@ -129,7 +131,7 @@ class ScenarioYamlRejects : public ::testing::TestWithParam<BadYaml> {};
 TEST_P(ScenarioYamlRejects, WithAMessageNamingTheKeyAndTheBound) {
   Scenario s;
   const Scenario before = s;
-  EXPECT_EQ(ApplyScenarioYaml(GetParam().text, &s), GetParam().message);
+  EXPECT_EQ(ApplyScenarioYaml(GetParam().text, &s).message(), GetParam().message);
   EXPECT_TRUE(s == before);
 }
 
@@ -182,11 +184,12 @@ INSTANTIATE_TEST_SUITE_P(
 
 TEST(ScenarioOverride, UsesTheSchemaAndItsBounds) {
   Scenario s;
-  EXPECT_EQ(ApplyOverride("follower.p_z", "120", &s), "");
+  EXPECT_EQ(ApplyOverride("follower.p_z", "120", &s).message(), "");
   EXPECT_EQ(s.follower.p_z, 120.0);
-  EXPECT_EQ(ApplyOverride("follower.pz", "120", &s), "follower.pz: unknown parameter");
-  EXPECT_EQ(ApplyOverride("payload.mass", "-2", &s), "payload.mass: must be in [0, 200] (got -2)");
-  EXPECT_EQ(ApplyOverride("simulation.integrator", "cvode", &s), "");
+  EXPECT_EQ(ApplyOverride("follower.pz", "120", &s).message(), "follower.pz: unknown parameter");
+  EXPECT_EQ(ApplyOverride("payload.mass", "-2", &s).message(),
+            "payload.mass: must be in [0, 200] (got -2)");
+  EXPECT_EQ(ApplyOverride("simulation.integrator", "cvode", &s).message(), "");
   EXPECT_EQ(s.simulation.integrator, IntegratorKind::kCvode);
 }
 
@@ -198,11 +201,14 @@ namespace {
 TEST(Schema, AWholeNumberBeyondALongLongIsEchoedAsItIs) {
   double v = 0.0;
   EXPECT_EQ(tandemtune::ParseValue(*tandemtune::FindParameter("monte_carlo.samples"),
-                                   "99999999999999999999", &v),
+                                   "99999999999999999999", &v)
+                .message(),
             "must be in [1, 100000] (got 1e+20)");
-  EXPECT_EQ(tandemtune::ParseValue(*tandemtune::FindParameter("monte_carlo.seed"), "1e30", &v),
-            "must be in [0, 2147483647] (got 1e+30)");
-  EXPECT_EQ(tandemtune::ParseValue(*tandemtune::FindParameter("monte_carlo.seed"), "-1e19", &v),
-            "must be in [0, 2147483647] (got -1e+19)");
+  EXPECT_EQ(
+      tandemtune::ParseValue(*tandemtune::FindParameter("monte_carlo.seed"), "1e30", &v).message(),
+      "must be in [0, 2147483647] (got 1e+30)");
+  EXPECT_EQ(
+      tandemtune::ParseValue(*tandemtune::FindParameter("monte_carlo.seed"), "-1e19", &v).message(),
+      "must be in [0, 2147483647] (got -1e+19)");
 }
 }  // namespace

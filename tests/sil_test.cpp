@@ -91,8 +91,8 @@ Scenario WithRoutine();
 
 Scenario PhysicalFarEnd() {
   Scenario s;
-  EXPECT_EQ(ApplyOverride("simulation.coupling", "physical", &s), "");
-  EXPECT_EQ(ApplyOverride("follower.law", "far_end", &s), "");
+  EXPECT_EQ(ApplyOverride("simulation.coupling", "physical", &s).message(), "");
+  EXPECT_EQ(ApplyOverride("follower.law", "far_end", &s).message(), "");
   return s;
 }
 
@@ -154,11 +154,11 @@ TEST_F(Sil, FloatFliesAsDoubleDoesToItsRoundOff) {
 
 TEST_F(Sil, TheIntegralFarEndLawFliesItsGeneratedFormAndEveryFarEndHeaderIsStrictCpp11) {
   Scenario s = PhysicalFarEnd();
-  ASSERT_EQ(ApplyOverride("grip.kind", "pin", &s), "");
-  ASSERT_EQ(ApplyOverride("follower.law", "far_end_integral", &s), "");
-  ASSERT_EQ(ApplyOverride("follower.stiffness.z", "50", &s), "");
-  ASSERT_EQ(ApplyOverride("vehicle.rotor_min", "3000", &s), "");
-  ASSERT_EQ(ApplyOverride("vehicle.rotor_max", "10000", &s), "");
+  ASSERT_EQ(ApplyOverride("grip.kind", "pin", &s).message(), "");
+  ASSERT_EQ(ApplyOverride("follower.law", "far_end_integral", &s).message(), "");
+  ASSERT_EQ(ApplyOverride("follower.stiffness.z", "50", &s).message(), "");
+  ASSERT_EQ(ApplyOverride("vehicle.rotor_min", "3000", &s).message(), "");
+  ASSERT_EQ(ApplyOverride("vehicle.rotor_max", "10000", &s).message(), "");
   const ScheduleSet set = Schedule(s, 200.0, 120.0);
   const auto code = Compiled(s, set, 250.0, false);
   ASSERT_TRUE(code);
@@ -205,14 +205,14 @@ TEST_F(Sil, TheIntegralFarEndLawFliesItsGeneratedFormAndEveryFarEndHeaderIsStric
 // that integration, to round-off.
 TEST_F(Sil, TheGeneratedFarEndLawsReplayInputsAsTheSimulatorsOwnLawPartsDo) {
   Scenario integral = PhysicalFarEnd();
-  ASSERT_EQ(ApplyOverride("follower.law", "far_end_integral", &integral), "");
-  ASSERT_EQ(ApplyOverride("vehicle.rotor_min", "3000", &integral), "");
-  ASSERT_EQ(ApplyOverride("vehicle.rotor_max", "10000", &integral), "");
+  ASSERT_EQ(ApplyOverride("follower.law", "far_end_integral", &integral).message(), "");
+  ASSERT_EQ(ApplyOverride("vehicle.rotor_min", "3000", &integral).message(), "");
+  ASSERT_EQ(ApplyOverride("vehicle.rotor_max", "10000", &integral).message(), "");
   for (Scenario s : {PhysicalFarEnd(), integral}) {
     // Every axis rebuilt from the far end, so that e is the inputs' alone (the dead-reckoned axes
     // hold e over the sample: controller_test checks them against the law of docs/controller.md).
-    ASSERT_EQ(ApplyOverride("follower.far_end_axes", "xyz", &s), "");
-    ASSERT_EQ(ApplyOverride("payload.mass", "2", &s), "");
+    ASSERT_EQ(ApplyOverride("follower.far_end_axes", "xyz", &s).message(), "");
+    ASSERT_EQ(ApplyOverride("payload.mass", "2", &s).message(), "");
     const ScheduleSet set = Schedule(s, 200.0, 120.0);
     s.follower.p_z = set.gains[0].Evaluate(s.payload.mass);
     const Model model = BuildModel(s);
@@ -292,7 +292,7 @@ Scenario WithRoutine() {
            {"vehicle.rotor_min", "3000"},
            {"vehicle.rotor_max", "10000"},
            {"preflight.hover", "10"}}) {
-    EXPECT_EQ(ApplyOverride(key, value, &s), "") << key;
+    EXPECT_EQ(ApplyOverride(key, value, &s).message(), "") << key;
   }
   return s;
 }
@@ -381,7 +381,7 @@ TEST_F(Sil, TheRoutineInTheLoopAgreesWithTheModelsRoutine) {
            {"disturbance.force_sensor.bias", "0.2"},
            {"disturbance.imu.accel_bias", "0.05"},
            {"monte_carlo.samples", "6"}}) {
-    ASSERT_EQ(ApplyOverride(key, value, &s), "") << key;
+    ASSERT_EQ(ApplyOverride(key, value, &s).message(), "") << key;
   }
   const auto code = Compiled(s, Schedule(s, 200.0, 120.0), 250.0, false);
   ASSERT_TRUE(code);

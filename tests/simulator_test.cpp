@@ -80,7 +80,7 @@ TEST(Rk4, ConvergesAtFourthOrder) {
   auto trace = [&](double step) {
     Scenario t = s;
     t.simulation.rk4_step = step;
-    EXPECT_EQ(Validate(t), "");
+    EXPECT_EQ(Validate(t).message(), "");
     ErrZTrace e;
     EXPECT_EQ(RunOnce(t, &e).status, RunStatus::kOk);
     return e.err;
@@ -375,7 +375,7 @@ TEST(DormandPrince, TheFixedStepIsOfHighOrderAndTheAdaptivePairMeetsItsTolerance
     t.simulation.dense_step = value;
     t.simulation.rtol = value;
     t.simulation.atol = value * 1e-2;
-    EXPECT_EQ(Validate(t), "");
+    EXPECT_EQ(Validate(t).message(), "");
     const RunResult r = Simulate(BuildModel(t), t.simulation, w);
     EXPECT_EQ(r.status, RunStatus::kOk);
     return std::abs(r.metrics.peak_abs - exact);
@@ -419,7 +419,7 @@ TEST(Validate, HeldNoiseRefusesTheMethodsThatDoNotStepOnTheSamples) {
   for (IntegratorKind kind :
        {IntegratorKind::kDp5, IntegratorKind::kDopri5, IntegratorKind::kDirk}) {
     s.simulation.integrator = kind;
-    EXPECT_NE(Validate(s).find("cannot integrate noise held over each output sample"),
+    EXPECT_NE(Validate(s).message().find("cannot integrate noise held over each output sample"),
               std::string::npos)
         << ToString(kind);
   }

@@ -19,7 +19,7 @@ TEST(AdaptationTable, ReadsTheToolsTableAndSkipsRowsThatAreNotOk) {
       "3,135,0.0048,134.9,0.0047,27,ok,XTOL_REACHED\r\n"
       "4,125,0.0067,123.4,0.0058,29,ok,XTOL_REACHED\n";
   AdaptationTable t;
-  ASSERT_EQ(ParseAdaptationTable(csv, &t), "");
+  ASSERT_EQ(ParseAdaptationTable(csv, &t).message(), "");
   EXPECT_EQ(t.by, (std::vector<double>{0, 1, 3, 4}));
   EXPECT_EQ(t.gains, (std::vector<double>{210, 173.5, 134.9, 123.4}));
   ASSERT_EQ(t.warnings.size(), 1u);
@@ -37,7 +37,7 @@ class AdaptationTableRejects : public ::testing::TestWithParam<BadTable> {};
 
 TEST_P(AdaptationTableRejects, WithOneLine) {
   AdaptationTable t;
-  EXPECT_EQ(ParseAdaptationTable(GetParam().csv, &t), GetParam().message);
+  EXPECT_EQ(ParseAdaptationTable(GetParam().csv, &t).message(), GetParam().message);
 }
 
 INSTANTIATE_TEST_SUITE_P(

@@ -79,7 +79,8 @@ Scenario RealisticPhysical() {
   Scenario s;
   EXPECT_EQ(
       ApplyScenarioYaml(
-          Slurp(fs::path(TANDEMTUNE_SOURCE_DIR) / "data/scenarios/realistic_physical.yaml"), &s),
+          Slurp(fs::path(TANDEMTUNE_SOURCE_DIR) / "data/scenarios/realistic_physical.yaml"), &s)
+          .message(),
       "");
   return s;
 }
@@ -94,7 +95,8 @@ TEST(TuningLimits, TheRowsHoverCheckIsTheLinearisationAtThatGridPoint) {
        {std::vector<SweepAxis>{pz}, std::vector<SweepAxis>{pz, dz},
         std::vector<SweepAxis>{dz, pz}}) {
     SweepGrid grid;
-    ASSERT_EQ(MakeTableGrid(*FindParameter("payload.mass"), {1.0, 5.0}, gains, &grid), "");
+    ASSERT_EQ(MakeTableGrid(*FindParameter("payload.mass"), {1.0, 5.0}, gains, &grid).message(),
+              "");
     const std::size_t block = grid.size() / 2;
     int unstable = 0;
     for (std::size_t row = 0; row < 2; ++row) {

@@ -70,7 +70,7 @@ TEST(Verdict, TheDefaultPathsStatusIsTheReferencesAtThreeHundredPointsAcrossTheS
   while (valid < 300) {
     ASSERT_LT(++drawn, 3000) << "too few valid points";
     const Scenario s = Draw(rng);
-    if (!Validate(s).empty()) continue;  // e.g. a grip so soft its static stretch diverges
+    if (!Validate(s).ok()) continue;  // e.g. a grip so soft its static stretch diverges
     ++valid;
     const Model m = BuildModel(s);
     unstable += HasGrowingMode(HoverSpectrum(m)) ? 1 : 0;
@@ -295,7 +295,7 @@ TEST(Rotors, ThePhysicalCouplingBoundsItsRotorsByDefaultAndThePaperCouplingDoesN
   s.vehicle.rotor_max = 0.0;
   s.payload.mass = 10.0;
   EXPECT_EQ(
-      Validate(s),
+      Validate(s).message(),
       "vehicle.rotor_max: the hover speed 10252.2 rpm at payload.mass = 10 kg must lie inside "
       "[vehicle.rotor_min, vehicle.rotor_max] = [0, 10000] (the physical coupling's "
       "default)");

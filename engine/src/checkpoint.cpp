@@ -69,8 +69,8 @@ CheckpointFile::~CheckpointFile() {
   if (fd_ >= 0) ::close(fd_);
 }
 
-std::string CheckpointFile::Open(const std::string& path, const std::string& key, bool fresh,
-                                 std::size_t max_bytes) {
+Status CheckpointFile::Open(const std::string& path, const std::string& key, bool fresh,
+                            std::size_t max_bytes) {
   path_ = path;
   key_ = key;
   records_.clear();
@@ -79,26 +79,27 @@ std::string CheckpointFile::Open(const std::string& path, const std::string& key
   const std::string kind = NodeKind(path);
   if (!kind.empty()) {
     if (kind != "a regular file") {
-      return fmt::format("{}: is {}, not a checkpoint; move it away or choose another output",
-                         EchoPath(path), kind);
+      return Status::Invalid(
+          fmt::format("{}: is {}, not a checkpoint; move it away or choose another output",
+                      EchoPath(path), kind));
     }
     std::string all;
-    if (std::string problem = ReadFileBounded(path, max_bytes, "this command's checkpoint", &all);
-        !problem.empty()) {
-      return fmt::format("{}: {}", EchoPath(path), problem);
+    if (Status problem = ReadFileBounded(path, max_bytes, "this command's checkpoint", &all);
+        !problem.ok()) {
+      return problem.WithContext(EchoPath(path));
     }
     ParsedCheckpoint parsed = ParseCheckpoint(all, key);
     switch (parsed.kind) {
       case ParsedCheckpoint::Kind::kNotACheckpoint:
-        return fmt::format(
+        return Status::Invalid(fmt::format(
             "{}: exists and is not a tandemtune checkpoint; move it away or choose another output",
-            EchoPath(path));
+            EchoPath(path)));
       case ParsedCheckpoint::Kind::kOtherRun:
         if (!fresh) {
-          return fmt::format(
+          return Status::Invalid(fmt::format(
               "{}: a checkpoint of another run (other scenario, grid, options or version); rerun "
               "with {} to discard it",
-              EchoPath(path), Field("fresh"));
+              EchoPath(path), Field("fresh")));
         }
         break;
       case ParsedCheckpoint::Kind::kOurs:
@@ -113,13 +114,15 @@ std::string CheckpointFile::Open(const std::string& path, const std::string& key
   for (const std::string& r : records_) {
     content += fmt::format("{} #{}\n", r, RecordChecksum(key, r));
   }
-  if (std::string problem = WriteFileAtomic(path, content); !problem.empty()) return problem;
+  if (Status problem = WriteFileAtomic(path, content); !problem.ok()) return problem;
   fd_ = ::open(path.c_str(), O_WRONLY | O_APPEND | O_NOFOLLOW | O_CLOEXEC);
-  if (fd_ < 0) return fmt::format("{}: cannot append: {}", EchoPath(path), std::strerror(errno));
+  if (fd_ < 0)
+    return Status::Failed(
+        fmt::format("{}: cannot append: {}", EchoPath(path), std::strerror(errno)));
   return {};
 }
 
-std::string CheckpointFile::Append(std::string_view record) {
+Status CheckpointFile::Append(std::string_view record) {
   if (fd_ < 0) return {};
   std::string line = fmt::format("{} #{}\n", record, RecordChecksum(key_, record));
   std::string_view rest = line;
@@ -127,7 +130,8 @@ std::string CheckpointFile::Append(std::string_view record) {
     const ssize_t n = ::write(fd_, rest.data(), rest.size());
     if (n < 0) {
       if (errno == EINTR) continue;
-      return fmt::format("{}: cannot append: {}", Echo(path_), std::strerror(errno));
+      return Status::Failed(
+          fmt::format("{}: cannot append: {}", Echo(path_), std::strerror(errno)));
     }
     rest.remove_prefix(static_cast<std::size_t>(n));
   }

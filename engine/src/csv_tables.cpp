@@ -38,13 +38,14 @@ std::vector<std::string_view> CsvCells(std::string_view line) {
   return cells;
 }
 
-std::string CsvNumber(std::string_view cell, double* value) {
+Status CsvNumber(std::string_view cell, double* value) {
   const auto [ptr, ec] = std::from_chars(cell.data(), cell.data() + cell.size(), *value);
-  if (cell.empty()) return "empty";
+  if (cell.empty()) return Status::Invalid("empty");
   if (ec != std::errc() || ptr != cell.data() + cell.size()) {
-    return fmt::format("expected a number, got '{}'", Echo(cell));
+    return Status::Invalid(fmt::format("expected a number, got '{}'", Echo(cell)));
   }
-  if (!std::isfinite(*value)) return fmt::format("must be a finite number (got {})", Echo(cell));
+  if (!std::isfinite(*value))
+    return Status::Invalid(fmt::format("must be a finite number (got {})", Echo(cell)));
   return {};
 }
 
@@ -250,10 +251,10 @@ std::string ValidationCsv(const SweepGrid& grid, std::span<const ValidationRow> 
   return csv;
 }
 
-std::string ParseAdaptationTable(std::string_view csv, AdaptationTable* out) {
+Status ParseAdaptationTable(std::string_view csv, AdaptationTable* out) {
   AdaptationTable table;
   const std::vector<std::string_view> lines = CsvLines(csv);
-  if (lines.empty() || lines[0].empty()) return "line 1: expected a header row";
+  if (lines.empty() || lines[0].empty()) return Status::Invalid("line 1: expected a header row");
   const std::vector<std::string_view> header = CsvCells(lines[0]);
   // The scheduling variable is the first column; the gain, the parameter whose optimum column is
   // there.
@@ -284,12 +285,12 @@ std::string ParseAdaptationTable(std::string_view csv, AdaptationTable* out) {
     if (header[i] == "status") status_col = static_cast<long>(i);
   }
   if (table.input == nullptr) {
-    return fmt::format(
-        "line 1: the first column '{}' names no scenario parameter (as 'mass_kg' does)",
-        Echo(header[0]));
+    return Status::Invalid(
+        fmt::format("line 1: the first column '{}' names no scenario parameter (as 'mass_kg' does)",
+                    Echo(header[0])));
   }
   if (table.output == nullptr) {
-    return "line 1: no column of a parameter's optimum (as 'pz_opt_rpm_per_N')";
+    return Status::Invalid("line 1: no column of a parameter's optimum (as 'pz_opt_rpm_per_N')");
   }
   const std::string in_name = ColumnOf(*table.input).Plain();
   const std::string out_name = ColumnOf(*table.output).With("opt");
@@ -298,11 +299,12 @@ std::string ParseAdaptationTable(std::string_view csv, AdaptationTable* out) {
     const std::vector<std::string_view> cells = CsvCells(lines[i]);
     const std::size_t line = i + 1;
     if (cells.size() != header.size()) {
-      return fmt::format("line {}: has {} cells, the header {}", line, cells.size(), header.size());
+      return Status::Invalid(
+          fmt::format("line {}: has {} cells, the header {}", line, cells.size(), header.size()));
     }
     double by = 0.0, gain = 0.0;
-    if (std::string p = CsvNumber(cells[0], &by); !p.empty()) {
-      return fmt::format("line {}: {}: {}", line, in_name, p);
+    if (Status p = CsvNumber(cells[0], &by); !p.ok()) {
+      return p.WithContext(fmt::format("line {}: {}", line, in_name));
     }
     if (status_col >= 0) {
       const std::string_view status = cells[static_cast<std::size_t>(status_col)];
@@ -313,27 +315,28 @@ std::string ParseAdaptationTable(std::string_view csv, AdaptationTable* out) {
         continue;
       }
     }
-    if (std::string p = CheckValue(*table.input, by); !p.empty()) {
-      return fmt::format("line {}: {}: {}", line, in_name, p);
+    if (Status p = CheckValue(*table.input, by); !p.ok()) {
+      return p.WithContext(fmt::format("line {}: {}", line, in_name));
     }
-    if (std::string p = CsvNumber(cells[static_cast<std::size_t>(gain_col)], &gain); !p.empty()) {
-      return fmt::format("line {}: {}: {}", line, out_name, p);
+    if (Status p = CsvNumber(cells[static_cast<std::size_t>(gain_col)], &gain); !p.ok()) {
+      return p.WithContext(fmt::format("line {}: {}", line, out_name));
     }
-    if (std::string p = CheckValue(*table.output, gain); !p.empty()) {
-      return fmt::format("line {}: {}: {}", line, out_name, p);
+    if (Status p = CheckValue(*table.output, gain); !p.ok()) {
+      return p.WithContext(fmt::format("line {}: {}", line, out_name));
     }
     if (!table.by.empty() && !(by > table.by.back())) {
-      return fmt::format("line {}: {}: values must be strictly ascending ({} after {})", line,
-                         in_name, by, table.by.back());
+      return Status::Invalid(
+          fmt::format("line {}: {}: values must be strictly ascending ({} after {})", line, in_name,
+                      by, table.by.back()));
     }
     for (std::size_t k = 1; k < gain_cols.size(); ++k) {
       double more = 0.0;
       const std::string column = ColumnOf(*outputs[k]).With("opt");
-      if (std::string p = CsvNumber(cells[gain_cols[k]], &more); !p.empty()) {
-        return fmt::format("line {}: {}: {}", line, column, p);
+      if (Status p = CsvNumber(cells[gain_cols[k]], &more); !p.ok()) {
+        return p.WithContext(fmt::format("line {}: {}", line, column));
       }
-      if (std::string p = CheckValue(*outputs[k], more); !p.empty()) {
-        return fmt::format("line {}: {}: {}", line, column, p);
+      if (Status p = CheckValue(*outputs[k], more); !p.ok()) {
+        return p.WithContext(fmt::format("line {}: {}", line, column));
       }
       table.more_gains[k - 1].push_back(more);
     }
@@ -343,7 +346,7 @@ std::string ParseAdaptationTable(std::string_view csv, AdaptationTable* out) {
                              cells[static_cast<std::size_t>(status_col)] == "at_bound");
   }
   if (table.by.size() < 3) {
-    return fmt::format("needs at least 3 usable rows (has {})", table.by.size());
+    return Status::Invalid(fmt::format("needs at least 3 usable rows (has {})", table.by.size()));
   }
   *out = std::move(table);
   return {};

@@ -46,35 +46,37 @@ std::pair<std::string, std::string> Split(const std::string& path) {
 }
 
 // The file an output path writes: the path itself, or a symlink's target when that is a regular
-// file. "" and *target, or why the path cannot be an output.
-std::string ResolveOutput(const std::string& path, std::string* target) {
+// file. Ok and *target, or why the path cannot be an output (invalid; failed when it cannot be
+// inspected).
+Status ResolveOutput(const std::string& path, std::string* target) {
   struct stat link {};
   if (::lstat(path.c_str(), &link) != 0) {
     if (errno == ENOENT) {
       *target = path;
       return {};
     }
-    return fmt::format("cannot inspect: {}", Errno(errno));
+    return Status::Failed(fmt::format("cannot inspect: {}", Errno(errno)));
   }
   if (S_ISLNK(link.st_mode)) {
     struct stat st {};
-    if (::stat(path.c_str(), &st) != 0) return "is a symlink to a missing file";
+    if (::stat(path.c_str(), &st) != 0) return Status::Invalid("is a symlink to a missing file");
     if (!S_ISREG(st.st_mode)) {
-      return fmt::format(
-          "is a symlink to {}, not a regular file; outputs are written only to "
-          "regular files",
-          KindOf(st.st_mode));
+      return Status::Invalid(
+          fmt::format("is a symlink to {}, not a regular file; outputs are written only to "
+                      "regular files",
+                      KindOf(st.st_mode)));
     }
     std::error_code ec;
     const fs::path resolved = fs::canonical(path, ec);
-    if (ec) return fmt::format("cannot resolve the symlink: {}", ec.message());
+    if (ec) return Status::Failed(fmt::format("cannot resolve the symlink: {}", ec.message()));
     *target = resolved.string();
     return {};
   }
-  if (S_ISDIR(link.st_mode)) return "is a folder, not a file";
+  if (S_ISDIR(link.st_mode)) return Status::Invalid("is a folder, not a file");
   if (!S_ISREG(link.st_mode)) {
-    return fmt::format("is {}, not a regular file; outputs are written only to regular files",
-                       KindOf(link.st_mode));
+    return Status::Invalid(
+        fmt::format("is {}, not a regular file; outputs are written only to regular files",
+                    KindOf(link.st_mode)));
   }
   *target = path;
   return {};
@@ -114,19 +116,19 @@ std::string NodeKind(const std::string& path) {
   return KindOf(st.st_mode);
 }
 
-std::string ReadFileBounded(const std::string& path, std::size_t limit, std::string_view what,
-                            std::string* text) {
+Status ReadFileBounded(const std::string& path, std::size_t limit, std::string_view what,
+                       std::string* text) {
   const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC | O_NOCTTY);
-  if (fd < 0) return fmt::format("cannot read: {}", Errno(errno));
+  if (fd < 0) return Status::Failed(fmt::format("cannot read: {}", Errno(errno)));
   struct Closer {
     int fd;
     ~Closer() { ::close(fd); }
   } closer{fd};
   struct stat st {};
-  if (::fstat(fd, &st) != 0) return fmt::format("cannot read: {}", Errno(errno));
-  if (S_ISDIR(st.st_mode)) return "is a folder, not a file";
-  const std::string too_large =
-      fmt::format("is larger than {}, the limit for {}", SizeText(limit), what);
+  if (::fstat(fd, &st) != 0) return Status::Failed(fmt::format("cannot read: {}", Errno(errno)));
+  if (S_ISDIR(st.st_mode)) return Status::Invalid("is a folder, not a file");
+  const Status too_large =
+      Status::Invalid(fmt::format("is larger than {}, the limit for {}", SizeText(limit), what));
   if (S_ISREG(st.st_mode) && static_cast<unsigned long long>(st.st_size) > limit) return too_large;
   std::string out;
   const std::size_t expected =
@@ -141,7 +143,7 @@ std::string ReadFileBounded(const std::string& path, std::size_t limit, std::str
     const ssize_t n = ::read(fd, out.data() + used, out.size() - used);
     if (n < 0) {
       if (errno == EINTR) continue;
-      return fmt::format("cannot read: {}", Errno(errno));
+      return Status::Failed(fmt::format("cannot read: {}", Errno(errno)));
     }
     if (n == 0) break;
     used += static_cast<std::size_t>(n);
@@ -190,19 +192,20 @@ void AtomicFileWriter::Discard() {
   temporary_.clear();
 }
 
-std::string AtomicFileWriter::Open(const std::string& path) {
+Status AtomicFileWriter::Open(const std::string& path) {
   Discard();
   path_ = path;
-  if (path.empty()) return "empty path";
-  if (std::string problem = ResolveOutput(path, &target_); !problem.empty()) {
-    return fmt::format("{}: {}", EchoPath(path), problem);
+  if (path.empty()) return Status::Invalid("empty path");
+  if (Status problem = ResolveOutput(path, &target_); !problem.ok()) {
+    return problem.WithContext(EchoPath(path));
   }
   RemoveStaleTemporaries(target_);
   const auto [folder, name] = Split(target_);
   std::string pattern = fmt::format("{}/.{}.tandemtune-{}-XXXXXX", folder, name, ::getpid());
   const int fd = ::mkstemp(pattern.data());
   if (fd < 0)
-    return fmt::format("{}: cannot create a temporary file: {}", EchoPath(path), Errno(errno));
+    return Status::Failed(
+        fmt::format("{}: cannot create a temporary file: {}", EchoPath(path), Errno(errno)));
   fd_ = fd;
   temporary_ = pattern;
   // mkstemp creates 0600; a result file gets the usual 0666 less the umask.
@@ -212,51 +215,52 @@ std::string AtomicFileWriter::Open(const std::string& path) {
   return {};
 }
 
-std::string AtomicFileWriter::Write(std::string_view bytes) {
-  if (fd_ < 0) return fmt::format("{}: not open for writing", EchoPath(path_));
+Status AtomicFileWriter::Write(std::string_view bytes) {
+  if (fd_ < 0) return Status::Failed(fmt::format("{}: not open for writing", EchoPath(path_)));
   while (!bytes.empty()) {
     const ssize_t n = ::write(fd_, bytes.data(), bytes.size());
     if (n < 0) {
       if (errno == EINTR) continue;
       const int error = errno;
       Discard();
-      return fmt::format("{}: write failed: {}", EchoPath(path_), Errno(error));
+      return Status::Failed(fmt::format("{}: write failed: {}", EchoPath(path_), Errno(error)));
     }
     bytes.remove_prefix(static_cast<std::size_t>(n));
   }
   return {};
 }
 
-std::string AtomicFileWriter::Rewind() {
-  if (fd_ < 0) return fmt::format("{}: not open for writing", EchoPath(path_));
+Status AtomicFileWriter::Rewind() {
+  if (fd_ < 0) return Status::Failed(fmt::format("{}: not open for writing", EchoPath(path_)));
   if (::ftruncate(fd_, 0) != 0 || ::lseek(fd_, 0, SEEK_SET) != 0) {
     const int error = errno;
     Discard();
-    return fmt::format("{}: write failed: {}", EchoPath(path_), Errno(error));
+    return Status::Failed(fmt::format("{}: write failed: {}", EchoPath(path_), Errno(error)));
   }
   return {};
 }
 
-std::string AtomicFileWriter::Commit() {
-  if (fd_ < 0) return fmt::format("{}: not open for writing", EchoPath(path_));
+Status AtomicFileWriter::Commit() {
+  if (fd_ < 0) return Status::Failed(fmt::format("{}: not open for writing", EchoPath(path_)));
   if (::fsync(fd_) != 0 || ::close(fd_) != 0) {
     const int error = errno;
     fd_ = -1;
     Discard();
-    return fmt::format("{}: write failed: {}", EchoPath(path_), Errno(error));
+    return Status::Failed(fmt::format("{}: write failed: {}", EchoPath(path_), Errno(error)));
   }
   fd_ = -1;
   // The destination may have changed since Open: never rename over anything but a regular file.
   std::string target;
-  if (std::string problem = ResolveOutput(path_, &target); !problem.empty() || target != target_) {
+  if (Status problem = ResolveOutput(path_, &target); !problem.ok() || target != target_) {
     Discard();
-    return fmt::format("{}: {}", EchoPath(path_),
-                       problem.empty() ? "changed while it was being written" : problem);
+    return Status::Failed(
+        fmt::format("{}: {}", EchoPath(path_),
+                    problem.ok() ? "changed while it was being written" : problem.message()));
   }
   if (::rename(temporary_.c_str(), target_.c_str()) != 0) {
     const int error = errno;
     Discard();
-    return fmt::format("{}: cannot replace: {}", EchoPath(path_), Errno(error));
+    return Status::Failed(fmt::format("{}: cannot replace: {}", EchoPath(path_), Errno(error)));
   }
   temporary_.clear();
   const int dir = ::open(Split(target_).first.c_str(), O_RDONLY | O_DIRECTORY | O_CLOEXEC);
@@ -267,24 +271,24 @@ std::string AtomicFileWriter::Commit() {
   return {};
 }
 
-std::string WriteFileAtomic(const std::string& path, std::string_view content) {
+Status WriteFileAtomic(const std::string& path, std::string_view content) {
   AtomicFileWriter writer;
-  std::string problem = writer.Open(path);
-  if (problem.empty()) problem = writer.Write(content);
-  if (problem.empty()) problem = writer.Commit();
+  Status problem = writer.Open(path);
+  if (problem.ok()) problem = writer.Write(content);
+  if (problem.ok()) problem = writer.Commit();
   return problem;
 }
 
-std::string WriteFilesAtomic(const std::vector<std::pair<std::string, std::string>>& files) {
+Status WriteFilesAtomic(const std::vector<std::pair<std::string, std::string>>& files) {
   std::vector<std::unique_ptr<AtomicFileWriter>> writers;
   for (const auto& [path, content] : files) {
     writers.push_back(std::make_unique<AtomicFileWriter>());
-    std::string problem = writers.back()->Open(path);
-    if (problem.empty()) problem = writers.back()->Write(content);
-    if (!problem.empty()) return problem;  // the writers remove their temporaries
+    Status problem = writers.back()->Open(path);
+    if (problem.ok()) problem = writers.back()->Write(content);
+    if (!problem.ok()) return problem;  // the writers remove their temporaries
   }
   for (const std::unique_ptr<AtomicFileWriter>& w : writers) {
-    if (std::string problem = w->Commit(); !problem.empty()) return problem;
+    if (Status problem = w->Commit(); !problem.ok()) return problem;
   }
   return {};
 }
@@ -297,7 +301,7 @@ void IoPlan::AddOutput(std::string label, std::string path, std::string note) {
   outputs_.push_back({std::move(label), std::move(path), std::move(note)});
 }
 
-std::string IoPlan::Check() const {
+Status IoPlan::Check() const {
   const auto named = [](const Entry& e) {
     return e.note.empty() ? EchoPath(e.path) : fmt::format("{} ({})", EchoPath(e.path), e.note);
   };
@@ -305,32 +309,35 @@ std::string IoPlan::Check() const {
   for (const Entry& in : inputs_) inputs.push_back(IdentifyFile(in.path));
   for (std::size_t i = 0; i < outputs_.size(); ++i) {
     const Entry& out = outputs_[i];
-    if (out.path.empty()) return fmt::format("{}: empty path", out.label);
+    if (out.path.empty()) return Status::Invalid(fmt::format("{}: empty path", out.label));
     std::string target;
-    if (std::string problem = ResolveOutput(out.path, &target); !problem.empty()) {
-      return fmt::format("{}: {} {}", out.label, named(out), problem);
+    if (Status problem = ResolveOutput(out.path, &target); !problem.ok()) {
+      return Status::Invalid(fmt::format("{}: {} {}", out.label, named(out), problem.message()));
     }
     const std::string folder = Split(target).first;
     std::error_code ec;
     if (!fs::is_directory(folder, ec)) {
-      return fmt::format("{}: folder {} does not exist", out.label, EchoPath(folder));
+      return Status::Invalid(
+          fmt::format("{}: folder {} does not exist", out.label, EchoPath(folder)));
     }
     if (::access(folder.c_str(), W_OK) != 0) {
-      return fmt::format("{}: folder {} is not writable", out.label, EchoPath(folder));
+      return Status::Invalid(
+          fmt::format("{}: folder {} is not writable", out.label, EchoPath(folder)));
     }
     outputs.push_back(IdentifyFile(out.path));
     for (std::size_t j = 0; j < inputs_.size(); ++j) {
       if (outputs[i].SameFileAs(inputs[j])) {
-        return fmt::format("{}: {} is also the input {}; choose another output", out.label,
-                           named(out), inputs_[j].label);
+        return Status::Invalid(fmt::format("{}: {} is also the input {}; choose another output",
+                                           out.label, named(out), inputs_[j].label));
       }
     }
     for (std::size_t j = 0; j < i; ++j) {
       if (outputs[i].SameFileAs(outputs[j])) {
-        return fmt::format("{}: {} is also the output {}", out.label, named(out),
-                           outputs_[j].note.empty()
-                               ? outputs_[j].label
-                               : fmt::format("{} ({})", outputs_[j].label, outputs_[j].note));
+        return Status::Invalid(
+            fmt::format("{}: {} is also the output {}", out.label, named(out),
+                        outputs_[j].note.empty()
+                            ? outputs_[j].label
+                            : fmt::format("{} ({})", outputs_[j].label, outputs_[j].note)));
       }
     }
   }

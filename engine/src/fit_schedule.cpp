@@ -16,8 +16,8 @@ FitScheduleResult FitSchedule(FitScheduleRequest request) {
   FitScheduleResult result;
   const std::string name = Echo(request.table_file);
   AdaptationTable table;
-  if (std::string p = ParseAdaptationTable(request.table_text, &table); !p.empty()) {
-    result.error = fmt::format("{}: {}", name, p);
+  if (Status p = ParseAdaptationTable(request.table_text, &table); !p.ok()) {
+    result.error = fmt::format("{}: {}", name, p.message());
     return result;
   }
   for (const std::string& w : table.warnings) result.warnings.push_back(name + ": " + w);
@@ -38,9 +38,9 @@ FitScheduleResult FitSchedule(FitScheduleRequest request) {
   if (std::string w = HandleAtBoundRows(&table, request.keep_at_bound); !w.empty()) {
     result.warnings.push_back(name + ": " + w);
   }
-  if (std::string p = request.options.Validate(table.by.size());
-      !p.empty() && request.form.form == ScheduleForm::kTs) {
-    result.error = p;
+  if (Status p = request.options.Validate(table.by.size());
+      !p.ok() && request.form.form == ScheduleForm::kTs) {
+    result.error = p.message();
     return result;
   }
   TsProvenance& provenance = request.options.provenance;
@@ -96,7 +96,7 @@ FitScheduleResult FitSchedule(FitScheduleRequest request) {
     const auto [lo, hi] = std::minmax_element(columns[k]->begin(), columns[k]->end());
     m.output_min = *lo;
     m.output_max = *hi;
-    std::string problem;
+    Status problem;
     if (form.form == ScheduleForm::kTs) {
       bool begun = false;
       TsFitOptions options = request.options;
@@ -115,10 +115,10 @@ FitScheduleResult FitSchedule(FitScheduleRequest request) {
     } else {
       problem = FitLinearForm(table.by, *columns[k], form, law, &m);
     }
-    if (!problem.empty()) {
+    if (!problem.ok()) {
       result.error = outputs.size() == 1
-                         ? fmt::format("{}: {}", name, problem)
-                         : fmt::format("{}: {}: {}", name, outputs[k]->key, problem);
+                         ? fmt::format("{}: {}", name, problem.message())
+                         : fmt::format("{}: {}: {}", name, outputs[k]->key, problem.message());
       return result;
     }
     m.input_key = table.input->key;
@@ -188,8 +188,8 @@ std::string ParseFixedGain(const ScheduleModel& model, const std::optional<std::
   if (!text && gain->key != "follower.p_z") {
     return fmt::format("{}: give the fixed {} to compare with", name, gain->key);
   }
-  if (std::string p = ParseValue(*gain, text.value_or("200"), fixed); !p.empty()) {
-    return fmt::format("{}: {}", name, p);
+  if (Status p = ParseValue(*gain, text.value_or("200"), fixed); !p.ok()) {
+    return fmt::format("{}: {}", name, p.message());
   }
   return "";
 }

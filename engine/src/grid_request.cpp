@@ -14,8 +14,8 @@ namespace tandemtune {
 std::string ParseAxisText(std::string_view name, const ParameterInfo& param, std::string_view text,
                           std::vector<double>* values, std::vector<std::string>* warnings) {
   std::string warning;
-  const std::string problem = ParseAxisValues(param, text, values, &warning);
-  if (!problem.empty()) return fmt::format("{}: {}", name, problem);
+  const Status problem = ParseAxisValues(param, text, values, &warning);
+  if (!problem.ok()) return fmt::format("{}: {}", name, problem.message());
   if (!warning.empty()) warnings->push_back(fmt::format("{}: {}", name, warning));
   return "";
 }
@@ -171,14 +171,15 @@ std::string MakeRequestedGrid(const Scenario& base, const GridRequest& request, 
       }
       all.push_back(std::move(more));
     }
-    problem = MakeTableGrid(*s.param, std::move(s.values), all, grid, n.gain);
+    problem = MakeTableGrid(*s.param, std::move(s.values), all, grid, n.gain).message();
   } else if (r.table) {
-    problem = MakeTableGrid(*s.param, std::move(s.values), *g.param, std::move(g.values), grid,
-                            gain_flag);
+    problem =
+        MakeTableGrid(*s.param, std::move(s.values), *g.param, std::move(g.values), grid, gain_flag)
+            .message();
   } else {
     if (s.param == g.param) return fmt::format("{}: the gain cannot also be {}", n.gain, n.by);
-    problem = grid->AddAxis(std::move(s));
-    if (problem.empty()) problem = grid->AddAxis(std::move(g));
+    problem = grid->AddAxis(std::move(s)).message();
+    if (problem.empty()) problem = grid->AddAxis(std::move(g)).message();
   }
   if (!problem.empty()) return problem;
   for (const std::string& text : r.sweeps) {
@@ -193,14 +194,14 @@ std::string MakeRequestedGrid(const Scenario& base, const GridRequest& request, 
                              ? fmt::format("{} or {}", n.masses, n.by)
                              : fmt::format("{} or {}", n.pz, n.gain));
     }
-    problem = grid->AddAxis(std::move(axis));
+    problem = grid->AddAxis(std::move(axis)).message();
     if (!problem.empty()) return fmt::format("{} {}", n.sweep, problem);
   }
   if (r.memory_limit_bytes > 0) {
     problem = MemoryProblem("grid", JobMemoryBytes(grid->size()), r.memory_limit_bytes);
     if (!problem.empty()) return problem;
   }
-  problem = grid->ValidatePoints(base);
+  problem = grid->ValidatePoints(base).message();
   if (!problem.empty()) return fmt::format("grid: {}", problem);
   return "";
 }

@@ -321,7 +321,7 @@ ValidateJobResult RunValidateJob(const GridJob& job, const ScheduleSet& set,
     for (std::size_t k = 0; k < set.gains.size(); ++k) {
       const ParameterInfo& g = *job.grid.axes()[k + 1].param;
       const double value = k == 0 ? row.schedule : row.more_schedule[k - 1];
-      if (std::string p = CheckValue(g, value); !p.empty()) {
+      if (!CheckValue(g, value).ok()) {
         *error = fmt::format("the schedule gives {} = {} at {} {}, not a valid gain", g.key, value,
                              values[i], unit);
         return result;

@@ -28,8 +28,8 @@ struct Refused {
 };
 
 void Keep(Context& c, const std::string& record) {
-  if (std::string problem = c.store.Append(record); !problem.empty()) {
-    throw std::runtime_error(problem);  // the disk, not the input
+  if (Status problem = c.store.Append(record); !problem.ok()) {
+    throw std::runtime_error(problem.message());  // the disk, not the input
   }
 }
 
@@ -90,7 +90,7 @@ bool RunItems(std::size_t n, std::vector<std::uint8_t>& known, Context& c, const
 }
 
 // Takes what a previous run left of one stage (records starting with `tag`): each is decoded and
-// checked by `decode(record, &index, &item)` ("" or why it describes no possible run), and kept
+// checked by `decode(record, &index, &item)` (ok, or why it describes no possible run), and kept
 // once. Returns how many items were resumed.
 template <class T, class Decode>
 std::size_t Resume(Context& c, char tag, std::vector<T>& items, std::vector<std::uint8_t>& known,
@@ -101,8 +101,8 @@ std::size_t Resume(Context& c, char tag, std::vector<T>& items, std::vector<std:
     if (record.empty() || record[0] != tag) continue;  // another stage's
     std::size_t index = 0;
     T item;
-    if (std::string why = decode(record, &index, &item); !why.empty()) {
-      refused.Add(why);
+    if (Status why = decode(record, &index, &item); !why.ok()) {
+      refused.Add(why.message());
     } else if (known[index] == 0) {
       items[index] = item;
       known[index] = 1;
@@ -142,7 +142,7 @@ PointStage RunPoints(char tag, std::size_t n, const TuningParams& metric, const 
       [&](const std::string& record) {
         std::size_t index = n;
         PointResult p;
-        if (DecodePoint(tag, record, metric, n, &index, &p).empty()) {
+        if (DecodePoint(tag, record, metric, n, &index, &p).ok()) {
           stage.points[index] = p;
           return index;
         }
@@ -187,8 +187,8 @@ RowStage Refine(const Scenario& base, const SweepGrid& grid, std::span<const Poi
   std::vector<std::uint8_t> known(n, 0);
   // A row is checked against the sweep's own column (the grid optimum, the bracket, the status).
   const auto decode = [&](const std::string& record, std::size_t* row, TableRow* r) {
-    std::string why = DecodeRow(record, n, row, r, gain_axes.size());
-    if (why.empty()) {
+    Status why = DecodeRow(record, n, row, r, gain_axes.size());
+    if (why.ok()) {
       r->by = by[*row];
       const auto points = sweep.subspan(*row * block, block);
       const RowLimits limits = LimitsOfRow(base, grid, r->by);
@@ -216,7 +216,7 @@ RowStage Refine(const Scenario& base, const SweepGrid& grid, std::span<const Poi
       [&](const std::string& record) {
         std::size_t row = n;
         TableRow r;
-        if (decode(record, &row, &r).empty()) {
+        if (decode(record, &row, &r).ok()) {
           stage.rows[row] = r;
           return row;
         }

@@ -23,7 +23,7 @@ CsvTimeSeries::CsvTimeSeries(const Model& model, AtomicFileWriter& out)
 void CsvTimeSeries::Restart() {
   buffer_.clear();
   rows_ = 0;
-  if (error_.empty()) error_ = out_.Rewind();
+  if (error_.ok()) error_ = out_.Rewind();
   Header();
 }
 
@@ -51,11 +51,11 @@ void CsvTimeSeries::OnSample(std::size_t /*k*/, double t, std::span<const double
   EvaluateSignals(model_, x, values_);
   AppendTimeSeriesRow(t, values_, &buffer_);
   ++rows_;
-  if (buffer_.size() >= kFlushBytes) Flush();
+  if (buffer_.size() >= kFlushBytes) (void)Flush();  // a failure is kept for the last Flush
 }
 
-std::string CsvTimeSeries::Flush() {
-  if (error_.empty() && !buffer_.empty()) error_ = out_.Write(buffer_);
+Status CsvTimeSeries::Flush() {
+  if (error_.ok() && !buffer_.empty()) error_ = out_.Write(buffer_);
   buffer_.clear();
   return error_;
 }
@@ -89,23 +89,23 @@ std::string TimeSeriesRecorder::Csv() const {
 }
 
 RunResult SimulateToCsv(const Scenario& scenario, const std::string& path, StopToken stop,
-                        std::string* error, std::size_t* rows) {
+                        Status* status, std::size_t* rows) {
   RunResult result;
-  error->clear();
+  *status = {};
   const Model model = BuildModel(scenario);
   Workspace workspace;
   if (path.empty()) return Simulate(model, scenario.simulation, workspace, nullptr, stop);
   AtomicFileWriter out;
-  if (std::string problem = out.Open(path); !problem.empty()) {
-    *error = problem;
+  if (Status problem = out.Open(path); !problem.ok()) {
+    *status = problem;
     return result;
   }
   CsvTimeSeries csv(model, out);
   result = Simulate(model, scenario.simulation, workspace, &csv, stop);
   if (result.status == RunStatus::kStopped) return result;  // the temporary goes with `out`
-  std::string problem = csv.Flush();
-  if (problem.empty()) problem = out.Commit();
-  *error = problem;
+  Status problem = csv.Flush();
+  if (problem.ok()) problem = out.Commit();
+  *status = problem;
   if (rows != nullptr) *rows = csv.rows();
   return result;
 }

@@ -27,15 +27,15 @@ int main(int argc, char** argv) {
 
   GridJob job;  // the embedded default scenario: the article's
   std::vector<double> masses, gains;
-  ParseAxisValues(*FindParameter("payload.mass"), "0:0.5:5", &masses);
-  ParseAxisValues(*FindParameter("follower.p_z"), "40:10:210", &gains);
-  MakeTableGrid(masses, gains, &job.grid);
+  (void)ParseAxisValues(*FindParameter("payload.mass"), "0:0.5:5", &masses);
+  (void)ParseAxisValues(*FindParameter("follower.p_z"), "40:10:210", &gains);
+  (void)MakeTableGrid(masses, gains, &job.grid);
   const RefineOptions refine;
 
   FileStore store;  // the checkpoint: refused if it belongs to another job
   const std::string key = TableJobKey(job, refine);
-  if (std::string p = store.Open(out + ".checkpoint", key, false, TableJobRecords(job)); !p.empty())
-    return std::fprintf(stderr, "%s\n", p.c_str()), 2;
+  if (Status p = store.Open(out + ".checkpoint", key, false, TableJobRecords(job)); !p.ok())
+    return std::fprintf(stderr, "%s\n", p.message().c_str()), 2;
 
   JobContext context;
   context.threads = 2;
@@ -48,8 +48,8 @@ int main(int argc, char** argv) {
                 store.name().c_str());
     return 130;
   }
-  if (std::string p = WriteFileAtomic(out, r.csv); !p.empty())
-    return std::fprintf(stderr, "%s\n", p.c_str()), 1;
+  if (Status p = WriteFileAtomic(out, r.csv); !p.ok())
+    return std::fprintf(stderr, "%s\n", p.message().c_str()), 1;
   store.Remove();
   std::printf("%zu rows, %zu points resumed: %s\n", r.rows.size(), r.summary.resumed_points,
               out.c_str());

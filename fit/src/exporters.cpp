@@ -36,7 +36,7 @@ std::string CppLiteral(double v, bool single_precision) {
   return single_precision ? s + "f" : s;
 }
 
-std::string ExportOptions::Check() const {
+Status ExportOptions::Validate() const {
   static const char* const kKeywords[] = {"alignas",       "alignof",     "and",
                                           "and_eq",        "asm",         "auto",
                                           "bitand",        "bitor",       "bool",
@@ -75,16 +75,19 @@ std::string ExportOptions::Check() const {
                             return std::isalnum(static_cast<unsigned char>(c)) || c == '_';
                           });
   if (!identifier) {
-    return fmt::format("{}: must be a C identifier of at most 64 characters (got '{}')",
-                       Field("name"), Echo(name));
+    return Status::InvalidField(
+        "name",
+        fmt::format("must be a C identifier of at most 64 characters (got '{}')", Echo(name)));
   }
   if (name[0] == '_' || name.find("__") != std::string::npos) {
-    return fmt::format("{}: names with a leading '_' or a '__' are reserved in C++ (got '{}')",
-                       Field("name"), name);
+    return Status::InvalidField(
+        "name",
+        fmt::format("names with a leading '_' or a '__' are reserved in C++ (got '{}')", name));
   }
   for (const char* k : kKeywords) {
     if (name == k) {
-      return fmt::format("{}: '{}' is a C++ keyword or a namespace it uses", Field("name"), name);
+      return Status::InvalidField(
+          "name", fmt::format("'{}' is a C++ keyword or a namespace it uses", name));
     }
   }
   return {};
@@ -97,7 +100,7 @@ double ExportOptions::NanOutputFor(const ScheduleModel& model) const {
   return model.NanOutput();
 }
 
-std::string ParseNanOutputText(std::string_view text, NanOutputArg* arg) {
+Status ParseNanOutputText(std::string_view text, NanOutputArg* arg) {
   const std::size_t eq = text.find('=');
   const std::string_view key =
       eq == std::string_view::npos ? std::string_view() : text.substr(0, eq);
@@ -107,18 +110,19 @@ std::string ParseNanOutputText(std::string_view text, NanOutputArg* arg) {
   const char* end = digits.data() + digits.size();
   const auto [ptr, ec] = std::from_chars(digits.data(), end, value);
   if (eq == 0 || digits.empty() || ec == std::errc::invalid_argument || ptr != end) {
-    return fmt::format("expected VALUE or KEY=VALUE with VALUE a number (got '{}')", Echo(text));
+    return Status::Invalid(
+        fmt::format("expected VALUE or KEY=VALUE with VALUE a number (got '{}')", Echo(text)));
   }
   if (ec == std::errc::result_out_of_range) {
-    return fmt::format("'{}' is out of the range of a double", Echo(text));
+    return Status::Invalid(fmt::format("'{}' is out of the range of a double", Echo(text)));
   }
   // from_chars reads "nan" and "inf" too: SetNanOutputs refuses them as values that are not finite.
   *arg = {std::string(key), value};
   return {};
 }
 
-std::string SetNanOutputs(const ScheduleSet& set, const std::vector<NanOutputArg>& args,
-                          std::string_view name, ExportOptions* options) {
+Status SetNanOutputs(const ScheduleSet& set, const std::vector<NanOutputArg>& args,
+                     std::string_view name, ExportOptions* options) {
   std::vector<std::pair<std::string, double>> resolved;
   std::string gains;
   for (const ScheduleModel& m : set.gains) gains += (gains.empty() ? "" : ", ") + m.output_key;
@@ -126,8 +130,9 @@ std::string SetNanOutputs(const ScheduleSet& set, const std::vector<NanOutputArg
     const ScheduleModel* gain = nullptr;
     if (a.key.empty()) {
       if (set.gains.size() != 1) {
-        return fmt::format("{}: the model has {} gains ({}); name the gain each value is for", name,
-                           set.gains.size(), gains);
+        return Status::Invalid(
+            fmt::format("{}: the model has {} gains ({}); name the gain each value is for", name,
+                        set.gains.size(), gains));
       }
       gain = &set.gains.front();
     } else {
@@ -135,22 +140,23 @@ std::string SetNanOutputs(const ScheduleSet& set, const std::vector<NanOutputArg
         if (m.output_key == a.key) gain = &m;
       }
       if (gain == nullptr) {
-        return fmt::format("{}: the model has no gain '{}' (its gains: {})", name, Echo(a.key),
-                           gains);
+        return Status::Invalid(fmt::format("{}: the model has no gain '{}' (its gains: {})", name,
+                                           Echo(a.key), gains));
       }
     }
     const std::string& key = gain->output_key;
     for (const auto& [k, v] : resolved) {
-      if (k == key) return fmt::format("{}: {} is given twice", name, key);
+      if (k == key) return Status::Invalid(fmt::format("{}: {} is given twice", name, key));
     }
     if (!std::isfinite(a.value)) {
-      return fmt::format("{}: {} must be a finite number (got {})", name, key, a.value);
+      return Status::Invalid(
+          fmt::format("{}: {} must be a finite number (got {})", name, key, a.value));
     }
     if (RecordsOutputRange(*gain) &&
         !(a.value >= gain->output_min && a.value <= gain->output_max)) {
-      return fmt::format(
+      return Status::Invalid(fmt::format(
           "{}: {} = {} lies outside the gain range of the table it was fitted to, [{}, {}] {}",
-          name, key, a.value, gain->output_min, gain->output_max, gain->output_unit);
+          name, key, a.value, gain->output_min, gain->output_max, gain->output_unit));
     }
     resolved.emplace_back(key, a.value);
   }
@@ -162,13 +168,13 @@ std::string DefaultScheduleName(const ScheduleSet& set) {
   return set.gains.size() == 1 ? ShortName(set.gains[0].output_key) + "_schedule" : "gains";
 }
 
-std::string FisUnsupported(const ScheduleSet& set) {
+Status FisUnsupported(const ScheduleSet& set) {
   for (const ScheduleModel& m : set.gains) {
     if (EquivalentRules(m).empty()) {
-      return fmt::format(
+      return Status::Invalid(fmt::format(
           "the .fis format has only constant and linear rules, and the {} schedule of {} is none; "
           "export it as {} or {}",
-          ToString(m.Spec()), m.output_key, Field("header"), Field("fll"));
+          ToString(m.Spec()), m.output_key, Field("header"), Field("fll")));
     }
   }
   return {};

@@ -99,17 +99,18 @@ void SetFormParameters(std::span<const double> theta, ScheduleModel* m) {
   }
 }
 
-std::string FitLinearForm(std::span<const double> x, std::span<const double> y,
-                          const FormSpec& spec, const AnalyticLaw& law, ScheduleModel* model) {
+Status FitLinearForm(std::span<const double> x, std::span<const double> y, const FormSpec& spec,
+                     const AnalyticLaw& law, ScheduleModel* model) {
   const std::string name = ToString(spec);
   const std::size_t n = x.size();
   const std::size_t p = spec.form == ScheduleForm::kAnalytic ? 1
                         : spec.form == ScheduleForm::kPoly   ? static_cast<std::size_t>(spec.n) + 1
                                                              : static_cast<std::size_t>(spec.n);
-  if (spec.form == ScheduleForm::kTs || p == 0) return name + ": not a linear form";
+  if (spec.form == ScheduleForm::kTs || p == 0)
+    return Status::Invalid(name + ": not a linear form");
   if (n < std::max<std::size_t>(p, 2)) {
-    return fmt::format("{} needs at least {} points (the table has {})", name,
-                       std::max<std::size_t>(p, 2), n);
+    return Status::Invalid(fmt::format("{} needs at least {} points (the table has {})", name,
+                                       std::max<std::size_t>(p, 2), n));
   }
   ScheduleModel m = *model;
   m.form = spec.form;
@@ -127,13 +128,14 @@ std::string FitLinearForm(std::span<const double> x, std::span<const double> y,
     for (std::size_t j = 0; j < p; ++j) a(i, j) = phi[j];
     b(i) = y[i];
   }
-  if (!a.allFinite()) return fmt::format("{}: the basis is not finite on the table's points", name);
+  if (!a.allFinite())
+    return Status::Invalid(fmt::format("{}: the basis is not finite on the table's points", name));
   const Eigen::ColPivHouseholderQR<Eigen::MatrixXd> qr(a);
   if (static_cast<std::size_t>(qr.rank()) < p) {
-    return fmt::format(
+    return Status::Invalid(fmt::format(
         "{}: the table's {} points do not determine its {} parameters (a knot with no point "
         "beside it?); use fewer",
-        name, n, p);
+        name, n, p));
   }
   const Eigen::VectorXd theta = qr.solve(b);
   if (spec.form == ScheduleForm::kAnalytic) {
@@ -163,7 +165,7 @@ std::string FitLinearForm(std::span<const double> x, std::span<const double> y,
   f.starts = 1;
   f.termination = "linear least squares";
   m.provenance.tool_version = kVersion;
-  if (std::string problem = m.Check(); !problem.empty()) return name + ": " + problem;
+  if (Status problem = m.Check(); !problem.ok()) return problem.WithContext(name);
   *model = std::move(m);
   return {};
 }

@@ -151,8 +151,9 @@ const char* FormName(ScheduleForm form) {
 
 // A model file is small and shallow; refuse what is neither before parsing, so that no input can
 // exhaust the memory or the stack (nlohmann's destructor recurses over nesting).
-std::string Parse(std::string_view text, json* doc) {
-  if (text.size() > (1u << 20)) return "file too large for a model (more than 1 MiB)";
+Status Parse(std::string_view text, json* doc) {
+  if (text.size() > (1u << 20))
+    return Status::Invalid("file too large for a model (more than 1 MiB)");
   int depth = 0;
   bool in_string = false;
   for (std::size_t i = 0; i < text.size(); ++i) {
@@ -165,7 +166,8 @@ std::string Parse(std::string_view text, json* doc) {
     } else if (c == '"') {
       in_string = true;
     } else if (c == '[' || c == '{') {
-      if (++depth > 16) return "nested too deeply for a model (more than 16 levels)";
+      if (++depth > 16)
+        return Status::Invalid("nested too deeply for a model (more than 16 levels)");
     } else if (c == ']' || c == '}') {
       --depth;
     }
@@ -173,10 +175,10 @@ std::string Parse(std::string_view text, json* doc) {
   try {
     *doc = json::parse(text.begin(), text.end());
   } catch (const json::parse_error& e) {
-    return fmt::format("malformed JSON at byte {}", e.byte);
+    return Status::Invalid(fmt::format("malformed JSON at byte {}", e.byte));
   } catch (
       const json::exception&) {  // e.g. a number beyond the range of a double (found by fuzzing)
-    return "malformed JSON: a number is out of range";
+    return Status::Invalid("malformed JSON: a number is out of range");
   }
   return {};
 }
@@ -253,7 +255,7 @@ void ReadProvenance(Reader& r, const json& p, TsProvenance* out) {
 }
 
 // The input of a file: key and unit (version 2 and later) and the domain.
-std::string ReadInput(Reader& r, const json& doc, int version, ScheduleModel* m) {
+Status ReadInput(Reader& r, const json& doc, int version, ScheduleModel* m) {
   const json* input = r.Field(doc, "", "input");
   if (input == nullptr) return {};
   if (version >= 2) {
@@ -264,7 +266,7 @@ std::string ReadInput(Reader& r, const json& doc, int version, ScheduleModel* m)
   if (domain != nullptr) {
     if (!domain->is_array() || domain->size() != 2 || !(*domain)[0].is_number() ||
         !(*domain)[1].is_number()) {
-      return "input.domain: expected [min, max]";
+      return Status::Invalid("input.domain: expected [min, max]");
     }
     m->domain_min = (*domain)[0].get<double>();
     m->domain_max = (*domain)[1].get<double>();
@@ -391,23 +393,24 @@ std::string SetToJson(const ScheduleSet& set) {
   return doc.dump(2, ' ', false, json::error_handler_t::replace) + "\n";
 }
 
-std::string SetFromJson(std::string_view text, ScheduleSet* set) {
+Status SetFromJson(std::string_view text, ScheduleSet* set) {
   json doc;
-  if (std::string p = Parse(text, &doc); !p.empty()) return p;
+  if (Status p = Parse(text, &doc); !p.ok()) return p;
   Reader r;
   const std::string format = r.Text(doc, "", "format");
   if (r.error.empty() && format != kModelFormat && format != kScheduleFormat) {
-    return fmt::format("format: expected '{}' or '{}', got '{}'", kScheduleFormat, kModelFormat,
-                       Echo(format));
+    return Status::Invalid(fmt::format("format: expected '{}' or '{}', got '{}'", kScheduleFormat,
+                                       kModelFormat, Echo(format)));
   }
   const int version = r.Integer(doc, "", "version");
   if (r.error.empty() && (version < 1 || version > kModelVersion)) {
-    return fmt::format("version: this tandemtune reads versions 1 to {}, the file has version {}",
-                       kModelVersion, version);
+    return Status::Invalid(
+        fmt::format("version: this tandemtune reads versions 1 to {}, the file has version {}",
+                    kModelVersion, version));
   }
-  if (!r.error.empty()) return r.error;
+  if (!r.error.empty()) return Status::Invalid(r.error);
   ScheduleModel m;
-  if (std::string p = ReadInput(r, doc, version, &m); !p.empty()) return p;
+  if (Status p = ReadInput(r, doc, version, &m); !p.ok()) return p;
   if (version >= 2) {
     if (const json* p = r.Field(doc, "", "provenance")) ReadProvenance(r, *p, &m.provenance);
   }
@@ -427,7 +430,7 @@ std::string SetFromJson(std::string_view text, ScheduleSet* set) {
   } else {
     const json* outputs = r.Field(doc, "", "outputs");
     if (outputs != nullptr && (!outputs->is_array() || outputs->empty() || outputs->size() > 16)) {
-      return "outputs: expected a list of 1 to 16 gains";
+      return Status::Invalid("outputs: expected a list of 1 to 16 gains");
     }
     for (std::size_t i = 0; outputs != nullptr && i < outputs->size() && r.error.empty(); ++i) {
       ScheduleModel g = m;
@@ -435,18 +438,18 @@ std::string SetFromJson(std::string_view text, ScheduleSet* set) {
       out.gains.push_back(std::move(g));
     }
   }
-  if (!r.error.empty()) return r.error;
-  if (std::string problem = out.Check(); !problem.empty()) return problem;
+  if (!r.error.empty()) return Status::Invalid(r.error);
+  if (Status problem = out.Check(); !problem.ok()) return problem;
   *set = std::move(out);
   return {};
 }
 
-std::string ModelFromJson(std::string_view text, ScheduleModel* model) {
+Status ModelFromJson(std::string_view text, ScheduleModel* model) {
   ScheduleSet set;
-  if (std::string p = SetFromJson(text, &set); !p.empty()) return p;
+  if (Status p = SetFromJson(text, &set); !p.ok()) return p;
   if (set.gains.size() != 1) {
-    return fmt::format("the file holds {} gains where one is expected (SetFromJson reads it)",
-                       set.gains.size());
+    return Status::Invalid(fmt::format(
+        "the file holds {} gains where one is expected (SetFromJson reads it)", set.gains.size()));
   }
   *model = std::move(set.gains.front());
   return {};

@@ -44,7 +44,7 @@ std::string ToString(const FormSpec& spec) {
   return "?";
 }
 
-std::string ParseFormSpec(std::string_view text, FormSpec* spec) {
+Status ParseFormSpec(std::string_view text, FormSpec* spec) {
   const std::string shown(text.substr(0, 40));
   if (text == "ts" || text == "analytic") {
     *spec = {text == "ts" ? ScheduleForm::kTs : ScheduleForm::kAnalytic, 0};
@@ -53,27 +53,32 @@ std::string ParseFormSpec(std::string_view text, FormSpec* spec) {
   const std::size_t colon = text.find(':');
   const std::string_view kind = text.substr(0, colon);
   if (colon == std::string_view::npos || (kind != "poly" && kind != "lut")) {
-    return fmt::format("must be ts, analytic, poly:N or lut:N (got '{}')", shown);
+    return Status::Invalid(fmt::format("must be ts, analytic, poly:N or lut:N (got '{}')", shown));
   }
   const std::string_view digits = text.substr(colon + 1);
   int n = 0;
   const auto [end, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), n);
   if (digits.empty() || ec != std::errc() || end != digits.data() + digits.size()) {
-    return fmt::format("{}:N needs a whole number N (got '{}')", kind, shown);
+    return Status::Invalid(fmt::format("{}:N needs a whole number N (got '{}')", kind, shown));
   }
   if (kind == "poly") {
-    if (n < 0) return fmt::format("{} has zero parameters; a polynomial has degree N >= 0", shown);
+    if (n < 0)
+      return Status::Invalid(
+          fmt::format("{} has zero parameters; a polynomial has degree N >= 0", shown));
     if (n > kMaxPolyDegree) {
-      return fmt::format("{}: the degree is at most {}", shown, kMaxPolyDegree);
+      return Status::Invalid(fmt::format("{}: the degree is at most {}", shown, kMaxPolyDegree));
     }
     *spec = {ScheduleForm::kPoly, n};
     return {};
   }
   if (n <= 0) {
-    return fmt::format("{} has zero parameters; a lookup table needs at least 2 knots", shown);
+    return Status::Invalid(
+        fmt::format("{} has zero parameters; a lookup table needs at least 2 knots", shown));
   }
-  if (n < 2) return fmt::format("{}: a lookup table needs at least 2 knots", shown);
-  if (n > kMaxLutKnots) return fmt::format("{}: at most {} knots", shown, kMaxLutKnots);
+  if (n < 2)
+    return Status::Invalid(fmt::format("{}: a lookup table needs at least 2 knots", shown));
+  if (n > kMaxLutKnots)
+    return Status::Invalid(fmt::format("{}: at most {} knots", shown, kMaxLutKnots));
   *spec = {ScheduleForm::kLut, n};
   return {};
 }
@@ -151,25 +156,27 @@ double ScheduleModel::NanOutput() const {
   return Evaluate(domain_min);
 }
 
-std::string ScheduleModel::Check() const {
+Status ScheduleModel::Check() const {
   if (!(std::isfinite(domain_min) && std::isfinite(domain_max) && domain_min < domain_max)) {
-    return fmt::format("domain [{}, {}] is not a finite interval", domain_min, domain_max);
+    return Status::Invalid(
+        fmt::format("domain [{}, {}] is not a finite interval", domain_min, domain_max));
   }
   constexpr double kInf = std::numeric_limits<double>::infinity();
   if (!(output_min == -kInf && output_max == kInf)) {
     if (!std::isfinite(output_min) || !std::isfinite(output_max)) {
-      return fmt::format(
+      return Status::Invalid(fmt::format(
           "output range [{}, {}] must be finite at both ends (or not recorded: -inf and inf)",
-          output_min, output_max);
+          output_min, output_max));
     }
     if (output_min > output_max) {
-      return fmt::format("output range [{}, {}] is inverted: its min lies above its max",
-                         output_min, output_max);
+      return Status::Invalid(fmt::format(
+          "output range [{}, {}] is inverted: its min lies above its max", output_min, output_max));
     }
   }
   if (form != ScheduleForm::kTs) return CheckForm();
-  if (!coefficients.empty()) return "a ts schedule has rules, not coefficients";
-  if (rules.size() < 2) return fmt::format("needs at least 2 rules (has {})", rules.size());
+  if (!coefficients.empty()) return Status::Invalid("a ts schedule has rules, not coefficients");
+  if (rules.size() < 2)
+    return Status::Invalid(fmt::format("needs at least 2 rules (has {})", rules.size()));
   using Shape = MembershipFunction::Shape;
   for (std::size_t i = 0; i < rules.size(); ++i) {
     const TsRule& r = rules[i];
@@ -180,39 +187,40 @@ std::string ScheduleModel::Check() const {
         !std::all_of(r.label.begin(), r.label.end(), [](char c) {
           return std::isalnum(static_cast<unsigned char>(c)) || c == '_';
         })) {
-      return fmt::format("{}: label must match [A-Za-z_][A-Za-z0-9_]*", where);
+      return Status::Invalid(fmt::format("{}: label must match [A-Za-z_][A-Za-z0-9_]*", where));
     }
     if (!std::isfinite(m.a) || !std::isfinite(m.b) || !std::isfinite(m.c) ||
         !std::isfinite(r.slope) || !std::isfinite(r.intercept)) {
-      return fmt::format("{}: a parameter is not a finite number", where);
+      return Status::Invalid(fmt::format("{}: a parameter is not a finite number", where));
     }
     const Shape expected = i == 0
                                ? Shape::kLeftShoulder
                                : (i + 1 == rules.size() ? Shape::kRightShoulder : Shape::kTriangle);
     if (m.shape != expected) {
-      return fmt::format("{}: must be a {}", where,
-                         expected == Shape::kLeftShoulder    ? "left shoulder"
-                         : expected == Shape::kRightShoulder ? "right shoulder"
-                                                             : "triangle");
+      return Status::Invalid(fmt::format("{}: must be a {}", where,
+                                         expected == Shape::kLeftShoulder    ? "left shoulder"
+                                         : expected == Shape::kRightShoulder ? "right shoulder"
+                                                                             : "triangle"));
     }
     if (!(m.a <= m.b && m.b <= m.c))
-      return fmt::format("{}: breakpoints must satisfy a <= b <= c", where);
+      return Status::Invalid(fmt::format("{}: breakpoints must satisfy a <= b <= c", where));
     if ((m.shape == Shape::kLeftShoulder && !(m.c > m.b)) ||
         (m.shape == Shape::kRightShoulder && !(m.b > m.a)) ||
         (m.shape == Shape::kTriangle && !(m.c > m.a))) {
-      return fmt::format("{}: has zero width", where);
+      return Status::Invalid(fmt::format("{}: has zero width", where));
     }
     if (i > 0 && !(m.b > rules[i - 1].premise.b)) {
-      return fmt::format("{}: centre must lie above the previous rule's", where);
+      return Status::Invalid(fmt::format("{}: centre must lie above the previous rule's", where));
     }
     // Coverage: between two neighbouring centres, the left one must still fire where the right one
     // starts.
     if (i > 0 && !(m.a < rules[i - 1].premise.c)) {
-      return fmt::format("{}: leaves a gap without a firing rule after rule {}", where, i);
+      return Status::Invalid(
+          fmt::format("{}: leaves a gap without a firing rule after rule {}", where, i));
     }
   }
   if (!(rules.front().premise.b <= domain_min) || !(rules.back().premise.b >= domain_max)) {
-    return "the shoulders must cover both ends of the domain";
+    return Status::Invalid("the shoulders must cover both ends of the domain");
   }
   // Faithful evaluation: inside the domain the output is a convex combination of the consequents,
   // each linear in mP, so it is finite everywhere when every consequent stays below
@@ -223,10 +231,10 @@ std::string ScheduleModel::Check() const {
     for (const double x : {domain_min, domain_max}) {
       const double y = rules[i].slope * x + rules[i].intercept;
       if (!std::isfinite(y) || std::abs(y) > bound) {
-        return fmt::format(
+        return Status::Invalid(fmt::format(
             "rule {} ({}): slope * mP + intercept overflows at mP = {} kg; the schedule cannot be "
             "evaluated or exported faithfully",
-            i + 1, rules[i].label, x);
+            i + 1, rules[i].label, x));
       }
     }
   }
@@ -243,50 +251,53 @@ std::string ScheduleModel::Check() const {
   }
   for (const double x : xs) {
     if (!std::isfinite(Unclamped(x))) {
-      return fmt::format("the schedule is not finite at mP = {} kg", x);
+      return Status::Invalid(fmt::format("the schedule is not finite at mP = {} kg", x));
     }
   }
   return {};
 }
 
-std::string ScheduleModel::CheckForm() const {
+Status ScheduleModel::CheckForm() const {
   const FormSpec spec = Spec();
-  if (!rules.empty()) return fmt::format("a {} schedule has no rules", ToString(spec));
+  if (!rules.empty())
+    return Status::Invalid(fmt::format("a {} schedule has no rules", ToString(spec)));
   for (double c : coefficients) {
-    if (!std::isfinite(c)) return "a coefficient is not a finite number";
+    if (!std::isfinite(c)) return Status::Invalid("a coefficient is not a finite number");
   }
   switch (form) {
     case ScheduleForm::kTs:
       break;
     case ScheduleForm::kAnalytic: {
-      if (!coefficients.empty()) return "an analytic schedule has no coefficients";
+      if (!coefficients.empty()) return Status::Invalid("an analytic schedule has no coefficients");
       const AnalyticLaw& l = law;
       if (!std::isfinite(l.kappa) || !(l.kappa > 0.0))
-        return fmt::format("law.kappa: must be > 0 (got {})", l.kappa);
+        return Status::Invalid(fmt::format("law.kappa: must be > 0 (got {})", l.kappa));
       if (!std::isfinite(l.thrust_constant) || !(l.thrust_constant > 0.0))
-        return fmt::format("law.thrust_constant: must be > 0 (got {})", l.thrust_constant);
+        return Status::Invalid(
+            fmt::format("law.thrust_constant: must be > 0 (got {})", l.thrust_constant));
       if (!std::isfinite(l.gravity) || !(l.gravity > 0.0))
-        return fmt::format("law.gravity: must be > 0 (got {})", l.gravity);
+        return Status::Invalid(fmt::format("law.gravity: must be > 0 (got {})", l.gravity));
       if (!std::isfinite(l.payload_share) || l.payload_share < 0.0 || l.payload_share > 1.0)
-        return fmt::format("law.payload_share: must lie in [0, 1] (got {})", l.payload_share);
+        return Status::Invalid(
+            fmt::format("law.payload_share: must lie in [0, 1] (got {})", l.payload_share));
       if (!std::isfinite(l.vehicle_mass) ||
           !(l.vehicle_mass + l.payload_share * std::min(domain_min, domain_max) > 0.0))
-        return fmt::format(
-            "law.vehicle_mass: the follower's mass must be > 0 over the domain (got "
-            "{} kg)",
-            l.vehicle_mass);
+        return Status::Invalid(
+            fmt::format("law.vehicle_mass: the follower's mass must be > 0 over the domain (got "
+                        "{} kg)",
+                        l.vehicle_mass));
       break;
     }
     case ScheduleForm::kPoly:
       if (coefficients.empty() || spec.n > kMaxPolyDegree) {
-        return fmt::format("a polynomial needs 1 to {} coefficients (has {})", kMaxPolyDegree + 1,
-                           coefficients.size());
+        return Status::Invalid(fmt::format("a polynomial needs 1 to {} coefficients (has {})",
+                                           kMaxPolyDegree + 1, coefficients.size()));
       }
       break;
     case ScheduleForm::kLut:
       if (coefficients.size() < 2 || spec.n > kMaxLutKnots) {
-        return fmt::format("a lookup table needs 2 to {} values (has {})", kMaxLutKnots,
-                           coefficients.size());
+        return Status::Invalid(fmt::format("a lookup table needs 2 to {} values (has {})",
+                                           kMaxLutKnots, coefficients.size()));
       }
       break;
   }
@@ -295,26 +306,27 @@ std::string ScheduleModel::CheckForm() const {
     const double x = domain_min + (domain_max - domain_min) * k / kSamples;
     const double y = Unclamped(x);
     if (!std::isfinite(y) || std::abs(y) > 1e300) {
-      return fmt::format("the schedule is not finite at {} = {} {}", input_key, x, input_unit);
+      return Status::Invalid(
+          fmt::format("the schedule is not finite at {} = {} {}", input_key, x, input_unit));
     }
   }
   return {};
 }
 
-std::string ScheduleSet::Check() const {
-  if (gains.empty()) return "a schedule set needs at least one gain";
+Status ScheduleSet::Check() const {
+  if (gains.empty()) return Status::Invalid("a schedule set needs at least one gain");
   const ScheduleModel& first = gains.front();
   for (std::size_t i = 0; i < gains.size(); ++i) {
     const ScheduleModel& g = gains[i];
     const std::string where = gains.size() == 1 ? "" : fmt::format("outputs[{}]: ", i);
-    if (std::string p = g.Check(); !p.empty()) return where + p;
+    if (Status p = g.Check(); !p.ok()) return Status::Invalid(where + p.message());
     if (g.input_key != first.input_key || g.input_unit != first.input_unit ||
         g.domain_min != first.domain_min || g.domain_max != first.domain_max) {
-      return where + "every gain must share the first's input and domain";
+      return Status::Invalid(where + "every gain must share the first's input and domain");
     }
     for (std::size_t j = 0; j < i; ++j) {
       if (gains[j].output_key == g.output_key) {
-        return fmt::format("{}the gain {} repeats", where, g.output_key);
+        return Status::Invalid(fmt::format("{}the gain {} repeats", where, g.output_key));
       }
     }
   }

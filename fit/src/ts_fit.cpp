@@ -345,54 +345,60 @@ const char* ToString(LooMethod method) {
   return "?";
 }
 
-std::string ParseMembershipMode(std::string_view text, MembershipMode* mode) {
+Status ParseMembershipMode(std::string_view text, MembershipMode* mode) {
   for (MembershipMode m : {MembershipMode::kPartition, MembershipMode::kFree}) {
     if (text == ToString(m)) {
       *mode = m;
       return {};
     }
   }
-  return fmt::format("must be partition or free (got '{}')", Echo(text));
+  return Status::Invalid(fmt::format("must be partition or free (got '{}')", Echo(text)));
 }
 
-std::string ParseLooMethod(std::string_view text, LooMethod* method) {
+Status ParseLooMethod(std::string_view text, LooMethod* method) {
   for (LooMethod m : {LooMethod::kAuto, LooMethod::kRefit, LooMethod::kPress, LooMethod::kOff}) {
     if (text == ToString(m)) {
       *method = m;
       return {};
     }
   }
-  return fmt::format("must be auto, refit, press or off (got '{}')", Echo(text));
+  return Status::Invalid(fmt::format("must be auto, refit, press or off (got '{}')", Echo(text)));
 }
 
-std::string TsFitOptions::Validate(std::size_t points) const {
-  if (rules < 2 || rules > 12)
-    return fmt::format("{}: must be from 2 to 12 (got {})", Field("rules"), rules);
+Status TsFitOptions::Validate(std::size_t points) const {
+  if (rules < 2 || rules > 12) {
+    return Status::InvalidField("rules", fmt::format("must be from 2 to 12 (got {})", rules));
+  }
   if (static_cast<std::size_t>(2 * rules) > points) {
-    return fmt::format("{}: {} rules need at least {} points (2 per rule), the table has {}",
-                       Field("rules"), rules, 2 * rules, points);
+    return Status::InvalidField(
+        "rules", fmt::format("{} rules need at least {} points (2 per rule), the table has {}",
+                             rules, 2 * rules, points));
   }
   if (restarts < 0 || restarts > 100) {
-    return fmt::format("{}: must be from 0 to 100 (got {})", Field("restarts"), restarts);
+    return Status::InvalidField("restarts",
+                                fmt::format("must be from 0 to 100 (got {})", restarts));
   }
-  if (max_iterations < 1)
-    return fmt::format("{}: must be >= 1 (got {})", Field("max_iterations"), max_iterations);
+  if (max_iterations < 1) {
+    return Status::InvalidField("max_iterations",
+                                fmt::format("must be >= 1 (got {})", max_iterations));
+  }
   return {};
 }
 
-std::string FitTsModel(std::span<const double> masses, std::span<const double> gains,
-                       const TsFitOptions& options, ScheduleModel* model) {
-  if (masses.size() != gains.size()) return "masses and gains differ in number";
-  if (masses.size() < 3) return fmt::format("needs at least 3 points (has {})", masses.size());
+Status FitTsModel(std::span<const double> masses, std::span<const double> gains,
+                  const TsFitOptions& options, ScheduleModel* model) {
+  if (masses.size() != gains.size()) return Status::Invalid("masses and gains differ in number");
+  if (masses.size() < 3)
+    return Status::Invalid(fmt::format("needs at least 3 points (has {})", masses.size()));
   for (std::size_t k = 0; k < masses.size(); ++k) {
     if (!std::isfinite(masses[k]) || !std::isfinite(gains[k])) {
-      return fmt::format("point {}: not a finite number", k + 1);
+      return Status::Invalid(fmt::format("point {}: not a finite number", k + 1));
     }
     if (k > 0 && !(masses[k] > masses[k - 1])) {
-      return fmt::format("point {}: masses must be strictly ascending", k + 1);
+      return Status::Invalid(fmt::format("point {}: masses must be strictly ascending", k + 1));
     }
   }
-  if (std::string problem = options.Validate(masses.size()); !problem.empty()) return problem;
+  if (Status problem = options.Validate(masses.size()); !problem.ok()) return problem;
 
   const Layout layout{options.rules, options.membership};
   const double lo = masses.front(), hi = masses.back();
@@ -411,8 +417,8 @@ std::string FitTsModel(std::span<const double> masses, std::span<const double> g
   };
   BestFit best = FitOnce(layout, lo, hi, masses, gains, options, {}, tick);
   if (!std::isfinite(best.start.cost)) {
-    return fmt::format("the fit failed: Ceres found no solution from any of {} starts",
-                       best.starts);
+    return Status::Failed(
+        fmt::format("the fit failed: Ceres found no solution from any of {} starts", best.starts));
   }
   ScheduleModel& m = best.model;
   m.output_min = model->output_min;
@@ -463,8 +469,8 @@ std::string FitTsModel(std::span<const double> masses, std::span<const double> g
   } else {
     report.loo_rmse = std::nan("");
   }
-  if (std::string problem = m.Check(); !problem.empty()) {
-    return fmt::format("the fit produced an invalid model: {}", problem);
+  if (Status problem = m.Check(); !problem.ok()) {
+    return Status::Failed(fmt::format("the fit produced an invalid model: {}", problem.message()));
   }
   *model = std::move(m);
   return {};

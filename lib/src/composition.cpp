@@ -131,18 +131,19 @@ bool IsStiff(Coupling coupling) {
   return c < kCouplings && kCouplingTraits[c].stiff;
 }
 
-std::string CompositionProblem(Coupling coupling, FollowerLawKind law) {
+Status CompositionProblem(Coupling coupling, FollowerLawKind law) {
   if (FindComposition(coupling, law) != nullptr) return {};
   const Registry& r = TheRegistry();
   const auto l = static_cast<std::size_t>(law);
-  if (l >= r.size) return "follower.law: no such law";
+  if (l >= r.size) return Status::Invalid("follower.law: no such law");
   std::string with;  // the couplings it composes with
   for (std::size_t c = 0; c < kCouplings; ++c) {
     if (r.loops[l][c] == nullptr) continue;
     with += fmt::format("{}{}", with.empty() ? "" : " or ", Couplings::kNames[c]);
   }
-  return fmt::format("follower.law: {} needs simulation.coupling = {} ({})", r.names[l], with,
-                     r.why_beam[l].empty() ? "it does not compose with the others" : r.why_beam[l]);
+  return Status::Invalid(
+      fmt::format("follower.law: {} needs simulation.coupling = {} ({})", r.names[l], with,
+                  r.why_beam[l].empty() ? "it does not compose with the others" : r.why_beam[l]));
 }
 
 FollowerLawKind AddFollowerLaw(std::string_view name, std::string_view why_beam,

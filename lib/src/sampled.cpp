@@ -136,18 +136,21 @@ RunResult Fly(const Model& scenario_model, const SimulationParams& numerics,
 
 }  // namespace
 
-std::string SampledRunProblem(const Model& model, const SampledRunOptions& options) {
+Status SampledRunProblem(const Model& model, const SampledRunOptions& options) {
   if (!std::isfinite(options.rate_hz) || !(options.rate_hz > 0.0)) {
-    return fmt::format("rate_hz: must be positive and finite (got {})", options.rate_hz);
+    return Status::InvalidField(
+        "rate_hz", fmt::format("must be positive and finite (got {})", options.rate_hz));
   }
   if (!std::isfinite(options.max_step) || !(options.max_step > 0.0)) {
-    return fmt::format("max_step: must be positive and finite (got {})", options.max_step);
+    return Status::InvalidField(
+        "max_step", fmt::format("must be positive and finite (got {})", options.max_step));
   }
   if (!dynamics::WithLibraryLoop(model.composition->builtin, [](auto) {})) {
-    return fmt::format("follower.law: {} is registered outside the library and has no sampled form",
-                       model.composition->law);
+    return Status::Invalid(
+        fmt::format("follower.law: {} is registered outside the library and has no sampled form",
+                    model.composition->law));
   }
-  return "";
+  return {};
 }
 
 RunResult SimulateSampled(const Model& model, const SimulationParams& numerics,

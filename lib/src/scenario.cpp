@@ -19,16 +19,15 @@ bool IsWholeMultiple(double ratio) {
 }
 
 // A step must be smaller than the horizon and divide `span` (the horizon or the output step) into
-// whole steps; "" or the message naming the rule.
-std::string StepRule(const char* key, double step, double horizon, const char* span_key,
-                     double span) {
+// whole steps; ok or the message naming the rule.
+Status StepRule(const char* key, double step, double horizon, const char* span_key, double span) {
   if (!(step < horizon)) {
-    return fmt::format("{}: must be smaller than simulation.horizon = {} (got {})", key, horizon,
-                       step);
+    return Status::Invalid(fmt::format("{}: must be smaller than simulation.horizon = {} (got {})",
+                                       key, horizon, step));
   }
   if (!IsWholeMultiple(span / step)) {
-    return fmt::format("{}: must divide {} = {} into whole steps (got {})", key, span_key, span,
-                       step);
+    return Status::Invalid(fmt::format("{}: must divide {} = {} into whole steps (got {})", key,
+                                       span_key, span, step));
   }
   return {};
 }
@@ -60,110 +59,117 @@ RotorBoundsInfo RotorBounds(const Scenario& s) {
   return b;
 }
 
-std::string Validate(const Scenario& scenario) {
+Status Validate(const Scenario& scenario) {
   for (const ParameterInfo& p : ScenarioParameters()) {
-    std::string problem = CheckValue(p, p.get(scenario));
-    if (!problem.empty()) return fmt::format("{}: {}", p.key, problem);
+    if (Status problem = CheckValue(p, p.get(scenario)); !problem.ok()) {
+      return problem.WithContext(p.key);
+    }
   }
   // docs/model.md §5: Δt_out divides T; a fixed integrator step divides Δt_out; no step reaches the
   // horizon.
   const SimulationParams& sim = scenario.simulation;
-  if (std::string p = StepRule("simulation.output_step", sim.output_step, sim.horizon,
-                               "simulation.horizon", sim.horizon);
-      !p.empty()) {
+  if (Status p = StepRule("simulation.output_step", sim.output_step, sim.horizon,
+                          "simulation.horizon", sim.horizon);
+      !p.ok()) {
     return p;
   }
   if (sim.horizon / sim.output_step > 1e8) {
-    return fmt::format("simulation.output_step: gives more than 1e8 output samples (got {})",
-                       sim.output_step);
+    return Status::Invalid(fmt::format(
+        "simulation.output_step: gives more than 1e8 output samples (got {})", sim.output_step));
   }
   const bool physical = HasBeam(sim.coupling), stiff = IsStiff(sim.coupling);
   const SimulationParams resolved = ResolveIntegrator(scenario);
   if (resolved.integrator == IntegratorKind::kRk4) {
-    std::string p =
-        StepRule(stiff ? "simulation.stiff_rk4_step" : "simulation.rk4_step", resolved.rk4_step,
-                 sim.horizon, "simulation.output_step", sim.output_step);
-    if (!p.empty()) return p;
+    Status p = StepRule(stiff ? "simulation.stiff_rk4_step" : "simulation.rk4_step",
+                        resolved.rk4_step, sim.horizon, "simulation.output_step", sim.output_step);
+    if (!p.ok()) return p;
   }
   if (resolved.integrator == IntegratorKind::kRk4Dense ||
       resolved.integrator == IntegratorKind::kDp5) {
-    std::string p = StepRule("simulation.dense_step", sim.dense_step, sim.horizon,
-                             "simulation.horizon", sim.horizon);
-    if (!p.empty()) return p;
+    Status p = StepRule("simulation.dense_step", sim.dense_step, sim.horizon, "simulation.horizon",
+                        sim.horizon);
+    if (!p.ok()) return p;
   }
   // docs/model.md §13: a pre-flight step the coupling cannot do.
   if (scenario.preflight.hover > 0.0 && scenario.preflight.mass_from_force == Switch::kOn &&
       !physical) {
-    return "preflight.mass_from_force: needs a grip that carries the beam (simulation.coupling = "
-           "physical); set it off or preflight.hover = 0";
+    return Status::Invalid(
+        "preflight.mass_from_force: needs a grip that carries the beam (simulation.coupling = "
+        "physical); set it off or preflight.hover = 0");
   }
   if (scenario.preflight.gain_scaling == Switch::kOn &&
       (scenario.preflight.hover_thrust == Switch::kOff || scenario.preflight.hover == 0.0)) {
-    return "preflight.gain_scaling: scales by the hover speed the routine learns; needs "
-           "preflight.hover > 0 and preflight.hover_thrust on";
+    return Status::Invalid(
+        "preflight.gain_scaling: scales by the hover speed the routine learns; needs "
+        "preflight.hover > 0 and preflight.hover_thrust on");
   }
   // docs/model.md §9: the physical coupling's own rules.
   if (physical && !(scenario.payload.mass >= kMinPhysicalPayload)) {
-    return fmt::format(
+    return Status::Invalid(fmt::format(
         "payload.mass: must be >= {} kg for simulation.coupling = physical, where the beam is a "
         "body of its own (got {})",
-        kMinPhysicalPayload, scenario.payload.mass);
+        kMinPhysicalPayload, scenario.payload.mass));
   }
   // A grip so soft that the beam's weight alone stretches it beyond the divergence limit: the run
   // would end at its first state.
   if (const double stretch =
           scenario.payload.mass * scenario.gravity / (2.0 * scenario.grip.stiffness);
       physical && !(stretch < sim.divergence_stretch)) {
-    return fmt::format(
+    return Status::Invalid(fmt::format(
         "grip.stiffness: the beam's weight alone stretches each grip by {:.4g} m at payload.mass = "
         "{} kg, beyond simulation.divergence_stretch = {} m (got {} N/m)",
-        stretch, scenario.payload.mass, sim.divergence_stretch, scenario.grip.stiffness);
+        stretch, scenario.payload.mass, sim.divergence_stretch, scenario.grip.stiffness));
   }
   if (physical && !(2.0 * scenario.payload.radius < scenario.payload.beam_length)) {
-    return fmt::format("payload.radius: must be below half of payload.beam_length = {} (got {})",
-                       scenario.payload.beam_length, scenario.payload.radius);
+    return Status::Invalid(
+        fmt::format("payload.radius: must be below half of payload.beam_length = {} (got {})",
+                    scenario.payload.beam_length, scenario.payload.radius));
   }
   // docs/model.md §10: rotor bounds must let both vehicles hover.
   const VehicleParams& veh = scenario.vehicle;
   if (const RotorBoundsInfo bounds = RotorBounds(scenario); bounds.on) {
     const char* whose = veh.rotor_max > 0.0 ? "" : " (the physical coupling's default)";
     if (!(bounds.min < bounds.max)) {
-      return fmt::format("vehicle.rotor_min: must be below vehicle.rotor_max = {}{} (got {})",
-                         bounds.max, whose, veh.rotor_min);
+      return Status::Invalid(
+          fmt::format("vehicle.rotor_min: must be below vehicle.rotor_max = {}{} (got {})",
+                      bounds.max, whose, veh.rotor_min));
     }
     const double hover = std::sqrt((veh.mass + 0.5 * scenario.payload.mass) * scenario.gravity /
                                    (4.0 * veh.thrust_constant));
     if (!(bounds.min < hover && hover < bounds.max)) {
-      return fmt::format(
+      return Status::Invalid(fmt::format(
           "vehicle.rotor_max: the hover speed {:.1f} rpm at payload.mass = {} kg must lie inside "
           "[vehicle.rotor_min, vehicle.rotor_max] = [{}, {}]{}",
-          hover, scenario.payload.mass, bounds.min, bounds.max, whose);
+          hover, scenario.payload.mass, bounds.min, bounds.max, whose));
     }
   }
   const TuningParams& t = scenario.tuning;
   if (t.metric_weight == 0.0 && t.effort_weight == 0.0 && t.tilt_weight == 0.0) {
-    return "tuning.metric_weight: the objective's weights (tuning.metric_weight, "
-           "tuning.effort_weight, tuning.tilt_weight) are all 0, so every gain would tie";
+    return Status::Invalid(
+        "tuning.metric_weight: the objective's weights (tuning.metric_weight, "
+        "tuning.effort_weight, tuning.tilt_weight) are all 0, so every gain would tie");
   }
   // docs/model.md §11: held noise needs a fixed step on the samples; a wind needs a drag to act.
   if (HasHeldNoise(scenario) && sim.integrator != IntegratorKind::kRk4 &&
       sim.integrator != IntegratorKind::kAuto) {
-    return fmt::format(
+    return Status::Invalid(fmt::format(
         "simulation.integrator: {} cannot integrate noise held over each output sample (the "
         "disturbance block's noise or turbulence); use rk4 or auto",
-        ToString(sim.integrator));
+        ToString(sim.integrator)));
   }
   const WindParams& wind = scenario.disturbance.wind;
   if (HasWind(scenario) && !(wind.drag > 0.0) && !(physical && wind.beam_drag > 0.0)) {
-    return "disturbance.wind.drag: a wind acts only through a drag coefficient; set it > 0 "
-           "(got 0)";
+    return Status::Invalid(
+        "disturbance.wind.drag: a wind acts only through a drag coefficient; set it > 0 "
+        "(got 0)");
   }
   if (sim.cvode_linear_solver == LinearSolverKind::kSparse &&
       sim.cvode_jacobian != JacobianKind::kAutodiff) {
-    return "simulation.cvode_linear_solver: sparse needs simulation.cvode_jacobian = autodiff "
-           "(CVODE's difference quotients fill a dense matrix)";
+    return Status::Invalid(
+        "simulation.cvode_linear_solver: sparse needs simulation.cvode_jacobian = autodiff "
+        "(CVODE's difference quotients fill a dense matrix)");
   }
-  if (std::string p = CompositionProblem(sim.coupling, scenario.follower.law); !p.empty()) {
+  if (Status p = CompositionProblem(sim.coupling, scenario.follower.law); !p.ok()) {
     return p;
   }
   const AttitudeParams& att = scenario.attitude;
@@ -173,9 +179,9 @@ std::string Validate(const Scenario& scenario) {
     const char* names[] = {"kp_roll", "kp_pitch", "kp_yaw"};
     for (int i = 0; i < 3; ++i) {
       if (!(proportional[i] > 0.0)) {
-        return fmt::format(
-            "attitude.explicit.{}: must be > 0 when attitude.gains = explicit (got {})", names[i],
-            proportional[i]);
+        return Status::Invalid(
+            fmt::format("attitude.explicit.{}: must be > 0 when attitude.gains = explicit (got {})",
+                        names[i], proportional[i]));
       }
     }
   }

@@ -542,25 +542,26 @@ std::string FormatValue(const ParameterInfo& info, double value) {
   return fmt::format("{}", value);
 }
 
-std::string CheckValue(const ParameterInfo& given, double value) {
+Status CheckValue(const ParameterInfo& given, double value) {
   ParameterInfo info = given;
   if (info.type == ParamType::kChoice) info.upper = double(info.Choices().size()) - 1.0;
-  if (!std::isfinite(value)) return fmt::format("must be a finite number (got {})", value);
+  if (!std::isfinite(value))
+    return Status::Invalid(fmt::format("must be a finite number (got {})", value));
   if (info.type == ParamType::kInteger && value != std::floor(value)) {
-    return fmt::format("must be a whole number (got {})", value);
+    return Status::Invalid(fmt::format("must be a whole number (got {})", value));
   }
   const bool below = info.lower_open ? !(value > info.lower) : !(value >= info.lower);
   const bool above = info.upper_open ? !(value < info.upper) : !(value <= info.upper);
   if (below || above) {
     const std::string range = RangeText(info);
     const bool interval = range.front() == '[' || range.front() == '(';
-    return fmt::format("must be {}{} (got {})", interval ? "in " : "", range,
-                       FormatValue(info, value));
+    return Status::Invalid(fmt::format("must be {}{} (got {})", interval ? "in " : "", range,
+                                       FormatValue(info, value)));
   }
   return {};
 }
 
-std::string ParseValue(const ParameterInfo& info, std::string_view text, double* value) {
+Status ParseValue(const ParameterInfo& info, std::string_view text, double* value) {
   text = Trim(text);
   if (info.type == ParamType::kChoice) {
     const auto names = info.Choices();
@@ -570,7 +571,8 @@ std::string ParseValue(const ParameterInfo& info, std::string_view text, double*
         return {};
       }
     }
-    return fmt::format("must be one of {} (got '{}')", RangeText(info), Echo(text));
+    return Status::Invalid(
+        fmt::format("must be one of {} (got '{}')", RangeText(info), Echo(text)));
   }
   std::string_view digits = text;
   if (!digits.empty() && digits.front() == '+') digits.remove_prefix(1);
@@ -578,15 +580,14 @@ std::string ParseValue(const ParameterInfo& info, std::string_view text, double*
   const char* end = digits.data() + digits.size();
   const auto [ptr, ec] = std::from_chars(digits.data(), end, parsed);
   if (digits.empty() || ec == std::errc::invalid_argument || ptr != end) {
-    return fmt::format("expected {}, got '{}'",
-                       info.type == ParamType::kInteger ? "a whole number" : "a number",
-                       Echo(text));
+    return Status::Invalid(
+        fmt::format("expected {}, got '{}'",
+                    info.type == ParamType::kInteger ? "a whole number" : "a number", Echo(text)));
   }
   if (ec == std::errc::result_out_of_range) {
-    return fmt::format("'{}' is out of the range of a double", Echo(text));
+    return Status::Invalid(fmt::format("'{}' is out of the range of a double", Echo(text)));
   }
-  std::string problem = CheckValue(info, parsed);
-  if (!problem.empty()) return problem;
+  if (Status problem = CheckValue(info, parsed); !problem.ok()) return problem;
   *value = parsed;
   return {};
 }

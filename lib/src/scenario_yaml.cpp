@@ -33,34 +33,39 @@ std::string At(const YAML::Node& node) {
 }
 
 // Walks one mapping level; `prefix` is the dotted path of the mapping ("" at the top).
-std::string ApplyMapping(const YAML::Node& map, const std::string& prefix, Scenario* scenario,
-                         std::set<std::string>* seen) {
+Status ApplyMapping(const YAML::Node& map, const std::string& prefix, Scenario* scenario,
+                    std::set<std::string>* seen) {
   for (const auto& entry : map) {
     const YAML::Node& key_node = entry.first;
     const YAML::Node& value = entry.second;
-    if (!key_node.IsScalar()) return At(key_node) + "a key must be a plain name";
+    if (!key_node.IsScalar()) return Status::Invalid(At(key_node) + "a key must be a plain name");
     const std::string path = prefix.empty() ? key_node.Scalar() : prefix + "." + key_node.Scalar();
     if (!seen->insert(path).second) {
-      return fmt::format("{}{}: given twice", At(key_node), EchoPath(path));
+      return Status::Invalid(fmt::format("{}{}: given twice", At(key_node), EchoPath(path)));
     }
     const ParameterInfo* param = FindParameter(path);
     if (param == nullptr) {
-      if (!IsGroup(path)) return fmt::format("{}{}: unknown key", At(key_node), EchoPath(path));
+      if (!IsGroup(path))
+        return Status::Invalid(fmt::format("{}{}: unknown key", At(key_node), EchoPath(path)));
       if (!value.IsMap()) {
-        return fmt::format("{}{}: expected a mapping of its parameters", At(key_node), path);
+        return Status::Invalid(
+            fmt::format("{}{}: expected a mapping of its parameters", At(key_node), path));
       }
-      std::string problem = ApplyMapping(value, path, scenario, seen);
-      if (!problem.empty()) return problem;
+      if (Status problem = ApplyMapping(value, path, scenario, seen); !problem.ok()) {
+        return problem;
+      }
       continue;
     }
-    if (value.IsNull()) return fmt::format("{}{}: missing value", At(key_node), path);
+    if (value.IsNull())
+      return Status::Invalid(fmt::format("{}{}: missing value", At(key_node), path));
     if (!value.IsScalar()) {
-      return fmt::format("{}{}: expected a single value, got a {}", At(value), path,
-                         value.IsMap() ? "mapping" : "sequence");
+      return Status::Invalid(fmt::format("{}{}: expected a single value, got a {}", At(value), path,
+                                         value.IsMap() ? "mapping" : "sequence"));
     }
     double parsed = 0.0;
-    std::string problem = ParseValue(*param, value.Scalar(), &parsed);
-    if (!problem.empty()) return fmt::format("{}{}: {}", At(value), path, problem);
+    if (Status problem = ParseValue(*param, value.Scalar(), &parsed); !problem.ok()) {
+      return problem.WithContext(At(value) + path);
+    }
     param->set(*scenario, parsed);
   }
   return {};
@@ -71,8 +76,9 @@ std::string ApplyMapping(const YAML::Node& map, const std::string& prefix, Scena
 // A scenario is small and at most a few levels deep; refuse what is neither before yaml-cpp parses
 // it (its parser recurses over nesting): more than 1 MiB, flow collections nested deeper than 16,
 // or block nesting deeper than 64 columns of indentation or sequence dashes.
-static std::string CheckShape(std::string_view text) {
-  if (text.size() > (1u << 20)) return "file too large for a scenario (more than 1 MiB)";
+static Status CheckShape(std::string_view text) {
+  if (text.size() > (1u << 20))
+    return Status::Invalid("file too large for a scenario (more than 1 MiB)");
   int depth = 0;
   std::size_t line = 1, column = 0;
   bool leading = true, comment = false;
@@ -88,7 +94,8 @@ static std::string CheckShape(std::string_view text) {
     }
     if (comment) continue;
     if (leading && (c == ' ' || c == '-' || c == '\t')) {
-      if (++column > 64) return fmt::format("line {}: nested too deeply for a scenario", line);
+      if (++column > 64)
+        return Status::Invalid(fmt::format("line {}: nested too deeply for a scenario", line));
       continue;
     }
     leading = false;
@@ -99,7 +106,8 @@ static std::string CheckShape(std::string_view text) {
     } else if (c == '#') {
       comment = true;
     } else if (c == '[' || c == '{') {
-      if (++depth > 16) return fmt::format("line {}: nested too deeply for a scenario", line);
+      if (++depth > 16)
+        return Status::Invalid(fmt::format("line {}: nested too deeply for a scenario", line));
     } else if (c == ']' || c == '}') {
       --depth;
     }
@@ -110,7 +118,7 @@ static std::string CheckShape(std::string_view text) {
 // A scenario is one YAML document: a "---" after the first document's content, or content after a
 // "..." end marker, starts another, which yaml-cpp's Load would silently ignore. (Counted on the
 // text: yaml-cpp's LoadAll does not return on some malformed inputs, found by fuzzing.)
-static std::string CheckOneDocument(std::string_view text) {
+static Status CheckOneDocument(std::string_view text) {
   bool content = false, ended = false;
   std::size_t line = 0;
   for (std::size_t start = 0; start <= text.size();) {
@@ -125,8 +133,8 @@ static std::string CheckOneDocument(std::string_view text) {
     const bool blank = first == std::string_view::npos || l[first] == '#';
     if (marker("---")) {
       if (content || ended) {
-        return fmt::format("line {}: a scenario is one YAML document, this file has more (---)",
-                           line);
+        return Status::Invalid(fmt::format(
+            "line {}: a scenario is one YAML document, this file has more (---)", line));
       }
       content = l.find_first_not_of(" \t\r", 3) != std::string_view::npos &&
                 l[l.find_first_not_of(" \t\r", 3)] != '#';
@@ -134,8 +142,8 @@ static std::string CheckOneDocument(std::string_view text) {
       ended = true;
     } else if (!blank && !(l.starts_with("%") && !content)) {
       if (ended) {
-        return fmt::format("line {}: a scenario is one YAML document, this file has more (...)",
-                           line);
+        return Status::Invalid(fmt::format(
+            "line {}: a scenario is one YAML document, this file has more (...)", line));
       }
       content = true;
     }
@@ -144,36 +152,37 @@ static std::string CheckOneDocument(std::string_view text) {
   return {};
 }
 
-std::string ApplyScenarioYaml(std::string_view text, Scenario* scenario) {
-  if (std::string problem = CheckShape(text); !problem.empty()) return problem;
-  if (std::string problem = CheckOneDocument(text); !problem.empty()) return problem;
+Status ApplyScenarioYaml(std::string_view text, Scenario* scenario) {
+  if (Status problem = CheckShape(text); !problem.ok()) return problem;
+  if (Status problem = CheckOneDocument(text); !problem.ok()) return problem;
   YAML::Node root;
   try {
     root = YAML::Load(std::string(text));
   } catch (const YAML::Exception& e) {
-    return fmt::format("line {}: malformed YAML: {}", e.mark.line + 1, e.msg);
+    return Status::Invalid(fmt::format("line {}: malformed YAML: {}", e.mark.line + 1, e.msg));
   }
   if (root.IsNull()) return Validate(*scenario);  // an empty file changes nothing
-  if (!root.IsMap()) return At(root) + "expected a mapping of scenario parameters";
+  if (!root.IsMap()) return Status::Invalid(At(root) + "expected a mapping of scenario parameters");
   Scenario updated = *scenario;
   std::set<std::string> seen;
-  std::string problem;
+  Status problem;
   try {
     problem = ApplyMapping(root, "", &updated, &seen);
   } catch (const YAML::Exception& e) {
-    problem = fmt::format("line {}: malformed YAML: {}", e.mark.line + 1, e.msg);
+    problem = Status::Invalid(fmt::format("line {}: malformed YAML: {}", e.mark.line + 1, e.msg));
   }
-  if (problem.empty()) problem = Validate(updated);
-  if (problem.empty()) *scenario = updated;
+  if (problem.ok()) problem = Validate(updated);
+  if (problem.ok()) *scenario = updated;
   return problem;
 }
 
-std::string ApplyOverride(std::string_view key, std::string_view value, Scenario* scenario) {
+Status ApplyOverride(std::string_view key, std::string_view value, Scenario* scenario) {
   const ParameterInfo* param = FindParameter(key);
-  if (param == nullptr) return fmt::format("{}: unknown parameter", Echo(key));
+  if (param == nullptr) return Status::Invalid(fmt::format("{}: unknown parameter", Echo(key)));
   double parsed = 0.0;
-  std::string problem = ParseValue(*param, value, &parsed);
-  if (!problem.empty()) return fmt::format("{}: {}", key, problem);
+  if (Status problem = ParseValue(*param, value, &parsed); !problem.ok()) {
+    return problem.WithContext(key);
+  }
   param->set(*scenario, parsed);
   return {};
 }

@@ -20,11 +20,11 @@ std::string_view Trim(std::string_view s) {
 
 // Parses one number of a range with the parameter's checks but without its range (a step may be
 // anything positive).
-std::string ParseNumber(std::string_view text, std::string_view what, double* value) {
+Status ParseNumber(std::string_view text, std::string_view what, double* value) {
   static const ParameterInfo kAnyReal{"",   "",   "", ParamType::kReal, -HUGE_VAL, HUGE_VAL,
                                       true, true, {}, nullptr,          nullptr};
-  std::string problem = ParseValue(kAnyReal, text, value);
-  return problem.empty() ? problem : fmt::format("{} {}", what, problem);
+  const Status problem = ParseValue(kAnyReal, text, value);
+  return problem.ok() ? problem : Status::Invalid(fmt::format("{} {}", what, problem.message()));
 }
 
 // The decimal places a number is written with: "0.25" → 2, "5" → 0, "1e-3" → 3, "2.5e1" → 0.
@@ -46,35 +46,36 @@ int DecimalPlaces(std::string_view text) {
 
 }  // namespace
 
-std::string ParseAxisValues(const ParameterInfo& param, std::string_view text,
-                            std::vector<double>* values, std::string* warning) {
+Status ParseAxisValues(const ParameterInfo& param, std::string_view text,
+                       std::vector<double>* values, std::string* warning) {
   values->clear();
   if (warning != nullptr) warning->clear();
   text = Trim(text);
-  if (text.empty()) return "empty list of values";
+  if (text.empty()) return Status::Invalid("empty list of values");
   const std::size_t first_colon = text.find(':');
   if (first_colon != std::string_view::npos) {
     if (param.type == ParamType::kChoice) {
-      return fmt::format("takes a list of names ({}), not a range", RangeText(param));
+      return Status::Invalid(
+          fmt::format("takes a list of names ({}), not a range", RangeText(param)));
     }
     const std::size_t second_colon = text.find(':', first_colon + 1);
     if (second_colon == std::string_view::npos ||
         text.find(':', second_colon + 1) != std::string_view::npos) {
-      return fmt::format("expected a range a:step:b, got '{}'", Echo(text));
+      return Status::Invalid(fmt::format("expected a range a:step:b, got '{}'", Echo(text)));
     }
     double a = 0, step = 0, b = 0;
-    std::string problem = ParseNumber(text.substr(0, first_colon), "range start:", &a);
-    if (problem.empty()) {
+    Status problem = ParseNumber(text.substr(0, first_colon), "range start:", &a);
+    if (problem.ok()) {
       problem = ParseNumber(text.substr(first_colon + 1, second_colon - first_colon - 1),
                             "range step:", &step);
     }
-    if (problem.empty()) problem = ParseNumber(text.substr(second_colon + 1), "range end:", &b);
-    if (!problem.empty()) return problem;
-    if (!(step > 0)) return fmt::format("range step must be > 0 (got {})", step);
-    if (b < a) return fmt::format("range end {} is below its start {}", b, a);
+    if (problem.ok()) problem = ParseNumber(text.substr(second_colon + 1), "range end:", &b);
+    if (!problem.ok()) return problem;
+    if (!(step > 0)) return Status::Invalid(fmt::format("range step must be > 0 (got {})", step));
+    if (b < a) return Status::Invalid(fmt::format("range end {} is below its start {}", b, a));
     const double intervals = (b - a) / step;
     if (intervals >= static_cast<double>(kMaxGridPoints)) {
-      return fmt::format("range {} has more than {} values", text, kMaxGridPoints);
+      return Status::Invalid(fmt::format("range {} has more than {} values", text, kMaxGridPoints));
     }
     const double whole = std::round(intervals);
     // docs/optimize.md: b is included when (b − a)/step is a whole number within 1e-9. Value i is
@@ -105,10 +106,10 @@ std::string ParseAxisValues(const ParameterInfo& param, std::string_view text,
     while (true) {
       const std::size_t comma = text.find(',', start);
       const std::string_view item = Trim(text.substr(start, comma - start));
-      if (item.empty()) return fmt::format("empty value in the list '{}'", Echo(text));
+      if (item.empty())
+        return Status::Invalid(fmt::format("empty value in the list '{}'", Echo(text)));
       double v = 0;
-      std::string problem = ParseValue(param, item, &v);
-      if (!problem.empty()) return problem;
+      if (Status problem = ParseValue(param, item, &v); !problem.ok()) return problem;
       values->push_back(v);
       if (comma == std::string_view::npos) break;
       start = comma + 1;
@@ -116,23 +117,23 @@ std::string ParseAxisValues(const ParameterInfo& param, std::string_view text,
   }
   std::set<double> seen;
   for (double v : *values) {
-    std::string problem = CheckValue(param, v);
-    if (!problem.empty()) return problem;
+    if (Status problem = CheckValue(param, v); !problem.ok()) return problem;
     if (!seen.insert(v).second) {
-      return fmt::format("value {} is given twice", FormatValue(param, v));
+      return Status::Invalid(fmt::format("value {} is given twice", FormatValue(param, v)));
     }
   }
   return {};
 }
 
-std::string SweepGrid::AddAxis(SweepAxis axis) {
+Status SweepGrid::AddAxis(SweepAxis axis) {
   for (const SweepAxis& a : axes_) {
-    if (a.param == axis.param) return fmt::format("{}: swept twice", axis.param->key);
+    if (a.param == axis.param)
+      return Status::Invalid(fmt::format("{}: swept twice", axis.param->key));
   }
-  if (axis.values.empty()) return fmt::format("{}: no values", axis.param->key);
+  if (axis.values.empty()) return Status::Invalid(fmt::format("{}: no values", axis.param->key));
   if (static_cast<double>(size()) * static_cast<double>(axis.values.size()) >
       static_cast<double>(kMaxGridPoints)) {
-    return fmt::format("the grid would have more than {} points", kMaxGridPoints);
+    return Status::Invalid(fmt::format("the grid would have more than {} points", kMaxGridPoints));
   }
   axes_.push_back(std::move(axis));
   return {};
@@ -162,14 +163,13 @@ Scenario SweepGrid::ScenarioAt(const Scenario& base, std::size_t index) const {
   return s;
 }
 
-std::string SweepGrid::ValidatePoints(const Scenario& base) const {
+Status SweepGrid::ValidatePoints(const Scenario& base) const {
   // Per-value ranges were checked when parsing; cross-field rules (steps dividing the horizon, …)
   // depend on the combination, so every point is validated (about a microsecond each).
   const std::size_t n = size();
   for (std::size_t i = 0; i < n; ++i) {
-    std::string problem = Validate(ScenarioAt(base, i));
-    if (!problem.empty()) {
-      return axes_.empty() ? problem : fmt::format("grid point {}: {}", i, problem);
+    if (Status problem = Validate(ScenarioAt(base, i)); !problem.ok()) {
+      return axes_.empty() ? problem : problem.WithContext(fmt::format("grid point {}", i));
     }
   }
   return {};

@@ -84,14 +84,15 @@ const char* NloptResultName(int code) {
   return name != nullptr ? name : "";
 }
 
-std::string RefineOptions::Validate() const {
+Status RefineOptions::Validate() const {
   if (!(xtol_abs > 0) || !std::isfinite(xtol_abs)) {
-    return fmt::format("{}: must be > 0 (got {})", Field("xtol_abs"), xtol_abs);
+    return Status::InvalidField("xtol_abs", fmt::format("must be > 0 (got {})", xtol_abs));
   }
   if (!(ftol_abs >= 0) || !std::isfinite(ftol_abs)) {
-    return fmt::format("{}: must be >= 0 (got {})", Field("ftol_abs"), ftol_abs);
+    return Status::InvalidField("ftol_abs", fmt::format("must be >= 0 (got {})", ftol_abs));
   }
-  if (max_evals < 1) return fmt::format("{}: must be >= 1 (got {})", Field("max_evals"), max_evals);
+  if (max_evals < 1)
+    return Status::InvalidField("max_evals", fmt::format("must be >= 1 (got {})", max_evals));
   return {};
 }
 
@@ -99,12 +100,12 @@ RefineResult Minimize(const Scenario& base, std::span<const RefineBound> bounds,
                       const RefineOptions& options, Workspace& workspace, StopToken stop) {
   RefineResult refused;
   refused.value = kInf;
-  if (std::string problem = options.Validate(); !problem.empty()) {
-    refused.error = "options: " + problem;
+  if (Status problem = options.Validate(); !problem.ok()) {
+    refused.status = problem.WithContext("options");
     return refused;
   }
-  if (std::string problem = Validate(base); !problem.empty()) {
-    refused.error = "scenario: " + problem;
+  if (Status problem = Validate(base); !problem.ok()) {
+    refused.status = problem.WithContext("scenario");
     return refused;
   }
   for (std::size_t i = 0; i < bounds.size(); ++i) {
@@ -119,13 +120,13 @@ RefineResult Minimize(const Scenario& base, std::span<const RefineBound> bounds,
       problem = "bounds, start and step must be finite numbers";
     } else if (b.lower > b.upper) {
       problem = fmt::format("lower {} is above upper {}", b.lower, b.upper);
-    } else if (std::string range = CheckValue(*b.param, b.lower); !range.empty()) {
-      problem = fmt::format("lower: {}: {}", b.param->key, range);
-    } else if (std::string range = CheckValue(*b.param, b.upper); !range.empty()) {
-      problem = fmt::format("upper: {}: {}", b.param->key, range);
+    } else if (Status range = CheckValue(*b.param, b.lower); !range.ok()) {
+      problem = fmt::format("lower: {}: {}", b.param->key, range.message());
+    } else if (Status range = CheckValue(*b.param, b.upper); !range.ok()) {
+      problem = fmt::format("upper: {}: {}", b.param->key, range.message());
     }
     if (!problem.empty()) {
-      refused.error = fmt::format("bounds[{}]: {}", i, problem);
+      refused.status = Status::Invalid(fmt::format("bounds[{}]: {}", i, problem));
       return refused;
     }
   }
@@ -173,7 +174,7 @@ RefineResult Minimize(const Scenario& base, std::span<const RefineBound> bounds,
     }
     objective.opt = nullptr;
   }
-  result.stopped = objective.stopped;
+  if (objective.stopped) result.status = Status::Interrupted();
   result.x = objective.best_x.empty() ? x : objective.best_x;
   result.value = objective.best;
   result.error_at_x = objective.best_error;

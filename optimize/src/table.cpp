@@ -169,7 +169,7 @@ TableRow RefineJointRow(const Scenario& base, const SweepGrid& grid, double by,
                       0.25 * (optimum.upper[a] - optimum.lower[a])});
   }
   const RefineResult refined = Minimize(s, bounds, options, workspace, stop);
-  if (refined.stopped) {
+  if (refined.status.code() == Status::Code::kInterrupted) {
     if (stopped != nullptr) *stopped = true;
     return row;
   }
@@ -194,52 +194,57 @@ TableRow RefineRow(const Scenario& base, const SweepGrid& grid, double by,
   return RefineJointRow(base, grid, by, column, options, workspace, stop, stopped);
 }
 
-std::string MakeTableGrid(const ParameterInfo& by, std::vector<double> by_values,
-                          const ParameterInfo& gain, std::vector<double> gains, SweepGrid* grid,
-                          const std::string& gain_flag) {
+Status MakeTableGrid(const ParameterInfo& by, std::vector<double> by_values,
+                     const ParameterInfo& gain, std::vector<double> gains, SweepGrid* grid,
+                     const std::string& gain_flag) {
   if (&by == &gain)
-    return fmt::format("{}: the gain cannot also be the scheduling variable", by.key);
+    return Status::Invalid(
+        fmt::format("{}: the gain cannot also be the scheduling variable", by.key));
   if (gain.type == ParamType::kChoice) {
-    return fmt::format("{}: {} is a choice, not a gain to tune", gain_flag, gain.key);
+    return Status::Invalid(
+        fmt::format("{}: {} is a choice, not a gain to tune", gain_flag, gain.key));
   }
   for (std::size_t i = 1; i < gains.size(); ++i) {
     if (!(gains[i] > gains[i - 1])) {
-      return fmt::format("{}: gains must be strictly ascending ({} follows {})", gain_flag,
-                         gains[i], gains[i - 1]);
+      return Status::Invalid(fmt::format("{}: gains must be strictly ascending ({} follows {})",
+                                         gain_flag, gains[i], gains[i - 1]));
     }
   }
   *grid = SweepGrid();
-  std::string problem = grid->AddAxis({&by, std::move(by_values)});
-  if (problem.empty()) problem = grid->AddAxis({&gain, std::move(gains)});
+  Status problem = grid->AddAxis({&by, std::move(by_values)});
+  if (problem.ok()) problem = grid->AddAxis({&gain, std::move(gains)});
   return problem;
 }
 
-std::string MakeTableGrid(const ParameterInfo& by, std::vector<double> by_values,
-                          std::span<const SweepAxis> gains, SweepGrid* grid,
-                          const std::string& gain_flag) {
-  if (gains.empty()) return fmt::format("{}: a table needs a gain", gain_flag);
+Status MakeTableGrid(const ParameterInfo& by, std::vector<double> by_values,
+                     std::span<const SweepAxis> gains, SweepGrid* grid,
+                     const std::string& gain_flag) {
+  if (gains.empty()) return Status::Invalid(fmt::format("{}: a table needs a gain", gain_flag));
   for (std::size_t a = 0; a < gains.size(); ++a) {
     for (std::size_t b = 0; b < a; ++b) {
       if (gains[a].param == gains[b].param) {
-        return fmt::format("{}: {} is given twice", gain_flag, gains[a].param->key);
+        return Status::Invalid(
+            fmt::format("{}: {} is given twice", gain_flag, gains[a].param->key));
       }
     }
   }
-  std::string problem = MakeTableGrid(by, std::move(by_values), *gains[0].param, gains[0].values,
-                                      grid, fmt::format("{} {}", gain_flag, gains[0].param->key));
-  for (std::size_t a = 1; a < gains.size() && problem.empty(); ++a) {
+  Status problem = MakeTableGrid(by, std::move(by_values), *gains[0].param, gains[0].values, grid,
+                                 fmt::format("{} {}", gain_flag, gains[0].param->key));
+  for (std::size_t a = 1; a < gains.size() && problem.ok(); ++a) {
     const std::string flag = fmt::format("{} {}", gain_flag, gains[a].param->key);
     if (gains[a].param == &by) {
-      return fmt::format("{}: the gain cannot also be the scheduling variable", by.key);
+      return Status::Invalid(
+          fmt::format("{}: the gain cannot also be the scheduling variable", by.key));
     }
     if (gains[a].param->type == ParamType::kChoice) {
-      return fmt::format("{}: {} is a choice, not a gain to tune", flag, gains[a].param->key);
+      return Status::Invalid(
+          fmt::format("{}: {} is a choice, not a gain to tune", flag, gains[a].param->key));
     }
     const std::vector<double>& v = gains[a].values;
     for (std::size_t i = 1; i < v.size(); ++i) {
       if (!(v[i] > v[i - 1])) {
-        return fmt::format("{}: gains must be strictly ascending ({} follows {})", flag, v[i],
-                           v[i - 1]);
+        return Status::Invalid(fmt::format("{}: gains must be strictly ascending ({} follows {})",
+                                           flag, v[i], v[i - 1]));
       }
     }
     problem = grid->AddAxis(gains[a]);
@@ -247,7 +252,7 @@ std::string MakeTableGrid(const ParameterInfo& by, std::vector<double> by_values
   return problem;
 }
 
-std::string MakeTableGrid(std::vector<double> masses, std::vector<double> gains, SweepGrid* grid) {
+Status MakeTableGrid(std::vector<double> masses, std::vector<double> gains, SweepGrid* grid) {
   return MakeTableGrid(*FindParameter("payload.mass"), std::move(masses),
                        *FindParameter("follower.p_z"), std::move(gains), grid);
 }

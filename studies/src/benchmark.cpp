@@ -36,16 +36,16 @@ using Clock = std::chrono::steady_clock;
 
 SweepGrid Grid(std::vector<double> masses, std::vector<double> gains) {
   SweepGrid grid;
-  grid.AddAxis({FindParameter("payload.mass"), std::move(masses)});
-  grid.AddAxis({FindParameter("follower.p_z"), std::move(gains)});
+  (void)grid.AddAxis({FindParameter("payload.mass"), std::move(masses)});
+  (void)grid.AddAxis({FindParameter("follower.p_z"), std::move(gains)});
   return grid;
 }
 
 std::vector<double> Range(const char* key, const char* text) {
   std::vector<double> values;
   std::string warning;
-  if (std::string p = ParseAxisValues(*FindParameter(key), text, &values, &warning); !p.empty()) {
-    throw std::logic_error(p);
+  if (Status p = ParseAxisValues(*FindParameter(key), text, &values, &warning); !p.ok()) {
+    throw std::logic_error(p.message());
   }
   return values;
 }
@@ -61,7 +61,7 @@ double MaxPeakError(const std::vector<PointResult>& a, const std::vector<PointRe
 
 Scenario With(Scenario s, std::initializer_list<std::pair<const char*, const char*>> sets) {
   for (const auto& [key, value] : sets) {
-    if (std::string p = ApplyOverride(key, value, &s); !p.empty()) throw std::logic_error(p);
+    if (Status p = ApplyOverride(key, value, &s); !p.ok()) throw std::logic_error(p.message());
   }
   return s;
 }
@@ -122,7 +122,7 @@ std::string RunBenchmark(const BenchOptions& o,
   BenchReport& r = *report;
   const Scenario base;  // the fast path is the default
   const SweepGrid grid = Grid(o.masses, o.gains);
-  if (std::string p = grid.ValidatePoints(base); !p.empty()) return p;
+  if (Status p = grid.ValidatePoints(base); !p.ok()) return p.message();
   const double runs = static_cast<double>(grid.size());
   r.grid_runs = grid.size();
   r.horizon_s = base.simulation.horizon;
@@ -259,8 +259,8 @@ std::string RunBenchmark(const BenchOptions& o,
       s.simulation.rtol = c.value;
       s.simulation.atol = c.value * 1e-2;
     }
-    if (const std::string problem = Validate(s); !problem.empty()) {
-      throw std::logic_error(fmt::format("bench configuration: {}", problem));
+    if (Status problem = Validate(s); !problem.ok()) {
+      throw std::logic_error(fmt::format("bench configuration: {}", problem.message()));
     }
     std::vector<double> walls;
     std::vector<PointResult> results;

@@ -126,7 +126,7 @@ struct Evaluator {
     const Scenario s = At(z);
     std::vector<double> r;
     std::vector<std::vector<double>> sims;
-    const std::string invalid = Validate(s);
+    const std::string invalid = Validate(s).message();
     for (std::size_t k = 0; k < options->targets.size(); ++k) {
       const CalibrationTarget& target = options->targets[k];
       std::vector<double> sim(target.kind == TargetKind::kTimeSeries
@@ -191,10 +191,10 @@ struct Evaluator {
       }
     } else if (target.kind == TargetKind::kTable) {
       GridJob job{s, {}};
-      if (std::string p = MakeTableGrid(mass, target.mass, *target.gain_param, options->table_gains,
-                                        &job.grid, Field("table_gains"));
-          !p.empty()) {
-        std::fill(why->begin(), why->end(), "no table grid: " + p);
+      if (Status p = MakeTableGrid(mass, target.mass, *target.gain_param, options->table_gains,
+                                   &job.grid, Field("table_gains"));
+          !p.ok()) {
+        std::fill(why->begin(), why->end(), "no table grid: " + p.message());
         return;
       }
       MemoryStore store;
@@ -351,7 +351,7 @@ std::string ParseCalibrationParam(std::string_view text, CalibrationParam* out) 
     return fmt::format("{}: LO must be below HI (got {} and {})", key, p.lower, p.upper);
   }
   for (const double v : {p.lower, p.upper}) {
-    if (std::string e = CheckValue(*p.param, v); !e.empty()) return fmt::format("{}: {}", key, e);
+    if (Status e = CheckValue(*p.param, v); !e.ok()) return fmt::format("{}: {}", key, e.message());
   }
   if (p.log && !(p.lower > 0.0))
     return fmt::format("{}: a log scale needs LO > 0 (got {})", key, p.lower);
@@ -381,7 +381,7 @@ std::string ParseCalibrationTarget(TargetKind kind, const std::string& file, std
   };
   if (kind == TargetKind::kTable) {
     AdaptationTable table;
-    if (std::string p = ParseAdaptationTable(text, &table); !p.empty()) return name + ": " + p;
+    if (Status p = ParseAdaptationTable(text, &table); !p.ok()) return name + ": " + p.message();
     if (table.input->key != "payload.mass" || !table.more_outputs.empty()) {
       return name + ": a table target is one gain's optimum over payload.mass";
     }
@@ -409,26 +409,25 @@ std::string ParseCalibrationTarget(TargetKind kind, const std::string& file, std
           if (status >= 0 && cells[static_cast<std::size_t>(status)] != "ok") return std::string();
           double m = scenario.payload.mass, g = 0.0, v = 0.0;
           if (cm < 0) {
-            if (std::string p = CsvNumber(cells[static_cast<std::size_t>(mass_col)], &m);
-                !p.empty())
-              return fmt::format("{}: line {}: mass_kg: {}", name, line, p);
+            if (Status p = CsvNumber(cells[static_cast<std::size_t>(mass_col)], &m); !p.ok())
+              return fmt::format("{}: line {}: mass_kg: {}", name, line, p.message());
           }
-          if (std::string p = CsvNumber(cells[static_cast<std::size_t>(pz)], &g); !p.empty())
-            return fmt::format("{}: line {}: pz_rpm_per_N: {}", name, line, p);
+          if (Status p = CsvNumber(cells[static_cast<std::size_t>(pz)], &g); !p.ok())
+            return fmt::format("{}: line {}: pz_rpm_per_N: {}", name, line, p.message());
           const long vc = cm >= 0 ? cm : err;
-          if (std::string p = CsvNumber(cells[static_cast<std::size_t>(vc)], &v); !p.empty())
+          if (Status p = CsvNumber(cells[static_cast<std::size_t>(vc)], &v); !p.ok())
             return fmt::format("{}: line {}: {}: {}", name, line,
-                               header[static_cast<std::size_t>(vc)], p);
+                               header[static_cast<std::size_t>(vc)], p.message());
           if (std::abs(v) > kMaxMeasuredMagnitude * (cm >= 0 ? 100.0 : 1.0)) {
             return fmt::format("{}: line {}: {}: must be at most {:g} {} in magnitude (got {})",
                                name, line, header[static_cast<std::size_t>(vc)],
                                kMaxMeasuredMagnitude * (cm >= 0 ? 100.0 : 1.0),
                                cm >= 0 ? "cm" : MetricUnit(scenario.tuning.metric), v);
           }
-          if (std::string p = CheckValue(*FindParameter("payload.mass"), m); !p.empty())
-            return fmt::format("{}: line {}: mass_kg: {}", name, line, p);
-          if (std::string p = CheckValue(*t.gain_param, g); !p.empty())
-            return fmt::format("{}: line {}: pz_rpm_per_N: {}", name, line, p);
+          if (Status p = CheckValue(*FindParameter("payload.mass"), m); !p.ok())
+            return fmt::format("{}: line {}: mass_kg: {}", name, line, p.message());
+          if (Status p = CheckValue(*t.gain_param, g); !p.ok())
+            return fmt::format("{}: line {}: pz_rpm_per_N: {}", name, line, p.message());
           t.mass.push_back(m);
           t.gain.push_back(g);
           t.value.push_back(cm >= 0 ? v / 100.0 : v);
@@ -459,8 +458,8 @@ std::string ParseCalibrationTarget(TargetKind kind, const std::string& file, std
   const std::string problem =
       ForEachRow(lines, header.size(), name, [&](std::size_t line, const auto& cells) {
         double time = 0.0;
-        if (std::string p = CsvNumber(cells[0], &time); !p.empty())
-          return fmt::format("{}: line {}: t_s: {}", name, line, p);
+        if (Status p = CsvNumber(cells[0], &time); !p.ok())
+          return fmt::format("{}: line {}: t_s: {}", name, line, p.message());
         if (!t.t.empty() && !(time > t.t.back())) {
           return fmt::format("{}: line {}: t_s must be strictly ascending ({} after {})", name,
                              line, time, t.t.back());
@@ -468,8 +467,8 @@ std::string ParseCalibrationTarget(TargetKind kind, const std::string& file, std
         t.t.push_back(time);
         for (std::size_t c = 1; c < cells.size(); ++c) {
           double v = 0.0;
-          if (std::string p = CsvNumber(cells[c], &v); !p.empty())
-            return fmt::format("{}: line {}: {}: {}", name, line, header[c], p);
+          if (Status p = CsvNumber(cells[c], &v); !p.ok())
+            return fmt::format("{}: line {}: {}: {}", name, line, header[c], p.message());
           if (std::abs(v) > kMaxMeasuredMagnitude) {
             return fmt::format("{}: line {}: {}: must be at most {:g} {} in magnitude (got {})",
                                name, line, header[c], kMaxMeasuredMagnitude,
@@ -532,10 +531,10 @@ CalibrationResult Calibrate(const Scenario& base, const CalibrationOptions& opti
     // A table target's nested grid is refused before any evaluation, not by every one of them.
     if (t.kind == TargetKind::kTable) {
       SweepGrid grid;
-      if (std::string e = MakeTableGrid(*FindParameter("payload.mass"), t.mass, *t.gain_param,
-                                        options.table_gains, &grid, Field("table_gains"));
-          !e.empty()) {
-        result.error = e;
+      if (Status e = MakeTableGrid(*FindParameter("payload.mass"), t.mass, *t.gain_param,
+                                   options.table_gains, &grid, Field("table_gains"));
+          !e.ok()) {
+        result.error = e.message();
         return result;
       }
     }

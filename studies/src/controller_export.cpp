@@ -55,8 +55,8 @@ ControllerExportProblem ExportController(const Scenario& scenario, const Schedul
                                          std::string* text) {
   ExportOptions schedule_options;
   schedule_options.name = options.name;
-  if (std::string p = schedule_options.Check(); !p.empty()) {
-    return {"name", p.substr(Field("name").size() + 2)};  // the message after "<name>: "
+  if (Status p = schedule_options.Validate(); !p.ok()) {
+    return {"name", p.message().substr(Field("name").size() + 2)};  // the message after "<name>: "
   }
   const std::string_view law = LawName(scenario);
   const bool far = law == "far_end" || law == "far_end_integral";

@@ -208,8 +208,8 @@ std::string WriteFigureData(const FigureData& data, const std::string& dir, Stop
     for (const TsRule& r : model.rules) membership += fmt::format(",{}", r.premise.Degree(m));
     membership += '\n';
   }
-  std::string problem = WriteFileAtomic(at("schedule_curve.csv"), curve);
-  if (problem.empty()) problem = WriteFileAtomic(at("membership.csv"), membership);
+  Status problem = WriteFileAtomic(at("schedule_curve.csv"), curve);
+  if (problem.ok()) problem = WriteFileAtomic(at("membership.csv"), membership);
   const MetricKind metric = base.tuning.metric;
   nlohmann::json labels = {
       {"metric", ToString(metric)},
@@ -236,8 +236,8 @@ std::string WriteFigureData(const FigureData& data, const std::string& dir, Stop
     }
     labels["further_gains"] = further;
   }
-  if (problem.empty()) problem = WriteFileAtomic(at("plot.json"), labels.dump(2) + "\n");
-  if (problem.empty() && IsArticleRun(data)) {
+  if (problem.ok()) problem = WriteFileAtomic(at("plot.json"), labels.dump(2) + "\n");
+  if (problem.ok() && IsArticleRun(data)) {
     std::string a1 = "pz_rpm_per_N,err_cm\n", a2 = "mass_kg,pz_opt_rpm_per_N\n",
                 a3 = "mass_kg,pz_fixed_rpm_per_N,err_fixed_cm,pz_opt_rpm_per_N,err_min_cm\n";
     for (const auto& r : article::kTable1) a1 += fmt::format("{},{}\n", r.pz_rpm_per_N, r.err_cm);
@@ -249,10 +249,10 @@ std::string WriteFigureData(const FigureData& data, const std::string& dir, Stop
                         r.pz_opt_rpm_per_N, r.err_min_cm);
     }
     problem = WriteFileAtomic(at("article_table1.csv"), a1);
-    if (problem.empty()) problem = WriteFileAtomic(at("article_table2.csv"), a2);
-    if (problem.empty()) problem = WriteFileAtomic(at("article_table3.csv"), a3);
+    if (problem.ok()) problem = WriteFileAtomic(at("article_table2.csv"), a2);
+    if (problem.ok()) problem = WriteFileAtomic(at("article_table3.csv"), a3);
   }
-  if (!problem.empty()) return problem;
+  if (!problem.ok()) return problem.message();
   // Every gain of the schedule flown: P_Z's, and a schedule of several gains' further ones.
   const ScheduleSet one{{model}};
   const GainSchedule flown = FlownSchedule(data.set != nullptr ? *data.set : one);
@@ -260,7 +260,7 @@ std::string WriteFigureData(const FigureData& data, const std::string& dir, Stop
     const std::string fan = FanChart(base, flown, model.input_key == "payload.mass", *by,
                                      WaveformMasses(model).back(), stop, stopped);
     if (*stopped) return {};
-    if (std::string p = WriteFileAtomic(at("robust_fan.csv"), fan); !p.empty()) return p;
+    if (Status p = WriteFileAtomic(at("robust_fan.csv"), fan); !p.ok()) return p.message();
   }
   for (double m : WaveformMasses(model)) {
     for (const char* kind : {"fixed", "schedule"}) {
@@ -272,7 +272,7 @@ std::string WriteFigureData(const FigureData& data, const std::string& dir, Stop
         flown.Apply(m, s);
       }
       const RunResult run = SimulateToCsv(s, at(TimeSeriesName(model, m, kind)), stop, &problem);
-      if (!problem.empty()) return problem;
+      if (!problem.ok()) return problem.message();
       if (run.status == RunStatus::kStopped) {
         *stopped = true;
         return {};

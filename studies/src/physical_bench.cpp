@@ -80,7 +80,7 @@ std::string RunPhysicalBenchmark(const PhysicalBenchOptions& o,
   for (double mass : o.masses) {
     Scenario s = base;
     s.payload.mass = mass;
-    if (std::string p = Validate(s); !p.empty()) return p;
+    if (Status p = Validate(s); !p.ok()) return p.message();
   }
   say(fmt::format(
       "physical coupling, P_Z = {} rpm/N, one thread, median of {} repeats (ms per run, peak "
@@ -146,8 +146,8 @@ std::string RunPhysicalBenchmark(const PhysicalBenchOptions& o,
   Scenario s = base;
   s.follower.law = FollowerLawKind::kFarEnd;
   SweepGrid grid;
-  grid.AddAxis({FindParameter("payload.mass"), {1.0, 2.0, 3.0, 4.0, 5.0}});
-  grid.AddAxis({FindParameter("follower.p_z"), {40.0, 74.0, 108.0, 142.0, 176.0, 210.0}});
+  (void)grid.AddAxis({FindParameter("payload.mass"), {1.0, 2.0, 3.0, 4.0, 5.0}});
+  (void)grid.AddAxis({FindParameter("follower.p_z"), {40.0, 74.0, 108.0, 142.0, 176.0, 210.0}});
   std::vector<double> one, many;
   for (int k = 0; k < o.repeats; ++k) {
     one.push_back(TimeSweep(s, grid, 1, nullptr));

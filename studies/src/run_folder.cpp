@@ -31,7 +31,7 @@ struct Writer {
   }
   void operator()(const std::string& name, const std::string& text) const {
     if (!root) return;
-    if (std::string p = WriteFileAtomic(at(name), text); !p.empty()) throw std::runtime_error(p);
+    if (Status p = WriteFileAtomic(at(name), text); !p.ok()) throw std::runtime_error(p.message());
   }
 };
 
@@ -39,10 +39,10 @@ struct Writer {
 
 std::string RunFolderOptions::MakeGrid(const std::vector<double>& by_values,
                                        SweepGrid* grid) const {
-  if (more_gains.empty()) return MakeTableGrid(by_values, gains, grid);
+  if (more_gains.empty()) return MakeTableGrid(by_values, gains, grid).message();
   std::vector<SweepAxis> all = {{FindParameter("follower.p_z"), gains}};
   all.insert(all.end(), more_gains.begin(), more_gains.end());
-  return MakeTableGrid(*FindParameter("payload.mass"), by_values, all, grid);
+  return MakeTableGrid(*FindParameter("payload.mass"), by_values, all, grid).message();
 }
 
 std::string RunFolderOptions::Validate() const {
@@ -50,12 +50,12 @@ std::string RunFolderOptions::Validate() const {
                                       std::pair{Field("validate_masses"), &validate_masses}}) {
     SweepGrid grid;
     if (std::string p = MakeGrid(*values, &grid); !p.empty()) return p;
-    if (std::string p = grid.ValidatePoints(scenario); !p.empty()) {
-      return fmt::format("{}: {}", label, p);
+    if (Status p = grid.ValidatePoints(scenario); !p.ok()) {
+      return fmt::format("{}: {}", label, p.message());
     }
   }
-  if (std::string p = fit.Validate(masses.size()); !p.empty()) {
-    return fmt::format("{} (from {})", p, Field("masses"));
+  if (Status p = fit.Validate(masses.size()); !p.ok()) {
+    return fmt::format("{} (from {})", p.message(), Field("masses"));
   }
   return {};
 }
@@ -118,7 +118,7 @@ std::vector<double> NominalOptima(const Scenario& base, const std::vector<double
                                   const JobContext& context, bool* stopped) {
   std::vector<double> out(masses.size(), std::nan(""));
   GridJob job{base, {}};
-  if (!MakeTableGrid(masses, gains, &job.grid).empty()) return out;
+  if (!MakeTableGrid(masses, gains, &job.grid).ok()) return out;
   MemoryStore store;
   JobContext quiet = context;
   quiet.progress = nullptr;
@@ -156,7 +156,7 @@ WhatToFly CompareWhatToFly(const RunFolderOptions& o, const ScheduleModel& model
   for (const ValidationRow* v : at) masses.push_back(v->by);
   const Scenario nominal = NominalWorld(o.scenario);
   const Scenario article = ArticleInWorld(o.scenario);
-  const bool with_article = Validate(article).empty();
+  const bool with_article = Validate(article).ok();
   const std::vector<double> tuned =
       NominalOptima(nominal, masses, o.gains, o.refine, context, stopped);
   if (*stopped) return fly;
@@ -237,11 +237,11 @@ RunFolderSummary RunFolder(const RunFolderOptions& o, const std::string& dir,
     return r;
   }
   FileStore table_store, validate_store;
-  if (std::string p =
+  if (Status p =
           table_store.Open(write.at("table.csv.checkpoint"), TableJobKey(table_job, o.refine),
                            o.fresh, TableJobRecords(table_job), world);
-      !p.empty()) {
-    r.error = p;
+      !p.ok()) {
+    r.error = p.message();
     return r;
   }
   // The effective scenario first: the report's recipes start from this copy.
@@ -285,11 +285,11 @@ RunFolderSummary RunFolder(const RunFolderOptions& o, const std::string& dir,
   validate.fixed = o.fixed;
   validate.refine = o.refine;
   validate.values_label = o.validate_label;
-  if (std::string p = validate_store.Open(write.at("validate.csv.checkpoint"),
-                                          ValidateJobKey(validate_job, model_text, validate),
-                                          o.fresh, ValidateJobRecords(validate_job), world);
-      !p.empty()) {
-    r.error = p;
+  if (Status p = validate_store.Open(write.at("validate.csv.checkpoint"),
+                                     ValidateJobKey(validate_job, model_text, validate), o.fresh,
+                                     ValidateJobRecords(validate_job), world);
+      !p.ok()) {
+    r.error = p.message();
     return r;
   }
   std::string error;
@@ -333,8 +333,8 @@ RunFolderSummary RunFolder(const RunFolderOptions& o, const std::string& dir,
   IoPlan plan;
   if (!o.scenario_path.empty()) plan.AddInput(Field("scenario"), o.scenario_path);
   for (const std::string& f : FigureDataFiles(data)) plan.AddOutput(Field("out"), write.at(f));
-  if (std::string p = plan.Check(); !p.empty()) {
-    r.error = p;
+  if (Status p = plan.Check(); !p.ok()) {
+    r.error = p.message();
     return r;
   }
   bool stopped = false;

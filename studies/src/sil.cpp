@@ -246,8 +246,8 @@ std::string CompiledController::Compile(const std::string& header, const std::st
                                         const std::string& build_dir,
                                         std::unique_ptr<CompiledController>* out) {
   std::string text;
-  if (std::string p = ReadFileBounded(header, 8u << 20, "a controller header", &text); !p.empty()) {
-    return p;
+  if (Status p = ReadFileBounded(header, 8u << 20, "a controller header", &text); !p.ok()) {
+    return p.message();
   }
   std::smatch match;
   if (!std::regex_search(text, match, std::regex(R"(struct ([A-Za-z_][A-Za-z0-9_]*)_inputs \{)"))) {
@@ -265,7 +265,8 @@ std::string CompiledController::Compile(const std::string& header, const std::st
   const std::string source = build_dir + "/" + stem + ".cpp";
   const std::string library = build_dir + "/" + stem + ".so";
   const std::string log = build_dir + "/" + stem + ".log";
-  if (std::string p = WriteFileAtomic(source, WrapperSource(absolute, name)); !p.empty()) return p;
+  if (Status p = WriteFileAtomic(source, WrapperSource(absolute, name)); !p.ok())
+    return p.message();
   // Run in the build folder: the command line names its files as they are there.
   const std::string program = compiler.find('/') == std::string::npos
                                   ? compiler

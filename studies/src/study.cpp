@@ -22,8 +22,8 @@ namespace {
 namespace fs = std::filesystem;
 
 void Write(const fs::path& path, const std::string& text) {
-  if (std::string p = WriteFileAtomic(path.string(), text); !p.empty()) {
-    throw std::runtime_error(p);
+  if (Status p = WriteFileAtomic(path.string(), text); !p.ok()) {
+    throw std::runtime_error(p.message());
   }
 }
 
@@ -134,8 +134,8 @@ StudySummary RunStudy(const StudyOptions& o, const std::string& dir, const JobCo
     if (hooks.on_stage) hooks.on_stage(line);
   };
   SweepGrid grid;
-  if (std::string p = MakeTableGrid(o.run.masses, o.run.gains, &grid); !p.empty()) {
-    summary.error = p;
+  if (Status p = MakeTableGrid(o.run.masses, o.run.gains, &grid); !p.ok()) {
+    summary.error = p.message();
     return summary;
   }
   for (std::size_t k = 0; k < plans.size(); ++k) {
@@ -192,9 +192,9 @@ StudySummary RunStudy(const StudyOptions& o, const std::string& dir, const JobCo
     s.payload.mass = mass;
     s.follower.p_z = HasOptimum(at.status) ? at.gain_opt : run.fixed;
     if (world.root()) {
-      std::string error;
+      Status error;
       SimulateToCsv(s, (sub / "waveform.csv").string(), context.stop, &error);
-      if (!error.empty()) throw std::runtime_error(error);
+      if (!error.ok()) throw std::runtime_error(error.message());
     }
     summary.cases.push_back(std::move(c));
   }

@@ -75,7 +75,7 @@ std::vector<double> EvaluateSchedule(const ScheduleObjective& objective,
   const ParameterInfo& mass = *FindParameter("payload.mass");
   for (std::size_t i = 0; i < n; ++i) {
     const double gain = schedule.Evaluate(objective.masses[i]);
-    if (!CheckValue(*objective.gain, gain).empty()) continue;  // +inf: not a gain to fly
+    if (!CheckValue(*objective.gain, gain).ok()) continue;  // +inf: not a gain to fly
     Scenario s = objective.base;
     mass.set(s, objective.masses[i]);
     objective.gain->set(s, gain);
@@ -150,7 +150,8 @@ ValidationOptima FindValidationOptima(const ComparisonInputs& inputs, const JobC
   ValidationOptima out;
   GridJob job{inputs.validation.base, {}};
   out.error = MakeTableGrid(*FindParameter("payload.mass"), inputs.validation.masses,
-                            *inputs.validation.gain, inputs.gains, &job.grid, Field("gains"));
+                            *inputs.validation.gain, inputs.gains, &job.grid, Field("gains"))
+                  .message();
   if (!out.error.empty()) return out;
   MemoryStore store;
   const TableJobResult r = RunTableJob(job, inputs.refine, store, context);

@@ -10,6 +10,8 @@
 #include <string_view>
 #include <vector>
 
+#include "tandemtune/core/status.hpp"
+
 namespace tandemtune {
 
 /// The checksum of one record under a run key: 16 hex digits.
@@ -42,18 +44,18 @@ class CheckpointFile {
   /// hold (none when `fresh`); one with another key is refused unless `fresh`; a file that is not
   /// recognisably a tandemtune checkpoint is always refused (`fresh` never deletes it). The file is
   /// rewritten atomically to hold exactly the records kept, then opened for appending (never
-  /// through a symlink). At most `max_bytes` are read. Returns "" or one line, starting with the
-  /// path.
-  std::string Open(const std::string& path, const std::string& key, bool fresh,
-                   std::size_t max_bytes);
+  /// through a symlink). At most `max_bytes` are read. Ok, or one line starting with the path:
+  /// invalid for a file that is no checkpoint of this run, failed where the system refuses.
+  Status Open(const std::string& path, const std::string& key, bool fresh, std::size_t max_bytes);
 
   const std::vector<std::string>& records() const { return records_; }
   /// How many lines were dropped for a failed checksum, and the first one's line number.
   std::size_t dropped() const { return dropped_; }
   std::size_t first_dropped_line() const { return first_dropped_line_; }
 
-  /// Appends one record (no newline inside) with its checksum and flushes it to the file.
-  std::string Append(std::string_view record);
+  /// Appends one record (no newline inside) with its checksum and flushes it to the file; ok, or
+  /// failed with the system's complaint.
+  Status Append(std::string_view record);
   /// Closes and deletes the file (after success).
   void Remove();
   const std::string& path() const { return path_; }

@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "tandemtune/core/scenario.hpp"
+#include "tandemtune/core/status.hpp"
 #include "tandemtune/optimize/grid.hpp"
 #include "tandemtune/optimize/sweep.hpp"
 #include "tandemtune/optimize/table.hpp"
@@ -34,10 +35,11 @@ ColumnName ColumnOf(const ParameterInfo& param);
 std::string Cell(double v);
 
 /// The lines of a CSV text (a trailing carriage return removed), its cells with the surrounding
-/// spaces removed, and a cell as a finite number ("" or "empty", "expected a number, got 'x'").
+/// spaces removed, and a cell as a finite number (ok, or invalid with "empty", "expected a number,
+/// got 'x'").
 std::vector<std::string_view> CsvLines(std::string_view csv);
 std::vector<std::string_view> CsvCells(std::string_view line);
-std::string CsvNumber(std::string_view cell, double* value);
+Status CsvNumber(std::string_view cell, double* value);
 
 /// The unit suffix of a metric's columns: "m", or "m_s" for the IAE.
 std::string MetricColumnUnit(MetricKind metric);
@@ -121,11 +123,12 @@ struct AdaptationTable {
   std::vector<std::string> warnings;  ///< one line per skipped row
 };
 
-/// Parses the CSV text. Returns "" or one line ("line 4: mass_kg: expected a number, got 'x'").
+/// Parses the CSV text. Ok, or invalid with one line ("line 4: mass_kg: expected a number, got
+/// 'x'").
 /// Refused: no parameter's column first, no optimum column, non-finite or empty numbers in a used
 /// row, values outside the parameters' valid ranges, the first column not strictly ascending,
 /// fewer than 3 usable rows.
-std::string ParseAdaptationTable(std::string_view csv, AdaptationTable* table);
+Status ParseAdaptationTable(std::string_view csv, AdaptationTable* table);
 
 /// Removes the at_bound rows (unless `keep`) and returns the one-line warning about them ("" when
 /// there are none): how many, their values, and whether they were excluded or kept.

@@ -1,8 +1,9 @@
 // Files as the pipeline reads and writes them (docs/reliability.md): inputs read with a size bound
 // checked before reading; outputs written only to regular files, through a temporary created with
 // mkstemp in the destination's folder, fsynced and renamed over the target; and every path a
-// command writes compared, as a file, with every path it reads. Errors come back as one line;
-// nothing here prints.
+// command writes compared, as a file, with every path it reads. Errors come back as a Status of
+// one line (failed where the system refuses, invalid where the path is no fit); nothing here
+// prints.
 #pragma once
 
 #include <cstddef>
@@ -10,6 +11,8 @@
 #include <string_view>
 #include <utility>
 #include <vector>
+
+#include "tandemtune/core/status.hpp"
 
 namespace tandemtune {
 
@@ -51,18 +54,20 @@ std::string NodeKind(const std::string& path);
 /// Reads the file at `path`, at most `limit` bytes. A regular file larger than `limit` is refused
 /// from its size before a byte is read; any other readable node (a pipe, a character device) is
 /// read up to limit + 1 bytes. `what` names the kind of file in the message ("a scenario").
-/// Returns "" and sets *text, or what is wrong, without the path: "cannot read: No such file or
-/// directory", "is a folder, not a file", "is larger than 1 MiB, the limit for a scenario".
-std::string ReadFileBounded(const std::string& path, std::size_t limit, std::string_view what,
-                            std::string* text);
+/// Ok and sets *text, or what is wrong, without the path: failed with the system's complaint
+/// ("cannot read: No such file or directory"), invalid for a file that is no input ("is a folder,
+/// not a file", "is larger than 1 MiB, the limit for a scenario").
+Status ReadFileBounded(const std::string& path, std::size_t limit, std::string_view what,
+                       std::string* text);
 
 /// An output written atomically. Open creates `.<name>.tandemtune-<pid>-XXXXXX` with mkstemp
 /// (O_EXCL: a planted symlink is never followed) in the destination's folder, after removing the
 /// stale temporaries of the same output left by processes that no longer run; Commit fsyncs it,
 /// renames it over the destination and fsyncs the folder. The destination must be a regular file
 /// or not exist; a symlink to a regular file is followed (its target is replaced, the link kept).
-/// Destroyed before Commit, it removes the temporary. Every call returns "" or one line naming the
-/// path and the reason.
+/// Destroyed before Commit, it removes the temporary. Every call returns ok, or one line naming the
+/// path and the reason: invalid for a destination that is no regular file (or an empty path),
+/// failed for what the system refuses.
 class AtomicFileWriter {
  public:
   AtomicFileWriter() = default;
@@ -70,11 +75,11 @@ class AtomicFileWriter {
   AtomicFileWriter(const AtomicFileWriter&) = delete;
   AtomicFileWriter& operator=(const AtomicFileWriter&) = delete;
 
-  std::string Open(const std::string& path);
-  std::string Write(std::string_view bytes);
+  Status Open(const std::string& path);
+  Status Write(std::string_view bytes);
   /// Empties the temporary, to write it again from its start.
-  std::string Rewind();
-  std::string Commit();
+  Status Rewind();
+  Status Commit();
   const std::string& temporary() const { return temporary_; }
 
  private:
@@ -84,12 +89,12 @@ class AtomicFileWriter {
 };
 
 /// Open, Write(content), Commit in one call.
-std::string WriteFileAtomic(const std::string& path, std::string_view content);
+Status WriteFileAtomic(const std::string& path, std::string_view content);
 
 /// Several outputs, all or none as far as a file system allows: every temporary is opened and
 /// written before the first is renamed, so a path that cannot be written leaves every destination
-/// as it was. Each entry is (path, content); "" or the first problem as one line.
-std::string WriteFilesAtomic(const std::vector<std::pair<std::string, std::string>>& files);
+/// as it was. Each entry is (path, content); ok or the first problem, as AtomicFileWriter's.
+Status WriteFilesAtomic(const std::vector<std::pair<std::string, std::string>>& files);
 
 /// The stale temporaries `path`'s writers left behind (processes that no longer run), removed; the
 /// number removed. Called by AtomicFileWriter::Open.
@@ -104,9 +109,9 @@ class IoPlan {
  public:
   void AddInput(std::string label, std::string path);
   void AddOutput(std::string label, std::string path, std::string note = "");
-  /// "" or the first problem as one line: "--out: /dev/null is a character device, not a regular
-  /// file; outputs are written only to regular files".
-  std::string Check() const;
+  /// Ok, or invalid with the first problem as one line: "--out: /dev/null is a character device,
+  /// not a regular file; outputs are written only to regular files".
+  Status Check() const;
 
  private:
   struct Entry {

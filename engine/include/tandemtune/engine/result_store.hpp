@@ -8,6 +8,7 @@
 #include <string_view>
 #include <vector>
 
+#include "tandemtune/core/status.hpp"
 #include "tandemtune/engine/checkpoint.hpp"
 #include "tandemtune/engine/distributor.hpp"
 
@@ -18,8 +19,8 @@ class ResultStore {
   virtual ~ResultStore() = default;
   /// The records a previous run left, in the order they were written (on every rank).
   virtual const std::vector<std::string>& records() const = 0;
-  /// Keeps one more record; "" or why it could not (the disk).
-  virtual std::string Append(std::string_view record) = 0;
+  /// Keeps one more record; ok, or failed with why it could not (the disk).
+  virtual Status Append(std::string_view record) = 0;
   /// The job is done: forget what was kept.
   virtual void Remove() = 0;
   /// How messages name the store ("t.csv.checkpoint").
@@ -32,7 +33,7 @@ class ResultStore {
 class MemoryStore final : public ResultStore {
  public:
   const std::vector<std::string>& records() const override { return records_; }
-  std::string Append(std::string_view record) override;
+  Status Append(std::string_view record) override;
   void Remove() override { records_.clear(); }
   std::string name() const override { return "memory"; }
   const std::vector<std::string>& warnings() const override { return warnings_; }
@@ -46,11 +47,12 @@ class MemoryStore final : public ResultStore {
 class FileStore final : public ResultStore {
  public:
   /// Opens `path` for run `key` (CheckpointFile::Open); `max_records` bounds the read (512 bytes a
-  /// record). "" or one line naming the file and the problem, the same on every rank.
-  std::string Open(const std::string& path, const std::string& key, bool fresh,
-                   std::size_t max_records, Distributor& distributor = OneProcess());
+  /// record). Ok, or one line naming the file and the problem (CheckpointFile::Open's), the same
+  /// on every rank.
+  Status Open(const std::string& path, const std::string& key, bool fresh, std::size_t max_records,
+              Distributor& distributor = OneProcess());
   const std::vector<std::string>& records() const override { return records_; }
-  std::string Append(std::string_view record) override;
+  Status Append(std::string_view record) override;
   void Remove() override;
   std::string name() const override { return path_; }
   const std::vector<std::string>& warnings() const override { return warnings_; }

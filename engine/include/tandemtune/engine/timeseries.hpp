@@ -9,6 +9,7 @@
 
 #include "tandemtune/core/model.hpp"
 #include "tandemtune/core/simulator.hpp"
+#include "tandemtune/core/status.hpp"
 #include "tandemtune/engine/file_io.hpp"
 
 namespace tandemtune {
@@ -22,15 +23,16 @@ class CsvTimeSeries final : public SampleObserver {
   void OnSample(std::size_t k, double t, std::span<const double> x) override;
   /// A retry at a smaller step (Simulate): the file starts again with its header.
   void Restart() override;
-  /// Writes what is buffered; "" or the write error (the first one seen).
-  std::string Flush();
+  /// Writes what is buffered; ok, or the write's failure (the first one seen).
+  Status Flush();
   std::size_t rows() const { return rows_; }
 
  private:
   void Header();
   const Model& model_;
   AtomicFileWriter& out_;
-  std::string buffer_, error_;
+  std::string buffer_;
+  Status error_;
   std::vector<double> values_;
   std::size_t rows_ = 0;
 };
@@ -62,10 +64,11 @@ class TimeSeriesRecorder final : public SampleObserver {
 };
 
 /// Runs `scenario` once and writes its time series to `path` atomically ("" writes nothing).
-/// *error is "" or the disk's complaint; a stopped run writes nothing. *rows, when given, is the
-/// number of samples written.
+/// *status is ok or the output's refusal (AtomicFileWriter's: the disk's complaint, or a path that
+/// is no regular file); a stopped run writes nothing. *rows, when given, is the number of samples
+/// written.
 RunResult SimulateToCsv(const Scenario& scenario, const std::string& path, StopToken stop,
-                        std::string* error, std::size_t* rows = nullptr);
+                        Status* status, std::size_t* rows = nullptr);
 
 /// The console summary of one run (`tandemtune simulate`): the case, its status, the metrics
 /// of Err_z [m] and the integrator's work, ending in a newline.

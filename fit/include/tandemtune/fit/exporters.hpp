@@ -9,6 +9,7 @@
 #include <utility>
 #include <vector>
 
+#include "tandemtune/core/status.hpp"
 #include "tandemtune/fit/schedule_model.hpp"
 
 namespace tandemtune {
@@ -24,8 +25,9 @@ struct ExportOptions {
   /// as SetNanOutputs checks and fills it. A gain not listed returns its NanOutput() (docs/fit.md,
   /// the NaN policy).
   std::vector<std::pair<std::string, double>> nan_output = {};
-  /// "" when valid, else "name: must be a C identifier (got '2x')" and the like.
-  std::string Check() const;
+  /// Ok when valid, else invalid naming the field: "name: must be a C identifier (got '2x')" and
+  /// the like.
+  Status Validate() const;
   /// The value a NaN input of `model` returns: its entry in nan_output, else model.NanOutput().
   double NanOutputFor(const ScheduleModel& model) const;
 };
@@ -37,18 +39,18 @@ struct NanOutputArg {
   double value = 0.0;
 };
 
-/// One `export --nan-output` text, "VALUE" or "KEY=VALUE"; "" or why not, without the flag's name
-/// ("expected VALUE or KEY=VALUE with VALUE a number (got 'abc')"). The value is checked by
-/// SetNanOutputs, not here.
-std::string ParseNanOutputText(std::string_view text, NanOutputArg* arg);
+/// One `export --nan-output` text, "VALUE" or "KEY=VALUE"; ok, or invalid with why not, without the
+/// flag's name ("expected VALUE or KEY=VALUE with VALUE a number (got 'abc')"). The value is
+/// checked by SetNanOutputs, not here.
+Status ParseNanOutputText(std::string_view text, NanOutputArg* arg);
 
-/// Checks the values given for a NaN input against the set and sets options->nan_output; "" or one
-/// line naming the input as its front end calls it (`name`: "--nan-output", "nan_output"): a value
-/// that is not finite or lies outside the gain's output range (when recorded), a key that is no
-/// gain of the set, a gain given twice, a value without a key for a set of several gains. The CLI
-/// and the Python module both check here.
-std::string SetNanOutputs(const ScheduleSet& set, const std::vector<NanOutputArg>& args,
-                          std::string_view name, ExportOptions* options);
+/// Checks the values given for a NaN input against the set and sets options->nan_output; ok, or
+/// invalid with one line naming the input as its front end calls it (`name`: "--nan-output",
+/// "nan_output"): a value that is not finite or lies outside the gain's output range (when
+/// recorded), a key that is no gain of the set, a gain given twice, a value without a key for a set
+/// of several gains. The CLI and the Python module both check here.
+Status SetNanOutputs(const ScheduleSet& set, const std::vector<NanOutputArg>& args,
+                     std::string_view name, ExportOptions* options);
 
 /// A self-contained C++11 header declaring
 ///   `namespace tandemtune { namespace generated {`
@@ -90,8 +92,8 @@ std::string CppLiteral(double v, bool single_precision = false);
 /// The header's function of each gain of the set, in its order: `name` for a set of one, else the
 /// name and the gain's short name ("gains_pz", "gains_d_z").
 std::vector<std::string> ScheduleFunctionNames(const ScheduleSet& set, const std::string& name);
-/// "" when ExportFis can write the set, else the one line why not.
-std::string FisUnsupported(const ScheduleSet& set);
+/// Ok when ExportFis can write the set, else invalid with the one line why not.
+Status FisUnsupported(const ScheduleSet& set);
 
 /// The name a set's exports take when none is given: the gain's short name and "_schedule"
 /// ("pz_schedule"), "gains" for a set of several.

@@ -7,16 +7,17 @@
 #include <string>
 #include <vector>
 
+#include "tandemtune/core/status.hpp"
 #include "tandemtune/fit/schedule_model.hpp"
 
 namespace tandemtune {
 
 /// Fits `spec` (analytic, poly:N or lut:N) to (x, y) points, x strictly ascending; the domain is
-/// [min, max] of x. `law` gives the analytic form's constants (its kappa is fitted). Returns "" and
-/// sets *model's domain, form, coefficients or law and fit report, or a one-line error naming the
-/// form ("poly:4 needs at least 5 points (the table has 3)").
-std::string FitLinearForm(std::span<const double> x, std::span<const double> y,
-                          const FormSpec& spec, const AnalyticLaw& law, ScheduleModel* model);
+/// [min, max] of x. `law` gives the analytic form's constants (its kappa is fitted). Ok, and sets
+/// *model's domain, form, coefficients or law and fit report; or invalid with a one-line error
+/// naming the form ("poly:4 needs at least 5 points (the table has 3)").
+Status FitLinearForm(std::span<const double> x, std::span<const double> y, const FormSpec& spec,
+                     const AnalyticLaw& law, ScheduleModel* model);
 
 /// The form's basis at x, as FitLinearForm uses it: the schedule is Σ_j θ_j φ_j(x) with θ the
 /// coefficients (κ for the analytic form). `model` gives the domain (and the law).

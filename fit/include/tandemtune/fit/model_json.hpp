@@ -5,6 +5,7 @@
 #include <string>
 #include <string_view>
 
+#include "tandemtune/core/status.hpp"
 #include "tandemtune/fit/schedule_model.hpp"
 
 namespace tandemtune {
@@ -22,15 +23,15 @@ inline constexpr int kModelVersion = 3;
 /// The model as JSON (deterministic: the same model gives the same bytes).
 std::string ModelToJson(const ScheduleModel& model);
 
-/// Parses a model file. Returns "" and sets *model, or one line naming the field and what is wrong
-/// ("rules[2].premise.b: expected a number"); a file of another format or version, or of several
-/// gains, is refused.
-std::string ModelFromJson(std::string_view text, ScheduleModel* model);
+/// Parses a model file. Ok, and sets *model; or invalid with one line naming the field and what is
+/// wrong ("rules[2].premise.b: expected a number"); a file of another format or version, or of
+/// several gains, is refused.
+Status ModelFromJson(std::string_view text, ScheduleModel* model);
 
 /// The set as a model file: version 2 for one ts gain (as ModelToJson), else version 3 with an
 /// `outputs` list (docs/fit.md).
 std::string SetToJson(const ScheduleSet& set);
 /// Parses a model file of any version into a set; errors as ModelFromJson ("outputs[1].form: …").
-std::string SetFromJson(std::string_view text, ScheduleSet* set);
+Status SetFromJson(std::string_view text, ScheduleSet* set);
 
 }  // namespace tandemtune

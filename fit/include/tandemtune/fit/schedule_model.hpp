@@ -15,6 +15,8 @@
 #include <string_view>
 #include <vector>
 
+#include "tandemtune/core/status.hpp"
+
 namespace tandemtune {
 
 /// A membership function of the input. Every one is described by three breakpoints a ≤ b ≤ c:
@@ -83,9 +85,9 @@ struct FormSpec {
 };
 /// "ts", "analytic", "poly:2", "lut:3".
 std::string ToString(const FormSpec& spec);
-/// "" or why the text is no form: "must be ts, analytic, poly:N or lut:N (got 'x')",
+/// Ok, or invalid with why the text is no form: "must be ts, analytic, poly:N or lut:N (got 'x')",
 /// "lut:0 has zero parameters; a lookup table needs at least 2 knots".
-std::string ParseFormSpec(std::string_view text, FormSpec* spec);
+Status ParseFormSpec(std::string_view text, FormSpec* spec);
 inline constexpr int kMaxPolyDegree = 8;
 inline constexpr int kMaxLutKnots = 64;
 
@@ -135,14 +137,14 @@ struct ScheduleModel {
   /// the gain the schedule gives the lightest payload it was fitted to. The exporters return it
   /// too unless ExportOptions::nan_output gives another.
   double NanOutput() const;
-  /// "" when the model is well formed (at least 2 rules, ordered breakpoints inside the domain that
+  /// Ok when the model is well formed (at least 2 rules, ordered breakpoints inside the domain that
   /// leave no point of the domain without a firing rule, finite numbers, valid labels, an output
-  /// range that is either not recorded or a finite interval), else why not.
-  std::string Check() const;
+  /// range that is either not recorded or a finite interval), else invalid with why not.
+  Status Check() const;
   bool operator==(const ScheduleModel&) const = default;
 
  private:
-  std::string CheckForm() const;  ///< Check() of the forms other than ts
+  Status CheckForm() const;  ///< Check() of the forms other than ts
   /// The form's value at x, which lies inside the domain, before the output is clamped.
   double Unclamped(double x) const;
 };
@@ -151,9 +153,9 @@ struct ScheduleModel {
 /// separate premises, each gain fitted on its own). What `fit` writes and `export` reads.
 struct ScheduleSet {
   std::vector<ScheduleModel> gains;
-  /// "" when every gain passes Check(), there is at least one, the inputs, domains and provenance
-  /// agree and no gain's key repeats; else why not.
-  std::string Check() const;
+  /// Ok when every gain passes Check(), there is at least one, the inputs, domains and provenance
+  /// agree and no gain's key repeats; else invalid with why not.
+  Status Check() const;
   bool operator==(const ScheduleSet&) const = default;
 };
 

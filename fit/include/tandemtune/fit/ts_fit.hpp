@@ -46,22 +46,24 @@ struct TsFitOptions {
   /// concurrently; for a progress display.
   std::function<void(std::size_t done, std::size_t total)> progress;
 
-  /// "" when valid for `points` data points, else "--rules: ..." style one line (without the dash).
-  std::string Validate(std::size_t points) const;
+  /// Ok when valid for `points` data points, else invalid naming the field: "rules: must be from 2
+  /// to 12 (got 1)" and the like.
+  Status Validate(std::size_t points) const;
 };
 
 /// Fits the model to (mass, gain) points, masses strictly ascending. The domain is [min, max] of
-/// the masses. Returns "" and sets *model, or a one-line error. The output range *model holds
+/// the masses. Ok, and sets *model; or invalid with a one-line error (bad points or options), or
+/// failed when Ceres finds no solution. The output range *model holds
 /// (ScheduleModel::output_min/max, as FitSchedule sets it from the table) is kept, so the fit
 /// report's errors are those of the clamped schedule, as FitLinearForm's are.
-std::string FitTsModel(std::span<const double> masses, std::span<const double> gains,
-                       const TsFitOptions& options, ScheduleModel* model);
+Status FitTsModel(std::span<const double> masses, std::span<const double> gains,
+                  const TsFitOptions& options, ScheduleModel* model);
 
 const char* ToString(MembershipMode mode);
 const char* ToString(LooMethod method);  ///< "auto", "refit", "press", "off"
-/// The names back: "" or "must be partition or free (got 'x')".
-std::string ParseMembershipMode(std::string_view text, MembershipMode* mode);
-std::string ParseLooMethod(std::string_view text, LooMethod* method);
+/// The names back: ok, or invalid with "must be partition or free (got 'x')".
+Status ParseMembershipMode(std::string_view text, MembershipMode* mode);
+Status ParseLooMethod(std::string_view text, LooMethod* method);
 
 /// Ceres logs through glog, which prints to stderr unless told otherwise; a program that owns its
 /// terminal (the CLI, the Python module) calls this once at start-up. The fitter reports through

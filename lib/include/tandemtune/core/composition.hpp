@@ -12,6 +12,7 @@
 
 #include "tandemtune/core/run_status.hpp"
 #include "tandemtune/core/scenario.hpp"
+#include "tandemtune/core/status.hpp"
 
 namespace tandemtune {
 
@@ -69,9 +70,9 @@ std::span<const std::string_view> FollowerLawNames();
 bool HasBeam(Coupling coupling);
 bool IsStiff(Coupling coupling);
 
-/// "" where the coupling and the law compose; otherwise the scenario's one-line message
-/// ("follower.law: far_end needs simulation.coupling = physical (…)").
-std::string CompositionProblem(Coupling coupling, FollowerLawKind law);
+/// Ok where the coupling and the law compose; otherwise invalid with the scenario's one-line
+/// message ("follower.law: far_end needs simulation.coupling = physical (…)").
+Status CompositionProblem(Coupling coupling, FollowerLawKind law);
 
 /// One setting a registered part declares (its kSettings, compose.hpp): the last part of its
 /// scenario key, its unit, its meaning, its valid range [lower, upper] (open where the flags say)

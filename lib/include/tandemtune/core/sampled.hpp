@@ -17,6 +17,7 @@
 
 #include "tandemtune/core/model.hpp"
 #include "tandemtune/core/simulator.hpp"
+#include "tandemtune/core/status.hpp"
 #include "tandemtune/core/stop.hpp"
 
 namespace tandemtune {
@@ -60,9 +61,10 @@ struct SampledRunOptions {
   bool settled_sensors = false;
 };
 
-/// "" where `model` can be flown by a sampled controller, else why not (a composition registered
-/// outside the library), and options out of range (rate_hz > 0 and finite, max_step > 0).
-std::string SampledRunProblem(const Model& model, const SampledRunOptions& options);
+/// Ok where `model` can be flown by a sampled controller, else invalid with why not (a composition
+/// registered outside the library), and options out of range (the field rate_hz > 0 and finite,
+/// max_step > 0).
+Status SampledRunProblem(const Model& model, const SampledRunOptions& options);
 
 /// The run of `model` with the follower law replaced by `controller`, sampled at
 /// options.rate_hz from t = 0 with its commands held (zero-order hold). The plant is integrated by
@@ -70,7 +72,7 @@ std::string SampledRunProblem(const Model& model, const SampledRunOptions& optio
 /// k·Δt_out, never longer than options.max_step; held noise changes at the output samples, as in
 /// Simulate. Output samples, metrics, divergence and statuses as Simulate's; the observer sees
 /// the state of the sampled loop (the law's block holds the held commands). Call only where
-/// SampledRunProblem is "".
+/// SampledRunProblem is ok.
 RunResult SimulateSampled(const Model& model, const SimulationParams& numerics,
                           SampledController& controller, const SampledRunOptions& options,
                           SampleObserver* observer = nullptr, StopToken stop = {});

@@ -8,6 +8,8 @@
 #include <cstddef>
 #include <string>
 
+#include "tandemtune/core/status.hpp"
+
 namespace tandemtune {
 
 /// Three values, one per inertial axis (x, y, z).
@@ -377,9 +379,9 @@ struct Scenario {
 };
 
 /// Checks every field against its valid range and the cross-field rules (steps dividing the
-/// horizon, steps smaller than the horizon). Returns an empty string when valid, otherwise one line
-/// naming the field (by its schema key) and the bound it violates.
-std::string Validate(const Scenario& scenario);
+/// horizon, steps smaller than the horizon). Ok when valid, otherwise invalid with one line naming
+/// the field (by its schema key) and the bound it violates.
+Status Validate(const Scenario& scenario);
 
 /// Whether the scenario's samples carry noise held over each output interval: force sensor, IMU or
 /// leader position noise, or turbulence (docs/model.md §11).

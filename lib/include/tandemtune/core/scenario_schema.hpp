@@ -8,6 +8,7 @@
 #include <string_view>
 
 #include "tandemtune/core/scenario.hpp"
+#include "tandemtune/core/status.hpp"
 
 namespace tandemtune {
 
@@ -61,8 +62,9 @@ std::string ShortName(std::string_view key);
 std::string Symbol(std::string_view key);
 std::string DisplayName(std::string_view key);
 
-/// "" when `value` is valid for `info`, otherwise "must be > 0 (got -1)" and the like.
-std::string CheckValue(const ParameterInfo& info, double value);
+/// Ok when `value` is valid for `info`, otherwise invalid with "must be > 0 (got -1)" and the like
+/// (no field: the caller puts the key before it).
+Status CheckValue(const ParameterInfo& info, double value);
 
 /// The valid range as text: "> 0", "[0, 1]", "any finite", "rk4 | cvode".
 std::string RangeText(const ParameterInfo& info);
@@ -71,9 +73,9 @@ std::string RangeText(const ParameterInfo& info);
 /// choice's name.
 std::string FormatValue(const ParameterInfo& info, double value);
 
-/// Parses the text of one value ("200", "1e-8", "cvode"). Returns "" on success (and sets *value),
-/// otherwise what is wrong ("expected a number, got 'abc'").
-std::string ParseValue(const ParameterInfo& info, std::string_view text, double* value);
+/// Parses the text of one value ("200", "1e-8", "cvode"). Ok on success (and sets *value),
+/// otherwise invalid with what is wrong ("expected a number, got 'abc'"), without the key.
+Status ParseValue(const ParameterInfo& info, std::string_view text, double* value);
 
 /// The schema as a Markdown table (key, unit, default, valid range, meaning).
 std::string SchemaMarkdown();

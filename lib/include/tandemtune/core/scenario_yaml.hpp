@@ -8,17 +8,18 @@
 #include <vector>
 
 #include "tandemtune/core/scenario.hpp"
+#include "tandemtune/core/status.hpp"
 
 namespace tandemtune {
 
-/// Applies the YAML document `text` on top of *scenario and validates the result. Returns "" on
-/// success; otherwise one line such as "line 4: follower.p_z: must be > 0 (got -1)" and leaves
-/// *scenario unchanged.
-std::string ApplyScenarioYaml(std::string_view text, Scenario* scenario);
+/// Applies the YAML document `text` on top of *scenario and validates the result. Ok on success;
+/// otherwise invalid with one line such as "line 4: follower.p_z: must be > 0 (got -1)", and
+/// *scenario is left unchanged.
+Status ApplyScenarioYaml(std::string_view text, Scenario* scenario);
 
 /// Sets one parameter from its text ("follower.p_z", "120"); the scenario is not re-validated as a
-/// whole (call Validate). Returns "" or "follower.p_z: must be > 0 (got -1)".
-std::string ApplyOverride(std::string_view key, std::string_view value, Scenario* scenario);
+/// whole (call Validate). Ok, or invalid with "follower.p_z: must be > 0 (got -1)".
+Status ApplyOverride(std::string_view key, std::string_view value, Scenario* scenario);
 
 /// The full scenario as YAML, every parameter with its unit as a comment. Reads back to the same
 /// values (ApplyScenarioYaml).

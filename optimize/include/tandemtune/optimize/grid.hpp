@@ -9,6 +9,7 @@
 
 #include "tandemtune/core/scenario.hpp"
 #include "tandemtune/core/scenario_schema.hpp"
+#include "tandemtune/core/status.hpp"
 
 namespace tandemtune {
 
@@ -23,17 +24,17 @@ struct SweepAxis {
 /// the decimal places it is written with (0:0.1:1 gives 0.7, not 0.7000000000000001); b is included
 /// when (b − a)/step is a whole number within 1e-9, and otherwise *warning (when given) says where
 /// the range ends instead. Every value is checked against the parameter's valid range; values must
-/// be distinct. Returns "" or one line saying what is wrong.
-std::string ParseAxisValues(const ParameterInfo& param, std::string_view text,
-                            std::vector<double>* values, std::string* warning = nullptr);
+/// be distinct. Ok, or invalid with one line saying what is wrong (without the parameter's key).
+Status ParseAxisValues(const ParameterInfo& param, std::string_view text,
+                       std::vector<double>* values, std::string* warning = nullptr);
 
 /// The most points a grid may have.
 inline constexpr std::size_t kMaxGridPoints = 100'000'000;
 
 class SweepGrid {
  public:
-  /// Adds an axis; returns "" or a message (a parameter swept twice, too many points).
-  std::string AddAxis(SweepAxis axis);
+  /// Adds an axis; ok, or invalid with why not (a parameter swept twice, too many points).
+  Status AddAxis(SweepAxis axis);
 
   const std::vector<SweepAxis>& axes() const { return axes_; }
   std::size_t size() const;  ///< number of points (1 for a grid without axes)
@@ -42,8 +43,9 @@ class SweepGrid {
   void Coordinates(std::size_t index, std::size_t* coordinates) const;
   /// `base` with point `index`'s values applied.
   Scenario ScenarioAt(const Scenario& base, std::size_t index) const;
-  /// "" when every point's scenario passes Validate, else the first failing point's message.
-  std::string ValidatePoints(const Scenario& base) const;
+  /// Ok when every point's scenario passes Validate, else the first failing point's status
+  /// ("grid point 3: …"; the scenario's own message for a grid without axes).
+  Status ValidatePoints(const Scenario& base) const;
   /// A canonical text of the grid (keys and every value as %.17g), for checkpoint keys.
   std::string Describe() const;
 

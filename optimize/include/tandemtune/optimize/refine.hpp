@@ -11,6 +11,7 @@
 #include "tandemtune/core/scenario.hpp"
 #include "tandemtune/core/scenario_schema.hpp"
 #include "tandemtune/core/simulator.hpp"
+#include "tandemtune/core/status.hpp"
 
 namespace tandemtune {
 
@@ -23,8 +24,8 @@ struct RefineOptions {
   double ftol_abs = 0.0;   ///< stop when the metric changes by less [m]; 0 = off
   int max_evals = 200;     ///< closed-loop runs at most
   bool batch = true;       ///< a point's Monte Carlo samples in SIMD batches (SweepOptions::batch)
-  /// "" when valid, else "xtol_abs: must be > 0 (got 0)" and the like.
-  std::string Validate() const;
+  /// Ok when valid, else invalid naming the field: "xtol_abs: must be > 0 (got 0)" and the like.
+  Status Validate() const;
 };
 
 /// One parameter to optimise: bounds, start and the initial simplex step, in the parameter's unit.
@@ -43,10 +44,10 @@ struct RefineResult {
   int evals = 0;                ///< closed-loop runs made by the refinement
   int nlopt_code = 0;           ///< nlopt_result
   const char* nlopt_name = "";  ///< "XTOL_REACHED", …
-  bool stopped = false;         ///< the StopToken ended it early: no result
-  /// "" unless the arguments were refused (then nothing ran): "bounds[0]: no parameter (a
-  /// misspelt key?)", "bounds[0]: lower 120 is above upper 110", an invalid scenario or option.
-  std::string error;
+  /// Ok; invalid when the arguments were refused (then nothing ran): "bounds[0]: no parameter (a
+  /// misspelt key?)", "bounds[0]: lower 120 is above upper 110", an invalid scenario or option;
+  /// interrupted when the StopToken ended it early: no result.
+  Status status;
 };
 
 /// The NLopt version linked ("2.7.1").
@@ -58,7 +59,7 @@ const char* NloptResultName(int code);
 /// Minimises scenario.tuning.metric over the bounded parameters, from their starts. The start's
 /// value is computed first, so the result is never worse than the start. Bad arguments (a null
 /// parameter, a choice parameter, non-finite or inverted bounds, bounds outside the parameter's
-/// valid range, an invalid scenario or options) give a result with `error` set and nothing run.
+/// valid range, an invalid scenario or options) give an invalid `status` and nothing run.
 RefineResult Minimize(const Scenario& base, std::span<const RefineBound> bounds,
                       const RefineOptions& options, Workspace& workspace, StopToken stop = {});
 

@@ -103,18 +103,20 @@ TableRow RefineRow(const Scenario& base, const SweepGrid& grid, double by,
 
 /// The grid of a table: `by` (outer, payload.mass by default) × `gain` (follower.p_z by default),
 /// the gains strictly ascending. `gain_name` names the gains in messages (by default the field
-/// `pz`, text.hpp's Field, which the front end spells).
-std::string MakeTableGrid(const ParameterInfo& by, std::vector<double> by_values,
-                          const ParameterInfo& gain, std::vector<double> gains, SweepGrid* grid,
-                          const std::string& gain_name = Field("pz"));
+/// `pz`, text.hpp's Field, which the front end spells). Ok, or invalid with the first problem as
+/// one line ("<gain_name>: gains must be strictly ascending (2 follows 3)", an axis AddAxis
+/// refuses).
+Status MakeTableGrid(const ParameterInfo& by, std::vector<double> by_values,
+                     const ParameterInfo& gain, std::vector<double> gains, SweepGrid* grid,
+                     const std::string& gain_name = Field("pz"));
 /// `by` × every gain of `gains` (at least one; each a numeric parameter, none twice, none the
 /// scheduling variable, its values strictly ascending). `gain_name` names them in messages (by
 /// default the field `gain`).
-std::string MakeTableGrid(const ParameterInfo& by, std::vector<double> by_values,
-                          std::span<const SweepAxis> gains, SweepGrid* grid,
-                          const std::string& gain_name = Field("gain"));
+Status MakeTableGrid(const ParameterInfo& by, std::vector<double> by_values,
+                     std::span<const SweepAxis> gains, SweepGrid* grid,
+                     const std::string& gain_name = Field("gain"));
 /// payload.mass × follower.p_z.
-std::string MakeTableGrid(std::vector<double> masses, std::vector<double> gains, SweepGrid* grid);
+Status MakeTableGrid(std::vector<double> masses, std::vector<double> gains, SweepGrid* grid);
 
 struct TableOptions {
   int threads = 1;
