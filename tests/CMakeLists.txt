@@ -35,6 +35,7 @@ function(tandemtune_cli_test name)
 endfunction()
 
 tandemtune_test(scenario_test scenario_test.cpp)
+tandemtune_test(status_test status_test.cpp)
 tandemtune_test(dynamics_test dynamics_test.cpp)
 tandemtune_test(simulator_test simulator_test.cpp)
 tandemtune_test(batch_test batch_test.cpp)
