@@ -157,14 +157,15 @@ int ReadErrno(const std::string& path) {
 // The file's bytes, read with the engine's bound for its kind (file_io.hpp's InputKind).
 std::string Read(const std::string& path, const InputKind& kind, std::string_view label) {
   if (path.empty()) throw ValueError(fmt::format("{}: empty path", label));
-  std::string text, problem;
+  std::string text;
+  Status problem;
   {
     py::gil_scoped_release release;  // a pipe may take its time
     problem = ReadFileBounded(path, kind.limit, kind.what, &text);
   }
-  if (problem.starts_with("cannot read"))
-    RaiseOSError(ReadErrno(path), EchoPath(path) + ": " + problem);
-  if (!problem.empty()) throw ValueError(EchoPath(path) + ": " + problem);
+  if (problem.code() == Status::Code::kFailed)
+    RaiseOSError(ReadErrno(path), EchoPath(path) + ": " + problem.message());
+  if (!problem.ok()) throw ValueError(EchoPath(path) + ": " + problem.message());
   return text;
 }
 
@@ -178,7 +179,7 @@ void WriteOutputs(const std::vector<std::tuple<std::string, std::string, std::st
   Check(plan.Check());
   std::vector<std::pair<std::string, std::string>> files;
   for (const auto& [label, path, content] : outputs) files.emplace_back(path, content);
-  if (std::string p = WriteFilesAtomic(files); !p.empty()) RaiseOSError(EIO, p);
+  if (Status p = WriteFilesAtomic(files); !p.ok()) RaiseOSError(EIO, p.message());
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -408,20 +409,21 @@ void SetValue(Scenario& s, const std::string& key, const py::handle& value,
               const std::string& name = "") {
   const ParameterInfo& p = Parameter(key);
   double parsed = 0.0;
-  if (std::string problem = ParseValue(p, ValueText(p, value), &parsed); !problem.empty()) {
-    throw ValueError(fmt::format("{}: {}", name.empty() ? key : name, problem));
+  if (Status problem = ParseValue(p, ValueText(p, value), &parsed); !problem.ok()) {
+    throw ValueError(fmt::format("{}: {}", name.empty() ? key : name, problem.message()));
   }
   p.set(s, parsed);
 }
 
 void CheckScenario(const Scenario& s) {
-  if (std::string p = Validate(s); !p.empty()) throw ValueError("scenario: " + p);
+  if (Status p = Validate(s); !p.ok()) throw ValueError("scenario: " + p.message());
 }
 
 PyScenario FromYaml(const std::string& text, const std::string& source) {
   PyScenario s{Scenario{}, source};
-  if (std::string p = ApplyScenarioYaml(text, &s.value); !p.empty()) {
-    throw ValueError(source == "(yaml text)" ? p : fmt::format("{}: {}", source, p));
+  if (Status p = ApplyScenarioYaml(text, &s.value); !p.ok()) {
+    throw ValueError(source == "(yaml text)" ? p.message()
+                                             : fmt::format("{}: {}", source, p.message()));
   }
   return s;
 }
@@ -829,8 +831,9 @@ std::vector<std::string> PerGain(const PyModel& m, std::string ScheduleModel::*m
 
 PyModel ModelFromJson(const std::string& text, const std::string& source) {
   PyModel m{{}, source};
-  if (std::string p = SetFromJson(text, &m.set); !p.empty()) {
-    throw ValueError(source == "(json text)" ? p : fmt::format("{}: {}", source, p));
+  if (Status p = SetFromJson(text, &m.set); !p.ok()) {
+    throw ValueError(source == "(json text)" ? p.message()
+                                             : fmt::format("{}: {}", source, p.message()));
   }
   return m;
 }
@@ -898,14 +901,14 @@ PyModel FitFn(const py::object& table, const std::string& form, int rules,
     request.table_file = table.cast<fs::path>().string();
     request.table_text = Read(request.table_file, kTableInput, "table");
   }
-  if (std::string p = ParseLooMethod(loo, &request.options.loo); !p.empty()) {
-    throw ValueError("loo: " + p);
+  if (Status p = ParseLooMethod(loo, &request.options.loo); !p.ok()) {
+    throw ValueError("loo: " + p.message());
   }
-  if (std::string p = ParseMembershipMode(membership, &request.options.membership); !p.empty()) {
-    throw ValueError("membership: " + p);
+  if (Status p = ParseMembershipMode(membership, &request.options.membership); !p.ok()) {
+    throw ValueError("membership: " + p.message());
   }
-  if (std::string p = ParseFormSpec(form, &request.form); !p.empty()) {
-    throw ValueError("form: " + p);
+  if (Status p = ParseFormSpec(form, &request.form); !p.ok()) {
+    throw ValueError("form: " + p.message());
   }
   request.options.rules = rules;
   request.options.restarts = restarts;
@@ -987,7 +990,7 @@ py::dict ExportFn(const py::object& model_arg, const py::object& header, const p
   options.single_precision = single_precision;
   if (name) {
     options.name = *name;
-    Check(options.Check());
+    Check(options.Validate());
   } else {
     options.name = DefaultScheduleName(set);
   }
@@ -1010,7 +1013,7 @@ py::dict ExportFn(const py::object& model_arg, const py::object& header, const p
   std::vector<std::tuple<std::string, std::string, std::string>> outputs;
   for (const auto& [kind, target] : asked) {
     if (kind == "fis") {
-      if (std::string p = FisUnsupported(set); !p.empty()) throw ValueError("fis: " + p);
+      if (Status p = FisUnsupported(set); !p.ok()) throw ValueError("fis: " + p.message());
     }
     std::string text = kind == "header" ? ExportCppHeader(set, options)
                        : kind == "fis"  ? ExportFis(set, options)
@@ -1234,7 +1237,7 @@ RunFolderOptions RunOptions(const Scenario& scenario, const std::string& scenari
     throw ValueError(fmt::format("{}: not with {}", Field("gain"), Field("laws")));
   }
   run.fit.rules = k.rules;
-  if (std::string p = CheckValue(pz, k.fixed); !p.empty()) throw ValueError("fixed: " + p);
+  if (Status p = CheckValue(pz, k.fixed); !p.ok()) throw ValueError("fixed: " + p.message());
   run.fixed = k.fixed;
   run.keep_at_bound = k.keep_at_bound;
   run.fresh = k.fresh;
@@ -1386,8 +1389,8 @@ std::vector<Enum> Choices(const char* keyword, const char* key,
   std::vector<Enum> out;
   for (const std::string& name : names) {
     double v = 0.0;
-    if (std::string p = ParseValue(*FindParameter(key), name, &v); !p.empty()) {
-      throw ValueError(fmt::format("{}: {}", Field(keyword), p));
+    if (Status p = ParseValue(*FindParameter(key), name, &v); !p.ok()) {
+      throw ValueError(fmt::format("{}: {}", Field(keyword), p.message()));
     }
     out.push_back(static_cast<Enum>(static_cast<int>(v)));
   }
