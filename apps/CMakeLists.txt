@@ -13,6 +13,7 @@ add_library(tandemtune_cli OBJECT
   cmd_tune.cpp
   cmd_calibrate.cpp
   cmd_sil.cpp
+  job_cli.cpp
 )
 target_compile_definitions(tandemtune_cli PRIVATE TANDEMTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(tandemtune_cli PUBLIC tandemtune::core tandemtune::optimize tandemtune::fit

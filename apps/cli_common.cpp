@@ -57,6 +57,16 @@ const Spellings& CliSpellings() {
       {"step", "--step"},
       {"name", "--name"},
       {"table_gains", "--gains"},
+      {"forms", "--forms"},
+      {"design_masses", "--design-masses"},
+      {"rates", "--rates"},
+      {"model", "--model"},
+      {"max_step", "--max-step"},
+      {"smoothing", "--smoothing"},
+      {"rate_hz", "--rate"},
+      {"nan_output", "--nan-output"},
+      {"acceptance", "--acceptance"},
+      {"fis", "--fis"},
   };
   return kFlags;
 }

@@ -1,5 +1,5 @@
-// `tandemtune fit` and `tandemtune export`: the TS schedule from an adaptation table, and
-// the schedule as a C++ header, MATLAB .fis and fuzzylite .fll.
+// `tandemtune fit` and `tandemtune export`: the flags, files and output of the engine's FitSchedule
+// (the schedule from an adaptation table) and of the studies library's RunExportJob (its files).
 #include <fmt/format.h>
 
 #include <iostream>
@@ -8,26 +8,13 @@
 
 #include "cli_common.hpp"
 #include "commands.hpp"
+#include "job_cli.hpp"
 #include "long_run.hpp"
-#include "tandemtune/core/scenario_yaml.hpp"
 #include "tandemtune/core/text.hpp"
-#include "tandemtune/engine/acceptance.hpp"
-#include "tandemtune/engine/csv_tables.hpp"
-#include "tandemtune/fit/exporters.hpp"
 #include "tandemtune/fit/model_json.hpp"
-#include "tandemtune/fit/ts_fit.hpp"
-#include "tandemtune/studies/controller_export.hpp"
+#include "tandemtune/studies/export.hpp"
 
 namespace tandemtune::cli {
-
-ScheduleSet FitScheduleOrThrow(FitScheduleRequest request) {
-  Progress progress;
-  request.progress = &progress;
-  FitScheduleResult result = FitSchedule(std::move(request));
-  if (!result.error.empty()) throw InputError(result.error);  // one line, no warnings before it
-  for (const std::string& w : result.warnings) Warn(w);
-  return std::move(result.set);
-}
 
 ScheduleSet ParseModelSet(const std::string& path, const std::string& text) {
   ScheduleSet set;
@@ -38,16 +25,16 @@ ScheduleSet ParseModelSet(const std::string& path, const std::string& text) {
 
 Action RegisterFitCommand(CLI::App& app) {
   struct Options {
-    std::string table, out = "model.json", membership = "partition", loo = "auto", form = "ts";
+    FitScheduleRequest request;  // the flags that are its fields
+    std::string out = "model.json", membership = "partition", loo = "auto", form = "ts";
     std::optional<std::string> scenario;
     std::vector<std::string> sets;
-    bool keep_at_bound = false;
-    TsFitOptions fit;
   };
   auto o = std::make_shared<Options>();
+  FitScheduleRequest& request = o->request;
   CLI::App* cmd =
       app.add_subcommand("fit", "Fit the Takagi-Sugeno gain schedule to an adaptation table");
-  cmd->add_option("--table", o->table,
+  cmd->add_option("--table", request.table_file,
                   "Adaptation table CSV (tandemtune table's, or mass_kg,pz_opt_rpm_per_N)")
       ->required();
   cmd->add_option("--form", o->form,
@@ -55,15 +42,17 @@ Action RegisterFitCommand(CLI::App& app) {
                   "acceleration-matching law scaled by kappa; needs --scenario), poly:N (degree "
                   "N) or lut:N (N knots)")
       ->capture_default_str();
-  cmd->add_option("--rules", o->fit.rules, "Number of rules, 2-12 (2 points per rule at least)")
+  cmd->add_option("--rules", request.options.rules,
+                  "Number of rules, 2-12 (2 points per rule at least)")
       ->capture_default_str();
   cmd->add_option("--membership", o->membership,
                   "partition (triangles meet at the centres) or free")
       ->capture_default_str();
-  cmd->add_option("--restarts", o->fit.restarts,
+  cmd->add_option("--restarts", request.options.restarts,
                   "Deterministic restarts besides the grid partition")
       ->capture_default_str();
-  cmd->add_option("--smoothing", o->fit.smoothing, "Weight of the slope-jump penalty (0 = off)")
+  cmd->add_option("--smoothing", request.options.smoothing,
+                  "Weight of the slope-jump penalty (0 = off)")
       ->capture_default_str();
   cmd->add_option("--loo", o->loo,
                   "Leave-one-out RMSE: refit (each point out, premises refitted), press (closed "
@@ -72,44 +61,34 @@ Action RegisterFitCommand(CLI::App& app) {
   cmd->add_option("--scenario", o->scenario,
                   "The scenario the table was tuned for, recorded in the model's provenance");
   cmd->add_option("--set", o->sets, "Override one parameter of that scenario: key=value");
-  cmd->add_flag("--keep-at-bound", o->keep_at_bound,
+  cmd->add_flag("--keep-at-bound", request.keep_at_bound,
                 "Keep the rows whose optimum is at the end of the gain range (default: left out)");
   cmd->add_option("--out", o->out, "Model file (JSON)")->capture_default_str();
   return [o, cmd]() {
     if (!cmd->parsed()) return -1;
-    if (std::string p = ParseLooMethod(o->loo, &o->fit.loo); !p.empty()) {
-      throw InputError("--loo: " + p);
-    }
-    if (std::string p = ParseMembershipMode(o->membership, &o->fit.membership); !p.empty()) {
-      throw InputError("--membership: " + p);
-    }
-    if (!(o->fit.smoothing >= 0) || !std::isfinite(o->fit.smoothing)) {
-      throw InputError(fmt::format("--smoothing: must be >= 0 (got {})", o->fit.smoothing));
-    }
-    FitScheduleRequest request;
-    if (std::string p = ParseFormSpec(o->form, &request.form); !p.empty()) {
-      throw InputError("--form: " + p);
-    }
-    request.table_file = o->table;
-    request.table_text = ReadInput("--table", o->table, kTableInput);
+    FitScheduleRequest& request = o->request;
+    ThrowIfProblem("--loo: ", ParseLooMethod(o->loo, &request.options.loo));
+    ThrowIfProblem("--membership: ",
+                   ParseMembershipMode(o->membership, &request.options.membership));
+    ThrowIfFailed(request.Validate());
+    ThrowIfProblem("--form: ", ParseFormSpec(o->form, &request.form));
+    request.table_text = ReadInput("--table", request.table_file, kTableInput);
     std::optional<Scenario> scenario;
     if (o->scenario || !o->sets.empty()) {
-      std::vector<Override> overrides;
-      for (const std::string& s : o->sets) overrides.push_back(ParseSetOption(s));
-      scenario = LoadScenario(o->scenario, overrides);
-      request.scenario = &*scenario;
+      request.scenario = &scenario.emplace(LoadScenario(o->scenario, o->sets, MonteCarloFlags{}));
       request.scenario_file = o->scenario.value_or("(the embedded scenario)");
     }
-    request.options = o->fit;
-    request.keep_at_bound = o->keep_at_bound;
-    IoPlan plan;
-    plan.AddInput("--table", o->table);
-    if (o->scenario) plan.AddInput("--scenario", *o->scenario);
-    plan.AddOutput("--out", o->out);
-    CheckPlan(plan);
-    const ScheduleSet set = FitScheduleOrThrow(std::move(request));
-    WriteOutput(o->out, SetToJson(set));
-    for (const ScheduleModel& model : set.gains) std::cout << FitReport(model, EchoPath(o->table));
+    CheckFilePlan({{"--table", request.table_file}, {"--scenario", o->scenario}},
+                  {{"--out", o->out}});
+    Progress progress;
+    request.progress = &progress;
+    const FitScheduleResult fitted = FitSchedule(request);
+    ThrowIfFailed(fitted.status);  // one line, no warnings before it
+    for (const std::string& w : fitted.warnings) Warn(w);
+    WriteOutput(o->out, SetToJson(fitted.set));
+    for (const ScheduleModel& m : fitted.set.gains) {
+      std::cout << FitReport(m, EchoPath(request.table_file));
+    }
     std::cout << fmt::format("wrote {}\n", EchoPath(o->out));
     return kExitOk;
   };
@@ -117,26 +96,22 @@ Action RegisterFitCommand(CLI::App& app) {
 
 Action RegisterExportCommand(CLI::App& app) {
   struct Options {
-    std::string model;
-    std::optional<std::string> header, fis, fll, name;
-    std::vector<std::string> nan_output;
-    std::optional<std::string> acceptance;
-    ExportOptions exported;
-    std::optional<std::string> controller, scenario;
-    std::vector<std::string> sets;
-    ControllerExportOptions law;
+    ExportJob job;  // the flags that are its fields
+    std::optional<std::string> header, fis, fll, controller, scenario;
+    std::vector<std::string> nan_output, sets;
   };
   auto o = std::make_shared<Options>();
+  ExportJob& job = o->job;
   CLI::App* cmd =
       app.add_subcommand("export", "Write the schedule as a C++ header, a .fis or a .fll file");
-  cmd->add_option("--model", o->model, "Model file from tandemtune fit")->required();
+  cmd->add_option("--model", job.model_file, "Model file from tandemtune fit")->required();
   cmd->add_option("--header", o->header, "Self-contained C++11 header with <name>(mass)");
   cmd->add_option("--fis", o->fis, "MATLAB/Octave Sugeno FIS file");
   cmd->add_option("--fll", o->fll, "fuzzylite FLL file");
-  cmd->add_option("--name", o->name,
+  cmd->add_option("--name", job.name,
                   "The schedule's name: the C++ function, its namespace and include guard, the "
                   "engine's name (a C identifier; default: the gain's, pz_schedule for P_Z)");
-  cmd->add_flag("--float", o->exported.single_precision,
+  cmd->add_flag("--float", job.single_precision,
                 "The C++ header in single precision (float arithmetic)");
   cmd->add_option("--nan-output", o->nan_output,
                   "What a NaN input returns in the exported files: VALUE (a model of one gain) or "
@@ -145,104 +120,54 @@ Action RegisterExportCommand(CLI::App& app) {
   cmd->add_option("--controller", o->controller,
                   "Self-contained C++11 header with the follower's whole law discretised at "
                   "--rate, its gains scheduled by the model (docs/controller.md)");
-  cmd->add_option("--rate", o->law.rate_hz, "The controller's sample rate [Hz]")
+  cmd->add_option("--rate", job.rate_hz, "The controller's sample rate [Hz]")
       ->capture_default_str();
   cmd->add_option("--scenario", o->scenario,
                   "With --controller: the scenario whose law it is (default: the embedded one)");
   cmd->add_option("--set", o->sets,
                   "With --controller: override one scenario parameter: key=value");
-  cmd->add_option("--acceptance", o->acceptance,
+  cmd->add_option("--acceptance", job.acceptance_file,
                   "The summary of this model's validation (validate.csv.summary.json): the exports "
                   "name its acceptance outcome (default: not validated)");
   return [o, cmd]() {
     if (!cmd->parsed()) return -1;
-    if (!o->header && !o->fis && !o->fll && !o->controller) {
-      throw InputError("export: give at least one of --header, --fis, --fll, --controller");
+    ExportJob& job = o->job;
+    // The files asked for, (flag, path), in the order the job returns them.
+    FlagPaths outputs;
+    for (const auto& [flag, path] : FlagPaths{{"--controller", o->controller},
+                                              {"--header", o->header},
+                                              {"--fis", o->fis},
+                                              {"--fll", o->fll}}) {
+      if (path) outputs.emplace_back(flag, path);
     }
-    if (!o->controller && (o->scenario || !o->sets.empty())) {
+    job.controller = o->controller.has_value();
+    job.header = o->header.has_value();
+    job.fis = o->fis.has_value();
+    job.fll = o->fll.has_value();
+    // Refused before the name is checked and any file is read, once something is to be exported.
+    if ((o->header || o->fis || o->fll) && !o->controller && (o->scenario || !o->sets.empty())) {
       throw InputError(
           fmt::format("{}: only with --controller", o->scenario ? "--scenario" : "--set"));
     }
-    if (o->name) {
-      o->exported.name = *o->name;
-      if (std::string p = o->exported.Check(); !p.empty()) throw InputError(p);
-    }
-    std::vector<NanOutputArg> nan_outputs;
+    ThrowIfFailed(job.Validate());
     for (const std::string& text : o->nan_output) {
-      NanOutputArg arg;
-      if (std::string p = ParseNanOutputText(text, &arg); !p.empty()) {
-        throw InputError("--nan-output: " + p);
-      }
-      nan_outputs.push_back(std::move(arg));
+      ThrowIfProblem("--nan-output: ", ParseNanOutputText(text, &job.nan_outputs.emplace_back()));
     }
-    ScheduleSet set = ParseModelSet(o->model, ReadInput("--model", o->model, kModelInput));
-    if (o->acceptance) {  // the outcome of this model's validation, checked to be this model's
-      AcceptanceSummary verdict;
-      const std::string text = ReadInput("--acceptance", *o->acceptance, kSummaryInput);
-      if (std::string p = ParseAcceptanceSummary(text, &verdict); !p.empty()) {
-        throw InputError(fmt::format("--acceptance: {}: {}", EchoPath(*o->acceptance), p));
-      }
-      if (verdict.model_hash != ModelHash(set)) {
-        throw InputError(fmt::format(
-            "--acceptance: {} is the validation of another model (its hash {}, {}'s {})",
-            EchoPath(*o->acceptance), Echo(verdict.model_hash), EchoPath(o->model),
-            ModelHash(set)));
-      }
-      // Every gain carries the same provenance (ScheduleSet::Check).
-      for (ScheduleModel& g : set.gains) {
-        g.provenance.acceptance =
-            AcceptanceHeadline(verdict, g.input_key == "payload.mass" ? "masses" : "values");
-      }
+    job.model = ParseModelSet(job.model_file, ReadInput("--model", job.model_file, kModelInput));
+    if (job.acceptance_file) {
+      job.acceptance_text = ReadInput("--acceptance", *job.acceptance_file, kSummaryInput);
     }
-    if (!o->name) o->exported.name = DefaultScheduleName(set);
-    if (std::string p = SetNanOutputs(set, nan_outputs, "--nan-output", &o->exported); !p.empty()) {
-      throw InputError(p);
-    }
-    if (o->fis) {
-      if (std::string p = FisUnsupported(set); !p.empty()) throw InputError("--fis: " + p);
-    }
-    std::string controller_text;
-    if (o->controller) {
-      std::vector<Override> overrides;
-      for (const std::string& text : o->sets) overrides.push_back(ParseSetOption(text));
-      const Scenario scenario = LoadScenario(o->scenario, overrides);
-      o->law.single_precision = o->exported.single_precision;
-      if (o->name) o->law.name = *o->name;
-      if (const ControllerExportProblem p =
-              ExportController(scenario, set, o->law, &controller_text)) {
-        // The request's fields as this command spells them.
-        const std::string flag = p.field == "rate_hz" ? "--rate: "
-                                 : p.field == "name"  ? "--name: "
-                                 : p.field == "model" ? "--model: "
-                                                      : "--scenario: ";
-        throw InputError(flag + p.message);
-      }
-      if (o->law.rate_hz < RecommendedControllerRate(scenario)) {
-        Warn(
-            fmt::format("--rate {} Hz leaves the law's fastest filter fewer than two samples per "
-                        "time constant; {:.4g} Hz or more keeps its discretisation close to the "
-                        "continuous law (docs/controller.md)",
-                        o->law.rate_hz, RecommendedControllerRate(scenario)));
-      }
-    }
-    std::vector<std::pair<std::string, std::string>> outputs;  // flag, path
-    if (o->controller) outputs.emplace_back("--controller", *o->controller);
-    if (o->header) outputs.emplace_back("--header", *o->header);
-    if (o->fis) outputs.emplace_back("--fis", *o->fis);
-    if (o->fll) outputs.emplace_back("--fll", *o->fll);
-    IoPlan plan;
-    plan.AddInput("--model", o->model);
-    if (o->acceptance) plan.AddInput("--acceptance", *o->acceptance);
-    if (o->scenario) plan.AddInput("--scenario", *o->scenario);
-    for (const auto& [flag, path] : outputs) plan.AddOutput(flag, path);
-    CheckPlan(plan);
-    for (const auto& [flag, path] : outputs) {
-      const std::string text = flag == "--controller" ? controller_text
-                               : flag == "--header"   ? ExportCppHeader(set, o->exported)
-                               : flag == "--fis"      ? ExportFis(set, o->exported)
-                                                      : ExportFll(set, o->exported);
-      WriteOutput(path, text);
-      std::cout << fmt::format("wrote {}\n", EchoPath(path));
+    if (o->controller) job.scenario = LoadScenario(o->scenario, o->sets, MonteCarloFlags{});
+    const ExportJobResult r = RunExportJob(job);
+    ThrowIfFailed(r.status);
+    for (const std::string& w : r.warnings) Warn(w);
+    CheckFilePlan({{"--model", job.model_file},
+                   {"--acceptance", job.acceptance_file},
+                   {"--scenario", o->scenario}},
+                  outputs);
+    for (std::size_t i = 0; i < outputs.size(); ++i) {
+      WriteOutput(*outputs[i].second, r.files[i].second);
+      std::cout << fmt::format("wrote {}\n", EchoPath(*outputs[i].second));
     }
     return kExitOk;
   };

@@ -21,10 +21,6 @@ using Action = std::function<int()>;
 /// is wrong>".
 ScheduleSet ParseModelSet(const std::string& path, const std::string& text);
 
-/// The pipeline's FitSchedule with its warnings on stderr and a progress bar on a terminal;
-/// InputError "<table>: ..." when the table or the fit fails.
-ScheduleSet FitScheduleOrThrow(FitScheduleRequest request);
-
 /// The fixed gain a schedule is compared with (--fixed, in the unit of the model's gain; default
 /// 200 rpm/N when the gain is follower.p_z, else required); InputError otherwise.
 double ParseFixedGain(const ScheduleModel& model, const std::optional<std::string>& text);

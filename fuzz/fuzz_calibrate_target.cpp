@@ -20,7 +20,7 @@ extern "C" int LLVMFuzzerTestOneInput(const std::uint8_t* data, std::size_t size
   const tandemtune::Scenario scenario;
   tandemtune::CalibrationTarget t;
   const std::string problem =
-      tandemtune::ParseCalibrationTarget(kind, "fuzz.csv", text, 1.0, scenario, &t);
+      tandemtune::ParseCalibrationTarget(kind, "fuzz.csv", text, 1.0, scenario, &t).message();
   if (problem.find('\n') != std::string::npos) std::abort();  // a message is one line
   if (!problem.empty()) return 0;
   if (t.Residuals() == 0) std::abort();

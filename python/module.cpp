@@ -587,16 +587,13 @@ py::dict FitFn(const std::string& table_text, const std::string& table_name,
   if (std::string p = ParseMembershipMode(membership, &request.options.membership); !p.empty()) {
     throw ValueError("membership: " + p);
   }
-  const double smoothing = smoothing_arg.value_or(request.options.smoothing);
-  if (!(smoothing >= 0) || !std::isfinite(smoothing)) {
-    throw ValueError(fmt::format("smoothing: must be >= 0 (got {})", smoothing));
-  }
+  request.options.smoothing = smoothing_arg.value_or(request.options.smoothing);
+  if (Status p = request.Validate(); !p.ok()) throw ValueError(p.message());
   if (std::string p = ParseFormSpec(form, &request.form); !p.empty()) {
     throw ValueError("form: " + p);
   }
   request.options.rules = rules.value_or(request.options.rules);
   request.options.restarts = restarts.value_or(request.options.restarts);
-  request.options.smoothing = smoothing;
   request.table_file = table_name;
   request.table_text = table_text;
   if (scenario != nullptr) {
@@ -609,9 +606,7 @@ py::dict FitFn(const std::string& table_text, const std::string& table_name,
     request.progress = c.progress;
     return FitSchedule(request);
   });
-  // The library names the fit's options as the CLI's flags do ("--rules: ..."); Python's keywords
-  // have no dashes.
-  if (!r.error.empty()) throw ValueError(r.error);
+  if (!r.status.ok()) throw ValueError(r.status.message());
   py::dict d;
   d["set"] = std::move(r.set);
   d["warnings"] = Spelled(std::move(r.warnings));
@@ -727,12 +722,12 @@ py::dict CalibrateFn(const Scenario& base, const std::vector<TargetArg>& targets
   options.starts = starts;
   options.max_iterations = max_iterations;
   options.step = step;
-  if (std::string p = options.ValidateSearch(); !p.empty()) throw ValueError(p);
+  if (Status p = options.ValidateSearch(); !p.ok()) throw ValueError(p.message());
   if (params.empty()) throw ValueError("params: give at least one KEY=LO:HI");
   for (const std::string& text : params) {
     CalibrationParam p;
-    if (std::string e = ParseCalibrationParam(text, &p); !e.empty()) {
-      throw ValueError("params " + e);
+    if (Status e = ParseCalibrationParam(text, &p); !e.ok()) {
+      throw ValueError("params " + e.message());
     }
     for (const CalibrationParam& q : options.params) {
       if (q.param == p.param) {
@@ -752,13 +747,12 @@ py::dict CalibrateFn(const Scenario& base, const std::vector<TargetArg>& targets
       throw ValueError(fmt::format(
           "targets: the kind must be sweep, table or timeseries (got '{}')", Echo(t.kind)));
     }
-    if (std::string e = CheckCalibrationWeight(t.weight); !e.empty()) {
-      throw ValueError(fmt::format("targets {}: the weight {}", t.kind, e));
+    if (Status e = CheckCalibrationWeight(t.weight); !e.ok()) {
+      throw ValueError(fmt::format("targets {}: the weight {}", t.kind, e.message()));
     }
     CalibrationTarget target;
-    if (std::string p = ParseCalibrationTarget(kind, t.file, t.text, t.weight, base, &target);
-        !p.empty()) {
-      throw ValueError(p);
+    if (Status p = ParseCalibrationTarget(kind, t.file, t.text, t.weight, base, &target); !p.ok()) {
+      throw ValueError(p.message());
     }
     options.targets.push_back(std::move(target));
   }
@@ -771,7 +765,7 @@ py::dict CalibrateFn(const Scenario& base, const std::vector<TargetArg>& targets
   const int threads = Threads(threads_arg);
   CalibrationResult r =
       RunJob(threads, progress, [&](const JobContext& c) { return Calibrate(base, options, c); });
-  if (!r.error.empty()) throw ValueError(r.error);
+  if (!r.status.ok()) throw ValueError(r.status.message());
   py::dict d;
   py::dict estimate, standard_error;
   std::vector<std::string> keys;

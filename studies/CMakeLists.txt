@@ -6,6 +6,7 @@
 tandemtune_library(studies
   SOURCES src/figures.cpp src/report.cpp src/run_folder.cpp src/benchmark.cpp src/physical_bench.cpp
           src/study.cpp src/tune_schedule.cpp src/calibrate.cpp src/controller_export.cpp src/sil.cpp
+          src/export.cpp
   PUBLIC tandemtune::engine
   PRIVATE $<BUILD_INTERFACE:tandemtune_core_internal> nlohmann_json::nlohmann_json Eigen3::Eigen
           OpenMP::OpenMP_CXX NLopt::nlopt_cxx ${CMAKE_DL_LIBS} Ceres::ceres)

@@ -6,6 +6,7 @@
 #include <gtest/gtest.h>
 #include <sys/stat.h>
 
+#include <algorithm>
 #include <cmath>
 #include <map>
 #include <random>
@@ -13,6 +14,7 @@
 
 #include "cli_fixture.hpp"
 #include "tandemtune/core/scenario_schema.hpp"
+#include "tandemtune/core/text.hpp"
 
 namespace tandemtune::testing_cli {
 namespace {
@@ -262,31 +264,83 @@ TEST_F(Calibrate, RefusesBadInputWithOneLineAndWritesNothing) {
   EXPECT_FALSE(fs::exists(dir_ / "o"));
 }
 
+// A sweep target built in memory: the metric `values` [m] at 5 kg, P_Z 100 and 150 rpm/N.
+CalibrationTarget SweepAtFiveKg(const std::string& file, std::vector<double> values) {
+  CalibrationTarget t;
+  t.kind = TargetKind::kSweep;
+  t.file = file;
+  t.gain_param = FindParameter("follower.p_z");
+  t.mass = {5.0, 5.0};
+  t.gain = {100.0, 150.0};
+  t.value = std::move(values);
+  return t;
+}
+
 // The library's own guard, behind the parsers' bounds: a cost that overflows at every start is an
 // error, never an empty result indexed.
 TEST(CalibrateLibrary, NoStartWithAFiniteCostIsAnErrorNotACrash) {
   Scenario s;
   CalibrationOptions o;
   CalibrationParam p;
-  ASSERT_EQ(ParseCalibrationParam("vehicle.rotor_time_constant=0.01:0.1:log", &p), "");
+  ASSERT_TRUE(ParseCalibrationParam("vehicle.rotor_time_constant=0.01:0.1:log", &p).ok());
   o.params.push_back(p);
-  CalibrationTarget t;
-  t.kind = TargetKind::kSweep;
-  t.file = "forged.csv";
-  t.gain_param = FindParameter("follower.p_z");
-  t.mass = {5.0, 5.0};
-  t.gain = {100.0, 150.0};
-  t.value = {1e200, 0.05};  // bypassing ParseCalibrationTarget's bound
-  o.targets.push_back(t);
+  o.targets.push_back(SweepAtFiveKg("forged.csv", {1e200, 0.05}));  // past the parser's bound
   o.starts = 2;
   o.max_iterations = 2;
   JobContext context;
   context.threads = 1;
   const CalibrationResult r = tandemtune::Calibrate(s, o, context);
-  EXPECT_EQ(r.error,
+  EXPECT_EQ(r.status.code(), Status::Code::kInvalid);
+  EXPECT_EQ(r.status.message(),
             "calibrate: no start reaches a finite cost (final costs inf, inf): the residuals "
             "overflow; every measured value and weight must be of its unit's size");
   EXPECT_TRUE(r.estimate.empty());
+}
+
+// The command's job in one call: the flag's target syntax, the options checked by field before any
+// evaluation, and a short calibration's files and terminal lines.
+TEST(CalibrateLibrary, TheJobChecksItsFieldsAndReturnsTheFolderFilesAndTheLines) {
+  TargetSpec spec;
+  ASSERT_TRUE(ParseTargetSpec("table=t.csv@2.5", &spec).ok());
+  EXPECT_EQ(spec.kind, TargetKind::kTable);
+  EXPECT_EQ(spec.file, "t.csv");
+  EXPECT_EQ(spec.weight, 2.5);
+  EXPECT_EQ(ParseTargetSpec("log=s.csv", &spec).field(), "target");
+  EXPECT_EQ(Spellings{}.Spell(ParseTargetSpec("sweep=@1", &spec).message()),
+            "target sweep: empty path");
+
+  CalibrationJob job;
+  job.context.threads = 2;
+  EXPECT_EQ(job.Validate().field(), "param");  // none given
+  CalibrationParam p;
+  ASSERT_TRUE(ParseCalibrationParam("vehicle.rotor_time_constant=0.01:0.1:log", &p).ok());
+  job.options.params = {p, p};
+  job.options.targets.push_back(SweepAtFiveKg("measured.csv", {0.05, 0.04}));
+  EXPECT_EQ(Spellings{}.Spell(job.Validate().message()),
+            "param: vehicle.rotor_time_constant is given twice");
+  job.options.params = {p};
+  job.options.starts = 0;
+  EXPECT_EQ(job.Validate().field(), "starts");
+  job.options.starts = 1;
+  job.options.max_iterations = 2;
+  job.options.profile_points = 2;
+  ASSERT_TRUE(job.Validate().ok());
+  const CalibrationJobResult r = RunCalibrationJob(job);
+  ASSERT_TRUE(r.status.ok()) << r.status.message();
+  ASSERT_EQ(r.files.size(), 3u);
+  EXPECT_EQ(r.files[0].first, "calibrated.yaml");
+  EXPECT_EQ(r.files[1].first, "residuals.csv");
+  EXPECT_EQ(r.files[1].second, ResidualsCsv(job.options, r.calibration));
+  EXPECT_EQ(r.files[2].first, "profile.csv");
+  ASSERT_GE(r.console.size(), 2u);
+  EXPECT_TRUE(r.console[0].starts_with("vehicle.rotor_time_constant ")) << r.console[0];
+  EXPECT_NE(std::find_if(r.console.begin(), r.console.end(),
+                         [](const std::string& line) {
+                           return line.starts_with("RMS sweep") &&
+                                  line.ends_with("  (measured.csv)");
+                         }),
+            r.console.end());
+  EXPECT_TRUE(r.warnings.empty());
 }
 
 // A failed run is named, and kept out of the statistics: the RMS is the ok points' misfit, not the

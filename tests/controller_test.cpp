@@ -14,8 +14,12 @@
 
 #include "cli_fixture.hpp"
 #include "tandemtune/core/scenario_yaml.hpp"
+#include "tandemtune/core/text.hpp"
+#include "tandemtune/engine/fit_schedule.hpp"
+#include "tandemtune/fit/exporters.hpp"
 #include "tandemtune/fit/model_json.hpp"
 #include "tandemtune/studies/controller_export.hpp"
+#include "tandemtune/studies/export.hpp"
 
 namespace tandemtune::testing_cli {
 namespace {
@@ -259,6 +263,51 @@ TEST_F(Controller, SilFliesTheHeaderAndWritesItsFolderOrRefusesWithOneLine) {
   };
   ExpectRefused(cases);
   EXPECT_FALSE(fs::exists(dir_ / "b"));
+}
+
+// `export` as one call: what to export and the name checked by field before the model is looked
+// at; the files asked for, in their order, named by the schedule; the acceptance summary and a rate
+// the law refuses named by their fields.
+TEST(ExportJob, ChecksItsFieldsAndReturnsTheFilesAskedForInOrder) {
+  const Scenario scenario;
+  FitScheduleRequest fit;
+  fit.table_file = "t.csv";
+  fit.table_text = "mass_kg,pz_opt_rpm_per_N\n1,170\n2,150\n3,135\n4,125\n";
+  fit.scenario = &scenario;
+  ASSERT_TRUE(ParseFormSpec("poly:1", &fit.form).empty());
+  FitScheduleResult fitted = FitSchedule(fit);
+  ASSERT_TRUE(fitted.status.ok()) << fitted.status.message();
+
+  ExportJob job;
+  job.model = fitted.set;
+  job.model_file = "m.json";
+  EXPECT_EQ(Spellings{}.Spell(job.Validate().message()),
+            "export: give at least one of header, fis, fll, controller");
+  job.fll = job.header = job.controller = true;
+  job.name = "2x";
+  EXPECT_EQ(job.Validate().field(), "name");
+  job.name.reset();
+  const ExportJobResult r = RunExportJob(job);
+  ASSERT_TRUE(r.status.ok()) << r.status.message();
+  ASSERT_EQ(r.files.size(), 3u);
+  EXPECT_EQ(r.files[0].first, "controller");
+  EXPECT_EQ(r.files[1].first, "header");
+  EXPECT_EQ(r.files[2].first, "fll");
+  ExportOptions options;
+  options.name = "pz_schedule";
+  EXPECT_EQ(r.files[1].second, ExportCppHeader(fitted.set, options));
+  EXPECT_TRUE(r.warnings.empty());
+
+  job.rate_hz = 10.0;
+  EXPECT_EQ(RunExportJob(job).status.field(), "rate_hz");
+  job.rate_hz = 60.0;  // allowed, but slower than two samples per time constant: a warning
+  const ExportJobResult slow = RunExportJob(job);
+  ASSERT_TRUE(slow.status.ok());
+  ASSERT_EQ(slow.warnings.size(), 1u);
+  EXPECT_TRUE(Spellings{}.Spell(slow.warnings[0]).starts_with("rate_hz 60 Hz leaves"));
+  job.acceptance_file = "v.json";
+  job.acceptance_text = "{}";
+  EXPECT_EQ(RunExportJob(job).status.field(), "acceptance");
 }
 
 }  // namespace

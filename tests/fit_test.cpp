@@ -9,6 +9,7 @@
 
 #include "tandemtune/core/text.hpp"
 #include "tandemtune/engine/csv_tables.hpp"
+#include "tandemtune/engine/fit_schedule.hpp"
 #include "tandemtune/fit/form_fit.hpp"
 #include "tandemtune/fit/model_json.hpp"
 #include "tandemtune/fit/ts_fit.hpp"
@@ -100,6 +101,29 @@ TEST(ScheduleModel, CheckRefusesMalformedModels) {
   m = PublishedModel();
   m.rules[5].slope = NAN;
   EXPECT_EQ(m.Check(), "rule 6 (VBG): a parameter is not a finite number");
+}
+
+// The fit as `fit` runs it: the smoothing weight checked by field before the table is read, a
+// table's problem naming the table, the schedule per gain.
+TEST(FitSchedule, ChecksTheRequestByFieldAndNamesTheTable) {
+  FitScheduleRequest request;
+  request.table_file = "t.csv";
+  request.table_text = "mass_kg,pz_opt_rpm_per_N\n0,210\n1,170\n";
+  request.options.smoothing = -1.0;
+  EXPECT_EQ(request.Validate().field(), "smoothing");
+  EXPECT_EQ(Spellings{}.Spell(FitSchedule(request).status.message()),
+            "smoothing: must be >= 0 (got -1)");
+  request.options.smoothing = 0.0;
+  EXPECT_TRUE(request.Validate().ok());
+  const FitScheduleResult r = FitSchedule(request);
+  EXPECT_EQ(r.status.code(), Status::Code::kInvalid);
+  EXPECT_EQ(r.status.message(), "t.csv: needs at least 3 usable rows (has 2)");
+  request.table_text += "2,150\n3,140\n";
+  request.options.rules = 2;
+  const FitScheduleResult ok = FitSchedule(request);
+  ASSERT_TRUE(ok.status.ok()) << ok.status.message();
+  ASSERT_EQ(ok.set.gains.size(), 1u);
+  EXPECT_EQ(ok.set.gains[0].output_key, "follower.p_z");
 }
 
 TEST(TsFit, BeatsTheArticlesAnfisOnTable2) {

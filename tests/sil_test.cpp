@@ -68,7 +68,7 @@ class Sil : public ::testing::Test {
     const std::string header = (dir_ / fmt::format("c_{}_{}.hpp", rate, single)).string();
     std::ofstream(header) << text;
     std::unique_ptr<CompiledController> c;
-    EXPECT_EQ(CompiledController::Compile(header, "c++", dir_.string(), &c), "");
+    EXPECT_EQ(CompiledController::Compile(header, "c++", dir_.string(), &c).message(), "");
     return c;
   }
 
@@ -80,7 +80,7 @@ class Sil : public ::testing::Test {
     r.threads = 2;
     r.series = false;
     SilResult result;
-    EXPECT_EQ(RunSil(r, &result), "");
+    EXPECT_EQ(RunSil(r, &result).message(), "");
     return result;
   }
 
@@ -405,16 +405,19 @@ TEST_F(Sil, AHeaderThatDoesNotCompileIsRefusedWithTheCompilersFirstErrorLine) {
   std::ofstream(bad) << "struct follower_controller_inputs {\n  double force_N[3];\n};\n"
                         "int broken = ;\n";
   std::unique_ptr<CompiledController> c;
-  const std::string p = CompiledController::Compile(bad.string(), "c++", dir_.string(), &c);
+  const std::string p =
+      CompiledController::Compile(bad.string(), "c++", dir_.string(), &c).message();
   EXPECT_TRUE(p.starts_with("does not compile (c++ exited with 1): ")) << p;
   EXPECT_NE(p.find("bad.hpp:4:"), std::string::npos) << p;
   EXPECT_NE(p.find("error"), std::string::npos) << p;
   EXPECT_EQ(p.find('\n'), std::string::npos);
   EXPECT_FALSE(c);
-  EXPECT_EQ(CompiledController::Compile(bad.string(), "no-such-compiler-here", dir_.string(), &c),
+  EXPECT_EQ(CompiledController::Compile(bad.string(), "no-such-compiler-here", dir_.string(), &c)
+                .message(),
             "cannot run the compiler no-such-compiler-here: No such file or directory");
   std::ofstream(dir_ / "plain.hpp") << "int x;\n";
-  EXPECT_EQ(CompiledController::Compile((dir_ / "plain.hpp").string(), "c++", dir_.string(), &c),
+  EXPECT_EQ(CompiledController::Compile((dir_ / "plain.hpp").string(), "c++", dir_.string(), &c)
+                .message(),
             "is not a controller header written by " + Field("controller_export") +
                 " (no <name>_inputs struct)");
   // A header of another law than the scenario's.
@@ -426,8 +429,62 @@ TEST_F(Sil, AHeaderThatDoesNotCompileIsRefusedWithTheCompilersFirstErrorLine) {
   r.masses = {1.0};
   r.controller = far.get();
   SilResult result;
-  EXPECT_EQ(Spellings{}.Spell(RunSil(r, &result)),
+  EXPECT_EQ(Spellings{}.Spell(RunSil(r, &result).message()),
             "controller: the header implements follower.law far_end, the scenario's is force");
+}
+
+// The command's job in one call: a request checked field by field, a header flown into the
+// folder's files and the terminal's table, a rate study refused by the law's minimum rate before
+// anything is compiled.
+TEST_F(Sil, TheJobChecksItsFieldsAndFliesAHeaderIntoTheFolderFilesAndTheTable) {
+  const Scenario paper;
+  SilJob job;
+  job.masses = {1.0};
+  EXPECT_EQ(Spellings{}.Spell(job.Validate().message()),
+            "sil: give one of controller FILE or rates LIST");
+  job.rates = {250.0};
+  EXPECT_EQ(job.Validate().field(), "rates");
+  job.model = Schedule(paper, 200.0, 120.0);
+  job.max_step = 0.0;
+  EXPECT_EQ(job.Validate().field(), "max_step");
+  EXPECT_EQ(Spellings{}.Spell(job.Validate().message()), "max_step: must be in (0, 0.1] s (got 0)");
+  job.max_step = 1e-3;
+  job.rates = {10.0};  // below the law's minimum: refused by the export, nothing compiled
+  const SilJobResult slow = RunSilJob(job);
+  EXPECT_EQ(slow.status.code(), Status::Code::kInvalid);
+  EXPECT_EQ(slow.status.field(), "rates");
+  EXPECT_TRUE(slow.files.empty());
+  std::vector<double> rates;
+  EXPECT_TRUE(ParseRateList("250,500", &rates).ok());
+  EXPECT_EQ(rates, (std::vector<double>{250.0, 500.0}));
+  EXPECT_EQ(ParseRateList("250,-1", &rates).field(), "rates");
+
+  std::string text;
+  ASSERT_FALSE(ExportController(paper, Schedule(paper, 200.0, 120.0), {}, &text));
+  const std::string header = (dir_ / "c.hpp").string();
+  std::ofstream(header) << text;
+  job.rates.clear();
+  job.controller = header;
+  job.compiler = "c++";
+  job.context.threads = 2;
+  const SilJobResult r = RunSilJob(job);
+  ASSERT_TRUE(r.status.ok()) << r.status.message();
+  ASSERT_TRUE(r.sil.has_value());
+  ASSERT_EQ(r.sil->rows.size(), 1u);
+  EXPECT_TRUE(r.code_ok);
+  ASSERT_EQ(r.files.size(), 2u);
+  EXPECT_EQ(r.files[0].first, "sil.csv");
+  EXPECT_EQ(r.files[0].second, SilCsv(*r.sil));
+  EXPECT_EQ(r.files[1].first, "sil_series.csv");
+  ASSERT_EQ(r.console.size(), 2u);  // the heading and the one mass
+  EXPECT_EQ(r.console[0], "mass [kg]  continuous [mm]       code [mm]   diff [mm]");
+  EXPECT_TRUE(r.console[1].starts_with("        1  ")) << r.console[1];
+  EXPECT_EQ(r.info.header, header);
+  EXPECT_NE(r.info.command.find("-std=c++17"), std::string::npos) << r.info.command;
+  EXPECT_EQ(r.info.rate_hz, 250.0);
+  const std::string report = r.Report(DrawnFigures{{}, "", "no matplotlib"});
+  EXPECT_TRUE(report.starts_with("# Software in the loop\n")) << report;
+  EXPECT_TRUE(report.ends_with("No figures were drawn: no matplotlib\n")) << report;
 }
 
 }  // namespace

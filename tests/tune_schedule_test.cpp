@@ -12,6 +12,7 @@
 #include <nlohmann/json.hpp>
 
 #include "cli_fixture.hpp"
+#include "tandemtune/core/text.hpp"
 #include "tandemtune/fit/form_fit.hpp"
 
 namespace tandemtune::testing_cli {
@@ -43,7 +44,7 @@ TEST(DirectTune, IsNeverWorseThanItsStartAndReportsTheObjectiveItsScheduleGives)
   options.threads = 2;
   for (const ScheduleModel& start : {Lut({140.0, 110.0, 80.0}), Lut({197.0, 140.0, 114.0})}) {
     const DirectTuneResult r = TuneScheduleDirect(design, start, options);
-    ASSERT_FALSE(r.stopped);
+    ASSERT_TRUE(r.status.ok());
     EXPECT_TRUE(std::isfinite(r.start));
     EXPECT_LE(r.best, r.start);
     EXPECT_LE(r.evals, options.max_evals);
@@ -124,6 +125,63 @@ TEST(RecommendForm, TakesTheWorstRatioThenFewerParametersInsideTheLimit) {
   r = RecommendForm(rows, 0.1, MetricKind::kPeakAbs);
   EXPECT_EQ(r.row, rows.size());
   EXPECT_EQ(r.why, "no form has a finite objective at every held-out mass");
+}
+
+// The command's job in one call, on a table of four masses: the request checked by field before
+// any run, then per form its two-stage and direct rows, the form to fly, the folder's files and the
+// lines said on the way.
+TEST(TuneScheduleJob, ChecksItsFieldsThenComparesTheFormsAndRecommendsOne) {
+  TuneScheduleJob job;
+  job.table_file = "t.csv";
+  job.table_text = "mass_kg,pz_opt_rpm_per_N\n1,170\n2,150\n3,135\n4,125\n";
+  job.max_evals = 0;
+  Status s = job.Validate();
+  EXPECT_EQ(s.code(), Status::Code::kInvalid);
+  EXPECT_EQ(s.field(), "max_evals");
+  EXPECT_EQ(Spellings{}.Spell(s.message()), "max_evals: must be >= 1 (got 0)");
+  job.max_evals = 5;
+  EXPECT_EQ(ParseFormList("ts,poly:1,ts", &job.forms).field(), "forms");
+  ASSERT_TRUE(ParseFormList("poly:1", &job.forms).ok());
+  job.validate_masses = std::vector<double>{};
+  EXPECT_EQ(job.Validate().field(), "validate_masses");
+  job.validate_masses.reset();  // midway between the table's masses: 1.5, 2.5, 3.5
+  job.gains = "60";
+  EXPECT_EQ(Spellings{}.Spell(job.Validate().message()), "gains: needs at least two gains");
+  job.gains = "60:30:210";
+  ASSERT_TRUE(job.Validate().ok());
+  EXPECT_EQ(TuneScheduleFiles(job.forms),
+            (std::vector<std::string>{"comparison.csv", "report.md", "validation.csv", "plot.json",
+                                      "recommended.json", "recommended.hpp",
+                                      "poly1.two_stage.json", "poly1.direct.json"}));
+
+  job.context.threads = 2;
+  std::vector<std::string> said;
+  job.on_progress = [&said](const std::string& line) { said.push_back(line); };
+  const TuneScheduleJobResult r = RunTuneScheduleJob(job);
+  ASSERT_TRUE(r.status.ok()) << r.status.message();
+  ASSERT_EQ(r.rows.size(), 2u);
+  EXPECT_EQ(r.rows[0].form, "poly:1");
+  EXPECT_EQ(r.rows[0].stage, "two-stage");
+  EXPECT_EQ(r.rows[1].stage, "direct");
+  EXPECT_LE(r.rows[1].design_sum, r.rows[0].design_sum);
+  EXPECT_LE(r.rows[1].evals, 5);
+  EXPECT_EQ(r.rows[0].validation.size(), 3u);
+  ASSERT_LT(r.recommendation.row, r.rows.size());
+  ASSERT_EQ(said.size(), 2u);
+  EXPECT_EQ(said[0], "per-mass optimum at 3 held-out masses");
+  EXPECT_TRUE(said[1].starts_with("poly:1: summed objective ")) << said[1];
+  std::vector<std::string> names;
+  for (const auto& [name, text] : r.files) names.push_back(name);
+  EXPECT_EQ(names, (std::vector<std::string>{"poly1.two_stage.json", "poly1.direct.json",
+                                             "recommended.json", "recommended.hpp",
+                                             "comparison.csv", "validation.csv", "plot.json"}));
+  EXPECT_EQ(r.files[4].second, ComparisonCsv(r.rows));
+  const std::string report = r.Report("");
+  EXPECT_TRUE(report.starts_with("# Schedule forms: two-stage against end-to-end\n")) << report;
+  EXPECT_NE(report.find("the embedded scenario"), std::string::npos);
+  EXPECT_NE(report.find("\n## What to fly\n\nFly poly:1 ("), std::string::npos) << report;
+  EXPECT_TRUE(r.Report("no matplotlib").ends_with("\nNo figures were drawn: no matplotlib\n"));
+  EXPECT_EQ(r.Summary(""), "\n" + r.markdown + r.what_to_fly.substr(1));
 }
 
 // The command: every form's two-stage and direct schedule, the direct one never worse on the

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 
 #include <algorithm>
+#include <cmath>
 
 #include "tandemtune/core/internal/hash.hpp"
 #include "tandemtune/core/scenario_yaml.hpp"
@@ -12,12 +13,21 @@
 
 namespace tandemtune {
 
+Status FitScheduleRequest::Validate() const {
+  if (!(options.smoothing >= 0) || !std::isfinite(options.smoothing)) {
+    return Status::InvalidField("smoothing",
+                                fmt::format("must be >= 0 (got {})", options.smoothing));
+  }
+  return {};
+}
+
 FitScheduleResult FitSchedule(FitScheduleRequest request) {
   FitScheduleResult result;
+  if (result.status = request.Validate(); !result.status.ok()) return result;
   const std::string name = Echo(request.table_file);
   AdaptationTable table;
   if (std::string p = ParseAdaptationTable(request.table_text, &table); !p.empty()) {
-    result.error = fmt::format("{}: {}", name, p);
+    result.status = Status::Invalid(fmt::format("{}: {}", name, p));
     return result;
   }
   for (const std::string& w : table.warnings) result.warnings.push_back(name + ": " + w);
@@ -25,14 +35,14 @@ FitScheduleResult FitSchedule(FitScheduleRequest request) {
   if (!request.keep_at_bound && !table.by.empty() && table.at_bound.size() == table.by.size() &&
       std::all_of(table.at_bound.begin(), table.at_bound.end(), [](bool b) { return b; })) {
     const auto [lo, hi] = std::minmax_element(table.gains.begin(), table.gains.end());
-    result.error = fmt::format(
+    result.status = Status::Invalid(fmt::format(
         "{}: every row is at_bound: each optimum lies at or beyond an end of the gain range ({} "
         "{}), so the table holds bounds, not optima; widen the gain grid past that end, or fit the "
         "bounds with {}",
         name,
         *lo == *hi ? fmt::format("all {} at {}", table.by.size(), *lo)
                    : fmt::format("from {} to {}", *lo, *hi),
-        table.output->unit, Field("keep_at_bound"));
+        table.output->unit, Field("keep_at_bound")));
     return result;
   }
   if (std::string w = HandleAtBoundRows(&table, request.keep_at_bound); !w.empty()) {
@@ -40,7 +50,7 @@ FitScheduleResult FitSchedule(FitScheduleRequest request) {
   }
   if (std::string p = request.options.Validate(table.by.size());
       !p.empty() && request.form.form == ScheduleForm::kTs) {
-    result.error = p;
+    result.status = Status::Invalid(p);
     return result;
   }
   TsProvenance& provenance = request.options.provenance;
@@ -69,19 +79,19 @@ FitScheduleResult FitSchedule(FitScheduleRequest request) {
   if (form.form == ScheduleForm::kAnalytic) {
     if (table.input->key != "payload.mass" || outputs.size() != 1 ||
         outputs[0]->key != "follower.p_z") {
-      result.error = fmt::format(
+      result.status = Status::Invalid(fmt::format(
           "{} analytic: the law is one of follower.p_z over payload.mass; {} schedules {} "
           "over {}",
           Field("form"), name,
           outputs.size() == 1 ? outputs[0]->key : fmt::format("{} gains", outputs.size()),
-          table.input->key);
+          table.input->key));
       return result;
     }
     if (request.scenario == nullptr) {
-      result.error = fmt::format(
+      result.status = Status::Invalid(fmt::format(
           "{} analytic: needs the scenario the table was tuned for ({} or {}): the law takes its "
           "kF, g and vehicle mass",
-          Field("form"), Field("scenario"), Field("set"));
+          Field("form"), Field("scenario"), Field("set")));
       return result;
     }
     law.thrust_constant = request.scenario->vehicle.thrust_constant;
@@ -116,9 +126,9 @@ FitScheduleResult FitSchedule(FitScheduleRequest request) {
       problem = FitLinearForm(table.by, *columns[k], form, law, &m);
     }
     if (!problem.empty()) {
-      result.error = outputs.size() == 1
-                         ? fmt::format("{}: {}", name, problem)
-                         : fmt::format("{}: {}: {}", name, outputs[k]->key, problem);
+      result.status = Status::Invalid(
+          outputs.size() == 1 ? fmt::format("{}: {}", name, problem)
+                              : fmt::format("{}: {}: {}", name, outputs[k]->key, problem));
       return result;
     }
     m.input_key = table.input->key;

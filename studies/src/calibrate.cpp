@@ -7,8 +7,10 @@
 #include <algorithm>
 #include <charconv>
 #include <cmath>
+#include <cstdlib>
 #include <limits>
 
+#include "tandemtune/core/scenario_yaml.hpp"
 #include "tandemtune/core/simulator.hpp"
 #include "tandemtune/core/text.hpp"
 #include "tandemtune/core/uncertainty.hpp"
@@ -316,7 +318,9 @@ std::size_t CalibrationTarget::Residuals() const {
   return kind == TargetKind::kTimeSeries ? t.size() * signals.size() : value.size();
 }
 
-std::string ParseCalibrationParam(std::string_view text, CalibrationParam* out) {
+namespace {
+
+std::string ParseParamText(std::string_view text, CalibrationParam* out) {
   const std::size_t eq = text.find('=');
   if (eq == std::string_view::npos) {
     return fmt::format("expected KEY=LO:HI or KEY=LO:HI:log (got '{}')", Echo(text));
@@ -359,12 +363,11 @@ std::string ParseCalibrationParam(std::string_view text, CalibrationParam* out) 
   return {};
 }
 
-std::string ParseCalibrationTarget(TargetKind kind, const std::string& file, std::string_view text,
-                                   double weight, const Scenario& scenario,
-                                   CalibrationTarget* out) {
+std::string ParseTargetText(TargetKind kind, const std::string& file, std::string_view text,
+                            double weight, const Scenario& scenario, CalibrationTarget* out) {
   const std::string name = EchoPath(file);
-  if (std::string e = CheckCalibrationWeight(weight); !e.empty()) {
-    return fmt::format("{}: the weight {}", name, e);
+  if (Status e = CheckCalibrationWeight(weight); !e.ok()) {
+    return fmt::format("{}: the weight {}", name, e.message());
   }
   CalibrationTarget t;
   t.kind = kind;
@@ -492,54 +495,117 @@ std::string ParseCalibrationTarget(TargetKind kind, const std::string& file, std
   return {};
 }
 
-std::string CheckCalibrationWeight(double weight) {
+}  // namespace
+
+Status ParseCalibrationParam(std::string_view text, CalibrationParam* out) {
+  const std::string p = ParseParamText(text, out);
+  return p.empty() ? Status() : Status::Invalid(p);
+}
+
+Status ParseCalibrationTarget(TargetKind kind, const std::string& file, std::string_view text,
+                              double weight, const Scenario& scenario, CalibrationTarget* out) {
+  const std::string p = ParseTargetText(kind, file, text, weight, scenario, out);
+  return p.empty() ? Status() : Status::Invalid(p);
+}
+
+Status CheckCalibrationWeight(double weight) {
   if (!(weight >= kMinTargetWeight && weight <= kMaxTargetWeight)) {
-    return fmt::format("must be a number in [{:g}, {:g}] (got {})", kMinTargetWeight,
-                       kMaxTargetWeight, weight);
+    return Status::Invalid(fmt::format("must be a number in [{:g}, {:g}] (got {})",
+                                       kMinTargetWeight, kMaxTargetWeight, weight));
   }
   return {};
 }
 
-std::string CalibrationOptions::ValidateSearch() const {
-  if (starts < 1 || starts > 64) {
-    return fmt::format("{}: must be 1 to 64 (got {})", Field("starts"), starts);
+Status ParseTargetSpec(std::string_view text, TargetSpec* out) {
+  const std::size_t eq = text.find('=');
+  const std::string kind(text.substr(0, eq));
+  if (kind == "sweep") {
+    out->kind = TargetKind::kSweep;
+  } else if (kind == "table") {
+    out->kind = TargetKind::kTable;
+  } else if (kind == "timeseries") {
+    out->kind = TargetKind::kTimeSeries;
+  } else {
+    return Status::InvalidField(
+        "target", fmt::format("expected sweep=FILE, table=FILE or timeseries=FILE[@WEIGHT] (got "
+                              "'{}')",
+                              Echo(text)));
   }
-  if (max_iterations < 1) {
-    return fmt::format("{}: must be >= 1 (got {})", Field("max_iterations"), max_iterations);
+  const std::string target = Field("target") + " " + kind;
+  std::string file(eq == std::string_view::npos ? "" : text.substr(eq + 1));
+  out->weight = 1.0;
+  if (const std::size_t at = file.rfind('@'); at != std::string::npos) {
+    const std::string w = file.substr(at + 1);
+    char* end = nullptr;
+    out->weight = std::strtod(w.c_str(), &end);
+    if (w.empty() || *end != '\0') {
+      return Status::Invalid(
+          fmt::format("{}: the weight must be a number (got '{}')", target, Echo(w)));
+    }
+    if (Status e = CheckCalibrationWeight(out->weight); !e.ok()) {
+      return Status::Invalid(fmt::format("{}: the weight {}", target, e.message()));
+    }
+    file = file.substr(0, at);
   }
-  if (!(step > 0 && step < 0.1)) {
-    return fmt::format("{}: must lie in (0, 0.1) (got {})", Field("step"), step);
-  }
-  return "";
+  if (file.empty()) return Status::Invalid(target + ": empty path");
+  out->file = std::move(file);
+  return {};
 }
 
-CalibrationResult Calibrate(const Scenario& base, const CalibrationOptions& options,
-                            const JobContext& context) {
-  CalibrationResult result;
-  const std::size_t p = options.params.size();
-  std::size_t m = 0;
-  for (const CalibrationTarget& t : options.targets) m += t.Residuals();
-  if (p == 0 || m == 0) {
-    result.error = Field(p == 0 ? "param" : "target") + ": give at least one";
-    return result;
+Status CalibrationOptions::ValidateSearch() const {
+  if (starts < 1 || starts > 64) {
+    return Status::InvalidField("starts", fmt::format("must be 1 to 64 (got {})", starts));
   }
-  Evaluator evaluate{&base, &options, &context};
-  for (const CalibrationTarget& t : options.targets) {
-    if (std::string e = CheckCalibrationWeight(t.weight); !e.empty()) {
-      result.error = fmt::format("{}: the weight {}", EchoPath(t.file), e);
-      return result;
+  if (max_iterations < 1) {
+    return Status::InvalidField("max_iterations",
+                                fmt::format("must be >= 1 (got {})", max_iterations));
+  }
+  if (!(step > 0 && step < 0.1)) {
+    return Status::InvalidField("step", fmt::format("must lie in (0, 0.1) (got {})", step));
+  }
+  return {};
+}
+
+Status CalibrationOptions::Validate() const {
+  if (Status s = ValidateSearch(); !s.ok()) return s;
+  std::size_t m = 0;
+  for (const CalibrationTarget& t : targets) m += t.Residuals();
+  if (params.empty() || m == 0) {
+    return Status::InvalidField(params.empty() ? "param" : "target", "give at least one");
+  }
+  for (std::size_t j = 0; j < params.size(); ++j) {
+    for (std::size_t i = 0; i < j; ++i) {
+      if (params[i].param == params[j].param) {
+        return Status::InvalidField("param",
+                                    fmt::format("{} is given twice", params[j].param->key));
+      }
+    }
+  }
+  for (const CalibrationTarget& t : targets) {
+    if (Status e = CheckCalibrationWeight(t.weight); !e.ok()) {
+      return Status::Invalid(fmt::format("{}: the weight {}", EchoPath(t.file), e.message()));
     }
     // A table target's nested grid is refused before any evaluation, not by every one of them.
     if (t.kind == TargetKind::kTable) {
       SweepGrid grid;
       if (std::string e = MakeTableGrid(*FindParameter("payload.mass"), t.mass, *t.gain_param,
-                                        options.table_gains, &grid, Field("table_gains"));
+                                        table_gains, &grid, Field("table_gains"));
           !e.empty()) {
-        result.error = e;
-        return result;
+        return Status::Invalid(e);
       }
     }
   }
+  return {};
+}
+
+CalibrationResult Calibrate(const Scenario& base, const CalibrationOptions& options,
+                            const JobContext& context) {
+  CalibrationResult result;
+  if (result.status = options.Validate(); !result.status.ok()) return result;
+  const std::size_t p = options.params.size();
+  std::size_t m = 0;
+  for (const CalibrationTarget& t : options.targets) m += t.Residuals();
+  Evaluator evaluate{&base, &options, &context};
   evaluate.max_weight = 0.0;
   for (const CalibrationTarget& t : options.targets)
     evaluate.max_weight = std::max(evaluate.max_weight, t.weight);
@@ -582,7 +648,7 @@ CalibrationResult Calibrate(const Scenario& base, const CalibrationOptions& opti
     ceres::Solver::Summary summary;
     ceres::Solve(solver, &problem, &summary);
     if (evaluate.stopped) {
-      result.interrupted = true;
+      result.status = Status::Interrupted();
       if (context.progress != nullptr) context.progress->End();
       return result;
     }
@@ -605,10 +671,10 @@ CalibrationResult Calibrate(const Scenario& base, const CalibrationOptions& opti
   }
   if (context.progress != nullptr) context.progress->End();
   if (!std::isfinite(best)) {
-    result.error = fmt::format(
+    result.status = Status::Invalid(fmt::format(
         "calibrate: no start reaches a finite cost (final costs {}): the residuals overflow; "
         "every measured value and weight must be of its unit's size",
-        fmt::join(result.start_costs, ", "));
+        fmt::join(result.start_costs, ", ")));
     return result;
   }
   // At the estimate: the residuals, the Jacobian, its SVD and the covariance.
@@ -659,7 +725,7 @@ CalibrationResult Calibrate(const Scenario& base, const CalibrationOptions& opti
   }
   std::vector<double> jac(m * p);
   if (!CalibrationCost::CentralDifferences(evaluate, best_z, m, options.step, jac.data())) {
-    result.interrupted = true;
+    result.status = Status::Interrupted();
     return result;
   }
   Eigen::MatrixXd j_rel(m, p);  // ∂r/∂ln x (∂r/∂x where x = 0)
@@ -771,7 +837,7 @@ CalibrationResult Calibrate(const Scenario& base, const CalibrationOptions& opti
       xs.push_back(ToValue(options.params[j], z[j]));
       costs.push_back(HalfSquares(evaluate(z)));
       if (evaluate.stopped) {
-        result.interrupted = true;
+        result.status = Status::Interrupted();
         return result;
       }
     }
@@ -914,6 +980,37 @@ std::string CalibrationReport(const Scenario& base, const CalibrationOptions& op
   if (!figures_problem.empty())
     out += fmt::format("\nNo figures were drawn: {}.\n", figures_problem);
   for (const std::string& f : figures) out += fmt::format("\n![{}]({})\n", f, f);
+  return out;
+}
+
+CalibrationJobResult RunCalibrationJob(const CalibrationJob& job) {
+  CalibrationJobResult out;
+  out.calibration = Calibrate(job.scenario, job.options, job.context);
+  const CalibrationResult& r = out.calibration;
+  if (out.status = r.status; !out.status.ok()) return out;
+  const CalibrationOptions& options = job.options;
+  out.files = {{"calibrated.yaml", ScenarioToYaml(r.calibrated)},
+               {"residuals.csv", ResidualsCsv(options, r)},
+               {"profile.csv", ProfileCsv(options, r)}};
+  for (std::size_t j = 0; j < options.params.size(); ++j) {
+    out.console.push_back(
+        fmt::format("{:<32} {:.6g} {} {}", options.params[j].param->key, r.estimate[j],
+                    std::isnan(r.standard_error[j]) ? std::string("(no standard error)")
+                                                    : fmt::format("± {:.3g}", r.standard_error[j]),
+                    options.params[j].param->unit));
+  }
+  if (!r.uncertainty.empty()) out.console.push_back(r.uncertainty);
+  for (std::size_t k = 0; k < options.targets.size(); ++k) {
+    out.console.push_back(fmt::format("RMS {:<10} {:.6g}  ({})", ToString(options.targets[k].kind),
+                                      r.per_target_rms[k], EchoPath(options.targets[k].file)));
+  }
+  out.console.insert(out.console.end(), r.identifiability.begin(), r.identifiability.end());
+  if (!r.failures.empty()) {
+    out.warnings.push_back(fmt::format(
+        "{} evaluation{} at the estimate failed (the first: {}); left out of the statistics, "
+        "listed in report.md",
+        r.failures.size(), r.failures.size() == 1 ? "" : "s", r.failures.front().why));
+  }
   return out;
 }
 

@@ -271,8 +271,8 @@ RunFolderSummary RunFolder(const RunFolderOptions& o, const std::string& dir,
   request.keep_at_bound = o.keep_at_bound;
   FitScheduleResult fitted = FitSchedule(std::move(request));
   warn(fitted.warnings);
-  if (!fitted.error.empty()) {
-    r.error = fitted.error;
+  if (!fitted.status.ok()) {
+    r.error = fitted.status.message();
     return r;
   }
   r.set = std::move(fitted.set);

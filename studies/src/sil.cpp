@@ -10,6 +10,7 @@
 #include <atomic>
 #include <climits>
 #include <cmath>
+#include <cstdlib>
 #include <cstring>
 #include <filesystem>
 #include <limits>
@@ -17,11 +18,14 @@
 
 #include "tandemtune/core/composition.hpp"
 #include "tandemtune/core/scenario_schema.hpp"
+#include "tandemtune/core/scenario_yaml.hpp"
 #include "tandemtune/core/text.hpp"
 #include "tandemtune/core/uncertainty.hpp"
+#include "tandemtune/engine/csv_tables.hpp"
 #include "tandemtune/engine/file_io.hpp"
 #include "tandemtune/engine/fit_schedule.hpp"
 #include "tandemtune/optimize/sweep.hpp"
+#include "tandemtune/studies/controller_export.hpp"
 #include "tandemtune/studies/report.hpp"
 
 extern char** environ;
@@ -242,17 +246,20 @@ CompiledController::~CompiledController() {
   if (handle_ != nullptr) dlclose(handle_);
 }
 
-std::string CompiledController::Compile(const std::string& header, const std::string& compiler,
-                                        const std::string& build_dir,
-                                        std::unique_ptr<CompiledController>* out) {
+Status CompiledController::Compile(const std::string& header, const std::string& compiler,
+                                   const std::string& build_dir,
+                                   std::unique_ptr<CompiledController>* out) {
+  // One line, as long as a compiler's error line may make it.
+  const auto refused = [](std::string_view why) { return Status::Invalid(OneLine(why, 400)); };
   std::string text;
   if (std::string p = ReadFileBounded(header, 8u << 20, "a controller header", &text); !p.empty()) {
-    return p;
+    return refused(p);
   }
   std::smatch match;
   if (!std::regex_search(text, match, std::regex(R"(struct ([A-Za-z_][A-Za-z0-9_]*)_inputs \{)"))) {
-    return fmt::format("is not a controller header written by {} (no <name>_inputs struct)",
-                       Field("controller_export"));
+    return Status::Invalid(
+        fmt::format("is not a controller header written by {} (no <name>_inputs struct)",
+                    Field("controller_export")));
   }
   const std::string name = match[1];
   char resolved[PATH_MAX];
@@ -265,7 +272,9 @@ std::string CompiledController::Compile(const std::string& header, const std::st
   const std::string source = build_dir + "/" + stem + ".cpp";
   const std::string library = build_dir + "/" + stem + ".so";
   const std::string log = build_dir + "/" + stem + ".log";
-  if (std::string p = WriteFileAtomic(source, WrapperSource(absolute, name)); !p.empty()) return p;
+  if (std::string p = WriteFileAtomic(source, WrapperSource(absolute, name)); !p.empty()) {
+    return refused(p);
+  }
   // Run in the build folder: the command line names its files as they are there.
   const std::string program = compiler.find('/') == std::string::npos
                                   ? compiler
@@ -277,17 +286,18 @@ std::string CompiledController::Compile(const std::string& header, const std::st
   int error = 0;
   const int status = RunProgram(argv, build_dir, stem + ".log", &error);
   if (status < 0) {
-    return fmt::format("cannot run the compiler {}: {}", compiler, std::strerror(error));
+    return refused(fmt::format("cannot run the compiler {}: {}", compiler, std::strerror(error)));
   }
   if (status != 0) {
     std::string output;
     (void)ReadFileBounded(log, 1u << 20, "a compiler log", &output);
-    return fmt::format("does not compile ({} exited with {}): {}", compiler, status,
-                       FirstErrorLine(output));
+    return refused(fmt::format("does not compile ({} exited with {}): {}", compiler, status,
+                               FirstErrorLine(output)));
   }
   std::unique_ptr<CompiledController> c(new CompiledController);
   c->handle_ = dlopen(library.c_str(), RTLD_NOW | RTLD_LOCAL);
-  if (c->handle_ == nullptr) return fmt::format("cannot load the compiled code: {}", dlerror());
+  if (c->handle_ == nullptr)
+    return refused(fmt::format("cannot load the compiled code: {}", dlerror()));
   c->api_ = std::make_unique<Api>();
   const auto find = [&](auto& fn, const char* symbol) {
     fn = reinterpret_cast<std::remove_reference_t<decltype(fn)>>(dlsym(c->handle_, symbol));
@@ -299,7 +309,7 @@ std::string CompiledController::Compile(const std::string& header, const std::st
       !find(api.law, "tt_sil_law") || !find(api.rate, "tt_sil_rate") ||
       !find(api.real_bytes, "tt_sil_real_bytes") || !find(api.gains, "tt_sil_gains") ||
       !find(api.routine_samples, "tt_sil_routine_samples")) {
-    return "the compiled code lacks the wrapper's functions";
+    return refused("the compiled code lacks the wrapper's functions");
   }
   c->command_ = command;
   c->law_ = api.law();
@@ -308,7 +318,7 @@ std::string CompiledController::Compile(const std::string& header, const std::st
   c->single_ = api.real_bytes() == static_cast<int>(sizeof(float));
   c->routine_ = api.routine_samples() > 0;
   *out = std::move(c);
-  return "";
+  return {};
 }
 
 void CompiledController::Gains(double payload, double* p_z, double* d_z) const {
@@ -351,14 +361,15 @@ class ErrorSeries final : public SampleObserver {
 
 }  // namespace
 
-std::string RunSil(const SilRequest& request, SilResult* result) {
-  if (request.controller == nullptr) return Field("controller") + ": none given";
-  if (request.masses.empty()) return Field("masses") + ": none given";
+Status RunSil(const SilRequest& request, SilResult* result) {
+  if (request.controller == nullptr) return Status::InvalidField("controller", "none given");
+  if (request.masses.empty()) return Status::InvalidField("masses", "none given");
   const std::string_view law =
       FollowerLawNames()[static_cast<std::size_t>(request.scenario.follower.law)];
   if (request.controller->law() != law) {
-    return fmt::format("{}: the header implements follower.law {}, the scenario's is {}",
-                       Field("controller"), request.controller->law(), law);
+    return Status::InvalidField(
+        "controller", fmt::format("the header implements follower.law {}, the scenario's is {}",
+                                  request.controller->law(), law));
   }
   // The continuous law flies the model's schedule, or else the gains the code itself flies.
   GainSchedule schedule;
@@ -479,7 +490,7 @@ std::string RunSil(const SilRequest& request, SilResult* result) {
       }
     }
   }
-  result->stopped = stopped || request.stop.stop_requested();
+  if (stopped || request.stop.stop_requested()) return Status::Interrupted();
   for (std::size_t m = 0; m < request.masses.size() && samples > 0; ++m) {
     SilRow& row = result->rows[m];
     row.samples = samples;
@@ -494,7 +505,7 @@ std::string RunSil(const SilRequest& request, SilResult* result) {
     quantiles(continuous, &row.continuous_p50, &row.continuous_p95, &row.continuous_worst);
     quantiles(sil, &row.sil_p50, &row.sil_p95, &row.sil_worst);
   }
-  return "";
+  return {};
 }
 
 namespace {
@@ -625,6 +636,177 @@ std::string SilReport(const SilReportInfo& info, const SilResult* sil,
   if (!info.figures_problem.empty()) {
     out += fmt::format("No figures were drawn: {}\n", info.figures_problem);
   }
+  return out;
+}
+
+namespace {
+
+// A private folder for the compiler's files, removed with the object.
+class BuildFolder {
+ public:
+  BuildFolder() {
+    const char* tmp = std::getenv("TMPDIR");
+    std::string pattern =
+        std::string(tmp != nullptr && *tmp != '\0' ? tmp : "/tmp") + "/tandemtune-sil-XXXXXX";
+    if (mkdtemp(pattern.data()) == nullptr) {
+      problem_ = "cannot create a folder for the compiler: " + pattern;
+    } else {
+      path_ = pattern;
+    }
+  }
+  ~BuildFolder() {
+    std::error_code ec;
+    if (!path_.empty()) std::filesystem::remove_all(path_, ec);
+  }
+  BuildFolder(const BuildFolder&) = delete;
+  BuildFolder& operator=(const BuildFolder&) = delete;
+  const std::string& path() const { return path_; }
+  const std::string& problem() const { return problem_; }
+
+ private:
+  std::string path_, problem_;
+};
+
+// The header at `header` compiled, or the problem naming the field it came from.
+Status CompileField(std::string_view field, const std::string& header, const SilJob& job,
+                    const BuildFolder& build, std::unique_ptr<CompiledController>* out) {
+  std::string compiler = job.compiler;
+  if (compiler.empty()) {
+    const char* cxx = std::getenv("CXX");
+    compiler = cxx != nullptr && *cxx != '\0' ? cxx : "c++";
+  }
+  if (Status s = CompiledController::Compile(header, compiler, build.path(), out); !s.ok()) {
+    return Status::InvalidField(field, fmt::format("{}: {}", EchoPath(header), s.message()));
+  }
+  return {};
+}
+
+}  // namespace
+
+Status ParseRateList(std::string_view text, std::vector<double>* rates) {
+  rates->clear();
+  for (const std::string_view item : CsvCells(text)) {
+    double r = 0.0;
+    if (!CsvNumber(item, &r).empty() || !(r > 0.0)) {
+      return Status::InvalidField(
+          "rates", fmt::format("expected rates in Hz separated by commas (got '{}')", Echo(item)));
+    }
+    rates->push_back(r);
+  }
+  return {};
+}
+
+Status SilJob::Validate() const {
+  if (controller.has_value() == !rates.empty()) {
+    return Status::Invalid(
+        fmt::format("sil: give one of {} FILE or {} LIST", Field("controller"), Field("rates")));
+  }
+  if (!rates.empty() && !model) {
+    return Status::InvalidField("rates",
+                                fmt::format("needs {} (the schedule to export)", Field("model")));
+  }
+  if (!(max_step > 0.0) || !std::isfinite(max_step) || max_step > 0.1) {
+    return Status::InvalidField("max_step",
+                                fmt::format("must be in (0, 0.1] s (got {})", max_step));
+  }
+  if (masses.empty()) return Status::InvalidField("masses", "none given");
+  return {};
+}
+
+std::string SilJobResult::Report(const DrawnFigures& figures) const {
+  SilReportInfo with = info;
+  with.figures = figures.figures;
+  with.figures_problem = figures.problem;
+  return SilReport(with, sil ? &*sil : nullptr, sil ? nullptr : &rates);
+}
+
+SilJobResult RunSilJob(const SilJob& job) {
+  SilJobResult out;
+  if (out.status = job.Validate(); !out.status.ok()) return out;
+  const BuildFolder build;
+  if (!build.problem().empty()) {
+    out.status = Status::Failed(build.problem());
+    return out;
+  }
+  SilRequest request;
+  request.scenario = job.scenario;
+  request.set = job.model ? &*job.model : nullptr;
+  request.masses = job.masses;
+  request.max_step = job.max_step;
+  request.threads = job.context.threads;
+  request.stop = job.context.stop;
+  SilReportInfo& info = out.info;
+  info.scenario_hash = ScenarioHash(job.scenario);
+  info.law = std::string(FollowerLawNames()[static_cast<std::size_t>(job.scenario.follower.law)]);
+  info.max_step = job.max_step;
+  if (job.controller) {
+    std::unique_ptr<CompiledController> controller;
+    if (out.status = CompileField("controller", *job.controller, job, build, &controller);
+        !out.status.ok()) {
+      return out;
+    }
+    request.controller = controller.get();
+    info.header = *job.controller;
+    info.command = controller->command();
+    info.rate_hz = controller->rate_hz();
+    info.single_precision = controller->single_precision();
+    std::string text;
+    if (std::string p =
+            ReadFileBounded(*job.controller, kModelInput.limit, kModelInput.what, &text);
+        !p.empty()) {
+      out.status = Status::Invalid(fmt::format("{}: {}", EchoPath(*job.controller), p));
+      return out;
+    }
+    info.provenance = OneLine(text.substr(0, text.find('\n')), 300);
+    SilResult& sil = out.sil.emplace();
+    if (out.status = RunSil(request, &sil); !out.status.ok()) return out;
+    out.files = {{"sil.csv", SilCsv(sil)}, {"sil_series.csv", SilSeriesCsv(sil)}};
+    const auto mm = [](double v) {
+      return std::isfinite(v) ? fmt::format("{:.3f}", 1e3 * v) : "-";
+    };
+    out.console.push_back(fmt::format("{:>9}  {:>14}  {:>14}  {:>10}", "mass [kg]",
+                                      "continuous [mm]", "code [mm]", "diff [mm]"));
+    for (const SilRow& r : sil.rows) {
+      out.console.push_back(fmt::format("{:>9}  {:>14}  {:>14}  {:>10}", r.mass,
+                                        mm(r.err_continuous), mm(r.err_sil),
+                                        mm(r.err_sil - r.err_continuous)));
+      out.code_ok = out.code_ok && r.sil_status == RunStatus::kOk;
+    }
+    return out;
+  }
+  request.series = false;
+  for (double rate : job.rates) {
+    for (bool single : {false, true}) {
+      ControllerExportOptions exported;
+      exported.rate_hz = rate;
+      exported.single_precision = single;
+      std::string text;
+      if (const ControllerExportProblem p =
+              ExportController(job.scenario, *job.model, exported, &text)) {
+        out.status = Status::InvalidField(p.field == "rate_hz" ? "rates" : "model", p.message);
+        return out;
+      }
+      const std::string header =
+          fmt::format("{}/controller_{}_{}.hpp", build.path(), rate, single ? "float" : "double");
+      if (std::string p = WriteFileAtomic(header, text); !p.empty()) {
+        out.status = Status::Failed(header + ": " + p);
+        return out;
+      }
+      std::unique_ptr<CompiledController> controller;
+      if (out.status = CompileField("rates", header, job, build, &controller); !out.status.ok()) {
+        return out;
+      }
+      if (info.command.empty()) info.command = controller->command();
+      request.controller = controller.get();
+      SilResult result;
+      if (out.status = RunSil(request, &result); !out.status.ok()) return out;
+      for (SilRow& r : result.rows) out.rates.push_back({rate, single, std::move(r)});
+      if (job.on_progress) {
+        job.on_progress(fmt::format("{} Hz {} done", rate, single ? "float" : "double"));
+      }
+    }
+  }
+  out.files = {{"rates.csv", RateCostCsv(out.rates)}};
   return out;
 }
 

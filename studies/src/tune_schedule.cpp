@@ -5,11 +5,17 @@
 
 #include <algorithm>
 #include <cmath>
+#include <nlohmann/json.hpp>
 #include <nlopt.hpp>
 
 #include "tandemtune/core/text.hpp"
 #include "tandemtune/engine/csv_tables.hpp"
+#include "tandemtune/engine/file_io.hpp"
+#include "tandemtune/engine/fit_schedule.hpp"
+#include "tandemtune/fit/exporters.hpp"
 #include "tandemtune/fit/form_fit.hpp"
+#include "tandemtune/fit/model_json.hpp"
+#include "tandemtune/optimize/grid.hpp"
 #include "tandemtune/optimize/sweep.hpp"
 #include "tandemtune/optimize/table.hpp"
 
@@ -44,7 +50,7 @@ struct DirectObjective {
     const std::vector<double> per_mass =
         EvaluateSchedule(*objective, model, options->threads, options->stop, &stopped);
     if (stopped) {
-      result->stopped = true;
+      result->status = Status::Interrupted();
       opt->force_stop();
       return kInf;
     }
@@ -111,7 +117,7 @@ DirectTuneResult TuneScheduleDirect(const ScheduleObjective& objective, const Sc
   result.start_per_mass =
       EvaluateSchedule(objective, start, options.threads, options.stop, &stopped);
   if (stopped) {
-    result.stopped = true;
+    result.status = Status::Interrupted();
     return result;
   }
   result.start = Sum(result.start_per_mass);
@@ -149,12 +155,16 @@ DirectTuneResult TuneScheduleDirect(const ScheduleObjective& objective, const Sc
 ValidationOptima FindValidationOptima(const ComparisonInputs& inputs, const JobContext& context) {
   ValidationOptima out;
   GridJob job{inputs.validation.base, {}};
-  out.error = MakeTableGrid(*FindParameter("payload.mass"), inputs.validation.masses,
-                            *inputs.validation.gain, inputs.gains, &job.grid, Field("gains"));
-  if (!out.error.empty()) return out;
+  if (std::string p =
+          MakeTableGrid(*FindParameter("payload.mass"), inputs.validation.masses,
+                        *inputs.validation.gain, inputs.gains, &job.grid, Field("gains"));
+      !p.empty()) {
+    out.outcome = Status::Invalid(p);
+    return out;
+  }
   MemoryStore store;
   const TableJobResult r = RunTableJob(job, inputs.refine, store, context);
-  out.interrupted = r.summary.interrupted;
+  if (r.summary.interrupted) out.outcome = Status::Interrupted();
   for (const TableRow& row : r.rows) {
     out.masses.push_back(row.by);
     out.gain_opt.push_back(row.gain_opt);
@@ -324,6 +334,286 @@ std::vector<std::string> ComparisonWarnings(const std::vector<double>& table_mas
           optima->masses[i], low ? "lower" : "upper", low ? g0 : g1, gain.unit));
     }
   }
+  return out;
+}
+
+namespace {
+
+// "poly:2" → "poly2", for file names.
+std::string FileStem(const FormSpec& form) {
+  std::string out;
+  for (char c : ToString(form)) {
+    if (c != ':') out += c;
+  }
+  return out;
+}
+
+// The line a report ends with when no figure was drawn.
+std::string FiguresNote(std::string_view problem) {
+  return problem.empty() ? "" : fmt::format("\nNo figures were drawn: {}\n", problem);
+}
+
+std::string MassList(const std::vector<double>& masses) {
+  std::string out;
+  for (std::size_t i = 0; i < masses.size(); ++i)
+    out += fmt::format("{}{}", i ? ", " : "", masses[i]);
+  return out;
+}
+
+// A job's inputs read and checked: the table, its gain, the design and held-out objectives, the
+// gain grid of the optimum and the parameters' scale.
+struct TuneInputs {
+  AdaptationTable table;
+  ScheduleObjective design;
+  ComparisonInputs comparison;
+  double scale = 0.0;
+  std::vector<std::string> warnings;
+};
+
+Status ReadTuneInputs(const TuneScheduleJob& job, TuneInputs* in) {
+  if (job.max_evals < 1) {
+    return Status::InvalidField("max_evals", fmt::format("must be >= 1 (got {})", job.max_evals));
+  }
+  if (job.forms.empty()) return Status::InvalidField("forms", "none given");
+  for (std::size_t k = 0; k < job.forms.size(); ++k) {
+    if (std::find(job.forms.begin(), job.forms.begin() + k, job.forms[k]) !=
+        job.forms.begin() + k) {
+      return Status::InvalidField("forms", ToString(job.forms[k]) + " is given twice");
+    }
+  }
+  AdaptationTable& table = in->table;
+  if (std::string p = ParseAdaptationTable(job.table_text, &table); !p.empty()) {
+    return Status::Invalid(fmt::format("{}: {}", EchoPath(job.table_file), p));
+  }
+  if (!table.more_outputs.empty() || table.input->key != "payload.mass") {
+    return Status::Invalid(fmt::format(
+        "{}: tune-schedule tunes one gain over payload.mass; the table schedules {} over {}",
+        EchoPath(job.table_file),
+        table.more_outputs.empty() ? table.output->key
+                                   : fmt::format("{} gains", table.more_outputs.size() + 1),
+        table.input->key));
+  }
+  const ParameterInfo& gain = *table.output;
+  in->design = {job.scenario, &gain, job.design_masses.value_or(table.by)};
+  ScheduleObjective& held_out = in->comparison.validation;
+  held_out = {job.scenario, &gain, job.validate_masses.value_or(std::vector<double>{})};
+  if (!job.validate_masses) {
+    for (std::size_t i = 0; i + 1 < in->design.masses.size(); ++i) {
+      held_out.masses.push_back(0.5 * (in->design.masses[i] + in->design.masses[i + 1]));
+    }
+  }
+  if (held_out.masses.empty()) return Status::InvalidField("validate_masses", "no held-out mass");
+  if (!job.gains && gain.key != "follower.p_z") {
+    return Status::InvalidField("gains", fmt::format("required for a table of {}", gain.key));
+  }
+  std::vector<double>& gains = in->comparison.gains;
+  std::string warning;
+  if (std::string p = ParseAxisValues(gain, job.gains.value_or("40:10:210"), &gains, &warning);
+      !p.empty()) {
+    return Status::InvalidField("gains", p);
+  }
+  if (!warning.empty()) in->warnings.push_back(Field("gains") + ": " + warning);
+  in->scale = gains.back() - gains.front();
+  if (!(in->scale > 0)) return Status::InvalidField("gains", "needs at least two gains");
+  if (std::string p = MemoryProblem("grid", JobMemoryBytes(held_out.masses.size() * gains.size()),
+                                    kMemoryLimitBytes);
+      !p.empty()) {
+    return Status::Invalid(p);
+  }
+  return {};
+}
+
+}  // namespace
+
+Status ParseFormList(std::string_view text, std::vector<FormSpec>* forms) {
+  forms->clear();
+  for (std::size_t start = 0;;) {
+    const std::size_t comma = text.find(',', start);
+    FormSpec spec;
+    if (std::string p = ParseFormSpec(text.substr(start, comma - start), &spec); !p.empty()) {
+      return Status::InvalidField("forms", p);
+    }
+    if (std::find(forms->begin(), forms->end(), spec) != forms->end()) {
+      return Status::InvalidField("forms", ToString(spec) + " is given twice");
+    }
+    forms->push_back(spec);
+    if (comma == std::string_view::npos) return {};
+    start = comma + 1;
+  }
+}
+
+Status TuneScheduleJob::Validate() const {
+  TuneInputs in;
+  return ReadTuneInputs(*this, &in);
+}
+
+std::vector<std::string> TuneScheduleFiles(const std::vector<FormSpec>& forms) {
+  std::vector<std::string> files = {"comparison.csv", "report.md",        "validation.csv",
+                                    "plot.json",      "recommended.json", "recommended.hpp"};
+  for (const FormSpec& form : forms) {
+    files.push_back(FileStem(form) + ".two_stage.json");
+    files.push_back(FileStem(form) + ".direct.json");
+  }
+  return files;
+}
+
+std::string TuneScheduleJobResult::Report(std::string_view figures_problem) const {
+  return report + what_to_fly + FiguresNote(figures_problem);
+}
+
+std::string TuneScheduleJobResult::Summary(std::string_view figures_problem) const {
+  return "\n" + markdown + what_to_fly.substr(1) + FiguresNote(figures_problem);
+}
+
+TuneScheduleJobResult RunTuneScheduleJob(const TuneScheduleJob& job) {
+  TuneScheduleJobResult out;
+  TuneInputs in;
+  out.status = ReadTuneInputs(job, &in);
+  out.warnings = in.warnings;
+  if (!out.status.ok()) return out;
+  const Scenario& scenario = job.scenario;
+  const ScheduleObjective& design = in.design;
+  const ScheduleObjective& held_out = in.comparison.validation;
+  const ParameterInfo& gain = *in.table.output;
+  const int threads = job.context.threads;
+  const StopToken stop = job.context.stop;
+  const auto say = [&](const std::string& line) {
+    if (job.on_progress) job.on_progress(line);
+  };
+  // The two-stage schedules first: a form the table cannot carry is refused before any run.
+  std::vector<ScheduleModel> starts;
+  for (const FormSpec& spec : job.forms) {
+    FitScheduleRequest request;
+    request.table_file = job.table_file;
+    request.table_text = job.table_text;
+    request.scenario = &scenario;
+    request.scenario_file =
+        job.scenario_file.empty() ? "(the embedded scenario)" : job.scenario_file;
+    request.options.rules = job.rules;
+    request.form = spec;
+    FitScheduleResult fitted = FitSchedule(std::move(request));
+    if (!fitted.status.ok()) {
+      out.status = fitted.status;
+      return out;
+    }
+    starts.push_back(std::move(fitted.set.gains.front()));
+  }
+  say(fmt::format("per-mass optimum at {} held-out masses", held_out.masses.size()));
+  const ValidationOptima optima = FindValidationOptima(in.comparison, job.context);
+  if (!optima.outcome.ok()) {
+    out.status = optima.outcome;
+    return out;
+  }
+  const std::vector<std::string> warnings =
+      ComparisonWarnings(in.table.by, in.table.gains, in.comparison, design.masses, gain, &optima);
+  out.warnings.insert(out.warnings.end(), warnings.begin(), warnings.end());
+  std::vector<FormComparisonRow>& rows = out.rows;
+  std::vector<ScheduleModel> row_models;  // each row's schedule
+  const auto interrupted = [&] {
+    out.status = Status::Interrupted();
+    return std::move(out);
+  };
+  for (std::size_t k = 0; k < job.forms.size(); ++k) {
+    const std::string name = ToString(job.forms[k]);
+    DirectTuneOptions options;
+    options.max_evals = job.max_evals;
+    options.scale = in.scale;
+    options.threads = threads;
+    options.stop = stop;
+    ProgressSink* progress = job.context.progress;
+    if (progress != nullptr) {
+      progress->Begin("tune " + name, static_cast<std::size_t>(job.max_evals), 0, "evaluations");
+      options.on_eval = [progress](int, double) { progress->Advance(); };
+    }
+    const DirectTuneResult tuned = TuneScheduleDirect(design, starts[k], options);
+    if (progress != nullptr) progress->End();
+    if (!tuned.status.ok()) return interrupted();
+    // The acceleration-matching law itself, κ = 1 (M35), beside the fitted and the tuned κ: what
+    // the physics gives with nothing fitted.
+    if (job.forms[k].form == ScheduleForm::kAnalytic) {
+      ScheduleModel law = starts[k];
+      law.law.kappa = 1.0;
+      FormComparisonRow row;
+      row.form = name;
+      row.stage = "law (kappa = 1)";
+      bool stopped = false;
+      std::vector<double> at_design = EvaluateSchedule(design, law, threads, stop, &stopped);
+      for (double v : at_design) row.design_sum += v;
+      CompareWithOptima(EvaluateSchedule(held_out, law, threads, stop, &stopped), optima, &row);
+      if (stopped) return interrupted();
+      rows.push_back(row);
+      row_models.push_back(law);
+    }
+    for (const bool direct : {false, true}) {
+      const ScheduleModel& m = direct ? tuned.model : starts[k];
+      FormComparisonRow row;
+      row.form = name;
+      row.stage = direct ? "direct" : "two-stage";
+      row.parameters = m.Parameters();
+      row.design_sum = direct ? tuned.best : tuned.start;
+      row.evals = direct ? tuned.evals : 0;
+      bool stopped = false;
+      CompareWithOptima(EvaluateSchedule(held_out, m, threads, stop, &stopped), optima, &row);
+      if (stopped) return interrupted();
+      rows.push_back(row);
+      row_models.push_back(m);
+      out.files.emplace_back(FileStem(job.forms[k]) + (direct ? ".direct.json" : ".two_stage.json"),
+                             ModelToJson(m));
+    }
+    say(fmt::format("{}: summed objective {:.3f} -> {:.3f} mm in {} evaluations ({})", name,
+                    1000 * tuned.start, 1000 * tuned.best, tuned.evals, tuned.nlopt_result));
+  }
+  out.markdown = ComparisonMarkdown(rows, scenario.tuning.metric);
+  out.report = fmt::format(
+      "# Schedule forms: two-stage against end-to-end\n\n"
+      "- Scenario: {}; the gain {} over payload.mass; objective {}.\n"
+      "- Two-stage: each form fitted to the table {}.\n"
+      "- Direct: from the two-stage schedule, NLopt LN_SBPLX (bounded, each parameter within ± "
+      "{} of its start) on the objective summed over the {} design masses ({} kg), at most {} "
+      "evaluations.\n"
+      "- Validation at {} held-out masses ({} kg), against the per-mass optimum there (grid {} "
+      "to {}, then refined); a ratio of 1 is the optimum, and below 1 where the optimum lies at "
+      "the end of that grid and the schedule beyond it.\n\n",
+      job.scenario_file.empty() ? "the embedded scenario" : Echo(job.scenario_file), gain.key,
+      ObjectiveLabel(scenario.tuning), EchoPath(job.table_file), in.scale, design.masses.size(),
+      MassList(design.masses), job.max_evals, held_out.masses.size(), MassList(held_out.masses),
+      in.comparison.gains.front(), in.comparison.gains.back());
+  if (!warnings.empty()) {
+    out.report += "## Warnings\n\n";
+    for (const std::string& w : warnings) out.report += "- " + w + "\n";
+    out.report += "\n";
+  }
+  out.report += out.markdown;
+  // The form to fly, its model and its header (docs/optimize.md, "Which form to fly").
+  const FormRecommendation& pick = out.recommendation =
+      RecommendForm(rows, scenario.acceptance.max_error, scenario.tuning.metric);
+  out.what_to_fly = "\n## What to fly\n\n";
+  if (pick.row < rows.size()) {
+    const ScheduleModel& chosen = row_models[pick.row];
+    out.what_to_fly += fmt::format(
+        "Fly {}{}. The schedule is [recommended.json](recommended.json) and its header "
+        "[recommended.hpp](recommended.hpp); [figures/comparison.png](figures/comparison.png) "
+        "shows every form against the per-mass optimum.\n",
+        pick.why,
+        pick.within_max_error
+            ? ""
+            : "; no form meets the acceptance limit at every held-out mass, so none is ready "
+              "to fly as it is");
+    ExportOptions header;
+    header.name = DefaultScheduleName(ScheduleSet{{chosen}});
+    out.files.emplace_back("recommended.json", ModelToJson(chosen));
+    out.files.emplace_back("recommended.hpp", ExportCppHeader(chosen, header));
+  } else {
+    out.what_to_fly += pick.why + ": there is nothing to recommend.\n";
+  }
+  const nlohmann::json plot = {
+      {"recommended_form", pick.row < rows.size() ? rows[pick.row].form : ""},
+      {"recommended_stage", pick.row < rows.size() ? rows[pick.row].stage : ""},
+      {"max_error", scenario.acceptance.max_error},
+      {"unit", scenario.tuning.metric == MetricKind::kIae ? "m*s" : "m"}};
+  out.files.emplace_back("comparison.csv", ComparisonCsv(rows));
+  out.files.emplace_back("validation.csv", ComparisonValidationCsv(rows, optima));
+  out.files.emplace_back("plot.json", plot.dump(2) + "\n");
   return out;
 }
 

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "tandemtune/core/scenario.hpp"
+#include "tandemtune/core/status.hpp"
 #include "tandemtune/core/uncertainty.hpp"
 #include "tandemtune/engine/progress.hpp"
 #include "tandemtune/fit/schedule_model.hpp"
@@ -26,14 +27,20 @@ struct FitScheduleRequest {
   FormSpec form;                       ///< ts, analytic (needs `scenario`), poly:N or lut:N
   bool keep_at_bound = false;
   ProgressSink* progress = nullptr;  ///< told of each finished Ceres start; nullptr: none
+
+  /// The fit's options that need no table: the smoothing weight (its field `smoothing`). The
+  /// rules and the form are checked against the table by FitSchedule.
+  Status Validate() const;
 };
 
 struct FitScheduleResult {
-  std::string error;                  ///< "" or one line naming the table and the problem
+  Status status;                      ///< ok, or invalid: one line naming the table and the problem
   ScheduleSet set;                    ///< one schedule per gain of the table, in its column order
   std::vector<std::string> warnings;  ///< skipped rows, at_bound rows
 };
 
+/// `tandemtune fit`: the request checked (Validate), its table read and each gain's schedule
+/// fitted.
 FitScheduleResult FitSchedule(FitScheduleRequest request);
 
 /// The console summary of a fitted schedule (`tandemtune fit`): rules, points, domain, the

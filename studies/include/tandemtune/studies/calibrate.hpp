@@ -10,9 +10,11 @@
 
 #include <string>
 #include <string_view>
+#include <utility>
 #include <vector>
 
 #include "tandemtune/core/scenario.hpp"
+#include "tandemtune/core/status.hpp"
 #include "tandemtune/engine/jobs.hpp"
 
 namespace tandemtune {
@@ -24,8 +26,9 @@ struct CalibrationParam {
   double lower = 0.0, upper = 0.0;
   bool log = false;
 };
-/// Parses "KEY=LO:HI" or "KEY=LO:HI:log"; "" or one line ("follower.p_q: no such parameter").
-std::string ParseCalibrationParam(std::string_view text, CalibrationParam* out);
+/// Parses "KEY=LO:HI" or "KEY=LO:HI:log"; ok, or invalid with one line ("follower.p_q: no such
+/// parameter").
+Status ParseCalibrationParam(std::string_view text, CalibrationParam* out);
 
 enum class TargetKind { kSweep, kTable, kTimeSeries };
 const char* ToString(TargetKind kind);  ///< "sweep", "table", "timeseries"
@@ -51,18 +54,27 @@ struct CalibrationTarget {
 
 /// Parses a target file of `kind`: the columns `sweep` or `table` writes, the article's
 /// `pz_rpm_per_N,err_cm` (at the scenario's mass) or `mass_kg,pz_opt_rpm_per_N`, or a time series
-/// (t_s and any of simulate's columns) covering the scenario's horizon. "" or one line naming the
-/// file and what is wrong.
-std::string ParseCalibrationTarget(TargetKind kind, const std::string& file, std::string_view text,
-                                   double weight, const Scenario& scenario, CalibrationTarget* out);
+/// (t_s and any of simulate's columns) covering the scenario's horizon. Ok, or invalid with one
+/// line naming the file and what is wrong.
+Status ParseCalibrationTarget(TargetKind kind, const std::string& file, std::string_view text,
+                              double weight, const Scenario& scenario, CalibrationTarget* out);
 
 /// A target's weight [-]: the weights count relative to the largest (a single target's weight does
 /// not change the estimate), inside [kMinTargetWeight, kMaxTargetWeight].
 inline constexpr double kMinTargetWeight = 1e-6;
 inline constexpr double kMaxTargetWeight = 1e6;
-/// "" or what is wrong with a weight, without its name: "must be a number in [1e-06, 1e+06] (got
-/// 0)".
-std::string CheckCalibrationWeight(double weight);
+/// Ok, or invalid with what is wrong with a weight, without its name: "must be a number in [1e-06,
+/// 1e+06] (got 0)".
+Status CheckCalibrationWeight(double weight);
+
+/// `KIND=FILE[@WEIGHT]` (KIND sweep, table or timeseries): a target's kind, its file and its
+/// weight (default 1). Ok, or invalid naming the field `target`.
+struct TargetSpec {
+  TargetKind kind = TargetKind::kSweep;
+  std::string file;
+  double weight = 1.0;
+};
+Status ParseTargetSpec(std::string_view text, TargetSpec* out);
 
 /// The largest measured value a target may hold, in its unit [m, N, rad, the gain's unit, …]:
 /// larger ones are no measurement of this system, and their squares would overflow the cost.
@@ -78,9 +90,12 @@ struct CalibrationOptions {
   RefineOptions refine;             ///< kTable: its refinement
   int profile_points = 11;          ///< per parameter, across its bounds
 
-  /// "" when the search's settings are valid, else "starts: must be 1 to 64 (got 0)" and the like,
-  /// naming the field (starts, max_iterations, step).
-  std::string ValidateSearch() const;
+  /// The search's settings: "starts: must be 1 to 64 (got 0)" and the like, naming the field
+  /// (starts, max_iterations, step).
+  Status ValidateSearch() const;
+  /// Everything Calibrate checks before any evaluation: the search, at least one parameter and one
+  /// target, each parameter once, the targets' weights, a table target's grid (`table_gains`).
+  Status Validate() const;
 };
 
 /// An evaluation at the estimate that gave no value: its residual is a fixed penalty in the search,
@@ -92,8 +107,7 @@ struct CalibrationFailure {
 };
 
 struct CalibrationResult {
-  std::string error;  ///< "" or one line
-  bool interrupted = false;
+  Status status;  ///< ok; invalid (CalibrationOptions::Validate, no finite cost); interrupted
   Scenario calibrated;
   std::vector<double> start, estimate;  ///< the best start and the estimate [their units]
   std::vector<double> standard_error;   ///< from the covariance, scaled by the residual variance;
@@ -115,7 +129,7 @@ struct CalibrationResult {
   std::string termination;
 };
 
-/// Runs the calibration of `base`; never throws.
+/// Runs the calibration of `base` (options checked as Validate does); never throws.
 CalibrationResult Calibrate(const Scenario& base, const CalibrationOptions& options,
                             const JobContext& context);
 
@@ -130,5 +144,28 @@ std::string CalibrationReport(const Scenario& base, const CalibrationOptions& op
                               const CalibrationResult& result,
                               const std::vector<std::string>& figures,
                               const std::string& figures_problem = "");
+
+/// `calibrate` as one call: the calibration, and what its folder and terminal show.
+struct CalibrationJob {
+  Scenario scenario;  ///< the base: its values are the first start
+  CalibrationOptions
+      options;         ///< the parameters, the targets (parsed by the front end), the search
+  JobContext context;  ///< threads, stop, distributor, progress (one step per start)
+  Status Validate() const { return options.Validate(); }
+};
+
+struct CalibrationJobResult {
+  Status status;  ///< as the calibration's
+  CalibrationResult calibration;
+  /// calibrated.yaml, residuals.csv, profile.csv: (name, text). report.md is CalibrationReport's,
+  /// once the figures are drawn.
+  std::vector<std::pair<std::string, std::string>> files;
+  /// Each parameter's estimate and standard error, why there are none, each target's RMS, the
+  /// identifiability findings.
+  std::vector<std::string> console;
+  std::vector<std::string> warnings;  ///< the evaluations that failed at the estimate
+};
+
+CalibrationJobResult RunCalibrationJob(const CalibrationJob& job);
 
 }  // namespace tandemtune

@@ -26,6 +26,8 @@ inline constexpr const char* kStudyFigureNames[] = {"stability_map", "err_vs_pz"
 inline constexpr const char* kCalibrationFigureNames[] = {"profile", "fit"};
 /// The figure scripts/tune_plot.py draws into a tune-schedule folder's `figures/`.
 inline constexpr const char* kTuneFigureNames[] = {"comparison"};
+/// The figures scripts/sil_plot.py draws into a sil folder's `figures/`.
+inline constexpr const char* kSilFigureNames[] = {"sil", "rate_cost"};
 
 /// Adds every figure file of a folder to `plan` as an output: by default plot.py's, else `names`'.
 /// Each is then a regular file or absent, and no input, before any work (file_io.hpp).

@@ -4,14 +4,21 @@
 // the continuous law itself at the same masses and Monte Carlo samples.
 #pragma once
 
+#include <functional>
 #include <memory>
+#include <optional>
 #include <string>
+#include <string_view>
+#include <utility>
 #include <vector>
 
 #include "tandemtune/core/sampled.hpp"
 #include "tandemtune/core/scenario.hpp"
+#include "tandemtune/core/status.hpp"
 #include "tandemtune/core/stop.hpp"
+#include "tandemtune/engine/jobs.hpp"
 #include "tandemtune/fit/schedule_model.hpp"
+#include "tandemtune/studies/figures.hpp"
 
 namespace tandemtune {
 
@@ -24,11 +31,10 @@ class CompiledController {
 
   /// Compiles `header` (a file written by ExportController) with a small C-linkage wrapper into a
   /// shared object in `build_dir` (an existing folder the caller owns and removes) by running
-  /// `compiler` (a program on PATH or a path) without a shell, and loads it. "" or the problem,
-  /// one line: for a header that does not compile, the compiler's first error line.
-  static std::string Compile(const std::string& header, const std::string& compiler,
-                             const std::string& build_dir,
-                             std::unique_ptr<CompiledController>* out);
+  /// `compiler` (a program on PATH or a path) without a shell, and loads it. Ok, or invalid with
+  /// the problem in one line: for a header that does not compile, the compiler's first error line.
+  static Status Compile(const std::string& header, const std::string& compiler,
+                        const std::string& build_dir, std::unique_ptr<CompiledController>* out);
 
   /// The compiler's command line, as a shell would take it.
   const std::string& command() const { return command_; }
@@ -92,11 +98,11 @@ struct SilRow {
 
 struct SilResult {
   std::vector<SilRow> rows;
-  bool stopped = false;
 };
 
-/// "" or the problem, naming the request's field ("masses", "controller", "scenario").
-std::string RunSil(const SilRequest& request, SilResult* result);
+/// Ok; invalid, naming the request's field ("masses", "controller", "scenario"); or interrupted
+/// (no result).
+Status RunSil(const SilRequest& request, SilResult* result);
 
 /// sil.csv: mass_kg, the two statuses, err_continuous_m, err_sil_m, their difference, and with
 /// Monte Carlo the quantiles (docs/controller.md).
@@ -134,5 +140,46 @@ struct SilReportInfo {
 };
 std::string SilReport(const SilReportInfo& info, const SilResult* sil,
                       const std::vector<RateCostRow>* rates);
+
+/// Rates [Hz] separated by commas, each a number > 0; the problem names the field `rates`.
+Status ParseRateList(std::string_view text, std::vector<double>* rates);
+
+/// `sil` as one call (docs/controller.md): a controller header compiled and flown against the
+/// continuous law at each mass; or, with rates instead, the model's law exported at each rate in
+/// double and float, each compiled and flown (what the rate costs). The compiler works in a
+/// private folder of $TMPDIR (else /tmp), removed before the call returns.
+struct SilJob {
+  Scenario scenario;                      ///< its law is the controller's
+  std::optional<std::string> controller;  ///< the header to compile and fly, as the user named it
+  std::vector<double> rates;              ///< instead of a header: the rates [Hz] to export at
+  /// The schedule the continuous law flies (needed with rates); without one, the continuous law
+  /// flies the gains the header's code flies.
+  std::optional<ScheduleSet> model;
+  std::vector<double> masses;  ///< [kg]
+  std::string compiler;        ///< a program on PATH or a path; "": $CXX, else c++
+  double max_step = 1e-3;      ///< the plant's longest RK4 step between two samples [s]
+  JobContext context;          ///< threads and stop
+  /// Told each line of what is done ("250 Hz float done" for each rate and precision).
+  std::function<void(const std::string&)> on_progress;
+
+  /// One of a controller and rates, rates with a model, the step, the masses; naming the field.
+  Status Validate() const;
+};
+
+struct SilJobResult {
+  Status status;                   ///< ok, invalid (a header that does not compile), interrupted
+  std::optional<SilResult> sil;    ///< the header's flight
+  std::vector<RateCostRow> rates;  ///< the rate study's
+  SilReportInfo info;              ///< what the report says beside its tables, but its figures
+  /// sil.csv and sil_series.csv, or rates.csv: (name, text).
+  std::vector<std::pair<std::string, std::string>> files;
+  std::vector<std::string> console;  ///< the header's flight per mass, a table with its heading
+  bool code_ok = true;               ///< every nominal run of the header's code ended ok
+
+  /// report.md, with the figures drawn (or why none were).
+  std::string Report(const DrawnFigures& figures) const;
+};
+
+SilJobResult RunSilJob(const SilJob& job);
 
 }  // namespace tandemtune

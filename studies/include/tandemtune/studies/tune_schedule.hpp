@@ -7,9 +7,13 @@
 
 #include <functional>
 #include <limits>
+#include <optional>
 #include <string>
+#include <string_view>
+#include <utility>
 #include <vector>
 
+#include "tandemtune/core/status.hpp"
 #include "tandemtune/engine/jobs.hpp"
 #include "tandemtune/fit/schedule_model.hpp"
 #include "tandemtune/optimize/refine.hpp"
@@ -48,7 +52,7 @@ struct DirectTuneResult {
   std::vector<double> start_per_mass, best_per_mass;
   int evals = 0;
   std::string nlopt_result;  ///< "XTOL_REACHED", "MAXEVAL_REACHED", …
-  bool stopped = false;      ///< interrupted: no result
+  Status status;             ///< ok, or interrupted: no result
 };
 
 /// Minimises Σ_m objective(m, schedule(m)) over the schedule's FormParameters from `start`
@@ -80,8 +84,8 @@ struct ComparisonInputs {
 struct ValidationOptima {
   std::vector<double> masses, gain_opt, err_opt;
   std::vector<RowStatus> status;
-  std::string error;  ///< "" or why the held-out masses and gains make no table grid
-  bool interrupted = false;
+  /// ok; invalid: the held-out masses and gains make no table grid; or interrupted.
+  Status outcome;
 };
 ValidationOptima FindValidationOptima(const ComparisonInputs& inputs, const JobContext& context);
 
@@ -120,5 +124,63 @@ std::string ComparisonValidationCsv(const std::vector<FormComparisonRow>& rows,
 std::string ComparisonCsv(const std::vector<FormComparisonRow>& rows);
 /// The markdown table of the rows (objectives in mm, or mm·s for the IAE), with a heading line.
 std::string ComparisonMarkdown(const std::vector<FormComparisonRow>& rows, MetricKind metric);
+
+/// The forms of a comma-separated list ("ts,analytic,poly:2,lut:3"), each once; the problem names
+/// the field `forms`.
+Status ParseFormList(std::string_view text, std::vector<FormSpec>* forms);
+
+/// `tune-schedule` as one call: every form fitted to an adaptation table of one gain over
+/// payload.mass (two-stage), tuned end to end on the objective summed over the design masses,
+/// both compared at the held-out masses with the per-mass optimum there, and the form to fly.
+struct TuneScheduleJob {
+  Scenario scenario;          ///< the scenario the table was tuned for
+  std::string scenario_file;  ///< its file as the user named it; "": the embedded scenario
+  std::string table_file;     ///< the table's name in messages, the report and the provenance
+  std::string table_text;     ///< its bytes
+  std::vector<FormSpec> forms = {{ScheduleForm::kTs, 0},
+                                 {ScheduleForm::kAnalytic, 0},
+                                 {ScheduleForm::kPoly, 2},
+                                 {ScheduleForm::kLut, 3}};
+  std::optional<std::vector<double>> design_masses;    ///< [kg]; default: the table's
+  std::optional<std::vector<double>> validate_masses;  ///< [kg]; default: between design masses
+  /// The gain grid of the per-mass optimum, a list or LO:STEP:HI in the table's gain's unit and
+  /// checked as that gain; default 40:10:210 when the gain is follower.p_z, else required.
+  std::optional<std::string> gains;
+  int rules = 6;        ///< of the ts form
+  int max_evals = 400;  ///< evaluations of the summed objective per form
+  JobContext context;   ///< threads, stop, distributor; progress: one stage per form's tuning
+  /// Told each line of what is being done ("per-mass optimum at 3 held-out masses", each form's
+  /// outcome), as it is done.
+  std::function<void(const std::string&)> on_progress;
+
+  /// Every input checked without running anything (the table read, the masses and the gains
+  /// against it, the memory of the optimum's grid), naming the field that is wrong.
+  Status Validate() const;
+};
+
+/// The files of a tune-schedule folder beside its figures: comparison.csv, report.md,
+/// validation.csv, plot.json, recommended.json and .hpp, and per form its two-stage and direct
+/// model ("poly2.direct.json").
+std::vector<std::string> TuneScheduleFiles(const std::vector<FormSpec>& forms);
+
+struct TuneScheduleJobResult {
+  Status status;                      ///< ok, invalid (a form the table cannot carry), interrupted
+  std::vector<std::string> warnings;  ///< a gain grid stopping short, ComparisonWarnings
+  std::vector<FormComparisonRow> rows;
+  FormRecommendation recommendation;
+  /// Every file of the folder but report.md and the figures: (name, text).
+  std::vector<std::pair<std::string, std::string>> files;
+  std::string markdown;     ///< the comparison's table (ComparisonMarkdown)
+  std::string report;       ///< report.md up to the form to fly
+  std::string what_to_fly;  ///< its last section, "\n## What to fly\n\n…"
+
+  /// report.md, saying `figures_problem` when it is why no figure was drawn.
+  std::string Report(std::string_view figures_problem) const;
+  /// What the terminal shows at the end: the comparison and the form to fly.
+  std::string Summary(std::string_view figures_problem) const;
+};
+
+/// Runs the job of a valid request (Validate); writes nothing.
+TuneScheduleJobResult RunTuneScheduleJob(const TuneScheduleJob& job);
 
 }  // namespace tandemtune
