@@ -923,7 +923,7 @@ PyModel FitFn(const py::object& table, const std::string& form, int rules,
     request.progress = c.progress;
     return FitSchedule(request);
   });
-  Check(r.error);
+  Check(r.status);
   Warn(r.warnings);
   return {std::move(r.set), "(python)"};
 }
@@ -1075,8 +1075,8 @@ CalibrationTarget TargetArg(const py::handle& t, const Scenario& base) {
   }
   const double weight =
       tuple.size() == 3 ? Number(tuple[2], "targets " + kind_name + ": the weight") : 1.0;
-  if (std::string e = CheckCalibrationWeight(weight); !e.empty()) {
-    throw ValueError(fmt::format("targets {}: the weight {}", kind_name, e));
+  if (Status e = CheckCalibrationWeight(weight); !e.ok()) {
+    throw ValueError(fmt::format("targets {}: the weight {}", kind_name, e.message()));
   }
   const std::string file = tuple[1].cast<fs::path>().string();
   const std::string text = Read(file, kTargetInput, "targets " + kind_name);
@@ -1103,8 +1103,8 @@ CalibrationOut CalibrateFn(const py::object& targets, const py::object& params,
   if (param_list.empty()) throw ValueError("params: give at least one KEY=LO:HI");
   for (const py::handle item : param_list) {
     CalibrationParam p;
-    if (std::string e = ParseCalibrationParam(item.cast<std::string>(), &p); !e.empty()) {
-      throw ValueError("params " + e);
+    if (Status e = ParseCalibrationParam(item.cast<std::string>(), &p); !e.ok()) {
+      throw ValueError("params " + e.message());
     }
     for (const CalibrationParam& q : options.params) {
       if (q.param == p.param) {
@@ -1123,7 +1123,7 @@ CalibrationOut CalibrateFn(const py::object& targets, const py::object& params,
   const int threads = Threads(threads_arg);
   out.result =
       RunJob(threads, progress, [&](const JobContext& c) { return Calibrate(base, options, c); });
-  Check(out.result.error);
+  Check(out.result.status);
   out.residuals = ResidualsTable(options, out.result);
   out.profile = ProfileTable(options, out.result);
   out.report = CalibrationReport(base, options, out.result, {});
