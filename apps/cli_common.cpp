@@ -1,14 +1,10 @@
 #include "cli_common.hpp"
 
 #include <fmt/format.h>
-#include <unistd.h>
 
 #include <CLI/CLI.hpp>
-#include <filesystem>
 #include <iostream>
 
-#include "tandemtune/core/scenario_yaml.hpp"
-#include "tandemtune/core/text.hpp"
 #include "tandemtune/engine/jobs.hpp"
 
 namespace tandemtune::cli {
@@ -27,6 +23,23 @@ void SetWorld(Distributor* world) {
 const Spellings& CliSpellings() {
   static const Spellings kFlags = {
       {"by", "--by"},
+      {"fixed", "--fixed"},
+      {"fixed_pz", "--fixed-pz"},
+      {"tolerance", "--tolerance"},
+      {"figure", "--figure"},
+      {"json", "--json"},
+      {"repeats", "--repeats"},
+      {"coupling", "--coupling"},
+      {"mass", "--mass"},
+      {"integrator", "--integrator"},
+      {"samples", "--samples"},
+      {"seed", "--seed"},
+      {"sweep_out", "--sweep-out"},
+      {"table", "--table"},
+      {"model", "--model"},
+      {"acceptance", "--acceptance"},
+      {"fis", "--fis"},
+      {"dir", "--dir"},
       {"masses", "--masses"},
       {"gain", "--gain"},
       {"pz", "--pz"},
@@ -65,8 +78,21 @@ std::string Spelled(std::string_view text) {
   return CliSpellings().Spell(text);
 }
 
+void OrThrow(const Status& status) {
+  if (status.code() == Status::Code::kInvalid) throw InputError(status.message());
+  if (status.code() == Status::Code::kFailed) throw std::runtime_error(status.message());
+}
+
+void OrThrow(const std::string& problem) {
+  if (!problem.empty()) throw InputError(problem);
+}
+
 void Warn(const std::string& text) {
   if (World().root()) std::cerr << "tandemtune: warning: " << OneLine(Spelled(text)) << "\n";
+}
+
+void Warn(const std::vector<std::string>& texts) {
+  for (const std::string& text : texts) Warn(text);
 }
 
 std::string ReadInput(const std::string& flag, const std::string& path, InputKind kind) {
@@ -79,7 +105,7 @@ std::string ReadInput(const std::string& flag, const std::string& path, InputKin
 }
 
 void CheckPlan(const IoPlan& plan) {
-  if (std::string problem = plan.Check(); !problem.empty()) throw InputError(problem);
+  OrThrow(plan.Check());
 }
 
 void WriteOutput(const std::string& path, std::string_view content) {
@@ -90,36 +116,23 @@ void WriteOutput(const std::string& path, std::string_view content) {
 }
 
 void CheckMemory(const std::string& what, double bytes) {
-  if (std::string p = MemoryProblem(what, bytes, kMemoryLimitBytes); !p.empty()) {
-    throw InputError(p);
-  }
+  OrThrow(MemoryProblem(what, bytes, kMemoryLimitBytes));
+}
+
+std::string CheckOutputFolder(const std::string& out, const std::vector<std::string>& files,
+                              IoPlan& plan) {
+  OrThrow(PlanOutputFolder(out, files, &plan));
+  return out;
+}
+
+void CreateOutputFolder(const std::string& out) {
+  OutputFolder(out).Keep();
 }
 
 Scenario LoadScenario(const std::optional<std::string>& scenario_path,
                       const std::vector<Override>& overrides) {
   Scenario scenario;
-  if (scenario_path) {
-    const std::string text = ReadInput("--scenario", *scenario_path, kScenarioInput);
-    const std::string problem = ApplyScenarioYaml(text, &scenario);
-    if (!problem.empty())
-      throw InputError(fmt::format("{}: {}", EchoPath(*scenario_path), problem));
-  }
-  for (const Override& o : overrides) {
-    const std::string problem = ApplyOverride(o.key, o.value, &scenario);
-    if (!problem.empty()) {
-      // "--mass: must be >= 0 (got -1)" for dedicated flags, "--set follower.p_z: ..." for --set.
-      const std::size_t colon = problem.find(": ");
-      throw InputError(o.flag == "--set"
-                           ? fmt::format("--set {}", problem)
-                           : fmt::format("{}: {}", o.flag, problem.substr(colon + 2)));
-    }
-  }
-  const std::string problem = Validate(scenario);
-  if (!problem.empty()) {
-    throw InputError(scenario_path && overrides.empty()
-                         ? fmt::format("{}: {}", EchoPath(*scenario_path), problem)
-                         : fmt::format("scenario: {}", problem));
-  }
+  OrThrow(tandemtune::LoadScenario({scenario_path, overrides}, &scenario));
   return scenario;
 }
 
@@ -131,63 +144,22 @@ void MonteCarloFlags::Register(CLI::App* cmd) {
 }
 
 void MonteCarloFlags::AddTo(std::vector<Override>& overrides) const {
-  if (samples) overrides.push_back({"--samples", "monte_carlo.samples", *samples});
-  if (seed) overrides.push_back({"--seed", "monte_carlo.seed", *seed});
+  if (samples) overrides.push_back({"samples", "monte_carlo.samples", *samples});
+  if (seed) overrides.push_back({"seed", "monte_carlo.seed", *seed});
 }
 
 Override ParseSetOption(const std::string& text) {
-  const std::size_t eq = text.find('=');
-  if (eq == std::string::npos || eq == 0) {
-    throw InputError(fmt::format("--set: expected key=value, got '{}'", Echo(text)));
-  }
-  return Override{"--set", text.substr(0, eq), text.substr(eq + 1)};
-}
-
-std::string CheckOutputFolder(const std::string& out, const std::vector<std::string>& files,
-                              IoPlan& plan) {
-  namespace fs = std::filesystem;
-  const fs::path dir(out);
-  std::error_code ec;
-  if (out.empty()) throw InputError("--out: empty path");
-  if (fs::exists(dir, ec) && !fs::is_directory(dir, ec)) {
-    throw InputError(fmt::format("--out: {} exists and is not a folder", EchoPath(out)));
-  }
-  if (fs::is_directory(dir, ec)) {
-    for (const std::string& name : files) plan.AddOutput("--out", (dir / name).string());
-  }
-  return dir.string();
-}
-
-void CreateOutputFolder(const std::string& out) {
-  std::error_code ec;
-  std::filesystem::create_directories(out, ec);
-  if (ec) throw InputError(fmt::format("--out: cannot create {}: {}", EchoPath(out), ec.message()));
-  if (::access(out.c_str(), W_OK) != 0) {
-    throw InputError(fmt::format("--out: {} is not writable", EchoPath(out)));
-  }
-}
-
-OutputFolder::OutputFolder(const std::string& out) {
-  namespace fs = std::filesystem;
-  std::error_code ec;
-  fs::path p = fs::absolute(out, ec).lexically_normal();
-  if (!p.has_filename()) p = p.parent_path();  // "dir/" names dir
-  for (; !fs::exists(p, ec) && p != p.parent_path(); p = p.parent_path()) {
-    created_.push_back(p.string());
-  }
-  CreateOutputFolder(out);
-}
-
-OutputFolder::~OutputFolder() {
-  if (keep_) return;
-  std::error_code ec;
-  for (const std::string& p : created_) std::filesystem::remove(p, ec);  // only if empty
+  Override set;
+  OrThrow(ParseSetText(text, &set));
+  return set;
 }
 
 Scenario LoadScenario(const std::optional<std::string>& scenario_path,
-                      const std::vector<std::string>& sets, const MonteCarloFlags& monte_carlo) {
+                      const std::vector<std::string>& sets, const MonteCarloFlags& monte_carlo,
+                      const std::vector<Override>& more) {
   std::vector<Override> overrides;
   for (const std::string& s : sets) overrides.push_back(ParseSetOption(s));
+  overrides.insert(overrides.end(), more.begin(), more.end());
   monte_carlo.AddTo(overrides);
   return LoadScenario(scenario_path, overrides);
 }

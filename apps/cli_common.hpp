@@ -1,21 +1,21 @@
-// What every subcommand shares: the error type that maps to exit code 2, reading inputs with a size
-// bound, checking a command's inputs and outputs together before any work, writing outputs
-// atomically (docs/reliability.md, docs/reliability.md), the memory bound, and loading the scenario
-// with its command-line overrides.
+// What every subcommand shares: the error type that maps to exit code 2, reading inputs with the
+// library's size bounds, checking a command's inputs and outputs together before any work, writing
+// outputs atomically (docs/reliability.md), and loading the scenario with its command-line
+// overrides. The read and memory limits are the library's (file_io.hpp).
 #pragma once
 
-#include <cstddef>
 #include <optional>
 #include <stdexcept>
 #include <string>
 #include <string_view>
-#include <utility>
 #include <vector>
 
 #include "tandemtune/core/scenario.hpp"
+#include "tandemtune/core/status.hpp"
 #include "tandemtune/core/text.hpp"
 #include "tandemtune/engine/distributor.hpp"
 #include "tandemtune/engine/file_io.hpp"
+#include "tandemtune/engine/scenario_inputs.hpp"
 
 namespace CLI {
 class App;
@@ -32,9 +32,6 @@ inline constexpr int kExitRunFailed = 3;  ///< the run ended diverged or failed 
 /// written and the verdict says why.
 inline constexpr int kExitNotAccepted = 4;
 
-// The read limits per kind of input (InputKind) and the memory limit (kMemoryLimitBytes) are
-// the library's (file_io.hpp), shared with the Python module.
-
 /// The ranks this process shares its work with: MPI's when an MPI launcher started it (main sets
 /// it), else one process. Rank 0 speaks and writes for all.
 Distributor& World();
@@ -45,6 +42,12 @@ class InputError : public std::runtime_error {
  public:
   using std::runtime_error::runtime_error;
 };
+
+/// A library's outcome as the CLI's: InputError when invalid, std::runtime_error when the work
+/// failed (the disk, a tool it runs); nothing when ok. An interruption is the caller's to handle.
+void OrThrow(const Status& status);
+/// The same for a library check that returns "" or its problem: InputError.
+void OrThrow(const std::string& problem);
 
 /// The file given with `flag`, at most `kind.limit` bytes (`kind.what` names it in the message), or
 /// InputError "<path>: cannot read: <reason>" ("<flag>: empty path" for an empty path).
@@ -60,28 +63,17 @@ void WriteOutput(const std::string& path, std::string_view content);
 /// InputError when `bytes`, the estimated memory of `what`, exceeds kMemoryLimitBytes.
 void CheckMemory(const std::string& what, double bytes);
 
-/// The folder a command writes (`--out DIR` of run, tune-schedule, calibrate): InputError for an
-/// empty path or an existing path that is not a folder; when the folder exists, each of `files`
-/// in it is added to `plan` as an output (so that none is an input).
+/// The folder a command writes (`--out DIR`): PlanOutputFolder (file_io.hpp) or InputError.
 std::string CheckOutputFolder(const std::string& out, const std::vector<std::string>& files,
                               IoPlan& plan);
 /// Creates the folder (and its parents) once every check has passed; InputError when it cannot be
 /// created or is not writable.
 void CreateOutputFolder(const std::string& out);
-
-/// CreateOutputFolder in a scope: unless Keep() is called, the folders it created are removed
-/// again (when still empty) as the scope ends, so that refused or interrupted work leaves nothing.
-class OutputFolder {
+/// The library's OutputFolder created at once: refused or interrupted work leaves nothing behind
+/// unless Keep() is called.
+class OutputFolder : public tandemtune::OutputFolder {
  public:
-  explicit OutputFolder(const std::string& out);
-  ~OutputFolder();
-  OutputFolder(const OutputFolder&) = delete;
-  OutputFolder& operator=(const OutputFolder&) = delete;
-  void Keep() { keep_ = true; }
-
- private:
-  std::vector<std::string> created_;  ///< innermost first
-  bool keep_ = false;
+  explicit OutputFolder(const std::string& out) { OrThrow(Create(out)); }
 };
 
 /// The CLI's names of the fields the libraries name in their messages (text.hpp's Field): its
@@ -90,16 +82,13 @@ const Spellings& CliSpellings();
 /// CliSpellings().Spell(text).
 std::string Spelled(std::string_view text);
 
-/// Prints one warning line "tandemtune: warning: <text>" (rank 0 only).
+/// Prints one warning line "tandemtune: warning: <text>" (rank 0 only), for each of `texts`.
 void Warn(const std::string& text);
+void Warn(const std::vector<std::string>& texts);
 
 /// The embedded default scenario, then the YAML file (if any), then the overrides in order
-/// ("key", "value"), each checked against the schema; the result is validated as a whole.
-struct Override {
-  std::string flag;   ///< how the user gave it: "--mass", "--set"
-  std::string key;    ///< schema key
-  std::string value;  ///< text
-};
+/// (scenario_inputs.hpp), or InputError.
+using Override = ScenarioOverride;
 Scenario LoadScenario(const std::optional<std::string>& scenario_path,
                       const std::vector<Override>& overrides);
 
@@ -114,8 +103,10 @@ struct MonteCarloFlags {
   void AddTo(std::vector<Override>& overrides) const;
 };
 
-/// LoadScenario of `--scenario`, the `--set key=value` texts in order, then --samples/--seed.
+/// LoadScenario of `--scenario`, the `--set key=value` texts in order, then `more` (the command's
+/// own flags), then --samples/--seed.
 Scenario LoadScenario(const std::optional<std::string>& scenario_path,
-                      const std::vector<std::string>& sets, const MonteCarloFlags& monte_carlo);
+                      const std::vector<std::string>& sets, const MonteCarloFlags& monte_carlo = {},
+                      const std::vector<Override>& more = {});
 
 }  // namespace tandemtune::cli

@@ -1,6 +1,4 @@
 // `tandemtune scenario`: print the default (or a file's effective) scenario as YAML, or the schema.
-#include <fmt/format.h>
-
 #include <iostream>
 #include <memory>
 #include <optional>
@@ -14,10 +12,9 @@ namespace tandemtune::cli {
 
 Action RegisterScenarioCommand(CLI::App& app) {
   struct Options {
-    std::optional<std::string> scenario;
+    std::optional<std::string> scenario, out;
     std::vector<std::string> sets;
     bool schema = false;
-    std::optional<std::string> out;
   };
   auto options = std::make_shared<Options>();
   CLI::App* cmd = app.add_subcommand(
@@ -30,23 +27,18 @@ Action RegisterScenarioCommand(CLI::App& app) {
   cmd->add_option("--out", options->out, "Write to this file instead of standard output");
   return [options, cmd]() {
     if (!cmd->parsed()) return -1;
-    std::string text;
-    if (options->schema) {
-      text = SchemaMarkdown();
-    } else {
-      std::vector<Override> overrides;
-      for (const std::string& s : options->sets) overrides.push_back(ParseSetOption(s));
-      text = ScenarioToYaml(LoadScenario(options->scenario, overrides));
-    }
-    if (options->out) {
-      IoPlan plan;
-      if (options->scenario) plan.AddInput("--scenario", *options->scenario);
-      plan.AddOutput("--out", *options->out);
-      CheckPlan(plan);
-      WriteOutput(*options->out, text);
-    } else {
+    const std::string text = options->schema
+                                 ? SchemaMarkdown()
+                                 : ScenarioToYaml(LoadScenario(options->scenario, options->sets));
+    if (!options->out) {
       std::cout << text;
+      return kExitOk;
     }
+    IoPlan plan;
+    if (options->scenario) plan.AddInput("--scenario", *options->scenario);
+    plan.AddOutput("--out", *options->out);
+    CheckPlan(plan);
+    WriteOutput(*options->out, text);
     return kExitOk;
   };
 }

@@ -1,9 +1,7 @@
 // `tandemtune simulate`: one closed-loop run; the time series as CSV, the metrics and an integrator
-// summary on the console.
+// summary on the console (timeseries.hpp's RunSimulation).
 #include <fmt/format.h>
 
-#include <chrono>
-#include <cmath>
 #include <iostream>
 #include <memory>
 #include <optional>
@@ -11,11 +9,7 @@
 #include "cli_common.hpp"
 #include "commands.hpp"
 #include "long_run.hpp"
-#include "tandemtune/core/simulator.hpp"
-#include "tandemtune/core/text.hpp"
-#include "tandemtune/core/uncertainty.hpp"
 #include "tandemtune/engine/timeseries.hpp"
-#include "tandemtune/optimize/sweep.hpp"
 
 namespace tandemtune::cli {
 
@@ -40,59 +34,33 @@ Action RegisterSimulateCommand(CLI::App& app) {
   options->monte_carlo.Register(cmd);
   return [options, cmd]() {
     if (!cmd->parsed()) return -1;
-    std::vector<Override> overrides;
-    for (const std::string& s : options->sets) overrides.push_back(ParseSetOption(s));
-    if (options->mass) overrides.push_back({"--mass", "payload.mass", *options->mass});
-    if (options->pz) overrides.push_back({"--pz", "follower.p_z", *options->pz});
+    std::vector<Override> flags;  // after the --sets
+    if (options->mass) flags.push_back({"mass", "payload.mass", *options->mass});
+    if (options->pz) flags.push_back({"pz", "follower.p_z", *options->pz});
     if (options->integrator) {
-      overrides.push_back({"--integrator", "simulation.integrator", *options->integrator});
+      flags.push_back({"integrator", "simulation.integrator", *options->integrator});
     }
-    options->monte_carlo.AddTo(overrides);
-    const Scenario scenario = LoadScenario(options->scenario, overrides);
+    const Scenario scenario =
+        LoadScenario(options->scenario, options->sets, options->monte_carlo, flags);
     if (options->out) {
       IoPlan plan;
       if (options->scenario) plan.AddInput("--scenario", *options->scenario);
       plan.AddOutput("--out", *options->out);
       CheckPlan(plan);
     }
-
     // The series goes to a temporary beside --out as the run goes; it replaces --out only when
     // the run has reached its horizon (or diverged: then it says so), never when interrupted.
     const std::string out = options->out && World().root() ? *options->out : "";
     Interruption interruption;
-    std::string problem;
-    std::size_t rows = 0;
-    const auto start = std::chrono::steady_clock::now();
-    const RunResult run = SimulateToCsv(scenario, out, interruption.token(), &problem, &rows);
-    const double wall =
-        std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    if (!problem.empty()) throw std::runtime_error(problem);
-    if (run.status == RunStatus::kStopped) {
-      std::cerr << fmt::format("tandemtune: interrupted at t = {} s of {} s; nothing written\n",
-                               run.end_time, scenario.simulation.horizon);
+    const SimulationResult r = RunSimulation(scenario, out, interruption.token());
+    OrThrow(r.status);
+    std::cout << r.report;
+    if (r.status.code() == Status::Code::kInterrupted) {
+      if (!r.status.message().empty()) std::cerr << "tandemtune: " << r.status.message() << "\n";
       return interruption.exit_code();
     }
-    std::cout << RunReport(scenario, run, wall);
-    if (IsMonteCarlo(scenario)) {
-      // docs/robust.md: the series is the nominal model's; the samples are summarised.
-      Workspace workspace;
-      const PointResult p = EvaluateSamples(scenario, run, workspace, interruption.token());
-      if (p.status == RunStatus::kStopped) return interruption.exit_code();
-      const MetricKind metric = scenario.tuning.metric;
-      const auto cell = [](double v) { return std::isfinite(v) ? fmt::format("{:.9f}", v) : "-"; };
-      std::cout << fmt::format(
-          "monte carlo     {} samples, {} ok; {} [{}]: median {}, 95th percentile {}, worst {}; "
-          "objective {} {}\n",
-          p.samples, p.samples_ok, MetricLabel(metric), MetricUnit(metric), cell(p.sample_median),
-          cell(p.sample_p95), cell(p.sample_worst), ToString(scenario.tuning.objective),
-          cell(p.objective));
-      if (p.first_failure != nullptr) {
-        std::cout << fmt::format("first failed    sample {}: {}\n", p.first_failed_sample,
-                                 p.first_failure);
-      }
-    }
-    if (!out.empty()) std::cout << fmt::format("wrote {} ({} samples)\n", EchoPath(out), rows);
-    return run.status == RunStatus::kOk ? kExitOk : kExitRunFailed;
+    if (!out.empty()) std::cout << fmt::format("wrote {} ({} samples)\n", EchoPath(out), r.rows);
+    return r.run.status == RunStatus::kOk ? kExitOk : kExitRunFailed;
   };
 }
 

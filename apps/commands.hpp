@@ -4,14 +4,10 @@
 
 #include <CLI/CLI.hpp>
 #include <functional>
-#include <optional>
 #include <string>
 
-#include "tandemtune/core/scenario.hpp"
 #include "tandemtune/engine/fit_schedule.hpp"
 #include "tandemtune/fit/schedule_model.hpp"
-#include "tandemtune/fit/ts_fit.hpp"
-#include "tandemtune/optimize/refine.hpp"
 
 namespace tandemtune::cli {
 
@@ -24,13 +20,6 @@ ScheduleSet ParseModelSet(const std::string& path, const std::string& text);
 /// The pipeline's FitSchedule with its warnings on stderr and a progress bar on a terminal;
 /// InputError "<table>: ..." when the table or the fit fails.
 ScheduleSet FitScheduleOrThrow(FitScheduleRequest request);
-
-/// The fixed gain a schedule is compared with (--fixed, in the unit of the model's gain; default
-/// 200 rpm/N when the gain is follower.p_z, else required); InputError otherwise.
-double ParseFixedGain(const ScheduleModel& model, const std::optional<std::string>& text);
-
-/// The table flags' tolerances, checked: InputError "--xtol: must be > 0 (got 0)".
-void CheckRefineFlags(const RefineOptions& refine);
 
 Action RegisterScenarioCommand(CLI::App& app);
 Action RegisterSimulateCommand(CLI::App& app);

@@ -33,21 +33,10 @@ std::vector<double> ParseAxisFlag(const std::string& flag, std::string_view key,
                                   const std::string& text) {
   std::vector<double> values;
   std::vector<std::string> warnings;
-  const std::string problem = ParseAxisText(flag, *FindParameter(key), text, &values, &warnings);
-  if (!problem.empty()) throw InputError(problem);
-  for (const std::string& w : warnings) Warn(w);
+  const Status status = ParseAxisText(flag, *FindParameter(key), text, &values, &warnings);
+  OrThrow(status);
+  Warn(warnings);
   return values;
-}
-
-std::pair<const ParameterInfo*, std::vector<double>> ParseKeyAxis(const std::string& flag,
-                                                                  const std::string& text) {
-  const ParameterInfo* param = nullptr;
-  std::vector<double> values;
-  std::vector<std::string> warnings;
-  const std::string problem = ParseKeyAxisText(flag, text, &param, &values, &warnings);
-  if (!problem.empty()) throw InputError(problem);
-  for (const std::string& w : warnings) Warn(w);
-  return {param, std::move(values)};
 }
 
 int ParseThreads(const std::optional<std::string>& text) {
@@ -151,14 +140,11 @@ JobContext JobRunner::Context(int threads) {
 
 void JobRunner::Open(FileStore& store, const std::string& out, const std::string& key, bool fresh,
                      std::size_t records) {
-  if (std::string problem = store.Open(out + ".checkpoint", key, fresh, records, World());
-      !problem.empty()) {
-    throw InputError(problem);
-  }
+  OrThrow(store.Open(out + ".checkpoint", key, fresh, records, World()));
 }
 
 int JobRunner::Finish(const JobSummary& summary, const FileStore& store) {
-  for (const std::string& w : summary.warnings) Warn(w);
+  Warn(summary.warnings);
   if (!summary.interrupted) return -1;
   if (World().root()) {
     std::cerr << fmt::format(

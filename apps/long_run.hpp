@@ -24,10 +24,6 @@ namespace tandemtune::cli {
 std::vector<double> ParseAxisFlag(const std::string& flag, std::string_view key,
                                   const std::string& text);
 
-/// "KEY=RANGE" of --by, --gain and --sweep: the parameter and its values; InputError otherwise.
-std::pair<const ParameterInfo*, std::vector<double>> ParseKeyAxis(const std::string& flag,
-                                                                  const std::string& text);
-
 /// --threads: "" → OpenMP's default; otherwise a whole number ≥ 1.
 int ParseThreads(const std::optional<std::string>& text);
 

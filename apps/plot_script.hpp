@@ -1,4 +1,5 @@
-// scripts/plot.py, run on a folder to draw its figures (matplotlib from Debian, /usr/bin/python3).
+// The plotting scripts (the library's RunFigureScript, figures.hpp) as the CLI runs them: under MPI
+// only rank 0 draws; a refused input is an InputError, another failure a std::runtime_error.
 #pragma once
 
 #include <functional>
@@ -9,20 +10,12 @@
 
 namespace tandemtune::cli {
 
-/// The plotting script: $TANDEMTUNE_PLOT_SCRIPT, else beside the installed executable
-/// (<prefix>/share/tandemtune/plot.py), else the source tree's scripts/plot.py. Run without a
-/// shell; InputError when it refuses an input, std::runtime_error when it fails otherwise. Under
-/// MPI only rank 0 draws.
-DrawnFigures RunPlotScript(const std::string& dir);
-
-/// scripts/study_plot.py on a study folder (study.hpp): its figures/.
-DrawnFigures RunStudyPlotScript(const std::string& dir);
-
-/// scripts/calibration_plot.py on a calibration folder: figures/profile.png and figures/fit.png.
-DrawnFigures RunCalibrationPlotScript(const std::string& dir);
-
-/// scripts/<script> on a folder; the figures/… lines it prints.
+/// scripts/<script> on a folder: the figures/… lines it prints (and plot.py's matplotlib version).
 DrawnFigures RunFolderScript(const char* script, const std::string& dir);
+/// scripts/plot.py, study_plot.py and calibration_plot.py on their folders.
+DrawnFigures RunPlotScript(const std::string& dir);
+DrawnFigures RunStudyPlotScript(const std::string& dir);
+DrawnFigures RunCalibrationPlotScript(const std::string& dir);
 
 /// draw(dir), a script's failure (not an input it refuses) turned into a warning and
 /// DrawnFigures::problem: a run's results stand when only its figures fail, and its report says so.

@@ -410,8 +410,8 @@ GridJob PrepareJob(const Scenario& base, const GridArgs& a, bool table,
   r.expect_by = expect_by;
   r.expect_gain = expect_gain;
   r.default_masses = default_masses;
-  r.memory_limit_bytes = kMemoryLimitBytes;
-  if (std::string p = MakeRequestedGrid(base, r, &job.grid, warnings); !p.empty()) {
+  if (Status s = MakeRequestedGrid(base, r, &job.grid, warnings); !s.ok()) {
+    const std::string& p = s.message();
     // The grid's message, as the CLI's; an unknown key raises KeyError, as everywhere in the
     // module, a bad value ValueError.
     const auto unknown = [](const std::string& text) {
@@ -488,33 +488,14 @@ py::dict TableFn(const Scenario& base, const GridArgs& a, std::optional<double> 
 
 py::dict AnalyzeFn(const Scenario& base, const GridArgs& a, double tolerance,
                    std::optional<int> threads_arg, const py::object& progress) {
-  if (!(tolerance > 0.0) || !std::isfinite(tolerance)) {
-    throw ValueError(fmt::format("tolerance: must be a positive number (got {})", tolerance));
-  }
+  AnalyzeOptions options;
+  options.tolerance = tolerance;
+  if (Status s = options.Validate(); !s.ok()) throw ValueError(s.message());
   std::vector<std::string> warnings;
   const GridJob job = PrepareJob(base, a, false, &warnings);
   const int threads = Threads(threads_arg);
-  struct Out {
-    std::string csv;
-    GridStability stability;
-    int states = 0;
-    double wall = 0.0;
-  };
-  Out out = RunJob(threads, progress, [&](const JobContext& c) {
-    Out o;
-    const auto start = std::chrono::steady_clock::now();
-    c.progress->Begin("analyze", job.grid.size(), 0, "points");
-    const std::vector<ModeSummary> modes = AnalyzeGrid(
-        job.base, job.grid, tolerance, c.threads, [&](std::size_t) { c.progress->Advance(); },
-        c.stop);
-    c.progress->End();
-    o.wall = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    if (modes.empty()) return o;
-    o.csv = AnalyzeCsv(job.grid, modes);
-    o.stability = Summarize(modes);
-    o.states = modes[0].states;
-    return o;
-  });
+  const AnalyzeJobResult out = RunJob(
+      threads, progress, [&](const JobContext& c) { return RunAnalyzeJob(job, options, c); });
   py::dict d;
   d["csv"] = out.csv;
   d["points"] = job.grid.size();
@@ -522,7 +503,7 @@ py::dict AnalyzeFn(const Scenario& base, const GridArgs& a, double tolerance,
   d["untrusted"] = out.stability.untrusted;
   d["worst_real"] = out.stability.worst_real;
   d["states"] = out.states;
-  d["wall_s"] = out.wall;
+  d["wall_s"] = out.wall_s;
   d["warnings"] = Spelled(std::move(warnings));
   return d;
 }
@@ -632,15 +613,15 @@ py::dict ValidateFn(const ScheduleSet& set, const std::string& model_name, const
   ValidateOptions options;
   std::optional<std::string> fixed_text;
   if (!fixed_arg.is_none() && gain != nullptr) fixed_text = ValueText(*gain, fixed_arg);
-  if (std::string p = ParseFixedGain(model, fixed_text, "fixed", &options.fixed); !p.empty()) {
-    throw ValueError(p);  // also checks the model's keys
+  if (Status s = ParseFixedGain(model, fixed_text, &options.fixed); !s.ok()) {
+    throw ValueError(s.message());  // also checks the model's keys
   }
   options.refine = Refine(xtol, ftol, max_evals);
   options.values_label = a.by ? "by" : "masses";
   std::vector<std::string> warnings;
   const GridJob job = PrepareJob(base, a, true, &warnings, by, gain,
                                  DefaultValidationRange(model.domain_min, model.domain_max));
-  if (std::string w = DesignPointWarning(model, job.base, "scenario"); !w.empty()) {
+  if (std::string w = DesignPointWarning(model, job.base); !w.empty()) {
     warnings.push_back(w);
   }
   const int threads = Threads(threads_arg);
@@ -763,10 +744,10 @@ py::dict CalibrateFn(const Scenario& base, const std::vector<TargetArg>& targets
     options.targets.push_back(std::move(target));
   }
   std::vector<std::string> warnings;
-  if (std::string p = ParseAxisText("gains", *FindParameter("follower.p_z"), gains,
-                                    &options.table_gains, &warnings);
-      !p.empty()) {
-    throw ValueError(p);
+  if (Status s = ParseAxisText("gains", *FindParameter("follower.p_z"), gains, &options.table_gains,
+                               &warnings);
+      !s.ok()) {
+    throw ValueError(s.message());
   }
   const int threads = Threads(threads_arg);
   CalibrationResult r =

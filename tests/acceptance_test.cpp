@@ -202,9 +202,9 @@ TEST(Acceptance, AStudyCaseCarriesTheBeamOnlyWhenItsSchedulePassed) {
   EXPECT_EQ(tandemtune::CaseVerdict(c), "no run ends ok (700 tilted)");
   c.ok_runs = 180;
   c.endings = "1 stalled, 519 tilted";
-  c.run.error = "no stable run at 0.5 kg";
+  c.run.status = tandemtune::Status::Invalid("no stable run at 0.5 kg");
   EXPECT_EQ(tandemtune::CaseVerdict(c), "no schedule (see its row)");
-  c.run.error.clear();
+  c.run.status = {};
   EXPECT_EQ(tandemtune::CaseVerdict(c), "carries the beam");
   tandemtune::AcceptanceSummary& a = c.run.validation.acceptance;
   a.passed = false;
@@ -245,7 +245,9 @@ TEST(StudyReportMasses, FollowTheGridUnlessGiven) {
   o.laws = {tandemtune::FollowerLawKind::kForce};
   o.grips = {tandemtune::GripKind::kPin};
   o.report_masses = {2.5};
-  EXPECT_EQ(tandemtune::ValidateStudy(o),
+  const tandemtune::Status refused = tandemtune::ValidateStudy(o);
+  EXPECT_EQ(refused.field(), "masses");
+  EXPECT_EQ(refused.message(),
             tandemtune::Field("masses") +
                 ": the study reports the optimum at 2.5 kg, which is not on the grid");
 }

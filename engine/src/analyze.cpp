@@ -2,11 +2,13 @@
 
 #include <fmt/format.h>
 
+#include <chrono>
 #include <cmath>
 #include <mutex>
 
 #include "tandemtune/core/model.hpp"
 #include "tandemtune/core/spectrum.hpp"
+#include "tandemtune/core/text.hpp"
 #include "tandemtune/engine/csv_tables.hpp"
 
 namespace tandemtune {
@@ -64,6 +66,48 @@ std::string AnalyzeCsv(const SweepGrid& grid, const std::vector<ModeSummary>& mo
                        m.states);
   }
   return csv;
+}
+
+Status AnalyzeOptions::Validate() const {
+  if (!(tolerance > 0.0) || !std::isfinite(tolerance)) {
+    return Status::InvalidField("tolerance",
+                                fmt::format("must be a positive number (got {})", tolerance));
+  }
+  return {};
+}
+
+AnalyzeJobResult RunAnalyzeJob(const GridJob& job, const AnalyzeOptions& options,
+                               const JobContext& context) {
+  AnalyzeJobResult r;
+  ProgressSink* progress = context.progress;
+  if (progress != nullptr) progress->Begin("analyze", job.grid.size(), 0, "points");
+  const auto start = std::chrono::steady_clock::now();
+  r.modes = AnalyzeGrid(
+      job.base, job.grid, options.tolerance, context.threads,
+      [&](std::size_t) {
+        if (progress != nullptr) progress->Advance();
+      },
+      context.stop);
+  if (progress != nullptr) progress->End();
+  r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (r.modes.empty()) return r;
+  r.csv = AnalyzeCsv(job.grid, r.modes);
+  r.stability = Summarize(r.modes);
+  r.states = r.modes[0].states;
+  return r;
+}
+
+std::string AnalyzeDoneLine(const GridJob& job, const AnalyzeJobResult& r, int threads,
+                            const std::string& out) {
+  return fmt::format(
+      "analyze: {} points of {} states in {:.3f} s with {} threads: {} stable{}, right-most "
+      "real part {:.4g} 1/s at worst; wrote {}\n",
+      job.grid.size(), r.states, r.wall_s, threads, r.stability.stable,
+      r.stability.untrusted > 0
+          ? fmt::format(", {} untrusted (a degenerate linearisation: see the csv)",
+                        r.stability.untrusted)
+          : "",
+      r.stability.worst_real, EchoPath(out));
 }
 
 }  // namespace tandemtune

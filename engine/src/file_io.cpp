@@ -337,4 +337,43 @@ std::string IoPlan::Check() const {
   return {};
 }
 
+Status PlanOutputFolder(const std::string& dir, const std::vector<std::string>& files,
+                        IoPlan* plan) {
+  if (dir.empty()) return Status::InvalidField("out", "empty path");
+  std::error_code ec;
+  if (fs::exists(dir, ec) && !fs::is_directory(dir, ec)) {
+    return Status::InvalidField("out", fmt::format("{} exists and is not a folder", EchoPath(dir)));
+  }
+  if (fs::is_directory(dir, ec)) {
+    for (const std::string& name : files)
+      plan->AddOutput(Field("out"), (fs::path(dir) / name).string());
+  }
+  return {};
+}
+
+Status OutputFolder::Create(const std::string& dir) {
+  std::error_code ec;
+  fs::path p = fs::absolute(dir, ec).lexically_normal();
+  if (!p.has_filename()) p = p.parent_path();  // "dir/" names dir
+  for (; !fs::exists(p, ec) && p != p.parent_path(); p = p.parent_path()) {
+    created_.push_back(p.string());
+  }
+  fs::create_directories(dir, ec);
+  Status status;
+  if (ec) {
+    status = Status::InvalidField("out",
+                                  fmt::format("cannot create {}: {}", EchoPath(dir), ec.message()));
+  } else if (::access(dir.c_str(), W_OK) != 0) {
+    status = Status::InvalidField("out", fmt::format("{} is not writable", EchoPath(dir)));
+  }
+  if (!status.ok()) created_.clear();  // what could not be made is not undone
+  return status;
+}
+
+OutputFolder::~OutputFolder() {
+  if (keep_) return;
+  std::error_code ec;
+  for (const std::string& p : created_) fs::remove(p, ec);  // only if empty
+}
+
 }  // namespace tandemtune

@@ -166,8 +166,7 @@ std::string FitReport(const ScheduleModel& model, std::string_view table_name) {
       f.iterations, f.termination, f.starts);
 }
 
-std::string DesignPointWarning(const ScheduleModel& model, const Scenario& scenario,
-                               std::string_view flag) {
+std::string DesignPointWarning(const ScheduleModel& model, const Scenario& scenario) {
   const TsProvenance& fitted_for = model.provenance;
   if (fitted_for.scenario_hash.empty() || fitted_for.scenario_hash == ScenarioHash(scenario)) {
     return {};
@@ -175,23 +174,24 @@ std::string DesignPointWarning(const ScheduleModel& model, const Scenario& scena
   return fmt::format(
       "{}: differs from the scenario the model was fitted for ({}, hash {}); this validates the "
       "schedule off its design point",
-      flag, Echo(fitted_for.scenario_file), fitted_for.scenario_hash);
+      Field("scenario"), Echo(fitted_for.scenario_file), fitted_for.scenario_hash);
 }
 
-std::string ParseFixedGain(const ScheduleModel& model, const std::optional<std::string>& text,
-                           std::string_view name, double* fixed) {
+Status ParseFixedGain(const ScheduleModel& model, const std::optional<std::string>& text,
+                      double* fixed) {
   const ParameterInfo* gain = FindParameter(model.output_key);
   if (gain == nullptr || FindParameter(model.input_key) == nullptr) {
-    return fmt::format("the model schedules {} on {}, which are no scenario keys",
-                       Echo(model.output_key), Echo(model.input_key));
+    return Status::Invalid(fmt::format("the model schedules {} on {}, which are no scenario keys",
+                                       Echo(model.output_key), Echo(model.input_key)));
   }
   if (!text && gain->key != "follower.p_z") {
-    return fmt::format("{}: give the fixed {} to compare with", name, gain->key);
+    return Status::InvalidField("fixed",
+                                fmt::format("give the fixed {} to compare with", gain->key));
   }
   if (std::string p = ParseValue(*gain, text.value_or("200"), fixed); !p.empty()) {
-    return fmt::format("{}: {}", name, p);
+    return Status::InvalidField("fixed", p);
   }
-  return "";
+  return {};
 }
 
 GainSchedule FlownSchedule(const ScheduleSet& set) {

@@ -11,25 +11,26 @@
 
 namespace tandemtune {
 
-std::string ParseAxisText(std::string_view name, const ParameterInfo& param, std::string_view text,
-                          std::vector<double>* values, std::vector<std::string>* warnings) {
+Status ParseAxisText(std::string_view name, const ParameterInfo& param, std::string_view text,
+                     std::vector<double>* values, std::vector<std::string>* warnings) {
   std::string warning;
   const std::string problem = ParseAxisValues(param, text, values, &warning);
-  if (!problem.empty()) return fmt::format("{}: {}", name, problem);
+  if (!problem.empty()) return Status::Invalid(fmt::format("{}: {}", name, problem));
   if (!warning.empty()) warnings->push_back(fmt::format("{}: {}", name, warning));
-  return "";
+  return {};
 }
 
-std::string ParseKeyAxisText(std::string_view name, std::string_view text,
-                             const ParameterInfo** param, std::vector<double>* values,
-                             std::vector<std::string>* warnings) {
+Status ParseKeyAxisText(std::string_view name, std::string_view text, const ParameterInfo** param,
+                        std::vector<double>* values, std::vector<std::string>* warnings) {
   const std::size_t eq = text.find('=');
   if (eq == std::string_view::npos || eq == 0) {
-    return fmt::format("{}: expected key=values, got '{}'", name, Echo(text));
+    return Status::Invalid(fmt::format("{}: expected key=values, got '{}'", name, Echo(text)));
   }
   const std::string_view key = text.substr(0, eq);
   *param = FindParameter(key);
-  if (*param == nullptr) return fmt::format("{} {}: unknown parameter", name, Echo(key));
+  if (*param == nullptr) {
+    return Status::Invalid(fmt::format("{} {}: unknown parameter", name, Echo(key)));
+  }
   return ParseAxisText(fmt::format("{} {}", name, key), **param, text.substr(eq + 1), values,
                        warnings);
 }
@@ -40,73 +41,79 @@ const char* DefaultMasses(Coupling coupling) {
 
 namespace {
 
+// One line about the input `field` (by, masses, gain, pz, sweep), named by its field.
+Status About(std::string_view field, std::string message) {
+  return Status::Invalid(std::move(message)).WithField(field);
+}
+
 // The scheduling variable and the gain with their values, from by/masses and gain/pz.
-std::string RequestedAxes(const Scenario& base, const GridRequest& r, SweepAxis* s, SweepAxis* g,
-                          std::vector<std::string>* warnings) {
-  const GridNames& n = r.names;
+Status RequestedAxes(const Scenario& base, const GridRequest& r, SweepAxis* s, SweepAxis* g,
+                     std::vector<std::string>* warnings) {
+  const std::string by = Field("by"), masses = Field("masses"), gain = Field("gain"),
+                    pz = Field("pz");
   if (r.by && r.masses) {
-    return fmt::format("{} and {} both give the scheduling variable", n.by, n.masses);
+    return About("by", fmt::format("{} and {} both give the scheduling variable", by, masses));
   }
-  if (!r.gain.empty() && r.pz) return fmt::format("{} and {} both give the gain", n.gain, n.pz);
+  if (!r.gain.empty() && r.pz) {
+    return About("gain", fmt::format("{} and {} both give the gain", gain, pz));
+  }
   if (r.by) {
-    if (std::string p = ParseKeyAxisText(n.by, *r.by, &s->param, &s->values, warnings);
-        !p.empty()) {
-      return p;
+    if (Status p = ParseKeyAxisText(by, *r.by, &s->param, &s->values, warnings); !p.ok()) {
+      return p.WithField("by");
     }
   } else {
     s->param = r.expect_by != nullptr ? r.expect_by : FindParameter("payload.mass");
     if (s->param->key != "payload.mass" && r.masses) {
-      return fmt::format("{}: the scheduling variable is {}; use {}", n.masses, s->param->key,
-                         n.by);
+      return Status::InvalidField(
+          "masses", fmt::format("the scheduling variable is {}; use {}", s->param->key, by));
     }
-    if (std::string p =
-            ParseAxisText(s->param->key == "payload.mass" ? n.masses : n.by, *s->param,
-                          r.masses.value_or(r.default_masses == kDefaultMasses
-                                                ? DefaultMasses(base.simulation.coupling)
-                                                : r.default_masses),
-                          &s->values, warnings);
-        !p.empty()) {
-      return p;
+    const bool on_mass = s->param->key == "payload.mass";
+    if (Status p = ParseAxisText(on_mass ? masses : by, *s->param,
+                                 r.masses.value_or(r.default_masses == kDefaultMasses
+                                                       ? DefaultMasses(base.simulation.coupling)
+                                                       : r.default_masses),
+                                 &s->values, warnings);
+        !p.ok()) {
+      return p.WithField(on_mass ? "masses" : "by");
     }
   }
   if (!r.gain.empty()) {
-    if (std::string p = ParseKeyAxisText(n.gain, r.gain[0], &g->param, &g->values, warnings);
-        !p.empty()) {
-      return p;
+    if (Status p = ParseKeyAxisText(gain, r.gain[0], &g->param, &g->values, warnings); !p.ok()) {
+      return p.WithField("gain");
     }
   } else {
     g->param = r.expect_gain != nullptr ? r.expect_gain : FindParameter("follower.p_z");
     if (g->param->key != "follower.p_z") {
-      if (r.pz) return fmt::format("{}: the gain is {}; use {}", n.pz, g->param->key, n.gain);
+      if (r.pz) {
+        return Status::InvalidField("pz",
+                                    fmt::format("the gain is {}; use {}", g->param->key, gain));
+      }
       // Only P_Z has a default grid; the per-value optimum of any other gain is searched over
       // the grid the user gives (the table's, as a rule).
-      return fmt::format(
-          "{}: give the grid of {} to search the per-value optimum over, as {} {}=a:step:b (the "
-          "table's)",
-          n.gain, g->param->key, n.gain, g->param->key);
+      return Status::InvalidField(
+          "gain", fmt::format("give the grid of {} to search the per-value optimum over, as {} "
+                              "{}=a:step:b (the table's)",
+                              g->param->key, gain, g->param->key));
     }
-    if (std::string p =
-            ParseAxisText(n.pz, *g->param, r.pz.value_or(kDefaultGains), &g->values, warnings);
-        !p.empty()) {
-      return p;
+    if (Status p = ParseAxisText(pz, *g->param, r.pz.value_or(kDefaultGains), &g->values, warnings);
+        !p.ok()) {
+      return p.WithField("pz");
     }
   }
   if (r.expect_by != nullptr && s->param != r.expect_by) {
-    return fmt::format("{} {}: the model schedules on {}", n.by, s->param->key, r.expect_by->key);
+    return About(
+        "by", fmt::format("{} {}: the model schedules on {}", by, s->param->key, r.expect_by->key));
   }
   if (r.expect_gain != nullptr && g->param != r.expect_gain) {
-    return fmt::format("{} {}: the model schedules {}", n.gain, g->param->key, r.expect_gain->key);
+    return About("gain", fmt::format("{} {}: the model schedules {}", gain, g->param->key,
+                                     r.expect_gain->key));
   }
-  return "";
+  return {};
 }
 
-}  // namespace
-
-namespace {
-
 // A model of several gains: the request with one grid per gain, in the model's order.
-std::string OrderModelGains(const GridRequest& r, GridRequest* ordered) {
-  const GridNames& n = r.names;
+Status OrderModelGains(const GridRequest& r, GridRequest* ordered) {
+  const std::string gain = Field("gain");
   std::vector<const ParameterInfo*> expected = {r.expect_gain};
   expected.insert(expected.end(), r.expect_more_gains.begin(), r.expect_more_gains.end());
   std::vector<std::string> texts(expected.size());
@@ -117,10 +124,10 @@ std::string OrderModelGains(const GridRequest& r, GridRequest* ordered) {
     const auto at = std::find_if(expected.begin(), expected.end(),
                                  [&](const ParameterInfo* p) { return p->key == key; });
     if (at == expected.end()) {
-      return fmt::format("{} {}: the model does not schedule it", n.gain, Echo(key));
+      return About("gain", fmt::format("{} {}: the model does not schedule it", gain, Echo(key)));
     }
     std::string& slot = texts[static_cast<std::size_t>(at - expected.begin())];
-    if (!slot.empty()) return fmt::format("{} {}: given twice", n.gain, key);
+    if (!slot.empty()) return About("gain", fmt::format("{} {}: given twice", gain, key));
     slot = text;
   }
   for (std::size_t i = 0; i < expected.size(); ++i) {
@@ -129,10 +136,10 @@ std::string OrderModelGains(const GridRequest& r, GridRequest* ordered) {
       texts[i] = fmt::format("follower.p_z={}", kDefaultGains);
     }
     if (texts[i].empty()) {
-      return fmt::format(
-          "{}: give the grid of {} to search the per-value optimum over, as {} {}=a:step:b (the "
-          "table's); the model schedules {} gains",
-          n.gain, expected[i]->key, n.gain, expected[i]->key, expected.size());
+      return Status::InvalidField(
+          "gain", fmt::format("give the grid of {} to search the per-value optimum over, as {} "
+                              "{}=a:step:b (the table's); the model schedules {} gains",
+                              expected[i]->key, gain, expected[i]->key, expected.size()));
     }
   }
   *ordered = r;
@@ -140,69 +147,72 @@ std::string OrderModelGains(const GridRequest& r, GridRequest* ordered) {
   ordered->pz.reset();
   ordered->expect_gain = nullptr;
   ordered->expect_more_gains.clear();
-  return "";
+  return {};
 }
 
 }  // namespace
 
-std::string MakeRequestedGrid(const Scenario& base, const GridRequest& request, SweepGrid* grid,
-                              std::vector<std::string>* warnings) {
+Status MakeRequestedGrid(const Scenario& base, const GridRequest& request, SweepGrid* grid,
+                         std::vector<std::string>* warnings) {
   GridRequest ordered;
   if (!request.expect_more_gains.empty()) {
-    if (std::string p = OrderModelGains(request, &ordered); !p.empty()) return p;
+    if (Status p = OrderModelGains(request, &ordered); !p.ok()) return p;
   }
   const GridRequest& r = request.expect_more_gains.empty() ? request : ordered;
-  const GridNames& n = r.names;
+  const std::string gain = Field("gain"), sweep = Field("sweep");
   SweepAxis s, g;
-  if (std::string p = RequestedAxes(base, r, &s, &g, warnings); !p.empty()) return p;
-  const std::string gain_flag = !r.gain.empty() ? fmt::format("{} {}", n.gain, g.param->key) : n.pz;
+  if (Status p = RequestedAxes(base, r, &s, &g, warnings); !p.ok()) return p;
+  const std::string gain_flag =
+      !r.gain.empty() ? fmt::format("{} {}", gain, g.param->key) : Field("pz");
   if (r.gain.size() > 1 && (!r.table || r.expect_gain != nullptr)) {
-    return fmt::format("{}: only table takes several gains (sweep further parameters with {})",
-                       n.gain, n.sweep);
+    return About(
+        "gain", fmt::format("{}: only table takes several gains (sweep further parameters with {})",
+                            gain, sweep));
   }
   std::string problem;
   if (r.table && r.gain.size() > 1) {  // docs/optimize.md: several gains, refined jointly
     std::vector<SweepAxis> all = {std::move(g)};
     for (std::size_t i = 1; i < r.gain.size(); ++i) {
       SweepAxis more;
-      if (std::string p = ParseKeyAxisText(n.gain, r.gain[i], &more.param, &more.values, warnings);
-          !p.empty()) {
-        return p;
+      if (Status p = ParseKeyAxisText(gain, r.gain[i], &more.param, &more.values, warnings);
+          !p.ok()) {
+        return p.WithField("gain");
       }
       all.push_back(std::move(more));
     }
-    problem = MakeTableGrid(*s.param, std::move(s.values), all, grid, n.gain);
+    problem = MakeTableGrid(*s.param, std::move(s.values), all, grid, gain);
   } else if (r.table) {
     problem = MakeTableGrid(*s.param, std::move(s.values), *g.param, std::move(g.values), grid,
                             gain_flag);
   } else {
-    if (s.param == g.param) return fmt::format("{}: the gain cannot also be {}", n.gain, n.by);
+    if (s.param == g.param) {
+      return About("gain", fmt::format("{}: the gain cannot also be {}", gain, Field("by")));
+    }
     problem = grid->AddAxis(std::move(s));
     if (problem.empty()) problem = grid->AddAxis(std::move(g));
   }
-  if (!problem.empty()) return problem;
+  if (!problem.empty()) return Status::Invalid(problem);
   for (const std::string& text : r.sweeps) {
     SweepAxis axis;
-    if (std::string p = ParseKeyAxisText(n.sweep, text, &axis.param, &axis.values, warnings);
-        !p.empty()) {
-      return p;
+    if (Status p = ParseKeyAxisText(sweep, text, &axis.param, &axis.values, warnings); !p.ok()) {
+      return p.WithField("sweep");
     }
     if (axis.param == grid->axes()[0].param || axis.param == grid->axes()[1].param) {
-      return fmt::format("{} {}: use {}", n.sweep, axis.param->key,
-                         axis.param == grid->axes()[0].param
-                             ? fmt::format("{} or {}", n.masses, n.by)
-                             : fmt::format("{} or {}", n.pz, n.gain));
+      return About("sweep", fmt::format("{} {}: use {}", sweep, axis.param->key,
+                                        axis.param == grid->axes()[0].param
+                                            ? fmt::format("{} or {}", Field("masses"), Field("by"))
+                                            : fmt::format("{} or {}", Field("pz"), gain)));
     }
     problem = grid->AddAxis(std::move(axis));
-    if (!problem.empty()) return fmt::format("{} {}", n.sweep, problem);
+    if (!problem.empty()) return About("sweep", fmt::format("{} {}", sweep, problem));
   }
   if (r.memory_limit_bytes > 0) {
     problem = MemoryProblem("grid", JobMemoryBytes(grid->size()), r.memory_limit_bytes);
-    if (!problem.empty()) return problem;
+    if (!problem.empty()) return Status::Invalid(problem);
   }
   problem = grid->ValidatePoints(base);
-  if (!problem.empty()) return fmt::format("grid: {}", problem);
-  return "";
+  if (!problem.empty()) return Status::Invalid(fmt::format("grid: {}", problem));
+  return {};
 }
 
 }  // namespace tandemtune

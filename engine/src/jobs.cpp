@@ -451,4 +451,43 @@ std::string JobSummaryJson(const std::string& command, const GridJob& job, int t
   return j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
 }
 
+void AddJobOutputs(IoPlan& plan, const std::string& out) {
+  const std::string field = Field("out");
+  plan.AddOutput(field, out);
+  plan.AddOutput(field, out + ".summary.json", "the timing summary of " + field);
+  plan.AddOutput(field, out + ".checkpoint", "the checkpoint of " + field);
+}
+
+std::string JobDoneLine(std::string_view command, const GridJob& job, int threads,
+                        const JobSummary& s, const std::string& out) {
+  const std::vector<SweepAxis>& axes = job.grid.axes();
+  if (command == "sweep") {
+    return fmt::format("sweep: {} points ({} resumed) in {:.3f} s with {} threads; wrote {}\n",
+                       job.grid.size(), s.resumed_points, s.wall_s, threads, EchoPath(out));
+  }
+  if (command == "validate") {
+    const std::vector<double>& values = axes[0].values;
+    const ParameterInfo& by = *axes[0].param;
+    return fmt::format("validate: {} {} from {} to {} {} in {:.3f} s with {} threads; wrote {}\n",
+                       values.size(), by.key == "payload.mass" ? "masses" : "values",
+                       values.front(), values.back(), by.unit, s.wall_s, threads, EchoPath(out));
+  }
+  // "21 masses x 35 gains" for the article's table, "6 masses x 13 follower.d_z values" else; a
+  // table of several gains names each.
+  const auto named = [](const SweepAxis& a, const char* plural, bool as_plural) {
+    return as_plural ? std::string(plural) : fmt::format("{} values", a.param->key);
+  };
+  std::string gains;
+  for (std::size_t a = 1; a < axes.size(); ++a) {
+    gains += fmt::format(
+        " x {} {}", axes[a].values.size(),
+        named(axes[a], "gains", axes[a].param->key == "follower.p_z" && axes.size() <= 2));
+  }
+  return fmt::format(
+      "table: {} {}{} ({} points resumed) and {} refinement runs in {:.3f} s with {} threads; "
+      "wrote {}\n",
+      axes[0].values.size(), named(axes[0], "masses", axes[0].param->key == "payload.mass"), gains,
+      s.resumed_points, s.refine_evals, s.wall_s, threads, EchoPath(out));
+}
+
 }  // namespace tandemtune

@@ -2,11 +2,14 @@
 
 #include <fmt/format.h>
 
+#include <chrono>
 #include <cmath>
 #include <iterator>
 #include <stdexcept>
 
 #include "tandemtune/core/internal/dynamics.hpp"
+#include "tandemtune/core/uncertainty.hpp"
+#include "tandemtune/optimize/sweep.hpp"
 
 namespace tandemtune {
 
@@ -169,6 +172,44 @@ std::string RunReport(const Scenario& scenario, const RunResult& run, double wal
                         run.stats.linear_setups)
           : "",
       wall_s);
+}
+
+SimulationResult RunSimulation(const Scenario& scenario, const std::string& path, StopToken stop) {
+  SimulationResult r;
+  std::string problem;
+  const auto start = std::chrono::steady_clock::now();
+  r.run = SimulateToCsv(scenario, path, stop, &problem, &r.rows);
+  r.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (!problem.empty()) {
+    r.status = Status::Failed(problem);
+    return r;
+  }
+  if (r.run.status == RunStatus::kStopped) {
+    r.status = Status::Interrupted(fmt::format("interrupted at t = {} s of {} s; nothing written",
+                                               r.run.end_time, scenario.simulation.horizon));
+    return r;
+  }
+  r.report = RunReport(scenario, r.run, r.wall_s);
+  if (!IsMonteCarlo(scenario)) return r;
+  Workspace workspace;
+  const PointResult p = EvaluateSamples(scenario, r.run, workspace, stop);
+  if (p.status == RunStatus::kStopped) {
+    r.status = Status::Interrupted("");
+    return r;
+  }
+  const MetricKind metric = scenario.tuning.metric;
+  const auto cell = [](double v) { return std::isfinite(v) ? fmt::format("{:.9f}", v) : "-"; };
+  r.report += fmt::format(
+      "monte carlo     {} samples, {} ok; {} [{}]: median {}, 95th percentile {}, worst {}; "
+      "objective {} {}\n",
+      p.samples, p.samples_ok, MetricLabel(metric), MetricUnit(metric), cell(p.sample_median),
+      cell(p.sample_p95), cell(p.sample_worst), ToString(scenario.tuning.objective),
+      cell(p.objective));
+  if (p.first_failure != nullptr) {
+    r.report +=
+        fmt::format("first failed    sample {}: {}\n", p.first_failed_sample, p.first_failure);
+  }
+  return r;
 }
 
 }  // namespace tandemtune

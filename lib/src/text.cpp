@@ -180,4 +180,9 @@ Status Status::WithContext(std::string_view context) const {
   return {code_, field_, std::move(message)};
 }
 
+Status Status::WithField(std::string_view field) const {
+  if (ok()) return *this;
+  return {code_, std::string(field), message_};
+}
+
 }  // namespace tandemtune

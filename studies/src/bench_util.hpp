@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "tandemtune/core/text.hpp"
 #include "tandemtune/optimize/grid.hpp"
 #include "tandemtune/optimize/sweep.hpp"
 
@@ -19,10 +20,10 @@ inline double Median(std::vector<double> v) {
   return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
-/// "" or why `repeats` is refused.
+/// "" or why `repeats` is refused (field repeats).
 inline std::string CheckRepeats(int repeats) {
   if (repeats < 1 || repeats > 1000) {
-    return fmt::format("repeats: must be from 1 to 1000 (got {})", repeats);
+    return fmt::format("{}: must be from 1 to 1000 (got {})", Field("repeats"), repeats);
   }
   return {};
 }

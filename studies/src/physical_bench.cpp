@@ -11,6 +11,7 @@
 #include "tandemtune/core/model.hpp"
 #include "tandemtune/core/simulator.hpp"
 #include "tandemtune/core/version.hpp"
+#include "tandemtune/engine/file_io.hpp"
 #include "tandemtune/optimize/sweep.hpp"
 #include "tandemtune/studies/benchmark.hpp"
 
@@ -178,6 +179,84 @@ std::string PhysicalBenchJson(const PhysicalBenchOptions& o, const PhysicalBench
   j["sweep_runs_per_s_1_thread"] = static_cast<double>(r.sweep_runs) / r.sweep_wall_1_thread_s;
   j["sweep_runs_per_s"] = static_cast<double>(r.sweep_runs) / r.sweep_wall_s;
   return j.dump(2) + "\n";
+}
+
+BenchPlan PlanBench(const BenchRequest& r) {
+  BenchPlan plan;
+  const auto finish = [&](Status status) {
+    plan.status = std::move(status);
+    return plan;
+  };
+  const auto axis = [&](std::string_view field, std::string_view key, const std::string& text,
+                        std::vector<double>* values) {
+    return ParseAxisText(Field(field), *FindParameter(key), text, values, &plan.warnings)
+        .WithField(field);
+  };
+  if (std::string p = CheckRepeats(r.repeats); !p.empty()) {
+    return finish(Status::Invalid(p).WithField("repeats"));
+  }
+  if (r.json) {
+    IoPlan io;
+    io.AddOutput(Field("json"), *r.json);
+    if (std::string p = io.Check(); !p.empty()) return finish(Status::Invalid(p).WithField("json"));
+  }
+  if (r.coupling == "physical") {
+    plan.physical = true;
+    PhysicalBenchOptions& bench = plan.physical_options;
+    if (r.masses != kDefaultMasses) {
+      if (Status s = axis("masses", "payload.mass", r.masses, &bench.masses); !s.ok()) {
+        return finish(s);
+      }
+    }
+    if (r.pz != kDefaultGains) {
+      std::vector<double> gains;
+      if (Status s = axis("pz", "follower.p_z", r.pz, &gains); !s.ok()) return finish(s);
+      if (gains.size() != 1) {
+        return finish(
+            Status::InvalidField("pz", fmt::format("takes one gain with {} physical (got {})",
+                                                   Field("coupling"), gains.size())));
+      }
+      bench.gain = gains[0];
+    }
+    bench.threads = r.threads;
+    bench.repeats = r.repeats;
+    return plan;
+  }
+  if (r.coupling != "paper") {
+    return finish(Status::InvalidField(
+        "coupling", fmt::format("must be paper or physical (got '{}')", Echo(r.coupling))));
+  }
+  BenchOptions& bench = plan.paper;
+  if (Status s = axis("masses", "payload.mass", r.masses, &bench.masses); !s.ok()) {
+    return finish(s);
+  }
+  if (Status s = axis("pz", "follower.p_z", r.pz, &bench.gains); !s.ok()) return finish(s);
+  if (r.pz != kDefaultGains) bench.physical_gains = bench.gains;
+  bench.threads = r.threads;
+  bench.repeats = r.repeats;
+  bench.scaling = r.scaling;
+  return plan;
+}
+
+Status BenchRequest::Validate() const {
+  return PlanBench(*this).status;
+}
+
+BenchResult RunBench(const BenchPlan& plan,
+                     const std::function<void(const std::string&)>& on_line) {
+  BenchResult result;
+  std::string problem;
+  if (plan.physical) {
+    PhysicalBenchReport report;
+    problem = RunPhysicalBenchmark(plan.physical_options, on_line, &report);
+    if (problem.empty()) result.json = PhysicalBenchJson(plan.physical_options, report);
+  } else {
+    BenchReport report;
+    problem = RunBenchmark(plan.paper, on_line, &report);
+    if (problem.empty()) result.json = BenchJson(plan.paper, report);
+  }
+  if (!problem.empty()) result.status = Status::Invalid(problem);
+  return result;
 }
 
 }  // namespace tandemtune

@@ -37,25 +37,29 @@ struct Writer {
 
 }  // namespace
 
-std::string RunFolderOptions::MakeGrid(const std::vector<double>& by_values,
-                                       SweepGrid* grid) const {
-  if (more_gains.empty()) return MakeTableGrid(by_values, gains, grid);
-  std::vector<SweepAxis> all = {{FindParameter("follower.p_z"), gains}};
-  all.insert(all.end(), more_gains.begin(), more_gains.end());
-  return MakeTableGrid(*FindParameter("payload.mass"), by_values, all, grid);
+Status RunFolderOptions::MakeGrid(const std::vector<double>& by_values, SweepGrid* grid) const {
+  std::string problem;
+  if (more_gains.empty()) {
+    problem = MakeTableGrid(by_values, gains, grid);
+  } else {
+    std::vector<SweepAxis> all = {{FindParameter("follower.p_z"), gains}};
+    all.insert(all.end(), more_gains.begin(), more_gains.end());
+    problem = MakeTableGrid(*FindParameter("payload.mass"), by_values, all, grid);
+  }
+  return problem.empty() ? Status() : Status::Invalid(problem);
 }
 
-std::string RunFolderOptions::Validate() const {
-  for (const auto& [label, values] : {std::pair{Field("masses"), &masses},
-                                      std::pair{Field("validate_masses"), &validate_masses}}) {
+Status RunFolderOptions::Validate() const {
+  for (const auto& [field, values] :
+       {std::pair{"masses", &masses}, std::pair{"validate_masses", &validate_masses}}) {
     SweepGrid grid;
-    if (std::string p = MakeGrid(*values, &grid); !p.empty()) return p;
+    if (Status s = MakeGrid(*values, &grid); !s.ok()) return s;
     if (std::string p = grid.ValidatePoints(scenario); !p.empty()) {
-      return fmt::format("{}: {}", label, p);
+      return Status::InvalidField(field, p);
     }
   }
   if (std::string p = fit.Validate(masses.size()); !p.empty()) {
-    return fmt::format("{} (from {})", p, Field("masses"));
+    return Status::Invalid(fmt::format("{} (from {})", p, Field("masses"))).WithField("rules");
   }
   return {};
 }
@@ -220,29 +224,25 @@ RunFolderSummary RunFolder(const RunFolderOptions& o, const std::string& dir,
     if (!hooks.on_warning) return;
     for (const std::string& w : lines) hooks.on_warning(w);
   };
-  const auto interrupted = [&](const JobSummary& s, const ResultStore& store) {
-    r.interrupted = true;
-    r.stopped = fmt::format("interrupted with {} of {} points done; {} keeps them", s.done, s.total,
-                            EchoPath(store.name()));
+  const auto fail = [&](Status status) {
+    r.status = std::move(status);
     return r;
+  };
+  const auto interrupted = [&](const JobSummary& s, const ResultStore& store) {
+    return fail(
+        Status::Interrupted(fmt::format("interrupted with {} of {} points done; {} keeps them",
+                                        s.done, s.total, EchoPath(store.name()))));
   };
   GridJob table_job{o.scenario, {}};
   GridJob validate_job{o.scenario, {}};
-  if (std::string p = o.MakeGrid(o.masses, &table_job.grid); !p.empty()) {
-    r.error = p;
-    return r;
-  }
-  if (std::string p = o.MakeGrid(o.validate_masses, &validate_job.grid); !p.empty()) {
-    r.error = p;
-    return r;
-  }
+  if (Status s = o.MakeGrid(o.masses, &table_job.grid); !s.ok()) return fail(s);
+  if (Status s = o.MakeGrid(o.validate_masses, &validate_job.grid); !s.ok()) return fail(s);
   FileStore table_store, validate_store;
   if (std::string p =
           table_store.Open(write.at("table.csv.checkpoint"), TableJobKey(table_job, o.refine),
                            o.fresh, TableJobRecords(table_job), world);
       !p.empty()) {
-    r.error = p;
-    return r;
+    return fail(Status::Invalid(p));
   }
   // The effective scenario first: the report's recipes start from this copy.
   write("scenario.yaml", ScenarioToYaml(o.scenario));
@@ -271,10 +271,7 @@ RunFolderSummary RunFolder(const RunFolderOptions& o, const std::string& dir,
   request.keep_at_bound = o.keep_at_bound;
   FitScheduleResult fitted = FitSchedule(std::move(request));
   warn(fitted.warnings);
-  if (!fitted.error.empty()) {
-    r.error = fitted.error;
-    return r;
-  }
+  if (!fitted.error.empty()) return fail(Status::Invalid(fitted.error));
   r.set = std::move(fitted.set);
   r.model = r.set.gains.front();
   const std::string model_text = SetToJson(r.set);  // a set of one is ModelToJson's file
@@ -289,15 +286,12 @@ RunFolderSummary RunFolder(const RunFolderOptions& o, const std::string& dir,
                                           ValidateJobKey(validate_job, model_text, validate),
                                           o.fresh, ValidateJobRecords(validate_job), world);
       !p.empty()) {
-    r.error = p;
-    return r;
+    return fail(Status::Invalid(p));
   }
   std::string error;
   r.validation = RunValidateJob(validate_job, r.set, validate, validate_store, context, &error);
-  if (!error.empty()) {
-    r.error = fmt::format("{}: {}", write.at("model.json"), error);
-    return r;
-  }
+  if (!error.empty())
+    return fail(Status::Invalid(fmt::format("{}: {}", write.at("model.json"), error)));
   warn(r.validation.summary.warnings);
   if (r.validation.summary.interrupted) return interrupted(r.validation.summary, validate_store);
   write("validate.csv", r.validation.csv);
@@ -308,9 +302,8 @@ RunFolderSummary RunFolder(const RunFolderOptions& o, const std::string& dir,
   bool stopped_comparing = false;
   r.fly = CompareWhatToFly(o, r.model, r.validation, context, &stopped_comparing);
   if (stopped_comparing) {
-    r.interrupted = true;
-    r.stopped = "interrupted while comparing the schedule with the alternatives";
-    return r;
+    return fail(
+        Status::Interrupted("interrupted while comparing the schedule with the alternatives"));
   }
 
   // The exports after the validation, so that their provenance names its outcome (model.json
@@ -333,21 +326,15 @@ RunFolderSummary RunFolder(const RunFolderOptions& o, const std::string& dir,
   IoPlan plan;
   if (!o.scenario_path.empty()) plan.AddInput(Field("scenario"), o.scenario_path);
   for (const std::string& f : FigureDataFiles(data)) plan.AddOutput(Field("out"), write.at(f));
-  if (std::string p = plan.Check(); !p.empty()) {
-    r.error = p;
-    return r;
-  }
+  if (std::string p = plan.Check(); !p.empty()) return fail(Status::Invalid(p));
   bool stopped = false;
   if (world.root()) {
     if (std::string p = WriteFigureData(data, dir, context.stop, &stopped); !p.empty()) {
       throw std::runtime_error(p);
     }
   }
-  if (world.AnyRank(stopped)) {
-    r.interrupted = true;
-    r.stopped = "interrupted while writing the time series";
-    return r;
-  }
+  if (world.AnyRank(stopped))
+    return fail(Status::Interrupted("interrupted while writing the time series"));
 
   stage("[6/6] figures and report.md");
   if (hooks.draw) r.figures = hooks.draw(dir);

@@ -49,9 +49,9 @@ std::string CaseRow(const StudyCase& c, bool physical) {
     }
   }
   row += fmt::format(" {} |\n",
-                     c.run.error.empty()
+                     c.run.status.ok()
                          ? "acceptance " + AcceptanceHeadline(c.run.validation.acceptance, "masses")
-                         : Echo(c.run.error, 80));
+                         : Echo(c.run.status.message(), 80));
   return row;
 }
 
@@ -62,7 +62,7 @@ std::string CaseVerdict(const StudyCase& c) {
   if (c.law == FollowerLawKind::kPosition) {
     return "a benchmark: P_Z does not act on it, no schedule to judge";
   }
-  if (!c.run.error.empty()) return "no schedule (see its row)";
+  if (!c.run.status.ok()) return "no schedule (see its row)";
   const AcceptanceSummary& a = c.run.validation.acceptance;
   if (a.passed) return "carries the beam";
   if (a.judged == 0) return "not judged";
@@ -87,14 +87,16 @@ std::vector<double> StudyReportMasses(const StudyOptions& o) {
   return out;
 }
 
-std::string ValidateStudy(const StudyOptions& o) {
-  if (o.laws.empty()) return Field("laws") + ": give at least one of force, far_end, position";
-  if (o.grips.empty()) return Field("grips") + ": give at least one of pin, rigid";
-  if (o.run.masses.empty()) return Field("masses") + ": give at least one mass";
+Status ValidateStudy(const StudyOptions& o) {
+  if (o.laws.empty())
+    return Status::InvalidField("laws", "give at least one of force, far_end, position");
+  if (o.grips.empty()) return Status::InvalidField("grips", "give at least one of pin, rigid");
+  if (o.run.masses.empty()) return Status::InvalidField("masses", "give at least one mass");
   for (double m : StudyReportMasses(o)) {
     if (std::find(o.run.masses.begin(), o.run.masses.end(), m) == o.run.masses.end()) {
-      return fmt::format("{}: the study reports the optimum at {} kg, which is not on the grid",
-                         Field("masses"), m);
+      return Status::InvalidField(
+          "masses",
+          fmt::format("the study reports the optimum at {} kg, which is not on the grid", m));
     }
   }
   Scenario physical = o.run.scenario;
@@ -135,7 +137,7 @@ StudySummary RunStudy(const StudyOptions& o, const std::string& dir, const JobCo
   };
   SweepGrid grid;
   if (std::string p = MakeTableGrid(o.run.masses, o.run.gains, &grid); !p.empty()) {
-    summary.error = p;
+    summary.status = Status::Invalid(p);
     return summary;
   }
   for (std::size_t k = 0; k < plans.size(); ++k) {
@@ -163,9 +165,8 @@ StudySummary RunStudy(const StudyOptions& o, const std::string& dir, const JobCo
     if (world.root()) Write(sub / "analyze.csv", AnalyzeCsv(grid, modes));
 
     c.run = RunFolder(run, sub.string(), context, hooks);
-    if (c.run.interrupted) {
-      summary.interrupted = true;
-      summary.stopped = c.run.stopped;
+    if (c.run.status.code() == Status::Code::kInterrupted) {
+      summary.status = c.run.status;
       summary.cases.push_back(std::move(c));
       return summary;
     }
@@ -252,16 +253,16 @@ StudySummary RunStudy(const StudyOptions& o, const std::string& dir, const JobCo
     }
     study.push_back({{"case", c.name},
                      {"verdict", CaseVerdict(c)},
-                     {"acceptance", c.run.error.empty() ? nlohmann::json::parse(AcceptanceJson(
-                                                              c.run.validation.acceptance))
-                                                        : nlohmann::json(nullptr)},
+                     {"acceptance", c.run.status.ok() ? nlohmann::json::parse(AcceptanceJson(
+                                                            c.run.validation.acceptance))
+                                                      : nlohmann::json(nullptr)},
                      {"runs_ok", c.ok_runs},
                      {"other_endings", c.endings},
                      {"grid_runs", c.grid_runs},
                      {"stable_at_hover", c.stable_points},
                      {"rightmost_real_per_s", c.worst_real},
                      {"optimum", optimum},
-                     {"error", c.run.error}});
+                     {"error", c.run.status.message()}});
   }
   if (world.root()) {
     Write(fs::path(dir) / "plot.json", plot.dump(2) + "\n");

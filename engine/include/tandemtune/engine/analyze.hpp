@@ -12,7 +12,9 @@
 
 #include "tandemtune/core/scenario.hpp"
 #include "tandemtune/core/spectrum.hpp"
+#include "tandemtune/core/status.hpp"
 #include "tandemtune/core/stop.hpp"
+#include "tandemtune/engine/jobs.hpp"
 #include "tandemtune/optimize/grid.hpp"
 
 namespace tandemtune {
@@ -37,5 +39,33 @@ GridStability Summarize(const std::vector<ModeSummary>& modes);
 /// rightmost_real_per_s, rightmost_hz, rightmost_damping, fastest_per_s, neutral_modes, states
 /// (the right-most columns empty where untrusted).
 std::string AnalyzeCsv(const SweepGrid& grid, const std::vector<ModeSummary>& modes);
+
+/// What `analyze` is asked besides its grid.
+struct AnalyzeOptions {
+  double tolerance =
+      1e-4;  ///< eigenvalues with |λ| below it are neutral modes, counted apart [1/s]
+  /// Invalid unless the tolerance is a positive number (field tolerance).
+  Status Validate() const;
+};
+
+/// A grid linearised at hover: every point's summary, the CSV and its stability; empty when the
+/// context's stop asked.
+struct AnalyzeJobResult {
+  std::vector<ModeSummary> modes;
+  std::string csv;  ///< AnalyzeCsv
+  GridStability stability;
+  int states = 0;  ///< the size of A
+  double wall_s = 0.0;
+};
+/// AnalyzeGrid over the job's grid with the context's threads and stop, one progress step per
+/// point ("analyze").
+AnalyzeJobResult RunAnalyzeJob(const GridJob& job, const AnalyzeOptions& options,
+                               const JobContext& context);
+
+/// The line a front end prints once the analysis has written `out`, ending in a newline:
+/// "analyze: 6 points of 50 states in 0.013 s with 2 threads: 6 stable, right-most real part
+/// -0.4338 1/s at worst; wrote a.csv".
+std::string AnalyzeDoneLine(const GridJob& job, const AnalyzeJobResult& result, int threads,
+                            const std::string& out);
 
 }  // namespace tandemtune

@@ -11,6 +11,8 @@
 #include <utility>
 #include <vector>
 
+#include "tandemtune/core/status.hpp"
+
 namespace tandemtune {
 
 /// The most a file of each kind may hold (both front ends read with these bounds); larger ones are
@@ -113,6 +115,30 @@ class IoPlan {
     std::string label, path, note;
   };
   std::vector<Entry> inputs_, outputs_;
+};
+
+/// The folder a command writes into, named by the field `out`: invalid when its path is empty or
+/// names something other than a folder; when the folder exists, each of `files` in it is added to
+/// `plan` as an output (so that none is an input or another output).
+Status PlanOutputFolder(const std::string& dir, const std::vector<std::string>& files,
+                        IoPlan* plan);
+
+/// A folder created (with its parents) once every check has passed. Unless Keep() is called, the
+/// folders Create made are removed again (when still empty) when it is destroyed, so that refused
+/// or interrupted work leaves nothing behind.
+class OutputFolder {
+ public:
+  OutputFolder() = default;
+  ~OutputFolder();
+  OutputFolder(const OutputFolder&) = delete;
+  OutputFolder& operator=(const OutputFolder&) = delete;
+  /// Invalid (field out) when the folder cannot be created or is not writable.
+  Status Create(const std::string& dir);
+  void Keep() { keep_ = true; }
+
+ private:
+  std::vector<std::string> created_;  ///< innermost first
+  bool keep_ = false;
 };
 
 }  // namespace tandemtune

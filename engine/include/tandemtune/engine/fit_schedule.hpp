@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "tandemtune/core/scenario.hpp"
+#include "tandemtune/core/status.hpp"
 #include "tandemtune/core/uncertainty.hpp"
 #include "tandemtune/engine/progress.hpp"
 #include "tandemtune/fit/schedule_model.hpp"
@@ -41,15 +42,14 @@ FitScheduleResult FitSchedule(FitScheduleRequest request);
 std::string FitReport(const ScheduleModel& model, std::string_view table_name);
 
 /// The fixed gain a schedule is validated against: `text` in the gain's unit, or for P_Z 200 rpm/N
-/// when not given. "" and *fixed, or one line: the model's keys are no scenario keys, or
-/// "<name>: <what is wrong with the value>" (`name` as the caller calls the input: "--fixed").
-std::string ParseFixedGain(const ScheduleModel& model, const std::optional<std::string>& text,
-                           std::string_view name, double* fixed);
+/// when not given; *fixed, or invalid: the model's keys are no scenario keys, or what is wrong
+/// with the value (field fixed).
+Status ParseFixedGain(const ScheduleModel& model, const std::optional<std::string>& text,
+                      double* fixed);
 
-/// "" or the warning that `scenario` is not the one the model was fitted for (its provenance's
-/// hash differs), naming `flag`: the schedule is then validated off its design point.
-std::string DesignPointWarning(const ScheduleModel& model, const Scenario& scenario,
-                               std::string_view flag);
+/// "" or the warning that `scenario` (field scenario) is not the one the model was fitted for (its
+/// provenance's hash differs): the schedule is then validated off its design point.
+std::string DesignPointWarning(const ScheduleModel& model, const Scenario& scenario);
 
 /// Every gain of `set` as the closed loop flies it (uncertainty.hpp): each output key's parameter
 /// and its schedule's Evaluate. It refers to `set`, which must outlive it.

@@ -14,7 +14,9 @@
 
 #include "tandemtune/core/scenario.hpp"
 #include "tandemtune/core/scenario_schema.hpp"
+#include "tandemtune/core/status.hpp"
 #include "tandemtune/core/text.hpp"
+#include "tandemtune/engine/file_io.hpp"
 #include "tandemtune/optimize/grid.hpp"
 
 namespace tandemtune {
@@ -26,12 +28,6 @@ inline constexpr const char* kDefaultGains = "40:5:210";
 inline constexpr const char* kDefaultBeamMasses = "0.25:0.25:5";
 /// The default masses of `coupling`: kDefaultBeamMasses where it has a beam, else kDefaultMasses.
 const char* DefaultMasses(Coupling coupling);
-
-/// How messages name each input: by default its field, for the front end to spell.
-struct GridNames {
-  std::string by = Field("by"), masses = Field("masses"), gain = Field("gain"), pz = Field("pz"),
-              sweep = Field("sweep");
-};
 
 struct GridRequest {
   std::optional<std::string> by;      ///< "key=values": the scheduling variable
@@ -49,25 +45,24 @@ struct GridRequest {
   /// then given by one `gain` entry (or `pz` for follower.p_z) in any order; the grid's gain axes
   /// follow the model's order.
   std::vector<const ParameterInfo*> expect_more_gains;
-  GridNames names;
   /// The most memory the job may hold (JobMemoryBytes) [bytes]; 0: no limit.
-  double memory_limit_bytes = 0.0;
+  double memory_limit_bytes = kMemoryLimitBytes;
 };
 
-/// Parses the values of one axis of `key` ("0:0.25:5"); "" or "<name>: <problem>". A range that
+/// Parses the values of one axis of `key` ("0:0.25:5"); invalid "<name>: <problem>". A range that
 /// stops short of its end adds "<name>: <warning>" to *warnings.
-std::string ParseAxisText(std::string_view name, const ParameterInfo& param, std::string_view text,
-                          std::vector<double>* values, std::vector<std::string>* warnings);
+Status ParseAxisText(std::string_view name, const ParameterInfo& param, std::string_view text,
+                     std::vector<double>* values, std::vector<std::string>* warnings);
 
-/// "key=values" ("follower.d_z=1:1:5"): the parameter and its values; "" or one line.
-std::string ParseKeyAxisText(std::string_view name, std::string_view text,
-                             const ParameterInfo** param, std::vector<double>* values,
-                             std::vector<std::string>* warnings);
+/// "key=values" ("follower.d_z=1:1:5"): the parameter and its values, or why not in one line.
+Status ParseKeyAxisText(std::string_view name, std::string_view text, const ParameterInfo** param,
+                        std::vector<double>* values, std::vector<std::string>* warnings);
 
 /// The grid of `request` over `base`, its memory checked, then every point of it against `base`
-/// (ValidatePoints).
-/// "" or one line naming the input and what is wrong; the axes' warnings go to *warnings.
-std::string MakeRequestedGrid(const Scenario& base, const GridRequest& request, SweepGrid* grid,
-                              std::vector<std::string>* warnings);
+/// (ValidatePoints). Invalid: one line naming the input and what is wrong, its field() the input
+/// of the request it is about (by, masses, gain, pz, sweep) where it is one input's; the axes'
+/// warnings go to *warnings.
+Status MakeRequestedGrid(const Scenario& base, const GridRequest& request, SweepGrid* grid,
+                         std::vector<std::string>* warnings);
 
 }  // namespace tandemtune

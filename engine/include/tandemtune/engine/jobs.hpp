@@ -23,6 +23,7 @@
 #include "tandemtune/engine/acceptance.hpp"
 #include "tandemtune/engine/csv_tables.hpp"
 #include "tandemtune/engine/distributor.hpp"
+#include "tandemtune/engine/file_io.hpp"
 #include "tandemtune/engine/progress.hpp"
 #include "tandemtune/engine/result_store.hpp"
 #include "tandemtune/fit/schedule_model.hpp"
@@ -124,6 +125,18 @@ ValidateJobResult RunValidateJob(const GridJob& job, const ScheduleSet& set,
 std::string JobSummaryJson(const std::string& command, const GridJob& job, int threads,
                            const JobSummary& summary,
                            const AcceptanceSummary* acceptance = nullptr);
+
+/// Adds the files a grid job writes beside `out` to `plan` as outputs, each named by the field
+/// `out`: `out` itself, its timing summary `<out>.summary.json` and its checkpoint
+/// `<out>.checkpoint`.
+void AddJobOutputs(IoPlan& plan, const std::string& out);
+
+/// The line a front end prints once job `command` ("sweep", "table", "validate") has written
+/// `out`, ending in a newline: "sweep: 9 points (0 resumed) in 0.052 s with 2 threads; wrote
+/// s.csv"; a table's names its axes ("21 masses x 35 gains"), a validation's the range of its
+/// values.
+std::string JobDoneLine(std::string_view command, const GridJob& job, int threads,
+                        const JobSummary& summary, const std::string& out);
 
 /// The default validation values over [lo, hi]: 50 equal steps, the lowest end left out
 /// ("0.1:0.1:5" for [0, 5]), as range text.

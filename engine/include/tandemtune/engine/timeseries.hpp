@@ -9,6 +9,7 @@
 
 #include "tandemtune/core/model.hpp"
 #include "tandemtune/core/simulator.hpp"
+#include "tandemtune/core/status.hpp"
 #include "tandemtune/engine/file_io.hpp"
 
 namespace tandemtune {
@@ -70,5 +71,21 @@ RunResult SimulateToCsv(const Scenario& scenario, const std::string& path, StopT
 /// The console summary of one run (`tandemtune simulate`): the case, its status, the metrics
 /// of Err_z [m] and the integrator's work, ending in a newline.
 std::string RunReport(const Scenario& scenario, const RunResult& run, double wall_s);
+
+/// One run as `simulate` makes it (docs/cli.md): its series written to a file, its console text.
+struct SimulationResult {
+  /// Failed: the disk's complaint (nothing printed yet); Interrupted: the stop asked, with
+  /// "interrupted at t = 3.2 s of 15 s; nothing written" while the run went, "" while its samples
+  /// did.
+  Status status;
+  RunResult run;
+  std::size_t rows = 0;  ///< samples written
+  double wall_s = 0.0;   ///< of the run
+  /// RunReport, then with Monte Carlo (docs/robust.md: the series stays the nominal model's) the
+  /// samples' summary line and the first failed sample's.
+  std::string report;
+};
+/// SimulateToCsv of `scenario` into `path` ("" writes nothing), then with Monte Carlo its samples.
+SimulationResult RunSimulation(const Scenario& scenario, const std::string& path, StopToken stop);
 
 }  // namespace tandemtune

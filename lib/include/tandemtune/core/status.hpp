@@ -44,6 +44,9 @@ class [[nodiscard]] Status {
 
   /// The same status with "<context>: " before its message (nothing when ok).
   Status WithContext(std::string_view context) const;
+  /// The same status naming `field` as the input that is wrong (its message unchanged), for a
+  /// message whose field is not at its start ("<gain> follower.d_z: must be >= 0").
+  Status WithField(std::string_view field) const;
 
   friend bool operator==(const Status&, const Status&) = default;
 

@@ -7,8 +7,12 @@
 
 #include <cstddef>
 #include <functional>
+#include <optional>
 #include <string>
 #include <vector>
+
+#include "tandemtune/core/status.hpp"
+#include "tandemtune/engine/grid_request.hpp"
 
 namespace tandemtune {
 
@@ -115,5 +119,37 @@ std::string RunPhysicalBenchmark(const PhysicalBenchOptions& options,
 
 std::string PhysicalBenchJson(const PhysicalBenchOptions& options,
                               const PhysicalBenchReport& report);
+
+/// `bench` as a front end is given it: the grid as range texts, the coupling by name, and the
+/// file its JSON goes to. Messages name the inputs by these fields.
+struct BenchRequest {
+  /// The grid [kg], [rpm/N]. With the physical coupling the defaults stand for 5 kg and 140 rpm/N,
+  /// and `pz` gives one gain.
+  std::string masses = kDefaultMasses, pz = kDefaultGains;
+  std::string coupling = "paper";   ///< paper (the sweep grid) or physical
+  std::optional<std::string> json;  ///< the report's file, checked as an output
+  int threads = 1;
+  int repeats = 5;
+  bool scaling = false;
+  Status Validate() const;
+};
+
+/// A request turned into the options of its benchmark (PlanBench).
+struct BenchPlan {
+  Status status;                      ///< BenchRequest::Validate's
+  std::vector<std::string> warnings;  ///< the grid's (a range that stops short of its end)
+  bool physical = false;
+  BenchOptions paper;
+  PhysicalBenchOptions physical_options;
+};
+BenchPlan PlanBench(const BenchRequest& request);
+
+/// The plan's measurements (RunBenchmark or RunPhysicalBenchmark), each line to `on_line` as it
+/// is measured; `json` the report as JSON.
+struct BenchResult {
+  Status status;
+  std::string json;
+};
+BenchResult RunBench(const BenchPlan& plan, const std::function<void(const std::string&)>& on_line);
 
 }  // namespace tandemtune

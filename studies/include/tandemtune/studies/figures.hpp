@@ -1,5 +1,5 @@
 // The figures of a run folder: the data they are drawn from (written by `run`, or by `plot` from a
-// model and a scenario), and scripts/plot.py, which draws them.
+// model and a scenario), and the scripts that draw them (scripts/plot.py and its siblings).
 #pragma once
 
 #include <span>
@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "tandemtune/core/scenario.hpp"
+#include "tandemtune/core/status.hpp"
 #include "tandemtune/core/stop.hpp"
 #include "tandemtune/engine/file_io.hpp"
 #include "tandemtune/fit/schedule_model.hpp"
@@ -80,5 +81,22 @@ struct DrawnFigures {
   /// the report says so.
   std::string problem;
 };
+
+/// What a plotting script drew (RunFigureScript).
+struct FigureScriptResult {
+  /// Invalid: the script refused an input (its "error: " line, exit code 2); Failed: it could not
+  /// be started or failed otherwise (its last line, a Python exception's type and message).
+  Status status;
+  DrawnFigures figures;  ///< the "figures/…" lines it printed, and plot.py's matplotlib version
+};
+
+/// Runs scripts/<script> with `args` by /usr/bin/python3 (else python3 on PATH) with an argument
+/// vector, never a shell. The script is $TANDEMTUNE_PLOT_SCRIPT for plot.py, else beside the
+/// installed executable (<prefix>/share/tandemtune/<script>), else the source tree's scripts/.
+FigureScriptResult RunFigureScript(std::string_view script, const std::vector<std::string>& args);
+
+/// The plan of scripts/stability_map.py drawing `png` (and its .svg) from the analysis `csv`
+/// (field out): invalid unless `png` ends in .png (field figure).
+Status PlanStabilityMap(const std::string& png, const std::string& csv, IoPlan* plan);
 
 }  // namespace tandemtune

@@ -5,13 +5,14 @@
 //
 //   tandemtune::RunFolderOptions o;                       // the article's grid and defaults
 //   const tandemtune::RunFolderSummary s = tandemtune::RunFolder(o, "out/paper", {}, {});
-//   if (!s.error.empty()) … else if (s.interrupted) … // rerun to resume
+//   if (s.status.code() == tandemtune::Status::Code::kInterrupted) … // rerun to resume
 #pragma once
 
 #include <functional>
 #include <string>
 #include <vector>
 
+#include "tandemtune/core/status.hpp"
 #include "tandemtune/core/text.hpp"
 #include "tandemtune/engine/jobs.hpp"
 #include "tandemtune/fit/schedule_model.hpp"
@@ -41,10 +42,11 @@ struct RunFolderOptions {
   /// gives the bare field names.
   const Spellings* spellings = nullptr;
 
-  /// "" or what is wrong: a grid ("--masses: ..."), a point of it, the fit's rules.
-  std::string Validate() const;
+  /// Invalid with what is wrong: a grid (field masses or validate_masses), a point of it, the
+  /// fit's rules.
+  Status Validate() const;
   /// The table grid over `by_values`: payload.mass × P_Z (× every further gain).
-  std::string MakeGrid(const std::vector<double>& by_values, SweepGrid* grid) const;
+  Status MakeGrid(const std::vector<double>& by_values, SweepGrid* grid) const;
 };
 
 /// What a run reports as it goes; every member may be empty.
@@ -56,9 +58,9 @@ struct RunFolderHooks {
 };
 
 struct RunFolderSummary {
-  std::string error;  ///< "" or one line: a checkpoint refused, a fit or a schedule failed
-  bool interrupted = false;
-  std::string stopped;  ///< when interrupted: how far it got ("… keeps them")
+  /// Invalid: a checkpoint refused, a fit or a schedule failed (one line); Interrupted: how far
+  /// it got ("interrupted with 12 of 48 points done; … keeps them").
+  Status status;
   TableJobResult table;
   ScheduleModel model;  ///< P_Z's schedule
   ScheduleSet set;      ///< every gain's: model first, then more_gains' in their order

@@ -28,7 +28,7 @@ struct StudyCase {
   std::string name;  ///< "far_end_pin": its subfolder
   FollowerLawKind law;
   GripKind grip;
-  RunFolderSummary run;  ///< run.error says where a law's pipeline stopped (no stable run, …)
+  RunFolderSummary run;  ///< run.status says where a law's pipeline stopped (no stable run, …)
   std::size_t ok_runs = 0, grid_runs = 0;  ///< of the sweep
   /// How the sweep's other runs ended: "12 tilted, 3 diverged" ("" when every run is ok).
   std::string endings;
@@ -39,9 +39,9 @@ struct StudyCase {
 };
 
 struct StudySummary {
-  std::string error;  ///< a refused input or checkpoint; a case's own failure stays in its case
-  bool interrupted = false;
-  std::string stopped;
+  /// Invalid: a refused input or checkpoint (a case's own failure stays in its case);
+  /// Interrupted: how far it got.
+  Status status;
   std::vector<StudyCase> cases;
   DrawnFigures figures;
 };
@@ -51,8 +51,8 @@ struct StudySummary {
 /// 0.4:0.4:4). The middle one is the waveforms'.
 std::vector<double> StudyReportMasses(const StudyOptions& options);
 
-/// "" or what is wrong with the options (a report mass off the grid, no law, no grip, …).
-std::string ValidateStudy(const StudyOptions& options);
+/// Invalid with what is wrong with the options (a report mass off the grid, no law, no grip, …).
+Status ValidateStudy(const StudyOptions& options);
 
 /// Every file of the study's top folder (besides its figures and the cases' subfolders).
 std::vector<std::string> StudyFiles();

@@ -1,0 +1,48 @@
+#include "tandemtune/engine/scenario_inputs.hpp"
+
+#include <fmt/format.h>
+
+#include "tandemtune/core/scenario_yaml.hpp"
+#include "tandemtune/core/text.hpp"
+#include "tandemtune/engine/file_io.hpp"
+
+namespace tandemtune {
+
+Status ParseSetText(std::string_view text, ScenarioOverride* out) {
+  const std::size_t eq = text.find('=');
+  if (eq == std::string_view::npos || eq == 0) {
+    return Status::InvalidField("set", fmt::format("expected key=value, got '{}'", Echo(text)));
+  }
+  *out = {"set", std::string(text.substr(0, eq)), std::string(text.substr(eq + 1))};
+  return {};
+}
+
+Status LoadScenario(const ScenarioInputs& inputs, Scenario* scenario) {
+  *scenario = Scenario{};
+  if (const std::optional<std::string>& path = inputs.path) {
+    if (path->empty()) return Status::InvalidField("scenario", "empty path");
+    std::string text;
+    std::string problem = ReadFileBounded(*path, kScenarioInput.limit, kScenarioInput.what, &text);
+    if (problem.empty()) problem = ApplyScenarioYaml(text, scenario);
+    if (!problem.empty()) {
+      return Status::Invalid(fmt::format("{}: {}", EchoPath(*path), problem)).WithField("scenario");
+    }
+  }
+  for (const ScenarioOverride& o : inputs.overrides) {
+    const std::string problem = ApplyOverride(o.key, o.value, scenario);
+    if (problem.empty()) continue;
+    // "<mass>: must be >= 0 (got -1)" for dedicated inputs, "<set> follower.p_z: ..." for set.
+    if (o.field == "set") {
+      return Status::Invalid(fmt::format("{} {}", Field("set"), problem)).WithField("set");
+    }
+    return Status::InvalidField(o.field, problem.substr(problem.find(": ") + 2));
+  }
+  if (const std::string problem = Validate(*scenario); !problem.empty()) {
+    return Status::Invalid(inputs.path && inputs.overrides.empty()
+                               ? fmt::format("{}: {}", EchoPath(*inputs.path), problem)
+                               : fmt::format("scenario: {}", problem));
+  }
+  return {};
+}
+
+}  // namespace tandemtune
