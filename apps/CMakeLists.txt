@@ -8,7 +8,6 @@ add_library(tandemtune_cli OBJECT
   cmd_fit.cpp
   long_run.cpp
   cmd_run.cpp
-  plot_script.cpp
   cmd_bench.cpp
   cmd_tune.cpp
   cmd_calibrate.cpp

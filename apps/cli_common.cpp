@@ -5,6 +5,7 @@
 #include <CLI/CLI.hpp>
 #include <iostream>
 
+#include "plot_script.hpp"
 #include "tandemtune/engine/jobs.hpp"
 
 namespace tandemtune::cli {
@@ -132,8 +133,23 @@ void CreateOutputFolder(const std::string& out) {
 Scenario LoadScenario(const std::optional<std::string>& scenario_path,
                       const std::vector<Override>& overrides) {
   Scenario scenario;
-  OrThrow(tandemtune::LoadScenario({scenario_path, overrides}, &scenario));
+  OrThrow(tandemtune::LoadScenario({scenario_path, {}, overrides, {}, {}}, &scenario));
   return scenario;
+}
+
+Scenario LoadScenario(const std::optional<std::string>& scenario_path,
+                      const std::vector<std::string>& sets, const MonteCarloFlags& monte_carlo,
+                      const std::vector<Override>& more) {
+  Scenario scenario;
+  OrThrow(tandemtune::LoadScenario(
+      {scenario_path, sets, more, monte_carlo.samples, monte_carlo.seed}, &scenario));
+  return scenario;
+}
+
+Override ParseSetOption(const std::string& text) {
+  Override set;
+  OrThrow(ParseSetText(text, &set));
+  return set;
 }
 
 void MonteCarloFlags::Register(CLI::App* cmd) {
@@ -143,25 +159,33 @@ void MonteCarloFlags::Register(CLI::App* cmd) {
                   "Monte Carlo seed (monte_carlo.seed): the same seed, the same samples");
 }
 
-void MonteCarloFlags::AddTo(std::vector<Override>& overrides) const {
-  if (samples) overrides.push_back({"samples", "monte_carlo.samples", *samples});
-  if (seed) overrides.push_back({"seed", "monte_carlo.seed", *seed});
+DrawnFigures RunFolderScript(const char* script, const std::string& dir) {
+  if (!World().root()) return {};  // under MPI, rank 0 draws
+  FigureScriptResult r = RunFigureScript(script, {dir});
+  OrThrow(r.status);
+  return std::move(r.figures);
 }
 
-Override ParseSetOption(const std::string& text) {
-  Override set;
-  OrThrow(ParseSetText(text, &set));
-  return set;
+DrawnFigures RunPlotScript(const std::string& dir) {
+  return RunFolderScript("plot.py", dir);
 }
 
-Scenario LoadScenario(const std::optional<std::string>& scenario_path,
-                      const std::vector<std::string>& sets, const MonteCarloFlags& monte_carlo,
-                      const std::vector<Override>& more) {
-  std::vector<Override> overrides;
-  for (const std::string& s : sets) overrides.push_back(ParseSetOption(s));
-  overrides.insert(overrides.end(), more.begin(), more.end());
-  monte_carlo.AddTo(overrides);
-  return LoadScenario(scenario_path, overrides);
+DrawnFigures RunCalibrationPlotScript(const std::string& dir) {
+  return RunFolderScript("calibration_plot.py", dir);
+}
+
+DrawnFigures DrawOrSay(const std::function<DrawnFigures(const std::string&)>& draw,
+                       const std::string& dir) {
+  try {
+    return draw(dir);
+  } catch (const InputError&) {
+    throw;
+  } catch (const std::runtime_error& e) {
+    DrawnFigures none;
+    none.problem = OneLine(e.what(), 300);
+    Warn("no figures drawn: " + none.problem);
+    return none;
+  }
 }
 
 }  // namespace tandemtune::cli

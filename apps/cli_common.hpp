@@ -100,7 +100,6 @@ Override ParseSetOption(const std::string& text);
 struct MonteCarloFlags {
   std::optional<std::string> samples, seed;
   void Register(CLI::App* cmd);
-  void AddTo(std::vector<Override>& overrides) const;
 };
 
 /// LoadScenario of `--scenario`, the `--set key=value` texts in order, then `more` (the command's

@@ -1,10 +1,9 @@
 // `tandemtune run`: the whole pipeline in one command into one folder (run_request.hpp: the
 // request, its checks and files; run_folder.hpp and study.hpp: the work). And `tandemtune plot`,
-// the figures of such a folder (or of a folder made step by step).
+// the figures of such a folder (or of a folder made step by step; figures.hpp's WritePlotData).
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
-#include <filesystem>
 #include <iostream>
 #include <memory>
 #include <optional>
@@ -18,12 +17,7 @@
 
 namespace tandemtune::cli {
 Action RegisterPlotCommand(CLI::App& app) {
-  struct Options {
-    std::string dir;
-    std::optional<std::string> model, scenario, fixed;
-    std::vector<std::string> sets;
-  };
-  auto o = std::make_shared<Options>();
+  auto o = std::make_shared<PlotRequest>();
   CLI::App* cmd = app.add_subcommand(
       "plot", "Draw the figures of a run folder (with --model, write their data first)");
   cmd->add_option("--dir", o->dir, "The folder: sweep.csv and table.csv, and what run writes")
@@ -38,42 +32,14 @@ Action RegisterPlotCommand(CLI::App& app) {
                   "rpm/N for P_Z)");
   return [o, cmd]() {
     if (!cmd->parsed()) return -1;
-    if (!std::filesystem::is_directory(o->dir)) {
-      throw InputError(fmt::format("--dir: {} is not a folder", EchoPath(o->dir)));
-    }
-    if (!o->model && (o->scenario || !o->sets.empty() || o->fixed)) {
-      throw InputError("--scenario, --set and --fixed go with --model");
-    }
-    IoPlan plan;
-    std::optional<ScheduleSet> model;
-    std::optional<Scenario> scenario;
-    FigureData data;
-    if (o->model) {
-      model = ParseModelSet(*o->model, ReadInput("--model", *o->model, kModelInput));
-      scenario = LoadScenario(o->scenario, o->sets);
-      OrThrow(ParseFixedGain(model->gains.front(), o->fixed, &data.fixed));
-      data.model = &model->gains.front();
-      if (model->gains.size() > 1) data.set = &*model;
-      data.scenario = &*scenario;
-      plan.AddInput("--model", *o->model);
-      if (o->scenario) plan.AddInput("--scenario", *o->scenario);
-    }
-    if (std::string p = PlanFigures(o->dir, "--dir", o->model ? &data : nullptr, &plan);
-        !p.empty()) {
-      throw InputError(fmt::format("--dir: {}; run `tandemtune run`, or give --model", p));
-    }
-    CheckPlan(plan);
-    if (o->model) {
-      Interruption interruption;
-      bool stopped = false;
-      if (std::string p = WriteFigureData(data, o->dir, interruption.token(), &stopped);
-          !p.empty()) {
-        throw std::runtime_error(p);
-      }
-      if (stopped) {
-        std::cerr << "tandemtune: interrupted while writing the time series\n";
+    {
+      Interruption interruption;  // while the time series are written
+      const Status status = WritePlotData(*o, interruption.token());
+      if (status.code() == Status::Code::kInterrupted) {
+        std::cerr << "tandemtune: " << status.message() << "\n";
         return interruption.exit_code();
       }
+      OrThrow(status);
     }
     for (const std::string& f : RunPlotScript(o->dir).figures)
       std::cout << fmt::format("wrote {}/{}\n", EchoPath(o->dir), f);
@@ -130,8 +96,7 @@ Action RegisterRunCommand(CLI::App& app) {
     RunPlan plan = PlanRun(request);
     Warn(plan.warnings);
     OrThrow(plan.status);
-    RunFolderOptions& run = plan.options.run;
-    run.spellings = &CliSpellings();
+    plan.options.run.spellings = &CliSpellings();  // report.md spells the fields as flags
     IoPlan files;
     OrThrow(PlanRunOutputs(request, &files));
     CheckPlan(files);
@@ -141,28 +106,21 @@ Action RegisterRunCommand(CLI::App& app) {
     hooks.on_stage = [](const std::string& line) { std::cout << line << "\n" << std::flush; };
     hooks.on_warning = [](const std::string& line) { Warn(line); };
     hooks.draw = [](const std::string& d) { return DrawOrSay(RunPlotScript, d); };
-    // An interrupted run or study says how far it got; the rerun resumes.
-    const auto finish = [&](const Status& status, const std::string& done, int code) {
-      if (status.code() != Status::Code::kInterrupted) {
-        OrThrow(status);
-        std::cout << done;
-        return code;
-      }
+    const RunOutcome r =
+        RunPlanned(plan, request.out, runner.Context(threads), hooks, [](const std::string& d) {
+          return DrawOrSay([](const std::string& e) { return RunFolderScript("study_plot.py", e); },
+                           d);
+        });
+    if (r.status.code() == Status::Code::kInterrupted) {  // it says how far it got: rerun resumes
       if (World().root()) {
         std::cerr << fmt::format("tandemtune: {}: run the same command again to resume\n",
-                                 status.message());
+                                 r.status.message());
       }
       return runner.interruption.exit_code();
-    };
-    if (plan.study) {
-      const StudySummary s =
-          RunStudy(plan.options, request.out, runner.Context(threads), hooks,
-                   [](const std::string& d) { return DrawOrSay(RunStudyPlotScript, d); });
-      return finish(s.status, StudyDoneText(s, request.out), kExitOk);
     }
-    const RunFolderSummary s = RunFolder(run, request.out, runner.Context(threads), hooks);
-    return finish(s.status, RunDoneText(s, request.out),
-                  s.validation.acceptance.passed ? kExitOk : kExitNotAccepted);
+    OrThrow(r.status);
+    std::cout << r.report;
+    return r.accepted ? kExitOk : kExitNotAccepted;
   };
 }
 

@@ -19,10 +19,6 @@ int g_kill_rank = -1;
 long long g_kill_after = -1;
 }  // namespace
 
-bool Enabled() {
-  return true;
-}
-
 void Arm() {
   const char* stop = std::getenv("TANDEMTUNE_FAULT_STOP_AFTER");
   g_stop_after = stop != nullptr ? std::atoll(stop) : -1;
@@ -48,9 +44,6 @@ void OnPoint(long long done, int rank, std::atomic<bool>& stop) {
   }
 }
 #else
-bool Enabled() {
-  return false;
-}
 void Arm() {}
 void OnPoint(long long, int, std::atomic<bool>&) {}
 #endif

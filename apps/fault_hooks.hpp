@@ -8,8 +8,6 @@
 
 namespace tandemtune::cli::fault {
 
-/// True in the test build.
-bool Enabled();
 /// Reads TANDEMTUNE_FAULT_STOP_AFTER, TANDEMTUNE_FAULT_PAUSE_AFTER and TANDEMTUNE_FAULT_KILL_RANK.
 void Arm();
 /// After the `done`-th computed point (of this rank): may set `stop`, pause until `stop` is set,

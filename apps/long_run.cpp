@@ -76,10 +76,6 @@ void Interruption::CountPoint() {
   fault::OnPoint(++g_points, World().rank(), g_stop);
 }
 
-bool Interruption::requested() const {
-  return g_stop.load();
-}
-
 int Interruption::exit_code() const {
   return g_signal.load() == SIGTERM ? 143 : 130;
 }
@@ -97,11 +93,6 @@ void Progress::Begin(std::string_view label, std::size_t total, std::size_t done
 
 void Progress::Advance() {
   ++done_;
-  Draw(false);
-}
-
-void Progress::Set(std::size_t done) {
-  done_ = done;
   Draw(false);
 }
 
@@ -136,11 +127,6 @@ JobContext JobRunner::Context(int threads) {
   c.stop = interruption.token();
   c.on_point = [this] { interruption.CountPoint(); };
   return c;
-}
-
-void JobRunner::Open(FileStore& store, const std::string& out, const std::string& key, bool fresh,
-                     std::size_t records) {
-  OrThrow(store.Open(out + ".checkpoint", key, fresh, records, World()));
 }
 
 int JobRunner::Finish(const JobSummary& summary, const FileStore& store) {

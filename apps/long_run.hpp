@@ -36,7 +36,6 @@ class Interruption {
   StopToken token() const;
   /// Counts a computed point for the fault hooks.
   void CountPoint();
-  bool requested() const;
   /// The exit code for the signal received: 130 for SIGINT (and the fault hook), 143 for SIGTERM.
   int exit_code() const;
 };
@@ -48,7 +47,6 @@ class Progress final : public ProgressSink {
              std::string_view unit) override;
   void Advance() override;
   void End() override;
-  void Set(std::size_t done);
 
  private:
   void Draw(bool force);
@@ -63,9 +61,6 @@ struct JobRunner {
   Interruption interruption;
   Progress progress;
   JobContext Context(int threads);
-  /// Opens `<out>.checkpoint` for a job over the world's ranks; InputError when it is refused.
-  void Open(FileStore& store, const std::string& out, const std::string& key, bool fresh,
-            std::size_t records);
   /// Prints the job's warnings; when it was interrupted, prints how far it got and returns the
   /// exit code (130, 143), else -1.
   int Finish(const JobSummary& summary, const FileStore& store);

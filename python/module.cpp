@@ -393,23 +393,18 @@ struct GridArgs {
   std::vector<std::string> gain, sweeps;
 };
 
+// `r` holds what the job expects beyond the arguments (a validation's: PrepareValidation).
 GridJob PrepareJob(const Scenario& base, const GridArgs& a, bool table,
-                   std::vector<std::string>* warnings, const ParameterInfo* expect_by = nullptr,
-                   const ParameterInfo* expect_gain = nullptr,
-                   const std::string& default_masses = kDefaultMasses) {
+                   std::vector<std::string>* warnings, GridRequest r = {}) {
   CheckScenario(base);
   GridJob job;
   job.base = base;
-  GridRequest r;
   r.by = a.by;
   r.masses = a.masses;
   r.pz = a.pz;
   r.gain = a.gain;
   r.sweeps = a.sweeps;
   r.table = table;
-  r.expect_by = expect_by;
-  r.expect_gain = expect_gain;
-  r.default_masses = default_masses;
   if (Status s = MakeRequestedGrid(base, r, &job.grid, warnings); !s.ok()) {
     const std::string& p = s.message();
     // The grid's message, as the CLI's; an unknown key raises KeyError, as everywhere in the
@@ -608,19 +603,18 @@ py::dict ValidateFn(const ScheduleSet& set, const std::string& model_name, const
                                  model_name, set.gains.size()));
   }
   const ScheduleModel& model = set.gains[0];
-  const ParameterInfo* by = FindParameter(model.input_key);
   const ParameterInfo* gain = FindParameter(model.output_key);
   ValidateOptions options;
   std::optional<std::string> fixed_text;
   if (!fixed_arg.is_none() && gain != nullptr) fixed_text = ValueText(*gain, fixed_arg);
-  if (Status s = ParseFixedGain(model, fixed_text, &options.fixed); !s.ok()) {
+  GridRequest grid;
+  if (Status s = PrepareValidation(set, fixed_text, &grid, &options); !s.ok()) {
     throw ValueError(s.message());  // also checks the model's keys
   }
   options.refine = Refine(xtol, ftol, max_evals);
   options.values_label = a.by ? "by" : "masses";
   std::vector<std::string> warnings;
-  const GridJob job = PrepareJob(base, a, true, &warnings, by, gain,
-                                 DefaultValidationRange(model.domain_min, model.domain_max));
+  const GridJob job = PrepareJob(base, a, true, &warnings, grid);
   if (std::string w = DesignPointWarning(model, job.base); !w.empty()) {
     warnings.push_back(w);
   }

@@ -139,6 +139,21 @@ std::string DefaultValidationRange(double lo, double hi) {
   return fmt::format("{}:{}:{}", lo + step, step, hi);
 }
 
+Status PrepareValidation(const ScheduleSet& set, const std::optional<std::string>& fixed,
+                         GridRequest* grid, ValidateOptions* options) {
+  const ScheduleModel& model = set.gains.front();
+  if (Status s = ParseFixedGain(model, fixed, &options->fixed); !s.ok()) return s;
+  grid->table = true;
+  grid->expect_by = FindParameter(model.input_key);
+  grid->expect_gain = FindParameter(model.output_key);
+  grid->default_masses = DefaultValidationRange(model.domain_min, model.domain_max);
+  grid->expect_more_gains.clear();
+  for (std::size_t k = 1; k < set.gains.size(); ++k) {  // a schedule of several gains
+    grid->expect_more_gains.push_back(FindParameter(set.gains[k].output_key));
+  }
+  return {};
+}
+
 std::string ValidateJobKey(const GridJob& job, const std::string& model_text,
                            const ValidateOptions& options) {
   return Key(
@@ -451,15 +466,19 @@ std::string JobSummaryJson(const std::string& command, const GridJob& job, int t
   return j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
 }
 
-void AddJobOutputs(IoPlan& plan, const std::string& out) {
+void AddOutputs(const GridCommand& c, IoPlan& plan) {
   const std::string field = Field("out");
-  plan.AddOutput(field, out);
-  plan.AddOutput(field, out + ".summary.json", "the timing summary of " + field);
-  plan.AddOutput(field, out + ".checkpoint", "the checkpoint of " + field);
+  plan.AddOutput(field, c.out);
+  plan.AddOutput(field, c.out + ".summary.json", "the timing summary of " + field);
+  plan.AddOutput(field, c.out + ".checkpoint", "the checkpoint of " + field);
+  if (!c.sweep_out.empty()) plan.AddOutput(Field("sweep_out"), c.sweep_out);
 }
 
-std::string JobDoneLine(std::string_view command, const GridJob& job, int threads,
-                        const JobSummary& s, const std::string& out) {
+namespace {
+
+// The line a command prints once it has written `out`.
+std::string DoneLine(std::string_view command, const GridJob& job, int threads, const JobSummary& s,
+                     const std::string& out) {
   const std::vector<SweepAxis>& axes = job.grid.axes();
   if (command == "sweep") {
     return fmt::format("sweep: {} points ({} resumed) in {:.3f} s with {} threads; wrote {}\n",
@@ -488,6 +507,67 @@ std::string JobDoneLine(std::string_view command, const GridJob& job, int thread
       "wrote {}\n",
       axes[0].values.size(), named(axes[0], "masses", axes[0].param->key == "payload.mass"), gains,
       s.resumed_points, s.refine_evals, s.wall_s, threads, EchoPath(out));
+}
+
+}  // namespace
+
+GridCommandResult RunGridCommand(const GridCommand& c, FileStore& store,
+                                 const JobContext& context) {
+  GridCommandResult r;
+  const GridJob& job = c.job;
+  const bool table = c.command == "table", validate = c.command == "validate";
+  ValidateOptions options = c.validate;
+  options.refine = c.refine;
+  const std::string key = validate ? ValidateJobKey(job, c.model_text, options)
+                          : table  ? TableJobKey(job, c.refine)
+                                   : SweepJobKey(job);
+  Distributor& world = context.distributor != nullptr ? *context.distributor : OneProcess();
+  if (std::string p = store.Open(c.out + ".checkpoint", key, c.fresh,
+                                 validate ? ValidateJobRecords(job)
+                                 : table  ? TableJobRecords(job)
+                                          : SweepJobRecords(job),
+                                 world);
+      !p.empty()) {
+    r.status = Status::Invalid(p);
+    return r;
+  }
+  std::string csv;
+  const AcceptanceSummary* acceptance = nullptr;
+  ValidateJobResult validated;
+  if (validate) {
+    std::string error;
+    validated = RunValidateJob(job, *c.set, options, store, context, &error);
+    if (!error.empty()) {
+      r.status = Status::Invalid(fmt::format("{}: {}", EchoPath(c.model), error));
+      return r;
+    }
+    r.summary = validated.summary;
+    csv = validated.csv;
+    acceptance = &validated.acceptance;
+    r.accepted = validated.acceptance.passed;
+  } else if (table) {
+    TableJobResult t = RunTableJob(job, c.refine, store, context);
+    r.summary = t.summary;
+    csv = std::move(t.csv);
+    if (!c.sweep_out.empty()) r.files.emplace_back(c.sweep_out, std::move(t.sweep_csv));
+  } else {
+    SweepJobResult t = RunSweepJob(job, store, context);
+    r.summary = t.summary;
+    csv = std::move(t.csv);
+  }
+  if (r.summary.interrupted) {
+    r.files.clear();
+    r.status =
+        Status::Interrupted(fmt::format("interrupted with {} of {} points done; {} keeps them",
+                                        r.summary.done, r.summary.total, EchoPath(store.name())));
+    return r;
+  }
+  r.files.emplace_back(c.out, std::move(csv));
+  r.files.emplace_back(c.out + ".summary.json",
+                       JobSummaryJson(c.command, job, context.threads, r.summary, acceptance));
+  r.report = DoneLine(c.command, job, context.threads, r.summary, c.out) +
+             (validate ? validated.verdict : "");
+  return r;
 }
 
 }  // namespace tandemtune

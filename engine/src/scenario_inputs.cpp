@@ -19,6 +19,13 @@ Status ParseSetText(std::string_view text, ScenarioOverride* out) {
 
 Status LoadScenario(const ScenarioInputs& inputs, Scenario* scenario) {
   *scenario = Scenario{};
+  std::vector<ScenarioOverride> overrides;  // each text checked before the file is read
+  for (const std::string& text : inputs.sets) {
+    if (Status s = ParseSetText(text, &overrides.emplace_back()); !s.ok()) return s;
+  }
+  overrides.insert(overrides.end(), inputs.overrides.begin(), inputs.overrides.end());
+  if (inputs.samples) overrides.push_back({"samples", "monte_carlo.samples", *inputs.samples});
+  if (inputs.seed) overrides.push_back({"seed", "monte_carlo.seed", *inputs.seed});
   if (const std::optional<std::string>& path = inputs.path) {
     if (path->empty()) return Status::InvalidField("scenario", "empty path");
     std::string text;
@@ -28,7 +35,7 @@ Status LoadScenario(const ScenarioInputs& inputs, Scenario* scenario) {
       return Status::Invalid(fmt::format("{}: {}", EchoPath(*path), problem)).WithField("scenario");
     }
   }
-  for (const ScenarioOverride& o : inputs.overrides) {
+  for (const ScenarioOverride& o : overrides) {
     const std::string problem = ApplyOverride(o.key, o.value, scenario);
     if (problem.empty()) continue;
     // "<mass>: must be >= 0 (got -1)" for dedicated inputs, "<set> follower.p_z: ..." for set.
@@ -38,7 +45,7 @@ Status LoadScenario(const ScenarioInputs& inputs, Scenario* scenario) {
     return Status::InvalidField(o.field, problem.substr(problem.find(": ") + 2));
   }
   if (const std::string problem = Validate(*scenario); !problem.empty()) {
-    return Status::Invalid(inputs.path && inputs.overrides.empty()
+    return Status::Invalid(inputs.path && overrides.empty()
                                ? fmt::format("{}: {}", EchoPath(*inputs.path), problem)
                                : fmt::format("scenario: {}", problem));
   }

@@ -16,7 +16,9 @@
 #include "tandemtune/core/uncertainty.hpp"
 #include "tandemtune/engine/csv_tables.hpp"
 #include "tandemtune/engine/fit_schedule.hpp"
+#include "tandemtune/engine/scenario_inputs.hpp"
 #include "tandemtune/engine/timeseries.hpp"
+#include "tandemtune/fit/model_json.hpp"
 
 namespace tandemtune {
 namespace fs = std::filesystem;
@@ -279,6 +281,49 @@ std::string WriteFigureData(const FigureData& data, const std::string& dir, Stop
       }
     }
   }
+  return {};
+}
+
+Status WritePlotData(const PlotRequest& r, StopToken stop) {
+  std::error_code ec;
+  if (!fs::is_directory(r.dir, ec)) {
+    return Status::InvalidField("dir", fmt::format("{} is not a folder", EchoPath(r.dir)));
+  }
+  if (!r.model && (r.scenario || !r.sets.empty() || r.fixed)) {
+    return Status::Invalid(fmt::format("{}, {} and {} go with {}", Field("scenario"), Field("set"),
+                                       Field("fixed"), Field("model")));
+  }
+  IoPlan plan;
+  ScheduleSet set;
+  Scenario scenario;
+  FigureData data;
+  if (r.model) {
+    if (r.model->empty()) return Status::InvalidField("model", "empty path");
+    std::string text;
+    std::string problem = ReadFileBounded(*r.model, kModelInput.limit, kModelInput.what, &text);
+    if (problem.empty()) problem = SetFromJson(text, &set);
+    if (!problem.empty())
+      return Status::Invalid(fmt::format("{}: {}", EchoPath(*r.model), problem));
+    if (Status p = LoadScenario({r.scenario, r.sets, {}, {}, {}}, &scenario); !p.ok()) return p;
+    if (Status p = ParseFixedGain(set.gains.front(), r.fixed, &data.fixed); !p.ok()) return p;
+    data.model = &set.gains.front();
+    if (set.gains.size() > 1) data.set = &set;
+    data.scenario = &scenario;
+    plan.AddInput(Field("model"), *r.model);
+    if (r.scenario) plan.AddInput(Field("scenario"), *r.scenario);
+  }
+  if (std::string p = PlanFigures(r.dir, Field("dir"), r.model ? &data : nullptr, &plan);
+      !p.empty()) {
+    return Status::InvalidField(
+        "dir", fmt::format("{}; run `tandemtune run`, or give {}", p, Field("model")));
+  }
+  if (std::string p = plan.Check(); !p.empty()) return Status::Invalid(p);
+  if (!r.model) return {};
+  bool stopped = false;
+  if (std::string p = WriteFigureData(data, r.dir, stop, &stopped); !p.empty()) {
+    return Status::Failed(p);
+  }
+  if (stopped) return Status::Interrupted("interrupted while writing the time series");
   return {};
 }
 

@@ -174,8 +174,21 @@ Status PlanRunOutputs(const RunRequest& request, IoPlan* plan) {
   return {};
 }
 
-std::string RunDoneText(const RunFolderSummary& r, const std::string& out) {
-  return fmt::format(
+RunOutcome RunPlanned(const RunPlan& plan, const std::string& out, const JobContext& context,
+                      const RunFolderHooks& hooks,
+                      const std::function<DrawnFigures(const std::string& dir)>& draw_study) {
+  RunOutcome o;
+  if (plan.study) {
+    const StudySummary s = RunStudy(plan.options, out, context, hooks, draw_study);
+    o.status = s.status;
+    o.report = fmt::format("done: {} cases; {}/study.md compares them, {} figures\n",
+                           s.cases.size(), EchoPath(out), s.figures.figures.size());
+    return o;
+  }
+  const RunFolderSummary r = RunFolder(plan.options.run, out, context, hooks);
+  o.status = r.status;
+  o.accepted = r.validation.acceptance.passed;
+  o.report = fmt::format(
       "done in {:.1f} s. In {}:\n"
       "  report.md                          the report: tables, fit, figures, how to reproduce\n"
       "  sweep.csv, table.csv               the grid and the adaptation table\n"
@@ -187,14 +200,9 @@ std::string RunDoneText(const RunFolderSummary& r, const std::string& out) {
       "  figures/                           {} figures, PNG and SVG\n"
       "  scenario.yaml, timeseries_*.csv, schedule_curve.csv, membership.csv, plot.json\n",
       r.wall_s, EchoPath(out),
-      r.validation.acceptance.passed ? " (it passed the acceptance)"
-                                     : ": it FAILED the acceptance, not one to fly",
+      o.accepted ? " (it passed the acceptance)" : ": it FAILED the acceptance, not one to fly",
       r.figures.figures.size());
-}
-
-std::string StudyDoneText(const StudySummary& s, const std::string& out) {
-  return fmt::format("done: {} cases; {}/study.md compares them, {} figures\n", s.cases.size(),
-                     EchoPath(out), s.figures.figures.size());
+  return o;
 }
 
 }  // namespace tandemtune

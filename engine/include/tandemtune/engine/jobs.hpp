@@ -15,6 +15,7 @@
 
 #include <cstddef>
 #include <functional>
+#include <optional>
 #include <string>
 #include <string_view>
 #include <vector>
@@ -24,6 +25,7 @@
 #include "tandemtune/engine/csv_tables.hpp"
 #include "tandemtune/engine/distributor.hpp"
 #include "tandemtune/engine/file_io.hpp"
+#include "tandemtune/engine/grid_request.hpp"
 #include "tandemtune/engine/progress.hpp"
 #include "tandemtune/engine/result_store.hpp"
 #include "tandemtune/fit/schedule_model.hpp"
@@ -106,6 +108,12 @@ struct ValidateOptions {
   /// How warnings name the values validated at ("--masses"); "" names them only by their kind.
   std::string values_label;
 };
+/// The validation of `set` as a front end prepares it: the grid's expectations (the set's keys in
+/// its order, and the default values of its scheduling variable over its domain) and the fixed gain
+/// from its text (ParseFixedGain: field fixed). Invalid when the model's keys are no scenario keys
+/// or the fixed gain is wrong.
+Status PrepareValidation(const ScheduleSet& set, const std::optional<std::string>& fixed,
+                         GridRequest* grid, ValidateOptions* options);
 /// `model_text` is the model file's text (part of the key).
 std::string ValidateJobKey(const GridJob& job, const std::string& model_text,
                            const ValidateOptions& options);
@@ -126,17 +134,44 @@ std::string JobSummaryJson(const std::string& command, const GridJob& job, int t
                            const JobSummary& summary,
                            const AcceptanceSummary* acceptance = nullptr);
 
-/// Adds the files a grid job writes beside `out` to `plan` as outputs, each named by the field
-/// `out`: `out` itself, its timing summary `<out>.summary.json` and its checkpoint
-/// `<out>.checkpoint`.
-void AddJobOutputs(IoPlan& plan, const std::string& out);
+/// A checkpointed grid job as a front end runs it for a command: sweep, table or validate.
+struct GridCommand {
+  std::string command = "sweep";  ///< "sweep", "table" or "validate"
+  GridJob job;
+  std::string out;        ///< the result file; its summary and its checkpoint go beside it
+  std::string sweep_out;  ///< table: also the sweep of the same runs, to this file ("": none)
+  bool fresh = false;     ///< discard a checkpoint of another job instead of refusing it
+  RefineOptions refine;   ///< table, and validate's per-value optimum
+  /// validate: the schedule, its model file (its text is part of the key; `model` names it in
+  /// messages) and the options (their `refine` is the command's).
+  const ScheduleSet* set = nullptr;
+  std::string model, model_text;
+  ValidateOptions validate;
+};
 
-/// The line a front end prints once job `command` ("sweep", "table", "validate") has written
-/// `out`, ending in a newline: "sweep: 9 points (0 resumed) in 0.052 s with 2 threads; wrote
-/// s.csv"; a table's names its axes ("21 masses x 35 gains"), a validation's the range of its
-/// values.
-std::string JobDoneLine(std::string_view command, const GridJob& job, int threads,
-                        const JobSummary& summary, const std::string& out);
+struct GridCommandResult {
+  /// Invalid: the checkpoint refused, the schedule's gains invalid (nothing ran); Interrupted:
+  /// "interrupted with 12 of 48 points done; <checkpoint> keeps them".
+  Status status;
+  JobSummary summary;
+  /// What to write once it is done, in order (path, text): the sweep of a table, `out`, its
+  /// summary.
+  std::vector<std::pair<std::string, std::string>> files;
+  /// The lines to print once they are written: "sweep: 9 points (0 resumed) in 0.052 s with 2
+  /// threads; wrote s.csv" (a table's names its axes, "21 masses x 35 gains"), then a validation's
+  /// verdict.
+  std::string report;
+  bool accepted = true;  ///< validate: whether the schedule passed the acceptance
+};
+
+/// Adds the files the command writes to `plan` as outputs, each named by its field: `out` itself,
+/// its timing summary `<out>.summary.json` and its checkpoint `<out>.checkpoint`, and `sweep_out`.
+void AddOutputs(const GridCommand& command, IoPlan& plan);
+
+/// Opens `store` at `<out>.checkpoint` over the context's ranks, runs the job and hands back its
+/// files; the store is left for the caller to Remove once they are written.
+GridCommandResult RunGridCommand(const GridCommand& command, FileStore& store,
+                                 const JobContext& context);
 
 /// The default validation values over [lo, hi]: 50 equal steps, the lowest end left out
 /// ("0.1:0.1:5" for [0, 5]), as range text.

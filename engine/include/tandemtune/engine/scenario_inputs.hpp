@@ -23,14 +23,17 @@ struct ScenarioOverride {
 /// "key=value" of the input `set` as an override, or invalid "<set>: expected key=value, got …".
 Status ParseSetText(std::string_view text, ScenarioOverride* out);
 
+/// What sets the scenario, applied in this order.
 struct ScenarioInputs {
-  std::optional<std::string> path;  ///< the YAML file (field scenario)
-  std::vector<ScenarioOverride> overrides;
+  std::optional<std::string> path;          ///< the YAML file (field scenario)
+  std::vector<std::string> sets;            ///< "key=value" each (field set)
+  std::vector<ScenarioOverride> overrides;  ///< the front end's dedicated inputs
+  std::optional<std::string> samples, seed;  ///< monte_carlo.samples and .seed (docs/robust.md)
 };
 
 /// The scenario of `inputs`, or invalid: "<scenario>: empty path", "<path>: <what is wrong>" (the
-/// file or, with no override, the whole), "<set> follower.p_z: …", "<mass>: must be …", or
-/// "scenario: …" (the whole, after overrides).
+/// file or, with nothing applied after it, the whole), "<set>: expected key=value, got …", "<set>
+/// follower.p_z: …", "<mass>: must be …", or "scenario: …" (the whole, after what was applied).
 Status LoadScenario(const ScenarioInputs& inputs, Scenario* scenario);
 
 }  // namespace tandemtune

@@ -2,6 +2,7 @@
 // model and a scenario), and the scripts that draw them (scripts/plot.py and its siblings).
 #pragma once
 
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -81,6 +82,20 @@ struct DrawnFigures {
   /// the report says so.
   std::string problem;
 };
+
+/// `plot` as a front end is given it: the folder whose figures are drawn again and, to write their
+/// data first, a model with the scenario of its runs and the fixed gain of its waveforms.
+struct PlotRequest {
+  std::string dir;                      ///< field dir
+  std::optional<std::string> model;     ///< the model file (field model)
+  std::optional<std::string> scenario;  ///< its scenario's file (field scenario); with the model
+  std::vector<std::string> sets;        ///< "key=value" overrides of it (field set); with the model
+  std::optional<std::string> fixed;     ///< the fixed gain's text (field fixed); with the model
+};
+/// Every input of `request` checked, alone, together and as files (PlanFigures), before the figure
+/// data is written into the folder when a model is given (WriteFigureData). Interrupted when `stop`
+/// ended a time series; Failed: the disk's complaint.
+Status WritePlotData(const PlotRequest& request, StopToken stop);
 
 /// What a plotting script drew (RunFigureScript).
 struct FigureScriptResult {

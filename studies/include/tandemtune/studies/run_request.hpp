@@ -10,6 +10,7 @@
 //   if (plan.status.ok()) plan.status = tandemtune::PlanRunOutputs(request, &io);
 #pragma once
 
+#include <functional>
 #include <optional>
 #include <string>
 #include <vector>
@@ -63,9 +64,17 @@ RunPlan PlanRun(const RunRequest& request);
 /// something other than a folder.
 Status PlanRunOutputs(const RunRequest& request, IoPlan* plan);
 
-/// What a front end prints once the run (or the study) has written the folder `out`, ending in a
-/// newline: where each file is, and whether the schedule passed the acceptance.
-std::string RunDoneText(const RunFolderSummary& summary, const std::string& out);
-std::string StudyDoneText(const StudySummary& summary, const std::string& out);
+/// A plan run into the folder `out` (existing, writable): RunFolder, or RunStudy with `draw_study`
+/// drawing the study's own figures.
+struct RunOutcome {
+  Status status;  ///< the run's (RunFolderSummary) or the study's (StudySummary)
+  /// What a front end prints once it is done, ending in a newline: where each file is, and whether
+  /// the schedule passed the acceptance.
+  std::string report;
+  bool accepted = true;  ///< the run's schedule passed the acceptance (a study's always)
+};
+RunOutcome RunPlanned(const RunPlan& plan, const std::string& out, const JobContext& context,
+                      const RunFolderHooks& hooks,
+                      const std::function<DrawnFigures(const std::string& dir)>& draw_study);
 
 }  // namespace tandemtune
