@@ -111,13 +111,7 @@ Action RegisterRunCommand(CLI::App& app) {
           return DrawOrSay([](const std::string& e) { return RunFolderScript("study_plot.py", e); },
                            d);
         });
-    if (r.status.code() == Status::Code::kInterrupted) {  // it says how far it got: rerun resumes
-      if (World().root()) {
-        std::cerr << fmt::format("tandemtune: {}: run the same command again to resume\n",
-                                 r.status.message());
-      }
-      return runner.interruption.exit_code();
-    }
+    if (r.status.code() == Status::Code::kInterrupted) return runner.Stopped(r.status);
     OrThrow(r.status);
     std::cout << r.report;
     return r.accepted ? kExitOk : kExitNotAccepted;

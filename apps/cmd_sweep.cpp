@@ -91,7 +91,8 @@ struct GridFlags {
     FileStore store;
     const GridCommandResult r = RunGridCommand(command, store, runner.Context(threads));
     if (r.status.code() != Status::Code::kInterrupted) OrThrow(r.status);
-    if (const int code = runner.Finish(r.summary, store); code >= 0) return code;
+    Warn(r.summary.warnings);
+    if (!r.status.ok()) return runner.Stopped(r.status);
     for (const auto& [path, text] : r.files) WriteOutput(path, text);
     store.Remove();
     std::cout << r.report;

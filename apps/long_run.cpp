@@ -129,14 +129,10 @@ JobContext JobRunner::Context(int threads) {
   return c;
 }
 
-int JobRunner::Finish(const JobSummary& summary, const FileStore& store) {
-  Warn(summary.warnings);
-  if (!summary.interrupted) return -1;
+int JobRunner::Stopped(const Status& interrupted) const {
   if (World().root()) {
-    std::cerr << fmt::format(
-        "tandemtune: interrupted with {} of {} points done; {} keeps them: run the same command "
-        "again to resume\n",
-        summary.done, summary.total, Echo(store.name()));
+    std::cerr << fmt::format("tandemtune: {}: run the same command again to resume\n",
+                             interrupted.message());
   }
   return interruption.exit_code();
 }

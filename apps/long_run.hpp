@@ -61,9 +61,9 @@ struct JobRunner {
   Interruption interruption;
   Progress progress;
   JobContext Context(int threads);
-  /// Prints the job's warnings; when it was interrupted, prints how far it got and returns the
-  /// exit code (130, 143), else -1.
-  int Finish(const JobSummary& summary, const FileStore& store);
+  /// Says how far an interrupted job got (the status' message) and that the same command resumes
+  /// it; the exit code (130, 143).
+  int Stopped(const Status& interrupted) const;
 };
 
 }  // namespace tandemtune::cli

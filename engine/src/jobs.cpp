@@ -559,7 +559,7 @@ GridCommandResult RunGridCommand(const GridCommand& c, FileStore& store,
     r.files.clear();
     r.status =
         Status::Interrupted(fmt::format("interrupted with {} of {} points done; {} keeps them",
-                                        r.summary.done, r.summary.total, EchoPath(store.name())));
+                                        r.summary.done, r.summary.total, Echo(store.name())));
     return r;
   }
   r.files.emplace_back(c.out, std::move(csv));
