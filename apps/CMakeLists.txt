@@ -2,18 +2,14 @@
 add_library(tandemtune_cli OBJECT
   main.cpp
   cli_common.cpp
-  cmd_scenario.cpp
   cmd_simulate.cpp
   cmd_sweep.cpp
   cmd_fit.cpp
-  long_run.cpp
   cmd_run.cpp
-  cmd_bench.cpp
   cmd_tune.cpp
   cmd_calibrate.cpp
   cmd_sil.cpp
 )
-target_compile_definitions(tandemtune_cli PRIVATE TANDEMTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(tandemtune_cli PUBLIC tandemtune::core tandemtune::optimize tandemtune::fit
                                             tandemtune::studies CLI11::CLI11 fmt::fmt
                                             nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX

@@ -1,10 +1,15 @@
+// What the subcommands share: cli_common.hpp's, then long_run.hpp's, then plot_script.hpp's.
 #include "cli_common.hpp"
 
 #include <fmt/format.h>
+#include <omp.h>
+#include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <charconv>
 #include <iostream>
 
+#include "long_run.hpp"
 #include "plot_script.hpp"
 #include "tandemtune/engine/jobs.hpp"
 
@@ -88,6 +93,10 @@ void OrThrow(const std::string& problem) {
   if (!problem.empty()) throw InputError(problem);
 }
 
+void Say(const std::string& line) {
+  std::cout << line << "\n" << std::flush;
+}
+
 void Warn(const std::string& text) {
   if (World().root()) std::cerr << "tandemtune: warning: " << OneLine(Spelled(text)) << "\n";
 }
@@ -107,6 +116,14 @@ std::string ReadInput(const std::string& flag, const std::string& path, InputKin
 
 void CheckPlan(const IoPlan& plan) {
   OrThrow(plan.Check());
+}
+
+void CheckOutput(const std::string& flag, const std::string& path,
+                 const std::optional<std::string>& scenario) {
+  IoPlan plan;
+  if (scenario) plan.AddInput("--scenario", *scenario);
+  plan.AddOutput(flag, path);
+  CheckPlan(plan);
 }
 
 void WriteOutput(const std::string& path, std::string_view content) {
@@ -157,6 +174,80 @@ void MonteCarloFlags::Register(CLI::App* cmd) {
                   "Monte Carlo samples per point (monte_carlo.samples; docs/robust.md)");
   cmd->add_option("--seed", seed,
                   "Monte Carlo seed (monte_carlo.seed): the same seed, the same samples");
+}
+
+std::vector<double> ParseAxisFlag(const std::string& flag, std::string_view key,
+                                  const std::string& text) {
+  std::vector<double> values;
+  std::vector<std::string> warnings;
+  const Status status = ParseAxisText(flag, *FindParameter(key), text, &values, &warnings);
+  OrThrow(status);
+  Warn(warnings);
+  return values;
+}
+
+int ParseThreads(const std::optional<std::string>& text) {
+  if (!text) return omp_get_max_threads();
+  int threads = 0;
+  const char* end = text->data() + text->size();
+  const auto [ptr, ec] = std::from_chars(text->data(), end, threads);
+  if (text->empty() || ec != std::errc() || ptr != end || threads < 1 || threads > 1024) {
+    throw InputError(
+        fmt::format("--threads: must be a whole number from 1 to 1024 (got '{}')", Echo(*text)));
+  }
+  return threads;
+}
+
+void Progress::Begin(std::string_view label, std::size_t total, std::size_t done,
+                     std::string_view unit) {
+  label_ = label;
+  unit_ = unit;
+  total_ = total;
+  done_ = start_done_ = done;
+  enabled_ = ::isatty(STDERR_FILENO) == 1 && World().root();
+  start_ = last_draw_ = std::chrono::steady_clock::now();
+  Draw(true);
+}
+
+void Progress::End() {
+  Draw(true);
+  if (enabled_) std::fputc('\n', stderr);
+  enabled_ = false;
+}
+
+void Progress::Draw(bool force) {
+  if (!enabled_) return;
+  const auto now = std::chrono::steady_clock::now();
+  if (!force && now - last_draw_ < std::chrono::milliseconds(100)) return;
+  last_draw_ = now;
+  const double elapsed = std::chrono::duration<double>(now - start_).count();
+  const double rate = elapsed > 0 ? static_cast<double>(done_ - start_done_) / elapsed : 0.0;
+  const double left = rate > 0 ? static_cast<double>(total_ - done_) / rate : 0.0;
+  constexpr int kWidth = 30;
+  const int filled = total_ > 0 ? static_cast<int>(kWidth * done_ / total_) : kWidth;
+  std::fprintf(stderr, "\r%s [%s%s] %zu/%zu %s, %.0f/s, %d:%02d left ", label_.c_str(),
+               std::string(static_cast<std::size_t>(filled), '#').c_str(),
+               std::string(static_cast<std::size_t>(kWidth - filled), '.').c_str(), done_, total_,
+               unit_.c_str(), rate, static_cast<int>(left) / 60, static_cast<int>(left) % 60);
+  std::fflush(stderr);
+}
+
+JobContext JobRunner::Context(int threads) {
+  JobContext c;
+  c.threads = threads;
+  c.distributor = &World();
+  c.progress = &progress;
+  c.stop = interruption.token();
+  c.on_point = [this] { interruption.CountPoint(); };
+  return c;
+}
+
+int JobRunner::Stopped(const Status& interrupted) const {
+  if (World().root()) {
+    std::cerr << fmt::format("tandemtune: {}: run the same command again to resume\n",
+                             interrupted.message());
+  }
+  return interruption.exit_code();
 }
 
 DrawnFigures RunFolderScript(const char* script, const std::string& dir) {

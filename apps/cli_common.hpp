@@ -25,12 +25,10 @@ namespace tandemtune::cli {
 
 /// Exit codes (docs/cli.md).
 inline constexpr int kExitOk = 0;
-inline constexpr int kExitInternal = 1;   ///< an unexpected failure (a bug, or the disk)
-inline constexpr int kExitUsage = 2;      ///< bad command line or bad input: nothing written
-inline constexpr int kExitRunFailed = 3;  ///< the run ended diverged or failed (results written)
-/// validate and run: the schedule failed the acceptance limits (docs/model.md §12); every file is
-/// written and the verdict says why.
-inline constexpr int kExitNotAccepted = 4;
+inline constexpr int kExitInternal = 1;     ///< an unexpected failure (a bug, or the disk)
+inline constexpr int kExitUsage = 2;        ///< bad command line or bad input: nothing written
+inline constexpr int kExitRunFailed = 3;    ///< the run ended diverged or failed (results written)
+inline constexpr int kExitNotAccepted = 4;  ///< validate, run: the schedule failed the acceptance
 
 /// The ranks this process shares its work with: MPI's when an MPI launcher started it (main sets
 /// it), else one process. Rank 0 speaks and writes for all.
@@ -55,6 +53,9 @@ std::string ReadInput(const std::string& flag, const std::string& path, InputKin
 
 /// Throws InputError with the plan's first problem (file_io.hpp).
 void CheckPlan(const IoPlan& plan);
+/// CheckPlan of a command's one output `path` (given with `flag`) and its `--scenario`, if any.
+void CheckOutput(const std::string& flag, const std::string& path,
+                 const std::optional<std::string>& scenario);
 
 /// Writes `content` atomically (file_io.hpp); under MPI only rank 0 writes. A failure here is the
 /// disk's, not the input's: std::runtime_error.
@@ -63,14 +64,12 @@ void WriteOutput(const std::string& path, std::string_view content);
 /// InputError when `bytes`, the estimated memory of `what`, exceeds kMemoryLimitBytes.
 void CheckMemory(const std::string& what, double bytes);
 
-/// The folder a command writes (`--out DIR`): PlanOutputFolder (file_io.hpp) or InputError.
+/// The folder a command writes (`--out DIR`, file_io.hpp): PlanOutputFolder, or InputError; created
+/// once every check has passed (InputError when it cannot be), for good or, as an OutputFolder,
+/// removed again unless Keep() is called (refused or interrupted work leaves nothing behind).
 std::string CheckOutputFolder(const std::string& out, const std::vector<std::string>& files,
                               IoPlan& plan);
-/// Creates the folder (and its parents) once every check has passed; InputError when it cannot be
-/// created or is not writable.
 void CreateOutputFolder(const std::string& out);
-/// The library's OutputFolder created at once: refused or interrupted work leaves nothing behind
-/// unless Keep() is called.
 class OutputFolder : public tandemtune::OutputFolder {
  public:
   explicit OutputFolder(const std::string& out) { OrThrow(Create(out)); }
@@ -82,7 +81,9 @@ const Spellings& CliSpellings();
 /// CliSpellings().Spell(text).
 std::string Spelled(std::string_view text);
 
-/// Prints one warning line "tandemtune: warning: <text>" (rank 0 only), for each of `texts`.
+/// Prints `line` and a newline on stdout at once.
+void Say(const std::string& line);
+/// One line "tandemtune: warning: <text>" (rank 0 only), for each of `texts`.
 void Warn(const std::string& text);
 void Warn(const std::vector<std::string>& texts);
 

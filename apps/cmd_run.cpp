@@ -103,7 +103,7 @@ Action RegisterRunCommand(CLI::App& app) {
     CreateOutputFolder(request.out);
     JobRunner runner;
     RunFolderHooks hooks;
-    hooks.on_stage = [](const std::string& line) { std::cout << line << "\n" << std::flush; };
+    hooks.on_stage = Say;
     hooks.on_warning = [](const std::string& line) { Warn(line); };
     hooks.draw = [](const std::string& d) { return DrawOrSay(RunPlotScript, d); };
     const RunOutcome r =

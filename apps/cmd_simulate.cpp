@@ -1,5 +1,8 @@
-// `tandemtune simulate`: one closed-loop run; the time series as CSV, the metrics and an integrator
-// summary on the console (timeseries.hpp's RunSimulation).
+// `tandemtune scenario`, `simulate` and `bench`: the scenario as YAML (or its schema), one
+// closed-loop run with its time series as CSV, its metrics and an integrator summary on the console
+// (timeseries.hpp's RunSimulation), and what runs cost (benchmark.hpp: sweep throughput, the
+// right-hand side, every integrator's time to accuracy against CVODE; medians of several repeats,
+// 1-thread and N-thread runs alternating so that their ratio is measured under the same load).
 #include <fmt/format.h>
 
 #include <iostream>
@@ -9,9 +12,42 @@
 #include "cli_common.hpp"
 #include "commands.hpp"
 #include "long_run.hpp"
+#include "tandemtune/core/scenario_schema.hpp"
+#include "tandemtune/core/scenario_yaml.hpp"
 #include "tandemtune/engine/timeseries.hpp"
+#include "tandemtune/studies/benchmark.hpp"
 
 namespace tandemtune::cli {
+
+Action RegisterScenarioCommand(CLI::App& app) {
+  struct Options {
+    std::optional<std::string> scenario, out;
+    std::vector<std::string> sets;
+    bool schema = false;
+  };
+  auto options = std::make_shared<Options>();
+  CLI::App* cmd = app.add_subcommand(
+      "scenario",
+      "Print the scenario as YAML (the embedded default, or --scenario with --set applied)");
+  cmd->add_option("--scenario", options->scenario, "Scenario YAML file to start from");
+  cmd->add_option("--set", options->sets, "Override one parameter: key=value (repeatable)");
+  cmd->add_flag("--schema", options->schema,
+                "Print the schema (key, unit, default, range) as Markdown");
+  cmd->add_option("--out", options->out, "Write to this file instead of standard output");
+  return [options, cmd]() {
+    if (!cmd->parsed()) return -1;
+    const std::string text = options->schema
+                                 ? SchemaMarkdown()
+                                 : ScenarioToYaml(LoadScenario(options->scenario, options->sets));
+    if (!options->out) {
+      std::cout << text;
+      return kExitOk;
+    }
+    CheckOutput("--out", *options->out, options->scenario);
+    WriteOutput(*options->out, text);
+    return kExitOk;
+  };
+}
 
 Action RegisterSimulateCommand(CLI::App& app) {
   struct Options {
@@ -42,12 +78,7 @@ Action RegisterSimulateCommand(CLI::App& app) {
     }
     const Scenario scenario =
         LoadScenario(options->scenario, options->sets, options->monte_carlo, flags);
-    if (options->out) {
-      IoPlan plan;
-      if (options->scenario) plan.AddInput("--scenario", *options->scenario);
-      plan.AddOutput("--out", *options->out);
-      CheckPlan(plan);
-    }
+    if (options->out) CheckOutput("--out", *options->out, options->scenario);
     // The series goes to a temporary beside --out as the run goes; it replaces --out only when
     // the run has reached its horizon (or diverged: then it says so), never when interrupted.
     const std::string out = options->out && World().root() ? *options->out : "";
@@ -61,6 +92,42 @@ Action RegisterSimulateCommand(CLI::App& app) {
     }
     if (!out.empty()) std::cout << fmt::format("wrote {} ({} samples)\n", EchoPath(out), r.rows);
     return r.run.status == RunStatus::kOk ? kExitOk : kExitRunFailed;
+  };
+}
+
+Action RegisterBenchCommand(CLI::App& app) {
+  struct Options {
+    std::optional<std::string> threads;
+    BenchRequest request;
+  };
+  auto o = std::make_shared<Options>();
+  BenchRequest& r = o->request;
+  CLI::App* cmd =
+      app.add_subcommand("bench", "Measure sweep throughput, integrator cost and accuracy");
+  cmd->add_option("--threads", o->threads,
+                  "OpenMP threads for the parallel runs (default: all cores)");
+  cmd->add_option("--json", r.json, "Also write the figures as JSON to this file");
+  cmd->add_option("--repeats", r.repeats, "Repeats per timing (the median is reported)")
+      ->capture_default_str();
+  cmd->add_flag("--scaling", r.scaling, "Also measure the cost against grid size and horizon");
+  cmd->add_option("--masses", r.masses, "Grid masses [kg] (default: the table grid)")
+      ->capture_default_str();
+  cmd->add_option("--pz", r.pz, "Grid gains [rpm/N] (default: the table grid)")
+      ->capture_default_str();
+  cmd->add_option("--coupling", r.coupling,
+                  "paper (the sweep grid) or physical (one run per law and grip at each of "
+                  "--masses, default 5 kg, P_Z from --pz, default 140)")
+      ->capture_default_str();
+  return [o, cmd]() {
+    if (!cmd->parsed()) return -1;
+    o->request.threads = ParseThreads(o->threads);
+    const BenchPlan plan = PlanBench(o->request);
+    Warn(plan.warnings);
+    OrThrow(plan.status);
+    const BenchResult result = RunBench(plan, Say);
+    OrThrow(result.status);
+    if (o->request.json) WriteOutput(*o->request.json, result.json);
+    return kExitOk;
   };
 }
 

@@ -1,7 +1,6 @@
-// What the long-running subcommands (sweep, table, validate, run) share: grid flags, thread count,
-// interruption (SIGINT, SIGTERM; in the test build also the fault hooks), a progress bar on a
-// terminal, and the plumbing around a pipeline job: its checkpoint, its warnings, the message when
-// it is interrupted, and its timing summary.
+// What the long-running subcommands share: the axis and thread flags, interruption (SIGINT,
+// SIGTERM; in the test build also the fault hooks: fault_hooks.cpp), a progress bar on a terminal,
+// and what a pipeline job needs from the command line.
 #pragma once
 
 #include <chrono>
@@ -10,12 +9,10 @@
 #include <string_view>
 #include <vector>
 
+#include "tandemtune/core/status.hpp"
 #include "tandemtune/core/stop.hpp"
-#include "tandemtune/engine/grid_request.hpp"
 #include "tandemtune/engine/jobs.hpp"
 #include "tandemtune/engine/progress.hpp"
-#include "tandemtune/engine/result_store.hpp"
-#include "tandemtune/optimize/grid.hpp"
 
 namespace tandemtune::cli {
 
@@ -45,7 +42,10 @@ class Progress final : public ProgressSink {
  public:
   void Begin(std::string_view label, std::size_t total, std::size_t done,
              std::string_view unit) override;
-  void Advance() override;
+  void Advance() override {
+    ++done_;
+    Draw(false);
+  }
   void End() override;
 
  private:

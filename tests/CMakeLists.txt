@@ -24,7 +24,7 @@ function(tandemtune_test name)
 endfunction()
 
 # A test that runs the real tool: TANDEMTUNE_CLI is the released binary, TANDEMTUNE_CLI_HOOKS the
-# test build with the fault hooks (apps/fault_hooks.hpp).
+# test build with the fault hooks (apps/fault_hooks.cpp).
 function(tandemtune_cli_test name)
   tandemtune_test(${name} ${ARGN} LABEL cli)
   target_compile_definitions(${name} PRIVATE

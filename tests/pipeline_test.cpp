@@ -16,9 +16,16 @@
 #include <thread>
 
 #include "tandemtune/core/text.hpp"
+#include "tandemtune/engine/analyze.hpp"
 #include "tandemtune/engine/checkpoint.hpp"
 #include "tandemtune/engine/file_io.hpp"
+#include "tandemtune/engine/grid_request.hpp"
+#include "tandemtune/engine/jobs.hpp"
 #include "tandemtune/engine/records.hpp"
+#include "tandemtune/engine/scenario_inputs.hpp"
+#include "tandemtune/studies/benchmark.hpp"
+#include "tandemtune/studies/figures.hpp"
+#include "tandemtune/studies/run_request.hpp"
 
 namespace {
 
@@ -308,6 +315,214 @@ TEST(Records, ARefinedRowMustBeTheGridsOwnAndInsideTheSearchedBracket) {
   TableRow evals = r;
   evals.evals = 201;
   EXPECT_EQ(CheckRow(evals, gains, column, 200), "201 evaluations where 1 to 200 are possible");
+}
+
+// The front ends' requests (docs/cli.md): each refusal names its input by its field, which the CLI
+// spells as its flag and the Python module as its keyword.
+TEST(Requests, AStatusNamesTheFieldItIsAbout) {
+  EXPECT_TRUE(Status().WithField("masses").ok());
+  const Status s = Status::Invalid(Field("gain") + " follower.d_z: x").WithField("gain");
+  EXPECT_EQ(s.code(), Status::Code::kInvalid);
+  EXPECT_EQ(s.field(), "gain");
+  EXPECT_EQ(s.message(), Field("gain") + " follower.d_z: x");
+}
+
+TEST(Requests, ARunRequestNamesTheInputItRefuses) {
+  EXPECT_TRUE(RunRequest().Validate().ok());  // the article's grid
+  const auto refused = [](const std::function<void(RunRequest&)>& change) {
+    RunRequest r;
+    change(r);
+    return r.Validate();
+  };
+  Status s = refused([](RunRequest& r) { r.masses = "0:0:5"; });
+  EXPECT_EQ(s.field(), "masses");
+  EXPECT_EQ(s.message(), Field("masses") + ": range step must be > 0 (got 0)");
+  s = refused([](RunRequest& r) { r.gain = {"follower.p_z=1:1:2"}; });
+  EXPECT_EQ(s.field(), "gain");
+  EXPECT_EQ(s.message(), Field("gain") + " follower.p_z: give it with " + Field("pz"));
+  s = refused([](RunRequest& r) { r.grips = {"pin"}; });
+  EXPECT_EQ(s.field(), "grips");
+  EXPECT_EQ(s.message(), Field("grips") + ": goes with " + Field("laws"));
+  s = refused([](RunRequest& r) {
+    r.laws = {"far_end"};
+    r.gain = {"follower.d_z=0:1:2"};
+  });
+  EXPECT_EQ(s.message(), Field("gain") + ": not with " + Field("laws"));
+  s = refused([](RunRequest& r) { r.laws = {"bogus"}; });
+  EXPECT_EQ(s.field(), "laws");
+  s = refused([](RunRequest& r) { r.fixed_pz = "-1"; });
+  EXPECT_EQ(s.field(), "fixed_pz");
+  EXPECT_EQ(s.message(), Field("fixed_pz") + ": must be in (0, 1e9] (got -1)");
+  s = refused([](RunRequest& r) { r.rules = 1; });
+  EXPECT_EQ(s.field(), "rules");
+  EXPECT_EQ(s.message(),
+            Field("rules") + ": must be from 2 to 12 (got 1) (from " + Field("masses") + ")");
+  s = refused([](RunRequest& r) { r.masses = "0:0.0001:5", r.pz = "1:0.001:1000"; });
+  EXPECT_EQ(s.code(), Status::Code::kInvalid);
+  EXPECT_EQ(s.message().rfind("grid: needs an estimated", 0), 0u) << s.message();
+}
+
+TEST(Requests, APlannedRunResolvesItsDefaultsAndItsRecipesAreSpelledByTheFrontEnd) {
+  const RunPlan plan = PlanRun(RunRequest());
+  ASSERT_TRUE(plan.status.ok()) << plan.status.message();
+  EXPECT_FALSE(plan.study);
+  EXPECT_EQ(plan.masses, "0:0.25:5");
+  EXPECT_EQ(plan.validate_masses, "0.1:0.1:5");
+  EXPECT_EQ(plan.options.run.masses.size(), 21u);
+  EXPECT_EQ(plan.options.run.validate_masses.size(), 50u);
+  const Spellings flags = {{"scenario", "--scenario"}, {"out", "--out"},
+                           {"masses", "--masses"},     {"pz", "--pz"},
+                           {"validate_masses", "--v"}, {"fixed_pz", "--fixed-pz"},
+                           {"rules", "--rules"}};
+  EXPECT_EQ(flags.Spell(plan.options.run.recipe.command),
+            "tandemtune run --scenario scenario.yaml --out reproduced --masses 0:0.25:5 --pz "
+            "40:5:210 --v 0.1:0.1:5 --fixed-pz 200 --rules 6");
+  RunRequest study;
+  study.laws = {"far_end"};
+  const RunPlan s = PlanRun(study);
+  ASSERT_TRUE(s.status.ok()) << s.status.message();
+  EXPECT_TRUE(s.study);
+  EXPECT_EQ(s.masses, "0.25:0.25:5");  // the beam refuses the lightest payloads
+  EXPECT_EQ(s.options.laws, std::vector<FollowerLawKind>{FollowerLawKind::kFarEnd});
+  EXPECT_EQ(s.options.grips, (std::vector<GripKind>{GripKind::kPin, GripKind::kRigid}));
+}
+
+TEST_F(Folder, ARunsFilesAreCheckedBeforeItsFolderIsMade) {
+  RunRequest r;
+  IoPlan plan;
+  Status s = PlanRunOutputs(r, &plan);
+  EXPECT_EQ(s.field(), "out");
+  EXPECT_EQ(s.message(), Field("out") + ": empty path");
+  Spit(At("file"), "x");
+  r.out = At("file");
+  s = PlanRunOutputs(r, &plan);
+  EXPECT_EQ(s.message(), Field("out") + ": " + At("file") + " exists and is not a folder");
+  Spit(At("report.md"), "x");  // the scenario read is a file the run writes
+  r.out = dir_.string();
+  r.scenario_path = At("report.md");
+  IoPlan clash;
+  ASSERT_TRUE(PlanRunOutputs(r, &clash).ok());
+  EXPECT_NE(clash.Check().find("is also the input " + Field("scenario")), std::string::npos)
+      << clash.Check();
+  {
+    OutputFolder folder;
+    ASSERT_TRUE(folder.Create(At("a/b/c")).ok());
+    EXPECT_TRUE(fs::is_directory(At("a/b/c")));
+  }
+  EXPECT_FALSE(fs::exists(At("a")));  // refused work leaves nothing behind
+  OutputFolder kept;
+  ASSERT_TRUE(kept.Create(At("a/b")).ok());
+  kept.Keep();
+  EXPECT_EQ(kept.Create(At("file/x")).field(), "out");
+}
+
+TEST(Requests, AGridRequestNamesTheInputItRefuses) {
+  const Scenario base;
+  const auto made = [&](const std::function<void(GridRequest&)>& change, SweepGrid* grid) {
+    GridRequest r;
+    change(r);
+    std::vector<std::string> warnings;
+    *grid = SweepGrid();
+    return MakeRequestedGrid(base, r, grid, &warnings);
+  };
+  SweepGrid grid;
+  ASSERT_TRUE(made(
+                  [](GridRequest& r) {
+                    r.masses = "1:1:3";
+                    r.pz = "100:50:200";
+                  },
+                  &grid)
+                  .ok());
+  EXPECT_EQ(grid.size(), 9u);
+  Status s = made(
+      [](GridRequest& r) {
+        r.by = "follower.d_z=0:1:2";
+        r.masses = "1:1:2";
+      },
+      &grid);
+  EXPECT_EQ(s.field(), "by");
+  EXPECT_EQ(s.message(),
+            Field("by") + " and " + Field("masses") + " both give the scheduling variable");
+  s = made([](GridRequest& r) { r.masses = "0:0:5"; }, &grid);
+  EXPECT_EQ(s.field(), "masses");
+  EXPECT_EQ(s.message(), Field("masses") + ": range step must be > 0 (got 0)");
+  s = made([](GridRequest& r) { r.sweeps = {"payload.mass=1:1:2"}; }, &grid);
+  EXPECT_EQ(s.field(), "sweep");
+  EXPECT_EQ(s.message(),
+            Field("sweep") + " payload.mass: use " + Field("masses") + " or " + Field("by"));
+  s = made([](GridRequest& r) { r.gain = {"follower.p_z=1:1:2", "follower.d_z=1:1:2"}; }, &grid);
+  EXPECT_EQ(s.field(), "gain");  // only a table takes several gains
+  s = made([](GridRequest& r) { r.masses = "0:0.00001:5"; }, &grid);  // the library's limit
+  EXPECT_EQ(s.message().rfind("grid: needs an estimated", 0), 0u) << s.message();
+  EXPECT_EQ(s.field(), "");
+}
+
+TEST_F(Folder, AScenarioIsMadeFromItsInputsInTheirOrder) {
+  Scenario s;
+  ASSERT_TRUE(
+      LoadScenario({{}, {"payload.mass=3"}, {{"mass", "payload.mass", "4"}}, "3", {}}, &s).ok());
+  EXPECT_EQ(s.payload.mass, 4.0);  // a dedicated input after the sets
+  EXPECT_EQ(s.monte_carlo.samples, 3);
+  Status p = LoadScenario({At("missing.yaml"), {"noequals"}, {}, {}, {}}, &s);
+  EXPECT_EQ(p.field(), "set");  // every text is checked before the file is read
+  EXPECT_EQ(p.message(), Field("set") + ": expected key=value, got 'noequals'");
+  p = LoadScenario({{}, {}, {{"mass", "payload.mass", "-1"}}, {}, {}}, &s);
+  EXPECT_EQ(p.field(), "mass");
+  EXPECT_EQ(p.message(), Field("mass") + ": must be in [0, 200] (got -1)");
+  p = LoadScenario({{}, {"payload.mass=-1"}, {}, {}, {}}, &s);
+  EXPECT_EQ(p.message(), Field("set") + " payload.mass: must be in [0, 200] (got -1)");
+  EXPECT_EQ(LoadScenario({{}, {}, {}, "0", {}}, &s).field(), "samples");
+  EXPECT_EQ(LoadScenario({std::string(), {}, {}, {}, {}}, &s).message(),
+            Field("scenario") + ": empty path");
+  Spit(At("s.yaml"), "payload:\n  mass: -4\n");
+  p = LoadScenario({At("s.yaml"), {}, {}, {}, {}}, &s);
+  EXPECT_EQ(p.field(), "scenario");
+  EXPECT_EQ(p.message().rfind(At("s.yaml") + ": ", 0), 0u) << p.message();
+}
+
+TEST(Requests, AnalyzeAndBenchNameTheInputTheyRefuse) {
+  AnalyzeOptions analyze;
+  EXPECT_TRUE(analyze.Validate().ok());
+  analyze.tolerance = 0;
+  EXPECT_EQ(analyze.Validate().message(),
+            Field("tolerance") + ": must be a positive number (got 0)");
+  BenchRequest bench;
+  bench.masses = "1:1:2";
+  EXPECT_TRUE(bench.Validate().ok());
+  bench.repeats = 0;
+  EXPECT_EQ(bench.Validate().message(), Field("repeats") + ": must be from 1 to 1000 (got 0)");
+  bench.repeats = 1;
+  bench.coupling = "foo";
+  EXPECT_EQ(bench.Validate().field(), "coupling");
+  bench.coupling = "physical";
+  bench.pz = "1:1:3";
+  EXPECT_EQ(bench.Validate().message(),
+            Field("pz") + ": takes one gain with " + Field("coupling") + " physical (got 3)");
+  bench.pz = "150";
+  const BenchPlan plan = PlanBench(bench);
+  ASSERT_TRUE(plan.status.ok());
+  EXPECT_TRUE(plan.physical);
+  EXPECT_EQ(plan.physical_options.gain, 150.0);
+  EXPECT_EQ(plan.physical_options.masses, (std::vector<double>{1.0, 2.0}));
+}
+
+TEST_F(Folder, PlotChecksItsFolderAndItsInputsBeforeWritingAnything) {
+  PlotRequest r;
+  r.dir = At("nope");
+  EXPECT_EQ(WritePlotData(r, {}).message(), Field("dir") + ": " + At("nope") + " is not a folder");
+  r.dir = dir_.string();
+  r.fixed = "150";
+  EXPECT_EQ(WritePlotData(r, {}).message(), Field("scenario") + ", " + Field("set") + " and " +
+                                                Field("fixed") + " go with " + Field("model"));
+  r.fixed.reset();
+  const Status s = WritePlotData(r, {});
+  EXPECT_EQ(s.field(), "dir");
+  EXPECT_EQ(s.message(), Field("dir") + ": " + dir_.string() +
+                             " has no sweep.csv; run `tandemtune run`, or give " + Field("model"));
+  r.model = At("m.json");
+  Spit(At("m.json"), "{");
+  EXPECT_EQ(WritePlotData(r, {}).message().rfind(At("m.json") + ": ", 0), 0u);
+  EXPECT_EQ(Names(), (std::vector<std::string>{"m.json"}));
 }
 
 }  // namespace
