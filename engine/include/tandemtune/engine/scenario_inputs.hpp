@@ -25,9 +25,9 @@ Status ParseSetText(std::string_view text, ScenarioOverride* out);
 
 /// What sets the scenario, applied in this order.
 struct ScenarioInputs {
-  std::optional<std::string> path;          ///< the YAML file (field scenario)
-  std::vector<std::string> sets;            ///< "key=value" each (field set)
-  std::vector<ScenarioOverride> overrides;  ///< the front end's dedicated inputs
+  std::optional<std::string> path;           ///< the YAML file (field scenario)
+  std::vector<std::string> sets;             ///< "key=value" each (field set)
+  std::vector<ScenarioOverride> overrides;   ///< the front end's dedicated inputs
   std::optional<std::string> samples, seed;  ///< monte_carlo.samples and .seed (docs/robust.md)
 };
 
