@@ -29,9 +29,9 @@ struct GridFlags {
   GridCommand command;
 
   // `with_monte_carlo`: --samples and --seed (not for analyze, which linearises the nominal model).
-  void Register(CLI::App* cmd, const char* name, bool with_sweep, bool with_monte_carlo = true) {
-    command.command = name;
-    command.out = command.command + ".csv";
+  void Register(CLI::App* cmd, const std::string& name, bool with_sweep,
+                bool with_monte_carlo = true) {
+    command.out = name + ".csv";
     cmd->add_option("--scenario", scenario,
                     "Scenario YAML file (default: the embedded paper scenario)");
     cmd->add_option("--masses", grid.masses,
@@ -116,6 +116,7 @@ Action RegisterSweepCommand(CLI::App& app) {
 Action RegisterTableCommand(CLI::App& app) {
   auto flags = std::make_shared<GridFlags>();
   flags->grid.table = true;
+  flags->command.kind = GridCommand::Kind::kTable;
   CLI::App* cmd = app.add_subcommand(
       "table",
       "The adaptation table: the best gain per value of the scheduling variable (the article's "
@@ -174,6 +175,7 @@ Action RegisterValidateCommand(CLI::App& app) {
   auto set = std::make_shared<ScheduleSet>();
   auto fixed_text = std::make_shared<std::optional<std::string>>();
   GridCommand& validate = flags->command;
+  validate.kind = GridCommand::Kind::kValidate;
   CLI::App* cmd = app.add_subcommand(
       "validate",
       "Closed loop with the schedule against a fixed gain and the per-value optimum (Table 3)");

@@ -515,7 +515,9 @@ GridCommandResult RunGridCommand(const GridCommand& c, FileStore& store,
                                  const JobContext& context) {
   GridCommandResult r;
   const GridJob& job = c.job;
-  const bool table = c.command == "table", validate = c.command == "validate";
+  const bool table = c.kind == GridCommand::Kind::kTable;
+  const bool validate = c.kind == GridCommand::Kind::kValidate;
+  const char* command = validate ? "validate" : table ? "table" : "sweep";
   ValidateOptions options = c.validate;
   options.refine = c.refine;
   const std::string key = validate ? ValidateJobKey(job, c.model_text, options)
@@ -564,8 +566,8 @@ GridCommandResult RunGridCommand(const GridCommand& c, FileStore& store,
   }
   r.files.emplace_back(c.out, std::move(csv));
   r.files.emplace_back(c.out + ".summary.json",
-                       JobSummaryJson(c.command, job, context.threads, r.summary, acceptance));
-  r.report = DoneLine(c.command, job, context.threads, r.summary, c.out) +
+                       JobSummaryJson(command, job, context.threads, r.summary, acceptance));
+  r.report = DoneLine(command, job, context.threads, r.summary, c.out) +
              (validate ? validated.verdict : "");
   return r;
 }

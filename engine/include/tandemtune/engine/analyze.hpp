@@ -42,8 +42,8 @@ std::string AnalyzeCsv(const SweepGrid& grid, const std::vector<ModeSummary>& mo
 
 /// What `analyze` is asked besides its grid.
 struct AnalyzeOptions {
-  double tolerance =
-      1e-4;  ///< eigenvalues with |λ| below it are neutral modes, counted apart [1/s]
+  /// Eigenvalues with |λ| below it are neutral modes, counted apart [1/s].
+  double tolerance = 1e-4;
   /// Invalid unless the tolerance is a positive number (field tolerance).
   Status Validate() const;
 };

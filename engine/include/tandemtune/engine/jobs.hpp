@@ -136,7 +136,8 @@ std::string JobSummaryJson(const std::string& command, const GridJob& job, int t
 
 /// A checkpointed grid job as a front end runs it for a command: sweep, table or validate.
 struct GridCommand {
-  std::string command = "sweep";  ///< "sweep", "table" or "validate"
+  enum class Kind { kSweep, kTable, kValidate };
+  Kind kind = Kind::kSweep;
   GridJob job;
   std::string out;        ///< the result file; its summary and its checkpoint go beside it
   std::string sweep_out;  ///< table: also the sweep of the same runs, to this file ("": none)
