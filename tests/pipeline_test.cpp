@@ -330,7 +330,9 @@ TEST(Requests, AStatusNamesTheFieldItIsAbout) {
 TEST(Requests, ARunRequestNamesTheInputItRefuses) {
   EXPECT_TRUE(RunRequest().Validate().ok());  // the article's grid
   const auto refused = [](const std::function<void(RunRequest&)>& change) {
-    RunRequest r;
+    RunRequest r;  // a small grid: each refusal checks every point of it
+    r.masses = "1:1:4";
+    r.pz = "100:50:200";
     change(r);
     return r.Validate();
   };
@@ -357,7 +359,7 @@ TEST(Requests, ARunRequestNamesTheInputItRefuses) {
   EXPECT_EQ(s.field(), "rules");
   EXPECT_EQ(s.message(),
             Field("rules") + ": must be from 2 to 12 (got 1) (from " + Field("masses") + ")");
-  s = refused([](RunRequest& r) { r.masses = "0:0.0001:5", r.pz = "1:0.001:1000"; });
+  s = refused([](RunRequest& r) { r.masses = "0:0.0025:5", r.pz = "1:0.5:1000"; });
   EXPECT_EQ(s.code(), Status::Code::kInvalid);
   EXPECT_EQ(s.message().rfind("grid: needs an estimated", 0), 0u) << s.message();
 }
@@ -452,7 +454,12 @@ TEST(Requests, AGridRequestNamesTheInputItRefuses) {
             Field("sweep") + " payload.mass: use " + Field("masses") + " or " + Field("by"));
   s = made([](GridRequest& r) { r.gain = {"follower.p_z=1:1:2", "follower.d_z=1:1:2"}; }, &grid);
   EXPECT_EQ(s.field(), "gain");  // only a table takes several gains
-  s = made([](GridRequest& r) { r.masses = "0:0.00001:5"; }, &grid);  // the library's limit
+  s = made(
+      [](GridRequest& r) {  // beyond the library's limit
+        r.masses = "0:0.0025:5";
+        r.pz = "1:0.5:1000";
+      },
+      &grid);
   EXPECT_EQ(s.message().rfind("grid: needs an estimated", 0), 0u) << s.message();
   EXPECT_EQ(s.field(), "");
 }
