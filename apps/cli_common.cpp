@@ -1,14 +1,16 @@
+// What the subcommands share: cli_common.hpp's, then long_run.hpp's, then plot_script.hpp's.
 #include "cli_common.hpp"
 
 #include <fmt/format.h>
+#include <omp.h>
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
-#include <filesystem>
+#include <charconv>
 #include <iostream>
 
-#include "tandemtune/core/scenario_yaml.hpp"
-#include "tandemtune/core/text.hpp"
+#include "long_run.hpp"
+#include "plot_script.hpp"
 #include "tandemtune/engine/jobs.hpp"
 
 namespace tandemtune::cli {
@@ -27,6 +29,23 @@ void SetWorld(Distributor* world) {
 const Spellings& CliSpellings() {
   static const Spellings kFlags = {
       {"by", "--by"},
+      {"fixed", "--fixed"},
+      {"fixed_pz", "--fixed-pz"},
+      {"tolerance", "--tolerance"},
+      {"figure", "--figure"},
+      {"json", "--json"},
+      {"repeats", "--repeats"},
+      {"coupling", "--coupling"},
+      {"mass", "--mass"},
+      {"integrator", "--integrator"},
+      {"samples", "--samples"},
+      {"seed", "--seed"},
+      {"sweep_out", "--sweep-out"},
+      {"table", "--table"},
+      {"model", "--model"},
+      {"acceptance", "--acceptance"},
+      {"fis", "--fis"},
+      {"dir", "--dir"},
       {"masses", "--masses"},
       {"gain", "--gain"},
       {"pz", "--pz"},
@@ -75,8 +94,25 @@ std::string Spelled(std::string_view text) {
   return CliSpellings().Spell(text);
 }
 
+void OrThrow(const Status& status) {
+  if (status.code() == Status::Code::kInvalid) throw InputError(status.message());
+  if (status.code() == Status::Code::kFailed) throw std::runtime_error(status.message());
+}
+
+void OrThrow(const std::string& problem) {
+  if (!problem.empty()) throw InputError(problem);
+}
+
+void Say(const std::string& line) {
+  std::cout << line << "\n" << std::flush;
+}
+
 void Warn(const std::string& text) {
   if (World().root()) std::cerr << "tandemtune: warning: " << OneLine(Spelled(text)) << "\n";
+}
+
+void Warn(const std::vector<std::string>& texts) {
+  for (const std::string& text : texts) Warn(text);
 }
 
 std::string ReadInput(const std::string& flag, const std::string& path, InputKind kind) {
@@ -89,7 +125,15 @@ std::string ReadInput(const std::string& flag, const std::string& path, InputKin
 }
 
 void CheckPlan(const IoPlan& plan) {
-  if (Status problem = plan.Check(); !problem.ok()) throw InputError(problem.message());
+  OrThrow(plan.Check());
+}
+
+void CheckOutput(const std::string& flag, const std::string& path,
+                 const std::optional<std::string>& scenario) {
+  IoPlan plan;
+  if (scenario) plan.AddInput("--scenario", *scenario);
+  plan.AddOutput(flag, path);
+  CheckPlan(plan);
 }
 
 void WriteOutput(const std::string& path, std::string_view content) {
@@ -100,37 +144,39 @@ void WriteOutput(const std::string& path, std::string_view content) {
 }
 
 void CheckMemory(const std::string& what, double bytes) {
-  if (std::string p = MemoryProblem(what, bytes, kMemoryLimitBytes); !p.empty()) {
-    throw InputError(p);
-  }
+  OrThrow(MemoryProblem(what, bytes, kMemoryLimitBytes));
+}
+
+std::string CheckOutputFolder(const std::string& out, const std::vector<std::string>& files,
+                              IoPlan& plan) {
+  OrThrow(PlanOutputFolder(out, files, &plan));
+  return out;
+}
+
+void CreateOutputFolder(const std::string& out) {
+  OutputFolder(out).Keep();
 }
 
 Scenario LoadScenario(const std::optional<std::string>& scenario_path,
                       const std::vector<Override>& overrides) {
   Scenario scenario;
-  if (scenario_path) {
-    const std::string text = ReadInput("--scenario", *scenario_path, kScenarioInput);
-    const std::string problem = ApplyScenarioYaml(text, &scenario).message();
-    if (!problem.empty())
-      throw InputError(fmt::format("{}: {}", EchoPath(*scenario_path), problem));
-  }
-  for (const Override& o : overrides) {
-    const std::string problem = ApplyOverride(o.key, o.value, &scenario).message();
-    if (!problem.empty()) {
-      // "--mass: must be >= 0 (got -1)" for dedicated flags, "--set follower.p_z: ..." for --set.
-      const std::size_t colon = problem.find(": ");
-      throw InputError(o.flag == "--set"
-                           ? fmt::format("--set {}", problem)
-                           : fmt::format("{}: {}", o.flag, problem.substr(colon + 2)));
-    }
-  }
-  const std::string problem = Validate(scenario).message();
-  if (!problem.empty()) {
-    throw InputError(scenario_path && overrides.empty()
-                         ? fmt::format("{}: {}", EchoPath(*scenario_path), problem)
-                         : fmt::format("scenario: {}", problem));
-  }
+  OrThrow(tandemtune::LoadScenario({scenario_path, {}, overrides, {}, {}}, &scenario));
   return scenario;
+}
+
+Scenario LoadScenario(const std::optional<std::string>& scenario_path,
+                      const std::vector<std::string>& sets, const MonteCarloFlags& monte_carlo,
+                      const std::vector<Override>& more) {
+  Scenario scenario;
+  OrThrow(tandemtune::LoadScenario(
+      {scenario_path, sets, more, monte_carlo.samples, monte_carlo.seed}, &scenario));
+  return scenario;
+}
+
+Override ParseSetOption(const std::string& text) {
+  Override set;
+  OrThrow(ParseSetText(text, &set));
+  return set;
 }
 
 void MonteCarloFlags::Register(CLI::App* cmd) {
@@ -140,66 +186,107 @@ void MonteCarloFlags::Register(CLI::App* cmd) {
                   "Monte Carlo seed (monte_carlo.seed): the same seed, the same samples");
 }
 
-void MonteCarloFlags::AddTo(std::vector<Override>& overrides) const {
-  if (samples) overrides.push_back({"--samples", "monte_carlo.samples", *samples});
-  if (seed) overrides.push_back({"--seed", "monte_carlo.seed", *seed});
+std::vector<double> ParseAxisFlag(const std::string& flag, std::string_view key,
+                                  const std::string& text) {
+  std::vector<double> values;
+  std::vector<std::string> warnings;
+  const Status status = ParseAxisText(flag, *FindParameter(key), text, &values, &warnings);
+  OrThrow(status);
+  Warn(warnings);
+  return values;
 }
 
-Override ParseSetOption(const std::string& text) {
-  const std::size_t eq = text.find('=');
-  if (eq == std::string::npos || eq == 0) {
-    throw InputError(fmt::format("--set: expected key=value, got '{}'", Echo(text)));
+int ParseThreads(const std::optional<std::string>& text) {
+  if (!text) return omp_get_max_threads();
+  int threads = 0;
+  const char* end = text->data() + text->size();
+  const auto [ptr, ec] = std::from_chars(text->data(), end, threads);
+  if (text->empty() || ec != std::errc() || ptr != end || threads < 1 || threads > 1024) {
+    throw InputError(
+        fmt::format("--threads: must be a whole number from 1 to 1024 (got '{}')", Echo(*text)));
   }
-  return Override{"--set", text.substr(0, eq), text.substr(eq + 1)};
+  return threads;
 }
 
-std::string CheckOutputFolder(const std::string& out, const std::vector<std::string>& files,
-                              IoPlan& plan) {
-  namespace fs = std::filesystem;
-  const fs::path dir(out);
-  std::error_code ec;
-  if (out.empty()) throw InputError("--out: empty path");
-  if (fs::exists(dir, ec) && !fs::is_directory(dir, ec)) {
-    throw InputError(fmt::format("--out: {} exists and is not a folder", EchoPath(out)));
+void Progress::Begin(std::string_view label, std::size_t total, std::size_t done,
+                     std::string_view unit) {
+  label_ = label;
+  unit_ = unit;
+  total_ = total;
+  done_ = start_done_ = done;
+  enabled_ = ::isatty(STDERR_FILENO) == 1 && World().root();
+  start_ = last_draw_ = std::chrono::steady_clock::now();
+  Draw(true);
+}
+
+void Progress::End() {
+  Draw(true);
+  if (enabled_) std::fputc('\n', stderr);
+  enabled_ = false;
+}
+
+void Progress::Draw(bool force) {
+  if (!enabled_) return;
+  const auto now = std::chrono::steady_clock::now();
+  if (!force && now - last_draw_ < std::chrono::milliseconds(100)) return;
+  last_draw_ = now;
+  const double elapsed = std::chrono::duration<double>(now - start_).count();
+  const double rate = elapsed > 0 ? static_cast<double>(done_ - start_done_) / elapsed : 0.0;
+  const double left = rate > 0 ? static_cast<double>(total_ - done_) / rate : 0.0;
+  constexpr int kWidth = 30;
+  const int filled = total_ > 0 ? static_cast<int>(kWidth * done_ / total_) : kWidth;
+  std::fprintf(stderr, "\r%s [%s%s] %zu/%zu %s, %.0f/s, %d:%02d left ", label_.c_str(),
+               std::string(static_cast<std::size_t>(filled), '#').c_str(),
+               std::string(static_cast<std::size_t>(kWidth - filled), '.').c_str(), done_, total_,
+               unit_.c_str(), rate, static_cast<int>(left) / 60, static_cast<int>(left) % 60);
+  std::fflush(stderr);
+}
+
+JobContext JobRunner::Context(int threads) {
+  JobContext c;
+  c.threads = threads;
+  c.distributor = &World();
+  c.progress = &progress;
+  c.stop = interruption.token();
+  c.on_point = [this] { interruption.CountPoint(); };
+  return c;
+}
+
+int JobRunner::Stopped(const Status& interrupted) const {
+  if (World().root()) {
+    std::cerr << fmt::format("tandemtune: {}: run the same command again to resume\n",
+                             interrupted.message());
   }
-  if (fs::is_directory(dir, ec)) {
-    for (const std::string& name : files) plan.AddOutput("--out", (dir / name).string());
+  return interruption.exit_code();
+}
+
+DrawnFigures RunFolderScript(const char* script, const std::string& dir) {
+  if (!World().root()) return {};  // under MPI, rank 0 draws
+  FigureScriptResult r = RunFigureScript(script, {dir});
+  OrThrow(r.status);
+  return std::move(r.figures);
+}
+
+DrawnFigures RunPlotScript(const std::string& dir) {
+  return RunFolderScript("plot.py", dir);
+}
+
+DrawnFigures RunCalibrationPlotScript(const std::string& dir) {
+  return RunFolderScript("calibration_plot.py", dir);
+}
+
+DrawnFigures DrawOrSay(const std::function<DrawnFigures(const std::string&)>& draw,
+                       const std::string& dir) {
+  try {
+    return draw(dir);
+  } catch (const InputError&) {
+    throw;
+  } catch (const std::runtime_error& e) {
+    DrawnFigures none;
+    none.problem = OneLine(e.what(), 300);
+    Warn("no figures drawn: " + none.problem);
+    return none;
   }
-  return dir.string();
-}
-
-void CreateOutputFolder(const std::string& out) {
-  std::error_code ec;
-  std::filesystem::create_directories(out, ec);
-  if (ec) throw InputError(fmt::format("--out: cannot create {}: {}", EchoPath(out), ec.message()));
-  if (::access(out.c_str(), W_OK) != 0) {
-    throw InputError(fmt::format("--out: {} is not writable", EchoPath(out)));
-  }
-}
-
-OutputFolder::OutputFolder(const std::string& out) {
-  namespace fs = std::filesystem;
-  std::error_code ec;
-  fs::path p = fs::absolute(out, ec).lexically_normal();
-  if (!p.has_filename()) p = p.parent_path();  // "dir/" names dir
-  for (; !fs::exists(p, ec) && p != p.parent_path(); p = p.parent_path()) {
-    created_.push_back(p.string());
-  }
-  CreateOutputFolder(out);
-}
-
-OutputFolder::~OutputFolder() {
-  if (keep_) return;
-  std::error_code ec;
-  for (const std::string& p : created_) std::filesystem::remove(p, ec);  // only if empty
-}
-
-Scenario LoadScenario(const std::optional<std::string>& scenario_path,
-                      const std::vector<std::string>& sets, const MonteCarloFlags& monte_carlo) {
-  std::vector<Override> overrides;
-  for (const std::string& s : sets) overrides.push_back(ParseSetOption(s));
-  monte_carlo.AddTo(overrides);
-  return LoadScenario(scenario_path, overrides);
 }
 
 }  // namespace tandemtune::cli

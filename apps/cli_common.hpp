@@ -1,21 +1,21 @@
-// What every subcommand shares: the error type that maps to exit code 2, reading inputs with a size
-// bound, checking a command's inputs and outputs together before any work, writing outputs
-// atomically (docs/reliability.md, docs/reliability.md), the memory bound, and loading the scenario
-// with its command-line overrides.
+// What every subcommand shares: the error type that maps to exit code 2, reading inputs with the
+// library's size bounds, checking a command's inputs and outputs together before any work, writing
+// outputs atomically (docs/reliability.md), and loading the scenario with its command-line
+// overrides. The read and memory limits are the library's (file_io.hpp).
 #pragma once
 
-#include <cstddef>
 #include <optional>
 #include <stdexcept>
 #include <string>
 #include <string_view>
-#include <utility>
 #include <vector>
 
 #include "tandemtune/core/scenario.hpp"
+#include "tandemtune/core/status.hpp"
 #include "tandemtune/core/text.hpp"
 #include "tandemtune/engine/distributor.hpp"
 #include "tandemtune/engine/file_io.hpp"
+#include "tandemtune/engine/scenario_inputs.hpp"
 
 namespace CLI {
 class App;
@@ -25,15 +25,10 @@ namespace tandemtune::cli {
 
 /// Exit codes (docs/cli.md).
 inline constexpr int kExitOk = 0;
-inline constexpr int kExitInternal = 1;   ///< an unexpected failure (a bug, or the disk)
-inline constexpr int kExitUsage = 2;      ///< bad command line or bad input: nothing written
-inline constexpr int kExitRunFailed = 3;  ///< the run ended diverged or failed (results written)
-/// validate and run: the schedule failed the acceptance limits (docs/model.md §12); every file is
-/// written and the verdict says why.
-inline constexpr int kExitNotAccepted = 4;
-
-// The read limits per kind of input (InputKind) and the memory limit (kMemoryLimitBytes) are
-// the library's (file_io.hpp), shared with the Python module.
+inline constexpr int kExitInternal = 1;     ///< an unexpected failure (a bug, or the disk)
+inline constexpr int kExitUsage = 2;        ///< bad command line or bad input: nothing written
+inline constexpr int kExitRunFailed = 3;    ///< the run ended diverged or failed (results written)
+inline constexpr int kExitNotAccepted = 4;  ///< validate, run: the schedule failed the acceptance
 
 /// The ranks this process shares its work with: MPI's when an MPI launcher started it (main sets
 /// it), else one process. Rank 0 speaks and writes for all.
@@ -46,12 +41,21 @@ class InputError : public std::runtime_error {
   using std::runtime_error::runtime_error;
 };
 
+/// A library's outcome as the CLI's: InputError when invalid, std::runtime_error when the work
+/// failed (the disk, a tool it runs); nothing when ok. An interruption is the caller's to handle.
+void OrThrow(const Status& status);
+/// The same for a library check that returns "" or its problem: InputError.
+void OrThrow(const std::string& problem);
+
 /// The file given with `flag`, at most `kind.limit` bytes (`kind.what` names it in the message), or
 /// InputError "<path>: cannot read: <reason>" ("<flag>: empty path" for an empty path).
 std::string ReadInput(const std::string& flag, const std::string& path, InputKind kind);
 
 /// Throws InputError with the plan's first problem (file_io.hpp).
 void CheckPlan(const IoPlan& plan);
+/// CheckPlan of a command's one output `path` (given with `flag`) and its `--scenario`, if any.
+void CheckOutput(const std::string& flag, const std::string& path,
+                 const std::optional<std::string>& scenario);
 
 /// Writes `content` atomically (file_io.hpp); under MPI only rank 0 writes. A failure here is the
 /// disk's, not the input's: std::runtime_error.
@@ -60,28 +64,15 @@ void WriteOutput(const std::string& path, std::string_view content);
 /// InputError when `bytes`, the estimated memory of `what`, exceeds kMemoryLimitBytes.
 void CheckMemory(const std::string& what, double bytes);
 
-/// The folder a command writes (`--out DIR` of run, tune-schedule, calibrate): InputError for an
-/// empty path or an existing path that is not a folder; when the folder exists, each of `files`
-/// in it is added to `plan` as an output (so that none is an input).
+/// The folder a command writes (`--out DIR`, file_io.hpp): PlanOutputFolder, or InputError; created
+/// once every check has passed (InputError when it cannot be), for good or, as an OutputFolder,
+/// removed again unless Keep() is called (refused or interrupted work leaves nothing behind).
 std::string CheckOutputFolder(const std::string& out, const std::vector<std::string>& files,
                               IoPlan& plan);
-/// Creates the folder (and its parents) once every check has passed; InputError when it cannot be
-/// created or is not writable.
 void CreateOutputFolder(const std::string& out);
-
-/// CreateOutputFolder in a scope: unless Keep() is called, the folders it created are removed
-/// again (when still empty) as the scope ends, so that refused or interrupted work leaves nothing.
-class OutputFolder {
+class OutputFolder : public tandemtune::OutputFolder {
  public:
-  explicit OutputFolder(const std::string& out);
-  ~OutputFolder();
-  OutputFolder(const OutputFolder&) = delete;
-  OutputFolder& operator=(const OutputFolder&) = delete;
-  void Keep() { keep_ = true; }
-
- private:
-  std::vector<std::string> created_;  ///< innermost first
-  bool keep_ = false;
+  explicit OutputFolder(const std::string& out) { OrThrow(Create(out)); }
 };
 
 /// The CLI's names of the fields the libraries name in their messages (text.hpp's Field): its
@@ -90,16 +81,15 @@ const Spellings& CliSpellings();
 /// CliSpellings().Spell(text).
 std::string Spelled(std::string_view text);
 
-/// Prints one warning line "tandemtune: warning: <text>" (rank 0 only).
+/// Prints `line` and a newline on stdout at once.
+void Say(const std::string& line);
+/// One line "tandemtune: warning: <text>" (rank 0 only), for each of `texts`.
 void Warn(const std::string& text);
+void Warn(const std::vector<std::string>& texts);
 
 /// The embedded default scenario, then the YAML file (if any), then the overrides in order
-/// ("key", "value"), each checked against the schema; the result is validated as a whole.
-struct Override {
-  std::string flag;   ///< how the user gave it: "--mass", "--set"
-  std::string key;    ///< schema key
-  std::string value;  ///< text
-};
+/// (scenario_inputs.hpp), or InputError.
+using Override = ScenarioOverride;
 Scenario LoadScenario(const std::optional<std::string>& scenario_path,
                       const std::vector<Override>& overrides);
 
@@ -111,11 +101,12 @@ Override ParseSetOption(const std::string& text);
 struct MonteCarloFlags {
   std::optional<std::string> samples, seed;
   void Register(CLI::App* cmd);
-  void AddTo(std::vector<Override>& overrides) const;
 };
 
-/// LoadScenario of `--scenario`, the `--set key=value` texts in order, then --samples/--seed.
+/// LoadScenario of `--scenario`, the `--set key=value` texts in order, then `more` (the command's
+/// own flags), then --samples/--seed.
 Scenario LoadScenario(const std::optional<std::string>& scenario_path,
-                      const std::vector<std::string>& sets, const MonteCarloFlags& monte_carlo);
+                      const std::vector<std::string>& sets, const MonteCarloFlags& monte_carlo = {},
+                      const std::vector<Override>& more = {});
 
 }  // namespace tandemtune::cli

@@ -1,7 +1,6 @@
-// What the long-running subcommands (sweep, table, validate, run) share: grid flags, thread count,
-// interruption (SIGINT, SIGTERM; in the test build also the fault hooks), a progress bar on a
-// terminal, and the plumbing around a pipeline job: its checkpoint, its warnings, the message when
-// it is interrupted, and its timing summary.
+// What the long-running subcommands share: the axis and thread flags, interruption (SIGINT,
+// SIGTERM; in the test build also the fault hooks: fault_hooks.cpp), a progress bar on a terminal,
+// and what a pipeline job needs from the command line.
 #pragma once
 
 #include <chrono>
@@ -10,12 +9,10 @@
 #include <string_view>
 #include <vector>
 
+#include "tandemtune/core/status.hpp"
 #include "tandemtune/core/stop.hpp"
-#include "tandemtune/engine/grid_request.hpp"
 #include "tandemtune/engine/jobs.hpp"
 #include "tandemtune/engine/progress.hpp"
-#include "tandemtune/engine/result_store.hpp"
-#include "tandemtune/optimize/grid.hpp"
 
 namespace tandemtune::cli {
 
@@ -23,10 +20,6 @@ namespace tandemtune::cli {
 /// "--masses: range step must be > 0 (got 0)"; a range that stops short warns.
 std::vector<double> ParseAxisFlag(const std::string& flag, std::string_view key,
                                   const std::string& text);
-
-/// "KEY=RANGE" of --by, --gain and --sweep: the parameter and its values; InputError otherwise.
-std::pair<const ParameterInfo*, std::vector<double>> ParseKeyAxis(const std::string& flag,
-                                                                  const std::string& text);
 
 /// --threads: "" → OpenMP's default; otherwise a whole number ≥ 1.
 int ParseThreads(const std::optional<std::string>& text);
@@ -40,7 +33,6 @@ class Interruption {
   StopToken token() const;
   /// Counts a computed point for the fault hooks.
   void CountPoint();
-  bool requested() const;
   /// The exit code for the signal received: 130 for SIGINT (and the fault hook), 143 for SIGTERM.
   int exit_code() const;
 };
@@ -50,9 +42,11 @@ class Progress final : public ProgressSink {
  public:
   void Begin(std::string_view label, std::size_t total, std::size_t done,
              std::string_view unit) override;
-  void Advance() override;
+  void Advance() override {
+    ++done_;
+    Draw(false);
+  }
   void End() override;
-  void Set(std::size_t done);
 
  private:
   void Draw(bool force);
@@ -67,12 +61,9 @@ struct JobRunner {
   Interruption interruption;
   Progress progress;
   JobContext Context(int threads);
-  /// Opens `<out>.checkpoint` for a job over the world's ranks; InputError when it is refused.
-  void Open(FileStore& store, const std::string& out, const std::string& key, bool fresh,
-            std::size_t records);
-  /// Prints the job's warnings; when it was interrupted, prints how far it got and returns the
-  /// exit code (130, 143), else -1.
-  int Finish(const JobSummary& summary, const FileStore& store);
+  /// Says how far an interrupted job got (the status' message) and that the same command resumes
+  /// it; the exit code (130, 143).
+  int Stopped(const Status& interrupted) const;
 };
 
 }  // namespace tandemtune::cli

@@ -669,24 +669,19 @@ struct GridKeywords {
   py::object by, masses, pz, gain, sweep;
 };
 
+// `r` holds what the job expects beyond the keywords (a validation's: PrepareValidation).
 GridJob PrepareJob(const Scenario& base, const GridKeywords& k, bool table,
-                   std::vector<std::string>* warnings, const ParameterInfo* expect_by = nullptr,
-                   const ParameterInfo* expect_gain = nullptr,
-                   const std::string& default_masses = kDefaultMasses) {
+                   std::vector<std::string>* warnings, GridRequest r = {}) {
   GridJob job;
   job.base = base;
-  GridRequest r;
   if (!k.by.is_none()) r.by = Keyed("by", k.by);
   r.masses = Axis("masses", k.masses);
   r.pz = Axis("pz", k.pz);
   r.gain = KeyedList("gain", k.gain);
   r.sweeps = KeyedList("sweep", k.sweep);
   r.table = table;
-  r.expect_by = expect_by;
-  r.expect_gain = expect_gain;
-  r.default_masses = default_masses;
-  r.memory_limit_bytes = kMemoryLimitBytes;
-  if (std::string p = MakeRequestedGrid(base, r, &job.grid, warnings); !p.empty()) {
+  if (Status s = MakeRequestedGrid(base, r, &job.grid, warnings); !s.ok()) {
+    const std::string& p = s.message();
     // An unknown key raises KeyError, as everywhere in the module, a bad value ValueError.
     bool unknown = r.by && FindParameter(r.by->Key()) == nullptr;
     for (const KeyedAxes* axes : {&r.gain, &r.sweeps}) {
@@ -787,28 +782,22 @@ TableOut TableFn(const PyScenario* scenario, const GridKeywords& grid, const py:
 
 AnalysisOut AnalyzeFn(const PyScenario* scenario, const GridKeywords& grid, double tolerance,
                       std::optional<int> threads_arg, const py::object& progress) {
-  if (!(tolerance > 0.0) || !std::isfinite(tolerance)) {
-    throw ValueError(fmt::format("tolerance: must be a positive number (got {})", tolerance));
-  }
+  AnalyzeOptions options;
+  options.tolerance = tolerance;
+  Check(options.Validate());
   const Scenario s = WithOverrides(scenario, {});
   std::vector<std::string> warnings;
   const GridJob job = PrepareJob(s, grid, false, &warnings);
   const int threads = Threads(threads_arg);
-  AnalysisOut out = RunJob(threads, progress, [&](const JobContext& c) {
-    AnalysisOut o;
-    const auto start = std::chrono::steady_clock::now();
-    c.progress->Begin("analyze", job.grid.size(), 0, "points");
-    const std::vector<ModeSummary> modes = AnalyzeGrid(
-        job.base, job.grid, tolerance, c.threads, [&](std::size_t) { c.progress->Advance(); },
-        c.stop);
-    c.progress->End();
-    o.wall_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    if (modes.empty()) return o;
-    o.table = AnalyzeTable(job.grid, modes);
-    o.stability = Summarize(modes);
-    o.states = modes[0].states;
-    return o;
-  });
+  const AnalyzeJobResult r = RunJob(
+      threads, progress, [&](const JobContext& c) { return RunAnalyzeJob(job, options, c); });
+  AnalysisOut out;
+  out.wall_s = r.wall_s;
+  if (!r.modes.empty()) {
+    out.table = AnalyzeTable(job.grid, r.modes);
+    out.stability = r.stability;
+    out.states = r.states;
+  }
   out.points = job.grid.size();
   Warn(warnings);
   return out;
@@ -939,7 +928,6 @@ ValidationOut ValidateFn(const py::object& model_arg, const PyScenario* scenario
                                  m.source, m.set.gains.size()));
   }
   const ScheduleModel& model = m.set.gains[0];
-  const ParameterInfo* by = FindParameter(model.input_key);
   const ParameterInfo* gain = FindParameter(model.output_key);
   const Scenario s = WithOverrides(scenario, {{"samples", "monte_carlo.samples", samples},
                                               {"seed", "monte_carlo.seed", seed},
@@ -947,13 +935,13 @@ ValidationOut ValidateFn(const py::object& model_arg, const PyScenario* scenario
   ValidateOptions options;
   std::optional<std::string> fixed_text;
   if (!fixed_arg.is_none() && gain != nullptr) fixed_text = ValueText(*gain, fixed_arg);
-  Check(ParseFixedGain(model, fixed_text, "fixed", &options.fixed));  // also checks the keys
+  GridRequest request;
+  Check(PrepareValidation(m.set, fixed_text, &request, &options));  // also checks the model's keys
   options.refine = Refine(xtol, ftol, max_evals);
   options.values_label = grid.by.is_none() ? Field("masses") : Field("by");
   std::vector<std::string> warnings;
-  const GridJob job = PrepareJob(s, grid, true, &warnings, by, gain,
-                                 DefaultValidationRange(model.domain_min, model.domain_max));
-  if (std::string w = DesignPointWarning(model, job.base, Field("scenario")); !w.empty()) {
+  const GridJob job = PrepareJob(s, grid, true, &warnings, request);
+  if (std::string w = DesignPointWarning(model, job.base); !w.empty()) {
     warnings.push_back(w);
   }
   const int threads = Threads(threads_arg);
@@ -1279,11 +1267,13 @@ std::string MakeFolder(const std::string& out, const std::vector<std::string>& f
                        std::span<const char* const> figures, const std::string& scenario_path) {
   IoPlan plan;
   if (!scenario_path.empty()) plan.AddInput(Field("scenario"), scenario_path);
-  Check(PlanOutputFolder(Field("out"), out, files, &plan));
+  Check(PlanOutputFolder(out, files, &plan));
   std::error_code ec;
   if (fs::is_directory(out, ec)) AddFigureOutputs(plan, Field("out"), out, figures);
   Check(plan.Check());
-  Check(MakeOutputFolder(Field("out"), out));
+  OutputFolder folder;  // kept: a run's folder stays, as the command's
+  Check(folder.Create(out));
+  folder.Keep();
   return out;
 }
 
@@ -1323,10 +1313,10 @@ class FolderJob {
       throw ValueError(e.what());
     }
     Warn(warnings_);
-    Check(summary.error);
-    if (summary.interrupted) {
-      Check(Status::Interrupted(summary.stopped + ": make the same call again to resume"));
+    if (summary.status.code() == Status::Code::kInterrupted) {
+      Check(Status::Interrupted(summary.status.message() + ": make the same call again to resume"));
     }
+    Check(summary.status);
     return summary;
   }
 
@@ -1467,7 +1457,7 @@ PlotOut PlotFn(const fs::path& dir_arg, const py::object& model_arg, const PySce
         gain != nullptr && !fixed_arg.is_none()) {
       fixed_text = ValueText(*gain, fixed_arg);
     }
-    Check(ParseFixedGain(first, fixed_text, "fixed", &data.fixed));
+    Check(ParseFixedGain(first, fixed_text, &data.fixed));
     data.model = &first;
     if (model->set.gains.size() > 1) data.set = &model->set;
     data.scenario = &s;
@@ -2157,7 +2147,7 @@ command line's 40:5:210). Returns a CalibrationResult.)doc");
                 FindParameter("grip.kind")->Choices()[static_cast<std::size_t>(c.grip)]);
           })
       .def_property_readonly("verdict", &CaseVerdict)
-      .def_property_readonly("error", [](const StudyCase& c) { return c.run.error; })
+      .def_property_readonly("error", [](const StudyCase& c) { return c.run.status.message(); })
       .def_readonly("ok_runs", &StudyCase::ok_runs)
       .def_readonly("grid_runs", &StudyCase::grid_runs)
       .def_readonly("endings", &StudyCase::endings)

@@ -139,6 +139,21 @@ std::string DefaultValidationRange(double lo, double hi) {
   return fmt::format("{}:{}:{}", lo + step, step, hi);
 }
 
+Status PrepareValidation(const ScheduleSet& set, const std::optional<std::string>& fixed,
+                         GridRequest* grid, ValidateOptions* options) {
+  const ScheduleModel& model = set.gains.front();
+  if (Status s = ParseFixedGain(model, fixed, &options->fixed); !s.ok()) return s;
+  grid->table = true;
+  grid->expect_by = FindParameter(model.input_key);
+  grid->expect_gain = FindParameter(model.output_key);
+  grid->default_masses = DefaultValidationRange(model.domain_min, model.domain_max);
+  grid->expect_more_gains.clear();
+  for (std::size_t k = 1; k < set.gains.size(); ++k) {  // a schedule of several gains
+    grid->expect_more_gains.push_back(FindParameter(set.gains[k].output_key));
+  }
+  return {};
+}
+
 std::string ValidateJobKey(const GridJob& job, const std::string& model_text,
                            const ValidateOptions& options) {
   return Key(
@@ -449,6 +464,112 @@ std::string JobSummaryJson(const std::string& command, const GridJob& job, int t
   }
   if (acceptance != nullptr) j["acceptance"] = nlohmann::json::parse(AcceptanceJson(*acceptance));
   return j.dump(2, ' ', false, nlohmann::json::error_handler_t::replace) + "\n";
+}
+
+void AddOutputs(const GridCommand& c, IoPlan& plan) {
+  const std::string field = Field("out");
+  plan.AddOutput(field, c.out);
+  plan.AddOutput(field, c.out + ".summary.json", "the timing summary of " + field);
+  plan.AddOutput(field, c.out + ".checkpoint", "the checkpoint of " + field);
+  if (!c.sweep_out.empty()) plan.AddOutput(Field("sweep_out"), c.sweep_out);
+}
+
+namespace {
+
+// The line a command prints once it has written `out`.
+std::string DoneLine(std::string_view command, const GridJob& job, int threads, const JobSummary& s,
+                     const std::string& out) {
+  const std::vector<SweepAxis>& axes = job.grid.axes();
+  if (command == "sweep") {
+    return fmt::format("sweep: {} points ({} resumed) in {:.3f} s with {} threads; wrote {}\n",
+                       job.grid.size(), s.resumed_points, s.wall_s, threads, EchoPath(out));
+  }
+  if (command == "validate") {
+    const std::vector<double>& values = axes[0].values;
+    const ParameterInfo& by = *axes[0].param;
+    return fmt::format("validate: {} {} from {} to {} {} in {:.3f} s with {} threads; wrote {}\n",
+                       values.size(), by.key == "payload.mass" ? "masses" : "values",
+                       values.front(), values.back(), by.unit, s.wall_s, threads, EchoPath(out));
+  }
+  // "21 masses x 35 gains" for the article's table, "6 masses x 13 follower.d_z values" else; a
+  // table of several gains names each.
+  const auto named = [](const SweepAxis& a, const char* plural, bool as_plural) {
+    return as_plural ? std::string(plural) : fmt::format("{} values", a.param->key);
+  };
+  std::string gains;
+  for (std::size_t a = 1; a < axes.size(); ++a) {
+    gains += fmt::format(
+        " x {} {}", axes[a].values.size(),
+        named(axes[a], "gains", axes[a].param->key == "follower.p_z" && axes.size() <= 2));
+  }
+  return fmt::format(
+      "table: {} {}{} ({} points resumed) and {} refinement runs in {:.3f} s with {} threads; "
+      "wrote {}\n",
+      axes[0].values.size(), named(axes[0], "masses", axes[0].param->key == "payload.mass"), gains,
+      s.resumed_points, s.refine_evals, s.wall_s, threads, EchoPath(out));
+}
+
+}  // namespace
+
+GridCommandResult RunGridCommand(const GridCommand& c, FileStore& store,
+                                 const JobContext& context) {
+  GridCommandResult r;
+  const GridJob& job = c.job;
+  const bool table = c.kind == GridCommand::Kind::kTable;
+  const bool validate = c.kind == GridCommand::Kind::kValidate;
+  const char* command = validate ? "validate" : table ? "table" : "sweep";
+  ValidateOptions options = c.validate;
+  options.refine = c.refine;
+  const std::string key = validate ? ValidateJobKey(job, c.model_text, options)
+                          : table  ? TableJobKey(job, c.refine)
+                                   : SweepJobKey(job);
+  Distributor& world = context.distributor != nullptr ? *context.distributor : OneProcess();
+  if (Status p = store.Open(c.out + ".checkpoint", key, c.fresh,
+                            validate ? ValidateJobRecords(job)
+                            : table  ? TableJobRecords(job)
+                                     : SweepJobRecords(job),
+                            world);
+      !p.ok()) {
+    r.status = Status::Invalid(p.message());
+    return r;
+  }
+  std::string csv;
+  const AcceptanceSummary* acceptance = nullptr;
+  ValidateJobResult validated;
+  if (validate) {
+    std::string error;
+    validated = RunValidateJob(job, *c.set, options, store, context, &error);
+    if (!error.empty()) {
+      r.status = Status::Invalid(fmt::format("{}: {}", EchoPath(c.model), error));
+      return r;
+    }
+    r.summary = validated.summary;
+    csv = validated.csv;
+    acceptance = &validated.acceptance;
+    r.accepted = validated.acceptance.passed;
+  } else if (table) {
+    TableJobResult t = RunTableJob(job, c.refine, store, context);
+    r.summary = t.summary;
+    csv = std::move(t.csv);
+    if (!c.sweep_out.empty()) r.files.emplace_back(c.sweep_out, std::move(t.sweep_csv));
+  } else {
+    SweepJobResult t = RunSweepJob(job, store, context);
+    r.summary = t.summary;
+    csv = std::move(t.csv);
+  }
+  if (r.summary.interrupted) {
+    r.files.clear();
+    r.status =
+        Status::Interrupted(fmt::format("interrupted with {} of {} points done; {} keeps them",
+                                        r.summary.done, r.summary.total, Echo(store.name())));
+    return r;
+  }
+  r.files.emplace_back(c.out, std::move(csv));
+  r.files.emplace_back(c.out + ".summary.json",
+                       JobSummaryJson(command, job, context.threads, r.summary, acceptance));
+  r.report = DoneLine(command, job, context.threads, r.summary, c.out) +
+             (validate ? validated.verdict : "");
+  return r;
 }
 
 }  // namespace tandemtune

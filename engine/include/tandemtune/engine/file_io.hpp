@@ -120,13 +120,28 @@ class IoPlan {
   std::vector<Entry> inputs_, outputs_;
 };
 
-/// The folder a run writes its files into (`files`, names inside it), planned before any work:
-/// "" or why it cannot be one (an empty path, a path that exists and is no folder), each message
-/// naming it `label`. When the folder exists, each file goes into `plan` as an output of `label`.
-std::string PlanOutputFolder(const std::string& label, const std::string& dir,
-                             const std::vector<std::string>& files, IoPlan* plan);
-/// Creates the folder and its parents: "" or why not ("<label>: cannot create …", "<label>: … is
-/// not writable").
-std::string MakeOutputFolder(const std::string& label, const std::string& dir);
+/// The folder a command writes into, named by the field `out`: invalid when its path is empty or
+/// names something other than a folder; when the folder exists, each of `files` in it is added to
+/// `plan` as an output (so that none is an input or another output).
+Status PlanOutputFolder(const std::string& dir, const std::vector<std::string>& files,
+                        IoPlan* plan);
+
+/// A folder created (with its parents) once every check has passed. Unless Keep() is called, the
+/// folders Create made are removed again (when still empty) when it is destroyed, so that refused
+/// or interrupted work leaves nothing behind.
+class OutputFolder {
+ public:
+  OutputFolder() = default;
+  ~OutputFolder();
+  OutputFolder(const OutputFolder&) = delete;
+  OutputFolder& operator=(const OutputFolder&) = delete;
+  /// Invalid (field out) when the folder cannot be created or is not writable.
+  Status Create(const std::string& dir);
+  void Keep() { keep_ = true; }
+
+ private:
+  std::vector<std::string> created_;  ///< innermost first
+  bool keep_ = false;
+};
 
 }  // namespace tandemtune

@@ -6,6 +6,7 @@
 // fields (text.hpp's Field), which each front end spells its own way (`--masses`, `masses`).
 #pragma once
 
+#include <initializer_list>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -14,7 +15,9 @@
 
 #include "tandemtune/core/scenario.hpp"
 #include "tandemtune/core/scenario_schema.hpp"
+#include "tandemtune/core/status.hpp"
 #include "tandemtune/core/text.hpp"
+#include "tandemtune/engine/file_io.hpp"
 #include "tandemtune/optimize/grid.hpp"
 
 namespace tandemtune {
@@ -27,15 +30,10 @@ inline constexpr const char* kDefaultBeamMasses = "0.25:0.25:5";
 /// The default masses of `coupling`: kDefaultBeamMasses where it has a beam, else kDefaultMasses.
 const char* DefaultMasses(Coupling coupling);
 
-/// How messages name each input: by default its field, for the front end to spell.
-struct GridNames {
-  std::string by = Field("by"), masses = Field("masses"), gain = Field("gain"), pz = Field("pz"),
-              sweep = Field("sweep");
-};
-
 /// One axis's values as the caller has them: a text ("0:0.25:5", "1,2.5,4"), parsed by
 /// ParseAxisValues, or the numbers themselves (a front end's list), checked by CheckAxisValues.
 struct AxisValues {
+  AxisValues() = default;
   AxisValues(std::string text) : text(std::move(text)) {}  // NOLINT: a text is an axis's values
   AxisValues(const char* text) : text(text) {}             // NOLINT
   AxisValues(std::vector<double> numbers) : numbers(std::move(numbers)), given_as_numbers(true) {}
@@ -46,6 +44,7 @@ struct AxisValues {
 
 /// A parameter and its values: the text "key=values", or the key and the values given apart.
 struct KeyedAxis {
+  KeyedAxis() = default;
   KeyedAxis(std::string text) : text(std::move(text)) {}  // NOLINT: "key=values"
   KeyedAxis(const char* text) : text(text) {}             // NOLINT
   KeyedAxis(std::string key, AxisValues values) : key(std::move(key)), values(std::move(values)) {}
@@ -62,6 +61,7 @@ struct KeyedAxes : std::vector<KeyedAxis> {
   KeyedAxes(const std::vector<std::string>& texts)  // NOLINT: each "key=values"
       : std::vector<KeyedAxis>(texts.begin(), texts.end()) {}
   KeyedAxes(std::vector<KeyedAxis> axes) : std::vector<KeyedAxis>(std::move(axes)) {}  // NOLINT
+  KeyedAxes(std::initializer_list<KeyedAxis> axes) : std::vector<KeyedAxis>(axes) {}   // NOLINT
 };
 
 struct GridRequest {
@@ -80,34 +80,33 @@ struct GridRequest {
   /// then given by one `gain` entry (or `pz` for follower.p_z) in any order; the grid's gain axes
   /// follow the model's order.
   std::vector<const ParameterInfo*> expect_more_gains;
-  GridNames names;
   /// The most memory the job may hold (JobMemoryBytes) [bytes]; 0: no limit.
-  double memory_limit_bytes = 0.0;
+  double memory_limit_bytes = kMemoryLimitBytes;
 };
 
-/// Parses the values of one axis of `key` ("0:0.25:5"); "" or "<name>: <problem>". A range that
+/// Parses the values of one axis of `key` ("0:0.25:5"); invalid "<name>: <problem>". A range that
 /// stops short of its end adds "<name>: <warning>" to *warnings.
-std::string ParseAxisText(std::string_view name, const ParameterInfo& param, std::string_view text,
-                          std::vector<double>* values, std::vector<std::string>* warnings);
+Status ParseAxisText(std::string_view name, const ParameterInfo& param, std::string_view text,
+                     std::vector<double>* values, std::vector<std::string>* warnings);
 
-/// "key=values" ("follower.d_z=1:1:5"): the parameter and its values; "" or one line.
-std::string ParseKeyAxisText(std::string_view name, std::string_view text,
-                             const ParameterInfo** param, std::vector<double>* values,
-                             std::vector<std::string>* warnings);
+/// "key=values" ("follower.d_z=1:1:5"): the parameter and its values, or why not in one line.
+Status ParseKeyAxisText(std::string_view name, std::string_view text, const ParameterInfo** param,
+                        std::vector<double>* values, std::vector<std::string>* warnings);
 
 /// The values of one axis of `key`, as a text (ParseAxisText) or as numbers (CheckAxisValues);
-/// "" or "<name>: <problem>".
-std::string ParseAxis(std::string_view name, const ParameterInfo& param, const AxisValues& given,
-                      std::vector<double>* values, std::vector<std::string>* warnings);
+/// invalid "<name>: <problem>".
+Status ParseAxis(std::string_view name, const ParameterInfo& param, const AxisValues& given,
+                 std::vector<double>* values, std::vector<std::string>* warnings);
 
-/// A keyed axis, as a text (ParseKeyAxisText) or as a key and its values; "" or one line.
-std::string ParseKeyAxis(std::string_view name, const KeyedAxis& given, const ParameterInfo** param,
-                         std::vector<double>* values, std::vector<std::string>* warnings);
+/// A keyed axis, as a text (ParseKeyAxisText) or as a key and its values, or why not in one line.
+Status ParseKeyAxis(std::string_view name, const KeyedAxis& given, const ParameterInfo** param,
+                    std::vector<double>* values, std::vector<std::string>* warnings);
 
 /// The grid of `request` over `base`, its memory checked, then every point of it against `base`
-/// (ValidatePoints).
-/// "" or one line naming the input and what is wrong; the axes' warnings go to *warnings.
-std::string MakeRequestedGrid(const Scenario& base, const GridRequest& request, SweepGrid* grid,
-                              std::vector<std::string>* warnings);
+/// (ValidatePoints). Invalid: one line naming the input and what is wrong, its field() the input
+/// of the request it is about (by, masses, gain, pz, sweep) where it is one input's; the axes'
+/// warnings go to *warnings.
+Status MakeRequestedGrid(const Scenario& base, const GridRequest& request, SweepGrid* grid,
+                         std::vector<std::string>* warnings);
 
 }  // namespace tandemtune

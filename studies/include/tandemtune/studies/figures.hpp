@@ -1,12 +1,14 @@
 // The figures of a run folder: the data they are drawn from (written by `run`, or by `plot` from a
-// model and a scenario), and scripts/plot.py, which draws them.
+// model and a scenario), and the scripts that draw them (scripts/plot.py and its siblings).
 #pragma once
 
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
 
 #include "tandemtune/core/scenario.hpp"
+#include "tandemtune/core/status.hpp"
 #include "tandemtune/core/stop.hpp"
 #include "tandemtune/engine/file_io.hpp"
 #include "tandemtune/fit/schedule_model.hpp"
@@ -82,5 +84,36 @@ struct DrawnFigures {
   /// the report says so.
   std::string problem;
 };
+
+/// `plot` as a front end is given it: the folder whose figures are drawn again and, to write their
+/// data first, a model with the scenario of its runs and the fixed gain of its waveforms.
+struct PlotRequest {
+  std::string dir;                      ///< field dir
+  std::optional<std::string> model;     ///< the model file (field model)
+  std::optional<std::string> scenario;  ///< its scenario's file (field scenario); with the model
+  std::vector<std::string> sets;        ///< "key=value" overrides of it (field set); with the model
+  std::optional<std::string> fixed;     ///< the fixed gain's text (field fixed); with the model
+};
+/// Every input of `request` checked, alone, together and as files (PlanFigures), before the figure
+/// data is written into the folder when a model is given (WriteFigureData). Interrupted when `stop`
+/// ended a time series; Failed: the disk's complaint.
+Status WritePlotData(const PlotRequest& request, StopToken stop);
+
+/// What a plotting script drew (RunFigureScript).
+struct FigureScriptResult {
+  /// Invalid: the script refused an input (its "error: " line, exit code 2); Failed: it could not
+  /// be started or failed otherwise (its last line, a Python exception's type and message).
+  Status status;
+  DrawnFigures figures;  ///< the "figures/…" lines it printed, and plot.py's matplotlib version
+};
+
+/// Runs scripts/<script> with `args` by /usr/bin/python3 (else python3 on PATH) with an argument
+/// vector, never a shell. The script is $TANDEMTUNE_PLOT_SCRIPT for plot.py, else beside the
+/// installed executable (<prefix>/share/tandemtune/<script>), else the source tree's scripts/.
+FigureScriptResult RunFigureScript(std::string_view script, const std::vector<std::string>& args);
+
+/// The plan of scripts/stability_map.py drawing `png` (and its .svg) from the analysis `csv`
+/// (field out): invalid unless `png` ends in .png (field figure).
+Status PlanStabilityMap(const std::string& png, const std::string& csv, IoPlan* plan);
 
 }  // namespace tandemtune
