@@ -9,7 +9,6 @@ add_library(tandemtune_cli OBJECT
   cmd_tune.cpp
   cmd_calibrate.cpp
   cmd_sil.cpp
-  job_cli.cpp
 )
 target_link_libraries(tandemtune_cli PUBLIC tandemtune::core tandemtune::optimize tandemtune::fit
                                             tandemtune::studies CLI11::CLI11 fmt::fmt

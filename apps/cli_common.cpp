@@ -1,4 +1,4 @@
-// What the subcommands share: cli_common.hpp's, then long_run.hpp's, then plot_script.hpp's.
+// What the subcommands share (cli_common.hpp).
 #include "cli_common.hpp"
 
 #include <fmt/format.h>
@@ -6,11 +6,11 @@
 #include <unistd.h>
 
 #include <CLI/CLI.hpp>
+#include <algorithm>
 #include <charconv>
+#include <filesystem>
 #include <iostream>
 
-#include "long_run.hpp"
-#include "plot_script.hpp"
 #include "tandemtune/engine/jobs.hpp"
 
 namespace tandemtune::cli {
@@ -27,66 +27,19 @@ void SetWorld(Distributor* world) {
 }
 
 const Spellings& CliSpellings() {
-  static const Spellings kFlags = {
-      {"by", "--by"},
-      {"fixed", "--fixed"},
-      {"fixed_pz", "--fixed-pz"},
-      {"tolerance", "--tolerance"},
-      {"figure", "--figure"},
-      {"json", "--json"},
-      {"repeats", "--repeats"},
-      {"coupling", "--coupling"},
-      {"mass", "--mass"},
-      {"integrator", "--integrator"},
-      {"samples", "--samples"},
-      {"seed", "--seed"},
-      {"sweep_out", "--sweep-out"},
-      {"table", "--table"},
-      {"model", "--model"},
-      {"acceptance", "--acceptance"},
-      {"fis", "--fis"},
-      {"dir", "--dir"},
-      {"masses", "--masses"},
-      {"gain", "--gain"},
-      {"pz", "--pz"},
-      {"sweep", "--sweep"},
-      {"gains", "--gains"},
-      {"laws", "--laws"},
-      {"grips", "--grips"},
-      {"validate_masses", "--validate-masses"},
-      {"scenario", "--scenario"},
-      {"set", "--set"},
-      {"out", "--out"},
-      {"keep_at_bound", "--keep-at-bound"},
-      {"form", "--form"},
-      {"fresh", "--fresh"},
-      {"param", "--param"},
-      {"target", "--target"},
-      {"header", "--header"},
-      {"fll", "--fll"},
-      {"rules", "--rules"},
-      {"restarts", "--restarts"},
-      {"max_iterations", "--max-iterations"},
-      {"controller_export", "export --controller"},
-      {"controller", "--controller"},
-      {"xtol_abs", "--xtol"},
-      {"ftol_abs", "--ftol"},
-      {"max_evals", "--max-evals"},
-      {"starts", "--starts"},
-      {"step", "--step"},
-      {"name", "--name"},
-      {"table_gains", "--gains"},
-      {"forms", "--forms"},
-      {"design_masses", "--design-masses"},
-      {"rates", "--rates"},
-      {"model", "--model"},
-      {"max_step", "--max-step"},
-      {"smoothing", "--smoothing"},
-      {"rate_hz", "--rate"},
-      {"nan_output", "--nan-output"},
-      {"acceptance", "--acceptance"},
-      {"fis", "--fis"},
-  };
+  // A field's flag is "--" and the field with '-' for '_' (keep_at_bound: --keep-at-bound), but
+  // for these.
+  static const Spellings kFlags = {{{"xtol_abs", "--xtol"},
+                                    {"ftol_abs", "--ftol"},
+                                    {"table_gains", "--gains"},
+                                    {"rate_hz", "--rate"},
+                                    {"controller_export", "export --controller"}},
+                                   [](std::string_view field) {
+                                     std::string flag = "--";
+                                     flag += field;
+                                     std::replace(flag.begin(), flag.end(), '_', '-');
+                                     return flag;
+                                   }};
   return kFlags;
 }
 
@@ -97,10 +50,6 @@ std::string Spelled(std::string_view text) {
 void OrThrow(const Status& status) {
   if (status.code() == Status::Code::kInvalid) throw InputError(status.message());
   if (status.code() == Status::Code::kFailed) throw std::runtime_error(status.message());
-}
-
-void OrThrow(const std::string& problem) {
-  if (!problem.empty()) throw InputError(problem);
 }
 
 void Say(const std::string& line) {
@@ -124,44 +73,11 @@ std::string ReadInput(const std::string& flag, const std::string& path, InputKin
   return text;
 }
 
-void CheckPlan(const IoPlan& plan) {
-  OrThrow(plan.Check());
-}
-
-void CheckOutput(const std::string& flag, const std::string& path,
-                 const std::optional<std::string>& scenario) {
-  IoPlan plan;
-  if (scenario) plan.AddInput("--scenario", *scenario);
-  plan.AddOutput(flag, path);
-  CheckPlan(plan);
-}
-
 void WriteOutput(const std::string& path, std::string_view content) {
   if (!World().root()) return;  // under MPI, rank 0 writes every file
   if (Status problem = WriteFileAtomic(path, content); !problem.ok()) {
     throw std::runtime_error(problem.message());
   }
-}
-
-void CheckMemory(const std::string& what, double bytes) {
-  OrThrow(MemoryProblem(what, bytes, kMemoryLimitBytes));
-}
-
-std::string CheckOutputFolder(const std::string& out, const std::vector<std::string>& files,
-                              IoPlan& plan) {
-  OrThrow(PlanOutputFolder(out, files, &plan));
-  return out;
-}
-
-void CreateOutputFolder(const std::string& out) {
-  OutputFolder(out).Keep();
-}
-
-Scenario LoadScenario(const std::optional<std::string>& scenario_path,
-                      const std::vector<Override>& overrides) {
-  Scenario scenario;
-  OrThrow(tandemtune::LoadScenario({scenario_path, {}, overrides, {}, {}}, &scenario));
-  return scenario;
 }
 
 Scenario LoadScenario(const std::optional<std::string>& scenario_path,
@@ -171,12 +87,6 @@ Scenario LoadScenario(const std::optional<std::string>& scenario_path,
   OrThrow(tandemtune::LoadScenario(
       {scenario_path, sets, more, monte_carlo.samples, monte_carlo.seed}, &scenario));
   return scenario;
-}
-
-Override ParseSetOption(const std::string& text) {
-  Override set;
-  OrThrow(ParseSetText(text, &set));
-  return set;
 }
 
 void MonteCarloFlags::Register(CLI::App* cmd) {
@@ -267,18 +177,10 @@ DrawnFigures RunFolderScript(const char* script, const std::string& dir) {
   return std::move(r.figures);
 }
 
-DrawnFigures RunPlotScript(const std::string& dir) {
-  return RunFolderScript("plot.py", dir);
-}
-
-DrawnFigures RunCalibrationPlotScript(const std::string& dir) {
-  return RunFolderScript("calibration_plot.py", dir);
-}
-
-DrawnFigures DrawOrSay(const std::function<DrawnFigures(const std::string&)>& draw,
-                       const std::string& dir) {
+DrawnFigures DrawOrSay(const char* script, const std::string& dir, bool skip) {
+  if (skip) return {};
   try {
-    return draw(dir);
+    return RunFolderScript(script, dir);
   } catch (const InputError&) {
     throw;
   } catch (const std::runtime_error& e) {
@@ -286,6 +188,57 @@ DrawnFigures DrawOrSay(const std::function<DrawnFigures(const std::string&)>& dr
     none.problem = OneLine(e.what(), 300);
     Warn("no figures drawn: " + none.problem);
     return none;
+  }
+}
+
+int StoppedExit(const Status& status, std::string_view command, const Interruption& interruption) {
+  OrThrow(status);
+  if (status.ok()) return -1;
+  std::cerr << fmt::format("tandemtune: {} interrupted; nothing written\n", command);
+  return interruption.exit_code();
+}
+
+void ThrowIfProblem(std::string_view prefix, const Status& problem) {
+  if (!problem.ok()) throw InputError(std::string(prefix) + problem.message());
+}
+
+namespace {
+
+IoPlan PlanOf(const FlagPaths& inputs, const FlagPaths& outputs) {
+  IoPlan plan;
+  for (const auto& [flag, path] : inputs) {
+    if (path) plan.AddInput(flag, *path);
+  }
+  for (const auto& [flag, path] : outputs) {
+    if (path) plan.AddOutput(flag, *path);
+  }
+  return plan;
+}
+
+}  // namespace
+
+void CheckFilePlan(const FlagPaths& inputs, const FlagPaths& outputs) {
+  OrThrow(PlanOf(inputs, outputs).Check());
+}
+
+std::string CheckFolderPlan(const FlagPaths& inputs, const std::string& out,
+                            const std::vector<std::string>& files, bool no_figures,
+                            std::span<const char* const> figures) {
+  IoPlan plan = PlanOf(inputs, {});
+  OrThrow(PlanOutputFolder(out, files, &plan));
+  const std::string& dir = out;
+  std::error_code ec;
+  if (!no_figures && std::filesystem::is_directory(dir, ec)) {
+    AddFigureOutputs(plan, "--out", dir, figures);
+  }
+  OrThrow(plan.Check());
+  return dir;
+}
+
+void WriteFiles(const std::string& dir,
+                const std::vector<std::pair<std::string, std::string>>& files) {
+  for (const auto& [name, text] : files) {
+    WriteOutput((std::filesystem::path(dir) / name).string(), text);
   }
 }
 

@@ -8,9 +8,6 @@
 #include <optional>
 
 #include "cli_common.hpp"
-#include "commands.hpp"
-#include "job_cli.hpp"
-#include "long_run.hpp"
 #include "tandemtune/core/text.hpp"
 #include "tandemtune/studies/calibrate.hpp"
 
@@ -55,21 +52,21 @@ Action RegisterCalibrateCommand(CLI::App& app) {
     CalibrationOptions& options = job.options;
     job.scenario = LoadScenario(o->scenario, o->sets, o->monte_carlo);
     const int threads = ParseThreads(o->threads);
-    ThrowIfFailed(options.ValidateSearch());  // before any file is read
+    OrThrow(options.ValidateSearch());  // before any file is read
     for (const std::string& text : o->params) {
       ThrowIfProblem("--param ", ParseCalibrationParam(text, &options.params.emplace_back()));
     }
     FlagPaths inputs = {{"--scenario", o->scenario}};
     for (const std::string& text : o->targets) {
       TargetSpec t;
-      ThrowIfFailed(ParseTargetSpec(text, &t));
+      OrThrow(ParseTargetSpec(text, &t));
       const std::string content = ReadInput("--target", t.file, kTargetInput);
-      ThrowIfFailed(ParseCalibrationTarget(t.kind, t.file, content, t.weight, job.scenario,
-                                           &options.targets.emplace_back()));
+      OrThrow(ParseCalibrationTarget(t.kind, t.file, content, t.weight, job.scenario,
+                                     &options.targets.emplace_back()));
       inputs.emplace_back("--target", t.file);
     }
     options.table_gains = ParseAxisFlag("--gains", "follower.p_z", o->gains);
-    ThrowIfFailed(job.Validate());
+    OrThrow(job.Validate());
     const std::string dir = CheckFolderPlan(
         inputs, o->out, {"calibrated.yaml", "report.md", "residuals.csv", "profile.csv"},
         o->no_figures, kCalibrationFigureNames);
@@ -82,7 +79,7 @@ Action RegisterCalibrateCommand(CLI::App& app) {
     if (int code = StoppedExit(r.status, "calibrate", runner.interruption); code >= 0) return code;
     folder.Keep();
     WriteFiles(dir, r.files);
-    const DrawnFigures figures = DrawFolderFigures(o->no_figures, "calibration_plot.py", dir);
+    const DrawnFigures figures = DrawOrSay("calibration_plot.py", dir, o->no_figures);
     WriteFiles(dir, {{"report.md", CalibrationReport(job.scenario, options, r.calibration,
                                                      figures.figures, figures.problem)}});
     for (const std::string& line : r.console) std::cout << line << "\n";

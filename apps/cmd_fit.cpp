@@ -7,10 +7,8 @@
 #include <optional>
 
 #include "cli_common.hpp"
-#include "commands.hpp"
-#include "job_cli.hpp"
-#include "long_run.hpp"
 #include "tandemtune/core/text.hpp"
+#include "tandemtune/engine/fit_schedule.hpp"
 #include "tandemtune/fit/model_json.hpp"
 #include "tandemtune/studies/export.hpp"
 
@@ -71,7 +69,7 @@ Action RegisterFitCommand(CLI::App& app) {
     ThrowIfProblem("--loo: ", ParseLooMethod(o->loo, &request.options.loo));
     ThrowIfProblem("--membership: ",
                    ParseMembershipMode(o->membership, &request.options.membership));
-    ThrowIfFailed(request.Validate());
+    OrThrow(request.Validate());
     ThrowIfProblem("--form: ", ParseFormSpec(o->form, &request.form));
     request.table_text = ReadInput("--table", request.table_file, kTableInput);
     std::optional<Scenario> scenario;
@@ -84,7 +82,7 @@ Action RegisterFitCommand(CLI::App& app) {
     Progress progress;
     request.progress = &progress;
     const FitScheduleResult fitted = FitSchedule(request);
-    ThrowIfFailed(fitted.status);  // one line, no warnings before it
+    OrThrow(fitted.status);  // one line, no warnings before it
     for (const std::string& w : fitted.warnings) Warn(w);
     WriteOutput(o->out, SetToJson(fitted.set));
     for (const ScheduleModel& m : fitted.set.gains) {
@@ -150,7 +148,7 @@ Action RegisterExportCommand(CLI::App& app) {
       throw InputError(
           fmt::format("{}: only with --controller", o->scenario ? "--scenario" : "--set"));
     }
-    ThrowIfFailed(job.Validate());
+    OrThrow(job.Validate());
     for (const std::string& text : o->nan_output) {
       ThrowIfProblem("--nan-output: ", ParseNanOutputText(text, &job.nan_outputs.emplace_back()));
     }
@@ -160,7 +158,7 @@ Action RegisterExportCommand(CLI::App& app) {
     }
     if (o->controller) job.scenario = LoadScenario(o->scenario, o->sets, MonteCarloFlags{});
     const ExportJobResult r = RunExportJob(job);
-    ThrowIfFailed(r.status);
+    OrThrow(r.status);
     for (const std::string& w : r.warnings) Warn(w);
     CheckFilePlan({{"--model", job.model_file},
                    {"--acceptance", job.acceptance_file},

@@ -9,9 +9,6 @@
 #include <optional>
 
 #include "cli_common.hpp"
-#include "commands.hpp"
-#include "long_run.hpp"
-#include "plot_script.hpp"
 #include "tandemtune/core/composition.hpp"
 #include "tandemtune/studies/run_request.hpp"
 
@@ -41,7 +38,7 @@ Action RegisterPlotCommand(CLI::App& app) {
       }
       OrThrow(status);
     }
-    for (const std::string& f : RunPlotScript(o->dir).figures)
+    for (const std::string& f : RunFolderScript("plot.py", o->dir).figures)
       std::cout << fmt::format("wrote {}/{}\n", EchoPath(o->dir), f);
     return kExitOk;
   };
@@ -99,18 +96,16 @@ Action RegisterRunCommand(CLI::App& app) {
     plan.options.run.spellings = &CliSpellings();  // report.md spells the fields as flags
     IoPlan files;
     OrThrow(PlanRunOutputs(request, &files));
-    CheckPlan(files);
-    CreateOutputFolder(request.out);
+    OrThrow(files.Check());
+    OutputFolder(request.out).Keep();
     JobRunner runner;
     RunFolderHooks hooks;
     hooks.on_stage = Say;
     hooks.on_warning = [](const std::string& line) { Warn(line); };
-    hooks.draw = [](const std::string& d) { return DrawOrSay(RunPlotScript, d); };
+    hooks.draw = [](const std::string& d) { return DrawOrSay("plot.py", d); };
     const RunOutcome r =
-        RunPlanned(plan, request.out, runner.Context(threads), hooks, [](const std::string& d) {
-          return DrawOrSay([](const std::string& e) { return RunFolderScript("study_plot.py", e); },
-                           d);
-        });
+        RunPlanned(plan, request.out, runner.Context(threads), hooks,
+                   [](const std::string& d) { return DrawOrSay("study_plot.py", d); });
     if (r.status.code() == Status::Code::kInterrupted) return runner.Stopped(r.status);
     OrThrow(r.status);
     std::cout << r.report;

@@ -8,9 +8,6 @@
 #include <optional>
 
 #include "cli_common.hpp"
-#include "commands.hpp"
-#include "job_cli.hpp"
-#include "long_run.hpp"
 #include "tandemtune/core/text.hpp"
 #include "tandemtune/studies/sil.hpp"
 
@@ -55,11 +52,11 @@ Action RegisterSilCommand(CLI::App& app) {
     job.scenario = LoadScenario(o->scenario, o->sets, o->monte_carlo);
     const int threads = ParseThreads(o->threads);
     job.masses = ParseAxisFlag("--masses", "payload.mass", o->masses);
-    if (o->rates) ThrowIfFailed(ParseRateList(*o->rates, &job.rates));
+    if (o->rates) OrThrow(ParseRateList(*o->rates, &job.rates));
     if (o->model) {
       job.model = ParseModelSet(*o->model, ReadInput("--model", *o->model, kModelInput));
     }
-    ThrowIfFailed(job.Validate());
+    OrThrow(job.Validate());
     const std::string dir = CheckFolderPlan(
         {{"--scenario", o->scenario}, {"--model", o->model}, {"--controller", job.controller}},
         o->out, {"sil.csv", "sil_series.csv", "rates.csv", "report.md"}, o->no_figures,
@@ -72,8 +69,7 @@ Action RegisterSilCommand(CLI::App& app) {
     OutputFolder folder(o->out);
     folder.Keep();
     WriteFiles(dir, r.files);
-    WriteFiles(dir,
-               {{"report.md", r.Report(DrawFolderFigures(o->no_figures, "sil_plot.py", dir))}});
+    WriteFiles(dir, {{"report.md", r.Report(DrawOrSay("sil_plot.py", dir, o->no_figures))}});
     for (const std::string& line : r.console) std::cout << line << "\n";
     std::cout << fmt::format("wrote {}/report.md\n", EchoPath(o->out));
     return r.code_ok ? kExitOk : kExitRunFailed;

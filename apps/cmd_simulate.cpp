@@ -10,8 +10,6 @@
 #include <optional>
 
 #include "cli_common.hpp"
-#include "commands.hpp"
-#include "long_run.hpp"
 #include "tandemtune/core/scenario_schema.hpp"
 #include "tandemtune/core/scenario_yaml.hpp"
 #include "tandemtune/engine/timeseries.hpp"
@@ -43,7 +41,7 @@ Action RegisterScenarioCommand(CLI::App& app) {
       std::cout << text;
       return kExitOk;
     }
-    CheckOutput("--out", *options->out, options->scenario);
+    CheckFilePlan({{"--scenario", options->scenario}}, {{"--out", options->out}});
     WriteOutput(*options->out, text);
     return kExitOk;
   };
@@ -78,7 +76,7 @@ Action RegisterSimulateCommand(CLI::App& app) {
     }
     const Scenario scenario =
         LoadScenario(options->scenario, options->sets, options->monte_carlo, flags);
-    if (options->out) CheckOutput("--out", *options->out, options->scenario);
+    if (options->out) CheckFilePlan({{"--scenario", options->scenario}}, {{"--out", options->out}});
     // The series goes to a temporary beside --out as the run goes; it replaces --out only when
     // the run has reached its horizon (or diverged: then it says so), never when interrupted.
     const std::string out = options->out && World().root() ? *options->out : "";

@@ -10,9 +10,8 @@
 #include <optional>
 
 #include "cli_common.hpp"
-#include "commands.hpp"
-#include "long_run.hpp"
 #include "tandemtune/engine/analyze.hpp"
+#include "tandemtune/engine/fit_schedule.hpp"
 #include "tandemtune/engine/jobs.hpp"
 #include "tandemtune/studies/figures.hpp"
 
@@ -81,7 +80,7 @@ struct GridFlags {
     if (command.set != nullptr) plan.AddInput("--model", command.model);
     if (scenario) plan.AddInput("--scenario", *scenario);
     AddOutputs(command, plan);
-    CheckPlan(plan);
+    OrThrow(plan.Check());
     return thread_count;
   }
 
@@ -152,7 +151,7 @@ Action RegisterAnalyzeCommand(CLI::App& app) {
     if (!figure->empty()) {
       IoPlan plan;
       OrThrow(PlanStabilityMap(*figure, out, &plan));
-      CheckPlan(plan);
+      OrThrow(plan.Check());
     }
     const int threads = flags->Prepare();
     Progress progress;

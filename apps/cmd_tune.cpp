@@ -8,9 +8,6 @@
 #include <optional>
 
 #include "cli_common.hpp"
-#include "commands.hpp"
-#include "job_cli.hpp"
-#include "long_run.hpp"
 #include "tandemtune/core/text.hpp"
 #include "tandemtune/studies/tune_schedule.hpp"
 
@@ -59,13 +56,13 @@ Action RegisterTuneScheduleCommand(CLI::App& app) {
     job.scenario = LoadScenario(o->scenario, o->sets, o->monte_carlo);
     job.scenario_file = o->scenario.value_or("");
     const int threads = ParseThreads(o->threads);
-    ThrowIfFailed(ParseFormList(o->forms, &job.forms));
+    OrThrow(ParseFormList(o->forms, &job.forms));
     job.table_text = ReadInput("--table", job.table_file, kTableInput);
     if (o->design) job.design_masses = ParseAxisFlag("--design-masses", "payload.mass", *o->design);
     if (o->validate) {
       job.validate_masses = ParseAxisFlag("--validate-masses", "payload.mass", *o->validate);
     }
-    ThrowIfFailed(job.Validate());
+    OrThrow(job.Validate());
     const std::string dir =
         CheckFolderPlan({{"--table", job.table_file}, {"--scenario", o->scenario}}, o->out,
                         TuneScheduleFiles(job.forms), o->no_figures, kTuneFigureNames);
@@ -80,7 +77,7 @@ Action RegisterTuneScheduleCommand(CLI::App& app) {
     }
     folder.Keep();
     WriteFiles(dir, r.files);
-    const DrawnFigures figures = DrawFolderFigures(o->no_figures, "tune_plot.py", dir);
+    const DrawnFigures figures = DrawOrSay("tune_plot.py", dir, o->no_figures);
     WriteFiles(dir, {{"report.md", r.Report(figures.problem)}});
     std::cout << r.Summary(figures.problem)
               << fmt::format("wrote {} files in {}\n", r.files.size() + 1 + figures.figures.size(),

@@ -12,7 +12,6 @@
 #include <cstring>
 
 #include "cli_common.hpp"
-#include "long_run.hpp"
 
 namespace tandemtune::cli {
 namespace {

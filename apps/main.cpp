@@ -6,7 +6,6 @@
 #include <iostream>
 
 #include "cli_common.hpp"
-#include "commands.hpp"
 #include "tandemtune/core/text.hpp"
 #include "tandemtune/core/version.hpp"
 #include "tandemtune/fit/ts_fit.hpp"

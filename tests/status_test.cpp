@@ -1,6 +1,7 @@
 // The status the libraries' checks and jobs return (tandemtune/core/status.hpp).
 #include "tandemtune/core/status.hpp"
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include <string>
@@ -39,6 +40,16 @@ TEST(Status, InvalidFieldNamesTheFieldForTheFrontEndToSpell) {
   EXPECT_EQ(s.message(), Field("xtol_abs") + ": must be > 0 (got 0)");
   const Spellings flags = {{"xtol_abs", "--xtol"}};
   EXPECT_EQ(flags.Spell(s.message()), "--xtol: must be > 0 (got 0)");
+}
+
+TEST(Spellings, TheTableComesFirstThenTheRuleThenTheFieldItself) {
+  const Spellings bare = {{"xtol_abs", "--xtol"}};
+  const Spellings ruled = {{{"xtol_abs", "--xtol"}},
+                           [](std::string_view field) { return fmt::format("<{}>", field); }};
+  const std::string text = Field("xtol_abs") + " and " + Field("max_evals");
+  EXPECT_EQ(bare.Spell(text), "--xtol and max_evals");
+  EXPECT_EQ(ruled.Spell(text), "--xtol and <max_evals>");
+  EXPECT_EQ(ruled.NameOf("keep_at_bound"), "<keep_at_bound>");
 }
 
 TEST(Status, WithContextPutsTheContextBeforeAFailureAndLeavesOkAlone) {

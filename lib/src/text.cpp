@@ -137,15 +137,17 @@ std::string Field(std::string_view field) {
   return out;
 }
 
-Spellings::Spellings(std::initializer_list<std::pair<std::string_view, std::string_view>> names) {
+Spellings::Spellings(std::initializer_list<std::pair<std::string_view, std::string_view>> names,
+                     Rule rule)
+    : rule_(rule) {
   for (const auto& [field, name] : names) names_.emplace_back(field, name);
 }
 
-std::string_view Spellings::NameOf(std::string_view field) const {
+std::string Spellings::NameOf(std::string_view field) const {
   for (const auto& [f, name] : names_) {
     if (f == field) return name;
   }
-  return field;
+  return rule_ != nullptr ? rule_(field) : std::string(field);
 }
 
 std::string Spellings::Spell(std::string_view text) const {

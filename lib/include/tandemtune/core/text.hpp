@@ -41,18 +41,23 @@ std::string ValidUtf8(std::string_view text);
 /// escapes them). Libraries speak in fields; `--masses` and `masses=` are the front ends'.
 std::string Field(std::string_view field);
 
-/// A front end's names of the fields its user fills: the CLI's flags, the Python keywords.
+/// A front end's names of the fields its user fills: the CLI's flags, the Python keywords. A
+/// field is named by the table, else by `rule` (the CLI's: "--" and the field with '-' for '_'),
+/// else as itself.
 class Spellings {
  public:
-  Spellings(std::initializer_list<std::pair<std::string_view, std::string_view>> names);
-  /// `text` with every Field(f) in it replaced by f's name here (f itself where the table has
-  /// none). To be applied before OneLine, which would escape the markers.
+  using Rule = std::string (*)(std::string_view field);
+  Spellings(std::initializer_list<std::pair<std::string_view, std::string_view>> names,
+            Rule rule = nullptr);
+  /// `text` with every Field(f) in it replaced by f's name here. To be applied before OneLine,
+  /// which would escape the markers.
   std::string Spell(std::string_view text) const;
-  /// The name of field `f` here (f itself where the table has none).
-  std::string_view NameOf(std::string_view field) const;
+  /// The name of field `f` here.
+  std::string NameOf(std::string_view field) const;
 
  private:
   std::vector<std::pair<std::string, std::string>> names_;
+  Rule rule_ = nullptr;
 };
 
 }  // namespace tandemtune
