@@ -14,11 +14,7 @@
 namespace tandemtune {
 
 Status FitScheduleRequest::Validate() const {
-  if (!(options.smoothing >= 0) || !std::isfinite(options.smoothing)) {
-    return Status::InvalidField("smoothing",
-                                fmt::format("must be >= 0 (got {})", options.smoothing));
-  }
-  return {};
+  return options.ValidateSmoothing();
 }
 
 FitScheduleResult FitSchedule(FitScheduleRequest request) {

@@ -382,6 +382,10 @@ Status TsFitOptions::Validate(std::size_t points) const {
     return Status::InvalidField("max_iterations",
                                 fmt::format("must be >= 1 (got {})", max_iterations));
   }
+  return ValidateSmoothing();
+}
+
+Status TsFitOptions::ValidateSmoothing() const {
   if (!(smoothing >= 0) || !std::isfinite(smoothing)) {
     return Status::InvalidField("smoothing", fmt::format("must be >= 0 (got {})", smoothing));
   }

@@ -28,7 +28,7 @@ struct FitScheduleRequest {
   bool keep_at_bound = false;
   ProgressSink* progress = nullptr;  ///< told of each finished Ceres start; nullptr: none
 
-  /// The fit's options that need no table: the smoothing weight (its field `smoothing`). The
+  /// The fit's options that need no table (TsFitOptions::ValidateSmoothing, field `smoothing`). The
   /// rules and the form are checked against the table by FitSchedule.
   Status Validate() const;
 };

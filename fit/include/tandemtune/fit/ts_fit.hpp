@@ -47,8 +47,10 @@ struct TsFitOptions {
   std::function<void(std::size_t done, std::size_t total)> progress;
 
   /// Ok when valid for `points` data points, else invalid naming the field: "rules: must be from 2
-  /// to 12 (got 1)" and the like.
+  /// to 12 (got 1)" and the like. ValidateSmoothing's check is its last.
   Status Validate(std::size_t points) const;
+  /// The options that need no data: the smoothing weight ("smoothing: must be >= 0 (got -1)").
+  Status ValidateSmoothing() const;
 };
 
 /// Fits the model to (mass, gain) points, masses strictly ascending. The domain is [min, max] of
