@@ -248,28 +248,54 @@ FormRecommendation RecommendForm(const std::vector<FormComparisonRow>& rows, dou
   return out;
 }
 
-std::string ComparisonValidationCsv(const std::vector<FormComparisonRow>& rows,
-                                    const ValidationOptima& optima) {
-  std::string out = "form,stage,mass_kg,objective_m,optimum_m\n";
+CsvTable ComparisonValidationTable(const std::vector<FormComparisonRow>& rows,
+                                   const ValidationOptima& optima) {
+  using Kind = CsvColumn::Kind;
+  CsvTable t;
+  for (const char* c : {"form", "stage"}) t.Add(c, Kind::kText);
+  t.Add("mass_kg", Kind::kNumber);
+  for (const char* c : {"objective_m", "optimum_m"}) t.Add(c, Kind::kCell);
   for (const FormComparisonRow& r : rows) {
     for (std::size_t i = 0; i < r.validation.size() && i < optima.masses.size(); ++i) {
-      out += fmt::format("{},{},{},{},{}\n", r.form, r.stage, optima.masses[i],
-                         Cell(r.validation[i]), Cell(optima.err_opt[i]));
+      t.columns[0].texts.push_back(r.form);
+      t.columns[1].texts.push_back(r.stage);
+      t.columns[2].numbers.push_back(optima.masses[i]);
+      t.columns[3].numbers.push_back(r.validation[i]);
+      t.columns[4].numbers.push_back(optima.err_opt[i]);
     }
   }
-  return out;
+  return t;
+}
+
+std::string ComparisonValidationCsv(const std::vector<FormComparisonRow>& rows,
+                                    const ValidationOptima& optima) {
+  return ComparisonValidationTable(rows, optima).Text();
+}
+
+CsvTable ComparisonTable(const std::vector<FormComparisonRow>& rows) {
+  using Kind = CsvColumn::Kind;
+  CsvTable t;
+  for (const char* c : {"form", "stage"}) t.Add(c, Kind::kText);
+  t.Add("parameters", Kind::kInteger);
+  for (const char* c :
+       {"design_sum_m", "validation_median_m", "median_ratio", "worst_ratio", "worst_at_kg"}) {
+    t.Add(c, Kind::kCell);
+  }
+  t.Add("evals", Kind::kInteger);
+  for (const FormComparisonRow& r : rows) {
+    t.columns[0].texts.push_back(r.form);
+    t.columns[1].texts.push_back(r.stage);
+    std::size_t j = 2;
+    for (double v : {static_cast<double>(r.parameters), r.design_sum, r.validation_median,
+                     r.median_ratio, r.worst_ratio, r.worst_at, static_cast<double>(r.evals)}) {
+      t.columns[j++].numbers.push_back(v);
+    }
+  }
+  return t;
 }
 
 std::string ComparisonCsv(const std::vector<FormComparisonRow>& rows) {
-  std::string out =
-      "form,stage,parameters,design_sum_m,validation_median_m,median_ratio,worst_ratio,"
-      "worst_at_kg,evals\n";
-  for (const FormComparisonRow& r : rows) {
-    out += fmt::format("{},{},{},{},{},{},{},{},{}\n", r.form, r.stage, r.parameters,
-                       Cell(r.design_sum), Cell(r.validation_median), Cell(r.median_ratio),
-                       Cell(r.worst_ratio), Cell(r.worst_at), r.evals);
-  }
-  return out;
+  return ComparisonTable(rows).Text();
 }
 
 std::string ComparisonMarkdown(const std::vector<FormComparisonRow>& rows, MetricKind metric) {
@@ -610,8 +636,10 @@ TuneScheduleJobResult RunTuneScheduleJob(const TuneScheduleJob& job) {
       {"recommended_stage", pick.row < rows.size() ? rows[pick.row].stage : ""},
       {"max_error", scenario.acceptance.max_error},
       {"unit", scenario.tuning.metric == MetricKind::kIae ? "m*s" : "m"}};
-  out.files.emplace_back("comparison.csv", ComparisonCsv(rows));
-  out.files.emplace_back("validation.csv", ComparisonValidationCsv(rows, optima));
+  out.comparison = ComparisonTable(rows);
+  out.validation = ComparisonValidationTable(rows, optima);
+  out.files.emplace_back("comparison.csv", out.comparison.Text());
+  out.files.emplace_back("validation.csv", out.validation.Text());
   out.files.emplace_back("plot.json", plot.dump(2) + "\n");
   return out;
 }

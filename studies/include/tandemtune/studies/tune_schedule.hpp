@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "tandemtune/core/status.hpp"
+#include "tandemtune/engine/csv_tables.hpp"
 #include "tandemtune/engine/jobs.hpp"
 #include "tandemtune/fit/schedule_model.hpp"
 #include "tandemtune/optimize/refine.hpp"
@@ -119,9 +120,14 @@ FormRecommendation RecommendForm(const std::vector<FormComparisonRow>& rows, dou
 /// validation.csv: per row and held-out mass, the schedule's objective and the optimum's.
 std::string ComparisonValidationCsv(const std::vector<FormComparisonRow>& rows,
                                     const ValidationOptima& optima);
+/// The same as columns: ComparisonValidationCsv is its Text().
+CsvTable ComparisonValidationTable(const std::vector<FormComparisonRow>& rows,
+                                   const ValidationOptima& optima);
 
 /// comparison.csv: one row per form and stage.
 std::string ComparisonCsv(const std::vector<FormComparisonRow>& rows);
+/// The same as columns: ComparisonCsv is its Text().
+CsvTable ComparisonTable(const std::vector<FormComparisonRow>& rows);
 /// The markdown table of the rows (objectives in mm, or mm·s for the IAE), with a heading line.
 std::string ComparisonMarkdown(const std::vector<FormComparisonRow>& rows, MetricKind metric);
 
@@ -168,6 +174,7 @@ struct TuneScheduleJobResult {
   std::vector<std::string> warnings;  ///< a gain grid stopping short, ComparisonWarnings
   std::vector<FormComparisonRow> rows;
   FormRecommendation recommendation;
+  CsvTable comparison, validation;  ///< comparison.csv and validation.csv as columns
   /// Every file of the folder but report.md and the figures: (name, text).
   std::vector<std::pair<std::string, std::string>> files;
   std::string markdown;     ///< the comparison's table (ComparisonMarkdown)
