@@ -515,16 +515,28 @@ Status CheckCalibrationWeight(double weight) {
   return {};
 }
 
+Status ParseTargetKind(std::string_view text, TargetKind* kind) {
+  for (TargetKind k : {TargetKind::kSweep, TargetKind::kTable, TargetKind::kTimeSeries}) {
+    if (text == ToString(k)) {
+      *kind = k;
+      return {};
+    }
+  }
+  return Status::Invalid(fmt::format("must be sweep, table or timeseries (got '{}')", Echo(text)));
+}
+
+Status CheckTargetWeight(TargetKind kind, double weight) {
+  if (Status e = CheckCalibrationWeight(weight); !e.ok()) {
+    return Status::Invalid(
+        fmt::format("{} {}: the weight {}", Field("target"), ToString(kind), e.message()));
+  }
+  return {};
+}
+
 Status ParseTargetSpec(std::string_view text, TargetSpec* out) {
   const std::size_t eq = text.find('=');
   const std::string kind(text.substr(0, eq));
-  if (kind == "sweep") {
-    out->kind = TargetKind::kSweep;
-  } else if (kind == "table") {
-    out->kind = TargetKind::kTable;
-  } else if (kind == "timeseries") {
-    out->kind = TargetKind::kTimeSeries;
-  } else {
+  if (!ParseTargetKind(kind, &out->kind).ok()) {
     return Status::InvalidField(
         "target", fmt::format("expected sweep=FILE, table=FILE or timeseries=FILE[@WEIGHT] (got "
                               "'{}')",
@@ -541,9 +553,7 @@ Status ParseTargetSpec(std::string_view text, TargetSpec* out) {
       return Status::Invalid(
           fmt::format("{}: the weight must be a number (got '{}')", target, Echo(w)));
     }
-    if (Status e = CheckCalibrationWeight(out->weight); !e.ok()) {
-      return Status::Invalid(fmt::format("{}: the weight {}", target, e.message()));
-    }
+    if (Status e = CheckTargetWeight(out->kind, out->weight); !e.ok()) return e;
     file = file.substr(0, at);
   }
   if (file.empty()) return Status::Invalid(target + ": empty path");

@@ -76,6 +76,12 @@ struct TargetSpec {
   double weight = 1.0;
 };
 Status ParseTargetSpec(std::string_view text, TargetSpec* out);
+/// A target's kind by its name (ToString's): ok, or invalid "must be sweep, table or timeseries
+/// (got 'x')".
+Status ParseTargetKind(std::string_view text, TargetKind* kind);
+/// A weight given for a target of `kind`: ok, or invalid naming the field `target` ("target sweep:
+/// the weight must be a number in [1e-06, 1e+06] (got 0)").
+Status CheckTargetWeight(TargetKind kind, double weight);
 
 /// The largest measured value a target may hold, in its unit [m, N, rad, the gain's unit, …]:
 /// larger ones are no measurement of this system, and their squares would overflow the cost.
