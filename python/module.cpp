@@ -54,10 +54,12 @@
 #include "tandemtune/fit/ts_fit.hpp"
 #include "tandemtune/optimize/sweep.hpp"
 #include "tandemtune/studies/calibrate.hpp"
+#include "tandemtune/studies/export.hpp"
 #include "tandemtune/studies/figures.hpp"
 #include "tandemtune/studies/report.hpp"
 #include "tandemtune/studies/run_folder.hpp"
 #include "tandemtune/studies/study.hpp"
+#include "tandemtune/studies/tune_schedule.hpp"
 
 namespace py = pybind11;
 namespace fs = std::filesystem;
@@ -76,6 +78,8 @@ const Spellings& Keywords() {
                                       {"ftol_abs", "ftol"},
                                       {"table_gains", "gains"},
                                       {"set", "Scenario.set"},
+                                      {"target", "targets"},
+                                      {"param", "params"},
                                       {"fresh", "fresh=True"}};
   return kKeywords;
 }
@@ -875,21 +879,27 @@ py::dict FitReportDict(const ScheduleModel& m) {
   return d;
 }
 
+// An adaptation table argument: a TableResult, the CSV's text (a str with a newline) or a path:
+// *file, its name in messages and the provenance ("" for no file read), and *text, its bytes.
+void TableArg(const py::object& table, std::string* file, std::string* text) {
+  if (py::isinstance<TableOut>(table)) {
+    *text = table.cast<const TableOut&>().table.Text();
+    *file = "(table)";
+  } else if (py::isinstance<py::str>(table) &&
+             table.cast<std::string>().find('\n') != std::string::npos) {
+    *text = table.cast<std::string>();
+    *file = "(csv text)";
+  } else {
+    *file = table.cast<fs::path>().string();
+    *text = Read(*file, kTableInput, "table");
+  }
+}
+
 PyModel FitFn(const py::object& table, const std::string& form, int rules,
               const std::string& membership, int restarts, double smoothing, const std::string& loo,
               const PyScenario* scenario, bool keep_at_bound, const py::object& progress) {
   FitScheduleRequest request;
-  if (py::isinstance<TableOut>(table)) {
-    request.table_text = table.cast<const TableOut&>().table.Text();
-    request.table_file = "(table)";
-  } else if (py::isinstance<py::str>(table) &&
-             table.cast<std::string>().find('\n') != std::string::npos) {
-    request.table_text = table.cast<std::string>();
-    request.table_file = "(csv text)";
-  } else {
-    request.table_file = table.cast<fs::path>().string();
-    request.table_text = Read(request.table_file, kTableInput, "table");
-  }
+  TableArg(table, &request.table_file, &request.table_text);
   if (Status p = ParseLooMethod(loo, &request.options.loo); !p.ok()) {
     throw ValueError("loo: " + p.message());
   }
@@ -961,64 +971,74 @@ ValidationOut ValidateFn(const py::object& model_arg, const PyScenario* scenario
           r.acceptance.passed};
 }
 
+// A file argument: a path to write, or True for the text only; None or False: not asked for.
+bool Asked(const py::object& target) {
+  return !target.is_none() && !(py::isinstance<py::bool_>(target) && !target.cast<bool>());
+}
+
 py::dict ExportFn(const py::object& model_arg, const py::object& header, const py::object& fis,
-                  const py::object& fll, const std::optional<std::string>& name,
-                  bool single_precision, const py::object& nan_output) {
+                  const py::object& fll, const py::object& controller,
+                  const std::optional<std::string>& name, bool single_precision,
+                  const py::object& nan_output, double rate_hz, const PyScenario* scenario,
+                  const std::optional<fs::path>& acceptance) {
   const PyModel m = ModelArg(model_arg);
-  const ScheduleSet& set = m.set;
-  std::vector<std::pair<std::string, py::object>> asked;
-  for (const auto& [kind, target] :
-       {std::pair{"header", &header}, std::pair{"fis", &fis}, std::pair{"fll", &fll}}) {
-    if (!target->is_none() && !(py::isinstance<py::bool_>(*target) && !target->cast<bool>())) {
-      asked.emplace_back(kind, *target);
-    }
-  }
-  if (asked.empty()) throw ValueError("export: give at least one of header, fis, fll");
-  ExportOptions options;
-  options.single_precision = single_precision;
-  if (name) {
-    options.name = *name;
-    Check(options.Validate());
-  } else {
-    options.name = DefaultScheduleName(set);
-  }
+  ExportJob job;
+  job.model = m.set;
+  job.model_file = m.source;
+  job.name = name;
+  job.single_precision = single_precision;
+  job.rate_hz = rate_hz;
+  // The files asked for, (kind, where), in the order the job returns them.
+  const std::vector<std::pair<std::string, const py::object*>> kinds = {
+      {"controller", &controller}, {"header", &header}, {"fis", &fis}, {"fll", &fll}};
+  job.controller = Asked(controller);
+  job.header = Asked(header);
+  job.fis = Asked(fis);
+  job.fll = Asked(fll);
+  Check(job.Validate());
   // nan_output: one number (a model of one gain) or {gain key: number}, checked by the library as
   // the CLI's --nan-output is.
-  std::vector<NanOutputArg> nan_outputs;
   if (py::isinstance<py::dict>(nan_output)) {
     for (const auto& [key, value] : nan_output.cast<py::dict>()) {
       if (!py::isinstance<py::str>(key)) {
         throw TypeError("nan_output: expected {gain key: number}, a key is no str");
       }
       const std::string k = key.cast<std::string>();
-      nan_outputs.push_back({k, Number(value, "nan_output[" + k + "]")});
+      job.nan_outputs.push_back({k, Number(value, "nan_output[" + k + "]")});
     }
   } else if (!nan_output.is_none()) {
-    nan_outputs.push_back({"", Number(nan_output, "nan_output")});
+    job.nan_outputs.push_back({"", Number(nan_output, "nan_output")});
   }
-  Check(SetNanOutputs(set, nan_outputs, "nan_output", &options));
+  std::vector<std::pair<std::string, std::string>> inputs;
+  std::error_code ec;
+  if (fs::exists(m.source, ec)) inputs.emplace_back("model", m.source);
+  if (acceptance) {
+    job.acceptance_file = acceptance->string();
+    job.acceptance_text = Read(*job.acceptance_file, kSummaryInput, "acceptance");
+    inputs.emplace_back("acceptance", *job.acceptance_file);
+  }
+  if (job.controller) {
+    job.scenario = WithOverrides(scenario, {});
+    if (scenario != nullptr && fs::exists(scenario->source, ec)) {
+      inputs.emplace_back("scenario", scenario->source);
+    }
+  }
+  ExportJobResult r = RunExportJob(job);
+  Check(r.status);
+  Warn(r.warnings);
   py::dict texts;
   std::vector<std::tuple<std::string, std::string, std::string>> outputs;
-  for (const auto& [kind, target] : asked) {
-    if (kind == "fis") {
-      if (Status p = FisUnsupported(set); !p.ok()) throw ValueError("fis: " + p.message());
-    }
-    std::string text = kind == "header" ? ExportCppHeader(set, options)
-                       : kind == "fis"  ? ExportFis(set, options)
-                                        : ExportFll(set, options);
-    if (!py::isinstance<py::bool_>(target)) {
-      outputs.emplace_back(kind, target.cast<fs::path>().string(), text);
+  for (auto& [kind, text] : r.files) {
+    for (const auto& [k, target] : kinds) {
+      if (k == kind && !py::isinstance<py::bool_>(*target)) {
+        outputs.emplace_back(kind, target->cast<fs::path>().string(), text);
+      }
     }
     texts[py::str(kind)] = std::move(text);
   }
-  // As the command line: every output checked against the model read and against each other
+  // As the command line: every output checked against the files read and against each other
   // before any is written, then all of them or none.
-  if (!outputs.empty()) {
-    std::error_code ec;
-    std::vector<std::pair<std::string, std::string>> inputs;
-    if (fs::exists(m.source, ec)) inputs.emplace_back("model", m.source);
-    WriteOutputs(outputs, inputs);
-  }
+  if (!outputs.empty()) WriteOutputs(outputs, inputs);
   return texts;
 }
 
@@ -1030,6 +1050,7 @@ struct CalibrationOut {
   CalibrationResult result;
   CsvTable residuals, profile;
   std::string report;
+  std::vector<std::string> console;
 };
 
 // {key: value} of the calibrated parameters.
@@ -1041,8 +1062,8 @@ py::dict ByParam(const CalibrationOut& o, const std::vector<double>& values) {
   return d;
 }
 
+// (kind, path) or (kind, path, weight), read and parsed by the library as the CLI's --target.
 CalibrationTarget TargetArg(const py::handle& t, const Scenario& base) {
-  // (kind, path) or (kind, path, weight).
   if (!py::isinstance<py::tuple>(t) || py::len(t) < 2 || py::len(t) > 3 ||
       !py::isinstance<py::str>(t[py::int_(0)])) {
     throw TypeError(
@@ -1052,24 +1073,18 @@ CalibrationTarget TargetArg(const py::handle& t, const Scenario& base) {
   }
   const py::tuple tuple = t.cast<py::tuple>();
   const std::string kind_name = tuple[0].cast<std::string>();
-  TargetKind kind = TargetKind::kSweep;
-  if (kind_name == "table") {
-    kind = TargetKind::kTable;
-  } else if (kind_name == "timeseries") {
-    kind = TargetKind::kTimeSeries;
-  } else if (kind_name != "sweep") {
-    throw ValueError(fmt::format("targets: the kind must be sweep, table or timeseries (got '{}')",
-                                 Echo(kind_name)));
+  TargetSpec spec;
+  if (Status p = ParseTargetKind(kind_name, &spec.kind); !p.ok()) {
+    throw ValueError("targets: the kind " + p.message());
   }
-  const double weight =
-      tuple.size() == 3 ? Number(tuple[2], "targets " + kind_name + ": the weight") : 1.0;
-  if (Status e = CheckCalibrationWeight(weight); !e.ok()) {
-    throw ValueError(fmt::format("targets {}: the weight {}", kind_name, e.message()));
+  if (tuple.size() == 3) {
+    spec.weight = Number(tuple[2], "targets " + kind_name + ": the weight");
+    Check(CheckTargetWeight(spec.kind, spec.weight));
   }
-  const std::string file = tuple[1].cast<fs::path>().string();
-  const std::string text = Read(file, kTargetInput, "targets " + kind_name);
+  spec.file = tuple[1].cast<fs::path>().string();
+  const std::string text = Read(spec.file, kTargetInput, "targets " + kind_name);
   CalibrationTarget target;
-  Check(ParseCalibrationTarget(kind, file, text, weight, base, &target));
+  Check(ParseCalibrationTarget(spec.kind, spec.file, text, spec.weight, base, &target));
   return target;
 }
 
@@ -1078,43 +1093,43 @@ CalibrationOut CalibrateFn(const py::object& targets, const py::object& params,
                            const py::object& gains, const py::object& samples,
                            const py::object& seed, std::optional<int> threads_arg,
                            const py::object& progress) {
-  const Scenario base = WithOverrides(
+  CalibrationJob job;
+  job.scenario = WithOverrides(
       scenario, {{"samples", "monte_carlo.samples", samples}, {"seed", "monte_carlo.seed", seed}});
-  CalibrationOut out;
-  CalibrationOptions& options = out.options;
+  CalibrationOptions& options = job.options;
   options.starts = starts;
   options.max_iterations = max_iterations;
   options.step = step;
-  Check(options.ValidateSearch());
+  Check(options.ValidateSearch());  // before any file is read
   const py::list param_list =
       py::isinstance<py::str>(params) ? py::list(py::make_tuple(params)) : py::list(params);
-  if (param_list.empty()) throw ValueError("params: give at least one KEY=LO:HI");
   for (const py::handle item : param_list) {
-    CalibrationParam p;
-    if (Status e = ParseCalibrationParam(item.cast<std::string>(), &p); !e.ok()) {
+    if (Status e = ParseCalibrationParam(item.cast<std::string>(), &options.params.emplace_back());
+        !e.ok()) {
       throw ValueError("params " + e.message());
     }
-    for (const CalibrationParam& q : options.params) {
-      if (q.param == p.param) {
-        throw ValueError(fmt::format("params: {} is given twice", p.param->key));
-      }
-    }
-    options.params.push_back(p);
   }
   const py::list target_list =
       py::isinstance<py::tuple>(targets) ? py::list(py::make_tuple(targets)) : py::list(targets);
-  if (target_list.empty()) throw ValueError("targets: give at least one target");
-  for (const py::handle t : target_list) options.targets.push_back(TargetArg(t, base));
+  for (const py::handle t : target_list) options.targets.push_back(TargetArg(t, job.scenario));
   std::vector<std::string> warnings;
   Check(ParseAxis(Field("table_gains"), *FindParameter("follower.p_z"),
                   Axis("gains", gains).value_or(kDefaultGains), &options.table_gains, &warnings));
+  Check(job.Validate());
   const int threads = Threads(threads_arg);
-  out.result =
-      RunJob(threads, progress, [&](const JobContext& c) { return Calibrate(base, options, c); });
-  Check(out.result.status);
-  out.residuals = ResidualsTable(options, out.result);
-  out.profile = ProfileTable(options, out.result);
-  out.report = CalibrationReport(base, options, out.result, {});
+  CalibrationJobResult r = RunJob(threads, progress, [&](const JobContext& c) {
+    job.context = c;
+    return RunCalibrationJob(job);
+  });
+  Check(r.status);
+  CalibrationOut out;
+  out.options = std::move(options);
+  out.result = std::move(r.calibration);
+  out.residuals = ResidualsTable(out.options, out.result);
+  out.profile = ProfileTable(out.options, out.result);
+  out.report = CalibrationReport(job.scenario, out.options, out.result, {});
+  out.console = std::move(r.console);
+  warnings.insert(warnings.end(), r.warnings.begin(), r.warnings.end());
   Warn(warnings);
   return out;
 }
@@ -1122,26 +1137,31 @@ CalibrationOut CalibrateFn(const py::object& targets, const py::object& params,
 // ---------------------------------------------------------------------------------------------
 // The run folder, its figures, the study.
 
-// Draws a folder's figures with one of the scripts (tandemtune._draw, on the calling thread):
-// what it drew, or its problem (a failure, an interruption); Refused when it refuses an input.
+// Draws a folder's figures with one of the scripts (tandemtune._draw), with the GIL: what it
+// drew, or its problem (a failure); *refused says the input it refuses.
+DrawnFigures DrawNow(const char* script, const std::string& dir, std::string* refused) {
+  DrawnFigures drawn;
+  try {
+    const py::tuple r = py::module_::import("tandemtune").attr("_draw")(script, dir);
+    drawn.figures = r[0].cast<std::vector<std::string>>();
+    drawn.matplotlib = r[1].cast<std::string>();
+  } catch (py::error_already_set& e) {
+    const std::string what = py::str(e.value()).cast<std::string>();
+    if (e.matches(PyExc_ValueError)) {
+      *refused = what;
+    } else {
+      drawn.problem = OneLine(what, 300);
+    }
+  }
+  return drawn;
+}
+
+// DrawNow on the calling thread, asked from a job's: what it drew, or its problem (a failure, an
+// interruption); Refused when it refuses an input.
 DrawnFigures DrawOnCaller(CallerQueue& calls, const char* script, const std::string& dir) {
   DrawnFigures drawn;
   std::string refused;
-  const bool made = calls.Run([&] {
-    try {
-      const py::tuple r = py::module_::import("tandemtune").attr("_draw")(script, dir);
-      drawn.figures = r[0].cast<std::vector<std::string>>();
-      drawn.matplotlib = r[1].cast<std::string>();
-    } catch (py::error_already_set& e) {
-      const std::string what = py::str(e.value()).cast<std::string>();
-      if (e.matches(PyExc_ValueError)) {
-        refused = what;
-      } else {
-        drawn.problem = OneLine(what, 300);
-      }
-    }
-  });
-  if (!made) drawn.problem = "interrupted";
+  if (!calls.Run([&] { drawn = DrawNow(script, dir, &refused); })) drawn.problem = "interrupted";
   if (!refused.empty()) throw Refused(refused);
   return drawn;
 }
@@ -1262,18 +1282,26 @@ RunRecipe RunRecipeOf(const RunFolderOptions& run, const RunKeywords& k) {
   return Recipe(call, grid, fit, validate, fixed);
 }
 
-// The output folder planned (its files, the scenario read) and created, before any work.
+// The output folder planned (its files, its figures, the inputs read: (field, path), "" for none)
+// and created, before any work: by `folder` (removed again unless kept) when given, else kept, as
+// a run's folder stays.
 std::string MakeFolder(const std::string& out, const std::vector<std::string>& files,
-                       std::span<const char* const> figures, const std::string& scenario_path) {
+                       std::span<const char* const> figures,
+                       const std::vector<std::pair<std::string, std::string>>& inputs,
+                       OutputFolder* folder = nullptr) {
   IoPlan plan;
-  if (!scenario_path.empty()) plan.AddInput(Field("scenario"), scenario_path);
+  for (const auto& [field, path] : inputs) {
+    if (!path.empty()) plan.AddInput(Field(field), path);
+  }
   Check(PlanOutputFolder(out, files, &plan));
   std::error_code ec;
-  if (fs::is_directory(out, ec)) AddFigureOutputs(plan, Field("out"), out, figures);
+  if (!figures.empty() && fs::is_directory(out, ec)) {
+    AddFigureOutputs(plan, Field("out"), out, figures);
+  }
   Check(plan.Check());
-  OutputFolder folder;  // kept: a run's folder stays, as the command's
-  Check(folder.Create(out));
-  folder.Keep();
+  OutputFolder kept;
+  Check((folder != nullptr ? folder : &kept)->Create(out));
+  kept.Keep();
   return out;
 }
 
@@ -1350,7 +1378,7 @@ RunOut RunFn(const PyScenario* scenario, const fs::path& out, const RunKeywords&
   Check(options.Validate());
   const int threads = Threads(threads_arg);
   RunOut o;
-  o.dir = MakeFolder(out.string(), RunFolderFiles(), kFigureNames, path);
+  o.dir = MakeFolder(out.string(), RunFolderFiles(), kFigureNames, {{"scenario", path}});
   Warn(warnings);
   FolderJob job;
   o.summary = job.Run(threads, progress,
@@ -1417,7 +1445,7 @@ StudyOut StudyFn(const PyScenario* scenario, const fs::path& out,
   Check(ValidateStudy(options));
   const int threads = Threads(threads_arg);
   StudyOut o;
-  o.dir = MakeFolder(out.string(), StudyFiles(), kStudyFigureNames, path);
+  o.dir = MakeFolder(out.string(), StudyFiles(), kStudyFigureNames, {{"scenario", path}});
   Warn(warnings);
   FolderJob job;
   o.summary = job.Run(threads, progress, [&](const JobContext& c) {
@@ -1496,6 +1524,100 @@ PlotOut PlotFn(const fs::path& dir_arg, const py::object& model_arg, const PySce
 }
 
 // ---------------------------------------------------------------------------------------------
+// Tuning the schedule itself.
+
+struct TuneOut {
+  TuneScheduleJobResult result;
+  std::string report;  // report.md
+  std::string dir;     // "" without a folder
+  DrawnFigures figures;
+  std::vector<std::string> stages;
+};
+
+// The text of a gain grid: as given, or a sequence of numbers as "a,b,c" (each its repr).
+std::optional<std::string> GridText(const py::object& v) {
+  if (v.is_none()) return std::nullopt;
+  if (py::isinstance<py::str>(v)) return v.cast<std::string>();
+  std::string text;
+  for (const py::handle item : v) {
+    text +=
+        (text.empty() ? "" : ",") + py::repr(py::float_(Number(item, "gains"))).cast<std::string>();
+  }
+  return text;
+}
+
+TuneOut TuneScheduleFn(const py::object& table, const PyScenario* scenario,
+                       const std::string& forms, const py::object& design_masses,
+                       const py::object& validate_masses, const py::object& gains, int rules,
+                       int max_evals, const std::optional<fs::path>& out, bool figures,
+                       const py::object& samples, const py::object& seed,
+                       std::optional<int> threads_arg, const py::object& progress) {
+  TuneScheduleJob job;
+  job.scenario = WithOverrides(
+      scenario, {{"samples", "monte_carlo.samples", samples}, {"seed", "monte_carlo.seed", seed}});
+  const std::string path =
+      scenario != nullptr && fs::exists(scenario->source) ? scenario->source : "";
+  job.scenario_file = path;
+  const int threads = Threads(threads_arg);
+  Check(ParseFormList(forms, &job.forms));
+  TableArg(table, &job.table_file, &job.table_text);
+  std::vector<std::string> warnings;
+  const ParameterInfo& mass = *FindParameter("payload.mass");
+  for (const auto& [field, given, masses] :
+       {std::tuple{"design_masses", &design_masses, &job.design_masses},
+        std::tuple{"validate_masses", &validate_masses, &job.validate_masses}}) {
+    if (std::optional<AxisValues> values = Axis(field, *given)) {
+      Check(ParseAxis(Field(field), mass, *values, &masses->emplace(), &warnings));
+    }
+  }
+  job.gains = GridText(gains);
+  job.rules = rules;
+  job.max_evals = max_evals;
+  Check(job.Validate());
+  TuneOut o;
+  OutputFolder folder;  // removed again unless the job ends with results, as the command's
+  if (out) {
+    const std::string table_path =
+        py::isinstance<TableOut>(table) || job.table_file == "(csv text)" ? "" : job.table_file;
+    o.dir = MakeFolder(
+        out->string(), TuneScheduleFiles(job.forms),
+        figures ? std::span<const char* const>(kTuneFigureNames) : std::span<const char* const>(),
+        {{"table", table_path}, {"scenario", path}}, &folder);
+  }
+  Warn(warnings);
+  std::mutex lock;
+  job.on_progress = [&](const std::string& line) {
+    const std::lock_guard<std::mutex> hold(lock);
+    o.stages.push_back(line);
+  };
+  o.result = RunJob(threads, progress, [&](const JobContext& c) {
+    job.context = c;
+    return RunTuneScheduleJob(job);
+  });
+  Warn(o.result.warnings);
+  Check(o.result.status);
+  if (out) {
+    folder.Keep();
+    std::vector<std::pair<std::string, std::string>> files;
+    for (const auto& [name, text] : o.result.files) {
+      files.emplace_back((fs::path(o.dir) / name).string(), text);
+    }
+    if (Status p = WriteFilesAtomic(files); !p.ok()) RaiseOSError(EIO, p.message());
+    if (figures) {
+      std::string refused;
+      o.figures = DrawNow("tune_plot.py", o.dir, &refused);
+      if (!refused.empty()) throw ValueError(refused);
+      if (!o.figures.problem.empty()) Warn({"no figures drawn: " + o.figures.problem});
+    }
+  }
+  o.report = o.result.Report(o.figures.problem);
+  if (out) {
+    WriteOutputs({{"out", (fs::path(o.dir) / "report.md").string(), o.report}}, {});
+  }
+  return o;
+}
+
+// ---------------------------------------------------------------------------------------------
 // Docstrings.
 
 constexpr const char* kTableDoc =
@@ -1569,7 +1691,8 @@ constexpr const char* kCalibrationDoc = R"doc(`tandemtune calibrate`'s results.
 
 scenario (the calibrated Scenario), params, estimate and standard_error ({key: value} in each
 key's unit), correlation, singular_values, identifiability, cost and initial_cost (1/2 sum r^2),
-per_target_rms, evaluations, iterations, termination, report (report.md without figures).
+per_target_rms, evaluations, iterations, termination, report (report.md without figures),
+console (the lines the command prints: each estimate, each target's RMS, the findings).
 residuals (a tandemtune.Table, residuals.csv): target, file, point, mass_kg_or_t_s [kg or s],
 gain_or_signal, measured, simulated, residual (scaled: cm for lengths). profile (profile.csv):
 param, value [the param's unit], cost. residuals_csv and profile_csv are those files' bytes.)doc";
@@ -1590,6 +1713,18 @@ dir: the folder (study.md at its top, one subfolder per case); cases: one StudyC
 law, grip, verdict, error, ok_runs, grid_runs, endings, stable_points, untrusted_points,
 worst_real [1/s], and run: the case's RunResult-like summary as dict); figures the study's
 figures; stages the progress lines.)doc";
+
+constexpr const char* kTuneScheduleDoc =
+    R"doc(`tandemtune tune-schedule`'s results: the schedule forms compared.
+
+comparison (a tandemtune.Table, comparison.csv): form, stage (two-stage or direct), parameters,
+design_sum_m (the objective summed over the design masses [m]), validation_median_m [m],
+median_ratio and worst_ratio (to the per-mass optimum at the held-out masses), worst_at_kg [kg],
+evals. validation (validation.csv): form, stage, mass_kg, objective_m, optimum_m [m].
+recommended: the form to fly ({form, stage, within_max_error, worst, why}, None when none has a
+finite objective); report: report.md; summary: what the command prints at the end; warnings;
+files: {name: text} of every file the folder holds but the figures; dir, figures (drawn with
+out=) and stages (the progress lines).)doc";
 
 // ---------------------------------------------------------------------------------------------
 
@@ -1637,6 +1772,8 @@ PYBIND11_MODULE(_tandemtune, m) {
   const TsFitOptions fit;
   const CalibrationOptions calibration;
   const RunFolderOptions run_defaults;
+  const ExportJob export_defaults;
+  const TuneScheduleJob tune_defaults;
   const StudyOptions study_defaults;
 
   // --- The scenario.
@@ -2019,15 +2156,21 @@ smoothing and loo are the Takagi-Sugeno fit's options (TsFitOptions); keep_at_bo
 whose optimum lies at an end of the gain grid too.)doc");
   m.def(
       "export", &ExportFn, py::arg("model"), py::kw_only(), py::arg("header") = py::none(),
-      py::arg("fis") = py::none(), py::arg("fll") = py::none(), py::arg("name") = py::none(),
-      py::arg("single_precision") = false, py::arg("nan_output") = py::none(),
-      R"doc(The schedule as a C++ header, a MATLAB/Octave .fis and a fuzzylite .fll, as `tandemtune export`.
+      py::arg("fis") = py::none(), py::arg("fll") = py::none(), py::arg("controller") = py::none(),
+      py::arg("name") = export_defaults.name,
+      py::arg("single_precision") = export_defaults.single_precision,
+      py::arg("nan_output") = py::none(), py::arg("rate_hz") = export_defaults.rate_hz,
+      py::arg("scenario") = py::none(), py::arg("acceptance") = py::none(),
+      R"doc(The schedule as a C++ header, a MATLAB/Octave .fis and a fuzzylite .fll, and the follower's law as flight code, as `tandemtune export`.
 
-model: a Model or a model file's path. Each of header, fis, fll is a path to write (atomically,
-all or none, after every output is checked) or True for the text only. name: the C identifier
-(default: pz_schedule for P_Z); single_precision: the header in float; nan_output: what a NaN
-input returns, a number for a model of one gain or {gain key: number}. Returns {"header": text,
-...} for those asked for.)doc");
+model: a Model or a model file's path. Each of header, fis, fll and controller is a path to write
+(atomically, all or none, after every output is checked) or True for the text only. name: the C
+identifier (default: pz_schedule for P_Z); single_precision: the header and the controller in
+float; nan_output: what a NaN input returns, a number for a model of one gain or {gain key:
+number}; controller: the follower's whole law discretised at rate_hz [Hz], its gains scheduled
+by the model, for `scenario` (default: the embedded one; docs/controller.md); acceptance: the
+summary file of this model's validation (validate's .summary.json), named in the exports. The
+request is the library's ExportJob. Returns {"header": text, ...} for those asked for.)doc");
   m.def(
       "validate",
       [](const py::object& model, const PyScenario* s, const py::object& masses,
@@ -2089,6 +2232,7 @@ failed acceptance is a result, not an exception.)doc");
       .def_property_readonly("termination",
                              [](const CalibrationOut& o) { return o.result.termination; })
       .def_readonly("report", &CalibrationOut::report)
+      .def_readonly("console", &CalibrationOut::console)
       .def_readonly("residuals", &CalibrationOut::residuals)
       .def_readonly("profile", &CalibrationOut::profile)
       .def_property_readonly("residuals_csv",
@@ -2110,6 +2254,62 @@ targets: (kind, path) or (kind, path, weight), kind "sweep", "table" or "timeser
 list; params: "KEY=LO:HI" or "KEY=LO:HI:log", one or a list; starts, max_iterations and step are
 the search's (CalibrationOptions); gains: the grid of a table target's nested optimum (None: the
 command line's 40:5:210). Returns a CalibrationResult.)doc");
+
+  // --- Tuning the schedule itself.
+  py::class_<TuneOut>(m, "TuneScheduleResult", kTuneScheduleDoc)
+      .def_property_readonly("comparison", [](const TuneOut& o) { return o.result.comparison; })
+      .def_property_readonly("validation", [](const TuneOut& o) { return o.result.validation; })
+      .def_property_readonly("recommended",
+                             [](const TuneOut& o) -> py::object {
+                               const FormRecommendation& r = o.result.recommendation;
+                               if (r.row >= o.result.rows.size()) return py::none();
+                               py::dict d;
+                               d["form"] = o.result.rows[r.row].form;
+                               d["stage"] = o.result.rows[r.row].stage;
+                               d["within_max_error"] = r.within_max_error;
+                               d["worst"] = r.worst;
+                               d["why"] = r.why;
+                               return d;
+                             })
+      .def_property_readonly("report", [](const TuneOut& o) { return o.report; })
+      .def_property_readonly("summary",
+                             [](const TuneOut& o) { return o.result.Summary(o.figures.problem); })
+      .def_property_readonly("warnings", [](const TuneOut& o) { return o.result.warnings; })
+      .def_property_readonly("files",
+                             [](const TuneOut& o) {
+                               py::dict d;
+                               for (const auto& [name, text] : o.result.files)
+                                 d[py::str(name)] = text;
+                               d["report.md"] = o.report;
+                               return d;
+                             })
+      .def_readonly("dir", &TuneOut::dir)
+      .def_property_readonly("figures", [](const TuneOut& o) { return o.figures.figures; })
+      .def_readonly("stages", &TuneOut::stages)
+      .def("__repr__", [](const TuneOut& o) {
+        return fmt::format("TuneScheduleResult({} rows)", o.result.rows.size());
+      });
+  std::string default_forms;
+  for (const FormSpec& f : tune_defaults.forms) {
+    default_forms += (default_forms.empty() ? "" : ",") + ToString(f);
+  }
+  m.def(
+      "tune_schedule", &TuneScheduleFn, py::arg("table"), py::arg("scenario") = py::none(),
+      py::kw_only(), py::arg("forms") = default_forms, py::arg("design_masses") = py::none(),
+      py::arg("validate_masses") = py::none(), py::arg("gains") = py::none(),
+      py::arg("rules") = tune_defaults.rules, py::arg("max_evals") = tune_defaults.max_evals,
+      py::arg("out") = py::none(), py::arg("figures") = true, py::arg("samples") = py::none(),
+      py::arg("seed") = py::none(), py::arg("threads") = py::none(),
+      py::arg("progress") = py::none(),
+      R"doc(Each schedule form fitted to an adaptation table, tuned end to end on the closed loop and compared at held-out masses, as `tandemtune tune-schedule` (docs/optimize.md).
+
+table: a TableResult, a path, or the CSV's text, tuned for `scenario` (default: the embedded one).
+forms: the forms compared (ts, analytic, poly:N, lut:N); design_masses [kg]: whose summed
+objective is minimised (None: the table's); validate_masses [kg]: the held-out ones (None: midway
+between the design masses); gains: the per-mass optimum's grid there, a text or numbers (None:
+40:10:210 for P_Z); rules: the ts form's; max_evals: evaluations of the summed objective per
+form. The request is the library's TuneScheduleJob, its defaults and checks. out: a folder to
+write the command's files into (figures=False draws none). Returns a TuneScheduleResult.)doc");
 
   // --- The run folder, the study, the figures.
   py::class_<RunOut>(m, "RunResult", kRunDoc)

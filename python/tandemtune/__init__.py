@@ -26,16 +26,17 @@ import sys as _sys
 from . import _tandemtune as _core
 from ._tandemtune import (AnalysisResult, CalibrationResult, Model, PlotResult, RunResult,
                           Scenario, Signals, SimulationResult, StudyCase, StudyResult, SweepResult,
-                          Table, TableResult, TandemtuneWarning, ValidationResult, analyze,
-                          calibrate, export, fit, plot, run, schema, simulate, study, sweep, table,
-                          validate)
+                          Table, TableResult, TandemtuneWarning, TuneScheduleResult,
+                          ValidationResult, analyze, calibrate, export, fit, plot, run, schema,
+                          simulate, study, sweep, table, tune_schedule, validate)
 
 __version__ = _core.__version__
 __all__ = [
     "Scenario", "Model", "Table", "Signals", "SimulationResult", "SweepResult", "TableResult",
     "ValidationResult", "AnalysisResult", "CalibrationResult", "RunResult", "StudyResult",
-    "StudyCase", "PlotResult", "TandemtuneWarning", "simulate", "sweep", "table", "fit", "export",
-    "validate", "analyze", "calibrate", "run", "plot", "study", "schema",
+    "StudyCase", "PlotResult", "TuneScheduleResult", "TandemtuneWarning", "simulate", "sweep",
+    "table", "fit", "export", "validate", "analyze", "calibrate", "tune_schedule", "run", "plot",
+    "study", "schema",
 ]
 
 

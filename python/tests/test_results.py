@@ -116,6 +116,9 @@ def test_fit_export_validate_and_analyze_write_what_the_cli_writes(cli, tmp_path
     texts = tt.export(model, header="h2.hpp", fis=True, fll=True)
     assert texts["header"] == read(tmp_path / "h.hpp") == read(tmp_path / "h2.hpp")
     assert texts["fis"] == read(tmp_path / "s.fis") and texts["fll"] == read(tmp_path / "s.fll")
+    # The follower's law as flight code, from the same ExportJob the command fills.
+    assert cli("export --model model.json --controller c.hpp --rate 100")[0] == 0
+    assert tt.export(model, controller=True, rate_hz=100)["controller"] == read(tmp_path / "c.hpp")
 
     code, out, err = cli("validate --model model.json --masses 0.5:0.5:5 --out v.csv")
     assert code == 0, err

@@ -12,9 +12,10 @@ from conftest import assert_table_is_its_csv, csv_columns, read
 
 RESULTS = [tt.Table, tt.Signals, tt.SimulationResult, tt.SweepResult, tt.TableResult,
            tt.ValidationResult, tt.AnalysisResult, tt.CalibrationResult, tt.RunResult,
-           tt.StudyResult, tt.StudyCase, tt.PlotResult, tt.Scenario, tt.Model]
+           tt.StudyResult, tt.StudyCase, tt.PlotResult, tt.TuneScheduleResult, tt.Scenario,
+           tt.Model]
 FUNCTIONS = [tt.simulate, tt.sweep, tt.table, tt.fit, tt.export, tt.validate, tt.analyze,
-             tt.calibrate, tt.run, tt.plot, tt.study, tt.schema]
+             tt.calibrate, tt.tune_schedule, tt.run, tt.plot, tt.study, tt.schema]
 
 
 @pytest.mark.parametrize("obj", RESULTS + FUNCTIONS, ids=lambda o: o.__name__)
@@ -63,6 +64,9 @@ def test_lists_of_numbers_are_the_values_themselves():
      "starts: "),
     (lambda: tt.calibrate(("sweep", "none.csv", 0), "follower.p_z=1:2"), ValueError,
      "targets sweep: the weight "),
+    (lambda: tt.calibrate(("swep", "none.csv"), "follower.p_z=1:2"), ValueError,
+     "targets: the kind must be sweep, table or timeseries (got 'swep')"),
+    (lambda: tt.calibrate([], "follower.p_z=1:2"), ValueError, "targets: give at least one"),
     (lambda: tt.run(out="o", fixed=-1), ValueError, "fixed: "),
     (lambda: tt.run(out="o", validate_masses=[-1]), ValueError, "validate_masses: "),
     (lambda: tt.run(out="o", gain=("follower.p_z", [1, 2])), ValueError,
@@ -176,6 +180,30 @@ def test_plot_writes_the_figure_data_the_cli_writes(cli, tmp_path):
     assert p.figures and all(f.startswith("figures/") for f in p.figures)
     with pytest.raises(ValueError, match="^scenario and fixed go with model"):
         tt.plot("p", fixed=150)
+
+
+def test_plot_raises_valueerror_when_the_script_refuses_its_input(cli, tmp_path, monkeypatch):
+    os.makedirs(tmp_path / "p")
+    assert cli("table --masses 0.5:0.5:3 --pz 100:20:200 --out p/table.csv "
+               "--sweep-out p/sweep.csv")[0] == 0
+    assert cli("fit --table p/table.csv --rules 2 --out model.json")[0] == 0
+    assert cli("plot --dir p --model model.json")[0] == 0
+    # Every file there, but one the script refuses: the CLI exits 2, Python raises ValueError with
+    # the same line.
+    (tmp_path / "p" / "sweep.csv").write_text("mass_kg,x\n1,2\n")
+    code, _, err = cli("plot --dir p")
+    assert code == 2 and err == "tandemtune: error: p/sweep.csv: line 1: missing column " \
+                                "'pz_rpm_per_N'\n"
+    os.chdir(tmp_path)
+    with pytest.raises(ValueError) as e:
+        tt.plot("p")
+    assert e.value.args[0] == err[len("tandemtune: error: "):-1]
+    # A script that fails otherwise is a RuntimeError.
+    script = tmp_path / "failing.py"
+    script.write_text("raise SystemExit(3)\n")
+    monkeypatch.setenv("TANDEMTUNE_PLOT_SCRIPT", str(script))
+    with pytest.raises(RuntimeError, match=r"^the plot script failed \(plot.py, exit code 3"):
+        tt.plot("p")
 
 
 def test_study_writes_the_cli_study(cli, tmp_path):
