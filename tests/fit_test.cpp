@@ -111,6 +111,9 @@ TEST(FitSchedule, ChecksTheRequestByFieldAndNamesTheTable) {
   request.table_text = "mass_kg,pz_opt_rpm_per_N\n0,210\n1,170\n";
   request.options.smoothing = -1.0;
   EXPECT_EQ(request.Validate().field(), "smoothing");
+  // One check: the options' own, which their Validate ends with.
+  EXPECT_EQ(request.Validate().message(), request.options.ValidateSmoothing().message());
+  EXPECT_EQ(request.options.Validate(100).message(), request.Validate().message());
   EXPECT_EQ(Spellings{}.Spell(FitSchedule(request).status.message()),
             "smoothing: must be >= 0 (got -1)");
   request.options.smoothing = 0.0;
