@@ -49,7 +49,6 @@
 #include "tandemtune/engine/grid_request.hpp"
 #include "tandemtune/engine/jobs.hpp"
 #include "tandemtune/engine/timeseries.hpp"
-#include "tandemtune/fit/exporters.hpp"
 #include "tandemtune/fit/model_json.hpp"
 #include "tandemtune/fit/ts_fit.hpp"
 #include "tandemtune/optimize/sweep.hpp"
@@ -880,7 +879,7 @@ py::dict FitReportDict(const ScheduleModel& m) {
 }
 
 // An adaptation table argument: a TableResult, the CSV's text (a str with a newline) or a path:
-// *file, its name in messages and the provenance ("" for no file read), and *text, its bytes.
+// *file, its name in messages and the provenance, and *text, its bytes.
 void TableArg(const py::object& table, std::string* file, std::string* text) {
   if (py::isinstance<TableOut>(table)) {
     *text = table.cast<const TableOut&>().table.Text();

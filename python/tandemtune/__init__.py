@@ -8,6 +8,7 @@
     model = tt.fit(t)                      # the Takagi-Sugeno schedule; model(masses) vectorised
     tt.export(model, header="pz_schedule.hpp")
     v = tt.validate(model, s)              # the schedule against P_Z = 200 and the optimum
+    c = tt.tune_schedule(t, forms="poly:1,lut:3")  # forms compared: c.comparison, c.recommended
     tt.run(s, out="out/paper")             # the whole pipeline into one folder, with its figures
 
 Every function and class is the C++ module's (help() shows each one's keywords, their defaults,
