@@ -8,6 +8,7 @@
     model = tt.fit(t)                      # the Takagi-Sugeno schedule; model(masses) vectorised
     tt.export(model, header="pz_schedule.hpp")
     v = tt.validate(model, s)              # the schedule against P_Z = 200 and the optimum
+    c = tt.tune_schedule(t, forms="poly:1,lut:3")  # forms compared: c.comparison, c.recommended
     tt.run(s, out="out/paper")             # the whole pipeline into one folder, with its figures
 
 Every function and class is the C++ module's (help() shows each one's keywords, their defaults,
@@ -26,16 +27,17 @@ import sys as _sys
 from . import _tandemtune as _core
 from ._tandemtune import (AnalysisResult, CalibrationResult, Model, PlotResult, RunResult,
                           Scenario, Signals, SimulationResult, StudyCase, StudyResult, SweepResult,
-                          Table, TableResult, TandemtuneWarning, ValidationResult, analyze,
-                          calibrate, export, fit, plot, run, schema, simulate, study, sweep, table,
-                          validate)
+                          Table, TableResult, TandemtuneWarning, TuneScheduleResult,
+                          ValidationResult, analyze, calibrate, export, fit, plot, run, schema,
+                          simulate, study, sweep, table, tune_schedule, validate)
 
 __version__ = _core.__version__
 __all__ = [
     "Scenario", "Model", "Table", "Signals", "SimulationResult", "SweepResult", "TableResult",
     "ValidationResult", "AnalysisResult", "CalibrationResult", "RunResult", "StudyResult",
-    "StudyCase", "PlotResult", "TandemtuneWarning", "simulate", "sweep", "table", "fit", "export",
-    "validate", "analyze", "calibrate", "run", "plot", "study", "schema",
+    "StudyCase", "PlotResult", "TuneScheduleResult", "TandemtuneWarning", "simulate", "sweep",
+    "table", "fit", "export", "validate", "analyze", "calibrate", "tune_schedule", "run", "plot",
+    "study", "schema",
 ]
 
 
