@@ -3,6 +3,7 @@
 
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <fstream>
 #include <sstream>
 #include <string>
@@ -11,7 +12,7 @@
 namespace {
 
 std::vector<std::vector<double>> ReadCsv(const std::string& name) {
-  std::ifstream in(std::string(TANDEMTUNE_SOURCE_DIR) + "/data/" + name);
+  std::ifstream in(std::filesystem::path(TANDEMTUNE_SOURCE_DIR) / "data" / name);
   std::vector<std::vector<double>> rows;
   std::string line;
   std::getline(in, line);  // header

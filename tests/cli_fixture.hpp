@@ -16,20 +16,11 @@
 #include <utility>
 #include <vector>
 
+#include "file_text.hpp"
+
 namespace tandemtune::testing_cli {
 
 namespace fs = std::filesystem;
-
-inline std::string Slurp(const fs::path& path) {
-  std::ifstream in(path, std::ios::binary);
-  std::ostringstream s;
-  s << in.rdbuf();
-  return s.str();
-}
-
-inline void Spit(const fs::path& path, const std::string& text) {
-  std::ofstream(path, std::ios::binary) << text;
-}
 
 struct Result {
   int code;
@@ -92,12 +83,5 @@ class Cli : public ::testing::Test {
 
   fs::path dir_;
 };
-
-inline std::vector<std::string> Split(const std::string& line, char sep) {
-  std::vector<std::string> parts;
-  std::stringstream s(line);
-  for (std::string p; std::getline(s, p, sep);) parts.push_back(p);
-  return parts;
-}
 
 }  // namespace tandemtune::testing_cli

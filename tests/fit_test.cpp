@@ -7,6 +7,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "file_text.hpp"
 #include "tandemtune/core/text.hpp"
 #include "tandemtune/engine/csv_tables.hpp"
 #include "tandemtune/fit/form_fit.hpp"
@@ -17,10 +18,7 @@ namespace tandemtune {
 namespace {
 
 std::string Slurp(const std::string& relative) {
-  std::ifstream in(std::string(TANDEMTUNE_SOURCE_DIR) + "/" + relative);
-  std::stringstream s;
-  s << in.rdbuf();
-  return s.str();
+  return testing_cli::Slurp(std::filesystem::path(TANDEMTUNE_SOURCE_DIR) / relative);
 }
 
 AdaptationTable ArticleTable() {

@@ -484,8 +484,8 @@ TEST(Docs, NameNoIssueNumbers) {
   const std::regex cited(R"(\bissues? ?#?[0-9]+)", std::regex::icase);
   const fs::path root = TANDEMTUNE_SOURCE_DIR;
   std::vector<fs::path> files = {root / "README.md"};
-  for (const char* folder :
-       {"docs", "tests", "apps", "lib", "pipeline", "fit", "optimize", "python", "scripts"}) {
+  for (const char* folder : {"docs", "tests", "apps", "lib", "optimize", "fit", "engine", "studies",
+                             "mpi", "python", "scripts"}) {
     for (const auto& e : fs::recursive_directory_iterator(root / folder)) {
       const std::string ext = e.path().extension().string();
       if (e.is_regular_file() && (ext == ".md" || ext == ".cpp" || ext == ".hpp" || ext == ".py"))
