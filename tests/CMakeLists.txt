@@ -5,9 +5,10 @@ include(GoogleTest)
 # data): the long ones then overlap with the rest instead of running alone at the end.
 # Labels, matched as regular expressions (`ctest -L unit`, `ctest -LE slow`): `unit` for in-process
 # tests, `cli` for tests that run the tool, `unit_slow` or `cli_slow` for the executables given a
-# COST, `python` for the pytest suites.
+# COST, `python` for the pytest suites. WHOLE registers the executable as one CTest test instead of
+# one per GoogleTest test, for suites whose tests share what SetUpTestSuite made.
 function(tandemtune_test name)
-  cmake_parse_arguments(ARG "" "COST;LABEL" "" ${ARGN})
+  cmake_parse_arguments(ARG "WHOLE" "COST;LABEL" "" ${ARGN})
   if(NOT ARG_LABEL)
     set(ARG_LABEL unit)
   endif()
@@ -15,7 +16,14 @@ function(tandemtune_test name)
   # In-process tests may look inside the core (its internal headers).
   target_link_libraries(${name} PRIVATE tandemtune::core tandemtune_core_internal GTest::gtest_main
                                         tandemtune_warnings)
-  if(ARG_COST)
+  if(ARG_WHOLE)
+    add_test(NAME ${name} COMMAND ${name})
+    if(ARG_COST)
+      set_tests_properties(${name} PROPERTIES COST ${ARG_COST} LABELS ${ARG_LABEL}_slow)
+    else()
+      set_tests_properties(${name} PROPERTIES LABELS ${ARG_LABEL})
+    endif()
+  elseif(ARG_COST)
     gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60
                          PROPERTIES COST ${ARG_COST} LABELS ${ARG_LABEL}_slow)
   else()
@@ -121,6 +129,10 @@ tandemtune_cli_test(signal_test signal_test.cpp)
 tandemtune_cli_test(safety_test safety_test.cpp)
 
 tandemtune_cli_test(report_test report_test.cpp)
+# What whole runs find and report, in process: the suite shares its runs, so it is one CTest test.
+tandemtune_test(run_folder_test run_folder_test.cpp WHOLE COST 100)
+target_link_libraries(run_folder_test PRIVATE tandemtune::studies)
+target_compile_definitions(run_folder_test PRIVATE TANDEMTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_libraries(safety_test PRIVATE tandemtune::studies)
 
 if(TANDEMTUNE_MPI)

@@ -1,8 +1,8 @@
-// What the outputs say is true and what they tell you to run runs: every label names the
-// tuning metric, the article is compared only with the article's scenario, the report's recipes
-// reproduce the run's bytes, defaults follow the data, models record where they came from, numbers
-// print cleanly. Report text is checked by parsing it.
-#include <cmath>
+// What the command's outputs tell you to run runs, and what it says: the report's recipes
+// reproduce the run's bytes, a run whose figures fail still ends with its results, the defaults'
+// warnings, and models record where they came from. Report text is checked by parsing it. What a
+// run's report says (its labels, the article's columns, P*, the numbers) is checked in process, in
+// run_folder_test.cpp.
 #include <regex>
 
 #include "cli_fixture.hpp"
@@ -13,21 +13,6 @@ using namespace tandemtune::testing_cli;
 namespace fs = std::filesystem;
 
 constexpr const char* kSmall = "--masses 1:1:5 --pz 60:20:200 --rules 2 --threads 2";
-
-// The lines of a Markdown text that are headings, table header rows or figure captions: the labels.
-std::vector<std::string> Labels(const std::string& report) {
-  std::vector<std::string> labels;
-  const std::vector<std::string> lines = Split(report, '\n');
-  for (std::size_t i = 0; i < lines.size(); ++i) {
-    const std::string& l = lines[i];
-    const bool heading = l.starts_with("#");
-    const bool table_header =
-        l.starts_with("|") && i + 1 < lines.size() && lines[i + 1].starts_with("|---");
-    const bool caption = l.starts_with("![");
-    if (heading || table_header || caption) labels.push_back(l);
-  }
-  return labels;
-}
 
 // The bodies of the ```sh blocks after a heading.
 std::vector<std::string> ShellBlocks(const std::string& report, const std::string& after) {
@@ -50,29 +35,9 @@ int Sh(const fs::path& dir, const std::string& script) {
   return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
 }
 
-TEST_F(Cli, EveryLabelNamesTheTuningMetric) {
-  const Result r = Tool(std::string("run --out r --set tuning.metric=rms ") + kSmall);
-  ASSERT_EQ(r.code, 0) << r.err;
-  const std::string report = Slurp(dir_ / "r" / "report.md");
-  std::size_t naming = 0;
-  for (const std::string& label : Labels(report)) {
-    EXPECT_EQ(label.find("peak"), std::string::npos) << label;
-    naming += label.find("RMS of Err_z") != std::string::npos ? 1 : 0;
-  }
-  EXPECT_GE(naming, 6u);  // Tables 1–3, the figures of the metric
-  EXPECT_NE(report.find("The tuning metric is **RMS of Err_z** (`tuning.metric: rms`)"),
-            std::string::npos);
-  // The summary sentences name it too, and no article column sits beside RMS values.
-  const std::size_t at = report.find("## Summary");
-  const std::string summary = report.substr(at, report.find("\n## ", at + 1) - at);
-  EXPECT_EQ(summary.find("peak"), std::string::npos) << summary;
-  EXPECT_NE(summary.find("RMS of Err_z with the schedule near the per-mass optimum (within 20 %"),
-            std::string::npos)
-      << summary;
-  EXPECT_EQ(report.find("| article"), std::string::npos);
-  EXPECT_NE(r.out.find("RMS of Err_z with the schedule"), std::string::npos) << r.out;
-  // When matplotlib fails the results stand: the run ends as it would, its report says why it has
-  // no figures.
+// When matplotlib fails the results stand: the run ends as it would, its report says why it has no
+// figures.
+TEST_F(Cli, ARunWhoseFiguresFailEndsWithItsResultsAndItsReportSaysWhy) {
   fs::create_directories(dir_ / "broken" / "matplotlib");
   Spit(dir_ / "broken" / "matplotlib" / "__init__.py", "raise RuntimeError('no display')\n");
   const Result bare = Tool(std::string("run --out bare ") + kSmall,
@@ -88,46 +53,6 @@ TEST_F(Cli, EveryLabelNamesTheTuningMetric) {
   for (const char* f : {"table.csv", "model.json", "validate.csv", "pz_schedule.hpp"})
     EXPECT_TRUE(fs::exists(dir_ / "bare" / f)) << f;
   EXPECT_FALSE(fs::exists(dir_ / "bare" / "figures" / "err_vs_pz.png"));
-  // On the paper coupling no beam is carried: the report says so rather than pass one.
-  EXPECT_NE(report.find("> **The vehicles do not touch the beam here.**"), std::string::npos);
-  // The figures' own text: matplotlib keeps SVG text as text.
-  for (const char* figure : {"err_vs_pz", "heatmap"}) {
-    const std::string svg = Slurp(dir_ / "r" / "figures" / (std::string(figure) + ".svg"));
-    EXPECT_NE(svg.find("RMS of Err_z"), std::string::npos) << figure;
-    EXPECT_EQ(svg.find("peak |Err_z|"), std::string::npos) << figure;
-  }
-  EXPECT_NE(Slurp(dir_ / "r" / "validate.csv").find("err_opt_m,opt_status"), std::string::npos);
-}
-
-TEST_F(Cli, TheArticleIsComparedOnlyWithTheArticlesScenario) {
-  // The article's own scenario (5 kg in the grid): its columns are there.
-  ASSERT_EQ(Tool(std::string("run --out a ") + kSmall).code, 0);
-  const std::string article = Slurp(dir_ / "a" / "report.md");
-  EXPECT_NE(article.find("## Why these numbers differ from the article's"), std::string::npos);
-  EXPECT_NE(article.find("| article, peak \\|Err_z\\| [cm] |"), std::string::npos);
-  EXPECT_NE(article.find("article P_Z,opt [rpm/N] |"), std::string::npos);
-  EXPECT_EQ(article.find("Not the article's scenario"), std::string::npos);
-  EXPECT_TRUE(fs::exists(dir_ / "a" / "article_table2.csv"));
-  // Another beam: one note at the top, naming the key, and nothing of the article's after it.
-  const Result r = Tool(std::string("run --out b --set payload.beam_length=3 ") + kSmall);
-  ASSERT_EQ(r.code, 0) << r.err;
-  const std::string other = Slurp(dir_ / "b" / "report.md");
-  const std::size_t note = other.find("> **Not the article's scenario.**");
-  ASSERT_NE(note, std::string::npos);
-  EXPECT_LT(note, other.find("## Summary"));
-  EXPECT_NE(other.find("in 1 key (`payload.beam_length`)"), std::string::npos);
-  const std::string body = other.substr(other.find("## Summary"));
-  EXPECT_EQ(body.find("article"), std::string::npos) << "the article after the note";
-  EXPECT_FALSE(fs::exists(dir_ / "b" / "article_table2.csv"));
-  EXPECT_NE(Slurp(dir_ / "b" / "plot.json").find("\"article_scenario\": false"), std::string::npos);
-  // Table 3 has the run's own masses, never an empty header.
-  const std::string t3 =
-      body.substr(body.find("## Table 3"), body.find("## The fitted") - body.find("## Table 3"));
-  std::size_t rows = 0;
-  for (const std::string& line : Split(t3, '\n'))
-    rows +=
-        line.starts_with("| 5 |") || line.starts_with("| 3.") || line.starts_with("| 1.") ? 1 : 0;
-  EXPECT_EQ(rows, 3u) << t3;
 }
 
 TEST_F(Cli, TheReportsRecipesReproduceTheRunsBytes) {
@@ -192,13 +117,9 @@ TEST_F(Cli, ARunOfSeveralGainsIsReproducedByItsRecipes) {
   EXPECT_TRUE(fs::exists(dir_ / "steps" / "figures" / "err_vs_pz.png"));
 }
 
+// The defaults' messages (that `run` validates over its table's masses by default is checked in
+// process: Report.DefaultsFollowTheData).
 TEST_F(Cli, DefaultsFollowTheData) {
-  // run validates over the table's masses: 50 steps up to its heaviest.
-  ASSERT_EQ(Tool("run --out r --masses 0:1:3 --pz 60:20:200 --rules 2 --keep-at-bound").code, 0);
-  const std::vector<std::string> v = Split(Slurp(dir_ / "r" / "validate.csv"), '\n');
-  ASSERT_EQ(v.size(), 51u);
-  EXPECT_EQ(Split(v[1], ',')[0], "0.06");
-  EXPECT_EQ(Split(v.back(), ',')[0], "3");
   // A range whose step does not divide it says where it stops.
   Result r = Tool("sweep --masses 0:0.3:1 --pz 100 --out s.csv");
   EXPECT_EQ(r.err,
@@ -255,47 +176,6 @@ TEST_F(Cli, TheModelRecordsWhereItCameFromAndTheExportsSayIt) {
               std::string::npos)
         << file;
   }
-}
-
-TEST_F(Cli, NumbersPrintInTheShortestFormThatReadsBack) {
-  ASSERT_EQ(Tool("sweep --masses 0:0.1:1 --pz 100 --out s.csv").code, 0);
-  std::vector<std::string> masses;
-  for (const std::string& line : Split(Slurp(dir_ / "s.csv"), '\n')) {
-    masses.push_back(Split(line, ',')[0]);
-  }
-  EXPECT_EQ(masses, (std::vector<std::string>{"mass_kg", "0", "0.1", "0.2", "0.3", "0.4", "0.5",
-                                              "0.6", "0.7", "0.8", "0.9", "1"}));
-  ASSERT_EQ(Tool("run --out r --masses 0:0.7:2.1 --pz 60:20:200 --rules 2 --keep-at-bound").code,
-            0);
-  const std::string report = Slurp(dir_ / "r" / "report.md");
-  EXPECT_NE(report.find("\n| 0.7 | "), std::string::npos);
-  EXPECT_NE(report.find("\n| 1.4 | "), std::string::npos);
-  EXPECT_EQ(report.find("00000000"), std::string::npos);
-  EXPECT_EQ(Slurp(dir_ / "r" / "table.csv").find("00000000"), std::string::npos);
-}
-
-TEST_F(Cli, TheReportShowsPStarAndSaysWhyTheArticleDiffers) {
-  ASSERT_EQ(Tool(std::string("run --out r ") + kSmall).code, 0);
-  const std::string report = Slurp(dir_ / "r" / "report.md");
-  EXPECT_NE(report.find("| schedule [rpm/N] | P* [rpm/N] |"), std::string::npos);
-  // P* at 5 kg: 1/(4 sqrt(kF g m)), m = 1 + 5/2.
-  const double p_star = 1.0 / (4.0 * std::sqrt(0.14e-6 * 9.81 * 3.5));
-  char row[32];
-  std::snprintf(row, sizeof row, " | %.2f | ", p_star);
-  const std::size_t five = report.find("\n| 5 | ", report.find("## Table 2"));
-  ASSERT_NE(five, std::string::npos);
-  EXPECT_NE(report.substr(five, report.find('\n', five + 1) - five).find(row), std::string::npos);
-  // "follows" only within a stated tolerance, and with the masses it was compared at.
-  const std::regex why(
-      R"(P\* = 1/\(4√\(kF g m\)\) is the gain [^:]+: the optimum follows it, within ([0-9.]+) % )"
-      R"(at the [0-9]+ masses where it lies inside the gain range \(Table 2\) \("follows": within 5 %\))");
-  std::smatch m;
-  ASSERT_TRUE(std::regex_search(report, m, why)) << report.substr(0, 3000);
-  EXPECT_LT(std::stod(m[1]), 1.0);  // within a percent, as the model says
-  EXPECT_NE(report.find("not published"), std::string::npos);
-  EXPECT_NE(Slurp(dir_ / "r" / "schedule_curve.csv").find("pz_star_rpm_per_N"), std::string::npos);
-  const std::string svg = Slurp(dir_ / "r" / "figures" / "pz_opt_vs_mass.svg");
-  EXPECT_NE(svg.find("P* = 1/(4 sqrt(kF g m))"), std::string::npos);
 }
 
 }  // namespace

@@ -29,7 +29,8 @@ std::string DecodedSize(const fs::path& png) {
   return s;
 }
 
-// One run (each CTest test is its own process), then every check of docs/cli.md's `run` on its files.
+// One run (each CTest test is its own process), then every check of docs/cli.md's `run` on its
+// files.
 TEST_F(Cli, RunOnAReducedGridWritesAConsistentReportWithEveryFigure) {
   const Result r = Tool(std::string("run --out r ") + kReduced);
   ASSERT_EQ(r.code, 0) << r.out << r.err;
@@ -127,18 +128,8 @@ TEST_F(Cli, RunRefusesBadInputBeforeWritingAnything) {
   EXPECT_FALSE(fs::exists(dir_ / "r"));
 }
 
-// The same inputs give the same result files whatever the thread count (docs/reliability.md).
-TEST_F(Cli, RunGivesTheSameResultFilesWithOneAndTwoThreads) {
-  const std::string args =
-      "run --masses 0:1:5 --pz 60:20:200 --validate-masses 0.5:1.5:5 --rules 2";
-  ASSERT_EQ(Tool(args + " --threads 1 --out one").code, 0);
-  ASSERT_EQ(Tool(args + " --threads 2 --out two").code, 0);
-  for (const char* name : {"sweep.csv", "table.csv", "model.json", "pz_schedule.hpp",
-                           "schedule.fis", "schedule.fll", "validate.csv", "schedule_curve.csv",
-                           "membership.csv", "timeseries_5kg_schedule.csv", "scenario.yaml"}) {
-    EXPECT_EQ(Slurp(dir_ / "one" / name), Slurp(dir_ / "two" / name)) << name;
-  }
-}
+// (That the same inputs give the same result files whatever the thread count is checked in process:
+// Run.GivesTheSameResultFilesWithOneAndTwoThreads in run_folder_test.cpp.)
 
 // cmake --install into a prefix; a separate project finds the package, links the libraries and
 // compiles the generated header alone; the installed CLI finds its plotting script.
