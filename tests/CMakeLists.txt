@@ -7,6 +7,38 @@ include(GoogleTest)
 # tests, `cli` for tests that run the tool, `unit_slow` or `cli_slow` for the executables given a
 # COST, `python` for the pytest suites. WHOLE registers the executable as one CTest test instead of
 # one per GoogleTest test, for suites whose tests share what SetUpTestSuite made.
+
+# The tests' own code sets up, runs and compares; the libraries it calls keep the build's flags. It
+# is compiled at -O1 where the build optimises more (Release: -O3), and the tests that run the tool,
+# whose code only starts processes and reads files, without optimisation (under the sanitizers too,
+# as the tool's front end there: the top-level CMakeLists.txt), at half the compile time or less.
+set(_unit_options "")
+if(CMAKE_BUILD_TYPE MATCHES "^(Release|RelWithDebInfo)$")
+  set(_unit_options -O1)
+endif()
+set(_cli_options -O0)
+
+# The tests' precompiled header (cmake/Precompiled.cmake), compiled once in a target of its own that
+# every test executable reuses: GoogleTest and the standard and third-party headers the tests
+# include. Its flags and definitions are the ones every test has (FMT_SHARED from the core); the
+# tests of the tool have a second one at their -O0.
+function(tandemtune_test_pch_host host)
+  file(CONFIGURE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/${host}.cpp
+       CONTENT "// The precompiled header of the tests, compiled here once.\n")
+  add_executable(${host} ${CMAKE_CURRENT_BINARY_DIR}/${host}.cpp)
+  target_link_libraries(${host} PRIVATE tandemtune::core tandemtune_core_internal
+                        GTest::gtest_main Eigen3::Eigen nlohmann_json::nlohmann_json
+                        tandemtune_warnings)
+  target_compile_options(${host} PRIVATE ${ARGN})
+  tandemtune_precompile(${host} <gtest/gtest.h> <fmt/format.h> <xsimd/xsimd.hpp>
+                        <nlohmann/json.hpp> <Eigen/Dense> <filesystem> <fstream> <sstream>
+                        <regex> <set> <random> <chrono>)
+endfunction()
+if(TANDEMTUNE_PCH)
+  tandemtune_test_pch_host(tandemtune_test_pch ${_unit_options})
+  tandemtune_test_pch_host(tandemtune_cli_test_pch ${_cli_options})
+endif()
+
 function(tandemtune_test name)
   cmake_parse_arguments(ARG "WHOLE" "COST;LABEL" "" ${ARGN})
   if(NOT ARG_LABEL)
@@ -16,6 +48,16 @@ function(tandemtune_test name)
   # In-process tests may look inside the core (its internal headers).
   target_link_libraries(${name} PRIVATE tandemtune::core tandemtune_core_internal GTest::gtest_main
                                         tandemtune_warnings)
+  if(ARG_LABEL STREQUAL "cli")
+    target_compile_options(${name} PRIVATE ${_cli_options})
+    set(_pch tandemtune_cli_test_pch)
+  else()
+    target_compile_options(${name} PRIVATE ${_unit_options})
+    set(_pch tandemtune_test_pch)
+  endif()
+  if(TANDEMTUNE_PCH)
+    target_precompile_headers(${name} REUSE_FROM ${_pch})
+  endif()
   if(ARG_WHOLE)
     add_test(NAME ${name} COMMAND ${name})
     if(ARG_COST)
