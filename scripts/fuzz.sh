@@ -10,19 +10,35 @@ root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${TANDEMTUNE_SANITIZE_BUILD_DIR:-$root/build-asan}"
 seconds="${1:-60}"
 "$root/scripts/sanitize.sh" --build-only >/dev/null
-failed=0
-for harness in scenario table model checkpoint calibrate_target frontend; do
-  corpus="$build/corpus/$harness"
+# One harness per core at a time (libFuzzer runs one process): each still gets its full time.
+harnesses=(scenario table model checkpoint calibrate_target frontend)
+parallel="$(nproc)"
+fuzz_one() {
+  local harness=$1 corpus="$build/corpus/$1"
   mkdir -p "$corpus"
   cp -n "$root/tests/fuzz_corpus/$harness/"* "$corpus/" 2>/dev/null || true
-  set +e
   "$build/fuzz/fuzz_$harness" -max_total_time="$seconds" -max_len=8192 -timeout=10 -rss_limit_mb=2048 \
     -print_final_stats=1 -artifact_prefix="$build/$harness-" "$corpus" > "$build/$harness.log" 2>&1
-  rc=$?
-  set -e
+}
+declare -A rc
+for ((i = 0; i < ${#harnesses[@]}; i += parallel)); do
+  declare -A pid=()
+  for harness in "${harnesses[@]:i:parallel}"; do
+    fuzz_one "$harness" &
+    pid[$harness]=$!
+  done
+  for harness in "${!pid[@]}"; do
+    set +e
+    wait "${pid[$harness]}"
+    rc[$harness]=$?
+    set -e
+  done
+done
+failed=0
+for harness in "${harnesses[@]}"; do
   runs=$(grep -Eo 'stat::number_of_executed_units: [0-9]+' "$build/$harness.log" | grep -Eo '[0-9]+$' || echo "?")
-  if [ $rc -ne 0 ]; then
-    echo "fuzz: $harness FAILED after $runs inputs (exit $rc); see $build/$harness.log"
+  if [ "${rc[$harness]}" -ne 0 ]; then
+    echo "fuzz: $harness FAILED after $runs inputs (exit ${rc[$harness]}); see $build/$harness.log"
     grep -E "ERROR|SUMMARY|Test unit written" "$build/$harness.log" | head -5
     failed=1
   else

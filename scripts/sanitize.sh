@@ -18,27 +18,28 @@ cmake --build "$build" -j "$(nproc)"
 [ "${1:-}" = "--build-only" ] && exit 0
 export ASAN_OPTIONS="detect_leaks=1:abort_on_error=1:halt_on_error=1"
 export UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1"
-# The tests that take longest under the sanitizers run in the Release suite only: whole runs with
-# figures (smaller runs of run, validate, table and tune-schedule stay here), the study, the two
-# benchmarks, the installed-package build (no sanitized code), the physical calibration and the
-# calibration of kF from a table (the other calibrations stay here), the safety suite again in a
-# deep TMPDIR, the 300-point and retried-step comparisons with the reference integrator (the
-# smaller verdict and divergence tests stay here), the several-gain recipe and label checks, the
-# constrained table on the physical coupling (the constraint's unit tests stay here) and the
-# generated controller's replay (its programs are compiled without the sanitizers anyway).
-# Together they took two thirds of this suite's time; what only they reach here is the study, the
-# benchmarks and the report's what-to-fly comparison.
+# The tests that take longest under the sanitizers run in the Release suite only: whole runs through
+# the command with figures (the report's recipes, which rerun them; what runs find and report is
+# checked here in process, by run_folder_test, and smaller runs of run, validate, table and
+# tune-schedule stay here), the study, the two benchmarks, the installed-package build (no
+# sanitized code), the physical calibration and the calibration of kF from a table (the other
+# calibrations stay here), the safety suite again in a deep TMPDIR, the 300-point and retried-step
+# comparisons with the reference integrator (the smaller verdict and divergence tests stay here),
+# the acceptance of the default schedule on the full grid, the stable-argmin table of the realistic
+# physical scenario (the tuning limits' unit tests stay here) and the generated controller's
+# replay (its programs are compiled without the sanitizers anyway). What only they reach here is
+# the study, the benchmarks and the report's what-to-fly comparison.
 long='^(deep_tmpdir\.safety_test|Calibrate\.(WorksOnThePhysicalCouplingAndWithDisturbancesOnAFixedSeed'
 long+='|RecoversTheThrustConstantFromAnAdaptationTable)'
 long+='|Verdict\.TheDefaultPathsStatusIsTheReferencesAtThreeHundredPointsAcrossTheSchema'
 long+='|Cli\.(TheDefaultSchedulePassesAndTheMassesOutsideItsDomainAreNotCounted'
 long+='|TheReportSaysWhatToFlyAgainstTheNominalTuningAndTheArticlesLaw|TheReportsRecipesReproduceTheRunsBytes'
 long+='|BenchReportsThroughputAndTheFastPathsAccuracy|TheFittedScheduleFliesNearTheOptimumAtEveryValidationMass'
-long+='|TheInstalledPackageWorksFromASeparateProject|TheArticleIsComparedOnlyWithTheArticlesScenario'
+long+='|TheInstalledPackageWorksFromASeparateProject'
 long+='|TheStudyRunsEveryLawAndGripAndComparesThemInOneTable'
 long+='|ThePhysicalBenchReportsEveryIntegratorAgainstTheTightReference'
-long+='|AnUnstableFastPathIsRetriedAtSmallerStepsNotReportedAsDiverged|EveryLabelNamesTheTuningMetric'
-long+='|DefaultsFollowTheData|ARunOfSeveralGainsIsReproducedByItsRecipes'
+long+='|AnUnstableFastPathIsRetriedAtSmallerStepsNotReportedAsDiverged'
+long+='|ARunOfSeveralGainsIsReproducedByItsRecipes'
 long+='|ATableNeverHandsOverAGainUnstableAtHoverAndIsThePlainArgminWhereAllAreStable)'
 long+='|Controller\.TheGeneratedLawIsTheModelsDiscretisedExactlyInDoubleAndCloselyInFloat)$'
 ctest --test-dir "$build" --output-on-failure -j "$(nproc)" -E "$long"
