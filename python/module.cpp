@@ -98,10 +98,6 @@ py::key_error KeyError(std::string_view message) {
 py::type_error TypeError(std::string_view message) {
   return py::type_error(OneLine(message));
 }
-// A library's check: "" is ok, anything else an invalid input.
-void Check(const std::string& problem) {
-  if (!problem.empty()) throw ValueError(problem);
-}
 // A Status: invalid → ValueError, interrupted → KeyboardInterrupt, failed → RuntimeError.
 void Check(const Status& status) {
   switch (status.code()) {
@@ -1237,9 +1233,9 @@ RunFolderOptions RunOptions(const Scenario& scenario, const std::string& scenari
                   &run.validate_masses, warnings));
   std::size_t gain_points = run.gains.size();
   for (const SweepAxis& a : run.more_gains) gain_points *= a.values.size();
-  Check(MemoryProblem(
-      "grid", JobMemoryBytes((run.masses.size() + run.validate_masses.size()) * gain_points),
-      kMemoryLimitBytes));
+  Check(CheckMemory("grid",
+                    JobMemoryBytes((run.masses.size() + run.validate_masses.size()) * gain_points),
+                    kMemoryLimitBytes));
   if (study && !run.more_gains.empty()) {
     throw ValueError(fmt::format("{}: not with {}", Field("gain"), Field("laws")));
   }
@@ -1493,8 +1489,8 @@ PlotOut PlotFn(const fs::path& dir_arg, const py::object& model_arg, const PySce
       plan.AddInput("scenario", scenario->source);
     }
   }
-  if (std::string p = PlanFigures(dir, "dir", model ? &data : nullptr, &plan); !p.empty()) {
-    throw ValueError(fmt::format("dir: {}; call tandemtune.run, or give model", p));
+  if (Status p = PlanFigures(dir, "dir", model ? &data : nullptr, &plan); !p.ok()) {
+    throw ValueError(fmt::format("dir: {}; call tandemtune.run, or give model", p.message()));
   }
   Check(plan.Check());
   PlotOut o;
@@ -1506,8 +1502,8 @@ PlotOut PlotFn(const fs::path& dir_arg, const py::object& model_arg, const PySce
         [&](const JobContext& c) {
           if (model) {
             bool stopped = false;
-            if (std::string p = WriteFigureData(data, dir, c.stop, &stopped); !p.empty()) {
-              throw std::runtime_error(p);
+            if (Status p = WriteFigureData(data, dir, c.stop, &stopped); !p.ok()) {
+              throw std::runtime_error(p.message());
             }
             if (stopped) return DrawnFigures{};
           }

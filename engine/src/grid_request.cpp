@@ -233,8 +233,10 @@ Status MakeRequestedGrid(const Scenario& base, const GridRequest& request, Sweep
     if (!problem.empty()) return About("sweep", fmt::format("{} {}", sweep, problem));
   }
   if (r.memory_limit_bytes > 0) {
-    problem = MemoryProblem("grid", JobMemoryBytes(grid->size()), r.memory_limit_bytes);
-    if (!problem.empty()) return Status::Invalid(problem);
+    if (Status p = CheckMemory("grid", JobMemoryBytes(grid->size()), r.memory_limit_bytes);
+        !p.ok()) {
+      return p;
+    }
   }
   problem = grid->ValidatePoints(base).message();
   if (!problem.empty()) return Status::Invalid(fmt::format("grid: {}", problem));

@@ -60,12 +60,12 @@ double JobMemoryBytes(std::size_t points) {
   return 640.0 * static_cast<double>(points);
 }
 
-std::string MemoryProblem(std::string_view what, double bytes, double limit) {
-  if (bytes <= limit) return "";
-  return fmt::format(
-      "{}: needs an estimated {:.1f} GiB of memory, more than the limit of {:.0f} GiB "
-      "(docs/reliability.md); split it into smaller runs",
-      what, bytes / (1u << 30), limit / (1u << 30));
+Status CheckMemory(std::string_view what, double bytes, double limit) {
+  if (bytes <= limit) return {};
+  return Status::Invalid(
+      fmt::format("{}: needs an estimated {:.1f} GiB of memory, more than the limit of {:.0f} GiB "
+                  "(docs/reliability.md); split it into smaller runs",
+                  what, bytes / (1u << 30), limit / (1u << 30)));
 }
 
 std::string SweepJobKey(const GridJob& job) {

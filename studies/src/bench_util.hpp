@@ -21,9 +21,9 @@ inline double Median(std::vector<double> v) {
 }
 
 /// "" or why `repeats` is refused (field repeats).
-inline std::string CheckRepeats(int repeats) {
+inline Status CheckRepeats(int repeats) {
   if (repeats < 1 || repeats > 1000) {
-    return fmt::format("{}: must be from 1 to 1000 (got {})", Field("repeats"), repeats);
+    return Status::InvalidField("repeats", fmt::format("must be from 1 to 1000 (got {})", repeats));
   }
   return {};
 }

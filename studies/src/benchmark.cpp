@@ -111,18 +111,18 @@ long PeakRssKb() {
 
 }  // namespace
 
-std::string RunBenchmark(const BenchOptions& o,
-                         const std::function<void(const std::string&)>& on_line,
-                         BenchReport* report) {
-  if (std::string p = CheckRepeats(o.repeats); !p.empty()) return p;
-  if (o.threads < 1) return fmt::format("threads: must be >= 1 (got {})", o.threads);
+Status RunBenchmark(const BenchOptions& o, const std::function<void(const std::string&)>& on_line,
+                    BenchReport* report) {
+  if (Status p = CheckRepeats(o.repeats); !p.ok()) return p;
+  if (o.threads < 1)
+    return Status::Invalid(fmt::format("threads: must be >= 1 (got {})", o.threads));
   const auto say = [&](const std::string& line) {
     if (on_line) on_line(line);
   };
   BenchReport& r = *report;
   const Scenario base;  // the fast path is the default
   const SweepGrid grid = Grid(o.masses, o.gains);
-  if (Status p = grid.ValidatePoints(base); !p.ok()) return p.message();
+  if (Status p = grid.ValidatePoints(base); !p.ok()) return Status::Invalid(p.message());
   const double runs = static_cast<double>(grid.size());
   r.grid_runs = grid.size();
   r.horizon_s = base.simulation.horizon;

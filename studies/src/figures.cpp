@@ -124,8 +124,8 @@ void AddFigureOutputs(IoPlan& plan, const std::string& label, const std::string&
   }
 }
 
-std::string PlanFigures(const std::string& dir, const std::string& label, const FigureData* data,
-                        IoPlan* plan) {
+Status PlanFigures(const std::string& dir, const std::string& label, const FigureData* data,
+                   IoPlan* plan) {
   std::vector<std::string> needed = {"sweep.csv", "table.csv"};
   if (data != nullptr) {
     for (const std::string& f : FigureDataFiles(*data)) {
@@ -136,7 +136,9 @@ std::string PlanFigures(const std::string& dir, const std::string& label, const 
   }
   std::error_code ec;
   for (const std::string& f : needed) {
-    if (!fs::exists(fs::path(dir) / f, ec)) return fmt::format("{} has no {}", EchoPath(dir), f);
+    if (!fs::exists(fs::path(dir) / f, ec)) {
+      return Status::Invalid(fmt::format("{} has no {}", EchoPath(dir), f));
+    }
     plan->AddInput(label, (fs::path(dir) / f).string());
   }
   AddFigureOutputs(*plan, label, dir);
@@ -176,16 +178,16 @@ std::vector<std::string> FigureDataFiles(const FigureData& data) {
   return files;
 }
 
-std::string WriteFigureData(const FigureData& data, const std::string& dir, StopToken stop,
-                            bool* stopped) {
+Status WriteFigureData(const FigureData& data, const std::string& dir, StopToken stop,
+                       bool* stopped) {
   *stopped = false;
   const ScheduleModel& model = *data.model;
   const Scenario& base = *data.scenario;
   const ParameterInfo* by = FindParameter(model.input_key);
   const ParameterInfo* gain = FindParameter(model.output_key);
   if (by == nullptr || gain == nullptr) {
-    return fmt::format("the model schedules {} on {}, which are no scenario keys",
-                       Echo(model.output_key), Echo(model.input_key));
+    return Status::Invalid(fmt::format("the model schedules {} on {}, which are no scenario keys",
+                                       Echo(model.output_key), Echo(model.input_key)));
   }
   const auto at = [&](const std::string& name) { return (fs::path(dir) / name).string(); };
   // The schedule on 501 values across its domain, and P* = 1/(4 √(kF g m)) (docs/model.md §5)
@@ -254,7 +256,7 @@ std::string WriteFigureData(const FigureData& data, const std::string& dir, Stop
     if (problem.ok()) problem = WriteFileAtomic(at("article_table2.csv"), a2);
     if (problem.ok()) problem = WriteFileAtomic(at("article_table3.csv"), a3);
   }
-  if (!problem.ok()) return problem.message();
+  if (!problem.ok()) return Status::Failed(problem.message());
   // Every gain of the schedule flown: P_Z's, and a schedule of several gains' further ones.
   const ScheduleSet one{{model}};
   const GainSchedule flown = FlownSchedule(data.set != nullptr ? *data.set : one);
@@ -262,7 +264,9 @@ std::string WriteFigureData(const FigureData& data, const std::string& dir, Stop
     const std::string fan = FanChart(base, flown, model.input_key == "payload.mass", *by,
                                      WaveformMasses(model).back(), stop, stopped);
     if (*stopped) return {};
-    if (Status p = WriteFileAtomic(at("robust_fan.csv"), fan); !p.ok()) return p.message();
+    if (Status p = WriteFileAtomic(at("robust_fan.csv"), fan); !p.ok()) {
+      return Status::Failed(p.message());
+    }
   }
   for (double m : WaveformMasses(model)) {
     for (const char* kind : {"fixed", "schedule"}) {
@@ -274,7 +278,7 @@ std::string WriteFigureData(const FigureData& data, const std::string& dir, Stop
         flown.Apply(m, s);
       }
       const RunResult run = SimulateToCsv(s, at(TimeSeriesName(model, m, kind)), stop, &problem);
-      if (!problem.ok()) return problem.message();
+      if (!problem.ok()) return Status::Failed(problem.message());
       if (run.status == RunStatus::kStopped) {
         *stopped = true;
         return {};
@@ -313,17 +317,14 @@ Status WritePlotData(const PlotRequest& r, StopToken stop) {
     plan.AddInput(Field("model"), *r.model);
     if (r.scenario) plan.AddInput(Field("scenario"), *r.scenario);
   }
-  if (std::string p = PlanFigures(r.dir, Field("dir"), r.model ? &data : nullptr, &plan);
-      !p.empty()) {
+  if (Status p = PlanFigures(r.dir, Field("dir"), r.model ? &data : nullptr, &plan); !p.ok()) {
     return Status::InvalidField(
-        "dir", fmt::format("{}; run `tandemtune run`, or give {}", p, Field("model")));
+        "dir", fmt::format("{}; run `tandemtune run`, or give {}", p.message(), Field("model")));
   }
   if (Status p = plan.Check(); !p.ok()) return Status::Invalid(p.message());
   if (!r.model) return {};
   bool stopped = false;
-  if (std::string p = WriteFigureData(data, r.dir, stop, &stopped); !p.empty()) {
-    return Status::Failed(p);
-  }
+  if (Status p = WriteFigureData(data, r.dir, stop, &stopped); !p.ok()) return p;
   if (stopped) return Status::Interrupted("interrupted while writing the time series");
   return {};
 }

@@ -68,10 +68,10 @@ std::vector<Setting> Settings(const SimulationParams& base) {
 
 }  // namespace
 
-std::string RunPhysicalBenchmark(const PhysicalBenchOptions& o,
-                                 const std::function<void(const std::string&)>& on_line,
-                                 PhysicalBenchReport* report) {
-  if (std::string p = CheckRepeats(o.repeats); !p.empty()) return p;
+Status RunPhysicalBenchmark(const PhysicalBenchOptions& o,
+                            const std::function<void(const std::string&)>& on_line,
+                            PhysicalBenchReport* report) {
+  if (Status p = CheckRepeats(o.repeats); !p.ok()) return p;
   const auto say = [&](const std::string& line) {
     if (on_line) on_line(line);
   };
@@ -81,7 +81,7 @@ std::string RunPhysicalBenchmark(const PhysicalBenchOptions& o,
   for (double mass : o.masses) {
     Scenario s = base;
     s.payload.mass = mass;
-    if (Status p = Validate(s); !p.ok()) return p.message();
+    if (Status p = Validate(s); !p.ok()) return Status::Invalid(p.message());
   }
   say(fmt::format(
       "physical coupling, P_Z = {} rpm/N, one thread, median of {} repeats (ms per run, peak "
@@ -192,8 +192,8 @@ BenchPlan PlanBench(const BenchRequest& r) {
     return ParseAxisText(Field(field), *FindParameter(key), text, values, &plan.warnings)
         .WithField(field);
   };
-  if (std::string p = CheckRepeats(r.repeats); !p.empty()) {
-    return finish(Status::Invalid(p).WithField("repeats"));
+  if (Status p = CheckRepeats(r.repeats); !p.ok()) {
+    return finish(p);
   }
   if (r.json) {
     IoPlan io;
@@ -246,17 +246,15 @@ Status BenchRequest::Validate() const {
 BenchResult RunBench(const BenchPlan& plan,
                      const std::function<void(const std::string&)>& on_line) {
   BenchResult result;
-  std::string problem;
   if (plan.physical) {
     PhysicalBenchReport report;
-    problem = RunPhysicalBenchmark(plan.physical_options, on_line, &report);
-    if (problem.empty()) result.json = PhysicalBenchJson(plan.physical_options, report);
+    result.status = RunPhysicalBenchmark(plan.physical_options, on_line, &report);
+    if (result.status.ok()) result.json = PhysicalBenchJson(plan.physical_options, report);
   } else {
     BenchReport report;
-    problem = RunBenchmark(plan.paper, on_line, &report);
-    if (problem.empty()) result.json = BenchJson(plan.paper, report);
+    result.status = RunBenchmark(plan.paper, on_line, &report);
+    if (result.status.ok()) result.json = BenchJson(plan.paper, report);
   }
-  if (!problem.empty()) result.status = Status::Invalid(problem);
   return result;
 }
 

@@ -325,8 +325,8 @@ RunFolderSummary RunFolder(const RunFolderOptions& o, const std::string& dir,
   if (Status p = plan.Check(); !p.ok()) return fail(Status::Invalid(p.message()));
   bool stopped = false;
   if (world.root()) {
-    if (std::string p = WriteFigureData(data, dir, context.stop, &stopped); !p.empty()) {
-      throw std::runtime_error(p);
+    if (Status p = WriteFigureData(data, dir, context.stop, &stopped); !p.ok()) {
+      throw std::runtime_error(p.message());
     }
   }
   if (world.AnyRank(stopped))

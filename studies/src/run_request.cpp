@@ -122,11 +122,11 @@ RunPlan PlanRun(const RunRequest& request) {
   }
   std::size_t gain_points = run.gains.size();
   for (const SweepAxis& a : run.more_gains) gain_points *= a.values.size();
-  if (std::string p = MemoryProblem(
+  if (Status p = CheckMemory(
           "grid", JobMemoryBytes((run.masses.size() + run.validate_masses.size()) * gain_points),
           kMemoryLimitBytes);
-      !p.empty()) {
-    return finish(Status::Invalid(p));
+      !p.ok()) {
+    return finish(p);
   }
   if (plan.study && !run.more_gains.empty()) {
     return finish(Status::InvalidField("gain", "not with " + Field("laws")));

@@ -440,12 +440,8 @@ Status ReadTuneInputs(const TuneScheduleJob& job, TuneInputs* in) {
   if (!warning.empty()) in->warnings.push_back(Field("gains") + ": " + warning);
   in->scale = gains.back() - gains.front();
   if (!(in->scale > 0)) return Status::InvalidField("gains", "needs at least two gains");
-  if (std::string p = MemoryProblem("grid", JobMemoryBytes(held_out.masses.size() * gains.size()),
-                                    kMemoryLimitBytes);
-      !p.empty()) {
-    return Status::Invalid(p);
-  }
-  return {};
+  return CheckMemory("grid", JobMemoryBytes(held_out.masses.size() * gains.size()),
+                     kMemoryLimitBytes);
 }
 
 }  // namespace

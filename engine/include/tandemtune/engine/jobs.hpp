@@ -68,8 +68,9 @@ struct JobSummary {
 /// The memory a job over `points` runs holds at most (results, their records, the CSV text)
 /// [bytes]; callers refuse jobs above their limit before starting.
 double JobMemoryBytes(std::size_t points);
-/// "" when `bytes`, the estimated memory of `what`, is within `limit`; else the one-line refusal.
-std::string MemoryProblem(std::string_view what, double bytes, double limit);
+/// Ok when `bytes`, the estimated memory of `what`, is within `limit`; else invalid: the one-line
+/// refusal.
+Status CheckMemory(std::string_view what, double bytes, double limit);
 
 struct SweepJobResult {
   JobSummary summary;

@@ -76,10 +76,9 @@ struct BenchReport {
 };
 
 /// Runs the measurements; `on_line` receives each result line as soon as it is measured.
-/// "" or what is wrong with the options.
-std::string RunBenchmark(const BenchOptions& options,
-                         const std::function<void(const std::string&)>& on_line,
-                         BenchReport* report);
+/// Invalid with what is wrong with the options.
+Status RunBenchmark(const BenchOptions& options,
+                    const std::function<void(const std::string&)>& on_line, BenchReport* report);
 
 /// The report as JSON (the `--json` file of `tandemtune bench`).
 std::string BenchJson(const BenchOptions& options, const BenchReport& report);
@@ -113,9 +112,9 @@ struct PhysicalBenchReport {
   double sweep_wall_s = 0.0, sweep_wall_1_thread_s = 0.0;
 };
 
-std::string RunPhysicalBenchmark(const PhysicalBenchOptions& options,
-                                 const std::function<void(const std::string&)>& on_line,
-                                 PhysicalBenchReport* report);
+Status RunPhysicalBenchmark(const PhysicalBenchOptions& options,
+                            const std::function<void(const std::string&)>& on_line,
+                            PhysicalBenchReport* report);
 
 std::string PhysicalBenchJson(const PhysicalBenchOptions& options,
                               const PhysicalBenchReport& report);

@@ -55,10 +55,10 @@ struct FigureData {
 std::vector<double> WaveformMasses(const ScheduleModel& model);
 
 /// The plan of drawing a folder's figures (`label` names the folder in messages): its inputs,
-/// the figures, and with `data` the figure data written first. "" or what is missing
+/// the figures, and with `data` the figure data written first. Ok, or invalid with what is missing
 /// ("<dir> has no table.csv").
-std::string PlanFigures(const std::string& dir, const std::string& label, const FigureData* data,
-                        IoPlan* plan);
+Status PlanFigures(const std::string& dir, const std::string& label, const FigureData* data,
+                   IoPlan* plan);
 
 /// The files WriteFigureData writes (names inside the folder).
 std::vector<std::string> FigureDataFiles(const FigureData& data);
@@ -71,10 +71,11 @@ std::vector<std::string> FigureDataFiles(const FigureData& data);
 /// run only (its scenario, P_Z scheduled on the payload mass), its Tables 1–3
 /// (article_table*.csv). With Monte Carlo, robust_fan.csv: Err_z against time at the heaviest
 /// waveform value with the schedule, nominal and the samples' 5, 25, 50, 75 and 95 % quantiles
-/// (each sample's schedule at the mass it is told). Returns "" or the disk's
-/// complaint; *stopped is set when `stop` ended a time series (nothing more is written then).
-std::string WriteFigureData(const FigureData& data, const std::string& dir, StopToken stop,
-                            bool* stopped);
+/// (each sample's schedule at the mass it is told). Ok, failed with the disk's complaint, or
+/// invalid when the model's keys are no scenario keys; *stopped is set when `stop` ended a time
+/// series (nothing more is written then).
+Status WriteFigureData(const FigureData& data, const std::string& dir, StopToken stop,
+                       bool* stopped);
 
 /// The figures a plotting program drew into a folder, for the report.
 struct DrawnFigures {
@@ -107,9 +108,9 @@ struct FigureScriptResult {
   DrawnFigures figures;  ///< the "figures/…" lines it printed, and plot.py's matplotlib version
 };
 
-/// Runs scripts/<script> with `args` by /usr/bin/python3 (else python3 on PATH) with an argument
+/// Runs `scripts/SCRIPT` with `args` by /usr/bin/python3 (else python3 on PATH) with an argument
 /// vector, never a shell. The script is $TANDEMTUNE_PLOT_SCRIPT for plot.py, else beside the
-/// installed executable (<prefix>/share/tandemtune/<script>), else the source tree's scripts/.
+/// installed executable (`PREFIX/share/tandemtune/SCRIPT`), else the source tree's scripts/.
 FigureScriptResult RunFigureScript(std::string_view script, const std::vector<std::string>& args);
 
 /// The plan of scripts/stability_map.py drawing `png` (and its .svg) from the analysis `csv`
