@@ -28,7 +28,7 @@ const char* ShapeName(Shape s) {
 }
 
 // NaN (e.g. a LOO RMSE that was not computed) is written as null.
-json Number(double v) {
+json JsonNumber(double v) {
   return std::isfinite(v) ? json(v) : json(nullptr);
 }
 
@@ -97,9 +97,9 @@ json RulesJson(const ScheduleModel& model) {
 
 json FitJson(const TsFitReport& f) {
   return {{"points", f.points},
-          {"rmse", Number(f.rmse)},
-          {"max_abs_error", Number(f.max_abs_error)},
-          {"loo_rmse", Number(f.loo_rmse)},
+          {"rmse", JsonNumber(f.rmse)},
+          {"max_abs_error", JsonNumber(f.max_abs_error)},
+          {"loo_rmse", JsonNumber(f.loo_rmse)},
           {"loo_method", f.loo_method},
           {"iterations", f.iterations},
           {"starts", f.starts},

@@ -20,7 +20,7 @@ inline double Median(std::vector<double> v) {
   return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
-/// "" or why `repeats` is refused (field repeats).
+/// Invalid (field repeats) when `repeats` is not from 1 to 1000.
 inline Status CheckRepeats(int repeats) {
   if (repeats < 1 || repeats > 1000) {
     return Status::InvalidField("repeats", fmt::format("must be from 1 to 1000 (got {})", repeats));

@@ -30,7 +30,7 @@ double Sum(const std::vector<double>& v) {
   return s;
 }
 
-double Median(std::vector<double> v) {
+double MedianOrNaN(std::vector<double> v) {
   if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
   std::sort(v.begin(), v.end());
   const std::size_t n = v.size();
@@ -176,7 +176,7 @@ ValidationOptima FindValidationOptima(const ComparisonInputs& inputs, const JobC
 void CompareWithOptima(const std::vector<double>& objective, const ValidationOptima& optima,
                        FormComparisonRow* row) {
   row->validation = objective;
-  row->validation_median = Median(objective);
+  row->validation_median = MedianOrNaN(objective);
   std::vector<double> ratios;
   row->worst_ratio = 0.0;
   for (std::size_t i = 0; i < objective.size() && i < optima.err_opt.size(); ++i) {
@@ -188,7 +188,7 @@ void CompareWithOptima(const std::vector<double>& objective, const ValidationOpt
       row->worst_at = optima.masses[i];
     }
   }
-  row->median_ratio = Median(ratios);
+  row->median_ratio = MedianOrNaN(ratios);
 }
 
 FormRecommendation RecommendForm(const std::vector<FormComparisonRow>& rows, double max_error,
