@@ -226,13 +226,12 @@ std::string CheckFolderPlan(const FlagPaths& inputs, const std::string& out,
                             std::span<const char* const> figures) {
   IoPlan plan = PlanOf(inputs, {});
   OrThrow(PlanOutputFolder(out, files, &plan));
-  const std::string& dir = out;
   std::error_code ec;
-  if (!no_figures && std::filesystem::is_directory(dir, ec)) {
-    AddFigureOutputs(plan, "--out", dir, figures);
+  if (!no_figures && std::filesystem::is_directory(out, ec)) {
+    AddFigureOutputs(plan, "--out", out, figures);
   }
   OrThrow(plan.Check());
-  return dir;
+  return out;
 }
 
 void WriteFiles(const std::string& dir,

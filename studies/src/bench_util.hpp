@@ -1,10 +1,12 @@
-// What the two benchmarks (benchmark.cpp, physical_bench.cpp) share (pipeline-internal).
+// What the two benchmarks (benchmark.cpp, physical_bench.cpp) share, and the median tune-schedule
+// takes too (the studies library's own, not installed).
 #pragma once
 
 #include <fmt/format.h>
 
 #include <algorithm>
 #include <chrono>
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -14,7 +16,9 @@
 
 namespace tandemtune {
 
+/// The median of `v`; NaN when it is empty.
 inline double Median(std::vector<double> v) {
+  if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
   std::sort(v.begin(), v.end());
   const std::size_t n = v.size();
   return n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);

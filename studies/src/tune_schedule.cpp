@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 #include <nlopt.hpp>
 
+#include "bench_util.hpp"
 #include "tandemtune/core/text.hpp"
 #include "tandemtune/engine/csv_tables.hpp"
 #include "tandemtune/engine/file_io.hpp"
@@ -28,13 +29,6 @@ double Sum(const std::vector<double>& v) {
   double s = 0.0;
   for (double x : v) s += x;
   return s;
-}
-
-double MedianOrNaN(std::vector<double> v) {
-  if (v.empty()) return std::numeric_limits<double>::quiet_NaN();
-  std::sort(v.begin(), v.end());
-  const std::size_t n = v.size();
-  return n % 2 == 1 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
 }
 
 struct DirectObjective {
@@ -176,7 +170,7 @@ ValidationOptima FindValidationOptima(const ComparisonInputs& inputs, const JobC
 void CompareWithOptima(const std::vector<double>& objective, const ValidationOptima& optima,
                        FormComparisonRow* row) {
   row->validation = objective;
-  row->validation_median = MedianOrNaN(objective);
+  row->validation_median = Median(objective);
   std::vector<double> ratios;
   row->worst_ratio = 0.0;
   for (std::size_t i = 0; i < objective.size() && i < optima.err_opt.size(); ++i) {
@@ -188,7 +182,7 @@ void CompareWithOptima(const std::vector<double>& objective, const ValidationOpt
       row->worst_at = optima.masses[i];
     }
   }
-  row->median_ratio = MedianOrNaN(ratios);
+  row->median_ratio = Median(ratios);
 }
 
 FormRecommendation RecommendForm(const std::vector<FormComparisonRow>& rows, double max_error,
