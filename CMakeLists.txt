@@ -46,9 +46,10 @@ if(TANDEMTUNE_FUZZ)
     set(TANDEMTUNE_BUILD_BENCHMARKS OFF)
   endif()
   # Line tables only: file and line in every sanitizer and fuzzer report, at a fraction of the
-  # build time and size of full debug information.
-  add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
-                      -gline-tables-only)
+  # build time and size of full debug information. The coverage that guides the fuzzers is compiled
+  # into the readers they drive only (tandemtune_fuzzed_sources below): elsewhere it would guide
+  # nothing and costs a third of the compile time.
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -gline-tables-only)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
@@ -66,6 +67,14 @@ if(TANDEMTUNE_MPI)
 endif()
 tandemtune_precompile_libraries()
 if(TANDEMTUNE_FUZZ)
+  # The readers the harnesses feed (fuzz/): each is compiled alone, outside its library's unity
+  # sources and precompiled header, with the coverage that guides libFuzzer.
+  tandemtune_fuzzed_sources(lib src/scenario.cpp src/scenario_schema.cpp src/scenario_yaml.cpp
+                            src/text.cpp)
+  tandemtune_fuzzed_sources(fit src/model_json.cpp src/exporters.cpp src/export_cpp.cpp
+                            src/export_fis.cpp src/export_fll.cpp)
+  tandemtune_fuzzed_sources(engine src/checkpoint.cpp src/records.cpp src/csv_tables.cpp)
+  tandemtune_fuzzed_sources(studies src/calibrate.cpp)
   add_subdirectory(fuzz)
   if(NOT TANDEMTUNE_SANITIZE)
     return()

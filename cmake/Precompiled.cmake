@@ -34,3 +34,14 @@ function(tandemtune_precompile_libraries)
     tandemtune_precompile(tandemtune_${library})
   endforeach()
 endfunction()
+
+# tandemtune_fuzzed_sources(<folder> <source>...): the sources of the library in <folder> that the
+# fuzzers drive, compiled with libFuzzer's coverage. A source with compile options of its own is
+# left out of its target's unity sources; the precompiled header, built without the coverage, is
+# not used for it.
+function(tandemtune_fuzzed_sources folder)
+  list(TRANSFORM ARGN PREPEND ${PROJECT_SOURCE_DIR}/${folder}/)
+  set_source_files_properties(${ARGN} DIRECTORY ${PROJECT_SOURCE_DIR}/${folder}
+                              PROPERTIES COMPILE_OPTIONS -fsanitize=fuzzer-no-link
+                                         SKIP_PRECOMPILE_HEADERS ON)
+endfunction()

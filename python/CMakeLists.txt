@@ -33,7 +33,9 @@ if(TANDEMTUNE_BUILD_TESTS)
     get_filename_component(_name ${_file} NAME_WE)
     add_test(NAME python.${_name}
              COMMAND ${Python_EXECUTABLE} -m pytest -q -p no:cacheprovider ${_file})
-    set_tests_properties(python.${_name} PROPERTIES LABELS python ENVIRONMENT
+    # COST: each file is one process of several seconds (up to half a minute), started among the
+    # first so that it does not run alone at the end.
+    set_tests_properties(python.${_name} PROPERTIES LABELS python COST 20 ENVIRONMENT
       "PYTHONPATH=${PROJECT_BINARY_DIR}/python;PYTHONDONTWRITEBYTECODE=1;TANDEMTUNE_CLI=$<TARGET_FILE:tandemtune>;TANDEMTUNE_SOURCE_DIR=${PROJECT_SOURCE_DIR};TANDEMTUNE_BUILD_DIR=${PROJECT_BINARY_DIR}")
   endforeach()
 endif()

@@ -7,7 +7,13 @@
 set -euo pipefail
 root="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 build="${TANDEMTUNE_BUILD_DIR:-$root/build}"
-"$root/scripts/build.sh"
+# The build's packages first; then what only the tests run, installed while the build compiles
+# (build.sh's own check finds its set present and leaves apt, busy with the other, alone).
+"$root/scripts/install-deps.sh" build
+"$root/scripts/install-deps.sh" run &
+run_deps=$!
+TANDEMTUNE_DEPS=build "$root/scripts/build.sh"
+wait "$run_deps"
 echo "== the C++ API reference (Doxygen; a warning fails it)"
 cmake --build "$build" --target api_docs
 ctest --test-dir "$build" --output-on-failure -j "$(nproc)"
