@@ -14,6 +14,9 @@ target_link_libraries(tandemtune_cli PUBLIC tandemtune::core tandemtune::optimiz
                                             tandemtune::studies CLI11::CLI11 fmt::fmt
                                             nlohmann_json::nlohmann_json OpenMP::OpenMP_CXX
                                      PRIVATE tandemtune_warnings)
+# One translation unit for the nine files: each includes CLI11 and the studies' headers, which took
+# most of its compile time when parsed nine times.
+set_target_properties(tandemtune_cli PROPERTIES UNITY_BUILD ON UNITY_BUILD_BATCH_SIZE 0)
 if(TANDEMTUNE_MPI)
   target_link_libraries(tandemtune_cli PUBLIC tandemtune::mpi)
   target_compile_definitions(tandemtune_cli PRIVATE TANDEMTUNE_HAVE_MPI)
