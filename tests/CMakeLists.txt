@@ -118,6 +118,7 @@ target_link_libraries(physical_cli_test PRIVATE tandemtune::studies nlohmann_jso
 
 tandemtune_test(pipeline_test pipeline_test.cpp)
 target_link_libraries(pipeline_test PRIVATE tandemtune::studies)
+target_compile_definitions(pipeline_test PRIVATE TANDEMTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 tandemtune_test(optimize_test optimize_test.cpp)
 tandemtune_test(robust_test robust_test.cpp)

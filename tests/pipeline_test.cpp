@@ -15,6 +15,8 @@
 #include <sstream>
 #include <thread>
 
+#include "tandemtune/core/scenario_schema.hpp"
+#include "tandemtune/core/scenario_yaml.hpp"
 #include "tandemtune/core/text.hpp"
 #include "tandemtune/engine/analyze.hpp"
 #include "tandemtune/engine/checkpoint.hpp"
@@ -515,11 +517,37 @@ TEST(Requests, AnalyzeAndBenchNameTheInputTheyRefuse) {
   EXPECT_EQ(bench.Validate().message(),
             Field("pz") + ": takes one gain with " + Field("coupling") + " physical (got 3)");
   bench.pz = "150";
+  bench.realistic = true;
+  EXPECT_EQ(bench.Validate().field(), "realistic");
+  bench.realistic = false;
   const BenchPlan plan = PlanBench(bench);
   ASSERT_TRUE(plan.status.ok());
   EXPECT_TRUE(plan.physical);
   EXPECT_EQ(plan.physical_options.gain, 150.0);
   EXPECT_EQ(plan.physical_options.masses, (std::vector<double>{1.0, 2.0}));
+}
+
+TEST(Requests, TheBenchsRealisticPhysicalScenarioIsRealisticYamlOnThePhysicalCoupling) {
+  std::ifstream in(std::string(TANDEMTUNE_SOURCE_DIR) + "/data/scenarios/realistic.yaml");
+  std::stringstream text;
+  text << in.rdbuf();
+  Scenario s;
+  ASSERT_TRUE(ApplyScenarioYaml(text.str(), &s).ok());
+  for (const auto& [key, value] :
+       {std::pair{"simulation.coupling", "physical"}, std::pair{"follower.law", "far_end"},
+        std::pair{"grip.kind", "pin"}, std::pair{"monte_carlo.samples", "7"}}) {
+    ASSERT_TRUE(ApplyOverride(key, value, &s).ok()) << key;
+  }
+  EXPECT_EQ(ScenarioToYaml(RealisticPhysicalScenario(7)), ScenarioToYaml(s));
+  // The paper table's: the default with its noise, its spread and its quantile, and nothing else.
+  Scenario paper;
+  for (const auto& [key, value] :
+       {std::pair{"disturbance.force_sensor.noise", "0.3"},
+        std::pair{"uncertainty.thrust_constant", "0.05"}, std::pair{"tuning.objective", "quantile"},
+        std::pair{"tuning.objective_level", "0.95"}, std::pair{"monte_carlo.samples", "7"}}) {
+    ASSERT_TRUE(ApplyOverride(key, value, &paper).ok()) << key;
+  }
+  EXPECT_EQ(ScenarioToYaml(RealisticPaperScenario(7)), ScenarioToYaml(paper));
 }
 
 TEST_F(Folder, PlotChecksItsFolderAndItsInputsBeforeWritingAnything) {

@@ -185,7 +185,9 @@ using namespace tandemtune::testing_cli;
 // `bench` on a small grid: the figures it promises are in its JSON, and the fast path's accuracy
 // holds there. Timings are measured, never asserted.
 TEST_F(Cli, BenchReportsThroughputAndTheFastPathsAccuracy) {
-  const Result r = Tool("bench --repeats 1 --masses 2,5 --pz 100:25:200 --threads 2 --json b.json");
+  const Result r = Tool(
+      "bench --repeats 1 --masses 2,5 --pz 100:25:200 --threads 2 --realistic "
+      "--realistic-samples 2 --json b.json");
   ASSERT_EQ(r.code, 0) << r.err;
   const std::string json = Slurp(dir_ / "b.json");
   for (const char* key :
@@ -197,6 +199,21 @@ TEST_F(Cli, BenchReportsThroughputAndTheFastPathsAccuracy) {
   const std::size_t at = json.find("\"max_err_vs_cvode_m\": ");
   EXPECT_LT(std::stod(json.substr(at + 22)), 1e-5);
   EXPECT_NE(r.out.find("time to accuracy"), std::string::npos);
+  // The realistic tables on the same grid, 2 samples and the nominal run at each point.
+  for (const char* key :
+       {"\"realistic_samples\": 2", "\"realistic_runs\": 30", "\"realistic_physical_runs\": 30",
+        "\"realistic_tables_identical\": true", "\"realistic_physical_tables_identical\": true",
+        "\"realistic_table_s\"", "\"realistic_physical_table_scalar_s\""}) {
+    EXPECT_NE(json.find(key), std::string::npos) << key;
+  }
+  EXPECT_NE(r.out.find("realistic tables (2 samples at the 95th percentile, 2 threads):"),
+            std::string::npos)
+      << r.out;
+  EXPECT_EQ(Tool("bench --realistic-samples 0").err,
+            "tandemtune: error: --realistic-samples: must be at least 1 (got 0)\n");
+  EXPECT_EQ(Tool("bench --coupling physical --realistic").err,
+            "tandemtune: error: --realistic: only with --coupling paper (it measures both "
+            "couplings' realistic tables)\n");
 }
 
 }  // namespace

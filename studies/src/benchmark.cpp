@@ -103,6 +103,32 @@ double TimeTable(const Scenario& base, const SweepGrid& grid, int threads, bool 
   return wall;
 }
 
+// Every row's gain, error and evaluation count the same bits.
+bool TablesIdentical(const std::vector<TableRow>& a, const std::vector<TableRow>& b) {
+  if (a.size() != b.size()) return false;
+  for (std::size_t i = 0; i < a.size(); ++i) {
+    if (a[i].evals != b[i].evals ||
+        std::memcmp(&a[i].gain_opt, &b[i].gain_opt, sizeof(double)) != 0 ||
+        std::memcmp(&a[i].err_opt, &b[i].err_opt, sizeof(double)) != 0)
+      return false;
+  }
+  return true;
+}
+
+// A whole table batched (the median of `repeats`) and one run at a time (once).
+BenchReport::Table TimeBothTables(const Scenario& s, const SweepGrid& grid, int threads,
+                                  int repeats) {
+  BenchReport::Table t;
+  t.runs = grid.size() * static_cast<std::size_t>(s.monte_carlo.samples + 1);
+  std::vector<TableRow> batched, scalar;
+  std::vector<double> walls;
+  for (int k = 0; k < repeats; ++k) walls.push_back(TimeTable(s, grid, threads, true, &batched));
+  t.batched_s = Median(walls);
+  t.scalar_s = TimeTable(s, grid, threads, false, &scalar);
+  t.identical = TablesIdentical(batched, scalar);
+  return t;
+}
+
 long PeakRssKb() {
   rusage usage{};
   getrusage(RUSAGE_SELF, &usage);
@@ -111,11 +137,51 @@ long PeakRssKb() {
 
 }  // namespace
 
+Scenario RealisticPaperScenario(int samples) {
+  const std::string n = std::to_string(samples);
+  return With(Scenario{}, {{"monte_carlo.samples", n.c_str()},
+                           {"disturbance.force_sensor.noise", "0.3"},
+                           {"uncertainty.thrust_constant", "0.05"},
+                           {"tuning.objective", "quantile"},
+                           {"tuning.objective_level", "0.95"}});
+}
+
+// data/scenarios/realistic.yaml, key by key (tests/bench_test.cpp reads the file and checks that
+// they agree), on the physical coupling.
+Scenario RealisticPhysicalScenario(int samples) {
+  const std::string n = std::to_string(samples);
+  return With(Scenario{}, {{"vehicle.rotor_min", "3000"},
+                           {"vehicle.rotor_max", "10000"},
+                           {"uncertainty.thrust_constant", "0.05"},
+                           {"disturbance.mass_estimate", "0.10"},
+                           {"disturbance.force_sensor.noise", "0.1"},
+                           {"disturbance.force_sensor.bandwidth", "50"},
+                           {"disturbance.force_sensor.bias", "0.2"},
+                           {"disturbance.imu.accel_noise", "0.02"},
+                           {"disturbance.imu.accel_bias", "0.05"},
+                           {"disturbance.leader_position_noise", "0.02"},
+                           {"disturbance.wind.mean.x", "1.5"},
+                           {"disturbance.wind.turbulence", "0.5"},
+                           {"disturbance.wind.drag", "0.25"},
+                           {"disturbance.wind.beam_drag", "0.3"},
+                           {"monte_carlo.samples", n.c_str()},
+                           {"monte_carlo.seed", "1"},
+                           {"tuning.objective", "quantile"},
+                           {"tuning.objective_level", "0.95"},
+                           {"simulation.coupling", "physical"},
+                           {"follower.law", "far_end"},
+                           {"grip.kind", "pin"}});
+}
+
 Status RunBenchmark(const BenchOptions& o, const std::function<void(const std::string&)>& on_line,
                     BenchReport* report) {
   if (Status p = CheckRepeats(o.repeats); !p.ok()) return p;
   if (o.threads < 1)
     return Status::Invalid(fmt::format("threads: must be >= 1 (got {})", o.threads));
+  if (o.realistic_samples < 1) {
+    return Status::InvalidField("realistic_samples",
+                                fmt::format("must be at least 1 (got {})", o.realistic_samples));
+  }
   const auto say = [&](const std::string& line) {
     if (on_line) on_line(line);
   };
@@ -348,19 +414,37 @@ Status RunBenchmark(const BenchOptions& o, const std::function<void(const std::s
     }
     r.robust_table_s = Median(walls);
     r.robust_table_scalar_s = TimeTable(robust, grid, o.threads, false, &scalar);
-    r.robust_tables_identical = true;
-    for (std::size_t i = 0; i < batched.size(); ++i) {
-      const TableRow &a = batched[i], &b = scalar[i];
-      r.robust_tables_identical = r.robust_tables_identical && a.evals == b.evals &&
-                                  std::memcmp(&a.gain_opt, &b.gain_opt, sizeof(double)) == 0 &&
-                                  std::memcmp(&a.err_opt, &b.err_opt, sizeof(double)) == 0;
-    }
+    r.robust_tables_identical = TablesIdentical(batched, scalar);
     say(fmt::format(
         "robust table (100 samples, {} sample and nominal runs on the grid, {} threads): {:.2f} s "
         "in batches (median), {:.2f} s one at a time (one run): {:.2f}x; tables {}",
         r.robust_runs, o.threads, r.robust_table_s, r.robust_table_scalar_s,
         r.robust_table_scalar_s / r.robust_table_s,
         r.robust_tables_identical ? "identical" : "DIFFER"));
+  }
+
+  if (o.realistic) {  // the realistic tables, each against its one-at-a-time twin
+    const int repeats = std::min(o.repeats, 3);
+    r.realistic =
+        TimeBothTables(RealisticPaperScenario(o.realistic_samples), grid, o.threads, repeats);
+    const SweepGrid physical_grid =
+        Grid(o.realistic_physical_masses.empty() ? Range("payload.mass", "0.25:0.25:5")
+                                                 : o.realistic_physical_masses,
+             o.realistic_physical_gains.empty() ? Range("follower.p_z", "40:10:210")
+                                                : o.realistic_physical_gains);
+    r.realistic_physical = TimeBothTables(RealisticPhysicalScenario(o.realistic_samples),
+                                          physical_grid, o.threads, repeats);
+    const auto line = [&](const char* what, const BenchReport::Table& t) {
+      say(
+          fmt::format("  {}: {} runs, {:.2f} s in batches (median), {:.2f} s one at a time: "
+                      "{:.2f}x; tables {}",
+                      what, t.runs, t.batched_s, t.scalar_s, t.scalar_s / t.batched_s,
+                      t.identical ? "identical" : "DIFFER"));
+    };
+    say(fmt::format("realistic tables ({} samples at the 95th percentile, {} threads):",
+                    o.realistic_samples, o.threads));
+    line("paper, 0.3 N force noise, kF ±5 %", r.realistic);
+    line("physical, realistic.yaml, far_end, pins", r.realistic_physical);
   }
 
   if (o.scaling) {
@@ -461,6 +545,17 @@ std::string BenchJson(const BenchOptions& o, const BenchReport& r) {
   j["robust_table_s"] = r.robust_table_s;
   j["robust_table_scalar_s"] = r.robust_table_scalar_s;
   j["robust_tables_identical"] = r.robust_tables_identical;
+  if (o.realistic) {
+    j["realistic_samples"] = o.realistic_samples;
+    for (const auto& [name, t] : {std::pair{"realistic", &r.realistic},
+                                  std::pair{"realistic_physical", &r.realistic_physical}}) {
+      const std::string key(name);
+      j[key + "_runs"] = t->runs;
+      j[key + "_table_s"] = t->batched_s;
+      j[key + "_table_scalar_s"] = t->scalar_s;
+      j[key + "_tables_identical"] = t->identical;
+    }
+  }
   return j.dump(2) + "\n";
 }
 

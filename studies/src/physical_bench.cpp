@@ -202,6 +202,12 @@ BenchPlan PlanBench(const BenchRequest& r) {
       return finish(Status::Invalid(p.message()).WithField("json"));
   }
   if (r.coupling == "physical") {
+    if (r.realistic) {
+      return finish(Status::InvalidField(
+          "realistic", fmt::format("only with {} paper (it measures both couplings' realistic "
+                                   "tables)",
+                                   Field("coupling"))));
+    }
     plan.physical = true;
     PhysicalBenchOptions& bench = plan.physical_options;
     if (r.masses != kDefaultMasses) {
@@ -232,10 +238,13 @@ BenchPlan PlanBench(const BenchRequest& r) {
     return finish(s);
   }
   if (Status s = axis("pz", "follower.p_z", r.pz, &bench.gains); !s.ok()) return finish(s);
-  if (r.pz != kDefaultGains) bench.physical_gains = bench.gains;
+  if (r.pz != kDefaultGains) bench.physical_gains = bench.realistic_physical_gains = bench.gains;
+  if (r.masses != kDefaultMasses) bench.realistic_physical_masses = bench.masses;
   bench.threads = r.threads;
   bench.repeats = r.repeats;
   bench.scaling = r.scaling;
+  bench.realistic = r.realistic;
+  bench.realistic_samples = r.realistic_samples;
   return plan;
 }
 

@@ -11,6 +11,7 @@
 #include <string>
 #include <vector>
 
+#include "tandemtune/core/scenario.hpp"
 #include "tandemtune/core/status.hpp"
 #include "tandemtune/engine/grid_request.hpp"
 
@@ -23,7 +24,22 @@ struct BenchOptions {
   int threads = 1;
   int repeats = 5;
   bool scaling = false;
+  /// Also the realistic tables (docs/performance.md, "Realistic tables"), each batched and one run
+  /// at a time: the grid with held sensor noise and a thrust-constant spread, and the realistic
+  /// scenario on the physical coupling over `realistic_physical_masses` ×
+  /// `realistic_physical_gains` (empty: 0.25:0.25:5 kg × 40:10:210 rpm/N), both with
+  /// `realistic_samples` samples at their 95th percentile.
+  bool realistic = false;
+  int realistic_samples = 100;
+  std::vector<double> realistic_physical_masses, realistic_physical_gains;
 };
+
+/// The realistic tables' scenarios (docs/performance.md, "Realistic tables"), `samples` samples at
+/// the 95th percentile: the default paper path with 0.3 N of force-sensor noise held at the output
+/// step and ±5 % thrust constant; data/scenarios/realistic.yaml's world on the physical coupling
+/// with the far_end law and pins.
+Scenario RealisticPaperScenario(int samples);
+Scenario RealisticPhysicalScenario(int samples);
 
 struct BenchReport {
   std::size_t grid_runs = 0;
@@ -73,6 +89,15 @@ struct BenchReport {
   std::size_t robust_runs = 0;
   double robust_table_s = 0.0, robust_table_scalar_s = 0.0;
   bool robust_tables_identical = false;
+  /// The realistic tables (BenchOptions::realistic), whole (grid and refinement): batched (median
+  /// of the repeats, at most 3) and one run at a time (one timing); identical when every row's
+  /// gain, error and evaluation count are the same bits.
+  struct Table {
+    std::size_t runs = 0;
+    double batched_s = 0.0, scalar_s = 0.0;
+    bool identical = false;
+  };
+  Table realistic, realistic_physical;
 };
 
 /// Runs the measurements; `on_line` receives each result line as soon as it is measured.
@@ -130,6 +155,9 @@ struct BenchRequest {
   int threads = 1;
   int repeats = 5;
   bool scaling = false;
+  /// BenchOptions::realistic; the physical table's grid is masses × pz where they are given.
+  bool realistic = false;
+  int realistic_samples = 100;  ///< at least 1
   Status Validate() const;
 };
 
