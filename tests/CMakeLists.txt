@@ -202,7 +202,9 @@ endif()
 file(MAKE_DIRECTORY "${_deep_tmp}")
 foreach(_suite pipeline_test safety_test)
   add_test(NAME deep_tmpdir.${_suite} COMMAND ${_suite})
-  set_tests_properties(deep_tmpdir.${_suite} PROPERTIES LABELS cli)
+  # COST: each reruns a whole suite in one process (the safety suite's is among the longest tests),
+  # so it starts among the first instead of running alone at the end.
+  set_tests_properties(deep_tmpdir.${_suite} PROPERTIES LABELS cli COST 30)
   set_tests_properties(deep_tmpdir.${_suite} PROPERTIES ENVIRONMENT "TMPDIR=${_deep_tmp}")
 endforeach()
 
