@@ -109,8 +109,7 @@ Action RegisterBenchCommand(CLI::App& app) {
       ->capture_default_str();
   cmd->add_flag("--scaling", r.scaling, "Also measure the cost against grid size and horizon");
   cmd->add_flag("--realistic", r.realistic,
-                "Also time the realistic tables (held noise, wind, model error; both couplings), "
-                "batched and one run at a time");
+                "Also time the realistic tables of both couplings, batched and one at a time");
   cmd->add_option("--realistic-samples", r.realistic_samples, "Samples of the realistic tables")
       ->capture_default_str();
   cmd->add_option("--masses", r.masses, "Grid masses [kg] (default: the table grid)")
