@@ -146,7 +146,7 @@ Scenario RealisticPaperScenario(int samples) {
                            {"tuning.objective_level", "0.95"}});
 }
 
-// data/scenarios/realistic.yaml, key by key (tests/bench_test.cpp reads the file and checks that
+// data/scenarios/realistic.yaml, key by key (tests/pipeline_test.cpp reads the file and checks that
 // they agree), on the physical coupling.
 Scenario RealisticPhysicalScenario(int samples) {
   const std::string n = std::to_string(samples);
@@ -404,24 +404,13 @@ Status RunBenchmark(const BenchOptions& o, const std::function<void(const std::s
         1e9 * r.physical_scalar_wall_s * o.threads / (n * r.physical_rhs_per_run)));
   }
 
-  {  // the 100-sample robust table
-    const Scenario robust = RobustSpread(base, "100");
-    r.robust_runs = grid.size() * 101;
-    std::vector<TableRow> batched, scalar;
-    std::vector<double> walls;
-    for (int k = 0; k < o.repeats; ++k) {
-      walls.push_back(TimeTable(robust, grid, o.threads, true, &batched));
-    }
-    r.robust_table_s = Median(walls);
-    r.robust_table_scalar_s = TimeTable(robust, grid, o.threads, false, &scalar);
-    r.robust_tables_identical = TablesIdentical(batched, scalar);
-    say(fmt::format(
-        "robust table (100 samples, {} sample and nominal runs on the grid, {} threads): {:.2f} s "
-        "in batches (median), {:.2f} s one at a time (one run): {:.2f}x; tables {}",
-        r.robust_runs, o.threads, r.robust_table_s, r.robust_table_scalar_s,
-        r.robust_table_scalar_s / r.robust_table_s,
-        r.robust_tables_identical ? "identical" : "DIFFER"));
-  }
+  // The 100-sample robust table.
+  r.robust = TimeBothTables(RobustSpread(base, "100"), grid, o.threads, o.repeats);
+  say(fmt::format(
+      "robust table (100 samples, {} sample and nominal runs on the grid, {} threads): {:.2f} s "
+      "in batches (median), {:.2f} s one at a time (one run): {:.2f}x; tables {}",
+      r.robust.runs, o.threads, r.robust.batched_s, r.robust.scalar_s,
+      r.robust.scalar_s / r.robust.batched_s, r.robust.identical ? "identical" : "DIFFER"));
 
   if (o.realistic) {  // the realistic tables, each against its one-at-a-time twin
     const int repeats = std::min(o.repeats, 3);
@@ -541,20 +530,17 @@ std::string BenchJson(const BenchOptions& o, const BenchReport& r) {
   j["physical_bdf_max_err_m"] = r.physical_bdf_max_err_m;
   j["physical_dirk_runs_per_s"] = physical / r.physical_dirk_wall_s;
   j["physical_dirk_max_err_m"] = r.physical_dirk_max_err_m;
-  j["robust_runs"] = r.robust_runs;
-  j["robust_table_s"] = r.robust_table_s;
-  j["robust_table_scalar_s"] = r.robust_table_scalar_s;
-  j["robust_tables_identical"] = r.robust_tables_identical;
+  const auto table = [&](const std::string& key, const BenchReport::Table& t) {
+    j[key + "_runs"] = t.runs;
+    j[key + "_table_s"] = t.batched_s;
+    j[key + "_table_scalar_s"] = t.scalar_s;
+    j[key + "_tables_identical"] = t.identical;
+  };
+  table("robust", r.robust);
   if (o.realistic) {
     j["realistic_samples"] = o.realistic_samples;
-    for (const auto& [name, t] : {std::pair{"realistic", &r.realistic},
-                                  std::pair{"realistic_physical", &r.realistic_physical}}) {
-      const std::string key(name);
-      j[key + "_runs"] = t->runs;
-      j[key + "_table_s"] = t->batched_s;
-      j[key + "_table_scalar_s"] = t->scalar_s;
-      j[key + "_tables_identical"] = t->identical;
-    }
+    table("realistic", r.realistic);
+    table("realistic_physical", r.realistic_physical);
   }
   return j.dump(2) + "\n";
 }

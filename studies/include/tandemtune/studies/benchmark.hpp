@@ -84,19 +84,17 @@ struct BenchReport {
   double physical_reference_wall_s = 0.0;
   /// ARKODE's DIRK at rtol 1e-4 (one timing: it is the slowest of the three).
   double physical_dirk_wall_s = 0.0, physical_dirk_max_err_m = 0.0;
-  /// The 100-sample robust table over the grid (docs/performance.md, "Monte Carlo tables"): the
-  /// whole table (grid and refinement), batched (median) and without batches (one run).
-  std::size_t robust_runs = 0;
-  double robust_table_s = 0.0, robust_table_scalar_s = 0.0;
-  bool robust_tables_identical = false;
-  /// The realistic tables (BenchOptions::realistic), whole (grid and refinement): batched (median
-  /// of the repeats, at most 3) and one run at a time (one timing); identical when every row's
-  /// gain, error and evaluation count are the same bits.
+  /// A whole table (grid and refinement): batched (the median of the repeats) and one run at a
+  /// time (one timing); identical when every row's gain, error and evaluation count are the same
+  /// bits. `runs`: the samples' and the nominal runs at every grid point.
   struct Table {
     std::size_t runs = 0;
     double batched_s = 0.0, scalar_s = 0.0;
     bool identical = false;
   };
+  /// The 100-sample robust table over the grid (docs/performance.md, "Monte Carlo tables").
+  Table robust;
+  /// The realistic tables (BenchOptions::realistic), batched at most 3 times.
   Table realistic, realistic_physical;
 };
 
