@@ -80,6 +80,15 @@ if(TANDEMTUNE_FUZZ)
     return()
   endif()
 endif()
+if(TANDEMTUNE_BUILD_TESTS)
+  enable_testing()
+endif()
+# The Python module before the tool and the tests: Ninja starts ready work in the order of its
+# build file, and the module's file and its link-time-optimised link are the build's two longest
+# serial steps; last, they ran alone at its end.
+if(TANDEMTUNE_PYTHON)  # after enable_testing(): it registers its pytest suites with CTest
+  add_subdirectory(python)
+endif()
 add_subdirectory(apps)
 # Under the sanitizers the front end is compiled without optimisation: its run time is the
 # libraries' (-O1), and unoptimised code is checked at least as closely, at half the compile time.
@@ -92,11 +101,7 @@ if(TANDEMTUNE_BUILD_BENCHMARKS)
 endif()
 
 if(TANDEMTUNE_BUILD_TESTS)
-  enable_testing()
   add_subdirectory(tests)
-endif()
-if(TANDEMTUNE_PYTHON)  # after enable_testing(): it registers its pytest suites with CTest
-  add_subdirectory(python)
 endif()
 
 # Install: the CLI, the libraries with their headers, the plotting script, and a CMake package so
