@@ -32,6 +32,7 @@ run_packages=(
   fuzzylite                     # the fuzzylite command line, to check the exported .fis and .fll
   octave octave-fuzzy-logic-toolkit  # Octave reads the exported .fis in a test
   clang libclang-rt-14-dev libomp-14-dev  # the sanitizer build and the libFuzzer harnesses
+  lld-14                        # their linker: a third of GNU ld's time on sanitized executables
 )
 case "$set_name" in
   all) packages=("${build_packages[@]}" "${run_packages[@]}") ;;

@@ -16,6 +16,7 @@ if [ -f "$build/CMakeCache.txt" ] && { ! grep -q '^CMAKE_CXX_COMPILER:[A-Z]*=.*c
   rm -rf "$build/CMakeCache.txt" "$build/CMakeFiles"
 fi
 CC=clang CXX=clang++ cmake -S "$root" -B "$build" -G Ninja -DCMAKE_BUILD_TYPE=None -DCMAKE_CXX_FLAGS=-O1 \
+  -DCMAKE_EXE_LINKER_FLAGS=-fuse-ld=lld -DCMAKE_SHARED_LINKER_FLAGS=-fuse-ld=lld \
   -DTANDEMTUNE_SANITIZE=ON -DTANDEMTUNE_FUZZ=ON -DTANDEMTUNE_BUILD_BENCHMARKS=OFF \
   -DTANDEMTUNE_MPI=OFF -DCMAKE_UNITY_BUILD=ON >/dev/null
 cmake --build "$build" -j "$(nproc)"

@@ -12,6 +12,10 @@ include(GoogleTest)
 # is compiled at -O1 where the build optimises more (Release: -O3), and the tests that run the tool,
 # whose code only starts processes and reads files, without optimisation (under the sanitizers too,
 # as the tool's front end there: the top-level CMakeLists.txt), at half the compile time or less.
+# Under the sanitizers the in-process tests are compiled without optimisation as well, each at half
+# the compile time or less, and run as long: their time is the libraries'. COMPUTES marks the
+# exceptions, whose own code instantiates the computation (fits, noise statistics, the source
+# lint's regular expressions) and ran 5 to 12 times longer unoptimised; they keep the build's -O1.
 set(_unit_options "")
 if(CMAKE_BUILD_TYPE MATCHES "^(Release|RelWithDebInfo)$")
   set(_unit_options -O1)
@@ -40,7 +44,7 @@ if(TANDEMTUNE_PCH)
 endif()
 
 function(tandemtune_test name)
-  cmake_parse_arguments(ARG "WHOLE" "COST;LABEL" "" ${ARGN})
+  cmake_parse_arguments(ARG "WHOLE;COMPUTES" "COST;LABEL" "" ${ARGN})
   if(NOT ARG_LABEL)
     set(ARG_LABEL unit)
   endif()
@@ -48,7 +52,7 @@ function(tandemtune_test name)
   # In-process tests may look inside the core (its internal headers).
   target_link_libraries(${name} PRIVATE tandemtune::core tandemtune_core_internal GTest::gtest_main
                                         tandemtune_warnings)
-  if(ARG_LABEL STREQUAL "cli")
+  if(ARG_LABEL STREQUAL "cli" OR (TANDEMTUNE_SANITIZE AND NOT ARG_COMPUTES))
     target_compile_options(${name} PRIVATE ${_cli_options})
     set(_pch tandemtune_cli_test_pch)
   else()
@@ -88,7 +92,7 @@ tandemtune_test(scenario_test scenario_test.cpp)
 tandemtune_test(status_test status_test.cpp)
 tandemtune_test(dynamics_test dynamics_test.cpp)
 tandemtune_test(simulator_test simulator_test.cpp)
-tandemtune_test(batch_test batch_test.cpp)
+tandemtune_test(batch_test batch_test.cpp COMPUTES)
 # The kernels' object files, whose shared symbols the test reads with nm.
 target_compile_definitions(batch_test PRIVATE
   "TANDEMTUNE_CORE_OBJECTS=\"$<JOIN:$<TARGET_OBJECTS:tandemtune_core>,:>\"")
@@ -122,7 +126,7 @@ target_compile_definitions(pipeline_test PRIVATE TANDEMTUNE_SOURCE_DIR="${PROJEC
 
 tandemtune_test(optimize_test optimize_test.cpp)
 tandemtune_test(robust_test robust_test.cpp)
-tandemtune_test(disturbance_test disturbance_test.cpp)
+tandemtune_test(disturbance_test disturbance_test.cpp COMPUTES)
 tandemtune_test(objective_test objective_test.cpp)
 target_link_libraries(robust_test PRIVATE tandemtune::optimize)
 target_link_libraries(optimize_test PRIVATE tandemtune::optimize)
@@ -145,7 +149,7 @@ target_compile_definitions(export_test PRIVATE
   TANDEMTUNE_CXX_COMPILER="${CMAKE_CXX_COMPILER}"
   TANDEMTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
-tandemtune_test(fit_test fit_test.cpp)
+tandemtune_test(fit_test fit_test.cpp COMPUTES)
 target_link_libraries(fit_test PRIVATE tandemtune::fit tandemtune::studies Eigen3::Eigen)
 
 tandemtune_test(tables_test tables_test.cpp)
@@ -209,10 +213,10 @@ foreach(_suite pipeline_test safety_test)
 endforeach()
 
 # Software in the loop: the exported controller compiled and flown against the continuous law.
-tandemtune_test(sil_test sil_test.cpp)
+tandemtune_test(sil_test sil_test.cpp COMPUTES)
 target_link_libraries(sil_test PRIVATE tandemtune::studies)
 target_compile_definitions(sil_test PRIVATE TANDEMTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 
 # The libraries name fields, the front ends spell them.
-tandemtune_test(layering_test layering_test.cpp)
+tandemtune_test(layering_test layering_test.cpp COMPUTES)
 target_compile_definitions(layering_test PRIVATE TANDEMTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
