@@ -9,23 +9,22 @@ include(GoogleTest)
 # one per GoogleTest test, for suites whose tests share what SetUpTestSuite made.
 
 # The tests' own code sets up, runs and compares; the libraries it calls keep the build's flags. It
-# is compiled at -O1 where the build optimises more (Release: -O3), and the tests that run the tool,
-# whose code only starts processes and reads files, without optimisation (under the sanitizers too,
-# as the tool's front end there: the top-level CMakeLists.txt), at half the compile time or less.
-# Under the sanitizers the in-process tests are compiled without optimisation as well, each at half
-# the compile time or less, and run as long: their time is the libraries'. COMPUTES marks the
-# exceptions, whose own code instantiates the computation (fits, noise statistics, the source
-# lint's regular expressions) and ran 5 to 12 times longer unoptimised; they keep the build's -O1.
-set(_unit_options "")
+# is compiled without optimisation, at half the compile time or less, and runs as long: its time
+# is the libraries' (the tool's front end under the sanitizers too: the top-level CMakeLists.txt).
+# COMPUTES marks the exceptions, whose own code instantiates the computation (the fit, the noise
+# statistics, the batch kernels' sine, the software-in-the-loop replays, the source lint's regular
+# expressions), which ran up to 12 times longer unoptimised under the sanitizers: they are
+# compiled at -O1 (in Release; at the build's own -O1 under the sanitizers).
+set(_test_options -O0)
+set(_computes_options "")
 if(CMAKE_BUILD_TYPE MATCHES "^(Release|RelWithDebInfo)$")
-  set(_unit_options -O1)
+  set(_computes_options -O1)
 endif()
-set(_cli_options -O0)
 
 # The tests' precompiled header (cmake/Precompiled.cmake), compiled once in a target of its own that
 # every test executable reuses: GoogleTest and the standard and third-party headers the tests
-# include. Its flags and definitions are the ones every test has (FMT_SHARED from the core); the
-# tests of the tool have a second one at their -O0.
+# include. Its flags and definitions are the ones every test has (FMT_SHARED from the core), at -O0;
+# the tests marked COMPUTES have a second one at their -O1.
 function(tandemtune_test_pch_host host)
   file(CONFIGURE OUTPUT ${CMAKE_CURRENT_BINARY_DIR}/${host}.cpp
        CONTENT "// The precompiled header of the tests, compiled here once.\n")
@@ -39,8 +38,8 @@ function(tandemtune_test_pch_host host)
                         <regex> <set> <random> <chrono>)
 endfunction()
 if(TANDEMTUNE_PCH)
-  tandemtune_test_pch_host(tandemtune_test_pch ${_unit_options})
-  tandemtune_test_pch_host(tandemtune_cli_test_pch ${_cli_options})
+  tandemtune_test_pch_host(tandemtune_test_pch ${_test_options})
+  tandemtune_test_pch_host(tandemtune_computes_test_pch ${_computes_options})
 endif()
 
 function(tandemtune_test name)
@@ -52,11 +51,11 @@ function(tandemtune_test name)
   # In-process tests may look inside the core (its internal headers).
   target_link_libraries(${name} PRIVATE tandemtune::core tandemtune_core_internal GTest::gtest_main
                                         tandemtune_warnings)
-  if(ARG_LABEL STREQUAL "cli" OR (TANDEMTUNE_SANITIZE AND NOT ARG_COMPUTES))
-    target_compile_options(${name} PRIVATE ${_cli_options})
-    set(_pch tandemtune_cli_test_pch)
+  if(ARG_COMPUTES)
+    target_compile_options(${name} PRIVATE ${_computes_options})
+    set(_pch tandemtune_computes_test_pch)
   else()
-    target_compile_options(${name} PRIVATE ${_unit_options})
+    target_compile_options(${name} PRIVATE ${_test_options})
     set(_pch tandemtune_test_pch)
   endif()
   if(TANDEMTUNE_PCH)
