@@ -193,6 +193,42 @@ TEST(Batch, MonteCarloSamplesWithHeldNoiseAreTheScalarRuns) {
   ExpectBatchIsScalar({s}, std::move(models));
 }
 
+// Lanes of one sample at several gains and masses draw its noise once (SameHeldNoise): mixed with
+// lanes of other samples, with the drift (whose start differs by sample), each is its scalar run.
+TEST(Batch, LanesOfOneSampleShareItsNoiseAndAreTheScalarRuns) {
+  std::vector<Scenario> scenarios;
+  for (auto [mass, pz] : {std::pair{3.0, 100.0}, {3.0, 140.0}, {1.0, 120.0}, {4.5, 180.0}}) {
+    Scenario s = At(mass, pz);
+    for (auto [key, value] : {std::pair{"uncertainty.thrust_constant", "0.05"},
+                              {"disturbance.force_sensor.noise", "0.1"},
+                              {"disturbance.force_sensor.drift", "0.02"},
+                              {"disturbance.imu.accel_noise", "0.02"},
+                              {"disturbance.wind.turbulence", "0.5"},
+                              {"monte_carlo.samples", "3"}}) {
+      ASSERT_EQ(ApplyOverride(key, value, &s).message(), "") << key;
+    }
+    s.simulation.horizon = 3.0;
+    scenarios.push_back(s);
+  }
+  // Sample by sample across the points, as a sweep's chunk runs them, then one point's samples.
+  std::vector<Model> models;
+  std::vector<Scenario> order;
+  for (std::uint64_t k = 0; k < 3; ++k) {
+    for (const Scenario& s : scenarios) {
+      models.push_back(BuildSampleModel(s, DrawSample(s, k)));
+      order.push_back(s);
+    }
+  }
+  for (std::uint64_t k = 0; k < 3; ++k) {
+    models.push_back(BuildSampleModel(scenarios[1], DrawSample(scenarios[1], k)));
+    order.push_back(scenarios[1]);
+  }
+  ASSERT_TRUE(models[0].disturbance.held);
+  EXPECT_TRUE(SameHeldNoise(models[0].disturbance, models[1].disturbance));
+  EXPECT_FALSE(SameHeldNoise(models[0].disturbance, models[4].disturbance));
+  ExpectBatchIsScalar(order, std::move(models));
+}
+
 TEST(Batch, AStopStopsEveryLane) {
   std::vector<Scenario> scenarios(5, At(2.0, 140.0));
   std::vector<Model> models;

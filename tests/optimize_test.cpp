@@ -4,8 +4,10 @@
 
 #include <cmath>
 #include <cstring>
+#include <tuple>
 #include <vector>
 
+#include "tandemtune/core/scenario_yaml.hpp"
 #include "tandemtune/core/text.hpp"
 #include "tandemtune/optimize/grid.hpp"
 #include "tandemtune/optimize/refine.hpp"
@@ -139,6 +141,54 @@ TEST(Sweep, ResultsAreIdenticalWhateverTheThreadCount) {
     EXPECT_TRUE(SameBits(one[i], two[i])) << i;
     // ... and equal to a lone run of the same scenario.
     EXPECT_TRUE(SameBits(one[i], EvaluatePoint(grid.ScenarioAt(Scenario{}, i), workspace))) << i;
+  }
+}
+
+// A chunk's Monte Carlo samples run sample by sample across its points (their lanes share the
+// held noise): each point is its lone evaluation's, batched or not, with points of different
+// sample counts and one without samples in the chunk.
+TEST(Sweep, MonteCarloPointsRunTogetherAreEachTheirLoneEvaluation) {
+  std::vector<Scenario> scenarios;
+  std::vector<int> counts;
+  for (auto [mass, pz, samples] : {std::tuple{3.0, 100.0, 4},
+                                   {1.0, 140.0, 2},
+                                   {4.0, 120.0, 0},
+                                   {2.0, 160.0, 5},
+                                   {0.5, 90.0, 3}}) {
+    Scenario s;
+    s.payload.mass = mass;
+    s.follower.p_z = pz;
+    s.simulation.horizon = 3.0;
+    if (samples > 0) {
+      for (auto [key, value] : {std::pair{"uncertainty.thrust_constant", "0.05"},
+                                {"disturbance.force_sensor.noise", "0.2"},
+                                {"disturbance.wind.turbulence", "0.5"},
+                                {"tuning.objective", "quantile"}}) {
+        EXPECT_EQ(ApplyOverride(key, value, &s).message(), "") << key;
+      }
+      s.monte_carlo.samples = samples;
+    }
+    scenarios.push_back(s);
+    counts.push_back(samples);
+  }
+  const auto same = [](const PointResult& a, const PointResult& b) {
+    const auto bits = [](double x, double y) { return std::memcmp(&x, &y, sizeof x) == 0; };
+    return SameBits(a, b) && bits(a.objective, b.objective) && bits(a.error, b.error) &&
+           a.samples == b.samples && a.samples_ok == b.samples_ok &&
+           bits(a.sample_mean, b.sample_mean) && bits(a.sample_median, b.sample_median) &&
+           bits(a.sample_p95, b.sample_p95) && bits(a.sample_worst, b.sample_worst) &&
+           a.first_failed_sample == b.first_failed_sample;
+  };
+  std::vector<PointResult> batched(scenarios.size()), scalar(scenarios.size());
+  SweepOptions options;
+  EXPECT_EQ(RunScenarios(scenarios, batched, options).computed, scenarios.size());
+  options.batch = false;
+  EXPECT_EQ(RunScenarios(scenarios, scalar, options).computed, scenarios.size());
+  Workspace workspace;
+  for (std::size_t i = 0; i < scenarios.size(); ++i) {
+    EXPECT_EQ(batched[i].samples, counts[i]) << i;
+    EXPECT_TRUE(same(batched[i], scalar[i])) << i;
+    EXPECT_TRUE(same(batched[i], EvaluatePoint(scenarios[i], workspace))) << i;
   }
 }
 

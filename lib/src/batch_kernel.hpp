@@ -83,10 +83,17 @@ class Kernel final : public BatchKernel {
     constexpr std::size_t size = DisturbanceInputs::kSize;
     alignas(64) double v[size][W];
     for (std::size_t j = 0; j < W; ++j) {
-      const DisturbanceInputs& in = noise_[j].inputs();
+      const DisturbanceInputs& in = noise_[noise_of_[j]].inputs();
       for (std::size_t i = 0; i < size; ++i) v[i][j] = in.values[i];
     }
     for (std::size_t i = 0; i < size; ++i) inputs_.values[i] = B::load_aligned(v[i]);
+  }
+
+  /// Each drawn sequence to interval k.
+  void AdvanceNoise(std::size_t k) {
+    for (std::size_t j = 0; j < W; ++j) {
+      if (noise_of_[j] == j) noise_[j].Advance(k);
+    }
   }
 
   using Metric = ErrorAccumulator<B>;
@@ -212,13 +219,22 @@ class Kernel final : public BatchKernel {
       for (std::size_t c = 0; c < wanted; ++c) z[c] = state[components[c]];
     };
     if (!Check<Loop>(x, n, rerun, dead)) return;
-    if (held) {
-      for (std::size_t j = 0; j < W; ++j) noise_[j].Reset(lanes_[j]->disturbance);
+    if (held) {  // a lane whose noise an earlier lane draws reads that lane's
+      for (std::size_t j = 0; j < W; ++j) {
+        noise_of_[j] = j;
+        for (std::size_t i = 0; i < j; ++i) {
+          if (SameHeldNoise(lanes_[i]->disturbance, lanes_[j]->disturbance)) {
+            noise_of_[j] = i;
+            break;
+          }
+        }
+        if (noise_of_[j] == j) noise_[j].Reset(lanes_[j]->disturbance);
+      }
     }
     gather(x);
     metric.Add(0, outputs, z, output_step, effort);
     if (held) {
-      for (std::size_t j = 0; j < W; ++j) noise_[j].Advance(0);
+      AdvanceNoise(0);
       PackInputs();
     }
     IntegratorStats stats;
@@ -274,7 +290,7 @@ class Kernel final : public BatchKernel {
         gather(x);
         metric.Add(k, outputs, z, output_step, effort);
         if (held) {
-          for (std::size_t j = 0; j < W; ++j) noise_[j].Advance(k);
+          AdvanceNoise(k);
           PackInputs();
         }
       }
@@ -332,6 +348,7 @@ class Kernel final : public BatchKernel {
   ModelT<B> packed_;
   DisturbanceInputsT<B> inputs_;
   std::array<DisturbanceGenerator, W> noise_;
+  std::array<std::size_t, W> noise_of_{};  ///< the lane whose generator draws lane j's noise
   alignas(64) std::array<B, kMaxStateSize> x_{}, x_init_{}, x0_{}, f0_{}, k1_{}, k2_{}, k3_{},
       k4_{}, tmp_{};
 };

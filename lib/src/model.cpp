@@ -175,6 +175,11 @@ bool LeaderStalled(const Model& model, std::span<const double> x) {
 
 namespace tandemtune {
 
+bool SameHeldNoise(const DisturbanceModel& d, const DisturbanceModel& e) {
+  return SameStructure(d, e) && d.seed == e.seed && d.sample == e.sample &&
+         std::equal(d.force_drift_start, d.force_drift_start + 3, e.force_drift_start);
+}
+
 bool SameStructure(const Model& a, const Model& b) {
   return a.composition == b.composition && a.layout == b.layout &&
          SameStructure(a.leader, b.leader) && SameStructure(a.follower, b.follower) &&

@@ -57,8 +57,24 @@ PointResult EvaluatePoint(const Scenario& scenario, Workspace& workspace, StopTo
   return EvaluateSamples(scenario, run, workspace, stop, schedule, batch);
 }
 
-PointResult EvaluateSamples(const Scenario& scenario, const RunResult& run, Workspace& workspace,
-                            StopToken stop, const GainSchedule* schedule, bool batch) {
+namespace {
+
+// docs/robust.md: the samples, each its own truth under the nominal design; the same sample index
+// is the same truth at every gain (common random numbers).
+void SampleTruths(const Scenario& scenario, const GainSchedule* schedule,
+                  std::vector<Model>& truths) {
+  truths.clear();
+  const int n = scenario.monte_carlo.samples;
+  truths.reserve(static_cast<std::size_t>(n));
+  for (int k = 0; k < n; ++k) {
+    truths.push_back(
+        BuildSampleModel(scenario, DrawSample(scenario, static_cast<std::uint64_t>(k)), schedule));
+  }
+}
+
+// The point whose nominal run is `run` and, with Monte Carlo, whose sample k's run is sample(k).
+template <class SampleAt>
+PointResult Summarize(const Scenario& scenario, const RunResult& run, const SampleAt& sample_at) {
   PointResult p;
   p.status = run.status;
   p.metrics = run.metrics;
@@ -68,24 +84,11 @@ PointResult EvaluateSamples(const Scenario& scenario, const RunResult& run, Work
   p.error = run.status == RunStatus::kOk ? run.metrics.Get(scenario.tuning.metric)
                                          : std::numeric_limits<double>::quiet_NaN();
   if (!IsMonteCarlo(scenario) || run.status == RunStatus::kStopped) return p;
-  // docs/robust.md: the samples, each its own truth under the nominal design; the same sample
-  // index is the same truth at every gain (common random numbers).
   const int n = scenario.monte_carlo.samples;
   // Each sample's objective, and its metric alone (the same numbers without weights).
   std::vector<double> values(static_cast<std::size_t>(n)), errors(values.size());
-  // The samples run in batches (batch.hpp): each one's result is its scalar run's.
-  std::vector<Model> truths;
-  std::vector<RunRequest> requests;
-  truths.reserve(static_cast<std::size_t>(n));
   for (int k = 0; k < n; ++k) {
-    truths.push_back(
-        BuildSampleModel(scenario, DrawSample(scenario, static_cast<std::uint64_t>(k)), schedule));
-  }
-  for (const Model& truth : truths) requests.push_back({&truth, &scenario.simulation});
-  std::vector<RunResult> runs(requests.size());
-  SimulateEach(requests, workspace, runs, stop, batch);
-  for (int k = 0; k < n; ++k) {
-    const RunResult& sample = runs[static_cast<std::size_t>(k)];
+    const RunResult& sample = sample_at(static_cast<std::size_t>(k));
     if (sample.status == RunStatus::kStopped) {
       p.status = RunStatus::kStopped;
       return p;
@@ -115,6 +118,23 @@ PointResult EvaluateSamples(const Scenario& scenario, const RunResult& run, Work
   return p;
 }
 
+}  // namespace
+
+PointResult EvaluateSamples(const Scenario& scenario, const RunResult& run, Workspace& workspace,
+                            StopToken stop, const GainSchedule* schedule, bool batch) {
+  std::vector<Model> truths;
+  std::vector<RunRequest> requests;
+  std::vector<RunResult> runs;
+  if (IsMonteCarlo(scenario) && run.status != RunStatus::kStopped) {
+    SampleTruths(scenario, schedule, truths);
+    for (const Model& truth : truths) requests.push_back({&truth, &scenario.simulation});
+    runs.resize(requests.size());
+    // The samples run in batches (batch.hpp): each one's result is its scalar run's.
+    SimulateEach(requests, workspace, runs, stop, batch);
+  }
+  return Summarize(scenario, run, [&](std::size_t k) -> const RunResult& { return runs[k]; });
+}
+
 namespace {
 
 // The engine: point i's scenario comes from `scenario_at(i)`, its schedule (or null) from
@@ -139,8 +159,11 @@ SweepSummary RunIndexed(std::size_t count, const ScenarioAt& scenario_at,
     std::vector<Scenario> scenarios;
     std::vector<Model> models;
     std::vector<RunRequest> requests;
-    std::vector<RunResult> runs;
+    std::vector<RunResult> runs, samples;
     std::vector<std::size_t> indices;
+    std::vector<std::vector<Model>> truths;
+    std::vector<std::vector<std::size_t>> where;
+    std::vector<RunRequest> sample_requests;
 #pragma omp for schedule(dynamic, 1)
     for (long long c = 0; c < chunks; ++c) {
       scenarios.clear(), models.clear(), requests.clear(), indices.clear();
@@ -164,14 +187,38 @@ SweepSummary RunIndexed(std::size_t count, const ScenarioAt& scenario_at,
       }
       runs.resize(requests.size());
       SimulateEach(requests, workspace, runs, options.stop, options.batch);
+      // The chunk's Monte Carlo samples, sample by sample across its points: sample s of every
+      // point is one batch, whose lanes share one held-noise sequence (SameHeldNoise) and draw it
+      // once. Point k's sample s is samples[where[k][s]].
+      truths.resize(indices.size());
+      where.resize(indices.size());
+      sample_requests.clear();
+      std::size_t most = 0;
+      for (std::size_t k = 0; k < indices.size(); ++k) {
+        truths[k].clear();
+        where[k].clear();
+        if (!IsMonteCarlo(scenarios[k]) || runs[k].status == RunStatus::kStopped) continue;
+        SampleTruths(scenarios[k], schedule_at(indices[k]), truths[k]);
+        most = std::max(most, truths[k].size());
+      }
+      for (std::size_t s = 0; s < most; ++s) {
+        for (std::size_t k = 0; k < indices.size(); ++k) {
+          if (s >= truths[k].size()) continue;
+          where[k].push_back(sample_requests.size());
+          sample_requests.push_back({&truths[k][s], &scenarios[k].simulation});
+        }
+      }
+      samples.resize(sample_requests.size());
+      SimulateEach(sample_requests, workspace, samples, options.stop, options.batch);
       for (std::size_t k = 0; k < indices.size(); ++k) {
         const std::size_t index = indices[k];
         if (options.stop.stop_requested()) {  // polled before each point, as without batches
           cancelled = true;
           continue;
         }
-        const PointResult point = EvaluateSamples(scenarios[k], runs[k], workspace, options.stop,
-                                                  schedule_at(index), options.batch);
+        const PointResult point =
+            Summarize(scenarios[k], runs[k],
+                      [&](std::size_t s) -> const RunResult& { return samples[where[k][s]]; });
         if (point.status == RunStatus::kStopped) {
           cancelled = true;
           continue;

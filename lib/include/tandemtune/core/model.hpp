@@ -211,6 +211,11 @@ inline bool SameStructure(const DisturbanceModel& d, const DisturbanceModel& e) 
          d.turbulence == e.turbulence && d.gust_tau_horizontal == e.gust_tau_horizontal &&
          d.gust_tau_vertical == e.gust_tau_vertical;
 }
+/// Whether two samples' held noise is the same sequence: the generator's key and everything it
+/// reads (DisturbanceGenerator, disturbance.hpp). Runs of one sample at several gains or masses
+/// share it (common random numbers), and a batch of them draws it once. (Defined in model.cpp:
+/// the batch kernels, compiled for their own instruction sets, share no inline code.)
+bool SameHeldNoise(const DisturbanceModel& d, const DisturbanceModel& e);
 static_assert(sizeof(DisturbanceModel) == 208,
               "a member was added: walk it (ForEachParameter) or compare it (SameStructure)");
 

@@ -65,8 +65,9 @@ PointResult EvaluateSamples(const Scenario& scenario, const RunResult& run, Work
 
 struct SweepOptions {
   int threads = 1;  ///< OpenMP threads, ≥ 1
-  /// Runs in SIMD batches (batch.hpp): the points in chunks of the batch width by index, a point's
-  /// Monte Carlo samples together. false: one run at a time (the scalar baseline; same bytes).
+  /// Runs in SIMD batches (batch.hpp): the points in chunks of the batch width by index, a chunk's
+  /// Monte Carlo samples sample by sample across its points, so that a batch's lanes share one
+  /// held-noise sequence. false: one run at a time (the scalar baseline; same bytes).
   bool batch = true;
   /// Points already known (resume, or another MPI rank's share): 1 = do not compute. Empty = none.
   std::span<const std::uint8_t> skip;
