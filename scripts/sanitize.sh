@@ -3,6 +3,7 @@
 # ${TANDEMTUNE_SANITIZE_BUILD_DIR:-build-asan}, without MPI. The same build holds the libFuzzer
 # harnesses (scripts/fuzz.sh runs them), so that the libraries are compiled once for both.
 # Any report fails the test that triggered it. `--build-only` configures and builds, nothing more.
+# lld links it (package lld-14): its links take less than half of GNU ld's time.
 # Each library is compiled as a unity build (its sources in a few translation units): a fifth less
 # of this build's time, and the sources must not clash when put together, which this build checks.
 set -euo pipefail
