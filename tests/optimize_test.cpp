@@ -192,6 +192,29 @@ TEST(Sweep, MonteCarloPointsRunTogetherAreEachTheirLoneEvaluation) {
   }
 }
 
+// A chunk of more samples than it runs interleaved (4,096) runs each point's alone: the same bits.
+TEST(Sweep, AChunkOfManySamplesRunsEachPointsAloneInTheSameBits) {
+  std::vector<Scenario> scenarios;
+  for (double pz : {100.0, 140.0}) {
+    Scenario s;
+    s.payload.mass = 2.0;
+    s.follower.p_z = pz;
+    s.simulation.horizon = 0.1;
+    EXPECT_EQ(ApplyOverride("disturbance.force_sensor.noise", "0.2", &s).message(), "");
+    s.monte_carlo.samples = 2100;
+    scenarios.push_back(s);
+  }
+  std::vector<PointResult> results(scenarios.size());
+  EXPECT_EQ(RunScenarios(scenarios, results, SweepOptions{}).computed, scenarios.size());
+  Workspace workspace;
+  for (std::size_t i = 0; i < scenarios.size(); ++i) {
+    const PointResult alone = EvaluatePoint(scenarios[i], workspace);
+    EXPECT_EQ(results[i].samples, 2100) << i;
+    EXPECT_TRUE(SameBits(results[i], alone)) << i;
+    EXPECT_EQ(std::memcmp(&results[i].sample_p95, &alone.sample_p95, sizeof(double)), 0) << i;
+  }
+}
+
 TEST(Sweep, SkipsKnownPointsAndStopsWhenCancelled) {
   const SweepGrid grid = SmallGrid();
   std::vector<PointResult> results(grid.size());

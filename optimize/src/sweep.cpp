@@ -190,6 +190,14 @@ SweepSummary RunIndexed(std::size_t count, const ScenarioAt& scenario_at,
       // The chunk's Monte Carlo samples, sample by sample across its points: sample s of every
       // point is one batch, whose lanes share one held-noise sequence (SameHeldNoise) and draw it
       // once. Point k's sample s is samples[where[k][s]].
+      // Past kInterleavedRuns samples in the chunk (about 4 MB of models) each point runs its
+      // own, as EvaluateSamples does: the same bits, in the memory of one point's samples.
+      constexpr std::size_t kInterleavedRuns = 4096;
+      std::size_t total = 0;
+      for (const Scenario& s : scenarios) {
+        if (IsMonteCarlo(s)) total += static_cast<std::size_t>(s.monte_carlo.samples);
+      }
+      const bool interleaved = total <= kInterleavedRuns;
       truths.resize(indices.size());
       where.resize(indices.size());
       sample_requests.clear();
@@ -197,7 +205,9 @@ SweepSummary RunIndexed(std::size_t count, const ScenarioAt& scenario_at,
       for (std::size_t k = 0; k < indices.size(); ++k) {
         truths[k].clear();
         where[k].clear();
-        if (!IsMonteCarlo(scenarios[k]) || runs[k].status == RunStatus::kStopped) continue;
+        if (!interleaved || !IsMonteCarlo(scenarios[k]) || runs[k].status == RunStatus::kStopped) {
+          continue;
+        }
         SampleTruths(scenarios[k], schedule_at(indices[k]), truths[k]);
         most = std::max(most, truths[k].size());
       }
@@ -217,8 +227,11 @@ SweepSummary RunIndexed(std::size_t count, const ScenarioAt& scenario_at,
           continue;
         }
         const PointResult point =
-            Summarize(scenarios[k], runs[k],
-                      [&](std::size_t s) -> const RunResult& { return samples[where[k][s]]; });
+            interleaved
+                ? Summarize(scenarios[k], runs[k],
+                            [&](std::size_t s) -> const RunResult& { return samples[where[k][s]]; })
+                : EvaluateSamples(scenarios[k], runs[k], workspace, options.stop,
+                                  schedule_at(index), options.batch);
         if (point.status == RunStatus::kStopped) {
           cancelled = true;
           continue;
