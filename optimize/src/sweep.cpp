@@ -219,7 +219,9 @@ SweepSummary RunIndexed(std::size_t count, const ScenarioAt& scenario_at,
         }
       }
       samples.resize(sample_requests.size());
-      SimulateEach(sample_requests, workspace, samples, options.stop, options.batch);
+      if (!sample_requests.empty()) {
+        SimulateEach(sample_requests, workspace, samples, options.stop, options.batch);
+      }
       for (std::size_t k = 0; k < indices.size(); ++k) {
         const std::size_t index = indices[k];
         if (options.stop.stop_requested()) {  // polled before each point, as without batches
