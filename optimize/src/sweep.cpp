@@ -137,6 +137,60 @@ PointResult EvaluateSamples(const Scenario& scenario, const RunResult& run, Work
 
 namespace {
 
+// A chunk's Monte Carlo samples, sample by sample across its points: sample s of every point is
+// one batch, whose lanes share one held-noise sequence (SameHeldNoise) and draw it once. Past
+// kInterleavedRuns samples in the chunk (about 4 MB of models) Run declines, and each point runs
+// its own as EvaluateSamples does: the same bits, in the memory of one point's samples. The
+// buffers are a thread's, reused from chunk to chunk.
+class ChunkSamples {
+ public:
+  static constexpr std::size_t kInterleavedRuns = 4096;
+
+  /// Runs the samples of the chunk's points whose nominal run (`runs`) was not stopped; false
+  /// (nothing run) past kInterleavedRuns.
+  template <class ScheduleAt>
+  bool Run(const std::vector<Scenario>& scenarios, const std::vector<RunResult>& runs,
+           const std::vector<std::size_t>& indices, const ScheduleAt& schedule_at,
+           Workspace& workspace, const SweepOptions& options) {
+    std::size_t total = 0;
+    for (const Scenario& s : scenarios) {
+      if (IsMonteCarlo(s)) total += static_cast<std::size_t>(s.monte_carlo.samples);
+    }
+    if (total > kInterleavedRuns) return false;
+    truths_.resize(scenarios.size());
+    where_.resize(scenarios.size());
+    requests_.clear();
+    std::size_t most = 0;
+    for (std::size_t k = 0; k < scenarios.size(); ++k) {
+      truths_[k].clear();
+      where_[k].clear();
+      if (!IsMonteCarlo(scenarios[k]) || runs[k].status == RunStatus::kStopped) continue;
+      SampleTruths(scenarios[k], schedule_at(indices[k]), truths_[k]);
+      most = std::max(most, truths_[k].size());
+    }
+    for (std::size_t s = 0; s < most; ++s) {
+      for (std::size_t k = 0; k < scenarios.size(); ++k) {
+        if (s >= truths_[k].size()) continue;
+        where_[k].push_back(requests_.size());
+        requests_.push_back({&truths_[k][s], &scenarios[k].simulation});
+      }
+    }
+    results_.resize(requests_.size());
+    if (!requests_.empty()) {
+      SimulateEach(requests_, workspace, results_, options.stop, options.batch);
+    }
+    return true;
+  }
+  /// Point k's sample s, after Run returned true.
+  const RunResult& At(std::size_t k, std::size_t s) const { return results_[where_[k][s]]; }
+
+ private:
+  std::vector<std::vector<Model>> truths_;
+  std::vector<std::vector<std::size_t>> where_;  ///< point k's sample s: results_[where_[k][s]]
+  std::vector<RunRequest> requests_;
+  std::vector<RunResult> results_;
+};
+
 // The engine: point i's scenario comes from `scenario_at(i)`, its schedule (or null) from
 // `schedule_at(i)`; everything else is shared.
 template <class ScenarioAt, class ScheduleAt>
@@ -159,11 +213,9 @@ SweepSummary RunIndexed(std::size_t count, const ScenarioAt& scenario_at,
     std::vector<Scenario> scenarios;
     std::vector<Model> models;
     std::vector<RunRequest> requests;
-    std::vector<RunResult> runs, samples;
+    std::vector<RunResult> runs;
     std::vector<std::size_t> indices;
-    std::vector<std::vector<Model>> truths;
-    std::vector<std::vector<std::size_t>> where;
-    std::vector<RunRequest> sample_requests;
+    ChunkSamples chunk_samples;
 #pragma omp for schedule(dynamic, 1)
     for (long long c = 0; c < chunks; ++c) {
       scenarios.clear(), models.clear(), requests.clear(), indices.clear();
@@ -187,41 +239,8 @@ SweepSummary RunIndexed(std::size_t count, const ScenarioAt& scenario_at,
       }
       runs.resize(requests.size());
       SimulateEach(requests, workspace, runs, options.stop, options.batch);
-      // The chunk's Monte Carlo samples, sample by sample across its points: sample s of every
-      // point is one batch, whose lanes share one held-noise sequence (SameHeldNoise) and draw it
-      // once. Point k's sample s is samples[where[k][s]].
-      // Past kInterleavedRuns samples in the chunk (about 4 MB of models) each point runs its
-      // own, as EvaluateSamples does: the same bits, in the memory of one point's samples.
-      constexpr std::size_t kInterleavedRuns = 4096;
-      std::size_t total = 0;
-      for (const Scenario& s : scenarios) {
-        if (IsMonteCarlo(s)) total += static_cast<std::size_t>(s.monte_carlo.samples);
-      }
-      const bool interleaved = total <= kInterleavedRuns;
-      truths.resize(indices.size());
-      where.resize(indices.size());
-      sample_requests.clear();
-      std::size_t most = 0;
-      for (std::size_t k = 0; k < indices.size(); ++k) {
-        truths[k].clear();
-        where[k].clear();
-        if (!interleaved || !IsMonteCarlo(scenarios[k]) || runs[k].status == RunStatus::kStopped) {
-          continue;
-        }
-        SampleTruths(scenarios[k], schedule_at(indices[k]), truths[k]);
-        most = std::max(most, truths[k].size());
-      }
-      for (std::size_t s = 0; s < most; ++s) {
-        for (std::size_t k = 0; k < indices.size(); ++k) {
-          if (s >= truths[k].size()) continue;
-          where[k].push_back(sample_requests.size());
-          sample_requests.push_back({&truths[k][s], &scenarios[k].simulation});
-        }
-      }
-      samples.resize(sample_requests.size());
-      if (!sample_requests.empty()) {
-        SimulateEach(sample_requests, workspace, samples, options.stop, options.batch);
-      }
+      const bool interleaved =
+          chunk_samples.Run(scenarios, runs, indices, schedule_at, workspace, options);
       for (std::size_t k = 0; k < indices.size(); ++k) {
         const std::size_t index = indices[k];
         if (options.stop.stop_requested()) {  // polled before each point, as without batches
@@ -229,11 +248,12 @@ SweepSummary RunIndexed(std::size_t count, const ScenarioAt& scenario_at,
           continue;
         }
         const PointResult point =
-            interleaved
-                ? Summarize(scenarios[k], runs[k],
-                            [&](std::size_t s) -> const RunResult& { return samples[where[k][s]]; })
-                : EvaluateSamples(scenarios[k], runs[k], workspace, options.stop,
-                                  schedule_at(index), options.batch);
+            interleaved ? Summarize(scenarios[k], runs[k],
+                                    [&](std::size_t s) -> const RunResult& {
+                                      return chunk_samples.At(k, s);
+                                    })
+                        : EvaluateSamples(scenarios[k], runs[k], workspace, options.stop,
+                                          schedule_at(index), options.batch);
         if (point.status == RunStatus::kStopped) {
           cancelled = true;
           continue;
