@@ -59,12 +59,15 @@ void ExpectBatchIsScalar(const std::vector<Scenario>& scenarios, std::vector<Mod
   for (std::size_t i = 0; i < models.size(); ++i) {
     runs.push_back({&models[i], &scenarios[i % scenarios.size()].simulation});
   }
-  std::vector<RunResult> batched(runs.size()), scalar(runs.size());
+  std::vector<RunResult> batched(runs.size()), replayed(runs.size()), scalar(runs.size());
   Workspace workspace;
   SimulateEach(runs, workspace, batched);
+  // Again in the same workspace: held noise now replayed from its records (HeldNoiseRecords).
+  SimulateEach(runs, workspace, replayed);
   SimulateEach(runs, workspace, scalar, {}, /*batch=*/false);
   for (std::size_t i = 0; i < runs.size(); ++i) {
     ExpectIdentical(batched[i], scalar[i], "run " + std::to_string(i));
+    ExpectIdentical(replayed[i], scalar[i], "replayed run " + std::to_string(i));
     Workspace fresh;  // and SimulateEach's scalar path is Simulate itself
     ExpectIdentical(scalar[i], Simulate(*runs[i].model, *runs[i].numerics, fresh),
                     "scalar " + std::to_string(i));

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <bit>
 #include <cmath>
 #include <complex>
 #include <vector>
@@ -263,6 +264,45 @@ TEST(HeldNoise, ARunIsAFunctionOfItsSampleAndSeedAlone) {
   EXPECT_EQ(a.metrics.rms, again.metrics.rms);
   EXPECT_NE(a.metrics.peak_abs, other.metrics.peak_abs);
   EXPECT_NE(a.metrics.peak_abs, seed2.metrics.peak_abs);
+}
+
+// A recorded sequence is the generator's, bit for bit and interval by interval, on the slots
+// the sample's disturbances write (the others +0); a second Find is the same record; a longer
+// sequence than recorded, and one past the budget, are left to the live generator.
+TEST(HeldNoise, ARecordReplaysTheGeneratorsBitsWithinItsBudget) {
+  Scenario all = Noisy();
+  all.disturbance.force_sensor.drift = 0.02;
+  Scenario force = Scenario{};
+  force.disturbance.force_sensor.noise = 0.3;
+  constexpr std::size_t n = 500, size = DisturbanceInputs::kSize;
+  HeldNoiseRecords records;
+  for (const auto& [s, active] : {std::pair{&all, size}, std::pair{&force, std::size_t{3}}}) {
+    const DisturbanceModel d = Truth(*s, 4).disturbance;
+    const HeldNoiseRecord* r = records.Find(d, n);
+    ASSERT_NE(r, nullptr);
+    EXPECT_EQ(r->active, active);
+    EXPECT_EQ(r->intervals, n);
+    DisturbanceGenerator g;
+    g.Reset(d);
+    for (std::size_t k = 0; k < n; ++k) {
+      const DisturbanceInputs& in = g.Advance(k);
+      double replayed[size] = {};
+      for (std::size_t a = 0; a < r->active; ++a) replayed[r->slots[a]] = r->values[k * active + a];
+      for (std::size_t i = 0; i < size; ++i) {
+        ASSERT_EQ(std::bit_cast<std::uint64_t>(replayed[i]),
+                  std::bit_cast<std::uint64_t>(in.values[i]))
+            << k << " " << i;
+      }
+    }
+    const std::size_t bytes = records.bytes();
+    EXPECT_EQ(records.Find(d, n), r);
+    EXPECT_EQ(records.Find(d, n - 1), r);
+    EXPECT_EQ(records.Find(d, n + 1), nullptr);
+    EXPECT_EQ(records.bytes(), bytes);
+  }
+  HeldNoiseRecords small(n * size * sizeof(double));  // less than one record and its entry
+  EXPECT_EQ(small.Find(Truth(force, 1).disturbance, n), nullptr);
+  EXPECT_EQ(small.bytes(), 0u);
 }
 
 TEST(HeldNoise, BiasesAreDrawnPerSampleWithinTheirSpread) {

@@ -78,21 +78,29 @@ class Kernel final : public BatchKernel {
     }
   }
 
-  /// The lanes' held inputs, as the disturbances declare them (disturbance_parts.hpp).
-  void PackInputs() {
+  /// The lanes' held inputs over interval k, as the disturbances declare them
+  /// (disturbance_parts.hpp): read from the lane's record, or from its live generator.
+  void PackInputs(std::size_t k) {
     constexpr std::size_t size = DisturbanceInputs::kSize;
     alignas(64) double v[size][W];
     for (std::size_t j = 0; j < W; ++j) {
-      const DisturbanceInputs& in = noise_[noise_of_[j]].inputs();
+      const std::size_t from = noise_of_[j];
+      if (const HeldNoiseRecord* r = record_[from]; r != nullptr) {
+        for (std::size_t i = 0; i < size; ++i) v[i][j] = 0.0;
+        const double* values = r->values + k * r->active;
+        for (std::size_t a = 0; a < r->active; ++a) v[r->slots[a]][j] = values[a];
+        continue;
+      }
+      const DisturbanceInputs& in = noise_[from].inputs();
       for (std::size_t i = 0; i < size; ++i) v[i][j] = in.values[i];
     }
     for (std::size_t i = 0; i < size; ++i) inputs_.values[i] = B::load_aligned(v[i]);
   }
 
-  /// Each drawn sequence to interval k.
+  /// Each sequence drawn live to interval k.
   void AdvanceNoise(std::size_t k) {
     for (std::size_t j = 0; j < W; ++j) {
-      if (noise_of_[j] == j) noise_[j].Advance(k);
+      if (noise_of_[j] == j && record_[j] == nullptr) noise_[j].Advance(k);
     }
   }
 
@@ -228,14 +236,17 @@ class Kernel final : public BatchKernel {
             break;
           }
         }
-        if (noise_of_[j] == j) noise_[j].Reset(lanes_[j]->disturbance);
+        if (noise_of_[j] != j) continue;
+        // The sequence replayed where this workspace has recorded it (or records it now).
+        record_[j] = records_.Find(lanes_[j]->disturbance, outputs + 1);
+        if (record_[j] == nullptr) noise_[j].Reset(lanes_[j]->disturbance);
       }
     }
     gather(x);
     metric.Add(0, outputs, z, output_step, effort);
     if (held) {
       AdvanceNoise(0);
-      PackInputs();
+      PackInputs(0);
     }
     IntegratorStats stats;
     if (numerics.integrator == IntegratorKind::kRk4Dense) {
@@ -291,7 +302,7 @@ class Kernel final : public BatchKernel {
         metric.Add(k, outputs, z, output_step, effort);
         if (held) {
           AdvanceNoise(k);
-          PackInputs();
+          PackInputs(k);
         }
       }
     }
@@ -349,6 +360,8 @@ class Kernel final : public BatchKernel {
   DisturbanceInputsT<B> inputs_;
   std::array<DisturbanceGenerator, W> noise_;
   std::array<std::size_t, W> noise_of_{};  ///< the lane whose generator draws lane j's noise
+  std::array<const HeldNoiseRecord*, W> record_{};  ///< lane j's recorded sequence, or nullptr
+  HeldNoiseRecords records_;
   alignas(64) std::array<B, kMaxStateSize> x_{}, x_init_{}, x0_{}, f0_{}, k1_{}, k2_{}, k3_{},
       k4_{}, tmp_{};
 };

@@ -1,6 +1,7 @@
 #include "tandemtune/core/disturbance.hpp"
 
 #include <algorithm>
+#include <bit>
 #include <cmath>
 
 #include "tandemtune/core/internal/random.hpp"
@@ -143,6 +144,57 @@ const DisturbanceInputs& DisturbanceGenerator::Advance(std::size_t k) {
     }
   }
   return inputs_;
+}
+
+struct HeldNoiseRecords::Entry {
+  DisturbanceModel key;
+  std::vector<double> values;
+  HeldNoiseRecord record;
+};
+
+HeldNoiseRecords::HeldNoiseRecords(std::size_t budget_bytes) : budget_(budget_bytes) {}
+HeldNoiseRecords::~HeldNoiseRecords() = default;
+
+const HeldNoiseRecord* HeldNoiseRecords::Find(const DisturbanceModel& d, std::size_t intervals) {
+  for (const auto& e : entries_) {
+    if (e->key.sample == d.sample && SameHeldNoise(e->key, d)) {
+      return e->record.intervals >= intervals ? &e->record : nullptr;
+    }
+  }
+  constexpr std::size_t size = DisturbanceInputs::kSize;
+  static_assert(size <= 256, "a slot index is a byte");
+  if (bytes_ + intervals * size * sizeof(double) + sizeof(Entry) > budget_) return nullptr;
+  // Drawn whole first: a slot is recorded unless it is +0 in every interval.
+  std::vector<double> all(intervals * size);
+  DisturbanceGenerator generator;
+  generator.Reset(d);
+  for (std::size_t k = 0; k < intervals; ++k) {
+    const DisturbanceInputs& in = generator.Advance(k);
+    std::copy(in.values, in.values + size, all.begin() + static_cast<std::ptrdiff_t>(k * size));
+  }
+  auto entry = std::make_unique<Entry>();
+  for (std::size_t i = 0; i < size; ++i) {
+    for (std::size_t k = 0; k < intervals; ++k) {
+      if (std::bit_cast<std::uint64_t>(all[k * size + i]) != 0) {
+        entry->record.slots[entry->record.active++] = static_cast<std::uint8_t>(i);
+        break;
+      }
+    }
+  }
+  const std::size_t active = entry->record.active;
+  const std::size_t bytes = intervals * active * sizeof(double) + sizeof(Entry);
+  entry->values.resize(intervals * active);
+  for (std::size_t k = 0; k < intervals; ++k) {
+    for (std::size_t a = 0; a < active; ++a) {
+      entry->values[k * active + a] = all[k * size + entry->record.slots[a]];
+    }
+  }
+  entry->key = d;
+  entry->record.values = entry->values.data();
+  entry->record.intervals = intervals;
+  bytes_ += bytes;
+  entries_.push_back(std::move(entry));
+  return &entries_.back()->record;
 }
 
 }  // namespace tandemtune

@@ -6,6 +6,9 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
+#include <memory>
+#include <vector>
 
 #include "tandemtune/core/disturbance_parts.hpp"
 #include "tandemtune/core/model.hpp"
@@ -37,6 +40,43 @@ class DisturbanceGenerator {
   double force_noise_[3] = {}, force_drift_[3] = {};  // the force reading's two parts [N]
   Second gust_v_, gust_w_;
   std::size_t k_ = 0;
+};
+
+/// One sample's held inputs over intervals 0 … intervals − 1, as DisturbanceGenerator draws them:
+/// interval k's value of slot slots[a] is values[k · active + a]; every other slot of
+/// DisturbanceInputs is +0 in every interval. Plain data, so that the batch kernels read it
+/// without code of their own.
+struct HeldNoiseRecord {
+  const double* values = nullptr;
+  std::size_t intervals = 0;
+  std::size_t active = 0;
+  std::uint8_t slots[DisturbanceInputs::kSize] = {};
+};
+
+/// Held-noise sequences drawn once and replayed. A sample's sequence is the same at every gain
+/// and mass of a table (common random numbers), so a batch kernel records each one the first time
+/// it meets it and reads it back after: the same bits as drawing it again (tests/batch_test.cpp),
+/// at the cost of a copy. At most `budget_bytes` are recorded; past the budget, and for a
+/// sequence longer than the one recorded, Find returns nullptr and the caller draws live. One per
+/// workspace: not shared between threads.
+class HeldNoiseRecords {
+ public:
+  static constexpr std::size_t kDefaultBudgetBytes = std::size_t{64} << 20;
+  explicit HeldNoiseRecords(std::size_t budget_bytes = kDefaultBudgetBytes);
+  ~HeldNoiseRecords();
+  HeldNoiseRecords(const HeldNoiseRecords&) = delete;
+  HeldNoiseRecords& operator=(const HeldNoiseRecords&) = delete;
+
+  /// The record of d's held noise (the sequence SameHeldNoise identifies) over `intervals`
+  /// intervals, drawn now if it is new and fits the budget; nullptr if it does not.
+  const HeldNoiseRecord* Find(const DisturbanceModel& d, std::size_t intervals);
+  /// Bytes recorded so far.
+  std::size_t bytes() const { return bytes_; }
+
+ private:
+  struct Entry;
+  std::vector<std::unique_ptr<Entry>> entries_;
+  std::size_t budget_ = 0, bytes_ = 0;
 };
 
 }  // namespace tandemtune
