@@ -63,42 +63,50 @@ Batch<A> Select(const xsimd::batch_bool<double, A>& mask, const Batch<A>& a, con
 /// cos take over (an angle that large has diverged long before).
 inline constexpr double kSinCosReducedRange = 1e5;
 
-/// sin x and cos x for |x| ≤ kSinCosReducedRange: x = q π/2 + r with q the nearest integer
-/// (Cody–Waite, π/2 in three parts, each q·part exact), the minimax polynomials of Cephes on
-/// |r| ≤ π/4, then the quadrant q mod 4: within 2 ulp of the C library's (tests/batch_test.cpp).
-template <class T>
-void SinCosReduced(const T& x, T& s, T& c) {
+/// sin x and cos x of N angles x[0..N) with |x| ≤ kSinCosReducedRange: x = q π/2 + r with q the
+/// nearest integer (Cody–Waite, π/2 in three parts, each q·part exact), the minimax polynomials
+/// of Cephes on |r| ≤ π/4, then the quadrant q mod 4: within 2 ulp of the C library's
+/// (tests/batch_test.cpp). Each angle's operations are those of N = 1; they go stage by stage
+/// across the angles only so that their independent chains overlap.
+template <std::size_t N, class T>
+[[gnu::always_inline]] inline void SinCosReducedN(const T* x, T* s, T* c) {
   constexpr double kTwoOverPi = 0.63661977236758134308;
   constexpr double kPio2A = 1.57079625129699707031;  // π/2 = A + B + C
   constexpr double kPio2B = 7.54978941586159635335E-8;
   constexpr double kPio2C = 5.39030285815811905290E-15;
-  const T q = Round(x * kTwoOverPi);
-  const T r = ((x - q * kPio2A) - q * kPio2B) - q * kPio2C;
-  const T z = r * r;
-  const T sin_r = r + r * z *
-                          (((((1.58962301576546568060E-10 * z - 2.50507477628578072866E-8) * z +
-                              2.75573136213857245213E-6) *
-                                 z -
-                             1.98412698295895385996E-4) *
-                                z +
-                            8.33333333332211858878E-3) *
-                               z -
-                           1.66666666666666307295E-1);
-  const T cos_r =
-      (1.0 - 0.5 * z) + z * z *
-                            (((((-1.13585365213876817300E-11 * z + 2.08757008419747316778E-9) * z -
-                                2.75573141792967388112E-7) *
-                                   z +
-                               2.48015872888517045348E-5) *
-                                  z -
-                              1.38888888888730564116E-3) *
-                                 z +
-                             4.16666666666665929218E-2);
-  const T n = q - 4.0 * Floor(q * 0.25);  // the quadrant, 0 to 3, exactly
-  const auto odd = (n == T(1.0)) || (n == T(3.0));
-  const T sin_abs = Select(odd, cos_r, sin_r), cos_abs = Select(odd, sin_r, cos_r);
-  s = Select(n >= T(2.0), -sin_abs, sin_abs);
-  c = Select((n == T(1.0)) || (n == T(2.0)), -cos_abs, cos_abs);
+  T q[N], r[N], z[N], sp[N], cp[N];
+  for (std::size_t i = 0; i < N; ++i) q[i] = Round(x[i] * kTwoOverPi);
+  for (std::size_t i = 0; i < N; ++i)
+    r[i] = ((x[i] - q[i] * kPio2A) - q[i] * kPio2B) - q[i] * kPio2C;
+  for (std::size_t i = 0; i < N; ++i) z[i] = r[i] * r[i];
+  // sin r = r + r z (((((s0 z − s1) z + s2) z − s3) z + s4) z − s5), Horner from the inside.
+  for (std::size_t i = 0; i < N; ++i)
+    sp[i] = 1.58962301576546568060E-10 * z[i] - 2.50507477628578072866E-8;
+  for (std::size_t i = 0; i < N; ++i)
+    cp[i] = -1.13585365213876817300E-11 * z[i] + 2.08757008419747316778E-9;
+  for (std::size_t i = 0; i < N; ++i) sp[i] = sp[i] * z[i] + 2.75573136213857245213E-6;
+  for (std::size_t i = 0; i < N; ++i) cp[i] = cp[i] * z[i] - 2.75573141792967388112E-7;
+  for (std::size_t i = 0; i < N; ++i) sp[i] = sp[i] * z[i] - 1.98412698295895385996E-4;
+  for (std::size_t i = 0; i < N; ++i) cp[i] = cp[i] * z[i] + 2.48015872888517045348E-5;
+  for (std::size_t i = 0; i < N; ++i) sp[i] = sp[i] * z[i] + 8.33333333332211858878E-3;
+  for (std::size_t i = 0; i < N; ++i) cp[i] = cp[i] * z[i] - 1.38888888888730564116E-3;
+  for (std::size_t i = 0; i < N; ++i) sp[i] = sp[i] * z[i] - 1.66666666666666307295E-1;
+  for (std::size_t i = 0; i < N; ++i) cp[i] = cp[i] * z[i] + 4.16666666666665929218E-2;
+  for (std::size_t i = 0; i < N; ++i) {
+    const T sin_r = r[i] + r[i] * z[i] * sp[i];
+    const T cos_r = (1.0 - 0.5 * z[i]) + z[i] * z[i] * cp[i];
+    const T n = q[i] - 4.0 * Floor(q[i] * 0.25);  // the quadrant, 0 to 3, exactly
+    const auto odd = (n == T(1.0)) || (n == T(3.0));
+    const T sin_abs = Select(odd, cos_r, sin_r), cos_abs = Select(odd, sin_r, cos_r);
+    s[i] = Select(n >= T(2.0), -sin_abs, sin_abs);
+    c[i] = Select((n == T(1.0)) || (n == T(2.0)), -cos_abs, cos_abs);
+  }
+}
+
+/// SinCosReducedN of one angle.
+template <class T>
+void SinCosReduced(const T& x, T& s, T& c) {
+  SinCosReducedN<1>(&x, &s, &c);
 }
 
 /// sin and cos of a double, with the same bits as every lane of the batch overload.
@@ -144,6 +152,23 @@ void SinCos(const T& x, T& s, T& c) {
   SinCos(x.a, sa, ca);
   s.a = sa, s.v = ca * x.v;
   c.a = ca, c.v = -sa * x.v;
+}
+
+/// sin and cos of N angles x[0..N): each the single angle's overload, the lanes of a batch
+/// computed together (SinCosReducedN) where all of them are in its range.
+template <std::size_t N, class T>
+void SinCosEach(const T* x, T* s, T* c) {
+  for (std::size_t i = 0; i < N; ++i) SinCos(x[i], s[i], c[i]);
+}
+template <std::size_t N, class A>
+void SinCosEach(const Batch<A>* x, Batch<A>* s, Batch<A>* c) {
+  SinCosReducedN<N>(x, s, c);
+  bool in_range = true;
+  for (std::size_t i = 0; i < N; ++i) {
+    in_range = in_range && xsimd::all(xsimd::abs(x[i]) <= Batch<A>(kSinCosReducedRange));
+  }
+  if (in_range) return;
+  for (std::size_t i = 0; i < N; ++i) SinCos(x[i], s[i], c[i]);
 }
 
 /// c raised to lo where it is below (c < lo ? lo : c), and lowered to hi where above.

@@ -92,10 +92,10 @@ template <class T>
 struct EulerTrig {
   T sphi, cphi, stheta, ctheta, spsi, cpsi;
   explicit EulerTrig(const T* x) {
-    namespace vs = vehicle_state;
-    lanes::SinCos(x[vs::kEuler + 0], sphi, cphi);
-    lanes::SinCos(x[vs::kEuler + 1], stheta, ctheta);
-    lanes::SinCos(x[vs::kEuler + 2], spsi, cpsi);
+    T s[3], c[3];
+    lanes::SinCosEach<3>(x + vehicle_state::kEuler, s, c);
+    sphi = s[0], stheta = s[1], spsi = s[2];
+    cphi = c[0], ctheta = c[1], cpsi = c[2];
   }
 };
 
