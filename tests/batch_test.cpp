@@ -12,7 +12,9 @@
 #include <cstdio>
 #include <cstring>
 #include <limits>
+#include <map>
 #include <string>
+#include <tuple>
 #include <vector>
 
 #include "tandemtune/core/model.hpp"
@@ -46,6 +48,10 @@ void ExpectIdentical(const RunResult& batch, const RunResult& scalar, const std:
   }
   EXPECT_EQ(batch.stats.steps, scalar.stats.steps);
   EXPECT_EQ(batch.stats.rhs_evals, scalar.stats.rhs_evals);
+  EXPECT_EQ(batch.stats.jacobian_evals, scalar.stats.jacobian_evals);
+  EXPECT_EQ(batch.stats.linear_setups, scalar.stats.linear_setups);
+  EXPECT_EQ(batch.stats.jacobian_rhs_evals, scalar.stats.jacobian_rhs_evals);
+  EXPECT_EQ(batch.saturated, scalar.saturated);
   EXPECT_TRUE(SameBits(batch.step, scalar.step));
   EXPECT_EQ(batch.halvings, scalar.halvings);
 }
@@ -281,6 +287,60 @@ TEST(ResolveRun, TheStiffPathStepsAtItsFactorOverTheFastestModeOrGoesToBdf) {
   EXPECT_EQ(ResolveRun(BuildModel(bdf), bdf.simulation).integrator, IntegratorKind::kCvode);
   Scenario paper;
   EXPECT_EQ(ResolveRun(BuildModel(paper), paper.simulation), ResolveIntegrator(paper));
+}
+
+// Samples that depart in a batch on the fixed-step path (the beam tilts past its limit on the
+// physical coupling; a gain too high diverges on the paper one) get their first attempt from the
+// kernel and their halved-step checks in batches of their own: each is its scalar run, reason,
+// samples, end time, step, halvings and counters included.
+TEST(Batch, DepartingSamplesAndTheirStepDoublingChecksAreTheScalarRuns) {
+  std::vector<Scenario> scenarios;
+  // (coupling, P_Z, p_x): a follower whose horizontal gain is about forty times the default's rolls
+  // over within about two seconds.
+  for (auto [coupling, pz, px] : {std::tuple{"physical", 100.0, "0.08"},
+                                  {"physical", 200.0, "0.08"},
+                                  {"paper", 150.0, "0.08"},
+                                  {"paper", 150.0, "3"}}) {
+    Scenario s = At(5.0, pz);
+    for (auto [key, value] : {std::pair{"simulation.coupling", coupling},
+                              {"follower.p_x", px},
+                              {"uncertainty.thrust_constant", "0.05"},
+                              {"disturbance.mass_estimate", "0.1"},
+                              {"disturbance.force_sensor.noise", "0.1"},
+                              {"disturbance.force_sensor.bias", "0.2"},
+                              {"disturbance.imu.accel_noise", "0.02"},
+                              {"vehicle.rotor_min", "3000"},
+                              {"vehicle.rotor_max", "10000"},
+                              {"monte_carlo.samples", "6"}}) {
+      ASSERT_EQ(ApplyOverride(key, value, &s).message(), "") << key;
+    }
+    if (s.simulation.coupling == Coupling::kPhysical) {
+      ASSERT_EQ(ApplyOverride("follower.law", "far_end", &s).message(), "");
+      ASSERT_EQ(ApplyOverride("grip.kind", "pin", &s).message(), "");
+    }
+    scenarios.push_back(s);
+  }
+  std::vector<Model> models;
+  std::vector<Scenario> order;
+  for (const Scenario& s : scenarios) {
+    for (std::uint64_t k = 0; k < 6; ++k) {
+      models.push_back(BuildSampleModel(s, DrawSample(s, k)));
+      order.push_back(s);
+    }
+  }
+  std::map<RunStatus, int> statuses;
+  int retried = 0;
+  Workspace w;
+  for (std::size_t i = 0; i < models.size(); ++i) {
+    const RunResult r = Simulate(models[i], order[i].simulation, w);
+    ++statuses[r.status];
+    retried += r.halvings > 0 ? 1 : 0;
+  }
+  EXPECT_GT(statuses[RunStatus::kTilted], 0);
+  EXPECT_GT(statuses[RunStatus::kDiverged], 0);
+  EXPECT_GT(statuses[RunStatus::kOk], 0);
+  EXPECT_GT(retried, 0);
+  ExpectBatchIsScalar(order, std::move(models));
 }
 
 TEST(Batch, TheExplicitStiffPathIsTheScalarRuns) {

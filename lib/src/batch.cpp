@@ -69,6 +69,16 @@ void SimulateEach(std::span<const RunRequest> runs, Workspace& workspace,
   std::vector<SimulationParams> resolved;
   resolved.reserve(runs.size());
   for (const RunRequest& r : runs) resolved.push_back(ResolveRun(*r.model, *r.numerics));
+  const auto alone = [&](std::size_t i) {
+    return SimulateResolved(*runs[i].model, *runs[i].numerics, resolved[i], workspace, nullptr,
+                            stop);
+  };
+  // The fixed-step runs that departed in a batch, each with its step-doubling check to make.
+  struct Retry {
+    std::size_t run;
+    DepartureRetry check;
+  };
+  std::vector<Retry> retries;
   std::vector<const Model*> lanes;
   lanes.reserve(kernel->width());
   bool rerun[64];
@@ -76,8 +86,7 @@ void SimulateEach(std::span<const RunRequest> runs, Workspace& workspace,
   while (i < runs.size()) {
     const RunRequest& first = runs[i];
     if (!Batchable(*first.model, resolved[i]) || !kernel->Supports(*first.model->composition)) {
-      results[i] =
-          SimulateResolved(*first.model, *first.numerics, resolved[i], workspace, nullptr, stop);
+      results[i] = alone(i);
       ++i;
       continue;
     }
@@ -92,11 +101,61 @@ void SimulateEach(std::span<const RunRequest> runs, Workspace& workspace,
     const std::span<bool> marks(rerun, lanes.size());
     kernel->Run(lanes, resolved[i], results.subspan(i, lanes.size()), marks, stop);
     for (std::size_t j = 0; j < lanes.size(); ++j) {
-      if (marks[j])
-        results[i + j] = SimulateResolved(*lanes[j], *runs[i + j].numerics, resolved[i + j],
-                                          workspace, nullptr, stop);
+      const RunResult& r = results[i + j];
+      if (marks[j]) {
+        results[i + j] = alone(i + j);
+      } else if (IsDeparture(r.status)) {
+        // The kernel gave the first attempt (fixed-step rk4 only): with `auto` the check is
+        // SimulateWithRetries's, which the batches below make; a step the user chose may have
+        // been halved before the first attempt, so such a run goes alone.
+        if (runs[i + j].numerics->integrator == IntegratorKind::kAuto) {
+          retries.push_back({i + j, DepartureRetry(r, 0)});
+        } else {
+          results[i + j] = alone(i + j);
+        }
+      }
     }
     i = end;
+  }
+  // The checks' attempts at ever halved steps, in batches of one structure and numerics.
+  std::vector<Retry> next;
+  std::vector<RunResult> attempts(kernel->width());
+  const auto attempt_numerics = [&](const Retry& r) {
+    SimulationParams n = resolved[r.run];
+    n.rk4_step = r.check.NextStep();
+    return n;
+  };
+  while (!retries.empty()) {
+    next.clear();
+    for (std::size_t a = 0; a < retries.size();) {
+      const SimulationParams numerics = attempt_numerics(retries[a]);
+      const Model& model = *runs[retries[a].run].model;
+      lanes.assign(1, &model);
+      std::size_t b = a + 1;
+      while (b < retries.size() && lanes.size() < kernel->width() &&
+             attempt_numerics(retries[b]) == numerics &&
+             SameStructure(*runs[retries[b].run].model, model)) {
+        lanes.push_back(runs[retries[b].run].model);
+        ++b;
+      }
+      const std::span<bool> marks(rerun, lanes.size());
+      kernel->Run(lanes, numerics, std::span(attempts).first(lanes.size()), marks, stop);
+      for (std::size_t j = 0; j < lanes.size(); ++j) {
+        Retry& r = retries[a + j];
+        if (marks[j]) {  // to be rerun: the whole run alone, its check included
+          results[r.run] = alone(r.run);
+        } else if (r.check.Take(attempts[j], runs[r.run].numerics->output_step)) {
+          results[r.run] = r.check.result();
+        } else if (r.check.More()) {
+          next.push_back(std::move(r));
+        } else {  // SimulateWithRetries's ending: integration failed, or auto's BDF alone
+          results[r.run] =
+              runs[r.run].model->disturbance.fixed_step ? r.check.Failed() : alone(r.run);
+        }
+      }
+      a = b;
+    }
+    retries.swap(next);
   }
 }
 

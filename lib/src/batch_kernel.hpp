@@ -171,24 +171,64 @@ class Kernel final : public BatchKernel {
     return saturated;
   }
 
+  /// Where a fixed-step run stands when it is checked after its sample k − 1 was delivered: what
+  /// its scalar run's result holds if it departs there.
+  struct Departing {
+    std::size_t k;
+    double end_time;
+    IntegratorStats stats;
+    double step;
+    std::span<RunResult> results;
+  };
+
   /// Marks the newly diverged lanes (and those of `also`), holds them at their initial state;
-  /// false when no real lane is left.
+  /// false when no real lane is left. With `departing`, a newly diverged lane gets its scalar
+  /// run's result instead (the same state, so the same reason, StateDeparture); SimulateEach makes
+  /// the step-doubling check.
   template <class Loop>
-  bool Check(B* x, std::size_t n, std::span<bool> rerun, Mask& dead, Mask also = Mask(false)) {
+  bool Check(B* x, std::size_t n, std::span<bool> rerun, Mask& dead, Mask also = Mask(false),
+             const Departing* departing = nullptr) {
     const Mask bad = (Diverged<Loop>(x) || also) && !dead;
     if (xsimd::any(bad)) {
       alignas(64) double flag[W];
       xsimd::select(bad, B(1.0), B(0.0)).store_aligned(flag);
-      for (std::size_t j = 0; j < n; ++j) rerun[j] = rerun[j] || flag[j] != 0.0;
+      for (std::size_t j = 0; j < n; ++j) {
+        if (flag[j] == 0.0) continue;
+        if (departing == nullptr || !Depart<Loop>(x, j, *departing)) rerun[j] = true;
+      }
       dead = dead || bad;
     }
     if (xsimd::any(dead)) {
       for (std::size_t i = 0; i < Loop::kSize; ++i) x[i] = xsimd::select(dead, x_init_[i], x[i]);
       for (std::size_t j = 0; j < n; ++j) {
-        if (!rerun[j]) return true;
+        if (!rerun[j] && !departed_[j]) return true;
       }
       return false;
     }
+    return true;
+  }
+
+  /// Lane j's result as its scalar run's where it departs at `at`; false (to be rerun) where the
+  /// scalar test finds no reason.
+  template <class Loop>
+  bool Depart(const B* x, std::size_t j, const Departing& at) {
+    alignas(64) double lanes[Loop::kSize][W];
+    for (std::size_t i = 0; i < Loop::kSize; ++i) x[i].store_aligned(lanes[i]);
+    std::array<double, Loop::kSize> one;
+    for (std::size_t i = 0; i < Loop::kSize; ++i) one[i] = lanes[i][j];
+    const Departure why = StateDeparture(*lanes_[j], one);
+    if (!why) return false;
+    RunResult& r = at.results[j];
+    r = RunResult{};
+    r.status = why.status;
+    r.reason = why.reason;
+    r.samples = at.k;
+    r.end_time = at.end_time;
+    constexpr double nan = std::numeric_limits<double>::quiet_NaN();
+    r.metrics = Metrics{nan, nan, nan, nan, nan, nan};
+    r.stats = at.stats;
+    r.step = at.step;
+    departed_[j] = true;
     return true;
   }
 
@@ -199,6 +239,7 @@ class Kernel final : public BatchKernel {
     static_assert(size <= kMaxStateSize);
     static_assert(W <= 64, "SimulateEach marks at most 64 lanes");
     std::fill(rerun.begin(), rerun.end(), false);
+    departed_.fill(false);
     B* x = x_.data();
     {
       alignas(64) double lanes[size][W];
@@ -297,7 +338,9 @@ class Kernel final : public BatchKernel {
         }
         stats.steps += substeps;
         stats.rhs_evals += 4 * substeps;
-        if (!Check<Loop>(x, n, rerun, dead)) return;
+        const Departing departing{k, static_cast<double>(k - 1) * output_step, stats,
+                                  numerics.rk4_step, results};
+        if (!Check<Loop>(x, n, rerun, dead, Mask(false), &departing)) return;
         gather(x);
         metric.Add(k, outputs, z, output_step, effort);
         if (held) {
@@ -313,7 +356,7 @@ class Kernel final : public BatchKernel {
       for (std::size_t i = 0; i < size; ++i) x[i].store_aligned(lanes[i]);
       std::array<double, size> one;
       for (std::size_t j = 0; j < n; ++j) {
-        if (rerun[j]) continue;
+        if (rerun[j] || departed_[j]) continue;
         for (std::size_t i = 0; i < size; ++i) one[i] = lanes[i][j];
         rerun[j] = LeaderStalled(*lanes_[j], one);
       }
@@ -336,7 +379,7 @@ class Kernel final : public BatchKernel {
               const IntegratorStats& stats, const Metric& m, std::span<RunResult> results,
               std::span<const bool> rerun) const {
     for (std::size_t j = 0; j < n; ++j) {
-      if (rerun[j]) continue;
+      if (rerun[j] || departed_[j]) continue;
       ErrorAccumulator<double> one;  // lane j's accumulator
       ForEachValue(m, one, [j](const B& from, double& to) {
         alignas(64) double lanes[W];
@@ -361,6 +404,7 @@ class Kernel final : public BatchKernel {
   std::array<DisturbanceGenerator, W> noise_;
   std::array<std::size_t, W> noise_of_{};  ///< the lane whose generator draws lane j's noise
   std::array<const HeldNoiseRecord*, W> record_{};  ///< lane j's recorded sequence, or nullptr
+  std::array<bool, W> departed_{};                  ///< lane j departed and has its result (Depart)
   HeldNoiseRecords records_;
   alignas(64) std::array<B, kMaxStateSize> x_{}, x_init_{}, x0_{}, f0_{}, k1_{}, k2_{}, k3_{},
       k4_{}, tmp_{};

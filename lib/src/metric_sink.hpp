@@ -32,9 +32,7 @@ class MetricSink final : public SampleSink {
                     model.layout->follower() + vehicle_state::kRotor,
                     model.layout->follower() + vehicle_state::kRotor + 1,
                     model.layout->follower() + vehicle_state::kRotor + 2,
-                    model.layout->follower() + vehicle_state::kRotor + 3},
-        vehicles_{model.layout->leader(), model.layout->follower()},
-        coupling_checks_(model.composition->coupling_states) {
+                    model.layout->follower() + vehicle_state::kRotor + 3} {
     if (model.disturbance.held) noise_.Reset(model.disturbance);
   }
 
@@ -83,28 +81,8 @@ class MetricSink final : public SampleSink {
     return true;
   }
 
-  // docs/model.md §5: non-finite state, |φ| or |θ| at the limit, or a position outside the box;
-  // the coupling's own rules (§9, §12).
-  Departure DivergenceReason(std::span<const double> x) const {
-    namespace vs = vehicle_state;
-    constexpr RunStatus kDiverged = RunStatus::kDiverged;
-    for (double v : x) {
-      if (!std::isfinite(v)) return {kDiverged, "a state became non-finite"};
-    }
-    for (std::size_t vehicle : vehicles_) {
-      for (std::size_t i = 0; i < 2; ++i) {
-        if (std::abs(x[vehicle + vs::kEuler + i]) >= model_.divergence_angle) {
-          return {kDiverged, "roll or pitch reached the divergence angle"};
-        }
-      }
-      for (std::size_t i = 0; i < 3; ++i) {
-        if (std::abs(x[vehicle + vs::kPos + i]) > model_.divergence_half_width) {
-          return {kDiverged, "a position left the divergence box"};
-        }
-      }
-    }
-    return coupling_checks_ ? CouplingDivergence(model_, x) : Departure{};
-  }
+  // docs/model.md §5, §9, §12 (StateDeparture, integrators.hpp).
+  Departure DivergenceReason(std::span<const double> x) const { return StateDeparture(model_, x); }
 
   const Departure& departure() const { return departure_; }
   bool stopped() const { return stopped_; }
@@ -124,8 +102,6 @@ class MetricSink final : public SampleSink {
   SampleObserver* observer_;
   StopToken stop_;
   std::size_t components_[6];   // z_L, z_F, the follower's four rotor speeds
-  std::size_t vehicles_[2];     // the vehicles' blocks
-  bool coupling_checks_;        // the coupling has states, and rules of its own for them
   DisturbanceGenerator noise_;  // a sample's held noise (docs/model.md §11)
   bool stopped_ = false;
   bool saturated_ = false;  // a rotor command was saturated at a dense step's end

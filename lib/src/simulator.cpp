@@ -183,6 +183,27 @@ void EvaluateDerivatives(const Model& model, const double* x, double* dx,
   if (!library) c.derivatives(model, x, dx, held);
 }
 
+Departure StateDeparture(const Model& model, std::span<const double> x) {
+  namespace vs = vehicle_state;
+  constexpr RunStatus kDiverged = RunStatus::kDiverged;
+  for (double v : x) {
+    if (!std::isfinite(v)) return {kDiverged, "a state became non-finite"};
+  }
+  for (std::size_t vehicle : {model.layout->leader(), model.layout->follower()}) {
+    for (std::size_t i = 0; i < 2; ++i) {
+      if (std::abs(x[vehicle + vs::kEuler + i]) >= model.divergence_angle) {
+        return {kDiverged, "roll or pitch reached the divergence angle"};
+      }
+    }
+    for (std::size_t i = 0; i < 3; ++i) {
+      if (std::abs(x[vehicle + vs::kPos + i]) > model.divergence_half_width) {
+        return {kDiverged, "a position left the divergence box"};
+      }
+    }
+  }
+  return model.composition->coupling_states ? CouplingDivergence(model, x) : Departure{};
+}
+
 Workspace::Workspace() = default;
 Workspace::~Workspace() = default;
 
@@ -260,28 +281,12 @@ RunResult SimulateWithRetries(const Model& model, const SimulationParams& numeri
   // Not diverged (or tilted), or so in its initial state (no step was taken): nothing to retry.
   if (!IsDeparture(result.status) || result.samples == 0) return result;
   // A step-doubling check, run only when the fixed step ends a run diverged (docs/design.md).
-  IntegratorStats total = result.stats;
-  for (int halving = halvings + 1; halving <= kMaxStepHalvings; ++halving) {
-    const double previous_end = result.end_time, previous_step = *step;
-    *step = previous_step / 2.0;  // still divides the output step and the horizon
+  DepartureRetry retry(result, halvings);
+  while (retry.More()) {
+    *step = retry.NextStep();  // still divides the output step and the horizon
     if (observer != nullptr) observer->Restart();
-    result = SimulateOnce(model, attempt, workspace, observer, stop);
-    total.steps += result.stats.steps;
-    total.rhs_evals += result.stats.rhs_evals;
-    total.jacobian_evals += result.stats.jacobian_evals;
-    total.linear_setups += result.stats.linear_setups;
-    total.jacobian_rhs_evals += result.stats.jacobian_rhs_evals;
-    result.stats = total;
-    result.step = *step;
-    result.halvings = halving;
-    if (!IsDeparture(result.status)) return result;
-    // The closed loop's own divergence happens at a time of its own, whatever the step; one in the
-    // first few steps tells nothing, so the step is halved again.
-    const double tolerance =
-        std::max(0.05 * previous_end, 2.0 * previous_step + numerics.output_step);
-    if (previous_end >= 20.0 * previous_step &&
-        std::abs(result.end_time - previous_end) <= tolerance) {
-      return result;  // physical
+    if (retry.Take(SimulateOnce(model, attempt, workspace, observer, stop), numerics.output_step)) {
+      return retry.result();
     }
   }
   // `auto` is the tool's choice, not the user's: it falls back to the stiff path's BDF, which
@@ -290,17 +295,42 @@ RunResult SimulateWithRetries(const Model& model, const SimulationParams& numeri
     if (observer != nullptr) observer->Restart();
     RunResult bdf = SimulateOnce(model, StiffNumerics(numerics, model.leader.rotor_limits),
                                  workspace, observer, stop);
-    bdf.stats.steps += total.steps;
-    bdf.stats.rhs_evals += total.rhs_evals;
+    bdf.stats.steps += retry.total().steps;
+    bdf.stats.rhs_evals += retry.total().rhs_evals;
     bdf.halvings = kMaxStepHalvings;
     return bdf;
   }
-  result.status = RunStatus::kIntegrationFailed;
-  result.reason = kUnstableAtEveryStep;
-  return result;
+  return retry.Failed();
 }
 
 }  // namespace
+
+bool DepartureRetry::Take(const RunResult& attempt, double output_step) {
+  const double previous_end = result_.end_time, previous_step = result_.step;
+  ++halving_;
+  result_ = attempt;
+  total_.steps += attempt.stats.steps;
+  total_.rhs_evals += attempt.stats.rhs_evals;
+  total_.jacobian_evals += attempt.stats.jacobian_evals;
+  total_.linear_setups += attempt.stats.linear_setups;
+  total_.jacobian_rhs_evals += attempt.stats.jacobian_rhs_evals;
+  result_.stats = total_;
+  result_.step = previous_step / 2.0;
+  result_.halvings = halving_;
+  if (!IsDeparture(result_.status)) return true;
+  // The closed loop's own divergence happens at a time of its own, whatever the step; one in the
+  // first few steps tells nothing, so the step is halved again.
+  const double tolerance = std::max(0.05 * previous_end, 2.0 * previous_step + output_step);
+  return previous_end >= 20.0 * previous_step &&
+         std::abs(result_.end_time - previous_end) <= tolerance;  // physical
+}
+
+RunResult DepartureRetry::Failed() const {
+  RunResult r = result_;
+  r.status = RunStatus::kIntegrationFailed;
+  r.reason = kUnstableAtEveryStep;
+  return r;
+}
 
 RunResult SimulateResolved(const Model& model, const SimulationParams& numerics,
                            const SimulationParams& resolved, Workspace& workspace,

@@ -45,6 +45,38 @@ class SampleSink {
 /// resolve (docs/performance.md, "The verdict guard").
 bool RotorSaturated(const Model& model, const double* x, const double* dx);
 
+/// Why state x has left the valid region (docs/model.md §5: non-finite, |φ| or |θ| at the limit,
+/// a position outside the box; the coupling's own rules, §9 and §12), or no departure: the test
+/// of every scalar run's sink at each sample, and the batch kernel's for a lane it stops.
+Departure StateDeparture(const Model& model, std::span<const double> x);
+
+/// The step-doubling check of a fixed-step run that departed, diverged or tilted
+/// (docs/design.md): the run is made again at half the step until it does not depart, or departs
+/// at about the same time (physical), at most kMaxStepHalvings times. SimulateResolved makes the
+/// attempts one run at a time, SimulateEach a batch of runs' attempts together; the decisions are
+/// these.
+class DepartureRetry {
+ public:
+  /// After `first`, made at first.step with `halvings` halvings already.
+  DepartureRetry(const RunResult& first, int halvings)
+      : result_(first), total_(first.stats), halving_(halvings) {}
+  /// Whether another attempt is to be made, and at which step.
+  bool More() const { return halving_ < kMaxStepHalvings; }
+  double NextStep() const { return result_.step / 2.0; }
+  /// Takes the attempt made at NextStep(); true when it is the run's result (result()).
+  bool Take(const RunResult& attempt, double output_step);
+  /// The last attempt, with every attempt's counters.
+  const RunResult& result() const { return result_; }
+  const IntegratorStats& total() const { return total_; }
+  /// The run's result when no attempt settled it: the step is unstable at every halving.
+  RunResult Failed() const;
+
+ private:
+  RunResult result_;
+  IntegratorStats total_;
+  int halving_;
+};
+
 /// What an integrator reports besides the samples.
 struct IntegrationOutcome {
   bool solver_failed = false;   ///< the integrator could not continue
