@@ -239,7 +239,7 @@ class Kernel final : public BatchKernel {
     static_assert(size <= kMaxStateSize);
     static_assert(W <= 64, "SimulateEach marks at most 64 lanes");
     std::fill(rerun.begin(), rerun.end(), false);
-    departed_.fill(false);
+    for (bool& d : departed_) d = false;  // no std::array member: nothing shared (batch_test.cpp)
     B* x = x_.data();
     {
       alignas(64) double lanes[size][W];
