@@ -41,7 +41,9 @@ struct HoveringVehicle {
   std::array<double, vs::kSize> Derivative(dynamics::AttitudeCommand<double> cmd) {
     std::array<double, vs::kSize> dx{};
     double acc[3];
-    dynamics::VehicleDerivatives<double>(v, model.gravity, leader, cmd, nullptr, dx.data(), acc);
+    dynamics::VehicleDerivatives<double>(v, model.gravity, leader,
+                                         dynamics::EulerTrig<double>(leader), cmd, nullptr,
+                                         dx.data(), acc);
     return dx;
   }
   // Sets the rotor speeds to the mixer's output for these increments (eq. 7, corrected).

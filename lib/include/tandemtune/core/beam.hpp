@@ -123,7 +123,8 @@ struct PhysicalCoupling {
 
   template <class T, class P>
   static Interaction<T> Interact(const ModelT<P>& m, const T* leader, const T* follower,
-                                 const T* beam, T* dbeam) {
+                                 const T* beam, T* dbeam, const EulerTrig<T>& leader_trig,
+                                 const EulerTrig<T>& follower_trig) {
     namespace bs = beam_state;
     namespace vs = vehicle_state;
     const BeamModelT<P>& b = m.beam;
@@ -149,8 +150,7 @@ struct PhysicalCoupling {
       T minus_f[3] = {-w.force[0], -w.force[1], -w.force[2]}, moment[3];
       Cross(r, minus_f, moment);
       // The vehicle's attitude and world angular velocity.
-      const EulerTrig<T> trig(v);
-      const Mat3<T> ri = EulerRotation(trig);
+      const Mat3<T> ri = EulerRotation(k == 0 ? leader_trig : follower_trig);
       T rate_body[3] = {v[vs::kRate], v[vs::kRate + 1], v[vs::kRate + 2]}, rate[3];
       ri.Apply(rate_body, rate);
       T tw[3];  // T_k in the world frame

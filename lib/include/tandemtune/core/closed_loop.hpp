@@ -65,18 +65,19 @@ struct ClosedLoop {
     Sensed(
         m, x, dx, in,
         [&](const Measurement<T>& y, const Wrench<T>* on_follower,
-            const CouplingReading<T>& reading) __attribute__((always_inline)) {
-          const AttitudeCommand<T> follower_cmd =
-              Law::Command(m, y, x + kFollower, x + kLaw, dx + kLaw, x + kLeader);
-          T follower_acc[3];
-          VehicleDerivatives(m.follower, m.gravity, x + kFollower, follower_cmd, on_follower,
-                             dx + kFollower, follower_acc);
-          ForEachPart(
-              Disturbances{}, [&](auto d) __attribute__((always_inline)) {
-                decltype(d)::Acceleration(m, Held<decltype(d)>(in), follower_acc);
-              });
-          Sensor::Derivatives(m, follower_acc, reading, x + kSensor, dx + kSensor);
-        });
+            const CouplingReading<T>& reading, const EulerTrig<T>& follower_trig)
+            __attribute__((always_inline)) {
+              const AttitudeCommand<T> follower_cmd =
+                  Law::Command(m, y, x + kFollower, x + kLaw, dx + kLaw, x + kLeader);
+              T follower_acc[3];
+              VehicleDerivatives(m.follower, m.gravity, x + kFollower, follower_trig, follower_cmd,
+                                 on_follower, dx + kFollower, follower_acc);
+              ForEachPart(
+                  Disturbances{}, [&](auto d) __attribute__((always_inline)) {
+                    decltype(d)::Acceleration(m, Held<decltype(d)>(in), follower_acc);
+                  });
+              Sensor::Derivatives(m, follower_acc, reading, x + kSensor, dx + kSensor);
+            });
   }
 
   /// What the follower law is given at state x (docs/model.md §4, §9): the sensor's measurement
@@ -87,21 +88,23 @@ struct ClosedLoop {
     double dx[kSize];
     Measurement<double> measured{};
     Sensed(m, x, dx, in,
-           [&](const Measurement<double>& y, const Wrench<double>*,
-               const CouplingReading<double>&) { measured = y; });
+           [&](const Measurement<double>& y, const Wrench<double>*, const CouplingReading<double>&,
+               const EulerTrig<double>&) { measured = y; });
     return measured;
   }
 
   /// The first half of Derivatives, up to the follower law: the leader's command and motion, the
   /// coupling's wrenches with the disturbances', and what the sensor measures; then
-  /// `then(y, wrench on the follower, coupling reading)` with everything still in scope.
+  /// `then(y, wrench on the follower, coupling reading, the follower's EulerTrig)` with
+  /// everything still in scope. Each vehicle's sines and cosines are computed once, here.
   template <class T, class P, class Then>
   [[gnu::always_inline]] static void Sensed(const ModelT<P>& m, const T* x, T* dx,
                                             const DisturbanceInputsT<P>* in, Then&& then) {
     const P g = m.gravity;
     const AttitudeCommand<T> leader_cmd = LeaderCommand(m, x, dx, in);
-    const auto interaction =
-        Coupling::Interact(m, x + kLeader, x + kFollower, x + kCoupling, dx + kCoupling);
+    const EulerTrig<T> leader_trig(x + kLeader), follower_trig(x + kFollower);
+    const auto interaction = Coupling::Interact(m, x + kLeader, x + kFollower, x + kCoupling,
+                                                dx + kCoupling, leader_trig, follower_trig);
     const Wrench<T>* on_leader = interaction.Leader();
     const Wrench<T>* on_follower = interaction.Follower();
     WrenchSlot<T> store[Disturbances::kSize][2];  // built only where a part acts
@@ -113,14 +116,15 @@ struct ClosedLoop {
                                                    on_leader, on_follower, store[part++]);
         });
     T leader_acc[3];
-    VehicleDerivatives(m.leader, g, x + kLeader, leader_cmd, on_leader, dx + kLeader, leader_acc);
+    VehicleDerivatives(m.leader, g, x + kLeader, leader_trig, leader_cmd, on_leader, dx + kLeader,
+                       leader_acc);
     const CouplingReading<T> reading = Coupling::Sense(m, interaction, dx + kCoupling, leader_acc);
     Measurement<T> y = Sensor::Measure(m, reading, x + kSensor);
     ForEachPart(
         Disturbances{}, [&](auto d) __attribute__((always_inline)) {
           decltype(d)::Measurement(m, Held<decltype(d)>(in), y.force);
         });
-    then(static_cast<const Measurement<T>&>(y), on_follower, reading);
+    then(static_cast<const Measurement<T>&>(y), on_follower, reading, follower_trig);
   }
 
   /// Disturbance D's held values over the current interval, or nullptr without any.
@@ -191,8 +195,11 @@ struct ClosedLoop {
       }
     }
     double leader_acc[3], down[Coupling::kStates + 1];
-    const auto interaction = Coupling::Interact(m, x + kLeader, x + kFollower, x + kCoupling, down);
-    ThrustAcceleration(m.leader, m.gravity, x + kLeader, leader_acc, interaction.Leader());
+    const EulerTrig<double> leader_trig(x + kLeader), follower_trig(x + kFollower);
+    const auto interaction = Coupling::Interact(m, x + kLeader, x + kFollower, x + kCoupling, down,
+                                                leader_trig, follower_trig);
+    ThrustAcceleration(m.leader, m.gravity, x + kLeader, leader_trig, leader_acc,
+                       interaction.Leader());
     const CouplingReading<double> reading = Coupling::Sense(m, interaction, down, leader_acc);
     for (double f : reading.force) out[k++] = f;
     out[k++] = x[kLeader + vs::kPos + 2] - x[kFollower + vs::kPos + 2];

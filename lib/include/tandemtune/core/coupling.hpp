@@ -34,7 +34,8 @@ struct PaperCoupling {
   };
   template <class T, class P>
   static Interaction<T> Interact(const ModelT<P>&, const T* /*leader*/, const T* /*follower*/,
-                                 const T* /*own*/, T* /*down*/) {
+                                 const T* /*own*/, T* /*down*/, const EulerTrig<T>&,
+                                 const EulerTrig<T>&) {
     return {};
   }
 

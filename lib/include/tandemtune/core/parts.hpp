@@ -95,15 +95,17 @@ concept InitializedPart = requires(const Model& m, double* x) {
 template <class C>
 concept CouplingPart = NamedPart<C> && InitializedPart<C> &&
     requires(const Model& m, const double* x, double* dx, const double* acc,
-             std::vector<SignalInfo>& signals, double* out) {
+             std::vector<SignalInfo>& signals, double* out, const EulerTrig<double>& e) {
   { C::kHasBeam } -> std::convertible_to<bool>;
   { C::kStiff } -> std::convertible_to<bool>;
-  { C::Interact(m, x, x, x, dx).Leader() } -> std::convertible_to<const Wrench<double>*>;
-  { C::Interact(m, x, x, x, dx).Follower() } -> std::convertible_to<const Wrench<double>*>;
-  { C::Sense(m, C::Interact(m, x, x, x, dx), dx, acc) } -> std::same_as<CouplingReading<double>>;
+  { C::Interact(m, x, x, x, dx, e, e).Leader() } -> std::convertible_to<const Wrench<double>*>;
+  { C::Interact(m, x, x, x, dx, e, e).Follower() } -> std::convertible_to<const Wrench<double>*>;
+  {
+    C::Sense(m, C::Interact(m, x, x, x, dx, e, e), dx, acc)
+    } -> std::same_as<CouplingReading<double>>;
   C::AddPayloadDrag(m, 0.0, acc, x, dx);
   C::AddSignals(signals);
-  C::WriteSignals(m, x, C::Interact(m, x, x, x, dx), out);
+  C::WriteSignals(m, x, C::Interact(m, x, x, x, dx, e, e), out);
   { C::Tilt(m, x, x, x) } -> std::same_as<double>;
   { C::Divergence(m, x, x, x) } -> std::same_as<Departure>;
 };

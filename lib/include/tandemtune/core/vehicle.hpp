@@ -137,12 +137,12 @@ inline T ThrustAcceleration(const VehicleModelT<P>& v, const P& g, const T* x, T
 /// Derivative of one vehicle's 16-state block (docs/model.md §2): kinematics, the inner attitude
 /// PD (article eq. 6), the mixer (eq. 7, corrected), rotor lag, forces and torques (eqs. 8–9),
 /// rigid-body dynamics with the optional external wrench. `acc` receives v̇ [m/s²].
+/// `trig` is EulerTrig(x), computed once per evaluation for the coupling and the vehicle.
 template <class T, class P>
 inline void VehicleDerivatives(const VehicleModelT<P>& v, const P& g, const T* x,
-                               const AttitudeCommand<T>& cmd, const Wrench<T>* external, T* dx,
-                               T acc[3]) {
+                               const EulerTrig<T>& trig, const AttitudeCommand<T>& cmd,
+                               const Wrench<T>* external, T* dx, T acc[3]) {
   namespace vs = vehicle_state;
-  const EulerTrig<T> trig(x);
   const T phi = x[vs::kEuler + 0], theta = x[vs::kEuler + 1];
   const T p = x[vs::kRate + 0], q = x[vs::kRate + 1], r = x[vs::kRate + 2];
   const T sphi = trig.sphi, cphi = trig.cphi, ctheta = trig.ctheta;
