@@ -82,6 +82,12 @@ class Kernel final : public BatchKernel {
   /// (disturbance_parts.hpp): read from the lane's record, or from its live generator.
   void PackInputs(std::size_t k) {
     constexpr std::size_t size = DisturbanceInputs::kSize;
+    if (shared_record_) {  // every lane lane 0's record: its slots broadcast, the rest stay +0
+      const HeldNoiseRecord* r = record_[0];
+      const double* values = r->values + k * r->active;
+      for (std::size_t a = 0; a < r->active; ++a) inputs_.values[r->slots[a]] = B(values[a]);
+      return;
+    }
     alignas(64) double v[size][W];
     for (std::size_t j = 0; j < W; ++j) {
       const std::size_t from = noise_of_[j];
@@ -282,6 +288,11 @@ class Kernel final : public BatchKernel {
         record_[j] = records_.Find(lanes_[j]->disturbance, outputs + 1);
         if (record_[j] == nullptr) noise_[j].Reset(lanes_[j]->disturbance);
       }
+      shared_record_ = record_[0] != nullptr;
+      for (std::size_t j = 0; j < W; ++j) shared_record_ = shared_record_ && noise_of_[j] == 0;
+      if (shared_record_) {
+        for (std::size_t i = 0; i < DisturbanceInputs::kSize; ++i) inputs_.values[i] = B(0.0);
+      }
     }
     gather(x);
     metric.Add(0, outputs, z, output_step, effort);
@@ -405,6 +416,7 @@ class Kernel final : public BatchKernel {
   std::array<std::size_t, W> noise_of_{};  ///< the lane whose generator draws lane j's noise
   std::array<const HeldNoiseRecord*, W> record_{};  ///< lane j's recorded sequence, or nullptr
   std::array<bool, W> departed_{};                  ///< lane j departed and has its result (Depart)
+  bool shared_record_ = false;  ///< every lane reads lane 0's record (PackInputs)
   HeldNoiseRecords records_;
   alignas(64) std::array<B, kMaxStateSize> x_{}, x_init_{}, x0_{}, f0_{}, k1_{}, k2_{}, k3_{},
       k4_{}, tmp_{};
