@@ -39,6 +39,23 @@ const BatchKernel* CpuKernel() {
   return kernel.get();
 }
 
+// One batch from item `first` of `count`: the longest run of items of its structure and numerics,
+// up to `width`, their models into `lanes`; returns the end of the run.
+template <class ModelAt, class NumericsAt>
+std::size_t Batch(std::size_t first, std::size_t count, std::size_t width, const ModelAt& model_at,
+                  const NumericsAt& numerics_at, std::vector<const Model*>& lanes) {
+  const Model& model = model_at(first);
+  const SimulationParams& numerics = numerics_at(first);
+  lanes.assign(1, &model);
+  std::size_t end = first + 1;
+  while (end < count && lanes.size() < width && numerics_at(end) == numerics &&
+         SameStructure(model_at(end), model)) {
+    lanes.push_back(&model_at(end));
+    ++end;
+  }
+  return end;
+}
+
 }  // namespace
 
 std::size_t BatchWidth() {
@@ -69,6 +86,7 @@ void SimulateEach(std::span<const RunRequest> runs, Workspace& workspace,
   std::vector<SimulationParams> resolved;
   resolved.reserve(runs.size());
   for (const RunRequest& r : runs) resolved.push_back(ResolveRun(*r.model, *r.numerics));
+  const auto model_at = [&](std::size_t k) -> const Model& { return *runs[k].model; };
   const auto alone = [&](std::size_t i) {
     return SimulateResolved(*runs[i].model, *runs[i].numerics, resolved[i], workspace, nullptr,
                             stop);
@@ -90,14 +108,9 @@ void SimulateEach(std::span<const RunRequest> runs, Workspace& workspace,
       ++i;
       continue;
     }
-    // The longest run of requests of one structure and resolved numerics, up to the width.
-    lanes.assign(1, first.model);
-    std::size_t end = i + 1;
-    while (end < runs.size() && lanes.size() < kernel->width() && resolved[end] == resolved[i] &&
-           SameStructure(*runs[end].model, *first.model)) {
-      lanes.push_back(runs[end].model);
-      ++end;
-    }
+    const std::size_t end = Batch(
+        i, runs.size(), kernel->width(), model_at,
+        [&](std::size_t k) -> const SimulationParams& { return resolved[k]; }, lanes);
     const std::span<bool> marks(rerun, lanes.size());
     kernel->Run(lanes, resolved[i], results.subspan(i, lanes.size()), marks, stop);
     for (std::size_t j = 0; j < lanes.size(); ++j) {
@@ -128,18 +141,13 @@ void SimulateEach(std::span<const RunRequest> runs, Workspace& workspace,
   while (!retries.empty()) {
     next.clear();
     for (std::size_t a = 0; a < retries.size();) {
-      const SimulationParams numerics = attempt_numerics(retries[a]);
-      const Model& model = *runs[retries[a].run].model;
-      lanes.assign(1, &model);
-      std::size_t b = a + 1;
-      while (b < retries.size() && lanes.size() < kernel->width() &&
-             attempt_numerics(retries[b]) == numerics &&
-             SameStructure(*runs[retries[b].run].model, model)) {
-        lanes.push_back(runs[retries[b].run].model);
-        ++b;
-      }
+      const std::size_t b = Batch(
+          a, retries.size(), kernel->width(),
+          [&](std::size_t k) -> const Model& { return model_at(retries[k].run); },
+          [&](std::size_t k) { return attempt_numerics(retries[k]); }, lanes);
       const std::span<bool> marks(rerun, lanes.size());
-      kernel->Run(lanes, numerics, std::span(attempts).first(lanes.size()), marks, stop);
+      kernel->Run(lanes, attempt_numerics(retries[a]), std::span(attempts).first(lanes.size()),
+                  marks, stop);
       for (std::size_t j = 0; j < lanes.size(); ++j) {
         Retry& r = retries[a + j];
         if (marks[j]) {  // to be rerun: the whole run alone, its check included

@@ -123,8 +123,8 @@ class Kernel final : public BatchKernel {
             k3_.data(), k4_.data(), tmp_.data(), Loop::kSize, h);
   }
 
-  /// The lanes of x that MetricSink::DivergenceReason would reject (non-finite, an attitude or a
-  /// position beyond its limit, the coupling's own rules).
+  /// The lanes of x that StateDeparture (integrators.hpp) would reject (non-finite, an attitude or
+  /// a position beyond its limit, the coupling's own rules).
   template <class Loop>
   Mask Diverged(const B* x) const {
     namespace vs = vehicle_state;
@@ -198,9 +198,18 @@ class Kernel final : public BatchKernel {
     if (xsimd::any(bad)) {
       alignas(64) double flag[W];
       xsimd::select(bad, B(1.0), B(0.0)).store_aligned(flag);
+      alignas(64) double lanes[Loop::kSize][W];
+      if (departing != nullptr) {
+        for (std::size_t i = 0; i < Loop::kSize; ++i) x[i].store_aligned(lanes[i]);
+      }
+      std::array<double, Loop::kSize> one;
       for (std::size_t j = 0; j < n; ++j) {
         if (flag[j] == 0.0) continue;
-        if (departing == nullptr || !Depart<Loop>(x, j, *departing)) rerun[j] = true;
+        if (departing != nullptr) {
+          for (std::size_t i = 0; i < Loop::kSize; ++i) one[i] = lanes[i][j];
+          if (Depart(j, one, *departing)) continue;
+        }
+        rerun[j] = true;
       }
       dead = dead || bad;
     }
@@ -214,15 +223,10 @@ class Kernel final : public BatchKernel {
     return true;
   }
 
-  /// Lane j's result as its scalar run's where it departs at `at`; false (to be rerun) where the
-  /// scalar test finds no reason.
-  template <class Loop>
-  bool Depart(const B* x, std::size_t j, const Departing& at) {
-    alignas(64) double lanes[Loop::kSize][W];
-    for (std::size_t i = 0; i < Loop::kSize; ++i) x[i].store_aligned(lanes[i]);
-    std::array<double, Loop::kSize> one;
-    for (std::size_t i = 0; i < Loop::kSize; ++i) one[i] = lanes[i][j];
-    const Departure why = StateDeparture(*lanes_[j], one);
+  /// Lane j's result as its scalar run's where it departs at `at` in `state`; false (to be rerun)
+  /// where the scalar test finds no reason.
+  bool Depart(std::size_t j, std::span<const double> state, const Departing& at) {
+    const Departure why = StateDeparture(*lanes_[j], state);
     if (!why) return false;
     RunResult& r = at.results[j];
     r = RunResult{};

@@ -57,7 +57,7 @@ class MetricSink final : public SampleSink {
       stopped_ = true;
       return false;
     }
-    if (const Departure why = DivergenceReason(x)) {
+    if (const Departure why = StateDeparture(model_, x)) {  // docs/model.md §5, §9, §12
       departure_ = why;
       return false;
     }
@@ -80,9 +80,6 @@ class MetricSink final : public SampleSink {
     if (model_.disturbance.held) noise_.Advance(k);  // the values held over [t_k, t_{k+1})
     return true;
   }
-
-  // docs/model.md §5, §9, §12 (StateDeparture, integrators.hpp).
-  Departure DivergenceReason(std::span<const double> x) const { return StateDeparture(model_, x); }
 
   const Departure& departure() const { return departure_; }
   bool stopped() const { return stopped_; }

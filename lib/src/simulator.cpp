@@ -154,7 +154,7 @@ RunResult FinishRun(const Model& model, const MetricSink& sink, const Integratio
   if (!departure && outcome.rhs_non_finite) {
     departure = {RunStatus::kDiverged, "a state became non-finite"};
   }
-  if (!departure && outcome.solver_failed) departure = sink.DivergenceReason(state);
+  if (!departure && outcome.solver_failed) departure = StateDeparture(model, state);
   if (departure) {
     result.status = departure.status;
     result.reason = departure.reason;
