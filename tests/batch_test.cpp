@@ -18,6 +18,7 @@
 #include <vector>
 
 #include "tandemtune/core/model.hpp"
+#include "tandemtune/core/run_numerics.hpp"
 #include "tandemtune/core/scenario_yaml.hpp"
 #include "tandemtune/core/uncertainty.hpp"
 
@@ -341,6 +342,61 @@ TEST(Batch, DepartingSamplesAndTheirStepDoublingChecksAreTheScalarRuns) {
   EXPECT_GT(statuses[RunStatus::kOk], 0);
   EXPECT_GT(retried, 0);
   ExpectBatchIsScalar(order, std::move(models));
+}
+
+// Runs that track the beam's tilt (tuning.tilt_weight > 0) batch on both couplings, on the dense
+// path (the tilt read from the whole interpolated sample) and under held noise (rk4).
+TEST(Batch, RunsThatTrackTheTiltAreTheScalarRuns) {
+  std::vector<Scenario> scenarios;
+  for (double pz : {60.0, 120.0, 180.0}) {
+    Scenario s = At(4.0, pz);
+    s.tuning.tilt_weight = 0.5;
+    scenarios.push_back(s);  // paper, rk4_dense
+  }
+  for (double pz : {80.0, 160.0}) {
+    Scenario s = Physical(4.0, "far_end", "pin");
+    s.follower.p_z = pz;
+    s.simulation.horizon = 4.0;
+    s.tuning.tilt_weight = 0.5;
+    scenarios.push_back(s);  // physical, the explicit stiff rk4_dense
+  }
+  for (const char* coupling : {"paper", "physical"}) {
+    Scenario s = At(2.0, 120.0);
+    for (auto [key, value] : {std::pair{"simulation.coupling", coupling},
+                              {"tuning.tilt_weight", "0.5"},
+                              {"disturbance.force_sensor.noise", "0.2"},
+                              {"uncertainty.thrust_constant", "0.05"},
+                              {"monte_carlo.samples", "5"},
+                              {"simulation.horizon", "3"}}) {
+      ASSERT_EQ(ApplyOverride(key, value, &s).message(), "") << key;
+    }
+    if (s.simulation.coupling == Coupling::kPhysical) {
+      ASSERT_EQ(ApplyOverride("follower.law", "far_end", &s).message(), "");
+      ASSERT_EQ(ApplyOverride("grip.kind", "pin", &s).message(), "");
+    }
+    scenarios.push_back(s);  // held noise, rk4
+  }
+  Workspace w;
+  for (const Scenario& s : scenarios) {
+    const Model m = BuildModel(s);
+    const SimulationParams resolved = ResolveRun(m, s.simulation);
+    EXPECT_TRUE(Batchable(m, resolved));
+    const RunResult r = Simulate(m, s.simulation, w);
+    ASSERT_EQ(r.status, RunStatus::kOk) << r.reason;
+    EXPECT_GT(r.metrics.tilt, 0.0);
+    EXPECT_LT(r.metrics.tilt, 0.5);
+  }
+  // One structure per group, so that each group shares its batches.
+  ExpectBatchIsScalar(std::vector(scenarios.begin(), scenarios.begin() + 3));
+  ExpectBatchIsScalar(std::vector(scenarios.begin() + 3, scenarios.begin() + 5));
+  for (std::size_t i : {5, 6}) {  // five samples of each
+    std::vector<Model> models;
+    for (std::uint64_t k = 0; k < 5; ++k) {
+      models.push_back(BuildSampleModel(scenarios[i], DrawSample(scenarios[i], k)));
+    }
+    ASSERT_TRUE(models[0].disturbance.held);
+    ExpectBatchIsScalar({scenarios[i]}, std::move(models));
+  }
 }
 
 TEST(Batch, TheExplicitStiffPathIsTheScalarRuns) {

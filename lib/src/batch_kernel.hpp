@@ -242,6 +242,26 @@ class Kernel final : public BatchKernel {
     return true;
   }
 
+  /// With tuning.tilt_weight > 0: each real lane's largest |tilt| so far, taken with the sink's
+  /// test (MetricSink::OnSample) on the lane's whole sample, lanes[i][j] (component i, lane j).
+  template <std::size_t size>
+  void TrackTilt(const double (&lanes)[size][W], std::size_t n) {
+    std::array<double, size> one;
+    for (std::size_t j = 0; j < n; ++j) {
+      for (std::size_t i = 0; i < size; ++i) one[i] = lanes[i][j];
+      const double tilt = std::fabs(BeamTilt(*lanes_[j], one));
+      tilt_[j] = tilt_[j] < tilt ? tilt : tilt_[j];  // std::max(tilt_, tilt), as the sink
+    }
+  }
+
+  /// TrackTilt on a state of the batch.
+  template <std::size_t size>
+  void TrackTilt(const B* x, std::size_t n) {
+    alignas(64) double lanes[size][W];
+    for (std::size_t i = 0; i < size; ++i) x[i].store_aligned(lanes[i]);
+    TrackTilt<size>(lanes, n);
+  }
+
   template <class Loop>
   void Integrate(std::size_t n, const SimulationParams& numerics, std::span<RunResult> results,
                  std::span<bool> rerun, StopToken stop) {
@@ -250,6 +270,7 @@ class Kernel final : public BatchKernel {
     static_assert(W <= 64, "SimulateEach marks at most 64 lanes");
     std::fill(rerun.begin(), rerun.end(), false);
     for (bool& d : departed_) d = false;  // no std::array member: nothing shared (batch_test.cpp)
+    for (double& t : tilt_) t = 0.0;
     B* x = x_.data();
     {
       alignas(64) double lanes[size][W];
@@ -262,6 +283,7 @@ class Kernel final : public BatchKernel {
     }
     const bool held = packed_.disturbance.held;
     const bool effort = packed_.track_effort;
+    const bool tilt = packed_.track_tilt;
     const std::size_t components[6] = {packed_.layout->leader_height(),
                                        packed_.layout->follower_height(),
                                        packed_.layout->follower() + vehicle_state::kRotor,
@@ -300,6 +322,7 @@ class Kernel final : public BatchKernel {
     }
     gather(x);
     metric.Add(0, outputs, z, output_step, effort);
+    if (tilt) TrackTilt<size>(x, n);
     if (held) {
       AdvanceNoise(0);
       PackInputs(0);
@@ -330,15 +353,23 @@ class Kernel final : public BatchKernel {
           Derivatives<Loop>(x, f1, false);  // the held lanes' own, as after any other check
         }
         // HermiteSamples (integrators.hpp), on the wanted components.
+        // The tilt reads the whole sample, as the scalar sink's (SampleComponents is empty then).
         ForEachSample(t0, h, step + 1 == steps, output_step, outputs, k,
                       [&](std::size_t j, double, double s) {
                         const HermiteBasis b(s);
-                        for (std::size_t c = 0; c < wanted; ++c) {
-                          const std::size_t i = components[c];
-                          z[c] = b.h00 * x0_[i] + b.h10 * h * f0_[i] + b.h01 * x[i] +
+                        const auto interpolate = [&](std::size_t i) {
+                          return b.h00 * x0_[i] + b.h10 * h * f0_[i] + b.h01 * x[i] +
                                  b.h11 * h * f1[i];
-                        }
+                        };
+                        for (std::size_t c = 0; c < wanted; ++c) z[c] = interpolate(components[c]);
                         metric.Add(j, outputs, z, output_step, effort);
+                        if (tilt) {
+                          alignas(64) double lanes[size][W];
+                          for (std::size_t i = 0; i < size; ++i) {
+                            interpolate(i).store_aligned(lanes[i]);
+                          }
+                          TrackTilt<size>(lanes, n);
+                        }
                         return true;
                       });
       }
@@ -358,6 +389,7 @@ class Kernel final : public BatchKernel {
         if (!Check<Loop>(x, n, rerun, dead, Mask(false), &departing)) return;
         gather(x);
         metric.Add(k, outputs, z, output_step, effort);
+        if (tilt) TrackTilt<size>(x, n);
         if (held) {
           AdvanceNoise(k);
           PackInputs(k);
@@ -408,6 +440,7 @@ class Kernel final : public BatchKernel {
       r.samples = outputs + 1;
       r.end_time = static_cast<double>(outputs) * numerics.output_step;
       r.metrics = ToMetrics(one, packed_.track_effort, outputs);
+      if (packed_.track_tilt) r.metrics.tilt = tilt_[j];
       r.step = numerics.integrator == IntegratorKind::kRk4Dense ? numerics.dense_step
                                                                 : numerics.rk4_step;
     }
@@ -420,6 +453,7 @@ class Kernel final : public BatchKernel {
   std::array<std::size_t, W> noise_of_{};  ///< the lane whose generator draws lane j's noise
   std::array<const HeldNoiseRecord*, W> record_{};  ///< lane j's recorded sequence, or nullptr
   std::array<bool, W> departed_{};                  ///< lane j departed and has its result (Depart)
+  std::array<double, W> tilt_{};  ///< lane j's largest |tilt| over its samples (TrackTilt) [rad]
   bool shared_record_ = false;  ///< every lane reads lane 0's record (PackInputs)
   HeldNoiseRecords records_;
   alignas(64) std::array<B, kMaxStateSize> x_{}, x_init_{}, x0_{}, f0_{}, k1_{}, k2_{}, k3_{},

@@ -178,7 +178,7 @@ SimulationParams ResolveRun(const Model& model, const SimulationParams& numerics
 bool Batchable(const Model& model, const SimulationParams& resolved) {
   const bool fixed = resolved.integrator == IntegratorKind::kRk4Dense ||
                      resolved.integrator == IntegratorKind::kRk4;
-  return fixed && !model.track_tilt && model.layout != nullptr &&
+  return fixed && model.layout != nullptr &&
          (!model.disturbance.held || resolved.integrator == IntegratorKind::kRk4);
 }
 

@@ -44,8 +44,8 @@ SimulationParams ReferenceNumerics(const Model& model, const SimulationParams& n
 inline constexpr double kReferenceRtol = 1e-9, kReferenceAtol = 1e-11;
 
 /// Whether a run with these numerics (resolved: ResolveRun) can be a lane of a batch: a fixed-step
-/// RK4 (rk4 or rk4_dense), no tilt tracking (it reads whole states at every sample). Others run
-/// alone.
+/// RK4 (rk4 or rk4_dense), with held noise only on rk4 (the step that lands on the hold). Others
+/// run alone.
 bool Batchable(const Model& model, const SimulationParams& resolved);
 
 /// CVODE BDF at the stiff path's tolerances (stiff_rtol, stiff_atol, stiff_max_order), the rest
