@@ -454,7 +454,7 @@ class Kernel final : public BatchKernel {
   std::array<const HeldNoiseRecord*, W> record_{};  ///< lane j's recorded sequence, or nullptr
   std::array<bool, W> departed_{};                  ///< lane j departed and has its result (Depart)
   std::array<double, W> tilt_{};  ///< lane j's largest |tilt| over its samples (TrackTilt) [rad]
-  bool shared_record_ = false;  ///< every lane reads lane 0's record (PackInputs)
+  bool shared_record_ = false;    ///< every lane reads lane 0's record (PackInputs)
   HeldNoiseRecords records_;
   alignas(64) std::array<B, kMaxStateSize> x_{}, x_init_{}, x0_{}, f0_{}, k1_{}, k2_{}, k3_{},
       k4_{}, tmp_{};
