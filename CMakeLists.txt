@@ -139,7 +139,8 @@ endif()
 install(FILES ${PROJECT_BINARY_DIR}/lib/include/tandemtune/core/version.hpp
         DESTINATION ${CMAKE_INSTALL_INCLUDEDIR}/tandemtune/core)
 install(PROGRAMS scripts/plot.py scripts/stability_map.py scripts/study_plot.py scripts/tune_plot.py
-  scripts/calibration_plot.py scripts/sil_plot.py DESTINATION ${CMAKE_INSTALL_DATADIR}/tandemtune)
+  scripts/calibration_plot.py scripts/sil_plot.py scripts/margins_map.py scripts/bode_plot.py
+  DESTINATION ${CMAKE_INSTALL_DATADIR}/tandemtune)
 install(EXPORT tandemtuneTargets NAMESPACE tandemtune::
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/tandemtune)
 configure_package_config_file(cmake/tandemtuneConfig.cmake.in

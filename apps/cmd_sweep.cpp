@@ -136,34 +136,86 @@ Action RegisterAnalyzeCommand(CLI::App& app) {
   auto flags = std::make_shared<GridFlags>();
   auto options = std::make_shared<AnalyzeOptions>();
   auto figure = std::make_shared<std::string>();
+  auto bode_out = std::make_shared<std::string>("bode.csv");
+  auto bode_figure = std::make_shared<std::string>();
+  auto linear_out = std::make_shared<std::string>();
   CLI::App* cmd = app.add_subcommand(
       "analyze",
-      "Linearise the closed loop at hover at every grid point: its eigenvalues' summary");
+      "Linearise the closed loop at hover at every grid point: its eigenvalues' summary, a loop's "
+      "margins, a frequency response, the loops for Octave");
   flags->Register(cmd, "analyze", true, false);
   cmd->add_option("--tolerance", options->tolerance,
                   "Eigenvalues with |lambda| below this are neutral modes, counted apart [1/s]")
       ->capture_default_str();
-  cmd->add_option("--figure", *figure, "Also draw the stability map into this PNG (and its .svg)");
-  return [flags, options, figure, cmd]() {
+  cmd->add_option("--margins", options->margins,
+                  "Break this loop and add its margins to --out: follower_z, follower_x, "
+                  "follower_y or leader_z (docs/analysis.md)");
+  cmd->add_option(
+      "--bode", options->bode,
+      "A frequency response at every point, INPUT:OUTPUT (e.g. reference_z:err_z, "
+      "force_z:err_z, wind_x:err_z) or open:LOOP (the broken loop's L), into --bode-out");
+  cmd->add_option("--frequencies", options->frequencies,
+                  "Its frequencies, W_MIN:W_MAX:POINTS, logarithmically spaced [rad/s]")
+      ->capture_default_str();
+  cmd->add_option("--bode-out", *bode_out, "The frequency response's CSV")->capture_default_str();
+  cmd->add_option("--bode-figure", *bode_figure,
+                  "Also draw the frequency response into this PNG (and its .svg)");
+  cmd->add_option("--linear-out", *linear_out,
+                  "Also write every point's linearised loop (A, B, C, D with their names) as a "
+                  "script Octave and MATLAB run (.m)");
+  cmd->add_option("--figure", *figure,
+                  "Also draw the stability map (with --margins: the margins' map) into this PNG "
+                  "(and its .svg)");
+  return [=]() {
     if (!cmd->parsed()) return -1;
+    if (!bode_figure->empty() && options->bode.empty()) {
+      throw InputError("--bode-figure: needs --bode (the response to draw)");
+    }
+    if (!linear_out->empty() && !linear_out->ends_with(".m")) {
+      throw InputError(
+          fmt::format("--linear-out: must end in .m (got '{}')", EchoPath(*linear_out)));
+    }
+    options->keep_systems = !linear_out->empty();
     OrThrow(options->Validate());
     const std::string& out = flags->command.out;
-    if (!figure->empty()) {
-      IoPlan plan;
-      OrThrow(PlanStabilityMap(*figure, out, &plan));
-      OrThrow(plan.Check());
-    }
+    IoPlan plan;
+    plan.AddOutput(Field("out"), out);
+    if (!options->bode.empty()) plan.AddOutput(Field("bode_out"), *bode_out);
+    if (!linear_out->empty()) plan.AddOutput(Field("linear_out"), *linear_out);
+    if (!figure->empty()) OrThrow(PlanFigure(*figure, "figure", &plan));
+    if (!bode_figure->empty()) OrThrow(PlanFigure(*bode_figure, "bode_figure", &plan));
+    OrThrow(plan.Check());
     const int threads = flags->Prepare();
+    OrThrow(options->CheckAgainst(flags->command.job.base));
     Progress progress;
     JobContext context;
     context.threads = threads;
     context.progress = &progress;
     const AnalyzeJobResult r = RunAnalyzeJob(flags->command.job, *options, context);
     WriteOutput(out, r.csv);
+    if (!options->bode.empty()) WriteOutput(*bode_out, r.response_csv);
+    if (!linear_out->empty())
+      WriteOutput(*linear_out, OctaveLoops(flags->command.job.grid, r.systems));
     std::cout << AnalyzeDoneLine(flags->command.job, r, threads, out);
+    if (!options->bode.empty()) {
+      std::cout << fmt::format(
+          "analyze: {} frequencies from {:g} to {:g} rad/s at {} points; wrote {}\n",
+          r.frequencies.size(), r.frequencies.front(), r.frequencies.back(),
+          flags->command.job.grid.size(), EchoPath(*bode_out));
+    }
+    if (!linear_out->empty()) {
+      std::cout << fmt::format("analyze: wrote {} (the linearised loops for Octave)\n",
+                               EchoPath(*linear_out));
+    }
     if (!figure->empty()) {
-      if (World().root()) OrThrow(RunFigureScript("stability_map.py", {*figure, out}).status);
+      const char* script = options->margins.empty() ? "stability_map.py" : "margins_map.py";
+      if (World().root()) OrThrow(RunFigureScript(script, {*figure, out}).status);
       std::cout << fmt::format("analyze: drew {}\n", EchoPath(*figure));
+    }
+    if (!bode_figure->empty()) {
+      if (World().root())
+        OrThrow(RunFigureScript("bode_plot.py", {*bode_figure, *bode_out}).status);
+      std::cout << fmt::format("analyze: drew {}\n", EchoPath(*bode_figure));
     }
     return kExitOk;
   };

@@ -10,7 +10,7 @@ tandemtune_library(core
   SOURCES src/scenario.cpp src/scenario_schema.cpp src/scenario_yaml.cpp src/model.cpp
           src/simulator.cpp src/rk4.cpp src/dopri.cpp src/arkode.cpp src/cvode.cpp src/text.cpp src/state_layout.cpp
           src/jacobian.cpp src/sampled.cpp src/spectrum.cpp src/serial_vector_ops.cpp
-          src/uncertainty.cpp src/composition.cpp src/run_numerics.cpp
+          src/uncertainty.cpp src/composition.cpp src/run_numerics.cpp src/linear_ports.cpp src/linear_system.cpp
           src/disturbance.cpp
           src/batch.cpp src/batch_avx512.cpp src/batch_avx2.cpp src/batch_sse2.cpp
   PUBLIC fmt::fmt

@@ -31,6 +31,7 @@ run_packages=(
   python3-matplotlib            # figures (scripts/plot.py, run by Debian's /usr/bin/python3)
   fuzzylite                     # the fuzzylite command line, to check the exported .fis and .fll
   octave octave-fuzzy-logic-toolkit  # Octave reads the exported .fis in a test
+  octave-control                # and checks the loop margins and frequency responses (its allmargin)
   clang libclang-rt-14-dev libomp-14-dev  # the sanitizer build and the libFuzzer harnesses
   lld-14                        # their linker: a third of GNU ld's time on sanitized executables
 )

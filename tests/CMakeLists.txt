@@ -91,6 +91,8 @@ tandemtune_test(scenario_test scenario_test.cpp)
 tandemtune_test(status_test status_test.cpp)
 tandemtune_test(dynamics_test dynamics_test.cpp)
 tandemtune_test(simulator_test simulator_test.cpp)
+tandemtune_test(linear_analysis_test linear_analysis_test.cpp)
+target_link_libraries(linear_analysis_test PRIVATE Eigen3::Eigen)
 tandemtune_test(batch_test batch_test.cpp COMPUTES)
 # The kernels' object files, whose shared symbols the test reads with nm.
 target_compile_definitions(batch_test PRIVATE
@@ -117,6 +119,7 @@ target_link_libraries(serial_ops_test PRIVATE SUNDIALS::nvecserial_shared)
 
 tandemtune_cli_test(cli_test cli_test.cpp)
 tandemtune_cli_test(physical_cli_test physical_cli_test.cpp)
+tandemtune_cli_test(analysis_cli_test analysis_cli_test.cpp)
 target_link_libraries(physical_cli_test PRIVATE tandemtune::studies nlohmann_json::nlohmann_json)
 
 tandemtune_test(pipeline_test pipeline_test.cpp)

@@ -105,14 +105,12 @@ FigureScriptResult RunFigureScript(std::string_view name, const std::vector<std:
   return r;
 }
 
-Status PlanStabilityMap(const std::string& png, const std::string& csv, IoPlan* plan) {
+Status PlanFigure(const std::string& png, std::string_view field, IoPlan* plan) {
   if (!png.ends_with(".png")) {
-    return Status::InvalidField("figure",
-                                fmt::format("must end in .png (got '{}')", EchoPath(png)));
+    return Status::InvalidField(field, fmt::format("must end in .png (got '{}')", EchoPath(png)));
   }
-  plan->AddInput(Field("out"), csv);
-  plan->AddOutput(Field("figure"), png);
-  plan->AddOutput(Field("figure"), png.substr(0, png.size() - 4) + ".svg", "its .svg");
+  plan->AddOutput(Field(field), png);
+  plan->AddOutput(Field(field), png.substr(0, png.size() - 4) + ".svg", "its .svg");
   return {};
 }
 

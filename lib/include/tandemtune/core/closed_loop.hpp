@@ -28,12 +28,27 @@
 #include "tandemtune/core/disturbance_parts.hpp"
 #include "tandemtune/core/follower_law.hpp"
 #include "tandemtune/core/leader_law.hpp"
+#include "tandemtune/core/linear_ports.hpp"
 #include "tandemtune/core/model.hpp"
 #include "tandemtune/core/parts.hpp"
 #include "tandemtune/core/sensor.hpp"
 #include "tandemtune/core/vehicle.hpp"
 
 namespace tandemtune::dynamics {
+
+/// The right-hand side without the linear analysis's inputs and outputs (Derivatives).
+struct NoPorts {
+  static constexpr bool kOn = false;
+};
+
+/// The linear analysis's inputs u (port::kInputs values) and outputs y (port::kOutputs): where
+/// linear_ports.hpp says, each input is added and each output read (PortDerivatives).
+template <class T>
+struct Ports {
+  static constexpr bool kOn = true;
+  const T* u;
+  T* y;
+};
 
 /// The composed loop of a coupling, the sensor it gives the law (TheCoupling::SensorFor) and a
 /// follower law, with the leader's law, the disturbances and (to come) a pre-flight routine.
@@ -62,13 +77,41 @@ struct ClosedLoop {
   template <class T, class P>
   static void Derivatives(const ModelT<P>& m, const T* x, T* dx,
                           const DisturbanceInputsT<P>* in = nullptr) {
+    Evaluate(m, x, dx, in, NoPorts{});
+  }
+
+  /// The right-hand side of the design model with the linear analysis's inputs u added and its
+  /// outputs y read (linear_ports.hpp, docs/analysis.md); at u = 0, dx is Derivatives' own.
+  template <class T, class P>
+  static void PortDerivatives(const ModelT<P>& m, const T* x, const T* u, T* dx, T* y) {
+    Evaluate(m, x, dx, static_cast<const DisturbanceInputsT<P>*>(nullptr), Ports<T>{u, y});
+  }
+
+  template <class T, class P, class WithPorts>
+  [[gnu::always_inline]] static void Evaluate(const ModelT<P>& m, const T* x, T* dx,
+                                              const DisturbanceInputsT<P>* in,
+                                              const WithPorts& ports) {
     Sensed(
         m, x, dx, in,
         [&](const Measurement<T>& y, const Wrench<T>* on_follower,
             const CouplingReading<T>& reading, const EulerTrig<T>& follower_trig)
             __attribute__((always_inline)) {
-              const AttitudeCommand<T> follower_cmd =
+              AttitudeCommand<T> follower_cmd =
                   Law::Command(m, y, x + kFollower, x + kLaw, dx + kLaw, x + kLeader);
+              if constexpr (WithPorts::kOn) {  // the follower's loops broken at its commands
+                namespace vs = vehicle_state;
+                const T* u = ports.u;
+                T* out = ports.y;
+                out[port::kFollowerCollectiveCmd] = follower_cmd.collective;
+                out[port::kFollowerPitchCmd] = follower_cmd.pitch;
+                out[port::kFollowerRollCmd] = follower_cmd.roll;
+                out[port::kErrZ] = x[kLeader + vs::kPos + 2] - x[kFollower + vs::kPos + 2];
+                out[port::kLeaderZ] = x[kLeader + vs::kPos + 2];
+                out[port::kFollowerZ] = x[kFollower + vs::kPos + 2];
+                follower_cmd.collective += u[port::kFollowerCollective];
+                follower_cmd.pitch += u[port::kFollowerPitch];
+                follower_cmd.roll += u[port::kFollowerRoll];
+              }
               T follower_acc[3];
               VehicleDerivatives(m.follower, m.gravity, x + kFollower, follower_trig, follower_cmd,
                                  on_follower, dx + kFollower, follower_acc);
@@ -77,7 +120,8 @@ struct ClosedLoop {
                     decltype(d)::Acceleration(m, Held<decltype(d)>(in), follower_acc);
                   });
               Sensor::Derivatives(m, follower_acc, reading, x + kSensor, dx + kSensor);
-            });
+            },
+        ports);
   }
 
   /// What the follower law is given at state x (docs/model.md §4, §9): the sensor's measurement
@@ -97,11 +141,20 @@ struct ClosedLoop {
   /// coupling's wrenches with the disturbances', and what the sensor measures; then
   /// `then(y, wrench on the follower, coupling reading, the follower's EulerTrig)` with
   /// everything still in scope. Each vehicle's sines and cosines are computed once, here.
-  template <class T, class P, class Then>
+  template <class T, class P, class Then, class WithPorts = NoPorts>
   [[gnu::always_inline]] static void Sensed(const ModelT<P>& m, const T* x, T* dx,
-                                            const DisturbanceInputsT<P>* in, Then&& then) {
+                                            const DisturbanceInputsT<P>* in, Then&& then,
+                                            const WithPorts& ports = {}) {
     const P g = m.gravity;
-    const AttitudeCommand<T> leader_cmd = LeaderCommand(m, x, dx, in);
+    AttitudeCommand<T> leader_cmd = LeaderCommand(m, x, dx, in);
+    if constexpr (WithPorts::kOn) {
+      // The leader's loop broken at its collective; the target height enters the shaping filter
+      // r̈_d = ω_n² (r_target − r_d) − 2 ζ ω_n ṙ_d (docs/model.md §3) as ω_n² u.
+      ports.y[port::kLeaderCollectiveCmd] = leader_cmd.collective;
+      leader_cmd.collective += ports.u[port::kLeaderCollective];
+      const P wn2 = m.reference.shaping_omega * m.reference.shaping_omega;
+      dx[kReference + reference_state::kVel + 2] += wn2 * ports.u[port::kReferenceZ];
+    }
     const EulerTrig<T> leader_trig(x + kLeader), follower_trig(x + kFollower);
     const auto interaction = Coupling::Interact(m, x + kLeader, x + kFollower, x + kCoupling,
                                                 dx + kCoupling, leader_trig, follower_trig);
@@ -115,6 +168,21 @@ struct ClosedLoop {
                                                    x + kFollower, x + kCoupling, dx + kCoupling,
                                                    on_leader, on_follower, store[part++]);
         });
+    WrenchSlot<T> gust[2];
+    if constexpr (WithPorts::kOn) {
+      // A gust u through the drags (docs/model.md §11): c u on each vehicle, c_b u on the beam.
+      // Only the gust's force: the design model carries no drag on the vehicles' own motion.
+      const T* air = ports.u + port::kWindX;
+      const P drag = m.disturbance.drag;
+      on_leader = AddGust(drag, air, on_leader, gust[0].Make());
+      on_follower = AddGust(drag, air, on_follower, gust[1].Make());
+      // AddPayloadDrag adds c_b (air − v_b); with −c_b and still air it adds c_b v_b back, so
+      // the two add c_b u exactly, value and derivatives.
+      const T still[3] = {T(0.0), T(0.0), T(0.0)};
+      Coupling::AddPayloadDrag(m, m.disturbance.beam_drag, air, x + kCoupling, dx + kCoupling);
+      Coupling::AddPayloadDrag(m, P(-m.disturbance.beam_drag), still, x + kCoupling,
+                               dx + kCoupling);
+    }
     T leader_acc[3];
     VehicleDerivatives(m.leader, g, x + kLeader, leader_trig, leader_cmd, on_leader, dx + kLeader,
                        leader_acc);
@@ -124,7 +192,25 @@ struct ClosedLoop {
         Disturbances{}, [&](auto d) __attribute__((always_inline)) {
           decltype(d)::Measurement(m, Held<decltype(d)>(in), y.force);
         });
+    if constexpr (WithPorts::kOn) {
+      for (std::size_t i = 0; i < 3; ++i) y.force[i] += ports.u[port::kForceX + i];
+    }
     then(static_cast<const Measurement<T>&>(y), on_follower, reading, follower_trig);
+  }
+
+  /// `base` plus the force c u of a gust u [N], into `out`.
+  template <class T, class P>
+  [[gnu::always_inline]] static const Wrench<T>* AddGust(const P& drag, const T air[3],
+                                                         const Wrench<T>* base, Wrench<T>& out) {
+    for (std::size_t i = 0; i < 3; ++i) {
+      out.force[i] = drag * air[i];
+      out.torque[i] = T(0.0);
+      if (base != nullptr) {
+        out.force[i] += base->force[i];
+        out.torque[i] = base->torque[i];
+      }
+    }
+    return &out;
   }
 
   /// Disturbance D's held values over the current interval, or nullptr without any.

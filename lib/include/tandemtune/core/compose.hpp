@@ -37,6 +37,32 @@ void LoopJacobian(const Model& model, const double* x, double* dx, double* jacob
   }
 }
 
+/// The loop linearised with its named inputs and outputs (linear_ports.hpp) at x, u = 0, by
+/// forward-mode AD: one derivative direction per state and per input. Column-major: a (n × n),
+/// b (n × port::kInputs), c (port::kOutputs × n), d (port::kOutputs × port::kInputs).
+template <class Loop>
+void LoopLinearization(const Model& model, const double* x, double* a, double* b, double* c,
+                       double* d) {
+  constexpr int n = static_cast<int>(Loop::kSize);
+  constexpr int inputs = static_cast<int>(port::kInputs),
+                outputs = static_cast<int>(port::kOutputs);
+  using Jet = ceres::Jet<double, n + inputs>;
+  std::array<Jet, Loop::kSize> xj, dxj;
+  std::array<Jet, port::kInputs> uj;
+  std::array<Jet, port::kOutputs> yj;
+  for (int j = 0; j < n; ++j) xj[j] = Jet(x[j], j);
+  for (int k = 0; k < inputs; ++k) uj[k] = Jet(0.0, n + k);
+  Loop::PortDerivatives(model, xj.data(), uj.data(), dxj.data(), yj.data());
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j < n; ++j) a[j * n + i] = dxj[i].v[j];
+    for (int k = 0; k < inputs; ++k) b[k * n + i] = dxj[i].v[n + k];
+  }
+  for (int i = 0; i < outputs; ++i) {
+    for (int j = 0; j < n; ++j) c[j * outputs + i] = yj[i].v[j];
+    for (int k = 0; k < inputs; ++k) d[k * outputs + i] = yj[i].v[n + k];
+  }
+}
+
 /// Loop's index among the library's compositions (coupling index × laws + law index), or
 /// Composition::kNotBuiltin.
 template <class Loop>
@@ -68,6 +94,7 @@ const Composition& Compose(BatchLoopFn batch = nullptr) {
       Loop::Derivatives(m, x, dx, in);
     };
     c.jacobian = &LoopJacobian<Loop>;
+    c.linearization = &LoopLinearization<Loop>;
     c.initialize = [](const Model& m, double* x) { Loop::Initialize(m, x); };
     c.signals = [](const Model& m, const double* x, double* out) { Loop::Signals(m, x, out); };
     c.tilt = [](const Model& m, const double* x) { return Loop::Tilt(m, x); };

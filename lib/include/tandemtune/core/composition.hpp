@@ -46,6 +46,10 @@ struct Composition {
                       const DisturbanceInputs*) = nullptr;
   /// ∂f/∂x, column-major, and f(x), by forward-mode AD of the same template (ceres::Jet).
   void (*jacobian)(const Model&, const double* x, double* dx, double* jacobian) = nullptr;
+  /// ∂f/∂x, ∂f/∂u, ∂y/∂x and ∂y/∂u of the linear analysis's inputs u and outputs y at x, u = 0
+  /// (linear_ports.hpp; compose.hpp's LoopLinearization has the layout).
+  void (*linearization)(const Model&, const double* x, double* a, double* b, double* c,
+                        double* d) = nullptr;
   void (*initialize)(const Model&, double* x) = nullptr;
   void (*signals)(const Model&, const double* x, double* out) = nullptr;
   double (*tilt)(const Model&, const double* x) = nullptr;

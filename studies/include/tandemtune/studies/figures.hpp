@@ -113,8 +113,8 @@ struct FigureScriptResult {
 /// installed executable (`PREFIX/share/tandemtune/SCRIPT`), else the source tree's scripts/.
 FigureScriptResult RunFigureScript(std::string_view script, const std::vector<std::string>& args);
 
-/// The plan of scripts/stability_map.py drawing `png` (and its .svg) from the analysis `csv`
-/// (field out): invalid unless `png` ends in .png (field figure).
-Status PlanStabilityMap(const std::string& png, const std::string& csv, IoPlan* plan);
+/// A figure script's outputs, `png` and its .svg, in `plan` under `field`: invalid unless `png`
+/// ends in .png (field `field`).
+Status PlanFigure(const std::string& png, std::string_view field, IoPlan* plan);
 
 }  // namespace tandemtune

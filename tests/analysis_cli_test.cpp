@@ -1,0 +1,112 @@
+// `analyze --margins`, `--bode` and `--linear-out` from the command line: their columns, what the
+// figures are drawn from, and every bad input refused with one line, exit 2 and nothing written.
+// (Their numbers against Octave's control package: octave_test.cpp; against hand calculations
+// and the eigenvalues: linear_analysis_test.cpp.)
+#include <cmath>
+#include <numbers>
+
+#include "cli_fixture.hpp"
+
+namespace {
+
+using namespace tandemtune::testing_cli;
+
+std::vector<std::vector<std::string>> Rows(const std::string& text) {
+  std::vector<std::vector<std::string>> rows;
+  for (const std::string& line : Split(text, '\n')) {
+    if (!line.empty()) rows.push_back(Split(line, ','));
+  }
+  return rows;
+}
+
+TEST_F(Cli, AnalyzeRefusesUnknownLoopsSignalsAndFrequencies) {
+  const std::pair<const char*, const char*> cases[] = {
+      {"analyze --margins follower_q",
+       "tandemtune: error: --margins: no loop named 'follower_q' (the loops: follower_z, "
+       "follower_x, follower_y, leader_z)\n"},
+      {"analyze --bode reference_q:err_z",
+       "tandemtune: error: --bode: no input named 'reference_q' (the inputs: follower_collective, "
+       "follower_pitch, follower_roll, leader_collective, reference_z, force_x, force_y, force_z, "
+       "wind_x, wind_y, wind_z)\n"},
+      {"analyze --bode reference_z:tilt",
+       "tandemtune: error: --bode: no output named 'tilt' (the outputs: follower_collective_cmd, "
+       "follower_pitch_cmd, follower_roll_cmd, leader_collective_cmd, err_z, leader_z, "
+       "follower_z)\n"},
+      {"analyze --bode reference_z",
+       "tandemtune: error: --bode: must be INPUT:OUTPUT or open:LOOP (got 'reference_z')\n"},
+      {"analyze --bode open:leader_x",
+       "tandemtune: error: --bode: no loop named 'leader_x' (the loops: follower_z, follower_x, "
+       "follower_y, leader_z)\n"},
+      {"analyze --bode reference_z:err_z --frequencies 0:10:20",
+       "tandemtune: error: --frequencies: must be W_MIN:W_MAX:POINTS with 0 < W_MIN < W_MAX "
+       "[rad/s] and 2 <= POINTS <= 100000 (got '0:10:20')\n"},
+      {"analyze --bode reference_z:err_z --frequencies=",
+       "tandemtune: error: --frequencies: 1 required TEXT missing (see tandemtune --help)\n"},
+      {"analyze --bode reference_z:err_z --frequencies -1:10:20",
+       "tandemtune: error: --frequencies: must be W_MIN:W_MAX:POINTS with 0 < W_MIN < W_MAX "
+       "[rad/s] and 2 <= POINTS <= 100000 (got '-1:10:20')\n"},
+      {"analyze --bode reference_z:err_z --frequencies 1:10:1",
+       "tandemtune: error: --frequencies: must be W_MIN:W_MAX:POINTS with 0 < W_MIN < W_MAX "
+       "[rad/s] and 2 <= POINTS <= 100000 (got '1:10:1')\n"},
+      {"analyze --bode wind_x:err_z",
+       "tandemtune: error: --bode: wind_x acts through disturbance.wind.drag, which is 0 in this "
+       "scenario: set it > 0\n"},
+      {"analyze --bode-figure b.png",
+       "tandemtune: error: --bode-figure: needs --bode (the response to draw)\n"},
+      {"analyze --linear-out loops.txt",
+       "tandemtune: error: --linear-out: must end in .m (got 'loops.txt')\n"},
+      {"analyze --bode reference_z:err_z --bode-out analyze.csv",
+       "tandemtune: error: --bode-out: analyze.csv is also the output --out\n"},
+  };
+  ExpectRefused(cases);
+  EXPECT_TRUE(Files().empty());
+}
+
+// The margins' columns beside the spectrum's, the delay margin the phase margin over its
+// crossover, the disk's gains from its α, and the frequency response's rows per point.
+TEST_F(Cli, AnalyzeMarginsAndBodeWriteTheirColumns) {
+  const Result r = Tool(
+      "analyze --masses 1,5 --pz 100,150 --margins follower_x --bode force_x:err_z "
+      "--frequencies 0.1:10:5 --linear-out loops.m --out m.csv");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("analyze: 5 frequencies from 0.1 to 10 rad/s at 4 points; wrote bode.csv"),
+            std::string::npos)
+      << r.out;
+  const auto rows = Rows(Slurp(dir_ / "m.csv"));
+  ASSERT_EQ(rows.size(), 5u);
+  const auto& h = rows[0];
+  const auto col = [&](const char* name) {
+    return static_cast<std::size_t>(std::find(h.begin(), h.end(), name) - h.begin());
+  };
+  for (const char* c :
+       {"loop", "gm_up", "gm_up_db", "w_gm_up_rad_s", "gm_down", "pm_deg", "w_pm_rad_s",
+        "delay_margin_s", "disk_alpha", "disk_gm_low", "disk_gm_high", "disk_pm_deg", "ms", "mt"}) {
+    EXPECT_LT(col(c), h.size()) << c;
+  }
+  for (std::size_t i = 1; i < rows.size(); ++i) {
+    const auto at = [&](const char* c) { return std::stod(rows[i][col(c)]); };
+    EXPECT_EQ(rows[i][col("loop")], "follower_x");
+    EXPECT_NEAR(at("delay_margin_s"), at("pm_deg") * std::numbers::pi / 180 / at("w_pm_rad_s"),
+                1e-12);
+    EXPECT_NEAR(at("gm_up_db"), 20 * std::log10(at("gm_up")), 1e-12);
+    const double a = at("disk_alpha");
+    EXPECT_NEAR(at("disk_gm_high"), (2 + a) / (2 - a), 1e-12);
+    EXPECT_NEAR(at("disk_pm_deg"), 2 * std::atan(a / 2) * 180 / std::numbers::pi, 1e-12);
+    EXPECT_LT(at("disk_gm_high"), at("gm_up"));  // the disk is the more cautious
+    // |S| at the phase crossover is GM/(GM − 1), and at the gain crossover 1/(2 sin(PM/2)).
+    const double gm = at("gm_up"), pm = at("pm_deg") * std::numbers::pi / 180;
+    EXPECT_GE(at("ms"), gm / (gm - 1) - 1e-9);
+    EXPECT_GE(at("ms"), 1 / (2 * std::sin(pm / 2)) - 1e-9);
+  }
+  const auto bode = Rows(Slurp(dir_ / "bode.csv"));
+  ASSERT_EQ(bode.size(), 1u + 4u * 5u);
+  EXPECT_EQ(bode[0],
+            (std::vector<std::string>{"mass_kg", "pz_rpm_per_N", "from", "to", "unit", "w_rad_s",
+                                      "magnitude", "magnitude_db", "phase_deg"}));
+  EXPECT_EQ(bode[1][2] + " " + bode[1][3] + " " + bode[1][4], "force_x err_z m/N");
+  const std::string m = Slurp(dir_ / "loops.m");
+  EXPECT_NE(m.find("loops{4}.sys = ss("), std::string::npos);
+  EXPECT_EQ(m.find("loops{5}"), std::string::npos);
+}
+
+}  // namespace
