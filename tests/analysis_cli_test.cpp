@@ -110,3 +110,75 @@ TEST_F(Cli, AnalyzeMarginsAndBodeWriteTheirColumns) {
 }
 
 }  // namespace
+
+namespace {
+
+// A constraint moves the optimum exactly where it binds: at 2 kg the follower's vertical phase
+// margin at the best gain is above 80°, so the row is the unconstrained row to the last digit; at
+// 4.5 kg it is below, so the optimum moves to a higher gain whose margin is 80° (within 0.1 %), at
+// a larger error, and `analyze --margins` finds the same margin there.
+TEST_F(Cli, AConstraintMovesTheOptimumExactlyWhereItBinds) {
+  const std::string grid = "table --masses 2,4.5 --pz 100:10:200 ";
+  ASSERT_EQ(Tool(grid + "--out free.csv").code, 0);
+  const Result bound = Tool(grid + "--set tuning.constraint.min_phase_margin=80 --out pm.csv");
+  ASSERT_EQ(bound.code, 0) << bound.err;
+  const auto free = Rows(Slurp(dir_ / "free.csv")), pm = Rows(Slurp(dir_ / "pm.csv"));
+  ASSERT_EQ(free.size(), 3u);
+  ASSERT_EQ(pm.size(), 3u);
+  const std::size_t plain = free[0].size();
+  EXPECT_EQ(pm[0], [&] {
+    std::vector<std::string> h = free[0];
+    h.push_back("active_constraint");
+    h.push_back("phase_margin_opt_deg");
+    return h;
+  }());
+  // 2 kg: not binding, the same row.
+  EXPECT_EQ(std::vector<std::string>(pm[1].begin(), pm[1].begin() + plain), free[1]);
+  EXPECT_EQ(pm[1][plain], "none");
+  EXPECT_GT(std::stod(pm[1][plain + 1]), 80.0);
+  // 4.5 kg: binding.
+  EXPECT_EQ(pm[2][plain], "min_phase_margin");
+  const double margin = std::stod(pm[2][plain + 1]);
+  EXPECT_GE(margin, 80.0);
+  EXPECT_LE(margin, 80.08);
+  EXPECT_EQ(pm[2][6], "ok");
+  EXPECT_GT(std::stod(pm[2][3]), std::stod(free[2][3]));  // a higher gain
+  EXPECT_GT(std::stod(pm[2][4]), std::stod(free[2][4]));  // a larger error
+  // The margin at that gain by analyze's own (finer) search.
+  ASSERT_EQ(
+      Tool("analyze --masses 4.5 --pz " + pm[2][3] + " --margins follower_z --out a.csv").code, 0);
+  const auto a = Rows(Slurp(dir_ / "a.csv"));
+  const std::size_t col =
+      static_cast<std::size_t>(std::find(a[0].begin(), a[0].end(), "pm_deg") - a[0].begin());
+  EXPECT_NEAR(std::stod(a[1][col]), margin, 1e-9 * margin);
+}
+
+// A constraint no grid point meets is the row's own status, with no optimum; a constraint on a
+// quantity the coupling does not have is refused.
+TEST_F(Cli, AnInfeasibleMassIsNoOptimumAndAConstraintNeedsItsQuantity) {
+  ASSERT_EQ(
+      Tool("table --masses 1,2 --set tuning.constraint.min_phase_margin=179 --out t.csv").code, 0);
+  const auto rows = Rows(Slurp(dir_ / "t.csv"));
+  ASSERT_EQ(rows.size(), 3u);
+  for (std::size_t i = 1; i < 3; ++i) {
+    EXPECT_EQ(rows[i][6], "infeasible");
+    EXPECT_EQ(rows[i][3], "");  // no optimum
+    EXPECT_EQ(rows[i][8], "");  // no active constraint
+  }
+  const std::pair<const char*, const char*> cases[] = {
+      {"table --set tuning.constraint.max_tilt=0.1 --out x.csv",
+       "tandemtune: error: scenario: tuning.constraint.max_tilt: the paper coupling has no beam "
+       "of its own to tilt; set simulation.coupling = physical\n"},
+      {"table --set tuning.constraint.min_phase_margin=-5 --out x.csv",
+       "tandemtune: error: --set tuning.constraint.min_phase_margin: must be in [0, 180) (got "
+       "-5)\n"},
+  };
+  for (const auto& [args, message] : cases) {
+    const Result r = Tool(args);
+    EXPECT_EQ(r.code, 2) << args;
+    EXPECT_EQ(r.err, message) << args;
+  }
+  EXPECT_FALSE(fs::exists(dir_ / "x.csv"));
+}
+
+}  // namespace

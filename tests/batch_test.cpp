@@ -44,6 +44,7 @@ void ExpectIdentical(const RunResult& batch, const RunResult& scalar, const std:
                       {a.iae, b.iae},
                       {a.final_value, b.final_value},
                       {a.effort, b.effort},
+                      {a.peak_rotor_rate, b.peak_rotor_rate},
                       {a.tilt, b.tilt}}) {
     EXPECT_TRUE(SameBits(x, y)) << x << " against " << y;
   }

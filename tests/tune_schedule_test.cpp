@@ -33,6 +33,36 @@ ScheduleModel Lut(std::vector<double> values) {
   return m;
 }
 
+// Constrained (tuning.constraint.min_phase_margin = 80°, which the best lookup table breaks at
+// the heavy masses, tuning_limits.hpp): the schedule tuned by COBYLA meets the constraint at every
+// design mass, by the margin of its own gain there computed again, and it pays for it in its
+// summed objective; a start that breaks it is no result.
+TEST(DirectTune, MeetsItsConstraintsAtEveryDesignMass) {
+  ScheduleObjective design{Scenario{}, FindParameter("follower.p_z"), {0.5, 2.0, 3.5, 4.5}};
+  DirectTuneOptions options;
+  options.max_evals = 60;
+  options.scale = 170.0;
+  options.threads = 2;
+  const ScheduleModel start = Lut({197.0, 140.0, 114.0});
+  const DirectTuneResult free = TuneScheduleDirect(design, start, options);
+  design.base.tuning.constraint_min_phase_margin = 80.0;
+  const DirectTuneResult bound = TuneScheduleDirect(design, start, options);
+  ASSERT_TRUE(bound.status.ok());
+  EXPECT_EQ(ConstraintStanding(design.base.tuning, bound.start_constraints),
+            "broken: min_phase_margin");
+  EXPECT_EQ(ConstraintStanding(TuningParams{}, free.constraints), "");  // none set
+  ASSERT_TRUE(std::isfinite(bound.best));
+  EXPECT_NE(ConstraintStanding(design.base.tuning, bound.constraints).find("min_phase_margin"),
+            std::string::npos);  // active at its boundary
+  EXPECT_GT(bound.best, free.best);
+  for (double mass : design.masses) {
+    Scenario s = design.base;
+    s.payload.mass = mass;
+    s.follower.p_z = bound.model.Evaluate(mass);
+    EXPECT_GE(FollowerPhaseMargin(s), 80.0) << mass;
+  }
+}
+
 // From a poor start (a lookup table 40 rpm/N off the optimum curve) and from a good one, the result
 // is never worse than the start, strictly better from the poor one, and its reported objective is
 // the objective its schedule gives when flown again.

@@ -259,6 +259,18 @@ CsvTable AdaptationTableColumns(const SweepGrid& grid, std::span<const TableRow>
     t.Add("objective_grid", Kind::kCell);
     t.Add("objective_opt", Kind::kCell);
   }
+  // docs/optimize.md, "Constraints": the one that holds the optimum, and each set one's value.
+  const bool constrained = HasConstraints(tuning);
+  const double limits[kConstraints] = {tuning.constraint_max_tilt, tuning.constraint_max_rotor_rate,
+                                       tuning.constraint_min_phase_margin};
+  static constexpr const char* kValues[kConstraints] = {"tilt_opt_rad", "rotor_rate_opt_rpm_per_s",
+                                                        "phase_margin_opt_deg"};
+  if (constrained) {
+    t.Add("active_constraint", Kind::kText);
+    for (std::size_t i = 0; i < kConstraints; ++i) {
+      if (limits[i] > 0.0) t.Add(kValues[i], Kind::kNumber);
+    }
+  }
   constexpr double kNone = std::numeric_limits<double>::quiet_NaN();
   for (const TableRow& r : rows) {
     const bool numbers = HasOptimum(r.status);
@@ -279,6 +291,12 @@ CsvTable AdaptationTableColumns(const SweepGrid& grid, std::span<const TableRow>
     if (weighted) {
       c[j++].numbers.push_back(numbers ? r.err_grid : kNone);
       c[j++].numbers.push_back(numbers ? r.err_opt : kNone);
+    }
+    if (constrained) {
+      c[j++].texts.emplace_back(numbers ? ToString(r.active) : "");
+      for (std::size_t i = 0; i < kConstraints; ++i) {
+        if (limits[i] > 0.0) c[j++].numbers.push_back(numbers ? r.constraints.value[i] : kNone);
+      }
     }
   }
   return t;

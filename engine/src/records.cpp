@@ -191,14 +191,38 @@ std::string EncodeRow(std::size_t row, const TableRow& r) {
                                    r.err_opt, r.evals, r.nlopt_code, r.error_grid, r.error_opt);
   for (double g : r.more_grid) record += fmt::format(" {:.17g}", g);
   for (double g : r.more_opt) record += fmt::format(" {:.17g}", g);
+  // tuning.constraint.*: the active one and every g and value, where the row has them.
+  const ConstraintValues& c = r.constraints;
+  if (!std::isnan(c.g[0]) || !std::isnan(c.g[1]) || !std::isnan(c.g[2])) {
+    record += fmt::format(" C {}", static_cast<int>(r.active));
+    for (double v : c.g) record += fmt::format(" {:.17g}", v);
+    for (double v : c.value) record += fmt::format(" {:.17g}", v);
+  }
   return record;
 }
 
 Status DecodeRow(std::string_view record, std::size_t rows, std::size_t* row, TableRow* r,
                  std::size_t gains) {
   const std::vector<std::string_view> f = Fields(record);
-  const std::size_t more = gains - 1;
-  if (f.size() != 11 + 2 * more || f[0] != "R") return Status::Invalid("not a row record");
+  const std::size_t more = gains - 1, plain = 11 + 2 * more;
+  constexpr std::size_t kConstraintFields = 2 + 2 * kConstraints;  // "C", active, g…, value…
+  if ((f.size() != plain && f.size() != plain + kConstraintFields) || f[0] != "R") {
+    return Status::Invalid("not a row record");
+  }
+  if (f.size() > plain) {
+    int active = 0;
+    if (f[plain] != "C" || !Number(f[plain + 1], &active) || active < 0 ||
+        active > static_cast<int>(kConstraints)) {
+      return Status::Invalid("a field is not what it should be");
+    }
+    r->active = static_cast<Constraint>(active);
+    for (std::size_t i = 0; i < kConstraints; ++i) {
+      if (!Number(f[plain + 2 + i], &r->constraints.g[i]) ||
+          !Number(f[plain + 2 + kConstraints + i], &r->constraints.value[i])) {
+        return Status::Invalid("a field is not what it should be");
+      }
+    }
+  }
   r->more_grid.assign(more, 0.0);
   r->more_opt.assign(more, 0.0);
   for (std::size_t a = 0; a < more; ++a) {

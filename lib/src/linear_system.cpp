@@ -247,7 +247,8 @@ std::pair<double, double> Peak(const G& g, double lo, double hi) {
 
 }  // namespace
 
-LoopMargins Margins(const FrequencyResponse& loop, double w_min, double w_max, int per_decade) {
+LoopMargins Margins(const FrequencyResponse& loop, double w_min, double w_max, int per_decade,
+                    bool peaks) {
   using C = std::complex<double>;
   LoopMargins r;
   const double lo = std::log(w_min), hi = std::log(w_max);
@@ -286,6 +287,7 @@ LoopMargins Margins(const FrequencyResponse& loop, double w_min, double w_max, i
     }
   }
   if (!any_pm) r.delay_margin = HUGE_VAL;
+  if (!peaks) return r;
   // The peaks of |S|, |T| and |S − T| = |1 − L| / |1 + L|.
   const auto peak = [&](auto g, double& value, double& where) {
     std::size_t best = 0;

@@ -117,8 +117,8 @@ Model BuildModel(const Scenario& s) {
   a.p_z = f.p_z;
   a.d_z = f.d_z;
   for (int i = 0; i < 3; ++i) a.far_end[i] = Contains(f.far_end_axes, i);
-  m.track_effort = s.tuning.effort_weight > 0.0;
-  m.track_tilt = s.tuning.tilt_weight > 0.0;
+  m.track_effort = s.tuning.effort_weight > 0.0 || s.tuning.constraint_max_rotor_rate > 0.0;
+  m.track_tilt = s.tuning.tilt_weight > 0.0 || s.tuning.constraint_max_tilt > 0.0;
   // docs/model.md §11: the design has no disturbances; its samples' held noise makes every run of
   // the scenario, the nominal one included, use the same fixed step.
   m.disturbance.fixed_step = HasHeldNoise(s);

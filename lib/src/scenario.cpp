@@ -149,6 +149,11 @@ Status Validate(const Scenario& scenario) {
         "tuning.metric_weight: the objective's weights (tuning.metric_weight, "
         "tuning.effort_weight, tuning.tilt_weight) are all 0, so every gain would tie");
   }
+  if (t.constraint_max_tilt > 0.0 && !HasBeam(sim.coupling)) {
+    return Status::Invalid(
+        "tuning.constraint.max_tilt: the paper coupling has no beam of its own to tilt; set "
+        "simulation.coupling = physical");
+  }
   // docs/model.md §11: held noise needs a fixed step on the samples; a wind needs a drag to act.
   if (HasHeldNoise(scenario) && sim.integrator != IntegratorKind::kRk4 &&
       sim.integrator != IntegratorKind::kAuto) {

@@ -260,6 +260,18 @@ const std::array kParameters = {
             "[rad]; 0 = off"),
     TT_REAL("tuning.metric_weight", tuning.metric_weight, "-", 0.0, false, 1e6, false,
             "w_m: the weight of tuning.metric in the objective w_m J + w_e E + w_t tilt"),
+    TT_REAL("tuning.constraint.max_tilt", tuning.constraint_max_tilt, "rad", 0.0, false,
+            1.5707963267948966, true,
+            "a tuned gain's largest peak tilt of the physical beam from the horizontal (nominal "
+            "run); 0 = off"),
+    TT_REAL("tuning.constraint.max_rotor_rate", tuning.constraint_max_rotor_rate, "rpm/s", 0.0,
+            false, 1e9, false,
+            "a tuned gain's largest rotor-speed rate of the follower, over its rotors and the "
+            "output samples (nominal run); 0 = off"),
+    TT_REAL("tuning.constraint.min_phase_margin", tuning.constraint_min_phase_margin, "deg", 0.0,
+            false, 180.0, true,
+            "a tuned gain's least phase margin of the follower's vertical loop (follower_z) at "
+            "hover; 0 = off"),
     // docs/model.md §12: acceptance, set by the user.
     TT_REAL("acceptance.max_error", acceptance.max_error, "m", 0.0, true, 1e3, false,
             "the largest tuning metric (a robust objective: over the samples) a validated case "

@@ -29,6 +29,7 @@ Metrics ToMetrics(const ErrorAccumulator<double>& a, bool effort, std::size_t ou
   m.final_value = a.final;
   if (effort && a.count > 0) {
     m.effort = std::sqrt(a.effort_squares / static_cast<double>(4 * a.count));
+    m.peak_rotor_rate = a.peak_rate;
   }
   if (outputs >= 8) {
     m.tail_peak = a.last_quarter;

@@ -16,9 +16,9 @@ namespace {
 constexpr double kInf = std::numeric_limits<double>::infinity();
 
 struct Objective {
-  const Scenario* base;
+  const Scenario* base = nullptr;
   std::span<const RefineBound> bounds;
-  Workspace* workspace;
+  Workspace* workspace = nullptr;
   StopToken stop;
   bool batch = true;
   nlopt::opt* opt = nullptr;
@@ -27,6 +27,11 @@ struct Objective {
   std::vector<double> best_x;
   double best = kInf;
   double best_error = kInf;  // the error there (PointResult::error)
+  // tuning.constraint.*: evaluated at every point; `cobyla`: handed to NLopt as inequality
+  // constraints (the objective then stays the objective where they break), else a breach is +inf.
+  bool constrained = false, cobyla = false;
+  std::vector<double> last_x;
+  ConstraintValues last, best_constraints;
 
   // Never throws into NLopt: a run that is not ok is +inf.
   double operator()(const std::vector<double>& x) {
@@ -43,17 +48,36 @@ struct Objective {
     // stability at hover is checked only where the point would become the best.
     double value = p.status == RunStatus::kOk && std::isfinite(p.objective) ? p.objective : kInf;
     if (ResultBreach(p, s) != Breach::kNone) value = kInf;
-    if (value < best && UnstableAtHover(s)) value = kInf;
-    if (value < best) {
+    last_x = x;
+    last = constrained ? EvaluateConstraints(p, s) : ConstraintValues{};
+    const bool feasible = last.Breached() == Constraint::kNone;
+    if (!feasible && !cobyla) value = kInf;
+    if (value < best && feasible && UnstableAtHover(s)) value = kInf;
+    if (value < best && feasible) {
       best = value;
       best_x = x;
       best_error = p.error;
+      best_constraints = last;
     }
     return value;
   }
 
   static double Call(const std::vector<double>& x, std::vector<double>& /*grad*/, void* self) {
     return (*static_cast<Objective*>(self))(x);
+  }
+};
+
+// One inequality constraint g(x) ≤ 0 of the objective's (tuning_limits.hpp), for NLopt: the
+// values of the point the objective evaluated last (NLopt asks at the same x), else evaluated.
+struct ConstraintCall {
+  Objective* objective;
+  std::size_t index;
+  static double Call(const std::vector<double>& x, std::vector<double>& /*grad*/, void* self) {
+    const ConstraintCall& c = *static_cast<ConstraintCall*>(self);
+    if (x != c.objective->last_x) (*c.objective)(x);
+    const double g = c.objective->last.g[c.index];
+    if (std::isnan(g)) return 0.0;  // a run that is not ok: the objective says +inf
+    return std::max(g, -1e6);       // a loop without a gain crossover: far inside, but finite
   }
 };
 
@@ -97,7 +121,8 @@ Status RefineOptions::Validate() const {
 }
 
 RefineResult Minimize(const Scenario& base, std::span<const RefineBound> bounds,
-                      const RefineOptions& options, Workspace& workspace, StopToken stop) {
+                      const RefineOptions& options, Workspace& workspace, StopToken stop,
+                      bool binding) {
   RefineResult refused;
   refused.value = kInf;
   if (Status problem = options.Validate(); !problem.ok()) {
@@ -131,7 +156,14 @@ RefineResult Minimize(const Scenario& base, std::span<const RefineBound> bounds,
     }
   }
   const unsigned dim = static_cast<unsigned>(bounds.size());
-  Objective objective{&base, bounds, &workspace, stop, options.batch, nullptr, false, 0, {}, kInf};
+  Objective objective;
+  objective.base = &base;
+  objective.bounds = bounds;
+  objective.workspace = &workspace;
+  objective.stop = stop;
+  objective.batch = options.batch;
+  objective.constrained = HasConstraints(base.tuning);
+  objective.cobyla = objective.constrained && binding;
   std::vector<double> x(dim), lower(dim), upper(dim), step(dim);
   for (unsigned i = 0; i < dim; ++i) {
     lower[i] = bounds[i].lower;
@@ -149,8 +181,20 @@ RefineResult Minimize(const Scenario& base, std::span<const RefineBound> bounds,
   }();
   nlopt::result code = nlopt::SUCCESS;
   if (!degenerate && options.max_evals > 1 && !objective.stopped) {
-    nlopt::opt opt(ToNlopt(options.algorithm), dim);
+    nlopt::opt opt(objective.cobyla ? nlopt::LN_COBYLA : ToNlopt(options.algorithm), dim);
     objective.opt = &opt;
+    std::vector<ConstraintCall> constraints;
+    if (objective.cobyla) {
+      const TuningParams& t = base.tuning;
+      const double limits[kConstraints] = {t.constraint_max_tilt, t.constraint_max_rotor_rate,
+                                           t.constraint_min_phase_margin};
+      for (std::size_t i = 0; i < kConstraints; ++i) {
+        if (limits[i] > 0.0) constraints.push_back({&objective, i});
+      }
+      for (ConstraintCall& c : constraints) {
+        opt.add_inequality_constraint(&ConstraintCall::Call, &c, 0.0);
+      }
+    }
     opt.set_lower_bounds(lower);
     opt.set_upper_bounds(upper);
     opt.set_initial_step(step);
@@ -178,6 +222,7 @@ RefineResult Minimize(const Scenario& base, std::span<const RefineBound> bounds,
   result.x = objective.best_x.empty() ? x : objective.best_x;
   result.value = objective.best;
   result.error_at_x = objective.best_error;
+  result.constraints = objective.best_constraints;
   result.evals = objective.evals;
   result.nlopt_code = static_cast<int>(code);
   result.nlopt_name = NloptResultName(static_cast<int>(code));

@@ -47,7 +47,8 @@ namespace {
 // limit, else failed if a solver failed, else diverged, tilted, stalled. The hover check, the only
 // costly one, is made at the candidates only, from the best objective up.
 std::size_t RowArgmin(std::span<const PointResult> points, const RowLimits& limits,
-                      std::vector<double>& objectives, RowStatus* status) {
+                      std::vector<double>& objectives, RowStatus* status, Constraint* binding,
+                      ConstraintValues* at_best) {
   objectives.resize(points.size());
   bool failed = false, diverged = false, tilted = false, stalled = false, breached = false;
   for (std::size_t i = 0; i < points.size(); ++i) {
@@ -63,13 +64,25 @@ std::size_t RowArgmin(std::span<const PointResult> points, const RowLimits& limi
       breached = true;
     }
   }
+  // The candidates from the best up: unstable at hover, or breaking a tuning.constraint.* (the
+  // first that excludes one is the row's binding constraint), is no optimum.
   std::size_t best = GridArgmin(objectives);
-  if (limits.unstable_at_hover) {
-    for (; best < objectives.size(); best = GridArgmin(objectives)) {
-      if (!limits.unstable_at_hover(best)) break;
+  for (; best < objectives.size(); best = GridArgmin(objectives)) {
+    if (limits.unstable_at_hover && limits.unstable_at_hover(best)) {
       objectives[best] = HUGE_VAL;
       breached = true;
+      continue;
     }
+    if (limits.constraints) {
+      *at_best = limits.constraints(best, points[best]);
+      if (const Constraint c = at_best->Breached(); c != Constraint::kNone) {
+        if (*binding == Constraint::kNone) *binding = c;
+        objectives[best] = HUGE_VAL;
+        breached = true;
+        continue;
+      }
+    }
+    break;
   }
   // Without a finite objective (an ok nominal run whose samples failed counts as diverged).
   *status = best < objectives.size() ? RowStatus::kOk
@@ -94,6 +107,13 @@ RowLimits LimitsOfRow(const Scenario& base, const SweepGrid& grid, double by) {
     grid.axes()[0].param->set(at, by);
     return UnstableAtHover(at);
   };
+  if (HasConstraints(base.tuning)) {
+    limits.constraints = [&base, &grid, by](std::size_t point, const PointResult& result) {
+      Scenario at = grid.ScenarioAt(base, point);
+      grid.axes()[0].param->set(at, by);
+      return EvaluateConstraints(result, at);
+    };
+  }
   return limits;
 }
 
@@ -101,7 +121,8 @@ GridOptimum FindGridOptimum(std::span<const double> gains, std::span<const Point
                             const RowLimits& limits) {
   GridOptimum g;
   std::vector<double> objectives;
-  const std::size_t best = RowArgmin(column, limits, objectives, &g.status);
+  ConstraintValues at_best;
+  const std::size_t best = RowArgmin(column, limits, objectives, &g.status, &g.binding, &at_best);
   if (best == objectives.size()) return g;
   g.gain_grid = gains[best];
   g.err_grid = objectives[best];
@@ -119,7 +140,8 @@ JointGridOptimum FindJointGridOptimum(std::span<const SweepAxis> gain_axes,
   JointGridOptimum g;
   std::vector<double> objectives;
   // ties: the lowest index
-  const std::size_t best = RowArgmin(block, limits, objectives, &g.status);
+  const std::size_t best =
+      RowArgmin(block, limits, objectives, &g.status, &g.binding, &g.constraints);
   if (best == objectives.size()) return g;
   g.err_grid = objectives[best];
   g.error_grid = block[best].error;
@@ -143,6 +165,17 @@ JointGridOptimum FindJointGridOptimum(std::span<const SweepAxis> gain_axes,
 
 namespace {
 
+// The constraint whose g at the optimum is within 0.1 % of its limit (or above it: none is), the
+// first of them; kNone.
+Constraint ActiveConstraint(const TuningParams& t, const ConstraintValues& c) {
+  const double limits[kConstraints] = {t.constraint_max_tilt, t.constraint_max_rotor_rate,
+                                       t.constraint_min_phase_margin};
+  for (std::size_t i = 0; i < kConstraints; ++i) {
+    if (limits[i] > 0.0 && c.g[i] >= -1e-3 * limits[i]) return static_cast<Constraint>(i + 1);
+  }
+  return Constraint::kNone;
+}
+
 // docs/optimize.md: the gains (one or several), refined jointly from the best grid point inside
 // the box of each gain's two grid neighbours. Minimize evaluates the start itself; the grid value
 // is kept when nothing beat it (the start's recomputed value equals the grid's: the same scenario
@@ -157,6 +190,7 @@ TableRow RefineJointRow(const Scenario& base, const SweepGrid& grid, double by,
       FindJointGridOptimum(gain_axes, block, LimitsOfRow(base, grid, by));
   row.status = optimum.status;
   if (!HasOptimum(optimum.status)) return row;
+  row.constraints = optimum.constraints;
   row.gain_grid = optimum.gains[0];
   row.more_grid.assign(optimum.gains.begin() + 1, optimum.gains.end());
   row.err_grid = optimum.err_grid;
@@ -168,7 +202,9 @@ TableRow RefineJointRow(const Scenario& base, const SweepGrid& grid, double by,
     bounds.push_back({gain_axes[a].param, optimum.lower[a], optimum.upper[a], optimum.gains[a],
                       0.25 * (optimum.upper[a] - optimum.lower[a])});
   }
-  const RefineResult refined = Minimize(s, bounds, options, workspace, stop);
+  // A constraint that excluded a better grid point may hold the optimum on its boundary.
+  const RefineResult refined =
+      Minimize(s, bounds, options, workspace, stop, optimum.binding != Constraint::kNone);
   if (refined.status.code() == Status::Code::kInterrupted) {
     if (stopped != nullptr) *stopped = true;
     return row;
@@ -182,6 +218,8 @@ TableRow RefineJointRow(const Scenario& base, const SweepGrid& grid, double by,
       better ? std::vector<double>(refined.x.begin() + 1, refined.x.end()) : row.more_grid;
   row.err_opt = better ? refined.value : row.err_grid;
   row.error_opt = better ? refined.error_at_x : row.error_grid;
+  if (better) row.constraints = refined.constraints;
+  row.active = ActiveConstraint(s.tuning, row.constraints);
   return row;
 }
 

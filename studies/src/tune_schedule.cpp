@@ -37,23 +37,31 @@ struct DirectObjective {
   ScheduleModel model;
   nlopt::opt* opt = nullptr;
   DirectTuneResult* result;
+  bool constrained = false;  // tuning.constraint.*: only a schedule that meets them is a result
+  std::vector<double> last_theta;
+  ConstraintValues last;  // the worst over the masses at last_theta
 
   double operator()(const std::vector<double>& theta) {
     SetFormParameters(theta, &model);
     bool stopped = false;
+    std::vector<ConstraintValues> per_mass_constraints;
     const std::vector<double> per_mass =
-        EvaluateSchedule(*objective, model, options->threads, options->stop, &stopped);
+        EvaluateSchedule(*objective, model, options->threads, options->stop, &stopped,
+                         constrained ? &per_mass_constraints : nullptr);
     if (stopped) {
       result->status = Status::Interrupted();
       opt->force_stop();
       return kInf;
     }
     ++result->evals;
+    last_theta = theta;
+    last = WorstOver(per_mass_constraints);
     const double value = Sum(per_mass);
-    if (value < result->best) {
+    if (value < result->best && last.Breached() == Constraint::kNone) {
       result->best = value;
       result->best_per_mass = per_mass;
       result->model = model;
+      result->constraints = last;
     }
     if (options->on_eval) options->on_eval(result->evals, result->best);
     return value;
@@ -63,11 +71,51 @@ struct DirectObjective {
   }
 };
 
+// One constraint's worst over the masses, g ≤ 0, for NLopt (as refine.cpp's).
+struct DirectConstraint {
+  DirectObjective* objective;
+  std::size_t index;
+  static double Call(const std::vector<double>& x, std::vector<double>& /*grad*/, void* self) {
+    const DirectConstraint& c = *static_cast<DirectConstraint*>(self);
+    if (x != c.objective->last_theta) (*c.objective)(x);
+    const double g = c.objective->last.g[c.index];
+    return std::isnan(g) ? 0.0 : std::max(g, -1e6);
+  }
+};
+
 }  // namespace
+
+ConstraintValues WorstOver(const std::vector<ConstraintValues>& per_mass) {
+  ConstraintValues worst;
+  for (const ConstraintValues& c : per_mass) {
+    for (std::size_t i = 0; i < kConstraints; ++i) {
+      if (!std::isnan(c.g[i]) && !(c.g[i] <= worst.g[i])) {
+        worst.g[i] = c.g[i];
+        worst.value[i] = c.value[i];
+      }
+    }
+  }
+  return worst;
+}
+
+std::string ConstraintStanding(const TuningParams& t, const ConstraintValues& worst) {
+  if (!HasConstraints(t)) return "";
+  if (const Constraint c = worst.Breached(); c != Constraint::kNone) {
+    return fmt::format("broken: {}", ToString(c));
+  }
+  const double limits[kConstraints] = {t.constraint_max_tilt, t.constraint_max_rotor_rate,
+                                       t.constraint_min_phase_margin};
+  for (std::size_t i = 0; i < kConstraints; ++i) {
+    if (limits[i] > 0.0 && worst.g[i] >= -1e-3 * limits[i]) {
+      return fmt::format("active: {}", ToString(static_cast<Constraint>(i + 1)));
+    }
+  }
+  return "met";
+}
 
 std::vector<double> EvaluateSchedule(const ScheduleObjective& objective,
                                      const ScheduleModel& schedule, int threads, StopToken stop,
-                                     bool* stopped) {
+                                     bool* stopped, std::vector<ConstraintValues>* constraints) {
   const std::size_t n = objective.masses.size();
   std::vector<double> values(n, kInf);
   std::vector<Scenario> runs;
@@ -94,11 +142,13 @@ std::vector<double> EvaluateSchedule(const ScheduleObjective& objective,
   options.stop = stop;
   const SweepSummary summary = RunScenarios(runs, schedules, results, options);
   *stopped = summary.cancelled;
+  if (constraints != nullptr) constraints->assign(n, ConstraintValues{});
   for (std::size_t k = 0; k < runs.size(); ++k) {
     const PointResult& p = results[k];
     if (std::isfinite(p.objective) && (p.status == RunStatus::kOk || p.samples > 0)) {
       values[index[k]] = p.objective;
     }
+    if (constraints != nullptr) (*constraints)[index[k]] = EvaluateConstraints(p, runs[k]);
   }
   return values;
 }
@@ -108,19 +158,23 @@ DirectTuneResult TuneScheduleDirect(const ScheduleObjective& objective, const Sc
   DirectTuneResult result;
   result.model = start;
   bool stopped = false;
-  result.start_per_mass =
-      EvaluateSchedule(objective, start, options.threads, options.stop, &stopped);
+  const bool constrained = HasConstraints(objective.base.tuning);
+  std::vector<ConstraintValues> start_constraints;
+  result.start_per_mass = EvaluateSchedule(objective, start, options.threads, options.stop,
+                                           &stopped, constrained ? &start_constraints : nullptr);
   if (stopped) {
     result.status = Status::Interrupted();
     return result;
   }
   result.start = Sum(result.start_per_mass);
-  result.best = result.start;
+  result.start_constraints = result.constraints = WorstOver(start_constraints);
+  // A start that breaks a constraint is no result: the best stays +inf until one meets them.
+  result.best = result.start_constraints.Breached() == Constraint::kNone ? result.start : kInf;
   result.best_per_mass = result.start_per_mass;
   result.evals = 1;
   const std::vector<double> theta0 = FormParameters(start);
   const unsigned dim = static_cast<unsigned>(theta0.size());
-  nlopt::opt opt(nlopt::LN_SBPLX, dim);
+  nlopt::opt opt(constrained ? nlopt::LN_COBYLA : nlopt::LN_SBPLX, dim);
   std::vector<double> lower(dim), upper(dim), step(dim, options.scale / 20.0);
   for (unsigned j = 0; j < dim; ++j) {
     lower[j] = theta0[j] - options.scale;
@@ -131,8 +185,21 @@ DirectTuneResult TuneScheduleDirect(const ScheduleObjective& objective, const Sc
   opt.set_initial_step(step);
   opt.set_xtol_rel(options.xtol_rel);
   opt.set_maxeval(std::max(1, options.max_evals - 1));
-  DirectObjective f{&objective, &options, start, &opt, &result};
+  DirectObjective f{&objective, &options,  start,  &opt,
+                    &result,    constrained, theta0, result.start_constraints};
   opt.set_min_objective(&DirectObjective::Call, &f);
+  std::vector<DirectConstraint> constraints;
+  if (constrained) {
+    const TuningParams& t = objective.base.tuning;
+    const double limits[kConstraints] = {t.constraint_max_tilt, t.constraint_max_rotor_rate,
+                                         t.constraint_min_phase_margin};
+    for (std::size_t i = 0; i < kConstraints; ++i) {
+      if (limits[i] > 0.0) constraints.push_back({&f, i});
+    }
+    for (DirectConstraint& c : constraints) {
+      opt.add_inequality_constraint(&DirectConstraint::Call, &c, 0.0);
+    }
+  }
   std::vector<double> theta = theta0;
   double value = 0.0;
   try {
@@ -200,6 +267,7 @@ FormRecommendation RecommendForm(const std::vector<FormComparisonRow>& rows, dou
     if (rows[i].validation.empty() || !std::isfinite(w) || !std::isfinite(rows[i].worst_ratio)) {
       continue;
     }
+    if (rows[i].constraints.starts_with("broken")) continue;  // a tuning.constraint.* is not met
     finite.push_back(i);
     if (w <= max_error) within.push_back(i);
   }
@@ -276,6 +344,9 @@ CsvTable ComparisonTable(const std::vector<FormComparisonRow>& rows) {
     t.Add(c, Kind::kCell);
   }
   t.Add("evals", Kind::kInteger);
+  // With tuning.constraint.*, each schedule's standing against them (ConstraintStanding).
+  const bool constrained = !rows.empty() && !rows[0].constraints.empty();
+  if (constrained) t.Add("constraints", Kind::kText);
   for (const FormComparisonRow& r : rows) {
     t.columns[0].texts.push_back(r.form);
     t.columns[1].texts.push_back(r.stage);
@@ -284,6 +355,7 @@ CsvTable ComparisonTable(const std::vector<FormComparisonRow>& rows) {
                      r.median_ratio, r.worst_ratio, r.worst_at, static_cast<double>(r.evals)}) {
       t.columns[j++].numbers.push_back(v);
     }
+    if (constrained) t.columns[j++].texts.push_back(r.constraints);
   }
   return t;
 }
@@ -552,7 +624,10 @@ TuneScheduleJobResult RunTuneScheduleJob(const TuneScheduleJob& job) {
       row.form = name;
       row.stage = "law (kappa = 1)";
       bool stopped = false;
-      std::vector<double> at_design = EvaluateSchedule(design, law, threads, stop, &stopped);
+      std::vector<ConstraintValues> law_constraints;
+      std::vector<double> at_design =
+          EvaluateSchedule(design, law, threads, stop, &stopped, &law_constraints);
+      row.constraints = ConstraintStanding(design.base.tuning, WorstOver(law_constraints));
       for (double v : at_design) row.design_sum += v;
       CompareWithOptima(EvaluateSchedule(held_out, law, threads, stop, &stopped), optima, &row);
       if (stopped) return interrupted();
@@ -567,6 +642,8 @@ TuneScheduleJobResult RunTuneScheduleJob(const TuneScheduleJob& job) {
       row.parameters = m.Parameters();
       row.design_sum = direct ? tuned.best : tuned.start;
       row.evals = direct ? tuned.evals : 0;
+      row.constraints = ConstraintStanding(
+          design.base.tuning, direct ? tuned.constraints : tuned.start_constraints);
       bool stopped = false;
       CompareWithOptima(EvaluateSchedule(held_out, m, threads, stop, &stopped), optima, &row);
       if (stopped) return interrupted();

@@ -86,7 +86,9 @@ struct LoopMargins {
 inline constexpr double kMarginMinFrequency = 1e-3, kMarginMaxFrequency = 1e4;
 inline constexpr int kMarginPointsPerDecade = 200;
 
+/// Without `peaks`, only the crossings and their margins (Ms, Mt and the disk margin stay unset).
 LoopMargins Margins(const FrequencyResponse& loop, double w_min = kMarginMinFrequency,
-                    double w_max = kMarginMaxFrequency, int per_decade = kMarginPointsPerDecade);
+                    double w_max = kMarginMaxFrequency, int per_decade = kMarginPointsPerDecade,
+                    bool peaks = true);
 
 }  // namespace tandemtune

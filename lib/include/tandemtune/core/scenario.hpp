@@ -229,6 +229,14 @@ struct TuningParams {
   double tilt_weight = 0.0;
   /// w_m: the metric's own weight in the composite objective w_m J + w_e E + w_t Θ [-].
   double metric_weight = 1.0;
+  /// Constraints a gain must meet to be an optimum (docs/optimize.md, "Constraints"), on the
+  /// nominal run at the point; 0 = off. The physical beam's peak tilt from the horizontal [rad].
+  double constraint_max_tilt = 0.0;
+  /// The follower's peak rotor-speed rate, max over its rotors and the samples of
+  /// |ω_i(t_k) − ω_i(t_{k−1})| / Δt_out [rpm/s].
+  double constraint_max_rotor_rate = 0.0;
+  /// The least phase margin of the follower's vertical loop at hover (linear_system.hpp) [deg].
+  double constraint_min_phase_margin = 0.0;
   bool operator==(const TuningParams&) const = default;
 };
 

@@ -40,6 +40,8 @@ struct Metrics {
   /// With tuning.effort_weight > 0 (docs/robust.md): the RMS over the samples k = 1 … N of the
   /// follower's four rotor-speed rates (ω_i(t_k) − ω_i(t_{k−1}))/Δt_out [rpm/s]; NaN otherwise.
   double effort = std::numeric_limits<double>::quiet_NaN();
+  /// With the effort: the largest of those rates, |ω_i(t_k) − ω_i(t_{k−1})|/Δt_out [rpm/s].
+  double peak_rotor_rate = std::numeric_limits<double>::quiet_NaN();
   /// With tuning.tilt_weight > 0 (docs/model.md §5): the largest |tilt| of the beam from the
   /// horizontal over the samples [rad]; NaN otherwise.
   double tilt = std::numeric_limits<double>::quiet_NaN();

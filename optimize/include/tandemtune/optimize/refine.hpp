@@ -12,6 +12,7 @@
 #include "tandemtune/core/scenario_schema.hpp"
 #include "tandemtune/core/simulator.hpp"
 #include "tandemtune/core/status.hpp"
+#include "tandemtune/optimize/tuning_limits.hpp"
 
 namespace tandemtune {
 
@@ -38,12 +39,13 @@ struct RefineBound {
 };
 
 struct RefineResult {
-  std::vector<double> x;        ///< best parameters found (the start if nothing was better)
-  double value = 0.0;           ///< the objective at x; +inf when no run was ok
-  double error_at_x = 0.0;      ///< the error there (PointResult::error); +inf when none
-  int evals = 0;                ///< closed-loop runs made by the refinement
-  int nlopt_code = 0;           ///< nlopt_result
-  const char* nlopt_name = "";  ///< "XTOL_REACHED", …
+  std::vector<double> x;         ///< best parameters found (the start if nothing was better)
+  ConstraintValues constraints;  ///< tuning.constraint.* there (tuning_limits.hpp)
+  double value = 0.0;            ///< the objective at x; +inf when no run was ok
+  double error_at_x = 0.0;       ///< the error there (PointResult::error); +inf when none
+  int evals = 0;                 ///< closed-loop runs made by the refinement
+  int nlopt_code = 0;            ///< nlopt_result
+  const char* nlopt_name = "";   ///< "XTOL_REACHED", …
   /// Ok; invalid when the arguments were refused (then nothing ran): "bounds[0]: no parameter (a
   /// misspelt key?)", "bounds[0]: lower 120 is above upper 110", an invalid scenario or option;
   /// interrupted when the StopToken ended it early: no result.
@@ -60,7 +62,12 @@ const char* NloptResultName(int code);
 /// value is computed first, so the result is never worse than the start. Bad arguments (a null
 /// parameter, a choice parameter, non-finite or inverted bounds, bounds outside the parameter's
 /// valid range, an invalid scenario or options) give an invalid `status` and nothing run.
+/// With tuning.constraint.* set, no point that breaks one is a result; `binding` (a constraint
+/// excluded a better grid point: the optimum may lie on its boundary) searches with COBYLA and the
+/// constraints as NLopt's inequality constraints g(x) ≤ 0, else with options.algorithm, a point
+/// that breaks one counting as +inf (docs/optimize.md, "Constraints").
 RefineResult Minimize(const Scenario& base, std::span<const RefineBound> bounds,
-                      const RefineOptions& options, Workspace& workspace, StopToken stop = {});
+                      const RefineOptions& options, Workspace& workspace, StopToken stop = {},
+                      bool binding = false);
 
 }  // namespace tandemtune

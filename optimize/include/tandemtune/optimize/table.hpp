@@ -15,6 +15,7 @@
 #include "tandemtune/optimize/grid.hpp"
 #include "tandemtune/optimize/refine.hpp"
 #include "tandemtune/optimize/sweep.hpp"
+#include "tandemtune/optimize/tuning_limits.hpp"
 
 namespace tandemtune {
 
@@ -46,6 +47,10 @@ struct TableRow {
   int nlopt_code = 0;
   const char* nlopt_name = "";
   RowStatus status = RowStatus::kFailed;  ///< for diverged/failed the numbers are meaningless
+  /// With tuning.constraint.*: the constraint that holds the optimum on its boundary (its g
+  /// within 0.1 % of its limit there), or kNone; and the constraints' values at the optimum.
+  Constraint active = Constraint::kNone;
+  ConstraintValues constraints;
   /// A table of several gains (docs/optimize.md): the second and later gains' grid and refined
   /// values, in the grid's axis order (gain_grid and gain_opt are the first gain's). Empty for one.
   std::vector<double> more_grid, more_opt;
@@ -61,6 +66,8 @@ std::size_t GridArgmin(std::span<const double> objectives);
 struct RowLimits {
   const Scenario* base = nullptr;
   std::function<bool(std::size_t)> unstable_at_hover;
+  /// tuning.constraint.* at a point of the row's block, given its result (empty: none set).
+  std::function<ConstraintValues(std::size_t, const PointResult&)> constraints;
 };
 /// The limits of the row at `by` of `grid` (from MakeTableGrid) with `base`'s acceptance limits.
 /// It refers to `base` and `grid`, which must outlive it.
@@ -73,6 +80,7 @@ RowLimits LimitsOfRow(const Scenario& base, const SweepGrid& grid, double by);
 /// when none that did meets `limits`).
 struct GridOptimum {
   RowStatus status = RowStatus::kFailed;
+  Constraint binding = Constraint::kNone;  ///< the constraint that excluded a better point
   double gain_grid = 0.0, err_grid = 0.0;  ///< 0 unless ok/at_bound
   double error_grid = 0.0;                 ///< the error there (PointResult::error)
   double lower = 0.0, upper = 0.0;         ///< the bracket [the gain's unit]
@@ -85,6 +93,8 @@ GridOptimum FindGridOptimum(std::span<const double> gains, std::span<const Point
 /// as for one gain), and at_bound when any gain sits at an end of its range.
 struct JointGridOptimum {
   RowStatus status = RowStatus::kFailed;
+  Constraint binding = Constraint::kNone;   ///< the constraint that excluded a better point
+  ConstraintValues constraints;             ///< at the argmin
   std::vector<double> gains, lower, upper;  ///< per gain [its unit]; empty unless ok/at_bound
   double err_grid = 0.0;
   double error_grid = 0.0;  ///< the error there (PointResult::error)

@@ -4,6 +4,9 @@
 // validation would fail for a reason other than its error.
 #pragma once
 
+#include <cmath>
+#include <cstddef>
+
 #include "tandemtune/core/scenario.hpp"
 #include "tandemtune/core/simulator.hpp"
 #include "tandemtune/optimize/sweep.hpp"
@@ -29,6 +32,39 @@ bool EnvelopeGrows(const Metrics& metrics, const AcceptanceParams& limits);
 /// error is what tuning minimises, so a limit on it would only relabel the best gain there is; the
 /// validation judges it.
 Breach ResultBreach(const PointResult& point, const Scenario& scenario);
+
+/// The constraints of tuning.constraint.* (docs/optimize.md, "Constraints"), in the order they are
+/// checked.
+enum class Constraint {
+  kNone,
+  kMaxTilt,         ///< the physical beam's peak tilt [rad]
+  kMaxRotorRate,    ///< the follower's peak rotor-speed rate [rpm/s]
+  kMinPhaseMargin,  ///< the follower's vertical loop's phase margin at hover [deg]
+};
+inline constexpr std::size_t kConstraints = 3;
+/// "max_tilt", "max_rotor_rate", "min_phase_margin"; "none".
+const char* ToString(Constraint constraint);
+/// Whether any tuning.constraint.* is set.
+bool HasConstraints(const TuningParams& tuning);
+
+/// Each set constraint as g ≤ 0 in its own unit at a point whose nominal run is ok: the peak tilt
+/// minus its limit [rad], the peak rotor rate minus its limit [rpm/s], the limit minus the phase
+/// margin [deg] (−inf where the loop has no gain crossover); NaN for one not set. Also the
+/// quantities themselves, for the table's columns.
+struct ConstraintValues {
+  double g[kConstraints] = {NAN, NAN, NAN};
+  double value[kConstraints] = {NAN, NAN, NAN};
+  /// The first constraint with g > 0, or kNone.
+  Constraint Breached() const;
+};
+/// The constraints at `point` of `scenario` (the phase margin from its linearisation at hover,
+/// computed only when that constraint is set). A point whose run is not ok breaks none: it is no
+/// candidate anyway.
+ConstraintValues EvaluateConstraints(const PointResult& point, const Scenario& scenario);
+
+/// The phase margin of the follower's vertical loop (linear_ports.hpp's follower_z) of `scenario`
+/// at hover [deg]; +inf without a gain crossover.
+double FollowerPhaseMargin(const Scenario& scenario);
 
 /// Whether `scenario`'s closed loop is unstable at hover: its linearisation can be judged and has a
 /// growing mode (spectrum.hpp's LinearModes at kNeutralRate). A linearisation that cannot be judged

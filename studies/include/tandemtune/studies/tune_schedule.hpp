@@ -30,10 +30,20 @@ struct ScheduleObjective {
 };
 
 /// The objective at each mass [m, or m·s]: +inf where the run is not ok or the schedule's gain is
-/// not a valid value of `gain`. Sets *stopped (and returns early) when `stop` asks.
+/// not a valid value of `gain`. Sets *stopped (and returns early) when `stop` asks. With
+/// `constraints`, tuning.constraint.* at each mass (tuning_limits.hpp) there too.
 std::vector<double> EvaluateSchedule(const ScheduleObjective& objective,
                                      const ScheduleModel& schedule, int threads, StopToken stop,
-                                     bool* stopped);
+                                     bool* stopped,
+                                     std::vector<ConstraintValues>* constraints = nullptr);
+
+/// Each constraint's largest g over the masses, and its value there (NaN where none has one).
+ConstraintValues WorstOver(const std::vector<ConstraintValues>& per_mass);
+
+/// A schedule's standing against tuning.constraint.* at the design masses: "" without
+/// constraints, "met", "active: NAME" (its g within 0.1 % of its limit at some mass) or
+/// "broken: NAME".
+std::string ConstraintStanding(const TuningParams& tuning, const ConstraintValues& worst);
 
 struct DirectTuneOptions {
   int max_evals = 400;     ///< evaluations of the summed objective (each one run per mass)
@@ -48,6 +58,9 @@ struct DirectTuneOptions {
 
 struct DirectTuneResult {
   ScheduleModel model;  ///< the best schedule found (the start when nothing was better)
+  /// With tuning.constraint.*: each constraint's worst over the design masses at `model` and at
+  /// the start; a schedule that breaks one is no result (best stays +inf until one meets them).
+  ConstraintValues constraints, start_constraints;
   double start = std::numeric_limits<double>::infinity();  ///< Σ objective of the start
   double best = std::numeric_limits<double>::infinity();   ///< Σ objective of `model`, ≤ start
   std::vector<double> start_per_mass, best_per_mass;
@@ -57,7 +70,9 @@ struct DirectTuneResult {
 };
 
 /// Minimises Σ_m objective(m, schedule(m)) over the schedule's FormParameters from `start`
-/// (LN_SBPLX, bounded); never worse than the start, deterministic.
+/// (LN_SBPLX, bounded); never worse than the start, deterministic. With tuning.constraint.*,
+/// subject to each constraint's worst over the masses ≤ its limit (LN_COBYLA, NLopt's inequality
+/// constraints).
 DirectTuneResult TuneScheduleDirect(const ScheduleObjective& objective, const ScheduleModel& start,
                                     const DirectTuneOptions& options);
 
@@ -65,6 +80,7 @@ DirectTuneResult TuneScheduleDirect(const ScheduleObjective& objective, const Sc
 struct FormComparisonRow {
   std::string form;   ///< "ts", "analytic", "poly:2", "lut:3"
   std::string stage;  ///< "two-stage" or "direct"
+  std::string constraints;  ///< ConstraintStanding at the design masses ("" without any)
   int parameters = 0;
   double design_sum = 0.0;         ///< Σ objective over the design masses [m]
   std::vector<double> validation;  ///< objective at each validation mass [m]

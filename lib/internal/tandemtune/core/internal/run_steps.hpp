@@ -33,7 +33,7 @@ template <class T>
 struct ErrorAccumulator {
   T peak = T(0.0), max = T(-std::numeric_limits<double>::infinity());
   T min = T(std::numeric_limits<double>::infinity()), sum_squares = T(0.0), iae = T(0.0);
-  T effort_squares = T(0.0), previous_abs = T(0.0);
+  T effort_squares = T(0.0), peak_rate = T(0.0), previous_abs = T(0.0);
   T final = T(std::numeric_limits<double>::quiet_NaN());
   T third_quarter = T(0.0), last_quarter = T(0.0);  // the envelope's peaks there (§12)
   T previous_rotor[4] = {T(0.0), T(0.0), T(0.0), T(0.0)};
@@ -61,6 +61,8 @@ struct ErrorAccumulator {
         for (std::size_t i = 0; i < 4; ++i) {
           const T d = (z[2 + i] - previous_rotor[i]) / output_step;
           effort_squares += d * d;
+          const T rate = Abs(d);
+          peak_rate = Select(peak_rate < rate, rate, peak_rate);
         }
       }
     }
@@ -83,7 +85,8 @@ template <class A, class B, class F>
 void ForEachValue(const ErrorAccumulator<A>& from, ErrorAccumulator<B>& to, F&& f) {
   f(from.peak, to.peak), f(from.max, to.max), f(from.min, to.min);
   f(from.sum_squares, to.sum_squares), f(from.iae, to.iae);
-  f(from.effort_squares, to.effort_squares), f(from.previous_abs, to.previous_abs);
+  f(from.effort_squares, to.effort_squares), f(from.peak_rate, to.peak_rate);
+  f(from.previous_abs, to.previous_abs);
   f(from.final, to.final), f(from.third_quarter, to.third_quarter);
   f(from.last_quarter, to.last_quarter);
   for (std::size_t i = 0; i < 4; ++i) f(from.previous_rotor[i], to.previous_rotor[i]);
