@@ -780,9 +780,11 @@ TableOut TableFn(const PyScenario* scenario, const GridKeywords& grid, const py:
 }
 
 AnalysisOut AnalyzeFn(const PyScenario* scenario, const GridKeywords& grid, double tolerance,
-                      std::optional<int> threads_arg, const py::object& progress) {
+                      const std::string& margins, std::optional<int> threads_arg,
+                      const py::object& progress) {
   AnalyzeOptions options;
   options.tolerance = tolerance;
+  options.margins = margins;
   Check(options.Validate());
   const Scenario s = WithOverrides(scenario, {});
   std::vector<std::string> warnings;
@@ -793,7 +795,7 @@ AnalysisOut AnalyzeFn(const PyScenario* scenario, const GridKeywords& grid, doub
   AnalysisOut out;
   out.wall_s = r.wall_s;
   if (!r.modes.empty()) {
-    out.table = AnalyzeTable(job.grid, r.modes);
+    out.table = AnalyzeTable(job.grid, r.modes, r.margins, options.margins);
     out.stability = r.stability;
     out.states = r.states;
   }
@@ -2057,16 +2059,20 @@ of several gains refined jointly; the grid's keywords as sweep().)doc");
       "analyze",
       [grid_args](const PyScenario* s, const py::object& masses, const py::object& pz,
                   const py::object& by, const py::object& gain, const py::object& sweep,
-                  double tolerance, std::optional<int> threads, const py::object& progress) {
-        return AnalyzeFn(s, grid_args(masses, pz, by, gain, sweep), tolerance, threads, progress);
+                  double tolerance, const std::string& margins, std::optional<int> threads,
+                  const py::object& progress) {
+        return AnalyzeFn(s, grid_args(masses, pz, by, gain, sweep), tolerance, margins, threads,
+                         progress);
       },
       py::arg("scenario") = py::none(), py::kw_only(), py::arg("masses") = py::none(),
       py::arg("pz") = py::none(), py::arg("by") = py::none(), py::arg("gain") = py::none(),
       py::arg("sweep") = py::none(), py::arg("tolerance") = study_defaults.tolerance,
-      py::arg("threads") = py::none(), py::arg("progress") = py::none(),
+      py::arg("margins") = "", py::arg("threads") = py::none(), py::arg("progress") = py::none(),
       R"doc(The closed loop linearised at hover at every grid point, as `tandemtune analyze`.
 
-tolerance [1/s]: an eigenvalue below it in modulus counts as neutral. Returns an AnalysisResult.)doc");
+tolerance [1/s]: an eigenvalue below it in modulus counts as neutral. margins: a loop to break
+(follower_z, follower_x, follower_y, leader_z), whose margins join the table as
+`analyze --margins` writes them (docs/analysis.md). Returns an AnalysisResult.)doc");
 
   // --- The schedule.
   py::class_<PyModel>(m, "Model", R"doc(A fitted schedule (`tandemtune fit`'s model.json).

@@ -182,3 +182,23 @@ TEST_F(Cli, AnInfeasibleMassIsNoOptimumAndAConstraintNeedsItsQuantity) {
 }
 
 }  // namespace
+
+namespace {
+
+// A constrained table interrupted after some of its rows were refined and resumed is the
+// uninterrupted table, byte for byte: the checkpoint's row records carry the active constraint
+// and the constraints' values.
+TEST_F(Cli, AConstrainedTableResumesToTheSameBytes) {
+  const std::string table =
+      "table --masses 3:1:5 --pz 100:10:160 --threads 1 "
+      "--set tuning.constraint.min_phase_margin=80 ";
+  ASSERT_EQ(Tool(table + "--out full.csv").code, 0);
+  // 21 grid points, then the rows: stopped after the second row.
+  ASSERT_EQ(HookedTool(table + "--out t.csv", "TANDEMTUNE_FAULT_STOP_AFTER=23").code, 130);
+  const std::string checkpoint = Slurp(dir_ / "t.csv.checkpoint");
+  EXPECT_NE(checkpoint.find(" C 3 "), std::string::npos) << checkpoint;  // 4 kg: binding
+  ASSERT_EQ(Tool(table + "--out t.csv").code, 0);
+  EXPECT_EQ(Slurp(dir_ / "t.csv"), Slurp(dir_ / "full.csv"));
+}
+
+}  // namespace

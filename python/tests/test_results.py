@@ -143,6 +143,10 @@ def test_fit_export_validate_and_analyze_write_what_the_cli_writes(cli, tmp_path
     assert a.to_csv() == a.csv
     assert_table_is_its_csv(a.table)
     assert a.table["states"].dtype.kind == "i"
+    assert cli("analyze --masses 1,3 --pz 100,150 --margins follower_z --out m.csv")[0] == 0
+    m = tt.analyze(masses=[1, 3], pz=[100, 150], margins="follower_z")
+    assert m.csv == read(tmp_path / "m.csv")
+    assert list(m.table["loop"]) == ["follower_z"] * 4 and (m.table["pm_deg"] > 0).all()
 
 
 def test_the_model_evaluates_arrays_as_it_evaluates_numbers(cli, tmp_path):

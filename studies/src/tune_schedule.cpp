@@ -185,7 +185,7 @@ DirectTuneResult TuneScheduleDirect(const ScheduleObjective& objective, const Sc
   opt.set_initial_step(step);
   opt.set_xtol_rel(options.xtol_rel);
   opt.set_maxeval(std::max(1, options.max_evals - 1));
-  DirectObjective f{&objective, &options,  start,  &opt,
+  DirectObjective f{&objective, &options,    start,  &opt,
                     &result,    constrained, theta0, result.start_constraints};
   opt.set_min_objective(&DirectObjective::Call, &f);
   std::vector<DirectConstraint> constraints;
@@ -642,8 +642,8 @@ TuneScheduleJobResult RunTuneScheduleJob(const TuneScheduleJob& job) {
       row.parameters = m.Parameters();
       row.design_sum = direct ? tuned.best : tuned.start;
       row.evals = direct ? tuned.evals : 0;
-      row.constraints = ConstraintStanding(
-          design.base.tuning, direct ? tuned.constraints : tuned.start_constraints);
+      row.constraints = ConstraintStanding(design.base.tuning,
+                                           direct ? tuned.constraints : tuned.start_constraints);
       bool stopped = false;
       CompareWithOptima(EvaluateSchedule(held_out, m, threads, stop, &stopped), optima, &row);
       if (stopped) return interrupted();

@@ -78,8 +78,8 @@ DirectTuneResult TuneScheduleDirect(const ScheduleObjective& objective, const Sc
 
 /// One row of the comparison: a form, two-stage or direct, on the design and the held-out masses.
 struct FormComparisonRow {
-  std::string form;   ///< "ts", "analytic", "poly:2", "lut:3"
-  std::string stage;  ///< "two-stage" or "direct"
+  std::string form;         ///< "ts", "analytic", "poly:2", "lut:3"
+  std::string stage;        ///< "two-stage" or "direct"
   std::string constraints;  ///< ConstraintStanding at the design masses ("" without any)
   int parameters = 0;
   double design_sum = 0.0;         ///< Σ objective over the design masses [m]
