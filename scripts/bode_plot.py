@@ -15,32 +15,16 @@ and is not a regular file: one line "error: ..." on stderr, exit 2.
 import csv
 import math
 import os
-import stat
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-# plot.py's fixed figure metadata, its refusal and its atomic writer (mkstemp beside the target).
-from plot import fail, plt, write_atomically  # noqa: E402
+# plot.py's figure checks, its safe text and its atomic writer (mkstemp beside the target).
+from plot import check_figure, drawable, fail, plt, save_figure  # noqa: E402
 from matplotlib.ticker import MultipleLocator  # noqa: E402
 
 MAX_BYTES = 64 << 20
 COLUMNS = ("from", "to", "unit", "w_rad_s", "magnitude_db", "phase_deg")
 LEGEND = 8  # at most this many curves by name; beyond, a colour map and a sample of the names
-
-
-def refuse_special(path):
-    """A figure path that exists and is not a regular file is never replaced."""
-    if os.path.lexists(path):
-        if not os.path.exists(path):
-            fail(f"{path}: is a symlink to a missing file")
-        if not stat.S_ISREG(os.stat(path).st_mode):
-            fail(f"{path}: exists and is not a regular file")
-
-
-def text(value):
-    """A string from the file, safe to draw: one line, no mathtext, at most 40 characters."""
-    value = value.encode("unicode_escape").decode("ascii").replace("$", r"\$")
-    return value if len(value) <= 40 else value[:40] + "..."
 
 
 def point(column, value):
@@ -49,7 +33,7 @@ def point(column, value):
         return f"mP {value:g} kg"
     if column == "pz_rpm_per_N":
         return f"P_Z {value:g} rpm/N"
-    return f"{text(column)}={value:g}"
+    return f"{drawable(column)}={value:g}"
 
 
 def number(path, line, column, cell, finite=False):
@@ -57,9 +41,9 @@ def number(path, line, column, cell, finite=False):
     try:
         value = float(cell)
     except ValueError:
-        fail(f"{path}: line {line}: {text(column)}: expected a number, got '{text(cell)}'")
+        fail(f"{path}: line {line}: {drawable(column)}: expected a number, got '{drawable(cell)}'")
     if finite and not math.isfinite(value):
-        fail(f"{path}: line {line}: {text(column)}: must be a finite number")
+        fail(f"{path}: line {line}: {drawable(column)}: must be a finite number")
     return value
 
 
@@ -111,8 +95,8 @@ def read(path):
 
 
 def transfer(source, target):
-    return f"open loop L of {text(target)}" if source == "open" else \
-        f"{text(source)} -> {text(target)}"
+    return f"open loop L of {drawable(target)}" if source == "open" else \
+        f"{drawable(source)} -> {drawable(target)}"
 
 
 def draw(out, path):
@@ -142,7 +126,7 @@ def draw(out, path):
         axes[0].axhline(0.0, color="0.3", lw=0.9, ls="--")
         axes[1].axhline(-180.0, color="0.3", lw=0.9, ls="--")
     symbol = "|L|" if all(source == "open" for source, _ in pairs) else "|H|"
-    unit = ", ".join(text(u) if u else "-" for u in dict.fromkeys(units.values()))
+    unit = ", ".join(drawable(u) if u else "-" for u in dict.fromkeys(units.values()))
     axes[0].set_ylabel(f"{symbol} [dB, {unit}]")
     axes[1].set_ylabel("phase [deg]")
     axes[1].set_xlabel("frequency ω [rad/s]")
@@ -155,21 +139,14 @@ def draw(out, path):
                    bbox_to_anchor=(1.01, 1.0), fontsize=8, borderaxespad=0.0)
     title = "; ".join(transfer(s, t) for s, t in pairs[:3]) + ("; ..." if len(pairs) > 3 else "")
     axes[0].set_title(title)
-    write_atomically(fig, out, "png", {"Software": None})
-    write_atomically(fig, out[:-4] + ".svg", "svg", {"Date": None, "Creator": None})
-    plt.close(fig)
+    save_figure(fig, out)
 
 
 def main():
     if len(sys.argv) != 3 or not sys.argv[1].endswith(".png"):
         fail("usage: bode_plot.py OUT.png A.csv")
     out = sys.argv[1]
-    # Every output path is checked and the input read before anything is drawn.
-    for target in (out, out[:-4] + ".svg"):
-        refuse_special(target)
-        folder = os.path.dirname(os.path.realpath(target) if os.path.islink(target) else target)
-        if not os.path.isdir(folder or "."):
-            fail(f"{target}: its folder does not exist")
+    check_figure(out)  # every output path checked before anything is read or drawn
     draw(out, sys.argv[2])
     print(out)
 

@@ -16,12 +16,11 @@ missing or malformed input, or an output path that exists and is not a regular f
 import csv
 import math
 import os
-import stat
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-# plot.py's fixed figure metadata, its refusal and its atomic writer (mkstemp beside the target).
-from plot import fail, plt, write_atomically  # noqa: E402
+# plot.py's figure checks, its safe text and its atomic writer (mkstemp beside the target).
+from plot import check_figure, drawable, fail, plt, save_figure  # noqa: E402
 import matplotlib.patheffects as patheffects  # noqa: E402
 from matplotlib.colors import Normalize  # noqa: E402
 import numpy as np  # noqa: E402
@@ -38,28 +37,13 @@ OVER, UNDER = ("tab:pink", "pink"), ("black", "black")
 ANNOTATE = (10, 12)  # the values are written into the cells of grids up to this many columns, rows
 
 
-def refuse_special(path):
-    """A figure path that exists and is not a regular file is never replaced."""
-    if os.path.lexists(path):
-        if not os.path.exists(path):
-            fail(f"{path}: is a symlink to a missing file")
-        if not stat.S_ISREG(os.stat(path).st_mode):
-            fail(f"{path}: exists and is not a regular file")
-
-
-def text(value):
-    """A string from the file, safe to draw: one line, no mathtext, at most 40 characters."""
-    value = value.encode("unicode_escape").decode("ascii").replace("$", r"\$")
-    return value if len(value) <= 40 else value[:40] + "..."
-
-
 def label(column):
     """'mass_kg' -> 'payload mass mP [kg]', 'pz_rpm_per_N' -> 'follower gain P_Z [rpm/N]'."""
     if column == "mass_kg":
         return "payload mass mP [kg]"
     if column == "pz_rpm_per_N":
         return "follower gain P_Z [rpm/N]"
-    return text(column)
+    return drawable(column)
 
 
 def number(path, line, column, cell, finite=False):
@@ -69,9 +53,9 @@ def number(path, line, column, cell, finite=False):
     try:
         value = float(cell)
     except ValueError:
-        fail(f"{path}: line {line}: {text(column)}: expected a number, got '{text(cell)}'")
+        fail(f"{path}: line {line}: {drawable(column)}: expected a number, got '{drawable(cell)}'")
     if finite and not math.isfinite(value):
-        fail(f"{path}: line {line}: {text(column)}: must be a finite number")
+        fail(f"{path}: line {line}: {drawable(column)}: must be a finite number")
     return value
 
 
@@ -107,7 +91,7 @@ def read(path):
         verdict = cells[at["stable"]].strip()
         if verdict not in VERDICTS:
             fail(f"{path}: line {line}: stable: expected yes, no or untrusted, got "
-                 f"'{text(verdict)}'")
+                 f"'{drawable(verdict)}'")
         loop = cells[at["loop"]].strip()
         if loop not in loops:
             loops.append(loop)
@@ -216,28 +200,21 @@ def draw(out, path):
                 ax.set_yticks(ys, [f"{y:g}" for y in ys])
         else:
             ax.set_yticks([])
-    name = ", ".join(text(loop) if loop else "?" for loop in loops[:4]) + \
+    name = ", ".join(drawable(loop) if loop else "?" for loop in loops[:4]) + \
         (", ..." if len(loops) > 4 else "")
-    worst = f", worst over {', '.join(text(c) for c in grid[2:])}" if len(grid) > 2 else ""
+    worst = f", worst over {', '.join(drawable(c) for c in grid[2:])}" if len(grid) > 2 else ""
     keys = (["red x: closed loop unstable"] if unstable else []) + \
         (["grey x: untrusted (degenerate linearisation)"] if untrusted else []) + \
         ["blank: no value"]
     fig.suptitle(f"Stability margins of loop {name}{worst}\n({'; '.join(keys)})")
-    write_atomically(fig, out, "png", {"Software": None})
-    write_atomically(fig, out[:-4] + ".svg", "svg", {"Date": None, "Creator": None})
-    plt.close(fig)
+    save_figure(fig, out)
 
 
 def main():
     if len(sys.argv) != 3 or not sys.argv[1].endswith(".png"):
         fail("usage: margins_map.py OUT.png A.csv")
     out = sys.argv[1]
-    # Every output path is checked and the input read before anything is drawn.
-    for target in (out, out[:-4] + ".svg"):
-        refuse_special(target)
-        folder = os.path.dirname(os.path.realpath(target) if os.path.islink(target) else target)
-        if not os.path.isdir(folder or "."):
-            fail(f"{target}: its folder does not exist")
+    check_figure(out)  # every output path checked before anything is read or drawn
     draw(out, sys.argv[2])
     print(out)
 

@@ -213,6 +213,33 @@ def write_atomically(fig, path, fmt, metadata):
         raise
 
 
+def check_figure(out):
+    """OUT.png and its .svg, checked before anything is read or drawn: each a regular file or
+    nothing yet (a symlink to a missing file refused), in a folder that exists."""
+    for target in (out, out[:-4] + ".svg"):
+        if os.path.lexists(target):
+            if not os.path.exists(target):
+                fail(f"{target}: is a symlink to a missing file")
+            if not stat.S_ISREG(os.stat(target).st_mode):
+                fail(f"{target}: exists and is not a regular file")
+        folder = os.path.dirname(os.path.realpath(target) if os.path.islink(target) else target)
+        if not os.path.isdir(folder or "."):
+            fail(f"{target}: its folder does not exist")
+
+
+def save_figure(fig, out):
+    """OUT.png and its .svg, each written atomically, and the figure closed."""
+    write_atomically(fig, out, "png", {"Software": None})
+    write_atomically(fig, out[:-4] + ".svg", "svg", {"Date": None, "Creator": None})
+    plt.close(fig)
+
+
+def drawable(value):
+    """A string from a file, safe to draw: one line, no mathtext, at most 40 characters."""
+    value = value.encode("unicode_escape").decode("ascii").replace("$", r"\$")
+    return value if len(value) <= 40 else value[:40] + "..."
+
+
 def save(fig, directory, name):
     out = os.path.join(directory, "figures")
     os.makedirs(out, exist_ok=True)

@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <array>
 #include <algorithm>
 #include <charconv>
 #include <cmath>
@@ -261,8 +262,7 @@ CsvTable AdaptationTableColumns(const SweepGrid& grid, std::span<const TableRow>
   }
   // docs/optimize.md, "Constraints": the one that holds the optimum, and each set one's value.
   const bool constrained = HasConstraints(tuning);
-  const double limits[kConstraints] = {tuning.constraint_max_tilt, tuning.constraint_max_rotor_rate,
-                                       tuning.constraint_min_phase_margin};
+  const std::array<double, kConstraints> limits = ConstraintLimits(tuning);
   static constexpr const char* kValues[kConstraints] = {"tilt_opt_rad", "rotor_rate_opt_rpm_per_s",
                                                         "phase_margin_opt_deg"};
   if (constrained) {

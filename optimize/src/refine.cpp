@@ -2,6 +2,7 @@
 
 #include <fmt/format.h>
 
+#include <array>
 #include <cmath>
 #include <limits>
 #include <nlopt.hpp>
@@ -67,19 +68,7 @@ struct Objective {
   }
 };
 
-// One inequality constraint g(x) ≤ 0 of the objective's (tuning_limits.hpp), for NLopt: the
-// values of the point the objective evaluated last (NLopt asks at the same x), else evaluated.
-struct ConstraintCall {
-  Objective* objective;
-  std::size_t index;
-  static double Call(const std::vector<double>& x, std::vector<double>& /*grad*/, void* self) {
-    const ConstraintCall& c = *static_cast<ConstraintCall*>(self);
-    if (x != c.objective->last_x) (*c.objective)(x);
-    const double g = c.objective->last.g[c.index];
-    if (std::isnan(g)) return 0.0;  // a run that is not ok: the objective says +inf
-    return std::max(g, -1e6);       // a loop without a gain crossover: far inside, but finite
-  }
-};
+using ConstraintCall = InequalityConstraint<Objective>;
 
 nlopt::algorithm ToNlopt(RefineAlgorithm a) {
   switch (a) {
@@ -185,9 +174,7 @@ RefineResult Minimize(const Scenario& base, std::span<const RefineBound> bounds,
     objective.opt = &opt;
     std::vector<ConstraintCall> constraints;
     if (objective.cobyla) {
-      const TuningParams& t = base.tuning;
-      const double limits[kConstraints] = {t.constraint_max_tilt, t.constraint_max_rotor_rate,
-                                           t.constraint_min_phase_margin};
+      const std::array<double, kConstraints> limits = ConstraintLimits(base.tuning);
       for (std::size_t i = 0; i < kConstraints; ++i) {
         if (limits[i] > 0.0) constraints.push_back({&objective, i});
       }

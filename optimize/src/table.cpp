@@ -165,17 +165,6 @@ JointGridOptimum FindJointGridOptimum(std::span<const SweepAxis> gain_axes,
 
 namespace {
 
-// The constraint whose g at the optimum is within 0.1 % of its limit (or above it: none is), the
-// first of them; kNone.
-Constraint ActiveConstraint(const TuningParams& t, const ConstraintValues& c) {
-  const double limits[kConstraints] = {t.constraint_max_tilt, t.constraint_max_rotor_rate,
-                                       t.constraint_min_phase_margin};
-  for (std::size_t i = 0; i < kConstraints; ++i) {
-    if (limits[i] > 0.0 && c.g[i] >= -1e-3 * limits[i]) return static_cast<Constraint>(i + 1);
-  }
-  return Constraint::kNone;
-}
-
 // docs/optimize.md: the gains (one or several), refined jointly from the best grid point inside
 // the box of each gain's two grid neighbours. Minimize evaluates the start itself; the grid value
 // is kept when nothing beat it (the start's recomputed value equals the grid's: the same scenario

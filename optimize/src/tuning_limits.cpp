@@ -33,9 +33,23 @@ const char* ToString(Constraint constraint) {
   return "?";
 }
 
+std::array<double, kConstraints> ConstraintLimits(const TuningParams& t) {
+  return {t.constraint_max_tilt, t.constraint_max_rotor_rate, t.constraint_min_phase_margin};
+}
+
 bool HasConstraints(const TuningParams& t) {
-  return t.constraint_max_tilt > 0.0 || t.constraint_max_rotor_rate > 0.0 ||
-         t.constraint_min_phase_margin > 0.0;
+  for (double limit : ConstraintLimits(t)) {
+    if (limit > 0.0) return true;
+  }
+  return false;
+}
+
+Constraint ActiveConstraint(const TuningParams& t, const ConstraintValues& c) {
+  const std::array<double, kConstraints> limits = ConstraintLimits(t);
+  for (std::size_t i = 0; i < kConstraints; ++i) {
+    if (limits[i] > 0.0 && c.g[i] >= -1e-3 * limits[i]) return static_cast<Constraint>(i + 1);
+  }
+  return Constraint::kNone;
 }
 
 Constraint ConstraintValues::Breached() const {

@@ -3,6 +3,7 @@
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
+#include <array>
 #include <algorithm>
 #include <cmath>
 #include <nlohmann/json.hpp>
@@ -38,8 +39,8 @@ struct DirectObjective {
   nlopt::opt* opt = nullptr;
   DirectTuneResult* result;
   bool constrained = false;  // tuning.constraint.*: only a schedule that meets them is a result
-  std::vector<double> last_theta;
-  ConstraintValues last;  // the worst over the masses at last_theta
+  std::vector<double> last_x;
+  ConstraintValues last;  // the worst over the masses at last_x
 
   double operator()(const std::vector<double>& theta) {
     SetFormParameters(theta, &model);
@@ -54,7 +55,7 @@ struct DirectObjective {
       return kInf;
     }
     ++result->evals;
-    last_theta = theta;
+    last_x = theta;
     last = WorstOver(per_mass_constraints);
     const double value = Sum(per_mass);
     if (value < result->best && last.Breached() == Constraint::kNone) {
@@ -71,17 +72,8 @@ struct DirectObjective {
   }
 };
 
-// One constraint's worst over the masses, g ≤ 0, for NLopt (as refine.cpp's).
-struct DirectConstraint {
-  DirectObjective* objective;
-  std::size_t index;
-  static double Call(const std::vector<double>& x, std::vector<double>& /*grad*/, void* self) {
-    const DirectConstraint& c = *static_cast<DirectConstraint*>(self);
-    if (x != c.objective->last_theta) (*c.objective)(x);
-    const double g = c.objective->last.g[c.index];
-    return std::isnan(g) ? 0.0 : std::max(g, -1e6);
-  }
-};
+// One constraint's worst over the masses, g ≤ 0, for NLopt.
+using DirectConstraint = InequalityConstraint<DirectObjective>;
 
 }  // namespace
 
@@ -103,12 +95,8 @@ std::string ConstraintStanding(const TuningParams& t, const ConstraintValues& wo
   if (const Constraint c = worst.Breached(); c != Constraint::kNone) {
     return fmt::format("broken: {}", ToString(c));
   }
-  const double limits[kConstraints] = {t.constraint_max_tilt, t.constraint_max_rotor_rate,
-                                       t.constraint_min_phase_margin};
-  for (std::size_t i = 0; i < kConstraints; ++i) {
-    if (limits[i] > 0.0 && worst.g[i] >= -1e-3 * limits[i]) {
-      return fmt::format("active: {}", ToString(static_cast<Constraint>(i + 1)));
-    }
+  if (const Constraint c = ActiveConstraint(t, worst); c != Constraint::kNone) {
+    return fmt::format("active: {}", ToString(c));
   }
   return "met";
 }
@@ -190,9 +178,7 @@ DirectTuneResult TuneScheduleDirect(const ScheduleObjective& objective, const Sc
   opt.set_min_objective(&DirectObjective::Call, &f);
   std::vector<DirectConstraint> constraints;
   if (constrained) {
-    const TuningParams& t = objective.base.tuning;
-    const double limits[kConstraints] = {t.constraint_max_tilt, t.constraint_max_rotor_rate,
-                                         t.constraint_min_phase_margin};
+    const std::array<double, kConstraints> limits = ConstraintLimits(objective.base.tuning);
     for (std::size_t i = 0; i < kConstraints; ++i) {
       if (limits[i] > 0.0) constraints.push_back({&f, i});
     }

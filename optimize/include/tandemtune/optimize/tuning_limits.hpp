@@ -4,8 +4,11 @@
 // validation would fail for a reason other than its error.
 #pragma once
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstddef>
+#include <vector>
 
 #include "tandemtune/core/scenario.hpp"
 #include "tandemtune/core/simulator.hpp"
@@ -46,6 +49,8 @@ inline constexpr std::size_t kConstraints = 3;
 const char* ToString(Constraint constraint);
 /// Whether any tuning.constraint.* is set.
 bool HasConstraints(const TuningParams& tuning);
+/// The limits of tuning.constraint.*, in the order of Constraint after kNone (0: not set).
+std::array<double, kConstraints> ConstraintLimits(const TuningParams& tuning);
 
 /// Each set constraint as g ≤ 0 in its own unit at a point whose nominal run is ok: the peak tilt
 /// minus its limit [rad], the peak rotor rate minus its limit [rpm/s], the limit minus the phase
@@ -57,6 +62,27 @@ struct ConstraintValues {
   /// The first constraint with g > 0, or kNone.
   Constraint Breached() const;
 };
+/// The set constraint whose g is within 0.1 % of its limit (or beyond it), the first of them, or
+/// kNone: the one that holds an optimum on its boundary.
+Constraint ActiveConstraint(const TuningParams& tuning, const ConstraintValues& values);
+
+/// A set constraint as an inequality g(x) ≤ 0 for NLopt (the signature of its C++ vfunc), over an
+/// objective that keeps the values of the point it evaluated last (`last_x`, `last`): NLopt asks
+/// at that point, and any other x is evaluated first. 0 where the run was not ok (the objective
+/// is +inf there), and bounded below, so that a loop without a gain crossover is far inside but
+/// finite.
+template <class Objective>
+struct InequalityConstraint {
+  Objective* objective;
+  std::size_t index;
+  static double Call(const std::vector<double>& x, std::vector<double>& /*grad*/, void* self) {
+    const InequalityConstraint& c = *static_cast<InequalityConstraint*>(self);
+    if (x != c.objective->last_x) (*c.objective)(x);
+    const double g = c.objective->last.g[c.index];
+    return std::isnan(g) ? 0.0 : std::max(g, -1e6);
+  }
+};
+
 /// The constraints at `point` of `scenario` (the phase margin from its linearisation at hover,
 /// computed only when that constraint is set). A point whose run is not ok breaks none: it is no
 /// candidate anyway.
