@@ -202,3 +202,26 @@ TEST_F(Cli, AConstrainedTableResumesToTheSameBytes) {
 }
 
 }  // namespace
+
+namespace {
+
+// A joint table of P_Z and D_Z takes the same path: at 2 kg the unconstrained row, at 4.5 kg the
+// optimum moved to the margin's boundary in both gains.
+TEST_F(Cli, AConstraintBindsAJointTableWhereItBinds) {
+  const std::string grid =
+      "table --masses 2,4.5 --gain follower.p_z=100:10:200 "
+      "--gain follower.d_z=0:1:3 ";
+  ASSERT_EQ(Tool(grid + "--out free.csv").code, 0);
+  ASSERT_EQ(Tool(grid + "--set tuning.constraint.min_phase_margin=80 --out pm.csv").code, 0);
+  const auto free = Rows(Slurp(dir_ / "free.csv")), pm = Rows(Slurp(dir_ / "pm.csv"));
+  ASSERT_EQ(pm.size(), 3u);
+  const std::size_t plain = free[0].size();
+  EXPECT_EQ(std::vector<std::string>(pm[1].begin(), pm[1].begin() + plain), free[1]);
+  EXPECT_EQ(pm[1][plain], "none");
+  EXPECT_EQ(pm[2][plain], "min_phase_margin");
+  EXPECT_NEAR(std::stod(pm[2][plain + 1]), 80.0, 0.08);
+  EXPECT_GE(std::stod(pm[2][plain + 1]), 80.0);
+  EXPECT_GT(std::stod(pm[2][4]), std::stod(free[2][4]));  // the constraint costs error
+}
+
+}  // namespace
