@@ -3,8 +3,8 @@
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
-#include <array>
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <nlohmann/json.hpp>
 #include <nlopt.hpp>
@@ -20,6 +20,7 @@
 #include "tandemtune/optimize/grid.hpp"
 #include "tandemtune/optimize/sweep.hpp"
 #include "tandemtune/optimize/table.hpp"
+#include "tandemtune/optimize/tuning_limits.hpp"
 
 namespace tandemtune {
 namespace {
@@ -133,7 +134,10 @@ std::vector<double> EvaluateSchedule(const ScheduleObjective& objective,
   if (constraints != nullptr) constraints->assign(n, ConstraintValues{});
   for (std::size_t k = 0; k < runs.size(); ++k) {
     const PointResult& p = results[k];
-    if (std::isfinite(p.objective) && (p.status == RunStatus::kOk || p.samples > 0)) {
+    // tuning_limits.hpp: a mass where the schedule breaks an acceptance limit (a failed sample, a
+    // growing envelope, a loop unstable at hover) counts as a run that is not ok.
+    if (std::isfinite(p.objective) && (p.status == RunStatus::kOk || p.samples > 0) &&
+        ResultBreach(p, runs[k]) == Breach::kNone && !UnstableAtHover(runs[k])) {
       values[index[k]] = p.objective;
     }
     if (constraints != nullptr) (*constraints)[index[k]] = EvaluateConstraints(p, runs[k]);
