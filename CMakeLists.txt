@@ -73,7 +73,8 @@ if(TANDEMTUNE_FUZZ)
                             src/text.cpp)
   tandemtune_fuzzed_sources(fit src/model_json.cpp src/exporters.cpp src/export_cpp.cpp
                             src/export_fis.cpp src/export_fll.cpp)
-  tandemtune_fuzzed_sources(engine src/checkpoint.cpp src/records.cpp src/csv_tables.cpp)
+  tandemtune_fuzzed_sources(engine src/checkpoint.cpp src/records.cpp src/csv_tables.cpp
+                            src/ulog.cpp)
   tandemtune_fuzzed_sources(studies src/calibrate.cpp)
   add_subdirectory(fuzz)
   if(NOT TANDEMTUNE_SANITIZE)

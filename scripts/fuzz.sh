@@ -11,7 +11,7 @@ build="${TANDEMTUNE_SANITIZE_BUILD_DIR:-$root/build-asan}"
 seconds="${1:-60}"
 "$root/scripts/sanitize.sh" --build-only >/dev/null
 # One harness per core at a time (libFuzzer runs one process): each still gets its full time.
-harnesses=(scenario table model checkpoint calibrate_target frontend)
+harnesses=(scenario table model checkpoint calibrate_target frontend ulog)
 parallel="$(nproc)"
 fuzz_one() {
   local harness=$1 corpus="$build/corpus/$1"

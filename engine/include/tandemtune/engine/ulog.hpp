@@ -1,0 +1,47 @@
+// PX4's ULog flight logs (the format PX4 documents as "ULog File Format"), read from their bytes:
+// every logged topic's numeric fields as time series against the messages' own `timestamp`, the
+// values converted to double. No library for it is packaged here, so this is a reader of the
+// documented format, bounded by its input: the caller reads the file (with its own size limit) and
+// hands over the bytes. Little endian; the definitions (format, info, parameter, flag-bit
+// messages) before the data; each data message is one sample of one subscription.
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "tandemtune/core/status.hpp"
+
+namespace tandemtune {
+
+/// One field of one subscription (topic and instance) as a time series. An array element is its
+/// own field, "name[i]"; a field of a nested type is "outer.inner".
+struct ULogSeries {
+  std::string topic;           ///< the message's name, "vehicle_local_position"
+  int instance = 0;            ///< the subscription's multi_id
+  std::string field;           ///< "z", "xyz[2]", "control.roll"
+  std::vector<double> t_s;     ///< the messages' timestamps [s] (the log's µs / 10⁶)
+  std::vector<double> values;  ///< the field's values, in the log's own unit
+};
+
+struct ULogData {
+  std::uint8_t version = 0;
+  std::uint64_t start_us = 0;  ///< the header's timestamp [µs]
+  std::vector<ULogSeries> series;
+  /// Messages of a type the format does not define, skipped as it asks of a reader (it may
+  /// grow new types), by count.
+  std::size_t unknown_messages = 0;
+
+  /// The series of topic/field (instance 0 unless given), or nullptr.
+  const ULogSeries* Find(std::string_view topic, std::string_view field, int instance = 0) const;
+};
+
+/// Parses a whole ULog file. Invalid, with one line naming the byte offset and what is wrong, for
+/// a file that is not ULog (its magic), one truncated inside a message, an incompatible flag this
+/// reader does not know, a format that names an unknown type or is malformed, a subscription to
+/// an undefined format, or data for a subscription never added or shorter than its format.
+Status ReadULog(std::string_view bytes, ULogData* out);
+
+}  // namespace tandemtune
