@@ -9,6 +9,7 @@
 
 #include "cli_common.hpp"
 #include "tandemtune/core/text.hpp"
+#include "tandemtune/engine/ulog.hpp"
 #include "tandemtune/studies/calibrate.hpp"
 
 namespace tandemtune::cli {
@@ -17,7 +18,7 @@ Action RegisterCalibrateCommand(CLI::App& app) {
   struct Options {
     CalibrationJob job;  // the flags that are its fields
     std::vector<std::string> targets, params, sets;
-    std::optional<std::string> scenario, threads;
+    std::optional<std::string> scenario, threads, ulog_map;
     std::string out = "out/calibrate", gains = "40:5:210";
     bool no_figures = false;
     MonteCarloFlags monte_carlo;
@@ -31,6 +32,9 @@ Action RegisterCalibrateCommand(CLI::App& app) {
                   "KIND=FILE[@WEIGHT], KIND sweep, table or timeseries (repeatable)")
       ->required();
   cmd->add_option("--param", o->params, "KEY=LO:HI or KEY=LO:HI:log (repeatable)")->required();
+  cmd->add_option("--ulog-map", o->ulog_map,
+                  "CSV signal,topic,instance,field,scale,offset: how a timeseries target's PX4 "
+                  "ULog (a file ending in .ulg) gives simulate's signals (docs/calibration.md)");
   cmd->add_option("--scenario", o->scenario, "Scenario YAML file (default: the embedded one)");
   cmd->add_option("--set", o->sets, "Override one scenario parameter: key=value (repeatable)");
   cmd->add_option("--starts", search.starts, "Starts: the scenario's values, then a Halton design")
@@ -56,11 +60,31 @@ Action RegisterCalibrateCommand(CLI::App& app) {
     for (const std::string& text : o->params) {
       ThrowIfProblem("--param ", ParseCalibrationParam(text, &options.params.emplace_back()));
     }
-    FlagPaths inputs = {{"--scenario", o->scenario}};
+    FlagPaths inputs = {{"--scenario", o->scenario}, {"--ulog-map", o->ulog_map}};
+    std::vector<ULogSignal> mapping;
+    if (o->ulog_map) {
+      OrThrow(ParseULogMapping(*o->ulog_map,
+                               ReadInput("--ulog-map", *o->ulog_map, kULogMappingInput), &mapping));
+    }
     for (const std::string& text : o->targets) {
       TargetSpec t;
       OrThrow(ParseTargetSpec(text, &t));
-      const std::string content = ReadInput("--target", t.file, kTargetInput);
+      std::string content;
+      if (t.kind == TargetKind::kTimeSeries && t.file.ends_with(".ulg")) {
+        // A PX4 flight log: its mapped fields as the time series a CSV target would hold.
+        if (!o->ulog_map) {
+          throw InputError(
+              fmt::format("--target {}: a ULog log needs --ulog-map (the CSV that "
+                          "maps its topics' fields to the signals)",
+                          EchoPath(t.file)));
+        }
+        ULogData log;
+        ThrowIfProblem(EchoPath(t.file) + ": ",
+                       ReadULog(ReadInput("--target", t.file, kULogInput), &log));
+        OrThrow(ULogTimeSeries(log, *o->ulog_map, mapping, &content));
+      } else {
+        content = ReadInput("--target", t.file, kTargetInput);
+      }
       OrThrow(ParseCalibrationTarget(t.kind, t.file, content, t.weight, job.scenario,
                                      &options.targets.emplace_back()));
       inputs.emplace_back("--target", t.file);

@@ -8,6 +8,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <map>
 #include <random>
 #include <sstream>
@@ -15,6 +16,7 @@
 #include "cli_fixture.hpp"
 #include "tandemtune/core/scenario_schema.hpp"
 #include "tandemtune/core/text.hpp"
+#include "ulog_writer.hpp"
 
 namespace tandemtune::testing_cli {
 namespace {
@@ -166,6 +168,72 @@ TEST_F(Calibrate, ReportsAPairThatEntersOnlyAsAProduct) {
   ASSERT_EQ(one.code, 0) << one.err;
   EXPECT_NE(one.out.find("every parameter is identifiable"), std::string::npos) << one.out;
   EXPECT_NEAR(Estimates(one.out).at("follower.p_z").first, 150.0, 1.5);
+}
+
+// A PX4 flight log: the same samples as a CSV log, written as ULog (the follower's height as a
+// NED z, down, in one topic, Err_z in another, each a double, the second topic logged 2 ms after
+// the first), mapped to the signals by --ulog-map. The estimate is the CSV log's; bad logs and
+// mappings are refused with one line, and nothing is written.
+TEST_F(Calibrate, ReadsAPx4FlightLogThroughItsMapping) {
+  ASSERT_EQ(Tool("simulate --mass 2.5 --pz 150 --out full.csv").code, 0);
+  ASSERT_NO_FATAL_FAILURE(Log("full.csv", "log.csv", {"follower_z_m", "err_z_m"}, 10, 0.0));
+  ULogWriter w(5'000'000);
+  w.Flags();
+  w.Format("vehicle_local_position:uint64_t timestamp;float vx;double z;");
+  w.Format("tandem_err:uint64_t timestamp;double err;");
+  w.Add(0, 1, "vehicle_local_position");
+  w.Add(0, 2, "tandem_err");
+  const std::vector<std::string> lines = Split(Slurp(dir_ / "log.csv"), '\n');
+  for (std::size_t i = 1; i < lines.size(); ++i) {
+    if (lines[i].empty()) continue;
+    const std::vector<std::string> c = Split(lines[i], ',');
+    const auto t_us = static_cast<std::uint64_t>(std::llround(std::stod(c[0]) * 1e6)) + 6'000'000;
+    w.Data(1,
+           ULogWriter::Bytes(t_us) + ULogWriter::Bytes(0.0f) + ULogWriter::Bytes(-std::stod(c[1])));
+    // Err_z 2 ms later, and once before the first height so that it covers it.
+    if (i == 1) w.Data(2, ULogWriter::Bytes(t_us - 2000) + ULogWriter::Bytes(std::stod(c[2])));
+    w.Data(2, ULogWriter::Bytes(t_us + 2000) + ULogWriter::Bytes(std::stod(c[2])));
+  }
+  Spit(dir_ / "flight.ulg", w.bytes());
+  Spit(dir_ / "map.csv",
+       "signal,topic,instance,field,scale,offset\n"
+       "follower_z_m,vehicle_local_position,0,z,-1,0\n"
+       "err_z_m,tandem_err,0,err,1,0\n");
+  const std::string calibrate =
+      "calibrate --set payload.mass=2.5 --set follower.p_z=140 --param follower.p_z=100:200 "
+      "--starts 1 --no-figures ";
+  const Result csv = Tool(calibrate + "--target timeseries=log.csv --out o_csv");
+  ASSERT_EQ(csv.code, 0) << csv.err;
+  const Result ulog =
+      Tool(calibrate + "--target timeseries=flight.ulg --ulog-map map.csv --out o_ulog");
+  ASSERT_EQ(ulog.code, 0) << ulog.err;
+  const double from_csv = Estimates(csv.out).at("follower.p_z").first;
+  EXPECT_NEAR(from_csv, 150.0, 1.5);
+  // Err_z is linear between its samples 2 ms either side: the interpolation's error is of the
+  // order of the signal's curvature over 4 ms.
+  const double from_ulog = Estimates(ulog.out).at("follower.p_z").first;
+  EXPECT_NEAR(from_ulog, from_csv, 1e-3 * from_csv);
+  std::printf("follower.p_z from the CSV log %.9g, from the ULog %.9g rpm/N\n", from_csv,
+              from_ulog);
+  Spit(dir_ / "truncated.ulg", w.bytes().substr(0, w.bytes().size() - 5));
+  Spit(dir_ / "bad_map.csv",
+       "signal,topic,instance,field,scale,offset\nfollower_z_m,vehicle_attitude,0,q,1,0\n");
+  const std::pair<std::string, std::string> cases[] = {
+      {"--target timeseries=flight.ulg",
+       "tandemtune: error: --target flight.ulg: a ULog log needs --ulog-map (the CSV that maps "
+       "its topics' fields to the signals)\n"},
+      {"--target timeseries=flight.ulg --ulog-map bad_map.csv",
+       "tandemtune: error: bad_map.csv: line 2: the log has no topic vehicle_attitude\n"},
+      {"--target timeseries=truncated.ulg --ulog-map map.csv",
+       "tandemtune: error: truncated.ulg: byte " + std::to_string(w.bytes().size() - 21) +
+           ": truncated: a 'D' message of 18 bytes runs past the end\n"},
+  };
+  for (const auto& [args, message] : cases) {
+    const Result r = Tool(calibrate + args + " --out bad");
+    EXPECT_EQ(r.code, 2) << args;
+    EXPECT_EQ(r.err, message) << args;
+  }
+  EXPECT_FALSE(fs::exists(dir_ / "bad"));
 }
 
 // The physical coupling, and disturbances with a fixed seed (a Monte Carlo objective).

@@ -3,11 +3,13 @@
 #include <fmt/format.h>
 
 #include <array>
+#include <cmath>
 #include <cstring>
 #include <map>
 #include <optional>
 
 #include "tandemtune/core/text.hpp"
+#include "tandemtune/engine/csv_tables.hpp"
 
 namespace tandemtune {
 namespace {
@@ -345,6 +347,122 @@ const ULogSeries* ULogData::Find(std::string_view topic, std::string_view field,
     if (s.topic == topic && s.field == field && s.instance == instance) return &s;
   }
   return nullptr;
+}
+
+Status ParseULogMapping(const std::string& file, std::string_view text,
+                        std::vector<ULogSignal>* out) {
+  std::vector<ULogSignal> mapping;
+  std::size_t line = 0;
+  for (std::size_t start = 0; start < text.size();) {
+    std::size_t end = text.find('\n', start);
+    if (end == std::string_view::npos) end = text.size();
+    std::string_view row = text.substr(start, end - start);
+    start = end + 1;
+    ++line;
+    if (!row.empty() && row.back() == '\r') row.remove_suffix(1);
+    const auto bad = [&](std::string_view what) {
+      return Status::Invalid(fmt::format("{}: line {}: {}", EchoPath(file), line, what));
+    };
+    if (line == 1) {
+      if (row != "signal,topic,instance,field,scale,offset") {
+        return bad("the header must be signal,topic,instance,field,scale,offset");
+      }
+      continue;
+    }
+    if (row.empty()) continue;
+    std::vector<std::string_view> cells;
+    for (std::size_t c = 0;;) {
+      const std::size_t comma = row.find(',', c);
+      cells.push_back(row.substr(c, comma - c));
+      if (comma == std::string_view::npos) break;
+      c = comma + 1;
+    }
+    if (cells.size() != 6) return bad(fmt::format("expected 6 cells, got {}", cells.size()));
+    ULogSignal s;
+    s.signal = std::string(cells[0]);
+    s.topic = std::string(cells[1]);
+    s.field = std::string(cells[3]);
+    if (s.signal.empty() || s.topic.empty() || s.field.empty()) {
+      return bad("the signal, the topic and the field must not be empty");
+    }
+    double instance = 0.0;
+    if (!CsvNumber(cells[2], &instance).ok() || instance < 0 || instance > 255 ||
+        instance != std::floor(instance)) {
+      return bad(
+          fmt::format("instance: must be a whole number from 0 to 255 (got '{}')", Echo(cells[2])));
+    }
+    s.instance = static_cast<int>(instance);
+    if (Status p = CsvNumber(cells[4], &s.scale); !p.ok()) return bad("scale: " + p.message());
+    if (Status p = CsvNumber(cells[5], &s.offset); !p.ok()) return bad("offset: " + p.message());
+    for (const ULogSignal& other : mapping) {
+      if (other.signal == s.signal) return bad(fmt::format("{} is given twice", Echo(s.signal)));
+    }
+    mapping.push_back(std::move(s));
+  }
+  if (mapping.empty()) {
+    return Status::Invalid(fmt::format("{}: maps no signal", EchoPath(file)));
+  }
+  *out = std::move(mapping);
+  return {};
+}
+
+Status ULogTimeSeries(const ULogData& log, const std::string& mapping_file,
+                      const std::vector<ULogSignal>& mapping, std::string* csv) {
+  std::vector<const ULogSeries*> series;
+  for (std::size_t k = 0; k < mapping.size(); ++k) {
+    const ULogSignal& m = mapping[k];
+    const auto bad = [&](std::string_view what) {
+      return Status::Invalid(fmt::format("{}: line {}: {}", EchoPath(mapping_file), k + 2, what));
+    };
+    const ULogSeries* s = log.Find(m.topic, m.field, m.instance);
+    if (s == nullptr) {
+      bool topic = false;
+      for (const ULogSeries& any : log.series) topic = topic || any.topic == m.topic;
+      return bad(topic ? fmt::format("the log's topic {} has no field {} in instance {}",
+                                     Echo(m.topic), Echo(m.field), m.instance)
+                       : fmt::format("the log has no topic {}", Echo(m.topic)));
+    }
+    if (s->t_s.empty())
+      return bad(fmt::format("{}.{} has no sample", Echo(m.topic), Echo(m.field)));
+    for (std::size_t i = 1; i < s->t_s.size(); ++i) {
+      if (!(s->t_s[i] > s->t_s[i - 1])) {
+        return bad(fmt::format("{}.{}: its times are not strictly ascending ({} s after {} s)",
+                               Echo(m.topic), Echo(m.field), s->t_s[i], s->t_s[i - 1]));
+      }
+    }
+    if (k > 0 &&
+        (series[0]->t_s.front() < s->t_s.front() || series[0]->t_s.back() > s->t_s.back())) {
+      return bad(
+          fmt::format("{}.{} covers {} to {} s of the log, not the first signal's {} to {} s",
+                      Echo(m.topic), Echo(m.field), s->t_s.front(), s->t_s.back(),
+                      series[0]->t_s.front(), series[0]->t_s.back()));
+    }
+    series.push_back(s);
+  }
+  std::string out = "t_s";
+  for (const ULogSignal& m : mapping) out += "," + m.signal;
+  out += "\n";
+  const std::vector<double>& base = series[0]->t_s;
+  std::vector<std::size_t> at(series.size(), 0);  // each series' interval, advanced with t
+  for (std::size_t i = 0; i < base.size(); ++i) {
+    const double t = base[i];
+    out += fmt::format("{:.17g}", t - base[0]);
+    for (std::size_t k = 0; k < series.size(); ++k) {
+      const ULogSeries& s = *series[k];
+      double v = s.values[i];
+      if (k > 0) {  // linear between the samples around t
+        std::size_t& j = at[k];
+        while (j + 1 < s.t_s.size() && s.t_s[j + 1] <= t) ++j;
+        v = j + 1 < s.t_s.size() ? s.values[j] + (s.values[j + 1] - s.values[j]) * (t - s.t_s[j]) /
+                                                     (s.t_s[j + 1] - s.t_s[j])
+                                 : s.values[j];
+      }
+      out += fmt::format(",{:.17g}", mapping[k].scale * v + mapping[k].offset);
+    }
+    out += "\n";
+  }
+  *csv = std::move(out);
+  return {};
 }
 
 Status ReadULog(std::string_view bytes, ULogData* out) {

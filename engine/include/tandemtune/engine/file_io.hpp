@@ -32,6 +32,10 @@ inline constexpr InputKind kModelInput{kModelBytes, "a model file"};
 inline constexpr InputKind kTableInput{kTableBytes, "an adaptation table"};
 inline constexpr InputKind kTargetInput{kTableBytes, "a target file"};
 inline constexpr InputKind kSummaryInput{kModelBytes, "a validation summary"};
+/// A PX4 ULog flight log (binary; PX4's own run to hundreds of MB) and the CSV mapping its fields.
+inline constexpr std::size_t kULogBytes = std::size_t{512} << 20;
+inline constexpr InputKind kULogInput{kULogBytes, "a ULog flight log"};
+inline constexpr InputKind kULogMappingInput{kModelBytes, "a ULog mapping"};
 /// The most memory a job may plan to use; larger jobs are refused up front [bytes].
 inline constexpr double kMemoryLimitBytes = 2.0 * (1u << 30);
 

@@ -44,4 +44,29 @@ struct ULogData {
 /// an undefined format, or data for a subscription never added or shorter than its format.
 Status ReadULog(std::string_view bytes, ULogData* out);
 
+/// One line of a ULog mapping: a signal of the calibrate time series (simulate's column name) from
+/// one field of one topic's instance, as scale · value + offset (a log in NED, z down, maps to
+/// the simulator's up with scale −1) [the signal's unit per the field's].
+struct ULogSignal {
+  std::string signal, topic;
+  int instance = 0;
+  std::string field;
+  double scale = 1.0, offset = 0.0;
+};
+
+/// The mapping file, a CSV with the header `signal,topic,instance,field,scale,offset` and one
+/// signal per line. Invalid, with `file: line N: …`, for another header, a wrong cell count, an
+/// empty name, an instance that is not a whole number from 0 to 255, a scale or an offset that is
+/// not a finite number, or a signal given twice.
+Status ParseULogMapping(const std::string& file, std::string_view text,
+                        std::vector<ULogSignal>* out);
+
+/// The mapped signals as a time series CSV (`t_s`, then each signal, as simulate names them): at
+/// the first signal's sample times, counted from its first sample, and the other signals linearly
+/// interpolated there. Invalid, naming the mapping file's line, for a topic or field the log does
+/// not have, a series whose times are not strictly ascending, or one that does not cover the first
+/// signal's times.
+Status ULogTimeSeries(const ULogData& log, const std::string& mapping_file,
+                      const std::vector<ULogSignal>& mapping, std::string* csv);
+
 }  // namespace tandemtune
