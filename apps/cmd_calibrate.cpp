@@ -70,7 +70,7 @@ Action RegisterCalibrateCommand(CLI::App& app) {
       TargetSpec t;
       OrThrow(ParseTargetSpec(text, &t));
       std::string content;
-      if (t.kind == TargetKind::kTimeSeries && t.file.ends_with(".ulg")) {
+      if (t.kind == TargetKind::kTimeSeries && IsULogFile(t.file)) {
         // A PX4 flight log: its mapped fields as the time series a CSV target would hold.
         if (!o->ulog_map) {
           throw InputError(
@@ -78,10 +78,8 @@ Action RegisterCalibrateCommand(CLI::App& app) {
                           "maps its topics' fields to the signals)",
                           EchoPath(t.file)));
         }
-        ULogData log;
-        ThrowIfProblem(EchoPath(t.file) + ": ",
-                       ReadULog(ReadInput("--target", t.file, kULogInput), &log));
-        OrThrow(ULogTimeSeries(log, *o->ulog_map, mapping, &content));
+        OrThrow(ULogTargetText(t.file, ReadInput("--target", t.file, kULogInput), *o->ulog_map,
+                               mapping, &content));
       } else {
         content = ReadInput("--target", t.file, kTargetInput);
       }

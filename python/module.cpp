@@ -49,6 +49,7 @@
 #include "tandemtune/engine/grid_request.hpp"
 #include "tandemtune/engine/jobs.hpp"
 #include "tandemtune/engine/timeseries.hpp"
+#include "tandemtune/engine/ulog.hpp"
 #include "tandemtune/fit/model_json.hpp"
 #include "tandemtune/fit/ts_fit.hpp"
 #include "tandemtune/optimize/sweep.hpp"
@@ -1060,7 +1061,9 @@ py::dict ByParam(const CalibrationOut& o, const std::vector<double>& values) {
 }
 
 // (kind, path) or (kind, path, weight), read and parsed by the library as the CLI's --target.
-CalibrationTarget TargetArg(const py::handle& t, const Scenario& base) {
+CalibrationTarget TargetArg(const py::handle& t, const Scenario& base,
+                            const std::optional<std::string>& ulog_map,
+                            const std::vector<ULogSignal>& mapping) {
   if (!py::isinstance<py::tuple>(t) || py::len(t) < 2 || py::len(t) > 3 ||
       !py::isinstance<py::str>(t[py::int_(0)])) {
     throw TypeError(
@@ -1079,7 +1082,18 @@ CalibrationTarget TargetArg(const py::handle& t, const Scenario& base) {
     Check(CheckTargetWeight(spec.kind, spec.weight));
   }
   spec.file = tuple[1].cast<fs::path>().string();
-  const std::string text = Read(spec.file, kTargetInput, "targets " + kind_name);
+  std::string text;
+  if (spec.kind == TargetKind::kTimeSeries && IsULogFile(spec.file)) {  // a PX4 flight log
+    if (!ulog_map) {
+      throw ValueError("targets timeseries: " + spec.file +
+                       " is a ULog log and needs ulog_map (the CSV that maps its topics' fields "
+                       "to the signals)");
+    }
+    Check(ULogTargetText(spec.file, Read(spec.file, kULogInput, "targets " + kind_name), *ulog_map,
+                         mapping, &text));
+  } else {
+    text = Read(spec.file, kTargetInput, "targets " + kind_name);
+  }
   CalibrationTarget target;
   Check(ParseCalibrationTarget(spec.kind, spec.file, text, spec.weight, base, &target));
   return target;
@@ -1088,8 +1102,8 @@ CalibrationTarget TargetArg(const py::handle& t, const Scenario& base) {
 CalibrationOut CalibrateFn(const py::object& targets, const py::object& params,
                            const PyScenario* scenario, int starts, int max_iterations, double step,
                            const py::object& gains, const py::object& samples,
-                           const py::object& seed, std::optional<int> threads_arg,
-                           const py::object& progress) {
+                           const py::object& seed, const py::object& ulog_map_arg,
+                           std::optional<int> threads_arg, const py::object& progress) {
   CalibrationJob job;
   job.scenario = WithOverrides(
       scenario, {{"samples", "monte_carlo.samples", samples}, {"seed", "monte_carlo.seed", seed}});
@@ -1108,7 +1122,15 @@ CalibrationOut CalibrateFn(const py::object& targets, const py::object& params,
   }
   const py::list target_list =
       py::isinstance<py::tuple>(targets) ? py::list(py::make_tuple(targets)) : py::list(targets);
-  for (const py::handle t : target_list) options.targets.push_back(TargetArg(t, job.scenario));
+  std::optional<std::string> ulog_map;
+  std::vector<ULogSignal> mapping;
+  if (!ulog_map_arg.is_none()) {
+    ulog_map = ulog_map_arg.cast<fs::path>().string();
+    Check(ParseULogMapping(*ulog_map, Read(*ulog_map, kULogMappingInput, "ulog_map"), &mapping));
+  }
+  for (const py::handle t : target_list) {
+    options.targets.push_back(TargetArg(t, job.scenario, ulog_map, mapping));
+  }
   std::vector<std::string> warnings;
   Check(ParseAxis(Field("table_gains"), *FindParameter("follower.p_z"),
                   Axis("gains", gains).value_or(kDefaultGains), &options.table_gains, &warnings));
@@ -2247,14 +2269,15 @@ failed acceptance is a result, not an exception.)doc");
         py::arg("scenario") = py::none(), py::kw_only(), py::arg("starts") = calibration.starts,
         py::arg("max_iterations") = calibration.max_iterations, py::arg("step") = calibration.step,
         py::arg("gains") = py::none(), py::arg("samples") = py::none(),
-        py::arg("seed") = py::none(), py::arg("threads") = py::none(),
-        py::arg("progress") = py::none(),
+        py::arg("seed") = py::none(), py::arg("ulog_map") = py::none(),
+        py::arg("threads") = py::none(), py::arg("progress") = py::none(),
         R"doc(The scenario's unknown parameters fitted to measured data, as `tandemtune calibrate`.
 
 targets: (kind, path) or (kind, path, weight), kind "sweep", "table" or "timeseries", one or a
 list; params: "KEY=LO:HI" or "KEY=LO:HI:log", one or a list; starts, max_iterations and step are
 the search's (CalibrationOptions); gains: the grid of a table target's nested optimum (None: the
-command line's 40:5:210). Returns a CalibrationResult.)doc");
+command line's 40:5:210); ulog_map: the CSV mapping a timeseries target's PX4 ULog (a .ulg file)
+to the signals, as --ulog-map. Returns a CalibrationResult.)doc");
 
   // --- Tuning the schedule itself.
   py::class_<TuneOut>(m, "TuneScheduleResult", kTuneScheduleDoc)

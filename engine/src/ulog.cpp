@@ -465,6 +465,20 @@ Status ULogTimeSeries(const ULogData& log, const std::string& mapping_file,
   return {};
 }
 
+bool IsULogFile(std::string_view path) {
+  return path.ends_with(".ulg");
+}
+
+Status ULogTargetText(const std::string& file, std::string_view bytes,
+                      const std::string& mapping_file, const std::vector<ULogSignal>& mapping,
+                      std::string* csv) {
+  ULogData log;
+  if (Status s = ReadULog(bytes, &log); !s.ok()) {
+    return Status::Invalid(fmt::format("{}: {}", EchoPath(file), s.message()));
+  }
+  return ULogTimeSeries(log, mapping_file, mapping, csv);
+}
+
 Status ReadULog(std::string_view bytes, ULogData* out) {
   ULogData data;
   if (Status s = Reader(bytes, &data).Read(); !s.ok()) return s;

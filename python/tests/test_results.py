@@ -1,5 +1,6 @@
 """The module's results are the command line's: the same bytes for the same inputs."""
 import os
+import struct
 import threading
 
 import numpy as np
@@ -160,6 +161,35 @@ def test_the_model_evaluates_arrays_as_it_evaluates_numbers(cli, tmp_path):
     assert model(-1.0) == model(lo) and model(7.0) == model(hi)  # clamped to the domain
     assert isinstance(model(2.0), float)
     assert model.fit_reports[0]["rules"] == 6 and model.fit_reports[0]["rmse"] < 2.0
+
+
+def test_calibrate_reads_a_ulog_as_the_cli_does(cli, tmp_path):
+    # A ULog written by the format: a topic with the follower's NED z, at the log's own times.
+    assert cli("simulate --mass 2.5 --pz 150 --out full.csv")[0] == 0
+    rows = [line.split(",") for line in read(tmp_path / "full.csv").splitlines()]
+    z = rows[0].index("follower_z_m")
+
+    def message(kind, body):
+        return struct.pack("<H", len(body)) + kind + body
+
+    log = bytes([0x55, 0x4C, 0x6F, 0x67, 0x01, 0x12, 0x35, 0x01]) + struct.pack("<Q", 0)
+    log += message(b"F", b"vehicle_local_position:uint64_t timestamp;double z;")
+    log += message(b"A", bytes([0]) + struct.pack("<H", 1) + b"vehicle_local_position")
+    for r in rows[1::10]:
+        log += message(b"D", struct.pack("<HQd", 1, round(float(r[0]) * 1e6), -float(r[z])))
+    (tmp_path / "flight.ulg").write_bytes(log)
+    (tmp_path / "map.csv").write_text("signal,topic,instance,field,scale,offset\n"
+                                      "follower_z_m,vehicle_local_position,0,z,-1,0\n")
+    code, out, err = cli("calibrate --set follower.p_z=140 --set payload.mass=2.5 "
+                         "--target timeseries=flight.ulg --ulog-map map.csv "
+                         "--param follower.p_z=100:200 --starts 1 --no-figures --out o")
+    assert code == 0, err
+    os.chdir(tmp_path)
+    s = tt.Scenario().set(follower__p_z=140, payload__mass=2.5)
+    r = tt.calibrate(("timeseries", "flight.ulg"), "follower.p_z=100:200", s, starts=1,
+                     ulog_map="map.csv")
+    assert r.scenario.to_yaml() == read(tmp_path / "o" / "calibrated.yaml")
+    assert abs(r.estimate["follower.p_z"] - 150) < 1.5
 
 
 def test_calibrate_writes_what_the_cli_writes(cli, tmp_path):

@@ -67,6 +67,8 @@ def test_lists_of_numbers_are_the_values_themselves():
     (lambda: tt.calibrate(("swep", "none.csv"), "follower.p_z=1:2"), ValueError,
      "targets: the kind must be sweep, table or timeseries (got 'swep')"),
     (lambda: tt.calibrate([], "follower.p_z=1:2"), ValueError, "targets: give at least one"),
+    (lambda: tt.calibrate(("timeseries", "flight.ulg"), "follower.p_z=1:2"), ValueError,
+     "targets timeseries: flight.ulg is a ULog log and needs ulog_map"),
     (lambda: tt.run(out="o", fixed=-1), ValueError, "fixed: "),
     (lambda: tt.run(out="o", validate_masses=[-1]), ValueError, "validate_masses: "),
     (lambda: tt.run(out="o", gain=("follower.p_z", [1, 2])), ValueError,

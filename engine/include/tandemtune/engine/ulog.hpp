@@ -69,4 +69,12 @@ Status ParseULogMapping(const std::string& file, std::string_view text,
 Status ULogTimeSeries(const ULogData& log, const std::string& mapping_file,
                       const std::vector<ULogSignal>& mapping, std::string* csv);
 
+/// Whether a time-series target's file is a ULog flight log (its name ends in .ulg).
+bool IsULogFile(std::string_view path);
+/// A ULog file's bytes as a time-series target's CSV text: ReadULog (its problems prefixed with
+/// the file's name) and ULogTimeSeries through `mapping`, read from `mapping_file`.
+Status ULogTargetText(const std::string& file, std::string_view bytes,
+                      const std::string& mapping_file, const std::vector<ULogSignal>& mapping,
+                      std::string* csv);
+
 }  // namespace tandemtune
