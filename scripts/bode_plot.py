@@ -19,7 +19,7 @@ import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 # plot.py's figure checks, its safe text and its atomic writer (mkstemp beside the target).
-from plot import check_figure, drawable, fail, plt, save_figure  # noqa: E402
+from plot import drawable, fail, figure_main, plt, save_figure  # noqa: E402
 from matplotlib.ticker import MultipleLocator  # noqa: E402
 
 MAX_BYTES = 64 << 20
@@ -142,14 +142,5 @@ def draw(out, path):
     save_figure(fig, out)
 
 
-def main():
-    if len(sys.argv) != 3 or not sys.argv[1].endswith(".png"):
-        fail("usage: bode_plot.py OUT.png A.csv")
-    out = sys.argv[1]
-    check_figure(out)  # every output path checked before anything is read or drawn
-    draw(out, sys.argv[2])
-    print(out)
-
-
 if __name__ == "__main__":
-    main()
+    figure_main("bode_plot.py", draw)

@@ -227,6 +227,17 @@ def check_figure(out):
             fail(f"{target}: its folder does not exist")
 
 
+def figure_main(script, draw):
+    """The command line of a one-figure script, `SCRIPT OUT.png A.csv`: the paths checked, then
+    draw(out, csv), then OUT.png printed."""
+    if len(sys.argv) != 3 or not sys.argv[1].endswith(".png"):
+        fail(f"usage: {script} OUT.png A.csv")
+    out = sys.argv[1]
+    check_figure(out)  # every output path checked before anything is read or drawn
+    draw(out, sys.argv[2])
+    print(out)
+
+
 def save_figure(fig, out):
     """OUT.png and its .svg, each written atomically, and the figure closed."""
     write_atomically(fig, out, "png", {"Software": None})
