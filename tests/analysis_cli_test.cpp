@@ -225,3 +225,21 @@ TEST_F(Cli, AConstraintBindsAJointTableWhereItBinds) {
 }
 
 }  // namespace
+
+namespace {
+
+// The margins' map and the Bode plot are drawn, each as a PNG and its SVG.
+TEST_F(Cli, AnalyzeDrawsTheMarginsMapAndTheBodePlot) {
+  const Result r = Tool(
+      "analyze --masses 1,3,5 --pz 100,150 --margins follower_z --figure m.png "
+      "--bode reference_z:err_z --frequencies 0.1:10:20 --bode-figure b.png --out m.csv");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("analyze: drew m.png"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("analyze: drew b.png"), std::string::npos) << r.out;
+  for (const char* f : {"m.png", "b.png"}) {
+    EXPECT_EQ(Slurp(dir_ / f).substr(0, 8), "\x89PNG\r\n\x1a\n") << f;
+    EXPECT_NE(Slurp(dir_ / (std::string(f, 1) + ".svg")).find("<svg"), std::string::npos) << f;
+  }
+}
+
+}  // namespace
