@@ -12,17 +12,15 @@ OUT.png and OUT.svg, each through a temporary file beside it (mkstemp) renamed o
 plot.py's writer, and prints OUT.png. A missing or malformed input, or an output path that exists
 and is not a regular file: one line "error: ..." on stderr, exit 2.
 """
-import csv
 import math
 import os
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 # plot.py's figure checks, its safe text and its atomic writer (mkstemp beside the target).
-from plot import drawable, fail, figure_main, plt, save_figure  # noqa: E402
+from plot import cell_number, drawable, fail, figure_main, plt, read_rows, save_figure  # noqa: E402
 from matplotlib.ticker import MultipleLocator  # noqa: E402
 
-MAX_BYTES = 64 << 20
 COLUMNS = ("from", "to", "unit", "w_rad_s", "magnitude_db", "phase_deg")
 LEGEND = 8  # at most this many curves by name; beyond, a colour map and a sample of the names
 
@@ -36,33 +34,11 @@ def point(column, value):
     return f"{drawable(column)}={value:g}"
 
 
-def number(path, line, column, cell, finite=False):
-    cell = cell.strip()
-    try:
-        value = float(cell)
-    except ValueError:
-        fail(f"{path}: line {line}: {drawable(column)}: expected a number, got '{drawable(cell)}'")
-    if finite and not math.isfinite(value):
-        fail(f"{path}: line {line}: {drawable(column)}: must be a finite number")
-    return value
-
-
 def read(path):
     """The grid's columns and the curves: {(grid values, from, to): [(w, dB, deg)]} in row order,
     each with its unit."""
-    if not os.path.isfile(path):
-        fail(f"{path}: not a readable file")
-    if os.path.getsize(path) > MAX_BYTES:
-        fail(f"{path}: larger than {MAX_BYTES >> 20} MiB")
-    with open(path, newline="", encoding="utf-8-sig", errors="replace") as f:
-        rows = list(csv.reader(f))
-    if not rows or not rows[0]:
-        fail(f"{path}: no header row")
+    rows = read_rows(path, COLUMNS, "tandemtune analyze --bode-out")
     head = rows[0]
-    for column in COLUMNS:
-        if column not in head:
-            fail(f"{path}: line 1: missing column '{column}' (not a CSV of tandemtune analyze "
-                 "--bode-out)")
     grid = head[:head.index("from")]
     at = {c: head.index(c) for c in COLUMNS}
     curves, units = {}, {}
@@ -71,11 +47,12 @@ def read(path):
             continue
         if len(cells) != len(head):
             fail(f"{path}: line {line}: has {len(cells)} cells, the header {len(head)}")
-        values = tuple(number(path, line, c, cells[k], finite=True) for k, c in enumerate(grid))
+        values = tuple(cell_number(path, line, c, cells[k], finite=True)
+                       for k, c in enumerate(grid))
         source, target = cells[at["from"]].strip(), cells[at["to"]].strip()
         if not source or not target:
             fail(f"{path}: line {line}: from and to must not be empty")
-        w, db, deg = (number(path, line, c, cells[at[c]])
+        w, db, deg = (cell_number(path, line, c, cells[at[c]])
                       for c in ("w_rad_s", "magnitude_db", "phase_deg"))
         # A gap where a value is missing or infinite (a pole on the axis); log axes need w > 0.
         w = w if math.isfinite(w) and w > 0 else math.nan

@@ -13,19 +13,17 @@ temporary file beside it (mkstemp) renamed over it, with plot.py's writer, and p
 missing or malformed input, or an output path that exists and is not a regular file: one line
 "error: ..." on stderr, exit 2.
 """
-import csv
 import math
 import os
 import sys
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 # plot.py's figure checks, its safe text and its atomic writer (mkstemp beside the target).
-from plot import drawable, fail, figure_main, plt, save_figure  # noqa: E402
+from plot import cell_number, drawable, fail, figure_main, plt, read_rows, save_figure  # noqa: E402
 import matplotlib.patheffects as patheffects  # noqa: E402
 from matplotlib.colors import Normalize  # noqa: E402
 import numpy as np  # noqa: E402
 
-MAX_BYTES = 64 << 20
 # The panels: column, title, colour bar label.
 PANELS = (("pm_deg", "phase margin PM", "PM [deg]"),
           ("gm_up_db", "upward gain margin GM_up", "GM_up [dB]"),
@@ -46,34 +44,11 @@ def label(column):
     return drawable(column)
 
 
-def number(path, line, column, cell, finite=False):
-    cell = cell.strip()
-    if cell == "" and not finite:
-        return math.nan
-    try:
-        value = float(cell)
-    except ValueError:
-        fail(f"{path}: line {line}: {drawable(column)}: expected a number, got '{drawable(cell)}'")
-    if finite and not math.isfinite(value):
-        fail(f"{path}: line {line}: {drawable(column)}: must be a finite number")
-    return value
-
-
 def read(path):
     """The grid's columns, the loops' names and the points: (x, y, {margin: value}, verdict)."""
-    if not os.path.isfile(path):
-        fail(f"{path}: not a readable file")
-    if os.path.getsize(path) > MAX_BYTES:
-        fail(f"{path}: larger than {MAX_BYTES >> 20} MiB")
-    with open(path, newline="", encoding="utf-8-sig", errors="replace") as f:
-        rows = list(csv.reader(f))
-    if not rows or not rows[0]:
-        fail(f"{path}: no header row")
+    rows = read_rows(path, ("stable", "loop") + tuple(p[0] for p in PANELS),
+                     "tandemtune analyze --margins")
     head = rows[0]
-    for column in ("stable", "loop") + tuple(p[0] for p in PANELS):
-        if column not in head:
-            fail(f"{path}: line 1: missing column '{column}' (not a CSV of tandemtune analyze "
-                 "--margins)")
     grid = head[:head.index("stable")]
     if not grid:
         fail(f"{path}: line 1: no grid column before 'stable'")
@@ -84,10 +59,10 @@ def read(path):
             continue
         if len(cells) != len(head):
             fail(f"{path}: line {line}: has {len(cells)} cells, the header {len(head)}")
-        x = number(path, line, grid[0], cells[0], finite=True)
-        y = number(path, line, grid[1], cells[1], finite=True) if len(grid) > 1 else 0.0
+        x = cell_number(path, line, grid[0], cells[0], finite=True)
+        y = cell_number(path, line, grid[1], cells[1], finite=True) if len(grid) > 1 else 0.0
         for k in range(2, len(grid)):
-            number(path, line, grid[k], cells[k], finite=True)
+            cell_number(path, line, grid[k], cells[k], finite=True)
         verdict = cells[at["stable"]].strip()
         if verdict not in VERDICTS:
             fail(f"{path}: line {line}: stable: expected yes, no or untrusted, got "
@@ -95,7 +70,8 @@ def read(path):
         loop = cells[at["loop"]].strip()
         if loop not in loops:
             loops.append(loop)
-        values = {c: number(path, line, c, cells[at[c]]) for c, _, _ in PANELS}
+        values = {c: cell_number(path, line, c, cells[at[c]], empty_nan=True)
+                  for c, _, _ in PANELS}
         points.append((x, y, values, verdict))
     if not points:
         fail(f"{path}: no data rows")

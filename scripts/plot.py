@@ -227,6 +227,39 @@ def check_figure(out):
             fail(f"{target}: its folder does not exist")
 
 
+def read_rows(path, columns, what, max_bytes=64 << 20):
+    """The rows of a CSV that `what` writes, its header first, read bounded: one line "error: ..."
+    and exit 2 when it is no readable file, larger than max_bytes, has no header or lacks one of
+    `columns`."""
+    if not os.path.isfile(path):
+        fail(f"{path}: not a readable file")
+    if os.path.getsize(path) > max_bytes:
+        fail(f"{path}: larger than {max_bytes >> 20} MiB")
+    with open(path, newline="", encoding="utf-8-sig", errors="replace") as f:
+        rows = list(csv.reader(f))
+    if not rows or not rows[0]:
+        fail(f"{path}: no header row")
+    for column in columns:
+        if column not in rows[0]:
+            fail(f"{path}: line 1: missing column '{column}' (not a CSV of {what})")
+    return rows
+
+
+def cell_number(path, line, column, cell, finite=False, empty_nan=False):
+    """A cell as a number; with `empty_nan` an empty cell is NaN; with `finite` it must be finite.
+    Anything else: one line "error: ..." naming the file, line and column, and exit 2."""
+    cell = cell.strip()
+    if cell == "" and empty_nan:
+        return math.nan
+    try:
+        value = float(cell)
+    except ValueError:
+        fail(f"{path}: line {line}: {drawable(column)}: expected a number, got '{drawable(cell)}'")
+    if finite and not math.isfinite(value):
+        fail(f"{path}: line {line}: {drawable(column)}: must be a finite number")
+    return value
+
+
 def figure_main(script, draw):
     """The command line of a one-figure script, `SCRIPT OUT.png A.csv`: the paths checked, then
     draw(out, csv), then OUT.png printed."""

@@ -11,14 +11,6 @@ namespace {
 
 using namespace tandemtune::testing_cli;
 
-std::vector<std::vector<std::string>> Rows(const std::string& text) {
-  std::vector<std::vector<std::string>> rows;
-  for (const std::string& line : Split(text, '\n')) {
-    if (!line.empty()) rows.push_back(Split(line, ','));
-  }
-  return rows;
-}
-
 TEST_F(Cli, AnalyzeRefusesUnknownLoopsSignalsAndFrequencies) {
   const std::pair<const char*, const char*> cases[] = {
       {"analyze --margins follower_q",
@@ -72,12 +64,10 @@ TEST_F(Cli, AnalyzeMarginsAndBodeWriteTheirColumns) {
   EXPECT_NE(r.out.find("analyze: 5 frequencies from 0.1 to 10 rad/s at 4 points; wrote bode.csv"),
             std::string::npos)
       << r.out;
-  const auto rows = Rows(Slurp(dir_ / "m.csv"));
+  const auto rows = CsvRows(Slurp(dir_ / "m.csv"));
   ASSERT_EQ(rows.size(), 5u);
   const auto& h = rows[0];
-  const auto col = [&](const char* name) {
-    return static_cast<std::size_t>(std::find(h.begin(), h.end(), name) - h.begin());
-  };
+  const auto col = [&](const char* name) { return ColumnIndex(h, name); };
   for (const char* c :
        {"loop", "gm_up", "gm_up_db", "w_gm_up_rad_s", "gm_down", "pm_deg", "w_pm_rad_s",
         "delay_margin_s", "disk_alpha", "disk_gm_low", "disk_gm_high", "disk_pm_deg", "ms", "mt"}) {
@@ -98,7 +88,7 @@ TEST_F(Cli, AnalyzeMarginsAndBodeWriteTheirColumns) {
     EXPECT_GE(at("ms"), gm / (gm - 1) - 1e-9);
     EXPECT_GE(at("ms"), 1 / (2 * std::sin(pm / 2)) - 1e-9);
   }
-  const auto bode = Rows(Slurp(dir_ / "bode.csv"));
+  const auto bode = CsvRows(Slurp(dir_ / "bode.csv"));
   ASSERT_EQ(bode.size(), 1u + 4u * 5u);
   EXPECT_EQ(bode[0],
             (std::vector<std::string>{"mass_kg", "pz_rpm_per_N", "from", "to", "unit", "w_rad_s",
@@ -109,10 +99,6 @@ TEST_F(Cli, AnalyzeMarginsAndBodeWriteTheirColumns) {
   EXPECT_EQ(m.find("loops{5}"), std::string::npos);
 }
 
-}  // namespace
-
-namespace {
-
 // A constraint moves the optimum exactly where it binds: at 2 kg the follower's vertical phase
 // margin at the best gain is above 80°, so the row is the unconstrained row to the last digit; at
 // 4.5 kg it is below, so the optimum moves to a higher gain whose margin is 80° (within 0.1 %), at
@@ -122,7 +108,7 @@ TEST_F(Cli, AConstraintMovesTheOptimumExactlyWhereItBinds) {
   ASSERT_EQ(Tool(grid + "--out free.csv").code, 0);
   const Result bound = Tool(grid + "--set tuning.constraint.min_phase_margin=80 --out pm.csv");
   ASSERT_EQ(bound.code, 0) << bound.err;
-  const auto free = Rows(Slurp(dir_ / "free.csv")), pm = Rows(Slurp(dir_ / "pm.csv"));
+  const auto free = CsvRows(Slurp(dir_ / "free.csv")), pm = CsvRows(Slurp(dir_ / "pm.csv"));
   ASSERT_EQ(free.size(), 3u);
   ASSERT_EQ(pm.size(), 3u);
   const std::size_t plain = free[0].size();
@@ -147,9 +133,8 @@ TEST_F(Cli, AConstraintMovesTheOptimumExactlyWhereItBinds) {
   // The margin at that gain by analyze's own (finer) search.
   ASSERT_EQ(
       Tool("analyze --masses 4.5 --pz " + pm[2][3] + " --margins follower_z --out a.csv").code, 0);
-  const auto a = Rows(Slurp(dir_ / "a.csv"));
-  const std::size_t col =
-      static_cast<std::size_t>(std::find(a[0].begin(), a[0].end(), "pm_deg") - a[0].begin());
+  const auto a = CsvRows(Slurp(dir_ / "a.csv"));
+  const std::size_t col = ColumnIndex(a[0], "pm_deg");
   EXPECT_NEAR(std::stod(a[1][col]), margin, 1e-9 * margin);
 }
 
@@ -158,7 +143,7 @@ TEST_F(Cli, AConstraintMovesTheOptimumExactlyWhereItBinds) {
 TEST_F(Cli, AnInfeasibleMassIsNoOptimumAndAConstraintNeedsItsQuantity) {
   ASSERT_EQ(
       Tool("table --masses 1,2 --set tuning.constraint.min_phase_margin=179 --out t.csv").code, 0);
-  const auto rows = Rows(Slurp(dir_ / "t.csv"));
+  const auto rows = CsvRows(Slurp(dir_ / "t.csv"));
   ASSERT_EQ(rows.size(), 3u);
   for (std::size_t i = 1; i < 3; ++i) {
     EXPECT_EQ(rows[i][6], "infeasible");
@@ -181,10 +166,6 @@ TEST_F(Cli, AnInfeasibleMassIsNoOptimumAndAConstraintNeedsItsQuantity) {
   EXPECT_FALSE(fs::exists(dir_ / "x.csv"));
 }
 
-}  // namespace
-
-namespace {
-
 // A constrained table interrupted after some of its rows were refined and resumed is the
 // uninterrupted table, byte for byte: the checkpoint's row records carry the active constraint
 // and the constraints' values.
@@ -201,10 +182,6 @@ TEST_F(Cli, AConstrainedTableResumesToTheSameBytes) {
   EXPECT_EQ(Slurp(dir_ / "t.csv"), Slurp(dir_ / "full.csv"));
 }
 
-}  // namespace
-
-namespace {
-
 // A joint table of P_Z and D_Z takes the same path: at 2 kg the unconstrained row, at 4.5 kg the
 // optimum moved to the margin's boundary in both gains.
 TEST_F(Cli, AConstraintBindsAJointTableWhereItBinds) {
@@ -213,7 +190,7 @@ TEST_F(Cli, AConstraintBindsAJointTableWhereItBinds) {
       "--gain follower.d_z=0:1:3 ";
   ASSERT_EQ(Tool(grid + "--out free.csv").code, 0);
   ASSERT_EQ(Tool(grid + "--set tuning.constraint.min_phase_margin=80 --out pm.csv").code, 0);
-  const auto free = Rows(Slurp(dir_ / "free.csv")), pm = Rows(Slurp(dir_ / "pm.csv"));
+  const auto free = CsvRows(Slurp(dir_ / "free.csv")), pm = CsvRows(Slurp(dir_ / "pm.csv"));
   ASSERT_EQ(pm.size(), 3u);
   const std::size_t plain = free[0].size();
   EXPECT_EQ(std::vector<std::string>(pm[1].begin(), pm[1].begin() + plain), free[1]);
@@ -223,10 +200,6 @@ TEST_F(Cli, AConstraintBindsAJointTableWhereItBinds) {
   EXPECT_GE(std::stod(pm[2][plain + 1]), 80.0);
   EXPECT_GT(std::stod(pm[2][4]), std::stod(free[2][4]));  // the constraint costs error
 }
-
-}  // namespace
-
-namespace {
 
 // The margins' map and the Bode plot are drawn, each as a PNG and its SVG.
 TEST_F(Cli, AnalyzeDrawsTheMarginsMapAndTheBodePlot) {

@@ -177,7 +177,7 @@ TEST(Linearize, TheBrokenLoopClosesToTheClosedLoop) {
     const LinearSystem sys = LinearizeAtHover(BuildModel(s), 0.0, 0.0);
     for (const LoopInfo& loop : LinearLoops()) {
       SCOPED_TRACE(loop.name);
-      FrequencyResponse open = FrequencyResponse(sys, 0, 0);
+      FrequencyResponse open;
       ASSERT_EQ(FrequencyResponse::OpenLoop(sys, loop, &open).message(), "");
       const FrequencyResponse closed(sys, loop.input, loop.output);
       for (double w : {0.01, 0.3, 1.0, 4.0, 20.0, 300.0}) {
@@ -258,7 +258,7 @@ TEST(Margins, AGainMarginIsWhereTheClosedLoopLosesStability) {
       if (l.input == c.input) loop = &l;
     }
     ASSERT_NE(loop, nullptr);
-    FrequencyResponse l(sys, 0, 0);
+    FrequencyResponse l;
     ASSERT_EQ(FrequencyResponse::OpenLoop(sys, *loop, &l).message(), "");
     const LoopMargins m = Margins(l);
     ASSERT_TRUE(std::isfinite(m.gm_up));

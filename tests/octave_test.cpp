@@ -119,19 +119,10 @@ TEST_F(Cli, OctaveEvaluatesATwoOutputFisLikeTheModel) {
 
 namespace {
 
-// A CSV's rows as cells, the header first.
-std::vector<std::vector<std::string>> Rows(const std::string& text) {
-  std::vector<std::vector<std::string>> rows;
-  for (const std::string& line : Split(text, '\n')) {
-    if (!line.empty()) rows.push_back(Split(line, ','));
-  }
-  return rows;
-}
-
 std::size_t Column(const std::vector<std::string>& header, const std::string& name) {
-  const auto at = std::find(header.begin(), header.end(), name);
-  EXPECT_NE(at, header.end()) << name;
-  return static_cast<std::size_t>(at - header.begin());
+  const std::size_t at = ColumnIndex(header, name);
+  EXPECT_NE(at, header.size()) << name;
+  return at;
 }
 
 void ExpectRelative(double ours, double octave, double tolerance, const std::string& what) {
@@ -200,7 +191,7 @@ TEST_F(Cli, OctavesControlPackageGivesTheSameMarginsAndFrequencyResponses) {
         responses.emplace_back(std::stod(f[1]), std::stod(f[2]));
       }
     }
-    const auto rows = Rows(Slurp(dir_ / "m.csv"));
+    const auto rows = CsvRows(Slurp(dir_ / "m.csv"));
     ASSERT_EQ(margins.size(), 3u) << Slurp(dir_ / "octave.txt");
     ASSERT_EQ(rows.size(), 4u);
     const auto& h = rows[0];
@@ -226,7 +217,7 @@ TEST_F(Cli, OctavesControlPackageGivesTheSameMarginsAndFrequencyResponses) {
       }
       ++points;
     }
-    const auto bode = Rows(Slurp(dir_ / "b.csv"));
+    const auto bode = CsvRows(Slurp(dir_ / "b.csv"));
     ASSERT_EQ(bode.size(), 1u + 3u * 25u);
     ASSERT_EQ(responses.size(), 3u * 25u);
     const std::size_t mag = Column(bode[0], "magnitude"), phase = Column(bode[0], "phase_deg");

@@ -373,24 +373,29 @@ AnalyzeJobResult RunAnalyzeJob(const GridJob& job, const AnalyzeOptions& options
       const Scenario s = job.grid.ScenarioAt(job.base, i);
       LinearSystem system =
           LinearizeAtHover(BuildModel(s), s.disturbance.wind.drag, s.disturbance.wind.beam_drag);
+      // The library's loops have no direct term (D_LL = 0): their commands are read before their
+      // inputs are added, so OpenLoop breaks every one of them.
       if (margins) {
-        FrequencyResponse l(system, 0, 0);
-        const Status open =
-            FrequencyResponse::OpenLoop(system, LinearLoops()[static_cast<std::size_t>(loop)], &l);
-        if (open.ok()) r.margins[i] = Margins(l);
+        FrequencyResponse l;
+        if (FrequencyResponse::OpenLoop(system, LinearLoops()[static_cast<std::size_t>(loop)], &l)
+                .ok()) {
+          r.margins[i] = Margins(l);
+        }
       }
       if (bode) {
-        FrequencyResponse h(system, spec.input, spec.output);
-        // The library's loops have no direct term (D_LL = 0): their commands are read before
-        // their inputs are added.
-        if (spec.open && !FrequencyResponse::OpenLoop(
-                              system, LinearLoops()[static_cast<std::size_t>(spec.loop)], &h)
-                              .ok()) {
-          continue;
+        FrequencyResponse h;
+        bool made = true;
+        if (spec.open) {
+          const LoopInfo& broken = LinearLoops()[static_cast<std::size_t>(spec.loop)];
+          made = FrequencyResponse::OpenLoop(system, broken, &h).ok();
+        } else {
+          h = FrequencyResponse(system, spec.input, spec.output);
         }
-        r.responses[i].resize(r.frequencies.size());
-        for (std::size_t f = 0; f < r.frequencies.size(); ++f) {
-          r.responses[i][f] = h.At(r.frequencies[f]);
+        if (made) {
+          r.responses[i].resize(r.frequencies.size());
+          for (std::size_t f = 0; f < r.frequencies.size(); ++f) {
+            r.responses[i][f] = h.At(r.frequencies[f]);
+          }
         }
       }
       if (options.keep_systems) r.systems[i] = std::move(system);

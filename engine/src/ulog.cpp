@@ -352,14 +352,9 @@ const ULogSeries* ULogData::Find(std::string_view topic, std::string_view field,
 Status ParseULogMapping(const std::string& file, std::string_view text,
                         std::vector<ULogSignal>* out) {
   std::vector<ULogSignal> mapping;
-  std::size_t line = 0;
-  for (std::size_t start = 0; start < text.size();) {
-    std::size_t end = text.find('\n', start);
-    if (end == std::string_view::npos) end = text.size();
-    std::string_view row = text.substr(start, end - start);
-    start = end + 1;
-    ++line;
-    if (!row.empty() && row.back() == '\r') row.remove_suffix(1);
+  const std::vector<std::string_view> lines = CsvLines(text);
+  for (std::size_t line = 1; line <= lines.size(); ++line) {
+    const std::string_view row = lines[line - 1];
     const auto bad = [&](std::string_view what) {
       return Status::Invalid(fmt::format("{}: line {}: {}", EchoPath(file), line, what));
     };
@@ -370,13 +365,7 @@ Status ParseULogMapping(const std::string& file, std::string_view text,
       continue;
     }
     if (row.empty()) continue;
-    std::vector<std::string_view> cells;
-    for (std::size_t c = 0;;) {
-      const std::size_t comma = row.find(',', c);
-      cells.push_back(row.substr(c, comma - c));
-      if (comma == std::string_view::npos) break;
-      c = comma + 1;
-    }
+    const std::vector<std::string_view> cells = CsvCells(row);
     if (cells.size() != 6) return bad(fmt::format("expected 6 cells, got {}", cells.size()));
     ULogSignal s;
     s.signal = std::string(cells[0]);

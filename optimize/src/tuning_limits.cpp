@@ -62,7 +62,7 @@ Constraint ConstraintValues::Breached() const {
 double FollowerPhaseMargin(const Scenario& scenario) {
   const Model model = BuildModel(scenario);
   const LinearSystem system = LinearizeAtHover(model, 0.0, 0.0);
-  FrequencyResponse loop(system, 0, 0);
+  FrequencyResponse loop;
   const LoopInfo& follower_z = LinearLoops()[static_cast<std::size_t>(FindLoop("follower_z"))];
   if (!FrequencyResponse::OpenLoop(system, follower_z, &loop).ok()) return NAN;
   // The crossings only, on a coarser grid than analyze's (each is refined to the round-off of ω

@@ -21,6 +21,7 @@
 #include <cstddef>
 #include <initializer_list>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "tandemtune/core/beam.hpp"
@@ -168,7 +169,8 @@ struct ClosedLoop {
                                                    x + kFollower, x + kCoupling, dx + kCoupling,
                                                    on_leader, on_follower, store[part++]);
         });
-    WrenchSlot<T> gust[2];
+    // The gust's wrenches live as long as the vehicles read them; without ports there are none.
+    [[maybe_unused]] std::conditional_t<WithPorts::kOn, WrenchSlot<T>[2], NoPorts> gust;
     if constexpr (WithPorts::kOn) {
       // A gust u through the drags (docs/model.md §11): c u on each vehicle, c_b u on the beam.
       // Only the gust's force: the design model carries no drag on the vehicles' own motion.

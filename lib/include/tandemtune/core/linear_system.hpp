@@ -37,6 +37,8 @@ LinearSystem LinearizeAtHover(const Model& model, double drag, double beam_drag)
 /// s = jω. Holds the Hessenberg form of its A.
 class FrequencyResponse {
  public:
+  /// None yet (OpenLoop makes one): 0 states, 0 at every frequency.
+  FrequencyResponse() = default;
   /// From input `input` to output `output` with every loop closed.
   FrequencyResponse(const LinearSystem& system, int input, int output);
   /// The loop broken at its command (linear_ports.hpp's LoopInfo): L(s) = −C_L (sI − A + B_L C_L)⁻¹
@@ -48,7 +50,6 @@ class FrequencyResponse {
   int states() const { return n_; }
 
  private:
-  FrequencyResponse() = default;
   void Reduce(std::vector<double> a, const double* b, const double* c, double d, double sign);
   int n_ = 0;
   std::vector<double> a_;      ///< A balanced, S⁻¹ A S, column-major
