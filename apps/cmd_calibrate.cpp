@@ -17,7 +17,7 @@ namespace tandemtune::cli {
 Action RegisterCalibrateCommand(CLI::App& app) {
   struct Options {
     CalibrationJob job;  // the flags that are its fields
-    std::vector<std::string> targets, params, sets;
+    std::vector<std::string> targets, params, sets, noise;
     std::optional<std::string> scenario, threads, ulog_map;
     std::string out = "out/calibrate", gains = "40:5:210";
     bool no_figures = false;
@@ -32,6 +32,9 @@ Action RegisterCalibrateCommand(CLI::App& app) {
                   "KIND=FILE[@WEIGHT], KIND sweep, table or timeseries (repeatable)")
       ->required();
   cmd->add_option("--param", o->params, "KEY=LO:HI or KEY=LO:HI:log (repeatable)")->required();
+  cmd->add_option("--noise", o->noise,
+                  "SIGNAL=SIGMA: a time-series signal's noise standard deviation in its unit, "
+                  "given instead of estimated (repeatable; docs/calibration.md)");
   cmd->add_option("--ulog-map", o->ulog_map,
                   "CSV signal,topic,instance,field,scale,offset: how a timeseries target's PX4 "
                   "ULog (a file ending in .ulg) gives simulate's signals (docs/calibration.md)");
@@ -59,6 +62,9 @@ Action RegisterCalibrateCommand(CLI::App& app) {
     OrThrow(options.ValidateSearch());  // before any file is read
     for (const std::string& text : o->params) {
       ThrowIfProblem("--param ", ParseCalibrationParam(text, &options.params.emplace_back()));
+    }
+    for (const std::string& text : o->noise) {
+      OrThrow(ParseSignalNoise(text, &options.noise.emplace_back()));
     }
     FlagPaths inputs = {{"--scenario", o->scenario}, {"--ulog-map", o->ulog_map}};
     std::vector<ULogSignal> mapping;
@@ -90,7 +96,8 @@ Action RegisterCalibrateCommand(CLI::App& app) {
     options.table_gains = ParseAxisFlag("--gains", "follower.p_z", o->gains);
     OrThrow(job.Validate());
     const std::string dir = CheckFolderPlan(
-        inputs, o->out, {"calibrated.yaml", "report.md", "residuals.csv", "profile.csv"},
+        inputs, o->out,
+        {"calibrated.yaml", "report.md", "residuals.csv", "autocorrelation.csv", "profile.csv"},
         o->no_figures, kCalibrationFigureNames);
     // Created now, so that an unwritable place is refused before the work; removed again when the
     // work ends without results.

@@ -1046,7 +1046,7 @@ py::dict ExportFn(const py::object& model_arg, const py::object& header, const p
 struct CalibrationOut {
   CalibrationOptions options;
   CalibrationResult result;
-  CsvTable residuals, profile;
+  CsvTable residuals, profile, autocorrelation;
   std::string report;
   std::vector<std::string> console;
 };
@@ -1103,7 +1103,8 @@ CalibrationOut CalibrateFn(const py::object& targets, const py::object& params,
                            const PyScenario* scenario, int starts, int max_iterations, double step,
                            const py::object& gains, const py::object& samples,
                            const py::object& seed, const py::object& ulog_map_arg,
-                           std::optional<int> threads_arg, const py::object& progress) {
+                           const py::object& noise, std::optional<int> threads_arg,
+                           const py::object& progress) {
   CalibrationJob job;
   job.scenario = WithOverrides(
       scenario, {{"samples", "monte_carlo.samples", samples}, {"seed", "monte_carlo.seed", seed}});
@@ -1131,6 +1132,13 @@ CalibrationOut CalibrateFn(const py::object& targets, const py::object& params,
   for (const py::handle t : target_list) {
     options.targets.push_back(TargetArg(t, job.scenario, ulog_map, mapping));
   }
+  if (!noise.is_none()) {  // {signal: sigma}, as --noise SIGNAL=SIGMA
+    for (const auto& [signal, sigma] : noise.cast<py::dict>()) {
+      const std::string text =
+          signal.cast<std::string>() + "=" + fmt::format("{}", sigma.cast<double>());
+      Check(ParseSignalNoise(text, &options.noise.emplace_back()));
+    }
+  }
   std::vector<std::string> warnings;
   Check(ParseAxis(Field("table_gains"), *FindParameter("follower.p_z"),
                   Axis("gains", gains).value_or(kDefaultGains), &options.table_gains, &warnings));
@@ -1146,6 +1154,7 @@ CalibrationOut CalibrateFn(const py::object& targets, const py::object& params,
   out.result = std::move(r.calibration);
   out.residuals = ResidualsTable(out.options, out.result);
   out.profile = ProfileTable(out.options, out.result);
+  out.autocorrelation = AutocorrelationTable(out.options, out.result);
   out.report = CalibrationReport(job.scenario, out.options, out.result, {});
   out.console = std::move(r.console);
   warnings.insert(warnings.end(), r.warnings.begin(), r.warnings.end());
@@ -1711,6 +1720,8 @@ constexpr const char* kCalibrationDoc = R"doc(`tandemtune calibrate`'s results.
 scenario (the calibrated Scenario), params, estimate and standard_error ({key: value} in each
 key's unit), correlation, singular_values, identifiability, cost and initial_cost (1/2 sum r^2),
 per_target_rms, evaluations, iterations, termination, report (report.md without figures),
+signals (per time-series signal: target, signal, unit, sigma [unit] and whether it was estimated,
+rms [unit], ljung_box, lags, critical, white), autocorrelation (autocorrelation.csv as a Table),
 console (the lines the command prints: each estimate, each target's RMS, the findings).
 residuals (a tandemtune.Table, residuals.csv): target, file, point, mass_kg_or_t_s [kg or s],
 gain_or_signal, measured, simulated, residual (scaled: cm for lengths). profile (profile.csv):
@@ -2258,6 +2269,26 @@ failed acceptance is a result, not an exception.)doc");
       .def_readonly("console", &CalibrationOut::console)
       .def_readonly("residuals", &CalibrationOut::residuals)
       .def_readonly("profile", &CalibrationOut::profile)
+      .def_readonly("autocorrelation", &CalibrationOut::autocorrelation)
+      .def_property_readonly("signals",
+                             [](const CalibrationOut& o) {
+                               py::list out;
+                               for (const SignalFit& f : o.result.signals) {
+                                 py::dict d;
+                                 d["target"] = f.target;
+                                 d["signal"] = f.signal;
+                                 d["unit"] = f.unit;
+                                 d["sigma"] = f.sigma;
+                                 d["estimated"] = f.estimated;
+                                 d["rms"] = f.rms;
+                                 d["ljung_box"] = f.ljung_box;
+                                 d["lags"] = f.lags;
+                                 d["critical"] = f.critical;
+                                 d["white"] = f.white;
+                                 out.append(d);
+                               }
+                               return out;
+                             })
       .def_property_readonly("residuals_csv",
                              [](const CalibrationOut& o) { return o.residuals.Text(); })
       .def_property_readonly("profile_csv",
@@ -2270,7 +2301,8 @@ failed acceptance is a result, not an exception.)doc");
         py::arg("max_iterations") = calibration.max_iterations, py::arg("step") = calibration.step,
         py::arg("gains") = py::none(), py::arg("samples") = py::none(),
         py::arg("seed") = py::none(), py::arg("ulog_map") = py::none(),
-        py::arg("threads") = py::none(), py::arg("progress") = py::none(),
+        py::arg("noise") = py::none(), py::arg("threads") = py::none(),
+        py::arg("progress") = py::none(),
         R"doc(The scenario's unknown parameters fitted to measured data, as `tandemtune calibrate`.
 
 targets: (kind, path) or (kind, path, weight), kind "sweep", "table" or "timeseries", one or a

@@ -3,6 +3,7 @@
 // that enter only as a product is reported as such; bad input is refused with one line.
 #include "tandemtune/studies/calibrate.hpp"
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 #include <sys/stat.h>
 
@@ -15,7 +16,9 @@
 
 #include "cli_fixture.hpp"
 #include "tandemtune/core/scenario_schema.hpp"
+#include "tandemtune/core/simulator.hpp"
 #include "tandemtune/core/text.hpp"
+#include "tandemtune/engine/timeseries.hpp"
 #include "ulog_writer.hpp"
 
 namespace tandemtune::testing_cli {
@@ -40,6 +43,12 @@ class Calibrate : public Cli {
   // noise of `sigma` [the columns' units] from a fixed seed.
   void Log(const std::string& full, const std::string& out, const std::vector<std::string>& columns,
            int every, double sigma) {
+    NoisyLog(full, out, columns, std::vector<double>(columns.size(), sigma), every, 17);
+  }
+  // The same with noise of sigmas[c] on column c, drawn from `seed`.
+  void NoisyLog(const std::string& full, const std::string& out,
+                const std::vector<std::string>& columns, const std::vector<double>& sigmas,
+                int every, unsigned seed) {
     const std::vector<std::string> lines = Split(Slurp(dir_ / full), '\n');
     const std::vector<std::string> header = Split(lines[0], ',');
     std::vector<std::size_t> index;
@@ -48,7 +57,7 @@ class Calibrate : public Cli {
           static_cast<std::size_t>(std::find(header.begin(), header.end(), c) - header.begin()));
       ASSERT_LT(index.back(), header.size()) << c;
     }
-    std::mt19937_64 random(17);
+    std::mt19937_64 random(seed);
     std::normal_distribution<double> noise(0.0, 1.0);
     std::string text = "t_s";
     for (const std::string& c : columns) text += "," + c;
@@ -57,9 +66,10 @@ class Calibrate : public Cli {
       if (lines[i].empty()) continue;
       const std::vector<std::string> cells = Split(lines[i], ',');
       text += cells[0];
-      for (std::size_t k : index) {
+      for (std::size_t c = 0; c < index.size(); ++c) {
         text += ',';
-        text += Format(std::stod(cells[k]) + (sigma > 0 ? sigma * noise(random) : 0.0));
+        text +=
+            Format(std::stod(cells[index[c]]) + (sigmas[c] > 0 ? sigmas[c] * noise(random) : 0.0));
       }
       text += "\n";
     }
@@ -174,6 +184,68 @@ TEST_F(Calibrate, ReportsAPairThatEntersOnlyAsAProduct) {
 // NED z, down, in one topic, Err_z in another, each a double, the second topic logged 2 ms after
 // the first), mapped to the signals by --ulog-map. The estimate is the CSV log's; bad logs and
 // mappings are refused with one line, and nothing is written.
+// The noise model's standard errors mean what they say. Forty synthetic flight logs of one truth
+// (τ_m = 0.05 s, c_z = 4 N·s/m), each with its own draw of 1 mm of noise on err_z and 0.05 N on
+// the contact force at 50 Hz: with each signal's σ estimated, and with it given, the truth lies
+// inside estimate ± 2 standard errors about as often as a 95 % interval should. Given half the
+// true σ of err_z, the intervals shrink and miss the truth far more often: the check can fail.
+TEST_F(Calibrate, ItsTwoSigmaIntervalsCoverTheTruthAtTheirRate) {
+  ASSERT_EQ(Tool("simulate --set payload.mass=2.5 --set follower.p_z=150 "
+                 "--set vehicle.rotor_time_constant=0.05 --set follower.damping.z=4 --out full.csv")
+                .code,
+            0);
+  const std::map<std::string, double> truth = {{"vehicle.rotor_time_constant", 0.05},
+                                               {"follower.damping.z", 4.0}};
+  constexpr int kSeeds = 40;
+  const std::vector<std::pair<std::string, std::string>> models = {
+      {"estimated", ""},
+      {"given", "--noise err_z_m=1e-3 --noise contact_force_z_N=0.05 "},
+      {"too_small", "--noise err_z_m=5e-4 --noise contact_force_z_N=0.05 "}};
+  std::map<std::string, int> inside;
+  std::vector<double> errors;  // each estimate's error relative to its truth, σ estimated
+  for (int seed = 1; seed <= kSeeds; ++seed) {
+    const std::string log = "log" + std::to_string(seed) + ".csv";
+    // Every 5th sample of the 4 ms output: 50 Hz.
+    ASSERT_NO_FATAL_FAILURE(NoisyLog("full.csv", log, {"err_z_m", "contact_force_z_N"},
+                                     {1e-3, 0.05}, 5, static_cast<unsigned>(seed)));
+    for (const auto& [model, noise] : models) {
+      const std::string out = "o" + std::to_string(seed) + model;
+      const Result r = Tool(
+          "calibrate --set payload.mass=2.5 --set follower.p_z=150 --target "
+          "timeseries=" +
+          log + " " + noise +
+          "--param vehicle.rotor_time_constant=0.01:0.1:log "
+          "--param follower.damping.z=1:10:log --starts 1 --no-figures --out " +
+          out);
+      ASSERT_EQ(r.code, 0) << r.err;
+      const auto estimates = Estimates(r.out);
+      ASSERT_EQ(estimates.size(), 2u) << r.out;
+      for (const auto& [key, value] : truth) {
+        const auto [estimate, se] = estimates.at(key);
+        ASSERT_GT(se, 0.0) << key;
+        inside[model] += std::abs(estimate - value) <= 2.0 * se ? 1 : 0;
+        if (model == "estimated") errors.push_back(std::abs(estimate / value - 1.0));
+      }
+    }
+  }
+  // 80 intervals of 95 % each: 76 expected, fewer than 70 or all 80 happen by chance with a
+  // probability below 2 % each.
+  for (const char* model : {"estimated", "given"}) {
+    EXPECT_GE(inside[model], 70) << model;
+    EXPECT_LT(inside[model], 80) << model;
+  }
+  // Half of err_z's σ: its standard errors are about 0.6 of the true ones, 2 of them ≈ 1.2 true σ.
+  EXPECT_LT(inside["too_small"], 68);
+  // The standard errors are about 1 % of each parameter here: the median error is below that.
+  std::sort(errors.begin(), errors.end());
+  EXPECT_LT(errors[errors.size() / 2], 0.01);
+  std::printf(
+      "inside 2 sigma of 80: estimated %d, given %d, half sigma %d; error median %.3g %%, "
+      "largest %.3g %%\n",
+      inside["estimated"], inside["given"], inside["too_small"], 100.0 * errors[errors.size() / 2],
+      100.0 * errors.back());
+}
+
 TEST_F(Calibrate, ReadsAPx4FlightLogThroughItsMapping) {
   ASSERT_EQ(Tool("simulate --mass 2.5 --pz 150 --out full.csv").code, 0);
   ASSERT_NO_FATAL_FAILURE(Log("full.csv", "log.csv", {"follower_z_m", "err_z_m"}, 10, 0.0));
@@ -279,6 +351,10 @@ TEST_F(Calibrate, RefusesBadInputWithOneLineAndWritesNothing) {
   std::string log = "t_s,err_z_m\n";
   for (int k = 0; k <= 150; ++k) log += std::to_string(0.1 * k) + (k == 7 ? ",1e308\n" : ",0\n");
   Spit(dir_ / "huge_log.csv", log);
+  std::string ok = "t_s,err_z_m\n", dup = "t_s,err_z_m\n0,0\n0.2,0\n0.2,0\n";
+  for (int k = 0; k <= 150; ++k) ok += std::to_string(0.1 * k) + ",0\n";
+  Spit(dir_ / "ok.csv", ok);
+  Spit(dir_ / "dup.csv", dup);
   ASSERT_EQ(Tool("sweep --masses 5 --pz 100:50:200 --out s.csv").code, 0);
   ASSERT_EQ(Tool("table --masses 1,2,3 --pz 100:50:200 --out t.csv").code, 0);
   const std::pair<const char*, const char*> cases[] = {
@@ -327,6 +403,23 @@ TEST_F(Calibrate, RefusesBadInputWithOneLineAndWritesNothing) {
        "(got 'log=s.csv')\n"},
       {"calibrate --target sweep=s.csv --param vehicle.mass=1:2 --param vehicle.mass=1:3 --out o",
        "tandemtune: error: --param: vehicle.mass is given twice\n"},
+      // The noise model's σ: positive, for a signal a time series holds, once.
+      {"calibrate --target timeseries=ok.csv --noise err_z_m=0 --param vehicle.mass=1:2 --out o",
+       "tandemtune: error: --noise: err_z_m: SIGMA must be > 0 and at most 1e+06 (got 0)\n"},
+      {"calibrate --target timeseries=ok.csv --noise err_z_m=-1e-3 --param vehicle.mass=1:2 "
+       "--out o",
+       "tandemtune: error: --noise: err_z_m: SIGMA must be > 0 and at most 1e+06 (got -0.001)\n"},
+      {"calibrate --target timeseries=ok.csv --noise err_z_m=nan --param vehicle.mass=1:2 --out o",
+       "tandemtune: error: --noise: err_z_m: SIGMA: expected a number, got 'nan'\n"},
+      {"calibrate --target timeseries=ok.csv --noise follower_z_m=1e-3 --param vehicle.mass=1:2 "
+       "--out o",
+       "tandemtune: error: --noise: follower_z_m: no time-series target holds this signal (they "
+       "hold err_z_m)\n"},
+      {"calibrate --target timeseries=ok.csv --noise err_z_m=1e-3 --noise err_z_m=2e-3 "
+       "--param vehicle.mass=1:2 --out o",
+       "tandemtune: error: --noise: err_z_m is given twice\n"},
+      {"calibrate --target timeseries=dup.csv --param vehicle.mass=1:2 --out o",
+       "tandemtune: error: dup.csv: line 4: t_s must be strictly ascending (0.2 after 0.2)\n"},
   };
   ExpectRefused(cases);
   EXPECT_FALSE(fs::exists(dir_ / "o"));
@@ -342,6 +435,81 @@ CalibrationTarget SweepAtFiveKg(const std::string& file, std::vector<double> val
   t.gain = {100.0, 150.0};
   t.value = std::move(values);
   return t;
+}
+
+// The noise model in process: the measured err_z is the simulated one plus residuals the test
+// chooses, so the fit's residuals are those (the parameter's truth is the scenario's). White
+// Gaussian residuals pass the Ljung–Box test and give σ their RMS; residuals of alternating sign
+// (ρ₁ = −1) fail it; ρ_k and Q agree with the test's own sums.
+TEST(CalibrateLibrary, EstimatesEachSignalsSigmaAndTestsItsResidualsForWhiteness) {
+  Scenario s;
+  s.simulation.horizon = 3.0;
+  s.payload.mass = 2.5;
+  ASSERT_TRUE(Validate(s).ok());
+  const Model model = BuildModel(s);
+  TimeSeriesRecorder recorder(model, s.simulation);
+  Workspace workspace;
+  ASSERT_EQ(Simulate(model, s.simulation, workspace, &recorder).status, RunStatus::kOk);
+  const std::size_t err = model.layout->FindSignal("err_z_m");
+  std::mt19937_64 random(5);
+  std::normal_distribution<double> gauss(0.0, 1.0);
+  for (const bool white : {true, false}) {
+    SCOPED_TRACE(white ? "white" : "alternating");
+    std::vector<double> e;  // measured − simulated [m]
+    std::string text = "t_s,err_z_m\n";
+    for (std::size_t k = 0; k < recorder.rows(); ++k) {
+      e.push_back(white ? 2e-3 * gauss(random) : (k % 2 == 0 ? 2e-3 : -2e-3));
+      text += fmt::format("{},{}\n", recorder.t()[k],
+                          recorder.values()[k * recorder.signals() + err] + e.back());
+    }
+    CalibrationOptions o;
+    ASSERT_TRUE(ParseCalibrationTarget(TargetKind::kTimeSeries, "log.csv", text, 1.0, s,
+                                       &o.targets.emplace_back())
+                    .ok());
+    CalibrationParam p;
+    ASSERT_TRUE(ParseCalibrationParam("vehicle.rotor_time_constant=0.01:0.1:log", &p).ok());
+    o.params = {p};
+    o.starts = 1;
+    o.max_iterations = 3;
+    o.profile_points = 1;
+    const CalibrationResult r = tandemtune::Calibrate(s, o, JobContext{});
+    ASSERT_TRUE(r.status.ok()) << r.status.message();
+    ASSERT_TRUE(r.failures.empty()) << r.failures[0].why;
+    ASSERT_EQ(r.signals.size(), 1u);
+    const SignalFit& f = r.signals[0];
+    EXPECT_EQ(f.signal, "err_z_m");
+    EXPECT_EQ(f.unit, "m");
+    EXPECT_TRUE(f.estimated);
+    EXPECT_EQ(f.lags, 20);
+    // The residuals are −e up to the fit's move of τ_m, small against 2 mm of noise.
+    std::vector<double> d(e.size());
+    double mean = 0.0, squares = 0.0;
+    for (std::size_t i = 0; i < e.size(); ++i) {
+      d[i] = r.simulated[0][i] - o.targets[0].series[0][i];
+      mean += d[i] / static_cast<double>(d.size());
+      squares += d[i] * d[i];
+      EXPECT_NEAR(d[i], -e[i], 5e-4);
+    }
+    EXPECT_NEAR(f.rms, std::sqrt(squares / static_cast<double>(d.size())), 1e-15);
+    EXPECT_NEAR(f.sigma, f.rms, 2e-3 * f.rms);  // the iteration stops within 0.1 %
+    double c0 = 0.0, q = 0.0;
+    for (double v : d) c0 += (v - mean) * (v - mean);
+    const double n = static_cast<double>(d.size());
+    for (int k = 1; k <= 20; ++k) {
+      double ck = 0.0;
+      for (std::size_t i = 0; i + k < d.size(); ++i) ck += (d[i] - mean) * (d[i + k] - mean);
+      EXPECT_NEAR(f.autocorrelation[static_cast<std::size_t>(k)], ck / c0, 1e-12);
+      q += n * (n + 2) * (ck / c0) * (ck / c0) / (n - k);
+    }
+    EXPECT_NEAR(f.ljung_box, q, 1e-9 * q);
+    EXPECT_NEAR(f.critical, 31.410, 0.01);  // χ²₂₀'s 95 % quantile
+    EXPECT_EQ(f.white, white);
+    if (!white) {
+      EXPECT_NEAR(f.autocorrelation[1], -1.0, 0.01);
+    }
+    const CsvTable acf = AutocorrelationTable(o, r);
+    EXPECT_EQ(acf.columns[3].numbers.size(), kAutocorrelationLags + 1);
+  }
 }
 
 // The library's own guard, behind the parsers' bounds: a cost that overflows at every start is an
@@ -387,6 +555,21 @@ TEST(CalibrateLibrary, TheJobChecksItsFieldsAndReturnsTheFolderFilesAndTheLines)
   EXPECT_EQ(Spellings{}.Spell(job.Validate().message()),
             "param: vehicle.rotor_time_constant is given twice");
   job.options.params = {p};
+  job.options.noise = {{"err_z_m", 0.001}};
+  EXPECT_EQ(Spellings{}.Spell(job.Validate().message()),
+            "noise: err_z_m: no time-series target holds this signal (there is no time-series "
+            "target)");
+  job.options.noise.clear();
+  SignalNoise noise;
+  EXPECT_EQ(Spellings{}.Spell(ParseSignalNoise("err_z_m=0", &noise).message()),
+            "noise: err_z_m: SIGMA must be > 0 and at most 1e+06 (got 0)");
+  EXPECT_EQ(Spellings{}.Spell(ParseSignalNoise("err_z_m", &noise).message()),
+            "noise: expected SIGNAL=SIGMA (got 'err_z_m')");
+  EXPECT_EQ(Spellings{}.Spell(ParseSignalNoise("err_z_m=x", &noise).message()),
+            "noise: err_z_m: SIGMA: expected a number, got 'x'");
+  ASSERT_TRUE(ParseSignalNoise("err_z_m=2e-3", &noise).ok());
+  EXPECT_EQ(noise.signal, "err_z_m");
+  EXPECT_EQ(noise.sigma, 2e-3);
   job.options.starts = 0;
   EXPECT_EQ(job.Validate().field(), "starts");
   job.options.starts = 1;
@@ -395,11 +578,13 @@ TEST(CalibrateLibrary, TheJobChecksItsFieldsAndReturnsTheFolderFilesAndTheLines)
   ASSERT_TRUE(job.Validate().ok());
   const CalibrationJobResult r = RunCalibrationJob(job);
   ASSERT_TRUE(r.status.ok()) << r.status.message();
-  ASSERT_EQ(r.files.size(), 3u);
+  ASSERT_EQ(r.files.size(), 4u);
   EXPECT_EQ(r.files[0].first, "calibrated.yaml");
   EXPECT_EQ(r.files[1].first, "residuals.csv");
   EXPECT_EQ(r.files[1].second, ResidualsCsv(job.options, r.calibration));
-  EXPECT_EQ(r.files[2].first, "profile.csv");
+  EXPECT_EQ(r.files[2].first, "autocorrelation.csv");
+  EXPECT_EQ(r.files[2].second, "target,file,signal,lag,autocorrelation\n");  // no time series
+  EXPECT_EQ(r.files[3].first, "profile.csv");
   ASSERT_GE(r.console.size(), 2u);
   EXPECT_TRUE(r.console[0].starts_with("vehicle.rotor_time_constant ")) << r.console[0];
   EXPECT_NE(std::find_if(r.console.begin(), r.console.end(),

@@ -190,6 +190,19 @@ def test_calibrate_reads_a_ulog_as_the_cli_does(cli, tmp_path):
                      ulog_map="map.csv")
     assert r.scenario.to_yaml() == read(tmp_path / "o" / "calibrated.yaml")
     assert abs(r.estimate["follower.p_z"] - 150) < 1.5
+    # A given noise sigma, as --noise gives it: the same bytes as the command's, the sigma kept.
+    code, out, err = cli("calibrate --set follower.p_z=140 --set payload.mass=2.5 "
+                         "--target timeseries=flight.ulg --ulog-map map.csv --noise "
+                         "follower_z_m=0.002 --param follower.p_z=100:200 --starts 1 "
+                         "--no-figures --out n")
+    assert code == 0, err
+    n = tt.calibrate(("timeseries", "flight.ulg"), "follower.p_z=100:200", s, starts=1,
+                     ulog_map="map.csv", noise={"follower_z_m": 0.002})
+    assert n.signals[0]["sigma"] == 0.002 and not n.signals[0]["estimated"]
+    assert n.signals[0]["unit"] == "m" and r.signals[0]["estimated"]
+    assert n.autocorrelation.to_csv() == read(tmp_path / "n" / "autocorrelation.csv")
+    section = lambda report: report.split("## The noise model")[1].split("\nEvery point")[0]
+    assert section(n.report) == section(read(tmp_path / "n" / "report.md"))
 
 
 def test_calibrate_writes_what_the_cli_writes(cli, tmp_path):

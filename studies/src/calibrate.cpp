@@ -108,6 +108,8 @@ struct Evaluator {
   const CalibrationOptions* options;
   const JobContext* context;
   double max_weight = 1.0;  ///< the targets' weights count relative to the largest
+  /// Per target, the σ each time-series signal's residuals are divided by [its unit].
+  std::vector<std::vector<double>> sigma;
   int evaluations = 0;
   bool stopped = false;
 
@@ -151,7 +153,7 @@ struct Evaluator {
         for (std::size_t c = 0; c < target.signals.size(); ++c) {
           for (std::size_t i = 0; i < target.t.size(); ++i) {
             const double v = sim[c * target.t.size() + i];
-            r.push_back(std::isfinite(v) ? w * (v - target.series[c][i]) / target.signal_scale[c]
+            r.push_back(std::isfinite(v) ? w * (v - target.series[c][i]) / sigma[k][c]
                                          : w * kFailedResidual);
           }
         }
@@ -300,6 +302,58 @@ std::string ForEachRow(const std::vector<std::string_view>& lines, std::size_t c
     if (std::string p = row(i + 1, cells); !p.empty()) return p;
   }
   return {};
+}
+
+// Signal c of time-series target t (index k) at the estimate: its σ, RMS residual and the
+// residuals' autocorrelation with the Ljung–Box statistic (docs/calibration.md, "The noise
+// model"). `sim` holds the target's simulated values (NaN where its run failed).
+SignalFit SignalWhiteness(const CalibrationTarget& t, std::size_t k, std::size_t c,
+                          const std::vector<double>& sim, double sigma, bool estimated) {
+  SignalFit f;
+  f.target = k;
+  f.signal = t.signals[c];
+  f.unit = t.signal_units[c];
+  f.sigma = sigma;
+  f.estimated = estimated;
+  const std::size_t n = t.t.size();
+  std::vector<double> d(n);
+  double mean = 0.0, squares = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    d[i] = sim[c * n + i] - t.series[c][i];
+    mean += d[i] / static_cast<double>(n);
+    squares += d[i] * d[i];
+  }
+  f.rms = std::sqrt(squares / static_cast<double>(n));
+  if (!std::isfinite(f.rms) || n < 2) {
+    f.rms = std::numeric_limits<double>::quiet_NaN();
+    return f;
+  }
+  double variance = 0.0;
+  for (double& v : d) {
+    v -= mean;
+    variance += v * v;
+  }
+  const std::size_t lags = std::min(kAutocorrelationLags, n - 1);
+  for (std::size_t lag = 0; lag <= lags; ++lag) {
+    double s = 0.0;
+    for (std::size_t i = 0; i + lag < n; ++i) s += d[i] * d[i + lag];
+    f.autocorrelation.push_back(variance > 0.0 ? s / variance : (lag == 0 ? 1.0 : 0.0));
+  }
+  // Ljung–Box over L = min(20, n/4) lags against χ²_L's 95 % quantile by Wilson–Hilferty:
+  // L (1 − 2/(9L) + z₀.₉₅ √(2/(9L)))³, within 0.6 % of the exact quantile for L ≥ 3 and 0.03 % at
+  // L = 20 (checked against Octave's gammaincinv).
+  f.lags = static_cast<int>(std::min<std::size_t>({20, n / 4, lags}));
+  const double nn = static_cast<double>(n);
+  for (int lag = 1; lag <= f.lags; ++lag) {
+    const double rho = f.autocorrelation[static_cast<std::size_t>(lag)];
+    f.ljung_box += nn * (nn + 2.0) * rho * rho / (nn - lag);
+  }
+  if (f.lags > 0) {
+    const double l = f.lags, a = 2.0 / (9.0 * l);
+    f.critical = l * std::pow(1.0 - a + 1.6448536269514722 * std::sqrt(a), 3.0);
+    f.white = f.ljung_box < f.critical;
+  }
+  return f;
 }
 
 double HalfSquares(const std::vector<double>& r) {
@@ -456,6 +510,7 @@ std::string ParseTargetText(TargetKind kind, const std::string& file, std::strin
     }
     t.signals.emplace_back(header[c]);
     t.signal_scale.push_back(UnitScale(signals[index].unit));
+    t.signal_units.emplace_back(signals[index].unit);
   }
   t.series.resize(t.signals.size());
   const std::string problem =
@@ -505,6 +560,26 @@ Status ParseCalibrationTarget(TargetKind kind, const std::string& file, std::str
                               double weight, const Scenario& scenario, CalibrationTarget* out) {
   const std::string p = ParseTargetText(kind, file, text, weight, scenario, out);
   return p.empty() ? Status() : Status::Invalid(p);
+}
+
+Status ParseSignalNoise(std::string_view text, SignalNoise* out) {
+  const std::size_t eq = text.find('=');
+  if (eq == std::string_view::npos || eq == 0) {
+    return Status::InvalidField("noise",
+                                fmt::format("expected SIGNAL=SIGMA (got '{}')", Echo(text)));
+  }
+  SignalNoise n;
+  n.signal = std::string(text.substr(0, eq));
+  if (std::string e = ParseNumber(text.substr(eq + 1), &n.sigma); !e.empty()) {
+    return Status::InvalidField("noise", fmt::format("{}: SIGMA: {}", Echo(n.signal), e));
+  }
+  if (!(n.sigma > 0.0) || n.sigma > kMaxMeasuredMagnitude) {
+    return Status::InvalidField(
+        "noise", fmt::format("{}: SIGMA must be > 0 and at most {:g} (got {})", Echo(n.signal),
+                             kMaxMeasuredMagnitude, n.sigma));
+  }
+  *out = std::move(n);
+  return {};
 }
 
 Status CheckCalibrationWeight(double weight) {
@@ -590,6 +665,31 @@ Status CalibrationOptions::Validate() const {
       }
     }
   }
+  for (std::size_t j = 0; j < noise.size(); ++j) {
+    for (std::size_t i = 0; i < j; ++i) {
+      if (noise[i].signal == noise[j].signal) {
+        return Status::InvalidField("noise",
+                                    fmt::format("{} is given twice", Echo(noise[j].signal)));
+      }
+    }
+    std::vector<std::string> held;
+    for (const CalibrationTarget& t : targets) {
+      for (const std::string& s : t.signals) {
+        if (std::find(held.begin(), held.end(), s) == held.end()) held.push_back(s);
+      }
+    }
+    if (std::find(held.begin(), held.end(), noise[j].signal) == held.end()) {
+      return Status::InvalidField(
+          "noise",
+          fmt::format("{}: no time-series target holds this signal ({})", Echo(noise[j].signal),
+                      held.empty() ? std::string("there is no time-series target")
+                                   : "they hold " + fmt::format("{}", fmt::join(held, ", "))));
+    }
+  }
+  if (noise_rounds < 1 || noise_rounds > 100) {
+    return Status::InvalidField("noise_rounds",
+                                fmt::format("must be 1 to 100 (got {})", noise_rounds));
+  }
   for (const CalibrationTarget& t : targets) {
     if (Status e = CheckCalibrationWeight(t.weight); !e.ok()) {
       return Status::Invalid(fmt::format("{}: the weight {}", EchoPath(t.file), e.message()));
@@ -614,71 +714,122 @@ CalibrationResult Calibrate(const Scenario& base, const CalibrationOptions& opti
   const std::size_t p = options.params.size();
   std::size_t m = 0;
   for (const CalibrationTarget& t : options.targets) m += t.Residuals();
-  Evaluator evaluate{&base, &options, &context};
-  evaluate.max_weight = 0.0;
+  Evaluator evaluate{&base, &options, &context, 0.0, {}};
   for (const CalibrationTarget& t : options.targets)
     evaluate.max_weight = std::max(evaluate.max_weight, t.weight);
+  // The noise model (docs/calibration.md): each signal's σ as given, or to be estimated from its
+  // unit's scale on.
+  std::vector<std::vector<bool>> estimated(options.targets.size());
+  evaluate.sigma.resize(options.targets.size());
+  bool any_estimated = false;
+  for (std::size_t k = 0; k < options.targets.size(); ++k) {
+    const CalibrationTarget& t = options.targets[k];
+    for (std::size_t c = 0; c < t.signals.size(); ++c) {
+      const auto given =
+          std::find_if(options.noise.begin(), options.noise.end(),
+                       [&](const SignalNoise& n) { return n.signal == t.signals[c]; });
+      evaluate.sigma[k].push_back(given != options.noise.end() ? given->sigma : t.signal_scale[c]);
+      estimated[k].push_back(given == options.noise.end());
+      any_estimated = any_estimated || estimated[k].back();
+    }
+  }
   std::vector<double> z0(p);
   for (std::size_t j = 0; j < p; ++j) {
     z0[j] = ToUnit(options.params[j], options.params[j].param->get(base));
   }
-  result.initial_cost = HalfSquares(evaluate(z0));
   static const unsigned kPrimes[] = {2, 3, 5, 7, 11, 13, 17, 19, 23, 29, 31, 37};
   std::vector<double> best_z = z0;
   double best = std::numeric_limits<double>::infinity();
-  std::vector<double> best_start;
+  std::vector<double> best_start, fit_start;
+  const int rounds = any_estimated ? std::max(1, options.noise_rounds) : 1;
   if (context.progress != nullptr) {
-    context.progress->Begin("calibrate", static_cast<std::size_t>(options.starts), 0, "starts");
+    context.progress->Begin("calibrate", static_cast<std::size_t>(options.starts + rounds - 1), 0,
+                            "fits");
   }
-  for (int k = 0; k < options.starts; ++k) {
-    std::vector<double> z = z0;
-    if (k > 0) {
-      for (std::size_t j = 0; j < p; ++j) {
-        z[j] = RadicalInverse(static_cast<unsigned>(k), kPrimes[j % 12]);
+  // One fit: Levenberg–Marquardt from each start (the first from `first`, then a Halton design),
+  // the best kept; false when stopped.
+  const auto fit = [&](int starts, const std::vector<double>& first) {
+    best = std::numeric_limits<double>::infinity();
+    result.start_costs.clear();
+    for (int k = 0; k < starts; ++k) {
+      std::vector<double> z = first;
+      if (k > 0) {
+        for (std::size_t j = 0; j < p; ++j) {
+          z[j] = RadicalInverse(static_cast<unsigned>(k), kPrimes[j % 12]);
+        }
       }
+      const std::vector<double> start = z;
+      ceres::Problem problem;
+      problem.AddResidualBlock(
+          new CalibrationCost(&evaluate, static_cast<int>(m), static_cast<int>(p), options.step),
+          nullptr, z.data());
+      for (std::size_t j = 0; j < p; ++j) {
+        problem.SetParameterLowerBound(z.data(), static_cast<int>(j), 0.0);
+        problem.SetParameterUpperBound(z.data(), static_cast<int>(j), 1.0);
+      }
+      ceres::Solver::Options solver;
+      solver.linear_solver_type = ceres::DENSE_QR;
+      solver.max_num_iterations = options.max_iterations;
+      solver.function_tolerance = 1e-10;
+      solver.parameter_tolerance = 1e-10;
+      solver.gradient_tolerance = 1e-12;
+      solver.num_threads = 1;
+      solver.logging_type = ceres::SILENT;
+      ceres::Solver::Summary summary;
+      ceres::Solve(solver, &problem, &summary);
+      if (evaluate.stopped) return false;
+      std::vector<std::vector<double>> simulated;
+      std::vector<CalibrationFailure> failures;
+      std::vector<double> residuals = evaluate(z, &simulated, &failures);
+      const double cost = HalfSquares(residuals);
+      result.start_costs.push_back(cost);
+      if (std::isfinite(cost) && cost < best) {  // a start whose cost overflows is never the best
+        best = cost;
+        best_z = z;
+        result.residuals = std::move(residuals);
+        result.simulated = std::move(simulated);
+        result.failures = std::move(failures);
+        fit_start = start;
+        result.iterations = static_cast<int>(summary.iterations.size());
+        result.termination = ceres::TerminationTypeToString(summary.termination_type);
+      }
+      if (context.progress != nullptr) context.progress->Advance();
     }
-    const std::vector<double> start = z;
-    ceres::Problem problem;
-    problem.AddResidualBlock(
-        new CalibrationCost(&evaluate, static_cast<int>(m), static_cast<int>(p), options.step),
-        nullptr, z.data());
-    for (std::size_t j = 0; j < p; ++j) {
-      problem.SetParameterLowerBound(z.data(), static_cast<int>(j), 0.0);
-      problem.SetParameterUpperBound(z.data(), static_cast<int>(j), 1.0);
-    }
-    ceres::Solver::Options solver;
-    solver.linear_solver_type = ceres::DENSE_QR;
-    solver.max_num_iterations = options.max_iterations;
-    solver.function_tolerance = 1e-10;
-    solver.parameter_tolerance = 1e-10;
-    solver.gradient_tolerance = 1e-12;
-    solver.num_threads = 1;
-    solver.logging_type = ceres::SILENT;
-    ceres::Solver::Summary summary;
-    ceres::Solve(solver, &problem, &summary);
-    if (evaluate.stopped) {
+    return true;
+  };
+  // Maximum likelihood under Gaussian noise of unknown σ per signal: fit, set each estimated σ
+  // to its signal's RMS residual, and fit again from the estimate until no σ moves.
+  for (int round = 0; round < rounds; ++round) {
+    if (!fit(round == 0 ? options.starts : 1, round == 0 ? z0 : best_z)) {
       result.status = Status::Interrupted();
       if (context.progress != nullptr) context.progress->End();
       return result;
     }
-    std::vector<std::vector<double>> simulated;
-    std::vector<CalibrationFailure> failures;
-    std::vector<double> residuals = evaluate(z, &simulated, &failures);
-    const double cost = HalfSquares(residuals);
-    result.start_costs.push_back(cost);
-    if (std::isfinite(cost) && cost < best) {  // a start whose cost overflows is never the best
-      best = cost;
-      best_z = z;
-      result.residuals = std::move(residuals);
-      result.simulated = std::move(simulated);
-      result.failures = std::move(failures);
-      best_start = start;
-      result.iterations = static_cast<int>(summary.iterations.size());
-      result.termination = ceres::TerminationTypeToString(summary.termination_type);
+    if (round == 0) best_start = fit_start;  // the search's start; later fits start at its end
+    result.noise_fits = round + 1;
+    if (!std::isfinite(best) || round + 1 == rounds) break;
+    double moved = 0.0;
+    for (std::size_t k = 0; k < options.targets.size(); ++k) {
+      const CalibrationTarget& t = options.targets[k];
+      const bool ran = std::isfinite(result.simulated[k].empty() ? 0.0 : result.simulated[k][0]);
+      for (std::size_t c = 0; c < t.signals.size() && ran; ++c) {
+        if (!estimated[k][c]) continue;
+        double s = 0.0;
+        for (std::size_t i = 0; i < t.t.size(); ++i) {
+          const double d = result.simulated[k][c * t.t.size() + i] - t.series[c][i];
+          s += d * d;
+        }
+        // An exact fit has no noise to estimate: σ keeps a floor far below any measurement's.
+        const double sigma =
+            std::max(std::sqrt(s / static_cast<double>(t.t.size())), 1e-9 * t.signal_scale[c]);
+        moved = std::max(moved, std::abs(sigma / evaluate.sigma[k][c] - 1.0));
+        evaluate.sigma[k][c] = sigma;
+      }
     }
-    if (context.progress != nullptr) context.progress->Advance();
+    if (moved < kNoiseTolerance) break;
   }
   if (context.progress != nullptr) context.progress->End();
+  result.initial_cost = HalfSquares(evaluate(z0));  // with the final σ, as the cost at the estimate
   if (!std::isfinite(best)) {
     result.status = Status::Invalid(fmt::format(
         "calibrate: no start reaches a finite cost (final costs {}): the residuals overflow; "
@@ -714,14 +865,17 @@ CalibrationResult Calibrate(const Scenario& base, const CalibrationOptions& opti
       static_cast<std::size_t>(std::count(failed.begin(), failed.end(), false));
   double cost_used = 0.0;
   std::size_t offset = 0;
-  for (const CalibrationTarget& t : options.targets) {
+  bool only_time_series = true;
+  for (std::size_t k = 0; k < options.targets.size(); ++k) {
+    const CalibrationTarget& t = options.targets[k];
+    only_time_series = only_time_series && t.kind == TargetKind::kTimeSeries;
     const std::size_t n = t.Residuals();
     double s = 0.0;
     std::size_t used = 0;
     for (std::size_t i = 0; i < n; ++i) {
       if (failed[offset + i]) continue;
-      const double scale =
-          t.kind == TargetKind::kTimeSeries ? t.signal_scale[i / t.t.size()] : t.scale;
+      // A time series' residuals are divided by their signals' σ: its RMS is in σ.
+      const double scale = t.kind == TargetKind::kTimeSeries ? 1.0 : t.scale;
       const double r = result.residuals[offset + i];
       const double d = r * scale / std::sqrt(t.weight / evaluate.max_weight);
       s += d * d;
@@ -730,6 +884,10 @@ CalibrationResult Calibrate(const Scenario& base, const CalibrationOptions& opti
     }
     result.per_target_rms.push_back(used > 0 ? std::sqrt(s / static_cast<double>(used))
                                              : std::numeric_limits<double>::quiet_NaN());
+    for (std::size_t c = 0; c < t.signals.size(); ++c) {
+      result.signals.push_back(
+          SignalWhiteness(t, k, c, result.simulated[k], evaluate.sigma[k][c], estimated[k][c]));
+    }
     offset += n;
   }
   std::vector<double> jac(m * p);
@@ -785,8 +943,12 @@ CalibrationResult Calibrate(const Scenario& base, const CalibrationOptions& opti
       result.uncertainty =
           "no standard errors: the covariance cannot be computed (the Jacobian is rank-deficient)";
     }
-    const double s2 = result.uncertainty.empty() ? 2.0 * cost_used / static_cast<double>(m_used - p)
-                                                 : std::numeric_limits<double>::quiet_NaN();
+    // Time series alone: the residuals are divided by their signals' σ, so the covariance is the
+    // likelihood's as it stands. With sweeps or tables, whose scales are units, not noise: scaled
+    // by the residual variance.
+    const double s2 = !result.uncertainty.empty() ? std::numeric_limits<double>::quiet_NaN()
+                      : only_time_series          ? 1.0
+                                         : 2.0 * cost_used / static_cast<double>(m_used - p);
     result.standard_error.resize(p);
     result.correlation.assign(p, std::vector<double>(p));
     for (std::size_t a = 0; a < p; ++a) {
@@ -919,6 +1081,26 @@ CsvTable ProfileTable(const CalibrationOptions& options, const CalibrationResult
   return out;
 }
 
+CsvTable AutocorrelationTable(const CalibrationOptions& options, const CalibrationResult& result) {
+  using Kind = CsvColumn::Kind;
+  CsvTable out;
+  out.Add("target", Kind::kInteger);
+  out.Add("file", Kind::kText);
+  out.Add("signal", Kind::kText);
+  out.Add("lag", Kind::kInteger);
+  out.Add("autocorrelation", Kind::kCell);
+  for (const SignalFit& f : result.signals) {
+    for (std::size_t lag = 0; lag < f.autocorrelation.size(); ++lag) {
+      out.columns[0].numbers.push_back(static_cast<double>(f.target));
+      out.columns[1].texts.push_back(EchoPath(options.targets[f.target].file));
+      out.columns[2].texts.push_back(f.signal);
+      out.columns[3].numbers.push_back(static_cast<double>(lag));
+      out.columns[4].numbers.push_back(f.autocorrelation[lag]);
+    }
+  }
+  return out;
+}
+
 std::string ProfileCsv(const CalibrationOptions& options, const CalibrationResult& result) {
   return ProfileTable(options, result).Text();
 }
@@ -951,12 +1133,19 @@ std::string CalibrationReport(const Scenario& base, const CalibrationOptions& op
         std::isnan(result.standard_error[j]) ? std::string("none")
                                              : fmt::format("{:.3g}", result.standard_error[j]));
   }
-  out += result.uncertainty.empty()
+  const bool only_time_series =
+      std::all_of(options.targets.begin(), options.targets.end(),
+                  [](const CalibrationTarget& t) { return t.kind == TargetKind::kTimeSeries; });
+  out += !result.uncertainty.empty() ? fmt::format("\n**N{}.**\n\n", result.uncertainty.substr(1))
+         : only_time_series
              ? std::string(
+                   "\nStandard errors: Ceres' covariance at the estimate of the residuals divided "
+                   "by their signals' σ (maximum likelihood under independent Gaussian noise of "
+                   "that σ; see the noise model below).\n\n")
+             : std::string(
                    "\nStandard errors: Ceres' covariance at the estimate, scaled by the residual "
                    "variance 2·cost/(m − p) over the usable residuals; they assume independent "
-                   "residuals of equal variance.\n\n")
-             : fmt::format("\n**N{}.**\n\n", result.uncertainty.substr(1));
+                   "residuals of equal variance.\n\n");
   if (!result.failures.empty()) {
     out += fmt::format(
         "## Failed evaluations\n\n{} evaluation{} at the estimate gave no value. Each entered the "
@@ -1000,9 +1189,10 @@ std::string CalibrationReport(const Scenario& base, const CalibrationOptions& op
       "|---|---|---|---|---|\n";
   for (std::size_t k = 0; k < options.targets.size(); ++k) {
     const CalibrationTarget& t = options.targets[k];
-    const std::string unit = t.kind == TargetKind::kTable   ? std::string(t.gain_param->unit)
-                             : t.kind == TargetKind::kSweep ? "m"
-                                                            : "signal units";
+    const std::string unit = t.kind == TargetKind::kTable ? std::string(t.gain_param->unit)
+                             : t.kind == TargetKind::kSweep
+                                 ? "m"
+                                 : "σ (each signal's residual divided by its σ; per signal below)";
     std::size_t failed = 0;
     for (const CalibrationFailure& f : result.failures) failed += f.target == k ? 1 : 0;
     out += fmt::format("| {} | {} | {}{} | {} | {} |\n", ToString(t.kind), EchoPath(t.file),
@@ -1012,9 +1202,38 @@ std::string CalibrationReport(const Scenario& base, const CalibrationOptions& op
                            ? std::string("none (every point failed)")
                            : fmt::format("{:.6g} {}", result.per_target_rms[k], unit));
   }
+  if (!result.signals.empty()) {
+    out += fmt::format(
+        "\n## The noise model, per signal\n\nEach signal's residuals are divided by its σ: "
+        "given (`noise`), or estimated as its RMS residual by fitting again from the estimate "
+        "until no σ moves by more than {:g} ({} fit{} in all). The autocorrelation of the "
+        "residuals checks the noise model: Ljung–Box Q over L lags against χ²_L's 95 % quantile; "
+        "residuals that are not white make the standard errors too small.\n\n"
+        "| target | signal | points | σ | RMS (simulated − measured) | ρ₁ | Ljung–Box Q (L) | "
+        "95 % | white |\n|---|---|---|---|---|---|---|---|---|\n",
+        kNoiseTolerance, result.noise_fits, result.noise_fits == 1 ? "" : "s");
+    for (const SignalFit& f : result.signals) {
+      const CalibrationTarget& t = options.targets[f.target];
+      if (std::isnan(f.rms)) {
+        out += fmt::format("| {} | {} | {} | {:.4g} {} | none (its run failed) | | | | |\n",
+                           EchoPath(t.file), f.signal, t.t.size(), f.sigma, f.unit);
+        continue;
+      }
+      out += fmt::format(
+          "| {} | {} | {} | {:.4g} {} ({}) | {:.6g} {} | {:.3f} | {:.4g} ({}) | {:.4g} | {} |\n",
+          EchoPath(t.file), f.signal, t.t.size(), f.sigma, f.unit,
+          f.estimated ? "estimated" : "given", f.rms, f.unit,
+          f.autocorrelation.size() > 1 ? f.autocorrelation[1] : 0.0, f.ljung_box, f.lags,
+          f.critical,
+          f.lags == 0 ? "too short to tell"
+          : f.white   ? "yes"
+                      : "no");
+    }
+  }
   out +=
-      "\nEvery point: residuals.csv. The cost along each parameter, the others at the "
-      "estimate: profile.csv.\n";
+      "\nEvery point: residuals.csv. The residuals' autocorrelation per signal: "
+      "autocorrelation.csv. The cost along each parameter, the others at the estimate: "
+      "profile.csv.\n";
   if (!figures_problem.empty())
     out += fmt::format("\nNo figures were drawn: {}.\n", figures_problem);
   for (const std::string& f : figures) out += fmt::format("\n![{}]({})\n", f, f);
@@ -1029,6 +1248,7 @@ CalibrationJobResult RunCalibrationJob(const CalibrationJob& job) {
   const CalibrationOptions& options = job.options;
   out.files = {{"calibrated.yaml", ScenarioToYaml(r.calibrated)},
                {"residuals.csv", ResidualsCsv(options, r)},
+               {"autocorrelation.csv", AutocorrelationTable(options, r).Text()},
                {"profile.csv", ProfileCsv(options, r)}};
   for (std::size_t j = 0; j < options.params.size(); ++j) {
     out.console.push_back(
@@ -1039,8 +1259,24 @@ CalibrationJobResult RunCalibrationJob(const CalibrationJob& job) {
   }
   if (!r.uncertainty.empty()) out.console.push_back(r.uncertainty);
   for (std::size_t k = 0; k < options.targets.size(); ++k) {
-    out.console.push_back(fmt::format("RMS {:<10} {:.6g}  ({})", ToString(options.targets[k].kind),
-                                      r.per_target_rms[k], EchoPath(options.targets[k].file)));
+    const CalibrationTarget& t = options.targets[k];
+    if (t.kind != TargetKind::kTimeSeries) {
+      out.console.push_back(
+          fmt::format("RMS {:<10} {:.6g} {}  ({})", ToString(t.kind), r.per_target_rms[k],
+                      t.kind == TargetKind::kSweep ? "m" : t.gain_param->unit, EchoPath(t.file)));
+      continue;
+    }
+    for (const SignalFit& f : r.signals) {
+      if (f.target != k) continue;
+      out.console.push_back(fmt::format(
+          "RMS {:<10} {:.6g} {}  ({}; sigma {:.4g} {} {}; residuals {})", f.signal, f.rms, f.unit,
+          EchoPath(t.file), f.sigma, f.unit, f.estimated ? "estimated" : "given",
+          std::isnan(f.rms) ? "none"
+          : f.lags == 0
+              ? "too few to test for whiteness"
+              : fmt::format("{}white: Ljung-Box Q {:.4g} {} {:.4g}", f.white ? "" : "not ",
+                            f.ljung_box, f.white ? "<" : ">=", f.critical)));
+    }
   }
   out.console.insert(out.console.end(), r.identifiability.begin(), r.identifiability.end());
   if (!r.failures.empty()) {

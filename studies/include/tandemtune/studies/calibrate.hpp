@@ -48,7 +48,8 @@ struct CalibrationTarget {
   std::vector<double> t;                      ///< kTimeSeries [s]
   std::vector<std::string> signals;           ///< kTimeSeries: the columns, as simulate names them
   std::vector<std::vector<double>> series;    ///< kTimeSeries: series[signal][i] at t[i]
-  std::vector<double> signal_scale;           ///< kTimeSeries: per signal
+  std::vector<double> signal_scale;           ///< kTimeSeries: per signal, its unit's scale
+  std::vector<std::string> signal_units;      ///< kTimeSeries: per signal ("m", "N", …)
   double scale = 0.01;                        ///< kSweep, kTable
   std::size_t Residuals() const;
 };
@@ -83,6 +84,16 @@ Status ParseTargetKind(std::string_view text, TargetKind* kind);
 /// the weight must be a number in [1e-06, 1e+06] (got 0)").
 Status CheckTargetWeight(TargetKind kind, double weight);
 
+/// `--noise SIGNAL=SIGMA`: the standard deviation of a time-series signal's measurement noise
+/// [the signal's unit], given instead of estimated (docs/calibration.md, "The noise model").
+struct SignalNoise {
+  std::string signal;
+  double sigma = 0.0;
+};
+/// Parses "SIGNAL=SIGMA" with SIGMA a finite number > 0: ok, or invalid with one line naming the
+/// field `noise` ("noise: err_z_m: SIGMA must be > 0 (got 0)").
+Status ParseSignalNoise(std::string_view text, SignalNoise* out);
+
 /// The largest measured value a target may hold, in its unit [m, N, rad, the gain's unit, …]:
 /// larger ones are no measurement of this system, and their squares would overflow the cost.
 inline constexpr double kMaxMeasuredMagnitude = 1e6;
@@ -96,12 +107,18 @@ struct CalibrationOptions {
   std::vector<double> table_gains;  ///< kTable: the grid of the nested optimum
   RefineOptions refine;             ///< kTable: its refinement
   int profile_points = 11;          ///< per parameter, across its bounds
+  /// The noise σ of the time-series signals given (`--noise`); every other signal's σ is
+  /// estimated: the fit is repeated with each σ set to its signal's RMS residual until no σ moves
+  /// by more than kNoiseTolerance, at most noise_rounds fits in all.
+  std::vector<SignalNoise> noise;
+  int noise_rounds = 8;
 
   /// The search's settings: "starts: must be 1 to 64 (got 0)" and the like, naming the field
   /// (starts, max_iterations, step).
   Status ValidateSearch() const;
   /// Everything Calibrate checks before any evaluation: the search, at least one parameter and one
-  /// target, each parameter once, the targets' weights, a table target's grid (`table_gains`).
+  /// target, each parameter once, the targets' weights, a table target's grid (`table_gains`),
+  /// each given noise σ once and for a signal some time-series target holds.
   Status Validate() const;
 };
 
@@ -113,13 +130,36 @@ struct CalibrationFailure {
   std::string why;         ///< "its run ends diverged", "no optimum (failed)", …
 };
 
+/// The relative change of every estimated σ below which the noise model has converged [-].
+inline constexpr double kNoiseTolerance = 1e-3;
+
+/// One time-series signal at the estimate (docs/calibration.md, "The noise model"): its σ, its
+/// RMS residual, and the residuals' autocorrelation with the Ljung–Box test of whiteness.
+struct SignalFit {
+  std::size_t target = 0;  ///< index into CalibrationOptions::targets
+  std::string signal, unit;
+  double sigma = 0.0;      ///< the σ the residuals are divided by [unit]
+  bool estimated = false;  ///< σ estimated by the fit, not given
+  double rms = 0.0;        ///< RMS of (simulated − measured) [unit]; NaN when the run failed
+  /// ρ_k, k = 0 … kAutocorrelationLags (ρ_0 = 1) of the residuals about their mean [-].
+  std::vector<double> autocorrelation;
+  int lags = 0;            ///< L, the lags the test sums: min(20, n/4)
+  double ljung_box = 0.0;  ///< Q = n (n + 2) Σ_{k≤L} ρ_k² / (n − k) [-]
+  double critical = 0.0;   ///< χ²_L's 95 % quantile (Wilson–Hilferty) [-]
+  bool white = false;      ///< Q below it: the residuals look like white noise
+};
+/// The lags of SignalFit::autocorrelation (fewer for a short log: at most n − 1).
+inline constexpr std::size_t kAutocorrelationLags = 50;
+
 struct CalibrationResult {
   Status status;  ///< ok; invalid (CalibrationOptions::Validate, no finite cost); interrupted
   Scenario calibrated;
   std::vector<double> start, estimate;  ///< the best start and the estimate [their units]
-  std::vector<double> standard_error;   ///< from the covariance, scaled by the residual variance;
-                                        ///< NaN when `uncertainty` says why there are none
-  std::string uncertainty;              ///< "" or why the data give no standard errors
+  /// From the covariance: with only time-series targets, of the residuals divided by their
+  /// signals' σ (the likelihood's); with sweep or table targets, scaled by the residual variance.
+  /// NaN when `uncertainty` says why there are none.
+  std::vector<double> standard_error;
+  std::string uncertainty;                   ///< "" or why the data give no standard errors
   std::vector<CalibrationFailure> failures;  ///< at the estimate
   std::vector<std::vector<double>> correlation;
   std::vector<double> singular_values;  ///< of the Jacobian w.r.t. ln x (x ≠ 0) or x
@@ -129,6 +169,8 @@ struct CalibrationResult {
   double initial_cost = 0.0;                          ///< ½ Σ r² at the scenario's values
   std::vector<double> residuals;                      ///< at the estimate, all targets in order
   std::vector<double> per_target_rms;  ///< RMS of each target's (simulated − measured) [unit]
+  std::vector<SignalFit> signals;      ///< every time-series target's signals, in order
+  int noise_fits = 0;                  ///< fits of the noise model's iteration (1: none needed)
   std::vector<std::vector<double>> simulated;  ///< per target, the simulated values at its points
   std::vector<std::vector<double>> profile_x, profile_cost;  ///< per parameter
   int evaluations = 0, iterations = 0;
@@ -144,6 +186,8 @@ CalibrationResult Calibrate(const Scenario& base, const CalibrationOptions& opti
 std::string ResidualsCsv(const CalibrationOptions& options, const CalibrationResult& result);
 /// The same as columns: ResidualsCsv is its Text().
 CsvTable ResidualsTable(const CalibrationOptions& options, const CalibrationResult& result);
+/// autocorrelation.csv: target, file, signal, lag, autocorrelation (SignalFit's).
+CsvTable AutocorrelationTable(const CalibrationOptions& options, const CalibrationResult& result);
 /// profile.csv: param, value, cost.
 std::string ProfileCsv(const CalibrationOptions& options, const CalibrationResult& result);
 /// The same as columns: ProfileCsv is its Text().
