@@ -18,7 +18,7 @@ Action RegisterCalibrateCommand(CLI::App& app) {
   struct Options {
     CalibrationJob job;  // the flags that are its fields
     std::vector<std::string> targets, params, sets, noise;
-    std::optional<std::string> scenario, threads, ulog_map;
+    std::optional<std::string> scenario, threads, ulog_map, window;
     std::string out = "out/calibrate", gains = "40:5:210";
     bool no_figures = false;
     MonteCarloFlags monte_carlo;
@@ -35,6 +35,9 @@ Action RegisterCalibrateCommand(CLI::App& app) {
   cmd->add_option("--noise", o->noise,
                   "SIGNAL=SIGMA: a time-series signal's noise standard deviation in its unit, "
                   "given instead of estimated (repeatable; docs/calibration.md)");
+  cmd->add_option("--window", o->window,
+                  "T0:T1: fit the flight log's [T0, T1] seconds, the run starting there "
+                  "(manoeuvre.log_start = T0, simulation.horizon = T1 - T0)");
   cmd->add_option("--ulog-map", o->ulog_map,
                   "CSV signal,topic,instance,field,scale,offset: how a timeseries target's PX4 "
                   "ULog (a file ending in .ulg) gives simulate's signals (docs/calibration.md)");
@@ -57,7 +60,9 @@ Action RegisterCalibrateCommand(CLI::App& app) {
     if (!cmd->parsed()) return -1;
     CalibrationJob& job = o->job;
     CalibrationOptions& options = job.options;
-    job.scenario = LoadScenario(o->scenario, o->sets, o->monte_carlo);
+    std::vector<Override> window;
+    if (o->window) OrThrow(ParseCalibrationWindow(*o->window, &window));
+    job.scenario = LoadScenario(o->scenario, o->sets, o->monte_carlo, window);
     const int threads = ParseThreads(o->threads);
     OrThrow(options.ValidateSearch());  // before any file is read
     for (const std::string& text : o->params) {

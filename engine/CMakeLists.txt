@@ -7,6 +7,7 @@ tandemtune_library(engine
   SOURCES src/file_io.cpp src/checkpoint.cpp src/records.cpp src/result_store.cpp src/stages.cpp
           src/jobs.cpp src/csv_tables.cpp src/fit_schedule.cpp src/timeseries.cpp src/analyze.cpp
           src/grid_request.cpp src/acceptance.cpp src/scenario_inputs.cpp src/ulog.cpp
+          src/manoeuvre_log.cpp
   PUBLIC tandemtune::core tandemtune::optimize tandemtune::fit
   PRIVATE $<BUILD_INTERFACE:tandemtune_core_internal> nlohmann_json::nlohmann_json Eigen3::Eigen
           OpenMP::OpenMP_CXX)

@@ -48,6 +48,7 @@
 #include "tandemtune/engine/fit_schedule.hpp"
 #include "tandemtune/engine/grid_request.hpp"
 #include "tandemtune/engine/jobs.hpp"
+#include "tandemtune/engine/manoeuvre_log.hpp"
 #include "tandemtune/engine/timeseries.hpp"
 #include "tandemtune/engine/ulog.hpp"
 #include "tandemtune/fit/model_json.hpp"
@@ -369,6 +370,7 @@ const ParameterInfo& Parameter(std::string_view key) {
 }
 
 py::object GetValue(const Scenario& s, const std::string& key) {
+  if (key == "manoeuvre.log") return py::str(s.manoeuvre.log);
   const ParameterInfo& p = Parameter(key);
   const double v = p.get(s);
   switch (p.type) {
@@ -407,6 +409,18 @@ std::string ValueText(const ParameterInfo& p, const py::handle& value) {
 // the same after "--set "), naming the input `name` instead of the key when given (a keyword).
 void SetValue(Scenario& s, const std::string& key, const py::handle& value,
               const std::string& name = "") {
+  if (key == "manoeuvre.log") {  // the one text-valued key: a path (docs/model.md §3)
+    if (!py::isinstance<py::str>(value) && !py::hasattr(value, "__fspath__")) {
+      throw TypeError(fmt::format("{}: expected a path, got {}", key, TypeName(value)));
+    }
+    const std::string path = py::isinstance<py::str>(value)
+                                 ? value.cast<std::string>()
+                                 : py::str(value.attr("__fspath__")()).cast<std::string>();
+    if (Status problem = ApplyOverride(key, path, &s); !problem.ok()) {
+      throw ValueError(problem.message());
+    }
+    return;
+  }
   const ParameterInfo& p = Parameter(key);
   double parsed = 0.0;
   if (Status problem = ParseValue(p, ValueText(p, value), &parsed); !problem.ok()) {
@@ -419,12 +433,18 @@ void CheckScenario(const Scenario& s) {
   if (Status p = Validate(s); !p.ok()) throw ValueError("scenario: " + p.message());
 }
 
+// A logged manoeuvre's CSV, read once the scenario names it, as the CLI reads it.
+void ReadLog(Scenario& s) {
+  if (Status p = ReadManoeuvreLog(&s); !p.ok()) throw ValueError("scenario: " + p.message());
+}
+
 PyScenario FromYaml(const std::string& text, const std::string& source) {
   PyScenario s{Scenario{}, source};
   if (Status p = ApplyScenarioYaml(text, &s.value); !p.ok()) {
     throw ValueError(source == "(yaml text)" ? p.message()
                                              : fmt::format("{}: {}", source, p.message()));
   }
+  ReadLog(s.value);
   return s;
 }
 
@@ -1837,8 +1857,11 @@ value ValueError, each with the command line's message. s.source says where it c
           py::arg("path"), "Writes to_yaml() to `path` atomically.")
       .def("__getitem__",
            [](const PyScenario& s, const std::string& key) { return GetValue(s.value, key); })
-      .def("__setitem__", [](PyScenario& s, const std::string& key,
-                             const py::object& value) { SetValue(s.value, key, value); })
+      .def("__setitem__",
+           [](PyScenario& s, const std::string& key, const py::object& value) {
+             SetValue(s.value, key, value);
+             ReadLog(s.value);
+           })
       .def("__contains__",
            [](const PyScenario&, const std::string& key) { return FindParameter(key) != nullptr; })
       .def_static("keys", &Keys, "The schema's keys, in the YAML file's order.")
@@ -1865,6 +1888,7 @@ value ValueError, each with the command line's message. s.source says where it c
               }
               SetValue(out.value, key, v);
             }
+            ReadLog(out.value);
             return out;
           },
           "A copy with keys set, the dots of a key written as double underscores: "

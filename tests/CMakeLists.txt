@@ -157,6 +157,8 @@ target_link_libraries(fit_test PRIVATE tandemtune::fit tandemtune::studies Eigen
 tandemtune_test(ulog_test ulog_test.cpp)
 target_link_libraries(ulog_test PRIVATE tandemtune::engine)
 target_compile_definitions(ulog_test PRIVATE TANDEMTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
+tandemtune_test(manoeuvre_test manoeuvre_test.cpp)
+target_link_libraries(manoeuvre_test PRIVATE tandemtune::engine)
 tandemtune_test(tables_test tables_test.cpp)
 target_link_libraries(tables_test PRIVATE tandemtune::studies)
 target_compile_definitions(fit_test PRIVATE TANDEMTUNE_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

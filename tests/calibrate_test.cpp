@@ -184,13 +184,49 @@ TEST_F(Calibrate, ReportsAPairThatEntersOnlyAsAProduct) {
 // NED z, down, in one topic, Err_z in another, each a double, the second topic logged 2 ms after
 // the first), mapped to the signals by --ulog-map. The estimate is the CSV log's; bad logs and
 // mappings are refused with one line, and nothing is written.
-// The noise model's standard errors mean what they say. Forty synthetic flight logs of one truth
-// (τ_m = 0.05 s, c_z = 4 N·s/m), each with its own draw of 1 mm of noise on err_z and 0.05 N on
-// the contact force at 50 Hz: with each signal's σ estimated, and with it given, the truth lies
-// inside estimate ± 2 standard errors about as often as a 95 % interval should. Given half the
-// true σ of err_z, the intervals shrink and miss the truth far more often: the check can fail.
+// A climb with a lateral S-turn and a forward leg, logged at 50 Hz with its velocities, as a
+// leader's flight: hover to 2 s; z up 1.5 m by 6 s, x forward 2 m by 10 s (cosine ramps); y an
+// S-turn 0.5 sin³(2π (t − 3)/6) from 3 to 9 s; hover to 12 s.
+std::string STurnManoeuvre() {
+  const double pi = std::acos(-1.0);
+  const auto ramp = [&](double t, double a, double b, double* v) {
+    if (t <= a || t >= b) {
+      *v = 0.0;
+      return t <= a ? 0.0 : 1.0;
+    }
+    const double u = (t - a) / (b - a);
+    *v = pi * std::sin(pi * u) / (2.0 * (b - a));
+    return (1.0 - std::cos(pi * u)) / 2.0;
+  };
+  std::string text = "t_s,x_m,y_m,z_m,vx_mps,vy_mps,vz_mps\n";
+  for (int k = 0; k <= 600; ++k) {
+    const double t = k / 50.0;
+    double vx = 0, vz = 0, y = 0, vy = 0;
+    const double x = 2.0 * ramp(t, 2, 10, &vx), z = 1.5 * ramp(t, 2, 6, &vz);
+    if (t > 3 && t < 9) {
+      const double a = 2 * pi * (t - 3) / 6, sn = std::sin(a);
+      y = 0.5 * sn * sn * sn;
+      vy = 0.5 * 3 * sn * sn * std::cos(a) * 2 * pi / 6;
+    }
+    text += fmt::format("{},{},{},{},{},{},{}\n", t, x, y, z, 2.0 * vx, vy, 1.5 * vz);
+  }
+  return text;
+}
+constexpr const char* kSTurn =
+    "--set manoeuvre.kind=logged --set manoeuvre.log=sturn.csv --set payload.mass=2.5 ";
+
+// The noise model's standard errors mean what they say, on a flight that is no step. Forty flight
+// logs of one truth (τ_m = 0.05 s, c_z = 4 N·s/m) flying the S-turn, each with its own draw of
+// 1 mm of noise on err_z and 0.05 N on the contact force at 50 Hz, fitted over the window 1 to
+// 11 s: with each signal's σ estimated, and with it given, the truth lies inside estimate ± 2
+// standard errors about as often as a 95 % interval should, and 76 of the 80 estimates are within
+// 2 %.
+// Given half the true σ of err_z, the intervals shrink and miss the truth far more often: the
+// check can fail.
 TEST_F(Calibrate, ItsTwoSigmaIntervalsCoverTheTruthAtTheirRate) {
-  ASSERT_EQ(Tool("simulate --set payload.mass=2.5 --set follower.p_z=150 "
+  Spit(dir_ / "sturn.csv", STurnManoeuvre());
+  ASSERT_EQ(Tool(std::string("simulate ") + kSTurn +
+                 "--set follower.p_z=150 --set simulation.horizon=12 "
                  "--set vehicle.rotor_time_constant=0.05 --set follower.damping.z=4 --out full.csv")
                 .code,
             0);
@@ -210,13 +246,12 @@ TEST_F(Calibrate, ItsTwoSigmaIntervalsCoverTheTruthAtTheirRate) {
                                      {1e-3, 0.05}, 5, static_cast<unsigned>(seed)));
     for (const auto& [model, noise] : models) {
       const std::string out = "o" + std::to_string(seed) + model;
-      const Result r = Tool(
-          "calibrate --set payload.mass=2.5 --set follower.p_z=150 --target "
-          "timeseries=" +
-          log + " " + noise +
-          "--param vehicle.rotor_time_constant=0.01:0.1:log "
-          "--param follower.damping.z=1:10:log --starts 1 --no-figures --out " +
-          out);
+      const Result r =
+          Tool(std::string("calibrate ") + kSTurn +
+               "--set follower.p_z=150 --window 1:11 --target timeseries=" + log + " " + noise +
+               "--param vehicle.rotor_time_constant=0.01:0.1:log "
+               "--param follower.damping.z=1:10:log --starts 1 --no-figures --out " +
+               out);
       ASSERT_EQ(r.code, 0) << r.err;
       const auto estimates = Estimates(r.out);
       ASSERT_EQ(estimates.size(), 2u) << r.out;
@@ -228,22 +263,133 @@ TEST_F(Calibrate, ItsTwoSigmaIntervalsCoverTheTruthAtTheirRate) {
       }
     }
   }
-  // 80 intervals of 95 % each: 76 expected, fewer than 70 or all 80 happen by chance with a
+  // 80 intervals of 95 % each: 76 expected; fewer than 70, or all 80, happen by chance with a
   // probability below 2 % each.
   for (const char* model : {"estimated", "given"}) {
     EXPECT_GE(inside[model], 70) << model;
     EXPECT_LT(inside[model], 80) << model;
   }
-  // Half of err_z's σ: its standard errors are about 0.6 of the true ones, 2 of them ≈ 1.2 true σ.
   EXPECT_LT(inside["too_small"], 68);
-  // The standard errors are about 1 % of each parameter here: the median error is below that.
+  // Within 2 % of the truth: τ_m's standard error is about 0.9 % here, so all but a few.
   std::sort(errors.begin(), errors.end());
-  EXPECT_LT(errors[errors.size() / 2], 0.01);
+  EXPECT_LT(errors[75], 0.02);  // 76 of the 80
+  EXPECT_LT(errors[errors.size() / 2], 0.005);
   std::printf(
-      "inside 2 sigma of 80: estimated %d, given %d, half sigma %d; error median %.3g %%, "
-      "largest %.3g %%\n",
+      "inside 2 sigma of 80: estimated %d, given %d, half sigma %d; error median %.4g %%, "
+      "largest %.4g %%\n",
       inside["estimated"], inside["given"], inside["too_small"], 100.0 * errors[errors.size() / 2],
       100.0 * errors.back());
+}
+
+// The physical coupling (far_end law, pin grips) calibrated from such a log, with its window.
+TEST_F(Calibrate, CalibratesThePhysicalCouplingFromALoggedFlight) {
+  Spit(dir_ / "sturn.csv", STurnManoeuvre());
+  const std::string physical =
+      std::string(kSTurn) +
+      "--set simulation.coupling=physical --set follower.law=far_end --set grip.kind=pin "
+      "--set follower.p_z=140 ";
+  ASSERT_EQ(Tool("simulate " + physical +
+                 "--set simulation.horizon=12 --set vehicle.rotor_time_constant=0.05 "
+                 "--set follower.damping.z=4 --out full.csv")
+                .code,
+            0);
+  ASSERT_NO_FATAL_FAILURE(
+      NoisyLog("full.csv", "log.csv", {"err_z_m", "contact_force_z_N"}, {1e-3, 0.05}, 5, 3));
+  const Result r = Tool("calibrate " + physical +
+                        "--window 1:11 --target timeseries=log.csv "
+                        "--param vehicle.rotor_time_constant=0.01:0.1:log "
+                        "--param follower.damping.z=1:10:log --starts 1 --no-figures --out p");
+  ASSERT_EQ(r.code, 0) << r.err;
+  const auto estimates = Estimates(r.out);
+  for (const auto& [key, value] : std::map<std::string, double>{
+           {"vehicle.rotor_time_constant", 0.05}, {"follower.damping.z", 4.0}}) {
+    const auto [estimate, se] = estimates.at(key);
+    EXPECT_NEAR(estimate, value, 0.02 * value) << key;
+    EXPECT_LE(std::abs(estimate - value), 3.0 * se) << key << ": " << estimate << " ± " << se;
+  }
+  // The calibrated scenario flies the same log again from its own file.
+  const std::string yaml = Slurp(dir_ / "p" / "calibrated.yaml");
+  EXPECT_NE(yaml.find("  log: 'sturn.csv'  # the CSV kind logged flies (601 samples, digest "),
+            std::string::npos);
+  EXPECT_NE(yaml.find("  log_start: 1  #"), std::string::npos);
+  EXPECT_EQ(Tool("simulate --scenario p/calibrated.yaml --out again.csv").code, 0);
+}
+
+// A logged manoeuvre flies in every command that runs the loop: simulate, sweep (the same bytes on
+// one thread and two) and table; a run of it is held to the fixed-step path.
+TEST_F(Calibrate, ALoggedManoeuvreFliesInSimulateSweepAndTable) {
+  Spit(dir_ / "sturn.csv", STurnManoeuvre());
+  const std::string logged = std::string(kSTurn) + "--set simulation.horizon=12 ";
+  Result r = Tool("simulate " + logged + "--pz 150 --out s.csv");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(r.out.find("integrator rk4"), std::string::npos) << r.out;
+  // The leader follows the logged S-turn, a little behind: at 4.5 s the log is at y = 0.5 sin³(π/2)
+  // = 0.5, at 7.5 s at −0.5.
+  const std::vector<std::string> lines = Split(Slurp(dir_ / "s.csv"), '\n');
+  const std::vector<std::string> header = Split(lines[0], ',');
+  const auto col = [&](const char* name) {
+    return static_cast<std::size_t>(std::find(header.begin(), header.end(), name) - header.begin());
+  };
+  const auto at = [&](double t, const char* name) {
+    return std::stod(
+        Split(lines[1 + static_cast<std::size_t>(std::lround(t / 0.004))], ',')[col(name)]);
+  };
+  EXPECT_NEAR(at(4.5, "leader_y_m"), 0.45, 0.1);
+  EXPECT_NEAR(at(7.5, "leader_y_m"), -0.45, 0.1);
+  EXPECT_NEAR(at(12.0, "leader_z_m"), 1.5, 0.02);
+  EXPECT_NEAR(at(12.0, "leader_x_m"), 2.0, 0.05);
+  ASSERT_EQ(
+      Tool("sweep " + logged + "--masses 1,2.5 --pz 100:50:200 --threads 1 --out w1.csv").code, 0);
+  ASSERT_EQ(
+      Tool("sweep " + logged + "--masses 1,2.5 --pz 100:50:200 --threads 2 --out w2.csv").code, 0);
+  EXPECT_EQ(Slurp(dir_ / "w1.csv"), Slurp(dir_ / "w2.csv"));
+  r = Tool("table " + logged + "--masses 1,2.5 --pz 100:25:200 --out t.csv");
+  ASSERT_EQ(r.code, 0) << r.err;
+  EXPECT_NE(Slurp(dir_ / "t.csv").find("\n2.5,"), std::string::npos);
+}
+
+TEST_F(Calibrate, RefusesABadLoggedManoeuvreOrWindowWithOneLine) {
+  Spit(dir_ / "sturn.csv", STurnManoeuvre());
+  Spit(dir_ / "dup.csv", "t_s,x_m,y_m,z_m\n0,0,0,0\n1,0,0,0\n1,0,0,1\n");
+  std::string log = "t_s,err_z_m\n";
+  for (int k = 0; k <= 600; ++k) log += fmt::format("{},0\n", k / 50.0);
+  Spit(dir_ / "log.csv", log);
+  const std::pair<const char*, const char*> cases[] = {
+      {"simulate --set manoeuvre.kind=logged --out o.csv",
+       "tandemtune: error: scenario: manoeuvre.log: manoeuvre.kind = logged needs the CSV of the "
+       "leader's reference (t_s, x_m, y_m, z_m)\n"},
+      {"simulate --set manoeuvre.log=sturn.csv --out o.csv",
+       "tandemtune: error: scenario: manoeuvre.log: names sturn.csv, but manoeuvre.kind is step; "
+       "set manoeuvre.kind = logged to fly it\n"},
+      {"simulate --set manoeuvre.kind=logged --set manoeuvre.log=sturn.csv --out o.csv",
+       "tandemtune: error: scenario: manoeuvre.log: sturn.csv covers 0 to 12 s, not "
+       "manoeuvre.log_start = 0 s to log_start + simulation.horizon = 15 s\n"},
+      {"simulate --set manoeuvre.kind=logged --set manoeuvre.log=dup.csv --out o.csv",
+       "tandemtune: error: scenario: manoeuvre.log: dup.csv: line 4: t_s must be strictly "
+       "ascending (1 after 1)\n"},
+      {"simulate --set manoeuvre.kind=logged --set manoeuvre.log=sturn.csv "
+       "--set simulation.horizon=12 --set simulation.integrator=cvode --out o.csv",
+       "tandemtune: error: scenario: simulation.integrator: cvode cannot integrate a logged "
+       "manoeuvre, whose reference is held over each output sample; use rk4 or auto\n"},
+      {"calibrate --set manoeuvre.kind=logged --set manoeuvre.log=sturn.csv --window 3:11 "
+       "--target timeseries=log.csv --param vehicle.mass=1:2 --out o",
+       "tandemtune: error: scenario: manoeuvre.log_start: the logged leader moves at 0.443 m/s at "
+       "3 s, but a run starts at rest in hover; start where it hovers (below 0.05 m/s)\n"},
+      {"calibrate --set manoeuvre.kind=logged --set manoeuvre.log=sturn.csv --window 1:14 "
+       "--target timeseries=log.csv --param vehicle.mass=1:2 --out o",
+       "tandemtune: error: scenario: manoeuvre.log: sturn.csv covers 0 to 12 s, not "
+       "manoeuvre.log_start = 1 s to log_start + simulation.horizon = 14 s\n"},
+      {"calibrate --window 5:2 --target timeseries=log.csv --param vehicle.mass=1:2 --out o",
+       "tandemtune: error: --window: T0 must be >= 0 and below T1 (got 5 and 2)\n"},
+      {"calibrate --window 5 --target timeseries=log.csv --param vehicle.mass=1:2 --out o",
+       "tandemtune: error: --window: expected T0:T1 in seconds of the log (got '5')\n"},
+      {"calibrate --window 4:16 --target timeseries=log.csv --param vehicle.mass=1:2 --out o",
+       "tandemtune: error: log.csv: covers 0 to 12 s, not the window 4 to 16 s "
+       "(manoeuvre.log_start to log_start + simulation.horizon)\n"},
+  };
+  ExpectRefused(cases);
+  EXPECT_FALSE(fs::exists(dir_ / "o"));
+  EXPECT_FALSE(fs::exists(dir_ / "o.csv"));
 }
 
 TEST_F(Calibrate, ReadsAPx4FlightLogThroughItsMapping) {

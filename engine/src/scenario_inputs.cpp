@@ -5,6 +5,7 @@
 #include "tandemtune/core/scenario_yaml.hpp"
 #include "tandemtune/core/text.hpp"
 #include "tandemtune/engine/file_io.hpp"
+#include "tandemtune/engine/manoeuvre_log.hpp"
 
 namespace tandemtune {
 
@@ -44,6 +45,10 @@ Status LoadScenario(const ScenarioInputs& inputs, Scenario* scenario) {
       return Status::Invalid(fmt::format("{} {}", Field("set"), problem)).WithField("set");
     }
     return Status::InvalidField(o.field, problem.substr(problem.find(": ") + 2));
+  }
+  // A logged manoeuvre's CSV, once the scenario names it (docs/model.md §3).
+  if (Status problem = ReadManoeuvreLog(scenario); !problem.ok()) {
+    return Status::Invalid(fmt::format("scenario: {}", problem.message()));
   }
   if (const std::string problem = Validate(*scenario).message(); !problem.empty()) {
     return Status::Invalid(inputs.path && overrides.empty()

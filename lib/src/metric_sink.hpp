@@ -34,9 +34,11 @@ class MetricSink final : public SampleSink {
                     model.layout->follower() + vehicle_state::kRotor + 2,
                     model.layout->follower() + vehicle_state::kRotor + 3} {
     if (model.disturbance.held) noise_.Reset(model.disturbance);
+    if (model.logged) Hold(0);
   }
 
   const DisturbanceInputs* Inputs() const override {
+    if (model_.logged) return &held_;
     return model_.disturbance.held ? &noise_.inputs() : nullptr;
   }
 
@@ -78,7 +80,20 @@ class MetricSink final : public SampleSink {
     errors_.Add(k, outputs_, z, output_step_, model_.track_effort);
     if (model_.track_tilt) tilt_ = std::max(tilt_, std::abs(BeamTilt(model_, x)));
     if (model_.disturbance.held) noise_.Advance(k);  // the values held over [t_k, t_{k+1})
+    if (model_.logged) Hold(k);
     return true;
+  }
+
+  // A logged manoeuvre's inputs over [t_k, t_{k+1}): the noise's, and the reference's slope
+  // there (docs/model.md §3).
+  void Hold(std::size_t k) {
+    if (model_.disturbance.held) held_ = noise_.inputs();
+    const double* r = model_.logged_reference.data();
+    const std::size_t n = model_.logged_reference.size();
+    for (std::size_t i = 0; i < 3; ++i) {
+      held_.reference_velocity[i] =
+          3 * (k + 1) + i < n ? (r[3 * (k + 1) + i] - r[3 * k + i]) / output_step_ : 0.0;
+    }
   }
 
   const Departure& departure() const { return departure_; }
@@ -100,6 +115,7 @@ class MetricSink final : public SampleSink {
   StopToken stop_;
   std::size_t components_[6];   // z_L, z_F, the follower's four rotor speeds
   DisturbanceGenerator noise_;  // a sample's held noise (docs/model.md §11)
+  DisturbanceInputs held_;      // with a logged manoeuvre: the noise's and the reference's
   bool stopped_ = false;
   bool saturated_ = false;  // a rotor command was saturated at a dense step's end
   Departure departure_;

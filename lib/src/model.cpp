@@ -4,10 +4,12 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <stdexcept>
 
 #include "tandemtune/core/composition.hpp"
 #include "tandemtune/core/leader_law.hpp"
+#include "tandemtune/core/text.hpp"
 
 namespace tandemtune {
 
@@ -97,6 +99,30 @@ Model BuildModel(const Scenario& s) {
   m.follower = BuildVehicle(s);
   m.follower_start = {-s.payload.beam_length, 0.0, 0.0};
   m.reference.start = {0.0, 0.0, 0.0};
+  if (s.manoeuvre.kind == ManoeuvreKind::kLogged) {
+    // docs/model.md §3, "A logged manoeuvre": the log's reference at every output sample, from
+    // log_start on; the run starts there, the follower the beam's length behind.
+    if (!s.manoeuvre.log_data) {
+      throw std::invalid_argument(fmt::format(
+          "manoeuvre.log: {} has not been read (the front end reads it: LoadManoeuvreLog)",
+          EchoPath(s.manoeuvre.log)));
+    }
+    const ManoeuvreLog& log = *s.manoeuvre.log_data;
+    const double h = s.simulation.output_step;
+    const auto n = static_cast<std::size_t>(std::llround(s.simulation.horizon / h));
+    std::vector<double> path(3 * (n + 1));
+    for (std::size_t k = 0; k <= n; ++k) {
+      double r[3], v[3];
+      log.At(std::min(s.manoeuvre.log_start + static_cast<double>(k) * h, log.t.back()), r, v);
+      std::copy(r, r + 3, path.begin() + static_cast<std::ptrdiff_t>(3 * k));
+    }
+    for (int i = 0; i < 3; ++i) {
+      m.reference.start[i] = path[static_cast<std::size_t>(i)];
+      m.follower_start[i] += m.reference.start[i];
+    }
+    m.logged = true;
+    m.logged_reference = SharedSamples(std::move(path));
+  }
   m.reference.target = s.manoeuvre.target;
   m.reference.shaping_omega = s.manoeuvre.shaping_omega;
   m.reference.shaping_zeta = s.manoeuvre.shaping_zeta;
@@ -119,9 +145,10 @@ Model BuildModel(const Scenario& s) {
   for (int i = 0; i < 3; ++i) a.far_end[i] = Contains(f.far_end_axes, i);
   m.track_effort = s.tuning.effort_weight > 0.0 || s.tuning.constraint_max_rotor_rate > 0.0;
   m.track_tilt = s.tuning.tilt_weight > 0.0 || s.tuning.constraint_max_tilt > 0.0;
-  // docs/model.md §11: the design has no disturbances; its samples' held noise makes every run of
-  // the scenario, the nominal one included, use the same fixed step.
-  m.disturbance.fixed_step = HasHeldNoise(s);
+  // docs/model.md §11: the design has no disturbances; its samples' held noise (or a logged
+  // manoeuvre, §3) makes every run of the scenario, the nominal one included, use the same fixed
+  // step.
+  m.disturbance.fixed_step = HasHeldInputs(s);
   m.disturbance.hold_step = s.simulation.output_step;
   m.divergence_angle = s.simulation.divergence_angle;
   m.divergence_half_width = s.simulation.divergence_half_width;
@@ -140,6 +167,34 @@ Model BuildModel(const Scenario& s) {
   const auto [first, count] = LawSettingSlots(f.law);
   for (std::size_t j = 0; j < count; ++j) m.law_settings.values[j] = s.parts.values[first + j];
   return m;
+}
+
+namespace {
+using SamplesOwner = std::shared_ptr<const std::vector<double>>;
+}  // namespace
+
+SharedSamples::SharedSamples(std::vector<double> values) {
+  auto* owner = new SamplesOwner(std::make_shared<const std::vector<double>>(std::move(values)));
+  owner_ = owner;
+  data_ = (*owner)->data();
+  size_ = (*owner)->size();
+}
+SharedSamples::SharedSamples(const SharedSamples& other)
+    : owner_(other.owner_ != nullptr ? new SamplesOwner(*static_cast<SamplesOwner*>(other.owner_))
+                                     : nullptr),
+      data_(other.data_),
+      size_(other.size_) {}
+SharedSamples& SharedSamples::operator=(const SharedSamples& other) {
+  if (this != &other) {
+    SharedSamples copy(other);
+    std::swap(owner_, copy.owner_);
+    std::swap(data_, copy.data_);
+    std::swap(size_, copy.size_);
+  }
+  return *this;
+}
+SharedSamples::~SharedSamples() {
+  delete static_cast<SamplesOwner*>(owner_);
 }
 
 void InitialState(const Model& model, std::span<double> x) {
@@ -187,7 +242,8 @@ bool SameStructure(const Model& a, const Model& b) {
          SameStructure(a.sensor, b.sensor) && SameStructure(a.admittance, b.admittance) &&
          SameStructure(a.beam, b.beam) && SameStructure(a.disturbance, b.disturbance) &&
          a.track_effort == b.track_effort && a.track_tilt == b.track_tilt &&
-         a.min_progress == b.min_progress;
+         a.min_progress == b.min_progress && a.logged == b.logged &&
+         a.logged_reference.data() == b.logged_reference.data();
 }
 
 }  // namespace tandemtune

@@ -17,7 +17,7 @@
 namespace tandemtune {
 
 SimulationParams ResolveIntegrator(const Scenario& s) {
-  return ResolveIntegrator(s.simulation, RotorBounds(s).on, HasHeldNoise(s));
+  return ResolveIntegrator(s.simulation, RotorBounds(s).on, HasHeldInputs(s));
 }
 
 SimulationParams ResolveIntegrator(const SimulationParams& numerics, bool rotor_limits,
@@ -178,7 +178,8 @@ SimulationParams ResolveRun(const Model& model, const SimulationParams& numerics
 bool Batchable(const Model& model, const SimulationParams& resolved) {
   const bool fixed = resolved.integrator == IntegratorKind::kRk4Dense ||
                      resolved.integrator == IntegratorKind::kRk4;
-  return fixed && model.layout != nullptr &&
+  // A logged manoeuvre's held reference is the scalar sink's (metric_sink.hpp), not the kernels'.
+  return fixed && model.layout != nullptr && !model.logged &&
          (!model.disturbance.held || resolved.integrator == IntegratorKind::kRk4);
 }
 

@@ -2,11 +2,13 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 
 #include "tandemtune/core/composition.hpp"
 #include "tandemtune/core/run_numerics.hpp"
 #include "tandemtune/core/scenario_schema.hpp"
+#include "tandemtune/core/text.hpp"
 
 namespace tandemtune {
 namespace {
@@ -32,6 +34,52 @@ Status StepRule(const char* key, double step, double horizon, const char* span_k
   return {};
 }
 
+// docs/model.md §3, "A logged manoeuvre": a log for a logged manoeuvre only, read and covering
+// [log_start, log_start + T], the leader at rest where it starts, on the fixed-step integrator.
+Status ValidateManoeuvre(const Scenario& scenario) {
+  const ManoeuvreParams& m = scenario.manoeuvre;
+  const SimulationParams& sim = scenario.simulation;
+  if (m.kind != ManoeuvreKind::kLogged) {
+    if (!m.log.empty()) {
+      return Status::Invalid(
+          fmt::format("manoeuvre.log: names {}, but manoeuvre.kind is step; set manoeuvre.kind = "
+                      "logged to fly it",
+                      EchoPath(m.log)));
+    }
+    return {};
+  }
+  if (m.log.empty()) {
+    return Status::Invalid(
+        "manoeuvre.log: manoeuvre.kind = logged needs the CSV of the leader's reference (t_s, "
+        "x_m, y_m, z_m)");
+  }
+  if (sim.integrator != IntegratorKind::kRk4 && sim.integrator != IntegratorKind::kAuto) {
+    return Status::Invalid(fmt::format(
+        "simulation.integrator: {} cannot integrate a logged manoeuvre, whose reference is held "
+        "over each output sample; use rk4 or auto",
+        ToString(sim.integrator)));
+  }
+  if (!m.log_data) return {};  // read by the front end; BuildModel refuses it unread
+  const ManoeuvreLog& log = *m.log_data;
+  const double end = m.log_start + sim.horizon;
+  if (m.log_start < log.t.front() - 1e-9 || end > log.t.back() + 1e-9) {
+    return Status::Invalid(fmt::format(
+        "manoeuvre.log: {} covers {} to {} s, not manoeuvre.log_start = {} s to log_start + "
+        "simulation.horizon = {} s",
+        EchoPath(m.log), log.t.front(), log.t.back(), m.log_start, end));
+  }
+  double r[3], v[3];
+  log.At(std::max(m.log_start, log.t.front()), r, v);
+  const double speed = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
+  if (!(speed <= kLoggedStartSpeed)) {
+    return Status::Invalid(fmt::format(
+        "manoeuvre.log_start: the logged leader moves at {:.3g} m/s at {} s, but a run starts at "
+        "rest in hover; start where it hovers (below {} m/s)",
+        speed, m.log_start, kLoggedStartSpeed));
+  }
+  return {};
+}
+
 }  // namespace
 
 bool Contains(AxisSet set, int axis) {
@@ -44,6 +92,34 @@ bool HasHeldNoise(const Scenario& s) {
   const DisturbanceParams& d = s.disturbance;
   return d.force_sensor.noise > 0.0 || d.force_sensor.drift > 0.0 || d.imu.accel_noise > 0.0 ||
          d.leader_position_noise > 0.0 || d.wind.turbulence > 0.0;
+}
+
+bool HasHeldInputs(const Scenario& s) {
+  return HasHeldNoise(s) || s.manoeuvre.kind == ManoeuvreKind::kLogged;
+}
+
+void ManoeuvreLog::At(double at, double r[3], double v[3]) const {
+  // docs/model.md §3, "A logged manoeuvre": the sample interval [t_j, t_j+1] holding `at`.
+  const auto it = std::upper_bound(t.begin(), t.end(), at);
+  const std::size_t j = std::min<std::size_t>(
+      it == t.begin() ? 0 : static_cast<std::size_t>(it - t.begin()) - 1, t.size() - 2);
+  const double h = t[j + 1] - t[j], u = (at - t[j]) / h;
+  for (std::size_t i = 0; i < 3; ++i) {
+    const double p0 = pos[i][j], p1 = pos[i][j + 1];
+    if (vel[i].empty()) {  // linear: r = p0 + u (p1 − p0), ṙ = (p1 − p0)/h
+      r[i] = p0 + u * (p1 - p0);
+      v[i] = (p1 - p0) / h;
+      continue;
+    }
+    // Cubic Hermite of (p0, v0) and (p1, v1) on [0, 1] in u.
+    const double m0 = h * vel[i][j], m1 = h * vel[i][j + 1];
+    const double u2 = u * u, u3 = u2 * u;
+    r[i] = (2 * u3 - 3 * u2 + 1) * p0 + (u3 - 2 * u2 + u) * m0 + (-2 * u3 + 3 * u2) * p1 +
+           (u3 - u2) * m1;
+    v[i] = ((6 * u2 - 6 * u) * p0 + (3 * u2 - 4 * u + 1) * m0 + (-6 * u2 + 6 * u) * p1 +
+            (3 * u2 - 2 * u) * m1) /
+           h;
+  }
 }
 
 bool HasWind(const Scenario& s) {
@@ -77,6 +153,7 @@ Status Validate(const Scenario& scenario) {
     return Status::Invalid(fmt::format(
         "simulation.output_step: gives more than 1e8 output samples (got {})", sim.output_step));
   }
+  if (Status p = ValidateManoeuvre(scenario); !p.ok()) return p;
   const bool physical = HasBeam(sim.coupling), stiff = IsStiff(sim.coupling);
   const SimulationParams resolved = ResolveIntegrator(scenario);
   if (resolved.integrator == IntegratorKind::kRk4) {

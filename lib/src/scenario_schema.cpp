@@ -27,6 +27,7 @@ constexpr std::string_view kGainModes[] = {"designed", "explicit"};
 constexpr std::string_view kCvodeMethods[] = {"adams", "bdf"};
 constexpr std::string_view kStiffMethods[] = {"explicit", "bdf"};
 constexpr std::string_view kSwitches[] = {"off", "on"};
+constexpr std::string_view kManoeuvres[] = {"step", "logged"};
 
 // A real parameter bound to a Scenario field. Bounds: [lo, hi], open where lo_open / hi_open.
 #define TT_REAL(KEY, FIELD, UNIT, LO, LO_OPEN, HI, HI_OPEN, DESC)    \
@@ -108,6 +109,8 @@ const std::array kParameters = {
     TT_REAL("attitude.explicit.kd_yaw", attitude.explicit_gains.kd_yaw, "rpm*s/rad", 0.0, false,
             1e9, false, "kD_psi when gains = explicit"),
     // docs/model.md §3: manoeuvre and leader.
+    TT_CHOICE("manoeuvre.kind", manoeuvre.kind, ManoeuvreKind, kManoeuvres,
+              "step: the target stepped at t = 0; logged: the reference of manoeuvre.log"),
     TT_REAL("manoeuvre.target.x", manoeuvre.target[0], "m", -400.0, false, 400.0, false,
             "leader target x, stepped at t = 0"),
     TT_REAL("manoeuvre.target.y", manoeuvre.target[1], "m", -400.0, false, 400.0, false,
@@ -118,6 +121,9 @@ const std::array kParameters = {
             "w_n of the second-order shaping filter"),
     TT_REAL("manoeuvre.shaping_zeta", manoeuvre.shaping_zeta, "-", 0.01, false, 100.0, false,
             "zeta of the shaping filter"),
+    TT_REAL(
+        "manoeuvre.log_start", manoeuvre.log_start, "s", 0.0, false, 1e7, false,
+        "the flight log's time at the run's t = 0 (a logged manoeuvre's, a time-series target's)"),
     TT_REAL("leader.kp.x", leader.kp[0], "1/s^2", 0.0, false, 1e4, false,
             "leader position gain kP_x (eq. 2)"),
     TT_REAL("leader.kp.y", leader.kp[1], "1/s^2", 0.0, false, 1e4, false,
@@ -616,6 +622,12 @@ std::string SchemaMarkdown() {
     }
     out += fmt::format("| `{}` | {} | {} | {} | {} |\n", p.key, p.unit,
                        FormatValue(p, p.get(defaults)), range, p.description);
+    if (p.key == "manoeuvre.log_start") {  // the one text-valued key (scenario_yaml.cpp)
+      out +=
+          "| `manoeuvre.log` | path | (none) | a CSV file, relative to the working directory | "
+          "kind logged: t_s, x_m, y_m, z_m [, vx_mps, vy_mps, vz_mps] of the leader's reference "
+          "|\n";
+    }
   }
   return out;
 }

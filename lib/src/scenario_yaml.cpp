@@ -27,6 +27,26 @@ bool IsGroup(std::string_view path) {
   return false;
 }
 
+// The one text-valued key: the CSV a logged manoeuvre flies (docs/model.md §3). A new path is
+// read again by the front end (LoadManoeuvreLog): its samples are dropped here.
+constexpr std::string_view kManoeuvreLogKey = "manoeuvre.log";
+
+Status SetManoeuvreLog(std::string_view value, Scenario* scenario) {
+  for (const char c : value) {
+    if (static_cast<unsigned char>(c) < 0x20) {
+      return Status::Invalid(fmt::format("{}: a path without control characters (got '{}')",
+                                         kManoeuvreLogKey, Echo(value)));
+    }
+  }
+  if (value.size() > 4096) {
+    return Status::Invalid(fmt::format("{}: a path of at most 4096 characters (got {})",
+                                       kManoeuvreLogKey, value.size()));
+  }
+  if (scenario->manoeuvre.log != value) scenario->manoeuvre.log_data.reset();
+  scenario->manoeuvre.log = std::string(value);
+  return {};
+}
+
 std::string At(const YAML::Node& node) {
   const YAML::Mark mark = node.Mark();
   return mark.is_null() ? std::string() : fmt::format("line {}: ", mark.line + 1);
@@ -42,6 +62,15 @@ Status ApplyMapping(const YAML::Node& map, const std::string& prefix, Scenario* 
     const std::string path = prefix.empty() ? key_node.Scalar() : prefix + "." + key_node.Scalar();
     if (!seen->insert(path).second) {
       return Status::Invalid(fmt::format("{}{}: given twice", At(key_node), EchoPath(path)));
+    }
+    if (path == kManoeuvreLogKey) {
+      if (!value.IsScalar()) {
+        return Status::Invalid(fmt::format("{}{}: expected a path", At(value), path));
+      }
+      if (Status problem = SetManoeuvreLog(value.Scalar(), scenario); !problem.ok()) {
+        return problem.WithContext(At(value));
+      }
+      continue;
     }
     const ParameterInfo* param = FindParameter(path);
     if (param == nullptr) {
@@ -177,6 +206,7 @@ Status ApplyScenarioYaml(std::string_view text, Scenario* scenario) {
 }
 
 Status ApplyOverride(std::string_view key, std::string_view value, Scenario* scenario) {
+  if (key == kManoeuvreLogKey) return SetManoeuvreLog(value, scenario);
   const ParameterInfo* param = FindParameter(key);
   if (param == nullptr) return Status::Invalid(fmt::format("{}: unknown parameter", Echo(key)));
   double parsed = 0.0;
@@ -185,6 +215,18 @@ Status ApplyOverride(std::string_view key, std::string_view value, Scenario* sce
   }
   param->set(*scenario, parsed);
   return {};
+}
+
+std::string ManoeuvreLogDigest(const ManoeuvreLog& log) {
+  std::uint64_t h = Fnv1a("manoeuvre log");
+  const auto add = [&](const std::vector<double>& v) {
+    h = Fnv1a(std::string_view(reinterpret_cast<const char*>(v.data()), v.size() * sizeof(double)),
+              h ^ v.size());
+  };
+  add(log.t);
+  for (const auto& p : log.pos) add(p);
+  for (const auto& v : log.vel) add(v);
+  return fmt::format("{:016x}", h);
 }
 
 std::string ScenarioHash(const Scenario& scenario) {
@@ -257,6 +299,16 @@ std::string ScenarioToYaml(const Scenario& scenario) {
     const std::string unit = p.unit.empty() || p.unit == "-" ? "" : fmt::format("[{}] ", p.unit);
     out += fmt::format("{:{}}{}: {}  # {}{}\n", "", 2 * (parts.size() - 1), parts.back(),
                        FormatValue(p, p.get(scenario)), unit, p.description);
+    const ManoeuvreParams& m = scenario.manoeuvre;
+    if (p.key == "manoeuvre.log_start" && !m.log.empty()) {
+      // Single-quoted (a quote doubled); the samples' digest makes the hash the log's.
+      std::string quoted;
+      for (const char c : m.log) quoted += c == '\'' ? std::string("''") : std::string(1, c);
+      out += fmt::format("  log: '{}'  # the CSV kind logged flies{}\n", quoted,
+                         m.log_data ? fmt::format(" ({} samples, digest {})", m.log_data->t.size(),
+                                                  ManoeuvreLogDigest(*m.log_data))
+                                    : std::string());
+    }
   }
   return out;
 }

@@ -39,6 +39,30 @@ def test_the_schema_is_the_scenarios():
     assert "physical" in schema["simulation.coupling"]["choices"]
 
 
+def test_a_logged_manoeuvre_flies_as_the_cli_flies_it(cli, tmp_path):
+    # A climb of 1 m from 2 s to 6 s, logged at 10 Hz: the scenario names the CSV, the module
+    # reads it as the CLI does.
+    rows = ["t_s,x_m,y_m,z_m"] + ["%g,0,0,%r" % (k / 10, min(1.0, max(0.0, (k / 10 - 2) / 4)))
+                                  for k in range(0, 121)]
+    (tmp_path / "climb.csv").write_text("\n".join(rows) + "\n")
+    keys = "--set manoeuvre.kind=logged --set manoeuvre.log=climb.csv --set simulation.horizon=12"
+    code, out, err = cli("simulate %s --mass 2 --pz 150 --out run.csv" % keys)
+    assert code == 0, err
+    os.chdir(tmp_path)
+    s = tt.Scenario().set(manoeuvre__kind="logged", manoeuvre__log="climb.csv",
+                          simulation__horizon=12)
+    assert s["manoeuvre.log"] == "climb.csv"
+    r = tt.simulate(s, mass=2, pz=150)
+    assert r.csv == read(tmp_path / "run.csv")
+    assert abs(r.signals["leader_z_m"][-1] - 1.0) < 0.01
+    again = tt.Scenario.from_yaml(s.to_yaml())  # the YAML names the file; it is read again
+    assert tt.simulate(again, mass=2, pz=150).csv == r.csv
+    with pytest.raises(ValueError, match="manoeuvre.log: nope.csv: cannot read"):
+        tt.Scenario().set(manoeuvre__kind="logged", manoeuvre__log="nope.csv")
+    with pytest.raises(TypeError, match="manoeuvre.log: expected a path, got int"):
+        tt.Scenario().set(manoeuvre__log=3)
+
+
 def test_simulate_writes_what_simulate_out_writes(cli, tmp_path):
     code, out, _ = cli("simulate --mass 2 --pz 150 --out run.csv")
     assert code == 0

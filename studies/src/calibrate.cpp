@@ -538,6 +538,29 @@ std::string ParseTargetText(TargetKind kind, const std::string& file, std::strin
       });
   if (!problem.empty()) return problem;
   const double horizon = scenario.simulation.horizon, step = scenario.simulation.output_step;
+  // The window of the log a run flies (docs/calibration.md, "A window of the log"): log times
+  // [log_start, log_start + T] are the run's [0, T].
+  const double start = scenario.manoeuvre.log_start;
+  if (start > 0.0) {
+    const double first = t.t.empty() ? 0.0 : t.t.front(), last = t.t.empty() ? 0.0 : t.t.back();
+    CalibrationTarget window = t;
+    window.t.clear();
+    for (auto& s : window.series) s.clear();
+    for (std::size_t i = 0; i < t.t.size(); ++i) {
+      const double at = t.t[i] - start;
+      if (at < -1e-9 || at > horizon + 1e-9) continue;
+      window.t.push_back(std::max(0.0, at));
+      for (std::size_t c = 0; c < t.series.size(); ++c) window.series[c].push_back(t.series[c][i]);
+    }
+    if (window.t.size() < 2 || window.t.front() > step + 1e-9 ||
+        window.t.back() < horizon - step - 1e-9) {
+      return fmt::format(
+          "{}: covers {} to {} s, not the window {} to {} s (manoeuvre.log_start to log_start + "
+          "simulation.horizon)",
+          name, first, last, start, start + horizon);
+    }
+    t = std::move(window);
+  }
   if (t.t.size() < 2 || t.t.front() < -1e-12 || t.t.front() > step + 1e-12 ||
       t.t.back() < horizon - step - 1e-12 || t.t.back() > horizon + 1e-12) {
     return fmt::format(
@@ -560,6 +583,23 @@ Status ParseCalibrationTarget(TargetKind kind, const std::string& file, std::str
                               double weight, const Scenario& scenario, CalibrationTarget* out) {
   const std::string p = ParseTargetText(kind, file, text, weight, scenario, out);
   return p.empty() ? Status() : Status::Invalid(p);
+}
+
+Status ParseCalibrationWindow(std::string_view text, std::vector<ScenarioOverride>* out) {
+  const std::size_t colon = text.find(':');
+  double t0 = 0.0, t1 = 0.0;
+  if (colon == std::string_view::npos || !ParseNumber(text.substr(0, colon), &t0).empty() ||
+      !ParseNumber(text.substr(colon + 1), &t1).empty()) {
+    return Status::InvalidField(
+        "window", fmt::format("expected T0:T1 in seconds of the log (got '{}')", Echo(text)));
+  }
+  if (!(t0 >= 0.0 && t0 < t1)) {
+    return Status::InvalidField(
+        "window", fmt::format("T0 must be >= 0 and below T1 (got {} and {})", t0, t1));
+  }
+  out->push_back({"window", "manoeuvre.log_start", fmt::format("{}", t0)});
+  out->push_back({"window", "simulation.horizon", fmt::format("{}", t1 - t0)});
+  return {};
 }
 
 Status ParseSignalNoise(std::string_view text, SignalNoise* out) {

@@ -227,8 +227,9 @@ struct ClosedLoop {
   static AttitudeCommand<T> LeaderCommand(const ModelT<P>& m, const T* x, T* dx,
                                           const DisturbanceInputsT<P>* in) {
     using Noise = LeaderPositionNoise;
+    const P* logged = in != nullptr ? in->reference_velocity : nullptr;
     if (!Noise::Moves(m, Held<Noise>(in))) {
-      return LeaderLaw::Derivatives(m, x + kReference, x + kLeader, dx + kReference);
+      return LeaderLaw::Derivatives(m, x + kReference, x + kLeader, dx + kReference, logged);
     }
     T seen[vehicle_state::kSize];
     std::copy(x + kLeader, x + kLeader + vehicle_state::kSize, seen);
@@ -236,7 +237,7 @@ struct ClosedLoop {
         Disturbances{}, [&](auto d) __attribute__((always_inline)) {
           decltype(d)::LeaderView(m, Held<decltype(d)>(in), seen);
         });
-    return LeaderLaw::Derivatives(m, x + kReference, seen, dx + kReference);
+    return LeaderLaw::Derivatives(m, x + kReference, seen, dx + kReference, logged);
   }
 
   /// The layout: the blocks, and the signals Signals() computes (the time-series columns of

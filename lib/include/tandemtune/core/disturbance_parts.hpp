@@ -176,11 +176,14 @@ static_assert(DisturbancePart<LeaderPositionNoise> && DisturbancePart<WindDrag> 
 
 namespace tandemtune {
 
-/// The values held over one output interval: each disturbance's block, at its HeldOffset.
+/// The values held over one output interval: each disturbance's block, at its HeldOffset; and a
+/// logged manoeuvre's reference velocity over the interval (docs/model.md §3).
 template <class P = double>
 struct DisturbanceInputsT {
   static constexpr std::size_t kSize = dynamics::HeldSize(dynamics::Disturbances{});
   P values[kSize] = {};
+  /// (r_d(t_{k+1}) − r_d(t_k)) / Δt_out over [t_k, t_{k+1}) of a logged manoeuvre [m/s].
+  P reference_velocity[3] = {};
   /// Disturbance D's held values.
   template <class D>
   P* Of() {

@@ -7,7 +7,9 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <memory>
 #include <span>
+#include <vector>
 
 #include "tandemtune/core/run_status.hpp"
 #include "tandemtune/core/scenario.hpp"
@@ -231,6 +233,25 @@ void ForEachParameter(const LawSettingsT<A>& from, LawSettingsT<B>& to, F&& f) {
   for (std::size_t i = 0; i < LawSettingsT<A>::kCapacity; ++i) f(from.values[i], to.values[i]);
 }
 
+/// Values shared by the copies of a model, made once by BuildModel. Copied and released out of line
+/// (model.cpp), so that a batch kernel, compiled for its own instruction set, instantiates none of
+/// their code (tests/batch_test.cpp, "ShareNoCode").
+class SharedSamples {
+ public:
+  SharedSamples() = default;
+  explicit SharedSamples(std::vector<double> values);
+  SharedSamples(const SharedSamples& other);
+  SharedSamples& operator=(const SharedSamples& other);
+  ~SharedSamples();
+  const double* data() const { return data_; }
+  std::size_t size() const { return size_; }
+
+ private:
+  void* owner_ = nullptr;  // a std::shared_ptr<const std::vector<double>>, model.cpp's
+  const double* data_ = nullptr;
+  std::size_t size_ = 0;
+};
+
 /// The composed closed loop a model is (composition.hpp): its parts' names, its state layout, and
 /// the right-hand side and the other functions generated for it.
 struct Composition;
@@ -259,6 +280,12 @@ struct ModelT {
   /// acceptance.min_progress: below it the run is stalled (docs/model.md §12); read from each
   /// lane's own model, never packed [-].
   double min_progress = 0.0;
+  /// A logged manoeuvre (docs/model.md §3): the reference moves at each output interval's slope,
+  /// held (DisturbanceInputsT::reference_velocity), through logged_reference's samples.
+  bool logged = false;
+  /// Its r_d at the output samples t_k = k Δt_out, k = 0 … N, three values a sample [m]; empty
+  /// for a step.
+  SharedSamples logged_reference;
 };
 using Model = ModelT<double>;
 
@@ -296,6 +323,8 @@ void CopyStructure(const ModelT<A>& from, ModelT<B>& to) {
   CopyStructure(from.disturbance, to.disturbance);
   to.track_effort = from.track_effort;
   to.track_tilt = from.track_tilt;
+  to.logged = from.logged;
+  to.logged_reference = from.logged_reference;
 }
 
 /// Whether a and b share everything but their parameters (ForEachParameter), and so can run as

@@ -6,7 +6,9 @@
 
 #include <array>
 #include <cstddef>
+#include <memory>
 #include <string>
+#include <vector>
 
 #include "tandemtune/core/status.hpp"
 
@@ -68,12 +70,43 @@ struct AttitudeParams {
   bool operator==(const AttitudeParams&) const = default;
 };
 
-/// The manoeuvre: a step of the leader's target, shaped per axis (docs/model.md §3).
+/// What the leader flies (docs/model.md §3): kStep, a step of its target shaped per axis; kLogged,
+/// the reference of a flight log (ManoeuvreLog), from manoeuvre.log_start on.
+enum class ManoeuvreKind { kStep, kLogged };
+
+/// A logged manoeuvre's samples (docs/model.md §3, "A logged manoeuvre"): the leader's reference
+/// position per axis at ascending times, and its velocity where the log has one. Read by the
+/// front end from the file `ManoeuvreParams::log` names (engine/manoeuvre_log.hpp).
+struct ManoeuvreLog {
+  std::vector<double> t;                   ///< strictly ascending [s]
+  std::array<std::vector<double>, 3> pos;  ///< r_d at t [m]
+  std::array<std::vector<double>, 3> vel;  ///< ṙ_d at t [m/s]; empty without velocity columns
+  bool operator==(const ManoeuvreLog&) const = default;
+  /// r_d(at) [m] and ṙ_d(at) [m/s] for t.front() ≤ at ≤ t.back(): linear between samples, or the
+  /// cubic Hermite of the positions and velocities where the log has them.
+  void At(double at, double r[3], double v[3]) const;
+};
+
+/// The largest speed of a logged leader where a run starts: it starts at rest in hover [m/s].
+inline constexpr double kLoggedStartSpeed = 0.05;
+
+/// The manoeuvre (docs/model.md §3).
 struct ManoeuvreParams {
+  ManoeuvreKind kind = ManoeuvreKind::kStep;
   Axes target = {1.15, 1.0, 1.3};  ///< leader target position, stepped at t = 0 [m]
   double shaping_omega = 0.9;      ///< ω_n of the critically damped shaping filter [rad/s]
   double shaping_zeta = 1.0;       ///< ζ of the shaping filter [-]
-  bool operator==(const ManoeuvreParams&) const = default;
+  /// kLogged: the CSV it flies (relative to the working directory), and the log's time flown at
+  /// t = 0 [s].
+  std::string log;
+  double log_start = 0.0;
+  /// kLogged: the log's samples, once the front end has read them (nullptr before).
+  std::shared_ptr<const ManoeuvreLog> log_data;
+  bool operator==(const ManoeuvreParams& o) const {
+    return kind == o.kind && target == o.target && shaping_omega == o.shaping_omega &&
+           shaping_zeta == o.shaping_zeta && log == o.log && log_start == o.log_start &&
+           (log_data == o.log_data || (log_data && o.log_data && *log_data == *o.log_data));
+  }
 };
 
 /// Leader outer PD loop (eq. 2).
@@ -394,6 +427,9 @@ Status Validate(const Scenario& scenario);
 /// Whether the scenario's samples carry noise held over each output interval: force sensor, IMU or
 /// leader position noise, or turbulence (docs/model.md §11).
 bool HasHeldNoise(const Scenario& scenario);
+/// Whether a run of the scenario holds inputs over each output interval: held noise, or a logged
+/// manoeuvre's reference (docs/model.md §3, §11). Such runs integrate with RK4 on the samples.
+bool HasHeldInputs(const Scenario& scenario);
 /// Whether they fly in a wind: a mean or turbulence.
 bool HasWind(const Scenario& scenario);
 

@@ -17,6 +17,7 @@
 #include "tandemtune/core/status.hpp"
 #include "tandemtune/engine/csv_tables.hpp"
 #include "tandemtune/engine/jobs.hpp"
+#include "tandemtune/engine/scenario_inputs.hpp"
 
 namespace tandemtune {
 
@@ -56,7 +57,9 @@ struct CalibrationTarget {
 
 /// Parses a target file of `kind`: the columns `sweep` or `table` writes, the article's
 /// `pz_rpm_per_N,err_cm` (at the scenario's mass) or `mass_kg,pz_opt_rpm_per_N`, or a time series
-/// (t_s and any of simulate's columns) covering the scenario's horizon. Ok, or invalid with one
+/// (t_s and any of simulate's columns) covering the scenario's horizon; with
+/// manoeuvre.log_start > 0, its times are the log's, and the window [log_start, log_start + T] is
+/// kept, shifted to the run's [0, T]. Ok, or invalid with one
 /// line naming the file and what is wrong.
 Status ParseCalibrationTarget(TargetKind kind, const std::string& file, std::string_view text,
                               double weight, const Scenario& scenario, CalibrationTarget* out);
@@ -83,6 +86,13 @@ Status ParseTargetKind(std::string_view text, TargetKind* kind);
 /// A weight given for a target of `kind`: ok, or invalid naming the field `target` ("target sweep:
 /// the weight must be a number in [1e-06, 1e+06] (got 0)").
 Status CheckTargetWeight(TargetKind kind, double weight);
+
+/// `--window T0:T1` [s of the flight log]: the run flies the log's [T0, T1] as its [0, T1 − T0],
+/// as two overrides of the input `window` for LoadScenario (scenario_inputs.hpp):
+/// manoeuvre.log_start = T0 (a logged manoeuvre from there, and every time-series target read from
+/// there) and simulation.horizon = T1 − T0. Ok, or invalid naming the field `window` ("window: T0
+/// must be >= 0 and below T1 (got 5 and 2)").
+Status ParseCalibrationWindow(std::string_view text, std::vector<ScenarioOverride>* out);
 
 /// `--noise SIGNAL=SIGMA`: the standard deviation of a time-series signal's measurement noise
 /// [the signal's unit], given instead of estimated (docs/calibration.md, "The noise model").
