@@ -1123,11 +1123,24 @@ CalibrationOut CalibrateFn(const py::object& targets, const py::object& params,
                            const PyScenario* scenario, int starts, int max_iterations, double step,
                            const py::object& gains, const py::object& samples,
                            const py::object& seed, const py::object& ulog_map_arg,
-                           const py::object& noise, std::optional<int> threads_arg,
-                           const py::object& progress) {
+                           const py::object& noise, const py::object& window,
+                           std::optional<int> threads_arg, const py::object& progress) {
   CalibrationJob job;
   job.scenario = WithOverrides(
       scenario, {{"samples", "monte_carlo.samples", samples}, {"seed", "monte_carlo.seed", seed}});
+  if (!window.is_none()) {  // "T0:T1" or (T0, T1), as --window
+    std::string text;
+    if (py::isinstance<py::str>(window)) {
+      text = window.cast<std::string>();
+    } else {
+      const auto pair = window.cast<std::pair<double, double>>();
+      text = fmt::format("{}:{}", pair.first, pair.second);
+    }
+    std::vector<ScenarioOverride> overrides;
+    Check(ParseCalibrationWindow(text, &overrides));
+    for (const ScenarioOverride& o : overrides) Check(ApplyOverride(o.key, o.value, &job.scenario));
+    CheckScenario(job.scenario);
+  }
   CalibrationOptions& options = job.options;
   options.starts = starts;
   options.max_iterations = max_iterations;
@@ -2325,7 +2338,8 @@ failed acceptance is a result, not an exception.)doc");
         py::arg("max_iterations") = calibration.max_iterations, py::arg("step") = calibration.step,
         py::arg("gains") = py::none(), py::arg("samples") = py::none(),
         py::arg("seed") = py::none(), py::arg("ulog_map") = py::none(),
-        py::arg("noise") = py::none(), py::arg("threads") = py::none(),
+        py::arg("noise") = py::none(), py::arg("window") = py::none(),
+        py::arg("threads") = py::none(),
         py::arg("progress") = py::none(),
         R"doc(The scenario's unknown parameters fitted to measured data, as `tandemtune calibrate`.
 

@@ -313,6 +313,13 @@ TEST_F(Calibrate, CalibratesThePhysicalCouplingFromALoggedFlight) {
             std::string::npos);
   EXPECT_NE(yaml.find("  log_start: 1  #"), std::string::npos);
   EXPECT_EQ(Tool("simulate --scenario p/calibrated.yaml --out again.csv").code, 0);
+  // docs/calibration.md's workflow: the calibrated scenario, back to the step, tuned by table.
+  const Result table = Tool(
+      "table --scenario p/calibrated.yaml --set manoeuvre.kind=step --set manoeuvre.log= "
+      "--set manoeuvre.log_start=0 --set simulation.horizon=15 --masses 2.5 --pz 100:20:200 "
+      "--out t.csv");
+  ASSERT_EQ(table.code, 0) << table.err;
+  EXPECT_NE(Slurp(dir_ / "t.csv").find("\n2.5,"), std::string::npos);
 }
 
 // A logged manoeuvre flies in every command that runs the loop: simulate, sweep (the same bytes on
@@ -351,6 +358,8 @@ TEST_F(Calibrate, ALoggedManoeuvreFliesInSimulateSweepAndTable) {
 TEST_F(Calibrate, RefusesABadLoggedManoeuvreOrWindowWithOneLine) {
   Spit(dir_ / "sturn.csv", STurnManoeuvre());
   Spit(dir_ / "dup.csv", "t_s,x_m,y_m,z_m\n0,0,0,0\n1,0,0,0\n1,0,0,1\n");
+  Spit(dir_ / "huge.csv", "t_s,x_m,y_m,z_m\n");
+  fs::resize_file(dir_ / "huge.csv", (std::uintmax_t{64} << 20) + 1);
   std::string log = "t_s,err_z_m\n";
   for (int k = 0; k <= 600; ++k) log += fmt::format("{},0\n", k / 50.0);
   Spit(dir_ / "log.csv", log);
@@ -379,6 +388,9 @@ TEST_F(Calibrate, RefusesABadLoggedManoeuvreOrWindowWithOneLine) {
        "--target timeseries=log.csv --param vehicle.mass=1:2 --out o",
        "tandemtune: error: scenario: manoeuvre.log: sturn.csv covers 0 to 12 s, not "
        "manoeuvre.log_start = 1 s to log_start + simulation.horizon = 14 s\n"},
+      {"simulate --set manoeuvre.kind=logged --set manoeuvre.log=huge.csv --out o.csv",
+       "tandemtune: error: scenario: manoeuvre.log: huge.csv: is larger than 64 MiB, the limit "
+       "for a manoeuvre log\n"},
       {"calibrate --window 5:2 --target timeseries=log.csv --param vehicle.mass=1:2 --out o",
        "tandemtune: error: --window: T0 must be >= 0 and below T1 (got 5 and 2)\n"},
       {"calibrate --window 5 --target timeseries=log.csv --param vehicle.mass=1:2 --out o",
@@ -434,6 +446,8 @@ TEST_F(Calibrate, ReadsAPx4FlightLogThroughItsMapping) {
   std::printf("follower.p_z from the CSV log %.9g, from the ULog %.9g rpm/N\n", from_csv,
               from_ulog);
   Spit(dir_ / "truncated.ulg", w.bytes().substr(0, w.bytes().size() - 5));
+  Spit(dir_ / "huge.ulg", w.bytes());
+  fs::resize_file(dir_ / "huge.ulg", (std::uintmax_t{512} << 20) + 1);
   Spit(dir_ / "bad_map.csv",
        "signal,topic,instance,field,scale,offset\nfollower_z_m,vehicle_attitude,0,q,1,0\n");
   const std::pair<std::string, std::string> cases[] = {
@@ -445,6 +459,9 @@ TEST_F(Calibrate, ReadsAPx4FlightLogThroughItsMapping) {
       {"--target timeseries=truncated.ulg --ulog-map map.csv",
        "tandemtune: error: truncated.ulg: byte " + std::to_string(w.bytes().size() - 21) +
            ": truncated: a 'D' message of 18 bytes runs past the end\n"},
+      // Past the reader's bound (a sparse file: refused by its size, never read).
+      {"--target timeseries=huge.ulg --ulog-map map.csv",
+       "tandemtune: error: huge.ulg: is larger than 512 MiB, the limit for a ULog flight log\n"},
   };
   for (const auto& [args, message] : cases) {
     const Result r = Tool(calibrate + args + " --out bad");

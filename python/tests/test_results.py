@@ -57,6 +57,21 @@ def test_a_logged_manoeuvre_flies_as_the_cli_flies_it(cli, tmp_path):
     assert abs(r.signals["leader_z_m"][-1] - 1.0) < 0.01
     again = tt.Scenario.from_yaml(s.to_yaml())  # the YAML names the file; it is read again
     assert tt.simulate(again, mass=2, pz=150).csv == r.csv
+    # A window of it calibrated, as --window calibrates it: the same calibrated scenario.
+    lines = read(tmp_path / "run.csv").splitlines()
+    col = lines[0].split(",").index("err_z_m")
+    (tmp_path / "log.csv").write_text("t_s,err_z_m\n" + "".join(
+        "%s,%s\n" % (r.split(",")[0], r.split(",")[col]) for r in lines[1::10]))
+    code, out, err = cli("calibrate %s --set payload.mass=2 --set follower.p_z=140 --window 1:11 "
+                         "--target timeseries=log.csv --param follower.p_z=100:200 --starts 1 "
+                         "--no-figures --out c" % keys)
+    assert code == 0, err
+    c = tt.calibrate(("timeseries", "log.csv"), "follower.p_z=100:200",
+                     s.set(payload__mass=2, follower__p_z=140), starts=1, window=(1, 11))
+    assert c.scenario.to_yaml() == read(tmp_path / "c" / "calibrated.yaml")
+    assert abs(c.estimate["follower.p_z"] - 150) < 0.5
+    with pytest.raises(ValueError, match="window: T0 must be >= 0 and below T1"):
+        tt.calibrate(("timeseries", "log.csv"), "follower.p_z=100:200", s, window="5:2")
     with pytest.raises(ValueError, match="manoeuvre.log: nope.csv: cannot read"):
         tt.Scenario().set(manoeuvre__kind="logged", manoeuvre__log="nope.csv")
     with pytest.raises(TypeError, match="manoeuvre.log: expected a path, got int"):
