@@ -306,6 +306,7 @@ TEST_F(Calibrate, CalibratesThePhysicalCouplingFromALoggedFlight) {
     const auto [estimate, se] = estimates.at(key);
     EXPECT_NEAR(estimate, value, 0.02 * value) << key;
     EXPECT_LE(std::abs(estimate - value), 3.0 * se) << key << ": " << estimate << " ± " << se;
+    std::printf("%s %.6g ± %.3g (truth %g)\n", key.c_str(), estimate, se, value);
   }
   // The calibrated scenario flies the same log again from its own file.
   const std::string yaml = Slurp(dir_ / "p" / "calibrated.yaml");

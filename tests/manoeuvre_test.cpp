@@ -4,7 +4,9 @@
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <memory>
 #include <string>
 #include <vector>
@@ -121,6 +123,36 @@ TEST(LoggedManoeuvre, TheStepsOwnReferenceFliesTheStep) {
   double worst = 0.0;
   for (std::size_t k = 0; k < a.size(); ++k) worst = std::max(worst, std::abs(a[k] - b[k]));
   EXPECT_LT(worst, 5e-6);
+}
+
+// The held reference is exact at every output sample whatever the step: a logged run at an eighth
+// of the RK4 step (the tighter integrator) agrees with the default one to its integration error.
+TEST(LoggedManoeuvre, AgreesWithItselfAtAnEighthOfTheStep) {
+  Scenario s;
+  s.payload.mass = 2.5;
+  s.simulation.horizon = 12.0;
+  s.manoeuvre.kind = ManoeuvreKind::kLogged;
+  s.manoeuvre.log = "m.csv";
+  // A climb of 1.5 m and a sideways metre, positions only, every 0.1 s.
+  std::string text = "t_s,x_m,y_m,z_m\n";
+  for (int k = 0; k <= 120; ++k) {
+    const double t = 0.1 * k, u = std::clamp((t - 2.0) / 4.0, 0.0, 1.0);
+    text += fmt::format("{},{},{},{}\n", t, 0.0, std::sin(3.14159 * u), 1.5 * u * u * (3 - 2 * u));
+  }
+  s.manoeuvre.log_data = std::make_shared<ManoeuvreLog>(Parsed(text));
+  ASSERT_TRUE(Validate(s).ok()) << Validate(s).message();
+  Scenario fine = s;
+  fine.simulation.rk4_step = s.simulation.rk4_step / 8.0;
+  const std::vector<double> a = Series(s, "err_z_m"), b = Series(fine, "err_z_m");
+  ASSERT_EQ(a.size(), b.size());
+  double worst = 0.0, peak = 0.0;
+  for (std::size_t k = 0; k < a.size(); ++k) {
+    worst = std::max(worst, std::abs(a[k] - b[k]));
+    peak = std::max(peak, std::abs(a[k]));
+  }
+  EXPECT_GT(peak, 0.01);
+  EXPECT_LT(worst, 1e-7);  // measured: 6e-9 m of an 85 mm peak
+  std::printf("peak %.6g m, worst difference %.3g m\n", peak, worst);
 }
 
 // From log_start on: the run starts where the log is at log_start, both vehicles at rest, the
