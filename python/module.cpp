@@ -2339,8 +2339,7 @@ failed acceptance is a result, not an exception.)doc");
         py::arg("gains") = py::none(), py::arg("samples") = py::none(),
         py::arg("seed") = py::none(), py::arg("ulog_map") = py::none(),
         py::arg("noise") = py::none(), py::arg("window") = py::none(),
-        py::arg("threads") = py::none(),
-        py::arg("progress") = py::none(),
+        py::arg("threads") = py::none(), py::arg("progress") = py::none(),
         R"doc(The scenario's unknown parameters fitted to measured data, as `tandemtune calibrate`.
 
 targets: (kind, path) or (kind, path, weight), kind "sweep", "table" or "timeseries", one or a
