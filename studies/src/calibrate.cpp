@@ -848,6 +848,9 @@ CalibrationResult Calibrate(const Scenario& base, const CalibrationOptions& opti
     if (round == 0) best_start = fit_start;  // the search's start; later fits start at its end
     result.noise_fits = round + 1;
     if (!std::isfinite(best) || round + 1 == rounds) break;
+    // Each estimated σ as its signal's RMS residual at this fit's estimate; kept only if some σ
+    // moved, so that the residuals reported are the ones divided by the σ reported.
+    std::vector<std::vector<double>> next = evaluate.sigma;
     double moved = 0.0;
     for (std::size_t k = 0; k < options.targets.size(); ++k) {
       const CalibrationTarget& t = options.targets[k];
@@ -863,10 +866,11 @@ CalibrationResult Calibrate(const Scenario& base, const CalibrationOptions& opti
         const double sigma =
             std::max(std::sqrt(s / static_cast<double>(t.t.size())), 1e-9 * t.signal_scale[c]);
         moved = std::max(moved, std::abs(sigma / evaluate.sigma[k][c] - 1.0));
-        evaluate.sigma[k][c] = sigma;
+        next[k][c] = sigma;
       }
     }
     if (moved < kNoiseTolerance) break;
+    evaluate.sigma = std::move(next);
   }
   if (context.progress != nullptr) context.progress->End();
   result.initial_cost = HalfSquares(evaluate(z0));  // with the final σ, as the cost at the estimate
