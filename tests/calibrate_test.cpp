@@ -381,10 +381,6 @@ TEST_F(Calibrate, RefusesABadLoggedManoeuvreOrWindowWithOneLine) {
        "--set simulation.horizon=12 --set simulation.integrator=cvode --out o.csv",
        "tandemtune: error: scenario: simulation.integrator: cvode cannot integrate a logged "
        "manoeuvre, whose reference is held over each output sample; use rk4 or auto\n"},
-      {"calibrate --set manoeuvre.kind=logged --set manoeuvre.log=sturn.csv --window 3:11 "
-       "--target timeseries=log.csv --param vehicle.mass=1:2 --out o",
-       "tandemtune: error: scenario: manoeuvre.log_start: the logged leader moves at 0.443 m/s at "
-       "3 s, but a run starts at rest in hover; start where it hovers (below 0.05 m/s)\n"},
       {"calibrate --set manoeuvre.kind=logged --set manoeuvre.log=sturn.csv --window 1:14 "
        "--target timeseries=log.csv --param vehicle.mass=1:2 --out o",
        "tandemtune: error: scenario: manoeuvre.log: sturn.csv covers 0 to 12 s, not "

@@ -109,8 +109,12 @@ TEST(LoggedManoeuvre, TheStepsOwnReferenceFliesTheStep) {
         worst = std::max(worst, std::abs(a[k] - b[k]));
         peak = std::max(peak, std::abs(a[k]));
       }
-      EXPECT_LT(worst, 5e-6) << signal;
+      // From positions alone the run starts at the first chord's velocity, 2 mm/s where the step
+      // starts at rest: an offset of under a millimetre that the positions cannot tell apart.
+      EXPECT_LT(worst, velocity ? 5e-6 : 1e-3) << signal;
       EXPECT_GT(peak, 1e-3) << signal;
+      std::printf("%s %s: worst %.3g of peak %.3g\n", velocity ? "hermite" : "linear", signal, worst,
+                  peak);
     }
   }
   // The same log at 50 Hz with its velocities, interpolated by Hermite to the 4 ms samples.
@@ -155,33 +159,47 @@ TEST(LoggedManoeuvre, AgreesWithItselfAtAnEighthOfTheStep) {
   std::printf("peak %.6g m, worst difference %.3g m\n", peak, worst);
 }
 
-// From log_start on: the run starts where the log is at log_start, both vehicles at rest, the
-// follower the beam's length behind.
-TEST(LoggedManoeuvre, StartsWhereTheLogIsAtItsStart) {
-  Scenario s;
-  s.manoeuvre.kind = ManoeuvreKind::kLogged;
-  s.manoeuvre.log = "m.csv";
-  s.manoeuvre.log_data = std::make_shared<ManoeuvreLog>(
-      Parsed("t_s,x_m,y_m,z_m\n0,0,0,0\n5,2,1,3\n10,2,1,3\n30,2,1,3\n"));
-  s.manoeuvre.log_start = 5.0;
-  ASSERT_TRUE(Validate(s).ok()) << Validate(s).message();
-  const Model model = BuildModel(s);
-  std::vector<double> x(model.layout->size());
-  InitialState(model, x);
-  EXPECT_EQ(x[model.layout->leader() + vehicle_state::kPos + 2], 3.0);
-  EXPECT_EQ(x[model.layout->leader() + vehicle_state::kPos + 0], 2.0);
-  EXPECT_EQ(x[model.layout->follower() + vehicle_state::kPos + 0], 2.0 - s.payload.beam_length);
-  EXPECT_EQ(x[model.layout->follower() + vehicle_state::kPos + 2], 3.0);
-  const std::vector<double> err = Series(s, "err_z_m");  // a hover: nothing moves
-  for (const double e : err) EXPECT_NEAR(e, 0.0, 1e-12);
-  s.manoeuvre.log_start = 2.0;  // mid-climb
-  EXPECT_EQ(Validate(s).message(),
-            "manoeuvre.log_start: the logged leader moves at 0.748 m/s at 2 s, but a run starts at "
-            "rest in hover; start where it hovers (below 0.05 m/s)");
-  s.manoeuvre.log_start = 20.0;
-  EXPECT_EQ(Validate(s).message(),
-            "manoeuvre.log: m.csv covers 0 to 30 s, not manoeuvre.log_start = 20 s to log_start + "
-            "simulation.horizon = 35 s");
+// From log_start on: the run starts from the log's state there, in the trim of its uniform motion:
+// where the logged leader hovers, all at rest; where it flies steadily, all moving with it, so that
+// nothing moves against anything else, on either coupling.
+TEST(LoggedManoeuvre, StartsFromTheLogsStateAtItsStart) {
+  for (const Coupling coupling : {Coupling::kPaper, Coupling::kPhysical}) {
+    SCOPED_TRACE(coupling == Coupling::kPaper ? "paper" : "physical");
+    Scenario s;
+    s.simulation.coupling = coupling;
+    s.manoeuvre.kind = ManoeuvreKind::kLogged;
+    s.manoeuvre.log = "m.csv";
+    // A climb to (2, 1, 3) by 5 s, a hover to 25 s, then 1 m/s along x.
+    s.manoeuvre.log_data = std::make_shared<ManoeuvreLog>(
+        Parsed("t_s,x_m,y_m,z_m\n0,0,0,0\n5,2,1,3\n25,2,1,3\n55,32,1,3\n"));
+    s.manoeuvre.log_start = 5.0;
+    ASSERT_TRUE(Validate(s).ok()) << Validate(s).message();
+    Model model = BuildModel(s);
+    std::vector<double> x(model.layout->size());
+    InitialState(model, x);
+    const std::size_t leader = model.layout->leader(), follower = model.layout->follower();
+    EXPECT_EQ(x[leader + vehicle_state::kPos + 2], 3.0);
+    EXPECT_EQ(x[leader + vehicle_state::kPos + 0], 2.0);
+    EXPECT_EQ(x[follower + vehicle_state::kPos + 0], 2.0 - s.payload.beam_length);
+    EXPECT_EQ(x[follower + vehicle_state::kPos + 2], 3.0);
+    for (const double e : Series(s, "err_z_m")) EXPECT_NEAR(e, 0.0, 1e-9);  // a hover
+    s.manoeuvre.log_start = 27.0;  // in steady flight at 1 m/s
+    model = BuildModel(s);
+    InitialState(model, x);
+    EXPECT_EQ(x[leader + vehicle_state::kVel + 0], 1.0);
+    EXPECT_EQ(x[follower + vehicle_state::kVel + 0], 1.0);
+    const std::vector<double> err = Series(s, "err_z_m"), lx = Series(s, "leader_x_m"),
+                              fx = Series(s, "follower_x_m");
+    for (std::size_t k = 0; k < err.size(); ++k) {
+      EXPECT_NEAR(err[k], 0.0, 1e-6) << k;
+      EXPECT_NEAR(lx[k] - fx[k], s.payload.beam_length, 1e-6) << k;
+      EXPECT_NEAR(lx[k], 4.0 + 0.004 * static_cast<double>(k), 1e-6) << k;
+    }
+    s.manoeuvre.log_start = 45.0;
+    EXPECT_EQ(Validate(s).message(),
+              "manoeuvre.log: m.csv covers 0 to 55 s, not manoeuvre.log_start = 45 s to log_start "
+              "+ simulation.horizon = 60 s");
+  }
 }
 
 TEST(LoggedManoeuvre, TheScenarioNamesItsLogAndWritesItBack) {

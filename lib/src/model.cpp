@@ -111,6 +111,8 @@ Model BuildModel(const Scenario& s) {
     const double h = s.simulation.output_step;
     const auto n = static_cast<std::size_t>(std::llround(s.simulation.horizon / h));
     std::vector<double> path(3 * (n + 1));
+    double r0[3];  // where the run starts moving as the log does there (its velocity, or chord)
+    log.At(s.manoeuvre.log_start, r0, m.start_velocity.data());
     for (std::size_t k = 0; k <= n; ++k) {
       double r[3], v[3];
       log.At(std::min(s.manoeuvre.log_start + static_cast<double>(k) * h, log.t.back()), r, v);
@@ -243,6 +245,7 @@ bool SameStructure(const Model& a, const Model& b) {
          SameStructure(a.beam, b.beam) && SameStructure(a.disturbance, b.disturbance) &&
          a.track_effort == b.track_effort && a.track_tilt == b.track_tilt &&
          a.min_progress == b.min_progress && a.logged == b.logged &&
+         a.start_velocity == b.start_velocity &&
          a.logged_reference.data() == b.logged_reference.data();
 }
 

@@ -35,7 +35,7 @@ Status StepRule(const char* key, double step, double horizon, const char* span_k
 }
 
 // docs/model.md §3, "A logged manoeuvre": a log for a logged manoeuvre only, read and covering
-// [log_start, log_start + T], the leader at rest where it starts, on the fixed-step integrator.
+// [log_start, log_start + T], on the fixed-step integrator.
 Status ValidateManoeuvre(const Scenario& scenario) {
   const ManoeuvreParams& m = scenario.manoeuvre;
   const SimulationParams& sim = scenario.simulation;
@@ -67,15 +67,6 @@ Status ValidateManoeuvre(const Scenario& scenario) {
         "manoeuvre.log: {} covers {} to {} s, not manoeuvre.log_start = {} s to log_start + "
         "simulation.horizon = {} s",
         EchoPath(m.log), log.t.front(), log.t.back(), m.log_start, end));
-  }
-  double r[3], v[3];
-  log.At(std::max(m.log_start, log.t.front()), r, v);
-  const double speed = std::sqrt(v[0] * v[0] + v[1] * v[1] + v[2] * v[2]);
-  if (!(speed <= kLoggedStartSpeed)) {
-    return Status::Invalid(fmt::format(
-        "manoeuvre.log_start: the logged leader moves at {:.3g} m/s at {} s, but a run starts at "
-        "rest in hover; start where it hovers (below {} m/s)",
-        speed, m.log_start, kLoggedStartSpeed));
   }
   return {};
 }

@@ -238,6 +238,7 @@ struct PhysicalCoupling {
     namespace bs = beam_state;
     for (int i = 0; i < 3; ++i) {
       beam[bs::kPos + i] = 0.5 * (m.reference.start[i] + m.follower_start[i]);
+      beam[bs::kVel + i] = m.start_velocity[i];
     }
     beam[bs::kPos + 2] -= m.beam.static_deflection;
     beam[bs::kQuat] = 1.0;

@@ -301,8 +301,9 @@ struct ClosedLoop {
     Coupling::WriteSignals(m, x + kFollower, interaction, out + k);
   }
 
-  /// docs/model.md §4, §9: both vehicles at rest and level at their start points, rotors at ω_h,
-  /// r_d at the leader's start, the coupling's and the law's own initial states, filters at zero.
+  /// docs/model.md §3, §4, §9: both vehicles level at their start points, at rest (or moving
+  /// together at a logged manoeuvre's start velocity), rotors at ω_h, r_d at the leader's start,
+  /// the coupling's and the law's own initial states, filters at zero.
   static void Initialize(const Model& m, double* x) {
     namespace vs = vehicle_state;
     std::fill(x, x + kSize, 0.0);
@@ -310,6 +311,8 @@ struct ClosedLoop {
       x[kLeader + vs::kPos + i] = m.reference.start[i];
       x[kFollower + vs::kPos + i] = m.follower_start[i];
       x[kReference + reference_state::kPos + i] = m.reference.start[i];
+      x[kLeader + vs::kVel + i] = m.start_velocity[i];
+      x[kFollower + vs::kVel + i] = m.start_velocity[i];
     }
     for (std::size_t i = 0; i < 4; ++i) {
       x[kLeader + vs::kRotor + i] = m.leader.hover_speed;

@@ -64,9 +64,13 @@ struct AdmittanceLaw {
                      law[kContactPos + i] - follower[vs::kPos + i]);
   }
 
-  /// The contact motion starts at the follower, every filter at zero (docs/model.md §4).
+  /// The contact motion starts at the follower, moving with it, every filter at zero
+  /// (docs/model.md §4).
   static void Initialize(const Model& m, double* law) {
-    for (int i = 0; i < 3; ++i) law[kContactPos + i] = m.follower_start[i];
+    for (int i = 0; i < 3; ++i) {
+      law[kContactPos + i] = m.follower_start[i];
+      law[kContactVel + i] = m.start_velocity[i];
+    }
   }
 
   template <class T, class P>

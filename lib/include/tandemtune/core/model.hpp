@@ -286,6 +286,9 @@ struct ModelT {
   /// Its r_d at the output samples t_k = k Δt_out, k = 0 … N, three values a sample [m]; empty
   /// for a step.
   SharedSamples logged_reference;
+  /// The velocity everything starts with: a logged manoeuvre's at log_start, 0 otherwise [m/s].
+  /// The run starts in the trim of that uniform motion (docs/model.md §3).
+  std::array<double, 3> start_velocity{};
 };
 using Model = ModelT<double>;
 
@@ -325,6 +328,7 @@ void CopyStructure(const ModelT<A>& from, ModelT<B>& to) {
   to.track_tilt = from.track_tilt;
   to.logged = from.logged;
   to.logged_reference = from.logged_reference;
+  to.start_velocity = from.start_velocity;
 }
 
 /// Whether a and b share everything but their parameters (ForEachParameter), and so can run as

@@ -87,9 +87,6 @@ struct ManoeuvreLog {
   void At(double at, double r[3], double v[3]) const;
 };
 
-/// The largest speed of a logged leader where a run starts: it starts at rest in hover [m/s].
-inline constexpr double kLoggedStartSpeed = 0.05;
-
 /// The manoeuvre (docs/model.md §3).
 struct ManoeuvreParams {
   ManoeuvreKind kind = ManoeuvreKind::kStep;
