@@ -113,8 +113,8 @@ TEST(LoggedManoeuvre, TheStepsOwnReferenceFliesTheStep) {
       // starts at rest: an offset of under a millimetre that the positions cannot tell apart.
       EXPECT_LT(worst, velocity ? 5e-6 : 1e-3) << signal;
       EXPECT_GT(peak, 1e-3) << signal;
-      std::printf("%s %s: worst %.3g of peak %.3g\n", velocity ? "hermite" : "linear", signal, worst,
-                  peak);
+      std::printf("%s %s: worst %.3g of peak %.3g\n", velocity ? "hermite" : "linear", signal,
+                  worst, peak);
     }
   }
   // The same log at 50 Hz with its velocities, interpolated by Hermite to the 4 ms samples.
