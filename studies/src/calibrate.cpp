@@ -307,6 +307,18 @@ std::string ForEachRow(const std::vector<std::string_view>& lines, std::size_t c
 // Signal c of time-series target t (index k) at the estimate: its σ, RMS residual and the
 // residuals' autocorrelation with the Ljung–Box statistic (docs/calibration.md, "The noise
 // model"). `sim` holds the target's simulated values (NaN where its run failed).
+// The RMS of signal c's (simulated − measured) over time-series target t [its unit]; NaN where
+// `sim`, the target's simulated values, has none (its run failed).
+double ResidualRms(const CalibrationTarget& t, std::size_t c, const std::vector<double>& sim) {
+  const std::size_t n = t.t.size();
+  double squares = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    const double d = sim[c * n + i] - t.series[c][i];
+    squares += d * d;
+  }
+  return std::sqrt(squares / static_cast<double>(n));
+}
+
 SignalFit SignalWhiteness(const CalibrationTarget& t, std::size_t k, std::size_t c,
                           const std::vector<double>& sim, double sigma, bool estimated) {
   SignalFit f;
@@ -316,19 +328,17 @@ SignalFit SignalWhiteness(const CalibrationTarget& t, std::size_t k, std::size_t
   f.sigma = sigma;
   f.estimated = estimated;
   const std::size_t n = t.t.size();
-  std::vector<double> d(n);
-  double mean = 0.0, squares = 0.0;
-  for (std::size_t i = 0; i < n; ++i) {
-    d[i] = sim[c * n + i] - t.series[c][i];
-    mean += d[i] / static_cast<double>(n);
-    squares += d[i] * d[i];
-  }
-  f.rms = std::sqrt(squares / static_cast<double>(n));
+  f.rms = ResidualRms(t, c, sim);
   if (!std::isfinite(f.rms) || n < 2) {
     f.rms = std::numeric_limits<double>::quiet_NaN();
     return f;
   }
-  double variance = 0.0;
+  std::vector<double> d(n);
+  double mean = 0.0, variance = 0.0;
+  for (std::size_t i = 0; i < n; ++i) {
+    d[i] = sim[c * n + i] - t.series[c][i];
+    mean += d[i] / static_cast<double>(n);
+  }
   for (double& v : d) {
     v -= mean;
     variance += v * v;
@@ -543,26 +553,24 @@ std::string ParseTargetText(TargetKind kind, const std::string& file, std::strin
   const double start = scenario.manoeuvre.log_start;
   if (start > 0.0) {
     const double first = t.t.empty() ? 0.0 : t.t.front(), last = t.t.empty() ? 0.0 : t.t.back();
-    CalibrationTarget window = t;
-    window.t.clear();
-    for (auto& s : window.series) s.clear();
+    std::size_t kept = 0;  // the samples inside the window, moved to its front, on the run's clock
     for (std::size_t i = 0; i < t.t.size(); ++i) {
       const double at = t.t[i] - start;
       if (at < -1e-9 || at > horizon + 1e-9) continue;
-      window.t.push_back(std::max(0.0, at));
-      for (std::size_t c = 0; c < t.series.size(); ++c) window.series[c].push_back(t.series[c][i]);
+      t.t[kept] = std::max(0.0, at);
+      for (std::vector<double>& s : t.series) s[kept] = s[i];
+      ++kept;
     }
-    if (window.t.size() < 2 || window.t.front() > step + 1e-9 ||
-        window.t.back() < horizon - step - 1e-9) {
+    t.t.resize(kept);
+    for (std::vector<double>& s : t.series) s.resize(kept);
+    if (kept < 2 || t.t.front() > step + 1e-9 || t.t.back() < horizon - step - 1e-9) {
       return fmt::format(
           "{}: covers {} to {} s, not the window {} to {} s (manoeuvre.log_start to log_start + "
           "simulation.horizon)",
           name, first, last, start, start + horizon);
     }
-    t = std::move(window);
-  }
-  if (t.t.size() < 2 || t.t.front() < -1e-12 || t.t.front() > step + 1e-12 ||
-      t.t.back() < horizon - step - 1e-12 || t.t.back() > horizon + 1e-12) {
+  } else if (t.t.size() < 2 || t.t.front() < -1e-12 || t.t.front() > step + 1e-12 ||
+             t.t.back() < horizon - step - 1e-12 || t.t.back() > horizon + 1e-12) {
     return fmt::format(
         "{}: covers {} to {} s, not the scenario's horizon 0 to {} s (set simulation.horizon to "
         "the log's length)",
@@ -854,17 +862,11 @@ CalibrationResult Calibrate(const Scenario& base, const CalibrationOptions& opti
     double moved = 0.0;
     for (std::size_t k = 0; k < options.targets.size(); ++k) {
       const CalibrationTarget& t = options.targets[k];
-      const bool ran = std::isfinite(result.simulated[k].empty() ? 0.0 : result.simulated[k][0]);
-      for (std::size_t c = 0; c < t.signals.size() && ran; ++c) {
-        if (!estimated[k][c]) continue;
-        double s = 0.0;
-        for (std::size_t i = 0; i < t.t.size(); ++i) {
-          const double d = result.simulated[k][c * t.t.size() + i] - t.series[c][i];
-          s += d * d;
-        }
+      for (std::size_t c = 0; c < t.signals.size(); ++c) {
+        const double rms = ResidualRms(t, c, result.simulated[k]);
+        if (!estimated[k][c] || !std::isfinite(rms)) continue;  // given, or its run failed
         // An exact fit has no noise to estimate: σ keeps a floor far below any measurement's.
-        const double sigma =
-            std::max(std::sqrt(s / static_cast<double>(t.t.size())), 1e-9 * t.signal_scale[c]);
+        const double sigma = std::max(rms, 1e-9 * t.signal_scale[c]);
         moved = std::max(moved, std::abs(sigma / evaluate.sigma[k][c] - 1.0));
         next[k][c] = sigma;
       }
